@@ -1,0 +1,59 @@
+# Emphasis Studio. Quick start on a fresh machine: `make run`, `make test`.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+# Debian packages Qt's xcb platform and the Xvfb-based GUI tests need beyond a
+# stock image (Mesa's llvmpipe, libEGL and most xcb libraries are already there).
+SYSTEM_PACKAGES := xvfb xauth libxcb-icccm4 libxcb-keysyms1 libxcb-xinerama0 libxcb-cursor0 \
+	libxkbcommon-x11-0 libxcb-image0 libxcb-render-util0 libxcb-shape0 libxcb-randr0 \
+	libegl1 libgl1 libfontconfig1 libdbus-1-3
+export QT_XCB_GL_INTEGRATION ?= xcb_egl
+
+.PHONY: run test lint bench screenshot figures system-deps venv clean demos
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	@touch $(STAMP)
+
+venv: $(STAMP)
+
+system-deps:
+	@missing=""; for p in $(SYSTEM_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -z "$$missing" ]; then exit 0; fi; \
+	if [ "$$(id -u)" = 0 ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  (apt-get update -qq || true) && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing >/dev/null; \
+	else \
+	  echo "GUI tests need Debian packages; run: sudo apt-get install -y$$missing"; \
+	fi
+
+run: $(STAMP)
+	@$(PY) -m app.launch
+
+test: system-deps $(STAMP)
+	$(PY) -m pytest
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/mypy engine
+
+bench: system-deps $(STAMP)
+	$(PY) -m benchmarks.run
+
+screenshot: system-deps $(STAMP)
+	xvfb-run -a -s "-screen 0 1600x1000x24" $(PY) -m app.screenshot docs/studio.png
+
+figures: $(STAMP)
+	$(PY) -m app.cli.main figures docs/figures
+
+demos: $(STAMP)
+	$(PY) resources/make_demos.py
+
+clean:
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache .hypothesis

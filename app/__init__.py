@@ -1,0 +1,1 @@
+"""Emphasis Studio: the desktop application and the command line (Qt, pyqtgraph, moderngl)."""

@@ -1,0 +1,1 @@
+"""Benchmarks behind ``make bench``; figures go to docs/benchmarks.md."""

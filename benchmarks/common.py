@@ -1,0 +1,36 @@
+"""Shared benchmark helpers: robust timing and the rows ``docs/benchmarks.md`` shows.
+
+Machines here are shared and noisy, so every figure is a median over repeats,
+and budgets that compare against a baseline use a ratio measured in the same run.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Row:
+    """One measured figure: what, the median, its unit, the budget and whether it is met."""
+
+    name: str
+    value: float
+    unit: str
+    budget: str = ""
+    passed: bool | None = None
+    note: str = ""
+
+
+def median_seconds(fn: Callable[[], object], repeats: int = 25, warmup: int = 3) -> float:
+    """Median wall time of ``fn()`` over ``repeats`` calls after ``warmup`` calls."""
+    for _ in range(warmup):
+        fn()
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - start)
+    return statistics.median(samples)

@@ -1,0 +1,31 @@
+"""Errors the engine raises for bad user input."""
+
+from __future__ import annotations
+
+
+class EmphasisError(ValueError):
+    """Base class for every user-facing error the engine raises."""
+
+
+class MotionFileError(EmphasisError):
+    """A motion file could not be read.
+
+    The message names the file, the place in the document and the problem, in
+    the form ``FILE: PLACE: PROBLEM`` (``PLACE`` is a JSON path such as
+    ``objects[3].keys.z[2]`` or ``line 187``).
+    """
+
+    def __init__(self, path: str, place: str, problem: str) -> None:
+        self.path = path
+        self.place = place
+        self.problem = problem
+        where = f"{path}: {place}: " if place else f"{path}: "
+        super().__init__(where + problem)
+
+
+class SettingsError(EmphasisError):
+    """An emphasis setting is out of its allowed range."""
+
+
+class KeyListError(EmphasisError):
+    """A key list breaks its invariants (times not strictly increasing, non-finite)."""

@@ -1,0 +1,130 @@
+"""Motion documents: a skeleton, its keyed channels, the frame rate and emphasis settings.
+
+A :class:`Motion` is immutable; every edit returns a new one, so the studio's undo
+stack can hold motions directly and compare them exactly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+
+import numpy as np
+import numpy.typing as npt
+
+from engine.curves import Channel, Interpolant
+from engine.settings import EmphasisSettings
+from engine.skeleton import AXES, Skeleton
+
+FloatArray = npt.NDArray[np.float64]
+ChannelKey = tuple[str, str]  # (object name, axis "x" | "y" | "z")
+
+
+@dataclass(frozen=True, eq=False)
+class Capture:
+    """Dense per-frame data a motion was extracted from (motion capture).
+
+    ``frames`` ``(F,)`` are the sampled frame numbers; ``rotations`` maps
+    ``(object, axis)`` to ``(F,)`` degrees (unwrapped) and ``translations`` the same
+    for position channels. When present, emphasis is applied as an offset layer:
+    ``out(t) = capture(t) + E(t) - I(t)`` (see :func:`engine.emphasis.sample`).
+    """
+
+    frames: FloatArray
+    rotations: Mapping[ChannelKey, FloatArray]
+    translations: Mapping[ChannelKey, FloatArray] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """A keyframed motion.
+
+    ``rotations`` maps ``(object, axis)`` to the channel's keys (degrees);
+    ``translations`` the same for translation channels (scene units, added to the
+    joint offset). ``overrides`` maps object names to settings that replace the
+    global ``settings`` for that object. ``source`` carries format-specific data a
+    writer needs to round-trip the file it came from (e.g. a BVH channel layout).
+    """
+
+    skeleton: Skeleton
+    rotations: Mapping[ChannelKey, Channel]
+    fps: float = 24.0
+    settings: EmphasisSettings = field(default_factory=EmphasisSettings)
+    overrides: Mapping[str, EmphasisSettings] = field(default_factory=dict)
+    translations: Mapping[ChannelKey, Channel] = field(default_factory=dict)
+    interpolant: Interpolant = "pchip"
+    capture: Capture | None = None
+    source: Mapping[str, object] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        names = set(self.skeleton.names)
+        for (obj, axis) in (*self.rotations, *self.translations):
+            if obj not in names:
+                raise KeyError(f"channel for unknown object {obj!r}")
+            if axis not in AXES:
+                raise KeyError(f"unknown axis {axis!r} for object {obj!r}")
+        for obj in self.overrides:
+            if obj not in names:
+                raise KeyError(f"settings override for unknown object {obj!r}")
+        object.__setattr__(self, "rotations", MappingProxyType(dict(self.rotations)))
+        object.__setattr__(self, "translations", MappingProxyType(dict(self.translations)))
+        object.__setattr__(self, "overrides", MappingProxyType(dict(self.overrides)))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Motion):
+            return NotImplemented
+        return (
+            self.skeleton == other.skeleton
+            and dict(self.rotations) == dict(other.rotations)
+            and dict(self.translations) == dict(other.translations)
+            and self.fps == other.fps
+            and self.settings == other.settings
+            and dict(self.overrides) == dict(other.overrides)
+            and self.interpolant == other.interpolant
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def channel_keys(self) -> list[ChannelKey]:
+        """Rotation channels in skeleton order, then x, y, z."""
+        order = {n: i for i, n in enumerate(self.skeleton.names)}
+        return sorted(self.rotations, key=lambda k: (order[k[0]], AXES.index(k[1])))
+
+    def settings_for(self, obj: str) -> EmphasisSettings:
+        """The settings that apply to object ``obj`` (its override, else the global ones)."""
+        return self.overrides.get(obj, self.settings)
+
+    def frame_range(self) -> tuple[float, float]:
+        """First and last key time over every channel (0, 0 for a motion with no keys)."""
+        chans = [*self.rotations.values(), *self.translations.values()]
+        if not chans:
+            return (0.0, 0.0)
+        return (min(float(c.times[0]) for c in chans), max(float(c.times[-1]) for c in chans))
+
+    def whole_frames(self) -> FloatArray:
+        """Every whole frame from the first key to the last, as floats."""
+        lo, hi = self.frame_range()
+        return np.arange(np.ceil(lo), np.floor(hi) + 1.0)
+
+    def with_channel(self, obj: str, axis: str, channel: Channel | None) -> Motion:
+        """A copy with channel ``(obj, axis)`` replaced, or removed when ``channel`` is None."""
+        rot = dict(self.rotations)
+        if channel is None:
+            rot.pop((obj, axis), None)
+        else:
+            rot[(obj, axis)] = channel
+        return replace(self, rotations=rot)
+
+    def with_settings(self, settings: EmphasisSettings) -> Motion:
+        """A copy with new global settings."""
+        return replace(self, settings=settings)
+
+    def with_override(self, obj: str, settings: EmphasisSettings | None) -> Motion:
+        """A copy where ``obj`` has its own settings, or follows the global ones (None)."""
+        ov = dict(self.overrides)
+        if settings is None:
+            ov.pop(obj, None)
+        else:
+            ov[obj] = settings
+        return replace(self, overrides=ov)

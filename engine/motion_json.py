@@ -1,0 +1,350 @@
+"""The motion file format: a versioned JSON document (see ``docs/file-format.md``).
+
+Loading validates the whole document before building anything: an error names
+the file, the place in the document (``objects[3].keys.z[2]``) and the problem.
+Saving writes a temporary file in the target's folder and renames it over the
+target, so a failed save never leaves a half-written file.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from engine.curves import INTERPOLANTS, Channel
+from engine.errors import EmphasisError, MotionFileError
+from engine.motion import ChannelKey, Motion
+from engine.settings import EFFECTS, RATE_FIELDS, EmphasisSettings
+from engine.skeleton import AXES, ROTATION_ORDERS, Segment, Skeleton, SkeletonObject
+
+FORMAT_NAME = "emphasis-motion"
+FORMAT_VERSION = 1
+
+_TOP_FIELDS = {"format", "version", "fps", "interpolant", "settings", "objects", "name", "description"}
+_OBJECT_FIELDS = {
+    "name", "parent", "offset", "rotation_order", "segment", "check", "keys",
+    "translation", "settings",
+}
+_SEGMENT_FIELDS = {"length", "width", "depth", "bone_axis"}
+_SETTINGS_FIELDS = {*RATE_FIELDS, "effects"}
+
+
+class _InvalidError(Exception):
+    def __init__(self, place: str, problem: str) -> None:
+        super().__init__(problem)
+        self.place = place
+        self.problem = problem
+
+
+def _type_name(value: object) -> str:
+    if value is None:
+        return "null"
+    return {bool: "a boolean", int: "a number", float: "a number", str: "a string",
+            list: "an array", dict: "an object"}.get(type(value), type(value).__name__)
+
+
+def _obj(value: Any, place: str, allowed: set[str], required: set[str]) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise _InvalidError(place, f"expected an object, found {_type_name(value)}")
+    unknown = sorted(set(value) - allowed)
+    if unknown:
+        raise _InvalidError(
+            f"{place}.{unknown[0]}" if place else unknown[0],
+            f"unknown field {unknown[0]!r}; allowed: {', '.join(sorted(allowed))}",
+        )
+    for name in sorted(required):
+        if name not in value:
+            raise _InvalidError(place or "document", f"missing required field {name!r}")
+    return value
+
+
+def _number(value: Any, place: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _InvalidError(place, f"expected a number, found {_type_name(value)}")
+    if not math.isfinite(value):
+        raise _InvalidError(place, f"expected a finite number, found {value!r}")
+    return float(value)
+
+
+def _vec3(value: Any, place: str) -> tuple[float, float, float]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise _InvalidError(place, f"expected an array of 3 numbers, found {_type_name(value)}"
+                       + (f" of length {len(value)}" if isinstance(value, list) else ""))
+    x, y, z = (_number(v, f"{place}[{i}]") for i, v in enumerate(value))
+    return (x, y, z)
+
+
+def _keys(value: Any, place: str) -> Channel:
+    if not isinstance(value, list) or not value:
+        raise _InvalidError(place, "expected a non-empty array of [time, value] pairs")
+    times: list[float] = []
+    values: list[float] = []
+    for i, pair in enumerate(value):
+        here = f"{place}[{i}]"
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise _InvalidError(here, f"expected a [time, value] pair, found {_type_name(pair)}")
+        t = _number(pair[0], f"{here}[0]")
+        v = _number(pair[1], f"{here}[1]")
+        if times and t <= times[-1]:
+            word = "repeats" if t == times[-1] else "comes before"
+            raise _InvalidError(here, f"key time {t:g} {word} the previous key's time {times[-1]:g};"
+                           " key times must increase strictly")
+        times.append(t)
+        values.append(v)
+    return Channel.make(times, values)
+
+
+def _settings(value: Any, place: str, base: EmphasisSettings) -> EmphasisSettings:
+    doc = _obj(value, place, _SETTINGS_FIELDS, set())
+    changes: dict[str, Any] = {}
+    for name in RATE_FIELDS:
+        if name in doc:
+            changes[name] = _number(doc[name], f"{place}.{name}")
+    if "effects" in doc:
+        effects = _obj(doc["effects"], f"{place}.effects", set(EFFECTS), set())
+        for name, flag in effects.items():
+            if not isinstance(flag, bool):
+                raise _InvalidError(f"{place}.effects.{name}",
+                               f"expected true or false, found {_type_name(flag)}")
+            changes[name] = flag
+    try:
+        return base.updated(**changes)
+    except EmphasisError as exc:
+        raise _InvalidError(place, str(exc)) from None
+
+
+def _channels(value: Any, place: str, name: str) -> dict[ChannelKey, Channel]:
+    doc = _obj(value, place, set(AXES), set())
+    return {(name, axis): _keys(doc[axis], f"{place}.{axis}") for axis in AXES if axis in doc}
+
+
+def motion_from_document(doc: Any, source: str = "<document>") -> Motion:
+    """Build a :class:`Motion` from a parsed JSON document, validating everything.
+
+    Raises
+    ------
+    MotionFileError
+        Naming ``source``, the place in the document and the problem.
+    """
+    try:
+        return _motion(doc)
+    except _InvalidError as exc:
+        raise MotionFileError(source, exc.place, exc.problem) from None
+
+
+def _motion(doc: Any) -> Motion:
+    top = _obj(doc, "", _TOP_FIELDS, {"format", "version", "objects"})
+    if top["format"] != FORMAT_NAME:
+        raise _InvalidError("format", f"expected {FORMAT_NAME!r}, found {top['format']!r}")
+    version = top["version"]
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise _InvalidError("version", f"expected an integer, found {_type_name(version)}")
+    if version != FORMAT_VERSION:
+        raise _InvalidError("version", f"this program reads version {FORMAT_VERSION}, "
+                       f"the file is version {version}")
+    fps = _number(top.get("fps", 24), "fps")
+    if fps <= 0:
+        raise _InvalidError("fps", f"expected a positive frame rate, found {fps:g}")
+    interpolant = top.get("interpolant", "pchip")
+    if interpolant not in INTERPOLANTS:
+        raise _InvalidError("interpolant", f"expected one of {', '.join(INTERPOLANTS)}, "
+                       f"found {interpolant!r}")
+    settings = _settings(top.get("settings", {}), "settings", EmphasisSettings())
+    objects_doc = top["objects"]
+    if not isinstance(objects_doc, list) or not objects_doc:
+        raise _InvalidError("objects", "expected a non-empty array of objects")
+    objects: list[SkeletonObject] = []
+    rotations: dict[ChannelKey, Channel] = {}
+    translations: dict[ChannelKey, Channel] = {}
+    overrides: dict[str, EmphasisSettings] = {}
+    index_of: dict[str, int] = {}
+    for i, raw in enumerate(objects_doc):
+        place = f"objects[{i}]"
+        o = _obj(raw, place, _OBJECT_FIELDS, {"name"})
+        name = o["name"]
+        if not isinstance(name, str) or not name:
+            raise _InvalidError(f"{place}.name", "expected a non-empty string")
+        if name in index_of:
+            raise _InvalidError(f"{place}.name",
+                           f"duplicate object name {name!r} (also objects[{index_of[name]}])")
+        index_of[name] = i
+        parent = o.get("parent")
+        if parent is not None and not isinstance(parent, str):
+            raise _InvalidError(f"{place}.parent", f"expected a name or null, found {_type_name(parent)}")
+        offset = _vec3(o.get("offset", [0, 0, 0]), f"{place}.offset")
+        order = o.get("rotation_order", "XYZ")
+        if order not in ROTATION_ORDERS:
+            raise _InvalidError(f"{place}.rotation_order",
+                           f"expected one of {', '.join(ROTATION_ORDERS)}, found {order!r}")
+        seg_doc = _obj(o.get("segment", {"length": 0}), f"{place}.segment",
+                       _SEGMENT_FIELDS, {"length"})
+        length = _number(seg_doc["length"], f"{place}.segment.length")
+        width = _number(seg_doc.get("width", 0.1), f"{place}.segment.width")
+        depth = _number(seg_doc.get("depth", 0.1), f"{place}.segment.depth")
+        for what, val in (("length", length), ("width", width), ("depth", depth)):
+            if val < 0:
+                raise _InvalidError(f"{place}.segment.{what}", f"expected >= 0, found {val:g}")
+        bone = _vec3(seg_doc.get("bone_axis", [0, 1, 0]), f"{place}.segment.bone_axis")
+        norm = math.sqrt(sum(c * c for c in bone))
+        if norm < 1e-9:
+            raise _InvalidError(f"{place}.segment.bone_axis", "expected a non-zero direction")
+        bone = (bone[0] / norm, bone[1] / norm, bone[2] / norm)
+        check = o.get("check")
+        if check is not None and (isinstance(check, bool) or check not in (1, -1)):
+            raise _InvalidError(f"{place}.check", f"expected 1, -1 or null, found {check!r}")
+        objects.append(SkeletonObject(name, parent, offset, Segment(length, width, depth, bone),
+                                      order, check))
+        if "keys" in o:
+            rotations.update(_channels(o["keys"], f"{place}.keys", name))
+        if "translation" in o:
+            translations.update(_channels(o["translation"], f"{place}.translation", name))
+        if "settings" in o:
+            overrides[name] = _settings(o["settings"], f"{place}.settings", settings)
+    for i, so in enumerate(objects):
+        if so.parent is not None and so.parent not in index_of:
+            raise _InvalidError(f"objects[{i}].parent", f"unknown parent {so.parent!r}")
+    for i, so in enumerate(objects):
+        seen = [so.name]
+        p = so.parent
+        while p is not None:
+            if p in seen:
+                raise _InvalidError(f"objects[{i}].parent",
+                               "cycle in the hierarchy: " + " -> ".join([*seen, p]))
+            seen.append(p)
+            p = objects[index_of[p]].parent
+    skeleton = Skeleton.build(objects)
+    meta: dict[str, object] = {}
+    for field_name in ("name", "description"):
+        if field_name in top:
+            if not isinstance(top[field_name], str):
+                raise _InvalidError(field_name, f"expected a string, found {_type_name(top[field_name])}")
+            meta[field_name] = top[field_name]
+    return Motion(skeleton, rotations, fps, settings, overrides, translations, interpolant,
+                  source=meta)
+
+
+def load_motion_json(path: str | os.PathLike[str]) -> Motion:
+    """Read and validate a motion file.
+
+    Raises
+    ------
+    MotionFileError
+        If the file cannot be read, is not JSON, or breaks the format; the message
+        names the file, the place and the problem.
+    """
+    p = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise MotionFileError(p, "", f"cannot read the file: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise MotionFileError(p, f"byte {exc.start}", "not UTF-8 text") from None
+    try:
+        doc = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as exc:
+        raise MotionFileError(p, f"line {exc.lineno} column {exc.colno}",
+                              f"not valid JSON: {exc.msg}") from None
+    except _InvalidError as exc:
+        raise MotionFileError(p, exc.place, exc.problem) from None
+    except RecursionError:
+        raise MotionFileError(p, "", "not valid JSON: nested too deeply") from None
+    return motion_from_document(doc, p)
+
+
+def _reject_constant(name: str) -> Any:
+    raise _InvalidError("document", f"{name} is not allowed (numbers must be finite)")
+
+
+def _channel_doc(motion: Motion, obj: str, table: Any) -> dict[str, list[list[float]]]:
+    out: dict[str, list[list[float]]] = {}
+    for axis in AXES:
+        ch = table.get((obj, axis))
+        if ch is not None:
+            out[axis] = [[float(t), float(v)] for t, v in zip(ch.times, ch.values, strict=True)]
+    return out
+
+
+def motion_to_document(
+    motion: Motion, name: str | None = None, description: str | None = None
+) -> dict[str, Any]:
+    """The JSON document for ``motion`` (the inverse of :func:`motion_from_document`).
+
+    ``name`` and ``description`` default to those the motion was loaded with.
+    """
+    doc: dict[str, Any] = {"format": FORMAT_NAME, "version": FORMAT_VERSION}
+    name = name or _meta(motion, "name")
+    description = description or _meta(motion, "description")
+    if name:
+        doc["name"] = name
+    if description:
+        doc["description"] = description
+    doc["fps"] = motion.fps
+    doc["interpolant"] = motion.interpolant
+    doc["settings"] = motion.settings.to_dict()
+    objects = []
+    for o in motion.skeleton.objects:
+        entry: dict[str, Any] = {
+            "name": o.name,
+            "parent": o.parent,
+            "offset": list(o.offset),
+            "rotation_order": o.rotation_order,
+            "segment": {"length": o.segment.length, "width": o.segment.width,
+                        "depth": o.segment.depth, "bone_axis": list(o.segment.bone_axis)},
+        }
+        if o.check is not None:
+            entry["check"] = o.check
+        keys = _channel_doc(motion, o.name, motion.rotations)
+        if keys:
+            entry["keys"] = keys
+        trans = _channel_doc(motion, o.name, motion.translations)
+        if trans:
+            entry["translation"] = trans
+        if o.name in motion.overrides:
+            entry["settings"] = motion.overrides[o.name].to_dict()
+        objects.append(entry)
+    doc["objects"] = objects
+    return doc
+
+
+def write_atomic(path: str | os.PathLike[str], writer: Callable[[Path], None]) -> None:
+    """Write ``path`` through ``writer(tmp_path)`` then rename: never a half-written file.
+
+    The temporary file lives in the target's folder (so the rename is atomic on
+    one file system) and is removed if ``writer`` raises, KeyboardInterrupt included.
+    """
+    target = Path(path)
+    folder = target.parent if str(target.parent) else Path(".")
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=folder)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        writer(tmp)
+        os.replace(tmp, target)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def _meta(motion: Motion, key: str) -> str | None:
+    value = motion.source.get(key)
+    return value if isinstance(value, str) else None
+
+
+def save_motion_json(
+    motion: Motion,
+    path: str | os.PathLike[str],
+    name: str | None = None,
+    description: str | None = None,
+) -> None:
+    """Write ``motion`` to ``path`` atomically (temporary file, then rename)."""
+    text = json.dumps(motion_to_document(motion, name, description), indent=1) + "\n"
+
+    def write(tmp: Path) -> None:
+        tmp.write_text(text, encoding="utf-8")
+
+    write_atomic(path, write)

@@ -1,0 +1,288 @@
+"""Hierarchical skeletons and forward kinematics.
+
+A skeleton is a tree of named objects (paper Fig. 2). Each object rotates about
+the x, y and z axes of its own local frame at its joint with its parent. Its
+joint sits at ``offset`` in the parent's frame; its segment is a box that starts
+at the joint and runs ``length`` along ``bone_axis`` (a unit vector in the
+object's frame), ``width`` and ``depth`` across, so it can be drawn and its far
+end is known.
+
+Rotation order ``"ZXY"`` means the local rotation is ``Rz @ Rx @ Ry``: intrinsic
+rotations applied in the listed order, the BVH convention.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from engine.errors import EmphasisError
+
+FloatArray = npt.NDArray[np.float64]
+AXES: tuple[str, str, str] = ("x", "y", "z")
+ROTATION_ORDERS: tuple[str, ...] = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+
+
+class SkeletonError(EmphasisError):
+    """The object tree is malformed (unknown parent, cycle, duplicate name...)."""
+
+
+@dataclass(frozen=True)
+class Segment:
+    """The drawable box of an object, in the object's own frame, starting at its joint."""
+
+    length: float
+    width: float = 0.1
+    depth: float = 0.1
+    bone_axis: tuple[float, float, float] = (0.0, 1.0, 0.0)
+
+    def far_end(self) -> FloatArray:
+        """The far end of the segment in the object's frame."""
+        return np.asarray(self.bone_axis, dtype=np.float64) * self.length
+
+
+@dataclass(frozen=True)
+class SkeletonObject:
+    """One node of the tree.
+
+    ``check`` overrides the shape emphasis sign (+1 always opening, -1 always
+    closing) for rigs whose geometry misleads; ``None`` lets forward kinematics decide.
+    """
+
+    name: str
+    parent: str | None
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    segment: Segment = field(default_factory=lambda: Segment(0.0))
+    rotation_order: str = "XYZ"
+    check: int | None = None
+
+
+@dataclass(frozen=True)
+class Skeleton:
+    """A validated object tree, objects stored parents-first.
+
+    Construct with :meth:`Skeleton.build`, which validates and orders the objects.
+    """
+
+    objects: tuple[SkeletonObject, ...]
+    parent_index: tuple[int, ...]
+
+    @staticmethod
+    def build(objects: Iterable[SkeletonObject]) -> Skeleton:
+        """Validate a set of objects and order them parents-first (input order kept otherwise).
+
+        Raises
+        ------
+        SkeletonError
+            On an empty tree, duplicate names, an unknown parent, a cycle, a bad
+            rotation order or check value.
+        """
+        objs = list(objects)
+        if not objs:
+            raise SkeletonError("a skeleton needs at least one object")
+        names = [o.name for o in objs]
+        seen: set[str] = set()
+        for o in objs:
+            if not o.name:
+                raise SkeletonError("object names must not be empty")
+            if o.name in seen:
+                raise SkeletonError(f"duplicate object name {o.name!r}")
+            seen.add(o.name)
+            if o.rotation_order not in ROTATION_ORDERS:
+                raise SkeletonError(
+                    f"object {o.name!r}: rotation order {o.rotation_order!r} is not one of "
+                    + ", ".join(ROTATION_ORDERS)
+                )
+            if o.check not in (None, 1, -1):
+                raise SkeletonError(f"object {o.name!r}: check must be 1, -1 or null")
+        for o in objs:
+            if o.parent is not None and o.parent not in seen:
+                raise SkeletonError(f"object {o.name!r}: unknown parent {o.parent!r}")
+        by_name = {o.name: o for o in objs}
+        for o in objs:
+            walk: list[str] = [o.name]
+            p = o.parent
+            while p is not None:
+                if p in walk:
+                    raise SkeletonError("cycle in the hierarchy: " + " -> ".join([*walk, p]))
+                walk.append(p)
+                p = by_name[p].parent
+        ordered: list[SkeletonObject] = []
+        placed: set[str] = set()
+        pending = objs
+        while pending:
+            rest = []
+            for o in pending:
+                if o.parent is None or o.parent in placed:
+                    ordered.append(o)
+                    placed.add(o.name)
+                else:
+                    rest.append(o)
+            pending = rest
+        index = {o.name: i for i, o in enumerate(ordered)}
+        parents = tuple(-1 if o.parent is None else index[o.parent] for o in ordered)
+        del names
+        return Skeleton(tuple(ordered), parents)
+
+    def __len__(self) -> int:
+        return len(self.objects)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Object names, parents first."""
+        return tuple(o.name for o in self.objects)
+
+    def index(self, name: str) -> int:
+        """Position of object ``name``; raises ``KeyError`` naming the known objects."""
+        for i, o in enumerate(self.objects):
+            if o.name == name:
+                return i
+        raise KeyError(f"no object {name!r}; known: {', '.join(self.names)}")
+
+    def object(self, name: str) -> SkeletonObject:
+        """The object called ``name``."""
+        return self.objects[self.index(name)]
+
+    def children(self, name: str) -> tuple[str, ...]:
+        """Names of the direct children of ``name``."""
+        return tuple(o.name for o in self.objects if o.parent == name)
+
+    def offsets(self) -> FloatArray:
+        """``(N, 3)`` joint offsets in the parents' frames."""
+        return np.array([o.offset for o in self.objects], dtype=np.float64).reshape(-1, 3)
+
+    def far_ends(self) -> FloatArray:
+        """``(N, 3)`` segment far ends in each object's own frame."""
+        return np.array([o.segment.far_end() for o in self.objects]).reshape(-1, 3)
+
+
+def axis_rotation(axis: str, degrees: npt.ArrayLike) -> FloatArray:
+    """Rotation matrices ``(..., 3, 3)`` about ``axis`` ("x", "y" or "z") by ``degrees``."""
+    a = np.radians(np.asarray(degrees, dtype=np.float64))
+    c, s = np.cos(a), np.sin(a)
+    out = np.zeros((*a.shape, 3, 3))
+    i = "xyz".index(axis.lower())
+    j, k = (i + 1) % 3, (i + 2) % 3
+    out[..., i, i] = 1.0
+    out[..., j, j] = c
+    out[..., k, k] = c
+    out[..., j, k] = -s
+    out[..., k, j] = s
+    return out
+
+
+def local_rotations(skeleton: Skeleton, angles: FloatArray) -> FloatArray:
+    """Local rotation matrices ``(F, N, 3, 3)`` from ``angles`` ``(F, N, 3)`` in degrees (x, y, z)."""
+    f, n = angles.shape[0], len(skeleton)
+    out = np.empty((f, n, 3, 3))
+    by_order: dict[str, list[int]] = {}
+    for i, o in enumerate(skeleton.objects):
+        by_order.setdefault(o.rotation_order, []).append(i)
+    for order, idx in by_order.items():
+        sel = angles[:, idx, :]
+        r = axis_rotation(order[0], sel[..., "XYZ".index(order[0])])
+        for letter in order[1:]:
+            r = r @ axis_rotation(letter, sel[..., "XYZ".index(letter)])
+        out[:, idx] = r
+    return out
+
+
+@dataclass(frozen=True)
+class Pose:
+    """World transforms for ``F`` frames of an ``N``-object skeleton.
+
+    ``rotation`` ``(F, N, 3, 3)`` maps object frame to world; ``joint`` ``(F, N, 3)``
+    is each joint's world position; ``far_end`` ``(F, N, 3)`` each segment's far
+    end (after the object's own size); ``size`` ``(F, N)`` the uniform scales used.
+    """
+
+    rotation: FloatArray
+    joint: FloatArray
+    far_end: FloatArray
+    size: FloatArray
+
+
+def forward_kinematics(
+    skeleton: Skeleton,
+    angles: npt.ArrayLike,
+    translation: npt.ArrayLike | None = None,
+    size: npt.ArrayLike | None = None,
+) -> Pose:
+    """World transforms of every object at every frame, in one vectorised call.
+
+    Parameters
+    ----------
+    skeleton
+        The tree.
+    angles
+        ``(F, N, 3)`` joint angles in degrees about x, y, z, objects in skeleton order.
+    translation
+        ``(F, N, 3)`` translations added to each joint's offset (root motion, BVH
+        position channels) or ``None`` for none.
+    size
+        ``(F, N)`` uniform scale of each object's own geometry about its joint
+        (shape emphasis) or ``None`` for 1. A child's joint offset is scaled by
+        its parent's size, so children stay attached at the scaled far end while
+        their own geometry keeps its size.
+
+    Returns
+    -------
+    Pose
+    """
+    ang = np.asarray(angles, dtype=np.float64)
+    if ang.ndim != 3 or ang.shape[1:] != (len(skeleton), 3):
+        raise ValueError(f"angles must be (F, {len(skeleton)}, 3), got {ang.shape}")
+    f, n = ang.shape[0], len(skeleton)
+    offsets = skeleton.offsets()
+    trans = np.zeros((f, n, 3)) if translation is None else np.asarray(translation, float)
+    sizes = np.ones((f, n)) if size is None else np.asarray(size, dtype=np.float64)
+    local = local_rotations(skeleton, ang)
+    rot = np.empty((f, n, 3, 3))
+    pos = np.empty((f, n, 3))
+    for i, p in enumerate(skeleton.parent_index):
+        rel = offsets[i] + trans[:, i]
+        if p < 0:
+            rot[:, i] = local[:, i]
+            pos[:, i] = rel
+        else:
+            rot[:, i] = rot[:, p] @ local[:, i]
+            pos[:, i] = pos[:, p] + np.einsum("fij,fj->fi", rot[:, p], rel * sizes[:, p, None])
+    ends = skeleton.far_ends()
+    far = pos + np.einsum("fnij,nj->fni", rot, ends) * sizes[..., None]
+    return Pose(rot, pos, far, sizes)
+
+
+def interior_angles(skeleton: Skeleton, pose: Pose) -> FloatArray:
+    """Interior angle at every joint, ``(F, N)`` degrees; NaN where undefined.
+
+    The angle between the segment back to the parent's joint and the object's own
+    segment, measured in world space. When the joint coincides with the parent's
+    joint, the parent's segment reversed stands for the way back. A straight chain
+    is 180 degrees (fully open). Objects with no parent, or with a zero-length
+    segment, get NaN: they have no interior angle.
+    """
+    f, n = pose.joint.shape[:2]
+    out = np.full((f, n), np.nan)
+    for i, p in enumerate(skeleton.parent_index):
+        if p < 0:
+            continue
+        own = pose.far_end[:, i] - pose.joint[:, i]
+        back = pose.joint[:, p] - pose.joint[:, i]
+        back_len = np.linalg.norm(back, axis=-1)
+        fallback = pose.joint[:, p] - pose.far_end[:, p]
+        back = np.where((back_len < 1e-9)[:, None], fallback, back)
+        na = np.linalg.norm(own, axis=-1)
+        nb = np.linalg.norm(back, axis=-1)
+        ok = (na > 1e-12) & (nb > 1e-12)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = np.einsum("fi,fi->f", own, back) / (na * nb)
+        out[:, i] = np.where(ok, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), np.nan)
+    return out
+
+
+def ordered_names(skeleton: Skeleton, names: Sequence[str]) -> list[str]:
+    """``names`` sorted into skeleton order (unknown names raise ``KeyError``)."""
+    return sorted(names, key=skeleton.index)

@@ -1,0 +1,23 @@
+"""Test-wide setup: paths to shared data, and Qt's GL integration for Xvfb."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+# A QOpenGLWidget's context fails after an EGL context exists unless Qt's xcb
+# platform uses EGL too; set it before anything imports Qt.
+os.environ.setdefault("QT_XCB_GL_INTEGRATION", "xcb_egl")
+
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+CMU_BVH = PROJECT_ROOT.parent / "shared" / "data" / "cmu-01_01.bvh"
+
+
+@pytest.fixture
+def cmu_bvh() -> Path:
+    """The CMU capture in ../shared/data; skips with the reason when it is not there."""
+    if not CMU_BVH.is_file():
+        pytest.skip(f"motion capture not found at {CMU_BVH} (see ../shared/data/README.md)")
+    return CMU_BVH

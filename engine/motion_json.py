@@ -44,13 +44,39 @@ class _InvalidError(Exception):
 def _type_name(value: object) -> str:
     if value is None:
         return "null"
-    return {bool: "a boolean", int: "a number", float: "a number", str: "a string",
-            list: "an array", dict: "an object"}.get(type(value), type(value).__name__)
+    for kind, name in ((bool, "a boolean"), (int, "a number"), (float, "a number"),
+                       (str, "a string"), (list, "an array"), (dict, "an object")):
+        if isinstance(value, kind):
+            return name
+    return type(value).__name__
+
+
+class _Fields(dict[str, Any]):
+    """A parsed JSON object that remembers the first field name it saw twice.
+
+    ``json`` keeps the last of duplicated fields silently; we record the repeat
+    instead so :func:`_obj` can reject it with its place in the document.
+    """
+
+    repeated: str | None = None
+
+
+def _fields_hook(pairs: list[tuple[str, Any]]) -> _Fields:
+    out = _Fields()
+    for name, value in pairs:
+        if name in out and out.repeated is None:
+            out.repeated = name
+        out[name] = value
+    return out
 
 
 def _obj(value: Any, place: str, allowed: set[str], required: set[str]) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise _InvalidError(place, f"expected an object, found {_type_name(value)}")
+        raise _InvalidError(place or "document", f"expected an object, found {_type_name(value)}")
+    repeated = getattr(value, "repeated", None)
+    if repeated is not None:
+        raise _InvalidError(f"{place}.{repeated}" if place else repeated,
+                            f"field {repeated!r} appears more than once")
     unknown = sorted(set(value) - allowed)
     if unknown:
         raise _InvalidError(
@@ -67,7 +93,8 @@ def _number(value: Any, place: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise _InvalidError(place, f"expected a number, found {_type_name(value)}")
     if not math.isfinite(value):
-        raise _InvalidError(place, f"expected a finite number, found {value!r}")
+        shown = "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
+        raise _InvalidError(place, f"expected a finite number, found {shown}")
     return float(value)
 
 
@@ -195,7 +222,8 @@ def _motion(doc: Any) -> Motion:
             raise _InvalidError(f"{place}.segment.bone_axis", "expected a non-zero direction")
         bone = (bone[0] / norm, bone[1] / norm, bone[2] / norm)
         check = o.get("check")
-        if check is not None and (isinstance(check, bool) or check not in (1, -1)):
+        if check is not None and (not isinstance(check, int) or isinstance(check, bool)
+                                  or check not in (1, -1)):
             raise _InvalidError(f"{place}.check", f"expected 1, -1 or null, found {check!r}")
         objects.append(SkeletonObject(name, parent, offset, Segment(length, width, depth, bone),
                                       order, check))
@@ -245,19 +273,15 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
     except UnicodeDecodeError as exc:
         raise MotionFileError(p, f"byte {exc.start}", "not UTF-8 text") from None
     try:
-        doc = json.loads(text, parse_constant=_reject_constant)
+        # NaN and Infinity parse to floats here and are rejected where they stand
+        # (with their place) by the validation below; duplicate fields likewise.
+        doc = json.loads(text, object_pairs_hook=_fields_hook)
     except json.JSONDecodeError as exc:
         raise MotionFileError(p, f"line {exc.lineno} column {exc.colno}",
                               f"not valid JSON: {exc.msg}") from None
-    except _InvalidError as exc:
-        raise MotionFileError(p, exc.place, exc.problem) from None
     except RecursionError:
         raise MotionFileError(p, "", "not valid JSON: nested too deeply") from None
     return motion_from_document(doc, p)
-
-
-def _reject_constant(name: str) -> Any:
-    raise _InvalidError("document", f"{name} is not allowed (numbers must be finite)")
 
 
 def _channel_doc(motion: Motion, obj: str, table: Any) -> dict[str, list[list[float]]]:
@@ -324,6 +348,11 @@ def write_atomic(path: str | os.PathLike[str], writer: Callable[[Path], None]) -
     tmp = Path(tmp_name)
     try:
         writer(tmp)
+        # mkstemp creates the file private (0600); give the result the permissions
+        # an ordinary new file would get under the user's umask.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, target)
     except BaseException:
         tmp.unlink(missing_ok=True)

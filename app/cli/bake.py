@@ -1,0 +1,166 @@
+"""``emphasis bake``: write per-frame original and emphasised angles and sizes.
+
+Every whole frame from the first key to the last is sampled once
+(:func:`engine.emphasis.sample`) and handed to the writer registered for the
+output's extension in :data:`BAKE_WRITERS`. The formats are documented in
+``docs/cli.md``.
+
+Writers are called with a temporary path in the output's folder (its name ends
+in ``.part``, so a writer must not look at the extension of the path it gets);
+the command renames it over the output only when the writer returns
+(:func:`engine.motion_json.write_atomic`), so a failed bake never leaves a file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from app.cli.common import CliError, add_rate_flags, load_input
+from engine.emphasis import EmphasisResult, SampledMotion, sample
+from engine.emphasis import emphasize as run_emphasis
+from engine.motion import Motion
+from engine.motion_json import write_atomic
+from engine.skeleton import AXES
+
+FloatArray = np.typing.NDArray[np.float64]
+#: ``writer(motion, result, frames, path)``: write the bake of ``result`` at ``frames`` to ``path``.
+BakeWriter = Callable[[Motion, EmphasisResult, FloatArray, Path], None]
+
+BAKE_FORMAT = "emphasis-bake"
+BAKE_VERSION = 1
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``bake`` to the ``emphasis`` parser."""
+    parser = subparsers.add_parser(
+        "bake", help="write per-frame original and emphasised angles and sizes",
+        description="Sample every whole frame from the first key to the last and write the "
+        "original and emphasised angles (degrees) and the emphasised sizes. The output's "
+        "extension picks the format: " + ", ".join(sorted(BAKE_WRITERS)) + ".",
+    )
+    parser.add_argument("file", metavar="FILE", help="a motion file")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT",
+                        help="output file: " + " or ".join(f"OUT{e}" for e in sorted(BAKE_WRITERS)))
+    add_rate_flags(parser)
+    parser.set_defaults(func=run_bake)
+
+
+def baked_channels(motion: Motion, result: EmphasisResult) -> list[tuple[str, str]]:
+    """The rotation channels a bake lists: those with keys, in skeleton order, then x, y, z."""
+    return list(result.keys)
+
+
+def _translation_channels(motion: Motion) -> list[tuple[str, str]]:
+    sk = motion.skeleton
+    return sorted(motion.translations, key=lambda k: (sk.index(k[0]), AXES.index(k[1])))
+
+
+def bake_document(motion: Motion, result: EmphasisResult, frames: FloatArray,
+                  sampled: SampledMotion | None = None) -> dict[str, Any]:
+    """The JSON bake (see ``docs/cli.md``): column-wise, one list per channel over ``frames``."""
+    s = sampled if sampled is not None else sample(result, frames)
+    sk = motion.skeleton
+    objects: dict[str, Any] = {}
+    for i, o in enumerate(sk.objects):
+        entry: dict[str, Any] = {"original": {}, "emphasised": {}}
+        for axis in AXES:
+            if (o.name, axis) in motion.rotations:
+                j = AXES.index(axis)
+                entry["original"][axis] = s.original[:, i, j].tolist()
+                entry["emphasised"][axis] = s.emphasised[:, i, j].tolist()
+        translation = {a: s.translation[:, i, AXES.index(a)].tolist()
+                       for a in AXES if (o.name, a) in motion.translations}
+        if translation:
+            entry["translation"] = translation
+        entry["size"] = s.size[:, i].tolist()
+        objects[o.name] = entry
+    return {
+        "format": BAKE_FORMAT,
+        "version": BAKE_VERSION,
+        "fps": motion.fps,
+        "settings": motion.settings.to_dict(),
+        "frames": s.frames.tolist(),
+        "objects": objects,
+    }
+
+
+def write_bake_json(motion: Motion, result: EmphasisResult, frames: FloatArray, path: Path) -> None:
+    """Write the JSON bake to ``path``."""
+    doc = bake_document(motion, result, frames)
+    path.write_text(json.dumps(doc, allow_nan=False) + "\n", encoding="utf-8")
+
+
+def bake_columns(motion: Motion, result: EmphasisResult, frames: FloatArray
+                 ) -> tuple[list[str], FloatArray]:
+    """CSV header and ``(F, columns)`` values: frame, per keyed channel original and emphasised,
+    translations, then one size per object."""
+    s = sample(result, frames)
+    sk = motion.skeleton
+    header = ["frame"]
+    columns: list[FloatArray] = [s.frames]
+    for obj, axis in baked_channels(motion, result):
+        i, j = sk.index(obj), AXES.index(axis)
+        header += [f"{obj}.{axis}.original", f"{obj}.{axis}.emphasised"]
+        columns += [s.original[:, i, j], s.emphasised[:, i, j]]
+    for obj, axis in _translation_channels(motion):
+        header.append(f"{obj}.t{axis}")
+        columns.append(s.translation[:, sk.index(obj), AXES.index(axis)])
+    for i, name in enumerate(sk.names):
+        header.append(f"{name}.size")
+        columns.append(s.size[:, i])
+    return header, np.column_stack(columns)
+
+
+def write_bake_csv(motion: Motion, result: EmphasisResult, frames: FloatArray, path: Path) -> None:
+    """Write the CSV bake to ``path`` (one row per frame, full float precision)."""
+    header, values = bake_columns(motion, result, frames)
+    with path.open("w", encoding="utf-8", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(header)
+        for row in values.tolist():
+            out.writerow([repr(v) for v in row])
+
+
+#: Output extension -> writer. Other modules add formats here (the mocap helper adds ".bvh").
+BAKE_WRITERS: dict[str, BakeWriter] = {
+    ".json": write_bake_json,
+    ".csv": write_bake_csv,
+}
+
+
+def bake(motion: Motion, output: str | Path) -> Path:
+    """Bake ``motion`` with its settings to ``output`` (format from the extension), atomically.
+
+    Raises
+    ------
+    CliError
+        For an unknown output extension or a folder that cannot be written.
+    """
+    target = Path(output)
+    writer = BAKE_WRITERS.get(target.suffix.lower())
+    if writer is None:
+        raise CliError(f"{target}: unknown output type {target.suffix or '(none)'!r}; "
+                       f"known: {', '.join(sorted(BAKE_WRITERS))}")
+    if not target.parent.is_dir():
+        raise CliError(f"{target}: no such folder {str(target.parent)!r}")
+    result = run_emphasis(motion)
+    frames = motion.whole_frames()
+    try:
+        write_atomic(target, lambda tmp: writer(motion, result, frames, tmp))
+    except OSError as exc:
+        raise CliError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    return target
+
+
+def run_bake(args: argparse.Namespace) -> int:
+    motion = load_input(args.file, args)
+    target = bake(motion, args.output)
+    print(f"wrote {target} ({motion.whole_frames().size} frames)")
+    return 0

@@ -13,9 +13,10 @@ the site's value (a test checks this on every bundled demo).
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
-from engine.curves import Channel
-from engine.emphasis import SHARED_GAP, EmphasisResult, ShapeKey, Site
+from engine.curves import Channel, FloatArray
+from engine.emphasis import MIN_SIZE, SHARED_GAP, EmphasisResult, ShapeKey, Site
 from engine.settings import EmphasisSettings
 
 #: What each site kind is called in the paper (English, then the paper's term).
@@ -163,3 +164,18 @@ def shape_key_explanation(result: EmphasisResult, key: ShapeKey) -> str:
         reason = "switched off" if not switched else "clamped to the minimum size"
         lines.append(f"used: {number(key.size)} ({reason})")
     return "\n".join(lines)
+
+
+def size_samples(result: EmphasisResult, obj: str, frames: npt.ArrayLike) -> FloatArray:
+    """The size of object ``obj`` at ``frames`` as the viewport draws it (for plotting).
+
+    Interpolates the object's size keys (equation 7) like :func:`engine.emphasis.sample`
+    does, floored at :data:`engine.emphasis.MIN_SIZE`; 1 everywhere for an object with
+    no shape emphasis. Cheaper than ``sample`` when only one object's size is needed.
+    """
+    q = np.asarray(frames, dtype=np.float64).reshape(-1)
+    motion = result.motion
+    shape = result.shapes.get(obj)
+    if shape is None or motion.settings_for(obj).shape_rate <= 0.0:
+        return np.ones(q.size)
+    return np.maximum(shape.curve.evaluate(q, motion.interpolant), MIN_SIZE)

@@ -87,3 +87,16 @@ def test_number_formatting() -> None:
     assert number(-0.0) == "0"
     assert number(2.5) == "2.5"
     assert number(1 / 3) == "0.3333"
+
+
+def test_size_samples_match_the_sampler() -> None:
+    from engine.emphasis import sample
+    from engine.explain import size_samples
+
+    result = emphasize(load_demo("punch"))
+    frames = [0.0, 4.0, 8.0, 12.5, 16.0, 24.0]
+    sampled = sample(result, frames)
+    index = result.motion.skeleton.index("upper_arm_r")
+    assert list(size_samples(result, "upper_arm_r", frames)) == pytest.approx(list(sampled.size[:, index]))
+    assert size_samples(result, "upper_arm_r", frames)[2] != pytest.approx(1.0)
+    assert list(size_samples(result, "head", frames)) == [1.0] * 6

@@ -5,16 +5,20 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from engine.bvh import load_bvh
 from engine.errors import MotionFileError
 from engine.motion import Motion
 from engine.motion_json import load_motion_json
 
 #: Extensions :func:`load_motion` reads.
-READABLE = (".json",)
+READABLE = (".json", ".bvh")
 
 
-def load_motion(path: str | os.PathLike[str]) -> Motion:
+def load_motion(path: str | os.PathLike[str], keys: str = "auto") -> Motion:
     """Load a motion from ``path``, dispatching on its extension.
+
+    ``keys`` is the key extraction mode for dense files (BVH): ``"auto"``, ``"all"``
+    or ``"every:N"`` (see :mod:`engine.key_extraction`); JSON files ignore it.
 
     Raises
     ------
@@ -24,6 +28,8 @@ def load_motion(path: str | os.PathLike[str]) -> Motion:
     suffix = Path(path).suffix.lower()
     if suffix == ".json":
         return load_motion_json(path)
+    if suffix == ".bvh":
+        return load_bvh(path, keys)
     raise MotionFileError(
         str(path), "", f"unknown file type {suffix or '(none)'!r}; readable: {', '.join(READABLE)}"
     )

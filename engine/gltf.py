@@ -195,7 +195,7 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
     nodes: list[dict[str, Any]] = []
     meshes: list[dict[str, Any]] = []
     box_node: dict[int, int] = {}
-    for i, o in enumerate(sk.objects):
+    for o in sk.objects:
         nodes.append({"name": o.name, "translation": [float(x) for x in o.offset], "children": []})
     for i, o in enumerate(sk.objects):
         seg = o.segment

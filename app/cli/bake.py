@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from app.cli.common import CliError, add_rate_flags, load_input
+from engine.bvh import write_baked_bvh
 from engine.emphasis import EmphasisResult, SampledMotion, sample
 from engine.emphasis import emphasize as run_emphasis
 from engine.motion import Motion
@@ -132,6 +133,7 @@ def write_bake_csv(motion: Motion, result: EmphasisResult, frames: FloatArray, p
 BAKE_WRITERS: dict[str, BakeWriter] = {
     ".json": write_bake_json,
     ".csv": write_bake_csv,
+    ".bvh": write_baked_bvh,
 }
 
 

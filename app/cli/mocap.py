@@ -1,0 +1,111 @@
+"""``emphasis import`` (BVH to a motion file) and ``emphasis export`` (a motion to glTF).
+
+Baking to BVH is ``emphasis bake IN -o OUT.bvh`` (the ``.bvh`` bake writer lives in
+:mod:`engine.bvh`). The formats and the key extraction are described in ``docs/bvh.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from app.cli.common import CliError, add_rate_flags, apply_rate_flags
+from engine.emphasis import emphasize
+from engine.errors import EmphasisError
+from engine.gltf import export_frames, write_glb
+from engine.io import load_motion
+from engine.key_extraction import ROTATION_TOLERANCE, KeySpec, parse_keys_mode
+from engine.motion import Motion
+from engine.motion_json import save_motion_json
+
+
+def _keys_mode(text: str) -> KeySpec:
+    try:
+        return parse_keys_mode(text)
+    except EmphasisError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def add_keys_flag(parser: argparse.ArgumentParser) -> None:
+    """``--keys auto|all|every:N`` (how dense BVH data becomes keys)."""
+    parser.add_argument(
+        "--keys", type=_keys_mode, default=KeySpec("auto"), metavar="MODE",
+        help="key extraction for BVH input: auto (keys at holds and reversals plus as few as keep "
+        f"the curve within {ROTATION_TOLERANCE:g} degrees of the capture; the default), all "
+        "(every frame), every:N (every Nth frame)",
+    )
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``import`` and ``export`` to the ``emphasis`` parser."""
+    imp = subparsers.add_parser(
+        "import", help="convert a BVH capture into a keyframed motion file",
+        description="Read a BVH file, extract keys from its dense channels and write a motion "
+        "file (JSON, docs/file-format.md). The JSON holds the keys only: with --keys auto they "
+        f"stay within {ROTATION_TOLERANCE:g} degrees of the capture.",
+    )
+    imp.add_argument("file", metavar="IN.bvh", help="a BVH file")
+    imp.add_argument("-o", "--output", required=True, metavar="OUT.json", help="the motion file to write")
+    add_keys_flag(imp)
+    add_rate_flags(imp)
+    imp.set_defaults(func=run_import)
+
+    exp = subparsers.add_parser(
+        "export", help="write the skeleton and its emphasised animation as glTF 2.0 (.glb)",
+        description="Write a binary glTF 2.0 file: one node per object with a box mesh, and two "
+        "animations, 'emphasised' (rotations, translations, the shape emphasis as scale) and "
+        "'original'. Times are in seconds.",
+    )
+    exp.add_argument("file", metavar="IN", help="a motion file (.json or .bvh)")
+    exp.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="the .glb file to write")
+    add_keys_flag(exp)
+    add_rate_flags(exp)
+    exp.set_defaults(func=run_export)
+
+
+def load_with_keys(path: str, args: argparse.Namespace) -> Motion:
+    """Load ``path`` with the ``--keys`` mode and apply the rate flags."""
+    if not Path(path).exists():
+        raise CliError(f"{path}: no such file")
+    motion = load_motion(path, keys=str(args.keys))
+    return apply_rate_flags(motion, args)
+
+
+def _check_output(output: str, suffix: str) -> Path:
+    target = Path(output)
+    if target.suffix.lower() != suffix:
+        raise CliError(f"{target}: the output must end in {suffix}")
+    if not target.parent.is_dir():
+        raise CliError(f"{target}: no such folder {str(target.parent)!r}")
+    return target
+
+
+def run_import(args: argparse.Namespace) -> int:
+    """``emphasis import IN.bvh -o OUT.json [--keys MODE]``."""
+    if Path(args.file).suffix.lower() != ".bvh":
+        raise CliError(f"{args.file}: import reads BVH files (.bvh)")
+    target = _check_output(args.output, ".json")
+    motion = load_with_keys(args.file, args)
+    try:
+        save_motion_json(motion, target)
+    except OSError as exc:
+        raise CliError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    keys = sum(len(c) for c in motion.rotations.values())
+    frames = motion.capture.frames.size if motion.capture is not None else 0
+    print(f"wrote {target}: {len(motion.skeleton)} objects, {len(motion.rotations)} rotation channels, "
+          f"{keys} keys from {frames} frames (keys {args.keys})")
+    return 0
+
+
+def run_export(args: argparse.Namespace) -> int:
+    """``emphasis export IN -o OUT.glb``."""
+    target = _check_output(args.output, ".glb")
+    motion = load_with_keys(args.file, args)
+    result = emphasize(motion)
+    frames = export_frames(result)
+    try:
+        write_glb(result, frames, target)
+    except OSError as exc:
+        raise CliError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    print(f"wrote {target} ({len(motion.skeleton)} nodes, {frames.size} frames at {motion.fps:g} fps)")
+    return 0

@@ -1,0 +1,75 @@
+"""``make screenshot``: the studio on arch-and-spread at frame 16, saved as a PNG.
+
+Runs under Xvfb (the Makefile uses xvfb-run); uses a throw-away settings file so
+the user's dock layout is neither read nor changed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+DEFAULT_OUTPUT = Path("docs/studio.png")
+#: The objects whose curves the screenshot shows: the arching chest and the spreading arm.
+SHOWN_OBJECTS = ("chest", "upper_arm_r")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("output", nargs="?", type=Path, default=DEFAULT_OUTPUT)
+    parser.add_argument("--demo", default="arch-and-spread")
+    parser.add_argument("--frame", type=float, default=16.0)
+    parser.add_argument("--size", default="1600x1000", help="window size WxH")
+    args = parser.parse_args(argv)
+    width, height = (int(v) for v in args.size.lower().split("x"))
+
+    from app.studio.main import configure_qt
+
+    configure_qt()
+    from PySide6.QtCore import QSettings, Qt
+    from PySide6.QtWidgets import QApplication
+
+    from app.studio.main_window import MainWindow
+    from engine.demos import load_demo
+
+    app = QApplication.instance() or QApplication([sys.argv[0]])
+    with tempfile.TemporaryDirectory() as folder:
+        settings = QSettings(str(Path(folder) / "studio.ini"), QSettings.Format.IniFormat)
+        window = MainWindow(load_demo(args.demo), name=args.demo, settings=settings)
+        window.resize(width, height)
+        window.show()
+        window.resizeDocks([window.curves_dock], [int(height * 0.45)], Qt.Orientation.Vertical)
+        names = window.document.motion.skeleton.names
+        window.document.set_selection([n for n in SHOWN_OBJECTS if n in names])
+        window.playhead.set_frame(args.frame)
+        deadline = time.perf_counter() + 10.0
+        while time.perf_counter() < deadline:
+            app.processEvents()
+            if window.viewport.paint_count > 0:
+                break
+            time.sleep(0.01)
+        window.curve_editor.frame_all()
+        for _ in range(20):
+            app.processEvents()
+            time.sleep(0.01)
+        image = window.grab().toImage()
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        from engine.motion_json import write_atomic
+
+        write_atomic(args.output, lambda tmp: _save(image, tmp))
+        window.document.undo_stack.setClean()
+        window.close()
+    print(f"wrote {args.output} ({image.width()}x{image.height()})")
+    return 0
+
+
+def _save(image, path: Path) -> None:  # type: ignore[no-untyped-def]
+    if not image.save(str(path), "PNG"):
+        raise OSError(f"could not write {path}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,162 @@
+"""The open document: the engine Motion being edited, its file, selection and undo history.
+
+Every edit goes through :meth:`Document.apply` (one undo step) or a gesture
+(:meth:`Document.begin_gesture`, any number of :meth:`Document.preview` calls
+while the mouse moves, then :meth:`Document.end_gesture`, which pushes ONE undo
+step from the motion before the gesture to the one after). Motions are immutable,
+so the undo stack holds them directly and undo restores the exact arrays.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from PySide6.QtCore import QObject, Signal
+from PySide6.QtGui import QUndoCommand, QUndoStack
+
+from engine.emphasis import EmphasisResult, emphasize
+from engine.motion import Motion
+
+
+class MotionCommand(QUndoCommand):
+    """One undo step: replace the document's motion ``before`` with ``after``."""
+
+    def __init__(self, document: Document, before: Motion, after: Motion, label: str) -> None:
+        super().__init__(label)
+        self._document = document
+        self.before = before
+        self.after = after
+
+    def redo(self) -> None:
+        self._document._set_motion(self.after)
+
+    def undo(self) -> None:
+        self._document._set_motion(self.before)
+
+
+class Document(QObject):
+    """The motion the studio edits (see the module docstring for the editing protocol).
+
+    Signals
+    -------
+    changed
+        The motion changed (an edit, a live preview, undo/redo, a new file).
+    replaced
+        A different motion was opened (new skeleton possible): views rebuild.
+    selection_changed
+        The selected objects changed.
+    path_changed
+        The file name or the unsaved-changes state changed (for the title bar).
+    """
+
+    changed = Signal()
+    replaced = Signal()
+    selection_changed = Signal()
+    path_changed = Signal()
+
+    def __init__(self, motion: Motion, path: Path | None = None, name: str | None = None,
+                 parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self.motion = motion
+        self.path = path
+        self.name = name
+        self.undo_stack = QUndoStack(self)
+        self.undo_stack.cleanChanged.connect(lambda _clean: self.path_changed.emit())
+        self._result: EmphasisResult | None = None
+        self._gesture_base: Motion | None = None
+        self.selected: tuple[str, ...] = ()
+
+    # -- reading -----------------------------------------------------------------
+    def result(self) -> EmphasisResult:
+        """The emphasis of the current motion, computed once per motion (cached)."""
+        if self._result is None or self._result.motion is not self.motion:
+            self._result = emphasize(self.motion)
+        return self._result
+
+    def is_modified(self) -> bool:
+        """Whether there are changes since the last open or save."""
+        return not self.undo_stack.isClean()
+
+    def display_name(self) -> str:
+        """The file name, the demo name, or "untitled"."""
+        if self.path is not None:
+            return self.path.name
+        return self.name or "untitled"
+
+    # -- editing -----------------------------------------------------------------
+    def apply(self, new_motion: Motion, label: str) -> None:
+        """Make ``new_motion`` current as one undo step called ``label`` (no-op when equal)."""
+        if self._gesture_base is not None:
+            # An edit arriving mid-gesture (a key press during a drag) ends the gesture first.
+            self.end_gesture(label)
+        if new_motion is self.motion:
+            return
+        self.undo_stack.push(MotionCommand(self, self.motion, new_motion, label))
+
+    def begin_gesture(self) -> None:
+        """Start a drag or slider gesture: previews follow until :meth:`end_gesture`."""
+        if self._gesture_base is None:
+            self._gesture_base = self.motion
+
+    def in_gesture(self) -> bool:
+        """Whether a gesture is open."""
+        return self._gesture_base is not None
+
+    def preview(self, motion: Motion) -> None:
+        """Show ``motion`` live without an undo step (call inside a gesture)."""
+        if self._gesture_base is None:
+            self.begin_gesture()
+        self._set_motion(motion)
+
+    def end_gesture(self, label: str) -> None:
+        """Close the gesture with one undo step from its start to the current motion."""
+        base, self._gesture_base = self._gesture_base, None
+        if base is None or base is self.motion or base == self.motion:
+            if base is not None and base is not self.motion:
+                self._set_motion(base)
+            return
+        after = self.motion
+        command = MotionCommand(self, base, after, label)
+        # QUndoStack.push calls redo(), which sets `after` again: harmless and no repaint needed.
+        self.undo_stack.push(command)
+
+    def cancel_gesture(self) -> None:
+        """Abandon the gesture and return to the motion before it."""
+        base, self._gesture_base = self._gesture_base, None
+        if base is not None and base is not self.motion:
+            self._set_motion(base)
+
+    def replace(self, motion: Motion, path: Path | None, name: str | None = None) -> None:
+        """Open another motion: clears undo history and selection, marks the document clean."""
+        self._gesture_base = None
+        self.undo_stack.clear()
+        self.path = path
+        self.name = name
+        self.selected = tuple(n for n in self.selected if n in motion.skeleton.names)
+        self.motion = motion
+        self._result = None
+        self.undo_stack.setClean()
+        self.replaced.emit()
+        self.changed.emit()
+        self.selection_changed.emit()
+        self.path_changed.emit()
+
+    def mark_saved(self, path: Path) -> None:
+        """Record a successful save to ``path``."""
+        self.path = path
+        self.undo_stack.setClean()
+        self.path_changed.emit()
+
+    def set_selection(self, names: tuple[str, ...] | list[str]) -> None:
+        """Select objects by name (skeleton order kept)."""
+        order = self.motion.skeleton.names
+        chosen = tuple(n for n in order if n in set(names))
+        if chosen != self.selected:
+            self.selected = chosen
+            self.selection_changed.emit()
+
+    def _set_motion(self, motion: Motion) -> None:
+        if motion is self.motion:
+            return
+        self.motion = motion
+        self.changed.emit()

@@ -1,0 +1,226 @@
+"""The emphasis panel: rate sliders with numeric boxes, effect switches, and their scope.
+
+The values apply to the whole figure (the motion's settings) or, when the user
+chooses "selected objects", as per-object overrides (``Motion.with_override``),
+which the skeleton tree marks. Moving a slider previews live; releasing it makes
+one undo step. A typed value or a switch is one undo step at once.
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import (
+    QCheckBox,
+    QComboBox,
+    QDoubleSpinBox,
+    QFormLayout,
+    QGridLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QLabel,
+    QPushButton,
+    QSlider,
+    QVBoxLayout,
+    QWidget,
+)
+
+from app.studio.document import Document
+from engine.errors import EmphasisError
+from engine.motion import Motion
+from engine.settings import EFFECTS, EmphasisSettings
+
+SLIDER_STEPS = 1000
+#: (field, label, slider range, box maximum, decimals, tooltip)
+RATE_ROWS = (
+    ("t_rate", "t_rate", (0.0, 1.0), 1.0, 3,
+     "time rate: how far into the neighbouring interval anticipation and reaction act (eqs. 1, 3)"),
+    ("a_rate", "a_rate", (0.0, 1.0), 1.0, 3,
+     "angle rate: how far anticipation, turn and reaction swing past the keys (eqs. 2, 4, 6)"),
+    ("shape_rate", "shape rate", (0.0, 0.05), 1.0, 4,
+     "shape rate: size change per degree-per-frame of the joint (eq. 7; the paper's Fig. 8 uses 0.02)"),
+)
+SCOPE_FIGURE, SCOPE_SELECTED = 0, 1
+
+
+class RateRow(QWidget):
+    """A slider and a numeric box bound to one rate."""
+
+    def __init__(self, field: str, label: str, slider_range: tuple[float, float], box_max: float,
+                 decimals: int, tooltip: str, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.field = field
+        self.label = label
+        self.low, self.high = slider_range
+        self.slider = QSlider(Qt.Orientation.Horizontal)
+        self.slider.setRange(0, SLIDER_STEPS)
+        self.slider.setToolTip(tooltip)
+        self.slider.setObjectName(f"{field}_slider")
+        self.box = QDoubleSpinBox()
+        self.box.setRange(0.0, box_max)
+        self.box.setDecimals(decimals)
+        self.box.setSingleStep((self.high - self.low) / 100.0)
+        self.box.setKeyboardTracking(False)
+        self.box.setToolTip(tooltip)
+        self.box.setObjectName(f"{field}_box")
+        layout = QHBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.slider, 1)
+        layout.addWidget(self.box)
+
+    def slider_value(self) -> float:
+        return self.low + (self.high - self.low) * self.slider.value() / SLIDER_STEPS
+
+    def show_value(self, value: float) -> None:
+        """Show ``value`` without emitting edits."""
+        for widget in (self.slider, self.box):
+            widget.blockSignals(True)
+        if not self.slider.isSliderDown():
+            self.slider.setValue(round((value - self.low) / (self.high - self.low) * SLIDER_STEPS))
+        self.box.setValue(value)
+        for widget in (self.slider, self.box):
+            widget.blockSignals(False)
+
+
+class EmphasisPanel(QWidget):
+    """Rates, effect switches and the scope they apply to."""
+
+    message = Signal(str)
+
+    def __init__(self, document: Document, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.document = document
+        outer = QVBoxLayout(self)
+        scope_row = QFormLayout()
+        self.scope = QComboBox()
+        self.scope.addItems(["whole figure", "selected objects (own rates)"])
+        self.scope.setToolTip("Apply the rates to the whole figure, or only to the objects selected in the "
+                              "skeleton tree as their own rates")
+        self.scope.currentIndexChanged.connect(lambda _i: self.show_settings())
+        scope_row.addRow("apply to", self.scope)
+        outer.addLayout(scope_row)
+        self.scope_note = QLabel()
+        self.scope_note.setWordWrap(True)
+        self.scope_note.setStyleSheet("color: gray")
+        outer.addWidget(self.scope_note)
+
+        rates = QGroupBox("rates")
+        grid = QGridLayout(rates)
+        self.rows: dict[str, RateRow] = {}
+        for r, (field, label, slider_range, box_max, decimals, tip) in enumerate(RATE_ROWS):
+            row = RateRow(field, label, slider_range, box_max, decimals, tip)
+            self.rows[field] = row
+            grid.addWidget(QLabel(label), r, 0)
+            grid.addWidget(row, r, 1)
+            row.slider.sliderPressed.connect(self.document.begin_gesture)
+            row.slider.valueChanged.connect(lambda _v, row=row: self._slider_moved(row))
+            row.slider.sliderReleased.connect(lambda row=row: self._slider_released(row))
+            row.box.valueChanged.connect(lambda value, row=row: self._set(row.field, float(value)))
+        outer.addWidget(rates)
+
+        effects = QGroupBox("effects")
+        effect_layout = QGridLayout(effects)
+        self.switches: dict[str, QCheckBox] = {}
+        for i, name in enumerate(EFFECTS):
+            box = QCheckBox(name)
+            box.setObjectName(f"{name}_switch")
+            box.toggled.connect(lambda on, name=name: self._set(name, bool(on)))
+            self.switches[name] = box
+            effect_layout.addWidget(box, i // 2, i % 2)
+        outer.addWidget(effects)
+
+        self.clear_button = QPushButton("use the figure's rates for the selected objects")
+        self.clear_button.setToolTip("Remove the selected objects' own rates")
+        self.clear_button.clicked.connect(self.clear_overrides)
+        outer.addWidget(self.clear_button)
+        outer.addStretch(1)
+        document.changed.connect(self.show_settings)
+        document.selection_changed.connect(self.show_settings)
+        document.replaced.connect(self.show_settings)
+        self.show_settings()
+
+    # -- what the controls show ---------------------------------------------------------
+    def targets(self) -> list[str] | None:
+        """The objects the controls edit: None for the whole figure, else the selected names."""
+        if self.scope.currentIndex() == SCOPE_SELECTED:
+            return list(self.document.selected)
+        return None
+
+    def shown_settings(self) -> EmphasisSettings:
+        motion = self.document.motion
+        targets = self.targets()
+        return motion.settings_for(targets[0]) if targets else motion.settings
+
+    def show_settings(self) -> None:
+        """Make the controls show the settings of the current scope."""
+        settings = self.shown_settings()
+        for field, row in self.rows.items():
+            row.show_value(float(getattr(settings, field)))
+        for name, box in self.switches.items():
+            box.blockSignals(True)
+            box.setChecked(bool(getattr(settings, name)))
+            box.blockSignals(False)
+        targets = self.targets()
+        if targets is None:
+            self.scope_note.setText("editing the figure's rates (objects with own rates keep theirs)")
+        elif not targets:
+            self.scope_note.setText("select objects in the skeleton tree to give them their own rates")
+        else:
+            shown = ", ".join(targets[:4]) + (f" and {len(targets) - 4} more" if len(targets) > 4 else "")
+            self.scope_note.setText(f"editing the own rates of {shown}")
+        self.clear_button.setEnabled(any(n in self.document.motion.overrides for n in self.document.selected))
+
+    # -- edits ---------------------------------------------------------------------------
+    def motion_with(self, field: str, value: float | bool) -> Motion | None:
+        """The document's motion with ``field`` set in the current scope (None: nothing to edit)."""
+        motion = self.document.motion
+        targets = self.targets()
+        try:
+            if targets is None:
+                if getattr(motion.settings, field) == value:
+                    return motion
+                return motion.with_settings(motion.settings.updated(**{field: value}))
+            if not targets:
+                self.message.emit("select objects in the skeleton tree first")
+                return None
+            for name in targets:
+                own = motion.settings_for(name)
+                if getattr(own, field) != value or name not in motion.overrides:
+                    motion = motion.with_override(name, own.updated(**{field: value}))
+            return motion
+        except EmphasisError as exc:
+            self.message.emit(str(exc))
+            return None
+
+    def _label(self, field: str) -> str:
+        where = "figure" if self.targets() is None else ", ".join(self.targets() or [])
+        return f"Set {field} ({where})"
+
+    def _slider_moved(self, row: RateRow) -> None:
+        value = round(row.slider_value(), 6)
+        row.box.blockSignals(True)
+        row.box.setValue(value)
+        row.box.blockSignals(False)
+        motion = self.motion_with(row.field, value)
+        if motion is None:
+            return
+        if row.slider.isSliderDown():
+            self.document.preview(motion)  # live while dragging; one undo step on release
+        else:
+            self.document.apply(motion, self._label(row.field))
+
+    def _slider_released(self, row: RateRow) -> None:
+        self.document.end_gesture(self._label(row.field))
+
+    def _set(self, field: str, value: float | bool) -> None:
+        motion = self.motion_with(field, value)
+        if motion is not None:
+            self.document.apply(motion, self._label(field))
+
+    def clear_overrides(self) -> None:
+        """Let the selected objects follow the figure's rates again (one undo step)."""
+        motion = self.document.motion
+        names = [n for n in self.document.selected if n in motion.overrides]
+        for name in names:
+            motion = motion.with_override(name, None)
+        if names:
+            self.document.apply(motion, "Use the figure's rates for " + ", ".join(names))

@@ -1,0 +1,70 @@
+"""Start the studio: ``main(argv)`` opens a motion file (or the default demo) in a window."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from engine.demos import DEFAULT_DEMO, demo_names
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="emphasis-studio", description="Emphasis Studio")
+    parser.add_argument("file", nargs="?", type=Path, help="a motion file to open")
+    parser.add_argument("--demo", choices=demo_names(), help="open a bundled demo")
+    parser.add_argument("--frame", type=float, default=None, help="start at this frame")
+    parser.add_argument("--first-paint-exit", action="store_true",
+                        help="print the seconds until the window is painted, then exit (benchmark)")
+    return parser
+
+
+def configure_qt() -> None:
+    """Settings Qt needs before the QApplication exists (GL through EGL on X; the
+    viewport's GL 3.3 core surface; shared GL contexts for QOpenGLWidget in docks)."""
+    os.environ.setdefault("QT_XCB_GL_INTEGRATION", "xcb_egl")
+    from PySide6.QtCore import QCoreApplication, Qt
+    from PySide6.QtGui import QSurfaceFormat
+
+    from app.studio.viewport import gl_format
+
+    QSurfaceFormat.setDefaultFormat(gl_format())
+    QCoreApplication.setAttribute(Qt.ApplicationAttribute.AA_ShareOpenGLContexts)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Open the studio; returns the application's exit status (2 for bad arguments)."""
+    import time
+
+    started = time.perf_counter()
+    args = _parser().parse_args(sys.argv[1:] if argv is None else argv)
+    configure_qt()
+    from PySide6.QtCore import QTimer
+    from PySide6.QtWidgets import QApplication
+
+    from app.studio.main_window import MainWindow
+    from engine.demos import load_demo
+
+    app = QApplication.instance() or QApplication([sys.argv[0]])
+    app.setApplicationName("Emphasis Studio")
+    app.setOrganizationName("EmphasisStudio")
+    window = MainWindow(motion=load_demo(args.demo or DEFAULT_DEMO), name=args.demo or DEFAULT_DEMO)
+    if args.file is not None and not window.open_path(args.file):
+        return 2
+    if args.frame is not None:
+        window.playhead.set_frame(args.frame)
+    if args.first_paint_exit:
+        # Benchmark mode: the time from process start to the viewport's first finished paint.
+        def report(_seconds: float) -> None:
+            if window.viewport.paint_count == 1:
+                print(f"first-paint {time.perf_counter() - started:.4f}", flush=True)
+                QTimer.singleShot(0, lambda: app.exit(0))
+
+        window.viewport.painted.connect(report)
+    window.show()
+    return int(app.exec())
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,410 @@
+"""The studio's main window: docks, menus, file handling, undo/redo, status bar.
+
+Contract for plug-ins (notes/api_contract.md section 2): ``file_menu``,
+``import_menu``, ``export_menu``, ``document``, ``current_frame()``, ``camera()``,
+``frame_range()``; at startup ``app.studio.exports`` and ``app.studio.mocap_actions``
+get ``install(window)`` called when they import.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+from pathlib import Path
+
+from PySide6.QtCore import QByteArray, QSettings, Qt, QTimer
+from PySide6.QtGui import QAction, QCloseEvent, QKeySequence
+from PySide6.QtWidgets import (
+    QDockWidget,
+    QFileDialog,
+    QLabel,
+    QMainWindow,
+    QMessageBox,
+    QSplitter,
+    QWidget,
+)
+
+from app.render.camera import Camera
+from app.studio.curve_editor import CurveEditor
+from app.studio.document import Document
+from app.studio.emphasis_panel import EmphasisPanel
+from app.studio.size_plot import SizePlot
+from app.studio.skeleton_tree import SkeletonTree
+from app.studio.transport import Playhead, TransportBar
+from app.studio.viewport import Viewport
+from engine.curves import Channel
+from engine.demos import DEFAULT_DEMO, demo_names, demo_path, load_demo
+from engine.errors import EmphasisError
+from engine.io import READABLE, load_motion
+from engine.motion import Motion
+from engine.motion_json import save_motion_json
+from engine.settings import EmphasisSettings
+
+log = logging.getLogger(__name__)
+
+APP_NAME = "Emphasis Studio"
+PLUGIN_MODULES = ("app.studio.exports", "app.studio.mocap_actions")
+MAX_RECENT = 8
+#: Frames of a new document (one second at 24 fps).
+NEW_DOCUMENT_FRAMES = 24.0
+
+
+def default_settings() -> QSettings:
+    """The user's studio settings (dock layout, recent files)."""
+    return QSettings("EmphasisStudio", "studio")
+
+
+def new_motion_like(motion: Motion) -> Motion:
+    """A fresh motion on ``motion``'s skeleton: the same channels, each flat at 0 degrees
+    from frame 0 to :data:`NEW_DOCUMENT_FRAMES`, default settings."""
+    flat = Channel.make([0.0, NEW_DOCUMENT_FRAMES], [0.0, 0.0])
+    rotations = {key: flat for key in motion.rotations} or {(motion.skeleton.names[0], "x"): flat}
+    return Motion(motion.skeleton, rotations, motion.fps, EmphasisSettings())
+
+
+class MainWindow(QMainWindow):
+    """The studio window (see the module docstring)."""
+
+    def __init__(self, motion: Motion | None = None, path: Path | None = None, name: str | None = None,
+                 settings: QSettings | None = None, install_plugins: bool = True) -> None:
+        super().__init__()
+        self.setObjectName("main_window")
+        self.settings = settings if settings is not None else default_settings()
+        if motion is None:
+            motion, name = load_demo(DEFAULT_DEMO), DEFAULT_DEMO
+        self.document = Document(motion, path, name, self)
+        self.playhead = Playhead(self)
+        self.plugin_errors: dict[str, str] = {}
+
+        self.viewport = Viewport(self.document, self.playhead)
+        self.setCentralWidget(self.viewport)
+        self.curve_editor = CurveEditor(self.document, self.playhead)
+        self.size_plot = SizePlot(self.document, self.playhead)
+        self.size_plot.plot.setXLink(self.curve_editor.plot)
+        self.tree = SkeletonTree(self.document)
+        self.emphasis_panel = EmphasisPanel(self.document)
+
+        curves = QSplitter(Qt.Orientation.Vertical)
+        curves.setObjectName("curves_splitter")
+        curves.addWidget(self.curve_editor)
+        curves.addWidget(self.size_plot)
+        curves.setStretchFactor(0, 4)
+        curves.setStretchFactor(1, 1)
+        self.curves_splitter = curves
+        left = Qt.DockWidgetArea.LeftDockWidgetArea
+        self.tree_dock = self._dock("skeleton_dock", "Skeleton", self.tree, left)
+        self.panel_dock = self._dock("emphasis_dock", "Emphasis", self.emphasis_panel,
+                                     Qt.DockWidgetArea.LeftDockWidgetArea)
+        self.curves_dock = self._dock("curves_dock", "Curves", curves, Qt.DockWidgetArea.BottomDockWidgetArea)
+        self.transport = TransportBar(self.playhead, self)
+        self.addToolBar(Qt.ToolBarArea.BottomToolBarArea, self.transport)
+
+        self.status_label = QLabel()
+        self.statusBar().addPermanentWidget(self.status_label)
+        self._status_timer = QTimer(self)
+        self._status_timer.setInterval(500)
+        self._status_timer.timeout.connect(self._show_status)
+
+        self._build_menus()
+        self.document.path_changed.connect(self._show_title)
+        self.document.replaced.connect(self._on_replaced)
+        self.playhead.frame_changed.connect(lambda _f: self._show_status())
+        self.playhead.playing_changed.connect(self._on_playing)
+        self.curve_editor.message.connect(lambda text: self.statusBar().showMessage(text, 6000))
+        self.emphasis_panel.message.connect(lambda text: self.statusBar().showMessage(text, 6000))
+        self.viewport.gl_error.connect(lambda text: self.statusBar().showMessage(text))
+        self.resize(1500, 950)
+        self.resizeDocks([self.tree_dock, self.panel_dock], [330, 360], Qt.Orientation.Vertical)
+        self.resizeDocks([self.tree_dock], [330], Qt.Orientation.Horizontal)
+        self.resizeDocks([self.curves_dock], [420], Qt.Orientation.Vertical)
+        self._restore_layout()
+        self._on_replaced()
+        if install_plugins:
+            self.install_plugins()
+
+    # -- layout ------------------------------------------------------------------------
+    def _dock(self, object_name: str, title: str, widget: QWidget, area: Qt.DockWidgetArea) -> QDockWidget:
+        dock = QDockWidget(title, self)
+        dock.setObjectName(object_name)
+        dock.setWidget(widget)
+        self.addDockWidget(area, dock)
+        return dock
+
+    def _restore_layout(self) -> None:
+        geometry = self.settings.value("window/geometry")
+        state = self.settings.value("window/state")
+        if isinstance(geometry, QByteArray):
+            self.restoreGeometry(geometry)
+        if isinstance(state, QByteArray):
+            self.restoreState(state)
+        splitter = self.settings.value("window/curves_splitter")
+        if isinstance(splitter, QByteArray):
+            self.curves_splitter.restoreState(splitter)
+
+    def save_layout(self) -> None:
+        """Remember the dock layout and window geometry for the next start."""
+        self.settings.setValue("window/geometry", self.saveGeometry())
+        self.settings.setValue("window/state", self.saveState())
+        self.settings.setValue("window/curves_splitter", self.curves_splitter.saveState())
+        self.settings.sync()
+
+    # -- menus -------------------------------------------------------------------------
+    def _action(self, text: str, slot, shortcut: QKeySequence | str | None = None) -> QAction:  # type: ignore[no-untyped-def]
+        action = QAction(text, self)
+        action.triggered.connect(lambda _checked=False: slot())
+        if shortcut is not None:
+            action.setShortcut(QKeySequence(shortcut))
+        return action
+
+    def _build_menus(self) -> None:
+        bar = self.menuBar()
+        self.file_menu = bar.addMenu("&File")
+        self.file_menu.setObjectName("file_menu")
+        self.new_action = self._action("&New", self.new_document, QKeySequence.StandardKey.New)
+        self.open_action = self._action("&Open...", self.open_dialog, QKeySequence.StandardKey.Open)
+        self.file_menu.addAction(self.new_action)
+        self.file_menu.addAction(self.open_action)
+        self.recent_menu = self.file_menu.addMenu("Open &Recent")
+        self.demos_menu = self.file_menu.addMenu("&Demos")
+        for name in demo_names():
+            self.demos_menu.addAction(self._action(name, lambda name=name: self.open_demo(name)))
+        self.file_menu.addSeparator()
+        self.save_action = self._action("&Save", self.save, QKeySequence.StandardKey.Save)
+        self.save_as_action = self._action("Save &As...", self.save_as_dialog, QKeySequence("Ctrl+Shift+S"))
+        self.file_menu.addAction(self.save_action)
+        self.file_menu.addAction(self.save_as_action)
+        self.file_menu.addSeparator()
+        self.import_menu = self.file_menu.addMenu("&Import")
+        self.export_menu = self.file_menu.addMenu("&Export")
+        self.file_menu.addSeparator()
+        self.file_menu.addAction(self._action("&Quit", self.close, QKeySequence.StandardKey.Quit))
+        self._rebuild_recent_menu()
+
+        edit = bar.addMenu("&Edit")
+        self.undo_action = self.document.undo_stack.createUndoAction(self, "&Undo")
+        self.undo_action.setShortcuts([QKeySequence("Ctrl+Z")])
+        self.redo_action = self.document.undo_stack.createRedoAction(self, "&Redo")
+        self.redo_action.setShortcuts([QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")])
+        edit.addAction(self.undo_action)
+        edit.addAction(self.redo_action)
+        edit.addSeparator()
+        edit.addAction(self._action("Delete selected keys (Del in the curves)",
+                                    self.curve_editor.delete_selected))
+        edit.addAction(self._action("Frame all curves (F, Home in the curves)", self.curve_editor.frame_all))
+
+        view = bar.addMenu("&View")
+        self.overlay_action = QAction("&Overlay the original as a ghost", self)
+        self.overlay_action.setCheckable(True)
+        self.overlay_action.setShortcut(QKeySequence("Ctrl+G"))
+        self.overlay_action.toggled.connect(self.viewport.set_overlay)
+        view.addAction(self.overlay_action)
+        view.addAction(self._action("&Reset camera (R in the viewport)", self.viewport.reset_camera))
+        view.addSeparator()
+        for dock in (self.tree_dock, self.panel_dock, self.curves_dock):
+            view.addAction(dock.toggleViewAction())
+        view.addAction(self.transport.toggleViewAction())
+
+        help_menu = bar.addMenu("&Help")
+        help_menu.addAction(self._action("&Shortcuts", self.show_shortcuts,
+                                         QKeySequence.StandardKey.HelpContents))
+
+    def install_plugins(self) -> None:
+        """Call ``install(window)`` of the optional menu modules that import (contract section 2)."""
+        for module_name in PLUGIN_MODULES:
+            try:
+                module = importlib.import_module(module_name)
+            except ModuleNotFoundError as exc:
+                if exc.name == module_name:
+                    continue
+                self.plugin_errors[module_name] = str(exc)
+                log.warning("could not import %s: %s", module_name, exc)
+                continue
+            try:
+                module.install(self)
+            except Exception as exc:  # a broken plug-in must not keep the studio from opening
+                self.plugin_errors[module_name] = f"{type(exc).__name__}: {exc}"
+                log.warning("install(window) of %s failed: %s", module_name, exc)
+        if self.plugin_errors:
+            self.statusBar().showMessage(
+                "some menus are missing: " + "; ".join(f"{m}: {e}" for m, e in self.plugin_errors.items()))
+
+    # -- contract accessors -------------------------------------------------------------
+    def current_frame(self) -> float:
+        """The playhead's frame."""
+        return self.playhead.frame
+
+    def camera(self) -> Camera:
+        """The viewport's camera."""
+        return self.viewport.camera()
+
+    def frame_range(self) -> tuple[float, float]:
+        """First and last frame of the motion."""
+        return self.document.motion.frame_range()
+
+    # -- document life cycle ---------------------------------------------------------
+    def _on_replaced(self) -> None:
+        motion = self.document.motion
+        first, last = motion.frame_range()
+        self.playhead.pause()
+        self.playhead.set_range(first, last, motion.fps)
+        self.playhead.set_frame(first)
+        self.transport.sync_range()
+        self._show_title()
+        self._show_status()
+
+    def _show_title(self) -> None:
+        self.setWindowTitle(f"{self.document.display_name()}[*] — {APP_NAME}")
+        self.setWindowModified(self.document.is_modified())
+
+    def _on_playing(self, playing: bool) -> None:
+        if playing:
+            self._status_timer.start()
+        else:
+            self._status_timer.stop()
+        self._show_status()
+
+    def _show_status(self) -> None:
+        ph = self.playhead
+        fps = self.document.motion.fps
+        text = f"frame {ph.frame:g} / {ph.last:g}   time {ph.frame / fps:.3f} s   {fps:g} fps"
+        if ph.is_playing():
+            text += f"   playing at {ph.measured_rate():.1f} fps"
+        self.status_label.setText(text)
+
+    def show_error(self, title: str, text: str) -> None:
+        """Show an error dialog (tests replace this to record the message)."""
+        QMessageBox.critical(self, title, text)
+
+    def ask_save_changes(self) -> QMessageBox.StandardButton:
+        """Ask whether to save unsaved changes: Save, Discard or Cancel (tests replace this)."""
+        return QMessageBox.question(
+            self, APP_NAME, f"Save the changes to {self.document.display_name()}?",
+            QMessageBox.StandardButton.Save | QMessageBox.StandardButton.Discard
+            | QMessageBox.StandardButton.Cancel, QMessageBox.StandardButton.Save)
+
+    def maybe_save(self) -> bool:
+        """Before the document goes away: True to go on (saved or discarded), False to stay."""
+        if not self.document.is_modified():
+            return True
+        answer = self.ask_save_changes()
+        if answer == QMessageBox.StandardButton.Save:
+            return self.save()
+        return answer == QMessageBox.StandardButton.Discard
+
+    def new_document(self) -> None:
+        """A flat motion on the current skeleton (asks about unsaved changes first)."""
+        if self.maybe_save():
+            self.document.replace(new_motion_like(self.document.motion), None, None)
+
+    def open_dialog(self) -> None:
+        patterns = " ".join(f"*{ext}" for ext in READABLE)
+        start = str(self.document.path.parent) if self.document.path else ""
+        path, _ = QFileDialog.getOpenFileName(self, "Open motion", start,
+                                              f"Motions ({patterns});;All files (*)")
+        if path:
+            self.open_path(Path(path))
+
+    def open_path(self, path: Path) -> bool:
+        """Open ``path``; on failure show the error and leave the open document as it was."""
+        if not self.maybe_save():
+            return False
+        try:
+            motion = load_motion(path)
+        except (EmphasisError, OSError) as exc:
+            self.show_error("Cannot open motion", str(exc))
+            return False
+        self.document.replace(motion, Path(path).resolve(), None)
+        self.add_recent(Path(path).resolve())
+        return True
+
+    def open_demo(self, name: str) -> bool:
+        """Open bundled demo ``name`` as an untitled document (Save asks where)."""
+        if not self.maybe_save():
+            return False
+        try:
+            motion = load_demo(name)
+        except (EmphasisError, OSError, KeyError) as exc:
+            self.show_error("Cannot open demo", str(exc))
+            return False
+        self.document.replace(motion, None, name)
+        return True
+
+    def save(self) -> bool:
+        """Save to the document's file, or ask for one. Returns whether it was saved."""
+        path = self.document.path
+        if path is None or self._is_bundled(path) or path.suffix.lower() != ".json":
+            return self.save_as_dialog()
+        return self.save_to(path)
+
+    def save_as_dialog(self) -> bool:
+        start = self.document.path.with_suffix(".json") if self.document.path else Path(
+            f"{self.document.display_name()}.json")
+        path, _ = QFileDialog.getSaveFileName(self, "Save motion", str(start), "Motions (*.json)")
+        if not path:
+            return False
+        target = Path(path)
+        if target.suffix.lower() != ".json":
+            target = target.with_suffix(".json")
+        return self.save_to(target)
+
+    def save_to(self, path: Path) -> bool:
+        """Write the motion to ``path`` atomically (engine JSON). Returns whether it worked."""
+        try:
+            save_motion_json(self.document.motion, path, name=self.document.name)
+        except (EmphasisError, OSError) as exc:
+            self.show_error("Cannot save motion", f"{path}: {exc}")
+            return False
+        self.document.mark_saved(path.resolve())
+        self.add_recent(path.resolve())
+        self.statusBar().showMessage(f"saved {path}", 4000)
+        return True
+
+    @staticmethod
+    def _is_bundled(path: Path) -> bool:
+        try:
+            return any(path.resolve() == demo_path(n).resolve() for n in demo_names())
+        except KeyError:
+            return False
+
+    # -- recent files ------------------------------------------------------------------
+    def recent_files(self) -> list[str]:
+        value = self.settings.value("recent_files", [])
+        if isinstance(value, str):
+            value = [value]
+        return [str(v) for v in (value or [])]
+
+    def add_recent(self, path: Path) -> None:
+        files = [str(path)] + [f for f in self.recent_files() if f != str(path)]
+        self.settings.setValue("recent_files", files[:MAX_RECENT])
+        self._rebuild_recent_menu()
+
+    def _rebuild_recent_menu(self) -> None:
+        self.recent_menu.clear()
+        files = self.recent_files()
+        for i, name in enumerate(files):
+            action = self._action(f"&{i + 1} {name}", lambda name=name: self.open_path(Path(name)))
+            self.recent_menu.addAction(action)
+        self.recent_menu.setEnabled(bool(files))
+
+    # -- closing ------------------------------------------------------------------------
+    def closeEvent(self, event: QCloseEvent) -> None:  # noqa: N802 (Qt override)
+        if not self.maybe_save():
+            event.ignore()
+            return
+        self.playhead.pause()
+        self.save_layout()
+        event.accept()
+
+    def show_shortcuts(self) -> None:
+        QMessageBox.information(self, "Shortcuts", SHORTCUTS)
+
+
+SHORTCUTS = """\
+Space  play / pause           Left / Right  step one frame
+Home / End (viewport)  first / last frame
+Ctrl+Z  undo                  Ctrl+Shift+Z  redo
+Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
+  click / Shift-click / Shift-drag select; Del deletes; double-click inserts;
+  F or Home frames all; drag the yellow line to scrub.
+Viewport: drag orbits, Shift/middle-drag pans, wheel zooms,
+  R or double-click resets the camera, O or Ctrl+G overlays the ghost."""

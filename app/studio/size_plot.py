@@ -1,0 +1,102 @@
+"""The size plot under the curve editor: shape emphasis (equation 7) of the shown objects.
+
+Above the dashed line at 1 the object is stretched, below it squashed. Size keys
+carry a hover tooltip with equation 7 and its numbers (:mod:`engine.explain`).
+Its time axis is linked to the curve editor's, and it shows the same playhead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import QVBoxLayout, QWidget
+
+from app.studio.curve_editor import PLAYHEAD_PEN, sample_grid
+from app.studio.document import Document
+from app.studio.transport import Playhead
+from engine.explain import shape_key_explanation, size_samples
+
+#: Colours for objects' size curves, cycled in skeleton order of the shown objects.
+OBJECT_COLOURS = [(240, 170, 60), (190, 120, 240), (90, 210, 210), (240, 110, 170), (170, 210, 80),
+                  (250, 240, 120)]
+
+
+class SizePlot(QWidget):
+    """Size curves of the selected objects (all objects with shape emphasis when none is selected)."""
+
+    def __init__(self, document: Document, playhead: Playhead, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.document = document
+        self.playhead = playhead
+        self.plot = pg.PlotWidget(background=(24, 24, 28))
+        self.plot.setLabel("left", "size")
+        self.plot.showGrid(x=True, y=True, alpha=0.18)
+        self.plot.getPlotItem().setMenuEnabled(False)
+        self.plot.setMouseEnabled(x=True, y=False)
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.plot)
+        dashed = pg.mkPen(150, 150, 150, style=Qt.PenStyle.DashLine)
+        self.unit_line = pg.InfiniteLine(pos=1.0, angle=0, pen=dashed)
+        self.plot.addItem(self.unit_line)
+        self.stretch_label = pg.TextItem("stretch ↑", color=(170, 170, 170), anchor=(0, 1))
+        self.squash_label = pg.TextItem("squash ↓", color=(170, 170, 170), anchor=(0, 0))
+        for label in (self.stretch_label, self.squash_label):
+            self.plot.addItem(label, ignoreBounds=True)
+        self.playhead_line = pg.InfiniteLine(pos=playhead.frame, angle=90, movable=True, pen=PLAYHEAD_PEN)
+        self.playhead_line.sigPositionChanged.connect(self._scrub)
+        self.plot.addItem(self.playhead_line, ignoreBounds=True)
+        self.curves: dict[str, pg.PlotDataItem] = {}
+        self.key_marks: dict[str, pg.ScatterPlotItem] = {}
+        document.changed.connect(self.refresh)
+        document.selection_changed.connect(self.refresh)
+        playhead.frame_changed.connect(self._show_frame)
+        self.refresh()
+
+    def shown_objects(self) -> list[str]:
+        """Selected objects that have shape emphasis, or all of them when none is selected."""
+        shapes = self.document.result().shapes
+        names = [n for n in self.document.motion.skeleton.names if n in shapes]
+        if self.document.selected:
+            chosen = set(self.document.selected)
+            return [n for n in names if n in chosen]
+        return names
+
+    def refresh(self) -> None:
+        """Redraw the size curves from the document's emphasis result."""
+        result = self.document.result()
+        shown = self.shown_objects() if result.motion.skeleton.names else []
+        for name in list(self.curves):
+            if name not in shown:
+                self.plot.removeItem(self.curves.pop(name))
+                self.plot.removeItem(self.key_marks.pop(name))
+        grid = sample_grid(*self.document.motion.frame_range())
+        for i, name in enumerate(shown):
+            colour = OBJECT_COLOURS[i % len(OBJECT_COLOURS)]
+            if name not in self.curves:
+                self.curves[name] = pg.PlotDataItem(pen=pg.mkPen(colour, width=2), name=name)
+                self.key_marks[name] = pg.ScatterPlotItem(size=8, brush=pg.mkBrush(*colour), hoverable=True,
+                                                          tip=lambda x, y, data: str(data))
+                self.plot.addItem(self.curves[name])
+                self.plot.addItem(self.key_marks[name])
+            sizes = size_samples(result, name, grid)
+            self.curves[name].setData(grid, sizes)
+            keys = result.shapes[name].keys
+            key_times = np.array([k.time for k in keys])
+            self.key_marks[name].setData(
+                x=key_times, y=size_samples(result, name, key_times),
+                data=[shape_key_explanation(result, k) for k in keys] if len(keys) <= 200 else None)
+        lo, _hi = self.document.motion.frame_range()
+        self.stretch_label.setPos(lo, 1.0)
+        self.squash_label.setPos(lo, 1.0)
+
+    def _show_frame(self, frame: float) -> None:
+        self.playhead_line.blockSignals(True)
+        self.playhead_line.setValue(frame)
+        self.playhead_line.blockSignals(False)
+
+    def _scrub(self) -> None:
+        self.playhead.pause()
+        self.playhead.set_frame(round(float(self.playhead_line.value())))
+        self._show_frame(self.playhead.frame)

@@ -1,0 +1,105 @@
+"""The skeleton tree: the object hierarchy, which objects carry emphasis, which have their own rates.
+
+Selecting objects here chooses the curves the curve editor and size plot show
+and the objects a per-object emphasis override applies to.
+
+Marks in the "emphasis" column: A anticipation, T turn, R reaction (from the
+engine's sites), + stretch, - squash (from its size keys). The "rates" column says
+"own" for an object with a per-object override, with its rates as a tooltip.
+"""
+
+from __future__ import annotations
+
+from PySide6.QtGui import QFont
+from PySide6.QtWidgets import QAbstractItemView, QTreeWidget, QTreeWidgetItem, QWidget
+
+from app.studio.document import Document
+from engine.explain import number
+
+MARK_LETTERS = {"anticipation": "A", "turn": "T", "reaction": "R", "stretch": "+", "squash": "-"}
+
+
+class SkeletonTree(QTreeWidget):
+    """A QTreeWidget mirroring the document's skeleton; selection goes to the document."""
+
+    def __init__(self, document: Document, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.document = document
+        self.setColumnCount(3)
+        self.setHeaderLabels(["object", "emphasis", "rates"])
+        self.setSelectionMode(QAbstractItemView.SelectionMode.ExtendedSelection)
+        self.setUniformRowHeights(True)
+        self.items: dict[str, QTreeWidgetItem] = {}
+        self._syncing = False
+        self.itemSelectionChanged.connect(self._selection_to_document)
+        document.replaced.connect(self.rebuild)
+        document.changed.connect(self.refresh_marks)
+        document.selection_changed.connect(self._selection_from_document)
+        self.rebuild()
+
+    def rebuild(self) -> None:
+        """Recreate the tree for the document's skeleton."""
+        self._syncing = True
+        self.clear()
+        self.items.clear()
+        skeleton = self.document.motion.skeleton
+        for obj in skeleton.objects:
+            parent = self.items.get(obj.parent) if obj.parent is not None else None
+            item = QTreeWidgetItem(parent) if parent is not None else QTreeWidgetItem(self)
+            item.setText(0, obj.name)
+            self.items[obj.name] = item
+        self.expandAll()
+        self._syncing = False
+        self.refresh_marks()
+        self._selection_from_document()
+        for column in range(3):
+            self.resizeColumnToContents(column)
+
+    def marks(self) -> dict[str, str]:
+        """The emphasis marks of every object that carries emphasis (e.g. ``"ATR"``)."""
+        result = self.document.result()
+        kinds: dict[str, set[str]] = {}
+        for site in result.sites:
+            kinds.setdefault(site.object, set()).add(site.kind)
+        motion = self.document.motion
+        for name, shape in result.shapes.items():
+            if motion.settings_for(name).shape_rate <= 0.0:
+                continue
+            if any(k.size > 1.0 for k in shape.keys):
+                kinds.setdefault(name, set()).add("stretch")
+            if any(k.size < 1.0 for k in shape.keys):
+                kinds.setdefault(name, set()).add("squash")
+        return {name: "".join(MARK_LETTERS[k] for k in MARK_LETTERS if k in found)
+                for name, found in kinds.items()}
+
+    def refresh_marks(self) -> None:
+        """Update the emphasis and override columns from the current result."""
+        if self.document.in_gesture() and len(self.items) > 60:
+            return  # big rigs: marks catch up when the gesture ends
+        marks = self.marks()
+        motion = self.document.motion
+        for name, item in self.items.items():
+            mark = marks.get(name, "")
+            item.setText(1, mark)
+            item.setToolTip(1, ", ".join(k for k, letter in MARK_LETTERS.items() if letter in mark)
+                            or "no emphasis")
+            own = motion.overrides.get(name)
+            item.setText(2, "own" if own is not None else "")
+            item.setToolTip(2, (f"own rates: t_rate {number(own.t_rate)}, a_rate {number(own.a_rate)}, "
+                                f"shape {number(own.shape_rate)}") if own is not None else "figure's rates")
+            font = QFont(item.font(0))
+            font.setBold(own is not None)
+            item.setFont(0, font)
+
+    def _selection_to_document(self) -> None:
+        if self._syncing:
+            return
+        names = [item.text(0) for item in self.selectedItems()]
+        self.document.set_selection(names)
+
+    def _selection_from_document(self) -> None:
+        self._syncing = True
+        chosen = set(self.document.selected)
+        for name, item in self.items.items():
+            item.setSelected(name in chosen)
+        self._syncing = False

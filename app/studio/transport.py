@@ -1,0 +1,167 @@
+"""The playhead (current frame, shared by curve editor and viewport) and the transport bar."""
+
+from __future__ import annotations
+
+import math
+import time
+
+from PySide6.QtCore import QObject, Qt, QTimer, Signal
+from PySide6.QtGui import QAction, QKeySequence
+from PySide6.QtWidgets import QDoubleSpinBox, QLabel, QStyle, QToolBar, QWidget
+
+
+class Playhead(QObject):
+    """The current frame within ``[first, last]``, and playback at the motion's fps.
+
+    Playback follows the wall clock (frame = start + elapsed * fps), so a slow
+    repaint drops frames instead of slowing the motion down.
+    """
+
+    frame_changed = Signal(float)
+    playing_changed = Signal(bool)
+
+    def __init__(self, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self.frame = 0.0
+        self.first = 0.0
+        self.last = 0.0
+        self.fps = 24.0
+        self.loop = True
+        self._timer = QTimer(self)
+        self._timer.setInterval(10)
+        self._timer.setTimerType(Qt.TimerType.PreciseTimer)
+        self._timer.timeout.connect(self._tick)
+        self._play_start = 0.0
+        self._play_from = 0.0
+        self._shown: list[float] = []  # wall times of recent ticks, for the measured rate
+
+    def set_range(self, first: float, last: float, fps: float) -> None:
+        """Set the frame range and rate (a new motion); keeps the frame inside."""
+        self.first, self.last, self.fps = float(first), float(max(first, last)), float(fps)
+        self.set_frame(min(max(self.frame, self.first), self.last))
+
+    def set_frame(self, frame: float) -> None:
+        """Move to ``frame`` (clamped to the range)."""
+        frame = min(max(float(frame), self.first), self.last)
+        if frame != self.frame:
+            self.frame = frame
+            self.frame_changed.emit(frame)
+
+    def step(self, frames: int) -> None:
+        """Step by whole frames from the nearest whole frame (stops playback)."""
+        self.pause()
+        self.set_frame(round(self.frame) + frames)
+
+    def is_playing(self) -> bool:
+        return self._timer.isActive()
+
+    def play(self) -> None:
+        if self.is_playing():
+            return
+        if self.frame >= self.last and not self.loop:
+            self.set_frame(self.first)
+        self._play_start = time.perf_counter()
+        self._play_from = self.frame
+        self._shown.clear()
+        self._timer.start()
+        self.playing_changed.emit(True)
+
+    def pause(self) -> None:
+        if self.is_playing():
+            self._timer.stop()
+            self.playing_changed.emit(False)
+
+    def toggle(self) -> None:
+        self.pause() if self.is_playing() else self.play()
+
+    def measured_rate(self) -> float:
+        """Frames shown per second over the last second of playback (0 when not playing)."""
+        if not self.is_playing() or len(self._shown) < 2:
+            return 0.0
+        span = self._shown[-1] - self._shown[0]
+        return (len(self._shown) - 1) / span if span > 0 else 0.0
+
+    def _tick(self) -> None:
+        now = time.perf_counter()
+        frame = self._play_from + (now - self._play_start) * self.fps
+        length = self.last - self.first
+        if frame > self.last:
+            if self.loop and length > 0:
+                frame = self.first + math.fmod(frame - self.first, length + 1.0)
+                if frame > self.last:
+                    frame = self.first
+                self._play_start, self._play_from = now, frame
+            else:
+                self.set_frame(self.last)
+                self.pause()
+                return
+        self._shown.append(now)
+        while self._shown and now - self._shown[0] > 1.0:
+            self._shown.pop(0)
+        # Show whole frames, as the motion's fps defines them.
+        self.set_frame(math.floor(frame + 1e-9))
+
+
+class TransportBar(QToolBar):
+    """Play/pause, loop, step and first/last buttons, and the frame box."""
+
+    def __init__(self, playhead: Playhead, parent: QWidget | None = None) -> None:
+        super().__init__("Transport", parent)
+        self.setObjectName("transport")
+        self.playhead = playhead
+        style = self.style()
+        self.first_action = QAction(style.standardIcon(QStyle.StandardPixmap.SP_MediaSkipBackward),
+                                    "First frame", self)
+        self.first_action.triggered.connect(lambda: (playhead.pause(), playhead.set_frame(playhead.first)))
+        self.back_action = QAction(style.standardIcon(QStyle.StandardPixmap.SP_MediaSeekBackward),
+                                   "Step back (Left)", self)
+        self.back_action.setShortcut(QKeySequence(Qt.Key.Key_Left))
+        self.back_action.triggered.connect(lambda: playhead.step(-1))
+        self.play_action = QAction(style.standardIcon(QStyle.StandardPixmap.SP_MediaPlay),
+                                   "Play / pause (Space)", self)
+        self.play_action.setShortcut(QKeySequence(Qt.Key.Key_Space))
+        self.play_action.setCheckable(True)
+        self.play_action.triggered.connect(lambda _checked: playhead.toggle())
+        self.forward_action = QAction(style.standardIcon(QStyle.StandardPixmap.SP_MediaSeekForward),
+                                      "Step forward (Right)", self)
+        self.forward_action.setShortcut(QKeySequence(Qt.Key.Key_Right))
+        self.forward_action.triggered.connect(lambda: playhead.step(1))
+        self.last_action = QAction(style.standardIcon(QStyle.StandardPixmap.SP_MediaSkipForward),
+                                   "Last frame", self)
+        self.last_action.triggered.connect(lambda: (playhead.pause(), playhead.set_frame(playhead.last)))
+        self.loop_action = QAction("Loop", self)
+        self.loop_action.setCheckable(True)
+        self.loop_action.setChecked(playhead.loop)
+        self.loop_action.toggled.connect(lambda on: setattr(playhead, "loop", on))
+        for action in (self.first_action, self.back_action, self.play_action, self.forward_action,
+                       self.last_action, self.loop_action):
+            # Window-wide shortcuts, so Space and the arrows work whichever panel has focus.
+            action.setShortcutContext(Qt.ShortcutContext.WindowShortcut)
+            self.addAction(action)
+        self.addSeparator()
+        self.addWidget(QLabel(" frame "))
+        self.frame_box = QDoubleSpinBox()
+        self.frame_box.setDecimals(0)
+        self.frame_box.setKeyboardTracking(False)
+        self.frame_box.setToolTip("Current frame")
+        self.frame_box.valueChanged.connect(playhead.set_frame)
+        self.addWidget(self.frame_box)
+        playhead.frame_changed.connect(self._show_frame)
+        playhead.playing_changed.connect(self._show_playing)
+
+    def sync_range(self) -> None:
+        """Update the frame box limits after the playhead's range changed."""
+        self.frame_box.blockSignals(True)
+        self.frame_box.setRange(self.playhead.first, self.playhead.last)
+        self.frame_box.setValue(self.playhead.frame)
+        self.frame_box.blockSignals(False)
+
+    def _show_frame(self, frame: float) -> None:
+        self.frame_box.blockSignals(True)
+        self.frame_box.setValue(frame)
+        self.frame_box.blockSignals(False)
+
+    def _show_playing(self, playing: bool) -> None:
+        icon = QStyle.StandardPixmap.SP_MediaPause if playing else QStyle.StandardPixmap.SP_MediaPlay
+        self.play_action.setIcon(self.style().standardIcon(icon))
+        self.play_action.setChecked(playing)

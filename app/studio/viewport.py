@@ -1,0 +1,236 @@
+"""The 3D viewport: the shared renderer (app.render) in a QOpenGLWidget.
+
+Left half the unemphasised figure, right half the emphasised one, both seen by
+the same orbit camera (or one panel with the original as a ghost, "overlay").
+The picture is drawn by :class:`app.render.figure_renderer.FigureRenderer`, the
+same code the command line uses headless, so the studio and ``emphasis render``
+draw the same picture.
+
+Mouse: left-drag orbits, middle-drag or Shift+left-drag pans, wheel or
+right-drag zooms, double-click or R resets the camera. Keys: Home / End go to the
+first / last frame, O toggles the overlay.
+"""
+
+from __future__ import annotations
+
+import math
+
+import moderngl
+from PySide6.QtCore import QPointF, Qt, Signal
+from PySide6.QtGui import QKeyEvent, QMouseEvent, QSurfaceFormat, QWheelEvent
+from PySide6.QtOpenGLWidgets import QOpenGLWidget
+from PySide6.QtWidgets import QWidget
+
+from app.render.camera import Camera
+from app.render.figure_renderer import FigureRenderer
+from app.render.headless import frame_label
+from app.render.poses import framing_frames, poses_at
+from app.studio.document import Document
+from app.studio.transport import Playhead
+
+#: Degrees of orbit per pixel of mouse movement.
+ORBIT_DEGREES_PER_PIXEL = 0.4
+#: Zoom factor per wheel notch (120 units).
+ZOOM_PER_NOTCH = 1.15
+
+
+def gl_format() -> QSurfaceFormat:
+    """The GL surface the renderer needs: OpenGL 3.3 core, depth buffer."""
+    fmt = QSurfaceFormat()
+    fmt.setVersion(3, 3)
+    fmt.setProfile(QSurfaceFormat.OpenGLContextProfile.CoreProfile)
+    fmt.setDepthBufferSize(24)
+    return fmt
+
+
+class Viewport(QOpenGLWidget):
+    """Both figures at the playhead's frame; see the module docstring for the controls."""
+
+    #: Emitted after every repaint, with the time paintGL took (seconds), for the status bar/bench.
+    painted = Signal(float)
+    #: A GL problem the user should see (the widget then stays blank).
+    gl_error = Signal(str)
+
+    def __init__(self, document: Document, playhead: Playhead, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setFormat(gl_format())
+        self.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
+        self.setMinimumSize(200, 120)
+        self.document = document
+        self.playhead = playhead
+        self.overlay = False
+        self.ctx: moderngl.Context | None = None
+        self.renderer: FigureRenderer | None = None
+        self._camera: Camera | None = None
+        self._camera_is_default = True
+        self._skeleton_dirty = True
+        self._bounds_points = None
+        self._last_mouse: QPointF | None = None
+        self.paint_count = 0
+        self.error: str | None = None
+        document.changed.connect(self.update)
+        document.replaced.connect(self._on_replaced)
+        playhead.frame_changed.connect(lambda _f: self.update())
+
+    # -- camera -------------------------------------------------------------------------
+    def camera(self) -> Camera:
+        """The current camera (the framing of the whole motion until the user moves it)."""
+        if self._camera is None:
+            self._camera = self.default_camera()
+            self._camera_is_default = True
+        return self._camera
+
+    def set_camera(self, camera: Camera) -> None:
+        """Use ``camera`` (the user moved it: it stays until reset or a new document)."""
+        self._camera = camera
+        self._camera_is_default = False
+        self.update()
+
+    def default_camera(self) -> Camera:
+        """The camera that frames both figures over the whole motion at this widget's aspect."""
+        points = self._motion_points()
+        return Camera.framing(points, aspect=self._panel_aspect())
+
+    def reset_camera(self) -> None:
+        """Back to the framing of the whole motion."""
+        self._camera = None
+        self._camera_is_default = True
+        self.update()
+
+    def resizeGL(self, width: int, height: int) -> None:  # noqa: N802 (Qt override)
+        if self._camera_is_default:
+            self._camera = None  # the framing depends on the panel's aspect
+
+    def set_overlay(self, overlay: bool) -> None:
+        """Draw one panel with the original as a ghost (True) or the two halves (False)."""
+        if overlay != self.overlay:
+            self.overlay = overlay
+            if self._camera_is_default:
+                self._camera = None  # re-frame for the new panel shape
+            self.update()
+
+    def _panel_aspect(self) -> float:
+        w, h = max(self.width(), 2), max(self.height(), 1)
+        return (w if self.overlay else w / 2.0) / h
+
+    def _motion_points(self):  # type: ignore[no-untyped-def]
+        if self._bounds_points is None:
+            result = self.document.result()
+            left, right = poses_at(result, framing_frames(result))
+            if self.renderer is not None and self.renderer.skeleton is result.motion.skeleton:
+                self._bounds_points = self.renderer.bounds_points(left, right)
+            else:
+                from app.render.poses import motion_points
+
+                return motion_points(result)
+        return self._bounds_points
+
+    def _on_replaced(self) -> None:
+        self._skeleton_dirty = True
+        self._bounds_points = None
+        self._camera = None
+        self._camera_is_default = True
+        self.update()
+
+    # -- GL -----------------------------------------------------------------------------
+    def initializeGL(self) -> None:  # noqa: N802 (Qt override)
+        try:
+            self.ctx = moderngl.create_context()
+            self.renderer = FigureRenderer(self.ctx)
+        except Exception as exc:  # GL drivers fail in many ways; show it instead of crashing
+            self.error = f"OpenGL is not available for the viewport: {exc}"
+            self.ctx = None
+            self.renderer = None
+            self.gl_error.emit(self.error)
+            return
+        self._skeleton_dirty = True
+        context = self.context()
+        if context is not None:
+            context.aboutToBeDestroyed.connect(self._release_gl)
+
+    def _release_gl(self) -> None:
+        self.makeCurrent()
+        if self.renderer is not None:
+            self.renderer.release()
+        self.renderer = None
+        self.ctx = None
+        self.doneCurrent()
+
+    def paintGL(self) -> None:  # noqa: N802 (Qt override)
+        import time
+
+        start = time.perf_counter()
+        if self.renderer is None or self.ctx is None:
+            return
+        result = self.document.result()
+        if self._skeleton_dirty or self.renderer.skeleton is not result.motion.skeleton:
+            self.renderer.set_skeleton(result.motion.skeleton)
+            self._bounds_points = None
+            self.renderer.set_motion_bounds(self._motion_points())
+            self._skeleton_dirty = False
+        ratio = self.devicePixelRatioF()
+        width, height = max(2, round(self.width() * ratio)), max(1, round(self.height() * ratio))
+        frame = self.playhead.frame
+        left, right = poses_at(result, [frame])
+        fbo = self.ctx.detect_framebuffer(self.defaultFramebufferObject())
+        self.renderer.render(fbo, width, height, left, right, self.camera(), frame_label(frame), self.overlay)
+        self.paint_count += 1
+        self.painted.emit(time.perf_counter() - start)
+
+    # -- input --------------------------------------------------------------------------
+    def mousePressEvent(self, event: QMouseEvent) -> None:  # noqa: N802 (Qt override)
+        self._last_mouse = event.position()
+        self.setFocus()
+        event.accept()
+
+    def mouseMoveEvent(self, event: QMouseEvent) -> None:  # noqa: N802 (Qt override)
+        if self._last_mouse is None:
+            return
+        pos = event.position()
+        dx, dy = pos.x() - self._last_mouse.x(), pos.y() - self._last_mouse.y()
+        self._last_mouse = pos
+        buttons = event.buttons()
+        shift = bool(event.modifiers() & Qt.KeyboardModifier.ShiftModifier)
+        camera = self.camera()
+        if buttons & Qt.MouseButton.MiddleButton or (buttons & Qt.MouseButton.LeftButton and shift):
+            height = max(self.height(), 1)
+            camera = camera.panned(-dx / height, dy / height)
+        elif buttons & Qt.MouseButton.LeftButton:
+            camera = camera.orbited(-dx * ORBIT_DEGREES_PER_PIXEL, dy * ORBIT_DEGREES_PER_PIXEL)
+        elif buttons & Qt.MouseButton.RightButton:
+            camera = camera.zoomed(math.exp(-dy * 0.01))
+        else:
+            return
+        self.set_camera(camera)
+        event.accept()
+
+    def mouseReleaseEvent(self, event: QMouseEvent) -> None:  # noqa: N802 (Qt override)
+        self._last_mouse = None
+        event.accept()
+
+    def mouseDoubleClickEvent(self, event: QMouseEvent) -> None:  # noqa: N802 (Qt override)
+        self.reset_camera()
+        event.accept()
+
+    def wheelEvent(self, event: QWheelEvent) -> None:  # noqa: N802 (Qt override)
+        notches = event.angleDelta().y() / 120.0
+        if notches:
+            self.set_camera(self.camera().zoomed(ZOOM_PER_NOTCH ** notches))
+        event.accept()
+
+    def keyPressEvent(self, event: QKeyEvent) -> None:  # noqa: N802 (Qt override)
+        key = event.key()
+        if key == Qt.Key.Key_Home:
+            self.playhead.pause()
+            self.playhead.set_frame(self.playhead.first)
+        elif key == Qt.Key.Key_End:
+            self.playhead.pause()
+            self.playhead.set_frame(self.playhead.last)
+        elif key == Qt.Key.Key_R:
+            self.reset_camera()
+        elif key == Qt.Key.Key_O:
+            self.set_overlay(not self.overlay)
+        else:
+            super().keyPressEvent(event)
+            return
+        event.accept()

@@ -1,0 +1,588 @@
+"""Draw the unemphasised and the emphasised figure side by side (or overlaid) with moderngl.
+
+One :class:`FigureRenderer` serves the studio's viewport (a ``QOpenGLWidget``'s
+framebuffer) and the command line (a standalone EGL context), so both show the
+same picture.
+
+How a frame is drawn
+--------------------
+Each panel (left: unemphasised, right: emphasised) is rendered into the same
+offscreen panel framebuffer at the origin (multisampled when the context allows),
+resolved to a texture, and copied texel for texel into its half of the target.
+Drawing both halves at the same window position makes them bit-identical wherever
+no emphasis acts; rasterising them at different viewport offsets would not (the
+viewport offset changes float rounding at triangle edges). Then the frame label
+is drawn in the target's top-left corner from a Pillow text texture.
+
+Per panel: an opaque planar shadow, the floor grid (lines that fade out) and one
+instanced draw call for all the boxes. Geometry (the unit cube, the grid) is
+uploaded once; per frame only the instance matrices (64 bytes per object) change.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+import numpy.typing as npt
+
+from app.render.camera import Camera
+from app.render.gl_blit import raw_blitter
+from app.render.shaders import load_program
+from app.render.text import text_image
+from engine.skeleton import Pose, Skeleton, forward_kinematics
+
+FloatArray = npt.NDArray[np.float64]
+Rgb = tuple[float, float, float]
+
+#: Multisample count used when the context supports it (0 or 1 would turn MSAA off).
+DEFAULT_SAMPLES = 4
+#: Segments at most this long are not drawn (objects with no geometry, e.g. BVH end sites).
+MIN_SEGMENT_LENGTH = 1e-9
+_LABEL_CACHE_SIZE = 128
+
+
+@dataclass(frozen=True)
+class Style:
+    """Colours (linear 0..1 RGB) of a calm, light, textbook-like figure."""
+
+    background: Rgb = (0.965, 0.957, 0.937)
+    grid: Rgb = (0.55, 0.56, 0.58)
+    grid_alpha: float = 0.45
+    shadow: Rgb = (0.855, 0.848, 0.83)
+    border: Rgb = (0.80, 0.80, 0.79)
+    label: tuple[int, int, int] = (40, 42, 48)
+    center: Rgb = (0.47, 0.60, 0.76)  # torso, head: muted blue
+    left: Rgb = (0.86, 0.56, 0.42)  # the figure's left limbs: terracotta
+    right: Rgb = (0.50, 0.70, 0.56)  # the figure's right limbs: sage
+    ghost_tint: Rgb = (0.62, 0.64, 0.68)
+    ghost_alpha: float = 0.38
+    #: Towards the key light (world space): above, in front, to the figure's left.
+    light: Rgb = (0.45, 0.75, 0.85)
+    fill: Rgb = (-0.8, 0.25, 0.35)
+    #: Towards the light that casts the floor shadow: nearly overhead, so shadows stay short.
+    shadow_light: Rgb = (0.22, 1.0, 0.3)
+
+
+def _unit(v: Rgb) -> FloatArray:
+    a = np.asarray(v, dtype=np.float64)
+    return a / np.linalg.norm(a)
+
+
+@dataclass(frozen=True, eq=False)
+class BoxGeometry:
+    """The drawable objects of a skeleton: their indices, box frames and colours.
+
+    ``basis`` ``(K, 3, 3)`` has as columns the box's width, length and depth axes in
+    the object's frame, scaled by the segment's width, length and depth; a unit cube
+    (x, z in [-0.5, 0.5], y in [0, 1]) mapped by it is the object's box.
+    """
+
+    indices: npt.NDArray[np.intp]
+    basis: FloatArray
+    colors: npt.NDArray[np.float32]
+
+    @property
+    def count(self) -> int:
+        return int(self.indices.size)
+
+
+def box_geometry(skeleton: Skeleton, style: Style = Style()) -> BoxGeometry:
+    """Box frames and colours of every object whose segment has a length.
+
+    Colours follow the side of the body in the rest pose (torso, the figure's left
+    (+x), its right), a little lighter and darker in turn down each chain so that
+    neighbouring boxes stay apart.
+    """
+    idx = [i for i, o in enumerate(skeleton.objects) if o.segment.length > MIN_SEGMENT_LENGTH]
+    indices = np.asarray(idx, dtype=np.intp)
+    basis = np.zeros((indices.size, 3, 3))
+    for k, i in enumerate(idx):
+        seg = skeleton.objects[i].segment
+        b = np.asarray(seg.bone_axis, dtype=np.float64)
+        b = b / np.linalg.norm(b)
+        # Width along the object's x axis made orthogonal to the bone (z if the bone is x).
+        ref = np.array([1.0, 0.0, 0.0]) if abs(b[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
+        w = ref - b * (ref @ b)
+        w = w / np.linalg.norm(w)
+        d = np.cross(w, b)  # (w, b, d) right-handed like (x, y, z)
+        basis[k] = np.column_stack([w * seg.width, b * seg.length, d * seg.depth])
+    rest = forward_kinematics(skeleton, np.zeros((1, len(skeleton), 3)))
+    mid = (rest.joint[0] + rest.far_end[0]) / 2.0
+    lo = np.minimum(rest.joint[0].min(axis=0), rest.far_end[0].min(axis=0))
+    hi = np.maximum(rest.joint[0].max(axis=0), rest.far_end[0].max(axis=0))
+    threshold = 0.02 * max(float(np.max(hi - lo)), 1e-9)
+    root_x = float(rest.joint[0, 0, 0])
+    depth = np.zeros(len(skeleton), dtype=int)
+    for i, p in enumerate(skeleton.parent_index):
+        depth[i] = 0 if p < 0 else depth[p] + 1
+    colors = np.zeros((indices.size, 3), dtype=np.float32)
+    for k, i in enumerate(idx):
+        side = mid[i, 0] - root_x
+        base = style.left if side > threshold else style.right if side < -threshold else style.center
+        shade = 1.0 if depth[i] % 2 == 0 else 0.86
+        colors[k] = np.clip(np.asarray(base) * shade, 0.0, 1.0)
+    return BoxGeometry(indices, basis, colors)
+
+
+def instance_matrices(geometry: BoxGeometry, pose: Pose) -> FloatArray:
+    """``(F, K, 4, 4)`` world matrices of every drawable box at every frame of ``pose``:
+    the box frame turned by the object's world rotation, scaled by its size about its joint."""
+    rot = pose.rotation[:, geometry.indices]
+    size = pose.size[:, geometry.indices]
+    out = np.zeros((*rot.shape[:2], 4, 4))
+    out[..., :3, :3] = rot @ geometry.basis * size[..., None, None]
+    out[..., :3, 3] = pose.joint[:, geometry.indices]
+    out[..., 3, 3] = 1.0
+    return out
+
+
+_CUBE_CORNERS = np.array(
+    [[x, y, z, 1.0] for x in (-0.5, 0.5) for y in (0.0, 1.0) for z in (-0.5, 0.5)]
+)
+
+
+def box_corners(geometry: BoxGeometry, pose: Pose) -> FloatArray:
+    """``(F * K * 8, 3)`` world corners of every box at every frame of ``pose``."""
+    m = instance_matrices(geometry, pose)
+    return np.einsum("fkij,cj->fkci", m, _CUBE_CORNERS)[..., :3].reshape(-1, 3)
+
+
+def _nice_step(value: float) -> float:
+    """1, 2 or 5 times a power of ten, the nearest at or below ``value``."""
+    if not value > 0.0:
+        return 1.0
+    power = 10.0 ** math.floor(math.log10(value))
+    for m in (5.0, 2.0, 1.0):
+        if m * power <= value:
+            return m * power
+    return power
+
+
+def _cube() -> npt.NDArray[np.float32]:
+    """36 vertices (position, normal) of the unit box, counter-clockwise from outside."""
+    faces = []
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            n = np.zeros(3)
+            n[axis] = sign
+            u = np.zeros(3)
+            v = np.zeros(3)
+            u[(axis + 1) % 3] = 1.0
+            v[(axis + 2) % 3] = 1.0
+            if sign < 0:
+                u, v = v, u
+            center = n * 0.5
+            quad = [center - u / 2 - v / 2, center + u / 2 - v / 2, center + u / 2 + v / 2,
+                    center - u / 2 + v / 2]
+            for corner in (0, 1, 2, 0, 2, 3):
+                p = quad[corner] + np.array([0.0, 0.5, 0.0])  # y in [0, 1]
+                faces.append([*p, *n])
+    return np.asarray(faces, dtype=np.float32)
+
+
+def _single_frame(pose: Pose, which: str) -> None:
+    if pose.joint.shape[0] != 1:
+        raise ValueError(f"the {which} pose must hold exactly one frame, got {pose.joint.shape[0]}")
+
+
+class _Panel:
+    """The offscreen panel framebuffer (multisampled), its resolve texture, and the cached
+    background (clear colour, floor grid, frame) it starts every frame from."""
+
+    def __init__(self, ctx: moderngl.Context, width: int, height: int, samples: int) -> None:
+        self.size = (width, height)
+        self.samples = samples
+        self.texture = ctx.texture((width, height), 4)
+        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.resolved = ctx.framebuffer(color_attachments=[self.texture])
+        self._owned: list[moderngl.Renderbuffer | moderngl.Framebuffer] = []
+        self.draw = self._framebuffer(ctx, self.texture if samples <= 1 else None)
+        self.background = self._framebuffer(ctx, None)
+        #: What the background was drawn for (camera, floor...); None: not drawn yet.
+        self.background_key: object = None
+
+    def _framebuffer(self, ctx: moderngl.Context, texture: moderngl.Texture | None) -> moderngl.Framebuffer:
+        color: moderngl.Texture | moderngl.Renderbuffer
+        if texture is not None:
+            color = texture
+        else:
+            color = ctx.renderbuffer(self.size, 4, samples=self.samples if self.samples > 1 else 0)
+            self._owned.append(color)
+        depth = ctx.depth_renderbuffer(self.size, samples=self.samples if self.samples > 1 else 0)
+        fbo = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+        self._owned += [depth, fbo]
+        return fbo
+
+    def release(self) -> None:
+        for obj in reversed(self._owned):
+            obj.release()
+        self.resolved.release()
+        self.texture.release()
+
+
+class FigureRenderer:
+    """Draws one row: the unemphasised figure (left half) and the emphasised one (right half).
+
+    The caller owns ``ctx`` and keeps it current while calling any method; call
+    :meth:`set_skeleton` (or :meth:`set_motion_bounds` after it, for a floor that fits
+    the whole motion) before :meth:`render`. ``samples`` is the MSAA sample count
+    wanted for the panels (capped by the context; 0 turns it off).
+    """
+
+    def __init__(self, ctx: moderngl.Context, samples: int = DEFAULT_SAMPLES, style: Style = Style()) -> None:
+        self.ctx = ctx
+        self.style = style
+        self.samples = min(samples, int(ctx.max_samples)) if samples > 1 else 0
+        self._box = load_program(ctx, "box")
+        self._grid = load_program(ctx, "grid")
+        self._flat = load_program(ctx, "flat")
+        self._blit = load_program(ctx, "blit")
+        self._cube = ctx.buffer(_cube().tobytes())
+        self._unit_square = ctx.buffer(np.array([0, 0, 1, 0, 0, 1, 1, 1], dtype="f4").tobytes())
+        self._blit_vao = ctx.vertex_array(self._blit, [(self._unit_square, "2f", "in_position")])
+        self._border = ctx.buffer(reserve=4 * 2 * 4)
+        self._border_vao = ctx.vertex_array(self._flat, [(self._border, "2f", "in_position")])
+        self._border_size: tuple[int, int] | None = None
+        self._grid_buffer: moderngl.Buffer | None = None
+        self._grid_vao: moderngl.VertexArray | None = None
+        self._grid_vertices = 0
+        self._instances: list[moderngl.Buffer] = []
+        self._colors: moderngl.Buffer | None = None
+        self._box_vaos: list[moderngl.VertexArray] = []
+        self._panel: _Panel | None = None
+        self._labels: OrderedDict[tuple[str, int], tuple[moderngl.Texture, int, int]] = OrderedDict()
+        self.geometry: BoxGeometry | None = None
+        self.skeleton: Skeleton | None = None
+        self.floor = 0.0
+        self.grid_spacing = 0.25
+        self.grid_radius = 3.0
+        self._grid_center_xz = (0.0, 0.0)
+        light = _unit(style.light)
+        self._box["light_direction"].value = tuple(light)
+        self._box["fill_direction"].value = tuple(_unit(style.fill))
+        self._box["shadow_color"].value = (*style.shadow, 1.0)
+        self._grid["line_color"].value = (*style.grid, style.grid_alpha)
+        self._flat["color"].value = (*style.border, 1.0)
+        self._blit["image"].value = 0
+        self._raw_blit = raw_blitter()
+
+    # -- scene -------------------------------------------------------------------------
+
+    def set_skeleton(self, skeleton: Skeleton) -> None:
+        """Use ``skeleton``'s boxes from now on; the floor goes under its rest pose.
+
+        Call :meth:`set_motion_bounds` afterwards when a motion moves the figure
+        below its rest pose (BVH captures whose root height comes from translations).
+        """
+        self.skeleton = skeleton
+        self.geometry = box_geometry(skeleton, self.style)
+        for vao in self._box_vaos:
+            vao.release()
+        for buf in self._instances:
+            buf.release()
+        if self._colors is not None:
+            self._colors.release()
+        self._box_vaos, self._instances, self._colors = [], [], None
+        if self.geometry.count:
+            k = self.geometry.count
+            self._colors = self.ctx.buffer(self.geometry.colors.tobytes())
+            self._instances = [self.ctx.buffer(reserve=k * 64) for _ in range(2)]
+            self._box_vaos = [
+                self.ctx.vertex_array(self._box, [
+                    (self._cube, "3f 3f", "in_position", "in_normal"),
+                    (inst, "16f/i", "in_model"),
+                    (self._colors, "3f/i", "in_color"),
+                ])
+                for inst in self._instances
+            ]
+        rest = forward_kinematics(skeleton, np.zeros((1, len(skeleton), 3)))
+        self.set_motion_bounds(self._corners(rest))
+
+    def _corners(self, pose: Pose) -> FloatArray:
+        assert self.geometry is not None
+        if self.geometry.count == 0:
+            return np.concatenate([pose.joint.reshape(-1, 3), pose.far_end.reshape(-1, 3)])
+        return box_corners(self.geometry, pose)
+
+    def bounds_points(self, *poses: Pose) -> FloatArray:
+        """Every box corner of ``poses`` (any number of frames each), for
+        :meth:`set_motion_bounds` and :meth:`Camera.framing`."""
+        return np.concatenate([self._corners(p) for p in poses])
+
+    def set_motion_bounds(self, points: npt.ArrayLike) -> None:
+        """Put the floor under the lowest of ``points`` ``(M, 3)`` and size the grid to them."""
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        if pts.size == 0:
+            return
+        extent = float(np.max(pts.max(axis=0) - pts.min(axis=0)))
+        self.floor = float(pts[:, 1].min())
+        self.grid_spacing = _nice_step(max(extent, 1e-6) / 6.0)
+        self.grid_radius = max(extent, 1e-6) * 1.4
+        n = int(math.ceil(self.grid_radius / self.grid_spacing))
+        ticks = np.arange(-n, n + 1, dtype=np.float64) * self.grid_spacing
+        lim = n * self.grid_spacing
+        lines = []
+        for t in ticks:
+            lines += [[t, -lim], [t, lim], [-lim, t], [lim, t]]
+        data = np.asarray(lines, dtype=np.float32)
+        if self._grid_vao is not None:
+            self._grid_vao.release()
+        if self._grid_buffer is not None:
+            self._grid_buffer.release()
+        self._grid_buffer = self.ctx.buffer(data.tobytes())
+        self._grid_vao = self.ctx.vertex_array(self._grid, [(self._grid_buffer, "2f", "in_position")])
+        self._grid_vertices = len(lines)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        self._grid_center_xz = (float(lo[0] + hi[0]) / 2.0, float(lo[2] + hi[2]) / 2.0)
+
+    # -- layout ------------------------------------------------------------------------
+
+    @staticmethod
+    def panel_rects(width: int, height: int, overlay: bool = False) -> list[tuple[int, int, int, int]]:
+        """The panels' ``(x, y, w, h)`` in the target, y from the bottom (GL convention).
+
+        Side by side each half is ``width // 2`` wide, the right one flush with the right
+        edge (an odd width leaves the middle column as background)."""
+        if overlay:
+            return [(0, 0, width, height)]
+        half = width // 2
+        return [(0, 0, half, height), (width - half, 0, half, height)]
+
+    @staticmethod
+    def label_pixel_size(height: int) -> int:
+        """The label's font size in pixels for a row ``height`` pixels tall."""
+        return max(10, round(height * 0.075))
+
+    @staticmethod
+    def label_margin(height: int) -> int:
+        """Distance in pixels of the label from the row's top and left edges."""
+        return max(3, round(height * 0.03))
+
+    def label_rect(self, width: int, height: int, label: str) -> tuple[int, int, int, int]:
+        """Where :meth:`render` draws ``label``: ``(x, y, w, h)`` in pixels, y from the TOP
+        (image convention), so callers can mask it when comparing the halves."""
+        del width
+        _, w, h = self._label_texture(label, self.label_pixel_size(height))
+        m = self.label_margin(height)
+        return (m, m, w, h)
+
+    def _label_texture(self, label: str, pixel_size: int) -> tuple[moderngl.Texture, int, int]:
+        key = (label, pixel_size)
+        hit = self._labels.get(key)
+        if hit is not None:
+            self._labels.move_to_end(key)
+            return hit
+        image = text_image(label, pixel_size, self.style.label)
+        h, w = image.shape[:2]
+        tex = self.ctx.texture((w, h), 4, np.ascontiguousarray(image).tobytes())
+        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._labels[key] = (tex, w, h)
+        while len(self._labels) > _LABEL_CACHE_SIZE:
+            _, (old, _, _) = self._labels.popitem(last=False)
+            old.release()
+        return tex, w, h
+
+    # -- drawing -----------------------------------------------------------------------
+
+    def render(
+        self,
+        fbo: moderngl.Framebuffer,
+        width: int,
+        height: int,
+        left: Pose,
+        right: Pose,
+        camera: Camera,
+        label: str | None,
+        overlay: bool = False,
+    ) -> None:
+        """Draw one row into ``fbo`` (``width`` x ``height`` pixels).
+
+        ``left`` is the unemphasised pose, ``right`` the emphasised one, one frame each.
+        Side by side each half is its own panel seen by ``camera``; with ``overlay``
+        one full-width panel shows the emphasised figure with the original as a
+        translucent ghost. ``label`` (the frame number) goes in the top-left corner.
+        """
+        if self.geometry is None:
+            raise RuntimeError("FigureRenderer.render: call set_skeleton first")
+        if width < 2 or height < 1:
+            raise ValueError(f"render size must be at least 2x1 pixels, got {width}x{height}")
+        _single_frame(left, "left")
+        _single_frame(right, "right")
+        k = self.geometry.count
+        if k:
+            for buf, pose in zip(self._instances, (left, right), strict=True):
+                m = instance_matrices(self.geometry, pose)[0]
+                buf.write(np.ascontiguousarray(m.transpose(0, 2, 1), dtype=np.float32).tobytes())
+        ctx = self.ctx
+        rects = self.panel_rects(width, height, overlay)
+        pw, ph = rects[0][2], rects[0][3]
+        panel = self._panel_for(pw, ph)
+        view_projection = camera.view_projection(pw / ph)
+        vp_bytes = np.ascontiguousarray(view_projection.T, dtype=np.float32).tobytes()
+        self._box["view_projection"].write(vp_bytes)
+        self._grid["view_projection"].write(vp_bytes)
+        self._box["shadow_matrix"].write(self._shadow_matrix())
+
+        if overlay or width % 2:
+            # Only an odd width leaves target pixels no panel covers (the middle column).
+            fbo.use()
+            fbo.viewport = (0, 0, width, height)
+            fbo.clear(*self.style.background, 1.0)
+        key = (camera, self.floor, self.grid_spacing, self.grid_radius, self._grid_center_xz)
+        sources = [[0], [1]] if not overlay else [[1, 0]]
+        for (x, y, _w, _h), which in zip(rects, sources, strict=True):
+            self._draw_panel(panel, which, overlay, key)
+            if panel.samples > 1:
+                ctx.copy_framebuffer(panel.resolved, panel.draw)
+            self._place_panel(panel, fbo, x, y, width, height)
+        if label:
+            tex, lw, lh = self._label_texture(label, self.label_pixel_size(height))
+            m = self.label_margin(height)
+            x, y = m, height - m - lh
+            fbo.viewport = (0, 0, width, height)
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+            self._blit_texture(tex, x, y, lw, lh, width, height, flip=True)
+            ctx.disable(moderngl.BLEND)
+        fbo.viewport = (0, 0, width, height)
+
+    def _place_panel(self, panel: _Panel, fbo: moderngl.Framebuffer, x: int, y: int, width: int,
+                     height: int) -> None:
+        """Copy the resolved panel to ``(x, y)`` in ``fbo``: a framebuffer blit where the target
+        is single-sampled, else a texel-exact textured quad."""
+        w, h = panel.size
+        if self._raw_blit is not None and fbo.samples <= 1:
+            self._raw_blit(panel.resolved.glo, fbo.glo, w, h, x, y, False)
+            fbo.use()
+            return
+        fbo.use()
+        fbo.viewport = (0, 0, width, height)
+        self.ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
+        self._blit_texture(panel.texture, x, y, w, h, width, height, flip=False)
+
+    def _panel_for(self, width: int, height: int) -> _Panel:
+        if self._panel is None or self._panel.size != (width, height):
+            if self._panel is not None:
+                self._panel.release()
+            self._panel = _Panel(self.ctx, width, height, self.samples)
+        return self._panel
+
+    def _shadow_matrix(self) -> bytes:
+        lx, ly, lz = _unit(self.style.shadow_light)
+        f = self.floor
+        m = np.eye(4)
+        # Slide every point along the light onto the plane y = floor.
+        m[0, 1], m[0, 3] = -lx / ly, lx / ly * f
+        m[1, 1], m[1, 3] = 0.0, f
+        m[2, 1], m[2, 3] = -lz / ly, lz / ly * f
+        return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
+
+    def _draw_background(self, panel: _Panel, key: object) -> None:
+        """Clear, floor grid and frame: the same for both panels and every frame of a
+        camera, so it is drawn once into the panel's background framebuffer and copied."""
+        ctx = self.ctx
+        target = panel.background if self._raw_blit is not None else panel.draw
+        if self._raw_blit is not None and panel.background_key == key:
+            return
+        w, h = panel.size
+        target.use()
+        target.viewport = (0, 0, w, h)
+        target.clear(*self.style.background, 1.0, depth=1.0)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        if self._grid_vao is not None:
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+            cx, cz = self._grid_center_xz
+            s = self.grid_spacing
+            self._grid["center"].value = (round(cx / s) * s, self.floor, round(cz / s) * s)
+            self._grid["radius"].value = self.grid_radius
+            self._grid_vao.render(moderngl.LINES, vertices=self._grid_vertices)
+            ctx.disable(moderngl.BLEND)
+        self._draw_border(w, h)
+        panel.background_key = key
+
+    def _draw_panel(self, panel: _Panel, which: list[int], ghost: bool, key: object) -> None:
+        ctx = self.ctx
+        w, h = panel.size
+        self._draw_background(panel, key)
+        if self._raw_blit is not None:
+            self._raw_blit(panel.background.glo, panel.draw.glo, w, h, 0, 0, True)
+        panel.draw.use()
+        panel.draw.viewport = (0, 0, w, h)
+        if not self._box_vaos or self.geometry is None:
+            return
+        k = self.geometry.count
+        box = self._box
+        vaos = self._box_vaos
+        # Boxes are closed and their frames right-handed: back faces never show.
+        ctx.enable(moderngl.CULL_FACE)
+        ctx.front_face = "ccw"
+        ctx.cull_face = "back"
+        # The shadow of the solid figure only (the ghost casts none), opaque so that
+        # overlapping boxes do not darken it twice; it hides the grid lines under it.
+        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
+        box["shadow_mode"].value = 1
+        vaos[which[0]].render(moderngl.TRIANGLES, instances=k)
+        ctx.enable(moderngl.DEPTH_TEST)
+        box["shadow_mode"].value = 0
+        box["tint"].value = (0.0, 0.0, 0.0, 0.0)
+        box["alpha"].value = 1.0
+        vaos[which[0]].render(moderngl.TRIANGLES, instances=k)
+        if ghost and len(which) > 1:
+            # Ghost: nearest surface only (depth pre-pass), then blended over the solid figure.
+            ghost_vao = vaos[which[1]]
+            ctx.color_mask = (False, False, False, False)
+            ghost_vao.render(moderngl.TRIANGLES, instances=k)
+            ctx.color_mask = (True, True, True, True)
+            ctx.depth_func = "<="
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+            box["tint"].value = (*self.style.ghost_tint, 0.55)
+            box["alpha"].value = self.style.ghost_alpha
+            ghost_vao.render(moderngl.TRIANGLES, instances=k)
+            ctx.disable(moderngl.BLEND)
+            ctx.depth_func = "<"
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+
+    def _draw_border(self, width: int, height: int) -> None:
+        if self._border_size != (width, height):
+            # A one-pixel frame through the centres of the outermost pixels.
+            x0, x1 = -1.0 + 1.0 / width, 1.0 - 1.0 / width
+            y0, y1 = -1.0 + 1.0 / height, 1.0 - 1.0 / height
+            self._border.write(np.array([x0, y0, x1, y0, x1, y1, x0, y1], dtype="f4").tobytes())
+            self._border_size = (width, height)
+        self._border_vao.render(moderngl.LINE_LOOP, vertices=4)
+
+    def _blit_texture(
+        self, texture: moderngl.Texture, x: int, y: int, w: int, h: int, width: int, height: int, flip: bool
+    ) -> None:
+        """Copy ``texture`` texel for texel to the target pixels ``(x, y, w, h)`` (y from the bottom)."""
+        self._blit["rect_ndc"].value = (
+            2.0 * x / width - 1.0, 2.0 * y / height - 1.0,
+            2.0 * (x + w) / width - 1.0, 2.0 * (y + h) / height - 1.0,
+        )
+        self._blit["origin"].value = (x, y)
+        self._blit["flip_y"].value = 1 if flip else 0
+        texture.use(0)
+        self._blit_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+
+    def release(self) -> None:
+        """Free every GL object this renderer made (the context stays the caller's)."""
+        if self._panel is not None:
+            self._panel.release()
+            self._panel = None
+        for tex, _, _ in self._labels.values():
+            tex.release()
+        self._labels.clear()
+        for obj in [*self._box_vaos, *self._instances, self._colors, self._grid_vao, self._grid_buffer,
+                    self._blit_vao, self._border_vao, self._unit_square, self._border, self._cube,
+                    self._box, self._grid, self._flat, self._blit]:
+            if obj is not None:
+                obj.release()
+        self._box_vaos, self._instances = [], []
+        self._colors = self._grid_vao = self._grid_buffer = None

@@ -1,0 +1,79 @@
+"""``glBlitFramebuffer`` with offsets, which moderngl's ``copy_framebuffer`` does not expose.
+
+Placing a rendered panel into its half of the target is a plain rectangle copy;
+llvmpipe does it as a memory copy (about 0.01 ms for 640x720) where drawing a
+textured quad costs about 0.5 ms. The entry points come from the current context
+through ``eglGetProcAddress`` (EGL: the command line, Qt with xcb_egl) or
+``glXGetProcAddressARB`` (GLX). Where neither is available :func:`raw_blitter`
+returns None and the renderer draws a textured quad instead.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+from collections.abc import Callable
+
+_READ_FRAMEBUFFER = 0x8CA8
+_DRAW_FRAMEBUFFER = 0x8CA9
+_COLOR_BUFFER_BIT = 0x4000
+_DEPTH_BUFFER_BIT = 0x0100
+_NEAREST = 0x2600
+
+_BIND = ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_uint)
+_BLIT = ctypes.CFUNCTYPE(None, *([ctypes.c_int] * 8), ctypes.c_uint, ctypes.c_uint)
+
+Blitter = Callable[[int, int, int, int, int, int, bool], None]
+
+
+def _proc_loader() -> Callable[[bytes], int] | None:
+    """A function name -> address lookup for the context current on this thread."""
+    egl_name = ctypes.util.find_library("EGL")
+    if egl_name:
+        try:
+            egl = ctypes.CDLL(egl_name)
+            egl.eglGetCurrentContext.restype = ctypes.c_void_p
+            egl.eglGetProcAddress.restype = ctypes.c_void_p
+            egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
+            if egl.eglGetCurrentContext():
+                return lambda name: int(egl.eglGetProcAddress(name) or 0)
+        except (OSError, AttributeError):
+            pass
+    gl_name = ctypes.util.find_library("GL")
+    if gl_name:
+        try:
+            gl = ctypes.CDLL(gl_name)
+            gl.glXGetCurrentContext.restype = ctypes.c_void_p
+            gl.glXGetProcAddressARB.restype = ctypes.c_void_p
+            gl.glXGetProcAddressARB.argtypes = [ctypes.c_char_p]
+            if gl.glXGetCurrentContext():
+                return lambda name: int(gl.glXGetProcAddressARB(name) or 0)
+        except (OSError, AttributeError):
+            pass
+    return None
+
+
+def raw_blitter() -> Blitter | None:
+    """``blit(src_fbo, dst_fbo, width, height, x, y, depth)``: copy the ``width`` x ``height``
+    lower-left rectangle of GL framebuffer ``src_fbo`` to ``(x, y)`` in ``dst_fbo``, with the
+    depth buffer too when ``depth``, for the context current now; None if unavailable.
+    Both single-sampled, or both with the same sample count and ``x = y = 0``.
+
+    The caller rebinds its own framebuffer afterwards (moderngl's ``fbo.use()``).
+    """
+    load = _proc_loader()
+    if load is None:
+        return None
+    bind_addr, blit_addr = load(b"glBindFramebuffer"), load(b"glBlitFramebuffer")
+    if not bind_addr or not blit_addr:
+        return None
+    bind = _BIND(bind_addr)
+    blit_fn = _BLIT(blit_addr)
+
+    def blit(src: int, dst: int, width: int, height: int, x: int, y: int, depth: bool = False) -> None:
+        bind(_READ_FRAMEBUFFER, src)
+        bind(_DRAW_FRAMEBUFFER, dst)
+        mask = _COLOR_BUFFER_BIT | (_DEPTH_BUFFER_BIT if depth else 0)
+        blit_fn(0, 0, width, height, x, y, x + width, y + height, mask, _NEAREST)
+
+    return blit

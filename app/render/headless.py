@@ -1,0 +1,183 @@
+"""Rendering without a window: a standalone EGL context and offscreen frames as numpy arrays.
+
+:class:`MotionFrames` is what the command line, the studio's exports, the tests
+and the benchmarks use: one motion's emphasis result, one camera, one size, and
+``frame(t) -> (H, W, 3) uint8`` for any frame time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import moderngl
+import numpy as np
+import numpy.typing as npt
+
+from app.render.camera import Camera
+from app.render.figure_renderer import DEFAULT_SAMPLES, FigureRenderer
+from app.render.poses import framing_frames, pose_frame, poses_at
+from engine.emphasis import EmphasisResult
+from engine.skeleton import Pose
+
+ImageArray = npt.NDArray[np.uint8]
+#: :meth:`MotionFrames.frames` computes poses for this many frames per batch.
+POSE_BATCH = 256
+
+
+class HeadlessUnavailableError(RuntimeError):
+    """No OpenGL 3.3 context can be created here (the message says why)."""
+
+
+def create_headless_context() -> moderngl.Context:
+    """A standalone OpenGL 3.3 core context through EGL (no display needed; llvmpipe works).
+
+    Raises
+    ------
+    HeadlessUnavailableError
+        If neither EGL nor the platform's default standalone backend gives a context.
+    """
+    errors = []
+    for kwargs in ({"backend": "egl"}, {}):
+        try:
+            return moderngl.create_standalone_context(require=330, **kwargs)
+        except Exception as exc:  # moderngl/glcontext raise bare Exceptions
+            errors.append(f"{kwargs.get('backend', 'default')}: {exc}")
+    raise HeadlessUnavailableError("cannot create an OpenGL 3.3 context (" + "; ".join(errors) + ")")
+
+
+class Offscreen:
+    """A ``width`` x ``height`` RGBA8 framebuffer with depth in ``ctx``, read back as an image."""
+
+    def __init__(self, ctx: moderngl.Context, width: int, height: int) -> None:
+        self.ctx = ctx
+        self.width, self.height = width, height
+        self._color = ctx.renderbuffer((width, height), 4)
+        self.framebuffer = ctx.framebuffer(color_attachments=[self._color])
+
+    def read_raw(self) -> bytes:
+        """RGBA bytes, rows bottom to top (GL order). RGBA because llvmpipe reads it back
+        about three times faster than RGB (no repacking)."""
+        return self.framebuffer.read(components=4, alignment=1)
+
+    def read(self) -> ImageArray:
+        """``(H, W, 3)`` uint8 image, row 0 at the top."""
+        return rgb_image(self.read_raw(), self.width, self.height)
+
+    def release(self) -> None:
+        self.framebuffer.release()
+        self._color.release()
+
+
+def rgb_image(raw: bytes, width: int, height: int) -> ImageArray:
+    """``(H, W, 3)`` top-down RGB image from :meth:`Offscreen.read_raw` bytes."""
+    rgba = np.frombuffer(raw, dtype=np.uint8).reshape(height, width, 4)
+    return np.ascontiguousarray(rgba[::-1, :, :3])
+
+
+def render_image(
+    renderer: FigureRenderer,
+    target: Offscreen,
+    left: Pose,
+    right: Pose,
+    camera: Camera,
+    label: str | None,
+    overlay: bool = False,
+) -> ImageArray:
+    """Render one row with ``renderer`` into ``target`` and read it back as ``(H, W, 3)`` uint8."""
+    renderer.render(target.framebuffer, target.width, target.height, left, right, camera, label, overlay)
+    return target.read()
+
+
+def frame_label(frame: float) -> str:
+    """The label of a frame: its number (``4``, or ``4.5`` between frames)."""
+    return f"{frame:g}"
+
+
+def default_camera(renderer: FigureRenderer, result: EmphasisResult, aspect: float) -> Camera:
+    """The camera that frames every box of both figures over the whole motion."""
+    left, right = poses_at(result, framing_frames(result))
+    return Camera.framing(renderer.bounds_points(left, right), aspect=aspect)
+
+
+class MotionFrames:
+    """Renders frames of one motion's emphasis result at one size, headless.
+
+    Parameters
+    ----------
+    result
+        The emphasis result (``engine.emphasis.emphasize(motion)``).
+    width, height
+        The size of one picture (one filmstrip row, one video frame): both halves.
+    camera
+        The camera; ``None`` frames the whole motion (:func:`default_camera`).
+    overlay
+        One full-width panel with the original as a ghost instead of two halves.
+    samples
+        MSAA samples.
+    ctx
+        A context to draw in (kept current by the caller); ``None`` makes a standalone one,
+        released by :meth:`release`.
+    """
+
+    def __init__(
+        self,
+        result: EmphasisResult,
+        width: int,
+        height: int,
+        camera: Camera | None = None,
+        overlay: bool = False,
+        samples: int = DEFAULT_SAMPLES,
+        ctx: moderngl.Context | None = None,
+    ) -> None:
+        self._owns_context = ctx is None
+        self.ctx = create_headless_context() if ctx is None else ctx
+        self.result = result
+        self.width, self.height = width, height
+        self.overlay = overlay
+        self.renderer = FigureRenderer(self.ctx, samples=samples)
+        self.renderer.set_skeleton(result.motion.skeleton)
+        left, right = poses_at(result, framing_frames(result))
+        points = self.renderer.bounds_points(left, right)
+        self.renderer.set_motion_bounds(points)
+        panel_w = width if overlay else width // 2
+        self.camera = camera if camera is not None else Camera.framing(points, aspect=panel_w / height)
+        self.target = Offscreen(self.ctx, width, height)
+
+    def draw(self, left: Pose, right: Pose, label: str | None) -> None:
+        """Render one row into :attr:`target` (read it back with ``target.read()``)."""
+        self.renderer.render(self.target.framebuffer, self.width, self.height, left, right,
+                             self.camera, label, self.overlay)
+
+    def frame(self, frame: float, label: str | None = "") -> ImageArray:
+        """The picture at ``frame``; ``label`` defaults to the frame number (None: no label)."""
+        left, right = poses_at(self.result, [frame])
+        self.draw(left, right, frame_label(frame) if label == "" else label)
+        return self.target.read()
+
+    def frames_raw(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True):  # type: ignore[no-untyped-def]
+        """Yield each frame's RGBA bytes, bottom row first (for encoders that flip themselves)."""
+        q = np.asarray(frames, dtype=np.float64).reshape(-1)
+        for start in range(0, q.size, POSE_BATCH):
+            chunk = q[start : start + POSE_BATCH]
+            left, right = poses_at(self.result, chunk)
+            for i, t in enumerate(chunk.tolist()):
+                self.draw(pose_frame(left, i), pose_frame(right, i), frame_label(t) if labels else None)
+                yield self.target.read_raw()
+
+    def frames(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True):  # type: ignore[no-untyped-def]
+        """Yield ``(H, W, 3)`` images of ``frames`` in order, poses computed in batches."""
+        for raw in self.frames_raw(frames, labels):
+            yield rgb_image(raw, self.width, self.height)
+
+    def release(self) -> None:
+        """Free the GL objects (and the context, if this object made it)."""
+        self.target.release()
+        self.renderer.release()
+        if self._owns_context:
+            self.ctx.release()
+
+    def __enter__(self) -> MotionFrames:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()

@@ -1,0 +1,59 @@
+"""Engine poses for the renderer: the unemphasised and emphasised figure at given frames.
+
+Thin adapters over :func:`engine.emphasis.sample` and
+:func:`engine.skeleton.forward_kinematics`; no emphasis math here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from engine.emphasis import EmphasisResult, sample
+from engine.skeleton import Pose, forward_kinematics
+
+FloatArray = npt.NDArray[np.float64]
+
+#: :func:`motion_points` samples at most this many frames: enough to bound a motion.
+MAX_FRAMING_SAMPLES = 240
+
+
+def poses_at(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[Pose, Pose]:
+    """The (unemphasised, emphasised) poses at ``frames`` (F frames each, fractions allowed).
+
+    The left pose has size 1 everywhere; the right one carries the angle emphasis and
+    the shape emphasis (sizes). Both share the motion's translations.
+    """
+    s = sample(result, frames)
+    sk = result.motion.skeleton
+    left = forward_kinematics(sk, s.original, s.translation)
+    right = forward_kinematics(sk, s.emphasised, s.translation, s.size)
+    return left, right
+
+
+def pose_frame(pose: Pose, index: int) -> Pose:
+    """Frame ``index`` of a many-frame pose as a one-frame pose (views, no copies)."""
+    sl = slice(index, index + 1)
+    return Pose(pose.rotation[sl], pose.joint[sl], pose.far_end[sl], pose.size[sl])
+
+
+def framing_frames(result: EmphasisResult) -> FloatArray:
+    """The frames :func:`motion_points` samples: every whole frame, thinned to at most
+    :data:`MAX_FRAMING_SAMPLES` (first and last always included)."""
+    frames = result.motion.whole_frames()
+    if frames.size == 0:
+        return np.array([result.motion.frame_range()[0]])
+    if frames.size > MAX_FRAMING_SAMPLES:
+        pick = np.unique(np.linspace(0, frames.size - 1, MAX_FRAMING_SAMPLES).round().astype(int))
+        frames = frames[pick]
+    return frames
+
+
+def motion_points(result: EmphasisResult, frames: npt.ArrayLike | None = None) -> FloatArray:
+    """``(M, 3)`` joints and segment ends of both figures over the motion (or ``frames``):
+    what :meth:`app.render.camera.Camera.framing` and the floor height need."""
+    q = framing_frames(result) if frames is None else np.asarray(frames, dtype=np.float64)
+    left, right = poses_at(result, q)
+    return np.concatenate(
+        [p.reshape(-1, 3) for p in (left.joint, left.far_end, right.joint, right.far_end)]
+    )

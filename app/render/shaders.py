@@ -1,0 +1,55 @@
+"""Shader programs: the ONLY place shader sources are resolved.
+
+Each program is one file ``shaders/<name>.glsl`` at the project root holding both
+stages, split with ``#if defined VERTEX_SHADER`` / ``#elif defined FRAGMENT_SHADER``.
+The ``#version`` line comes first; a ``#define`` naming the stage is inserted right
+after it, so one file compiles to either stage.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import moderngl
+
+SHADER_DIR = Path(__file__).resolve().parent.parent.parent / "shaders"
+_STAGES = ("VERTEX_SHADER", "FRAGMENT_SHADER")
+
+
+def known_programs() -> list[str]:
+    """Names of the programs in ``shaders/``, sorted."""
+    return sorted(p.stem for p in SHADER_DIR.glob("*.glsl"))
+
+
+def _with_define(source: str, define: str, path: Path) -> str:
+    lines = source.splitlines()
+    for i, line in enumerate(lines):
+        if line.strip().startswith("#version"):
+            return "\n".join([*lines[: i + 1], f"#define {define}", *lines[i + 1 :]]) + "\n"
+    raise ValueError(f"{path}: no #version line (it must precede the stage #define)")
+
+
+def program_source(name: str) -> tuple[str, str]:
+    """The (vertex, fragment) sources of program ``name``.
+
+    Raises
+    ------
+    KeyError
+        If there is no ``shaders/<name>.glsl``; the message lists the known names.
+    ValueError
+        If the file lacks a ``#version`` line or either stage's ``#if defined`` block.
+    """
+    path = SHADER_DIR / f"{name}.glsl"
+    if not path.is_file():
+        raise KeyError(f"no shader program {name!r} in {SHADER_DIR}; known: {', '.join(known_programs())}")
+    source = path.read_text(encoding="utf-8")
+    for stage in _STAGES:
+        if f"defined {stage}" not in source:
+            raise ValueError(f"{path}: no '#if defined {stage}' block")
+    return _with_define(source, _STAGES[0], path), _with_define(source, _STAGES[1], path)
+
+
+def load_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
+    """Compile and link program ``name`` in ``ctx`` (see :func:`program_source`)."""
+    vertex, fragment = program_source(name)
+    return ctx.program(vertex_shader=vertex, fragment_shader=fragment)

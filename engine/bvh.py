@@ -183,55 +183,41 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
             key = word.upper()
             if pending is not None and word != "{":
                 raise _Error(line_no, f"expected '{{' after {_describe(nodes[pending])}, found {word!r}")
-            if key in ("ROOT", "JOINT"):
+            if key in ("ROOT", "JOINT", "END"):
                 if key == "ROOT" and stack:
                     raise _Error(line_no, f"ROOT inside {_describe(nodes[stack[-1]])}")
-                if key == "JOINT" and not stack:
-                    raise _Error(line_no, "JOINT outside any ROOT")
+                if key != "ROOT" and not stack:
+                    what = "JOINT" if key == "JOINT" else "End Site"
+                    raise _Error(line_no, f"{what} outside any ROOT")
                 if stack and nodes[stack[-1]].kind == "End":
                     raise _Error(line_no, "an End Site cannot have children")
                 rest = tokens[pos + 1:]
-                opens = bool(rest) and rest[-1] == "{"
-                if opens:
-                    rest = rest[:-1]
-                if not rest:
-                    raise _Error(line_no, f"{key} needs a name")
-                # Keep the name as written (inner spaces included).
-                body = raw.strip()[len(word):].strip()
-                name = body[:-1].rstrip() if opens else body
-                if name in names:
-                    raise _Error(line_no, f"duplicate joint name {name!r} (also line {names[name]})")
-                if "{" in rest or "}" in rest:
-                    raise _Error(line_no, f"unexpected brace in the name {name!r}")
-                names[name] = line_no
-                nodes.append(BvhNode("ROOT" if key == "ROOT" else "JOINT", name,
-                                     stack[-1] if stack else -1, (0.0, 0.0, 0.0), (), line_no))
+                if key == "END":
+                    if not rest or rest[0].upper() != "SITE":
+                        raise _Error(line_no, "expected 'End Site'")
+                    rest = rest[1:]
+                # The name runs to the end of the line or to a "{" token, after which
+                # parsing goes on (some writers put the brace, even a whole End Site, on one line).
+                brace = rest.index("{") if "{" in rest else len(rest)
+                name_tokens = rest[:brace]
+                if "}" in name_tokens:
+                    raise _Error(line_no, f"unexpected '}}' after {key}")
+                if brace == len(rest) and name_tokens and key != "END":
+                    name = raw.strip()[len(word):].strip()  # as written, inner spaces included
+                else:
+                    name = " ".join(name_tokens)
+                if key == "END":
+                    nodes.append(BvhNode("End", name or None, stack[-1], (0.0, 0.0, 0.0), (), line_no))
+                else:
+                    if not name:
+                        raise _Error(line_no, f"{key} needs a name")
+                    if name in names:
+                        raise _Error(line_no, f"duplicate joint name {name!r} (also line {names[name]})")
+                    names[name] = line_no
+                    nodes.append(BvhNode("ROOT" if key == "ROOT" else "JOINT", name,
+                                         stack[-1] if stack else -1, (0.0, 0.0, 0.0), (), line_no))
                 pending = len(nodes) - 1
-                if opens:
-                    stack.append(pending)
-                    pending = None
-                pos = len(tokens)
-            elif key == "END":
-                if not stack:
-                    raise _Error(line_no, "End Site outside any ROOT")
-                if nodes[stack[-1]].kind == "End":
-                    raise _Error(line_no, "an End Site cannot have children")
-                rest = tokens[pos + 1:]
-                if not rest or rest[0].upper() != "SITE":
-                    raise _Error(line_no, "expected 'End Site'")
-                rest = rest[1:]
-                opens = bool(rest) and rest[-1] == "{"
-                if opens:
-                    rest = rest[:-1]
-                if "{" in rest or "}" in rest:
-                    raise _Error(line_no, "unexpected brace after End Site")
-                end_name = " ".join(rest) if rest else None
-                nodes.append(BvhNode("End", end_name, stack[-1], (0.0, 0.0, 0.0), (), line_no))
-                pending = len(nodes) - 1
-                if opens:
-                    stack.append(pending)
-                    pending = None
-                pos = len(tokens)
+                pos = pos + 1 + (1 if key == "END" else 0) + brace
             elif word == "{":
                 if pending is None:
                     raise _Error(line_no, "'{' without a ROOT, JOINT or End Site before it")

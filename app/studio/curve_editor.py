@@ -54,6 +54,8 @@ KEY_BRUSH = pg.mkBrush(30, 30, 34)
 PLAYHEAD_PEN = pg.mkPen(255, 210, 0, width=2)
 #: With more sites than this on screen the principle labels are left out (markers stay).
 MAX_LABELS = 60
+#: With no object selected, all channels are shown when there are at most this many.
+MAX_UNSELECTED_CHANNELS = 30
 #: Pixel distance from a curve within which a double-click inserts a key on it.
 PICK_PIXELS = 12.0
 #: Smallest gap kept between a dragged key and its neighbours (frames), snapped / free.
@@ -251,13 +253,13 @@ class CurveEditor(QWidget):
     # -- which channels are shown -----------------------------------------------------
     def shown_channels(self) -> list[ChannelKey]:
         """The channels of the selected objects; with nothing selected, every keyed channel
-        when there are at most 12 of them (a small demo), else none."""
+        when there are at most :data:`MAX_UNSELECTED_CHANNELS` of them (a small rig), else none."""
         motion = self.document.motion
         keys = motion.channel_keys()
         if self.document.selected:
             chosen = set(self.document.selected)
             return [k for k in keys if k[0] in chosen]
-        return keys if len(keys) <= 12 else []
+        return keys if len(keys) <= MAX_UNSELECTED_CHANNELS else []
 
     def _on_replaced(self) -> None:
         self.selected_keys.clear()

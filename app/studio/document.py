@@ -61,7 +61,7 @@ class Document(QObject):
         self.path = path
         self.name = name
         self.undo_stack = QUndoStack(self)
-        self.undo_stack.cleanChanged.connect(lambda _clean: self.path_changed.emit())
+        self.undo_stack.cleanChanged.connect(self._on_clean_changed)
         self._result: EmphasisResult | None = None
         self._gesture_base: Motion | None = None
         self.selected: tuple[str, ...] = ()
@@ -154,6 +154,9 @@ class Document(QObject):
         if chosen != self.selected:
             self.selected = chosen
             self.selection_changed.emit()
+
+    def _on_clean_changed(self, _clean: bool) -> None:
+        self.path_changed.emit()
 
     def _set_motion(self, motion: Motion) -> None:
         if motion is self.motion:

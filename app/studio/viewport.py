@@ -43,6 +43,18 @@ def gl_format() -> QSurfaceFormat:
     return fmt
 
 
+def attach_moderngl() -> moderngl.Context:
+    """A new moderngl context wrapping the GL context Qt made current (call inside initializeGL).
+
+    ``moderngl.create_context()`` only builds a fresh wrapper the first time in a process
+    (later calls return that first one, or probe for a GLX context, which Qt's EGL
+    integration does not have); every viewport needs its own, so this initialises one
+    with moderngl's default loader (EGL first, then GLX) each time.
+    """
+    moderngl.init_context()
+    return moderngl.get_context()
+
+
 class Viewport(QOpenGLWidget):
     """Both figures at the playhead's frame; see the module docstring for the controls."""
 
@@ -135,7 +147,7 @@ class Viewport(QOpenGLWidget):
     # -- GL -----------------------------------------------------------------------------
     def initializeGL(self) -> None:  # noqa: N802 (Qt override)
         try:
-            self.ctx = moderngl.create_context()
+            self.ctx = attach_moderngl()
             self.renderer = FigureRenderer(self.ctx)
         except Exception as exc:  # GL drivers fail in many ways; show it instead of crashing
             self.error = f"OpenGL is not available for the viewport: {exc}"

@@ -1,0 +1,71 @@
+"""GUI test setup: Qt configured like the studio, temporary settings, mouse helpers.
+
+pytest-xvfb starts a virtual X display; the GL viewport runs on Mesa through EGL
+(QT_XCB_GL_INTEGRATION=xcb_egl, set in tests/conftest.py), never the offscreen platform.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pyqtgraph as pg
+import pytest
+from PySide6.QtCore import QSettings
+from PySide6.QtWidgets import QMessageBox
+
+from app.studio.main import configure_qt
+
+# Before the QApplication exists: GL surface format and shared contexts.
+configure_qt()
+# Deliver every synthesised mouse move (pyqtgraph rate-limits them by default).
+pg.setConfigOption("mouseRateLimit", -1)
+
+
+@pytest.fixture(autouse=True)
+def _private_settings(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """Point QSettings' user scope at a temporary folder so no test touches the user's settings."""
+    folder = tmp_path_factory.mktemp("qsettings")
+    for fmt in (QSettings.Format.NativeFormat, QSettings.Format.IniFormat):
+        QSettings.setPath(fmt, QSettings.Scope.UserScope, str(folder))
+    yield
+
+
+@pytest.fixture
+def settings_file(tmp_path: Path) -> Path:
+    return tmp_path / "studio.ini"
+
+
+def make_settings(path: Path) -> QSettings:
+    return QSettings(str(path), QSettings.Format.IniFormat)
+
+
+@pytest.fixture
+def make_window(qtbot, settings_file: Path):  # type: ignore[no-untyped-def]
+    """A factory for shown studio windows on a demo, with temporary settings and no
+    modal questions (closing discards; errors are recorded in ``window.errors``)."""
+    from app.studio.main_window import MainWindow
+    from engine.demos import load_demo
+
+    def make(demo: str = "arch-and-spread", settings: QSettings | None = None,
+             install_plugins: bool = False) -> MainWindow:
+        window = MainWindow(load_demo(demo), name=demo,
+                            settings=settings if settings is not None else make_settings(settings_file),
+                            install_plugins=install_plugins)
+        window.errors = []  # type: ignore[attr-defined]
+        window.show_error = lambda title, text: window.errors.append(text)  # type: ignore[attr-defined]
+        window.ask_save_changes = lambda: QMessageBox.StandardButton.Discard  # type: ignore[method-assign]
+        qtbot.addWidget(window)
+        window.resize(1400, 900)
+        window.show()
+        qtbot.waitExposed(window)
+        window.activateWindow()
+        qtbot.waitUntil(window.isActiveWindow, timeout=3000)  # window shortcuts need it
+        return window
+
+    return make
+
+
+@pytest.fixture
+def window(make_window):  # type: ignore[no-untyped-def]
+    return make_window()

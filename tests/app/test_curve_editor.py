@@ -1,0 +1,214 @@
+"""Curve editor: keys dragged, selected, inserted and deleted with synthesised mouse events."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QPointF, Qt
+from PySide6.QtWidgets import QApplication
+
+from app.studio.curve_editor import AXIS_COLOURS, SITE_SYMBOLS
+from tests.app.ui_events import (
+    drag,
+    mouse_double_click,
+    mouse_press,
+    mouse_release,
+    pixel_to_data,
+    plot_pixel,
+)
+
+WAIST = ("waist", "x")
+
+
+@pytest.fixture
+def editor_window(window):  # type: ignore[no-untyped-def]
+    """The studio showing only the waist's x curve (keys 0/0, 16/-10, 32/0), framed."""
+    window.document.set_selection(["waist"])
+    window.curve_editor.frame_all()
+    QApplication.processEvents()
+    return window
+
+
+def _key_pixel(window, index: int) -> QPointF:  # type: ignore[no-untyped-def]
+    channel = window.document.motion.rotations[WAIST]
+    return plot_pixel(window.curve_editor.plot, float(channel.times[index]), float(channel.values[index]))
+
+
+def _emphasised_y(window) -> np.ndarray:  # type: ignore[no-untyped-def]
+    return np.array(window.curve_editor.items[WAIST].emphasised_curve.getData()[1])
+
+
+def test_shows_dashed_original_under_solid_emphasis_in_axis_colours(editor_window) -> None:  # type: ignore[no-untyped-def]
+    items = editor_window.curve_editor.items[WAIST]
+    original_pen = items.original_curve.opts["pen"]
+    emphasised_pen = items.emphasised_curve.opts["pen"]
+    assert original_pen.style() == Qt.PenStyle.DashLine
+    assert emphasised_pen.style() == Qt.PenStyle.SolidLine
+    assert original_pen.color().getRgb()[:3] == AXIS_COLOURS["x"]
+    assert items.emphasised_curve.zValue() > items.original_curve.zValue()
+    # The emphasised curve dips below the turn key (-10) to the turn's -12.5.
+    assert _emphasised_y(editor_window).min() == pytest.approx(-12.5, abs=0.05)
+
+
+def test_sites_have_their_own_symbols_labels_and_equation_tooltips(editor_window) -> None:  # type: ignore[no-untyped-def]
+    items = editor_window.curve_editor.items[WAIST]
+    spots = items.sites.points()
+    assert [p.symbol() for p in spots] == [SITE_SYMBOLS[k] for k in ("anticipation", "turn", "reaction")]
+    tips = [p.data() for p in spots]
+    assert "T_p = t_i + (t_{i+1} - t_i)/2 * t_rate = 0 + 16/2 * 0.5 = 4" in tips[0]
+    assert "Theta_t" in tips[1] and "= -12.5" in tips[1]
+    assert [label.toPlainText() for label in items.labels] == ["anticipation", "turn", "reaction"]
+    # The tooltip function pyqtgraph calls on hover returns that text.
+    assert items.sites.opts["tip"](x=4.0, y=2.5, data=tips[0]) == tips[0]
+
+
+def test_dragging_a_key_moves_the_engine_key_and_the_overlay_live(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    plot = window.curve_editor.plot
+    viewport = plot.viewport()
+    before_motion = window.document.motion
+    before_overlay = _emphasised_y(window)
+    start = _key_pixel(window, 1)
+    target = plot_pixel(plot, 20.0, -20.0)
+    seen: dict[str, object] = {}
+
+    def during() -> None:
+        seen["overlay"] = _emphasised_y(window)
+        seen["steps"] = window.document.undo_stack.count()
+
+    drag(viewport, start, target, during=during)
+    channel = window.document.motion.rotations[WAIST]
+    start_data, end_data = pixel_to_data(plot, start), pixel_to_data(plot, target)
+    assert channel.times[1] == 20.0  # 4 frames later, snapped to a whole frame
+    assert channel.values[1] == pytest.approx(-10.0 + (end_data[1] - start_data[1]), abs=1e-9)
+    assert channel.values[1] == pytest.approx(-20.0, abs=0.5)
+    assert not np.array_equal(seen["overlay"], before_overlay), "the overlay follows the drag live"
+    assert seen["steps"] == 0, "no undo step before the release"
+    assert not np.array_equal(_emphasised_y(window), before_overlay)
+    assert window.document.undo_stack.count() == 1
+    # The turn site moved with the key.
+    turn = next(s for s in window.document.result().sites if s.object == "waist" and s.kind == "turn")
+    assert turn.time == 20.0
+    window.document.undo_stack.undo()
+    assert window.document.motion == before_motion
+    times = window.document.motion.rotations[WAIST].times
+    assert np.array_equal(times, before_motion.rotations[WAIST].times)
+    values = window.document.motion.rotations[WAIST].values
+    assert np.array_equal(values, before_motion.rotations[WAIST].values)
+    assert np.array_equal(_emphasised_y(window), before_overlay)
+    window.document.undo_stack.redo()
+    assert window.document.motion.rotations[WAIST] == channel
+
+
+def test_a_key_never_passes_its_neighbours(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    plot = window.curve_editor.plot
+    drag(plot.viewport(), _key_pixel(window, 1), plot_pixel(plot, 60.0, -10.0))
+    assert window.document.motion.rotations[WAIST].times.tolist() == [0.0, 31.0, 32.0]
+    window.curve_editor.drag_keys_to(0.0, 0.0)  # no drag open: ignored
+    window.curve_editor.begin_key_drag((WAIST, 1))
+    window.curve_editor.drag_keys_to(-100.0, 0.0)
+    window.curve_editor.end_key_drag()
+    assert window.document.motion.rotations[WAIST].times.tolist() == [0.0, 1.0, 32.0]
+    assert window.document.undo_stack.count() == 2
+
+
+def test_ctrl_frees_the_time_and_shift_locks_one_axis(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    plot = window.curve_editor.plot
+    start = _key_pixel(window, 1)
+    end = QPointF(start.x() + 37.0, start.y() + 5.0)
+    drag(plot.viewport(), start, end, modifiers=Qt.KeyboardModifier.ControlModifier)
+    channel = window.document.motion.rotations[WAIST]
+    expected_dt = pixel_to_data(plot, end)[0] - pixel_to_data(plot, start)[0]
+    assert channel.times[1] == pytest.approx(16.0 + expected_dt, abs=1e-9)
+    assert channel.times[1] != round(channel.times[1])
+    window.document.undo_stack.undo()
+    # Shift: mostly sideways, so the angle stays.
+    drag(plot.viewport(), _key_pixel(window, 1), QPointF(start.x() + 60.0, start.y() + 12.0),
+         modifiers=Qt.KeyboardModifier.ShiftModifier)
+    channel = window.document.motion.rotations[WAIST]
+    assert channel.values[1] == -10.0 and channel.times[1] > 16.0
+
+
+def test_click_shift_click_and_box_selection_then_drag_moves_all(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor = window.curve_editor
+    viewport = editor.plot.viewport()
+    mouse_press(viewport, _key_pixel(window, 0))
+    mouse_release(viewport, _key_pixel(window, 0))
+    assert editor.selected_keys == {(WAIST, 0)}
+    shift = Qt.KeyboardModifier.ShiftModifier
+    mouse_press(viewport, _key_pixel(window, 1), modifiers=shift)
+    mouse_release(viewport, _key_pixel(window, 1), modifiers=shift)
+    assert editor.selected_keys == {(WAIST, 0), (WAIST, 1)}
+    # A click on the empty background clears the selection.
+    empty = plot_pixel(editor.plot, 8.0, -9.0)
+    mouse_press(viewport, empty)
+    mouse_release(viewport, empty)
+    assert editor.selected_keys == set()
+    # Shift-drag on the background box-selects keys 1 and 2.
+    drag(viewport, plot_pixel(editor.plot, 10.0, -14.0), plot_pixel(editor.plot, 33.0, 2.0), modifiers=shift)
+    assert editor.selected_keys == {(WAIST, 1), (WAIST, 2)}
+    drag(viewport, _key_pixel(window, 1), plot_pixel(editor.plot, 14.0, -10.0))
+    channel = window.document.motion.rotations[WAIST]
+    assert channel.times.tolist() == [0.0, 14.0, 30.0]
+    assert window.document.undo_stack.count() == 1
+
+
+def test_delete_removes_the_selected_keys_as_one_step(editor_window, qtbot) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor = window.curve_editor
+    before = window.document.motion
+    editor.set_key_selection({(WAIST, 1), (WAIST, 2)})
+    editor.plot.setFocus()
+    qtbot.keyClick(editor.plot, Qt.Key.Key_Delete)
+    assert window.document.motion.rotations[WAIST].times.tolist() == [0.0]
+    assert window.document.undo_stack.count() == 1
+    window.document.undo_stack.undo()
+    assert window.document.motion == before
+    # Deleting every key keeps one: a channel needs a key.
+    editor.set_key_selection({(WAIST, 0), (WAIST, 1), (WAIST, 2)})
+    assert editor.delete_selected() == 2
+    assert len(window.document.motion.rotations[WAIST]) == 1
+
+
+def test_double_click_on_a_curve_inserts_a_key(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor = window.curve_editor
+    channel = window.document.motion.rotations[WAIST]
+    on_curve = float(channel.evaluate([8.0])[0])
+    mouse_double_click(editor.plot.viewport(), plot_pixel(editor.plot, 8.0, on_curve))
+    new = window.document.motion.rotations[WAIST]
+    assert new.times.tolist() == [0.0, 8.0, 16.0, 32.0]
+    assert new.values[1] == pytest.approx(on_curve)
+    assert window.document.undo_stack.count() == 1
+    # Far from any curve: nothing happens.
+    mouse_double_click(editor.plot.viewport(), plot_pixel(editor.plot, 24.0, 40.0))
+    assert window.document.undo_stack.count() == 1
+
+
+def test_playhead_drag_scrubs_and_frame_all(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor = window.curve_editor
+    editor.playhead_line.setValue(12.4)
+    assert window.current_frame() == 12.0
+    window.playhead.set_frame(20.0)
+    assert editor.playhead_line.value() == 20.0
+    assert window.size_plot.playhead_line.value() == 20.0
+    editor.view_box.setRange(xRange=(100, 200), yRange=(100, 200), padding=0)
+    editor.plot.setFocus()
+    from PySide6.QtTest import QTest
+
+    QTest.keyClick(editor.plot, Qt.Key.Key_F)
+    (x0, x1), (y0, y1) = editor.view_box.viewRange()
+    assert x0 < 0.0 and x1 > 32.0 and y0 < -12.5 and y1 > 2.5
+
+
+def test_only_selected_objects_are_shown(window) -> None:  # type: ignore[no-untyped-def]
+    editor = window.curve_editor
+    assert set(editor.items) == set(window.document.motion.rotations)  # small demo: all
+    window.document.set_selection(["upper_arm_r"])
+    assert set(editor.items) == {("upper_arm_r", "x"), ("upper_arm_r", "z")}
+    window.tree.items["chest"].setSelected(True)
+    assert ("chest", "x") in editor.items

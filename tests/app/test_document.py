@@ -1,0 +1,78 @@
+"""Document: one undo step per edit or gesture, exact undo, clean state."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.studio.document import Document
+from engine.demos import load_demo
+
+
+def _moved(document: Document, dv: float):  # type: ignore[no-untyped-def]
+    motion = document.motion
+    channel = motion.rotations[("waist", "x")]
+    return motion.with_channel("waist", "x", channel.with_key(1, 16.0, float(channel.values[1]) + dv))
+
+
+def test_apply_undo_redo_restore_the_exact_arrays(qtbot) -> None:  # type: ignore[no-untyped-def]
+    document = Document(load_demo("arch-and-spread"))
+    before = document.motion
+    changes: list[int] = []
+    document.changed.connect(lambda: changes.append(1))
+    after = _moved(document, -5.0)
+    document.apply(after, "move")
+    assert document.motion is after and document.is_modified()
+    assert document.undo_stack.count() == 1
+    document.undo_stack.undo()
+    assert document.motion == before
+    waist = ("waist", "x")
+    assert np.array_equal(document.motion.rotations[waist].values, before.rotations[waist].values)
+    assert not document.is_modified()
+    document.undo_stack.redo()
+    assert document.motion.rotations[("waist", "x")].values[1] == -15.0
+    assert len(changes) == 3
+
+
+def test_a_gesture_is_one_undo_step(qtbot) -> None:  # type: ignore[no-untyped-def]
+    document = Document(load_demo("arch-and-spread"))
+    before = document.motion
+    document.begin_gesture()
+    for dv in (1.0, 2.0, 3.0):
+        document.preview(_moved(Document(before), dv))
+        assert document.undo_stack.count() == 0
+    document.end_gesture("drag")
+    assert document.undo_stack.count() == 1
+    assert document.motion.rotations[("waist", "x")].values[1] == -7.0
+    document.undo_stack.undo()
+    assert document.motion is before
+
+
+def test_a_gesture_that_ends_where_it_started_leaves_no_step(qtbot) -> None:  # type: ignore[no-untyped-def]
+    document = Document(load_demo("arch-and-spread"))
+    before = document.motion
+    document.begin_gesture()
+    document.preview(_moved(document, 2.0))
+    document.preview(_moved(Document(before), 0.0))
+    document.end_gesture("drag")
+    assert document.undo_stack.count() == 0
+    assert document.motion == before
+
+
+def test_result_is_cached_per_motion(qtbot) -> None:  # type: ignore[no-untyped-def]
+    document = Document(load_demo("arch-and-spread"))
+    first = document.result()
+    assert document.result() is first
+    document.apply(_moved(document, 1.0), "move")
+    assert document.result() is not first
+    assert document.result().motion is document.motion
+
+
+def test_replace_clears_history_and_keeps_known_selection(qtbot) -> None:  # type: ignore[no-untyped-def]
+    document = Document(load_demo("arch-and-spread"))
+    document.set_selection(["head", "waist"])
+    assert document.selected == ("waist", "head")  # skeleton order
+    document.apply(_moved(document, 1.0), "move")
+    document.replace(load_demo("punch"), None, "punch")
+    assert document.undo_stack.count() == 0 and not document.is_modified()
+    assert document.display_name() == "punch"
+    assert document.selected == ("waist", "head")

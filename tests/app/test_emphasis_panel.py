@@ -1,0 +1,107 @@
+"""Emphasis panel: live sliders, one undo step per gesture, scope and per-object overrides."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QPointF
+from PySide6.QtWidgets import QApplication, QStyle, QStyleOptionSlider
+
+from tests.app.ui_events import mouse_move, mouse_press, mouse_release
+
+WAIST = ("waist", "x")
+
+
+def _overlay(window) -> np.ndarray:  # type: ignore[no-untyped-def]
+    return np.array(window.curve_editor.items[WAIST].emphasised_curve.getData()[1])
+
+
+def _handle_centre(slider) -> QPointF:  # type: ignore[no-untyped-def]
+    option = QStyleOptionSlider()
+    slider.initStyleOption(option)
+    rect = slider.style().subControlRect(QStyle.ComplexControl.CC_Slider, option,
+                                         QStyle.SubControl.SC_SliderHandle, slider)
+    return QPointF(rect.center())
+
+
+def test_slider_drag_with_the_mouse_is_live_and_one_undo_step(window) -> None:  # type: ignore[no-untyped-def]
+    panel = window.emphasis_panel
+    slider = panel.rows["a_rate"].slider
+    before_motion = window.document.motion
+    before = _overlay(window)
+    start = _handle_centre(slider)
+    mouse_press(slider, start)
+    assert slider.isSliderDown()
+    overlays = []
+    for dx in (10, 25, 40):
+        mouse_move(slider, QPointF(start.x() + dx, start.y()))
+        QApplication.processEvents()
+        overlays.append(_overlay(window))
+        assert window.document.undo_stack.count() == 0
+    mouse_release(slider, QPointF(start.x() + 40, start.y()))
+    assert not np.array_equal(overlays[0], before), "the curve follows the slider while it moves"
+    assert not np.array_equal(overlays[1], overlays[2])
+    assert window.document.motion.settings.a_rate > 0.5
+    assert panel.rows["a_rate"].box.value() == pytest.approx(window.document.motion.settings.a_rate, abs=1e-3)
+    assert window.document.undo_stack.count() == 1
+    window.document.undo_stack.undo()
+    assert window.document.motion == before_motion
+    assert np.array_equal(_overlay(window), before)
+    assert panel.rows["a_rate"].box.value() == 0.5
+    window.document.undo_stack.redo()
+    assert window.document.motion.settings.a_rate > 0.5
+
+
+def test_slider_gesture_updates_viewport_and_commits_once(window, qtbot) -> None:  # type: ignore[no-untyped-def]
+    slider = window.emphasis_panel.rows["t_rate"].slider
+    paints = window.viewport.paint_count
+    slider.setSliderDown(True)  # what a press on the handle does
+    for value in (600, 700, 800, 900):
+        slider.setValue(value)
+    qtbot.waitUntil(lambda: window.viewport.paint_count > paints, timeout=3000)
+    assert window.document.motion.settings.t_rate == pytest.approx(0.9)
+    assert window.document.undo_stack.count() == 0
+    slider.setSliderDown(False)
+    assert window.document.undo_stack.count() == 1
+    anticipation = next(s for s in window.document.result().sites if s.object == "waist")
+    assert anticipation.time == pytest.approx(16 / 2 * 0.9)
+
+
+def test_numeric_box_and_switches_are_one_step_each(window) -> None:  # type: ignore[no-untyped-def]
+    panel = window.emphasis_panel
+    panel.rows["shape_rate"].box.setValue(0.02)
+    assert window.document.motion.settings.shape_rate == 0.02
+    panel.switches["anticipation"].setChecked(False)
+    assert not window.document.motion.settings.anticipation
+    assert all(s.kind != "anticipation" for s in window.document.result().sites)
+    assert window.document.undo_stack.count() == 2
+
+
+def test_selected_objects_get_their_own_rates_shown_in_the_tree(window) -> None:  # type: ignore[no-untyped-def]
+    panel = window.emphasis_panel
+    window.document.set_selection(["upper_arm_r"])
+    panel.scope.setCurrentIndex(1)
+    panel.rows["a_rate"].box.setValue(1.0)
+    motion = window.document.motion
+    assert motion.overrides["upper_arm_r"].a_rate == 1.0
+    assert motion.settings.a_rate == 0.5
+    assert window.tree.items["upper_arm_r"].text(2) == "own"
+    assert window.tree.items["upper_arm_r"].font(0).bold()
+    assert window.tree.items["chest"].text(2) == ""
+    turn = next(s for s in window.document.result().sites
+                if s.object == "upper_arm_r" and s.axis == "x" and s.kind == "turn")
+    assert "* 1 =" in window.curve_editor.items[("upper_arm_r", "x")].sites.points()[1].data()
+    assert turn.kind == "turn"
+    panel.clear_overrides()
+    assert "upper_arm_r" not in window.document.motion.overrides
+    assert window.tree.items["upper_arm_r"].text(2) == ""
+    assert window.document.undo_stack.count() == 2
+
+
+def test_tree_marks_objects_that_carry_emphasis(window) -> None:  # type: ignore[no-untyped-def]
+    marks = window.tree.marks()
+    assert marks["waist"] == "ATR"
+    assert "hand_l" not in marks
+    assert window.tree.items["waist"].text(1) == "ATR"
+    window.emphasis_panel.rows["shape_rate"].box.setValue(0.02)
+    assert any(m.endswith(("+", "-", "+-")) for m in window.tree.marks().values())

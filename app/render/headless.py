@@ -7,15 +7,15 @@ and the benchmarks use: one motion's emphasis result, one camera, one size, and
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import moderngl
 import numpy as np
 import numpy.typing as npt
 
-from app.render.camera import Camera
-from app.render.figure_renderer import DEFAULT_SAMPLES, FigureRenderer
-from app.render.poses import framing_frames, pose_frame, poses_at
+from app.render.camera import DEFAULT_PITCH, DEFAULT_YAW, Camera
+from app.render.figure_renderer import DEFAULT_SAMPLES, FigureRenderer, box_corners, box_geometry
+from app.render.poses import MAX_FRAMING_SAMPLES, framing_frames, pose_frame, poses_at
 from engine.emphasis import EmphasisResult
 from engine.skeleton import Pose
 
@@ -93,10 +93,37 @@ def frame_label(frame: float) -> str:
     return f"{frame:g}"
 
 
-def default_camera(renderer: FigureRenderer, result: EmphasisResult, aspect: float) -> Camera:
-    """The camera that frames every box of both figures over the whole motion."""
-    left, right = poses_at(result, framing_frames(result))
-    return Camera.framing(renderer.bounds_points(left, right), aspect=aspect)
+def motion_bounds(result: EmphasisResult, frames: Sequence[float] | None = None) -> npt.NDArray[np.float64]:
+    """``(M, 3)`` box corners of both figures over ``frames`` (default: the whole motion,
+    thinned): what the camera framing and the floor are fitted to. Needs no GL."""
+    q = _thinned(frames) if frames is not None else framing_frames(result)
+    left, right = poses_at(result, q)
+    geometry = box_geometry(result.motion.skeleton)
+    if geometry.count == 0:
+        return np.concatenate([left.joint.reshape(-1, 3), right.joint.reshape(-1, 3)])
+    return np.concatenate([box_corners(geometry, left), box_corners(geometry, right)])
+
+
+def framing_camera(
+    result: EmphasisResult,
+    size: tuple[int, int],
+    overlay: bool = False,
+    frames: Sequence[float] | None = None,
+    yaw: float = DEFAULT_YAW,
+    pitch: float = DEFAULT_PITCH,
+) -> Camera:
+    """The camera that frames every box of both figures over ``frames`` (default: the whole
+    motion) in one panel of a ``size`` picture, seen from ``yaw`` and ``pitch``."""
+    width, height = size
+    panel_w = width if overlay else width // 2
+    return Camera.framing(motion_bounds(result, frames), aspect=panel_w / height, yaw=yaw, pitch=pitch)
+
+
+def _thinned(frames: Sequence[float]) -> npt.NDArray[np.float64]:
+    q = np.asarray(frames, dtype=np.float64).reshape(-1)
+    if q.size > MAX_FRAMING_SAMPLES:
+        q = q[np.unique(np.linspace(0, q.size - 1, MAX_FRAMING_SAMPLES).round().astype(int))]
+    return q
 
 
 class MotionFrames:
@@ -117,6 +144,9 @@ class MotionFrames:
     ctx
         A context to draw in (kept current by the caller); ``None`` makes a standalone one,
         released by :meth:`release`.
+    framing
+        The frames the default camera and the floor are fitted to (thinned to at most
+        :data:`app.render.poses.MAX_FRAMING_SAMPLES`); ``None``: the whole motion.
     """
 
     def __init__(
@@ -128,6 +158,7 @@ class MotionFrames:
         overlay: bool = False,
         samples: int = DEFAULT_SAMPLES,
         ctx: moderngl.Context | None = None,
+        framing: Sequence[float] | None = None,
     ) -> None:
         self._owns_context = ctx is None
         self.ctx = create_headless_context() if ctx is None else ctx
@@ -136,8 +167,7 @@ class MotionFrames:
         self.overlay = overlay
         self.renderer = FigureRenderer(self.ctx, samples=samples)
         self.renderer.set_skeleton(result.motion.skeleton)
-        left, right = poses_at(result, framing_frames(result))
-        points = self.renderer.bounds_points(left, right)
+        points = motion_bounds(result, framing)
         self.renderer.set_motion_bounds(points)
         panel_w = width if overlay else width // 2
         self.camera = camera if camera is not None else Camera.framing(points, aspect=panel_w / height)
@@ -154,7 +184,7 @@ class MotionFrames:
         self.draw(left, right, frame_label(frame) if label == "" else label)
         return self.target.read()
 
-    def frames_raw(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True):  # type: ignore[no-untyped-def]
+    def frames_raw(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True) -> Iterator[bytes]:
         """Yield each frame's RGBA bytes, bottom row first (for encoders that flip themselves)."""
         q = np.asarray(frames, dtype=np.float64).reshape(-1)
         for start in range(0, q.size, POSE_BATCH):
@@ -164,7 +194,7 @@ class MotionFrames:
                 self.draw(pose_frame(left, i), pose_frame(right, i), frame_label(t) if labels else None)
                 yield self.target.read_raw()
 
-    def frames(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True):  # type: ignore[no-untyped-def]
+    def frames(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True) -> Iterator[ImageArray]:
         """Yield ``(H, W, 3)`` images of ``frames`` in order, poses computed in batches."""
         for raw in self.frames_raw(frames, labels):
             yield rgb_image(raw, self.width, self.height)

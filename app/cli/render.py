@@ -1,0 +1,234 @@
+"""``emphasis render``, ``emphasis plot`` and ``emphasis figures``: pictures without a window.
+
+- ``render FILE -o OUT.png``: a filmstrip in the paper's layout (Figs. 7 and 8).
+- ``render FILE -o OUT.mp4|OUT.gif``: the whole motion side by side at its fps.
+- ``plot FILE -o OUT.png|OUT.svg --object NAME``: the curve figure (Figs. 4 and 5).
+- ``figures DIR``: regenerate the paper's figures (``make figures``).
+
+Sizes, GIF rounding and the figures are documented in ``docs/rendering.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from app.cli.common import CliError, add_rate_flags, load_input
+from app.render.camera import DEFAULT_PITCH, DEFAULT_YAW
+from app.render.export import (
+    DEFAULT_SIZE,
+    EXPORT_EXTENSIONS,
+    FILMSTRIP_EXTENSIONS,
+    ExportError,
+    check_target,
+    export_filmstrip,
+    export_video,
+    filmstrip_frames,
+    parse_frames,
+    parse_size,
+)
+from app.render.headless import HeadlessUnavailableError, framing_camera
+from app.render.plot import PLOT_EXTENSIONS, export_plot
+from engine.demos import load_demo
+from engine.emphasis import emphasize
+from engine.motion import Motion
+
+
+class TerminalProgress:
+    """A one-line progress bar on ``stream``, drawn only when it is a terminal (so pipes,
+    logs and tests stay quiet)."""
+
+    WIDTH = 30
+
+    def __init__(self, title: str, stream: TextIO | None = None) -> None:
+        self.title = title
+        self.stream = stream if stream is not None else sys.stderr
+        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+        self._last = 0.0
+        self._drawn = False
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if done < total and now - self._last < 0.1:
+            return  # redraw ten times a second at most
+        self._last = now
+        filled = self.WIDTH * done // max(total, 1)
+        bar = "#" * filled + "-" * (self.WIDTH - filled)
+        self.stream.write(f"\r{self.title} [{bar}] {done}/{total}")
+        self.stream.flush()
+        self._drawn = True
+
+    def finish(self) -> None:
+        """End the bar's line (call once, success or not)."""
+        if self._drawn:
+            self.stream.write("\n")
+            self.stream.flush()
+            self._drawn = False
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``render``, ``plot`` and ``figures``."""
+    p = subparsers.add_parser(
+        "render", help="filmstrip PNG or side-by-side MP4/GIF, headless",
+        description="Render the unemphasised (left) and emphasised (right) figure. A .png is a "
+                    "filmstrip, one row per frame (paper Figs. 7 and 8); .mp4 and .gif play the "
+                    "whole motion.",
+    )
+    p.add_argument("file", help="motion file (.json, .bvh)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="output: " + ", ".join(EXPORT_EXTENSIONS))
+    p.add_argument("--frames", metavar="LIST",
+                   help="filmstrip frames, e.g. 0,4,8 (default: every 4th frame of the motion)")
+    p.add_argument("--size", default=f"{DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]}", metavar="WxH",
+                   help="size of ONE picture, both halves: a filmstrip row or a video frame "
+                        "(default %(default)s; a filmstrip of N frames is W x N*H)")
+    p.add_argument("--fps", type=float, metavar="N",
+                   help="video frame rate (default: the motion's; other rates resample it)")
+    p.add_argument("--overlay", action="store_true",
+                   help="one panel, the original drawn as a ghost over the emphasised figure")
+    p.add_argument("--yaw", type=float, default=DEFAULT_YAW, metavar="DEG",
+                   help="camera turn about the vertical (default %(default)g; 0 faces the figure)")
+    p.add_argument("--pitch", type=float, default=DEFAULT_PITCH, metavar="DEG",
+                   help="camera elevation (default %(default)g)")
+    add_rate_flags(p)
+    p.set_defaults(func=run_render)
+
+    q = subparsers.add_parser(
+        "plot", help="curve figure: unemphasised dotted, emphasised solid (paper Figs. 4, 5)",
+        description="Plot one object's angle curves with keys and control points labelled, "
+                    "and its size curve when it has shape emphasis.",
+    )
+    q.add_argument("file", help="motion file (.json, .bvh)")
+    q.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="output: " + ", ".join(PLOT_EXTENSIONS))
+    q.add_argument("--object", required=True, metavar="NAME", help="the object to plot")
+    q.add_argument("--axis", choices=("x", "y", "z"), help="only this axis (default: every keyed axis)")
+    add_rate_flags(q)
+    q.set_defaults(func=run_plot)
+
+    f = subparsers.add_parser(
+        "figures", help="regenerate the paper's figures (fig7.png, fig8.png and curve plots)",
+        description="Write DIR/fig7.png (arch-and-spread, frames 0..32 step 4, t_rate 0.5), "
+                    "DIR/fig8.png (punch, frames 0..24 step 4, shape rate 0.02) and their curve plots.",
+    )
+    f.add_argument("dir", help="output folder (created if missing)")
+    f.set_defaults(func=run_figures)
+
+
+def _checked(export: Callable[..., Path], *args: Any, **kwargs: Any) -> Path:
+    """Run ``export(*args, **kwargs)``, turning its user errors into :class:`CliError`."""
+    try:
+        return export(*args, **kwargs)
+    except ExportError as exc:
+        raise CliError(str(exc)) from None
+    except HeadlessUnavailableError as exc:
+        raise CliError(f"no OpenGL here: {exc}") from None
+    except OSError as exc:
+        raise CliError(f"{exc.filename or ''}: {exc.strerror or exc}") from None
+
+
+def run_render(args: argparse.Namespace) -> int:
+    """``emphasis render``."""
+    try:
+        size = parse_size(args.size)
+        target = check_target(args.output, EXPORT_EXTENSIONS)
+        frames = parse_frames(args.frames) if args.frames else None
+    except ExportError as exc:
+        raise CliError(str(exc)) from None
+    is_still = target.suffix.lower() in FILMSTRIP_EXTENSIONS
+    if frames is not None and not is_still:
+        raise CliError("--frames applies to a .png filmstrip; a video plays the whole motion")
+    if args.fps is not None and is_still:
+        raise CliError("--fps applies to .mp4 and .gif output")
+    if not -89.0 <= args.pitch <= 89.0:
+        raise CliError(f"--pitch {args.pitch:g}: expected -89 to 89 degrees")
+    motion = load_input(args.file, args)
+    result = emphasize(motion)
+    chosen = (frames if frames is not None else filmstrip_frames(motion)) if is_still else None
+    camera = None
+    if (args.yaw, args.pitch) != (DEFAULT_YAW, DEFAULT_PITCH):
+        camera = framing_camera(result, size, args.overlay, chosen, args.yaw, args.pitch)
+    progress = TerminalProgress(f"render {target.name}")
+    try:
+        if chosen is not None:
+            _checked(export_filmstrip, result, target, chosen, size, camera, progress, args.overlay)
+        else:
+            _checked(export_video, result, target, size, args.fps, camera, progress, overlay=args.overlay)
+    finally:
+        progress.finish()
+    return 0
+
+
+def run_plot(args: argparse.Namespace) -> int:
+    """``emphasis plot``."""
+    try:
+        target = check_target(args.output, PLOT_EXTENSIONS)
+    except ExportError as exc:
+        raise CliError(str(exc)) from None
+    motion = load_input(args.file, args)
+    result = emphasize(motion)
+    _checked(export_plot, result, target, args.object, args.axis)
+    return 0
+
+
+@dataclass(frozen=True)
+class PaperFigure:
+    """One figure ``emphasis figures`` writes: a filmstrip and its curve plots."""
+
+    file: str
+    demo: str
+    settings: dict[str, float]
+    frames: list[float]
+    size: tuple[int, int]
+    yaw: float
+    #: (file name, object, axis) of each curve plot.
+    plots: list[tuple[str, str, str | None]]
+
+
+FIGURES = (
+    # Arms spread sideways and the back arches backwards: a three-quarter view shows both.
+    PaperFigure("fig7.png", "arch-and-spread", {"t_rate": 0.5}, [float(f) for f in range(0, 33, 4)],
+                (800, 400), DEFAULT_YAW,
+                [("fig7_chest_x.png", "chest", "x"), ("fig7_upper_arm_l_z.png", "upper_arm_l", "z")]),
+    # The punch goes forward: seen more from the side, the arm's stretch and squash read as length.
+    PaperFigure("fig8.png", "punch", {"shape_rate": 0.02}, [float(f) for f in range(0, 25, 4)],
+                (640, 400), 65.0, [("fig8_forearm_l.png", "forearm_l", "x")]),
+)
+
+
+def figure_motion(demo: str, settings: dict[str, float]) -> Motion:
+    """Bundled demo ``demo`` with ``settings`` applied globally and to every override."""
+    motion = load_demo(demo)
+    motion = motion.with_settings(motion.settings.updated(**settings))
+    for obj, s in motion.overrides.items():
+        motion = motion.with_override(obj, s.updated(**settings))
+    return motion
+
+
+def run_figures(args: argparse.Namespace) -> int:
+    """``emphasis figures DIR``."""
+    folder = Path(args.dir)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CliError(f"{folder}: cannot create the folder: {exc.strerror or exc}") from None
+    for fig in FIGURES:
+        result = emphasize(figure_motion(fig.demo, fig.settings))
+        camera = framing_camera(result, fig.size, frames=fig.frames, yaw=fig.yaw)
+        progress = TerminalProgress(f"figures {fig.file}")
+        try:
+            _checked(export_filmstrip, result, folder / fig.file, fig.frames, fig.size, camera, progress)
+        finally:
+            progress.finish()
+        print(folder / fig.file)
+        for plot_name, obj, axis in fig.plots:
+            _checked(export_plot, result, folder / plot_name, obj, axis)
+            print(folder / plot_name)
+    return 0

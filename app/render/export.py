@@ -1,0 +1,306 @@
+"""Headless exports: paper-style filmstrips (PNG) and side-by-side videos (MP4, GIF).
+
+Shared by ``emphasis render`` and the studio's File > Export. Every export writes
+a temporary file in the target's folder and renames it over the target at the
+end, so an interrupted, cancelled or failed export leaves no partial file.
+
+Sizes
+-----
+``size`` is always the size of ONE side-by-side picture (both halves): one row
+of a filmstrip, one frame of a video. A filmstrip of ``n`` frames at ``W x H``
+is a ``W x (n * H)`` PNG.
+
+GIF timing
+----------
+GIF stores frame delays in hundredths of a second. Delays are rounded so that
+the total stays right: frame ``i`` lasts ``round(100 (i + 1) / fps) - round(100 i / fps)``
+hundredths (at 24 fps: 40, 40, 50, 40, 40, 40, 50, ... ms, 24 frames in 1.00 s).
+Many viewers slow delays under 20 ms down to 100 ms, so a GIF is never faster
+than :data:`GIF_MAX_FPS`: faster motions are resampled to it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+from PIL import Image
+
+from app.render.camera import Camera
+from app.render.headless import MotionFrames, rgb_image
+from engine.emphasis import EmphasisResult
+from engine.motion import Motion
+from engine.motion_json import write_atomic
+
+ImageArray = npt.NDArray[np.uint8]
+#: progress(done, total) after each rendered frame; it may raise ExportCancelledError.
+Progress = Callable[[int, int], None]
+
+FILMSTRIP_EXTENSIONS = (".png",)
+VIDEO_EXTENSIONS = (".mp4", ".gif")
+EXPORT_EXTENSIONS = FILMSTRIP_EXTENSIONS + VIDEO_EXTENSIONS
+#: One filmstrip row / video frame when no size is given: two square 400 px panels.
+DEFAULT_SIZE = (800, 400)
+#: Default filmstrip spacing: every 4th frame, as in the paper's Figs. 7 and 8.
+FILMSTRIP_STEP = 4
+#: Multisampling: filmstrips are stills (quality first); video frames are many.
+FILMSTRIP_SAMPLES = 4
+VIDEO_SAMPLES = 4
+GIF_MAX_FPS = 50.0
+#: x264 settings: a fast preset tuned for flat-shaded pictures, at a quality where the
+#: figure shows no blocking. One encoder thread: the CPU renderer (llvmpipe) uses the
+#: other cores, and more x264 threads only fight it for them (measured: 104 fps with
+#: two threads against 150 with one at 640x360, docs/benchmarks.md).
+MP4_OUTPUT_PARAMS = ["-preset", "veryfast", "-tune", "animation", "-crf", "20", "-threads", "1",
+                     "-movflags", "+faststart"]
+MAX_PIXELS = 16384
+
+
+class ExportError(Exception):
+    """A user error in an export request (bad path, extension, size...): one line."""
+
+
+class ExportCancelledError(Exception):
+    """Raised by a progress callback to stop an export; no file is left behind."""
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"WxH"`` -> (W, H); raises :class:`ExportError` on anything else."""
+    parts = text.lower().split("x")
+    try:
+        width, height = (int(p) for p in parts)
+    except ValueError:
+        raise ExportError(f"size {text!r}: expected WIDTHxHEIGHT in pixels, e.g. 800x400") from None
+    check_size((width, height))
+    return width, height
+
+
+def check_size(size: tuple[int, int]) -> None:
+    """Raise :class:`ExportError` unless both sides lie in 16..16384 pixels."""
+    width, height = size
+    for what, value in (("width", width), ("height", height)):
+        if not 16 <= value <= MAX_PIXELS:
+            raise ExportError(f"{what} {value} is out of range: 16 to {MAX_PIXELS} pixels")
+
+
+def check_target(path: str | os.PathLike[str], extensions: Sequence[str]) -> Path:
+    """The output path, validated before any rendering starts.
+
+    Raises
+    ------
+    ExportError
+        For an unknown extension (the message lists the known ones), a folder that
+        does not exist or cannot be written, or a target that is a folder.
+    """
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix not in extensions:
+        raise ExportError(f"{target}: unknown output type {suffix or '(none)'!r}; "
+                          f"expected one of {', '.join(extensions)}")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise ExportError(f"{target}: folder {folder} does not exist")
+    if target.is_dir():
+        raise ExportError(f"{target}: is a folder")
+    if not os.access(folder, os.W_OK | os.X_OK) or (target.exists() and not os.access(target, os.W_OK)):
+        raise ExportError(f"{target}: not writable")
+    return target
+
+
+def filmstrip_frames(motion: Motion, step: int = FILMSTRIP_STEP) -> list[float]:
+    """Every ``step``-th whole frame from the first key to the last (paper layout)."""
+    frames = motion.whole_frames()
+    if frames.size == 0:
+        return [motion.frame_range()[0]]
+    return [float(f) for f in frames[::step]]
+
+
+def parse_frames(text: str) -> list[float]:
+    """``"0,4,8"`` -> [0, 4, 8]; fractions allowed; raises :class:`ExportError`."""
+    try:
+        frames = [float(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise ExportError(f"frames {text!r}: expected numbers separated by commas, e.g. 0,4,8") from None
+    if not frames or not all(math.isfinite(f) for f in frames):
+        raise ExportError(f"frames {text!r}: expected at least one finite frame number")
+    return frames
+
+
+def video_frames(motion: Motion, fps: float | None = None,
+                 frame_range: tuple[float, float] | None = None) -> tuple[list[float], float]:
+    """The frame times a video samples and its playback rate.
+
+    At the motion's own rate (``fps`` None or equal) every whole frame of ``frame_range``
+    (default: first key to last); at another rate the motion is resampled so that it
+    lasts as long in seconds (a 120 fps capture at 30 fps shows every 4th frame).
+    """
+    lo, hi = frame_range if frame_range is not None else motion.frame_range()
+    rate = motion.fps if fps is None else float(fps)
+    if not (math.isfinite(rate) and rate > 0.0):
+        raise ExportError(f"fps must be a positive number, got {fps!r}")
+    step = motion.fps / rate
+    if abs(step - 1.0) < 1e-9:
+        first = math.ceil(lo - 1e-9)
+        frames = np.arange(first, math.floor(hi + 1e-9) + 1, dtype=np.float64)
+    else:
+        frames = lo + np.arange(int(math.floor((hi - lo) / step + 1e-9)) + 1) * step
+    if frames.size == 0:
+        frames = np.array([lo])
+    return [float(f) for f in frames], rate
+
+
+def gif_delays(count: int, fps: float) -> list[int]:
+    """Per-frame GIF delays in milliseconds, multiples of 10, summing to the right total
+    (see the module docstring)."""
+    ticks = np.round(np.arange(count + 1) * 100.0 / fps).astype(int)
+    return [int(d) * 10 for d in np.maximum(np.diff(ticks), 1)]
+
+
+def _report(progress: Progress | None, done: int, total: int) -> None:
+    if progress is not None:
+        progress(done, total)
+
+
+def render_filmstrip(
+    result: EmphasisResult,
+    frames: Sequence[float],
+    size: tuple[int, int] = DEFAULT_SIZE,
+    camera: Camera | None = None,
+    progress: Progress | None = None,
+    overlay: bool = False,
+) -> ImageArray:
+    """The paper-layout filmstrip as a ``(len(frames) * H, W, 3)`` image: one row per
+    frame, unemphasised left, emphasised right, the frame number top-left of each row."""
+    check_size(size)
+    width, height = size
+    out = np.empty((len(frames) * height, width, 3), dtype=np.uint8)
+    with MotionFrames(result, width, height, camera=camera, overlay=overlay,
+                      samples=FILMSTRIP_SAMPLES, framing=frames) as source:
+        for i, image in enumerate(source.frames(frames)):
+            out[i * height : (i + 1) * height] = image
+            _report(progress, i + 1, len(frames))
+    return out
+
+
+def export_filmstrip(
+    result: EmphasisResult,
+    path: str | os.PathLike[str],
+    frames: Sequence[float] | None = None,
+    size: tuple[int, int] = DEFAULT_SIZE,
+    camera: Camera | None = None,
+    progress: Progress | None = None,
+    overlay: bool = False,
+) -> Path:
+    """Write :func:`render_filmstrip` to ``path`` (PNG), atomically; returns the path."""
+    target = check_target(path, FILMSTRIP_EXTENSIONS)
+    chosen = list(frames) if frames is not None else filmstrip_frames(result.motion)
+    image = render_filmstrip(result, chosen, size, camera, progress, overlay)
+
+    def write(tmp: Path) -> None:
+        Image.fromarray(image).save(tmp, format="PNG", optimize=False, compress_level=6)
+
+    write_atomic(target, write)
+    return target
+
+
+def export_video(
+    result: EmphasisResult,
+    path: str | os.PathLike[str],
+    size: tuple[int, int] = DEFAULT_SIZE,
+    fps: float | None = None,
+    camera: Camera | None = None,
+    progress: Progress | None = None,
+    frame_range: tuple[float, float] | None = None,
+    overlay: bool = False,
+) -> Path:
+    """Write the whole motion (or ``frame_range``) side by side as MP4 or GIF; returns the path.
+
+    MP4: H.264 (yuv420p, so width and height must be even) through imageio-ffmpeg's
+    bundled ffmpeg, raw frames piped in. GIF: Pillow, one shared palette.
+    """
+    target = check_target(path, VIDEO_EXTENSIONS)
+    check_size(size)
+    frames, rate = video_frames(result.motion, fps, frame_range)
+    if target.suffix.lower() == ".mp4":
+        if size[0] % 2 or size[1] % 2:
+            raise ExportError(f"{target}: MP4 (H.264, yuv420p) needs an even width and height, got "
+                              f"{size[0]}x{size[1]}")
+        _write_mp4(result, target, size, frames, rate, camera, progress, overlay)
+    else:
+        if rate > GIF_MAX_FPS:
+            frames, rate = video_frames(result.motion, GIF_MAX_FPS, frame_range)
+        _write_gif(result, target, size, frames, rate, camera, progress, overlay)
+    return target
+
+
+def _temp_path(target: Path) -> Path:
+    """A fresh hidden file next to ``target`` keeping its extension (ffmpeg picks the
+    container from it)."""
+    fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".part{target.suffix.lower()}",
+                                dir=target.parent if str(target.parent) else ".")
+    os.close(fd)
+    return Path(name)
+
+
+def _write_mp4(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],
+               rate: float, camera: Camera | None, progress: Progress | None, overlay: bool) -> None:
+    import imageio_ffmpeg
+
+    width, height = size
+    tmp = _temp_path(target)
+    try:
+        with MotionFrames(result, width, height, camera=camera, overlay=overlay,
+                          samples=VIDEO_SAMPLES, framing=frames) as source:
+            # GL rows run bottom-up: ffmpeg flips them while converting to yuv420p,
+            # so no frame is copied in Python.
+            writer = imageio_ffmpeg.write_frames(
+                str(tmp), (width, height), pix_fmt_in="rgba", pix_fmt_out="yuv420p", fps=rate,
+                quality=None, codec="libx264", macro_block_size=1, ffmpeg_log_level="error",
+                output_params=["-vf", "vflip", *MP4_OUTPUT_PARAMS],
+            )
+            writer.send(None)
+            try:
+                for i, raw in enumerate(source.frames_raw(frames)):
+                    writer.send(raw)
+                    _report(progress, i + 1, len(frames))
+            finally:
+                writer.close()
+        os.replace(tmp, target)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def _write_gif(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],
+               rate: float, camera: Camera | None, progress: Progress | None, overlay: bool) -> None:
+    width, height = size
+    images: list[Image.Image] = []
+    palette: Image.Image | None = None
+    with MotionFrames(result, width, height, camera=camera, overlay=overlay,
+                      samples=VIDEO_SAMPLES, framing=frames) as source:
+        for i, raw in enumerate(source.frames_raw(frames)):
+            frame = Image.fromarray(rgb_image(raw, width, height))
+            if palette is None:
+                # One palette for the whole GIF, from the first frame: the scene's colours do
+                # not change over a motion, and a shared palette keeps colours from flickering.
+                palette = frame.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+            images.append(frame.quantize(palette=palette, dither=Image.Dither.NONE))
+            _report(progress, i + 1, len(frames))
+    delays = gif_delays(len(images), rate)
+
+    def write(tmp: Path) -> None:
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=delays,
+                       loop=0, optimize=False, disposal=1)
+
+    write_atomic(target, write)
+
+
+def iter_rows(image: ImageArray, height: int) -> Iterator[ImageArray]:
+    """The rows of a filmstrip image, each ``(height, W, 3)``."""
+    for top in range(0, image.shape[0], height):
+        yield image[top : top + height]

@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import dataclasses
 import io
-import math
 import os
 import re
 import warnings
@@ -88,6 +87,11 @@ _FRAME_TIME = re.compile(r"frame\s+time\s*:\s*(\S*)\s*$", re.IGNORECASE)
 #: skeleton's rest-pose extent, so a BVH skeleton (which has no boxes) draws sensibly.
 SEGMENT_WIDTH_FRACTION = 0.25
 MIN_WIDTH_FRACTION = 0.015
+#: Numbers beyond this magnitude are rejected: no capture has them, and they would
+#: overflow the arithmetic downstream.
+MAX_MAGNITUDE = 1e9
+#: Accepted Frame Time range, seconds.
+FRAME_TIME_RANGE = (1e-6, 1e6)
 
 
 @dataclass(frozen=True)
@@ -152,8 +156,8 @@ def _float(token: str, line: int, what: str) -> float:
     if not _NUMBER.fullmatch(token):
         raise _Error(line, f"{what}: expected a number, found {token!r}")
     value = float(token)
-    if not math.isfinite(value):
-        raise _Error(line, f"{what}: {token!r} is too large")
+    if not abs(value) <= MAX_MAGNITUDE:
+        raise _Error(line, f"{what}: {token!r} is too large (the limit is {MAX_MAGNITUDE:g})")
     return value
 
 
@@ -327,8 +331,9 @@ def _parse_motion_header(lines: Sequence[str], motion_line: int) -> tuple[int, f
     frame_time = _float(text, i + 1, "Frame Time")
     if frame_time <= 0.0:
         raise _Error(i + 1, f"Frame Time must be positive, found {text!r}")
-    if not math.isfinite(1.0 / frame_time):
-        raise _Error(i + 1, f"Frame Time {text!r} is too small")
+    lo, hi = FRAME_TIME_RANGE
+    if not lo <= frame_time <= hi:
+        raise _Error(i + 1, f"Frame Time {text!r} is outside {lo:g}..{hi:g} seconds")
     del frames_line
     return frames, frame_time, text, i + 1
 
@@ -344,7 +349,7 @@ def _parse_frames(block: str, base: int, frames: int, columns: int, frames_line:
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             parsed = np.loadtxt(io.StringIO(block), dtype=np.float64, comments=None, ndmin=2)
-        if parsed.shape == (frames, columns) and np.isfinite(parsed).all():
+        if parsed.shape == (frames, columns) and (np.abs(parsed) <= MAX_MAGNITUDE).all():
             return parsed
     except (ValueError, UserWarning):
         pass
@@ -369,8 +374,9 @@ def _parse_frames_slowly(lines: Sequence[str], base: int, frames: int, columns: 
             if not _NUMBER.fullmatch(tok):
                 raise _Error(line_no, f"frame {frame + 1}, value {j + 1}: expected a number, found {tok!r}")
             v = float(tok)
-            if not math.isfinite(v):
-                raise _Error(line_no, f"frame {frame + 1}, value {j + 1}: {tok!r} is too large")
+            if not abs(v) <= MAX_MAGNITUDE:
+                raise _Error(line_no, f"frame {frame + 1}, value {j + 1}: {tok!r} is too large "
+                             f"(the limit is {MAX_MAGNITUDE:g})")
             out[frame, j] = v
         frame += 1
     if frame < frames:

@@ -153,12 +153,22 @@ class PackedCurves:
         """For every key, the index of the channel it belongs to."""
         return np.repeat(np.arange(self.count, dtype=np.intp), np.diff(self.offsets))
 
-    def evaluate(self, query: npt.ArrayLike, method: Interpolant = "pchip") -> FloatArray:
-        """Interpolate every channel at the same ``query`` times: returns ``(count, len(query))``."""
+    def evaluate(
+        self,
+        query: npt.ArrayLike,
+        method: Interpolant = "pchip",
+        frames_first: bool = False,
+        out: FloatArray | None = None,
+    ) -> FloatArray:
+        """Interpolate every channel at the same ``query`` times.
+
+        Returns ``(count, len(query))``, or ``(len(query), count)`` when
+        ``frames_first`` (the layout per-frame poses want, without a transposing copy).
+        Times outside a channel's keys hold its end values. ``out``, if given, is a
+        writable float64 array of the returned shape that receives the values.
+        """
         q = np.asarray(query, dtype=np.float64).reshape(-1)
-        if self.count == 0:
-            return np.zeros((0, q.size))
-        return _hermite_shared_grid(self, _derivatives(self, method), q)
+        return _hermite_shared_grid(self, method, q, frames_first, out)
 
 
 def interpolate(
@@ -191,125 +201,268 @@ def interpolate(
     return packed.evaluate(q.reshape(-1), method).reshape(q.shape)
 
 
-def _derivatives(curves: PackedCurves, method: Interpolant) -> FloatArray | None:
-    """Key derivatives for Hermite evaluation, vectorised over all keys (None: linear)."""
+#: Values evaluated per block in :func:`_hermite_shared_grid`: small enough that a
+#: block's temporaries stay in the CPU cache (and are recycled by the allocator
+#: instead of faulted in afresh), large enough that numpy's per-call overhead is small.
+_BLOCK_VALUES = 1 << 15
+#: Keys per group for the per-key work (derivatives, pieces, runs), for the same reason.
+_BLOCK_KEYS = 1 << 15
+
+
+def _first_last(offsets: IntArray) -> tuple[IntArray, IntArray]:
+    """Global indices of each channel's first and last key."""
+    return offsets[:-1], offsets[1:] - 1
+
+
+def _widths_and_slopes(curves: PackedCurves) -> tuple[FloatArray, FloatArray]:
+    """``h[g] = t[g+1] - t[g]`` and the slope of every consecutive key pair, as whole-array
+    differences: the pairs that straddle two channels are meaningless (possibly
+    infinite) and every user overwrites or discards them."""
+    t, v = curves.times, curves.values
+    h = t[1:] - t[:-1]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        slope = (v[1:] - v[:-1]) / h
+    return h, slope
+
+
+def _derivatives(
+    curves: PackedCurves,
+    method: Interpolant,
+    widths_and_slopes: tuple[FloatArray, FloatArray] | None = None,
+) -> FloatArray | None:
+    """Key derivatives for Hermite evaluation, vectorised over all keys (None: linear).
+
+    The rules are :class:`scipy.interpolate.PchipInterpolator`'s: at an interior key
+    the Fritsch-Carlson weighted harmonic mean of the neighbouring slopes, zero
+    where they differ in sign or one is zero; at the ends the three-point
+    shape-preserving formula; a two-key channel is a straight line. The interior
+    formula runs on whole arrays (slices, no fancy indexing); its values at channel
+    boundaries mix two channels and are overwritten by the end rule.
+    """
     if method not in INTERPOLANTS:
         raise ValueError(f"unknown interpolant {method!r}; known: {', '.join(INTERPOLANTS)}")
     if method == "linear":
         return None
-    t, v, off = curves.times, curves.values, curves.offsets
-    k = t.size
+    off = curves.offsets
+    k = curves.times.size
     d = np.zeros(k)
     if k < 2:
         return d
-    h = np.diff(t)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        m = np.diff(v) / h
-    # Segment j joins key j and j+1; it is real only inside one channel.
-    starts = off[:-1]
-    ends = off[1:] - 1  # index of the last key of each channel
-    real = np.ones(k - 1, dtype=bool)
-    real[ends[ends < k - 1]] = False
-    m = np.where(real, m, 0.0)
-    h = np.where(real, h, 1.0)
-    # Interior keys: Fritsch-Carlson weighted harmonic mean, zero at extrema and flats.
-    first = np.zeros(k, dtype=bool)
-    first[starts] = True
-    last = np.zeros(k, dtype=bool)
-    last[ends] = True
-    interior = ~(first | last)
-    idx = np.flatnonzero(interior)
-    if idx.size:
-        m0, m1 = m[idx - 1], m[idx]
-        h0, h1 = h[idx - 1], h[idx]
-        w1 = 2.0 * h1 + h0
-        w2 = h1 + 2.0 * h0
-        same = (np.sign(m0) * np.sign(m1)) > 0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            harmonic = (w1 + w2) / (w1 / m0 + w2 / m1)
-        d[idx] = np.where(same, harmonic, 0.0)
-    # Ends: scipy's three-point shape-preserving formula; two-key channels are linear.
-    n_keys = np.diff(off)
-    for side in ("start", "end"):
-        if side == "start":
-            sel = starts[n_keys >= 2]
-            m0, m1 = m[sel], m[np.minimum(sel + 1, k - 2)]
-            h0, h1 = h[sel], h[np.minimum(sel + 1, k - 2)]
-        else:
-            sel = ends[n_keys >= 2]
-            m0, m1 = m[sel - 1], m[np.maximum(sel - 2, 0)]
-            h0, h1 = h[sel - 1], h[np.maximum(sel - 2, 0)]
-        three = np.diff(off)[n_keys >= 2] >= 3
-        edge = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
-        edge = np.where(np.sign(edge) != np.sign(m0), 0.0, edge)
-        clip = (np.sign(m0) != np.sign(m1)) & (np.abs(edge) > np.abs(3.0 * m0))
-        edge = np.where(clip, 3.0 * m0, edge)
-        d[sel] = np.where(three, edge, m0)
+    h, m = widths_and_slopes if widths_and_slopes is not None else _widths_and_slopes(curves)
+    if k > 2:
+        m0, m1, h0, h1 = m[:-1], m[1:], h[:-1], h[1:]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            w1 = 2.0 * h1 + h0
+            w2 = h1 + 2.0 * h0
+            # (w1 + w2) / (w1 / m0 + w2 / m1), with one division instead of three;
+            # only used where m0 and m1 have the same sign, so never 0 / 0.
+            product = m0 * m1
+            harmonic = (w1 + w2) * product / (w1 * m1 + w2 * m0)
+        d[1:-1] = np.where(product > 0.0, harmonic, 0.0)
+    first, last = _first_last(off)
+    n_keys = last - first + 1
+    d[first] = 0.0  # single-key channels, and a clean slate for the end rule
+    d[last] = 0.0
+    several = n_keys >= 2
+    three = n_keys[several] >= 3
+    for at_start in (True, False):
+        sel = (first if at_start else last)[several]
+        if sel.size == 0:
+            continue
+        # Slope and width of the end segment (0) and of its neighbour (1); for a
+        # two-key channel the neighbour is a dummy that the ``three`` mask discards.
+        seg0 = sel if at_start else sel - 1
+        seg1 = np.clip(seg0 + (1 if at_start else -1), 0, k - 2)
+        e_m0, e_m1, e_h0, e_h1 = m[seg0], m[seg1], h[seg0], h[seg1]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            edge = ((2.0 * e_h0 + e_h1) * e_m0 - e_h0 * e_m1) / (e_h0 + e_h1)
+        edge = np.where(np.sign(edge) != np.sign(e_m0), 0.0, edge)
+        clip = (np.sign(e_m0) != np.sign(e_m1)) & (np.abs(edge) > np.abs(3.0 * e_m0))
+        edge = np.where(clip, 3.0 * e_m0, edge)
+        d[sel] = np.where(three, edge, e_m0)
     return d
 
 
-def _hermite_shared_grid(curves: PackedCurves, d: FloatArray | None, q: FloatArray) -> FloatArray:
-    """Evaluate every channel's cubic Hermite segments at the shared times ``q``.
+def _pieces(
+    curves: PackedCurves, d: FloatArray | None, widths_and_slopes: tuple[FloatArray, FloatArray]
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Every key's piece as a polynomial in ``u = q - t_g``: ``(c0, c1, c2, c3)``.
 
-    Each query belongs to exactly one segment of its channel, and because ``q`` is
-    shared and sorted per channel the segment of every (channel, query) pair is a
-    run-length code: one ``searchsorted`` of all keys into ``q`` gives the run
-    lengths, and ``np.repeat`` expands per-segment polynomial coefficients to the
-    queries. Queries outside a channel's keys clamp to its end segments' ends.
+    Piece ``g`` is the segment from key ``g`` to the next key of its channel (the
+    Hermite cubic rescaled by the segment width, so evaluation needs no division);
+    at a channel's last key it is the constant that holds the end value. Queries
+    before a channel's first key are handled by the caller clamping ``u`` at 0.
     """
-    t, v, off = curves.times, curves.values, curves.offsets
-    count, n_q = curves.count, q.size
-    order = np.argsort(q, kind="stable")
-    qs = q[order]
-    k = t.size
-    n_keys = np.diff(off)
-    first = off[:-1]
+    v, off = curves.values, curves.offsets
+    k = v.size
+    c1 = np.empty(k)
+    c2 = np.zeros(k)
+    c3 = np.zeros(k)
+    if k > 1:
+        h, slope = widths_and_slopes
+        if d is None:
+            c1[:-1] = slope
+        else:
+            d0, d1 = d[:-1], d[1:]
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                c1[:-1] = d0
+                inv_h = 1.0 / h
+                np.multiply(3.0 * slope - 2.0 * d0 - d1, inv_h, out=c2[:-1])
+                np.multiply(d0 + d1 - 2.0 * slope, inv_h * inv_h, out=c3[:-1])
+    # The pair (g, g + 1) at a channel's last key straddles two channels: the
+    # piece there is the constant end value instead.
     last = off[1:] - 1
-    is_last = np.zeros(k, dtype=bool)
-    is_last[last] = True
-    is_first = np.zeros(k, dtype=bool)
-    is_first[first] = True
-    single = n_keys == 1
-    # Segment j starts at key j; single-key channels get one constant pseudo-segment.
-    seg_left = np.flatnonzero(~is_last | is_first & is_last)
-    pos = np.searchsorted(qs, t, side="left")
-    seg_is_single = is_first[seg_left] & is_last[seg_left]
-    right = np.where(seg_is_single, seg_left, np.minimum(seg_left + 1, k - 1))
-    start = np.where(is_first[seg_left], 0, pos[seg_left])
-    end = np.where(is_last[right], n_q, pos[right])
-    counts = end - start
-    t0 = t[seg_left]
-    v0 = v[seg_left]
-    v1 = v[right]
-    h = t[right] - t0
-    h = np.where(seg_is_single, 1.0, h)
-    inv_h = 1.0 / h
-    if d is None:
-        c1 = v1 - v0
-        c2 = np.zeros_like(c1)
-        c3 = c2
-    else:
-        dh0 = np.where(seg_is_single, 0.0, d[seg_left] * h)
-        dh1 = np.where(seg_is_single, 0.0, d[right] * h)
-        dv = v1 - v0
-        c1 = dh0
-        c2 = 3.0 * dv - 2.0 * dh0 - dh1
-        c3 = -2.0 * dv + dh0 + dh1
-    s = np.tile(qs, count)
-    s -= np.repeat(t0, counts)
-    s *= np.repeat(inv_h, counts)
-    np.clip(s, 0.0, 1.0, out=s)
-    r = np.repeat(c3, counts)
-    r *= s
-    r += np.repeat(c2, counts)
-    r *= s
-    r += np.repeat(c1, counts)
-    r *= s
-    r += np.repeat(v0, counts)
-    del single
-    out = r.reshape(count, n_q)
-    if n_q > 1 and np.any(order != np.arange(n_q)):
-        unsorted = np.empty_like(out)
-        unsorted[:, order] = out
+    c1[last] = 0.0
+    c2[last] = 0.0
+    c3[last] = 0.0
+    return v, c1, c2, c3
+
+
+def _uniform_grid(q: FloatArray) -> tuple[float, float] | None:
+    """``(q0, step)`` when sorted ``q`` is exactly ``q0 + step * arange(n)`` (whole frames), else None."""
+    n = q.size
+    if n < 2:
+        return None
+    q0, step = float(q[0]), float(q[1] - q[0])
+    if step > 0.0 and np.array_equal(q, q0 + step * np.arange(n)):
+        return q0, step
+    return None
+
+
+def _queries_before(q: FloatArray, t: FloatArray, grid: tuple[float, float] | None) -> IntArray:
+    """For every key time, how many sorted queries ``q`` lie strictly before it.
+
+    Equals ``np.searchsorted(q, t, side="left")``. On a uniform ``grid`` (from
+    :func:`_uniform_grid`) the position is computed arithmetically and corrected by
+    one exact comparison each way, several times faster than a binary search per key.
+    """
+    if grid is None:
+        return np.searchsorted(q, t, side="left")
+    n = q.size
+    q0, step = grid
+    j = t - q0
+    j /= step
+    np.ceil(j, out=j)
+    np.clip(j, 0.0, float(n), out=j)
+    # q[j] == q0 + step * j exactly (the grid was checked), so compare without gathers.
+    j += (j < n) & (q0 + step * j < t)
+    j -= (j > 0) & (q0 + step * (j - 1.0) >= t)
+    return j.astype(np.intp)
+
+
+def _expand_pieces(
+    t: FloatArray, pieces: tuple[FloatArray, ...], runs: IntArray, q_tiled: FloatArray, clamp_start: bool
+) -> FloatArray:
+    """Evaluate consecutive pieces over their runs of queries: the values, flat.
+
+    Piece ``g`` (time ``t[g]``, coefficients ``pieces[i][g]`` of ``u**i``) covers
+    ``runs[g]`` consecutive queries; ``q_tiled`` holds the queries in the same flat
+    order. ``np.repeat`` expands each coefficient to its queries, then Horner's rule.
+    ``clamp_start`` clamps ``u`` at 0, for queries before a channel's first key.
+    """
+    u = np.repeat(t, runs)
+    np.subtract(q_tiled[: u.size], u, out=u)
+    if clamp_start:
+        np.maximum(u, 0.0, out=u)
+    r = np.repeat(pieces[-1], runs)
+    for c in pieces[-2:0:-1]:
+        r *= u
+        r += np.repeat(c, runs)
+    r *= u
+    r += np.repeat(pieces[0], runs)
+    return r
+
+
+def _evaluate_group(
+    curves: PackedCurves, a: int, b: int, method: Interpolant, qs: FloatArray, q_tiled: FloatArray,
+    block: int, grid: tuple[float, float] | None, out: FloatArray, frames_first: bool,
+) -> None:
+    """Evaluate channels ``a..b-1`` at sorted ``qs`` into their rows (or columns) of ``out``."""
+    off = curves.offsets
+    p0, p1 = int(off[a]), int(off[b])
+    sub = PackedCurves(curves.times[p0:p1], curves.values[p0:p1], off[a: b + 1] - p0)
+    t, sub_off = sub.times, sub.offsets
+    n_q = qs.size
+    # Per key: derivatives, polynomial pieces and runs.
+    widths_and_slopes = _widths_and_slopes(sub)
+    d = _derivatives(sub, method, widths_and_slopes)
+    c0, c1, c2, c3 = _pieces(sub, d, widths_and_slopes)
+    pieces = (c0, c1) if d is None else (c0, c1, c2, c3)
+    pos = _queries_before(qs, t, grid)
+    # Runs: piece g covers the queries from key g (from the first query, for a
+    # channel's first key) to the next key of its channel (to the last query).
+    first, last = _first_last(sub_off)
+    runs = np.empty_like(pos)
+    runs[:-1] = pos[1:]
+    runs[last] = n_q
+    runs -= pos
+    clamp_start = bool(np.any(pos[first]))  # some channel starts after the first query
+    runs[first] += pos[first]
+    # Per value: blocks of channels, so the expanded temporaries stay in cache.
+    for c in range(0, b - a, block):
+        e = min(c + block, b - a)
+        k0, k1 = int(sub_off[c]), int(sub_off[e])
+        values = _expand_pieces(
+            t[k0:k1], tuple(x[k0:k1] for x in pieces), runs[k0:k1], q_tiled, clamp_start
+        ).reshape(e - c, n_q)
+        if frames_first:
+            out[:, a + c: a + e] = values.T
+        else:
+            out[a + c: a + e] = values
+
+
+def _hermite_shared_grid(
+    curves: PackedCurves,
+    method: Interpolant,
+    q: FloatArray,
+    frames_first: bool = False,
+    out: FloatArray | None = None,
+) -> FloatArray:
+    """Evaluate every channel at the shared times ``q``.
+
+    Returns ``(count, q.size)``, or ``(q.size, count)`` with ``frames_first``,
+    written into ``out`` when given. Query times must be finite (the caller's
+    obligation). Unsorted ``q`` is sorted once and the result put back in the
+    caller's order.
+
+    The channels are processed in groups of at most :data:`_BLOCK_KEYS` keys (the
+    per-key work: derivatives, pieces, runs) and, within a group, in blocks of
+    about :data:`_BLOCK_VALUES` values (the per-value work), so that every temporary
+    stays small: in cache, and recycled by the allocator rather than returned to
+    the system and faulted in again, which dominated the time of whole-array code.
+    """
+    if method not in INTERPOLANTS:
+        raise ValueError(f"unknown interpolant {method!r}; known: {', '.join(INTERPOLANTS)}")
+    off = curves.offsets
+    count, n_q = curves.count, q.size
+    shape = (n_q, count) if frames_first else (count, n_q)
+    if out is not None and out.shape != shape:
+        raise ValueError(f"out has shape {out.shape}, expected {shape}")
+    order: IntArray | None = None
+    qs = q
+    if n_q > 1 and not bool(np.all(q[1:] >= q[:-1])):
+        order = np.argsort(q, kind="stable")
+        qs = q[order]
+    target = out
+    if target is None or order is not None:
+        target = np.empty(shape)
+    if n_q == 0 or count == 0:
+        return target
+    grid = _uniform_grid(qs)
+    block = max(1, _BLOCK_VALUES // n_q)  # channels per block of values
+    q_tiled = np.tile(qs, min(block, count))
+    a = 0
+    while a < count:
+        # A group of whole channels with at most _BLOCK_KEYS keys (at least one channel).
+        b = int(np.searchsorted(off, off[a] + _BLOCK_KEYS, side="right")) - 1
+        b = min(max(b, a + 1), count)
+        _evaluate_group(curves, a, b, method, qs, q_tiled, block, grid, target, frames_first)
+        a = b
+    if order is not None:
+        unsorted = np.empty(shape) if out is None else out
+        if frames_first:
+            unsorted[order] = target
+        else:
+            unsorted[:, order] = target
         return unsorted
-    return out
+    return target

@@ -124,28 +124,51 @@ def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE) -> l
     return [KEY_CLASSES[c] for c in codes]
 
 
+def _class_table() -> npt.NDArray[np.int8]:
+    """Key class code for each 4-bit pattern (d_in zero, d_in > 0, d_out zero, d_out > 0)."""
+    table = np.empty(16, dtype=np.int8)
+    for pattern in range(16):
+        zin, up_in, zout, up_out = (bool(pattern & bit) for bit in (8, 4, 2, 1))
+        if zin and zout:
+            table[pattern] = 4  # hold
+        elif zin:
+            table[pattern] = 0  # start
+        elif zout:
+            table[pattern] = 1  # stop
+        else:
+            table[pattern] = 2 if up_in != up_out else 3  # reversal, pass-through
+    return table
+
+
+_CLASS_TABLE = _class_table()
+
+
 def _classify(v: FloatArray, offsets: IntArray, tolerance: float) -> npt.NDArray[np.int8]:
-    """Key class codes (indices into KEY_CLASSES) for packed channels."""
+    """Key class codes (indices into KEY_CLASSES) for packed channels.
+
+    Each difference theta_{i+1} - theta_i becomes two bits (zero, positive); a key's
+    class is a table look-up of its incoming and outgoing pair. ``d_in`` counts as
+    zero at each channel's first key and ``d_out`` at its last (the whole-array
+    differences there straddle two channels and are overwritten).
+    """
     k = v.size
-    first = np.zeros(k, dtype=bool)
-    first[offsets[:-1][offsets[:-1] < k]] = True
-    last = np.zeros(k, dtype=bool)
-    last[offsets[1:][offsets[1:] > 0] - 1] = True
-    diff = np.diff(v)
-    d_in = np.zeros(k)
-    d_in[1:] = diff
-    d_in[first] = 0.0
-    d_out = np.zeros(k)
-    d_out[:-1] = diff
-    d_out[last] = 0.0
-    zin = np.abs(d_in) <= tolerance
-    zout = np.abs(d_out) <= tolerance
-    codes = np.full(k, 3, dtype=np.int8)  # pass
-    codes[zin & zout] = 4
-    codes[zin & ~zout] = 0
-    codes[~zin & zout] = 1
-    codes[~zin & ~zout & (np.sign(d_in) != np.sign(d_out))] = 2
-    return codes
+    if k == 0:
+        return np.zeros(0, dtype=np.int8)
+    diff = v[1:] - v[:-1]
+    step = ((diff <= tolerance) & (diff >= -tolerance)).view(np.uint8) << 1
+    step |= (diff > 0.0).view(np.uint8)
+    zero_step = np.uint8(2)
+    incoming = np.empty(k, dtype=np.uint8)
+    incoming[0] = zero_step
+    incoming[1:] = step
+    incoming[offsets[:-1]] = zero_step
+    outgoing = np.empty(k, dtype=np.uint8)
+    outgoing[-1] = zero_step
+    outgoing[:-1] = step
+    outgoing[offsets[1:] - 1] = zero_step
+    incoming <<= 2
+    incoming |= outgoing
+    return _CLASS_TABLE[incoming]
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,75 +199,105 @@ def emphasize_packed(
         Per-channel rates in [0, 1] and effect switches, shape ``(curves.count,)``.
         The caller validates them (:class:`~engine.settings.EmphasisSettings` does).
     tolerance
-        Zero tolerance for the key tests.
+        Zero tolerance for the key tests (:data:`ZERO_TOLERANCE`).
 
     Returns
     -------
     PackedCurves, _PackedSites
         The emphasised keys (keys with turns applied, plus anticipation and reaction
-        points, strictly increasing in time within each channel) and the sites.
+        points, strictly increasing in time within each channel) and the sites,
+        ordered by channel, then time.
+
+    Notes
+    -----
+    Every key carries at most one effect (a key has exactly one class), a
+    reaction point lies just before its key and an anticipation point just after
+    it, and where both share an interval the anticipation comes first (the
+    :data:`SHARED_GAP` cap keeps them apart). So the emphasised key order is known
+    without sorting: per key, [its reaction point], the key, [its anticipation
+    point]; positions are one cumulative sum.
     """
     t, v, off = curves.times, curves.values, curves.offsets
     k = t.size
-    cid = curves.channel_ids()
+    n_keys = np.diff(off)
     codes = _classify(v, off, tolerance)
-    local = np.arange(k, dtype=np.intp) - off[cid]
-    tr, ar = t_rate[cid], a_rate[cid]
-    nxt = np.minimum(np.arange(k) + 1, k - 1)
-    prv = np.maximum(np.arange(k) - 1, 0)
+    moves = t_rate > 0.0  # t_rate 0 puts P_p / P_r on key i: not inserted
+    ant = (codes == 0) & np.repeat(anticipation & moves, n_keys)
+    rea = (codes == 1) & np.repeat(reaction & moves, n_keys)
+    trn = (codes == 2) & np.repeat(turn, n_keys)
+    del codes
 
-    ant = (codes == 0) & anticipation[cid] & (tr > 0.0)
-    rea = (codes == 1) & reaction[cid] & (tr > 0.0)
-    trn = (codes == 2) & turn[cid]
-    # Shared interval (t_i, t_{i+1}): anticipation at i and reaction at i+1.
-    shared_right = np.zeros(k, dtype=bool)  # key i whose next key reacts
-    shared_right[:-1] = ant[:-1] & rea[1:] & (cid[:-1] == cid[1:])
-    shared_left = np.zeros(k, dtype=bool)
-    shared_left[1:] = shared_right[:-1]
-    factor_ant = np.where(shared_right, np.minimum(tr, 1.0 - SHARED_GAP), tr)
-    factor_rea = np.where(shared_left, np.minimum(tr, 1.0 - SHARED_GAP), tr)
+    def channel_of(index: IntArray) -> IntArray:
+        return np.searchsorted(off, index, side="right") - 1
 
+    # Anticipation at key i and reaction at key i+1 share the interval (t_i, t_{i+1});
+    # each one's time factor is capped at 1 - SHARED_GAP there. (A reaction is never
+    # at a channel's first key, so i and i+1 are one channel.)
     ia = np.flatnonzero(ant)
-    tp = t[ia] + (t[nxt[ia]] - t[ia]) / 2.0 * factor_ant[ia]  # (1)
-    thp = v[ia] - (v[nxt[ia]] - v[ia]) / 2.0 * ar[ia]  # (2)
-    ok = (tp > t[ia]) & (tp < t[nxt[ia]])  # a point that rounds onto a key is dropped
+    ir = np.flatnonzero(rea)
+    ia_shared = rea[ia + 1] if ia.size else np.zeros(0, dtype=bool)
+    ir_shared = ant[ir - 1] if ir.size else np.zeros(0, dtype=bool)
+    del ant, rea
+
+    ca = channel_of(ia)
+    factor = np.where(ia_shared, np.minimum(t_rate[ca], 1.0 - SHARED_GAP), t_rate[ca])
+    t_i, t_next = t[ia], t[ia + 1]
+    tp = t_i + (t_next - t_i) / 2.0 * factor  # (1)
+    thp = v[ia] - (v[ia + 1] - v[ia]) / 2.0 * a_rate[ca]  # (2)
+    ok = (tp > t_i) & (tp < t_next)  # a point that rounds onto a key is dropped
     ia, tp, thp = ia[ok], tp[ok], thp[ok]
 
-    ir = np.flatnonzero(rea)
-    trr = t[ir] - (t[ir] - t[prv[ir]]) / 2.0 * factor_rea[ir]  # (3)
-    thr = v[ir] + (v[ir] - v[prv[ir]]) / 2.0 * ar[ir]  # (4)
-    ok = (trr > t[prv[ir]]) & (trr < t[ir])
+    cr = channel_of(ir)
+    factor = np.where(ir_shared, np.minimum(t_rate[cr], 1.0 - SHARED_GAP), t_rate[cr])
+    t_i, t_prev = t[ir], t[ir - 1]
+    trr = t_i - (t_i - t_prev) / 2.0 * factor  # (3)
+    thr = v[ir] + (v[ir] - v[ir - 1]) / 2.0 * a_rate[cr]  # (4)
+    ok = (trr > t_prev) & (trr < t_i)
     ir, trr, thr = ir[ok], trr[ok], thr[ok]
 
     it = np.flatnonzero(trn)
-    tht = v[it] + (v[it] - (v[prv[it]] + v[nxt[it]]) / 2.0) / 2.0 * ar[it]  # (5), (6)
+    del trn
+    tht = v[it] + (v[it] - (v[it - 1] + v[it + 1]) / 2.0) / 2.0 * a_rate[channel_of(it)]  # (5), (6)
 
     new_v = v.copy()
     new_v[it] = tht
-    all_t = np.concatenate([t, tp, trr])
-    all_v = np.concatenate([new_v, thp, thr])
-    all_c = np.concatenate([cid, cid[ia], cid[ir]])
-    order = np.lexsort((all_t, all_c))
-    counts = np.bincount(all_c, minlength=curves.count)
-    new_off = np.zeros(curves.count + 1, dtype=np.intp)
-    np.cumsum(counts, out=new_off[1:])
-    emphasised = PackedCurves(all_t[order], all_v[order], new_off)
+    if ia.size == 0 and ir.size == 0:
+        emphasised = PackedCurves(t, new_v, off)
+    else:
+        # Per key, in time order: [its reaction point], the key, [its anticipation point].
+        # inserted[g] = points placed before key g = reactions up to g + anticipations before g.
+        marks = np.zeros(k + 1, dtype=np.intp)
+        marks[ir] += 1
+        marks[ia + 1] += 1
+        np.cumsum(marks, out=marks)
+        key_at = marks[:k]
+        key_at += np.arange(k)
+        all_t = np.empty(k + ia.size + ir.size)
+        all_v = np.empty_like(all_t)
+        all_t[key_at] = t
+        all_v[key_at] = new_v
+        all_t[key_at[ia] + 1] = tp
+        all_v[key_at[ia] + 1] = thp
+        all_t[key_at[ir] - 1] = trr
+        all_v[key_at[ir] - 1] = thr
+        # Channel c starts where its first key's reaction would be: no reaction at a
+        # first key, so at key_at[off[c]]; the end is the total.
+        new_off = np.empty_like(off)
+        new_off[:-1] = key_at[off[:-1]] if k else 0
+        new_off[-1] = all_t.size
+        emphasised = PackedCurves(all_t, all_v, new_off)
 
+    # Sites: at most one per key (a key has one class), so key order is (channel,
+    # time) order. The three groups are each sorted: a stable sort merges them.
     s_idx = np.concatenate([ia, it, ir])
-    s_kind = np.concatenate(
-        [
-            np.full(ia.size, _ANTICIPATION, np.int8),
-            np.full(it.size, _TURN, np.int8),
-            np.full(ir.size, _REACTION, np.int8),
-        ]
-    )
-    s_time = np.concatenate([tp, t[it], trr])
-    s_angle = np.concatenate([thp, tht, thr])
-    s_order = np.lexsort((s_time, cid[s_idx]))
-    sites = _PackedSites(
-        cid[s_idx][s_order], s_kind[s_order], local[s_idx][s_order],
-        s_time[s_order], s_angle[s_order],
-    )
+    order = np.argsort(s_idx, kind="stable")
+    s_idx = s_idx[order]
+    s_kind = np.repeat(np.array([_ANTICIPATION, _TURN, _REACTION], dtype=np.int8),
+                       [ia.size, it.size, ir.size])[order]
+    s_time = np.concatenate([tp, t[it], trr])[order]
+    s_angle = np.concatenate([thp, tht, thr])[order]
+    s_chan = channel_of(s_idx)
+    sites = _PackedSites(s_chan, s_kind, s_idx - off[s_chan], s_time, s_angle)
     return emphasised, sites
 
 
@@ -344,34 +397,62 @@ def emphasize(motion: Motion) -> EmphasisResult:
     return EmphasisResult(motion, keys, original, emph, sites)
 
 
+def _flat_columns(motion: Motion, keys: Sequence[ChannelKey]) -> IntArray:
+    """Column of each channel in an ``(F, N * 3)`` view of ``(F, N, 3)`` angles."""
+    order = {name: i for i, name in enumerate(motion.skeleton.names)}
+    return np.array([3 * order[o] + AXES.index(a) for o, a in keys], dtype=np.intp)
+
+
+def _frames_first(
+    motion: Motion,
+    keys: Sequence[ChannelKey],
+    curves: PackedCurves,
+    frames: FloatArray,
+    out: FloatArray | None = None,
+) -> FloatArray:
+    """``(F, N, 3)`` values of packed channels listed by ``keys``; channels not listed are 0.
+
+    When the channels are every (object, axis) in order (a motion-capture
+    skeleton) the evaluator writes straight into the result; otherwise one
+    scatter through a flat column index. ``out`` (``(F, N, 3)``, C-contiguous)
+    receives the values if given.
+    """
+    n = len(motion.skeleton)
+    result = np.empty((frames.size, n, 3)) if out is None else out
+    flat = result.reshape(frames.size, n * 3)  # a view: result is C-contiguous
+    columns = _flat_columns(motion, keys)
+    if columns.size == 3 * n and np.array_equal(columns, np.arange(columns.size)):
+        curves.evaluate(frames, motion.interpolant, frames_first=True, out=flat)
+    else:
+        flat.fill(0.0)
+        if columns.size:
+            flat[:, columns] = curves.evaluate(frames, motion.interpolant, frames_first=True)
+    return result
+
+
 def _angles_at(
     motion: Motion, keys: Sequence[ChannelKey], curves: PackedCurves, frames: FloatArray
 ) -> FloatArray:
     """``(F, N, 3)`` angles from packed channels; channels without keys are 0."""
-    sk = motion.skeleton
-    out = np.zeros((frames.size, len(sk), 3))
-    if keys:
-        values = curves.evaluate(frames, motion.interpolant)
-        rows = [sk.index(o) for o, _ in keys]
-        cols = [AXES.index(a) for _, a in keys]
-        out[:, rows, cols] = values.T
-    return out
+    return _frames_first(motion, keys, curves, frames)
 
 
-def _translations_at(motion: Motion, frames: FloatArray) -> FloatArray | None:
-    if not motion.translations:
+def _translations_at(
+    motion: Motion, frames: FloatArray, out: FloatArray | None = None
+) -> FloatArray | None:
+    """``(F, N, 3)`` translations (keys, replaced by the capture where it has them), or
+    None when the motion has no translation at all. ``out`` receives them if given."""
+    cap = motion.capture
+    if not motion.translations and (cap is None or not cap.translations):
         return None
     sk = motion.skeleton
     keys = sorted(motion.translations, key=lambda k: (sk.index(k[0]), AXES.index(k[1])))
     packed = PackedCurves.from_channels([motion.translations[k] for k in keys])
-    out = np.zeros((frames.size, len(sk), 3))
-    values = packed.evaluate(frames, motion.interpolant)
-    out[:, [sk.index(o) for o, _ in keys], [AXES.index(a) for _, a in keys]] = values.T
-    if motion.capture is not None and motion.capture.translations:
-        cap = motion.capture
+    result = _frames_first(motion, keys, packed, frames, out)
+    if cap is not None and cap.translations:
         for (o, a), dense in cap.translations.items():
-            out[:, sk.index(o), AXES.index(a)] = np.interp(frames, cap.frames, dense)
-    return out
+            result[:, sk.index(o), AXES.index(a)] = np.interp(frames, cap.frames, dense)
+    return result
 
 
 def shape_emphasis(
@@ -454,48 +535,55 @@ class SampledMotion:
 def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     """Sample unemphasised and emphasised angles, sizes and translations at ``frames``.
 
-    For a motion with a dense capture the emphasis is an offset layer:
+    Parameters
+    ----------
+    result
+        From :func:`emphasize` (not modified).
+    frames
+        Frame times, any order, fractions allowed; times outside the keys hold the
+        end values.
+
+    Returns
+    -------
+    SampledMotion
+        Fresh arrays the caller may keep or modify.
+
+    Notes
+    -----
+    Original and emphasised curves are evaluated together in one pass. For a
+    motion with a dense capture the emphasis is an offset layer:
     ``out(t) = capture(t) + E(t) - I(t)``, with I the interpolated keys and E the
     emphasised curve through them; the unemphasised output is the capture itself.
-    The original figure always has size 1.
+    The original figure always has size 1; sizes are computed only when some
+    object has a shape rate above 0.
     """
     motion = result.motion
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
     sk = motion.skeleton
-    n_keys = len(result.keys)
-    both = PackedCurves(
-        np.concatenate([result.original.times, result.emphasised.times]),
-        np.concatenate([result.original.values, result.emphasised.values]),
-        np.concatenate(
-            [result.original.offsets, result.emphasised.offsets[1:] + result.original.offsets[-1]]
-        ),
-    )
-    values = both.evaluate(q, motion.interpolant) if n_keys else np.zeros((0, q.size))
-    rows = [sk.index(o) for o, _ in result.keys]
-    cols = [AXES.index(a) for _, a in result.keys]
-    original = np.zeros((q.size, len(sk), 3))
-    emphasised = np.zeros((q.size, len(sk), 3))
-    original[:, rows, cols] = values[:n_keys].T
-    emphasised[:, rows, cols] = values[n_keys:].T
+    n = len(sk)
+    # One allocation for every output: fewer, larger blocks are recycled by the
+    # allocator instead of returned to the system and faulted in again per call.
+    block = np.empty(3 * q.size * n * 3 + q.size * n)
+    angles = block[: 3 * q.size * n * 3].reshape(3, q.size, n, 3)
+    original = _frames_first(motion, result.keys, result.original, q, angles[0])
+    emphasised = _frames_first(motion, result.keys, result.emphasised, q, angles[1])
     if motion.capture is not None:
         cap = motion.capture
-        dense = np.zeros_like(original)
-        have = np.zeros((len(sk), 3), dtype=bool)
         for (o, a), series in cap.rotations.items():
             i, j = sk.index(o), AXES.index(a)
-            dense[:, i, j] = np.interp(q, cap.frames, series)
-            have[i, j] = True
-        emphasised = np.where(have, dense + emphasised - original, emphasised)
-        original = np.where(have, dense, original)
-    size = np.ones((q.size, len(sk)))
-    if any(motion.settings_for(n).shape_rate > 0.0 for n in sk.names):
+            dense = np.interp(q, cap.frames, series)
+            emphasised[:, i, j] += dense - original[:, i, j]  # capture + E - I
+            original[:, i, j] = dense
+    size = block[3 * q.size * n * 3:].reshape(q.size, n)
+    size.fill(1.0)
+    if any(motion.settings_for(name).shape_rate > 0.0 for name in sk.names):
         shapes = result.shapes
         if shapes:
             names = list(shapes)
-            packed = PackedCurves.from_channels([shapes[n].curve for n in names])
+            packed = PackedCurves.from_channels([shapes[name].curve for name in names])
             sizes = np.maximum(packed.evaluate(q, motion.interpolant), MIN_SIZE)
-            size[:, [sk.index(n) for n in names]] = sizes.T
-    translation = _translations_at(motion, q)
-    if translation is None:
-        translation = np.zeros((q.size, len(sk), 3))
+            size[:, [sk.index(name) for name in names]] = sizes.T
+    translation = angles[2]
+    if _translations_at(motion, q, translation) is None:
+        translation.fill(0.0)
     return SampledMotion(q, original, emphasised, size, translation)

@@ -76,7 +76,8 @@ def print_table(header: Sequence[str], rows: Sequence[Sequence[object]], right: 
     cells = [[str(h) for h in header], *[[_cell(v) for v in row] for row in rows]]
     widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
     for r in cells:
-        parts = [c.rjust(w) if right[i] else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths, strict=True))]
+        parts = [c.rjust(w) if right[i] else c.ljust(w)
+                 for i, (c, w) in enumerate(zip(r, widths, strict=True))]
         sys.stdout.write("  ".join(parts).rstrip() + "\n")
 
 
@@ -120,7 +121,8 @@ def keys_document(motion: Motion) -> dict[str, Any]:
         for axis in AXES:
             channel = motion.rotations.get((o.name, axis))
             if channel is not None:
-                axes[axis] = [[float(t), float(v)] for t, v in zip(channel.times, channel.values, strict=True)]
+                axes[axis] = [[float(t), float(v)]
+                              for t, v in zip(channel.times, channel.values, strict=True)]
         objects[o.name] = {"parent": o.parent, "axes": axes}
     return {"fps": motion.fps, "objects": objects}
 

@@ -1,0 +1,168 @@
+"""Engine speed on a skeleton the size of the CMU capture in ``../shared/data``.
+
+The motion is synthetic so the figure does not depend on the data being there:
+31 objects x 3 axes = 93 rotation channels, 2,752 frames, a key every 8 frames
+(plus one on the last frame), angles from a few random low-frequency sinusoids
+per channel with some held stretches, so every key class (start, stop,
+reversal, pass-through, hold) occurs.
+
+Measured: the median time of ``engine.emphasis.emphasize`` plus
+``engine.emphasis.sample`` at every frame (original and emphasised curves of
+every channel), against a straightforward baseline in the same run: a Python
+loop over channels that computes the control points with numpy and evaluates a
+``scipy.interpolate.PchipInterpolator`` per curve. The baseline's numbers are
+checked against the engine's before anything is timed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+from scipy.interpolate import PchipInterpolator
+
+from benchmarks.common import Row, median_seconds
+from engine.curves import Channel
+from engine.emphasis import SHARED_GAP, ZERO_TOLERANCE, emphasize, sample
+from engine.motion import Motion
+from engine.settings import EmphasisSettings
+from engine.skeleton import AXES, Segment, Skeleton, SkeletonObject
+
+TITLE = "Engine: emphasise and sample a capture-sized motion"
+COMMAND = ".venv/bin/python -m benchmarks.run bench_engine"
+FloatArray = npt.NDArray[np.float64]
+
+N_FRAMES = 2752
+KEY_STEP = 8
+BUDGET_MS = 10.0
+
+#: (name, parent) of a 31-object tree shaped like the CMU rig.
+_TREE = [
+    ("hips", None), ("lhipjoint", "hips"), ("lfemur", "lhipjoint"), ("ltibia", "lfemur"),
+    ("lfoot", "ltibia"), ("ltoes", "lfoot"), ("rhipjoint", "hips"), ("rfemur", "rhipjoint"),
+    ("rtibia", "rfemur"), ("rfoot", "rtibia"), ("rtoes", "rfoot"), ("lowerback", "hips"),
+    ("upperback", "lowerback"), ("thorax", "upperback"), ("lowerneck", "thorax"),
+    ("upperneck", "lowerneck"), ("head", "upperneck"), ("lclavicle", "thorax"),
+    ("lhumerus", "lclavicle"), ("lradius", "lhumerus"), ("lwrist", "lradius"), ("lhand", "lwrist"),
+    ("lfingers", "lhand"), ("lthumb", "lwrist"), ("rclavicle", "thorax"), ("rhumerus", "rclavicle"),
+    ("rradius", "rhumerus"), ("rwrist", "rradius"), ("rhand", "rwrist"), ("rfingers", "rhand"),
+    ("rthumb", "rwrist"),
+]
+
+
+def synthetic_skeleton() -> Skeleton:
+    """31 objects, each a 0.2-long segment along +y offset to its parent's far end."""
+    objs = [SkeletonObject(name, parent, (0.0, 0.2 if parent else 1.0, 0.0), Segment(0.2),
+                           "ZXY" if i % 2 else "XYZ")
+            for i, (name, parent) in enumerate(_TREE)]
+    return Skeleton.build(objs)
+
+
+def synthetic_motion(seed: int = 0, n_frames: int = N_FRAMES, step: int = KEY_STEP,
+                     settings: EmphasisSettings | None = None) -> Motion:
+    """The benchmark motion: smooth random angles keyed every ``step`` frames."""
+    rng = np.random.default_rng(seed)
+    sk = synthetic_skeleton()
+    times = np.arange(0.0, n_frames, step)
+    if times[-1] != n_frames - 1:
+        times = np.append(times, float(n_frames - 1))
+    rotations = {}
+    for name in sk.names:
+        for axis in AXES:
+            amp = rng.uniform(5.0, 40.0, 3)
+            period = rng.uniform(40.0, 400.0, 3)
+            phase = rng.uniform(0.0, 2 * np.pi, 3)
+            values = (amp[:, None] * np.sin(2 * np.pi * times[None, :] / period[:, None]
+                                            + phase[:, None])).sum(axis=0)
+            # Held stretches: a key repeats the previous one, giving starts and stops.
+            held = rng.random(times.size) < 0.15
+            for i in np.flatnonzero(held[1:]) + 1:
+                values[i] = values[i - 1]
+            rotations[(name, axis)] = Channel.make(times, values)
+    chosen = settings or EmphasisSettings(t_rate=0.5, a_rate=0.5, shape_rate=0.0)
+    return Motion(sk, rotations, 120.0, chosen)
+
+
+def engine_run(motion: Motion, frames: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """What the studio and the CLI do: emphasise every channel, sample at ``frames``."""
+    s = sample(emphasize(motion), frames)
+    return s.original, s.emphasised
+
+
+def _baseline_keys(t: FloatArray, v: FloatArray, t_rate: float, a_rate: float
+                   ) -> tuple[FloatArray, FloatArray]:
+    """Emphasised keys of one channel, written plainly (loop over keys)."""
+    n = t.size
+    d_in = np.zeros(n)
+    d_out = np.zeros(n)
+    d_in[1:] = np.diff(v)
+    d_out[:-1] = np.diff(v)
+    zin = np.abs(d_in) <= ZERO_TOLERANCE
+    zout = np.abs(d_out) <= ZERO_TOLERANCE
+    start = zin & ~zout
+    stop = ~zin & zout
+    new_v = v.copy()
+    extra_t: list[float] = []
+    extra_v: list[float] = []
+    for i in range(n):
+        if start[i] and t_rate > 0:
+            shared = i + 1 < n and stop[i + 1]
+            f = min(t_rate, 1 - SHARED_GAP) if shared else t_rate
+            extra_t.append(t[i] + (t[i + 1] - t[i]) / 2 * f)
+            extra_v.append(v[i] - (v[i + 1] - v[i]) / 2 * a_rate)
+        elif stop[i] and t_rate > 0:
+            shared = i >= 1 and start[i - 1]
+            f = min(t_rate, 1 - SHARED_GAP) if shared else t_rate
+            extra_t.append(t[i] - (t[i] - t[i - 1]) / 2 * f)
+            extra_v.append(v[i] + (v[i] - v[i - 1]) / 2 * a_rate)
+        elif not zin[i] and not zout[i] and (d_in[i] > 0) != (d_out[i] > 0):
+            new_v[i] = v[i] + (v[i] - (v[i - 1] + v[i + 1]) / 2) / 2 * a_rate
+    all_t = np.concatenate([t, extra_t])
+    order = np.argsort(all_t)
+    return all_t[order], np.concatenate([new_v, extra_v])[order]
+
+
+def baseline_run(motion: Motion, frames: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The straightforward way: per channel, control points, then two scipy PCHIPs."""
+    sk = motion.skeleton
+    original = np.zeros((frames.size, len(sk), 3))
+    emphasised = np.zeros_like(original)
+    for (obj, axis), ch in motion.rotations.items():
+        s = motion.settings_for(obj)
+        et, ev = _baseline_keys(ch.times, ch.values, s.t_rate, s.a_rate)
+        i, j = sk.index(obj), AXES.index(axis)
+        original[:, i, j] = PchipInterpolator(ch.times, ch.values)(np.clip(frames, ch.times[0], ch.times[-1]))
+        emphasised[:, i, j] = PchipInterpolator(et, ev)(np.clip(frames, et[0], et[-1]))
+    return original, emphasised
+
+
+def max_difference(motion: Motion, frames: FloatArray) -> float:
+    """Largest |engine - baseline| over both curves of every channel, degrees."""
+    ours = engine_run(motion, frames)
+    theirs = baseline_run(motion, frames)
+    return float(max(np.abs(a - b).max() for a, b in zip(ours, theirs, strict=True)))
+
+
+def run() -> list[Row]:
+    motion = synthetic_motion()
+    frames = np.arange(float(N_FRAMES))
+    difference = max_difference(motion, frames)
+    if difference > 1e-9:
+        raise RuntimeError(f"engine and baseline disagree by {difference:g} degrees")
+    result = emphasize(motion)
+    n_sites = len(result.sites)
+    ours = median_seconds(lambda: engine_run(motion, frames), repeats=41, warmup=5)
+    theirs = median_seconds(lambda: baseline_run(motion, frames), repeats=9, warmup=1)
+    shaped = motion.with_settings(motion.settings.updated(shape_rate=0.02))
+    with_shape = median_seconds(lambda: sample(emphasize(shaped), frames), repeats=21, warmup=3)
+    sample_only = median_seconds(lambda: sample(result, frames), repeats=41, warmup=5)
+    size = f"{len(motion.rotations)} channels x {N_FRAMES:,} frames, {n_sites:,} control points"
+    return [
+        Row("emphasize + sample (engine)", ours * 1e3, "ms", f"< {BUDGET_MS:g} ms",
+            ours * 1e3 < BUDGET_MS, size),
+        Row("baseline: per-channel loop + scipy PchipInterpolator", theirs * 1e3, "ms"),
+        Row("speed-up over the baseline", theirs / ours, "x",
+            note=f"engine and baseline agree to {difference:.1e} degrees"),
+        Row("sample only (result reused, as the studio does per edit)", sample_only * 1e3, "ms"),
+        Row("emphasize + sample with shape emphasis (shape_rate 0.02)", with_shape * 1e3, "ms",
+            note="adds equation 7 at every key time, with forward kinematics for Check"),
+    ]

@@ -1,0 +1,199 @@
+"""Studio menu items for motion capture: File > Import > BVH, File > Export > BVH and glTF.
+
+``install(window)`` (api_contract.md section 2) adds the actions to the main
+window's menus. Importing asks for the key extraction mode in a small dialog
+(auto / all / every N frames); exporting writes the document's emphasised
+motion (``engine.bvh`` / ``engine.gltf``). The file and mode questions go through
+module-level functions so tests can answer them without modal dialogs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from PySide6.QtGui import QAction
+from PySide6.QtWidgets import (
+    QComboBox,
+    QDialog,
+    QDialogButtonBox,
+    QFileDialog,
+    QFormLayout,
+    QLabel,
+    QSpinBox,
+    QWidget,
+)
+
+from engine.bvh import baked_bvh_text, write_bvh_file
+from engine.errors import EmphasisError
+from engine.gltf import export_frames, write_glb
+from engine.io import load_motion
+from engine.key_extraction import ROTATION_TOLERANCE, KeySpec
+from engine.motion_json import write_atomic
+
+MODES = ("auto", "all", "every")
+MODE_LABELS = {
+    "auto": f"Auto: holds, reversals, within {ROTATION_TOLERANCE:g}\N{DEGREE SIGN} of the capture",
+    "all": "All: a key on every frame",
+    "every": "Every N frames",
+}
+
+
+class KeysModeDialog(QDialog):
+    """Asks how dense capture becomes keys: auto, all, or every N frames."""
+
+    def __init__(self, parent: QWidget | None = None, frames: int | None = None) -> None:
+        super().__init__(parent)
+        self.setWindowTitle("Import BVH")
+        self.setObjectName("keys_mode_dialog")
+        form = QFormLayout(self)
+        if frames is not None:
+            form.addRow(QLabel(f"{frames} frames of capture."))
+        self.mode = QComboBox(self)
+        self.mode.setObjectName("keys_mode")
+        for m in MODES:
+            self.mode.addItem(MODE_LABELS[m], m)
+        form.addRow("Keys:", self.mode)
+        self.step = QSpinBox(self)
+        self.step.setObjectName("keys_step")
+        self.step.setRange(1, 100000)
+        self.step.setValue(10)
+        self.step.setSuffix(" frames")
+        form.addRow("N:", self.step)
+        buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Ok
+                                   | QDialogButtonBox.StandardButton.Cancel, parent=self)
+        buttons.accepted.connect(self.accept)
+        buttons.rejected.connect(self.reject)
+        form.addRow(buttons)
+        self.mode.currentIndexChanged.connect(self._sync)
+        self._sync()
+
+    def _sync(self) -> None:
+        self.step.setEnabled(self.mode.currentData() == "every")
+
+    def spec(self) -> KeySpec:
+        """The chosen mode."""
+        mode = self.mode.currentData()
+        if mode == "every":
+            return KeySpec("every", int(self.step.value()))
+        return KeySpec(mode)
+
+
+def ask_keys_mode(parent: QWidget) -> KeySpec | None:
+    """Show :class:`KeysModeDialog`; None when cancelled."""
+    dialog = KeysModeDialog(parent)
+    return dialog.spec() if dialog.exec() == QDialog.DialogCode.Accepted else None
+
+
+def ask_open_path(parent: QWidget, title: str, pattern: str) -> Path | None:
+    """A file to open, or None."""
+    path, _ = QFileDialog.getOpenFileName(parent, title, "", pattern)
+    return Path(path) if path else None
+
+
+def ask_save_path(parent: QWidget, title: str, suggestion: str, pattern: str) -> Path | None:
+    """A file to write, or None."""
+    path, _ = QFileDialog.getSaveFileName(parent, title, suggestion, pattern)
+    return Path(path) if path else None
+
+
+class MocapActions:
+    """The three actions bound to one main window."""
+
+    def __init__(self, window: Any) -> None:
+        self.window = window
+        self.import_bvh = QAction("&BVH motion capture\N{HORIZONTAL ELLIPSIS}", window)
+        self.import_bvh.setObjectName("import_bvh")
+        self.import_bvh.triggered.connect(self.run_import)
+        self.export_bvh = QAction("&BVH (emphasised)\N{HORIZONTAL ELLIPSIS}", window)
+        self.export_bvh.setObjectName("export_bvh")
+        self.export_bvh.triggered.connect(self.run_export_bvh)
+        self.export_gltf = QAction("&glTF 2.0 (.glb)\N{HORIZONTAL ELLIPSIS}", window)
+        self.export_gltf.setObjectName("export_gltf")
+        self.export_gltf.triggered.connect(self.run_export_gltf)
+
+    def _status(self, text: str) -> None:
+        self.window.statusBar().showMessage(text, 8000)
+
+    def _error(self, title: str, text: str) -> None:
+        self.window.show_error(title, text)
+
+    def _stem(self) -> str:
+        doc = self.window.document
+        if doc.path is not None:
+            return str(Path(doc.path).with_suffix(""))
+        name = getattr(doc, "name", None) or "motion"
+        return str(name)
+
+    def run_import(self) -> bool:
+        """File > Import > BVH: pick a file and a keys mode, open it as the document."""
+        path = ask_open_path(self.window, "Import BVH", "BVH motion capture (*.bvh);;All files (*)")
+        if path is None:
+            return False
+        spec = ask_keys_mode(self.window)
+        if spec is None:
+            return False
+        return self.import_path(path, spec)
+
+    def import_path(self, path: Path, spec: KeySpec) -> bool:
+        """Load ``path`` with ``spec`` and open it (after the unsaved-changes question)."""
+        maybe_save = getattr(self.window, "maybe_save", None)
+        if maybe_save is not None and not maybe_save():
+            return False
+        try:
+            motion = load_motion(path, keys=str(spec))
+        except (EmphasisError, OSError) as exc:
+            self._error("Cannot import BVH", str(exc))
+            return False
+        self.window.document.replace(motion, Path(path).resolve(), None)
+        keys = sum(len(c) for c in motion.rotations.values())
+        self._status(f"imported {Path(path).name}: {len(motion.skeleton)} joints, {keys} keys ({spec})")
+        return True
+
+    def run_export_bvh(self) -> bool:
+        """File > Export > BVH: the emphasised motion, the source's layout and frame time."""
+        path = ask_save_path(self.window, "Export BVH", self._stem() + "-emphasised.bvh",
+                             "BVH motion capture (*.bvh)")
+        return False if path is None else self.export_bvh_to(_with_suffix(path, ".bvh"))
+
+    def export_bvh_to(self, path: Path) -> bool:
+        """Write the document's emphasised motion to ``path`` as BVH (atomically)."""
+        result = self.window.document.result()
+        try:
+            text = baked_bvh_text(result, export_frames(result))
+            write_atomic(path, lambda tmp: write_bvh_file(tmp, text))
+        except (EmphasisError, OSError, ValueError) as exc:
+            self._error("Cannot export BVH", f"{path}: {exc}")
+            return False
+        self._status(f"wrote {path}")
+        return True
+
+    def run_export_gltf(self) -> bool:
+        """File > Export > glTF: skeleton, box meshes and the emphasised animation."""
+        path = ask_save_path(self.window, "Export glTF", self._stem() + ".glb", "glTF binary (*.glb)")
+        return False if path is None else self.export_gltf_to(_with_suffix(path, ".glb"))
+
+    def export_gltf_to(self, path: Path) -> bool:
+        """Write the document as a ``.glb`` file at ``path`` (atomically)."""
+        result = self.window.document.result()
+        try:
+            write_glb(result, export_frames(result), path)
+        except (EmphasisError, OSError, ValueError) as exc:
+            self._error("Cannot export glTF", f"{path}: {exc}")
+            return False
+        self._status(f"wrote {path}")
+        return True
+
+
+def _with_suffix(path: Path, suffix: str) -> Path:
+    return path if path.suffix.lower() == suffix else path.with_suffix(suffix)
+
+
+def install(window: Any) -> MocapActions:
+    """Add Import > BVH, Export > BVH and Export > glTF to ``window`` (contract section 2)."""
+    actions = MocapActions(window)
+    window.import_menu.addAction(actions.import_bvh)
+    window.export_menu.addAction(actions.export_bvh)
+    window.export_menu.addAction(actions.export_gltf)
+    window.mocap_actions = actions
+    return actions

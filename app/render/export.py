@@ -107,8 +107,16 @@ def check_target(path: str | os.PathLike[str], extensions: Sequence[str]) -> Pat
         raise ExportError(f"{target}: folder {folder} does not exist")
     if target.is_dir():
         raise ExportError(f"{target}: is a folder")
-    if not os.access(folder, os.W_OK | os.X_OK) or (target.exists() and not os.access(target, os.W_OK)):
+    if target.exists() and not os.access(target, os.W_OK):
         raise ExportError(f"{target}: not writable")
+    try:
+        # The export renames a temporary file in this folder over the target: try one now,
+        # so an unwritable folder fails before any rendering.
+        fd, probe = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".probe", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ExportError(f"{target}: folder {folder} is not writable ({exc.strerror or exc})") from None
     return target
 
 

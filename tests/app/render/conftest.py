@@ -1,0 +1,33 @@
+"""Renderer test fixtures: one headless GL context for the session, skipped with the reason
+when this machine cannot make one."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import moderngl
+import pytest
+
+from app.render.headless import HeadlessUnavailableError, create_headless_context
+from engine.demos import load_demo
+from engine.emphasis import EmphasisResult, emphasize
+
+
+@pytest.fixture(scope="session")
+def gl_context() -> Iterator[moderngl.Context]:
+    try:
+        ctx = create_headless_context()
+    except HeadlessUnavailableError as exc:
+        pytest.skip(f"no OpenGL 3.3 context here: {exc}")
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture(scope="session")
+def arch() -> EmphasisResult:
+    return emphasize(load_demo("arch-and-spread"))
+
+
+@pytest.fixture(scope="session")
+def punch() -> EmphasisResult:
+    return emphasize(load_demo("punch"))

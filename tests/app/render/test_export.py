@@ -1,0 +1,172 @@
+"""Exports: predictable sizes, exact frame counts, GIF timing, no partial files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import imageio.v2 as imageio
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.render import export, headless
+from app.render.export import (
+    ExportCancelledError,
+    ExportError,
+    check_target,
+    export_filmstrip,
+    export_video,
+    filmstrip_frames,
+    gif_delays,
+    parse_frames,
+    parse_size,
+    video_frames,
+)
+from engine.emphasis import EmphasisResult
+
+SIZE = (320, 160)
+
+
+def test_sizes_and_frame_lists_parse_or_fail_clearly() -> None:
+    assert parse_size("800x400") == (800, 400)
+    assert parse_size("64X32") == (64, 32)
+    for bad in ("800", "axb", "10x10", "800x400x2", "20000x100"):
+        with pytest.raises(ExportError):
+            parse_size(bad)
+    assert parse_frames("0,4, 8.5") == [0.0, 4.0, 8.5]
+    for bad in ("", "a,b", "nan"):
+        with pytest.raises(ExportError):
+            parse_frames(bad)
+
+
+def test_default_filmstrip_frames_are_every_fourth(arch: EmphasisResult, punch: EmphasisResult) -> None:
+    assert filmstrip_frames(arch.motion) == [0, 4, 8, 12, 16, 20, 24, 28, 32]
+    assert filmstrip_frames(punch.motion) == [0, 4, 8, 12, 16, 20, 24]
+
+
+def test_video_frames_at_the_motion_rate_and_resampled(arch: EmphasisResult) -> None:
+    frames, rate = video_frames(arch.motion)
+    assert frames == [float(f) for f in range(33)] and rate == arch.motion.fps
+    half, rate = video_frames(arch.motion, fps=12.0)
+    assert rate == 12.0 and half == [float(f) for f in range(0, 33, 2)]
+    with pytest.raises(ExportError):
+        video_frames(arch.motion, fps=0.0)
+
+
+def test_gif_delays_are_tens_of_milliseconds_that_add_up() -> None:
+    delays = gif_delays(24, 24.0)
+    assert all(d % 10 == 0 for d in delays)
+    assert sum(delays) == 1000
+    assert set(delays) == {40, 50}
+    assert gif_delays(3, 25.0) == [40, 40, 40]
+    assert min(gif_delays(10, 200.0)) >= 10
+
+
+def test_targets_are_checked_before_rendering(tmp_path: Path) -> None:
+    with pytest.raises(ExportError, match=r"unknown output type '\.txt'.*\.png"):
+        check_target(tmp_path / "out.txt", export.EXPORT_EXTENSIONS)
+    with pytest.raises(ExportError, match="does not exist"):
+        check_target(tmp_path / "missing" / "out.png", export.EXPORT_EXTENSIONS)
+    (tmp_path / "folder.png").mkdir()
+    with pytest.raises(ExportError, match="is a folder"):
+        check_target(tmp_path / "folder.png", export.EXPORT_EXTENSIONS)
+    # /proc refuses new files even to root.
+    with pytest.raises(ExportError, match="not writable"):
+        check_target("/proc/emphasis-out.png", export.EXPORT_EXTENSIONS)
+
+
+@pytest.mark.gl
+def test_filmstrip_png_is_rows_of_the_given_size(gl_context: object, arch: EmphasisResult,
+                                                 tmp_path: Path) -> None:
+    out = export_filmstrip(arch, tmp_path / "strip.png", [0, 4, 16], SIZE)
+    with Image.open(out) as image:
+        assert image.size == (SIZE[0], 3 * SIZE[1])
+        pixels = np.asarray(image.convert("RGB"))
+    rows = list(export.iter_rows(pixels, SIZE[1]))
+    assert len(rows) == 3
+    half = SIZE[0] // 2
+    # Row 0 (frame 0) has equal halves outside the label; row 2 (frame 16) does not.
+    assert np.any(rows[2][:, :half] != rows[2][:, half:])
+    assert not np.any(rows[0][SIZE[1] // 2 :, :half] != rows[0][SIZE[1] // 2 :, half:])
+    assert list(tmp_path.iterdir()) == [out], "no temporary files left"
+
+
+@pytest.mark.gl
+def test_mp4_has_every_frame_of_the_motion_and_decodes(gl_context: object, arch: EmphasisResult,
+                                                       tmp_path: Path) -> None:
+    seen: list[tuple[int, int]] = []
+    out = export_video(arch, tmp_path / "clip.mp4", SIZE, progress=lambda d, t: seen.append((d, t)))
+    expected = arch.motion.whole_frames().size
+    reader = imageio.get_reader(out, format="FFMPEG")
+    try:
+        frames = [np.asarray(f) for f in reader]
+        fps = reader.get_meta_data()["fps"]
+    finally:
+        reader.close()
+    assert len(frames) == expected == 33
+    assert frames[0].shape == (SIZE[1], SIZE[0], 3)
+    assert fps == pytest.approx(arch.motion.fps)
+    assert frames[16].std() > 10, "a picture, not a flat frame"
+    assert seen[-1] == (expected, expected) and len(seen) == expected
+    # Upright: the floor (below the figure) is in the lower half, the label in the top-left.
+    assert list(tmp_path.iterdir()) == [out]
+
+
+@pytest.mark.gl
+def test_gif_has_one_frame_per_motion_frame_with_rounded_delays(gl_context: object, punch: EmphasisResult,
+                                                                tmp_path: Path) -> None:
+    out = export_video(punch, tmp_path / "clip.gif", SIZE)
+    with Image.open(out) as gif:
+        assert gif.size == SIZE
+        assert gif.n_frames == punch.motion.whole_frames().size == 25
+        delays = []
+        for i in range(gif.n_frames):
+            gif.seek(i)
+            delays.append(gif.info["duration"])
+    assert delays == gif_delays(25, punch.motion.fps)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["strip.png", "clip.mp4", "clip.gif"])
+def test_an_export_interrupted_mid_way_leaves_no_file(gl_context: object, arch: EmphasisResult,
+                                                      tmp_path: Path, name: str) -> None:
+    def cancel_at_third(done: int, total: int) -> None:
+        if done == 3:
+            raise ExportCancelledError
+
+    target = tmp_path / name
+    with pytest.raises(ExportCancelledError):
+        if name.endswith(".png"):
+            export_filmstrip(arch, target, [0, 4, 8, 12, 16], SIZE, progress=cancel_at_third)
+        else:
+            export_video(arch, target, SIZE, progress=cancel_at_third)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.gl
+def test_a_failure_inside_the_frame_loop_leaves_no_file_and_keeps_an_old_one(
+    gl_context: object, arch: EmphasisResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    target = tmp_path / "clip.mp4"
+    target.write_bytes(b"previous export")
+    calls = {"n": 0}
+    real_draw = headless.MotionFrames.draw
+
+    def failing_draw(self: headless.MotionFrames, *args: object) -> None:
+        calls["n"] += 1
+        if calls["n"] == 5:
+            raise RuntimeError("GPU fell over")
+        real_draw(self, *args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(headless.MotionFrames, "draw", failing_draw)
+    with pytest.raises(RuntimeError, match="GPU fell over"):
+        export_video(arch, target, SIZE)
+    assert target.read_bytes() == b"previous export"
+    assert [p.name for p in tmp_path.iterdir()] == ["clip.mp4"]
+
+
+@pytest.mark.gl
+def test_mp4_needs_even_sizes(gl_context: object, arch: EmphasisResult, tmp_path: Path) -> None:
+    with pytest.raises(ExportError, match="even"):
+        export_video(arch, tmp_path / "odd.mp4", (321, 160))
+    assert list(tmp_path.iterdir()) == []

@@ -1,0 +1,140 @@
+"""``emphasis render``, ``plot`` and ``figures`` end to end through the CLI entry point."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import imageio.v2 as imageio
+import pytest
+from PIL import Image
+
+from app.cli import render as render_cli
+from app.cli.main import main
+from app.render.headless import HeadlessUnavailableError, create_headless_context
+from engine.demos import demo_path
+
+ARCH = str(demo_path("arch-and-spread"))
+PUNCH = str(demo_path("punch"))
+
+
+@pytest.fixture(scope="module")
+def needs_gl() -> None:
+    try:
+        create_headless_context().release()
+    except HeadlessUnavailableError as exc:
+        pytest.skip(f"no OpenGL 3.3 context here: {exc}")
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+@pytest.mark.gl
+def test_default_filmstrip_is_every_fourth_frame_at_the_default_row_size(
+    needs_gl: None, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "fig.png"
+    status, stdout, stderr = run(capsys, "render", ARCH, "-o", str(out))
+    assert (status, stdout, stderr) == (0, "", "")
+    with Image.open(out) as image:
+        assert image.size == (800, 9 * 400)  # frames 0, 4, ..., 32
+
+
+@pytest.mark.gl
+def test_size_is_one_row_and_frames_choose_the_rows(needs_gl: None, tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "fig.png"
+    status, _, stderr = run(capsys, "render", PUNCH, "-o", str(out), "--frames", "0,8,16",
+                            "--size", "300x120", "--shape-rate", "0.03", "--yaw", "70")
+    assert status == 0, stderr
+    with Image.open(out) as image:
+        assert image.size == (300, 3 * 120)
+
+
+@pytest.mark.gl
+def test_video_plays_the_whole_motion(needs_gl: None, tmp_path: Path,
+                                      capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "clip.mp4"
+    status, _, stderr = run(capsys, "render", PUNCH, "-o", str(out), "--size", "256x128")
+    assert status == 0, stderr
+    reader = imageio.get_reader(out, format="FFMPEG")
+    try:
+        assert sum(1 for _ in reader) == 25
+    finally:
+        reader.close()
+    gif = tmp_path / "clip.gif"
+    status, _, stderr = run(capsys, "render", PUNCH, "-o", str(gif), "--size", "256x128", "--fps", "12")
+    assert status == 0, stderr
+    with Image.open(gif) as image:
+        assert image.n_frames == 13  # 24 frames at 24 fps = 1 s; at 12 fps every 2nd frame
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["render", ARCH, "-o", "{tmp}/out.txt"], "unknown output type '.txt'"),
+        (["render", ARCH, "-o", "{tmp}/missing/out.png"], "does not exist"),
+        (["render", ARCH, "-o", "/proc/emphasis-out.png"], "not writable"),
+        (["render", ARCH, "-o", "{tmp}/out.png", "--size", "big"], "expected WIDTHxHEIGHT"),
+        (["render", ARCH, "-o", "{tmp}/out.mp4", "--frames", "0,4"], "--frames applies to a .png"),
+        (["render", ARCH, "-o", "{tmp}/out.png", "--fps", "10"], "--fps applies to .mp4"),
+        (["render", ARCH, "-o", "{tmp}/out.mp4", "--size", "301x100"], "even width and height"),
+        (["render", "{tmp}/nothing.json", "-o", "{tmp}/out.png"], "no such file"),
+        (["plot", ARCH, "-o", "{tmp}/p.png", "--object", "tail"], "no object 'tail'"),
+        (["plot", ARCH, "-o", "{tmp}/p.jpg", "--object", "chest"], "unknown output type '.jpg'"),
+    ],
+)
+def test_user_errors_are_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                             argv: list[str], message: str) -> None:
+    status, out, err = run(capsys, *[a.replace("{tmp}", str(tmp_path)) for a in argv])
+    assert status == 2
+    assert out == ""
+    assert err.count("\n") == 1 and message in err and "Traceback" not in err
+    assert [p for p in tmp_path.iterdir()] == []
+
+
+def test_plot_writes_png_and_svg(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for name in ("chest.png", "chest.svg"):
+        status, _, stderr = run(capsys, "plot", ARCH, "-o", str(tmp_path / name), "--object", "chest",
+                                "--axis", "x", "--a-rate", "0.8")
+        assert status == 0, stderr
+        assert (tmp_path / name).stat().st_size > 5000
+
+
+@pytest.mark.gl
+def test_figures_regenerates_every_paper_figure(needs_gl: None, tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, err = run(capsys, "figures", str(tmp_path / "figs"))
+    assert status == 0, err
+    written = sorted(p.name for p in (tmp_path / "figs").iterdir())
+    expected = sorted([f.file for f in render_cli.FIGURES]
+                      + [name for f in render_cli.FIGURES for name, _, _ in f.plots])
+    assert written == expected
+    assert {"fig7.png", "fig8.png"} <= set(written)
+    with Image.open(tmp_path / "figs" / "fig7.png") as fig7:
+        assert fig7.size == (800, 9 * 400)
+    with Image.open(tmp_path / "figs" / "fig8.png") as fig8:
+        assert fig8.size == (640, 7 * 400)
+    assert out.count("\n") == len(expected)
+
+
+def test_progress_bar_draws_only_on_a_terminal() -> None:
+    import io
+
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    quiet = io.StringIO()
+    bar = render_cli.TerminalProgress("render x", quiet)
+    bar(1, 2)
+    bar(2, 2)
+    bar.finish()
+    assert quiet.getvalue() == ""
+    tty = Tty()
+    bar = render_cli.TerminalProgress("render x", tty)
+    bar(2, 2)
+    bar.finish()
+    assert tty.getvalue().startswith("\rrender x [") and tty.getvalue().endswith("] 2/2\n")

@@ -43,7 +43,12 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/mypy engine
 
-bench: system-deps $(STAMP)
+BENCH_STAMP := $(VENV)/.installed-bench
+$(BENCH_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[dev,bench]'
+	@touch $(BENCH_STAMP)
+
+bench: system-deps $(BENCH_STAMP)
 	$(PY) -m benchmarks.run
 
 screenshot: system-deps $(STAMP)

@@ -55,9 +55,10 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.curves import Channel
-from engine.emphasis import EmphasisResult, sample
+from engine.emphasis import EmphasisResult, emphasize, sample
 from engine.errors import EmphasisError, MotionFileError
 from engine.key_extraction import (
+    HOLD_SECONDS,
     ROTATION_TOLERANCE,
     TRANSLATION_TOLERANCE_FRACTION,
     KeySpec,
@@ -67,7 +68,7 @@ from engine.key_extraction import (
 )
 from engine.motion import Capture, ChannelKey, Motion
 from engine.motion_json import write_atomic
-from engine.skeleton import AXES, Segment, Skeleton, SkeletonObject, forward_kinematics
+from engine.skeleton import AXES, Segment, Skeleton, SkeletonObject
 
 FloatArray = npt.NDArray[np.float64]
 NodeKind = Literal["ROOT", "JOINT", "End"]
@@ -593,7 +594,8 @@ def motion_from_bvh(layout: BvhLayout, keys: str | KeySpec = "auto", name: str |
     all_keys = [*rot_dense, *trans_dense]
     stacked = np.array([*rot_dense.values(), *trans_dense.values()]).reshape(len(all_keys), f)
     tolerance = np.array([ROTATION_TOLERANCE] * len(rot_dense) + [trans_tol] * len(trans_dense))
-    packed = extract_keys(frames, stacked, spec, tolerance, hold_frames=max(2, round(0.1 * fps)))
+    packed = extract_keys(frames, stacked, spec, tolerance,
+                          hold_frames=max(2, round(HOLD_SECONDS * fps)))
     rotations: dict[ChannelKey, Channel] = {}
     translations: dict[ChannelKey, Channel] = {}
     for c, key in enumerate(all_keys):
@@ -808,23 +810,7 @@ def save_bvh(motion: Motion, path: str | os.PathLike[str], emphasised: bool = Fa
     unchanged keeps its values (within 1e-6); ``True`` writes the emphasised one.
     ``result`` may pass an already computed :func:`engine.emphasis.emphasize` result.
     """
-    from engine.emphasis import emphasize
-
     res = result if result is not None else emphasize(motion)
     frames = motion.capture.frames if motion.capture is not None else motion.whole_frames()
     text = baked_bvh_text(res, frames, emphasised)
     write_atomic(path, lambda tmp: write_bvh_file(tmp, text))
-
-
-def world_positions(layout: BvhLayout) -> FloatArray:
-    """``(F, J, 3)`` world joint positions of every frame straight from the layout.
-
-    Forward kinematics through the engine skeleton (used by tests and tools to
-    check a file's pose).
-    """
-    motion = motion_from_bvh(layout, "all")
-    res_frames = motion.capture.frames if motion.capture is not None else np.zeros(1)
-    from engine.emphasis import emphasize
-
-    s = sample(emphasize(motion), res_frames)
-    return forward_kinematics(motion.skeleton, s.original, s.translation).joint

@@ -54,6 +54,8 @@ ROTATION_TOLERANCE = 0.5
 TRANSLATION_TOLERANCE_FRACTION = 0.002
 #: An extremum is a reversal key when the curve swings at least this far (degrees) about it.
 REVERSAL_PROMINENCE = 1.0
+#: A hold must last at least this long (the BVH reader turns it into frames).
+HOLD_SECONDS = 0.1
 KEYS_MODES = ("auto", "all", "every:N")
 
 
@@ -180,7 +182,7 @@ def extract_keys(
         keys and the capture (``auto`` only).
     hold_frames
         Frames a window must span to count as a hold (``auto`` only; the BVH reader
-        uses 0.1 s worth).
+        uses :data:`HOLD_SECONDS` worth).
     interpolant
         The interpolant the keys will be evaluated with.
     reversal_prominence

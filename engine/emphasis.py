@@ -38,9 +38,10 @@ BoolArray = npt.NDArray[np.bool_]
 #: A difference of angles (degrees) at most this large counts as "zero" when
 #: classifying keys: far below anything visible, far above float rounding.
 ZERO_TOLERANCE = 1e-6
-#: Where the anticipation of key i and the reaction of key i+1 share one interval,
-#: each point's time factor is capped at 1 - SHARED_GAP, so at t_rate = 1 the two
-#: points stay SHARED_GAP of the interval apart instead of landing on one time.
+#: Where key i is a start and key i+1 a stop, their anticipation and reaction points
+#: share the interval (t_i, t_{i+1}); each point's time factor is capped at
+#: 1 - SHARED_GAP there, so at t_rate = 1 the two stay SHARED_GAP of the interval
+#: apart instead of landing on one time (the curve must stay a function of time).
 SHARED_GAP = 0.05
 #: Sizes never fall below this (shape emphasis is clamped to a small positive floor).
 MIN_SIZE = 0.05
@@ -222,22 +223,26 @@ def emphasize_packed(
     n_keys = np.diff(off)
     codes = _classify(v, off, tolerance)
     moves = t_rate > 0.0  # t_rate 0 puts P_p / P_r on key i: not inserted
-    ant = (codes == 0) & np.repeat(anticipation & moves, n_keys)
-    rea = (codes == 1) & np.repeat(reaction & moves, n_keys)
+    is_start = codes == 0
+    is_stop = codes == 1
+    ant = is_start & np.repeat(anticipation & moves, n_keys)
+    rea = is_stop & np.repeat(reaction & moves, n_keys)
     trn = (codes == 2) & np.repeat(turn, n_keys)
     del codes
 
     def channel_of(index: IntArray) -> IntArray:
         return np.searchsorted(off, index, side="right") - 1
 
-    # Anticipation at key i and reaction at key i+1 share the interval (t_i, t_{i+1});
-    # each one's time factor is capped at 1 - SHARED_GAP there. (A reaction is never
+    # A start at key i and a stop at key i+1 share the interval (t_i, t_{i+1}): the
+    # anticipation and reaction points' time factors are capped at 1 - SHARED_GAP
+    # there. The test uses the key classes only, not the switches or rates, so that
+    # switching one effect off never moves another effect's point. (A stop is never
     # at a channel's first key, so i and i+1 are one channel.)
     ia = np.flatnonzero(ant)
     ir = np.flatnonzero(rea)
-    ia_shared = rea[ia + 1] if ia.size else np.zeros(0, dtype=bool)
-    ir_shared = ant[ir - 1] if ir.size else np.zeros(0, dtype=bool)
-    del ant, rea
+    ia_shared = is_stop[ia + 1] if ia.size else np.zeros(0, dtype=bool)
+    ir_shared = is_start[ir - 1] if ir.size else np.zeros(0, dtype=bool)
+    del ant, rea, is_start, is_stop
 
     ca = channel_of(ia)
     factor = np.where(ia_shared, np.minimum(t_rate[ca], 1.0 - SHARED_GAP), t_rate[ca])

@@ -7,6 +7,7 @@ and the benchmarks use: one motion's emphasis result, one camera, one size, and
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Iterator, Sequence
 
 import moderngl
@@ -136,14 +137,14 @@ class MotionFrames:
     width, height
         The size of one picture (one filmstrip row, one video frame): both halves.
     camera
-        The camera; ``None`` frames the whole motion (:func:`default_camera`).
+        The camera; ``None`` frames the whole motion (or ``framing``).
     overlay
         One full-width panel with the original as a ghost instead of two halves.
     samples
         MSAA samples.
     ctx
-        A context to draw in (kept current by the caller); ``None`` makes a standalone one,
-        released by :meth:`release`.
+        A context to draw in; ``None`` makes a standalone one, released by :meth:`release`.
+        Standalone contexts are made current around every use (see :meth:`current`).
     framing
         The frames the default camera and the floor are fitted to (thinned to at most
         :data:`app.render.poses.MAX_FRAMING_SAMPLES`); ``None``: the whole motion.
@@ -162,6 +163,13 @@ class MotionFrames:
     ) -> None:
         self._owns_context = ctx is None
         self.ctx = create_headless_context() if ctx is None else ctx
+        # Standalone contexts have no default framebuffer (moderngl's ``screen`` is None).
+        self._standalone = self._owns_context or self.ctx.screen is None
+        with self.current():
+            self._setup(result, width, height, camera, overlay, samples, framing)
+
+    def _setup(self, result: EmphasisResult, width: int, height: int, camera: Camera | None,
+               overlay: bool, samples: int, framing: Sequence[float] | None) -> None:
         self.result = result
         self.width, self.height = width, height
         self.overlay = overlay
@@ -173,16 +181,25 @@ class MotionFrames:
         self.camera = camera if camera is not None else Camera.framing(points, aspect=panel_w / height)
         self.target = Offscreen(self.ctx, width, height)
 
+    def current(self) -> contextlib.AbstractContextManager[object]:
+        """Make a standalone context current for a block (and restore the previous one after
+        it): inside the studio, Qt makes its own context current whenever it repaints between
+        two exported frames, and other standalone contexts come and go. A context attached to
+        a window (``moderngl.create_context()``) is kept current by its owner."""
+        return self.ctx if self._standalone else contextlib.nullcontext()
+
     def draw(self, left: Pose, right: Pose, label: str | None) -> None:
-        """Render one row into :attr:`target` (read it back with ``target.read()``)."""
+        """Render one row into :attr:`target` (read it back with ``target.read()``); the
+        context must be current (:meth:`current`)."""
         self.renderer.render(self.target.framebuffer, self.width, self.height, left, right,
                              self.camera, label, self.overlay)
 
     def frame(self, frame: float, label: str | None = "") -> ImageArray:
         """The picture at ``frame``; ``label`` defaults to the frame number (None: no label)."""
         left, right = poses_at(self.result, [frame])
-        self.draw(left, right, frame_label(frame) if label == "" else label)
-        return self.target.read()
+        with self.current():
+            self.draw(left, right, frame_label(frame) if label == "" else label)
+            return self.target.read()
 
     def frames_raw(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True) -> Iterator[bytes]:
         """Yield each frame's RGBA bytes, bottom row first (for encoders that flip themselves)."""
@@ -191,8 +208,10 @@ class MotionFrames:
             chunk = q[start : start + POSE_BATCH]
             left, right = poses_at(self.result, chunk)
             for i, t in enumerate(chunk.tolist()):
-                self.draw(pose_frame(left, i), pose_frame(right, i), frame_label(t) if labels else None)
-                yield self.target.read_raw()
+                with self.current():
+                    self.draw(pose_frame(left, i), pose_frame(right, i), frame_label(t) if labels else None)
+                    raw = self.target.read_raw()
+                yield raw
 
     def frames(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True) -> Iterator[ImageArray]:
         """Yield ``(H, W, 3)`` images of ``frames`` in order, poses computed in batches."""
@@ -201,8 +220,9 @@ class MotionFrames:
 
     def release(self) -> None:
         """Free the GL objects (and the context, if this object made it)."""
-        self.target.release()
-        self.renderer.release()
+        with self.current():
+            self.target.release()
+            self.renderer.release()
         if self._owns_context:
             self.ctx.release()
 

@@ -14,13 +14,20 @@ from engine.emphasis import EmphasisResult, emphasize
 
 
 @pytest.fixture(scope="session")
-def gl_context() -> Iterator[moderngl.Context]:
+def gl_session() -> Iterator[moderngl.Context]:
     try:
         ctx = create_headless_context()
     except HeadlessUnavailableError as exc:
         pytest.skip(f"no OpenGL 3.3 context here: {exc}")
     yield ctx
     ctx.release()
+
+
+@pytest.fixture
+def gl_context(gl_session: moderngl.Context) -> Iterator[moderngl.Context]:
+    """The session's context, current for the test (other tests' contexts come and go)."""
+    with gl_session:
+        yield gl_session
 
 
 @pytest.fixture(scope="session")

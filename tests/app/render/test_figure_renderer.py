@@ -20,15 +20,15 @@ BACKGROUND = np.round(np.asarray(Style().background) * 255)
 
 
 @pytest.fixture(scope="module")
-def arch_frames(gl_context: moderngl.Context, arch: EmphasisResult):  # type: ignore[no-untyped-def]
-    frames = MotionFrames(arch, WIDTH, HEIGHT, ctx=gl_context)
+def arch_frames(gl_session: moderngl.Context, arch: EmphasisResult):  # type: ignore[no-untyped-def]
+    frames = MotionFrames(arch, WIDTH, HEIGHT, ctx=gl_session)
     yield frames
     frames.release()
 
 
 @pytest.fixture(scope="module")
-def punch_frames(gl_context: moderngl.Context, punch: EmphasisResult):  # type: ignore[no-untyped-def]
-    frames = MotionFrames(punch, WIDTH, HEIGHT, ctx=gl_context)
+def punch_frames(gl_session: moderngl.Context, punch: EmphasisResult):  # type: ignore[no-untyped-def]
+    frames = MotionFrames(punch, WIDTH, HEIGHT, ctx=gl_session)
     yield frames
     frames.release()
 

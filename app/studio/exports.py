@@ -1,0 +1,208 @@
+"""Studio menu items: File > Export > Filmstrip, Video and Curve plot.
+
+``install(window)`` (api_contract.md section 2) adds the actions to the main
+window's Export menu. Each export uses the document's current emphasis result
+(the current rates), the viewport's camera and the motion's frame range, and
+runs the same code as ``emphasis render`` / ``emphasis plot``
+(:mod:`app.render.export`, :mod:`app.render.plot`) through a standalone GL context.
+
+Long exports show a :class:`QProgressDialog` with Cancel; cancelling (or any
+failure) leaves no file behind, because every export writes a temporary file and
+renames it at the end. The file and option questions go through module-level
+functions so tests can answer them without modal dialogs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from PySide6.QtCore import Qt
+from PySide6.QtGui import QAction
+from PySide6.QtWidgets import QApplication, QFileDialog, QInputDialog, QProgressDialog, QWidget
+
+from app.render.export import (
+    DEFAULT_SIZE,
+    ExportCancelledError,
+    ExportError,
+    export_filmstrip,
+    export_video,
+    filmstrip_frames,
+)
+from app.render.headless import HeadlessUnavailableError
+from app.render.plot import export_plot
+from engine.errors import EmphasisError
+
+#: Export errors shown in a dialog (anything else is a bug and propagates).
+_USER_ERRORS = (ExportError, HeadlessUnavailableError, EmphasisError, OSError)
+
+
+def ask_save_path(parent: QWidget, title: str, suggestion: str, pattern: str) -> Path | None:
+    """A file to write, or None when cancelled."""
+    path, _ = QFileDialog.getSaveFileName(parent, title, suggestion, pattern)
+    return Path(path) if path else None
+
+
+def ask_object(parent: QWidget, names: list[str], current: str | None) -> str | None:
+    """The object to plot, or None when cancelled."""
+    index = names.index(current) if current in names else 0
+    name, ok = QInputDialog.getItem(parent, "Export curve plot", "Object:", names, index, False)
+    return str(name) if ok and name else None
+
+
+def _with_default_suffix(path: Path, allowed: tuple[str, ...]) -> Path:
+    return path if path.suffix.lower() in allowed else path.with_suffix(allowed[0])
+
+
+class ProgressDialogReporter:
+    """A progress callback driving a :class:`QProgressDialog`; Cancel raises
+    :class:`ExportCancelledError` from inside the export's frame loop."""
+
+    def __init__(self, parent: QWidget, title: str) -> None:
+        self.dialog = QProgressDialog(title, "Cancel", 0, 1, parent)
+        self.dialog.setObjectName("export_progress")
+        self.dialog.setWindowTitle("Export")
+        self.dialog.setWindowModality(Qt.WindowModality.WindowModal)
+        self.dialog.setMinimumDuration(300)  # short exports never flash a dialog
+        self.dialog.setAutoClose(False)
+        self.dialog.setAutoReset(False)
+        self.dialog.setValue(0)
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.dialog.maximum() != total:
+            self.dialog.setMaximum(total)
+        self.dialog.setValue(done)
+        QApplication.processEvents()
+        if self.dialog.wasCanceled():
+            raise ExportCancelledError
+
+    def close(self) -> None:
+        self.dialog.close()
+        self.dialog.deleteLater()
+
+
+class ExportActions:
+    """The three actions bound to one main window."""
+
+    def __init__(self, window: Any) -> None:
+        self.window = window
+        self.filmstrip = self._action("&Filmstrip (PNG)\N{HORIZONTAL ELLIPSIS}", "export_filmstrip",
+                                      self.run_filmstrip)
+        self.video = self._action("&Video (MP4, GIF)\N{HORIZONTAL ELLIPSIS}", "export_video", self.run_video)
+        self.plot = self._action("&Curve plot (PNG, SVG)\N{HORIZONTAL ELLIPSIS}", "export_plot",
+                                 self.run_plot)
+        #: Size of one picture (both halves) for filmstrip rows and video frames.
+        self.size = DEFAULT_SIZE
+
+    def _action(self, text: str, name: str, slot: Any) -> QAction:
+        action = QAction(text, self.window)
+        action.setObjectName(name)
+        action.triggered.connect(lambda _checked=False: slot())
+        return action
+
+    def _stem(self) -> str:
+        doc = self.window.document
+        if doc.path is not None:
+            return str(Path(doc.path).with_suffix(""))
+        return str(getattr(doc, "name", None) or "motion")
+
+    def _status(self, text: str) -> None:
+        self.window.statusBar().showMessage(text, 8000)
+
+    def _run(self, title: str, export: Any, *args: Any, **kwargs: Any) -> bool:
+        """Run one export with a progress dialog; errors go to a dialog, Cancel to the status bar."""
+        reporter = ProgressDialogReporter(self.window, title)
+        try:
+            export(*args, progress=reporter, **kwargs)
+        except ExportCancelledError:
+            self._status("export cancelled: nothing written")
+            return False
+        except _USER_ERRORS as exc:
+            self.window.show_error("Cannot export", str(exc))
+            return False
+        finally:
+            reporter.close()
+        return True
+
+    # -- filmstrip ---------------------------------------------------------------------
+
+    def run_filmstrip(self) -> bool:
+        """File > Export > Filmstrip: ask for a file, then :meth:`export_filmstrip_to`."""
+        path = ask_save_path(self.window, "Export filmstrip", self._stem() + "-filmstrip.png",
+                             "PNG image (*.png)")
+        return False if path is None else self.export_filmstrip_to(_with_default_suffix(path, (".png",)))
+
+    def frames(self) -> list[float]:
+        """Every 4th frame of the window's frame range (the paper's layout)."""
+        first, last = self.window.frame_range()
+        return [f for f in filmstrip_frames(self.window.document.motion) if first <= f <= last]
+
+    def export_filmstrip_to(self, path: Path) -> bool:
+        """Write the filmstrip of :meth:`frames` with the current rates and camera to ``path``."""
+        result = self.window.document.result()
+        ok = self._run(f"Rendering {path.name}\N{HORIZONTAL ELLIPSIS}", export_filmstrip, result, path,
+                       self.frames() or [self.window.current_frame()], self.size, self.window.camera())
+        if ok:
+            self._status(f"wrote {path}")
+        return ok
+
+    # -- video -------------------------------------------------------------------------
+
+    def run_video(self) -> bool:
+        """File > Export > Video: ask for a file (.mp4 or .gif), then :meth:`export_video_to`."""
+        path = ask_save_path(self.window, "Export video", self._stem() + ".mp4",
+                             "MP4 video (*.mp4);;GIF animation (*.gif)")
+        return False if path is None else self.export_video_to(_with_default_suffix(path, (".mp4", ".gif")))
+
+    def export_video_to(self, path: Path) -> bool:
+        """Write the frame range side by side at the motion's fps to ``path``."""
+        result = self.window.document.result()
+        ok = self._run(f"Rendering {path.name}\N{HORIZONTAL ELLIPSIS}", export_video, result, path,
+                       self.size, None, self.window.camera(), frame_range=self.window.frame_range())
+        if ok:
+            self._status(f"wrote {path}")
+        return ok
+
+    # -- curve plot --------------------------------------------------------------------
+
+    def run_plot(self) -> bool:
+        """File > Export > Curve plot: ask for the object and a file, then :meth:`export_plot_to`."""
+        motion = self.window.document.motion
+        keyed = [n for n in motion.skeleton.names if any((n, a) in motion.rotations for a in "xyz")]
+        if not keyed:
+            self.window.show_error("Cannot export", "the motion has no keys to plot")
+            return False
+        selected = getattr(self.window, "selected_objects", None)
+        current = None
+        if callable(selected):
+            chosen = [n for n in selected() if n in keyed]
+            current = chosen[0] if chosen else None
+        obj = ask_object(self.window, keyed, current)
+        if obj is None:
+            return False
+        path = ask_save_path(self.window, "Export curve plot", f"{self._stem()}-{obj}.png",
+                             "PNG image (*.png);;SVG drawing (*.svg)")
+        if path is None:
+            return False
+        return self.export_plot_to(_with_default_suffix(path, (".png", ".svg")), obj)
+
+    def export_plot_to(self, path: Path, obj: str, axis: str | None = None) -> bool:
+        """Write the curve figure of ``obj`` with the current rates to ``path``."""
+        result = self.window.document.result()
+        try:
+            export_plot(result, path, obj, axis)
+        except _USER_ERRORS as exc:
+            self.window.show_error("Cannot export", str(exc))
+            return False
+        self._status(f"wrote {path}")
+        return True
+
+
+def install(window: Any) -> ExportActions:
+    """Add Export > Filmstrip, Video and Curve plot to ``window`` (contract section 2)."""
+    actions = ExportActions(window)
+    window.export_menu.addAction(actions.filmstrip)
+    window.export_menu.addAction(actions.video)
+    window.export_menu.addAction(actions.plot)
+    window.export_actions = actions
+    return actions

@@ -1,0 +1,107 @@
+"""File > Export in the studio: the actions exist, write what the CLI writes with the window's
+rates and camera, and Cancel in the progress dialog leaves no file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.render import export
+from app.render.export import ExportCancelledError
+from app.studio import exports
+
+pytestmark = [pytest.mark.gui, pytest.mark.gl]
+
+
+@pytest.fixture
+def studio(make_window):  # type: ignore[no-untyped-def]
+    window = make_window("arch-and-spread", install_plugins=True)
+    assert "app.studio.exports" not in window.plugin_errors
+    return window
+
+
+def test_install_adds_three_export_actions(studio) -> None:  # type: ignore[no-untyped-def]
+    names = {a.objectName() for a in studio.export_menu.actions()}
+    assert {"export_filmstrip", "export_video", "export_plot"} <= names
+    assert isinstance(studio.export_actions, exports.ExportActions)
+
+
+def test_filmstrip_uses_the_frame_range_and_current_camera(studio, tmp_path: Path,  # type: ignore[no-untyped-def]
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    target = tmp_path / "strip"
+    monkeypatch.setattr(exports, "ask_save_path", lambda *a: target)
+    assert studio.export_actions.run_filmstrip()
+    out = tmp_path / "strip.png"
+    assert studio.errors == []
+    with Image.open(out) as image:
+        width, height = export.DEFAULT_SIZE
+        assert image.size == (width, 9 * height)  # frames 0, 4, ..., 32 of arch-and-spread
+        first_row = np.asarray(image.convert("RGB"))[height // 2 : height]
+    half = width // 2
+    assert np.array_equal(first_row[:, :half], first_row[:, half:])
+
+
+def test_video_has_every_frame(studio, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "clip.gif"
+    studio.export_actions.size = (200, 100)
+    assert studio.export_actions.export_video_to(out)
+    with Image.open(out) as gif:
+        assert gif.n_frames == 33
+
+
+def test_cancel_in_the_progress_dialog_leaves_no_file(studio, tmp_path: Path,  # type: ignore[no-untyped-def]
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = {"n": 0}
+    real = exports.ProgressDialogReporter.__call__
+
+    def cancel_on_fourth(self: exports.ProgressDialogReporter, done: int, total: int) -> None:
+        calls["n"] += 1
+        if calls["n"] == 4:
+            self.dialog.cancel()
+        real(self, done, total)
+
+    monkeypatch.setattr(exports.ProgressDialogReporter, "__call__", cancel_on_fourth)
+    studio.export_actions.size = (200, 100)
+    assert not studio.export_actions.export_video_to(tmp_path / "clip.mp4")
+    assert list(tmp_path.iterdir()) == []
+    assert "cancelled" in studio.statusBar().currentMessage()
+    with pytest.raises(ExportCancelledError):
+        reporter = exports.ProgressDialogReporter(studio, "x")
+        try:
+            reporter.dialog.cancel()
+            real(reporter, 1, 2)
+        finally:
+            reporter.close()
+
+
+def test_curve_plot_and_errors_go_to_a_dialog(studio, tmp_path: Path,  # type: ignore[no-untyped-def]
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(exports, "ask_object", lambda parent, names, current: "chest")
+    monkeypatch.setattr(exports, "ask_save_path", lambda *a: tmp_path / "chest.svg")
+    assert studio.export_actions.run_plot()
+    assert (tmp_path / "chest.svg").stat().st_size > 5000
+    assert not studio.export_actions.export_filmstrip_to(tmp_path / "missing" / "x.png")
+    assert len(studio.errors) == 1 and "does not exist" in studio.errors[0]
+
+
+def test_the_viewport_still_draws_after_an_export(studio, qtbot, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from PySide6.QtGui import QImage
+
+    def grab() -> np.ndarray:
+        image = studio.viewport.grabFramebuffer().convertToFormat(QImage.Format.Format_RGB888)
+        w, h = image.width(), image.height()
+        raw = np.frombuffer(image.constBits(), dtype=np.uint8).reshape(h, image.bytesPerLine())
+        return raw[:, : w * 3].reshape(h, w, 3).copy()
+
+    qtbot.waitUntil(lambda: studio.viewport.paint_count > 0, timeout=5000)
+    before = grab()
+    studio.export_actions.size = (200, 100)
+    assert studio.export_actions.export_video_to(tmp_path / "clip.mp4")
+    studio.viewport.update()
+    after = grab()
+    assert studio.viewport.error is None
+    assert after.std() > 5
+    assert np.array_equal(before, after)

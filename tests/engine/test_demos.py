@@ -46,7 +46,8 @@ def test_the_humanoid_has_the_block_figure_parts() -> None:
 
 def test_our_own_demos_exercise_every_effect_on_several_joints() -> None:
     own = [n for n in demo_names() if n not in ("arch-and-spread", "punch")]
-    joints: dict[str, set[str]] = {k: set() for k in ("anticipation", "turn", "reaction", "stretch", "squash")}
+    effects = ("anticipation", "turn", "reaction", "stretch", "squash")
+    joints: dict[str, set[str]] = {k: set() for k in effects}
     for name in own:
         result = emphasize(load_demo(name))
         assert result.sites, name

@@ -59,6 +59,7 @@ from engine.emphasis import EmphasisResult, emphasize, sample
 from engine.errors import EmphasisError, MotionFileError
 from engine.key_extraction import (
     HOLD_SECONDS,
+    REVERSAL_PROMINENCE,
     ROTATION_TOLERANCE,
     TRANSLATION_TOLERANCE_FRACTION,
     KeySpec,
@@ -594,8 +595,11 @@ def motion_from_bvh(layout: BvhLayout, keys: str | KeySpec = "auto", name: str |
     all_keys = [*rot_dense, *trans_dense]
     stacked = np.array([*rot_dense.values(), *trans_dense.values()]).reshape(len(all_keys), f)
     tolerance = np.array([ROTATION_TOLERANCE] * len(rot_dense) + [trans_tol] * len(trans_dense))
+    # Translations: reversals must swing as many tolerances as rotations' do.
+    prominence = np.where(np.arange(len(all_keys)) < len(rot_dense), REVERSAL_PROMINENCE,
+                          trans_tol * REVERSAL_PROMINENCE / ROTATION_TOLERANCE)
     packed = extract_keys(frames, stacked, spec, tolerance,
-                          hold_frames=max(2, round(HOLD_SECONDS * fps)))
+                          hold_frames=max(2, round(HOLD_SECONDS * fps)), reversal_prominence=prominence)
     rotations: dict[ChannelKey, Channel] = {}
     translations: dict[ChannelKey, Channel] = {}
     for c, key in enumerate(all_keys):

@@ -148,11 +148,11 @@ def _holds(values: FloatArray, tolerance: FloatArray, hold_frames: int) -> tuple
     return in_hold, key_values
 
 
-def _reversals(values: FloatArray, exclude: BoolArray, prominence: float) -> BoolArray:
+def _reversals(values: FloatArray, exclude: BoolArray, prominence: FloatArray) -> BoolArray:
     out = np.zeros(values.shape, dtype=bool)
     for c in range(values.shape[0]):
         for sign in (1.0, -1.0):
-            peaks, _ = find_peaks(sign * values[c], prominence=prominence)
+            peaks, _ = find_peaks(sign * values[c], prominence=float(prominence[c]))
             out[c, peaks] = True
     out &= ~exclude
     return out
@@ -165,7 +165,7 @@ def extract_keys(
     tolerance: npt.ArrayLike = ROTATION_TOLERANCE,
     hold_frames: int = 12,
     interpolant: Interpolant = "pchip",
-    reversal_prominence: float = REVERSAL_PROMINENCE,
+    reversal_prominence: npt.ArrayLike = REVERSAL_PROMINENCE,
 ) -> PackedCurves:
     """Keys for dense channels.
 
@@ -186,7 +186,8 @@ def extract_keys(
     interpolant
         The interpolant the keys will be evaluated with.
     reversal_prominence
-        See :data:`REVERSAL_PROMINENCE`.
+        Scalar or ``(C,)``; see :data:`REVERSAL_PROMINENCE` (the BVH reader uses twice
+        the translation tolerance for translation channels).
 
     Returns
     -------
@@ -214,7 +215,8 @@ def extract_keys(
     d = np.diff(edge, axis=1)
     mask |= d[:, :-1] == 1  # run starts
     mask |= d[:, 1:] == -1  # run ends
-    mask |= _reversals(v, in_hold, reversal_prominence)
+    prominence = np.broadcast_to(np.asarray(reversal_prominence, dtype=np.float64), (c,))
+    mask |= _reversals(v, in_hold, prominence)
     mask[:, 0] = True
     mask[:, -1] = True
     return _refine(t, v, key_values, mask, tol, interpolant)

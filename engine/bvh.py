@@ -82,7 +82,8 @@ _CHANNEL_NAMES = {
 CANONICAL_CHANNELS = {
     ("position", a): f"{a.upper()}position" for a in AXES
 } | {("rotation", a): f"{a.upper()}rotation" for a in AXES}
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_WHOLE = re.compile(r"[0-9]+")
 _FRAMES = re.compile(r"frames\s*:\s*(\S*)\s*$", re.IGNORECASE)
 _FRAME_TIME = re.compile(r"frame\s+time\s*:\s*(\S*)\s*$", re.IGNORECASE)
 #: Segment width as a fraction of its length, and the floor as a fraction of the
@@ -259,7 +260,7 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
                     raise _Error(line_no, "an End Site has no CHANNELS")
                 if owner in channels_seen:
                     raise _Error(line_no, f"a second CHANNELS line for {_describe(nodes[owner])}")
-                if pos + 1 >= len(tokens) or not tokens[pos + 1].isdigit():
+                if pos + 1 >= len(tokens) or not _WHOLE.fullmatch(tokens[pos + 1]):
                     got = tokens[pos + 1] if pos + 1 < len(tokens) else "nothing"
                     raise _Error(line_no, f"CHANNELS needs a channel count, found {got!r}")
                 count = int(tokens[pos + 1])
@@ -317,12 +318,11 @@ def _parse_motion_header(lines: Sequence[str], motion_line: int) -> tuple[int, f
     m = _FRAMES.match(lines[i].strip())
     if not m:
         raise _Error(i + 1, f"expected 'Frames: N', found {lines[i].strip()!r}")
-    if not m.group(1).isdigit():
+    if not _WHOLE.fullmatch(m.group(1)):
         raise _Error(i + 1, f"Frames: expected a whole number, found {m.group(1)!r}")
     frames = int(m.group(1))
     if frames < 1:
         raise _Error(i + 1, "Frames: 0: the file holds no motion")
-    frames_line = i + 1
     i = _next_content(lines, i + 1)
     if i >= len(lines):
         raise _Error(len(lines), "the file ends after Frames: expected 'Frame Time: seconds'")
@@ -336,7 +336,6 @@ def _parse_motion_header(lines: Sequence[str], motion_line: int) -> tuple[int, f
     lo, hi = FRAME_TIME_RANGE
     if not lo <= frame_time <= hi:
         raise _Error(i + 1, f"Frame Time {text!r} is outside {lo:g}..{hi:g} seconds")
-    del frames_line
     return frames, frame_time, text, i + 1
 
 
@@ -360,7 +359,8 @@ def _parse_frames(block: str, base: int, frames: int, columns: int, frames_line:
 
 def _parse_frames_slowly(lines: Sequence[str], base: int, frames: int, columns: int,
                          frames_line: int) -> FloatArray:
-    out = np.empty((frames, columns))
+    # Never more rows than lines: a huge "Frames:" must not allocate before it fails.
+    out = np.empty((min(frames, len(lines)), columns))
     frame = 0
     for i, line in enumerate(lines):
         tokens = line.split()

@@ -426,6 +426,9 @@ def test_more_frame_lines_than_frames_says_so() -> None:
     (lambda t: t.replace("ROOT Hips", "JOINT Hips"), "JOINT outside any ROOT"),
     (lambda t: t.replace("End Site", "End Sight", 1), "expected 'End Site'"),
     (lambda t: "", "empty file"),
+    (lambda t: t.replace("CHANNELS 3", "CHANNELS \u00b2", 1), "CHANNELS needs a channel count"),
+    (lambda t: t.replace("Frames: 4", "Frames: \u0663"), "Frames: expected a whole number"),
+    (lambda t: t.replace("Frames: 4", "Frames: 99999999999999999999"), "but the file has only 4 frame"),
 ])
 def test_hierarchy_errors_name_the_line(mutate: object, expected: str) -> None:
     message = error_of(mutate(cmu_like_text()))  # type: ignore[operator]

@@ -110,7 +110,7 @@ mutations = st.sampled_from(["delete", "insert", "replace", "duplicate-line", "d
                              "swap-tokens"])
 junk = st.sampled_from(["{", "}", "ROOT", "JOINT", "End Site", "OFFSET", "CHANNELS 3", "MOTION",
                         "Frames:", "Frame Time:", "nan", "1e999", "-", ".", "\t", "\n", "\r", " ",
-                        "Xrotation", "0", "-1.5e3", "\x00", "é", "99999999999999999999"])
+                        "Xrotation", "0", "-1.5e3", "\x00", "é", "99999999999999999999", "\u00b2", "\u0663"])
 
 
 @st.composite

@@ -11,7 +11,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from engine.bvh import motion_from_bvh, parse_bvh
+from engine.bvh import baked_bvh_text, motion_from_bvh, parse_bvh
 from engine.errors import MotionFileError
 from engine.motion import Motion
 from tests.engine.bvh_samples import End, Joint, bvh_text, channel_count, reference_positions
@@ -104,6 +104,11 @@ def test_generated_files_load_with_the_right_kinematics(doc: tuple[list[Joint], 
     ref = reference_positions(roots, layout.values)  # type: ignore[attr-defined]
     for i, name in enumerate(motion.skeleton.names):
         np.testing.assert_allclose(pose.joint[:, i], ref[name], atol=1e-6)
+    # Written back unchanged, the file says the same.
+    again = parse_bvh(baked_bvh_text(emphasize(motion), motion.capture.frames, emphasised=False))
+    np.testing.assert_allclose(again.values, layout.values, atol=1e-6)  # type: ignore[attr-defined]
+    assert [(n.name, n.channels) for n in again.nodes] == \
+        [(n.name, n.channels) for n in layout.nodes]  # type: ignore[attr-defined]
 
 
 mutations = st.sampled_from(["delete", "insert", "replace", "duplicate-line", "drop-line", "truncate",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import NoReturn
 
 from engine.errors import EmphasisError
 from engine.io import load_motion
@@ -12,6 +13,14 @@ from engine.motion import Motion
 
 class CliError(Exception):
     """A user error: printed as one line on stderr, exit status 2."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr (exit status 2),
+    like every other user error of the command line; ``--help`` shows the usage."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def add_rate_flags(parser: argparse.ArgumentParser) -> None:

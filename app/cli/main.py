@@ -12,7 +12,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from app.cli.common import CliError
+from app.cli.common import CliError, OneLineParser
 from engine.errors import EmphasisError
 
 #: Modules that each register one or more subcommands.
@@ -26,7 +26,7 @@ SUBCOMMAND_MODULES = (
 
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser (every subcommand registered)."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="emphasis",
         description="Emphasised motion after Kobayashi and Kondo: inspect, bake, convert, render.",
     )

@@ -577,7 +577,10 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
         for (o, a), series in cap.rotations.items():
             i, j = sk.index(o), AXES.index(a)
             dense = np.interp(q, cap.frames, series)
-            emphasised[:, i, j] += dense - original[:, i, j]  # capture + E - I
+            # capture + (E - I): E - I first, so where no emphasis acts the output is the
+            # capture exactly (not capture rounded through E and back).
+            emphasised[:, i, j] -= original[:, i, j]
+            emphasised[:, i, j] += dense
             original[:, i, j] = dense
     size = block[3 * q.size * n * 3:].reshape(q.size, n)
     size.fill(1.0)

@@ -43,9 +43,7 @@ def test_capture_with_all_rates_zero_gives_exactly_the_capture(cmu_bvh: Path) ->
     sk = motion.skeleton
     for (obj, axis), dense in motion.capture.rotations.items():
         i, j = sk.index(obj), AXES.index(axis)
-        # E and I are identical here; sample() forms (capture + E) - I, so the result is the
-        # capture up to one rounding of the sum.
-        np.testing.assert_allclose(s.emphasised[:, i, j], dense, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(s.emphasised[:, i, j], dense)
         np.testing.assert_array_equal(s.original[:, i, j], dense)
 
 

@@ -18,6 +18,7 @@ from engine.bvh import (
     save_bvh,
     write_baked_bvh,
 )
+from engine.demos import demo_names, load_demo
 from engine.emphasis import emphasize, sample
 from engine.errors import MotionFileError
 from engine.io import load_motion
@@ -347,13 +348,12 @@ def test_frame_rate_rounding(text: str, fps: float) -> None:
 # --- writing motions that did not come from BVH --------------------------------------------------
 
 
-def test_keyframed_motion_bakes_to_bvh_with_the_same_kinematics(tmp_path: Path) -> None:
-    from engine.demos import load_demo
-
-    motion = load_demo("punch")
+@pytest.mark.parametrize("demo", demo_names())
+def test_keyframed_motion_bakes_to_bvh_with_the_same_kinematics(demo: str, tmp_path: Path) -> None:
+    motion = load_demo(demo)
     result = emphasize(motion)
     frames = motion.whole_frames()
-    out = tmp_path / "punch.bvh"
+    out = tmp_path / f"{demo}.bvh"
     write_baked_bvh(motion, result, frames, out)
     back = load_bvh(out, "all")
     assert sorted(back.skeleton.names) == sorted(motion.skeleton.names)

@@ -23,7 +23,9 @@ from __future__ import annotations
 
 import math
 import os
+import queue
 import tempfile
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
@@ -273,15 +275,56 @@ def _write_mp4(result: EmphasisResult, target: Path, size: tuple[int, int], fram
             )
             writer.send(None)
             try:
-                for i, raw in enumerate(source.frames_raw(frames)):
-                    writer.send(raw)
-                    _report(progress, i + 1, len(frames))
+                with _BackgroundSender(writer.send) as send:
+                    for i, raw in enumerate(source.frames_raw(frames)):
+                        send(raw)
+                        _report(progress, i + 1, len(frames))
             finally:
                 writer.close()
         os.replace(tmp, target)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+class _BackgroundSender:
+    """Hands frames to ``send`` on a worker thread, at most :data:`QUEUE_DEPTH` ahead, so the
+    next frame renders while ffmpeg takes the previous one from the pipe. An error in the
+    worker is raised again in the caller (on the next frame, or on leaving the block)."""
+
+    QUEUE_DEPTH = 3
+
+    def __init__(self, send: Callable[[bytes], object]) -> None:
+        self._send = send
+        self._queue: queue.Queue[bytes | None] = queue.Queue(self.QUEUE_DEPTH)
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._work, name="mp4-writer", daemon=True)
+
+    def _work(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self._error is None:
+                try:
+                    self._send(item)
+                except BaseException as exc:  # re-raised in the caller's thread
+                    self._error = exc
+
+    def __call__(self, frame: bytes) -> None:
+        if self._error is not None:
+            raise self._error
+        self._queue.put(frame)
+
+    def __enter__(self) -> _BackgroundSender:
+        self._thread.start()
+        return self
+
+    def __exit__(self, exc_type: object, *rest: object) -> None:
+        self._queue.put(None)
+        self._thread.join()
+        if exc_type is None and self._error is not None:
+            raise self._error
 
 
 def _write_gif(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],

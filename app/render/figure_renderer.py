@@ -38,8 +38,18 @@ from engine.skeleton import Pose, Skeleton, forward_kinematics
 FloatArray = npt.NDArray[np.float64]
 Rgb = tuple[float, float, float]
 
-#: Multisample count used when the context supports it (0 or 1 would turn MSAA off).
+#: Multisample count for stills and videos, and for the viewport on a real GPU (0 or 1
+#: turns MSAA off).
 DEFAULT_SAMPLES = 4
+#: Renderer names (GL_RENDERER) of CPU rasterisers, where 4x MSAA costs about three times
+#: the frame (1280x720 on llvmpipe: ~5 ms without, ~16 ms with): the viewport skips it there.
+SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast", "lavapipe")
+
+
+def auto_samples(ctx: moderngl.Context) -> int:
+    """The viewport's MSAA samples for ``ctx``: none on a CPU rasteriser, else :data:`DEFAULT_SAMPLES`."""
+    renderer = str(ctx.info.get("GL_RENDERER", "")).lower()
+    return 0 if any(name in renderer for name in SOFTWARE_RENDERERS) else DEFAULT_SAMPLES
 #: Segments at most this long are not drawn (objects with no geometry, e.g. BVH end sites).
 MIN_SEGMENT_LENGTH = 1e-9
 _LABEL_CACHE_SIZE = 128
@@ -230,13 +240,15 @@ class FigureRenderer:
     The caller owns ``ctx`` and keeps it current while calling any method; call
     :meth:`set_skeleton` (or :meth:`set_motion_bounds` after it, for a floor that fits
     the whole motion) before :meth:`render`. ``samples`` is the MSAA sample count
-    wanted for the panels (capped by the context; 0 turns it off).
+    wanted for the panels (capped by the context; 0 turns it off; None: :func:`auto_samples`,
+    what the studio's viewport uses).
     """
 
-    def __init__(self, ctx: moderngl.Context, samples: int = DEFAULT_SAMPLES, style: Style = Style()) -> None:
+    def __init__(self, ctx: moderngl.Context, samples: int | None = None, style: Style = Style()) -> None:
         self.ctx = ctx
         self.style = style
-        self.samples = min(samples, int(ctx.max_samples)) if samples > 1 else 0
+        wanted = auto_samples(ctx) if samples is None else samples
+        self.samples = min(wanted, int(ctx.max_samples)) if wanted > 1 else 0
         self._box = load_program(ctx, "box")
         self._grid = load_program(ctx, "grid")
         self._flat = load_program(ctx, "flat")
@@ -253,7 +265,7 @@ class FigureRenderer:
         self._instances: list[moderngl.Buffer] = []
         self._colors: moderngl.Buffer | None = None
         self._box_vaos: list[moderngl.VertexArray] = []
-        self._panel: _Panel | None = None
+        self._panels: list[_Panel | None] = []
         self._labels: OrderedDict[tuple[str, int], tuple[moderngl.Texture, int, int]] = OrderedDict()
         self.geometry: BoxGeometry | None = None
         self.skeleton: Skeleton | None = None
@@ -421,7 +433,7 @@ class FigureRenderer:
         ctx = self.ctx
         rects = self.panel_rects(width, height, overlay)
         pw, ph = rects[0][2], rects[0][3]
-        panel = self._panel_for(pw, ph)
+        panels = [self._panel_for(i, pw, ph) for i in range(len(rects))]
         view_projection = camera.view_projection(pw / ph)
         vp_bytes = np.ascontiguousarray(view_projection.T, dtype=np.float32).tobytes()
         self._box["view_projection"].write(vp_bytes)
@@ -435,8 +447,11 @@ class FigureRenderer:
             fbo.clear(*self.style.background, 1.0)
         key = (camera, self.floor, self.grid_spacing, self.grid_radius, self._grid_center_xz)
         sources = [[0], [1]] if not overlay else [[1, 0]]
-        for (x, y, _w, _h), which in zip(rects, sources, strict=True):
+        # Each half has its own panel framebuffer, and both are queued before either is
+        # resolved: the CPU rasteriser works on the left half while Python prepares the right.
+        for panel, which in zip(panels, sources, strict=True):
             self._draw_panel(panel, which, overlay, key)
+        for panel, (x, y, _w, _h) in zip(panels, rects, strict=True):
             if panel.samples > 1:
                 ctx.copy_framebuffer(panel.resolved, panel.draw)
             self._place_panel(panel, fbo, x, y, width, height)
@@ -465,12 +480,15 @@ class FigureRenderer:
         self.ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
         self._blit_texture(panel.texture, x, y, w, h, width, height, flip=False)
 
-    def _panel_for(self, width: int, height: int) -> _Panel:
-        if self._panel is None or self._panel.size != (width, height):
-            if self._panel is not None:
-                self._panel.release()
-            self._panel = _Panel(self.ctx, width, height, self.samples)
-        return self._panel
+    def _panel_for(self, index: int, width: int, height: int) -> _Panel:
+        while len(self._panels) <= index:
+            self._panels.append(None)
+        panel = self._panels[index]
+        if panel is None or panel.size != (width, height):
+            if panel is not None:
+                panel.release()
+            panel = self._panels[index] = _Panel(self.ctx, width, height, self.samples)
+        return panel
 
     def _shadow_matrix(self) -> bytes:
         lx, ly, lz = _unit(self.style.shadow_light)
@@ -573,9 +591,10 @@ class FigureRenderer:
 
     def release(self) -> None:
         """Free every GL object this renderer made (the context stays the caller's)."""
-        if self._panel is not None:
-            self._panel.release()
-            self._panel = None
+        for panel in self._panels:
+            if panel is not None:
+                panel.release()
+        self._panels = []
         for tex, _, _ in self._labels.values():
             tex.release()
         self._labels.clear()

@@ -96,13 +96,30 @@ class ShapeKey:
     axis: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ObjectShape:
-    """An object's size keys and the size curve through them."""
+    """An object's size keys and the size curve through them.
+
+    ``curve`` holds the key times and sizes; ``checks`` and ``axes`` (indices into
+    ``"xyz"``) the Check sign and chosen axis per key. :attr:`keys` presents the
+    same as records, built on first use (a capture-sized motion has thousands).
+    """
 
     object: str
-    keys: tuple[ShapeKey, ...]
     curve: Channel
+    checks: IntArray
+    axes: IntArray
+
+    @cached_property
+    def keys(self) -> tuple[ShapeKey, ...]:
+        """One :class:`ShapeKey` per object key."""
+        return tuple(
+            ShapeKey(self.object, i, t, size, check, AXES[axis])
+            for i, (t, size, check, axis) in enumerate(zip(
+                self.curve.times.tolist(), self.curve.values.tolist(), self.checks.tolist(),
+                self.axes.tolist(), strict=True,
+            ))
+        )
 
 
 def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE) -> list[KeyClass]:
@@ -515,13 +532,11 @@ def shape_emphasis(
         size = np.maximum(size, MIN_SIZE)
         sizes = np.concatenate([[1.0], size])
         sizes[-1] = 1.0
-        checks = np.concatenate([check[:1], check])
-        axes_used = np.concatenate([axis_idx[:1], axis_idx])
-        shape_keys = tuple(
-            ShapeKey(obj, i, float(ts[i]), float(sizes[i]), int(checks[i]), AXES[axes_used[i]])
-            for i in range(ts.size)
-        )
-        result[obj] = ObjectShape(obj, shape_keys, Channel.make(ts, sizes))
+        checks = np.concatenate([check[:1], check]).astype(np.intp)
+        axes_used = np.concatenate([axis_idx[:1], axis_idx]).astype(np.intp)
+        checks.setflags(write=False)
+        axes_used.setflags(write=False)
+        result[obj] = ObjectShape(obj, Channel.make(ts, sizes), checks, axes_used)
     return result
 
 

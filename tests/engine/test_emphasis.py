@@ -307,3 +307,35 @@ def test_translations_are_sampled_and_unchanged_by_emphasis() -> None:
 
 def test_module_constants_are_the_documented_ones() -> None:
     assert (emphasis.ZERO_TOLERANCE, emphasis.SHARED_GAP, emphasis.MIN_SIZE) == (1e-6, 0.05, 0.05)
+
+
+def test_sample_at_unsorted_fractional_frames_equals_sorted() -> None:
+    result = emphasize(load_demo("wave"))
+    frames = np.array([40.5, 0.0, 12.25, 51.9, 3.0, 12.25])
+    unsorted = sample(result, frames)
+    order = np.argsort(frames)
+    ordered = sample(result, frames[order])
+    np.testing.assert_array_equal(unsorted.emphasised[order], ordered.emphasised)
+    np.testing.assert_array_equal(unsorted.original[order], ordered.original)
+    np.testing.assert_array_equal(unsorted.size[order], ordered.size)
+    assert unsorted.frames.tolist() == frames.tolist()
+
+
+def test_sample_of_a_capture_is_an_offset_layer() -> None:
+    from engine.motion import Capture
+
+    sk = Skeleton.build([SkeletonObject("root", None), SkeletonObject("arm", "root", (0, 1, 0), Segment(1.0))])
+    dense_frames = np.arange(0.0, 21.0)
+    wobble = 30.0 * np.sin(dense_frames / 3.0)  # the capture, densely
+    keys = Channel.make([0, 10, 20], wobble[[0, 10, 20]])  # keys extracted from it
+    capture = Capture(dense_frames, {("arm", "z"): wobble}, {("root", "y"): 0.1 * dense_frames})
+    motion = Motion(sk, {("arm", "z"): keys}, settings=EmphasisSettings(0.5, 0.5),
+                    translations={("root", "y"): Channel.make([0, 20], [0, 0])}, capture=capture)
+    frames = np.array([0.0, 4.0, 10.0, 13.5])
+    s = sample(emphasize(motion), frames)
+    emph = emphasize(motion).channel("arm", "z").emphasised
+    dense = np.interp(frames, dense_frames, wobble)
+    # out(t) = capture(t) + E(t) - I(t); the unemphasised output is the capture itself
+    np.testing.assert_allclose(s.original[:, 1, 2], dense)
+    np.testing.assert_allclose(s.emphasised[:, 1, 2], dense + emph.evaluate(frames) - keys.evaluate(frames))
+    np.testing.assert_allclose(s.translation[:, 0, 1], 0.1 * frames)  # the capture's translation

@@ -1,0 +1,27 @@
+"""The engine benchmark's workload and baseline are right (no timing here: speed is
+measured only by ``make bench``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from benchmarks import bench_engine
+from engine.emphasis import emphasize
+
+
+def test_synthetic_motion_is_capture_sized_and_has_every_key_class() -> None:
+    motion = bench_engine.synthetic_motion()
+    assert len(motion.skeleton) == 31 and len(motion.rotations) == 93
+    channel = next(iter(motion.rotations.values()))
+    assert channel.times[0] == 0.0 and channel.times[-1] == bench_engine.N_FRAMES - 1
+    assert np.all(np.diff(channel.times)[:-1] == bench_engine.KEY_STEP)
+    kinds = {s.kind for s in emphasize(motion).sites}
+    assert kinds == {"anticipation", "turn", "reaction"}
+
+
+def test_baseline_computes_the_same_curves_as_the_engine() -> None:
+    motion = bench_engine.synthetic_motion(seed=3, n_frames=400)
+    frames = np.arange(400.0)
+    assert bench_engine.max_difference(motion, frames) < 1e-9
+    ours = bench_engine.engine_run(motion, frames)
+    assert not np.array_equal(ours[0], ours[1])  # the emphasis does something

@@ -18,7 +18,7 @@ from engine.emphasis import (
     emphasize_channel,
     sample,
 )
-from engine.motion import Motion
+from engine.motion import Capture, Motion
 from engine.settings import EmphasisSettings
 from engine.skeleton import Segment, Skeleton, SkeletonObject, forward_kinematics, interior_angles
 
@@ -322,9 +322,8 @@ def test_sample_at_unsorted_fractional_frames_equals_sorted() -> None:
 
 
 def test_sample_of_a_capture_is_an_offset_layer() -> None:
-    from engine.motion import Capture
-
-    sk = Skeleton.build([SkeletonObject("root", None), SkeletonObject("arm", "root", (0, 1, 0), Segment(1.0))])
+    sk = Skeleton.build([SkeletonObject("root", None),
+                         SkeletonObject("arm", "root", (0, 1, 0), Segment(1.0))])
     dense_frames = np.arange(0.0, 21.0)
     wobble = 30.0 * np.sin(dense_frames / 3.0)  # the capture, densely
     keys = Channel.make([0, 10, 20], wobble[[0, 10, 20]])  # keys extracted from it

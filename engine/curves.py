@@ -341,7 +341,8 @@ def _queries_before(q: FloatArray, t: FloatArray, grid: tuple[float, float] | No
     n = q.size
     q0, step = grid
     j = t - q0
-    j /= step
+    with np.errstate(over="ignore"):  # a tiny step: far keys go to +-inf, then clip
+        j /= step
     np.ceil(j, out=j)
     np.clip(j, 0.0, float(n), out=j)
     # q[j] == q0 + step * j exactly (the grid was checked), so compare without gathers.

@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 from benchmarks.common import Row, median_seconds
+from engine.motion import Motion
 
 TITLE = "Rendering: MP4 export and viewport frames (CMU-sized skeleton, llvmpipe)"
 COMMAND = ".venv/bin/python -m benchmarks.run bench_render"
@@ -33,7 +34,7 @@ MP4_FRAMES = (0.0, 599.0)
 MP4_REPEATS = 5
 
 
-def _motion():  # type: ignore[no-untyped-def]
+def _motion() -> Motion:
     from benchmarks.bench_engine import synthetic_motion
     from engine.settings import EmphasisSettings
 

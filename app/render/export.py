@@ -154,11 +154,12 @@ def video_frames(motion: Motion, fps: float | None = None,
     if not (math.isfinite(rate) and rate > 0.0):
         raise ExportError(f"fps must be a positive number, got {fps!r}")
     step = motion.fps / rate
+    frames: npt.NDArray[np.float64]
     if abs(step - 1.0) < 1e-9:
         first = math.ceil(lo - 1e-9)
         frames = np.arange(first, math.floor(hi + 1e-9) + 1, dtype=np.float64)
     else:
-        frames = lo + np.arange(int(math.floor((hi - lo) / step + 1e-9)) + 1) * step
+        frames = lo + np.arange(int(math.floor((hi - lo) / step + 1e-9)) + 1, dtype=np.float64) * step
     if frames.size == 0:
         frames = np.array([lo])
     return [float(f) for f in frames], rate
@@ -259,7 +260,7 @@ def _temp_path(target: Path) -> Path:
 
 def _write_mp4(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],
                rate: float, camera: Camera | None, progress: Progress | None, overlay: bool) -> None:
-    import imageio_ffmpeg
+    import imageio_ffmpeg  # type: ignore[import-untyped]
 
     width, height = size
     tmp = _temp_path(target)

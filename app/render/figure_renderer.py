@@ -158,7 +158,8 @@ _CUBE_CORNERS = np.array(
 def box_corners(geometry: BoxGeometry, pose: Pose) -> FloatArray:
     """``(F * K * 8, 3)`` world corners of every box at every frame of ``pose``."""
     m = instance_matrices(geometry, pose)
-    return np.einsum("fkij,cj->fkci", m, _CUBE_CORNERS)[..., :3].reshape(-1, 3)
+    corners: FloatArray = np.einsum("fkij,cj->fkci", m, _CUBE_CORNERS)
+    return corners[..., :3].reshape(-1, 3)
 
 
 def _nice_step(value: float) -> float:
@@ -192,6 +193,23 @@ def _cube() -> npt.NDArray[np.float32]:
                 p = quad[corner] + np.array([0.0, 0.5, 0.0])  # y in [0, 1]
                 faces.append([*p, *n])
     return np.asarray(faces, dtype=np.float32)
+
+
+def _uniform(program: moderngl.Program, name: str) -> moderngl.Uniform:
+    member = program[name]
+    if not isinstance(member, moderngl.Uniform):
+        raise TypeError(f"{name!r} is not a uniform of the program")
+    return member
+
+
+def _set(program: moderngl.Program, name: str, value: object) -> None:
+    """Set uniform ``name`` of ``program``."""
+    _uniform(program, name).value = value
+
+
+def _write(program: moderngl.Program, name: str, data: bytes) -> None:
+    """Write raw bytes (a matrix, column-major float32) to uniform ``name``."""
+    _uniform(program, name).write(data)
 
 
 def _single_frame(pose: Pose, which: str) -> None:
@@ -274,12 +292,12 @@ class FigureRenderer:
         self.grid_radius = 3.0
         self._grid_center_xz = (0.0, 0.0)
         light = _unit(style.light)
-        self._box["light_direction"].value = tuple(light)
-        self._box["fill_direction"].value = tuple(_unit(style.fill))
-        self._box["shadow_color"].value = (*style.shadow, 1.0)
-        self._grid["line_color"].value = (*style.grid, style.grid_alpha)
-        self._flat["color"].value = (*style.border, 1.0)
-        self._blit["image"].value = 0
+        _set(self._box, "light_direction", tuple(light))
+        _set(self._box, "fill_direction", tuple(_unit(style.fill)))
+        _set(self._box, "shadow_color", (*style.shadow, 1.0))
+        _set(self._grid, "line_color", (*style.grid, style.grid_alpha))
+        _set(self._flat, "color", (*style.border, 1.0))
+        _set(self._blit, "image", 0)
         self._raw_blit = raw_blitter()
 
     # -- scene -------------------------------------------------------------------------
@@ -436,9 +454,9 @@ class FigureRenderer:
         panels = [self._panel_for(i, pw, ph) for i in range(len(rects))]
         view_projection = camera.view_projection(pw / ph)
         vp_bytes = np.ascontiguousarray(view_projection.T, dtype=np.float32).tobytes()
-        self._box["view_projection"].write(vp_bytes)
-        self._grid["view_projection"].write(vp_bytes)
-        self._box["shadow_matrix"].write(self._shadow_matrix())
+        _write(self._box, "view_projection", vp_bytes)
+        _write(self._grid, "view_projection", vp_bytes)
+        _write(self._box, "shadow_matrix", self._shadow_matrix())
 
         if overlay or width % 2:
             # Only an odd width leaves target pixels no panel covers (the middle column).
@@ -517,8 +535,8 @@ class FigureRenderer:
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             cx, cz = self._grid_center_xz
             s = self.grid_spacing
-            self._grid["center"].value = (round(cx / s) * s, self.floor, round(cz / s) * s)
-            self._grid["radius"].value = self.grid_radius
+            _set(self._grid, "center", (round(cx / s) * s, self.floor, round(cz / s) * s))
+            _set(self._grid, "radius", self.grid_radius)
             self._grid_vao.render(moderngl.LINES, vertices=self._grid_vertices)
             ctx.disable(moderngl.BLEND)
         self._draw_border(w, h)
@@ -544,24 +562,24 @@ class FigureRenderer:
         # The shadow of the solid figure only (the ghost casts none), opaque so that
         # overlapping boxes do not darken it twice; it hides the grid lines under it.
         ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
-        box["shadow_mode"].value = 1
+        _set(box, "shadow_mode", 1)
         vaos[which[0]].render(moderngl.TRIANGLES, instances=k)
         ctx.enable(moderngl.DEPTH_TEST)
-        box["shadow_mode"].value = 0
-        box["tint"].value = (0.0, 0.0, 0.0, 0.0)
-        box["alpha"].value = 1.0
+        _set(box, "shadow_mode", 0)
+        _set(box, "tint", (0.0, 0.0, 0.0, 0.0))
+        _set(box, "alpha", 1.0)
         vaos[which[0]].render(moderngl.TRIANGLES, instances=k)
         if ghost and len(which) > 1:
             # Ghost: nearest surface only (depth pre-pass), then blended over the solid figure.
             ghost_vao = vaos[which[1]]
-            ctx.color_mask = (False, False, False, False)
+            ctx.color_mask = (False, False, False, False)  # type: ignore[attr-defined]
             ghost_vao.render(moderngl.TRIANGLES, instances=k)
-            ctx.color_mask = (True, True, True, True)
+            ctx.color_mask = (True, True, True, True)  # type: ignore[attr-defined]
             ctx.depth_func = "<="
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
-            box["tint"].value = (*self.style.ghost_tint, 0.55)
-            box["alpha"].value = self.style.ghost_alpha
+            _set(box, "tint", (*self.style.ghost_tint, 0.55))
+            _set(box, "alpha", self.style.ghost_alpha)
             ghost_vao.render(moderngl.TRIANGLES, instances=k)
             ctx.disable(moderngl.BLEND)
             ctx.depth_func = "<"
@@ -580,12 +598,12 @@ class FigureRenderer:
         self, texture: moderngl.Texture, x: int, y: int, w: int, h: int, width: int, height: int, flip: bool
     ) -> None:
         """Copy ``texture`` texel for texel to the target pixels ``(x, y, w, h)`` (y from the bottom)."""
-        self._blit["rect_ndc"].value = (
+        _set(self._blit, "rect_ndc", (
             2.0 * x / width - 1.0, 2.0 * y / height - 1.0,
             2.0 * (x + w) / width - 1.0, 2.0 * (y + h) / height - 1.0,
-        )
-        self._blit["origin"].value = (x, y)
-        self._blit["flip_y"].value = 1 if flip else 0
+        ))
+        _set(self._blit, "origin", (x, y))
+        _set(self._blit, "flip_y", 1 if flip else 0)
         texture.use(0)
         self._blit_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
 

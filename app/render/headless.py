@@ -38,11 +38,13 @@ def create_headless_context() -> moderngl.Context:
         If neither EGL nor the platform's default standalone backend gives a context.
     """
     errors = []
-    for kwargs in ({"backend": "egl"}, {}):
+    for backend in ("egl", None):
         try:
-            return moderngl.create_standalone_context(require=330, **kwargs)
+            if backend is None:
+                return moderngl.create_standalone_context(require=330)
+            return moderngl.create_standalone_context(require=330, backend=backend)  # type: ignore[arg-type]
         except Exception as exc:  # moderngl/glcontext raise bare Exceptions
-            errors.append(f"{kwargs.get('backend', 'default')}: {exc}")
+            errors.append(f"{backend or 'default'}: {exc}")
     raise HeadlessUnavailableError("cannot create an OpenGL 3.3 context (" + "; ".join(errors) + ")")
 
 

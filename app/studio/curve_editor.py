@@ -39,6 +39,7 @@ from engine.curves import Channel
 from engine.emphasis import EmphasisResult, Site
 from engine.explain import PRINCIPLE_NAMES, number, site_explanation
 from engine.motion import ChannelKey, Motion
+from engine.settings import EmphasisSettings
 from engine.skeleton import AXES
 
 #: Fixed axis colours (red, green, blue family, distinct for colour-blind viewers too).
@@ -52,10 +53,17 @@ SITE_SYMBOLS: dict[str, str] = {"anticipation": "t1", "turn": "d", "reaction": "
 SELECTED_BRUSH = pg.mkBrush(255, 220, 40)
 KEY_BRUSH = pg.mkBrush(30, 30, 34)
 PLAYHEAD_PEN = pg.mkPen(255, 210, 0, width=2)
-#: With more sites than this on screen the principle labels are left out (markers stay).
+#: At most this many principle labels are shown (those of the sites in view; markers always).
 MAX_LABELS = 60
 #: With no object selected, all channels are shown when there are at most this many.
 MAX_UNSELECTED_CHANNELS = 30
+#: With more sites than this in view, no principle labels are drawn.
+MAX_LABEL_CANDIDATES = 400
+#: Dash and gap length of the unemphasised curves, in pixels.
+DASH_PIXELS = 6.0
+#: Emphasised curves are drawn 2 px wide up to this many shown channels, 1 px beyond
+#: (wide polylines are the costliest thing the editor paints; many curves clutter anyway).
+WIDE_CURVES_UP_TO = 6
 #: Pixel distance from a curve within which a double-click inserts a key on it.
 PICK_PIXELS = 12.0
 #: Smallest gap kept between a dragged key and its neighbours (frames), snapped / free.
@@ -65,9 +73,19 @@ KeyRef = tuple[ChannelKey, int]
 
 
 def sample_grid(first: float, last: float) -> np.ndarray:
-    """Times at which curves are drawn: four samples a frame, between 200 and 6000 points."""
-    count = int(min(max((last - first) * 4.0 + 1.0, 200.0), 6000.0))
+    """Times at which curves are drawn: four samples a frame, between 200 and 4000 points
+    (the plot draws only the part in view, downsampled to its pixels)."""
+    count = int(min(max((last - first) * 4.0 + 1.0, 200.0), 4000.0))
     return np.linspace(first, last, count)
+
+
+def dash_mask(count: int, span: float, pixels: float, dash_pixels: float = DASH_PIXELS) -> np.ndarray:
+    """Which of ``count`` samples over ``span`` frames (drawn ``pixels`` wide) connect to
+    the next one, so the polyline shows ``dash_pixels``-long dashes with equal gaps."""
+    if count < 2:
+        return np.ones(count, dtype=bool)
+    pixel_of = np.arange(count) * (pixels / (count - 1))
+    return (pixel_of // dash_pixels) % 2 == 0
 
 
 def _axis_pen(axis: str, dashed: bool, width: float) -> Any:
@@ -183,8 +201,9 @@ class _ChannelItems:
     handles: KeyHandles
     sites: pg.ScatterPlotItem
     name_label: pg.TextItem
-    labels: list[pg.TextItem] = field(default_factory=list)
+    labels: list[pg.TextItem] = field(default_factory=list)  # the principle labels showing now
     original: Channel | None = None
+    settings: EmphasisSettings | None = None
     emphasised: Channel | None = None
     shown_sites: tuple[Site, ...] | None = None
     grid_id: int = -1
@@ -240,10 +259,13 @@ class CurveEditor(QWidget):
         self._drag: _DragState | None = None
         self._grid = np.zeros(0)
         self._grid_id = 0
-        self._grid_range: tuple[float, float] | None = None
+        self._dashes = np.ones(0, dtype=bool)
+        self._grid_range: tuple[float, float, int] | None = None
         self._labels_dirty = False
-        self._declutter_pending = False
-        self.view_box.sigRangeChanged.connect(lambda *_args: self._schedule_declutter())
+        self._layout_pending = False
+        self._label_pool: list[pg.TextItem] = []
+        self._resample_pending = False
+        self.view_box.sigRangeChanged.connect(lambda *_args: self._on_range_changed())
         document.changed.connect(self.refresh)
         document.selection_changed.connect(self.rebuild)
         document.replaced.connect(self._on_replaced)
@@ -271,7 +293,7 @@ class CurveEditor(QWidget):
         """Recreate the plot items for the shown channels."""
         for items in self.items.values():
             for item in (items.original_curve, items.emphasised_curve, items.handles, items.sites,
-                         items.name_label, *items.labels):
+                         items.name_label):
                 self.plot.removeItem(item)
         self.items.clear()
         shown = self.shown_channels()
@@ -284,15 +306,24 @@ class CurveEditor(QWidget):
             self.plot.addItem(self.hint, ignoreBounds=True)
         self.refresh()
 
+    def _emphasised_width(self) -> float:
+        return 2.0 if len(self.shown_channels()) <= WIDE_CURVES_UP_TO else 1.0
+
     def _make_items(self, key: ChannelKey) -> _ChannelItems:
         axis = key[1]
-        original = pg.PlotDataItem(pen=_axis_pen(axis, True, 1.6))
+        # Only the visible part of a curve is drawn, downsampled to the pixels it covers.
+        fast = {"clipToView": True, "autoDownsample": True, "downsampleMethod": "peak",
+                "skipFiniteCheck": True}
+        # The dashes are gaps in the sampled polyline (see dash_mask): Qt's dashed pens
+        # cost tens of milliseconds a repaint on long curves.
+        original = pg.PlotDataItem(pen=_axis_pen(axis, False, 1.2), **fast)
         original.setZValue(5)
-        emphasised = pg.PlotDataItem(pen=_axis_pen(axis, False, 2.4))
+        emphasised = pg.PlotDataItem(pen=_axis_pen(axis, False, self._emphasised_width()), **fast)
         emphasised.setZValue(6)
         handles = KeyHandles(self, key)
-        sites = pg.ScatterPlotItem(size=13, pen=pg.mkPen(255, 255, 255, width=1.2), hoverable=True,
-                                   tip=lambda x, y, data: str(data), pxMode=True)
+        sites = pg.ScatterPlotItem(size=13, pen=pg.mkPen(255, 255, 255, width=1.2),
+                                   brush=pg.mkBrush(*AXIS_COLOURS.get(axis, (200, 200, 200))), hoverable=True,
+                                   tip=lambda x, y, data, key=key: self.site_tooltip(key, data), pxMode=True)
         sites.setZValue(15)
         name = pg.TextItem(f"{key[0]}.{axis}", color=AXIS_COLOURS.get(axis, (200, 200, 200)),
                            anchor=(-0.12, 0.5))
@@ -313,44 +344,121 @@ class CurveEditor(QWidget):
             return
         result = self.document.result()
         frame_range = motion.frame_range()
-        if frame_range != self._grid_range:
-            self._grid_range = frame_range
-            self._grid = sample_grid(*frame_range)
+        grid_key = self._visible_grid_key(frame_range)
+        if grid_key != self._grid_range:
+            self._grid_range = grid_key
+            self._grid = np.linspace(*grid_key)
+            self._dashes = dash_mask(self._grid.size, self._grid[-1] - self._grid[0],
+                                     max(self.view_box.width(), 1.0))
             self._grid_id += 1
-        label_budget = MAX_LABELS
         for items in self.items.values():
-            label_budget -= self._refresh_channel(items, motion, result, label_budget > 0)
+            self._refresh_channel(items, motion, result)
         if self._labels_dirty:
-            self._schedule_declutter()
+            self.layout_labels()  # now, so the labels move in the same repaint as the curves
 
-    def _schedule_declutter(self) -> None:
-        if not self._declutter_pending:
-            self._declutter_pending = True
-            QTimer.singleShot(0, self.declutter_labels)
+    def _visible_grid_key(self, frame_range: tuple[float, float]) -> tuple[float, float, int]:
+        """(first, last, count) of the sample times: the motion's frames in view, about one
+        sample a pixel (at least four a frame when zoomed in), so only what is visible is
+        evaluated and drawn."""
+        lo, hi = frame_range
+        (x0, x1), _ = self.view_box.viewRange()
+        a, b = max(lo, x0), min(hi, x1)
+        if not b > a:
+            a, b = lo, hi
+        pixels = max(int(self.view_box.width()), 100)
+        count = int(max(min((b - a) * 4.0, float(pixels)), 200.0)) + 1
+        return (float(a), float(b), count)
 
-    def declutter_labels(self) -> None:
-        """Hide principle labels that would overlap a curve name or an earlier label on screen."""
-        self._declutter_pending = False
+    def _on_range_changed(self) -> None:
+        if not self._resample_pending:
+            self._resample_pending = True
+            QTimer.singleShot(0, self._resample)
+
+    def _resample(self) -> None:
+        self._resample_pending = False
+        self._labels_dirty = True
+        self.refresh()
+
+    def _schedule_label_layout(self) -> None:
+        if not self._layout_pending:
+            self._layout_pending = True
+            QTimer.singleShot(0, self.layout_labels)
+
+    def layout_labels(self) -> None:
+        """Place the principle labels of the sites in view (at most :data:`MAX_LABELS`),
+        skipping any that would overlap a curve name or an earlier label on screen.
+
+        With more than :data:`MAX_LABEL_CANDIDATES` sites in view none is labelled (too
+        dense to read; zoom in). Overlaps are judged on estimated pixel boxes, and the
+        labels come from a pool reused across updates, so a drag creates no items.
+        """
+        self._layout_pending = False
         self._labels_dirty = False
-        placed: list[QRectF] = []
-        ordered = [i.name_label for i in self.items.values()]
-        ordered += [label for i in self.items.values() for label in i.labels]
-        for label in ordered:
-            if label.scene() is None:
-                continue
-            label.show()
-            rect = label.sceneBoundingRect().adjusted(2, 2, -2, -2)
-            if any(rect.intersects(other) for other in placed) and label not in ordered[:len(self.items)]:
-                label.hide()
-            else:
-                placed.append(rect)
+        (x0, x1), (_y0, y1) = self.view_box.viewRange()
+        pixel_w, pixel_h = self.view_box.viewPixelSize()
+        if not (pixel_w > 0 and pixel_h > 0):
+            return
 
-    def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult,
-                         labels_allowed: bool) -> int:
+        def box(x: float, y: float, text: str, anchor_x: float, anchor_y: float) -> tuple[float, ...]:
+            # Text about 7 px a character and 16 px high, placed by its anchor like TextItem.
+            w, h = 7.0 * len(text) + 6.0, 16.0
+            left = (x - x0) / pixel_w - anchor_x * w
+            top = (y1 - y) / pixel_h - anchor_y * h
+            return (left, top, left + w, top + h)
+
+        def overlaps(a: tuple[float, ...], boxes: list[tuple[float, ...]]) -> bool:
+            return any(a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3] for b in boxes)
+
+        placed = []
+        candidates = []
+        for items in self.items.values():
+            items.labels = []
+            if items.original is not None:
+                pos = items.name_label.pos()
+                placed.append(box(pos.x(), pos.y(), items.name_label.toPlainText(), -0.12, 0.5))
+            for site in items.shown_sites or ():
+                if x0 <= site.time <= x1:
+                    candidates.append((items, site))
+        used = 0
+        if len(candidates) <= MAX_LABEL_CANDIDATES:
+            for items, site in candidates:
+                if used >= MAX_LABELS:
+                    break
+                assert items.original is not None
+                # Above a peak, below a trough, judged against the key the site belongs to.
+                anchor = (0.5, 1.25 if site.angle >= float(items.original.values[site.key]) else -0.25)
+                rect = box(site.time, site.angle, site.kind, *anchor)
+                if overlaps(rect, placed):
+                    continue
+                placed.append(rect)
+                label = self._pooled_label(used)
+                if label.toPlainText() != site.kind:
+                    label.setText(site.kind)
+                    label.setToolTip(PRINCIPLE_NAMES[site.kind])
+                label.setAnchor(anchor)
+                label.setPos(site.time, site.angle)
+                label.show()
+                items.labels.append(label)
+                used += 1
+        for label in self._label_pool[used:]:
+            if label.isVisible():
+                label.hide()
+
+    def _pooled_label(self, index: int) -> pg.TextItem:
+        while len(self._label_pool) <= index:
+            label = pg.TextItem("", color=(235, 235, 235))
+            label.setZValue(16)
+            label.hide()
+            self.plot.addItem(label, ignoreBounds=True)
+            self._label_pool.append(label)
+        return self._label_pool[index]
+
+    def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult) -> None:
         channel = motion.rotations[items.key]
         grid_changed = items.grid_id != self._grid_id
         if grid_changed or channel is not items.original:
-            items.original_curve.setData(self._grid, channel.evaluate(self._grid, motion.interpolant))
+            items.original_curve.setData(self._grid, channel.evaluate(self._grid, motion.interpolant),
+                                         connect=self._dashes)
             items.original = channel
             self._show_keys(items)
             # Name the curve at its most distinctive key: the one farthest from its start.
@@ -363,9 +471,9 @@ class CurveEditor(QWidget):
             items.emphasised_curve.setData(self._grid, values)
             items.emphasised = emphasis.emphasised
         items.grid_id = self._grid_id
-        if emphasis.sites != items.shown_sites:
-            self._show_sites(items, emphasis.sites, channel, motion, labels_allowed)
-        return len(emphasis.sites)
+        settings = motion.settings_for(items.key[0])
+        if emphasis.sites != items.shown_sites or settings != items.settings:
+            self._show_sites(items, emphasis.sites, settings)
 
     def _show_keys(self, items: _ChannelItems) -> None:
         channel = items.original
@@ -373,31 +481,25 @@ class CurveEditor(QWidget):
         brushes = [SELECTED_BRUSH if (items.key, i) in self.selected_keys else KEY_BRUSH
                    for i in range(len(channel))]
         items.handles.setData(x=channel.times, y=channel.values, brush=brushes,
-                              data=list(range(len(channel))))
+                              data=np.arange(len(channel)))
 
-    def _show_sites(self, items: _ChannelItems, sites: tuple[Site, ...], channel: Channel, motion: Motion,
-                    labels_allowed: bool) -> None:
-        for label in items.labels:
-            self.plot.removeItem(label)
-        items.labels.clear()
-        colour = AXIS_COLOURS.get(items.key[1], (200, 200, 200))
-        spots = []
-        for site in sites:
-            text = site_explanation(channel, site, motion.settings_for(site.object))
-            spots.append({"pos": (site.time, site.angle), "symbol": SITE_SYMBOLS[site.kind],
-                          "brush": pg.mkBrush(*colour), "data": text})
-            if labels_allowed:
-                # Label above a peak, below a trough, judged against the key the site belongs to.
-                above = site.angle >= float(channel.values[site.key])
-                label = pg.TextItem(site.kind, color=(235, 235, 235), anchor=(0.5, 1.25 if above else -0.25))
-                label.setPos(site.time, site.angle)
-                label.setToolTip(PRINCIPLE_NAMES[site.kind])
-                label.setZValue(16)
-                self.plot.addItem(label, ignoreBounds=True)
-                items.labels.append(label)
-        items.sites.setData(spots)
+    def _show_sites(self, items: _ChannelItems, sites: tuple[Site, ...], settings: EmphasisSettings) -> None:
+        """Site markers; their tooltips (the equations) are written only when hovered."""
+        times = np.fromiter((s.time for s in sites), dtype=np.float64, count=len(sites))
+        angles = np.fromiter((s.angle for s in sites), dtype=np.float64, count=len(sites))
+        symbols = [SITE_SYMBOLS[s.kind] for s in sites]
+        items.sites.setData(x=times, y=angles, symbol=symbols, data=np.arange(len(sites)))
         items.shown_sites = sites
+        items.settings = settings
         self._labels_dirty = True
+
+    def site_tooltip(self, key: ChannelKey, index: int) -> str:
+        """The hover text of site ``index`` of channel ``key``: the principle and its equations."""
+        items = self.items[key]
+        assert items.shown_sites is not None and items.original is not None
+        site = items.shown_sites[int(index)]
+        settings = items.settings or self.document.motion.settings_for(key[0])
+        return site_explanation(items.original, site, settings)
 
     def _show_frame(self, frame: float) -> None:
         self.playhead_line.blockSignals(True)
@@ -411,17 +513,15 @@ class CurveEditor(QWidget):
 
     def frame_all(self) -> None:
         """Zoom to show every shown curve and site (F / Home)."""
-        xs: list[np.ndarray] = []
-        ys: list[np.ndarray] = []
-        for items in self.items.values():
-            for curve in (items.original_curve, items.emphasised_curve):
-                x, y = curve.getData()
-                if x is not None and len(x):
-                    xs.append(np.asarray(x))
-                    ys.append(np.asarray(y))
-        if xs:
-            x_all, y_all = np.concatenate(xs), np.concatenate(ys)
-            x0, x1 = float(x_all.min()), float(x_all.max())
+        motion = self.document.motion
+        if self.items:
+            # Bounds of the whole curves (the plotted data covers only what is in view).
+            grid = sample_grid(*motion.frame_range())
+            result = self.document.result()
+            values = [motion.rotations[k].evaluate(grid, motion.interpolant) for k in self.items]
+            values += [result.channel(*k).emphasised.evaluate(grid, motion.interpolant) for k in self.items]
+            y_all = np.concatenate(values)
+            x0, x1 = float(grid[0]), float(grid[-1])
             y0, y1 = float(y_all.min()), float(y_all.max())
             # Room above and below for the principle labels, a little at the ends for the handles.
             dy = max(y1 - y0, 1.0) * 0.16

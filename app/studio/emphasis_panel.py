@@ -62,6 +62,9 @@ class RateRow(QWidget):
         self.box.setKeyboardTracking(False)
         self.box.setToolTip(tooltip)
         self.box.setObjectName(f"{field}_box")
+        # A fixed size keeps a changing number from re-laying out the whole window
+        # (with it, every live slider step repainted every dock).
+        self.box.setFixedSize(self.box.sizeHint())
         layout = QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(self.slider, 1)
@@ -74,9 +77,11 @@ class RateRow(QWidget):
         """Show ``value`` without emitting edits."""
         for widget in (self.slider, self.box):
             widget.blockSignals(True)
-        if not self.slider.isSliderDown():
-            self.slider.setValue(round((value - self.low) / (self.high - self.low) * SLIDER_STEPS))
-        self.box.setValue(value)
+        position = round((value - self.low) / (self.high - self.low) * SLIDER_STEPS)
+        if not self.slider.isSliderDown() and position != self.slider.value():
+            self.slider.setValue(position)
+        if value != self.box.value():
+            self.box.setValue(value)
         for widget in (self.slider, self.box):
             widget.blockSignals(False)
 
@@ -161,13 +166,17 @@ class EmphasisPanel(QWidget):
             box.blockSignals(False)
         targets = self.targets()
         if targets is None:
-            self.scope_note.setText("editing the figure's rates (objects with own rates keep theirs)")
+            note = "editing the figure's rates (objects with own rates keep theirs)"
         elif not targets:
-            self.scope_note.setText("select objects in the skeleton tree to give them their own rates")
+            note = "select objects in the skeleton tree to give them their own rates"
         else:
             shown = ", ".join(targets[:4]) + (f" and {len(targets) - 4} more" if len(targets) > 4 else "")
-            self.scope_note.setText(f"editing the own rates of {shown}")
-        self.clear_button.setEnabled(any(n in self.document.motion.overrides for n in self.document.selected))
+            note = f"editing the own rates of {shown}"
+        if note != self.scope_note.text():
+            self.scope_note.setText(note)
+        can_clear = any(n in self.document.motion.overrides for n in self.document.selected)
+        if can_clear != self.clear_button.isEnabled():
+            self.clear_button.setEnabled(can_clear)
 
     # -- edits ---------------------------------------------------------------------------
     def motion_with(self, field: str, value: float | bool) -> Motion | None:

@@ -43,15 +43,26 @@ def main(argv: list[str] | None = None) -> int:
     from PySide6.QtCore import QTimer
     from PySide6.QtWidgets import QApplication
 
-    from app.studio.main_window import MainWindow
+    from app.studio.main_window import MainWindow, load_motion_file
     from engine.demos import load_demo
+    from engine.errors import EmphasisError
 
+    if args.file is not None:
+        try:
+            motion, path, name = load_motion_file(args.file), args.file.resolve(), None
+        except (EmphasisError, OSError) as exc:
+            print(f"emphasis studio: {exc}", file=sys.stderr)
+            return 2
+    else:
+        motion, path, name = load_demo(args.demo or DEFAULT_DEMO), None, args.demo or DEFAULT_DEMO
     app = QApplication.instance() or QApplication([sys.argv[0]])
     app.setApplicationName("Emphasis Studio")
     app.setOrganizationName("EmphasisStudio")
-    window = MainWindow(motion=load_demo(args.demo or DEFAULT_DEMO), name=args.demo or DEFAULT_DEMO)
-    if args.file is not None and not window.open_path(args.file):
-        return 2
+    # Plug-in menus are installed right after the first paint, so their imports
+    # (format readers, encoders) do not hold up the window.
+    window = MainWindow(motion=motion, path=path, name=name, install_plugins=False)
+    if path is not None:
+        window.add_recent(path)
     if args.frame is not None:
         window.playhead.set_frame(args.frame)
     if args.first_paint_exit:
@@ -63,6 +74,7 @@ def main(argv: list[str] | None = None) -> int:
 
         window.viewport.painted.connect(report)
     window.show()
+    QTimer.singleShot(0, window.install_plugins)
     return int(app.exec())
 
 

@@ -35,7 +35,6 @@ from app.studio.viewport import Viewport
 from engine.curves import Channel
 from engine.demos import DEFAULT_DEMO, demo_names, demo_path, load_demo
 from engine.errors import EmphasisError
-from engine.io import READABLE, load_motion
 from engine.motion import Motion
 from engine.motion_json import save_motion_json
 from engine.settings import EmphasisSettings
@@ -60,6 +59,18 @@ def new_motion_like(motion: Motion) -> Motion:
     flat = Channel.make([0.0, NEW_DOCUMENT_FRAMES], [0.0, 0.0])
     rotations = {key: flat for key in motion.rotations} or {(motion.skeleton.names[0], "x"): flat}
     return Motion(motion.skeleton, rotations, motion.fps, EmphasisSettings())
+
+
+def load_motion_file(path: Path) -> Motion:
+    """Read a motion file. JSON goes straight to its reader; other formats through
+    engine.io, imported on first use because some format readers are slow to import."""
+    if path.suffix.lower() == ".json":
+        from engine.motion_json import load_motion_json
+
+        return load_motion_json(path)
+    from engine.io import load_motion
+
+    return load_motion(path)
 
 
 class MainWindow(QMainWindow):
@@ -197,6 +208,7 @@ class MainWindow(QMainWindow):
         self.overlay_action.setCheckable(True)
         self.overlay_action.setShortcut(QKeySequence("Ctrl+G"))
         self.overlay_action.toggled.connect(self.viewport.set_overlay)
+        self.viewport.overlay_changed.connect(self.overlay_action.setChecked)
         view.addAction(self.overlay_action)
         view.addAction(self._action("&Reset camera (R in the viewport)", self.viewport.reset_camera))
         view.addSeparator()
@@ -297,6 +309,8 @@ class MainWindow(QMainWindow):
             self.document.replace(new_motion_like(self.document.motion), None, None)
 
     def open_dialog(self) -> None:
+        from engine.io import READABLE  # imported when needed: format readers load slowly
+
         patterns = " ".join(f"*{ext}" for ext in READABLE)
         start = str(self.document.path.parent) if self.document.path else ""
         path, _ = QFileDialog.getOpenFileName(self, "Open motion", start,
@@ -309,7 +323,7 @@ class MainWindow(QMainWindow):
         if not self.maybe_save():
             return False
         try:
-            motion = load_motion(path)
+            motion = load_motion_file(Path(path))
         except (EmphasisError, OSError) as exc:
             self.show_error("Cannot open motion", str(exc))
             return False

@@ -22,6 +22,10 @@ OBJECT_COLOURS = [(240, 170, 60), (190, 120, 240), (90, 210, 210), (240, 110, 17
                   (250, 240, 120)]
 
 
+#: With no object selected, the sizes of all objects are shown when there are at most this many.
+MAX_UNSELECTED_OBJECTS = 15
+
+
 class SizePlot(QWidget):
     """Size curves of the selected objects (all objects with shape emphasis when none is selected)."""
 
@@ -55,18 +59,24 @@ class SizePlot(QWidget):
         self.refresh()
 
     def shown_objects(self) -> list[str]:
-        """Selected objects that have shape emphasis, or all of them when none is selected."""
+        """Selected objects that have shape emphasis; with none selected, all of them when there
+        are at most :data:`MAX_UNSELECTED_OBJECTS`.
+
+        None when no object has a shape rate (every size is 1; nothing to compute)."""
+        motion = self.document.motion
+        if all(motion.settings_for(n).shape_rate <= 0.0 for n in motion.skeleton.names):
+            return []
         shapes = self.document.result().shapes
-        names = [n for n in self.document.motion.skeleton.names if n in shapes]
+        names = [n for n in motion.skeleton.names if n in shapes]
         if self.document.selected:
             chosen = set(self.document.selected)
             return [n for n in names if n in chosen]
-        return names
+        return names if len(names) <= MAX_UNSELECTED_OBJECTS else []
 
     def refresh(self) -> None:
         """Redraw the size curves from the document's emphasis result."""
         result = self.document.result()
-        shown = self.shown_objects() if result.motion.skeleton.names else []
+        shown = self.shown_objects()
         for name in list(self.curves):
             if name not in shown:
                 self.plot.removeItem(self.curves.pop(name))
@@ -75,21 +85,30 @@ class SizePlot(QWidget):
         for i, name in enumerate(shown):
             colour = OBJECT_COLOURS[i % len(OBJECT_COLOURS)]
             if name not in self.curves:
-                self.curves[name] = pg.PlotDataItem(pen=pg.mkPen(colour, width=2), name=name)
-                self.key_marks[name] = pg.ScatterPlotItem(size=8, brush=pg.mkBrush(*colour), hoverable=True,
-                                                          tip=lambda x, y, data: str(data))
+                # Thin lines beyond two curves: wide polylines are slow to paint.
+                width = 2.0 if len(shown) <= 2 else 1.0
+                self.curves[name] = pg.PlotDataItem(pen=pg.mkPen(colour, width=width), name=name,
+                                                    clipToView=True, autoDownsample=True,
+                                                    skipFiniteCheck=True)
+                self.key_marks[name] = pg.ScatterPlotItem(
+                    size=8, brush=pg.mkBrush(*colour), hoverable=True,
+                    tip=lambda x, y, data, name=name: self.key_tooltip(name, data))
                 self.plot.addItem(self.curves[name])
                 self.plot.addItem(self.key_marks[name])
             sizes = size_samples(result, name, grid)
             self.curves[name].setData(grid, sizes)
             keys = result.shapes[name].keys
             key_times = np.array([k.time for k in keys])
-            self.key_marks[name].setData(
-                x=key_times, y=size_samples(result, name, key_times),
-                data=[shape_key_explanation(result, k) for k in keys] if len(keys) <= 200 else None)
+            self.key_marks[name].setData(x=key_times, y=size_samples(result, name, key_times),
+                                         data=np.arange(len(keys)))
         lo, _hi = self.document.motion.frame_range()
         self.stretch_label.setPos(lo, 1.0)
         self.squash_label.setPos(lo, 1.0)
+
+    def key_tooltip(self, name: str, index: int) -> str:
+        """Equation 7 with its numbers for size key ``index`` of object ``name`` (on hover)."""
+        result = self.document.result()
+        return shape_key_explanation(result, result.shapes[name].keys[int(index)])
 
     def _show_frame(self, frame: float) -> None:
         self.playhead_line.blockSignals(True)

@@ -33,7 +33,8 @@ class SkeletonTree(QTreeWidget):
         self._syncing = False
         self.itemSelectionChanged.connect(self._selection_to_document)
         document.replaced.connect(self.rebuild)
-        document.changed.connect(self.refresh_marks)
+        # Marks follow committed edits (undo steps), not every live preview of a drag.
+        document.undo_stack.indexChanged.connect(self._on_undo_index)
         document.selection_changed.connect(self._selection_from_document)
         self.rebuild()
 
@@ -74,8 +75,6 @@ class SkeletonTree(QTreeWidget):
 
     def refresh_marks(self) -> None:
         """Update the emphasis and override columns from the current result."""
-        if self.document.in_gesture() and len(self.items) > 60:
-            return  # big rigs: marks catch up when the gesture ends
         marks = self.marks()
         motion = self.document.motion
         for name, item in self.items.items():
@@ -90,6 +89,9 @@ class SkeletonTree(QTreeWidget):
             font = QFont(item.font(0))
             font.setBold(own is not None)
             item.setFont(0, font)
+
+    def _on_undo_index(self, _index: int) -> None:
+        self.refresh_marks()
 
     def _selection_to_document(self) -> None:
         if self._syncing:

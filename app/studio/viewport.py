@@ -62,6 +62,8 @@ class Viewport(QOpenGLWidget):
     painted = Signal(float)
     #: A GL problem the user should see (the widget then stays blank).
     gl_error = Signal(str)
+    #: The overlay option changed (from the O key or the View menu).
+    overlay_changed = Signal(bool)
 
     def __init__(self, document: Document, playhead: Playhead, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -119,6 +121,7 @@ class Viewport(QOpenGLWidget):
             self.overlay = overlay
             if self._camera_is_default:
                 self._camera = None  # re-frame for the new panel shape
+            self.overlay_changed.emit(overlay)
             self.update()
 
     def _panel_aspect(self) -> float:

@@ -250,11 +250,13 @@ def export_video(
 
 
 def _temp_path(target: Path) -> Path:
-    """A fresh hidden file next to ``target`` keeping its extension (ffmpeg picks the
-    container from it)."""
+    """A fresh hidden name next to ``target`` keeping its extension (ffmpeg picks the
+    container from it). The name is reserved and released again, so that ffmpeg creates
+    the file itself with the usual permissions (mkstemp's would be owner-only)."""
     fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".part{target.suffix.lower()}",
                                 dir=target.parent if str(target.parent) else ".")
     os.close(fd)
+    os.unlink(name)
     return Path(name)
 
 

@@ -108,8 +108,8 @@ def test_mp4_has_every_frame_of_the_motion_and_decodes(gl_context: object, arch:
     assert fps == pytest.approx(arch.motion.fps)
     assert frames[16].std() > 10, "a picture, not a flat frame"
     assert seen[-1] == (expected, expected) and len(seen) == expected
-    # Upright: the floor (below the figure) is in the lower half, the label in the top-left.
     assert list(tmp_path.iterdir()) == [out]
+    assert out.stat().st_mode & 0o044, "readable by others like any file ffmpeg creates (umask)"
 
 
 @pytest.mark.gl

@@ -61,6 +61,9 @@ GIF_MAX_FPS = 50.0
 MP4_OUTPUT_PARAMS = ["-preset", "veryfast", "-tune", "animation", "-crf", "20", "-threads", "1",
                      "-movflags", "+faststart"]
 MAX_PIXELS = 16384
+#: A filmstrip taller than this is refused (a long capture at every 4th frame would need
+#: hundreds of rows and gigabytes): choose the rows with ``frames``.
+MAX_FILMSTRIP_HEIGHT = 32768
 
 
 class ExportError(Exception):
@@ -189,6 +192,12 @@ def render_filmstrip(
     frame, unemphasised left, emphasised right, the frame number top-left of each row."""
     check_size(size)
     width, height = size
+    if not frames:
+        raise ExportError("a filmstrip needs at least one frame")
+    if len(frames) * height > MAX_FILMSTRIP_HEIGHT:
+        raise ExportError(f"a filmstrip of {len(frames)} rows of {height} pixels would be "
+                          f"{len(frames) * height} pixels tall (at most {MAX_FILMSTRIP_HEIGHT}); "
+                          "choose fewer frames (--frames) or a smaller size")
     out = np.empty((len(frames) * height, width, 3), dtype=np.uint8)
     with MotionFrames(result, width, height, camera=camera, overlay=overlay,
                       samples=FILMSTRIP_SAMPLES, framing=frames) as source:

@@ -165,6 +165,13 @@ def test_a_failure_inside_the_frame_loop_leaves_no_file_and_keeps_an_old_one(
     assert [p.name for p in tmp_path.iterdir()] == ["clip.mp4"]
 
 
+def test_a_filmstrip_too_tall_is_refused_before_rendering(arch: EmphasisResult, tmp_path: Path) -> None:
+    frames = [float(f) for f in range(100)]
+    with pytest.raises(ExportError, match="choose fewer frames"):
+        export_filmstrip(arch, tmp_path / "long.png", frames, (800, 400))
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.gl
 def test_mp4_needs_even_sizes(gl_context: object, arch: EmphasisResult, tmp_path: Path) -> None:
     with pytest.raises(ExportError, match="even"):

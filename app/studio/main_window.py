@@ -105,7 +105,7 @@ class MainWindow(QMainWindow):
         left = Qt.DockWidgetArea.LeftDockWidgetArea
         self.tree_dock = self._dock("skeleton_dock", "Skeleton", self.tree, left)
         self.panel_dock = self._dock("emphasis_dock", "Emphasis", self.emphasis_panel,
-                                     Qt.DockWidgetArea.LeftDockWidgetArea)
+                                     Qt.DockWidgetArea.RightDockWidgetArea)
         self.curves_dock = self._dock("curves_dock", "Curves", curves, Qt.DockWidgetArea.BottomDockWidgetArea)
         self.transport = TransportBar(self.playhead, self)
         self.addToolBar(Qt.ToolBarArea.BottomToolBarArea, self.transport)
@@ -125,8 +125,7 @@ class MainWindow(QMainWindow):
         self.emphasis_panel.message.connect(lambda text: self.statusBar().showMessage(text, 6000))
         self.viewport.gl_error.connect(lambda text: self.statusBar().showMessage(text))
         self.resize(1500, 950)
-        self.resizeDocks([self.tree_dock, self.panel_dock], [330, 360], Qt.Orientation.Vertical)
-        self.resizeDocks([self.tree_dock], [330], Qt.Orientation.Horizontal)
+        self.resizeDocks([self.tree_dock, self.panel_dock], [290, 300], Qt.Orientation.Horizontal)
         self.resizeDocks([self.curves_dock], [420], Qt.Orientation.Vertical)
         self._restore_layout()
         self._on_replaced()

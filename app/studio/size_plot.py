@@ -51,6 +51,8 @@ class SizePlot(QWidget):
         self.playhead_line = pg.InfiniteLine(pos=playhead.frame, angle=90, movable=True, pen=PLAYHEAD_PEN)
         self.playhead_line.sigPositionChanged.connect(self._scrub)
         self.plot.addItem(self.playhead_line, ignoreBounds=True)
+        self.empty_note = pg.TextItem("", color=(150, 150, 150), anchor=(0.5, 0.5))
+        self.plot.addItem(self.empty_note, ignoreBounds=True)
         self.curves: dict[str, pg.PlotDataItem] = {}
         self.key_marks: dict[str, pg.ScatterPlotItem] = {}
         document.changed.connect(self.refresh)
@@ -101,9 +103,17 @@ class SizePlot(QWidget):
             key_times = np.array([k.time for k in keys])
             self.key_marks[name].setData(x=key_times, y=size_samples(result, name, key_times),
                                          data=np.arange(len(keys)))
-        lo, _hi = self.document.motion.frame_range()
+        lo, hi = self.document.motion.frame_range()
         self.stretch_label.setPos(lo, 1.0)
         self.squash_label.setPos(lo, 1.0)
+        if shown:
+            self.empty_note.setText("")
+        else:
+            motion = self.document.motion
+            no_rate = all(motion.settings_for(n).shape_rate <= 0.0 for n in motion.skeleton.names)
+            self.empty_note.setText("shape rate 0: no stretch or squash" if no_rate
+                                    else "select objects to see their sizes")
+            self.empty_note.setPos((lo + hi) / 2.0, 1.25)
 
     def key_tooltip(self, name: str, index: int) -> str:
         """Equation 7 with its numbers for size key ``index`` of object ``name`` (on hover)."""

@@ -252,13 +252,29 @@ def _derivatives(
     if k > 2:
         m0, m1, h0, h1 = m[:-1], m[1:], h[:-1], h[1:]
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            w1 = 2.0 * h1 + h0
-            w2 = h1 + 2.0 * h0
-            # (w1 + w2) / (w1 / m0 + w2 / m1), with one division instead of three;
-            # only used where m0 and m1 have the same sign, so never 0 / 0.
+            # (w1 + w2) / (w1 / m0 + w2 / m1) with w1 = 2 h1 + h0, w2 = h1 + 2 h0, as
+            # 3 (h0 + h1) m0 m1 / (w1 m1 + w2 m0): one division, in place. Only used
+            # where m0 and m1 have the same sign, so the denominator is never 0.
             product = m0 * m1
-            harmonic = (w1 + w2) * product / (w1 * m1 + w2 * m0)
-        d[1:-1] = np.where(product > 0.0, harmonic, 0.0)
+            w1 = h1 * 2.0
+            w1 += h0
+            w2 = h0 * 2.0
+            w2 += h1
+            w1 *= m1
+            w2 *= m0
+            w1 += w2  # the denominator
+            harmonic = h0 + h1
+            harmonic *= 3.0
+            harmonic *= product
+            harmonic /= w1
+            # Zero where the slopes differ in sign or one is zero, arithmetically (a
+            # masked copy is several times slower on unpredictable masks); 0 * inf and
+            # 0 / 0 there leave NaN, which is zero too.
+            harmonic *= product > 0.0
+        nan = np.isnan(harmonic)
+        if nan.any():
+            harmonic[nan] = 0.0
+        d[1:-1] = harmonic
     first, last = _first_last(off)
     n_keys = last - first + 1
     d[first] = 0.0  # single-key channels, and a clean slate for the end rule
@@ -272,7 +288,7 @@ def _derivatives(
         # Slope and width of the end segment (0) and of its neighbour (1); for a
         # two-key channel the neighbour is a dummy that the ``three`` mask discards.
         seg0 = sel if at_start else sel - 1
-        seg1 = np.clip(seg0 + (1 if at_start else -1), 0, k - 2)
+        seg1 = np.minimum(seg0 + 1, k - 2) if at_start else np.maximum(seg0 - 1, 0)
         e_m0, e_m1, e_h0, e_h1 = m[seg0], m[seg1], h[seg0], h[seg1]
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             edge = ((2.0 * e_h0 + e_h1) * e_m0 - e_h0 * e_m1) / (e_h0 + e_h1)
@@ -304,11 +320,22 @@ def _pieces(
             c1[:-1] = slope
         else:
             d0, d1 = d[:-1], d[1:]
+            c1[:-1] = d0
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-                c1[:-1] = d0
                 inv_h = 1.0 / h
-                np.multiply(3.0 * slope - 2.0 * d0 - d1, inv_h, out=c2[:-1])
-                np.multiply(d0 + d1 - 2.0 * slope, inv_h * inv_h, out=c3[:-1])
+                # c2 = (3 slope - 2 d0 - d1) / h, c3 = (d0 + d1 - 2 slope) / h**2, in place
+                square = c2[:-1]
+                np.multiply(slope, 3.0, out=square)
+                square -= d0
+                square -= d0
+                square -= d1
+                square *= inv_h
+                cube = c3[:-1]
+                np.add(d0, d1, out=cube)
+                cube -= slope
+                cube -= slope
+                cube *= inv_h
+                cube *= inv_h
     # The pair (g, g + 1) at a channel's last key straddles two channels: the
     # piece there is the constant end value instead.
     last = off[1:] - 1
@@ -352,14 +379,21 @@ def _queries_before(q: FloatArray, t: FloatArray, grid: tuple[float, float] | No
 
 
 def _expand_pieces(
-    t: FloatArray, pieces: tuple[FloatArray, ...], runs: IntArray, q_tiled: FloatArray, clamp_start: bool
-) -> FloatArray:
-    """Evaluate consecutive pieces over their runs of queries: the values, flat.
+    t: FloatArray,
+    pieces: tuple[FloatArray, ...],
+    runs: IntArray,
+    q_tiled: FloatArray,
+    clamp_start: bool,
+    dest: FloatArray,
+) -> None:
+    """Evaluate consecutive pieces over their runs of queries into ``dest``.
 
     Piece ``g`` (time ``t[g]``, coefficients ``pieces[i][g]`` of ``u**i``) covers
     ``runs[g]`` consecutive queries; ``q_tiled`` holds the queries in the same flat
-    order. ``np.repeat`` expands each coefficient to its queries, then Horner's rule.
-    ``clamp_start`` clamps ``u`` at 0, for queries before a channel's first key.
+    order. ``np.repeat`` expands each coefficient to its queries, then Horner's
+    rule, written to ``dest`` (``(channels, queries)``, any strides, e.g. a
+    transposed view of a frames-first result). ``clamp_start`` clamps ``u``
+    at 0, for queries before a channel's first key.
     """
     u = np.repeat(t, runs)
     np.subtract(q_tiled[: u.size], u, out=u)
@@ -370,8 +404,11 @@ def _expand_pieces(
         r *= u
         r += np.repeat(c, runs)
     r *= u
-    r += np.repeat(pieces[0], runs)
-    return r
+    if dest.flags.c_contiguous:
+        np.add(r.reshape(dest.shape), np.repeat(pieces[0], runs).reshape(dest.shape), out=dest)
+    else:  # a strided (transposed) destination: add contiguously, then one copy (2x faster)
+        r += np.repeat(pieces[0], runs)
+        dest[...] = r.reshape(dest.shape)
 
 
 def _evaluate_group(
@@ -403,13 +440,8 @@ def _evaluate_group(
     for c in range(0, b - a, block):
         e = min(c + block, b - a)
         k0, k1 = int(sub_off[c]), int(sub_off[e])
-        values = _expand_pieces(
-            t[k0:k1], tuple(x[k0:k1] for x in pieces), runs[k0:k1], q_tiled, clamp_start
-        ).reshape(e - c, n_q)
-        if frames_first:
-            out[:, a + c: a + e] = values.T
-        else:
-            out[a + c: a + e] = values
+        dest = out[:, a + c: a + e].T if frames_first else out[a + c: a + e]
+        _expand_pieces(t[k0:k1], tuple(x[k0:k1] for x in pieces), runs[k0:k1], q_tiled, clamp_start, dest)
 
 
 def _hermite_shared_grid(

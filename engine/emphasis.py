@@ -425,56 +425,60 @@ def _flat_columns(motion: Motion, keys: Sequence[ChannelKey]) -> IntArray:
     return np.array([3 * order[o] + AXES.index(a) for o, a in keys], dtype=np.intp)
 
 
-def _frames_first(
+def _channel_rows(
     motion: Motion,
     keys: Sequence[ChannelKey],
     curves: PackedCurves,
     frames: FloatArray,
     out: FloatArray | None = None,
 ) -> FloatArray:
-    """``(F, N, 3)`` values of packed channels listed by ``keys``; channels not listed are 0.
+    """``(N * 3, F)`` values of packed channels listed by ``keys``, one row per (object,
+    axis) in skeleton order; rows of channels not listed are 0. ``out`` receives them.
 
-    When the channels are every (object, axis) in order (a motion-capture
-    skeleton) the evaluator writes straight into the result; otherwise one
-    scatter through a flat column index. ``out`` (``(F, N, 3)``, C-contiguous)
-    receives the values if given.
+    When the channels are every (object, axis) in order (a motion-capture skeleton)
+    the evaluator writes straight into the result; otherwise one row scatter.
     """
     n = len(motion.skeleton)
-    result = np.empty((frames.size, n, 3)) if out is None else out
-    flat = result.reshape(frames.size, n * 3)  # a view: result is C-contiguous
+    rows = np.empty((n * 3, frames.size)) if out is None else out
     columns = _flat_columns(motion, keys)
     if columns.size == 3 * n and np.array_equal(columns, np.arange(columns.size)):
-        curves.evaluate(frames, motion.interpolant, frames_first=True, out=flat)
+        curves.evaluate(frames, motion.interpolant, out=rows)
     else:
-        flat.fill(0.0)
+        rows.fill(0.0)
         if columns.size:
-            flat[:, columns] = curves.evaluate(frames, motion.interpolant, frames_first=True)
-    return result
+            rows[columns] = curves.evaluate(frames, motion.interpolant)
+    return rows
+
+
+def _per_frame(rows: FloatArray, n_objects: int) -> FloatArray:
+    """The ``(F, N, 3)`` view of ``(N * 3, F)`` channel rows (no copy)."""
+    return rows.reshape(n_objects, 3, -1).transpose(2, 0, 1)
 
 
 def _angles_at(
     motion: Motion, keys: Sequence[ChannelKey], curves: PackedCurves, frames: FloatArray
 ) -> FloatArray:
     """``(F, N, 3)`` angles from packed channels; channels without keys are 0."""
-    return _frames_first(motion, keys, curves, frames)
+    return _per_frame(_channel_rows(motion, keys, curves, frames), len(motion.skeleton))
 
 
 def _translations_at(
     motion: Motion, frames: FloatArray, out: FloatArray | None = None
 ) -> FloatArray | None:
     """``(F, N, 3)`` translations (keys, replaced by the capture where it has them), or
-    None when the motion has no translation at all. ``out`` receives them if given."""
+    None when the motion has no translation at all. ``out`` (``(N * 3, F)`` rows)
+    receives them if given."""
     cap = motion.capture
     if not motion.translations and (cap is None or not cap.translations):
         return None
     sk = motion.skeleton
     keys = sorted(motion.translations, key=lambda k: (sk.index(k[0]), AXES.index(k[1])))
     packed = PackedCurves.from_channels([motion.translations[k] for k in keys])
-    result = _frames_first(motion, keys, packed, frames, out)
+    rows = _channel_rows(motion, keys, packed, frames, out)
     if cap is not None and cap.translations:
         for (o, a), dense in cap.translations.items():
-            result[:, sk.index(o), AXES.index(a)] = np.interp(frames, cap.frames, dense)
-    return result
+            rows[3 * sk.index(o) + AXES.index(a)] = np.interp(frames, cap.frames, dense)
+    return _per_frame(rows, len(sk))
 
 
 def shape_emphasis(
@@ -543,7 +547,13 @@ def shape_emphasis(
 @dataclass(frozen=True, eq=False)
 class SampledMotion:
     """A motion sampled at ``frames``: angles ``(F, N, 3)`` degrees, sizes ``(F, N)``,
-    translations ``(F, N, 3)`` (zeros when the motion has none)."""
+    translations ``(F, N, 3)`` (zeros when the motion has none).
+
+    The arrays are views into one buffer laid out channel by channel (each
+    channel's frames contiguous, so ``original[:, i, j]`` is a contiguous curve);
+    they are writable and do not overlap. Use ``np.ascontiguousarray`` where C
+    order matters.
+    """
 
     frames: FloatArray
     original: FloatArray
@@ -581,12 +591,17 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
     sk = motion.skeleton
     n = len(sk)
-    # One allocation for every output: fewer, larger blocks are recycled by the
-    # allocator instead of returned to the system and faulted in again per call.
-    block = np.empty(3 * q.size * n * 3 + q.size * n)
-    angles = block[: 3 * q.size * n * 3].reshape(3, q.size, n, 3)
-    original = _frames_first(motion, result.keys, result.original, q, angles[0])
-    emphasised = _frames_first(motion, result.keys, result.emphasised, q, angles[1])
+    # One allocation for every output, one row per channel (each channel's frames
+    # contiguous, as the evaluator writes them): no transposing copies, and one
+    # large block the allocator recycles instead of faulting in fresh pages per call.
+    f = q.size
+    block = np.empty(((3 + 3 + 3 + 1) * n, f))
+    original_rows, emphasised_rows = block[: 3 * n], block[3 * n: 6 * n]
+    translation_rows, size_rows = block[6 * n: 9 * n], block[9 * n:]
+    _channel_rows(motion, result.keys, result.original, q, original_rows)
+    _channel_rows(motion, result.keys, result.emphasised, q, emphasised_rows)
+    original = _per_frame(original_rows, n)
+    emphasised = _per_frame(emphasised_rows, n)
     if motion.capture is not None:
         cap = motion.capture
         for (o, a), series in cap.rotations.items():
@@ -597,16 +612,16 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
             emphasised[:, i, j] -= original[:, i, j]
             emphasised[:, i, j] += dense
             original[:, i, j] = dense
-    size = block[3 * q.size * n * 3:].reshape(q.size, n)
-    size.fill(1.0)
+    size_rows.fill(1.0)
     if any(motion.settings_for(name).shape_rate > 0.0 for name in sk.names):
         shapes = result.shapes
         if shapes:
             names = list(shapes)
             packed = PackedCurves.from_channels([shapes[name].curve for name in names])
-            sizes = np.maximum(packed.evaluate(q, motion.interpolant), MIN_SIZE)
-            size[:, [sk.index(name) for name in names]] = sizes.T
-    translation = angles[2]
-    if _translations_at(motion, q, translation) is None:
-        translation.fill(0.0)
-    return SampledMotion(q, original, emphasised, size, translation)
+            sizes = packed.evaluate(q, motion.interpolant)
+            size_rows[[sk.index(name) for name in names]] = np.maximum(sizes, MIN_SIZE)
+    translation = _translations_at(motion, q, translation_rows)
+    if translation is None:
+        translation_rows.fill(0.0)
+        translation = _per_frame(translation_rows, n)
+    return SampledMotion(q, original, emphasised, size_rows.T, translation)

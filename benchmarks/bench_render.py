@@ -94,17 +94,20 @@ def run() -> list[Row]:
     frames, _ = video_frames(result.motion, frame_range=MP4_FRAMES)
     n = len(frames)
 
-    # MP4 end to end.
-    rates = []
+    # MP4 end to end, with the default antialiasing and without (--msaa 0).
+    rates: dict[int, list[float]] = {VIDEO_SAMPLES: [], 0: []}
     with tempfile.TemporaryDirectory() as folder:
         target = Path(folder) / "bench.mp4"
         export_video(result, target, MP4_SIZE, frame_range=(0.0, 59.0))  # warm-up
         for _ in range(MP4_REPEATS):
-            start = time.perf_counter()
-            export_video(result, target, MP4_SIZE, frame_range=MP4_FRAMES)
-            rates.append(n / (time.perf_counter() - start))
-            size_kb = target.stat().st_size / 1024
-    mp4_fps = statistics.median(rates)
+            for samples, measured in rates.items():
+                start = time.perf_counter()
+                export_video(result, target, MP4_SIZE, frame_range=MP4_FRAMES, samples=samples)
+                measured.append(n / (time.perf_counter() - start))
+                if samples == VIDEO_SAMPLES:
+                    size_kb = target.stat().st_size / 1024
+    mp4_fps = statistics.median(rates[VIDEO_SAMPLES])
+    mp4_fast_fps = statistics.median(rates[0])
 
     # The same frames without the encoder.
     render_rates = []
@@ -134,6 +137,7 @@ def run() -> list[Row]:
     out = [
         Row("MP4 640x360 export, including encoding", mp4_fps, "frames/s", f">= {MP4_BUDGET_FPS:g} frames/s",
             mp4_fps >= MP4_BUDGET_FPS, note),
+        Row("MP4 640x360 export without MSAA (--msaa 0)", mp4_fast_fps, "frames/s"),
         Row("MP4 frames rendered + read back, no encoding", render_fps, "frames/s"),
     ]
     for name, value in rows:

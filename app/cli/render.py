@@ -91,6 +91,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         "(default %(default)s; a filmstrip of N frames is W x N*H)")
     p.add_argument("--fps", type=float, metavar="N",
                    help="video frame rate (default: the motion's; other rates resample it)")
+    p.add_argument("--msaa", type=int, default=4, choices=(0, 2, 4, 8), metavar="N",
+                   help="multisample antialiasing samples, 0 for none (default %(default)s; "
+                        "0 renders about twice as fast on a CPU renderer)")
     p.add_argument("--overlay", action="store_true",
                    help="one panel, the original drawn as a ghost over the emphasised figure")
     p.add_argument("--yaw", type=float, default=DEFAULT_YAW, metavar="DEG",
@@ -158,9 +161,11 @@ def run_render(args: argparse.Namespace) -> int:
     progress = TerminalProgress(f"render {target.name}")
     try:
         if chosen is not None:
-            _checked(export_filmstrip, result, target, chosen, size, camera, progress, args.overlay)
+            _checked(export_filmstrip, result, target, chosen, size, camera, progress, args.overlay,
+                     samples=args.msaa)
         else:
-            _checked(export_video, result, target, size, args.fps, camera, progress, overlay=args.overlay)
+            _checked(export_video, result, target, size, args.fps, camera, progress, overlay=args.overlay,
+                     samples=args.msaa)
     finally:
         progress.finish()
     return 0

@@ -187,6 +187,7 @@ def render_filmstrip(
     camera: Camera | None = None,
     progress: Progress | None = None,
     overlay: bool = False,
+    samples: int = FILMSTRIP_SAMPLES,
 ) -> ImageArray:
     """The paper-layout filmstrip as a ``(len(frames) * H, W, 3)`` image: one row per
     frame, unemphasised left, emphasised right, the frame number top-left of each row."""
@@ -200,7 +201,7 @@ def render_filmstrip(
                           "choose fewer frames (--frames) or a smaller size")
     out = np.empty((len(frames) * height, width, 3), dtype=np.uint8)
     with MotionFrames(result, width, height, camera=camera, overlay=overlay,
-                      samples=FILMSTRIP_SAMPLES, framing=frames) as source:
+                      samples=samples, framing=frames) as source:
         for i, image in enumerate(source.frames(frames)):
             out[i * height : (i + 1) * height] = image
             _report(progress, i + 1, len(frames))
@@ -215,11 +216,12 @@ def export_filmstrip(
     camera: Camera | None = None,
     progress: Progress | None = None,
     overlay: bool = False,
+    samples: int = FILMSTRIP_SAMPLES,
 ) -> Path:
     """Write :func:`render_filmstrip` to ``path`` (PNG), atomically; returns the path."""
     target = check_target(path, FILMSTRIP_EXTENSIONS)
     chosen = list(frames) if frames is not None else filmstrip_frames(result.motion)
-    image = render_filmstrip(result, chosen, size, camera, progress, overlay)
+    image = render_filmstrip(result, chosen, size, camera, progress, overlay, samples)
 
     def write(tmp: Path) -> None:
         Image.fromarray(image).save(tmp, format="PNG", optimize=False, compress_level=6)
@@ -237,6 +239,7 @@ def export_video(
     progress: Progress | None = None,
     frame_range: tuple[float, float] | None = None,
     overlay: bool = False,
+    samples: int = VIDEO_SAMPLES,
 ) -> Path:
     """Write the whole motion (or ``frame_range``) side by side as MP4 or GIF; returns the path.
 
@@ -250,11 +253,11 @@ def export_video(
         if size[0] % 2 or size[1] % 2:
             raise ExportError(f"{target}: MP4 (H.264, yuv420p) needs an even width and height, got "
                               f"{size[0]}x{size[1]}")
-        _write_mp4(result, target, size, frames, rate, camera, progress, overlay)
+        _write_mp4(result, target, size, frames, rate, camera, progress, overlay, samples)
     else:
         if rate > GIF_MAX_FPS:
             frames, rate = video_frames(result.motion, GIF_MAX_FPS, frame_range)
-        _write_gif(result, target, size, frames, rate, camera, progress, overlay)
+        _write_gif(result, target, size, frames, rate, camera, progress, overlay, samples)
     return target
 
 
@@ -270,14 +273,15 @@ def _temp_path(target: Path) -> Path:
 
 
 def _write_mp4(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],
-               rate: float, camera: Camera | None, progress: Progress | None, overlay: bool) -> None:
+               rate: float, camera: Camera | None, progress: Progress | None, overlay: bool,
+               samples: int) -> None:
     import imageio_ffmpeg  # type: ignore[import-untyped]
 
     width, height = size
     tmp = _temp_path(target)
     try:
         with MotionFrames(result, width, height, camera=camera, overlay=overlay,
-                          samples=VIDEO_SAMPLES, framing=frames) as source:
+                          samples=samples, framing=frames) as source:
             # GL rows run bottom-up: ffmpeg flips them while converting to yuv420p,
             # so no frame is copied in Python.
             writer = imageio_ffmpeg.write_frames(
@@ -340,12 +344,13 @@ class _BackgroundSender:
 
 
 def _write_gif(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],
-               rate: float, camera: Camera | None, progress: Progress | None, overlay: bool) -> None:
+               rate: float, camera: Camera | None, progress: Progress | None, overlay: bool,
+               samples: int) -> None:
     width, height = size
     images: list[Image.Image] = []
     palette: Image.Image | None = None
     with MotionFrames(result, width, height, camera=camera, overlay=overlay,
-                      samples=VIDEO_SAMPLES, framing=frames) as source:
+                      samples=samples, framing=frames) as source:
         for i, raw in enumerate(source.frames_raw(frames)):
             frame = Image.fromarray(rgb_image(raw, width, height))
             if palette is None:

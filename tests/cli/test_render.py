@@ -57,7 +57,7 @@ def test_size_is_one_row_and_frames_choose_the_rows(needs_gl: None, tmp_path: Pa
 def test_video_plays_the_whole_motion(needs_gl: None, tmp_path: Path,
                                       capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "clip.mp4"
-    status, _, stderr = run(capsys, "render", PUNCH, "-o", str(out), "--size", "256x128")
+    status, _, stderr = run(capsys, "render", PUNCH, "-o", str(out), "--size", "256x128", "--msaa", "0")
     assert status == 0, stderr
     reader = imageio.get_reader(out, format="FFMPEG")
     try:

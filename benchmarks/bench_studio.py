@@ -185,12 +185,16 @@ def measure() -> dict[str, object]:
         widget.installEventFilter(counter)
 
     def wait_for_repaint(before_plots: dict[object, int], before_gl: int) -> None:
-        """Run the event loop until both plots and the viewport have painted since the change."""
+        """Run the event loop until the curve editor and the viewport have painted since the
+        change (the size plot repaints only when the sizes change, which an angle rate does
+        not), then once more for anything still pending, and finish GL."""
         deadline = time.perf_counter() + 5.0
+        editor = plots[0]
         while time.perf_counter() < deadline:
             app.processEvents()
-            if viewport.paint_count > before_gl and all(
-                    counter.counts.get(w, 0) > before_plots.get(w, 0) for w in plots):
+            painted = counter.counts.get(editor, 0) > before_plots.get(editor, 0)
+            if viewport.paint_count > before_gl and painted:
+                app.processEvents()
                 finish_gl()
                 return
         raise RuntimeError("the studio did not repaint within 5 s")

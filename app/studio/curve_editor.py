@@ -267,10 +267,12 @@ class CurveEditor(QWidget):
         self._resample_pending = False
         self.view_box.sigRangeChanged.connect(lambda *_args: self._on_range_changed())
         document.changed.connect(self.refresh)
-        document.selection_changed.connect(self.rebuild)
+        document.selection_changed.connect(self._on_selection)
         document.replaced.connect(self._on_replaced)
         playhead.frame_changed.connect(self._show_frame)
         self.rebuild()
+        # A fixed view (no auto-range): edits then redraw the curves without re-fitting the axes.
+        self.frame_all()
 
     # -- which channels are shown -----------------------------------------------------
     def shown_channels(self) -> list[ChannelKey]:
@@ -282,6 +284,10 @@ class CurveEditor(QWidget):
             chosen = set(self.document.selected)
             return [k for k in keys if k[0] in chosen]
         return keys if len(keys) <= MAX_UNSELECTED_CHANNELS else []
+
+    def _on_selection(self) -> None:
+        self.rebuild()
+        self.frame_all()
 
     def _on_replaced(self) -> None:
         self.selected_keys.clear()

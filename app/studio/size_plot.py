@@ -38,6 +38,8 @@ class SizePlot(QWidget):
         self.plot.showGrid(x=True, y=True, alpha=0.18)
         self.plot.getPlotItem().setMenuEnabled(False)
         self.plot.setMouseEnabled(x=True, y=False)
+        # Time follows the curve editor (linked); only the size axis fits the data.
+        self.plot.enableAutoRange(axis="x", enable=False)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(self.plot)
@@ -54,6 +56,7 @@ class SizePlot(QWidget):
         self.empty_note = pg.TextItem("", color=(150, 150, 150), anchor=(0.5, 0.5))
         self.plot.addItem(self.empty_note, ignoreBounds=True)
         self.curves: dict[str, pg.PlotDataItem] = {}
+        self._shown: dict[str, tuple[object, ...]] = {}
         self.key_marks: dict[str, pg.ScatterPlotItem] = {}
         document.changed.connect(self.refresh)
         document.selection_changed.connect(self.refresh)
@@ -83,6 +86,7 @@ class SizePlot(QWidget):
             if name not in shown:
                 self.plot.removeItem(self.curves.pop(name))
                 self.plot.removeItem(self.key_marks.pop(name))
+                self._shown.pop(name, None)
         grid = sample_grid(*self.document.motion.frame_range())
         for i, name in enumerate(shown):
             colour = OBJECT_COLOURS[i % len(OBJECT_COLOURS)]
@@ -97,12 +101,16 @@ class SizePlot(QWidget):
                     tip=lambda x, y, data, name=name: self.key_tooltip(name, data))
                 self.plot.addItem(self.curves[name])
                 self.plot.addItem(self.key_marks[name])
-            sizes = size_samples(result, name, grid)
-            self.curves[name].setData(grid, sizes)
-            keys = result.shapes[name].keys
-            key_times = np.array([k.time for k in keys])
+            shape = result.shapes[name]
+            settings = result.motion.settings_for(name)
+            shown_as = (shape.curve, settings.shape_rate, grid.size, grid[0], grid[-1])
+            if self._shown.get(name) == shown_as:
+                continue  # a time or angle rate changed: the sizes did not (only what changed redraws)
+            self._shown[name] = shown_as
+            self.curves[name].setData(grid, size_samples(result, name, grid))
+            key_times = shape.curve.times
             self.key_marks[name].setData(x=key_times, y=size_samples(result, name, key_times),
-                                         data=np.arange(len(keys)))
+                                         data=np.arange(key_times.size))
         lo, hi = self.document.motion.frame_range()
         self.stretch_label.setPos(lo, 1.0)
         self.squash_label.setPos(lo, 1.0)

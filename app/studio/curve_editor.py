@@ -463,6 +463,10 @@ class CurveEditor(QWidget):
         channel = motion.rotations[items.key]
         grid_changed = items.grid_id != self._grid_id
         if grid_changed or channel is not items.original:
+            if channel is not items.original and self._drag is None:
+                # Undo/redo or an insert may have renumbered the keys: drop stale selections.
+                self.selected_keys = {(k, i) for k, i in self.selected_keys
+                                      if k != items.key or i < len(channel)}
             items.original_curve.setData(self._grid, channel.evaluate(self._grid, motion.interpolant),
                                          connect=self._dashes)
             items.original = channel

@@ -14,8 +14,10 @@ first / last frame, O toggles the overlay.
 from __future__ import annotations
 
 import math
+import time
 
 import moderngl
+import numpy as np
 from PySide6.QtCore import QPointF, Qt, Signal
 from PySide6.QtGui import QKeyEvent, QMouseEvent, QSurfaceFormat, QWheelEvent
 from PySide6.QtOpenGLWidgets import QOpenGLWidget
@@ -24,7 +26,7 @@ from PySide6.QtWidgets import QWidget
 from app.render.camera import Camera
 from app.render.figure_renderer import FigureRenderer
 from app.render.headless import frame_label
-from app.render.poses import framing_frames, poses_at
+from app.render.poses import framing_frames, motion_points, poses_at
 from app.studio.document import Document
 from app.studio.transport import Playhead
 
@@ -78,7 +80,7 @@ class Viewport(QOpenGLWidget):
         self._camera: Camera | None = None
         self._camera_is_default = True
         self._skeleton_dirty = True
-        self._bounds_points = None
+        self._bounds_points: np.ndarray | None = None
         self._last_mouse: QPointF | None = None
         self.paint_count = 0
         self.error: str | None = None
@@ -128,16 +130,16 @@ class Viewport(QOpenGLWidget):
         w, h = max(self.width(), 2), max(self.height(), 1)
         return (w if self.overlay else w / 2.0) / h
 
-    def _motion_points(self):  # type: ignore[no-untyped-def]
-        if self._bounds_points is None:
-            result = self.document.result()
-            left, right = poses_at(result, framing_frames(result))
-            if self.renderer is not None and self.renderer.skeleton is result.motion.skeleton:
-                self._bounds_points = self.renderer.bounds_points(left, right)
-            else:
-                from app.render.poses import motion_points
-
-                return motion_points(result)
+    def _motion_points(self) -> np.ndarray:
+        """Every box corner of both figures over the motion (joints and segment ends
+        before the renderer knows the skeleton): what the camera frames."""
+        if self._bounds_points is not None:
+            return self._bounds_points
+        result = self.document.result()
+        if self.renderer is None or self.renderer.skeleton is not result.motion.skeleton:
+            return motion_points(result)
+        left, right = poses_at(result, framing_frames(result))
+        self._bounds_points = self.renderer.bounds_points(left, right)
         return self._bounds_points
 
     def _on_replaced(self) -> None:
@@ -172,8 +174,6 @@ class Viewport(QOpenGLWidget):
         self.doneCurrent()
 
     def paintGL(self) -> None:  # noqa: N802 (Qt override)
-        import time
-
         start = time.perf_counter()
         if self.renderer is None or self.ctx is None:
             return

@@ -126,6 +126,17 @@ def test_plugins_get_installed(make_window, monkeypatch: pytest.MonkeyPatch) -> 
     assert "boom" in window.plugin_errors["app.studio.mocap_actions"]
 
 
+def test_the_real_plugin_menus_install_when_present(make_window) -> None:  # type: ignore[no-untyped-def]
+    import importlib.util
+
+    present = [m for m in ("app.studio.exports", "app.studio.mocap_actions") if importlib.util.find_spec(m)]
+    if not present:
+        pytest.skip("no plug-in modules in this tree")
+    window = make_window(install_plugins=True)
+    assert window.plugin_errors == {}
+    assert window.import_menu.actions() or window.export_menu.actions()
+
+
 def test_undo_redo_shortcuts(window) -> None:  # type: ignore[no-untyped-def]
     assert QKeySequence("Ctrl+Z") in window.undo_action.shortcuts()
     assert QKeySequence("Ctrl+Shift+Z") in window.redo_action.shortcuts()

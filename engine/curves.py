@@ -276,24 +276,23 @@ def _derivatives(
             harmonic[nan] = 0.0
         d[1:-1] = harmonic
     first, last = _first_last(off)
-    n_keys = last - first + 1
+    several = (last - first) >= 1
+    starts, ends = first[several], last[several]
     d[first] = 0.0  # single-key channels, and a clean slate for the end rule
     d[last] = 0.0
-    several = n_keys >= 2
-    three = n_keys[several] >= 3
-    for at_start in (True, False):
-        sel = (first if at_start else last)[several]
-        if sel.size == 0:
-            continue
-        # Slope and width of the end segment (0) and of its neighbour (1); for a
-        # two-key channel the neighbour is a dummy that the ``three`` mask discards.
-        seg0 = sel if at_start else sel - 1
-        seg1 = np.minimum(seg0 + 1, k - 2) if at_start else np.maximum(seg0 - 1, 0)
+    if starts.size:
+        # Both ends of every channel at once: the end segment (0) and its neighbour
+        # (1); for a two-key channel the neighbour is a dummy the ``three`` mask discards.
+        sel = np.concatenate([starts, ends])
+        seg0 = np.concatenate([starts, ends - 1])
+        seg1 = np.concatenate([np.minimum(starts + 1, k - 2), np.maximum(ends - 2, 0)])
+        three = np.tile(ends - starts >= 2, 2)
         e_m0, e_m1, e_h0, e_h1 = m[seg0], m[seg1], h[seg0], h[seg1]
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             edge = ((2.0 * e_h0 + e_h1) * e_m0 - e_h0 * e_m1) / (e_h0 + e_h1)
-        edge = np.where(np.sign(edge) != np.sign(e_m0), 0.0, edge)
-        clip = (np.sign(e_m0) != np.sign(e_m1)) & (np.abs(edge) > np.abs(3.0 * e_m0))
+        sign0 = np.sign(e_m0)
+        edge = np.where(np.sign(edge) != sign0, 0.0, edge)
+        clip = (sign0 != np.sign(e_m1)) & (np.abs(edge) > np.abs(3.0 * e_m0))
         edge = np.where(clip, 3.0 * e_m0, edge)
         d[sel] = np.where(three, edge, e_m0)
     return d
@@ -371,10 +370,13 @@ def _queries_before(q: FloatArray, t: FloatArray, grid: tuple[float, float] | No
     with np.errstate(over="ignore"):  # a tiny step: far keys go to +-inf, then clip
         j /= step
     np.ceil(j, out=j)
-    np.clip(j, 0.0, float(n), out=j)
-    # q[j] == q0 + step * j exactly (the grid was checked), so compare without gathers.
-    j += (j < n) & (q0 + step * j < t)
-    j -= (j > 0) & (q0 + step * (j - 1.0) >= t)
+    # The division may round across a grid point: correct by one exact comparison
+    # each way on the (virtually extended) grid q0 + step * j, then clip to 0..n.
+    with np.errstate(invalid="ignore"):  # inf * step - inf for keys far off the grid
+        j += q0 + step * j < t
+        j -= q0 + step * (j - 1.0) >= t
+    np.maximum(j, 0.0, out=j)
+    np.minimum(j, float(n), out=j)
     return j.astype(np.intp)
 
 

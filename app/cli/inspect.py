@@ -82,8 +82,10 @@ def print_table(header: Sequence[str], rows: Sequence[Sequence[object]], right: 
 
 
 def _cell(value: object) -> str:
+    """A table cell: floats to 4 decimals without trailing zeros (and never "-0")."""
     if isinstance(value, float):
-        return f"{value:.4f}".rstrip("0").rstrip(".") if value == value else "nan"
+        text = f"{value:.4f}".rstrip("0").rstrip(".")
+        return "0" if text == "-0" else text
     return "-" if value is None else str(value)
 
 

@@ -154,3 +154,10 @@ def test_installed_console_script(tmp_path: Path) -> None:
                           text=True, check=False, timeout=120)
     assert (done.returncode, done.stdout) == (2, "")
     assert done.stderr == f"emphasis keys: error: {tmp_path / 'nope.json'}: no such file\n"
+
+
+def test_table_cells_are_compact_and_never_negative_zero() -> None:
+    from app.cli.inspect import _cell
+
+    assert [_cell(-1e-9), _cell(1.27500001), _cell(-37.5), _cell(4.0), _cell(None), _cell(3)] == [
+        "0", "1.275", "-37.5", "4", "-", "3"]

@@ -147,3 +147,15 @@ def test_channels_are_read_only_copies() -> None:
     assert channel == Channel.make([0, 1], [1, 2]) and moved == Channel.make([0, 2], [1, 4])
     assert channel.with_inserted(0.5, 7.0) == Channel.make([0, 0.5, 1], [1, 7, 2])
     assert channel.without([0]) == Channel.make([1], [2])
+
+
+def test_out_and_frames_first_with_unsorted_queries() -> None:
+    packed = PackedCurves.from_channels([Channel.make([0, 5, 10], [0, 8, 2]), Channel.make([1, 2], [3, 4])])
+    q = np.array([7.5, -1.0, 3.0, 12.0, 1.5])
+    expected = packed.evaluate(np.sort(q))[:, np.argsort(np.argsort(q))]
+    rows = np.empty((2, 5))
+    assert packed.evaluate(q, out=rows) is rows
+    np.testing.assert_array_equal(rows, expected)
+    cols = np.empty((5, 2))
+    assert packed.evaluate(q, frames_first=True, out=cols) is cols
+    np.testing.assert_array_equal(cols, expected.T)

@@ -96,7 +96,7 @@ class Skeleton:
                     f"object {o.name!r}: rotation order {o.rotation_order!r} is not one of "
                     + ", ".join(ROTATION_ORDERS)
                 )
-            if o.check not in (None, 1, -1):
+            if isinstance(o.check, bool) or o.check not in (None, 1, -1):
                 raise SkeletonError(f"object {o.name!r}: check must be 1, -1 or null")
         for o in objs:
             if o.parent is not None and o.parent not in seen:

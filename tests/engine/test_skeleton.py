@@ -129,6 +129,7 @@ def test_build_orders_parents_first() -> None:
         ([SkeletonObject("a", "b"), SkeletonObject("b", "a")], "cycle in the hierarchy: a -> b -> a"),
         ([SkeletonObject("a", None, rotation_order="XXY")], "rotation order 'XXY' is not one of"),
         ([SkeletonObject("a", None, check=2)], "check must be 1, -1 or null"),
+        ([SkeletonObject("a", None, check=True)], "check must be 1, -1 or null"),  # type: ignore[arg-type]
     ],
 )
 def test_build_rejects_malformed_trees(objects: list[SkeletonObject], message: str) -> None:

@@ -564,7 +564,7 @@ class CurveEditor(QWidget):
 
     def select_in_rect(self, rect: QRectF) -> None:
         """Select every shown key inside ``rect`` (view coordinates)."""
-        chosen = set()
+        chosen: set[KeyRef] = set()
         for key, items in self.items.items():
             channel = items.original
             if channel is None:

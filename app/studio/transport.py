@@ -47,6 +47,11 @@ class Playhead(QObject):
             self.frame = frame
             self.frame_changed.emit(frame)
 
+    def go_to(self, frame: float) -> None:
+        """Stop playback and move to ``frame``."""
+        self.pause()
+        self.set_frame(frame)
+
     def step(self, frames: int) -> None:
         """Step by whole frames from the nearest whole frame (stops playback)."""
         self.pause()
@@ -112,7 +117,7 @@ class TransportBar(QToolBar):
         style = self.style()
         self.first_action = QAction(style.standardIcon(QStyle.StandardPixmap.SP_MediaSkipBackward),
                                     "First frame", self)
-        self.first_action.triggered.connect(lambda: (playhead.pause(), playhead.set_frame(playhead.first)))
+        self.first_action.triggered.connect(lambda: playhead.go_to(playhead.first))
         self.back_action = QAction(style.standardIcon(QStyle.StandardPixmap.SP_MediaSeekBackward),
                                    "Step back (Left)", self)
         self.back_action.setShortcut(QKeySequence(Qt.Key.Key_Left))
@@ -128,7 +133,7 @@ class TransportBar(QToolBar):
         self.forward_action.triggered.connect(lambda: playhead.step(1))
         self.last_action = QAction(style.standardIcon(QStyle.StandardPixmap.SP_MediaSkipForward),
                                    "Last frame", self)
-        self.last_action.triggered.connect(lambda: (playhead.pause(), playhead.set_frame(playhead.last)))
+        self.last_action.triggered.connect(lambda: playhead.go_to(playhead.last))
         self.loop_action = QAction("Loop", self)
         self.loop_action.setCheckable(True)
         self.loop_action.setChecked(playhead.loop)

@@ -236,11 +236,9 @@ class Viewport(QOpenGLWidget):
     def keyPressEvent(self, event: QKeyEvent) -> None:  # noqa: N802 (Qt override)
         key = event.key()
         if key == Qt.Key.Key_Home:
-            self.playhead.pause()
-            self.playhead.set_frame(self.playhead.first)
+            self.playhead.go_to(self.playhead.first)
         elif key == Qt.Key.Key_End:
-            self.playhead.pause()
-            self.playhead.set_frame(self.playhead.last)
+            self.playhead.go_to(self.playhead.last)
         elif key == Qt.Key.Key_R:
             self.reset_camera()
         elif key == Qt.Key.Key_O:

@@ -3,9 +3,10 @@
 The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
 2,752 frames at 120 fps) with shape rate 0.02, so every box moves and scales.
 
-- MP4 at 640x360: ``app.render.export.export_video`` end to end (poses, rendering
-  with 4x MSAA, read-back, H.264 encoding by the bundled ffmpeg, file written and
-  renamed), frames per second of output, median over repeats of a 600-frame range.
+- MP4 at 640x360: ``app.render.export.export_video`` end to end (poses, rendering,
+  read-back, H.264 encoding by the bundled ffmpeg, file written and renamed), frames
+  per second of output, median over repeats of a 600-frame range; with the default
+  antialiasing (none on a CPU renderer, like the viewport) and with ``--msaa 4``.
 - The same frames rendered and read back without encoding, for comparison.
 - One viewport frame at 1280x720 with both figures, as the studio draws it
   (``FigureRenderer`` with the viewport's samples: none on llvmpipe), median of many:
@@ -94,8 +95,11 @@ def run() -> list[Row]:
     frames, _ = video_frames(result.motion, frame_range=MP4_FRAMES)
     n = len(frames)
 
-    # MP4 end to end, with the default antialiasing and without (--msaa 0).
-    rates: dict[int, list[float]] = {VIDEO_SAMPLES: [], 0: []}
+    # MP4 end to end, with the default antialiasing (none on a CPU renderer) and with 4x.
+    ctx = create_headless_context()
+    default_samples = auto_samples(ctx) if VIDEO_SAMPLES is None else VIDEO_SAMPLES
+    ctx.release()
+    rates: dict[int, list[float]] = {default_samples: [], 4: []} if default_samples != 4 else {4: []}
     with tempfile.TemporaryDirectory() as folder:
         target = Path(folder) / "bench.mp4"
         export_video(result, target, MP4_SIZE, frame_range=(0.0, 59.0))  # warm-up
@@ -104,14 +108,14 @@ def run() -> list[Row]:
                 start = time.perf_counter()
                 export_video(result, target, MP4_SIZE, frame_range=MP4_FRAMES, samples=samples)
                 measured.append(n / (time.perf_counter() - start))
-                if samples == VIDEO_SAMPLES:
+                if samples == default_samples:
                     size_kb = target.stat().st_size / 1024
-    mp4_fps = statistics.median(rates[VIDEO_SAMPLES])
-    mp4_fast_fps = statistics.median(rates[0])
+    mp4_fps = statistics.median(rates[default_samples])
+    mp4_msaa_fps = statistics.median(rates[4])
 
     # The same frames without the encoder.
     render_rates = []
-    with MotionFrames(result, *MP4_SIZE, samples=VIDEO_SAMPLES) as source:
+    with MotionFrames(result, *MP4_SIZE, samples=default_samples) as source:
         for _ in range(3):
             start = time.perf_counter()
             for _raw in source.frames_raw(frames):
@@ -132,12 +136,12 @@ def run() -> list[Row]:
         ctx.release()
 
     note = (f"{n} frames of {len(result.motion.skeleton)} objects, {MP4_SIZE[0]}x{MP4_SIZE[1]}, "
-            f"{VIDEO_SAMPLES}x MSAA, x264 veryfast/animation CRF 20 on one thread, {size_kb:.0f} KB; "
-            f"{gl_renderer}")
+            f"{default_samples}x MSAA (the default here), x264 veryfast/animation CRF 20 on one thread, "
+            f"{size_kb:.0f} KB; {gl_renderer}")
     out = [
         Row("MP4 640x360 export, including encoding", mp4_fps, "frames/s", f">= {MP4_BUDGET_FPS:g} frames/s",
             mp4_fps >= MP4_BUDGET_FPS, note),
-        Row("MP4 640x360 export without MSAA (--msaa 0)", mp4_fast_fps, "frames/s"),
+        Row("MP4 640x360 export with 4x MSAA (--msaa 4)", mp4_msaa_fps, "frames/s"),
         Row("MP4 frames rendered + read back, no encoding", render_fps, "frames/s"),
     ]
     for name, value in rows:

@@ -24,6 +24,7 @@ from app.render.export import (
     DEFAULT_SIZE,
     EXPORT_EXTENSIONS,
     FILMSTRIP_EXTENSIONS,
+    FILMSTRIP_SAMPLES,
     ExportError,
     check_target,
     export_filmstrip,
@@ -91,9 +92,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         "(default %(default)s; a filmstrip of N frames is W x N*H)")
     p.add_argument("--fps", type=float, metavar="N",
                    help="video frame rate (default: the motion's; other rates resample it)")
-    p.add_argument("--msaa", type=int, default=4, choices=(0, 2, 4, 8), metavar="N",
-                   help="multisample antialiasing samples, 0 for none (default %(default)s; "
-                        "0 renders about twice as fast on a CPU renderer)")
+    p.add_argument("--msaa", type=int, choices=(0, 2, 4, 8), metavar="N",
+                   help="multisample antialiasing samples, 0 for none (default: 4 for a PNG; for a "
+                        "video 4 on a GPU, 0 on a CPU renderer, where 4 halves the speed)")
     p.add_argument("--overlay", action="store_true",
                    help="one panel, the original drawn as a ghost over the emphasised figure")
     p.add_argument("--yaw", type=float, default=DEFAULT_YAW, metavar="DEG",
@@ -162,7 +163,7 @@ def run_render(args: argparse.Namespace) -> int:
     try:
         if chosen is not None:
             _checked(export_filmstrip, result, target, chosen, size, camera, progress, args.overlay,
-                     samples=args.msaa)
+                     samples=FILMSTRIP_SAMPLES if args.msaa is None else args.msaa)
         else:
             _checked(export_video, result, target, size, args.fps, camera, progress, overlay=args.overlay,
                      samples=args.msaa)

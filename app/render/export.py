@@ -50,9 +50,12 @@ EXPORT_EXTENSIONS = FILMSTRIP_EXTENSIONS + VIDEO_EXTENSIONS
 DEFAULT_SIZE = (800, 400)
 #: Default filmstrip spacing: every 4th frame, as in the paper's Figs. 7 and 8.
 FILMSTRIP_STEP = 4
-#: Multisampling: filmstrips are stills (quality first); video frames are many.
+#: Multisampling: filmstrips are stills, quality first (4x always). Videos render every frame,
+#: so they follow the viewport's rule (:func:`app.render.figure_renderer.auto_samples`): 4x on a
+#: GPU, none on a CPU rasteriser, where 4x MSAA costs about as much as the rest of the frame
+#: and an MP4 at 640x360 would fall from ~170 to ~110-150 frames/s (docs/benchmarks.md).
 FILMSTRIP_SAMPLES = 4
-VIDEO_SAMPLES = 4
+VIDEO_SAMPLES: int | None = None
 GIF_MAX_FPS = 50.0
 #: x264 settings: a fast preset tuned for flat-shaded pictures, at a quality where the
 #: figure shows no blocking. One encoder thread: the CPU renderer (llvmpipe) uses the
@@ -239,12 +242,13 @@ def export_video(
     progress: Progress | None = None,
     frame_range: tuple[float, float] | None = None,
     overlay: bool = False,
-    samples: int = VIDEO_SAMPLES,
+    samples: int | None = VIDEO_SAMPLES,
 ) -> Path:
     """Write the whole motion (or ``frame_range``) side by side as MP4 or GIF; returns the path.
 
     MP4: H.264 (yuv420p, so width and height must be even) through imageio-ffmpeg's
-    bundled ffmpeg, raw frames piped in. GIF: Pillow, one shared palette.
+    bundled ffmpeg, raw frames piped in. GIF: Pillow, one shared palette. ``samples``: MSAA
+    samples, None for :data:`VIDEO_SAMPLES`' rule.
     """
     target = check_target(path, VIDEO_EXTENSIONS)
     check_size(size)
@@ -274,7 +278,7 @@ def _temp_path(target: Path) -> Path:
 
 def _write_mp4(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],
                rate: float, camera: Camera | None, progress: Progress | None, overlay: bool,
-               samples: int) -> None:
+               samples: int | None) -> None:
     import imageio_ffmpeg  # type: ignore[import-untyped]
 
     width, height = size
@@ -345,7 +349,7 @@ class _BackgroundSender:
 
 def _write_gif(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],
                rate: float, camera: Camera | None, progress: Progress | None, overlay: bool,
-               samples: int) -> None:
+               samples: int | None) -> None:
     width, height = size
     images: list[Image.Image] = []
     palette: Image.Image | None = None

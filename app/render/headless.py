@@ -143,7 +143,7 @@ class MotionFrames:
     overlay
         One full-width panel with the original as a ghost instead of two halves.
     samples
-        MSAA samples.
+        MSAA samples; None: :func:`app.render.figure_renderer.auto_samples` (the viewport's rule).
     ctx
         A context to draw in; ``None`` makes a standalone one, released by :meth:`release`.
         Standalone contexts are made current around every use (see :meth:`current`).
@@ -159,7 +159,7 @@ class MotionFrames:
         height: int,
         camera: Camera | None = None,
         overlay: bool = False,
-        samples: int = DEFAULT_SAMPLES,
+        samples: int | None = DEFAULT_SAMPLES,
         ctx: moderngl.Context | None = None,
         framing: Sequence[float] | None = None,
     ) -> None:
@@ -171,7 +171,7 @@ class MotionFrames:
             self._setup(result, width, height, camera, overlay, samples, framing)
 
     def _setup(self, result: EmphasisResult, width: int, height: int, camera: Camera | None,
-               overlay: bool, samples: int, framing: Sequence[float] | None) -> None:
+               overlay: bool, samples: int | None, framing: Sequence[float] | None) -> None:
         self.result = result
         self.width, self.height = width, height
         self.overlay = overlay

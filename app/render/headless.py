@@ -49,7 +49,8 @@ def create_headless_context() -> moderngl.Context:
 
 
 class Offscreen:
-    """A ``width`` x ``height`` RGBA8 framebuffer with depth in ``ctx``, read back as an image."""
+    """A ``width`` x ``height`` RGBA8 framebuffer in ``ctx`` to render rows into and read them
+    back (no depth buffer: the renderer draws each panel offscreen with its own)."""
 
     def __init__(self, ctx: moderngl.Context, width: int, height: int) -> None:
         self.ctx = ctx

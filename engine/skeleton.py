@@ -174,20 +174,73 @@ def axis_rotation(axis: str, degrees: npt.ArrayLike) -> FloatArray:
     return out
 
 
-def local_rotations(skeleton: Skeleton, angles: FloatArray) -> FloatArray:
-    """Local rotation matrices ``(F, N, 3, 3)`` from ``angles`` ``(F, N, 3)`` in degrees (x, y, z)."""
+#: Values per block of the closed-form rotation products: small temporaries stay in
+#: cache and are recycled by the allocator instead of faulted in afresh.
+_BLOCK_VALUES = 1 << 14
+#: Below this many frames the batched-product form is faster than the closed form.
+_FEW_FRAMES = 32
+
+Entry = FloatArray | float
+
+
+def _mix(a: Entry, b: Entry, c: FloatArray, s: FloatArray) -> Entry:
+    """``a * c + b * s`` skipping exact zeros (entries start as the identity's 0 and 1)."""
+    if isinstance(a, float) and a == 0.0:
+        return 0.0 if isinstance(b, float) and b == 0.0 else b * s
+    if isinstance(b, float) and b == 0.0:
+        return a * c
+    return a * c + b * s
+
+
+def _local_rotations_by_object(skeleton: Skeleton, angles: FloatArray) -> FloatArray:
+    """Local rotation matrices ``(N, F, 3, 3)``, object-major, from ``angles`` ``(F, N, 3)`` degrees.
+
+    Per rotation order, the product of the three axis rotations is built in closed
+    form: right-multiplying by a rotation about axis i mixes the two other columns
+    (``col_j' = c col_j + s col_k``, ``col_k' = c col_k - s col_j``), so every matrix
+    entry is a few multiply-adds on ``(objects, frames)`` arrays instead of two
+    batched 3x3 products; blocks of frames keep the temporaries small.
+    """
     f, n = angles.shape[0], len(skeleton)
-    out = np.empty((f, n, 3, 3))
+    out = np.empty((n, f, 3, 3))
     by_order: dict[str, list[int]] = {}
     for i, o in enumerate(skeleton.objects):
         by_order.setdefault(o.rotation_order, []).append(i)
+    if f < _FEW_FRAMES:
+        # A few frames (the studio's one pose): numpy call overhead dominates, and two
+        # batched 3x3 products per order are the fewest calls.
+        for order, idx in by_order.items():
+            sel = angles[:, idx, :].transpose(1, 0, 2)  # (L, F, 3)
+            product = axis_rotation(order[0], sel[..., "XYZ".index(order[0])])
+            for letter in order[1:]:
+                product = product @ axis_rotation(letter, sel[..., "XYZ".index(letter)])
+            out[idx] = product
+        return out
+    radians = np.radians(angles.transpose(1, 2, 0))  # (N, 3, F)
     for order, idx in by_order.items():
-        sel = angles[:, idx, :]
-        r = axis_rotation(order[0], sel[..., "XYZ".index(order[0])])
-        for letter in order[1:]:
-            r = r @ axis_rotation(letter, sel[..., "XYZ".index(letter)])
-        out[:, idx] = r
+        sel = radians[idx]  # (L, 3, F)
+        rows: slice | list[int] = slice(None) if len(idx) == n else idx
+        step = max(1, _BLOCK_VALUES // len(idx))
+        for f0 in range(0, f, step):
+            block = sel[:, :, f0: f0 + step]
+            m: list[list[Entry]] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+            for letter in order:
+                i = "XYZ".index(letter)
+                j, k = (i + 1) % 3, (i + 2) % 3
+                c, s_ = np.cos(block[:, i]), np.sin(block[:, i])
+                for row in m:
+                    row[j], row[k] = _mix(row[j], row[k], c, s_), _mix(row[k], -row[j], c, s_)
+            frames = slice(f0, f0 + step)
+            for r in range(3):
+                for col in range(3):
+                    out[rows, frames, r, col] = m[r][col]
     return out
+
+
+def local_rotations(skeleton: Skeleton, angles: FloatArray) -> FloatArray:
+    """Local rotation matrices ``(F, N, 3, 3)`` from ``angles`` ``(F, N, 3)`` in degrees (x, y, z)."""
+    return np.ascontiguousarray(_local_rotations_by_object(skeleton, np.asarray(angles, float))
+                                .transpose(1, 0, 2, 3))
 
 
 @dataclass(frozen=True)
@@ -237,22 +290,33 @@ def forward_kinematics(
         raise ValueError(f"angles must be (F, {len(skeleton)}, 3), got {ang.shape}")
     f, n = ang.shape[0], len(skeleton)
     offsets = skeleton.offsets()
-    trans = np.zeros((f, n, 3)) if translation is None else np.asarray(translation, float)
-    sizes = np.ones((f, n)) if size is None else np.asarray(size, dtype=np.float64)
-    local = local_rotations(skeleton, ang)
-    rot = np.empty((f, n, 3, 3))
-    pos = np.empty((f, n, 3))
-    for i, p in enumerate(skeleton.parent_index):
-        rel = offsets[i] + trans[:, i]
-        if p < 0:
-            rot[:, i] = local[:, i]
-            pos[:, i] = rel
-        else:
-            rot[:, i] = rot[:, p] @ local[:, i]
-            pos[:, i] = pos[:, p] + np.einsum("fij,fj->fi", rot[:, p], rel * sizes[:, p, None])
     ends = skeleton.far_ends()
-    far = pos + np.einsum("fnij,nj->fni", rot, ends) * sizes[..., None]
-    return Pose(rot, pos, far, sizes)
+    trans = None if translation is None else np.asarray(translation, dtype=np.float64)
+    sizes = np.ones((f, n)) if size is None else np.asarray(size, dtype=np.float64)
+    # Object-major work arrays, so that each object's (F, 3, 3) block is contiguous
+    # for the batched products; transposed to frame-major once at the end.
+    local = _local_rotations_by_object(skeleton, ang)
+    rot = np.empty((n, f, 3, 3))
+    pos = np.empty((n, f, 3))
+    far = np.empty((n, f, 3))
+    for i, p in enumerate(skeleton.parent_index):
+        rel = offsets[i] if trans is None else offsets[i] + trans[:, i]
+        if p < 0:
+            rot[i] = local[i]
+            pos[i] = rel
+        else:
+            np.matmul(rot[p], local[i], out=rot[i])
+            np.einsum("fij,fj->fi", rot[p], rel * sizes[:, p, None], out=pos[i])
+            pos[i] += pos[p]
+        np.matmul(rot[i], ends[i], out=far[i])
+        far[i] *= sizes[:, i, None]
+        far[i] += pos[i]
+    return Pose(
+        np.ascontiguousarray(rot.transpose(1, 0, 2, 3)),
+        np.ascontiguousarray(pos.transpose(1, 0, 2)),
+        np.ascontiguousarray(far.transpose(1, 0, 2)),
+        sizes,
+    )
 
 
 def interior_angles(skeleton: Skeleton, pose: Pose) -> FloatArray:

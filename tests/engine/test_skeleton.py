@@ -15,16 +15,18 @@ from engine.skeleton import (
     axis_rotation,
     forward_kinematics,
     interior_angles,
+    local_rotations,
     ordered_names,
 )
 
 RNG = np.random.default_rng(7)
 
 
+@pytest.mark.parametrize("frames", [1, 20, 100, 3000])  # both code paths, and several blocks
 @pytest.mark.parametrize("order", ROTATION_ORDERS)
-def test_local_rotation_matches_scipy_intrinsic_euler(order: str) -> None:
+def test_local_rotation_matches_scipy_intrinsic_euler(order: str, frames: int) -> None:
     sk = Skeleton.build([SkeletonObject("o", None, rotation_order=order)])
-    angles = RNG.uniform(-180, 180, (20, 1, 3))  # x, y, z
+    angles = RNG.uniform(-180, 180, (frames, 1, 3))  # x, y, z
     pose = forward_kinematics(sk, angles)
     xyz = "XYZ"
     in_order = np.stack([angles[:, 0, xyz.index(a)] for a in order], axis=1)
@@ -33,18 +35,33 @@ def test_local_rotation_matches_scipy_intrinsic_euler(order: str) -> None:
 
 
 @pytest.mark.parametrize("order", ROTATION_ORDERS)
-def test_chain_positions_match_scipy(order: str) -> None:
+def test_mixed_orders_over_many_frames_match_scipy(order: str) -> None:
+    other = "ZYX" if order != "ZYX" else "XYZ"
+    sk = Skeleton.build([SkeletonObject("a", None, rotation_order=order),
+                         SkeletonObject("b", "a", (0, 1, 0), rotation_order=other),
+                         SkeletonObject("c", "a", (1, 0, 0), rotation_order=order)])
+    angles = RNG.uniform(-180, 180, (64, 3, 3))
+    local = local_rotations(sk, angles)
+    for i, o in enumerate(sk.objects):
+        in_order = np.stack([angles[:, i, "XYZ".index(a)] for a in o.rotation_order], axis=1)
+        expected = Rotation.from_euler(o.rotation_order, in_order, degrees=True).as_matrix()
+        np.testing.assert_allclose(local[:, i], expected, atol=1e-12)
+
+
+@pytest.mark.parametrize("frames", [6, 64])
+@pytest.mark.parametrize("order", ROTATION_ORDERS)
+def test_chain_positions_match_scipy(order: str, frames: int) -> None:
     sk = Skeleton.build([
         SkeletonObject("root", None, (1, 2, 3), Segment(0.5), rotation_order=order),
         SkeletonObject("mid", "root", (0, 0.5, 0), Segment(0.4, bone_axis=(1, 0, 0)), rotation_order=order),
         SkeletonObject("tip", "mid", (0.4, 0, 0), Segment(0.3), rotation_order=order),
     ])
-    angles = RNG.uniform(-90, 90, (6, 3, 3))
-    translation = np.zeros((6, 3, 3))
-    translation[:, 0] = RNG.normal(size=(6, 3))
+    angles = RNG.uniform(-90, 90, (frames, 3, 3))
+    translation = np.zeros((frames, 3, 3))
+    translation[:, 0] = RNG.normal(size=(frames, 3))
     pose = forward_kinematics(sk, angles, translation)
     xyz = "XYZ"
-    for f in range(6):
+    for f in range(frames):
         rots = [Rotation.from_euler(order, [angles[f, i, xyz.index(a)] for a in order], degrees=True)
                 for i in range(3)]
         world = [rots[0], rots[0] * rots[1], rots[0] * rots[1] * rots[2]]

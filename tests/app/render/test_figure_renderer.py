@@ -184,3 +184,16 @@ def test_the_floor_goes_under_the_lowest_box(gl_context: moderngl.Context, arch:
         assert 0.0 <= renderer.floor < 0.1  # the demo figure stands on y = 0.02
     finally:
         renderer.release()
+
+
+def test_viewport_samples_skip_msaa_on_a_cpu_rasteriser(gl_context: moderngl.Context) -> None:
+    from app.render.figure_renderer import SOFTWARE_RENDERERS, auto_samples
+
+    name = gl_context.info["GL_RENDERER"].lower()
+    expected = 0 if any(s in name for s in SOFTWARE_RENDERERS) else 4
+    assert auto_samples(gl_context) == expected
+    renderer = FigureRenderer(gl_context)
+    try:
+        assert renderer.samples == (min(expected, gl_context.max_samples) if expected else 0)
+    finally:
+        renderer.release()

@@ -330,20 +330,22 @@ def interior_angles(skeleton: Skeleton, pose: Pose) -> FloatArray:
     """
     f, n = pose.joint.shape[:2]
     out = np.full((f, n), np.nan)
-    for i, p in enumerate(skeleton.parent_index):
-        if p < 0:
-            continue
-        own = pose.far_end[:, i] - pose.joint[:, i]
-        back = pose.joint[:, p] - pose.joint[:, i]
-        back_len = np.linalg.norm(back, axis=-1)
-        fallback = pose.joint[:, p] - pose.far_end[:, p]
-        back = np.where((back_len < 1e-9)[:, None], fallback, back)
-        na = np.linalg.norm(own, axis=-1)
-        nb = np.linalg.norm(back, axis=-1)
-        ok = (na > 1e-12) & (nb > 1e-12)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cos = np.einsum("fi,fi->f", own, back) / (na * nb)
-        out[:, i] = np.where(ok, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), np.nan)
+    child = np.array([i for i, p in enumerate(skeleton.parent_index) if p >= 0], dtype=np.intp)
+    if child.size == 0:
+        return out
+    parent = np.array(skeleton.parent_index, dtype=np.intp)[child]
+    joint, far = pose.joint, pose.far_end
+    own = far[:, child] - joint[:, child]
+    back = joint[:, parent] - joint[:, child]
+    coincide = np.sqrt(np.einsum("fni,fni->fn", back, back)) < 1e-9
+    if coincide.any():
+        back = np.where(coincide[..., None], joint[:, parent] - far[:, parent], back)
+    na = np.sqrt(np.einsum("fni,fni->fn", own, own))
+    nb = np.sqrt(np.einsum("fni,fni->fn", back, back))
+    ok = (na > 1e-12) & (nb > 1e-12)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("fni,fni->fn", own, back) / (na * nb)
+    out[:, child] = np.where(ok, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), np.nan)
     return out
 
 

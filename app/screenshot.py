@@ -29,7 +29,8 @@ def main(argv: list[str] | None = None) -> int:
     from app.studio.main import configure_qt
 
     configure_qt()
-    from PySide6.QtCore import QSettings, Qt
+    from PySide6.QtCore import QPoint, QSettings, Qt
+    from PySide6.QtGui import QPainter
     from PySide6.QtWidgets import QApplication
 
     from app.studio.main_window import MainWindow
@@ -56,6 +57,11 @@ def main(argv: list[str] | None = None) -> int:
             app.processEvents()
             time.sleep(0.01)
         image = window.grab().toImage()
+        # The viewport is a native GL window, which QWidget.grab does not capture: paint
+        # its own read-back of the same frame where it sits.
+        painter = QPainter(image)
+        painter.drawImage(window.viewport.mapTo(window, QPoint(0, 0)), window.viewport.grabFramebuffer())
+        painter.end()
         args.output.parent.mkdir(parents=True, exist_ok=True)
         from engine.motion_json import write_atomic
 

@@ -322,7 +322,7 @@ class CurveEditor(QWidget):
                 "skipFiniteCheck": True}
         # The dashes are gaps in the sampled polyline (see dash_mask): Qt's dashed pens
         # cost tens of milliseconds a repaint on long curves.
-        original = pg.PlotDataItem(pen=_axis_pen(axis, False, 1.2), **fast)
+        original = pg.PlotDataItem(pen=_axis_pen(axis, False, 1.0), **fast)  # 1 px: the fast stroke
         original.setZValue(5)
         emphasised = pg.PlotDataItem(pen=_axis_pen(axis, False, self._emphasised_width()), **fast)
         emphasised.setZValue(6)

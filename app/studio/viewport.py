@@ -1,10 +1,17 @@
-"""The 3D viewport: the shared renderer (app.render) in a QOpenGLWidget.
+"""The 3D viewport: the shared renderer (app.render) in a GL window inside the studio.
 
 Left half the unemphasised figure, right half the emphasised one, both seen by
 the same orbit camera (or one panel with the original as a ghost, "overlay").
 The picture is drawn by :class:`app.render.figure_renderer.FigureRenderer`, the
 same code the command line uses headless, so the studio and ``emphasis render``
 draw the same picture.
+
+The GL surface is a QOpenGLWindow embedded with ``QWidget.createWindowContainer``
+rather than a QOpenGLWidget: a QOpenGLWidget makes Qt compose the whole main
+window through OpenGL on every repaint of any widget (about 35 ms a repaint on
+Mesa's llvmpipe), which made every slider step and curve edit slow. The embedded
+window is transparent for input, so the container widget gets the mouse and the
+keyboard like any widget and the window's shortcuts keep working.
 
 Mouse: left-drag orbits, middle-drag or Shift+left-drag pans, wheel or
 right-drag zooms, double-click or R resets the camera. Keys: Home / End go to the
@@ -18,10 +25,11 @@ import time
 
 import moderngl
 import numpy as np
+import shiboken6
 from PySide6.QtCore import QPointF, Qt, Signal
-from PySide6.QtGui import QKeyEvent, QMouseEvent, QSurfaceFormat, QWheelEvent
-from PySide6.QtOpenGLWidgets import QOpenGLWidget
-from PySide6.QtWidgets import QWidget
+from PySide6.QtGui import QImage, QKeyEvent, QMouseEvent, QResizeEvent, QSurfaceFormat, QWheelEvent
+from PySide6.QtOpenGL import QOpenGLWindow
+from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 from app.render.camera import Camera
 from app.render.figure_renderer import FigureRenderer
@@ -57,8 +65,29 @@ def attach_moderngl() -> moderngl.Context:
     return moderngl.get_context()
 
 
-class Viewport(QOpenGLWidget):
-    """Both figures at the playhead's frame; see the module docstring for the controls."""
+class _GLWindow(QOpenGLWindow):
+    """The GL surface; drawing and input belong to the :class:`Viewport` around it."""
+
+    def __init__(self, owner: Viewport) -> None:
+        super().__init__()
+        self.owner = owner
+        self.setFormat(gl_format())
+        # Input passes through to the container widget (see the module docstring).
+        self.setFlag(Qt.WindowType.WindowTransparentForInput, True)
+
+    def initializeGL(self) -> None:  # noqa: N802 (Qt override)
+        self.owner.initialize_gl()
+
+    def paintGL(self) -> None:  # noqa: N802 (Qt override)
+        self.owner.paintGL()
+
+
+class Viewport(QWidget):
+    """Both figures at the playhead's frame; see the module docstring for the controls.
+
+    ``gl_window`` is the embedded GL window; :meth:`grab_pixels` / :meth:`grabFramebuffer`
+    render a frame and read it back.
+    """
 
     #: Emitted after every repaint, with the time paintGL took (seconds), for the status bar/bench.
     painted = Signal(float)
@@ -69,9 +98,15 @@ class Viewport(QOpenGLWidget):
 
     def __init__(self, document: Document, playhead: Playhead, parent: QWidget | None = None) -> None:
         super().__init__(parent)
-        self.setFormat(gl_format())
         self.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
         self.setMinimumSize(200, 120)
+        self.gl_window = _GLWindow(self)
+        self.container = QWidget.createWindowContainer(self.gl_window, self)
+        self.container.setFocusPolicy(Qt.FocusPolicy.NoFocus)
+        self.container.setAttribute(Qt.WidgetAttribute.WA_TransparentForMouseEvents, True)
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.container)
         self.document = document
         self.playhead = playhead
         self.overlay = False
@@ -86,7 +121,14 @@ class Viewport(QOpenGLWidget):
         self.error: str | None = None
         document.changed.connect(self.update)
         document.replaced.connect(self._on_replaced)
-        playhead.frame_changed.connect(lambda _f: self.update())
+        playhead.frame_changed.connect(self._on_frame)
+
+    def _on_frame(self, _frame: float) -> None:
+        self.update()
+
+    def update(self) -> None:  # type: ignore[override]
+        """Schedule a repaint of the GL window (coalesced by Qt)."""
+        self.gl_window.update()
 
     # -- camera -------------------------------------------------------------------------
     def camera(self) -> Camera:
@@ -113,9 +155,10 @@ class Viewport(QOpenGLWidget):
         self._camera_is_default = True
         self.update()
 
-    def resizeGL(self, width: int, height: int) -> None:  # noqa: N802 (Qt override)
+    def resizeEvent(self, event: QResizeEvent) -> None:  # noqa: N802 (Qt override)
         if self._camera_is_default:
             self._camera = None  # the framing depends on the panel's aspect
+        super().resizeEvent(event)
 
     def set_overlay(self, overlay: bool) -> None:
         """Draw one panel with the original as a ghost (True) or the two halves (False)."""
@@ -150,7 +193,45 @@ class Viewport(QOpenGLWidget):
         self.update()
 
     # -- GL -----------------------------------------------------------------------------
-    def initializeGL(self) -> None:  # noqa: N802 (Qt override)
+    def makeCurrent(self) -> None:  # noqa: N802 (QOpenGLWidget's name, kept for callers)
+        self.gl_window.makeCurrent()
+
+    def doneCurrent(self) -> None:  # noqa: N802
+        self.gl_window.doneCurrent()
+
+    def defaultFramebufferObject(self) -> int:  # noqa: N802
+        return int(self.gl_window.defaultFramebufferObject())
+
+    def grab_pixels(self) -> np.ndarray:
+        """Render the current frame and read it back: ``(H, W, 3)`` uint8, top row first.
+
+        Empty ``(0, 0, 3)`` when the GL window is not shown or has no GL.
+        """
+        if not self.gl_window.isExposed() or not self.gl_window.isValid():
+            return np.zeros((0, 0, 3), dtype=np.uint8)
+        self.makeCurrent()
+        try:
+            self.paintGL()
+            if self.ctx is None:
+                return np.zeros((0, 0, 3), dtype=np.uint8)
+            width, height = self._pixel_size()
+            fbo = self.ctx.detect_framebuffer(self.defaultFramebufferObject())
+            raw = fbo.read(viewport=(0, 0, width, height), components=3, alignment=1)
+        finally:
+            self.doneCurrent()
+        return np.frombuffer(raw, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
+
+    def grabFramebuffer(self) -> QImage:  # noqa: N802 (QOpenGLWidget's name)
+        """The current frame as an RGB888 QImage (see :meth:`grab_pixels`)."""
+        pixels = np.ascontiguousarray(self.grab_pixels())
+        height, width = pixels.shape[:2]
+        return QImage(pixels.tobytes(), width, height, 3 * width, QImage.Format.Format_RGB888).copy()
+
+    def _pixel_size(self) -> tuple[int, int]:
+        ratio = self.gl_window.devicePixelRatio()
+        return (max(2, round(self.gl_window.width() * ratio)), max(1, round(self.gl_window.height() * ratio)))
+
+    def initialize_gl(self) -> None:
         try:
             self.ctx = attach_moderngl()
             self.renderer = FigureRenderer(self.ctx)
@@ -161,17 +242,18 @@ class Viewport(QOpenGLWidget):
             self.gl_error.emit(self.error)
             return
         self._skeleton_dirty = True
-        context = self.context()
+        context = self.gl_window.context()
         if context is not None:
             context.aboutToBeDestroyed.connect(self._release_gl)
 
     def _release_gl(self) -> None:
-        self.makeCurrent()
-        if self.renderer is not None:
-            self.renderer.release()
-        self.renderer = None
-        self.ctx = None
-        self.doneCurrent()
+        """Free the renderer's GL objects while its context still exists."""
+        renderer, self.renderer, self.ctx = self.renderer, None, None
+        if renderer is None or not shiboken6.isValid(self.gl_window):
+            return  # the window is already gone; its context takes the objects with it
+        self.gl_window.makeCurrent()
+        renderer.release()
+        self.gl_window.doneCurrent()
 
     def paintGL(self) -> None:  # noqa: N802 (Qt override)
         start = time.perf_counter()
@@ -183,8 +265,7 @@ class Viewport(QOpenGLWidget):
             self._bounds_points = None
             self.renderer.set_motion_bounds(self._motion_points())
             self._skeleton_dirty = False
-        ratio = self.devicePixelRatioF()
-        width, height = max(2, round(self.width() * ratio)), max(1, round(self.height() * ratio))
+        width, height = self._pixel_size()
         frame = self.playhead.frame
         left, right = poses_at(result, [frame])
         fbo = self.ctx.detect_framebuffer(self.defaultFramebufferObject())

@@ -76,3 +76,26 @@ def test_replace_clears_history_and_keeps_known_selection(qtbot) -> None:  # typ
     assert document.undo_stack.count() == 0 and not document.is_modified()
     assert document.display_name() == "punch"
     assert document.selected == ("waist", "head")
+
+
+def test_shape_emphasis_is_reused_only_when_it_cannot_change(qtbot) -> None:  # type: ignore[no-untyped-def]
+    from engine.emphasis import emphasize
+
+    document = Document(load_demo("punch"))
+    first = document.result().shapes
+    motion = document.motion
+    document.apply(motion.with_settings(motion.settings.updated(a_rate=0.7, t_rate=0.3)), "angle rates")
+    assert document.result().shapes is first  # eq. 7 does not read the angle rates
+    fresh = emphasize(document.motion).shapes
+    assert {n: s.curve for n, s in fresh.items()} == {n: s.curve for n, s in first.items()}
+    motion = document.motion
+    document.apply(motion.with_settings(motion.settings.updated(shape_rate=0.04)), "shape rate")
+    assert document.result().shapes is not first
+    sizes = {n: s.curve for n, s in document.result().shapes.items()}
+    assert sizes == {n: s.curve for n, s in emphasize(document.motion).shapes.items()}
+    assert sizes != {n: s.curve for n, s in first.items()}
+    waist = document.motion.rotations[("waist", "y")]
+    moved = document.motion.with_channel("waist", "y", waist.with_key(1, 8.0, 40.0))
+    before = document.result().shapes
+    document.apply(moved, "key")
+    assert document.result().shapes is not before

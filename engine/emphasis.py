@@ -302,10 +302,10 @@ def emphasize_packed(
         all_v[key_at[ia] + 1] = thp
         all_t[key_at[ir] - 1] = trr
         all_v[key_at[ir] - 1] = thr
-        # Channel c starts where its first key's reaction would be: no reaction at a
-        # first key, so at key_at[off[c]]; the end is the total.
+        # A channel's first key never has a reaction point before it, so channel c
+        # starts at its first key's new position.
         new_off = np.empty_like(off)
-        new_off[:-1] = key_at[off[:-1]] if k else 0
+        new_off[:-1] = key_at[off[:-1]]
         new_off[-1] = all_t.size
         emphasised = PackedCurves(all_t, all_v, new_off)
 

@@ -74,7 +74,16 @@ def main(argv: list[str] | None = None) -> int:
 
         window.viewport.painted.connect(report)
     window.show()
-    QTimer.singleShot(0, window.install_plugins)
+    # Plug-ins after the first paint (or after 3 s when the viewport cannot paint, no GL).
+    plugins_pending = [True]
+
+    def install_plugins_once() -> None:
+        if plugins_pending:
+            plugins_pending.clear()
+            window.install_plugins()
+
+    window.viewport.painted.connect(lambda _s: QTimer.singleShot(0, install_plugins_once))
+    QTimer.singleShot(3000, install_plugins_once)
     return int(app.exec())
 
 

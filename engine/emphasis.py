@@ -493,7 +493,8 @@ def shape_emphasis(
         size_i = 1 + |theta_i - theta_{i-1}| / (t_i - t_{i-1}) * Check * rate
 
     Check is +1 when the joint's interior angle (forward kinematics of the
-    unemphasised pose at t_{i-1} and t_i) grows or stays, -1 when it shrinks;
+    unemphasised pose at t_{i-1} and t_i) grows or stays (within
+    :data:`ZERO_TOLERANCE` degrees), -1 when it shrinks;
     the object's ``check`` override replaces it. size_0 = size_n = 1. A switched-off
     stretch (Check +1) or squash (Check -1) leaves size 1. Sizes are floored at
     :data:`MIN_SIZE`. Objects with no interior angle (no parent, zero-length
@@ -528,7 +529,9 @@ def shape_emphasis(
         axis_idx = np.argmax(delta, axis=1)
         speed = delta[np.arange(delta.shape[0]), axis_idx] / np.diff(ts)
         if override is None:
-            check = np.where(np.diff(inner) >= 0.0, 1, -1)
+            # A change within ZERO_TOLERANCE degrees is a tie (rounding, a pure
+            # twist): it counts as opening.
+            check = np.where(np.diff(inner) >= -ZERO_TOLERANCE, 1, -1)
         else:
             check = np.full(delta.shape[0], override)
         enabled = np.where(check > 0, settings.stretch, settings.squash)

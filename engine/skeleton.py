@@ -343,9 +343,13 @@ def interior_angles(skeleton: Skeleton, pose: Pose) -> FloatArray:
     na = np.sqrt(np.einsum("fni,fni->fn", own, own))
     nb = np.sqrt(np.einsum("fni,fni->fn", back, back))
     ok = (na > 1e-12) & (nb > 1e-12)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos = np.einsum("fni,fni->fn", own, back) / (na * nb)
-    out[:, child] = np.where(ok, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), np.nan)
+    # atan2(|a x b|, a . b) rather than arccos of the cosine: accurate near 0 and 180
+    # degrees, where a straight chain sits (arccos there loses half the digits).
+    ax, ay, az = own[..., 0], own[..., 1], own[..., 2]
+    bx, by, bz = back[..., 0], back[..., 1], back[..., 2]
+    sine = np.sqrt((ay * bz - az * by) ** 2 + (az * bx - ax * bz) ** 2 + (ax * by - ay * bx) ** 2)
+    cosine = np.einsum("fni,fni->fn", own, back)
+    out[:, child] = np.where(ok, np.degrees(np.arctan2(sine, cosine)), np.nan)
     return out
 
 

@@ -338,3 +338,28 @@ def test_sample_of_a_capture_is_an_offset_layer() -> None:
     np.testing.assert_allclose(s.original[:, 1, 2], dense)
     np.testing.assert_allclose(s.emphasised[:, 1, 2], dense + emph.evaluate(frames) - keys.evaluate(frames))
     np.testing.assert_allclose(s.translation[:, 0, 1], 0.1 * frames)  # the capture's translation
+
+
+def test_a_twist_of_a_straight_chain_is_a_tie_even_with_rounding() -> None:
+    # A straight arm, tilted so that the arithmetic rounds, twisting about its bone
+    # (the lower arm's y axis): the interior angle is 180 degrees throughout. The
+    # arccos of the rounded cosine would be up to 8.5e-7 degrees off here; the
+    # atan2 form is exact to 1e-9, and a change within ZERO_TOLERANCE is a tie.
+    sk = Skeleton.build([
+        SkeletonObject("upper", None, (0, 0, 0), Segment(1.0, bone_axis=(0, -1, 0))),
+        SkeletonObject("lower", "upper", (0, -1, 0), Segment(0.7, bone_axis=(0, -1, 0))),
+    ])
+    tilt = [8.92686378, -85.03935962, 45.63235956]
+    twist = [13.73159276, -61.29658206, 103.83433323, -70.84986146, -16.74075979]
+    times = [0, 7, 13, 20, 31]
+    rotations = {("upper", a): Channel.make([0, 31], [tilt[i], tilt[i]]) for i, a in enumerate("xyz")}
+    rotations[("lower", "y")] = Channel.make(times, twist)
+    motion = Motion(sk, rotations, settings=EmphasisSettings(shape_rate=0.02))
+    angles = np.zeros((5, 2, 3))
+    angles[:, 0] = tilt
+    angles[:, 1, 1] = twist
+    inner = interior_angles(sk, forward_kinematics(sk, angles))[:, 1]
+    assert inner.tolist() == pytest.approx([180.0] * 5, abs=1e-9)
+    keys = emphasize(motion).shapes["lower"].keys
+    assert [k.check for k in keys] == [1] * 5
+    assert keys[2].size == pytest.approx(1 + (103.83433323 + 61.29658206) / 6 * 0.02)

@@ -146,8 +146,8 @@ def run() -> list[Row]:
     motion = synthetic_motion()
     frames = np.arange(float(N_FRAMES))
     difference = max_difference(motion, frames)
-    if difference > 1e-9:
-        raise RuntimeError(f"engine and baseline disagree by {difference:g} degrees")
+    if difference > 1e-9:  # a wrong result is a failure, not "not measured here"
+        raise ValueError(f"engine and baseline disagree by {difference:g} degrees")
     result = emphasize(motion)
     n_sites = len(result.sites)
     ours = median_seconds(lambda: engine_run(motion, frames), repeats=41, warmup=5)

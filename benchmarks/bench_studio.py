@@ -7,7 +7,7 @@ emphasis both run. Three objects are selected (9 curves and 3 size curves shown)
 - slider to repaint: from a rate slider's value change (mid-drag) until the event
   loop has repainted the curve editor, the size plot and the viewport (paint events
   counted) and GL has finished (``glFinish``): emphasis recomputed once, the shown
-  curves redrawn, one viewport frame, Qt's composition of the window included.
+  curves redrawn, one viewport frame. Measured at shape rate 0.01 and again at 0.
 - viewport frame at 1280x720: the viewport's paintGL alone (engine poses at the
   frame and both figures drawn into the widget's framebuffer), GL finished.
 - launch to first paint: a fresh ``python -m app.studio.main FILE --first-paint-exit``
@@ -74,8 +74,13 @@ def run() -> list[Row]:
     return [
         Row("slider change to curves + viewport repainted", slider_ms, "ms", f"< {SLIDER_BUDGET_MS:g} ms",
             slider_ms < SLIDER_BUDGET_MS,
-            f"median of {figures['samples']}; 9 curves + 3 size curves shown, viewport "
-            f"{figures['viewport_size']}; of it emphasis {figures['emphasis_ms']:.2f} ms"),
+            f"a_rate slider at shape rate 0.01, median of {figures['samples']}; 9 curves + 3 size curves "
+            f"shown, viewport {figures['viewport_size']}, window 1600x1000; of it the engine's "
+            f"emphasize {figures['emphasis_ms']:.2f} ms (its shape emphasis, "
+            f"{figures['emphasis_with_shapes_ms'] - figures['emphasis_ms']:.1f} ms, is reused while "
+            "only angle rates change)"),
+        Row("same, shape rate 0 (angle emphasis only)", figures["slider_angle_only_ms"], "ms",
+            f"< {SLIDER_BUDGET_MS:g} ms", figures["slider_angle_only_ms"] < SLIDER_BUDGET_MS),
         Row("viewport frame at 1280x720 (engine poses + both figures, GL finished)", viewport_ms, "ms",
             f"< {VIEWPORT_BUDGET_MS:g} ms", viewport_ms < VIEWPORT_BUDGET_MS,
             f"{figures['frame_size']} pixels; GL: {figures['gl_renderer']}"),
@@ -86,18 +91,24 @@ def run() -> list[Row]:
     ]
 
 
-def _launch_times(motion_file: str, repeats: int = 5) -> list[float]:
-    """Wall times of fresh studio processes until their first paint (one X server for all)."""
+def _launch_times(motion_file: str, repeats: int = 7) -> list[float]:
+    """Wall times of fresh studio processes from their start until they report the first
+    finished paint of the viewport (read as it is printed; the process then installs the
+    plug-in menus and exits, which is not timed). One X server serves all launches."""
     command = [sys.executable, "-m", "app.studio.main", motion_file, "--first-paint-exit"]
     env = _environment()
     times = []
     with _Display(env):
         for _ in range(repeats):
             start = time.perf_counter()
-            done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env, timeout=120)
+            child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     cwd=ROOT, env=env)
+            assert child.stdout is not None
+            line = child.stdout.readline()
             elapsed = time.perf_counter() - start
-            if done.returncode != 0 or "first-paint" not in done.stdout:
-                raise RuntimeError(f"studio launch failed: {done.stderr.strip().splitlines()[-1:]}")
+            _out, err = child.communicate(timeout=120)
+            if not line.startswith("first-paint"):
+                raise RuntimeError(f"studio launch failed: {err.strip().splitlines()[-1:]}")
             times.append(elapsed)
     return times
 
@@ -199,18 +210,31 @@ def measure() -> dict[str, object]:
                 return
         raise RuntimeError("the studio did not repaint within 5 s")
 
-    slider.setSliderDown(True)
-    samples = []
-    values = [300 + (i * 37) % 400 for i in range(60)]
-    for i, value in enumerate(values):
-        before_plots, before_gl = dict(counter.counts), viewport.paint_count
+    def slider_series() -> list[float]:
+        slider.setSliderDown(True)
+        samples = []
+        values = [300 + (i * 37) % 400 for i in range(60)]
+        for i, value in enumerate(values):
+            before_plots, before_gl = dict(counter.counts), viewport.paint_count
+            start = time.perf_counter()
+            slider.setValue(value)  # previews: emphasis once, curves, size plot, viewport update()
+            wait_for_repaint(before_plots, before_gl)
+            elapsed = time.perf_counter() - start
+            if i >= 5:  # warm-up
+                samples.append(elapsed)
+        slider.setSliderDown(False)
+        return samples
+
+    samples = slider_series()
+    shape_emphasis_times = []
+    for _ in range(20):
         start = time.perf_counter()
-        slider.setValue(value)  # previews: emphasis once, curves, size plot, viewport update()
-        wait_for_repaint(before_plots, before_gl)
-        elapsed = time.perf_counter() - start
-        if i >= 5:  # warm-up
-            samples.append(elapsed)
-    slider.setSliderDown(False)
+        _ = emphasize(window.document.motion).shapes
+        shape_emphasis_times.append(time.perf_counter() - start)
+    # The same without shape emphasis (shape rate 0): the engine then skips eq. 7.
+    document = window.document
+    document.apply(document.motion.with_settings(document.motion.settings.updated(shape_rate=0.0)), "bench")
+    angle_only = slider_series()
     slider_viewport_size = f"{viewport.width()}x{viewport.height()}"
     emphasis_times = []
     for _ in range(20):
@@ -248,6 +272,8 @@ def measure() -> dict[str, object]:
     window.document.undo_stack.setClean()
     figures = {
         "slider_ms": statistics.median(samples) * 1000.0,
+        "slider_angle_only_ms": statistics.median(angle_only) * 1000.0,
+        "emphasis_with_shapes_ms": statistics.median(shape_emphasis_times) * 1000.0,
         "samples": len(samples),
         "emphasis_ms": statistics.median(emphasis_times) * 1000.0,
         "viewport_ms": statistics.median(frame_samples) * 1000.0,

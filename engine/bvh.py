@@ -607,7 +607,7 @@ def motion_from_bvh(layout: BvhLayout, keys: str | KeySpec = "auto", name: str |
         target[key] = packed.channel(c)
     for series in (*rot_dense.values(), *trans_dense.values()):
         series.setflags(write=False)
-    capture = Capture(frames, rot_dense, trans_dense)
+    capture = Capture(frames, rot_dense, trans_dense, baseline=dict(rotations))
     source: dict[str, object] = {"format": "bvh", "bvh": layout}
     if name:
         source["name"] = name

@@ -587,6 +587,9 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     motion with a dense capture the emphasis is an offset layer:
     ``out(t) = capture(t) + E(t) - I(t)``, with I the interpolated keys and E the
     emphasised curve through them; the unemphasised output is the capture itself.
+    Once a channel's keys differ from those extracted from the capture (its
+    ``Capture.baseline``, interpolated as B), the outputs are ``capture + I - B``
+    and ``capture + E - B``: the edit shows on top of the capture.
     The original figure always has size 1; sizes are computed only when some
     object has a shape rate above 0.
     """
@@ -607,14 +610,25 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     emphasised = _per_frame(emphasised_rows, n)
     if motion.capture is not None:
         cap = motion.capture
-        for (o, a), series in cap.rotations.items():
-            i, j = sk.index(o), AXES.index(a)
+        for key, series in cap.rotations.items():
+            i, j = sk.index(key[0]), AXES.index(key[1])
             dense = np.interp(q, cap.frames, series)
-            # capture + (E - I): E - I first, so where no emphasis acts the output is the
-            # capture exactly (not capture rounded through E and back).
-            emphasised[:, i, j] -= original[:, i, j]
-            emphasised[:, i, j] += dense
-            original[:, i, j] = dense
+            base = cap.baseline.get(key)
+            current = motion.rotations.get(key)
+            if base is None or base is current or (current is not None and base == current):
+                # capture + (E - I): E - I first, so where no emphasis acts the output is
+                # the capture exactly (not capture rounded through E and back).
+                emphasised[:, i, j] -= original[:, i, j]
+                emphasised[:, i, j] += dense
+                original[:, i, j] = dense
+            else:
+                # Edited keys: the edit is a layer on the capture, capture + (I - B),
+                # and the emphasis rides on it, capture + (E - B).
+                at_base = base.evaluate(q, motion.interpolant)
+                emphasised[:, i, j] -= at_base
+                emphasised[:, i, j] += dense
+                original[:, i, j] -= at_base
+                original[:, i, j] += dense
     size_rows.fill(1.0)
     if any(motion.settings_for(name).shape_rate > 0.0 for name in sk.names):
         shapes = result.shapes

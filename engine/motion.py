@@ -28,12 +28,20 @@ class Capture:
     ``frames`` ``(F,)`` are the sampled frame numbers; ``rotations`` maps
     ``(object, axis)`` to ``(F,)`` degrees (unwrapped) and ``translations`` the same
     for position channels. When present, emphasis is applied as an offset layer:
-    ``out(t) = capture(t) + E(t) - I(t)`` (see :func:`engine.emphasis.sample`).
+    ``out(t) = capture(t) + E(t) - B(t)`` (see :func:`engine.emphasis.sample`).
+
+    ``baseline`` maps ``(object, axis)`` to the keys extracted from the capture (B
+    interpolates them). While a channel's keys are still those keys, B = I and
+    the layer is ``capture + E - I``; once the user edits them, the edit shows as
+    a difference on top of the capture (``capture + I - B`` unemphasised) instead
+    of being cancelled by it. A channel missing from ``baseline`` uses its current
+    keys as its baseline.
     """
 
     frames: FloatArray
     rotations: Mapping[ChannelKey, FloatArray]
     translations: Mapping[ChannelKey, FloatArray] = field(default_factory=dict)
+    baseline: Mapping[ChannelKey, Channel] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)

@@ -340,6 +340,33 @@ def test_sample_of_a_capture_is_an_offset_layer() -> None:
     np.testing.assert_allclose(s.translation[:, 0, 1], 0.1 * frames)  # the capture's translation
 
 
+def test_edited_keys_of_a_capture_show_as_a_layer_on_it() -> None:
+    # Editing an extracted key must move the figure: the layer subtracts the keys
+    # extracted at import (the capture's baseline), not the edited ones.
+    sk = Skeleton.build([SkeletonObject("root", None),
+                         SkeletonObject("arm", "root", (0, 1, 0), Segment(1.0))])
+    dense_frames = np.arange(0.0, 21.0)
+    wobble = 30.0 * np.sin(dense_frames / 3.0)
+    extracted = Channel.make([0, 10, 20], wobble[[0, 10, 20]])
+    capture = Capture(dense_frames, {("arm", "z"): wobble}, baseline={("arm", "z"): extracted})
+    motion = Motion(sk, {("arm", "z"): extracted}, settings=EmphasisSettings(0.5, 0.5), capture=capture)
+    frames = np.arange(0.0, 21.0)
+    before = sample(emphasize(motion), frames)
+    np.testing.assert_array_equal(before.original[:, 1, 2], wobble)  # unedited: the capture exactly
+    edited_keys = extracted.with_key(1, 10.0, float(wobble[10]) + 20.0)
+    edited = motion.with_channel("arm", "z", edited_keys)
+    after = sample(emphasize(edited), frames)
+    lift = edited_keys.evaluate(frames) - extracted.evaluate(frames)
+    assert lift[10] == pytest.approx(20.0)
+    np.testing.assert_allclose(after.original[:, 1, 2], wobble + lift, atol=1e-9)
+    emph = emphasize(edited).channel("arm", "z").emphasised
+    np.testing.assert_allclose(after.emphasised[:, 1, 2],
+                               wobble + emph.evaluate(frames) - extracted.evaluate(frames), atol=1e-9)
+    # undoing the edit (an equal key list, not the same object) gives the capture back exactly
+    undone = edited.with_channel("arm", "z", Channel.make(extracted.times, extracted.values))
+    np.testing.assert_array_equal(sample(emphasize(undone), frames).original[:, 1, 2], wobble)
+
+
 def test_a_twist_of_a_straight_chain_is_a_tie_even_with_rounding() -> None:
     # A straight arm, tilted so that the arithmetic rounds, twisting about its bone
     # (the lower arm's y axis): the interior angle is 180 degrees throughout. The

@@ -42,8 +42,12 @@ def test_shows_dashed_original_under_solid_emphasis_in_axis_colours(editor_windo
     items = editor_window.curve_editor.items[WAIST]
     original_pen = items.original_curve.opts["pen"]
     emphasised_pen = items.emphasised_curve.opts["pen"]
-    assert original_pen.style() == Qt.PenStyle.DashLine
+    # Dashed: the unemphasised polyline is broken into runs; the emphasised one is whole.
+    dashes = np.asarray(items.original_curve.opts["connect"])
+    assert 0.4 < dashes.mean() < 0.6 and np.any(np.diff(dashes.astype(int)) != 0)
+    assert isinstance(items.emphasised_curve.opts["connect"], str)
     assert emphasised_pen.style() == Qt.PenStyle.SolidLine
+    assert emphasised_pen.widthF() > original_pen.widthF()
     assert original_pen.color().getRgb()[:3] == AXIS_COLOURS["x"]
     assert items.emphasised_curve.zValue() > items.original_curve.zValue()
     # The emphasised curve dips below the turn key (-10) to the turn's -12.5.
@@ -54,12 +58,11 @@ def test_sites_have_their_own_symbols_labels_and_equation_tooltips(editor_window
     items = editor_window.curve_editor.items[WAIST]
     spots = items.sites.points()
     assert [p.symbol() for p in spots] == [SITE_SYMBOLS[k] for k in ("anticipation", "turn", "reaction")]
-    tips = [p.data() for p in spots]
+    tip = items.sites.opts["tip"]  # what pyqtgraph calls on hover
+    tips = [tip(x=p.pos().x(), y=p.pos().y(), data=p.data()) for p in spots]
     assert "T_p = t_i + (t_{i+1} - t_i)/2 * t_rate = 0 + 16/2 * 0.5 = 4" in tips[0]
     assert "Theta_t" in tips[1] and "= -12.5" in tips[1]
     assert [label.toPlainText() for label in items.labels] == ["anticipation", "turn", "reaction"]
-    # The tooltip function pyqtgraph calls on hover returns that text.
-    assert items.sites.opts["tip"](x=4.0, y=2.5, data=tips[0]) == tips[0]
 
 
 def test_dragging_a_key_moves_the_engine_key_and_the_overlay_live(editor_window) -> None:  # type: ignore[no-untyped-def]

@@ -90,7 +90,7 @@ def test_selected_objects_get_their_own_rates_shown_in_the_tree(window) -> None:
     assert window.tree.items["chest"].text(2) == ""
     turn = next(s for s in window.document.result().sites
                 if s.object == "upper_arm_r" and s.axis == "x" and s.kind == "turn")
-    assert "* 1 =" in window.curve_editor.items[("upper_arm_r", "x")].sites.points()[1].data()
+    assert "* 1 =" in window.curve_editor.site_tooltip(("upper_arm_r", "x"), 1)
     assert turn.kind == "turn"
     panel.clear_overrides()
     assert "upper_arm_r" not in window.document.motion.overrides

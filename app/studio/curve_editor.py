@@ -40,7 +40,6 @@ from engine.emphasis import EmphasisResult, Site
 from engine.explain import PRINCIPLE_NAMES, number, site_explanation
 from engine.motion import ChannelKey, Motion
 from engine.settings import EmphasisSettings
-from engine.skeleton import AXES
 
 #: Fixed axis colours (red, green, blue family, distinct for colour-blind viewers too).
 AXIS_COLOURS: dict[str, tuple[int, int, int]] = {
@@ -385,11 +384,6 @@ class CurveEditor(QWidget):
         self._labels_dirty = True
         self.refresh()
 
-    def _schedule_label_layout(self) -> None:
-        if not self._layout_pending:
-            self._layout_pending = True
-            QTimer.singleShot(0, self.layout_labels)
-
     def layout_labels(self) -> None:
         """Place the principle labels of the sites in view (at most :data:`MAX_LABELS`),
         skipping any that would overlap a curve name or an earlier label on screen.
@@ -719,4 +713,4 @@ class CurveEditor(QWidget):
         return False
 
 
-__all__ = ["AXES", "AXIS_COLOURS", "CurveEditor", "KeyHandles", "SITE_SYMBOLS", "sample_grid"]
+__all__ = ["AXIS_COLOURS", "CurveEditor", "KeyHandles", "SITE_SYMBOLS", "dash_mask", "sample_grid"]

@@ -154,6 +154,8 @@ def run_render(args: argparse.Namespace) -> int:
     if not -89.0 <= args.pitch <= 89.0:
         raise CliError(f"--pitch {args.pitch:g}: expected -89 to 89 degrees")
     motion = load_input(args.file, args)
+    if frames is not None:
+        _check_frames_in_range(args.frames, frames, motion)
     result = emphasize(motion)
     chosen = (frames if frames is not None else filmstrip_frames(motion)) if is_still else None
     camera = None
@@ -170,6 +172,15 @@ def run_render(args: argparse.Namespace) -> int:
     finally:
         progress.finish()
     return 0
+
+
+def _check_frames_in_range(text: str, frames: list[float], motion: Motion) -> None:
+    """Refuse filmstrip rows outside the motion's keys (they would only repeat an end pose)."""
+    lo, hi = motion.frame_range()
+    outside = [f for f in frames if not lo <= f <= hi]
+    if outside:
+        raise CliError(f"--frames {text}: frame {outside[0]:g} is outside the motion, "
+                       f"which runs from frame {lo:g} to {hi:g}")
 
 
 def run_plot(args: argparse.Namespace) -> int:

@@ -58,6 +58,7 @@ def test_gif_delays_are_tens_of_milliseconds_that_add_up() -> None:
     assert all(d % 10 == 0 for d in delays)
     assert sum(delays) == 1000
     assert set(delays) == {40, 50}
+    assert delays[:9] == [40, 40, 40, 50, 40, 40, 40, 40, 50]  # docs/rendering.md
     assert gif_delays(3, 25.0) == [40, 40, 40]
     assert min(gif_delays(10, 200.0)) >= 10
 

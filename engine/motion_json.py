@@ -24,6 +24,9 @@ from engine.skeleton import AXES, ROTATION_ORDERS, Segment, Skeleton, SkeletonOb
 
 FORMAT_NAME = "emphasis-motion"
 FORMAT_VERSION = 1
+#: Numbers beyond this magnitude are rejected (as in BVH files): no motion has them, and
+#: they would overflow the emphasis arithmetic (equations 2, 4, 6 and 7) to infinity.
+MAX_MAGNITUDE = 1e9
 
 _TOP_FIELDS = {"format", "version", "fps", "interpolant", "settings", "objects", "name", "description"}
 _OBJECT_FIELDS = {
@@ -92,9 +95,13 @@ def _obj(value: Any, place: str, allowed: set[str], required: set[str]) -> dict[
 def _number(value: Any, place: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise _InvalidError(place, f"expected a number, found {_type_name(value)}")
-    if not math.isfinite(value):
+    if isinstance(value, float) and not math.isfinite(value):
         shown = "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
         raise _InvalidError(place, f"expected a finite number, found {shown}")
+    if abs(value) > MAX_MAGNITUDE:
+        # A JSON integer may be too large for a double: never convert it to show it.
+        shown = f"{value:g}" if isinstance(value, float) else f"a {len(str(abs(value)))}-digit integer"
+        raise _InvalidError(place, f"{shown} is too large (the limit is {MAX_MAGNITUDE:g} in magnitude)")
     return float(value)
 
 

@@ -28,6 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.curves import Channel, FloatArray, PackedCurves
+from engine.errors import EmphasisError
 from engine.motion import ChannelKey, Motion
 from engine.settings import EmphasisSettings
 from engine.skeleton import AXES, forward_kinematics, interior_angles
@@ -499,6 +500,8 @@ def shape_emphasis(
     stretch (Check +1) or squash (Check -1) leaves size 1. Sizes are floored at
     :data:`MIN_SIZE`. Objects with no interior angle (no parent, zero-length
     segment) and no override, or with fewer than two key times, get no entry.
+    Raises :class:`~engine.errors.EmphasisError`, naming the object and key, when a
+    size overflows (a huge ``shape_rate`` times the speed).
     """
     sk = motion.skeleton
     per_object: dict[str, list[int]] = {}
@@ -535,7 +538,14 @@ def shape_emphasis(
         else:
             check = np.full(delta.shape[0], override)
         enabled = np.where(check > 0, settings.stretch, settings.squash)
-        size = 1.0 + speed * check * settings.shape_rate * enabled
+        with np.errstate(over="ignore", invalid="ignore"):
+            size = 1.0 + speed * check * settings.shape_rate * enabled
+        if not np.isfinite(size).all():
+            bad = int(np.flatnonzero(~np.isfinite(size))[0]) + 1
+            raise EmphasisError(
+                f"{obj}: the size at key {bad} (frame {ts[bad]:g}) overflows: shape_rate "
+                f"{settings.shape_rate:g} times a speed of {speed[bad - 1]:g} degrees per frame"
+            )
         size = np.maximum(size, MIN_SIZE)
         sizes = np.concatenate([[1.0], size])
         sizes[-1] = 1.0
@@ -545,6 +555,48 @@ def shape_emphasis(
         axes_used.setflags(write=False)
         result[obj] = ObjectShape(obj, Channel.make(ts, sizes), checks, axes_used)
     return result
+
+
+def keys_near(curves: PackedCurves, frame: float) -> PackedCurves:
+    """The keys of every channel that its value at ``frame`` depends on.
+
+    Parameters
+    ----------
+    curves
+        Packed channels (not modified).
+    frame
+        One finite time (the caller's obligation).
+
+    Returns
+    -------
+    PackedCurves
+        Per channel at most four consecutive keys: the two around ``frame`` and one
+        more on each side where the channel has them (PCHIP's derivative at a key
+        reads its two neighbours; the end rule reads three keys). Evaluating it at
+        ``frame``, with either interpolant, gives exactly (bit for bit) what
+        evaluating ``curves`` there gives, for a fraction of the work on long curves:
+        what a viewport drawing one frame needs.
+    """
+    off = curves.offsets
+    count = curves.count
+    if count == 0:
+        return curves
+    first = off[:-1]
+    n_keys = np.diff(off)
+    at_or_before = np.add.reduceat((curves.times <= frame).astype(np.intp), first)
+    segment = np.clip(at_or_before - 1, 0, n_keys - 1)  # the key starting frame's piece
+    lo = np.maximum(segment - 1, 0)
+    hi = np.minimum(segment + 2, n_keys - 1)
+    lengths = hi - lo + 1
+    new_off = np.zeros(count + 1, dtype=np.intp)
+    np.cumsum(lengths, out=new_off[1:])
+    pick = np.repeat(first + lo - new_off[:-1], lengths) + np.arange(new_off[-1], dtype=np.intp)
+    return PackedCurves(curves.times[pick], curves.values[pick], new_off)
+
+
+def _keys_for(curves: PackedCurves, q: FloatArray) -> PackedCurves:
+    """``curves``, cut to :func:`keys_near` for a single query (same values, less work)."""
+    return keys_near(curves, float(q[0])) if q.size == 1 else curves
 
 
 @dataclass(frozen=True, eq=False)
@@ -604,8 +656,8 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     block = np.empty(((3 + 3 + 3 + 1) * n, f))
     original_rows, emphasised_rows = block[: 3 * n], block[3 * n: 6 * n]
     translation_rows, size_rows = block[6 * n: 9 * n], block[9 * n:]
-    _channel_rows(motion, result.keys, result.original, q, original_rows)
-    _channel_rows(motion, result.keys, result.emphasised, q, emphasised_rows)
+    _channel_rows(motion, result.keys, _keys_for(result.original, q), q, original_rows)
+    _channel_rows(motion, result.keys, _keys_for(result.emphasised, q), q, emphasised_rows)
     original = _per_frame(original_rows, n)
     emphasised = _per_frame(emphasised_rows, n)
     if motion.capture is not None:
@@ -635,7 +687,7 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
         if shapes:
             names = list(shapes)
             packed = PackedCurves.from_channels([shapes[name].curve for name in names])
-            sizes = packed.evaluate(q, motion.interpolant)
+            sizes = _keys_for(packed, q).evaluate(q, motion.interpolant)
             size_rows[[sk.index(name) for name in names]] = np.maximum(sizes, MIN_SIZE)
     translation = _translations_at(motion, q, translation_rows)
     if translation is None:

@@ -18,6 +18,7 @@ from engine.emphasis import (
     emphasize_channel,
     sample,
 )
+from engine.errors import EmphasisError
 from engine.motion import Capture, Motion
 from engine.settings import EmphasisSettings
 from engine.skeleton import Segment, Skeleton, SkeletonObject, forward_kinematics, interior_angles
@@ -223,6 +224,15 @@ def test_sizes_are_floored_at_min_size() -> None:
     assert shape.keys[1].size == MIN_SIZE
     s = sample(emphasize(shape_motion(shape_rate=1.0)), np.linspace(0, 20, 201))
     assert s.size.min() >= MIN_SIZE
+
+
+def test_a_size_that_overflows_is_an_error_naming_the_object_and_key() -> None:
+    motion = load_demo("punch")
+    huge = emphasize(motion.with_settings(motion.settings.updated(shape_rate=1e300))).shapes
+    assert huge["chest"].curve.values[1] == pytest.approx(3.125e300)  # 25 degrees in 8 frames
+    result = emphasize(motion.with_settings(motion.settings.updated(shape_rate=1e308)))
+    with pytest.raises(EmphasisError, match=r"^chest: the size at key 1 \(frame 8\) overflows"):
+        _ = result.shapes
 
 
 def test_shape_axis_is_the_one_that_moves_most_per_interval() -> None:

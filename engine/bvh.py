@@ -617,6 +617,20 @@ def motion_from_bvh(layout: BvhLayout, keys: str | KeySpec = "auto", name: str |
 def load_bvh(path: str | os.PathLike[str], keys: str | KeySpec = "auto") -> Motion:
     """Read a BVH file as a :class:`Motion` (see :func:`motion_from_bvh`).
 
+    Parameters
+    ----------
+    path
+        The ``.bvh`` file.
+    keys
+        Key extraction mode: ``"auto"``, ``"all"``, ``"every:N"`` or a parsed
+        :class:`~engine.key_extraction.KeySpec`.
+
+    Returns
+    -------
+    Motion
+        The extracted keys, with the dense data as its ``capture`` and the source
+        layout in ``source["bvh"]``.
+
     Raises
     ------
     MotionFileError
@@ -783,6 +797,20 @@ def baked_bvh_text(result: EmphasisResult, frames: npt.ArrayLike, emphasised: bo
     layer ``capture + E - I``), ``False`` the unemphasised one. Shape emphasis
     (sizes) cannot be expressed in BVH and is left out. The hierarchy, channel
     layout and frame time are the source file's when the motion came from one.
+
+    Parameters
+    ----------
+    result
+        From :func:`engine.emphasis.emphasize` (not modified).
+    frames
+        Evenly spaced frame times to sample (``EmphasisError`` otherwise).
+    emphasised
+        Write the emphasised (True) or the unemphasised (False) motion.
+
+    Returns
+    -------
+    str
+        The whole BVH file.
     """
     motion = result.motion
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
@@ -813,6 +841,17 @@ def save_bvh(motion: Motion, path: str | os.PathLike[str], emphasised: bool = Fa
     ``emphasised=False`` writes the motion itself, so a BVH file read and saved
     unchanged keeps its values (within 1e-6); ``True`` writes the emphasised one.
     ``result`` may pass an already computed :func:`engine.emphasis.emphasize` result.
+
+    Parameters
+    ----------
+    motion
+        The motion to write (not modified).
+    path
+        The ``.bvh`` file (written through :func:`engine.motion_json.write_atomic`).
+    emphasised
+        Write the emphasised motion instead of the motion itself.
+    result
+        ``emphasize(motion)`` if already computed; the caller keeps it in step with ``motion``.
     """
     res = result if result is not None else emphasize(motion)
     frames = motion.capture.frames if motion.capture is not None else motion.whole_frames()

@@ -327,7 +327,22 @@ def emphasize_packed(
 def emphasize_channel(
     channel: Channel, settings: EmphasisSettings, obj: str = "", axis: str = "x"
 ) -> ChannelEmphasis:
-    """Angle emphasis of one channel (equations 1-6); see :func:`emphasize_packed`."""
+    """Angle emphasis of one channel (equations 1-6); see :func:`emphasize_packed`.
+
+    Parameters
+    ----------
+    channel
+        The unemphasised keys (not modified).
+    settings
+        The rates and switches to apply (validated by :class:`EmphasisSettings`).
+    obj, axis
+        Names recorded in the result and its sites.
+
+    Returns
+    -------
+    ChannelEmphasis
+        The original and emphasised keys and the sites, ordered by time.
+    """
     packed = PackedCurves.from_channels([channel])
     emph, sites = emphasize_packed(
         packed,
@@ -402,8 +417,16 @@ class EmphasisResult:
 def emphasize(motion: Motion) -> EmphasisResult:
     """Run angle emphasis on every rotation channel of ``motion`` with its settings.
 
-    The motion is not modified. Shape emphasis is computed on first access of
-    :attr:`EmphasisResult.shapes`.
+    Parameters
+    ----------
+    motion
+        The motion; its global settings and per-object overrides apply (not modified).
+
+    Returns
+    -------
+    EmphasisResult
+        Original and emphasised curves and the sites. Shape emphasis is computed on
+        first access of :attr:`EmphasisResult.shapes`.
     """
     keys = motion.channel_keys()
     original = PackedCurves.from_channels([motion.rotations[k] for k in keys])
@@ -487,6 +510,21 @@ def shape_emphasis(
 ) -> dict[str, ObjectShape]:
     """Size keys by equation 7 for every object that has shape emphasis.
 
+    Parameters
+    ----------
+    motion
+        The motion (skeleton, settings, translations; not modified).
+    original, keys
+        The unemphasised rotation keys packed in the order of ``keys`` (as in
+        :class:`EmphasisResult`); the caller keeps them consistent.
+
+    Returns
+    -------
+    dict of str to ObjectShape
+        Per object with shape emphasis, its size keys and curve.
+
+    Notes
+    -----
     For key i of an object (its key times: the union of its rotation channels'
     key times), with theta the axis whose |theta_i - theta_{i-1}| is largest on
     the unemphasised curves::
@@ -500,8 +538,12 @@ def shape_emphasis(
     stretch (Check +1) or squash (Check -1) leaves size 1. Sizes are floored at
     :data:`MIN_SIZE`. Objects with no interior angle (no parent, zero-length
     segment) and no override, or with fewer than two key times, get no entry.
-    Raises :class:`~engine.errors.EmphasisError`, naming the object and key, when a
-    size overflows (a huge ``shape_rate`` times the speed).
+
+    Raises
+    ------
+    EmphasisError
+        Naming the object and key, when a size overflows (a huge ``shape_rate``
+        times the speed).
     """
     sk = motion.skeleton
     per_object: dict[str, list[int]] = {}

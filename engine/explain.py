@@ -172,6 +172,20 @@ def size_samples(result: EmphasisResult, obj: str, frames: npt.ArrayLike) -> Flo
     Interpolates the object's size keys (equation 7) like :func:`engine.emphasis.sample`
     does, floored at :data:`engine.emphasis.MIN_SIZE`; 1 everywhere for an object with
     no shape emphasis. Cheaper than ``sample`` when only one object's size is needed.
+
+    Parameters
+    ----------
+    result
+        From :func:`engine.emphasis.emphasize` (not modified).
+    obj
+        An object of the skeleton.
+    frames
+        Frame times, any order.
+
+    Returns
+    -------
+    ndarray
+        ``(F,)`` sizes, a fresh array.
     """
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
     motion = result.motion

@@ -284,7 +284,18 @@ def glb_bytes(doc: dict[str, Any], binary: bytes) -> bytes:
 
 
 def write_glb(result: EmphasisResult, frames: npt.ArrayLike, path: str | os.PathLike[str]) -> None:
-    """Write ``result`` sampled at ``frames`` as a ``.glb`` file, atomically."""
+    """Write ``result`` sampled at ``frames`` as a ``.glb`` file, atomically.
+
+    Parameters
+    ----------
+    result
+        From :func:`engine.emphasis.emphasize` (not modified).
+    frames
+        Strictly increasing frame times; they become the animations' times in seconds
+        (``frame / fps``).
+    path
+        The ``.glb`` file (written through :func:`engine.motion_json.write_atomic`).
+    """
     payload = glb_bytes(*gltf_document(result, frames))
 
     def write(tmp: Path) -> None:

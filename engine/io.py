@@ -17,8 +17,18 @@ READABLE = (".json", ".bvh")
 def load_motion(path: str | os.PathLike[str], keys: str = "auto") -> Motion:
     """Load a motion from ``path``, dispatching on its extension.
 
-    ``keys`` is the key extraction mode for dense files (BVH): ``"auto"``, ``"all"``
-    or ``"every:N"`` (see :mod:`engine.key_extraction`); JSON files ignore it.
+    Parameters
+    ----------
+    path
+        A ``.json`` (``docs/file-format.md``) or ``.bvh`` file.
+    keys
+        The key extraction mode for dense files (BVH): ``"auto"``, ``"all"`` or
+        ``"every:N"`` (see :mod:`engine.key_extraction`); JSON files ignore it.
+
+    Returns
+    -------
+    Motion
+        The validated motion.
 
     Raises
     ------

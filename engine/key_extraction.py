@@ -258,7 +258,24 @@ def _refine(t: FloatArray, v: FloatArray, key_values: FloatArray, mask: BoolArra
 
 def max_error(frames: npt.ArrayLike, values: npt.ArrayLike, keys: PackedCurves,
               interpolant: Interpolant = "pchip") -> FloatArray:
-    """``(C,)`` largest distance between each channel's interpolated keys and its dense values."""
+    """The largest distance between each channel's interpolated keys and its dense values.
+
+    Parameters
+    ----------
+    frames
+        ``(F,)`` frame times of the dense values.
+    values
+        ``(C, F)`` dense values, one row per channel of ``keys`` (not modified).
+    keys
+        The keys of the ``C`` channels.
+    interpolant
+        How the keys are interpolated (as in :mod:`engine.curves`).
+
+    Returns
+    -------
+    ndarray
+        ``(C,)`` maximum absolute error per channel.
+    """
     t = np.asarray(frames, dtype=np.float64).reshape(-1)
     v = np.asarray(values, dtype=np.float64).reshape(-1, t.size)
     return np.asarray(np.abs(keys.evaluate(t, interpolant) - v).max(axis=1, initial=0.0))

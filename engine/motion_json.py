@@ -160,6 +160,18 @@ def _channels(value: Any, place: str, name: str) -> dict[ChannelKey, Channel]:
 def motion_from_document(doc: Any, source: str = "<document>") -> Motion:
     """Build a :class:`Motion` from a parsed JSON document, validating everything.
 
+    Parameters
+    ----------
+    doc
+        The parsed document (any JSON value; not modified).
+    source
+        The file name errors start with.
+
+    Returns
+    -------
+    Motion
+        Built only once the whole document is valid.
+
     Raises
     ------
     MotionFileError
@@ -305,7 +317,17 @@ def motion_to_document(
 ) -> dict[str, Any]:
     """The JSON document for ``motion`` (the inverse of :func:`motion_from_document`).
 
-    ``name`` and ``description`` default to those the motion was loaded with.
+    Parameters
+    ----------
+    motion
+        The motion to describe (not modified).
+    name, description
+        Written into the document; default to those the motion was loaded with.
+
+    Returns
+    -------
+    dict
+        A fresh JSON-ready document (``docs/file-format.md``).
     """
     doc: dict[str, Any] = {"format": FORMAT_NAME, "version": FORMAT_VERSION}
     name = name or _meta(motion, "name")
@@ -345,6 +367,16 @@ def motion_to_document(
 def write_atomic(path: str | os.PathLike[str], writer: Callable[[Path], None]) -> None:
     """Write ``path`` through ``writer(tmp_path)`` then rename: never a half-written file.
 
+    Parameters
+    ----------
+    path
+        The target; its folder must exist and be writable (``OSError`` otherwise).
+    writer
+        Writes the whole content to the temporary path it is given (an existing,
+        empty file in the target's folder).
+
+    Notes
+    -----
     The temporary file lives in the target's folder (so the rename is atomic on
     one file system) and is removed if ``writer`` raises, KeyboardInterrupt included.
     """
@@ -377,7 +409,17 @@ def save_motion_json(
     name: str | None = None,
     description: str | None = None,
 ) -> None:
-    """Write ``motion`` to ``path`` atomically (temporary file, then rename)."""
+    """Write ``motion`` to ``path`` atomically (temporary file, then rename).
+
+    Parameters
+    ----------
+    motion
+        The motion to save (not modified).
+    path
+        The ``.json`` file to write (see :func:`write_atomic`).
+    name, description
+        As for :func:`motion_to_document`.
+    """
     text = json.dumps(motion_to_document(motion, name, description), indent=1) + "\n"
 
     def write(tmp: Path) -> None:

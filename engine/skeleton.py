@@ -160,7 +160,20 @@ class Skeleton:
 
 
 def axis_rotation(axis: str, degrees: npt.ArrayLike) -> FloatArray:
-    """Rotation matrices ``(..., 3, 3)`` about ``axis`` ("x", "y" or "z") by ``degrees``."""
+    """Rotation matrices about one axis.
+
+    Parameters
+    ----------
+    axis
+        ``"x"``, ``"y"`` or ``"z"``.
+    degrees
+        Angles of any shape (not modified).
+
+    Returns
+    -------
+    ndarray
+        ``(..., 3, 3)`` right-handed rotation matrices, one per angle.
+    """
     a = np.radians(np.asarray(degrees, dtype=np.float64))
     c, s = np.cos(a), np.sin(a)
     out = np.zeros((*a.shape, 3, 3))
@@ -238,7 +251,20 @@ def _local_rotations_by_object(skeleton: Skeleton, angles: FloatArray) -> FloatA
 
 
 def local_rotations(skeleton: Skeleton, angles: FloatArray) -> FloatArray:
-    """Local rotation matrices ``(F, N, 3, 3)`` from ``angles`` ``(F, N, 3)`` in degrees (x, y, z)."""
+    """Every object's local rotation matrix at every frame, in its rotation order.
+
+    Parameters
+    ----------
+    skeleton
+        Gives each object's rotation order.
+    angles
+        ``(F, N, 3)`` degrees about x, y, z, objects in skeleton order (not modified).
+
+    Returns
+    -------
+    ndarray
+        ``(F, N, 3, 3)`` rotation matrices.
+    """
     return np.ascontiguousarray(_local_rotations_by_object(skeleton, np.asarray(angles, float))
                                 .transpose(1, 0, 2, 3))
 
@@ -327,6 +353,18 @@ def interior_angles(skeleton: Skeleton, pose: Pose) -> FloatArray:
     joint, the parent's segment reversed stands for the way back. A straight chain
     is 180 degrees (fully open). Objects with no parent, or with a zero-length
     segment, get NaN: they have no interior angle.
+
+    Parameters
+    ----------
+    skeleton
+        The skeleton ``pose`` was computed for.
+    pose
+        From :func:`forward_kinematics` (not modified).
+
+    Returns
+    -------
+    ndarray
+        ``(F, N)`` degrees in [0, 180], NaN where undefined.
     """
     f, n = pose.joint.shape[:2]
     out = np.full((f, n), np.nan)

@@ -26,31 +26,34 @@ _BLIT = ctypes.CFUNCTYPE(None, *([ctypes.c_int] * 8), ctypes.c_uint, ctypes.c_ui
 Blitter = Callable[[int, int, int, int, int, int, bool], None]
 
 
+#: (library, "is a context current?" function, name -> address function), tried in order.
+_LOADERS = (("EGL", "eglGetCurrentContext", "eglGetProcAddress"),
+            ("GL", "glXGetCurrentContext", "glXGetProcAddressARB"))
+
+
 def _proc_loader() -> Callable[[bytes], int] | None:
     """A function name -> address lookup for the context current on this thread."""
-    egl_name = ctypes.util.find_library("EGL")
-    if egl_name:
+    for library, current_name, lookup_name in _LOADERS:
+        path = ctypes.util.find_library(library)
+        if not path:
+            continue
         try:
-            egl = ctypes.CDLL(egl_name)
-            egl.eglGetCurrentContext.restype = ctypes.c_void_p
-            egl.eglGetProcAddress.restype = ctypes.c_void_p
-            egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
-            if egl.eglGetCurrentContext():
-                return lambda name: int(egl.eglGetProcAddress(name) or 0)
+            lib = ctypes.CDLL(path)
+            current = getattr(lib, current_name)
+            lookup = getattr(lib, lookup_name)
         except (OSError, AttributeError):
-            pass
-    gl_name = ctypes.util.find_library("GL")
-    if gl_name:
-        try:
-            gl = ctypes.CDLL(gl_name)
-            gl.glXGetCurrentContext.restype = ctypes.c_void_p
-            gl.glXGetProcAddressARB.restype = ctypes.c_void_p
-            gl.glXGetProcAddressARB.argtypes = [ctypes.c_char_p]
-            if gl.glXGetCurrentContext():
-                return lambda name: int(gl.glXGetProcAddressARB(name) or 0)
-        except (OSError, AttributeError):
-            pass
+            continue
+        current.restype = ctypes.c_void_p
+        lookup.restype = ctypes.c_void_p
+        lookup.argtypes = [ctypes.c_char_p]
+        if current():
+            return _addresses(lookup)
     return None
+
+
+def _addresses(lookup: Callable[[bytes], int | None]) -> Callable[[bytes], int]:
+    """``lookup`` with a missing entry point as address 0."""
+    return lambda name: int(lookup(name) or 0)
 
 
 def raw_blitter() -> Blitter | None:

@@ -367,6 +367,37 @@ def _site_records(sites: _PackedSites, keys: Sequence[ChannelKey]) -> list[Site]
     ]
 
 
+@dataclass(frozen=True, eq=False)
+class SiteArrays:
+    """One channel's control points as read-only arrays, in time order (no records).
+
+    ``kind`` holds indices into :data:`SITE_KINDS`; ``key``, ``time`` and ``angle``
+    are as in :class:`Site`. A view drawing hundreds of sites per channel reads
+    these; :meth:`record` makes the :class:`Site` of one when it is needed (a tooltip).
+    """
+
+    object: str
+    axis: str
+    kind: npt.NDArray[np.int8]
+    key: IntArray
+    time: FloatArray
+    angle: FloatArray
+
+    def __len__(self) -> int:
+        return int(self.time.size)
+
+    def record(self, index: int) -> Site:
+        """Site ``index`` as a :class:`Site`."""
+        return Site(self.object, self.axis, SITE_KINDS[int(self.kind[index])], int(self.key[index]),
+                    float(self.time[index]), float(self.angle[index]))
+
+    def same_as(self, other: SiteArrays | None) -> bool:
+        """Whether ``other`` holds the same channel and the same sites (exactly equal arrays)."""
+        return other is not None and (self.object, self.axis) == (other.object, other.axis) and all(
+            np.array_equal(a, b) for a, b in ((self.kind, other.kind), (self.key, other.key),
+                                              (self.time, other.time), (self.angle, other.angle)))
+
+
 class EmphasisResult:
     """Everything the filter computed for one motion.
 
@@ -408,6 +439,38 @@ class EmphasisResult:
             tuple(_site_records(sub, [(obj, axis)])),
         )
 
+    def site_arrays(self, obj: str, axis: str) -> SiteArrays:
+        """The control points of channel ``(obj, axis)`` as arrays (see :class:`SiteArrays`);
+        ``KeyError`` if it has no keys. Cheap: a slice of the packed sites, no records."""
+        c = self._index[(obj, axis)]
+        s = self._sites
+        lo, hi = (int(i) for i in np.searchsorted(s.channel, [c, c + 1]))  # ordered by channel
+        views = [a[lo:hi] for a in (s.kind, s.key, s.time, s.angle)]
+        for view in views:
+            view.flags.writeable = False  # views of this result's arrays: look, don't touch
+        kind, key, time, angle = views
+        return SiteArrays(obj, axis, kind, key, time, angle)
+
+    def site_kinds_by_object(self) -> dict[str, frozenset[SiteKind]]:
+        """For every object that has control points, the kinds it has (vectorised over all
+        sites; builds no :class:`Site` records)."""
+        objects = list(dict.fromkeys(obj for obj, _axis in self.keys))
+        position = {obj: i for i, obj in enumerate(objects)}
+        object_of_channel = np.array([position[obj] for obj, _axis in self.keys], dtype=np.intp)
+        s = self._sites
+        pairs = np.unique(object_of_channel[s.channel] * len(SITE_KINDS) + s.kind)
+        found: dict[str, set[SiteKind]] = {}
+        for pair in pairs.tolist():
+            found.setdefault(objects[pair // len(SITE_KINDS)], set()).add(SITE_KINDS[pair % len(SITE_KINDS)])
+        return {obj: frozenset(kinds) for obj, kinds in found.items()}
+
+    def _shapes_computed(self) -> bool:
+        return "shapes" in self.__dict__  # the cached_property below has run
+
+    def _adopt_shapes(self, other: EmphasisResult) -> None:
+        """Take ``other``'s computed shape emphasis as this result's (see :func:`emphasize_after`)."""
+        self.__dict__["shapes"] = other.__dict__["shapes"]
+
     @cached_property
     def shapes(self) -> dict[str, ObjectShape]:
         """Shape emphasis per object that has it (equation 7); see :func:`shape_emphasis`."""
@@ -441,6 +504,44 @@ def emphasize(motion: Motion) -> EmphasisResult:
         np.array([s.reaction for s in chosen], dtype=bool),
     )
     return EmphasisResult(motion, keys, original, emph, sites)
+
+
+def same_shape_inputs(a: Motion, b: Motion) -> bool:
+    """Whether shape emphasis (equation 7) of motions ``a`` and ``b`` must come out the same.
+
+    True when they share the skeleton, the channel objects (rotations and
+    translations), the capture and the interpolant, and every object has the same
+    shape rate and stretch / squash switches: equation 7 reads nothing else (not the
+    angle rates, not the angle effect switches). Motions are immutable, so identity of
+    the parts suffices; a False may be conservative.
+    """
+    if (a.skeleton is not b.skeleton or a.interpolant != b.interpolant or a.capture is not b.capture
+            or a.rotations.keys() != b.rotations.keys() or a.translations.keys() != b.translations.keys()):
+        return False
+    if any(a.rotations[k] is not b.rotations[k] for k in a.rotations):
+        return False
+    if any(a.translations[k] is not b.translations[k] for k in a.translations):
+        return False
+    for name in a.skeleton.names:
+        sa, sb = a.settings_for(name), b.settings_for(name)
+        if (sa.shape_rate, sa.stretch, sa.squash) != (sb.shape_rate, sb.stretch, sb.squash):
+            return False
+    return True
+
+
+def emphasize_after(motion: Motion, previous: EmphasisResult | None) -> EmphasisResult:
+    """:func:`emphasize` ``motion``, reusing ``previous``'s shape emphasis where it applies.
+
+    For an editor that re-runs the filter on every change: when ``previous`` (the
+    result of the motion before the change; may be None) has computed its
+    :attr:`EmphasisResult.shapes` and :func:`same_shape_inputs` holds, the new result
+    shares those shapes instead of computing equation 7 again (an angle-rate slider
+    changes nothing it reads). The result equals ``emphasize(motion)`` in every value.
+    """
+    result = emphasize(motion)
+    if previous is not None and previous._shapes_computed() and same_shape_inputs(previous.motion, motion):
+        result._adopt_shapes(previous)
+    return result
 
 
 def _flat_columns(motion: Motion, keys: Sequence[ChannelKey]) -> IntArray:
@@ -496,7 +597,7 @@ def _translations_at(
     if not motion.translations and (cap is None or not cap.translations):
         return None
     sk = motion.skeleton
-    keys = sorted(motion.translations, key=lambda k: (sk.index(k[0]), AXES.index(k[1])))
+    keys = motion.translation_keys()
     packed = PackedCurves.from_channels([motion.translations[k] for k in keys])
     rows = _channel_rows(motion, keys, packed, frames, out)
     if cap is not None and cap.translations:

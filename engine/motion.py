@@ -96,8 +96,15 @@ class Motion:
 
     def channel_keys(self) -> list[ChannelKey]:
         """Rotation channels in skeleton order, then x, y, z."""
+        return self._in_skeleton_order(self.rotations)
+
+    def translation_keys(self) -> list[ChannelKey]:
+        """Translation channels in skeleton order, then x, y, z."""
+        return self._in_skeleton_order(self.translations)
+
+    def _in_skeleton_order(self, channels: Mapping[ChannelKey, Channel]) -> list[ChannelKey]:
         order = {n: i for i, n in enumerate(self.skeleton.names)}
-        return sorted(self.rotations, key=lambda k: (order[k[0]], AXES.index(k[1])))
+        return sorted(channels, key=lambda k: (order[k[0]], AXES.index(k[1])))
 
     def settings_for(self, obj: str) -> EmphasisSettings:
         """The settings that apply to object ``obj`` (its override, else the global ones)."""

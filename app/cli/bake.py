@@ -53,16 +53,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.set_defaults(func=run_bake)
 
 
-def baked_channels(motion: Motion, result: EmphasisResult) -> list[tuple[str, str]]:
-    """The rotation channels a bake lists: those with keys, in skeleton order, then x, y, z."""
-    return list(result.keys)
-
-
-def _translation_channels(motion: Motion) -> list[tuple[str, str]]:
-    sk = motion.skeleton
-    return sorted(motion.translations, key=lambda k: (sk.index(k[0]), AXES.index(k[1])))
-
-
 def bake_document(motion: Motion, result: EmphasisResult, frames: FloatArray,
                   sampled: SampledMotion | None = None) -> dict[str, Any]:
     """The JSON bake (see ``docs/cli.md``): column-wise, one list per channel over ``frames``."""
@@ -106,11 +96,11 @@ def bake_columns(motion: Motion, result: EmphasisResult, frames: FloatArray
     sk = motion.skeleton
     header = ["frame"]
     columns: list[FloatArray] = [s.frames]
-    for obj, axis in baked_channels(motion, result):
+    for obj, axis in result.keys:  # keyed rotation channels, skeleton order, then x, y, z
         i, j = sk.index(obj), AXES.index(axis)
         header += [f"{obj}.{axis}.original", f"{obj}.{axis}.emphasised"]
         columns += [s.original[:, i, j], s.emphasised[:, i, j]]
-    for obj, axis in _translation_channels(motion):
+    for obj, axis in motion.translation_keys():
         header.append(f"{obj}.t{axis}")
         columns.append(s.translation[:, sk.index(obj), AXES.index(axis)])
     for i, name in enumerate(sk.names):

@@ -445,11 +445,10 @@ class EmphasisResult:
         c = self._index[(obj, axis)]
         s = self._sites
         lo, hi = (int(i) for i in np.searchsorted(s.channel, [c, c + 1]))  # ordered by channel
-        views = [a[lo:hi] for a in (s.kind, s.key, s.time, s.angle)]
-        for view in views:
+        arrays = SiteArrays(obj, axis, s.kind[lo:hi], s.key[lo:hi], s.time[lo:hi], s.angle[lo:hi])
+        for view in (arrays.kind, arrays.key, arrays.time, arrays.angle):
             view.flags.writeable = False  # views of this result's arrays: look, don't touch
-        kind, key, time, angle = views
-        return SiteArrays(obj, axis, kind, key, time, angle)
+        return arrays
 
     def site_kinds_by_object(self) -> dict[str, frozenset[SiteKind]]:
         """For every object that has control points, the kinds it has (vectorised over all

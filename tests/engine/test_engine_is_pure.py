@@ -37,3 +37,18 @@ def test_importing_every_engine_module_loads_no_gui_package() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def test_engine_imports_only_numpy_scipy_and_the_standard_library() -> None:
+    # The house rule is positive ("pure numpy/scipy"): matplotlib, Pillow, imageio or
+    # pygltflib in engine/ would break it as surely as Qt.
+    allowed = {"numpy", "scipy", "engine", *sys.stdlib_module_names}
+    imported = set()
+    for path in sorted(ENGINE.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                imported |= {(path.name, a.name.split(".")[0]) for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                imported.add((path.name, node.module.split(".")[0]))
+    assert sorted(f"{file}: {name}" for file, name in imported if name not in allowed) == []
+    assert {name for _, name in imported} >= {"numpy", "scipy", "engine"}  # the walk sees imports

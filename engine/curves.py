@@ -149,10 +149,6 @@ class PackedCurves:
         lo, hi = int(self.offsets[index]), int(self.offsets[index + 1])
         return Channel(_frozen(self.times[lo:hi]), _frozen(self.values[lo:hi]))
 
-    def channel_ids(self) -> IntArray:
-        """For every key, the index of the channel it belongs to."""
-        return np.repeat(np.arange(self.count, dtype=np.intp), np.diff(self.offsets))
-
     def evaluate(
         self,
         query: npt.ArrayLike,

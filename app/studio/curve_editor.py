@@ -35,8 +35,8 @@ from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 from app.studio.document import Document
 from app.studio.transport import Playhead
-from engine.curves import Channel
-from engine.emphasis import EmphasisResult, Site
+from engine.curves import Channel, PackedCurves
+from engine.emphasis import SITE_KINDS, EmphasisResult, SiteArrays
 from engine.explain import PRINCIPLE_NAMES, number, site_explanation
 from engine.motion import ChannelKey, Motion
 from engine.settings import EmphasisSettings
@@ -204,7 +204,7 @@ class _ChannelItems:
     original: Channel | None = None
     settings: EmphasisSettings | None = None
     emphasised: Channel | None = None
-    shown_sites: tuple[Site, ...] | None = None
+    shown_sites: SiteArrays | None = None  # the sites the markers show (arrays; records on hover)
     grid_id: int = -1
 
 
@@ -356,8 +356,19 @@ class CurveEditor(QWidget):
             self._dashes = dash_mask(self._grid.size, self._grid[-1] - self._grid[0],
                                      max(self.view_box.width(), 1.0))
             self._grid_id += 1
+        index = {key: i for i, key in enumerate(result.keys)}
+        redraw: list[tuple[_ChannelItems, Channel]] = []
         for items in self.items.values():
-            self._refresh_channel(items, motion, result)
+            emphasised = self._refresh_channel(items, motion, result, index[items.key])
+            if emphasised is not None:
+                redraw.append((items, emphasised))
+        if redraw:
+            # Every changed emphasised curve in one evaluation (one pass over packed keys
+            # instead of one call per curve).
+            rows = PackedCurves.from_channels([c for _, c in redraw]).evaluate(self._grid, motion.interpolant)
+            for (items, emphasised), values in zip(redraw, rows, strict=True):
+                items.emphasised_curve.setData(self._grid, values)
+                items.emphasised = emphasised
         if self._labels_dirty:
             self.layout_labels()  # now, so the labels move in the same repaint as the curves
 
@@ -410,17 +421,19 @@ class CurveEditor(QWidget):
             return any(a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3] for b in boxes)
 
         placed = []
-        candidates = []
+        in_view: list[tuple[_ChannelItems, SiteArrays, np.ndarray]] = []
         for items in self.items.values():
             items.labels = []
             if items.original is not None:
                 pos = items.name_label.pos()
                 placed.append(box(pos.x(), pos.y(), items.name_label.toPlainText(), -0.12, 0.5))
-            for site in items.shown_sites or ():
-                if x0 <= site.time <= x1:
-                    candidates.append((items, site))
+            sites = items.shown_sites
+            if sites is not None:
+                in_view.append((items, sites, np.flatnonzero((sites.time >= x0) & (sites.time <= x1))))
         used = 0
-        if len(candidates) <= MAX_LABEL_CANDIDATES:
+        if sum(chosen.size for _, _, chosen in in_view) <= MAX_LABEL_CANDIDATES:
+            candidates = [(items, sites.record(i))
+                          for items, sites, chosen in in_view for i in chosen.tolist()]
             for items, site in candidates:
                 if used >= MAX_LABELS:
                     break
@@ -453,7 +466,10 @@ class CurveEditor(QWidget):
             self._label_pool.append(label)
         return self._label_pool[index]
 
-    def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult) -> None:
+    def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult,
+                         index: int) -> Channel | None:
+        """Bring one channel's original curve, keys and sites up to date; returns its new
+        emphasised keys when that curve must be redrawn (the caller evaluates them all at once)."""
         channel = motion.rotations[items.key]
         grid_changed = items.grid_id != self._grid_id
         if grid_changed or channel is not items.original:
@@ -469,15 +485,14 @@ class CurveEditor(QWidget):
             far = int(np.argmax(np.abs(channel.values - channel.values[0])))
             items.name_label.setPos(float(channel.times[far]), float(channel.values[far]))
             self._labels_dirty = True
-        emphasis = result.channel(*items.key)
-        if grid_changed or items.emphasised is None or emphasis.emphasised != items.emphasised:
-            values = emphasis.emphasised.evaluate(self._grid, motion.interpolant)
-            items.emphasised_curve.setData(self._grid, values)
-            items.emphasised = emphasis.emphasised
+        emphasised = result.emphasised.channel(index)
+        changed = grid_changed or items.emphasised is None or emphasised != items.emphasised
         items.grid_id = self._grid_id
         settings = motion.settings_for(items.key[0])
-        if emphasis.sites != items.shown_sites or settings != items.settings:
-            self._show_sites(items, emphasis.sites, settings)
+        sites = result.site_arrays(*items.key)
+        if not sites.same_as(items.shown_sites) or settings != items.settings:
+            self._show_sites(items, sites, settings)
+        return emphasised if changed else None
 
     def _show_keys(self, items: _ChannelItems) -> None:
         channel = items.original
@@ -487,12 +502,10 @@ class CurveEditor(QWidget):
         items.handles.setData(x=channel.times, y=channel.values, brush=brushes,
                               data=np.arange(len(channel)))
 
-    def _show_sites(self, items: _ChannelItems, sites: tuple[Site, ...], settings: EmphasisSettings) -> None:
+    def _show_sites(self, items: _ChannelItems, sites: SiteArrays, settings: EmphasisSettings) -> None:
         """Site markers; their tooltips (the equations) are written only when hovered."""
-        times = np.fromiter((s.time for s in sites), dtype=np.float64, count=len(sites))
-        angles = np.fromiter((s.angle for s in sites), dtype=np.float64, count=len(sites))
-        symbols = [SITE_SYMBOLS[s.kind] for s in sites]
-        items.sites.setData(x=times, y=angles, symbol=symbols, data=np.arange(len(sites)))
+        symbols = [SITE_SYMBOLS[SITE_KINDS[k]] for k in sites.kind.tolist()]
+        items.sites.setData(x=sites.time, y=sites.angle, symbol=symbols, data=np.arange(len(sites)))
         items.shown_sites = sites
         items.settings = settings
         self._labels_dirty = True
@@ -501,7 +514,7 @@ class CurveEditor(QWidget):
         """The hover text of site ``index`` of channel ``key``: the principle and its equations."""
         items = self.items[key]
         assert items.shown_sites is not None and items.original is not None
-        site = items.shown_sites[int(index)]
+        site = items.shown_sites.record(int(index))
         settings = items.settings or self.document.motion.settings_for(key[0])
         return site_explanation(items.original, site, settings)
 

@@ -14,26 +14,8 @@ from pathlib import Path
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
-from engine.emphasis import EmphasisResult, emphasize
+from engine.emphasis import EmphasisResult, emphasize_after
 from engine.motion import Motion
-
-
-def same_shape_inputs(a: Motion, b: Motion) -> bool:
-    """Whether shape emphasis (eq. 7) of ``a`` and ``b`` must agree: the same skeleton,
-    channel objects, translations, capture and interpolant, and per object the same
-    shape rate and stretch/squash switches (motions are immutable, so identity suffices)."""
-    if (a.skeleton is not b.skeleton or a.interpolant != b.interpolant or a.capture is not b.capture
-            or a.rotations.keys() != b.rotations.keys() or a.translations.keys() != b.translations.keys()):
-        return False
-    if any(a.rotations[k] is not b.rotations[k] for k in a.rotations):
-        return False
-    if any(a.translations[k] is not b.translations[k] for k in a.translations):
-        return False
-    for name in a.skeleton.names:
-        sa, sb = a.settings_for(name), b.settings_for(name)
-        if (sa.shape_rate, sa.stretch, sa.squash) != (sb.shape_rate, sb.stretch, sb.squash):
-            return False
-    return True
 
 
 class MotionCommand(QUndoCommand):
@@ -88,17 +70,13 @@ class Document(QObject):
     def result(self) -> EmphasisResult:
         """The emphasis of the current motion, computed once per motion (cached).
 
-        When only angle settings changed (a t_rate or a_rate slider), the previous
-        result's shape emphasis is handed to the new one: equation 7 reads only the
-        unemphasised curves and the shape settings, so it would come out the same.
+        Through :func:`engine.emphasis.emphasize_after`: when only angle settings
+        changed (a t_rate or a_rate slider), the previous result's shape emphasis is
+        reused, since equation 7 would come out the same.
         """
         previous = self._result
         if previous is None or previous.motion is not self.motion:
-            result = emphasize(self.motion)
-            if previous is not None and "shapes" in vars(previous) and same_shape_inputs(
-                    previous.motion, self.motion):
-                vars(result)["shapes"] = vars(previous)["shapes"]  # EmphasisResult.shapes is cached
-            self._result = result
+            self._result = emphasize_after(self.motion, previous)
         return self._result
 
     def is_modified(self) -> bool:

@@ -10,6 +10,7 @@ engine's sites), + stretch, - squash (from its size keys). The "rates" column sa
 
 from __future__ import annotations
 
+import numpy as np
 from PySide6.QtGui import QFont
 from PySide6.QtWidgets import QAbstractItemView, QTreeWidget, QTreeWidgetItem, QWidget
 
@@ -59,17 +60,19 @@ class SkeletonTree(QTreeWidget):
     def marks(self) -> dict[str, str]:
         """The emphasis marks of every object that carries emphasis (e.g. ``"ATR"``)."""
         result = self.document.result()
-        kinds: dict[str, set[str]] = {}
-        for site in result.sites:
-            kinds.setdefault(site.object, set()).add(site.kind)
+        # Vectorised summaries: a capture-sized motion has thousands of sites and size keys.
+        kinds: dict[str, set[str]] = {name: set(found)
+                                      for name, found in result.site_kinds_by_object().items()}
         motion = self.document.motion
-        for name, shape in result.shapes.items():
-            if motion.settings_for(name).shape_rate <= 0.0:
-                continue
-            if any(k.size > 1.0 for k in shape.keys):
-                kinds.setdefault(name, set()).add("stretch")
-            if any(k.size < 1.0 for k in shape.keys):
-                kinds.setdefault(name, set()).add("squash")
+        if any(motion.settings_for(name).shape_rate > 0.0 for name in motion.skeleton.names):
+            for name, shape in result.shapes.items():
+                if motion.settings_for(name).shape_rate <= 0.0:
+                    continue
+                sizes = shape.curve.values
+                if bool(np.any(sizes > 1.0)):
+                    kinds.setdefault(name, set()).add("stretch")
+                if bool(np.any(sizes < 1.0)):
+                    kinds.setdefault(name, set()).add("squash")
         return {name: "".join(MARK_LETTERS[k] for k in MARK_LETTERS if k in found)
                 for name, found in kinds.items()}
 

@@ -11,6 +11,7 @@ Sizes, GIF rounding and the figures are documented in ``docs/rendering.md``.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -153,6 +154,8 @@ def run_render(args: argparse.Namespace) -> int:
         raise CliError("--fps applies to .mp4 and .gif output")
     if not -89.0 <= args.pitch <= 89.0:
         raise CliError(f"--pitch {args.pitch:g}: expected -89 to 89 degrees")
+    if not math.isfinite(args.yaw):
+        raise CliError(f"--yaw {args.yaw:g}: expected a finite angle in degrees")
     motion = load_input(args.file, args)
     if frames is not None:
         _check_frames_in_range(args.frames, frames, motion)

@@ -84,7 +84,13 @@ def main(argv: list[str] | None = None) -> int:
 
     window.viewport.painted.connect(lambda _s: QTimer.singleShot(0, install_plugins_once))
     QTimer.singleShot(3000, install_plugins_once)
-    return int(app.exec())
+    status = int(app.exec())
+    # Delete the window while the application still exists: a window left for
+    # QApplication's destructor crashes it there, in QWindowContainer's teardown.
+    import shiboken6
+
+    shiboken6.delete(window)
+    return status
 
 
 if __name__ == "__main__":

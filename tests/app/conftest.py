@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pyqtgraph as pg
 import pytest
-from PySide6.QtCore import QSettings
+from PySide6.QtCore import QCoreApplication, QEvent, QSettings
 from PySide6.QtWidgets import QMessageBox
 
 from app.studio.main import configure_qt
@@ -29,6 +29,15 @@ def _private_settings(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None
     for fmt in (QSettings.Format.NativeFormat, QSettings.Format.IniFormat):
         QSettings.setPath(fmt, QSettings.Scope.UserScope, str(folder))
     yield
+
+
+@pytest.fixture(autouse=True)
+def _delete_closed_windows() -> Iterator[None]:
+    """Delete the windows pytest-qt closed (it only calls ``deleteLater``, and processing
+    events does not run deferred deletes), so no studio window outlives its test: one
+    left for QApplication's destructor crashes it at exit, in QWindowContainer."""
+    yield
+    QCoreApplication.sendPostedEvents(None, QEvent.Type.DeferredDelete)
 
 
 @pytest.fixture

@@ -92,6 +92,20 @@ def _axis_pen(axis: str, dashed: bool, width: float) -> Any:
     return pg.mkPen(AXIS_COLOURS.get(axis, (200, 200, 200)), width=width, style=style)
 
 
+def _move_points(scatter: pg.ScatterPlotItem, x: np.ndarray, y: np.ndarray) -> None:
+    """Give ``scatter``'s points new positions, keeping their symbols and data (same count).
+
+    What ``ScatterPlotItem.setData`` does after storing positions, without restyling.
+    """
+    scatter.data["x"] = x
+    scatter.data["y"] = y
+    scatter.prepareGeometryChange()
+    scatter.informViewBoundsChanged()
+    scatter.bounds = [None, None]
+    scatter.invalidate()
+    scatter.sigPlotChanged.emit(scatter)
+
+
 class KeyHandles(pg.ScatterPlotItem):
     """The keys of one channel, as handles the editor drags and selects."""
 
@@ -504,8 +518,15 @@ class CurveEditor(QWidget):
 
     def _show_sites(self, items: _ChannelItems, sites: SiteArrays, settings: EmphasisSettings) -> None:
         """Site markers; their tooltips (the equations) are written only when hovered."""
-        symbols = [SITE_SYMBOLS[SITE_KINDS[k]] for k in sites.kind.tolist()]
-        items.sites.setData(x=sites.time, y=sites.angle, symbol=symbols, data=np.arange(len(sites)))
+        previous = items.shown_sites
+        if previous is not None and np.array_equal(previous.kind, sites.kind):
+            # The same sites in the same order, moved (a rate drag): move the markers in
+            # place. pyqtgraph's setData restyles every point (hundreds of symbol-atlas
+            # lookups a channel on a capture-sized motion) on each slider step.
+            _move_points(items.sites, sites.time, sites.angle)
+        else:
+            symbols = [SITE_SYMBOLS[SITE_KINDS[k]] for k in sites.kind.tolist()]
+            items.sites.setData(x=sites.time, y=sites.angle, symbol=symbols, data=np.arange(len(sites)))
         items.shown_sites = sites
         items.settings = settings
         self._labels_dirty = True

@@ -215,3 +215,36 @@ def test_only_selected_objects_are_shown(window) -> None:  # type: ignore[no-unt
     assert set(editor.items) == {("upper_arm_r", "x"), ("upper_arm_r", "z")}
     window.tree.items["chest"].setSelected(True)
     assert ("chest", "x") in editor.items
+
+
+def _marker_table(items) -> list[tuple[float, float, str, int]]:  # type: ignore[no-untyped-def]
+    return [(round(p.pos().x(), 9), round(p.pos().y(), 9), p.symbol(), int(p.data()))
+            for p in items.sites.points()]
+
+
+def _engine_table(window) -> list[tuple[float, float, str, int]]:  # type: ignore[no-untyped-def]
+    sites = window.document.result().site_arrays(*WAIST)
+    kinds = [SITE_SYMBOLS[("anticipation", "turn", "reaction")[k]] for k in sites.kind.tolist()]
+    return [(round(float(t), 9), round(float(a), 9), s, i)
+            for i, (t, a, s) in enumerate(zip(sites.time, sites.angle, kinds, strict=True))]
+
+
+def test_site_markers_follow_rate_changes_and_effect_switches(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    document = window.document
+    items = window.curve_editor.items[WAIST]
+    assert _marker_table(items) == _engine_table(window)
+    before = _marker_table(items)
+    # Same sites, moved (the in-place path): t_rate moves the times, a_rate the angles.
+    faster = document.motion.settings.updated(t_rate=0.8, a_rate=0.9)
+    document.apply(document.motion.with_settings(faster), "rates")
+    QApplication.processEvents()
+    moved = _marker_table(items)
+    assert moved == _engine_table(window)
+    assert [m[:2] for m in moved] != [b[:2] for b in before]
+    assert items.sites.dataBounds(0) == (min(m[0] for m in moved), max(m[0] for m in moved))
+    # A different set of sites (the turn switched off): restyled from scratch.
+    document.apply(document.motion.with_settings(document.motion.settings.updated(turn=False)), "turn off")
+    QApplication.processEvents()
+    assert _marker_table(items) == _engine_table(window)
+    assert [m[2] for m in _marker_table(items)] == [SITE_SYMBOLS["anticipation"], SITE_SYMBOLS["reaction"]]

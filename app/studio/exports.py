@@ -1,6 +1,6 @@
 """Studio menu items: File > Export > Filmstrip, Video and Curve plot.
 
-``install(window)`` (api_contract.md section 2) adds the actions to the main
+``install(window)`` adds the actions to the main
 window's Export menu. Each export uses the document's current emphasis result
 (the current rates), the viewport's camera and the motion's frame range, and
 runs the same code as ``emphasis render`` / ``emphasis plot``

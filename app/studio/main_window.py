@@ -1,6 +1,6 @@
 """The studio's main window: docks, menus, file handling, undo/redo, status bar.
 
-Contract for plug-ins (notes/api_contract.md section 2): ``file_menu``,
+What plug-in menus may use: ``file_menu``,
 ``import_menu``, ``export_menu``, ``document``, ``current_frame()``, ``camera()``,
 ``frame_range()``; at startup ``app.studio.exports`` and ``app.studio.mocap_actions``
 get ``install(window)`` called when they import.

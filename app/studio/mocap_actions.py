@@ -1,6 +1,6 @@
 """Studio menu items for motion capture: File > Import > BVH, File > Export > BVH and glTF.
 
-``install(window)`` (api_contract.md section 2) adds the actions to the main
+``install(window)`` adds the actions to the main
 window's menus. Importing asks for the key extraction mode in a small dialog
 (auto / all / every N frames); exporting writes the document's emphasised
 motion (``engine.bvh`` / ``engine.gltf``). The file and mode questions go through

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -22,6 +24,7 @@ import numpy.typing as npt
 from engine.errors import EmphasisError
 
 FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
 AXES: tuple[str, str, str] = ("x", "y", "z")
 ROTATION_ORDERS: tuple[str, ...] = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 
@@ -151,12 +154,117 @@ class Skeleton:
         return tuple(o.name for o in self.objects if o.parent == name)
 
     def offsets(self) -> FloatArray:
-        """``(N, 3)`` joint offsets in the parents' frames."""
-        return np.array([o.offset for o in self.objects], dtype=np.float64).reshape(-1, 3)
+        """``(N, 3)`` joint offsets in the parents' frames (cached, read-only)."""
+        return self._kinematics.offsets
 
     def far_ends(self) -> FloatArray:
-        """``(N, 3)`` segment far ends in each object's own frame."""
-        return np.array([o.segment.far_end() for o in self.objects]).reshape(-1, 3)
+        """``(N, 3)`` segment far ends in each object's own frame (cached, read-only)."""
+        return self._kinematics.far_ends
+
+    @cached_property
+    def _kinematics(self) -> _Kinematics:
+        """Arrays derived once from the (immutable) objects, for forward kinematics."""
+        return _Kinematics.of(self)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The fields only: a copy or an unpickled skeleton derives its arrays afresh (read-only)."""
+        return {"objects": self.objects, "parent_index": self.parent_index}
+
+
+_ArrayT = TypeVar("_ArrayT", bound="np.ndarray[Any, Any]")
+
+
+def _read_only(a: _ArrayT) -> _ArrayT:
+    """``a`` itself, made read-only (cached arrays are shared by every caller)."""
+    a.flags.writeable = False
+    return a
+
+
+@dataclass(frozen=True)
+class _Kinematics:
+    """A skeleton's objects as arrays, and its tree level by level.
+
+    *Depth order* lists the roots first, then their children, then theirs...
+    (skeleton order kept within a level), so that every level is a contiguous run
+    of rows ``start:stop`` whose parents all sit in the level before. All arrays
+    are read-only.
+    """
+
+    offsets: FloatArray  # (N, 3), skeleton order
+    far_ends: FloatArray  # (N, 3), skeleton order
+    order: IntArray  # (N,) object at each depth-order row
+    rows: IntArray  # (N,) depth-order row of each object
+    roots: int  # rows 0:roots are the roots
+    levels: tuple[tuple[int, int, IntArray], ...]  # (start, stop, parent rows) per level below the roots
+    parent_rows: IntArray  # (N - roots,) depth-order row of the parent of rows roots:N
+    offsets_d: FloatArray  # (N, 3), depth order
+    far_ends_d: FloatArray  # (N, 3), depth order
+    factor_entries: IntArray  # (3, N, 3, 3) see _factor_entries
+    groups: tuple[tuple[str, IntArray, slice | IntArray], ...]  # rotation order, objects, their rows
+
+    @staticmethod
+    def of(skeleton: Skeleton) -> _Kinematics:
+        """Derive the arrays of ``skeleton`` (any object order; :meth:`Skeleton.build`'s is parents-first)."""
+        parent = skeleton.parent_index
+        n = len(parent)
+        depth: list[int] = [-1] * n
+        for i in range(n):
+            walk = []
+            j = i
+            while depth[j] < 0 and parent[j] >= 0:
+                walk.append(j)
+                j = parent[j]
+                if len(walk) > n:
+                    raise SkeletonError("cycle in the parent indices")
+            if depth[j] < 0:
+                depth[j] = 0
+            for k in reversed(walk):
+                depth[k] = depth[parent[k]] + 1
+        order = np.argsort(np.array(depth, dtype=np.intp), kind="stable").astype(np.intp)
+        row = np.empty(n, dtype=np.intp)
+        row[order] = np.arange(n, dtype=np.intp)
+        depth_d = np.array(depth, dtype=np.intp)[order]
+        parent_d = np.array([row[parent[i]] if parent[i] >= 0 else -1 for i in order], dtype=np.intp)
+        roots = int(np.count_nonzero(depth_d == 0))
+        bounds = np.searchsorted(depth_d, np.arange(1, int(depth_d[-1]) + 2))
+        levels = tuple((int(a), int(b), _read_only(parent_d[a:b].copy()))
+                       for a, b in zip(bounds[:-1], bounds[1:], strict=True))
+        offsets = np.array([o.offset for o in skeleton.objects], dtype=np.float64).reshape(-1, 3)
+        ends = np.array([o.segment.far_end() for o in skeleton.objects], dtype=np.float64).reshape(-1, 3)
+        rotation_order = [skeleton.objects[i].rotation_order for i in order]
+        by_order: dict[str, list[int]] = {}
+        for r, ro in enumerate(rotation_order):
+            by_order.setdefault(ro, []).append(r)
+        groups = tuple(
+            (ro, _read_only(order[rows].copy()),
+             slice(None) if len(rows) == n else _read_only(np.array(rows, dtype=np.intp)))
+            for ro, rows in by_order.items())
+        return _Kinematics(
+            _read_only(offsets), _read_only(ends), _read_only(order), _read_only(row), roots, levels,
+            _read_only(parent_d[roots:].copy()), _read_only(offsets[order]), _read_only(ends[order]),
+            _read_only(_factor_entries(order, rotation_order)), groups)
+
+
+def _factor_entries(order: IntArray, rotation_order: Sequence[str]) -> IntArray:
+    """``(3, N, 3, 3)``: where each depth-order row's three axis rotations take their entries.
+
+    Factor ``a`` of row ``k`` is the rotation about the ``a``-th axis of its rotation
+    order, its entries indices into a table of ``N * 3`` cosines, ``N * 3`` sines
+    and ``N * 3`` negated sines (object-major, axes x, y, z), then 0 and 1.
+    """
+    n = len(order)
+    zero, one = 9 * n, 9 * n + 1
+    out = np.full((3, n, 3, 3), zero, dtype=np.intp)
+    for k, (o, ro) in enumerate(zip(order.tolist(), rotation_order, strict=True)):
+        for a, letter in enumerate(ro):
+            i = "XYZ".index(letter)
+            j, l_ = (i + 1) % 3, (i + 2) % 3
+            angle = 3 * o + i
+            out[a, k, i, i] = one
+            out[a, k, j, j] = out[a, k, l_, l_] = angle
+            out[a, k, l_, j] = 3 * n + angle
+            out[a, k, j, l_] = 6 * n + angle
+    return out
 
 
 def axis_rotation(axis: str, degrees: npt.ArrayLike) -> FloatArray:
@@ -205,35 +313,43 @@ def _mix(a: Entry, b: Entry, c: FloatArray, s: FloatArray) -> Entry:
     return a * c + b * s
 
 
-def _local_rotations_by_object(skeleton: Skeleton, angles: FloatArray) -> FloatArray:
-    """Local rotation matrices ``(N, F, 3, 3)``, object-major, from ``angles`` ``(F, N, 3)`` degrees.
+_ZERO_ONE = _read_only(np.array([0.0, 1.0]))
 
-    Per rotation order, the product of the three axis rotations is built in closed
-    form: right-multiplying by a rotation about axis i mixes the two other columns
-    (``col_j' = c col_j + s col_k``, ``col_k' = c col_k - s col_j``), so every matrix
-    entry is a few multiply-adds on ``(objects, frames)`` arrays instead of two
-    batched 3x3 products; blocks of frames keep the temporaries small.
+
+def _local_rotations_depth_order(kin: _Kinematics, angles: FloatArray) -> FloatArray:
+    """Local rotation matrices ``(N, F, 3, 3)``, object-major, rows in depth order.
+
+    ``angles`` are ``(F, N, 3)`` degrees, objects in skeleton order.
+
+    A few frames (the studio's one pose), where numpy call overhead dominates: every
+    cosine and sine once, one gather lays out each object's three axis rotations in
+    its own order (the entries :func:`axis_rotation` writes), and two batched 3x3
+    products serve all the objects, whatever their orders.
+
+    Many frames: per rotation order, the product of the three axis rotations is
+    built in closed form: right-multiplying by a rotation about axis i mixes the two
+    other columns (``col_j' = c col_j + s col_k``, ``col_k' = c col_k - s col_j``), so
+    every matrix entry is a few multiply-adds on ``(objects, frames)`` arrays instead
+    of two batched 3x3 products; blocks of frames keep the temporaries small.
     """
-    f, n = angles.shape[0], len(skeleton)
-    out = np.empty((n, f, 3, 3))
-    by_order: dict[str, list[int]] = {}
-    for i, o in enumerate(skeleton.objects):
-        by_order.setdefault(o.rotation_order, []).append(i)
+    f, n = angles.shape[0], angles.shape[1]
     if f < _FEW_FRAMES:
-        # A few frames (the studio's one pose): numpy call overhead dominates, and two
-        # batched 3x3 products per order are the fewest calls.
-        for order, idx in by_order.items():
-            sel = angles[:, idx, :].transpose(1, 0, 2)  # (L, F, 3)
-            product = axis_rotation(order[0], sel[..., "XYZ".index(order[0])])
-            for letter in order[1:]:
-                product = product @ axis_rotation(letter, sel[..., "XYZ".index(letter)])
-            out[idx] = product
-        return out
-    radians = np.radians(angles.transpose(1, 2, 0))  # (N, 3, F)
-    for order, idx in by_order.items():
-        sel = radians[idx]  # (L, 3, F)
-        rows: slice | list[int] = slice(None) if len(idx) == n else idx
-        step = max(1, _BLOCK_VALUES // len(idx))
+        # Per frame: cosines, sines, negated sines of every angle, then 0 and 1.
+        table = np.empty((f, 9 * n + 2))
+        table[:, 9 * n:] = _ZERO_ONE
+        rad = np.radians(angles).reshape(f, 3 * n)
+        np.cos(rad, out=table[:, : 3 * n])
+        sines = table[:, 3 * n: 6 * n]
+        np.sin(rad, out=sines)
+        np.negative(sines, out=table[:, 6 * n: 9 * n])
+        factors = table.take(kin.factor_entries, axis=1)  # (F, 3, N, 3, 3)
+        product: FloatArray = factors[:, 0].swapaxes(0, 1) @ factors[:, 1].swapaxes(0, 1)
+        return product @ factors[:, 2].swapaxes(0, 1)
+    out = np.empty((n, f, 3, 3))
+    radians = np.radians(angles.transpose(1, 2, 0))  # (N, 3, F), skeleton order
+    for order, objects, rows in kin.groups:
+        sel = radians[objects]  # (L, 3, F)
+        step = max(1, _BLOCK_VALUES // len(objects))
         for f0 in range(0, f, step):
             block = sel[:, :, f0: f0 + step]
             m: list[list[Entry]] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
@@ -247,6 +363,16 @@ def _local_rotations_by_object(skeleton: Skeleton, angles: FloatArray) -> FloatA
             for r in range(3):
                 for col in range(3):
                     out[rows, frames, r, col] = m[r][col]
+    return out
+
+
+def _to_skeleton_order(kin: _Kinematics, depth_major: FloatArray) -> FloatArray:
+    """``(N, F, ...)`` rows in depth order to a fresh frame-major ``(F, N, ...)`` in skeleton order."""
+    n, f, *rest = depth_major.shape
+    if f == 1:  # the studio's one pose: the frame axis is a reshape away
+        return depth_major.take(kin.rows, axis=0).reshape(1, n, *rest)
+    out = np.empty((f, n, *rest))
+    out[:, kin.order] = depth_major.swapaxes(0, 1)
     return out
 
 
@@ -265,8 +391,8 @@ def local_rotations(skeleton: Skeleton, angles: FloatArray) -> FloatArray:
     ndarray
         ``(F, N, 3, 3)`` rotation matrices.
     """
-    return np.ascontiguousarray(_local_rotations_by_object(skeleton, np.asarray(angles, float))
-                                .transpose(1, 0, 2, 3))
+    kin = skeleton._kinematics
+    return _to_skeleton_order(kin, _local_rotations_depth_order(kin, np.asarray(angles, float)))
 
 
 @dataclass(frozen=True)
@@ -310,37 +436,53 @@ def forward_kinematics(
     Returns
     -------
     Pose
+
+    Notes
+    -----
+    The tree is walked level by level (all the objects at one depth in one batched
+    product), so the Python work is per level of the tree, not per object. The
+    inputs are not modified.
     """
     ang = np.asarray(angles, dtype=np.float64)
     if ang.ndim != 3 or ang.shape[1:] != (len(skeleton), 3):
         raise ValueError(f"angles must be (F, {len(skeleton)}, 3), got {ang.shape}")
     f, n = ang.shape[0], len(skeleton)
-    offsets = skeleton.offsets()
-    ends = skeleton.far_ends()
-    trans = None if translation is None else np.asarray(translation, dtype=np.float64)
-    sizes = np.ones((f, n)) if size is None else np.asarray(size, dtype=np.float64)
-    # Object-major work arrays, so that each object's (F, 3, 3) block is contiguous
-    # for the batched products; transposed to frame-major once at the end.
-    local = _local_rotations_by_object(skeleton, ang)
+    kin = skeleton._kinematics
+    r = kin.roots
+    # Work arrays are object-major (each object's (F, 3, 3) block contiguous for the
+    # batched products), rows in depth order so that every level is a slice; gathers
+    # with ndarray.take (a fraction of fancy indexing's overhead on small arrays).
+    local = _local_rotations_depth_order(kin, ang)
+    rel: FloatArray = kin.offsets_d[:, None, :]  # joint offsets in the parents' frames
+    if translation is not None:
+        trans = np.broadcast_to(np.asarray(translation, dtype=np.float64), (f, n, 3))
+        rel = rel + trans.transpose(1, 0, 2).take(kin.order, axis=0)
+    child_rel = rel[r:]
+    if size is None:
+        sizes = np.ones((f, n))
+        sizes_d = None
+    else:
+        sizes = np.asarray(size, dtype=np.float64)
+        sizes_d = np.broadcast_to(sizes, (f, n)).T.take(kin.order, axis=0)  # (N, F)
+        child_rel = child_rel * sizes_d.take(kin.parent_rows, axis=0)[..., None]
     rot = np.empty((n, f, 3, 3))
+    rot[:r] = local[:r]
+    for start, stop, parents in kin.levels:
+        np.matmul(rot.take(parents, axis=0), local[start:stop], out=rot[start:stop])
+    # Each child's offset in world axes, then joints accumulated down the levels.
+    step = np.einsum("nfij,nfj->nfi", rot.take(kin.parent_rows, axis=0), child_rel)
     pos = np.empty((n, f, 3))
-    far = np.empty((n, f, 3))
-    for i, p in enumerate(skeleton.parent_index):
-        rel = offsets[i] if trans is None else offsets[i] + trans[:, i]
-        if p < 0:
-            rot[i] = local[i]
-            pos[i] = rel
-        else:
-            np.matmul(rot[p], local[i], out=rot[i])
-            np.einsum("fij,fj->fi", rot[p], rel * sizes[:, p, None], out=pos[i])
-            pos[i] += pos[p]
-        np.matmul(rot[i], ends[i], out=far[i])
-        far[i] *= sizes[:, i, None]
-        far[i] += pos[i]
+    pos[:r] = rel[:r]
+    for start, stop, parents in kin.levels:
+        np.add(step[start - r: stop - r], pos.take(parents, axis=0), out=pos[start:stop])
+    far = np.einsum("nfij,nj->nfi", rot, kin.far_ends_d)
+    if sizes_d is not None:
+        far *= sizes_d[..., None]
+    far += pos
     return Pose(
-        np.ascontiguousarray(rot.transpose(1, 0, 2, 3)),
-        np.ascontiguousarray(pos.transpose(1, 0, 2)),
-        np.ascontiguousarray(far.transpose(1, 0, 2)),
+        _to_skeleton_order(kin, rot),
+        _to_skeleton_order(kin, pos),
+        _to_skeleton_order(kin, far),
         sizes,
     )
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -152,3 +154,90 @@ def test_build_orders_parents_first() -> None:
 def test_build_rejects_malformed_trees(objects: list[SkeletonObject], message: str) -> None:
     with pytest.raises(SkeletonError, match=message):
         Skeleton.build(objects)
+
+
+def random_tree(rng: np.random.Generator, n: int = 40) -> Skeleton:
+    """A deep random tree (parents among the few objects before), two roots, listed shuffled."""
+    objects = []
+    for i in range(n):
+        parent = None if i in (0, 5) else f"o{int(rng.integers(max(0, i - 3), i))}"
+        axis = rng.normal(size=3)
+        objects.append(SkeletonObject(
+            f"o{i}", parent, tuple(rng.uniform(-1.0, 1.0, 3)),
+            Segment(float(rng.choice([0.0, rng.uniform(0.1, 1.0)])),
+                    bone_axis=tuple(axis / np.linalg.norm(axis))),
+            rotation_order=str(rng.choice(ROTATION_ORDERS))))
+    return Skeleton.build([objects[i] for i in rng.permutation(n)])
+
+
+def reference_forward_kinematics(sk: Skeleton, angles: np.ndarray, translation: np.ndarray,
+                                 size: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Forward kinematics written plainly: one object at a time, parents first."""
+    f, n = angles.shape[:2]
+    rot, joint, far = np.empty((f, n, 3, 3)), np.empty((f, n, 3)), np.empty((f, n, 3))
+    for i, (o, p) in enumerate(zip(sk.objects, sk.parent_index, strict=True)):
+        in_order = np.stack([angles[:, i, "XYZ".index(a)] for a in o.rotation_order], axis=1)
+        local = Rotation.from_euler(o.rotation_order, in_order, degrees=True).as_matrix()
+        offset = np.asarray(o.offset) + translation[:, i]
+        if p < 0:
+            rot[:, i], joint[:, i] = local, offset
+        else:
+            rot[:, i] = rot[:, p] @ local
+            joint[:, i] = joint[:, p] + np.einsum("fij,fj->fi", rot[:, p], offset * size[:, p, None])
+        far[:, i] = joint[:, i] + np.einsum("fij,j->fi", rot[:, i], o.segment.far_end()) * size[:, i, None]
+    return rot, joint, far
+
+
+@pytest.mark.parametrize("frames", [1, 50])  # the studio's one pose; baking's many frames
+@pytest.mark.parametrize("extras", [True, False])  # translations and sizes, or the defaults
+def test_forward_kinematics_matches_a_per_object_reference_on_a_random_deep_tree(
+        frames: int, extras: bool) -> None:
+    rng = np.random.default_rng(frames)
+    sk = random_tree(rng)
+    depth = [0] * len(sk)
+    for i, p in enumerate(sk.parent_index):
+        depth[i] = 0 if p < 0 else depth[p] + 1
+    assert max(depth) >= 8 and len(set(o.rotation_order for o in sk.objects)) == len(ROTATION_ORDERS)
+    angles = rng.uniform(-180, 180, (frames, len(sk), 3))
+    translation = rng.normal(size=(frames, len(sk), 3)) if extras else np.zeros((frames, len(sk), 3))
+    size = rng.uniform(0.5, 2.0, (frames, len(sk))) if extras else np.ones((frames, len(sk)))
+    pose = (forward_kinematics(sk, angles, translation, size) if extras
+            else forward_kinematics(sk, angles))
+    rot, joint, far = reference_forward_kinematics(sk, angles, translation, size)
+    np.testing.assert_allclose(pose.rotation, rot, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(pose.joint, joint, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(pose.far_end, far, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(pose.size, size)
+    for a in (pose.rotation, pose.joint, pose.far_end):
+        assert a.flags.c_contiguous and a.flags.writeable
+
+
+@pytest.mark.parametrize("frames", [1, 50])
+def test_forward_kinematics_does_not_modify_its_inputs(frames: int) -> None:
+    rng = np.random.default_rng(3)
+    sk = random_tree(rng, 12)
+    inputs = [rng.uniform(-90, 90, (frames, 12, 3)), rng.normal(size=(frames, 12, 3)),
+              rng.uniform(0.5, 2.0, (frames, 12))]
+    before = [a.copy() for a in inputs]
+    offsets, ends = sk.offsets().copy(), sk.far_ends().copy()
+    for a in inputs:
+        a.flags.writeable = False  # an in-place write would raise
+    pose = forward_kinematics(sk, *inputs)
+    for a, b in zip(inputs, before, strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(sk.offsets(), offsets)
+    np.testing.assert_array_equal(sk.far_ends(), ends)
+    for out in (pose.rotation, pose.joint, pose.far_end):
+        assert not any(np.shares_memory(out, a) for a in (*inputs, sk.offsets(), sk.far_ends()))
+
+
+def test_offsets_and_far_ends_are_cached_read_only_arrays() -> None:
+    sk = arm()
+    assert sk.offsets() is sk.offsets() and sk.far_ends() is sk.far_ends()
+    np.testing.assert_array_equal(sk.offsets(), [[0, 0, 0], [0, -2, 0], [0, -1.5, 0]])
+    np.testing.assert_array_equal(sk.far_ends(), [[0, -2, 0], [0, -1.5, 0], [0, -0.5, 0]])
+    for a in (sk.offsets(), sk.far_ends()):
+        with pytest.raises(ValueError, match="read-only"):
+            a[0, 0] = 1.0
+    copied = pickle.loads(pickle.dumps(sk))  # derives its arrays afresh, read-only too
+    assert copied == sk and not copied.offsets().flags.writeable

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -92,6 +93,35 @@ def _axis_pen(axis: str, dashed: bool, width: float) -> Any:
     return pg.mkPen(AXIS_COLOURS.get(axis, (200, 200, 200)), width=width, style=style)
 
 
+@cache
+def _handle_pen(axis: str) -> Any:
+    """The outline of the key handles of an ``axis`` channel (one pen object per axis,
+    so pyqtgraph's symbol atlas renders each style once)."""
+    return _axis_pen(axis, False, 2.0)
+
+
+@cache
+def _site_brush(axis: str) -> Any:
+    """The fill of the site markers of an ``axis`` channel (one brush object per axis)."""
+    return pg.mkBrush(*AXIS_COLOURS.get(axis, (200, 200, 200)))
+
+
+#: The marker symbol of each site kind, indexed like :data:`SITE_KINDS`.
+_KIND_SYMBOLS = np.array([SITE_SYMBOLS[kind] for kind in SITE_KINDS], dtype=object)
+
+
+def _filled(count: int, value: object) -> np.ndarray:
+    """An object array of ``count`` references to ``value``."""
+    array = np.empty(count, dtype=object)
+    array.fill(value)
+    return array
+
+
+def _refs(key: ChannelKey, count: int) -> np.ndarray:
+    """The point data ``(key, 0) .. (key, count - 1)`` as an object array."""
+    return np.fromiter(((key, i) for i in range(count)), dtype=object, count=count)
+
+
 def _move_points(scatter: pg.ScatterPlotItem, x: np.ndarray, y: np.ndarray) -> None:
     """Give ``scatter``'s points new positions, keeping their symbols and data (same count).
 
@@ -106,41 +136,60 @@ def _move_points(scatter: pg.ScatterPlotItem, x: np.ndarray, y: np.ndarray) -> N
     scatter.sigPlotChanged.emit(scatter)
 
 
-class KeyHandles(pg.ScatterPlotItem):
-    """The keys of one channel, as handles the editor drags and selects."""
+def _restyle_points(scatter: pg.ScatterPlotItem, index: np.ndarray, brushes: np.ndarray) -> None:
+    """Give the points at ``index`` new brushes; only their symbols are looked up again
+    in the atlas (``setBrush`` would restyle every point)."""
+    if index.size == 0:
+        return
+    scatter.data["brush"][index] = brushes
+    scatter.data["sourceRect"][index] = 0
+    scatter.updateSpots()
 
-    def __init__(self, editor: CurveEditor, key: ChannelKey) -> None:
-        super().__init__(size=11, pen=_axis_pen(key[1], False, 2.0), brush=KEY_BRUSH,
+
+class KeyHandles(pg.ScatterPlotItem):
+    """The keys of every shown channel, as handles the editor drags and selects.
+
+    One item for all channels (pyqtgraph's cost per scatter item and repaint is
+    mostly Python, paid per item): each point's ``data`` is its ``(channel_key,
+    key_index)``, its pen the channel's axis colour.
+    """
+
+    def __init__(self, editor: CurveEditor) -> None:
+        super().__init__(size=11, pen=_handle_pen("x"), brush=KEY_BRUSH,
                          hoverable=True, tip=self._tip, pxMode=True)
         self.editor = editor
-        self.channel_key = key
         self.setZValue(20)
 
-    def _tip(self, x: float, y: float, data: object) -> str:
-        obj, axis = self.channel_key
-        return (f"{obj}.{axis} key {data}: frame {number(x)}, {number(y)}°\n"
+    @staticmethod
+    def _tip(x: float, y: float, data: KeyRef) -> str:
+        (obj, axis), index = data
+        return (f"{obj}.{axis} key {index}: frame {number(x)}, {number(y)}°\n"
                 "(drag; Ctrl: free time; Shift: one axis)")
 
-    def _index_at(self, pos: QPointF) -> int | None:
-        points = self.pointsAt(pos)
-        return int(points[0].index()) if len(points) else None
+    def ref_at(self, pos: QPointF) -> KeyRef | None:
+        """The key under ``pos`` (item coordinates), the topmost one when several are."""
+        hits = np.flatnonzero(self._maskAt(pos))
+        if not hits.size:
+            return None
+        key, index = self.data["data"][hits[-1]]
+        return key, int(index)
 
     def mouseClickEvent(self, ev: Any) -> None:  # noqa: N802 (Qt override)
-        index = self._index_at(ev.pos()) if ev.button() == Qt.MouseButton.LeftButton else None
-        if index is None:
+        ref = self.ref_at(ev.pos()) if ev.button() == Qt.MouseButton.LeftButton else None
+        if ref is None:
             ev.ignore()
             return
         ev.accept()
         shift = bool(ev.modifiers() & Qt.KeyboardModifier.ShiftModifier)
-        self.editor.click_key((self.channel_key, index), shift)
+        self.editor.click_key(ref, shift)
 
     def mouseDragEvent(self, ev: Any) -> None:  # noqa: N802 (Qt override)
         if ev.isStart():
-            index = self._index_at(ev.buttonDownPos()) if ev.button() == Qt.MouseButton.LeftButton else None
-            if index is None:
+            ref = self.ref_at(ev.buttonDownPos()) if ev.button() == Qt.MouseButton.LeftButton else None
+            if ref is None:
                 ev.ignore()
                 return
-            self.editor.begin_key_drag((self.channel_key, index))
+            self.editor.begin_key_drag(ref)
         if not self.editor.dragging():
             ev.ignore()
             return
@@ -206,13 +255,13 @@ class _PlotWidget(pg.PlotWidget):
 
 @dataclass
 class _ChannelItems:
-    """The plot items of one shown channel and the engine data they currently show."""
+    """The plot items of one shown channel and the engine data they currently show
+    (its key handles and site markers are points of the editor's shared
+    ``key_handles`` and ``site_markers``)."""
 
     key: ChannelKey
     original_curve: pg.PlotDataItem
     emphasised_curve: pg.PlotDataItem
-    handles: KeyHandles
-    sites: pg.ScatterPlotItem
     name_label: pg.TextItem
     labels: list[pg.TextItem] = field(default_factory=list)  # the principle labels showing now
     original: Channel | None = None
@@ -220,6 +269,10 @@ class _ChannelItems:
     emphasised: Channel | None = None
     shown_sites: SiteArrays | None = None  # the sites the markers show (arrays; records on hover)
     grid_id: int = -1
+
+
+#: A channel whose sites changed: its items, the new sites and the settings they come from.
+_SiteChange = tuple[_ChannelItems, SiteArrays, EmphasisSettings]
 
 
 @dataclass
@@ -240,7 +293,9 @@ class CurveEditor(QWidget):
     """The curve editor widget (see the module docstring for the gestures).
 
     ``plot`` is the pyqtgraph PlotWidget; ``items[channel_key]`` the plot items of
-    each shown channel (tests read their data); ``selected_keys`` the selected keys
+    each shown channel (tests read their data); ``key_handles`` and ``site_markers``
+    the two scatter items holding every shown channel's keys and sites (each point's
+    ``data`` is its ``(channel_key, index)``); ``selected_keys`` the selected keys
     as ``((object, axis), key_index)``.
     """
 
@@ -269,6 +324,18 @@ class CurveEditor(QWidget):
                                 anchor=(0.5, 0.5))
         self.items: dict[ChannelKey, _ChannelItems] = {}
         self.selected_keys: set[KeyRef] = set()
+        # Sites above the curves, handles above the sites.
+        self.key_handles = KeyHandles(self)
+        self.site_markers = pg.ScatterPlotItem(size=13, pen=pg.mkPen(255, 255, 255, width=1.2),
+                                               brush=_site_brush("x"), hoverable=True,
+                                               tip=lambda x, y, data: self.site_tooltip(*data), pxMode=True)
+        self.site_markers.setZValue(15)
+        self.plot.addItem(self.key_handles)
+        self.plot.addItem(self.site_markers)
+        # (channel, key count) of each channel in key_handles, in point order; None: rebuild.
+        self._key_layout: list[tuple[ChannelKey, int]] | None = None
+        self._key_offsets: dict[ChannelKey, int] = {}
+        self._sites_laid_out = False  # site_markers holds every shown channel's shown_sites
         self._drag: _DragState | None = None
         self._grid = np.zeros(0)
         self._grid_id = 0
@@ -311,11 +378,16 @@ class CurveEditor(QWidget):
     def rebuild(self) -> None:
         """Recreate the plot items for the shown channels."""
         for items in self.items.values():
-            for item in (items.original_curve, items.emphasised_curve, items.handles, items.sites,
-                         items.name_label):
+            for item in (items.original_curve, items.emphasised_curve, items.name_label):
                 self.plot.removeItem(item)
         self.items.clear()
+        self._key_layout = None
+        self._key_offsets = {}
+        self._sites_laid_out = False
         shown = self.shown_channels()
+        if not shown:
+            for scatter in (self.key_handles, self.site_markers):
+                scatter.setData(x=np.zeros(0), y=np.zeros(0))
         self.selected_keys = {k for k in self.selected_keys if k[0] in shown}
         for key in shown:
             self.items[key] = self._make_items(key)
@@ -339,18 +411,13 @@ class CurveEditor(QWidget):
         original.setZValue(5)
         emphasised = pg.PlotDataItem(pen=_axis_pen(axis, False, self._emphasised_width()), **fast)
         emphasised.setZValue(6)
-        handles = KeyHandles(self, key)
-        sites = pg.ScatterPlotItem(size=13, pen=pg.mkPen(255, 255, 255, width=1.2),
-                                   brush=pg.mkBrush(*AXIS_COLOURS.get(axis, (200, 200, 200))), hoverable=True,
-                                   tip=lambda x, y, data, key=key: self.site_tooltip(key, data), pxMode=True)
-        sites.setZValue(15)
         name = pg.TextItem(f"{key[0]}.{axis}", color=AXIS_COLOURS.get(axis, (200, 200, 200)),
                            anchor=(-0.12, 0.5))
         name.setZValue(10)
-        for item in (original, emphasised, handles, sites):
+        for item in (original, emphasised):
             self.plot.addItem(item)
         self.plot.addItem(name, ignoreBounds=True)
-        return _ChannelItems(key, original, emphasised, handles, sites, name)
+        return _ChannelItems(key, original, emphasised, name)
 
     # -- showing the engine's data --------------------------------------------------------
     def refresh(self) -> None:
@@ -372,10 +439,15 @@ class CurveEditor(QWidget):
             self._grid_id += 1
         index = {key: i for i, key in enumerate(result.keys)}
         redraw: list[tuple[_ChannelItems, Channel]] = []
+        moved_keys: list[ChannelKey] = []
+        moved_sites: list[_SiteChange] = []
         for items in self.items.values():
-            emphasised = self._refresh_channel(items, motion, result, index[items.key])
+            emphasised = self._refresh_channel(items, motion, result, index[items.key],
+                                               moved_keys, moved_sites)
             if emphasised is not None:
                 redraw.append((items, emphasised))
+        self._show_keys(moved_keys)
+        self._show_sites(moved_sites)
         if redraw:
             # Every changed emphasised curve in one evaluation (one pass over packed keys
             # instead of one call per curve).
@@ -480,10 +552,12 @@ class CurveEditor(QWidget):
             self._label_pool.append(label)
         return self._label_pool[index]
 
-    def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult,
-                         index: int) -> Channel | None:
-        """Bring one channel's original curve, keys and sites up to date; returns its new
-        emphasised keys when that curve must be redrawn (the caller evaluates them all at once)."""
+    def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult, index: int,
+                         moved_keys: list[ChannelKey], moved_sites: list[_SiteChange]) -> Channel | None:
+        """Bring one channel's original curve up to date and note in ``moved_keys`` /
+        ``moved_sites`` whether its keys / sites changed (the caller updates the shared
+        scatter items once for all channels); returns its new emphasised keys when that
+        curve must be redrawn (the caller evaluates them all at once)."""
         channel = motion.rotations[items.key]
         grid_changed = items.grid_id != self._grid_id
         if grid_changed or channel is not items.original:
@@ -493,8 +567,9 @@ class CurveEditor(QWidget):
                                       if k != items.key or i < len(channel)}
             items.original_curve.setData(self._grid, channel.evaluate(self._grid, motion.interpolant),
                                          connect=self._dashes)
+            if channel is not items.original:
+                moved_keys.append(items.key)
             items.original = channel
-            self._show_keys(items)
             # Name the curve at its most distinctive key: the one farthest from its start.
             far = int(np.argmax(np.abs(channel.values - channel.values[0])))
             items.name_label.setPos(float(channel.times[far]), float(channel.values[far]))
@@ -505,30 +580,92 @@ class CurveEditor(QWidget):
         settings = motion.settings_for(items.key[0])
         sites = result.site_arrays(*items.key)
         if not sites.same_as(items.shown_sites) or settings != items.settings:
-            self._show_sites(items, sites, settings)
+            moved_sites.append((items, sites, settings))
         return emphasised if changed else None
 
-    def _show_keys(self, items: _ChannelItems) -> None:
-        channel = items.original
-        assert channel is not None
-        brushes = [SELECTED_BRUSH if (items.key, i) in self.selected_keys else KEY_BRUSH
-                   for i in range(len(channel))]
-        items.handles.setData(x=channel.times, y=channel.values, brush=brushes,
-                              data=np.arange(len(channel)))
+    def _key_brushes(self, key: ChannelKey, count: int) -> np.ndarray:
+        """The fill of each of the ``count`` key handles of channel ``key``."""
+        brushes = _filled(count, KEY_BRUSH)
+        selected = [i for k, i in self.selected_keys if k == key and i < count]
+        brushes[selected] = SELECTED_BRUSH
+        return brushes
 
-    def _show_sites(self, items: _ChannelItems, sites: SiteArrays, settings: EmphasisSettings) -> None:
-        """Site markers; their tooltips (the equations) are written only when hovered."""
-        previous = items.shown_sites
-        if previous is not None and np.array_equal(previous.kind, sites.kind):
-            # The same sites in the same order, moved (a rate drag): move the markers in
-            # place. pyqtgraph's setData restyles every point (hundreds of symbol-atlas
-            # lookups a channel on a capture-sized motion) on each slider step.
-            _move_points(items.sites, sites.time, sites.angle)
+    def _show_keys(self, changed: list[ChannelKey]) -> None:
+        """Key handles after the keys of the ``changed`` channels changed: moved in place
+        while every shown channel keeps its key count (a drag), else rebuilt."""
+        if not changed:
+            return
+        channels = [items.original for items in self.items.values() if items.original is not None]
+        assert len(channels) == len(self.items)
+        layout = [(key, len(channel)) for key, channel in zip(self.items, channels, strict=True)]
+        times = np.concatenate([channel.times for channel in channels])
+        values = np.concatenate([channel.values for channel in channels])
+        if layout == self._key_layout:
+            # Only the changed channels' brushes are checked (a drag keeps the selection).
+            _move_points(self.key_handles, times, values)
+            self._restyle_keys(changed)
+            return
+        self._key_layout = layout
+        self._key_offsets = {}
+        start = 0
+        for key, count in layout:
+            self._key_offsets[key] = start
+            start += count
+        self.key_handles.setData(
+            x=times, y=values,
+            pen=np.concatenate([_filled(count, _handle_pen(key[1])) for key, count in layout]),
+            brush=np.concatenate([self._key_brushes(key, count) for key, count in layout]),
+            data=np.concatenate([_refs(key, count) for key, count in layout]))
+
+    def _restyle_keys(self, channels: Iterable[ChannelKey]) -> None:
+        """Give the handles of ``channels`` the brushes of the current selection (only
+        the points whose brush changes are restyled)."""
+        if self._key_layout is None:
+            return
+        counts = dict(self._key_layout)
+        index: list[np.ndarray] = []
+        brushes: list[np.ndarray] = []
+        for key in set(channels):
+            if key not in counts:
+                continue
+            start, count = self._key_offsets[key], counts[key]
+            wanted = self._key_brushes(key, count)
+            current = self.key_handles.data["brush"][start:start + count]
+            differ = np.flatnonzero(np.fromiter((a is not b for a, b in zip(current, wanted, strict=True)),
+                                                dtype=bool, count=count))
+            index.append(differ + start)
+            brushes.append(wanted[differ])
+        if index:
+            _restyle_points(self.key_handles, np.concatenate(index), np.concatenate(brushes))
+
+    def _show_sites(self, changed: list[_SiteChange]) -> None:
+        """Site markers after the sites of the ``changed`` channels changed; their tooltips
+        (the equations) are written only when hovered."""
+        if not changed:
+            return
+        # The same sites in the same order on every channel, moved (a rate drag): move
+        # the markers in place. pyqtgraph's setData restyles every point (thousands of
+        # symbol-atlas lookups on a capture-sized motion) on each slider step.
+        in_place = self._sites_laid_out and all(
+            items.shown_sites is not None and np.array_equal(items.shown_sites.kind, sites.kind)
+            for items, sites, _settings in changed)
+        for items, sites, settings in changed:
+            items.shown_sites = sites
+            items.settings = settings
+        shown = [items.shown_sites for items in self.items.values() if items.shown_sites is not None]
+        assert len(shown) == len(self.items)
+        times = np.concatenate([sites.time for sites in shown])
+        angles = np.concatenate([sites.angle for sites in shown])
+        if in_place:
+            _move_points(self.site_markers, times, angles)
         else:
-            symbols = [SITE_SYMBOLS[SITE_KINDS[k]] for k in sites.kind.tolist()]
-            items.sites.setData(x=sites.time, y=sites.angle, symbol=symbols, data=np.arange(len(sites)))
-        items.shown_sites = sites
-        items.settings = settings
+            kinds = np.concatenate([sites.kind for sites in shown]).astype(np.intp)
+            pairs = list(zip(self.items, shown, strict=True))
+            self.site_markers.setData(
+                x=times, y=angles, symbol=_KIND_SYMBOLS[kinds],
+                brush=np.concatenate([_filled(len(sites), _site_brush(key[1])) for key, sites in pairs]),
+                data=np.concatenate([_refs(key, len(sites)) for key, sites in pairs]))
+            self._sites_laid_out = True
         self._labels_dirty = True
 
     def site_tooltip(self, key: ChannelKey, index: int) -> str:
@@ -579,9 +716,7 @@ class CurveEditor(QWidget):
             return
         touched = {k[0] for k in new ^ self.selected_keys}
         self.selected_keys = new
-        for key in touched:
-            if key in self.items and self.items[key].original is not None:
-                self._show_keys(self.items[key])
+        self._restyle_keys(touched)
 
     def click_key(self, ref: KeyRef, extend: bool) -> None:
         """A click on a key: select it alone, or toggle it with Shift."""

@@ -7,7 +7,7 @@ import pytest
 from PySide6.QtCore import QPointF, Qt
 from PySide6.QtWidgets import QApplication
 
-from app.studio.curve_editor import AXIS_COLOURS, SITE_SYMBOLS
+from app.studio.curve_editor import AXIS_COLOURS, KEY_BRUSH, SELECTED_BRUSH, SITE_SYMBOLS, KeyHandles
 from tests.app.ui_events import (
     drag,
     mouse_double_click,
@@ -38,6 +38,11 @@ def _emphasised_y(window) -> np.ndarray:  # type: ignore[no-untyped-def]
     return np.array(window.curve_editor.items[WAIST].emphasised_curve.getData()[1])
 
 
+def _channel_points(scatter, key) -> list:  # type: ignore[no-untyped-def]
+    """The points of one channel in a shared scatter item (their data is ``(key, index)``)."""
+    return [p for p in scatter.points() if p.data()[0] == key]
+
+
 def test_shows_dashed_original_under_solid_emphasis_in_axis_colours(editor_window) -> None:  # type: ignore[no-untyped-def]
     items = editor_window.curve_editor.items[WAIST]
     original_pen = items.original_curve.opts["pen"]
@@ -55,10 +60,11 @@ def test_shows_dashed_original_under_solid_emphasis_in_axis_colours(editor_windo
 
 
 def test_sites_have_their_own_symbols_labels_and_equation_tooltips(editor_window) -> None:  # type: ignore[no-untyped-def]
-    items = editor_window.curve_editor.items[WAIST]
-    spots = items.sites.points()
+    editor = editor_window.curve_editor
+    items = editor.items[WAIST]
+    spots = _channel_points(editor.site_markers, WAIST)
     assert [p.symbol() for p in spots] == [SITE_SYMBOLS[k] for k in ("anticipation", "turn", "reaction")]
-    tip = items.sites.opts["tip"]  # what pyqtgraph calls on hover
+    tip = editor.site_markers.opts["tip"]  # what pyqtgraph calls on hover
     tips = [tip(x=p.pos().x(), y=p.pos().y(), data=p.data()) for p in spots]
     assert "T_p = t_i + (t_{i+1} - t_i)/2 * t_rate = 0 + 16/2 * 0.5 = 4" in tips[0]
     assert "Theta_t" in tips[1] and "= -12.5" in tips[1]
@@ -217,13 +223,14 @@ def test_only_selected_objects_are_shown(window) -> None:  # type: ignore[no-unt
     assert ("chest", "x") in editor.items
 
 
-def _marker_table(items) -> list[tuple[float, float, str, int]]:  # type: ignore[no-untyped-def]
-    return [(round(p.pos().x(), 9), round(p.pos().y(), 9), p.symbol(), int(p.data()))
-            for p in items.sites.points()]
+def _marker_table(editor, key=WAIST) -> list[tuple[float, float, str, int]]:  # type: ignore[no-untyped-def]
+    points = _channel_points(editor.site_markers, key)
+    assert [p.data() for p in points] == [(key, i) for i in range(len(points))]
+    return [(round(p.pos().x(), 9), round(p.pos().y(), 9), p.symbol(), int(p.data()[1])) for p in points]
 
 
-def _engine_table(window) -> list[tuple[float, float, str, int]]:  # type: ignore[no-untyped-def]
-    sites = window.document.result().site_arrays(*WAIST)
+def _engine_table(window, key=WAIST) -> list[tuple[float, float, str, int]]:  # type: ignore[no-untyped-def]
+    sites = window.document.result().site_arrays(*key)
     kinds = [SITE_SYMBOLS[("anticipation", "turn", "reaction")[k]] for k in sites.kind.tolist()]
     return [(round(float(t), 9), round(float(a), 9), s, i)
             for i, (t, a, s) in enumerate(zip(sites.time, sites.angle, kinds, strict=True))]
@@ -232,19 +239,115 @@ def _engine_table(window) -> list[tuple[float, float, str, int]]:  # type: ignor
 def test_site_markers_follow_rate_changes_and_effect_switches(editor_window) -> None:  # type: ignore[no-untyped-def]
     window = editor_window
     document = window.document
-    items = window.curve_editor.items[WAIST]
-    assert _marker_table(items) == _engine_table(window)
-    before = _marker_table(items)
+    editor = window.curve_editor
+    assert list(editor.items) == [WAIST]
+    assert _marker_table(editor) == _engine_table(window)
+    before = _marker_table(editor)
+    laid_out = editor.site_markers.data
     # Same sites, moved (the in-place path): t_rate moves the times, a_rate the angles.
     faster = document.motion.settings.updated(t_rate=0.8, a_rate=0.9)
     document.apply(document.motion.with_settings(faster), "rates")
     QApplication.processEvents()
-    moved = _marker_table(items)
+    moved = _marker_table(editor)
     assert moved == _engine_table(window)
     assert [m[:2] for m in moved] != [b[:2] for b in before]
-    assert items.sites.dataBounds(0) == (min(m[0] for m in moved), max(m[0] for m in moved))
+    assert editor.site_markers.data is laid_out, "moved in place, not restyled"
+    assert editor.site_markers.dataBounds(0) == (min(m[0] for m in moved), max(m[0] for m in moved))
     # A different set of sites (the turn switched off): restyled from scratch.
     document.apply(document.motion.with_settings(document.motion.settings.updated(turn=False)), "turn off")
     QApplication.processEvents()
-    assert _marker_table(items) == _engine_table(window)
-    assert [m[2] for m in _marker_table(items)] == [SITE_SYMBOLS["anticipation"], SITE_SYMBOLS["reaction"]]
+    assert _marker_table(editor) == _engine_table(window)
+    assert [m[2] for m in _marker_table(editor)] == [SITE_SYMBOLS["anticipation"], SITE_SYMBOLS["reaction"]]
+    assert editor.site_markers.data is not laid_out
+
+
+def test_one_scatter_item_holds_every_shown_channels_keys_and_sites(window) -> None:  # type: ignore[no-untyped-def]
+    editor = window.curve_editor
+    motion = window.document.motion
+    assert len(editor.items) > 2  # the small demo: every channel shown
+    plot_items = editor.plot.getPlotItem().items
+    assert sum(isinstance(item, KeyHandles) for item in plot_items) == 1
+    assert sum(type(item).__name__ == "ScatterPlotItem" for item in plot_items) == 1
+    for key, items in editor.items.items():
+        handles = _channel_points(editor.key_handles, key)
+        channel = motion.rotations[key]
+        assert [p.data() for p in handles] == [(key, i) for i in range(len(channel))]
+        assert [p.pos().x() for p in handles] == channel.times.tolist()
+        assert [p.pos().y() for p in handles] == channel.values.tolist()
+        assert all(p.pen().color().getRgb()[:3] == AXIS_COLOURS[key[1]] for p in handles)
+        assert _marker_table(editor, key) == _engine_table(window, key)
+        sites = _channel_points(editor.site_markers, key)
+        assert all(p.brush().color().getRgb()[:3] == AXIS_COLOURS[key[1]] for p in sites)
+        # Sites above the curves, handles above the sites.
+        assert items.emphasised_curve.zValue() < editor.site_markers.zValue() < editor.key_handles.zValue()
+    # Hover tooltips name the channel and the key.
+    first = _channel_points(editor.key_handles, WAIST)[1]
+    tip = editor.key_handles.opts["tip"](x=first.pos().x(), y=first.pos().y(), data=first.data())
+    assert tip.startswith("waist.x key 1: frame 16, -10°")
+
+
+def _isolated_key(editor, besides) -> tuple[tuple[str, str], int, QPointF]:  # type: ignore[no-untyped-def]
+    """A key of a channel other than ``besides`` at least 15 px from every other shown key,
+    and its pixel."""
+    pixels = {(k, i): plot_pixel(editor.plot, float(t), float(v))
+              for k, items in editor.items.items()
+              for i, (t, v) in enumerate(zip(items.original.times, items.original.values, strict=True))}
+    for (k, i), here in pixels.items():
+        if k != besides and all(max(abs(here.x() - p.x()), abs(here.y() - p.y())) >= 15.0
+                                for ref, p in pixels.items() if ref != (k, i)):
+            return k, i, here
+    raise AssertionError("no isolated key")
+
+
+def _selected(points) -> list[bool]:  # type: ignore[no-untyped-def]
+    colours = {p.brush().color().getRgb() for p in points}
+    assert colours <= {SELECTED_BRUSH.color().getRgb(), KEY_BRUSH.color().getRgb()}
+    return [p.brush().color() == SELECTED_BRUSH.color() for p in points]
+
+
+def test_selection_and_drags_restyle_only_the_keys_they_touch(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    editor = window.curve_editor
+    handles = editor.key_handles
+    restyled: list[int] = []  # how many handles each update looked up in the symbol atlas
+    update_spots = handles.updateSpots
+
+    def counting(dataSet=None):  # type: ignore[no-untyped-def]  # noqa: N803 (pyqtgraph's name)
+        data = handles.data if dataSet is None else dataSet
+        restyled.append(int(np.count_nonzero(data["sourceRect"]["w"] == 0)))
+        update_spots(dataSet)
+
+    monkeypatch.setattr(handles, "updateSpots", counting)
+    assert not any(_selected(handles.points()))
+    editor.set_key_selection({(WAIST, 1)})
+    assert _selected(_channel_points(handles, WAIST)) == [False, True, False]
+    assert sum(restyled) == 1
+    # Dragging a waist key moves its handle in place; no handle is restyled.
+    editor.begin_key_drag((WAIST, 1))
+    editor.drag_keys_to(3.0, -2.0)
+    editor.end_key_drag()
+    waist = _channel_points(handles, WAIST)
+    assert (waist[1].pos().x(), waist[1].pos().y()) == (19.0, -12.0)
+    assert _selected(waist) == [False, True, False]
+    # Nor by a rate change.
+    settings = window.document.motion.settings.updated(a_rate=0.9)
+    window.document.apply(window.document.motion.with_settings(settings), "rate")
+    assert sum(restyled) == 1
+    # A click on another channel's key selects that key alone (the point maps to its
+    # channel): the two handles whose selection changed are restyled.
+    other, index, pixel = _isolated_key(editor, WAIST)
+    viewport = editor.plot.viewport()
+    mouse_press(viewport, pixel)
+    mouse_release(viewport, pixel)
+    assert editor.selected_keys == {(other, index)}
+    count = len(editor.items[other].original)
+    assert _selected(_channel_points(handles, other)) == [i == index for i in range(count)]
+    assert not any(_selected(_channel_points(handles, WAIST)))
+    assert sum(restyled) == 3
+    # An insert changes the key count: rebuilt, with the new key selected.
+    mark = len(restyled)
+    on_curve = QPointF(8.0, float(window.document.motion.rotations[WAIST].evaluate([8.0])[0]))
+    assert editor.insert_key_near(on_curve, editor.view_box.mapViewToScene(on_curve))
+    assert restyled[mark] == len(handles.data) and sum(restyled[mark + 1:]) == 2
+    waist = _channel_points(handles, WAIST)
+    assert [p.data() for p in waist] == [(WAIST, i) for i in range(4)]
+    assert _selected(waist) == [False, True, False, False]

@@ -84,6 +84,13 @@ def run() -> list[Row]:
         Row("viewport frame at 1280x720 (engine poses + both figures, GL finished)", viewport_ms, "ms",
             f"< {VIEWPORT_BUDGET_MS:g} ms", viewport_ms < VIEWPORT_BUDGET_MS,
             f"{figures['frame_size']} pixels; GL: {figures['gl_renderer']}"),
+        Row("of a slider step: document, engine and curve data (Python)", figures["step_python_ms"], "ms",
+            "", None, "slider.setValue until it returns, repaints not included"),
+        Row("of a slider step: one curve editor repaint", figures["editor_repaint_ms"], "ms", "", None,
+            "~3,000 key handles, ~2,300 site symbols, 9 curves"),
+        Row("of a viewport frame: engine poses (both figures)", figures["poses_ms"], "ms", "", None),
+        Row("of a viewport frame: both figures drawn offscreen, same size", figures["offscreen_frame_ms"],
+            "ms", "", None, "the rest of the frame is the copy of the panels into the window's surface"),
         Row("launch to first painted window", launch_s, "s", f"< {LAUNCH_BUDGET_S:g} s",
             launch_s < LAUNCH_BUDGET_S,
             f"median of {len(launches)} fresh processes on the CMU-sized motion "
@@ -226,6 +233,28 @@ def measure() -> dict[str, object]:
         return samples
 
     samples = slider_series()
+
+    def breakdown() -> tuple[list[float], list[float]]:
+        """Where a slider step goes: the Python work of the change (document, engine,
+        curve data), then one synchronous repaint of the curve editor."""
+        slider.setSliderDown(True)
+        python_times, editor_times = [], []
+        for i in range(40):
+            start = time.perf_counter()
+            slider.setValue(320 + (i * 41) % 380)
+            changed = time.perf_counter()
+            plots[0].repaint()
+            painted = time.perf_counter()
+            for _ in range(3):
+                app.processEvents()
+            finish_gl()
+            if i >= 5:
+                python_times.append(changed - start)
+                editor_times.append(painted - changed)
+        slider.setSliderDown(False)
+        return python_times, editor_times
+
+    python_times, editor_times = breakdown()
     shape_emphasis_times = []
     for _ in range(20):
         start = time.perf_counter()
@@ -264,7 +293,29 @@ def measure() -> dict[str, object]:
         viewport.doneCurrent()
         if i >= 5:
             frame_samples.append(elapsed)
+    # The same frames drawn into an offscreen framebuffer of the same size: the
+    # difference is the copy of the panels into the window's surface.
+    from app.render.headless import frame_label
+    from app.render.poses import poses_at
+
     viewport.makeCurrent()
+    ctx = viewport.ctx
+    assert ctx is not None and viewport.renderer is not None
+    width, height = viewport.width(), viewport.height()
+    offscreen = ctx.framebuffer([ctx.texture((width, height), 4)], ctx.depth_renderbuffer((width, height)))
+    pose_samples, offscreen_samples = [], []
+    for i in range(40):
+        frame = 500.0 + i * 7
+        start = time.perf_counter()
+        left, right = poses_at(window.document.result(), [frame])
+        posed = time.perf_counter()
+        viewport.renderer.render(offscreen, width, height, left, right, viewport.camera(), frame_label(frame))
+        ctx.finish()
+        drawn = time.perf_counter()
+        if i >= 5:
+            pose_samples.append(posed - start)
+            offscreen_samples.append(drawn - posed)
+    offscreen.release()
     gl_renderer = viewport.ctx.info.get("GL_RENDERER", "?")  # type: ignore[union-attr]
     viewport.doneCurrent()
     motion_file = folder / "synthetic.json"
@@ -277,6 +328,10 @@ def measure() -> dict[str, object]:
         "samples": len(samples),
         "emphasis_ms": statistics.median(emphasis_times) * 1000.0,
         "viewport_ms": statistics.median(frame_samples) * 1000.0,
+        "step_python_ms": statistics.median(python_times) * 1000.0,
+        "editor_repaint_ms": statistics.median(editor_times) * 1000.0,
+        "poses_ms": statistics.median(pose_samples) * 1000.0,
+        "offscreen_frame_ms": statistics.median(offscreen_samples) * 1000.0,
         "viewport_size": slider_viewport_size,
         "frame_size": f"{viewport.width()}x{viewport.height()}",
         "gl_renderer": gl_renderer,

@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Literal
+from typing import Literal, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
@@ -403,7 +403,8 @@ class EmphasisResult:
 
     Per channel: the unemphasised and emphasised keys and the sites; per object:
     the size keys and size curve (computed on first use). Holds packed arrays so
-    that :func:`sample` evaluates every channel in one pass. Treat as immutable.
+    that :func:`sample` evaluates every channel in one pass (its combined curves
+    and row indices are built on first use and kept, read-only). Treat as immutable.
     """
 
     def __init__(
@@ -469,6 +470,12 @@ class EmphasisResult:
     def _adopt_shapes(self, other: EmphasisResult) -> None:
         """Take ``other``'s computed shape emphasis as this result's (see :func:`emphasize_after`)."""
         self.__dict__["shapes"] = other.__dict__["shapes"]
+        self.__dict__.pop("_sample_plan", None)  # built from the shapes: rebuild on next use
+
+    @cached_property
+    def _sample_plan(self) -> _SamplePlan:
+        """What :func:`sample` needs that does not depend on the frames (built on first use)."""
+        return _plan_sampling(self)
 
     @cached_property
     def shapes(self) -> dict[str, ObjectShape]:
@@ -736,11 +743,6 @@ def keys_near(curves: PackedCurves, frame: float) -> PackedCurves:
     return PackedCurves(curves.times[pick], curves.values[pick], new_off)
 
 
-def _keys_for(curves: PackedCurves, q: FloatArray) -> PackedCurves:
-    """``curves``, cut to :func:`keys_near` for a single query (same values, less work)."""
-    return keys_near(curves, float(q[0])) if q.size == 1 else curves
-
-
 @dataclass(frozen=True, eq=False)
 class SampledMotion:
     """A motion sampled at ``frames``: angles ``(F, N, 3)`` degrees, sizes ``(F, N)``,
@@ -777,7 +779,12 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
 
     Notes
     -----
-    Original and emphasised curves are evaluated together in one pass. For a
+    Every keyed curve (original and emphasised angles, sizes, translations, capture
+    baselines) is packed once per result, on the first call, with the rows each
+    goes to. A single frame (a viewport's repaint) then costs one
+    :func:`keys_near` and one evaluation of the few keys it depends on, for all
+    curves at once; many frames evaluate each group straight into its rows. The
+    values are the same either way, bit for bit. For a
     motion with a dense capture the emphasis is an offset layer:
     ``out(t) = capture(t) + E(t) - I(t)``, with I the interpolated keys and E the
     emphasised curve through them; the unemphasised output is the capture itself.
@@ -788,51 +795,281 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     object has a shape rate above 0.
     """
     motion = result.motion
+    plan = result._sample_plan
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
-    sk = motion.skeleton
-    n = len(sk)
+    n, f = plan.n_objects, q.size
     # One allocation for every output, one row per channel (each channel's frames
     # contiguous, as the evaluator writes them): no transposing copies, and one
     # large block the allocator recycles instead of faulting in fresh pages per call.
-    f = q.size
     block = np.empty(((3 + 3 + 3 + 1) * n, f))
-    original_rows, emphasised_rows = block[: 3 * n], block[3 * n: 6 * n]
-    translation_rows, size_rows = block[6 * n: 9 * n], block[9 * n:]
-    _channel_rows(motion, result.keys, _keys_for(result.original, q), q, original_rows)
-    _channel_rows(motion, result.keys, _keys_for(result.emphasised, q), q, emphasised_rows)
-    original = _per_frame(original_rows, n)
-    emphasised = _per_frame(emphasised_rows, n)
-    if motion.capture is not None:
-        cap = motion.capture
-        for key, series in cap.rotations.items():
-            i, j = sk.index(key[0]), AXES.index(key[1])
-            dense = np.interp(q, cap.frames, series)
+    curves, rows = plan.curves, plan.rows
+    if f == 1:
+        # A viewport's frame: one pass over the keys that frame depends on, for
+        # every curve at once, then one scatter.
+        block[:, 0] = plan.fill
+        values = keys_near(curves, float(q[0])).evaluate(q, motion.interpolant)
+        sizes = values[plan.sizes]
+        np.maximum(sizes, MIN_SIZE, out=sizes)
+        block[rows] = values[: rows.size]
+        baselines = values[plan.baselines]
+    else:
+        # Many frames: each part straight into its rows where they are contiguous.
+        for part in plan.parts:
+            if not (isinstance(part.rows, slice) and part.rows == part.region):
+                block[part.region].fill(part.fill)
+            if part.curves.count == 0:
+                continue
+            if isinstance(part.rows, slice):
+                dest = block[part.rows]
+                part.curves.evaluate(q, motion.interpolant, out=dest)
+            else:
+                dest = part.curves.evaluate(q, motion.interpolant)
+            if part.floor:
+                np.maximum(dest, MIN_SIZE, out=dest)
+            if not isinstance(part.rows, slice):
+                block[part.rows] = dest
+        baselines = plan.baseline_curves.evaluate(q, motion.interpolant)
+    if plan.capture_frames is not None:
+        _capture_layer(plan, block, q, baselines)
+    original = _per_frame(block[: 3 * n], n)
+    emphasised = _per_frame(block[3 * n: 6 * n], n)
+    translation = _per_frame(block[6 * n: 9 * n], n)
+    return SampledMotion(q, original, emphasised, block[9 * n:].T, translation)
+
+
+_Rows: TypeAlias = slice | IntArray
+
+
+@dataclass(frozen=True, eq=False)
+class _SamplePart:
+    """One group of curves :func:`sample` evaluates over many frames.
+
+    ``curves`` go to block rows ``rows`` (a slice when contiguous: evaluated in
+    place) within ``region``, whose other rows hold ``fill``; ``floor`` clamps
+    the values at :data:`MIN_SIZE` (sizes).
+    """
+
+    curves: PackedCurves
+    rows: _Rows
+    region: slice
+    fill: float
+    floor: bool = False
+
+
+@dataclass(frozen=True, eq=False)
+class _SamplePlan:
+    """A result's curves and index arrays for :func:`sample`, built once per result.
+
+    The output block has ``10 * n_objects`` rows: original angles, emphasised
+    angles, translations (3 per object each, in skeleton order, x, y, z), then sizes.
+    ``curves`` packs every keyed curve sampled: the original rotations, the
+    emphasised ones, the size curves (when shape emphasis is on), the translations
+    and the capture baselines of edited channels; curve ``c < rows.size`` goes to
+    block row ``rows[c]``; ``sizes`` and ``baselines`` are their channel ranges.
+    ``fill`` is the block column before any curve is written (0 for angles and
+    translations, 1 for sizes); ``parts`` the same curves grouped for many frames,
+    ``baseline_curves`` the baselines alone. Every array is read-only.
+
+    The capture layer (see :func:`sample`): dense series ``capture_series`` at
+    ``capture_frames``; ``layer`` (rows of the original angles, indices into the
+    series) are channels whose keys are their baseline, ``edited`` the same plus
+    indices into the baselines, ``capture_translation`` (block rows, series).
+    """
+
+    n_objects: int
+    curves: PackedCurves
+    rows: IntArray
+    sizes: slice
+    baselines: slice
+    fill: FloatArray
+    parts: tuple[_SamplePart, ...]
+    baseline_curves: PackedCurves
+    capture_frames: FloatArray | None
+    capture_series: tuple[FloatArray, ...]
+    layer: tuple[_Rows, _Rows]
+    edited: tuple[_Rows, _Rows, _Rows]
+    capture_translation: tuple[_Rows, _Rows]
+
+
+def _as_rows(indices: Sequence[int] | IntArray) -> _Rows:
+    """``indices`` as a slice when they are consecutive and increasing (a view, not a
+    gather), else as an index array."""
+    rows = np.array(indices, dtype=np.intp).reshape(-1)
+    if rows.size and np.array_equal(rows, np.arange(rows[0], rows[0] + rows.size)):
+        return slice(int(rows[0]), int(rows[0]) + rows.size)
+    rows.setflags(write=False)
+    return rows
+
+
+def _sub_curves(curves: PackedCurves, channels: slice) -> PackedCurves:
+    """Channels ``channels.start`` to ``channels.stop - 1`` of ``curves`` (views, no copy)."""
+    off = curves.offsets[channels.start: channels.stop + 1]
+    lo, hi = int(off[0]), int(off[-1])
+    offsets = off - lo
+    offsets.setflags(write=False)
+    return PackedCurves(curves.times[lo:hi], curves.values[lo:hi], offsets)
+
+
+def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
+    """Build :attr:`EmphasisResult._sample_plan` (see :class:`_SamplePlan`)."""
+    motion = result.motion
+    sk = motion.skeleton
+    n = len(sk)
+    index = {name: i for i, name in enumerate(sk.names)}
+    n_rot = result.original.count
+    rotation_rows = _flat_columns(motion, result.keys)
+    size_names: list[str] = []
+    if any(motion.settings_for(name).shape_rate > 0.0 for name in sk.names):
+        size_names = list(result.shapes)
+    size_rows = np.array([9 * n + index[name] for name in size_names], dtype=np.intp)
+    translation_keys = motion.translation_keys()
+    translation_rows = 6 * n + _flat_columns(motion, translation_keys)
+    cap = motion.capture
+    layer: tuple[list[int], list[int]] = ([], [])
+    edited: tuple[list[int], list[int], list[int]] = ([], [], [])
+    base_channels: list[Channel] = []
+    series: list[FloatArray] = []
+    capture_translation: tuple[list[int], list[int]] = ([], [])
+    if cap is not None:
+        def row_of(key: ChannelKey) -> int:
+            return 3 * index[key[0]] + AXES.index(key[1])
+
+        # In row order (skeleton order, x, y, z), so that the rows are slices where they can be.
+        for key in sorted(cap.rotations, key=row_of):
+            row, dense = row_of(key), cap.rotations[key]
             base = cap.baseline.get(key)
             current = motion.rotations.get(key)
             if base is None or base is current or (current is not None and base == current):
-                # capture + (E - I): E - I first, so where no emphasis acts the output is
-                # the capture exactly (not capture rounded through E and back).
-                emphasised[:, i, j] -= original[:, i, j]
-                emphasised[:, i, j] += dense
-                original[:, i, j] = dense
+                layer[0].append(row)
+                layer[1].append(len(series))
             else:
-                # Edited keys: the edit is a layer on the capture, capture + (I - B),
-                # and the emphasis rides on it, capture + (E - B).
-                at_base = base.evaluate(q, motion.interpolant)
-                emphasised[:, i, j] -= at_base
-                emphasised[:, i, j] += dense
-                original[:, i, j] -= at_base
-                original[:, i, j] += dense
-    size_rows.fill(1.0)
-    if any(motion.settings_for(name).shape_rate > 0.0 for name in sk.names):
-        shapes = result.shapes
-        if shapes:
-            names = list(shapes)
-            packed = PackedCurves.from_channels([shapes[name].curve for name in names])
-            sizes = _keys_for(packed, q).evaluate(q, motion.interpolant)
-            size_rows[[sk.index(name) for name in names]] = np.maximum(sizes, MIN_SIZE)
-    translation = _translations_at(motion, q, translation_rows)
-    if translation is None:
-        translation_rows.fill(0.0)
-        translation = _per_frame(translation_rows, n)
-    return SampledMotion(q, original, emphasised, size_rows.T, translation)
+                edited[0].append(row)
+                edited[1].append(len(series))
+                edited[2].append(len(base_channels))
+                base_channels.append(base)
+            series.append(np.asarray(dense, dtype=np.float64))
+        for key in sorted(cap.translations, key=row_of):
+            capture_translation[0].append(6 * n + row_of(key))
+            capture_translation[1].append(len(series))
+            series.append(np.asarray(cap.translations[key], dtype=np.float64))
+    packed = [result.original, result.emphasised]
+    if size_names:
+        packed.append(PackedCurves.from_channels([result.shapes[name].curve for name in size_names]))
+    packed.append(PackedCurves.from_channels([motion.translations[k] for k in translation_keys]))
+    packed.append(PackedCurves.from_channels(base_channels))
+    curves = _concatenated(packed)
+    rows = np.concatenate([rotation_rows, 3 * n + rotation_rows, size_rows, translation_rows])
+    n_sizes, n_translations = size_rows.size, translation_rows.size
+    sizes = slice(2 * n_rot, 2 * n_rot + n_sizes)
+    translations = slice(sizes.stop, sizes.stop + n_translations)
+    baselines = slice(translations.stop, translations.stop + len(base_channels))
+    fill = np.zeros(10 * n)
+    fill[9 * n:] = 1.0
+    for array in (curves.times, curves.values, curves.offsets, rows, fill):
+        array.setflags(write=False)  # before any view of them is taken
+    parts = (
+        _SamplePart(_sub_curves(curves, slice(0, 2 * n_rot)), _as_rows(rows[: 2 * n_rot]),
+                    slice(0, 6 * n), 0.0),
+        _SamplePart(_sub_curves(curves, sizes), _as_rows(size_rows), slice(9 * n, 10 * n), 1.0, True),
+        _SamplePart(_sub_curves(curves, translations), _as_rows(translation_rows),
+                    slice(6 * n, 9 * n), 0.0),
+    )
+    return _SamplePlan(
+        n, curves, rows, sizes, baselines, fill, parts, _sub_curves(curves, baselines),
+        None if cap is None else np.asarray(cap.frames, dtype=np.float64), tuple(series),
+        (_as_rows(layer[0]), _as_rows(layer[1])),
+        (_as_rows(edited[0]), _as_rows(edited[1]), _as_rows(edited[2])),
+        (_as_rows(capture_translation[0]), _as_rows(capture_translation[1])),
+    )
+
+
+def _concatenated(parts: Sequence[PackedCurves]) -> PackedCurves:
+    """The channels of ``parts``, in order, as one :class:`PackedCurves`."""
+    starts = np.cumsum([0] + [p.times.size for p in parts])
+    offsets = np.concatenate([[0]] + [p.offsets[1:] + s for p, s in zip(parts, starts[:-1], strict=True)])
+    return PackedCurves(
+        np.concatenate([p.times for p in parts]), np.concatenate([p.values for p in parts]),
+        offsets.astype(np.intp),
+    )
+
+
+def _interp_shared(q: FloatArray, xp: FloatArray, series: Sequence[FloatArray]) -> FloatArray:
+    """``np.interp(q, xp, s)`` for every ``s`` in ``series`` (sampled at the same
+    increasing ``xp``), as ``(len(series), q.size)``.
+
+    When no query falls strictly between two samples (whole frames of a capture,
+    or outside it) np.interp's value is a sample itself (the one hit, or an end
+    value): one search for all series, then a gather. Otherwise np.interp per series.
+    """
+    m = xp.size
+    if m:
+        at = np.clip(np.searchsorted(xp, q, side="right") - 1, 0, m - 1)  # xp[at] <= q
+        # Each query on a sample or outside xp (a NaN query is neither: np.interp's NaN).
+        if bool(np.all((xp[at] == q) | (q < xp[0]) | (q > xp[-1]))):
+            out = np.empty((len(series), q.size))
+            if q.size == 1:
+                out[:, 0] = [s[int(at[0])] for s in series]
+            else:
+                for row, s in zip(out, series, strict=True):
+                    np.take(s, at, out=row)
+            return out
+    out = np.empty((len(series), q.size))
+    for row, s in zip(out, series, strict=True):
+        row[...] = np.interp(q, xp, s)
+    return out
+
+
+#: Values per block of :func:`_capture_layer`'s arithmetic (temporaries stay in cache).
+_LAYER_BLOCK = 1 << 15
+
+
+def _capture_layer(plan: _SamplePlan, block: FloatArray, q: FloatArray, baselines: FloatArray) -> None:
+    """Put the sampled keys of ``block`` on the capture (see :func:`sample`), in place.
+
+    ``baselines`` holds the edited channels' baselines at ``q``, as ``plan.edited`` indexes them.
+    """
+    assert plan.capture_frames is not None
+    dense = _interp_shared(q, plan.capture_frames, plan.capture_series)
+    e = 3 * plan.n_objects
+    step = max(1, _LAYER_BLOCK // max(q.size, 1))  # channels per block
+    rows, at = plan.layer
+    for a in range(0, _count(rows), step):
+        # capture + (E - I): E - I first, so where no emphasis acts the output is
+        # the capture exactly (not capture rounded through E and back).
+        r, d = _part(rows, a, step), dense[_part(at, a, step)]
+        emphasised = block[_shifted(r, e)]  # in place where r is a slice
+        emphasised -= block[r]
+        emphasised += d
+        block[_shifted(r, e)] = emphasised
+        block[r] = d
+    rows, at, base = plan.edited
+    for a in range(0, _count(rows), step):
+        # Edited keys: the edit is a layer on the capture, capture + (I - B), and the
+        # emphasis rides on it, capture + (E - B).
+        r, d, b = _part(rows, a, step), dense[_part(at, a, step)], baselines[_part(base, a, step)]
+        emphasised = block[_shifted(r, e)]
+        emphasised -= b
+        emphasised += d
+        block[_shifted(r, e)] = emphasised
+        original = block[r]
+        original -= b
+        original += d
+        block[r] = original
+    rows, at = plan.capture_translation
+    if _count(rows):
+        block[rows] = dense[at]
+
+
+def _count(rows: _Rows) -> int:
+    return int(rows.stop - rows.start) if isinstance(rows, slice) else int(rows.size)
+
+
+def _part(rows: _Rows, start: int, size: int) -> _Rows:
+    """_Rows ``start`` to ``start + size - 1`` of ``rows`` (a slice stays a slice)."""
+    if isinstance(rows, slice):
+        return slice(rows.start + start, min(rows.start + start + size, rows.stop))
+    return rows[start: start + size]
+
+
+def _shifted(rows: _Rows, by: int) -> _Rows:
+    return slice(rows.start + by, rows.stop + by) if isinstance(rows, slice) else rows + by

@@ -8,7 +8,7 @@ one undo step. A typed value or a switch is one undo step at once.
 
 from __future__ import annotations
 
-from PySide6.QtCore import Qt, Signal
+from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import (
     QCheckBox,
     QComboBox,
@@ -165,6 +165,12 @@ class EmphasisPanel(QWidget):
             box.setChecked(bool(getattr(settings, name)))
             box.blockSignals(False)
         targets = self.targets()
+        # Nothing to edit with "selected objects" and no selection: the controls are off
+        # rather than showing values that would not be applied.
+        editable = targets is None or bool(targets)
+        for widget in [*self.rows.values(), *self.switches.values()]:
+            if widget.isEnabled() != editable:
+                widget.setEnabled(editable)
         if targets is None:
             note = "editing the figure's rates (objects with own rates keep theirs)"
         elif not targets:
@@ -190,6 +196,7 @@ class EmphasisPanel(QWidget):
                 return motion.with_settings(motion.settings.updated(**{field: value}))
             if not targets:
                 self.message.emit("select objects in the skeleton tree first")
+                QTimer.singleShot(0, self.show_settings)
                 return None
             for name in targets:
                 own = motion.settings_for(name)
@@ -198,6 +205,8 @@ class EmphasisPanel(QWidget):
             return motion
         except EmphasisError as exc:
             self.message.emit(str(exc))
+            # Show the values in force again once this change's signals are done.
+            QTimer.singleShot(0, self.show_settings)
             return None
 
     def _label(self, field: str) -> str:

@@ -105,3 +105,29 @@ def test_tree_marks_objects_that_carry_emphasis(window) -> None:  # type: ignore
     assert window.tree.items["waist"].text(1) == "ATR"
     window.emphasis_panel.rows["shape_rate"].box.setValue(0.02)
     assert any(m.endswith(("+", "-", "+-")) for m in window.tree.marks().values())
+
+
+def test_own_rates_with_nothing_selected_turn_the_controls_off(window) -> None:  # type: ignore[no-untyped-def]
+    panel = window.emphasis_panel
+    window.document.set_selection([])
+    panel.scope.setCurrentIndex(1)
+    rows, switches = panel.rows.values(), panel.switches.values()
+    assert not any(r.isEnabled() for r in rows) and not any(s.isEnabled() for s in switches)
+    assert "select objects" in panel.scope_note.text()
+    window.document.set_selection(["chest"])
+    assert all(r.isEnabled() for r in rows) and all(s.isEnabled() for s in switches)
+    panel.scope.setCurrentIndex(0)
+    window.document.set_selection([])
+    assert all(r.isEnabled() for r in rows), "the figure's rates need no selection"
+
+
+def test_a_refused_value_is_not_left_showing(window, qtbot) -> None:  # type: ignore[no-untyped-def]
+    panel = window.emphasis_panel
+    window.document.set_selection(["chest"])
+    panel.scope.setCurrentIndex(1)
+    # The selection goes away behind the panel's back (no signal), then a value is typed.
+    window.document.selected = ()
+    panel.rows["a_rate"].box.setValue(0.9)
+    assert "chest" not in window.document.motion.overrides
+    qtbot.waitUntil(lambda: panel.rows["a_rate"].box.value() == 0.5, timeout=2000)
+    assert window.document.undo_stack.count() == 0

@@ -20,13 +20,14 @@ from engine.curves import INTERPOLANTS, Channel
 from engine.errors import EmphasisError, MotionFileError
 from engine.motion import ChannelKey, Motion
 from engine.settings import EFFECTS, RATE_FIELDS, EmphasisSettings
+from engine.settings import MAX_MAGNITUDE as MAX_MAGNITUDE
 from engine.skeleton import AXES, ROTATION_ORDERS, Segment, Skeleton, SkeletonObject
 
 FORMAT_NAME = "emphasis-motion"
 FORMAT_VERSION = 1
-#: Numbers beyond this magnitude are rejected (as in BVH files): no motion has them, and
-#: they would overflow the emphasis arithmetic (equations 2, 4, 6 and 7) to infinity.
-MAX_MAGNITUDE = 1e9
+# Numbers beyond MAX_MAGNITUDE (1e9, defined with the settings since shape_rate shares
+# it) are rejected, as in BVH files: no motion has them, and they would overflow the
+# emphasis arithmetic (equations 2, 4, 6 and 7) to infinity.
 
 _TOP_FIELDS = {"format", "version", "fps", "interpolant", "settings", "objects", "name", "description"}
 _OBJECT_FIELDS = {

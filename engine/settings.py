@@ -10,6 +10,10 @@ from engine.errors import SettingsError
 
 EFFECTS: tuple[str, ...] = ("anticipation", "turn", "reaction", "stretch", "squash")
 RATE_FIELDS: tuple[str, ...] = ("t_rate", "a_rate", "shape_rate")
+#: Largest magnitude of any number in a motion file (``engine.motion_json`` and
+#: ``engine.bvh`` reject larger ones) and so the largest ``shape_rate``: beyond it
+#: equation 7 overflows to infinity and the bakes to NaN.
+MAX_MAGNITUDE = 1e9
 
 
 @dataclass(frozen=True)
@@ -17,7 +21,8 @@ class EmphasisSettings:
     """Rates and switches of the emphasis filter.
 
     ``t_rate`` and ``a_rate`` lie in [0, 1] (paper section 3.1); ``shape_rate`` is
-    >= 0, in units per (degree per frame) (paper Fig. 8 uses 0.02). Each effect can
+    in [0, 1e9] (:data:`MAX_MAGNITUDE`, the motion file's limit for any number), in
+    units per (degree per frame) (paper Fig. 8 uses 0.02). Each effect can
     be switched off. Out-of-range or non-finite values raise :class:`SettingsError`
     when the record is made: nothing is clamped silently.
     """
@@ -44,6 +49,9 @@ class EmphasisSettings:
                 raise SettingsError(f"{name} must lie in [0, 1], got {value:g}")
         if self.shape_rate < 0.0:
             raise SettingsError(f"shape_rate must be >= 0, got {self.shape_rate:g}")
+        if self.shape_rate > MAX_MAGNITUDE:
+            raise SettingsError(f"shape_rate must be at most {MAX_MAGNITUDE:g} (the limit for "
+                                f"numbers in motion files), got {self.shape_rate:.8g}")
         for name in EFFECTS:
             if not isinstance(getattr(self, name), bool):
                 raise SettingsError(f"{name} must be true or false, got {getattr(self, name)!r}")

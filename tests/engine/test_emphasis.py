@@ -228,9 +228,12 @@ def test_sizes_are_floored_at_min_size() -> None:
 
 def test_a_size_that_overflows_is_an_error_naming_the_object_and_key() -> None:
     motion = load_demo("punch")
-    huge = emphasize(motion.with_settings(motion.settings.updated(shape_rate=1e300))).shapes
-    assert huge["chest"].curve.values[1] == pytest.approx(3.125e300)  # 25 degrees in 8 frames
-    result = emphasize(motion.with_settings(motion.settings.updated(shape_rate=1e308)))
+    huge = emphasize(motion.with_settings(motion.settings.updated(shape_rate=1e9))).shapes
+    assert huge["chest"].curve.values[1] == pytest.approx(3.125e9)  # 25 degrees in 8 frames
+    # The settings refuse a shape_rate above 1e9; the guard still holds for one forced past it.
+    settings = motion.settings.updated(shape_rate=1e9)
+    object.__setattr__(settings, "shape_rate", 1e308)
+    result = emphasize(motion.with_settings(settings))
     with pytest.raises(EmphasisError, match=r"^chest: the size at key 1 \(frame 8\) overflows"):
         _ = result.shapes
 

@@ -20,6 +20,10 @@ from engine.settings import EFFECTS, EmphasisSettings
         ({"shape_rate": -0.5}, "shape_rate must be >= 0, got -0.5"),
         ({"t_rate": math.nan}, "t_rate must be finite, got nan"),
         ({"shape_rate": math.inf}, "shape_rate must be finite, got inf"),
+        ({"shape_rate": 1e300}, "shape_rate must be at most 1e+09 (the limit for numbers in "
+                                "motion files), got 1e+300"),
+        ({"shape_rate": 1.0000001e9}, "shape_rate must be at most 1e+09 (the limit for numbers "
+                                      "in motion files), got 1.0000001e+09"),
         ({"a_rate": True}, "a_rate must be a number, got True"),
         ({"t_rate": "0.5"}, "t_rate must be a number, got '0.5'"),
         ({"turn": 1}, "turn must be true or false, got 1"),
@@ -38,6 +42,7 @@ def test_bounds_are_allowed_and_nothing_is_clamped() -> None:
     s = EmphasisSettings(t_rate=0, a_rate=1, shape_rate=5.0)
     assert (s.t_rate, s.a_rate, s.shape_rate) == (0, 1, 5.0)
     assert EmphasisSettings().updated(a_rate=0.25).a_rate == 0.25
+    assert EmphasisSettings(shape_rate=1e9).shape_rate == 1e9  # the motion file's limit
 
 
 def test_updated_rejects_unknown_names_and_to_dict_lists_everything() -> None:

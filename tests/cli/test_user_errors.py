@@ -1,0 +1,64 @@
+"""User errors common to several subcommands: exit status 2, one line on stderr, no file written."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from app.cli.main import main
+from engine.demos import demo_path
+from tests.engine.bvh_samples import bvh_text, random_values, small_figure
+
+PUNCH = str(demo_path("punch"))
+
+
+def one_line_error(capsys: pytest.CaptureFixture[str], *argv: str) -> str:
+    try:
+        status = main(list(argv))
+    except SystemExit as exc:  # argparse usage errors
+        status = int(exc.code or 0)
+    out, err = capsys.readouterr()
+    assert (status, out) == (2, ""), err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    return err
+
+
+@pytest.fixture
+def small_bvh(tmp_path: Path) -> Path:
+    roots = small_figure()
+    path = tmp_path / "small.bvh"
+    path.write_text(bvh_text(roots, np.round(random_values(roots, 10, seed=3), 6)))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("command", "output"),
+    [("bake", "o.json"), ("bake", "o.csv"), ("bake", "o.bvh"), ("export", "o.glb"),
+     ("render", "o.png"), ("render", "o.gif"), ("plot", "o.png"), ("sites", None),
+     ("scales", None), ("import", "o.json")],
+)
+@pytest.mark.parametrize("rate", ["1e300", "1.0000001e9", "inf", "nan"])
+def test_a_huge_shape_rate_is_refused_by_every_subcommand(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], small_bvh: Path,
+    command: str, output: str | None, rate: str,
+) -> None:
+    source = str(small_bvh) if command == "import" else PUNCH
+    argv = [command, source, "--shape-rate", rate]
+    if output is not None:
+        argv += ["-o", str(tmp_path / output)]
+    if command == "plot":
+        argv += ["--object", "forearm_l"]
+    err = one_line_error(capsys, *argv)
+    assert err.startswith(f"emphasis {command}: error: shape_rate must be ")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["small.bvh"]
+
+
+def test_the_largest_shape_rate_bakes_finite_numbers(tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "o.csv"
+    assert main(["bake", PUNCH, "--shape-rate", "1e9", "-o", str(out)]) == 0
+    capsys.readouterr()
+    values = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert values.size and np.isfinite(values).all()

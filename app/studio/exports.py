@@ -172,11 +172,8 @@ class ExportActions:
         if not keyed:
             self.window.show_error("Cannot export", "the motion has no keys to plot")
             return False
-        selected = getattr(self.window, "selected_objects", None)
-        current = None
-        if callable(selected):
-            chosen = [n for n in selected() if n in keyed]
-            current = chosen[0] if chosen else None
+        # The skeleton tree's selection (Document.selected, skeleton order): the first keyed one.
+        current = next((n for n in self.window.document.selected if n in keyed), None)
         obj = ask_object(self.window, keyed, current)
         if obj is None:
             return False

@@ -105,3 +105,23 @@ def test_the_viewport_still_draws_after_an_export(studio, qtbot, tmp_path: Path)
     assert studio.viewport.error is None
     assert after.std() > 5
     assert np.array_equal(before, after)
+
+
+def test_curve_plot_preselects_the_object_chosen_in_the_skeleton_tree(  # type: ignore[no-untyped-def]
+        studio, monkeypatch: pytest.MonkeyPatch) -> None:
+    offered: list[str | None] = []
+
+    def record(parent, names, current):  # type: ignore[no-untyped-def]
+        offered.append(current)
+        return None  # cancel
+
+    monkeypatch.setattr(exports, "ask_object", record)
+    studio.tree.items["upper_arm_l"].setSelected(True)  # a click in the tree
+    assert studio.document.selected == ("upper_arm_l",)
+    assert not studio.export_actions.run_plot()
+    # Several selected: the first keyed one in skeleton order; none selected: no preselection.
+    studio.document.set_selection(["upper_arm_l", "chest"])
+    assert not studio.export_actions.run_plot()
+    studio.document.set_selection([])
+    assert not studio.export_actions.run_plot()
+    assert offered == ["upper_arm_l", "chest", None]

@@ -56,7 +56,7 @@ import numpy.typing as npt
 
 from engine.curves import Channel
 from engine.emphasis import EmphasisResult, emphasize, sample
-from engine.errors import EmphasisError, MotionFileError
+from engine.errors import BakeError, EmphasisError, MotionFileError
 from engine.key_extraction import (
     HOLD_SECONDS,
     REVERSAL_PROMINENCE,
@@ -811,9 +811,18 @@ def baked_bvh_text(result: EmphasisResult, frames: npt.ArrayLike, emphasised: bo
     -------
     str
         The whole BVH file.
+
+    Raises
+    ------
+    BakeError
+        For no frames: a BVH file holds at least one (its reader refuses ``Frames: 0``).
+    EmphasisError
+        For frames that are not evenly spaced.
     """
     motion = result.motion
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
+    if q.size == 0:
+        raise BakeError("no frames to write: a BVH file holds at least one")
     layout = layout_for(motion)
     s = sample(result, q)
     reference = None
@@ -852,8 +861,14 @@ def save_bvh(motion: Motion, path: str | os.PathLike[str], emphasised: bool = Fa
         Write the emphasised motion instead of the motion itself.
     result
         ``emphasize(motion)`` if already computed; the caller keeps it in step with ``motion``.
+
+    Raises
+    ------
+    BakeError
+        When the keys' range holds no whole frame, or too many
+        (:meth:`engine.motion.Motion.baked_frames`).
     """
+    frames = motion.capture.frames if motion.capture is not None else motion.baked_frames()
     res = result if result is not None else emphasize(motion)
-    frames = motion.capture.frames if motion.capture is not None else motion.whole_frames()
     text = baked_bvh_text(res, frames, emphasised)
     write_atomic(path, lambda tmp: write_bvh_file(tmp, text))

@@ -29,3 +29,7 @@ class SettingsError(EmphasisError):
 
 class KeyListError(EmphasisError):
     """A key list breaks its invariants (times not strictly increasing, non-finite)."""
+
+
+class BakeError(EmphasisError):
+    """A motion cannot be baked or exported frame by frame (its key range holds no whole frame)."""

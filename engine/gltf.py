@@ -30,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.emphasis import EmphasisResult, sample
+from engine.errors import BakeError
 from engine.motion_json import write_atomic
 from engine.skeleton import AXES, Skeleton, local_rotations
 
@@ -182,12 +183,26 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
     frames
         Strictly increasing frame numbers to sample (the caller's obligation); the
         animation times are ``frames / fps`` seconds.
+
+    Returns
+    -------
+    tuple of dict and bytes
+        The JSON document and the BIN chunk's content.
+
+    Raises
+    ------
+    BakeError
+        For no frames (a glTF animation needs at least one keyframe).
+    ValueError
+        For frames that do not increase strictly.
     """
     motion = result.motion
     sk = motion.skeleton
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
-    if q.size == 0 or (q.size > 1 and np.any(np.diff(q) <= 0.0)):
-        raise ValueError("frames must be non-empty and strictly increasing")
+    if q.size == 0:
+        raise BakeError("no frames to export: a glTF animation needs at least one")
+    if q.size > 1 and np.any(np.diff(q) <= 0.0):
+        raise ValueError("frames must be strictly increasing")
     s = sample(result, q)
     buf = _Buffer()
     index_accessor = buf.accessor(_BOX_INDICES, "SCALAR", _ELEMENT_ARRAY_BUFFER, bounds=True)
@@ -295,6 +310,11 @@ def write_glb(result: EmphasisResult, frames: npt.ArrayLike, path: str | os.Path
         (``frame / fps``).
     path
         The ``.glb`` file (written through :func:`engine.motion_json.write_atomic`).
+
+    Raises
+    ------
+    BakeError
+        For no frames (see :func:`gltf_document`).
     """
     payload = glb_bytes(*gltf_document(result, frames))
 
@@ -305,8 +325,25 @@ def write_glb(result: EmphasisResult, frames: npt.ArrayLike, path: str | os.Path
 
 
 def export_frames(result: EmphasisResult) -> FloatArray:
-    """The frames an export samples: the capture's frames, else every whole frame of the keys."""
+    """The frames an export samples: the capture's frames, else every whole frame of the keys.
+
+    Parameters
+    ----------
+    result
+        From :func:`engine.emphasis.emphasize`.
+
+    Returns
+    -------
+    FloatArray
+        At least one frame, strictly increasing.
+
+    Raises
+    ------
+    BakeError
+        When the keys' range holds no whole frame, or more than
+        :data:`engine.motion.MAX_BAKED_FRAMES` (:meth:`engine.motion.Motion.baked_frames`).
+    """
     motion = result.motion
     if motion.capture is not None:
         return np.asarray(motion.capture.frames, dtype=np.float64)
-    return motion.whole_frames()
+    return motion.baked_frames()

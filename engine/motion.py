@@ -14,6 +14,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.curves import Channel, Interpolant
+from engine.errors import BakeError
 from engine.settings import EmphasisSettings
 from engine.skeleton import AXES, Skeleton
 
@@ -117,10 +118,37 @@ class Motion:
             return (0.0, 0.0)
         return (min(float(c.times[0]) for c in chans), max(float(c.times[-1]) for c in chans))
 
+    def whole_frame_count(self) -> int:
+        """How many whole frames lie from the first key to the last (counted, not listed)."""
+        lo, hi = self.frame_range()
+        return max(0, int(np.floor(hi)) - int(np.ceil(lo)) + 1)
+
     def whole_frames(self) -> FloatArray:
         """Every whole frame from the first key to the last, as floats."""
         lo, hi = self.frame_range()
         return np.arange(np.ceil(lo), np.floor(hi) + 1.0)
+
+    def baked_frames(self) -> FloatArray:
+        """The frames a bake or an export of the keys samples: :meth:`whole_frames`, never none.
+
+        Returns
+        -------
+        FloatArray
+            Every whole frame from the first key to the last, at least one.
+
+        Raises
+        ------
+        BakeError
+            When no whole frame lies between the first key and the last (keys at
+            0.25 and 0.75, or a single key at 3.5).
+        """
+        frames = self.whole_frames()
+        if frames.size == 0:
+            lo, hi = self.frame_range()
+            where = (f"the only key time ({lo:g})" if lo == hi
+                     else f"the first key ({lo:g}) and the last ({hi:g})")
+            raise BakeError(f"no whole frame {'at' if lo == hi else 'between'} {where}: nothing to bake")
+        return frames
 
     def with_channel(self, obj: str, axis: str, channel: Channel | None) -> Motion:
         """A copy with channel ``(obj, axis)`` replaced, or removed when ``channel`` is None."""

@@ -26,6 +26,7 @@ from app.cli.common import CliError, add_rate_flags, load_input
 from engine.bvh import write_baked_bvh
 from engine.emphasis import EmphasisResult, SampledMotion, sample
 from engine.emphasis import emphasize as run_emphasis
+from engine.errors import BakeError
 from engine.motion import Motion
 from engine.motion_json import write_atomic
 from engine.skeleton import AXES
@@ -127,13 +128,17 @@ BAKE_WRITERS: dict[str, BakeWriter] = {
 }
 
 
-def bake(motion: Motion, output: str | Path) -> Path:
+def bake(motion: Motion, output: str | Path, source: str | None = None) -> Path:
     """Bake ``motion`` with its settings to ``output`` (format from the extension), atomically.
+
+    ``source`` (the input file) starts the message when the motion has no whole
+    frame to bake, or too many (:meth:`engine.motion.Motion.baked_frames`).
 
     Raises
     ------
     CliError
-        For an unknown output extension or a folder that cannot be written.
+        For an unknown output extension, a folder that cannot be written, or
+        nothing (or too much) to bake.
     """
     target = Path(output)
     writer = BAKE_WRITERS.get(target.suffix.lower())
@@ -142,8 +147,11 @@ def bake(motion: Motion, output: str | Path) -> Path:
                        f"known: {', '.join(sorted(BAKE_WRITERS))}")
     if not target.parent.is_dir():
         raise CliError(f"{target}: no such folder {str(target.parent)!r}")
+    try:
+        frames = motion.baked_frames()
+    except BakeError as exc:
+        raise CliError(f"{source or target}: {exc}") from None
     result = run_emphasis(motion)
-    frames = motion.whole_frames()
     try:
         write_atomic(target, lambda tmp: writer(motion, result, frames, tmp))
     except OSError as exc:
@@ -153,6 +161,6 @@ def bake(motion: Motion, output: str | Path) -> Path:
 
 def run_bake(args: argparse.Namespace) -> int:
     motion = load_input(args.file, args)
-    target = bake(motion, args.output)
-    print(f"wrote {target} ({motion.whole_frames().size} frames)")
+    target = bake(motion, args.output, args.file)
+    print(f"wrote {target} ({motion.whole_frame_count()} frames)")
     return 0

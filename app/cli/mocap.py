@@ -11,7 +11,7 @@ from pathlib import Path
 
 from app.cli.common import CliError, add_rate_flags, apply_rate_flags
 from engine.emphasis import emphasize
-from engine.errors import EmphasisError
+from engine.errors import BakeError, EmphasisError
 from engine.gltf import export_frames, write_glb
 from engine.io import load_motion
 from engine.key_extraction import ROTATION_TOLERANCE, KeySpec, parse_keys_mode
@@ -102,7 +102,10 @@ def run_export(args: argparse.Namespace) -> int:
     target = _check_output(args.output, ".glb")
     motion = load_with_keys(args.file, args)
     result = emphasize(motion)
-    frames = export_frames(result)
+    try:
+        frames = export_frames(result)
+    except BakeError as exc:
+        raise CliError(f"{args.file}: {exc}") from None
     try:
         write_glb(result, frames, target)
     except OSError as exc:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -62,3 +63,27 @@ def test_the_largest_shape_rate_bakes_finite_numbers(tmp_path: Path,
     capsys.readouterr()
     values = np.loadtxt(out, delimiter=",", skiprows=1)
     assert values.size and np.isfinite(values).all()
+
+
+@pytest.mark.parametrize(
+    ("keys", "problem"),
+    [([[0.25, 1.0], [0.75, 2.0]], "no whole frame between the first key (0.25) and the last (0.75)"),
+     ([[3.5, 1.0]], "no whole frame at the only key time (3.5)")],
+)
+@pytest.mark.parametrize("command_output", [("bake", "o.bvh"), ("bake", "o.csv"), ("bake", "o.json"),
+                                            ("export", "o.glb")])
+def test_a_motion_without_a_whole_frame_is_not_baked_or_exported(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], keys: list[list[float]], problem: str,
+    command_output: tuple[str, str],
+) -> None:
+    doc = json.loads(Path(PUNCH).read_text(encoding="utf-8"))
+    for o in doc["objects"]:
+        o.pop("keys", None)
+        o.pop("translation", None)
+    doc["objects"][0]["keys"] = {"x": keys}
+    source = tmp_path / "f.json"
+    source.write_text(json.dumps(doc), encoding="utf-8")
+    command, output = command_output
+    err = one_line_error(capsys, command, str(source), "-o", str(tmp_path / output))
+    assert err == f"emphasis {command}: error: {source}: {problem}: nothing to bake\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["f.json"]

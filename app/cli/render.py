@@ -22,12 +22,18 @@ from typing import Any, TextIO
 from app.cli.common import CliError, add_rate_flags, load_input
 from app.render.camera import DEFAULT_PITCH, DEFAULT_YAW
 from app.render.export import (
+    DEFAULT_MAX_ROWS,
     DEFAULT_SIZE,
     EXPORT_EXTENSIONS,
     FILMSTRIP_EXTENSIONS,
     FILMSTRIP_SAMPLES,
+    FILMSTRIP_STEP,
+    MAX_FILMSTRIP_HEIGHT,
     ExportError,
+    FilmstripTooTallError,
+    check_filmstrip_rows,
     check_target,
+    default_filmstrip_frames,
     export_filmstrip,
     export_video,
     filmstrip_frames,
@@ -87,7 +93,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="output: " + ", ".join(EXPORT_EXTENSIONS))
     p.add_argument("--frames", metavar="LIST",
-                   help="filmstrip frames, e.g. 0,4,8 (default: every 4th frame of the motion)")
+                   help="filmstrip frames, e.g. 0,4,8 (default: every 4th frame of the motion; "
+                        f"when that is too tall a PNG, {DEFAULT_MAX_ROWS} frames a nice step apart)")
     p.add_argument("--size", default=f"{DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]}", metavar="WxH",
                    help="size of ONE picture, both halves: a filmstrip row or a video frame "
                         "(default %(default)s; a filmstrip of N frames is W x N*H)")
@@ -150,6 +157,11 @@ def run_render(args: argparse.Namespace) -> int:
     is_still = target.suffix.lower() in FILMSTRIP_EXTENSIONS
     if frames is not None and not is_still:
         raise CliError("--frames applies to a .png filmstrip; a video plays the whole motion")
+    if frames is not None:
+        try:
+            check_filmstrip_rows(len(frames), size[1])
+        except FilmstripTooTallError as exc:
+            raise CliError(f"{exc} (--frames LIST, --size WxH)") from None
     if args.fps is not None and is_still:
         raise CliError("--fps applies to .mp4 and .gif output")
     if not -89.0 <= args.pitch <= 89.0:
@@ -160,7 +172,7 @@ def run_render(args: argparse.Namespace) -> int:
     if frames is not None:
         _check_frames_in_range(args.frames, frames, motion)
     result = emphasize(motion)
-    chosen = (frames if frames is not None else filmstrip_frames(motion)) if is_still else None
+    chosen = (frames if frames is not None else _default_frames(motion, size[1])) if is_still else None
     camera = None
     if (args.yaw, args.pitch) != (DEFAULT_YAW, DEFAULT_PITCH):
         camera = framing_camera(result, size, args.overlay, chosen, args.yaw, args.pitch)
@@ -175,6 +187,20 @@ def run_render(args: argparse.Namespace) -> int:
     finally:
         progress.finish()
     return 0
+
+
+def _default_frames(motion: Motion, height: int) -> list[float]:
+    """Every 4th frame (the paper's layout); when those rows would be too tall a PNG (a long
+    capture), :func:`default_filmstrip_frames`' capped list instead, said in a note on stderr."""
+    frames = filmstrip_frames(motion)
+    if len(frames) * height <= MAX_FILMSTRIP_HEIGHT:
+        return frames
+    capped = default_filmstrip_frames(motion, max_rows=min(DEFAULT_MAX_ROWS, MAX_FILMSTRIP_HEIGHT // height))
+    spacing = f" every {capped[1] - capped[0]:g}" if len(capped) > 1 else ""
+    print(f"emphasis render: note: every {FILMSTRIP_STEP}th frame would be {len(frames)} rows, too tall; "
+          f"rendering {len(capped)} frames, {capped[0]:g} to {capped[-1]:g}{spacing} "
+          "(choose others with --frames)", file=sys.stderr)
+    return capped
 
 
 def _check_frames_in_range(text: str, frames: list[float], motion: Motion) -> None:

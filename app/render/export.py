@@ -67,10 +67,19 @@ MAX_PIXELS = 16384
 #: A filmstrip taller than this is refused (a long capture at every 4th frame would need
 #: hundreds of rows and gigabytes): choose the rows with ``frames``.
 MAX_FILMSTRIP_HEIGHT = 32768
+#: Rows of :func:`default_filmstrip_frames` for a motion too long for every 4th frame.
+DEFAULT_MAX_ROWS = 12
+#: Mantissas of the "nice" frame steps of :func:`default_filmstrip_frames`: whole numbers
+#: 1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100, 120, 150, ...
+NICE_STEP_MANTISSAS = (1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0)
 
 
 class ExportError(Exception):
     """A user error in an export request (bad path, extension, size...): one line."""
+
+
+class FilmstripTooTallError(ExportError):
+    """More filmstrip rows than :data:`MAX_FILMSTRIP_HEIGHT` allows at the row height."""
 
 
 class ExportCancelledError(Exception):
@@ -136,6 +145,53 @@ def filmstrip_frames(motion: Motion, step: int = FILMSTRIP_STEP) -> list[float]:
     return [float(f) for f in frames[::step]]
 
 
+def _nice_step(minimum: float) -> int:
+    """The smallest whole "nice" step (:data:`NICE_STEP_MANTISSAS` x 10^k) of at least ``minimum``."""
+    exponent = 0
+    while True:
+        for mantissa in NICE_STEP_MANTISSAS:
+            step = mantissa * 10**exponent
+            if step >= minimum and step == int(step):
+                return int(step)
+        exponent += 1
+
+
+def default_filmstrip_frames(motion: Motion, frame_range: tuple[float, float] | None = None,
+                             max_rows: int = DEFAULT_MAX_ROWS) -> list[float]:
+    """The rows a filmstrip shows when nobody chose them: every 4th whole frame of
+    ``frame_range`` (default: first key to last) when that is at most ``max_rows`` rows
+    (the paper's layout, e.g. every short demo); otherwise at most ``max_rows`` whole frames
+    from the first, a nice step apart (the 2,752-frame CMU capture: 0, 250, ..., 2750)."""
+    lo, hi = frame_range if frame_range is not None else motion.frame_range()
+    whole = np.arange(math.ceil(lo - 1e-9), math.floor(hi + 1e-9) + 1, dtype=np.float64)
+    if whole.size == 0:
+        return [float(lo)]
+    rows = max(int(max_rows), 1)
+    every_fourth = whole[::FILMSTRIP_STEP]
+    if every_fourth.size <= rows:
+        return [float(f) for f in every_fourth]
+    span = whole.size - 1
+    # Smallest nice step with span // step + 1 <= rows, i.e. step > span / rows.
+    step = _nice_step(math.floor(span / rows) + 1)
+    return [float(f) for f in whole[::step]]
+
+
+def check_filmstrip_rows(count: int, height: int) -> None:
+    """Raise :class:`FilmstripTooTallError` when ``count`` rows of ``height`` pixels are too tall."""
+    if count * height > MAX_FILMSTRIP_HEIGHT:
+        raise FilmstripTooTallError(
+            f"a filmstrip of {count} rows of {height} pixels would be {count * height} pixels tall "
+            f"(at most {MAX_FILMSTRIP_HEIGHT}); choose at most {MAX_FILMSTRIP_HEIGHT // height} "
+            "frames or a smaller size")
+
+
+def frames_outside(frames: Sequence[float], motion: Motion,
+                   frame_range: tuple[float, float] | None = None) -> list[float]:
+    """The frames of ``frames`` outside ``frame_range`` (default: the motion's keys)."""
+    lo, hi = frame_range if frame_range is not None else motion.frame_range()
+    return [f for f in frames if not lo <= f <= hi]
+
+
 def parse_frames(text: str) -> list[float]:
     """``"0,4,8"`` -> [0, 4, 8]; fractions allowed; raises :class:`ExportError`."""
     try:
@@ -198,10 +254,7 @@ def render_filmstrip(
     width, height = size
     if not frames:
         raise ExportError("a filmstrip needs at least one frame")
-    if len(frames) * height > MAX_FILMSTRIP_HEIGHT:
-        raise ExportError(f"a filmstrip of {len(frames)} rows of {height} pixels would be "
-                          f"{len(frames) * height} pixels tall (at most {MAX_FILMSTRIP_HEIGHT}); "
-                          "choose fewer frames (--frames) or a smaller size")
+    check_filmstrip_rows(len(frames), height)
     out = np.empty((len(frames) * height, width, 3), dtype=np.uint8)
     with MotionFrames(result, width, height, camera=camera, overlay=overlay,
                       samples=samples, framing=frames) as source:

@@ -22,12 +22,17 @@ from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QApplication, QFileDialog, QInputDialog, QProgressDialog, QWidget
 
 from app.render.export import (
+    DEFAULT_MAX_ROWS,
     DEFAULT_SIZE,
+    MAX_FILMSTRIP_HEIGHT,
     ExportCancelledError,
     ExportError,
+    check_filmstrip_rows,
+    default_filmstrip_frames,
     export_filmstrip,
     export_video,
-    filmstrip_frames,
+    frames_outside,
+    parse_frames,
 )
 from app.render.headless import HeadlessUnavailableError
 from app.render.plot import export_plot
@@ -48,6 +53,19 @@ def ask_object(parent: QWidget, names: list[str], current: str | None) -> str | 
     index = names.index(current) if current in names else 0
     name, ok = QInputDialog.getItem(parent, "Export curve plot", "Object:", names, index, False)
     return str(name) if ok and name else None
+
+
+def ask_frames(parent: QWidget, default: str, first: float, last: float) -> str | None:
+    """The filmstrip's frames as typed (comma-separated), or None when cancelled."""
+    text, ok = QInputDialog.getText(
+        parent, "Export filmstrip",
+        f"Frames, one row each, separated by commas ({first:g} to {last:g}):", text=default)
+    return str(text) if ok else None
+
+
+def format_frames(frames: list[float]) -> str:
+    """``[0.0, 4.0, 8.5]`` -> ``"0, 4, 8.5"`` (what :func:`parse_frames` reads back)."""
+    return ", ".join(f"{f:g}" for f in frames)
 
 
 def _with_default_suffix(path: Path, allowed: tuple[str, ...]) -> Path:
@@ -127,21 +145,48 @@ class ExportActions:
     # -- filmstrip ---------------------------------------------------------------------
 
     def run_filmstrip(self) -> bool:
-        """File > Export > Filmstrip: ask for a file, then :meth:`export_filmstrip_to`."""
+        """File > Export > Filmstrip: ask for the frames (prefilled with :meth:`frames`) and a
+        file, then :meth:`export_filmstrip_to`. A bad frame list is one error dialog."""
+        first, last = self.window.frame_range()
+        text = ask_frames(self.window, format_frames(self.frames()), first, last)
+        if text is None:
+            return False
+        try:
+            frames = self.check_frames(text)
+        except ExportError as exc:
+            self.window.show_error("Cannot export", str(exc))
+            return False
         path = ask_save_path(self.window, "Export filmstrip", self._stem() + "-filmstrip.png",
                              "PNG image (*.png)")
-        return False if path is None else self.export_filmstrip_to(_with_default_suffix(path, (".png",)))
+        if path is None:
+            return False
+        return self.export_filmstrip_to(_with_default_suffix(path, (".png",)), frames)
 
     def frames(self) -> list[float]:
-        """Every 4th frame of the window's frame range (the paper's layout)."""
-        first, last = self.window.frame_range()
-        return [f for f in filmstrip_frames(self.window.document.motion) if first <= f <= last]
+        """The default rows: every 4th frame of the window's frame range (the paper's layout)
+        when that is at most 12 rows, else about 12 whole frames a nice step apart."""
+        rows = min(DEFAULT_MAX_ROWS, MAX_FILMSTRIP_HEIGHT // self.size[1])
+        return default_filmstrip_frames(self.window.document.motion, self.window.frame_range(), rows)
 
-    def export_filmstrip_to(self, path: Path) -> bool:
-        """Write the filmstrip of :meth:`frames` with the current rates and camera to ``path``."""
+    def check_frames(self, text: str) -> list[float]:
+        """The frames typed in ``text``; :class:`ExportError` when they do not parse, lie outside
+        the frame range or would make too tall a picture (messages name no command-line flag)."""
+        frames = parse_frames(text)
+        first, last = self.window.frame_range()
+        outside = frames_outside(frames, self.window.document.motion, (first, last))
+        if outside:
+            raise ExportError(f"frame {outside[0]:g} is outside the motion, which runs from frame "
+                              f"{first:g} to {last:g}")
+        check_filmstrip_rows(len(frames), self.size[1])
+        return frames
+
+    def export_filmstrip_to(self, path: Path, frames: list[float] | None = None) -> bool:
+        """Write the filmstrip of ``frames`` (default :meth:`frames`) with the current rates
+        and camera to ``path``."""
         result = self.window.document.result()
+        rows = list(frames) if frames is not None else self.frames()
         ok = self._run(f"Rendering {path.name}\N{HORIZONTAL ELLIPSIS}", export_filmstrip, result, path,
-                       self.frames() or [self.window.current_frame()], self.size, self.window.camera())
+                       rows or [self.window.current_frame()], self.size, self.window.camera())
         if ok:
             self._status(f"wrote {path}")
         return ok

@@ -54,6 +54,36 @@ def test_size_is_one_row_and_frames_choose_the_rows(needs_gl: None, tmp_path: Pa
 
 
 @pytest.mark.gl
+def test_a_long_capture_without_frames_renders_about_twelve_rows(
+    needs_gl: None, cmu_bvh: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "walk.png"
+    # Every 4th of 2,752 frames would be 688 rows of 80 pixels: too tall, so 0, 250, ..., 2750.
+    status, stdout, stderr = run(capsys, "render", str(cmu_bvh), "-o", str(out), "--size", "160x80")
+    assert (status, stdout) == (0, "")
+    assert stderr == ("emphasis render: note: every 4th frame would be 688 rows, too tall; rendering "
+                      "12 frames, 0 to 2750 every 250 (choose others with --frames)\n")
+    with Image.open(out) as image:
+        assert image.size == (160, 12 * 80)
+    # Rows that fit keep the paper's every-4th-frame layout (no note).
+    status, _, stderr = run(capsys, "render", str(cmu_bvh), "-o", str(out), "--size", "32x16",
+                            "--msaa", "0")
+    assert (status, stderr) == (0, "")
+    with Image.open(out) as image:
+        assert image.size == (32, 688 * 16)
+
+
+def test_too_many_explicit_frames_stay_an_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    frames = ",".join(str(f % 33) for f in range(100))
+    status, out, err = run(capsys, "render", ARCH, "-o", str(tmp_path / "x.png"), "--frames", frames)
+    assert (status, out) == (2, "")
+    assert err == ("emphasis render: error: a filmstrip of 100 rows of 400 pixels would be 40000 pixels "
+                   "tall (at most 32768); choose at most 81 frames or a smaller size "
+                   "(--frames LIST, --size WxH)\n")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.gl
 def test_video_plays_the_whole_motion(needs_gl: None, tmp_path: Path,
                                       capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "clip.mp4"

@@ -13,7 +13,9 @@ from app.render import export, headless
 from app.render.export import (
     ExportCancelledError,
     ExportError,
+    FilmstripTooTallError,
     check_target,
+    default_filmstrip_frames,
     export_filmstrip,
     export_video,
     filmstrip_frames,
@@ -42,6 +44,29 @@ def test_sizes_and_frame_lists_parse_or_fail_clearly() -> None:
 def test_default_filmstrip_frames_are_every_fourth(arch: EmphasisResult, punch: EmphasisResult) -> None:
     assert filmstrip_frames(arch.motion) == [0, 4, 8, 12, 16, 20, 24, 28, 32]
     assert filmstrip_frames(punch.motion) == [0, 4, 8, 12, 16, 20, 24]
+    # Short motions: the capped default is the paper's every-4th-frame list.
+    assert default_filmstrip_frames(arch.motion) == filmstrip_frames(arch.motion)
+    assert default_filmstrip_frames(punch.motion) == filmstrip_frames(punch.motion)
+
+
+def test_long_motions_default_to_about_twelve_frames_a_nice_step_apart(arch: EmphasisResult,
+                                                                       cmu_bvh: Path) -> None:
+    from engine.io import load_motion
+
+    capture = load_motion(cmu_bvh)
+    assert capture.frame_range() == (0.0, 2751.0)
+    assert default_filmstrip_frames(capture) == [float(f) for f in range(0, 2751, 250)]
+    assert default_filmstrip_frames(capture, (0, 100)) == [float(f) for f in range(0, 101, 10)]
+    assert default_filmstrip_frames(capture, (0, 44)) == [float(f) for f in range(0, 45, 4)]  # 12 rows
+    assert default_filmstrip_frames(capture, (0, 48)) == [float(f) for f in range(0, 49, 5)]
+    assert default_filmstrip_frames(capture, (0, 60)) == [float(f) for f in range(0, 61, 6)]
+    assert default_filmstrip_frames(capture, (10.5, 500)) == [float(f) for f in range(11, 501, 50)]
+    assert default_filmstrip_frames(capture, max_rows=4) == [0.0, 800.0, 1600.0, 2400.0]
+    assert default_filmstrip_frames(arch.motion, (3.2, 3.7)) == [3.2]
+    for hi in range(1, 3000, 7):
+        frames = default_filmstrip_frames(capture, (0, hi))
+        assert 1 <= len(frames) <= export.DEFAULT_MAX_ROWS and frames[0] == 0 and frames[-1] <= hi
+        assert len(frames) >= 6 or frames == [float(f) for f in range(0, hi + 1, 4)]
 
 
 def test_video_frames_at_the_motion_rate_and_resampled(arch: EmphasisResult) -> None:
@@ -168,8 +193,11 @@ def test_a_failure_inside_the_frame_loop_leaves_no_file_and_keeps_an_old_one(
 
 def test_a_filmstrip_too_tall_is_refused_before_rendering(arch: EmphasisResult, tmp_path: Path) -> None:
     frames = [float(f) for f in range(100)]
-    with pytest.raises(ExportError, match="choose fewer frames"):
+    with pytest.raises(FilmstripTooTallError) as caught:
         export_filmstrip(arch, tmp_path / "long.png", frames, (800, 400))
+    # Shared by the CLI and the studio: names no command-line flag.
+    assert str(caught.value) == ("a filmstrip of 100 rows of 400 pixels would be 40000 pixels tall "
+                                 "(at most 32768); choose at most 81 frames or a smaller size")
     assert list(tmp_path.iterdir()) == []
 
 

@@ -32,8 +32,11 @@ def test_install_adds_three_export_actions(studio) -> None:  # type: ignore[no-u
 def test_filmstrip_uses_the_frame_range_and_current_camera(studio, tmp_path: Path,  # type: ignore[no-untyped-def]
                                                            monkeypatch: pytest.MonkeyPatch) -> None:
     target = tmp_path / "strip"
+    offered: list[str] = []
+    monkeypatch.setattr(exports, "ask_frames", lambda parent, text, first, last: offered.append(text) or text)
     monkeypatch.setattr(exports, "ask_save_path", lambda *a: target)
     assert studio.export_actions.run_filmstrip()
+    assert offered == ["0, 4, 8, 12, 16, 20, 24, 28, 32"]  # the paper's rows, prefilled
     out = tmp_path / "strip.png"
     assert studio.errors == []
     with Image.open(out) as image:
@@ -125,3 +128,70 @@ def test_curve_plot_preselects_the_object_chosen_in_the_skeleton_tree(  # type: 
     studio.document.set_selection([])
     assert not studio.export_actions.run_plot()
     assert offered == ["upper_arm_l", "chest", None]
+
+
+@pytest.fixture
+def capture_studio(studio, cmu_bvh: Path):  # type: ignore[no-untyped-def]
+    assert studio.open_path(cmu_bvh)
+    studio.export_actions.size = (160, 80)  # small rows: the test is about which rows
+    return studio
+
+
+def test_a_long_capture_filmstrip_defaults_to_about_twelve_rows(  # type: ignore[no-untyped-def]
+        capture_studio, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    studio = capture_studio
+    every_250 = [float(f) for f in range(0, 2751, 250)]
+    assert studio.export_actions.frames() == every_250  # 2,752 frames: 0, 250, ..., 2750
+    # The entry point without a dialog uses that default (every 4th frame was 688 rows: refused).
+    out = tmp_path / "walk.png"
+    assert studio.export_actions.export_filmstrip_to(out)
+    assert studio.errors == []
+    with Image.open(out) as image:
+        assert image.size == (160, 12 * 80)
+    # Through the menu: the dialog is prefilled with that list, and an edited list is used.
+    offered: list[str] = []
+
+    def answer(parent, text, first, last):  # type: ignore[no-untyped-def]
+        offered.append(text)
+        return "0, 1000, 2000"
+
+    monkeypatch.setattr(exports, "ask_frames", answer)
+    monkeypatch.setattr(exports, "ask_save_path", lambda *a: tmp_path / "three.png")
+    assert studio.export_actions.run_filmstrip()
+    assert offered == [", ".join(str(int(f)) for f in every_250)]
+    with Image.open(tmp_path / "three.png") as image:
+        assert image.size == (160, 3 * 80)
+
+
+@pytest.mark.parametrize(
+    ("typed", "message"),
+    [
+        ("0, 4, eight", "expected numbers separated by commas"),
+        ("", "expected at least one finite frame number"),
+        ("0, 3000", "frame 3000 is outside the motion, which runs from frame 0 to 2751"),
+        (", ".join(str(f) for f in range(0, 2752, 4)),
+         "a filmstrip of 688 rows of 80 pixels would be 55040 pixels tall (at most 32768); "
+         "choose at most 409 frames or a smaller size"),
+    ],
+)
+def test_a_bad_frame_list_is_one_error_naming_no_command_line_flag(  # type: ignore[no-untyped-def]
+        capture_studio, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, typed: str, message: str) -> None:
+    studio = capture_studio
+    asked: list[object] = []
+    monkeypatch.setattr(exports, "ask_frames", lambda *a: typed)
+    monkeypatch.setattr(exports, "ask_save_path", lambda *a: asked.append(a) or tmp_path / "x.png")
+    assert not studio.export_actions.run_filmstrip()
+    assert len(studio.errors) == 1 and message in studio.errors[0]
+    assert "--" not in studio.errors[0] and "\n" not in studio.errors[0]
+    assert asked == [] and not (tmp_path / "x.png").exists()  # refused before the file question
+
+
+def test_too_tall_a_filmstrip_through_the_entry_point_names_no_flag(  # type: ignore[no-untyped-def]
+        capture_studio, tmp_path: Path) -> None:
+    studio = capture_studio
+    out = tmp_path / "out"
+    out.mkdir()
+    assert not studio.export_actions.export_filmstrip_to(out / "x.png", [float(f) for f in range(500)])
+    assert len(studio.errors) == 1 and "choose at most 409 frames" in studio.errors[0]
+    assert "--" not in studio.errors[0]
+    assert list(out.iterdir()) == []

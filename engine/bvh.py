@@ -44,6 +44,7 @@ import dataclasses
 import io
 import os
 import re
+import unicodedata
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -730,14 +731,65 @@ def channel_values(layout: BvhLayout, skeleton: Skeleton, angles: FloatArray,
     return out
 
 
+def name_problem(name: str) -> str | None:
+    """Why ``name`` cannot be written as a BVH joint or End Site name, or None if it can.
+
+    The reader (:func:`parse_bvh`) takes a name as the rest of its line, inner
+    spaces, colons and ``#`` included, so a name must stay on one line, hold no
+    brace (``{`` and ``}`` open and close nodes, even in the middle of a line),
+    and neither start nor end with whitespace (it is stripped). Tabs and other
+    control characters, and the Unicode line and paragraph separators, are refused
+    too: other tools split lines or names on them. Anything else goes (inner
+    spaces, colons, ``#``, any other Unicode).
+    """
+    if not name:
+        return "it is empty"
+    for ch in name:
+        if ch in "{}":
+            return f"it contains {ch!r}"
+        if unicodedata.category(ch) in ("Cc", "Zl", "Zp"):
+            what = {"\n": "a line break", "\r": "a line break", "\t": "a tab"}.get(ch)
+            return f"it contains {what or f'the character U+{ord(ch):04X}'}"
+    if name != name.strip():
+        return "it starts or ends with a space"
+    return None
+
+
+def check_bvh_names(layout: BvhLayout) -> None:
+    """Refuse a layout with a name the BVH reader would not read back (:func:`name_problem`).
+
+    Raises
+    ------
+    EmphasisError
+        Naming the first such object (or End Site) and the problem.
+    """
+    for n in layout.nodes:
+        if n.name is None and n.kind == "End":
+            continue
+        problem = name_problem(str(n.name or ""))
+        if problem is not None:
+            what = "End Site" if n.kind == "End" else "object"
+            raise EmphasisError(f"cannot write {what} {n.name!r} to BVH: {problem} "
+                                "(a BVH name is one line without tabs, '{' or '}', "
+                                "and no space at either end)")
+
+
 def bvh_text(layout: BvhLayout, values: FloatArray, frame_time_text: str | None = None) -> str:
     """The BVH file for ``layout`` with MOTION ``values`` ``(F, C)``.
 
     Tabs indent the hierarchy; numbers are written with 6 decimals (1e-6 precision).
+
+    Raises
+    ------
+    EmphasisError
+        For a name the reader would not read back (:func:`check_bvh_names`).
+    ValueError
+        When ``values`` do not have the layout's channel count, or are not finite.
     """
     f, c = values.shape
     if c != layout.channel_count:
         raise ValueError(f"layout has {layout.channel_count} channels, values have {c}")
+    check_bvh_names(layout)
     out = ["HIERARCHY"]
     depth_of: dict[int, int] = {}
     open_stack: list[int] = []
@@ -817,13 +869,15 @@ def baked_bvh_text(result: EmphasisResult, frames: npt.ArrayLike, emphasised: bo
     BakeError
         For no frames: a BVH file holds at least one (its reader refuses ``Frames: 0``).
     EmphasisError
-        For frames that are not evenly spaced.
+        For frames that are not evenly spaced, or an object name BVH cannot hold
+        (:func:`check_bvh_names`).
     """
     motion = result.motion
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
     if q.size == 0:
         raise BakeError("no frames to write: a BVH file holds at least one")
     layout = layout_for(motion)
+    check_bvh_names(layout)  # before sampling
     s = sample(result, q)
     reference = None
     if layout.values.size and motion.capture is not None and np.array_equal(q, motion.capture.frames):

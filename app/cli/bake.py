@@ -26,7 +26,7 @@ from app.cli.common import CliError, add_rate_flags, load_input
 from engine.bvh import write_baked_bvh
 from engine.emphasis import EmphasisResult, SampledMotion, sample
 from engine.emphasis import emphasize as run_emphasis
-from engine.errors import BakeError
+from engine.errors import BakeError, EmphasisError
 from engine.motion import Motion
 from engine.motion_json import write_atomic
 from engine.skeleton import AXES
@@ -156,6 +156,8 @@ def bake(motion: Motion, output: str | Path, source: str | None = None) -> Path:
         write_atomic(target, lambda tmp: writer(motion, result, frames, tmp))
     except OSError as exc:
         raise CliError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    except EmphasisError as exc:  # the format cannot hold the motion (a BVH name, say)
+        raise CliError(f"{target}: {exc}") from None
     return target
 
 

@@ -87,3 +87,22 @@ def test_a_motion_without_a_whole_frame_is_not_baked_or_exported(
     err = one_line_error(capsys, command, str(source), "-o", str(tmp_path / output))
     assert err == f"emphasis {command}: error: {source}: {problem}: nothing to bake\n"
     assert [p.name for p in tmp_path.iterdir()] == ["f.json"]
+
+
+def test_a_bvh_bake_refuses_a_name_bvh_cannot_hold(tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    doc = json.loads(Path(PUNCH).read_text(encoding="utf-8"))
+    old = doc["objects"][1]["name"]
+    doc["objects"][1]["name"] = "left\nhand"
+    for o in doc["objects"]:
+        if o.get("parent") == old:
+            o["parent"] = "left\nhand"
+    source = tmp_path / "f.json"
+    source.write_text(json.dumps(doc), encoding="utf-8")
+    target = tmp_path / "o.bvh"
+    err = one_line_error(capsys, "bake", str(source), "-o", str(target))
+    assert err.startswith(f"emphasis bake: error: {target}: cannot write object 'left\\nhand' to BVH: "
+                          "it contains a line break (")
+    assert [p.name for p in tmp_path.iterdir()] == ["f.json"]
+    # The other formats hold any name.
+    assert main(["bake", str(source), "-o", str(tmp_path / "o.csv")]) == 0

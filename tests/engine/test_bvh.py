@@ -9,6 +9,7 @@ import pytest
 
 from engine.bvh import (
     BvhLayout,
+    baked_bvh_text,
     bvh_skeleton,
     frame_rate,
     load_bvh,
@@ -18,12 +19,13 @@ from engine.bvh import (
     save_bvh,
     write_baked_bvh,
 )
+from engine.curves import Channel
 from engine.demos import demo_names, load_demo
 from engine.emphasis import emphasize, sample
-from engine.errors import MotionFileError
+from engine.errors import EmphasisError, MotionFileError
 from engine.io import load_motion
 from engine.motion import Motion
-from engine.skeleton import forward_kinematics
+from engine.skeleton import Segment, Skeleton, SkeletonObject, forward_kinematics
 from tests.engine.bvh_samples import (
     End,
     Joint,
@@ -456,3 +458,43 @@ def test_unknown_keys_mode_is_a_motion_file_error(tmp_path: Path) -> None:
     path = write(tmp_path, cmu_like_text())
     with pytest.raises(MotionFileError, match="keys mode 'sometimes'"):
         load_bvh(path, "sometimes")
+
+
+def _named(names: list[str]) -> Motion:
+    objects = [SkeletonObject(n, names[i - 1] if i else None, (0.0, 1.0 if i else 0.0, 0.0), Segment(1.0))
+               for i, n in enumerate(names)]
+    rotations = {(n, "z"): Channel.make([0.0, 4.0], [0.0, 10.0 * (i + 1)]) for i, n in enumerate(names)}
+    return Motion(Skeleton.build(objects), rotations)
+
+
+ODD_BUT_VALID_NAMES = ["mixamorig:Hips", "Left  Up Leg", "a#b", "# first", "JOINT x", "End Site",
+                       "MOTION", "Frames: 3", "ünïcødé 関節", "x=1;y=(2)", "'quoted'",
+                       "no\xa0break", "zero\u200bwidth"]
+
+
+def test_odd_names_that_bvh_can_hold_round_trip(tmp_path: Path) -> None:
+    motion = _named(ODD_BUT_VALID_NAMES)
+    out = tmp_path / "odd.bvh"
+    save_bvh(motion, out, emphasised=True)
+    again = load_bvh(out)
+    assert again.skeleton.names == tuple(ODD_BUT_VALID_NAMES)
+    np.testing.assert_allclose(again.capture.frames, motion.whole_frames())  # type: ignore[union-attr]
+
+
+@pytest.mark.parametrize(
+    ("name", "problem"),
+    [("Left\nArm", "it contains a line break"), ("Left\rArm", "it contains a line break"),
+     ("Left\tArm", "it contains a tab"), ("arm{", "it contains '{'"), ("{", "it contains '{'"),
+     ("a}b", "it contains '}'"), (" arm", "it starts or ends with a space"),
+     ("arm ", "it starts or ends with a space"), ("arm\u2028leg", "it contains the character U+2028"),
+     ("arm\x00", "it contains the character U+0000")],
+)
+def test_the_writer_refuses_names_bvh_cannot_hold(name: str, problem: str, tmp_path: Path) -> None:
+    motion = _named(["root", name])
+    out = tmp_path / "bad.bvh"
+    with pytest.raises(EmphasisError) as caught:
+        save_bvh(motion, out)
+    assert str(caught.value).startswith(f"cannot write object {name!r} to BVH: {problem} (")
+    with pytest.raises(EmphasisError, match="^cannot write object"):
+        baked_bvh_text(emphasize(motion), motion.whole_frames())
+    assert list(tmp_path.iterdir()) == []

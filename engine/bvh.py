@@ -464,8 +464,9 @@ def frame_rate(frame_time: float, frame_time_text: str | None = None) -> float:
     ``1 / frame_time`` is snapped to the nearest integer when that integer's frame
     time rounds to the written one (the written digits cannot tell them apart,
     e.g. ``.0083333`` -> 120, ``0.033333`` -> 30), and otherwise rounded to 1e-3
-    (``0.0333667`` -> 29.97). Without the text the written precision is taken as
-    1e-7 seconds.
+    (``0.0333667`` -> 29.97), or below 1 fps to 4 significant digits (a Frame Time
+    of 1e6 s is 1e-6 fps, not 0). Without the text the written precision is taken
+    as 1e-7 seconds.
     """
     fps = 1.0 / frame_time
     exponent = -7
@@ -481,6 +482,8 @@ def frame_rate(frame_time: float, frame_time_text: str | None = None) -> float:
     nearest = round(fps)
     if nearest > 0 and abs(fps - nearest) <= max(uncertainty, 1e-9 * fps):
         return float(nearest)
+    if fps < 1.0:
+        return float(f"{fps:.4g}")
     return round(fps, 3)
 
 

@@ -29,6 +29,11 @@ FORMAT_VERSION = 1
 # it) are rejected, as in BVH files: no motion has them, and they would overflow the
 # emphasis arithmetic (equations 2, 4, 6 and 7) to infinity.
 
+#: Accepted ``fps``: the inverse of the BVH reader's Frame Time range
+#: (:data:`engine.bvh.FRAME_TIME_RANGE`, 1e-6..1e6 seconds), so every motion file
+#: bakes to a BVH file this program reads back.
+FPS_RANGE = (1e-6, 1e6)
+
 _TOP_FIELDS = {"format", "version", "fps", "interpolant", "settings", "objects", "name", "description"}
 _OBJECT_FIELDS = {
     "name", "parent", "offset", "rotation_order", "segment", "check", "keys",
@@ -195,8 +200,9 @@ def _motion(doc: Any) -> Motion:
         raise _InvalidError("version", f"this program reads version {FORMAT_VERSION}, "
                        f"the file is version {version}")
     fps = _number(top.get("fps", 24), "fps")
-    if fps <= 0:
-        raise _InvalidError("fps", f"expected a positive frame rate, found {fps:g}")
+    if not FPS_RANGE[0] <= fps <= FPS_RANGE[1]:
+        raise _InvalidError("fps", f"expected a frame rate from {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} "
+                            f"frames per second, found {fps:g}")
     interpolant = top.get("interpolant", "pchip")
     if interpolant not in INTERPOLANTS:
         raise _InvalidError("interpolant", f"expected one of {', '.join(INTERPOLANTS)}, "

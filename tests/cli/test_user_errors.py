@@ -106,3 +106,19 @@ def test_a_bvh_bake_refuses_a_name_bvh_cannot_hold(tmp_path: Path,
     assert [p.name for p in tmp_path.iterdir()] == ["f.json"]
     # The other formats hold any name.
     assert main(["bake", str(source), "-o", str(tmp_path / "o.csv")]) == 0
+
+
+@pytest.mark.parametrize("fps", ["1e-300", "0.0000005", "2e6"])
+def test_a_frame_rate_outside_the_bvh_range_is_refused_when_read(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], fps: str,
+) -> None:
+    source = tmp_path / "f.json"
+    text = Path(PUNCH).read_text(encoding="utf-8")
+    doc = json.loads(text)
+    doc["fps"] = 1234.5
+    source.write_text(json.dumps(doc).replace("1234.5", fps), encoding="utf-8")
+    for command, output in (("export", "o.glb"), ("bake", "o.bvh")):
+        err = one_line_error(capsys, command, str(source), "-o", str(tmp_path / output))
+        assert err.startswith(f"emphasis {command}: error: {source}: fps: expected a frame rate "
+                              "from 1e-06 to 1e+06 frames per second, found ")
+    assert [p.name for p in tmp_path.iterdir()] == ["f.json"]

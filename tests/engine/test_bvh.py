@@ -341,7 +341,8 @@ def test_angles_crossing_180_are_unwrapped_and_written_back_as_read(tmp_path: Pa
 @pytest.mark.parametrize(("text", "fps"), [
     (".0083333", 120.0), ("0.008333", 120.0), ("8.3333e-03", 120.0), ("0.033333", 30.0),
     ("0.0333333", 30.0), ("0.04", 25.0), ("0.0333667", 29.97), ("0.041708", 23.976), ("1", 1.0),
-    ("0.0166667", 60.0),
+    ("0.0166667", 60.0), ("2", 0.5), ("3", 0.3333), ("1000000", 1e-6), ("1e6", 1e-6), ("4000", 0.00025),
+    ("1e-06", 1e6),
 ])
 def test_frame_rate_rounding(text: str, fps: float) -> None:
     assert frame_rate(float(text), text) == fps

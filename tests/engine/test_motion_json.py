@@ -13,10 +13,14 @@ from typing import Any
 
 import pytest
 
+from engine.bvh import FRAME_TIME_RANGE, load_bvh, save_bvh
 from engine.demos import demo_names, demo_path, load_demo
+from engine.emphasis import emphasize
 from engine.errors import MotionFileError
+from engine.gltf import export_frames, write_glb
 from engine.io import load_motion
 from engine.motion_json import (
+    FPS_RANGE,
     load_motion_json,
     motion_from_document,
     motion_to_document,
@@ -114,7 +118,14 @@ BAD: list[tuple[str, Any, str, str]] = [
     ("repeated field", '{"format": "emphasis-motion", "version": 1, "version": 1, "objects": []}',
      "version", "field 'version' appears more than once"),
     ("fps is a string", mutated(lambda d: d.update(fps="24")), "fps", "expected a number, found a string"),
-    ("fps not positive", mutated(lambda d: d.update(fps=0)), "fps", "expected a positive frame rate"),
+    ("fps not positive", mutated(lambda d: d.update(fps=0)), "fps",
+     "expected a frame rate from 1e-06 to 1e+06 frames per second, found 0"),
+    ("fps negative", mutated(lambda d: d.update(fps=-24)), "fps", "found -24"),
+    ("fps too small", mutated(lambda d: d.update(fps=1e-300)), "fps",
+     "expected a frame rate from 1e-06 to 1e+06 frames per second, found 1e-300"),
+    ("fps just too small", mutated(lambda d: d.update(fps=9.99e-7)), "fps", "found 9.99e-07"),
+    ("fps too large", mutated(lambda d: d.update(fps=1.5e6)), "fps",
+     "expected a frame rate from 1e-06 to 1e+06 frames per second, found 1.5e+06"),
     ("name is a number", mutated(lambda d: d["objects"][2].update(name=7)),
      "objects[2].name", "expected a non-empty string"),
     ("parent is a number", mutated(lambda d: d["objects"][2].update(parent=1)),
@@ -243,3 +254,17 @@ def test_save_is_atomic_through_write_atomic(tmp_path: Path, monkeypatch: pytest
     with pytest.raises(KeyboardInterrupt):
         save_motion_json(motion, target)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_fps_range_is_the_bvh_frame_time_range_inverted() -> None:
+    assert FPS_RANGE == (1.0 / FRAME_TIME_RANGE[1], 1.0 / FRAME_TIME_RANGE[0])
+
+
+@pytest.mark.parametrize("fps", [1e-6, 0.5, 1e6])
+def test_every_accepted_fps_bakes_to_bvh_that_reads_back(tmp_path: Path, fps: float) -> None:
+    motion = load_motion(write(tmp_path, mutated(lambda d: d.update(fps=fps))))
+    assert motion.fps == fps
+    out = tmp_path / "out.bvh"
+    save_bvh(motion, out, emphasised=True)
+    assert load_bvh(out).fps == pytest.approx(fps, rel=1e-6)
+    write_glb(emphasize(motion), export_frames(emphasize(motion)), tmp_path / "out.glb")

@@ -3,7 +3,8 @@
 Loading validates the whole document before building anything: an error names
 the file, the place in the document (``objects[3].keys.z[2]``) and the problem.
 Saving writes a temporary file in the target's folder and renames it over the
-target, so a failed save never leaves a half-written file.
+target, so a failed save never leaves a half-written file (symbolic links are
+written through, an existing file keeps its permissions).
 """
 
 from __future__ import annotations
@@ -11,7 +12,8 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
+import secrets
+import stat
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -378,31 +380,52 @@ def write_atomic(path: str | os.PathLike[str], writer: Callable[[Path], None]) -
     ----------
     path
         The target; its folder must exist and be writable (``OSError`` otherwise).
+        A symbolic link is written through: the file it points to is replaced and
+        the link stays a link.
     writer
         Writes the whole content to the temporary path it is given (an existing,
         empty file in the target's folder).
 
+    Raises
+    ------
+    OSError
+        When the folder cannot be written, or whatever ``writer`` raises.
+
     Notes
     -----
-    The temporary file lives in the target's folder (so the rename is atomic on
-    one file system) and is removed if ``writer`` raises, KeyboardInterrupt included.
+    The temporary file lives in the (resolved) target's folder, so the rename is
+    atomic on one file system, and is removed if ``writer`` raises,
+    KeyboardInterrupt included. The result keeps an existing target's permission
+    bits; a new file gets those of any new file, ``0666`` less the umask.
     """
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=folder)
-    os.close(fd)
-    tmp = Path(tmp_name)
+    target = Path(os.path.realpath(path))
+    try:
+        mode: int | None = stat.S_IMODE(os.stat(target).st_mode)
+    except FileNotFoundError:
+        mode = None
+    tmp = _new_temporary(target)
     try:
         writer(tmp)
-        # mkstemp creates the file private (0600); give the result the permissions
-        # an ordinary new file would get under the user's umask.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        if mode is not None:
+            os.chmod(tmp, mode)
         os.replace(tmp, target)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def _new_temporary(target: Path) -> Path:
+    """A new empty file next to ``target``, created with mode 0666 so the umask applies
+    (``tempfile.mkstemp`` makes it 0600, and reading the umask means setting it)."""
+    for _ in range(100):
+        candidate = target.with_name(f".{target.name}.{secrets.token_hex(4)}.part")
+        try:
+            fd = os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        return candidate
+    raise FileExistsError(f"no free temporary name next to {target}")
 
 
 def _meta(motion: Motion, key: str) -> str | None:

@@ -243,6 +243,70 @@ def test_atomic_write_replaces_and_gets_ordinary_permissions(tmp_path: Path) -> 
     assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
 
 
+def _new(tmp: Path) -> None:
+    tmp.write_text("new", encoding="utf-8")
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o027, 0o077, 0o002, 0o000])
+def test_a_new_file_gets_0666_less_the_umask(tmp_path: Path, umask: int) -> None:
+    old = os.umask(umask)
+    try:
+        write_atomic(tmp_path / "new.json", _new)
+        save_motion_json(motion_from_document(BASE), tmp_path / "saved.json")
+    finally:
+        os.umask(old)
+    for name in ("new.json", "saved.json"):
+        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o666 & ~umask, name
+
+
+@pytest.mark.parametrize("mode", [0o640, 0o600, 0o604, 0o755, 0o444])
+def test_an_existing_file_keeps_its_permissions(tmp_path: Path, mode: int) -> None:
+    target = tmp_path / "out.json"
+    target.write_text("old", encoding="utf-8")
+    target.chmod(mode)
+    write_atomic(target, _new)
+    assert target.read_text(encoding="utf-8") == "new"
+    assert stat.S_IMODE(target.stat().st_mode) == mode
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
+
+
+def test_a_symbolic_link_is_written_through(tmp_path: Path) -> None:
+    real_dir, link_dir = tmp_path / "real", tmp_path / "links"
+    real_dir.mkdir()
+    link_dir.mkdir()
+    real = real_dir / "motion.json"
+    real.write_text("old", encoding="utf-8")
+    real.chmod(0o640)
+    link = link_dir / "link.json"
+    link.symlink_to(Path("..") / "real" / "motion.json")  # relative, as links often are
+    chain = link_dir / "chain.json"
+    chain.symlink_to(link)
+    save_motion_json(motion_from_document(BASE), chain)
+    assert chain.is_symlink() and link.is_symlink()
+    assert os.readlink(link) == str(Path("..") / "real" / "motion.json")
+    assert load_motion_json(real) == motion_from_document(BASE)
+    assert stat.S_IMODE(real.stat().st_mode) == 0o640
+    assert sorted(p.name for p in real_dir.iterdir()) == ["motion.json"]
+    assert sorted(p.name for p in link_dir.iterdir()) == ["chain.json", "link.json"]
+
+    def failing(tmp: Path) -> None:
+        tmp.write_text("half", encoding="utf-8")
+        raise RuntimeError("disk full")
+
+    before = real.read_text(encoding="utf-8")
+    with pytest.raises(RuntimeError):
+        write_atomic(link, failing)
+    assert real.read_text(encoding="utf-8") == before and link.is_symlink()
+    assert sorted(p.name for p in real_dir.iterdir()) == ["motion.json"]
+
+
+def test_a_dangling_link_gets_its_file_created(tmp_path: Path) -> None:
+    link = tmp_path / "link.json"
+    link.symlink_to(tmp_path / "later.json")
+    write_atomic(link, _new)
+    assert link.is_symlink() and (tmp_path / "later.json").read_text(encoding="utf-8") == "new"
+
+
 def test_save_is_atomic_through_write_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     target = tmp_path / "m.json"
 

@@ -165,6 +165,16 @@ def _float(token: str, line: int, what: str) -> float:
     return value
 
 
+def _whole(token: str, line: int, what: str) -> int:
+    """A whole number already matched by ``_WHOLE``, refused past MAX_MAGNITUDE before
+    converting (Python will not convert more than 4300 digits)."""
+    digits = token.lstrip("0")
+    if len(digits) > 10 or int(digits or "0") > MAX_MAGNITUDE:
+        shown = repr(token) if len(token) <= 20 else f"a {len(token)}-digit number"
+        raise _Error(line, f"{what}: {shown} is too large (the limit is {MAX_MAGNITUDE:g})")
+    return int(digits or "0")
+
+
 def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
     """Nodes and the index of the MOTION line."""
     nodes: list[BvhNode] = []
@@ -264,7 +274,7 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
                 if pos + 1 >= len(tokens) or not _WHOLE.fullmatch(tokens[pos + 1]):
                     got = tokens[pos + 1] if pos + 1 < len(tokens) else "nothing"
                     raise _Error(line_no, f"CHANNELS needs a channel count, found {got!r}")
-                count = int(tokens[pos + 1])
+                count = _whole(tokens[pos + 1], line_no, "CHANNELS count")
                 listed = tokens[pos + 2:]
                 if len(listed) != count:
                     raise _Error(line_no, f"CHANNELS {count} lists {len(listed)} channel names")
@@ -321,7 +331,7 @@ def _parse_motion_header(lines: Sequence[str], motion_line: int) -> tuple[int, f
         raise _Error(i + 1, f"expected 'Frames: N', found {lines[i].strip()!r}")
     if not _WHOLE.fullmatch(m.group(1)):
         raise _Error(i + 1, f"Frames: expected a whole number, found {m.group(1)!r}")
-    frames = int(m.group(1))
+    frames = _whole(m.group(1), i + 1, "Frames")
     if frames < 1:
         raise _Error(i + 1, "Frames: 0: the file holds no motion")
     i = _next_content(lines, i + 1)

@@ -52,9 +52,42 @@ class _InvalidError(Exception):
         self.problem = problem
 
 
+#: JSON integers with more digits than this are not converted (Python refuses past
+#: 4300 digits, and any of them is far beyond MAX_MAGNITUDE): they parse to a
+#: :class:`_LongInteger` that every check reports as "a N-digit integer", with its place.
+_LONGEST_INTEGER = 30
+
+
+class _LongInteger:
+    """A JSON integer literal too long to convert; only its digit count is kept."""
+
+    def __init__(self, digits: int) -> None:
+        self.digits = digits
+
+    def __repr__(self) -> str:
+        return f"a {self.digits}-digit integer"
+
+
+def _parse_int(text: str) -> int | _LongInteger:
+    digits = len(text) - text.startswith("-")
+    return _LongInteger(digits) if digits > _LONGEST_INTEGER else int(text)
+
+
+def _digits(value: int) -> int:
+    """Decimal digits of ``abs(value)`` (without ``str``, which refuses past 4300 digits)."""
+    bits = abs(value).bit_length()
+    if bits < 10_000:
+        return len(str(abs(value)))
+    estimate = int(bits * 0.30102999566398120)  # log10(2): exact or one short
+    power: int = 10 ** estimate
+    return estimate + 1 if abs(value) >= power else estimate
+
+
 def _type_name(value: object) -> str:
     if value is None:
         return "null"
+    if isinstance(value, _LongInteger):
+        return "a number"
     for kind, name in ((bool, "a boolean"), (int, "a number"), (float, "a number"),
                        (str, "a string"), (list, "an array"), (dict, "an object")):
         if isinstance(value, kind):
@@ -101,6 +134,8 @@ def _obj(value: Any, place: str, allowed: set[str], required: set[str]) -> dict[
 
 
 def _number(value: Any, place: str) -> float:
+    if isinstance(value, _LongInteger):
+        raise _InvalidError(place, f"{value!r} is too large (the limit is {MAX_MAGNITUDE:g} in magnitude)")
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise _InvalidError(place, f"expected a number, found {_type_name(value)}")
     if isinstance(value, float) and not math.isfinite(value):
@@ -108,7 +143,7 @@ def _number(value: Any, place: str) -> float:
         raise _InvalidError(place, f"expected a finite number, found {shown}")
     if abs(value) > MAX_MAGNITUDE:
         # A JSON integer may be too large for a double: never convert it to show it.
-        shown = f"{value:g}" if isinstance(value, float) else f"a {len(str(abs(value)))}-digit integer"
+        shown = f"{value:g}" if isinstance(value, float) else repr(_LongInteger(_digits(value)))
         raise _InvalidError(place, f"{shown} is too large (the limit is {MAX_MAGNITUDE:g} in magnitude)")
     return float(value)
 
@@ -196,6 +231,9 @@ def _motion(doc: Any) -> Motion:
     if top["format"] != FORMAT_NAME:
         raise _InvalidError("format", f"expected {FORMAT_NAME!r}, found {top['format']!r}")
     version = top["version"]
+    if isinstance(version, _LongInteger):
+        raise _InvalidError("version", f"this program reads version {FORMAT_VERSION}, "
+                            f"the file's version is {version!r}")
     if isinstance(version, bool) or not isinstance(version, int):
         raise _InvalidError("version", f"expected an integer, found {_type_name(version)}")
     if version != FORMAT_VERSION:
@@ -303,7 +341,7 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
     try:
         # NaN and Infinity parse to floats here and are rejected where they stand
         # (with their place) by the validation below; duplicate fields likewise.
-        doc = json.loads(text, object_pairs_hook=_fields_hook)
+        doc = json.loads(text, object_pairs_hook=_fields_hook, parse_int=_parse_int)
     except json.JSONDecodeError as exc:
         raise MotionFileError(p, f"line {exc.lineno} column {exc.colno}",
                               f"not valid JSON: {exc.msg}") from None

@@ -122,3 +122,14 @@ def test_a_frame_rate_outside_the_bvh_range_is_refused_when_read(
         assert err.startswith(f"emphasis {command}: error: {source}: fps: expected a frame rate "
                               "from 1e-06 to 1e+06 frames per second, found ")
     assert [p.name for p in tmp_path.iterdir()] == ["f.json"]
+
+
+def test_an_integer_beyond_pythons_digit_limit_is_a_file_error(tmp_path: Path,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    source = tmp_path / "f.json"
+    text = Path(PUNCH).read_text(encoding="utf-8")
+    source.write_text(text.replace('"fps": 24.0', '"fps": 1' + "0" * 5000, 1), encoding="utf-8")
+    assert '"fps": 1000' in source.read_text(encoding="utf-8")
+    err = one_line_error(capsys, "keys", str(source))
+    assert err == (f"emphasis keys: error: {source}: fps: a 5001-digit integer is too large "
+                   "(the limit is 1e+09 in magnitude)\n")

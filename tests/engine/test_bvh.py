@@ -431,12 +431,24 @@ def test_more_frame_lines_than_frames_says_so() -> None:
     (lambda t: "", "empty file"),
     (lambda t: t.replace("CHANNELS 3", "CHANNELS \u00b2", 1), "CHANNELS needs a channel count"),
     (lambda t: t.replace("Frames: 4", "Frames: \u0663"), "Frames: expected a whole number"),
-    (lambda t: t.replace("Frames: 4", "Frames: 99999999999999999999"), "but the file has only 4 frame"),
+    (lambda t: t.replace("Frames: 4", "Frames: 999999999"), "but the file has only 4 frame"),
+    (lambda t: t.replace("Frames: 4", "Frames: 99999999999999999999"),
+     "Frames: '99999999999999999999' is too large (the limit is 1e+09)"),
+    # Python refuses to convert more than 4300 digits: the reader never tries.
+    (lambda t: t.replace("Frames: 4", "Frames: 1" + "0" * 5000),
+     "Frames: a 5001-digit number is too large (the limit is 1e+09)"),
+    (lambda t: t.replace("CHANNELS 3", "CHANNELS " + "9" * 4400, 1),
+     "CHANNELS count: a 4400-digit number is too large"),
 ])
 def test_hierarchy_errors_name_the_line(mutate: object, expected: str) -> None:
     message = error_of(mutate(cmu_like_text()))  # type: ignore[operator]
     assert expected in message
     assert message.startswith("x.bvh: line ")
+
+
+def test_leading_zeros_in_counts_are_fine() -> None:
+    text = cmu_like_text().replace("Frames: 4", "Frames: 0004").replace("CHANNELS 3", "CHANNELS 03", 1)
+    assert parse_bvh(text).values.shape[0] == 4
 
 
 def test_bad_numbers_in_frames_name_line_frame_and_value() -> None:

@@ -96,6 +96,24 @@ BAD: list[tuple[str, Any, str, str]] = [
      "-1e+300 is too large (the limit is 1e+09 in magnitude)"),
     ("integer too large for a double", json.dumps(BASE).replace("-20", "-1" + "0" * 400),
      "objects[1].keys.x[1][1]", "a 401-digit integer is too large"),
+    # Python refuses to convert integer literals past 4300 digits: the reader never tries.
+    ("fps beyond Python's integer digits", json.dumps(BASE).replace('"fps": 24', '"fps": 1' + "0" * 5000),
+     "fps", "a 5001-digit integer is too large (the limit is 1e+09 in magnitude)"),
+    ("key beyond Python's integer digits", json.dumps(BASE).replace("-20", "-" + "9" * 4301),
+     "objects[1].keys.x[1][1]", "a 4301-digit integer is too large"),
+    ("version beyond Python's integer digits",
+     json.dumps(BASE).replace('"version": 1', '"version": 1' + "0" * 4400),
+     "version", "this program reads version 1, the file's version is a 4401-digit integer"),
+    ("check beyond Python's integer digits",
+     json.dumps(mutated(lambda d: d["objects"][1].update(check=12345))).replace("12345", "1" * 4400),
+     "objects[1].check", "expected 1, -1 or null, found a 4400-digit integer"),
+    ("name beyond Python's integer digits",
+     json.dumps(mutated(lambda d: d["objects"][1].update(name=12345))).replace("12345", "1" * 4400),
+     "objects[1].name", "expected a non-empty string"),
+    ("effect beyond Python's integer digits",
+     json.dumps(mutated(lambda d: d["settings"].update(effects={"turn": 12345})))
+     .replace("12345", "1" * 4400),
+     "settings.effects.turn", "expected true or false, found a number"),
     ("duplicate key time", mutated(lambda d: d["objects"][3]["keys"].update(z=[[0, 0], [4, 1], [4, 2]])),
      "objects[3].keys.z[2]", "key time 4 repeats the previous key's time 4"),
     ("decreasing key time", mutated(lambda d: d["objects"][3]["keys"].update(z=[[0, 0], [4, 1], [2, 2]])),
@@ -332,3 +350,9 @@ def test_every_accepted_fps_bakes_to_bvh_that_reads_back(tmp_path: Path, fps: fl
     save_bvh(motion, out, emphasised=True)
     assert load_bvh(out).fps == pytest.approx(fps, rel=1e-6)
     write_glb(emphasize(motion), export_frames(emphasize(motion)), tmp_path / "out.glb")
+
+
+def test_a_huge_python_integer_in_a_document_is_reported_by_its_digits() -> None:
+    doc = mutated(lambda d: d.update(fps=10 ** 6000))
+    with pytest.raises(MotionFileError, match=r"^<document>: fps: a 6001-digit integer is too large"):
+        motion_from_document(doc)

@@ -32,4 +32,5 @@ class KeyListError(EmphasisError):
 
 
 class BakeError(EmphasisError):
-    """A motion cannot be baked or exported frame by frame (its key range holds no whole frame)."""
+    """A motion cannot be baked or exported frame by frame: its key range holds no
+    whole frame, or more than :data:`engine.motion.MAX_BAKED_FRAMES`."""

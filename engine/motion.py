@@ -20,6 +20,11 @@ from engine.skeleton import AXES, Skeleton
 
 FloatArray = npt.NDArray[np.float64]
 ChannelKey = tuple[str, str]  # (object name, axis "x" | "y" | "z")
+#: Most whole frames :meth:`Motion.whole_frames` lists, and so a bake or an export
+#: samples (``docs/cli.md``): 11.6 hours at 24 fps, 2.3 hours at 120 fps. Sampling
+#: costs memory in proportion (an export of the 15-object punch at the limit takes
+#: about 8 GB), and a key at frame 1e9 would otherwise ask for a billion frames.
+MAX_BAKED_FRAMES = 1_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,8 +129,19 @@ class Motion:
         return max(0, int(np.floor(hi)) - int(np.ceil(lo)) + 1)
 
     def whole_frames(self) -> FloatArray:
-        """Every whole frame from the first key to the last, as floats."""
+        """Every whole frame from the first key to the last, as floats.
+
+        Raises
+        ------
+        BakeError
+            When there are more than :data:`MAX_BAKED_FRAMES` of them (the message
+            gives the count); they are counted before anything is allocated.
+        """
+        count = self.whole_frame_count()
         lo, hi = self.frame_range()
+        if count > MAX_BAKED_FRAMES:
+            raise BakeError(f"the keys span {count:,} whole frames (frame {lo:g} to {hi:g}); "
+                            f"a bake or an export samples at most {MAX_BAKED_FRAMES:,}")
         return np.arange(np.ceil(lo), np.floor(hi) + 1.0)
 
     def baked_frames(self) -> FloatArray:
@@ -140,7 +156,7 @@ class Motion:
         ------
         BakeError
             When no whole frame lies between the first key and the last (keys at
-            0.25 and 0.75, or a single key at 3.5).
+            0.25 and 0.75, or a single key at 3.5), or too many (:meth:`whole_frames`).
         """
         frames = self.whole_frames()
         if frames.size == 0:

@@ -133,3 +133,20 @@ def test_an_integer_beyond_pythons_digit_limit_is_a_file_error(tmp_path: Path,
     err = one_line_error(capsys, "keys", str(source))
     assert err == (f"emphasis keys: error: {source}: fps: a 5001-digit integer is too large "
                    "(the limit is 1e+09 in magnitude)\n")
+
+
+@pytest.mark.parametrize("command_output", [("bake", "o.bvh"), ("bake", "o.csv"), ("bake", "o.json"),
+                                            ("export", "o.glb")])
+def test_a_key_at_frame_1e9_is_refused_with_the_frame_count(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command_output: tuple[str, str],
+) -> None:
+    doc = json.loads(Path(PUNCH).read_text(encoding="utf-8"))
+    keyed = next(o for o in doc["objects"] if "keys" in o)
+    next(iter(keyed["keys"].values())).append([1e9, 0.0])
+    source = tmp_path / "f.json"
+    source.write_text(json.dumps(doc), encoding="utf-8")
+    command, output = command_output
+    err = one_line_error(capsys, command, str(source), "-o", str(tmp_path / output))
+    assert err == (f"emphasis {command}: error: {source}: the keys span 1,000,000,001 whole frames "
+                   "(frame 0 to 1e+09); a bake or an export samples at most 1,000,000\n")
+    assert [p.name for p in tmp_path.iterdir()] == ["f.json"]

@@ -12,7 +12,7 @@ from engine.curves import Channel
 from engine.emphasis import emphasize
 from engine.errors import BakeError, EmphasisError
 from engine.gltf import export_frames, gltf_document, write_glb
-from engine.motion import Motion
+from engine.motion import MAX_BAKED_FRAMES, Motion
 from engine.skeleton import Segment, Skeleton, SkeletonObject
 
 
@@ -63,3 +63,21 @@ def test_no_whole_frame_is_one_error_for_every_bake_and_export(times: list[float
 def test_frames_that_do_not_increase_are_still_a_caller_error() -> None:
     with pytest.raises(ValueError, match="strictly increasing"):
         gltf_document(emphasize(keyed([0.0, 4.0])), [2.0, 1.0])
+
+
+def test_the_frames_are_counted_before_they_are_listed() -> None:
+    far = keyed([0.0, 1e9])  # a key at frame 1e9 is allowed in a file
+    assert far.whole_frame_count() == 1_000_000_001
+    message = ("the keys span 1,000,000,001 whole frames (frame 0 to 1e+09); "
+               "a bake or an export samples at most 1,000,000")
+    with pytest.raises(BakeError) as caught:
+        far.whole_frames()  # no 7.45 GiB allocation first
+    assert str(caught.value) == message
+    with pytest.raises(BakeError, match="^the keys span 1,000,000,001 whole frames"):
+        far.baked_frames()
+    with pytest.raises(BakeError, match="^the keys span 1,000,000,001 whole frames"):
+        export_frames(emphasize(far))
+    at_limit = keyed([-0.5, MAX_BAKED_FRAMES - 0.5])
+    assert at_limit.whole_frame_count() == MAX_BAKED_FRAMES == at_limit.whole_frames().size
+    with pytest.raises(BakeError, match=r"^the keys span 1,000,001 whole frames \(frame -0.5 to 1e\+06\)"):
+        keyed([-0.5, MAX_BAKED_FRAMES + 0.0]).whole_frames()

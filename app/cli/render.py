@@ -220,7 +220,11 @@ def run_plot(args: argparse.Namespace) -> int:
         raise CliError(str(exc)) from None
     motion = load_input(args.file, args)
     result = emphasize(motion)
-    _checked(export_plot, result, target, args.object, args.axis)
+    progress = TerminalProgress(f"plot {target.name}")
+    try:
+        _checked(export_plot, result, target, args.object, args.axis, progress)
+    finally:
+        progress.finish()
     return 0
 
 

@@ -6,6 +6,18 @@ dotted and the emphasised curve solid, the keys marked, and every control point
 principle's name. When the object has shape emphasis, a last panel shows its size
 curve (stretch above 1, squash below) against the unemphasised size 1.
 
+Labels are drawn only where they can be read: a figure labels at most
+:data:`MAX_LABELLED_SITES` control points (and stretch/squash keys), panels with the
+fewest first. A long capture has hundreds per channel; their labels would only pile
+into an unreadable band, and cost matplotlib a text layout and an arrow clip each,
+measured again by every layout pass and legend search (about 55 s for one CMU object).
+An unlabelled panel draws its points as one marker series per principle and the
+turns' moves as one line collection, and its legend sits at a fixed place above the
+panel, titled with the count and "labels omitted". A labelled panel (every paper
+figure) is drawn exactly as before, its legend in the corner that covers least; that
+legend stays out of the layout (inside the panel it cannot change it), so only
+drawing looks for the corner.
+
 matplotlib is used through ``Figure`` and the Agg canvas directly (no pyplot), so
 plotting never touches a GUI backend or global state, even inside the studio.
 """
@@ -13,7 +25,7 @@ plotting never touches a GUI backend or global state, even inside the studio.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +34,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from app.render.export import ExportError, check_target
-from engine.emphasis import EmphasisResult, Site
+from engine.emphasis import SITE_KINDS, EmphasisResult, Site
 from engine.motion_json import write_atomic
 from engine.skeleton import AXES
 
@@ -38,6 +50,14 @@ SITE_STYLE = {
 }
 SAMPLES_PER_FRAME = 8
 PNG_DPI = 150
+#: The most control points (and size keys) one figure labels; panels are labelled fewest
+#: first while the total stays within it, the others show their points unlabelled.
+MAX_LABELLED_SITES = 30
+#: A faint vertical line marks each key only when a panel has at most this many keys
+#: (more would grey the whole panel; the hollow circles still mark every key).
+MAX_KEY_LINES = 120
+#: progress(done, total) after each panel and once written; it may raise ExportCancelledError.
+Progress = Callable[[int, int], None]
 
 
 def plotted_axes(result: EmphasisResult, obj: str, axis: str | None = None) -> list[str]:
@@ -78,37 +98,92 @@ def _annotate(ax: Axes, x: float, y: float, text: str, color: str, above: bool) 
                 arrowprops={"arrowstyle": "-", "color": color, "lw": 0.6, "shrinkA": 0, "shrinkB": 3})
 
 
-def _angle_panel(ax: Axes, result: EmphasisResult, obj: str, axis: str) -> None:
+def _angle_panel(ax: Axes, result: EmphasisResult, obj: str, axis: str, labelled: bool) -> None:
     motion = result.motion
     ch = result.channel(obj, axis)
     lo, hi = float(ch.original.times[0]), float(ch.original.times[-1])
     q = np.linspace(lo, hi, max(int((hi - lo) * SAMPLES_PER_FRAME), 2) + 1)
     color = AXIS_COLORS[axis]
+    sites = result.site_arrays(obj, axis)
+    dense = not labelled
     ax.plot(q, ch.original.evaluate(q, motion.interpolant), linestyle=(0, (1.2, 2.0)), lw=1.6,
             color=ORIGINAL_COLOR, label="unemphasised", zorder=2)
     ax.plot(q, ch.emphasised.evaluate(q, motion.interpolant), lw=1.8, color=color,
             label="emphasised", zorder=3)
-    ax.plot(ch.original.times, ch.original.values, "o", ms=6, mfc="white", mec=ORIGINAL_COLOR,
-            mew=1.4, label="key", zorder=4)
-    span = float(np.ptp(np.concatenate([ch.original.values, ch.emphasised.values]))) or 1.0
+    key_size = (4.0, 1.0) if dense else (6, 1.4)
+    ax.plot(ch.original.times, ch.original.values, "o", ms=key_size[0], mfc="white", mec=ORIGINAL_COLOR,
+            mew=key_size[1], label="key", zorder=4)
+    if dense:
+        _site_markers(ax, ch.original.values, sites.kind, sites.key, sites.time, sites.angle)
+    else:
+        _labelled_sites(ax, ch.original.values, ch.emphasised.values, ch.sites)
+    ax.set_ylabel(f"{axis} angle (deg)")
+    ax.margins(x=0.03, y=0.22)
+    _key_lines(ax, ch.original.times)
+    ax.grid(axis="y", color="#eeeeee", lw=0.7)
+    if dense:
+        _dense_legend(ax, len(sites), "control points")
+    else:
+        _corner_legend(ax, ncol=2)
+
+
+def _labelled_sites(ax: Axes, key_values: np.ndarray, emphasised_values: np.ndarray,
+                    sites: Sequence[Site]) -> None:
+    """Few control points: each marked, labelled with its principle, turns with an arrow."""
+    span = float(np.ptp(np.concatenate([key_values, emphasised_values]))) or 1.0
     seen: set[str] = set()
-    for site in ch.sites:
+    for site in sites:
         marker, site_color = SITE_STYLE[site.kind]
         label = site.kind if site.kind not in seen else None
         seen.add(site.kind)
         ax.plot([site.time], [site.angle], marker, ms=7, color=site_color, label=label, zorder=5)
         if site.kind == "turn":
-            key_value = float(ch.original.values[site.key])
+            key_value = float(key_values[site.key])
             ax.annotate("", (site.time, site.angle), xytext=(site.time, key_value),
                         arrowprops={"arrowstyle": "->", "color": site_color, "lw": 0.9}, zorder=4)
-        above = _label_above(ch.original.values, site, span)
+        above = _label_above(key_values, site, span)
         _annotate(ax, site.time, site.angle, site.kind, site_color, above)
-    ax.set_ylabel(f"{axis} angle (deg)")
-    ax.margins(x=0.03, y=0.22)
-    for t in ch.original.times:
+
+
+def _site_markers(ax: Axes, key_values: np.ndarray, kind: np.ndarray, key: np.ndarray,
+                  time: np.ndarray, angle: np.ndarray) -> None:
+    """Many control points: one marker series per principle (legend order: first seen), the
+    turns' moves from their keys as one line collection; no labels, no per-point artists."""
+    first_seen = sorted(np.unique(kind).tolist(), key=lambda k: int(np.argmax(kind == k)))
+    for k in first_seen:
+        name = SITE_KINDS[int(k)]
+        marker, site_color = SITE_STYLE[name]
+        chosen = kind == k
+        if name == "turn":
+            ax.vlines(time[chosen], key_values[key[chosen]], angle[chosen], colors=site_color, lw=0.7,
+                      zorder=4)
+        ax.plot(time[chosen], angle[chosen], marker, ms=4.5, color=site_color, linestyle="none",
+                label=f"{name} ({int(np.count_nonzero(chosen))})", zorder=5)
+
+
+def _key_lines(ax: Axes, times: Sequence[float] | np.ndarray) -> None:
+    """A faint vertical line at each key time, when there are few enough to read."""
+    times = np.asarray(times, dtype=float)
+    if times.size > MAX_KEY_LINES:
+        return
+    for t in times:
         ax.axvline(float(t), color="#dddddd", lw=0.7, zorder=0)
-    ax.grid(axis="y", color="#eeeeee", lw=0.7)
-    ax.legend(loc="best", fontsize=8, frameon=False, ncol=2)
+
+
+def _corner_legend(ax: Axes, **kwargs: object) -> None:
+    """A legend inside the panel, in the corner covering least. Out of the layout: inside the
+    panel it cannot change it, and every measurement of it would search for the corner again."""
+    legend = ax.legend(loc="best", fontsize=8, frameon=False, **kwargs)  # type: ignore[arg-type]
+    legend.set_in_layout(False)
+
+
+def _dense_legend(ax: Axes, count: int, what: str) -> None:
+    """The legend of a panel whose points are unlabelled: at a fixed place above the panel
+    (no search for a free corner among thousands of points), titled with the count."""
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), borderaxespad=0.2, fontsize=8, ncol=6,
+              frameon=False, title=f"{count} {what}: labels omitted (a figure labels at most "
+                                   f"{MAX_LABELLED_SITES})",
+              title_fontsize=8, alignment="right", handletextpad=0.3, columnspacing=1.2)
 
 
 def _label_above(values: Sequence[float] | np.ndarray, site: Site, span: float) -> bool:
@@ -117,7 +192,12 @@ def _label_above(values: Sequence[float] | np.ndarray, site: Site, span: float) 
     return site.angle >= middle - 1e-9 * span
 
 
-def _size_panel(ax: Axes, result: EmphasisResult, obj: str) -> None:
+def _size_changes(result: EmphasisResult, obj: str) -> int:
+    """How many size keys of ``obj`` stretch or squash (the size panel's labels)."""
+    return sum(1 for key in result.shapes[obj].keys if abs(key.size - 1.0) > 1e-9)
+
+
+def _size_panel(ax: Axes, result: EmphasisResult, obj: str, labelled: bool) -> None:
     motion = result.motion
     shape = result.shapes[obj]
     lo, hi = float(shape.curve.times[0]), float(shape.curve.times[-1])
@@ -126,21 +206,33 @@ def _size_panel(ax: Axes, result: EmphasisResult, obj: str) -> None:
             label="unemphasised (1)")
     ax.plot(q, np.maximum(shape.curve.evaluate(q, motion.interpolant), 0.0), lw=1.8, color=SIZE_COLOR,
             label="emphasised size")
-    for key in shape.keys:
-        ax.plot([key.time], [key.size], "o", ms=6, color=SIZE_COLOR, mfc="white", mew=1.4, zorder=4)
-        if abs(key.size - 1.0) > 1e-9:
-            word = "stretch" if key.size > 1.0 else "squash"
-            _annotate(ax, key.time, key.size, f"{word} {key.size:.2f}", SIZE_COLOR, key.size > 1.0)
+    times = np.array([key.time for key in shape.keys], dtype=float)
+    sizes = np.array([key.size for key in shape.keys], dtype=float)
+    changed = np.abs(sizes - 1.0) > 1e-9
+    dense = not labelled
+    if dense:
+        ax.plot(times, sizes, "o", ms=4.0, color=SIZE_COLOR, mfc="white", mew=1.0, zorder=4,
+                label="size key")
+    else:
+        for key in shape.keys:
+            ax.plot([key.time], [key.size], "o", ms=6, color=SIZE_COLOR, mfc="white", mew=1.4, zorder=4)
+            if abs(key.size - 1.0) > 1e-9:
+                word = "stretch" if key.size > 1.0 else "squash"
+                _annotate(ax, key.time, key.size, f"{word} {key.size:.2f}", SIZE_COLOR, key.size > 1.0)
     ax.axhline(1.0, color="#dddddd", lw=0.7, zorder=0)
-    for key in shape.keys:
-        ax.axvline(key.time, color="#dddddd", lw=0.7, zorder=0)
+    _key_lines(ax, times)
     ax.set_ylabel("size")
     ax.margins(x=0.03, y=0.3)
-    ax.legend(loc="best", fontsize=8, frameon=False)
+    if dense:
+        _dense_legend(ax, int(np.count_nonzero(changed)), "stretch and squash keys")
+    else:
+        _corner_legend(ax)
 
 
-def curve_figure(result: EmphasisResult, obj: str, axis: str | None = None) -> Figure:
-    """The figure for ``obj`` (see the module docstring); raises :class:`ExportError`."""
+def curve_figure(result: EmphasisResult, obj: str, axis: str | None = None,
+                 progress: Progress | None = None) -> Figure:
+    """The figure for ``obj`` (see the module docstring); raises :class:`ExportError`.
+    ``progress(done, total)`` is called after each panel (total: panels + 1 for the drawing)."""
     axes = plotted_axes(result, obj, axis)
     shape = _has_shape(result, obj)
     panels = len(axes) + (1 if shape else 0)
@@ -157,10 +249,16 @@ def curve_figure(result: EmphasisResult, obj: str, axis: str | None = None) -> F
         all_axes.append(ax)
         for side in ("top", "right"):
             ax.spines[side].set_visible(False)
-    for ax, a in zip(all_axes, axes, strict=False):
-        _angle_panel(ax, result, obj, a)
+    labels = [len(result.site_arrays(obj, a)) for a in axes] + ([_size_changes(result, obj)] if shape else [])
+    labelled = labelled_panels(labels)
+    for i, (ax, a) in enumerate(zip(all_axes, axes, strict=False)):
+        _angle_panel(ax, result, obj, a, labelled[i])
+        if progress is not None:
+            progress(i + 1, panels + 1)
     if shape:
-        _size_panel(all_axes[-1], result, obj)
+        _size_panel(all_axes[-1], result, obj, labelled[-1])
+        if progress is not None:
+            progress(panels, panels + 1)
     all_axes[-1].set_xlabel("frame")
     s = result.motion.settings_for(obj)
     name = result.motion.source.get("name")
@@ -170,11 +268,25 @@ def curve_figure(result: EmphasisResult, obj: str, axis: str | None = None) -> F
     return fig
 
 
+def labelled_panels(counts: Sequence[int], budget: int | None = None) -> list[bool]:
+    """Which panels label their points, given each panel's count: fewest first while the
+    figure's total stays within ``budget`` (default :data:`MAX_LABELLED_SITES`)."""
+    left = MAX_LABELLED_SITES if budget is None else budget
+    chosen = [False] * len(counts)
+    for i in sorted(range(len(counts)), key=lambda i: (counts[i], i)):
+        if counts[i] > left:
+            break
+        chosen[i] = True
+        left -= counts[i]
+    return chosen
+
+
 def export_plot(result: EmphasisResult, path: str | os.PathLike[str], obj: str,
-                axis: str | None = None) -> Path:
-    """Write :func:`curve_figure` to ``path`` (PNG or SVG, by extension), atomically."""
+                axis: str | None = None, progress: Progress | None = None) -> Path:
+    """Write :func:`curve_figure` to ``path`` (PNG or SVG, by extension), atomically.
+    ``progress`` as in :func:`curve_figure`, and once more when the file is written."""
     target = check_target(path, PLOT_EXTENSIONS)
-    fig = curve_figure(result, obj, axis)
+    fig = curve_figure(result, obj, axis, progress)
     fmt = target.suffix.lower().lstrip(".")
     canvas = FigureCanvasAgg(fig)
 
@@ -183,4 +295,7 @@ def export_plot(result: EmphasisResult, path: str | os.PathLike[str], obj: str,
             canvas.print_figure(handle, format=fmt, dpi=PNG_DPI)
 
     write_atomic(target, write)
+    if progress is not None:
+        total = len(fig.axes) + 1
+        progress(total, total)
     return target

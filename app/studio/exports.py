@@ -229,15 +229,13 @@ class ExportActions:
         return self.export_plot_to(_with_default_suffix(path, (".png", ".svg")), obj)
 
     def export_plot_to(self, path: Path, obj: str, axis: str | None = None) -> bool:
-        """Write the curve figure of ``obj`` with the current rates to ``path``."""
+        """Write the curve figure of ``obj`` with the current rates to ``path`` (progress
+        after each panel, with Cancel)."""
         result = self.window.document.result()
-        try:
-            export_plot(result, path, obj, axis)
-        except _USER_ERRORS as exc:
-            self.window.show_error("Cannot export", str(exc))
-            return False
-        self._status(f"wrote {path}")
-        return True
+        ok = self._run(f"Plotting {path.name}\N{HORIZONTAL ELLIPSIS}", export_plot, result, path, obj, axis)
+        if ok:
+            self._status(f"wrote {path}")
+        return ok
 
 
 def install(window: Any) -> ExportActions:

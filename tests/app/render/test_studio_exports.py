@@ -195,3 +195,29 @@ def test_too_tall_a_filmstrip_through_the_entry_point_names_no_flag(  # type: ig
     assert len(studio.errors) == 1 and "choose at most 409 frames" in studio.errors[0]
     assert "--" not in studio.errors[0]
     assert list(out.iterdir()) == []
+
+
+def test_curve_plot_shows_progress_and_cancel_leaves_no_file(  # type: ignore[no-untyped-def]
+        studio, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    seen: list[tuple[int, int]] = []
+    real = exports.ProgressDialogReporter.__call__
+
+    def record(self: exports.ProgressDialogReporter, done: int, total: int) -> None:
+        seen.append((done, total))
+        real(self, done, total)
+
+    monkeypatch.setattr(exports.ProgressDialogReporter, "__call__", record)
+    out = tmp_path / "out"
+    out.mkdir()
+    assert studio.export_actions.export_plot_to(out / "arm.png", "upper_arm_l")
+    assert seen == [(1, 3), (2, 3), (3, 3)]  # x panel, z panel, written
+
+    def cancel_first(self: exports.ProgressDialogReporter, done: int, total: int) -> None:
+        self.dialog.cancel()
+        real(self, done, total)
+
+    monkeypatch.setattr(exports.ProgressDialogReporter, "__call__", cancel_first)
+    assert not studio.export_actions.export_plot_to(out / "cancelled.svg", "upper_arm_l")
+    assert [p.name for p in out.iterdir()] == ["arm.png"]
+    assert "cancelled" in studio.statusBar().currentMessage()
+    assert studio.errors == []

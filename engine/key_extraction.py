@@ -40,7 +40,6 @@ from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
-from scipy.signal import find_peaks  # type: ignore[import-untyped]
 
 from engine.curves import Interpolant, PackedCurves
 from engine.errors import EmphasisError
@@ -149,6 +148,10 @@ def _holds(values: FloatArray, tolerance: FloatArray, hold_frames: int) -> tuple
 
 
 def _reversals(values: FloatArray, exclude: BoolArray, prominence: FloatArray) -> BoolArray:
+    # Imported here: scipy.signal takes about a second to import, and only ``auto``
+    # key extraction needs it (not reading a JSON motion, nor every command line run).
+    from scipy.signal import find_peaks  # type: ignore[import-untyped]
+
     out = np.zeros(values.shape, dtype=bool)
     for c in range(values.shape[0]):
         for sign in (1.0, -1.0):

@@ -3,6 +3,10 @@
 Each subcommand lives in a module of this package with a ``register(subparsers)``
 function; this file only assembles them and turns user errors into one line on
 stderr with exit status 2.
+
+Only the module of the subcommand being run is imported (:data:`COMMANDS`), so
+``emphasis keys`` does not pay for the renderer's imports (matplotlib, OpenGL);
+``emphasis --help`` and unknown commands load them all.
 """
 
 from __future__ import annotations
@@ -23,15 +27,37 @@ SUBCOMMAND_MODULES = (
     "app.cli.mocap",
 )
 
+#: Subcommand -> the module that registers it (a test keeps this in step with the modules).
+COMMANDS = {
+    "demos": "app.cli.inspect",
+    "keys": "app.cli.inspect",
+    "sites": "app.cli.inspect",
+    "scales": "app.cli.inspect",
+    "bake": "app.cli.bake",
+    "render": "app.cli.render",
+    "plot": "app.cli.render",
+    "figures": "app.cli.render",
+    "import": "app.cli.mocap",
+    "export": "app.cli.mocap",
+}
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full argument parser (every subcommand registered)."""
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser: with every subcommand, or only the module registering ``command``.
+
+    Parameters
+    ----------
+    command
+        A subcommand name from :data:`COMMANDS`: only its module is imported and
+        registered. None (or an unknown name) registers every module.
+    """
     parser = OneLineParser(
         prog="emphasis",
         description="Emphasised motion after Kobayashi and Kondo: inspect, bake, convert, render.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for name in SUBCOMMAND_MODULES:
+    modules = (COMMANDS[command],) if command in COMMANDS else SUBCOMMAND_MODULES
+    for name in modules:
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as exc:
@@ -42,10 +68,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _command_of(argv: Sequence[str]) -> str | None:
+    """The subcommand named on the command line (its first word, as no global option
+    takes a value), or None."""
+    return argv[0] if argv and not argv[0].startswith("-") else None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``emphasis`` console script; returns the exit status."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(_command_of(words))
+    args, extra = parser.parse_known_args(words)
+    if extra:
+        # Reported by the subcommand's parser ("emphasis keys: error: ..."), not the top one.
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         status = args.func(args)
     except (CliError, EmphasisError) as exc:

@@ -37,6 +37,7 @@ from app.render.export import (
     export_filmstrip,
     export_video,
     filmstrip_frames,
+    filmstrip_rows,
     parse_frames,
     parse_size,
 )
@@ -192,12 +193,12 @@ def run_render(args: argparse.Namespace) -> int:
 def _default_frames(motion: Motion, height: int) -> list[float]:
     """Every 4th frame (the paper's layout); when those rows would be too tall a PNG (a long
     capture), :func:`default_filmstrip_frames`' capped list instead, said in a note on stderr."""
-    frames = filmstrip_frames(motion)
-    if len(frames) * height <= MAX_FILMSTRIP_HEIGHT:
-        return frames
+    rows = filmstrip_rows(motion)  # counted, not listed: a key at frame 1e9 is a long motion too
+    if rows * height <= MAX_FILMSTRIP_HEIGHT:
+        return filmstrip_frames(motion)
     capped = default_filmstrip_frames(motion, max_rows=min(DEFAULT_MAX_ROWS, MAX_FILMSTRIP_HEIGHT // height))
     spacing = f" every {capped[1] - capped[0]:g}" if len(capped) > 1 else ""
-    print(f"emphasis render: note: every {FILMSTRIP_STEP}th frame would be {len(frames)} rows, too tall; "
+    print(f"emphasis render: note: every {FILMSTRIP_STEP}th frame would be {rows:,} rows, too tall; "
           f"rendering {len(capped)} frames, {capped[0]:g} to {capped[-1]:g}{spacing} "
           "(choose others with --frames)", file=sys.stderr)
     return capped

@@ -163,17 +163,21 @@ def default_filmstrip_frames(motion: Motion, frame_range: tuple[float, float] | 
     (the paper's layout, e.g. every short demo); otherwise at most ``max_rows`` whole frames
     from the first, a nice step apart (the 2,752-frame CMU capture: 0, 250, ..., 2750)."""
     lo, hi = frame_range if frame_range is not None else motion.frame_range()
-    whole = np.arange(math.ceil(lo - 1e-9), math.floor(hi + 1e-9) + 1, dtype=np.float64)
-    if whole.size == 0:
+    first, last = math.ceil(lo - 1e-9), math.floor(hi + 1e-9)
+    if last < first:
         return [float(lo)]
+    # Whole numbers only: a key at frame 1e9 must not list a billion frames to pick 12.
+    span = last - first
     rows = max(int(max_rows), 1)
-    every_fourth = whole[::FILMSTRIP_STEP]
-    if every_fourth.size <= rows:
-        return [float(f) for f in every_fourth]
-    span = whole.size - 1
-    # Smallest nice step with span // step + 1 <= rows, i.e. step > span / rows.
-    step = _nice_step(math.floor(span / rows) + 1)
-    return [float(f) for f in whole[::step]]
+    step = FILMSTRIP_STEP
+    if span // step + 1 > rows:
+        step = _nice_step(span // rows + 1)  # the smallest nice step with span // step + 1 <= rows
+    return [float(first + i * step) for i in range(span // step + 1)]
+
+
+def filmstrip_rows(motion: Motion, step: int = FILMSTRIP_STEP) -> int:
+    """How many rows :func:`filmstrip_frames` gives, counted without listing them."""
+    return max((motion.whole_frame_count() - 1) // step + 1, 1)
 
 
 def check_filmstrip_rows(count: int, height: int) -> None:

@@ -73,6 +73,26 @@ def test_a_long_capture_without_frames_renders_about_twelve_rows(
         assert image.size == (32, 688 * 16)
 
 
+@pytest.mark.gl
+def test_a_key_at_frame_1e9_still_renders_a_twelve_row_default(
+    needs_gl: None, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+
+    data = json.loads(Path(ARCH).read_text(encoding="utf-8"))
+    keys = data["objects"][0]["keys"]["x"]  # the waist's x keys: [[time, value], ...]
+    keys.append([1e9, keys[-1][1]])
+    source = tmp_path / "far.json"
+    source.write_text(json.dumps(data), encoding="utf-8")
+    out = tmp_path / "far.png"
+    status, stdout, stderr = run(capsys, "render", str(source), "-o", str(out), "--size", "64x32",
+                                 "--msaa", "0")
+    assert (status, stdout) == (0, ""), stderr
+    assert "every 4th frame would be 250,000,001 rows, too tall; rendering 11 frames, 0 to 1e+09" in stderr
+    with Image.open(out) as image:
+        assert image.size == (64, 11 * 32)
+
+
 def test_too_many_explicit_frames_stay_an_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     frames = ",".join(str(f % 33) for f in range(100))
     status, out, err = run(capsys, "render", ARCH, "-o", str(tmp_path / "x.png"), "--frames", frames)

@@ -24,6 +24,7 @@ from app.render.export import (
     parse_size,
     video_frames,
 )
+from engine.curves import Channel
 from engine.emphasis import EmphasisResult
 
 SIZE = (320, 160)
@@ -63,6 +64,11 @@ def test_long_motions_default_to_about_twelve_frames_a_nice_step_apart(arch: Emp
     assert default_filmstrip_frames(capture, (10.5, 500)) == [float(f) for f in range(11, 501, 50)]
     assert default_filmstrip_frames(capture, max_rows=4) == [0.0, 800.0, 1600.0, 2400.0]
     assert default_filmstrip_frames(arch.motion, (3.2, 3.7)) == [3.2]
+    # Counted, never listed: a key at frame 1e9 (a billion whole frames) still gives 12 rows.
+    channel = next(iter(arch.motion.rotations))
+    far = arch.motion.with_channel(*channel, Channel.make([0.0, 1e9], [0.0, 10.0]))
+    assert default_filmstrip_frames(far) == [float(f) for f in range(0, 1_000_000_001, 100_000_000)][:11]
+    assert export.filmstrip_rows(far) == 250_000_001 and export.filmstrip_rows(capture) == 688
     for hi in range(1, 3000, 7):
         frames = default_filmstrip_frames(capture, (0, hi))
         assert 1 <= len(frames) <= export.DEFAULT_MAX_ROWS and frames[0] == 0 and frames[-1] <= hi

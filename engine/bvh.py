@@ -57,7 +57,7 @@ import numpy.typing as npt
 
 from engine.curves import Channel
 from engine.emphasis import EmphasisResult, emphasize, sample
-from engine.errors import BakeError, EmphasisError, MotionFileError
+from engine.errors import BakeError, EmphasisError, MotionFileError, quoted
 from engine.key_extraction import (
     HOLD_SECONDS,
     REVERSAL_PROMINENCE,
@@ -158,10 +158,10 @@ class _Error(Exception):
 
 def _float(token: str, line: int, what: str) -> float:
     if not _NUMBER.fullmatch(token):
-        raise _Error(line, f"{what}: expected a number, found {token!r}")
+        raise _Error(line, f"{what}: expected a number, found {quoted(token)}")
     value = float(token)
     if not abs(value) <= MAX_MAGNITUDE:
-        raise _Error(line, f"{what}: {token!r} is too large (the limit is {MAX_MAGNITUDE:g})")
+        raise _Error(line, f"{what}: {quoted(token)} is too large (the limit is {MAX_MAGNITUDE:g})")
     return value
 
 
@@ -192,7 +192,7 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
         if not seen_header:
             first = tokens[0].lstrip("\ufeff")
             if first.upper() != "HIERARCHY":
-                raise _Error(line_no, f"expected HIERARCHY, found {first!r}")
+                raise _Error(line_no, f"expected HIERARCHY, found {quoted(first)}")
             seen_header = True
             tokens = tokens[1:]
         pos = 0
@@ -200,7 +200,8 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
             word = tokens[pos]
             key = word.upper()
             if pending is not None and word != "{":
-                raise _Error(line_no, f"expected '{{' after {_describe(nodes[pending])}, found {word!r}")
+                raise _Error(line_no, f"expected '{{' after {_describe(nodes[pending])}, "
+                             f"found {quoted(word)}")
             if key in ("ROOT", "JOINT", "END"):
                 if key == "ROOT" and stack:
                     raise _Error(line_no, f"ROOT inside {_describe(nodes[stack[-1]])}")
@@ -230,7 +231,8 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
                     if not name:
                         raise _Error(line_no, f"{key} needs a name")
                     if name in names:
-                        raise _Error(line_no, f"duplicate joint name {name!r} (also line {names[name]})")
+                        raise _Error(line_no, f"duplicate joint name {quoted(name)} "
+                                     f"(also line {names[name]})")
                     names[name] = line_no
                     nodes.append(BvhNode("ROOT" if key == "ROOT" else "JOINT", name,
                                          stack[-1] if stack else -1, (0.0, 0.0, 0.0), (), line_no))
@@ -273,7 +275,7 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
                     raise _Error(line_no, f"a second CHANNELS line for {_describe(nodes[owner])}")
                 if pos + 1 >= len(tokens) or not _WHOLE.fullmatch(tokens[pos + 1]):
                     got = tokens[pos + 1] if pos + 1 < len(tokens) else "nothing"
-                    raise _Error(line_no, f"CHANNELS needs a channel count, found {got!r}")
+                    raise _Error(line_no, f"CHANNELS needs a channel count, found {quoted(got)}")
                 count = _whole(tokens[pos + 1], line_no, "CHANNELS count")
                 listed = tokens[pos + 2:]
                 if len(listed) != count:
@@ -282,10 +284,10 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
                 for c in listed:
                     low = c.lower()
                     if low not in _CHANNEL_NAMES:
-                        raise _Error(line_no, f"unknown channel {c!r}; known: "
+                        raise _Error(line_no, f"unknown channel {quoted(c)}; known: "
                                      "Xposition Yposition Zposition Xrotation Yrotation Zrotation")
                     if low in used:
-                        raise _Error(line_no, f"channel {c!r} listed twice")
+                        raise _Error(line_no, f"channel {quoted(c)} listed twice")
                     used.add(low)
                 nodes[owner] = dataclasses.replace(nodes[owner], channels=tuple(listed))
                 channels_seen.add(owner)
@@ -301,7 +303,7 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
                 return nodes, i
             else:
                 expected = "ROOT, JOINT, End Site, OFFSET, CHANNELS, '{', '}' or MOTION"
-                raise _Error(line_no, f"unexpected {word!r}; expected {expected}")
+                raise _Error(line_no, f"unexpected {quoted(word)}; expected {expected}")
     last = len(lines)
     if not seen_header:
         raise _Error(1, "empty file: expected HIERARCHY")
@@ -311,7 +313,7 @@ def _parse_hierarchy(lines: Sequence[str]) -> tuple[list[BvhNode], int]:
 def _describe(node: BvhNode) -> str:
     if node.kind == "End":
         return f"the End Site on line {node.line}"
-    return f"{node.kind} {node.name!r}"
+    return f"{node.kind} {quoted(node.name)}"
 
 
 def _next_content(lines: Sequence[str], start: int) -> int:
@@ -328,9 +330,9 @@ def _parse_motion_header(lines: Sequence[str], motion_line: int) -> tuple[int, f
         raise _Error(len(lines), "the file ends after MOTION: expected 'Frames: N'")
     m = _FRAMES.match(lines[i].strip())
     if not m:
-        raise _Error(i + 1, f"expected 'Frames: N', found {lines[i].strip()!r}")
+        raise _Error(i + 1, f"expected 'Frames: N', found {quoted(lines[i].strip())}")
     if not _WHOLE.fullmatch(m.group(1)):
-        raise _Error(i + 1, f"Frames: expected a whole number, found {m.group(1)!r}")
+        raise _Error(i + 1, f"Frames: expected a whole number, found {quoted(m.group(1))}")
     frames = _whole(m.group(1), i + 1, "Frames")
     if frames < 1:
         raise _Error(i + 1, "Frames: 0: the file holds no motion")
@@ -339,14 +341,14 @@ def _parse_motion_header(lines: Sequence[str], motion_line: int) -> tuple[int, f
         raise _Error(len(lines), "the file ends after Frames: expected 'Frame Time: seconds'")
     m = _FRAME_TIME.match(lines[i].strip())
     if not m:
-        raise _Error(i + 1, f"expected 'Frame Time: seconds', found {lines[i].strip()!r}")
+        raise _Error(i + 1, f"expected 'Frame Time: seconds', found {quoted(lines[i].strip())}")
     text = m.group(1)
     frame_time = _float(text, i + 1, "Frame Time")
     if frame_time <= 0.0:
-        raise _Error(i + 1, f"Frame Time must be positive, found {text!r}")
+        raise _Error(i + 1, f"Frame Time must be positive, found {quoted(text)}")
     lo, hi = FRAME_TIME_RANGE
     if not lo <= frame_time <= hi:
-        raise _Error(i + 1, f"Frame Time {text!r} is outside {lo:g}..{hi:g} seconds")
+        raise _Error(i + 1, f"Frame Time {quoted(text)} is outside {lo:g}..{hi:g} seconds")
     return frames, frame_time, text, i + 1
 
 
@@ -385,10 +387,11 @@ def _parse_frames_slowly(lines: Sequence[str], base: int, frames: int, columns: 
                          f"{frame + 1}, found {len(tokens)}")
         for j, tok in enumerate(tokens):
             if not _NUMBER.fullmatch(tok):
-                raise _Error(line_no, f"frame {frame + 1}, value {j + 1}: expected a number, found {tok!r}")
+                raise _Error(line_no, f"frame {frame + 1}, value {j + 1}: expected a number, "
+                             f"found {quoted(tok)}")
             v = float(tok)
             if not abs(v) <= MAX_MAGNITUDE:
-                raise _Error(line_no, f"frame {frame + 1}, value {j + 1}: {tok!r} is too large "
+                raise _Error(line_no, f"frame {frame + 1}, value {j + 1}: {quoted(tok)} is too large "
                              f"(the limit is {MAX_MAGNITUDE:g})")
             out[frame, j] = v
         frame += 1

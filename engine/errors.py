@@ -2,6 +2,31 @@
 
 from __future__ import annotations
 
+#: How many characters of a file's content an error message quotes.
+QUOTE_LIMIT = 40
+
+
+def quoted(value: object, limit: int = QUOTE_LIMIT) -> str:
+    """``repr(value)`` for an error message, cut to ``limit`` characters of the value.
+
+    Parameters
+    ----------
+    value
+        What the file holds (a token, a line, a name, a JSON value).
+    limit
+        Characters kept; a longer string is quoted as its first ``limit``
+        characters followed by ``...`` (a 96-number frame line stays one short line).
+
+    Returns
+    -------
+    str
+        ``'Frames: 3'``, or ``'0.000000 1.000000 ...'...`` when cut.
+    """
+    if isinstance(value, str):
+        return repr(value) if len(value) <= limit else repr(value[:limit]) + "..."
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
 
 class EmphasisError(ValueError):
     """Base class for every user-facing error the engine raises."""

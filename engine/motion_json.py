@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from engine.curves import INTERPOLANTS, Channel
-from engine.errors import EmphasisError, MotionFileError
+from engine.errors import EmphasisError, MotionFileError, quoted
 from engine.motion import ChannelKey, Motion
 from engine.settings import EFFECTS, RATE_FIELDS, EmphasisSettings
 from engine.settings import MAX_MAGNITUDE as MAX_MAGNITUDE
@@ -120,12 +120,12 @@ def _obj(value: Any, place: str, allowed: set[str], required: set[str]) -> dict[
     repeated = getattr(value, "repeated", None)
     if repeated is not None:
         raise _InvalidError(f"{place}.{repeated}" if place else repeated,
-                            f"field {repeated!r} appears more than once")
+                            f"field {quoted(repeated)} appears more than once")
     unknown = sorted(set(value) - allowed)
     if unknown:
         raise _InvalidError(
             f"{place}.{unknown[0]}" if place else unknown[0],
-            f"unknown field {unknown[0]!r}; allowed: {', '.join(sorted(allowed))}",
+            f"unknown field {quoted(unknown[0])}; allowed: {', '.join(sorted(allowed))}",
         )
     for name in sorted(required):
         if name not in value:
@@ -229,7 +229,7 @@ def motion_from_document(doc: Any, source: str = "<document>") -> Motion:
 def _motion(doc: Any) -> Motion:
     top = _obj(doc, "", _TOP_FIELDS, {"format", "version", "objects"})
     if top["format"] != FORMAT_NAME:
-        raise _InvalidError("format", f"expected {FORMAT_NAME!r}, found {top['format']!r}")
+        raise _InvalidError("format", f"expected {FORMAT_NAME!r}, found {quoted(top['format'])}")
     version = top["version"]
     if isinstance(version, _LongInteger):
         raise _InvalidError("version", f"this program reads version {FORMAT_VERSION}, "
@@ -246,7 +246,7 @@ def _motion(doc: Any) -> Motion:
     interpolant = top.get("interpolant", "pchip")
     if interpolant not in INTERPOLANTS:
         raise _InvalidError("interpolant", f"expected one of {', '.join(INTERPOLANTS)}, "
-                       f"found {interpolant!r}")
+                       f"found {quoted(interpolant)}")
     settings = _settings(top.get("settings", {}), "settings", EmphasisSettings())
     objects_doc = top["objects"]
     if not isinstance(objects_doc, list) or not objects_doc:
@@ -264,7 +264,7 @@ def _motion(doc: Any) -> Motion:
             raise _InvalidError(f"{place}.name", "expected a non-empty string")
         if name in index_of:
             raise _InvalidError(f"{place}.name",
-                           f"duplicate object name {name!r} (also objects[{index_of[name]}])")
+                           f"duplicate object name {quoted(name)} (also objects[{index_of[name]}])")
         index_of[name] = i
         parent = o.get("parent")
         if parent is not None and not isinstance(parent, str):
@@ -273,7 +273,7 @@ def _motion(doc: Any) -> Motion:
         order = o.get("rotation_order", "XYZ")
         if order not in ROTATION_ORDERS:
             raise _InvalidError(f"{place}.rotation_order",
-                           f"expected one of {', '.join(ROTATION_ORDERS)}, found {order!r}")
+                           f"expected one of {', '.join(ROTATION_ORDERS)}, found {quoted(order)}")
         seg_doc = _obj(o.get("segment", {"length": 0}), f"{place}.segment",
                        _SEGMENT_FIELDS, {"length"})
         length = _number(seg_doc["length"], f"{place}.segment.length")
@@ -290,7 +290,7 @@ def _motion(doc: Any) -> Motion:
         check = o.get("check")
         if check is not None and (not isinstance(check, int) or isinstance(check, bool)
                                   or check not in (1, -1)):
-            raise _InvalidError(f"{place}.check", f"expected 1, -1 or null, found {check!r}")
+            raise _InvalidError(f"{place}.check", f"expected 1, -1 or null, found {quoted(check)}")
         objects.append(SkeletonObject(name, parent, offset, Segment(length, width, depth, bone),
                                       order, check))
         if "keys" in o:
@@ -301,7 +301,7 @@ def _motion(doc: Any) -> Motion:
             overrides[name] = _settings(o["settings"], f"{place}.settings", settings)
     for i, so in enumerate(objects):
         if so.parent is not None and so.parent not in index_of:
-            raise _InvalidError(f"objects[{i}].parent", f"unknown parent {so.parent!r}")
+            raise _InvalidError(f"objects[{i}].parent", f"unknown parent {quoted(so.parent)}")
     for i, so in enumerate(objects):
         seen = [so.name]
         p = so.parent

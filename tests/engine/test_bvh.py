@@ -446,6 +446,29 @@ def test_hierarchy_errors_name_the_line(mutate: object, expected: str) -> None:
     assert message.startswith("x.bvh: line ")
 
 
+def test_errors_quote_at_most_40_characters_of_the_file() -> None:
+    six = ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")
+    roots = [Joint("Hips", (0, 0, 0), six,
+                   [Joint(f"J{i}", (0, 1, 0), ("Zrotation", "Xrotation", "Yrotation")) for i in range(30)])]
+    for j in roots[0].children:
+        assert isinstance(j, Joint)
+        j.children.append(End((0, 1, 0)))
+    text = bvh_text(roots, random_values(roots, 2, seed=4))
+    assert len(text.split("Frame Time: 0.0333333\n")[1].split("\n")[0].split()) == 96
+    no_frame_time = text.replace("Frame Time: 0.0333333\n", "")
+    message = error_of(no_frame_time)
+    frame_line = no_frame_time.split("Frames: 2\n")[1].split("\n")[0]
+    assert message == f"x.bvh: line {text[:text.index('Frame Time')].count(chr(10)) + 1}: expected " \
+        f"'Frame Time: seconds', found {frame_line[:40]!r}..."
+    assert len(message) < 120
+    long_word = "x" * 5000
+    assert error_of(cmu_like_text().replace("MOTION", long_word)).endswith(
+        f"unexpected {long_word[:40]!r}...; expected ROOT, JOINT, End Site, OFFSET, CHANNELS, "
+        "'{', '}' or MOTION")
+    assert error_of(cmu_like_text().replace("OFFSET 1.000000", "OFFSET 1" + "0" * 5000, 1)).endswith(
+        f"OFFSET: '1{'0' * 39}'... is too large (the limit is 1e+09)")
+
+
 def test_leading_zeros_in_counts_are_fine() -> None:
     text = cmu_like_text().replace("Frames: 4", "Frames: 0004").replace("CHANNELS 3", "CHANNELS 03", 1)
     assert parse_bvh(text).values.shape[0] == 4

@@ -356,3 +356,20 @@ def test_a_huge_python_integer_in_a_document_is_reported_by_its_digits() -> None
     doc = mutated(lambda d: d.update(fps=10 ** 6000))
     with pytest.raises(MotionFileError, match=r"^<document>: fps: a 6001-digit integer is too large"):
         motion_from_document(doc)
+
+
+def test_errors_quote_at_most_40_characters_of_the_file(tmp_path: Path) -> None:
+    long = "q" * 5000
+    for change, place, problem in [
+        (lambda d: d.update(format=long), "format", f"expected 'emphasis-motion', found {long[:40]!r}..."),
+        (lambda d: d.update(format=[1] * 1000), "format",
+         "found " + repr([1] * 1000)[:40] + "..."),
+        (lambda d: d.update(interpolant=long), "interpolant", f"found {long[:40]!r}..."),
+        (lambda d: d["objects"][2].update(parent=long), "objects[2].parent",
+         f"unknown parent {long[:40]!r}..."),
+    ]:
+        with pytest.raises(MotionFileError) as caught:
+            load_motion(write(tmp_path, mutated(change)))
+        assert caught.value.place == place
+        assert caught.value.problem.endswith(problem), caught.value.problem
+        assert len(str(caught.value)) < 200

@@ -9,6 +9,7 @@ written through, an existing file keeps its permissions).
 
 from __future__ import annotations
 
+import codecs
 import json
 import math
 import os
@@ -27,6 +28,9 @@ from engine.skeleton import AXES, ROTATION_ORDERS, Segment, Skeleton, SkeletonOb
 
 FORMAT_NAME = "emphasis-motion"
 FORMAT_VERSION = 1
+#: The ``format`` of ``emphasis bake -o OUT.json`` (``docs/cli.md``): per-frame output,
+#: not a motion; the reader names it instead of complaining about its fields.
+BAKE_FORMAT_NAME = "emphasis-bake"
 # Numbers beyond MAX_MAGNITUDE (1e9, defined with the settings since shape_rate shares
 # it) are rejected, as in BVH files: no motion has them, and they would overflow the
 # emphasis arithmetic (equations 2, 4, 6 and 7) to infinity.
@@ -227,6 +231,12 @@ def motion_from_document(doc: Any, source: str = "<document>") -> Motion:
 
 
 def _motion(doc: Any) -> Motion:
+    # The format first: another document's fields would only be "unknown".
+    if isinstance(doc, dict) and doc.get("format") == BAKE_FORMAT_NAME:
+        raise _InvalidError("format", f"this is a baked output ({BAKE_FORMAT_NAME!r}, written by "
+                            "emphasis bake), not a motion file: use the motion file it was baked from")
+    if isinstance(doc, dict) and "format" in doc and doc["format"] != FORMAT_NAME:
+        raise _InvalidError("format", f"expected {FORMAT_NAME!r}, found {quoted(doc['format'])}")
     top = _obj(doc, "", _TOP_FIELDS, {"format", "version", "objects"})
     if top["format"] != FORMAT_NAME:
         raise _InvalidError("format", f"expected {FORMAT_NAME!r}, found {quoted(top['format'])}")
@@ -323,7 +333,17 @@ def _motion(doc: Any) -> Motion:
 
 
 def load_motion_json(path: str | os.PathLike[str]) -> Motion:
-    """Read and validate a motion file.
+    """Read and validate a motion file (UTF-8, a leading byte order mark allowed).
+
+    Parameters
+    ----------
+    path
+        The ``.json`` file.
+
+    Returns
+    -------
+    Motion
+        The validated motion.
 
     Raises
     ------
@@ -333,11 +353,14 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
     """
     p = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        data = Path(path).read_bytes()
     except OSError as exc:
         raise MotionFileError(p, "", f"cannot read the file: {exc.strerror or exc}") from None
+    start = len(codecs.BOM_UTF8) if data.startswith(codecs.BOM_UTF8) else 0  # editors on Windows write one
+    try:
+        text = data[start:].decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise MotionFileError(p, f"byte {exc.start}", "not UTF-8 text") from None
+        raise MotionFileError(p, f"byte {start + exc.start}", "not UTF-8 text") from None
     try:
         # NaN and Infinity parse to floats here and are rejected where they stand
         # (with their place) by the validation below; duplicate fields likewise.

@@ -28,14 +28,14 @@ from engine.emphasis import EmphasisResult, SampledMotion, sample
 from engine.emphasis import emphasize as run_emphasis
 from engine.errors import BakeError, EmphasisError
 from engine.motion import Motion
-from engine.motion_json import write_atomic
+from engine.motion_json import BAKE_FORMAT_NAME, write_atomic
 from engine.skeleton import AXES
 
 FloatArray = np.typing.NDArray[np.float64]
 #: ``writer(motion, result, frames, path)``: write the bake of ``result`` at ``frames`` to ``path``.
 BakeWriter = Callable[[Motion, EmphasisResult, FloatArray, Path], None]
 
-BAKE_FORMAT = "emphasis-bake"
+BAKE_FORMAT = BAKE_FORMAT_NAME
 BAKE_VERSION = 1
 
 

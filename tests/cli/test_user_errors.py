@@ -150,3 +150,24 @@ def test_a_key_at_frame_1e9_is_refused_with_the_frame_count(
     assert err == (f"emphasis {command}: error: {source}: the keys span 1,000,000,001 whole frames "
                    "(frame 0 to 1e+09); a bake or an export samples at most 1,000,000\n")
     assert [p.name for p in tmp_path.iterdir()] == ["f.json"]
+
+
+def test_keys_of_a_baked_output_says_what_it_is(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    baked = tmp_path / "bake-output.json"
+    assert main(["bake", PUNCH, "-o", str(baked)]) == 0
+    capsys.readouterr()
+    for command in ("keys", "sites", "scales"):
+        err = one_line_error(capsys, command, str(baked))
+        assert err == (f"emphasis {command}: error: {baked}: format: this is a baked output "
+                       "('emphasis-bake', written by emphasis bake), not a motion file: "
+                       "use the motion file it was baked from\n")
+
+
+def test_a_motion_file_with_a_byte_order_mark_is_read(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    bom = tmp_path / "bom.json"
+    bom.write_bytes(b"\xef\xbb\xbf" + Path(PUNCH).read_bytes())
+    assert main(["keys", str(bom), "--json"]) == 0
+    with_bom = capsys.readouterr().out
+    assert main(["keys", PUNCH, "--json"]) == 0
+    assert with_bom == capsys.readouterr().out

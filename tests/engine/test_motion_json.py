@@ -373,3 +373,25 @@ def test_errors_quote_at_most_40_characters_of_the_file(tmp_path: Path) -> None:
         assert caught.value.place == place
         assert caught.value.problem.endswith(problem), caught.value.problem
         assert len(str(caught.value)) < 200
+
+
+def test_a_byte_order_mark_is_allowed(tmp_path: Path) -> None:
+    path = tmp_path / "bom.json"
+    path.write_bytes(b"\xef\xbb\xbf" + json.dumps(BASE).encode("utf-8"))
+    assert load_motion(path) == motion_from_document(BASE)
+    path.write_bytes(b'\xef\xbb\xbf{"name": "caf\xe9"}')
+    with pytest.raises(MotionFileError, match=r"bom.json: byte 16: not UTF-8 text"):  # bytes of the file
+        load_motion(path)
+
+
+def test_a_baked_output_is_named_as_such(tmp_path: Path) -> None:
+    baked = {"format": "emphasis-bake", "version": 1, "fps": 24.0, "settings": {}, "frames": [0.0],
+             "objects": {}}
+    with pytest.raises(MotionFileError) as caught:
+        load_motion(write(tmp_path, baked))
+    assert caught.value.place == "format"
+    assert caught.value.problem == ("this is a baked output ('emphasis-bake', written by emphasis bake), "
+                                    "not a motion file: use the motion file it was baked from")
+    # Any other format is named before its fields are checked.
+    with pytest.raises(MotionFileError, match=r": format: expected 'emphasis-motion', found 'gltf'$"):
+        load_motion(write(tmp_path, {"format": "gltf", "asset": {}}))

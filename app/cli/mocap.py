@@ -27,11 +27,11 @@ def _keys_mode(text: str) -> KeySpec:
 
 
 def add_keys_flag(parser: argparse.ArgumentParser) -> None:
-    """``--keys auto|all|every:N`` (how dense BVH data becomes keys)."""
+    """``--keys auto|all|every:N`` (how dense BVH data becomes keys); None when not given."""
     parser.add_argument(
-        "--keys", type=_keys_mode, default=KeySpec("auto"), metavar="MODE",
-        help="key extraction for BVH input: auto (keys at holds and reversals plus as few as keep "
-        f"the curve within {ROTATION_TOLERANCE:g} degrees of the capture; the default), all "
+        "--keys", type=_keys_mode, default=None, metavar="MODE",
+        help="key extraction for BVH input only: auto (keys at holds and reversals plus as few as "
+        f"keep the curve within {ROTATION_TOLERANCE:g} degrees of the capture; the default), all "
         "(every frame), every:N (every Nth frame)",
     )
 
@@ -64,10 +64,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def load_with_keys(path: str, args: argparse.Namespace) -> Motion:
-    """Load ``path`` with the ``--keys`` mode and apply the rate flags."""
+    """Load ``path`` with the ``--keys`` mode and apply the rate flags.
+
+    Raises
+    ------
+    CliError
+        For a missing file, or ``--keys`` given for input that is not BVH (a motion
+        file's keys are its own: silently ignoring the flag would mislead).
+    """
     if not Path(path).exists():
         raise CliError(f"{path}: no such file")
-    motion = load_motion(path, keys=str(args.keys))
+    if args.keys is not None and Path(path).suffix.lower() != ".bvh":
+        raise CliError(f"{path}: --keys {args.keys} applies to BVH input only; "
+                       "a motion file keeps its own keys")
+    motion = load_motion(path, keys=str(args.keys or KeySpec("auto")))
     return apply_rate_flags(motion, args)
 
 
@@ -93,7 +103,7 @@ def run_import(args: argparse.Namespace) -> int:
     keys = sum(len(c) for c in motion.rotations.values())
     frames = motion.capture.frames.size if motion.capture is not None else 0
     print(f"wrote {target}: {len(motion.skeleton)} objects, {len(motion.rotations)} rotation channels, "
-          f"{keys} keys from {frames} frames (keys {args.keys})")
+          f"{keys} keys from {frames} frames (keys {args.keys or KeySpec('auto')})")
     return 0
 
 

@@ -171,3 +171,18 @@ def test_a_motion_file_with_a_byte_order_mark_is_read(tmp_path: Path,
     with_bom = capsys.readouterr().out
     assert main(["keys", PUNCH, "--json"]) == 0
     assert with_bom == capsys.readouterr().out
+
+
+@pytest.mark.parametrize("mode", ["every:2", "auto", "all"])
+def test_keys_applies_to_bvh_input_only(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                        small_bvh: Path, mode: str) -> None:
+    out = tmp_path / "o.glb"
+    err = one_line_error(capsys, "export", PUNCH, "--keys", mode, "-o", str(out))
+    assert err == (f"emphasis export: error: {PUNCH}: --keys {mode} applies to BVH input only; "
+                   "a motion file keeps its own keys\n")
+    assert not out.exists()
+    assert main(["export", str(small_bvh), "--keys", mode, "-o", str(out)]) == 0
+    assert main(["import", str(small_bvh), "--keys", mode, "-o", str(tmp_path / "m.json")]) == 0
+    assert capsys.readouterr().out.endswith(f"(keys {mode})\n")
+    assert main(["import", str(small_bvh), "-o", str(tmp_path / "m.json")]) == 0
+    assert capsys.readouterr().out.endswith("(keys auto)\n")

@@ -36,7 +36,7 @@ from PIL import Image
 from app.render.camera import Camera
 from app.render.headless import MotionFrames, rgb_image
 from engine.emphasis import EmphasisResult
-from engine.motion import Motion
+from engine.motion import MAX_BAKED_FRAMES, Motion
 from engine.motion_json import write_atomic
 
 ImageArray = npt.NDArray[np.uint8]
@@ -221,11 +221,17 @@ def video_frames(motion: Motion, fps: float | None = None,
         raise ExportError(f"fps must be a positive number, got {fps!r}")
     step = motion.fps / rate
     frames: npt.NDArray[np.float64]
-    if abs(step - 1.0) < 1e-9:
-        first = math.ceil(lo - 1e-9)
-        frames = np.arange(first, math.floor(hi + 1e-9) + 1, dtype=np.float64)
+    same_rate = abs(step - 1.0) < 1e-9
+    first = math.ceil(lo - 1e-9)
+    # Counted before anything is allocated: a key at frame 1e9 must be an error, not 8 GB.
+    count = (math.floor(hi + 1e-9) - first + 1) if same_rate else math.floor((hi - lo) / step + 1e-9) + 1
+    if count > MAX_BAKED_FRAMES:
+        raise ExportError(f"the video would have {count:,} frames (frame {lo:g} to {hi:g} at {rate:g} fps); "
+                          f"an export samples at most {MAX_BAKED_FRAMES:,}")
+    if same_rate:
+        frames = np.arange(first, first + max(count, 0), dtype=np.float64)
     else:
-        frames = lo + np.arange(int(math.floor((hi - lo) / step + 1e-9)) + 1, dtype=np.float64) * step
+        frames = lo + np.arange(max(count, 0), dtype=np.float64) * step
     if frames.size == 0:
         frames = np.array([lo])
     return [float(f) for f in frames], rate

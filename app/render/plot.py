@@ -27,16 +27,18 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from app.render.export import ExportError, check_target
 from engine.emphasis import SITE_KINDS, EmphasisResult, Site
 from engine.motion_json import write_atomic
 from engine.skeleton import AXES
+
+if TYPE_CHECKING:  # matplotlib (~0.5 s to import) loads only when a figure is drawn
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 PLOT_EXTENSIONS = (".png", ".svg")
 #: Axis colours shared with the studio's curve editor convention: x red, y green, z blue.
@@ -239,6 +241,8 @@ def curve_figure(result: EmphasisResult, obj: str, axis: str | None = None,
     if panels == 0:
         raise ExportError(f"object {obj!r} has no keys and no shape emphasis to plot")
     heights = [3.0] * len(axes) + ([2.0] if shape else [])
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(7.0, 0.6 + sum(heights)), layout="constrained")
     grid = fig.add_gridspec(panels, 1, height_ratios=heights)
     first: Axes | None = None
@@ -288,6 +292,8 @@ def export_plot(result: EmphasisResult, path: str | os.PathLike[str], obj: str,
     target = check_target(path, PLOT_EXTENSIONS)
     fig = curve_figure(result, obj, axis, progress)
     fmt = target.suffix.lower().lstrip(".")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
     canvas = FigureCanvasAgg(fig)
 
     def write(tmp: Path) -> None:

@@ -62,6 +62,16 @@ def test_bake_to_json_imports_neither_either(tmp_path: object) -> None:
     assert not loaded["scipy.signal"] and not loaded["matplotlib"]
 
 
+def test_a_filmstrip_render_does_not_import_matplotlib(tmp_path: object) -> None:
+    out = str(tmp_path) + "/strip.png"
+    loaded = _loaded_after(
+        "import app.cli.main\n"
+        "with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):\n"
+        f"    assert app.cli.main.main(['render', {PUNCH!r}, '-o', {out!r}, '--frames', '0,8']) == 0\n"
+    )
+    assert not loaded["matplotlib"] and not loaded["scipy.signal"]
+
+
 def test_key_extraction_still_finds_scipy_when_it_runs() -> None:
     loaded = _loaded_after(
         "import numpy as np\n"

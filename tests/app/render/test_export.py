@@ -84,6 +84,13 @@ def test_video_frames_at_the_motion_rate_and_resampled(arch: EmphasisResult) -> 
         video_frames(arch.motion, fps=0.0)
 
 
+@pytest.mark.parametrize("fps", [None, 12.0])
+def test_video_frames_are_counted_before_they_are_listed(arch: EmphasisResult, fps: float | None) -> None:
+    # A key at frame 1e9 is a valid file; listing its frames would need gigabytes.
+    with pytest.raises(ExportError, match="1,000,000,001 frames|500,000,001 frames"):
+        video_frames(arch.motion, fps=fps, frame_range=(0.0, 1e9))
+
+
 def test_gif_delays_are_tens_of_milliseconds_that_add_up() -> None:
     delays = gif_delays(24, 24.0)
     assert all(d % 10 == 0 for d in delays)

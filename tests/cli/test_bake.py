@@ -17,6 +17,7 @@ from app.cli import bake
 from app.cli.main import main
 from engine.demos import demo_path, load_demo
 from engine.emphasis import emphasize, sample
+from tests.cli.test_inspect import one_line_error
 
 ARCH = str(demo_path("arch-and-spread"))
 PUNCH = str(demo_path("punch"))
@@ -100,16 +101,6 @@ def test_csv_bake_with_translation_columns(tmp_path: Path, capsys: pytest.Captur
     assert main(["bake", str(demo_path("jump")), "-o", str(out)]) == 0
     header = out.read_text(encoding="utf-8").splitlines()[0].split(",")
     assert "waist.ty" in header
-
-
-def one_line_error(capsys: pytest.CaptureFixture[str], *argv: str) -> str:
-    try:
-        status = main(list(argv))
-    except SystemExit as exc:
-        status = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    assert (status, out) == (2, "") and err.count("\n") == 1 and "Traceback" not in err
-    return err
 
 
 def test_bake_user_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -113,7 +113,7 @@ def one_line_error(capsys: pytest.CaptureFixture[str], *argv: str) -> str:
     except SystemExit as exc:  # argparse usage errors
         status = int(exc.code or 0)
     out, err = capsys.readouterr()
-    assert status == 2 and out == ""
+    assert (status, out) == (2, ""), err
     assert err.count("\n") == 1 and "Traceback" not in err
     return err
 

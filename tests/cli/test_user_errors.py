@@ -10,20 +10,10 @@ import pytest
 
 from app.cli.main import main
 from engine.demos import demo_path
+from tests.cli.test_inspect import one_line_error
 from tests.engine.bvh_samples import bvh_text, random_values, small_figure
 
 PUNCH = str(demo_path("punch"))
-
-
-def one_line_error(capsys: pytest.CaptureFixture[str], *argv: str) -> str:
-    try:
-        status = main(list(argv))
-    except SystemExit as exc:  # argparse usage errors
-        status = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    assert (status, out) == (2, ""), err
-    assert err.count("\n") == 1 and "Traceback" not in err
-    return err
 
 
 @pytest.fixture

@@ -52,24 +52,17 @@ def test_a_quick_command_imports_neither_scipy_signal_nor_matplotlib(argv: list[
     assert loaded == dict.fromkeys(HEAVY, False)
 
 
-def test_bake_to_json_imports_neither_either(tmp_path: object) -> None:
-    out = str(tmp_path) + "/o.json"
-    loaded = _loaded_after(
-        "import app.cli.main\n"
-        "with contextlib.redirect_stdout(io.StringIO()):\n"
-        f"    assert app.cli.main.main(['bake', {PUNCH!r}, '-o', {out!r}]) == 0\n"
-    )
-    assert not loaded["scipy.signal"] and not loaded["matplotlib"]
-
-
-def test_a_filmstrip_render_does_not_import_matplotlib(tmp_path: object) -> None:
-    out = str(tmp_path) + "/strip.png"
+@pytest.mark.parametrize(("output", "extra"), [("o.json", []), ("strip.png", ["--frames", "0,8"])],
+                         ids=["bake to json", "render a filmstrip"])
+def test_writing_commands_import_neither_either(tmp_path: object, output: str, extra: list[str]) -> None:
+    command = "bake" if output.endswith(".json") else "render"
+    argv = [command, PUNCH, "-o", f"{tmp_path}/{output}", *extra]
     loaded = _loaded_after(
         "import app.cli.main\n"
         "with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):\n"
-        f"    assert app.cli.main.main(['render', {PUNCH!r}, '-o', {out!r}, '--frames', '0,8']) == 0\n"
+        f"    assert app.cli.main.main({argv!r}) == 0\n"
     )
-    assert not loaded["matplotlib"] and not loaded["scipy.signal"]
+    assert not loaded["scipy.signal"] and not loaded["matplotlib"]
 
 
 def test_key_extraction_still_finds_scipy_when_it_runs() -> None:

@@ -40,13 +40,15 @@ def pose_frame(pose: Pose, index: int) -> Pose:
 def framing_frames(result: EmphasisResult) -> FloatArray:
     """The frames :func:`motion_points` samples: every whole frame, thinned to at most
     :data:`MAX_FRAMING_SAMPLES` (first and last always included)."""
-    frames = result.motion.whole_frames()
-    if frames.size == 0:
-        return np.array([result.motion.frame_range()[0]])
-    if frames.size > MAX_FRAMING_SAMPLES:
-        pick = np.unique(np.linspace(0, frames.size - 1, MAX_FRAMING_SAMPLES).round().astype(int))
-        frames = frames[pick]
-    return frames
+    motion = result.motion
+    lo = motion.frame_range()[0]
+    count = motion.whole_frame_count()
+    if count == 0:
+        return np.array([lo])
+    # Picked by arithmetic, not from a list of every frame: a valid motion may span
+    # a billion frames (more than a bake may list).
+    pick = np.unique(np.linspace(0, count - 1, min(count, MAX_FRAMING_SAMPLES)).round())
+    return float(np.ceil(lo)) + pick
 
 
 def motion_points(result: EmphasisResult, frames: npt.ArrayLike | None = None) -> FloatArray:

@@ -3,7 +3,8 @@ from __future__ import annotations
 import numpy as np
 
 from app.render.poses import MAX_FRAMING_SAMPLES, framing_frames, motion_points, pose_frame, poses_at
-from engine.emphasis import EmphasisResult, sample
+from engine.emphasis import EmphasisResult, emphasize, sample
+from engine.motion_json import motion_from_document
 from engine.skeleton import forward_kinematics
 
 
@@ -28,3 +29,20 @@ def test_framing_samples_are_bounded_and_keep_the_ends(arch: EmphasisResult) -> 
     assert len(frames) <= MAX_FRAMING_SAMPLES
     points = motion_points(arch)
     assert points.shape == (4 * len(frames) * len(arch.motion.skeleton), 3)
+
+
+def _one_channel(times: list[float]) -> EmphasisResult:
+    doc = {"format": "emphasis-motion", "version": 1,
+           "objects": [{"name": "a", "segment": {"length": 1}, "keys": {"x": [[t, 10.0 * i] for i, t in
+                                                                         enumerate(times)]}}]}
+    return emphasize(motion_from_document(doc))
+
+
+def test_framing_a_long_motion_picks_frames_without_listing_them() -> None:
+    long = framing_frames(_one_channel([0.0, 1000.0]))
+    assert long[0] == 0.0 and long[-1] == 1000.0 and len(long) == MAX_FRAMING_SAMPLES
+    assert np.all(long == np.round(long)) and np.all(np.diff(long) > 0)
+    # A key at frame 1e9 is a valid file that no bake may list; framing it still works.
+    huge = framing_frames(_one_channel([0.5, 1e9]))
+    assert huge[0] == 1.0 and huge[-1] == 1e9 and len(huge) == MAX_FRAMING_SAMPLES
+    assert framing_frames(_one_channel([0.25, 0.75])).tolist() == [0.25]

@@ -38,6 +38,7 @@ from app.render.export import (
     export_video,
     filmstrip_frames,
     filmstrip_rows,
+    frames_outside,
     parse_frames,
     parse_size,
 )
@@ -196,7 +197,7 @@ def _default_frames(motion: Motion, height: int) -> list[float]:
     rows = filmstrip_rows(motion)  # counted, not listed: a key at frame 1e9 is a long motion too
     if rows * height <= MAX_FILMSTRIP_HEIGHT:
         return filmstrip_frames(motion)
-    capped = default_filmstrip_frames(motion, max_rows=min(DEFAULT_MAX_ROWS, MAX_FILMSTRIP_HEIGHT // height))
+    capped = default_filmstrip_frames(motion, row_height=height)
     spacing = f" every {capped[1] - capped[0]:g}" if len(capped) > 1 else ""
     print(f"emphasis render: note: every {FILMSTRIP_STEP}th frame would be {rows:,} rows, too tall; "
           f"rendering {len(capped)} frames, {capped[0]:g} to {capped[-1]:g}{spacing} "
@@ -207,7 +208,7 @@ def _default_frames(motion: Motion, height: int) -> list[float]:
 def _check_frames_in_range(text: str, frames: list[float], motion: Motion) -> None:
     """Refuse filmstrip rows outside the motion's keys (they would only repeat an end pose)."""
     lo, hi = motion.frame_range()
-    outside = [f for f in frames if not lo <= f <= hi]
+    outside = frames_outside(frames, (lo, hi))
     if outside:
         raise CliError(f"--frames {text}: frame {outside[0]:g} is outside the motion, "
                        f"which runs from frame {lo:g} to {hi:g}")

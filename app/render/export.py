@@ -157,11 +157,15 @@ def _nice_step(minimum: float) -> int:
 
 
 def default_filmstrip_frames(motion: Motion, frame_range: tuple[float, float] | None = None,
-                             max_rows: int = DEFAULT_MAX_ROWS) -> list[float]:
+                             row_height: int | None = None) -> list[float]:
     """The rows a filmstrip shows when nobody chose them: every 4th whole frame of
-    ``frame_range`` (default: first key to last) when that is at most ``max_rows`` rows
-    (the paper's layout, e.g. every short demo); otherwise at most ``max_rows`` whole frames
-    from the first, a nice step apart (the 2,752-frame CMU capture: 0, 250, ..., 2750)."""
+    ``frame_range`` (default: first key to last) when that is at most
+    :data:`DEFAULT_MAX_ROWS` rows (the paper's layout, e.g. every short demo); otherwise at
+    most that many whole frames from the first, a nice step apart (the 2,752-frame CMU
+    capture: 0, 250, ..., 2750). With ``row_height`` (pixels) no more rows than fit in
+    :data:`MAX_FILMSTRIP_HEIGHT`."""
+    max_rows = DEFAULT_MAX_ROWS if row_height is None else min(DEFAULT_MAX_ROWS,
+                                                               MAX_FILMSTRIP_HEIGHT // row_height)
     lo, hi = frame_range if frame_range is not None else motion.frame_range()
     first, last = math.ceil(lo - 1e-9), math.floor(hi + 1e-9)
     if last < first:
@@ -189,10 +193,9 @@ def check_filmstrip_rows(count: int, height: int) -> None:
             "frames or a smaller size")
 
 
-def frames_outside(frames: Sequence[float], motion: Motion,
-                   frame_range: tuple[float, float] | None = None) -> list[float]:
-    """The frames of ``frames`` outside ``frame_range`` (default: the motion's keys)."""
-    lo, hi = frame_range if frame_range is not None else motion.frame_range()
+def frames_outside(frames: Sequence[float], frame_range: tuple[float, float]) -> list[float]:
+    """The frames of ``frames`` outside ``frame_range`` (first, last)."""
+    lo, hi = frame_range
     return [f for f in frames if not lo <= f <= hi]
 
 

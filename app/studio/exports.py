@@ -22,9 +22,7 @@ from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QApplication, QFileDialog, QInputDialog, QProgressDialog, QWidget
 
 from app.render.export import (
-    DEFAULT_MAX_ROWS,
     DEFAULT_SIZE,
-    MAX_FILMSTRIP_HEIGHT,
     ExportCancelledError,
     ExportError,
     check_filmstrip_rows,
@@ -165,15 +163,14 @@ class ExportActions:
     def frames(self) -> list[float]:
         """The default rows: every 4th frame of the window's frame range (the paper's layout)
         when that is at most 12 rows, else about 12 whole frames a nice step apart."""
-        rows = min(DEFAULT_MAX_ROWS, MAX_FILMSTRIP_HEIGHT // self.size[1])
-        return default_filmstrip_frames(self.window.document.motion, self.window.frame_range(), rows)
+        return default_filmstrip_frames(self.window.document.motion, self.window.frame_range(), self.size[1])
 
     def check_frames(self, text: str) -> list[float]:
         """The frames typed in ``text``; :class:`ExportError` when they do not parse, lie outside
         the frame range or would make too tall a picture (messages name no command-line flag)."""
         frames = parse_frames(text)
         first, last = self.window.frame_range()
-        outside = frames_outside(frames, self.window.document.motion, (first, last))
+        outside = frames_outside(frames, (first, last))
         if outside:
             raise ExportError(f"frame {outside[0]:g} is outside the motion, which runs from frame "
                               f"{first:g} to {last:g}")
@@ -186,7 +183,7 @@ class ExportActions:
         result = self.window.document.result()
         rows = list(frames) if frames is not None else self.frames()
         ok = self._run(f"Rendering {path.name}\N{HORIZONTAL ELLIPSIS}", export_filmstrip, result, path,
-                       rows or [self.window.current_frame()], self.size, self.window.camera())
+                       rows, self.size, self.window.camera())
         if ok:
             self._status(f"wrote {path}")
         return ok

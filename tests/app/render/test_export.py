@@ -11,6 +11,7 @@ from PIL import Image
 
 from app.render import export, headless
 from app.render.export import (
+    MAX_FILMSTRIP_HEIGHT,
     ExportCancelledError,
     ExportError,
     FilmstripTooTallError,
@@ -62,7 +63,8 @@ def test_long_motions_default_to_about_twelve_frames_a_nice_step_apart(arch: Emp
     assert default_filmstrip_frames(capture, (0, 48)) == [float(f) for f in range(0, 49, 5)]
     assert default_filmstrip_frames(capture, (0, 60)) == [float(f) for f in range(0, 61, 6)]
     assert default_filmstrip_frames(capture, (10.5, 500)) == [float(f) for f in range(11, 501, 50)]
-    assert default_filmstrip_frames(capture, max_rows=4) == [0.0, 800.0, 1600.0, 2400.0]
+    four_rows_tall = MAX_FILMSTRIP_HEIGHT // 4
+    assert default_filmstrip_frames(capture, row_height=four_rows_tall) == [0.0, 800.0, 1600.0, 2400.0]
     assert default_filmstrip_frames(arch.motion, (3.2, 3.7)) == [3.2]
     # Counted, never listed: a key at frame 1e9 (a billion whole frames) still gives 12 rows.
     channel = next(iter(arch.motion.rotations))

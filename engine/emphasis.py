@@ -561,16 +561,15 @@ def _channel_rows(
     keys: Sequence[ChannelKey],
     curves: PackedCurves,
     frames: FloatArray,
-    out: FloatArray | None = None,
 ) -> FloatArray:
     """``(N * 3, F)`` values of packed channels listed by ``keys``, one row per (object,
-    axis) in skeleton order; rows of channels not listed are 0. ``out`` receives them.
+    axis) in skeleton order; rows of channels not listed are 0.
 
     When the channels are every (object, axis) in order (a motion-capture skeleton)
     the evaluator writes straight into the result; otherwise one row scatter.
     """
     n = len(motion.skeleton)
-    rows = np.empty((n * 3, frames.size)) if out is None else out
+    rows = np.empty((n * 3, frames.size))
     columns = _flat_columns(motion, keys)
     if columns.size == 3 * n and np.array_equal(columns, np.arange(columns.size)):
         curves.evaluate(frames, motion.interpolant, out=rows)
@@ -593,19 +592,16 @@ def _angles_at(
     return _per_frame(_channel_rows(motion, keys, curves, frames), len(motion.skeleton))
 
 
-def _translations_at(
-    motion: Motion, frames: FloatArray, out: FloatArray | None = None
-) -> FloatArray | None:
+def _translations_at(motion: Motion, frames: FloatArray) -> FloatArray | None:
     """``(F, N, 3)`` translations (keys, replaced by the capture where it has them), or
-    None when the motion has no translation at all. ``out`` (``(N * 3, F)`` rows)
-    receives them if given."""
+    None when the motion has no translation at all."""
     cap = motion.capture
     if not motion.translations and (cap is None or not cap.translations):
         return None
     sk = motion.skeleton
     keys = motion.translation_keys()
     packed = PackedCurves.from_channels([motion.translations[k] for k in keys])
-    rows = _channel_rows(motion, keys, packed, frames, out)
+    rows = _channel_rows(motion, keys, packed, frames)
     if cap is not None and cap.translations:
         for (o, a), dense in cap.translations.items():
             rows[3 * sk.index(o) + AXES.index(a)] = np.interp(frames, cap.frames, dense)

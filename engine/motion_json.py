@@ -238,8 +238,6 @@ def _motion(doc: Any) -> Motion:
     if isinstance(doc, dict) and "format" in doc and doc["format"] != FORMAT_NAME:
         raise _InvalidError("format", f"expected {FORMAT_NAME!r}, found {quoted(doc['format'])}")
     top = _obj(doc, "", _TOP_FIELDS, {"format", "version", "objects"})
-    if top["format"] != FORMAT_NAME:
-        raise _InvalidError("format", f"expected {FORMAT_NAME!r}, found {quoted(top['format'])}")
     version = top["version"]
     if isinstance(version, _LongInteger):
         raise _InvalidError("version", f"this program reads version {FORMAT_VERSION}, "

@@ -272,10 +272,10 @@ def curve_figure(result: EmphasisResult, obj: str, axis: str | None = None,
     return fig
 
 
-def labelled_panels(counts: Sequence[int], budget: int | None = None) -> list[bool]:
+def labelled_panels(counts: Sequence[int]) -> list[bool]:
     """Which panels label their points, given each panel's count: fewest first while the
-    figure's total stays within ``budget`` (default :data:`MAX_LABELLED_SITES`)."""
-    left = MAX_LABELLED_SITES if budget is None else budget
+    figure's total stays within :data:`MAX_LABELLED_SITES`."""
+    left = MAX_LABELLED_SITES
     chosen = [False] * len(counts)
     for i in sorted(range(len(counts)), key=lambda i: (counts[i], i)):
         if counts[i] > left:

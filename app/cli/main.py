@@ -19,15 +19,7 @@ from collections.abc import Sequence
 from app.cli.common import CliError, OneLineParser
 from engine.errors import EmphasisError
 
-#: Modules that each register one or more subcommands.
-SUBCOMMAND_MODULES = (
-    "app.cli.inspect",
-    "app.cli.bake",
-    "app.cli.render",
-    "app.cli.mocap",
-)
-
-#: Subcommand -> the module that registers it (a test keeps this in step with the modules).
+#: Subcommand -> the module that registers it (a test checks each module registers exactly these).
 COMMANDS = {
     "demos": "app.cli.inspect",
     "keys": "app.cli.inspect",
@@ -40,6 +32,9 @@ COMMANDS = {
     "import": "app.cli.mocap",
     "export": "app.cli.mocap",
 }
+
+#: Modules that each register one or more subcommands, in help order.
+SUBCOMMAND_MODULES = tuple(dict.fromkeys(COMMANDS.values()))
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -58,13 +53,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     modules = (COMMANDS[command],) if command in COMMANDS else SUBCOMMAND_MODULES
     for name in modules:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name == name:
-                continue  # subcommand not built yet
-            raise
-        module.register(sub)
+        importlib.import_module(name).register(sub)
+    parser.subcommands = sub  # type: ignore[attr-defined]  # main reports unknown arguments through it
     return parser
 
 
@@ -81,8 +71,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args, extra = parser.parse_known_args(words)
     if extra:
         # Reported by the subcommand's parser ("emphasis keys: error: ..."), not the top one.
-        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
+        parser.subcommands.choices[args.command].error(  # type: ignore[attr-defined]
+            f"unrecognized arguments: {' '.join(extra)}")
     try:
         status = args.func(args)
     except (CliError, EmphasisError) as exc:

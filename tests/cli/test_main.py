@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-from app.cli.main import COMMANDS, SUBCOMMAND_MODULES, build_parser, main
+from app.cli.main import COMMANDS, build_parser, main
 from engine.demos import demo_path
 
 PUNCH = str(demo_path("punch"))
@@ -24,7 +24,6 @@ def _subcommands(parser: argparse.ArgumentParser) -> dict[str, argparse.Argument
 
 def test_commands_lists_exactly_what_each_module_registers() -> None:
     assert sorted(_subcommands(build_parser())) == sorted(COMMANDS)
-    assert set(COMMANDS.values()) == set(SUBCOMMAND_MODULES)
     for command, module in COMMANDS.items():
         registered = _subcommands(build_parser(command))
         assert command in registered

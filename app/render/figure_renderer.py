@@ -281,6 +281,8 @@ class FigureRenderer:
         self._grid_vao: moderngl.VertexArray | None = None
         self._grid_vertices = 0
         self._instances: list[moderngl.Buffer] = []
+        #: The box matrices last written to each instance buffer, ``(K, 4, 4)`` (None: not yet).
+        self._instance_matrices: list[FloatArray | None] = [None, None]
         self._colors: moderngl.Buffer | None = None
         self._box_vaos: list[moderngl.VertexArray] = []
         self._panels: list[_Panel | None] = []
@@ -429,6 +431,7 @@ class FigureRenderer:
         camera: Camera,
         label: str | None,
         overlay: bool = False,
+        target_depth: bool = False,
     ) -> None:
         """Draw one row into ``fbo`` (``width`` x ``height`` pixels).
 
@@ -436,6 +439,9 @@ class FigureRenderer:
         Side by side each half is its own panel seen by ``camera``; with ``overlay``
         one full-width panel shows the emphasised figure with the original as a
         translucent ghost. ``label`` (the frame number) goes in the top-left corner.
+        ``target_depth``: ``fbo`` has a depth buffer the renderer may use (a window's
+        default framebuffer); without multisampling the panels are then drawn straight
+        into it instead of into offscreen panels first.
         """
         if self.geometry is None:
             raise RuntimeError("FigureRenderer.render: call set_skeleton first")
@@ -444,35 +450,33 @@ class FigureRenderer:
         _single_frame(left, "left")
         _single_frame(right, "right")
         k = self.geometry.count
+        self._instance_matrices = [None, None]
         if k:
-            for buf, pose in zip(self._instances, (left, right), strict=True):
+            for i, (buf, pose) in enumerate(zip(self._instances, (left, right), strict=True)):
                 m = instance_matrices(self.geometry, pose)[0]
+                self._instance_matrices[i] = m
                 buf.write(np.ascontiguousarray(m.transpose(0, 2, 1), dtype=np.float32).tobytes())
         ctx = self.ctx
         rects = self.panel_rects(width, height, overlay)
         pw, ph = rects[0][2], rects[0][3]
-        panels = [self._panel_for(i, pw, ph) for i in range(len(rects))]
         view_projection = camera.view_projection(pw / ph)
         vp_bytes = np.ascontiguousarray(view_projection.T, dtype=np.float32).tobytes()
         _write(self._box, "view_projection", vp_bytes)
         _write(self._grid, "view_projection", vp_bytes)
-        _write(self._box, "shadow_matrix", self._shadow_matrix())
+        shadow = np.ascontiguousarray(self._shadow_matrix().T, dtype=np.float32)
+        _write(self._box, "shadow_matrix", shadow.tobytes())
 
-        if overlay or width % 2:
+        in_place = target_depth and self.samples <= 1 and fbo.samples <= 1 and self._raw_blit is not None
+        if not in_place and (overlay or width % 2):
             # Only an odd width leaves target pixels no panel covers (the middle column).
             fbo.use()
             fbo.viewport = (0, 0, width, height)
             fbo.clear(*self.style.background, 1.0)
-        key = (camera, self.floor, self.grid_spacing, self.grid_radius, self._grid_center_xz)
         sources = [[0], [1]] if not overlay else [[1, 0]]
-        # Each half has its own panel framebuffer, and both are queued before either is
-        # resolved: the CPU rasteriser works on the left half while Python prepares the right.
-        for panel, which in zip(panels, sources, strict=True):
-            self._draw_panel(panel, which, overlay, key)
-        for panel, (x, y, _w, _h) in zip(panels, rects, strict=True):
-            if panel.samples > 1:
-                ctx.copy_framebuffer(panel.resolved, panel.draw)
-            self._place_panel(panel, fbo, x, y, width, height)
+        if in_place:
+            self._render_in_place(fbo, width, height, rects, sources, overlay, view_projection)
+        else:
+            self._render_through_panels(fbo, width, height, rects, sources, overlay, camera)
         if label:
             tex, lw, lh = self._label_texture(label, self.label_pixel_size(height))
             m = self.label_margin(height)
@@ -483,6 +487,84 @@ class FigureRenderer:
             self._blit_texture(tex, x, y, lw, lh, width, height, flip=True)
             ctx.disable(moderngl.BLEND)
         fbo.viewport = (0, 0, width, height)
+
+    def _render_in_place(self, fbo: moderngl.Framebuffer, width: int, height: int,
+                         rects: list[tuple[int, int, int, int]], sources: list[list[int]],
+                         overlay: bool, view_projection: FloatArray) -> None:
+        """Draw the panels straight into ``fbo`` (single-sampled, with a depth buffer).
+
+        Side by side: the right panel is drawn at the lower-left corner and copied to its
+        place; then the part of the corner the right figure and its shadow covered is
+        cleared and its floor redrawn, and the left figure is drawn there. Both panels are
+        rasterised at the same position of the same surface, so they are bit-identical
+        wherever no emphasis acts, and nothing is converted between pixel formats (a
+        window's surface is often BGRX where offscreen textures are RGBA; on a CPU
+        rasteriser that conversion costs as much as drawing a figure, and so does clearing
+        a whole panel with a scissor, hence the full clear first and the partial one after).
+        """
+        assert self._raw_blit is not None
+        _x, _y, pw, ph = rects[0]
+        fbo.use()
+        fbo.viewport = (0, 0, width, height)
+        fbo.clear(*self.style.background, 1.0, depth=1.0)
+        fbo.viewport = (0, 0, pw, ph)
+        self._draw_floor(pw, ph)
+        if overlay:
+            self._draw_figures(sources[0], True)
+            return
+        self._draw_figures(sources[1], False)
+        x, y, _w, _h = rects[1]
+        self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
+        fbo.use()
+        fbo.viewport = (0, 0, pw, ph)
+        covered = self._covered_pixels(1, view_projection, pw, ph)
+        if covered is not None:
+            fbo.scissor = covered
+            fbo.clear(*self.style.background, 1.0, depth=1.0, viewport=covered)
+            self._draw_floor(pw, ph)
+            fbo.scissor = None
+        self._draw_figures(sources[0], False)
+
+    def _covered_pixels(self, index: int, view_projection: FloatArray, pw: int,
+                        ph: int) -> tuple[int, int, int, int] | None:
+        """The pixels ``(x, y, w, h)`` of a ``pw`` x ``ph`` panel that figure ``index``'s boxes
+        and their shadow may have touched (a conservative rectangle, two pixels of margin);
+        the whole panel when a corner is behind the camera; None when there are no boxes."""
+        matrices = self._instance_matrices[index]
+        if matrices is None or matrices.shape[0] == 0:
+            return None
+        world = np.einsum("kij,cj->kci", matrices, _CUBE_CORNERS).reshape(-1, 4)
+        clip = np.concatenate([world, world @ self._shadow_matrix().T]) @ view_projection.T
+        w = clip[:, 3]
+        if not np.all(w > 1e-9) or not np.all(np.isfinite(clip)):
+            return (0, 0, pw, ph)
+        px = (clip[:, 0] / w + 1.0) * 0.5 * pw
+        py = (clip[:, 1] / w + 1.0) * 0.5 * ph
+        x0 = max(0, math.floor(float(px.min())) - 2)
+        y0 = max(0, math.floor(float(py.min())) - 2)
+        x1 = min(pw, math.ceil(float(px.max())) + 2)
+        y1 = min(ph, math.ceil(float(py.max())) + 2)
+        if x1 <= x0 or y1 <= y0:
+            return None
+        return (x0, y0, x1 - x0, y1 - y0)
+
+    def _render_through_panels(self, fbo: moderngl.Framebuffer, width: int, height: int,
+                               rects: list[tuple[int, int, int, int]], sources: list[list[int]],
+                               overlay: bool, camera: Camera) -> None:
+        """Draw each panel into its own offscreen framebuffer (multisampled when asked) and
+        copy the resolved panels into ``fbo``."""
+        ctx = self.ctx
+        pw, ph = rects[0][2], rects[0][3]
+        panels = [self._panel_for(i, pw, ph) for i in range(len(rects))]
+        key = (camera, self.floor, self.grid_spacing, self.grid_radius, self._grid_center_xz)
+        # Each half has its own panel framebuffer, and both are queued before either is
+        # resolved: the CPU rasteriser works on the left half while Python prepares the right.
+        for panel, which in zip(panels, sources, strict=True):
+            self._draw_panel(panel, which, overlay, key)
+        for panel, (x, y, _w, _h) in zip(panels, rects, strict=True):
+            if panel.samples > 1:
+                ctx.copy_framebuffer(panel.resolved, panel.draw)
+            self._place_panel(panel, fbo, x, y, width, height)
 
     def _place_panel(self, panel: _Panel, fbo: moderngl.Framebuffer, x: int, y: int, width: int,
                      height: int) -> None:
@@ -508,20 +590,19 @@ class FigureRenderer:
             panel = self._panels[index] = _Panel(self.ctx, width, height, self.samples)
         return panel
 
-    def _shadow_matrix(self) -> bytes:
+    def _shadow_matrix(self) -> FloatArray:
+        """The 4x4 matrix that slides every point along the shadow light onto the floor."""
         lx, ly, lz = _unit(self.style.shadow_light)
         f = self.floor
         m = np.eye(4)
-        # Slide every point along the light onto the plane y = floor.
         m[0, 1], m[0, 3] = -lx / ly, lx / ly * f
         m[1, 1], m[1, 3] = 0.0, f
         m[2, 1], m[2, 3] = -lz / ly, lz / ly * f
-        return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
+        return m
 
     def _draw_background(self, panel: _Panel, key: object) -> None:
         """Clear, floor grid and frame: the same for both panels and every frame of a
         camera, so it is drawn once into the panel's background framebuffer and copied."""
-        ctx = self.ctx
         target = panel.background if self._raw_blit is not None else panel.draw
         if self._raw_blit is not None and panel.background_key == key:
             return
@@ -529,6 +610,12 @@ class FigureRenderer:
         target.use()
         target.viewport = (0, 0, w, h)
         target.clear(*self.style.background, 1.0, depth=1.0)
+        self._draw_floor(w, h)
+        panel.background_key = key
+
+    def _draw_floor(self, w: int, h: int) -> None:
+        """The floor grid and the panel frame into the bound framebuffer's viewport (``w`` x ``h``)."""
+        ctx = self.ctx
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         if self._grid_vao is not None:
             ctx.enable(moderngl.BLEND)
@@ -540,16 +627,20 @@ class FigureRenderer:
             self._grid_vao.render(moderngl.LINES, vertices=self._grid_vertices)
             ctx.disable(moderngl.BLEND)
         self._draw_border(w, h)
-        panel.background_key = key
 
     def _draw_panel(self, panel: _Panel, which: list[int], ghost: bool, key: object) -> None:
-        ctx = self.ctx
         w, h = panel.size
         self._draw_background(panel, key)
         if self._raw_blit is not None:
             self._raw_blit(panel.background.glo, panel.draw.glo, w, h, 0, 0, True)
         panel.draw.use()
         panel.draw.viewport = (0, 0, w, h)
+        self._draw_figures(which, ghost)
+
+    def _draw_figures(self, which: list[int], ghost: bool) -> None:
+        """The boxes of figure ``which[0]`` (with its shadow) into the bound framebuffer's
+        viewport, and figure ``which[1]`` over it as a ghost when ``ghost``."""
+        ctx = self.ctx
         if not self._box_vaos or self.geometry is None:
             return
         k = self.geometry.count

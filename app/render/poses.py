@@ -25,9 +25,15 @@ def poses_at(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[Pose, Pose]
     the shape emphasis (sizes). Both share the motion's translations.
     """
     s = sample(result, frames)
-    sk = result.motion.skeleton
-    left = forward_kinematics(sk, s.original, s.translation)
-    right = forward_kinematics(sk, s.emphasised, s.translation, s.size)
+    f = s.original.shape[0]
+    # One forward-kinematics call for both figures (the left ones first): its cost is
+    # mostly per call (a product per level of the tree), not per frame.
+    angles = np.concatenate([s.original, s.emphasised])
+    translation = np.concatenate([s.translation, s.translation])
+    size = np.concatenate([np.ones_like(s.size), s.size])
+    both = forward_kinematics(result.motion.skeleton, angles, translation, size)
+    left = Pose(both.rotation[:f], both.joint[:f], both.far_end[:f], both.size[:f])
+    right = Pose(both.rotation[f:], both.joint[f:], both.far_end[f:], both.size[f:])
     return left, right
 
 

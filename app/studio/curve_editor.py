@@ -32,8 +32,9 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QPointF, QRectF, Qt, QTimer, Signal
 from PySide6.QtGui import QKeyEvent
-from PySide6.QtWidgets import QVBoxLayout, QWidget
+from PySide6.QtWidgets import QGraphicsItem, QVBoxLayout, QWidget
 
+from app.studio.curve_set import CurveSet
 from app.studio.document import Document
 from app.studio.transport import Playhead
 from engine.curves import Channel, PackedCurves
@@ -256,12 +257,11 @@ class _PlotWidget(pg.PlotWidget):
 @dataclass
 class _ChannelItems:
     """The plot items of one shown channel and the engine data they currently show
-    (its key handles and site markers are points of the editor's shared
+    (its curves are rows of the editor's shared ``original_curves`` and
+    ``emphasised_curves``, its key handles and site markers points of the shared
     ``key_handles`` and ``site_markers``)."""
 
     key: ChannelKey
-    original_curve: pg.PlotDataItem
-    emphasised_curve: pg.PlotDataItem
     name_label: pg.TextItem
     labels: list[pg.TextItem] = field(default_factory=list)  # the principle labels showing now
     original: Channel | None = None
@@ -292,11 +292,13 @@ class _DragState:
 class CurveEditor(QWidget):
     """The curve editor widget (see the module docstring for the gestures).
 
-    ``plot`` is the pyqtgraph PlotWidget; ``items[channel_key]`` the plot items of
-    each shown channel (tests read their data); ``key_handles`` and ``site_markers``
-    the two scatter items holding every shown channel's keys and sites (each point's
-    ``data`` is its ``(channel_key, index)``); ``selected_keys`` the selected keys
-    as ``((object, axis), key_index)``.
+    ``plot`` is the pyqtgraph PlotWidget; ``items[channel_key]`` the items and data of
+    each shown channel; ``original_curves`` and ``emphasised_curves`` the two
+    :class:`CurveSet` items holding every shown channel's curves (tests read them by
+    channel key); ``key_handles`` and ``site_markers`` the two scatter items holding
+    every shown channel's keys and sites (each point's ``data`` is its
+    ``(channel_key, index)``); ``selected_keys`` the selected keys as
+    ``((object, axis), key_index)``.
     """
 
     #: A user-facing message for the status bar (e.g. why a delete was refused).
@@ -330,8 +332,17 @@ class CurveEditor(QWidget):
                                                brush=_site_brush("x"), hoverable=True,
                                                tip=lambda x, y, data: self.site_tooltip(*data), pxMode=True)
         self.site_markers.setZValue(15)
-        self.plot.addItem(self.key_handles)
-        self.plot.addItem(self.site_markers)
+        # All shown curves in two items (see app.studio.curve_set), emphasised over original.
+        # The originals and the key handles do not change while a rate slider moves: Qt
+        # keeps each as one pixmap of the view and repaints it by copying.
+        self.original_curves = CurveSet()
+        self.original_curves.setZValue(5)
+        self.original_curves.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
+        self.emphasised_curves = CurveSet()
+        self.emphasised_curves.setZValue(6)
+        self.key_handles.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
+        for item in (self.original_curves, self.emphasised_curves, self.key_handles, self.site_markers):
+            self.plot.addItem(item)
         # (channel, key count) of each channel in key_handles, in point order; None: rebuild.
         self._key_layout: list[tuple[ChannelKey, int]] | None = None
         self._key_offsets: dict[ChannelKey, int] = {}
@@ -378,8 +389,7 @@ class CurveEditor(QWidget):
     def rebuild(self) -> None:
         """Recreate the plot items for the shown channels."""
         for items in self.items.values():
-            for item in (items.original_curve, items.emphasised_curve, items.name_label):
-                self.plot.removeItem(item)
+            self.plot.removeItem(items.name_label)
         self.items.clear()
         self._key_layout = None
         self._key_offsets = {}
@@ -391,6 +401,12 @@ class CurveEditor(QWidget):
         self.selected_keys = {k for k in self.selected_keys if k[0] in shown}
         for key in shown:
             self.items[key] = self._make_items(key)
+        # The dashes of the originals are gaps in the sampled polyline (see dash_mask): Qt's
+        # dashed pens cost tens of milliseconds a repaint on long curves.
+        self.original_curves.set_curves(shown, [_axis_pen(k[1], False, 1.0) for k in shown])
+        width = self._emphasised_width()
+        self.emphasised_curves.set_curves(shown, [_axis_pen(k[1], False, width) for k in shown])
+        self._grid_range = None  # every curve is resampled by refresh()
         if shown:
             self.plot.removeItem(self.hint)
         elif self.hint.scene() is None:
@@ -402,22 +418,12 @@ class CurveEditor(QWidget):
 
     def _make_items(self, key: ChannelKey) -> _ChannelItems:
         axis = key[1]
-        # Only the visible part of a curve is drawn, downsampled to the pixels it covers.
-        fast = {"clipToView": True, "autoDownsample": True, "downsampleMethod": "peak",
-                "skipFiniteCheck": True}
-        # The dashes are gaps in the sampled polyline (see dash_mask): Qt's dashed pens
-        # cost tens of milliseconds a repaint on long curves.
-        original = pg.PlotDataItem(pen=_axis_pen(axis, False, 1.0), **fast)  # 1 px: the fast stroke
-        original.setZValue(5)
-        emphasised = pg.PlotDataItem(pen=_axis_pen(axis, False, self._emphasised_width()), **fast)
-        emphasised.setZValue(6)
         name = pg.TextItem(f"{key[0]}.{axis}", color=AXIS_COLOURS.get(axis, (200, 200, 200)),
                            anchor=(-0.12, 0.5))
         name.setZValue(10)
-        for item in (original, emphasised):
-            self.plot.addItem(item)
+        name.textItem.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)  # text layout is slow
         self.plot.addItem(name, ignoreBounds=True)
-        return _ChannelItems(key, original, emphasised, name)
+        return _ChannelItems(key, name)
 
     # -- showing the engine's data --------------------------------------------------------
     def refresh(self) -> None:
@@ -437,24 +443,30 @@ class CurveEditor(QWidget):
             self._dashes = dash_mask(self._grid.size, self._grid[-1] - self._grid[0],
                                      max(self.view_box.width(), 1.0))
             self._grid_id += 1
+            self.original_curves.set_grid(self._grid, self._dashes)
+            self.emphasised_curves.set_grid(self._grid)
         index = {key: i for i, key in enumerate(result.keys)}
         redraw: list[tuple[_ChannelItems, Channel]] = []
         moved_keys: list[ChannelKey] = []
         moved_sites: list[_SiteChange] = []
+        originals: dict[ChannelKey, np.ndarray] = {}
         for items in self.items.values():
             emphasised = self._refresh_channel(items, motion, result, index[items.key],
-                                               moved_keys, moved_sites)
+                                               moved_keys, moved_sites, originals)
             if emphasised is not None:
                 redraw.append((items, emphasised))
+        if originals:
+            self.original_curves.set_values(originals)  # type: ignore[arg-type]
         self._show_keys(moved_keys)
         self._show_sites(moved_sites)
         if redraw:
             # Every changed emphasised curve in one evaluation (one pass over packed keys
             # instead of one call per curve).
             rows = PackedCurves.from_channels([c for _, c in redraw]).evaluate(self._grid, motion.interpolant)
-            for (items, emphasised), values in zip(redraw, rows, strict=True):
-                items.emphasised_curve.setData(self._grid, values)
+            for items, emphasised in redraw:
                 items.emphasised = emphasised
+            self.emphasised_curves.set_values(
+                {items.key: values for (items, _), values in zip(redraw, rows, strict=True)})
         if self._labels_dirty:
             self.layout_labels()  # now, so the labels move in the same repaint as the curves
 
@@ -553,11 +565,12 @@ class CurveEditor(QWidget):
         return self._label_pool[index]
 
     def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult, index: int,
-                         moved_keys: list[ChannelKey], moved_sites: list[_SiteChange]) -> Channel | None:
-        """Bring one channel's original curve up to date and note in ``moved_keys`` /
-        ``moved_sites`` whether its keys / sites changed (the caller updates the shared
-        scatter items once for all channels); returns its new emphasised keys when that
-        curve must be redrawn (the caller evaluates them all at once)."""
+                         moved_keys: list[ChannelKey], moved_sites: list[_SiteChange],
+                         originals: dict[ChannelKey, np.ndarray]) -> Channel | None:
+        """Put one channel's original curve samples in ``originals`` when they changed and
+        note in ``moved_keys`` / ``moved_sites`` whether its keys / sites changed (the caller
+        updates the shared items once for all channels); returns its new emphasised keys
+        when that curve must be redrawn (the caller evaluates them all at once)."""
         channel = motion.rotations[items.key]
         grid_changed = items.grid_id != self._grid_id
         if grid_changed or channel is not items.original:
@@ -565,8 +578,7 @@ class CurveEditor(QWidget):
                 # Undo/redo or an insert may have renumbered the keys: drop stale selections.
                 self.selected_keys = {(k, i) for k, i in self.selected_keys
                                       if k != items.key or i < len(channel)}
-            items.original_curve.setData(self._grid, channel.evaluate(self._grid, motion.interpolant),
-                                         connect=self._dashes)
+            originals[items.key] = channel.evaluate(self._grid, motion.interpolant)
             if channel is not items.original:
                 moved_keys.append(items.key)
             items.original = channel

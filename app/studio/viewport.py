@@ -45,10 +45,18 @@ ZOOM_PER_NOTCH = 1.15
 
 
 def gl_format() -> QSurfaceFormat:
-    """The GL surface the renderer needs: OpenGL 3.3 core, depth buffer."""
+    """The GL surface the renderer needs: OpenGL 3.3 core, 8 bits per colour, depth buffer.
+
+    The colour sizes are asked for explicitly: left unset, Qt's EGL integration may
+    pick a 16-bit (RGB565) configuration, which bands the shading and makes every
+    copy from the renderer's RGBA8 buffers a conversion.
+    """
     fmt = QSurfaceFormat()
     fmt.setVersion(3, 3)
     fmt.setProfile(QSurfaceFormat.OpenGLContextProfile.CoreProfile)
+    fmt.setRedBufferSize(8)
+    fmt.setGreenBufferSize(8)
+    fmt.setBlueBufferSize(8)
     fmt.setDepthBufferSize(24)
     return fmt
 
@@ -118,6 +126,7 @@ class Viewport(QWidget):
         self._bounds_points: np.ndarray | None = None
         self._last_mouse: QPointF | None = None
         self.paint_count = 0
+        self._has_depth = False
         self.error: str | None = None
         document.changed.connect(self.update)
         document.replaced.connect(self._on_replaced)
@@ -242,6 +251,8 @@ class Viewport(QWidget):
             self.gl_error.emit(self.error)
             return
         self._skeleton_dirty = True
+        # The renderer draws straight into the window when its surface has a depth buffer.
+        self._has_depth = self.gl_window.format().depthBufferSize() > 0
         context = self.gl_window.context()
         if context is not None:
             context.aboutToBeDestroyed.connect(self._release_gl)
@@ -269,7 +280,8 @@ class Viewport(QWidget):
         frame = self.playhead.frame
         left, right = poses_at(result, [frame])
         fbo = self.ctx.detect_framebuffer(self.defaultFramebufferObject())
-        self.renderer.render(fbo, width, height, left, right, self.camera(), frame_label(frame), self.overlay)
+        self.renderer.render(fbo, width, height, left, right, self.camera(), frame_label(frame), self.overlay,
+                             target_depth=self._has_depth)
         self.paint_count += 1
         self.painted.emit(time.perf_counter() - start)
 

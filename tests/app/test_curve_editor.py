@@ -35,7 +35,7 @@ def _key_pixel(window, index: int) -> QPointF:  # type: ignore[no-untyped-def]
 
 
 def _emphasised_y(window) -> np.ndarray:  # type: ignore[no-untyped-def]
-    return np.array(window.curve_editor.items[WAIST].emphasised_curve.getData()[1])
+    return np.array(window.curve_editor.emphasised_curves.curve_data(WAIST)[1])
 
 
 def _channel_points(scatter, key) -> list:  # type: ignore[no-untyped-def]
@@ -44,17 +44,26 @@ def _channel_points(scatter, key) -> list:  # type: ignore[no-untyped-def]
 
 
 def test_shows_dashed_original_under_solid_emphasis_in_axis_colours(editor_window) -> None:  # type: ignore[no-untyped-def]
-    items = editor_window.curve_editor.items[WAIST]
-    original_pen = items.original_curve.opts["pen"]
-    emphasised_pen = items.emphasised_curve.opts["pen"]
+    editor = editor_window.curve_editor
+    originals, emphasised = editor.original_curves, editor.emphasised_curves
+    original_pen = originals.pen(WAIST)
+    emphasised_pen = emphasised.pen(WAIST)
     # Dashed: the unemphasised polyline is broken into runs; the emphasised one is whole.
-    dashes = np.asarray(items.original_curve.opts["connect"])
+    dashes = np.asarray(originals.connect)
+    assert dashes.shape == originals.curve_data(WAIST)[0].shape
     assert 0.4 < dashes.mean() < 0.6 and np.any(np.diff(dashes.astype(int)) != 0)
-    assert isinstance(items.emphasised_curve.opts["connect"], str)
+    assert emphasised.connect is None
     assert emphasised_pen.style() == Qt.PenStyle.SolidLine
     assert emphasised_pen.widthF() > original_pen.widthF()
     assert original_pen.color().getRgb()[:3] == AXIS_COLOURS["x"]
-    assert items.emphasised_curve.zValue() > items.original_curve.zValue()
+    for key in emphasised.keys():
+        assert emphasised.pen(key).color().getRgb()[:3] == AXIS_COLOURS[key[1]]
+    assert emphasised.keys() == originals.keys() == list(editor.items)
+    assert emphasised.zValue() > originals.zValue()
+    # The original curve passes through the keys.
+    channel = editor_window.document.motion.rotations[WAIST]
+    x, y = originals.curve_data(WAIST)
+    assert np.interp(channel.times[1], x, y) == pytest.approx(channel.values[1], abs=0.05)
     # The emphasised curve dips below the turn key (-10) to the turn's -12.5.
     assert _emphasised_y(editor_window).min() == pytest.approx(-12.5, abs=0.05)
 
@@ -268,7 +277,7 @@ def test_one_scatter_item_holds_every_shown_channels_keys_and_sites(window) -> N
     plot_items = editor.plot.getPlotItem().items
     assert sum(isinstance(item, KeyHandles) for item in plot_items) == 1
     assert sum(type(item).__name__ == "ScatterPlotItem" for item in plot_items) == 1
-    for key, items in editor.items.items():
+    for key in editor.items:
         handles = _channel_points(editor.key_handles, key)
         channel = motion.rotations[key]
         assert [p.data() for p in handles] == [(key, i) for i in range(len(channel))]
@@ -279,7 +288,7 @@ def test_one_scatter_item_holds_every_shown_channels_keys_and_sites(window) -> N
         sites = _channel_points(editor.site_markers, key)
         assert all(p.brush().color().getRgb()[:3] == AXIS_COLOURS[key[1]] for p in sites)
         # Sites above the curves, handles above the sites.
-        assert items.emphasised_curve.zValue() < editor.site_markers.zValue() < editor.key_handles.zValue()
+        assert editor.emphasised_curves.zValue() < editor.site_markers.zValue() < editor.key_handles.zValue()
     # Hover tooltips name the channel and the key.
     first = _channel_points(editor.key_handles, WAIST)[1]
     tip = editor.key_handles.opts["tip"](x=first.pos().x(), y=first.pos().y(), data=first.data())

@@ -13,7 +13,7 @@ WAIST = ("waist", "x")
 
 
 def _overlay(window) -> np.ndarray:  # type: ignore[no-untyped-def]
-    return np.array(window.curve_editor.items[WAIST].emphasised_curve.getData()[1])
+    return np.array(window.curve_editor.emphasised_curves.curve_data(WAIST)[1])
 
 
 def _handle_centre(slider) -> QPointF:  # type: ignore[no-untyped-def]

@@ -6,9 +6,10 @@ stack can hold motions directly and compare them exactly.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
+from typing import Any, TypeVar, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -17,6 +18,8 @@ from engine.curves import Channel, Interpolant
 from engine.errors import BakeError
 from engine.settings import EmphasisSettings
 from engine.skeleton import AXES, Skeleton
+
+_T = TypeVar("_T")
 
 FloatArray = npt.NDArray[np.float64]
 ChannelKey = tuple[str, str]  # (object name, axis "x" | "y" | "z")
@@ -84,6 +87,9 @@ class Motion:
         object.__setattr__(self, "rotations", MappingProxyType(dict(self.rotations)))
         object.__setattr__(self, "translations", MappingProxyType(dict(self.translations)))
         object.__setattr__(self, "overrides", MappingProxyType(dict(self.overrides)))
+        # Answers derived from the (immutable) channels, computed on first use: the studio
+        # asks for them several times per edit.
+        object.__setattr__(self, "_derived_values", {})
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Motion):
@@ -101,8 +107,8 @@ class Motion:
     __hash__ = None  # type: ignore[assignment]
 
     def channel_keys(self) -> list[ChannelKey]:
-        """Rotation channels in skeleton order, then x, y, z."""
-        return self._in_skeleton_order(self.rotations)
+        """Rotation channels in skeleton order, then x, y, z (a new list each call)."""
+        return list(self._derived("channel_keys", lambda: tuple(self._in_skeleton_order(self.rotations))))
 
     def translation_keys(self) -> list[ChannelKey]:
         """Translation channels in skeleton order, then x, y, z."""
@@ -118,10 +124,20 @@ class Motion:
 
     def frame_range(self) -> tuple[float, float]:
         """First and last key time over every channel (0, 0 for a motion with no keys)."""
-        chans = [*self.rotations.values(), *self.translations.values()]
-        if not chans:
-            return (0.0, 0.0)
-        return (min(float(c.times[0]) for c in chans), max(float(c.times[-1]) for c in chans))
+        def compute() -> tuple[float, float]:
+            chans = [*self.rotations.values(), *self.translations.values()]
+            if not chans:
+                return (0.0, 0.0)
+            return (min(float(c.times[0]) for c in chans), max(float(c.times[-1]) for c in chans))
+
+        return self._derived("frame_range", compute)
+
+    def _derived(self, name: str, compute: Callable[[], _T]) -> _T:
+        """``compute()``, remembered under ``name`` for this (immutable) motion."""
+        memo: dict[str, Any] = self.__dict__["_derived_values"]
+        if name not in memo:
+            memo[name] = compute()
+        return cast(_T, memo[name])
 
     def whole_frame_count(self) -> int:
         """How many whole frames lie from the first key to the last (counted, not listed)."""

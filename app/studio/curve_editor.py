@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QPointF, QRectF, Qt, QTimer, Signal
-from PySide6.QtGui import QKeyEvent
-from PySide6.QtWidgets import QGraphicsItem, QVBoxLayout, QWidget
+from PySide6.QtGui import QKeyEvent, QPainter
+from PySide6.QtWidgets import QGraphicsItem, QStyleOptionGraphicsItem, QVBoxLayout, QWidget
 
 from app.studio.curve_set import CurveSet
 from app.studio.document import Document
@@ -240,12 +240,49 @@ class EditorViewBox(pg.ViewBox):
 
 
 class _PlotWidget(pg.PlotWidget):
-    """The plot, forwarding editing keys to the editor before pyqtgraph sees them."""
+    """The plot, forwarding editing keys to the editor before pyqtgraph sees them.
+
+    It also draws a *static layer*: items that change only when the view or the keys
+    change (the axes with their grid, the unemphasised curves and their names) are
+    painted into the view's cached background instead of on every repaint, so that a
+    rate drag repaints only the emphasised curves and the sites over one copied
+    pixmap. Those items keep their place in the scene for the mouse (Qt skips only
+    their painting); call :meth:`invalidate_static` whenever one of them changes.
+    """
 
     def __init__(self, editor: CurveEditor, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._editor = editor
         self.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
+        self._static: list[tuple[QGraphicsItem, QGraphicsItem | None]] = []
+
+    def set_static_items(self, items: list[tuple[QGraphicsItem, QGraphicsItem | None]]) -> None:
+        """Draw ``items`` (bottom first) in the static layer, each clipped to the scene rect
+        of the second element of its pair (None: no clip)."""
+        for item, _clip in self._static:
+            item.setFlag(QGraphicsItem.GraphicsItemFlag.ItemHasNoContents, False)
+        self._static = list(items)
+        for item, _clip in self._static:
+            item.setFlag(QGraphicsItem.GraphicsItemFlag.ItemHasNoContents, True)
+        self.invalidate_static()
+
+    def invalidate_static(self) -> None:
+        """Redraw the static layer at the next repaint."""
+        self.resetCachedContent()
+        self.viewport().update()
+
+    def drawBackground(self, painter: QPainter, rect: QRectF) -> None:  # noqa: N802 (Qt override)
+        super().drawBackground(painter, rect)
+        option = QStyleOptionGraphicsItem()
+        for item, clip in self._static:
+            if not item.isVisible():
+                continue
+            painter.save()
+            if clip is not None:
+                painter.setClipRect(clip.sceneBoundingRect(), Qt.ClipOperation.IntersectClip)
+            painter.setTransform(item.sceneTransform(), True)
+            item.paint(painter, option, self.viewport())
+            painter.restore()
 
     def keyPressEvent(self, ev: QKeyEvent) -> None:  # noqa: N802 (Qt override)
         if self._editor.handle_key(ev):
@@ -262,7 +299,6 @@ class _ChannelItems:
     ``key_handles`` and ``site_markers``)."""
 
     key: ChannelKey
-    name_label: pg.TextItem
     labels: list[pg.TextItem] = field(default_factory=list)  # the principle labels showing now
     original: Channel | None = None
     settings: EmphasisSettings | None = None
@@ -333,16 +369,23 @@ class CurveEditor(QWidget):
                                                tip=lambda x, y, data: self.site_tooltip(*data), pxMode=True)
         self.site_markers.setZValue(15)
         # All shown curves in two items (see app.studio.curve_set), emphasised over original.
-        # The originals and the key handles do not change while a rate slider moves: Qt
-        # keeps each as one pixmap of the view and repaints it by copying.
+        # The key handles do not change while a rate slider moves: Qt keeps them as one
+        # pixmap of the view and repaints them by copying (the originals are in the
+        # plot's static layer, see _PlotWidget).
         self.original_curves = CurveSet()
         self.original_curves.setZValue(5)
-        self.original_curves.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
         self.emphasised_curves = CurveSet()
         self.emphasised_curves.setZValue(6)
         self.key_handles.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
         for item in (self.original_curves, self.emphasised_curves, self.key_handles, self.site_markers):
             self.plot.addItem(item)
+        # The originals (with the curve names) and the axes (with the grid) in the plot's
+        # static layer, in the order pyqtgraph stacks them (the axes over the view).
+        plot_item = self.plot.getPlotItem()
+        self.plot.set_static_items([(self.original_curves, self.view_box),
+                                    (plot_item.getAxis("left"), None), (plot_item.getAxis("bottom"), None)])
+        self.original_curves.on_change = self.plot.invalidate_static
+        self.view_box.sigResized.connect(lambda *_args: self.plot.invalidate_static())
         # (channel, key count) of each channel in key_handles, in point order; None: rebuild.
         self._key_layout: list[tuple[ChannelKey, int]] | None = None
         self._key_offsets: dict[ChannelKey, int] = {}
@@ -388,8 +431,6 @@ class CurveEditor(QWidget):
 
     def rebuild(self) -> None:
         """Recreate the plot items for the shown channels."""
-        for items in self.items.values():
-            self.plot.removeItem(items.name_label)
         self.items.clear()
         self._key_layout = None
         self._key_offsets = {}
@@ -417,13 +458,7 @@ class CurveEditor(QWidget):
         return 2.0 if len(self.shown_channels()) <= WIDE_CURVES_UP_TO else 1.0
 
     def _make_items(self, key: ChannelKey) -> _ChannelItems:
-        axis = key[1]
-        name = pg.TextItem(f"{key[0]}.{axis}", color=AXIS_COLOURS.get(axis, (200, 200, 200)),
-                           anchor=(-0.12, 0.5))
-        name.setZValue(10)
-        name.textItem.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)  # text layout is slow
-        self.plot.addItem(name, ignoreBounds=True)
-        return _ChannelItems(key, name)
+        return _ChannelItems(key)
 
     # -- showing the engine's data --------------------------------------------------------
     def refresh(self) -> None:
@@ -450,13 +485,15 @@ class CurveEditor(QWidget):
         moved_keys: list[ChannelKey] = []
         moved_sites: list[_SiteChange] = []
         originals: dict[ChannelKey, np.ndarray] = {}
+        names: dict[ChannelKey, tuple[float, float, str]] = {}
         for items in self.items.values():
             emphasised = self._refresh_channel(items, motion, result, index[items.key],
-                                               moved_keys, moved_sites, originals)
+                                               moved_keys, moved_sites, originals, names)
             if emphasised is not None:
                 redraw.append((items, emphasised))
         if originals:
             self.original_curves.set_values(originals)  # type: ignore[arg-type]
+            self.original_curves.set_labels(names)  # type: ignore[arg-type]
         self._show_keys(moved_keys)
         self._show_sites(moved_sites)
         if redraw:
@@ -484,6 +521,7 @@ class CurveEditor(QWidget):
         return (float(a), float(b), count)
 
     def _on_range_changed(self) -> None:
+        self.plot.invalidate_static()  # the axes and the originals move with the view
         if not self._resample_pending:
             self._resample_pending = True
             QTimer.singleShot(0, self._resample)
@@ -522,9 +560,9 @@ class CurveEditor(QWidget):
         in_view: list[tuple[_ChannelItems, SiteArrays, np.ndarray]] = []
         for items in self.items.values():
             items.labels = []
-            if items.original is not None:
-                pos = items.name_label.pos()
-                placed.append(box(pos.x(), pos.y(), items.name_label.toPlainText(), -0.12, 0.5))
+            name = self.original_curves.label(items.key)
+            if name is not None:
+                placed.append(box(name[0], name[1], name[2], *CurveSet.LABEL_ANCHOR))
             sites = items.shown_sites
             if sites is not None:
                 in_view.append((items, sites, np.flatnonzero((sites.time >= x0) & (sites.time <= x1))))
@@ -566,8 +604,10 @@ class CurveEditor(QWidget):
 
     def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult, index: int,
                          moved_keys: list[ChannelKey], moved_sites: list[_SiteChange],
-                         originals: dict[ChannelKey, np.ndarray]) -> Channel | None:
-        """Put one channel's original curve samples in ``originals`` when they changed and
+                         originals: dict[ChannelKey, np.ndarray],
+                         names: dict[ChannelKey, tuple[float, float, str]]) -> Channel | None:
+        """Put one channel's original curve samples in ``originals`` (and its name, placed at
+        the curve's most distinctive key, in ``names``) when they changed and
         note in ``moved_keys`` / ``moved_sites`` whether its keys / sites changed (the caller
         updates the shared items once for all channels); returns its new emphasised keys
         when that curve must be redrawn (the caller evaluates them all at once)."""
@@ -584,7 +624,8 @@ class CurveEditor(QWidget):
             items.original = channel
             # Name the curve at its most distinctive key: the one farthest from its start.
             far = int(np.argmax(np.abs(channel.values - channel.values[0])))
-            items.name_label.setPos(float(channel.times[far]), float(channel.values[far]))
+            obj, axis = items.key
+            names[items.key] = (float(channel.times[far]), float(channel.values[far]), f"{obj}.{axis}")
             self._labels_dirty = True
         emphasised = result.emphasised.channel(index)
         changed = grid_changed or items.emphasised is None or emphasised != items.emphasised

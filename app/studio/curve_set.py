@@ -11,12 +11,12 @@ given, paths are built lazily once per change, and the bounds are one ``nanmin``
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6.QtCore import QRectF
-from PySide6.QtGui import QPainter, QPainterPath, QPen
+from PySide6.QtCore import QPointF, QRectF
+from PySide6.QtGui import QFontMetricsF, QPainter, QPainterPath, QPen, QPolygonF
 from PySide6.QtWidgets import QStyleOptionGraphicsItem, QWidget
 
 
@@ -28,14 +28,24 @@ class CurveSet(pg.GraphicsObject):
     then the grid (:meth:`set_grid`), then values of the grid's length
     (:meth:`set_values`); a curve whose values do not match the grid is not drawn.
     Arrays passed in are kept, not copied: do not modify them afterwards.
+
+    Curves may carry a name (:meth:`set_labels`), drawn at a point of the curve in the
+    curve's colour at a fixed pixel size. ``on_change`` (if set) is called after every
+    change, for owners that draw this item themselves (the editor's static layer).
     """
+
+    #: Where a name sits relative to its point, as fractions of the text's width and
+    #: height (left of the text a little right of the point, vertically centred).
+    LABEL_ANCHOR = (-0.12, 0.5)
 
     def __init__(self) -> None:
         super().__init__()
+        self.on_change: Callable[[], None] | None = None
+        self._labels: dict[Hashable, tuple[float, float, str]] = {}
         self._keys: list[Hashable] = []
         self._pens: dict[Hashable, QPen] = {}
         self._values: dict[Hashable, np.ndarray] = {}
-        self._paths: dict[Hashable, QPainterPath] = {}
+        self._paths: dict[Hashable, QPainterPath | QPolygonF] = {}
         self.x = np.zeros(0)
         self.connect: np.ndarray | None = None
         self._bounds: QRectF | None = None
@@ -46,6 +56,7 @@ class CurveSet(pg.GraphicsObject):
         self._keys = list(keys)
         self._pens = dict(zip(self._keys, pens, strict=True))
         self._values = {}
+        self._labels = {}
         self._changed(all_paths=True)
 
     def set_grid(self, x: np.ndarray, connect: np.ndarray | None = None) -> None:
@@ -62,6 +73,16 @@ class CurveSet(pg.GraphicsObject):
             self._values[key] = row
             self._paths.pop(key, None)
         self._changed(all_paths=False)
+
+    def set_labels(self, labels: dict[Hashable, tuple[float, float, str]]) -> None:
+        """Name curves: ``key -> (x, y, text)`` in data coordinates (replaces the names given
+        before for those keys)."""
+        self._labels.update(labels)
+        self._changed(all_paths=False)
+
+    def label(self, key: Hashable) -> tuple[float, float, str] | None:
+        """The name of curve ``key`` as ``(x, y, text)``, or None."""
+        return self._labels.get(key)
 
     def keys(self) -> list[Hashable]:
         return list(self._keys)
@@ -80,6 +101,8 @@ class CurveSet(pg.GraphicsObject):
         self.prepareGeometryChange()
         self.informViewBoundsChanged()
         self.update()
+        if self.on_change is not None:
+            self.on_change()
 
     def _drawn(self) -> list[tuple[Hashable, np.ndarray]]:
         n = self.x.size
@@ -124,13 +147,38 @@ class CurveSet(pg.GraphicsObject):
 
     def paint(self, painter: QPainter, option: QStyleOptionGraphicsItem,
               widget: QWidget | None = None) -> None:
-        connect = "all" if self.connect is None else self.connect
         for key, row in self._drawn():
-            path = self._paths.get(key)
-            if path is None:
-                path = self._paths[key] = pg.arrayToQPath(self.x, row, connect=connect, finiteCheck=False)
+            shape = self._paths.get(key)
+            if shape is None:
+                # A polyline where every sample joins the next (cheaper to build and draw).
+                shape = self._paths[key] = (
+                    pg.functions.arrayToQPolygonF(self.x, row) if self.connect is None
+                    else pg.arrayToQPath(self.x, row, connect=self.connect, finiteCheck=False))
             painter.setPen(self._pens[key])
-            painter.drawPath(path)
+            if isinstance(shape, QPolygonF):
+                painter.drawPolyline(shape)
+            else:
+                painter.drawPath(shape)
+        if self._labels:
+            self._paint_labels(painter)
+
+    def _paint_labels(self, painter: QPainter) -> None:
+        """The names, in pixels: mapped through the painter's transform, then drawn untransformed."""
+        to_device = painter.transform()
+        painter.save()
+        painter.resetTransform()
+        metrics = QFontMetricsF(painter.font())
+        ax, ay = self.LABEL_ANCHOR
+        for key in self._keys:
+            label = self._labels.get(key)
+            if label is None:
+                continue
+            x, y, text = label
+            at = to_device.map(QPointF(x, y))
+            width, height = metrics.horizontalAdvance(text), metrics.height()
+            painter.setPen(self._pens[key].color())
+            painter.drawText(QPointF(at.x() - ax * width, at.y() - ay * height + metrics.ascent()), text)
+        painter.restore()
 
 
 __all__ = ["CurveSet"]

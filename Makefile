@@ -9,7 +9,6 @@ STAMP := $(VENV)/.installed
 SYSTEM_PACKAGES := xvfb xauth libxcb-icccm4 libxcb-keysyms1 libxcb-xinerama0 libxcb-cursor0 \
 	libxkbcommon-x11-0 libxcb-image0 libxcb-render-util0 libxcb-shape0 libxcb-randr0 \
 	libegl1 libgl1 libfontconfig1 libdbus-1-3
-export QT_XCB_GL_INTEGRATION ?= xcb_egl
 
 .PHONY: run test lint bench screenshot figures system-deps venv clean demos
 

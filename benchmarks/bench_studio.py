@@ -53,7 +53,6 @@ def _child_command(*args: str) -> list[str]:
 
 def _environment() -> dict[str, str]:
     env = dict(os.environ)
-    env.setdefault("QT_XCB_GL_INTEGRATION", "xcb_egl")
     env.pop("QT_QPA_PLATFORM", None)  # never the offscreen platform for GL
     return env
 

@@ -1,15 +1,10 @@
-"""Test-wide setup: paths to shared data, and Qt's GL integration for Xvfb."""
+"""Test-wide setup: paths to shared data."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
-
-# A QOpenGLWidget's context fails after an EGL context exists unless Qt's xcb
-# platform uses EGL too; set it before anything imports Qt.
-os.environ.setdefault("QT_XCB_GL_INTEGRATION", "xcb_egl")
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 CMU_BVH = PROJECT_ROOT.parent / "shared" / "data" / "cmu-01_01.bvh"

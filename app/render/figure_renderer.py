@@ -1,18 +1,25 @@
 """Draw the unemphasised and the emphasised figure side by side (or overlaid) with moderngl.
 
-One :class:`FigureRenderer` serves the studio's viewport (a ``QOpenGLWidget``'s
-framebuffer) and the command line (a standalone EGL context), so both show the
-same picture.
+One :class:`FigureRenderer` serves the studio's viewport (the default framebuffer
+of its GL window) and the command line (a standalone EGL context), so both show
+the same picture.
 
 How a frame is drawn
 --------------------
-Each panel (left: unemphasised, right: emphasised) is rendered into the same
-offscreen panel framebuffer at the origin (multisampled when the context allows),
-resolved to a texture, and copied texel for texel into its half of the target.
-Drawing both halves at the same window position makes them bit-identical wherever
-no emphasis acts; rasterising them at different viewport offsets would not (the
-viewport offset changes float rounding at triangle edges). Then the frame label
-is drawn in the target's top-left corner from a Pillow text texture.
+Both panels (left: unemphasised, right: emphasised) are rasterised at the same
+position, the lower-left corner of some framebuffer, and the right one is copied
+to its half. Drawing both halves at the same position makes them bit-identical
+wherever no emphasis acts; rasterising them at different viewport offsets would
+not (the viewport offset changes float rounding at triangle edges). Then the frame
+label is drawn in the target's top-left corner from a Pillow text texture.
+
+- Into a target with its own depth buffer and no multisampling (the studio's
+  window): straight into the target, see :meth:`FigureRenderer._render_in_place`.
+  Nothing is converted between pixel formats (a window is BGRX where offscreen
+  buffers are RGBA; on a CPU rasteriser that conversion costs about as much as
+  drawing a figure).
+- Otherwise (stills and videos, multisampled): each panel into its own offscreen
+  framebuffer, resolved to a texture and copied texel for texel into its half.
 
 Per panel: an opaque planar shadow, the floor grid (lines that fade out) and one
 instanced draw call for all the boxes. Geometry (the unit cube, the grid) is

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -21,9 +20,15 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def configure_qt() -> None:
-    """Settings Qt needs before the QApplication exists (GL through EGL on X; the
-    viewport's GL 3.3 core surface; shared GL contexts for QOpenGLWidget in docks)."""
-    os.environ.setdefault("QT_XCB_GL_INTEGRATION", "xcb_egl")
+    """Settings Qt needs before the QApplication exists (the viewport's GL 3.3 core
+    surface; shared GL contexts).
+
+    Qt's GL integration for X is left to Qt (GLX, else EGL; ``QT_XCB_GL_INTEGRATION``
+    overrides it): with Mesa's software rasteriser GLX presents a frame through shared
+    memory, several times faster than EGL's copy through the X connection. The
+    viewport is a QOpenGLWindow, so the standalone EGL contexts of the exports can
+    live beside it in one process (a QOpenGLWidget's context cannot).
+    """
     from PySide6.QtCore import QCoreApplication, Qt
     from PySide6.QtGui import QSurfaceFormat
 

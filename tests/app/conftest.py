@@ -1,7 +1,7 @@
 """GUI test setup: Qt configured like the studio, temporary settings, mouse helpers.
 
-pytest-xvfb starts a virtual X display; the GL viewport runs on Mesa through EGL
-(QT_XCB_GL_INTEGRATION=xcb_egl, set in tests/conftest.py), never the offscreen platform.
+pytest-xvfb starts a virtual X display; the GL viewport runs on Mesa through Qt's
+default GL integration for X (GLX, else EGL), never the offscreen platform.
 """
 
 from __future__ import annotations

@@ -393,9 +393,10 @@ class SiteArrays:
 
     def same_as(self, other: SiteArrays | None) -> bool:
         """Whether ``other`` holds the same channel and the same sites (exactly equal arrays)."""
+        # Angles first: a rate change moves them, so most comparisons stop after one array.
         return other is not None and (self.object, self.axis) == (other.object, other.axis) and all(
-            np.array_equal(a, b) for a, b in ((self.kind, other.kind), (self.key, other.key),
-                                              (self.time, other.time), (self.angle, other.angle)))
+            np.array_equal(a, b) for a, b in ((self.angle, other.angle), (self.time, other.time),
+                                              (self.key, other.key), (self.kind, other.kind)))
 
 
 class EmphasisResult:
@@ -499,6 +500,12 @@ def emphasize(motion: Motion) -> EmphasisResult:
     """
     keys = motion.channel_keys()
     original = PackedCurves.from_channels([motion.rotations[k] for k in keys])
+    return _emphasize_packed_original(motion, keys, original)
+
+
+def _emphasize_packed_original(motion: Motion, keys: list[ChannelKey],
+                               original: PackedCurves) -> EmphasisResult:
+    """:func:`emphasize` with the channels ``keys`` of ``motion`` already packed as ``original``."""
     per_object = {name: motion.settings_for(name) for name in motion.skeleton.names}
     chosen = [per_object[obj] for obj, _ in keys]
     emph, sites = emphasize_packed(
@@ -542,12 +549,23 @@ def emphasize_after(motion: Motion, previous: EmphasisResult | None) -> Emphasis
     result of the motion before the change; may be None) has computed its
     :attr:`EmphasisResult.shapes` and :func:`same_shape_inputs` holds, the new result
     shares those shapes instead of computing equation 7 again (an angle-rate slider
-    changes nothing it reads). The result equals ``emphasize(motion)`` in every value.
+    changes nothing it reads). Likewise the packed unemphasised curves are shared when
+    the two motions have the same channel objects. The result equals
+    ``emphasize(motion)`` in every value.
     """
-    result = emphasize(motion)
+    if previous is not None and _same_rotation_channels(previous.motion, motion):
+        result = _emphasize_packed_original(motion, list(previous.keys), previous.original)
+    else:
+        result = emphasize(motion)
     if previous is not None and previous._shapes_computed() and same_shape_inputs(previous.motion, motion):
         result._adopt_shapes(previous)
     return result
+
+
+def _same_rotation_channels(a: Motion, b: Motion) -> bool:
+    """Whether ``a`` and ``b`` hold the very same rotation channel objects (and skeleton)."""
+    return (a.skeleton is b.skeleton and a.rotations.keys() == b.rotations.keys()
+            and all(a.rotations[k] is b.rotations[k] for k in a.rotations))
 
 
 def _flat_columns(motion: Motion, keys: Sequence[ChannelKey]) -> IntArray:

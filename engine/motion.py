@@ -133,7 +133,8 @@ class Motion:
         return self._derived("frame_range", compute)
 
     def _derived(self, name: str, compute: Callable[[], _T]) -> _T:
-        """``compute()``, remembered under ``name`` for this (immutable) motion."""
+        """``compute()``, remembered under ``name`` for this (immutable) motion; only for
+        answers that depend on the channels alone (settings-only copies share them)."""
         memo: dict[str, Any] = self.__dict__["_derived_values"]
         if name not in memo:
             memo[name] = compute()
@@ -193,7 +194,7 @@ class Motion:
 
     def with_settings(self, settings: EmphasisSettings) -> Motion:
         """A copy with new global settings."""
-        return replace(self, settings=settings)
+        return self._same_channels(replace(self, settings=settings))
 
     def with_override(self, obj: str, settings: EmphasisSettings | None) -> Motion:
         """A copy where ``obj`` has its own settings, or follows the global ones (None)."""
@@ -202,4 +203,10 @@ class Motion:
             ov.pop(obj, None)
         else:
             ov[obj] = settings
-        return replace(self, overrides=ov)
+        return self._same_channels(replace(self, overrides=ov))
+
+    def _same_channels(self, copy: Motion) -> Motion:
+        """``copy`` (a settings-only change of this motion) with the answers derived from
+        the channels, which it shares, already remembered."""
+        copy.__dict__["_derived_values"].update(self.__dict__["_derived_values"])
+        return copy

@@ -84,3 +84,33 @@ def test_same_shape_inputs_reads_per_object_settings() -> None:
     own = motion.with_override("waist", EmphasisSettings(shape_rate=0.5))
     assert not same_shape_inputs(motion, own)
     assert same_shape_inputs(own, own.with_override("waist", EmphasisSettings(a_rate=0.1, shape_rate=0.5)))
+
+
+def test_emphasize_after_shares_the_packed_originals_only_for_the_same_channels() -> None:
+    motion = load_demo("punch")
+    first = emphasize(motion)
+    rates = motion.with_settings(motion.settings.updated(a_rate=0.9))
+    shared = emphasize_after(rates, first)
+    assert shared.original is first.original
+    fresh = emphasize(rates)
+    assert shared.keys == fresh.keys
+    np.testing.assert_array_equal(shared.emphasised.values, fresh.emphasised.values)
+    np.testing.assert_array_equal(shared.emphasised.times, fresh.emphasised.times)
+    key = next(iter(motion.rotations))
+    edited = rates.with_channel(key[0], key[1], rates.rotations[key].with_inserted(0.5, 5.0))
+    after_edit = emphasize_after(edited, first)
+    assert after_edit.original is not first.original
+    np.testing.assert_array_equal(after_edit.original.values, emphasize(edited).original.values)
+
+
+def test_settings_only_copies_share_channel_answers_and_edits_do_not() -> None:
+    motion = load_demo("punch")
+    faster = motion.with_settings(motion.settings.updated(a_rate=0.9))
+    assert faster.frame_range() == motion.frame_range()
+    assert faster.channel_keys() == motion.channel_keys()
+    key = next(iter(motion.rotations))
+    longer = faster.with_channel(key[0], key[1], faster.rotations[key].with_inserted(1000.0, 1.0))
+    assert longer.frame_range()[1] == 1000.0
+    keys = longer.channel_keys()
+    keys.append(("not", "x"))  # a caller's list: the motion keeps its own
+    assert ("not", "x") not in longer.channel_keys()

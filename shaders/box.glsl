@@ -2,7 +2,10 @@
 // A unit cube (x, z in [-0.5, 0.5], y in [0, 1]) is placed by a per-instance model
 // matrix whose columns are the box's width, length and depth axes in world space
 // (orthogonal, so mat3(model) maps face normals to the right directions).
-// shadow_mode = 1 flattens the boxes onto the floor along the light (planar shadow).
+// One draw call draws the figure's planar shadow and then its boxes: the instances
+// below shadow_instances are the boxes flattened onto the floor along the light, put
+// on the far plane (so the depth test never lets them cover a box, and a box never
+// loses to them); shadows_shown = 0 collapses them to nothing (the ghost casts none).
 #version 330
 
 #if defined VERTEX_SHADER
@@ -14,18 +17,28 @@ in vec3 in_color;
 
 uniform mat4 view_projection;
 uniform mat4 shadow_matrix;
-uniform int shadow_mode;
+uniform int shadow_instances;
+uniform int shadows_shown;
 
 out vec3 v_normal;
 out vec3 v_color;
+flat out int v_shadow;
 
 void main() {
     vec4 world = in_model * vec4(in_position, 1.0);
-    if (shadow_mode == 1) {
-        world = shadow_matrix * world;
-    }
+    v_shadow = gl_InstanceID < shadow_instances ? 1 : 0;
     v_normal = normalize(mat3(in_model) * in_normal);
     v_color = in_color;
+    if (v_shadow == 1) {
+        if (shadows_shown == 0) {
+            gl_Position = vec4(0.0, 0.0, 0.0, 1.0);  // every corner at one point: no fragments
+            return;
+        }
+        vec4 clip = view_projection * (shadow_matrix * world);
+        clip.z = clip.w;  // depth 1: on the far plane
+        gl_Position = clip;
+        return;
+    }
     gl_Position = view_projection * world;
 }
 
@@ -33,10 +46,10 @@ void main() {
 
 in vec3 v_normal;
 in vec3 v_color;
+flat in int v_shadow;
 
 uniform vec3 light_direction;   // towards the light, unit length
 uniform vec3 fill_direction;    // a weaker second light, unit length
-uniform int shadow_mode;
 uniform vec4 shadow_color;
 uniform vec4 tint;              // rgb mixed into the colour by tint.a (ghost)
 uniform float alpha;
@@ -44,7 +57,7 @@ uniform float alpha;
 out vec4 frag_color;
 
 void main() {
-    if (shadow_mode == 1) {
+    if (v_shadow == 1) {
         frag_color = shadow_color;
         return;
     }

@@ -21,9 +21,10 @@ label is drawn in the target's top-left corner from a Pillow text texture.
 - Otherwise (stills and videos, multisampled): each panel into its own offscreen
   framebuffer, resolved to a texture and copied texel for texel into its half.
 
-Per panel: an opaque planar shadow, the floor grid (lines that fade out) and one
-instanced draw call for all the boxes. Geometry (the unit cube, the grid) is
-uploaded once; per frame only the instance matrices (64 bytes per object) change.
+Per panel two draw calls: the floor grid (lines that fade out) with the panel
+frame, and one instanced call for the figure's opaque planar shadow and its boxes.
+Geometry (the unit cube, the grid) is uploaded once; per frame only the instance
+matrices (64 bytes per object, twice: shadow and box) change.
 """
 
 from __future__ import annotations
@@ -57,6 +58,8 @@ def auto_samples(ctx: moderngl.Context) -> int:
     """The viewport's MSAA samples for ``ctx``: none on a CPU rasteriser, else :data:`DEFAULT_SAMPLES`."""
     renderer = str(ctx.info.get("GL_RENDERER", "")).lower()
     return 0 if any(name in renderer for name in SOFTWARE_RENDERERS) else DEFAULT_SAMPLES
+#: The panel frame: 4 lines.
+_FRAME_VERTICES = 8
 #: Segments at most this long are not drawn (objects with no geometry, e.g. BVH end sites).
 MIN_SEGMENT_LENGTH = 1e-9
 _LABEL_CACHE_SIZE = 128
@@ -276,17 +279,16 @@ class FigureRenderer:
         self.samples = min(wanted, int(ctx.max_samples)) if wanted > 1 else 0
         self._box = load_program(ctx, "box")
         self._grid = load_program(ctx, "grid")
-        self._flat = load_program(ctx, "flat")
         self._blit = load_program(ctx, "blit")
         self._cube = ctx.buffer(_cube().tobytes())
         self._unit_square = ctx.buffer(np.array([0, 0, 1, 0, 0, 1, 1, 1], dtype="f4").tobytes())
         self._blit_vao = ctx.vertex_array(self._blit, [(self._unit_square, "2f", "in_position")])
-        self._border = ctx.buffer(reserve=4 * 2 * 4)
-        self._border_vao = ctx.vertex_array(self._flat, [(self._border, "2f", "in_position")])
-        self._border_size: tuple[int, int] | None = None
-        self._grid_buffer: moderngl.Buffer | None = None
-        self._grid_vao: moderngl.VertexArray | None = None
+        # The floor: grid line vertices (x, z, 0), then the panel frame's 4 lines (NDC x, y, 1).
+        self._floor_buffer: moderngl.Buffer | None = None
+        self._floor_vao: moderngl.VertexArray | None = None
         self._grid_vertices = 0
+        self._frame_size: tuple[int, int] | None = None
+        self._set_floor_lines(np.zeros((0, 2), dtype=np.float32))
         self._instances: list[moderngl.Buffer] = []
         #: The box matrices last written to each instance buffer, ``(K, 4, 4)`` (None: not yet).
         self._instance_matrices: list[FloatArray | None] = [None, None]
@@ -305,7 +307,7 @@ class FigureRenderer:
         _set(self._box, "fill_direction", tuple(_unit(style.fill)))
         _set(self._box, "shadow_color", (*style.shadow, 1.0))
         _set(self._grid, "line_color", (*style.grid, style.grid_alpha))
-        _set(self._flat, "color", (*style.border, 1.0))
+        _set(self._grid, "frame_color", (*style.border, 1.0))
         _set(self._blit, "image", 0)
         self._raw_blit = raw_blitter()
 
@@ -328,8 +330,9 @@ class FigureRenderer:
         self._box_vaos, self._instances, self._colors = [], [], None
         if self.geometry.count:
             k = self.geometry.count
-            self._colors = self.ctx.buffer(self.geometry.colors.tobytes())
-            self._instances = [self.ctx.buffer(reserve=k * 64) for _ in range(2)]
+            # Every object twice: its shadow, then its box (one draw call, see shaders/box.glsl).
+            self._colors = self.ctx.buffer(np.concatenate([self.geometry.colors] * 2).tobytes())
+            self._instances = [self.ctx.buffer(reserve=2 * k * 64) for _ in range(2)]
             self._box_vaos = [
                 self.ctx.vertex_array(self._box, [
                     (self._cube, "3f 3f", "in_position", "in_normal"),
@@ -368,16 +371,23 @@ class FigureRenderer:
         lines = []
         for t in ticks:
             lines += [[t, -lim], [t, lim], [-lim, t], [lim, t]]
-        data = np.asarray(lines, dtype=np.float32)
-        if self._grid_vao is not None:
-            self._grid_vao.release()
-        if self._grid_buffer is not None:
-            self._grid_buffer.release()
-        self._grid_buffer = self.ctx.buffer(data.tobytes())
-        self._grid_vao = self.ctx.vertex_array(self._grid, [(self._grid_buffer, "2f", "in_position")])
-        self._grid_vertices = len(lines)
+        self._set_floor_lines(np.asarray(lines, dtype=np.float32))
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         self._grid_center_xz = (float(lo[0] + hi[0]) / 2.0, float(lo[2] + hi[2]) / 2.0)
+
+    def _set_floor_lines(self, grid: npt.NDArray[np.float32]) -> None:
+        """Upload the grid's line vertices ``(V, 2)`` with room for the panel frame after them."""
+        data = np.zeros((grid.shape[0] + _FRAME_VERTICES, 3), dtype=np.float32)
+        data[: grid.shape[0], :2] = grid
+        data[grid.shape[0]:, 2] = 1.0
+        for obj in (self._floor_vao, self._floor_buffer):
+            if obj is not None:
+                obj.release()
+        self._floor_buffer = self.ctx.buffer(data.tobytes())
+        self._floor_vao = self.ctx.vertex_array(
+            self._grid, [(self._floor_buffer, "2f 1f", "in_position", "in_frame")])
+        self._grid_vertices = grid.shape[0]
+        self._frame_size = None
 
     # -- layout ------------------------------------------------------------------------
 
@@ -462,7 +472,8 @@ class FigureRenderer:
             for i, (buf, pose) in enumerate(zip(self._instances, (left, right), strict=True)):
                 m = instance_matrices(self.geometry, pose)[0]
                 self._instance_matrices[i] = m
-                buf.write(np.ascontiguousarray(m.transpose(0, 2, 1), dtype=np.float32).tobytes())
+                column_major = np.ascontiguousarray(m.transpose(0, 2, 1), dtype=np.float32).tobytes()
+                buf.write(column_major * 2)  # the shadow instances, then the boxes
         ctx = self.ctx
         rects = self.panel_rects(width, height, overlay)
         pw, ph = rects[0][2], rects[0][3]
@@ -621,19 +632,29 @@ class FigureRenderer:
         panel.background_key = key
 
     def _draw_floor(self, w: int, h: int) -> None:
-        """The floor grid and the panel frame into the bound framebuffer's viewport (``w`` x ``h``)."""
+        """The floor grid and the panel frame into the bound framebuffer's viewport (``w`` x ``h``),
+        in one draw call (on a CPU rasteriser each draw call costs about as much as a
+        small figure)."""
         ctx = self.ctx
+        assert self._floor_buffer is not None and self._floor_vao is not None
+        if self._frame_size != (w, h):
+            # A one-pixel frame through the centres of the outermost pixels.
+            x0, x1 = -1.0 + 1.0 / w, 1.0 - 1.0 / w
+            y0, y1 = -1.0 + 1.0 / h, 1.0 - 1.0 / h
+            corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+            frame = [(*corners[i], 1.0) for j in range(4) for i in (j, (j + 1) % 4)]
+            frame_bytes = np.asarray(frame, dtype=np.float32).tobytes()
+            self._floor_buffer.write(frame_bytes, offset=self._grid_vertices * 12)
+            self._frame_size = (w, h)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-        if self._grid_vao is not None:
-            ctx.enable(moderngl.BLEND)
-            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
-            cx, cz = self._grid_center_xz
-            s = self.grid_spacing
-            _set(self._grid, "center", (round(cx / s) * s, self.floor, round(cz / s) * s))
-            _set(self._grid, "radius", self.grid_radius)
-            self._grid_vao.render(moderngl.LINES, vertices=self._grid_vertices)
-            ctx.disable(moderngl.BLEND)
-        self._draw_border(w, h)
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        cx, cz = self._grid_center_xz
+        s = self.grid_spacing
+        _set(self._grid, "center", (round(cx / s) * s, self.floor, round(cz / s) * s))
+        _set(self._grid, "radius", self.grid_radius)
+        self._floor_vao.render(moderngl.LINES, vertices=self._grid_vertices + _FRAME_VERTICES)
+        ctx.disable(moderngl.BLEND)
 
     def _draw_panel(self, panel: _Panel, which: list[int], ghost: bool, key: object) -> None:
         w, h = panel.size
@@ -657,40 +678,31 @@ class FigureRenderer:
         ctx.enable(moderngl.CULL_FACE)
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
-        # The shadow of the solid figure only (the ghost casts none), opaque so that
-        # overlapping boxes do not darken it twice; it hides the grid lines under it.
-        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
-        _set(box, "shadow_mode", 1)
-        vaos[which[0]].render(moderngl.TRIANGLES, instances=k)
+        # The solid figure's shadow (opaque, on the far plane, so overlapping boxes do not
+        # darken it twice and it hides the grid lines under it), then its boxes.
+        ctx.disable(moderngl.BLEND)
         ctx.enable(moderngl.DEPTH_TEST)
-        _set(box, "shadow_mode", 0)
+        ctx.depth_func = "<="
+        _set(box, "shadow_instances", k)
+        _set(box, "shadows_shown", 1)
         _set(box, "tint", (0.0, 0.0, 0.0, 0.0))
         _set(box, "alpha", 1.0)
-        vaos[which[0]].render(moderngl.TRIANGLES, instances=k)
+        vaos[which[0]].render(moderngl.TRIANGLES, instances=2 * k)
         if ghost and len(which) > 1:
             # Ghost: nearest surface only (depth pre-pass), then blended over the solid figure.
             ghost_vao = vaos[which[1]]
+            _set(box, "shadows_shown", 0)
             ctx.color_mask = (False, False, False, False)  # type: ignore[attr-defined]
-            ghost_vao.render(moderngl.TRIANGLES, instances=k)
+            ghost_vao.render(moderngl.TRIANGLES, instances=2 * k)
             ctx.color_mask = (True, True, True, True)  # type: ignore[attr-defined]
-            ctx.depth_func = "<="
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             _set(box, "tint", (*self.style.ghost_tint, 0.55))
             _set(box, "alpha", self.style.ghost_alpha)
-            ghost_vao.render(moderngl.TRIANGLES, instances=k)
+            ghost_vao.render(moderngl.TRIANGLES, instances=2 * k)
             ctx.disable(moderngl.BLEND)
-            ctx.depth_func = "<"
+        ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-
-    def _draw_border(self, width: int, height: int) -> None:
-        if self._border_size != (width, height):
-            # A one-pixel frame through the centres of the outermost pixels.
-            x0, x1 = -1.0 + 1.0 / width, 1.0 - 1.0 / width
-            y0, y1 = -1.0 + 1.0 / height, 1.0 - 1.0 / height
-            self._border.write(np.array([x0, y0, x1, y0, x1, y1, x0, y1], dtype="f4").tobytes())
-            self._border_size = (width, height)
-        self._border_vao.render(moderngl.LINE_LOOP, vertices=4)
 
     def _blit_texture(
         self, texture: moderngl.Texture, x: int, y: int, w: int, h: int, width: int, height: int, flip: bool
@@ -714,10 +726,9 @@ class FigureRenderer:
         for tex, _, _ in self._labels.values():
             tex.release()
         self._labels.clear()
-        for obj in [*self._box_vaos, *self._instances, self._colors, self._grid_vao, self._grid_buffer,
-                    self._blit_vao, self._border_vao, self._unit_square, self._border, self._cube,
-                    self._box, self._grid, self._flat, self._blit]:
+        for obj in [*self._box_vaos, *self._instances, self._colors, self._floor_vao, self._floor_buffer,
+                    self._blit_vao, self._unit_square, self._cube, self._box, self._grid, self._blit]:
             if obj is not None:
                 obj.release()
         self._box_vaos, self._instances = [], []
-        self._colors = self._grid_vao = self._grid_buffer = None
+        self._colors = self._floor_vao = self._floor_buffer = None

@@ -94,6 +94,9 @@ class EmphasisPanel(QWidget):
     def __init__(self, document: Document, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.document = document
+        # Opaque: a slider step repaints the slider and its number without repainting the
+        # dock and the window underneath first.
+        self.setAutoFillBackground(True)
         outer = QVBoxLayout(self)
         scope_row = QFormLayout()
         self.scope = QComboBox()

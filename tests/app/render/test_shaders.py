@@ -9,7 +9,7 @@ from app.render.shaders import SHADER_DIR, known_programs, load_program, program
 def test_every_shader_file_is_a_known_program() -> None:
     names = known_programs()
     assert names == sorted(p.stem for p in SHADER_DIR.glob("*.glsl"))
-    assert {"box", "grid", "flat", "blit"} <= set(names)
+    assert {"box", "grid", "blit"} <= set(names)
 
 
 def test_unknown_program_raises_with_the_known_names() -> None:

@@ -6,10 +6,12 @@ emphasis both run. Three objects are selected (9 curves and 3 size curves shown)
 
 - slider to repaint: from a rate slider's value change (mid-drag) until the event
   loop has repainted the curve editor, the size plot and the viewport (paint events
-  counted) and GL has finished (``glFinish``): emphasis recomputed once, the shown
-  curves redrawn, one viewport frame. Measured at shape rate 0.01 and again at 0.
-- viewport frame at 1280x720: the viewport's paintGL alone (engine poses at the
-  frame and both figures drawn into the widget's framebuffer), GL finished.
+  counted; the viewport's swap to the screen included) and GL has finished
+  (``glFinish``): emphasis recomputed once, the shown curves redrawn, one viewport
+  frame. Measured at shape rate 0.01 and again at 0.
+- viewport frame at 1280x720: from a playhead frame change (which starts the frame)
+  through the viewport's paintGL (engine poses at the frame and both figures drawn
+  into the window's framebuffer), GL finished; the swap to the screen not included.
 - launch to first paint: a fresh ``python -m app.studio.main FILE --first-paint-exit``
   process on that motion saved as JSON, timed from process start (in the parent)
   until it reports the viewport's first finished paint.
@@ -83,8 +85,9 @@ def run() -> list[Row]:
         Row("viewport frame at 1280x720 (engine poses + both figures, GL finished)", viewport_ms, "ms",
             f"< {VIEWPORT_BUDGET_MS:g} ms", viewport_ms < VIEWPORT_BUDGET_MS,
             f"{figures['frame_size']} pixels; GL: {figures['gl_renderer']}"),
-        Row("of a slider step: document, engine and curve data (Python)", figures["step_python_ms"], "ms",
-            "", None, "slider.setValue until it returns, repaints not included"),
+        Row("of a slider step: document, engine, curve data, viewport frame started",
+            figures["step_python_ms"], "ms", "", None, "slider.setValue until it returns (the viewport queues its right panel for the "
+            "rasteriser, which works on it during the repaints that follow); repaints not included"),
         Row("of a slider step: one curve editor repaint", figures["editor_repaint_ms"], "ms", "", None,
             "~3,000 key handles, ~2,300 site symbols, 9 curves"),
         Row("of a viewport frame: engine poses (both figures)", figures["poses_ms"], "ms", "", None),
@@ -283,10 +286,12 @@ def measure() -> dict[str, object]:
         app.processEvents()
     frame_samples = []
     for i in range(40):
+        start = time.perf_counter()
+        # The frame change starts the frame (the viewport queues what it can at once), the
+        # paint finishes it: engine poses + both figures into the window's framebuffer.
         window.playhead.set_frame(500.0 + i * 7)
         viewport.makeCurrent()
-        start = time.perf_counter()
-        viewport.paintGL()  # poses from the engine + both figures into the widget's framebuffer
+        viewport.paintGL()
         viewport.ctx.finish()  # type: ignore[union-attr]
         elapsed = time.perf_counter() - start
         viewport.doneCurrent()

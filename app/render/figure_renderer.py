@@ -14,7 +14,7 @@ not (the viewport offset changes float rounding at triangle edges). Then the fra
 label is drawn in the target's top-left corner from a Pillow text texture.
 
 - Into a target with its own depth buffer and no multisampling (the studio's
-  window): straight into the target, see :meth:`FigureRenderer._render_in_place`.
+  window): straight into the target, see :meth:`FigureRenderer._finish_in_place`.
   Nothing is converted between pixel formats (a window is BGRX where offscreen
   buffers are RGBA; on a CPU rasteriser that conversion costs about as much as
   drawing a figure).
@@ -38,7 +38,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.gl_blit import raw_blitter
+from app.render.gl_blit import raw_blitter, raw_flusher
 from app.render.shaders import load_program
 from app.render.text import text_image
 from engine.skeleton import Pose, Skeleton, forward_kinematics
@@ -262,6 +262,21 @@ class _Panel:
         self.texture.release()
 
 
+@dataclass(frozen=True, eq=False)
+class StartedRow:
+    """A row :meth:`FigureRenderer.start` began; pass it to :meth:`FigureRenderer.finish`."""
+
+    fbo: moderngl.Framebuffer
+    width: int
+    height: int
+    rects: list[tuple[int, int, int, int]]
+    overlay: bool
+    view_projection: FloatArray
+    camera: Camera
+    label: str | None
+    in_place: bool
+
+
 class FigureRenderer:
     """Draws one row: the unemphasised figure (left half) and the emphasised one (right half).
 
@@ -310,6 +325,7 @@ class FigureRenderer:
         _set(self._grid, "frame_color", (*style.border, 1.0))
         _set(self._blit, "image", 0)
         self._raw_blit = raw_blitter()
+        self._raw_flush = raw_flusher()
 
     # -- scene -------------------------------------------------------------------------
 
@@ -459,6 +475,30 @@ class FigureRenderer:
         ``target_depth``: ``fbo`` has a depth buffer the renderer may use (a window's
         default framebuffer); without multisampling the panels are then drawn straight
         into it instead of into offscreen panels first.
+
+        The same as :meth:`start` followed at once by :meth:`finish`.
+        """
+        self.finish(self.start(fbo, width, height, left, right, camera, label, overlay, target_depth))
+
+    def start(
+        self,
+        fbo: moderngl.Framebuffer,
+        width: int,
+        height: int,
+        left: Pose,
+        right: Pose,
+        camera: Camera,
+        label: str | None,
+        overlay: bool = False,
+        target_depth: bool = False,
+    ) -> StartedRow:
+        """Begin :meth:`render` (same arguments): queue the drawing that needs nothing back
+        from the rasteriser and hand it over (``glFlush``), then return at once.
+
+        Drawing straight into the target (see :meth:`render`), that is the right panel
+        (or the whole overlay), which a CPU rasteriser then works on while the caller
+        does other things. Call :meth:`finish` with the result before anything else
+        draws with this renderer, with the context current and ``fbo`` untouched.
         """
         if self.geometry is None:
             raise RuntimeError("FigureRenderer.render: call set_skeleton first")
@@ -474,7 +514,6 @@ class FigureRenderer:
                 self._instance_matrices[i] = m
                 column_major = np.ascontiguousarray(m.transpose(0, 2, 1), dtype=np.float32).tobytes()
                 buf.write(column_major * 2)  # the shadow instances, then the boxes
-        ctx = self.ctx
         rects = self.panel_rects(width, height, overlay)
         pw, ph = rects[0][2], rects[0][3]
         view_projection = camera.view_projection(pw / ph)
@@ -483,22 +522,40 @@ class FigureRenderer:
         _write(self._grid, "view_projection", vp_bytes)
         shadow = np.ascontiguousarray(self._shadow_matrix().T, dtype=np.float32)
         _write(self._box, "shadow_matrix", shadow.tobytes())
-
-        in_place = target_depth and self.samples <= 1 and fbo.samples <= 1 and self._raw_blit is not None
-        if not in_place and (overlay or width % 2):
-            # Only an odd width leaves target pixels no panel covers (the middle column).
+        in_place = (target_depth and self.samples <= 1 and fbo.samples <= 1
+                    and self._raw_blit is not None and self._raw_flush is not None)
+        row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
+        if in_place:
+            assert self._raw_flush is not None
             fbo.use()
             fbo.viewport = (0, 0, width, height)
-            fbo.clear(*self.style.background, 1.0)
-        sources = [[0], [1]] if not overlay else [[1, 0]]
-        if in_place:
-            self._render_in_place(fbo, width, height, rects, sources, overlay, view_projection)
+            fbo.clear(*self.style.background, 1.0, depth=1.0)
+            fbo.viewport = (0, 0, pw, ph)
+            self._draw_floor(pw, ph)
+            self._draw_figures([1, 0] if overlay else [1], overlay)
+            self._raw_flush()
+        return row
+
+    def finish(self, row: StartedRow) -> None:
+        """Complete the row :meth:`start` began (the last call that draws it)."""
+        ctx = self.ctx
+        fbo, width, height, rects = row.fbo, row.width, row.height, row.rects
+        if row.in_place:
+            if not row.overlay:
+                self._finish_in_place(fbo, rects, row.view_projection)
         else:
-            self._render_through_panels(fbo, width, height, rects, sources, overlay, camera)
-        if label:
-            tex, lw, lh = self._label_texture(label, self.label_pixel_size(height))
+            if row.overlay or width % 2:
+                # Only an odd width leaves target pixels no panel covers (the middle column).
+                fbo.use()
+                fbo.viewport = (0, 0, width, height)
+                fbo.clear(*self.style.background, 1.0)
+            sources = [[0], [1]] if not row.overlay else [[1, 0]]
+            self._render_through_panels(fbo, width, height, rects, sources, row.overlay, row.camera)
+        if row.label:
+            tex, lw, lh = self._label_texture(row.label, self.label_pixel_size(height))
             m = self.label_margin(height)
             x, y = m, height - m - lh
+            fbo.use()
             fbo.viewport = (0, 0, width, height)
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
@@ -506,31 +563,22 @@ class FigureRenderer:
             ctx.disable(moderngl.BLEND)
         fbo.viewport = (0, 0, width, height)
 
-    def _render_in_place(self, fbo: moderngl.Framebuffer, width: int, height: int,
-                         rects: list[tuple[int, int, int, int]], sources: list[list[int]],
-                         overlay: bool, view_projection: FloatArray) -> None:
-        """Draw the panels straight into ``fbo`` (single-sampled, with a depth buffer).
+    def _finish_in_place(self, fbo: moderngl.Framebuffer, rects: list[tuple[int, int, int, int]],
+                         view_projection: FloatArray) -> None:
+        """The second half of drawing side by side straight into ``fbo`` (single-sampled, with a
+        depth buffer); :meth:`start` drew the right panel at the lower-left corner.
 
-        Side by side: the right panel is drawn at the lower-left corner and copied to its
-        place; then the part of the corner the right figure and its shadow covered is
-        cleared and its floor redrawn, and the left figure is drawn there. Both panels are
-        rasterised at the same position of the same surface, so they are bit-identical
-        wherever no emphasis acts, and nothing is converted between pixel formats (a
-        window's surface is often BGRX where offscreen textures are RGBA; on a CPU
-        rasteriser that conversion costs as much as drawing a figure, and so does clearing
-        a whole panel with a scissor, hence the full clear first and the partial one after).
+        That panel is copied to its place; then the part of the corner the right figure
+        and its shadow covered is cleared and its floor redrawn, and the left figure is
+        drawn there. Both panels are rasterised at the same position of the same surface,
+        so they are bit-identical wherever no emphasis acts, and nothing is converted
+        between pixel formats (a window's surface is often BGRX where offscreen textures
+        are RGBA; on a CPU rasteriser that conversion costs as much as drawing a figure,
+        and so does clearing a whole panel with a scissor, hence the full clear first and
+        the partial one here).
         """
         assert self._raw_blit is not None
         _x, _y, pw, ph = rects[0]
-        fbo.use()
-        fbo.viewport = (0, 0, width, height)
-        fbo.clear(*self.style.background, 1.0, depth=1.0)
-        fbo.viewport = (0, 0, pw, ph)
-        self._draw_floor(pw, ph)
-        if overlay:
-            self._draw_figures(sources[0], True)
-            return
-        self._draw_figures(sources[1], False)
         x, y, _w, _h = rects[1]
         self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
         fbo.use()
@@ -541,7 +589,7 @@ class FigureRenderer:
             fbo.clear(*self.style.background, 1.0, depth=1.0, viewport=covered)
             self._draw_floor(pw, ph)
             fbo.scissor = None
-        self._draw_figures(sources[0], False)
+        self._draw_figures([0], False)
 
     def _covered_pixels(self, index: int, view_projection: FloatArray, pw: int,
                         ph: int) -> tuple[int, int, int, int] | None:

@@ -1,4 +1,4 @@
-"""``glBlitFramebuffer`` with offsets, which moderngl's ``copy_framebuffer`` does not expose.
+"""``glBlitFramebuffer`` with offsets, which moderngl's ``copy_framebuffer`` does not expose, and ``glFlush``.
 
 Placing a rendered panel into its half of the target is a plain rectangle copy;
 llvmpipe does it as a memory copy (about 0.01 ms for 640x720) where drawing a
@@ -80,3 +80,22 @@ def raw_blitter() -> Blitter | None:
         blit_fn(0, 0, width, height, x, y, x + width, y + height, mask, _NEAREST)
 
     return blit
+
+
+_FLUSH = ctypes.CFUNCTYPE(None)
+
+
+def raw_flusher() -> Callable[[], None] | None:
+    """``glFlush`` for the context current now (moderngl has none), or None if unavailable.
+
+    Mesa's llvmpipe starts rasterising the queued drawing only at a flush; flushing
+    early lets its threads work while the caller goes on.
+    """
+    load = _proc_loader()
+    if load is None:
+        return None
+    address = load(b"glFlush")
+    if not address:
+        return None
+    flush = _FLUSH(address)
+    return lambda: flush()

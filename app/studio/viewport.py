@@ -32,11 +32,12 @@ from PySide6.QtOpenGL import QOpenGLWindow
 from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 from app.render.camera import Camera
-from app.render.figure_renderer import FigureRenderer
+from app.render.figure_renderer import FigureRenderer, StartedRow
 from app.render.headless import frame_label
 from app.render.poses import framing_frames, motion_points, poses_at
 from app.studio.document import Document
 from app.studio.transport import Playhead
+from engine.emphasis import EmphasisResult
 
 #: Degrees of orbit per pixel of mouse movement.
 ORBIT_DEGREES_PER_PIXEL = 0.4
@@ -71,6 +72,11 @@ def attach_moderngl() -> moderngl.Context:
     """
     moderngl.init_context()
     return moderngl.get_context()
+
+
+def _same_key(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
+    """Frame keys are equal: the same result object, equal frame, camera, size and overlay."""
+    return a[0] is b[0] and a[1:] == b[1:]
 
 
 class _GLWindow(QOpenGLWindow):
@@ -127,6 +133,8 @@ class Viewport(QWidget):
         self._last_mouse: QPointF | None = None
         self.paint_count = 0
         self._has_depth = False
+        #: A frame begun by update() and not yet finished by paintGL: (its key, the row).
+        self._started: tuple[tuple[object, ...], StartedRow] | None = None
         self.error: str | None = None
         document.changed.connect(self.update)
         document.replaced.connect(self._on_replaced)
@@ -136,8 +144,47 @@ class Viewport(QWidget):
         self.update()
 
     def update(self) -> None:  # type: ignore[override]
-        """Schedule a repaint of the GL window (coalesced by Qt)."""
+        """Schedule a repaint of the GL window (coalesced by Qt) and start drawing it now.
+
+        The drawing that needs nothing back from the GL is queued at once
+        (:meth:`FigureRenderer.start`), so a CPU rasteriser works on it while the rest of
+        the studio repaints; the repaint then finishes it. When a started frame is still
+        waiting for its repaint, nothing more is started (the repaint draws the latest
+        state in full if that one is stale).
+        """
+        if self._started is None:
+            self._start_frame()
         self.gl_window.update()
+
+    def _frame_key(self, result: EmphasisResult) -> tuple[object, ...]:
+        """What the picture depends on (beside the renderer's scene)."""
+        return (result, self.playhead.frame, self.camera(), self._pixel_size(), self.overlay)
+
+    def _start_frame(self) -> None:
+        if self.renderer is None or self.ctx is None or not self.gl_window.isExposed():
+            return
+        self.makeCurrent()
+        try:
+            self._started = self._start(self.document.result())
+        finally:
+            self.doneCurrent()
+
+    def _start(self, result: EmphasisResult) -> tuple[tuple[object, ...], StartedRow]:
+        """Begin the frame for ``result`` into the window (context current); its key and row."""
+        assert self.renderer is not None and self.ctx is not None
+        if self._skeleton_dirty or self.renderer.skeleton is not result.motion.skeleton:
+            self.renderer.set_skeleton(result.motion.skeleton)
+            self._bounds_points = None
+            self.renderer.set_motion_bounds(self._motion_points())
+            self._skeleton_dirty = False
+        key = self._frame_key(result)
+        width, height = self._pixel_size()
+        frame = self.playhead.frame
+        left, right = poses_at(result, [frame])
+        fbo = self.ctx.detect_framebuffer(self.defaultFramebufferObject())
+        row = self.renderer.start(fbo, width, height, left, right, self.camera(), frame_label(frame),
+                                  self.overlay, target_depth=self._has_depth)
+        return key, row
 
     # -- camera -------------------------------------------------------------------------
     def camera(self) -> Camera:
@@ -260,6 +307,7 @@ class Viewport(QWidget):
     def _release_gl(self) -> None:
         """Free the renderer's GL objects while its context still exists."""
         renderer, self.renderer, self.ctx = self.renderer, None, None
+        self._started = None
         if renderer is None or not shiboken6.isValid(self.gl_window):
             return  # the window is already gone; its context takes the objects with it
         self.gl_window.makeCurrent()
@@ -268,20 +316,14 @@ class Viewport(QWidget):
 
     def paintGL(self) -> None:  # noqa: N802 (Qt override)
         start = time.perf_counter()
+        started, self._started = self._started, None
         if self.renderer is None or self.ctx is None:
             return
         result = self.document.result()
-        if self._skeleton_dirty or self.renderer.skeleton is not result.motion.skeleton:
-            self.renderer.set_skeleton(result.motion.skeleton)
-            self._bounds_points = None
-            self.renderer.set_motion_bounds(self._motion_points())
-            self._skeleton_dirty = False
-        width, height = self._pixel_size()
-        frame = self.playhead.frame
-        left, right = poses_at(result, [frame])
-        fbo = self.ctx.detect_framebuffer(self.defaultFramebufferObject())
-        self.renderer.render(fbo, width, height, left, right, self.camera(), frame_label(frame), self.overlay,
-                             target_depth=self._has_depth)
+        if (started is None or self._skeleton_dirty or self.renderer.skeleton is not result.motion.skeleton
+                or not _same_key(started[0], self._frame_key(result))):
+            started = self._start(result)
+        self.renderer.finish(started[1])
         self.paint_count += 1
         self.painted.emit(time.perf_counter() - start)
 

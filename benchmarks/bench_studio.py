@@ -86,10 +86,12 @@ def run() -> list[Row]:
             f"< {VIEWPORT_BUDGET_MS:g} ms", viewport_ms < VIEWPORT_BUDGET_MS,
             f"{figures['frame_size']} pixels; GL: {figures['gl_renderer']}"),
         Row("of a slider step: document, engine, curve data, viewport frame started",
-            figures["step_python_ms"], "ms", "", None, "slider.setValue until it returns (the viewport queues its right panel for the "
-            "rasteriser, which works on it during the repaints that follow); repaints not included"),
+            figures["step_python_ms"], "ms", "", None,
+            "slider.setValue until it returns (the viewport queues its right panel for the rasteriser, "
+            "which works on it during the repaints that follow); repaints not included"),
         Row("of a slider step: one curve editor repaint", figures["editor_repaint_ms"], "ms", "", None,
-            "~3,000 key handles, ~2,300 site symbols, 9 curves"),
+            "~3,100 key handles (a cached pixmap), ~1,100 site symbols, 9 emphasised curves over the "
+            "static layer (axes, grid, unemphasised curves)"),
         Row("of a viewport frame: engine poses (both figures)", figures["poses_ms"], "ms", "", None),
         Row("of a viewport frame: both figures drawn offscreen, same size", figures["offscreen_frame_ms"],
             "ms", "", None, "the rest of the frame is the copy of the panels into the window's surface"),

@@ -90,8 +90,8 @@ def run() -> list[Row]:
             "slider.setValue until it returns (the viewport queues its right panel for the rasteriser, "
             "which works on it during the repaints that follow); repaints not included"),
         Row("of a slider step: one curve editor repaint", figures["editor_repaint_ms"], "ms", "", None,
-            "~3,100 key handles (a cached pixmap), ~1,100 site symbols, 9 emphasised curves over the "
-            "static layer (axes, grid, unemphasised curves)"),
+            f"{figures['key_handles']:,} key handles (a cached pixmap), {figures['site_markers']:,} site "
+            "symbols, 9 emphasised curves over the static layer (axes, grid, unemphasised curves)"),
         Row("of a viewport frame: engine poses (both figures)", figures["poses_ms"], "ms", "", None),
         Row("of a viewport frame: both figures drawn offscreen, same size", figures["offscreen_frame_ms"],
             "ms", "", None, "the rest of the frame is the copy of the panels into the window's surface"),
@@ -339,6 +339,8 @@ def measure() -> dict[str, object]:
         "poses_ms": statistics.median(pose_samples) * 1000.0,
         "offscreen_frame_ms": statistics.median(offscreen_samples) * 1000.0,
         "viewport_size": slider_viewport_size,
+        "key_handles": len(window.curve_editor.key_handles.data),
+        "site_markers": len(window.curve_editor.site_markers.data),
         "frame_size": f"{viewport.width()}x{viewport.height()}",
         "gl_renderer": gl_renderer,
         "motion_file": str(motion_file),

@@ -27,7 +27,15 @@ import moderngl
 import numpy as np
 import shiboken6
 from PySide6.QtCore import QPointF, Qt, Signal
-from PySide6.QtGui import QImage, QKeyEvent, QMouseEvent, QResizeEvent, QSurfaceFormat, QWheelEvent
+from PySide6.QtGui import (
+    QExposeEvent,
+    QImage,
+    QKeyEvent,
+    QMouseEvent,
+    QResizeEvent,
+    QSurfaceFormat,
+    QWheelEvent,
+)
 from PySide6.QtOpenGL import QOpenGLWindow
 from PySide6.QtWidgets import QVBoxLayout, QWidget
 
@@ -95,6 +103,13 @@ class _GLWindow(QOpenGLWindow):
     def paintGL(self) -> None:  # noqa: N802 (Qt override)
         self.owner.paintGL()
 
+    def exposeEvent(self, event: QExposeEvent) -> None:  # noqa: N802 (Qt override)
+        self.owner.forget_started_frame()  # the window's buffers may be new
+        super().exposeEvent(event)
+
+    def resizeGL(self, w: int, h: int) -> None:  # noqa: N802 (Qt override)
+        self.owner.forget_started_frame()
+
 
 class Viewport(QWidget):
     """Both figures at the playhead's frame; see the module docstring for the controls.
@@ -155,6 +170,10 @@ class Viewport(QWidget):
         if self._started is None:
             self._start_frame()
         self.gl_window.update()
+
+    def forget_started_frame(self) -> None:
+        """Drop a frame begun by :meth:`update` (the next paint draws in full)."""
+        self._started = None
 
     def _frame_key(self, result: EmphasisResult) -> tuple[object, ...]:
         """What the picture depends on (beside the renderer's scene)."""

@@ -95,3 +95,21 @@ def test_orbit_zoom_reset_and_overlay(window, viewport) -> None:  # type: ignore
     window.overlay_action.setChecked(True)
     overlay = grab(viewport)
     assert viewport.overlay and not np.array_equal(side_by_side, overlay)
+
+
+def test_frames_started_on_a_change_finish_as_a_full_redraw_would(viewport) -> None:  # type: ignore[no-untyped-def]
+    viewport.playhead.set_frame(4.0)  # starts the frame at once; grabbing finishes it
+    assert viewport._started is not None
+    finished = grab(viewport)
+    viewport.forget_started_frame()
+    full = grab(viewport)
+    assert np.array_equal(finished, full)
+    # A frame started for a state that has changed since is not finished: drawn again.
+    viewport.playhead.set_frame(0.0)
+    assert viewport._started is not None
+    viewport.playhead.blockSignals(True)
+    try:
+        viewport.playhead.set_frame(4.0)
+    finally:
+        viewport.playhead.blockSignals(False)
+    assert np.array_equal(grab(viewport), full)

@@ -197,3 +197,55 @@ def test_viewport_samples_skip_msaa_on_a_cpu_rasteriser(gl_context: moderngl.Con
         assert renderer.samples == (min(expected, gl_context.max_samples) if expected else 0)
     finally:
         renderer.release()
+
+
+def _drawn_in_place(ctx: moderngl.Context, result: EmphasisResult, frame: float,
+                    overlay: bool = False) -> np.ndarray:
+    """``frame`` drawn straight into a target with its own depth buffer (the studio's path)."""
+    renderer = FigureRenderer(ctx, samples=0)
+    renderer.set_skeleton(result.motion.skeleton)
+    color = ctx.renderbuffer((WIDTH, HEIGHT), 4)
+    depth = ctx.depth_renderbuffer((WIDTH, HEIGHT))
+    fbo = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+    try:
+        left, right = poses_at(result, [frame])
+        camera = Camera.framing(renderer.bounds_points(left, right), aspect=(WIDTH / 2) / HEIGHT)
+        row = renderer.start(fbo, WIDTH, HEIGHT, left, right, camera, None, overlay, target_depth=True)
+        assert row.in_place, "a single-sampled target with depth is drawn into directly"
+        renderer.finish(row)
+        raw = fbo.read(components=3, alignment=1)
+    finally:
+        for obj in (fbo, depth, color):
+            obj.release()
+        renderer.release()
+    return np.frombuffer(raw, dtype=np.uint8).reshape(HEIGHT, WIDTH, 3)[::-1]
+
+
+@pytest.mark.parametrize("frame", [0.0, 4.0, 16.0])
+def test_drawing_straight_into_the_target_keeps_the_halves_exact(
+        gl_session: moderngl.Context, arch: EmphasisResult, frame: float) -> None:
+    with gl_session:
+        image = _drawn_in_place(gl_session, arch, frame)
+    left, right = halves(image)
+    if frame == 0.0:
+        assert np.array_equal(left, right), "no emphasis acts at frame 0"
+    else:
+        assert changed_pixels(left, right) > 100, "the emphasis shows on the right"
+    off_background = np.any(np.abs(left.astype(int) - BACKGROUND) > 12, axis=-1)
+    assert 0.02 < off_background.mean() < 0.6, "a figure on a floor"
+
+
+def test_drawing_straight_into_the_target_matches_the_offscreen_panels(
+        gl_session: moderngl.Context, arch: EmphasisResult) -> None:
+    # The two drawing paths of the renderer give the same picture, pixel for pixel.
+    with gl_session:
+        direct = _drawn_in_place(gl_session, arch, 16.0).astype(int)
+        renderer = FigureRenderer(gl_session, samples=0)
+        renderer.set_skeleton(arch.motion.skeleton)
+        target = Offscreen(gl_session, WIDTH, HEIGHT)
+        left, right = poses_at(arch, [16.0])
+        camera = Camera.framing(renderer.bounds_points(left, right), aspect=(WIDTH / 2) / HEIGHT)
+        panels = render_image(renderer, target, left, right, camera, None).astype(int)
+        target.release()
+        renderer.release()
+    assert np.array_equal(direct, panels)

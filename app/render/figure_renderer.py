@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import moderngl
@@ -485,35 +486,28 @@ class FigureRenderer:
         fbo: moderngl.Framebuffer,
         width: int,
         height: int,
-        left: Pose,
-        right: Pose,
+        left: Pose | None,
+        right: Pose | None,
         camera: Camera,
         label: str | None,
         overlay: bool = False,
         target_depth: bool = False,
+        poses: Callable[[], tuple[Pose, Pose]] | None = None,
     ) -> StartedRow:
         """Begin :meth:`render` (same arguments): queue the drawing that needs nothing back
         from the rasteriser and hand it over (``glFlush``), then return at once.
 
         Drawing straight into the target (see :meth:`render`), that is the right panel
         (or the whole overlay), which a CPU rasteriser then works on while the caller
-        does other things. Call :meth:`finish` with the result before anything else
-        draws with this renderer, with the context current and ``fbo`` untouched.
+        does other things. ``poses``, when given instead of ``left`` and ``right`` (None),
+        is called for them once the floor is queued, so that computing them overlaps
+        the clearing. Call :meth:`finish` with the result before anything else draws
+        with this renderer, with the context current and ``fbo`` untouched.
         """
         if self.geometry is None:
             raise RuntimeError("FigureRenderer.render: call set_skeleton first")
         if width < 2 or height < 1:
             raise ValueError(f"render size must be at least 2x1 pixels, got {width}x{height}")
-        _single_frame(left, "left")
-        _single_frame(right, "right")
-        k = self.geometry.count
-        self._instance_matrices = [None, None]
-        if k:
-            for i, (buf, pose) in enumerate(zip(self._instances, (left, right), strict=True)):
-                m = instance_matrices(self.geometry, pose)[0]
-                self._instance_matrices[i] = m
-                column_major = np.ascontiguousarray(m.transpose(0, 2, 1), dtype=np.float32).tobytes()
-                buf.write(column_major * 2)  # the shadow instances, then the boxes
         rects = self.panel_rects(width, height, overlay)
         pw, ph = rects[0][2], rects[0][3]
         view_projection = camera.view_projection(pw / ph)
@@ -524,7 +518,6 @@ class FigureRenderer:
         _write(self._box, "shadow_matrix", shadow.tobytes())
         in_place = (target_depth and self.samples <= 1 and fbo.samples <= 1
                     and self._raw_blit is not None and self._raw_flush is not None)
-        row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
         if in_place:
             assert self._raw_flush is not None
             fbo.use()
@@ -532,9 +525,35 @@ class FigureRenderer:
             fbo.clear(*self.style.background, 1.0, depth=1.0)
             fbo.viewport = (0, 0, pw, ph)
             self._draw_floor(pw, ph)
+            self._raw_flush()
+        if poses is not None:
+            left, right = poses()
+        if left is None or right is None:
+            raise ValueError("FigureRenderer.start: give left and right, or poses")
+        self._set_poses(left, right)
+        row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
+        if in_place:
+            assert self._raw_flush is not None
+            fbo.use()
+            fbo.viewport = (0, 0, pw, ph)
             self._draw_figures([1, 0] if overlay else [1], overlay)
             self._raw_flush()
+        if label:
+            self._label_texture(label, self.label_pixel_size(height))  # ready for finish()
         return row
+
+    def _set_poses(self, left: Pose, right: Pose) -> None:
+        """Write both figures' box matrices into their instance buffers."""
+        assert self.geometry is not None
+        _single_frame(left, "left")
+        _single_frame(right, "right")
+        self._instance_matrices = [None, None]
+        if self.geometry.count:
+            for i, (buf, pose) in enumerate(zip(self._instances, (left, right), strict=True)):
+                m = instance_matrices(self.geometry, pose)[0]
+                self._instance_matrices[i] = m
+                column_major = np.ascontiguousarray(m.transpose(0, 2, 1), dtype=np.float32).tobytes()
+                buf.write(column_major * 2)  # the shadow instances, then the boxes
 
     def finish(self, row: StartedRow) -> None:
         """Complete the row :meth:`start` began (the last call that draws it)."""

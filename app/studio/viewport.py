@@ -199,10 +199,11 @@ class Viewport(QWidget):
         key = self._frame_key(result)
         width, height = self._pixel_size()
         frame = self.playhead.frame
-        left, right = poses_at(result, [frame])
         fbo = self.ctx.detect_framebuffer(self.defaultFramebufferObject())
-        row = self.renderer.start(fbo, width, height, left, right, self.camera(), frame_label(frame),
-                                  self.overlay, target_depth=self._has_depth)
+        # The poses are computed while the rasteriser clears the window and draws the floor.
+        row = self.renderer.start(fbo, width, height, None, None, self.camera(), frame_label(frame),
+                                  self.overlay, target_depth=self._has_depth,
+                                  poses=lambda: poses_at(result, [frame]))
         return key, row
 
     # -- camera -------------------------------------------------------------------------

@@ -113,3 +113,16 @@ def test_frames_started_on_a_change_finish_as_a_full_redraw_would(viewport) -> N
     finally:
         viewport.playhead.blockSignals(False)
     assert np.array_equal(grab(viewport), full)
+
+
+def test_o_overlays_the_original_as_a_ghost_and_back(viewport, qtbot) -> None:  # type: ignore[no-untyped-def]
+    viewport.playhead.set_frame(4.0)
+    side_by_side = grab(viewport)
+    qtbot.keyClick(viewport, Qt.Key.Key_O)
+    assert viewport.overlay
+    overlaid = grab(viewport)
+    assert overlaid.shape == side_by_side.shape and overlaid.std() > 10.0
+    assert not np.array_equal(overlaid, side_by_side)
+    qtbot.keyClick(viewport, Qt.Key.Key_O)
+    assert not viewport.overlay
+    assert np.array_equal(grab(viewport), side_by_side)

@@ -249,3 +249,29 @@ def test_drawing_straight_into_the_target_matches_the_offscreen_panels(
         target.release()
         renderer.release()
     assert np.array_equal(direct, panels)
+
+
+def test_the_overlay_is_the_same_drawn_either_way_and_shows_the_ghost(
+        gl_session: moderngl.Context, arch: EmphasisResult) -> None:
+    left, right = poses_at(arch, [4.0])
+
+    def offscreen(style: Style) -> np.ndarray:
+        renderer = FigureRenderer(gl_session, samples=0, style=style)
+        renderer.set_skeleton(arch.motion.skeleton)
+        target = Offscreen(gl_session, WIDTH, HEIGHT)
+        camera = Camera.framing(renderer.bounds_points(left, right), aspect=(WIDTH / 2) / HEIGHT)
+        try:
+            return render_image(renderer, target, left, right, camera, None, overlay=True)
+        finally:
+            target.release()
+            renderer.release()
+
+    with gl_session:
+        direct = _drawn_in_place(gl_session, arch, 4.0, overlay=True)
+        panels = offscreen(Style())
+        no_ghost = offscreen(Style(ghost_alpha=0.0))
+    assert np.array_equal(direct, panels)
+    # The anticipation at frame 4 moves the figure off its original: the ghost shows.
+    assert changed_pixels(panels, no_ghost) > 100
+    off_background = np.any(np.abs(direct.astype(int) - BACKGROUND) > 12, axis=-1)
+    assert 0.02 < off_background.mean() < 0.6

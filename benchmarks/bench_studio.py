@@ -93,8 +93,9 @@ def run() -> list[Row]:
             f"{figures['key_handles']:,} key handles (a cached pixmap), {figures['site_markers']:,} site "
             "symbols, 9 emphasised curves over the static layer (axes, grid, unemphasised curves)"),
         Row("of a viewport frame: engine poses (both figures)", figures["poses_ms"], "ms", "", None),
-        Row("of a viewport frame: both figures drawn offscreen, same size", figures["offscreen_frame_ms"],
-            "ms", "", None, "the rest of the frame is the copy of the panels into the window's surface"),
+        Row("for comparison: both figures through offscreen panels, same size", figures["offscreen_frame_ms"],
+            "ms", "", None, "the stills' and videos' path (each panel offscreen, then copied) into an "
+            "offscreen RGBA target, poses not included; the viewport draws straight into its window"),
         Row("launch to first painted window", launch_s, "s", f"< {LAUNCH_BUDGET_S:g} s",
             launch_s < LAUNCH_BUDGET_S,
             f"median of {len(launches)} fresh processes on the CMU-sized motion "

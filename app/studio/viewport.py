@@ -196,7 +196,7 @@ class Viewport(QWidget):
             self._bounds_points = None
             self.renderer.set_motion_bounds(self._motion_points())
             self._skeleton_dirty = False
-        key = self._frame_key(result)
+        key = self._frame_key(result)  # after the scene: the default camera frames its boxes
         width, height = self._pixel_size()
         frame = self.playhead.frame
         fbo = self.ctx.detect_framebuffer(self.defaultFramebufferObject())

@@ -360,3 +360,39 @@ def test_selection_and_drags_restyle_only_the_keys_they_touch(window, monkeypatc
     waist = _channel_points(handles, WAIST)
     assert [p.data() for p in waist] == [(WAIST, i) for i in range(4)]
     assert _selected(waist) == [False, True, False, False]
+
+
+def _plot_image(editor) -> np.ndarray:  # type: ignore[no-untyped-def]
+    QApplication.processEvents()
+    image = editor.plot.grab().toImage()
+    raw = np.frombuffer(image.constBits(), dtype=np.uint8).reshape(image.height(), image.bytesPerLine())
+    return raw.copy()
+
+
+def test_the_static_layer_is_redrawn_when_its_curves_or_the_view_change(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor = window.curve_editor
+    invalidated = []
+    reset = editor.plot.resetCachedContent
+    editor.plot.resetCachedContent = lambda: (invalidated.append(1), reset())  # type: ignore[method-assign]
+    # A rate change leaves the static layer (axes, grid, unemphasised curves) alone.
+    document = window.document
+    document.apply(document.motion.with_settings(document.motion.settings.updated(a_rate=0.9)), "rate")
+    QApplication.processEvents()
+    assert not invalidated
+    # A key edit redraws it, and the picture is the one a fresh editor draws.
+    channel = document.motion.rotations[WAIST]
+    edited = document.motion.with_channel(*WAIST, channel.with_inserted(8.0, 12.0))
+    document.apply(edited, "insert")
+    QApplication.processEvents()
+    assert invalidated
+    after_edit = _plot_image(editor)
+    reset()  # a from-scratch background
+    editor.plot.viewport().update()
+    assert np.array_equal(_plot_image(editor), after_edit), "no stale static layer"
+    # Panning the view redraws it too.
+    invalidated.clear()
+    (x0, x1), _ = editor.view_box.viewRange()
+    editor.view_box.setXRange(x0 + 2, x1 + 2, padding=0)
+    QApplication.processEvents()
+    assert invalidated

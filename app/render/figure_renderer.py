@@ -700,8 +700,7 @@ class FigureRenderer:
 
     def _draw_floor(self, w: int, h: int) -> None:
         """The floor grid and the panel frame into the bound framebuffer's viewport (``w`` x ``h``),
-        in one draw call (on a CPU rasteriser each draw call costs about as much as a
-        small figure)."""
+        in one draw call."""
         ctx = self.ctx
         assert self._floor_buffer is not None and self._floor_vao is not None
         if self._frame_size != (w, h):

@@ -479,30 +479,30 @@ class FigureRenderer:
 
         The same as :meth:`start` followed at once by :meth:`finish`.
         """
-        self.finish(self.start(fbo, width, height, left, right, camera, label, overlay, target_depth))
+        row = self.start(fbo, width, height, lambda: (left, right), camera, label, overlay, target_depth)
+        self.finish(row)
 
     def start(
         self,
         fbo: moderngl.Framebuffer,
         width: int,
         height: int,
-        left: Pose | None,
-        right: Pose | None,
+        poses: Callable[[], tuple[Pose, Pose]],
         camera: Camera,
         label: str | None,
         overlay: bool = False,
         target_depth: bool = False,
-        poses: Callable[[], tuple[Pose, Pose]] | None = None,
     ) -> StartedRow:
-        """Begin :meth:`render` (same arguments): queue the drawing that needs nothing back
-        from the rasteriser and hand it over (``glFlush``), then return at once.
+        """Begin :meth:`render` (same arguments, but ``poses()`` gives ``(left, right)``):
+        queue the drawing that needs nothing back from the rasteriser and hand it over
+        (``glFlush``), then return at once.
 
         Drawing straight into the target (see :meth:`render`), that is the right panel
         (or the whole overlay), which a CPU rasteriser then works on while the caller
-        does other things. ``poses``, when given instead of ``left`` and ``right`` (None),
-        is called for them once the floor is queued, so that computing them overlaps
-        the clearing. Call :meth:`finish` with the result before anything else draws
-        with this renderer, with the context current and ``fbo`` untouched.
+        does other things. ``poses`` is called once the floor is queued, so that
+        computing them overlaps the clearing. Call :meth:`finish` with the result
+        before anything else draws with this renderer, with the context current and
+        ``fbo`` untouched.
         """
         if self.geometry is None:
             raise RuntimeError("FigureRenderer.render: call set_skeleton first")
@@ -526,11 +526,7 @@ class FigureRenderer:
             fbo.viewport = (0, 0, pw, ph)
             self._draw_floor(pw, ph)
             self._raw_flush()
-        if poses is not None:
-            left, right = poses()
-        if left is None or right is None:
-            raise ValueError("FigureRenderer.start: give left and right, or poses")
-        self._set_poses(left, right)
+        self._set_poses(*poses())
         row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
         if in_place:
             assert self._raw_flush is not None

@@ -97,5 +97,5 @@ def raw_flusher() -> Callable[[], None] | None:
     address = load(b"glFlush")
     if not address:
         return None
-    flush = _FLUSH(address)
-    return lambda: flush()
+    flush: Callable[[], None] = _FLUSH(address)
+    return flush

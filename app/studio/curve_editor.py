@@ -441,7 +441,7 @@ class CurveEditor(QWidget):
                 scatter.setData(x=np.zeros(0), y=np.zeros(0))
         self.selected_keys = {k for k in self.selected_keys if k[0] in shown}
         for key in shown:
-            self.items[key] = self._make_items(key)
+            self.items[key] = _ChannelItems(key)
         # The dashes of the originals are gaps in the sampled polyline (see dash_mask): Qt's
         # dashed pens cost tens of milliseconds a repaint on long curves.
         self.original_curves.set_curves(shown, [_axis_pen(k[1], False, 1.0) for k in shown])
@@ -456,9 +456,6 @@ class CurveEditor(QWidget):
 
     def _emphasised_width(self) -> float:
         return 2.0 if len(self.shown_channels()) <= WIDE_CURVES_UP_TO else 1.0
-
-    def _make_items(self, key: ChannelKey) -> _ChannelItems:
-        return _ChannelItems(key)
 
     # -- showing the engine's data --------------------------------------------------------
     def refresh(self) -> None:

@@ -49,6 +49,8 @@ class CurveSet(pg.GraphicsObject):
         self.x = np.zeros(0)
         self.connect: np.ndarray | None = None
         self._bounds: QRectF | None = None
+        self._rect: QRectF | None = None  # of the drawn data (None: no data)
+        self._rect_known = False  # _rect computed since the last change
 
     # -- data -----------------------------------------------------------------------------
     def set_curves(self, keys: Sequence[Hashable], pens: Sequence[QPen]) -> None:
@@ -98,6 +100,7 @@ class CurveSet(pg.GraphicsObject):
         if all_paths:
             self._paths = {}
         self._bounds = None
+        self._rect_known = False
         self.prepareGeometryChange()
         self.informViewBoundsChanged()
         self.update()
@@ -118,15 +121,17 @@ class CurveSet(pg.GraphicsObject):
         return (rect.left(), rect.right()) if ax == 0 else (rect.top(), rect.bottom())
 
     def _data_rect(self) -> QRectF | None:
-        drawn = self._drawn()
-        if not drawn or self.x.size == 0:
-            return None
-        rows = np.stack([row for _key, row in drawn])
-        finite = rows[np.isfinite(rows)]
-        if finite.size == 0:
-            return None
-        lo, hi = float(finite.min()), float(finite.max())
-        return QRectF(float(self.x[0]), lo, float(self.x[-1] - self.x[0]), hi - lo)
+        """The drawn data's extent, None without data (remembered until the next change)."""
+        if not self._rect_known:
+            self._rect, self._rect_known = None, True
+            drawn = self._drawn()
+            if drawn and self.x.size:
+                rows = np.stack([row for _key, row in drawn])
+                finite = rows[np.isfinite(rows)]
+                if finite.size:
+                    lo, hi = float(finite.min()), float(finite.max())
+                    self._rect = QRectF(float(self.x[0]), lo, float(self.x[-1] - self.x[0]), hi - lo)
+        return self._rect
 
     def boundingRect(self) -> QRectF:  # noqa: N802 (Qt override)
         if self._bounds is None:

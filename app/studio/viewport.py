@@ -201,9 +201,8 @@ class Viewport(QWidget):
         frame = self.playhead.frame
         fbo = self.ctx.detect_framebuffer(self.defaultFramebufferObject())
         # The poses are computed while the rasteriser clears the window and draws the floor.
-        row = self.renderer.start(fbo, width, height, None, None, self.camera(), frame_label(frame),
-                                  self.overlay, target_depth=self._has_depth,
-                                  poses=lambda: poses_at(result, [frame]))
+        row = self.renderer.start(fbo, width, height, lambda: poses_at(result, [frame]), self.camera(),
+                                  frame_label(frame), self.overlay, target_depth=self._has_depth)
         return key, row
 
     # -- camera -------------------------------------------------------------------------

@@ -210,7 +210,8 @@ def _drawn_in_place(ctx: moderngl.Context, result: EmphasisResult, frame: float,
     try:
         left, right = poses_at(result, [frame])
         camera = Camera.framing(renderer.bounds_points(left, right), aspect=(WIDTH / 2) / HEIGHT)
-        row = renderer.start(fbo, WIDTH, HEIGHT, left, right, camera, None, overlay, target_depth=True)
+        row = renderer.start(fbo, WIDTH, HEIGHT, lambda: (left, right), camera, None, overlay,
+                             target_depth=True)
         assert row.in_place, "a single-sampled target with depth is drawn into directly"
         renderer.finish(row)
         raw = fbo.read(components=3, alignment=1)

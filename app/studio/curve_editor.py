@@ -175,6 +175,11 @@ class LiveHandles(pg.ScatterPlotItem):
     otherwise; see ``CurveEditor._begin_live``). Not hoverable, no point data."""
 
 
+class LiveSites(pg.ScatterPlotItem):
+    """The site markers of the channels being dragged, for the duration of the drag (empty
+    otherwise; see ``CurveEditor._begin_live``). Not hoverable, no point data."""
+
+
 class _PlotWidget(pg.PlotWidget):
     """The plot, forwarding editing keys to the editor before pyqtgraph sees them.
 
@@ -316,8 +321,16 @@ class CurveEditor(QWidget):
         self.live_handles = LiveHandles(size=11, pen=_handle_pen("x"), brush=KEY_BRUSH, pxMode=True)
         self.live_handles.setZValue(20)
         self._live: list[ChannelKey] = []
+        self._sites_live = False  # the dragged channels' sites are in live_sites (hidden in site_markers)
         self.emphasised_curves = CurveSet()
         self.emphasised_curves.setZValue(6)
+        # The same for the dragged channels' emphasised curves and sites: only the dragged
+        # channels are redone by the engine, so the other curves and markers are kept as
+        # pixmaps for the drag (see _begin_live) and only these are painted per step.
+        self.live_emphasised = CurveSet()
+        self.live_emphasised.setZValue(6)
+        self.live_sites = LiveSites(size=13, pen=pg.mkPen(255, 255, 255, width=1.2), pxMode=True)
+        self.live_sites.setZValue(15)
         # Motion capture: the dense capture faint under everything (static layer), and
         # the offset layer that makes both curves the figure's angles (app.studio.capture_lines).
         self.capture_lines = CaptureLines(lambda key: AXIS_COLOURS.get(key[1], (200, 200, 200)))
@@ -326,7 +339,8 @@ class CurveEditor(QWidget):
         self._capture_seen: object = None
         self.key_handles.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
         for item in (self.capture_lines, self.original_curves, self.live_originals, self.emphasised_curves,
-                     self.key_handles, self.live_handles, self.site_markers):
+                     self.live_emphasised, self.key_handles, self.live_handles, self.site_markers,
+                     self.live_sites):
             self.plot.addItem(item)
         from app.studio.site_controls_ui import SiteControlsUi
 
@@ -404,8 +418,7 @@ class CurveEditor(QWidget):
         self._key_offsets = {}
         self._sites_laid_out = False
         self._live = []
-        self.live_originals.set_curves([], [])
-        self.live_handles.setData(x=np.zeros(0), y=np.zeros(0))
+        self._clear_live_items()
         shown = self.shown_channels()
         if not shown:
             for scatter in (self.key_handles, self.site_markers):
@@ -493,9 +506,13 @@ class CurveEditor(QWidget):
             rows = PackedCurves.from_channels([c for _, c in redraw]).evaluate(self._grid, motion.interpolant)
             for items, emphasised in redraw:
                 items.emphasised = emphasised
-            self.emphasised_curves.set_values(
-                {items.key: self._layered(motion, items.key, values)
-                 for (items, _), values in zip(redraw, rows, strict=True)})
+            drawn = {items.key: self._layered(motion, items.key, values)
+                     for (items, _), values in zip(redraw, rows, strict=True)}
+            live_drawn = {key: drawn.pop(key) for key in self._live if key in drawn}
+            if live_drawn:
+                self.live_emphasised.set_values(live_drawn)  # type: ignore[arg-type]
+            if drawn:
+                self.emphasised_curves.set_values(drawn)  # type: ignore[arg-type]
         if self._labels_dirty and not (self.document.in_gesture() and self._follow_labels()):
             self.layout_labels()  # now, so the labels move in the same repaint as the curves
 
@@ -740,6 +757,15 @@ class CurveEditor(QWidget):
         self.live_originals.set_labels({key: label for key in keys
                                         if (label := self.original_curves.label(key)) is not None})
         self.original_curves.set_hidden(keys)
+        self.live_emphasised.set_curves(keys, [self.emphasised_curves.pen(key) for key in keys])
+        self.live_emphasised.set_grid(self._grid)
+        self.live_emphasised.set_values({key: values for key in keys
+                                         if (values := self.emphasised_curves.values_of(key)) is not None})
+        self.emphasised_curves.set_hidden(keys)
+        # The curves and markers of the other channels do not change until the drag ends:
+        # Qt repaints them by copying a pixmap of each.
+        self.emphasised_curves.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
+        self.site_markers.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
         visible = np.ones(len(self.key_handles.data), dtype=bool)
         counts = dict(self._key_layout)
         for key in keys:
@@ -747,6 +773,18 @@ class CurveEditor(QWidget):
             visible[start:start + counts[key]] = False
         show_points(self.key_handles, visible)
         self._show_live_handles()
+        if self._sites_laid_out:
+            shown = np.ones(len(self.site_markers.data), dtype=bool)
+            start = 0
+            for key, items in self.items.items():
+                count = 0 if items.shown_sites is None else len(items.shown_sites)
+                if key in keys:
+                    shown[start:start + count] = False
+                start += count
+            if start == shown.size:
+                show_points(self.site_markers, shown)
+                self._sites_live = True
+                self._show_live_sites(keys)
 
     def _show_live_handles(self) -> None:
         """The dragged channels' key handles where their keys are now."""
@@ -767,14 +805,55 @@ class CurveEditor(QWidget):
         if not self._live:
             return
         keys, self._live = self._live, []
-        self.live_originals.set_curves([], [])
-        self.live_handles.setData(x=np.zeros(0), y=np.zeros(0))
+        self._clear_live_items()
         self.original_curves.set_hidden(())
+        self.emphasised_curves.set_hidden(())
         show_points(self.key_handles, np.ones(len(self.key_handles.data), dtype=bool))
         for key in keys:
             if key in self.items:
                 self.items[key].original = None  # redrawn from the document by refresh()
+                self.items[key].emphasised = None
+                self.items[key].shown_sites = None
+        self._sites_laid_out = False  # every marker back in site_markers
         self.refresh()
+
+    def drawn_emphasised(self, key: ChannelKey) -> tuple[np.ndarray, np.ndarray]:
+        """``(times, angles)`` of channel ``key``'s emphasised curve as drawn now (by the
+        live item while the channel is dragged)."""
+        curves = self.live_emphasised if key in self._live else self.emphasised_curves
+        return curves.curve_data(key)
+
+    def _clear_live_items(self) -> None:
+        """Empty the live items and stop caching the ones they stood in for."""
+        self.live_originals.set_curves([], [])
+        self.live_emphasised.set_curves([], [])
+        self.live_handles.setData(x=np.zeros(0), y=np.zeros(0))
+        self.live_sites.setData(x=np.zeros(0), y=np.zeros(0))
+        self._sites_live = False
+        self.emphasised_curves.setCacheMode(QGraphicsItem.CacheMode.NoCache)
+        self.site_markers.setCacheMode(QGraphicsItem.CacheMode.NoCache)
+
+    def _show_live_sites(self, keys: list[ChannelKey]) -> None:
+        """The dragged channels' site markers where their sites are now (their points in
+        ``site_markers`` hidden)."""
+        shown = [(key, items.shown_sites) for key in keys
+                 if (items := self.items.get(key)) is not None and items.shown_sites is not None]
+        if not shown:
+            self.live_sites.setData(x=np.zeros(0), y=np.zeros(0))
+            return
+        layer = self.capture_layer
+        times = np.concatenate([sites.time for _key, sites in shown])
+        angles = np.concatenate([sites.angle + layer.at(key, self._grid, self._grid_id, sites.time)
+                                 for key, sites in shown])
+        kinds = np.concatenate([sites.kind for _key, sites in shown]).astype(np.intp)
+        symbols = _KIND_SYMBOLS[kinds]
+        brushes = np.concatenate([_site_brushes(key[1], sites) for key, sites in shown])
+        current = self.live_sites.data
+        if (len(current) == times.size and np.array_equal(current["symbol"], symbols)
+                and all(a is b for a, b in zip(current["brush"], brushes, strict=True))):
+            move_points(self.live_sites, times, angles)  # same markers, moved: no restyling
+        else:
+            self.live_sites.setData(x=times, y=angles, symbol=symbols, brush=brushes)
 
     def _restyle_keys(self, channels: Iterable[ChannelKey]) -> None:
         """Give the handles of ``channels`` the brushes of the current selection (only
@@ -801,6 +880,14 @@ class CurveEditor(QWidget):
         """Site markers after the sites of the ``changed`` channels changed; their tooltips
         (the equations) are written only when hovered."""
         if not changed:
+            return
+        if self._sites_live and all(items.key in self._live for items, _sites, _settings in changed):
+            # A key drag: only the dragged channels' sites change, and they are drawn live.
+            for items, sites, settings in changed:
+                items.shown_sites = sites
+                items.settings = settings
+            self._show_live_sites(self._live)
+            self._labels_dirty = True
             return
         # The same sites in the same order on every channel, moved (a rate drag): move
         # the markers in place. pyqtgraph's setData restyles every point (thousands of

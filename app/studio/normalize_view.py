@@ -58,8 +58,8 @@ class NormalizedView(QObject):
 
     def _editor_items(self) -> list[Any]:
         e = self.editor
-        return [e.capture_lines, e.original_curves, e.live_originals, e.emphasised_curves, e.key_handles,
-                e.live_handles, e.site_markers, e.site_controls.overlay]
+        return [e.capture_lines, e.original_curves, e.live_originals, e.emphasised_curves, e.live_emphasised,
+                e.key_handles, e.live_handles, e.site_markers, e.live_sites, e.site_controls.overlay]
 
     def toggle(self) -> None:
         self.set_on(not self.on)

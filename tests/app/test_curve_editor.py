@@ -36,7 +36,7 @@ def _key_pixel(window, index: int) -> QPointF:  # type: ignore[no-untyped-def]
 
 
 def _emphasised_y(window) -> np.ndarray:  # type: ignore[no-untyped-def]
-    return np.array(window.curve_editor.emphasised_curves.curve_data(WAIST)[1])
+    return np.array(window.curve_editor.drawn_emphasised(WAIST)[1])
 
 
 def _channel_points(scatter, key) -> list:  # type: ignore[no-untyped-def]

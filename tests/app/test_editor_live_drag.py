@@ -157,3 +157,53 @@ def test_the_scene_skips_its_hover_scan_mid_drag_and_scans_again_on_release(wind
     assert scans == []  # mid-drag: no scan
     mouse_release(viewport, QPointF(start.x(), start.y() - 30.0))
     assert not editor.dragging() and scans == [False]  # the release brings the hover state up to date
+
+
+def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    from PySide6.QtWidgets import QGraphicsItem
+
+    editor = window.curve_editor
+    window.document.set_selection(["waist", "upper_arm_l"])
+    editor.frame_all()
+    _full_redraw(editor)
+    document = window.document
+    others = [key for key in editor.items if key != WAIST]
+    assert others, "other channels are shown beside the dragged one"
+    other_values = {key: editor.emphasised_curves.values_of(key) for key in others}
+    channel = document.motion.rotations[WAIST]
+    start = plot_pixel(editor.plot, float(channel.times[1]), float(channel.values[1]))
+    viewport = editor.plot.viewport()
+    mouse_press(viewport, start)
+    mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
+    mouse_move(viewport, QPointF(start.x(), start.y() - 20.0))
+    assert editor.dragging() and editor._live == [WAIST]
+    cached = QGraphicsItem.CacheMode.DeviceCoordinateCache
+    assert editor.emphasised_curves.hidden() == {WAIST}
+    assert editor.emphasised_curves.cacheMode() == cached and editor.site_markers.cacheMode() == cached
+    markers = editor.site_markers.data
+    waist = np.array([data[0] == WAIST for data in markers["data"]])
+    assert waist.any() and not markers["visible"][waist].any() and markers["visible"][~waist].all()
+    changed: list[object] = []
+    monkeypatch.setattr(editor.emphasised_curves, "set_values", lambda values: changed.append(values))
+    monkeypatch.setattr(editor.site_markers, "setData", lambda *a, **k: changed.append(k))
+    for dy in (30.0, 40.0):
+        mouse_move(viewport, QPointF(start.x(), start.y() - dy))
+        QApplication.processEvents()
+        result = document.result()
+        grid, values = editor.drawn_emphasised(WAIST)
+        index = list(result.keys).index(WAIST)
+        expected = result.emphasised.channel(index).evaluate(grid, document.motion.interpolant)
+        assert np.array_equal(values, expected)
+        sites = result.site_arrays(*WAIST)
+        assert editor.live_sites.data["x"].tolist() == sites.time.tolist()
+        assert editor.live_sites.data["y"].tolist() == sites.angle.tolist()
+    assert changed == [], "the other channels' curves and markers stay as they were"
+    assert all(editor.emphasised_curves.values_of(key) is other_values[key] for key in others)
+    monkeypatch.undo()
+    mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
+    assert editor._live == [] and editor.emphasised_curves.hidden() == set()
+    assert editor.emphasised_curves.cacheMode() == QGraphicsItem.CacheMode.NoCache
+    assert editor.site_markers.cacheMode() == QGraphicsItem.CacheMode.NoCache
+    assert len(editor.live_sites.data) == 0 and editor.live_emphasised.keys() == []
+    assert editor.site_markers.data["visible"].all()
+    assert _picture(editor) == _full_redraw(editor)

@@ -33,7 +33,7 @@ from engine.errors import EmphasisError
 from engine.method.effective import effective_sites
 from engine.method.sampling import MIN_SIZE as MIN_SIZE
 from engine.method.sampling import SampledMotion as SampledMotion
-from engine.method.sampling import _plan_sampling, _SamplePlan
+from engine.method.sampling import _plan_sampling, _SamplePlan, _spliced_plan
 from engine.method.sampling import keys_near as keys_near
 from engine.method.sampling import sample as sample
 from engine.method.site_scaling import apply_site_controls, control_arrays
@@ -459,6 +459,10 @@ class EmphasisResult:
         self._shapes: dict[str, ObjectShape] | None = None
         self._plan: _SamplePlan | None = None
         self._site_effective: BoolArray | None = None
+        # An earlier result's sample plan and the channels whose emphasis differs from it
+        # (set by emphasize_after): this result's plan is that one with those channels
+        # replaced. Dropped once the plan is built; never a chain (see _next_plan_base).
+        self._plan_base: tuple[_SamplePlan, frozenset[int]] | None = None
 
     @cached_property
     def sites(self) -> tuple[Site, ...]:
@@ -548,7 +552,9 @@ class EmphasisResult:
     def _sample_plan(self) -> _SamplePlan:
         """What :func:`sample` needs that does not depend on the frames (built on first use)."""
         if self._plan is None:
-            self._plan = _plan_sampling(self)
+            base, self._plan_base = self._plan_base, None
+            plan = None if base is None else _spliced_plan(self, *base)
+            self._plan = _plan_sampling(self) if plan is None else plan
         return self._plan
 
     @property
@@ -738,6 +744,7 @@ def _emphasize_changed(motion: Motion, previous: EmphasisResult) -> EmphasisResu
     if not redo:
         result = EmphasisResult(motion, keys, original, previous.emphasised, previous._sites)
         _inherit_effective(result, previous, redo, original, previous._sites)
+        result._plan_base = _next_plan_base(previous, redo)
         return result
     if 2 * len(redo) >= len(keys):
         return _emphasize_packed_original(motion, keys, original)
@@ -746,7 +753,24 @@ def _emphasize_changed(motion: Motion, previous: EmphasisResult) -> EmphasisResu
     result = EmphasisResult(motion, keys, original, _spliced_curves(previous.emphasised, redo, emph),
                             _spliced_sites(previous._sites, redo, sites))
     _inherit_effective(result, previous, redo, sub, sites)
+    result._plan_base = _next_plan_base(previous, redo)
     return result
+
+
+def _next_plan_base(previous: EmphasisResult,
+                    redo: Sequence[int]) -> tuple[_SamplePlan, frozenset[int]] | None:
+    """The sample plan a result re-emphasising channels ``redo`` of ``previous`` may splice
+    its own from: ``previous``'s plan when it was built, else the one ``previous`` would
+    have spliced from, with the channels redone since (so a result holds at most one
+    earlier plan, never a chain of results); None past half of the channels."""
+    if previous._plan is not None:
+        plan, changed = previous._plan, frozenset(redo)
+    elif previous._plan_base is not None:
+        plan, before = previous._plan_base
+        changed = before.union(redo)
+    else:
+        return None
+    return None if 2 * len(changed) > len(previous.keys) else (plan, changed)
 
 
 def _inherit_effective(result: EmphasisResult, previous: EmphasisResult, redo: Sequence[int],

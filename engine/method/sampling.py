@@ -18,8 +18,8 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.method.planting import plant_sampled
-from engine.model.curves import Channel, FloatArray, PackedCurves
-from engine.model.motion import ChannelKey, Motion
+from engine.model.curves import Channel, FloatArray, ModeArray, PackedCurves
+from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.skeleton import AXES
 
 if TYPE_CHECKING:  # the result type only: engine.method.emphasis imports this module
@@ -229,6 +229,32 @@ class _SamplePlan:
     layer: tuple[_Rows, _Rows]
     edited: tuple[_Rows, _Rows, _Rows]
     capture_translation: tuple[_Rows, _Rows]
+    sources: _PlanSources
+
+
+@dataclass(frozen=True, eq=False)
+class _PlanSources:
+    """What a :class:`_SamplePlan` was built from, for :func:`_spliced_plan` to tell which of
+    its curves a later result shares (compared by identity: the parts are immutable).
+
+    ``rotations`` are the unemphasised channels of ``keys``; ``size_names`` the objects
+    with a size curve (``size_curves``), ``sizes_on`` whether sizes are sampled at all;
+    ``capture_keys`` the capture's rotation channels in row order (``capture_rows``) and
+    ``capture_edited`` whether each is edited (its keys are not its baseline).
+    """
+
+    skeleton: object
+    keys: tuple[ChannelKey, ...]
+    rotations: tuple[Channel, ...]
+    sizes_on: bool
+    size_names: tuple[str, ...]
+    size_curves: tuple[Channel, ...]
+    translation_keys: tuple[ChannelKey, ...]
+    translations: tuple[Channel, ...]
+    capture: Capture | None
+    capture_keys: tuple[ChannelKey, ...]
+    capture_rows: tuple[int, ...]
+    capture_edited: tuple[bool, ...]
 
 
 def _as_rows(indices: Sequence[int] | IntArray) -> _Rows:
@@ -251,6 +277,41 @@ def _sub_curves(curves: PackedCurves, channels: slice) -> PackedCurves:
                         None if curves.modes is None else curves.modes[lo:hi])
 
 
+def _sizes_on(motion: Motion) -> bool:
+    """Whether :func:`sample` evaluates size curves (some object has a shape rate above 0)."""
+    return any(motion.settings_for(name).shape_rate > 0.0 for name in motion.skeleton.names)
+
+
+def _is_edited(cap: Capture, key: ChannelKey, motion: Motion) -> bool:
+    """Whether capture channel ``key``'s keys in ``motion`` differ from its baseline (see :func:`sample`)."""
+    base = cap.baseline.get(key)
+    current = motion.rotations.get(key)
+    return not (base is None or base is current or (current is not None and base == current))
+
+
+def _layer_rows(sources: _PlanSources) -> tuple[tuple[_Rows, _Rows], tuple[_Rows, _Rows, _Rows],
+                                                list[Channel]]:
+    """The plan's ``layer`` and ``edited`` rows and the baselines of the edited channels, in
+    row order (series ``i`` is the capture rotation channel ``sources.capture_keys[i]``)."""
+    layer: tuple[list[int], list[int]] = ([], [])
+    edited: tuple[list[int], list[int], list[int]] = ([], [], [])
+    base_channels: list[Channel] = []
+    cap = sources.capture
+    for i, (key, row, is_edited) in enumerate(zip(sources.capture_keys, sources.capture_rows,
+                                                  sources.capture_edited, strict=True)):
+        if is_edited:
+            assert cap is not None
+            edited[0].append(row)
+            edited[1].append(i)
+            edited[2].append(len(base_channels))
+            base_channels.append(cap.baseline[key])
+        else:
+            layer[0].append(row)
+            layer[1].append(i)
+    return ((_as_rows(layer[0]), _as_rows(layer[1])),
+            (_as_rows(edited[0]), _as_rows(edited[1]), _as_rows(edited[2])), base_channels)
+
+
 def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
     """Build :attr:`EmphasisResult._sample_plan` (see :class:`_SamplePlan`)."""
     motion = result.motion
@@ -259,17 +320,15 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
     index = {name: i for i, name in enumerate(sk.names)}
     n_rot = result.original.count
     rotation_rows = _flat_columns(motion, result.keys)
-    size_names: list[str] = []
-    if any(motion.settings_for(name).shape_rate > 0.0 for name in sk.names):
-        size_names = list(result.shapes)
+    sizes_on = _sizes_on(motion)
+    size_names: list[str] = list(result.shapes) if sizes_on else []
     size_rows = np.array([9 * n + index[name] for name in size_names], dtype=np.intp)
     translation_keys = motion.translation_keys()
     translation_rows = 6 * n + _flat_columns(motion, translation_keys)
     cap = motion.capture
-    layer: tuple[list[int], list[int]] = ([], [])
-    edited: tuple[list[int], list[int], list[int]] = ([], [], [])
-    base_channels: list[Channel] = []
     series: list[FloatArray] = []
+    capture_keys: list[ChannelKey] = []
+    capture_rows: list[int] = []
     capture_translation: tuple[list[int], list[int]] = ([], [])
     if cap is not None:
         def row_of(key: ChannelKey) -> int:
@@ -277,26 +336,25 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
 
         # In row order (skeleton order, x, y, z), so that the rows are slices where they can be.
         for key in sorted(cap.rotations, key=row_of):
-            row, dense = row_of(key), cap.rotations[key]
-            base = cap.baseline.get(key)
-            current = motion.rotations.get(key)
-            if base is None or base is current or (current is not None and base == current):
-                layer[0].append(row)
-                layer[1].append(len(series))
-            else:
-                edited[0].append(row)
-                edited[1].append(len(series))
-                edited[2].append(len(base_channels))
-                base_channels.append(base)
-            series.append(np.asarray(dense, dtype=np.float64))
+            capture_keys.append(key)
+            capture_rows.append(row_of(key))
+            series.append(np.asarray(cap.rotations[key], dtype=np.float64))
         for key in sorted(cap.translations, key=row_of):
             capture_translation[0].append(6 * n + row_of(key))
             capture_translation[1].append(len(series))
             series.append(np.asarray(cap.translations[key], dtype=np.float64))
+    sources = _PlanSources(
+        sk, tuple(result.keys), tuple(motion.rotations[k] for k in result.keys), sizes_on,
+        tuple(size_names), tuple(result.shapes[name].curve for name in size_names),
+        tuple(translation_keys), tuple(motion.translations[k] for k in translation_keys), cap,
+        tuple(capture_keys), tuple(capture_rows),
+        tuple(cap is not None and _is_edited(cap, key, motion) for key in capture_keys),
+    )
+    layer, edited, base_channels = _layer_rows(sources)
     packed = [result.original, result.emphasised]
     if size_names:
-        packed.append(PackedCurves.from_channels([result.shapes[name].curve for name in size_names]))
-    packed.append(PackedCurves.from_channels([motion.translations[k] for k in translation_keys]))
+        packed.append(PackedCurves.from_channels(list(sources.size_curves)))
+    packed.append(PackedCurves.from_channels(list(sources.translations)))
     packed.append(PackedCurves.from_channels(base_channels))
     curves = _concatenated(packed)
     rows = np.concatenate([rotation_rows, 3 * n + rotation_rows, size_rows, translation_rows])
@@ -318,10 +376,140 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
     return _SamplePlan(
         n, curves, rows, sizes, baselines, fill, parts, _sub_curves(curves, baselines),
         None if cap is None else np.asarray(cap.frames, dtype=np.float64), tuple(series),
-        (_as_rows(layer[0]), _as_rows(layer[1])),
-        (_as_rows(edited[0]), _as_rows(edited[1]), _as_rows(edited[2])),
-        (_as_rows(capture_translation[0]), _as_rows(capture_translation[1])),
+        layer, edited, (_as_rows(capture_translation[0]), _as_rows(capture_translation[1])), sources,
     )
+
+
+#: A run of keys: times, values and per-key modes (None: all inherit).
+_Keys: TypeAlias = tuple[FloatArray, FloatArray, ModeArray | None]
+
+
+def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[int]) -> _SamplePlan | None:
+    """:func:`_plan_sampling` of ``result``, equal in every value, from the ``plan`` of an
+    earlier result of the same skeleton, channels, translations and capture, whose
+    emphasised rotations differ from ``result``'s at most in channels ``changed``
+    (indices into ``result.keys``); None when ``result`` is not such a result.
+
+    The plan's curves are copied with the changed ones replaced: the unemphasised and
+    emphasised rotations of ``changed`` channels (compared by identity first), the size
+    curves that are not the same objects, and the capture baselines when an edited
+    channel leaves or joins its baseline. Everything else (rows, fills, series) is shared.
+    """
+    motion = result.motion
+    src = plan.sources
+    cap = motion.capture
+    if (motion.skeleton is not src.skeleton or cap is not src.capture
+            or len(result.keys) != len(src.keys) or len(motion.translations) != len(src.translations)
+            or 2 * len(changed) > len(src.keys)):
+        return None
+    if any(motion.translations.get(k) is not ch for k, ch in zip(src.translation_keys, src.translations,
+                                                                   strict=True)):
+        return None
+    sizes_on = _sizes_on(motion)
+    if sizes_on != src.sizes_on:
+        return None
+    size_curves = src.size_curves
+    if sizes_on:
+        shapes = result.shapes
+        if len(shapes) != len(src.size_names) or any(a != b for a, b in zip(shapes, src.size_names,
+                                                                             strict=False)):
+            return None
+        size_curves = tuple(shapes[name].curve for name in src.size_names)
+    keys = result.keys
+    chosen = sorted(changed)
+    if any(keys[c] != src.keys[c] for c in chosen):
+        return None
+    rotations = list(src.rotations)
+    capture_edited = src.capture_edited
+    edited_now: dict[ChannelKey, bool] = {}
+    for c in chosen:
+        channel = motion.rotations[keys[c]]
+        if channel is not rotations[c]:
+            rotations[c] = channel
+            if cap is not None and keys[c] in cap.rotations:
+                edited_now[keys[c]] = _is_edited(cap, keys[c], motion)
+    if edited_now:
+        capture_edited = tuple(edited_now.get(key, was)
+                               for key, was in zip(src.capture_keys, src.capture_edited, strict=True))
+    sources = _PlanSources(
+        src.skeleton, src.keys, tuple(rotations), sizes_on, src.size_names, size_curves,
+        src.translation_keys, src.translations, cap, src.capture_keys, src.capture_rows, capture_edited,
+    )
+    n_rot = len(keys)
+    spans: list[tuple[int, int, list[_Keys]]] = []
+    for c in chosen:
+        if rotations[c] is not src.rotations[c]:
+            ch = rotations[c]
+            spans.append((c, c + 1, [(ch.times, ch.values, ch.modes)]))
+    emph = result.emphasised
+    e_off = emph.offsets
+    for c in chosen:
+        lo, hi = int(e_off[c]), int(e_off[c + 1])
+        spans.append((n_rot + c, n_rot + c + 1, [(emph.times[lo:hi], emph.values[lo:hi],
+                                                  None if emph.modes is None else emph.modes[lo:hi])]))
+    for j, curve in enumerate(size_curves):
+        if curve is not src.size_curves[j]:
+            at = plan.sizes.start + j
+            spans.append((at, at + 1, [(curve.times, curve.values, curve.modes)]))
+    layer, edited, baselines = plan.layer, plan.edited, plan.baselines
+    if capture_edited != src.capture_edited:
+        layer, edited, base_channels = _layer_rows(sources)
+        spans.append((baselines.start, baselines.stop, [(b.times, b.values, b.modes) for b in base_channels]))
+        baselines = slice(baselines.start, baselines.start + len(base_channels))
+    if not spans:
+        curves = plan.curves
+    else:
+        curves = _replaced_channels(plan.curves, spans)
+        for array in (curves.times, curves.values, curves.offsets):
+            array.setflags(write=False)  # before any view of them is taken
+    ranges = ((0, 2 * n_rot), (plan.sizes.start, plan.sizes.stop), (plan.sizes.stop, baselines.start))
+    parts = tuple(_SamplePart(_sub_curves(curves, slice(lo, hi)), p.rows, p.region, p.fill, p.floor)
+                  for p, (lo, hi) in zip(plan.parts, ranges, strict=True))
+    return _SamplePlan(
+        plan.n_objects, curves, plan.rows, plan.sizes, baselines, plan.fill, parts,
+        _sub_curves(curves, baselines), plan.capture_frames, plan.capture_series, layer, edited,
+        plan.capture_translation, sources,
+    )
+
+
+def _replaced_channels(curves: PackedCurves,
+                       spans: Sequence[tuple[int, int, Sequence[_Keys]]]) -> PackedCurves:
+    """``curves`` with each span ``(lo, hi, keys)`` of channels ``lo..hi-1`` replaced by the
+    channels ``keys`` (any number; spans in increasing order, not overlapping)."""
+    spans = sorted(spans, key=lambda span: span[0])
+    off = curves.offsets
+    with_modes = curves.modes is not None or any(
+        m is not None for _lo, _hi, new in spans for _t, _v, m in new)
+    times: list[FloatArray] = []
+    values: list[FloatArray] = []
+    modes: list[npt.NDArray[np.int8]] = []
+    lengths: list[IntArray] = []
+    at = 0
+
+    def keep(a: int, b: int) -> None:  # channels a..b-1 as they are
+        lo, hi = int(off[a]), int(off[b])
+        times.append(curves.times[lo:hi])
+        values.append(curves.values[lo:hi])
+        if with_modes:
+            modes.append(np.zeros(hi - lo, dtype=np.int8) if curves.modes is None else curves.modes[lo:hi])
+        lengths.append(off[a + 1: b + 1] - off[a:b])
+
+    for lo, hi, new in spans:
+        keep(at, lo)
+        for t, v, m in new:
+            times.append(t)
+            values.append(v)
+            if with_modes:
+                modes.append(np.zeros(t.size, dtype=np.int8) if m is None else m)
+        lengths.append(np.array([t.size for t, _v, _m in new], dtype=np.intp))
+        at = hi
+    keep(at, curves.count)
+    offsets = np.zeros(sum(x.size for x in lengths) + 1, dtype=np.intp)
+    np.cumsum(np.concatenate(lengths), out=offsets[1:])
+    all_m = np.concatenate(modes).astype(np.int8, copy=False) if with_modes else None
+    if all_m is not None and not all_m.any():
+        all_m = None  # evaluated as if every key inherits, as a plan built afresh may have it
+    return PackedCurves(np.concatenate(times), np.concatenate(values), offsets, all_m)
 
 
 def _concatenated(parts: Sequence[PackedCurves]) -> PackedCurves:

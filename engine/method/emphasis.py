@@ -37,7 +37,7 @@ from engine.method.sampling import _plan_sampling, _SamplePlan, _spliced_plan
 from engine.method.sampling import keys_near as keys_near
 from engine.method.sampling import sample as sample
 from engine.method.site_scaling import apply_site_controls, control_arrays
-from engine.model.curves import Channel, FloatArray, PackedCurves
+from engine.model.curves import Channel, FloatArray, PackedCurves, values_at_own_keys
 from engine.model.motion import ChannelKey, Motion
 from engine.model.settings import EmphasisSettings
 from engine.model.skeleton import AXES
@@ -963,8 +963,10 @@ def _key_times(motion: Motion, obj: str) -> FloatArray | None:
     present = [c for c in (motion.rotations.get((obj, axis)) for axis in AXES) if c is not None]
     if not present:
         return None
-    if len(present) == 1:
-        return present[0].times
+    first = present[0].times
+    if all(c.times is first or (c.times.size == first.size and np.array_equal(c.times, first))
+           for c in present[1:]):
+        return first  # keyed together (a capture's channels): the union is any one of them
     return np.unique(np.concatenate([c.times for c in present]))
 
 
@@ -1037,22 +1039,45 @@ def _shape_inputs_at(motion: Motion, obj: str, times: FloatArray, theta: FloatAr
 
 def _all_shape_inputs(motion: Motion, objects: Sequence[str]) -> dict[str, ShapeInputs | None]:
     """:func:`shape_inputs` of each of ``objects``, the same values, with the angles of all
-    their channels interpolated in one pass at the union of their key times."""
+    their channels interpolated in one pass at the union of their key times.
+
+    A channel keyed at every key time of its object needs no interpolation: its key
+    values are what evaluating it there gives, bit for bit, where
+    :func:`~engine.model.curves.values_at_own_keys` shows it (a capture's channels, keyed
+    together); only the other channels are evaluated.
+    """
     times_of = {obj: ts for obj in objects if (ts := _key_times(motion, obj)) is not None and ts.size >= 2}
     out: dict[str, ShapeInputs | None] = dict.fromkeys(objects)
     if not times_of:
         return out
-    union = np.unique(np.concatenate(list(times_of.values())))
     keys = [(obj, axis) for obj in times_of for axis in AXES if (obj, axis) in motion.rotations]
     packed = PackedCurves.from_channels([motion.rotations[k] for k in keys])
-    values = packed.evaluate(union, motion.interpolant)
-    row_of = {key: r for r, key in enumerate(keys)}
+    off = packed.offsets
+    direct = values_at_own_keys(packed)
+    direct &= np.diff(off) == np.array([times_of[obj].size for obj, _axis in keys], dtype=np.intp)
+    rest = np.flatnonzero(~direct).tolist()
+    union = np.zeros(0)
+    values = np.zeros((0, 0))
+    row_of = dict.fromkeys(keys, -1)  # -1: its key values; else its row of ``values``
+    if rest:
+        union = np.unique(np.concatenate([times_of[obj] for obj in dict.fromkeys(keys[r][0] for r in rest)]))
+        values = PackedCurves.from_channels([motion.rotations[keys[r]] for r in rest]).evaluate(
+            union, motion.interpolant)
+        row_of.update((keys[r], j) for j, r in enumerate(rest))
+    channel_of = {key: c for c, key in enumerate(keys)}
     for obj, ts in times_of.items():
-        at = np.searchsorted(union, ts)
+        at: IntArray | None = None
         theta = np.zeros((ts.size, 3))
         for a, axis in enumerate(AXES):
-            r = row_of.get((obj, axis))
-            if r is not None:
+            c = channel_of.get((obj, axis))
+            if c is None:
+                continue
+            r = row_of[(obj, axis)]
+            if r < 0:
+                theta[:, a] = packed.values[off[c]: off[c + 1]]
+            else:
+                if at is None:
+                    at = np.searchsorted(union, ts)
                 theta[:, a] = values[r, at]
         out[obj] = _shape_inputs_at(motion, obj, ts, theta)
     return out

@@ -410,6 +410,49 @@ def _pieces(
     return v, c1, c2, c3
 
 
+#: Key widths and slopes within these bounds (and above their reciprocal) keep every
+#: piece coefficient finite (see :func:`values_at_own_keys`).
+_TAME = 1e100
+
+
+def values_at_own_keys(curves: PackedCurves) -> npt.NDArray[np.bool_]:
+    """Per channel, whether :meth:`PackedCurves.evaluate` at the channel's own key times
+    gives its key values exactly (bit for bit), with either interpolant and any modes.
+
+    Parameters
+    ----------
+    curves
+        Packed channels (not modified).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(count,)`` bools; True where evaluating can be skipped.
+
+    Notes
+    -----
+    At a key the piece's argument ``u = q - t_g`` is exactly +0, so the value is the key
+    value ``c0`` plus a Horner sum of finite coefficients times +0: a signed zero, which
+    leaves a nonzero ``c0`` unchanged. The coefficients are finite when every key width
+    lies in [1e-100, 1e100] and every slope is at most 1e100 in magnitude (PCHIP
+    derivatives are at most three times the neighbouring slopes). A channel with a key
+    value of exactly 0 (where the zero's sign would depend on the coefficients) or
+    outside those bounds gets False: evaluate it.
+    """
+    t, v, off = curves.times, curves.values, curves.offsets
+    if curves.count == 0:
+        return np.zeros(0, dtype=bool)
+    bad = (v == 0.0).astype(np.intp)
+    if t.size > 1:
+        h = t[1:] - t[:-1]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            slope = (v[1:] - v[:-1]) / h
+        wild = ~((h >= 1.0 / _TAME) & (h <= _TAME) & (np.abs(slope) <= _TAME))
+        wild[off[1:-1] - 1] = False  # pairs straddling two channels
+        bad[1:] += wild  # counted at the pair's second key: within its channel
+    return np.asarray(np.add.reduceat(bad, off[:-1]) == 0, dtype=np.bool_)
+
+
 def effective_modes(modes: ModeArray, method: Interpolant) -> ModeArray:
     """Per-key codes with ``INHERIT`` replaced by ``method``'s code (a new array)."""
     out = np.array(modes, dtype=np.int8)

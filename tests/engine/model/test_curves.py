@@ -159,3 +159,44 @@ def test_out_and_frames_first_with_unsorted_queries() -> None:
     cols = np.empty((5, 2))
     assert packed.evaluate(q, frames_first=True, out=cols) is cols
     np.testing.assert_array_equal(cols, expected.T)
+
+
+_EXTREME = st.sampled_from([0.0, -0.0, 1e-310, -1e-200, 5e-324, 1e150, -1e300, 7.5, -3.25]) | st.floats(
+    -1e6, 1e6, allow_nan=False)
+
+
+@st.composite
+def _wild_channel(draw: st.DrawFn) -> Channel:
+    """Key values with zeros of both signs, subnormals and huge ones; widths from 1e-300 up."""
+    n = draw(st.integers(1, 8))
+    steps = draw(st.lists(st.sampled_from([1e-300, 1e-120, 1e-90, 0.25, 1.0, 8.0, 1e90, 1e120]),
+                          min_size=n, max_size=n))
+    times = draw(st.sampled_from([-3.0, 0.0, 1e6])) + np.cumsum(steps)
+    if np.any(np.diff(times) <= 0.0) or not np.all(np.isfinite(times)):
+        times = np.arange(float(n))
+    values = draw(st.lists(_EXTREME, min_size=n, max_size=n))
+    modes = draw(st.none() | st.lists(st.integers(0, 3), min_size=n, max_size=n))
+    return Channel.make(times, values, modes)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(_wild_channel() | key_lists(), min_size=1, max_size=5), st.sampled_from(curves.INTERPOLANTS))
+def test_values_at_own_keys_are_what_evaluating_there_gives(channels: list[Channel], method: str) -> None:
+    packed = PackedCurves.from_channels(channels)
+    exact = curves.values_at_own_keys(packed)
+    assert exact.shape == (len(channels),) and exact.dtype == bool
+    for channel, same in zip(channels, exact, strict=True):
+        if same:
+            got = PackedCurves.from_channels([channel]).evaluate(channel.times, method)  # type: ignore[arg-type]
+            assert got.tobytes() == channel.values.tobytes()  # bit for bit
+            assert not np.any(channel.values == 0.0)
+
+
+def test_values_at_own_keys_on_ordinary_keys() -> None:
+    ordinary = Channel.make([0.0, 4.0, 9.0, 10.5], [10.0, -3.0, 2.5, 2.5])
+    zero = Channel.make([0.0, 4.0], [0.0, 1.0])  # a zero's sign would depend on the piece
+    steep = Channel.make([0.0, 1e-120, 1.0], [1.0, 2.0, 3.0])
+    single = Channel.make([3.0], [-7.0])
+    packed = PackedCurves.from_channels([ordinary, zero, steep, single, ordinary.with_modes([2, 3, 1, 0])])
+    np.testing.assert_array_equal(curves.values_at_own_keys(packed), [True, False, False, True, True])
+    assert curves.values_at_own_keys(PackedCurves.from_channels([])).shape == (0,)

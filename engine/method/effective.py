@@ -97,11 +97,12 @@ def site_displacement(curves: PackedCurves, channel: IntArray, kind: npt.NDArray
     """
     g = curves.offsets[np.asarray(channel, dtype=np.intp)] + np.asarray(key, dtype=np.intp)
     base = curves.values[g].astype(np.float64, copy=True) if g.size else np.zeros(0)
-    ant, rea = kind == 0, kind == 2
-    if np.any(ant):
-        base[ant] = original_at(curves, g[ant], time[ant], method)  # after key i: interval (i, i+1)
-    if np.any(rea):
-        base[rea] = original_at(curves, g[rea] - 1, time[rea], method)  # before key i: (i-1, i)
+    rea = kind == 2
+    inserted = np.flatnonzero((kind == 0) | rea)
+    if inserted.size:
+        # An anticipation point lies after key i, in the interval (i, i+1); a reaction point
+        # before it, in (i-1, i). One pass for both (the curves' derivatives computed once).
+        base[inserted] = original_at(curves, g[inserted] - rea[inserted], time[inserted], method)
     return np.asarray(np.abs(np.asarray(angle, dtype=np.float64) - base), dtype=np.float64)
 
 

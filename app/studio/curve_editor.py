@@ -42,16 +42,17 @@ from typing import Any
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QEvent, QPointF, QRectF, Qt, QTimer, Signal
-from PySide6.QtGui import QKeyEvent, QPainter
-from PySide6.QtWidgets import QGraphicsItem, QStyleOptionGraphicsItem, QVBoxLayout, QWidget
+from PySide6.QtGui import QKeyEvent
+from PySide6.QtWidgets import QGraphicsItem, QVBoxLayout, QWidget
 
 from app.studio.capture_lines import CaptureLayer, CaptureLines
 from app.studio.channel_colours import channel_colours
 from app.studio.curve_set import CurveSet
 from app.studio.document import Document
 from app.studio.key_items import CTRL, SHIFT, EditorViewBox, KeyHandles, TimeRuler
-from app.studio.pg_scatter import move_points, restyle_points, show_points
+from app.studio.pg_scatter import CachedBoundsScatter, move_points, restyle_points, show_points
 from app.studio.playhead_line import PlayheadLine
+from app.studio.static_layer import StaticLayerPlot
 from app.studio.transport import Playhead
 from engine.edits import selection as sel
 from engine.edits.channels import ChannelFlags
@@ -170,60 +171,28 @@ def _refs(key: ChannelKey, count: int) -> np.ndarray:
     return np.fromiter(((key, i) for i in range(count)), dtype=object, count=count)
 
 
-class LiveHandles(pg.ScatterPlotItem):
+class LiveHandles(CachedBoundsScatter):
     """The key handles of the channels being dragged, for the duration of the drag (empty
     otherwise; see ``CurveEditor._begin_live``). Not hoverable, no point data."""
 
 
-class LiveSites(pg.ScatterPlotItem):
+class LiveSites(CachedBoundsScatter):
     """The site markers of the channels being dragged, for the duration of the drag (empty
     otherwise; see ``CurveEditor._begin_live``). Not hoverable, no point data."""
 
 
-class _PlotWidget(pg.PlotWidget):
+class _PlotWidget(StaticLayerPlot):
     """The plot, forwarding editing keys to the editor before pyqtgraph sees them.
 
-    It also draws a *static layer*: items that change only when the view or the keys
-    change (the axes with their grid, the unemphasised curves and their names) are
-    painted into the view's cached background instead of on every repaint, so that a
-    rate drag repaints only the emphasised curves and the sites over one copied
-    pixmap. Those items keep their place in the scene for the mouse (Qt skips only
-    their painting); call :meth:`invalidate_static` whenever one of them changes.
+    Its static layer (app.studio.static_layer) holds the axes with their grid, the
+    unemphasised curves and their names, so that a rate drag repaints only the
+    emphasised curves and the sites over one copied pixmap.
     """
 
     def __init__(self, editor: CurveEditor, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._editor = editor
         self.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
-        self._static: list[tuple[QGraphicsItem, QGraphicsItem | None]] = []
-
-    def set_static_items(self, items: list[tuple[QGraphicsItem, QGraphicsItem | None]]) -> None:
-        """Draw ``items`` (bottom first) in the static layer, each clipped to the scene rect
-        of the second element of its pair (None: no clip)."""
-        for item, _clip in self._static:
-            item.setFlag(QGraphicsItem.GraphicsItemFlag.ItemHasNoContents, False)
-        self._static = list(items)
-        for item, _clip in self._static:
-            item.setFlag(QGraphicsItem.GraphicsItemFlag.ItemHasNoContents, True)
-        self.invalidate_static()
-
-    def invalidate_static(self) -> None:
-        """Redraw the static layer at the next repaint."""
-        self.resetCachedContent()
-        self.viewport().update()
-
-    def drawBackground(self, painter: QPainter, rect: QRectF) -> None:  # noqa: N802 (Qt override)
-        super().drawBackground(painter, rect)
-        option = QStyleOptionGraphicsItem()
-        for item, clip in self._static:
-            if not item.isVisible():
-                continue
-            painter.save()
-            if clip is not None:
-                painter.setClipRect(clip.sceneBoundingRect(), Qt.ClipOperation.IntersectClip)
-            painter.setTransform(item.sceneTransform(), True)
-            item.paint(painter, option, self.viewport())
-            painter.restore()
 
     def event(self, ev: QEvent) -> bool:
         if (ev.type() == QEvent.Type.ShortcutOverride and isinstance(ev, QKeyEvent)
@@ -356,7 +325,8 @@ class CurveEditor(QWidget):
                                     (plot_item.getAxis("left"), None), (plot_item.getAxis("bottom"), None)])
         self.original_curves.on_change = self.plot.invalidate_static
         self.capture_lines.on_change = self.plot.invalidate_static
-        self.view_box.sigResized.connect(lambda *_args: self.plot.invalidate_static())
+        # A new width keeps the view range but changes the samples per pixel and the dashes.
+        self.view_box.sigResized.connect(lambda *_args: self._on_range_changed())
         # (channel, key count) of each channel in key_handles, in point order; None: rebuild.
         self._key_layout: list[tuple[ChannelKey, int]] | None = None
         self._key_offsets: dict[ChannelKey, int] = {}
@@ -365,7 +335,7 @@ class CurveEditor(QWidget):
         self._grid = np.zeros(0)
         self._grid_id = 0
         self._dashes = np.ones(0, dtype=bool)
-        self._grid_range: tuple[float, float, int] | None = None
+        self._grid_range: tuple[float, float, int, float] | None = None
         self._labels_dirty = False
         self._layout_pending = False
         self._label_pool: list[pg.TextItem] = []
@@ -470,9 +440,9 @@ class CurveEditor(QWidget):
         grid_key = self._visible_grid_key(frame_range)
         if grid_key != self._grid_range:
             self._grid_range = grid_key
-            self._grid = np.linspace(*grid_key)
-            self._dashes = dash_mask(self._grid.size, self._grid[-1] - self._grid[0],
-                                     max(self.view_box.width(), 1.0))
+            first, last, count, width = grid_key
+            self._grid = np.linspace(first, last, count)
+            self._dashes = dash_mask(self._grid.size, self._grid[-1] - self._grid[0], width)
             self._grid_id += 1
             self.original_curves.set_grid(self._grid, self._dashes)
             self.live_originals.set_grid(self._grid, self._dashes)
@@ -522,10 +492,10 @@ class CurveEditor(QWidget):
         offset = self.capture_layer.offset(motion, key, self._grid, self._grid_id)
         return values if offset is None else values + offset
 
-    def _visible_grid_key(self, frame_range: tuple[float, float]) -> tuple[float, float, int]:
+    def _visible_grid_key(self, frame_range: tuple[float, float]) -> tuple[float, float, int, float]:
         """(first, last, count) of the sample times: the motion's frames in view, about one
         sample a pixel (at least four a frame when zoomed in), so only what is visible is
-        evaluated and drawn."""
+        evaluated and drawn; and the view's width in pixels, which the dashes depend on."""
         lo, hi = frame_range
         (x0, x1), _ = self.view_box.viewRange()
         a, b = max(lo, x0), min(hi, x1)
@@ -533,7 +503,7 @@ class CurveEditor(QWidget):
             a, b = lo, hi
         pixels = max(int(self.view_box.width()), 100)
         count = int(max(min((b - a) * 4.0, float(pixels)), 200.0)) + 1
-        return (float(a), float(b), count)
+        return (float(a), float(b), count, max(float(self.view_box.width()), 1.0))
 
     def _on_range_changed(self) -> None:
         self.plot.invalidate_static()  # the axes and the originals move with the view

@@ -13,7 +13,7 @@ from typing import Any
 import pyqtgraph as pg
 from PySide6.QtCore import QPointF, QRectF, Qt, Signal
 
-from app.studio.pg_scatter import points_at
+from app.studio.pg_scatter import CachedBoundsScatter, points_at
 from engine.method.explain import number
 
 KeyRef = tuple[tuple[str, str], int]
@@ -31,7 +31,7 @@ def box_mode(modifiers: Qt.KeyboardModifier) -> str:
     return "replace"
 
 
-class KeyHandles(pg.ScatterPlotItem):
+class KeyHandles(CachedBoundsScatter):
     """The keys of every shown channel as handles (one item for all channels: each point's
     ``data`` is its ``(channel_key, key_index)``).
 

@@ -15,7 +15,44 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 import pyqtgraph as pg
-from PySide6.QtCore import QPointF
+from PySide6.QtCore import QPointF, QRectF
+
+
+class CachedBoundsScatter(pg.ScatterPlotItem):
+    """A ``ScatterPlotItem`` that remembers its bounding rect.
+
+    Qt asks an item for its bounding rect several times per repaint (culling, the style
+    option, the pixmap cache), and pyqtgraph's computes it afresh each time (the pixel
+    padding through ``pixelVectors``, a dozen Python calls): with a few scatter items that
+    is a large part of a drag step's repaint. The rect is the one pyqtgraph computes,
+    forgotten whenever pyqtgraph's inputs to it can change: a geometry change (new points,
+    moved points), a change of the view's transform (zoom, pan, resize), new data bounds
+    or a new largest symbol.
+    """
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        self._rect: tuple[object, QRectF] | None = None
+        super().__init__(*args, **kwargs)
+
+    def _rect_key(self) -> object:
+        return (self.bounds[0], self.bounds[1], self._maxSpotPxWidth)
+
+    def boundingRect(self) -> QRectF:  # noqa: N802 (Qt override)
+        cached = self._rect
+        if cached is not None and cached[0] == self._rect_key():
+            return QRectF(cached[1])
+        rect = super().boundingRect()
+        # The data bounds are computed (and cached by pyqtgraph) by the call above.
+        self._rect = (self._rect_key(), QRectF(rect))
+        return rect
+
+    def prepareGeometryChange(self) -> None:  # noqa: N802 (Qt override)
+        self._rect = None
+        super().prepareGeometryChange()
+
+    def viewTransformChanged(self) -> None:  # noqa: N802 (pyqtgraph override)
+        self._rect = None
+        super().viewTransformChanged()
 
 
 def move_points(scatter: pg.ScatterPlotItem, x: npt.ArrayLike, y: npt.ArrayLike) -> None:

@@ -18,6 +18,7 @@ from PySide6.QtCore import QPoint, Qt, Signal
 from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QCheckBox, QDoubleSpinBox, QHBoxLayout, QLabel, QMenu, QWidget
 
+from app.studio.pg_scatter import CachedBoundsScatter
 from engine.edits.sites import SiteId, bake_channels, control_of, off_sites, set_site, site_id
 from engine.errors import EmphasisError
 from engine.model.motion import ChannelKey
@@ -34,7 +35,7 @@ OFF_BRUSH, OFF_PEN = (0, 0, 0, 0), (150, 150, 150, 200)
 MARKER_SIZE = 13.0
 
 
-class SiteMarkers(pg.ScatterPlotItem):
+class SiteMarkers(CachedBoundsScatter):
     """A scatter of site markers whose points' ``data`` name a site; emits signals only.
 
     Signals

@@ -14,8 +14,9 @@ from PySide6.QtWidgets import QGraphicsItem, QVBoxLayout, QWidget
 
 from app.studio.curve_editor import sample_grid
 from app.studio.document import Document
-from app.studio.pg_scatter import move_points
+from app.studio.pg_scatter import CachedBoundsScatter, move_points
 from app.studio.playhead_line import PlayheadLine
+from app.studio.static_layer import StaticLayerPlot
 from app.studio.transport import Playhead
 from engine.method.emphasis import MIN_SIZE
 from engine.method.explain import shape_key_explanation, size_samples
@@ -37,7 +38,7 @@ class SizePlot(QWidget):
         super().__init__(parent)
         self.document = document
         self.playhead = playhead
-        self.plot = pg.PlotWidget(background=(24, 24, 28))
+        self.plot = StaticLayerPlot(background=(24, 24, 28))
         self.plot.setLabel("left", "size")
         self.plot.showGrid(x=True, y=True, alpha=0.18)
         self.plot.getPlotItem().setMenuEnabled(False)
@@ -55,6 +56,14 @@ class SizePlot(QWidget):
         for label in (self.stretch_label, self.squash_label):
             self.plot.addItem(label, ignoreBounds=True)
         self.playhead_line = PlayheadLine(self.plot, playhead)
+        # The axes (which draw the grid over the view) and the line at 1 change only with the
+        # view: painted once into the static layer, not on every repaint of a size curve.
+        plot_item = self.plot.getPlotItem()
+        view_box = plot_item.getViewBox()
+        self.plot.set_static_items([(self.unit_line, view_box), (plot_item.getAxis("left"), None),
+                                    (plot_item.getAxis("bottom"), None)])
+        view_box.sigRangeChanged.connect(lambda *_args: self.plot.invalidate_static())
+        view_box.sigResized.connect(lambda *_args: self.plot.invalidate_static())
         self.empty_note = pg.TextItem("", color=(150, 150, 150), anchor=(0.5, 0.5))
         self.plot.addItem(self.empty_note, ignoreBounds=True)
         self.curves: dict[str, pg.PlotDataItem] = {}
@@ -103,7 +112,9 @@ class SizePlot(QWidget):
                 self.curves[name] = pg.PlotDataItem(pen=pg.mkPen(colour, width=width), name=name,
                                                     clipToView=True, autoDownsample=True,
                                                     skipFiniteCheck=True)
-                self.key_marks[name] = pg.ScatterPlotItem(
+                # A pixmap too: a key drag changes one object's sizes, the other curves are copied.
+                self.curves[name].curve.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
+                self.key_marks[name] = CachedBoundsScatter(
                     size=8, brush=pg.mkBrush(*colour), hoverable=True,
                     tip=lambda x, y, data, name=name: self.key_tooltip(name, data))
                 # Kept as a pixmap: the marks of objects whose sizes did not change are copied,

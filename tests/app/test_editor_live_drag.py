@@ -207,3 +207,14 @@ def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, m
     assert len(editor.live_sites.data) == 0 and editor.live_emphasised.keys() == []
     assert editor.site_markers.data["visible"].all()
     assert _picture(editor) == _full_redraw(editor)
+
+
+def test_a_new_width_redraws_the_dashes_for_it(window) -> None:  # type: ignore[no-untyped-def]
+    editor = _waist_only(window)
+    _full_redraw(editor)
+    before = editor._dashes.copy()
+    window.resize(window.width() - 300, window.height())
+    for _ in range(5):
+        QApplication.processEvents()
+    assert not np.array_equal(editor._dashes, before), "the dashes follow the width"
+    assert _picture(editor) == _full_redraw(editor)

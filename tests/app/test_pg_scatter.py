@@ -10,8 +10,9 @@ import numpy as np
 import pyqtgraph as pg
 import pytest
 from PySide6.QtCore import QPointF
+from PySide6.QtWidgets import QApplication
 
-from app.studio.pg_scatter import move_points, points_at, restyle_points, show_points
+from app.studio.pg_scatter import CachedBoundsScatter, move_points, points_at, restyle_points, show_points
 
 pytestmark = pytest.mark.gui
 
@@ -62,3 +63,41 @@ def test_points_at_finds_the_point_under_a_position(qtbot) -> None:  # type: ign
     qtbot.wait(50)
     assert points_at(scatter, QPointF(1.0, 1.0)).tolist() == [1]
     assert points_at(scatter, QPointF(1.5, -0.5)).tolist() == []
+
+
+def test_cached_bounds_follow_every_change_pyqtgraph_would_see(qtbot) -> None:  # type: ignore[no-untyped-def]
+    plot = pg.PlotWidget()
+    qtbot.addWidget(plot)
+    cached = CachedBoundsScatter(x=[0.0, 1.0, 2.0], y=[0.0, 1.0, 0.0], size=10, brush="r")
+    plain = pg.ScatterPlotItem(x=[0.0, 1.0, 2.0], y=[0.0, 1.0, 0.0], size=10, brush="r")
+    for item in (cached, plain):
+        plot.addItem(item)
+    plot.resize(400, 300)
+    plot.show()
+    qtbot.waitExposed(plot)
+
+    def same() -> bool:
+        return cached.boundingRect() == plain.boundingRect() and not cached.boundingRect().isEmpty()
+
+    assert same()
+    calls: list[int] = []
+    pixel_vectors = cached.pixelVectors
+    cached.pixelVectors = lambda *a: (calls.append(1), pixel_vectors(*a))[1]  # type: ignore[method-assign]
+    cached.boundingRect()
+    cached.boundingRect()
+    assert calls == [], "asked again without a change: remembered"
+    for change in (
+        lambda item: move_points(item, np.array([4.0, 5.0, 9.0]), np.array([1.0, -2.0, 3.0])),  # moved
+        lambda item: item.setData(x=[1.0, 2.0], y=[3.0, 4.0], size=10, brush="r"),  # new points
+        lambda item: item.setSize(30),  # a larger symbol: more padding
+        lambda item: None,  # (the view changes below)
+    ):
+        change(cached)
+        change(plain)
+        assert same()
+    plot.getViewBox().setRange(xRange=(-10.0, 30.0), yRange=(-5.0, 5.0), padding=0)  # zoomed: new pixel size
+    QApplication.processEvents()
+    assert same()
+    plot.resize(800, 200)
+    QApplication.processEvents()
+    assert same()

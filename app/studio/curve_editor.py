@@ -71,6 +71,7 @@ from engine.edits.keys import (
 from engine.errors import EditError
 from engine.method.emphasis import SITE_KINDS, EmphasisResult, SiteArrays
 from engine.method.explain import PRINCIPLE_NAMES, number, site_explanation
+from engine.model.curve_spans import changed_span
 from engine.model.curves import Channel, PackedCurves
 from engine.model.motion import ChannelKey, Motion
 from engine.model.settings import EmphasisSettings
@@ -455,6 +456,7 @@ class CurveEditor(QWidget):
         moved_sites: list[_SiteChange] = []
         originals: dict[ChannelKey, np.ndarray] = {}
         names: dict[ChannelKey, tuple[float, float, str]] = {}
+        regridded = {key for key, items in self.items.items() if items.grid_id != self._grid_id}
         for items in self.items.values():
             self.capture_layer.offset(motion, items.key, self._grid, self._grid_id)
             emphasised = self._refresh_channel(items, motion, result, index[items.key],
@@ -471,13 +473,23 @@ class CurveEditor(QWidget):
         self._show_keys(moved_keys)
         self._show_sites(moved_sites)
         if redraw:
-            # Every changed emphasised curve in one evaluation (one pass over packed keys
-            # instead of one call per curve).
-            rows = PackedCurves.from_channels([c for _, c in redraw]).evaluate(self._grid, motion.interpolant)
+            drawn: dict[ChannelKey, np.ndarray] = {}
+            # A dragged channel's curve changed only around the dragged keys: resampled there.
+            partial = [(items, c) for items, c in redraw if items.key in self._live
+                       and items.emphasised is not None and items.key not in regridded]
+            for items, emphasised in partial:
+                drawn[items.key] = self._resampled(motion, items.key, items.emphasised, emphasised,
+                                                   self.live_emphasised.values_of(items.key))
+            whole = [(items, c) for items, c in redraw if items.key not in drawn]
+            if whole:
+                # Every other changed emphasised curve in one evaluation (one pass over packed
+                # keys instead of one call per curve).
+                packed = PackedCurves.from_channels([c for _, c in whole])
+                rows = packed.evaluate(self._grid, motion.interpolant)
+                for (items, _), values in zip(whole, rows, strict=True):
+                    drawn[items.key] = self._layered(motion, items.key, values)
             for items, emphasised in redraw:
                 items.emphasised = emphasised
-            drawn = {items.key: self._layered(motion, items.key, values)
-                     for (items, _), values in zip(redraw, rows, strict=True)}
             live_drawn = {key: drawn.pop(key) for key in self._live if key in drawn}
             if live_drawn:
                 self.live_emphasised.set_values(live_drawn)  # type: ignore[arg-type]
@@ -485,6 +497,27 @@ class CurveEditor(QWidget):
                 self.emphasised_curves.set_values(drawn)  # type: ignore[arg-type]
         if self._labels_dirty and not (self.document.in_gesture() and self._follow_labels()):
             self.layout_labels()  # now, so the labels move in the same repaint as the curves
+
+    def _resampled(self, motion: Motion, key: ChannelKey, previous: Channel | None, channel: Channel,
+                   drawn: np.ndarray | None) -> np.ndarray:
+        """``channel``'s samples on the grid as drawn (:meth:`_layered`), given ``drawn``, the
+        samples of ``previous`` on the same grid (None: unknown): only the grid times where
+        the two may differ (:func:`~engine.model.curve_spans.changed_span`) are evaluated,
+        the rest copied; the same values, bit for bit, as evaluating the whole grid."""
+        grid = self._grid
+        if previous is not None and drawn is not None and drawn.shape == grid.shape:
+            span = changed_span(previous, channel)
+            if span is None:
+                return drawn
+            lo = int(np.searchsorted(grid, span[0], side="left"))
+            hi = int(np.searchsorted(grid, span[1], side="right"))
+            if hi - lo < grid.size:
+                out = drawn.copy()
+                part = channel.evaluate(grid[lo:hi], motion.interpolant)
+                offset = self.capture_layer.offset(motion, key, grid, self._grid_id)
+                out[lo:hi] = part if offset is None else part + offset[lo:hi]
+                return out
+        return self._layered(motion, key, channel.evaluate(grid, motion.interpolant))
 
     def _layered(self, motion: Motion, key: ChannelKey, values: np.ndarray) -> np.ndarray:
         """Keyed-curve samples on the grid as the figure shows them: plus the capture
@@ -649,8 +682,10 @@ class CurveEditor(QWidget):
                 # Undo/redo or an insert may have renumbered the keys: drop stale selections.
                 self.selected_keys = {(k, i) for k, i in self.selected_keys
                                       if k != items.key or i < len(channel)}
-            originals[items.key] = self._layered(motion, items.key,
-                                                 channel.evaluate(self._grid, motion.interpolant))
+            previous = None if grid_changed else items.original
+            shown = self.live_originals if items.key in self._live else self.original_curves
+            originals[items.key] = self._resampled(motion, items.key, previous, channel,
+                                                   shown.values_of(items.key))
             if channel is not items.original:
                 moved_keys.append(items.key)
             items.original = channel

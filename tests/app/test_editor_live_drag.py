@@ -218,3 +218,67 @@ def test_a_new_width_redraws_the_dashes_for_it(window) -> None:  # type: ignore[
         QApplication.processEvents()
     assert not np.array_equal(editor._dashes, before), "the dashes follow the width"
     assert _picture(editor) == _full_redraw(editor)
+
+
+def _many_keys(motion, key, count: int):  # type: ignore[no-untyped-def]
+    from engine.model.curves import Channel
+
+    lo, hi = motion.frame_range()
+    times = np.linspace(lo, hi, count)
+    return motion.with_channel(*key, Channel.make(times, 20.0 * np.sin(times / 3.0)))
+
+
+def _drag_middle_key_checking_resamples(window, key, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Drag the middle key of ``key``: each step resamples only part of the grid, and what is
+    drawn equals the whole curves evaluated afresh (capture layer included), bit for bit."""
+    from engine.model.curves import Channel
+
+    editor, document = window.curve_editor, window.document
+    channel = document.motion.rotations[key]
+    middle = len(channel) // 2
+    start = plot_pixel(editor.plot, float(channel.times[middle]), float(channel.values[middle]))
+    viewport = editor.plot.viewport()
+    mouse_press(viewport, start)
+    mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
+    QApplication.processEvents()
+    assert editor._live == [key]
+    sizes: list[int] = []
+    evaluate = Channel.evaluate
+    monkeypatch.setattr(Channel, "evaluate",
+                        lambda self, query, method="pchip": (sizes.append(np.size(query)),
+                                                             evaluate(self, query, method))[1])
+    for dy in (20.0, 30.0, 40.0):
+        mouse_move(viewport, QPointF(start.x(), start.y() - dy))
+        QApplication.processEvents()
+        motion, result = document.motion, document.result()
+        grid = editor._grid
+        offset = editor.capture_layer.offset(motion, key, grid, editor._grid_id)
+        layer = 0.0 if offset is None else offset
+        original = evaluate(motion.rotations[key], grid, motion.interpolant) + layer
+        emphasised = evaluate(result.emphasised.channel(list(result.keys).index(key)), grid,
+                              motion.interpolant) + layer
+        assert np.array_equal(editor.live_originals.curve_data(key)[1], original)
+        assert np.array_equal(editor.drawn_emphasised(key)[1], emphasised)
+    assert sizes and max(sizes) < grid.size // 2, "only the part around the dragged key is resampled"
+    monkeypatch.undo()
+    mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
+
+
+def test_a_drag_resamples_only_around_the_dragged_key(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    window.document.replace(_many_keys(window.document.motion, WAIST, 60), None, "many keys")
+    editor = _waist_only(window)
+    _drag_middle_key_checking_resamples(window, WAIST, monkeypatch)
+    assert _picture(editor) == _full_redraw(editor)
+
+
+def test_a_drag_on_a_capture_resamples_only_around_the_dragged_key(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    from tests.app.capture_motion import captured_jump
+
+    chest = ("chest", "x")
+    window.document.replace(_many_keys(captured_jump(), chest, 40), None, "captured")
+    window.document.set_selection(["chest"])
+    window.curve_editor.frame_all()
+    QApplication.processEvents()
+    assert window.curve_editor.capture_layer.offset(window.document.motion, chest, window.curve_editor._grid,
+                                                    window.curve_editor._grid_id) is not None
+    _drag_middle_key_checking_resamples(window, chest, monkeypatch)

@@ -11,14 +11,14 @@ result, :class:`_SamplePlan`), puts a capture's dense data under them
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, TypeAlias
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
 
 from engine.method.planting import plant_sampled
-from engine.model.curves import Channel, FloatArray, ModeArray, PackedCurves
+from engine.model.curves import Channel, FloatArray, Interpolant, ModeArray, PackedCurves
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.skeleton import AXES
 
@@ -121,7 +121,10 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     goes to. A single frame (a viewport's repaint) then costs one
     :func:`keys_near` and one evaluation of the few keys it depends on, for all
     curves at once; many frames evaluate each group straight into its rows. The
-    values are the same either way, bit for bit. For a
+    values are the same either way, bit for bit. A result of
+    :func:`~engine.method.emphasis.emphasize_after` (a key drag) shares the curves its
+    edit left alone with the previous result: it evaluates only the changed ones at a
+    frame the previous result was sampled at. For a
     motion with a dense capture the emphasis is an offset layer:
     ``out(t) = capture(t) + E(t) - I(t)``, with I the interpolated keys and E the
     emphasised curve through them; the unemphasised output is the capture itself.
@@ -139,12 +142,13 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     # contiguous, as the evaluator writes them): no transposing copies, and one
     # large block the allocator recycles instead of faulting in fresh pages per call.
     block = np.empty(((3 + 3 + 3 + 1) * n, f))
-    curves, rows = plan.curves, plan.rows
+    rows = plan.rows
     if f == 1:
         # A viewport's frame: one pass over the keys that frame depends on, for
-        # every curve at once, then one scatter.
+        # every curve at once (or for the curves an edit changed: _SamplePlan.at),
+        # then one scatter.
         block[:, 0] = plan.fill
-        values = keys_near(curves, float(q[0])).evaluate(q, motion.interpolant)
+        values = plan.at(q, motion.interpolant)
         sizes = values[plan.sizes]
         np.maximum(sizes, MIN_SIZE, out=sizes)
         block[rows] = values[: rows.size]
@@ -196,40 +200,164 @@ class _SamplePart:
     floor: bool = False
 
 
+#: A run of keys: times, values and per-key modes (None: all inherit).
+_Keys: TypeAlias = tuple[FloatArray, FloatArray, ModeArray | None]
+#: Frames a plan remembers its curves' values at (:meth:`_SamplePlan.at`; a viewport's).
+_FRAMES_KEPT = 4
+
+
+@dataclass(frozen=True, eq=False)
+class _CurveRecipe:
+    """A plan's curves as the curves ``root`` of an earlier plan with channels replaced:
+    ``replaced`` maps a channel index below ``baselines_start`` to its keys, and
+    ``baselines`` (when not None) replaces every channel from ``baselines_start`` on (the
+    capture baselines, the last group). Building the packed arrays copies every key; a
+    key drag needs only the replaced channels (:meth:`_SamplePlan.at`)."""
+
+    root: PackedCurves
+    replaced: dict[int, _Keys]
+    baselines: tuple[_Keys, ...] | None
+    baselines_start: int
+
+    def keys_of(self, c: int) -> _Keys:
+        """The keys of channel ``c``."""
+        if self.baselines is not None and c >= self.baselines_start:
+            return self.baselines[c - self.baselines_start]
+        keys = self.replaced.get(c)
+        if keys is not None:
+            return keys
+        root = self.root
+        lo, hi = int(root.offsets[c]), int(root.offsets[c + 1])
+        return root.times[lo:hi], root.values[lo:hi], None if root.modes is None else root.modes[lo:hi]
+
+    def packed(self) -> PackedCurves:
+        """Every channel, packed."""
+        spans: list[tuple[int, int, Sequence[_Keys]]] = [
+            (c, c + 1, [keys]) for c, keys in sorted(self.replaced.items())]
+        if self.baselines is not None:
+            spans.append((self.baselines_start, self.root.count, self.baselines))
+        if not spans:
+            return self.root
+        curves = _replaced_channels(self.root, spans)
+        for array in (curves.times, curves.values, curves.offsets):
+            array.setflags(write=False)  # before any view of them is taken
+        return curves
+
+    def some(self, channels: Sequence[int]) -> PackedCurves:
+        """Channels ``channels`` alone, packed in that order."""
+        keys = [self.keys_of(c) for c in channels]
+        lengths = np.array([t.size for t, _v, _m in keys], dtype=np.intp)
+        offsets = np.zeros(lengths.size + 1, dtype=np.intp)
+        np.cumsum(lengths, out=offsets[1:])
+        modes = None
+        if any(m is not None for _t, _v, m in keys):
+            modes = np.concatenate([np.zeros(t.size, dtype=np.int8) if m is None else m for t, _v, m in keys])
+        times = np.concatenate([t for t, _v, _m in keys])
+        return PackedCurves(times, np.concatenate([v for _t, v, _m in keys]), offsets, modes)
+
+
 @dataclass(frozen=True, eq=False)
 class _SamplePlan:
     """A result's curves and index arrays for :func:`sample`, built once per result.
 
     The output block has ``10 * n_objects`` rows: original angles, emphasised
     angles, translations (3 per object each, in skeleton order, x, y, z), then sizes.
-    ``curves`` packs every keyed curve sampled: the original rotations, the
+    :attr:`curves` packs every keyed curve sampled: the original rotations, the
     emphasised ones, the size curves (when shape emphasis is on), the translations
     and the capture baselines of edited channels; curve ``c < rows.size`` goes to
     block row ``rows[c]``; ``sizes`` and ``baselines`` are their channel ranges.
     ``fill`` is the block column before any curve is written (0 for angles and
-    translations, 1 for sizes); ``parts`` the same curves grouped for many frames,
-    ``baseline_curves`` the baselines alone. Every array is read-only.
+    translations, 1 for sizes); :attr:`parts` the same curves grouped for many frames
+    (``layout``: each group's channel range, rows, region, fill and floor),
+    :attr:`baseline_curves` the baselines alone. Every array is read-only.
 
     The capture layer (see :func:`sample`): dense series ``capture_series`` at
     ``capture_frames``; ``layer`` (rows of the original angles, indices into the
     series) are channels whose keys are their baseline, ``edited`` the same plus
     indices into the baselines, ``capture_translation`` (block rows, series).
+
+    ``recipe`` makes the curves (packed on first use); ``inherited`` holds an earlier
+    plan's values at some frames with the channels that differ here (see :meth:`at`).
     """
 
     n_objects: int
-    curves: PackedCurves
     rows: IntArray
     sizes: slice
     baselines: slice
     fill: FloatArray
-    parts: tuple[_SamplePart, ...]
-    baseline_curves: PackedCurves
+    layout: tuple[tuple[slice, _Rows, slice, float, bool], ...]
     capture_frames: FloatArray | None
     capture_series: tuple[FloatArray, ...]
     layer: tuple[_Rows, _Rows]
     edited: tuple[_Rows, _Rows, _Rows]
     capture_translation: tuple[_Rows, _Rows]
     sources: _PlanSources
+    recipe: _CurveRecipe
+    count: int
+    inherited: dict[tuple[bytes, str], tuple[FloatArray, frozenset[int]]]
+    #: Built on first use: the packed curves, parts and baselines, and the values at the
+    #: frames :meth:`at` was asked for (an explicit field, not compared).
+    _memo: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    @property
+    def curves(self) -> PackedCurves:
+        """Every curve, packed (see the class docstring)."""
+        curves: PackedCurves | None = self._memo.get("curves")
+        if curves is None:
+            curves = self._memo["curves"] = self.recipe.packed()
+        return curves
+
+    @property
+    def parts(self) -> tuple[_SamplePart, ...]:
+        """The curves grouped for many frames."""
+        parts: tuple[_SamplePart, ...] | None = self._memo.get("parts")
+        if parts is None:
+            curves = self.curves
+            parts = self._memo["parts"] = tuple(
+                _SamplePart(_sub_curves(curves, span), rows, region, fill, floor)
+                for span, rows, region, fill, floor in self.layout)
+        return parts
+
+    @property
+    def baseline_curves(self) -> PackedCurves:
+        """The capture baselines of the edited channels alone."""
+        curves: PackedCurves | None = self._memo.get("baseline_curves")
+        if curves is None:
+            curves = self._memo["baseline_curves"] = _sub_curves(self.curves, self.baselines)
+        return curves
+
+    def frames_known(self) -> list[tuple[tuple[bytes, str], FloatArray]]:
+        """The frames :meth:`at` has the values of, oldest first, with those values."""
+        known: dict[tuple[bytes, str], FloatArray] = self._memo.get("at", {})
+        return list(known.items())
+
+    def at(self, q: FloatArray, method: Interpolant) -> FloatArray:
+        """Every curve's value at the one frame ``q`` (shape ``(1,)``), ``(count, 1)``, a
+        fresh array: exactly what evaluating :attr:`curves` there gives.
+
+        Remembered for the last few frames; an inherited frame (an earlier plan's, see
+        :func:`_spliced_plan`) takes its values and evaluates only the changed curves
+        (a curve's value at a frame reads its own keys alone).
+        """
+        key = (q.tobytes(), method)  # bytes: -0.0 is not 0.0 here
+        known: dict[tuple[bytes, str], FloatArray] = self._memo.setdefault("at", {})
+        values = known.get(key)
+        if values is None:
+            old = self.inherited.get(key)
+            if old is None or 2 * len(old[1]) > self.count:
+                values = keys_near(self.curves, float(q[0])).evaluate(q, method)
+            else:
+                values = np.empty((self.count, 1))
+                n = min(old[0].shape[0], self.count)
+                values[:n] = old[0][:n]
+                if old[1]:
+                    changed = sorted(old[1])
+                    values[changed] = keys_near(self.recipe.some(changed), float(q[0])).evaluate(q, method)
+            values.setflags(write=False)
+            known[key] = values
+            while len(known) > _FRAMES_KEPT:
+                del known[next(iter(known))]
+        return values.copy()
 
 
 @dataclass(frozen=True, eq=False)
@@ -366,22 +494,17 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
     fill[9 * n:] = 1.0
     for array in (curves.times, curves.values, curves.offsets, rows, fill):
         array.setflags(write=False)  # before any view of them is taken
-    parts = (
-        _SamplePart(_sub_curves(curves, slice(0, 2 * n_rot)), _as_rows(rows[: 2 * n_rot]),
-                    slice(0, 6 * n), 0.0),
-        _SamplePart(_sub_curves(curves, sizes), _as_rows(size_rows), slice(9 * n, 10 * n), 1.0, True),
-        _SamplePart(_sub_curves(curves, translations), _as_rows(translation_rows),
-                    slice(6 * n, 9 * n), 0.0),
+    layout = (
+        (slice(0, 2 * n_rot), _as_rows(rows[: 2 * n_rot]), slice(0, 6 * n), 0.0, False),
+        (sizes, _as_rows(size_rows), slice(9 * n, 10 * n), 1.0, True),
+        (translations, _as_rows(translation_rows), slice(6 * n, 9 * n), 0.0, False),
     )
     return _SamplePlan(
-        n, curves, rows, sizes, baselines, fill, parts, _sub_curves(curves, baselines),
+        n, rows, sizes, baselines, fill, layout,
         None if cap is None else np.asarray(cap.frames, dtype=np.float64), tuple(series),
         layer, edited, (_as_rows(capture_translation[0]), _as_rows(capture_translation[1])), sources,
+        _CurveRecipe(curves, {}, None, baselines.start), curves.count, {},
     )
-
-
-#: A run of keys: times, values and per-key modes (None: all inherit).
-_Keys: TypeAlias = tuple[FloatArray, FloatArray, ModeArray | None]
 
 
 def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[int]) -> _SamplePlan | None:
@@ -390,10 +513,13 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     emphasised rotations differ from ``result``'s at most in channels ``changed``
     (indices into ``result.keys``); None when ``result`` is not such a result.
 
-    The plan's curves are copied with the changed ones replaced: the unemphasised and
-    emphasised rotations of ``changed`` channels (compared by identity first), the size
-    curves that are not the same objects, and the capture baselines when an edited
-    channel leaves or joins its baseline. Everything else (rows, fills, series) is shared.
+    The new plan's curves are the earlier ones with the changed ones replaced (a
+    :class:`_CurveRecipe`, packed only when something needs them all): the unemphasised
+    and emphasised rotations of ``changed`` channels (compared by identity first), the
+    size curves that are not the same objects, and the capture baselines when an edited
+    channel leaves or joins its baseline. Everything else (rows, fills, series) is shared,
+    and so are the earlier plan's values at the frames it was sampled at, but for the
+    changed curves (:meth:`_SamplePlan.at`). No reference to the earlier plan is kept.
     """
     motion = result.motion
     src = plan.sources
@@ -436,39 +562,47 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         src.translation_keys, src.translations, cap, src.capture_keys, src.capture_rows, capture_edited,
     )
     n_rot = len(keys)
-    spans: list[tuple[int, int, list[_Keys]]] = []
+    # The plan's recipe, or one from its packed curves; then this result's changes.
+    made = plan._memo.get("curves")
+    recipe = plan.recipe if made is None else _CurveRecipe(made, {}, None, plan.baselines.start)
+    replaced = dict(recipe.replaced)
+    touched: set[int] = set()
     for c in chosen:
         if rotations[c] is not src.rotations[c]:
             ch = rotations[c]
-            spans.append((c, c + 1, [(ch.times, ch.values, ch.modes)]))
+            replaced[c] = (ch.times, ch.values, ch.modes)
+            touched.add(c)
     emph = result.emphasised
     e_off = emph.offsets
     for c in chosen:
         lo, hi = int(e_off[c]), int(e_off[c + 1])
-        spans.append((n_rot + c, n_rot + c + 1, [(emph.times[lo:hi], emph.values[lo:hi],
-                                                  None if emph.modes is None else emph.modes[lo:hi])]))
+        replaced[n_rot + c] = (emph.times[lo:hi], emph.values[lo:hi],
+                               None if emph.modes is None else emph.modes[lo:hi])
+        touched.add(n_rot + c)
     for j, curve in enumerate(size_curves):
         if curve is not src.size_curves[j]:
-            at = plan.sizes.start + j
-            spans.append((at, at + 1, [(curve.times, curve.values, curve.modes)]))
+            replaced[plan.sizes.start + j] = (curve.times, curve.values, curve.modes)
+            touched.add(plan.sizes.start + j)
     layer, edited, baselines = plan.layer, plan.edited, plan.baselines
+    base_keys = recipe.baselines
+    count = plan.count
     if capture_edited != src.capture_edited:
         layer, edited, base_channels = _layer_rows(sources)
-        spans.append((baselines.start, baselines.stop, [(b.times, b.values, b.modes) for b in base_channels]))
+        base_keys = tuple((b.times, b.values, b.modes) for b in base_channels)
         baselines = slice(baselines.start, baselines.start + len(base_channels))
-    if not spans:
-        curves = plan.curves
-    else:
-        curves = _replaced_channels(plan.curves, spans)
-        for array in (curves.times, curves.values, curves.offsets):
-            array.setflags(write=False)  # before any view of them is taken
-    ranges = ((0, 2 * n_rot), (plan.sizes.start, plan.sizes.stop), (plan.sizes.stop, baselines.start))
-    parts = tuple(_SamplePart(_sub_curves(curves, slice(lo, hi)), p.rows, p.region, p.fill, p.floor)
-                  for p, (lo, hi) in zip(plan.parts, ranges, strict=True))
+        count = baselines.stop
+        touched.update(range(baselines.start, baselines.stop))
+    # The earlier plan's values at its frames, with the curves that differ from it here.
+    inherited = {key: (values, before | touched) for key, (values, before) in plan.inherited.items()}
+    inherited.update((key, (values, frozenset(touched))) for key, values in plan.frames_known())
+    while len(inherited) > _FRAMES_KEPT:
+        del inherited[next(iter(inherited))]
+    layout = tuple((span, rows, region, fill, floor) for (_span, rows, region, fill, floor), span in zip(
+        plan.layout, (slice(0, 2 * n_rot), plan.sizes, slice(plan.sizes.stop, baselines.start)), strict=True))
     return _SamplePlan(
-        plan.n_objects, curves, plan.rows, plan.sizes, baselines, plan.fill, parts,
-        _sub_curves(curves, baselines), plan.capture_frames, plan.capture_series, layer, edited,
-        plan.capture_translation, sources,
+        plan.n_objects, plan.rows, plan.sizes, baselines, plan.fill, layout, plan.capture_frames,
+        plan.capture_series, layer, edited, plan.capture_translation, sources,
+        _CurveRecipe(recipe.root, replaced, base_keys, plan.baselines.start), count, inherited,
     )
 
 

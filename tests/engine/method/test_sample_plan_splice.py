@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 import engine.method.emphasis as emphasis_module
 from engine.formats.bvh import load_bvh
-from engine.method.emphasis import emphasize, emphasize_after, sample
+from engine.method.emphasis import emphasize, emphasize_after, keys_near, sample
 from engine.method.sampling import _plan_sampling, _Rows, _SamplePlan
 from engine.model.curves import Channel, PackedCurves
 from engine.model.motion import Capture, Motion
@@ -99,8 +99,15 @@ def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any]) 
         if look:
             _ = result.shapes
         if sampled:  # the viewport samples most results, not necessarily all
+            # The frame sampled before: its values are the earlier plan's but for the changed curves.
+            got, want = sample(result, [3.0]), sample(emphasize(motion), [3.0])
+            for name in ("original", "emphasised", "size", "translation"):
+                np.testing.assert_array_equal(getattr(got, name), getattr(want, name), err_msg=name)
             assert_same_plan(result._sample_plan, _plan_sampling(result))
             assert result._plan_base is None  # dropped once the plan is built
+            np.testing.assert_array_equal(result._sample_plan.at(np.array([3.0]), motion.interpolant),
+                                          keys_near(result._sample_plan.curves, 3.0).evaluate(
+                                              np.array([3.0]), motion.interpolant))
     assert_same_plan(result._sample_plan, _plan_sampling(result))
     assert_same_result(result, emphasize(result.motion))
 

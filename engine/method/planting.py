@@ -15,6 +15,7 @@ size emphasis cannot push the foot through the floor either.
 
 from __future__ import annotations
 
+import operator
 from collections import OrderedDict
 from dataclasses import replace
 from functools import lru_cache
@@ -40,10 +41,17 @@ _Key = tuple[object, ...]
 _TARGETS: OrderedDict[_Key, tuple[object, object, PlantTargets]] = OrderedDict()
 #: The last planted rows: key -> (skeleton, chains, angles at _rows()[1], sizes there).
 _PLANTED: OrderedDict[_Key, tuple[object, object, FloatArray, FloatArray]] = OrderedDict()
+#: The last limb chains and weights at a few frames: key -> (the objects of the key, chains,
+#: weights, their _rows).
+_WEIGHTS: OrderedDict[_Key, tuple[tuple[object, ...], _Chains, FloatArray, tuple[IntArray, IntArray]]] = (
+    OrderedDict())
+
+
+_Chains = tuple[tuple[LimbChain, tuple[int, ...]], ...]
 
 
 @lru_cache(maxsize=64)
-def _chains(skeleton: Skeleton, effectors: tuple[str, ...]) -> tuple[tuple[LimbChain, tuple[int, ...]], ...]:
+def _chains(skeleton: Skeleton, effectors: tuple[str, ...]) -> _Chains:
     """The distinct limb chains of ``effectors``, each with the effectors it serves.
 
     Effectors on one limb (a toe and its foot) share its chain; a limb whose objects
@@ -99,6 +107,26 @@ def _remember(memo: OrderedDict[_Key, object], key: _Key, value: object) -> None
         memo.popitem(last=False)
 
 
+def _chains_and_weights(motion: Motion, frames: FloatArray) -> tuple[_Chains, FloatArray]:
+    """The limb chains ``motion`` plants and their weights ``(F, len(chains))`` at ``frames``
+    (no chains: an empty array)."""
+    intervals = motion.plant_intervals()
+    if not intervals:
+        return (), np.zeros((frames.size, 0))
+    effectors = tuple(name for name in motion.skeleton.names if name in intervals)
+    chains = _chains(motion.skeleton, effectors)
+    if not chains:
+        return (), np.zeros((frames.size, 0))
+    blend = blend_frames(motion.planting, motion.fps)
+    # Widened by a frame on each side: the foot's velocity on a plant's first and last
+    # frames (central differences) is then that of a planted foot, not of the blend.
+    per_effector = [plant_weights([(a - 1.0, b + 1.0) for a, b in intervals[name]], frames, blend)
+                    for name in effectors]
+    weights = np.stack([np.max([per_effector[k] for k in ks], axis=0) for _, ks in chains], axis=1)
+    weights.setflags(write=False)  # remembered and shared
+    return chains, weights
+
+
 def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emphasised: FloatArray,
                   size: FloatArray, translation: FloatArray) -> None:
     """Plant the limbs of sampled ``emphasised`` angles and ``size``, in place.
@@ -131,19 +159,24 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     alone (a key dragged on an arm) reuses the planted rows. Equal inputs give the same
     values bit for bit either way.
     """
-    intervals = motion.plant_intervals()
-    if not intervals or frames.size == 0:
+    if frames.size == 0:
         return
-    effectors = tuple(name for name in motion.skeleton.names if name in intervals)
-    chains = _chains(motion.skeleton, effectors)
+    memo = frames.size <= MEMO_FRAMES
+    if memo:
+        # What the chains and weights read, all immutable: the same objects give the same
+        # weights (a key drag keeps them; so does a rate slider).
+        parts = (motion.skeleton, motion.planting, motion.capture)
+        setup_key = (*map(id, parts), motion.fps, frames.tobytes())
+        setup = _WEIGHTS.get(setup_key)
+        if setup is None or not all(map(operator.is_, setup[0], parts)):
+            chains, weights = _chains_and_weights(motion, frames)
+            setup = (parts, chains, weights, _rows(motion.skeleton, chains))
+            _remember(_WEIGHTS, setup_key, setup)  # type: ignore[arg-type]
+        chains, weights, (reads, writes) = setup[1], setup[2], setup[3]
+    else:
+        chains, weights = _chains_and_weights(motion, frames)
     if not chains:
         return
-    blend = blend_frames(motion.planting, motion.fps)
-    # Widened by a frame on each side: the foot's velocity on a plant's first and last
-    # frames (central differences) is then that of a planted foot, not of the blend.
-    per_effector = [plant_weights([(a - 1.0, b + 1.0) for a, b in intervals[name]], frames, blend)
-                    for name in effectors]
-    weights = np.stack([np.max([per_effector[k] for k in ks], axis=0) for _, ks in chains], axis=1)
     # A frame the emphasis leaves alone (rates 0, calibration frames) is already planted:
     # skipping it keeps the capture exact, not merely within IK rounding of it.
     changed = np.any(emphasised != original, axis=(1, 2)) | np.any(size != 1.0, axis=1)
@@ -155,9 +188,7 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     orig = original if whole else original[active]
     trans = translation if whole else translation[active]
     sk = motion.skeleton
-    memo = frames.size <= MEMO_FRAMES
     if memo:
-        reads, writes = _rows(sk, chains)
         pose_key = (id(sk), id(chains), frames.tobytes(), active.tobytes(),
                     original[:, reads].tobytes(), translation[:, reads].tobytes())
         planted_key = (*pose_key, weights.tobytes(), emphasised[:, reads].tobytes(), size[:, reads].tobytes())

@@ -21,6 +21,7 @@ and restated where they are made below.
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -898,15 +899,18 @@ class ShapeInputs:
 
 def _shape_sources(motion: Motion, obj: str) -> tuple[object, ...]:
     """The parts of ``motion`` :func:`shape_inputs` reads for ``obj`` (see :class:`ShapeInputs`)."""
-    return (
-        motion.skeleton, motion.interpolant, motion.capture,
-        *(motion.rotations.get((obj, axis)) for axis in AXES),
-        *(motion.translations.get((obj, axis)) for axis in AXES),
-    )
+    rot, tr = motion.rotations, motion.translations
+    x, y, z = (obj, "x"), (obj, "y"), (obj, "z")  # AXES, spelt out: called per object per edit
+    return (motion.skeleton, motion.interpolant, motion.capture, rot.get(x), rot.get(y), rot.get(z),
+            tr.get(x), tr.get(y), tr.get(z))
 
 
 def _same_sources(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
-    return len(a) == len(b) and all(x is y or x == y for x, y in zip(a, b, strict=True))
+    if len(a) != len(b):
+        return False
+    # The same objects (an object whose channels the edit left alone) before any ==: a
+    # Channel compares its arrays.
+    return all(map(operator.is_, a, b)) or all(x is y or x == y for x, y in zip(a, b, strict=True))
 
 
 def _interior_in_parent_frame(motion: Motion, obj: str, times: FloatArray, theta: FloatArray) -> FloatArray:

@@ -123,9 +123,13 @@ class Channel:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Channel):
             return NotImplemented
+        if other is self:
+            return True
+        # Values first: an edit (a key dragged) changes them more often than the times.
         return bool(
-            np.array_equal(self.times, other.times) and np.array_equal(self.values, other.values)
+            self.values.shape == other.values.shape
             and (self.modes is None) == (other.modes is None)
+            and np.array_equal(self.values, other.values) and np.array_equal(self.times, other.times)
             and (self.modes is None or other.modes is None or np.array_equal(self.modes, other.modes))
         )
 

@@ -343,6 +343,9 @@ class CurveEditor(QWidget):
         # The placed labels: (label, channel items, site index, site kind index), for
         # _follow_labels during a gesture.
         self._label_sites: list[tuple[pg.TextItem, _ChannelItems, int, int]] = []
+        # The sites (and grid) the placed labels were last put at, per channel: a key drag
+        # moves one channel's sites, and only its labels need moving.
+        self._labelled_sites: dict[ChannelKey, tuple[SiteArrays | None, Channel | None, int]] = {}
         self._resample_pending = False
         self.view_box.sigRangeChanged.connect(lambda *_args: self._on_range_changed())
         self._skip_hover_scan_mid_drag()
@@ -560,6 +563,7 @@ class CurveEditor(QWidget):
         self._layout_pending = False
         self._labels_dirty = False
         self._label_sites = []
+        self._labelled_sites = self._label_sources()
         (x0, x1), (_y0, y1) = self.view_box.viewRange()
         pixel_w, pixel_h = self.view_box.viewPixelSize()
         if not (pixel_w > 0 and pixel_h > 0):
@@ -617,6 +621,10 @@ class CurveEditor(QWidget):
             if label.isVisible():
                 label.hide()
 
+    def _label_sources(self) -> dict[ChannelKey, tuple[SiteArrays | None, Channel | None, int]]:
+        """What each channel's labels are placed from: its sites, its keys, the grid."""
+        return {key: (items.shown_sites, items.original, self._grid_id) for key, items in self.items.items()}
+
     def _follow_labels(self) -> bool:
         """During a gesture: move the placed labels with their sites instead of placing them
         again (no overlap tests; a full :meth:`layout_labels` follows when the gesture ends).
@@ -627,6 +635,10 @@ class CurveEditor(QWidget):
         moves = []
         for label, items, index, kind in self._label_sites:
             sites, original = items.shown_sites, items.original
+            placed = self._labelled_sites.get(items.key)
+            if (placed is not None and placed[0] is sites and placed[1] is original
+                    and placed[2] == self._grid_id):
+                continue  # this channel's sites and keys did not change: its labels stay
             if (sites is None or original is None or self.items.get(items.key) is not items
                     or index >= len(sites) or int(sites.kind[index]) != kind):
                 return False
@@ -638,6 +650,7 @@ class CurveEditor(QWidget):
             layer = self.capture_layer.at(items.key, self._grid, self._grid_id, time)
             moves.append((label, anchor, QPointF(time, angle + float(layer))))
         self._labels_dirty = False
+        self._labelled_sites = self._label_sources()
         for label, anchor, at in moves:
             if tuple(label.anchor) != anchor:
                 label.setAnchor(anchor)

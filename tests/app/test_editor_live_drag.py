@@ -200,7 +200,7 @@ def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, m
     assert changed == [], "the other channels' curves and markers stay as they were"
     assert all(editor.emphasised_curves.values_of(key) is other_values[key] for key in others)
     monkeypatch.undo()
-    mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
+    mouse_release(viewport, QPointF(start.x(), start.y() - 30.0))
     assert editor._live == [] and editor.emphasised_curves.hidden() == set()
     assert editor.emphasised_curves.cacheMode() == QGraphicsItem.CacheMode.NoCache
     assert editor.site_markers.cacheMode() == QGraphicsItem.CacheMode.NoCache
@@ -261,7 +261,7 @@ def _drag_middle_key_checking_resamples(window, key, monkeypatch) -> None:  # ty
         assert np.array_equal(editor.drawn_emphasised(key)[1], emphasised)
     assert sizes and max(sizes) < grid.size // 2, "only the part around the dragged key is resampled"
     monkeypatch.undo()
-    mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
+    mouse_release(viewport, QPointF(start.x(), start.y() - 30.0))
 
 
 def test_a_drag_resamples_only_around_the_dragged_key(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
@@ -282,3 +282,34 @@ def test_a_drag_on_a_capture_resamples_only_around_the_dragged_key(window, monke
     assert window.curve_editor.capture_layer.offset(window.document.motion, chest, window.curve_editor._grid,
                                                     window.curve_editor._grid_id) is not None
     _drag_middle_key_checking_resamples(window, chest, monkeypatch)
+
+
+def test_in_a_key_drag_only_the_dragged_channels_labels_move(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    editor = window.curve_editor
+    window.document.set_selection(["waist", "chest"])
+    editor.frame_all()
+    _full_redraw(editor)
+    by_channel: dict[object, list[object]] = {}
+    for label, items, _index, _kind in editor._label_sites:
+        by_channel.setdefault(items.key, []).append(label)
+    assert WAIST in by_channel and len(by_channel) > 1, "labels on the dragged channel and another"
+    looked_up: list[object] = []  # the channels whose label places are worked out
+    at = editor.capture_layer.at
+    monkeypatch.setattr(editor.capture_layer, "at", lambda key, *a: (looked_up.append(key), at(key, *a))[1])
+    channel = window.document.motion.rotations[WAIST]
+    start = plot_pixel(editor.plot, float(channel.times[1]), float(channel.values[1]))
+    viewport = editor.plot.viewport()
+    mouse_press(viewport, start)
+    mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
+    QApplication.processEvents()
+    looked_up.clear()  # the drag has begun
+    for dy in (20.0, 30.0, 40.0):
+        mouse_move(viewport, QPointF(start.x(), start.y() - dy))
+        QApplication.processEvents()
+    assert editor.dragging() and looked_up and set(looked_up) == {WAIST}
+    sites = editor.items[WAIST].shown_sites
+    for label, items, index, _kind in editor._label_sites:
+        if items.key == WAIST:
+            assert (label.pos().x(), label.pos().y()) == (float(sites.time[index]), float(sites.angle[index]))
+    monkeypatch.undo()
+    mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))

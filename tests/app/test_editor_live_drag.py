@@ -200,7 +200,7 @@ def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, m
     assert changed == [], "the other channels' curves and markers stay as they were"
     assert all(editor.emphasised_curves.values_of(key) is other_values[key] for key in others)
     monkeypatch.undo()
-    mouse_release(viewport, QPointF(start.x(), start.y() - 30.0))
+    mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
     assert editor._live == [] and editor.emphasised_curves.hidden() == set()
     assert editor.emphasised_curves.cacheMode() == QGraphicsItem.CacheMode.NoCache
     assert editor.site_markers.cacheMode() == QGraphicsItem.CacheMode.NoCache
@@ -261,7 +261,7 @@ def _drag_middle_key_checking_resamples(window, key, monkeypatch) -> None:  # ty
         assert np.array_equal(editor.drawn_emphasised(key)[1], emphasised)
     assert sizes and max(sizes) < grid.size // 2, "only the part around the dragged key is resampled"
     monkeypatch.undo()
-    mouse_release(viewport, QPointF(start.x(), start.y() - 30.0))
+    mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
 
 
 def test_a_drag_resamples_only_around_the_dragged_key(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]

@@ -18,8 +18,9 @@ from app.studio.pg_scatter import CachedBoundsScatter, move_points
 from app.studio.playhead_line import PlayheadLine
 from app.studio.static_layer import StaticLayerPlot
 from app.studio.transport import Playhead
-from engine.method.emphasis import MIN_SIZE
+from engine.method.emphasis import MIN_SIZE, EmphasisResult
 from engine.method.explain import shape_key_explanation, size_samples
+from engine.model.curve_spans import changed_span
 from engine.model.curves import PackedCurves
 
 #: Colours for objects' size curves, cycled in skeleton order of the shown objects.
@@ -68,6 +69,7 @@ class SizePlot(QWidget):
         self.plot.addItem(self.empty_note, ignoreBounds=True)
         self.curves: dict[str, pg.PlotDataItem] = {}
         self._shown: dict[str, tuple[object, ...]] = {}
+        self._values: dict[str, np.ndarray] = {}  # each shown object's sizes on the grid, as drawn
         self.key_marks: dict[str, pg.ScatterPlotItem] = {}
         document.changed.connect(self.refresh)
         document.selection_changed.connect(self.refresh)
@@ -102,8 +104,10 @@ class SizePlot(QWidget):
                 self.plot.removeItem(self.curves.pop(name))
                 self.plot.removeItem(self.key_marks.pop(name))
                 self._shown.pop(name, None)
+                self._values.pop(name, None)
         grid = sample_grid(*self.document.motion.frame_range())
         redraw: list[str] = []
+        before: dict[str, object] = {}
         for i, name in enumerate(shown):
             colour = OBJECT_COLOURS[i % len(OBJECT_COLOURS)]
             if name not in self.curves:
@@ -127,13 +131,12 @@ class SizePlot(QWidget):
             shown_as = (shape.curve, settings.shape_rate, grid.size, grid[0], grid[-1])
             if self._shown.get(name) == shown_as:
                 continue  # a time or angle rate changed: the sizes did not (only what changed redraws)
+            before[name] = self._shown.get(name)
             self._shown[name] = shown_as
             redraw.append(name)
-        # The changed size curves in one evaluation (size_samples' values, one pass over their keys).
-        rows = PackedCurves.from_channels([result.shapes[n].curve for n in redraw]).evaluate(
-            grid, result.motion.interpolant) if redraw else np.zeros((0, grid.size))
-        np.maximum(rows, MIN_SIZE, out=rows)
+        rows = self._size_rows(result, redraw, before, grid)
         for name, values in zip(redraw, rows, strict=True):
+            self._values[name] = values
             self.curves[name].setData(grid, values)
             key_times = result.shapes[name].curve.times
             marks = self.key_marks[name]
@@ -166,11 +169,41 @@ class SizePlot(QWidget):
                                     else "select objects to see their sizes")
             self.empty_note.setPos((lo + hi) / 2.0, 1.25)
 
+    def _size_rows(self, result: EmphasisResult, names: list[str], before: dict[str, object],
+                   grid: np.ndarray) -> list[np.ndarray]:
+        """The sizes of ``names`` on ``grid`` (size_samples' values). An object whose size keys
+        changed only in part (a key drag) is evaluated only where its curve can have changed
+        (:func:`~engine.model.curve_spans.changed_span`; the same values, bit for bit); the
+        others all in one evaluation (one pass over their keys)."""
+        rows: dict[str, np.ndarray] = {}
+        for name in names:
+            shown, drawn = before.get(name), self._values.get(name)
+            if not (isinstance(shown, tuple) and drawn is not None and shown[1:] == self._shown[name][1:]):
+                continue  # no earlier curve on this grid at this rate
+            curve = result.shapes[name].curve
+            span = changed_span(shown[0], curve)
+            if span is None:
+                rows[name] = drawn
+                continue
+            lo = int(np.searchsorted(grid, span[0], side="left"))
+            hi = int(np.searchsorted(grid, span[1], side="right"))
+            if hi - lo < grid.size // 2:
+                values = drawn.copy()
+                values[lo:hi] = np.maximum(curve.evaluate(grid[lo:hi], result.motion.interpolant), MIN_SIZE)
+                rows[name] = values
+        whole = [name for name in names if name not in rows]
+        if whole:
+            packed = PackedCurves.from_channels([result.shapes[n].curve for n in whole])
+            evaluated = packed.evaluate(grid, result.motion.interpolant)
+            np.maximum(evaluated, MIN_SIZE, out=evaluated)
+            rows.update(zip(whole, evaluated, strict=True))
+        return [rows[name] for name in names]
+
     @staticmethod
-    def _grow_to(view_box: pg.ViewBox, rows: np.ndarray, marks: list[np.ndarray]) -> None:
+    def _grow_to(view_box: pg.ViewBox, rows: list[np.ndarray], marks: list[np.ndarray]) -> None:
         """Mid-gesture: stop fitting the size axis; widen it only when ``rows`` or ``marks``
         (the changed sizes) leave the view."""
-        values = np.concatenate([rows.reshape(-1), *marks])
+        values = np.concatenate([*rows, *marks])
         values = values[np.isfinite(values)]
         if values.size == 0:
             return

@@ -74,3 +74,41 @@ def test_key_marks_are_cached_pixmaps_and_an_edit_shows_as_a_fresh_drawing(windo
         marks.update()  # every cached pixmap drawn afresh: the same picture
     assert plot.plot.viewport().grab().toImage() == picture
     document.end_gesture("key")
+
+
+def test_a_key_edit_resamples_the_size_curve_only_where_it_changed(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    from engine.method.explain import size_samples
+    from engine.model.curves import Channel
+
+    document = window.document
+    motion = document.motion
+    lo, hi = motion.frame_range()
+    times = np.linspace(lo, hi, 60)
+    motion = motion.with_channel("chest", "x", Channel.make(times, 20.0 * np.sin(times / 3.0)))
+    document.replace(motion.with_settings(motion.settings.updated(shape_rate=0.01)), None, "many keys")
+    document.set_selection(["chest"])
+    QApplication.processEvents()
+    plot = window.size_plot
+    grid = plot.curves["chest"].getData()[0]
+    calls: list[tuple[Channel, int]] = []  # (channel, query size) of each evaluation
+    evaluate = Channel.evaluate
+    monkeypatch.setattr(Channel, "evaluate", lambda self, query, method="pchip": (
+        calls.append((self, np.size(query))), evaluate(self, query, method))[1])
+    sizes: list[int] = []
+    document.begin_gesture()
+    for step in (1.0, 2.0, 3.0):
+        channel = document.motion.rotations[("chest", "x")]
+        moved = channel.with_key(30, float(times[30]), float(channel.values[30] + step))
+        document.preview(document.motion.with_channel("chest", "x", moved))
+        QApplication.processEvents()
+        x, y = plot.curves["chest"].getData()
+        curve = document.result().shapes["chest"].curve
+        sizes += [size for channel, size in calls if channel is curve and size != len(curve)]
+        calls.clear()
+        monkeypatch.undo()
+        expected = size_samples(document.result(), "chest", x)
+        monkeypatch.setattr(Channel, "evaluate", lambda self, query, method="pchip": (
+            calls.append((self, np.size(query))), evaluate(self, query, method))[1])
+        assert np.array_equal(y, expected)
+    document.end_gesture("drag")
+    assert sizes and max(sizes) < grid.size // 4, "the size curve is resampled around the edited key"

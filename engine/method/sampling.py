@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.method.planting import plant_sampled
-from engine.model.curves import Channel, FloatArray, Interpolant, ModeArray, PackedCurves
+from engine.model.curves import Channel, FloatArray, Interpolant, ModeArray, PackedCurves, _scalar_value
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.skeleton import AXES
 
@@ -243,18 +243,6 @@ class _CurveRecipe:
             array.setflags(write=False)  # before any view of them is taken
         return curves
 
-    def some(self, channels: Sequence[int]) -> PackedCurves:
-        """Channels ``channels`` alone, packed in that order."""
-        keys = [self.keys_of(c) for c in channels]
-        lengths = np.array([t.size for t, _v, _m in keys], dtype=np.intp)
-        offsets = np.zeros(lengths.size + 1, dtype=np.intp)
-        np.cumsum(lengths, out=offsets[1:])
-        modes = None
-        if any(m is not None for _t, _v, m in keys):
-            modes = np.concatenate([np.zeros(t.size, dtype=np.int8) if m is None else m for t, _v, m in keys])
-        times = np.concatenate([t for t, _v, _m in keys])
-        return PackedCurves(times, np.concatenate([v for _t, v, _m in keys]), offsets, modes)
-
 
 @dataclass(frozen=True, eq=False)
 class _SamplePlan:
@@ -352,12 +340,23 @@ class _SamplePlan:
                 values[:n] = old[0][:n]
                 if old[1]:
                     changed = sorted(old[1])
-                    values[changed] = keys_near(self.recipe.some(changed), float(q[0])).evaluate(q, method)
+                    values[changed, 0] = [self._value(c, float(q[0]), method) for c in changed]
             values.setflags(write=False)
             known[key] = values
             while len(known) > _FRAMES_KEPT:
                 del known[next(iter(known))]
         return values.copy()
+
+    def _value(self, c: int, frame: float, method: Interpolant) -> float:
+        """Curve ``c``'s value at ``frame``: the keys :func:`keys_near` picks, evaluated in
+        Python floats (:func:`engine.model.curves._scalar_value`, the same bits as
+        evaluating them packed: a few keys, where numpy's per-call cost would dominate)."""
+        times, values, modes = self.recipe.keys_of(c)
+        n = times.size
+        segment = min(max(int(np.searchsorted(times, frame, side="right")) - 1, 0), n - 1)
+        lo, hi = max(segment - 1, 0), min(segment + 2, n - 1) + 1
+        return _scalar_value(times[lo:hi].tolist(), values[lo:hi].tolist(),
+                             None if modes is None else modes[lo:hi].tolist(), frame, method)
 
 
 @dataclass(frozen=True, eq=False)

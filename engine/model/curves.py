@@ -27,6 +27,8 @@ always did.
 
 from __future__ import annotations
 
+import bisect
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -455,6 +457,87 @@ def values_at_own_keys(curves: PackedCurves) -> npt.NDArray[np.bool_]:
         wild[off[1:-1] - 1] = False  # pairs straddling two channels
         bad[1:] += wild  # counted at the pair's second key: within its channel
     return np.asarray(np.add.reduceat(bad, off[:-1]) == 0, dtype=np.bool_)
+
+
+def _sign(x: float) -> float:
+    """``np.sign`` of one float (NaN for NaN)."""
+    return 1.0 if x > 0.0 else -1.0 if x < 0.0 else 0.0 if x == 0.0 else math.nan
+
+
+def _divided(a: float, b: float) -> float:
+    """``a / b`` as numpy divides (IEEE: no exception at ``b == 0``)."""
+    if b != 0.0:
+        return a / b
+    if a == 0.0 or a != a:
+        return math.nan
+    return math.copysign(math.inf, a) * math.copysign(1.0, b)
+
+
+def _scalar_derivative(t: list[float], v: list[float], j: int) -> float:
+    """:func:`_derivatives` (PCHIP) at key ``j`` of one channel's keys, in Python floats:
+    the same IEEE operations in the same order, so the same bits."""
+    n = len(t)
+    if n == 1:
+        return 0.0
+
+    def width(g: int) -> float:
+        return t[g + 1] - t[g]
+
+    def slope(g: int) -> float:
+        return (v[g + 1] - v[g]) / width(g)  # widths are > 0 (strictly increasing times)
+
+    if j == 0 or j == n - 1:
+        seg0, seg1 = (0, 1) if j == 0 else (n - 2, n - 3)
+        if n == 2:
+            return slope(seg0)
+        e_m0, e_m1, e_h0, e_h1 = slope(seg0), slope(seg1), width(seg0), width(seg1)
+        edge = ((2.0 * e_h0 + e_h1) * e_m0 - e_h0 * e_m1) / (e_h0 + e_h1)
+        sign0 = _sign(e_m0)
+        if _sign(edge) != sign0:
+            edge = 0.0
+        if sign0 != _sign(e_m1) and abs(edge) > abs(3.0 * e_m0):
+            edge = 3.0 * e_m0
+        return edge
+    m0, m1, h0, h1 = slope(j - 1), slope(j), width(j - 1), width(j)
+    product = m0 * m1
+    w1 = (h1 * 2.0 + h0) * m1 + (h0 * 2.0 + h1) * m0
+    harmonic = _divided((h0 + h1) * 3.0 * product, w1) * (1.0 if product > 0.0 else 0.0)
+    return 0.0 if harmonic != harmonic else harmonic
+
+
+def _scalar_value(t: list[float], v: list[float], modes: list[int] | None, q: float,
+                  method: Interpolant) -> float:
+    """One channel's value at one finite time ``q``, exactly (bit for bit) what
+    :meth:`PackedCurves.evaluate` gives, in Python floats: for a few keys (those
+    :func:`engine.method.sampling.keys_near` picks), where numpy's per-call cost is
+    most of the work. ``modes``: the per-key codes, None when every key inherits."""
+    n = len(t)
+    g = max(bisect.bisect_right(t, q) - 1, 0)  # the piece: the last key at or before q
+    u = max(q - t[g], 0.0)  # before the first key: clamped, the end value held
+    mixed = modes is not None and any(modes)
+    if g == n - 1:  # the end value: a constant piece
+        c1 = c2 = c3 = 0.0
+    else:
+        h = t[g + 1] - t[g]
+        slope = (v[g + 1] - v[g]) / h
+        mode = modes[g] if mixed and modes is not None else INHERIT
+        if mode == INHERIT:
+            mode = PCHIP if method == "pchip" else LINEAR
+        if mode == LINEAR:
+            if not mixed:  # the linear interpolant's two-coefficient pieces
+                return slope * u + v[g]
+            c1, c2, c3 = slope, 0.0, 0.0
+        elif mode == CONSTANT:
+            c1, c2, c3 = 0.0, 0.0, 0.0
+        else:
+            d0, d1 = _scalar_derivative(t, v, g), _scalar_derivative(t, v, g + 1)
+            inv_h = 1.0 / h
+            c1 = d0
+            c2 = (slope * 3.0 - d0 - d0 - d1) * inv_h
+            c3 = (d0 + d1 - slope - slope) * inv_h * inv_h
+    if not mixed and method == "linear":
+        return c1 * u + v[g]
+    return ((c3 * u + c2) * u + c1) * u + v[g]
 
 
 def effective_modes(modes: ModeArray, method: Interpolant) -> ModeArray:

@@ -200,3 +200,27 @@ def test_values_at_own_keys_on_ordinary_keys() -> None:
     packed = PackedCurves.from_channels([ordinary, zero, steep, single, ordinary.with_modes([2, 3, 1, 0])])
     np.testing.assert_array_equal(curves.values_at_own_keys(packed), [True, False, False, True, True])
     assert curves.values_at_own_keys(PackedCurves.from_channels([])).shape == (0,)
+
+
+_QUERY = st.sampled_from([-0.0, 0.0, 1.0, 2.5, -1e9, 1e9]) | st.floats(-100.0, 400.0)
+
+
+def _scalar(channel: Channel, q: float, method: str) -> float:
+    modes = None if channel.modes is None else channel.modes.tolist()
+    return curves._scalar_value(channel.times.tolist(), channel.values.tolist(), modes, q, method)  # type: ignore[arg-type]
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(_wild_channel() | key_lists(), min_size=1, max_size=4),
+       st.lists(_QUERY, min_size=1, max_size=4), st.sampled_from(curves.INTERPOLANTS))
+def test_scalar_value_is_the_evaluation_bit_for_bit(channels: list[Channel], qs: list[float],
+                                                    method: str) -> None:
+    # Alone, packed with others (some with modes: the group takes the mixed path) and at
+    # each channel's own key times.
+    packed = PackedCurves.from_channels(channels)
+    for q in qs + [float(t) for t in channels[0].times[:3]]:
+        together = packed.evaluate(np.array([q]), method)[:, 0]  # type: ignore[arg-type]
+        for channel, want in zip(channels, together, strict=True):
+            alone = PackedCurves.from_channels([channel]).evaluate(np.array([q]), method)[0, 0]  # type: ignore[arg-type]
+            got = _scalar(channel, q, method)
+            assert np.float64(got).tobytes() == alone.tobytes() == want.tobytes(), (channel, q, got, want)

@@ -10,6 +10,7 @@ result, :class:`_SamplePlan`), puts a capture's dense data under them
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, TypeAlias
@@ -332,7 +333,10 @@ class _SamplePlan:
         values = known.get(key)
         if values is None:
             old = self.inherited.get(key)
-            if old is None or 2 * len(old[1]) > self.count:
+            # At frame -0.0 a packed evaluation's u = q - t_g may be -0.0 or, clamped for a
+            # curve starting later, +0.0: the sign of a zero value then depends on the other
+            # curves. Evaluated whole there.
+            if old is None or 2 * len(old[1]) > self.count or math.copysign(1.0, float(q[0])) < 0.0:
                 values = keys_near(self.curves, float(q[0])).evaluate(q, method)
             else:
                 values = np.empty((self.count, 1))

@@ -510,7 +510,10 @@ def _scalar_value(t: list[float], v: list[float], modes: list[int] | None, q: fl
     """One channel's value at one finite time ``q``, exactly (bit for bit) what
     :meth:`PackedCurves.evaluate` gives, in Python floats: for a few keys (those
     :func:`engine.method.sampling.keys_near` picks), where numpy's per-call cost is
-    most of the work. ``modes``: the per-key codes, None when every key inherits."""
+    most of the work. ``modes``: the per-key codes, None when every key inherits.
+
+    ``q`` must not be -0.0: there the packed evaluation's zero signs depend on the other
+    channels it is packed with (whether any starts later and clamps ``u``)."""
     n = len(t)
     g = max(bisect.bisect_right(t, q) - 1, 0)  # the piece: the last key at or before q
     u = max(q - t[g], 0.0)  # before the first key: clamped, the end value held

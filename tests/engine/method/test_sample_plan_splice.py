@@ -82,7 +82,8 @@ def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any]) 
     history = [_captured(_motion(seed))]
     at = 0
     result = emphasize(history[0])
-    sample(result, [3.0])
+    for frame in (3.0, 0.0, -0.0):
+        sample(result, [frame])
     for (kind, pick, unit, field, look), sampled in edits:
         if kind == "undo":
             at = pick % (at + 1)
@@ -100,9 +101,12 @@ def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any]) 
             _ = result.shapes
         if sampled:  # the viewport samples most results, not necessarily all
             # The frame sampled before: its values are the earlier plan's but for the changed curves.
-            got, want = sample(result, [3.0]), sample(emphasize(motion), [3.0])
-            for name in ("original", "emphasised", "size", "translation"):
-                np.testing.assert_array_equal(getattr(got, name), getattr(want, name), err_msg=name)
+            full = emphasize(motion)
+            for frame in (3.0, 0.0, -0.0):  # -0.0: the zeros' signs are the packed evaluation's
+                got, want = sample(result, [frame]), sample(full, [frame])
+                for name in ("original", "emphasised", "size", "translation"):
+                    x, y = getattr(got, name), getattr(want, name)
+                    assert x.tobytes() == y.tobytes(), (name, frame)
             assert_same_plan(result._sample_plan, _plan_sampling(result))
             assert result._plan_base is None  # dropped once the plan is built
             np.testing.assert_array_equal(result._sample_plan.at(np.array([3.0]), motion.interpolant),

@@ -202,7 +202,9 @@ def test_values_at_own_keys_on_ordinary_keys() -> None:
     assert curves.values_at_own_keys(PackedCurves.from_channels([])).shape == (0,)
 
 
-_QUERY = st.sampled_from([-0.0, 0.0, 1.0, 2.5, -1e9, 1e9]) | st.floats(-100.0, 400.0)
+#: Not -0.0: there a packed evaluation's zero signs depend on the channels packed together
+#: (_scalar_value's caller evaluates packed there).
+_QUERY = (st.sampled_from([0.0, 1.0, 2.5, -1e9, 1e9]) | st.floats(-100.0, 400.0)).map(lambda q: q + 0.0)
 
 
 def _scalar(channel: Channel, q: float, method: str) -> float:
@@ -219,8 +221,10 @@ def test_scalar_value_is_the_evaluation_bit_for_bit(channels: list[Channel], qs:
     # each channel's own key times.
     packed = PackedCurves.from_channels(channels)
     for q in qs + [float(t) for t in channels[0].times[:3]]:
-        together = packed.evaluate(np.array([q]), method)[:, 0]  # type: ignore[arg-type]
+        with np.errstate(all="ignore"):  # wild keys: inf * 0 in the pieces, NaN values
+            together = packed.evaluate(np.array([q]), method)[:, 0]  # type: ignore[arg-type]
         for channel, want in zip(channels, together, strict=True):
-            alone = PackedCurves.from_channels([channel]).evaluate(np.array([q]), method)[0, 0]  # type: ignore[arg-type]
+            with np.errstate(all="ignore"):
+                alone = PackedCurves.from_channels([channel]).evaluate(np.array([q]), method)[0, 0]  # type: ignore[arg-type]
             got = _scalar(channel, q, method)
             assert np.float64(got).tobytes() == alone.tobytes() == want.tobytes(), (channel, q, got, want)

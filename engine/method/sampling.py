@@ -284,6 +284,9 @@ class _SamplePlan:
     recipe: _CurveRecipe
     count: int
     inherited: dict[tuple[bytes, str], tuple[FloatArray, frozenset[int]]]
+    #: The capture series at the last few single frames (see :func:`_capture_layer`); shared by
+    #: the plans spliced from this one, which share its series.
+    dense_at: dict[bytes, FloatArray]
     #: Built on first use: the packed curves, parts and baselines, and the values at the
     #: frames :meth:`at` was asked for (an explicit field, not compared).
     _memo: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
@@ -506,7 +509,7 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
         n, rows, sizes, baselines, fill, layout,
         None if cap is None else np.asarray(cap.frames, dtype=np.float64), tuple(series),
         layer, edited, (_as_rows(capture_translation[0]), _as_rows(capture_translation[1])), sources,
-        _CurveRecipe(curves, {}, None, baselines.start), curves.count, {},
+        _CurveRecipe(curves, {}, None, baselines.start), curves.count, {}, {},
     )
 
 
@@ -606,6 +609,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         plan.n_objects, plan.rows, plan.sizes, baselines, plan.fill, layout, plan.capture_frames,
         plan.capture_series, layer, edited, plan.capture_translation, sources,
         _CurveRecipe(recipe.root, replaced, base_keys, plan.baselines.start), count, inherited,
+        plan.dense_at,
     )
 
 
@@ -698,7 +702,16 @@ def _capture_layer(plan: _SamplePlan, block: FloatArray, q: FloatArray, baseline
     ``baselines`` holds the edited channels' baselines at ``q``, as ``plan.edited`` indexes them.
     """
     assert plan.capture_frames is not None
-    dense = _interp_shared(q, plan.capture_frames, plan.capture_series)
+    if q.size == 1:  # a viewport's frame: the same series at the same frame, edit after edit
+        known = plan.dense_at
+        dense = known.get(q.tobytes())
+        if dense is None:
+            dense = known[q.tobytes()] = _interp_shared(q, plan.capture_frames, plan.capture_series)
+            dense.setflags(write=False)
+            while len(known) > _FRAMES_KEPT:
+                del known[next(iter(known))]
+    else:
+        dense = _interp_shared(q, plan.capture_frames, plan.capture_series)
     e = 3 * plan.n_objects
     step = max(1, _LAYER_BLOCK // max(q.size, 1))  # channels per block
     rows, at = plan.layer

@@ -819,6 +819,14 @@ def _spliced_curves(curves: PackedCurves, channels: Sequence[int], new: PackedCu
     """``curves`` with its channels ``channels`` (increasing) replaced by the channels of
     ``new``, in order (the other channels' keys copied as they are)."""
     off = curves.offsets
+    if len(channels) == 1 and curves.modes is None and new.modes is None:
+        # One channel (a key drag): the later offsets shift by its change in length.
+        c = channels[0]
+        lo, hi = int(off[c]), int(off[c + 1])
+        offsets = off.copy()
+        offsets[c + 1:] += new.times.size - (hi - lo)
+        return PackedCurves(np.concatenate((curves.times[:lo], new.times, curves.times[hi:])),
+                            np.concatenate((curves.values[:lo], new.values, curves.values[hi:])), offsets)
     lengths = np.diff(off)
     lengths[list(channels)] = np.diff(new.offsets)
     offsets = np.zeros_like(off)

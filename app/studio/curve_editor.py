@@ -52,6 +52,7 @@ from app.studio.document import Document
 from app.studio.key_items import CTRL, SHIFT, EditorViewBox, KeyHandles, TimeRuler
 from app.studio.pg_scatter import CachedBoundsScatter, move_points, restyle_points, show_points
 from app.studio.playhead_line import PlayheadLine
+from app.studio.site_labels import SiteLabel, SiteLabelLayer
 from app.studio.static_layer import StaticLayerPlot
 from app.studio.transport import Playhead
 from engine.edits import selection as sel
@@ -217,7 +218,7 @@ class _ChannelItems:
     ``key_handles`` and ``site_markers``)."""
 
     key: ChannelKey
-    labels: list[pg.TextItem] = field(default_factory=list)  # the principle labels showing now
+    labels: list[SiteLabel] = field(default_factory=list)  # the principle labels showing now
     original: Channel | None = None
     settings: EmphasisSettings | None = None
     emphasised: Channel | None = None
@@ -339,10 +340,15 @@ class CurveEditor(QWidget):
         self._grid_range: tuple[float, float, int, float] | None = None
         self._labels_dirty = False
         self._layout_pending = False
-        self._label_pool: list[pg.TextItem] = []
+        # The principle labels: records drawn by one item (app.studio.site_labels), reused
+        # across updates, so a drag creates nothing.
+        self.site_labels = SiteLabelLayer()
+        self.site_labels.setZValue(16)
+        self.plot.addItem(self.site_labels, ignoreBounds=True)
+        self._label_pool: list[SiteLabel] = []
         # The placed labels: (label, channel items, site index, site kind index), for
         # _follow_labels during a gesture.
-        self._label_sites: list[tuple[pg.TextItem, _ChannelItems, int, int]] = []
+        self._label_sites: list[tuple[SiteLabel, _ChannelItems, int, int]] = []
         # The sites (and grid) the placed labels were last put at, per channel: a key drag
         # moves one channel's sites, and only its labels need moving.
         self._labelled_sites: dict[ChannelKey, tuple[SiteArrays | None, Channel | None, int]] = {}
@@ -666,17 +672,9 @@ class CurveEditor(QWidget):
         if self.items:
             self.layout_labels()
 
-    def _pooled_label(self, index: int) -> pg.TextItem:
+    def _pooled_label(self, index: int) -> SiteLabel:
         while len(self._label_pool) <= index:
-            label = pg.TextItem("", color=(235, 235, 235))
-            # Moved as a pixmap (the text is laid out once per change of text, not per move).
-            label.textItem.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
-            label.setZValue(16)
-            # Added ignoring bounds: nothing needs to hear of its moves (each costs a Python call).
-            label.setFlag(QGraphicsItem.GraphicsItemFlag.ItemSendsGeometryChanges, False)
-            label.hide()
-            self.plot.addItem(label, ignoreBounds=True)
-            self._label_pool.append(label)
+            self._label_pool.append(self.site_labels.new_label())
         return self._label_pool[index]
 
     def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult, index: int,

@@ -1,0 +1,168 @@
+"""The curve editor's principle labels ("anticipation", "turn", "reaction"), drawn by one item.
+
+A capture-sized editor shows dozens of labels. As one pyqtgraph ``TextItem`` each, every
+repaint of the plot (a key drag step, a slider step, the playhead moving) paid a Python
+call per label before painting (the scene's prepare-for-paint signal), another for its
+bounds and another to paint it, whether or not the label moved. Here the labels are
+plain records (:class:`SiteLabel`, with the few ``TextItem`` methods the editor uses)
+and one item (:class:`SiteLabelLayer`) paints the shown ones at a fixed pixel size,
+placed by their anchors like ``TextItem``, and gives each its tooltip on hover.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pyqtgraph as pg
+from PySide6.QtCore import QPointF, QRectF
+from PySide6.QtGui import QColor, QFont, QPainter, QStaticText
+from PySide6.QtWidgets import QStyleOptionGraphicsItem, QWidget
+
+#: The labels' text colour.
+LABEL_COLOUR = (235, 235, 235)
+#: Room around the text (pixels), as a TextItem's document margin leaves.
+MARGIN = 4.0
+
+
+class SiteLabel:
+    """One label of a :class:`SiteLabelLayer`: its text, tooltip, anchor and place (data
+    coordinates). Every change asks the layer to repaint; a hidden label is not drawn."""
+
+    def __init__(self, layer: SiteLabelLayer) -> None:
+        self._layer = layer
+        self._text = ""
+        self._tip = ""
+        self._anchor = (0.0, 0.0)
+        self._pos = QPointF(0.0, 0.0)
+        self._shown = False
+
+    def toPlainText(self) -> str:  # noqa: N802 (TextItem's name)
+        return self._text
+
+    def setText(self, text: str) -> None:  # noqa: N802
+        if text != self._text:
+            self._text = text
+            self._changed()
+
+    def toolTip(self) -> str:  # noqa: N802
+        return self._tip
+
+    def setToolTip(self, tip: str) -> None:  # noqa: N802
+        self._tip = tip
+
+    @property
+    def anchor(self) -> tuple[float, float]:
+        """Which point of the text sits at :meth:`pos`, as fractions of its width and height."""
+        return self._anchor
+
+    def setAnchor(self, anchor: tuple[float, float]) -> None:  # noqa: N802
+        anchor = (float(anchor[0]), float(anchor[1]))
+        if anchor != self._anchor:
+            self._anchor = anchor
+            self._changed()
+
+    def pos(self) -> QPointF:
+        return QPointF(self._pos)
+
+    def setPos(self, x: QPointF | float, y: float | None = None) -> None:  # noqa: N802
+        at = QPointF(x) if isinstance(x, QPointF) else QPointF(float(x), float(y if y is not None else 0.0))
+        if at != self._pos:
+            self._pos = at
+            self._changed()
+
+    def show(self) -> None:
+        if not self._shown:
+            self._shown = True
+            self._changed()
+
+    def hide(self) -> None:
+        if self._shown:
+            self._shown = False
+            self._changed()
+
+    def isVisible(self) -> bool:  # noqa: N802
+        return self._shown and self._layer.isVisible()
+
+    def _changed(self) -> None:
+        if self._shown or self._layer.painted_any:
+            self._layer.update()
+
+
+class SiteLabelLayer(pg.GraphicsObject):
+    """Paints its :class:`SiteLabel` records (see the module docstring). Add it to the plot
+    with ``ignoreBounds=True``: it covers the view and never widens its range."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.labels: list[SiteLabel] = []
+        self.colour = QColor(*LABEL_COLOUR)
+        self.painted_any = False  # the last paint drew a label (a hide then needs a repaint)
+        self._boxes: list[tuple[QRectF, SiteLabel]] = []  # where the last paint put each, in pixels
+        # Laid out once per text and font (there are three texts): drawing is then a copy.
+        self._texts: dict[tuple[str, str], QStaticText] = {}
+        self.setAcceptHoverEvents(True)
+
+    def new_label(self) -> SiteLabel:
+        """A hidden label drawn by this layer."""
+        label = SiteLabel(self)
+        self.labels.append(label)
+        return label
+
+    def boundingRect(self) -> QRectF:  # noqa: N802 (Qt override)
+        view = self.getViewBox()
+        return QRectF() if view is None else QRectF(view.viewRect())
+
+    def viewRangeChanged(self) -> None:  # noqa: N802 (pyqtgraph override)
+        self.prepareGeometryChange()
+
+    def paint(self, painter: QPainter, option: QStyleOptionGraphicsItem,
+              widget: QWidget | None = None) -> None:
+        to_device = painter.transform()
+        painter.save()
+        painter.resetTransform()
+        painter.setPen(self.colour)
+        font = painter.font()
+        boxes = []
+        for label in self.labels:
+            if not label._shown or not label._text:
+                continue
+            text = self._static_text(label._text, font)
+            size = text.size()
+            width, height = size.width() + 2.0 * MARGIN, size.height() + 2.0 * MARGIN
+            at = to_device.map(label._pos)
+            ax, ay = label._anchor
+            box = QRectF(at.x() - ax * width, at.y() - ay * height, width, height)
+            painter.drawStaticText(QPointF(box.left() + MARGIN, box.top() + MARGIN), text)
+            boxes.append((box, label))
+        painter.restore()
+        self._boxes = boxes
+        self.painted_any = bool(boxes)
+
+    def _static_text(self, text: str, font: QFont) -> QStaticText:
+        key = (text, font.key())
+        static = self._texts.get(key)
+        if static is None:
+            static = self._texts[key] = QStaticText(text)
+            static.prepare(font=font)
+        return static
+
+    def label_at(self, scene_pos: QPointF) -> SiteLabel | None:
+        """The shown label drawn under ``scene_pos`` (the topmost), or None."""
+        view = self.getViewWidget()
+        if view is None:
+            return None
+        at = QPointF(view.mapFromScene(scene_pos))
+        for box, label in reversed(self._boxes):
+            if label._shown and box.contains(at):
+                return label
+        return None
+
+    def hoverEvent(self, ev: Any) -> None:  # noqa: N802 (pyqtgraph override)
+        if ev.exit:
+            self.setToolTip("")
+            return
+        label = self.label_at(ev.scenePos())
+        self.setToolTip(label.toolTip() if label is not None else "")
+
+
+__all__ = ["LABEL_COLOUR", "SiteLabel", "SiteLabelLayer"]

@@ -345,6 +345,11 @@ class CurveEditor(QWidget):
         self.site_labels = SiteLabelLayer()
         self.site_labels.setZValue(16)
         self.plot.addItem(self.site_labels, ignoreBounds=True)
+        # During a key drag the dragged channels' labels move to this layer; the others stay
+        # still, and their layer is kept as a pixmap for the drag.
+        self.live_labels = SiteLabelLayer()
+        self.live_labels.setZValue(16)
+        self.plot.addItem(self.live_labels, ignoreBounds=True)
         self._label_pool: list[SiteLabel] = []
         # The placed labels: (label, channel items, site index, site kind index), for
         # _follow_labels during a gesture.
@@ -789,6 +794,10 @@ class CurveEditor(QWidget):
             visible[start:start + counts[key]] = False
         show_points(self.key_handles, visible)
         self._show_live_handles()
+        for label, items, _index, _kind in self._label_sites:
+            if items.key in keys:
+                label.move_to(self.live_labels)
+        self.site_labels.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
         if self._sites_laid_out:
             shown = np.ones(len(self.site_markers.data), dtype=bool)
             start = 0
@@ -846,6 +855,9 @@ class CurveEditor(QWidget):
         self.live_handles.setData(x=np.zeros(0), y=np.zeros(0))
         self.live_sites.setData(x=np.zeros(0), y=np.zeros(0))
         self._sites_live = False
+        for label in list(self.live_labels.labels):
+            label.move_to(self.site_labels)
+        self.site_labels.setCacheMode(QGraphicsItem.CacheMode.NoCache)
         self.emphasised_curves.setCacheMode(QGraphicsItem.CacheMode.NoCache)
         self.site_markers.setCacheMode(QGraphicsItem.CacheMode.NoCache)
 

@@ -83,6 +83,16 @@ class SiteLabel:
     def isVisible(self) -> bool:  # noqa: N802
         return self._shown and self._layer.isVisible()
 
+    def move_to(self, layer: SiteLabelLayer) -> None:
+        """Be drawn by ``layer`` from now on (both layers repaint)."""
+        if layer is self._layer:
+            return
+        self._layer.labels.remove(self)
+        self._layer.update()
+        self._layer = layer
+        layer.labels.append(self)
+        layer.update()
+
     def _changed(self) -> None:
         if self._shown or self._layer.painted_any:
             self._layer.update()

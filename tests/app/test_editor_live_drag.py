@@ -307,9 +307,16 @@ def test_in_a_key_drag_only_the_dragged_channels_labels_move(window, monkeypatch
         mouse_move(viewport, QPointF(start.x(), start.y() - dy))
         QApplication.processEvents()
     assert editor.dragging() and looked_up and set(looked_up) == {WAIST}
+    from PySide6.QtWidgets import QGraphicsItem
+
+    live = set(editor.live_labels.labels)
+    assert live == set(by_channel[WAIST]), "the dragged channel's labels are drawn by the live layer"
+    assert editor.site_labels.cacheMode() == QGraphicsItem.CacheMode.DeviceCoordinateCache
     sites = editor.items[WAIST].shown_sites
     for label, items, index, _kind in editor._label_sites:
         if items.key == WAIST:
             assert (label.pos().x(), label.pos().y()) == (float(sites.time[index]), float(sites.angle[index]))
     monkeypatch.undo()
     mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
+    assert editor.live_labels.labels == [] and editor.site_labels.cacheMode() == QGraphicsItem.CacheMode.NoCache
+    assert _picture(editor) == _full_redraw(editor)

@@ -16,6 +16,7 @@ size emphasis cannot push the foot through the floor either.
 from __future__ import annotations
 
 import operator
+import weakref
 from collections import OrderedDict
 from dataclasses import replace
 from functools import lru_cache
@@ -41,10 +42,10 @@ _Key = tuple[object, ...]
 _TARGETS: OrderedDict[_Key, tuple[object, object, PlantTargets]] = OrderedDict()
 #: The last planted rows: key -> (skeleton, chains, angles at _rows()[1], sizes there).
 _PLANTED: OrderedDict[_Key, tuple[object, object, FloatArray, FloatArray]] = OrderedDict()
-#: The last limb chains and weights at a few frames: key -> (the objects of the key, chains,
-#: weights, their _rows).
-_WEIGHTS: OrderedDict[_Key, tuple[tuple[object, ...], _Chains, FloatArray, tuple[IntArray, IntArray]]] = (
-    OrderedDict())
+#: The last limb chains and weights at a few frames: key -> (weak references to the objects of
+#: the key, chains, weights, their _rows).
+_WEIGHTS: OrderedDict[_Key, tuple[tuple[weakref.ref[object] | None, ...], _Chains, FloatArray,
+                                  tuple[IntArray, IntArray]]] = OrderedDict()
 
 
 _Chains = tuple[tuple[LimbChain, tuple[int, ...]], ...]
@@ -165,12 +166,14 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     if memo:
         # What the chains and weights read, all immutable: the same objects give the same
         # weights (a key drag keeps them; so does a rate slider).
-        parts = (motion.skeleton, motion.planting, motion.capture)
+        parts: tuple[object, ...] = (motion.skeleton, motion.planting, motion.capture)
         setup_key = (*map(id, parts), motion.fps, frames.tobytes())
         setup = _WEIGHTS.get(setup_key)
-        if setup is None or not all(map(operator.is_, setup[0], parts)):
+        if setup is None or not all(map(operator.is_, (None if r is None else r() for r in setup[0]), parts)):
             chains, weights = _chains_and_weights(motion, frames)
-            setup = (parts, chains, weights, _rows(motion.skeleton, chains))
+            # Weak references: the memo must not keep a closed document's capture alive.
+            refs = tuple(None if part is None else weakref.ref(part) for part in parts)
+            setup = (refs, chains, weights, _rows(motion.skeleton, chains))
             _remember(_WEIGHTS, setup_key, setup)  # type: ignore[arg-type]
         chains, weights, (reads, writes) = setup[1], setup[2], setup[3]
     else:

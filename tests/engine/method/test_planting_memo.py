@@ -63,3 +63,16 @@ def test_remembered_planting_equals_planting_afresh(cmu_bvh: Path, monkeypatch: 
         for f, row in zip(frames, rows, strict=True):
             for a, b in zip(_sampled(result, f), row, strict=True):
                 assert np.array_equal(a, b)
+
+
+def test_the_memo_does_not_keep_a_capture_alive(cmu_bvh: Path) -> None:
+    import gc
+    import weakref
+
+    motion = load_bvh(cmu_bvh, "every:8")
+    sample(emphasize(motion.with_settings(motion.settings.updated(a_rate=0.9))), [990.0])
+    assert motion.capture is not None
+    gone = weakref.ref(motion.capture)
+    del motion
+    gc.collect()
+    assert gone() is None

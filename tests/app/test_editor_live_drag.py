@@ -318,5 +318,6 @@ def test_in_a_key_drag_only_the_dragged_channels_labels_move(window, monkeypatch
             assert (label.pos().x(), label.pos().y()) == (float(sites.time[index]), float(sites.angle[index]))
     monkeypatch.undo()
     mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
-    assert editor.live_labels.labels == [] and editor.site_labels.cacheMode() == QGraphicsItem.CacheMode.NoCache
+    assert editor.live_labels.labels == []
+    assert editor.site_labels.cacheMode() == QGraphicsItem.CacheMode.NoCache
     assert _picture(editor) == _full_redraw(editor)

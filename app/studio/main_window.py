@@ -13,6 +13,7 @@ import logging
 from collections.abc import Callable
 from pathlib import Path
 
+import shiboken6
 from PySide6.QtCore import QByteArray, QEvent, QObject, QSettings, Qt, QTimer
 from PySide6.QtGui import QAction, QCloseEvent, QKeyEvent, QKeySequence, QMoveEvent, QResizeEvent
 from PySide6.QtWidgets import (
@@ -216,6 +217,8 @@ class MainWindow(QMainWindow):
 
     def layout_changed(self) -> None:
         """A dock, the splitter or the window moved or changed size: save after a pause."""
+        if not shiboken6.isValid(self):
+            return  # a dock's signal at interpreter exit, after the window was deleted
         timer = getattr(self, "_layout_timer", None)
         if timer is not None and self.isVisible():
             timer.start()

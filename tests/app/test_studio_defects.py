@@ -177,3 +177,30 @@ def test_a_capture_saved_as_json_keeps_its_dense_data(window, tmp_path: Path) ->
     again = window.document.motion
     assert again == captured_jump() and captures_equal(again.capture, captured_jump().capture)
     assert load_motion_json(target).capture is not None
+
+
+def test_a_process_that_exits_with_a_studio_window_open_prints_no_traceback(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[2]
+    script = (
+        "from app.studio.main import configure_qt\n"
+        "configure_qt()\n"
+        "from PySide6.QtCore import QSettings\n"
+        "from PySide6.QtWidgets import QApplication\n"
+        "from app.studio.main_window import MainWindow\n"
+        "from engine.demos import load_demo\n"
+        "app = QApplication([])\n"
+        f"settings = QSettings({str(tmp_path / 's.ini')!r}, QSettings.Format.IniFormat)\n"
+        "window = MainWindow(load_demo('punch'), name='punch', settings=settings, install_plugins=False)\n"
+        "window.show()\n"
+        "for _ in range(20):\n"
+        "    app.processEvents()\n"
+    )  # and the interpreter exits with the window open (a script, a test, a notebook)
+    env = dict(os.environ, PYTHONPATH=str(root), EMPHASIS_STUDIO_RECOVERY=str(tmp_path / "recovery"))
+    done = subprocess.run([sys.executable, "-c", script], cwd=root, env=env, capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr, done.stderr

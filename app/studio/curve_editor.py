@@ -621,9 +621,7 @@ class CurveEditor(QWidget):
                 if label.toPlainText() != site.kind:
                     label.setText(site.kind)
                     label.setToolTip(PRINCIPLE_NAMES[site.kind])
-                if tuple(label.anchor) != anchor:  # each set re-places the text: only on change
-                    label.setAnchor(anchor)
-                label.setPos(site.time, angle)
+                label.place(float(site.time), float(angle), anchor)
                 label.show()
                 items.labels.append(label)
                 self._label_sites.append((label, items, site_index, SITE_KINDS.index(site.kind)))
@@ -643,30 +641,35 @@ class CurveEditor(QWidget):
         Returns False, changing nothing, when a labelled site is gone (its channel's sites
         were renumbered), so the caller places the labels afresh.
         """
-        moves = []
+        # The labels of each channel whose sites or keys changed, worked out together.
+        groups: dict[ChannelKey, tuple[_ChannelItems, list[tuple[SiteLabel, int, int]]]] = {}
         for label, items, index, kind in self._label_sites:
-            sites, original = items.shown_sites, items.original
             placed = self._labelled_sites.get(items.key)
-            if (placed is not None and placed[0] is sites and placed[1] is original
+            if (placed is not None and placed[0] is items.shown_sites and placed[1] is items.original
                     and placed[2] == self._grid_id):
                 continue  # this channel's sites and keys did not change: its labels stay
-            if (sites is None or original is None or self.items.get(items.key) is not items
-                    or index >= len(sites) or int(sites.kind[index]) != kind):
+            groups.setdefault(items.key, (items, []))[1].append((label, index, kind))
+        moves: list[tuple[SiteLabel, float, float, tuple[float, float]]] = []
+        for key, (items, entries) in groups.items():
+            sites, original = items.shown_sites, items.original
+            if sites is None or original is None or self.items.get(key) is not items:
                 return False
-            key = int(sites.key[index])
-            if key >= len(original):
+            index = np.array([i for _label, i, _kind in entries], dtype=np.intp)
+            if int(index.max()) >= len(sites) or not np.array_equal(
+                    sites.kind[index], np.array([k for _label, _i, k in entries])):
                 return False
-            time, angle = float(sites.time[index]), float(sites.angle[index])
-            anchor = (0.5, 1.25 if angle >= float(original.values[key]) else -0.25)
-            layer = self.capture_layer.at(items.key, self._grid, self._grid_id, time)
-            moves.append((label, anchor, QPointF(time, angle + float(layer))))
+            keys = sites.key[index]
+            if int(keys.max()) >= len(original):
+                return False
+            times, angles = sites.time[index], sites.angle[index]
+            above = (angles >= original.values[keys]).tolist()
+            shown = (angles + self.capture_layer.at(key, self._grid, self._grid_id, times)).tolist()
+            for entry, time, angle, up in zip(entries, times.tolist(), shown, above, strict=True):
+                moves.append((entry[0], time, angle, (0.5, 1.25) if up else (0.5, -0.25)))
         self._labels_dirty = False
         self._labelled_sites = self._label_sources()
-        for label, anchor, at in moves:
-            if tuple(label.anchor) != anchor:
-                label.setAnchor(anchor)
-            if label.pos() != at:
-                label.setPos(at)
+        for label, time, angle, anchor in moves:
+            label.place(time, angle, anchor)
         return True
 
     def _on_gesture_ended(self) -> None:

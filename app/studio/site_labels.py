@@ -33,7 +33,7 @@ class SiteLabel:
         self._text = ""
         self._tip = ""
         self._anchor = (0.0, 0.0)
-        self._pos = QPointF(0.0, 0.0)
+        self._x = self._y = 0.0
         self._shown = False
 
     def toPlainText(self) -> str:  # noqa: N802 (TextItem's name)
@@ -62,12 +62,18 @@ class SiteLabel:
             self._changed()
 
     def pos(self) -> QPointF:
-        return QPointF(self._pos)
+        return QPointF(self._x, self._y)
 
     def setPos(self, x: QPointF | float, y: float | None = None) -> None:  # noqa: N802
-        at = QPointF(x) if isinstance(x, QPointF) else QPointF(float(x), float(y if y is not None else 0.0))
-        if at != self._pos:
-            self._pos = at
+        if isinstance(x, QPointF):
+            self.place(x.x(), x.y(), self._anchor)
+        else:
+            self.place(float(x), float(y if y is not None else 0.0), self._anchor)
+
+    def place(self, x: float, y: float, anchor: tuple[float, float]) -> None:
+        """Put the label's ``anchor`` point at ``(x, y)`` (one repaint, none when unchanged)."""
+        if x != self._x or y != self._y or anchor != self._anchor:
+            self._x, self._y, self._anchor = x, y, anchor
             self._changed()
 
     def show(self) -> None:
@@ -127,29 +133,36 @@ class SiteLabelLayer(pg.GraphicsObject):
 
     def paint(self, painter: QPainter, option: QStyleOptionGraphicsItem,
               widget: QWidget | None = None) -> None:
-        to_device = painter.transform()
+        t = painter.transform()  # data to pixels: an affine map (no perspective in a plot)
+        m11, m12, m21, m22, dx, dy = t.m11(), t.m12(), t.m21(), t.m22(), t.dx(), t.dy()
         painter.save()
         painter.resetTransform()
         painter.setPen(self.colour)
         font = painter.font()
+        font_key = font.key()
+        sizes: dict[str, tuple[QStaticText, float, float]] = {}  # per text, for this paint's font
         boxes = []
         for label in self.labels:
             if not label._shown or not label._text:
                 continue
-            text = self._static_text(label._text, font)
-            size = text.size()
-            width, height = size.width() + 2.0 * MARGIN, size.height() + 2.0 * MARGIN
-            at = to_device.map(label._pos)
+            known = sizes.get(label._text)
+            if known is None:
+                text = self._static_text(label._text, font, font_key)
+                size = text.size()
+                known = sizes[label._text] = (text, size.width() + 2.0 * MARGIN, size.height() + 2.0 * MARGIN)
+            text, width, height = known
+            x, y = label._x, label._y
             ax, ay = label._anchor
-            box = QRectF(at.x() - ax * width, at.y() - ay * height, width, height)
-            painter.drawStaticText(QPointF(box.left() + MARGIN, box.top() + MARGIN), text)
-            boxes.append((box, label))
+            left = m11 * x + m21 * y + dx - ax * width
+            top = m12 * x + m22 * y + dy - ay * height
+            painter.drawStaticText(QPointF(left + MARGIN, top + MARGIN), text)
+            boxes.append((QRectF(left, top, width, height), label))
         painter.restore()
         self._boxes = boxes
         self.painted_any = bool(boxes)
 
-    def _static_text(self, text: str, font: QFont) -> QStaticText:
-        key = (text, font.key())
+    def _static_text(self, text: str, font: QFont, font_key: str) -> QStaticText:
+        key = (text, font_key)
         static = self._texts.get(key)
         if static is None:
             static = self._texts[key] = QStaticText(text)

@@ -748,7 +748,11 @@ def _emphasize_changed(motion: Motion, previous: EmphasisResult) -> EmphasisResu
         result._plan_base = _next_plan_base(previous, redo)
         return result
     if 2 * len(redo) >= len(keys):
-        return _emphasize_packed_original(motion, keys, original)
+        # A rate change: one pass over every channel; the plan still splices (rows, fills,
+        # series and the capture layer are the same; the emphasised rotations go whole).
+        result = _emphasize_packed_original(motion, keys, original)
+        result._plan_base = _next_plan_base(previous, redo)
+        return result
     sub = PackedCurves.from_channels([motion.rotations[keys[c]] for c in redo])
     emph, sites = _emphasize_channels(motion, [keys[c] for c in redo], sub)
     result = EmphasisResult(motion, keys, original, _spliced_curves(previous.emphasised, redo, emph),
@@ -763,15 +767,14 @@ def _next_plan_base(previous: EmphasisResult,
     """The sample plan a result re-emphasising channels ``redo`` of ``previous`` may splice
     its own from: ``previous``'s plan when it was built, else the one ``previous`` would
     have spliced from, with the channels redone since (so a result holds at most one
-    earlier plan, never a chain of results); None past half of the channels."""
+    earlier plan, never a chain of results); None when there is none. Past half of the
+    channels the splice replaces the emphasised rotations whole (a rate change)."""
     if previous._plan is not None:
-        plan, changed = previous._plan, frozenset(redo)
-    elif previous._plan_base is not None:
+        return previous._plan, frozenset(redo)
+    if previous._plan_base is not None:
         plan, before = previous._plan_base
-        changed = before.union(redo)
-    else:
-        return None
-    return None if 2 * len(changed) > len(previous.keys) else (plan, changed)
+        return plan, before.union(redo)
+    return None
 
 
 def _inherit_effective(result: EmphasisResult, previous: EmphasisResult, redo: Sequence[int],

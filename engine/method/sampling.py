@@ -205,6 +205,9 @@ class _SamplePart:
 _Keys: TypeAlias = tuple[FloatArray, FloatArray, ModeArray | None]
 #: Frames a plan remembers its curves' values at (:meth:`_SamplePlan.at`; a viewport's).
 _FRAMES_KEPT = 4
+#: Past this many changed curves of a recipe's section, :meth:`_SamplePlan.at` evaluates the
+#: section packed rather than curve by curve (a Python evaluation per curve).
+_SCALAR_CURVES = 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -219,6 +222,10 @@ class _CurveRecipe:
     replaced: dict[int, _Keys]
     baselines: tuple[_Keys, ...] | None
     baselines_start: int
+    #: ``(start, curves)``: channels ``start`` to ``start + curves.count - 1`` are those of
+    #: ``curves`` (a rate change re-emphasises every channel: the emphasised rotations
+    #: whole), but for any of them in ``replaced`` (a later edit's), which come first.
+    section: tuple[int, PackedCurves] | None = None
 
     def keys_of(self, c: int) -> _Keys:
         """The keys of channel ``c``."""
@@ -228,13 +235,20 @@ class _CurveRecipe:
         if keys is not None:
             return keys
         root = self.root
+        if self.section is not None and self.section[0] <= c < self.section[0] + self.section[1].count:
+            root, c = self.section[1], c - self.section[0]
         lo, hi = int(root.offsets[c]), int(root.offsets[c + 1])
         return root.times[lo:hi], root.values[lo:hi], None if root.modes is None else root.modes[lo:hi]
 
     def packed(self) -> PackedCurves:
         """Every channel, packed."""
+        section = self.section
         spans: list[tuple[int, int, Sequence[_Keys]]] = [
-            (c, c + 1, [keys]) for c, keys in sorted(self.replaced.items())]
+            (c, c + 1, [keys]) for c, keys in sorted(self.replaced.items())
+            if section is None or not section[0] <= c < section[0] + section[1].count]
+        if section is not None:
+            start, stop = section[0], section[0] + section[1].count
+            spans.append((start, stop, [self.keys_of(c) for c in range(start, stop)]))
         if self.baselines is not None:
             spans.append((self.baselines_start, self.root.count, self.baselines))
         if not spans:
@@ -339,15 +353,31 @@ class _SamplePlan:
             # At frame -0.0 a packed evaluation's u = q - t_g may be -0.0 or, clamped for a
             # curve starting later, +0.0: the sign of a zero value then depends on the other
             # curves. Evaluated whole there.
-            if old is None or 2 * len(old[1]) > self.count or math.copysign(1.0, float(q[0])) < 0.0:
-                values = keys_near(self.curves, float(q[0])).evaluate(q, method)
+            frame = float(q[0])
+            changed: set[int] | frozenset[int] = frozenset() if old is None else old[1]
+            section = self.recipe.section
+            if section is not None and len(changed) > _SCALAR_CURVES:
+                # A rate change: the emphasised section evaluated as its own packed curves
+                # (one pass over the keys near the frame), the rest curve by curve.
+                start, stop = section[0], section[0] + section[1].count
+                replaced = self.recipe.replaced
+                # A later edit's channels inside it are its own keys, not the section's.
+                changed = {c for c in changed if not start <= c < stop}.union(
+                    c for c in replaced if start <= c < stop)
+            else:
+                section = None
+            if old is None or 2 * len(changed) > self.count or math.copysign(1.0, frame) < 0.0:
+                values = keys_near(self.curves, frame).evaluate(q, method)
             else:
                 values = np.empty((self.count, 1))
                 n = min(old[0].shape[0], self.count)
                 values[:n] = old[0][:n]
-                if old[1]:
-                    changed = sorted(old[1])
-                    values[changed, 0] = [self._value(c, float(q[0]), method) for c in changed]
+                if section is not None:
+                    start, curves = section
+                    keys_near(curves, frame).evaluate(q, method, out=values[start: start + curves.count])
+                if changed:
+                    chosen = sorted(changed)
+                    values[chosen, 0] = [self._value(c, frame, method) for c in chosen]
             values.setflags(write=False)
             known[key] = values
             while len(known) > _FRAMES_KEPT:
@@ -531,8 +561,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     src = plan.sources
     cap = motion.capture
     if (motion.skeleton is not src.skeleton or cap is not src.capture
-            or len(result.keys) != len(src.keys) or len(motion.translations) != len(src.translations)
-            or 2 * len(changed) > len(src.keys)):
+            or len(result.keys) != len(src.keys) or len(motion.translations) != len(src.translations)):
         return None
     if any(motion.translations.get(k) is not ch for k, ch in zip(src.translation_keys, src.translations,
                                                                    strict=True)):
@@ -554,9 +583,13 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     rotations = list(src.rotations)
     capture_edited = src.capture_edited
     edited_now: dict[ChannelKey, bool] = {}
+    edits = 0
     for c in chosen:
         channel = motion.rotations[keys[c]]
         if channel is not rotations[c]:
+            edits += 1
+            if 2 * edits > len(keys):
+                return None  # most keys edited (another motion): built afresh
             rotations[c] = channel
             if cap is not None and keys[c] in cap.rotations:
                 edited_now[keys[c]] = _is_edited(cap, keys[c], motion)
@@ -572,6 +605,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     made = plan._memo.get("curves")
     recipe = plan.recipe if made is None else _CurveRecipe(made, {}, None, plan.baselines.start)
     replaced = dict(recipe.replaced)
+    section = recipe.section
     touched: set[int] = set()
     for c in chosen:
         if rotations[c] is not src.rotations[c]:
@@ -579,12 +613,20 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
             replaced[c] = (ch.times, ch.values, ch.modes)
             touched.add(c)
     emph = result.emphasised
-    e_off = emph.offsets
-    for c in chosen:
-        lo, hi = int(e_off[c]), int(e_off[c + 1])
-        replaced[n_rot + c] = (emph.times[lo:hi], emph.values[lo:hi],
-                               None if emph.modes is None else emph.modes[lo:hi])
-        touched.add(n_rot + c)
+    if 2 * len(chosen) > n_rot:
+        # A rate change re-emphasises (nearly) every channel: the emphasised rotations
+        # whole, as this result packed them, in place of a replacement per channel.
+        section = (n_rot, emph)
+        for c in range(n_rot, 2 * n_rot):
+            replaced.pop(c, None)
+        touched.update(range(n_rot, 2 * n_rot))
+    else:
+        e_off = emph.offsets
+        for c in chosen:
+            lo, hi = int(e_off[c]), int(e_off[c + 1])
+            replaced[n_rot + c] = (emph.times[lo:hi], emph.values[lo:hi],
+                                   None if emph.modes is None else emph.modes[lo:hi])
+            touched.add(n_rot + c)
     for j, curve in enumerate(size_curves):
         if curve is not src.size_curves[j]:
             replaced[plan.sizes.start + j] = (curve.times, curve.values, curve.modes)
@@ -608,7 +650,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     return _SamplePlan(
         plan.n_objects, plan.rows, plan.sizes, baselines, plan.fill, layout, plan.capture_frames,
         plan.capture_series, layer, edited, plan.capture_translation, sources,
-        _CurveRecipe(recipe.root, replaced, base_keys, plan.baselines.start), count, inherited,
+        _CurveRecipe(recipe.root, replaced, base_keys, plan.baselines.start, section), count, inherited,
         plan.dense_at,
     )
 

@@ -636,33 +636,23 @@ _GESTURES = (
 #: Where the time of a step goes beyond the engine, and what was done about it (issue 10),
 #: for the gestures whose budget llvmpipe misses.
 _TRIED = {
-    "key_drag": "after the event, the curve editor repaints (the dragged channel's original curve and key "
-                "handles in live items over the untouched static layer and handle pixmap; emphasised curves, "
-                "site markers and labels), the size plot repaints the dragged object's size curve, and the "
-                "viewport draws both figures; done: angle and shape emphasis incremental (one channel, one "
-                "object), the dragged channel drawn live (static layer and handle pixmap redrawn once, at the"
-                " end), no hover hit tests mid-drag (neither the key handles' nor the scene's scan for "
-                "hoverable items), labels follow their sites (placed afresh at the end), the size axis only "
-                "grows mid-gesture, the size plot's key marks cached (only the dragged object's repainted), "
-                "the effective-site flags computed for the dragged channel only, the empty site-control "
-                "overlay not painted, the viewport's planted-limb IK reused when the limbs' inputs are "
-                "unchanged (an arm key); tried without gain: one GL flush instead of two when the viewport "
-                "starts its frame. Measured per step (every:8, load ~2): event handled ~9 ms (of it the "
-                "viewport starting its frame ~5 ms: poses ~2.7 ms, incl. the sampling plan and the dragged "
-                "object's shape ~1.7 ms, two GL flushes ~0.1-1.4 ms; engine emphasize_after ~1.3 ms; curve "
-                "editor refresh ~2 ms; size plot refresh ~1.1 ms); after it the two plot repaints ~5 ms "
-                "(Python items ~3.5 ms, the rest in Qt), the GL frame's finish ~0.8 ms, and ~3 ms waiting for"
-                " llvmpipe and the window system",
-    "shape_rate": "after the event, the size plot repaints its curves and marks and the emphasis panel its "
-                  "rows; the viewport's frame runs the contact IK (the legs' sizes change); done: equation 7 "
-                  "is arithmetic on cached inputs, the curve editor is not touched, the size plot evaluates "
-                  "its curves in one pass, moves its key marks in place and no longer refits its axis per "
-                  "step, the plant targets are reused",
-    "a_rate": "the viewport's frame runs the contact IK (the legs' emphasis changes with the rate; its "
-              "targets are reused), the curve editor repaints every emphasised curve and site; done: labels "
-              "follow their sites mid-gesture instead of being placed afresh",
-    "t_rate_overrides": "as for a_rate: the viewport's contact IK and the editor's repaint of every "
-                        "emphasised curve and site",
+    "key_drag": "per step the engine re-emphasises the dragged channel alone, recomputes the dragged "
+                "object's shape inputs, splices the sample plan and evaluates at the viewport's frame only "
+                "the curves that changed (about 1.2-1.4 ms in all); the curve editor draws the dragged "
+                "channels' original and emphasised curves, key handles, site markers and labels in live "
+                "items over the untouched static layer and pixmaps of everything else, resampling a "
+                "dragged curve only where it can change (engine.model.curve_spans); the size plot "
+                "resamples the dragged object's sizes the same way over a static layer of its axes; the "
+                "viewport draws both figures (its GL work runs on the main thread: llvmpipe's flushes, "
+                "clears and draws about 1.5-2.5 ms)",
+    "shape_rate": "equation 7 is arithmetic on cached inputs; the curve editor is not touched; the size "
+                  "plot moves its key marks in place over a static layer of its axes; the viewport's frame "
+                  "runs the contact IK (the legs' sizes change), its targets reused",
+    "a_rate": "every channel's emphasised curve and sites change: the editor redraws them all (labels "
+              "follow their sites per channel in one pass and are painted by one item); the viewport's "
+              "frame runs the contact IK (the legs' emphasis changes; its targets are reused)",
+    "t_rate_overrides": "as for a_rate: the editor's redraw of every emphasised curve and site, the "
+                        "viewport's contact IK",
 }
 
 

@@ -32,6 +32,7 @@ reachable from the emphasised hip.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -39,7 +40,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.capture.contacts import LimbChain, LimbChainError
-from engine.capture.euler import euler_from_matrices, matrices_from_euler_many
+from engine.capture.euler import _EVEN_ORDERS, LOCK_COSINE, euler_from_matrices, matrices_from_euler_many
 from engine.errors import EmphasisError
 from engine.model.skeleton import Pose, Skeleton, forward_kinematics
 
@@ -440,6 +441,14 @@ def plant_limbs(
         When chains overlap or are not parent-child chains.
     EmphasisError
         When the shapes disagree.
+
+    Notes
+    -----
+    One frame (the studio's viewport) is computed in Python floats by the same formulas
+    (a few hundred numpy calls on ``(1, K)`` arrays cost more than the arithmetic), to
+    within 1e-12 degrees of the batched code; the few cases the batched code resolves
+    by a fallback (a straight or degenerate limb, a slerp near a half turn, gimbal
+    lock) go to the batched code.
     """
     ang = np.asarray(angles, dtype=np.float64)
     f, n = ang.shape[0], len(skeleton)
@@ -463,6 +472,10 @@ def plant_limbs(
     active = np.flatnonzero((w_all > 0.0).any(axis=1))
     if active.size == 0 or k == 0:
         return PlantedPose(out_angles, out_size)
+    if f == 1:  # the viewport's frame: Python floats, unless a fallback is needed
+        one = _plant_one_frame(skeleton, chains, out_angles, trans, out_size, targets, w_all)
+        if one is not None:
+            return one
     # Every frame planted (the viewport's one frame, a long contact): views, no gathers.
     take: slice | npt.NDArray[np.intp] = slice(None) if active.size == f else active
     w = w_all[take]
@@ -518,3 +531,265 @@ def plant_limbs(
         out_angles[take] = sub_angles
         out_size[take] = sub_size
     return PlantedPose(out_angles, out_size)
+
+
+# One frame (the studio's viewport) in Python floats: the same formulas as the batched code
+# above, without its few hundred numpy calls on (1, K) arrays. Any case the batched code
+# resolves with a fallback (a straight or degenerate limb, a half-turn slerp, gimbal lock,
+# non-finite values) returns None, and the batched code runs instead.
+
+_V = list[float]
+_M = list[list[float]]
+
+
+def _v_sub(a: _V, b: _V) -> _V:
+    return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+
+
+def _v_dot(a: _V, b: _V) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _v_norm(a: _V) -> float:
+    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+
+def _v_cross(a: _V, b: _V) -> _V:
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _v_unit(a: _V, threshold: float) -> _V | None:
+    n = _v_norm(a)
+    if not n > threshold:
+        return None
+    inverse = 1.0 / n
+    return [a[0] * inverse, a[1] * inverse, a[2] * inverse]
+
+
+def _m_mul(a: _M, b: _M) -> _M:
+    (a0, a1, a2), (a3, a4, a5), (a6, a7, a8) = a
+    (b0, b1, b2), (b3, b4, b5), (b6, b7, b8) = b
+    return [[a0 * b0 + a1 * b3 + a2 * b6, a0 * b1 + a1 * b4 + a2 * b7, a0 * b2 + a1 * b5 + a2 * b8],
+            [a3 * b0 + a4 * b3 + a5 * b6, a3 * b1 + a4 * b4 + a5 * b7, a3 * b2 + a4 * b5 + a5 * b8],
+            [a6 * b0 + a7 * b3 + a8 * b6, a6 * b1 + a7 * b4 + a8 * b7, a6 * b2 + a7 * b5 + a8 * b8]]
+
+
+def _m_tmul(a: _M, b: _M) -> _M:
+    """``a^T @ b``."""
+    (a0, a3, a6), (a1, a4, a7), (a2, a5, a8) = a
+    (b0, b1, b2), (b3, b4, b5), (b6, b7, b8) = b
+    return [[a0 * b0 + a1 * b3 + a2 * b6, a0 * b1 + a1 * b4 + a2 * b7, a0 * b2 + a1 * b5 + a2 * b8],
+            [a3 * b0 + a4 * b3 + a5 * b6, a3 * b1 + a4 * b4 + a5 * b7, a3 * b2 + a4 * b5 + a5 * b8],
+            [a6 * b0 + a7 * b3 + a8 * b6, a6 * b1 + a7 * b4 + a8 * b7, a6 * b2 + a7 * b5 + a8 * b8]]
+
+
+def _m_vec(a: _M, v: _V) -> _V:
+    return [a[0][0] * v[0] + a[0][1] * v[1] + a[0][2] * v[2],
+            a[1][0] * v[0] + a[1][1] * v[1] + a[1][2] * v[2],
+            a[2][0] * v[0] + a[2][1] * v[1] + a[2][2] * v[2]]
+
+
+_IDENTITY: _M = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+
+
+def _local_matrix(angles: _V, order: str) -> _M:
+    """:func:`engine.model.skeleton.local_rotations` of one object: the product of its three
+    axis rotations in ``order``. Right-multiplying by a rotation about axis i mixes the two
+    other columns (``col_j' = c col_j + s col_k``, ``col_k' = c col_k - s col_j``)."""
+    m = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    for letter in order:
+        i = _AXIS[letter]
+        j, k = (i + 1) % 3, (i + 2) % 3
+        a = math.radians(angles[i])
+        c, s = math.cos(a), math.sin(a)
+        for row in m:
+            row[j], row[k] = row[j] * c + row[k] * s, row[k] * c - row[j] * s
+    return m
+
+
+_AXIS = {"X": 0, "Y": 1, "Z": 2}
+
+
+def _hip_angle_1(l1: float, l2: float, d: float) -> float:
+    twice = max(2.0 * l1 * d, _TINY)
+    cosine = (l1 * l1 + d * d - l2 * l2) / twice
+    sine = math.sqrt(max(d + l2 - l1, 0.0) * max(d + l1 - l2, 0.0)
+                     * max(l1 + l2 - d, 0.0) * (l1 + l2 + d)) / twice
+    return math.atan2(sine, cosine)
+
+
+def _delta_1(new_direction: _V, new_normal: _V, old_direction: _V, old_normal: _V) -> _M:
+    new = [new_direction, new_normal, _v_cross(new_direction, new_normal)]
+    old = [old_direction, old_normal, _v_cross(old_direction, old_normal)]
+    return _m_tmul(new, old)
+
+
+def _ik_1(a: _V, b: _V, c: _V, t: _V) -> tuple[_M, _M] | None:
+    """:func:`two_joint_ik`'s ``upper`` and ``lower`` for one bent limb, or None."""
+    thigh, shin, line, reach = _v_sub(b, a), _v_sub(c, b), _v_sub(c, a), _v_sub(t, a)
+    l1, l2 = _v_norm(thigh), _v_norm(shin)
+    scale = l1 + l2
+    tiny = 1e-12 * scale
+    thigh_dir, shin_dir, u = _v_unit(thigh, tiny), _v_unit(shin, tiny), _v_unit(reach, tiny)
+    old_normal = _v_unit(_v_cross(thigh, shin), STRAIGHT_SINE * l1 * l2 + _TINY)
+    if thigh_dir is None or shin_dir is None or u is None or old_normal is None:
+        return None
+    shortest = abs(l1 - l2)
+    d = min(max(_v_norm(reach), shortest), scale)
+    along_u = _v_dot(old_normal, u)
+    new_normal = _v_unit([old_normal[0] - along_u * u[0], old_normal[1] - along_u * u[1],
+                          old_normal[2] - along_u * u[2]], 1e-9)
+    if new_normal is None:
+        return None
+    toward_knee = _v_cross(u, new_normal)
+    current = math.atan2(_v_norm(_v_cross(thigh, line)), _v_dot(thigh, line))
+    d_now = min(max(_v_norm(line), shortest), scale)
+    change = _hip_angle_1(l1, l2, d) - _hip_angle_1(l1, l2, d_now)
+    hip_angle = min(max(current + change, 0.0), math.pi)
+    along, across = l1 * math.cos(hip_angle), l1 * math.sin(hip_angle)
+    new_thigh = [along * u[i] + across * toward_knee[i] for i in range(3)]
+    new_shin = _v_sub([d * u[0], d * u[1], d * u[2]], new_thigh)
+    new_thigh_dir, new_shin_dir = _v_unit(new_thigh, tiny), _v_unit(new_shin, tiny)
+    if new_thigh_dir is None or new_shin_dir is None:
+        return None
+    return (_delta_1(new_thigh_dir, new_normal, thigh_dir, old_normal),
+            _delta_1(new_shin_dir, new_normal, shin_dir, old_normal))
+
+
+def _slerp_1(start: _M, stop: _M, weight: float) -> _M | None:
+    """:func:`_slerp` of one pair, or None near a half turn."""
+    if weight >= 1.0:
+        return [row[:] for row in stop]
+    r = [[_v_dot(stop[i], start[j]) for j in range(3)] for i in range(3)]  # stop @ start^T
+    skew = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]]
+    twice_sine = math.sqrt(skew[0] * skew[0] + skew[1] * skew[1] + skew[2] * skew[2])
+    cosine = 0.5 * (r[0][0] + r[1][1] + r[2][2] - 1.0)
+    if twice_sine < 1e-6 and cosine < 0.0:
+        return None
+    angle = math.atan2(0.5 * twice_sine, cosine)
+    scale = max(twice_sine, _TINY)
+    x, y, z = skew[0] / scale, skew[1] / scale, skew[2] / scale
+    turn = angle * weight
+    c, s_ = math.cos(turn), math.sin(turn)
+    k = 1.0 - c
+    part = [[c + k * x * x, k * x * y - s_ * z, k * x * z + s_ * y],
+            [k * x * y + s_ * z, c + k * y * y, k * y * z - s_ * x],
+            [k * x * z - s_ * y, k * y * z + s_ * x, c + k * z * z]]
+    return _m_mul(part, start)
+
+
+def _wrap_1(degrees: float) -> float:
+    return float(round(degrees * (1.0 / 360.0))) * -360.0 + degrees
+
+
+def _principal_range_1(degrees: float) -> float:
+    w = _wrap_1(degrees)
+    return w + 360.0 if w <= -180.0 else w
+
+
+def _shift_1(value: float, reference: float) -> float:
+    return value + 360.0 * float(round((reference - value) / 360.0))
+
+
+def _euler_1(m: _M, order: str, reference: _V) -> _V | None:
+    """:func:`engine.capture.euler.euler_from_matrices` of one matrix with a reference, or
+    None at gimbal lock or for non-finite values."""
+    if not math.isfinite(sum(m[0]) + sum(m[1]) + sum(m[2])):  # NaN and infinity propagate
+        return None
+    i, j, k = _AXIS[order[0]], _AXIS[order[1]], _AXIS[order[2]]
+    r00, r01, r02 = m[i][i], m[i][j], m[i][k]
+    r10, r11, r12 = m[j][i], m[j][j], m[j][k]
+    r20, r21, r22 = m[k][i], m[k][j], m[k][k]
+    cos_b = 0.5 * (math.hypot(r00, r01) + math.hypot(r12, r22))
+    if cos_b < LOCK_COSINE:
+        return None
+    b = math.degrees(math.atan2(r02, cos_b))
+    if abs(math.cos(math.radians(b))) < LOCK_COSINE:
+        return None
+    a0 = math.degrees(math.atan2(-r12, r22))
+    c0 = math.degrees(math.atan2(-r01, r00))
+    if r02 >= 0.0:
+        correction = _wrap_1(math.degrees(math.atan2(r10 + r21, r11 - r20)) - (a0 + c0))
+        a = a0 + 0.5 * correction
+    else:
+        correction = _wrap_1(math.degrees(math.atan2(r10 - r21, r11 + r20)) - (c0 - a0))
+        a = a0 + -0.5 * correction
+    c = c0 + 0.5 * correction
+    e = 1.0 if order in _EVEN_ORDERS else -1.0
+    a, b, c = e * _principal_range_1(a), e * b, e * _principal_range_1(c)
+    ra, rb, rc = reference[i], reference[j], reference[k]
+    same = (_shift_1(a, ra), _shift_1(b, rb), _shift_1(c, rc))
+    mirrored = (_shift_1(a + 180.0, ra), _shift_1(180.0 - b, rb), _shift_1(c + 180.0, rc))
+    d_same = (same[0] - ra) ** 2 + (same[1] - rb) ** 2 + (same[2] - rc) ** 2
+    d_mirror = (mirrored[0] - ra) ** 2 + (mirrored[1] - rb) ** 2 + (mirrored[2] - rc) ** 2
+    pick = mirrored if d_mirror < d_same else same
+    out = [0.0, 0.0, 0.0]
+    out[i], out[j], out[k] = pick
+    return out
+
+
+def _plant_one_frame(skeleton: Skeleton, chains: Sequence[LimbChain], angles: FloatArray,
+                     translation: FloatArray | None, size: FloatArray, targets: PlantTargets,
+                     weights: FloatArray) -> PlantedPose | None:
+    """:func:`plant_limbs` of one frame (``angles`` ``(1, N, 3)``, ``weights`` clipped), in
+    Python floats; None where the batched code takes a fallback (see above)."""
+    ang = angles[0].tolist()
+    sizes = size[0].tolist()
+    reference = targets.angles[0].tolist()
+    w = weights[0].tolist()
+    parent = skeleton.parent_index
+    for j, chain in enumerate(chains):
+        below = _below(skeleton, chain.end)
+        wj = w[j]
+        for i in (chain.upper, chain.lower, chain.end, *below):
+            sizes[i] += (1.0 - sizes[i]) * wj
+        for i in below:
+            ang[i] = [x + (r - x) * wj for x, r in zip(ang[i], reference[i], strict=True)]
+    offsets = skeleton.offsets().tolist()
+    trans = None if translation is None else translation[0].tolist()
+    rotation: dict[int, _M] = {}
+    joint: dict[int, _V] = {}
+
+    def world(i: int) -> None:  # forward kinematics of i and its parents (memoised)
+        if i in rotation:
+            return
+        rel = offsets[i] if trans is None else [o + t for o, t in zip(offsets[i], trans[i], strict=True)]
+        local = _local_matrix(ang[i], skeleton.objects[i].rotation_order)
+        p = parent[i]
+        if p < 0:
+            rotation[i], joint[i] = local, rel
+            return
+        world(p)
+        rotation[i] = _m_mul(rotation[p], local)
+        s = sizes[p]
+        step = _m_vec(rotation[p], [rel[0] * s, rel[1] * s, rel[2] * s])
+        joint[i] = [step[0] + joint[p][0], step[1] + joint[p][1], step[2] + joint[p][2]]
+
+    solved: list[tuple[int, _V]] = []
+    ankles = targets.ankle[0].tolist()
+    end_rotations = targets.end_rotation[0].tolist()
+    for j, chain in enumerate(chains):
+        world(chain.end)
+        wj = w[j]
+        ankle = joint[chain.end]
+        goal = [a + (t - a) * wj for a, t in zip(ankle, ankles[j], strict=True)]
+        if not wj > 0.0:
+            continue  # a limb at weight 0 keeps its angles bit for bit
+        ik = _ik_1(joint[chain.upper], joint[chain.lower], ankle, goal)
+        new_end = _slerp_1(rotation[chain.end], end_rotations[j], wj)
+        if ik is None or new_end is None:
+            return None
+        new_upper = _m_mul(ik[0], rotation[chain.upper])
+        new_lower = _m_mul(ik[1], rotation[chain.lower])
+        p = parent[chain.upper]
+        parent_world = _IDENTITY if p < 0 else rotation[p]
+        for obj, matrix in ((chain.upper, _m_tmul(parent_world, new_upper)),
+                            (chain.lower, _m_tmul(new_upper, new_lower)),
+                            (chain.end, _m_tmul(new_lower, new_end))):
+            triple = _euler_1(matrix, skeleton.objects[obj].rotation_order, ang[obj])
+            if triple is None:
+                return None
+            solved.append((obj, triple))
+    for obj, triple in solved:
+        ang[obj] = triple
+    return PlantedPose(np.array([ang], dtype=np.float64), np.array([sizes], dtype=np.float64))

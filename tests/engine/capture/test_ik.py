@@ -306,3 +306,56 @@ def test_a_marked_hand_is_held_like_a_foot() -> None:
     np.testing.assert_allclose(planted.far_end[:, tip], reference.far_end[:, tip], atol=1e-9)
     free = forward_kinematics(sk, moved, translation)
     assert np.abs(free.far_end[:, tip] - reference.far_end[:, tip]).max() > 1.0  # the emphasis did move it
+
+
+@pytest.mark.parametrize("order", ["ZYX", "XZY", "YXZ", "ZXY"])
+def test_one_frame_in_python_floats_matches_the_batched_planting(order: str) -> None:
+    from engine.capture.ik import _plant_one_frame
+
+    sk = biped(order=order)
+    chains = [limb_chain(sk, PREFIX + "LeftToe_End"), limb_chain(sk, PREFIX + "RightToe_End")]
+    angles, translation = walk(40, seed=3)
+    moved = emphasised(angles, 8.0)
+    size = 1.0 + 0.2 * RNG.uniform(-1, 1, (40, len(sk)))
+    targets = targets_for(sk, chains, angles, translation)
+    weights = RNG.uniform(-0.3, 1.3, (40, 2))  # clipped: 0 (left alone), partial and 1
+    weights[::7] = 0.0
+    many = plant_limbs(sk, chains, moved, translation, size, targets, weights)
+    floats = 0
+    for f in range(40):
+        one_targets = targets_for(sk, chains, angles[f:f + 1], translation[f:f + 1])
+        w = np.clip(weights[f:f + 1], 0.0, 1.0)
+        direct = _plant_one_frame(sk, chains, moved[f:f + 1].copy(), translation[f:f + 1],
+                                  size[f:f + 1].copy(), one_targets, w)
+        floats += direct is not None
+        one = plant_limbs(sk, chains, moved[f:f + 1], translation[f:f + 1], size[f:f + 1], one_targets,
+                          weights[f:f + 1])
+        np.testing.assert_allclose(one.angles[0], many.angles[f], atol=1e-9, rtol=0)
+        np.testing.assert_array_equal(one.size[0], many.size[f])
+        left = [i for chain, wf in zip(chains, weights[f], strict=True) if wf <= 0.0
+                for i in (chain.upper, chain.lower, chain.end)]
+        np.testing.assert_array_equal(one.angles[0, left], moved[f, left])  # weight 0: bit for bit
+    assert floats >= 30  # the Python-float path, not its fallback
+
+
+def test_one_frame_falls_back_to_the_batched_code_on_a_straight_leg() -> None:
+    from engine.capture.ik import _plant_one_frame
+
+    sk, chains = rig()
+    angles, translation = walk(1)
+    for chain in chains:  # straight legs: the knee and ankle angles of a stretched limb
+        angles[:, [chain.lower, chain.end]] = 0.0
+        angles[:, chain.upper] = 0.0
+    moved = emphasised(angles, 5.0)
+    for chain in chains:
+        moved[:, chain.lower] = 0.0
+    targets = targets_for(sk, chains, angles, translation)
+    weights = np.ones((1, 2))
+    ones = np.ones((1, len(sk)))
+    assert _plant_one_frame(sk, chains, moved.copy(), translation, ones, targets, weights) is None
+    one = plant_limbs(sk, chains, moved, translation, None, targets, weights)
+    two = plant_limbs(sk, chains, np.repeat(moved, 2, axis=0), np.repeat(translation, 2, axis=0), None,
+                      PlantTargets(*(np.repeat(x, 2, axis=0) for x in (targets.ankle, targets.end_rotation,
+                                                                       targets.hinge, targets.angles))),
+                      np.ones((2, 2)))
+    np.testing.assert_allclose(one.angles[0], two.angles[0], atol=1e-9, rtol=0)

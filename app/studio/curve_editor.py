@@ -322,9 +322,10 @@ class CurveEditor(QWidget):
         # The originals (with the curve names) and the axes (with the grid) in the plot's
         # static layer, in the order pyqtgraph stacks them (the axes over the view).
         plot_item = self.plot.getPlotItem()
-        self.plot.set_static_items([(self.capture_lines, self.view_box),
-                                    (self.original_curves, self.view_box),
-                                    (plot_item.getAxis("left"), None), (plot_item.getAxis("bottom"), None)])
+        self._static_items: list[tuple[QGraphicsItem, QGraphicsItem | None]] = [
+            (self.capture_lines, self.view_box), (self.original_curves, self.view_box),
+            (plot_item.getAxis("left"), None), (plot_item.getAxis("bottom"), None)]
+        self.plot.set_static_items(self._static_items)
         self.original_curves.on_change = self.plot.invalidate_static
         self.capture_lines.on_change = self.plot.invalidate_static
         # A new width keeps the view range but changes the samples per pixel and the dashes.
@@ -509,6 +510,7 @@ class CurveEditor(QWidget):
                 self.live_emphasised.set_values(live_drawn)  # type: ignore[arg-type]
             if drawn:
                 self.emphasised_curves.set_values(drawn)  # type: ignore[arg-type]
+                self._still_changed()
         if self._labels_dirty and not (self.document.in_gesture() and self._follow_labels()):
             self.layout_labels()  # now, so the labels move in the same repaint as the curves
 
@@ -741,6 +743,7 @@ class CurveEditor(QWidget):
             changed = [key for key in changed if key not in self._live]
         if not changed:
             return
+        self._still_changed()
         channels = [items.original for items in self.items.values() if items.original is not None]
         assert len(channels) == len(self.items)
         layout = [(key, len(channel)) for key, channel in zip(self.items, channels, strict=True)]
@@ -788,8 +791,6 @@ class CurveEditor(QWidget):
         self.emphasised_curves.set_hidden(keys)
         # The curves and markers of the other channels do not change until the drag ends:
         # Qt repaints them by copying a pixmap of each.
-        self.emphasised_curves.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
-        self.site_markers.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
         visible = np.ones(len(self.key_handles.data), dtype=bool)
         counts = dict(self._key_layout)
         for key in keys:
@@ -800,7 +801,6 @@ class CurveEditor(QWidget):
         for label, items, _index, _kind in self._label_sites:
             if items.key in keys:
                 label.move_to(self.live_labels)
-        self.site_labels.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
         if self._sites_laid_out:
             shown = np.ones(len(self.site_markers.data), dtype=bool)
             start = 0
@@ -813,6 +813,15 @@ class CurveEditor(QWidget):
                 show_points(self.site_markers, shown)
                 self._sites_live = True
                 self._show_live_sites(keys)
+        # What the drag does not change (the other channels' emphasised curves, key handles,
+        # site markers and labels) joins the static layer for the drag: each step then copies
+        # one pixmap and paints only the live items over it. Every change to one of them
+        # mid-drag redraws the layer (_still_changed).
+        view = self.view_box
+        self.plot.set_static_items([*self._static_items[:2], (self.emphasised_curves, view),
+                                    (self.site_markers, view), (self.site_labels, view),
+                                    (self.key_handles, view), *self._static_items[2:]])
+        self.site_labels.on_change = self.plot.invalidate_static
 
     def _show_live_handles(self) -> None:
         """The dragged channels' key handles where their keys are now."""
@@ -845,6 +854,11 @@ class CurveEditor(QWidget):
         self._sites_laid_out = False  # every marker back in site_markers
         self.refresh()
 
+    def _still_changed(self) -> None:
+        """An item the live drag keeps in the static layer changed: redraw the layer."""
+        if self._live:
+            self.plot.invalidate_static()
+
     def drawn_emphasised(self, key: ChannelKey) -> tuple[np.ndarray, np.ndarray]:
         """``(times, angles)`` of channel ``key``'s emphasised curve as drawn now (by the
         live item while the channel is dragged)."""
@@ -860,9 +874,9 @@ class CurveEditor(QWidget):
         self._sites_live = False
         for label in list(self.live_labels.labels):
             label.move_to(self.site_labels)
-        self.site_labels.setCacheMode(QGraphicsItem.CacheMode.NoCache)
-        self.emphasised_curves.setCacheMode(QGraphicsItem.CacheMode.NoCache)
-        self.site_markers.setCacheMode(QGraphicsItem.CacheMode.NoCache)
+        self.site_labels.on_change = None
+        if len(self.plot.static_items()) != len(self._static_items):
+            self.plot.set_static_items(self._static_items)
 
     def _show_live_sites(self, keys: list[ChannelKey]) -> None:
         """The dragged channels' site markers where their sites are now (their points in
@@ -920,6 +934,7 @@ class CurveEditor(QWidget):
             self._show_live_sites(self._live)
             self._labels_dirty = True
             return
+        self._still_changed()
         # The same sites in the same order on every channel, moved (a rate drag): move
         # the markers in place. pyqtgraph's setData restyles every point (thousands of
         # symbol-atlas lookups on a capture-sized motion) on each slider step.

@@ -11,6 +11,7 @@ placed by their anchors like ``TextItem``, and gives each its tooltip on hover.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import pyqtgraph as pg
@@ -94,14 +95,14 @@ class SiteLabel:
         if layer is self._layer:
             return
         self._layer.labels.remove(self)
-        self._layer.update()
+        self._layer.changed()
         self._layer = layer
         layer.labels.append(self)
-        layer.update()
+        layer.changed()
 
     def _changed(self) -> None:
         if self._shown or self._layer.painted_any:
-            self._layer.update()
+            self._layer.changed()
 
 
 class SiteLabelLayer(pg.GraphicsObject):
@@ -111,12 +112,20 @@ class SiteLabelLayer(pg.GraphicsObject):
     def __init__(self) -> None:
         super().__init__()
         self.labels: list[SiteLabel] = []
+        #: Called after any change of a label (for owners that draw this item themselves).
+        self.on_change: Callable[[], None] | None = None
         self.colour = QColor(*LABEL_COLOUR)
         self.painted_any = False  # the last paint drew a label (a hide then needs a repaint)
         self._boxes: list[tuple[QRectF, SiteLabel]] = []  # where the last paint put each, in pixels
         # Laid out once per text and font (there are three texts): drawing is then a copy.
         self._texts: dict[tuple[str, str], QStaticText] = {}
         self.setAcceptHoverEvents(True)
+
+    def changed(self) -> None:
+        """Repaint (a label changed)."""
+        self.update()
+        if self.on_change is not None:
+            self.on_change()
 
     def new_label(self) -> SiteLabel:
         """A hidden label drawn by this layer."""

@@ -37,6 +37,10 @@ class StaticLayerPlot(pg.PlotWidget):
             item.setFlag(QGraphicsItem.GraphicsItemFlag.ItemHasNoContents, True)
         self.invalidate_static()
 
+    def static_items(self) -> list[tuple[QGraphicsItem, QGraphicsItem | None]]:
+        """The items of the static layer with their clips, bottom first."""
+        return list(self._static)
+
     def invalidate_static(self) -> None:
         """Redraw the static layer at the next repaint."""
         self.resetCachedContent()

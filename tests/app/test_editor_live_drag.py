@@ -160,7 +160,6 @@ def test_the_scene_skips_its_hover_scan_mid_drag_and_scans_again_on_release(wind
 
 
 def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    from PySide6.QtWidgets import QGraphicsItem
 
     editor = window.curve_editor
     window.document.set_selection(["waist", "upper_arm_l"])
@@ -177,9 +176,11 @@ def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, m
     mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
     mouse_move(viewport, QPointF(start.x(), start.y() - 20.0))
     assert editor.dragging() and editor._live == [WAIST]
-    cached = QGraphicsItem.CacheMode.DeviceCoordinateCache
+    still = (editor.emphasised_curves, editor.site_markers, editor.key_handles, editor.site_labels)
     assert editor.emphasised_curves.hidden() == {WAIST}
-    assert editor.emphasised_curves.cacheMode() == cached and editor.site_markers.cacheMode() == cached
+    static = [item for item, _clip in editor.plot.static_items()]
+    assert all(item in static for item in still), "what the drag does not change is in the static layer"
+    assert not any(item in static for item in (editor.live_emphasised, editor.live_sites, editor.live_labels))
     markers = editor.site_markers.data
     waist = np.array([data[0] == WAIST for data in markers["data"]])
     assert waist.any() and not markers["visible"][waist].any() and markers["visible"][~waist].all()
@@ -202,8 +203,7 @@ def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, m
     monkeypatch.undo()
     mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
     assert editor._live == [] and editor.emphasised_curves.hidden() == set()
-    assert editor.emphasised_curves.cacheMode() == QGraphicsItem.CacheMode.NoCache
-    assert editor.site_markers.cacheMode() == QGraphicsItem.CacheMode.NoCache
+    assert not any(item in [i for i, _clip in editor.plot.static_items()] for item in still)
     assert len(editor.live_sites.data) == 0 and editor.live_emphasised.keys() == []
     assert editor.site_markers.data["visible"].all()
     assert _picture(editor) == _full_redraw(editor)
@@ -307,11 +307,10 @@ def test_in_a_key_drag_only_the_dragged_channels_labels_move(window, monkeypatch
         mouse_move(viewport, QPointF(start.x(), start.y() - dy))
         QApplication.processEvents()
     assert editor.dragging() and looked_up and set(looked_up) == {WAIST}
-    from PySide6.QtWidgets import QGraphicsItem
 
     live = set(editor.live_labels.labels)
     assert live == set(by_channel[WAIST]), "the dragged channel's labels are drawn by the live layer"
-    assert editor.site_labels.cacheMode() == QGraphicsItem.CacheMode.DeviceCoordinateCache
+    assert editor.site_labels in [item for item, _clip in editor.plot.static_items()]
     sites = editor.items[WAIST].shown_sites
     for label, items, index, _kind in editor._label_sites:
         if items.key == WAIST:
@@ -319,5 +318,34 @@ def test_in_a_key_drag_only_the_dragged_channels_labels_move(window, monkeypatch
     monkeypatch.undo()
     mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
     assert editor.live_labels.labels == []
-    assert editor.site_labels.cacheMode() == QGraphicsItem.CacheMode.NoCache
+    assert editor.site_labels not in [item for item, _clip in editor.plot.static_items()]
+    assert _picture(editor) == _full_redraw(editor)
+
+
+def test_mid_drag_the_picture_is_what_a_fresh_static_layer_gives(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    # The other channels sit in the static layer for the drag: every step's picture equals
+    # the one drawn after the layer is redrawn from the items as they are now, and the
+    # layer is not redrawn per step.
+    editor = window.curve_editor
+    window.document.set_selection(["waist", "chest", "upper_arm_l"])
+    editor.frame_all()
+    _full_redraw(editor)
+    channel = window.document.motion.rotations[WAIST]
+    start = plot_pixel(editor.plot, float(channel.times[1]), float(channel.values[1]))
+    viewport = editor.plot.viewport()
+    mouse_press(viewport, start)
+    mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
+    QApplication.processEvents()
+    assert editor._live == [WAIST]
+    redrawn: list[int] = []
+    reset = editor.plot.resetCachedContent
+    monkeypatch.setattr(editor.plot, "resetCachedContent", lambda: (redrawn.append(1), reset())[1])
+    for dy in (20.0, 35.0, 50.0):
+        mouse_move(viewport, QPointF(start.x(), start.y() - dy))
+        picture = _picture(editor)
+        assert redrawn == [], "the static layer is not redrawn per step"
+        reset()
+        assert picture == _picture(editor), "the static layer was up to date"
+    monkeypatch.undo()
+    mouse_release(viewport, QPointF(start.x(), start.y() - 50.0))
     assert _picture(editor) == _full_redraw(editor)

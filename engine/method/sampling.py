@@ -19,7 +19,15 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.method.planting import plant_sampled
-from engine.model.curves import Channel, FloatArray, Interpolant, ModeArray, PackedCurves, _scalar_value
+from engine.model.curves import (
+    Channel,
+    FloatArray,
+    Interpolant,
+    ModeArray,
+    PackedCurves,
+    _scalar_value,
+    values_at_one_frame,
+)
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.skeleton import AXES
 
@@ -79,6 +87,18 @@ def keys_near(curves: PackedCurves, frame: float) -> PackedCurves:
     pick = np.repeat(first + lo - new_off[:-1], lengths) + np.arange(new_off[-1], dtype=np.intp)
     return PackedCurves(curves.times[pick], curves.values[pick], new_off,
                         None if curves.modes is None else curves.modes[pick])
+
+
+def _one_frame(curves: PackedCurves, q: FloatArray, method: Interpolant) -> FloatArray:
+    """Every channel of ``curves`` at the one frame ``q`` (shape ``(1,)``), ``(count, 1)``,
+    exactly what ``curves.evaluate(q)`` gives: per channel only its piece at the frame
+    (:func:`engine.model.curves.values_at_one_frame`), else (per-key modes, -0.0) the
+    packed evaluation of the keys near it."""
+    frame = float(q[0])
+    values = values_at_one_frame(curves, frame, method)
+    if values is None:
+        return keys_near(curves, frame).evaluate(q, method)
+    return values.reshape(-1, 1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -367,14 +387,14 @@ class _SamplePlan:
             else:
                 section = None
             if old is None or 2 * len(changed) > self.count or math.copysign(1.0, frame) < 0.0:
-                values = keys_near(self.curves, frame).evaluate(q, method)
+                values = _one_frame(self.curves, q, method)
             else:
                 values = np.empty((self.count, 1))
                 n = min(old[0].shape[0], self.count)
                 values[:n] = old[0][:n]
                 if section is not None:
                     start, curves = section
-                    keys_near(curves, frame).evaluate(q, method, out=values[start: start + curves.count])
+                    values[start: start + curves.count] = _one_frame(curves, q, method)
                 if changed:
                     chosen = sorted(changed)
                     values[chosen, 0] = [self._value(c, frame, method) for c in chosen]

@@ -543,6 +543,128 @@ def _scalar_value(t: list[float], v: list[float], modes: list[int] | None, q: fl
     return ((c3 * u + c2) * u + c1) * u + v[g]
 
 
+def values_at_one_frame(curves: PackedCurves, q: float, method: Interpolant) -> FloatArray | None:
+    """Every channel's value at one finite time ``q``, ``(count,)``: exactly (bit for bit)
+    what :meth:`PackedCurves.evaluate` gives there, for many channels at once.
+
+    Parameters
+    ----------
+    curves
+        Packed channels (not modified).
+    q
+        One finite time.
+    method
+        The interpolant.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        A fresh array; None when some key has its own mode or ``q`` is -0.0 (the
+        caller evaluates packed: per-key modes take the mixed pieces, and at -0.0 the
+        zero signs depend on the channels packed together).
+
+    Notes
+    -----
+    The packed evaluation computes every key's derivative and piece; one time needs
+    per channel only its piece (the last key at or before ``q``) and the derivatives
+    at the piece's two keys. Those are computed here by the same IEEE operations in
+    the same order as :func:`_derivatives` and :func:`_pieces` (both PCHIP rules
+    evaluated for every channel, the applicable one chosen), then Horner's rule as
+    :func:`_expand_pieces` runs it.
+    """
+    if method not in INTERPOLANTS:
+        raise ValueError(f"unknown interpolant {method!r}; known: {', '.join(INTERPOLANTS)}")
+    if (curves.modes is not None and curves.modes.any()) or (q == 0.0 and math.copysign(1.0, q) < 0.0):
+        return None
+    t, v, off = curves.times, curves.values, curves.offsets
+    if t.size < 2:
+        return None  # no segment at all: evaluated packed
+    first, last = off[:-1], off[1:] - 1
+    n = last - first + 1
+    at_or_before = np.add.reduceat((t <= q).astype(np.intp), first)
+    g = first + np.minimum(np.maximum(at_or_before - 1, 0), n - 1)  # the piece's key
+    u = q - t[g]
+    np.maximum(u, 0.0, out=u)  # before the first key: the end value held
+    end = g == last
+    k = g.size
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # Both keys of every piece in one pass (half the numpy calls); a channel's last
+        # key's piece is the constant end value (its coefficients zeroed below).
+        d, widths, slopes = _derivative_at(t, v, np.concatenate([g, g + 1]), np.tile(first, 2),
+                                           np.tile(last, 2))
+        h, slope = widths[:k], slopes[:k]
+        if method == "linear":
+            c1 = np.where(end, 0.0, slope)
+            out: FloatArray = c1 * u
+            out += v[g]
+            return out
+        d0, d1 = d[:k], d[k:]
+        inv_h = 1.0 / h
+        c2 = slope * 3.0
+        c2 -= d0
+        c2 -= d0
+        c2 -= d1
+        c2 *= inv_h
+        c3 = d0 + d1
+        c3 -= slope
+        c3 -= slope
+        c3 *= inv_h
+        c3 *= inv_h
+        c1 = np.where(end, 0.0, d0)
+        c2 = np.where(end, 0.0, c2)
+        c3 = np.where(end, 0.0, c3)
+        r = c3 * u
+        r += c2
+        r *= u
+        r += c1
+        r *= u
+        result: FloatArray = r + v[g]
+    return result
+
+
+def _derivative_at(t: FloatArray, v: FloatArray, j: IntArray, first: IntArray,
+                   last: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """:func:`_derivatives` (PCHIP) at global keys ``j`` (channel bounds ``first`` and
+    ``last`` per entry), with the width and slope of the segment from each (the same
+    operations in the same order, so the same bits; called within an errstate that
+    ignores float warnings, with at least two keys in all)."""
+    # The segments from keys j - 2 .. j + 1 (clamped into the arrays: a clamped one is
+    # never chosen), gathered once: widths and slopes (4, K).
+    seg = np.stack([j - 2, j - 1, j, j + 1])
+    np.clip(seg, 0, t.size - 2, out=seg)
+    h = t[seg + 1] - t[seg]
+    m = (v[seg + 1] - v[seg]) / h
+    # Interior: the weighted harmonic mean (zero where the slopes differ in sign or one is zero).
+    m0, m1, h0, h1 = m[1], m[2], h[1], h[2]
+    product = m0 * m1
+    w1 = h1 * 2.0
+    w1 += h0
+    w2 = h0 * 2.0
+    w2 += h1
+    w1 *= m1
+    w2 *= m0
+    w1 += w2
+    harmonic = h0 + h1
+    harmonic *= 3.0
+    harmonic *= product
+    harmonic /= w1
+    harmonic *= product > 0.0
+    harmonic[np.isnan(harmonic)] = 0.0
+    # The ends: the three-point formula on the end segment (0) and its neighbour (1).
+    at_start = j == first
+    e_m0, e_h0 = np.where(at_start, m[2], m[1]), np.where(at_start, h[2], h[1])
+    e_m1, e_h1 = np.where(at_start, m[3], m[0]), np.where(at_start, h[3], h[0])
+    edge = ((2.0 * e_h0 + e_h1) * e_m0 - e_h0 * e_m1) / (e_h0 + e_h1)
+    sign0 = np.sign(e_m0)
+    edge = np.where(np.sign(edge) != sign0, 0.0, edge)
+    clip = (sign0 != np.sign(e_m1)) & (np.abs(edge) > np.abs(3.0 * e_m0))
+    edge = np.where(clip, 3.0 * e_m0, edge)
+    edge = np.where(last - first >= 2, edge, e_m0)
+    at_end = at_start | (j == last)
+    d: FloatArray = np.where(last == first, 0.0, np.where(at_end, edge, harmonic))
+    return d, h[2], m[2]
+
+
 def effective_modes(modes: ModeArray, method: Interpolant) -> ModeArray:
     """Per-key codes with ``INHERIT`` replaced by ``method``'s code (a new array)."""
     out = np.array(modes, dtype=np.int8)

@@ -228,3 +228,25 @@ def test_scalar_value_is_the_evaluation_bit_for_bit(channels: list[Channel], qs:
                 alone = PackedCurves.from_channels([channel]).evaluate(np.array([q]), method)[0, 0]  # type: ignore[arg-type]
             got = _scalar(channel, q, method)
             assert np.float64(got).tobytes() == alone.tobytes() == want.tobytes(), (channel, q, got, want)
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(_wild_channel() | key_lists(), min_size=1, max_size=6),
+       st.lists(_QUERY, min_size=1, max_size=4), st.sampled_from(curves.INTERPOLANTS))
+def test_values_at_one_frame_are_the_evaluation_bit_for_bit(channels: list[Channel], qs: list[float],
+                                                            method: str) -> None:
+    # Without per-key modes (with them: None, the caller evaluates packed); before, on,
+    # between and after the keys; wild keys (zeros of both signs, subnormals, huge values).
+    plain = [Channel.make(c.times, c.values) for c in channels]
+    packed = PackedCurves.from_channels(plain)
+    for q in qs + [float(t) for t in plain[0].times[:3]] + [float(plain[-1].times[-1]) + 1.0]:
+        got = curves.values_at_one_frame(packed, q, method)  # type: ignore[arg-type]
+        if packed.times.size < 2:
+            assert got is None
+            continue
+        with np.errstate(all="ignore"):
+            want = packed.evaluate(np.array([q]), method)[:, 0]  # type: ignore[arg-type]
+        assert got is not None and got.tobytes() == want.tobytes(), (q, got, want)
+    assert curves.values_at_one_frame(packed, -0.0, method) is None  # type: ignore[arg-type]
+    moded = PackedCurves.from_channels([plain[0].with_modes([1] * len(plain[0])), *plain])
+    assert curves.values_at_one_frame(moded, 1.0, method) is None  # type: ignore[arg-type]

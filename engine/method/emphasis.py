@@ -454,7 +454,8 @@ class EmphasisResult:
         # and the size keys with the shape settings and inputs they came from: filled by
         # :attr:`shapes`, or shared from an earlier result by :func:`emphasize_after`.
         self._known_inputs: dict[str, tuple[tuple[_Source, ...], ShapeInputs | None]] = {}
-        self._known_shapes: dict[str, tuple[tuple[float, bool, bool], ShapeInputs, ObjectShape]] = {}
+        self._known_shapes: dict[str, tuple[tuple[float, bool, bool], ShapeInputs, ObjectShape,
+                                            _PreparedShape]] = {}
         # Computed on first use (or shared by emphasize_after) and kept: explicit fields, so
         # the sharing below is plain assignment.
         self._shapes: dict[str, ObjectShape] | None = None
@@ -586,7 +587,14 @@ class EmphasisResult:
             wanted = _shape_settings(motion.settings_for(obj))
             known = self._known_shapes.get(obj)
             if known is None or known[0] != wanted or known[1] is not inputs:
-                known = (wanted, inputs, object_shape(inputs, motion.settings_for(obj)))
+                settings = motion.settings_for(obj)
+                shape = None
+                if known is not None and known[1] is inputs:  # a shape-rate or switch change
+                    shape = _object_shape_again(inputs, settings, known[2], known[3])
+                if shape is None:
+                    shape = object_shape(inputs, settings)
+                prepared = known[3] if known is not None and known[1] is inputs else _prepared_shape(inputs)
+                known = (wanted, inputs, shape, prepared)
                 self._known_shapes[obj] = known
             shapes[obj] = known[2]
         return shapes
@@ -1140,6 +1148,44 @@ def object_shape(inputs: ShapeInputs, settings: EmphasisSettings) -> ObjectShape
     checks.setflags(write=False)
     axes_used.setflags(write=False)
     return ObjectShape(inputs.object, Channel(ts, sizes), checks, axes_used)
+
+
+#: Per object, what :func:`object_shape` computes from its inputs alone: ``speed * check``,
+#: the largest magnitude in it, and where Check is +1 (stretch).
+_PreparedShape = tuple[FloatArray, float, BoolArray]
+
+
+def _prepared_shape(inputs: ShapeInputs) -> _PreparedShape:
+    product = inputs.speed * inputs.checks
+    product.setflags(write=False)
+    positive = inputs.checks > 0
+    positive.setflags(write=False)
+    bound = float(np.max(np.abs(product))) if product.size else 0.0
+    return product, bound, positive
+
+
+def _object_shape_again(inputs: ShapeInputs, settings: EmphasisSettings, earlier: ObjectShape,
+                        prepared: _PreparedShape) -> ObjectShape | None:
+    """:func:`object_shape` of ``inputs`` with other settings, equal in every value, from the
+    ``prepared`` parts of the inputs and an ``earlier`` shape of them (its checks and axes):
+    a shape-rate step is then a few operations per object. None where a size could
+    overflow (:func:`object_shape` reports it)."""
+    product, bound, positive = prepared
+    rate = settings.shape_rate
+    if not bound * abs(rate) < 1e300:  # NaN too: object_shape decides
+        return None
+    # 1 + ((speed * check) * rate) * enabled, as object_shape computes it (x + 1.0 is 1.0 + x);
+    # no product overflows below the bound, so an all-on switch pair multiplies by 1 exactly.
+    size = product * rate
+    if not (settings.stretch and settings.squash):
+        size *= np.where(positive, settings.stretch, settings.squash)
+    size += 1.0
+    sizes = np.empty(inputs.times.size)
+    sizes[0] = 1.0
+    np.maximum(size, MIN_SIZE, out=sizes[1:])
+    sizes[-1] = 1.0
+    sizes.setflags(write=False)
+    return ObjectShape(inputs.object, Channel(inputs.times, sizes), earlier.checks, earlier.axes)
 
 
 def _shape_settings(settings: EmphasisSettings) -> tuple[float, bool, bool]:

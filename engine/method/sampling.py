@@ -598,7 +598,8 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         size_curves = tuple(shapes[name].curve for name in src.size_names)
     keys = result.keys
     chosen = sorted(changed)
-    if any(keys[c] != src.keys[c] for c in chosen):
+    if (tuple(keys) != src.keys if 2 * len(chosen) > len(keys)
+            else any(keys[c] != src.keys[c] for c in chosen)):
         return None
     rotations = list(src.rotations)
     capture_edited = src.capture_edited
@@ -637,8 +638,8 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         # A rate change re-emphasises (nearly) every channel: the emphasised rotations
         # whole, as this result packed them, in place of a replacement per channel.
         section = (n_rot, emph)
-        for c in range(n_rot, 2 * n_rot):
-            replaced.pop(c, None)
+        for c in [c for c in replaced if n_rot <= c < 2 * n_rot]:
+            del replaced[c]
         touched.update(range(n_rot, 2 * n_rot))
     else:
         e_off = emph.offsets

@@ -410,7 +410,7 @@ class _SamplePlan:
         evaluating them packed: a few keys, where numpy's per-call cost would dominate)."""
         times, values, modes = self.recipe.keys_of(c)
         n = times.size
-        segment = min(max(int(np.searchsorted(times, frame, side="right")) - 1, 0), n - 1)
+        segment = min(max(int(times.searchsorted(frame, side="right")) - 1, 0), n - 1)
         lo, hi = max(segment - 1, 0), min(segment + 2, n - 1) + 1
         return _scalar_value(times[lo:hi].tolist(), values[lo:hi].tolist(),
                              None if modes is None else modes[lo:hi].tolist(), frame, method)

@@ -76,6 +76,38 @@ def original_at(curves: PackedCurves, segment: IntArray, query: FloatArray,
                       + (-2 * s3 + 3 * s2) * v1 + (s3 - s2) * h * d[g + 1], dtype=np.float64)
 
 
+def site_bases(curves: PackedCurves, channel: IntArray, kind: npt.NDArray[np.int8], key: IntArray,
+               time: FloatArray, method: Interpolant = "pchip") -> FloatArray:
+    """The unemphasised angle ``theta(T)`` at each site's time (degrees): what
+    :func:`site_displacement` measures a control point from.
+
+    Parameters
+    ----------
+    curves
+        The unemphasised keys the sites were computed from (not modified).
+    channel, kind, key, time
+        The sites (as in :class:`~engine.method.emphasis.SiteArrays`; ``kind`` indexes
+        ``SITE_KINDS``: 0 anticipation, 1 turn, 2 reaction; ``key`` within its channel).
+    method
+        The motion's interpolant.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``theta(T)`` per site, a fresh array: a turn's key value; for an anticipation
+        point the curve in the interval after its key, for a reaction point the one before.
+    """
+    g = curves.offsets[np.asarray(channel, dtype=np.intp)] + np.asarray(key, dtype=np.intp)
+    base = curves.values[g].astype(np.float64, copy=True) if g.size else np.zeros(0)
+    rea = kind == 2
+    inserted = np.flatnonzero((kind == 0) | rea)
+    if inserted.size:
+        # An anticipation point lies after key i, in the interval (i, i+1); a reaction point
+        # before it, in (i-1, i). One pass for both (the curves' derivatives computed once).
+        base[inserted] = original_at(curves, g[inserted] - rea[inserted], time[inserted], method)
+    return base
+
+
 def site_displacement(curves: PackedCurves, channel: IntArray, kind: npt.NDArray[np.int8], key: IntArray,
                       time: FloatArray, angle: FloatArray, method: Interpolant = "pchip") -> FloatArray:
     """How far each site's control point lies off the unemphasised curve (degrees).
@@ -93,16 +125,9 @@ def site_displacement(curves: PackedCurves, channel: IntArray, kind: npt.NDArray
     Returns
     -------
     numpy.ndarray
-        ``|Theta - theta(T)|`` per site (see the module docstring).
+        ``|Theta - theta(T)|`` per site (see the module docstring and :func:`site_bases`).
     """
-    g = curves.offsets[np.asarray(channel, dtype=np.intp)] + np.asarray(key, dtype=np.intp)
-    base = curves.values[g].astype(np.float64, copy=True) if g.size else np.zeros(0)
-    rea = kind == 2
-    inserted = np.flatnonzero((kind == 0) | rea)
-    if inserted.size:
-        # An anticipation point lies after key i, in the interval (i, i+1); a reaction point
-        # before it, in (i-1, i). One pass for both (the curves' derivatives computed once).
-        base[inserted] = original_at(curves, g[inserted] - rea[inserted], time[inserted], method)
+    base = site_bases(curves, channel, kind, key, time, method)
     return np.asarray(np.abs(np.asarray(angle, dtype=np.float64) - base), dtype=np.float64)
 
 

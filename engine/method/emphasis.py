@@ -31,7 +31,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import EmphasisError
-from engine.method.effective import effective_sites
+from engine.method.effective import effective_sites, site_bases
 from engine.method.sampling import MIN_SIZE as MIN_SIZE
 from engine.method.sampling import SampledMotion as SampledMotion
 from engine.method.sampling import _plan_sampling, _SamplePlan, _spliced_plan
@@ -461,6 +461,12 @@ class EmphasisResult:
         self._shapes: dict[str, ObjectShape] | None = None
         self._plan: _SamplePlan | None = None
         self._site_effective: BoolArray | None = None
+        # The unemphasised angle at each site's time (what the effective flags compare the
+        # control point with) and, from emphasize_after, an earlier result's: its original
+        # curves, sites and those angles, reused when this result has the same (a change of
+        # a_rate moves the control points, not their times).
+        self._site_bases: FloatArray | None = None
+        self._base_hint: tuple[PackedCurves, _PackedSites, FloatArray] | None = None
         # An earlier result's sample plan and the channels whose emphasis differs from it
         # (set by emphasize_after): this result's plan is that one with those channels
         # replaced. Dropped once the plan is built; never a chain (see _next_plan_base).
@@ -508,8 +514,20 @@ class EmphasisResult:
 
     def _compute_site_effective(self) -> BoolArray:
         s = self._sites
-        flags = effective_sites(self.original, s.channel, s.kind, s.key, s.time, s.angle,
-                                self.motion.interpolant, ZERO_TOLERANCE)
+        hint, self._base_hint = self._base_hint, None
+        bases = None
+        if hint is not None:
+            original, sites, known = hint
+            if original is self.original and all(
+                    np.array_equal(a, b) for a, b in ((s.time, sites.time), (s.channel, sites.channel),
+                                                      (s.key, sites.key), (s.kind, sites.kind))):
+                bases = known  # the same curves at the same times: the same angles
+        if bases is None:
+            bases = site_bases(self.original, s.channel, s.kind, s.key, s.time, self.motion.interpolant)
+            bases.flags.writeable = False
+        self._site_bases = bases
+        # effective_sites' comparison, on the angles (the same operations, so the same flags).
+        flags = np.asarray(np.abs(np.asarray(s.angle, dtype=np.float64) - bases) > ZERO_TOLERANCE)
         flags.flags.writeable = False
         return flags
 
@@ -760,6 +778,8 @@ def _emphasize_changed(motion: Motion, previous: EmphasisResult) -> EmphasisResu
         # series and the capture layer are the same; the emphasised rotations go whole).
         result = _emphasize_packed_original(motion, keys, original)
         result._plan_base = _next_plan_base(previous, redo)
+        if previous._site_bases is not None:
+            result._base_hint = (previous.original, previous._sites, previous._site_bases)
         return result
     sub = PackedCurves.from_channels([motion.rotations[keys[c]] for c in redo])
     emph, sites = _emphasize_channels(motion, [keys[c] for c in redo], sub)

@@ -58,3 +58,31 @@ def test_displacement_of_a_turn_is_its_key_move() -> None:
     d = site_displacement(curves, np.array([0]), np.array([1], dtype=np.int8), np.array([1]),
                           np.array([10.0]), np.array([37.5]))
     assert d.tolist() == [7.5]
+
+
+def test_a_rate_steps_reuse_the_angles_under_the_sites_and_give_the_full_flags(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    import engine.method.emphasis as emphasis_module
+    from engine.method.emphasis import emphasize_after
+
+    calls: list[int] = []
+    bases = emphasis_module.site_bases
+    monkeypatch.setattr(emphasis_module, "site_bases", lambda *a: (calls.append(1), bases(*a))[1])
+    motion = load_demo("punch")
+    previous = emphasize(motion)
+    _ = previous.site_effective
+    assert calls == [1]
+    # a_rate 0 makes every site ineffective, then effective again: the flags follow the
+    # rate while the angles under the sites are reused; t_rate moves the sites' times.
+    reused = []
+    for settings in ({"a_rate": 0.7}, {"a_rate": 0.3}, {"a_rate": 0.0}, {"t_rate": 0.9}, {"a_rate": 0.9},
+                     {"t_rate": 0.1}, {"a_rate": 0.2}):
+        motion = motion.with_settings(motion.settings.updated(**settings))
+        calls.clear()
+        result = emphasize_after(motion, previous)
+        flags = result.site_effective
+        same_times = np.array_equal(result._sites.time, previous._sites.time)
+        assert len(calls) == (0 if same_times else 1), settings
+        reused.append(not calls)
+        np.testing.assert_array_equal(flags, emphasize(motion).site_effective)
+        previous = result
+    assert reused == [True, True, True, False, True, False, True]

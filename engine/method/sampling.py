@@ -142,7 +142,10 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     goes to. A single frame (a viewport's repaint) then costs one
     :func:`keys_near` and one evaluation of the few keys it depends on, for all
     curves at once; many frames evaluate each group straight into its rows. The
-    values are the same either way, bit for bit. A result of
+    curves' values are the same either way, bit for bit; the planted limbs of a single
+    frame are solved in Python floats with the batched formulas
+    (:func:`~engine.method.planting.plant_sampled`), within 1e-9 degrees of the batched
+    solution (in practice about 1e-13), their sizes bit for bit. A result of
     :func:`~engine.method.emphasis.emphasize_after` (a key drag) shares the curves its
     edit left alone with the previous result: it evaluates only the changed ones at a
     frame the previous result was sampled at. For a

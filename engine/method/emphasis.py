@@ -21,6 +21,7 @@ and restated where they are made below.
 
 from __future__ import annotations
 
+import math
 import operator
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -38,7 +39,8 @@ from engine.method.sampling import _plan_sampling, _SamplePlan, _spliced_plan
 from engine.method.sampling import keys_near as keys_near
 from engine.method.sampling import sample as sample
 from engine.method.site_scaling import apply_site_controls, control_arrays
-from engine.model.curves import Channel, FloatArray, PackedCurves, values_at_own_keys
+from engine.model.curve_spans import REACH
+from engine.model.curves import Channel, FloatArray, PackedCurves, _scalar_values, values_at_own_keys
 from engine.model.motion import ChannelKey, Motion
 from engine.model.settings import EmphasisSettings
 from engine.model.skeleton import AXES
@@ -456,6 +458,11 @@ class EmphasisResult:
         self._known_inputs: dict[str, tuple[tuple[_Source, ...], ShapeInputs | None]] = {}
         self._known_shapes: dict[str, tuple[tuple[float, bool, bool], ShapeInputs, ObjectShape,
                                             _PreparedShape]] = {}
+        # Per object the edit from an earlier result changed (a key drag), its intermediates
+        # (_ShapeWork): kept so the next edit recomputes only what its channel feeds; and,
+        # until the shapes are computed, the earlier result's (None: it kept none).
+        self._known_work: dict[str, _ShapeWork] = {}
+        self._prior_work: dict[str, _ShapeWork | None] = {}
         # Computed on first use (or shared by emphasize_after) and kept: explicit fields, so
         # the sharing below is plain assignment.
         self._shapes: dict[str, ObjectShape] | None = None
@@ -554,6 +561,7 @@ class EmphasisResult:
         self._shapes = other._shapes
         self._known_inputs = dict(other._known_inputs)
         self._known_shapes = dict(other._known_shapes)
+        self._known_work = dict(other._known_work)
         self._plan = None  # built from the shapes: rebuild on next use
 
     def _inherit_shape_parts(self, other: EmphasisResult) -> None:
@@ -562,11 +570,17 @@ class EmphasisResult:
         motion = self.motion
         names = set(motion.skeleton.names)
         for obj, (sources, inputs) in other._known_inputs.items():
-            if obj in names and _same_sources(sources, _shape_sources(motion, obj)):
+            if obj not in names:
+                continue
+            if _same_sources(sources, _shape_sources(motion, obj)):
                 self._known_inputs[obj] = (sources, inputs)
                 known = other._known_shapes.get(obj)
                 if known is not None:
                     self._known_shapes[obj] = known
+            else:
+                # Edited: the earlier work, if any, for _compute_shapes (only the objects
+                # of the latest edit keep theirs, so at most a few records live).
+                self._prior_work[obj] = other._known_work.get(obj)
 
     @property
     def _sample_plan(self) -> _SamplePlan:
@@ -595,7 +609,21 @@ class EmphasisResult:
         motion = self.motion
         objects = list(dict.fromkeys(obj for obj, _axis in self.keys))
         missing = [obj for obj in objects if obj not in self._known_inputs]
-        for obj, inputs in _all_shape_inputs(motion, missing).items():
+        prior, self._prior_work = self._prior_work, {}
+        batch = []
+        for obj in missing:
+            if obj not in prior:
+                batch.append(obj)
+                continue
+            # Edited since the earlier result: from its work when that applies, and keep
+            # this one's for the next edit.
+            earlier = prior[obj]
+            done = None if earlier is None else _shape_work_after(motion, obj, earlier)
+            inputs, work = _shape_work(motion, obj) if done is None else done
+            if work is not None:
+                self._known_work[obj] = work
+            self._known_inputs[obj] = (_shape_sources(motion, obj), inputs)
+        for obj, inputs in _all_shape_inputs(motion, batch).items():
             self._known_inputs[obj] = (_shape_sources(motion, obj), inputs)
         shapes: dict[str, ObjectShape] = {}
         for obj in objects:
@@ -606,12 +634,12 @@ class EmphasisResult:
             known = self._known_shapes.get(obj)
             if known is None or known[0] != wanted or known[1] is not inputs:
                 settings = motion.settings_for(obj)
-                shape = None
-                if known is not None and known[1] is inputs:  # a shape-rate or switch change
-                    shape = _object_shape_again(inputs, settings, known[2], known[3])
+                # The same inputs: a shape-rate or switch change; else new inputs (an edit).
+                same = known if known is not None and known[1] is inputs else None
+                prepared = _prepared_shape(inputs) if same is None else same[3]
+                shape = _object_shape_again(inputs, settings, None if same is None else same[2], prepared)
                 if shape is None:
                     shape = object_shape(inputs, settings)
-                prepared = known[3] if known is not None and known[1] is inputs else _prepared_shape(inputs)
                 known = (wanted, inputs, shape, prepared)
                 self._known_shapes[obj] = known
             shapes[obj] = known[2]
@@ -962,22 +990,54 @@ def _interior_in_parent_frame(motion: Motion, obj: str, times: FloatArray, theta
     coincide), the own segment the far end rotated by the object's local rotation.
     So it reads the object's own channels only: no ancestor, no other object.
     """
+    parts = _interior_parts(motion, obj, times, theta)
+    return np.full(times.size, np.nan) if parts is None else _interior_from(parts)
+
+
+@dataclass(frozen=True, eq=False)
+class _InteriorParts:
+    """What :func:`_interior_in_parent_frame` computes on the way, per object: the cosine and
+    sine of each axis's angle, the own segment before each rotation and after the last
+    (``chain``), and the way back with its length (which no rotation angle changes)."""
+
+    turns: tuple[tuple[FloatArray, FloatArray], ...]
+    chain: tuple[tuple[FloatArray, FloatArray, FloatArray], ...]
+    back: tuple[FloatArray, FloatArray, FloatArray]
+    nb: FloatArray
+
+
+def _rotation_steps(motion: Motion, obj: str) -> list[int]:
+    """The axes (indices into ``"xyz"``) of ``obj``'s local rotation, in the order applied."""
+    return ["XYZ".index(letter) for letter in reversed(motion.skeleton.object(obj).rotation_order)]
+
+
+def _rotated(chain: list[tuple[FloatArray, FloatArray, FloatArray]],
+             turns: Sequence[tuple[FloatArray, FloatArray]], steps: Sequence[int]) -> None:
+    """Append to ``chain`` the own segment after each of ``steps`` from the ones it holds on."""
+    for i in steps[len(chain) - 1:]:
+        j, k = (i + 1) % 3, (i + 2) % 3
+        c, s = turns[i]
+        own = list(chain[-1])
+        own[j], own[k] = c * own[j] - s * own[k], s * own[j] + c * own[k]
+        chain.append((own[0], own[1], own[2]))
+
+
+def _interior_parts(motion: Motion, obj: str, times: FloatArray, theta: FloatArray) -> _InteriorParts | None:
+    """:func:`_interior_in_parent_frame`'s parts (None: no parent)."""
     sk = motion.skeleton
     i_obj = sk.index(obj)
     n = times.size
     parent = sk.parent_index[i_obj]
     if parent < 0:
-        return np.full(n, np.nan)
+        return None
     spec = sk.objects[i_obj]
     # The segment's far end through the local rotation R = R_a R_b R_c (the letters of the
     # rotation order, applied to the vector right to left), entry by entry.
-    own = [np.full(n, value) for value in spec.segment.far_end().tolist()]
+    x, y, z = (np.full(n, value) for value in spec.segment.far_end().tolist())
     radians = np.radians(theta)
-    for letter in reversed(spec.rotation_order):
-        i = "XYZ".index(letter)
-        j, k = (i + 1) % 3, (i + 2) % 3
-        c, s = np.cos(radians[:, i]), np.sin(radians[:, i])
-        own[j], own[k] = c * own[j] - s * own[k], s * own[j] + c * own[k]
+    turns = tuple((np.cos(radians[:, i]), np.sin(radians[:, i])) for i in range(3))
+    chain = [(x, y, z)]
+    _rotated(chain, turns, _rotation_steps(motion, obj))
     back = [np.full(n, -value) for value in spec.offset]
     cap = motion.capture
     for a, axis in enumerate(AXES):
@@ -992,13 +1052,21 @@ def _interior_in_parent_frame(motion: Motion, obj: str, times: FloatArray, theta
         parent_end = sk.objects[parent].segment.far_end().tolist()
         back = [np.where(coincide, -value, b) for value, b in zip(parent_end, back, strict=True)]
         nb = np.sqrt(back[0] * back[0] + back[1] * back[1] + back[2] * back[2])
+    return _InteriorParts(turns, tuple(chain), (back[0], back[1], back[2]), nb)
+
+
+def _interior_from(parts: _InteriorParts) -> FloatArray:
+    """The interior angle from its parts (see :func:`_interior_in_parent_frame`)."""
+    own = parts.chain[-1]
     na = np.sqrt(own[0] * own[0] + own[1] * own[1] + own[2] * own[2])
     ax, ay, az = own
-    bx, by, bz = back
+    bx, by, bz = parts.back
+    nb = parts.nb
     sine = np.sqrt((ay * bz - az * by) ** 2 + (az * bx - ax * bz) ** 2 + (ax * by - ay * bx) ** 2)
     cosine = ax * bx + ay * by + az * bz
     ok = (na > 1e-12) & (nb > 1e-12)
-    return np.where(ok, np.degrees(np.arctan2(sine, cosine)), np.nan)
+    inner: FloatArray = np.where(ok, np.degrees(np.arctan2(sine, cosine)), np.nan)
+    return inner
 
 
 def _key_times(motion: Motion, obj: str) -> FloatArray | None:
@@ -1057,27 +1125,148 @@ def shape_inputs(motion: Motion, obj: str) -> ShapeInputs | None:
     return _shape_inputs_at(motion, obj, times, _key_angles(motion, obj, times))
 
 
-def _shape_inputs_at(motion: Motion, obj: str, times: FloatArray, theta: FloatArray) -> ShapeInputs | None:
+def _shape_inputs_at(motion: Motion, obj: str, times: FloatArray, theta: FloatArray,
+                     inner: FloatArray | None = None) -> ShapeInputs | None:
     """:func:`shape_inputs` from the object's key ``times`` (at least two) and its angles
     ``theta`` ``(n, 3)`` there (the same values however they were interpolated: the
-    interpolant is exact arithmetic per query, whatever the other queries)."""
+    interpolant is exact arithmetic per query, whatever the other queries); ``inner``:
+    the interior angle there when the caller computed it."""
     override = motion.skeleton.object(obj).check
     if override is None:
-        inner = _interior_in_parent_frame(motion, obj, times, theta)
+        if inner is None:
+            inner = _interior_in_parent_frame(motion, obj, times, theta)
         if np.isnan(inner).any():
             return None
         # A change within ZERO_TOLERANCE degrees is a tie (rounding, a pure twist): it
         # counts as opening.
-        checks = np.where(np.diff(inner) >= -ZERO_TOLERANCE, 1, -1).astype(np.intp)
+        checks = np.where(inner[1:] - inner[:-1] >= -ZERO_TOLERANCE, 1, -1).astype(np.intp)
     else:
         checks = np.full(times.size - 1, override, dtype=np.intp)
-    delta = np.abs(np.diff(theta, axis=0))
+    delta = np.abs(theta[1:] - theta[:-1])  # np.diff's arithmetic, without its call overhead
     axes_used = np.argmax(delta, axis=1).astype(np.intp)
-    speed = delta[np.arange(delta.shape[0]), axes_used] / np.diff(times)
+    speed = delta[np.arange(delta.shape[0]), axes_used] / (times[1:] - times[:-1])
     frozen_times = np.array(times, dtype=np.float64)
     for array in (frozen_times, speed, checks, axes_used):
         array.setflags(write=False)
     return ShapeInputs(obj, frozen_times, speed, checks, axes_used, _shape_sources(motion, obj))
+
+
+@dataclass(frozen=True, eq=False)
+class _ShapeWork:
+    """One object's equation-7 intermediates at its key times, kept for the object an edit
+    changed (a key drag) so that the next edit of one channel's key values recomputes only
+    what that channel feeds (see :func:`_shape_work_after`). Holds arrays only, never a
+    result: one per object, replaced by each step."""
+
+    channels: tuple[Channel | None, Channel | None, Channel | None]
+    fixed: tuple[object, ...]  # everything else the inputs read (see _fixed_sources)
+    times: FloatArray
+    theta: FloatArray  # (n, 3): the channels' angles at ``times``
+    interior: _InteriorParts | None  # None: a ``check`` override (no interior angle read)
+    inputs: ShapeInputs | None
+
+
+def _fixed_sources(motion: Motion, obj: str) -> tuple[object, ...]:
+    """What :func:`shape_inputs` reads of ``motion`` for ``obj`` besides its rotation channels."""
+    tr = motion.translations
+    return (motion.skeleton, motion.interpolant, motion.capture, tr.get((obj, "x")), tr.get((obj, "y")),
+            tr.get((obj, "z")))
+
+
+def _shape_work(motion: Motion, obj: str) -> tuple[ShapeInputs | None, _ShapeWork | None]:
+    """:func:`shape_inputs` of ``obj`` (the same values) with its intermediates (None where
+    there is nothing to keep: fewer than two key times, no parent)."""
+    times = _key_times(motion, obj)
+    if times is None or times.size < 2:
+        return None, None
+    theta = _key_angles(motion, obj, times)
+    return _work_from(motion, obj, times, theta, None)
+
+
+def _work_from(motion: Motion, obj: str, times: FloatArray, theta: FloatArray,
+               parts: _InteriorParts | None) -> tuple[ShapeInputs | None, _ShapeWork | None]:
+    """The inputs and the work record from the angles ``theta`` at ``times`` and, when the
+    caller has them, the interior parts of those angles."""
+    inner = None
+    if motion.skeleton.object(obj).check is None:
+        if parts is None:
+            parts = _interior_parts(motion, obj, times, theta)
+            if parts is None:
+                return None, None  # no parent: no interior angle, whatever the angles
+        inner = _interior_from(parts)
+    inputs = _shape_inputs_at(motion, obj, times, theta, inner)
+    theta.setflags(write=False)
+    rot = motion.rotations
+    channels = (rot.get((obj, "x")), rot.get((obj, "y")), rot.get((obj, "z")))
+    return inputs, _ShapeWork(channels, _fixed_sources(motion, obj), times, theta, parts, inputs)
+
+
+def _bits(values: FloatArray) -> npt.NDArray[np.int64]:
+    return values.view(np.int64)
+
+
+def _shape_work_after(motion: Motion, obj: str,
+                      earlier: _ShapeWork) -> tuple[ShapeInputs | None, _ShapeWork | None] | None:
+    """:func:`_shape_work` of ``obj`` from the ``earlier`` work of another version of the
+    motion, equal in every value; None when it does not apply (the caller computes afresh).
+
+    It applies when only rotation channels' key values (and no key times) changed and
+    none has a per-key mode: the key times, the other channels' angles there and their
+    cosines and sines, the way back and the own segment before the first changed
+    axis's rotation are the earlier ones. A changed channel's angles can differ only at
+    the key times within ``REACH`` keys of its changed keys (both interpolants are
+    local, see :mod:`engine.model.curve_spans`): those few are evaluated as the packed
+    evaluation does, in Python floats (``curves._scalar_values``, on a window of keys
+    wide enough that every derivative read is an interior one or a true end's), the
+    rest kept. What follows runs on whole arrays as in :func:`_interior_parts`, the
+    same operations on the same inputs.
+    """
+    if not _same_sources(earlier.fixed, _fixed_sources(motion, obj)):
+        return None
+    rot = motion.rotations
+    times = earlier.times
+    method = motion.interpolant
+    theta: FloatArray | None = None
+    changed: list[int] = []
+    for a, axis in enumerate(AXES):
+        old, new = earlier.channels[a], rot.get((obj, axis))
+        if new is old:
+            continue
+        if old is None or new is None or new.modes is not None or old.modes is not None:
+            return None
+        if not (new.times is old.times or np.array_equal(new.times, old.times)):
+            return None
+        moved = np.flatnonzero(_bits(new.values) != _bits(old.values))
+        if moved.size == 0:
+            continue
+        k = new.times.size
+        lo, hi = int(moved[0]) - REACH, int(moved[-1]) + REACH
+        r0 = 0 if lo <= 0 else int(np.searchsorted(times, new.times[lo], side="left"))
+        r1 = times.size if hi >= k - 1 else int(np.searchsorted(times, new.times[hi], side="right"))
+        query = times[r0:r1].tolist()
+        if any(q == 0.0 and math.copysign(1.0, q) < 0.0 for q in query):
+            return None  # at -0.0 the packed evaluation's zero signs depend on its neighbours
+        # Pieces lo .. hi read the derivatives at keys lo .. hi + 1, those the keys one further.
+        w0, w1 = max(lo - 1, 0), min(hi + 3, k)
+        tw, vw = new.times[w0:w1].tolist(), new.values[w0:w1].tolist()
+        if theta is None:
+            theta = earlier.theta.copy()
+        theta[r0:r1, a] = _scalar_values(tw, vw, query, method)
+        changed.append(a)
+    if theta is None:
+        theta = earlier.theta.copy()
+    parts = earlier.interior
+    if parts is not None and changed:
+        radians = np.radians(theta)
+        turns = list(parts.turns)
+        for a in changed:
+            turns[a] = (np.cos(radians[:, a]), np.sin(radians[:, a]))
+        steps = _rotation_steps(motion, obj)
+        first = min(steps.index(a) for a in changed)
+        chain = list(parts.chain[:first + 1])
+        _rotated(chain, turns, steps)
+        parts = _InteriorParts(tuple(turns), tuple(chain), parts.back, parts.nb)
+    return _work_from(motion, obj, times, theta, parts)
 
 
 def _all_shape_inputs(motion: Motion, objects: Sequence[str]) -> dict[str, ShapeInputs | None]:
@@ -1184,12 +1373,13 @@ def _prepared_shape(inputs: ShapeInputs) -> _PreparedShape:
     return product, bound, positive
 
 
-def _object_shape_again(inputs: ShapeInputs, settings: EmphasisSettings, earlier: ObjectShape,
+def _object_shape_again(inputs: ShapeInputs, settings: EmphasisSettings, earlier: ObjectShape | None,
                         prepared: _PreparedShape) -> ObjectShape | None:
     """:func:`object_shape` of ``inputs`` with other settings, equal in every value, from the
-    ``prepared`` parts of the inputs and an ``earlier`` shape of them (its checks and axes):
-    a shape-rate step is then a few operations per object. None where a size could
-    overflow (:func:`object_shape` reports it)."""
+    ``prepared`` parts of the inputs and an ``earlier`` shape of them (its checks and axes;
+    None: made here as object_shape makes them): a shape-rate step is then a few
+    operations per object. None where a size could overflow (:func:`object_shape`
+    reports it)."""
     product, bound, positive = prepared
     rate = settings.shape_rate
     if not bound * abs(rate) < 1e300:  # NaN too: object_shape decides
@@ -1205,7 +1395,13 @@ def _object_shape_again(inputs: ShapeInputs, settings: EmphasisSettings, earlier
     np.maximum(size, MIN_SIZE, out=sizes[1:])
     sizes[-1] = 1.0
     sizes.setflags(write=False)
-    return ObjectShape(inputs.object, Channel(inputs.times, sizes), earlier.checks, earlier.axes)
+    if earlier is not None:
+        return ObjectShape(inputs.object, Channel(inputs.times, sizes), earlier.checks, earlier.axes)
+    checks = np.concatenate([inputs.checks[:1], inputs.checks])
+    axes_used = np.concatenate([inputs.axes[:1], inputs.axes])
+    checks.setflags(write=False)
+    axes_used.setflags(write=False)
+    return ObjectShape(inputs.object, Channel(inputs.times, sizes), checks, axes_used)
 
 
 def _shape_settings(settings: EmphasisSettings) -> tuple[float, bool, bool]:

@@ -543,6 +543,40 @@ def _scalar_value(t: list[float], v: list[float], modes: list[int] | None, q: fl
     return ((c3 * u + c2) * u + c1) * u + v[g]
 
 
+def _scalar_values(t: list[float], v: list[float], queries: Sequence[float],
+                   method: Interpolant) -> list[float]:
+    """:func:`_scalar_value` (no per-key modes) at each of ``queries``: the same operations,
+    each piece's coefficients computed once for the queries it covers (a few keys' worth
+    of queries, as after a key drag)."""
+    n = len(t)
+    pieces: dict[int, tuple[float, float, float]] = {}
+    out: list[float] = []
+    for q in queries:
+        g = max(bisect.bisect_right(t, q) - 1, 0)
+        u = max(q - t[g], 0.0)
+        piece = pieces.get(g)
+        if piece is None:
+            if g == n - 1:
+                piece = (0.0, 0.0, 0.0)
+            else:
+                h = t[g + 1] - t[g]
+                slope = (v[g + 1] - v[g]) / h
+                if method == "linear":
+                    piece = (slope, 0.0, 0.0)
+                else:
+                    d0, d1 = _scalar_derivative(t, v, g), _scalar_derivative(t, v, g + 1)
+                    inv_h = 1.0 / h
+                    piece = (d0, (slope * 3.0 - d0 - d0 - d1) * inv_h,
+                             (d0 + d1 - slope - slope) * inv_h * inv_h)
+            pieces[g] = piece
+        c1, c2, c3 = piece
+        if method == "linear":  # the two-coefficient pieces (an end value: c1 = 0)
+            out.append(c1 * u + v[g])
+        else:
+            out.append(((c3 * u + c2) * u + c1) * u + v[g])
+    return out
+
+
 def values_at_one_frame(curves: PackedCurves, q: float, method: Interpolant) -> FloatArray | None:
     """Every channel's value at one finite time ``q``, ``(count,)``: exactly (bit for bit)
     what :meth:`PackedCurves.evaluate` gives there, for many channels at once.

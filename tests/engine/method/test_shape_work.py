@@ -1,0 +1,169 @@
+"""Shape inputs after a key drag on an object whose channels are keyed at different times.
+
+emphasize_after keeps, for the object an edit changed, its equation-7 intermediates
+(the angles at its key times, their cosines and sines, the rotated segment, the way
+back); the next edit of one channel's key values recomputes only what that channel
+feeds. The property test drags key values, moves key times (the union of the
+object's key times changes), inserts and deletes keys, edits a translation and a
+key mode, and compares every result's shapes bit for bit (zero signs too) with a
+fresh emphasize's.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import engine.method.emphasis as emphasis_module
+from engine.method.emphasis import ObjectShape, emphasize, emphasize_after
+from engine.model.curves import Channel
+from engine.model.motion import Capture, Motion
+from engine.model.settings import EmphasisSettings
+from engine.model.skeleton import AXES, Segment, Skeleton, SkeletonObject
+
+_TREE = [
+    # name, parent, offset, bone axis, rotation order, check override
+    ("hips", None, (0.0, 1.0, 0.0), (0.0, 1.0, 0.0), "XYZ", None),
+    ("thigh", "hips", (0.0, 0.0, 0.0), (0.0, -1.0, 0.0), "ZXY", None),  # joint on the parent's joint
+    ("shin", "thigh", (0.0, -0.5, 0.0), (0.0, -1.0, 0.0), "ZYX", None),
+    ("arm", "hips", (0.2, 0.3, 0.0), (1.0, 0.0, 0.0), "XZY", None),
+    ("hand", "arm", (0.4, 0.0, 0.0), (1.0, 0.0, 0.0), "YZX", -1),  # Check overridden
+]
+_MOVING = ("thigh", "shin", "arm", "hand")
+
+
+def _motion(seed: int, interpolant: str) -> Motion:
+    """Each axis keyed at its own times (many keys: a drag's window lies inside the channel
+    or reaches an end), values with holds, zeros and a few wild ones."""
+    rng = np.random.default_rng(seed)
+    sk = Skeleton.build([SkeletonObject(name, parent, offset, Segment(0.5, bone_axis=bone), order, check)
+                         for name, parent, offset, bone, order, check in _TREE])
+    rotations = {}
+    for name in sk.names:
+        for axis in AXES:
+            if name == "hand" and axis == "y":
+                continue  # an axis without keys reads 0
+            times = np.unique(rng.choice(np.arange(0.0, 120.0), size=int(rng.integers(2, 40)), replace=False))
+            if rng.random() < 0.2:
+                times = times + rng.random() * 0.5  # not whole frames
+            elif times[0] == 0.0 and rng.random() < 0.5:
+                times[0] = -0.0  # a key at -0.0 (where zero signs depend on the neighbours)
+            values = rng.choice([-30.0, -5.0, 0.0, 0.0, 12.0, 40.0, 1e-3, 170.0], size=times.size)
+            values = values + np.where(rng.random(times.size) < 0.5, rng.normal(size=times.size), 0.0)
+            rotations[(name, axis)] = Channel.make(times, values)
+    translations = {("thigh", "y"): Channel.make([0.0, 60.0, 119.0], [0.0, 0.2, 0.0])}
+    frames = np.arange(120.0)
+    capture = Capture(frames, {}, {("arm", "z"): 0.05 * np.sin(frames / 5.0)})
+    return Motion(sk, rotations, 24.0, EmphasisSettings(t_rate=0.4, a_rate=0.6, shape_rate=0.02),
+                  translations=translations, interpolant=interpolant,  # type: ignore[arg-type]
+                  capture=capture)
+
+
+def _bits(a: Any) -> tuple[str, tuple[int, ...], bytes]:
+    array = np.asarray(a)
+    return str(array.dtype), array.shape, array.tobytes()
+
+
+def assert_same_shapes(got: dict[str, ObjectShape], want: dict[str, ObjectShape]) -> None:
+    assert list(got) == list(want)
+    for name, shape in want.items():
+        mine = got[name]
+        for x, y in ((mine.curve.times, shape.curve.times), (mine.curve.values, shape.curve.values),
+                     (mine.checks, shape.checks), (mine.axes, shape.axes)):
+            assert _bits(x) == _bits(y), name
+
+
+def _edit(motion: Motion, kind: str, pick: int, unit: float) -> Motion:
+    obj = _MOVING[pick % len(_MOVING)]
+    axes = [axis for axis in AXES if (obj, axis) in motion.rotations]
+    axis = axes[(pick // 7) % len(axes)]
+    channel = motion.rotations[(obj, axis)]
+    n = len(channel)
+    i = (pick // 31) % n
+    if kind == "value":  # one key dragged vertically: the union of key times unchanged
+        values = channel.values.copy()
+        values[i] = [0.0, -0.0, values[i] + 40.0 * unit - 20.0, 1e6 * unit][pick % 4] if pick % 5 == 0 else \
+            values[i] + 40.0 * unit - 20.0
+        return motion.with_channel(obj, axis, Channel.make(channel.times, values))
+    if kind == "values":  # a few neighbouring keys together
+        values = channel.values.copy()
+        values[i: i + 3] *= 1.0 - 2.0 * unit
+        return motion.with_channel(obj, axis, Channel.make(channel.times, values))
+    if kind == "time":  # one key moved in time: the union changes
+        lo = channel.times[i - 1] if i > 0 else channel.times[i] - 5.0
+        hi = channel.times[i + 1] if i + 1 < n else channel.times[i] + 5.0
+        return motion.with_channel(obj, axis, channel.with_key(i, lo + (hi - lo) * (0.1 + 0.8 * unit),
+                                                               float(channel.values[i])))
+    if kind == "insert":
+        time = float(channel.times[-1]) + 1.0 + 3.0 * unit
+        return motion.with_channel(obj, axis, channel.with_inserted(time, 25.0 * unit))
+    if kind == "delete":
+        return motion if n < 3 else motion.with_channel(obj, axis, channel.without([i]))
+    if kind == "mode":
+        modes = channel.mode_codes()
+        modes[i] = pick % 4
+        return motion.with_channel(obj, axis, channel.with_modes(modes))
+    if kind == "translate":
+        key = ("thigh", "y")
+        translations = dict(motion.translations)
+        translations[key] = Channel.make(translations[key].times, translations[key].values + 0.1 * unit)
+        return Motion(motion.skeleton, motion.rotations, motion.fps, motion.settings, motion.overrides,
+                      translations, motion.interpolant, motion.capture)
+    raise AssertionError(kind)
+
+
+_EDITS = st.tuples(
+    st.sampled_from(["value"] * 8 + ["values"] * 2 + ["time", "insert", "delete", "mode", "translate"]),
+    st.integers(0, 100_000), st.integers(0, 1000).map(lambda i: i / 1000.0),
+    st.sampled_from([True] * 4 + [False]))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2**16), st.sampled_from(["pchip", "linear"]), st.lists(_EDITS, min_size=1, max_size=16))
+def test_shapes_after_key_edits_equal_a_fresh_emphasize_bit_for_bit(seed: int, interpolant: str,
+                                                                    edits: list[Any]) -> None:
+    motion = _motion(seed, interpolant)
+    result = emphasize(motion)
+    _ = result.shapes
+    for kind, pick, unit, look in edits:
+        motion = _edit(motion, kind, pick, unit)
+        result = emphasize_after(motion, result)
+        if look:  # not every result's shapes are looked at
+            assert_same_shapes(result.shapes, emphasize(motion).shapes)
+    assert_same_shapes(result.shapes, emphasize(motion).shapes)
+
+
+def test_a_drag_step_recomputes_from_the_kept_work(monkeypatch: pytest.MonkeyPatch) -> None:
+    motion = _motion(3, "pchip")
+    result = emphasize(motion)
+    _ = result.shapes
+    taken: list[bool] = []
+    real = emphasis_module._shape_work_after
+
+    def spy(*args: Any) -> Any:
+        done = real(*args)
+        taken.append(done is not None)
+        return done
+
+    monkeypatch.setattr(emphasis_module, "_shape_work_after", spy)
+    channel = motion.rotations[("shin", "y")]
+    i = len(channel) // 2
+    for step in range(4):
+        values = channel.values.copy()
+        values[i] += 3.0 * (step + 1)
+        motion = motion.with_channel("shin", "y", Channel.make(channel.times, values))
+        result = emphasize_after(motion, result)
+        assert_same_shapes(result.shapes, emphasize(motion).shapes)
+    # The first step builds the work (the previous result kept none); the others use it.
+    assert taken == [True] * 3
+    assert set(result._known_work) == {"shin"}
+    # A key time moved: computed afresh (another union of key times), equal all the same.
+    motion = motion.with_channel("shin", "y", channel.with_key(i, float(channel.times[i]) + 0.25,
+                                                               float(channel.values[i])))
+    result = emphasize_after(motion, result)
+    assert_same_shapes(result.shapes, emphasize(motion).shapes)
+    assert taken == [True] * 3 + [False]

@@ -30,6 +30,11 @@ emphasis both run. Three objects are selected (9 curves and 3 size curves shown)
 - playback of the capture: distinct frames the viewport drew per second in the
   studio's event loop, and what the status bar said.
 
+The synthetic rig and each capture are measured in :data:`ROUNDS` rounds, interleaved,
+and each figure is the median of the rounds' medians (the gestures' notes give every
+round's): the machines are shared, and another process's load for a few seconds then
+moves one round rather than the figure.
+
 Everything runs in a child process (under ``xvfb-run`` when no DISPLAY is set) so
 the benchmark runner's own process never creates a QApplication.
 """
@@ -76,16 +81,51 @@ def _environment() -> dict[str, str]:
     return env
 
 
+def combine_rounds(rounds: list[Any]) -> Any:
+    """Figures of several rounds of the same measurement as one: each number the median of
+    the rounds' (a gesture's ``ms`` keeps the rounds' values in ``round_ms``), anything
+    else the first round's."""
+    first = rounds[0]
+    if isinstance(first, dict):
+        combined = {key: combine_rounds([r[key] for r in rounds]) for key in first}
+        if "ms" in first and "handler_ms" in first:
+            combined["round_ms"] = [r["ms"] for r in rounds]
+        return combined
+    if isinstance(first, (int, float)) and not isinstance(first, bool):
+        return statistics.median(rounds)
+    return first
+
+
+def _rounds_note(f: dict[str, Any]) -> str:
+    values = f.get("round_ms", [])
+    if len(values) < 2:
+        return ""
+    return (f"; the median of {len(values)} rounds minutes apart ("
+            + ", ".join(f"{v:.1f}" for v in values) + " ms)")
+
+
 def run() -> list[Row]:
-    """Measure in child processes; returns the rows for docs/benchmarks.md."""
-    done = subprocess.run(_child_command("--measure"), capture_output=True, text=True, cwd=ROOT,
-                          env=_environment(), timeout=600)
-    if done.returncode != 0:
-        raise RuntimeError(f"studio benchmark failed: {done.stderr.strip().splitlines()[-1:]}")
-    line = [ln for ln in done.stdout.splitlines() if ln.startswith("{")][-1]
-    figures = json.loads(line)
+    """Measure in child processes; returns the rows for docs/benchmarks.md.
+
+    The synthetic rig and each capture are measured :data:`ROUNDS` times, the rounds
+    interleaved (synthetic, each capture, then again), so that a few seconds of load from
+    another process on the shared machine move one round, not the figure: each row gives
+    the median of the rounds' medians, and a gesture's note every round's."""
+    measured: list[dict[str, Any]] = []
+    captured: dict[str, list[dict[str, Any]]] = {}
+    for _round in range(ROUNDS):
+        done = subprocess.run(_child_command("--measure"), capture_output=True, text=True, cwd=ROOT,
+                              env=_environment(), timeout=600)
+        if done.returncode != 0:
+            raise RuntimeError(f"studio benchmark failed: {done.stderr.strip().splitlines()[-1:]}")
+        line = [ln for ln in done.stdout.splitlines() if ln.startswith("{")][-1]
+        measured.append(json.loads(line))
+        for keys in _capture_modes():
+            captured.setdefault(keys, []).append(_run_child("--capture", keys))
+    figures = combine_rounds(measured)
     launches = _launch_times(figures["motion_file"])
-    Path(figures["motion_file"]).unlink(missing_ok=True)
+    for round_figures in measured:
+        Path(round_figures["motion_file"]).unlink(missing_ok=True)
     slider_ms = figures["slider_ms"]
     viewport_ms = figures["viewport_ms"]
     launch_s = statistics.median(launches)
@@ -118,7 +158,7 @@ def run() -> list[Row]:
             f"median of {len(launches)} fresh processes on the CMU-sized motion "
             f"({', '.join(f'{t:.2f}' for t in launches)} s), timed from process start"),
         *gesture_rows("synthetic rig, a key every 8 frames", figures["steps"]),
-        *capture_rows(),
+        *capture_rows({keys: combine_rounds(rounds) for keys, rounds in captured.items()}),
     ]
 
 
@@ -383,6 +423,8 @@ CAPTURE_SELECTED = ("LeftArm", "LeftForeArm", "RightUpLeg")
 CMU = ROOT.parent / "shared" / "data" / "cmu-01_01.bvh"
 #: Objects given their own rates for the t_rate row (the global t_rate slider leaves them alone).
 OVERRIDDEN = 3
+#: Each motion is measured this many times, the rounds interleaved (see run()).
+ROUNDS = 3
 STEP_REPEATS = 45
 WARMUP = 5
 PLAYBACK_SECONDS = 3.0
@@ -665,8 +707,9 @@ def gesture_rows(where: str, steps: dict[str, dict[str, float]]) -> list[Row]:
         rows.append(Row(
             f"{label} ({where})", f["ms"], "ms", f"< {SLIDER_BUDGET_MS:g} ms", f["ms"] < SLIDER_BUDGET_MS,
             f"{what}: from the Qt event until the curve editor / size plot and the viewport have "
-            f"repainted, GL finished; median of {f['samples']:.0f}; {counts['keys']:,.0f} keys, "
-            f"{counts['handles']:,.0f} key handles shown (3 objects), window 1600x1000"))
+            f"repainted, GL finished; median of {f['samples']:.0f} steps{_rounds_note(f)}; "
+            f"{counts['keys']:,.0f} keys, {counts['handles']:,.0f} key handles shown (3 objects), "
+            "window 1600x1000"))
         rows.append(Row(
             f"of a {label} ({where}): event handled / engine / engine if not incremental",
             f["handler_ms"], "ms", "", None,
@@ -680,20 +723,28 @@ def gesture_rows(where: str, steps: dict[str, dict[str, float]]) -> list[Row]:
     return rows
 
 
-def capture_rows() -> list[Row]:
-    """Gesture and playback rows on the CMU capture, per keys mode (none when it is absent)."""
+def _capture_modes() -> list[str]:
+    """The keys modes of :data:`CAPTURE_KEYS` this engine has (none without the capture)."""
     if not CMU.is_file():
         return []
     from engine.capture.key_extraction import parse_keys_mode
     from engine.errors import EmphasisError
 
-    rows = []
+    modes = []
     for keys in CAPTURE_KEYS:
         try:
             parse_keys_mode(keys)
         except EmphasisError:
             continue  # a mode this engine does not have yet
-        figures = _run_child("--capture", keys)
+        modes.append(keys)
+    return modes
+
+
+def capture_rows(captured: dict[str, dict[str, Any]]) -> list[Row]:
+    """Gesture and playback rows on the CMU capture, per keys mode, from the figures of
+    :func:`measure_capture` (rounds combined); none when the capture is absent."""
+    rows = []
+    for keys, figures in captured.items():
         where = f"CMU 01_01, keys {keys}"
         rows += gesture_rows(where, figures["steps"])
         fps = figures["playback_fps"]

@@ -100,7 +100,7 @@ def _rounds_note(f: dict[str, Any]) -> str:
     values = f.get("round_ms", [])
     if len(values) < 2:
         return ""
-    return (f"; the median of {len(values)} rounds minutes apart ("
+    return (f"; the median of {len(values)} rounds, interleaved with the other motions' ("
             + ", ".join(f"{v:.1f}" for v in values) + " ms)")
 
 

@@ -297,6 +297,45 @@ def _widths_and_slopes(curves: PackedCurves) -> tuple[FloatArray, FloatArray]:
     return h, slope
 
 
+def _harmonic_slopes(m0: FloatArray, m1: FloatArray, h0: FloatArray, h1: FloatArray) -> FloatArray:
+    """PCHIP's interior derivative from the slopes ``m0``, ``m1`` and widths ``h0``, ``h1`` of
+    the segments before and after each key (NaN where it is zero by 0 * inf or 0 / 0:
+    callers zero those). One implementation for every caller, so the same bits.
+
+    (w1 + w2) / (w1 / m0 + w2 / m1) with w1 = 2 h1 + h0, w2 = h1 + 2 h0, as
+    3 (h0 + h1) m0 m1 / (w1 m1 + w2 m0): one division, in place. Only used where m0 and
+    m1 have the same sign, so the denominator is never 0; zero where the slopes differ in
+    sign or one is zero, arithmetically (a masked copy is several times slower on
+    unpredictable masks). Call within an errstate that ignores float warnings.
+    """
+    product = m0 * m1
+    w1 = h1 * 2.0
+    w1 += h0
+    w2 = h0 * 2.0
+    w2 += h1
+    w1 *= m1
+    w2 *= m0
+    w1 += w2  # the denominator
+    harmonic = h0 + h1
+    harmonic *= 3.0
+    harmonic *= product
+    harmonic /= w1
+    harmonic *= product > 0.0
+    return harmonic
+
+
+def _end_slopes(m0: FloatArray, m1: FloatArray, h0: FloatArray, h1: FloatArray) -> FloatArray:
+    """PCHIP's three-point end derivative from the end segment (slope ``m0``, width ``h0``)
+    and its neighbour (``m1``, ``h1``), shape preserving (call within an errstate that
+    ignores float warnings)."""
+    edge = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+    sign0 = np.sign(m0)
+    edge = np.where(np.sign(edge) != sign0, 0.0, edge)
+    clip = (sign0 != np.sign(m1)) & (np.abs(edge) > np.abs(3.0 * m0))
+    result: FloatArray = np.where(clip, 3.0 * m0, edge)
+    return result
+
+
 def _derivatives(
     curves: PackedCurves,
     method: Interpolant,
@@ -324,25 +363,7 @@ def _derivatives(
     if k > 2:
         m0, m1, h0, h1 = m[:-1], m[1:], h[:-1], h[1:]
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            # (w1 + w2) / (w1 / m0 + w2 / m1) with w1 = 2 h1 + h0, w2 = h1 + 2 h0, as
-            # 3 (h0 + h1) m0 m1 / (w1 m1 + w2 m0): one division, in place. Only used
-            # where m0 and m1 have the same sign, so the denominator is never 0.
-            product = m0 * m1
-            w1 = h1 * 2.0
-            w1 += h0
-            w2 = h0 * 2.0
-            w2 += h1
-            w1 *= m1
-            w2 *= m0
-            w1 += w2  # the denominator
-            harmonic = h0 + h1
-            harmonic *= 3.0
-            harmonic *= product
-            harmonic /= w1
-            # Zero where the slopes differ in sign or one is zero, arithmetically (a
-            # masked copy is several times slower on unpredictable masks); 0 * inf and
-            # 0 / 0 there leave NaN, which is zero too.
-            harmonic *= product > 0.0
+            harmonic = _harmonic_slopes(m0, m1, h0, h1)
         nan = np.isnan(harmonic)
         if nan.any():
             harmonic[nan] = 0.0
@@ -361,11 +382,7 @@ def _derivatives(
         three = np.tile(ends - starts >= 2, 2)
         e_m0, e_m1, e_h0, e_h1 = m[seg0], m[seg1], h[seg0], h[seg1]
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            edge = ((2.0 * e_h0 + e_h1) * e_m0 - e_h0 * e_m1) / (e_h0 + e_h1)
-        sign0 = np.sign(e_m0)
-        edge = np.where(np.sign(edge) != sign0, 0.0, edge)
-        clip = (sign0 != np.sign(e_m1)) & (np.abs(edge) > np.abs(3.0 * e_m0))
-        edge = np.where(clip, 3.0 * e_m0, edge)
+            edge = _end_slopes(e_m0, e_m1, e_h0, e_h1)
         d[sel] = np.where(three, edge, e_m0)
     return d
 
@@ -669,31 +686,13 @@ def _derivative_at(t: FloatArray, v: FloatArray, j: IntArray, first: IntArray,
     h = t[seg + 1] - t[seg]
     m = (v[seg + 1] - v[seg]) / h
     # Interior: the weighted harmonic mean (zero where the slopes differ in sign or one is zero).
-    m0, m1, h0, h1 = m[1], m[2], h[1], h[2]
-    product = m0 * m1
-    w1 = h1 * 2.0
-    w1 += h0
-    w2 = h0 * 2.0
-    w2 += h1
-    w1 *= m1
-    w2 *= m0
-    w1 += w2
-    harmonic = h0 + h1
-    harmonic *= 3.0
-    harmonic *= product
-    harmonic /= w1
-    harmonic *= product > 0.0
+    harmonic = _harmonic_slopes(m[1], m[2], h[1], h[2])
     harmonic[np.isnan(harmonic)] = 0.0
     # The ends: the three-point formula on the end segment (0) and its neighbour (1).
     at_start = j == first
     e_m0, e_h0 = np.where(at_start, m[2], m[1]), np.where(at_start, h[2], h[1])
     e_m1, e_h1 = np.where(at_start, m[3], m[0]), np.where(at_start, h[3], h[0])
-    edge = ((2.0 * e_h0 + e_h1) * e_m0 - e_h0 * e_m1) / (e_h0 + e_h1)
-    sign0 = np.sign(e_m0)
-    edge = np.where(np.sign(edge) != sign0, 0.0, edge)
-    clip = (sign0 != np.sign(e_m1)) & (np.abs(edge) > np.abs(3.0 * e_m0))
-    edge = np.where(clip, 3.0 * e_m0, edge)
-    edge = np.where(last - first >= 2, edge, e_m0)
+    edge = np.where(last - first >= 2, _end_slopes(e_m0, e_m1, e_h0, e_h1), e_m0)
     at_end = at_start | (j == last)
     d: FloatArray = np.where(last == first, 0.0, np.where(at_end, edge, harmonic))
     return d, h[2], m[2]

@@ -38,15 +38,23 @@ def _labels(editor) -> list[tuple[str, float, float, tuple[float, float]]]:  # t
             for label in editor._label_pool if label.isVisible()]
 
 
+def _begin_drag(editor, index: int = 1, key=WAIST) -> tuple[QPointF, object]:  # type: ignore[no-untyped-def]
+    """Press on key ``index`` of channel ``key`` and drag it 10 px up (the drag begins);
+    returns the press point and the plot's viewport."""
+    channel = editor.document.motion.rotations[key]
+    start = plot_pixel(editor.plot, float(channel.times[index]), float(channel.values[index]))
+    viewport = editor.plot.viewport()
+    mouse_press(viewport, start)
+    mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
+    QApplication.processEvents()
+    return start, viewport
+
+
 def test_a_key_drag_draws_the_dragged_channel_live_and_ends_as_a_full_redraw(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     editor = _waist_only(window)
     _full_redraw(editor)  # dashes for the laid-out width (the grid's first dash mask predates the layout)
     document = window.document
-    channel = document.motion.rotations[WAIST]
-    start = plot_pixel(editor.plot, float(channel.times[1]), float(channel.values[1]))
-    viewport = editor.plot.viewport()
-    mouse_press(viewport, start)
-    mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
+    start, viewport = _begin_drag(editor)
     mouse_move(viewport, QPointF(start.x(), start.y() - 20.0))
     assert editor.dragging() and editor._live == [WAIST]
     # The dragged curve and its handles are drawn by the live items, hidden in the others.
@@ -169,11 +177,7 @@ def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, m
     others = [key for key in editor.items if key != WAIST]
     assert others, "other channels are shown beside the dragged one"
     other_values = {key: editor.emphasised_curves.values_of(key) for key in others}
-    channel = document.motion.rotations[WAIST]
-    start = plot_pixel(editor.plot, float(channel.times[1]), float(channel.values[1]))
-    viewport = editor.plot.viewport()
-    mouse_press(viewport, start)
-    mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
+    start, viewport = _begin_drag(editor)
     mouse_move(viewport, QPointF(start.x(), start.y() - 20.0))
     assert editor.dragging() and editor._live == [WAIST]
     still = (editor.emphasised_curves, editor.site_markers, editor.key_handles, editor.site_labels)
@@ -296,12 +300,7 @@ def test_in_a_key_drag_only_the_dragged_channels_labels_move(window, monkeypatch
     looked_up: list[object] = []  # the channels whose label places are worked out
     at = editor.capture_layer.at
     monkeypatch.setattr(editor.capture_layer, "at", lambda key, *a: (looked_up.append(key), at(key, *a))[1])
-    channel = window.document.motion.rotations[WAIST]
-    start = plot_pixel(editor.plot, float(channel.times[1]), float(channel.values[1]))
-    viewport = editor.plot.viewport()
-    mouse_press(viewport, start)
-    mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
-    QApplication.processEvents()
+    start, viewport = _begin_drag(editor)
     looked_up.clear()  # the drag has begun
     for dy in (20.0, 30.0, 40.0):
         mouse_move(viewport, QPointF(start.x(), start.y() - dy))
@@ -330,12 +329,7 @@ def test_mid_drag_the_picture_is_what_a_fresh_static_layer_gives(window, monkeyp
     window.document.set_selection(["waist", "chest", "upper_arm_l"])
     editor.frame_all()
     _full_redraw(editor)
-    channel = window.document.motion.rotations[WAIST]
-    start = plot_pixel(editor.plot, float(channel.times[1]), float(channel.values[1]))
-    viewport = editor.plot.viewport()
-    mouse_press(viewport, start)
-    mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
-    QApplication.processEvents()
+    start, viewport = _begin_drag(editor)
     assert editor._live == [WAIST]
     redrawn: list[int] = []
     reset = editor.plot.resetCachedContent

@@ -112,6 +112,23 @@ def _changed_settings(base: EmphasisSettings, field: str, unit: float) -> Emphas
     return base.updated(**{field: not getattr(base, field)})
 
 
+def step_history(history: list[Motion], at: int, kind: str, pick: int, unit: float,
+                 field: str) -> tuple[Motion, int]:
+    """One step of an edit sequence over an undo ``history`` (changed in place) whose
+    current motion is ``history[at]``: undo or redo to any motion of it (the very objects
+    it had), or an edit that drops the redo tail; returns the motion and its place."""
+    if kind == "undo":
+        at = pick % (at + 1)
+        return history[at], at
+    if kind == "redo":
+        at = at + pick % (len(history) - at)
+        return history[at], at
+    motion = _edit(history[at], kind, pick, unit, field)
+    del history[at + 1:]
+    history.append(motion)
+    return motion, at + 1
+
+
 def _edit(motion: Motion, kind: str, pick: int, unit: float, field: str) -> Motion:
     """One user edit of ``motion`` (``pick`` and ``unit`` choose where and how much)."""
     keys = motion.channel_keys()
@@ -181,17 +198,7 @@ def test_every_incremental_result_equals_a_full_emphasize(seed: int, edits: list
     result = emphasize(history[0])
     _ = result.shapes
     for kind, pick, unit, field, look in edits:
-        if kind == "undo":
-            at = pick % (at + 1)  # back to any earlier motion (the very objects it had)
-            motion = history[at]
-        elif kind == "redo":
-            at = at + pick % (len(history) - at)
-            motion = history[at]
-        else:
-            motion = _edit(history[at], kind, pick, unit, field)
-            del history[at + 1:]
-            history.append(motion)
-            at += 1
+        motion, at = step_history(history, at, kind, pick, unit, field)
         result = emphasize_after(motion, result)
         if look:  # the studio looks at the shapes of most results, not necessarily all
             _ = result.shapes

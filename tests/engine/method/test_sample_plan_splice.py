@@ -21,7 +21,13 @@ from engine.method.emphasis import emphasize, emphasize_after, keys_near, sample
 from engine.method.sampling import _plan_sampling, _Rows, _SamplePlan
 from engine.model.curves import Channel, PackedCurves
 from engine.model.motion import Capture, Motion
-from tests.engine.method.test_emphasis_incremental import _EDITS, _edit, _motion, assert_same_result
+from tests.engine.method.test_emphasis_incremental import (
+    _EDITS,
+    _edit,
+    _motion,
+    assert_same_result,
+    step_history,
+)
 
 
 def _rows(rows: _Rows) -> np.ndarray:
@@ -85,17 +91,7 @@ def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any]) 
     for frame in (3.0, 0.0, -0.0):
         sample(result, [frame])
     for (kind, pick, unit, field, look), sampled in edits:
-        if kind == "undo":
-            at = pick % (at + 1)
-            motion = history[at]
-        elif kind == "redo":
-            at = at + pick % (len(history) - at)
-            motion = history[at]
-        else:
-            motion = _edit(history[at], kind, pick, unit, field)
-            del history[at + 1:]
-            history.append(motion)
-            at += 1
+        motion, at = step_history(history, at, kind, pick, unit, field)
         result = emphasize_after(motion, result)
         if look:
             _ = result.shapes

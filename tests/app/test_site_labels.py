@@ -79,3 +79,24 @@ def test_each_label_has_its_tooltip_on_hover_and_no_scene_item_of_its_own(plot) 
         scene = plot.getViewBox().mapViewToScene(label.pos())
         assert layer.label_at(scene) is label
     assert layer.label_at(plot.getViewBox().mapViewToScene(QPointF(5.0, 9.0))) is None
+
+
+def test_hovering_a_principle_label_in_the_editor_gives_its_name(window) -> None:  # type: ignore[no-untyped-def]
+    from PySide6.QtCore import Qt
+
+    from engine.method.explain import PRINCIPLE_NAMES
+    from tests.app.ui_events import mouse_move
+
+    pg.setConfigOption("mouseRateLimit", -1)
+    editor = window.curve_editor
+    window.document.set_selection(["waist"])
+    QApplication.processEvents()
+    assert editor.site_labels._boxes, "the editor's labels are drawn by the layer"
+    box, label = editor.site_labels._boxes[0]
+    viewport = editor.plot.viewport()
+    mouse_move(viewport, QPointF(box.center()), buttons=Qt.MouseButton.NoButton)
+    QApplication.processEvents()
+    assert editor.site_labels.toolTip() == PRINCIPLE_NAMES[label.toPlainText()]
+    mouse_move(viewport, QPointF(box.center().x(), box.center().y() + 80.0), buttons=Qt.MouseButton.NoButton)
+    QApplication.processEvents()
+    assert editor.site_labels.toolTip() == ""

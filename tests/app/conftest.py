@@ -94,3 +94,22 @@ def make_window(qtbot, settings_file: Path):  # type: ignore[no-untyped-def]
 @pytest.fixture
 def window(make_window):  # type: ignore[no-untyped-def]
     return make_window()
+
+
+@pytest.fixture
+def editor_window(window):  # type: ignore[no-untyped-def]
+    """The studio showing only the waist's x curve (keys 0/0, 16/-10, 32/0), framed."""
+    from PySide6.QtWidgets import QApplication
+
+    window.document.set_selection(["waist"])
+    window.curve_editor.frame_all()
+    QApplication.processEvents()
+    return window
+
+
+@pytest.fixture
+def viewport(window, qtbot):  # type: ignore[no-untyped-def]
+    """The studio's viewport once it has painted, with GL working."""
+    qtbot.waitUntil(lambda: window.viewport.paint_count > 0, timeout=5000)
+    assert window.viewport.error is None
+    return window.viewport

@@ -13,12 +13,6 @@ from tests.app.test_viewport import grab
 pytestmark = [pytest.mark.gui, pytest.mark.gl]
 
 
-@pytest.fixture
-def viewport(window, qtbot):  # type: ignore[no-untyped-def]
-    qtbot.waitUntil(lambda: window.viewport.paint_count > 0, timeout=5000)
-    assert window.viewport.error is None
-    return window.viewport
-
 
 def thirds(viewport, frame: float) -> list[np.ndarray]:  # type: ignore[no-untyped-def]
     """The three panels at ``frame``, the labels masked out."""

@@ -12,29 +12,17 @@ from PySide6.QtTest import QTest
 from PySide6.QtWidgets import QApplication
 
 from app.studio.key_inspector import ScaleDialog
-from tests.app.ui_events import drag, mouse_move, mouse_press, mouse_release, plot_pixel
+from tests.app.ui_events import drag, key_pixel, mouse_move, mouse_press, mouse_release, plot_pixel
 
 WAIST = ("waist", "x")
 CTRL, SHIFT, ALT = (Qt.KeyboardModifier.ControlModifier, Qt.KeyboardModifier.ShiftModifier,
                     Qt.KeyboardModifier.AltModifier)
 
 
-@pytest.fixture
-def editor_window(window):  # type: ignore[no-untyped-def]
-    """The studio showing only the waist's x curve (keys 0/0, 16/-10, 32/0), framed."""
-    window.document.set_selection(["waist"])
-    window.curve_editor.frame_all()
-    QApplication.processEvents()
-    return window
-
 
 def _times(window) -> list[float]:  # type: ignore[no-untyped-def]
     return window.document.motion.rotations[WAIST].times.tolist()
 
-
-def _key_pixel(window, index: int, key=WAIST) -> QPointF:  # type: ignore[no-untyped-def]
-    channel = window.document.motion.rotations[key]
-    return plot_pixel(window.curve_editor.plot, float(channel.times[index]), float(channel.values[index]))
 
 
 def _press(window, key: Qt.Key, modifiers: Qt.KeyboardModifier = Qt.KeyboardModifier.NoModifier) -> None:  # type: ignore[no-untyped-def]
@@ -54,7 +42,7 @@ def test_a_key_under_the_playhead_is_dragged_not_the_playhead(editor_window, fra
     window = editor_window
     window.playhead.set_frame(frame)  # files open at frame 0: the first key is under the line
     plot = window.curve_editor.plot
-    start = _key_pixel(window, index)
+    start = key_pixel(window, index)
     drag(plot.viewport(), start, QPointF(start.x() + 40.0, start.y() + 30.0))
     channel = window.document.motion.rotations[WAIST]
     assert channel.times[index] > frame and channel.values[index] < [0.0, -10.0][index]
@@ -222,8 +210,8 @@ def test_typed_frame_and_value_of_the_active_key(editor_window) -> None:  # type
     window = editor_window
     editor = window.curve_editor
     viewport = editor.plot.viewport()
-    mouse_press(viewport, _key_pixel(window, 1))
-    mouse_release(viewport, _key_pixel(window, 1))
+    mouse_press(viewport, key_pixel(window, 1))
+    mouse_release(viewport, key_pixel(window, 1))
     inspector = editor.inspector
     assert editor.active_key == (WAIST, 1)
     assert inspector.frame_box.value() == 16.0 and inspector.value_box.value() == -10.0
@@ -246,7 +234,7 @@ def test_escape_cancels_a_drag(editor_window) -> None:  # type: ignore[no-untype
     def escape() -> None:
         _press(window, Qt.Key.Key_Escape)
 
-    start = _key_pixel(window, 1)
+    start = key_pixel(window, 1)
     drag(window.curve_editor.plot.viewport(), start, QPointF(start.x() + 40, start.y()), during=escape)
     assert _times(window) == [0.0, 16.0, 32.0]
     assert window.document.undo_stack.count() == 0
@@ -258,7 +246,7 @@ def test_locked_channel_keys_cannot_be_selected_or_moved(editor_window) -> None:
     editor.set_channel_flags(editor.channel_flags.with_flag("locked", WAIST, True))
     _press(window, Qt.Key.Key_A)
     assert editor.selected_keys == set()
-    start = _key_pixel(window, 1)
+    start = key_pixel(window, 1)
     drag(editor.plot.viewport(), start, QPointF(start.x() + 40, start.y() + 20))
     assert _times(window) == [0.0, 16.0, 32.0] and window.document.undo_stack.count() == 0
     assert WAIST in editor.items  # still shown

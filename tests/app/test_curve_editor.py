@@ -11,6 +11,7 @@ from app.studio.curve_editor import AXIS_COLOURS, KEY_BRUSH, SELECTED_BRUSH, SIT
 from engine.method.explain import size_samples
 from tests.app.ui_events import (
     drag,
+    key_pixel,
     mouse_double_click,
     mouse_press,
     mouse_release,
@@ -21,18 +22,6 @@ from tests.app.ui_events import (
 WAIST = ("waist", "x")
 
 
-@pytest.fixture
-def editor_window(window):  # type: ignore[no-untyped-def]
-    """The studio showing only the waist's x curve (keys 0/0, 16/-10, 32/0), framed."""
-    window.document.set_selection(["waist"])
-    window.curve_editor.frame_all()
-    QApplication.processEvents()
-    return window
-
-
-def _key_pixel(window, index: int) -> QPointF:  # type: ignore[no-untyped-def]
-    channel = window.document.motion.rotations[WAIST]
-    return plot_pixel(window.curve_editor.plot, float(channel.times[index]), float(channel.values[index]))
 
 
 def _emphasised_y(window) -> np.ndarray:  # type: ignore[no-untyped-def]
@@ -87,7 +76,7 @@ def test_dragging_a_key_moves_the_engine_key_and_the_overlay_live(editor_window)
     viewport = plot.viewport()
     before_motion = window.document.motion
     before_overlay = _emphasised_y(window)
-    start = _key_pixel(window, 1)
+    start = key_pixel(window, 1)
     target = plot_pixel(plot, 20.0, -20.0)
     seen: dict[str, object] = {}
 
@@ -122,7 +111,7 @@ def test_dragging_a_key_moves_the_engine_key_and_the_overlay_live(editor_window)
 def test_a_key_never_passes_its_neighbours(editor_window) -> None:  # type: ignore[no-untyped-def]
     window = editor_window
     plot = window.curve_editor.plot
-    drag(plot.viewport(), _key_pixel(window, 1), plot_pixel(plot, 60.0, -10.0))
+    drag(plot.viewport(), key_pixel(window, 1), plot_pixel(plot, 60.0, -10.0))
     assert window.document.motion.rotations[WAIST].times.tolist() == [0.0, 31.0, 32.0]
     window.curve_editor.drag_keys_to(0.0, 0.0)  # no drag open: ignored
     window.curve_editor.begin_key_drag((WAIST, 1))
@@ -135,7 +124,7 @@ def test_a_key_never_passes_its_neighbours(editor_window) -> None:  # type: igno
 def test_ctrl_frees_the_time_and_shift_locks_one_axis(editor_window) -> None:  # type: ignore[no-untyped-def]
     window = editor_window
     plot = window.curve_editor.plot
-    start = _key_pixel(window, 1)
+    start = key_pixel(window, 1)
     end = QPointF(start.x() + 37.0, start.y() + 5.0)
     drag(plot.viewport(), start, end, modifiers=Qt.KeyboardModifier.ControlModifier)
     channel = window.document.motion.rotations[WAIST]
@@ -144,7 +133,7 @@ def test_ctrl_frees_the_time_and_shift_locks_one_axis(editor_window) -> None:  #
     assert channel.times[1] != round(channel.times[1])
     window.document.undo_stack.undo()
     # Shift: mostly sideways, so the angle stays.
-    drag(plot.viewport(), _key_pixel(window, 1), QPointF(start.x() + 60.0, start.y() + 12.0),
+    drag(plot.viewport(), key_pixel(window, 1), QPointF(start.x() + 60.0, start.y() + 12.0),
          modifiers=Qt.KeyboardModifier.ShiftModifier)
     channel = window.document.motion.rotations[WAIST]
     assert channel.values[1] == -10.0 and channel.times[1] > 16.0
@@ -154,12 +143,12 @@ def test_click_shift_click_and_box_selection_then_drag_moves_all(editor_window) 
     window = editor_window
     editor = window.curve_editor
     viewport = editor.plot.viewport()
-    mouse_press(viewport, _key_pixel(window, 0))
-    mouse_release(viewport, _key_pixel(window, 0))
+    mouse_press(viewport, key_pixel(window, 0))
+    mouse_release(viewport, key_pixel(window, 0))
     assert editor.selected_keys == {(WAIST, 0)}
     shift = Qt.KeyboardModifier.ShiftModifier
-    mouse_press(viewport, _key_pixel(window, 1), modifiers=shift)
-    mouse_release(viewport, _key_pixel(window, 1), modifiers=shift)
+    mouse_press(viewport, key_pixel(window, 1), modifiers=shift)
+    mouse_release(viewport, key_pixel(window, 1), modifiers=shift)
     assert editor.selected_keys == {(WAIST, 0), (WAIST, 1)}
     # A click on the empty background clears the selection.
     empty = plot_pixel(editor.plot, 8.0, -9.0)
@@ -169,7 +158,7 @@ def test_click_shift_click_and_box_selection_then_drag_moves_all(editor_window) 
     # Shift-drag on the background box-selects keys 1 and 2.
     drag(viewport, plot_pixel(editor.plot, 10.0, -14.0), plot_pixel(editor.plot, 33.0, 2.0), modifiers=shift)
     assert editor.selected_keys == {(WAIST, 1), (WAIST, 2)}
-    drag(viewport, _key_pixel(window, 1), plot_pixel(editor.plot, 14.0, -10.0))
+    drag(viewport, key_pixel(window, 1), plot_pixel(editor.plot, 14.0, -10.0))
     channel = window.document.motion.rotations[WAIST]
     assert channel.times.tolist() == [0.0, 14.0, 30.0]
     assert window.document.undo_stack.count() == 1

@@ -3,20 +3,12 @@ point stays on the curve, and the skeleton tree does not mark their objects."""
 
 from __future__ import annotations
 
-import pytest
 from PySide6.QtWidgets import QApplication
 
 from app.studio.curve_editor import AXIS_COLOURS, MUTED_SITE
 
 WAIST = ("waist", "x")
 
-
-@pytest.fixture
-def editor_window(window):  # type: ignore[no-untyped-def]
-    window.document.set_selection(["waist"])
-    window.curve_editor.frame_all()
-    QApplication.processEvents()
-    return window
 
 
 def _fills(editor) -> list[tuple[int, ...]]:  # type: ignore[no-untyped-def]

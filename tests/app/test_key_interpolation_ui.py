@@ -5,33 +5,20 @@ copy, delete); each change is one undo step and the drawn curve follows."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
-from PySide6.QtCore import QPointF, Qt
+from PySide6.QtCore import Qt
 from PySide6.QtTest import QTest
 from PySide6.QtWidgets import QApplication, QMenu
 
 from engine.model.curves import CONSTANT, LINEAR, PCHIP
-from tests.app.ui_events import mouse_press, mouse_release, plot_pixel
+from tests.app.ui_events import key_pixel, mouse_press, mouse_release
 
 WAIST = ("waist", "x")
 
-
-@pytest.fixture
-def editor_window(window):  # type: ignore[no-untyped-def]
-    """The studio showing only the waist's x curve (keys 0/0, 16/-10, 32/0), framed."""
-    window.document.set_selection(["waist"])
-    window.curve_editor.frame_all()
-    QApplication.processEvents()
-    return window
 
 
 def _modes(window) -> list[int]:  # type: ignore[no-untyped-def]
     return window.document.motion.rotations[WAIST].mode_codes().tolist()
 
-
-def _key_pixel(window, index: int) -> QPointF:  # type: ignore[no-untyped-def]
-    channel = window.document.motion.rotations[WAIST]
-    return plot_pixel(window.curve_editor.plot, float(channel.times[index]), float(channel.values[index]))
 
 
 def test_t_cycles_the_selected_keys_one_undo_step_each(editor_window) -> None:  # type: ignore[no-untyped-def]
@@ -77,7 +64,7 @@ def test_right_click_on_a_key_opens_its_menu(editor_window) -> None:  # type: ig
     editor, document = window.curve_editor, window.document
     editor.set_key_selection({(WAIST, 0)})
     viewport = editor.plot.viewport()
-    pos = _key_pixel(window, 1)
+    pos = key_pixel(window, 1)
     mouse_press(viewport, pos, Qt.MouseButton.RightButton)
     mouse_release(viewport, pos, Qt.MouseButton.RightButton)
     QApplication.processEvents()

@@ -15,12 +15,6 @@ from tests.app.test_viewport import grab
 pytestmark = [pytest.mark.gui, pytest.mark.gl]
 
 
-@pytest.fixture
-def viewport(window, qtbot):  # type: ignore[no-untyped-def]
-    qtbot.waitUntil(lambda: window.viewport.paint_count > 0, timeout=5000)
-    assert window.viewport.error is None
-    return window.viewport
-
 
 def _violet(pixels: np.ndarray) -> int:
     """Pixels whose blue and red clearly exceed green (the ghost's hue; no figure colour has it)."""

@@ -17,14 +17,6 @@ WAIST = ("waist", "x")
 TURN = SiteId("waist", "x", "turn", 16.0)
 
 
-@pytest.fixture
-def editor_window(window):  # type: ignore[no-untyped-def]
-    """The studio showing only the waist's x curve (keys 0/0, 16/-10, 32/0), framed."""
-    window.document.set_selection(["waist"])
-    window.curve_editor.frame_all()
-    QApplication.processEvents()
-    return window
-
 
 def _site_pixel(window, kind: str):  # type: ignore[no-untyped-def]
     site = next(s for s in window.document.result().channel(*WAIST).sites if s.kind == kind)

@@ -33,12 +33,6 @@ def halves(viewport, frame: float) -> tuple[np.ndarray, np.ndarray]:  # type: ig
     return left, right
 
 
-@pytest.fixture
-def viewport(window, qtbot):  # type: ignore[no-untyped-def]
-    qtbot.waitUntil(lambda: window.viewport.paint_count > 0, timeout=5000)
-    assert window.viewport.error is None
-    return window.viewport
-
 
 def test_pixels_are_not_blank(viewport) -> None:  # type: ignore[no-untyped-def]
     pixels = grab(viewport)

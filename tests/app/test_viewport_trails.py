@@ -11,12 +11,6 @@ from tests.app.test_viewport import grab
 pytestmark = [pytest.mark.gui, pytest.mark.gl]
 
 
-@pytest.fixture
-def viewport(window, qtbot):  # type: ignore[no-untyped-def]
-    qtbot.waitUntil(lambda: window.viewport.paint_count > 0, timeout=5000)
-    assert window.viewport.error is None
-    return window.viewport
-
 
 def _emphasised_colour(pixels: np.ndarray) -> np.ndarray:
     want = np.array([round(255 * c) for c in EMPHASISED_COLOR[:3]], dtype=np.int16)

@@ -55,6 +55,12 @@ def drag(widget: QWidget, start: QPointF, end: QPointF, steps: int = 8,
     mouse_release(widget, end, modifiers=modifiers)
 
 
+def key_pixel(window, index: int, key: tuple[str, str] = ("waist", "x")) -> QPointF:  # type: ignore[no-untyped-def]
+    """The curve editor's pixel showing key ``index`` of channel ``key`` of the window's motion."""
+    channel = window.document.motion.rotations[key]
+    return plot_pixel(window.curve_editor.plot, float(channel.times[index]), float(channel.values[index]))
+
+
 def plot_pixel(plot: pg.PlotWidget, x: float, y: float) -> QPointF:
     """The whole pixel of the plot's viewport showing data point ``(x, y)``."""
     scene = plot.getViewBox().mapViewToScene(QPointF(x, y))

@@ -522,6 +522,21 @@ def _scalar_derivative(t: list[float], v: list[float], j: int) -> float:
     return 0.0 if harmonic != harmonic else harmonic
 
 
+def _scalar_piece(t: list[float], v: list[float], g: int, mode: int) -> tuple[float, float, float]:
+    """The coefficients ``(c1, c2, c3)`` of piece ``g`` of one channel for key mode ``mode``
+    (PCHIP, LINEAR or CONSTANT; at the last key the constant end value), in Python floats:
+    the same IEEE operations in the same order as :func:`_pieces` and :func:`_mixed_pieces`."""
+    if g == len(t) - 1 or mode == CONSTANT:
+        return (0.0, 0.0, 0.0)
+    h = t[g + 1] - t[g]
+    slope = (v[g + 1] - v[g]) / h
+    if mode == LINEAR:
+        return (slope, 0.0, 0.0)
+    d0, d1 = _scalar_derivative(t, v, g), _scalar_derivative(t, v, g + 1)
+    inv_h = 1.0 / h
+    return (d0, (slope * 3.0 - d0 - d0 - d1) * inv_h, (d0 + d1 - slope - slope) * inv_h * inv_h)
+
+
 def _scalar_value(t: list[float], v: list[float], modes: list[int] | None, q: float,
                   method: Interpolant) -> float:
     """One channel's value at one finite time ``q``, exactly (bit for bit) what
@@ -531,31 +546,14 @@ def _scalar_value(t: list[float], v: list[float], modes: list[int] | None, q: fl
 
     ``q`` must not be -0.0: there the packed evaluation's zero signs depend on the other
     channels it is packed with (whether any starts later and clamps ``u``)."""
-    n = len(t)
     g = max(bisect.bisect_right(t, q) - 1, 0)  # the piece: the last key at or before q
     u = max(q - t[g], 0.0)  # before the first key: clamped, the end value held
     mixed = modes is not None and any(modes)
-    if g == n - 1:  # the end value: a constant piece
-        c1 = c2 = c3 = 0.0
-    else:
-        h = t[g + 1] - t[g]
-        slope = (v[g + 1] - v[g]) / h
-        mode = modes[g] if mixed and modes is not None else INHERIT
-        if mode == INHERIT:
-            mode = PCHIP if method == "pchip" else LINEAR
-        if mode == LINEAR:
-            if not mixed:  # the linear interpolant's two-coefficient pieces
-                return slope * u + v[g]
-            c1, c2, c3 = slope, 0.0, 0.0
-        elif mode == CONSTANT:
-            c1, c2, c3 = 0.0, 0.0, 0.0
-        else:
-            d0, d1 = _scalar_derivative(t, v, g), _scalar_derivative(t, v, g + 1)
-            inv_h = 1.0 / h
-            c1 = d0
-            c2 = (slope * 3.0 - d0 - d0 - d1) * inv_h
-            c3 = (d0 + d1 - slope - slope) * inv_h * inv_h
-    if not mixed and method == "linear":
+    mode = modes[g] if mixed and modes is not None and g < len(t) - 1 else INHERIT
+    if mode == INHERIT:
+        mode = PCHIP if method == "pchip" else LINEAR
+    c1, c2, c3 = _scalar_piece(t, v, g, mode)
+    if not mixed and method == "linear":  # the linear interpolant's two-coefficient pieces
         return c1 * u + v[g]
     return ((c3 * u + c2) * u + c1) * u + v[g]
 
@@ -565,7 +563,7 @@ def _scalar_values(t: list[float], v: list[float], queries: Sequence[float],
     """:func:`_scalar_value` (no per-key modes) at each of ``queries``: the same operations,
     each piece's coefficients computed once for the queries it covers (a few keys' worth
     of queries, as after a key drag)."""
-    n = len(t)
+    mode = PCHIP if method == "pchip" else LINEAR
     pieces: dict[int, tuple[float, float, float]] = {}
     out: list[float] = []
     for q in queries:
@@ -573,19 +571,7 @@ def _scalar_values(t: list[float], v: list[float], queries: Sequence[float],
         u = max(q - t[g], 0.0)
         piece = pieces.get(g)
         if piece is None:
-            if g == n - 1:
-                piece = (0.0, 0.0, 0.0)
-            else:
-                h = t[g + 1] - t[g]
-                slope = (v[g + 1] - v[g]) / h
-                if method == "linear":
-                    piece = (slope, 0.0, 0.0)
-                else:
-                    d0, d1 = _scalar_derivative(t, v, g), _scalar_derivative(t, v, g + 1)
-                    inv_h = 1.0 / h
-                    piece = (d0, (slope * 3.0 - d0 - d0 - d1) * inv_h,
-                             (d0 + d1 - slope - slope) * inv_h * inv_h)
-            pieces[g] = piece
+            piece = pieces[g] = _scalar_piece(t, v, g, mode)
         c1, c2, c3 = piece
         if method == "linear":  # the two-coefficient pieces (an end value: c1 = 0)
             out.append(c1 * u + v[g])

@@ -57,8 +57,10 @@ def _delete_closed_windows() -> Iterator[None]:
 
 
 @pytest.fixture
-def settings_file(tmp_path: Path) -> Path:
-    return tmp_path / "studio.ini"
+def settings_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A settings file in a folder of its own: QSettings syncs it on a timer, so in a test's
+    ``tmp_path`` it would appear whenever the event loop ran under load (a flaky listing)."""
+    return tmp_path_factory.mktemp("studio-settings") / "studio.ini"
 
 
 def make_settings(path: Path) -> QSettings:

@@ -68,8 +68,10 @@ def test_cancel_in_the_progress_dialog_leaves_no_file(studio, tmp_path: Path,  #
 
     monkeypatch.setattr(exports.ProgressDialogReporter, "__call__", cancel_on_fourth)
     studio.export_actions.size = (200, 100)
-    assert not studio.export_actions.export_video_to(tmp_path / "clip.mp4")
-    assert list(tmp_path.iterdir()) == []
+    out = tmp_path / "exports"  # a folder only the export writes to
+    out.mkdir()
+    assert not studio.export_actions.export_video_to(out / "clip.mp4")
+    assert list(out.iterdir()) == []
     assert "cancelled" in studio.statusBar().currentMessage()
     with pytest.raises(ExportCancelledError):
         reporter = exports.ProgressDialogReporter(studio, "x")

@@ -74,9 +74,10 @@ $(BENCH_STAMP): $(STAMP)
 bench: system-deps $(BENCH_STAMP)
 	$(PY) -m benchmarks.run
 
-# Capture quality figures (issue 9) on ../shared/data/cmu-01_01.bvh; also part of make bench.
+# Capture quality figures (issues 9 and 19) on every motion file in ../shared/data, and in
+# CORPUS (a folder: `make quality CORPUS=~/captures`); also part of make bench.
 quality: $(STAMP)
-	$(PY) -m benchmarks.run quality_capture
+	$(PY) -m benchmarks.run quality_capture $(if $(CORPUS),--corpus $(CORPUS))
 
 # Issue 11's fuzz campaign: >= 10,000 mutated JSON and BVH inputs through every reading command,
 # >= 100 writers killed over existing outputs; counts in docs/benchmarks.md (a slice runs in make test).

@@ -27,6 +27,8 @@ frame), so none of the figures depends on the one file's conventions.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,6 +44,7 @@ from engine.capture.euler import (
     rotation_steps,
 )
 from engine.capture.keying import per_joint
+from engine.errors import EmphasisError
 from engine.formats.bvh import (
     BvhLayout,
     BvhNode,
@@ -53,13 +56,14 @@ from engine.formats.bvh import (
     parse_bvh,
     read_bvh,
 )
-from engine.method.emphasis import emphasize
-from engine.model.motion import Motion
+from engine.formats.io import load_motion
+from engine.method.emphasis import emphasize, sample
+from engine.model.motion import ChannelKey, Motion
 from engine.model.settings import EmphasisSettings
-from engine.model.skeleton import AXES, axis_rotation, forward_kinematics
+from engine.model.skeleton import AXES, Skeleton, axis_rotation, forward_kinematics
 
-TITLE = "Capture quality (issue 9)"
-COMMAND = "make quality  (.venv/bin/python -m benchmarks.run quality_capture)"
+TITLE = "Capture quality over the corpus (issues 9 and 19)"
+COMMAND = "make quality  (.venv/bin/python -m benchmarks.run quality_capture [--corpus DIR])"
 CMU = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "cmu-01_01.bvh"
 FloatArray = npt.NDArray[np.float64]
 
@@ -209,10 +213,189 @@ def _rows(label: str, q: Quality) -> list[Row]:
     ]
 
 
-def run() -> list[Row]:
-    """``make quality``: the figures on the CMU capture and on its other-writer variant."""
+CORPUS = CMU.parent
+#: The motion files the corpus run reads (a folder's files with these endings, sorted).
+MOTION_SUFFIXES = (".bvh", ".glb", ".gltf")
+#: Budgets apply to clips of at least this many seconds (a shorter clip has too few
+#: frames for a percentile or a speed to mean much).
+BUDGET_SECONDS = 2.0
+#: The figure never faces further than this from the capture's heading (issue 19, item 2).
+HEADING_BOUND_DEGREES = 30.0
+#: A clip with at least this many footfalls (contact starts after its first frame) is
+#: locomotion, and gets the key-poses-per-step figure.
+LOCOMOTION_FOOTFALLS = 4
+KEY_POSES_PER_STEP_BUDGET = 1.0
+
+
+@dataclass(frozen=True)
+class CorpusQuality:
+    """The corpus figures of one motion file, measured on the sampled motion (the engine's
+    output at the file's own frames, which every writer bakes from)."""
+
+    seconds: float
+    keys_per_second: float
+    key_poses: int
+    footfalls: int
+    shown_p95: float
+    speed_ratio: float
+    slide: float
+    slide_unplanted: float
+    heading_deviation: float
+    rates_zero_error: float
+    contact_frames: int
+
+    @property
+    def key_poses_per_step(self) -> float | None:
+        """Key poses per footfall on locomotion, None on other motion."""
+        if self.footfalls < LOCOMOTION_FOOTFALLS:
+            return None
+        return self.key_poses / self.footfalls
+
+
+def corpus_files(folders: Sequence[Path]) -> list[Path]:
+    """Every motion file directly in ``folders`` (BVH and glTF), sorted by folder then name."""
+    out: list[Path] = []
+    for folder in folders:
+        out += sorted(p for p in folder.iterdir() if p.is_file() and p.suffix.lower() in MOTION_SUFFIXES)
+    return out
+
+
+def heading_change(source: FloatArray, moved: FloatArray, up: FloatArray) -> FloatArray:
+    """Degrees by which ``moved`` ``(F, 3, 3)`` world rotations turn about ``up`` away from
+    ``source``'s: the twist about ``up`` of ``moved @ source.T`` (swing-twist), in (-180, 180]."""
+    m = moved @ np.swapaxes(source, -1, -2)
+    axial = np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
+                      m[..., 1, 0] - m[..., 0, 1]], axis=-1)
+    trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    # The quaternion's (w, v) give twist = 2 atan2(v . up, w) = 2 atan2(axial . up, 1 + trace).
+    twist = 2.0 * np.degrees(np.arctan2(axial @ up, 1.0 + trace))
+    out: FloatArray = (twist + 180.0) % 360.0 - 180.0
+    return out
+
+
+def _dense(skeleton: Skeleton, channels: Mapping[ChannelKey, FloatArray], frames: int) -> FloatArray | None:
+    return per_joint(skeleton, dict(channels), frames) if channels else None
+
+
+def measure_motion(motion: Motion) -> CorpusQuality:
+    """The corpus figures of a loaded motion at its default settings (see the module notes)."""
+    skeleton = motion.skeleton
+    cap = motion.capture
+    fps = motion.fps
+    spans = [(len(c), float(c.times[-1] - c.times[0])) for c in motion.rotations.values()]
+    keys_per_second = max((n / (span / fps) if span > 0 else 0.0) for n, span in spans)
+    key_times = {float(t) for c in motion.rotations.values() for t in c.times}
+    orders = [o.rotation_order for o in skeleton.objects]
+    if cap is not None:
+        frames = cap.frames
+        source = _dense(skeleton, cap.rotations, frames.size)
+        assert source is not None
+        source_trans = _dense(skeleton, cap.translations, frames.size)
+    else:
+        frames = np.arange(math.floor(min(c.times[0] for c in motion.rotations.values())),
+                           math.ceil(max(c.times[-1] for c in motion.rotations.values())) + 1.0)
+        unemphasised = sample(emphasize(motion), frames)
+        source, source_trans = unemphasised.original, unemphasised.translation
+
+    def run(m: Motion) -> tuple[FloatArray, FloatArray]:
+        sampled = sample(emphasize(m), frames)
+        return sampled.emphasised, sampled.translation
+
+    emphasised, emphasised_trans = run(motion)
+    shown = rotation_angles_between(source, emphasised, orders)
+    speed_source = rotation_steps(source, orders)
+    speed_emphasised = rotation_steps(emphasised, orders)
+    ratio = float(np.percentile(speed_emphasised, 99.9) / max(np.percentile(speed_source, 99.9), 1e-12))
+    source_pose = forward_kinematics(skeleton, source, source_trans)
+    fig = figure(skeleton, source_pose)
+    emphasised_pose = forward_kinematics(skeleton, emphasised, emphasised_trans)
+    root = 0
+    heading = heading_change(source_pose.rotation[:, root], emphasised_pose.rotation[:, root], fig.up)
+    contacts = dict(cap.contacts) if cap is not None else {}
+    feet = list(contacts)
+    contact = np.zeros((frames.size, len(feet)), dtype=bool)
+    footfalls = 0
+    for e, spans_of in enumerate(contacts.values()):
+        for a, b in spans_of:
+            first = int(np.searchsorted(frames, a))
+            last = int(np.searchsorted(frames, b, side="right"))
+            contact[first:last, e] = True
+            footfalls += int(first > 0)
+
+    def toes(pose_angles: FloatArray, trans: FloatArray | None) -> FloatArray:
+        pose = forward_kinematics(skeleton, pose_angles, trans)
+        return pose.far_end[:, [skeleton.index(name) for name in feet]]
+
+    def slide_of(pose_angles: FloatArray, trans: FloatArray | None) -> float:
+        if not feet:
+            return 0.0
+        return float(foot_slide(toes(source, source_trans), toes(pose_angles, trans), contact, fps, fig))
+
+    slide = slide_of(emphasised, emphasised_trans)
+    unplanted = slide_of(*run(motion.with_planting(motion.planting.with_enabled(False))))
+    zero, _ = run(motion.with_settings(EmphasisSettings(t_rate=0.0, a_rate=0.0, shape_rate=0.0)))
+    error = float(rotation_angles_between(source, zero, orders).max())
+    seconds = float(frames[-1] - frames[0]) / fps if frames.size > 1 else 0.0
+    return CorpusQuality(seconds, keys_per_second, len(key_times), footfalls,
+                         float(np.percentile(shown, 95)), ratio, slide, unplanted,
+                         float(np.abs(heading).max()), error, int(contact.sum()))
+
+
+def _corpus_rows(label: str, q: CorpusQuality) -> list[Row]:
+    judged = q.seconds >= BUDGET_SECONDS
+
+    def row(name: str, value: float, unit: str, budget: str, met: bool, note: str = "") -> Row:
+        return Row(f"{label}: {name}", value, unit, budget if judged else f"({budget}: clip < 2 s)",
+                   met if judged else None, note)
+
+    rows = [
+        row("keys per second per channel (most of any channel)", q.keys_per_second, "/s",
+            f"<= {KEYS_PER_SECOND_BUDGET:g}", q.keys_per_second <= KEYS_PER_SECOND_BUDGET,
+            f"{q.key_poses} key times over {q.seconds:.1f} s"),
+    ]
+    per_step = q.key_poses_per_step
+    if per_step is not None:
+        rows.append(row("key poses per step (locomotion)", per_step, "",
+                        f">= {KEY_POSES_PER_STEP_BUDGET:g}", per_step >= KEY_POSES_PER_STEP_BUDGET,
+                        f"{q.key_poses} key poses, {q.footfalls} footfalls"))
+    rows += [
+        row("p95 rotation change, joints x frames", q.shown_p95, "deg", f">= {SHOWS_DEGREES:g}",
+            q.shown_p95 >= SHOWS_DEGREES),
+        row("p99.9 joint angular speed, emphasised / capture", q.speed_ratio, "x",
+            f"<= {SPEED_RATIO_BUDGET:g}", q.speed_ratio <= SPEED_RATIO_BUDGET),
+        row("slide added to the feet in contacts", q.slide, "body heights/s", f"<= {SLIDE_BUDGET:g}",
+            q.slide <= SLIDE_BUDGET,
+            f"{q.contact_frames} foot-contact frames; {q.slide_unplanted:.3g} with planting off"),
+        row("heading deviation from the capture's (largest)", q.heading_deviation, "deg",
+            f"<= {HEADING_BOUND_DEGREES:g}", q.heading_deviation <= HEADING_BOUND_DEGREES),
+        row("rates 0, largest rotation difference", q.rates_zero_error, "deg", f"<= {EXACT_DEGREES:g}",
+            q.rates_zero_error <= EXACT_DEGREES),
+    ]
+    return rows
+
+
+def measure_corpus(folders: Sequence[Path]) -> list[Row]:
+    """One block of rows per motion file in ``folders``; a file that does not load, or whose
+    measurement fails, gets one failed row saying why (the corpus run never stops on it)."""
+    rows: list[Row] = []
+    for path in corpus_files(folders):
+        label = path.name if path.parent == CORPUS else str(path)
+        try:
+            q = measure_motion(load_motion(path))
+        except EmphasisError as exc:
+            rows.append(Row(f"{label}: imports", 0.0, "", "imports", False, note=str(exc).splitlines()[0]))
+            continue
+        rows += _corpus_rows(label, q)
+    return rows
+
+
+def run(corpus: Sequence[Path] = ()) -> list[Row]:
+    """``make quality``: the figures on every motion file in ../shared/data and in ``corpus``
+    (folders), then the CMU capture's BVH bake (read back as a user gets it) and its
+    other-writer variant."""
     if not CMU.exists():
         raise RuntimeError(f"{CMU} is absent (see ../shared/data/README.md)")
     layout = read_bvh(CMU)
-    return [*_rows("cmu-01_01.bvh", measure(layout)),
+    return [*measure_corpus([CORPUS, *corpus]),
+            *_rows("cmu-01_01.bvh baked to BVH", measure(layout)),
             *_rows("cmu-01_01 as Mixamo-style XYZ, Z up, 30 fps", measure(other_writer(layout)))]

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import inspect
 import platform
 import sys
 import time
@@ -78,8 +79,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("modules", nargs="*", help="only these modules (e.g. bench_engine)")
     parser.add_argument("-o", "--output", type=Path, default=OUTPUT)
+    parser.add_argument("--corpus", type=Path, action="append", default=[], metavar="DIR",
+                        help="also measure every motion file in DIR (the modules that take a corpus: "
+                             "quality_capture); repeatable")
     args = parser.parse_args(argv)
     when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    for folder in args.corpus:
+        if not folder.is_dir():
+            parser.error(f"--corpus {folder}: not a folder")
     chosen = [m for m in MODULES if not args.modules or m.rsplit(".", 1)[1] in args.modules]
     unknown = sorted(set(args.modules) - {m.rsplit(".", 1)[1] for m in MODULES})
     if unknown:
@@ -106,7 +113,8 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"running {name} ...", file=sys.stderr, flush=True)
         try:
-            rows = module.run()
+            takes_corpus = "corpus" in inspect.signature(module.run).parameters
+            rows = module.run(corpus=args.corpus) if takes_corpus and args.corpus else module.run()
         except RuntimeError as exc:
             out += [f"## {module.TITLE}", "", f"Not measured here: {exc}", ""]
             continue

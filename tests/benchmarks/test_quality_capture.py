@@ -16,7 +16,10 @@ from benchmarks.quality_capture import (
     SLIDE_BUDGET,
     SPEED_RATIO_BUDGET,
     Quality,
+    corpus_files,
+    heading_change,
     measure,
+    measure_corpus,
     other_writer,
     run,
 )
@@ -24,6 +27,7 @@ from engine.capture.euler import matrices_from_euler_many
 from engine.capture.keying import per_joint
 from engine.formats.bvh import bvh_skeleton, dense_channels, read_bvh
 from engine.model.skeleton import axis_rotation
+from tests.engine.bvh_samples import bvh_text, random_values, small_figure
 
 
 def _assert_budgets(q: Quality) -> None:
@@ -68,7 +72,48 @@ def test_the_other_writer_variant_is_the_same_motion(cmu_bvh: Path) -> None:
     np.testing.assert_allclose(rb[:, 0], axis_rotation("x", 90.0) @ ra[:, 0], atol=1e-5)
 
 
-def test_run_gives_a_row_per_figure_for_both_files(cmu_bvh: Path) -> None:
-    del cmu_bvh
+def test_run_measures_every_corpus_file_then_the_cmu_bake(cmu_bvh: Path) -> None:
     rows = run()
-    assert len(rows) == 10 and all(r.passed for r in rows)
+    files = corpus_files([cmu_bvh.parent])
+    assert {r.name.split(":")[0] for r in rows[:-10]} == {p.name for p in files}
+    assert all(r.passed for r in rows[-10:])  # the CMU bake read back, and its other-writer variant
+    cmu = [r for r in rows if r.name.startswith("cmu-01_01.bvh: ")]
+    assert {r.name.split(": ", 1)[1].split(",")[0] for r in cmu} >= {
+        "keys per second per channel (most of any channel)", "p95 rotation change",
+        "p99.9 joint angular speed", "slide added to the feet in contacts",
+        "heading deviation from the capture's (largest)", "rates 0"}
+
+
+def test_corpus_files_are_the_motion_files_of_each_folder(tmp_path: Path) -> None:
+    for name in ("b.bvh", "a.GLB", "c.gltf", "notes.txt", "d.json"):
+        (tmp_path / name).write_text("x")
+    (tmp_path / "sub.bvh").mkdir()
+    assert [p.name for p in corpus_files([tmp_path])] == ["a.GLB", "b.bvh", "c.gltf"]
+
+
+def test_a_file_that_does_not_load_gets_one_failed_row_naming_it(tmp_path: Path) -> None:
+    (tmp_path / "broken.bvh").write_text("HIERARCHY\nROOT\n")
+    rows = measure_corpus([tmp_path])
+    assert len(rows) == 1 and rows[0].passed is False
+    assert str(tmp_path / "broken.bvh") in rows[0].note
+
+
+def test_a_short_keyframed_clip_is_measured_but_not_judged(tmp_path: Path) -> None:
+    roots = small_figure()
+    values = random_values(roots, 20, seed=3, spread=40.0)
+    (tmp_path / "short.bvh").write_text(bvh_text(roots, values))
+    rows = measure_corpus([tmp_path])
+    assert rows and all(r.passed is None and "clip < 2 s" in r.budget for r in rows)
+    zero = next(r for r in rows if "rates 0" in r.name)
+    assert zero.value <= EXACT_DEGREES
+
+
+@pytest.mark.parametrize("angle", [-170.0, -30.0, 0.0, 12.5, 90.0, 179.0])
+def test_heading_change_is_the_turn_about_up(angle: float) -> None:
+    up = np.array([0.0, 1.0, 0.0])
+    source = np.stack([axis_rotation("x", 20.0), axis_rotation("z", -35.0) @ axis_rotation("y", 50.0)])
+    moved = axis_rotation("y", angle) @ source  # a turn about world up, after the source pose
+    np.testing.assert_allclose(heading_change(source, moved, up), [angle, angle], atol=1e-9)
+    # A tilt about a horizontal axis turns nothing about up.
+    tilted = axis_rotation("x", 25.0) @ source
+    np.testing.assert_allclose(heading_change(source, tilted, up), [0.0, 0.0], atol=1e-9)

@@ -21,11 +21,11 @@ from dataclasses import replace
 
 import numpy as np
 import numpy.typing as npt
-from scipy.ndimage import uniform_filter1d
 
 from app.render.camera import Camera
 from app.render.poses import framing_frames, poses_at
 from engine.method.emphasis import EmphasisResult, sample
+from engine.signal import uniform_filter1d
 
 FloatArray = npt.NDArray[np.float64]
 #: The moving average over which the followed root path is smoothed (seconds).
@@ -80,7 +80,7 @@ class RootFollower:
         window = max(1, round(SMOOTH_SECONDS * motion.fps / max(step, 1e-9)))
         path = np.zeros_like(raw)
         for axis in (0, 2):
-            path[:, axis] = uniform_filter1d(raw[:, axis], size=window, mode="nearest") if window > 1 \
+            path[:, axis] = uniform_filter1d(raw[:, axis], window) if window > 1 \
                 else raw[:, axis]
         self._depends, self._frames, self._path = depends, frames, path
         return frames, path

@@ -47,6 +47,7 @@ import numpy.typing as npt
 
 from engine.errors import EmphasisError
 from engine.model.curves import Interpolant, PackedCurves
+from engine.signal import find_peaks
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -184,14 +185,10 @@ def _holds(values: FloatArray, tolerance: FloatArray, hold_frames: int) -> tuple
 
 
 def _reversals(values: FloatArray, exclude: BoolArray, prominence: FloatArray) -> BoolArray:
-    # Imported here: scipy.signal takes about a second to import, and only ``auto``
-    # key extraction needs it (not reading a JSON motion, nor every command line run).
-    from scipy.signal import find_peaks  # type: ignore[import-untyped]
-
     out = np.zeros(values.shape, dtype=bool)
     for c in range(values.shape[0]):
         for sign in (1.0, -1.0):
-            peaks, _ = find_peaks(sign * values[c], prominence=float(prominence[c]))
+            peaks, _ = find_peaks(sign * values[c], float(prominence[c]))
             out[c, peaks] = True
     out &= ~exclude
     return out

@@ -27,7 +27,7 @@ Algorithm (:func:`key_pose_frames`; frames before ``first`` are ignored entirely
    first; no other key falls strictly inside a hold.
 3. **Extremes.** Every local minimum of the smoothed speed outside holds whose
    prominence (how far the speed rises on both sides before it comes as low again,
-   as :func:`scipy.signal.find_peaks` measures it) is at least :data:`MIN_DIP`
+   as :func:`engine.signal.find_peaks` measures it, scipy's rule) is at least :data:`MIN_DIP`
    body heights per second: the body slows there, so it reverses or comes to
    rest. Its *relative dip* is that prominence over the lower of its two
    neighbouring speed peaks (1 for a full stop, small for a slight slowing); it
@@ -71,6 +71,7 @@ import numpy.typing as npt
 from engine.capture.key_extraction import _pack
 from engine.errors import EmphasisError
 from engine.model.curves import PackedCurves
+from engine.signal import find_peaks, gaussian_filter1d
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -144,9 +145,7 @@ def whole_body_speed(positions: npt.ArrayLike, angles: npt.ArrayLike, fps: float
 
 
 def _smoothed(speed: FloatArray, fps: float) -> FloatArray:
-    from scipy.ndimage import gaussian_filter1d  # type: ignore[import-untyped]
-
-    return np.asarray(gaussian_filter1d(speed, SMOOTHING_SECONDS * fps, mode="nearest"), dtype=np.float64)
+    return gaussian_filter1d(speed, SMOOTHING_SECONDS * fps)
 
 
 def _raw_speed(p: FloatArray, angles: FloatArray, fps: float) -> FloatArray:
@@ -302,10 +301,7 @@ def key_pose_frames(
 
 def _extremes(speed: FloatArray) -> tuple[IntArray, FloatArray]:
     """Local minima of ``speed`` admitted at some density, and their relative dips."""
-    from scipy.signal import find_peaks  # type: ignore[import-untyped]
-
-    minima, props = find_peaks(-speed, prominence=MIN_DIP)
-    dip = np.asarray(props["prominences"], dtype=np.float64)
+    minima, dip = find_peaks(-speed, MIN_DIP)
     relative = dip / (speed[minima] + dip)
     deep = relative >= MIN_RELATIVE_DIP_FINE
     return np.asarray(minima[deep], dtype=np.intp), relative[deep]

@@ -43,6 +43,7 @@ from engine.errors import SettingsError
 from engine.method.emphasis import EmphasisResult, SampledMotion, sample
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
+from engine.signal import correlate1d, next_fast_len
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -137,13 +138,11 @@ def cartoon_filter(values: npt.ArrayLike, sigma: float, strength: float, step: f
     FloatArray
         A new array of the same shape.
     """
-    from scipy.ndimage import correlate1d  # type: ignore[import-untyped]
-
     x = np.asarray(values, dtype=np.float64)
     if strength == 0.0 or x.shape[-1] == 0:
         return np.array(x, copy=True)
     kernel = log_kernel(sigma, step)
-    smoothed = correlate1d(x, kernel, axis=-1, mode="nearest")
+    smoothed = correlate1d(x, kernel)
     return np.asarray(x - strength * smoothed)
 
 
@@ -173,8 +172,6 @@ def cartoon_filter_many(values: npt.ArrayLike, sigmas: npt.ArrayLike, strength: 
     FloatArray
         ``(C, S)``, new.
     """
-    from scipy import fft  # type: ignore[import-untyped]
-
     x = np.asarray(values, dtype=np.float64)
     widths = np.asarray(sigmas, dtype=np.float64).reshape(-1)
     if x.ndim != 2 or widths.size != x.shape[0]:
@@ -183,7 +180,7 @@ def cartoon_filter_many(values: npt.ArrayLike, sigmas: npt.ArrayLike, strength: 
         return np.array(x, copy=True)
     pad = math.ceil(TRUNCATE * float(widths.max()) / step) + 1
     n = x.shape[1]
-    length = int(fft.next_fast_len(n + 2 * pad, real=True))
+    length = next_fast_len(n + 2 * pad)
     extended = np.empty((x.shape[0], length))
     extended[:, :pad] = x[:, :1]
     extended[:, pad: pad + n] = x
@@ -191,7 +188,7 @@ def cartoon_filter_many(values: npt.ArrayLike, sigmas: npt.ArrayLike, strength: 
     omega = 2.0 * math.pi * np.fft.rfftfreq(length, d=step)  # radians per frame
     u = (omega[None, :] * widths[:, None]) ** 2
     gain = 1.0 + strength * u * np.exp(-0.5 * u)
-    out = fft.irfft(fft.rfft(extended, axis=1) * gain, n=length, axis=1)
+    out = np.fft.irfft(np.fft.rfft(extended, axis=1) * gain, n=length, axis=1)
     return np.asarray(out[:, pad: pad + n])
 
 
@@ -218,10 +215,8 @@ def dominant_sigmas(values: npt.ArrayLike, step: float = 1.0,
     detrended = x - line
     moves = np.any(np.abs(detrended) > 1e-12, axis=1) | (np.abs(x[:, -1] - x[:, 0]) > 1e-12)
     span = (n - 1) * step
-    from scipy import fft
-
     padded = PAD * n
-    spectrum = fft.rfft(detrended, padded, axis=1)
+    spectrum = np.fft.rfft(detrended, padded, axis=1)
     power = spectrum.real ** 2 + spectrum.imag ** 2
     first = PAD  # one cycle per n samples
     out: list[float | None] = []

@@ -40,10 +40,10 @@ def test_importing_every_engine_module_loads_no_gui_package() -> None:
     assert out.stdout.strip() == ""
 
 
-def test_engine_imports_only_numpy_scipy_and_the_standard_library() -> None:
-    # The house rule is positive ("pure numpy/scipy"): matplotlib, Pillow, imageio or
-    # pygltflib in engine/ would break it as surely as Qt.
-    allowed = {"numpy", "scipy", "engine", *sys.stdlib_module_names}
+def test_engine_imports_only_numpy_and_the_standard_library() -> None:
+    # The house rule is positive ("numpy only": Blender ships no scipy): scipy, matplotlib,
+    # Pillow, imageio or pygltflib in engine/ would break it as surely as Qt.
+    allowed = {"numpy", "engine", *sys.stdlib_module_names}
     imported = set()
     for path in sorted(ENGINE.rglob("*.py")):
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
@@ -52,4 +52,42 @@ def test_engine_imports_only_numpy_scipy_and_the_standard_library() -> None:
             elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
                 imported.add((path.name, node.module.split(".")[0]))
     assert sorted(f"{file}: {name}" for file, name in imported if name not in allowed) == []
-    assert {name for _, name in imported} >= {"numpy", "scipy", "engine"}  # the walk sees imports
+    assert {name for _, name in imported} >= {"numpy", "engine"}  # the walk sees imports
+
+
+def test_every_engine_module_imports_and_runs_without_scipy() -> None:
+    # As inside Blender: scipy cannot be imported at all. Importing every module, then
+    # reading and emphasising a capture with every keys mode and the cartoon filter.
+    modules = [".".join(("engine", *p.relative_to(ENGINE).with_suffix("").parts))
+               for p in sorted(ENGINE.rglob("*.py")) if p.stem != "__init__"]
+    code = (
+        "import sys, importlib, importlib.abc\n"
+        "class NoScipy(importlib.abc.MetaPathFinder):\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        if name.split('.')[0] == 'scipy': raise ImportError('no scipy here')\n"
+        "sys.meta_path.insert(0, NoScipy())\n"
+        f"for m in {modules!r}: importlib.import_module(m)\n"
+        "import numpy as np\n"
+        "from engine.formats.bvh import parse_bvh, motion_from_bvh\n"
+        "from engine.method.emphasis import emphasize, sample\n"
+        "from engine.method.caf import cartoon_filter, cartoon_filter_many, dominant_sigmas\n"
+        f"text = {_walk_bvh()!r}\n"
+        "for keys in ('poses', 'auto', 'every:4'):\n"
+        "    m = motion_from_bvh(parse_bvh(text, 'walk.bvh'), keys)\n"
+        "    s = sample(emphasize(m), m.capture.frames)\n"
+        "    assert np.isfinite(s.emphasised).all()\n"
+        "x = np.sin(np.linspace(0, 6, 200))[None, :]\n"
+        "cartoon_filter(x, 3.0, 1.0); cartoon_filter_many(x, [3.0], 1.0); dominant_sigmas(x)\n"
+        "print('scipy' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"
+
+
+def _walk_bvh() -> str:
+    """A two-legged figure swinging its legs for 3 s at 30 fps, as BVH text."""
+    from tests.engine.bvh_samples import bvh_text, random_values, small_figure
+
+    roots = small_figure()
+    return bvh_text(roots, random_values(roots, 90, seed=5, spread=30.0))

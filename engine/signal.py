@@ -1,0 +1,252 @@
+"""One-dimensional signal tools in numpy alone: peaks, smoothing, correlation, FFT lengths.
+
+The engine runs inside Blender, which ships numpy and no scipy, and scipy's import costs
+a command line run one to three seconds; so the few scipy routines the capture and
+filter code used are here, each written to give scipy's result (the tests compare them
+with scipy's within 1e-9):
+
+- :func:`find_peaks` with a ``prominence`` threshold is ``scipy.signal.find_peaks``'s
+  peaks (the middle of a flat top, never the first or last sample) and prominences
+  (``scipy.signal.peak_prominences`` with no window), in vectorised form: the nearest
+  higher sample on each side of every peak is found by a search over a sparse table of
+  range maxima, and the lowest sample in between from a table of range minima, so a
+  long capture costs ``O(n log n)`` array work, not a Python loop per sample.
+- :func:`correlate1d` is ``scipy.ndimage.correlate1d`` with ``mode="nearest"`` (the
+  ends repeated) and origin 0 (the weights' centre at ``len(weights) // 2``);
+  :func:`gaussian_filter1d` and :func:`uniform_filter1d` are scipy's with the same mode
+  (the Gaussian truncated at 4 standard deviations, its weights normalised to sum 1).
+- :func:`next_fast_len` is the smallest 5-smooth length at least ``n``
+  (``scipy.fft.next_fast_len(n, real=True)``); the transforms themselves are numpy's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
+
+#: The Gaussian's kernel reaches this many standard deviations either side (scipy's default).
+GAUSSIAN_TRUNCATE = 4.0
+
+
+def _plateau_peaks(x: FloatArray) -> IntArray:
+    """scipy's ``_local_maxima_1d``: the middle (rounded down) of every run of equal samples
+    higher than the samples on both sides of it; a run touching either end is no peak."""
+    n = x.size
+    if n < 3:
+        return np.zeros(0, dtype=np.intp)
+    starts = np.flatnonzero(np.concatenate(([True], x[1:] != x[:-1])))
+    ends = np.concatenate((starts[1:], [n])) - 1
+    values = x[starts]
+    inner = (starts > 0) & (ends < n - 1)
+    before = np.concatenate(([np.inf], values[:-1]))
+    after = np.concatenate((values[1:], [np.inf]))
+    peak = inner & (before < values) & (after < values)
+    middles: IntArray = ((starts[peak] + ends[peak]) // 2).astype(np.intp)
+    return middles
+
+
+def _sparse_table(x: FloatArray, reduce: np.ufunc) -> list[FloatArray]:
+    """``table[k][i]`` is ``reduce`` over ``x[i : i + 2**k]`` (for every ``i`` where that fits)."""
+    table = [x]
+    width = 1
+    while 2 * width <= x.size:
+        prev = table[-1]
+        table.append(reduce(prev[:-width], prev[width:]))
+        width *= 2
+    return table
+
+
+def _range_reduce(table: list[FloatArray], start: IntArray, stop: IntArray,
+                  reduce: np.ufunc) -> FloatArray:
+    """``reduce`` over ``x[start : stop]`` for each pair (``stop > start``), from the table."""
+    length = stop - start
+    level = np.floor(np.log2(length)).astype(np.intp)
+    # log2 of an exact power of two is exact; guard the float anyway.
+    level = np.where((1 << (level + 1)) <= length, level + 1, level)
+    level = np.where((1 << level) > length, level - 1, level)
+    out = np.empty(start.size)
+    for k in np.unique(level):
+        rows = level == k
+        row = table[int(k)]
+        out[rows] = reduce(row[start[rows]], row[stop[rows] - (1 << int(k))])
+    return out
+
+
+def _nearest_higher(maxima: list[FloatArray], peaks: IntArray, heights: FloatArray,
+                    left: bool) -> IntArray:
+    """For each peak, the index of the nearest sample strictly higher than it on one side,
+    or -1 (left) / n (right) where there is none: a descent over the range-maximum table."""
+    n = maxima[0].size
+    if left:
+        # ``edge`` is the first index of the run of samples <= height that ends at the peak.
+        edge = peaks.copy()
+        for k in range(len(maxima) - 1, -1, -1):
+            width = 1 << k
+            start = edge - width
+            ok = start >= 0
+            fits = np.zeros(peaks.size, dtype=bool)
+            fits[ok] = maxima[k][start[ok]] <= heights[ok]
+            edge = np.where(fits, start, edge)
+        return (edge - 1).astype(np.intp)
+    edge = peaks + 1  # one past the last index of the run of samples <= height
+    for k in range(len(maxima) - 1, -1, -1):
+        width = 1 << k
+        ok = edge + width <= n
+        fits = np.zeros(peaks.size, dtype=bool)
+        fits[ok] = maxima[k][edge[ok]] <= heights[ok]
+        edge = np.where(fits, edge + width, edge)
+    return edge.astype(np.intp)
+
+
+def peak_prominences(values: npt.ArrayLike, peaks: npt.ArrayLike) -> FloatArray:
+    """Prominence of each peak: its height above the higher of the lowest samples between
+    it and the nearest strictly higher sample on either side (or the end of the signal).
+
+    Parameters
+    ----------
+    values
+        ``(n,)`` finite samples (not modified).
+    peaks
+        Indices into ``values`` (local maxima, as :func:`find_peaks` gives them).
+
+    Returns
+    -------
+    FloatArray
+        ``(len(peaks),)`` prominences (>= 0), as ``scipy.signal.peak_prominences`` gives them.
+    """
+    x = np.asarray(values, dtype=np.float64).reshape(-1)
+    p = np.asarray(peaks, dtype=np.intp).reshape(-1)
+    if p.size == 0:
+        return np.zeros(0)
+    heights = x[p]
+    maxima = _sparse_table(x, np.maximum)
+    minima = _sparse_table(x, np.minimum)
+    left = _nearest_higher(maxima, p, heights, left=True)
+    right = _nearest_higher(maxima, p, heights, left=False)
+    left_min = _range_reduce(minima, left + 1, p + 1, np.minimum)
+    right_min = _range_reduce(minima, p, right, np.minimum)
+    out: FloatArray = heights - np.maximum(left_min, right_min)
+    return out
+
+
+def find_peaks(values: npt.ArrayLike, prominence: float = 0.0) -> tuple[IntArray, FloatArray]:
+    """The local maxima of ``values`` whose prominence is at least ``prominence``.
+
+    Parameters
+    ----------
+    values
+        ``(n,)`` finite samples (not modified).
+    prominence
+        The smallest prominence kept (``scipy.signal.find_peaks``'s ``prominence=``).
+
+    Returns
+    -------
+    tuple of ndarray
+        The peaks' indices, increasing (a flat top's middle sample, rounded down; the
+        first and last samples are never peaks), and their prominences.
+    """
+    x = np.asarray(values, dtype=np.float64).reshape(-1)
+    peaks = _plateau_peaks(x)
+    prominences = peak_prominences(x, peaks)
+    keep = prominences >= prominence
+    return peaks[keep], prominences[keep]
+
+
+def correlate1d(values: npt.ArrayLike, weights: npt.ArrayLike) -> FloatArray:
+    """Correlate every row of ``values`` along its last axis with ``weights``, the ends
+    repeated: ``out[..., i] = sum_j weights[j] * x[..., clip(i + j - len(weights) // 2)]``.
+
+    Parameters
+    ----------
+    values
+        ``(..., n)`` samples (not modified), ``n >= 1``.
+    weights
+        ``(m,)`` weights, ``m >= 1``.
+
+    Returns
+    -------
+    FloatArray
+        A new array of ``values``' shape.
+    """
+    x = np.asarray(values, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64).reshape(-1)
+    centre = w.size // 2
+    before, after = centre, w.size - 1 - centre
+    pad = [(0, 0)] * (x.ndim - 1) + [(before, after)]
+    padded = np.pad(x, pad, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, w.size, axis=-1)
+    out: FloatArray = np.ascontiguousarray(windows @ w)
+    return out
+
+
+def gaussian_weights(sigma: float, truncate: float = GAUSSIAN_TRUNCATE) -> FloatArray:
+    """The normalised Gaussian kernel of standard deviation ``sigma`` samples, reaching
+    ``int(truncate * sigma + 0.5)`` samples either side (scipy's ``_gaussian_kernel1d``)."""
+    radius = int(truncate * float(sigma) + 0.5)
+    if radius == 0 or sigma <= 0:
+        return np.ones(1)
+    offsets = np.arange(-radius, radius + 1, dtype=np.float64)
+    phi = np.exp(-0.5 / (float(sigma) * float(sigma)) * offsets ** 2)
+    out: FloatArray = phi / phi.sum()
+    return out
+
+
+def gaussian_filter1d(values: npt.ArrayLike, sigma: float) -> FloatArray:
+    """Gaussian smoothing along the last axis, the ends repeated (see :func:`correlate1d`).
+
+    Parameters
+    ----------
+    values
+        ``(..., n)`` samples (not modified).
+    sigma
+        Standard deviation in samples (>= 0; 0 returns a copy).
+
+    Returns
+    -------
+    FloatArray
+        A new array of ``values``' shape.
+    """
+    return correlate1d(values, gaussian_weights(sigma))
+
+
+def uniform_filter1d(values: npt.ArrayLike, size: int) -> FloatArray:
+    """The mean over a window of ``size`` samples along the last axis, the ends repeated:
+    sample ``i`` averages ``i - size // 2 .. i - size // 2 + size - 1`` (scipy's convention).
+
+    Parameters
+    ----------
+    values
+        ``(..., n)`` samples (not modified).
+    size
+        Window length, >= 1.
+
+    Returns
+    -------
+    FloatArray
+        A new array of ``values``' shape.
+    """
+    if size < 1:
+        raise ValueError(f"uniform_filter1d needs a window of at least 1 sample, got {size}")
+    return correlate1d(values, np.full(size, 1.0 / size))
+
+
+def next_fast_len(n: int) -> int:
+    """The smallest length ``>= n`` whose only prime factors are 2, 3 and 5 (FFTs of such
+    lengths are fast); 1 for ``n <= 1``."""
+    if n <= 1:
+        return 1
+    best = 1 << (n - 1).bit_length()  # the power of two at or above n
+    power5 = 1
+    while power5 < best:
+        power35 = power5
+        while power35 < best:
+            candidate = power35
+            while candidate < n:
+                candidate *= 2
+            best = min(best, candidate)
+            power35 *= 3
+        power5 *= 5
+    return best

@@ -2,7 +2,7 @@
 
 The zip holds the package ``emphasis_studio/`` (the add-on, ``app/blender/emphasis_studio``)
 and, in ``emphasis_studio/vendor/engine/``, a copy of this project's ``engine`` (numpy only at
-run time: Blender ships numpy; the scipy-using capture modules are not needed by the add-on).
+run time: Blender ships numpy, and the engine needs nothing else).
 Install it with Blender's Preferences > Add-ons > Install from Disk (``docs/blender.md``).
 """
 

@@ -45,9 +45,14 @@ def _settings(props: "EmphasisProperties") -> core.EmphasisSettings:
                                  **{e: bool(getattr(props, e)) for e in core.EFFECTS})
 
 
-def _apply_preset(props: "EmphasisProperties", _context: object) -> None:
+def _apply_preset(props: "EmphasisProperties", context: object) -> None:
     t, a, s = core.PRESETS[props.preset]
     props.t_rate, props.a_rate, props.shape_rate = t, a, s
+    _live_changed(props, context)
+
+
+def _live(props: "EmphasisProperties", context: object) -> None:
+    _live_changed(props, context)
 
 
 class EmphasisProperties(bpy.types.PropertyGroup):
@@ -56,19 +61,19 @@ class EmphasisProperties(bpy.types.PropertyGroup):
     preset: EnumProperty(  # type: ignore[valid-type]
         name="Preset", items=[(k, core.PRESET_LABELS[k], "") for k in core.PRESETS], default=core.PAPER,
         update=_apply_preset)
-    t_rate: FloatProperty(name="Timing rate", min=0.0, max=1.0, default=0.5,  # type: ignore[valid-type]
+    t_rate: FloatProperty(name="Timing rate", min=0.0, max=1.0, default=0.5, update=_live,  # type: ignore[valid-type]
                           description="How far anticipation and reaction reach in time (paper's T rate)")
-    a_rate: FloatProperty(name="Amplitude rate", min=0.0, max=1.0, default=0.5,  # type: ignore[valid-type]
+    a_rate: FloatProperty(name="Amplitude rate", min=0.0, max=1.0, default=0.5, update=_live,  # type: ignore[valid-type]
                           description="How large the anticipation and reaction swings are (paper's A rate)")
-    shape_rate: FloatProperty(name="Shape rate", min=0.0, max=1.0, default=0.0,  # type: ignore[valid-type]
+    shape_rate: FloatProperty(name="Shape rate", min=0.0, max=1.0, default=0.0, update=_live,  # type: ignore[valid-type]
                               description="Stretch and squash, written as bone scale keys")
-    anticipation: BoolProperty(name="Anticipation", default=True)  # type: ignore[valid-type]
-    turn: BoolProperty(name="Turn", default=True)  # type: ignore[valid-type]
-    reaction: BoolProperty(name="Reaction", default=True)  # type: ignore[valid-type]
-    stretch: BoolProperty(name="Stretch", default=True)  # type: ignore[valid-type]
-    squash: BoolProperty(name="Squash", default=True)  # type: ignore[valid-type]
+    anticipation: BoolProperty(name="Anticipation", default=True, update=_live)  # type: ignore[valid-type]
+    turn: BoolProperty(name="Turn", default=True, update=_live)  # type: ignore[valid-type]
+    reaction: BoolProperty(name="Reaction", default=True, update=_live)  # type: ignore[valid-type]
+    stretch: BoolProperty(name="Stretch", default=True, update=_live)  # type: ignore[valid-type]
+    squash: BoolProperty(name="Squash", default=True, update=_live)  # type: ignore[valid-type]
     preserve_volume: BoolProperty(  # type: ignore[valid-type]
-        name="Preserve volume", default=False,
+        name="Preserve volume", default=False, update=_live,
         description="Squash and stretch keep the bone's volume: scale s along the bone, 1/sqrt(s) across "
                     "(the children of scaled bones then inherit the Average parent scale)")
     output: EnumProperty(  # type: ignore[valid-type]
@@ -79,6 +84,17 @@ class EmphasisProperties(bpy.types.PropertyGroup):
     insert_keys: BoolProperty(  # type: ignore[valid-type]
         name="Control points as keyframes", default=False,
         description="Insert the emphasised control points as keyframes (Bezier) instead of a key per frame")
+    key_density: FloatProperty(  # type: ignore[valid-type]
+        name="Key density", min=0.0, max=1.0, default=0.5, update=_live,
+        description="On motion capture (a key on most frames): how many key poses the emphasis works from "
+                    "(0 few, 1 many; the standalone tool's poses:D)")
+    selected_only: BoolProperty(  # type: ignore[valid-type]
+        name="Selected bones only", default=False, update=_live,
+        description="Emphasise the selected bones only; the others keep the action's motion")
+    live: BoolProperty(  # type: ignore[valid-type]
+        name="Live", default=False,
+        description="Re-emphasise the emphasised action in place whenever a setting changes (one undo step "
+                    "each); the original action is never touched")
 
 
 def _channelbag(action: bpy.types.Action, obj: bpy.types.Object) -> "object | None":
@@ -117,36 +133,80 @@ def _keys(fc: bpy.types.FCurve) -> core.Keys:
     return core.Keys(co[:, 0].copy(), co[:, 1].copy())
 
 
-def read_rig(obj: bpy.types.Object, action: bpy.types.Action, fps: float) -> core.Rig:
-    """The bones of armature ``obj`` and the keys of ``action`` (not modified)."""
+#: Largest key value the add-on takes (radians or scene units): beyond it a key is damage
+#: (1e30 rad), not motion, and the engine's arithmetic would overflow.
+MAX_KEY_VALUE = 1e6
+
+
+class RigError(ValueError):
+    """The armature or action cannot be emphasised (one line for the status bar)."""
+
+
+def read_rig(obj: bpy.types.Object, action: bpy.types.Action, fps: float,
+             notes: list[str] | None = None) -> core.Rig:
+    """The bones of armature ``obj`` and the keys of ``action`` (neither modified).
+
+    F-curves that are not a bone's rotation or location are left out, each kind named once
+    in ``notes``; a key beyond :data:`MAX_KEY_VALUE` or not finite raises :class:`RigError`.
+    """
     bones = []
     for b in obj.data.bones:
         rel = b.parent.matrix_local.inverted() @ b.matrix_local if b.parent is not None else b.matrix_local
         offset = tuple(float(x) for x in rel.translation)
         rest = tuple(tuple(float(x) for x in row) for row in rel.to_3x3())
-        mode = obj.pose.bones[b.name].rotation_mode
+        pose_bone = obj.pose.bones[b.name]
         bones.append(core.Bone(b.name, b.parent.name if b.parent else None, offset,  # type: ignore[arg-type]
-                               float(b.length), mode, rest))  # type: ignore[arg-type]
-    rig = core.Rig(bones, fps)
+                               float(b.length), pose_bone.rotation_mode, rest,  # type: ignore[arg-type]
+                               selected=bool(getattr(b, "select", True)),
+                               lock_rotation=tuple(bool(v) for v in pose_bone.lock_rotation)))  # type: ignore[arg-type]
+    world = obj.matrix_world.to_3x3().normalized()
+    rig = core.Rig(bones, fps, world=tuple(tuple(float(x) for x in row) for row in world),  # type: ignore[arg-type]
+                   origin=tuple(float(x) for x in obj.matrix_world.translation))  # type: ignore[arg-type]
     quat: dict[str, dict[int, bpy.types.FCurve]] = {}
+    axis_angle: dict[str, dict[int, bpy.types.FCurve]] = {}
     names = {b.name for b in bones}
+    skipped: dict[str, int] = {}
     for fc in _fcurves(action, obj):
         parsed = _bone_path(fc.data_path)
-        if parsed is None or parsed[0] not in names or len(fc.keyframe_points) == 0:
+        if len(fc.keyframe_points) == 0:
+            continue
+        if parsed is None or parsed[0] not in names:
+            what = ("F-curves on other properties than bones" if parsed is None
+                    else "F-curves of missing bones")
+            skipped[what] = skipped.get(what, 0) + 1
             continue
         bone, prop = parsed
-        if prop == "rotation_euler":
-            rig.euler[(bone, fc.array_index)] = _keys(fc)
+        keys = _keys(fc)
+        bad = ~np.isfinite(keys.values) | (np.abs(keys.values) > MAX_KEY_VALUE)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise RigError(f"{fc.data_path}[{fc.array_index}] has a key of {keys.values[k]:.6g} at frame "
+                           f"{keys.frames[k]:g}: out of range (at most {MAX_KEY_VALUE:g})")
+        if prop in ("rotation_euler", "location") and fc.array_index > 2:
+            skipped[f"{prop} F-curves with index > 2"] = skipped.get(f"{prop} F-curves with index > 2", 0) + 1
+        elif prop == "rotation_euler":
+            rig.euler[(bone, fc.array_index)] = keys
         elif prop == "location":
-            rig.location[(bone, fc.array_index)] = _keys(fc)
-        elif prop == "rotation_quaternion":
+            rig.location[(bone, fc.array_index)] = keys
+        elif prop == "rotation_quaternion" and fc.array_index <= 3:
             quat.setdefault(bone, {})[fc.array_index] = fc
-    rest = (1.0, 0.0, 0.0, 0.0)
-    for bone, curves in quat.items():
-        frames = np.unique(np.concatenate([_keys(fc).frames for fc in curves.values()]))
-        wxyz = np.array([[curves[k].evaluate(float(f)) if k in curves else rest[k] for k in range(4)]
-                         for f in frames])
-        rig.quaternion[bone] = (frames, wxyz)
+        elif prop == "rotation_axis_angle" and fc.array_index <= 3:
+            axis_angle.setdefault(bone, {})[fc.array_index] = fc
+        elif prop != "scale":
+            skipped[f"{prop} F-curves"] = skipped.get(f"{prop} F-curves", 0) + 1
+    for target, curves_of, rest_value in ((rig.quaternion, quat, (1.0, 0.0, 0.0, 0.0)),
+                                          (rig.axis_angle, axis_angle, (0.0, 0.0, 1.0, 0.0))):
+        for bone, curves in curves_of.items():
+            keyed = {k: _keys(fc) for k, fc in curves.items()}
+            frames = np.unique(np.concatenate([k.frames for k in keyed.values()]))
+            if len(keyed) == 4 and all(np.array_equal(k.frames, frames) for k in keyed.values()):
+                values = np.stack([keyed[k].values for k in range(4)], axis=1)  # keys on the same frames
+            else:
+                values = np.array([[curves[k].evaluate(float(f)) if k in curves else rest_value[k]
+                                    for k in range(4)] for f in frames])
+            target[bone] = (frames, values)
+    if notes is not None:
+        notes += [f"{count} {what} left out" for what, count in skipped.items()]
     return rig
 
 
@@ -159,30 +219,109 @@ def _new_action(name: str, obj: bpy.types.Object) -> tuple[bpy.types.Action, obj
     return action, slot, bag
 
 
-def write_action(obj: bpy.types.Object, source: bpy.types.Action, out: core.Output,
-                 insert_keys: bool) -> bpy.types.Action:
-    """A new action with ``out``'s curves (LINEAR keys per frame, or the control points)."""
-    action, _slot, bag = _new_action(f"{source.name} emphasised", obj)
+def _set_keys(fc: bpy.types.FCurve, frames: np.ndarray, values: np.ndarray, interpolation: str) -> None:
+    points = fc.keyframe_points
+    if len(points) != len(frames):
+        points.clear()
+        points.add(len(frames))
+    points.foreach_set("co", np.column_stack([frames, values]).reshape(-1).astype(np.float32))
+    points.foreach_set("interpolation", [_INTERPOLATION[interpolation]] * len(frames))
+    fc.update()
+
+
+def _fill(bag: object, out: core.Output, insert_keys: bool) -> None:
+    """Give ``bag``'s F-curves ``out``'s keys: existing curves are rewritten in place, missing
+    ones made, and curves ``out`` no longer has (a scale at shape rate 0) removed."""
     points = core.control_points(out.result) if insert_keys else {}
     axes = {"x": 0, "y": 1, "z": 2}
     by_curve: dict[tuple[str, str, int], object] = {}
     for (obj_name, axis), channel in points.items():
         by_curve[(obj_name, "rotation_euler", axes[axis])] = channel
+    fcurves = bag.fcurves  # type: ignore[attr-defined]
+    wanted = {(f'pose.bones["{bone}"].{prop}', index) for bone, prop, index in out.curves}
+    for fc in [fc for fc in fcurves if (fc.data_path, fc.array_index) not in wanted]:
+        fcurves.remove(fc)
     for (bone, prop, index), values in out.curves.items():
         path = f'pose.bones["{bone}"].{prop}'
-        fc = bag.fcurves.new(path, index=index, group_name=bone)  # type: ignore[attr-defined]
+        fc = fcurves.find(path, index=index)
+        if fc is None:
+            fc = fcurves.new(path, index=index, group_name=bone)
         control = by_curve.get((bone, prop, index))
         if control is not None:
-            frames = np.asarray(control.times)  # type: ignore[attr-defined]
-            vals = np.radians(np.asarray(control.values))  # type: ignore[attr-defined]
-            interpolation = "BEZIER"
+            _set_keys(fc, np.asarray(control.times), np.radians(np.asarray(control.values)),  # type: ignore[attr-defined]
+                      "BEZIER")
         else:
-            frames, vals, interpolation = out.frames, values, "LINEAR"
-        fc.keyframe_points.add(len(frames))
-        fc.keyframe_points.foreach_set("co", np.column_stack([frames, vals]).reshape(-1).astype(np.float32))
-        fc.keyframe_points.foreach_set("interpolation", [_INTERPOLATION[interpolation]] * len(frames))
-        fc.update()
+            _set_keys(fc, out.frames, values, "LINEAR")
+
+
+def write_action(obj: bpy.types.Object, source: bpy.types.Action, out: core.Output,
+                 insert_keys: bool) -> bpy.types.Action:
+    """A new action with ``out``'s curves (LINEAR keys per frame, or the control points),
+    marked with the name of the action it emphasises (the live update's source)."""
+    action, _slot, bag = _new_action(f"{source.name} emphasised", obj)
+    action[SOURCE_PROPERTY] = source.name
+    _fill(bag, out, insert_keys)
     return action
+
+
+#: The custom property of an emphasised action that names its original.
+SOURCE_PROPERTY = "emphasis_source"
+
+
+class _Session:
+    """The last capture read and result computed, per original action: a live update on the
+    same capture starts from them (no re-keying, only what the change touches is recomputed)."""
+
+    def __init__(self) -> None:
+        self.key: tuple[object, ...] | None = None
+        self.captured: core.CapturedRig | None = None
+        self.result: object = None
+
+    def captured_for(self, key: tuple[object, ...], rig: core.Rig,
+                     props: "EmphasisProperties") -> core.CapturedRig:
+        if self.key != key or self.captured is None:
+            self.captured = core.capture_motion(rig, _settings(props), _keys_mode(props))
+            self.key, self.result = key, None
+        return self.captured
+
+
+_SESSION = _Session()
+
+
+def _keys_mode(props: "EmphasisProperties") -> str:
+    return f"poses:{props.key_density:.3f}"
+
+
+def _fingerprint(action: bpy.types.Action, obj: bpy.types.Object,
+                 props: "EmphasisProperties") -> tuple[object, ...]:
+    curves = _fcurves(action, obj)
+    total = sum(len(fc.keyframe_points) for fc in curves)
+    return (action.name, obj.name, len(curves), total, tuple(action.frame_range), _keys_mode(props),
+            tuple(b.name for b in obj.data.bones))
+
+
+def emphasised_output(obj: bpy.types.Object, source: bpy.types.Action, props: "EmphasisProperties",
+                      fps: float, notes: list[str]) -> core.Output:
+    """The engine's output for ``source`` on ``obj`` with the panel's settings: the capture
+    pipeline on a dense action, the per-key emphasis on a sparse one."""
+    rig = read_rig(obj, source, fps, notes)
+    settings = _settings(props)
+    if props.selected_only and not any(b.selected for b in rig.bones):
+        raise RigError("Selected bones only is on and no bone is selected")
+    if not core.is_dense(rig):
+        return core.emphasised(rig, settings, selected=bool(props.selected_only))
+    if props.insert_keys:
+        notes.append("control points as keyframes apply to keyframed actions: a capture gets a key per frame")
+    captured = _SESSION.captured_for(_fingerprint(source, obj, props), rig, props)
+    motion = captured.motion.with_settings(settings)
+    if props.selected_only:
+        motion = core.selected_only(motion, rig.bones)
+    out = core.capture_output(captured, motion, _SESSION.result)  # type: ignore[arg-type]
+    _SESSION.result = out.result
+    feet = len(captured.motion.capture.contacts) if captured.motion.capture else 0
+    poses = len({float(t) for c in motion.rotations.values() for t in c.times})
+    notes.append(f"motion capture: {poses} key poses, {feet} feet planted")
+    return out
 
 
 _INTERPOLATION = {"CONSTANT": 0, "LINEAR": 1, "BEZIER": 2}
@@ -200,27 +339,26 @@ class EmphasizeOperator(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context: bpy.types.Context) -> bool:
-        obj = context.active_object
-        return (obj is not None and obj.type == "ARMATURE" and obj.animation_data is not None
-                and obj.animation_data.action is not None)
+        problem = _context_problem(context)
+        if problem is not None:
+            cls.poll_message_set(problem)  # shown on the greyed-out button
+        return problem is None
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         obj = context.active_object
         props = context.scene.emphasis
         source = obj.animation_data.action
-        fps = context.scene.render.fps / context.scene.render.fps_base
+        if source.get(SOURCE_PROPERTY) and source[SOURCE_PROPERTY] in bpy.data.actions:
+            source = bpy.data.actions[source[SOURCE_PROPERTY]]  # emphasise the original again, not the result
+        notes: list[str] = []
         try:
-            rig = read_rig(obj, source, fps)
-            out = core.emphasised(rig, _settings(props))
+            out = emphasised_output(obj, source, props, _fps(context), notes)
         except (ValueError, KeyError) as exc:  # EmphasisError is a ValueError
             self.report({"ERROR"}, f"Emphasize: {exc}")
             return {"CANCELLED"}
-        action = write_action(obj, source, out, props.insert_keys)
+        action = write_action(obj, source, out, props.insert_keys and not core.is_dense_output(out))
         # A per-axis parent scale inherited in full would shear the children (core.Output).
-        changed = [name for name in out.average_inherit
-                   if obj.data.bones[name].inherit_scale not in _NO_SHEAR_INHERIT]
-        for name in changed:
-            obj.data.bones[name].inherit_scale = "AVERAGE"
+        changed = _average_inherit(obj, out)
         ad = obj.animation_data
         if props.output == "NLA":
             below = ad.nla_tracks.new()
@@ -237,8 +375,86 @@ class EmphasizeOperator(bpy.types.Operator):
             if hasattr(ad, "action_slot") and len(action.slots):
                 ad.action_slot = action.slots[0]
         note = f"; Inherit Scale set to Average on {', '.join(changed)}" if changed else ""
-        self.report({"INFO"}, f"Emphasize: {len(out.curves)} curves in {action.name!r}{note}")
+        extra = "".join(f"; {n}" for n in notes)
+        self.report({"INFO"}, f"Emphasize: {len(out.curves)} curves in {action.name!r}{note}{extra}")
         return {"FINISHED"}
+
+
+def _fps(context: bpy.types.Context) -> float:
+    return float(context.scene.render.fps / context.scene.render.fps_base)
+
+
+def _context_problem(context: bpy.types.Context) -> str | None:
+    """Why Emphasize cannot run here, in one line, or None."""
+    obj = context.active_object
+    if obj is None or obj.type != "ARMATURE":
+        return "Select an armature (the active object is not one)"
+    if obj.animation_data is None or obj.animation_data.action is None:
+        return f"The armature {obj.name!r} has no action to emphasise"
+    return None
+
+
+def _average_inherit(obj: bpy.types.Object, out: core.Output) -> list[str]:
+    changed = [name for name in out.average_inherit
+               if obj.data.bones[name].inherit_scale not in _NO_SHEAR_INHERIT]
+    for name in changed:
+        obj.data.bones[name].inherit_scale = "AVERAGE"
+    return changed
+
+
+#: Seconds a live update waits after the last change (a slider drag sends many).
+LIVE_DEBOUNCE = 0.15
+
+
+def _live_changed(props: "EmphasisProperties", context: object) -> None:
+    """A setting changed: with Live on, re-emphasise once the changes pause."""
+    if not getattr(props, "live", False):
+        return
+    if bpy.app.timers.is_registered(_live_tick):
+        bpy.app.timers.unregister(_live_tick)
+    bpy.app.timers.register(_live_tick, first_interval=LIVE_DEBOUNCE)
+
+
+def _live_tick() -> None:
+    message = live_update(bpy.context)
+    if message is not None:
+        print(f"Emphasis live update: {message}")
+    return None
+
+
+def live_update(context: bpy.types.Context) -> str | None:
+    """Re-emphasise the active armature's emphasised action in place from its original, with
+    the panel's settings, as one undo step; returns why nothing was done, or None.
+
+    The original action is never touched; an action that is not an emphasised one (no
+    :data:`SOURCE_PROPERTY`) is left alone.
+    """
+    problem = _context_problem(context)
+    if problem is not None:
+        return problem
+    obj = context.active_object
+    target = obj.animation_data.action
+    name = target.get(SOURCE_PROPERTY)
+    if not name:
+        return f"the action {target.name!r} is not an emphasised one: press Emphasize first"
+    source = bpy.data.actions.get(name)
+    if source is None:
+        return f"the original action {name!r} of {target.name!r} is gone"
+    notes: list[str] = []
+    try:
+        out = emphasised_output(obj, source, context.scene.emphasis, _fps(context), notes)
+    except (ValueError, KeyError) as exc:
+        return str(exc)
+    bag = _channelbag(target, obj)
+    if bag is None:
+        return f"the action {target.name!r} has no channels for {obj.name!r}"
+    _fill(bag, out, bool(context.scene.emphasis.insert_keys) and not core.is_dense_output(out))
+    _average_inherit(obj, out)
+    try:
+        bpy.ops.ed.undo_push(message="Emphasis: live update")
+    except RuntimeError:  # no window (Blender as a module, background mode): no undo stack
+        pass
+    return None
 
 
 class _Panel:
@@ -258,9 +474,14 @@ class _Panel:
         box = layout.column(heading="Effects", align=True)
         for effect in core.EFFECTS:
             box.prop(props, effect)
+        capture = layout.column(heading="Motion capture", align=True)
+        capture.prop(props, "key_density")
+        layout.prop(props, "selected_only")
         layout.prop(props, "output")
         layout.prop(props, "insert_keys")
-        layout.operator(EmphasizeOperator.bl_idname, icon="ACTION")
+        row = layout.row(align=True)
+        row.operator(EmphasizeOperator.bl_idname, icon="ACTION")
+        row.prop(props, "live", toggle=True, icon="REC")
 
 
 class GraphEditorPanel(_Panel, bpy.types.Panel):

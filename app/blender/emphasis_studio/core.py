@@ -23,16 +23,30 @@ Mapping (see ``docs/blender.md``):
   (:attr:`Output.average_inherit`); their heads follow the parent's scaled end, and a head
   off the parent's axis gets ``location`` keys that put it where the uniform scale would.
 
-Limits: the engine has no bone rest rotations, so the forward kinematics it uses for the
-shape emphasis' open/close sign and for planting see the bones' offsets but not their
-rest orientations; the per-channel emphasis (anticipation, turn, reaction) does not
+Capture (:func:`is_dense`, :func:`capture_motion`, :func:`capture_output`): an action
+with a key on most frames (Blender's BVH importer keys every channel on every frame) is
+motion capture, and goes through the standalone tool's pipeline
+(:func:`engine.capture.keying.key_capture`: clean angles, calibration frames, key poses,
+contacts) and the planted feet of :func:`engine.method.emphasis.sample`. For that the
+bones' rest orientations are baked into the engine's joint rotations: an engine object's
+local rotation is ``rest @ pose`` (``rest`` the bone's rest orientation in its parent
+bone's rest frame; for a root bone, in the world, the armature object's rotation
+included) and its translation ``rest @ location``, so the engine's forward kinematics is
+Blender's world space and the feet are planted on Blender's floor. The result goes back
+as ``rest.T @ rotation`` in the bone's own rotation mode, each frame's Euler triple the
+one nearest the action's own.
+
+Keyframed (sparse) actions: the engine has no bone rest rotations there, so the forward
+kinematics it uses for the shape emphasis' open/close sign sees the bones' offsets but not
+their rest orientations; the per-channel emphasis (anticipation, turn, reaction) does not
 depend on them.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -41,11 +55,14 @@ from engine.capture.euler import (
     continuous_euler_many,
     euler_from_matrices,
     matrices_from_euler,
+    matrices_from_euler_many,
     orders_farthest_from_lock,
 )
+from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, parse_keys_mode
+from engine.capture.keying import key_capture
 from engine.formats.gltf import continuous_quaternions, quaternions_from_matrices
 from engine.formats.gltf_import import quaternion_matrices
-from engine.method.emphasis import EmphasisResult, emphasize, sample
+from engine.method.emphasis import EmphasisResult, emphasize, emphasize_after, sample
 from engine.method.volume import cross_section
 from engine.model.curves import Channel
 from engine.model.motion import ChannelKey, Motion
@@ -86,6 +103,10 @@ class Bone:
     #: The rest orientation in the parent bone's rest frame (rows of the 3x3 matrix);
     #: Blender applies ``location`` in it.
     rest: tuple[tuple[float, float, float], ...] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    #: Whether the bone is selected (the panel can emphasise the selected bones only).
+    selected: bool = True
+    #: Blender's per-axis rotation locks (x, y, z): a locked axis keeps the action's values.
+    lock_rotation: tuple[bool, bool, bool] = (False, False, False)
 
 
 @dataclass(frozen=True)
@@ -109,6 +130,12 @@ class Rig:
     euler: dict[tuple[str, int], Keys] = field(default_factory=dict)
     location: dict[tuple[str, int], Keys] = field(default_factory=dict)
     quaternion: dict[str, tuple[FloatArray, FloatArray]] = field(default_factory=dict)
+    #: Per axis-angle bone, ``(frames, (K, 4) angle (radians), x, y, z)``.
+    axis_angle: dict[str, tuple[FloatArray, FloatArray]] = field(default_factory=dict)
+    #: The armature object's world rotation (rows); a root bone's rest is taken in the world.
+    world: tuple[tuple[float, float, float], ...] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    #: The armature object's world position (a root bone's head is offset by it).
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 def skeleton_of(bones: Sequence[Bone], orders: Mapping[str, str]) -> Skeleton:
@@ -129,8 +156,11 @@ def motion_of(rig: Rig, settings: EmphasisSettings) -> Motion:
     for b in rig.bones:
         if b.rotation_mode in ("QUATERNION", "AXIS_ANGLE"):
             orders[b.name] = QUATERNION_ORDER
-            if b.name in rig.quaternion:
-                frames, wxyz = rig.quaternion[b.name]
+            source = rig.quaternion.get(b.name) if b.rotation_mode == "QUATERNION" else (
+                None if b.name not in rig.axis_angle else
+                (rig.axis_angle[b.name][0], axis_angle_quaternions(rig.axis_angle[b.name][1])))
+            if source is not None:
+                frames, wxyz = source
                 order, angles = quaternion_euler(wxyz)
                 orders[b.name] = order
                 for k, axis in enumerate(AXES):
@@ -149,6 +179,19 @@ def motion_of(rig: Rig, settings: EmphasisSettings) -> Motion:
         raise ValueError("the action has no rotation or location keys on the armature's bones")
     return Motion(skeleton_of(rig.bones, orders), rotations, rig.fps, settings=settings,
                   translations=translations, source={"format": "blender"})
+
+
+def axis_angle_quaternions(angle_xyz: FloatArray) -> FloatArray:
+    """Blender axis-angle keys ``(K, 4)`` (angle in radians, axis x, y, z) as ``(K, 4)``
+    quaternions (w, x, y, z); a zero axis is no rotation."""
+    a = np.asarray(angle_xyz, dtype=np.float64)
+    axis = a[:, 1:]
+    norm = np.linalg.norm(axis, axis=1, keepdims=True)
+    unit = np.divide(axis, norm, out=np.zeros_like(axis), where=norm > 1e-12)
+    half = 0.5 * a[:, :1]
+    out: FloatArray = np.concatenate([np.cos(half), np.sin(half) * unit], axis=1)
+    out[norm[:, 0] <= 1e-12] = (1.0, 0.0, 0.0, 0.0)
+    return out
 
 
 def quaternion_euler(wxyz: FloatArray) -> tuple[str, FloatArray]:
@@ -173,13 +216,24 @@ class Output:
     #: Bones whose parent is keyed a per-axis (volume-preserving) scale: they must inherit
     #: Blender's "Average" parent scale (``Bone.inherit_scale``), not the full one.
     average_inherit: tuple[str, ...] = ()
+    #: Whether this came from the capture pipeline (its engine channels are not the bones').
+    capture: bool = False
 
 
-def emphasised(rig: Rig, settings: EmphasisSettings, frames: npt.ArrayLike | None = None) -> Output:
+def is_dense_output(out: Output) -> bool:
+    """Whether ``out`` came from the capture pipeline (:func:`capture_output`)."""
+    return out.capture
+
+
+def emphasised(rig: Rig, settings: EmphasisSettings, frames: npt.ArrayLike | None = None,
+               selected: bool = False) -> Output:
     """Run the engine on ``rig`` and sample its emphasised curves at ``frames`` (default:
     every whole frame of the keys) for every channel the action has, plus scale where the
-    shape emphasis changes a bone's size."""
+    shape emphasis changes a bone's size; with ``selected``, only the selected bones'
+    (:func:`selected_only`)."""
     motion = motion_of(rig, settings)
+    if selected:
+        motion = selected_only(motion, rig.bones)
     result = emphasize(motion)
     q = motion.baked_frames() if frames is None else np.asarray(frames, dtype=np.float64)
     s = sample(result, q)
@@ -189,16 +243,23 @@ def emphasised(rig: Rig, settings: EmphasisSettings, frames: npt.ArrayLike | Non
         j = sk.index(b.name)
         assert i >= 0
         if b.rotation_mode in ("QUATERNION", "AXIS_ANGLE"):
-            if b.name in rig.quaternion:
+            keyed = rig.quaternion.get(b.name) if b.rotation_mode == "QUATERNION" else (
+                None if b.name not in rig.axis_angle else
+                (rig.axis_angle[b.name][0], axis_angle_quaternions(rig.axis_angle[b.name][1])))
+            if keyed is not None:
                 m = matrices_from_euler(s.emphasised[:, j], sk.objects[j].rotation_order)
                 xyzw = continuous_quaternions(quaternions_from_matrices(m))
                 # Start in the hemisphere of the action's first key.
-                first = rig.quaternion[b.name][1][0]
-                if float(np.dot(xyzw[0, [3, 0, 1, 2]], first)) < 0.0:
+                if float(np.dot(xyzw[0, [3, 0, 1, 2]], keyed[1][0])) < 0.0:
                     xyzw = -xyzw
                 wxyz = xyzw[:, [3, 0, 1, 2]]
-                for k in range(4):
-                    curves[(b.name, "rotation_quaternion", k)] = np.ascontiguousarray(wxyz[:, k])
+                if b.rotation_mode == "AXIS_ANGLE":
+                    values = quaternion_axis_angles(wxyz)
+                    for k in range(4):
+                        curves[(b.name, "rotation_axis_angle", k)] = np.ascontiguousarray(values[:, k])
+                else:
+                    for k in range(4):
+                        curves[(b.name, "rotation_quaternion", k)] = np.ascontiguousarray(wxyz[:, k])
         else:
             for k in range(3):
                 if (b.name, k) in rig.euler:
@@ -206,28 +267,7 @@ def emphasised(rig: Rig, settings: EmphasisSettings, frames: npt.ArrayLike | Non
         for k in range(3):
             if (b.name, k) in rig.location:
                 curves[(b.name, "location", k)] = np.ascontiguousarray(s.translation[:, j, k])
-    parent = sk.parent_index
-    changes = ~np.all(np.abs(s.size - 1.0) < 1e-12, axis=0)
-    section = cross_section(motion, s.size) if settings.preserve_volume else None
-    if section is None:
-        for j, o in enumerate(sk.objects):
-            p = parent[j]
-            if changes[j] or (p >= 0 and changes[p]):
-                own = s.size[:, j] / (s.size[:, p] if p >= 0 else 1.0)
-                for k in range(3):
-                    curves[(o.name, "scale", k)] = np.ascontiguousarray(own)
-        return Output(q, curves, result)
-    # Volume: (c, s, c) along the bone's own +Y; the children inherit the parent's average
-    # scale, the cube root of its volume factor c * s * c = 1, so nothing is divided out.
-    for j, o in enumerate(sk.objects):
-        if changes[j]:
-            for k in range(3):
-                curves[(o.name, "scale", k)] = np.ascontiguousarray(s.size[:, j] if k == 1 else section[:, j])
-    average = tuple(o.name for j, o in enumerate(sk.objects) if parent[j] >= 0 and changes[parent[j]])
-    bones = {b.name: b for b in rig.bones}
-    for name in average:
-        j = sk.index(name)
-        _keep_head(bones[name], s.size[:, parent[j]], section[:, parent[j]], curves)
+    average = _scale_curves(motion, s.size, rig.bones, curves)
     return Output(q, curves, result, average)
 
 
@@ -261,3 +301,248 @@ def _keep_head(bone: Bone, size: FloatArray, across: FloatArray,
 def control_points(result: EmphasisResult) -> dict[ChannelKey, Channel]:
     """The emphasised control points (keys) of every channel, for "insert as keyframes"."""
     return {key: result.emphasised.channel(i) for i, key in enumerate(result.keys)}
+
+
+def quaternion_axis_angles(wxyz: FloatArray) -> FloatArray:
+    """Unit quaternions ``(K, 4)`` (w, x, y, z, one hemisphere from key to key) as Blender
+    axis-angle ``(K, 4)``: angle in radians (0 .. 2 pi), then the unit axis."""
+    q = np.asarray(wxyz, dtype=np.float64)
+    s = np.linalg.norm(q[:, 1:], axis=1)
+    angle = 2.0 * np.arctan2(s, q[:, 0])
+    axis = np.divide(q[:, 1:], s[:, None], out=np.tile([0.0, 1.0, 0.0], (q.shape[0], 1)),
+                     where=s[:, None] > 1e-12)
+    out: FloatArray = np.concatenate([angle[:, None], axis], axis=1)
+    return out
+
+
+#: An action is motion capture when the median of its curves' key counts is at least this
+#: share of the whole frames their keys span (Blender's BVH importer: every frame, 1.0).
+DENSE_SHARE = 0.6
+#: ... and its curves carry at least this many keys (fewer is a blocking pass, not capture).
+MIN_CAPTURE_KEYS = 8
+
+
+def _all_keys(rig: Rig) -> list[Keys]:
+    keys = [*rig.euler.values(), *rig.location.values()]
+    keys += [Keys(frames, wxyz[:, 0]) for frames, wxyz in rig.quaternion.values()]
+    keys += [Keys(frames, a[:, 0]) for frames, a in rig.axis_angle.values()]
+    return keys
+
+
+def is_dense(rig: Rig) -> bool:
+    """Whether ``rig``'s action is motion capture (see :data:`DENSE_SHARE`)."""
+    shares = []
+    for k in _all_keys(rig):
+        if k.frames.size < MIN_CAPTURE_KEYS:
+            return False
+        span = float(k.frames[-1] - k.frames[0]) + 1.0
+        shares.append(k.frames.size / span)
+    return bool(shares) and float(np.median(shares)) >= DENSE_SHARE
+
+
+def _dense(keys: Keys, frames: FloatArray) -> FloatArray:
+    """An F-curve at whole ``frames``: its keys' values where it has keys, linear between
+    (a dense action has a key on almost every frame), held before the first and after the last."""
+    return np.interp(frames, keys.frames, keys.values)
+
+
+def _pose_matrices(rig: Rig, bone: Bone, frames: FloatArray) -> tuple[FloatArray, FloatArray | None]:
+    """The bone's pose rotation ``(F, 3, 3)`` at ``frames`` and, for an Euler bone, its
+    Euler degrees ``(F, 3)`` (x, y, z) as the action has them."""
+    n = frames.size
+    if bone.rotation_mode == "QUATERNION" or bone.rotation_mode == "AXIS_ANGLE":
+        source = rig.quaternion.get(bone.name) if bone.rotation_mode == "QUATERNION" else None
+        if bone.rotation_mode == "AXIS_ANGLE" and bone.name in rig.axis_angle:
+            at, values = rig.axis_angle[bone.name]
+            source = (at, axis_angle_quaternions(values))
+        if source is None:
+            return np.broadcast_to(np.eye(3), (n, 3, 3)).copy(), None
+        at, wxyz = source
+        wxyz = continuous_quaternions(np.asarray(wxyz, dtype=np.float64)[:, [1, 2, 3, 0]])[:, [3, 0, 1, 2]]
+        dense = np.stack([np.interp(frames, at, wxyz[:, k]) for k in range(4)], axis=1)
+        dense /= np.maximum(np.linalg.norm(dense, axis=1, keepdims=True), 1e-12)
+        return quaternion_matrices(dense[:, [1, 2, 3, 0]]), None
+    euler = np.zeros((n, 3))
+    for k in range(3):
+        keys = rig.euler.get((bone.name, k))
+        if keys is not None:
+            euler[:, k] = np.degrees(_dense(keys, frames))
+    return matrices_from_euler(euler, engine_order(bone.rotation_mode)), euler
+
+
+@dataclass(frozen=True, eq=False)
+class CapturedRig:
+    """A dense action as the engine's capture (see the module docstring).
+
+    ``motion`` is keyed from the capture (rest orientations baked in); ``frames`` the whole
+    frames of the action's range; ``rest`` ``(N, 3, 3)`` each bone's rest orientation in its
+    parent's rest frame (a root's in the world), bones in ``rig.bones`` order; ``euler``
+    the Euler bones' action values ``(F, 3)`` degrees, which the result stays nearest to.
+    """
+
+    rig: Rig
+    motion: Motion
+    frames: FloatArray
+    rest: FloatArray
+    euler: Mapping[str, FloatArray]
+
+
+def capture_motion(rig: Rig, settings: EmphasisSettings, keys: str = DEFAULT_CAPTURE_KEYS) -> CapturedRig:
+    """The engine's capture pipeline on a dense action (:func:`is_dense`).
+
+    Parameters
+    ----------
+    rig
+        The armature and its action's keys (not modified).
+    settings
+        The emphasis settings the motion starts with.
+    keys
+        The keys mode (``"poses"``, ``"poses:D"``, ``"auto"``, ``"every:N"``).
+
+    Raises
+    ------
+    ValueError
+        For an action with no bone curves, fewer than two frames or an unknown keys mode
+        (the engine's errors are ValueErrors).
+    """
+    spec = parse_keys_mode(keys)
+    every = _all_keys(rig)
+    if not every:
+        raise ValueError("the action has no rotation or location keys on the armature's bones")
+    first = math.floor(min(float(k.frames[0]) for k in every))
+    last = math.ceil(max(float(k.frames[-1]) for k in every))
+    if last - first < 1:
+        raise ValueError("the action spans less than two frames: nothing to emphasise")
+    frames = np.arange(first, last + 1, dtype=np.float64)
+    world = np.asarray(rig.world, dtype=np.float64)
+    names = {b.name for b in rig.bones}
+    rests: list[FloatArray] = []
+    poses: list[FloatArray] = []
+    eulers: dict[str, FloatArray] = {}
+    for b in rig.bones:
+        rest = np.asarray(b.rest, dtype=np.float64)
+        if b.parent is None or b.parent not in names:
+            rest = world @ rest
+        rests.append(rest)
+        matrices, euler = _pose_matrices(rig, b, frames)
+        poses.append(matrices)
+        if euler is not None:
+            eulers[b.name] = euler
+    rest_all = np.stack(rests)
+    engine_rotations = np.einsum("nij,fnjk->fnik", rest_all, np.stack(poses, axis=1))
+    ordered = [QUATERNION_ORDER if b.rotation_mode in ("QUATERNION", "AXIS_ANGLE")
+               else engine_order(b.rotation_mode) for b in rig.bones]
+    start = np.stack([euler_from_matrices(engine_rotations[:, j], ordered[j]) for j in range(len(ordered))],
+                     axis=1)
+    orders = orders_farthest_from_lock(start, ordered)
+    rotations: dict[ChannelKey, FloatArray] = {}
+    translations: dict[ChannelKey, FloatArray] = {}
+    origin = np.asarray(rig.origin, dtype=np.float64)
+    offsets: dict[str, tuple[float, float, float]] = {}
+    for j, b in enumerate(rig.bones):
+        angles = euler_from_matrices(engine_rotations[:, j], orders[j])
+        for k, axis in enumerate(AXES):
+            rotations[(b.name, axis)] = np.ascontiguousarray(angles[:, k])
+        root = b.parent is None or b.parent not in names
+        offset = np.asarray(b.offset, dtype=np.float64)
+        offsets[b.name] = tuple(float(v) for v in (world @ offset + origin if root else offset))  # type: ignore[assignment]
+        if any((b.name, k) in rig.location for k in range(3)):
+            location = np.zeros((frames.size, 3))
+            for k in range(3):
+                keys_k = rig.location.get((b.name, k))
+                if keys_k is not None:
+                    location[:, k] = _dense(keys_k, frames)
+            moved = location @ rest_all[j].T
+            for k, axis in enumerate(AXES):
+                translations[(b.name, axis)] = np.ascontiguousarray(moved[:, k])
+    bones = [replace(b, offset=offsets[b.name]) for b in rig.bones]
+    skeleton = skeleton_of(bones, dict(zip((b.name for b in rig.bones), orders, strict=True)))
+    keyed = key_capture(skeleton, frames, rotations, translations, rig.fps, spec)
+    motion = Motion(skeleton, keyed.rotations, rig.fps, settings=settings, translations=keyed.translations,
+                    capture=keyed.capture, source={"format": "blender"})
+    return CapturedRig(rig, motion, frames, rest_all, eulers)
+
+
+def selected_only(motion: Motion, bones: Sequence[Bone]) -> Motion:
+    """``motion`` with every bone that is not selected held at rates 0 (an override)."""
+    still = EmphasisSettings(t_rate=0.0, a_rate=0.0, shape_rate=0.0)
+    overrides = {b.name: still for b in bones if not b.selected}
+    return replace(motion, overrides={**motion.overrides, **overrides})
+
+
+def capture_output(captured: CapturedRig, motion: Motion, previous: EmphasisResult | None = None) -> Output:
+    """Emphasise ``motion`` (``captured.motion`` with the panel's settings) and give every
+    curve of the action back at ``captured.frames``, in each bone's own rotation mode.
+
+    ``previous`` (an earlier result on the same capture, or None) makes a live update
+    cheap: only what the change touches is recomputed (:func:`emphasize_after`).
+    """
+    rig = captured.rig
+    result = emphasize_after(motion, previous)
+    frames = captured.frames
+    s = sample(result, frames)
+    sk = motion.skeleton
+    engine_rotations = matrices_from_euler_many(s.emphasised, [o.rotation_order for o in sk.objects])
+    curves: dict[tuple[str, str, int], FloatArray] = {}
+    for j, b in enumerate(rig.bones):
+        i = sk.index(b.name)
+        pose = np.einsum("ji,fjk->fik", captured.rest[j], engine_rotations[:, i])
+        if b.rotation_mode in ("QUATERNION", "AXIS_ANGLE"):
+            source = rig.quaternion.get(b.name) if b.rotation_mode == "QUATERNION" else None
+            if b.rotation_mode == "AXIS_ANGLE" and b.name in rig.axis_angle:
+                source = (rig.axis_angle[b.name][0], axis_angle_quaternions(rig.axis_angle[b.name][1]))
+            if source is None:
+                continue
+            xyzw = continuous_quaternions(quaternions_from_matrices(pose))
+            if float(np.dot(xyzw[0, [3, 0, 1, 2]], source[1][0])) < 0.0:
+                xyzw = -xyzw
+            wxyz = xyzw[:, [3, 0, 1, 2]]
+            if b.rotation_mode == "AXIS_ANGLE":
+                values = quaternion_axis_angles(wxyz)
+                for k in range(4):
+                    curves[(b.name, "rotation_axis_angle", k)] = np.ascontiguousarray(values[:, k])
+            else:
+                for k in range(4):
+                    curves[(b.name, "rotation_quaternion", k)] = np.ascontiguousarray(wxyz[:, k])
+        else:
+            original = captured.euler[b.name]
+            euler = euler_from_matrices(pose, engine_order(b.rotation_mode), reference=original)
+            for k in range(3):
+                if (b.name, k) in rig.euler:
+                    values = original[:, k] if b.lock_rotation[k] else euler[:, k]
+                    curves[(b.name, "rotation_euler", k)] = np.radians(values)
+        if any((b.name, k) in rig.location for k in range(3)):
+            location = s.translation[:, i] @ captured.rest[j]  # rest.T @ t, row by row
+            for k in range(3):
+                if (b.name, k) in rig.location:
+                    curves[(b.name, "location", k)] = np.ascontiguousarray(location[:, k])
+    average = _scale_curves(motion, s.size, rig.bones, curves)
+    return Output(frames, curves, result, average, capture=True)
+
+
+def _scale_curves(motion: Motion, size: FloatArray, bones: Sequence[Bone],
+                  curves: dict[tuple[str, str, int], FloatArray]) -> tuple[str, ...]:
+    """Add the bones' ``scale`` curves for the sizes ``(F, N)`` (see the module docstring)
+    and return the bones that must inherit the Average parent scale."""
+    sk = motion.skeleton
+    parent = sk.parent_index
+    changes = ~np.all(np.abs(size - 1.0) < 1e-12, axis=0)
+    section = cross_section(motion, size) if motion.settings.preserve_volume else None
+    if section is None:
+        for j, o in enumerate(sk.objects):
+            p = parent[j]
+            if changes[j] or (p >= 0 and changes[p]):
+                own = size[:, j] / (size[:, p] if p >= 0 else 1.0)
+                for k in range(3):
+                    curves[(o.name, "scale", k)] = np.ascontiguousarray(own)
+        return ()
+    for j, o in enumerate(sk.objects):
+        if changes[j]:
+            for k in range(3):
+                curves[(o.name, "scale", k)] = np.ascontiguousarray(size[:, j] if k == 1 else section[:, j])
+    average = tuple(o.name for j, o in enumerate(sk.objects) if parent[j] >= 0 and changes[parent[j]])
+    by_name = {b.name: b for b in bones}
+    for name in average:
+        j = sk.index(name)
+        _keep_head(by_name[name], size[:, parent[j]], section[:, parent[j]], curves)
+    return average

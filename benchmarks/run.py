@@ -27,6 +27,7 @@ MODULES = (
     "benchmarks.bench_render",
     "benchmarks.bench_batch",
     "benchmarks.quality_capture",
+    "benchmarks.bench_blender",
     "benchmarks.fuzz_campaign",
 )
 OUTPUT = Path(__file__).resolve().parent.parent / "docs" / "benchmarks.md"

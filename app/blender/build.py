@@ -3,7 +3,9 @@
 The zip holds the package ``emphasis_studio/`` (the add-on, ``app/blender/emphasis_studio``)
 and, in ``emphasis_studio/vendor/engine/``, a copy of this project's ``engine`` (numpy only at
 run time: Blender ships numpy, and the engine needs nothing else).
-Install it with Blender's Preferences > Add-ons > Install from Disk (``docs/blender.md``).
+Install it with Blender's Preferences > Add-ons > Install from Disk (legacy add-ons: ``bl_info``),
+or as an extension (Blender 4.2 and later: ``emphasis_studio/blender_manifest.toml``; an
+extension's files may sit in one folder of the zip, as here): ``docs/blender.md``.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ def files() -> list[tuple[Path, str]]:
     """(source file, name in the zip) for every file the add-on needs, sorted."""
     out = [(p, f"emphasis_studio/{p.relative_to(ADDON).as_posix()}") for p in sorted(ADDON.rglob("*.py"))
            if "vendor" not in p.parts and "__pycache__" not in p.parts]
+    out.append((ADDON / "blender_manifest.toml", "emphasis_studio/blender_manifest.toml"))
     engine = ROOT / "engine"
     out += [(p, f"emphasis_studio/vendor/engine/{p.relative_to(engine).as_posix()}")
             for p in sorted(engine.rglob("*.py")) if "__pycache__" not in p.parts]

@@ -9,8 +9,10 @@ See ``docs/blender.md``.
 """
 
 # No ``from __future__ import annotations``: Blender reads the property annotations as values.
+import dataclasses
 import os
 import sys
+from collections.abc import Callable
 
 bl_info = {
     "name": "Emphasis Studio",
@@ -138,6 +140,14 @@ def _keys(fc: bpy.types.FCurve) -> core.Keys:
 MAX_KEY_VALUE = 1e6
 
 
+def _selected(obj: bpy.types.Object, name: str) -> bool:
+    """Whether bone ``name`` is selected (Blender 5 keeps it on the pose bone, 4.x on the bone)."""
+    pose_bone = obj.pose.bones[name]
+    if hasattr(pose_bone, "select"):
+        return bool(pose_bone.select)
+    return bool(getattr(obj.data.bones[name], "select", True))
+
+
 class RigError(ValueError):
     """The armature or action cannot be emphasised (one line for the status bar)."""
 
@@ -157,7 +167,7 @@ def read_rig(obj: bpy.types.Object, action: bpy.types.Action, fps: float,
         pose_bone = obj.pose.bones[b.name]
         bones.append(core.Bone(b.name, b.parent.name if b.parent else None, offset,  # type: ignore[arg-type]
                                float(b.length), pose_bone.rotation_mode, rest,  # type: ignore[arg-type]
-                               selected=bool(getattr(b, "select", True)),
+                               selected=_selected(obj, b.name),
                                lock_rotation=tuple(bool(v) for v in pose_bone.lock_rotation)))  # type: ignore[arg-type]
     world = obj.matrix_world.to_3x3().normalized()
     rig = core.Rig(bones, fps, world=tuple(tuple(float(x) for x in row) for row in world),  # type: ignore[arg-type]
@@ -221,10 +231,19 @@ def _new_action(name: str, obj: bpy.types.Object) -> tuple[bpy.types.Action, obj
 
 def _set_keys(fc: bpy.types.FCurve, frames: np.ndarray, values: np.ndarray, interpolation: str) -> None:
     points = fc.keyframe_points
+    co = np.column_stack([frames, values]).reshape(-1).astype(np.float32)
+    if len(points) == len(frames) and interpolation == "LINEAR":
+        # A live update of the same frames: the keys' times, order and interpolation are
+        # already these (LINEAR keys have no handles to recompute), only the values move.
+        old = np.empty(co.size, dtype=np.float32)
+        points.foreach_get("co", old)
+        if np.array_equal(old[0::2], co[0::2]):
+            points.foreach_set("co", co)
+            return
     if len(points) != len(frames):
         points.clear()
         points.add(len(frames))
-    points.foreach_set("co", np.column_stack([frames, values]).reshape(-1).astype(np.float32))
+    points.foreach_set("co", co)
     points.foreach_set("interpolation", [_INTERPOLATION[interpolation]] * len(frames))
     fc.update()
 
@@ -277,10 +296,11 @@ class _Session:
         self.captured: core.CapturedRig | None = None
         self.result: object = None
 
-    def captured_for(self, key: tuple[object, ...], rig: core.Rig,
+    def captured_for(self, key: tuple[object, ...], read: "Callable[[], core.Rig]",
                      props: "EmphasisProperties") -> core.CapturedRig:
+        """The capture of the action ``key`` fingerprints; ``read`` gives its rig when it is new."""
         if self.key != key or self.captured is None:
-            self.captured = core.capture_motion(rig, _settings(props), _keys_mode(props))
+            self.captured = core.capture_motion(read(), _settings(props), _keys_mode(props))
             self.key, self.result = key, None
         return self.captured
 
@@ -294,25 +314,33 @@ def _keys_mode(props: "EmphasisProperties") -> str:
 
 def _fingerprint(action: bpy.types.Action, obj: bpy.types.Object,
                  props: "EmphasisProperties") -> tuple[object, ...]:
-    curves = _fcurves(action, obj)
-    total = sum(len(fc.keyframe_points) for fc in curves)
-    return (action.name, obj.name, len(curves), total, tuple(action.frame_range), _keys_mode(props),
-            tuple(b.name for b in obj.data.bones))
+    # What identifies the capture a live update may reuse: the datablocks, every curve's path
+    # and key count, and the keys mode. Emphasize itself always reads the action afresh.
+    curves = tuple((fc.data_path, fc.array_index, len(fc.keyframe_points)) for fc in _fcurves(action, obj))
+    return (action.session_uid, obj.session_uid, action.name, curves, tuple(action.frame_range),
+            _keys_mode(props), tuple(b.name for b in obj.data.bones))
 
 
 def emphasised_output(obj: bpy.types.Object, source: bpy.types.Action, props: "EmphasisProperties",
                       fps: float, notes: list[str]) -> core.Output:
     """The engine's output for ``source`` on ``obj`` with the panel's settings: the capture
     pipeline on a dense action, the per-key emphasis on a sparse one."""
-    rig = read_rig(obj, source, fps, notes)
     settings = _settings(props)
+    key = _fingerprint(source, obj, props)
+    if _SESSION.key == key and _SESSION.captured is not None:
+        rig = _SESSION.captured.rig  # the same action as the last update's: no need to read it again
+        rig = core.Rig([dataclasses.replace(b, selected=_selected(obj, b.name))
+                        for b in rig.bones], rig.fps, rig.euler, rig.location, rig.quaternion,
+                       rig.axis_angle, rig.world, rig.origin)
+    else:
+        rig = read_rig(obj, source, fps, notes)
     if props.selected_only and not any(b.selected for b in rig.bones):
         raise RigError("Selected bones only is on and no bone is selected")
     if not core.is_dense(rig):
         return core.emphasised(rig, settings, selected=bool(props.selected_only))
     if props.insert_keys:
         notes.append("control points as keyframes apply to keyframed actions: a capture gets a key per frame")
-    captured = _SESSION.captured_for(_fingerprint(source, obj, props), rig, props)
+    captured = _SESSION.captured_for(key, lambda: rig, props)
     motion = captured.motion.with_settings(settings)
     if props.selected_only:
         motion = core.selected_only(motion, rig.bones)
@@ -351,6 +379,7 @@ class EmphasizeOperator(bpy.types.Operator):
         if source.get(SOURCE_PROPERTY) and source[SOURCE_PROPERTY] in bpy.data.actions:
             source = bpy.data.actions[source[SOURCE_PROPERTY]]  # emphasise the original again, not the result
         notes: list[str] = []
+        _SESSION.key = None  # read the action afresh: its keys may have been edited since
         try:
             out = emphasised_output(obj, source, props, _fps(context), notes)
         except (ValueError, KeyError) as exc:  # EmphasisError is a ValueError
@@ -449,6 +478,7 @@ def live_update(context: bpy.types.Context) -> str | None:
     if bag is None:
         return f"the action {target.name!r} has no channels for {obj.name!r}"
     _fill(bag, out, bool(context.scene.emphasis.insert_keys) and not core.is_dense_output(out))
+    target.update_tag()  # the keys changed under the depsgraph: re-evaluate the pose
     _average_inherit(obj, out)
     try:
         bpy.ops.ed.undo_push(message="Emphasis: live update")

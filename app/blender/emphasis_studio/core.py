@@ -429,7 +429,7 @@ def capture_motion(rig: Rig, settings: EmphasisSettings, keys: str = DEFAULT_CAP
         if euler is not None:
             eulers[b.name] = euler
     rest_all = np.stack(rests)
-    engine_rotations = np.einsum("nij,fnjk->fnik", rest_all, np.stack(poses, axis=1))
+    engine_rotations = np.matmul(rest_all, np.stack(poses, axis=1))
     ordered = [QUATERNION_ORDER if b.rotation_mode in ("QUATERNION", "AXIS_ANGLE")
                else engine_order(b.rotation_mode) for b in rig.bones]
     start = np.stack([euler_from_matrices(engine_rotations[:, j], ordered[j]) for j in range(len(ordered))],
@@ -486,7 +486,7 @@ def capture_output(captured: CapturedRig, motion: Motion, previous: EmphasisResu
     curves: dict[tuple[str, str, int], FloatArray] = {}
     for j, b in enumerate(rig.bones):
         i = sk.index(b.name)
-        pose = np.einsum("ji,fjk->fik", captured.rest[j], engine_rotations[:, i])
+        pose = np.matmul(captured.rest[j].T, engine_rotations[:, i])
         if b.rotation_mode in ("QUATERNION", "AXIS_ANGLE"):
             source = rig.quaternion.get(b.name) if b.rotation_mode == "QUATERNION" else None
             if b.rotation_mode == "AXIS_ANGLE" and b.name in rig.axis_angle:

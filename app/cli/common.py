@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import NoReturn
 
+from app.cli.errors import CliError as CliError
+from app.cli.errors import OneLineParser as OneLineParser
 from engine.capture.contacts import limb_chain
 from engine.capture.key_extraction import (
     DEFAULT_CAPTURE_KEYS,
@@ -22,18 +23,6 @@ from engine.formats.io import load_motion
 from engine.model.motion import Motion
 from engine.model.planting import Hold
 from engine.model.presets import PRESET_NAMES, with_preset
-
-
-class CliError(Exception):
-    """A user error: printed as one line on stderr, exit status 2."""
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """An argument parser whose usage errors are one line on stderr (exit status 2),
-    like every other user error of the command line; ``--help`` shows the usage."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def add_rate_flags(parser: argparse.ArgumentParser) -> None:

@@ -6,7 +6,8 @@ stderr with exit status 2.
 
 Only the module of the subcommand being run is imported (:data:`COMMANDS`), so
 ``emphasis keys`` does not pay for the renderer's imports (matplotlib, OpenGL);
-``emphasis --help`` and unknown commands load them all.
+``emphasis --help`` and unknown commands load them all, and ``emphasis --version`` none
+(this module imports only the standard library and light modules at its top).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-from app.cli.common import CliError, OneLineParser
+from app.cli.errors import CliError, OneLineParser
 from engine.errors import EmphasisError
 from engine.formats.files import escaped
 
@@ -99,6 +100,10 @@ def _command_of(argv: Sequence[str]) -> str | None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``emphasis`` console script; returns the exit status."""
     words = list(sys.argv[1:] if argv is None else argv)
+    if words[:1] == ["--version"]:
+        # Before any subcommand module is imported: the version is metadata, nothing more.
+        print(f"emphasis {package_version()}")
+        return 0
     for stream in (sys.stdout, sys.stderr):
         # A file name that is not UTF-8 (argv's surrogate escapes) prints escaped, not as a traceback.
         reconfigure = getattr(stream, "reconfigure", None)

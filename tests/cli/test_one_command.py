@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 import importlib.metadata
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -26,10 +28,18 @@ def _subparser(name: str) -> argparse.ArgumentParser:
 
 
 def test_version_is_the_installed_distributions(capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.raises(SystemExit) as caught:
-        main(["--version"])
-    assert caught.value.code == 0
+    assert main(["--version"]) == 0
     assert capsys.readouterr().out == f"emphasis {importlib.metadata.version('emphasis-studio')}\n"
+
+
+def test_version_imports_neither_numpy_nor_a_subcommand() -> None:
+    # A fast start (issue 23): the version is metadata; numpy alone takes 0.1-1 s to import.
+    code = ("import sys; from app.cli.main import main; main(['--version']); "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'numpy' or m.startswith('app.cli.')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parents[2]).stdout.splitlines()
+    assert out[0].startswith("emphasis ")
+    assert out[1] == "['app.cli.errors', 'app.cli.main']"
 
 
 @pytest.mark.parametrize("command", READERS)

@@ -64,14 +64,15 @@ def test_writing_commands_import_neither_either(tmp_path: object, output: str, e
     assert not loaded["scipy.signal"] and not loaded["matplotlib"]
 
 
-def test_key_extraction_still_finds_scipy_when_it_runs() -> None:
+def test_key_extraction_runs_without_scipy() -> None:
+    # The engine is numpy only (Blender ships no scipy): auto keys find their peaks without it.
     loaded = _loaded_after(
         "import numpy as np\n"
         "from engine.capture.key_extraction import KeySpec, extract_keys\n"
         "t = np.arange(50.0)\n"
-        "extract_keys(t, np.sin(t / 5.0)[None] * 40.0, KeySpec('auto'))\n"
+        "assert len(extract_keys(t, np.sin(t / 5.0)[None] * 40.0, KeySpec('auto')).times) > 2\n"
     )
-    assert loaded["scipy.signal"] and not loaded["matplotlib"]
+    assert not loaded["scipy.signal"] and not loaded["matplotlib"]
 
 
 def test_unknown_arguments_are_reported_by_the_subcommand(capsys: pytest.CaptureFixture[str]) -> None:

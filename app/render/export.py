@@ -365,17 +365,27 @@ def export_video(
     return target
 
 
-def _die_with_parent() -> None:  # pragma: no cover - runs in the child between fork and exec
-    """Linux: have the kernel send SIGKILL to ffmpeg when the exporting process dies, so a
-    killed ``render`` never leaves ffmpeg finishing a hidden file."""
-    import ctypes
-    import signal
+def _die_with(parent: int) -> Callable[[], None]:
+    """A ``preexec_fn`` for Linux: have the kernel send SIGKILL to ffmpeg when the exporting
+    process ``parent`` dies, so a killed ``render`` never leaves ffmpeg finishing a hidden file.
 
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
+    The parent may die between the fork and the ``prctl`` (the signal is then never sent):
+    the child checks that its parent is still ``parent`` after asking, and exits if not.
+    """
+
+    def die_with_parent() -> None:  # pragma: no cover - runs in the child between fork and exec
+        import ctypes
+        import signal
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            return
+        if os.getppid() != parent:
+            os._exit(1)
+
+    return die_with_parent
 
 
 def ffmpeg_command(size: tuple[int, int], rate: float, output: Path) -> list[str]:
@@ -407,7 +417,7 @@ def _write_mp4_file(tmp: Path, target: Path, size: tuple[int, int], rate: float,
         try:
             process = subprocess.Popen(ffmpeg_command(size, rate, tmp), stdin=subprocess.PIPE,
                                        stdout=subprocess.DEVNULL, stderr=log,
-                                       preexec_fn=_die_with_parent if sys.platform == "linux" else None)
+                                       preexec_fn=_die_with(os.getpid()) if sys.platform == "linux" else None)
         except OSError as exc:
             raise ExportError(f"{target}: cannot start ffmpeg: {exc.strerror or exc}") from None
         assert process.stdin is not None

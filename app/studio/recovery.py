@@ -42,7 +42,7 @@ from PySide6.QtWidgets import (
 
 from app.studio.document import Document
 from engine.errors import EmphasisError
-from engine.formats.capture_json import CAPTURE_FORMAT_VERSION, capture_to_document
+from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_to_document
 from engine.formats.motion_json import motion_to_document, write_atomic
 from engine.model.motion import Capture, Motion
 
@@ -171,13 +171,13 @@ class RecoveryWriter(QObject):
             self.timer.start()
 
     def text(self, motion: Motion) -> str:
-        """The recovery file's content for ``motion``: a motion file (version 2 with a capture)."""
+        """The recovery file's content for ``motion``: a motion file (version 4 with a capture)."""
         doc = motion_to_document(motion, self.document.name, capture=False)
         if motion.capture is None:
             return json.dumps(doc) + "\n"
         if self._capture is None or self._capture[0] is not motion.capture:
             self._capture = (motion.capture, json.dumps(capture_to_document(motion.capture, motion.skeleton)))
-        doc["version"] = max(doc["version"], CAPTURE_FORMAT_VERSION)  # 3 with site controls
+        doc["version"] = max(doc["version"], BINARY_CAPTURE_VERSION)
         head = json.dumps(doc)
         return f'{head[:-1]}, "capture": {self._capture[1]}}}\n'
 

@@ -5,8 +5,14 @@ from (:class:`~engine.model.motion.Capture`): the emphasis is an offset layer on
 This section carries that data, so saving such a motion as JSON (and the studio's
 recovery files) loses nothing: the frames, the cleaned rotations and the
 translations per frame, the baseline keys, the calibration frame count and the
-detected contacts. Every number is written with ``repr`` (exact), so a round trip
-gives the same arrays bit for bit.
+detected contacts.
+
+From version 4 the dense arrays (``frames`` and every rotation and translation series)
+are binary: ``{"float64le": "<base64>"}``, the array's little-endian IEEE doubles in
+standard base64 (RFC 4648, padded). A six-minute capture's 30 million numbers are then
+one encode and one decode, not a Python float each, and the round trip is exact to the
+bit. Versions 2 and 3 wrote them as arrays of numbers (``repr``, also exact); those
+still read.
 
 Validated on loading like the rest of the document: each error names the place
 (``capture.rotations.Hips.x[12]``) and the problem.
@@ -14,6 +20,8 @@ Validated on loading like the rest of the document: each error names the place
 
 from __future__ import annotations
 
+import base64
+import binascii
 from collections.abc import Mapping
 from typing import Any
 
@@ -34,6 +42,10 @@ from engine.model.skeleton import AXES, Skeleton
 
 #: The first file format version with the ``capture`` section.
 CAPTURE_FORMAT_VERSION = 2
+#: The version whose capture arrays are binary (``{"float64le": base64}``); writers use it.
+BINARY_CAPTURE_VERSION = 4
+#: The key of a binary array.
+BINARY_KEY = "float64le"
 _CAPTURE_FIELDS = {"frames", "calibration_frames", "rotations", "translations", "baseline", "contacts"}
 
 
@@ -53,10 +65,10 @@ def capture_to_document(capture: Capture, skeleton: Skeleton) -> dict[str, Any]:
         return sorted(keys, key=lambda k: (order.get(k[0], len(order)), k[0], AXES.index(k[1]))
                       if isinstance(k, tuple) else (order.get(k, len(order)), k))
 
-    def dense(table: Mapping[ChannelKey, FloatArray]) -> dict[str, dict[str, list[float]]]:
-        out: dict[str, dict[str, list[float]]] = {}
+    def dense(table: Mapping[ChannelKey, FloatArray]) -> dict[str, dict[str, dict[str, str]]]:
+        out: dict[str, dict[str, dict[str, str]]] = {}
         for obj, axis in ordered(table):
-            out.setdefault(obj, {})[axis] = np.asarray(table[(obj, axis)], dtype=np.float64).tolist()
+            out.setdefault(obj, {})[axis] = binary_array(table[(obj, axis)])
         return out
 
     baseline: dict[str, dict[str, list[list[float]]]] = {}
@@ -65,7 +77,7 @@ def capture_to_document(capture: Capture, skeleton: Skeleton) -> dict[str, Any]:
         baseline.setdefault(obj, {})[axis] = [[t, v] for t, v in zip(ch.times.tolist(), ch.values.tolist(),
                                                                       strict=True)]
     return {
-        "frames": np.asarray(capture.frames, dtype=np.float64).tolist(),
+        "frames": binary_array(capture.frames),
         "calibration_frames": int(capture.calibration_frames),
         "rotations": dense(capture.rotations),
         "translations": dense(capture.translations),
@@ -75,8 +87,51 @@ def capture_to_document(capture: Capture, skeleton: Skeleton) -> dict[str, Any]:
     }
 
 
-def _numbers(value: Any, place: str, length: int | None = None) -> FloatArray:
-    """A JSON array of finite numbers within the limit, as a read-only float64 array."""
+def binary_array(values: FloatArray) -> dict[str, str]:
+    """``{"float64le": base64}`` of ``values`` (any shape, flattened; not modified)."""
+    data = np.ascontiguousarray(values, dtype="<f8").tobytes()
+    return {BINARY_KEY: base64.b64encode(data).decode("ascii")}
+
+
+def _binary(value: dict[str, Any], place: str, length: int | None, version: int) -> FloatArray:
+    """The array a ``{"float64le": base64}`` object holds (see the module docstring)."""
+    if version < BINARY_CAPTURE_VERSION:
+        raise _InvalidError(place, f"a binary array needs version {BINARY_CAPTURE_VERSION}; "
+                            f"the file is version {version}")
+    if set(value) != {BINARY_KEY}:
+        extra = sorted(set(value) - {BINARY_KEY})
+        raise _InvalidError(place, f"a binary array is {{\"{BINARY_KEY}\": base64}}; found the fields "
+                            + ", ".join(repr(k) for k in (extra or sorted(value))))
+    text = value[BINARY_KEY]
+    if not isinstance(text, str):
+        raise _InvalidError(f"{place}.{BINARY_KEY}", f"expected base64 text, found {_type_name(text)}")
+    try:
+        data = base64.b64decode(text, validate=True)
+    except (binascii.Error, ValueError):
+        raise _InvalidError(f"{place}.{BINARY_KEY}", "not base64 (RFC 4648 with padding, no other "
+                            "characters): the text is damaged or truncated") from None
+    if len(data) % 8:
+        raise _InvalidError(f"{place}.{BINARY_KEY}", f"holds {len(data)} bytes, not a whole number of "
+                            "8-byte float64 values: truncated or damaged")
+    array = np.frombuffer(data, dtype="<f8").astype(np.float64)
+    if length is not None and array.size != length:
+        raise _InvalidError(f"{place}.{BINARY_KEY}", f"holds {array.size} numbers, expected {length} "
+                            "(one per capture frame)")
+    bad = np.flatnonzero(~np.isfinite(array) | (np.abs(array) > MAX_MAGNITUDE))
+    if bad.size:
+        i = int(bad[0])
+        raise _InvalidError(f"{place}[{i}]", f"{float(array[i])!r} is not a finite number within "
+                            f"{MAX_MAGNITUDE:g}")
+    array.setflags(write=False)
+    return array
+
+
+def _numbers(value: Any, place: str, length: int | None = None,
+             version: int = BINARY_CAPTURE_VERSION) -> FloatArray:
+    """A JSON array of finite numbers within the limit, or a binary array (version 4), as a
+    read-only float64 array."""
+    if isinstance(value, dict):
+        return _binary(value, place, length, version)
     if not isinstance(value, list):
         raise _InvalidError(place, f"expected an array of numbers, found {_type_name(value)}")
     if length is not None and len(value) != length:
@@ -97,17 +152,19 @@ def _numbers(value: Any, place: str, length: int | None = None) -> FloatArray:
     raise AssertionError("unreachable: some element is invalid")  # pragma: no cover
 
 
-def _dense(value: Any, place: str, names: set[str], frames: int) -> dict[ChannelKey, FloatArray]:
+def _dense(value: Any, place: str, names: set[str], frames: int,
+           version: int) -> dict[ChannelKey, FloatArray]:
     doc = _obj(value, place, names, set())
     out: dict[ChannelKey, FloatArray] = {}
     for obj, axes in doc.items():
         per_axis = _obj(axes, f"{place}.{obj}", set(AXES), set())
         for axis, series in per_axis.items():
-            out[(obj, axis)] = _numbers(series, f"{place}.{obj}.{axis}", frames)
+            out[(obj, axis)] = _numbers(series, f"{place}.{obj}.{axis}", frames, version)
     return out
 
 
-def capture_from_document(value: Any, skeleton: Skeleton, place: str = "capture") -> Capture:
+def capture_from_document(value: Any, skeleton: Skeleton, place: str = "capture",
+                          version: int = BINARY_CAPTURE_VERSION) -> Capture:
     """Validate a ``capture`` section and build the :class:`Capture` (raises ``_InvalidError``).
 
     Parameters
@@ -118,10 +175,12 @@ def capture_from_document(value: Any, skeleton: Skeleton, place: str = "capture"
         The motion's skeleton: every object named must be one of its objects.
     place
         Where the section is in the document (for errors).
+    version
+        The file's version: binary arrays need :data:`BINARY_CAPTURE_VERSION`.
     """
     names = set(skeleton.names)
     doc = _obj(value, place, _CAPTURE_FIELDS, {"frames", "rotations"})
-    frames = _numbers(doc["frames"], f"{place}.frames")
+    frames = _numbers(doc["frames"], f"{place}.frames", version=version)
     if frames.size == 0:
         raise _InvalidError(f"{place}.frames", "expected a non-empty array of frame numbers")
     bad = np.flatnonzero(np.diff(frames) <= 0.0)
@@ -137,8 +196,8 @@ def capture_from_document(value: Any, skeleton: Skeleton, place: str = "capture"
     if not 0 <= calibration <= count:
         raise _InvalidError(f"{place}.calibration_frames",
                             f"expected an integer from 0 to {count} (the frame count), found {calibration}")
-    rotations = _dense(doc["rotations"], f"{place}.rotations", names, count)
-    translations = _dense(doc.get("translations", {}), f"{place}.translations", names, count)
+    rotations = _dense(doc["rotations"], f"{place}.rotations", names, count, version)
+    translations = _dense(doc.get("translations", {}), f"{place}.translations", names, count, version)
     baseline: dict[ChannelKey, Channel] = {}
     base_doc = _obj(doc.get("baseline", {}), f"{place}.baseline", names, set())
     for obj, axes in base_doc.items():
@@ -187,4 +246,5 @@ def captures_equal(a: Capture | None, b: Capture | None) -> bool:
             and same_contacts(a.contacts, b.contacts))
 
 
-__all__ = ["CAPTURE_FORMAT_VERSION", "capture_from_document", "capture_to_document", "captures_equal"]
+__all__ = ["BINARY_CAPTURE_VERSION", "CAPTURE_FORMAT_VERSION", "binary_array", "capture_from_document",
+           "capture_to_document", "captures_equal"]

@@ -34,8 +34,9 @@ FORMAT_NAME = "emphasis-motion"
 FORMAT_VERSION = 1
 #: The versions this program reads: 2 adds the optional ``capture`` section
 #: (:mod:`engine.formats.capture_json`); 3 the optional per-object ``sites`` (site controls,
-#: :mod:`engine.model.site_controls`). A file is written with the lowest version it needs.
-READABLE_VERSIONS = (1, 2, 3)
+#: :mod:`engine.model.site_controls`); 4 binary capture arrays. A file is written with the
+#: lowest version it needs (4 with a capture).
+READABLE_VERSIONS = (1, 2, 3, 4)
 #: The version that adds per-object ``sites``.
 SITES_FORMAT_VERSION = 3
 #: The ``format`` of ``emphasis bake -o OUT.json`` (``docs/cli.md``): per-frame output,
@@ -450,7 +451,7 @@ def _motion(doc: Any) -> Motion:
     if "capture" in top:
         from engine.formats.capture_json import capture_from_document
 
-        capture = capture_from_document(top["capture"], skeleton)
+        capture = capture_from_document(top["capture"], skeleton, version=version)
     return Motion(skeleton, rotations, fps, settings, overrides, translations, interpolant,
                   capture=capture, source=meta, planting=planting, site_controls=site_controls)
 
@@ -529,8 +530,8 @@ def motion_to_document(
         Written into the document; default to those the motion was loaded with.
     capture
         Whether a motion capture's dense data is written (the ``capture`` section,
-        version 2; :mod:`engine.formats.capture_json`). Without it the document
-        is version 1.
+        version 4: binary arrays; :mod:`engine.formats.capture_json`). Without it the
+        document is version 1 (3 with site controls or per-key interpolation).
 
     Returns
     -------
@@ -578,13 +579,13 @@ def motion_to_document(
     doc["objects"] = objects
     if motion.planting != Planting():
         doc["planting"] = motion.planting.to_dict()
-    if capture and motion.capture is not None:
-        from engine.formats.capture_json import CAPTURE_FORMAT_VERSION, capture_to_document
-
-        doc["version"] = CAPTURE_FORMAT_VERSION
-        doc["capture"] = capture_to_document(motion.capture, motion.skeleton)
     if motion.site_controls or _has_key_modes(motion):
         doc["version"] = SITES_FORMAT_VERSION
+    if capture and motion.capture is not None:
+        from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_to_document
+
+        doc["version"] = BINARY_CAPTURE_VERSION
+        doc["capture"] = capture_to_document(motion.capture, motion.skeleton)
     return doc
 
 

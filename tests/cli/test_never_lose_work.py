@@ -231,6 +231,14 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
+def _is_stand_in(pid: int) -> bool:
+    try:
+        argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+    except OSError:
+        return False
+    return len(argv) > 2 and argv[1] == b"-c" and argv[2].startswith(b"import sys, time; sys.stdin")
+
+
 def _running(pid: int) -> bool:
     try:
         return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
@@ -246,11 +254,13 @@ def test_ffmpeg_dies_with_a_killed_render(needs_gl: None, tmp_path: Path) -> Non
                                "--size", "64x32"], cwd=ROOT, stderr=subprocess.DEVNULL)
     ffmpeg: list[int] = []
     deadline = time.monotonic() + 60
+    # The stand-in ffmpeg by its own command line, once it runs (after exec: its death signal is
+    # set before exec). Another child (ctypes' ldconfig, finding libEGL) or the forked render
+    # before exec is not it; taking one of those killed the render before it began its video.
     while not ffmpeg and render.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
-        ffmpeg = _children(render.pid)
+        ffmpeg = [pid for pid in _children(render.pid) if _is_stand_in(pid)]
     assert ffmpeg, "ffmpeg never started"
-    time.sleep(0.5)
     render.send_signal(signal.SIGKILL)
     render.wait()
     deadline = time.monotonic() + 10

@@ -71,6 +71,7 @@ import numpy.typing as npt
 from engine.capture.key_extraction import _pack
 from engine.errors import EmphasisError
 from engine.model.curves import PackedCurves
+from engine.model.skeleton import Skeleton
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -97,8 +98,17 @@ MIN_DIP = 0.03
 #: as a jump's apex); linear in between.
 MIN_RELATIVE_DIP_COARSE = 0.4
 MIN_RELATIVE_DIP_FINE = 0.05
-
-
+#: A beat (a footfall or a lift-off) may come this many times closer to the other keys
+#: than :func:`max_rate` allows (never closer than ``1 / MAX_RATE``): a walk's steps come
+#: faster than the body's other beats, and each step is a pose an animator keys.
+BEAT_RATE_FACTOR = 2.0
+#: Ranks of the candidates when they qualify at the same density (higher first): a hold's
+#: ends, then footfalls, lift-offs, whole-body extremes (1 + relative dip) and the limbs'
+#: extremes (their relative dip, at most 1).
+HOLD_RANK = 3.0
+FOOTFALL_RANK = 2.5
+LIFT_OFF_RANK = 2.0
+WHOLE_BODY_RANK = 1.0
 
 def _check_density(density: float) -> float:
     d = float(density)
@@ -146,13 +156,13 @@ def whole_body_speed(positions: npt.ArrayLike, angles: npt.ArrayLike, fps: float
 def _smoothed(speed: FloatArray, fps: float) -> FloatArray:
     from scipy.ndimage import gaussian_filter1d  # type: ignore[import-untyped]
 
-    return np.asarray(gaussian_filter1d(speed, SMOOTHING_SECONDS * fps, mode="nearest"), dtype=np.float64)
+    return np.asarray(gaussian_filter1d(speed, SMOOTHING_SECONDS * fps, axis=0, mode="nearest"),
+                      dtype=np.float64)
 
 
 def _raw_speed(p: FloatArray, angles: FloatArray, fps: float) -> FloatArray:
     a = angles.reshape(p.shape[0], -1)
-    extent = np.ptp(p, axis=1).max(axis=1) if p.shape[1] else np.zeros(p.shape[0])
-    height = float(np.median(extent))
+    height = body_height(p)
     velocity = np.gradient(p, axis=0) * fps
     speed = np.sqrt((velocity**2).sum(axis=2).mean(axis=1)) / height if height > 0 else np.zeros(p.shape[0])
     if a.shape[1]:
@@ -190,15 +200,16 @@ def _holds(raw: FloatArray, speed: FloatArray, fps: float) -> tuple[IntArray, In
     return starts, ends
 
 
-def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, forced: IntArray,
-            fps: float, density: float) -> IntArray:
-    """Step 4: raise the density from 0 to ``density``, adding candidates as they qualify.
+def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, rate_factors: FloatArray,
+            forced: IntArray, fps: float, density: float) -> IntArray:
+    """Step 5: raise the density from 0 to ``density``, adding candidates as they qualify.
 
     A candidate qualifies at the least density at which it is admitted
-    (``admitted_at``) and is at least ``1 / max_rate`` seconds from every key kept so
-    far; the earliest qualifying candidate is kept first (ties: higher rank, then
-    earlier frame). The process does not depend on ``density``, which only says where
-    it stops: the keys of a finer density include those of a coarser one.
+    (``admitted_at``) and is at least ``1 / min(MAX_RATE, factor * max_rate)`` seconds
+    from every key kept so far (``factor`` its ``rate_factors`` entry, 1 or
+    :data:`BEAT_RATE_FACTOR`); the earliest qualifying candidate is kept first (ties:
+    higher rank, then earlier frame). The process does not depend on ``density``, which
+    only says where it stops: the keys of a finer density include those of a coarser one.
     """
     kept = np.unique(forced)
     pending = np.ones(candidates.size, dtype=bool)
@@ -212,9 +223,12 @@ def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, fo
         gap = np.minimum(np.abs(frames - left), np.abs(right - frames)).astype(np.float64)
         with np.errstate(divide="ignore"):
             rate = np.where(gap > 0, fps / np.maximum(gap, 1e-300), np.inf)
-        # The density whose rate cap first allows this gap (never, past MAX_RATE).
-        spacing_density = np.log(np.maximum(rate, MIN_RATE) / MIN_RATE) / log_span
-        spaced_at = np.where(rate <= MAX_RATE * (1 + 1e-12), spacing_density, np.inf)
+        # The density whose rate cap (times the candidate's factor) first allows this gap
+        # (never, past MAX_RATE).
+        needed = rate / rate_factors[rows]
+        spacing_density = np.log(np.maximum(needed, MIN_RATE) / MIN_RATE) / log_span
+        spaced_at = np.where((rate <= MAX_RATE * (1 + 1e-12)) & (needed <= MAX_RATE * (1 + 1e-12)),
+                             spacing_density, np.inf)
         when = np.maximum(admitted_at[rows], spaced_at)
         best = int(np.lexsort((frames, -ranks[rows], when))[0])
         if not when[best] <= density:
@@ -224,12 +238,67 @@ def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, fo
     return kept
 
 
+def _contact_events(contacts: npt.NDArray[np.bool_]) -> tuple[IntArray, IntArray]:
+    """Footfalls (a contact's first frame) and lift-offs (the frame after its last), step 3.
+
+    A contact already on at the first frame has no footfall, one still on at the last
+    frame no lift-off: the capture starts or stops there, the foot does not.
+    """
+    n = contacts.shape[0]
+    footfalls: list[IntArray] = []
+    lift_offs: list[IntArray] = []
+    for e in range(contacts.shape[1]):
+        starts, ends = _runs(contacts[:, e])
+        footfalls.append(starts[starts > 0])
+        lift_offs.append(ends[ends < n - 1] + 1)
+    empty = np.zeros(0, dtype=np.intp)
+    return (np.unique(np.concatenate([empty, *footfalls])).astype(np.intp),
+            np.unique(np.concatenate([empty, *lift_offs])).astype(np.intp))
+
+
+def limb_speeds(limb_ends: npt.ArrayLike, height: float, fps: float) -> FloatArray:
+    """The smoothed speeds of the limbs' end points relative to the root, step 4.
+
+    Parameters
+    ----------
+    limb_ends
+        ``(F, L, 3)`` end points relative to the root (world axes, the units of the
+        positions), ``F >= 2``.
+    height
+        The body height in those units (> 0; :func:`body_height` of the positions).
+    fps
+        Frames per second, > 0.
+
+    Returns
+    -------
+    ndarray
+        ``(F, L)`` speeds in body heights per second.
+    """
+    q = np.asarray(limb_ends, dtype=np.float64)
+    speed = np.linalg.norm(np.gradient(q, axis=0), axis=2) * fps / height
+    return _smoothed(speed, fps)
+
+
+def body_height(positions: npt.ArrayLike) -> float:
+    """The body height of step 1: the median over frames of the largest extent along an axis.
+
+    ``positions`` is ``(F, J, 3)``; 0 for no joints or a body of no extent.
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    if p.shape[1] == 0:
+        return 0.0
+    return float(np.median(np.ptp(p, axis=1).max(axis=1)))
+
+
 def key_pose_frames(
     positions: npt.ArrayLike,
     angles: npt.ArrayLike,
     fps: float,
     density: float = 0.5,
     first: int = 0,
+    *,
+    contacts: npt.ArrayLike | None = None,
+    limb_ends: npt.ArrayLike | None = None,
 ) -> IntArray:
     """Frames of the key poses of a captured motion (the module's algorithm).
 
@@ -249,13 +318,22 @@ def key_pose_frames(
     first
         The first frame of the motion proper (after any calibration frames); frames
         before it are ignored.
+    contacts
+        Optional ``(F, E)`` booleans: the frames on which each of ``E`` contacts (the
+        feet) touches the ground, e.g. from :func:`engine.capture.contacts.detect_contacts`
+        on the same pose. Their footfalls and lift-offs are beats (step 3). None: none.
+    limb_ends
+        Optional ``(F, L, 3)`` positions of the limbs' end points relative to the root
+        (world axes, the units of ``positions``; :func:`limb_ends_relative_to_root`), so
+        the travel is removed. Their extremes are candidates (step 4). None: none.
 
     Returns
     -------
     ndarray
         Sorted unique frame indices into the ``F`` frames, always including ``first``
         and ``F - 1``; the other keys are at least ``1 / max_rate(density)`` seconds
-        from each other and from those two.
+        from each other and from those two, beats at least
+        ``1 / min(MAX_RATE, BEAT_RATE_FACTOR * max_rate(density))``.
 
     Raises
     ------
@@ -277,27 +355,91 @@ def key_pose_frames(
         raise EmphasisError(f"key poses: first frame {first} is not one of the {f} frames")
     if not (np.isfinite(p).all() and np.isfinite(a).all()):
         raise EmphasisError("key poses: positions and angles must be finite numbers")
+    touching = np.zeros((f, 0), dtype=bool)
+    if contacts is not None:
+        touching = np.asarray(contacts)
+        if touching.ndim != 2 or touching.shape[0] != f or touching.dtype != np.bool_:
+            raise EmphasisError(f"key poses: contacts must be (F, E) booleans with F = {f} frames, "
+                                f"got {touching.dtype} {touching.shape}")
+    ends = np.zeros((f, 0, 3))
+    if limb_ends is not None:
+        ends = np.asarray(limb_ends, dtype=np.float64)
+        if ends.ndim != 3 or ends.shape[0] != f or ends.shape[2] != 3:
+            raise EmphasisError(f"key poses: limb ends must be (F, L, 3) with F = {f} frames, "
+                                f"got {ends.shape}")
+        if not np.isfinite(ends).all():
+            raise EmphasisError("key poses: limb ends must be finite numbers")
     if first == f - 1:
         return np.array([first], dtype=np.intp)
     raw = _raw_speed(p[first:], a[first:], fps)
     speed = _smoothed(raw, fps)
     n = speed.size
-    starts, ends = _holds(raw, speed, fps)
+    starts, stops = _holds(raw, speed, fps)
     in_hold = np.zeros(n + 1, dtype=np.intp)
     np.add.at(in_hold, starts + 1, 1)
-    np.add.at(in_hold, ends, -1)
+    np.add.at(in_hold, stops, -1)
     inside = np.cumsum(in_hold)[:n] > 0  # strictly between a hold's first and last frames
     extremes, relative = _extremes(speed)
-    extremes, relative = extremes[~inside[extremes]], relative[~inside[extremes]]
+    ranks = [np.full(extremes.size, WHOLE_BODY_RANK) + relative]
+    frames = [extremes]
+    dips = [relative]
+    height = body_height(p[first:])
+    if ends.shape[1] and height > 0:
+        limb = limb_speeds(ends[first:], height, fps)
+        for k in range(limb.shape[1]):
+            minima, limb_relative = _extremes(limb[:, k])
+            frames.append(minima)
+            dips.append(limb_relative)
+            ranks.append(limb_relative)
+    footfalls, lift_offs = _contact_events(touching[first:])
+    frames += [footfalls, lift_offs]
+    dips += [np.ones(footfalls.size), np.ones(lift_offs.size)]  # beats: admitted at density 0
+    ranks += [np.full(footfalls.size, FOOTFALL_RANK), np.full(lift_offs.size, LIFT_OFF_RANK)]
+    found, relative, rank = np.concatenate(frames), np.concatenate(dips), np.concatenate(ranks)
+    is_beat = np.arange(found.size) >= found.size - footfalls.size - lift_offs.size
+    outside = ~inside[found]
+    found, relative, rank, is_beat = found[outside], relative[outside], rank[outside], is_beat[outside]
     # Density at which an extreme's relative dip reaches the (falling) threshold.
     span = MIN_RELATIVE_DIP_COARSE - MIN_RELATIVE_DIP_FINE
     admitted = np.clip((MIN_RELATIVE_DIP_COARSE - relative) / span, 0.0, None)
-    hold_ends = np.concatenate([starts, ends])
-    hold_rank = 1.0 + np.concatenate([ends - starts, ends - starts]) / n  # above any dip; longer first
-    candidates = np.concatenate([hold_ends, extremes]).astype(np.intp)
+    hold_ends = np.concatenate([starts, stops])
+    hold_rank = HOLD_RANK + np.concatenate([stops - starts, stops - starts]) / n  # longer first
+    candidates = np.concatenate([hold_ends, found]).astype(np.intp)
+    factors = np.concatenate([np.ones(hold_ends.size), np.where(is_beat, BEAT_RATE_FACTOR, 1.0)])
     kept = _select(candidates, np.concatenate([np.zeros(hold_ends.size), admitted]),
-                   np.concatenate([hold_rank, relative]), np.array([0, n - 1], dtype=np.intp), fps, d)
+                   np.concatenate([hold_rank, rank]), factors, np.array([0, n - 1], dtype=np.intp), fps, d)
     return (kept + first).astype(np.intp)
+
+
+def limb_ends_relative_to_root(skeleton: Skeleton, joints: npt.ArrayLike) -> FloatArray:
+    """The limbs' end points relative to the root, for :func:`key_pose_frames`.
+
+    Parameters
+    ----------
+    skeleton
+        The rig.
+    joints
+        ``(F, N, 3)`` world joint positions of its ``N`` objects (``Pose.joint``).
+
+    Returns
+    -------
+    ndarray
+        ``(F, L, 3)``: every leaf object's joint (a toe, a finger tip, the head) minus
+        its root object's joint (the travel), in skeleton order.
+    """
+    q = np.asarray(joints, dtype=np.float64)
+    parents = skeleton.parent_index
+    has_child = np.zeros(len(parents), dtype=bool)
+    has_child[[parent for parent in parents if parent >= 0]] = True
+    leaves, roots = [], []
+    for leaf in np.flatnonzero(~has_child):
+        root = int(leaf)
+        while parents[root] >= 0:
+            root = parents[root]
+        if root != leaf:  # a lone root is no limb
+            leaves.append(int(leaf))
+            roots.append(root)
+    return np.asarray(q[:, leaves] - q[:, roots], dtype=np.float64).reshape(q.shape[0], len(leaves), 3)
 
 
 def _extremes(speed: FloatArray) -> tuple[IntArray, FloatArray]:

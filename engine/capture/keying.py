@@ -35,14 +35,15 @@ from engine.capture.key_extraction import (
     KeySpec,
     extract_keys,
 )
-from engine.capture.key_poses import key_pose_curves, key_pose_frames
+from engine.capture.key_poses import key_pose_curves, key_pose_frames, limb_ends_relative_to_root
 from engine.errors import EmphasisError
 from engine.model.curves import Channel, PackedCurves
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.planting import Interval, intervals_from_mask
-from engine.model.skeleton import AXES, Skeleton, forward_kinematics
+from engine.model.skeleton import AXES, Pose, Skeleton, forward_kinematics
 
 FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 #: Where a channel's capture spans at most this many degrees over consecutive key
 #: poses, those keys share one value (a hold the paper's test sees as stop and start).
 POSE_HOLD_DEGREES = 0.5
@@ -124,9 +125,14 @@ def _extent(skeleton: Skeleton) -> float:
 
 
 def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey, FloatArray],
-          translations: Mapping[ChannelKey, FloatArray], fps: float, spec: KeySpec, first: int
+          translations: Mapping[ChannelKey, FloatArray], fps: float, spec: KeySpec, first: int,
+          contacts: BoolArray, pose: Pose | None = None
           ) -> tuple[dict[ChannelKey, Channel], dict[ChannelKey, Channel]]:
-    """Keys of every channel from frame ``first`` on (see the module notes, step 3)."""
+    """Keys of every channel from frame ``first`` on (see the module notes, step 4).
+
+    ``contacts`` is the capture's ``(F, E)`` contact mask (step 3) and ``pose`` its
+    pose at every frame (computed here when None), both from the same cleaned angles.
+    """
     f = frames.size
     rot_keys, trans_keys = list(rotations), list(translations)
     all_keys = [*rot_keys, *trans_keys]
@@ -139,10 +145,11 @@ def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey,
     tolerance = np.where(is_rotation, ROTATION_TOLERANCE, trans_tol)
     packed: PackedCurves
     if spec.mode == "poses":
-        angles = _angles(skeleton, rotations, f)
-        pose = forward_kinematics(skeleton, angles, _translations(skeleton, translations, f))
+        if pose is None:
+            pose = _pose(skeleton, rotations, translations, f)
         flat = stacked[: len(rot_keys)].T
-        indices = key_pose_frames(pose.joint, flat, fps, spec.density, first)
+        indices = key_pose_frames(pose.joint, flat, fps, spec.density, first, contacts=contacts,
+                                  limb_ends=limb_ends_relative_to_root(skeleton, pose.joint))
         hold = np.where(is_rotation, POSE_HOLD_DEGREES, trans_tol * POSE_HOLD_DEGREES / ROTATION_TOLERANCE)
         packed = key_pose_curves(frames, stacked, indices, hold)
     else:
@@ -157,19 +164,37 @@ def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey,
     return out_rot, out_trans
 
 
-def _contacts(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey, FloatArray],
-              translations: Mapping[ChannelKey, FloatArray], fps: float, first: int
-              ) -> dict[str, tuple[Interval, ...]]:
+def _pose(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray],
+          translations: Mapping[ChannelKey, FloatArray], frames: int) -> Pose:
+    """The capture's pose at every frame, from the cleaned angles."""
+    return forward_kinematics(skeleton, _angles(skeleton, rotations, frames),
+                              _translations(skeleton, translations, frames))
+
+
+def _contact_mask(skeleton: Skeleton, pose: Pose, fps: float, first: int
+                  ) -> tuple[tuple[str, ...], BoolArray]:
+    """The feet and their ``(F, E)`` contacts on ``pose`` (step 3)."""
     feet = foot_effectors(skeleton)
-    if not feet or frames.size == 0:
-        return {}
+    f = pose.joint.shape[0]
+    if not feet or f == 0:
+        return (), np.zeros((f, 0), dtype=bool)
     chains = [limb_chain(skeleton, name) for name in feet]
-    f = frames.size
-    angles = _angles(skeleton, rotations, f)
-    pose = forward_kinematics(skeleton, angles, _translations(skeleton, translations, f))
-    mask = detect_contacts(skeleton, chains, pose, fps, first)
+    return feet, detect_contacts(skeleton, chains, pose, fps, first)
+
+
+def _contact_intervals(feet: Sequence[str], mask: BoolArray, frames: FloatArray
+                       ) -> dict[str, tuple[Interval, ...]]:
     found = {name: intervals_from_mask(mask[:, e], frames) for e, name in enumerate(feet)}
     return {name: spans for name, spans in found.items() if spans}
+
+
+def _mask_from_intervals(contacts: Mapping[str, Sequence[Interval]], frames: FloatArray) -> BoolArray:
+    """``(F, E)`` booleans of a capture's stored contacts, one column per foot."""
+    mask = np.zeros((frames.size, len(contacts)), dtype=bool)
+    for e, spans in enumerate(contacts.values()):
+        for start, stop in spans:
+            mask[(frames >= start) & (frames <= stop), e] = True
+    return mask
 
 
 def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[ChannelKey, npt.ArrayLike],
@@ -211,10 +236,11 @@ def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[Ch
         series.setflags(write=False)
     orders = [o.rotation_order for o in skeleton.objects]
     calibration = leading_calibration_frames(_angles(skeleton, clean, t.size), orders, fps).frames
-    rot_keys, trans_keys = _keys(skeleton, t, clean, trans, fps, spec, calibration)
-    contacts = _contacts(skeleton, t, clean, trans, fps, calibration)
+    pose = _pose(skeleton, clean, trans, t.size)
+    feet, mask = _contact_mask(skeleton, pose, fps, calibration)
+    rot_keys, trans_keys = _keys(skeleton, t, clean, trans, fps, spec, calibration, mask, pose)
     capture = Capture(t, clean, trans, baseline=dict(rot_keys), calibration_frames=calibration,
-                      contacts=contacts)
+                      contacts=_contact_intervals(feet, mask, t))
     return CaptureKeys(rot_keys, trans_keys, capture)
 
 
@@ -240,8 +266,9 @@ def rekey(motion: Motion, spec: KeySpec) -> Motion:
     cap = motion.capture
     if cap is None:
         raise EmphasisError("only motion capture can be re-keyed: this motion has no capture")
-    rot_keys, trans_keys = _keys(motion.skeleton, np.asarray(cap.frames, dtype=np.float64), cap.rotations,
-                                 cap.translations, motion.fps, spec, cap.calibration_frames)
+    t = np.asarray(cap.frames, dtype=np.float64)
+    rot_keys, trans_keys = _keys(motion.skeleton, t, cap.rotations, cap.translations, motion.fps, spec,
+                                 cap.calibration_frames, _mask_from_intervals(cap.contacts, t))
     kept_rot = {k: v for k, v in motion.rotations.items() if k not in rot_keys}
     kept_trans = {k: v for k, v in motion.translations.items() if k not in trans_keys}
     return replace(motion, rotations={**kept_rot, **rot_keys}, translations={**kept_trans, **trans_keys},

@@ -166,7 +166,7 @@ def add_keys_flag(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--keys", type=_keys_mode, default=None, metavar="MODE",
         help="key extraction for BVH input only: poses (the default: whole-body key poses at the "
-        "motion's extremes and holds, shared by every channel), poses:D (key density D from 0, "
+        "motion's steps, extremes and holds, shared by every channel), poses:D (key density D from 0, "
         f"coarse, to 1, fine; poses is poses:{DEFAULT_POSE_DENSITY:g}), auto (per channel: holds and "
         f"reversals plus as few keys as keep the curve within {ROTATION_TOLERANCE:g} degrees of the "
         "capture), all (every frame), every:N (every Nth frame)",

@@ -38,7 +38,7 @@ from engine.model.motion import Motion
 
 MODES = ("poses", "auto", "all", "every")
 MODE_LABELS = {
-    "poses": "Key poses: whole-body poses at the extremes and holds",
+    "poses": "Key poses: whole-body poses at the steps, extremes and holds",
     "auto": f"Auto: holds, reversals, within {ROTATION_TOLERANCE:g}\N{DEGREE SIGN} of the capture",
     "all": "All: a key on every frame",
     "every": "Every N frames",

@@ -11,8 +11,9 @@ frame, so dense channels are reduced to keys first. Four modes
 ``auto``
     the algorithm below, documented in ``docs/bvh.md``;
 ``poses`` or ``poses:D``
-    whole-body key poses shared by every channel, at the motion's extremes and
-    the ends of its holds (:mod:`engine.capture.key_poses`); the density ``D`` in
+    whole-body key poses shared by every channel, at the motion's steps (from the
+    contacts), the extremes of the body and of its limbs, and the ends of its holds
+    (:mod:`engine.capture.key_poses`); the density ``D`` in
     [0, 1] runs from coarse (0) to fine (1), 0.5 by default.
 
 ``auto``, per channel, vectorised over all channels at once:

@@ -2,11 +2,12 @@
 
 Dense capture keyed every few frames gives the paper's key tests a "turn" at almost
 every key and control points a fraction of a degree from the capture: the emphasis
-is invisible. An animator blocks a motion with a few key poses instead, at its
-extremes (where the body reverses or comes to rest) and at the ends of its holds,
-and every joint shares them, so the anticipation, turn and reaction of all joints
-line up with the body's beats. :func:`key_pose_frames` finds those frames;
-:func:`key_pose_curves` keys every channel at them.
+is invisible. An animator blocks a motion with a few key poses instead, on its
+beats: the steps (a foot lands, a foot lifts), the extremes (where the body or a
+limb reverses or comes to rest) and the ends of its holds; every joint shares them,
+so the anticipation, turn and reaction of all joints line up with the body's beats.
+:func:`key_pose_frames` finds those frames; :func:`key_pose_curves` keys every
+channel at them.
 
 Algorithm (:func:`key_pose_frames`; frames before ``first`` are ignored entirely):
 
@@ -18,49 +19,68 @@ Algorithm (:func:`key_pose_frames`; frames before ``first`` are ignored entirely
    largest extent along a world axis, so the measure does not depend on the rig's
    units or its up axis; time is in seconds, so it does not depend on the frame
    rate. The speed is smoothed with a Gaussian of :data:`SMOOTHING_SECONDS`
-   standard deviation (capture noise makes spurious minima otherwise).
+   standard deviation (capture noise makes spurious minima otherwise). It includes
+   the travel: a walking body never slows much between its steps, which is why the
+   steps come from steps 3 and 4.
 2. **Holds.** A hold is a run of at least :data:`HOLD_SECONDS` during which the
    smoothed speed stays below :data:`HOLD_SPEED` body heights per second, widened
    while the unsmoothed speed is below it too (smoothing spreads an abrupt stop over
    a few frames; this puts the hold's ends where the body stops and starts). Its
-   first and last frames are candidates ranked above every extreme, longer holds
-   first; no other key falls strictly inside a hold.
-3. **Extremes.** Every local minimum of the smoothed speed outside holds whose
-   prominence (how far the speed rises on both sides before it comes as low again,
-   as :func:`scipy.signal.find_peaks` measures it) is at least :data:`MIN_DIP`
-   body heights per second: the body slows there, so it reverses or comes to
-   rest. Its *relative dip* is that prominence over the lower of its two
-   neighbouring speed peaks (1 for a full stop, small for a slight slowing); it
+   first and last frames are candidates ranked above every other, longer holds
+   first; no other key (of steps 3 and 4 either) falls strictly inside a hold.
+3. **Beats** (with ``contacts``, the frames each foot touches the ground: the
+   caller detects them on the same pose, before the keys). Every *footfall* (a
+   contact's first frame) and every *lift-off* (the frame after a contact's last) of
+   every foot is a candidate admitted at density 0; a contact already on at the
+   first frame has no footfall, one still on at the last frame no lift-off (the
+   capture starts or stops there, not the foot). Footfalls rank above lift-offs,
+   both above the extremes. A beat may be :data:`BEAT_RATE_FACTOR` (2) times closer
+   to the other keys than the density's spacing (never closer than ``1 /
+   MAX_RATE``): a walk's steps, two a second, come faster than a body's other
+   beats, and each step is a pose.
+4. **Extremes.** Every local minimum outside holds, of the smoothed whole-body
+   speed and of each limb's speed (with ``limb_ends``: the speed of the limb's end
+   point relative to the root, in body heights per second, smoothed the same way:
+   the travel removed, a hand or a foot stops where it reverses), whose prominence
+   (how far the speed rises on both sides before it comes as low again, as
+   :func:`scipy.signal.find_peaks` measures it) is at least :data:`MIN_DIP` body
+   heights per second. Its *relative dip* is that prominence over the lower of its
+   two neighbouring speed peaks (1 for a full stop, small for a slight slowing); it
    must be at least ``MIN_RELATIVE_DIP_COARSE`` at density 0 (only clear stops,
    such as the rests between a capture's actions) down to ``MIN_RELATIVE_DIP_FINE``
-   at density 1 (also slowings, such as a jump's apex), linearly in between.
-   Deeper relative dips rank higher.
-4. **Selection.** ``first`` and the last frame are always keys. The density is
+   at density 1 (also slowings, such as a jump's apex), linearly in between. Deeper
+   relative dips rank higher, the whole body's above the limbs'.
+5. **Selection.** ``first`` and the last frame are always keys. The density is
    then raised from 0 to the requested one, and candidates are added as they
-   qualify: a candidate qualifies at the least density at which its relative dip
-   is admitted (0 for hold ends) and every key kept so far is at least
-   ``1 / max_rate`` seconds away (:func:`max_rate`); the earliest qualifying
-   candidate is added first (ties: the higher rank, then the earlier frame). So
-   the keys are at least ``1 / max_rate(density)`` seconds apart, never more
-   than :data:`MAX_RATE` = 3 per second; where the cap leaves room for only some
-   beats, the deepest win (a pause of the whole body before a slowing of part of
-   it, a long hold before a short one); a hold shorter than the spacing keeps
-   one end.
+   qualify: a candidate qualifies at the least density at which it is admitted (0
+   for hold ends and beats) and every key kept so far is at least its spacing
+   away, ``1 / max_rate`` seconds (:func:`max_rate`), ``1 / min(MAX_RATE,
+   BEAT_RATE_FACTOR * max_rate)`` for a beat; the earliest qualifying candidate is
+   added first (ties: the higher rank, then the earlier frame). So the keys are at
+   least ``1 / MAX_RATE`` seconds apart, never more than :data:`MAX_RATE` = 3 per
+   second; where the cap leaves room for only some beats, the strongest win (a hold
+   before a step, a step before a pause of the whole body, that before a limb's
+   reversal); a hold shorter than the spacing keeps one end.
 
 Density ``d`` in [0, 1] (0 coarse, 1 fine) sets the rate cap geometrically,
 ``max_rate(d) = MIN_RATE * (MAX_RATE / MIN_RATE) ** d``: 0.75 per second at 0, 1.5
-at 0.5 and 3 at 1; and the least relative dip, from ``MIN_RELATIVE_DIP_COARSE`` to
-``MIN_RELATIVE_DIP_FINE``. Keys much denser than a few per second give tiny, noisy
-turns; much sparser and the curve through the keys is far from the capture (the
-emphasis, an offset ``E - I`` on the capture, then swings wide). The map is
-monotone by construction: the selection process does not depend on the requested
-density, which only says where it stops, so a finer density keeps every key a
-coarser one keeps and adds others.
+at 0.5 and 3 at 1 (beats: 1.5 at 0, 3 from 0.5 on); and the least relative dip,
+from ``MIN_RELATIVE_DIP_COARSE`` to ``MIN_RELATIVE_DIP_FINE``. Keys much denser
+than a few per second give tiny, noisy turns; much sparser and the curve through
+the keys is far from the capture (the emphasis, an offset ``E - I`` on the capture,
+then swings wide). The map is monotone by construction: the selection process does
+not depend on the requested density, which only says where it stops (a candidate's
+qualifying density only rises as keys are added), so a finer density keeps every
+key a coarser one keeps and adds others.
 
-Measured on the CMU capture 01_01 (120 fps, 23 s of jumps; Euler-cleaned; the
-default rates t_rate = a_rate = 0.5): 0.57, 0.92 and 1.40 keys per second at
-densities 0, 0.5 and 1; the keys fall on the rests between jumps, then also on
-the jumps' apexes.
+Measured with the default import (``python -m app.cli.main keys FILE --keys
+poses:D``; contacts from :mod:`engine.capture.contacts`, limb ends from
+:func:`limb_ends_relative_to_root`), at densities 0, 0.5 and 1: the CMU capture
+01_01 (120 fps, 23 s of jumps) gets 16, 32 and 43 key poses (0.70, 1.40 and 1.88
+per second: the take-offs and landings, the rests between jumps, then the apexes);
+``pymo-walk.bvh`` (8.9 s, 17 footfalls) 10, 19 and 19, a key within 5 frames of
+every footfall from density 0.5 on (the whole-body speed alone: 2, 3 and 18);
+``xia-neutral-walk.bvh`` (2.7 s, 3 footfalls) 4, 5 and 5, one on every footfall.
 """
 
 from __future__ import annotations
@@ -102,9 +122,10 @@ MIN_RELATIVE_DIP_FINE = 0.05
 #: than :func:`max_rate` allows (never closer than ``1 / MAX_RATE``): a walk's steps come
 #: faster than the body's other beats, and each step is a pose an animator keys.
 BEAT_RATE_FACTOR = 2.0
-#: Ranks of the candidates when they qualify at the same density (higher first): a hold's
-#: ends, then footfalls, lift-offs, whole-body extremes (1 + relative dip) and the limbs'
-#: extremes (their relative dip, at most 1).
+#: Ranks of the candidates that qualify at the same density (higher first): a hold's
+#: ends (plus their length over the capture's), then footfalls, lift-offs, whole-body
+#: extremes (``WHOLE_BODY_RANK`` plus their relative dip) and the limbs' extremes (their
+#: relative dip, at most 1).
 HOLD_RANK = 3.0
 FOOTFALL_RANK = 2.5
 LIFT_OFF_RANK = 2.0

@@ -1,4 +1,4 @@
-"""From dense capture to an editable motion: clean angles, calibration, keys, contacts.
+"""From dense capture to an editable motion: clean angles, calibration, contacts, keys.
 
 The steps, in order (``docs/bvh.md`` explains each):
 
@@ -8,12 +8,15 @@ The steps, in order (``docs/bvh.md`` explains each):
 2. **Calibration frames** (:mod:`engine.capture.calibration`): a leading rest or T-pose
    the capture leaves with a jump is kept out of the keys (and so out of the emphasis:
    before the first key the emphasised curve equals the capture) and out of the contacts.
-3. **Keys** per the keys mode: ``poses`` (the default for capture: whole-body key
-   poses shared by every channel, :mod:`engine.capture.key_poses`), ``auto``, ``all``
-   or ``every:N`` (:mod:`engine.capture.key_extraction`), from the first frame after
-   the calibration on.
-4. **Contacts** (:mod:`engine.capture.contacts`): the frames where the feet are
-   planted, as intervals per foot, so the emphasis can keep them there.
+3. **Contacts** (:mod:`engine.capture.contacts`): the frames where the feet are
+   planted, as intervals per foot, so the emphasis can keep them there; found on the
+   pose of the cleaned angles, from the first frame after the calibration on.
+4. **Keys** per the keys mode: ``poses`` (the default for capture: whole-body key
+   poses shared by every channel, :mod:`engine.capture.key_poses`, on the same pose,
+   with the contacts' footfalls and lift-offs and the extremes of the limbs' end
+   points relative to the root as beats), ``auto``, ``all`` or ``every:N``
+   (:mod:`engine.capture.key_extraction`), from the first frame after the calibration
+   on. Re-keying (:func:`rekey`) uses the capture's stored contacts.
 """
 
 from __future__ import annotations
@@ -199,7 +202,7 @@ def _mask_from_intervals(contacts: Mapping[str, Sequence[Interval]], frames: Flo
 
 def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[ChannelKey, npt.ArrayLike],
                 translations: Mapping[ChannelKey, npt.ArrayLike], fps: float, spec: KeySpec) -> CaptureKeys:
-    """Clean, key and analyse dense capture (the module's four steps).
+    """Clean, analyse and key dense capture (the module's four steps).
 
     Parameters
     ----------

@@ -294,3 +294,16 @@ def test_real_walks_get_a_key_pose_on_every_step(name: str) -> None:
     assert len(steps) >= 3
     assert_a_key_on_every_step(keys, steps, within=math.ceil(0.1 * motion.fps))
     assert (keys.size - 1) / ((motion.capture.frames.size - 1) / motion.fps) <= MAX_RATE
+
+
+def test_rekey_finds_the_same_steps_from_the_stored_contacts() -> None:
+    from engine.capture.keying import rekey
+    from engine.model.motion import Motion
+
+    sk, frames, rotations, translations = walk(seconds=4.0)
+    fine = keyed(sk, frames, rotations, translations, 1.0)
+    motion = Motion(sk, fine.rotations, FPS, translations=fine.translations, capture=fine.capture)
+    again = rekey(motion, KeySpec("poses"))
+    expected = key_frames(keyed(sk, frames, rotations, translations))
+    assert np.array_equal(next(iter(again.rotations.values())).times.astype(np.intp), expected)
+    assert footfalls(again.capture) == footfalls(fine.capture)

@@ -333,9 +333,9 @@ def key_pose_frames(
     fps
         Frames per second, > 0.
     density
-        0 (coarse, at most :data:`MIN_RATE` keys per second) to 1 (fine, at most
-        :data:`MAX_RATE`); see :func:`max_rate`. A finer density keeps every key a
-        coarser one keeps.
+        0 (coarse, at most :data:`MIN_RATE` keys per second, beats twice as many) to 1
+        (fine, at most :data:`MAX_RATE`); see :func:`max_rate`. A finer density keeps
+        every key a coarser one keeps.
     first
         The first frame of the motion proper (after any calibration frames); frames
         before it are ignored.
@@ -353,8 +353,9 @@ def key_pose_frames(
     ndarray
         Sorted unique frame indices into the ``F`` frames, always including ``first``
         and ``F - 1``; the other keys are at least ``1 / max_rate(density)`` seconds
-        from each other and from those two, beats at least
-        ``1 / min(MAX_RATE, BEAT_RATE_FACTOR * max_rate(density))``.
+        from each other and from those two, except that a beat (a footfall or a
+        lift-off) may be as close as ``1 / min(MAX_RATE, BEAT_RATE_FACTOR *
+        max_rate(density))`` to any key: never closer than ``1 / MAX_RATE``.
 
     Raises
     ------

@@ -259,12 +259,24 @@ def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, ra
     return kept
 
 
-def _contact_events(contacts: npt.NDArray[np.bool_]) -> tuple[IntArray, IntArray]:
+def contact_events(contacts: npt.ArrayLike) -> tuple[IntArray, IntArray]:
     """Footfalls (a contact's first frame) and lift-offs (the frame after its last), step 3.
 
     A contact already on at the first frame has no footfall, one still on at the last
-    frame no lift-off: the capture starts or stops there, the foot does not.
+    frame no lift-off: the capture starts or stops there, the foot does not. The
+    footfalls are the steps of a locomotion.
+
+    Parameters
+    ----------
+    contacts
+        ``(F, E)`` booleans, one column per contact (foot).
+
+    Returns
+    -------
+    tuple of ndarray
+        The sorted unique frames of the footfalls and of the lift-offs, over all contacts.
     """
+    contacts = np.asarray(contacts, dtype=bool).reshape(np.shape(contacts)[0], -1)
     n = contacts.shape[0]
     footfalls: list[IntArray] = []
     lift_offs: list[IntArray] = []
@@ -413,7 +425,7 @@ def key_pose_frames(
             frames.append(minima)
             dips.append(limb_relative)
             ranks.append(limb_relative)
-    footfalls, lift_offs = _contact_events(touching[first:])
+    footfalls, lift_offs = contact_events(touching[first:])
     frames += [footfalls, lift_offs]
     dips += [np.ones(footfalls.size), np.ones(lift_offs.size)]  # beats: admitted at density 0
     ranks += [np.full(footfalls.size, FOOTFALL_RANK), np.full(lift_offs.size, LIFT_OFF_RANK)]

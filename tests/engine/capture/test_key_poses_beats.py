@@ -13,6 +13,7 @@ from engine.capture.key_extraction import KeySpec
 from engine.capture.key_poses import (
     BEAT_RATE_FACTOR,
     MAX_RATE,
+    contact_events,
     key_pose_frames,
     limb_ends_relative_to_root,
     max_rate,
@@ -307,3 +308,12 @@ def test_rekey_finds_the_same_steps_from_the_stored_contacts() -> None:
     expected = key_frames(keyed(sk, frames, rotations, translations))
     assert np.array_equal(next(iter(again.rotations.values())).times.astype(np.intp), expected)
     assert footfalls(again.capture) == footfalls(fine.capture)
+
+
+def test_contact_events_are_footfalls_and_lift_offs_inside_the_capture() -> None:
+    contacts = np.zeros((10, 2), dtype=bool)
+    contacts[:3, 0] = contacts[6:, 0] = True  # on at the start (no footfall), on at the end (no lift-off)
+    contacts[4:6, 1] = True
+    footfalls, lift_offs = contact_events(contacts)
+    assert footfalls.tolist() == [4, 6] and lift_offs.tolist() == [3, 6]
+    assert [a.size for a in contact_events(np.zeros((5, 0), dtype=bool))] == [0, 0]

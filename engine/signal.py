@@ -155,16 +155,18 @@ def find_peaks(values: npt.ArrayLike, prominence: float = 0.0) -> tuple[IntArray
     return peaks[keep], prominences[keep]
 
 
-def correlate1d(values: npt.ArrayLike, weights: npt.ArrayLike) -> FloatArray:
-    """Correlate every row of ``values`` along its last axis with ``weights``, the ends
-    repeated: ``out[..., i] = sum_j weights[j] * x[..., clip(i + j - len(weights) // 2)]``.
+def correlate1d(values: npt.ArrayLike, weights: npt.ArrayLike, axis: int = -1) -> FloatArray:
+    """Correlate ``values`` along ``axis`` with ``weights``, the ends repeated:
+    ``out[..., i] = sum_j weights[j] * x[..., clip(i + j - len(weights) // 2)]`` (``axis`` last).
 
     Parameters
     ----------
     values
-        ``(..., n)`` samples (not modified), ``n >= 1``.
+        Samples (not modified), at least one along ``axis``.
     weights
         ``(m,)`` weights, ``m >= 1``.
+    axis
+        The axis filtered (default the last).
 
     Returns
     -------
@@ -172,6 +174,10 @@ def correlate1d(values: npt.ArrayLike, weights: npt.ArrayLike) -> FloatArray:
         A new array of ``values``' shape.
     """
     x = np.asarray(values, dtype=np.float64)
+    if axis not in (-1, x.ndim - 1):
+        moved = correlate1d(np.moveaxis(x, axis, -1), weights)
+        out_moved: FloatArray = np.ascontiguousarray(np.moveaxis(moved, -1, axis))
+        return out_moved
     w = np.asarray(weights, dtype=np.float64).reshape(-1)
     centre = w.size // 2
     before, after = centre, w.size - 1 - centre
@@ -194,22 +200,25 @@ def gaussian_weights(sigma: float, truncate: float = GAUSSIAN_TRUNCATE) -> Float
     return out
 
 
-def gaussian_filter1d(values: npt.ArrayLike, sigma: float) -> FloatArray:
-    """Gaussian smoothing along the last axis, the ends repeated (see :func:`correlate1d`).
+def gaussian_filter1d(values: npt.ArrayLike, sigma: float, axis: int = -1) -> FloatArray:
+    """Gaussian smoothing along ``axis`` (default the last), the ends repeated (see
+    :func:`correlate1d`).
 
     Parameters
     ----------
     values
-        ``(..., n)`` samples (not modified).
+        Samples (not modified).
     sigma
         Standard deviation in samples (>= 0; 0 returns a copy).
+    axis
+        The axis smoothed.
 
     Returns
     -------
     FloatArray
         A new array of ``values``' shape.
     """
-    return correlate1d(values, gaussian_weights(sigma))
+    return correlate1d(values, gaussian_weights(sigma), axis)
 
 
 def uniform_filter1d(values: npt.ArrayLike, size: int) -> FloatArray:

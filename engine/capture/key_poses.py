@@ -2,11 +2,12 @@
 
 Dense capture keyed every few frames gives the paper's key tests a "turn" at almost
 every key and control points a fraction of a degree from the capture: the emphasis
-is invisible. An animator blocks a motion with a few key poses instead, at its
-extremes (where the body reverses or comes to rest) and at the ends of its holds,
-and every joint shares them, so the anticipation, turn and reaction of all joints
-line up with the body's beats. :func:`key_pose_frames` finds those frames;
-:func:`key_pose_curves` keys every channel at them.
+is invisible. An animator blocks a motion with a few key poses instead, on its
+beats: the steps (a foot lands, a foot lifts), the extremes (where the body or a
+limb reverses or comes to rest) and the ends of its holds; every joint shares them,
+so the anticipation, turn and reaction of all joints line up with the body's beats.
+:func:`key_pose_frames` finds those frames; :func:`key_pose_curves` keys every
+channel at them.
 
 Algorithm (:func:`key_pose_frames`; frames before ``first`` are ignored entirely):
 
@@ -18,49 +19,68 @@ Algorithm (:func:`key_pose_frames`; frames before ``first`` are ignored entirely
    largest extent along a world axis, so the measure does not depend on the rig's
    units or its up axis; time is in seconds, so it does not depend on the frame
    rate. The speed is smoothed with a Gaussian of :data:`SMOOTHING_SECONDS`
-   standard deviation (capture noise makes spurious minima otherwise).
+   standard deviation (capture noise makes spurious minima otherwise). It includes
+   the travel: a walking body never slows much between its steps, which is why the
+   steps come from steps 3 and 4.
 2. **Holds.** A hold is a run of at least :data:`HOLD_SECONDS` during which the
    smoothed speed stays below :data:`HOLD_SPEED` body heights per second, widened
    while the unsmoothed speed is below it too (smoothing spreads an abrupt stop over
    a few frames; this puts the hold's ends where the body stops and starts). Its
-   first and last frames are candidates ranked above every extreme, longer holds
-   first; no other key falls strictly inside a hold.
-3. **Extremes.** Every local minimum of the smoothed speed outside holds whose
-   prominence (how far the speed rises on both sides before it comes as low again,
-   as :func:`engine.signal.find_peaks` measures it, scipy's rule) is at least :data:`MIN_DIP`
-   body heights per second: the body slows there, so it reverses or comes to
-   rest. Its *relative dip* is that prominence over the lower of its two
-   neighbouring speed peaks (1 for a full stop, small for a slight slowing); it
+   first and last frames are candidates ranked above every other, longer holds
+   first; no other key (of steps 3 and 4 either) falls strictly inside a hold.
+3. **Beats** (with ``contacts``, the frames each foot touches the ground: the
+   caller detects them on the same pose, before the keys). Every *footfall* (a
+   contact's first frame) and every *lift-off* (the frame after a contact's last) of
+   every foot is a candidate admitted at density 0; a contact already on at the
+   first frame has no footfall, one still on at the last frame no lift-off (the
+   capture starts or stops there, not the foot). Footfalls rank above lift-offs,
+   both above the extremes. A beat may be :data:`BEAT_RATE_FACTOR` (2) times closer
+   to the other keys than the density's spacing (never closer than ``1 /
+   MAX_RATE``): a walk's steps, two a second, come faster than a body's other
+   beats, and each step is a pose.
+4. **Extremes.** Every local minimum outside holds, of the smoothed whole-body
+   speed and of each limb's speed (with ``limb_ends``: the speed of the limb's end
+   point relative to the root, in body heights per second, smoothed the same way:
+   the travel removed, a hand or a foot stops where it reverses), whose prominence
+   (how far the speed rises on both sides before it comes as low again, as
+   :func:`engine.signal.find_peaks` measures it, scipy's rule) is at least :data:`MIN_DIP` body
+   heights per second. Its *relative dip* is that prominence over the lower of its
+   two neighbouring speed peaks (1 for a full stop, small for a slight slowing); it
    must be at least ``MIN_RELATIVE_DIP_COARSE`` at density 0 (only clear stops,
    such as the rests between a capture's actions) down to ``MIN_RELATIVE_DIP_FINE``
-   at density 1 (also slowings, such as a jump's apex), linearly in between.
-   Deeper relative dips rank higher.
-4. **Selection.** ``first`` and the last frame are always keys. The density is
+   at density 1 (also slowings, such as a jump's apex), linearly in between. Deeper
+   relative dips rank higher, the whole body's above the limbs'.
+5. **Selection.** ``first`` and the last frame are always keys. The density is
    then raised from 0 to the requested one, and candidates are added as they
-   qualify: a candidate qualifies at the least density at which its relative dip
-   is admitted (0 for hold ends) and every key kept so far is at least
-   ``1 / max_rate`` seconds away (:func:`max_rate`); the earliest qualifying
-   candidate is added first (ties: the higher rank, then the earlier frame). So
-   the keys are at least ``1 / max_rate(density)`` seconds apart, never more
-   than :data:`MAX_RATE` = 3 per second; where the cap leaves room for only some
-   beats, the deepest win (a pause of the whole body before a slowing of part of
-   it, a long hold before a short one); a hold shorter than the spacing keeps
-   one end.
+   qualify: a candidate qualifies at the least density at which it is admitted (0
+   for hold ends and beats) and every key kept so far is at least its spacing
+   away, ``1 / max_rate`` seconds (:func:`max_rate`), ``1 / min(MAX_RATE,
+   BEAT_RATE_FACTOR * max_rate)`` for a beat; the earliest qualifying candidate is
+   added first (ties: the higher rank, then the earlier frame). So the keys are at
+   least ``1 / MAX_RATE`` seconds apart, never more than :data:`MAX_RATE` = 3 per
+   second; where the cap leaves room for only some beats, the strongest win (a hold
+   before a step, a step before a pause of the whole body, that before a limb's
+   reversal); a hold shorter than the spacing keeps one end.
 
 Density ``d`` in [0, 1] (0 coarse, 1 fine) sets the rate cap geometrically,
 ``max_rate(d) = MIN_RATE * (MAX_RATE / MIN_RATE) ** d``: 0.75 per second at 0, 1.5
-at 0.5 and 3 at 1; and the least relative dip, from ``MIN_RELATIVE_DIP_COARSE`` to
-``MIN_RELATIVE_DIP_FINE``. Keys much denser than a few per second give tiny, noisy
-turns; much sparser and the curve through the keys is far from the capture (the
-emphasis, an offset ``E - I`` on the capture, then swings wide). The map is
-monotone by construction: the selection process does not depend on the requested
-density, which only says where it stops, so a finer density keeps every key a
-coarser one keeps and adds others.
+at 0.5 and 3 at 1 (beats: 1.5 at 0, 3 from 0.5 on); and the least relative dip,
+from ``MIN_RELATIVE_DIP_COARSE`` to ``MIN_RELATIVE_DIP_FINE``. Keys much denser
+than a few per second give tiny, noisy turns; much sparser and the curve through
+the keys is far from the capture (the emphasis, an offset ``E - I`` on the capture,
+then swings wide). The map is monotone by construction: the selection process does
+not depend on the requested density, which only says where it stops (a candidate's
+qualifying density only rises as keys are added), so a finer density keeps every
+key a coarser one keeps and adds others.
 
-Measured on the CMU capture 01_01 (120 fps, 23 s of jumps; Euler-cleaned; the
-default rates t_rate = a_rate = 0.5): 0.57, 0.92 and 1.40 keys per second at
-densities 0, 0.5 and 1; the keys fall on the rests between jumps, then also on
-the jumps' apexes.
+Measured with the default import (``python -m app.cli.main keys FILE --keys
+poses:D``; contacts from :mod:`engine.capture.contacts`, limb ends from
+:func:`limb_ends_relative_to_root`), at densities 0, 0.5 and 1: the CMU capture
+01_01 (120 fps, 23 s of jumps) gets 16, 32 and 43 key poses (0.70, 1.40 and 1.88
+per second: the take-offs and landings, the rests between jumps, then the apexes);
+``pymo-walk.bvh`` (8.9 s, 17 footfalls) 10, 19 and 19, a key within 5 frames of
+every footfall from density 0.5 on (the whole-body speed alone: 2, 3 and 18);
+``xia-neutral-walk.bvh`` (2.7 s, 3 footfalls) 4, 5 and 5, one on every footfall.
 """
 
 from __future__ import annotations
@@ -71,6 +91,7 @@ import numpy.typing as npt
 from engine.capture.key_extraction import _pack
 from engine.errors import EmphasisError
 from engine.model.curves import PackedCurves
+from engine.model.skeleton import Skeleton
 from engine.signal import find_peaks, gaussian_filter1d
 
 FloatArray = npt.NDArray[np.float64]
@@ -98,8 +119,18 @@ MIN_DIP = 0.03
 #: as a jump's apex); linear in between.
 MIN_RELATIVE_DIP_COARSE = 0.4
 MIN_RELATIVE_DIP_FINE = 0.05
-
-
+#: A beat (a footfall or a lift-off) may come this many times closer to the other keys
+#: than :func:`max_rate` allows (never closer than ``1 / MAX_RATE``): a walk's steps come
+#: faster than the body's other beats, and each step is a pose an animator keys.
+BEAT_RATE_FACTOR = 2.0
+#: Ranks of the candidates that qualify at the same density (higher first): a hold's
+#: ends (plus their length over the capture's), then footfalls, lift-offs, whole-body
+#: extremes (``WHOLE_BODY_RANK`` plus their relative dip) and the limbs' extremes (their
+#: relative dip, at most 1).
+HOLD_RANK = 3.0
+FOOTFALL_RANK = 2.5
+LIFT_OFF_RANK = 2.0
+WHOLE_BODY_RANK = 1.0
 
 def _check_density(density: float) -> float:
     d = float(density)
@@ -145,13 +176,12 @@ def whole_body_speed(positions: npt.ArrayLike, angles: npt.ArrayLike, fps: float
 
 
 def _smoothed(speed: FloatArray, fps: float) -> FloatArray:
-    return gaussian_filter1d(speed, SMOOTHING_SECONDS * fps)
+    return gaussian_filter1d(speed, SMOOTHING_SECONDS * fps, axis=0)
 
 
 def _raw_speed(p: FloatArray, angles: FloatArray, fps: float) -> FloatArray:
     a = angles.reshape(p.shape[0], -1)
-    extent = np.ptp(p, axis=1).max(axis=1) if p.shape[1] else np.zeros(p.shape[0])
-    height = float(np.median(extent))
+    height = body_height(p)
     velocity = np.gradient(p, axis=0) * fps
     speed = np.sqrt((velocity**2).sum(axis=2).mean(axis=1)) / height if height > 0 else np.zeros(p.shape[0])
     if a.shape[1]:
@@ -189,15 +219,16 @@ def _holds(raw: FloatArray, speed: FloatArray, fps: float) -> tuple[IntArray, In
     return starts, ends
 
 
-def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, forced: IntArray,
-            fps: float, density: float) -> IntArray:
-    """Step 4: raise the density from 0 to ``density``, adding candidates as they qualify.
+def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, rate_factors: FloatArray,
+            forced: IntArray, fps: float, density: float) -> IntArray:
+    """Step 5: raise the density from 0 to ``density``, adding candidates as they qualify.
 
     A candidate qualifies at the least density at which it is admitted
-    (``admitted_at``) and is at least ``1 / max_rate`` seconds from every key kept so
-    far; the earliest qualifying candidate is kept first (ties: higher rank, then
-    earlier frame). The process does not depend on ``density``, which only says where
-    it stops: the keys of a finer density include those of a coarser one.
+    (``admitted_at``) and is at least ``1 / min(MAX_RATE, factor * max_rate)`` seconds
+    from every key kept so far (``factor`` its ``rate_factors`` entry, 1 or
+    :data:`BEAT_RATE_FACTOR`); the earliest qualifying candidate is kept first (ties:
+    higher rank, then earlier frame). The process does not depend on ``density``, which
+    only says where it stops: the keys of a finer density include those of a coarser one.
     """
     kept = np.unique(forced)
     pending = np.ones(candidates.size, dtype=bool)
@@ -211,9 +242,12 @@ def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, fo
         gap = np.minimum(np.abs(frames - left), np.abs(right - frames)).astype(np.float64)
         with np.errstate(divide="ignore"):
             rate = np.where(gap > 0, fps / np.maximum(gap, 1e-300), np.inf)
-        # The density whose rate cap first allows this gap (never, past MAX_RATE).
-        spacing_density = np.log(np.maximum(rate, MIN_RATE) / MIN_RATE) / log_span
-        spaced_at = np.where(rate <= MAX_RATE * (1 + 1e-12), spacing_density, np.inf)
+        # The density whose rate cap (times the candidate's factor) first allows this gap
+        # (never, past MAX_RATE).
+        needed = rate / rate_factors[rows]
+        spacing_density = np.log(np.maximum(needed, MIN_RATE) / MIN_RATE) / log_span
+        spaced_at = np.where((rate <= MAX_RATE * (1 + 1e-12)) & (needed <= MAX_RATE * (1 + 1e-12)),
+                             spacing_density, np.inf)
         when = np.maximum(admitted_at[rows], spaced_at)
         best = int(np.lexsort((frames, -ranks[rows], when))[0])
         if not when[best] <= density:
@@ -223,12 +257,79 @@ def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, fo
     return kept
 
 
+def contact_events(contacts: npt.ArrayLike) -> tuple[IntArray, IntArray]:
+    """Footfalls (a contact's first frame) and lift-offs (the frame after its last), step 3.
+
+    A contact already on at the first frame has no footfall, one still on at the last
+    frame no lift-off: the capture starts or stops there, the foot does not. The
+    footfalls are the steps of a locomotion.
+
+    Parameters
+    ----------
+    contacts
+        ``(F, E)`` booleans, one column per contact (foot).
+
+    Returns
+    -------
+    tuple of ndarray
+        The sorted unique frames of the footfalls and of the lift-offs, over all contacts.
+    """
+    contacts = np.asarray(contacts, dtype=bool).reshape(np.shape(contacts)[0], -1)
+    n = contacts.shape[0]
+    footfalls: list[IntArray] = []
+    lift_offs: list[IntArray] = []
+    for e in range(contacts.shape[1]):
+        starts, ends = _runs(contacts[:, e])
+        footfalls.append(starts[starts > 0])
+        lift_offs.append(ends[ends < n - 1] + 1)
+    empty = np.zeros(0, dtype=np.intp)
+    return (np.unique(np.concatenate([empty, *footfalls])).astype(np.intp),
+            np.unique(np.concatenate([empty, *lift_offs])).astype(np.intp))
+
+
+def limb_speeds(limb_ends: npt.ArrayLike, height: float, fps: float) -> FloatArray:
+    """The smoothed speeds of the limbs' end points relative to the root, step 4.
+
+    Parameters
+    ----------
+    limb_ends
+        ``(F, L, 3)`` end points relative to the root (world axes, the units of the
+        positions), ``F >= 2``.
+    height
+        The body height in those units (> 0; :func:`body_height` of the positions).
+    fps
+        Frames per second, > 0.
+
+    Returns
+    -------
+    ndarray
+        ``(F, L)`` speeds in body heights per second.
+    """
+    q = np.asarray(limb_ends, dtype=np.float64)
+    speed = np.linalg.norm(np.gradient(q, axis=0), axis=2) * fps / height
+    return _smoothed(speed, fps)
+
+
+def body_height(positions: npt.ArrayLike) -> float:
+    """The body height of step 1: the median over frames of the largest extent along an axis.
+
+    ``positions`` is ``(F, J, 3)``; 0 for no joints or a body of no extent.
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    if p.shape[1] == 0:
+        return 0.0
+    return float(np.median(np.ptp(p, axis=1).max(axis=1)))
+
+
 def key_pose_frames(
     positions: npt.ArrayLike,
     angles: npt.ArrayLike,
     fps: float,
     density: float = 0.5,
     first: int = 0,
+    *,
+    contacts: npt.ArrayLike | None = None,
+    limb_ends: npt.ArrayLike | None = None,
 ) -> IntArray:
     """Frames of the key poses of a captured motion (the module's algorithm).
 
@@ -242,19 +343,29 @@ def key_pose_frames(
     fps
         Frames per second, > 0.
     density
-        0 (coarse, at most :data:`MIN_RATE` keys per second) to 1 (fine, at most
-        :data:`MAX_RATE`); see :func:`max_rate`. A finer density keeps every key a
-        coarser one keeps.
+        0 (coarse, at most :data:`MIN_RATE` keys per second, beats twice as many) to 1
+        (fine, at most :data:`MAX_RATE`); see :func:`max_rate`. A finer density keeps
+        every key a coarser one keeps.
     first
         The first frame of the motion proper (after any calibration frames); frames
         before it are ignored.
+    contacts
+        Optional ``(F, E)`` booleans: the frames on which each of ``E`` contacts (the
+        feet) touches the ground, e.g. from :func:`engine.capture.contacts.detect_contacts`
+        on the same pose. Their footfalls and lift-offs are beats (step 3). None: none.
+    limb_ends
+        Optional ``(F, L, 3)`` positions of the limbs' end points relative to the root
+        (world axes, the units of ``positions``; :func:`limb_ends_relative_to_root`), so
+        the travel is removed. Their extremes are candidates (step 4). None: none.
 
     Returns
     -------
     ndarray
         Sorted unique frame indices into the ``F`` frames, always including ``first``
         and ``F - 1``; the other keys are at least ``1 / max_rate(density)`` seconds
-        from each other and from those two.
+        from each other and from those two, except that a beat (a footfall or a
+        lift-off) may be as close as ``1 / min(MAX_RATE, BEAT_RATE_FACTOR *
+        max_rate(density))`` to any key: never closer than ``1 / MAX_RATE``.
 
     Raises
     ------
@@ -276,27 +387,91 @@ def key_pose_frames(
         raise EmphasisError(f"key poses: first frame {first} is not one of the {f} frames")
     if not (np.isfinite(p).all() and np.isfinite(a).all()):
         raise EmphasisError("key poses: positions and angles must be finite numbers")
+    touching = np.zeros((f, 0), dtype=bool)
+    if contacts is not None:
+        touching = np.asarray(contacts)
+        if touching.ndim != 2 or touching.shape[0] != f or touching.dtype != np.bool_:
+            raise EmphasisError(f"key poses: contacts must be (F, E) booleans with F = {f} frames, "
+                                f"got {touching.dtype} {touching.shape}")
+    ends = np.zeros((f, 0, 3))
+    if limb_ends is not None:
+        ends = np.asarray(limb_ends, dtype=np.float64)
+        if ends.ndim != 3 or ends.shape[0] != f or ends.shape[2] != 3:
+            raise EmphasisError(f"key poses: limb ends must be (F, L, 3) with F = {f} frames, "
+                                f"got {ends.shape}")
+        if not np.isfinite(ends).all():
+            raise EmphasisError("key poses: limb ends must be finite numbers")
     if first == f - 1:
         return np.array([first], dtype=np.intp)
     raw = _raw_speed(p[first:], a[first:], fps)
     speed = _smoothed(raw, fps)
     n = speed.size
-    starts, ends = _holds(raw, speed, fps)
+    starts, stops = _holds(raw, speed, fps)
     in_hold = np.zeros(n + 1, dtype=np.intp)
     np.add.at(in_hold, starts + 1, 1)
-    np.add.at(in_hold, ends, -1)
+    np.add.at(in_hold, stops, -1)
     inside = np.cumsum(in_hold)[:n] > 0  # strictly between a hold's first and last frames
     extremes, relative = _extremes(speed)
-    extremes, relative = extremes[~inside[extremes]], relative[~inside[extremes]]
+    ranks = [np.full(extremes.size, WHOLE_BODY_RANK) + relative]
+    frames = [extremes]
+    dips = [relative]
+    height = body_height(p[first:])
+    if ends.shape[1] and height > 0:
+        limb = limb_speeds(ends[first:], height, fps)
+        for k in range(limb.shape[1]):
+            minima, limb_relative = _extremes(limb[:, k])
+            frames.append(minima)
+            dips.append(limb_relative)
+            ranks.append(limb_relative)
+    footfalls, lift_offs = contact_events(touching[first:])
+    frames += [footfalls, lift_offs]
+    dips += [np.ones(footfalls.size), np.ones(lift_offs.size)]  # beats: admitted at density 0
+    ranks += [np.full(footfalls.size, FOOTFALL_RANK), np.full(lift_offs.size, LIFT_OFF_RANK)]
+    found, relative, rank = np.concatenate(frames), np.concatenate(dips), np.concatenate(ranks)
+    is_beat = np.arange(found.size) >= found.size - footfalls.size - lift_offs.size
+    outside = ~inside[found]
+    found, relative, rank, is_beat = found[outside], relative[outside], rank[outside], is_beat[outside]
     # Density at which an extreme's relative dip reaches the (falling) threshold.
     span = MIN_RELATIVE_DIP_COARSE - MIN_RELATIVE_DIP_FINE
     admitted = np.clip((MIN_RELATIVE_DIP_COARSE - relative) / span, 0.0, None)
-    hold_ends = np.concatenate([starts, ends])
-    hold_rank = 1.0 + np.concatenate([ends - starts, ends - starts]) / n  # above any dip; longer first
-    candidates = np.concatenate([hold_ends, extremes]).astype(np.intp)
+    hold_ends = np.concatenate([starts, stops])
+    hold_rank = HOLD_RANK + np.concatenate([stops - starts, stops - starts]) / n  # longer first
+    candidates = np.concatenate([hold_ends, found]).astype(np.intp)
+    factors = np.concatenate([np.ones(hold_ends.size), np.where(is_beat, BEAT_RATE_FACTOR, 1.0)])
     kept = _select(candidates, np.concatenate([np.zeros(hold_ends.size), admitted]),
-                   np.concatenate([hold_rank, relative]), np.array([0, n - 1], dtype=np.intp), fps, d)
+                   np.concatenate([hold_rank, rank]), factors, np.array([0, n - 1], dtype=np.intp), fps, d)
     return (kept + first).astype(np.intp)
+
+
+def limb_ends_relative_to_root(skeleton: Skeleton, joints: npt.ArrayLike) -> FloatArray:
+    """The limbs' end points relative to the root, for :func:`key_pose_frames`.
+
+    Parameters
+    ----------
+    skeleton
+        The rig.
+    joints
+        ``(F, N, 3)`` world joint positions of its ``N`` objects (``Pose.joint``).
+
+    Returns
+    -------
+    ndarray
+        ``(F, L, 3)``: every leaf object's joint (a toe, a finger tip, the head) minus
+        its root object's joint (the travel), in skeleton order.
+    """
+    q = np.asarray(joints, dtype=np.float64)
+    parents = skeleton.parent_index
+    has_child = np.zeros(len(parents), dtype=bool)
+    has_child[[parent for parent in parents if parent >= 0]] = True
+    leaves, roots = [], []
+    for leaf in np.flatnonzero(~has_child):
+        root = int(leaf)
+        while parents[root] >= 0:
+            root = parents[root]
+        if root != leaf:  # a lone root is no limb
+            leaves.append(int(leaf))
+            roots.append(root)
+    return np.asarray(q[:, leaves] - q[:, roots], dtype=np.float64).reshape(q.shape[0], len(leaves), 3)
 
 
 def _extremes(speed: FloatArray) -> tuple[IntArray, FloatArray]:

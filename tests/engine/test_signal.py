@@ -71,6 +71,14 @@ def test_correlate1d_is_scipys_along_the_last_axis(x: np.ndarray, weights: np.nd
                                scipy.ndimage.correlate1d(x, weights, axis=-1, mode="nearest"), atol=1e-9)
 
 
+def test_filters_work_along_any_axis() -> None:
+    x = np.random.default_rng(2).normal(size=(30, 4, 2))
+    for axis in (0, 1, -1):
+        np.testing.assert_allclose(signal.gaussian_filter1d(x, 1.7, axis=axis),
+                                   scipy.ndimage.gaussian_filter1d(x, 1.7, axis=axis, mode="nearest"),
+                                   atol=1e-9)
+
+
 def test_filters_leave_their_input_alone() -> None:
     x = np.arange(10.0)
     before = x.copy()

@@ -108,10 +108,11 @@ def test_a_figure_labels_its_sparsest_panels_within_the_budget(punch: EmphasisRe
     assert len(keys.get_xdata()) == len(punch.shapes["forearm_l"].keys)
 
 
-def test_a_long_capture_plots_quickly_with_a_fixed_legend_above_each_panel(cmu_bvh: Path,
-                                                                          tmp_path: Path) -> None:
-    import time
-
+def test_a_long_capture_plots_without_a_label_per_site_and_a_fixed_legend_above_each_panel(
+        cmu_bvh: Path, tmp_path: Path) -> None:
+    # What made this plot slow (~55 s) was a text label per control point and the legend's
+    # "best" placement search; both are checked as such, not by a timing that a loaded
+    # machine would break (its time is a benchmark's business).
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     from engine.formats.io import load_motion
@@ -120,10 +121,7 @@ def test_a_long_capture_plots_quickly_with_a_fixed_legend_above_each_panel(cmu_b
     result = emphasize(load_motion(cmu_bvh, "auto"))  # per-channel keys: hundreds of sites
     counts = [len(result.site_arrays("LeftUpLeg", a)) for a in "xyz"]
     assert min(counts) > plot.MAX_LABELLED_SITES  # 121, 203 and 473 control points
-    start = time.perf_counter()
     out = export_plot(result, tmp_path / "walk.svg", "LeftUpLeg")
-    seconds = time.perf_counter() - start
-    assert seconds < 3.0, f"the CMU plot took {seconds:.1f} s"  # it took ~55 s with every label
     fig = curve_figure(result, "LeftUpLeg")
     FigureCanvasAgg(fig).draw()
     for ax, count in zip(fig.axes, counts, strict=True):

@@ -2,9 +2,9 @@
 
 While the document has unsaved changes, :class:`RecoveryWriter` writes its motion
 within :data:`WRITE_DELAY_MS` of each change (at most one write per delay, however
-many changes arrive) to ``<folder>/<session>.json``: a normal motion file
-(``docs/file-format.md``, version 2 with the capture's dense data when there is
-one), written atomically (``engine.formats.motion_json.write_atomic``). Beside it,
+many changes arrive), on a worker thread, to ``<folder>/<session>.json``: a normal
+motion file (``docs/file-format.md``, version 4 with the capture's dense data when there
+is one), written atomically (``engine.formats.motion_json.write_atomic``). Beside it,
 ``<session>.info`` (JSON) records the document's file and name, and
 ``<session>.lock`` (a ``QLockFile``) says the session is alive. A save, undoing
 back to the saved state, a new or opened document and a clean close remove the
@@ -23,12 +23,13 @@ import json
 import logging
 import os
 import secrets
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from PySide6.QtCore import QLockFile, QObject, QStandardPaths, QTimer, Signal
+from PySide6.QtCore import QCoreApplication, QLockFile, QObject, QStandardPaths, QTimer, Signal
 from PySide6.QtWidgets import (
     QAbstractItemView,
     QDialog,
@@ -139,10 +140,22 @@ def orphaned_documents(folder: Path | None = None) -> list[RecoveredDocument]:
 class RecoveryWriter(QObject):
     """Keeps ``document``'s unsaved state in a recovery file (see the module docstring).
 
+    The timed writes run on a worker thread (:meth:`write_soon`): the document is
+    immutable, so the worker gets a snapshot (motion, file, name) and the window keeps
+    painting and taking input while a long capture is written. The file is written in
+    pieces (the capture's arrays one channel at a time), each a short step that lets the
+    GUI thread run between them. At most one write runs at a time; a change during it is
+    written by the next one. :meth:`write_now`, :meth:`remove` and :meth:`close` first
+    wait for a write in progress, so a removed file never comes back and a quit never
+    leaves a half-written one.
+
     ``message`` reports a failed write once (the studio shows it in the status bar).
     """
 
     message = Signal(str)
+    #: (the snapshot written, or None when it failed, the error text): from the worker,
+    #: delivered on the GUI thread.
+    _finished = Signal(object, str, int)
 
     def __init__(self, document: Document, folder: Path | None = None, parent: QObject | None = None) -> None:
         super().__init__(parent)
@@ -151,13 +164,17 @@ class RecoveryWriter(QObject):
         self.session = f"{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}-{secrets.token_hex(3)}"
         self.path = self.folder / f"{self.session}.json"
         self._lock: QLockFile | None = None
-        self._capture: tuple[Capture, str] | None = None  # the capture's JSON, written once per capture
+        self._capture: tuple[Capture, list[str]] | None = None  # the capture's JSON pieces, once per capture
         self._written: tuple[Motion, Path | None, str | None] | None = None
         self._failed = False
+        self._worker: threading.Thread | None = None
+        #: Bumped by every removal: a write started before it reports nothing after it.
+        self._generation = 0
+        self._finished.connect(self._done)
         self.timer = QTimer(self)
         self.timer.setSingleShot(True)
         self.timer.setInterval(WRITE_DELAY_MS)
-        self.timer.timeout.connect(self.write_now)
+        self.timer.timeout.connect(self.write_soon)
         document.changed.connect(self.schedule)
         document.path_changed.connect(self.schedule)
 
@@ -170,51 +187,133 @@ class RecoveryWriter(QObject):
         elif not self.timer.isActive():
             self.timer.start()
 
-    def text(self, motion: Motion) -> str:
-        """The recovery file's content for ``motion``: a motion file (version 4 with a capture)."""
+    def pieces(self, motion: Motion) -> list[str]:
+        """The recovery file's content for ``motion``, in pieces that join to a motion file
+        (version 4 with a capture)."""
         doc = motion_to_document(motion, self.document.name, capture=False)
         if motion.capture is None:
-            return json.dumps(doc) + "\n"
+            return [json.dumps(doc), "\n"]
         if self._capture is None or self._capture[0] is not motion.capture:
-            self._capture = (motion.capture, json.dumps(capture_to_document(motion.capture, motion.skeleton)))
+            self._capture = (motion.capture, _capture_pieces(motion.capture, motion))
         doc["version"] = max(doc["version"], BINARY_CAPTURE_VERSION)
         head = json.dumps(doc)
-        return f'{head[:-1]}, "capture": {self._capture[1]}}}\n'
+        return [head[:-1], ', "capture": ', *self._capture[1], "}\n"]
 
-    def write_now(self) -> bool:
-        """Write the recovery file now (when there are unsaved changes); whether it worked."""
-        self.timer.stop()
+    def text(self, motion: Motion) -> str:
+        """The recovery file's content for ``motion`` as one string."""
+        return "".join(self.pieces(motion))
+
+    def _snapshot(self) -> tuple[Motion, Path | None, str | None] | None:
+        """What to write now, or None when there is nothing new (the file removed if need be)."""
         document = self.document
         if not document.is_modified():
             self.remove()
-            return True
+            return None
         state = (document.motion, document.path, document.name)
         if self._written is not None and all(a is b for a, b in zip(state, self._written, strict=True)):
-            return True
+            return None
+        return state
+
+    def _ensure_lock(self) -> None:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        if self._lock is None:
+            lock = _lock(self.folder / f"{self.session}.lock")
+            if not lock.tryLock(0):
+                raise OSError(f"cannot lock {lock.fileName()}: error {int(lock.error().value)}")
+            self._lock = lock
+
+    def _write(self, state: tuple[Motion, Path | None, str | None]) -> None:
+        """Write ``state``'s recovery file and notes (any thread; raises on failure)."""
+        motion, path, name = state
+        pieces = self.pieces(motion)
+        info = json.dumps({"path": str(path) if path else None, "name": name,
+                           "saved_at": time.time(), "pid": os.getpid()})
+        write_atomic(self.path.with_suffix(".info"), lambda tmp: tmp.write_text(info, encoding="utf-8"))
+
+        def write_pieces(tmp: Path) -> None:
+            with open(tmp, "w", encoding="utf-8") as out:
+                for piece in pieces:
+                    out.write(piece)
+
+        write_atomic(self.path, write_pieces)
+
+    def write_soon(self) -> None:
+        """Start writing the recovery file on a worker thread (when there are unsaved changes
+        and no write is running; a running one is followed by another once it ends)."""
+        self.timer.stop()
+        if self.writing():
+            return  # _done schedules the next write
+        state = self._snapshot()
+        if state is None:
+            return
         try:
-            self.folder.mkdir(parents=True, exist_ok=True)
-            if self._lock is None:
-                lock = _lock(self.folder / f"{self.session}.lock")
-                if not lock.tryLock(0):
-                    raise OSError(f"cannot lock {lock.fileName()}: error {int(lock.error().value)}")
-                self._lock = lock
-            text = self.text(document.motion)
-            info = json.dumps({"path": str(document.path) if document.path else None, "name": document.name,
-                               "saved_at": time.time(), "pid": os.getpid()})
-            write_atomic(self.path.with_suffix(".info"), lambda tmp: tmp.write_text(info, encoding="utf-8"))
-            write_atomic(self.path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
-        except (OSError, EmphasisError, ValueError) as exc:
+            self._ensure_lock()
+        except OSError as exc:
+            self._done(None, str(exc), self._generation)
+            return
+        generation = self._generation
+
+        def work() -> None:
+            try:
+                self._write(state)
+            except (OSError, EmphasisError, ValueError) as exc:
+                self._finished.emit(None, str(exc), generation)
+            else:
+                self._finished.emit(state, "", generation)
+
+        self._worker = threading.Thread(target=work, name="recovery-write", daemon=True)
+        self._worker.start()
+
+    def writing(self) -> bool:
+        """Whether a write is running on the worker thread."""
+        return self._worker is not None and self._worker.is_alive()
+
+    def wait(self) -> None:
+        """Wait for a write in progress to end (and take its result)."""
+        if self._worker is not None:
+            self._worker.join()
+            self._worker = None
+        QCoreApplication.sendPostedEvents(self)  # its _finished, queued for this thread
+
+    def _done(self, state: object, error: str, generation: int) -> None:
+        if generation != self._generation:
+            return  # the file was removed since this write began (remove waited for it)
+        if state is None:
             if not self._failed:
                 self._failed = True
-                self.message.emit(f"cannot write the recovery file {self.path}: {exc}")
-            log.warning("recovery file %s not written: %s", self.path, exc)
-            return False
+                self.message.emit(f"cannot write the recovery file {self.path}: {error}")
+            log.warning("recovery file %s not written: %s", self.path, error)
+            return
         self._failed = False
-        self._written = state
+        self._written = state  # type: ignore[assignment]
+        if not self.document.is_modified():
+            self.remove()  # saved while it was being written
+        elif self._snapshot() is not None and not self.timer.isActive():
+            self.timer.start()  # changed while it was being written
+
+    def write_now(self) -> bool:
+        """Write the recovery file now, on this thread (when there are unsaved changes);
+        whether it worked."""
+        self.timer.stop()
+        self.wait()
+        state = self._snapshot()
+        if state is None:
+            return True
+        try:
+            self._ensure_lock()
+            self._write(state)
+        except (OSError, EmphasisError, ValueError) as exc:
+            self._done(None, str(exc), self._generation)
+            return False
+        self._done(state, "", self._generation)
         return True
 
     def remove(self) -> None:
-        """Delete this session's recovery file (nothing unsaved, or a clean close)."""
+        """Delete this session's recovery file (nothing unsaved, or a clean close), after a
+        write in progress (which would bring it back) has ended."""
+        if self.writing():
+            self.wait()
+        self._generation += 1
         self._written = None
         for path in (self.path, self.path.with_suffix(".info")):
             try:
@@ -225,10 +324,28 @@ class RecoveryWriter(QObject):
     def close(self) -> None:
         """A clean close: remove the file and free the session's lock."""
         self.timer.stop()
+        self.wait()
         self.remove()
         if self._lock is not None:
             self._lock.unlock()
             self._lock = None
+
+
+def _capture_pieces(capture: Capture, motion: Motion) -> list[str]:
+    """The capture section's JSON as pieces, each dense array its own (short) step."""
+    section = capture_to_document(capture, motion.skeleton)
+    pieces = ["{"]
+    for i, (key, value) in enumerate(section.items()):
+        pieces.append(("" if i == 0 else ", ") + json.dumps(key) + ": ")
+        if key in ("rotations", "translations"):
+            pieces.append("{")
+            for j, (obj, axes) in enumerate(value.items()):
+                pieces.append(("" if j == 0 else ", ") + json.dumps(obj) + ": " + json.dumps(axes))
+            pieces.append("}")
+        else:
+            pieces.append(json.dumps(value))
+    pieces.append("}")
+    return pieces
 
 
 class RecoveryDialog(QDialog):

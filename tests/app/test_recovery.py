@@ -152,3 +152,67 @@ def test_an_unreadable_recovery_file_is_reported_and_kept(  # type: ignore[no-un
     assert not window.offer_recovery()
     assert window.errors and str(path) in window.errors[0] and "objects" in window.errors[0]
     assert window.document.motion is before and path.exists()
+
+
+def _blocked_writes(recovery, monkeypatch: pytest.MonkeyPatch):  # type: ignore[no-untyped-def]
+    """Make the recovery writer's worker wait on the returned event before each write."""
+    import threading
+
+    gate = threading.Event()
+    started = threading.Event()
+    real = type(recovery)._write
+
+    def write(self, state):  # type: ignore[no-untyped-def]
+        started.set()
+        assert gate.wait(30), "the test never released the write"
+        real(self, state)
+
+    monkeypatch.setattr(type(recovery), "_write", write)
+    return gate, started
+
+
+def test_the_window_keeps_running_while_the_recovery_file_is_written(  # type: ignore[no-untyped-def]
+        qtbot, make_window, monkeypatch: pytest.MonkeyPatch) -> None:
+    window = make_window()
+    recovery = window.recovery
+    gate, started = _blocked_writes(recovery, monkeypatch)
+    window.document.replace(captured_jump(), None, "jump")
+    motion = window.document.motion
+    window.document.apply(motion.with_settings(motion.settings.updated(t_rate=0.7)), "Set t_rate")
+    recovery.write_soon()
+    assert started.wait(10)
+    # The write is under way on the worker thread and cannot finish: the GUI thread still
+    # runs its event loop (a timer fires, an edit is applied) meanwhile.
+    assert recovery.writing()
+    ticks: list[int] = []
+    from PySide6.QtCore import QTimer
+
+    QTimer.singleShot(0, lambda: ticks.append(1))
+    qtbot.waitUntil(lambda: ticks == [1], timeout=5000)
+    later = window.document.motion.with_settings(window.document.motion.settings.updated(a_rate=0.2))
+    window.document.apply(later, "Set a_rate")
+    gate.set()
+    # The change made during the write is written by the next one.
+    qtbot.waitUntil(lambda: recovery.path.exists()
+                    and load_motion_json(recovery.path).settings.a_rate == 0.2, timeout=10000)
+    assert captures_equal(load_motion_json(recovery.path).capture, motion.capture)
+
+
+def test_a_save_during_a_recovery_write_leaves_no_recovery_file(  # type: ignore[no-untyped-def]
+        qtbot, make_window, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    window = make_window()
+    recovery = window.recovery
+    gate, started = _blocked_writes(recovery, monkeypatch)
+    motion = window.document.motion
+    window.document.apply(motion.with_settings(motion.settings.updated(a_rate=0.9)), "Set a_rate")
+    recovery.write_soon()
+    assert started.wait(10)
+    import threading
+
+    threading.Timer(0.2, gate.set).start()  # the save below waits for the write, then removes it
+    assert window.save_to(tmp_path / "saved.json")
+    assert not recovery.writing()
+    qtbot.wait(50)
+    assert _recovery_files(recovery.folder) == []
+    window.close()
+    assert not (recovery.folder / f"{recovery.session}.lock").exists()

@@ -44,6 +44,7 @@ from PySide6.QtWidgets import (
 from app.studio.document import Document
 from engine.errors import EmphasisError
 from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_to_document
+from engine.formats.files import stale_temporaries_in
 from engine.formats.motion_json import motion_to_document, write_atomic
 from engine.model.motion import Capture, Motion
 
@@ -53,6 +54,9 @@ log = logging.getLogger(__name__)
 FOLDER_VARIABLE = "EMPHASIS_STUDIO_RECOVERY"
 #: A change is in the recovery file at most this long after it (plus the write).
 WRITE_DELAY_MS = 1000
+#: The recovery folder's size cap: beyond it, the oldest documents of dead sessions are
+#: pruned (after every temporary file of a dead writer, which is never anyone's work).
+FOLDER_CAP_BYTES = 1 << 30
 
 
 def recovery_folder() -> Path:
@@ -106,6 +110,42 @@ def _read_info(path: Path) -> dict[str, Any]:
     except (OSError, ValueError):
         return {}
     return info if isinstance(info, dict) else {}
+
+
+def tidy_folder(folder: Path | None = None, cap: int = FOLDER_CAP_BYTES) -> list[Path]:
+    """Remove what dead sessions left in the recovery folder; returns the files removed.
+
+    Every temporary file whose writer is gone (``.NAME.PID-XXXXXXXX.part``, a write cut
+    short by a kill) goes; then, while the folder holds more than ``cap`` bytes, the
+    oldest recovery documents of dead sessions (unlocked), with their notes. A running
+    studio's files are never touched.
+    """
+    folder = recovery_folder() if folder is None else folder
+    removed = []
+    for path in stale_temporaries_in(folder):
+        try:
+            path.unlink()
+            removed.append(path)
+        except OSError as exc:
+            log.warning("cannot remove %s: %s", path, exc)
+
+    def size() -> int:
+        total = 0
+        for entry in folder.glob("*"):
+            try:
+                total += entry.stat().st_size if entry.is_file() else 0
+            except OSError:
+                pass
+        return total
+
+    if size() <= cap:
+        return removed
+    for document in sorted(orphaned_documents(folder), key=lambda d: d.saved_at):
+        removed += [p for p in (document.motion_path, document.motion_path.with_suffix(".info")) if p.exists()]
+        document.discard()
+        if size() <= cap:
+            break
+    return removed
 
 
 def orphaned_documents(folder: Path | None = None) -> list[RecoveredDocument]:
@@ -163,6 +203,8 @@ class RecoveryWriter(QObject):
         self.folder = recovery_folder() if folder is None else folder
         self.session = f"{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}-{secrets.token_hex(3)}"
         self.path = self.folder / f"{self.session}.json"
+        for path in tidy_folder(self.folder):  # what killed sessions left (never a live one's)
+            log.info("removed %s, left by a session that is gone", path)
         self._lock: QLockFile | None = None
         self._capture: tuple[Capture, list[str]] | None = None  # the capture's JSON pieces, once per capture
         self._written: tuple[Motion, Path | None, str | None] | None = None

@@ -234,18 +234,24 @@ def stale_temporaries(target: Path) -> list[Path]:
         Every ``.NAME.PID-XXXXXXXX.part`` beside ``target`` (``NAME`` its name) whose
         ``PID`` is not a live process.
     """
-    folder = target.parent
+    prefix = f".{target.name}."
+    # A temporary's NAME is everything before its last ".PID-XXXXXXXX.part".
+    return [p for p in stale_temporaries_in(target.parent)
+            if p.name.startswith(prefix) and "." not in p.name[len(prefix):-len(".part")]]
+
+
+def stale_temporaries_in(folder: str | os.PathLike[str]) -> list[Path]:
+    """Every temporary file in ``folder`` (``.NAME.PID-XXXXXXXX.part``, any ``NAME``) whose
+    writer ``PID`` is no longer running, sorted by name; none when the folder cannot be read."""
     try:
-        entries = os.listdir(folder)
+        entries = sorted(os.listdir(folder))
     except OSError:
         return []
     out = []
     for entry in entries:
         match = _PART.match(entry)
-        if match is None or match.group("name") != target.name:
-            continue
-        if not _alive(int(match.group("pid"))):
-            out.append(folder / entry)
+        if match is not None and not _alive(int(match.group("pid"))):
+            out.append(Path(folder) / entry)
     return out
 
 

@@ -216,3 +216,32 @@ def test_a_save_during_a_recovery_write_leaves_no_recovery_file(  # type: ignore
     assert _recovery_files(recovery.folder) == []
     window.close()
     assert not (recovery.folder / f"{recovery.session}.lock").exists()
+
+
+def test_temporary_files_of_dead_writers_are_removed_at_start_up(  # type: ignore[no-untyped-def]
+        make_window, recovery_folder: Path) -> None:
+    from app.studio.recovery import tidy_folder
+
+    recovery_folder.mkdir(parents=True, exist_ok=True)
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True, check=True).stdout.strip()  # a PID that has exited
+    left = recovery_folder / f".20261222-000000-{dead}-abcdef.json.{dead}-0123abcd.part"
+    left.write_text("half a recovery file")
+    own = recovery_folder / f".mine.json.{os.getpid()}-0123abcd.part"  # a live writer's: kept
+    own.write_text("being written")
+    kept = _orphan(recovery_folder, "older")
+    window = make_window()
+    assert not left.exists() and own.exists() and kept.exists()
+    assert orphaned_documents(recovery_folder)[0].motion_path == kept
+    # Over the size cap, the oldest dead sessions' documents go first; a live one's never.
+    newer = _orphan(recovery_folder, "newer")
+    os.utime(kept, (1.0e9, 1.0e9))
+    import json as _json
+
+    kept.with_suffix(".info").write_text(_json.dumps({"path": None, "name": "older", "saved_at": 1.0e9}))
+    newer.with_suffix(".info").write_text(_json.dumps({"path": None, "name": "newer", "saved_at": 2.0e9}))
+    size = sum(p.stat().st_size for p in recovery_folder.iterdir() if p.is_file())
+    removed = tidy_folder(recovery_folder, cap=size - 1)
+    assert kept in removed and not kept.exists() and newer.exists() and own.exists()
+    window.close()
+    own.unlink()

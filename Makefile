@@ -15,7 +15,7 @@ SYSTEM_PACKAGES := xvfb xauth libxcb-icccm4 libxcb-keysyms1 libxcb-xinerama0 lib
 	libxkbcommon-x11-0 libxcb-image0 libxcb-render-util0 libxcb-shape0 libxcb-randr0 \
 	libegl1 libgl1 libfontconfig1 libdbus-1-3
 
-.PHONY: run test test-blender blender-addon wheel-check lint bench quality fuzz screenshot figures system-deps venv clean demos
+.PHONY: run test gltf-validator test-blender blender-addon wheel-check lint bench quality fuzz screenshot figures system-deps venv clean demos
 
 $(STAMP): pyproject.toml setup.py
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -40,10 +40,19 @@ system-deps:
 run: $(STAMP)
 	@$(VENV)/bin/emphasis studio
 
-test: system-deps $(STAMP) $(BLENDER_STAMP)
+test: system-deps $(STAMP) $(BLENDER_STAMP) gltf-validator
 	$(PY) -m pytest
 	$(MAKE) --no-print-directory test-blender
 	@$(MAKE) --no-print-directory wheel-check
+
+# The Khronos glTF validator (npm gltf-validator), which the glTF tests run on every export, in a
+# git-ignored folder of the project; only when npm exists (the tests skip, saying why, without it).
+GLTF_VALIDATOR_PREFIX := build/node
+gltf-validator:
+	@if ! command -v npm >/dev/null 2>&1; then echo "npm is not installed: the glTF validator tests will skip"; \
+	elif [ ! -d $(GLTF_VALIDATOR_PREFIX)/node_modules/gltf-validator ]; then \
+	  mkdir -p $(GLTF_VALIDATOR_PREFIX) && npm install --silent --prefix $(GLTF_VALIDATOR_PREFIX) gltf-validator \
+	  || echo "could not install npm gltf-validator: the glTF validator tests will skip"; fi
 
 $(BLENDER_STAMP): app/blender/requirements.txt
 	@test -x $(BLENDER_VENV)/bin/python || $(BLENDER_PYTHON) -m venv $(BLENDER_VENV)

@@ -15,8 +15,9 @@ from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, ROTATION_TOLERAN
 from engine.errors import BakeError, EmphasisError
 from engine.formats.files import check_output
 from engine.formats.gltf import export_frames, write_glb
+from engine.formats.gltf_keep import KEPT_SUFFIXES, write_kept_gltf
 from engine.formats.motion_json import save_motion_json
-from engine.method.emphasis import emphasize
+from engine.method.emphasis import EmphasisResult, emphasize
 from engine.model.motion import Motion
 
 __all__ = ["add_keys_flag", "load_with_keys", "register"]
@@ -37,19 +38,30 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     imp.set_defaults(func=run_import)
 
     exp = subparsers.add_parser(
-        "export", help="write the skeleton and its emphasised animation as glTF 2.0 (.glb)",
-        description="Write a binary glTF 2.0 file: one node per object with a box mesh, and two "
-        "animations, 'emphasised' (rotations, translations, the shape emphasis as scale) and "
-        "'original'. Times are in seconds.",
+        "export", help="write the emphasised animation as glTF 2.0: the glTF file given, kept whole, "
+        "or (BVH and motion files) a box skeleton (.glb)",
+        description="For glTF input (.glb, .gltf): the input file with everything in it kept (meshes, "
+        "skins, materials, textures, cameras, other animations, extras), the emphasised animation "
+        "added beside the one read as '<name> (emphasised)', or in its place with --replace; the "
+        "output may be .glb or .gltf. For BVH and motion files (or with --boxes): a binary glTF 2.0 "
+        "file, one node per object with a box mesh, and two animations, 'emphasised' (rotations, "
+        "translations, the shape emphasis as scale) and 'original'. Times are in seconds.",
     )
     exp.add_argument("file", metavar="IN", nargs="+",
-                     help="motion files (.json or .bvh), globs or bundled demos' names; several need -o DIR/")
+                     help="glTF files (.glb, .gltf), motion files (.json or .bvh), globs or bundled demos' "
+                     "names; several need -o DIR/")
     exp.add_argument("-o", "--output", required=True, metavar="OUT.glb",
-                     help="the .glb file to write, or a folder DIR/ (one DIR/NAME.glb per input)")
+                     help="the .glb (or, for glTF input, .gltf) file to write, or a folder DIR/ "
+                     "(one DIR/NAME.glb per input)")
+    exp.add_argument("--replace", action="store_true",
+                     help="glTF input: the emphasised animation replaces the one read (same name and place) "
+                     "instead of being added beside it")
+    exp.add_argument("--boxes", action="store_true",
+                     help="glTF input: write the box skeleton (as for BVH) instead of the file given")
     add_keys_flag(exp)
     add_rate_flags(exp)
-    add_batch_flags(exp, [".glb"])
-    exp.set_defaults(func=batched("export", run_export, [".glb"]))
+    add_batch_flags(exp, [".glb", ".gltf"])
+    exp.set_defaults(func=batched("export", run_export, [".glb", ".gltf"]))
 
 
 def load_with_keys(path: str, args: argparse.Namespace) -> Motion:
@@ -87,10 +99,26 @@ def run_import(args: argparse.Namespace) -> int:
 
 
 def run_export(args: argparse.Namespace) -> int:
-    """``emphasis export IN -o OUT.glb``."""
-    target = _check_output(args.output, ".glb", args.file)
+    """``emphasis export IN -o OUT.glb`` (``OUT.gltf`` for glTF input; ``--replace``, ``--boxes``)."""
+    is_gltf = Path(args.file).suffix.lower() in KEPT_SUFFIXES and Path(args.file).exists()
+    boxes = bool(getattr(args, "boxes", False))
+    replace = bool(getattr(args, "replace", False))
+    if not is_gltf and replace:
+        raise CliError(f"{args.file}: --replace applies to glTF input (.gltf, .glb) only")
+    if boxes and replace:
+        raise CliError("--replace and --boxes: the box skeleton has no original animation to replace")
+    suffix = Path(args.output).suffix.lower()
+    if is_gltf and not boxes and suffix in KEPT_SUFFIXES:
+        target = _check_output(args.output, suffix, args.file)
+    elif suffix == ".gltf":
+        raise CliError(f"{args.output}: a box skeleton is written as .glb; .gltf output is for glTF input "
+                       "(without --boxes)")
+    else:
+        target = _check_output(args.output, ".glb", args.file)
     motion = load_with_keys(args.file, args)
     result = emphasize(motion)
+    if is_gltf and not boxes:
+        return _export_kept(args.file, result, target, replace)
     try:
         frames = export_frames(result)
     except BakeError as exc:
@@ -100,4 +128,15 @@ def run_export(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise CliError(f"{target}: cannot write: {exc.strerror or exc}") from None
     print(f"wrote {target} ({len(motion.skeleton)} nodes, {frames.size} frames at {motion.fps:g} fps)")
+    return 0
+
+
+def _export_kept(source: str, result: EmphasisResult, target: Path, replace: bool) -> int:
+    try:
+        made = write_kept_gltf(result, source, target, replace=replace)
+    except OSError as exc:
+        raise CliError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    how = "in place of the original" if made.replaced else "beside the original"
+    print(f"wrote {target}: {source} kept, animation {made.animation!r} {how} (animations[{made.index}], "
+          f"{made.channels} channels, {made.frames} frames at {result.motion.fps:g} fps)")
     return 0

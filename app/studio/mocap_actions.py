@@ -32,6 +32,7 @@ from engine.capture.key_extraction import DEFAULT_POSE_DENSITY, ROTATION_TOLERAN
 from engine.errors import EmphasisError
 from engine.formats.bvh import baked_bvh_text, write_bvh_file
 from engine.formats.gltf import export_frames, write_glb
+from engine.formats.gltf_keep import KEPT_SUFFIXES, gltf_origin, write_kept_gltf
 from engine.formats.io import load_motion
 from engine.formats.motion_json import write_atomic
 from engine.model.motion import Motion
@@ -159,7 +160,7 @@ class MocapActions:
         self.export_bvh = QAction("&BVH (emphasised)\N{HORIZONTAL ELLIPSIS}", window)
         self.export_bvh.setObjectName("export_bvh")
         self.export_bvh.triggered.connect(self.run_export_bvh)
-        self.export_gltf = QAction("&glTF 2.0 (.glb)\N{HORIZONTAL ELLIPSIS}", window)
+        self.export_gltf = QAction("&glTF 2.0 (.glb, .gltf)\N{HORIZONTAL ELLIPSIS}", window)
         self.export_gltf.setObjectName("export_gltf")
         self.export_gltf.triggered.connect(self.run_export_gltf)
 
@@ -218,15 +219,41 @@ class MocapActions:
         self._status(f"wrote {path}")
         return True
 
+    def gltf_source(self) -> Path | None:
+        """The glTF file the document was imported from (its motion came from it and it is
+        still there), which File > Export > glTF gives back; None otherwise (box skeleton)."""
+        doc = self.window.document
+        path = Path(doc.path) if doc.path is not None else None
+        if path is None or path.suffix.lower() not in KEPT_SUFFIXES or not path.is_file():
+            return None
+        return path if gltf_origin(doc.result()) is not None else None
+
     def run_export_gltf(self) -> bool:
-        """File > Export > glTF: skeleton, box meshes and the emphasised animation."""
+        """File > Export > glTF: the imported glTF file with the emphasised animation added,
+        else skeleton, box meshes and the emphasised animation."""
+        source = self.gltf_source()
+        if source is not None:
+            suffix = source.suffix.lower()
+            pattern = "glTF binary (*.glb)" if suffix == ".glb" else "glTF (*.gltf)"
+            path = ask_save_path(self.window, "Export glTF", self._stem() + "-emphasised" + suffix, pattern)
+            if path is None:
+                return False
+            return self.export_gltf_to(path if path.suffix.lower() in KEPT_SUFFIXES else
+                                       _with_suffix(path, suffix))
         path = ask_save_path(self.window, "Export glTF", self._stem() + ".glb", "glTF binary (*.glb)")
         return False if path is None else self.export_gltf_to(_with_suffix(path, ".glb"))
 
     def export_gltf_to(self, path: Path) -> bool:
-        """Write the document as a ``.glb`` file at ``path`` (atomically)."""
+        """Write the document at ``path`` (atomically): the imported glTF file kept whole with the
+        emphasised animation beside the original (:mod:`engine.formats.gltf_keep`), else a
+        ``.glb`` box skeleton (:mod:`engine.formats.gltf`)."""
         result = self.window.document.result()
+        source = self.gltf_source()
         try:
+            if source is not None and path.suffix.lower() in KEPT_SUFFIXES:
+                made = write_kept_gltf(result, source, path)
+                self._status(f"wrote {path}: {source.name} kept, animation {made.animation!r} added")
+                return True
             write_glb(result, export_frames(result), path)
         except (EmphasisError, OSError, ValueError) as exc:
             self._error("Cannot export glTF", f"{path}: {exc}")

@@ -16,7 +16,13 @@ The file holds (see ``docs/bvh.md``):
   ``preserve_volume`` (:mod:`engine.method.volume`) scales per axis: its box is built
   along the box node's x axis, which a fixed node rotation turns onto the bone, and
   the scale is ``(s, 1/sqrt(s), 1/sqrt(s))`` (volume constant);
-- times in seconds (frame / fps), strictly increasing; LINEAR interpolation.
+- times in seconds (frame / fps), strictly increasing; LINEAR interpolation. glTF times
+  must be at or after 0: frames before 0 are shifted so that the first is at 0 s, and
+  ``extras.first_frame`` keeps the first frame's number.
+
+Nothing is written that the reader would refuse (:func:`check_export_values`): every
+value finite and within float32 after composition (a translation times its parent's
+size), times strictly increasing once stored as float32; one :class:`BakeError` line.
 
 Units are the motion's own (a BVH file's units are written as they are).
 """
@@ -33,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import BakeError
+from engine.formats.files import escaped
 from engine.formats.motion_json import write_atomic
 from engine.method.emphasis import EmphasisResult, sample
 from engine.method.volume import cross_section, volume_objects
@@ -47,6 +54,83 @@ _ELEMENT_ARRAY_BUFFER = 34963
 _GLB_MAGIC = 0x46546C67  # "glTF"
 _CHUNK_JSON = 0x4E4F534A
 _CHUNK_BIN = 0x004E4942
+#: The largest magnitude a glTF float (float32) holds; larger values would be stored as infinity.
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def check_times(frames: npt.ArrayLike, fps: float) -> FloatArray:
+    """The animation times ``frames / fps`` in seconds, checked as a glTF reader checks them.
+
+    Parameters
+    ----------
+    frames
+        Frame numbers, strictly increasing (the caller's obligation).
+    fps
+        The motion's frame rate (positive).
+
+    Returns
+    -------
+    FloatArray
+        The times in seconds (float64; they are stored as float32).
+
+    Raises
+    ------
+    BakeError
+        For a frame before 0 (glTF times are at or after 0 s), or two frames whose
+        float32 times coincide (the reader refuses times that do not increase).
+    """
+    q = np.asarray(frames, dtype=np.float64).reshape(-1)
+    if q.size and not np.all(np.isfinite(q)):
+        raise BakeError("a frame to export is not a finite number; nothing was written")
+    if q.size and q[0] < 0.0:
+        raise BakeError(f"frame {q[0]:g} is before frame 0, and glTF key times must be at or after 0 s; "
+                        "nothing was written (move the keys to frame 0 or later)")
+    seconds = q / float(fps)
+    stored = seconds.astype(np.float32)
+    if not np.all(np.isfinite(stored)):
+        raise BakeError(f"frame {q[-1]:g} at {fps:g} fps is beyond the float32 time range; "
+                        "nothing was written")
+    same = np.flatnonzero(np.diff(stored) <= 0.0)
+    if same.size:
+        k = int(same[0])
+        raise BakeError(f"frames {q[k]:g} and {q[k + 1]:g} have the same float32 time "
+                        f"({float(stored[k]):g} s): "
+                        "glTF stores times as float32 and its readers refuse times that do not increase; "
+                        "nothing was written (export fewer frames, or frames nearer 0)")
+    return seconds
+
+
+def check_export_values(names: list[str], frames: npt.ArrayLike, tracks: dict[str, FloatArray]) -> None:
+    """Refuse what a glTF reader would refuse in animated values, before anything is written.
+
+    Parameters
+    ----------
+    names
+        The object of each column (``N`` names).
+    frames
+        The ``F`` frames sampled.
+    tracks
+        ``path -> (F, N, k)`` values as they will be stored (after any composition,
+        such as a translation times its parent's size).
+
+    Raises
+    ------
+    BakeError
+        For the first value that is not finite or is beyond :data:`FLOAT32_MAX` (it would
+        be stored as infinity), naming the frame, the object and the channel.
+    """
+    q = np.asarray(frames, dtype=np.float64).reshape(-1)
+    for path, values in tracks.items():
+        v = np.asarray(values, dtype=np.float64)
+        bad = np.argwhere(~(np.abs(v) <= FLOAT32_MAX))
+        if bad.size:
+            f, n = int(bad[0][0]), int(bad[0][1])
+            value = float(v[(f, n, *bad[0][2:])])
+            raise BakeError(f"frame {q[f]:g}, {escaped(names[n])} {path}: {value:g} is "
+                            f"{'not a finite number' if not np.isfinite(value) else 'beyond float32'} "
+                            f"(glTF floats are float32, at most {FLOAT32_MAX:g}), which a glTF reader "
+                            "refuses; "
+                            "nothing was written (lower the rates, or move the motion nearer the origin)")
 
 
 def quaternions_from_matrices(matrices: npt.ArrayLike) -> FloatArray:
@@ -154,11 +238,14 @@ class _Buffer:
         return len(self.views) - 1
 
     def accessor(self, array: npt.ArrayLike, kind: str, target: int | None = None,
-                 bounds: bool = False) -> int:
+                 bounds: bool = False, what: str = "a value") -> int:
         a = np.asarray(array)
         if a.dtype == np.uint16:
             component, payload = _UNSIGNED_SHORT, a.astype("<u2").tobytes()
         else:
+            if not np.all(np.abs(a) <= FLOAT32_MAX):
+                raise BakeError(f"{what}: a value beyond float32 (at most {FLOAT32_MAX:g}), which a glTF "
+                                "reader refuses; nothing was written")
             a = a.astype("<f4")
             component, payload = _FLOAT, a.tobytes()
         count = a.shape[0]
@@ -220,6 +307,12 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
         raise BakeError("no frames to export: a glTF animation needs at least one")
     if q.size > 1 and np.any(np.diff(q) <= 0.0):
         raise ValueError("frames must be strictly increasing")
+    for o in sk.objects:
+        if not np.all(np.abs(np.asarray(o.offset)) <= FLOAT32_MAX):
+            raise BakeError(f"{escaped(o.name)} offset: beyond float32 (at most {FLOAT32_MAX:g}), which a "
+                            "glTF reader refuses; nothing was written")
+    # glTF times are at or after 0: a motion keyed before frame 0 is shifted (extras.first_frame).
+    seconds = check_times(q - min(float(q[0]), 0.0), motion.fps)
     s = sample(result, q)
     buf = _Buffer()
     index_accessor = buf.accessor(_BOX_INDICES, "SCALAR", _ELEMENT_ARRAY_BUFFER, bounds=True)
@@ -244,7 +337,8 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
             positions, normals = _box(seg.length, seg.width, seg.depth, bone_axis)
             prim = {
                 "attributes": {
-                    "POSITION": buf.accessor(positions, "VEC3", _ARRAY_BUFFER, bounds=True),
+                    "POSITION": buf.accessor(positions, "VEC3", _ARRAY_BUFFER, bounds=True,
+                                             what=f"the box of {escaped(o.name)}"),
                     "NORMAL": buf.accessor(normals, "VEC3", _ARRAY_BUFFER),
                 },
                 "indices": index_accessor,
@@ -260,7 +354,7 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
             nodes[p]["children"].append(i)
     for nd in nodes[:n]:
         nd["children"].sort()
-    time_accessor = buf.accessor(q / motion.fps, "SCALAR", bounds=True)
+    time_accessor = buf.accessor(seconds, "SCALAR", bounds=True)
     moved = {sk.index(o) for o, _ in motion.translations}
     if motion.capture is not None:
         moved |= {sk.index(o) for o, _ in motion.capture.translations}
@@ -268,6 +362,8 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
     for label, angles, size in (("emphasised", s.emphasised, s.size),
                                 ("original", s.original, np.ones_like(s.size))):
         quats, trans = _node_tracks(sk, angles, s.translation, size)
+        check_export_values(list(sk.names), q, {"rotation": quats, "translation": trans,
+                                                "scale": np.repeat(size[..., None], 3, axis=2)})
         samplers: list[dict[str, Any]] = []
         channels: list[dict[str, Any]] = []
 
@@ -313,17 +409,26 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
     return doc, bytes(buf.data)
 
 
-def glb_bytes(doc: dict[str, Any], binary: bytes) -> bytes:
-    """A GLB container: 12-byte header, JSON chunk (space padded), BIN chunk (zero padded)."""
-    text = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode("utf-8")
+def glb_bytes(doc: dict[str, Any], binary: bytes | None) -> bytes:
+    """A GLB container: 12-byte header, JSON chunk (space padded), BIN chunk (zero padded;
+    none when ``binary`` is None).
+
+    Raises
+    ------
+    BakeError
+        For a number JSON cannot hold (infinity or NaN) in ``doc``.
+    """
+    try:
+        text = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode("utf-8")
+    except ValueError:
+        raise BakeError("a value JSON cannot hold (infinity or NaN); nothing was written") from None
     text += b" " * (-len(text) % 4)
-    data = binary + b"\x00" * (-len(binary) % 4)
-    total = 12 + 8 + len(text) + 8 + len(data)
-    return b"".join([
-        struct.pack("<III", _GLB_MAGIC, 2, total),
-        struct.pack("<II", len(text), _CHUNK_JSON), text,
-        struct.pack("<II", len(data), _CHUNK_BIN), data,
-    ])
+    chunks = [struct.pack("<II", len(text), _CHUNK_JSON), text]
+    if binary is not None:
+        data = binary + b"\x00" * (-len(binary) % 4)
+        chunks += [struct.pack("<II", len(data), _CHUNK_BIN), data]
+    total = 12 + sum(len(c) for c in chunks)
+    return b"".join([struct.pack("<III", _GLB_MAGIC, 2, total), *chunks])
 
 
 def write_glb(result: EmphasisResult, frames: npt.ArrayLike, path: str | os.PathLike[str]) -> None:

@@ -198,16 +198,36 @@ def _split_glb(data: bytes) -> tuple[Mapping[str, Any], bytes | None]:
     if 20 + chunk_len > len(data):
         raise _PlaceError("(GLB JSON chunk)", f"the chunk declares {chunk_len:,} bytes but only "
                     f"{len(data) - 20:,} follow")
+    if chunk_len % 4:
+        raise _PlaceError("(GLB JSON chunk)", f"the chunk's length {chunk_len:,} is not a multiple of 4 "
+                          "(GLB chunks are 4-byte aligned)")
     doc = _parse_json(data[20:20 + chunk_len], "(GLB JSON chunk)")
-    at = 20 + chunk_len + (-chunk_len % 4 if 20 + chunk_len + (-chunk_len % 4) <= len(data) else 0)
+    at = 20 + chunk_len
     binary: bytes | None = None
-    if at + 8 <= len(data):
-        bin_len, bin_type = struct.unpack_from("<II", data, at)
-        if bin_type == _CHUNK_BIN:
-            if at + 8 + bin_len > len(data):
-                raise _PlaceError("(GLB BIN chunk)", f"the chunk declares {bin_len:,} bytes but only "
-                            f"{len(data) - at - 8:,} follow")
-            binary = data[at + 8:at + 8 + bin_len]
+    first = True
+    # After the JSON: at most one BIN chunk, right after it; chunks of other types are skipped
+    # (glTF 2.0, GLB format); nothing may follow the last chunk.
+    while at < len(data):
+        if at + 8 > len(data):
+            raise _PlaceError("(GLB)", f"{len(data) - at} trailing bytes after the last chunk")
+        next_len, next_type = struct.unpack_from("<II", data, at)
+        if at + 8 + next_len > len(data):
+            raise _PlaceError("(GLB BIN chunk)" if next_type == _CHUNK_BIN else "(GLB chunk)",
+                              f"the chunk declares {next_len:,} bytes but only {len(data) - at - 8:,} follow")
+        if next_len % 4:
+            raise _PlaceError("(GLB BIN chunk)" if next_type == _CHUNK_BIN else "(GLB chunk)",
+                              f"the chunk's length {next_len:,} is not a multiple of 4 "
+                              "(GLB chunks are 4-byte aligned)")
+        if next_type == _CHUNK_JSON:
+            raise _PlaceError("(GLB chunk)", "a second JSON chunk")
+        if next_type == _CHUNK_BIN:
+            if binary is not None:
+                raise _PlaceError("(GLB BIN chunk)", "a second BIN chunk (a GLB file holds at most one)")
+            if not first:
+                raise _PlaceError("(GLB BIN chunk)", "the BIN chunk must come right after the JSON chunk")
+            binary = data[at + 8:at + 8 + next_len]
+        first = False
+        at += 8 + next_len
     return doc, binary
 
 
@@ -779,7 +799,7 @@ def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation
     auto = rotation_order == "auto"
     base_order = AUTO_ORDER if auto else rotation_order
     grid = _dense_grid(all_times, fps)
-    origin = {"animation": anim_name, "nodes": {names[j]: j for j in order_nodes}}
+    origin = {"animation": anim_name, "animation_index": chosen, "nodes": {names[j]: j for j in order_nodes}}
     source: dict[str, object] = {"format": "gltf", "name": gltf.path.stem, "gltf": origin}
     if grid is not None:
         return _dense_motion(objects, order_nodes, nodes, tracks, factor, names, grid, fps, spec,

@@ -7,7 +7,6 @@ import json
 import shutil
 import struct
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +27,7 @@ from engine.formats.gltf import (
 from engine.method.emphasis import EmphasisResult, emphasize, sample
 from engine.model.motion import Motion
 from engine.model.skeleton import local_rotations
+from tests.conftest import PROJECT_ROOT
 
 COMPONENTS = {5126: ("<f4", 4), 5123: ("<u2", 2)}
 WIDTH = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}
@@ -166,16 +166,22 @@ def test_cmu_exports_rotations_from_zyx_euler_angles(cmu_bvh: Path, tmp_path: Pa
             assert len(trans) == 1
 
 
+#: Where the Khronos validator (npm gltf-validator) is installed: a git-ignored folder of the
+#: project (``make test`` installs it there when npm exists; the tests do too).
+VALIDATOR_PREFIX = PROJECT_ROOT / "build" / "node"
+
+
 def _validator() -> tuple[str, Path]:
     node = shutil.which("node")
     if node is None:
         pytest.skip("node is not installed: the Khronos glTF validator (npm gltf-validator) needs it")
-    prefix = Path(sys.prefix) / "node"
+    prefix = VALIDATOR_PREFIX
     module = prefix / "node_modules" / "gltf-validator"
     if not module.is_dir():
         npm = shutil.which("npm")
         if npm is None:
             pytest.skip("npm is not installed, so the gltf-validator package cannot be installed")
+        prefix.mkdir(parents=True, exist_ok=True)
         done = subprocess.run([npm, "install", "--silent", "--prefix", str(prefix), "gltf-validator"],
                               capture_output=True, text=True, timeout=300)
         if done.returncode != 0 or not module.is_dir():
@@ -183,13 +189,31 @@ def _validator() -> tuple[str, Path]:
     return node, module
 
 
+# External resources (a .gltf's .bin and images) are read beside the file.
 VALIDATE_JS = """
 const validator = require(process.argv[1]);
-const data = new Uint8Array(require('fs').readFileSync(process.argv[2]));
-validator.validateBytes(data, {maxIssues: 100})
+const fs = require('fs');
+const path = require('path');
+const file = process.argv[2];
+const data = new Uint8Array(fs.readFileSync(file));
+const external = (uri) => new Promise((resolve, reject) => {
+  try { resolve(new Uint8Array(fs.readFileSync(path.join(path.dirname(file), decodeURIComponent(uri))))); }
+  catch (e) { reject(String(e)); }
+});
+validator.validateBytes(data, {maxIssues: 100, externalResourceFunction: external})
   .then(r => console.log(JSON.stringify(r.issues)))
   .catch(e => { console.error(String(e)); process.exit(3); });
 """
+
+
+def validate(path: Path) -> dict:
+    """The Khronos validator's issues for ``path`` (skips when the validator cannot run)."""
+    node, module = _validator()
+    done = subprocess.run([node, "-e", VALIDATE_JS, str(module), str(path)], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    issues: dict = json.loads(done.stdout)
+    return issues
 
 
 @pytest.mark.parametrize("which", ["punch", "cmu"])

@@ -123,3 +123,29 @@ def test_export_of_a_keyframed_demo(make_window, tmp_path: Path) -> None:  # typ
     assert (tmp_path / "punch.glb").stat().st_size > 1000
     assert not actions.export_gltf_to(tmp_path / "missing-folder" / "x.glb")
     assert window.errors and "Cannot" not in window.errors[-1] and "x.glb" in window.errors[-1]
+
+
+def test_export_gltf_of_an_imported_gltf_gives_the_file_back(  # type: ignore[no-untyped-def]
+        make_window, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from tests.engine.formats.gltf_skinned import write_character
+    from tests.engine.formats.test_gltf_export_keeps import parse
+
+    window = make_window(install_plugins=True)
+    source = write_character(tmp_path / "char")
+    assert window.gltf_actions.import_path(source, animation=0, spec=parse_keys_mode("every:4"))
+    actions = window.mocap_actions
+    assert actions.gltf_source() == source.resolve()
+    asked: list[str] = []
+
+    def ask(parent, title, default, pattern):  # type: ignore[no-untyped-def]
+        asked.append(default)
+        return tmp_path / "back"
+
+    monkeypatch.setattr(mocap_actions, "ask_save_path", ask)
+    assert actions.run_export_gltf()
+    assert asked[0].endswith("char-emphasised.glb")  # never the input itself by default
+    before, _ = parse(source)
+    after, _ = parse(tmp_path / "back.glb")
+    assert after["meshes"] == before["meshes"] and after["skins"] == before["skins"]
+    assert [a["name"] for a in after["animations"]] == ["walk", "wave", "walk (emphasised)"]
+    assert window.errors == []

@@ -62,3 +62,26 @@ def test_blender_export_reads_back_as_blender_poses_it(sampled: bool, tmp_path: 
     for name in ("upper", "lower", "hand"):
         got = pose.joint[:, motion.skeleton.index(name)]
         np.testing.assert_allclose(got, heads[name], atol=1e-5, err_msg=name)
+
+
+def test_blender_opens_the_kept_export_with_the_mesh_skinned(tmp_path: Path) -> None:
+    """``emphasis export IN.glb -o OUT.glb`` (engine.formats.gltf_keep) read by Blender's own glTF
+    importer: the character's mesh bound to its armature, the emphasised animation an action."""
+    from engine.formats.gltf_keep import write_kept_gltf
+    from tests.engine.formats.gltf_skinned import write_character
+
+    source = write_character(tmp_path / "char")
+    motion = load_gltf(source, keys="every:4")
+    motion = motion.with_settings(motion.settings.updated(t_rate=0.5, a_rate=0.5, shape_rate=0.02))
+    out = tmp_path / "out.glb"
+    write_kept_gltf(emphasize(motion), source, out)
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    assert bpy.ops.import_scene.gltf(filepath=str(out)) == {"FINISHED"}
+    meshes = [o for o in bpy.context.scene.objects if o.type == "MESH" and o.name.startswith("Body")]
+    assert len(meshes) == 1
+    body = meshes[0]
+    modifiers = [m for m in body.modifiers if m.type == "ARMATURE"]
+    assert modifiers and modifiers[0].object is not None and modifiers[0].object.type == "ARMATURE"
+    assert {"hip", "knee", "foot"} <= {g.name for g in body.vertex_groups}
+    assert {"hip", "knee", "foot"} <= {b.name for b in modifiers[0].object.data.bones}
+    assert any(a.name.startswith("walk (emphasised)") for a in bpy.data.actions)

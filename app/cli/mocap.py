@@ -111,8 +111,8 @@ def run_export(args: argparse.Namespace) -> int:
     if is_gltf and not boxes and suffix in KEPT_SUFFIXES:
         target = _check_output(args.output, suffix, args.file)
     elif suffix == ".gltf":
-        raise CliError(f"{args.output}: a box skeleton is written as .glb; .gltf output is for glTF input "
-                       "(without --boxes)")
+        raise CliError(f"{args.output}: the output must end in .glb (a box skeleton; .gltf output is for "
+                       "glTF input without --boxes)")
     else:
         target = _check_output(args.output, ".glb", args.file)
     motion = load_with_keys(args.file, args)

@@ -54,7 +54,7 @@ def test_bvh_and_motion_files_export_as_before(tmp_path: Path, capsys: pytest.Ca
     status, _, err = run(capsys, "export", "punch", "-o", str(out))
     assert status == 0, err
     assert [a["name"] for a in parse(out)[0]["animations"]] == ["emphasised", "original"]
-    for argv, message in ((["-o", str(tmp_path / "p.gltf")], "a box skeleton is written as .glb"),
+    for argv, message in ((["-o", str(tmp_path / "p.gltf")], "the output must end in .glb (a box skeleton"),
                           (["-o", str(tmp_path / "p.glb"), "--replace"], "--replace applies to glTF input")):
         status, _, err = run(capsys, "export", "punch", *argv)
         assert status == 2 and message in err and len(err.strip().splitlines()) == 1, err

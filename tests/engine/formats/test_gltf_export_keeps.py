@@ -359,10 +359,12 @@ def test_khronos_validator_reports_no_errors_on_kept_exports(how: str, tmp_path:
     assert issues["numWarnings"] == 0, issues["messages"]
 
 
-def test_the_new_rotations_pose_the_skinned_joints_as_the_engine(tmp_path: Path) -> None:
-    """World positions of the joints from the new animation (scipy, not the project's code)."""
-    source = write_character(tmp_path / "char")
-    motion = emphasised_motion(source, shape=0.0)
+@pytest.mark.parametrize("shape", [0.0, 0.02])
+def test_the_new_channels_pose_the_skinned_joints_as_the_engine(shape: float, tmp_path: Path) -> None:
+    """World positions of the joints from the new animation (scipy, not the project's code), with the
+    shape emphasis: a joint is attached at its parent's scaled far end (engine), as glTF composes it."""
+    source = write_character(tmp_path / "char", node_scale=1.5)
+    motion = emphasised_motion(source, shape=shape)
     result = emphasize(motion)
     out = tmp_path / "out.glb"
     write_kept_gltf(result, source, out)
@@ -372,19 +374,21 @@ def test_the_new_rotations_pose_the_skinned_joints_as_the_engine(tmp_path: Path)
     from engine.model.skeleton import forward_kinematics
 
     s = sample(result, frames)
-    pose = forward_kinematics(motion.skeleton, s.emphasised, s.translation)
+    assert (np.ptp(s.size) > 0.1) == (shape > 0.0)
+    pose = forward_kinematics(motion.skeleton, s.emphasised, s.translation, s.size)
     nodes = doc["nodes"]
     parent = {c: i for i, n in enumerate(nodes) for c in n.get("children", [])}
 
+    def value(j: int, path: str, f: int, rest: list[float]) -> np.ndarray:
+        key = (j, path)
+        return accessor(doc, buffers, channels[key]["output"])[f] if key in channels else np.asarray(
+            nodes[j].get(path, rest), dtype=float)
+
     def local(j: int, f: int) -> np.ndarray:
         m = np.eye(4)
-        key = (j, "rotation")
-        q = accessor(doc, buffers, channels[key]["output"])[f] if key in channels else \
-            nodes[j].get("rotation", [0, 0, 0, 1])
-        t = accessor(doc, buffers, channels[(j, "translation")]["output"])[f] \
-            if (j, "translation") in channels else nodes[j].get("translation", [0, 0, 0])
-        m[:3, :3] = Rotation.from_quat(q).as_matrix() * np.asarray(nodes[j].get("scale", [1, 1, 1]))
-        m[:3, 3] = t
+        rotation = Rotation.from_quat(value(j, "rotation", f, [0, 0, 0, 1])).as_matrix()
+        m[:3, :3] = rotation * value(j, "scale", f, [1, 1, 1])
+        m[:3, 3] = value(j, "translation", f, [0, 0, 0])
         return m
 
     for f in range(frames.size):
@@ -393,4 +397,7 @@ def test_the_new_rotations_pose_the_skinned_joints_as_the_engine(tmp_path: Path)
             while k is not None:
                 m = local(k, f) @ m
                 k = parent.get(k)
-            np.testing.assert_allclose(m[:3, 3], pose.joint[f, motion.skeleton.index(name)], atol=1e-5)
+            i = motion.skeleton.index(name)
+            np.testing.assert_allclose(m[:3, 3], pose.joint[f, i], atol=1e-5)
+            # The joint's own world scale is the armature's times its size (its own geometry).
+            np.testing.assert_allclose(np.linalg.norm(m[:3, :3], axis=0), 1.5 * s.size[f, i], rtol=1e-5)

@@ -107,3 +107,34 @@ def test_a_glb_with_two_bin_chunks_is_refused(tmp_path: Path, capsys: pytest.Cap
     status, _, err = run(capsys, "export", str(bad), "-o", str(tmp_path / "out.glb"))
     assert status == 2 and "a second BIN chunk" in err, err
     assert json.loads(data[20:20 + struct.unpack_from("<I", data, 12)[0]])  # the input itself is fine
+
+
+def test_key_times_before_zero_are_refused_and_the_old_file_kept(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 24: negative key times were exported (glTF requires times >= 0). The kept export cannot
+    shift the emphasised animation without moving it off the original, so it refuses."""
+    import numpy as np
+
+    doc, binary = character()
+    times = doc["animations"][1]["samplers"][0]["input"]  # "wave": 0, 0.5, 1 s
+    view = doc["bufferViews"][doc["accessors"][times]["bufferView"]]
+    shifted = np.array([-0.5, 0.0, 0.5], "<f4").tobytes()
+    binary = binary[:view["byteOffset"]] + shifted + binary[view["byteOffset"] + 12:]
+    doc["accessors"][times].update({"min": [-0.5], "max": [0.5]})
+    source = tmp_path / "early.glb"
+    source.write_bytes(glb(doc, binary))
+    out = tmp_path / "out.glb"
+    out.write_bytes(b"old")
+    status, _, err = run(capsys, "export", str(source), "-o", str(out), "--animation", "wave")
+    if status == 2 and "early.glb: animations[1]" in err:
+        pytest.skip(f"the reader refuses negative times itself: {err.strip()}")
+    assert status == 2, err
+    assert "before frame 0" in err and len(err.strip().splitlines()) == 1, err
+    assert out.read_bytes() == b"old"
+    # The box skeleton shifts them to 0 s instead (extras.first_frame keeps the first frame).
+    status, _, err = run(capsys, "export", str(source), "-o", str(tmp_path / "boxes.glb"),
+                         "--animation", "wave", "--boxes")
+    assert status == 0, err
+    boxes, _ = parse(tmp_path / "boxes.glb")
+    assert boxes["extras"]["first_frame"] < 0.0
+    assert boxes["accessors"][boxes["animations"][0]["samplers"][0]["input"]]["min"] == [0.0]

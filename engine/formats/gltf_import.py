@@ -799,7 +799,10 @@ def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation
     auto = rotation_order == "auto"
     base_order = AUTO_ORDER if auto else rotation_order
     grid = _dense_grid(all_times, fps)
-    origin = {"animation": anim_name, "animation_index": chosen, "nodes": {names[j]: j for j in order_nodes}}
+    # "factor": the uniform scale folded into each object's offset and translations (the node's
+    # translation times it), so that a writer can put values back on the node (gltf_keep).
+    origin = {"animation": anim_name, "animation_index": chosen, "nodes": {names[j]: j for j in order_nodes},
+              "factor": {names[j]: factor[j] for j in order_nodes}}
     source: dict[str, object] = {"format": "gltf", "name": gltf.path.stem, "gltf": origin}
     if grid is not None:
         return _dense_motion(objects, order_nodes, nodes, tracks, factor, names, grid, fps, spec,

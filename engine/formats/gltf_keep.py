@@ -10,18 +10,18 @@ What is written (see ``docs/bvh.md``, "Give the file back"):
   name and extras.
 - The new animation targets the nodes the motion's skeleton objects came from
   (``Motion.source["gltf"]["nodes"]``, written by :mod:`engine.formats.gltf_import`):
-  ``rotation`` (unit quaternions of the emphasised local rotations), ``translation``
-  (the engine's offset plus translation, divided by the uniform scale the reader folded
-  in), ``scale`` (the node's own scale, or its scale channel in the original animation,
-  times ``size / size of the parent object``: glTF scales a node's children with it, the
-  engine keeps a child's own size and attaches it at the scaled far end, so the child's
-  scale divides the parent's size out; a skinned mesh then stretches and squashes with
-  the bone as the viewport draws the boxes). A channel is written where the original
-  animation had one, or where the values differ from the node's rest value. Channels of
-  the original animation that target anything else (morph weights, nodes outside the
-  skeleton) are copied, sharing the original accessors. Volume-preserving objects are
-  written with their uniform size (glTF cannot keep a non-uniform scale from reaching
-  the children).
+  ``rotation`` (unit quaternions of the emphasised local rotations), ``translation`` (the
+  engine's offset plus translation, divided by the uniform scale the reader folded in,
+  ``source["gltf"]["factor"]``), ``scale`` (the node's own scale, or its scale channel in
+  the original animation, times ``size / size of the parent object``: glTF scales a node's
+  children with it, the engine keeps a child's own size and attaches it at the scaled far
+  end, so the child's scale divides the parent's size out; a skinned mesh then stretches
+  and squashes with the bone as the viewport draws the boxes). A channel is written where
+  the original animation had one, or where the values differ from the node's rest value.
+  Channels of the original animation that target anything else (morph weights, nodes
+  outside the skeleton) are copied, sharing the original accessors. Volume-preserving
+  objects are written with their uniform size (glTF cannot keep a non-uniform scale from
+  reaching the children).
 - Buffers: a ``.glb`` input's BIN chunk gets the new data appended, 4-byte aligned
   (a ``.gltf`` output carries it as buffer 0's base64 data URI); otherwise the new data
   is a new buffer with a base64 data URI. Buffers and images the input names by a
@@ -296,11 +296,17 @@ def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, o
     node_of = _skeleton_nodes(result, origin, nodes, label)
     in_skeleton = set(node_of)
     node_parent = {c: i for i, n in enumerate(nodes) for c in n.children}
-    # The reader folds the uniform scales of a joint's skeleton ancestors into its offset.
+    # The reader folds the uniform scales of a joint's skeleton ancestors into its offset and
+    # translations and says by how much (source["gltf"]["factor"]); else its rule is applied here.
     factor: dict[int, float] = {}
-    for j in node_of:  # parents first
+    given = origin.get("factor")
+    for i, j in enumerate(node_of):  # parents first
         p = node_parent.get(j)
-        factor[j] = factor[p] * float(nodes[p].scale[0]) if p is not None and p in in_skeleton else 1.0
+        told = given.get(sk.objects[i].name) if isinstance(given, Mapping) else None
+        if isinstance(told, (int, float)) and np.isfinite(told) and told > 0.0:
+            factor[j] = float(told)
+        else:
+            factor[j] = factor[p] * float(nodes[p].scale[0]) if p is not None and p in in_skeleton else 1.0
     offsets = sk.offsets()
     for i, j in enumerate(node_of):
         expected = nodes[j].translation * factor[j]

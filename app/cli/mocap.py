@@ -13,7 +13,7 @@ from app.cli.batch import add_batch_flags, batched
 from app.cli.common import CliError, add_keys_flag, add_rate_flags, load_input
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, ROTATION_TOLERANCE, parse_keys_mode
 from engine.errors import BakeError, EmphasisError
-from engine.formats.files import check_output
+from engine.formats.files import check_output, escaped
 from engine.formats.gltf import export_frames, write_glb
 from engine.formats.gltf_keep import KEPT_SUFFIXES, write_kept_gltf
 from engine.formats.motion_json import save_motion_json
@@ -137,6 +137,7 @@ def _export_kept(source: str, result: EmphasisResult, target: Path, replace: boo
     except OSError as exc:
         raise CliError(f"{target}: cannot write: {exc.strerror or exc}") from None
     how = "in place of the original" if made.replaced else "beside the original"
-    print(f"wrote {target}: {source} kept, animation {made.animation!r} {how} (animations[{made.index}], "
-          f"{made.channels} channels, {made.frames} frames at {result.motion.fps:g} fps)")
+    print(f"wrote {target}: {escaped(source)} kept, animation {made.animation!r} {how} "
+          f"(animations[{made.index}], {made.channels} channels, {made.frames} frames at "
+          f"{result.motion.fps:g} fps)")
     return 0

@@ -22,12 +22,13 @@ What is written (see ``docs/bvh.md``, "Give the file back"):
   outside the skeleton) are copied, sharing the original accessors. Volume-preserving
   objects are written with their uniform size (glTF cannot keep a non-uniform scale from
   reaching the children).
-- Buffers: a ``.glb`` input's BIN chunk gets the new data appended, 4-byte aligned
-  (a ``.gltf`` output carries it as buffer 0's base64 data URI); otherwise the new data
-  is a new buffer with a base64 data URI. Buffers and images the input names by a
-  relative URI stay as they are when the output is in the input's folder, and are
-  embedded as data URIs otherwise (so the output never points at files that are not
-  beside it). Chunks of unknown types in a ``.glb`` are not copied.
+- Buffers: a ``.glb`` output's BIN chunk is buffer 0 (the input's BIN chunk, or the bytes
+  of its buffer 0 wherever they were) with the new data appended, 4-byte aligned; a
+  ``.gltf`` output of a ``.glb`` carries that as buffer 0's base64 data URI; a ``.gltf``
+  output of a ``.gltf`` gets the new data as a new buffer with a base64 data URI. Buffers
+  and images the input names by a relative URI stay as they are when the output is in the
+  input's folder, and are embedded as data URIs otherwise (so the output never points at
+  files that are not beside it). Chunks of unknown types in a ``.glb`` are not copied.
 - LINEAR samplers at the exported frames' times (``frame / fps`` seconds).
 
 Before anything is written, every value is checked as the reader would check it
@@ -341,8 +342,13 @@ def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, o
     has_bin = gltf.binary is not None and bool(buffers) and "uri" not in buffers[0]
     if not _same_folder(gltf.path, out_path):
         _embed_external(doc, data, gltf)
-    if has_bin:
-        kept = bytearray(data.buffer(0))
+    if out_glb or has_bin:
+        # Buffer 0 is (or becomes) the GLB BIN chunk, or for a .gltf output of a .glb its data
+        # URI: its bytes kept, the new data appended.
+        if not buffers:
+            buffers.append({"byteLength": 0})
+        kept = bytearray(data.buffer(0) if int(buffers[0].get("byteLength", 0)) else b"")
+        buffers[0].pop("uri", None)
         target = 0
     else:
         kept = bytearray()
@@ -398,7 +404,7 @@ def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, o
             name, index = f"{base_name} (emphasised)", len(animations)
             animations.append({"name": name, "samplers": samplers, "channels": channels})
     binary: bytes | None = None
-    if has_bin and out_glb:
+    if out_glb:
         binary = bytes(kept)
     else:
         buffers[target]["uri"] = _data_uri(bytes(kept))

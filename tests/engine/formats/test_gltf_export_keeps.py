@@ -345,11 +345,12 @@ def test_real_files_come_back_whole_and_validator_clean(name: str, tmp_path: Pat
     assert {m["code"] for m in issues["messages"]} <= own
 
 
-@pytest.mark.parametrize("how", ["glb", "external", "replace", "elsewhere"])
+@pytest.mark.parametrize("how", ["glb", "external", "replace", "elsewhere", "glb-to-gltf", "embedded-to-glb"])
 def test_khronos_validator_reports_no_errors_on_kept_exports(how: str, tmp_path: Path) -> None:
-    source = write_character(tmp_path / "char", "external" if how in ("external", "elsewhere") else "glb")
+    kind = {"external": "external", "elsewhere": "external", "embedded-to-glb": "embedded"}.get(how, "glb")
+    source = write_character(tmp_path / "char", kind)
     assert validate(source)["numWarnings"] == 0
-    out = tmp_path / ("out.gltf" if how == "external" else "out.glb")
+    out = tmp_path / ("out.gltf" if how in ("external", "glb-to-gltf") else "out.glb")
     if how == "elsewhere":
         (tmp_path / "other").mkdir()
         out = tmp_path / "other" / "out.gltf"

@@ -141,7 +141,8 @@ def tidy_folder(folder: Path | None = None, cap: int = FOLDER_CAP_BYTES) -> list
     if size() <= cap:
         return removed
     for document in sorted(orphaned_documents(folder), key=lambda d: d.saved_at):
-        removed += [p for p in (document.motion_path, document.motion_path.with_suffix(".info")) if p.exists()]
+        paths = (document.motion_path, document.motion_path.with_suffix(".info"))
+        removed += [p for p in paths if p.exists()]
         document.discard()
         if size() <= cap:
             break

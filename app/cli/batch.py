@@ -302,7 +302,10 @@ def _run_parallel(function: OneFile, args: argparse.Namespace, jobs: Sequence[tu
     again."""
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload([function.__module__])
+        # The fork server, started from this process with its environment, dies with it
+        # (app.cli.die_with_parent); each worker then dies with the fork server.
+        os.environ["EMPHASIS_FORKSERVER_PARENT"] = str(os.getpid())
+        context.set_forkserver_preload(["app.cli.die_with_parent", function.__module__])
     else:
         context = multiprocessing.get_context("spawn")
     others = set(multiprocessing.active_children())
@@ -343,7 +346,12 @@ def _on_stop(signum: int, frame: object) -> None:
 
 
 def _worker_init() -> None:
-    """In each worker: Ctrl+C is the command's to handle, which then stops the workers with SIGTERM."""
+    """In each worker: Ctrl+C is the command's to handle, which then stops the workers with
+    SIGTERM; and the worker dies with the process that forked it (Linux), so a killed batch
+    leaves none behind (:mod:`app.cli.die_with_parent`)."""
+    from app.cli.die_with_parent import die_with_parent
+
+    die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _on_stop)
 

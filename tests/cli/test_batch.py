@@ -10,6 +10,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -184,3 +185,61 @@ def test_ctrl_c_stops_the_workers_and_leaves_only_whole_reported_files(tmp_path:
     assert sorted(p.name for p in out.iterdir()) == reported  # no file unreported, no temporary
     for name in reported:
         assert json.loads((out / name).read_text(encoding="utf-8"))["frames"][-1] == 2751.0
+
+
+def _descendants(pid: int) -> set[int]:
+    """Every live process whose ancestry leads to ``pid`` (from /proc), or whose session is
+    ``pid``'s (processes reparented to init after their parent died keep the session)."""
+    out: set[int] = set()
+    parents: dict[int, int] = {}
+    sessions: dict[int, int] = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        if fields[0] == "Z":
+            continue
+        parents[int(entry.name)] = int(fields[1])
+        sessions[int(entry.name)] = int(fields[3])
+    for p in parents:
+        q = p
+        while q in parents and q != pid and q > 1:
+            q = parents[q]
+        if (q == pid or sessions[p] == pid) and p != pid:
+            out.add(p)
+    return out
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_a_killed_batch_leaves_no_process_and_frees_its_pipes(tmp_path: Path, cmu_bvh: Path) -> None:
+    clips = time_shifted_copies(cmu_bvh, tmp_path, 6)
+    out = tmp_path / "out"
+    child = subprocess.Popen([sys.executable, "-m", "app.cli.main", "bake", *map(str, clips), "-o", f"{out}/",
+                              "--jobs", "2"], cwd=Path(__file__).resolve().parents[2], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, start_new_session=True)
+    assert child.stdout is not None
+    first = child.stdout.readline()  # a worker has written its first file: the pool is running
+    assert first.startswith("wrote "), first
+    helpers = _descendants(child.pid)
+    assert len(helpers) >= 3  # the fork server, two workers (and the resource tracker)
+    child.kill()
+    # The pipes close (no helper holds them), so communicate returns at once.
+    rest, _ = child.communicate(timeout=60)
+    deadline = time.monotonic() + 30
+    while _descendants(child.pid) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _descendants(child.pid), "processes outlived the killed batch"
+    # Nothing is written after the kill: every output there is whole (a worker killed
+    # mid-write leaves at most its temporary file, which the next write there removes).
+    written = sorted(p.name for p in out.iterdir() if not p.name.endswith(".part"))
+    snapshot = {name: (out / name).stat().st_mtime_ns for name in written}
+    time.sleep(1.0)
+    assert sorted(p.name for p in out.iterdir() if not p.name.endswith(".part")) == written
+    assert {name: (out / name).stat().st_mtime_ns for name in written} == snapshot
+    for name in written:
+        assert json.loads((out / name).read_text(encoding="utf-8"))["frames"][-1] == 2751.0
+    del rest

@@ -14,7 +14,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+
+from engine.formats.gltf_import import quaternion_matrices
 
 FPS = 24.0
 WALK_FRAMES = 25
@@ -64,8 +65,13 @@ class _Blob:
 
 
 def _quat(axis: str, degrees: np.ndarray) -> np.ndarray:
-    d = np.asarray(degrees, dtype=float)
-    return Rotation.from_euler(axis, d.reshape(-1, 1) if d.ndim else d, degrees=True).as_quat()
+    """Quaternions (x, y, z, w) of turns by ``degrees`` about one coordinate axis (numpy only:
+    this file also builds test files in the Blender venv, which has no scipy)."""
+    half = np.radians(np.asarray(degrees, dtype=float)) / 2.0
+    q = np.zeros((*half.shape, 4))
+    q[..., "xyz".index(axis)] = np.sin(half)
+    q[..., 3] = np.cos(half)
+    return q
 
 
 def character(node_scale: float = 1.0) -> tuple[dict[str, Any], bytes]:
@@ -105,7 +111,7 @@ def character(node_scale: float = 1.0) -> tuple[dict[str, Any], bytes]:
     arm_rot = _quat("y", np.array(30.0))
     local = {1: np.array([0.0, 1.0, 0.0]), 2: np.array([0.0, -0.5, 0.0]), 3: np.array([0.0, -0.5, 0.0])}
     arm = np.eye(4)
-    arm[:3, :3] = Rotation.from_quat(arm_rot).as_matrix() * node_scale
+    arm[:3, :3] = quaternion_matrices(arm_rot) * node_scale
     world, ibms = arm, []
     for j in (1, 2, 3):
         m = np.eye(4)

@@ -46,6 +46,7 @@ from app.render.export import (
     parse_frames,
     parse_size,
 )
+from app.render.figure_renderer import RenderTooLargeError
 from app.render.headless import HeadlessUnavailableError, framing_camera
 from app.render.methods import Figures, Method
 from app.render.plot import PLOT_EXTENSIONS, export_plot
@@ -161,6 +162,8 @@ def _checked(export: Callable[..., Path], *args: Any, **kwargs: Any) -> Path:
         raise CliError(str(exc)) from None
     except HeadlessUnavailableError as exc:
         raise CliError(f"no OpenGL here: {exc}") from None
+    except RenderTooLargeError as exc:
+        raise CliError(str(exc)) from None
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
         raise CliError(f"{where}cannot write: {exc.strerror or exc}") from None

@@ -243,19 +243,54 @@ def _single_frame(pose: Pose, which: str) -> None:
         raise ValueError(f"the {which} pose must hold exactly one frame, got {pose.joint.shape[0]}")
 
 
+class RenderTooLargeError(RuntimeError):
+    """A frame too large for the renderer's buffers (the message names the size and the limit)."""
+
+
+#: The most memory one panel's OpenGL buffers may take (colour texture, multisampled colour
+#: and depth for drawing and for the cached background).
+MAX_PANEL_BYTES = 2 << 30
+#: The largest side when the driver does not say.
+MAX_PANEL_SIDE = 16384
+
+
+def panel_bytes(width: int, height: int, samples: int) -> int:
+    """Bytes of one panel's buffers at ``samples`` per pixel (see :class:`_Panel`)."""
+    s = max(samples, 1)
+    draw = 4 * s + 4 * s if s > 1 else 4  # colour (the texture itself at 1 sample) and depth
+    return width * height * (4 + draw + 8 * s)
+
+
 class _Panel:
     """The offscreen panel framebuffer (multisampled), its resolve texture, and the cached
     background (clear colour, floor grid, frame) it starts every frame from."""
 
     def __init__(self, ctx: moderngl.Context, width: int, height: int, samples: int) -> None:
         self.size = (width, height)
+        limit = int(ctx.info.get("GL_MAX_RENDERBUFFER_SIZE", MAX_PANEL_SIDE) or MAX_PANEL_SIDE)
+        limit = min(limit, int(ctx.info.get("GL_MAX_TEXTURE_SIZE", limit) or limit))
+        if max(width, height) > limit:
+            raise RenderTooLargeError(f"a {width}x{height} frame is larger than this OpenGL's "
+                                      f"{limit}x{limit} pixels; choose a smaller --size")
+        # Fewer samples before refusing: the multisampled buffers are most of the memory.
+        while samples > 1 and panel_bytes(width, height, samples) > MAX_PANEL_BYTES:
+            samples //= 2
+        if panel_bytes(width, height, samples) > MAX_PANEL_BYTES:
+            raise RenderTooLargeError(
+                f"a {width}x{height} frame needs {panel_bytes(width, height, samples) / 2**30:.1f} GiB of "
+                f"OpenGL buffers, more than the {MAX_PANEL_BYTES / 2**30:g} GiB the renderer takes; "
+                "choose a smaller --size")
         self.samples = samples
-        self.texture = ctx.texture((width, height), 4)
-        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self.resolved = ctx.framebuffer(color_attachments=[self.texture])
         self._owned: list[moderngl.Renderbuffer | moderngl.Framebuffer] = []
-        self.draw = self._framebuffer(ctx, self.texture if samples <= 1 else None)
-        self.background = self._framebuffer(ctx, None)
+        try:
+            self.texture = ctx.texture((width, height), 4)
+            self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self.resolved = ctx.framebuffer(color_attachments=[self.texture])
+            self.draw = self._framebuffer(ctx, self.texture if samples <= 1 else None)
+            self.background = self._framebuffer(ctx, None)
+        except moderngl.Error as exc:
+            raise RenderTooLargeError(f"OpenGL could not make a {width}x{height} frame buffer "
+                                      f"({exc}); choose a smaller --size") from None
         #: What the background was drawn for (camera, floor...); None: not drawn yet.
         self.background_key: object = None
 

@@ -276,3 +276,22 @@ def test_the_overlay_is_the_same_drawn_either_way_and_shows_the_ghost(
     assert changed_pixels(panels, no_ghost) > 100
     off_background = np.any(np.abs(direct.astype(int) - BACKGROUND) > 12, axis=-1)
     assert 0.02 < off_background.mean() < 0.6
+
+
+def test_a_panel_too_large_for_the_buffers_is_one_clear_error(needs_gl: None) -> None:
+    from app.render import figure_renderer
+    from app.render.figure_renderer import MAX_PANEL_BYTES, RenderTooLargeError, _Panel, panel_bytes
+    from app.render.headless import create_headless_context
+
+    ctx = create_headless_context()
+    try:
+        # Multisampling goes first: 4 samples at this size would pass the cap, 1 does not.
+        side = int((MAX_PANEL_BYTES / panel_bytes(1, 1, 1)) ** 0.5) - 16
+        assert panel_bytes(side, side, 4) > MAX_PANEL_BYTES >= panel_bytes(side, side, 1)
+        assert figure_renderer.panel_bytes(16384, 16384, 1) > MAX_PANEL_BYTES
+        with pytest.raises(RenderTooLargeError, match=r"a 16384x16384 frame needs 4\.0 GiB of OpenGL"):
+            _Panel(ctx, 16384, 16384, 4)
+        with pytest.raises(RenderTooLargeError, match="larger than this OpenGL's"):
+            _Panel(ctx, 10**6, 16, 1)
+    finally:
+        ctx.release()

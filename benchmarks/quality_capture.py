@@ -123,7 +123,8 @@ def measure(layout: BvhLayout) -> Quality:
     speed_source = rotation_steps(source, orders)
     speed_emphasised = rotation_steps(emphasised, orders)
     ratio = float(np.percentile(speed_emphasised, 99.9) / max(np.percentile(speed_source, 99.9), 1e-12))
-    fig = figure(bvh_skeleton(layout), forward_kinematics(bvh_skeleton(layout), source, source_trans))
+    fig = figure(bvh_skeleton(layout), forward_kinematics(bvh_skeleton(layout), source, source_trans),
+                 fps, cap.calibration_frames)
     feet = list(cap.contacts)
     contact = np.zeros((cap.frames.size, len(cap.contacts)), dtype=bool)
     for e, spans_of in enumerate(cap.contacts.values()):

@@ -198,85 +198,240 @@ def _leaf_chains(skeleton: Skeleton, size: float) -> list[LimbChain]:
     return chains
 
 
-def figure(skeleton: Skeleton, pose: Pose | None = None) -> Figure:
-    """The up axis and body height of ``skeleton`` (see the module notes).
-
-    Parameters
-    ----------
-    skeleton
-        The rig.
-    pose
-        Frames of the motion (not modified). When given, down is the legs' mean
-        ``upper -> end`` direction over these frames rather than in the rest pose: a
-        writer may put the world's turn into the root's rotation channels (a Z-up file
-        whose rest pose lies along Y), and heights must follow the motion's floor.
-
-    Returns
-    -------
-    Figure
-        ``body_height`` > 0 unless the rest pose is a single point (then 0). The body
-        height is the rest pose's extent along its own up axis (root rotations do not
-        change a figure's size).
-    """
-    rest = _rest_pose(skeleton)
-    extent = _extent(rest)
-    chains = _leaf_chains(skeleton, float(extent.max()))
-    rest_axis, sign = _down_axis(chains, rest.joint)
-    if pose is None or pose.joint.shape[0] == 0:
-        return Figure(rest_axis, sign, float(extent[rest_axis]))
-    axis, sign = _down_axis(chains, pose.joint, rest.joint)
-    return Figure(axis, sign, float(extent[rest_axis]))
+def _depths(skeleton: Skeleton) -> list[int]:
+    depth: list[int] = []
+    for p in skeleton.parent_index:  # parents come before their children
+        depth.append(0 if p < 0 else depth[p] + 1)
+    return depth
 
 
-def _down_axis(chains: Sequence[LimbChain], joints: FloatArray,
-               rest_joints: FloatArray | None = None) -> tuple[int, float]:
-    """The up axis and sign from the legs' mean direction over ``joints`` ``(F, N, 3)``
-    (+Y without two legs, or when they do not agree on a direction); the legs are chosen by
-    their rest length (``rest_joints``, else ``joints`` itself)."""
-    if not chains:
+def _subtree(skeleton: Skeleton, top: int) -> list[int]:
+    inside = {top}
+    for i, p in enumerate(skeleton.parent_index):
+        if p in inside:
+            inside.add(i)
+    return sorted(inside)
+
+
+def _limbs(skeleton: Skeleton) -> list[LimbChain]:
+    """One chain per limb: the leaves' chains, one per ``(upper, lower, end)``, without
+    overlaps (a chain sharing a joint with, or hanging below, a chain nearer the root is
+    dropped); skeleton order of their ``end``."""
+    chains = _leaf_chains(skeleton, _figure_size(skeleton))
+    depth = _depths(skeleton)
+    kept: list[LimbChain] = []
+    taken: set[int] = set()
+    for c in sorted(chains, key=lambda c: (depth[c.end], c.end, c.effector)):
+        joints = {c.upper, c.lower, c.end}
+        if joints & taken:
+            continue
+        kept.append(c)
+        taken |= {c.upper, c.lower} | set(_subtree(skeleton, c.end))
+    return sorted(kept, key=lambda c: c.end)
+
+
+@dataclass(frozen=True)
+class _Points:
+    """The points a limb may touch with: joints and far ends of every object from the
+    chain's ``end`` down (ankle, ball, toe tip, any heel), as ``(kind, object)`` columns."""
+
+    is_far: BoolArray
+    objects: npt.NDArray[np.intp]
+    owner: npt.NDArray[np.intp]
+    #: ``2 * depth below the chain's end + is_far``: the points of one kind (ankles, toe tips)
+    #: share a floor across the limbs.
+    role: npt.NDArray[np.intp]
+
+
+def _limb_points(skeleton: Skeleton, chains: Sequence[LimbChain]) -> _Points:
+    is_far: list[bool] = []
+    objects: list[int] = []
+    owner: list[int] = []
+    role: list[int] = []
+    depth = _depths(skeleton)
+    for k, c in enumerate(chains):
+        for o in _subtree(skeleton, c.end):
+            for far in (False, True):
+                is_far.append(far)
+                objects.append(o)
+                owner.append(k)
+                role.append(2 * (depth[o] - depth[c.end]) + int(far))
+    return _Points(np.array(is_far, dtype=bool), np.array(objects, dtype=np.intp),
+                   np.array(owner, dtype=np.intp), np.array(role, dtype=np.intp))
+
+
+def _positions(pose: Pose, points: _Points, first: int) -> FloatArray:
+    joint = pose.joint[first:, points.objects]
+    far = pose.far_end[first:, points.objects]
+    out: FloatArray = np.where(points.is_far[None, :, None], far, joint)
+    return out
+
+
+#: Candidate up axes ``(axis, sign)``, in the order that breaks a tie (the BVH convention first).
+_AXES = ((1, 1.0), (2, 1.0), (0, 1.0), (1, -1.0), (2, -1.0), (0, -1.0))
+
+
+def _level_and_height(all_heights: FloatArray) -> tuple[float, float]:
+    """Ground level (the median over frames of the lowest point's height) and body height
+    (the median over frames of the figure's extent) of ``(F, P)`` heights."""
+    lowest = all_heights.min(axis=1)
+    ground = float(np.median(lowest))
+    height = float(np.median(all_heights.max(axis=1) - lowest))
+    return ground, height
+
+
+def _any_per_limb(mask: BoolArray, owner: npt.NDArray[np.intp], limbs: int) -> BoolArray:
+    """``(F, limbs)``: whether any of a limb's points is set in the ``(F, P)`` mask."""
+    out = np.zeros((mask.shape[0], limbs), dtype=bool)
+    for k in range(limbs):
+        out[:, k] = mask[:, owner == k].any(axis=1)
+    return out
+
+
+def _limb_contacts(heights: FloatArray, speeds: FloatArray | None, points: _Points,
+                   limbs: int, ground: float, body_height: float, fps: float | None) -> BoolArray:
+    """``(F, limbs)`` contacts (cleaned) from the limbs' points' ``(F, P)`` heights and speeds
+    (None: the height rule alone), along one up axis (the rule in the module notes)."""
+    f = heights.shape[0]
+    owner = points.owner
+    low = CONTACT_HEIGHT_FRACTION * body_height
+    touching = _any_per_limb(heights <= ground + low, owner, limbs)
+    touch_of_point = touching[:, owner]
+    floor = np.full(heights.shape[1], -np.inf)  # a point of a kind that never touches is never down
+    for role in np.unique(points.role):
+        column = points.role == role
+        touched = heights[:, column][touch_of_point[:, column]]
+        if touched.size:
+            floor[column] = float(np.percentile(touched, FLOOR_PERCENTILE))
+    down = heights <= floor + low
+    if speeds is not None:
+        down &= speeds < CONTACT_SPEED_FRACTION * body_height
+    contacts = _any_per_limb(down, owner, limbs)
+    if fps is None:
+        return contacts
+    gap = max(1, math.ceil(GAP_SECONDS * fps))
+    shortest = min(max(1, math.ceil(MIN_CONTACT_SECONDS * fps)), f)  # a short capture can be one hold
+    return clean_contacts(contacts, gap, shortest)
+
+
+@dataclass(frozen=True)
+class _Analysis:
+    figure: Figure
+    limbs: tuple[LimbChain, ...]
+    ground: float
+    contacts: BoolArray  # (considered frames, limbs) along the figure's up axis
+    heights: FloatArray  # (considered frames, points) along the figure's up axis
+    points: _Points
+
+
+def _analyse(skeleton: Skeleton, pose: Pose | None, fps: float | None, start: int) -> _Analysis:
+    """The up axis, body height, limbs and their contacts over the frames from ``start``."""
+    if pose is None or pose.joint.shape[0] <= start:
+        pose, start = _rest_pose(skeleton), 0
+    first = max(0, int(start))
+    limbs = _limbs(skeleton)
+    points = _limb_points(skeleton, limbs)
+    every = np.concatenate([pose.joint[first:], pose.far_end[first:]], axis=1)  # (F, 2N, 3)
+    limb_xyz = _positions(pose, points, first)
+    speeds = None if fps is None else _speeds(limb_xyz, fps)
+    if limbs:
+        bone = pose.joint[first:, [c.end for c in limbs]] - pose.joint[first:, [c.upper for c in limbs]]
+        direction = bone / np.maximum(np.linalg.norm(bone, axis=-1, keepdims=True), 1e-300)
+    support: dict[tuple[int, float], float] = {}
+    found: dict[tuple[int, float], tuple[float, float, BoolArray, FloatArray]] = {}
+    for axis, sign in _AXES:
+        ground, height = _level_and_height(sign * every[..., axis])
+        h = sign * limb_xyz[..., axis]
+        contacts = _limb_contacts(h, speeds, points, len(limbs), ground, height, fps)
+        found[axis, sign] = (ground, height, contacts, h)
+        support[axis, sign] = 0.0
+        if limbs and height > 0:
+            # A limb carrying the body points down: weigh each contact frame by how much
+            # the limb's upper -> end points along -up (a leg standing, not a toe tip that
+            # happens to be the frontmost point of a figure standing still).
+            # Limbs come in pairs (or more): one limb alone (a neck) is no evidence.
+            if np.count_nonzero(contacts.any(axis=0)) >= 2:
+                along = np.clip(-sign * direction[..., axis], 0.0, None)
+                support[axis, sign] = float((contacts * along).sum())
+    # Gravity has a side: the support along an axis counts net of the support along its
+    # opposite (a T-posed figure "stands" on either hand alike: no evidence either way).
+    net = {(axis, sign): support[axis, sign] - support[axis, -sign] for axis, sign in _AXES}
+    best = max(_AXES, key=lambda a: net[a])  # the first of the best: _AXES breaks ties
+    if net[best] > 0:
+        axis, sign = best
+    else:
+        axis, sign = _hanging_axis(direction if limbs else None)
+    ground, height, contacts, h = found[axis, sign]
+    return _Analysis(Figure(axis, sign, max(height, 0.0)), tuple(limbs), ground, contacts, h, points)
+
+
+def _hanging_axis(direction: FloatArray | None) -> tuple[int, float]:
+    """Without any support: up is opposite the limbs' mean ``upper -> end`` direction
+    (limbs hang), when there are at least two and they agree (the mean's length is at
+    least 0.5); else +Y, the BVH convention."""
+    if direction is None or direction.shape[1] < 2:
         return 1, 1.0
-    rest = joints if rest_joints is None else rest_joints
-    rest_bone = np.array([rest[0, c.end] - rest[0, c.upper] for c in chains])
-    length = np.linalg.norm(rest_bone, axis=1)
-    legs = [c for c, keep in zip(chains, length >= LEG_LENGTH_SHARE * length.max(), strict=True) if keep]
-    if len(legs) < 2:
-        return 1, 1.0
-    bone = np.stack([joints[:, c.end] - joints[:, c.upper] for c in legs], axis=1)  # (F, legs, 3)
-    norm = np.linalg.norm(bone, axis=-1, keepdims=True)
-    down = (bone / np.maximum(norm, 1e-300)).reshape(-1, 3).mean(axis=0)
+    down = direction.reshape(-1, 3).mean(axis=0)
     if np.linalg.norm(down) < 0.5:
         return 1, 1.0
     axis = int(np.argmax(np.abs(down)))
     return axis, -float(np.sign(down[axis]))
 
 
-def foot_effectors(skeleton: Skeleton) -> tuple[str, ...]:
-    """The feet's effectors: the leaves at the bottom of the rest pose (see the module notes).
+def figure(skeleton: Skeleton, pose: Pose | None = None, fps: float | None = None,
+           start: int = 0) -> Figure:
+    """The up axis and body height of the figure in motion (see the module notes).
+
+    Parameters
+    ----------
+    skeleton
+        The rig.
+    pose
+        Frames of the motion, in frame order (not modified); None (or no frame from
+        ``start``): the rest pose as a one-frame motion.
+    fps
+        Frames per second (> 0) of ``pose``; None: no speed rule (height alone).
+    start
+        Frames before this one (a calibration pose) are ignored.
+
+    Returns
+    -------
+    Figure
+        ``body_height`` >= 0 (0 only when every point of the figure coincides).
+    """
+    return _analyse(skeleton, pose, fps, start).figure
+
+
+def foot_effectors(skeleton: Skeleton, pose: Pose | None = None, fps: float | None = None,
+                   start: int = 0) -> tuple[str, ...]:
+    """The effectors of the limbs that touch the ground in ``pose`` (see the module notes).
+
+    Parameters
+    ----------
+    skeleton
+        The rig.
+    pose, fps, start
+        As for :func:`figure` (None: the rest pose, the height rule alone).
 
     Returns
     -------
     tuple of str
-        Effector names in skeleton order; ``()`` for a skeleton without legs.
+        One effector per limb in contact on at least one frame (the leaf below the
+        limb's end that is lowest, by median height over its contact frames), in skeleton
+        order; ``()`` for a skeleton without limbs or a motion that never touches.
     """
-    rest = _rest_pose(skeleton)
-    fig = figure(skeleton)
-    chains = _leaf_chains(skeleton, float(_extent(rest).max()))
-    joint, far = rest.joint[0], rest.far_end[0]
-    lowest: dict[tuple[int, int, int], tuple[float, int]] = {}
-    for c in chains:
-        bone = joint[c.end] - joint[c.upper]
-        norm = float(np.linalg.norm(bone))
-        if norm <= 0 or float(bone @ fig.up) > -math.cos(math.radians(45.0)) * norm:
+    a = _analyse(skeleton, pose, fps, start)
+    has_child = set(p for p in skeleton.parent_index if p >= 0)
+    names = []
+    for k, limb in enumerate(a.limbs):
+        on = a.contacts[:, k]
+        if not on.any():
             continue
-        height = float(fig.heights(far[c.effector]))
-        key = (c.upper, c.lower, c.end)
-        if key not in lowest or height < lowest[key][0]:
-            lowest[key] = (height, c.effector)
-    if not lowest:
-        return ()
-    bottom = min(h for h, _ in lowest.values())
-    feet = sorted(e for h, e in lowest.values() if h <= bottom + FOOT_LEVEL_FRACTION * fig.body_height)
-    return tuple(skeleton.names[e] for e in feet)
+        column = (a.points.owner == k) & a.points.is_far
+        leaves = [o for o in a.points.objects[column] if int(o) not in has_child]
+        level = {int(o): float(np.median(a.heights[on][:, column & (a.points.objects == o)])) for o in leaves}
+        names.append(min(level, key=lambda o: (level[o], o)) if level else limb.effector)
+    return tuple(skeleton.names[e] for e in sorted(names))
 
 
 def _speeds(points: FloatArray, fps: float) -> FloatArray:
@@ -359,21 +514,11 @@ def detect_contacts(
     first = max(0, int(start))
     if not chains or first >= f:
         return out
-    fig = figure(skeleton, pose)
-    height = max(fig.body_height, 1e-300)
-    toe_index = np.array([c.effector for c in chains], dtype=np.intp)
-    ankle_index = np.array([c.end for c in chains], dtype=np.intp)
-    toe = pose.far_end[first:, toe_index]
-    ankle = pose.joint[first:, ankle_index]
-    low = CONTACT_HEIGHT_FRACTION * height
-    toe_height, ankle_height = fig.heights(toe), fig.heights(ankle)
-    low_toe = toe_height - float(np.percentile(toe_height, FLOOR_PERCENTILE)) <= low
-    low_ankle = ankle_height - float(np.percentile(ankle_height, FLOOR_PERCENTILE)) <= low
-    still = CONTACT_SPEED_FRACTION * height
-    down = (low_toe & (_speeds(toe, fps) < still)) | (low_ankle & (_speeds(ankle, fps) < still))
-    gap = max(1, math.ceil(GAP_SECONDS * fps))
-    shortest = min(max(1, math.ceil(MIN_CONTACT_SECONDS * fps)), f - first)  # a short capture can be one hold
-    out[first:] = clean_contacts(down, gap, shortest)
+    analysis = _analyse(skeleton, pose, fps, first)
+    points = _limb_points(skeleton, chains)
+    xyz = _positions(pose, points, first)
+    out[first:] = _limb_contacts(analysis.figure.heights(xyz), _speeds(xyz, fps), points, len(chains),
+                                 analysis.ground, analysis.figure.body_height, fps)
     return out
 
 

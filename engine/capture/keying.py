@@ -160,13 +160,15 @@ def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey,
 def _contacts(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey, FloatArray],
               translations: Mapping[ChannelKey, FloatArray], fps: float, first: int
               ) -> dict[str, tuple[Interval, ...]]:
-    feet = foot_effectors(skeleton)
-    if not feet or frames.size == 0:
+    if frames.size == 0:
         return {}
-    chains = [limb_chain(skeleton, name) for name in feet]
     f = frames.size
     angles = _angles(skeleton, rotations, f)
     pose = forward_kinematics(skeleton, angles, _translations(skeleton, translations, f))
+    feet = foot_effectors(skeleton, pose, fps, first)  # from the motion: the limbs that touch
+    if not feet:
+        return {}
+    chains = [limb_chain(skeleton, name) for name in feet]
     mask = detect_contacts(skeleton, chains, pose, fps, first)
     found = {name: intervals_from_mask(mask[:, e], frames) for e, name in enumerate(feet)}
     return {name: spans for name, spans in found.items() if spans}

@@ -1,45 +1,66 @@
-"""Limb chains, the figure's up axis, and the contacts of a capture's feet.
+"""Limb chains, the figure's up axis, and the ground contacts of any limb, from the motion.
+
+Nothing is matched by name and nothing is read from the rest pose's orientation: the
+rest pose gives bone lengths only (a rig whose offsets all lie along one axis works).
 
 **Limb chains** (:func:`limb_chain`). Walking up from an effector (the object whose
 far end touches: a toe, a hand), the chain is the first object ``end`` on the way
 (the effector itself included) such that ``end`` and its parent ``lower`` both hang
 at a *long* offset from their parents: the bones ``lower -> end`` (shin, forearm) and
 ``upper -> lower`` (thigh, upper arm). A bone is long when it is at least
-:data:`LONG_BONE_FRACTION` (0.1) of the figure's size (its rest-pose extent along its
-largest axis) and the two bones differ by at most :data:`BONE_RATIO` (2.5) times in length (the
-two segments of a limb are comparable; foot, toe, hip-joint and zero-length
-offsets are short). Nothing is matched by name.
+:data:`LONG_BONE_FRACTION` (0.1) of the figure's size (the rest pose's extent along its
+largest axis) and the two bones differ by at most :data:`BONE_RATIO` (2.5) times in
+length (the two segments of a limb are comparable; foot, toe, hip-joint and zero-length
+offsets are short).
 
-**Up axis and body height** (:func:`figure`). The legs are the longest chains ending
-at leaves (at least :data:`LEG_LENGTH_SHARE` (0.8) of the longest's length, at least two: limbs come
-in pairs, a lone chain may be a neck); down is the mean direction of their
-``upper -> end`` bones in the rest pose, and up is the signed coordinate axis most
-opposite to it. Without such a pair, or when the pair does not agree on a direction
-(T-pose arms cancel), up is +Y, the BVH convention. The body height is the rest
-pose's extent (joints and far ends) along the up axis.
+**Limbs and their points.** Every leaf's chain is a candidate limb, one per
+``(upper, lower, end)`` (the fingers of a hand share the arm); a chain that shares a
+joint with, or hangs below, one nearer the root is dropped (limbs never overlap). A limb
+touches with any *point* of the objects from its ``end`` down: their joints and far ends
+(ankle, ball, toe tip, a heel leaf; a short or zero-length end site is its joint). A
+point's *kind* is its depth below the limb's ``end`` and whether it is a joint or a far
+end (all ankles are one kind, all toe tips another).
 
-**Feet** (:func:`foot_effectors`): for every leaf object with a limb chain whose rest
-``upper -> end`` bone points down (within 45 degrees), the leaf is a foot when its
-rest far end lies within :data:`FOOT_LEVEL_FRACTION` (0.1) of the body height of the
-lowest such leaf far end; one leaf per chain (the lowest). A skeleton without legs
-has none.
+**Contacts along an up axis** (heights are ``sign * coordinate``), over the considered
+frames (from ``start``; earlier frames, a calibration pose, are never contacts):
 
-**Contacts** (:func:`detect_contacts`), per foot, on the unemphasised pose. Two points
-of a foot may touch: the effector's far end (toe) and the end object's joint (the
-ankle: a heel-planted foot). Heights are along the up axis. The floor is the
-:data:`FLOOR_PERCENTILE` th (5th) percentile of every foot's toe heights over the
-considered frames (pooled, so a foot raised all along never defines the floor);
-the ankles' floor is the same percentile of every foot's ankle heights. A point
-is *down* on a frame when it is within :data:`CONTACT_HEIGHT_FRACTION` (0.03) of the
-body height above its floor and moves slower than :data:`CONTACT_SPEED_FRACTION`
-(0.25) body heights per second (3-D speed, central differences, one-sided at the
-ends, in world units per second from ``fps``). A foot is in contact when its toe or
-its ankle is down. Then gaps shorter than :data:`GAP_SECONDS` (0.05 s) are filled and
-contacts shorter than :data:`MIN_CONTACT_SECONDS` (0.08 s) dropped (in frames
-``ceil(seconds * fps)``, at least one; a contact spanning every considered frame is
-kept however short). With a single frame there is no speed: the height rule alone
-decides. Frames before ``start`` (a calibration pose) are neither contacts nor part
-of the floor or the speeds.
+- the *body height* is the median over frames of the figure's extent along up (every
+  joint and far end), the *ground* the median over frames of the lowest point's height;
+- a limb *touches* on a frame when one of its points is within
+  :data:`CONTACT_HEIGHT_FRACTION` (0.03) body heights of the ground;
+- each kind of point has a *floor*: the :data:`FLOOR_PERCENTILE` th (5th) percentile of
+  the heights of the points of that kind over the frames their limb touches (pooled over
+  the limbs: a toe tip's floor is the ground, an ankle's its height when a foot stands, so
+  a heel-planted foot whose toe is raised still counts); a kind that never touches has
+  none;
+- a point is *down* when it is within 0.03 body heights of its floor and moves slower
+  than :data:`CONTACT_SPEED_FRACTION` (0.25) body heights per second (3-D speed, central
+  differences, one-sided at the ends); a limb is in contact when one of its points is down.
+  Without a frame rate (or with one frame) there is no speed: the height rule decides;
+- gaps shorter than :data:`GAP_SECONDS` (0.05 s) are filled and contacts shorter than
+  :data:`MIN_CONTACT_SECONDS` (0.08 s) dropped (in frames ``ceil(seconds * fps)``, at
+  least one; a contact spanning every considered frame is kept however short).
+
+So hands are planted exactly where they are low and slow like feet, on any number of
+legs; fingers that hang lowest in the rest pose but never reach the ground are not.
+The ground is one level for the clip (flat ground; stairs are not followed).
+
+**Up axis** (:func:`figure`). Each of the six signed world axes is tried as up: its
+*support* is the sum, over the contact frames of every limb found along it, of how much
+the limb's ``upper -> end`` points down (``max(0, -up . direction)``: a leg carries the
+body along gravity, a toe tip that is merely the frontmost point of a figure standing
+still does not), counted only when at least two limbs touch over the clip (limbs come in
+pairs or more; a lone chain may be a neck). Up is the axis with the largest support net
+of its opposite's (a T-pose "stands" on either hand alike: no evidence), ties in the
+order +Y, +Z, +X, -Y, -Z, -X (the BVH convention first). Without any positive net
+support (nothing ever rests: a flight, a figure without limbs) up is opposite the limbs'
+mean ``upper -> end`` direction over the frames when there are at least two limbs and
+that mean's length is at least 0.5 (limbs hang), else +Y. Without a pose the rest pose is
+taken as a one-frame motion.
+
+**Feet** (:func:`foot_effectors`): the limbs with at least one contact along the up axis,
+each named by the leaf below its ``end`` that is lowest (median height over the limb's
+contact frames).
 """
 
 from __future__ import annotations
@@ -61,13 +82,9 @@ BoolArray = npt.NDArray[np.bool_]
 LONG_BONE_FRACTION = 0.1
 #: The longer of a limb's two bones is at most this many times the shorter.
 BONE_RATIO = 2.5
-#: Chains at least this share of the longest chain's length are legs (for the up axis).
-LEG_LENGTH_SHARE = 0.8
-#: A leaf is a foot when its rest far end is this close (body heights) to the lowest foot's.
-FOOT_LEVEL_FRACTION = 0.1
-#: Percentile of the toe heights that is the floor.
+#: Percentile of a kind of point's heights (over its limbs' touching frames) that is its floor.
 FLOOR_PERCENTILE = 5.0
-#: A point is low when it is at most this many body heights above its floor.
+#: A point touches within this many body heights of the ground, and is low this close to its floor.
 CONTACT_HEIGHT_FRACTION = 0.03
 #: A point is still when it moves slower than this many body heights per second.
 CONTACT_SPEED_FRACTION = 0.25
@@ -102,7 +119,7 @@ class LimbChain:
 
 @dataclass(frozen=True)
 class Figure:
-    """Rest-pose measurements of a skeleton: heights are ``sign * point[..., axis]``."""
+    """The up axis and body height of a figure in motion: heights are ``sign * point[..., axis]``."""
 
     up_axis: int
     up_sign: float
@@ -486,14 +503,18 @@ def detect_contacts(
     fps: float,
     start: int = 0,
 ) -> BoolArray:
-    """The frames on which each chain's foot touches the floor (rule in the module notes).
+    """The frames on which each chain's limb touches the ground (rule in the module notes).
+
+    The up axis, body height and ground are the motion's own (:func:`figure` of ``pose``);
+    any chains may be given (a foot, a hand, a user's choice), each judged by the points
+    from its ``end`` down.
 
     Parameters
     ----------
     skeleton
         The rig ``pose`` was computed for.
     chains
-        The feet, e.g. ``[limb_chain(skeleton, name) for name in foot_effectors(skeleton)]``.
+        The limbs, e.g. ``[limb_chain(skeleton, name) for name in foot_effectors(skeleton, pose, fps)]``.
     pose
         The unemphasised pose at every frame of the capture, in frame order, evenly
         spaced at ``fps`` (not modified).

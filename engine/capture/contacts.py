@@ -438,16 +438,18 @@ def foot_effectors(skeleton: Skeleton, pose: Pose | None = None, fps: float | No
         order; ``()`` for a skeleton without limbs or a motion that never touches.
     """
     a = _analyse(skeleton, pose, fps, start)
-    has_child = set(p for p in skeleton.parent_index if p >= 0)
+    leaves_of: dict[tuple[int, int, int], list[int]] = {}
+    for c in _leaf_chains(skeleton, _figure_size(skeleton)):  # only leaves whose own chain is the limb
+        leaves_of.setdefault((c.upper, c.lower, c.end), []).append(c.effector)
     names = []
     for k, limb in enumerate(a.limbs):
         on = a.contacts[:, k]
         if not on.any():
             continue
         column = (a.points.owner == k) & a.points.is_far
-        leaves = [o for o in a.points.objects[column] if int(o) not in has_child]
-        level = {int(o): float(np.median(a.heights[on][:, column & (a.points.objects == o)])) for o in leaves}
-        names.append(min(level, key=lambda o: (level[o], o)) if level else limb.effector)
+        level = {o: float(np.median(a.heights[on][:, column & (a.points.objects == o)]))
+                 for o in leaves_of[limb.upper, limb.lower, limb.end]}
+        names.append(min(level, key=lambda o: (level[o], o)))
     return tuple(skeleton.names[e] for e in sorted(names))
 
 

@@ -14,8 +14,10 @@ length (the two segments of a limb are comparable; foot, toe, hip-joint and zero
 offsets are short).
 
 **Limbs and their points.** Every leaf's chain is a candidate limb, one per
-``(upper, lower, end)`` (the fingers of a hand share the arm); a chain that shares a
-joint with, or hangs below, one nearer the root is dropped (limbs never overlap). A limb
+``(upper, lower, end)`` (the fingers of a hand share the arm); limbs never overlap: the
+chains nearest the leaves are kept first, and a chain whose joints or whose ``end``'s
+subtree hold a kept chain's joint is dropped (a spine "chain" ending above the arms and the
+neck is no limb). A limb
 touches with any *point* of the objects from its ``end`` down: their joints and far ends
 (ankle, ball, toe tip, a heel leaf; a short or zero-length end site is its joint). A
 point's *kind* is its depth below the limb's ``end`` and whether it is a joint or a far
@@ -52,8 +54,9 @@ body along gravity, a toe tip that is merely the frontmost point of a figure sta
 still does not), counted only when at least two limbs touch over the clip (limbs come in
 pairs or more; a lone chain may be a neck). Up is the axis with the largest support net
 of its opposite's (a T-pose "stands" on either hand alike: no evidence), ties in the
-order +Y, +Z, +X, -Y, -Z, -X (the BVH convention first). Without any positive net
-support (nothing ever rests: a flight, a figure without limbs) up is opposite the limbs'
+order +Y, +Z, +X, -Y, -Z, -X (the BVH convention first). Without a net support of at
+least :data:`MIN_SUPPORT` (0.1) per considered frame (nothing rests: a flight, a figure
+without limbs, a walk animated in place whose feet slide back) up is opposite the limbs'
 mean ``upper -> end`` direction over the frames when there are at least two limbs and
 that mean's length is at least 0.5 (limbs hang), else +Y. Without a pose the rest pose is
 taken as a one-frame motion.
@@ -88,6 +91,9 @@ FLOOR_PERCENTILE = 5.0
 CONTACT_HEIGHT_FRACTION = 0.03
 #: A point is still when it moves slower than this many body heights per second.
 CONTACT_SPEED_FRACTION = 0.25
+#: The up axis needs at least this net support per frame (a tenth of a limb standing straight
+#: all along); weaker evidence (a clip animated in place, whose feet never rest) is none.
+MIN_SUPPORT = 0.1
 #: Gaps in a contact shorter than this are filled.
 GAP_SECONDS = 0.05
 #: Contacts shorter than this (after filling gaps) are dropped.
@@ -232,18 +238,18 @@ def _subtree(skeleton: Skeleton, top: int) -> list[int]:
 
 def _limbs(skeleton: Skeleton) -> list[LimbChain]:
     """One chain per limb: the leaves' chains, one per ``(upper, lower, end)``, without
-    overlaps (a chain sharing a joint with, or hanging below, a chain nearer the root is
-    dropped); skeleton order of their ``end``."""
+    overlaps: the chains nearest the leaves first, a chain whose joints or whose ``end``'s
+    subtree hold a kept chain's joint is dropped (a spine "chain" above the arms and the
+    neck is no limb); skeleton order of their ``end``."""
     chains = _leaf_chains(skeleton, _figure_size(skeleton))
     depth = _depths(skeleton)
     kept: list[LimbChain] = []
     taken: set[int] = set()
-    for c in sorted(chains, key=lambda c: (depth[c.end], c.end, c.effector)):
-        joints = {c.upper, c.lower, c.end}
-        if joints & taken:
+    for c in sorted(chains, key=lambda c: (-depth[c.end], c.end, c.effector)):
+        if ({c.upper, c.lower} | set(_subtree(skeleton, c.end))) & taken:
             continue
         kept.append(c)
-        taken |= {c.upper, c.lower} | set(_subtree(skeleton, c.end))
+        taken |= {c.upper, c.lower, c.end}
     return sorted(kept, key=lambda c: c.end)
 
 
@@ -374,7 +380,7 @@ def _analyse(skeleton: Skeleton, pose: Pose | None, fps: float | None, start: in
     # opposite (a T-posed figure "stands" on either hand alike: no evidence either way).
     net = {(axis, sign): support[axis, sign] - support[axis, -sign] for axis, sign in _AXES}
     best = max(_AXES, key=lambda a: net[a])  # the first of the best: _AXES breaks ties
-    if net[best] > 0:
+    if net[best] > 0 and net[best] >= MIN_SUPPORT * every.shape[0]:
         axis, sign = best
     else:
         axis, sign = _hanging_axis(direction if limbs else None)

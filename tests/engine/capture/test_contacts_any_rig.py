@@ -99,12 +99,15 @@ def leg(
 # -- a biped ---------------------------------------------------------------------------------------
 
 
-def biped_nodes(legs_sideways: bool = False, long_fingers: bool = False) -> list[Node]:
+def biped_nodes(
+    legs_sideways: bool = False, long_fingers: bool = False, long_spine: bool = False
+) -> list[Node]:
     """A biped in centimetres (Y up, facing +Z). ``legs_sideways``: the rest pose's legs point
-    out to the sides; ``long_fingers``: arms and fingers hang below the feet in the rest pose."""
+    out to the sides; ``long_fingers``: arms and fingers hang below the feet in the rest pose;
+    ``long_spine``: two long spine bones make a chain (Hips, Spine, Chest) above the arms."""
     nodes: list[Node] = [
         ("Hips", None, (0, 95, 0)),
-        ("Spine", "Hips", (0, 15, 0)),
+        ("Spine", "Hips", (0, 20 if long_spine else 15, 0)),
         ("Chest", "Spine", (0, 25, 0)),
         ("Neck", "Chest", (0, 15, 0)),
         ("Head", "Neck", (0, 10, 0)),
@@ -134,14 +137,16 @@ def biped_motion(
     frames: int,
     speed: float = 120.0,
     hands_down: Callable[[np.ndarray], np.ndarray] | None = None,
+    in_place: bool = False,
 ) -> Pose:
     """A walk along +Z (``speed`` 0: standing still, feet down); ``hands_down(t)`` in [0, 1] brings the
-    hands from hanging at the hips to the ground in front of the feet."""
+    hands from hanging at the hips to the ground in front of the feet; ``in_place``: the root
+    stays and the planted feet slide back (a treadmill)."""
     t = np.arange(frames) / FPS
     z, up, forward = np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
     root = np.zeros((frames, 3))
     root[:, 1] = 95.0 + 2.0 * np.sin(4 * np.pi * t)
-    root[:, 2] = speed * t
+    root[:, 2] = 0.0 if in_place else speed * t
     joints: dict[str, np.ndarray] = {"Hips": root}
     tips: dict[str, np.ndarray] = {}
     spine = [("Spine", 15.0), ("Chest", 40.0), ("Neck", 55.0), ("Head", 65.0), ("HeadTop", 85.0)]
@@ -153,7 +158,7 @@ def biped_motion(
         lateral = np.array([s, 0.0, 0.0])
         hip = root + 9.0 * lateral - 5.0 * up
         travel, lift = step(frames, 1.0, 0.0 if s > 0 else 0.5, 0.6, speed, 0.0, 12.0 if speed else 0.0)
-        foot = np.stack([np.full(frames, 9.0 * s), lift, travel], axis=1)
+        foot = np.stack([np.full(frames, 9.0 * s), lift, travel - (speed * t if in_place else 0.0)], axis=1)
         leg(
             joints,
             tips,
@@ -490,3 +495,22 @@ def test_real_captures_plant_both_feet_and_nothing_else(name: str, least_frames:
     for spans in contacts.values():
         assert sum(b - a + 1 for a, b in spans) >= least_frames  # CMU: 2093 and 2060 of 2751
     assert all(limb_chain(motion.skeleton, foot).upper_name.endswith("UpLeg") for foot in contacts)
+
+
+def test_a_spine_chain_above_the_arms_is_no_limb_and_the_hands_keep_theirs() -> None:
+    sk = rig(biped_nodes(long_spine=True))
+    assert limb_chain(sk, "HeadTop").end_name == "Chest"  # two long spine bones: a "chain"
+
+    def hands_down(t: np.ndarray) -> np.ndarray:
+        return np.clip(np.minimum((t - 1.0) / 0.5, (3.0 - t) / 0.5), 0.0, 1.0)
+
+    pose = biped_motion(sk, 240, speed=0.0, hands_down=hands_down)
+    assert set(foot_effectors(sk, pose, FPS)) == {"LeftToe", "RightToe", "LeftFinger", "RightFinger"}
+
+
+def test_a_walk_animated_in_place_keeps_y_up() -> None:
+    """The planted feet slide back (a treadmill): they are not slow, so no axis has support;
+    up falls back to the limbs hanging (legs and arms point down)."""
+    sk = rig(biped_nodes())
+    fig = figure(sk, biped_motion(sk, 240, in_place=True), FPS)
+    assert (fig.up_axis, fig.up_sign) == (1, 1.0)

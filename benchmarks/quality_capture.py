@@ -127,7 +127,8 @@ def measure(layout: BvhLayout) -> Quality:
     speed_source = rotation_steps(source, orders)
     speed_emphasised = rotation_steps(emphasised, orders)
     ratio = float(np.percentile(speed_emphasised, 99.9) / max(np.percentile(speed_source, 99.9), 1e-12))
-    fig = figure(bvh_skeleton(layout), forward_kinematics(bvh_skeleton(layout), source, source_trans))
+    fig = figure(bvh_skeleton(layout), forward_kinematics(bvh_skeleton(layout), source, source_trans),
+                 fps, cap.calibration_frames)
     feet = list(cap.contacts)
     contact = np.zeros((cap.frames.size, len(cap.contacts)), dtype=bool)
     for e, spans_of in enumerate(cap.contacts.values()):
@@ -307,7 +308,7 @@ def measure_motion(motion: Motion) -> CorpusQuality:
     speed_emphasised = rotation_steps(emphasised, orders)
     ratio = float(np.percentile(speed_emphasised, 99.9) / max(np.percentile(speed_source, 99.9), 1e-12))
     source_pose = forward_kinematics(skeleton, source, source_trans)
-    fig = figure(skeleton, source_pose)
+    fig = figure(skeleton, source_pose, fps, cap.calibration_frames if cap is not None else 0)
     emphasised_pose = forward_kinematics(skeleton, emphasised, emphasised_trans)
     root = 0
     heading = heading_change(source_pose.rotation[:, root], emphasised_pose.rotation[:, root], fig.up)

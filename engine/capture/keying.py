@@ -177,7 +177,7 @@ def _pose(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray],
 def _contact_mask(skeleton: Skeleton, pose: Pose, fps: float, first: int
                   ) -> tuple[tuple[str, ...], BoolArray]:
     """The feet and their ``(F, E)`` contacts on ``pose`` (step 3)."""
-    feet = foot_effectors(skeleton)
+    feet = foot_effectors(skeleton, pose, fps, first)  # from the motion: the limbs that touch
     f = pose.joint.shape[0]
     if not feet or f == 0:
         return (), np.zeros((f, 0), dtype=bool)

@@ -56,6 +56,9 @@ ZERO_TOLERANCE = 1e-6
 #: 1 - SHARED_GAP there, so at t_rate = 1 the two stay SHARED_GAP of the interval
 #: apart instead of landing on one time (the curve must stay a function of time).
 SHARED_GAP = 0.05
+#: Equation 7's angular speed is in degrees per reference frame of 1 / REFERENCE_FPS seconds
+#: (the paper's demos are 24 fps): the same motion at any frame rate gets the same sizes.
+REFERENCE_FPS = 24.0
 
 KeyClass = Literal["start", "stop", "reversal", "pass", "hold"]
 KEY_CLASSES: tuple[KeyClass, ...] = ("start", "stop", "reversal", "pass", "hold")
@@ -709,13 +712,14 @@ def same_shape_inputs(a: Motion, b: Motion) -> bool:
     """Whether shape emphasis (equation 7) of motions ``a`` and ``b`` must come out the same.
 
     True when they share the skeleton, the channel objects (rotations and
-    translations), the capture and the interpolant, and every object has the same
-    shape rate and stretch / squash switches: equation 7 reads nothing else (not the
-    angle rates, not the angle effect switches). Motions are immutable, so identity of
-    the parts suffices; a False may be conservative.
+    translations), the capture, the interpolant and the frame rate (the speed is per
+    1/24 s), and every object has the same shape rate and stretch / squash switches:
+    equation 7 reads nothing else (not the angle rates, not the angle effect switches).
+    Motions are immutable, so identity of the parts suffices; a False may be conservative.
     """
     if (a.skeleton is not b.skeleton or a.interpolant != b.interpolant or a.capture is not b.capture
-            or a.rotations.keys() != b.rotations.keys() or a.translations.keys() != b.translations.keys()):
+            or a.fps != b.fps or a.rotations.keys() != b.rotations.keys()
+            or a.translations.keys() != b.translations.keys()):
         return False
     if any(a.rotations[k] is not b.rotations[k] for k in a.rotations):
         return False
@@ -949,7 +953,8 @@ class ShapeInputs:
 
     ``times`` ``(n + 1,)`` are the object's key times t_0..t_n (the union of its
     rotation channels' key times); per key interval i = 1..n, ``speed`` holds
-    ``|theta_i - theta_{i-1}| / (t_i - t_{i-1})`` on the chosen ``axes`` (indices into
+    ``|theta_i - theta_{i-1}| / (t_i - t_{i-1}) * fps / 24`` (degrees per reference frame of
+    1/24 s, :data:`REFERENCE_FPS`) on the chosen ``axes`` (indices into
     ``"xyz"``) and ``checks`` the Check sign. ``sources`` are the motion's parts they
     were computed from (its rotation and translation channels of the object, the
     capture, the interpolant), compared by identity to decide whether an edited
@@ -968,8 +973,8 @@ def _shape_sources(motion: Motion, obj: str) -> tuple[object, ...]:
     """The parts of ``motion`` :func:`shape_inputs` reads for ``obj`` (see :class:`ShapeInputs`)."""
     rot, tr = motion.rotations, motion.translations
     x, y, z = (obj, "x"), (obj, "y"), (obj, "z")  # AXES, spelt out: called per object per edit
-    return (motion.skeleton, motion.interpolant, motion.capture, rot.get(x), rot.get(y), rot.get(z),
-            tr.get(x), tr.get(y), tr.get(z))
+    return (motion.skeleton, motion.interpolant, motion.capture, motion.fps, rot.get(x), rot.get(y),
+            rot.get(z), tr.get(x), tr.get(y), tr.get(z))
 
 
 def _same_sources(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
@@ -1145,6 +1150,9 @@ def _shape_inputs_at(motion: Motion, obj: str, times: FloatArray, theta: FloatAr
     delta = np.abs(theta[1:] - theta[:-1])  # np.diff's arithmetic, without its call overhead
     axes_used = np.argmax(delta, axis=1).astype(np.intp)
     speed = delta[np.arange(delta.shape[0]), axes_used] / (times[1:] - times[:-1])
+    if motion.fps != REFERENCE_FPS:
+        # Degrees per frame to degrees per reference frame (1/24 s); at 24 fps untouched, bit for bit.
+        speed *= motion.fps / REFERENCE_FPS
     frozen_times = np.array(times, dtype=np.float64)
     for array in (frozen_times, speed, checks, axes_used):
         array.setflags(write=False)
@@ -1169,8 +1177,8 @@ class _ShapeWork:
 def _fixed_sources(motion: Motion, obj: str) -> tuple[object, ...]:
     """What :func:`shape_inputs` reads of ``motion`` for ``obj`` besides its rotation channels."""
     tr = motion.translations
-    return (motion.skeleton, motion.interpolant, motion.capture, tr.get((obj, "x")), tr.get((obj, "y")),
-            tr.get((obj, "z")))
+    return (motion.skeleton, motion.interpolant, motion.capture, motion.fps, tr.get((obj, "x")),
+            tr.get((obj, "y")), tr.get((obj, "z")))
 
 
 def _shape_work(motion: Motion, obj: str) -> tuple[ShapeInputs | None, _ShapeWork | None]:
@@ -1345,7 +1353,7 @@ def object_shape(inputs: ShapeInputs, settings: EmphasisSettings) -> ObjectShape
         bad = int(np.flatnonzero(~np.isfinite(size))[0]) + 1
         raise EmphasisError(
             f"{inputs.object}: the size at key {bad} (frame {ts[bad]:g}) overflows: shape_rate "
-            f"{settings.shape_rate:g} times a speed of {speed[bad - 1]:g} degrees per frame"
+            f"{settings.shape_rate:g} times a speed of {speed[bad - 1]:g} degrees per 1/24 s"
         )
     sizes = np.empty(ts.size)
     sizes[0] = 1.0
@@ -1434,7 +1442,10 @@ def shape_emphasis(
     key times), with theta the axis whose |theta_i - theta_{i-1}| is largest on
     the unemphasised curves::
 
-        size_i = 1 + |theta_i - theta_{i-1}| / (t_i - t_{i-1}) * Check * rate
+        size_i = 1 + |theta_i - theta_{i-1}| / (t_i - t_{i-1}) * fps / 24 * Check * rate
+
+    The speed is per reference frame of 1/24 s (:data:`REFERENCE_FPS`, the paper's demos'
+    rate): the same motion at any frame rate gets the same sizes.
 
     Check is +1 when the joint's interior angle (of the unemphasised pose at t_{i-1}
     and t_i) grows or stays (within :data:`ZERO_TOLERANCE` degrees), -1 when it

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from engine.method.emphasis import MIN_SIZE, SHARED_GAP, EmphasisResult, ShapeKey, Site
+from engine.method.emphasis import MIN_SIZE, REFERENCE_FPS, SHARED_GAP, EmphasisResult, ShapeKey, Site
 from engine.model.curves import Channel, FloatArray
 from engine.model.settings import EmphasisSettings
 
@@ -150,14 +150,22 @@ def shape_key_explanation(result: EmphasisResult, key: ShapeKey) -> str:
         theta_prev = theta_now = 0.0
     settings = motion.settings_for(key.object)
     dt = key.time - prev.time
-    raw = 1.0 + abs(theta_now - theta_prev) / dt * key.check * settings.shape_rate
+    # The speed is per reference frame of 1/24 s (REFERENCE_FPS): a factor fps/24 off 24 fps.
+    per_reference = motion.fps / REFERENCE_FPS
+    raw = 1.0 + abs(theta_now - theta_prev) / dt * per_reference * key.check * settings.shape_rate
     opening = "opens: stretch" if key.check > 0 else "closes: squash"
+    if motion.fps == REFERENCE_FPS:
+        formula = "size_i = 1 + |theta_i - theta_{i-1}|/(t_i - t_{i-1}) * Check * rate = "
+        factor = ""
+    else:
+        formula = ("size_i = 1 + |theta_i - theta_{i-1}|/(t_i - t_{i-1}) * fps/24 * Check * rate "
+                   "(the speed per 1/24 s) = ")
+        factor = f" * {number(motion.fps)}/24"
     lines = [
         head,
         f"axis {key.axis} moves most; the joint {opening} (Check = {key.check:+d})",
-        "size_i = 1 + |theta_i - theta_{i-1}|/(t_i - t_{i-1}) * Check * rate = "
-        f"1 + |{number(theta_now)} - {_signed(theta_prev)}|/{_signed(dt)} * ({key.check:+d}) * "
-        f"{number(settings.shape_rate)} = {number(raw)}",
+        formula + f"1 + |{number(theta_now)} - {_signed(theta_prev)}|/{_signed(dt)}{factor} * "
+        f"({key.check:+d}) * {number(settings.shape_rate)} = {number(raw)}",
     ]
     if abs(raw - key.size) > 1e-9:
         switched = settings.stretch if key.check > 0 else settings.squash

@@ -25,7 +25,8 @@ class EmphasisSettings:
 
     ``t_rate`` and ``a_rate`` lie in [0, 1] (paper section 3.1); ``shape_rate`` is
     in [0, 1e9] (:data:`MAX_MAGNITUDE`, the motion file's limit for any number), in
-    units per (degree per frame) (paper Fig. 8 uses 0.02). Each effect can
+    units per (degree per reference frame of 1/24 s, whatever the motion's frame rate)
+    (paper Fig. 8 uses 0.02). Each effect can
     be switched off. Out-of-range or non-finite values raise :class:`SettingsError`
     when the record is made: nothing is clamped silently.
     """

@@ -53,6 +53,9 @@ def add_rate_flags(parser: argparse.ArgumentParser) -> None:
                        help="volume-preserving squash and stretch (cross-section 1/sqrt(s))")
     group.add_argument("--beat-spacing", action="store_true",
                        help="spacing-independent emphasis: control points from the local beat")
+    group.add_argument("--free-heading", action="store_true",
+                       help="on a capture, emphasise the root's heading like any joint (the paper's) "
+                       "instead of keeping the figure within 30 degrees of the capture's heading")
     plant = parser.add_argument_group("planted limbs (default: every foot contact of a capture planted)")
     plant.add_argument("--no-plant", action="store_true",
                        help="plant nothing: the emphasis may slide the feet (and the file's holds are off)")
@@ -119,6 +122,8 @@ def apply_rate_flags(motion: Motion, args: argparse.Namespace) -> Motion:
         changes["preserve_volume"] = True
     if getattr(args, "beat_spacing", False):
         changes["spacing"] = "beat"
+    if getattr(args, "free_heading", False):
+        changes["bound_heading"] = False
     motion = apply_planting_flags(motion, args)
     motion = _apply_presets(motion, getattr(args, "preset", None) or [])
     if not changes:

@@ -241,6 +241,15 @@ class EmphasisPanel(QWidget):
         beat.toggled.connect(lambda on: self._set("spacing", "beat" if on else "keys"))
         self.beat_switch = beat
         effect_layout.addWidget(beat, (len(EFFECTS) + 1) // 2, 1)
+        # On a capture, the root's heading stays within 30 degrees of the capture's
+        # (engine.method.heading); off: the paper's emphasis on the root's heading.
+        heading = QCheckBox("heading follows the path")
+        heading.setObjectName("bound_heading_switch")
+        heading.setToolTip("On a capture, the figure never faces more than 30 degrees away from the "
+                           "capture's heading; off: the root's heading is emphasised like any joint")
+        heading.toggled.connect(lambda on: self._set("bound_heading", bool(on)))
+        self.switches["bound_heading"] = heading
+        effect_layout.addWidget(heading, (len(EFFECTS) + 1) // 2 + 1, 0, 1, 2)
         outer.addWidget(effects)
 
         self.clear_button = QPushButton("use the figure's rates for the selected objects")

@@ -64,7 +64,7 @@ _OBJECT_FIELDS = {
 }
 _SITE_FIELDS = {"axis", "kind", "key_time", "on", "scale"}
 _SEGMENT_FIELDS = {"length", "width", "depth", "bone_axis"}
-_SETTINGS_FIELDS = {*RATE_FIELDS, "effects", "preserve_volume", "spacing"}
+_SETTINGS_FIELDS = {*RATE_FIELDS, "effects", "preserve_volume", "spacing", "bound_heading"}
 
 
 class _InvalidError(Exception):
@@ -231,11 +231,12 @@ def _settings(value: Any, place: str, base: EmphasisSettings) -> EmphasisSetting
                 raise _InvalidError(f"{place}.effects.{name}",
                                f"expected true or false, found {_type_name(flag)}")
             changes[name] = flag
-    if "preserve_volume" in doc:
-        if not isinstance(doc["preserve_volume"], bool):
-            raise _InvalidError(f"{place}.preserve_volume",
-                                f"expected true or false, found {_type_name(doc['preserve_volume'])}")
-        changes["preserve_volume"] = doc["preserve_volume"]
+    for switch in ("preserve_volume", "bound_heading"):  # optional (any version): off, on when absent
+        if switch in doc:
+            if not isinstance(doc[switch], bool):
+                raise _InvalidError(f"{place}.{switch}",
+                                    f"expected true or false, found {_type_name(doc[switch])}")
+            changes[switch] = doc[switch]
     if "spacing" in doc:  # "keys" (the paper's) or "beat" (engine.method.beat)
         if not isinstance(doc["spacing"], str):
             raise _InvalidError(f"{place}.spacing", f"expected a string, found {_type_name(doc['spacing'])}")
@@ -572,6 +573,8 @@ def motion_to_document(
                 entry["settings"]["preserve_volume"] = motion.overrides[o.name].preserve_volume
             if motion.overrides[o.name].spacing != motion.settings.spacing:
                 entry["settings"]["spacing"] = motion.overrides[o.name].spacing
+            if motion.overrides[o.name].bound_heading != motion.settings.bound_heading:
+                entry["settings"]["bound_heading"] = motion.overrides[o.name].bound_heading
         if o.name in motion.site_controls:
             entry["sites"] = [c.to_dict() for c in motion.site_controls[o.name]]
         objects.append(entry)

@@ -4,7 +4,8 @@ any frames, every curve at once, with the capture's offset layer and planted lim
 :func:`sample` is what the viewport, bakes, renders and exports read; it evaluates the
 packed curves of an :class:`~engine.method.emphasis.EmphasisResult` (built once per
 result, :class:`_SamplePlan`), puts a capture's dense data under them
-(``capture + E - I``, see :func:`sample`), and plants the limbs the motion plants
+(``capture + E - I``, see :func:`sample`), keeps a capture's heading
+(:mod:`engine.method.heading`) and plants the limbs the motion plants
 (:mod:`engine.method.planting`).
 """
 
@@ -18,6 +19,7 @@ from typing import TYPE_CHECKING, Any, TypeAlias
 import numpy as np
 import numpy.typing as npt
 
+from engine.method.heading import bound_root_heading
 from engine.method.planting import plant_sampled
 from engine.model.curves import (
     Channel,
@@ -156,7 +158,9 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     ``Capture.baseline``, interpolated as B), the outputs are ``capture + I - B``
     and ``capture + E - B``: the edit shows on top of the capture.
     The original figure always has size 1; sizes are computed only when some
-    object has a shape rate above 0.
+    object has a shape rate above 0. On a capture, the roots' heading is then kept within
+    :data:`~engine.method.heading.HEADING_BOUND` of the capture's
+    (:func:`~engine.method.heading.bound_root_heading`, frame by frame), before planting.
     """
     motion = result.motion
     plan = result._sample_plan
@@ -200,6 +204,10 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     emphasised = _per_frame(block[3 * n: 6 * n], n)
     translation = _per_frame(block[6 * n: 9 * n], n)
     size = block[9 * n:].T
+    if motion.capture is not None:
+        # The figure faces where the capture goes: the roots' heading bounded (engine.method.heading),
+        # before planting (which then holds the feet under the bounded figure).
+        bound_root_heading(motion, original, emphasised)
     # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion has them.
     plant_sampled(motion, q, original, emphasised, size, translation)
     return SampledMotion(q, original, emphasised, size, translation)

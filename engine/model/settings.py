@@ -45,6 +45,10 @@ class EmphasisSettings:
     preserve_volume: bool = False
     #: "keys" (the paper's) or "beat": spacing-independent emphasis (``engine.method.beat``).
     spacing: str = "keys"
+    #: On a capture, the root's heading stays within 30 degrees of the capture's
+    #: (``engine.method.heading``; read from the root object's settings). Off: the paper's
+    #: emphasis on the root's heading too.
+    bound_heading: bool = True
 
     def __post_init__(self) -> None:
         for name in RATE_FIELDS:
@@ -62,7 +66,7 @@ class EmphasisSettings:
         if self.shape_rate > MAX_MAGNITUDE:
             raise SettingsError(f"shape_rate must be at most {MAX_MAGNITUDE:g} (the limit for "
                                 f"numbers in motion files), got {self.shape_rate:.8g}")
-        for name in (*EFFECTS, "preserve_volume"):
+        for name in (*EFFECTS, "preserve_volume", "bound_heading"):
             if not isinstance(getattr(self, name), bool):
                 raise SettingsError(f"{name} must be true or false, got {getattr(self, name)!r}")
         if self.spacing not in SPACINGS:
@@ -77,7 +81,8 @@ class EmphasisSettings:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form: rates at top level, switches under ``effects``; ``preserve_volume``
-        only when on (files without it read as off)."""
+        only when on (files without it read as off), ``bound_heading`` only when off (files
+        without it read as on)."""
         doc: dict[str, Any] = {
             "t_rate": self.t_rate,
             "a_rate": self.a_rate,
@@ -88,4 +93,6 @@ class EmphasisSettings:
             doc["preserve_volume"] = True
         if self.spacing != "keys":
             doc["spacing"] = self.spacing
+        if not self.bound_heading:
+            doc["bound_heading"] = False
         return doc

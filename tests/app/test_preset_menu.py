@@ -41,3 +41,15 @@ def test_volume_and_beat_spacing_switches(window) -> None:  # type: ignore[no-un
     QApplication.processEvents()
     assert document.motion.settings.spacing == "keys" and not panel.beat_switch.isChecked()
     assert document.motion.settings.preserve_volume
+
+
+def test_heading_switch(window) -> None:  # type: ignore[no-untyped-def]
+    panel, document = window.emphasis_panel, window.document
+    switch = panel.switches["bound_heading"]
+    assert switch.isChecked() and switch.objectName() == "bound_heading_switch"
+    switch.setChecked(False)
+    QApplication.processEvents()
+    assert not document.motion.settings.bound_heading
+    document.undo_stack.undo()
+    QApplication.processEvents()
+    assert document.motion.settings.bound_heading and switch.isChecked()

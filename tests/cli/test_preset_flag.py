@@ -46,3 +46,11 @@ def test_volume_and_beat_spacing_flags() -> None:
     out = apply_rate_flags(motion, _Args(preserve_volume=True, beat_spacing=True))  # type: ignore[arg-type]
     assert out.settings.preserve_volume and out.settings.spacing == "beat"
     assert apply_rate_flags(motion, _Args()) is motion  # type: ignore[arg-type]
+
+
+def test_free_heading_flag() -> None:
+    motion = load_demo("punch")
+    name = motion.skeleton.names[1]
+    motion = motion.with_override(name, motion.settings)
+    out = apply_rate_flags(motion, _Args(free_heading=True))  # type: ignore[arg-type]
+    assert not out.settings.bound_heading and not out.settings_for(name).bound_heading

@@ -395,3 +395,22 @@ def test_a_baked_output_is_named_as_such(tmp_path: Path) -> None:
     # Any other format is named before its fields are checked.
     with pytest.raises(MotionFileError, match=r": format: expected 'emphasis-motion', found 'gltf'$"):
         load_motion(write(tmp_path, {"format": "gltf", "asset": {}}))
+
+
+def test_bound_heading_is_written_only_when_off_and_older_files_read_it_on() -> None:
+    motion = motion_from_document(copy.deepcopy(BASE))
+    assert motion.settings.bound_heading and motion.settings_for("waist").bound_heading
+    assert "bound_heading" not in motion_to_document(motion)["settings"]
+    free_root = motion.with_override("waist", motion.settings.updated(bound_heading=False))
+    doc = motion_to_document(free_root)
+    assert doc["version"] == BASE["version"]  # additive: no version bump
+    waist = next(o for o in doc["objects"] if o["name"] == "waist")
+    assert waist["settings"]["bound_heading"] is False
+    again = motion_from_document(doc)
+    assert again == free_root and not again.settings_for("waist").bound_heading
+    free = motion.with_settings(motion.settings.updated(bound_heading=False))
+    assert motion_to_document(free)["settings"]["bound_heading"] is False
+    assert motion_from_document(motion_to_document(free)) == free
+    bad = mutated(lambda d: d["settings"].update(bound_heading="no"))
+    with pytest.raises(MotionFileError, match=r"settings\.bound_heading.*true or false"):
+        motion_from_document(bad, "m.json")

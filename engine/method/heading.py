@@ -78,30 +78,39 @@ def bounded_deviation(deviation: npt.ArrayLike, bound: float = HEADING_BOUND,
     return out
 
 
-def _axis_quaternion(letter: str, degrees: FloatArray) -> tuple[FloatArray, ...]:
-    half = np.radians(degrees) * 0.5
+def _times_axis(p: Sequence[FloatArray], c: FloatArray, s: FloatArray, axis: int) -> list[FloatArray]:
+    """``p q`` for quaternions ``p`` (w, x, y, z arrays) and ``q = (c, s e_axis)``, elementwise."""
+    i, j, k = 1 + axis, 1 + (axis + 1) % 3, 1 + (axis + 2) % 3
+    out = [p[0] * c - p[i] * s, p[1], p[2], p[3]]
+    out[i] = p[i] * c + p[0] * s
+    out[j] = p[j] * c + p[k] * s
+    out[k] = p[k] * c - p[j] * s
+    return out
+
+
+def _axis_times(c: FloatArray, s: FloatArray, axis: int, p: Sequence[FloatArray]) -> list[FloatArray]:
+    """``q p`` for ``q = (c, s e_axis)`` and quaternions ``p`` (w, x, y, z arrays), elementwise."""
+    i, j, k = 1 + axis, 1 + (axis + 1) % 3, 1 + (axis + 2) % 3
+    out = [c * p[0] - s * p[i], p[1], p[2], p[3]]
+    out[i] = c * p[i] + s * p[0]
+    out[j] = c * p[j] - s * p[k]
+    out[k] = c * p[k] + s * p[j]
+    return out
+
+
+def _quaternions(columns: FloatArray, order: str) -> list[FloatArray]:
+    """Unit quaternions (w, x, y, z arrays) of Euler angles ``columns`` ``(3, K)`` (x, y, z
+    degrees, contiguous): order ``"ZYX"`` is ``Rz Ry Rx``
+    (:func:`engine.capture.euler.matrices_from_euler`)."""
+    half = np.radians(columns)
+    half *= 0.5
     c, s = np.cos(half), np.sin(half)
-    zero = np.zeros_like(c)
-    parts = [zero, zero, zero]
-    parts["XYZ".index(letter)] = s
-    return (c, *parts)
-
-
-def _product(p: Sequence[FloatArray], q: Sequence[FloatArray]) -> tuple[FloatArray, ...]:
-    """Hamilton product ``p q`` of quaternions as (w, x, y, z) arrays, elementwise."""
-    pw, px, py, pz = p
-    qw, qx, qy, qz = q
-    return (pw * qw - px * qx - py * qy - pz * qz,
-            pw * qx + px * qw + py * qz - pz * qy,
-            pw * qy - px * qz + py * qw + pz * qx,
-            pw * qz + px * qy - py * qx + pz * qw)
-
-
-def _quaternions(columns: Sequence[FloatArray], order: str) -> tuple[FloatArray, ...]:
-    """Unit quaternions of Euler angles ``columns`` (x, y, z degrees, ``(F,)`` each): order
-    ``"ZYX"`` is ``Rz Ry Rx`` (:func:`engine.capture.euler.matrices_from_euler`)."""
-    first, middle, last = (_axis_quaternion(letter, columns["XYZ".index(letter)]) for letter in order)
-    return _product(_product(first, middle), last)
+    first, middle, last = ("XYZ".index(letter) for letter in order)
+    zero = np.zeros(columns.shape[1])
+    q = [c[first], zero, zero, zero]
+    q[1 + first] = s[first]
+    q = _times_axis(q, c[middle], s[middle], middle)
+    return _times_axis(q, c[last], s[last], last)
 
 
 def _wrapped(degrees: FloatArray) -> FloatArray:
@@ -146,25 +155,34 @@ def capture_up(motion: Motion) -> tuple[int, float]:
 
 def _bounded_roots(motion: Motion) -> list[int]:
     """The root objects whose heading :func:`bound_root_heading` bounds (none without a capture)."""
-    if motion.capture is None:
+    cap = motion.capture
+    if cap is None:
         return []
     sk = motion.skeleton
-    return [i for i, p in enumerate(sk.parent_index)
-            if p < 0 and motion.settings_for(sk.names[i]).bound_heading
-            and any((sk.names[i], axis) in motion.rotations or (sk.names[i], axis) in motion.capture.rotations
-                    for axis in AXES)]
+    roots = []
+    for i, parent in enumerate(sk.parent_index):
+        if parent >= 0:
+            continue
+        name = sk.objects[i].name
+        if motion.settings_for(name).bound_heading and any(
+                (name, axis) in motion.rotations or (name, axis) in cap.rotations for axis in AXES):
+            roots.append(i)
+    return roots
 
 
 def _root_deviation(motion: Motion, root: int, original: FloatArray, emphasised: FloatArray,
-                    up: tuple[int, float]) -> tuple[FloatArray, tuple[FloatArray, ...], list[FloatArray]]:
+                    up: tuple[int, float]) -> tuple[FloatArray, list[FloatArray], FloatArray]:
     """Per frame, the heading deviation of the emphasised root from the unemphasised one
-    (degrees), the emphasised quaternions and angle columns (contiguous copies)."""
-    order = motion.skeleton.objects[root].rotation_order
-    base = [np.ascontiguousarray(original[:, root, a]) for a in range(3)]
-    emph = [np.ascontiguousarray(emphasised[:, root, a]) for a in range(3)]
-    q_emph = _quaternions(emph, order)
-    deviation = _wrapped(_headings(q_emph, *up) - _headings(_quaternions(base, order), *up))
-    return deviation, q_emph, emph
+    (degrees), the emphasised quaternions and angles ``(3, F)`` (copies)."""
+    f = original.shape[0]
+    columns = np.empty((3, 2 * f))  # unemphasised then emphasised, one contiguous row per axis
+    for a in range(3):
+        columns[a, :f] = original[:, root, a]
+        columns[a, f:] = emphasised[:, root, a]
+    q = _quaternions(columns, motion.skeleton.objects[root].rotation_order)
+    heading = np.arctan2(up[1] * q[1 + up[0]], q[0])
+    deviation = _wrapped(np.degrees(heading[f:] - heading[:f]) * 2.0)
+    return deviation, [part[f:] for part in q], columns[:, f:]
 
 
 def bound_root_heading(motion: Motion, original: FloatArray, emphasised: FloatArray) -> None:
@@ -193,18 +211,15 @@ def bound_root_heading(motion: Motion, original: FloatArray, emphasised: FloatAr
         if turn.size == 0:
             continue
         d = deviation[turn]
-        correction = bounded_deviation(d) - d
-        axis, sign = up
-        twist = _axis_quaternion("XYZ"[axis], sign * correction)
-        w, x, y, z = _product(twist, [part[turn] for part in q_emph])
+        half = np.radians(bounded_deviation(d) - d)
+        half *= 0.5 * up[1]
+        w, x, y, z = _axis_times(np.cos(half), np.sin(half), up[0], [part[turn] for part in q_emph])
         # Rotation matrices laid out (3, 3, F) so that every entry is a contiguous row.
         m = np.empty((3, 3, turn.size))
         m[0, 0], m[0, 1], m[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
         m[1, 0], m[1, 1], m[1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
         m[2, 0], m[2, 1], m[2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
-        reference = np.empty((3, turn.size))
-        for a in range(3):
-            reference[a] = emph[a][turn]
+        reference = np.ascontiguousarray(emph[:, turn])
         order = motion.skeleton.objects[root].rotation_order
         angles = euler_from_matrices(m.transpose(2, 0, 1), order, reference.T)
         for a in range(3):

@@ -129,8 +129,7 @@ def _swing(angles: np.ndarray, heading: np.ndarray) -> np.ndarray:
 
 
 def _heading_about_y(angles: np.ndarray) -> np.ndarray:
-    cols = [np.ascontiguousarray(angles[:, a]) for a in range(3)]
-    return _headings(_quaternions(cols, "ZYX"), 1, 1.0)
+    return _headings(_quaternions(np.ascontiguousarray(angles.T), "ZYX"), 1, 1.0)
 
 
 def test_only_the_heading_changes_the_other_root_axes_keep_the_papers_emphasis() -> None:

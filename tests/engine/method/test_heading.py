@@ -215,8 +215,11 @@ def test_in_place_on_the_roots_only() -> None:
 
 @pytest.mark.skipif(not PYMO.exists(), reason="../shared/data/pymo-walk.bvh is not present")
 def test_pymo_walk_stays_within_the_bound() -> None:
-    """The issue's file: the default import's heading swings 95 degrees from the capture's."""
+    """The issue's file. Its heading swung 95 degrees from the capture's when three key poses
+    covered the whole walk; with a key pose on every step the paper's emphasis swings it
+    about 22 degrees. Bounded, it stays within the bound and never beyond the free swing."""
     motion = load_bvh(PYMO)
-    assert heading_deviation(motion, *_sampled(motion)) < HEADING_BOUND
+    bounded = heading_deviation(motion, *_sampled(motion))
     free = motion.with_settings(motion.settings.updated(bound_heading=False))
-    assert heading_deviation(free, *_sampled(free)) > 60.0
+    assert bounded < HEADING_BOUND
+    assert bounded <= heading_deviation(free, *_sampled(free)) + 1e-9

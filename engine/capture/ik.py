@@ -48,6 +48,15 @@ FloatArray = npt.NDArray[np.float64]
 
 #: A limb whose bend axis is shorter than this times ``l1 * l2`` is straight.
 STRAIGHT_SINE = 1e-9
+#: The weight of a limb's usual bend side in its hinge (:func:`plant_targets`): the sine of
+#: 2 degrees, so a knee bent less than about that bends to the side it usually bends to.
+SIDE_WEIGHT = math.sin(math.radians(2.0))
+#: Largest angle, degrees, between a planted end object's local rotation and the
+#: unemphasised one (:func:`plant_limbs`); deviations past :data:`ANKLE_EASE_DEGREES` are
+#: eased smoothly toward it.
+ANKLE_BOUND_DEGREES = 30.0
+#: Below this deviation, degrees, the planted end keeps the unemphasised world orientation.
+ANKLE_EASE_DEGREES = 20.0
 _TINY = 1e-300
 
 
@@ -120,6 +129,11 @@ def _unit_or(v: Vec, fallback: Callable[[], Vec], threshold: FloatArray | float)
             np.where(ok, v[2] * inverse, other[2]))
 
 
+def _pick(mask: npt.NDArray[np.bool_], a: Vec, b: Vec) -> Vec:
+    """``a`` where ``mask``, else ``b``."""
+    return np.where(mask, a[0], b[0]), np.where(mask, a[1], b[1]), np.where(mask, a[2], b[2])
+
+
 def _perpendicular(u: Vec) -> Vec:
     """A unit vector perpendicular to the unit vectors ``u``: the coordinate axis least
     aligned with each, with its ``u`` component removed."""
@@ -166,6 +180,7 @@ def two_joint_ik(
     ankle: npt.ArrayLike,
     target: npt.ArrayLike,
     hinge: npt.ArrayLike | None = None,
+    turn: npt.ArrayLike | None = None,
 ) -> IkSolution:
     """Re-aim a two-bone limb so that its ankle reaches ``target`` (see the module notes).
 
@@ -176,8 +191,11 @@ def two_joint_ik(
     target
         ``(..., 3)`` where the ankle should go.
     hinge
-        ``(..., 3)`` world bend axis used only where the limb is straight (any length;
-        zero or ``None`` for the perpendicular fallback).
+        ``(..., 3)`` world bend axis (any length; zero or ``None``: none): the side the
+        knee bends to, and the axis a straight limb bends about (else a perpendicular).
+    turn
+        ``(...)`` in [0, 1], how far a limb bent away from the hinge's side is turned to
+        it (``None``: 1; see the module notes). :func:`plant_limbs` passes the weight.
 
     Returns
     -------
@@ -210,9 +228,37 @@ def two_joint_ik(
         h = _split(np.broadcast_to(np.asarray(hinge, dtype=np.float64), (*l1.shape, 3)))
         return _unit_or(_reject(h, thigh_dir), lambda: _perpendicular(thigh_dir), 1e-12)
 
-    old_normal = _unit_or(bend, straight_axis, STRAIGHT_SINE * l1 * l2 + _TINY)
-    # The new plane holds the hip-target line, its normal nearest the old one.
-    new_normal = _unit_or(_reject(old_normal, u),
+    straight = STRAIGHT_SINE * l1 * l2 + _TINY
+    old_normal = _unit_or(bend, straight_axis, straight)
+    upper_normal = lower_normal = plane_normal = old_normal
+    if hinge is not None:
+        # The knee bends to the hinge's side. A limb bent the other way (an emphasised knee
+        # past straight) has its bend axis turned about the hip-ankle line toward its mirror
+        # image across the plane of that line and the hinge, by ``turn`` of the way: at 1
+        # the mirror (for a hinge joint the axis reversed: the knee back on the hinge's
+        # side, bent about its own axis), at 0 nothing. The turn always passes the same
+        # quarter (line x hinge), so it is continuous in the axis and in ``turn``, and
+        # changes nothing where the axis is perpendicular to the hinge.
+        h = _split(np.broadcast_to(np.asarray(hinge, dtype=np.float64), (*l1.shape, 3)))
+        line_dir = _unit_or(line, lambda: thigh_dir, tiny)
+        side = _unit_or(_reject(h, line_dir), lambda: (zero, zero, zero), 1e-12)
+        along = _dot(old_normal, side)
+        fold = (along < 0.0) & (_norm(bend) > straight)
+        if fold.any():
+            quarter = _cross(line_dir, side)
+            alpha = np.arctan2(_dot(old_normal, quarter), along)
+            alpha = np.where(alpha > 0.0, alpha, alpha + 2.0 * np.pi)  # in (pi/2, 3 pi/2) where folded
+            fraction = np.ones_like(l1) if turn is None else np.broadcast_to(np.asarray(turn, dtype=np.float64),
+                                                                              l1.shape)
+            theta = alpha + fraction * (np.pi - 2.0 * alpha)
+            c, s_ = np.cos(theta), np.sin(theta)
+            turned = (c * side[0] + s_ * quarter[0], c * side[1] + s_ * quarter[1], c * side[2] + s_ * quarter[2])
+            plane_normal = _pick(fold, turned, old_normal)
+            # Each bone's frame keeps its normal perpendicular to the bone.
+            upper_normal = _pick(fold, _unit_or(_reject(turned, thigh_dir), lambda: old_normal, 1e-9), old_normal)
+            lower_normal = _pick(fold, _unit_or(_reject(turned, shin_dir), lambda: old_normal, 1e-9), old_normal)
+    # The new plane holds the hip-target line, its normal nearest the (reflected) old one.
+    new_normal = _unit_or(_reject(plane_normal, u),
                           lambda: _unit_or(_cross(thigh, u), lambda: _perpendicular(u), tiny), 1e-9)
     toward_knee = _cross(u, new_normal)
     # The hip angle moves by the law of cosines' change from the current distance to
@@ -229,8 +275,8 @@ def two_joint_ik(
     new_shin = _sub(_scaled(d, u), new_thigh)
     new_thigh_dir = _unit_or(new_thigh, lambda: u, tiny)
     new_shin_dir = _unit_or(new_shin, lambda: new_thigh_dir, tiny)
-    upper = _delta(new_thigh_dir, new_normal, thigh_dir, old_normal)
-    lower = _delta(new_shin_dir, new_normal, shin_dir, old_normal)
+    upper = _delta(new_thigh_dir, new_normal, thigh_dir, upper_normal)
+    lower = _delta(new_shin_dir, new_normal, shin_dir, lower_normal)
     hip_point = _join(a)
     return IkSolution(upper, lower, hip_point + _join(new_thigh), hip_point + _join(_scaled(d, u)))
 
@@ -241,17 +287,53 @@ class PlantTargets:
 
     ``ankle`` ``(F, K, 3)`` the end joints' world positions; ``end_rotation``
     ``(F, K, 3, 3)`` the end objects' world rotations; ``hinge`` ``(F, K, 3)`` each
-    limb's unit bend axis in its lower object's frame (0 where the limb is straight);
-    ``angles`` ``(F, N, 3)`` the unemphasised angles (for the objects below the ends).
+    limb's unit bend axis in its lower object's frame (the side its knee bends to; 0
+    where the limb is straight and no bend side is known); ``angles`` ``(F, N, 3)`` the
+    unemphasised angles (for the objects below the ends); ``end_local`` ``(F, K, 3, 3)``
+    the end objects' local rotations (relative to the lower objects), the reference of
+    :data:`ANKLE_BOUND_DEGREES`.
     """
 
     ankle: FloatArray
     end_rotation: FloatArray
     hinge: FloatArray
     angles: FloatArray
+    end_local: FloatArray
 
 
-def plant_targets(chains: Sequence[LimbChain], pose: Pose, angles: npt.ArrayLike) -> PlantTargets:
+def _bend_local(chains: Sequence[LimbChain], pose: Pose) -> FloatArray:
+    """``(F, K, 3)`` each limb's bend axis ``(b - a) x (c - b) / (l1 l2)`` (length: the sine
+    of the knee's bend) in its lower object's frame."""
+    upper = np.array([c.upper for c in chains], dtype=np.intp)
+    lower = np.array([c.lower for c in chains], dtype=np.intp)
+    end = np.array([c.end for c in chains], dtype=np.intp)
+    a, b, c = (_split(pose.joint[:, i]) for i in (upper, lower, end))
+    thigh, shin = _sub(b, a), _sub(c, b)
+    bend = _scaled(1.0 / np.maximum(_norm(thigh) * _norm(shin), _TINY), _cross(thigh, shin))
+    out: FloatArray = np.einsum("fkji,fkj->fki", pose.rotation[:, lower], _join(bend))
+    return out
+
+
+def bend_sides(chains: Sequence[LimbChain], pose: Pose) -> FloatArray:
+    """``(K, 3)`` each limb's usual bend side over the frames of ``pose``: the unit sum of
+    its bend axes in its lower object's frame, each as long as the sine of the knee's bend
+    (a well-bent frame counts most), or 0 for a limb that is never bent.
+
+    Parameters
+    ----------
+    chains
+        The limbs.
+    pose
+        Forward kinematics of the unemphasised motion (a capture's frames).
+    """
+    total = _bend_local(chains, pose).sum(axis=0)
+    norm = np.sqrt((total * total).sum(axis=-1, keepdims=True))
+    out: FloatArray = np.where(norm > 1e-9 * max(pose.joint.shape[0], 1), total / np.maximum(norm, _TINY), 0.0)
+    return out
+
+
+def plant_targets(chains: Sequence[LimbChain], pose: Pose, angles: npt.ArrayLike,
+                  sides: npt.ArrayLike | None = None) -> PlantTargets:
     """The plant targets of ``chains`` in the unemphasised ``pose``.
 
     Parameters
@@ -262,24 +344,29 @@ def plant_targets(chains: Sequence[LimbChain], pose: Pose, angles: npt.ArrayLike
         Forward kinematics of the unemphasised ``angles`` (with its translations, sizes 1).
     angles
         ``(F, N, 3)`` the unemphasised angles ``pose`` was computed from.
+    sides
+        ``(K, 3)`` unit (or 0) bend sides from :func:`bend_sides` (over the whole
+        capture), or ``None`` (0). A limb's hinge is the unit vector along its bend axis
+        in the frame (as long as the sine of the knee's bend) plus :data:`SIDE_WEIGHT`
+        times its bend side: the knee's own side of the hip-ankle line wherever it is
+        bent, turning continuously to the side it usually bends to as it straightens (0
+        where both vanish).
 
     Returns
     -------
     PlantTargets
         New arrays (the inputs are not modified).
     """
-    upper = np.array([c.upper for c in chains], dtype=np.intp)
     lower = np.array([c.lower for c in chains], dtype=np.intp)
     end = np.array([c.end for c in chains], dtype=np.intp)
-    a, b, c = (_split(pose.joint[:, i]) for i in (upper, lower, end))
-    thigh, shin = _sub(b, a), _sub(c, b)
-    bend = _cross(thigh, shin)
-    zero = np.zeros_like(bend[0])
-    straight = STRAIGHT_SINE * _norm(thigh) * _norm(shin) + _TINY
-    world = _join(_unit_or(bend, lambda: (zero, zero, zero), straight))
-    local = np.einsum("fkji,fkj->fki", pose.rotation[:, lower], world)
-    return PlantTargets(np.array(pose.joint[:, end]), np.array(pose.rotation[:, end]), local,
-                        np.array(angles, dtype=np.float64))
+    bend = _bend_local(chains, pose)
+    if sides is not None:
+        bend = bend + SIDE_WEIGHT * np.asarray(sides, dtype=np.float64)
+    zero = np.zeros_like(bend[..., 0])
+    local = _join(_unit_or(_split(bend), lambda: (zero, zero, zero), STRAIGHT_SINE))
+    lower_rotation, end_rotation = pose.rotation[:, lower], pose.rotation[:, end]
+    return PlantTargets(np.array(pose.joint[:, end]), np.array(end_rotation), local,
+                        np.array(angles, dtype=np.float64), np.swapaxes(lower_rotation, -1, -2) @ end_rotation)
 
 
 def _check_chains(skeleton: Skeleton, chains: Sequence[LimbChain]) -> None:
@@ -390,6 +477,32 @@ def _slerp(start: FloatArray, stop: FloatArray, weight: FloatArray) -> FloatArra
     if np.any(full):
         out[full] = stop[full]
     return out
+
+
+def _eased_degrees(angle: FloatArray) -> FloatArray:
+    """The deviation ``angle`` (degrees) kept: itself up to :data:`ANKLE_EASE_DEGREES`, then
+    eased (a tanh, with slope 1 where it starts) so that it stays below :data:`ANKLE_BOUND_DEGREES`."""
+    span = ANKLE_BOUND_DEGREES - ANKLE_EASE_DEGREES
+    out: FloatArray = np.where(angle <= ANKLE_EASE_DEGREES, angle,
+                               ANKLE_EASE_DEGREES + span * np.tanh((angle - ANKLE_EASE_DEGREES) / span))
+    return out
+
+
+def _bounded_end(target: FloatArray, reference: FloatArray) -> FloatArray:
+    """``target`` world rotations ``(..., 3, 3)`` turned toward ``reference`` (the end's
+    world rotation with the unemphasised local rotation on the planted lower object) so
+    that their angle is :func:`_eased_degrees` of what it was."""
+    relative = target @ np.swapaxes(reference, -1, -2)
+    skew = np.stack([relative[..., 2, 1] - relative[..., 1, 2], relative[..., 0, 2] - relative[..., 2, 0],
+                     relative[..., 1, 0] - relative[..., 0, 1]], axis=-1)
+    twice_sine = np.sqrt((skew * skew).sum(axis=-1))
+    cosine = 0.5 * (relative[..., 0, 0] + relative[..., 1, 1] + relative[..., 2, 2] - 1.0)
+    angle = np.degrees(np.arctan2(0.5 * twice_sine, cosine))
+    past = angle > ANKLE_EASE_DEGREES
+    if not past.any():
+        return target
+    turn = np.where(past, 1.0 - _eased_degrees(angle) / np.where(past, angle, 1.0), 0.0)
+    return _slerp(target, reference, turn)
 
 
 @dataclass(frozen=True)
@@ -504,10 +617,11 @@ def plant_limbs(
     goal = ankle + (targets.ankle[take] - ankle) * w[..., None]
     lower_world = rotation[:, lower]
     hinge = np.einsum("fkij,fkj->fki", lower_world, targets.hinge[take])
-    ik = two_joint_ik(joint[:, upper], joint[:, lower], ankle, goal, hinge)
+    ik = two_joint_ik(joint[:, upper], joint[:, lower], ankle, goal, hinge, w)
     new_upper = ik.upper @ rotation[:, upper]
     new_lower = ik.lower @ lower_world
-    new_end = _slerp(rotation[:, end], targets.end_rotation[take], w)
+    end_goal = _bounded_end(targets.end_rotation[take], new_lower @ targets.end_local[take])
+    new_end = _slerp(rotation[:, end], end_goal, w)
     parents = [skeleton.parent_index[i] for i in upper]
     if min(parents) >= 0:
         parent_world = rotation[:, parents]
@@ -624,21 +738,46 @@ def _delta_1(new_direction: _V, new_normal: _V, old_direction: _V, old_normal: _
     return _m_tmul(new, old)
 
 
-def _ik_1(a: _V, b: _V, c: _V, t: _V) -> tuple[_M, _M] | None:
+def _ik_1(a: _V, b: _V, c: _V, t: _V, hinge: _V, turn: float) -> tuple[_M, _M] | None:
     """:func:`two_joint_ik`'s ``upper`` and ``lower`` for one bent limb, or None."""
     thigh, shin, line, reach = _v_sub(b, a), _v_sub(c, b), _v_sub(c, a), _v_sub(t, a)
     l1, l2 = _v_norm(thigh), _v_norm(shin)
     scale = l1 + l2
     tiny = 1e-12 * scale
     thigh_dir, shin_dir, u = _v_unit(thigh, tiny), _v_unit(shin, tiny), _v_unit(reach, tiny)
-    old_normal = _v_unit(_v_cross(thigh, shin), STRAIGHT_SINE * l1 * l2 + _TINY)
+    bend = _v_cross(thigh, shin)
+    old_normal = _v_unit(bend, STRAIGHT_SINE * l1 * l2 + _TINY)
     if thigh_dir is None or shin_dir is None or u is None or old_normal is None:
         return None
+    upper_normal = lower_normal = plane_normal = old_normal
+    line_dir = _v_unit(line, tiny)
+    if line_dir is None:
+        return None
+    along_line = _v_dot(hinge, line_dir)
+    side = _v_unit([hinge[0] - along_line * line_dir[0], hinge[1] - along_line * line_dir[1],
+                    hinge[2] - along_line * line_dir[2]], 1e-12)
+    along = 0.0 if side is None else _v_dot(old_normal, side)
+    if along < 0.0 and side is not None:  # bent away from the hinge's side: see two_joint_ik
+        quarter = _v_cross(line_dir, side)
+        alpha = math.atan2(_v_dot(old_normal, quarter), along)
+        alpha = alpha if alpha > 0.0 else alpha + 2.0 * math.pi
+        theta = alpha + turn * (math.pi - 2.0 * alpha)
+        c, s_ = math.cos(theta), math.sin(theta)
+        plane_normal = [c * side[0] + s_ * quarter[0], c * side[1] + s_ * quarter[1], c * side[2] + s_ * quarter[2]]
+        on_bones = []
+        for direction in (thigh_dir, shin_dir):
+            a_d = _v_dot(plane_normal, direction)
+            n = _v_unit([plane_normal[0] - a_d * direction[0], plane_normal[1] - a_d * direction[1],
+                         plane_normal[2] - a_d * direction[2]], 1e-9)
+            if n is None:
+                return None
+            on_bones.append(n)
+        upper_normal, lower_normal = on_bones
     shortest = abs(l1 - l2)
     d = min(max(_v_norm(reach), shortest), scale)
-    along_u = _v_dot(old_normal, u)
-    new_normal = _v_unit([old_normal[0] - along_u * u[0], old_normal[1] - along_u * u[1],
-                          old_normal[2] - along_u * u[2]], 1e-9)
+    along_u = _v_dot(plane_normal, u)
+    new_normal = _v_unit([plane_normal[0] - along_u * u[0], plane_normal[1] - along_u * u[1],
+                          plane_normal[2] - along_u * u[2]], 1e-9)
     if new_normal is None:
         return None
     toward_knee = _v_cross(u, new_normal)
@@ -652,8 +791,8 @@ def _ik_1(a: _V, b: _V, c: _V, t: _V) -> tuple[_M, _M] | None:
     new_thigh_dir, new_shin_dir = _v_unit(new_thigh, tiny), _v_unit(new_shin, tiny)
     if new_thigh_dir is None or new_shin_dir is None:
         return None
-    return (_delta_1(new_thigh_dir, new_normal, thigh_dir, old_normal),
-            _delta_1(new_shin_dir, new_normal, shin_dir, old_normal))
+    return (_delta_1(new_thigh_dir, new_normal, thigh_dir, upper_normal),
+            _delta_1(new_shin_dir, new_normal, shin_dir, lower_normal))
 
 
 def _slerp_1(start: _M, stop: _M, weight: float) -> _M | None:
@@ -676,6 +815,20 @@ def _slerp_1(start: _M, stop: _M, weight: float) -> _M | None:
             [k * x * y + s_ * z, c + k * y * y, k * y * z - s_ * x],
             [k * x * z - s_ * y, k * y * z + s_ * x, c + k * z * z]]
     return _m_mul(part, start)
+
+
+def _bounded_end_1(target: _M, reference: _M) -> _M | None:
+    """:func:`_bounded_end` of one pair, or None near a half turn."""
+    r = [[_v_dot(target[i], reference[j]) for j in range(3)] for i in range(3)]  # target @ reference^T
+    skew = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]]
+    twice_sine = math.sqrt(skew[0] * skew[0] + skew[1] * skew[1] + skew[2] * skew[2])
+    cosine = 0.5 * (r[0][0] + r[1][1] + r[2][2] - 1.0)
+    angle = math.degrees(math.atan2(0.5 * twice_sine, cosine))
+    if not angle > ANKLE_EASE_DEGREES:
+        return target
+    span = ANKLE_BOUND_DEGREES - ANKLE_EASE_DEGREES
+    eased = ANKLE_EASE_DEGREES + span * math.tanh((angle - ANKLE_EASE_DEGREES) / span)
+    return _slerp_1(target, reference, 1.0 - eased / angle)
 
 
 def _wrap_1(degrees: float) -> float:
@@ -768,6 +921,8 @@ def _plant_one_frame(skeleton: Skeleton, chains: Sequence[LimbChain], angles: Fl
     solved: list[tuple[int, _V]] = []
     ankles = targets.ankle[0].tolist()
     end_rotations = targets.end_rotation[0].tolist()
+    end_locals = targets.end_local[0].tolist()
+    hinges = targets.hinge[0].tolist()
     for j, chain in enumerate(chains):
         world(chain.end)
         wj = w[j]
@@ -775,12 +930,16 @@ def _plant_one_frame(skeleton: Skeleton, chains: Sequence[LimbChain], angles: Fl
         goal = [a + (t - a) * wj for a, t in zip(ankle, ankles[j], strict=True)]
         if not wj > 0.0:
             continue  # a limb at weight 0 keeps its angles bit for bit
-        ik = _ik_1(joint[chain.upper], joint[chain.lower], ankle, goal)
-        new_end = _slerp_1(rotation[chain.end], end_rotations[j], wj)
-        if ik is None or new_end is None:
+        lower_world = rotation[chain.lower]
+        ik = _ik_1(joint[chain.upper], joint[chain.lower], ankle, goal, _m_vec(lower_world, hinges[j]), wj)
+        if ik is None:
             return None
         new_upper = _m_mul(ik[0], rotation[chain.upper])
-        new_lower = _m_mul(ik[1], rotation[chain.lower])
+        new_lower = _m_mul(ik[1], lower_world)
+        end_goal = _bounded_end_1(end_rotations[j], _m_mul(new_lower, end_locals[j]))
+        new_end = None if end_goal is None else _slerp_1(rotation[chain.end], end_goal, wj)
+        if new_end is None:
+            return None
         p = parent[chain.upper]
         parent_world = _IDENTITY if p < 0 else rotation[p]
         for obj, matrix in ((chain.upper, _m_tmul(parent_world, new_upper)),

@@ -18,16 +18,24 @@ from __future__ import annotations
 import operator
 import weakref
 from collections import OrderedDict
-from dataclasses import replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
 import numpy.typing as npt
 
 from engine.capture.contacts import LimbChain, LimbChainError, limb_chain
-from engine.capture.ik import PlantTargets, plant_limbs, plant_targets
+from engine.capture.euler import rotation_angles_between, rotation_steps
+from engine.capture.ik import PlantTargets, bend_sides, plant_limbs, plant_targets
 from engine.model.motion import Motion
-from engine.model.planting import blend_frames, plant_weights
+from engine.model.planting import (
+    BLEND_SPEED_PERCENTILE,
+    MIN_BLEND_FRAMES,
+    blend_frames,
+    blend_seconds_for,
+    plant_weights,
+)
 from engine.model.skeleton import Skeleton, forward_kinematics
 
 FloatArray = npt.NDArray[np.float64]
@@ -108,28 +116,160 @@ def _remember(memo: OrderedDict[_Key, object], key: _Key, value: object) -> None
         memo.popitem(last=False)
 
 
-def _chains_and_weights(motion: Motion, frames: FloatArray) -> tuple[_Chains, FloatArray]:
-    """The limb chains ``motion`` plants and their weights ``(F, len(chains))`` at ``frames``
-    (no chains: an empty array)."""
+def _planted_chains(motion: Motion) -> tuple[dict[str, tuple[tuple[float, float], ...]], tuple[str, ...], _Chains]:
+    """The widened plant intervals per effector, the effectors in skeleton order, and their chains."""
     intervals = motion.plant_intervals()
     if not intervals:
-        return (), np.zeros((frames.size, 0))
+        return {}, (), ()
     effectors = tuple(name for name in motion.skeleton.names if name in intervals)
-    chains = _chains(motion.skeleton, effectors)
+    # Widened by a frame on each side: the foot's velocity on a plant's first and last
+    # frames (central differences) is then that of a planted foot, not of the blend.
+    widened = {name: tuple((a - 1.0, b + 1.0) for a, b in intervals[name]) for name in effectors}
+    return widened, effectors, _chains(motion.skeleton, effectors)
+
+
+def _chains_and_weights(motion: Motion, frames: FloatArray,
+                        blends: Blends | None = None) -> tuple[_Chains, FloatArray]:
+    """The limb chains ``motion`` plants and their weights ``(F, len(chains))`` at ``frames``
+    (no chains: an empty array); ``blends`` per effector ``(intervals, 2)`` frames, or one
+    blend for all (:func:`blend_frames`)."""
+    intervals, effectors, chains = _planted_chains(motion)
     if not chains:
         return (), np.zeros((frames.size, 0))
     blend = blend_frames(motion.planting, motion.fps)
-    # Widened by a frame on each side: the foot's velocity on a plant's first and last
-    # frames (central differences) is then that of a planted foot, not of the blend.
-    per_effector = [plant_weights([(a - 1.0, b + 1.0) for a, b in intervals[name]], frames, blend)
-                    for name in effectors]
+    per_effector = [plant_weights(intervals[name], frames, blend if blends is None else blends[k])
+                    for k, name in enumerate(effectors)]
     weights = np.stack([np.max([per_effector[k] for k in ks], axis=0) for _, ks in chains], axis=1)
     weights.setflags(write=False)  # remembered and shared
     return chains, weights
 
 
+#: Per effector (skeleton order), the blend in and out of each widened interval, frames.
+Blends = tuple[FloatArray, ...]
+#: Samples unplanted ``(original, emphasised, size, translation)`` at the given frames.
+Sampler = Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray, FloatArray]]
+
+
+@dataclass(frozen=True)
+class CaptureLimbs:
+    """What planting takes from a whole capture, per limb chain: ``sides`` ``(K, 3)`` the
+    usual bend side in the lower object's frame (:func:`engine.capture.ik.bend_sides`),
+    ``speed`` ``(K,)`` the :data:`~engine.model.planting.BLEND_SPEED_PERCENTILE` angular
+    speed, degrees per second, of the chain's three objects."""
+
+    sides: FloatArray
+    speed: FloatArray
+
+
+#: The last capture statistics: key -> (weak reference to the capture, chains, statistics).
+_LIMBS: OrderedDict[_Key, tuple[weakref.ref[object], object, CaptureLimbs]] = OrderedDict()
+#: The last blends: key (the inputs' bytes at the ends) -> blends.
+_BLENDS: OrderedDict[_Key, Blends] = OrderedDict()
+#: The blends of the last few results: id -> (weak reference to the result, blends).
+_RESULT_BLENDS: OrderedDict[int, tuple[weakref.ref[object], Blends | None]] = OrderedDict()
+
+
+def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs | None:
+    """The bend sides and joint speeds of ``chains`` over ``motion``'s capture (None without
+    one), from its dense series (every frame after the calibration frames); remembered
+    per capture."""
+    capture = motion.capture
+    if capture is None or not chains:
+        return None
+    sk = motion.skeleton
+    key = (id(sk), id(capture), tuple((c.upper, c.lower, c.end) for c in chains))
+    known = _LIMBS.get(key)
+    if known is not None and known[0]() is capture and known[1] is sk:
+        return known[2]
+    f = capture.frames.size
+    angles = np.zeros((f, len(sk), 3))
+    translation = np.zeros((f, len(sk), 3))
+    for series, out in ((capture.rotations, angles), (capture.translations, translation)):
+        for (name, axis), values in series.items():
+            if name in sk.names:
+                out[:, sk.index(name), "xyz".index(axis)] = values
+    start = min(capture.calibration_frames, max(f - 2, 0))
+    angles, translation = angles[start:], translation[start:]
+    sides = bend_sides(chains, forward_kinematics(sk, angles, translation))
+    speed = np.zeros(len(chains))
+    if angles.shape[0] >= 2:
+        for k, c in enumerate(chains):
+            objects = [c.upper, c.lower, c.end]
+            steps = rotation_steps(angles[:, objects], [sk.objects[i].rotation_order for i in objects])
+            speed[k] = float(np.percentile(steps, BLEND_SPEED_PERCENTILE)) * motion.fps
+    limbs = CaptureLimbs(sides, speed)
+    _remember(_LIMBS, key, (weakref.ref(capture), sk, limbs))  # type: ignore[arg-type]
+    return limbs
+
+
+def plant_blends(motion: Motion, sampler: Sampler) -> Blends | None:
+    """The blend of each end of each plant of a captured ``motion`` (None: one blend for all,
+    :func:`blend_frames`: a keyframed motion, or nothing planted).
+
+    At each end frame of a widened interval the limb is planted fully and compared with the
+    unplanted emphasised pose; the largest angle between the two local rotations of the
+    chain's three objects is the correction, and :func:`engine.model.planting.blend_seconds_for`
+    gives the blend (at least ``motion.planting.blend_seconds``, in frames at least
+    :data:`~engine.model.planting.MIN_BLEND_FRAMES`). A frame the emphasis leaves alone needs
+    no correction. ``sampler`` gives the unplanted values at the end frames; blends are
+    remembered by the exact bytes of what they are computed from.
+    """
+    intervals, effectors, chains = _planted_chains(motion)
+    limbs = [chain for chain, _ in chains]
+    stats = capture_limbs(motion, limbs)
+    if stats is None:
+        return None
+    ends = np.unique(np.concatenate([np.asarray(intervals[name], dtype=np.float64).reshape(-1)
+                                     for name in effectors]))
+    original, emphasised, size, translation = sampler(ends)
+    reads = _rows(motion.skeleton, chains)[0]
+    key = (id(motion.skeleton), id(chains), motion.fps, motion.planting.blend_seconds, ends.tobytes(),
+           stats.speed.tobytes(), stats.sides.tobytes(),
+           *(x[:, reads].tobytes() for x in (original, emphasised, size, translation)))
+    known = _BLENDS.get(key)
+    if known is not None:
+        return known
+    sk = motion.skeleton
+    targets = plant_targets(limbs, forward_kinematics(sk, original, translation), original, stats.sides)
+    planted = plant_limbs(sk, limbs, emphasised, translation, size, targets, np.ones((ends.size, len(limbs))))
+    changed = np.any(emphasised != original, axis=(1, 2)) | np.any(size != 1.0, axis=1)
+    correction = np.zeros((ends.size, len(limbs)))
+    for k, c in enumerate(limbs):
+        objects = [c.upper, c.lower, c.end]
+        angle = rotation_angles_between(planted.angles[:, objects], emphasised[:, objects],
+                                        [sk.objects[i].rotation_order for i in objects])
+        correction[:, k] = np.where(changed, angle.max(axis=1), 0.0)
+    seconds = blend_seconds_for(correction, stats.speed, motion.planting.blend_seconds)
+    frames_of = np.maximum(seconds * motion.fps, MIN_BLEND_FRAMES)
+    chain_of = {k: j for j, (_, ks) in enumerate(chains) for k in ks}
+    out: list[FloatArray] = []
+    for k, name in enumerate(effectors):
+        spans = np.asarray(intervals[name], dtype=np.float64).reshape(-1, 2)
+        if k not in chain_of:  # no chain: never planted, any blend will do
+            out.append(np.full(spans.shape, blend_frames(motion.planting, motion.fps)))
+            continue
+        rows = np.searchsorted(ends, spans)
+        out.append(frames_of[rows, chain_of[k]])
+    blends = tuple(out)
+    _remember(_BLENDS, key, blends)  # type: ignore[arg-type]
+    return blends
+
+
+def _result_blends(motion: Motion, sampler: Sampler, token: object) -> Blends | None:
+    """:func:`plant_blends`, remembered per ``token`` (the emphasis result sampled)."""
+    known = _RESULT_BLENDS.get(id(token))
+    if known is not None and known[0]() is token:
+        return known[1]
+    blends = plant_blends(motion, sampler)
+    _RESULT_BLENDS[id(token)] = (weakref.ref(token), blends)
+    while len(_RESULT_BLENDS) > MEMO_SIZE:
+        _RESULT_BLENDS.popitem(last=False)
+    return blends
+
+
 def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emphasised: FloatArray,
-                  size: FloatArray, translation: FloatArray) -> None:
+                  size: FloatArray, translation: FloatArray, sampler: Sampler | None = None,
+                  token: object = None) -> None:
     """Plant the limbs of sampled ``emphasised`` angles and ``size``, in place.
 
     Parameters
@@ -162,24 +302,30 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     """
     if frames.size == 0:
         return
+    blends = None
+    if sampler is not None and motion.capture is not None:
+        blends = plant_blends(motion, sampler) if token is None else _result_blends(motion, sampler, token)
     memo = frames.size <= MEMO_FRAMES
     if memo:
         # What the chains and weights read, all immutable: the same objects give the same
-        # weights (a key drag keeps them; so does a rate slider).
+        # weights (a key drag keeps them; so does a rate slider), given the same blends.
         parts: tuple[object, ...] = (motion.skeleton, motion.planting, motion.capture)
-        setup_key = (*map(id, parts), motion.fps, frames.tobytes())
+        blend_key = b"" if blends is None else b"|".join(b.tobytes() for b in blends)
+        setup_key = (*map(id, parts), motion.fps, frames.tobytes(), blend_key)
         setup = _WEIGHTS.get(setup_key)
         if setup is None or not all(map(operator.is_, (None if r is None else r() for r in setup[0]), parts)):
-            chains, weights = _chains_and_weights(motion, frames)
+            chains, weights = _chains_and_weights(motion, frames, blends)
             # Weak references: the memo must not keep a closed document's capture alive.
             refs = tuple(None if part is None else weakref.ref(part) for part in parts)
             setup = (refs, chains, weights, _rows(motion.skeleton, chains))
             _remember(_WEIGHTS, setup_key, setup)  # type: ignore[arg-type]
         chains, weights, (reads, writes) = setup[1], setup[2], setup[3]
     else:
-        chains, weights = _chains_and_weights(motion, frames)
+        chains, weights = _chains_and_weights(motion, frames, blends)
     if not chains:
         return
+    stats = capture_limbs(motion, [chain for chain, _ in chains])
+    sides = None if stats is None else stats.sides
     # A frame the emphasis leaves alone (rates 0, calibration frames) is already planted:
     # skipping it keeps the capture exact, not merely within IK rounding of it.
     changed = np.any(emphasised != original, axis=(1, 2)) | np.any(size != 1.0, axis=1)
@@ -192,7 +338,7 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     trans = translation if whole else translation[active]
     sk = motion.skeleton
     if memo:
-        pose_key = (id(sk), id(chains), frames.tobytes(), active.tobytes(),
+        pose_key = (id(sk), id(chains), b"" if sides is None else sides.tobytes(), frames.tobytes(), active.tobytes(),
                     original[:, reads].tobytes(), translation[:, reads].tobytes())
         planted_key = (*pose_key, weights.tobytes(), emphasised[:, reads].tobytes(), size[:, reads].tobytes())
         hit = _PLANTED.get(planted_key)
@@ -204,10 +350,10 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
         if known is not None and known[0] is sk and known[1] is chains:
             targets = replace(known[2], angles=np.array(orig, dtype=np.float64))
         else:
-            targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig)
+            targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig, sides)
             _remember(_TARGETS, pose_key, (sk, chains, targets))  # type: ignore[arg-type]
     else:
-        targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig)
+        targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig, sides)
     planted = plant_limbs(sk, limbs, emphasised if whole else emphasised[active], trans,
                           size if whole else size[active], targets, weights if whole else weights[active])
     if whole:

@@ -158,9 +158,19 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     The original figure always has size 1; sizes are computed only when some
     object has a shape rate above 0.
     """
+    q = np.asarray(frames, dtype=np.float64).reshape(-1)
+    original, emphasised, size, translation = _unplanted(result, q)
+    # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion
+    # has them; on capture each plant's blends are sized from the unplanted poses at its ends.
+    plant_sampled(result.motion, q, original, emphasised, size, translation,
+                  lambda ends: _unplanted(result, ends), result)
+    return SampledMotion(q, original, emphasised, size, translation)
+
+
+def _unplanted(result: EmphasisResult, q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """:func:`sample`'s original, emphasised, size and translation arrays before planting."""
     motion = result.motion
     plan = result._sample_plan
-    q = np.asarray(frames, dtype=np.float64).reshape(-1)
     n, f = plan.n_objects, q.size
     # One allocation for every output, one row per channel (each channel's frames
     # contiguous, as the evaluator writes them): no transposing copies, and one
@@ -200,9 +210,7 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     emphasised = _per_frame(block[3 * n: 6 * n], n)
     translation = _per_frame(block[6 * n: 9 * n], n)
     size = block[9 * n:].T
-    # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion has them.
-    plant_sampled(motion, q, original, emphasised, size, translation)
-    return SampledMotion(q, original, emphasised, size, translation)
+    return original, emphasised, size, translation
 
 
 _Rows: TypeAlias = slice | IntArray

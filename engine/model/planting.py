@@ -10,8 +10,11 @@ therefore says which limbs stay where the unemphasised motion has them:
 
 While planted, a limb's two long segments are re-aimed by analytic two-joint IK so
 that its end joint stays on the unemphasised one, and its end keeps its
-unemphasised orientation (``engine.capture.ik``); the weight blends in and out over
-:attr:`Planting.blend_seconds` outside each interval. This module holds the records
+unemphasised orientation (``engine.capture.ik``); the weight blends in and out
+outside each interval, over :attr:`Planting.blend_seconds` on keyframed motion and on
+capture over at least that: each end of a plant blends as long as its correction needs
+(:func:`blend_seconds_for`: the speed the blend adds stays below
+:data:`BLEND_SPEED_FRACTION` of the capture's 99th-percentile speed of that limb's joints). This module holds the records
 and the weights; the solving is in ``engine.capture``.
 """
 
@@ -31,6 +34,17 @@ FloatArray = npt.NDArray[np.float64]
 BLEND_SECONDS = 0.1
 #: A blend never spans fewer frames than this (a 24 fps motion would blend in 2.4 frames).
 MIN_BLEND_FRAMES = 2.0
+#: On capture, the blend at each end of a plant lasts long enough that the speed it adds
+#: to the limb stays below this fraction of the capture's own speed of that limb's joints
+#: (the 99th percentile, :func:`blend_seconds_for`).
+BLEND_SPEED_FRACTION = 0.25
+#: The percentile of the capture's joint speeds that bounds the blend's added speed.
+BLEND_SPEED_PERCENTILE = 99.0
+#: No blend lasts longer than this, seconds (a limb the capture hardly moves).
+MAX_BLEND_SECONDS = 1.0
+#: The steepest slope of the smoothstep weight, per unit of its argument: a correction of
+#: angle A blended over T seconds moves the limb at most 1.5 A / T.
+SMOOTHSTEP_SLOPE = 1.5
 Interval = tuple[float, float]
 
 
@@ -122,7 +136,35 @@ def blend_frames(planting: Planting, fps: float) -> float:
     return max(MIN_BLEND_FRAMES, planting.blend_seconds * fps)
 
 
-def plant_weights(intervals: Sequence[Interval], frames: npt.ArrayLike, blend: float) -> FloatArray:
+def blend_seconds_for(correction: npt.ArrayLike, speed: npt.ArrayLike, minimum: float) -> FloatArray:
+    """How long a plant blends in or out at one end, seconds.
+
+    Parameters
+    ----------
+    correction
+        Degrees: the largest angle, over the limb's three objects, between their planted
+        and unplanted local rotations at the end (any shape).
+    speed
+        Degrees per second: the capture's :data:`BLEND_SPEED_PERCENTILE` joint speed of
+        the limb (broadcast against ``correction``; 0 or less: the limb hardly moves).
+
+    Returns
+    -------
+    FloatArray
+        ``SMOOTHSTEP_SLOPE * correction / (BLEND_SPEED_FRACTION * speed)``: the speed the
+        blend adds is then at most ``BLEND_SPEED_FRACTION * speed``; never below
+        ``minimum`` (:attr:`Planting.blend_seconds`) nor above :data:`MAX_BLEND_SECONDS`
+        (nor below ``minimum`` when that is larger).
+    """
+    a = np.asarray(correction, dtype=np.float64)
+    v = np.asarray(speed, dtype=np.float64)
+    bound = BLEND_SPEED_FRACTION * v
+    needed = np.where(bound > 0.0, SMOOTHSTEP_SLOPE * a / np.where(bound > 0.0, bound, 1.0), MAX_BLEND_SECONDS)
+    out: FloatArray = np.maximum(np.minimum(needed, MAX_BLEND_SECONDS), minimum)
+    return out
+
+
+def plant_weights(intervals: Sequence[Interval], frames: npt.ArrayLike, blend: float | npt.ArrayLike) -> FloatArray:
     """Planting weight at ``frames`` for one effector's intervals.
 
     Parameters
@@ -132,22 +174,32 @@ def plant_weights(intervals: Sequence[Interval], frames: npt.ArrayLike, blend: f
     frames
         Query frames, any shape, fractions allowed (finite: the caller's obligation).
     blend
-        Frames over which the weight falls from 1 to 0 outside an interval (> 0).
+        Frames over which the weight falls from 1 to 0 outside an interval (> 0): one
+        number for every interval, or ``(len(intervals), 2)`` per interval, the blend
+        in before it and the blend out after it.
 
     Returns
     -------
     FloatArray
-        1 inside any interval; outside, ``smoothstep(1 - d / blend)`` of the distance
-        ``d`` to the nearest interval (0 from ``blend`` frames away), so the limb is
-        fully planted on every frame of its intervals and eases in and out around them.
+        1 inside any interval; outside, the largest over the intervals of
+        ``smoothstep(1 - d / blend)`` of the distance ``d`` to the interval (0 from
+        ``blend`` frames away), so the limb is fully planted on every frame of its
+        intervals and eases in and out around them; where blends of neighbouring
+        intervals overlap, the weight is the larger of the two, so it never drops between them.
     """
     q = np.asarray(frames, dtype=np.float64)
     if not intervals:
         return np.zeros_like(q)
     spans = np.asarray(intervals, dtype=np.float64).reshape(-1, 2)
     before, after = spans[:, 0] - q[..., None], q[..., None] - spans[:, 1]
-    distance = np.maximum(np.maximum(before, after), 0.0).min(axis=-1)
-    x = np.clip(1.0 - distance / blend, 0.0, 1.0)
+    if np.ndim(blend) == 0:
+        distance = np.maximum(np.maximum(before, after), 0.0).min(axis=-1)
+        x = np.clip(1.0 - distance / float(blend), 0.0, 1.0)  # type: ignore[arg-type]
+    else:
+        ends = np.asarray(blend, dtype=np.float64).reshape(spans.shape)
+        # Each interval's own ease, in with its first blend and out with its second.
+        reach = np.where(before > 0.0, ends[:, 0], ends[:, 1])
+        x = np.clip(1.0 - np.maximum(np.maximum(before, after), 0.0) / reach, 0.0, 1.0).max(axis=-1)
     weights: FloatArray = x * x * (3.0 - 2.0 * x)
     return weights
 

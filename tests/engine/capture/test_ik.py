@@ -356,6 +356,7 @@ def test_one_frame_falls_back_to_the_batched_code_on_a_straight_leg() -> None:
     one = plant_limbs(sk, chains, moved, translation, None, targets, weights)
     two = plant_limbs(sk, chains, np.repeat(moved, 2, axis=0), np.repeat(translation, 2, axis=0), None,
                       PlantTargets(*(np.repeat(x, 2, axis=0) for x in (targets.ankle, targets.end_rotation,
-                                                                       targets.hinge, targets.angles))),
+                                                                       targets.hinge, targets.angles,
+                                                                       targets.end_local))),
                       np.ones((2, 2)))
     np.testing.assert_allclose(one.angles[0], two.angles[0], atol=1e-9, rtol=0)

@@ -15,6 +15,7 @@ size emphasis cannot push the foot through the floor either.
 
 from __future__ import annotations
 
+import math
 import operator
 import weakref
 from collections import OrderedDict
@@ -31,6 +32,7 @@ from engine.capture.ik import PlantTargets, bend_sides, plant_limbs, plant_targe
 from engine.model.motion import Motion
 from engine.model.planting import (
     BLEND_SPEED_PERCENTILE,
+    MAX_BLEND_SECONDS,
     MIN_BLEND_FRAMES,
     blend_frames,
     blend_seconds_for,
@@ -110,14 +112,32 @@ def _rows(skeleton: Skeleton,
     return (np.array(sorted(inputs), dtype=np.intp), np.array(sorted(outputs), dtype=np.intp))
 
 
-def _remember(memo: OrderedDict[_Key, object], key: _Key, value: object) -> None:
+def _remember(memo: OrderedDict[_Key, object], key: _Key, value: object, size: int = MEMO_SIZE) -> None:
     memo[key] = value
-    while len(memo) > MEMO_SIZE:
+    while len(memo) > size:
         memo.popitem(last=False)
 
 
-def _planted_chains(motion: Motion) -> tuple[dict[str, tuple[tuple[float, float], ...]], tuple[str, ...], _Chains]:
-    """The widened plant intervals per effector, the effectors in skeleton order, and their chains."""
+_Planted = tuple[dict[str, tuple[tuple[float, float], ...]], tuple[str, ...], _Chains]
+#: The last planted chains: key -> (weak references to the skeleton, planting and capture, value).
+_PLANTED_CHAINS: OrderedDict[_Key, tuple[tuple[weakref.ref[object] | None, ...], _Planted]] = OrderedDict()
+
+
+def _planted_chains(motion: Motion) -> _Planted:
+    """The widened plant intervals per effector, the effectors in skeleton order, and their
+    chains; remembered per skeleton, planting and capture (all immutable)."""
+    parts: tuple[object, ...] = (motion.skeleton, motion.planting, motion.capture)
+    key = tuple(map(id, parts))
+    known = _PLANTED_CHAINS.get(key)
+    if known is not None and all(map(operator.is_, (None if r is None else r() for r in known[0]), parts)):
+        return known[1]
+    value = _planted_chains_afresh(motion)
+    refs = tuple(None if part is None else weakref.ref(part) for part in parts)
+    _remember(_PLANTED_CHAINS, key, (refs, value))  # type: ignore[arg-type]
+    return value
+
+
+def _planted_chains_afresh(motion: Motion) -> _Planted:
     intervals = motion.plant_intervals()
     if not intervals:
         return {}, (), ()
@@ -163,10 +183,14 @@ class CaptureLimbs:
 
 #: The last capture statistics: key -> (weak reference to the capture, chains, statistics).
 _LIMBS: OrderedDict[_Key, tuple[weakref.ref[object], object, CaptureLimbs]] = OrderedDict()
-#: The last blends: key (the inputs' bytes at the ends) -> blends.
-_BLENDS: OrderedDict[_Key, Blends] = OrderedDict()
-#: The blends of the last few results: id -> (weak reference to the result, blends).
-_RESULT_BLENDS: OrderedDict[int, tuple[weakref.ref[object], Blends | None]] = OrderedDict()
+#: The last end blends: key (the inputs' bytes at an end frame) -> blend per chain, frames.
+_BLENDS: OrderedDict[_Key, FloatArray] = OrderedDict()
+#: The end blends of the last few results: id -> (weak reference to the result, end -> blends).
+_RESULT_BLENDS: OrderedDict[int, tuple[weakref.ref[object], dict[float, FloatArray]]] = OrderedDict()
+#: How many end blends are remembered (a few clips' worth).
+BLEND_MEMO_SIZE = 4096
+#: Blends are whole fractions 1 / BLEND_QUANTUM of a frame.
+BLEND_QUANTUM = 4.0
 
 
 def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs | None:
@@ -202,69 +226,150 @@ def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs |
     return limbs
 
 
-def plant_blends(motion: Motion, sampler: Sampler) -> Blends | None:
-    """The blend of each end of each plant of a captured ``motion`` (None: one blend for all,
-    :func:`blend_frames`: a keyframed motion, or nothing planted).
+def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends: FloatArray,
+                     sampler: Sampler) -> FloatArray:
+    """``(E, K)`` blend frames at the end frames ``ends`` for each chain (see :func:`plant_blends`)."""
+    limbs = [chain for chain, _ in chains]
+    sk = motion.skeleton
+    # At least two frames: the batched sampling, which leaves the one-frame memo of the
+    # viewport's frames alone.
+    padded = ends if ends.size > 1 else np.concatenate([ends, ends])
+    original, emphasised, size, translation = sampler(padded)
+    reads = _rows(sk, chains)[0]
+    out = np.empty((ends.size, len(limbs)))
+    missing = []
+    keys = []
+    for e in range(ends.size):
+        key = (id(sk), id(chains), motion.fps, motion.planting.blend_seconds, stats.speed.tobytes(),
+               stats.sides.tobytes(), *(x[e, reads].tobytes() for x in (original, emphasised, size, translation)))
+        keys.append(key)
+        known = _BLENDS.get(key)
+        if known is None:
+            missing.append(e)
+        else:
+            out[e] = known
+    if missing:
+        rows = np.array(missing, dtype=np.intp)
+        o, em, sz, tr = original[rows], emphasised[rows], size[rows], translation[rows]
+        targets = plant_targets(limbs, forward_kinematics(sk, o, tr), o, stats.sides)
+        planted = plant_limbs(sk, limbs, em, tr, sz, targets, np.ones((rows.size, len(limbs))))
+        changed = np.any(em != o, axis=(1, 2)) | np.any(sz != 1.0, axis=1)
+        correction = np.zeros((rows.size, len(limbs)))
+        for k, c in enumerate(limbs):
+            objects = [c.upper, c.lower, c.end]
+            angle = rotation_angles_between(planted.angles[:, objects], em[:, objects],
+                                            [sk.objects[i].rotation_order for i in objects])
+            correction[:, k] = np.where(changed, angle.max(axis=1), 0.0)
+        seconds = blend_seconds_for(correction, stats.speed, motion.planting.blend_seconds)
+        # Whole quarter frames: the same blend whichever frames were solved together
+        # (batched and one-frame IK agree to rounding, not bit for bit).
+        blend = np.ceil(np.maximum(seconds * motion.fps, MIN_BLEND_FRAMES) * BLEND_QUANTUM) / BLEND_QUANTUM
+        for r, e in enumerate(missing):
+            out[e] = blend[r]
+            _remember(_BLENDS, keys[e], blend[r].copy(), BLEND_MEMO_SIZE)  # type: ignore[arg-type]
+    return out
 
-    At each end frame of a widened interval the limb is planted fully and compared with the
+
+def _longest_blend(motion: Motion) -> float:
+    """Frames: no blend is longer (the reach of an end's blend)."""
+    return max(blend_frames(motion.planting, motion.fps), MAX_BLEND_SECONDS * motion.fps,
+               math.ceil(MIN_BLEND_FRAMES * BLEND_QUANTUM) / BLEND_QUANTUM)
+
+
+def _neighbour_caps(spans: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``(before, after)`` the longest blend in before and out after each interval: an
+    interval's blend never reaches past the next interval's end (nor before the previous
+    one's start), so at a frame outside every interval only the interval ending last before
+    it and the one starting first after it can weigh."""
+    starts, stops = np.unique(spans[:, 0]), np.unique(spans[:, 1])
+    earlier = np.searchsorted(starts, spans[:, 0]) - 1
+    later = np.searchsorted(stops, spans[:, 1], side="right")
+    before = np.where(earlier >= 0, spans[:, 0] - starts[np.maximum(earlier, 0)], np.inf)
+    after = np.where(later < stops.size, stops[np.minimum(later, stops.size - 1)] - spans[:, 1], np.inf)
+    return before, after
+
+
+def _adjacent_ends(spans: FloatArray, frames: FloatArray, longest: float) -> set[float]:
+    """The interval ends (frames) whose blends can weigh at ``frames``: at each frame outside
+    every interval, the last end before it and the first start after it, within ``longest``."""
+    order = np.argsort(spans[:, 0], kind="stable")
+    starts, stops = spans[order, 0], spans[order, 1]
+    reach = np.maximum.accumulate(stops)
+    k = np.searchsorted(starts, frames, side="right") - 1
+    inside = (k >= 0) & (reach[np.maximum(k, 0)] >= frames)
+    q = frames[~inside]
+    out: set[float] = set()
+    if q.size == 0:
+        return out
+    ends, firsts = np.unique(stops), np.unique(starts)
+    i = np.searchsorted(ends, q) - 1
+    ok = (i >= 0) & (q - ends[np.maximum(i, 0)] < longest)
+    out.update(ends[i[ok]].tolist())
+    j = np.searchsorted(firsts, q, side="right")
+    ok = (j < firsts.size) & (firsts[np.minimum(j, firsts.size - 1)] - q < longest)
+    out.update(firsts[j[ok]].tolist())
+    return out
+
+
+def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
+                 known: dict[float, FloatArray] | None = None) -> Blends | None:
+    """The blend, in frames, before and after each plant of a captured ``motion`` (None:
+    one blend for all, :func:`blend_frames`: a keyframed motion, or nothing planted).
+
+    At an end frame of a widened interval the limb is planted fully and compared with the
     unplanted emphasised pose; the largest angle between the two local rotations of the
     chain's three objects is the correction, and :func:`engine.model.planting.blend_seconds_for`
     gives the blend (at least ``motion.planting.blend_seconds``, in frames at least
-    :data:`~engine.model.planting.MIN_BLEND_FRAMES`). A frame the emphasis leaves alone needs
-    no correction. ``sampler`` gives the unplanted values at the end frames; blends are
-    remembered by the exact bytes of what they are computed from.
+    :data:`~engine.model.planting.MIN_BLEND_FRAMES`, rounded up to whole
+    1 / :data:`BLEND_QUANTUM` frames), never reaching past the effector's neighbouring
+    interval (:func:`_neighbour_caps`; it is planted there anyway). A frame the emphasis
+    leaves alone needs no correction. Only the ends that can weigh at ``frames`` are
+    solved (:func:`_adjacent_ends`); the others get the longest blend, capped, which gives
+    the same weights at ``frames``. ``sampler`` gives the unplanted values at end frames;
+    ``known`` (end frame -> blend per chain) is read and extended; end blends are also
+    remembered by the exact bytes of what they come from.
     """
     intervals, effectors, chains = _planted_chains(motion)
-    limbs = [chain for chain, _ in chains]
-    stats = capture_limbs(motion, limbs)
+    stats = capture_limbs(motion, [chain for chain, _ in chains])
     if stats is None:
         return None
-    ends = np.unique(np.concatenate([np.asarray(intervals[name], dtype=np.float64).reshape(-1)
-                                     for name in effectors]))
-    original, emphasised, size, translation = sampler(ends)
-    reads = _rows(motion.skeleton, chains)[0]
-    key = (id(motion.skeleton), id(chains), motion.fps, motion.planting.blend_seconds, ends.tobytes(),
-           stats.speed.tobytes(), stats.sides.tobytes(),
-           *(x[:, reads].tobytes() for x in (original, emphasised, size, translation)))
-    known = _BLENDS.get(key)
-    if known is not None:
-        return known
-    sk = motion.skeleton
-    targets = plant_targets(limbs, forward_kinematics(sk, original, translation), original, stats.sides)
-    planted = plant_limbs(sk, limbs, emphasised, translation, size, targets, np.ones((ends.size, len(limbs))))
-    changed = np.any(emphasised != original, axis=(1, 2)) | np.any(size != 1.0, axis=1)
-    correction = np.zeros((ends.size, len(limbs)))
-    for k, c in enumerate(limbs):
-        objects = [c.upper, c.lower, c.end]
-        angle = rotation_angles_between(planted.angles[:, objects], emphasised[:, objects],
-                                        [sk.objects[i].rotation_order for i in objects])
-        correction[:, k] = np.where(changed, angle.max(axis=1), 0.0)
-    seconds = blend_seconds_for(correction, stats.speed, motion.planting.blend_seconds)
-    frames_of = np.maximum(seconds * motion.fps, MIN_BLEND_FRAMES)
+    longest = _longest_blend(motion)
     chain_of = {k: j for j, (_, ks) in enumerate(chains) for k in ks}
+    spans_of = [np.asarray(intervals[name], dtype=np.float64).reshape(-1, 2) for name in effectors]
+    q = frames.reshape(-1)
+    wanted: set[float] = set()
+    for k, spans in enumerate(spans_of):
+        if k in chain_of:
+            wanted |= _adjacent_ends(spans, q, longest)
+    memo: dict[float, FloatArray] = {} if known is None else known
+    needed = np.array(sorted(e for e in wanted if e not in memo), dtype=np.float64)
+    if needed.size:
+        for e, row in zip(needed.tolist(), _end_corrections(motion, chains, stats, needed, sampler), strict=True):
+            memo[e] = row
     out: list[FloatArray] = []
-    for k, name in enumerate(effectors):
-        spans = np.asarray(intervals[name], dtype=np.float64).reshape(-1, 2)
-        if k not in chain_of:  # no chain: never planted, any blend will do
-            out.append(np.full(spans.shape, blend_frames(motion.planting, motion.fps)))
-            continue
-        rows = np.searchsorted(ends, spans)
-        out.append(frames_of[rows, chain_of[k]])
-    blends = tuple(out)
-    _remember(_BLENDS, key, blends)  # type: ignore[arg-type]
-    return blends
+    for k, spans in enumerate(spans_of):
+        blend = np.full(spans.shape, longest)
+        if k in chain_of:
+            j = chain_of[k]
+            for r, (start, stop) in enumerate(spans.tolist()):
+                if start in wanted:
+                    blend[r, 0] = memo[start][j]
+                if stop in wanted:
+                    blend[r, 1] = memo[stop][j]
+        before, after = _neighbour_caps(spans)
+        out.append(np.stack([np.minimum(blend[:, 0], before), np.minimum(blend[:, 1], after)], axis=1))
+    return tuple(out)
 
 
-def _result_blends(motion: Motion, sampler: Sampler, token: object) -> Blends | None:
-    """:func:`plant_blends`, remembered per ``token`` (the emphasis result sampled)."""
-    known = _RESULT_BLENDS.get(id(token))
-    if known is not None and known[0]() is token:
-        return known[1]
-    blends = plant_blends(motion, sampler)
-    _RESULT_BLENDS[id(token)] = (weakref.ref(token), blends)
-    while len(_RESULT_BLENDS) > MEMO_SIZE:
-        _RESULT_BLENDS.popitem(last=False)
-    return blends
+def _result_blends(motion: Motion, sampler: Sampler, token: object, frames: FloatArray) -> Blends | None:
+    """:func:`plant_blends`, its end blends remembered per ``token`` (the emphasis result sampled)."""
+    entry = _RESULT_BLENDS.get(id(token))
+    if entry is None or entry[0]() is not token:
+        entry = (weakref.ref(token), {})
+        _RESULT_BLENDS[id(token)] = entry
+        while len(_RESULT_BLENDS) > MEMO_SIZE:
+            _RESULT_BLENDS.popitem(last=False)
+    return plant_blends(motion, sampler, frames, entry[1])
 
 
 def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emphasised: FloatArray,
@@ -304,7 +409,8 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
         return
     blends = None
     if sampler is not None and motion.capture is not None:
-        blends = plant_blends(motion, sampler) if token is None else _result_blends(motion, sampler, token)
+        blends = (plant_blends(motion, sampler, frames) if token is None
+                  else _result_blends(motion, sampler, token, frames))
     memo = frames.size <= MEMO_FRAMES
     if memo:
         # What the chains and weights read, all immutable: the same objects give the same

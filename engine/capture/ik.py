@@ -7,12 +7,24 @@ knee ``b`` and ankle ``c`` and a target ``t``, with bone lengths ``l1 = |b - a|`
 ``[|l1 - l2|, l1 + l2]``, otherwise to the nearest reachable point on the line from
 ``a`` through ``t``. The knee stays in the limb's plane: the new plane contains the
 hip-target line and, of those planes, has the normal nearest the current bend axis
-``(b - a) x (c - b)`` (the same plane when ``t`` lies in the plane of ``a, b, c``), the
+``n = (b - a) x (c - b)`` (the same plane when ``t`` lies in the plane of ``a, b, c``), the
 knee on the same side. The knee angle follows from the law of cosines. A straight
 limb (``|(b - a) x (c - b)| <= 1e-9 l1 l2``) has no plane: it bends about the given
 ``hinge`` axis (in :func:`plant_limbs`, the unemphasised limb's bend axis carried by
 the lower object), or without one about an axis perpendicular to the limb (the
-coordinate axis least aligned with it, made perpendicular). The outputs are the world
+coordinate axis least aligned with it, made perpendicular).
+
+**The bend side.** The ``hinge`` also says which side the knee bends to. A limb bent
+the other way (``n . h < 0``, with ``h`` the hinge made perpendicular to the hip-ankle
+line: an emphasised knee that passed straight) has its bend axis turned about that
+line toward its mirror image across the plane of the line and ``h``, by ``turn`` of
+the way (in :func:`plant_limbs`, the weight): in the plane perpendicular to the line,
+from its angle ``alpha`` (measured from ``h``, in (90, 270) degrees) to
+``alpha + turn (180 - 2 alpha)``, always through the same quarter (line x ``h``). At
+``turn = 1`` it is the mirror image, for a hinge joint the axis reversed: the knee is
+back on the hinge's side, bent about its own axis, with no twist of the bones. The
+turn is continuous in the axis, in the hinge and in ``turn``, and changes nothing where
+the axis is perpendicular to ``h``: the knee never flips between frames. The outputs are the world
 rotations that carry each bone to its new place, its frame (bone direction, bend
 axis) moved rigidly, so the knee's hinge keeps its place in the shin. Nothing is
 NaN: zero lengths and coincident points fall back to defined directions.
@@ -27,7 +39,21 @@ and the end's world rotation ``slerp(current, unemphasised, w)``. The IK re-aims
 ``upper`` and ``lower``, and the three objects' local rotations become Euler angles
 nearest the uncorrected ones (no flips). At ``w = 1`` the end and everything below
 it are where the unemphasised motion has them whenever the ankle target is
-reachable from the emphasised hip.
+reachable from the emphasised hip and the ankle bound below leaves the foot alone.
+
+The hinge (:func:`plant_targets`) is the unemphasised limb's own bend axis in its
+lower object's frame (its length the sine of the knee's bend: the knee's side of the
+hip-ankle line) plus :data:`SIDE_WEIGHT` (the sine of 2 degrees) times the side the
+limb usually bends to over the whole capture (:func:`bend_sides`), made unit: the
+capture's own side wherever the knee is bent, turning continuously to the usual side
+as it straightens.
+
+**The ankle bound.** The end's world rotation target is first turned (slerp) toward
+the one the unemphasised local rotation gives on the planted lower object, so that
+the angle between the two, ``delta``, becomes ``delta`` up to :data:`ANKLE_EASE_DEGREES`
+(20) and ``20 + 10 tanh((delta - 20) / 10)`` past it: never more than
+:data:`ANKLE_BOUND_DEGREES` (30), with a continuous slope. Past the bound the ankle's
+position is still held and the foot's orientation follows the leg.
 """
 
 from __future__ import annotations
@@ -248,15 +274,17 @@ def two_joint_ik(
             quarter = _cross(line_dir, side)
             alpha = np.arctan2(_dot(old_normal, quarter), along)
             alpha = np.where(alpha > 0.0, alpha, alpha + 2.0 * np.pi)  # in (pi/2, 3 pi/2) where folded
-            fraction = np.ones_like(l1) if turn is None else np.broadcast_to(np.asarray(turn, dtype=np.float64),
-                                                                              l1.shape)
+            fraction = (np.ones_like(l1) if turn is None
+                        else np.broadcast_to(np.asarray(turn, dtype=np.float64), l1.shape))
             theta = alpha + fraction * (np.pi - 2.0 * alpha)
-            c, s_ = np.cos(theta), np.sin(theta)
-            turned = (c * side[0] + s_ * quarter[0], c * side[1] + s_ * quarter[1], c * side[2] + s_ * quarter[2])
+            cos_t, sin_t = np.cos(theta), np.sin(theta)
+            turned = (cos_t * side[0] + sin_t * quarter[0], cos_t * side[1] + sin_t * quarter[1],
+                      cos_t * side[2] + sin_t * quarter[2])
             plane_normal = _pick(fold, turned, old_normal)
             # Each bone's frame keeps its normal perpendicular to the bone.
-            upper_normal = _pick(fold, _unit_or(_reject(turned, thigh_dir), lambda: old_normal, 1e-9), old_normal)
-            lower_normal = _pick(fold, _unit_or(_reject(turned, shin_dir), lambda: old_normal, 1e-9), old_normal)
+            upper_normal, lower_normal = (
+                _pick(fold, _unit_or(_reject(turned, bone), lambda: old_normal, 1e-9), old_normal)
+                for bone in (thigh_dir, shin_dir))
     # The new plane holds the hip-target line, its normal nearest the (reflected) old one.
     new_normal = _unit_or(_reject(plane_normal, u),
                           lambda: _unit_or(_cross(thigh, u), lambda: _perpendicular(u), tiny), 1e-9)
@@ -328,7 +356,8 @@ def bend_sides(chains: Sequence[LimbChain], pose: Pose) -> FloatArray:
     """
     total = _bend_local(chains, pose).sum(axis=0)
     norm = np.sqrt((total * total).sum(axis=-1, keepdims=True))
-    out: FloatArray = np.where(norm > 1e-9 * max(pose.joint.shape[0], 1), total / np.maximum(norm, _TINY), 0.0)
+    bent = norm > 1e-9 * max(pose.joint.shape[0], 1)
+    out: FloatArray = np.where(bent, total / np.maximum(norm, _TINY), 0.0)
     return out
 
 
@@ -366,7 +395,8 @@ def plant_targets(chains: Sequence[LimbChain], pose: Pose, angles: npt.ArrayLike
     local = _join(_unit_or(_split(bend), lambda: (zero, zero, zero), STRAIGHT_SINE))
     lower_rotation, end_rotation = pose.rotation[:, lower], pose.rotation[:, end]
     return PlantTargets(np.array(pose.joint[:, end]), np.array(end_rotation), local,
-                        np.array(angles, dtype=np.float64), np.swapaxes(lower_rotation, -1, -2) @ end_rotation)
+                        np.array(angles, dtype=np.float64),
+                        np.swapaxes(lower_rotation, -1, -2) @ end_rotation)
 
 
 def _check_chains(skeleton: Skeleton, chains: Sequence[LimbChain]) -> None:
@@ -762,8 +792,9 @@ def _ik_1(a: _V, b: _V, c: _V, t: _V, hinge: _V, turn: float) -> tuple[_M, _M] |
         alpha = math.atan2(_v_dot(old_normal, quarter), along)
         alpha = alpha if alpha > 0.0 else alpha + 2.0 * math.pi
         theta = alpha + turn * (math.pi - 2.0 * alpha)
-        c, s_ = math.cos(theta), math.sin(theta)
-        plane_normal = [c * side[0] + s_ * quarter[0], c * side[1] + s_ * quarter[1], c * side[2] + s_ * quarter[2]]
+        cos_t, sin_t = math.cos(theta), math.sin(theta)
+        plane_normal = [cos_t * side[0] + sin_t * quarter[0], cos_t * side[1] + sin_t * quarter[1],
+                        cos_t * side[2] + sin_t * quarter[2]]
         on_bones = []
         for direction in (thigh_dir, shin_dir):
             a_d = _v_dot(plane_normal, direction)

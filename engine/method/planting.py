@@ -11,6 +11,28 @@ lies on the unemphasised one and its end object (foot) keeps the unemphasised wo
 orientation, blended by the weight (:func:`engine.capture.ik.plant_limbs`). A planted
 limb is not stretched or squashed (its sizes blend to 1 with the same weight), so the
 size emphasis cannot push the foot through the floor either.
+
+**Blend lengths on capture** (:func:`plant_blends`). A fixed blend squeezes a large
+correction into a pop. Each end of each (widened) plant interval gets its own blend:
+at the end frame the limb is planted fully and compared with the unplanted emphasised
+pose; the correction ``A`` is the largest angle between the planted and unplanted
+local rotations of the chain's three objects (hip, knee, ankle). The smoothstep weight
+moves at most 1.5 / T per second over a blend of T seconds, so the speed the blend
+adds is at most ``1.5 A / T``; the blend is
+
+    ``T = clip(1.5 A / (0.25 v), Planting.blend_seconds, 1 s)``
+
+with ``v`` the capture's 99th-percentile angular speed (degrees per second, every frame
+after the calibration frames) of that chain's three objects
+(:data:`~engine.model.planting.BLEND_SPEED_FRACTION` 0.25,
+:data:`~engine.model.planting.BLEND_SPEED_PERCENTILE` 99,
+:data:`~engine.model.planting.MAX_BLEND_SECONDS` 1): the added speed stays below a
+quarter of the speeds the capture itself gives that limb. In frames it is at least
+:data:`~engine.model.planting.MIN_BLEND_FRAMES`, rounded up to a quarter frame, and
+never reaches past the limb's neighbouring plant (which holds the limb anyway); where
+two blends overlap the weight is the larger. Keyframed motion keeps the fixed
+``Planting.blend_seconds``. The knee's bend side (:func:`capture_limbs`) also comes
+from the whole capture (see ``engine.capture.ik``).
 """
 
 from __future__ import annotations
@@ -241,7 +263,8 @@ def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends:
     keys = []
     for e in range(ends.size):
         key = (id(sk), id(chains), motion.fps, motion.planting.blend_seconds, stats.speed.tobytes(),
-               stats.sides.tobytes(), *(x[e, reads].tobytes() for x in (original, emphasised, size, translation)))
+               stats.sides.tobytes(),
+               *(x[e, reads].tobytes() for x in (original, emphasised, size, translation)))
         keys.append(key)
         known = _BLENDS.get(key)
         if known is None:
@@ -344,7 +367,8 @@ def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
     memo: dict[float, FloatArray] = {} if known is None else known
     needed = np.array(sorted(e for e in wanted if e not in memo), dtype=np.float64)
     if needed.size:
-        for e, row in zip(needed.tolist(), _end_corrections(motion, chains, stats, needed, sampler), strict=True):
+        solved = _end_corrections(motion, chains, stats, needed, sampler)
+        for e, row in zip(needed.tolist(), solved, strict=True):
             memo[e] = row
     out: list[FloatArray] = []
     for k, spans in enumerate(spans_of):
@@ -444,7 +468,8 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     trans = translation if whole else translation[active]
     sk = motion.skeleton
     if memo:
-        pose_key = (id(sk), id(chains), b"" if sides is None else sides.tobytes(), frames.tobytes(), active.tobytes(),
+        pose_key = (id(sk), id(chains), b"" if sides is None else sides.tobytes(), frames.tobytes(),
+                    active.tobytes(),
                     original[:, reads].tobytes(), translation[:, reads].tobytes())
         planted_key = (*pose_key, weights.tobytes(), emphasised[:, reads].tobytes(), size[:, reads].tobytes())
         hit = _PLANTED.get(planted_key)

@@ -167,7 +167,8 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     return SampledMotion(q, original, emphasised, size, translation)
 
 
-def _unplanted(result: EmphasisResult, q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def _unplanted(result: EmphasisResult,
+               q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """:func:`sample`'s original, emphasised, size and translation arrays before planting."""
     motion = result.motion
     plan = result._sample_plan

@@ -14,8 +14,9 @@ unemphasised orientation (``engine.capture.ik``); the weight blends in and out
 outside each interval, over :attr:`Planting.blend_seconds` on keyframed motion and on
 capture over at least that: each end of a plant blends as long as its correction needs
 (:func:`blend_seconds_for`: the speed the blend adds stays below
-:data:`BLEND_SPEED_FRACTION` of the capture's 99th-percentile speed of that limb's joints). This module holds the records
-and the weights; the solving is in ``engine.capture``.
+:data:`BLEND_SPEED_FRACTION` of the capture's 99th-percentile speed of that limb's joints;
+``engine.method.planting``). This module holds the records and the weights; the solving
+is in ``engine.capture``.
 """
 
 from __future__ import annotations
@@ -159,12 +160,14 @@ def blend_seconds_for(correction: npt.ArrayLike, speed: npt.ArrayLike, minimum: 
     a = np.asarray(correction, dtype=np.float64)
     v = np.asarray(speed, dtype=np.float64)
     bound = BLEND_SPEED_FRACTION * v
-    needed = np.where(bound > 0.0, SMOOTHSTEP_SLOPE * a / np.where(bound > 0.0, bound, 1.0), MAX_BLEND_SECONDS)
+    moving = bound > 0.0
+    needed = np.where(moving, SMOOTHSTEP_SLOPE * a / np.where(moving, bound, 1.0), MAX_BLEND_SECONDS)
     out: FloatArray = np.maximum(np.minimum(needed, MAX_BLEND_SECONDS), minimum)
     return out
 
 
-def plant_weights(intervals: Sequence[Interval], frames: npt.ArrayLike, blend: float | npt.ArrayLike) -> FloatArray:
+def plant_weights(intervals: Sequence[Interval], frames: npt.ArrayLike,
+                  blend: float | npt.ArrayLike) -> FloatArray:
     """Planting weight at ``frames`` for one effector's intervals.
 
     Parameters

@@ -91,3 +91,52 @@ def test_a_hold_on_an_unknown_object_is_refused_by_the_motion() -> None:
     motion = load_demo("punch")
     with pytest.raises(KeyError):
         replace(motion, planting=Planting(holds=(Hold("nobody", 0, 1),)))
+
+
+# -- blends per plant end (issue 19) -----------------------------------------------------------
+
+from engine.model.planting import (  # noqa: E402
+    BLEND_SPEED_FRACTION,
+    MAX_BLEND_SECONDS,
+    SMOOTHSTEP_SLOPE,
+    blend_seconds_for,
+)
+
+
+def test_the_blend_grows_with_the_correction_between_the_minimum_and_the_maximum() -> None:
+    corrections = np.array([0.0, 1.0, 5.0, 10.0, 20.0, 80.0, 400.0])
+    seconds = blend_seconds_for(corrections, 300.0, 0.1)
+    assert np.all(np.diff(seconds) >= 0.0)
+    assert seconds[0] == 0.1 and seconds[-1] == MAX_BLEND_SECONDS
+    free = (seconds > 0.1) & (seconds < MAX_BLEND_SECONDS)
+    assert free.any()
+    # Where neither bound holds, the added speed is exactly the stated fraction of the limb's.
+    np.testing.assert_allclose(SMOOTHSTEP_SLOPE * corrections[free] / seconds[free],
+                               BLEND_SPEED_FRACTION * 300.0)
+    assert blend_seconds_for(10.0, 0.0, 0.1) == MAX_BLEND_SECONDS  # a limb that never moves
+    assert blend_seconds_for(0.0, 300.0, 2.0) == 2.0  # the user's minimum wins
+
+
+def test_per_end_blends_equal_one_blend_when_they_agree() -> None:
+    spans = [(10.0, 20.0), (26.0, 30.0), (50.0, 55.0)]
+    frames = np.linspace(0.0, 70.0, 701)
+    np.testing.assert_array_equal(plant_weights(spans, frames, np.full((3, 2), 4.0)),
+                                  plant_weights(spans, frames, 4.0))
+
+
+def test_per_end_blends_ease_in_and_out_on_their_own_lengths() -> None:
+    w = plant_weights([(10.0, 20.0)], np.array([3.0, 6.0, 9.0, 21.0, 22.0, 30.0]), np.array([[8.0, 2.0]]))
+    assert 0.0 < w[0] < w[1] < w[2] < 1.0  # eight frames in
+    assert 0.0 < w[3] < 1.0 and w[4] == 0.0 and w[5] == 0.0  # two frames out
+
+
+def test_overlapping_blends_of_neighbours_take_the_larger_and_stay_continuous() -> None:
+    spans = [(10.0, 20.0), (30.0, 40.0)]
+    blends = np.array([[3.0, 12.0], [9.0, 3.0]])  # out of the first and into the second overlap
+    frames = np.linspace(0.0, 50.0, 5001)
+    w = plant_weights(spans, frames, blends)
+    each = np.stack([plant_weights([s], frames, b.reshape(1, 2)) for s, b in zip(spans, blends, strict=True)])
+    np.testing.assert_array_equal(w, each.max(axis=0))
+    between = (frames > 20.0) & (frames < 30.0)
+    assert w[between].min() > 0.0  # never drops to 0 between them
+    assert np.abs(np.diff(w)).max() < 0.01  # no jump

@@ -286,7 +286,8 @@ def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends:
         seconds = blend_seconds_for(correction, stats.speed, motion.planting.blend_seconds)
         # Whole quarter frames: the same blend whichever frames were solved together
         # (batched and one-frame IK agree to rounding, not bit for bit).
-        blend = np.ceil(np.maximum(seconds * motion.fps, MIN_BLEND_FRAMES) * BLEND_QUANTUM) / BLEND_QUANTUM
+        quarters = np.maximum(seconds * motion.fps, MIN_BLEND_FRAMES) * BLEND_QUANTUM
+        blend = np.ceil(quarters - 1e-9) / BLEND_QUANTUM
         for r, e in enumerate(missing):
             out[e] = blend[r]
             _remember(_BLENDS, keys[e], blend[r].copy(), BLEND_MEMO_SIZE)  # type: ignore[arg-type]
@@ -294,9 +295,10 @@ def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends:
 
 
 def _longest_blend(motion: Motion) -> float:
-    """Frames: no blend is longer (the reach of an end's blend)."""
-    return max(blend_frames(motion.planting, motion.fps), MAX_BLEND_SECONDS * motion.fps,
-               math.ceil(MIN_BLEND_FRAMES * BLEND_QUANTUM) / BLEND_QUANTUM)
+    """Frames: no blend is longer (the reach of an end's blend; rounded up to the quantum
+    like the blends themselves)."""
+    longest = max(blend_frames(motion.planting, motion.fps), MAX_BLEND_SECONDS * motion.fps)
+    return math.ceil(longest * BLEND_QUANTUM) / BLEND_QUANTUM
 
 
 def _neighbour_caps(spans: FloatArray) -> tuple[FloatArray, FloatArray]:

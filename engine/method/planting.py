@@ -11,23 +11,55 @@ lies on the unemphasised one and its end object (foot) keeps the unemphasised wo
 orientation, blended by the weight (:func:`engine.capture.ik.plant_limbs`). A planted
 limb is not stretched or squashed (its sizes blend to 1 with the same weight), so the
 size emphasis cannot push the foot through the floor either.
+
+**Blend lengths on capture** (:func:`plant_blends`). A fixed blend squeezes a large
+correction into a pop. Each end of each (widened) plant interval gets its own blend:
+at the end frame the limb is planted fully and compared with the unplanted emphasised
+pose; the correction ``A`` is the largest angle between the planted and unplanted
+local rotations of the chain's three objects (hip, knee, ankle). The smoothstep weight
+moves at most 1.5 / T per second over a blend of T seconds, so the speed the blend
+adds is at most ``1.5 A / T``; the blend is
+
+    ``T = clip(1.5 A / (0.25 v), Planting.blend_seconds, 1 s)``
+
+with ``v`` the capture's 99th-percentile angular speed (degrees per second, every frame
+after the calibration frames) of that chain's three objects
+(:data:`~engine.model.planting.BLEND_SPEED_FRACTION` 0.25,
+:data:`~engine.model.planting.BLEND_SPEED_PERCENTILE` 99,
+:data:`~engine.model.planting.MAX_BLEND_SECONDS` 1): the added speed stays below a
+quarter of the speeds the capture itself gives that limb. In frames it is at least
+:data:`~engine.model.planting.MIN_BLEND_FRAMES`, rounded up to a quarter frame, and
+never reaches past the limb's neighbouring plant (which holds the limb anyway); where
+two blends overlap the weight is the larger. Keyframed motion keeps the fixed
+``Planting.blend_seconds``. The knee's bend side (:func:`capture_limbs`) also comes
+from the whole capture (see ``engine.capture.ik``).
 """
 
 from __future__ import annotations
 
+import math
 import operator
 import weakref
 from collections import OrderedDict
-from dataclasses import replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
 import numpy.typing as npt
 
 from engine.capture.contacts import LimbChain, LimbChainError, limb_chain
-from engine.capture.ik import PlantTargets, plant_limbs, plant_targets
+from engine.capture.euler import rotation_angles_between, rotation_steps
+from engine.capture.ik import PlantTargets, bend_sides, plant_limbs, plant_targets
 from engine.model.motion import Motion
-from engine.model.planting import blend_frames, plant_weights
+from engine.model.planting import (
+    BLEND_SPEED_PERCENTILE,
+    MAX_BLEND_SECONDS,
+    MIN_BLEND_FRAMES,
+    blend_frames,
+    blend_seconds_for,
+    plant_weights,
+)
 from engine.model.skeleton import Skeleton, forward_kinematics
 
 FloatArray = npt.NDArray[np.float64]
@@ -102,34 +134,273 @@ def _rows(skeleton: Skeleton,
     return (np.array(sorted(inputs), dtype=np.intp), np.array(sorted(outputs), dtype=np.intp))
 
 
-def _remember(memo: OrderedDict[_Key, object], key: _Key, value: object) -> None:
+def _remember(memo: OrderedDict[_Key, object], key: _Key, value: object, size: int = MEMO_SIZE) -> None:
     memo[key] = value
-    while len(memo) > MEMO_SIZE:
+    while len(memo) > size:
         memo.popitem(last=False)
 
 
-def _chains_and_weights(motion: Motion, frames: FloatArray) -> tuple[_Chains, FloatArray]:
-    """The limb chains ``motion`` plants and their weights ``(F, len(chains))`` at ``frames``
-    (no chains: an empty array)."""
+_Planted = tuple[dict[str, tuple[tuple[float, float], ...]], tuple[str, ...], _Chains]
+#: The last planted chains: key -> (weak references to the skeleton, planting and capture, value).
+_PLANTED_CHAINS: OrderedDict[_Key, tuple[tuple[weakref.ref[object] | None, ...], _Planted]] = OrderedDict()
+
+
+def _planted_chains(motion: Motion) -> _Planted:
+    """The widened plant intervals per effector, the effectors in skeleton order, and their
+    chains; remembered per skeleton, planting and capture (all immutable)."""
+    parts: tuple[object, ...] = (motion.skeleton, motion.planting, motion.capture)
+    key = tuple(map(id, parts))
+    known = _PLANTED_CHAINS.get(key)
+    if known is not None and all(map(operator.is_, (None if r is None else r() for r in known[0]), parts)):
+        return known[1]
+    value = _planted_chains_afresh(motion)
+    refs = tuple(None if part is None else weakref.ref(part) for part in parts)
+    _remember(_PLANTED_CHAINS, key, (refs, value))  # type: ignore[arg-type]
+    return value
+
+
+def _planted_chains_afresh(motion: Motion) -> _Planted:
     intervals = motion.plant_intervals()
     if not intervals:
-        return (), np.zeros((frames.size, 0))
+        return {}, (), ()
     effectors = tuple(name for name in motion.skeleton.names if name in intervals)
-    chains = _chains(motion.skeleton, effectors)
+    # Widened by a frame on each side: the foot's velocity on a plant's first and last
+    # frames (central differences) is then that of a planted foot, not of the blend.
+    widened = {name: tuple((a - 1.0, b + 1.0) for a, b in intervals[name]) for name in effectors}
+    return widened, effectors, _chains(motion.skeleton, effectors)
+
+
+def _chains_and_weights(motion: Motion, frames: FloatArray,
+                        blends: Blends | None = None) -> tuple[_Chains, FloatArray]:
+    """The limb chains ``motion`` plants and their weights ``(F, len(chains))`` at ``frames``
+    (no chains: an empty array); ``blends`` per effector ``(intervals, 2)`` frames, or one
+    blend for all (:func:`blend_frames`)."""
+    intervals, effectors, chains = _planted_chains(motion)
     if not chains:
         return (), np.zeros((frames.size, 0))
     blend = blend_frames(motion.planting, motion.fps)
-    # Widened by a frame on each side: the foot's velocity on a plant's first and last
-    # frames (central differences) is then that of a planted foot, not of the blend.
-    per_effector = [plant_weights([(a - 1.0, b + 1.0) for a, b in intervals[name]], frames, blend)
-                    for name in effectors]
+    per_effector = [plant_weights(intervals[name], frames, blend if blends is None else blends[k])
+                    for k, name in enumerate(effectors)]
     weights = np.stack([np.max([per_effector[k] for k in ks], axis=0) for _, ks in chains], axis=1)
     weights.setflags(write=False)  # remembered and shared
     return chains, weights
 
 
+#: Per effector (skeleton order), the blend in and out of each widened interval, frames.
+Blends = tuple[FloatArray, ...]
+#: Samples unplanted ``(original, emphasised, size, translation)`` at the given frames.
+Sampler = Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray, FloatArray]]
+
+
+@dataclass(frozen=True)
+class CaptureLimbs:
+    """What planting takes from a whole capture, per limb chain: ``sides`` ``(K, 3)`` the
+    usual bend side in the lower object's frame (:func:`engine.capture.ik.bend_sides`),
+    ``speed`` ``(K,)`` the :data:`~engine.model.planting.BLEND_SPEED_PERCENTILE` angular
+    speed, degrees per second, of the chain's three objects."""
+
+    sides: FloatArray
+    speed: FloatArray
+
+
+#: The last capture statistics: key -> (weak reference to the capture, chains, statistics).
+_LIMBS: OrderedDict[_Key, tuple[weakref.ref[object], object, CaptureLimbs]] = OrderedDict()
+#: The last end blends: key (the inputs' bytes at an end frame) -> blend per chain, frames.
+_BLENDS: OrderedDict[_Key, FloatArray] = OrderedDict()
+#: The end blends of the last few results: id -> (weak reference to the result, end -> blends).
+_RESULT_BLENDS: OrderedDict[int, tuple[weakref.ref[object], dict[float, FloatArray]]] = OrderedDict()
+#: How many end blends are remembered (a few clips' worth).
+BLEND_MEMO_SIZE = 4096
+#: Blends are whole fractions 1 / BLEND_QUANTUM of a frame.
+BLEND_QUANTUM = 4.0
+
+
+def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs | None:
+    """The bend sides and joint speeds of ``chains`` over ``motion``'s capture (None without
+    one), from its dense series (every frame after the calibration frames); remembered
+    per capture."""
+    capture = motion.capture
+    if capture is None or not chains:
+        return None
+    sk = motion.skeleton
+    key = (id(sk), id(capture), tuple((c.upper, c.lower, c.end) for c in chains))
+    known = _LIMBS.get(key)
+    if known is not None and known[0]() is capture and known[1] is sk:
+        return known[2]
+    f = capture.frames.size
+    angles = np.zeros((f, len(sk), 3))
+    translation = np.zeros((f, len(sk), 3))
+    for series, out in ((capture.rotations, angles), (capture.translations, translation)):
+        for (name, axis), values in series.items():
+            if name in sk.names:
+                out[:, sk.index(name), "xyz".index(axis)] = values
+    start = min(capture.calibration_frames, max(f - 2, 0))
+    angles, translation = angles[start:], translation[start:]
+    sides = bend_sides(chains, forward_kinematics(sk, angles, translation))
+    speed = np.zeros(len(chains))
+    if angles.shape[0] >= 2:
+        for k, c in enumerate(chains):
+            objects = [c.upper, c.lower, c.end]
+            steps = rotation_steps(angles[:, objects], [sk.objects[i].rotation_order for i in objects])
+            speed[k] = float(np.percentile(steps, BLEND_SPEED_PERCENTILE)) * motion.fps
+    limbs = CaptureLimbs(sides, speed)
+    _remember(_LIMBS, key, (weakref.ref(capture), sk, limbs))  # type: ignore[arg-type]
+    return limbs
+
+
+def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends: FloatArray,
+                     sampler: Sampler) -> FloatArray:
+    """``(E, K)`` blend frames at the end frames ``ends`` for each chain (see :func:`plant_blends`)."""
+    limbs = [chain for chain, _ in chains]
+    sk = motion.skeleton
+    # At least two frames: the batched sampling, which leaves the one-frame memo of the
+    # viewport's frames alone.
+    padded = ends if ends.size > 1 else np.concatenate([ends, ends])
+    original, emphasised, size, translation = sampler(padded)
+    reads = _rows(sk, chains)[0]
+    out = np.empty((ends.size, len(limbs)))
+    missing = []
+    keys = []
+    for e in range(ends.size):
+        key = (id(sk), id(chains), motion.fps, motion.planting.blend_seconds, stats.speed.tobytes(),
+               stats.sides.tobytes(),
+               *(x[e, reads].tobytes() for x in (original, emphasised, size, translation)))
+        keys.append(key)
+        known = _BLENDS.get(key)
+        if known is None:
+            missing.append(e)
+        else:
+            out[e] = known
+    if missing:
+        rows = np.array(missing, dtype=np.intp)
+        o, em, sz, tr = original[rows], emphasised[rows], size[rows], translation[rows]
+        targets = plant_targets(limbs, forward_kinematics(sk, o, tr), o, stats.sides)
+        planted = plant_limbs(sk, limbs, em, tr, sz, targets, np.ones((rows.size, len(limbs))))
+        changed = np.any(em != o, axis=(1, 2)) | np.any(sz != 1.0, axis=1)
+        correction = np.zeros((rows.size, len(limbs)))
+        for k, c in enumerate(limbs):
+            objects = [c.upper, c.lower, c.end]
+            angle = rotation_angles_between(planted.angles[:, objects], em[:, objects],
+                                            [sk.objects[i].rotation_order for i in objects])
+            correction[:, k] = np.where(changed, angle.max(axis=1), 0.0)
+        seconds = blend_seconds_for(correction, stats.speed, motion.planting.blend_seconds)
+        # Whole quarter frames: the same blend whichever frames were solved together
+        # (batched and one-frame IK agree to rounding, not bit for bit).
+        quarters = np.maximum(seconds * motion.fps, MIN_BLEND_FRAMES) * BLEND_QUANTUM
+        blend = np.ceil(quarters - 1e-9) / BLEND_QUANTUM
+        for r, e in enumerate(missing):
+            out[e] = blend[r]
+            _remember(_BLENDS, keys[e], blend[r].copy(), BLEND_MEMO_SIZE)  # type: ignore[arg-type]
+    return out
+
+
+def _longest_blend(motion: Motion) -> float:
+    """Frames: no blend is longer (the reach of an end's blend; rounded up to the quantum
+    like the blends themselves)."""
+    longest = max(blend_frames(motion.planting, motion.fps), MAX_BLEND_SECONDS * motion.fps)
+    return math.ceil(longest * BLEND_QUANTUM) / BLEND_QUANTUM
+
+
+def _neighbour_caps(spans: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``(before, after)`` the longest blend in before and out after each interval: an
+    interval's blend never reaches past the next interval's end (nor before the previous
+    one's start), so at a frame outside every interval only the interval ending last before
+    it and the one starting first after it can weigh."""
+    starts, stops = np.unique(spans[:, 0]), np.unique(spans[:, 1])
+    earlier = np.searchsorted(starts, spans[:, 0]) - 1
+    later = np.searchsorted(stops, spans[:, 1], side="right")
+    before = np.where(earlier >= 0, spans[:, 0] - starts[np.maximum(earlier, 0)], np.inf)
+    after = np.where(later < stops.size, stops[np.minimum(later, stops.size - 1)] - spans[:, 1], np.inf)
+    return before, after
+
+
+def _adjacent_ends(spans: FloatArray, frames: FloatArray, longest: float) -> set[float]:
+    """The interval ends (frames) whose blends can weigh at ``frames``: at each frame outside
+    every interval, the last end before it and the first start after it, within ``longest``."""
+    order = np.argsort(spans[:, 0], kind="stable")
+    starts, stops = spans[order, 0], spans[order, 1]
+    reach = np.maximum.accumulate(stops)
+    k = np.searchsorted(starts, frames, side="right") - 1
+    inside = (k >= 0) & (reach[np.maximum(k, 0)] >= frames)
+    q = frames[~inside]
+    out: set[float] = set()
+    if q.size == 0:
+        return out
+    ends, firsts = np.unique(stops), np.unique(starts)
+    i = np.searchsorted(ends, q) - 1
+    ok = (i >= 0) & (q - ends[np.maximum(i, 0)] < longest)
+    out.update(ends[i[ok]].tolist())
+    j = np.searchsorted(firsts, q, side="right")
+    ok = (j < firsts.size) & (firsts[np.minimum(j, firsts.size - 1)] - q < longest)
+    out.update(firsts[j[ok]].tolist())
+    return out
+
+
+def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
+                 known: dict[float, FloatArray] | None = None) -> Blends | None:
+    """The blend, in frames, before and after each plant of a captured ``motion`` (None:
+    one blend for all, :func:`blend_frames`: a keyframed motion, or nothing planted).
+
+    At an end frame of a widened interval the limb is planted fully and compared with the
+    unplanted emphasised pose; the largest angle between the two local rotations of the
+    chain's three objects is the correction, and :func:`engine.model.planting.blend_seconds_for`
+    gives the blend (at least ``motion.planting.blend_seconds``, in frames at least
+    :data:`~engine.model.planting.MIN_BLEND_FRAMES`, rounded up to whole
+    1 / :data:`BLEND_QUANTUM` frames), never reaching past the effector's neighbouring
+    interval (:func:`_neighbour_caps`; it is planted there anyway). A frame the emphasis
+    leaves alone needs no correction. Only the ends that can weigh at ``frames`` are
+    solved (:func:`_adjacent_ends`); the others get the longest blend, capped, which gives
+    the same weights at ``frames``. ``sampler`` gives the unplanted values at end frames;
+    ``known`` (end frame -> blend per chain) is read and extended; end blends are also
+    remembered by the exact bytes of what they come from.
+    """
+    intervals, effectors, chains = _planted_chains(motion)
+    stats = capture_limbs(motion, [chain for chain, _ in chains])
+    if stats is None:
+        return None
+    longest = _longest_blend(motion)
+    chain_of = {k: j for j, (_, ks) in enumerate(chains) for k in ks}
+    spans_of = [np.asarray(intervals[name], dtype=np.float64).reshape(-1, 2) for name in effectors]
+    q = frames.reshape(-1)
+    wanted: set[float] = set()
+    for k, spans in enumerate(spans_of):
+        if k in chain_of:
+            wanted |= _adjacent_ends(spans, q, longest)
+    memo: dict[float, FloatArray] = {} if known is None else known
+    needed = np.array(sorted(e for e in wanted if e not in memo), dtype=np.float64)
+    if needed.size:
+        solved = _end_corrections(motion, chains, stats, needed, sampler)
+        for e, row in zip(needed.tolist(), solved, strict=True):
+            memo[e] = row
+    out: list[FloatArray] = []
+    for k, spans in enumerate(spans_of):
+        blend = np.full(spans.shape, longest)
+        if k in chain_of:
+            j = chain_of[k]
+            for r, (start, stop) in enumerate(spans.tolist()):
+                if start in wanted:
+                    blend[r, 0] = memo[start][j]
+                if stop in wanted:
+                    blend[r, 1] = memo[stop][j]
+        before, after = _neighbour_caps(spans)
+        out.append(np.stack([np.minimum(blend[:, 0], before), np.minimum(blend[:, 1], after)], axis=1))
+    return tuple(out)
+
+
+def _result_blends(motion: Motion, sampler: Sampler, token: object, frames: FloatArray) -> Blends | None:
+    """:func:`plant_blends`, its end blends remembered per ``token`` (the emphasis result sampled)."""
+    entry = _RESULT_BLENDS.get(id(token))
+    if entry is None or entry[0]() is not token:
+        entry = (weakref.ref(token), {})
+        _RESULT_BLENDS[id(token)] = entry
+        while len(_RESULT_BLENDS) > MEMO_SIZE:
+            _RESULT_BLENDS.popitem(last=False)
+    return plant_blends(motion, sampler, frames, entry[1])
+
+
 def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emphasised: FloatArray,
-                  size: FloatArray, translation: FloatArray) -> None:
+                  size: FloatArray, translation: FloatArray, sampler: Sampler | None = None,
+                  token: object = None) -> None:
     """Plant the limbs of sampled ``emphasised`` angles and ``size``, in place.
 
     Parameters
@@ -162,24 +433,31 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     """
     if frames.size == 0:
         return
+    blends = None
+    if sampler is not None and motion.capture is not None:
+        blends = (plant_blends(motion, sampler, frames) if token is None
+                  else _result_blends(motion, sampler, token, frames))
     memo = frames.size <= MEMO_FRAMES
     if memo:
         # What the chains and weights read, all immutable: the same objects give the same
-        # weights (a key drag keeps them; so does a rate slider).
+        # weights (a key drag keeps them; so does a rate slider), given the same blends.
         parts: tuple[object, ...] = (motion.skeleton, motion.planting, motion.capture)
-        setup_key = (*map(id, parts), motion.fps, frames.tobytes())
+        blend_key = b"" if blends is None else b"|".join(b.tobytes() for b in blends)
+        setup_key = (*map(id, parts), motion.fps, frames.tobytes(), blend_key)
         setup = _WEIGHTS.get(setup_key)
         if setup is None or not all(map(operator.is_, (None if r is None else r() for r in setup[0]), parts)):
-            chains, weights = _chains_and_weights(motion, frames)
+            chains, weights = _chains_and_weights(motion, frames, blends)
             # Weak references: the memo must not keep a closed document's capture alive.
             refs = tuple(None if part is None else weakref.ref(part) for part in parts)
             setup = (refs, chains, weights, _rows(motion.skeleton, chains))
             _remember(_WEIGHTS, setup_key, setup)  # type: ignore[arg-type]
         chains, weights, (reads, writes) = setup[1], setup[2], setup[3]
     else:
-        chains, weights = _chains_and_weights(motion, frames)
+        chains, weights = _chains_and_weights(motion, frames, blends)
     if not chains:
         return
+    stats = capture_limbs(motion, [chain for chain, _ in chains])
+    sides = None if stats is None else stats.sides
     # A frame the emphasis leaves alone (rates 0, calibration frames) is already planted:
     # skipping it keeps the capture exact, not merely within IK rounding of it.
     changed = np.any(emphasised != original, axis=(1, 2)) | np.any(size != 1.0, axis=1)
@@ -192,7 +470,8 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     trans = translation if whole else translation[active]
     sk = motion.skeleton
     if memo:
-        pose_key = (id(sk), id(chains), frames.tobytes(), active.tobytes(),
+        pose_key = (id(sk), id(chains), b"" if sides is None else sides.tobytes(), frames.tobytes(),
+                    active.tobytes(),
                     original[:, reads].tobytes(), translation[:, reads].tobytes())
         planted_key = (*pose_key, weights.tobytes(), emphasised[:, reads].tobytes(), size[:, reads].tobytes())
         hit = _PLANTED.get(planted_key)
@@ -204,10 +483,10 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
         if known is not None and known[0] is sk and known[1] is chains:
             targets = replace(known[2], angles=np.array(orig, dtype=np.float64))
         else:
-            targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig)
+            targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig, sides)
             _remember(_TARGETS, pose_key, (sk, chains, targets))  # type: ignore[arg-type]
     else:
-        targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig)
+        targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig, sides)
     planted = plant_limbs(sk, limbs, emphasised if whole else emphasised[active], trans,
                           size if whole else size[active], targets, weights if whole else weights[active])
     if whole:

@@ -162,9 +162,20 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     :data:`~engine.method.heading.HEADING_BOUND` of the capture's
     (:func:`~engine.method.heading.bound_root_heading`, frame by frame), before planting.
     """
+    q = np.asarray(frames, dtype=np.float64).reshape(-1)
+    original, emphasised, size, translation = _unplanted(result, q)
+    # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion
+    # has them; on capture each plant's blends are sized from the unplanted poses at its ends.
+    plant_sampled(result.motion, q, original, emphasised, size, translation,
+                  lambda ends: _unplanted(result, ends), result)
+    return SampledMotion(q, original, emphasised, size, translation)
+
+
+def _unplanted(result: EmphasisResult,
+               q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """:func:`sample`'s original, emphasised, size and translation arrays before planting."""
     motion = result.motion
     plan = result._sample_plan
-    q = np.asarray(frames, dtype=np.float64).reshape(-1)
     n, f = plan.n_objects, q.size
     # One allocation for every output, one row per channel (each channel's frames
     # contiguous, as the evaluator writes them): no transposing copies, and one
@@ -206,11 +217,10 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     size = block[9 * n:].T
     if motion.capture is not None:
         # The figure faces where the capture goes: the roots' heading bounded (engine.method.heading),
-        # before planting (which then holds the feet under the bounded figure).
+        # before planting (which then holds the feet under the bounded figure, and sizes its blends
+        # from these unplanted poses).
         bound_root_heading(motion, original, emphasised)
-    # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion has them.
-    plant_sampled(motion, q, original, emphasised, size, translation)
-    return SampledMotion(q, original, emphasised, size, translation)
+    return original, emphasised, size, translation
 
 
 _Rows: TypeAlias = slice | IntArray

@@ -4,6 +4,7 @@ names, ``--keys`` for BVH), rate flags, errors."""
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import NoReturn
 
@@ -18,7 +19,8 @@ from engine.capture.key_extraction import (
 from engine.demos import demo_names, demo_path
 from engine.edits.scopes import set_setting
 from engine.errors import EmphasisError
-from engine.formats.io import load_motion
+from engine.formats.files import escaped
+from engine.formats.io import load_motion, reading_notes
 from engine.model.motion import Motion
 from engine.model.planting import Hold
 from engine.model.presets import PRESET_NAMES, with_preset
@@ -214,4 +216,10 @@ def load_input(path: str, args: argparse.Namespace | None = None) -> Motion:
     if animation is not None and source.suffix.lower() not in (".gltf", ".glb"):
         raise CliError(f"{path}: --animation {animation} applies to glTF input (.gltf, .glb) only")
     motion = load_motion(source, keys=str(keys or parse_keys_mode(DEFAULT_CAPTURE_KEYS)), animation=animation)
+    command = getattr(args, "command", None)
+    for note in reading_notes(motion):
+        # What the reader read differently from the file's literal values (glTF scale noise, key
+        # time jitter, CUBICSPLINE sampled): one line each, the command goes on.
+        print(f"emphasis{' ' + command if command else ''}: note: {escaped(str(source))}: {escaped(note)}",
+              file=sys.stderr)
     return apply_rate_flags(motion, args) if args is not None else motion

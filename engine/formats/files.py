@@ -160,6 +160,63 @@ def read_input_bytes(path: str | os.PathLike[str], limit: int) -> bytes:
     return data
 
 
+def confined_file(base: str | os.PathLike[str], uri: str) -> Path:
+    """The regular file a relative URI in the motion file ``base`` names, confined to ``base``'s folder.
+
+    The rule for every file a motion file may name (a glTF buffer or image, a sidecar):
+    the URI is a relative path (no scheme, no host, not absolute), percent-escapes are
+    decoded, and the path, resolved through ``..`` and every symbolic link, must lie
+    inside the folder of ``base`` (itself resolved) and be a regular file there. Nothing
+    is read: the caller reads the returned path with :func:`read_input_bytes`.
+
+    Parameters
+    ----------
+    base
+        The motion file whose folder bounds what it may name.
+    uri
+        The reference as the file gives it (e.g. ``"walk%20data.bin"``).
+
+    Returns
+    -------
+    Path
+        The resolved file.
+
+    Raises
+    ------
+    EmphasisError
+        One line naming the URI (escaped, never any byte of the file it names): a URL or
+        absolute path, a ``%00`` (or any NUL), a path that leaves the folder, a missing
+        file, a folder, a device, a FIFO or a socket.
+    """
+    import urllib.parse
+
+    shown = escaped(uri if len(uri) <= 200 else uri[:200] + "...")
+    parsed = urllib.parse.urlsplit(uri)
+    if parsed.scheme or parsed.netloc or parsed.query or parsed.fragment:
+        raise EmphasisError(f"{shown!r} is not a relative file path; only files in the motion file's "
+                            "folder (and data URIs) are read")
+    try:
+        rel = urllib.parse.unquote(parsed.path, errors="strict")
+    except UnicodeDecodeError:
+        raise EmphasisError(f"{shown!r}: its percent-escapes are not UTF-8") from None
+    if "\x00" in rel:
+        raise EmphasisError(f"{shown!r} holds a NUL character (%00); not a file name")
+    if not rel or os.path.isabs(rel) or rel.startswith("\\"):
+        raise EmphasisError(f"{shown!r} is not a relative file path")
+    folder = Path(os.path.realpath(Path(base).parent))
+    target = Path(os.path.realpath(folder / rel))
+    if target != folder and folder not in target.parents:
+        raise EmphasisError(f"{shown!r} leads outside the motion file's folder; only files in that folder "
+                            "are read")
+    try:
+        st = os.stat(target)
+    except OSError as exc:
+        raise EmphasisError(f"{shown!r}: cannot read the file: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise EmphasisError(f"{shown!r}: cannot read {_kind(st.st_mode)}: expected a regular file")
+    return target
+
+
 def _same_file(a: os.stat_result, b: os.stat_result) -> bool:
     return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
 

@@ -233,6 +233,8 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
     keeps_volume = volume_objects(motion)
     for o in sk.objects:
         nodes.append({"name": o.name, "translation": [float(x) for x in o.offset], "children": []})
+        if o.scale != (1.0, 1.0, 1.0):
+            nodes[-1]["scale"] = [float(x) for x in o.scale]  # a rest scale (an imported rig's)
     for i, o in enumerate(sk.objects):
         seg = o.segment
         node: dict[str, Any] = {"name": f"{o.name} box"}
@@ -265,8 +267,9 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
     if motion.capture is not None:
         moved |= {sk.index(o) for o, _ in motion.capture.translations}
     animations = []
+    base = motion.base_scale_at(q)  # an imported file's animated scale: the original figure's sizes
     for label, angles, size in (("emphasised", s.emphasised, s.size),
-                                ("original", s.original, np.ones_like(s.size))):
+                                ("original", s.original, np.ones_like(s.size) if base is None else base)):
         quats, trans = _node_tracks(sk, angles, s.translation, size)
         samplers: list[dict[str, Any]] = []
         channels: list[dict[str, Any]] = []

@@ -42,9 +42,8 @@ import json
 import math
 import os
 import struct
-import urllib.parse
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -55,9 +54,9 @@ from engine.capture.euler import continuous_euler_many, euler_from_matrices, ord
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec, parse_keys_mode
 from engine.capture.keying import key_capture
 from engine.errors import EmphasisError, MotionFileError, quoted
-from engine.formats.files import check_input, escaped, read_input_bytes
+from engine.formats.files import check_input, confined_file, escaped, read_input_bytes
 from engine.formats.gltf import quaternions_from_matrices
-from engine.model.curves import Channel
+from engine.model.curves import CONSTANT, LINEAR, Channel
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES, ROTATION_ORDERS, Segment, Skeleton, SkeletonObject, find_cycle
 
@@ -72,7 +71,14 @@ AUTO_ORDER = "ZYX"
 #: Frame rate when the file gives none and no common rate fits its key times.
 DEFAULT_FPS = 24.0
 #: Rates tried, smallest first, to put every key time on a whole frame.
-CANDIDATE_FPS = (12.0, 15.0, 23.976, 24.0, 25.0, 29.97, 30.0, 48.0, 50.0, 59.94, 60.0, 100.0, 120.0)
+CANDIDATE_FPS = (12.0, 15.0, 23.976, 24.0, 25.0, 29.97, 30.0, 37.5, 48.0, 50.0, 59.94, 60.0, 72.0, 90.0,
+                 100.0, 120.0, 144.0, 180.0, 240.0)
+#: A key time within this many frames of a whole frame is on it: float32 times carry
+#: jitter of a few thousandths of a frame (1.4e-3 at 37.5 fps seen in real files).
+FRAME_TOLERANCE = 0.01
+#: Relative tolerance within which a scale counts as uniform, and an animated scale as
+#: constant: exporters write float32 noise up to about 6e-5.
+SCALE_TOLERANCE = 1e-4
 #: A quaternion whose norm is farther than this from 1 is refused (float components).
 UNIT_TOLERANCE = 1e-3
 #: The same for normalized integer components (an 8-bit component is good to 1/127).
@@ -300,25 +306,24 @@ class _Data:
         return out
 
     def _external(self, uri: str, place: str, length: int) -> bytes:
-        parsed = urllib.parse.urlsplit(uri)
-        if parsed.scheme or parsed.netloc:
-            raise _PlaceError(place, f"{quoted(uri)} is not a relative file path; only files beside the glTF "
-                        "file and data URIs are read")
-        rel = urllib.parse.unquote(parsed.path)
-        if not rel or Path(rel).is_absolute():
-            raise _PlaceError(place, f"{quoted(uri)} is not a relative file path")
-        target = self.gltf.path.parent / rel
+        # Confined to the glTF file's own folder (engine.formats.files.confined_file): a refused
+        # file is never opened, so no error can quote its bytes.
+        try:
+            target = confined_file(self.gltf.path, uri)
+        except EmphasisError as exc:
+            raise _PlaceError(place, f"buffer file {exc}") from None
+        shown = quoted(escaped(uri))
         try:
             st = check_input(target, MAX_GLTF_BYTES)
         except MotionFileError as exc:
-            raise _PlaceError(place, f"buffer file {quoted(rel)}: {exc.problem}") from None
+            raise _PlaceError(place, f"buffer file {shown}: {exc.problem}") from None
         if st.st_size < length:
             raise _PlaceError(place.removesuffix(".uri") + ".byteLength",
-                        f"declares {length:,} bytes but buffer file {quoted(rel)} holds {st.st_size:,}")
+                        f"declares {length:,} bytes but buffer file {shown} holds {st.st_size:,}")
         try:
             return read_input_bytes(target, st.st_size + 1)
         except MotionFileError as exc:
-            raise _PlaceError(place, f"buffer file {quoted(rel)}: {exc.problem}") from None
+            raise _PlaceError(place, f"buffer file {shown}: {exc.problem}") from None
 
     def read(self, index: object, place: str, types: Sequence[str], components: Sequence[int],
              count: int | None = None) -> FloatArray:
@@ -344,28 +349,49 @@ class _Data:
         n = _count(a.get("count"), f"{ap}.count", 1)
         if count is not None and n != count:
             raise _PlaceError(f"{ap}.count", f"{place} needs {count} elements, the accessor has {n}")
-        if "sparse" in a:
-            raise _PlaceError(f"{ap}.sparse", "sparse accessors are not supported")
+        dtype, divisor = _COMPONENT_TYPES[comp]
+        ncomp = _COMPONENTS[kind]
         if a.get("bufferView") is None:
-            raise _PlaceError(f"{ap}.bufferView",
-                "the accessor has no bufferView (all zeros); not supported here")
-        v = _index(a.get("bufferView"), f"{ap}.bufferView", len(self.views), "bufferView")
+            # glTF 2.0 3.6.2: no bufferView means zeros (with a sparse part, its base).
+            if "sparse" not in a:
+                raise _PlaceError(f"{ap}.bufferView",
+                    "the accessor has no bufferView and no sparse values (all zeros); not supported here")
+            if n > MAX_FRAMES:
+                raise _PlaceError(f"{ap}.count", f"{n:,} elements without a bufferView; at most "
+                            f"{MAX_FRAMES:,} are read")
+            out = np.zeros((n, ncomp))
+        else:
+            out = self._view_elements(a.get("bufferView"), ap, dtype, ncomp, n, a.get("byteOffset", 0))
+        if "sparse" in a:
+            self._apply_sparse(_obj(a["sparse"], f"{ap}.sparse"), f"{ap}.sparse", out, dtype)
+        if comp != _FLOAT:
+            out = np.maximum(out / divisor, -1.0)
+        if not np.all(np.isfinite(out)):
+            bad = int(np.flatnonzero(~np.all(np.isfinite(out), axis=1))[0])
+            raise _PlaceError(ap, f"element {bad} is not a finite number (NaN or infinity)")
+        return out
+
+    def _view_elements(self, view_index: object, ap: str, dtype: str, ncomp: int, n: int,
+                       byte_offset: object, packed: bool = False) -> FloatArray:
+        """``n`` elements of ``ncomp`` components from a bufferView, checked against its bytes, as float64.
+
+        ``packed``: tightly packed whatever the view's stride (a sparse part's indices and values).
+        """
+        v = _index(view_index, f"{ap}.bufferView", len(self.views), "bufferView")
         vp = f"bufferViews[{v}]"
         view = _obj(self.views[v], vp)
         b = _index(view.get("buffer"), f"{vp}.buffer", len(self.buffers), "buffer")
         v_offset = _count(view.get("byteOffset", 0), f"{vp}.byteOffset")
         v_length = _count(view.get("byteLength"), f"{vp}.byteLength", 1)
-        dtype, divisor = _COMPONENT_TYPES[comp]
         size = np.dtype(dtype).itemsize
-        ncomp = _COMPONENTS[kind]
         element = size * ncomp
-        stride = view.get("byteStride")
+        stride = None if packed else view.get("byteStride")
         if stride is None:
             stride = element
         elif not _is_int(stride) or not 4 <= stride <= 252 or stride % 4 or stride < element:
             raise _PlaceError(f"{vp}.byteStride", f"expected a multiple of 4 in [{max(4, element)}, 252], "
                         f"got {quoted(stride)}")
-        a_offset = _count(a.get("byteOffset", 0), f"{ap}.byteOffset")
+        a_offset = _count(byte_offset, f"{ap}.byteOffset")
         if a_offset % size or (v_offset + a_offset) % size:
             raise _PlaceError(f"{ap}.byteOffset", f"must be a multiple of the component size {size}")
         need = a_offset + stride * (n - 1) + element
@@ -380,13 +406,30 @@ class _Data:
         data = self.buffer(b)
         raw = np.ndarray((n, ncomp), dtype=dtype, buffer=data, offset=v_offset + a_offset,
                          strides=(stride, size))
-        out = raw.astype(np.float64)
-        if comp != _FLOAT:
-            out = np.maximum(out / divisor, -1.0)
-        if not np.all(np.isfinite(out)):
-            bad = int(np.flatnonzero(~np.all(np.isfinite(out), axis=1))[0])
-            raise _PlaceError(ap, f"element {bad} is not a finite number (NaN or infinity)")
-        return out
+        return raw.astype(np.float64)
+
+    def _apply_sparse(self, sparse: Mapping[str, Any], sp: str, out: FloatArray, dtype: str) -> None:
+        """Write a sparse accessor's substituted elements into ``out`` (glTF 2.0 3.6.2.3)."""
+        k = _count(sparse.get("count"), f"{sp}.count", 1)
+        if k > out.shape[0]:
+            raise _PlaceError(f"{sp}.count", f"{k:,} sparse elements but the accessor has {out.shape[0]:,}")
+        ind = _obj(sparse.get("indices"), f"{sp}.indices")
+        index_types = {5121: "<u1", 5123: "<u2", 5125: "<u4"}
+        ctype = ind.get("componentType")
+        if ctype not in index_types:
+            raise _PlaceError(f"{sp}.indices.componentType",
+                f"expected UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT, got {quoted(ctype)}")
+        indices = self._view_elements(ind.get("bufferView"), f"{sp}.indices", index_types[ctype], 1, k,
+                                      ind.get("byteOffset", 0), packed=True)[:, 0].astype(np.int64)
+        if np.any(np.diff(indices) <= 0):
+            raise _PlaceError(f"{sp}.indices", "sparse indices must increase strictly")
+        if indices[-1] >= out.shape[0]:
+            raise _PlaceError(f"{sp}.indices", f"index {int(indices[-1]):,} is past the accessor's "
+                        f"{out.shape[0]:,} elements")
+        vals = _obj(sparse.get("values"), f"{sp}.values")
+        out[indices] = self._view_elements(vals.get("bufferView"), f"{sp}.values", dtype, out.shape[1], k,
+                                           vals.get("byteOffset", 0), packed=True)
+
 
 
 # ---------------------------------------------------------------------------
@@ -661,21 +704,43 @@ def _joints(doc: Mapping[str, Any], nodes: list[_Node], animated: set[int]) -> l
     return order
 
 
-def _infer_fps(doc: Mapping[str, Any], times: list[FloatArray]) -> float:
+def _residual(every: FloatArray, fps: float) -> float:
+    """Largest distance of a key time from the nearest frame at ``fps``, in frames."""
+    f = every * fps
+    return float(np.abs(f - np.round(f)).max()) if f.size else 0.0
+
+
+def _infer_fps(doc: Mapping[str, Any], times: list[FloatArray]) -> tuple[float, bool]:
+    """The frame rate, and whether every key time lies on its frames (within :data:`FRAME_TOLERANCE`).
+
+    ``extras.fps`` when the file gives it. Else the rates that hold every key time: the
+    :data:`CANDIDATE_FPS` and the rate of the median step between key times (rounded to
+    1e-3). Of these the one with the smallest distance in seconds wins, and a smaller
+    rate within twice that distance (plus the float32 resolution of the times) before it:
+    48 fps holds 24-fps keys as well as 24 does, 23.976 holds a few 24-fps keys within the
+    tolerance but farther. None: :data:`DEFAULT_FPS` and False.
+    """
+    every = np.unique(np.concatenate(times)) if times else np.zeros(0)
     extras = doc.get("extras")
     if isinstance(extras, dict):
         fps = extras.get("fps")
         if isinstance(fps, (int, float)) and not isinstance(fps, bool):
             if math.isfinite(fps) and 0 < fps <= 1000:
-                return float(fps)
-    every = np.unique(np.concatenate(times)) if times else np.zeros(0)
+                return float(fps), _residual(every, float(fps)) <= FRAME_TOLERANCE
     if every.size < 2:
-        return DEFAULT_FPS
-    for fps in CANDIDATE_FPS:
-        f = every * fps
-        if np.all(np.abs(f - np.round(f)) < 1e-3):
-            return fps
-    return DEFAULT_FPS
+        return DEFAULT_FPS, True
+    rates = list(CANDIDATE_FPS)
+    step = float(np.median(np.diff(every)))
+    median_rate = round(1.0 / step, 3) if step > 0.0 else 0.0
+    if 0.0 < median_rate <= 1000.0 and median_rate not in rates:
+        rates.append(median_rate)
+    fits = [(fps, _residual(every, fps) / fps) for fps in sorted(rates)
+            if _residual(every, fps) <= FRAME_TOLERANCE]
+    if not fits:
+        return DEFAULT_FPS, False
+    best = min(r for _, r in fits)
+    resolution = 4.0 * float(np.abs(every).max()) * float(np.finfo(np.float32).eps)
+    return next(fps for fps, r in fits if r <= 2.0 * best + resolution), True
 
 
 def _euler(matrices: FloatArray, order: str, auto: bool) -> tuple[FloatArray, str]:
@@ -758,37 +823,159 @@ def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation
     order_nodes = _joints(doc, nodes, animated)
     in_skeleton = set(order_nodes)
     parent = {c: i for i, n in enumerate(nodes) for c in n.children}
-    # Uniform scales only: folded into the descendants' offsets and translations.
-    for j in order_nodes:
-        scale = nodes[j].scale
-        if np.ptp(scale) > 1e-6 * max(1.0, float(np.abs(scale).max())) or scale[0] <= 0.0:
-            raise _PlaceError(f"nodes[{j}].scale", f"scale {quoted([float(x) for x in scale])}: only a "
-                                    "positive uniform scale can be imported (the engine has no scale)")
-        tr = tracks.get((j, "scale"))
-        if tr is not None and np.any(np.abs(tr.values - scale[0]) > 1e-6 * max(1.0, float(scale[0]))):
-            raise _PlaceError(f"nodes[{j}]", f"node {nodes[j].name!r} has animated scale; the engine has no "
-                        "scale channels (only constant scale can be imported)")
+    scales = _scales(nodes, order_nodes, tracks)
+    notes = list(scales.notes)
+    # Uniform static scales are folded into the descendants' offsets and translations.
     factor: dict[int, float] = {}
     for j in order_nodes:
         p = parent.get(j)
-        factor[j] = factor[p] * float(nodes[p].scale[0]) if p is not None and p in in_skeleton else 1.0
+        factor[j] = factor[p] * scales.uniform.get(p, 1.0) if p is not None and p in in_skeleton else 1.0
     all_times = [tr.times for (n, p), tr in tracks.items() if n in in_skeleton and p != "scale"]
-    fps = _infer_fps(doc, all_times)
+    all_times += [tr.times for tr in scales.moving.values()]
+    fps, on_rate = _infer_fps(doc, all_times)
+    every = np.unique(np.concatenate(all_times)) if all_times else np.zeros(0)
+    if not on_rate:
+        notes.append(f"the key times fit no frame rate (tried {CANDIDATE_FPS[0]:g} to "
+                     f"{CANDIDATE_FPS[-1]:g} fps and the median step): read as keys at their own times, at {fps:g} fps")
+    elif _residual(every, fps) > 1e-4:
+        notes.append(f"key times lie up to {_residual(every, fps):.2g} frames off {fps:g} fps (float32 "
+                     "time jitter): read on those frames")
     names = {j: nodes[j].name for j in order_nodes}
-    objects = _objects(nodes, order_nodes, parent, in_skeleton, factor, names)
+    objects = _objects(nodes, order_nodes, parent, in_skeleton, factor, names, scales.rest)
     auto = rotation_order == "auto"
     base_order = AUTO_ORDER if auto else rotation_order
-    grid = _dense_grid(all_times, fps)
+    grid = _dense_grid(all_times, fps) if on_rate else None
+    cubic = [tr for (n, p), tr in tracks.items()
+             if n in in_skeleton and p != "scale" and tr.interpolation == "CUBICSPLINE" and tr.times.size > 1]
+    if grid is None and cubic:
+        if on_rate:
+            grid = _whole_frames(all_times, fps)
+            if grid is not None:
+                notes.append("CUBICSPLINE curves sampled at every frame (the engine keeps no tangents), "
+                             "keyed like a capture")
+        if grid is None:
+            notes.append("CUBICSPLINE keys read as keys: between them the engine's curves interpolate "
+                         "(their tangents are not kept)")
     origin = {"animation": anim_name, "nodes": {names[j]: j for j in order_nodes}}
     source: dict[str, object] = {"format": "gltf", "name": gltf.path.stem, "gltf": origin}
-    if grid is not None:
-        return _dense_motion(objects, order_nodes, nodes, tracks, factor, names, grid, fps, spec,
-                             base_order, auto, source)
-    return _sparse_motion(objects, order_nodes, nodes, tracks, factor, names, fps, base_order, auto, source)
+    reading = _Reading(objects, order_nodes, nodes, tracks, factor, names, fps, on_rate, base_order, auto,
+                       source, parent, scales)
+    motion = (_dense_motion(reading, grid, spec) if grid is not None else _sparse_motion(reading))
+    if notes:
+        motion = replace(motion, source={**motion.source, "notes": tuple(notes)})
+    return motion
+
+
+@dataclass(frozen=True)
+class _Scales:
+    """What becomes of the skeleton nodes' scales (see :func:`_scales`)."""
+
+    uniform: Mapping[int, float]  # static uniform: folded into the descendants' offsets
+    rest: Mapping[int, tuple[float, float, float]]  # static non-uniform: the object's rest scale
+    moving: Mapping[int, _Track]  # animated: its uniform part, values (K, 1)
+    notes: Sequence[str]
+
+
+def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[int, str], _Track]) -> _Scales:
+    """Sort every skeleton node's scale into uniform, rest (non-uniform) and animated.
+
+    Within :data:`SCALE_TOLERANCE` (relative) a scale is uniform (its mean) and an
+    animated scale constant (its mean over time): one note lists such nodes. An animated
+    scale that moves is kept as its uniform part over time (the mean of the axes, or the
+    cube root of their product when they differ beyond the tolerance, with a note).
+    """
+    uniform: dict[int, float] = {}
+    rest: dict[int, tuple[float, float, float]] = {}
+    moving: dict[int, _Track] = {}
+    notes: list[str] = []
+    noisy: dict[str, None] = {}  # in order, once each
+    worst = 0.0
+    for j in order_nodes:
+        name = nodes[j].name
+        static = nodes[j].scale
+        tr = tracks.get((j, "scale"))
+        if tr is not None:
+            v = tr.values
+            if np.any(v <= 0.0):
+                raise _PlaceError(f"nodes[{j}]", f"node {name!r} has an animated scale of zero or below; "
+                            "only positive scales can be imported (zero collapses, negative mirrors)")
+            magnitude = float(v.max())
+            drift = float(np.ptp(v, axis=0).max()) / magnitude
+            if tr.tangents is not None and tr.times.size > 1:
+                drift = max(drift, float(np.abs(tr.tangents).max() * np.diff(tr.times).max()) / magnitude)
+            if drift <= SCALE_TOLERANCE:
+                static = v.mean(axis=0)
+                if drift > 0.0:
+                    noisy[name] = None
+                    worst = max(worst, drift)
+            else:
+                across = float((np.ptp(v, axis=1) / v.max(axis=1)).max())
+                if across <= SCALE_TOLERANCE:
+                    part = v.mean(axis=1, keepdims=True)
+                    if across > 0.0:
+                        noisy[name] = None
+                        worst = max(worst, across)
+                else:
+                    part = np.exp(np.log(v).mean(axis=1, keepdims=True))
+                    notes.append(f"node {name!r}: its animated scale differs between axes (by up to "
+                                 f"{across:.2g}); read as its uniform part (the cube root of the volume's "
+                                 "scale): the engine scales a joint uniformly over time")
+                tangents = None if tr.tangents is None else tr.tangents.mean(axis=2, keepdims=True)
+                moving[j] = _Track(tr.times, part, tangents, tr.interpolation)
+                continue
+        if np.any(static <= 0.0):
+            raise _PlaceError(f"nodes[{j}].scale", f"scale {quoted([float(x) for x in static])}: only "
+                        "positive scales can be imported (zero collapses, negative mirrors)")
+        spread = float(np.ptp(static)) / float(static.max())
+        if spread <= SCALE_TOLERANCE:
+            uniform[j] = float(static.mean())
+            if spread > 0.0:
+                noisy[name] = None
+                worst = max(worst, spread)
+        else:
+            rest[j] = (float(static[0]), float(static[1]), float(static[2]))
+    if noisy:
+        listed = ", ".join(repr(n) for n in list(noisy)[:3])
+        if len(noisy) > 3:
+            listed += f" and {len(noisy) - 3} more"
+        notes.insert(0, f"{len(noisy)} node scale{'s' if len(noisy) > 1 else ''} within {SCALE_TOLERANCE:g} "
+                        f"(relative) of uniform or constant read as such (largest departure {worst:.2g}): "
+                        f"{listed}")
+    return _Scales(uniform, rest, moving, notes)
+
+
+@dataclass(frozen=True)
+class _Reading:
+    """What the dense and sparse readers share."""
+
+    objects: list[SkeletonObject]
+    order_nodes: list[int]
+    nodes: list[_Node]
+    tracks: Mapping[tuple[int, str], _Track]
+    factor: Mapping[int, float]
+    names: Mapping[int, str]
+    fps: float
+    on_rate: bool
+    base_order: str
+    auto: bool
+    source: dict[str, object]
+    parent: Mapping[int, int]
+    scales: _Scales
+
+    def scaled_by(self, j: int) -> list[int]:
+        """The nodes with an animated scale among ``j`` and its ancestors in the skeleton."""
+        out = []
+        k: int | None = j
+        while k is not None and k in self.names:
+            if k in self.scales.moving:
+                out.append(k)
+            k = self.parent.get(k)
+        return out
 
 
 def _objects(nodes: list[_Node], order_nodes: list[int], parent: Mapping[int, int], in_skeleton: set[int],
-             factor: Mapping[int, float], names: Mapping[int, str]) -> list[SkeletonObject]:
+             factor: Mapping[int, float], names: Mapping[int, str],
+             rest_scale: Mapping[int, tuple[float, float, float]]) -> list[SkeletonObject]:
     offsets = {j: nodes[j].translation * factor[j] for j in order_nodes}
     rest: dict[int, FloatArray] = {}
     for j in order_nodes:
@@ -809,7 +996,8 @@ def _objects(nodes: list[_Node], order_nodes: list[int], parent: Mapping[int, in
         p = parent.get(j)
         objects.append(SkeletonObject(names[j], names[p] if p in in_skeleton and p is not None else None,
                                       tuple(float(x) for x in offsets[j]),  # type: ignore[arg-type]
-                                      Segment(length, width, width, axis), AUTO_ORDER))
+                                      Segment(length, width, width, axis), AUTO_ORDER,
+                                      scale=rest_scale.get(j, (1.0, 1.0, 1.0))))
     return objects
 
 
@@ -828,89 +1016,140 @@ def _dense_grid(times: list[FloatArray], fps: float) -> FloatArray | None:
         return None
     start = min(float(t[0]) for t in times) * fps
     end = max(float(t[-1]) for t in times) * fps
-    if abs(first[0] - start) > 1e-3 or abs(first[-1] - end) > 1e-3:
+    if abs(first[0] - start) > FRAME_TOLERANCE or abs(first[-1] - end) > FRAME_TOLERANCE:
         return None
     for t in full:
         f = t * fps
-        if t.size != first.size or np.any(np.abs(f - first) > 1e-3) or np.any(np.diff(np.round(f)) != 1.0):
+        if (t.size != first.size or np.any(np.abs(f - first) > FRAME_TOLERANCE)
+                or np.any(np.diff(np.round(f)) != 1.0)):
             return None
     return first
+
+
+def _whole_frames(times: list[FloatArray], fps: float) -> FloatArray | None:
+    """Every whole frame from the first key time to the last (None past :data:`MAX_FRAMES`)."""
+    start = round(min(float(t[0]) for t in times) * fps)
+    end = round(max(float(t[-1]) for t in times) * fps)
+    if end - start + 1 > MAX_FRAMES:
+        return None
+    return np.arange(start, end + 1, dtype=np.float64)
+
+
+def _queries(track: _Track, frames: FloatArray, fps: float) -> FloatArray:
+    """The seconds to evaluate ``track`` at for ``frames``: a key's own time where it lies on
+    the frame (within :data:`FRAME_TOLERANCE`), so that the key's value is read as it is
+    rather than interpolated over its time jitter; else ``frame / fps``."""
+    snapped = np.round(track.times * fps)
+    pos = np.clip(np.searchsorted(snapped, frames), 0, snapped.size - 1)
+    return np.asarray(np.where(snapped[pos] == frames, track.times[pos], frames / fps))
 
 
 def _rest_track(node: _Node) -> FloatArray:
     return node.rotation[None]
 
 
-def _dense_motion(objects: list[SkeletonObject], order_nodes: list[int], nodes: list[_Node],
-                  tracks: Mapping[tuple[int, str], _Track], factor: Mapping[int, float],
-                  names: Mapping[int, str], frames: FloatArray, fps: float, spec: KeySpec,
-                  base_order: str, auto: bool, source: dict[str, object]) -> Motion:
-    seconds = frames / fps
+def _dense_motion(r: _Reading, frames: FloatArray, spec: KeySpec) -> Motion:
     rotations: dict[ChannelKey, FloatArray] = {}
     translations: dict[ChannelKey, FloatArray] = {}
     final = []
-    for o, j in zip(objects, order_nodes, strict=True):
-        tr = tracks.get((j, "rotation"))
-        q = evaluate_track(tr, seconds, True) if tr is not None else np.repeat(_rest_track(nodes[j]),
-                                                                              frames.size, axis=0)
-        angles, order = _euler(quaternion_matrices(q), base_order, auto)
-        final.append(SkeletonObject(o.name, o.parent, o.offset, o.segment, order))
-        if tr is not None or not np.allclose(nodes[j].rotation, [0.0, 0.0, 0.0, 1.0], atol=1e-12):
+    base: dict[str, Channel] = {}
+    for o, j in zip(r.objects, r.order_nodes, strict=True):
+        name = r.names[j]
+        tr = r.tracks.get((j, "rotation"))
+        q = (evaluate_track(tr, _queries(tr, frames, r.fps), True) if tr is not None
+             else np.repeat(_rest_track(r.nodes[j]), frames.size, axis=0))
+        angles, order = _euler(quaternion_matrices(q), r.base_order, r.auto)
+        final.append(replace(o, rotation_order=order))
+        if tr is not None or not np.allclose(r.nodes[j].rotation, [0.0, 0.0, 0.0, 1.0], atol=1e-12):
             for k, axis in enumerate(AXES):
-                rotations[(names[j], axis)] = np.ascontiguousarray(angles[:, k])
-        tt = tracks.get((j, "translation"))
+                rotations[(name, axis)] = np.ascontiguousarray(angles[:, k])
+        tt = r.tracks.get((j, "translation"))
         if tt is not None:
-            values = evaluate_track(tt, seconds, False) * factor[j] - np.asarray(o.offset)
+            values = (evaluate_track(tt, _queries(tt, frames, r.fps), False) * r.factor[j]
+                      - np.asarray(o.offset))
             for k, axis in enumerate(AXES):
-                translations[(names[j], axis)] = np.ascontiguousarray(values[:, k])
+                translations[(name, axis)] = np.ascontiguousarray(values[:, k])
+        by = r.scaled_by(j)
+        if by:
+            product = np.ones(frames.size)
+            for a in by:
+                moving = r.scales.moving[a]
+                product = product * evaluate_track(moving, _queries(moving, frames, r.fps), False)[:, 0]
+            base[name] = Channel.make(frames, product, np.full(frames.size, LINEAR, dtype=np.int8))
     skeleton = Skeleton.build(final)
-    keyed = key_capture(skeleton, frames, rotations, translations, fps, spec)
-    return Motion(skeleton, keyed.rotations, fps, translations=keyed.translations, capture=keyed.capture,
-                  source=source)
+    keyed = key_capture(skeleton, frames, rotations, translations, r.fps, spec)
+    return Motion(skeleton, keyed.rotations, r.fps, translations=keyed.translations, capture=keyed.capture,
+                  source=r.source, base_scales=base)
 
 
-def _sparse_motion(objects: list[SkeletonObject], order_nodes: list[int], nodes: list[_Node],
-                   tracks: Mapping[tuple[int, str], _Track], factor: Mapping[int, float],
-                   names: Mapping[int, str], fps: float, base_order: str, auto: bool,
-                   source: dict[str, object]) -> Motion:
-    every = [tr.times for (n, p), tr in tracks.items() if n in names and p != "scale"]
+def _sparse_motion(r: _Reading) -> Motion:
+    fps = r.fps
+    every = [tr.times for (n, p), tr in r.tracks.items() if n in r.names and p != "scale"]
     start = float(min(t[0] for t in every)) * fps if every else 0.0
+    if every and r.on_rate:
+        start = float(np.round(start))
     rotations: dict[ChannelKey, Channel] = {}
     translations: dict[ChannelKey, Channel] = {}
+    base: dict[str, Channel] = {}
     final = []
-    for o, j in zip(objects, order_nodes, strict=True):
-        tr = tracks.get((j, "rotation"))
-        order = base_order
+    for o, j in zip(r.objects, r.order_nodes, strict=True):
+        name = r.names[j]
+        tr = r.tracks.get((j, "rotation"))
+        order = r.base_order
+        modes = None
         if tr is not None:
-            key_frames = _frames(tr.times, fps)
-            angles, order = _euler(quaternion_matrices(tr.values), base_order, auto)
-        elif not np.allclose(nodes[j].rotation, [0.0, 0.0, 0.0, 1.0], atol=1e-12):
+            key_frames = _frames(tr.times, fps, r.on_rate)
+            angles, order = _euler(quaternion_matrices(tr.values), r.base_order, r.auto)
+            modes = _modes(tr)
+        elif not np.allclose(r.nodes[j].rotation, [0.0, 0.0, 0.0, 1.0], atol=1e-12):
             key_frames = np.array([start])
-            angles, order = _euler(quaternion_matrices(_rest_track(nodes[j])), base_order, auto)
+            angles, order = _euler(quaternion_matrices(_rest_track(r.nodes[j])), r.base_order, r.auto)
         else:
             key_frames = np.zeros(0)
             angles = np.zeros((0, 3))
-        final.append(SkeletonObject(o.name, o.parent, o.offset, o.segment, order))
+        final.append(replace(o, rotation_order=order))
         if key_frames.size:
             for k, axis in enumerate(AXES):
-                rotations[(names[j], axis)] = Channel.make(key_frames, angles[:, k])
-        tt = tracks.get((j, "translation"))
+                rotations[(name, axis)] = Channel.make(key_frames, angles[:, k], modes)
+        tt = r.tracks.get((j, "translation"))
         if tt is not None:
-            values = tt.values * factor[j] - np.asarray(o.offset)
+            values = tt.values * r.factor[j] - np.asarray(o.offset)
             for k, axis in enumerate(AXES):
-                translations[(names[j], axis)] = Channel.make(_frames(tt.times, fps), values[:, k])
+                translations[(name, axis)] = Channel.make(_frames(tt.times, fps, r.on_rate), values[:, k],
+                                                          _modes(tt))
+        by = r.scaled_by(j)
+        if by:
+            seconds = np.unique(np.concatenate([r.scales.moving[a].times for a in by]))
+            product = np.ones(seconds.size)
+            for a in by:
+                product = product * evaluate_track(r.scales.moving[a], seconds, False)[:, 0]
+            step = all(r.scales.moving[a].interpolation == "STEP" for a in by)
+            base[name] = Channel.make(_frames(seconds, fps, r.on_rate), product,
+                                      np.full(seconds.size, CONSTANT if step else LINEAR, dtype=np.int8))
     if not rotations and not translations:
         # A still file: one key of the rest pose on the first object, so there is a frame.
         first = final[0]
         for axis in AXES:
             rotations[(first.name, axis)] = Channel.make([start], [0.0])
-    return Motion(Skeleton.build(final), rotations, fps, translations=translations, source=source)
+    return Motion(Skeleton.build(final), rotations, fps, translations=translations, source=r.source,
+                  base_scales=base)
 
 
-def _frames(seconds: FloatArray, fps: float) -> FloatArray:
+def _modes(track: _Track) -> npt.NDArray[np.int8] | None:
+    """A STEP sampler's keys hold (constant until the next key); others follow the motion's curves."""
+    return np.full(track.times.size, CONSTANT, dtype=np.int8) if track.interpolation == "STEP" else None
+
+
+def _frames(seconds: FloatArray, fps: float, on_rate: bool = True) -> FloatArray:
+    """Key frames of key times: on the nearest whole frame when the times lie on the rate
+    (and that keeps them strictly increasing), else as they are."""
     f = seconds * fps
     near = np.round(f)
-    return np.asarray(np.where(np.abs(f - near) < 1e-6, near, f))
+    tolerance = FRAME_TOLERANCE if on_rate else 1e-6
+    out = np.where(np.abs(f - near) <= tolerance, near, f)
+    if out.size > 1 and np.any(np.diff(out) <= 0.0):
+        return np.asarray(f)
+    return np.asarray(out)
 
 
 def load_gltf(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,

@@ -17,6 +17,15 @@ READABLE = (".json", ".bvh", ".gltf", ".glb")
 KEYED = (".bvh", ".gltf", ".glb")
 
 
+def reading_notes(motion: Motion) -> tuple[str, ...]:
+    """The reader's notes on ``motion``: one line each, what it read differently from the
+    file's literal values (a glTF file's scale noise, key time jitter, CUBICSPLINE curves
+    sampled; ``docs/bvh.md``). Empty for most files; the CLI prints them on stderr, the
+    studio in its status bar."""
+    notes = motion.source.get("notes", ())
+    return tuple(str(n) for n in notes) if isinstance(notes, (tuple, list)) else ()
+
+
 def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
                 animation: str | None = None) -> Motion:
     """Load a motion from ``path``, dispatching on its extension.

@@ -200,6 +200,10 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     emphasised = _per_frame(block[3 * n: 6 * n], n)
     translation = _per_frame(block[6 * n: 9 * n], n)
     size = block[9 * n:].T
+    base = motion.base_scale_at(q)
+    if base is not None:
+        # A glTF file's animated scale (Motion.base_scales), the shape emphasis on top.
+        size *= base
     # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion has them.
     plant_sampled(motion, q, original, emphasised, size, translation)
     return SampledMotion(q, original, emphasised, size, translation)

@@ -88,6 +88,10 @@ class Motion:
     #: Per object, the choices for single control points (switched off or scaled;
     #: :mod:`engine.model.site_controls`); neutral ones are dropped, the rest kept in order.
     site_controls: Mapping[str, tuple[SiteControl, ...]] = field(default_factory=dict)
+    #: Per object, its base scale over time (a glTF file's animated scale, the product of
+    #: its own and its ancestors' as glTF composes them): sampling multiplies it into the
+    #: object's size, shape emphasis on top. Empty for every motion but such a file's.
+    base_scales: Mapping[str, Channel] = field(default_factory=dict)
     #: Answers derived from the (immutable) channels, computed on first use and kept: the
     #: studio asks for them several times per edit. Not compared, not copied by
     #: ``dataclasses.replace`` (a copy starts empty; settings-only copies share it, see
@@ -110,10 +114,14 @@ class Motion:
         for obj in self.site_controls:
             if obj not in names:
                 raise KeyError(f"site control for unknown object {obj!r}")
+        for obj in self.base_scales:
+            if obj not in names:
+                raise KeyError(f"base scale for unknown object {obj!r}")
         object.__setattr__(self, "site_controls", MappingProxyType(frozen_controls(self.site_controls)))
         object.__setattr__(self, "rotations", MappingProxyType(dict(self.rotations)))
         object.__setattr__(self, "translations", MappingProxyType(dict(self.translations)))
         object.__setattr__(self, "overrides", MappingProxyType(dict(self.overrides)))
+        object.__setattr__(self, "base_scales", MappingProxyType(dict(self.base_scales)))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Motion):
@@ -128,6 +136,7 @@ class Motion:
             and self.interpolant == other.interpolant
             and self.planting == other.planting
             and dict(self.site_controls) == dict(other.site_controls)
+            and dict(self.base_scales) == dict(other.base_scales)
         )
 
     __hash__ = None  # type: ignore[assignment]
@@ -143,6 +152,21 @@ class Motion:
     def _in_skeleton_order(self, channels: Mapping[ChannelKey, Channel]) -> list[ChannelKey]:
         order = {n: i for i, n in enumerate(self.skeleton.names)}
         return sorted(channels, key=lambda k: (order[k[0]], AXES.index(k[1])))
+
+    def base_scale_at(self, frames: npt.ArrayLike) -> FloatArray | None:
+        """``(F, N)`` base scales (:attr:`base_scales`, 1 for objects without) at ``frames``,
+        objects in skeleton order; None when the motion has none.
+
+        Each channel is evaluated with its own per-key modes (linear or constant, as the
+        file's samplers), so the values at its keys are the keys.
+        """
+        if not self.base_scales:
+            return None
+        q = np.asarray(frames, dtype=np.float64).reshape(-1)
+        out = np.ones((q.size, len(self.skeleton)))
+        for name, channel in self.base_scales.items():
+            out[:, self.skeleton.index(name)] = channel.evaluate(q, "linear")
+        return out
 
     def settings_for(self, obj: str) -> EmphasisSettings:
         """The settings that apply to object ``obj`` (its override, else the global ones)."""

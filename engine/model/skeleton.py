@@ -13,6 +13,7 @@ rotations applied in the listed order, the BVH convention.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
@@ -52,6 +53,11 @@ class SkeletonObject:
 
     ``check`` overrides the shape emphasis sign (+1 always opening, -1 always
     closing) for rigs whose geometry misleads; ``None`` lets forward kinematics decide.
+
+    ``scale`` is a rest scale along the object's own x, y, z axes, applied after its
+    rotation (a glTF node's static non-uniform scale): it scales the object's segment
+    and its children's offsets, and so, as in glTF, everything below it. ``(1, 1, 1)``
+    (every skeleton but an imported glTF rig's) leaves forward kinematics as it was.
     """
 
     name: str
@@ -60,6 +66,7 @@ class SkeletonObject:
     segment: Segment = field(default_factory=lambda: Segment(0.0))
     rotation_order: str = "XYZ"
     check: int | None = None
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
 def find_cycle(names: Iterable[str], parent_of: Callable[[str], str | None]) -> list[str] | None:
@@ -134,6 +141,9 @@ class Skeleton:
                 )
             if isinstance(o.check, bool) or o.check not in (None, 1, -1):
                 raise SkeletonError(f"object {o.name!r}: check must be 1, -1 or null")
+            if o.scale != (1.0, 1.0, 1.0) and (
+                    len(o.scale) != 3 or not all(math.isfinite(x) and x > 0.0 for x in o.scale)):
+                raise SkeletonError(f"object {o.name!r}: a rest scale must be three positive finite numbers")
         for o in objs:
             if o.parent is not None and o.parent not in seen:
                 raise SkeletonError(f"object {o.name!r}: unknown parent {o.parent!r}")
@@ -250,6 +260,7 @@ class _Kinematics:
     far_ends_d: FloatArray  # (N, 3), depth order
     factor_entries: IntArray  # (3, N, 3, 3) see _factor_entries
     groups: tuple[tuple[str, IntArray, slice | IntArray], ...]  # rotation order, objects, their rows
+    scales_d: FloatArray | None = None  # (N, 3) rest scales, depth order; None when all are 1
 
     @staticmethod
     def of(skeleton: Skeleton) -> _Kinematics:
@@ -288,10 +299,12 @@ class _Kinematics:
             (ro, _read_only(order[rows].copy()),
              slice(None) if len(rows) == n else _read_only(np.array(rows, dtype=np.intp)))
             for ro, rows in by_order.items())
+        scales = np.array([o.scale for o in skeleton.objects], dtype=np.float64).reshape(-1, 3)
+        scales_d = _read_only(scales[order]) if np.any(scales != 1.0) else None
         return _Kinematics(
             _read_only(offsets), _read_only(ends), _read_only(order), _read_only(row), roots, levels,
             _read_only(parent_d[roots:].copy()), _read_only(offsets[order]), _read_only(ends[order]),
-            _read_only(_factor_entries(order, rotation_order)), groups)
+            _read_only(_factor_entries(order, rotation_order)), groups, scales_d)
 
 
 def _factor_entries(order: IntArray, rotation_order: Sequence[str]) -> IntArray:
@@ -448,7 +461,8 @@ def local_rotations(skeleton: Skeleton, angles: FloatArray) -> FloatArray:
 class Pose:
     """World transforms for ``F`` frames of an ``N``-object skeleton.
 
-    ``rotation`` ``(F, N, 3, 3)`` maps object frame to world; ``joint`` ``(F, N, 3)``
+    ``rotation`` ``(F, N, 3, 3)`` maps object frame to world (a rotation, but below an
+    object with a rest scale, where it is that linear map); ``joint`` ``(F, N, 3)``
     is each joint's world position; ``far_end`` ``(F, N, 3)`` each segment's far
     end (after the object's own size); ``size`` ``(F, N)`` the scales used along the
     bone. ``cross`` ``(F, N)`` scales the box's cross-section (width and depth); None:
@@ -505,6 +519,9 @@ def forward_kinematics(
     # batched products), rows in depth order so that every level is a slice; gathers
     # with ndarray.take (a fraction of fancy indexing's overhead on small arrays).
     local = _local_rotations_depth_order(kin, ang)
+    if kin.scales_d is not None:
+        # Rest scales (SkeletonObject.scale) after each rotation: local = R @ diag(scale).
+        local = local * kin.scales_d[:, None, None, :]
     rel: FloatArray = kin.offsets_d[:, None, :]  # joint offsets in the parents' frames
     if translation is not None:
         trans = np.broadcast_to(np.asarray(translation, dtype=np.float64), (f, n, 3))

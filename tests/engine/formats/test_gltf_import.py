@@ -142,7 +142,7 @@ def test_translations_are_relative_to_the_rest_offset(tmp_path: Path) -> None:
     assert ("spine", "x") not in motion.capture.translations
 
 
-@pytest.mark.parametrize("interpolation", ["LINEAR", "STEP", "CUBICSPLINE"])
+@pytest.mark.parametrize("interpolation", ["LINEAR", "STEP"])
 def test_sparse_file_keeps_its_keys(interpolation: str, tmp_path: Path) -> None:
     path = write(sparse_scene(interpolation), tmp_path / "keys")
     motion = load_gltf(path)
@@ -154,6 +154,23 @@ def test_sparse_file_keeps_its_keys(interpolation: str, tmp_path: Path) -> None:
     assert len(motion.rotations[("spine", "z")]) == 1  # its rest rotation, one key
     # At the keys the export is the file (between them the engine's curves interpolate).
     assert round_trip(path, motion, tmp_path, seconds=np.array([0.0, 10.0, 17.0, 30.0]) / FPS) < 1e-6
+    if interpolation == "STEP":  # the holds are kept: constant until the next key
+        assert motion.rotations[("arm", "x")].mode_codes().tolist() == [3, 3, 3, 3]
+        assert motion.translations[("hips", "y")].mode_codes().tolist() == [3, 3, 3, 3]
+        inside = np.array([5.0, 12.0, 25.0]) / FPS
+        assert round_trip(path, motion, tmp_path, seconds=inside) < 1e-6
+    else:
+        assert motion.rotations[("arm", "x")].modes is None
+
+
+def test_sparse_cubicspline_file_is_sampled_at_every_frame(tmp_path: Path) -> None:
+    path = write(sparse_scene("CUBICSPLINE"), tmp_path / "keys")
+    motion = load_gltf(path)
+    # The engine keeps no tangents: the Hermite curves are read at every frame, as a capture.
+    assert motion.capture is not None
+    np.testing.assert_array_equal(motion.capture.frames, np.arange(31.0))
+    assert any("CUBICSPLINE" in n for n in motion.source["notes"])  # type: ignore[union-attr]
+    assert round_trip(path, motion, tmp_path) < 1e-6
 
 
 def test_cubicspline_dense_file_follows_the_hermite_curve(tmp_path: Path) -> None:

@@ -20,6 +20,7 @@ from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec, parse_k
 from engine.capture.keying import rekey
 from engine.errors import EmphasisError
 from engine.formats.gltf_import import animation_names, load_gltf
+from engine.formats.io import reading_notes
 
 PATTERN = "glTF 2.0 (*.glb *.gltf);;All files (*)"
 
@@ -69,8 +70,10 @@ class GltfActions:
             return False
         keys = sum(len(c) for c in motion.rotations.values())
         label = names[animation or 0] if names else "still pose"
+        notes = reading_notes(motion)  # what the reader read differently from the literal file
         self.window.statusBar().showMessage(
-            f"imported {Path(path).name} ({label}): {len(motion.skeleton)} joints, {keys} keys", 8000)
+            f"imported {Path(path).name} ({label}): {len(motion.skeleton)} joints, {keys} keys"
+            + "".join(f"; note: {note}" for note in notes), 15000 if notes else 8000)
         return True
 
 

@@ -366,7 +366,8 @@ def export_frames(result: EmphasisResult) -> FloatArray:
     Returns
     -------
     FloatArray
-        At least one frame, strictly increasing.
+        At least one frame, strictly increasing; for a motion read from a glTF file, also
+        its key times that lie off whole frames.
 
     Raises
     ------
@@ -377,4 +378,14 @@ def export_frames(result: EmphasisResult) -> FloatArray:
     motion = result.motion
     if motion.capture is not None:
         return np.asarray(motion.capture.frames, dtype=np.float64)
-    return motion.baked_frames()
+    frames = motion.baked_frames()
+    if motion.source.get("format") == "gltf":
+        # A glTF file's keys off whole frames (times on no rate) are sampled at their own times
+        # too, so that the export reproduces the file at every key.
+        times = [c.times for c in (*motion.rotations.values(), *motion.translations.values())]
+        if times:
+            keys = np.concatenate(times)
+            off = keys[keys != np.round(keys)]
+            if off.size:
+                frames = np.union1d(frames, off)
+    return frames

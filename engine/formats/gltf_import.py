@@ -661,15 +661,13 @@ def _joints(doc: Mapping[str, Any], nodes: list[_Node], animated: set[int]) -> l
     skins = _list(doc, "skins", "")
     chosen: set[int] = set()
     if skins:
-        best, best_hits = 0, -1
+        # Every skin's joints: a character in several skinned meshes (body, clothes) shares one
+        # armature, and each of its meshes needs its own joints.
         for s, skin in enumerate(skins):
             joints = _list(_obj(skin, f"skins[{s}]"), "joints", f"skins[{s}].")
-            idx = {_index(j, f"skins[{s}].joints[{k}]", len(nodes), "node") for k, j in enumerate(joints)}
-            hits = len(idx & animated)
-            if hits > best_hits:
-                best, best_hits, chosen = s, hits, idx
+            chosen |= {_index(j, f"skins[{s}].joints[{k}]", len(nodes), "node") for k, j in enumerate(joints)}
         if not chosen:
-            raise _PlaceError(f"skins[{best}].joints", "the skin has no joints")
+            raise _PlaceError("skins", "no skin has joints")
         for j in list(chosen):
             k = parent.get(j)
             while k is not None and k not in chosen:
@@ -836,7 +834,8 @@ def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation
     every = np.unique(np.concatenate(all_times)) if all_times else np.zeros(0)
     if not on_rate:
         notes.append(f"the key times fit no frame rate (tried {CANDIDATE_FPS[0]:g} to "
-                     f"{CANDIDATE_FPS[-1]:g} fps and the median step): read as keys at their own times, at {fps:g} fps")
+                     f"{CANDIDATE_FPS[-1]:g} fps and the median step): read as keys at their own times, "
+                     f"at {fps:g} fps")
     elif _residual(every, fps) > 1e-4:
         notes.append(f"key times lie up to {_residual(every, fps):.2g} frames off {fps:g} fps (float32 "
                      "time jitter): read on those frames")
@@ -879,9 +878,10 @@ class _Scales:
 def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[int, str], _Track]) -> _Scales:
     """Sort every skeleton node's scale into uniform, rest (non-uniform) and animated.
 
-    Within :data:`SCALE_TOLERANCE` (relative) a scale is uniform (its mean) and an
-    animated scale constant (its mean over time): one note lists such nodes. An animated
-    scale that moves is kept as its uniform part over time (the mean of the axes, or the
+    Within :data:`SCALE_TOLERANCE` (relative: every value within that fraction of the
+    midpoint of the values) a scale is uniform and an animated scale constant, the midpoint
+    standing for them: one note lists such nodes. An animated
+    scale that moves is kept as its uniform part over time (the axes' midpoint, or the
     cube root of their product when they differ beyond the tolerance, with a note).
     """
     uniform: dict[int, float] = {}
@@ -900,18 +900,18 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
                 raise _PlaceError(f"nodes[{j}]", f"node {name!r} has an animated scale of zero or below; "
                             "only positive scales can be imported (zero collapses, negative mirrors)")
             magnitude = float(v.max())
-            drift = float(np.ptp(v, axis=0).max()) / magnitude
+            drift = float((np.ptp(v, axis=0) / (v.max(axis=0) + v.min(axis=0))).max())
             if tr.tangents is not None and tr.times.size > 1:
                 drift = max(drift, float(np.abs(tr.tangents).max() * np.diff(tr.times).max()) / magnitude)
             if drift <= SCALE_TOLERANCE:
-                static = v.mean(axis=0)
+                static = (v.max(axis=0) + v.min(axis=0)) / 2.0
                 if drift > 0.0:
                     noisy[name] = None
                     worst = max(worst, drift)
             else:
-                across = float((np.ptp(v, axis=1) / v.max(axis=1)).max())
+                across = float((np.ptp(v, axis=1) / (v.max(axis=1) + v.min(axis=1))).max())
                 if across <= SCALE_TOLERANCE:
-                    part = v.mean(axis=1, keepdims=True)
+                    part = (v.max(axis=1, keepdims=True) + v.min(axis=1, keepdims=True)) / 2.0
                     if across > 0.0:
                         noisy[name] = None
                         worst = max(worst, across)
@@ -926,9 +926,9 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
         if np.any(static <= 0.0):
             raise _PlaceError(f"nodes[{j}].scale", f"scale {quoted([float(x) for x in static])}: only "
                         "positive scales can be imported (zero collapses, negative mirrors)")
-        spread = float(np.ptp(static)) / float(static.max())
+        spread = float(np.ptp(static)) / float(static.max() + static.min())
         if spread <= SCALE_TOLERANCE:
-            uniform[j] = float(static.mean())
+            uniform[j] = float(static.max() + static.min()) / 2.0
             if spread > 0.0:
                 noisy[name] = None
                 worst = max(worst, spread)

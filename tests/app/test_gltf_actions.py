@@ -71,3 +71,14 @@ def test_bad_file_is_one_error(make_window, tmp_path: Path) -> None:  # type: ig
     bad.write_bytes(b"glTF\x02\x00\x00\x00\x10\x00\x00\x00")
     assert not window.gltf_actions.import_path(bad)
     assert len(window.errors) == 1 and "bad.glb" in str(window.errors[0])
+
+
+def test_reader_notes_show_in_the_status_bar(make_window, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    window = make_window()
+    mocap_actions.install(window)
+    scene = sparse_scene()
+    scene.nodes[1]["scale"] = [1.0 + 5e-5, 1.0, 1.0]  # an exporter's float noise
+    assert window.gltf_actions.import_path(write(scene, tmp_path / "noisy"))
+    message = window.statusBar().currentMessage()
+    assert "imported noisy.glb" in message and "note: 1 node scale within 0.0001" in message
+    assert window.errors == []

@@ -45,3 +45,37 @@ def test_import_writes_a_motion_file_from_gltf(walk: Path, tmp_path: Path,
     status, _, err = run(capsys, "import", str(walk), "-o", str(out), "--animation", "walk")
     assert status == 0, err
     assert load_motion_json(out).skeleton.names == ("hips", "spine", "arm", "hand")
+
+
+DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"
+
+
+@pytest.mark.parametrize("name", ["cesium-man.glb", "fox.glb"])
+def test_real_files_read_with_one_note(name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = DATA / name
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared data folder)")
+    status, out, err = run(capsys, "keys", str(path))
+    assert status == 0, err
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"emphasis keys: note: {path}: ")
+    assert "of uniform or constant read as such" in lines[0]
+    assert out.startswith(f"{path}: 2") and "objects" in out.splitlines()[0]
+    status, _, err = run(capsys, "bake", str(path), "-o", str(tmp_path / "baked.json"))
+    assert status == 0, err
+    status, _, err = run(capsys, "export", str(path), "-o", str(tmp_path / "out.glb"))
+    assert status == 0, err
+
+
+def test_buffer_outside_the_folder_is_one_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    folder = tmp_path / "in"
+    folder.mkdir()
+    (tmp_path / "secret.txt").write_bytes(b"SECRETBYTES" * 400)
+    path = write(dense_scene(), folder / "walk", "external")
+    text = path.read_text().replace('"walk.bin"', '"%2e%2e/secret.txt"')
+    path.write_text(text)
+    out = tmp_path / "leak.json"
+    status, _, err = run(capsys, "bake", str(path), "--keys", "all", "--no-plant", "-o", str(out))
+    assert status == 2 and not out.exists()
+    assert err.count("\n") == 1 and "'%2e%2e/secret.txt' leads outside" in err
+    assert "SECRETBYTES" not in err and "Traceback" not in err

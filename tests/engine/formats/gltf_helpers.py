@@ -128,13 +128,39 @@ def _load(path: Path) -> tuple[pygltflib.GLTF2, bytes]:
     return gltf, blob
 
 
+_DTYPES = {5120: ("<i1", 127.0), 5121: ("<u1", 255.0), 5122: ("<i2", 32767.0), 5123: ("<u2", 65535.0),
+           5125: ("<u4", 1.0), 5126: ("<f4", 1.0)}
+
+
+def _elements(blob: bytes, view: pygltflib.BufferView, offset: int, dtype: str, count: int, width: int,
+              stride: int | None = None) -> np.ndarray:
+    size = np.dtype(dtype).itemsize
+    start = (view.byteOffset or 0) + offset
+    step = stride or size * width
+    return np.ndarray((count, width), dtype=dtype, buffer=blob, offset=start, strides=(step, size)).copy()
+
+
 def _data(gltf: pygltflib.GLTF2, blob: bytes, index: int) -> np.ndarray:
+    """Accessor ``index`` as float64: strided views, normalized integers and sparse parts (glTF 2.0 3.6)."""
     acc = gltf.accessors[index]
-    view = gltf.bufferViews[acc.bufferView]
-    width = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}[acc.type]
-    start = (view.byteOffset or 0) + (acc.byteOffset or 0)
-    data = np.frombuffer(blob, dtype="<f4", count=acc.count * width, offset=start).astype(np.float64)
-    return data.reshape(acc.count, width)
+    width = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}[acc.type]
+    dtype, divisor = _DTYPES[acc.componentType]
+    if acc.bufferView is None:
+        data = np.zeros((acc.count, width))
+    else:
+        view = gltf.bufferViews[acc.bufferView]
+        data = _elements(blob, view, acc.byteOffset or 0, dtype, acc.count, width, view.byteStride)
+        data = data.astype(np.float64)
+    if acc.sparse is not None:
+        sp = acc.sparse
+        idx_type = _DTYPES[sp.indices.componentType][0]
+        idx = _elements(blob, gltf.bufferViews[sp.indices.bufferView], sp.indices.byteOffset or 0, idx_type,
+                        sp.count, 1)[:, 0].astype(np.int64)
+        data[idx] = _elements(blob, gltf.bufferViews[sp.values.bufferView], sp.values.byteOffset or 0, dtype,
+                              sp.count, width).astype(np.float64)
+    if acc.componentType != 5126:
+        data = np.maximum(data / divisor, -1.0)
+    return data
 
 
 def _sample(times: np.ndarray, values: np.ndarray, interp: str, t: np.ndarray, rotation: bool) -> np.ndarray:
@@ -173,6 +199,9 @@ def world_transforms(path: Path, animation: int, seconds: np.ndarray) -> dict[st
                 _data(gltf, blob, s.input)[:, 0], _data(gltf, blob, s.output), s.interpolation or "LINEAR", t,
                 ch.target.path == "rotation")
     for i, node in enumerate(gltf.nodes):
+        if node.matrix is not None:
+            local.append(np.tile(np.asarray(node.matrix, dtype=np.float64).reshape(4, 4).T, (t.size, 1, 1)))
+            continue
         tr = tracks.get((i, "translation"), np.tile(node.translation or [0.0, 0.0, 0.0], (t.size, 1)))
         q = tracks.get((i, "rotation"), np.tile(node.rotation or [0.0, 0.0, 0.0, 1.0], (t.size, 1)))
         sc = tracks.get((i, "scale"), np.tile(node.scale or [1.0, 1.0, 1.0], (t.size, 1)))

@@ -2,13 +2,18 @@
 
 What becomes what (see ``docs/bvh.md``, "Bring your glTF"):
 
-- **Skeleton.** With a skin, its joints and their ancestors (an armature's own node
-  is one: its transform is part of every joint's); without one, every node of the
-  scene except leaves that only carry a mesh, camera or light and are not animated
+- **Skeleton.** With skins, every skin's joints and their ancestors (an armature's
+  own node is one: its transform is part of every joint's); without one, every node of
+  the scene except leaves that only carry a mesh, camera or light and are not animated
   in rotation or translation (the boxes :mod:`engine.formats.gltf` writes, a
   character's mesh). Offsets are the nodes' rest translations, times the uniform
-  scales of their ancestors (the engine has no scale: a non-uniform or animated
-  scale is refused); segments run to the first child.
+  scales of their ancestors; segments run to the first child. Object names are the
+  node names (``node<i>`` when unnamed, ``.2``, ``.3``... appended to repeats).
+- **Scales** (:func:`_scales`). Within :data:`SCALE_TOLERANCE` of uniform, or of
+  constant over time, a scale is read as such (one note); a static non-uniform scale
+  is the object's rest scale (:attr:`SkeletonObject.scale`); an animated scale that
+  moves is its uniform part over time, as :attr:`Motion.base_scales` (the product down
+  the tree, as glTF composes it), which sampling multiplies into the sizes.
 - **Rotations.** A joint's Euler channels are its whole local rotation: the
   animated quaternion where the animation has one, else the node's rest rotation
   as a one-key channel, so that zero emphasis reproduces the file. Quaternions
@@ -22,12 +27,17 @@ What becomes what (see ``docs/bvh.md``, "Bring your glTF"):
   every frame of the animation (what exporters write when they resample; constant
   channels written as two keys aside), the file is capture: its frames go through
   :func:`engine.capture.keying.key_capture` like a BVH file's (key poses by default,
-  the dense data kept as the motion's capture).
-  Otherwise the samplers' keys stay the keys (a CUBICSPLINE key keeps its value;
-  its tangents, and STEP holds, give way to the engine's interpolation).
+  the dense data kept as the motion's capture). A CUBICSPLINE sampler otherwise makes
+  the curves sampled at every whole frame, keyed the same way (the engine keeps no
+  tangents). Otherwise the samplers' keys stay the keys (STEP keys hold: per-key
+  constant interpolation).
 - **Frame rate.** ``extras.fps`` of the document when there (this project's export
-  writes it), else the smallest common rate that puts every key time on a whole
-  frame, else 24.
+  writes it), else the rate that puts every key time within :data:`FRAME_TOLERANCE`
+  of a whole frame (:func:`_infer_fps`); on no rate, keys at their own times at 24 fps.
+- **Notes.** What is read differently from the file's literal values is said in
+  ``source["notes"]`` (:func:`engine.formats.io.reading_notes`), one line each.
+- **Confinement.** External buffers only from regular files in the glTF file's own
+  folder (:func:`engine.formats.files.confined_file`).
 
 Every problem is one :class:`~engine.errors.MotionFileError` naming the file and the
 JSON path (``animations[0].samplers[2].output``). Buffers, accessors and views are

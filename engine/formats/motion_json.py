@@ -60,7 +60,7 @@ _PLANTING_FIELDS = {"enabled", "off", "holds", "blend_seconds"}
 _HOLD_FIELDS = {"object", "from", "to"}
 _OBJECT_FIELDS = {
     "name", "parent", "offset", "rotation_order", "segment", "check", "keys",
-    "translation", "settings", "sites",
+    "translation", "settings", "sites", "scale", "base_scale",
 }
 _SITE_FIELDS = {"axis", "kind", "key_time", "on", "scale"}
 _SEGMENT_FIELDS = {"length", "width", "depth", "bone_axis"}
@@ -371,6 +371,7 @@ def _motion(doc: Any) -> Motion:
     translations: dict[ChannelKey, Channel] = {}
     overrides: dict[str, EmphasisSettings] = {}
     site_controls: dict[str, tuple[SiteControl, ...]] = {}
+    base_scales: dict[str, Channel] = {}
     index_of: dict[str, int] = {}
     for i, raw in enumerate(objects_doc):
         place = f"objects[{i}]"
@@ -413,8 +414,16 @@ def _motion(doc: Any) -> Motion:
         if check is not None and (not isinstance(check, int) or isinstance(check, bool)
                                   or check not in (1, -1)):
             raise _InvalidError(f"{place}.check", f"expected 1, -1 or null, found {quoted(check)}")
+        scale = _vec3(o.get("scale", [1.0, 1.0, 1.0]), f"{place}.scale")
+        if not all(x > 0.0 for x in scale):
+            raise _InvalidError(f"{place}.scale", "expected 3 numbers > 0")
         objects.append(SkeletonObject(name, parent, offset, Segment(length, width, depth, bone),
-                                      order, check))
+                                      order, check, scale))
+        if "base_scale" in o:
+            base = _keys(o["base_scale"], f"{place}.base_scale", version)
+            if np.any(base.values <= 0.0):
+                raise _InvalidError(f"{place}.base_scale", "scales must be > 0")
+            base_scales[name] = base
         if "keys" in o:
             rotations.update(_channels(o["keys"], f"{place}.keys", name, version))
         if "translation" in o:
@@ -452,7 +461,8 @@ def _motion(doc: Any) -> Motion:
 
         capture = capture_from_document(top["capture"], skeleton)
     return Motion(skeleton, rotations, fps, settings, overrides, translations, interpolant,
-                  capture=capture, source=meta, planting=planting, site_controls=site_controls)
+                  capture=capture, source=meta, planting=planting, site_controls=site_controls,
+                  base_scales=base_scales)
 
 
 def _versions() -> str:
@@ -498,22 +508,27 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
     return motion_from_document(doc, p)
 
 
+def _key_list_doc(ch: Channel) -> list[list[Any]]:
+    keys: list[list[Any]] = [[float(t), float(v)] for t, v in zip(ch.times, ch.values, strict=True)]
+    if ch.modes is not None:  # a key that does not inherit names its interpolation (version 3)
+        for key, code in zip(keys, ch.modes.tolist(), strict=True):
+            if code:
+                key.append(KEY_MODES[code])
+    return keys
+
+
 def _channel_doc(motion: Motion, obj: str, table: Any) -> dict[str, list[list[Any]]]:
     out: dict[str, list[list[Any]]] = {}
     for axis in AXES:
         ch = table.get((obj, axis))
         if ch is not None:
-            keys: list[list[Any]] = [[float(t), float(v)] for t, v in zip(ch.times, ch.values, strict=True)]
-            if ch.modes is not None:  # a key that does not inherit names its interpolation (version 3)
-                for key, code in zip(keys, ch.modes.tolist(), strict=True):
-                    if code:
-                        key.append(KEY_MODES[code])
-            out[axis] = keys
+            out[axis] = _key_list_doc(ch)
     return out
 
 
 def _has_key_modes(motion: Motion) -> bool:
-    return any(c.modes is not None for c in (*motion.rotations.values(), *motion.translations.values()))
+    return any(c.modes is not None for c in (*motion.rotations.values(), *motion.translations.values(),
+                                             *motion.base_scales.values()))
 
 
 def motion_to_document(
@@ -559,6 +574,10 @@ def motion_to_document(
         }
         if o.check is not None:
             entry["check"] = o.check
+        if o.scale != (1.0, 1.0, 1.0):
+            entry["scale"] = list(o.scale)
+        if o.name in motion.base_scales:
+            entry["base_scale"] = _key_list_doc(motion.base_scales[o.name])
         keys = _channel_doc(motion, o.name, motion.rotations)
         if keys:
             entry["keys"] = keys

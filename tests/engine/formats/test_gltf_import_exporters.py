@@ -366,3 +366,17 @@ def test_real_exporters_files_import_and_round_trip(name: str, tmp_path: Path) -
     assert len(notes) == 1 and "of uniform or constant read as such" in notes[0], notes
     degrees, position = joint_errors(path, motion, exported(motion, tmp_path))
     assert degrees < DEGREES and position < SIZE, (degrees, position)
+
+
+def test_a_motion_file_keeps_rest_and_base_scales(tmp_path: Path) -> None:
+    from engine.formats.motion_json import load_motion_json, save_motion_json
+
+    nodes = chain()
+    nodes[1]["scale"] = [1.0, 2.0, 0.5]
+    t = np.array([0.0, 10.0, 20.0]) / 30.0
+    tracks = [*walk_tracks(t), Track(2, "scale", t, np.array([[1.0] * 3, [1.5] * 3, [0.8] * 3]))]
+    motion = load_gltf(write(Scene(nodes, {"a": tracks}), tmp_path / "scaled"))
+    save_motion_json(motion, tmp_path / "scaled.json")
+    again = load_motion_json(tmp_path / "scaled.json")
+    assert again.skeleton == motion.skeleton and dict(again.base_scales) == dict(motion.base_scales)
+    assert again == motion

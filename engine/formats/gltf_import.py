@@ -89,6 +89,8 @@ FRAME_TOLERANCE = 0.01
 #: Relative tolerance within which a scale counts as uniform, and an animated scale as
 #: constant: exporters write float32 noise up to about 6e-5.
 SCALE_TOLERANCE = 1e-4
+#: Scales outside this range are refused (products down a tree would overflow).
+SCALE_RANGE = (1e-6, 1e6)
 #: A quaternion whose norm is farther than this from 1 is refused (float components).
 UNIT_TOLERANCE = 1e-3
 #: The same for normalized integer components (an 8-bit component is good to 1/127).
@@ -909,10 +911,13 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
             if np.any(v <= 0.0):
                 raise _PlaceError(f"nodes[{j}]", f"node {name!r} has an animated scale of zero or below; "
                             "only positive scales can be imported (zero collapses, negative mirrors)")
-            magnitude = float(v.max())
+            if np.any(v < SCALE_RANGE[0]) or np.any(v > SCALE_RANGE[1]):
+                raise _PlaceError(f"nodes[{j}]", f"node {name!r} has an animated scale outside "
+                            f"{SCALE_RANGE[0]:g} to {SCALE_RANGE[1]:g}; not imported")
             drift = float((np.ptp(v, axis=0) / (v.max(axis=0) + v.min(axis=0))).max())
             if tr.tangents is not None and tr.times.size > 1:
-                drift = max(drift, float(np.abs(tr.tangents).max() * np.diff(tr.times).max()) / magnitude)
+                moved = float(np.abs(tr.tangents).max() * np.diff(tr.times).max())
+                drift = max(drift, moved / float(v.max()))
             if drift <= SCALE_TOLERANCE:
                 static = (v.max(axis=0) + v.min(axis=0)) / 2.0
                 if drift > 0.0:
@@ -936,6 +941,9 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
         if np.any(static <= 0.0):
             raise _PlaceError(f"nodes[{j}].scale", f"scale {quoted([float(x) for x in static])}: only "
                         "positive scales can be imported (zero collapses, negative mirrors)")
+        if np.any(static < SCALE_RANGE[0]) or np.any(static > SCALE_RANGE[1]):
+            raise _PlaceError(f"nodes[{j}].scale", f"scale {quoted([float(x) for x in static])} is outside "
+                        f"{SCALE_RANGE[0]:g} to {SCALE_RANGE[1]:g}; not imported")
         spread = float(np.ptp(static)) / float(static.max() + static.min())
         if spread <= SCALE_TOLERANCE:
             uniform[j] = float(static.max() + static.min()) / 2.0

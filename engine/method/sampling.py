@@ -156,7 +156,10 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     ``Capture.baseline``, interpolated as B), the outputs are ``capture + I - B``
     and ``capture + E - B``: the edit shows on top of the capture.
     The original figure always has size 1; sizes are computed only when some
-    object has a shape rate above 0.
+    object has a shape rate above 0. A motion with :attr:`~engine.model.motion.Motion.base_scales`
+    (a glTF file's animated scale) has them multiplied into the sizes, after planting (which
+    solves the figure without them); its original figure's sizes are
+    :meth:`~engine.model.motion.Motion.base_scale_at`.
     """
     motion = result.motion
     plan = result._sample_plan
@@ -200,12 +203,13 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     emphasised = _per_frame(block[3 * n: 6 * n], n)
     translation = _per_frame(block[6 * n: 9 * n], n)
     size = block[9 * n:].T
-    base = motion.base_scale_at(q)
-    if base is not None:
-        # A glTF file's animated scale (Motion.base_scales), the shape emphasis on top.
-        size *= base
     # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion has them.
     plant_sampled(motion, q, original, emphasised, size, translation)
+    base = motion.base_scale_at(q)
+    if base is not None:
+        # A glTF file's animated scale (Motion.base_scales), the shape emphasis on top; after
+        # planting, which solves the figure without it (at rates 0 it leaves every frame alone).
+        size *= base
     return SampledMotion(q, original, emphasised, size, translation)
 
 

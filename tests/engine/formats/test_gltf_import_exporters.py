@@ -324,13 +324,14 @@ SECRET = b"SECRETBYTES:x:0:0\n" * 64
 @pytest.mark.parametrize("uri", ["../secret.bin", "%2e%2e/secret.bin", "sub/../../secret.bin",
                                  "link.bin", "linkdir/secret.bin", "file:///etc/passwd", "/etc/passwd",
                                  "http://example.com/walk.bin", "walk.bin%00.png", "%2Fetc%2Fpasswd",
-                                 "devlink", "missing.bin", "."])
+                                 "devlink", "pipe", "missing.bin", "."])
 def test_buffers_outside_the_folder_are_refused(uri: str, tmp_path: Path) -> None:
     (tmp_path / "secret.bin").write_bytes(SECRET)
     path = _external(tmp_path, uri)
     os.symlink(tmp_path / "secret.bin", path.parent / "link.bin")
     os.symlink(tmp_path, path.parent / "linkdir")
     os.symlink("/dev/zero", path.parent / "devlink")
+    os.mkfifo(path.parent / "pipe")  # inside the folder, but not a regular file (never opened)
     with pytest.raises(MotionFileError) as caught:
         load_gltf(path)
     message = str(caught.value)

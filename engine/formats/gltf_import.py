@@ -724,9 +724,9 @@ def _infer_fps(doc: Mapping[str, Any], times: list[FloatArray]) -> tuple[float, 
     """The frame rate, and whether every key time lies on its frames (within :data:`FRAME_TOLERANCE`).
 
     ``extras.fps`` when the file gives it. Else the rates that hold every key time: the
-    :data:`CANDIDATE_FPS` and the rate of the median step between key times (rounded to
-    1e-3). Of these the one with the smallest distance in seconds wins, and a smaller
-    rate within twice that distance (plus the float32 resolution of the times) before it:
+    :data:`CANDIDATE_FPS`, the rate of the median step between key times (rounded to
+    1e-3) and that rate fitted to every key time (least squares). Of these the one with
+    the smallest distance in seconds wins, and a smaller rate within twice that distance (plus the float32 resolution of the times) before it:
     48 fps holds 24-fps keys as well as 24 does, 23.976 holds a few 24-fps keys within the
     tolerance but farther. None: :data:`DEFAULT_FPS` and False.
     """
@@ -742,8 +742,15 @@ def _infer_fps(doc: Mapping[str, Any], times: list[FloatArray]) -> tuple[float, 
     rates = list(CANDIDATE_FPS)
     step = float(np.median(np.diff(every)))
     median_rate = round(1.0 / step, 3) if step > 0.0 else 0.0
-    if 0.0 < median_rate <= 1000.0 and median_rate not in rates:
-        rates.append(median_rate)
+    if 0.0 < median_rate <= 1000.0:
+        # The median step's rate, and that rate fitted to every key time (least squares on the
+        # frames it gives them): a long take at an uncommon rate drifts off its rounded value.
+        frames = np.round(every * median_rate)
+        fitted = float(frames @ every / (every @ every)) if float(every @ every) > 0.0 else 0.0
+        for rate in (median_rate, round(fitted, 9)):
+            # A common rate the times' float32 rounding moves by a few 1e-9 stays that rate.
+            if 0.0 < rate <= 1000.0 and all(abs(rate - r) > 1e-5 * r for r in rates):
+                rates.append(rate)
     fits = [(fps, _residual(every, fps) / fps) for fps in sorted(rates)
             if _residual(every, fps) <= FRAME_TOLERANCE]
     if not fits:

@@ -381,3 +381,11 @@ def test_a_motion_file_keeps_rest_and_base_scales(tmp_path: Path) -> None:
     again = load_motion_json(tmp_path / "scaled.json")
     assert again.skeleton == motion.skeleton and dict(again.base_scales) == dict(motion.base_scales)
     assert again == motion
+
+
+def test_an_uncommon_rate_is_found_from_the_steps(tmp_path: Path) -> None:
+    fps = 1000.0 / 33.0  # 30.303 fps: no candidate, and its rounded value drifts over 600 frames
+    t = (np.arange(600) + np.random.default_rng(5).uniform(-2e-3, 2e-3, 600)) / fps
+    t[0] = 0.0
+    motion = load_gltf(write(Scene(chain(), {"a": walk_tracks(t)}), tmp_path / "odd"))
+    assert motion.fps == pytest.approx(fps, rel=1e-6) and motion.capture is not None

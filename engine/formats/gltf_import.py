@@ -728,7 +728,8 @@ def _infer_fps(doc: Mapping[str, Any], times: list[FloatArray]) -> tuple[float, 
     1e-3) and that rate fitted to every key time (least squares). Of these the one with
     the smallest distance in seconds wins, and a smaller rate within twice that distance
     (plus the float32 resolution of the times) before it: 48 fps holds 24-fps keys as well
-    as 24 does, 23.976 holds a few 24-fps keys within the tolerance but farther. None: :data:`DEFAULT_FPS` and False.
+    as 24 does, 23.976 holds a few 24-fps keys within the tolerance but farther. None:
+    :data:`DEFAULT_FPS` and False.
     """
     every = np.unique(np.concatenate(times)) if times else np.zeros(0)
     extras = doc.get("extras")

@@ -23,7 +23,7 @@ def main(argv: list[str]) -> int:
         tmp = Path(folder)
         files = [Path(a) for a in argv] or [
             exporters.DATA / "cesium-man.glb", exporters.DATA / "fox.glb",
-            write(exporters.jittered_scene(), tmp / "jitter-37.5fps")]
+            write(exporters.jittered_scene(), tmp / "jitter-37_5fps")]
         for path in files:
             motion = load_gltf(path)
             degrees, size = exporters.joint_errors(path, motion, exporters.exported(motion, tmp))

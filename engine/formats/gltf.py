@@ -326,6 +326,8 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
     keeps_volume = volume_objects(motion)
     for o in sk.objects:
         nodes.append({"name": o.name, "translation": [float(x) for x in o.offset], "children": []})
+        if o.scale != (1.0, 1.0, 1.0):
+            nodes[-1]["scale"] = [float(x) for x in o.scale]  # a rest scale (an imported rig's)
     for i, o in enumerate(sk.objects):
         seg = o.segment
         node: dict[str, Any] = {"name": f"{o.name} box"}
@@ -359,8 +361,9 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
     if motion.capture is not None:
         moved |= {sk.index(o) for o, _ in motion.capture.translations}
     animations = []
+    base = motion.base_scale_at(q)  # an imported file's animated scale: the original figure's sizes
     for label, angles, size in (("emphasised", s.emphasised, s.size),
-                                ("original", s.original, np.ones_like(s.size))):
+                                ("original", s.original, np.ones_like(s.size) if base is None else base)):
         quats, trans = _node_tracks(sk, angles, s.translation, size)
         check_export_values(list(sk.names), q, {"rotation": quats, "translation": trans,
                                                 "scale": np.repeat(size[..., None], 3, axis=2)})
@@ -468,7 +471,8 @@ def export_frames(result: EmphasisResult) -> FloatArray:
     Returns
     -------
     FloatArray
-        At least one frame, strictly increasing.
+        At least one frame, strictly increasing; for a motion read from a glTF file, also
+        its key times that lie off whole frames.
 
     Raises
     ------
@@ -479,4 +483,14 @@ def export_frames(result: EmphasisResult) -> FloatArray:
     motion = result.motion
     if motion.capture is not None:
         return np.asarray(motion.capture.frames, dtype=np.float64)
-    return motion.baked_frames()
+    frames = motion.baked_frames()
+    if motion.source.get("format") == "gltf":
+        # A glTF file's keys off whole frames (times on no rate) are sampled at their own times
+        # too, so that the export reproduces the file at every key.
+        times = [c.times for c in (*motion.rotations.values(), *motion.translations.values())]
+        if times:
+            keys = np.concatenate(times)
+            off = keys[keys != np.round(keys)]
+            if off.size:
+                frames = np.union1d(frames, off)
+    return frames

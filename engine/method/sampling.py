@@ -161,6 +161,10 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     object has a shape rate above 0. On a capture, the roots' heading is then kept within
     :data:`~engine.method.heading.HEADING_BOUND` of the capture's
     (:func:`~engine.method.heading.bound_root_heading`, frame by frame), before planting.
+    A motion with :attr:`~engine.model.motion.Motion.base_scales`
+    (a glTF file's animated scale) has them multiplied into the sizes, after planting (which
+    solves the figure without them); its original figure's sizes are
+    :meth:`~engine.model.motion.Motion.base_scale_at`.
     """
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
     original, emphasised, size, translation = _unplanted(result, q)
@@ -168,6 +172,11 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     # has them; on capture each plant's blends are sized from the unplanted poses at its ends.
     plant_sampled(result.motion, q, original, emphasised, size, translation,
                   lambda ends: _unplanted(result, ends), result)
+    base = result.motion.base_scale_at(q)
+    if base is not None:
+        # A glTF file's animated scale (Motion.base_scales), the shape emphasis on top; after
+        # planting, which solves the figure without it (at rates 0 it leaves every frame alone).
+        size *= base
     return SampledMotion(q, original, emphasised, size, translation)
 
 

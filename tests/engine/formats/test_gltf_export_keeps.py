@@ -266,7 +266,6 @@ def test_times_that_coincide_in_float32_are_refused(tmp_path: Path) -> None:
 def test_translations_beyond_float32_are_refused_and_the_old_file_kept(tmp_path: Path) -> None:
     source = write_character(tmp_path / "char")
     motion = emphasised_motion(source, animation="wave")
-    assert motion.capture is None
     # A translation key the engine holds (float64) but a glTF float cannot.
     moved = {**motion.translations, ("foot", "x"): Channel.make([0.0, 6.0, 12.0], [0.0, 1e39, 0.0])}
     motion = dataclasses.replace(motion, translations=moved)

@@ -43,7 +43,8 @@ def test_the_data_packages_are_the_top_level_folders() -> None:
 
 def test_data_is_found_through_importlib_resources() -> None:
     assert MOTIONS_DIR == Path(str(files("engine.motions")))
-    assert SHADER_DIR == Path(str(files("app.render.glsl")))
+    # A source checkout uses its own shaders/ (an editable install may point at another checkout).
+    assert SHADER_DIR in (Path(str(files("app.render.glsl"))), ROOT / "shaders")
     assert demo_names() and sorted(demo_names()) == sorted(p.stem for p in MOTIONS_DIR.glob("*.json"))
     assert known_programs() == sorted(p.stem for p in (ROOT / "shaders").glob("*.glsl"))
     assert {"box", "grid", "blit"} <= set(known_programs())

@@ -25,6 +25,12 @@ Per panel two draw calls: the floor grid (lines that fade out) with the panel
 frame, and one instanced call for the figure's opaque planar shadow and its boxes.
 Geometry (the unit cube, the grid) is uploaded once; per frame only the instance
 matrices (64 bytes per object, twice: shadow and box) change.
+
+The user's character (:meth:`FigureRenderer.set_character`, a glTF file's skinned mesh)
+is drawn instead of the boxes while :attr:`FigureRenderer.show_mesh` is on: per panel a
+shadow pass and a mesh pass per material (``shaders/mesh.glsl``, linear blend skinning);
+per frame only the joint matrices change (64 bytes per joint and figure, one row of a
+float texture each).
 """
 
 from __future__ import annotations
@@ -39,6 +45,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
+from app.render.character import Character, joint_matrices, mesh_corners, skinned_points
 from app.render.gl_blit import raw_blitter, raw_flusher
 from app.render.shaders import load_program
 from app.render.text import text_image
@@ -309,6 +316,7 @@ class FigureRenderer:
         wanted = auto_samples(ctx) if samples is None else samples
         self.samples = min(wanted, int(ctx.max_samples)) if wanted > 1 else 0
         self._box = load_program(ctx, "box")
+        self._mesh = load_program(ctx, "mesh")
         self._grid = load_program(ctx, "grid")
         self._blit = load_program(ctx, "blit")
         self._cube = ctx.buffer(_cube().tobytes())
@@ -331,6 +339,17 @@ class FigureRenderer:
         self._labels: OrderedDict[tuple[str, int], tuple[moderngl.Texture, int, int]] = OrderedDict()
         self.geometry: BoxGeometry | None = None
         self.skeleton: Skeleton | None = None
+        #: The character drawn instead of the boxes (:meth:`set_character`), and whether it is.
+        self.character: Character | None = None
+        self.show_mesh = True
+        self._mesh_parts: list[tuple[moderngl.VertexArray, list[moderngl.Buffer], moderngl.Texture, bool,
+                                     tuple[float, float, float, float]]] = []
+        self._white = ctx.texture((1, 1), 4, b"\xff\xff\xff\xff")
+        self._joint_texture: moderngl.Texture | None = None
+        #: Per figure, the joint matrices last written to its row of the joint texture.
+        self._joint_matrices: list[FloatArray | None] = [None, None]
+        #: Onion skin of the character: per figure, (joint texture row, tint) of each frame.
+        self._mesh_onion: list[list[tuple[int, Rgb]]] = []
         self.floor = 0.0
         self.grid_spacing = 0.25
         self.grid_radius = 3.0
@@ -339,6 +358,11 @@ class FigureRenderer:
         _set(self._box, "light_direction", tuple(light))
         _set(self._box, "fill_direction", tuple(_unit(style.fill)))
         _set(self._box, "shadow_color", (*style.shadow, 1.0))
+        _set(self._mesh, "light_direction", tuple(light))
+        _set(self._mesh, "fill_direction", tuple(_unit(style.fill)))
+        _set(self._mesh, "shadow_color", (*style.shadow, 1.0))
+        _set(self._mesh, "base_texture", 0)
+        _set(self._mesh, "joint_matrices", 1)
         _set(self._grid, "line_color", (*style.grid, style.grid_alpha))
         _set(self._grid, "frame_color", (*style.border, 1.0))
         _set(self._blit, "image", 0)
@@ -379,14 +403,83 @@ class FigureRenderer:
         rest = forward_kinematics(skeleton, np.zeros((1, len(skeleton), 3)))
         self.set_motion_bounds(self._corners(rest))
 
+    @property
+    def mesh_drawn(self) -> bool:
+        """Whether figures are drawn as the character (set, shown, and of this skeleton)."""
+        c = self.character
+        return (self.show_mesh and c is not None and self.skeleton is not None
+                and (c.skeleton is self.skeleton or c.skeleton.names == self.skeleton.names))
+
+    def set_character(self, character: Character | None) -> None:
+        """Draw ``character`` (bound to the skeleton :meth:`set_skeleton` gets) instead of the
+        boxes while :attr:`show_mesh` is on; None: boxes only. Call :meth:`set_motion_bounds`
+        afterwards: the mesh reaches farther than the boxes."""
+        self._release_character()
+        self.character = character
+        if character is None:
+            return
+        ctx = self.ctx
+        for part in character.parts:
+            vbo = ctx.buffer(np.ascontiguousarray(part.vertices).tobytes())
+            ibo = ctx.buffer(np.ascontiguousarray(part.triangles).tobytes())
+            vao = ctx.vertex_array(self._mesh, [(vbo, "3f 3f 2f 4f 4f", "in_position", "in_normal", "in_uv",
+                                                 "in_joints", "in_weights")],
+                                   index_buffer=ibo, index_element_size=4)
+            if part.texture is not None:
+                h, w = part.texture.shape[:2]
+                texture = ctx.texture((w, h), 4, np.ascontiguousarray(part.texture).tobytes())
+                texture.build_mipmaps()
+                texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+            else:
+                texture = self._white
+            self._mesh_parts.append((vao, [vbo, ibo], texture, part.double_sided, part.base_color))
+        self._joint_rows(2)
+
+    def _joint_rows(self, rows: int) -> moderngl.Texture:
+        """The joint texture with at least ``rows`` rows (0, 1: the two figures; then onion frames)."""
+        assert self.character is not None
+        tex = self._joint_texture
+        if tex is None or tex.size[1] < rows:
+            if tex is not None:
+                tex.release()
+            width = 4 * self.character.joint_count
+            tex = self._joint_texture = self.ctx.texture((width, rows), 4, dtype="f4")
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._joint_matrices = [None, None]
+        return tex
+
+    def _write_joints(self, row: int, matrices: FloatArray) -> None:
+        """Joint matrices ``(J, 4, 4)`` into ``row`` of the joint texture (a texel per column)."""
+        tex = self._joint_rows(row + 1)
+        data = np.ascontiguousarray(matrices.transpose(0, 2, 1), dtype=np.float32).tobytes()
+        tex.write(data, viewport=(0, row, 4 * matrices.shape[0], 1))
+
+    def _release_character(self) -> None:
+        for vao, buffers, texture, _double, _color in self._mesh_parts:
+            vao.release()
+            for buf in buffers:
+                buf.release()
+            if texture is not self._white:
+                texture.release()
+        self._mesh_parts = []
+        if self._joint_texture is not None:
+            self._joint_texture.release()
+            self._joint_texture = None
+        self._joint_matrices = [None, None]
+        self._mesh_onion = []
+
     def _corners(self, pose: Pose) -> FloatArray:
         assert self.geometry is not None
+        if self.mesh_drawn:
+            assert self.character is not None
+            return skinned_points(self.character, joint_matrices(self.character, pose))
         if self.geometry.count == 0:
             return np.concatenate([pose.joint.reshape(-1, 3), pose.far_end.reshape(-1, 3)])
         return box_corners(self.geometry, pose)
 
     def bounds_points(self, *poses: Pose) -> FloatArray:
-        """Every box corner of ``poses`` (any number of frames each), for
+        """Every box corner of ``poses`` (any number of frames each; the character's vertices
+        when it is drawn), for
         :meth:`set_motion_bounds` and :meth:`Camera.framing`."""
         return np.concatenate([self._corners(p) for p in poses])
 
@@ -534,7 +627,9 @@ class FigureRenderer:
         _write(self._grid, "view_projection", vp_bytes)
         shadow = np.ascontiguousarray(self._shadow_matrix().T, dtype=np.float32)
         _write(self._box, "shadow_matrix", shadow.tobytes())
-        in_place = (target_depth and self.samples <= 1 and fbo.samples <= 1 and not self._onion
+        _write(self._mesh, "view_projection", vp_bytes)
+        _write(self._mesh, "shadow_matrix", shadow.tobytes())
+        in_place = (target_depth and self.samples <= 1 and fbo.samples <= 1 and not self.onion_shown
                     and self._raw_blit is not None and self._raw_flush is not None)
         if in_place:
             assert self._raw_flush is not None
@@ -562,7 +657,13 @@ class FigureRenderer:
         _single_frame(left, "left")
         _single_frame(right, "right")
         self._instance_matrices = [None, None]
-        if self.geometry.count:
+        if self.mesh_drawn:
+            assert self.character is not None
+            for i, pose in enumerate((left, right)):
+                m = joint_matrices(self.character, pose)[0]
+                self._joint_matrices[i] = m
+                self._write_joints(i, m)
+        elif self.geometry.count:
             for i, (buf, pose) in enumerate(zip(self._instances, (left, right), strict=True)):
                 m = instance_matrices(self.geometry, pose)[0]
                 self._instance_matrices[i] = m
@@ -628,11 +729,18 @@ class FigureRenderer:
                         ph: int) -> tuple[int, int, int, int] | None:
         """The pixels ``(x, y, w, h)`` of a ``pw`` x ``ph`` panel that figure ``index``'s boxes
         and their shadow may have touched (a conservative rectangle, two pixels of margin);
-        the whole panel when a corner is behind the camera; None when there are no boxes."""
-        matrices = self._instance_matrices[index]
-        if matrices is None or matrices.shape[0] == 0:
-            return None
-        world = np.einsum("kij,cj->kci", matrices, _CUBE_CORNERS).reshape(-1, 4)
+        the whole panel when a corner is behind the camera; None when there are no boxes.
+        The character: the convex bound of its skinned vertices (:func:`mesh_corners`)."""
+        if self.mesh_drawn:
+            joints = self._joint_matrices[index]
+            if joints is None or self.character is None:
+                return None
+            world = mesh_corners(self.character, joints[None])
+        else:
+            matrices = self._instance_matrices[index]
+            if matrices is None or matrices.shape[0] == 0:
+                return None
+            world = np.einsum("kij,cj->kci", matrices, _CUBE_CORNERS).reshape(-1, 4)
         clip = np.concatenate([world, world @ self._shadow_matrix().T]) @ view_projection.T
         w = clip[:, 3]
         if not np.all(w > 1e-9) or not np.all(np.isfinite(clip)):
@@ -749,6 +857,9 @@ class FigureRenderer:
         """The boxes of figure ``which[0]`` (with its shadow) into the bound framebuffer's
         viewport, and figure ``which[1]`` over it as a ghost when ``ghost``."""
         ctx = self.ctx
+        if self.mesh_drawn:
+            self._draw_characters(which, ghost)
+            return
         if not self._box_vaos or self.geometry is None:
             return
         k = self.geometry.count
@@ -790,13 +901,84 @@ class FigureRenderer:
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
+    def _draw_character(self, row: int, shadow: bool) -> None:
+        """The character posed by joint texture ``row``: its shadow (``shadow``) or its mesh."""
+        ctx, mesh = self.ctx, self._mesh
+        assert self._joint_texture is not None
+        self._joint_texture.use(1)
+        _set(mesh, "joint_row", row)
+        _set(mesh, "shadow_pass", 1 if shadow else 0)
+        for vao, _buffers, texture, double_sided, color in self._mesh_parts:
+            if shadow or double_sided:
+                ctx.disable(moderngl.CULL_FACE)
+            else:
+                ctx.enable(moderngl.CULL_FACE)
+            texture.use(0)
+            _set(mesh, "base_color", color)
+            vao.render(moderngl.TRIANGLES)
+
+    def _draw_characters(self, which: list[int], ghost: bool) -> None:
+        """:meth:`_draw_figures` for the character: shadow, onion skin, mesh, ghost."""
+        ctx, mesh, style = self.ctx, self._mesh, self.style
+        ctx.front_face = "ccw"
+        ctx.cull_face = "back"
+        ctx.disable(moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<="
+        _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
+        _set(mesh, "alpha", 1.0)
+        self._draw_character(which[0], shadow=True)
+        if self._mesh_onion and which[0] < len(self._mesh_onion):
+            # As for the boxes: the onion frames blended without depth writes, then the figure.
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+            target = ctx.fbo
+            target.depth_mask = False
+            _set(mesh, "alpha", style.onion_alpha)
+            for row, tint in self._mesh_onion[which[0]]:
+                _set(mesh, "tint", (*tint, style.onion_mix))
+                self._draw_character(row, shadow=False)
+            target.depth_mask = True
+            ctx.disable(moderngl.BLEND)
+            _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
+            _set(mesh, "alpha", 1.0)
+        self._draw_character(which[0], shadow=False)
+        if ghost and len(which) > 1:
+            ctx.color_mask = (False, False, False, False)  # type: ignore[attr-defined]
+            self._draw_character(which[1], shadow=False)
+            ctx.color_mask = (True, True, True, True)  # type: ignore[attr-defined]
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+            _set(mesh, "tint", (*style.ghost_tint, style.ghost_mix))
+            _set(mesh, "alpha", style.ghost_alpha)
+            self._draw_character(which[1], shadow=False)
+            ctx.disable(moderngl.BLEND)
+            _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
+            _set(mesh, "alpha", 1.0)
+        ctx.depth_func = "<"
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+
     def set_onion(self, left: Pose | None, right: Pose | None, before: int = 0) -> None:
         """Onion skin: draw ``left`` and ``right`` (poses at several frames each, the first
         ``before`` of them before the current frame) faintly around each panel's figure
         from the next :meth:`start` on; None switches it off (the default: nothing extra
         is drawn, and the side-by-side frame keeps its fast path)."""
         self._release_onion()
-        if left is None or right is None or self.geometry is None or not self.geometry.count:
+        if left is None or right is None or self.geometry is None:
+            return
+        if self.mesh_drawn:
+            assert self.character is not None
+            row = 2
+            self._joint_rows(row + left.rotation.shape[0] + right.rotation.shape[0])  # before any is written
+            for pose in (left, right):
+                rows: list[tuple[int, Rgb]] = []
+                for f, m in enumerate(joint_matrices(self.character, pose)):
+                    self._write_joints(row, m)
+                    rows.append((row, self.style.onion_before if f < before else self.style.onion_after))
+                    row += 1
+                self._mesh_onion.append(rows)
+            return
+        if not self.geometry.count:
             return
         k = self.geometry.count
         for pose in (left, right):
@@ -821,9 +1003,10 @@ class FigureRenderer:
     @property
     def onion_shown(self) -> bool:
         """Whether onion-skin frames are set (:meth:`set_onion`)."""
-        return bool(self._onion)
+        return bool(self._onion) or bool(self._mesh_onion)
 
     def _release_onion(self) -> None:
+        self._mesh_onion = []
         for draws in self._onion:
             for vao, buffers, _n, _tint in draws:
                 vao.release()
@@ -876,6 +1059,9 @@ class FigureRenderer:
             tex.release()
         self._labels.clear()
         self._release_onion()
+        self._release_character()
+        self._white.release()
+        self._mesh.release()
         for obj in [*self._box_vaos, *self._instances, self._colors, self._floor_vao, self._floor_buffer,
                     self._blit_vao, self._unit_square, self._cube, self._box, self._grid, self._blit]:
             if obj is not None:

@@ -2,7 +2,9 @@
 
 Each program is one file ``shaders/<name>.glsl`` at the project root holding both
 stages (the folder ships as the package data ``app.render.glsl``, see ``pyproject.toml``,
-and is found through :mod:`importlib.resources`), split with ``#if defined VERTEX_SHADER`` /
+and is found through :mod:`importlib.resources`; run from a source checkout, the checkout's
+own ``shaders/`` is used, so an editable install made from another checkout does not hand it
+that checkout's programs), split with ``#if defined VERTEX_SHADER`` /
 ``#elif defined FRAGMENT_SHADER``.
 The ``#version`` line comes first; a ``#define`` naming the stage is inserted right
 after it, so one file compiles to either stage.
@@ -15,7 +17,15 @@ from pathlib import Path
 
 import moderngl
 
-SHADER_DIR = Path(str(files("app.render.glsl")))
+
+def _shader_dir() -> Path:
+    checkout = Path(__file__).resolve().parents[2]
+    if (checkout / "pyproject.toml").is_file() and (checkout / "shaders" / "__init__.py").is_file():
+        return checkout / "shaders"
+    return Path(str(files("app.render.glsl")))
+
+
+SHADER_DIR = _shader_dir()
 _STAGES = ("VERTEX_SHADER", "FRAGMENT_SHADER")
 
 

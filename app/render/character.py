@@ -1,0 +1,279 @@
+"""The user's character: a glTF file's skinned meshes bound to the skeleton of its motion.
+
+A thin, Qt-free adapter between :mod:`engine.formats.gltf_mesh` (what the file holds) and
+the renderer (:class:`app.render.figure_renderer.FigureRenderer` draws it with
+``shaders/mesh.glsl``). No emphasis math here: the poses come from the engine
+(:func:`app.render.poses.poses_at`), and each joint's skinning matrix is
+
+    world(joint) @ scale(joint) @ rest_scale(joint) @ inverse_bind(joint)
+
+where ``world`` is the object's rotation and joint position from the engine's forward
+kinematics, ``scale`` the shape emphasis as the bone's scale about its joint (``size``
+along the bone, the cross-section ``cross`` across it when volume is preserved, as
+the boxes are scaled), and ``rest_scale`` the joint node's world scale at rest, which
+the engine's skeleton folds into its offsets.
+
+:func:`load_character` never raises for a bad mesh: it returns no character and notes
+saying why (the figure is then drawn with boxes).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from engine.errors import EmphasisError
+from engine.formats.gltf_mesh import MeshTexture, SkinnedMesh, read_skinned_meshes
+from engine.model.motion import Motion
+from engine.model.skeleton import Pose, Skeleton
+
+FloatArray = npt.NDArray[np.float64]
+#: File suffixes that may carry a character.
+CHARACTER_SUFFIXES = (".glb", ".gltf")
+#: Largest texture side uploaded (larger images are scaled down: a CPU rasteriser samples them).
+MAX_TEXTURE_SIDE = 2048
+#: Vertices skinned on the CPU to frame the camera and place the floor (a subset of a large mesh).
+FRAMING_VERTICES = 2000
+
+
+@dataclass(frozen=True, eq=False)
+class CharacterPart:
+    """One draw call: the primitives of one material, joints indexed into :attr:`Character.objects`.
+
+    ``vertices`` ``(V, 16)`` float32 rows: position 3, normal 3, uv 2, joints 4, weights 4;
+    ``triangles`` ``(T, 3)`` uint32; ``texture`` ``(H, W, 4)`` uint8 RGBA, row 0 at v = 0
+    (the image's top, as glTF's texture coordinates have it), or None.
+    """
+
+    vertices: npt.NDArray[np.float32]
+    triangles: npt.NDArray[np.uint32]
+    base_color: tuple[float, float, float, float]
+    texture: npt.NDArray[np.uint8] | None
+    double_sided: bool
+
+
+@dataclass(frozen=True, eq=False)
+class Character:
+    """Skinned meshes bound to ``skeleton``'s objects.
+
+    ``objects`` ``(J,)``: the skeleton object each skin joint follows; ``bind`` ``(J, 4, 4)``:
+    rest scale times inverse bind matrix; ``bone_axis`` ``(J, 3)``: the object's unit bone
+    axis (the emphasis scales along it); ``joint_corners`` ``(J, 8, 4)``: the bind-space box
+    around the vertices each joint moves (every skinned vertex lies in the convex hull of
+    these boxes moved by their joints, so they bound the drawn mesh); ``influenced`` ``(J,)``
+    which joints move any vertex; ``framing`` ``(S, 3)`` positions, ``(S, 4)`` joints and
+    weights of the vertices skinned on the CPU for the camera and the floor.
+    """
+
+    skeleton: Skeleton
+    objects: npt.NDArray[np.intp]
+    bind: FloatArray
+    bone_axis: FloatArray
+    parts: tuple[CharacterPart, ...]
+    joint_corners: FloatArray
+    influenced: npt.NDArray[np.bool_]
+    framing: tuple[FloatArray, npt.NDArray[np.intp], FloatArray]
+    triangle_count: int
+    source: Path
+
+    @property
+    def joint_count(self) -> int:
+        return int(self.objects.size)
+
+
+@dataclass(frozen=True)
+class CharacterLoad:
+    """What :func:`load_character` found: the character (None: draw boxes) and notes for the user."""
+
+    character: Character | None
+    notes: tuple[str, ...]
+
+    def summary(self) -> str:
+        """One status-bar line: the character drawn, or why not, and the notes."""
+        if self.character is not None:
+            c = self.character
+            head = f"character: {c.triangle_count:,} triangles, {c.joint_count} joints"
+        else:
+            head = "no character mesh drawn (boxes)"
+        return "; ".join([head, *self.notes]) if self.notes else head
+
+
+def has_character_file(path: str | os.PathLike[str] | None) -> bool:
+    """Whether ``path`` is a file that may carry a skinned mesh (glTF)."""
+    return path is not None and Path(path).suffix.lower() in CHARACTER_SUFFIXES
+
+
+def decode_texture(texture: MeshTexture) -> npt.NDArray[np.uint8]:
+    """The image as ``(H, W, 4)`` RGBA uint8 (at most :data:`MAX_TEXTURE_SIDE` on a side).
+
+    Raises
+    ------
+    ValueError
+        When Pillow cannot decode it (the message says so, naming the image's JSON path).
+    """
+    from PIL import Image
+
+    try:
+        with Image.open(io.BytesIO(texture.data)) as image:
+            image.load()
+            rgba = image.convert("RGBA")
+    except (OSError, ValueError, Image.DecompressionBombError, SyntaxError) as exc:
+        raise ValueError(f"{texture.place}: the image cannot be decoded ({exc})") from None
+    if max(rgba.size) > MAX_TEXTURE_SIDE:
+        rgba.thumbnail((MAX_TEXTURE_SIDE, MAX_TEXTURE_SIDE))
+    return np.ascontiguousarray(np.asarray(rgba, dtype=np.uint8))
+
+
+def _object_names(motion: Motion, mesh: SkinnedMesh) -> list[str]:
+    """The object name of each skin joint: through the motion's record of which node each
+    object came from when it has one, else the reader's naming rule."""
+    gltf = motion.source.get("gltf") if isinstance(motion.source, Mapping) else None
+    nodes = gltf.get("nodes") if isinstance(gltf, Mapping) else None
+    by_node = {int(v): str(k) for k, v in nodes.items()} if isinstance(nodes, Mapping) else {}
+    return [by_node.get(n, name) for n, name in zip(mesh.joint_nodes, mesh.joint_names, strict=True)]
+
+
+def _framing_subset(positions: FloatArray, joints: npt.NDArray[np.intp], weights: FloatArray,
+                    count: int) -> npt.NDArray[np.intp]:
+    """Indices of at most about ``count`` vertices: every vertex of a small mesh; of a large
+    one the extremes along x, y and z of each joint's vertices and an even spread."""
+    n = positions.shape[0]
+    if n <= count:
+        return np.arange(n)
+    picks = [np.linspace(0, n - 1, count // 2).round().astype(np.intp)]
+    main = joints[np.arange(n), np.argmax(weights, axis=1)]
+    for j in np.unique(main):
+        idx = np.flatnonzero(main == j)
+        p = positions[idx]
+        picks.append(idx[np.concatenate([np.argmin(p, axis=0), np.argmax(p, axis=0)])])
+    return np.unique(np.concatenate(picks))
+
+
+def build_character(meshes: tuple[SkinnedMesh, ...], motion: Motion, source: Path,
+                    notes: list[str]) -> Character | None:
+    """Bind ``meshes`` to ``motion``'s skeleton (a mesh whose joints it lacks is left out with a
+    note); None when none is left. Textures that cannot be decoded: a note and the base colour."""
+    skeleton = motion.skeleton
+    index = {name: i for i, name in enumerate(skeleton.names)}
+    objects: list[int] = []
+    binds: list[FloatArray] = []
+    parts: list[CharacterPart] = []
+    positions_all, joints_all, weights_all = [], [], []
+    for mesh in meshes:
+        names = _object_names(motion, mesh)
+        missing = [n for n in names if n not in index]
+        if missing:
+            notes.append(f"mesh {mesh.name!r}: its skin's joint {missing[0]!r} is not in the motion's "
+                         "skeleton (another skin's?); not drawn")
+            continue
+        offset = len(objects)
+        objects.extend(index[n] for n in names)
+        scale = np.zeros((len(names), 4, 4))
+        scale[:, [0, 1, 2], [0, 1, 2]] = mesh.joint_scales
+        scale[:, 3, 3] = 1.0
+        binds.append(scale @ mesh.inverse_bind)
+        for prim in mesh.primitives:
+            texture = None
+            if prim.material.texture is not None:
+                try:
+                    texture = decode_texture(prim.material.texture)
+                except ValueError as exc:
+                    notes.append(f"{exc}; the base colour is drawn instead")
+            v = prim.positions.shape[0]
+            uvs = prim.uvs if prim.uvs is not None and texture is not None else np.zeros((v, 2))
+            vertices = np.concatenate([prim.positions, prim.normals, uvs, prim.joints + offset, prim.weights],
+                                      axis=1).astype(np.float32)
+            parts.append(CharacterPart(vertices, prim.triangles.astype(np.uint32), prim.material.base_color,
+                                       texture, prim.material.double_sided))
+            positions_all.append(prim.positions)
+            joints_all.append(prim.joints + offset)
+            weights_all.append(prim.weights)
+    if not parts:
+        return None
+    objects_arr = np.asarray(objects, dtype=np.intp)
+    axes = np.array([skeleton.objects[i].segment.bone_axis for i in objects], dtype=np.float64).reshape(-1, 3)
+    axes /= np.maximum(np.linalg.norm(axes, axis=1, keepdims=True), 1e-12)
+    positions = np.concatenate(positions_all)
+    joints = np.concatenate(joints_all)
+    weights = np.concatenate(weights_all)
+    count = objects_arr.size
+    lo = np.full((count, 3), np.inf)
+    hi = np.full((count, 3), -np.inf)
+    for slot in range(joints.shape[1]):
+        used = weights[:, slot] > 0.0
+        np.minimum.at(lo, joints[used, slot], positions[used])
+        np.maximum.at(hi, joints[used, slot], positions[used])
+    influenced = np.all(np.isfinite(lo), axis=1)
+    lo = np.where(influenced[:, None], lo, 0.0)
+    hi = np.where(influenced[:, None], hi, 0.0)
+    corners = np.ones((count, 8, 4))
+    for c in range(8):
+        pick = [(c >> axis) & 1 for axis in range(3)]
+        corners[:, c, :3] = np.where(np.array(pick, dtype=bool), hi, lo)
+    subset = _framing_subset(positions, joints, weights, FRAMING_VERTICES)
+    triangles = sum(int(p.triangles.shape[0]) for p in parts)
+    return Character(skeleton, objects_arr, np.concatenate(binds), axes, tuple(parts), corners, influenced,
+                     (positions[subset], joints[subset], weights[subset]), triangles, source)
+
+
+def load_character(path: str | os.PathLike[str] | None, motion: Motion) -> CharacterLoad:
+    """The character in ``path`` for ``motion`` (read from that file), or none and why.
+
+    Not a glTF file, or one without skinned meshes: no character and no note (BVH and
+    JSON motions are drawn with boxes). A file whose meshes cannot be read: no character
+    and the reader's error as the note; it never raises for what the file holds.
+    """
+    if path is None or not has_character_file(path):
+        return CharacterLoad(None, ())
+    p = Path(path)
+    try:
+        found = read_skinned_meshes(p)
+    except EmphasisError as exc:
+        return CharacterLoad(None, (f"the mesh cannot be read: {exc}",))
+    notes = list(found.notes)
+    if not found.meshes:
+        return CharacterLoad(None, tuple(notes))
+    character = build_character(found.meshes, motion, p, notes)
+    return CharacterLoad(character, tuple(notes))
+
+
+def joint_matrices(character: Character, pose: Pose) -> FloatArray:
+    """``(F, J, 4, 4)`` skinning matrices of every joint at every frame of ``pose`` (a pose of
+    ``character.skeleton``, e.g. from :func:`app.render.poses.poses_at`)."""
+    obj = character.objects
+    rot = pose.rotation[:, obj]
+    size = pose.size[:, obj]
+    cross = size if pose.cross is None else pose.cross[:, obj]
+    b = character.bone_axis
+    along = np.einsum("ji,jk->jik", b, b)
+    scale = cross[..., None, None] * np.eye(3) + (size - cross)[..., None, None] * along
+    world = np.zeros((*rot.shape[:2], 4, 4))
+    world[..., :3, :3] = rot @ scale
+    world[..., :3, 3] = pose.joint[:, obj]
+    world[..., 3, 3] = 1.0
+    out: FloatArray = world @ character.bind
+    return out
+
+
+def mesh_corners(character: Character, matrices: FloatArray) -> FloatArray:
+    """``(M, 4)`` homogeneous points whose convex hull holds the skinned mesh posed by
+    ``matrices`` ``(F, J, 4, 4)`` (:func:`joint_matrices`): a conservative bound."""
+    m = matrices[:, character.influenced]
+    corners = character.joint_corners[character.influenced]
+    out: FloatArray = np.einsum("fjab,jcb->fjca", m, corners).reshape(-1, 4)
+    return out
+
+
+def skinned_points(character: Character, matrices: FloatArray) -> FloatArray:
+    """``(F * S, 3)`` the framing vertices skinned by ``matrices`` ``(F, J, 4, 4)``."""
+    positions, joints, weights = character.framing
+    homogeneous = np.concatenate([positions, np.ones((positions.shape[0], 1))], axis=1)
+    blended = np.einsum("sk,fskab->fsab", weights, matrices[:, joints])
+    out: FloatArray = np.einsum("fsab,sb->fsa", blended, homogeneous)[..., :3].reshape(-1, 3)
+    return out

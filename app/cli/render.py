@@ -15,16 +15,17 @@ import math
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, TextIO, cast
 
 from app.cli.batch import add_batch_flags, batched
-from app.cli.common import CliError, add_keys_flag, add_rate_flags, load_input
+from app.cli.common import CliError, add_keys_flag, add_rate_flags, load_input, resolve_input
 from app.cli.method_flags import add_method_flags, figures_from
 from app.cli.trail_flags import add_trail_flags, with_trails
 from app.render.caf_plot import export_caf_plot
 from app.render.camera import DEFAULT_PITCH, DEFAULT_YAW
+from app.render.character import has_character_file, load_character
 from app.render.export import (
     DEFAULT_MAX_ROWS,
     DEFAULT_SIZE,
@@ -119,6 +120,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                    help="camera turn about the vertical (default %(default)g; 0 faces the figure)")
     p.add_argument("--pitch", type=float, default=DEFAULT_PITCH, metavar="DEG",
                    help="camera elevation (default %(default)g)")
+    p.add_argument("--boxes", action="store_true",
+                   help="draw the skeleton's boxes even where a glTF input carries a skinned mesh "
+                        "(default: the character's mesh, as the file has it)")
     add_keys_flag(p)
     add_rate_flags(p)
     add_method_flags(p)
@@ -193,6 +197,8 @@ def run_render(args: argparse.Namespace) -> int:
         raise CliError("--overlay shows two figures; --method compare shows three side by side")
     motion = load_input(args.file, args)
     figures = with_trails(figures, args, motion)
+    if not args.boxes:
+        figures = with_character(figures, args.file, motion)
     if frames is not None:
         _check_frames_in_range(args.frames, frames, motion)
     result = emphasize(motion)
@@ -201,7 +207,7 @@ def run_render(args: argparse.Namespace) -> int:
     if (args.yaw, args.pitch) != (DEFAULT_YAW, DEFAULT_PITCH):
         # Framed for one panel: a half of the picture, a third when compared.
         two = (2 * (size[0] // 3), size[1]) if figures.method == "compare" else size
-        camera = framing_camera(result, two, args.overlay, chosen, args.yaw, args.pitch)
+        camera = framing_camera(result, two, args.overlay, chosen, args.yaw, args.pitch, figures.character)
     progress = TerminalProgress(f"render {target.name}")
     try:
         if chosen is not None:
@@ -216,6 +222,20 @@ def run_render(args: argparse.Namespace) -> int:
     what = f"filmstrip of {len(chosen)} frames" if chosen is not None else "video"
     print(f"wrote {target} ({what}, {size[0]}x{size[1]} each)")
     return 0
+
+
+def with_character(figures: Figures, path: str, motion: Motion) -> Figures:
+    """``figures`` drawing the skinned mesh of ``path`` (a glTF file) over ``motion``; what the
+    mesh reader noted goes to stderr, and a mesh that cannot be drawn leaves the boxes."""
+    source = resolve_input(path)
+    if not has_character_file(source):
+        return figures
+    found = load_character(source, motion)
+    for note in found.notes:
+        print(f"emphasis render: note: {source.name}: {note}", file=sys.stderr)
+    if found.character is None:
+        return figures
+    return replace(figures, character=found.character)
 
 
 def _default_frames(motion: Motion, height: int) -> list[float]:

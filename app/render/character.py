@@ -24,14 +24,17 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
 from engine.errors import EmphasisError
-from engine.formats.gltf_mesh import MeshTexture, SkinnedMesh, read_skinned_meshes
 from engine.model.motion import Motion
 from engine.model.skeleton import Pose, Skeleton
+
+if TYPE_CHECKING:  # the reader is imported when a file is read (format readers load slowly)
+    from engine.formats.gltf_mesh import MeshTexture, SkinnedMesh
 
 FloatArray = npt.NDArray[np.float64]
 #: File suffixes that may carry a character.
@@ -231,6 +234,8 @@ def load_character(path: str | os.PathLike[str] | None, motion: Motion) -> Chara
     """
     if path is None or not has_character_file(path):
         return CharacterLoad(None, ())
+    from engine.formats.gltf_mesh import read_skinned_meshes
+
     p = Path(path)
     try:
         found = read_skinned_meshes(p)

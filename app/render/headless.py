@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import DEFAULT_PITCH, DEFAULT_YAW, Camera
+from app.render.character import Character, joint_matrices, skinned_points
 from app.render.figure_renderer import DEFAULT_SAMPLES, FigureRenderer, box_corners, box_geometry
 from app.render.poses import MAX_FRAMING_SAMPLES, framing_frames, pose_frame, poses_at
 from app.render.trails import TrailOverlay, TrailSettings, TrailTracks
@@ -98,11 +99,16 @@ def frame_label(frame: float) -> str:
     return f"{frame:g}"
 
 
-def motion_bounds(result: EmphasisResult, frames: Sequence[float] | None = None) -> npt.NDArray[np.float64]:
+def motion_bounds(result: EmphasisResult, frames: Sequence[float] | None = None,
+                  character: Character | None = None) -> npt.NDArray[np.float64]:
     """``(M, 3)`` box corners of both figures over ``frames`` (default: the whole motion,
-    thinned): what the camera framing and the floor are fitted to. Needs no GL."""
+    thinned), or the ``character``'s skinned vertices when it is drawn: what the camera
+    framing and the floor are fitted to. Needs no GL."""
     q = _thinned(frames) if frames is not None else framing_frames(result)
     left, right = poses_at(result, q)
+    if character is not None:
+        return np.concatenate([skinned_points(character, joint_matrices(character, pose))
+                               for pose in (left, right)])
     geometry = box_geometry(result.motion.skeleton)
     if geometry.count == 0:
         return np.concatenate([left.joint.reshape(-1, 3), right.joint.reshape(-1, 3)])
@@ -116,12 +122,14 @@ def framing_camera(
     frames: Sequence[float] | None = None,
     yaw: float = DEFAULT_YAW,
     pitch: float = DEFAULT_PITCH,
+    character: Character | None = None,
 ) -> Camera:
-    """The camera that frames every box of both figures over ``frames`` (default: the whole
-    motion) in one panel of a ``size`` picture, seen from ``yaw`` and ``pitch``."""
+    """The camera that frames every box of both figures (or the ``character``) over ``frames``
+    (default: the whole motion) in one panel of a ``size`` picture, seen from ``yaw`` and ``pitch``."""
     width, height = size
     panel_w = width if overlay else width // 2
-    return Camera.framing(motion_bounds(result, frames), aspect=panel_w / height, yaw=yaw, pitch=pitch)
+    points = motion_bounds(result, frames, character)
+    return Camera.framing(points, aspect=panel_w / height, yaw=yaw, pitch=pitch)
 
 
 def _thinned(frames: Sequence[float]) -> npt.NDArray[np.float64]:
@@ -152,6 +160,9 @@ class MotionFrames:
     framing
         The frames the default camera and the floor are fitted to (thinned to at most
         :data:`app.render.poses.MAX_FRAMING_SAMPLES`); ``None``: the whole motion.
+    character
+        The user's character (:func:`app.render.character.load_character`) to draw instead of
+        the boxes; ``None``: boxes.
     """
 
     def __init__(
@@ -164,8 +175,10 @@ class MotionFrames:
         samples: int | None = DEFAULT_SAMPLES,
         ctx: moderngl.Context | None = None,
         framing: Sequence[float] | None = None,
+        character: Character | None = None,
     ) -> None:
         self._owns_context = ctx is None
+        self.character = character
         self.ctx = create_headless_context() if ctx is None else ctx
         # Standalone contexts have no default framebuffer (moderngl's ``screen`` is None).
         self._standalone = self._owns_context or self.ctx.screen is None
@@ -179,7 +192,8 @@ class MotionFrames:
         self.overlay = overlay
         self.renderer = FigureRenderer(self.ctx, samples=samples)
         self.renderer.set_skeleton(result.motion.skeleton)
-        points = motion_bounds(result, framing)
+        self.renderer.set_character(self.character)
+        points = motion_bounds(result, framing, self.character if self.renderer.mesh_drawn else None)
         self.renderer.set_motion_bounds(points)
         panel_w = width if overlay else width // 2
         self.camera = camera if camera is not None else Camera.framing(points, aspect=panel_w / height)

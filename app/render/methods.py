@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
+from app.render.character import Character
 from app.render.figure_renderer import DEFAULT_SAMPLES
 from app.render.headless import POSE_BATCH, MotionFrames, Offscreen, frame_label, rgb_image
 from app.render.poses import pose_frame, poses_at
@@ -39,6 +40,8 @@ class Figures:
     caf: CafSettings = field(default_factory=CafSettings)
     #: Motion trails over the figures (off by default; not in the compared layout).
     trails: TrailSettings = field(default_factory=TrailSettings)
+    #: The user's character drawn instead of the boxes (:mod:`app.render.character`); None: boxes.
+    character: Character | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -63,10 +66,10 @@ class CafFrames(MotionFrames):
 
     def __init__(self, result: EmphasisResult, width: int, height: int, settings: CafSettings,
                  camera: Camera | None = None, overlay: bool = False, samples: int | None = DEFAULT_SAMPLES,
-                 framing: Sequence[float] | None = None) -> None:
+                 framing: Sequence[float] | None = None, character: Character | None = None) -> None:
         self.caf = cartoon_filter_motion(result, settings)
         super().__init__(result, width, height, camera=camera, overlay=overlay, samples=samples,
-                         framing=framing)
+                         framing=framing, character=character)
 
     def figure_poses(self, frames: npt.ArrayLike) -> tuple[Pose, Pose]:
         return caf_poses_at(self.caf, frames)
@@ -86,7 +89,7 @@ class CompareFrames(MotionFrames):
 
     def __init__(self, result: EmphasisResult, width: int, height: int, settings: CafSettings,
                  camera: Camera | None = None, samples: int | None = DEFAULT_SAMPLES,
-                 framing: Sequence[float] | None = None) -> None:
+                 framing: Sequence[float] | None = None, character: Character | None = None) -> None:
         if compare_panel_width(width) < 1:
             raise ValueError(f"a compared picture needs at least 3 pixels across, got {width}")
         self.caf = cartoon_filter_motion(result, settings)
@@ -94,7 +97,7 @@ class CompareFrames(MotionFrames):
         panel = compare_panel_width(width)
         # The parent draws rows two panels wide; its camera frames one panel.
         super().__init__(result, 2 * panel, height, camera=camera, overlay=False, samples=samples,
-                         framing=framing)
+                         framing=framing, character=character)
         with self.current():
             self.second = Offscreen(self.ctx, 2 * panel, height)
         self.background = np.array([round(c * 255) for c in self.renderer.style.background] + [255],
@@ -160,14 +163,15 @@ def frames_source(result: EmphasisResult, width: int, height: int, figures: Figu
     source: MotionFrames
     if figures.method == "paper":
         source = MotionFrames(result, width, height, camera=camera, overlay=overlay, samples=samples,
-                              framing=framing)
+                              framing=framing, character=figures.character)
     elif figures.method == "caf":
         source = CafFrames(result, width, height, figures.caf, camera=camera, overlay=overlay,
-                           samples=samples, framing=framing)
+                           samples=samples, framing=framing, character=figures.character)
     if figures.method != "compare":
         if figures.trails.enabled:
             source.set_trails(figures.trails)
         return source
     if overlay:
         raise ValueError("the compared layout (original | paper | CAF) has no overlay")
-    return CompareFrames(result, width, height, figures.caf, camera=camera, samples=samples, framing=framing)
+    return CompareFrames(result, width, height, figures.caf, camera=camera, samples=samples, framing=framing,
+                         character=figures.character)

@@ -1,7 +1,7 @@
 """A small skinned glTF character the tests write: a tube standing on the origin, 2 units tall,
-skinned to a chain of three joints (``hip`` at y = 0, ``knee`` at 1, ``tip`` at 2; a vertex's
-weight blends between the joints around its height), with a one-second animation that
-bends ``knee`` about z. Options make it carry the problems the mesh reader must handle."""
+skinned to a chain of three joints (``hip`` at y = 0, ``knee`` at 1, ``tip`` at 2; the hip
+moves the lower half, the knee the upper, blended near the knee), with a one-second
+animation that bends ``knee`` about z. Options make it carry the problems the mesh reader must handle."""
 
 from __future__ import annotations
 
@@ -19,6 +19,8 @@ SIDES = 12
 RADIUS = 0.15
 JOINT_HEIGHTS = (0.0, 1.0, 2.0)
 JOINT_NAMES = ("hip", "knee", "tip")
+#: Heights either side of the knee over which the hip's and the knee's weights blend.
+BLEND = 0.2
 
 
 def tube() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -35,10 +37,9 @@ def tube() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     joints = np.zeros((pos.shape[0], 4))
     weights = np.zeros((pos.shape[0], 4))
     for v, y in enumerate(pos[:, 1]):
-        if y < 1.0:
-            joints[v, :2], weights[v, :2] = (0, 1), (1.0 - y, y)
-        else:
-            joints[v, :2], weights[v, :2] = (1, 2), (2.0 - y, y - 1.0)
+        # Rigid segments, blended over BLEND either side of the knee.
+        knee = float(np.clip((y - 1.0 + BLEND) / (2 * BLEND), 0.0, 1.0))
+        joints[v, :2], weights[v, :2] = (0, 1), (1.0 - knee, knee)
     return pos, np.asarray(tris), joints, weights
 
 
@@ -111,8 +112,9 @@ def write_skinned_gltf(path: Path, *, normals: bool = True, color: tuple[float, 
     indices = add(tris.reshape(-1, 1), "SCALAR", 5125, "<u4", 34963)
     ibm = np.stack([np.eye(4) for _ in JOINT_HEIGHTS])
     for k, y in enumerate(JOINT_HEIGHTS):
-        ibm[k, 1, 3] = -y / hip_scale  # joint world = scale(hip_scale) @ translate(0, y / hip_scale, 0)
-        ibm[k, :3] /= hip_scale
+        # The joint's world transform is translate(0, y, 0) @ scale(hip_scale).
+        ibm[k, :3, :3] /= hip_scale
+        ibm[k, 1, 3] = -y / hip_scale
     ibm_acc = add(ibm.transpose(0, 2, 1).reshape(len(JOINT_HEIGHTS), 16), "MAT4", 5126, "<f4")
     times = add(np.array([[0.0], [0.5], [1.0]]), "SCALAR", 5126, "<f4", minmax=True)
     bends = add(np.array([_quat_z(0.0), _quat_z(bend), _quat_z(0.0)]), "VEC4", 5126, "<f4")

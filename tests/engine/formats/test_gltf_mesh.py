@@ -94,8 +94,8 @@ def test_more_than_four_influences_keep_the_four_largest(tmp_path: Path) -> None
     prim = found.meshes[0].primitives[0]
     assert prim.joints.shape == (prim.positions.shape[0], 4)
     np.testing.assert_allclose(prim.weights.sum(axis=1), 1.0)
-    # The two real weights stay the largest: the vertex at mid-thigh is still half hip, half knee.
-    v = int(np.flatnonzero(np.isclose(prim.positions[:, 1], 0.5))[0])
+    # The two real weights stay the largest: a vertex at the knee is still half hip, half knee.
+    v = int(np.flatnonzero(np.isclose(prim.positions[:, 1], 1.0))[0])
     big = prim.weights[v].argsort()[-2:]
     assert sorted(prim.joints[v, big].tolist()) == [0, 1]
     np.testing.assert_allclose(prim.weights[v, big], 0.5 / 1.02, rtol=1e-6)  # 0.5, 0.5 and two of 0.01 kept

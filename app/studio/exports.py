@@ -191,8 +191,11 @@ class ExportActions:
 
     def _figures(self) -> Figures:
         """What the exported pictures show: the paper's figures, with the viewport's motion
-        trails when they are on (View > Motion trails)."""
-        return Figures(trails=self.window.viewport.trails)
+        trails when they are on (View > Motion trails), as the character where the viewport
+        draws one (else boxes)."""
+        viewport = self.window.viewport
+        character = viewport.character if viewport.mesh_shown() else None
+        return Figures(trails=viewport.trails, character=character)
 
     # -- video -------------------------------------------------------------------------
 

@@ -69,8 +69,10 @@ class GltfActions:
             return False
         keys = sum(len(c) for c in motion.rotations.values())
         label = names[animation or 0] if names else "still pose"
-        self.window.statusBar().showMessage(
-            f"imported {Path(path).name} ({label}): {len(motion.skeleton)} joints, {keys} keys", 8000)
+        viewport = getattr(self.window, "viewport", None)
+        character = f"; {viewport.character_load.summary()}" if viewport is not None else ""
+        self.window.statusBar().showMessage(f"imported {Path(path).name} ({label}): {len(motion.skeleton)} "
+                                            f"joints, {keys} keys{character}", 10000)
         return True
 
 

@@ -161,6 +161,7 @@ class MainWindow(QMainWindow):
         self.curve_editor.message.connect(lambda text: self.statusBar().showMessage(text, 6000))
         self.emphasis_panel.message.connect(lambda text: self.statusBar().showMessage(text, 6000))
         self.viewport.gl_error.connect(lambda text: self.statusBar().showMessage(text))
+        self.viewport.message.connect(lambda text: self.statusBar().showMessage(text, 10000))
         # Crash recovery: the unsaved state is in a recovery file within seconds of a change.
         self.recovery = RecoveryWriter(self.document, recovery_folder, self)
         self.recovery.message.connect(lambda text: self.statusBar().showMessage(text, 10000))
@@ -185,6 +186,8 @@ class MainWindow(QMainWindow):
         if app is not None:
             app.installEventFilter(self)
         self._on_replaced()
+        if self.document.path is not None and self.document.path.suffix.lower() in (".glb", ".gltf"):
+            self.statusBar().showMessage(self.viewport.character_load.summary(), 10000)
         if install_plugins:
             self.install_plugins()
 
@@ -374,6 +377,19 @@ class MainWindow(QMainWindow):
         self.onion_action.toggled.connect(self.viewport.set_onion)
         self.viewport.onion_changed.connect(self.onion_action.setChecked)
         view.addAction(self.onion_action)
+        # The boxes instead of the user's character (a glTF file's skinned mesh); kept in the settings.
+        self.boxes_action = QAction("Draw &boxes instead of the character (B in the viewport)", self)
+        self.boxes_action.setObjectName("draw_boxes")
+        self.boxes_action.setCheckable(True)
+        self.boxes_action.setShortcut(QKeySequence("Ctrl+B"))
+        boxes = self.settings.value(BOXES_SETTING, False)
+        self.viewport.set_show_mesh(not (boxes is True or str(boxes).lower() == "true"))
+        self.boxes_action.setChecked(not self.viewport.show_mesh)
+        self.boxes_action.setEnabled(self.viewport.character is not None)
+        self.boxes_action.toggled.connect(lambda on: self.viewport.set_show_mesh(not on))
+        self.viewport.mesh_changed.connect(self._on_mesh_changed)
+        self.viewport.character_changed.connect(self.boxes_action.setEnabled)
+        view.addAction(self.boxes_action)
         self.normalize_action = QAction("&Normalize curves (N in the curves: each in -1..1)", self)
         self.normalize_action.setCheckable(True)
         self.normalize_action.toggled.connect(self.curve_editor.normalize.set_on)
@@ -445,6 +461,10 @@ class MainWindow(QMainWindow):
     def frame_range(self) -> tuple[float, float]:
         """First and last frame of the motion."""
         return self.document.motion.frame_range()
+
+    def _on_mesh_changed(self, shown: bool) -> None:
+        self.boxes_action.setChecked(not shown)
+        self.settings.setValue(BOXES_SETTING, not shown)
 
     # -- document life cycle ---------------------------------------------------------
     def _on_replaced(self) -> None:
@@ -662,6 +682,9 @@ class MainWindow(QMainWindow):
         QMessageBox.information(self, "Shortcuts", SHORTCUTS)
 
 
+#: Settings key: draw boxes instead of a glTF file's character (View > Draw boxes).
+BOXES_SETTING = "view/boxes"
+
 SHORTCUTS = """\
 Space  play / pause           Left / Right  step one frame
 Home / End (viewport)  first / last frame
@@ -681,6 +704,7 @@ Viewport: drag orbits, Shift/middle-drag pans, wheel zooms,
   R or double-click resets the camera, O or Ctrl+G overlays the ghost,
   Shift+O onion skin (3 frames before and after),
   C shows the Cartoon Animation Filter's figure as a third panel,
+  B or Ctrl+B draws boxes instead of a glTF file's character (and back),
   Ctrl+Shift+F follows the root.
 Capture: Ctrl+Shift+P plant contacts, Ctrl+Shift+H hold the selected limb,
   Ctrl+Shift+K re-key the capture."""

@@ -15,9 +15,14 @@ keyboard like any widget and the window's shortcuts keep working.
 
 Mouse: left-drag orbits, middle-drag or Shift+left-drag pans, wheel or
 right-drag zooms, double-click or R resets the camera. Keys: Home / End go to the
-first / last frame, O toggles the overlay. With "follow the root" on (the default for
-motion capture) the camera's target moves with the root over the ground
-(:mod:`app.studio.follow_camera`).
+first / last frame, O toggles the overlay, B the boxes instead of the character. With
+"follow the root" on (the default for motion capture) the camera's target moves with the
+root over the ground (:mod:`app.studio.follow_camera`).
+
+A document opened from a glTF file with a skinned mesh shows that character
+(:mod:`app.render.character`, read when the document is replaced); a mesh that cannot be
+read is a :attr:`Viewport.message` and the boxes. :meth:`Viewport.set_show_mesh` switches
+between the character and the boxes.
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ from PySide6.QtOpenGL import QOpenGLWindow
 from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 from app.render.camera import Camera
+from app.render.character import Character, CharacterLoad, has_character_file, load_character
 from app.render.figure_renderer import FigureRenderer, StartedRow
 from app.render.headless import frame_label
 from app.render.poses import framing_frames, motion_points, poses_at
@@ -144,6 +150,12 @@ class Viewport(QWidget):
     follow_changed = Signal(bool)
     #: The third figure (Cartoon Animation Filter) was shown or hidden (C or the View menu).
     caf_changed = Signal(bool)
+    #: The character is drawn (True) or the boxes (False): B, or the View menu.
+    mesh_changed = Signal(bool)
+    #: Whether the open document has a character to draw (a new document was opened).
+    character_changed = Signal(bool)
+    #: A line for the status bar (what reading the character found).
+    message = Signal(str)
 
     def __init__(self, document: Document, playhead: Playhead, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -173,6 +185,13 @@ class Viewport(QWidget):
         #: ``_camera`` is relative to the root's path (see app.studio.follow_camera).
         self.follow_root = document.motion.capture is not None
         self.follower = RootFollower()
+        #: The open document's character (glTF with a skinned mesh) and what reading it noted.
+        self.character_load = CharacterLoad(None, ())
+        #: Draw the character where there is one (else, and when off, the boxes).
+        self.show_mesh = True
+        self._bounds_dirty = True
+        if has_character_file(document.path):
+            self.character_load = load_character(document.path, document.motion)
         self.ctx: moderngl.Context | None = None
         self.renderer: FigureRenderer | None = None
         self._camera: Camera | None = None
@@ -213,7 +232,8 @@ class Viewport(QWidget):
 
     def _frame_key(self, result: EmphasisResult) -> tuple[object, ...]:
         """What the picture depends on (beside the renderer's scene)."""
-        return (result, self.playhead.frame, self.camera(), self._pixel_size(), self.overlay, self.onion)
+        return (result, self.playhead.frame, self.camera(), self._pixel_size(), self.overlay, self.onion,
+                self.show_mesh)
 
     def _start_frame(self) -> None:
         if self.renderer is None or self.ctx is None or not self.gl_window.isExposed():
@@ -224,14 +244,45 @@ class Viewport(QWidget):
         finally:
             self.doneCurrent()
 
+    @property
+    def character(self) -> Character | None:
+        """The open document's character (None: boxes only)."""
+        return self.character_load.character
+
+    def mesh_shown(self) -> bool:
+        """Whether the character is drawn now (there is one and the boxes are not asked for)."""
+        return self.show_mesh and self.character is not None
+
+    def set_show_mesh(self, shown: bool) -> None:
+        """Draw the character (True, where the document has one) or the boxes (False)."""
+        if shown != self.show_mesh:
+            self.show_mesh = shown
+            self._bounds_dirty = True
+            self._started = None
+            if self._camera_is_default:
+                self._camera = None  # the mesh is framed, not the boxes
+            self.mesh_changed.emit(shown)
+            self.update()
+
     def _sync_skeleton(self, result: EmphasisResult) -> None:
-        """Give the renderer ``result``'s skeleton and motion bounds when they changed."""
-        assert self.renderer is not None
-        if self._skeleton_dirty or self.renderer.skeleton is not result.motion.skeleton:
-            self.renderer.set_skeleton(result.motion.skeleton)
-            self._bounds_points = None
-            self.renderer.set_motion_bounds(self._motion_points())
+        """Give the renderer ``result``'s skeleton, the character and the motion bounds when
+        they changed."""
+        renderer = self.renderer
+        assert renderer is not None
+        if self._skeleton_dirty or renderer.skeleton is not result.motion.skeleton:
+            renderer.set_skeleton(result.motion.skeleton)
             self._skeleton_dirty = False
+            self._bounds_dirty = True
+        if renderer.character is not self.character:
+            renderer.set_character(self.character)
+            self._bounds_dirty = True
+        if renderer.show_mesh != self.show_mesh:
+            renderer.show_mesh = self.show_mesh
+            self._bounds_dirty = True
+        if self._bounds_dirty:
+            self._bounds_points = None
+            renderer.set_motion_bounds(self._motion_points())
+            self._bounds_dirty = False
 
     def _start(self, result: EmphasisResult) -> tuple[tuple[object, ...], StartedRow]:
         """Begin the frame for ``result`` into the window (context current); its key and row."""
@@ -348,13 +399,29 @@ class Viewport(QWidget):
         if self._bounds_points is not None:
             return self._bounds_points
         result = self.document.result()
-        if self.renderer is None or self.renderer.skeleton is not result.motion.skeleton:
+        renderer = self.renderer
+        if (renderer is None or renderer.skeleton is not result.motion.skeleton
+                or renderer.character is not self.character or renderer.show_mesh != self.show_mesh):
             return motion_points(result)
         left, right = poses_at(result, framing_frames(result))
-        self._bounds_points = self.renderer.bounds_points(left, right)
+        self._bounds_points = renderer.bounds_points(left, right)
         return self._bounds_points
 
+    def _load_character(self) -> None:
+        """Read the character of a document opened from a glTF file (never fails: a mesh
+        that cannot be read is a message, and the boxes)."""
+        had = self.character is not None
+        path = self.document.path
+        motion = self.document.motion
+        self.character_load = (load_character(path, motion) if has_character_file(path)
+                               else CharacterLoad(None, ()))
+        if has_character_file(path):
+            self.message.emit(self.character_load.summary())
+        if had or self.character is not None:
+            self.character_changed.emit(self.character is not None)
+
     def _on_replaced(self) -> None:
+        self._load_character()
         self._skeleton_dirty = True
         self._bounds_points = None
         self._camera = None
@@ -551,6 +618,8 @@ class Viewport(QWidget):
             self.set_overlay(not self.overlay)
         elif key == Qt.Key.Key_C:
             self.set_caf_shown(not self.caf_shown)
+        elif key == Qt.Key.Key_B and self.character is not None:
+            self.set_show_mesh(not self.show_mesh)
         else:
             super().keyPressEvent(event)
             return

@@ -13,6 +13,10 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
   "read back" includes copying the picture to memory (what a screenshot or an export
   pays); "no read-back" waits for GL to finish (``glFinish``), what the studio pays
   per repaint. The same frame with 4x MSAA shows what antialiasing would cost.
+- The same viewport frame with the user's character instead of the boxes: a synthetic
+  10k-triangle skinned mesh (:func:`synthetic_character`: a tube round every bone, two
+  influences per vertex near the joints, a 512x512 texture), both figures skinned in
+  ``shaders/mesh.glsl``.
 """
 
 from __future__ import annotations
@@ -42,8 +46,70 @@ def _motion() -> Motion:
     return synthetic_motion(settings=EmphasisSettings(t_rate=0.5, a_rate=0.5, shape_rate=0.02))
 
 
-def _viewport_frame(ctx, result, samples: int) -> tuple[float, float]:  # type: ignore[no-untyped-def]
-    """Median ms of one 1280x720 frame of both figures: (read back, GL finished only)."""
+#: Triangles of the synthetic character (the budget's "10k-triangle character").
+CHARACTER_TRIANGLES = 10_000
+
+
+def synthetic_character(motion: Motion, triangles: int = CHARACTER_TRIANGLES):  # type: ignore[no-untyped-def]
+    """A skinned mesh of about ``triangles`` triangles bound to ``motion``'s skeleton: a textured
+    tube round every bone (at the rest pose), rigid along the bone and blended with the
+    parent's joint over the bone's first fifth."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from app.render.character import build_character
+    from engine.formats.gltf_mesh import MeshMaterial, MeshPrimitive, MeshTexture, SkinnedMesh, vertex_normals
+    from engine.model.skeleton import forward_kinematics
+
+    skeleton = motion.skeleton
+    rest = forward_kinematics(skeleton, np.zeros((1, len(skeleton), 3)))
+    bones = [i for i, o in enumerate(skeleton.objects) if o.segment.length > 1e-9]
+    sides = 12
+    rings = max(2, round(triangles / (2 * sides * len(bones))) + 1)
+    positions, joints, weights, uvs, tris = [], [], [], [], []
+    count = 0
+    for i in bones:
+        seg = skeleton.objects[i].segment
+        axis = np.asarray(seg.bone_axis, dtype=float)
+        axis /= np.linalg.norm(axis)
+        side = np.cross(axis, [0.0, 0.0, 1.0] if abs(axis[2]) < 0.9 else [1.0, 0.0, 0.0])
+        side /= np.linalg.norm(side)
+        other = np.cross(axis, side)
+        parent = skeleton.parent_index[i]
+        for r, t in enumerate(np.linspace(0.0, 1.0, rings)):
+            centre = rest.joint[0, i] + axis * seg.length * t
+            blend = 0.5 * max(0.0, 1.0 - t / 0.2) if parent >= 0 else 0.0
+            for s in range(sides):
+                a = 2 * np.pi * s / sides
+                positions.append(centre + seg.width / 2 * (np.cos(a) * side + np.sin(a) * other))
+                joints.append([i, max(parent, 0), 0, 0])
+                weights.append([1.0 - blend, blend, 0.0, 0.0])
+                uvs.append([s / sides, t])
+                if r:
+                    p, q = count - sides + s, count - sides + (s + 1) % sides
+                    tris += [[p, q, q + sides], [p, q + sides, p + sides]]
+            count += sides
+    inverse_bind = np.repeat(np.eye(4)[None], len(skeleton), axis=0)
+    inverse_bind[:, :3, 3] = -rest.joint[0]
+    image = Image.fromarray(((np.indices((512, 512)).sum(axis=0) // 32 % 2) * 120 + 100).astype(np.uint8))
+    png = io.BytesIO()
+    image.convert("RGB").save(png, format="PNG")
+    texture = MeshTexture(png.getvalue(), "image/png", "images[0]")
+    material = MeshMaterial("checker", (0.9, 0.8, 0.7, 1.0), texture)
+    pos = np.asarray(positions)
+    triangles_array = np.asarray(tris, dtype=np.intp)
+    prim = MeshPrimitive(pos, vertex_normals(pos, triangles_array), np.asarray(uvs),
+                         np.asarray(joints, dtype=np.intp), np.asarray(weights), triangles_array, material)
+    mesh = SkinnedMesh("synthetic", 0, 0, tuple(range(len(skeleton))), tuple(skeleton.names), inverse_bind,
+                       np.ones((len(skeleton), 3)), np.eye(4), (prim,))
+    return build_character((mesh,), motion, Path("synthetic"), [])
+
+
+def _viewport_frame(ctx, result, samples: int, character=None) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+    """Median ms of one 1280x720 frame of both figures (boxes, or ``character``): (read back,
+    GL finished only)."""
     from app.render.camera import Camera
     from app.render.figure_renderer import FigureRenderer
     from app.render.headless import Offscreen, motion_bounds
@@ -54,7 +120,8 @@ def _viewport_frame(ctx, result, samples: int) -> tuple[float, float]:  # type: 
     one_l, one_r = pose_frame(left, 0), pose_frame(right, 0)
     renderer = FigureRenderer(ctx, samples=samples)
     renderer.set_skeleton(result.motion.skeleton)
-    points = motion_bounds(result)
+    renderer.set_character(character)
+    points = motion_bounds(result, character=character)
     renderer.set_motion_bounds(points)
     camera = Camera.framing(points, aspect=(width // 2) / height)
     target = Offscreen(ctx, width, height)
@@ -132,6 +199,11 @@ def run() -> list[Row]:
             read_ms, finish_ms = _viewport_frame(ctx, result, samples)
             rows.append((f"viewport frame 1280x720, read back{label}", read_ms))
             rows.append((f"viewport frame 1280x720, no read-back{label}", finish_ms))
+        character = synthetic_character(result.motion)
+        read_ms, finish_ms = _viewport_frame(ctx, result, viewport_samples, character)
+        what = f"{character.triangle_count / 1000:.0f}k-triangle character"
+        rows.append((f"viewport frame 1280x720, {what}, read back", read_ms))
+        rows.append((f"viewport frame 1280x720, {what}, no read-back", finish_ms))
     finally:
         ctx.release()
 

@@ -43,6 +43,10 @@ CHARACTER_SUFFIXES = (".glb", ".gltf")
 MAX_TEXTURE_SIDE = 2048
 #: Vertices skinned on the CPU to frame the camera and place the floor (a subset of a large mesh).
 FRAMING_VERTICES = 2000
+#: The floor shadow is drawn from a coarser copy of the mesh: its vertices merged on a grid of
+#: this many cells along the mesh's longest side (a CPU rasteriser pays per triangle, and a
+#: flat shadow shows no facets).
+SHADOW_GRID_CELLS = 40
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,6 +88,9 @@ class Character:
     framing: tuple[FloatArray, npt.NDArray[np.intp], FloatArray]
     triangle_count: int
     source: Path
+    #: The coarse copy the floor shadow is drawn from (:func:`shadow_proxy`): vertices
+    #: ``(C, 16)`` laid out as :attr:`CharacterPart.vertices`, triangles ``(S, 3)``.
+    shadow: CharacterPart | None = None
 
     @property
     def joint_count(self) -> int:
@@ -158,6 +165,33 @@ def _framing_subset(positions: FloatArray, joints: npt.NDArray[np.intp], weights
     return np.unique(np.concatenate(picks))
 
 
+def shadow_proxy(parts: tuple[CharacterPart, ...], cells: int = SHADOW_GRID_CELLS) -> CharacterPart | None:
+    """A coarse copy of ``parts`` for the floor shadow: vertices that fall in one cell of a
+    grid (``cells`` along the longest side of the bind-space bounds) merge into one, which
+    moves as the first of them does; triangles left with fewer than three corners go."""
+    if not parts:
+        return None
+    vertices = np.concatenate([p.vertices for p in parts])
+    offsets = np.cumsum([0] + [p.vertices.shape[0] for p in parts[:-1]])
+    triangles = np.concatenate([p.triangles.astype(np.int64) + o
+                                for p, o in zip(parts, offsets, strict=True)])
+    positions = vertices[:, :3].astype(np.float64)
+    lo, hi = positions.min(axis=0), positions.max(axis=0)
+    size = max(float(np.max(hi - lo)), 1e-12) / cells
+    cell = np.floor((positions - lo) / size).astype(np.int64)
+    keys = (cell[:, 0] * (cells + 2) + cell[:, 1]) * (cells + 2) + cell[:, 2]
+    unique, first, cluster = np.unique(keys, return_index=True, return_inverse=True)
+    merged = vertices[first].copy()
+    merged[:, :3] = np.asarray([np.bincount(cluster, positions[:, k]) for k in range(3)]).T / np.bincount(
+        cluster)[:, None]
+    tri = cluster.reshape(-1)[triangles]
+    keep = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
+    tri = np.unique(np.sort(tri[keep], axis=1), axis=0)
+    if tri.shape[0] == 0 or unique.size == 0:
+        return None
+    return CharacterPart(merged.astype(np.float32), tri.astype(np.uint32), (1.0, 1.0, 1.0, 1.0), None, True)
+
+
 def build_character(meshes: tuple[SkinnedMesh, ...], motion: Motion, source: Path,
                     notes: list[str]) -> Character | None:
     """Bind ``meshes`` to ``motion``'s skeleton (a mesh whose joints it lacks is left out with a
@@ -222,7 +256,8 @@ def build_character(meshes: tuple[SkinnedMesh, ...], motion: Motion, source: Pat
     subset = _framing_subset(positions, joints, weights, FRAMING_VERTICES)
     triangles = sum(int(p.triangles.shape[0]) for p in parts)
     return Character(skeleton, objects_arr, np.concatenate(binds), axes, tuple(parts), corners, influenced,
-                     (positions[subset], joints[subset], weights[subset]), triangles, source)
+                     (positions[subset], joints[subset], weights[subset]), triangles, source,
+                     shadow_proxy(tuple(parts)))
 
 
 def load_character(path: str | os.PathLike[str] | None, motion: Motion) -> CharacterLoad:

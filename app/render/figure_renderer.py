@@ -27,8 +27,9 @@ Geometry (the unit cube, the grid) is uploaded once; per frame only the instance
 matrices (64 bytes per object, twice: shadow and box) change.
 
 The user's character (:meth:`FigureRenderer.set_character`, a glTF file's skinned mesh)
-is drawn instead of the boxes while :attr:`FigureRenderer.show_mesh` is on: per panel a
-shadow pass and a mesh pass per material (``shaders/mesh.glsl``, linear blend skinning);
+is drawn instead of the boxes while :attr:`FigureRenderer.show_mesh` is on: per figure its
+vertices are skinned once (``shaders/skin.glsl``, linear blend skinning by transform
+feedback), then drawn as a shadow pass and a mesh pass per material (``shaders/mesh.glsl``);
 per frame only the joint matrices change (64 bytes per joint and figure, one row of a
 float texture each).
 """
@@ -317,6 +318,7 @@ class FigureRenderer:
         self.samples = min(wanted, int(ctx.max_samples)) if wanted > 1 else 0
         self._box = load_program(ctx, "box")
         self._mesh = load_program(ctx, "mesh")
+        self._skin = load_program(ctx, "skin", varyings=("out_position", "out_normal"))
         self._grid = load_program(ctx, "grid")
         self._blit = load_program(ctx, "blit")
         self._cube = ctx.buffer(_cube().tobytes())
@@ -342,10 +344,15 @@ class FigureRenderer:
         #: The character drawn instead of the boxes (:meth:`set_character`), and whether it is.
         self.character: Character | None = None
         self.show_mesh = True
-        self._mesh_parts: list[tuple[moderngl.VertexArray, list[moderngl.Buffer], moderngl.Texture, bool,
-                                     tuple[float, float, float, float]]] = []
+        #: Per material: (skinning vao, drawing vao, skinned vertices, the buffers, texture,
+        #: double-sided, base colour, vertex count).
+        self._mesh_parts: list[tuple[moderngl.VertexArray, moderngl.VertexArray, moderngl.Buffer,
+                                     list[moderngl.Buffer], moderngl.Texture, bool,
+                                     tuple[float, float, float, float], int]] = []
         self._white = ctx.texture((1, 1), 4, b"\xff\xff\xff\xff")
         self._joint_texture: moderngl.Texture | None = None
+        #: Whether the last of :attr:`_mesh_parts` is the shadow's coarse copy.
+        self._shadow_from_proxy = False
         #: Per figure, the joint matrices last written to its row of the joint texture.
         self._joint_matrices: list[FloatArray | None] = [None, None]
         #: Onion skin of the character: per figure, (joint texture row, tint) of each frame.
@@ -362,7 +369,7 @@ class FigureRenderer:
         _set(self._mesh, "fill_direction", tuple(_unit(style.fill)))
         _set(self._mesh, "shadow_color", (*style.shadow, 1.0))
         _set(self._mesh, "base_texture", 0)
-        _set(self._mesh, "joint_matrices", 1)
+        _set(self._skin, "joint_matrices", 0)
         _set(self._grid, "line_color", (*style.grid, style.grid_alpha))
         _set(self._grid, "frame_color", (*style.border, 1.0))
         _set(self._blit, "image", 0)
@@ -419,11 +426,17 @@ class FigureRenderer:
         if character is None:
             return
         ctx = self.ctx
-        for part in character.parts:
+        # The materials, then the coarse copy the floor shadow is drawn from (the last entry).
+        parts = list(character.parts) + ([character.shadow] if character.shadow is not None else [])
+        for part in parts:
+            count = int(part.vertices.shape[0])
             vbo = ctx.buffer(np.ascontiguousarray(part.vertices).tobytes())
             ibo = ctx.buffer(np.ascontiguousarray(part.triangles).tobytes())
-            vao = ctx.vertex_array(self._mesh, [(vbo, "3f 3f 2f 4f 4f", "in_position", "in_normal", "in_uv",
-                                                 "in_joints", "in_weights")],
+            skinned = ctx.buffer(reserve=count * 24)  # world position and normal per vertex
+            skin = ctx.vertex_array(self._skin, [(vbo, "3f 3f 8x 4f 4f", "in_position", "in_normal",
+                                                  "in_joints", "in_weights")])
+            vao = ctx.vertex_array(self._mesh, [(skinned, "3f 3f", "in_world", "in_world_normal"),
+                                                (vbo, "24x 2f 32x", "in_uv")],
                                    index_buffer=ibo, index_element_size=4)
             if part.texture is not None:
                 h, w = part.texture.shape[:2]
@@ -432,7 +445,9 @@ class FigureRenderer:
                 texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             else:
                 texture = self._white
-            self._mesh_parts.append((vao, [vbo, ibo], texture, part.double_sided, part.base_color))
+            self._mesh_parts.append((skin, vao, skinned, [vbo, ibo, skinned], texture, part.double_sided,
+                                     part.base_color, count))
+        self._shadow_from_proxy = character.shadow is not None
         self._joint_rows(2)
 
     def _joint_rows(self, rows: int) -> moderngl.Texture:
@@ -455,13 +470,15 @@ class FigureRenderer:
         tex.write(data, viewport=(0, row, 4 * matrices.shape[0], 1))
 
     def _release_character(self) -> None:
-        for vao, buffers, texture, _double, _color in self._mesh_parts:
+        for skin, vao, _skinned, buffers, texture, _double, _color, _count in self._mesh_parts:
+            skin.release()
             vao.release()
             for buf in buffers:
                 buf.release()
             if texture is not self._white:
                 texture.release()
         self._mesh_parts = []
+        self._shadow_from_proxy = False
         if self._joint_texture is not None:
             self._joint_texture.release()
             self._joint_texture = None
@@ -901,14 +918,29 @@ class FigureRenderer:
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
-    def _draw_character(self, row: int, shadow: bool) -> None:
-        """The character posed by joint texture ``row``: its shadow (``shadow``) or its mesh."""
-        ctx, mesh = self.ctx, self._mesh
+    def _parts(self, shadow: bool) -> list[tuple[moderngl.VertexArray, moderngl.VertexArray, moderngl.Buffer,
+                                                 list[moderngl.Buffer], moderngl.Texture, bool,
+                                                 tuple[float, float, float, float], int]]:
+        """The parts a shadow pass (the coarse copy, when there is one) or a mesh pass draws."""
+        if not self._shadow_from_proxy:
+            return self._mesh_parts
+        return self._mesh_parts[-1:] if shadow else self._mesh_parts[:-1]
+
+    def _skin_character(self, row: int, shadow: bool = True) -> None:
+        """Skin every vertex by the joint matrices in joint texture ``row`` into the skinned
+        buffers (those of the shadow's coarse copy too, with ``shadow``)."""
         assert self._joint_texture is not None
-        self._joint_texture.use(1)
-        _set(mesh, "joint_row", row)
+        self._joint_texture.use(0)
+        _set(self._skin, "joint_row", row)
+        parts = self._mesh_parts if shadow else self._parts(False)
+        for skin, _vao, skinned, _buffers, _texture, _double, _color, count in parts:
+            skin.transform(skinned, mode=moderngl.POINTS, vertices=count)
+
+    def _draw_character(self, shadow: bool) -> None:
+        """The character as last skinned (:meth:`_skin_character`): its shadow or its mesh."""
+        ctx, mesh = self.ctx, self._mesh
         _set(mesh, "shadow_pass", 1 if shadow else 0)
-        for vao, _buffers, texture, double_sided, color in self._mesh_parts:
+        for _skin, vao, _skinned, _buffers, texture, double_sided, color, _count in self._parts(shadow):
             if shadow or double_sided:
                 ctx.disable(moderngl.CULL_FACE)
             else:
@@ -927,7 +959,8 @@ class FigureRenderer:
         ctx.depth_func = "<="
         _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
         _set(mesh, "alpha", 1.0)
-        self._draw_character(which[0], shadow=True)
+        self._skin_character(which[0])
+        self._draw_character(shadow=True)
         if self._mesh_onion and which[0] < len(self._mesh_onion):
             # As for the boxes: the onion frames blended without depth writes, then the figure.
             ctx.enable(moderngl.BLEND)
@@ -937,21 +970,24 @@ class FigureRenderer:
             _set(mesh, "alpha", style.onion_alpha)
             for row, tint in self._mesh_onion[which[0]]:
                 _set(mesh, "tint", (*tint, style.onion_mix))
-                self._draw_character(row, shadow=False)
+                self._skin_character(row, shadow=False)
+                self._draw_character(shadow=False)
             target.depth_mask = True
             ctx.disable(moderngl.BLEND)
             _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
             _set(mesh, "alpha", 1.0)
-        self._draw_character(which[0], shadow=False)
+            self._skin_character(which[0], shadow=False)
+        self._draw_character(shadow=False)
         if ghost and len(which) > 1:
+            self._skin_character(which[1], shadow=False)
             ctx.color_mask = (False, False, False, False)  # type: ignore[attr-defined]
-            self._draw_character(which[1], shadow=False)
+            self._draw_character(shadow=False)
             ctx.color_mask = (True, True, True, True)  # type: ignore[attr-defined]
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             _set(mesh, "tint", (*style.ghost_tint, style.ghost_mix))
             _set(mesh, "alpha", style.ghost_alpha)
-            self._draw_character(which[1], shadow=False)
+            self._draw_character(shadow=False)
             ctx.disable(moderngl.BLEND)
             _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
             _set(mesh, "alpha", 1.0)
@@ -1062,6 +1098,7 @@ class FigureRenderer:
         self._release_character()
         self._white.release()
         self._mesh.release()
+        self._skin.release()
         for obj in [*self._box_vaos, *self._instances, self._colors, self._floor_vao, self._floor_buffer,
                     self._blit_vao, self._unit_square, self._cube, self._box, self._grid, self._blit]:
             if obj is not None:

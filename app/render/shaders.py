@@ -62,7 +62,13 @@ def program_source(name: str) -> tuple[str, str]:
     return _with_define(source, _STAGES[0], path), _with_define(source, _STAGES[1], path)
 
 
-def load_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
-    """Compile and link program ``name`` in ``ctx`` (see :func:`program_source`)."""
+def load_program(ctx: moderngl.Context, name: str, varyings: tuple[str, ...] = ()) -> moderngl.Program:
+    """Compile and link program ``name`` in ``ctx`` (see :func:`program_source`).
+
+    ``varyings``: a transform-feedback program: only the vertex stage is linked, and these
+    outputs are captured (interleaved) by ``VertexArray.transform``.
+    """
     vertex, fragment = program_source(name)
+    if varyings:
+        return ctx.program(vertex_shader=vertex, varyings=varyings)
     return ctx.program(vertex_shader=vertex, fragment_shader=fragment)

@@ -273,3 +273,16 @@ def test_real_characters_render_over_their_joints(gl_context, tmp_path: Path, na
         inside = [drawn[max(int(r) - 4, 0):int(r) + 5, max(int(c) - 4, 0):int(c) + 5].any()
                   for c, r in _project(skin, frames, 0)]
         assert np.mean(inside) > 0.9
+
+
+def test_the_shadow_is_drawn_from_a_coarser_copy_of_the_mesh(tmp_path: Path) -> None:
+    from app.render.character import shadow_proxy
+
+    _motion, character = _character(write_skinned_gltf(tmp_path / "tube.glb"))
+    proxy = character.shadow
+    assert proxy is not None and proxy.triangles.shape[0] <= character.triangle_count  # already coarse
+    (part,) = character.parts
+    lo, hi = part.vertices[:, :3].min(axis=0), part.vertices[:, :3].max(axis=0)
+    assert (proxy.vertices[:, :3] >= lo - 1e-6).all() and (proxy.vertices[:, :3] <= hi + 1e-6).all()
+    np.testing.assert_allclose(proxy.vertices[:, 12:].sum(axis=1), 1.0, rtol=1e-6)  # weights kept
+    assert shadow_proxy(()) is None

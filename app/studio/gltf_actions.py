@@ -71,9 +71,11 @@ class GltfActions:
         keys = sum(len(c) for c in motion.rotations.values())
         label = names[animation or 0] if names else "still pose"
         notes = reading_notes(motion)  # what the reader read differently from the literal file
+        viewport = getattr(self.window, "viewport", None)
+        character = f"; {viewport.character_load.summary()}" if viewport is not None else ""
         self.window.statusBar().showMessage(
-            f"imported {Path(path).name} ({label}): {len(motion.skeleton)} joints, {keys} keys"
-            + "".join(f"; note: {note}" for note in notes), 15000 if notes else 8000)
+            f"imported {Path(path).name} ({label}): {len(motion.skeleton)} joints, {keys} keys{character}"
+            + "".join(f"; note: {note}" for note in notes), 15000 if notes else 10000)
         return True
 
 

@@ -740,12 +740,19 @@ def _residual(every: FloatArray, fps: float) -> float:
     return float(np.abs(f - np.round(f)).max()) if f.size else 0.0
 
 
+#: Key times whose median step is at least this many frames at :data:`DEFAULT_FPS` are
+#: keyframes, not a sampled take: read at :data:`DEFAULT_FPS` when they lie on its frames.
+SPARSE_STEP_FRAMES = 2.0
+
+
 def _infer_fps(doc: Mapping[str, Any], times: list[FloatArray]) -> tuple[float, bool]:
     """The frame rate, and whether every key time lies on its frames (within :data:`FRAME_TOLERANCE`).
 
     ``extras.fps`` when the file gives it. Else the rates that hold every key time: the
     :data:`CANDIDATE_FPS`, the rate of the median step between key times (rounded to
-    1e-3) and that rate fitted to every key time (least squares). Of these the one with
+    1e-3; when it is at least the smallest candidate) and that rate fitted to every key
+    time (least squares). Keyframes (a median step of :data:`SPARSE_STEP_FRAMES` or more at
+    :data:`DEFAULT_FPS`) on :data:`DEFAULT_FPS`'s frames are read at it. Of these the one with
     the smallest distance in seconds wins, and a smaller rate within twice that distance
     (plus the float32 resolution of the times) before it: 48 fps holds 24-fps keys as well
     as 24 does, 23.976 holds a few 24-fps keys within the tolerance but farther. None:
@@ -763,7 +770,7 @@ def _infer_fps(doc: Mapping[str, Any], times: list[FloatArray]) -> tuple[float, 
     rates = list(CANDIDATE_FPS)
     step = float(np.median(np.diff(every)))
     median_rate = round(1.0 / step, 3) if step > 0.0 else 0.0
-    if 0.0 < median_rate <= 1000.0:
+    if min(CANDIDATE_FPS) <= median_rate <= 1000.0:
         # The median step's rate, and that rate fitted to every key time (least squares on the
         # frames it gives them): a long take at an uncommon rate drifts off its rounded value.
         frames = np.round(every * median_rate)
@@ -776,6 +783,10 @@ def _infer_fps(doc: Mapping[str, Any], times: list[FloatArray]) -> tuple[float, 
             if _residual(every, fps) <= FRAME_TOLERANCE]
     if not fits:
         return DEFAULT_FPS, False
+    if step * DEFAULT_FPS >= SPARSE_STEP_FRAMES and any(fps == DEFAULT_FPS for fps, _ in fits):
+        # Keyframes a few frames apart (an animator's keys, not a sampled take): they lie on
+        # many rates (2 fps for keys half a second apart); the playback rate is the default.
+        return DEFAULT_FPS, True
     best = min(r for _, r in fits)
     resolution = 4.0 * float(np.abs(every).max()) * float(np.finfo(np.float32).eps)
     return next(fps for fps, r in fits if r <= 2.0 * best + resolution), True

@@ -270,7 +270,9 @@ def test_real_characters_render_over_their_joints(gl_context, tmp_path: Path, na
         drawn = np.abs(image.astype(int) - background).sum(axis=-1) > 60
         left, _right = poses_at(result, [frame])
         skin = left.joint[0][character.objects]
-        inside = [drawn[max(int(r) - 4, 0):int(r) + 5, max(int(c) - 4, 0):int(c) + 5].any()
+        # A joint lies inside its limb, but a shoulder or the neck's base sits at the
+        # silhouette's edge: within 8 px (of a 320 px panel) of a drawn pixel.
+        inside = [drawn[max(int(r) - 8, 0):int(r) + 9, max(int(c) - 8, 0):int(c) + 9].any()
                   for c, r in _project(skin, frames, 0)]
         assert np.mean(inside) > 0.9
 

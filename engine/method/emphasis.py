@@ -40,7 +40,15 @@ from engine.method.sampling import keys_near as keys_near
 from engine.method.sampling import sample as sample
 from engine.method.site_scaling import apply_site_controls, control_arrays
 from engine.model.curve_spans import REACH
-from engine.model.curves import Channel, FloatArray, PackedCurves, _scalar_values, values_at_own_keys
+from engine.model.curves import (
+    Channel,
+    FloatArray,
+    Interpolant,
+    PackedCurves,
+    _scalar_values,
+    values_at_own_keys,
+)
+from engine.model.loops import loop_span, periodic_extension, within_span, wrapping
 from engine.model.motion import ChannelKey, Motion
 from engine.model.settings import EmphasisSettings
 from engine.model.skeleton import AXES
@@ -685,11 +693,16 @@ def _emphasize_channels(motion: Motion, keys: Sequence[ChannelKey],
         np.array([s.turn for s in chosen], dtype=bool),
         np.array([s.reaction for s in chosen], dtype=bool),
     )
+    beat = None
     if any(s.spacing == "beat" for s in per_object.values()):
+        beat = np.array([s.spacing == "beat" for s in chosen], dtype=bool)
+    span = loop_span(motion)
+    if span is not None and wrapping(curves, span).any():
+        emph, sites = _emphasize_wrapped(curves, span, rates_and_switches, beat, motion.interpolant)
+    elif beat is not None:
         # Spacing-independent emphasis where an object asks for it (beyond the paper).
         from engine.method.beat import emphasize_packed_beat  # it imports this module
 
-        beat = np.array([s.spacing == "beat" for s in chosen], dtype=bool)
         emph, sites = emphasize_packed_beat(curves, *rates_and_switches, beat, motion.interpolant)
     else:
         emph, sites = emphasize_packed(curves, *rates_and_switches)
@@ -702,6 +715,49 @@ def _emphasize_channels(motion: Motion, keys: Sequence[ChannelKey],
     if angle is not sites.angle:
         sites = _PackedSites(sites.channel[keep], sites.kind[keep], sites.key[keep], sites.time[keep],
                              angle[keep])
+    return emph, sites
+
+
+#: Keys of the periodic extension added on each side of a wrapping channel before the
+#: paper's emphasis runs on it: a key's class reads its two neighbours, its control point
+#: the same keys, the shared-interval cap the next key's class (docs/method.md, "Loops").
+WRAP_DEPTH = 2
+
+
+def _emphasize_wrapped(curves: PackedCurves, span: tuple[float, float],
+                       rates_and_switches: tuple[FloatArray, FloatArray, BoolArray, BoolArray, BoolArray],
+                       beat: BoolArray | None, method: Interpolant) -> tuple[PackedCurves, _PackedSites]:
+    """:func:`emphasize_packed` (or the beat spacing's, where ``beat`` says) of ``curves`` in a
+    looping motion of period ``span``: each wrapping channel is emphasised on its periodic
+    extension (:func:`engine.model.loops.periodic_extension`) and the result kept inside the
+    span, so its first and last keys are classified from their neighbours across the seam
+    and the control points near one end are those near the other (none is a start or a
+    stop because the clip begins or ends there). Channels that do not wrap are emphasised
+    as in a clip that does not loop."""
+    n_keys = np.diff(curves.offsets)
+    depth = np.full(curves.count, WRAP_DEPTH, dtype=np.intp)
+    if beat is not None:
+        # A beat key's neighbours may lie anywhere in the cycle: a whole period each side.
+        depth = np.where(beat, np.maximum(n_keys, WRAP_DEPTH), depth)
+    extended, pad = periodic_extension(curves, span, depth)
+    wraps = pad > 0
+    if beat is not None:
+        from engine.method.beat import emphasize_packed_beat  # it imports this module
+
+        emph, sites = emphasize_packed_beat(extended, *rates_and_switches, beat, method)
+    else:
+        emph, sites = emphasize_packed(extended, *rates_and_switches)
+    emph, _kept = within_span(emph, span, wraps)
+    # A channel's own keys are 0 .. n after the ``pad`` added before them; the sites of added
+    # keys, and those of its own that fall outside the span (key 0's reaction before lo, key
+    # n's anticipation after hi: the same points as key n's reaction and key 0's anticipation
+    # one period away), are dropped.
+    lo, hi = span
+    own_key = sites.key - pad[sites.channel]
+    keep = ((own_key >= 0) & (own_key < n_keys[sites.channel])
+            & (~wraps[sites.channel] | ((sites.time >= lo) & (sites.time <= hi))))
+    sites = _PackedSites(sites.channel[keep], sites.kind[keep], own_key[keep], sites.time[keep],
+                         sites.angle[keep])
     return emph, sites
 
 
@@ -766,7 +822,10 @@ def emphasize_after(motion: Motion, previous: EmphasisResult | None) -> Emphasis
     if previous is None:
         return emphasize(motion)
     before = previous.motion
-    if before.skeleton is not motion.skeleton or before.rotations.keys() != motion.rotations.keys():
+    if (before.skeleton is not motion.skeleton or before.rotations.keys() != motion.rotations.keys()
+            or loop_span(before) != loop_span(motion)):
+        # A loop switched on or off, or its period changed: every wrapping channel's
+        # neighbours across the seam may have changed.
         result = emphasize(motion)
     else:
         result = _emphasize_changed(motion, previous)

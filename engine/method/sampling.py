@@ -28,6 +28,7 @@ from engine.model.curves import (
     _scalar_value,
     values_at_one_frame,
 )
+from engine.model.loops import loop_span, periodic_extension, wrapped_frames
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.skeleton import AXES
 
@@ -160,7 +161,9 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     """
     motion = result.motion
     plan = result._sample_plan
-    q = np.asarray(frames, dtype=np.float64).reshape(-1)
+    asked = np.asarray(frames, dtype=np.float64).reshape(-1)
+    # A loop plays on: a frame outside its period is the frame whole periods away inside it.
+    q = asked if plan.sources.loop is None else wrapped_frames(asked, plan.sources.loop)
     n, f = plan.n_objects, q.size
     # One allocation for every output, one row per channel (each channel's frames
     # contiguous, as the evaluator writes them): no transposing copies, and one
@@ -202,7 +205,7 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     size = block[9 * n:].T
     # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion has them.
     plant_sampled(motion, q, original, emphasised, size, translation)
-    return SampledMotion(q, original, emphasised, size, translation)
+    return SampledMotion(asked, original, emphasised, size, translation)
 
 
 _Rows: TypeAlias = slice | IntArray
@@ -442,6 +445,9 @@ class _PlanSources:
     capture_keys: tuple[ChannelKey, ...]
     capture_rows: tuple[int, ...]
     capture_edited: tuple[bool, ...]
+    #: The loop's period (:func:`engine.model.loops.loop_span`): the curves are its periodic
+    #: extension then; None for a clip that does not loop.
+    loop: tuple[float, float] | None = None
 
 
 def _as_rows(indices: Sequence[int] | IntArray) -> _Rows:
@@ -536,6 +542,7 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
         tuple(translation_keys), tuple(motion.translations[k] for k in translation_keys), cap,
         tuple(capture_keys), tuple(capture_rows),
         tuple(cap is not None and _is_edited(cap, key, motion) for key in capture_keys),
+        loop_span(motion),
     )
     layer, edited, base_channels = _layer_rows(sources)
     packed = [result.original, result.emphasised]
@@ -544,6 +551,9 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
     packed.append(PackedCurves.from_channels(list(sources.translations)))
     packed.append(PackedCurves.from_channels(base_channels))
     curves = _concatenated(packed)
+    span = loop_span(motion)
+    if span is not None:
+        curves = periodic_extension(curves, span, SAMPLE_WRAP_DEPTH)[0]
     rows = np.concatenate([rotation_rows, 3 * n + rotation_rows, size_rows, translation_rows])
     n_sizes, n_translations = size_rows.size, translation_rows.size
     sizes = slice(2 * n_rot, 2 * n_rot + n_sizes)
@@ -583,7 +593,8 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     motion = result.motion
     src = plan.sources
     cap = motion.capture
-    if (motion.skeleton is not src.skeleton or cap is not src.capture
+    span = loop_span(motion)
+    if (motion.skeleton is not src.skeleton or cap is not src.capture or span != src.loop
             or len(result.keys) != len(src.keys) or len(motion.translations) != len(src.translations)):
         return None
     if any(motion.translations.get(k) is not ch for k, ch in zip(src.translation_keys, src.translations,
@@ -622,7 +633,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
                                for key, was in zip(src.capture_keys, src.capture_edited, strict=True))
     sources = _PlanSources(
         src.skeleton, src.keys, tuple(rotations), sizes_on, src.size_names, size_curves,
-        src.translation_keys, src.translations, cap, src.capture_keys, src.capture_rows, capture_edited,
+        src.translation_keys, src.translations, cap, src.capture_keys, src.capture_rows, capture_edited, span,
     )
     n_rot = len(keys)
     # The plan's recipe, or one from its packed curves; then this result's changes.
@@ -634,13 +645,13 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     for c in chosen:
         if rotations[c] is not src.rotations[c]:
             ch = rotations[c]
-            replaced[c] = (ch.times, ch.values, ch.modes)
+            replaced[c] = _looped((ch.times, ch.values, ch.modes), span)
             touched.add(c)
     emph = result.emphasised
     if 2 * len(chosen) > n_rot:
         # A rate change re-emphasises (nearly) every channel: the emphasised rotations
         # whole, as this result packed them, in place of a replacement per channel.
-        section = (n_rot, emph)
+        section = (n_rot, emph if span is None else periodic_extension(emph, span, SAMPLE_WRAP_DEPTH)[0])
         for c in [c for c in replaced if n_rot <= c < 2 * n_rot]:
             del replaced[c]
         touched.update(range(n_rot, 2 * n_rot))
@@ -648,19 +659,19 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         e_off = emph.offsets
         for c in chosen:
             lo, hi = int(e_off[c]), int(e_off[c + 1])
-            replaced[n_rot + c] = (emph.times[lo:hi], emph.values[lo:hi],
-                                   None if emph.modes is None else emph.modes[lo:hi])
+            replaced[n_rot + c] = _looped((emph.times[lo:hi], emph.values[lo:hi],
+                                           None if emph.modes is None else emph.modes[lo:hi]), span)
             touched.add(n_rot + c)
     for j, curve in enumerate(size_curves):
         if curve is not src.size_curves[j]:
-            replaced[plan.sizes.start + j] = (curve.times, curve.values, curve.modes)
+            replaced[plan.sizes.start + j] = _looped((curve.times, curve.values, curve.modes), span)
             touched.add(plan.sizes.start + j)
     layer, edited, baselines = plan.layer, plan.edited, plan.baselines
     base_keys = recipe.baselines
     count = plan.count
     if capture_edited != src.capture_edited:
         layer, edited, base_channels = _layer_rows(sources)
-        base_keys = tuple((b.times, b.values, b.modes) for b in base_channels)
+        base_keys = tuple(_looped((b.times, b.values, b.modes), span) for b in base_channels)
         baselines = slice(baselines.start, baselines.start + len(base_channels))
         count = baselines.stop
         touched.update(range(baselines.start, baselines.stop))
@@ -677,6 +688,24 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         _CurveRecipe(recipe.root, replaced, base_keys, plan.baselines.start, section), count, inherited,
         plan.dense_at,
     )
+
+
+#: Keys of the periodic extension a looping motion's curves are sampled with on each side
+#: (PCHIP's derivative at a key reads its two neighbours: one key makes the ends interior).
+SAMPLE_WRAP_DEPTH = 1
+
+
+def _looped(keys: _Keys, span: tuple[float, float] | None) -> _Keys:
+    """One curve's keys as a plan samples them: its periodic extension in a loop of period
+    ``span`` (:func:`engine.model.loops.periodic_extension`), else as they are."""
+    if span is None:
+        return keys
+    times, values, modes = keys
+    one = PackedCurves(times, values, np.array([0, times.size], dtype=np.intp), modes)
+    extended, pad = periodic_extension(one, span, SAMPLE_WRAP_DEPTH)
+    if not pad.any():
+        return keys
+    return extended.times, extended.values, extended.modes
 
 
 def _replaced_channels(curves: PackedCurves,

@@ -88,6 +88,9 @@ class Motion:
     #: Per object, the choices for single control points (switched off or scaled;
     #: :mod:`engine.model.site_controls`); neutral ones are dropped, the rest kept in order.
     site_controls: Mapping[str, tuple[SiteControl, ...]] = field(default_factory=dict)
+    #: Whether the clip loops: its last frame is its first again (``engine.model.loops``). Keys
+    #: and emphasis then wrap around the seam (``docs/method.md``, "Loops").
+    loop: bool = False
     #: Answers derived from the (immutable) channels, computed on first use and kept: the
     #: studio asks for them several times per edit. Not compared, not copied by
     #: ``dataclasses.replace`` (a copy starts empty; settings-only copies share it, see
@@ -128,6 +131,7 @@ class Motion:
             and self.interpolant == other.interpolant
             and self.planting == other.planting
             and dict(self.site_controls) == dict(other.site_controls)
+            and self.loop == other.loop
         )
 
     __hash__ = None  # type: ignore[assignment]
@@ -254,6 +258,10 @@ class Motion:
     def with_planting(self, planting: Planting) -> Motion:
         """A copy with new planting (which limbs stay planted)."""
         return self._same_channels(replace(self, planting=planting))
+
+    def with_loop(self, loop: bool) -> Motion:
+        """A copy that loops (True) or plays once (False); the channels are shared."""
+        return self if bool(loop) == self.loop else self._same_channels(replace(self, loop=bool(loop)))
 
     def plant_intervals(self) -> dict[str, tuple[Interval, ...]]:
         """Planted frame intervals per effector: the capture's contacts that

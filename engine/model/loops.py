@@ -1,0 +1,220 @@
+"""Looping clips: when a clip is a loop, and its channels' periodic extension.
+
+A clip loops when its last pose is its first again (:func:`poses_loop`): every joint's
+rotation within :data:`LOOP_ROTATION_DEGREES` (geodesic) and every translation but the
+root's within :data:`LOOP_TRANSLATION_FRACTION` of the body height. The root's
+translation is the travel: a walk cycle that moves forward (or climbs) repeats its poses
+from wherever it got to, so its root's displacement over the clip is not compared (the
+emphasis never changes translations; a looping translation channel continues with its
+travel added once per period).
+
+On a looping :class:`~engine.model.motion.Motion` (``Motion.loop``), the period is its
+frame range ``[lo, hi]`` (:func:`loop_span`) and a channel *wraps* when it has a key on
+both ``lo`` and ``hi`` (:func:`wrapping`): its key ``n`` (at ``hi``) is key 0 again, one
+period on. Its periodic extension (:func:`periodic_extension`) repeats keys ``0 .. n-1``
+every period, each copy shifted in value by ``theta_n - theta_0`` per period (zero for a
+channel that returns to its first value; a whole turn for one that winds, the travel for
+a translation): so the key before key 0 is key ``n - 1`` shifted back one period, and the
+key after key ``n`` is key 1 shifted on one. Emphasis and sampling read that extension,
+so the key tests, the control points and the interpolation see a key's true neighbours
+across the seam, and the curve's value and slope at ``hi`` are those at ``lo`` (plus the
+per-period shift). ``docs/method.md`` ("Loops") states the rules.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from engine.model.curves import FloatArray, IntArray, PackedCurves
+from engine.model.motion import Motion
+from engine.model.skeleton import Skeleton, forward_kinematics, local_rotations
+
+BoolArray = npt.NDArray[np.bool_]
+
+#: Largest geodesic angle (degrees) between a joint's first and last rotation of a loop.
+LOOP_ROTATION_DEGREES = 1.0
+#: Largest difference between a non-root translation's first and last value of a loop, as
+#: a fraction of the body height (the rest pose's largest extent along a world axis).
+LOOP_TRANSLATION_FRACTION = 0.01
+
+
+def body_height(skeleton: Skeleton) -> float:
+    """The rest pose's largest extent along a world axis (at least 1e-9)."""
+    rest = forward_kinematics(skeleton, np.zeros((1, len(skeleton), 3)))
+    points = np.concatenate([rest.joint[0], rest.far_end[0]])
+    return max(float(np.ptp(points, axis=0).max()), 1e-9)
+
+
+def pose_differences(skeleton: Skeleton, first: npt.ArrayLike, last: npt.ArrayLike,
+                     first_translation: npt.ArrayLike | None = None,
+                     last_translation: npt.ArrayLike | None = None) -> tuple[float, float]:
+    """How far two poses are apart, as a loop's test reads them.
+
+    Parameters
+    ----------
+    skeleton
+        The rig (its rotation orders and which objects are roots).
+    first, last
+        ``(N, 3)`` degrees, objects in skeleton order.
+    first_translation, last_translation
+        ``(N, 3)`` translations (scene units) or None (no translation channels).
+
+    Returns
+    -------
+    (float, float)
+        The largest geodesic angle (degrees) between an object's two rotations, and the
+        largest distance between a non-root object's two translations in body heights.
+    """
+    rotations = local_rotations(skeleton, np.stack([np.asarray(first, float), np.asarray(last, float)]))
+    relative = np.einsum("nji,njk->nik", rotations[0], rotations[1])
+    cosine = (np.trace(relative, axis1=1, axis2=2) - 1.0) / 2.0
+    angle = float(np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))).max(initial=0.0))
+    distance = 0.0
+    if first_translation is not None and last_translation is not None:
+        moved = np.asarray(last_translation, float) - np.asarray(first_translation, float)
+        not_root = np.asarray(skeleton.parent_index) >= 0
+        if not_root.any():
+            distance = float(np.linalg.norm(moved[not_root], axis=1).max()) / body_height(skeleton)
+    return angle, distance
+
+
+def poses_loop(skeleton: Skeleton, first: npt.ArrayLike, last: npt.ArrayLike,
+               first_translation: npt.ArrayLike | None = None,
+               last_translation: npt.ArrayLike | None = None) -> bool:
+    """Whether a clip from pose ``first`` to pose ``last`` is a loop (the module's rule).
+
+    The arguments are those of :func:`pose_differences`.
+    """
+    angle, distance = pose_differences(skeleton, first, last, first_translation, last_translation)
+    return angle <= LOOP_ROTATION_DEGREES and distance <= LOOP_TRANSLATION_FRACTION
+
+
+def keys_loop(motion: Motion) -> bool:
+    """Whether a keyframed motion's pose at its last frame is its pose at its first
+    (:func:`poses_loop` on its channels evaluated there); False for a motion of one frame.
+
+    ``motion`` is not modified.
+    """
+    lo, hi = motion.frame_range()
+    if not hi > lo:
+        return False
+    sk = motion.skeleton
+    ends = np.array([lo, hi])
+    angles = np.zeros((2, len(sk), 3))
+    for (obj, axis), channel in motion.rotations.items():
+        angles[:, sk.index(obj), "xyz".index(axis)] = channel.evaluate(ends, motion.interpolant)
+    moved = np.zeros((2, len(sk), 3))
+    for (obj, axis), channel in motion.translations.items():
+        moved[:, sk.index(obj), "xyz".index(axis)] = channel.evaluate(ends, motion.interpolant)
+    return poses_loop(sk, angles[0], angles[1], moved[0], moved[1])
+
+
+def loop_span(motion: Motion) -> tuple[float, float] | None:
+    """``(lo, hi)``, the frames a looping motion's period runs between (its frame range), or
+    None when it does not loop (``Motion.loop`` False, or a range of one frame)."""
+    if not motion.loop:
+        return None
+    lo, hi = motion.frame_range()
+    return (lo, hi) if hi > lo else None
+
+
+def wrapping(curves: PackedCurves, span: tuple[float, float]) -> BoolArray:
+    """Per channel of ``curves``, whether it wraps around the loop ``span``: at least two
+    keys, the first on ``lo`` and the last on ``hi``."""
+    lo, hi = span
+    first, last = curves.offsets[:-1], curves.offsets[1:] - 1
+    if curves.count == 0:
+        return np.zeros(0, dtype=bool)
+    return np.asarray((last > first) & (curves.times[first] == lo) & (curves.times[last] == hi))
+
+
+def periodic_extension(curves: PackedCurves, span: tuple[float, float],
+                       depth: int | IntArray) -> tuple[PackedCurves, IntArray]:
+    """``curves`` with every wrapping channel (:func:`wrapping`) extended by ``depth`` keys
+    of its periodic extension on each side (see the module notes).
+
+    Parameters
+    ----------
+    curves
+        Packed channels (not modified).
+    span
+        The loop's ``(lo, hi)``, ``hi > lo``.
+    depth
+        Keys added before the first key and after the last of each wrapping channel (one
+        number, or one per channel), at least 0.
+
+    Returns
+    -------
+    PackedCurves, IntArray
+        The extended channels (the keys of ``curves`` keep their exact times and values;
+        the added keys take the mode of the key they repeat) and, per channel, how many
+        keys were added before its first (0 for a channel that does not wrap). A channel
+        whose added keys would not increase strictly (times rounding onto each other) is
+        left as it is.
+    """
+    wraps = wrapping(curves, span)
+    pad = np.where(wraps, np.asarray(depth, dtype=np.intp), 0).astype(np.intp)
+    if not pad.any():
+        return curves, pad
+    extended = _extended(curves, span, pad)
+    off = extended.offsets
+    bad = np.diff(extended.times) <= 0.0
+    bad[off[1:-1] - 1] = False  # pairs straddling two channels
+    if bad.any():
+        channel = np.searchsorted(off, np.flatnonzero(bad), side="right") - 1
+        pad[channel] = 0
+        extended = _extended(curves, span, pad)
+    return extended, pad
+
+
+def _extended(curves: PackedCurves, span: tuple[float, float], pad: IntArray) -> PackedCurves:
+    lo, hi = span
+    t, v, off = curves.times, curves.values, curves.offsets
+    first, last = off[:-1], off[1:] - 1
+    n = last - first  # the index of each channel's last key
+    lengths = n + 1 + 2 * pad
+    new_off = np.zeros(curves.count + 1, dtype=np.intp)
+    np.cumsum(lengths, out=new_off[1:])
+    channel = np.repeat(np.arange(curves.count), lengths)
+    i = np.arange(int(new_off[-1]), dtype=np.intp) - new_off[channel] - pad[channel]
+    own = (i >= 0) & (i <= n[channel])  # the channel's own keys, exactly as they are
+    cycle = np.where(pad > 0, n, n + 1)[channel]  # keys per period (key n is key 0 again)
+    periods, index = np.divmod(i, cycle)
+    src = first[channel] + np.where(own, i, index)
+    shift = np.where(own, 0, periods).astype(np.float64)
+    per_period = (v[last] - v[first])[channel]
+    times = np.where(own, t[src], t[src] + shift * (hi - lo))
+    values = np.where(own, v[src], v[src] + shift * per_period)
+    modes = None if curves.modes is None else curves.modes[first[channel] + index]
+    return PackedCurves(times, values, new_off, modes)
+
+
+def within_span(curves: PackedCurves, span: tuple[float, float], wraps: BoolArray) -> tuple[PackedCurves, BoolArray]:
+    """The keys of ``curves`` inside ``span`` (ends included) for the channels ``wraps`` marks,
+    every key of the others; and the mask of the keys kept."""
+    lo, hi = span
+    off = curves.offsets
+    lengths = np.diff(off)
+    channel = np.repeat(np.arange(curves.count), lengths)
+    keep = ~wraps[channel] | ((curves.times >= lo) & (curves.times <= hi))
+    kept = np.add.reduceat(keep.astype(np.intp), off[:-1]) if curves.count and off[-1] else lengths
+    new_off = np.zeros_like(off)
+    np.cumsum(kept, out=new_off[1:])
+    modes = None if curves.modes is None else curves.modes[keep]
+    return PackedCurves(curves.times[keep], curves.values[keep], new_off, modes), keep
+
+
+def wrapped_frames(frames: FloatArray, span: tuple[float, float]) -> FloatArray:
+    """``frames`` with those outside ``span`` brought into it by whole periods (a loop plays
+    on forever); frames inside it are returned as they are (the same array when all are)."""
+    lo, hi = span
+    outside = (frames < lo) | (frames > hi)
+    if not outside.any():
+        return frames
+    period = hi - lo
+    return np.where(outside, lo + np.mod(frames - lo, period), frames)
+
+
+__all__ = ["LOOP_ROTATION_DEGREES", "LOOP_TRANSLATION_FRACTION", "body_height", "keys_loop", "loop_span",
+           "periodic_extension", "pose_differences", "poses_loop", "within_span", "wrapped_frames", "wrapping"]

@@ -172,6 +172,12 @@ def add_keys_flag(parser: argparse.ArgumentParser) -> None:
         "capture), all (every frame), every:N (every Nth frame)",
     )
     parser.add_argument(
+        "--loop", action=argparse.BooleanOptionalAction, default=None,
+        help="the clip loops (--loop) or plays once (--no-loop), whatever is found: by default a BVH or "
+        "glTF clip whose last pose is its first (every joint within 1 degree, the root's travel free) "
+        "loops, and a motion file loops when it says so; a loop's keys and emphasis wrap around the seam",
+    )
+    parser.add_argument(
         "--animation", default=None, metavar="NAME|INDEX",
         help="for glTF input (.gltf, .glb): the animation to read, by name or index (default: the first)",
     )
@@ -213,5 +219,6 @@ def load_input(path: str, args: argparse.Namespace | None = None) -> Motion:
     animation = getattr(args, "animation", None)
     if animation is not None and source.suffix.lower() not in (".gltf", ".glb"):
         raise CliError(f"{path}: --animation {animation} applies to glTF input (.gltf, .glb) only")
-    motion = load_motion(source, keys=str(keys or parse_keys_mode(DEFAULT_CAPTURE_KEYS)), animation=animation)
+    motion = load_motion(source, keys=str(keys or parse_keys_mode(DEFAULT_CAPTURE_KEYS)), animation=animation,
+                         loop=getattr(args, "loop", None))
     return apply_rate_flags(motion, args) if args is not None else motion

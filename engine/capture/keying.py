@@ -37,7 +37,8 @@ from engine.capture.key_extraction import (
 )
 from engine.capture.key_poses import key_pose_curves, key_pose_frames
 from engine.errors import EmphasisError
-from engine.model.curves import Channel, PackedCurves
+from engine.model.curves import Channel, IntArray, PackedCurves
+from engine.model.loops import poses_loop
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.planting import Interval, intervals_from_mask
 from engine.model.skeleton import AXES, Skeleton, forward_kinematics
@@ -55,6 +56,8 @@ class CaptureKeys:
     rotations: dict[ChannelKey, Channel]
     translations: dict[ChannelKey, Channel]
     capture: Capture
+    #: Whether the clip loops (found by :func:`capture_loops`, or as the caller said).
+    loop: bool = False
 
 
 def clean_rotations(skeleton: Skeleton, rotations: Mapping[ChannelKey, npt.ArrayLike]
@@ -123,9 +126,45 @@ def _extent(skeleton: Skeleton) -> float:
     return float(np.ptp(points, axis=0).max())
 
 
+def capture_loops(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray],
+                  translations: Mapping[ChannelKey, FloatArray], frames: int, calibration: int = 0) -> bool:
+    """Whether a dense capture of ``frames`` frames is a loop: its last pose is its first
+    (:func:`engine.model.loops.poses_loop`: rotations within 1 degree, the root's travel
+    free). A capture with calibration frames, or of one frame, is not."""
+    if calibration or frames < 2:
+        return False
+    angles = _angles(skeleton, rotations, frames)
+    moved = _translations(skeleton, translations, frames)
+    return poses_loop(skeleton, angles[0], angles[-1], None if moved is None else moved[0],
+                      None if moved is None else moved[-1])
+
+
+def _wrapped_key_poses(joints: FloatArray, flat: FloatArray, fps: float, density: float) -> IntArray:
+    """:func:`key_pose_frames` of a looping clip (frame ``F - 1`` is frame 0 again): found on
+    the clip with half a period of its own frames wrapped on each side, shifted by the
+    clip's change over one period so the speed runs on across the seam, then brought back.
+    The seam (frames 0 and ``F - 1``) is always a key, as the ends of any clip are: the
+    curves need a key at each end, and the emphasis classifies them with their neighbours
+    across the seam; but no other key is placed or kept out because the clip ends there."""
+    f = joints.shape[0]
+    cycle = f - 1
+    half = cycle // 2
+    if half < 1:
+        return np.arange(f, dtype=np.intp)
+    before = np.arange(cycle - half, cycle)
+    after = np.arange(1, half + 1)
+    joint_step = joints[-1] - joints[0]
+    angle_step = flat[-1] - flat[0]
+    wrapped_joints = np.concatenate([joints[before] - joint_step, joints, joints[after] + joint_step])
+    wrapped_flat = np.concatenate([flat[before] - angle_step, flat, flat[after] + angle_step])
+    found = key_pose_frames(wrapped_joints, wrapped_flat, fps, density, 0) - half
+    inside = found[(found > 0) & (found < f - 1)]
+    return np.unique(np.concatenate([[0, f - 1], inside])).astype(np.intp)
+
+
 def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey, FloatArray],
-          translations: Mapping[ChannelKey, FloatArray], fps: float, spec: KeySpec, first: int
-          ) -> tuple[dict[ChannelKey, Channel], dict[ChannelKey, Channel]]:
+          translations: Mapping[ChannelKey, FloatArray], fps: float, spec: KeySpec, first: int,
+          loop: bool = False) -> tuple[dict[ChannelKey, Channel], dict[ChannelKey, Channel]]:
     """Keys of every channel from frame ``first`` on (see the module notes, step 3)."""
     f = frames.size
     rot_keys, trans_keys = list(rotations), list(translations)
@@ -142,7 +181,10 @@ def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey,
         angles = _angles(skeleton, rotations, f)
         pose = forward_kinematics(skeleton, angles, _translations(skeleton, translations, f))
         flat = stacked[: len(rot_keys)].T
-        indices = key_pose_frames(pose.joint, flat, fps, spec.density, first)
+        if loop and first == 0 and f >= 3:
+            indices = _wrapped_key_poses(pose.joint, flat, fps, spec.density)
+        else:
+            indices = key_pose_frames(pose.joint, flat, fps, spec.density, first)
         hold = np.where(is_rotation, POSE_HOLD_DEGREES, trans_tol * POSE_HOLD_DEGREES / ROTATION_TOLERANCE)
         packed = key_pose_curves(frames, stacked, indices, hold)
     else:
@@ -173,7 +215,8 @@ def _contacts(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[Channel
 
 
 def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[ChannelKey, npt.ArrayLike],
-                translations: Mapping[ChannelKey, npt.ArrayLike], fps: float, spec: KeySpec) -> CaptureKeys:
+                translations: Mapping[ChannelKey, npt.ArrayLike], fps: float, spec: KeySpec,
+                loop: bool | None = None) -> CaptureKeys:
     """Clean, key and analyse dense capture (the module's four steps).
 
     Parameters
@@ -189,13 +232,16 @@ def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[Ch
         Frames per second (> 0).
     spec
         The keys mode.
+    loop
+        Whether the clip loops: None (the default) finds out (:func:`capture_loops`); True
+        or False says so. A looping clip's key poses are found across its seam.
 
     Returns
     -------
     CaptureKeys
         The keys of every channel, and the :class:`~engine.model.motion.Capture` with
         the cleaned rotations, the calibration frame count, the contacts and the keys
-        as its baseline.
+        as its baseline; whether it loops.
 
     Raises
     ------
@@ -211,11 +257,13 @@ def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[Ch
         series.setflags(write=False)
     orders = [o.rotation_order for o in skeleton.objects]
     calibration = leading_calibration_frames(_angles(skeleton, clean, t.size), orders, fps).frames
-    rot_keys, trans_keys = _keys(skeleton, t, clean, trans, fps, spec, calibration)
+    if loop is None:
+        loop = capture_loops(skeleton, clean, trans, t.size, calibration)
+    rot_keys, trans_keys = _keys(skeleton, t, clean, trans, fps, spec, calibration, loop)
     contacts = _contacts(skeleton, t, clean, trans, fps, calibration)
     capture = Capture(t, clean, trans, baseline=dict(rot_keys), calibration_frames=calibration,
                       contacts=contacts)
-    return CaptureKeys(rot_keys, trans_keys, capture)
+    return CaptureKeys(rot_keys, trans_keys, capture, loop)
 
 
 def rekey(motion: Motion, spec: KeySpec) -> Motion:
@@ -241,7 +289,7 @@ def rekey(motion: Motion, spec: KeySpec) -> Motion:
     if cap is None:
         raise EmphasisError("only motion capture can be re-keyed: this motion has no capture")
     rot_keys, trans_keys = _keys(motion.skeleton, np.asarray(cap.frames, dtype=np.float64), cap.rotations,
-                                 cap.translations, motion.fps, spec, cap.calibration_frames)
+                                 cap.translations, motion.fps, spec, cap.calibration_frames, motion.loop)
     kept_rot = {k: v for k, v in motion.rotations.items() if k not in rot_keys}
     kept_trans = {k: v for k, v in motion.translations.items() if k not in trans_keys}
     return replace(motion, rotations={**kept_rot, **rot_keys}, translations={**kept_trans, **trans_keys},
@@ -253,4 +301,4 @@ def per_joint(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray], fr
     return _angles(skeleton, rotations, frames)
 
 
-__all__: Sequence[str] = ("CaptureKeys", "clean_rotations", "key_capture", "per_joint", "rekey")
+__all__: Sequence[str] = ("CaptureKeys", "capture_loops", "clean_rotations", "key_capture", "per_joint", "rekey")

@@ -579,7 +579,7 @@ def dense_channels(layout: BvhLayout) -> tuple[dict[ChannelKey, FloatArray], dic
 
 
 def motion_from_bvh(layout: BvhLayout, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
-                    name: str | None = None) -> Motion:
+                    name: str | None = None, loop: bool | None = None) -> Motion:
     """A :class:`Motion` from a parsed BVH file, keyed per ``keys``.
 
     The rotations are cleaned (continuous Euler triples of the same rotations), a
@@ -598,6 +598,9 @@ def motion_from_bvh(layout: BvhLayout, keys: str | KeySpec = DEFAULT_CAPTURE_KEY
         (see :mod:`engine.capture.key_extraction`).
     name
         Stored as the motion's name (``source["name"]``).
+    loop
+        Whether the clip loops (``Motion.loop``); None: found from the capture
+        (:func:`engine.capture.keying.capture_loops`).
 
     Raises
     ------
@@ -611,12 +614,12 @@ def motion_from_bvh(layout: BvhLayout, keys: str | KeySpec = DEFAULT_CAPTURE_KEY
     frames = np.arange(f, dtype=np.float64)
     rot_dense, trans_dense = dense_channels(layout)
     skeleton, rot_dense = _away_from_lock(skeleton, rot_dense)
-    keyed = key_capture(skeleton, frames, rot_dense, trans_dense, fps, spec)
+    keyed = key_capture(skeleton, frames, rot_dense, trans_dense, fps, spec, loop)
     source: dict[str, object] = {"format": "bvh", "bvh": layout}
     if name:
         source["name"] = name
     return Motion(skeleton, keyed.rotations, fps, translations=keyed.translations, capture=keyed.capture,
-                  source=source)
+                  source=source, loop=keyed.loop)
 
 
 def _away_from_lock(skeleton: Skeleton, rotations: dict[ChannelKey, FloatArray]
@@ -650,7 +653,8 @@ def _away_from_lock(skeleton: Skeleton, rotations: dict[ChannelKey, FloatArray]
     return Skeleton.build(objects), out
 
 
-def load_bvh(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTURE_KEYS) -> Motion:
+def load_bvh(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
+             loop: bool | None = None) -> Motion:
     """Read a BVH file as a :class:`Motion` (see :func:`motion_from_bvh`).
 
     Parameters
@@ -674,7 +678,7 @@ def load_bvh(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTURE
     """
     layout = read_bvh(path)
     try:
-        return motion_from_bvh(layout, keys, Path(path).stem)
+        return motion_from_bvh(layout, keys, Path(path).stem, loop)
     except MotionFileError:
         raise
     except EmphasisError as exc:

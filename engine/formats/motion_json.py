@@ -55,7 +55,7 @@ MIN_KEY_GAP = 1e-6
 FPS_RANGE = (1e-6, 1e6)
 
 _TOP_FIELDS = {"format", "version", "fps", "interpolant", "settings", "objects", "name", "description",
-               "planting", "capture"}
+               "planting", "capture", "loop"}
 _PLANTING_FIELDS = {"enabled", "off", "holds", "blend_seconds"}
 _HOLD_FIELDS = {"object", "from", "to"}
 _OBJECT_FIELDS = {
@@ -362,6 +362,9 @@ def _motion(doc: Any) -> Motion:
     if interpolant not in INTERPOLANTS:
         raise _InvalidError("interpolant", f"expected one of {', '.join(INTERPOLANTS)}, "
                        f"found {quoted(interpolant)}")
+    loop = top.get("loop", False)  # files written before loops existed do not loop
+    if not isinstance(loop, bool):
+        raise _InvalidError("loop", f"expected true or false, found {_type_name(loop)}")
     settings = _settings(top.get("settings", {}), "settings", EmphasisSettings())
     objects_doc = top["objects"]
     if not isinstance(objects_doc, list) or not objects_doc:
@@ -452,7 +455,7 @@ def _motion(doc: Any) -> Motion:
 
         capture = capture_from_document(top["capture"], skeleton)
     return Motion(skeleton, rotations, fps, settings, overrides, translations, interpolant,
-                  capture=capture, source=meta, planting=planting, site_controls=site_controls)
+                  capture=capture, source=meta, planting=planting, site_controls=site_controls, loop=loop)
 
 
 def _versions() -> str:
@@ -578,6 +581,8 @@ def motion_to_document(
     doc["objects"] = objects
     if motion.planting != Planting():
         doc["planting"] = motion.planting.to_dict()
+    if motion.loop:
+        doc["loop"] = True  # written only when set: a clip that plays once reads as before
     if capture and motion.capture is not None:
         from engine.formats.capture_json import CAPTURE_FORMAT_VERSION, capture_to_document
 

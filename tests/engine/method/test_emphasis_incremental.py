@@ -51,9 +51,12 @@ def _skeleton() -> Skeleton:
                            for name, parent, offset, bone, order, check in _TREE])
 
 
-def _motion(seed: int) -> Motion:
+def _motion(seed: int, loop: bool = False) -> Motion:
     """Channels with different key times per axis (an object's key times are their union),
-    holds (starts and stops), a keyed translation on one child and a captured one on another."""
+    holds (starts and stops), a keyed translation on one child and a captured one on another.
+
+    ``loop``: a looping clip (frames 0 to 47): most channels keyed on both ends, their last
+    value their first (or a little off it, or a whole turn on: they wrap), the others not."""
     rng = np.random.default_rng(seed)
     sk = _skeleton()
     rotations = {}
@@ -63,13 +66,18 @@ def _motion(seed: int) -> Motion:
                 continue  # an axis without keys reads 0
             times = np.unique(rng.choice(np.arange(0.0, 48.0), size=int(rng.integers(2, 9)), replace=False))
             values = rng.choice([-30.0, -5.0, 0.0, 0.0, 12.0, 40.0], size=times.size)
+            if loop and rng.random() < 0.8:
+                inner = rng.choice(np.arange(1.0, 47.0), size=int(rng.integers(0, 7)), replace=False)
+                times = np.unique(np.concatenate([[0.0, 47.0], inner]))
+                values = rng.choice([-30.0, -5.0, 0.0, 0.0, 12.0, 40.0], size=times.size)
+                values[-1] = values[0] + rng.choice([0.0, 0.0, 0.4, 360.0])
             rotations[(name, axis)] = Channel.make(times, values)
     translations = {("hips", "y"): Channel.make([0.0, 24.0, 47.0], [0.0, 0.2, 0.0]),
                     ("chest", "x"): Channel.make([0.0, 30.0], [0.0, 0.1])}
     frames = np.arange(48.0)
     capture = Capture(frames, {}, {("arm", "z"): 0.05 * np.sin(frames / 5.0)})
     return Motion(sk, rotations, 24.0, EmphasisSettings(t_rate=0.4, a_rate=0.6, shape_rate=0.02),
-                  translations=translations, capture=capture)
+                  translations=translations, capture=capture, loop=loop)
 
 
 def assert_same_result(got: EmphasisResult, want: EmphasisResult) -> None:
@@ -161,7 +169,10 @@ def _edit(motion: Motion, kind: str, pick: int, unit: float, field: str) -> Moti
         translations = dict(motion.translations)
         translations[key] = Channel.make(current.times, current.values + 0.1 * unit)
         return Motion(motion.skeleton, motion.rotations, motion.fps, motion.settings, motion.overrides,
-                      translations, motion.interpolant, motion.capture, site_controls=motion.site_controls)
+                      translations, motion.interpolant, motion.capture, site_controls=motion.site_controls,
+                      loop=motion.loop)
+    if kind == "loop":  # the clip loops, or plays once
+        return motion.with_loop(not motion.loop)
     if kind == "global":
         return motion.with_settings(_changed_settings(motion.settings, field, unit))
     if kind == "override":
@@ -185,15 +196,15 @@ def _edit(motion: Motion, kind: str, pick: int, unit: float, field: str) -> Moti
 _EDITS = st.tuples(
     st.sampled_from(["move", "move", "value", "mode", "mode", "insert", "delete", "translate", "global",
                      "override",
-                     "clear", "control", "control", "undo", "redo"]),
+                     "clear", "control", "control", "undo", "redo", "loop"]),
     st.integers(0, 10_000), st.integers(0, 1000).map(lambda i: i / 1000.0), st.sampled_from(_FIELDS),
     st.booleans())
 
 
 @PROPERTY
-@given(st.integers(0, 2**16), st.lists(_EDITS, min_size=1, max_size=14))
-def test_every_incremental_result_equals_a_full_emphasize(seed: int, edits: list[Any]) -> None:
-    history = [_motion(seed)]
+@given(st.integers(0, 2**16), st.lists(_EDITS, min_size=1, max_size=14), st.booleans())
+def test_every_incremental_result_equals_a_full_emphasize(seed: int, edits: list[Any], loop: bool) -> None:
+    history = [_motion(seed, loop)]
     at = 0
     result = emphasize(history[0])
     _ = result.shapes

@@ -79,13 +79,13 @@ def _captured(motion: Motion) -> Motion:
                  for i, (key, channel) in enumerate(motion.rotations.items())}
     capture = Capture(frames, rotations, dict(motion.capture.translations), dict(motion.rotations))
     return Motion(motion.skeleton, motion.rotations, motion.fps, motion.settings, motion.overrides,
-                  motion.translations, motion.interpolant, capture)
+                  motion.translations, motion.interpolant, capture, loop=motion.loop)
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.integers(0, 2**16), st.lists(st.tuples(_EDITS, st.booleans()), min_size=1, max_size=12))
-def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any]) -> None:
-    history = [_captured(_motion(seed))]
+@given(st.integers(0, 2**16), st.lists(st.tuples(_EDITS, st.booleans()), min_size=1, max_size=12), st.booleans())
+def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any], loop: bool) -> None:
+    history = [_captured(_motion(seed, loop))]
     at = 0
     result = emphasize(history[0])
     for frame in (3.0, 0.0, -0.0):

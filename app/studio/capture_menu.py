@@ -9,7 +9,9 @@ Every command is one undo step through the document:
   unemphasised motion has it from frame A to frame B (``planting.with_holds``);
 - **Remove hold**: one hold, or all of them;
 - **Re-key capture...** (Ctrl+Shift+K): new keys from the capture with a chosen keys
-  mode and density (``engine.capture.keying.rekey``); undo restores the old keys.
+  mode and density (``engine.capture.keying.rekey``); undo restores the old keys;
+- **Clip loops** (checkable): the clip loops or plays once (``Motion.loop``; keys and
+  emphasis wrap around the seam, ``docs/method.md``), for any motion.
 
 The dialogs' questions go through module-level functions (:func:`ask_hold`,
 :func:`ask_rekey_mode`) so tests can answer them without modal dialogs.
@@ -118,6 +120,14 @@ class CaptureMenu:
         self.menu.addMenu(self.remove_menu)
         self.menu.addSeparator()
         self.menu.addAction(self.rekey_action)
+        self.loop_action = QAction("Clip &loops (keys and emphasis wrap around)", window)
+        self.loop_action.setObjectName("clip_loops")
+        self.loop_action.setCheckable(True)
+        self.loop_action.setToolTip("The last frame is the first again: no start at the first key, no stop "
+                                    "at the last, and the emphasised clip still loops")
+        self.loop_action.toggled.connect(self.set_loop)
+        self.menu.addSeparator()
+        self.menu.addAction(self.loop_action)
         # Follows undo steps and new documents (planting changes only through them).
         self.document.undo_stack.indexChanged.connect(lambda _i: self.sync())
         self.document.replaced.connect(self.sync)
@@ -135,6 +145,9 @@ class CaptureMenu:
         self.plant_action.blockSignals(True)
         self.plant_action.setChecked(motion.planting.enabled)
         self.plant_action.blockSignals(False)
+        self.loop_action.blockSignals(True)
+        self.loop_action.setChecked(motion.loop)
+        self.loop_action.blockSignals(False)
         self.limbs_menu.setEnabled(bool(self.contact_limbs()))
         self.remove_menu.setEnabled(bool(motion.planting.holds))
         self.rekey_action.setEnabled(motion.capture is not None)
@@ -170,6 +183,12 @@ class CaptureMenu:
         """Plant contacts and holds, or none of them."""
         planting = self.document.motion.planting.with_enabled(bool(enabled))
         self._apply_planting(planting, "Plant contacts" if enabled else "Stop planting contacts")
+
+    def set_loop(self, loop: bool) -> None:
+        """The clip loops, or plays once (``Motion.loop``): one undo step."""
+        motion = self.document.motion
+        if bool(loop) != motion.loop:
+            self.document.apply(motion.with_loop(bool(loop)), "Clip loops" if loop else "Clip plays once")
 
     def set_limb_planted(self, effector: str, planted: bool) -> None:
         """Plant ``effector``'s detected contacts, or not."""

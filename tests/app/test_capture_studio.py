@@ -326,3 +326,14 @@ def test_the_cmu_capture_imports_as_key_poses_and_rekeys_finer(  # type: ignore[
     assert sum(map(len, document.motion.rotations.values())) > sum(map(len, coarse.values()))
     document.undo_stack.undo()
     assert all(document.motion.rotations[key] is channel for key, channel in coarse.items())
+
+
+def test_clip_loops_is_a_checkable_action_of_one_undo_step(capture_window) -> None:  # type: ignore[no-untyped-def]
+    window = capture_window
+    commands = window.capture_menu
+    document = window.document
+    assert not document.motion.loop and not commands.loop_action.isChecked()
+    _one_step(window, commands.loop_action.trigger)  # Capture > Clip loops, on
+    assert document.motion.loop and commands.loop_action.isChecked()
+    document.undo_stack.undo()
+    assert not document.motion.loop and not commands.loop_action.isChecked(), "the menu follows undo"

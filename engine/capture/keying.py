@@ -301,4 +301,5 @@ def per_joint(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray], fr
     return _angles(skeleton, rotations, frames)
 
 
-__all__: Sequence[str] = ("CaptureKeys", "capture_loops", "clean_rotations", "key_capture", "per_joint", "rekey")
+__all__: Sequence[str] = ("CaptureKeys", "capture_loops", "clean_rotations", "key_capture", "per_joint",
+                          "rekey")

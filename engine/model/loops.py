@@ -190,7 +190,8 @@ def _extended(curves: PackedCurves, span: tuple[float, float], pad: IntArray) ->
     return PackedCurves(times, values, new_off, modes)
 
 
-def within_span(curves: PackedCurves, span: tuple[float, float], wraps: BoolArray) -> tuple[PackedCurves, BoolArray]:
+def within_span(curves: PackedCurves, span: tuple[float, float],
+                wraps: BoolArray) -> tuple[PackedCurves, BoolArray]:
     """The keys of ``curves`` inside ``span`` (ends included) for the channels ``wraps`` marks,
     every key of the others; and the mask of the keys kept."""
     lo, hi = span
@@ -217,4 +218,5 @@ def wrapped_frames(frames: FloatArray, span: tuple[float, float]) -> FloatArray:
 
 
 __all__ = ["LOOP_ROTATION_DEGREES", "LOOP_TRANSLATION_FRACTION", "body_height", "keys_loop", "loop_span",
-           "periodic_extension", "pose_differences", "poses_loop", "within_span", "wrapped_frames", "wrapping"]
+           "periodic_extension", "pose_differences", "poses_loop", "within_span", "wrapped_frames",
+           "wrapping"]

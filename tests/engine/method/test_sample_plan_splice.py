@@ -83,7 +83,8 @@ def _captured(motion: Motion) -> Motion:
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.integers(0, 2**16), st.lists(st.tuples(_EDITS, st.booleans()), min_size=1, max_size=12), st.booleans())
+@given(st.integers(0, 2**16), st.lists(st.tuples(_EDITS, st.booleans()), min_size=1, max_size=12),
+       st.booleans())
 def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any], loop: bool) -> None:
     history = [_captured(_motion(seed, loop))]
     at = 0

@@ -38,7 +38,7 @@ from engine.capture.key_extraction import (
 from engine.capture.key_poses import key_pose_curves, key_pose_frames
 from engine.errors import EmphasisError
 from engine.model.curves import Channel, IntArray, PackedCurves
-from engine.model.loops import poses_loop
+from engine.model.loops import dense_loop_kind
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.planting import Interval, intervals_from_mask
 from engine.model.skeleton import AXES, Skeleton, forward_kinematics
@@ -126,17 +126,48 @@ def _extent(skeleton: Skeleton) -> float:
     return float(np.ptp(points, axis=0).max())
 
 
+def capture_loop_kind(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray],
+                      translations: Mapping[ChannelKey, FloatArray], frames: int,
+                      calibration: int = 0) -> str | None:
+    """How a dense capture of ``frames`` frames loops (:func:`engine.model.loops.dense_loop_kind`):
+    ``"closed"``, ``"open"`` or None. A capture with calibration frames does not loop."""
+    if calibration or frames < 2:
+        return None
+    return dense_loop_kind(skeleton, _angles(skeleton, rotations, frames),
+                           _translations(skeleton, translations, frames))
+
+
 def capture_loops(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray],
                   translations: Mapping[ChannelKey, FloatArray], frames: int, calibration: int = 0) -> bool:
-    """Whether a dense capture of ``frames`` frames is a loop: its last pose is its first
-    (:func:`engine.model.loops.poses_loop`: rotations within 1 degree, the root's travel
-    free). A capture with calibration frames, or of one frame, is not."""
-    if calibration or frames < 2:
-        return False
-    angles = _angles(skeleton, rotations, frames)
-    moved = _translations(skeleton, translations, frames)
-    return poses_loop(skeleton, angles[0], angles[-1], None if moved is None else moved[0],
-                      None if moved is None else moved[-1])
+    """Whether a dense capture of ``frames`` frames is a loop (:func:`capture_loop_kind` is not None)."""
+    return capture_loop_kind(skeleton, rotations, translations, frames, calibration) is not None
+
+
+def closed_loop(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey, FloatArray],
+                translations: Mapping[ChannelKey, FloatArray]
+                ) -> tuple[FloatArray, dict[ChannelKey, FloatArray], dict[ChannelKey, FloatArray]]:
+    """An open loop (its last frame one frame short of its first) closed: one frame added
+    after the last, one frame step on, with the first pose again (each angle the first's
+    plus the whole turns the channel made over the clip); a root's translation continues
+    with the clip's travel per frame (``(last - first) / (F - 1)`` on from the last), any
+    other translation is its first value. At least two frames (the caller's obligation).
+    New read-only arrays."""
+    f = frames.size
+    step = float(frames[-1] - frames[-2])
+    out_frames = np.append(frames, frames[-1] + step)
+    out_frames.setflags(write=False)
+    roots = {o.name for o in skeleton.objects if o.parent is None}
+
+    def appended(series: FloatArray, value: float) -> FloatArray:
+        out = np.append(series, value)
+        out.setflags(write=False)
+        return out
+
+    rot = {key: appended(s, float(s[0] + 360.0 * np.round((s[-1] - s[0]) / 360.0)))
+           for key, s in rotations.items()}
+    trans = {key: appended(s, float(s[-1] + (s[-1] - s[0]) / (f - 1)) if key[0] in roots else float(s[0]))
+             for key, s in translations.items()}
+    return out_frames, rot, trans
 
 
 def _wrapped_key_poses(joints: FloatArray, flat: FloatArray, fps: float, density: float) -> IntArray:
@@ -257,8 +288,13 @@ def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[Ch
         series.setflags(write=False)
     orders = [o.rotation_order for o in skeleton.objects]
     calibration = leading_calibration_frames(_angles(skeleton, clean, t.size), orders, fps).frames
+    kind = capture_loop_kind(skeleton, clean, trans, t.size, calibration)
     if loop is None:
-        loop = capture_loops(skeleton, clean, trans, t.size, calibration)
+        loop = kind is not None
+    if loop and kind == "open":
+        # The last frame is one short of the first: closed by the first pose again, so the
+        # seam is a key at both ends like any loop's (docs/bvh.md, "Loops").
+        t, clean, trans = closed_loop(skeleton, t, clean, trans)
     rot_keys, trans_keys = _keys(skeleton, t, clean, trans, fps, spec, calibration, loop)
     contacts = _contacts(skeleton, t, clean, trans, fps, calibration)
     capture = Capture(t, clean, trans, baseline=dict(rot_keys), calibration_frames=calibration,
@@ -301,5 +337,5 @@ def per_joint(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray], fr
     return _angles(skeleton, rotations, frames)
 
 
-__all__: Sequence[str] = ("CaptureKeys", "capture_loops", "clean_rotations", "key_capture", "per_joint",
-                          "rekey")
+__all__: Sequence[str] = ("CaptureKeys", "capture_loop_kind", "capture_loops", "clean_rotations",
+                          "closed_loop", "key_capture", "per_joint", "rekey")

@@ -58,6 +58,7 @@ from engine.errors import EmphasisError, MotionFileError, quoted
 from engine.formats.files import check_input, escaped, read_input_bytes
 from engine.formats.gltf import quaternions_from_matrices
 from engine.model.curves import Channel
+from engine.model.loops import keys_loop
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES, ROTATION_ORDERS, Segment, Skeleton, SkeletonObject, find_cycle
 
@@ -689,7 +690,8 @@ def _euler(matrices: FloatArray, order: str, auto: bool) -> tuple[FloatArray, st
 
 
 def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
-                     animation: str | int | None = None, rotation_order: str = "auto") -> Motion:
+                     animation: str | int | None = None, rotation_order: str = "auto",
+                     loop: bool | None = None) -> Motion:
     """A :class:`Motion` from a read glTF file (see the module docstring).
 
     Parameters
@@ -702,6 +704,10 @@ def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
         The animation's name or index (``None``: the first).
     rotation_order
         One of :data:`GLTF_ORDERS`.
+    loop
+        Whether the clip loops (``Motion.loop``); None: found (a dense file by
+        :func:`engine.capture.keying.key_capture`, a sparse one by
+        :func:`engine.model.loops.keys_loop`).
 
     Raises
     ------
@@ -713,7 +719,7 @@ def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
         spec = keys if isinstance(keys, KeySpec) else parse_keys_mode(keys)
         if rotation_order not in GLTF_ORDERS:
             raise EmphasisError(f"rotation order {rotation_order!r} is not one of {', '.join(GLTF_ORDERS)}")
-        return _motion(gltf, spec, animation, rotation_order)
+        return _motion(gltf, spec, animation, rotation_order, loop)
     except _PlaceError as fail:
         raise MotionFileError(label, fail.place, fail.problem) from None
     except MotionFileError:
@@ -722,7 +728,8 @@ def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
         raise MotionFileError(label, "", str(exc)) from None
 
 
-def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation_order: str) -> Motion:
+def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation_order: str,
+            loop: bool | None = None) -> Motion:
     doc = gltf.document
     data = _Data(gltf)
     nodes = _nodes(doc)
@@ -783,8 +790,9 @@ def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation
     source: dict[str, object] = {"format": "gltf", "name": gltf.path.stem, "gltf": origin}
     if grid is not None:
         return _dense_motion(objects, order_nodes, nodes, tracks, factor, names, grid, fps, spec,
-                             base_order, auto, source)
-    return _sparse_motion(objects, order_nodes, nodes, tracks, factor, names, fps, base_order, auto, source)
+                             base_order, auto, source, loop)
+    sparse = _sparse_motion(objects, order_nodes, nodes, tracks, factor, names, fps, base_order, auto, source)
+    return sparse.with_loop(keys_loop(sparse) if loop is None else loop)
 
 
 def _objects(nodes: list[_Node], order_nodes: list[int], parent: Mapping[int, int], in_skeleton: set[int],
@@ -844,7 +852,7 @@ def _rest_track(node: _Node) -> FloatArray:
 def _dense_motion(objects: list[SkeletonObject], order_nodes: list[int], nodes: list[_Node],
                   tracks: Mapping[tuple[int, str], _Track], factor: Mapping[int, float],
                   names: Mapping[int, str], frames: FloatArray, fps: float, spec: KeySpec,
-                  base_order: str, auto: bool, source: dict[str, object]) -> Motion:
+                  base_order: str, auto: bool, source: dict[str, object], loop: bool | None = None) -> Motion:
     seconds = frames / fps
     rotations: dict[ChannelKey, FloatArray] = {}
     translations: dict[ChannelKey, FloatArray] = {}
@@ -864,9 +872,9 @@ def _dense_motion(objects: list[SkeletonObject], order_nodes: list[int], nodes: 
             for k, axis in enumerate(AXES):
                 translations[(names[j], axis)] = np.ascontiguousarray(values[:, k])
     skeleton = Skeleton.build(final)
-    keyed = key_capture(skeleton, frames, rotations, translations, fps, spec)
+    keyed = key_capture(skeleton, frames, rotations, translations, fps, spec, loop)
     return Motion(skeleton, keyed.rotations, fps, translations=keyed.translations, capture=keyed.capture,
-                  source=source)
+                  source=source, loop=keyed.loop)
 
 
 def _sparse_motion(objects: list[SkeletonObject], order_nodes: list[int], nodes: list[_Node],
@@ -914,7 +922,8 @@ def _frames(seconds: FloatArray, fps: float) -> FloatArray:
 
 
 def load_gltf(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
-              animation: str | int | None = None, rotation_order: str = "auto") -> Motion:
+              animation: str | int | None = None, rotation_order: str = "auto",
+              loop: bool | None = None) -> Motion:
     """Read a ``.gltf`` or ``.glb`` file as a :class:`Motion` (see the module docstring).
 
     Parameters
@@ -931,6 +940,8 @@ def load_gltf(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTUR
     rotation_order
         ``"auto"`` (the default) or one of :data:`engine.model.skeleton.ROTATION_ORDERS`
         for every joint.
+    loop
+        Whether the clip loops; None (the default): found (see :func:`motion_from_gltf`).
 
     Returns
     -------
@@ -943,7 +954,7 @@ def load_gltf(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTUR
     MotionFileError
         For any problem in the file, naming it and the JSON path.
     """
-    return motion_from_gltf(read_gltf(path), keys, animation, rotation_order)
+    return motion_from_gltf(read_gltf(path), keys, animation, rotation_order, loop)
 
 
 __all__ = ["GLTF_ORDERS", "MAX_GLTF_BYTES", "GltfFile", "animation_names", "evaluate_track", "load_gltf",

@@ -5,12 +5,10 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, parse_keys_mode
-from engine.capture.keying import capture_loops, rekey
+from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS
 from engine.errors import MotionFileError
 from engine.formats.bvh import load_bvh
 from engine.formats.motion_json import load_motion_json
-from engine.model.loops import keys_loop
 from engine.model.motion import Motion
 
 #: Extensions :func:`load_motion` reads.
@@ -35,7 +33,7 @@ def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
         For glTF: the animation's name or index (``None``: the first); others refuse it.
     loop
         Whether the clip loops (``Motion.loop``), overriding what is found: None (the
-        default) finds it for BVH and glTF (:func:`engine.capture.keying.capture_loops` on a
+        default) finds it for BVH and glTF (:func:`engine.capture.keying.capture_loop_kind` on a
         capture, :func:`engine.model.loops.keys_loop` on keyframes) and reads it from a
         motion file (which says it, or does not loop).
 
@@ -53,7 +51,7 @@ def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
     if suffix in (".gltf", ".glb"):
         from engine.formats.gltf_import import load_gltf
 
-        return _gltf_loop(load_gltf(path, keys, animation), keys, loop)
+        return load_gltf(path, keys, animation, loop=loop)
     if animation is not None:
         raise MotionFileError(str(path), "", f"a {suffix or 'motion'} file has one animation; "
                               f"choosing one (animation {animation!r}) applies to glTF files only")
@@ -66,20 +64,3 @@ def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
         str(path), "", f"unknown file type {suffix or '(none)'!r}; readable: {', '.join(READABLE)}"
     )
 
-
-def _gltf_loop(motion: Motion, keys: str, loop: bool | None) -> Motion:
-    """A motion read from glTF with its loop found (``loop`` None) or set; a looping capture
-    keyed by key poses is keyed again across its seam (:func:`engine.capture.keying.rekey`)."""
-    cap = motion.capture
-    if loop is None:
-        if cap is not None:
-            loop = capture_loops(motion.skeleton, cap.rotations, cap.translations, cap.frames.size,
-                                 cap.calibration_frames)
-        else:
-            loop = keys_loop(motion)
-    motion = motion.with_loop(loop)
-    if loop and cap is not None:
-        spec = parse_keys_mode(keys)
-        if spec.mode == "poses":
-            motion = rekey(motion, spec)
-    return motion

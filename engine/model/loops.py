@@ -37,7 +37,13 @@ LOOP_ROTATION_DEGREES = 1.0
 #: Largest difference between a non-root translation's first and last value of a loop, as
 #: a fraction of the body height (the rest pose's largest extent along a world axis).
 LOOP_TRANSLATION_FRACTION = 0.01
-
+#: A dense clip is an *open* loop (its last frame one frame short of its first, the glTF and
+#: game-engine convention) when the motion runs on from its last frame into its first as it
+#: runs from frame to frame elsewhere: the pose extrapolated one frame on from the last two
+#: frames (and back from the first two) is no farther from the first (last) pose than the
+#: farthest such extrapolation inside the clip, and at most this many degrees when that is
+#: smaller (a clip that barely moves).
+OPEN_LOOP_MIN_DEGREES = 1.0
 
 def body_height(skeleton: Skeleton) -> float:
     """The rest pose's largest extent along a world axis (at least 1e-9)."""
@@ -88,6 +94,54 @@ def poses_loop(skeleton: Skeleton, first: npt.ArrayLike, last: npt.ArrayLike,
     """
     angle, distance = pose_differences(skeleton, first, last, first_translation, last_translation)
     return angle <= LOOP_ROTATION_DEGREES and distance <= LOOP_TRANSLATION_FRACTION
+
+
+def _geodesic_max(skeleton: Skeleton, a: FloatArray, b: FloatArray) -> FloatArray:
+    """Per pose pair of ``(K, N, 3)`` degrees, the largest geodesic angle (degrees) between an
+    object's two rotations."""
+    k = a.shape[0]
+    rotations = local_rotations(skeleton, np.concatenate([a, b]))
+    relative = np.einsum("knji,knjl->knil", rotations[:k], rotations[k:])
+    cosine = (np.trace(relative, axis1=2, axis2=3) - 1.0) / 2.0
+    angle: FloatArray = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))).max(axis=1, initial=0.0)
+    return angle
+
+
+def dense_loop_kind(skeleton: Skeleton, angles: FloatArray,
+                    translations: FloatArray | None = None) -> str | None:
+    """How a dense clip loops: ``"closed"`` (its last pose is its first, :func:`poses_loop`),
+    ``"open"`` (its last frame is one frame short of its first: see
+    :data:`OPEN_LOOP_MIN_DEGREES`; its non-root translations return within
+    :data:`LOOP_TRANSLATION_FRACTION`), or None (not a loop; also for fewer than two frames).
+
+    Parameters
+    ----------
+    skeleton
+        The rig.
+    angles
+        ``(F, N, 3)`` degrees, objects in skeleton order (not modified).
+    translations
+        ``(F, N, 3)`` or None.
+    """
+    f = angles.shape[0]
+    if f < 2:
+        return None
+    first_t = None if translations is None else translations[0]
+    last_t = None if translations is None else translations[-1]
+    seam, moved = pose_differences(skeleton, angles[0], angles[-1], first_t, last_t)
+    if moved > LOOP_TRANSLATION_FRACTION:
+        return None
+    if seam <= LOOP_ROTATION_DEGREES:
+        return "closed"
+    if f < 4:
+        return None
+    # One frame on from each frame's two predecessors, compared with the frame itself: inside
+    # the clip, then across the seam both ways (the last two frames onto the first, the first
+    # two back onto the last).
+    inside = _geodesic_max(skeleton, 2.0 * angles[1:-1] - angles[:-2], angles[2:]).max()
+    across = _geodesic_max(skeleton, np.stack([2.0 * angles[-1] - angles[-2], 2.0 * angles[0] - angles[1]]),
+                           np.stack([angles[0], angles[-1]])).max()
+    return "open" if across <= max(inside, OPEN_LOOP_MIN_DEGREES) else None
 
 
 def keys_loop(motion: Motion) -> bool:
@@ -217,6 +271,7 @@ def wrapped_frames(frames: FloatArray, span: tuple[float, float]) -> FloatArray:
     return np.where(outside, lo + np.mod(frames - lo, period), frames)
 
 
-__all__ = ["LOOP_ROTATION_DEGREES", "LOOP_TRANSLATION_FRACTION", "body_height", "keys_loop", "loop_span",
+__all__ = ["LOOP_ROTATION_DEGREES", "LOOP_TRANSLATION_FRACTION", "OPEN_LOOP_MIN_DEGREES", "body_height",
+           "dense_loop_kind", "keys_loop", "loop_span",
            "periodic_extension", "pose_differences", "poses_loop", "within_span", "wrapped_frames",
            "wrapping"]

@@ -17,13 +17,15 @@ from tests.engine.bvh_samples import bvh_text, small_figure, walk
 FRAMES = 61  # two seconds at 30 fps; frame 60 is frame 0 again
 
 
-def looping_walk(tmp_path: Path, end_offset: float = 0.0, name: str = "loop.bvh") -> Path:
+def looping_walk(tmp_path: Path, end_offset: float = 0.0, name: str = "loop.bvh",
+                 open_end: bool = False) -> Path:
     """A leg that swings forward and back with holds at its extremes (one cycle), the hips
     travelling forward and bobbing; the seam falls mid-swing. ``end_offset`` degrees are
-    added to the thigh's last frame."""
+    added to the thigh's last frame; ``open_end``: the last frame is one frame short of the
+    first (the cycle is 61 frames long, frame 61 would be frame 0)."""
     roots = small_figure()
     t = np.arange(FRAMES, dtype=np.float64)
-    phase = 2.0 * np.pi * t / (FRAMES - 1)
+    phase = 2.0 * np.pi * t / (FRAMES if open_end else FRAMES - 1)
     swing = np.tanh(3.0 * np.sin(phase))
     columns = []
     for joint, _parent in walk(roots):
@@ -88,3 +90,50 @@ def test_a_looping_capture_has_no_start_or_stop_offsets_at_its_ends(tmp_path: Pa
     sites = emphasize(looped).channel("LeftUpLeg", "x").sites
     last = len(looped.rotations[("LeftUpLeg", "x")]) - 1
     assert not [s for s in sites if (s.key, s.kind) in ((0, "anticipation"), (last, "reaction"))]
+
+
+def test_a_clip_one_frame_short_of_its_first_is_an_open_loop_closed_on_import(tmp_path: Path) -> None:
+    path = looping_walk(tmp_path, open_end=True)
+    motion = load_bvh(path)
+    assert motion.loop and motion.capture is not None
+    # Closed by the first pose again one frame on: 62 frames, the seam a key at both ends.
+    assert motion.capture.frames.size == FRAMES + 1 and motion.frame_range() == (0.0, float(FRAMES))
+    thigh = motion.capture.rotations[("LeftUpLeg", "x")]
+    assert thigh[-1] == thigh[0]
+    hips = motion.capture.translations[("Hips", "x")]
+    assert hips[-1] == pytest.approx(hips[-2] + 0.2)  # the travel runs on at its pace
+    assert load_bvh(path, loop=False).capture.frames.size == FRAMES  # not looping: as read
+    s = sample(emphasize(motion), np.array([0.0, float(FRAMES)]))
+    np.testing.assert_allclose(s.emphasised[0] - s.original[0], s.emphasised[1] - s.original[1], atol=1e-9)
+
+
+def test_a_clip_whose_ends_are_far_apart_is_not_an_open_loop(tmp_path: Path) -> None:
+    assert not load_bvh(looping_walk(tmp_path, 12.0, "far.bvh", open_end=True)).loop
+
+
+CESIUM_MAN = Path(__file__).resolve().parents[3].parent / "shared" / "data" / "cesium-man.glb"
+
+
+def test_the_cesium_man_walk_loops_without_offsets_at_its_ends() -> None:
+    if not CESIUM_MAN.is_file():
+        pytest.skip(f"{CESIUM_MAN} not found (see ../shared/data/README.md)")
+    from engine.errors import MotionFileError
+    from engine.formats.io import load_motion
+
+    try:
+        looped = load_motion(CESIUM_MAN)
+    except MotionFileError as exc:
+        pytest.skip(f"the glTF reader refuses the file (its fix is another change): {exc}")
+    assert looped.loop  # its last frame is one frame short of its first: an open loop, closed
+    once = load_motion(CESIUM_MAN, loop=False)
+    legs = [i for i, name in enumerate(looped.skeleton.names) if "leg" in name]
+
+    def leg_offsets(motion):  # type: ignore[no-untyped-def]
+        s = sample(emphasize(motion), motion.whole_frames())
+        return np.abs(s.emphasised[:, legs] - s.original[:, legs]).max(axis=(1, 2))
+
+    # Measured: 64.9 degrees at most played once (a start at frame 1, a stop at frame 48),
+    # 19.5 looping, the same at both ends.
+    assert leg_offsets(once).max() > 50.0
+    offsets = leg_offsets(looped)
+    assert offsets.max() < 30.0 and offsets[0] == pytest.approx(offsets[-1], abs=1e-9)

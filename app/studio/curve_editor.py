@@ -74,6 +74,7 @@ from engine.method.emphasis import SITE_KINDS, EmphasisResult, SiteArrays
 from engine.method.explain import PRINCIPLE_NAMES, number, site_explanation
 from engine.model.curve_spans import changed_span
 from engine.model.curves import Channel, PackedCurves
+from engine.model.loops import channel_wraps
 from engine.model.motion import ChannelKey, Motion
 from engine.model.settings import EmphasisSettings
 
@@ -969,7 +970,8 @@ class CurveEditor(QWidget):
         assert items.shown_sites is not None and items.original is not None
         site = items.shown_sites.record(int(index))
         settings = items.settings or self.document.motion.settings_for(key[0])
-        return site_explanation(items.original, site, settings)
+        return site_explanation(items.original, site, settings,
+                                channel_wraps(self.document.motion, items.original))
 
 
     def frame_all(self) -> None:

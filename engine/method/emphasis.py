@@ -48,7 +48,7 @@ from engine.model.curves import (
     _scalar_values,
     values_at_own_keys,
 )
-from engine.model.loops import loop_span, periodic_extension, within_span, wrapping
+from engine.model.loops import loop_span, periodic_extension, within_span, wrapped_keys, wrapping
 from engine.model.motion import ChannelKey, Motion
 from engine.model.settings import EmphasisSettings
 from engine.model.skeleton import AXES
@@ -145,7 +145,8 @@ class ObjectShape:
         return self._records[0]
 
 
-def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE) -> list[KeyClass]:
+def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE,
+                  wrap: bool = False) -> list[KeyClass]:
     """Classify each key of one channel (METHOD.md section 3, step (a)).
 
     Parameters
@@ -154,6 +155,10 @@ def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE) -> l
         The key angles theta_0..theta_n.
     tolerance
         Differences of at most this magnitude count as zero.
+    wrap
+        The channel wraps around a loop (``docs/method.md``, section 14): key n is key 0
+        again, so key 0's incoming difference is key n's and key n's outgoing one key 0's
+        (at least two keys).
 
     Returns
     -------
@@ -161,6 +166,10 @@ def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE) -> l
         One of ``"start"``, ``"stop"``, ``"reversal"``, ``"pass"``, ``"hold"`` per key.
     """
     v = np.asarray(values, dtype=np.float64).reshape(-1)
+    if wrap and v.size > 1:
+        extended, pad = wrapped_keys(Channel.make(np.arange(v.size, dtype=np.float64), v))
+        codes = _classify(extended.values, np.array([0, extended.values.size], dtype=np.intp), tolerance)
+        return [KEY_CLASSES[c] for c in codes[pad: pad + v.size]]
     codes = _classify(v, np.array([0, v.size], dtype=np.intp), tolerance)
     return [KEY_CLASSES[c] for c in codes]
 

@@ -17,6 +17,7 @@ import numpy.typing as npt
 
 from engine.method.emphasis import MIN_SIZE, SHARED_GAP, EmphasisResult, ShapeKey, Site
 from engine.model.curves import Channel, FloatArray
+from engine.model.loops import wrapped_keys
 from engine.model.settings import EmphasisSettings
 
 #: What each site kind is called in the paper (English, then the paper's term).
@@ -47,7 +48,8 @@ def _time_factor(expected_at_rate: float, actual: float, t_rate: float) -> tuple
     return capped, f"min(t_rate, {number(1.0 - SHARED_GAP)})"
 
 
-def site_equations(channel: Channel, site: Site, settings: EmphasisSettings) -> tuple[str, str]:
+def site_equations(channel: Channel, site: Site, settings: EmphasisSettings,
+                   wrap: bool = False) -> tuple[str, str]:
     """The time and angle equations of one control point, with its numbers.
 
     Parameters
@@ -58,6 +60,9 @@ def site_equations(channel: Channel, site: Site, settings: EmphasisSettings) -> 
         A site of that channel, from :attr:`engine.method.emphasis.EmphasisResult.sites`.
     settings
         The settings that applied to the site's object (``motion.settings_for(obj)``).
+    wrap
+        The channel wraps around a loop (:func:`engine.model.loops.channel_wraps`): the
+        neighbours of its first and last keys are those across the seam.
 
     Returns
     -------
@@ -66,8 +71,11 @@ def site_equations(channel: Channel, site: Site, settings: EmphasisSettings) -> 
         When the anticipation and reaction of one interval share it, the time line
         shows the capped factor (see :data:`engine.method.emphasis.SHARED_GAP`).
     """
-    t, v = channel.times, channel.values
     i = site.key
+    if wrap and len(channel) > 1:
+        channel, pad = wrapped_keys(channel)
+        i += pad
+    t, v = channel.times, channel.values
     ti, vi = float(t[i]), float(v[i])
     if site.kind == "anticipation":
         tn, vn = float(t[i + 1]), float(v[i + 1])
@@ -109,12 +117,12 @@ def site_equations(channel: Channel, site: Site, settings: EmphasisSettings) -> 
     return time_line, angle_line
 
 
-def site_explanation(channel: Channel, site: Site, settings: EmphasisSettings) -> str:
+def site_explanation(channel: Channel, site: Site, settings: EmphasisSettings, wrap: bool = False) -> str:
     """A multi-line tooltip: the principle, where it acts, and both equations.
 
     Same parameters as :func:`site_equations`.
     """
-    time_line, angle_line = site_equations(channel, site, settings)
+    time_line, angle_line = site_equations(channel, site, settings, wrap)
     where = f"{site.object}.{site.axis}, key i = {site.key} at frame {number(float(channel.times[site.key]))}"
     return "\n".join([PRINCIPLE_NAMES[site.kind], where, time_line, angle_line])
 

@@ -22,6 +22,7 @@ from typing import Literal
 
 from engine.method.emphasis import EmphasisResult, KeyClass, Site, classify_keys
 from engine.method.explain import PRINCIPLE_NAMES, site_equations
+from engine.model.loops import channel_wraps
 from engine.model.settings import EFFECTS
 
 StepKind = Literal["keys", "point", "curve"]
@@ -82,7 +83,8 @@ def build_lesson(result: EmphasisResult, obj: str, axis: str) -> Lesson:
     """
     ch = result.channel(obj, axis)
     settings = result.motion.settings_for(obj)
-    classes = tuple(classify_keys(ch.original.values))
+    wrap = channel_wraps(result.motion, ch.original)
+    classes = tuple(classify_keys(ch.original.values, wrap=wrap))
     arrays = result.site_arrays(obj, axis)
     live = [True] * len(ch.sites) if arrays.effective is None else arrays.effective.tolist()
     sites = tuple(sorted((s for s, on in zip(ch.sites, live, strict=True) if on), key=lambda s: s.time))
@@ -94,7 +96,7 @@ def build_lesson(result: EmphasisResult, obj: str, axis: str) -> Lesson:
          f"t_rate {settings.t_rate:g}, a_rate {settings.a_rate:g}"),
     )]
     for i, site in enumerate(sites, start=1):
-        time_eq, angle_eq = site_equations(ch.original, site, settings)
+        time_eq, angle_eq = site_equations(ch.original, site, settings, wrap)
         steps.append(LessonStep(
             "point", i,
             f"{STAGES['point']} control point {i} of {len(sites)}: {PRINCIPLE_NAMES[site.kind]} "

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from engine.model.curves import FloatArray, IntArray, PackedCurves
+from engine.model.curves import Channel, FloatArray, IntArray, PackedCurves
 from engine.model.motion import Motion
 from engine.model.skeleton import Skeleton, forward_kinematics, local_rotations
 
@@ -39,11 +39,18 @@ LOOP_ROTATION_DEGREES = 1.0
 LOOP_TRANSLATION_FRACTION = 0.01
 #: A dense clip is an *open* loop (its last frame one frame short of its first, the glTF and
 #: game-engine convention) when the motion runs on from its last frame into its first as it
-#: runs from frame to frame elsewhere: the pose extrapolated one frame on from the last two
-#: frames (and back from the first two) is no farther from the first (last) pose than the
-#: farthest such extrapolation inside the clip, and at most this many degrees when that is
-#: smaller (a clip that barely moves).
+#: runs from frame to frame elsewhere: it is smooth (the median error of extrapolating a pose
+#: one frame on from the two before it is at most :data:`OPEN_LOOP_SMOOTHNESS` of the median
+#: frame-to-frame step: a capture, not noise), the step across the seam is no larger than the
+#: largest inside the clip, and the poses extrapolated across the seam (from the last two
+#: frames onto the first, from the first two back onto the last) are no farther off than the
+#: farthest extrapolation inside it (or :data:`OPEN_LOOP_MIN_DEGREES`, for a clip that barely
+#: moves); and it has at least :data:`OPEN_LOOP_MIN_FRAMES` frames. Angles are geodesic, of the
+#: joint where they are largest.
+OPEN_LOOP_SMOOTHNESS = 0.5
 OPEN_LOOP_MIN_DEGREES = 1.0
+#: Fewest frames of an open loop: fewer are too few to tell a seam from an ordinary step.
+OPEN_LOOP_MIN_FRAMES = 12
 
 def body_height(skeleton: Skeleton) -> float:
     """The rest pose's largest extent along a world axis (at least 1e-9)."""
@@ -133,15 +140,18 @@ def dense_loop_kind(skeleton: Skeleton, angles: FloatArray,
         return None
     if seam <= LOOP_ROTATION_DEGREES:
         return "closed"
-    if f < 4:
+    if f < OPEN_LOOP_MIN_FRAMES:
         return None
     # One frame on from each frame's two predecessors, compared with the frame itself: inside
     # the clip, then across the seam both ways (the last two frames onto the first, the first
     # two back onto the last).
-    inside = _geodesic_max(skeleton, 2.0 * angles[1:-1] - angles[:-2], angles[2:]).max()
+    steps = _geodesic_max(skeleton, angles[:-1], angles[1:])
+    inside = _geodesic_max(skeleton, 2.0 * angles[1:-1] - angles[:-2], angles[2:])
+    if not float(np.median(inside)) <= OPEN_LOOP_SMOOTHNESS * float(np.median(steps)) or seam > steps.max():
+        return None
     across = _geodesic_max(skeleton, np.stack([2.0 * angles[-1] - angles[-2], 2.0 * angles[0] - angles[1]]),
                            np.stack([angles[0], angles[-1]])).max()
-    return "open" if across <= max(inside, OPEN_LOOP_MIN_DEGREES) else None
+    return "open" if across <= max(float(inside.max()), OPEN_LOOP_MIN_DEGREES) else None
 
 
 def keys_loop(motion: Motion) -> bool:
@@ -171,6 +181,22 @@ def loop_span(motion: Motion) -> tuple[float, float] | None:
         return None
     lo, hi = motion.frame_range()
     return (lo, hi) if hi > lo else None
+
+
+def channel_wraps(motion: Motion, channel: Channel) -> bool:
+    """Whether ``channel`` (of ``motion``) wraps around the motion's loop (:func:`wrapping`)."""
+    span = loop_span(motion)
+    ends = (float(channel.times[0]), float(channel.times[-1]))
+    return span is not None and len(channel) > 1 and ends == span
+
+
+def wrapped_keys(channel: Channel, depth: int = 1) -> tuple[Channel, int]:
+    """``channel`` as a wrapping channel of a loop from its first key to its last, extended by
+    ``depth`` keys of its periodic extension on each side (:func:`periodic_extension`), and
+    how many keys come before its first: what a key's neighbours across the seam are."""
+    one = PackedCurves.from_channels([channel])
+    extended, pad = periodic_extension(one, (float(channel.times[0]), float(channel.times[-1])), depth)
+    return extended.channel(0), int(pad[0])
 
 
 def wrapping(curves: PackedCurves, span: tuple[float, float]) -> BoolArray:
@@ -271,7 +297,9 @@ def wrapped_frames(frames: FloatArray, span: tuple[float, float]) -> FloatArray:
     return np.where(outside, lo + np.mod(frames - lo, period), frames)
 
 
-__all__ = ["LOOP_ROTATION_DEGREES", "LOOP_TRANSLATION_FRACTION", "OPEN_LOOP_MIN_DEGREES", "body_height",
-           "dense_loop_kind", "keys_loop", "loop_span",
-           "periodic_extension", "pose_differences", "poses_loop", "within_span", "wrapped_frames",
-           "wrapping"]
+__all__ = [
+    "LOOP_ROTATION_DEGREES", "LOOP_TRANSLATION_FRACTION", "OPEN_LOOP_MIN_DEGREES", "OPEN_LOOP_MIN_FRAMES",
+    "OPEN_LOOP_SMOOTHNESS", "body_height", "channel_wraps", "dense_loop_kind", "keys_loop", "loop_span",
+    "periodic_extension", "pose_differences", "poses_loop", "within_span", "wrapped_frames", "wrapped_keys",
+    "wrapping",
+]

@@ -161,3 +161,37 @@ def test_switching_the_loop_re_emphasises_every_channel() -> None:
 def test_the_papers_demos_do_not_loop() -> None:
     for name in ("arch-and-spread", "punch"):
         assert not load_demo(name).loop
+
+
+def test_classify_keys_wraps_when_asked() -> None:
+    from engine.method.emphasis import classify_keys
+
+    swing = [0.0, 30.0, 0.0, -30.0, 0.0]
+    assert classify_keys(swing) == ["start", "reversal", "pass", "reversal", "stop"]
+    assert classify_keys(swing, wrap=True) == ["pass", "reversal", "pass", "reversal", "pass"]
+    # Holding across the seam: it stops before it (key 0 and key 4, the same key) and starts after.
+    assert classify_keys([0.0, 0.0, 30.0, 30.0, 0.0], wrap=True) == ["stop", "start", "stop", "start", "stop"]
+
+
+def test_the_equations_of_a_seam_site_read_the_neighbours_across_the_seam() -> None:
+    from engine.method.explain import site_equations
+    from engine.method.lesson import build_lesson
+
+    motion = _motion([0.0, 20.0, 30.0, 20.0, 0.0])
+    result = emphasize(motion)
+    channel = result.channel("thigh", "x")
+    last_turn = next(s for s in channel.sites if s.key == 4)
+    _time, angle = site_equations(channel.original, last_turn, motion.settings_for("thigh"), wrap=True)
+    assert angle.endswith("= -6")  # 0 + (0 - (20 + 20)/2)/2 * 0.6: keys 3 and 1 (one period on)
+    lesson = build_lesson(result, "thigh", "x")
+    assert lesson.classes[0] == lesson.classes[-1] == "reversal"
+    assert [s.key for s in lesson.sites] == [0, 2, 4]
+
+
+def test_a_site_control_on_a_loop_acts_on_its_key() -> None:
+    from engine.model.site_controls import SiteControl
+
+    motion = _motion([0.0, 30.0, 0.0, -30.0, 0.0])
+    off = motion.with_site_controls("thigh", (SiteControl("x", "turn", 6.0, on=False),))
+    emphasised = emphasize(off).channel("thigh", "x").emphasised
+    assert emphasised.values.tolist() == [0.0, 30.0, 0.0, -39.0, 0.0]

@@ -137,3 +137,17 @@ def test_the_cesium_man_walk_loops_without_offsets_at_its_ends() -> None:
     assert leg_offsets(once).max() > 50.0
     offsets = leg_offsets(looped)
     assert offsets.max() < 30.0 and offsets[0] == pytest.approx(offsets[-1], abs=1e-9)
+
+
+def test_a_looped_capture_of_two_frames_or_one_frame_works(tmp_path: Path) -> None:
+    roots = small_figure()
+    width = sum(len(j.channels) for j, _parent in walk(roots))
+    for frames in (1, 2):
+        values = np.zeros((frames, width))
+        path = tmp_path / f"still{frames}.bvh"
+        path.write_text(bvh_text(roots, values, "0.0333333"), encoding="utf-8")
+        motion = load_bvh(path, loop=True)
+        assert motion.loop
+        s = sample(emphasize(motion), np.array([0.0, 0.5, 3.0]))
+        np.testing.assert_array_equal(s.emphasised, s.original)
+    assert load_bvh(tmp_path / "still2.bvh").loop  # two equal frames: a (still) loop

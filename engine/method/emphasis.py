@@ -103,7 +103,8 @@ class ChannelEmphasis:
 class ShapeKey:
     """Equation 7 at one object key: ``size`` with its ``check`` sign and chosen ``axis``.
 
-    At the first and last key ``size`` is 1 by definition; ``check`` and ``axis``
+    At the first and last key ``size`` is 1 by definition (on a loop's seam both are the
+    last key's size, ``docs/method.md`` section 14); ``check`` and ``axis``
     there describe the adjacent interval.
     """
 
@@ -780,6 +781,7 @@ def same_shape_inputs(a: Motion, b: Motion) -> bool:
     the parts suffices; a False may be conservative.
     """
     if (a.skeleton is not b.skeleton or a.interpolant != b.interpolant or a.capture is not b.capture
+            or loop_span(a) != loop_span(b)
             or a.rotations.keys() != b.rotations.keys() or a.translations.keys() != b.translations.keys()):
         return False
     if any(a.rotations[k] is not b.rotations[k] for k in a.rotations):
@@ -1030,13 +1032,18 @@ class ShapeInputs:
     checks: IntArray
     axes: IntArray
     sources: tuple[_Source, ...]
+    #: The object's key times run from a looping motion's first frame to its last
+    #: (``docs/method.md``, section 14): its first and last keys are the seam, sized by the
+    #: interval before the last (equation 7 wraps); otherwise both are 1.
+    wraps: bool = False
 
 
 def _shape_sources(motion: Motion, obj: str) -> tuple[object, ...]:
     """The parts of ``motion`` :func:`shape_inputs` reads for ``obj`` (see :class:`ShapeInputs`)."""
     rot, tr = motion.rotations, motion.translations
     x, y, z = (obj, "x"), (obj, "y"), (obj, "z")  # AXES, spelt out: called per object per edit
-    return (motion.skeleton, motion.interpolant, motion.capture, rot.get(x), rot.get(y), rot.get(z),
+    return (motion.skeleton, motion.interpolant, motion.capture, loop_span(motion), rot.get(x), rot.get(y),
+            rot.get(z),
             tr.get(x), tr.get(y), tr.get(z))
 
 
@@ -1216,7 +1223,9 @@ def _shape_inputs_at(motion: Motion, obj: str, times: FloatArray, theta: FloatAr
     frozen_times = np.array(times, dtype=np.float64)
     for array in (frozen_times, speed, checks, axes_used):
         array.setflags(write=False)
-    return ShapeInputs(obj, frozen_times, speed, checks, axes_used, _shape_sources(motion, obj))
+    span = loop_span(motion)
+    wraps = span is not None and (float(frozen_times[0]), float(frozen_times[-1])) == span
+    return ShapeInputs(obj, frozen_times, speed, checks, axes_used, _shape_sources(motion, obj), wraps)
 
 
 @dataclass(frozen=True, eq=False)
@@ -1237,7 +1246,8 @@ class _ShapeWork:
 def _fixed_sources(motion: Motion, obj: str) -> tuple[object, ...]:
     """What :func:`shape_inputs` reads of ``motion`` for ``obj`` besides its rotation channels."""
     tr = motion.translations
-    return (motion.skeleton, motion.interpolant, motion.capture, tr.get((obj, "x")), tr.get((obj, "y")),
+    return (motion.skeleton, motion.interpolant, motion.capture, loop_span(motion), tr.get((obj, "x")),
+            tr.get((obj, "y")),
             tr.get((obj, "z")))
 
 
@@ -1397,7 +1407,8 @@ def object_shape(inputs: ShapeInputs, settings: EmphasisSettings) -> ObjectShape
     -------
     ObjectShape
         ``size_i = 1 + speed_i * Check_i * rate`` (1 where the switch of its sign is
-        off), floored at :data:`MIN_SIZE`; ``size_0 = size_n = 1``.
+        off), floored at :data:`MIN_SIZE`; ``size_0 = size_n = 1``, but on a wrapping object
+        (``inputs.wraps``) ``size_0 = size_n`` by equation 7 at key n.
 
     Raises
     ------
@@ -1418,13 +1429,25 @@ def object_shape(inputs: ShapeInputs, settings: EmphasisSettings) -> ObjectShape
     sizes = np.empty(ts.size)
     sizes[0] = 1.0
     np.maximum(size, MIN_SIZE, out=sizes[1:])
-    sizes[-1] = 1.0
+    first = _seam_sizes(sizes, inputs.wraps)
     sizes.setflags(write=False)
-    checks = np.concatenate([check[:1], check])
-    axes_used = np.concatenate([inputs.axes[:1], inputs.axes])
+    checks = np.concatenate([check[first], check])
+    axes_used = np.concatenate([inputs.axes[first], inputs.axes])
     checks.setflags(write=False)
     axes_used.setflags(write=False)
     return ObjectShape(inputs.object, Channel(ts, sizes), checks, axes_used)
+
+
+def _seam_sizes(sizes: FloatArray, wraps: bool) -> slice:
+    """Set the end sizes of ``sizes`` (keys 1..n already by equation 7, key 0 at 1) in place:
+    ``size_n = 1`` (the paper's: a stop), or on a wrapping object (``docs/method.md``, section
+    14) ``size_0 = size_n`` (the seam, one key: sized by the interval before key n). Returns
+    the interval whose Check and axis key 0 reports (the first, or on a wrap the last)."""
+    if wraps:
+        sizes[0] = sizes[-1]
+        return slice(-1, None)
+    sizes[-1] = 1.0
+    return slice(0, 1)
 
 
 #: Per object, what :func:`object_shape` computes from its inputs alone: ``speed * check``,
@@ -1461,12 +1484,12 @@ def _object_shape_again(inputs: ShapeInputs, settings: EmphasisSettings, earlier
     sizes = np.empty(inputs.times.size)
     sizes[0] = 1.0
     np.maximum(size, MIN_SIZE, out=sizes[1:])
-    sizes[-1] = 1.0
+    first = _seam_sizes(sizes, inputs.wraps)
     sizes.setflags(write=False)
     if earlier is not None:
         return ObjectShape(inputs.object, Channel(inputs.times, sizes), earlier.checks, earlier.axes)
-    checks = np.concatenate([inputs.checks[:1], inputs.checks])
-    axes_used = np.concatenate([inputs.axes[:1], inputs.axes])
+    checks = np.concatenate([inputs.checks[first], inputs.checks])
+    axes_used = np.concatenate([inputs.axes[first], inputs.axes])
     checks.setflags(write=False)
     axes_used.setflags(write=False)
     return ObjectShape(inputs.object, Channel(inputs.times, sizes), checks, axes_used)
@@ -1506,7 +1529,8 @@ def shape_emphasis(
 
     Check is +1 when the joint's interior angle (of the unemphasised pose at t_{i-1}
     and t_i) grows or stays (within :data:`ZERO_TOLERANCE` degrees), -1 when it
-    shrinks; the object's ``check`` override replaces it. size_0 = size_n = 1. A
+    shrinks; the object's ``check`` override replaces it. size_0 = size_n = 1 (on a
+    looping motion's seam, size_0 = size_n by equation 7 at key n). A
     switched-off stretch (Check +1) or squash (Check -1) leaves size 1. Sizes are
     floored at :data:`MIN_SIZE`. Objects with no interior angle (no parent,
     zero-length segment) and no override, or with fewer than two key times, get no

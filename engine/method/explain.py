@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from engine.method.emphasis import MIN_SIZE, SHARED_GAP, EmphasisResult, ShapeKey, Site
 from engine.model.curves import Channel, FloatArray
-from engine.model.loops import wrapped_keys
+from engine.model.loops import loop_span, wrapped_keys
 from engine.model.settings import EmphasisSettings
 
 #: What each site kind is called in the paper (English, then the paper's term).
@@ -147,7 +147,13 @@ def shape_key_explanation(result: EmphasisResult, key: ShapeKey) -> str:
     motion = result.motion
     shape = result.shapes[key.object]
     head = f"{key.object}, size key i = {key.key} at frame {number(key.time)}"
-    if key.key == 0 or key.key == len(shape.keys) - 1:
+    last = len(shape.keys) - 1
+    span = loop_span(motion)
+    ends = (float(shape.curve.times[0]), float(shape.curve.times[-1]))
+    seam = span is not None and last > 0 and ends == span
+    if seam and key.key == 0:
+        return "\n".join([head, f"size_0 = size_{last} (the loop's seam: its first and last keys are one)"])
+    if not seam and (key.key == 0 or key.key == last):
         return "\n".join([head, f"size_{key.key} = 1 (first and last keys keep their size)"])
     prev = shape.keys[key.key - 1]
     try:

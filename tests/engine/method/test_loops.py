@@ -195,3 +195,22 @@ def test_a_site_control_on_a_loop_acts_on_its_key() -> None:
     off = motion.with_site_controls("thigh", (SiteControl("x", "turn", 6.0, on=False),))
     emphasised = emphasize(off).channel("thigh", "x").emphasised
     assert emphasised.values.tolist() == [0.0, 30.0, 0.0, -39.0, 0.0]
+
+
+def test_shape_emphasis_wraps_at_the_seam() -> None:
+    from engine.method.explain import shape_key_explanation
+
+    motion = _motion([0.0, 30.0, 0.0, -30.0, 0.0])
+    looped, once = emphasize(motion).shapes["shin"], emphasize(motion.with_loop(False)).shapes["shin"]
+    assert once.curve.values[0] == once.curve.values[-1] == 1.0  # the paper's: a start and a stop
+    # Looping, the seam is one key sized by equation 7 over the interval before key n (30
+    # degrees in 6 frames), at both ends; the other keys as before.
+    assert looped.curve.values[0] == looped.curve.values[-1] != 1.0
+    assert abs(looped.curve.values[-1] - 1.0) == pytest.approx(30.0 / 6.0 * 0.02)
+    np.testing.assert_array_equal(looped.curve.values[1:-1], once.curve.values[1:-1])
+    assert looped.checks[0] == looped.checks[-1] and looped.axes[0] == looped.axes[-1]
+    result = emphasize(motion)
+    assert "seam" in shape_key_explanation(result, result.shapes["shin"].keys[0])
+    # The sampled size meets itself at the seam too.
+    s = sample(result, np.array([0.0, 24.0]))
+    assert s.size[0, 2] == s.size[1, 2] != 1.0

@@ -40,7 +40,8 @@ from engine.capture.key_extraction import (
 )
 from engine.capture.key_poses import key_pose_curves, key_pose_frames, limb_ends_relative_to_root
 from engine.errors import EmphasisError
-from engine.model.curves import Channel, PackedCurves
+from engine.model.curves import Channel, IntArray, PackedCurves
+from engine.model.loops import dense_loop_kind
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.planting import Interval, intervals_from_mask
 from engine.model.skeleton import AXES, Pose, Skeleton, forward_kinematics
@@ -59,6 +60,8 @@ class CaptureKeys:
     rotations: dict[ChannelKey, Channel]
     translations: dict[ChannelKey, Channel]
     capture: Capture
+    #: Whether the clip loops (found by :func:`capture_loops`, or as the caller said).
+    loop: bool = False
 
 
 def clean_rotations(skeleton: Skeleton, rotations: Mapping[ChannelKey, npt.ArrayLike]
@@ -127,14 +130,89 @@ def _extent(skeleton: Skeleton) -> float:
     return float(np.ptp(points, axis=0).max())
 
 
+def capture_loop_kind(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray],
+                      translations: Mapping[ChannelKey, FloatArray], frames: int,
+                      calibration: int = 0) -> str | None:
+    """How a dense capture of ``frames`` frames loops (:func:`engine.model.loops.dense_loop_kind`):
+    ``"closed"``, ``"open"`` or None. A capture with calibration frames does not loop."""
+    if calibration or frames < 2:
+        return None
+    return dense_loop_kind(skeleton, _angles(skeleton, rotations, frames),
+                           _translations(skeleton, translations, frames))
+
+
+def capture_loops(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray],
+                  translations: Mapping[ChannelKey, FloatArray], frames: int, calibration: int = 0) -> bool:
+    """Whether a dense capture of ``frames`` frames is a loop (:func:`capture_loop_kind` is not None)."""
+    return capture_loop_kind(skeleton, rotations, translations, frames, calibration) is not None
+
+
+def closed_loop(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey, FloatArray],
+                translations: Mapping[ChannelKey, FloatArray]
+                ) -> tuple[FloatArray, dict[ChannelKey, FloatArray], dict[ChannelKey, FloatArray]]:
+    """An open loop (its last frame one frame short of its first) closed: one frame added
+    after the last, one frame step on, with the first pose again (each angle the first's
+    plus the whole turns the channel made over the clip); a root's translation continues
+    with the clip's travel per frame (``(last - first) / (F - 1)`` on from the last), any
+    other translation is its first value. At least two frames (the caller's obligation).
+    New read-only arrays."""
+    f = frames.size
+    step = float(frames[-1] - frames[-2])
+    out_frames = np.append(frames, frames[-1] + step)
+    out_frames.setflags(write=False)
+    roots = {o.name for o in skeleton.objects if o.parent is None}
+
+    def appended(series: FloatArray, value: float) -> FloatArray:
+        out = np.append(series, value)
+        out.setflags(write=False)
+        return out
+
+    rot = {key: appended(s, float(s[0] + 360.0 * np.round((s[-1] - s[0]) / 360.0)))
+           for key, s in rotations.items()}
+    trans = {key: appended(s, float(s[-1] + (s[-1] - s[0]) / (f - 1)) if key[0] in roots else float(s[0]))
+             for key, s in translations.items()}
+    return out_frames, rot, trans
+
+
+def _wrapped_key_poses(joints: FloatArray, flat: FloatArray, fps: float, density: float,
+                       contacts: BoolArray | None = None, limb_ends: FloatArray | None = None) -> IntArray:
+    """:func:`key_pose_frames` of a looping clip (frame ``F - 1`` is frame 0 again): found on
+    the clip with half a period of its own frames wrapped on each side, shifted by the
+    clip's change over one period so the speed runs on across the seam, then brought back.
+    The seam (frames 0 and ``F - 1``) is always a key, as the ends of any clip are: the
+    curves need a key at each end, and the emphasis classifies them with their neighbours
+    across the seam; but no other key is placed or kept out because the clip ends there."""
+    f = joints.shape[0]
+    cycle = f - 1
+    half = cycle // 2
+    if half < 1:
+        return np.arange(f, dtype=np.intp)
+    before = np.arange(cycle - half, cycle)
+    after = np.arange(1, half + 1)
+    joint_step = joints[-1] - joints[0]
+    angle_step = flat[-1] - flat[0]
+    wrapped_joints = np.concatenate([joints[before] - joint_step, joints, joints[after] + joint_step])
+    wrapped_flat = np.concatenate([flat[before] - angle_step, flat, flat[after] + angle_step])
+    # The contacts and the limbs' ends (relative to the root: no travel to shift) wrap as they are.
+    def wrapped(a: npt.NDArray[np.generic] | None) -> npt.NDArray[np.generic] | None:
+        return None if a is None else np.concatenate([a[before], a, a[after]])
+
+    wrapped_contacts, wrapped_ends = wrapped(contacts), wrapped(limb_ends)
+    found = key_pose_frames(wrapped_joints, wrapped_flat, fps, density, 0, contacts=wrapped_contacts,
+                            limb_ends=wrapped_ends) - half
+    inside = found[(found > 0) & (found < f - 1)]
+    return np.unique(np.concatenate([[0, f - 1], inside])).astype(np.intp)
+
+
 def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey, FloatArray],
           translations: Mapping[ChannelKey, FloatArray], fps: float, spec: KeySpec, first: int,
-          contacts: BoolArray, pose: Pose | None = None
+          contacts: BoolArray, pose: Pose | None = None, loop: bool = False
           ) -> tuple[dict[ChannelKey, Channel], dict[ChannelKey, Channel]]:
     """Keys of every channel from frame ``first`` on (see the module notes, step 4).
 
     ``contacts`` is the capture's ``(F, E)`` contact mask (step 3) and ``pose`` its
-    pose at every frame (computed here when None), both from the same cleaned angles.
+    pose at every frame (computed here when None), both from the same cleaned angles;
+    ``loop``: the clip loops (its key poses are found across the seam).
     """
     f = frames.size
     rot_keys, trans_keys = list(rotations), list(translations)
@@ -151,8 +229,12 @@ def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey,
         if pose is None:
             pose = _pose(skeleton, rotations, translations, f)
         flat = stacked[: len(rot_keys)].T
-        indices = key_pose_frames(pose.joint, flat, fps, spec.density, first, contacts=contacts,
-                                  limb_ends=limb_ends_relative_to_root(skeleton, pose.joint))
+        limb_ends = limb_ends_relative_to_root(skeleton, pose.joint)
+        if loop and first == 0 and f >= 3:
+            indices = _wrapped_key_poses(pose.joint, flat, fps, spec.density, contacts, limb_ends)
+        else:
+            indices = key_pose_frames(pose.joint, flat, fps, spec.density, first, contacts=contacts,
+                                      limb_ends=limb_ends)
         hold = np.where(is_rotation, POSE_HOLD_DEGREES, trans_tol * POSE_HOLD_DEGREES / ROTATION_TOLERANCE)
         packed = key_pose_curves(frames, stacked, indices, hold)
     else:
@@ -201,7 +283,8 @@ def _mask_from_intervals(contacts: Mapping[str, Sequence[Interval]], frames: Flo
 
 
 def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[ChannelKey, npt.ArrayLike],
-                translations: Mapping[ChannelKey, npt.ArrayLike], fps: float, spec: KeySpec) -> CaptureKeys:
+                translations: Mapping[ChannelKey, npt.ArrayLike], fps: float, spec: KeySpec,
+                loop: bool | None = None) -> CaptureKeys:
     """Clean, analyse and key dense capture (the module's four steps).
 
     Parameters
@@ -217,13 +300,16 @@ def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[Ch
         Frames per second (> 0).
     spec
         The keys mode.
+    loop
+        Whether the clip loops: None (the default) finds out (:func:`capture_loops`); True
+        or False says so. A looping clip's key poses are found across its seam.
 
     Returns
     -------
     CaptureKeys
         The keys of every channel, and the :class:`~engine.model.motion.Capture` with
         the cleaned rotations, the calibration frame count, the contacts and the keys
-        as its baseline.
+        as its baseline; whether it loops.
 
     Raises
     ------
@@ -239,12 +325,19 @@ def key_capture(skeleton: Skeleton, frames: npt.ArrayLike, rotations: Mapping[Ch
         series.setflags(write=False)
     orders = [o.rotation_order for o in skeleton.objects]
     calibration = leading_calibration_frames(_angles(skeleton, clean, t.size), orders, fps).frames
+    kind = capture_loop_kind(skeleton, clean, trans, t.size, calibration)
+    if loop is None:
+        loop = kind is not None
+    if loop and kind == "open":
+        # The last frame is one short of the first: closed by the first pose again, so the
+        # seam is a key at both ends like any loop's (docs/bvh.md, "Loops").
+        t, clean, trans = closed_loop(skeleton, t, clean, trans)
     pose = _pose(skeleton, clean, trans, t.size)
     feet, mask = _contact_mask(skeleton, pose, fps, calibration)
-    rot_keys, trans_keys = _keys(skeleton, t, clean, trans, fps, spec, calibration, mask, pose)
+    rot_keys, trans_keys = _keys(skeleton, t, clean, trans, fps, spec, calibration, mask, pose, loop)
     capture = Capture(t, clean, trans, baseline=dict(rot_keys), calibration_frames=calibration,
                       contacts=_contact_intervals(feet, mask, t))
-    return CaptureKeys(rot_keys, trans_keys, capture)
+    return CaptureKeys(rot_keys, trans_keys, capture, loop)
 
 
 def rekey(motion: Motion, spec: KeySpec) -> Motion:
@@ -271,7 +364,8 @@ def rekey(motion: Motion, spec: KeySpec) -> Motion:
         raise EmphasisError("only motion capture can be re-keyed: this motion has no capture")
     t = np.asarray(cap.frames, dtype=np.float64)
     rot_keys, trans_keys = _keys(motion.skeleton, t, cap.rotations, cap.translations, motion.fps, spec,
-                                 cap.calibration_frames, _mask_from_intervals(cap.contacts, t))
+                                 cap.calibration_frames, _mask_from_intervals(cap.contacts, t),
+                                 loop=motion.loop)
     kept_rot = {k: v for k, v in motion.rotations.items() if k not in rot_keys}
     kept_trans = {k: v for k, v in motion.translations.items() if k not in trans_keys}
     return replace(motion, rotations={**kept_rot, **rot_keys}, translations={**kept_trans, **trans_keys},
@@ -283,4 +377,5 @@ def per_joint(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray], fr
     return _angles(skeleton, rotations, frames)
 
 
-__all__: Sequence[str] = ("CaptureKeys", "clean_rotations", "key_capture", "per_joint", "rekey")
+__all__: Sequence[str] = ("CaptureKeys", "capture_loop_kind", "capture_loops", "clean_rotations",
+                          "closed_loop", "key_capture", "per_joint", "rekey")

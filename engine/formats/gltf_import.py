@@ -67,6 +67,7 @@ from engine.errors import EmphasisError, MotionFileError, quoted
 from engine.formats.files import check_input, confined_file, escaped, read_input_bytes
 from engine.formats.gltf import quaternions_from_matrices
 from engine.model.curves import CONSTANT, LINEAR, Channel
+from engine.model.loops import keys_loop
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES, ROTATION_ORDERS, Segment, Skeleton, SkeletonObject, find_cycle
 
@@ -803,7 +804,8 @@ def _euler(matrices: FloatArray, order: str, auto: bool) -> tuple[FloatArray, st
 
 
 def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
-                     animation: str | int | None = None, rotation_order: str = "auto") -> Motion:
+                     animation: str | int | None = None, rotation_order: str = "auto",
+                     loop: bool | None = None) -> Motion:
     """A :class:`Motion` from a read glTF file (see the module docstring).
 
     Parameters
@@ -816,6 +818,10 @@ def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
         The animation's name or index (``None``: the first).
     rotation_order
         One of :data:`GLTF_ORDERS`.
+    loop
+        Whether the clip loops (``Motion.loop``); None: found (a dense file by
+        :func:`engine.capture.keying.key_capture`, a sparse one by
+        :func:`engine.model.loops.keys_loop`).
 
     Raises
     ------
@@ -827,7 +833,7 @@ def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
         spec = keys if isinstance(keys, KeySpec) else parse_keys_mode(keys)
         if rotation_order not in GLTF_ORDERS:
             raise EmphasisError(f"rotation order {rotation_order!r} is not one of {', '.join(GLTF_ORDERS)}")
-        return _motion(gltf, spec, animation, rotation_order)
+        return _motion(gltf, spec, animation, rotation_order, loop)
     except _PlaceError as fail:
         raise MotionFileError(label, fail.place, fail.problem) from None
     except MotionFileError:
@@ -836,7 +842,8 @@ def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
         raise MotionFileError(label, "", str(exc)) from None
 
 
-def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation_order: str) -> Motion:
+def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation_order: str,
+            loop: bool | None = None) -> Motion:
     doc = gltf.document
     data = _Data(gltf)
     nodes = _nodes(doc)
@@ -913,7 +920,11 @@ def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation
     source: dict[str, object] = {"format": "gltf", "name": gltf.path.stem, "gltf": origin}
     reading = _Reading(objects, order_nodes, nodes, tracks, factor, names, fps, on_rate, base_order, auto,
                        source, parent, scales)
-    motion = (_dense_motion(reading, grid, spec) if grid is not None else _sparse_motion(reading))
+    if grid is not None:
+        motion = _dense_motion(reading, grid, spec, loop)
+    else:
+        sparse = _sparse_motion(reading)
+        motion = sparse.with_loop(keys_loop(sparse) if loop is None else loop)
     if notes:
         motion = replace(motion, source={**motion.source, "notes": tuple(notes)})
     return motion
@@ -1108,7 +1119,7 @@ def _rest_track(node: _Node) -> FloatArray:
     return node.rotation[None]
 
 
-def _dense_motion(r: _Reading, frames: FloatArray, spec: KeySpec) -> Motion:
+def _dense_motion(r: _Reading, frames: FloatArray, spec: KeySpec, loop: bool | None = None) -> Motion:
     rotations: dict[ChannelKey, FloatArray] = {}
     translations: dict[ChannelKey, FloatArray] = {}
     final = []
@@ -1137,9 +1148,9 @@ def _dense_motion(r: _Reading, frames: FloatArray, spec: KeySpec) -> Motion:
                 product = product * evaluate_track(moving, _queries(moving, frames, r.fps), False)[:, 0]
             base[name] = Channel.make(frames, product, np.full(frames.size, LINEAR, dtype=np.int8))
     skeleton = Skeleton.build(final)
-    keyed = key_capture(skeleton, frames, rotations, translations, r.fps, spec)
+    keyed = key_capture(skeleton, frames, rotations, translations, r.fps, spec, loop)
     return Motion(skeleton, keyed.rotations, r.fps, translations=keyed.translations, capture=keyed.capture,
-                  source=r.source, base_scales=base)
+                  source=r.source, base_scales=base, loop=keyed.loop)
 
 
 def _sparse_motion(r: _Reading) -> Motion:
@@ -1213,7 +1224,8 @@ def _frames(seconds: FloatArray, fps: float, on_rate: bool = True) -> FloatArray
 
 
 def load_gltf(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
-              animation: str | int | None = None, rotation_order: str = "auto") -> Motion:
+              animation: str | int | None = None, rotation_order: str = "auto",
+              loop: bool | None = None) -> Motion:
     """Read a ``.gltf`` or ``.glb`` file as a :class:`Motion` (see the module docstring).
 
     Parameters
@@ -1230,6 +1242,8 @@ def load_gltf(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTUR
     rotation_order
         ``"auto"`` (the default) or one of :data:`engine.model.skeleton.ROTATION_ORDERS`
         for every joint.
+    loop
+        Whether the clip loops; None (the default): found (see :func:`motion_from_gltf`).
 
     Returns
     -------
@@ -1242,7 +1256,7 @@ def load_gltf(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTUR
     MotionFileError
         For any problem in the file, naming it and the JSON path.
     """
-    return motion_from_gltf(read_gltf(path), keys, animation, rotation_order)
+    return motion_from_gltf(read_gltf(path), keys, animation, rotation_order, loop)
 
 
 __all__ = ["GLTF_ORDERS", "MAX_GLTF_BYTES", "GltfFile", "animation_names", "evaluate_track", "load_gltf",

@@ -27,7 +27,7 @@ def reading_notes(motion: Motion) -> tuple[str, ...]:
 
 
 def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
-                animation: str | None = None) -> Motion:
+                animation: str | None = None, loop: bool | None = None) -> Motion:
     """Load a motion from ``path``, dispatching on its extension.
 
     Parameters
@@ -40,6 +40,11 @@ def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
         ``"every:N"`` (see :mod:`engine.capture.key_extraction`); JSON files ignore it.
     animation
         For glTF: the animation's name or index (``None``: the first); others refuse it.
+    loop
+        Whether the clip loops (``Motion.loop``), overriding what is found: None (the
+        default) finds it for BVH and glTF (:func:`engine.capture.keying.capture_loop_kind` on a
+        capture, :func:`engine.model.loops.keys_loop` on keyframes) and reads it from a
+        motion file (which says it, or does not loop).
 
     Returns
     -------
@@ -55,14 +60,16 @@ def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
     if suffix in (".gltf", ".glb"):
         from engine.formats.gltf_import import load_gltf
 
-        return load_gltf(path, keys, animation)
+        return load_gltf(path, keys, animation, loop=loop)
     if animation is not None:
         raise MotionFileError(str(path), "", f"a {suffix or 'motion'} file has one animation; "
                               f"choosing one (animation {animation!r}) applies to glTF files only")
     if suffix == ".json":
-        return load_motion_json(path)
+        motion = load_motion_json(path)
+        return motion if loop is None else motion.with_loop(loop)
     if suffix == ".bvh":
-        return load_bvh(path, keys)
+        return load_bvh(path, keys, loop)
     raise MotionFileError(
         str(path), "", f"unknown file type {suffix or '(none)'!r}; readable: {', '.join(READABLE)}"
     )
+

@@ -34,11 +34,14 @@ FORMAT_NAME = "emphasis-motion"
 FORMAT_VERSION = 1
 #: The versions this program reads: 2 adds the optional ``capture`` section
 #: (:mod:`engine.formats.capture_json`); 3 the optional per-object ``sites`` (site controls,
-#: :mod:`engine.model.site_controls`); 4 binary capture arrays. A file is written with the
-#: lowest version it needs (4 with a capture).
+#: :mod:`engine.model.site_controls`); 4 binary capture arrays, ``loop`` and the settings'
+#: ``bound_heading``. A file is written with the lowest version it needs (4 with a capture).
 READABLE_VERSIONS = (1, 2, 3, 4)
 #: The version that adds per-object ``sites``.
 SITES_FORMAT_VERSION = 3
+#: The version that adds binary capture arrays, the top-level ``loop`` and the settings'
+#: ``bound_heading`` (older files read as not looping, the heading bounded).
+LOOP_FORMAT_VERSION = 4
 #: The ``format`` of ``emphasis bake -o OUT.json`` (``docs/cli.md``): per-frame output,
 #: not a motion; the reader names it instead of complaining about its fields.
 BAKE_FORMAT_NAME = "emphasis-bake"
@@ -56,7 +59,7 @@ MIN_KEY_GAP = 1e-6
 FPS_RANGE = (1e-6, 1e6)
 
 _TOP_FIELDS = {"format", "version", "fps", "interpolant", "settings", "objects", "name", "description",
-               "planting", "capture"}
+               "planting", "capture", "loop"}
 _PLANTING_FIELDS = {"enabled", "off", "holds", "blend_seconds"}
 _HOLD_FIELDS = {"object", "from", "to"}
 _OBJECT_FIELDS = {
@@ -364,6 +367,9 @@ def _motion(doc: Any) -> Motion:
     if interpolant not in INTERPOLANTS:
         raise _InvalidError("interpolant", f"expected one of {', '.join(INTERPOLANTS)}, "
                        f"found {quoted(interpolant)}")
+    loop = top.get("loop", False)  # files written before loops existed do not loop
+    if not isinstance(loop, bool):
+        raise _InvalidError("loop", f"expected true or false, found {_type_name(loop)}")
     settings = _settings(top.get("settings", {}), "settings", EmphasisSettings())
     objects_doc = top["objects"]
     if not isinstance(objects_doc, list) or not objects_doc:
@@ -464,7 +470,7 @@ def _motion(doc: Any) -> Motion:
         capture = capture_from_document(top["capture"], skeleton, version=version)
     return Motion(skeleton, rotations, fps, settings, overrides, translations, interpolant,
                   capture=capture, source=meta, planting=planting, site_controls=site_controls,
-                  base_scales=base_scales)
+                  base_scales=base_scales, loop=loop)
 
 
 def _versions() -> str:
@@ -601,8 +607,13 @@ def motion_to_document(
     doc["objects"] = objects
     if motion.planting != Planting():
         doc["planting"] = motion.planting.to_dict()
+    if motion.loop:
+        doc["loop"] = True  # written only when set: a clip that plays once reads as before
     if motion.site_controls or _has_key_modes(motion):
         doc["version"] = SITES_FORMAT_VERSION
+    if motion.loop or not all(s.bound_heading for s in (motion.settings, *motion.overrides.values())):
+        # Fields a version-3 reader would refuse as unknown (the versioning rule).
+        doc["version"] = LOOP_FORMAT_VERSION
     if capture and motion.capture is not None:
         from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_to_document
 

@@ -40,7 +40,15 @@ from engine.method.sampling import keys_near as keys_near
 from engine.method.sampling import sample as sample
 from engine.method.site_scaling import apply_site_controls, control_arrays
 from engine.model.curve_spans import REACH
-from engine.model.curves import Channel, FloatArray, PackedCurves, _scalar_values, values_at_own_keys
+from engine.model.curves import (
+    Channel,
+    FloatArray,
+    Interpolant,
+    PackedCurves,
+    _scalar_values,
+    values_at_own_keys,
+)
+from engine.model.loops import loop_span, periodic_extension, within_span, wrapped_keys, wrapping
 from engine.model.motion import ChannelKey, Motion
 from engine.model.settings import EmphasisSettings
 from engine.model.skeleton import AXES
@@ -98,7 +106,8 @@ class ChannelEmphasis:
 class ShapeKey:
     """Equation 7 at one object key: ``size`` with its ``check`` sign and chosen ``axis``.
 
-    At the first and last key ``size`` is 1 by definition; ``check`` and ``axis``
+    At the first and last key ``size`` is 1 by definition (on a loop's seam both are the
+    last key's size, ``docs/method.md`` section 14); ``check`` and ``axis``
     there describe the adjacent interval.
     """
 
@@ -140,7 +149,8 @@ class ObjectShape:
         return self._records[0]
 
 
-def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE) -> list[KeyClass]:
+def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE,
+                  wrap: bool = False) -> list[KeyClass]:
     """Classify each key of one channel (METHOD.md section 3, step (a)).
 
     Parameters
@@ -149,6 +159,10 @@ def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE) -> l
         The key angles theta_0..theta_n.
     tolerance
         Differences of at most this magnitude count as zero.
+    wrap
+        The channel wraps around a loop (``docs/method.md``, section 14): key n is key 0
+        again, so key 0's incoming difference is key n's and key n's outgoing one key 0's
+        (at least two keys).
 
     Returns
     -------
@@ -156,6 +170,10 @@ def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE) -> l
         One of ``"start"``, ``"stop"``, ``"reversal"``, ``"pass"``, ``"hold"`` per key.
     """
     v = np.asarray(values, dtype=np.float64).reshape(-1)
+    if wrap and v.size > 1:
+        extended, pad = wrapped_keys(Channel.make(np.arange(v.size, dtype=np.float64), v))
+        codes = _classify(extended.values, np.array([0, extended.values.size], dtype=np.intp), tolerance)
+        return [KEY_CLASSES[c] for c in codes[pad: pad + v.size]]
     codes = _classify(v, np.array([0, v.size], dtype=np.intp), tolerance)
     return [KEY_CLASSES[c] for c in codes]
 
@@ -688,11 +706,16 @@ def _emphasize_channels(motion: Motion, keys: Sequence[ChannelKey],
         np.array([s.turn for s in chosen], dtype=bool),
         np.array([s.reaction for s in chosen], dtype=bool),
     )
+    beat = None
     if any(s.spacing == "beat" for s in per_object.values()):
+        beat = np.array([s.spacing == "beat" for s in chosen], dtype=bool)
+    span = loop_span(motion)
+    if span is not None and wrapping(curves, span).any():
+        emph, sites = _emphasize_wrapped(curves, span, rates_and_switches, beat, motion.interpolant)
+    elif beat is not None:
         # Spacing-independent emphasis where an object asks for it (beyond the paper).
         from engine.method.beat import emphasize_packed_beat  # it imports this module
 
-        beat = np.array([s.spacing == "beat" for s in chosen], dtype=bool)
         emph, sites = emphasize_packed_beat(curves, *rates_and_switches, beat, motion.interpolant)
     else:
         emph, sites = emphasize_packed(curves, *rates_and_switches)
@@ -708,6 +731,49 @@ def _emphasize_channels(motion: Motion, keys: Sequence[ChannelKey],
     return emph, sites
 
 
+#: Keys of the periodic extension added on each side of a wrapping channel before the
+#: paper's emphasis runs on it: a key's class reads its two neighbours, its control point
+#: the same keys, the shared-interval cap the next key's class (docs/method.md, "Loops").
+WRAP_DEPTH = 2
+
+
+def _emphasize_wrapped(curves: PackedCurves, span: tuple[float, float],
+                       rates_and_switches: tuple[FloatArray, FloatArray, BoolArray, BoolArray, BoolArray],
+                       beat: BoolArray | None, method: Interpolant) -> tuple[PackedCurves, _PackedSites]:
+    """:func:`emphasize_packed` (or the beat spacing's, where ``beat`` says) of ``curves`` in a
+    looping motion of period ``span``: each wrapping channel is emphasised on its periodic
+    extension (:func:`engine.model.loops.periodic_extension`) and the result kept inside the
+    span, so its first and last keys are classified from their neighbours across the seam
+    and the control points near one end are those near the other (none is a start or a
+    stop because the clip begins or ends there). Channels that do not wrap are emphasised
+    as in a clip that does not loop."""
+    n_keys = np.diff(curves.offsets)
+    depth = np.full(curves.count, WRAP_DEPTH, dtype=np.intp)
+    if beat is not None:
+        # A beat key's neighbours may lie anywhere in the cycle: a whole period each side.
+        depth = np.where(beat, np.maximum(n_keys, WRAP_DEPTH), depth)
+    extended, pad = periodic_extension(curves, span, depth)
+    wraps = pad > 0
+    if beat is not None:
+        from engine.method.beat import emphasize_packed_beat  # it imports this module
+
+        emph, sites = emphasize_packed_beat(extended, *rates_and_switches, beat, method)
+    else:
+        emph, sites = emphasize_packed(extended, *rates_and_switches)
+    emph, _kept = within_span(emph, span, wraps)
+    # A channel's own keys are 0 .. n after the ``pad`` added before them; the sites of added
+    # keys, and those of its own that fall outside the span (key 0's reaction before lo, key
+    # n's anticipation after hi: the same points as key n's reaction and key 0's anticipation
+    # one period away), are dropped.
+    lo, hi = span
+    own_key = sites.key - pad[sites.channel]
+    keep = ((own_key >= 0) & (own_key < n_keys[sites.channel])
+            & (~wraps[sites.channel] | ((sites.time >= lo) & (sites.time <= hi))))
+    sites = _PackedSites(sites.channel[keep], sites.kind[keep], own_key[keep], sites.time[keep],
+                         sites.angle[keep])
+    return emph, sites
+
+
 def same_shape_inputs(a: Motion, b: Motion) -> bool:
     """Whether shape emphasis (equation 7) of motions ``a`` and ``b`` must come out the same.
 
@@ -718,8 +784,8 @@ def same_shape_inputs(a: Motion, b: Motion) -> bool:
     Motions are immutable, so identity of the parts suffices; a False may be conservative.
     """
     if (a.skeleton is not b.skeleton or a.interpolant != b.interpolant or a.capture is not b.capture
-            or a.fps != b.fps or a.rotations.keys() != b.rotations.keys()
-            or a.translations.keys() != b.translations.keys()):
+            or a.fps != b.fps or loop_span(a) != loop_span(b)
+            or a.rotations.keys() != b.rotations.keys() or a.translations.keys() != b.translations.keys()):
         return False
     if any(a.rotations[k] is not b.rotations[k] for k in a.rotations):
         return False
@@ -770,7 +836,10 @@ def emphasize_after(motion: Motion, previous: EmphasisResult | None) -> Emphasis
     if previous is None:
         return emphasize(motion)
     before = previous.motion
-    if before.skeleton is not motion.skeleton or before.rotations.keys() != motion.rotations.keys():
+    if (before.skeleton is not motion.skeleton or before.rotations.keys() != motion.rotations.keys()
+            or loop_span(before) != loop_span(motion)):
+        # A loop switched on or off, or its period changed: every wrapping channel's
+        # neighbours across the seam may have changed.
         result = emphasize(motion)
     else:
         result = _emphasize_changed(motion, previous)
@@ -967,14 +1036,18 @@ class ShapeInputs:
     checks: IntArray
     axes: IntArray
     sources: tuple[_Source, ...]
+    #: The object's key times run from a looping motion's first frame to its last
+    #: (``docs/method.md``, section 14): its first and last keys are the seam, sized by the
+    #: interval before the last (equation 7 wraps); otherwise both are 1.
+    wraps: bool = False
 
 
 def _shape_sources(motion: Motion, obj: str) -> tuple[object, ...]:
     """The parts of ``motion`` :func:`shape_inputs` reads for ``obj`` (see :class:`ShapeInputs`)."""
     rot, tr = motion.rotations, motion.translations
     x, y, z = (obj, "x"), (obj, "y"), (obj, "z")  # AXES, spelt out: called per object per edit
-    return (motion.skeleton, motion.interpolant, motion.capture, motion.fps, rot.get(x), rot.get(y),
-            rot.get(z), tr.get(x), tr.get(y), tr.get(z))
+    return (motion.skeleton, motion.interpolant, motion.capture, motion.fps, loop_span(motion), rot.get(x),
+            rot.get(y), rot.get(z), tr.get(x), tr.get(y), tr.get(z))
 
 
 def _same_sources(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
@@ -1156,7 +1229,9 @@ def _shape_inputs_at(motion: Motion, obj: str, times: FloatArray, theta: FloatAr
     frozen_times = np.array(times, dtype=np.float64)
     for array in (frozen_times, speed, checks, axes_used):
         array.setflags(write=False)
-    return ShapeInputs(obj, frozen_times, speed, checks, axes_used, _shape_sources(motion, obj))
+    span = loop_span(motion)
+    wraps = span is not None and (float(frozen_times[0]), float(frozen_times[-1])) == span
+    return ShapeInputs(obj, frozen_times, speed, checks, axes_used, _shape_sources(motion, obj), wraps)
 
 
 @dataclass(frozen=True, eq=False)
@@ -1177,8 +1252,8 @@ class _ShapeWork:
 def _fixed_sources(motion: Motion, obj: str) -> tuple[object, ...]:
     """What :func:`shape_inputs` reads of ``motion`` for ``obj`` besides its rotation channels."""
     tr = motion.translations
-    return (motion.skeleton, motion.interpolant, motion.capture, motion.fps, tr.get((obj, "x")),
-            tr.get((obj, "y")), tr.get((obj, "z")))
+    return (motion.skeleton, motion.interpolant, motion.capture, motion.fps, loop_span(motion),
+            tr.get((obj, "x")), tr.get((obj, "y")), tr.get((obj, "z")))
 
 
 def _shape_work(motion: Motion, obj: str) -> tuple[ShapeInputs | None, _ShapeWork | None]:
@@ -1337,7 +1412,8 @@ def object_shape(inputs: ShapeInputs, settings: EmphasisSettings) -> ObjectShape
     -------
     ObjectShape
         ``size_i = 1 + speed_i * Check_i * rate`` (1 where the switch of its sign is
-        off), floored at :data:`MIN_SIZE`; ``size_0 = size_n = 1``.
+        off), floored at :data:`MIN_SIZE`; ``size_0 = size_n = 1``, but on a wrapping object
+        (``inputs.wraps``) ``size_0 = size_n`` by equation 7 at key n.
 
     Raises
     ------
@@ -1358,13 +1434,25 @@ def object_shape(inputs: ShapeInputs, settings: EmphasisSettings) -> ObjectShape
     sizes = np.empty(ts.size)
     sizes[0] = 1.0
     np.maximum(size, MIN_SIZE, out=sizes[1:])
-    sizes[-1] = 1.0
+    first = _seam_sizes(sizes, inputs.wraps)
     sizes.setflags(write=False)
-    checks = np.concatenate([check[:1], check])
-    axes_used = np.concatenate([inputs.axes[:1], inputs.axes])
+    checks = np.concatenate([check[first], check])
+    axes_used = np.concatenate([inputs.axes[first], inputs.axes])
     checks.setflags(write=False)
     axes_used.setflags(write=False)
     return ObjectShape(inputs.object, Channel(ts, sizes), checks, axes_used)
+
+
+def _seam_sizes(sizes: FloatArray, wraps: bool) -> slice:
+    """Set the end sizes of ``sizes`` (keys 1..n already by equation 7, key 0 at 1) in place:
+    ``size_n = 1`` (the paper's: a stop), or on a wrapping object (``docs/method.md``, section
+    14) ``size_0 = size_n`` (the seam, one key: sized by the interval before key n). Returns
+    the interval whose Check and axis key 0 reports (the first, or on a wrap the last)."""
+    if wraps:
+        sizes[0] = sizes[-1]
+        return slice(-1, None)
+    sizes[-1] = 1.0
+    return slice(0, 1)
 
 
 #: Per object, what :func:`object_shape` computes from its inputs alone: ``speed * check``,
@@ -1401,12 +1489,12 @@ def _object_shape_again(inputs: ShapeInputs, settings: EmphasisSettings, earlier
     sizes = np.empty(inputs.times.size)
     sizes[0] = 1.0
     np.maximum(size, MIN_SIZE, out=sizes[1:])
-    sizes[-1] = 1.0
+    first = _seam_sizes(sizes, inputs.wraps)
     sizes.setflags(write=False)
     if earlier is not None:
         return ObjectShape(inputs.object, Channel(inputs.times, sizes), earlier.checks, earlier.axes)
-    checks = np.concatenate([inputs.checks[:1], inputs.checks])
-    axes_used = np.concatenate([inputs.axes[:1], inputs.axes])
+    checks = np.concatenate([inputs.checks[first], inputs.checks])
+    axes_used = np.concatenate([inputs.axes[first], inputs.axes])
     checks.setflags(write=False)
     axes_used.setflags(write=False)
     return ObjectShape(inputs.object, Channel(inputs.times, sizes), checks, axes_used)
@@ -1449,7 +1537,8 @@ def shape_emphasis(
 
     Check is +1 when the joint's interior angle (of the unemphasised pose at t_{i-1}
     and t_i) grows or stays (within :data:`ZERO_TOLERANCE` degrees), -1 when it
-    shrinks; the object's ``check`` override replaces it. size_0 = size_n = 1. A
+    shrinks; the object's ``check`` override replaces it. size_0 = size_n = 1 (on a
+    looping motion's seam, size_0 = size_n by equation 7 at key n). A
     switched-off stretch (Check +1) or squash (Check -1) leaves size 1. Sizes are
     floored at :data:`MIN_SIZE`. Objects with no interior angle (no parent,
     zero-length segment) and no override, or with fewer than two key times, get no

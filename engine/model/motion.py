@@ -92,6 +92,9 @@ class Motion:
     #: its own and its ancestors' as glTF composes them): sampling multiplies it into the
     #: object's size, shape emphasis on top. Empty for every motion but such a file's.
     base_scales: Mapping[str, Channel] = field(default_factory=dict)
+    #: Whether the clip loops: its last frame is its first again (``engine.model.loops``). Keys
+    #: and emphasis then wrap around the seam (``docs/method.md``, "Loops").
+    loop: bool = False
     #: Answers derived from the (immutable) channels, computed on first use and kept: the
     #: studio asks for them several times per edit. Not compared, not copied by
     #: ``dataclasses.replace`` (a copy starts empty; settings-only copies share it, see
@@ -137,6 +140,7 @@ class Motion:
             and self.planting == other.planting
             and dict(self.site_controls) == dict(other.site_controls)
             and dict(self.base_scales) == dict(other.base_scales)
+            and self.loop == other.loop
         )
 
     __hash__ = None  # type: ignore[assignment]
@@ -278,6 +282,10 @@ class Motion:
     def with_planting(self, planting: Planting) -> Motion:
         """A copy with new planting (which limbs stay planted)."""
         return self._same_channels(replace(self, planting=planting))
+
+    def with_loop(self, loop: bool) -> Motion:
+        """A copy that loops (True) or plays once (False); the channels are shared."""
+        return self if bool(loop) == self.loop else self._same_channels(replace(self, loop=bool(loop)))
 
     def plant_intervals(self) -> dict[str, tuple[Interval, ...]]:
         """Planted frame intervals per effector: the capture's contacts that

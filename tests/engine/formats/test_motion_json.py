@@ -403,7 +403,8 @@ def test_bound_heading_is_written_only_when_off_and_older_files_read_it_on() -> 
     assert "bound_heading" not in motion_to_document(motion)["settings"]
     free_root = motion.with_override("waist", motion.settings.updated(bound_heading=False))
     doc = motion_to_document(free_root)
-    assert doc["version"] == BASE["version"]  # additive: no version bump
+    # A version-3 reader refuses an unknown settings field: the file says version 4.
+    assert doc["version"] == 4 and BASE["version"] < 4
     waist = next(o for o in doc["objects"] if o["name"] == "waist")
     assert waist["settings"]["bound_heading"] is False
     again = motion_from_document(doc)

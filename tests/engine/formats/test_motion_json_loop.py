@@ -21,7 +21,7 @@ def test_a_file_without_the_field_does_not_loop_and_one_with_it_round_trips(tmp_
     looped = motion.with_loop(True)
     save_motion_json(looped, tmp_path / "looped.json")
     doc = json.loads((tmp_path / "looped.json").read_text(encoding="utf-8"))
-    assert doc["loop"] is True and doc["version"] == BASE["version"]  # any version may say it
+    assert doc["loop"] is True and doc["version"] == 4  # a version-3 reader would refuse the field
     again = load_motion_json(tmp_path / "looped.json")
     assert again.loop and again == looped and again != motion
 

@@ -905,14 +905,10 @@ def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation
     cubic = [tr for (n, p), tr in tracks.items()
              if n in in_skeleton and p != "scale" and tr.interpolation == "CUBICSPLINE" and tr.times.size > 1]
     if grid is None and cubic:
-        if on_rate:
-            grid = _whole_frames(all_times, fps)
-            if grid is not None:
-                notes.append("CUBICSPLINE curves sampled at every frame (the engine keeps no tangents), "
-                             "keyed like a capture")
-        if grid is None:
-            notes.append("CUBICSPLINE keys read as keys: between them the engine's curves interpolate "
-                         "(their tangents are not kept)")
+        # An animator's keyframes (Blender writes Bezier keys as CUBICSPLINE): the keys are kept
+        # as keys, the emphasis works on them; the engine's curves interpolate between them.
+        notes.append("CUBICSPLINE keys read as keys: between them the engine's curves interpolate "
+                     "(their tangents are not kept)")
     # "factor": the uniform scale folded into each object's offset and translations (the node's
     # translation times it), so that a writer can put values back on the node (gltf_keep).
     origin = {"animation": anim_name, "animation_index": chosen, "nodes": {names[j]: j for j in order_nodes},

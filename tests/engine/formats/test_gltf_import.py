@@ -163,14 +163,15 @@ def test_sparse_file_keeps_its_keys(interpolation: str, tmp_path: Path) -> None:
         assert motion.rotations[("arm", "x")].modes is None
 
 
-def test_sparse_cubicspline_file_is_sampled_at_every_frame(tmp_path: Path) -> None:
+def test_sparse_cubicspline_keys_stay_keys(tmp_path: Path) -> None:
     path = write(sparse_scene("CUBICSPLINE"), tmp_path / "keys")
     motion = load_gltf(path)
-    # The engine keeps no tangents: the Hermite curves are read at every frame, as a capture.
-    assert motion.capture is not None
-    np.testing.assert_array_equal(motion.capture.frames, np.arange(31.0))
-    assert any("CUBICSPLINE" in n for n in motion.source["notes"])  # type: ignore[union-attr]
-    assert round_trip(path, motion, tmp_path) < 1e-6
+    # An animator's keyframes (Blender's Bezier keys): kept as keys for the emphasis, with a
+    # note that their tangents are not (between keys the engine's curves interpolate).
+    assert motion.capture is None
+    assert any("CUBICSPLINE keys read as keys" in n for n in motion.source["notes"])  # type: ignore[union-attr]
+    keyed = np.unique(np.concatenate([c.times for c in motion.rotations.values()]))
+    assert round_trip(path, motion, tmp_path, seconds=keyed / motion.fps) < 1e-6  # exact at the keys
 
 
 def test_cubicspline_dense_file_follows_the_hermite_curve(tmp_path: Path) -> None:

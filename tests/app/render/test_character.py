@@ -24,7 +24,7 @@ from app.render.poses import poses_at
 from engine.errors import MotionFileError
 from engine.formats.gltf_import import load_gltf
 from engine.formats.gltf_mesh import MeshTexture
-from engine.method.emphasis import emphasize
+from engine.method.emphasis import emphasize, sample
 from engine.model.motion import Motion
 from engine.model.skeleton import Pose, forward_kinematics
 from tests.conftest import PROJECT_ROOT
@@ -225,7 +225,11 @@ def test_the_ghost_and_the_onion_skin_draw_the_character(gl_context, tmp_path: P
 
         camera = Camera.framing(renderer.bounds_points(left, right), aspect=SIZE[0] / SIZE[1])
         target = Offscreen(gl_context, *SIZE)
-        one_l, one_r = poses_at(result, [6.0])
+        # The frame where the emphasis moves the figure most: there the ghost must show.
+        probe = np.linspace(0.0, 12.0, 49)
+        sampled = sample(result, probe)
+        frame = float(probe[int(np.abs(sampled.emphasised - sampled.original).max(axis=(1, 2)).argmax())])
+        one_l, one_r = poses_at(result, [frame])
         renderer.render(target.framebuffer, *SIZE, one_l, one_r, camera, None, overlay=True)
         ghost = target.read()
         renderer.render(target.framebuffer, *SIZE, one_r, one_r, camera, None, overlay=True)

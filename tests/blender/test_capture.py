@@ -192,6 +192,14 @@ def test_selected_bones_only(registered: Any) -> None:
         bpy.ops.emphasis.emphasize()
 
 
+def test_the_heading_switch_reaches_the_engine(registered: Any) -> None:
+    dense_arm()
+    assert registered.bound_heading  # on by default, as in the standalone tool
+    assert emphasis_studio._settings(registered).bound_heading
+    registered.bound_heading = False
+    assert not emphasis_studio._settings(registered).bound_heading
+
+
 def test_no_armature_has_a_reason(registered: Any) -> None:
     assert not bpy.ops.emphasis.emphasize.poll()
     problem = emphasis_studio._context_problem(bpy.context)

@@ -44,6 +44,7 @@ ROTATION_PATHS = ("rotation_euler", "rotation_quaternion", "location", "scale")
 def _settings(props: "EmphasisProperties") -> core.EmphasisSettings:
     return core.EmphasisSettings(t_rate=props.t_rate, a_rate=props.a_rate, shape_rate=props.shape_rate,
                                  preserve_volume=bool(props.preserve_volume),
+                                 bound_heading=bool(props.bound_heading),
                                  **{e: bool(getattr(props, e)) for e in core.EFFECTS})
 
 
@@ -90,6 +91,10 @@ class EmphasisProperties(bpy.types.PropertyGroup):
         name="Key density", min=0.0, max=1.0, default=0.5, update=_live,
         description="On motion capture (a key on most frames): how many key poses the emphasis works from "
                     "(0 few, 1 many; the standalone tool's poses:D)")
+    bound_heading: BoolProperty(  # type: ignore[valid-type]
+        name="Heading follows the path", default=True, update=_live,
+        description="On motion capture, the root's turn about the up axis stays within 30 degrees of the "
+                    "capture's (off: the paper's emphasis on the root's heading too)")
     selected_only: BoolProperty(  # type: ignore[valid-type]
         name="Selected bones only", default=False, update=_live,
         description="Emphasise the selected bones only; the others keep the action's motion")
@@ -506,6 +511,7 @@ class _Panel:
             box.prop(props, effect)
         capture = layout.column(heading="Motion capture", align=True)
         capture.prop(props, "key_density")
+        capture.prop(props, "bound_heading")
         layout.prop(props, "selected_only")
         layout.prop(props, "output")
         layout.prop(props, "insert_keys")

@@ -41,7 +41,7 @@ import math
 import operator
 import weakref
 from collections import OrderedDict
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
@@ -56,6 +56,7 @@ from engine.model.planting import (
     BLEND_SPEED_PERCENTILE,
     MAX_BLEND_SECONDS,
     MIN_BLEND_FRAMES,
+    Interval,
     blend_frames,
     blend_seconds_for,
     plant_weights,
@@ -314,19 +315,59 @@ def _neighbour_caps(spans: FloatArray) -> tuple[FloatArray, FloatArray]:
     return before, after
 
 
+@dataclass(frozen=True, eq=False)
+class _SpanTables:
+    """One effector's widened plant intervals and what :func:`plant_blends` looks up in them,
+    computed once per interval set (they do not depend on the frames sampled)."""
+
+    spans: FloatArray  # (n, 2) from, to
+    before: FloatArray  # the caps of :func:`_neighbour_caps`
+    after: FloatArray
+    starts: FloatArray  # the starts in order, and the latest stop up to each
+    reach: FloatArray
+    ends: FloatArray  # the distinct stops and starts, sorted
+    firsts: FloatArray
+
+
+def _tables_of(spans: FloatArray) -> _SpanTables:
+    before, after = _neighbour_caps(spans)
+    order = np.argsort(spans[:, 0], kind="stable")
+    starts, stops = spans[order, 0], spans[order, 1]
+    return _SpanTables(spans, before, after, starts, np.maximum.accumulate(stops), np.unique(stops),
+                       np.unique(starts))
+
+
+_SPAN_TABLES: OrderedDict[int, tuple[object, tuple[_SpanTables, ...]]] = OrderedDict()
+
+
+def _span_tables(intervals: Mapping[str, tuple[Interval, ...]], effectors: Sequence[str]
+                 ) -> tuple[_SpanTables, ...]:
+    """:class:`_SpanTables` per effector, remembered per (immutable) interval set."""
+    known = _SPAN_TABLES.get(id(intervals))
+    if known is not None and known[0] is intervals:
+        return known[1]
+    tables = tuple(_tables_of(np.asarray(intervals[name], dtype=np.float64).reshape(-1, 2))
+                   for name in effectors)
+    _remember(_SPAN_TABLES, id(intervals), (intervals, tables))  # type: ignore[arg-type]
+    return tables
+
+
 def _adjacent_ends(spans: FloatArray, frames: FloatArray, longest: float) -> set[float]:
     """The interval ends (frames) whose blends can weigh at ``frames``: at each frame outside
     every interval, the last end before it and the first start after it, within ``longest``."""
-    order = np.argsort(spans[:, 0], kind="stable")
-    starts, stops = spans[order, 0], spans[order, 1]
-    reach = np.maximum.accumulate(stops)
+    return _adjacent_ends_in(_tables_of(spans), frames, longest)
+
+
+def _adjacent_ends_in(table: _SpanTables, frames: FloatArray, longest: float) -> set[float]:
+    """:func:`_adjacent_ends` from an effector's precomputed tables."""
+    starts, reach = table.starts, table.reach
     k = np.searchsorted(starts, frames, side="right") - 1
     inside = (k >= 0) & (reach[np.maximum(k, 0)] >= frames)
     q = frames[~inside]
     out: set[float] = set()
     if q.size == 0:
         return out
-    ends, firsts = np.unique(stops), np.unique(starts)
+    ends, firsts = table.ends, table.firsts
     i = np.searchsorted(ends, q) - 1
     ok = (i >= 0) & (q - ends[np.maximum(i, 0)] < longest)
     out.update(ends[i[ok]].tolist())
@@ -360,12 +401,12 @@ def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
         return None
     longest = _longest_blend(motion)
     chain_of = {k: j for j, (_, ks) in enumerate(chains) for k in ks}
-    spans_of = [np.asarray(intervals[name], dtype=np.float64).reshape(-1, 2) for name in effectors]
+    tables = _span_tables(intervals, effectors)
     q = frames.reshape(-1)
     wanted: set[float] = set()
-    for k, spans in enumerate(spans_of):
+    for k, table in enumerate(tables):
         if k in chain_of:
-            wanted |= _adjacent_ends(spans, q, longest)
+            wanted |= _adjacent_ends_in(table, q, longest)
     memo: dict[float, FloatArray] = {} if known is None else known
     needed = np.array(sorted(e for e in wanted if e not in memo), dtype=np.float64)
     if needed.size:
@@ -373,7 +414,8 @@ def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
         for e, row in zip(needed.tolist(), solved, strict=True):
             memo[e] = row
     out: list[FloatArray] = []
-    for k, spans in enumerate(spans_of):
+    for k, table in enumerate(tables):
+        spans = table.spans
         blend = np.full(spans.shape, longest)
         if k in chain_of:
             j = chain_of[k]
@@ -382,8 +424,8 @@ def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
                     blend[r, 0] = memo[start][j]
                 if stop in wanted:
                     blend[r, 1] = memo[stop][j]
-        before, after = _neighbour_caps(spans)
-        out.append(np.stack([np.minimum(blend[:, 0], before), np.minimum(blend[:, 1], after)], axis=1))
+        out.append(np.stack([np.minimum(blend[:, 0], table.before), np.minimum(blend[:, 1], table.after)],
+                            axis=1))
     return tuple(out)
 
 

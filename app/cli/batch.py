@@ -26,6 +26,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -309,13 +310,33 @@ def _run_parallel(function: OneFile, args: argparse.Namespace, jobs: Sequence[tu
     else:
         context = multiprocessing.get_context("spawn")
     others = set(multiprocessing.active_children())
+    # Ctrl+C sets a flag the loop below checks, rather than raising KeyboardInterrupt wherever
+    # the main thread happens to be (inside the executor's locks a raise there can leave its
+    # shutdown waiting forever).
+    interrupted = threading.Event()
+    on_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: interrupted.set()) if on_main else None
+    try:
+        _run_pool(function, args, jobs, workers, report, context, others, interrupted)
+    finally:
+        if on_main:
+            signal.signal(signal.SIGINT, previous if previous is not None else signal.default_int_handler)
+
+
+def _run_pool(function: OneFile, args: argparse.Namespace, jobs: Sequence[tuple[str, Path]], workers: int,
+              report: Callable[[str, Outcome], None], context: multiprocessing.context.BaseContext,
+              others: set[multiprocessing.process.BaseProcess], interrupted: threading.Event) -> None:
+    """:func:`_run_parallel`'s pool: every job submitted, each reported as it ends; Ctrl+C
+    (``interrupted``) stops the workers."""
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init) as pool:
         pending: dict[Future[Outcome], str] = {
             pool.submit(_worker_run, function, args, source, str(target)): source for source, target in jobs
         }
         try:
             while pending:
-                done, _ = wait_futures(pending, return_when="FIRST_COMPLETED")
+                if interrupted.is_set():
+                    raise KeyboardInterrupt
+                done, _ = wait_futures(pending, timeout=0.1, return_when="FIRST_COMPLETED")
                 for future in done:
                     source = pending.pop(future)
                     try:

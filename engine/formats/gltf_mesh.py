@@ -43,7 +43,8 @@ import numpy.typing as npt
 
 from engine.errors import MotionFileError, quoted
 from engine.formats.files import check_input, escaped, read_input_bytes
-from engine.formats.gltf_import import GltfFile, quaternion_matrices, read_gltf
+from engine.formats.gltf_import import GltfFile, _PlaceError, quaternion_matrices, read_gltf
+from engine.formats.gltf_import import _numbers as _listed_numbers
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -63,13 +64,6 @@ _COMPONENT_TYPES: dict[int, tuple[str, float]] = {
 }
 _FLOAT, _UBYTE, _USHORT, _UINT = 5126, 5121, 5123, 5125
 _TRIANGLES, _STRIP, _FAN = 4, 5, 6
-
-
-class _PlaceError(Exception):
-    def __init__(self, place: str, problem: str) -> None:
-        super().__init__(problem)
-        self.place = place
-        self.problem = problem
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,15 +170,8 @@ def node_names(document: Mapping[str, Any]) -> list[str]:
 
 
 def _numbers(value: object, place: str, size: int, default: list[float]) -> FloatArray:
-    if value is None:
-        return np.asarray(default, dtype=np.float64)
-    if (not isinstance(value, list) or len(value) != size
-            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in value)):
-        raise _PlaceError(place, f"expected {size} numbers, got {quoted(value)}")
-    out = np.asarray(value, dtype=np.float64)
-    if not np.all(np.isfinite(out)):
-        raise _PlaceError(place, "values must be finite numbers")
-    return out
+    """The reader's checked ``size`` numbers at ``place``, or ``default`` when absent."""
+    return np.asarray(default, dtype=np.float64) if value is None else _listed_numbers(value, place, size)
 
 
 def _local_matrix(node: Mapping[str, Any], place: str) -> FloatArray:

@@ -168,12 +168,17 @@ def test_progress_is_one_bar_on_a_terminal() -> None:
         "\rbake [##############################] 2/2, 1 failed\n")
 
 
+def _start_batch(clips: list[Path], out: Path) -> subprocess.Popen[str]:
+    """``emphasis bake CLIPS -o OUT/ --jobs 2`` in a session of its own, its output piped."""
+    return subprocess.Popen([sys.executable, "-m", "app.cli.main", "bake", *map(str, clips), "-o", f"{out}/",
+                             "--jobs", "2"], cwd=Path(__file__).resolve().parents[2], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
 def test_ctrl_c_stops_the_workers_and_leaves_only_whole_reported_files(tmp_path: Path, cmu_bvh: Path) -> None:
     clips = time_shifted_copies(cmu_bvh, tmp_path, 6)
     out = tmp_path / "out"
-    child = subprocess.Popen([sys.executable, "-m", "app.cli.main", "bake", *map(str, clips), "-o", f"{out}/",
-                              "--jobs", "2"], cwd=Path(__file__).resolve().parents[2], stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True, start_new_session=True)
+    child = _start_batch(clips, out)
     assert child.stdout is not None
     first = child.stdout.readline()
     os.killpg(child.pid, signal.SIGINT)  # what Ctrl+C in a terminal does: the whole process group
@@ -218,9 +223,7 @@ def _descendants(pid: int) -> set[int]:
 def test_a_killed_batch_leaves_no_process_and_frees_its_pipes(tmp_path: Path, cmu_bvh: Path) -> None:
     clips = time_shifted_copies(cmu_bvh, tmp_path, 6)
     out = tmp_path / "out"
-    child = subprocess.Popen([sys.executable, "-m", "app.cli.main", "bake", *map(str, clips), "-o", f"{out}/",
-                              "--jobs", "2"], cwd=Path(__file__).resolve().parents[2], stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True, start_new_session=True)
+    child = _start_batch(clips, out)
     assert child.stdout is not None
     first = child.stdout.readline()  # a worker has written its first file: the pool is running
     assert first.startswith("wrote "), first

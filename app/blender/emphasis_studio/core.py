@@ -156,9 +156,7 @@ def motion_of(rig: Rig, settings: EmphasisSettings) -> Motion:
     for b in rig.bones:
         if b.rotation_mode in ("QUATERNION", "AXIS_ANGLE"):
             orders[b.name] = QUATERNION_ORDER
-            source = rig.quaternion.get(b.name) if b.rotation_mode == "QUATERNION" else (
-                None if b.name not in rig.axis_angle else
-                (rig.axis_angle[b.name][0], axis_angle_quaternions(rig.axis_angle[b.name][1])))
+            source = quaternion_keys(rig, b)
             if source is not None:
                 frames, wxyz = source
                 order, angles = quaternion_euler(wxyz)
@@ -179,6 +177,34 @@ def motion_of(rig: Rig, settings: EmphasisSettings) -> Motion:
         raise ValueError("the action has no rotation or location keys on the armature's bones")
     return Motion(skeleton_of(rig.bones, orders), rotations, rig.fps, settings=settings,
                   translations=translations, source={"format": "blender"})
+
+
+def quaternion_keys(rig: Rig, bone: Bone) -> tuple[FloatArray, FloatArray] | None:
+    """A quaternion or axis-angle bone's keys as ``(frames, (K, 4) w, x, y, z)``, or None
+    (an Euler bone, or no rotation keys)."""
+    if bone.rotation_mode == "QUATERNION":
+        return rig.quaternion.get(bone.name)
+    if bone.rotation_mode == "AXIS_ANGLE" and bone.name in rig.axis_angle:
+        frames, values = rig.axis_angle[bone.name]
+        return frames, axis_angle_quaternions(values)
+    return None
+
+
+def _rotation_curves(bone: Bone, matrices: FloatArray, first_key: FloatArray,
+                     curves: dict[tuple[str, str, int], FloatArray]) -> None:
+    """Add a quaternion or axis-angle bone's curves for its rotations ``(F, 3, 3)``, continuous
+    in sign and starting in the hemisphere of the action's first key ``first_key`` (w, x, y, z)."""
+    xyzw = continuous_quaternions(quaternions_from_matrices(matrices))
+    if float(np.dot(xyzw[0, [3, 0, 1, 2]], first_key)) < 0.0:
+        xyzw = -xyzw
+    wxyz = xyzw[:, [3, 0, 1, 2]]
+    if bone.rotation_mode == "AXIS_ANGLE":
+        values = quaternion_axis_angles(wxyz)
+        for k in range(4):
+            curves[(bone.name, "rotation_axis_angle", k)] = np.ascontiguousarray(values[:, k])
+    else:
+        for k in range(4):
+            curves[(bone.name, "rotation_quaternion", k)] = np.ascontiguousarray(wxyz[:, k])
 
 
 def axis_angle_quaternions(angle_xyz: FloatArray) -> FloatArray:
@@ -243,23 +269,10 @@ def emphasised(rig: Rig, settings: EmphasisSettings, frames: npt.ArrayLike | Non
         j = sk.index(b.name)
         assert i >= 0
         if b.rotation_mode in ("QUATERNION", "AXIS_ANGLE"):
-            keyed = rig.quaternion.get(b.name) if b.rotation_mode == "QUATERNION" else (
-                None if b.name not in rig.axis_angle else
-                (rig.axis_angle[b.name][0], axis_angle_quaternions(rig.axis_angle[b.name][1])))
+            keyed = quaternion_keys(rig, b)
             if keyed is not None:
                 m = matrices_from_euler(s.emphasised[:, j], sk.objects[j].rotation_order)
-                xyzw = continuous_quaternions(quaternions_from_matrices(m))
-                # Start in the hemisphere of the action's first key.
-                if float(np.dot(xyzw[0, [3, 0, 1, 2]], keyed[1][0])) < 0.0:
-                    xyzw = -xyzw
-                wxyz = xyzw[:, [3, 0, 1, 2]]
-                if b.rotation_mode == "AXIS_ANGLE":
-                    values = quaternion_axis_angles(wxyz)
-                    for k in range(4):
-                        curves[(b.name, "rotation_axis_angle", k)] = np.ascontiguousarray(values[:, k])
-                else:
-                    for k in range(4):
-                        curves[(b.name, "rotation_quaternion", k)] = np.ascontiguousarray(wxyz[:, k])
+                _rotation_curves(b, m, keyed[1][0], curves)
         else:
             for k in range(3):
                 if (b.name, k) in rig.euler:
@@ -351,10 +364,7 @@ def _pose_matrices(rig: Rig, bone: Bone, frames: FloatArray) -> tuple[FloatArray
     Euler degrees ``(F, 3)`` (x, y, z) as the action has them."""
     n = frames.size
     if bone.rotation_mode == "QUATERNION" or bone.rotation_mode == "AXIS_ANGLE":
-        source = rig.quaternion.get(bone.name) if bone.rotation_mode == "QUATERNION" else None
-        if bone.rotation_mode == "AXIS_ANGLE" and bone.name in rig.axis_angle:
-            at, values = rig.axis_angle[bone.name]
-            source = (at, axis_angle_quaternions(values))
+        source = quaternion_keys(rig, bone)
         if source is None:
             return np.broadcast_to(np.eye(3), (n, 3, 3)).copy(), None
         at, wxyz = source
@@ -488,22 +498,10 @@ def capture_output(captured: CapturedRig, motion: Motion, previous: EmphasisResu
         i = sk.index(b.name)
         pose = np.matmul(captured.rest[j].T, engine_rotations[:, i])
         if b.rotation_mode in ("QUATERNION", "AXIS_ANGLE"):
-            source = rig.quaternion.get(b.name) if b.rotation_mode == "QUATERNION" else None
-            if b.rotation_mode == "AXIS_ANGLE" and b.name in rig.axis_angle:
-                source = (rig.axis_angle[b.name][0], axis_angle_quaternions(rig.axis_angle[b.name][1]))
+            source = quaternion_keys(rig, b)
             if source is None:
                 continue
-            xyzw = continuous_quaternions(quaternions_from_matrices(pose))
-            if float(np.dot(xyzw[0, [3, 0, 1, 2]], source[1][0])) < 0.0:
-                xyzw = -xyzw
-            wxyz = xyzw[:, [3, 0, 1, 2]]
-            if b.rotation_mode == "AXIS_ANGLE":
-                values = quaternion_axis_angles(wxyz)
-                for k in range(4):
-                    curves[(b.name, "rotation_axis_angle", k)] = np.ascontiguousarray(values[:, k])
-            else:
-                for k in range(4):
-                    curves[(b.name, "rotation_quaternion", k)] = np.ascontiguousarray(wxyz[:, k])
+            _rotation_curves(b, pose, source[1][0], curves)
         else:
             original = captured.euler[b.name]
             euler = euler_from_matrices(pose, engine_order(b.rotation_mode), reference=original)

@@ -32,7 +32,7 @@ def configure_qt() -> None:
     from PySide6.QtCore import QCoreApplication, Qt
     from PySide6.QtGui import QSurfaceFormat
 
-    from app.studio.viewport import gl_format
+    from app.studio.viewport.viewport import gl_format
 
     QSurfaceFormat.setDefaultFormat(gl_format())
     QCoreApplication.setAttribute(Qt.ApplicationAttribute.AA_ShareOpenGLContexts)

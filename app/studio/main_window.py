@@ -2,7 +2,7 @@
 
 What plug-in menus may use: ``file_menu``,
 ``import_menu``, ``export_menu``, ``document``, ``current_frame()``, ``camera()``,
-``frame_range()``; at startup ``app.studio.exports`` and ``app.studio.mocap_actions``
+``frame_range()``; at startup ``app.studio.menus.exports`` and ``app.studio.menus.mocap_actions``
 get ``install(window)`` called when they import.
 """
 
@@ -34,18 +34,18 @@ from PySide6.QtWidgets import (
 )
 
 from app.render.camera import Camera
-from app.studio.capture_menu import CaptureMenu
-from app.studio.contact_strip import ContactStrip
-from app.studio.curve_editor import CurveEditor
+from app.studio.curves.contact_strip import ContactStrip
+from app.studio.curves.curve_editor import CurveEditor
+from app.studio.curves.size_plot import SizePlot
 from app.studio.document import Document
-from app.studio.emphasis_panel import EmphasisPanel
-from app.studio.lesson_panel import LessonMode
+from app.studio.menus.capture_menu import CaptureMenu
+from app.studio.menus.trail_menu import TrailMenu
+from app.studio.panels.emphasis_panel import EmphasisPanel
+from app.studio.panels.lesson_panel import LessonMode
+from app.studio.panels.skeleton_tree import SkeletonTree
+from app.studio.panels.transport import Playhead, TransportBar
 from app.studio.recovery import RecoveredDocument, RecoveryDialog, RecoveryWriter, orphaned_documents
-from app.studio.size_plot import SizePlot
-from app.studio.skeleton_tree import SkeletonTree
-from app.studio.trail_menu import TrailMenu
-from app.studio.transport import Playhead, TransportBar
-from app.studio.viewport import Viewport
+from app.studio.viewport.viewport import Viewport
 from engine.demos import DEFAULT_DEMO, demo_names, demo_path, load_demo
 from engine.errors import EmphasisError
 from engine.formats.motion_json import save_motion_json
@@ -56,7 +56,7 @@ from engine.model.settings import EmphasisSettings
 log = logging.getLogger(__name__)
 
 APP_NAME = "Emphasis Studio"
-PLUGIN_MODULES = ("app.studio.exports", "app.studio.mocap_actions")
+PLUGIN_MODULES = ("app.studio.menus.exports", "app.studio.menus.mocap_actions")
 MAX_RECENT = 8
 #: Frames of a new document (one second at 24 fps).
 NEW_DOCUMENT_FRAMES = 24.0

@@ -11,7 +11,7 @@ from PIL import Image
 
 from app.render import export
 from app.render.export import ExportCancelledError
-from app.studio import exports
+from app.studio.menus import exports
 
 pytestmark = [pytest.mark.gui, pytest.mark.gl]
 
@@ -19,7 +19,7 @@ pytestmark = [pytest.mark.gui, pytest.mark.gl]
 @pytest.fixture
 def studio(make_window):  # type: ignore[no-untyped-def]
     window = make_window("arch-and-spread", install_plugins=True)
-    assert "app.studio.exports" not in window.plugin_errors
+    assert "app.studio.menus.exports" not in window.plugin_errors
     return window
 
 

@@ -1,0 +1,92 @@
+"""The one place the studio reaches into pyqtgraph's ScatterPlotItem internals.
+
+A capture-sized channel has thousands of key handles and site markers; pyqtgraph's
+public setters (``setData``, ``setBrush``, ``setPointsVisible``) restyle every point
+and look every symbol up in the atlas again, which a slider step cannot afford. These
+helpers change only what moved, by writing the item's point record array
+(``data["x"]``, ``["y"]``, ``["visible"]``, ``["brush"]``, ``["sourceRect"]``), its
+cached ``bounds``, and by its hit test ``_maskAt``. They follow pyqtgraph's own code for
+the versions pyproject.toml admits (``pyqtgraph>=0.13.7,<0.15``, tested on 0.13.7 and
+0.14.0); tests/app/studio/curves/test_pg_scatter.py pins their behaviour against the public setters.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+import pyqtgraph as pg
+from PySide6.QtCore import QPointF, QRectF
+
+
+class CachedBoundsScatter(pg.ScatterPlotItem):
+    """A ``ScatterPlotItem`` that remembers its bounding rect.
+
+    Qt asks an item for its bounding rect several times per repaint (culling, the style
+    option, the pixmap cache), and pyqtgraph's computes it afresh each time (the pixel
+    padding through ``pixelVectors``, a dozen Python calls): with a few scatter items that
+    is a large part of a drag step's repaint. The rect is the one pyqtgraph computes,
+    forgotten whenever pyqtgraph's inputs to it can change: a geometry change (new points,
+    moved points), a change of the view's transform (zoom, pan, resize), new data bounds
+    or a new largest symbol.
+    """
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        self._rect: tuple[object, QRectF] | None = None
+        super().__init__(*args, **kwargs)
+
+    def _rect_key(self) -> object:
+        return (self.bounds[0], self.bounds[1], self._maxSpotPxWidth)
+
+    def boundingRect(self) -> QRectF:  # noqa: N802 (Qt override)
+        cached = self._rect
+        if cached is not None and cached[0] == self._rect_key():
+            return QRectF(cached[1])
+        rect = super().boundingRect()
+        # The data bounds are computed (and cached by pyqtgraph) by the call above.
+        self._rect = (self._rect_key(), QRectF(rect))
+        return rect
+
+    def prepareGeometryChange(self) -> None:  # noqa: N802 (Qt override)
+        self._rect = None
+        super().prepareGeometryChange()
+
+    def viewTransformChanged(self) -> None:  # noqa: N802 (pyqtgraph override)
+        self._rect = None
+        super().viewTransformChanged()
+
+
+def move_points(scatter: pg.ScatterPlotItem, x: npt.ArrayLike, y: npt.ArrayLike) -> None:
+    """Give ``scatter``'s points new positions, keeping their symbols and data (same count).
+
+    What ``ScatterPlotItem.setData`` does after storing positions, without restyling.
+    """
+    scatter.data["x"] = x
+    scatter.data["y"] = y
+    scatter.prepareGeometryChange()
+    scatter.informViewBoundsChanged()
+    scatter.bounds = [None, None]
+    scatter.invalidate()
+    scatter.sigPlotChanged.emit(scatter)
+
+
+def show_points(scatter: pg.ScatterPlotItem, visible: npt.ArrayLike) -> None:
+    """Show only the points where ``visible`` is true, without restyling any
+    (``setPointsVisible`` looks every symbol up in the atlas again)."""
+    scatter.data["visible"] = visible
+    scatter.invalidate()
+
+
+def restyle_points(scatter: pg.ScatterPlotItem, index: npt.NDArray[np.intp], brushes: npt.ArrayLike) -> None:
+    """Give the points at ``index`` new brushes; only their symbols are looked up again
+    in the atlas (``setBrush`` would restyle every point)."""
+    if index.size == 0:
+        return
+    scatter.data["brush"][index] = brushes
+    scatter.data["sourceRect"][index] = 0
+    scatter.updateSpots()
+
+
+def points_at(scatter: pg.ScatterPlotItem, pos: QPointF) -> npt.NDArray[np.intp]:
+    """Indices of the points whose symbols cover ``pos`` (item coordinates), in drawing
+    order (pyqtgraph's own hit test, without building SpotItems)."""
+    return np.flatnonzero(scatter._maskAt(pos))

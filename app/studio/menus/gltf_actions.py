@@ -1,0 +1,87 @@
+"""Studio menu item File > Import > glTF 2.0 (``.gltf``, ``.glb``).
+
+The file is read first; when it has several animations a dialog asks which one;
+when the chosen animation is dense (resampled at every frame) the keys-mode dialog
+of :mod:`app.studio.menus.mocap_actions` asks how its capture becomes keys, as for BVH. The
+questions go through module-level functions so tests can answer them without modal
+dialogs. ``install(window)`` is called by :func:`app.studio.menus.mocap_actions.install`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from PySide6.QtGui import QAction
+from PySide6.QtWidgets import QInputDialog, QWidget
+
+from app.studio.menus import mocap_actions
+from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec, parse_keys_mode
+from engine.capture.keying import rekey
+from engine.errors import EmphasisError
+from engine.formats.gltf_import import animation_names, load_gltf
+from engine.formats.io import reading_notes
+
+PATTERN = "glTF 2.0 (*.glb *.gltf);;All files (*)"
+
+
+def ask_animation(parent: QWidget, names: list[str]) -> int | None:
+    """The index of the animation to import, or None when cancelled."""
+    choice, ok = QInputDialog.getItem(parent, "Import glTF", "This file has several animations; import:",
+                                      names, 0, False)
+    return names.index(choice) if ok and choice in names else None
+
+
+class GltfActions:
+    """File > Import > glTF bound to one main window."""
+
+    def __init__(self, window: Any) -> None:
+        self.window = window
+        self.import_gltf = QAction("&glTF 2.0 (.glb, .gltf)\N{HORIZONTAL ELLIPSIS}", window)
+        self.import_gltf.setObjectName("import_gltf")
+        self.import_gltf.triggered.connect(self.run_import)
+
+    def run_import(self) -> bool:
+        """Pick a file, then (when needed) an animation and a keys mode; open it as the document."""
+        path = mocap_actions.ask_open_path(self.window, "Import glTF", PATTERN)
+        return False if path is None else self.import_path(path)
+
+    def import_path(self, path: Path, animation: int | None = None, spec: KeySpec | None = None) -> bool:
+        """Load ``path`` (asking for the animation and keys mode unless given) and open it."""
+        try:
+            names = animation_names(path)
+            if animation is None and len(names) > 1:
+                animation = ask_animation(self.window, names)
+                if animation is None:
+                    return False
+            motion = load_gltf(path, animation=animation)
+            if motion.capture is not None:
+                if spec is None:
+                    spec = mocap_actions.ask_keys_mode(self.window, "Import glTF", None,
+                                                       len(motion.capture.frames))
+                    if spec is None:
+                        return False
+                if spec != parse_keys_mode(DEFAULT_CAPTURE_KEYS):
+                    motion = rekey(motion, spec)
+        except (EmphasisError, OSError) as exc:
+            self.window.show_error("Cannot import glTF", str(exc))
+            return False
+        if not mocap_actions.open_imported(self.window, motion, Path(path)):
+            return False
+        keys = sum(len(c) for c in motion.rotations.values())
+        label = names[animation or 0] if names else "still pose"
+        notes = reading_notes(motion)  # what the reader read differently from the literal file
+        viewport = getattr(self.window, "viewport", None)
+        character = f"; {viewport.character_load.summary()}" if viewport is not None else ""
+        self.window.statusBar().showMessage(
+            f"imported {Path(path).name} ({label}): {len(motion.skeleton)} joints, {keys} keys{character}"
+            + "".join(f"; note: {note}" for note in notes), 15000 if notes else 10000)
+        return True
+
+
+def install(window: Any) -> GltfActions:
+    """Add File > Import > glTF to ``window``."""
+    actions = GltfActions(window)
+    window.import_menu.addAction(actions.import_gltf)
+    window.gltf_actions = actions
+    return actions

@@ -1,0 +1,109 @@
+"""app/studio/curves/pg_scatter.py reaches into pyqtgraph's ScatterPlotItem: each helper gives the
+same item state as pyqtgraph's public setters, so a pyqtgraph that changes its internals
+fails here, not in the editor (pyproject.toml pins the tested range)."""
+
+from __future__ import annotations
+
+import importlib.metadata
+
+import numpy as np
+import pyqtgraph as pg
+import pytest
+from PySide6.QtCore import QPointF
+from PySide6.QtWidgets import QApplication
+
+from app.studio.curves.pg_scatter import (
+    CachedBoundsScatter,
+    move_points,
+    points_at,
+    restyle_points,
+    show_points,
+)
+
+pytestmark = pytest.mark.gui
+
+
+def _scatter(qtbot) -> tuple[pg.PlotWidget, pg.ScatterPlotItem]:  # type: ignore[no-untyped-def]
+    plot = pg.PlotWidget()
+    qtbot.addWidget(plot)
+    scatter = pg.ScatterPlotItem(x=[0.0, 1.0, 2.0], y=[0.0, 1.0, 0.0], size=10, brush="r",
+                                 data=np.arange(3))
+    plot.addItem(scatter)
+    return plot, scatter
+
+
+def test_the_installed_pyqtgraph_is_in_the_tested_range() -> None:
+    major, minor = (int(p) for p in importlib.metadata.version("pyqtgraph").split(".")[:2])
+    assert (0, 13) <= (major, minor) <= (0, 14)
+
+
+def test_move_points_matches_set_data(qtbot) -> None:  # type: ignore[no-untyped-def]
+    plot_a, moved = _scatter(qtbot)
+    plot_b, reference = _scatter(qtbot)
+    move_points(moved, np.array([5.0, 6.0, 7.0]), np.array([1.0, 2.0, 3.0]))
+    reference.setData(x=[5.0, 6.0, 7.0], y=[1.0, 2.0, 3.0], size=10, brush="r", data=np.arange(3))
+    np.testing.assert_array_equal(moved.getData()[0], reference.getData()[0])
+    np.testing.assert_array_equal(moved.getData()[1], reference.getData()[1])
+    assert moved.dataBounds(0) == reference.dataBounds(0) == (5.0, 7.0)  # the cached bounds are dropped
+    assert list(moved.data["data"]) == [0, 1, 2]  # point data kept
+
+
+def test_show_and_restyle_points_match_the_public_setters(qtbot) -> None:  # type: ignore[no-untyped-def]
+    plot_a, shown = _scatter(qtbot)
+    show_points(shown, np.array([True, False, True]))
+    plot_b, reference = _scatter(qtbot)
+    reference.setPointsVisible(np.array([True, False, True]))
+    np.testing.assert_array_equal(shown.data["visible"], reference.data["visible"])
+    before = shown.data["brush"][0]
+    restyle_points(shown, np.array([1], dtype=np.intp), np.array([pg.mkBrush("b")], dtype=object))
+    assert shown.data["brush"][1].color() == pg.mkBrush("b").color()
+    assert shown.data["brush"][0] is before  # the others are not restyled
+
+
+def test_points_at_finds_the_point_under_a_position(qtbot) -> None:  # type: ignore[no-untyped-def]
+    plot, scatter = _scatter(qtbot)
+    plot.resize(400, 300)
+    plot.show()
+    qtbot.waitExposed(plot)
+    plot.setRange(xRange=(-1.0, 3.0), yRange=(-1.0, 2.0), padding=0)
+    qtbot.wait(50)
+    assert points_at(scatter, QPointF(1.0, 1.0)).tolist() == [1]
+    assert points_at(scatter, QPointF(1.5, -0.5)).tolist() == []
+
+
+def test_cached_bounds_follow_every_change_pyqtgraph_would_see(qtbot) -> None:  # type: ignore[no-untyped-def]
+    plot = pg.PlotWidget()
+    qtbot.addWidget(plot)
+    cached = CachedBoundsScatter(x=[0.0, 1.0, 2.0], y=[0.0, 1.0, 0.0], size=10, brush="r")
+    plain = pg.ScatterPlotItem(x=[0.0, 1.0, 2.0], y=[0.0, 1.0, 0.0], size=10, brush="r")
+    for item in (cached, plain):
+        plot.addItem(item)
+    plot.resize(400, 300)
+    plot.show()
+    qtbot.waitExposed(plot)
+
+    def same() -> bool:
+        return cached.boundingRect() == plain.boundingRect() and not cached.boundingRect().isEmpty()
+
+    assert same()
+    calls: list[int] = []
+    pixel_vectors = cached.pixelVectors
+    cached.pixelVectors = lambda *a: (calls.append(1), pixel_vectors(*a))[1]  # type: ignore[method-assign]
+    cached.boundingRect()
+    cached.boundingRect()
+    assert calls == [], "asked again without a change: remembered"
+    for change in (
+        lambda item: move_points(item, np.array([4.0, 5.0, 9.0]), np.array([1.0, -2.0, 3.0])),  # moved
+        lambda item: item.setData(x=[1.0, 2.0], y=[3.0, 4.0], size=10, brush="r"),  # new points
+        lambda item: item.setSize(30),  # a larger symbol: more padding
+        lambda item: None,  # (the view changes below)
+    ):
+        change(cached)
+        change(plain)
+        assert same()
+    plot.getViewBox().setRange(xRange=(-10.0, 30.0), yRange=(-5.0, 5.0), padding=0)  # zoomed: new pixel size
+    QApplication.processEvents()
+    assert same()
+    plot.resize(800, 200)
+    QApplication.processEvents()
+    assert same()

@@ -1,0 +1,75 @@
+"""Lesson mode: View > Lesson mode (F9), the Fig. 3 steps on the selected channel, effect switches
+named on the viewport, and the lesson exported."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from tests.app.studio.viewport.test_viewport import grab
+
+pytestmark = [pytest.mark.gui, pytest.mark.gl]
+
+
+@pytest.fixture
+def mode(window, qtbot):  # type: ignore[no-untyped-def]
+    qtbot.waitUntil(lambda: window.viewport.paint_count > 0, timeout=5000)
+    motion = window.document.motion
+    window.document.apply(motion.with_settings(motion.settings.updated(t_rate=0.5, a_rate=0.5)), "rates")
+    return window.lesson_mode
+
+
+def test_lesson_mode_steps_through_fig3_on_the_selected_channel(window, mode, qtbot) -> None:  # type: ignore[no-untyped-def]
+    font = window.font().pointSizeF()
+    assert mode.action in window.menuBar().actions()[2].menu().actions()  # under View
+    before = grab(window.viewport)
+    mode.action.trigger()
+    assert mode.on and mode.dock.isVisible()
+    assert window.font().pointSizeF() > 1.5 * font  # the presenter's type
+    window.document.set_selection(["chest"])
+    panel = mode.panel
+    panel.axis_box.setCurrentText("x")
+    assert panel.channel() == ("chest", "x")
+    assert panel.lesson is not None
+    assert [s.kind for s in panel.lesson.steps] == ["keys", "point", "point", "point", "curve"]
+    assert "(a)" in panel.caption.text() and not panel.back.isEnabled()
+    first = panel.picture.pixmap().toImage()
+    panel.next.click()
+    assert panel.step == 1 and "(b) control point 1 of 3: anticipation" in panel.caption.text()
+    assert panel.picture.pixmap().toImage() != first
+    for _ in range(5):
+        panel.next.click()
+    assert panel.step == 4 and "(c)" in panel.caption.text() and not panel.next.isEnabled()
+    # The effects are named on the viewport; switching one off changes the lesson and the motion.
+    assert "turn on" in window.viewport.label_suffix
+    named = grab(window.viewport)
+    assert not np.array_equal(named, before)
+    panel.switches["turn"].click()
+    assert window.document.motion.settings.turn is False
+    assert [s.kind for s in panel.lesson.sites] == ["anticipation", "reaction"]
+    assert "turn off" in window.viewport.label_suffix
+    window.document.undo_stack.undo()
+    assert window.document.motion.settings.turn is True
+    qtbot.waitUntil(lambda: panel.switches["turn"].isChecked(), timeout=3000)  # redrawn after a pause
+    assert len(panel.lesson.sites) == 3
+    mode.action.trigger()
+    assert not mode.on and not mode.dock.isVisible()
+    assert window.font().pointSizeF() == font and window.viewport.label_suffix == ""
+    # Out of lesson mode the panel does not follow edits (no drawing on every slider step).
+    motion = window.document.motion
+    window.document.apply(motion.with_settings(motion.settings.updated(turn=False)), "turn off")
+    qtbot.wait(300)
+    assert panel.switches["turn"].isChecked()
+
+
+def test_the_lesson_exports_as_a_gif(window, mode, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    mode.set_on(True)
+    window.document.set_selection(["chest"])
+    mode.panel.axis_box.setCurrentText("x")
+    out = mode.panel.export(tmp_path / "lesson.gif")
+    assert out is not None
+    with Image.open(out) as im:
+        assert im.n_frames == len(mode.panel.lesson.steps)

@@ -41,6 +41,7 @@ run: $(STAMP)
 	@$(VENV)/bin/emphasis studio
 
 test: system-deps $(STAMP) $(BLENDER_STAMP) gltf-validator
+	$(VENV)/bin/lint-imports --no-cache
 	$(PY) -m pytest
 	$(MAKE) --no-print-directory test-blender
 	@$(MAKE) --no-print-directory wheel-check
@@ -73,7 +74,8 @@ wheel-check: system-deps $(STAMP)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
-	$(VENV)/bin/mypy engine
+	$(VENV)/bin/mypy engine app
+	$(VENV)/bin/lint-imports --no-cache
 
 BENCH_STAMP := $(VENV)/.installed-bench
 $(BENCH_STAMP): $(STAMP)
@@ -110,4 +112,4 @@ demos: $(STAMP)
 	$(PY) resources/make_demos.py
 
 clean:
-	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache .hypothesis .import_linter_cache

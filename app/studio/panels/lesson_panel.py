@@ -13,6 +13,7 @@ GIF or MP4 (``emphasis lesson`` does the same headless).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Protocol
 
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QAction, QFont, QImage, QKeySequence, QPixmap
@@ -34,10 +35,16 @@ from PySide6.QtWidgets import (
 from app.render.export import ExportError
 from app.render.lesson import lesson_image
 from app.studio.document import Document
-from app.studio.viewport.viewport import Viewport
 from engine.errors import EmphasisError
 from engine.method.lesson import Lesson, build_lesson, effects_line
 from engine.model.settings import EFFECTS
+
+
+class EffectLabel(Protocol):
+    """What the lesson needs of the viewport: the text after its frame label (the effects named)."""
+
+    def set_label_suffix(self, suffix: str) -> None: ...
+
 
 #: How much larger the presenter's type is than the window's usual type.
 PRESENTER_SCALE = 1.6
@@ -50,7 +57,7 @@ PICTURE_SIZE = (960, 540)
 class LessonPanel(QWidget):
     """The lesson dock's contents: channel chooser, the step picture, Back / Next, effect switches."""
 
-    def __init__(self, document: Document, viewport: Viewport, parent: QWidget | None = None) -> None:
+    def __init__(self, document: Document, viewport: EffectLabel, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setObjectName("lesson_panel")
         self.document, self.viewport = document, viewport
@@ -235,7 +242,7 @@ class LessonPanel(QWidget):
 class LessonMode:
     """The View menu's toggle: the presenter's type, the dock and the viewport's effect names."""
 
-    def __init__(self, window: QMainWindow, document: Document, viewport: Viewport) -> None:
+    def __init__(self, window: QMainWindow, document: Document, viewport: EffectLabel) -> None:
         self.window, self.viewport = window, viewport
         self.panel = LessonPanel(document, viewport)
         self.dock = QDockWidget("Lesson", window)

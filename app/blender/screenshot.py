@@ -7,6 +7,7 @@ Run with the Blender venv: ``.venv-blender/bin/python -m app.blender.screenshot 
 
 from __future__ import annotations
 
+import importlib
 import math
 import sys
 import tempfile
@@ -64,7 +65,8 @@ def render(target: Path) -> Path:
     tmp = Path(tempfile.mkdtemp(prefix="emphasis-shot-"))
     zipfile.ZipFile(build(tmp / "addon.zip")).extractall(tmp / "addons")
     sys.path.insert(0, str(tmp / "addons"))
-    import emphasis_studio
+    # The add-on by its installed name, from the zip just extracted (not the checkout's package).
+    emphasis_studio = importlib.import_module("emphasis_studio")
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     emphasis_studio.register()

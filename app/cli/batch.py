@@ -301,12 +301,14 @@ def _run_parallel(function: OneFile, args: argparse.Namespace, jobs: Sequence[tu
     once ("forkserver", where the platform has it, else "spawn"): no state, GL context or
     lock of this process is inherited, and no worker pays the imports (about a second)
     again."""
+    context: multiprocessing.context.BaseContext
     if "forkserver" in multiprocessing.get_all_start_methods():
-        context = multiprocessing.get_context("forkserver")
+        forkserver = multiprocessing.get_context("forkserver")
         # The fork server, started from this process with its environment, dies with it
         # (app.cli.die_with_parent); each worker then dies with the fork server.
         os.environ["EMPHASIS_FORKSERVER_PARENT"] = str(os.getpid())
-        context.set_forkserver_preload(["app.cli.die_with_parent", function.__module__])
+        forkserver.set_forkserver_preload(["app.cli.die_with_parent", function.__module__])
+        context = forkserver
     else:
         context = multiprocessing.get_context("spawn")
     others = set(multiprocessing.active_children())

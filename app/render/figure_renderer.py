@@ -774,7 +774,8 @@ class FigureRenderer:
             fbo.scissor = covered
             fbo.clear(*self.style.background, 1.0, depth=1.0, viewport=covered)
             self._draw_floor(pw, ph)
-            fbo.scissor = None
+            # moderngl's stub types scissor as a box only; None (documented) means the whole framebuffer.
+            fbo.scissor = None  # type: ignore[assignment]
         self._draw_figures([0], False)
 
     def _covered_pixels(self, index: int, view_projection: FloatArray, pw: int,

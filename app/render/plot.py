@@ -210,7 +210,7 @@ def _key_lines(ax: Axes, times: Sequence[float] | np.ndarray) -> None:
 def _corner_legend(ax: Axes, **kwargs: object) -> None:
     """A legend inside the panel, in the corner covering least. Out of the layout: inside the
     panel it cannot change it, and every measurement of it would search for the corner again."""
-    legend = ax.legend(loc="best", fontsize=8, frameon=False, **kwargs)  # type: ignore[arg-type]
+    legend = ax.legend(loc="best", fontsize=8, frameon=False, **kwargs)
     legend.set_in_layout(False)
 
 

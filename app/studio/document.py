@@ -80,8 +80,8 @@ class Document(QObject):
         """
         previous = self._result
         if previous is None or previous.motion is not self.motion:
-            self._result = emphasize_after(self.motion, previous)
-        return self._result
+            previous = self._result = emphasize_after(self.motion, previous)
+        return previous
 
     def is_modified(self) -> bool:
         """Whether there are changes since the last open or save."""

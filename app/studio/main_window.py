@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import logging
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import shiboken6
@@ -330,7 +331,7 @@ class MainWindow(QMainWindow):
         self.file_menu.addAction(self.recover_action)
         self.demos_menu = self.file_menu.addMenu("&Demos")
         for name in demo_names():
-            self.demos_menu.addAction(self._action(name, lambda name=name: self.open_demo(name)))
+            self.demos_menu.addAction(self._action(name, partial(self.open_demo, name)))
         self.file_menu.addSeparator()
         self.save_action = self._action("&Save", self.save, QKeySequence.StandardKey.Save)
         self.save_as_action = self._action("Save &As...", self.save_as_dialog, QKeySequence("Ctrl+Shift+S"))
@@ -619,7 +620,7 @@ class MainWindow(QMainWindow):
         self.recent_menu.clear()
         files = self.recent_files()
         for i, name in enumerate(files):
-            action = self._action(f"&{i + 1} {name}", lambda name=name: self.open_path(Path(name)))
+            action = self._action(f"&{i + 1} {name}", partial(self.open_path, Path(name)))
             self.recent_menu.addAction(action)
         self.recent_menu.setEnabled(bool(files))
 

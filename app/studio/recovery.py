@@ -271,7 +271,11 @@ class RecoveryWriter(QObject):
         pieces = self.pieces(motion)
         info = json.dumps({"path": str(path) if path else None, "name": name,
                            "saved_at": time.time(), "pid": os.getpid()})
-        write_atomic(self.path.with_suffix(".info"), lambda tmp: tmp.write_text(info, encoding="utf-8"))
+
+        def write_info(tmp: Path) -> None:
+            tmp.write_text(info, encoding="utf-8")
+
+        write_atomic(self.path.with_suffix(".info"), write_info)
 
         def write_pieces(tmp: Path) -> None:
             with open(tmp, "w", encoding="utf-8") as out:

@@ -31,21 +31,28 @@ if os.path.isdir(_VENDOR) and _VENDOR not in sys.path:
     sys.path.insert(0, _VENDOR)
 
 import importlib  # noqa: E402
+from collections.abc import Iterable  # noqa: E402
+from typing import TYPE_CHECKING  # noqa: E402
 
 import bpy  # noqa: E402
 import numpy as np  # noqa: E402
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, PointerProperty  # noqa: E402
 
-core = importlib.import_module(__name__ + ".core")  # the package is top-level once installed
+if TYPE_CHECKING:
+    from app.blender.emphasis_studio import core
+else:  # the package is top-level once installed (no relative imports: ruff TID252)
+    core = importlib.import_module(__name__ + ".core")
 
 ROTATION_PATHS = ("rotation_euler", "rotation_quaternion", "location", "scale")
 
 
 def _settings(props: "EmphasisProperties") -> core.EmphasisSettings:
     return core.EmphasisSettings(t_rate=props.t_rate, a_rate=props.a_rate, shape_rate=props.shape_rate,
+                                 anticipation=bool(props.anticipation), turn=bool(props.turn),
+                                 reaction=bool(props.reaction), stretch=bool(props.stretch),
+                                 squash=bool(props.squash),
                                  preserve_volume=bool(props.preserve_volume),
-                                 bound_heading=bool(props.bound_heading),
-                                 **{e: bool(getattr(props, e)) for e in core.EFFECTS})
+                                 bound_heading=bool(props.bound_heading))
 
 
 def _apply_preset(props: "EmphasisProperties", context: object) -> None:
@@ -134,9 +141,9 @@ def _bone_path(path: str) -> tuple[str, str] | None:
 
 def _keys(fc: bpy.types.FCurve) -> core.Keys:
     n = len(fc.keyframe_points)
-    co = np.empty(2 * n)
-    fc.keyframe_points.foreach_get("co", co)
-    co = co.reshape(n, 2)
+    flat = np.empty(2 * n)
+    fc.keyframe_points.foreach_get("co", flat)
+    co = flat.reshape(n, 2)
     return core.Keys(co[:, 0].copy(), co[:, 1].copy())
 
 
@@ -153,6 +160,23 @@ def _selected(obj: bpy.types.Object, name: str) -> bool:
     return bool(getattr(obj.data.bones[name], "select", True))
 
 
+def _triple(vector: Iterable[float]) -> tuple[float, float, float]:
+    """A Blender Vector of three as three floats."""
+    x, y, z = (float(v) for v in vector)
+    return x, y, z
+
+
+def _rows(matrix: Iterable[Iterable[float]]) -> tuple[tuple[float, float, float], ...]:
+    """A Blender 3x3 Matrix as its rows of three floats."""
+    return tuple(_triple(row) for row in matrix)
+
+
+def _flags(flags: Iterable[bool]) -> tuple[bool, bool, bool]:
+    """Blender's per-axis flags (x, y, z) as three bools."""
+    x, y, z = (bool(f) for f in flags)
+    return x, y, z
+
+
 class RigError(ValueError):
     """The armature or action cannot be emphasised (one line for the status bar)."""
 
@@ -167,16 +191,13 @@ def read_rig(obj: bpy.types.Object, action: bpy.types.Action, fps: float,
     bones = []
     for b in obj.data.bones:
         rel = b.parent.matrix_local.inverted() @ b.matrix_local if b.parent is not None else b.matrix_local
-        offset = tuple(float(x) for x in rel.translation)
-        rest = tuple(tuple(float(x) for x in row) for row in rel.to_3x3())
         pose_bone = obj.pose.bones[b.name]
-        bones.append(core.Bone(b.name, b.parent.name if b.parent else None, offset,  # type: ignore[arg-type]
-                               float(b.length), pose_bone.rotation_mode, rest,  # type: ignore[arg-type]
+        bones.append(core.Bone(b.name, b.parent.name if b.parent else None, _triple(rel.translation),
+                               float(b.length), pose_bone.rotation_mode, _rows(rel.to_3x3()),
                                selected=_selected(obj, b.name),
-                               lock_rotation=tuple(bool(v) for v in pose_bone.lock_rotation)))  # type: ignore[arg-type]
+                               lock_rotation=_flags(pose_bone.lock_rotation)))
     world = obj.matrix_world.to_3x3().normalized()
-    rig = core.Rig(bones, fps, world=tuple(tuple(float(x) for x in row) for row in world),  # type: ignore[arg-type]
-                   origin=tuple(float(x) for x in obj.matrix_world.translation))  # type: ignore[arg-type]
+    rig = core.Rig(bones, fps, world=_rows(world), origin=_triple(obj.matrix_world.translation))
     quat: dict[str, dict[int, bpy.types.FCurve]] = {}
     axis_angle: dict[str, dict[int, bpy.types.FCurve]] = {}
     names = {b.name for b in bones}

@@ -67,7 +67,7 @@ from engine.method.volume import cross_section
 from engine.model.curves import Channel
 from engine.model.motion import ChannelKey, Motion
 from engine.model.presets import PRESETS as ENGINE_PRESETS
-from engine.model.settings import EmphasisSettings
+from engine.model.settings import EmphasisSettings as EmphasisSettings  # the add-on builds it
 from engine.model.skeleton import AXES, Segment, Skeleton, SkeletonObject
 
 FloatArray = npt.NDArray[np.float64]

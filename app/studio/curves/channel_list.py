@@ -101,7 +101,8 @@ class ChannelList(QTreeWidget):
         data = item.data(0, _KEY)
         if isinstance(data, tuple):
             return [data]
-        return [item.child(i).data(0, _KEY) for i in range(item.childCount())]
+        children = (item.child(i) for i in range(item.childCount()))
+        return [child.data(0, _KEY) for child in children if child is not None]
 
     def _on_item_changed(self, item: QTreeWidgetItem, column: int) -> None:
         if self._showing or column < 1:

@@ -120,7 +120,8 @@ def dash_mask(count: int, span: float, pixels: float, dash_pixels: float = DASH_
     if count < 2:
         return np.ones(count, dtype=bool)
     pixel_of = np.arange(count) * (pixels / (count - 1))
-    return (pixel_of // dash_pixels) % 2 == 0
+    dashed: np.ndarray = (pixel_of // dash_pixels) % 2 == 0
+    return dashed
 
 
 def _axis_pen(axis: str, dashed: bool, width: float) -> Any:
@@ -202,7 +203,7 @@ class _PlotWidget(StaticLayerPlot):
                 and self._editor.takes_key(ev)):
             ev.accept()  # the editor's key, not a window shortcut (the arrows nudge keys)
             return True
-        return super().event(ev)
+        return bool(super().event(ev))  # PlotWidget's (untyped pyqtgraph)
 
     def keyPressEvent(self, ev: QKeyEvent) -> None:  # noqa: N802 (Qt override)
         if self._editor.handle_key(ev):
@@ -424,7 +425,8 @@ class CurveEditor(QWidget):
         width = self._emphasised_width()
         self.emphasised_curves.set_curves(shown, [pg.mkPen(colours[k], width=width) for k in shown])
         if hasattr(self, "channel_list"):  # rows in their curve's colour
-            listed = {**AXIS_COLOURS, **colours}
+            listed: dict[ChannelKey | str, tuple[int, int, int]] = dict(AXIS_COLOURS.items())
+            listed.update(colours.items())  # a channel's own colour over its axis's
             if listed != self.channel_list.colours:
                 self.channel_list.colours = listed
                 self._list_channels()
@@ -481,11 +483,11 @@ class CurveEditor(QWidget):
                 redraw.append((items, emphasised))
         live = {key: originals.pop(key) for key in self._live if key in originals}
         if live:
-            self.live_originals.set_values(live)  # type: ignore[arg-type]
-            self.live_originals.set_labels({key: names.pop(key) for key in live if key in names})  # type: ignore[arg-type]
+            self.live_originals.set_values(live)
+            self.live_originals.set_labels({key: names.pop(key) for key in live if key in names})
         if originals:
-            self.original_curves.set_values(originals)  # type: ignore[arg-type]
-            self.original_curves.set_labels(names)  # type: ignore[arg-type]
+            self.original_curves.set_values(originals)
+            self.original_curves.set_labels(names)
         self._show_keys(moved_keys)
         self._show_sites(moved_sites)
         if redraw:
@@ -508,9 +510,9 @@ class CurveEditor(QWidget):
                 items.emphasised = emphasised
             live_drawn = {key: drawn.pop(key) for key in self._live if key in drawn}
             if live_drawn:
-                self.live_emphasised.set_values(live_drawn)  # type: ignore[arg-type]
+                self.live_emphasised.set_values(live_drawn)
             if drawn:
-                self.emphasised_curves.set_values(drawn)  # type: ignore[arg-type]
+                self.emphasised_curves.set_values(drawn)
                 self._still_changed()
         if self._labels_dirty and not (self.document.in_gesture() and self._follow_labels()):
             self.layout_labels()  # now, so the labels move in the same repaint as the curves
@@ -657,14 +659,14 @@ class CurveEditor(QWidget):
             sites, original = items.shown_sites, items.original
             if sites is None or original is None or self.items.get(key) is not items:
                 return False
-            index = np.array([i for _label, i, _kind in entries], dtype=np.intp)
-            if int(index.max()) >= len(sites) or not np.array_equal(
-                    sites.kind[index], np.array([k for _label, _i, k in entries])):
+            indices = np.array([i for _label, i, _kind in entries], dtype=np.intp)
+            if int(indices.max()) >= len(sites) or not np.array_equal(
+                    sites.kind[indices], np.array([k for _label, _i, k in entries])):
                 return False
-            keys = sites.key[index]
+            keys = sites.key[indices]
             if int(keys.max()) >= len(original):
                 return False
-            times, angles = sites.time[index], sites.angle[index]
+            times, angles = sites.time[indices], sites.angle[indices]
             above = (angles >= original.values[keys]).tolist()
             shown = (angles + self.capture_layer.at(key, self._grid, self._grid_id, times)).tolist()
             for entry, time, angle, up in zip(entries, times.tolist(), shown, above, strict=True):
@@ -799,9 +801,9 @@ class CurveEditor(QWidget):
             visible[start:start + counts[key]] = False
         show_points(self.key_handles, visible)
         self._show_live_handles()
-        for label, items, _index, _kind in self._label_sites:
+        for site_label, items, _index, _kind in self._label_sites:
             if items.key in keys:
-                label.move_to(self.live_labels)
+                site_label.move_to(self.live_labels)
         if self._sites_laid_out:
             shown = np.ones(len(self.site_markers.data), dtype=bool)
             start = 0
@@ -1085,7 +1087,7 @@ class CurveEditor(QWidget):
     def click_key(self, ref: KeyRef, extend: bool, remove: bool = False) -> None:
         """A click on a key: select it alone, toggle it (``extend``, Shift) or drop it
         (``remove``, Ctrl); it becomes the active key the inspector edits."""
-        mode = "remove" if remove else "toggle" if extend else "replace"
+        mode: sel.BoxMode = "remove" if remove else "toggle" if extend else "replace"
         self.set_key_selection(sel.combine(self.selected_keys, {ref}, mode))
         if ref in self.selected_keys:
             self.active_key = ref

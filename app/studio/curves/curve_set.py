@@ -11,13 +11,17 @@ given, paths are built lazily once per change, and the bounds are one ``nanmin``
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Iterable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
+from typing import TypeVar
 
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QPointF, QRectF
 from PySide6.QtGui import QFontMetricsF, QPainter, QPainterPath, QPen, QPolygonF
 from PySide6.QtWidgets import QStyleOptionGraphicsItem, QWidget
+
+#: A caller's curve key (a channel, usually): any hashable, so a dict of channel keys is taken as is.
+AnyKey = TypeVar("AnyKey", bound=Hashable)
 
 
 class CurveSet(pg.GraphicsObject):
@@ -81,7 +85,7 @@ class CurveSet(pg.GraphicsObject):
         self.connect = connect
         self._changed(all_paths=True)
 
-    def set_values(self, values: dict[Hashable, np.ndarray]) -> None:
+    def set_values(self, values: Mapping[AnyKey, np.ndarray]) -> None:
         """Give the curves in ``values`` new samples (one per grid time)."""
         for key, row in values.items():
             if key not in self._pens:
@@ -90,10 +94,11 @@ class CurveSet(pg.GraphicsObject):
             self._paths.pop(key, None)
         self._changed(all_paths=False)
 
-    def set_labels(self, labels: dict[Hashable, tuple[float, float, str]]) -> None:
+    def set_labels(self, labels: Mapping[AnyKey, tuple[float, float, str]]) -> None:
         """Name curves: ``key -> (x, y, text)`` in data coordinates (replaces the names given
         before for those keys)."""
-        self._labels.update(labels)
+        for key, label in labels.items():
+            self._labels[key] = label
         self._changed(all_paths=False)
 
     def label(self, key: Hashable) -> tuple[float, float, str] | None:

@@ -41,7 +41,7 @@ class CachedBoundsScatter(pg.ScatterPlotItem):
         cached = self._rect
         if cached is not None and cached[0] == self._rect_key():
             return QRectF(cached[1])
-        rect = super().boundingRect()
+        rect: QRectF = super().boundingRect()  # pyqtgraph is untyped: its QRectF, said here
         # The data bounds are computed (and cached by pyqtgraph) by the call above.
         self._rect = (self._rect_key(), QRectF(rect))
         return rect

@@ -75,7 +75,7 @@ class RateBox(QDoubleSpinBox):
     def _normal(text: str) -> str:
         return text.strip().replace(",", ".")
 
-    def validate(self, text: str, pos: int) -> object:  # noqa: D102 (Qt override)
+    def validate(self, text: str, pos: int) -> tuple[QValidator.State, str, int]:  # noqa: D102 (Qt override)
         t = self._normal(text)
         if t in _PARTIAL:
             return (QValidator.State.Intermediate, text, pos)

@@ -77,7 +77,7 @@ def print_json(document: Any) -> None:
 
 def print_table(header: Sequence[str], rows: Sequence[Sequence[object]], right: Sequence[bool]) -> None:
     """Print ``rows`` under ``header`` in aligned columns (``right[i]``: right-align column i)."""
-    cells = [[str(h) for h in header], *[[_cell(v) for v in row] for row in rows]]
+    cells = [[str(h) for h in header], *[[format_cell(v) for v in row] for row in rows]]
     widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
     for r in cells:
         parts = [c.rjust(w) if right[i] else c.ljust(w)
@@ -85,7 +85,7 @@ def print_table(header: Sequence[str], rows: Sequence[Sequence[object]], right: 
         sys.stdout.write("  ".join(parts).rstrip() + "\n")
 
 
-def _cell(value: object) -> str:
+def format_cell(value: object) -> str:
     """A table cell: floats to 4 decimals without trailing zeros (and never "-0")."""
     if isinstance(value, float):
         text = f"{value:.4f}".rstrip("0").rstrip(".")
@@ -147,7 +147,7 @@ def run_keys(args: argparse.Namespace) -> int:
             rows.append((name, entry["parent"], "-", "(no keys)"))
         for axis, pairs in entry["axes"].items():
             rows.append((name, entry["parent"], axis,
-                         "  ".join(f"{_cell(t)}:{_cell(v)}" for t, v in pairs)))
+                         "  ".join(f"{format_cell(t)}:{format_cell(v)}" for t, v in pairs)))
     print_table(("object", "parent", "axis", "keys (frame:degrees)"), rows, (False, False, False, False))
     return 0
 

@@ -152,7 +152,7 @@ def test_installed_console_script(tmp_path: Path) -> None:
 
 
 def test_table_cells_are_compact_and_never_negative_zero() -> None:
-    from app.cli.inspect import _cell
+    from app.cli.inspect import format_cell
 
-    assert [_cell(-1e-9), _cell(1.27500001), _cell(-37.5), _cell(4.0), _cell(None), _cell(3)] == [
+    assert [format_cell(v) for v in (-1e-9, 1.27500001, -37.5, 4.0, None, 3)] == [
         "0", "1.275", "-37.5", "4", "-", "3"]

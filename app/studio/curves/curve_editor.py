@@ -47,7 +47,7 @@ from PySide6.QtWidgets import QGraphicsItem, QVBoxLayout, QWidget
 
 from app.studio.curves.capture_lines import CaptureLayer, CaptureLines
 from app.studio.curves.channel_colours import channel_colours
-from app.studio.curves.curve_set import CurveSet
+from app.studio.curves.curve_set import CurveSet, dash_mask
 from app.studio.curves.key_items import CTRL, SHIFT, EditorViewBox, KeyHandles, TimeRuler
 from app.studio.curves.pg_scatter import CachedBoundsScatter, move_points, restyle_points, show_points
 from app.studio.curves.playhead_line import PlayheadLine
@@ -94,8 +94,6 @@ MAX_LABELS = 60
 MAX_UNSELECTED_CHANNELS = 30
 #: With more sites than this in view, no principle labels are drawn.
 MAX_LABEL_CANDIDATES = 400
-#: Dash and gap length of the unemphasised curves, in pixels.
-DASH_PIXELS = 6.0
 #: Emphasised curves are drawn 2 px wide up to this many shown channels, 1 px beyond
 #: (wide polylines are the costliest thing the editor paints; many curves clutter anyway).
 WIDE_CURVES_UP_TO = 6
@@ -112,16 +110,6 @@ def sample_grid(first: float, last: float) -> np.ndarray:
     (the plot draws only the part in view, downsampled to its pixels)."""
     count = int(min(max((last - first) * 4.0 + 1.0, 200.0), 4000.0))
     return np.linspace(first, last, count)
-
-
-def dash_mask(count: int, span: float, pixels: float, dash_pixels: float = DASH_PIXELS) -> np.ndarray:
-    """Which of ``count`` samples over ``span`` frames (drawn ``pixels`` wide) connect to
-    the next one, so the polyline shows ``dash_pixels``-long dashes with equal gaps."""
-    if count < 2:
-        return np.ones(count, dtype=bool)
-    pixel_of = np.arange(count) * (pixels / (count - 1))
-    dashed: np.ndarray = (pixel_of // dash_pixels) % 2 == 0
-    return dashed
 
 
 def _axis_pen(axis: str, dashed: bool, width: float) -> Any:
@@ -354,6 +342,8 @@ class CurveEditor(QWidget):
         self.live_labels.setZValue(16)
         self.plot.addItem(self.live_labels, ignoreBounds=True)
         self._label_pool: list[SiteLabel] = []
+        #: Each shown channel's curve colour (set by refresh; the normalized view draws in them too).
+        self.channel_colours: dict[ChannelKey, tuple[int, int, int]] = {}
         # The placed labels: (label, channel items, site index, site kind index), for
         # _follow_labels during a gesture.
         self._label_sites: list[tuple[SiteLabel, _ChannelItems, int, int]] = []
@@ -411,8 +401,7 @@ class CurveEditor(QWidget):
         if not shown:
             for scatter in (self.key_handles, self.site_markers):
                 scatter.setData(x=np.zeros(0), y=np.zeros(0))
-            for label in self._label_pool:  # refresh() lays out no labels without channels
-                label.hide()
+            self.hide_site_labels()  # refresh() lays out no labels without channels
         self.selected_keys = {k for k in self.selected_keys if k[0] in shown}
         for key in shown:
             self.items[key] = _ChannelItems(key)
@@ -684,6 +673,21 @@ class CurveEditor(QWidget):
             self._end_live()  # refreshes, which places the labels
         if self.items:
             self.layout_labels()
+
+    @property
+    def live_channels(self) -> list[ChannelKey]:
+        """The channels a key drag is redrawing live (empty between gestures)."""
+        return list(self._live)
+
+    def shown_site_labels(self) -> list[SiteLabel]:
+        """The principle labels on the curves now."""
+        return [label for label in self._label_pool if label.isVisible()]
+
+    def hide_site_labels(self) -> None:
+        """Hide every principle label (the normalized view shows none: they sit at the editable
+        curves' values)."""
+        for label in self._label_pool:
+            label.hide()
 
     def _pooled_label(self, index: int) -> SiteLabel:
         while len(self._label_pool) <= index:
@@ -1189,8 +1193,9 @@ class CurveEditor(QWidget):
         return True
 
     # -- key commands (each one undo step) ------------------------------------------------
-    def _apply(self, result: EditResult, label: str) -> bool:
-        """Make an engine edit current as one undo step and select what it says."""
+    def apply_edit(self, result: EditResult, label: str) -> bool:
+        """Make an engine edit current as one undo step (named ``label``) and select what it
+        says; True when it changed something (the key menus' commands end here too)."""
         if result.note:
             self.message.emit(result.note)
         if result.motion is not self.document.motion:
@@ -1219,12 +1224,12 @@ class CurveEditor(QWidget):
         if best is None or best[0] > PICK_PIXELS:
             return False
         key = best[1]
-        return self._apply(insert_keys(motion, [key], time), f"Insert key on {key[0]}.{key[1]}")
+        return self.apply_edit(insert_keys(motion, [key], time), f"Insert key on {key[0]}.{key[1]}")
 
     def insert_at_playhead(self) -> int:
         """A key at the playhead's frame on every shown, unlocked channel (I); returns how many."""
         result = insert_keys(self.document.motion, self.editable_channels(), float(self.playhead.frame))
-        self._apply(result, f"Insert keys at frame {number(self.playhead.frame)}")
+        self.apply_edit(result, f"Insert keys at frame {number(self.playhead.frame)}")
         return result.count
 
     def delete_selected(self) -> int:
@@ -1234,7 +1239,7 @@ class CurveEditor(QWidget):
         """
         result = delete_keys(self.document.motion, self.selected_keys)
         self.selected_keys = set()
-        self._apply(result, f"Delete {result.count} key{'s' if result.count != 1 else ''}")
+        self.apply_edit(result, f"Delete {result.count} key{'s' if result.count != 1 else ''}")
         self.rebuild()
         return result.count
 
@@ -1249,13 +1254,13 @@ class CurveEditor(QWidget):
         it (``relative``, Ctrl+Shift+V); returns how many keys were pasted."""
         result = paste_keys(self.document.motion, self.clipboard, float(self.playhead.frame), relative,
                             channels=self.channel_flags.editable(self.document.motion.rotations))
-        self._apply(result, f"Paste {result.count} key{'s' if result.count != 1 else ''}")
+        self.apply_edit(result, f"Paste {result.count} key{'s' if result.count != 1 else ''}")
         return result.count
 
     def nudge(self, dt: float, dv: float) -> bool:
         """Move the selected keys by ``dt`` frames and ``dv`` degrees (the arrow keys)."""
         result = nudge_keys(self.document.motion, self.selected_keys, dt, dv)
-        return self._apply(result, "Nudge keys")
+        return self.apply_edit(result, "Nudge keys")
 
     def scale_selected(self, time_factor: float, value_factor: float) -> bool:
         """Scale the selected keys in time about the playhead and in value about their
@@ -1266,7 +1271,7 @@ class CurveEditor(QWidget):
         except EditError as exc:
             self.message.emit(str(exc))
             return False
-        return self._apply(result, f"Scale keys ({time_factor:g} x time, {value_factor:g} x value)")
+        return self.apply_edit(result, f"Scale keys ({time_factor:g} x time, {value_factor:g} x value)")
 
     def set_active_key(self, time: float | None, value: float | None) -> bool:
         """The active key at a typed frame and/or value (the inspector); refused with a message
@@ -1279,7 +1284,7 @@ class CurveEditor(QWidget):
             self.message.emit(str(exc))
             self._show_active_key()
             return False
-        return self._apply(result, "Set key")
+        return self.apply_edit(result, "Set key")
 
     def _show_active_key(self) -> None:
         """Show the active key's frame and value in the inspector (not during a drag)."""
@@ -1360,4 +1365,4 @@ class CurveEditor(QWidget):
 
 
 __all__ = ["AXIS_COLOURS", "CurveEditor", "EditorViewBox", "KeyHandles", "SITE_SYMBOLS", "TimeRuler",
-           "dash_mask", "sample_grid"]
+           "sample_grid"]

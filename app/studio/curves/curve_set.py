@@ -20,6 +20,20 @@ from PySide6.QtCore import QPointF, QRectF
 from PySide6.QtGui import QFontMetricsF, QPainter, QPainterPath, QPen, QPolygonF
 from PySide6.QtWidgets import QStyleOptionGraphicsItem, QWidget
 
+#: Dash and gap length of the unemphasised curves, in pixels.
+DASH_PIXELS = 6.0
+
+
+def dash_mask(count: int, span: float, pixels: float, dash_pixels: float = DASH_PIXELS) -> np.ndarray:
+    """Which of ``count`` samples over ``span`` frames (drawn ``pixels`` wide) connect to
+    the next one, so the polyline shows ``dash_pixels``-long dashes with equal gaps."""
+    if count < 2:
+        return np.ones(count, dtype=bool)
+    pixel_of = np.arange(count) * (pixels / (count - 1))
+    dashed: np.ndarray = (pixel_of // dash_pixels) % 2 == 0
+    return dashed
+
+
 #: A caller's curve key (a channel, usually): any hashable, so a dict of channel keys is taken as is.
 AnyKey = TypeVar("AnyKey", bound=Hashable)
 
@@ -209,4 +223,4 @@ class CurveSet(pg.GraphicsObject):
         painter.restore()
 
 
-__all__ = ["CurveSet"]
+__all__ = ["DASH_PIXELS", "CurveSet", "dash_mask"]

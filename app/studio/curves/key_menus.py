@@ -46,7 +46,7 @@ class KeyInterpolation(QObject):
         except EditError as exc:
             editor.message.emit(str(exc))
             return 0
-        editor._apply(result, f"Interpolation {LABELS[mode].lower()} ({result.count} keys)")
+        editor.apply_edit(result, f"Interpolation {LABELS[mode].lower()} ({result.count} keys)")
         return result.count
 
     def cycle(self) -> int:

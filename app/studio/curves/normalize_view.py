@@ -17,7 +17,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QObject, Signal
 
-from app.studio.curves.curve_set import CurveSet
+from app.studio.curves.curve_set import CurveSet, dash_mask
 from engine.model.motion import ChannelKey
 
 if TYPE_CHECKING:
@@ -95,19 +95,16 @@ class NormalizedView(QObject):
     def refresh(self) -> None:
         """Recompute the normalized curves of the shown channels."""
         editor = self.editor
-        for label in editor._label_pool:  # the editable curves' names sit at their own values
-            label.hide()
+        editor.hide_site_labels()  # the editable curves' names sit at their own values
         result = editor.document.result()
         motion = result.motion
         shown = [k for k in editor.shown_channels() if k in motion.rotations]
         lo, hi = motion.frame_range()
         grid = np.linspace(lo, max(hi, lo + 1.0), SAMPLES)
-        colours = getattr(editor, "channel_colours", {})
+        colours = editor.channel_colours
         pens = [pg.mkPen(colours.get(k, (200, 200, 200)), width=1.0) for k in shown]
         self.originals.set_curves(shown, pens)
         self.emphasised.set_curves(shown, [pg.mkPen(p.color(), width=2.0) for p in pens])
-        from app.studio.curves.curve_editor import dash_mask
-
         self.originals.set_grid(grid, dash_mask(grid.size, float(grid[-1] - grid[0]),
                                                 max(float(editor.view_box.width()), 100.0)))
         self.emphasised.set_grid(grid)

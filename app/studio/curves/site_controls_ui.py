@@ -250,8 +250,7 @@ class SiteControlsUi:
         kinds = {"anticipation": "t", "turn": "d", "reaction": "s"}
         self.overlay.setData(x=np.array(xs), y=np.array(ys), size=np.array(sizes), pen=pens, brush=brushes,
                              symbol=[kinds[d.kind] for d in data], data=data)
-        normalized = bool(getattr(getattr(editor, "normalize", None), "on", False))  # a reading view
-        self.overlay.setVisible(bool(xs) and not normalized)
+        self.overlay.setVisible(bool(xs) and not editor.normalize.on)  # normalized: a reading view
 
     def bake_selected(self) -> bool:
         """Bake the emphasis of the channels with selected keys (every shown channel when no key

@@ -19,8 +19,6 @@ The dialogs' questions go through module-level functions (:func:`ask_hold`,
 
 from __future__ import annotations
 
-from typing import Any
-
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
     QComboBox,
@@ -32,10 +30,11 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from app.studio.menus.window import MenuWindow
 from engine.capture.key_extraction import KeySpec
 from engine.errors import EmphasisError
 from engine.method.explain import number
-from engine.model.planting import Hold
+from engine.model.planting import Hold, Planting
 
 
 class HoldDialog(QDialog):
@@ -90,27 +89,29 @@ def ask_rekey_mode(parent: QWidget, initial: KeySpec, frames: int) -> KeySpec | 
 class CaptureMenu:
     """The Capture menu of one main window (see the module docstring)."""
 
-    def __init__(self, window: Any) -> None:
+    def __init__(self, window: MenuWindow) -> None:
         self.window = window
+        #: The parent of the menu's actions, submenus and dialogs.
+        self.parent_widget = widget = window.window()
         self.document = window.document
         #: The keys mode the dialog proposes: the last one used.
         self.last_spec = KeySpec("poses")
-        self.menu = QMenu("&Capture", window)
+        self.menu = QMenu("&Capture", widget)
         self.menu.setObjectName("capture_menu")
-        self.plant_action = QAction("&Plant contacts", window)
+        self.plant_action = QAction("&Plant contacts", widget)
         self.plant_action.setObjectName("plant_contacts")
         self.plant_action.setCheckable(True)
         self.plant_action.setShortcut(QKeySequence("Ctrl+Shift+P"))
         self.plant_action.toggled.connect(self.set_planting_enabled)
-        self.limbs_menu = QMenu("Planted &limbs", window)
-        self.limbs_menu.aboutToShow.connect(self._fill_limbs)
-        self.hold_action = QAction("&Hold selected limb\N{HORIZONTAL ELLIPSIS}", window)
+        self.limbs_menu = QMenu("Planted &limbs", widget)
+        self.limbs_menu.aboutToShow.connect(self.fill_limbs)
+        self.hold_action = QAction("&Hold selected limb\N{HORIZONTAL ELLIPSIS}", widget)
         self.hold_action.setObjectName("hold_limb")
         self.hold_action.setShortcut(QKeySequence("Ctrl+Shift+H"))
         self.hold_action.triggered.connect(lambda _checked=False: self.run_hold())
-        self.remove_menu = QMenu("&Remove hold", window)
-        self.remove_menu.aboutToShow.connect(self._fill_holds)
-        self.rekey_action = QAction("Re-&key capture\N{HORIZONTAL ELLIPSIS}", window)
+        self.remove_menu = QMenu("&Remove hold", widget)
+        self.remove_menu.aboutToShow.connect(self.fill_holds)
+        self.rekey_action = QAction("Re-&key capture\N{HORIZONTAL ELLIPSIS}", widget)
         self.rekey_action.setObjectName("rekey_capture")
         self.rekey_action.setShortcut(QKeySequence("Ctrl+Shift+K"))
         self.rekey_action.triggered.connect(lambda _checked=False: self.run_rekey())
@@ -120,7 +121,7 @@ class CaptureMenu:
         self.menu.addMenu(self.remove_menu)
         self.menu.addSeparator()
         self.menu.addAction(self.rekey_action)
-        self.loop_action = QAction("Clip &loops (keys and emphasis wrap around)", window)
+        self.loop_action = QAction("Clip &loops (keys and emphasis wrap around)", widget)
         self.loop_action.setObjectName("clip_loops")
         self.loop_action.setCheckable(True)
         self.loop_action.setToolTip("The last frame is the first again: no start at the first key, no stop "
@@ -152,7 +153,8 @@ class CaptureMenu:
         self.remove_menu.setEnabled(bool(motion.planting.holds))
         self.rekey_action.setEnabled(motion.capture is not None)
 
-    def _fill_limbs(self) -> None:
+    def fill_limbs(self) -> None:
+        """Planted limbs' items, one checkable per contact limb (when the submenu opens)."""
         self.limbs_menu.clear()
         planting = self.document.motion.planting
         for name in self.contact_limbs():
@@ -161,7 +163,8 @@ class CaptureMenu:
             action.setChecked(name not in planting.off)
             action.toggled.connect(lambda on, name=name: self.set_limb_planted(name, on))
 
-    def _fill_holds(self) -> None:
+    def fill_holds(self) -> None:
+        """Remove hold's items, one per hold and All holds (when the submenu opens)."""
         self.remove_menu.clear()
         holds = self.document.motion.planting.holds
         for index, hold in enumerate(holds):
@@ -174,7 +177,7 @@ class CaptureMenu:
             every.triggered.connect(lambda _checked=False: self.remove_holds())
 
     # -- commands (each one undo step) -------------------------------------------------
-    def _apply_planting(self, planting: Any, label: str) -> None:
+    def _apply_planting(self, planting: Planting, label: str) -> None:
         motion = self.document.motion
         if planting != motion.planting:
             self.document.apply(motion.with_planting(planting), label)
@@ -232,7 +235,7 @@ class CaptureMenu:
         first, last = motion.frame_range()
         start = min(max(float(self.window.playhead.frame), first), last)
         end = min(start + round(motion.fps / 2.0), last)
-        hold = ask_hold(self.window, chosen, first, last, start, end)
+        hold = ask_hold(self.parent_widget, chosen, first, last, start, end)
         return False if hold is None else self.add_hold(hold)
 
     def rekey(self, spec: KeySpec) -> bool:
@@ -258,7 +261,7 @@ class CaptureMenu:
             self.window.show_error("Cannot re-key", "only motion capture can be re-keyed: "
                                    "this motion has no capture")
             return False
-        spec = ask_rekey_mode(self.window, self.last_spec, int(len(capture.frames)))
+        spec = ask_rekey_mode(self.parent_widget, self.last_spec, int(len(capture.frames)))
         return False if spec is None else self.rekey(spec)
 
 

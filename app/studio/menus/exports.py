@@ -14,8 +14,9 @@ functions so tests can answer them without modal dialogs.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Protocol
 
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QAction
@@ -35,6 +36,7 @@ from app.render.export import (
 from app.render.headless import HeadlessUnavailableError
 from app.render.methods import Figures
 from app.render.plot import export_plot
+from app.studio.menus.window import MenuWindow
 from engine.errors import EmphasisError
 
 #: Export errors shown in a dialog (anything else is a bug and propagates).
@@ -101,8 +103,10 @@ class ProgressDialogReporter:
 class ExportActions:
     """The three actions bound to one main window."""
 
-    def __init__(self, window: Any) -> None:
+    def __init__(self, window: MenuWindow) -> None:
         self.window = window
+        #: The parent of the actions and the dialogs.
+        self.parent_widget = window.window()
         self.filmstrip = self._action("&Filmstrip (PNG)\N{HORIZONTAL ELLIPSIS}", "export_filmstrip",
                                       self.run_filmstrip)
         self.video = self._action("&Video (MP4, GIF)\N{HORIZONTAL ELLIPSIS}", "export_video", self.run_video)
@@ -111,8 +115,8 @@ class ExportActions:
         #: Size of one picture (both halves) for filmstrip rows and video frames.
         self.size = DEFAULT_SIZE
 
-    def _action(self, text: str, name: str, slot: Any) -> QAction:
-        action = QAction(text, self.window)
+    def _action(self, text: str, name: str, slot: Callable[[], object]) -> QAction:
+        action = QAction(text, self.parent_widget)
         action.setObjectName(name)
         action.triggered.connect(lambda _checked=False: slot())
         return action
@@ -121,14 +125,14 @@ class ExportActions:
         doc = self.window.document
         if doc.path is not None:
             return str(Path(doc.path).with_suffix(""))
-        return str(getattr(doc, "name", None) or "motion")
+        return doc.name or "motion"
 
     def _status(self, text: str) -> None:
         self.window.statusBar().showMessage(text, 8000)
 
-    def _run(self, title: str, export: Any, *args: Any, **kwargs: Any) -> bool:
+    def _run(self, title: str, export: Callable[..., object], *args: object, **kwargs: object) -> bool:
         """Run one export with a progress dialog; errors go to a dialog, Cancel to the status bar."""
-        reporter = ProgressDialogReporter(self.window, title)
+        reporter = ProgressDialogReporter(self.parent_widget, title)
         try:
             export(*args, progress=reporter, **kwargs)
         except ExportCancelledError:
@@ -147,7 +151,7 @@ class ExportActions:
         """File > Export > Filmstrip: ask for the frames (prefilled with :meth:`frames`) and a
         file, then :meth:`export_filmstrip_to`. A bad frame list is one error dialog."""
         first, last = self.window.frame_range()
-        text = ask_frames(self.window, format_frames(self.frames()), first, last)
+        text = ask_frames(self.parent_widget, format_frames(self.frames()), first, last)
         if text is None:
             return False
         try:
@@ -155,7 +159,7 @@ class ExportActions:
         except ExportError as exc:
             self.window.show_error("Cannot export", str(exc))
             return False
-        path = ask_save_path(self.window, "Export filmstrip", self._stem() + "-filmstrip.png",
+        path = ask_save_path(self.parent_widget, "Export filmstrip", self._stem() + "-filmstrip.png",
                              "PNG image (*.png)")
         if path is None:
             return False
@@ -184,12 +188,12 @@ class ExportActions:
         result = self.window.document.result()
         rows = list(frames) if frames is not None else self.frames()
         ok = self._run(f"Rendering {path.name}\N{HORIZONTAL ELLIPSIS}", export_filmstrip, result, path,
-                       rows, self.size, self.window.camera(), figures=self._figures())
+                       rows, self.size, self.window.camera(), figures=self.figures())
         if ok:
             self._status(f"wrote {path}")
         return ok
 
-    def _figures(self) -> Figures:
+    def figures(self) -> Figures:
         """What the exported pictures show: the paper's figures, with the viewport's motion
         trails when they are on (View > Motion trails), as the character where the viewport
         draws one (else boxes)."""
@@ -201,7 +205,7 @@ class ExportActions:
 
     def run_video(self) -> bool:
         """File > Export > Video: ask for a file (.mp4 or .gif), then :meth:`export_video_to`."""
-        path = ask_save_path(self.window, "Export video", self._stem() + ".mp4",
+        path = ask_save_path(self.parent_widget, "Export video", self._stem() + ".mp4",
                              "MP4 video (*.mp4);;GIF animation (*.gif)")
         return False if path is None else self.export_video_to(_with_default_suffix(path, (".mp4", ".gif")))
 
@@ -210,7 +214,7 @@ class ExportActions:
         result = self.window.document.result()
         ok = self._run(f"Rendering {path.name}\N{HORIZONTAL ELLIPSIS}", export_video, result, path,
                        self.size, None, self.window.camera(), frame_range=self.window.frame_range(),
-                       figures=self._figures())
+                       figures=self.figures())
         if ok:
             self._status(f"wrote {path}")
         return ok
@@ -226,10 +230,10 @@ class ExportActions:
             return False
         # The skeleton tree's selection (Document.selected, skeleton order): the first keyed one.
         current = next((n for n in self.window.document.selected if n in keyed), None)
-        obj = ask_object(self.window, keyed, current)
+        obj = ask_object(self.parent_widget, keyed, current)
         if obj is None:
             return False
-        path = ask_save_path(self.window, "Export curve plot", f"{self._stem()}-{obj}.png",
+        path = ask_save_path(self.parent_widget, "Export curve plot", f"{self._stem()}-{obj}.png",
                              "PNG image (*.png);;SVG drawing (*.svg)")
         if path is None:
             return False
@@ -245,7 +249,13 @@ class ExportActions:
         return ok
 
 
-def install(window: Any) -> ExportActions:
+class ExportsWindow(MenuWindow, Protocol):
+    """The window :func:`install` adds the actions to; it keeps them as ``export_actions``."""
+
+    export_actions: ExportActions
+
+
+def install(window: ExportsWindow) -> ExportActions:
     """Add Export > Filmstrip, Video and Curve plot to ``window`` (one of the main window's
     optional menu modules, :data:`app.studio.main_window.PLUGIN_MODULES`)."""
     actions = ExportActions(window)

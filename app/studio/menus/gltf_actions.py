@@ -10,12 +10,13 @@ dialogs. ``install(window)`` is called by :func:`app.studio.menus.mocap_actions.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Protocol
 
 from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QInputDialog, QWidget
 
 from app.studio.menus import mocap_actions
+from app.studio.menus.window import MenuWindow
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec, parse_keys_mode
 from engine.capture.keying import rekey
 from engine.errors import EmphasisError
@@ -35,15 +36,17 @@ def ask_animation(parent: QWidget, names: list[str]) -> int | None:
 class GltfActions:
     """File > Import > glTF bound to one main window."""
 
-    def __init__(self, window: Any) -> None:
+    def __init__(self, window: MenuWindow) -> None:
         self.window = window
-        self.import_gltf = QAction("&glTF 2.0 (.glb, .gltf)\N{HORIZONTAL ELLIPSIS}", window)
+        #: The parent of the action and the dialogs.
+        self.parent_widget = window.window()
+        self.import_gltf = QAction("&glTF 2.0 (.glb, .gltf)\N{HORIZONTAL ELLIPSIS}", self.parent_widget)
         self.import_gltf.setObjectName("import_gltf")
         self.import_gltf.triggered.connect(self.run_import)
 
     def run_import(self) -> bool:
         """Pick a file, then (when needed) an animation and a keys mode; open it as the document."""
-        path = mocap_actions.ask_open_path(self.window, "Import glTF", PATTERN)
+        path = mocap_actions.ask_open_path(self.parent_widget, "Import glTF", PATTERN)
         return False if path is None else self.import_path(path)
 
     def import_path(self, path: Path, animation: int | None = None, spec: KeySpec | None = None) -> bool:
@@ -51,13 +54,13 @@ class GltfActions:
         try:
             names = animation_names(path)
             if animation is None and len(names) > 1:
-                animation = ask_animation(self.window, names)
+                animation = ask_animation(self.parent_widget, names)
                 if animation is None:
                     return False
             motion = load_gltf(path, animation=animation)
             if motion.capture is not None:
                 if spec is None:
-                    spec = mocap_actions.ask_keys_mode(self.window, "Import glTF", None,
+                    spec = mocap_actions.ask_keys_mode(self.parent_widget, "Import glTF", None,
                                                        len(motion.capture.frames))
                     if spec is None:
                         return False
@@ -71,15 +74,20 @@ class GltfActions:
         keys = sum(len(c) for c in motion.rotations.values())
         label = names[animation or 0] if names else "still pose"
         notes = reading_notes(motion)  # what the reader read differently from the literal file
-        viewport = getattr(self.window, "viewport", None)
-        character = f"; {viewport.character_load.summary()}" if viewport is not None else ""
+        character = f"; {self.window.viewport.character_load.summary()}"
         self.window.statusBar().showMessage(
             f"imported {Path(path).name} ({label}): {len(motion.skeleton)} joints, {keys} keys{character}"
             + "".join(f"; note: {note}" for note in notes), 15000 if notes else 10000)
         return True
 
 
-def install(window: Any) -> GltfActions:
+class GltfWindow(MenuWindow, Protocol):
+    """The window :func:`install` adds the action to; it keeps it as ``gltf_actions``."""
+
+    gltf_actions: GltfActions
+
+
+def install(window: GltfWindow) -> GltfActions:
     """Add File > Import > glTF to ``window``."""
     actions = GltfActions(window)
     window.import_menu.addAction(actions.import_gltf)

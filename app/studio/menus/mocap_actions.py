@@ -11,7 +11,7 @@ module-level functions so tests can answer them without modal dialogs.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Protocol
 
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QAction
@@ -28,6 +28,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from app.studio.menus.window import MenuWindow
 from engine.capture.key_extraction import DEFAULT_POSE_DENSITY, ROTATION_TOLERANCE, KeySpec
 from engine.errors import EmphasisError
 from engine.formats.bvh import baked_bvh_text, write_bvh_file
@@ -36,6 +37,9 @@ from engine.formats.gltf_keep import KEPT_SUFFIXES, gltf_origin, write_kept_gltf
 from engine.formats.io import load_motion
 from engine.formats.motion_json import write_atomic
 from engine.model.motion import Motion
+
+if TYPE_CHECKING:  # gltf_actions imports this module: install() imports it when it runs
+    from app.studio.menus.gltf_actions import GltfActions
 
 MODES = ("poses", "auto", "all", "every")
 MODE_LABELS = {
@@ -136,31 +140,30 @@ def ask_save_path(parent: QWidget, title: str, suggestion: str, pattern: str) ->
 
 
 
-def open_imported(window: Any, motion: Motion, path: Path) -> bool:
+def open_imported(window: MenuWindow, motion: Motion, path: Path) -> bool:
     """Open an imported ``motion`` (already read: a file that cannot be read never asks about
     unsaved changes) as ``window``'s document, and add ``path`` to Open Recent; False when
     the user keeps the unsaved work."""
-    maybe_save = getattr(window, "maybe_save", None)
-    if maybe_save is not None and not maybe_save():
+    if not window.maybe_save():
         return False
     window.document.replace(motion, path.resolve(), None)
-    add_recent = getattr(window, "add_recent", None)
-    if add_recent is not None:
-        add_recent(path.resolve())
+    window.add_recent(path.resolve())
     return True
 
 class MocapActions:
     """The three actions bound to one main window."""
 
-    def __init__(self, window: Any) -> None:
+    def __init__(self, window: MenuWindow) -> None:
         self.window = window
-        self.import_bvh = QAction("&BVH motion capture\N{HORIZONTAL ELLIPSIS}", window)
+        #: The parent of the actions and the dialogs.
+        self.parent_widget = widget = window.window()
+        self.import_bvh = QAction("&BVH motion capture\N{HORIZONTAL ELLIPSIS}", widget)
         self.import_bvh.setObjectName("import_bvh")
         self.import_bvh.triggered.connect(self.run_import)
-        self.export_bvh = QAction("&BVH (emphasised)\N{HORIZONTAL ELLIPSIS}", window)
+        self.export_bvh = QAction("&BVH (emphasised)\N{HORIZONTAL ELLIPSIS}", widget)
         self.export_bvh.setObjectName("export_bvh")
         self.export_bvh.triggered.connect(self.run_export_bvh)
-        self.export_gltf = QAction("&glTF 2.0 (.glb, .gltf)\N{HORIZONTAL ELLIPSIS}", window)
+        self.export_gltf = QAction("&glTF 2.0 (.glb, .gltf)\N{HORIZONTAL ELLIPSIS}", widget)
         self.export_gltf.setObjectName("export_gltf")
         self.export_gltf.triggered.connect(self.run_export_gltf)
 
@@ -174,15 +177,14 @@ class MocapActions:
         doc = self.window.document
         if doc.path is not None:
             return str(Path(doc.path).with_suffix(""))
-        name = getattr(doc, "name", None) or "motion"
-        return str(name)
+        return doc.name or "motion"
 
     def run_import(self) -> bool:
         """File > Import > BVH: pick a file and a keys mode, open it as the document."""
-        path = ask_open_path(self.window, "Import BVH", "BVH motion capture (*.bvh);;All files (*)")
+        path = ask_open_path(self.parent_widget, "Import BVH", "BVH motion capture (*.bvh);;All files (*)")
         if path is None:
             return False
-        spec = ask_keys_mode(self.window)
+        spec = ask_keys_mode(self.parent_widget)
         if spec is None:
             return False
         return self.import_path(path, spec)
@@ -203,7 +205,7 @@ class MocapActions:
 
     def run_export_bvh(self) -> bool:
         """File > Export > BVH: the emphasised motion, the source's layout and frame time."""
-        path = ask_save_path(self.window, "Export BVH", self._stem() + "-emphasised.bvh",
+        path = ask_save_path(self.parent_widget, "Export BVH", self._stem() + "-emphasised.bvh",
                              "BVH motion capture (*.bvh)")
         return False if path is None else self.export_bvh_to(_with_suffix(path, ".bvh"))
 
@@ -235,12 +237,13 @@ class MocapActions:
         if source is not None:
             suffix = source.suffix.lower()
             pattern = "glTF binary (*.glb)" if suffix == ".glb" else "glTF (*.gltf)"
-            path = ask_save_path(self.window, "Export glTF", self._stem() + "-emphasised" + suffix, pattern)
+            path = ask_save_path(self.parent_widget, "Export glTF", self._stem() + "-emphasised" + suffix,
+                                 pattern)
             if path is None:
                 return False
             return self.export_gltf_to(path if path.suffix.lower() in KEPT_SUFFIXES else
                                        _with_suffix(path, suffix))
-        path = ask_save_path(self.window, "Export glTF", self._stem() + ".glb", "glTF binary (*.glb)")
+        path = ask_save_path(self.parent_widget, "Export glTF", self._stem() + ".glb", "glTF binary (*.glb)")
         return False if path is None else self.export_gltf_to(_with_suffix(path, ".glb"))
 
     def export_gltf_to(self, path: Path) -> bool:
@@ -266,7 +269,15 @@ def _with_suffix(path: Path, suffix: str) -> Path:
     return path if path.suffix.lower() == suffix else path.with_suffix(suffix)
 
 
-def install(window: Any) -> MocapActions:
+class MocapWindow(MenuWindow, Protocol):
+    """The window :func:`install` adds the actions to; it keeps them as ``mocap_actions`` (and
+    the glTF import's as ``gltf_actions``)."""
+
+    mocap_actions: MocapActions
+    gltf_actions: GltfActions
+
+
+def install(window: MocapWindow) -> MocapActions:
     """Add Import > BVH, Export > BVH and Export > glTF to ``window`` (one of the main
     window's optional menu modules, :data:`app.studio.main_window.PLUGIN_MODULES`)."""
     actions = MocapActions(window)

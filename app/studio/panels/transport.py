@@ -39,7 +39,7 @@ class Playhead(QObject):
         self._timer = QTimer(self)
         self._timer.setInterval(10)
         self._timer.setTimerType(Qt.TimerType.PreciseTimer)
-        self._timer.timeout.connect(self._tick)
+        self._timer.timeout.connect(self.tick)
         self._play_start = 0.0
         self._play_from = 0.0
         self._shown: list[float] = []  # wall times distinct frames were shown, over the last second
@@ -115,7 +115,9 @@ class Playhead(QObject):
         span = self._shown[-1] - self._shown[0]
         return (len(self._shown) - 1) / span if span > 0 else 0.0
 
-    def _tick(self) -> None:
+    def tick(self) -> None:
+        """One step of the play timer: the frame the clock has reached, unless the last one
+        is still being drawn."""
         now = time.perf_counter()
         if self._waiting_since is not None and now - self._waiting_since < SHOW_TIMEOUT:
             return  # the frame set last is still being drawn

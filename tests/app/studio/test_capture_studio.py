@@ -191,7 +191,7 @@ def test_each_planting_command_is_one_undo_step(capture_window, monkeypatch: pyt
     document.undo_stack.undo()
     assert commands.plant_action.isChecked(), "the menu follows undo"
 
-    commands._fill_limbs()
+    commands.fill_limbs()
     limb_actions = {a.text(): a for a in commands.limbs_menu.actions()}
     assert set(limb_actions) == {"foot_l", "foot_r"} and limb_actions["foot_l"].isChecked()
     _one_step(window, limb_actions["foot_l"].trigger)
@@ -208,7 +208,7 @@ def test_each_planting_command_is_one_undo_step(capture_window, monkeypatch: pyt
     _one_step(window, lambda: commands.add_hold(Hold("foot_r", 20.0, 25.0)))
     assert len(document.motion.planting.holds) == 2
 
-    commands._fill_holds()
+    commands.fill_holds()
     removes = [a for a in commands.remove_menu.actions() if a.text()]
     assert [a.text() for a in removes] == ["foot_r, frames 20 to 25", "hand_l, frames 5 to 15", "All holds"]
     _one_step(window, removes[0].trigger)

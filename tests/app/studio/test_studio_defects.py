@@ -57,11 +57,11 @@ def test_a_comma_is_a_decimal_point_and_out_of_range_is_said(qtbot, window) -> N
 
 def test_no_stale_principle_labels_on_an_empty_plot(qtbot, window) -> None:  # type: ignore[no-untyped-def]
     editor = window.curve_editor
-    qtbot.waitUntil(lambda: any(label.isVisible() for label in editor._label_pool), timeout=3000)
+    qtbot.waitUntil(lambda: bool(editor.shown_site_labels()), timeout=3000)
     # An object without channels selected (as after a BVH import: a capture rig shows none).
     window.document.set_selection(["hand_l"])
     assert editor.items == {}
-    assert not any(label.isVisible() for label in editor._label_pool)
+    assert not editor.shown_site_labels()
 
 
 def test_no_stale_labels_after_a_bvh_import(qtbot, make_window, cmu_bvh: Path,  # type: ignore[no-untyped-def]
@@ -71,10 +71,10 @@ def test_no_stale_labels_after_a_bvh_import(qtbot, make_window, cmu_bvh: Path,  
 
     window = make_window()
     editor = window.curve_editor
-    qtbot.waitUntil(lambda: any(label.isVisible() for label in editor._label_pool), timeout=3000)
+    qtbot.waitUntil(lambda: bool(editor.shown_site_labels()), timeout=3000)
     actions = mocap_actions.install(window)
     assert actions.import_path(cmu_bvh, parse_keys_mode("poses"))
-    assert not any(label.isVisible() for label in editor._label_pool)
+    assert not editor.shown_site_labels()
     # Deliver 5: an imported BVH is in Open Recent.
     assert window.recent_files()[0] == str(cmu_bvh.resolve())
     assert window.recent_menu.actions()[0].text().endswith(str(cmu_bvh.resolve()))

@@ -35,7 +35,7 @@ def _full_redraw(editor) -> QImage:  # type: ignore[no-untyped-def]
 
 def _labels(editor) -> list[tuple[str, float, float, tuple[float, float]]]:  # type: ignore[no-untyped-def]
     return [(label.toPlainText(), label.pos().x(), label.pos().y(), tuple(label.anchor))
-            for label in editor._label_pool if label.isVisible()]
+            for label in editor.shown_site_labels()]
 
 
 def _begin_drag(editor, index: int = 1, key=WAIST) -> tuple[QPointF, object]:  # type: ignore[no-untyped-def]
@@ -56,7 +56,7 @@ def test_a_key_drag_draws_the_dragged_channel_live_and_ends_as_a_full_redraw(win
     document = window.document
     start, viewport = _begin_drag(editor)
     mouse_move(viewport, QPointF(start.x(), start.y() - 20.0))
-    assert editor.dragging() and editor._live == [WAIST]
+    assert editor.dragging() and editor.live_channels == [WAIST]
     # The dragged curve and its handles are drawn by the live items, hidden in the others.
     assert editor.original_curves.hidden() == {WAIST}
     handles = editor.key_handles
@@ -75,7 +75,7 @@ def test_a_key_drag_draws_the_dragged_channel_live_and_ends_as_a_full_redraw(win
     assert invalidated == [], "the static layer is not redrawn while keys are dragged"
     monkeypatch.undo()
     mouse_release(viewport, QPointF(start.x(), start.y() - 50.0))
-    assert not editor.dragging() and editor._live == []
+    assert not editor.dragging() and editor.live_channels == []
     assert editor.original_curves.hidden() == set() and handles.data["visible"].all()
     assert len(editor.live_handles.data) == 0 and editor.live_originals.keys() == []
     assert document.undo_stack.count() == 1
@@ -89,10 +89,10 @@ def test_escape_mid_drag_puts_the_channel_back(window) -> None:  # type: ignore[
     channel = window.document.motion.rotations[WAIST]
     editor.begin_key_drag((WAIST, 1))
     editor.drag_keys_to(2.0, -3.0)
-    assert editor._live == [WAIST]
+    assert editor.live_channels == [WAIST]
     editor._drag = None
     window.document.cancel_gesture()
-    assert editor._live == [] and editor.original_curves.hidden() == set()
+    assert editor.live_channels == [] and editor.original_curves.hidden() == set()
     assert window.document.motion.rotations[WAIST] is channel
     assert _picture(editor) == _full_redraw(editor)
 
@@ -179,7 +179,7 @@ def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, m
     other_values = {key: editor.emphasised_curves.values_of(key) for key in others}
     start, viewport = _begin_drag(editor)
     mouse_move(viewport, QPointF(start.x(), start.y() - 20.0))
-    assert editor.dragging() and editor._live == [WAIST]
+    assert editor.dragging() and editor.live_channels == [WAIST]
     still = (editor.emphasised_curves, editor.site_markers, editor.key_handles, editor.site_labels)
     assert editor.emphasised_curves.hidden() == {WAIST}
     static = [item for item, _clip in editor.plot.static_items()]
@@ -206,7 +206,7 @@ def test_a_key_drag_draws_the_dragged_emphasis_live_over_cached_others(window, m
     assert all(editor.emphasised_curves.values_of(key) is other_values[key] for key in others)
     monkeypatch.undo()
     mouse_release(viewport, QPointF(start.x(), start.y() - 40.0))
-    assert editor._live == [] and editor.emphasised_curves.hidden() == set()
+    assert editor.live_channels == [] and editor.emphasised_curves.hidden() == set()
     assert not any(item in [i for i, _clip in editor.plot.static_items()] for item in still)
     assert len(editor.live_sites.data) == 0 and editor.live_emphasised.keys() == []
     assert editor.site_markers.data["visible"].all()
@@ -245,7 +245,7 @@ def _drag_middle_key_checking_resamples(window, key, monkeypatch) -> None:  # ty
     mouse_press(viewport, start)
     mouse_move(viewport, QPointF(start.x(), start.y() - 10.0))
     QApplication.processEvents()
-    assert editor._live == [key]
+    assert editor.live_channels == [key]
     sizes: list[int] = []
     evaluate = Channel.evaluate
     monkeypatch.setattr(Channel, "evaluate",
@@ -330,7 +330,7 @@ def test_mid_drag_the_picture_is_what_a_fresh_static_layer_gives(window, monkeyp
     editor.frame_all()
     _full_redraw(editor)
     start, viewport = _begin_drag(editor)
-    assert editor._live == [WAIST]
+    assert editor.live_channels == [WAIST]
     redrawn: list[int] = []
     reset = editor.plot.resetCachedContent
     monkeypatch.setattr(editor.plot, "resetCachedContent", lambda: (redrawn.append(1), reset())[1])

@@ -31,7 +31,7 @@ def _play(monkeypatch: pytest.MonkeyPatch, fps: float, ticks: int, show_every: i
     playhead.play()
     for i in range(ticks):
         clock.now += 0.010
-        playhead._tick()
+        playhead.tick()
         if i % show_every == 0:
             playhead.frame_shown(playhead.frame)
     return playhead
@@ -69,21 +69,21 @@ def test_a_frame_being_drawn_is_not_replaced_until_shown_or_timed_out(
     playhead.set_range(0.0, 1200.0, 120.0)
     playhead.play()
     clock.now += 0.010
-    playhead._tick()
+    playhead.tick()
     assert playhead.frame == 1.0  # no view has reported yet: every tick moves on
     playhead.frame_shown(playhead.frame)
     clock.now += 0.010
-    playhead._tick()
+    playhead.tick()
     set_at = playhead.frame
     for _ in range(5):  # the view is still drawing it
         clock.now += 0.010
-        playhead._tick()
+        playhead.tick()
     assert playhead.frame == set_at
     playhead.frame_shown(playhead.frame)
     clock.now += 0.010
-    playhead._tick()
+    playhead.tick()
     assert playhead.frame == pytest.approx(set_at + 6.0, abs=1.0)  # on the wall clock: frames skipped
     for _ in range(20):  # a view that never shows it: playback goes on after the timeout
         clock.now += 0.010
-        playhead._tick()
+        playhead.tick()
     assert playhead.frame > set_at + 6.0

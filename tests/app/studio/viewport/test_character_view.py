@@ -83,6 +83,6 @@ def test_exports_draw_what_the_viewport_draws(make_window, tmp_path: Path) -> No
     window = make_window()
     assert window.open_path(write_skinned_gltf(tmp_path / "tube.glb"))
     actions = ExportActions(window)
-    assert actions._figures().character is window.viewport.character
+    assert actions.figures().character is window.viewport.character
     window.boxes_action.trigger()
-    assert actions._figures().character is None
+    assert actions.figures().character is None

@@ -1,4 +1,5 @@
-"""Emphasis panel: live sliders, one undo step per gesture, scope and per-object overrides."""
+"""Emphasis panel: live sliders, one undo step per gesture, scope and per-object overrides, the
+preset menu (the rates of the current scope, one undo step) and the method switches."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ import pytest
 from PySide6.QtCore import QPointF
 from PySide6.QtWidgets import QApplication, QStyle, QStyleOptionSlider
 
+from app.studio.panels.emphasis_panel import SCOPE_SELECTED
+from engine.model.presets import PRESETS
 from tests.app.ui_events import mouse_move, mouse_press, mouse_release
 
 WAIST = ("waist", "x")
@@ -131,3 +134,50 @@ def test_a_refused_value_is_not_left_showing(window, qtbot) -> None:  # type: ig
     assert "chest" not in window.document.motion.overrides
     qtbot.waitUntil(lambda: panel.rows["a_rate"].box.value() == 0.5, timeout=2000)
     assert window.document.undo_stack.count() == 0
+
+
+def test_preset_menu_for_figure_then_selected_object(window) -> None:  # type: ignore[no-untyped-def]
+    panel, document = window.emphasis_panel, window.document
+    actions = {a.objectName(): a for a in panel.preset_menu.actions()}
+    assert list(actions) == ["preset_subtle", "preset_cartoony", "preset_extreme"]
+    before = document.motion
+    actions["preset_cartoony"].trigger()
+    QApplication.processEvents()
+    s = document.motion.settings
+    assert (s.t_rate, s.a_rate, s.shape_rate) == PRESETS["cartoony"]
+    assert panel.rows["a_rate"].box.value() == PRESETS["cartoony"][1]
+    assert panel.preset_button.text() == "preset: cartoony"
+    document.undo_stack.undo()
+    assert document.motion.settings == before.settings
+    document.set_selection(["chest"])
+    panel.scope.setCurrentIndex(SCOPE_SELECTED)
+    actions["preset_extreme"].trigger()
+    QApplication.processEvents()
+    assert document.motion.settings == before.settings
+    assert document.motion.settings_for("chest").a_rate == PRESETS["extreme"][1]
+    assert panel.preset_button.text() == "preset: extreme"
+
+
+def test_volume_and_beat_spacing_switches(window) -> None:  # type: ignore[no-untyped-def]
+    panel, document = window.emphasis_panel, window.document
+    panel.switches["preserve_volume"].setChecked(True)
+    panel.beat_switch.setChecked(True)
+    QApplication.processEvents()
+    assert document.motion.settings.preserve_volume
+    assert document.motion.settings.spacing == "beat"
+    document.undo_stack.undo()
+    QApplication.processEvents()
+    assert document.motion.settings.spacing == "keys" and not panel.beat_switch.isChecked()
+    assert document.motion.settings.preserve_volume
+
+
+def test_heading_switch(window) -> None:  # type: ignore[no-untyped-def]
+    panel, document = window.emphasis_panel, window.document
+    switch = panel.switches["bound_heading"]
+    assert switch.isChecked() and switch.objectName() == "bound_heading_switch"
+    switch.setChecked(False)
+    QApplication.processEvents()
+    assert not document.motion.settings.bound_heading
+    document.undo_stack.undo()
+    QApplication.processEvents()
+    assert document.motion.settings.bound_heading and switch.isChecked()

@@ -1,9 +1,8 @@
 """The studio's main window: docks, menus, file handling, undo/redo, status bar.
 
-What plug-in menus may use: ``file_menu``,
-``import_menu``, ``export_menu``, ``document``, ``current_frame()``, ``camera()``,
-``frame_range()``; at startup ``app.studio.menus.exports`` and ``app.studio.menus.mocap_actions``
-get ``install(window)`` called when they import.
+What the menus may use of the window is the protocol ``app.studio.menus.window.MenuWindow``
+(this class is one; mypy checks it); at startup ``app.studio.menus.exports`` and
+``app.studio.menus.mocap_actions`` get ``install(window)`` called when they import.
 """
 
 from __future__ import annotations

@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import os
 import sys
-from pathlib import Path
 
-from engine.demos import demo_names
+from engine.demos import demo_named
 
 
 def has_display() -> bool:
@@ -30,7 +29,7 @@ def with_demo_names(argv: list[str]) -> list[str]:
     for i, word in enumerate(out):
         if word.startswith("-") or (i > 0 and out[i - 1] in takes_value):
             continue
-        if not Path(word).exists() and word in demo_names():
+        if demo_named(word) is not None:
             out[i:i + 1] = ["--demo", word]
         break
     return out

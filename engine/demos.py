@@ -10,6 +10,7 @@ from __future__ import annotations
 from importlib.resources import files
 from pathlib import Path
 
+from engine.errors import EmphasisError
 from engine.formats.motion_json import load_motion_json
 from engine.model.motion import Motion
 
@@ -46,3 +47,34 @@ def demo_path(name: str) -> Path:
 def load_demo(name: str) -> Motion:
     """Load bundled motion ``name``."""
     return load_motion_json(demo_path(name))
+
+
+class InputNotFoundError(EmphasisError):
+    """A command line's input names neither an existing file nor a bundled demo."""
+
+
+def demo_named(word: str) -> str | None:
+    """The bundled demo ``word`` names when it is no existing file but a demo's name, else None:
+    the one rule by which the CLI, the studio and the launcher read a demo name as input (a
+    file of that name in the working folder wins)."""
+    if Path(word).exists() or word not in demo_names():
+        return None
+    return word
+
+
+def resolve_input(word: str) -> Path:
+    """The file ``word`` names: the file itself when it exists, else the bundled demo of that
+    name (:func:`demo_named`).
+
+    Raises
+    ------
+    InputNotFoundError
+        When it is neither (naming the known demos unless ``word`` looks like a path).
+    """
+    if Path(word).exists():
+        return Path(word)
+    if word in demo_names():
+        return demo_path(word)
+    if Path(word).suffix or "/" in word:
+        raise InputNotFoundError(f"{word}: no such file")
+    raise InputNotFoundError(f"{word}: no such file, nor a bundled demo (known: {', '.join(demo_names())})")

@@ -24,8 +24,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.intp]
+from engine.types import FloatArray, IntArray
 
 #: The Gaussian's kernel reaches this many standard deviations either side (scipy's default).
 GAUSSIAN_TRUNCATE = 4.0

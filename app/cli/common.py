@@ -17,11 +17,12 @@ from engine.capture.key_extraction import (
     KeySpec,
     parse_keys_mode,
 )
-from engine.demos import demo_names, demo_path
+from engine.demos import InputNotFoundError
+from engine.demos import resolve_input as engine_resolve_input
 from engine.edits.scopes import set_setting
 from engine.errors import EmphasisError
 from engine.formats.files import escaped
-from engine.formats.io import load_motion, reading_notes
+from engine.formats.io import load_motion, reading_notes, takes_animation, takes_keys
 from engine.model.motion import Motion
 from engine.model.planting import Hold
 from engine.model.presets import PRESET_NAMES, with_preset
@@ -188,13 +189,10 @@ def resolve_input(path: str) -> Path:
     CliError
         When it is neither.
     """
-    if Path(path).exists():
-        return Path(path)
-    if path in demo_names():
-        return demo_path(path)
-    if Path(path).suffix or "/" in path:
-        raise CliError(f"{path}: no such file")
-    raise CliError(f"{path}: no such file, nor a bundled demo (known: {', '.join(demo_names())})")
+    try:
+        return engine_resolve_input(path)  # the one rule (engine.demos)
+    except InputNotFoundError as exc:
+        raise CliError(str(exc)) from None
 
 
 def load_input(path: str, args: argparse.Namespace | None = None) -> Motion:
@@ -209,13 +207,13 @@ def load_input(path: str, args: argparse.Namespace | None = None) -> Motion:
     """
     source = resolve_input(path)
     keys = getattr(args, "keys", None)
-    if keys is not None and source.suffix.lower() not in (".bvh", ".gltf", ".glb"):
+    if keys is not None and not takes_keys(source):
         raise CliError(f"{path}: --keys {keys} applies to BVH and glTF input only; "
                        "a motion file keeps its own keys")
     animation = getattr(args, "animation", None)
-    if animation is not None and source.suffix.lower() not in (".gltf", ".glb"):
+    if animation is not None and not takes_animation(source):
         raise CliError(f"{path}: --animation {animation} applies to glTF input (.gltf, .glb) only")
-    motion = load_motion(source, keys=str(keys or parse_keys_mode(DEFAULT_CAPTURE_KEYS)), animation=animation,
+    motion = load_motion(source, keys=keys or parse_keys_mode(DEFAULT_CAPTURE_KEYS), animation=animation,
                          loop=getattr(args, "loop", None))
     command = getattr(args, "command", None)
     for note in reading_notes(motion):

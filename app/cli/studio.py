@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from app.cli.common import resolve_input
-from engine.demos import DEFAULT_DEMO, demo_names
+from engine.demos import DEFAULT_DEMO, demo_named
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -35,7 +34,7 @@ def studio_arguments(file: str | None, frame: float | None = None,
     """
     argv: list[str] = []
     if file is not None:
-        is_demo = not Path(file).exists() and file in demo_names()
+        is_demo = demo_named(file) is not None
         argv += ["--demo", file] if is_demo else [str(resolve_input(file))]
     if frame is not None:
         argv += ["--frame", repr(frame)]

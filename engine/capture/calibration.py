@@ -41,8 +41,6 @@ import numpy.typing as npt
 
 from engine.capture.euler import EulerError, rotation_angles_between, rotation_steps
 
-FloatArray = npt.NDArray[np.float64]
-
 #: Degrees a joint may move (geodesic, from frame 0) within the calibration hold.
 HOLD_TOLERANCE = 3.0
 #: The calibration lasts at most this long...

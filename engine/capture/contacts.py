@@ -77,9 +77,7 @@ import numpy.typing as npt
 
 from engine.errors import EmphasisError
 from engine.model.skeleton import Pose, Skeleton, forward_kinematics
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
+from engine.types import BoolArray, FloatArray
 
 #: A bone (a joint's offset from its parent) is long from this fraction of the figure's size.
 LONG_BONE_FRACTION = 0.1

@@ -37,10 +37,7 @@ import numpy.typing as npt
 
 from engine.errors import EmphasisError
 from engine.model.skeleton import ROTATION_ORDERS, axis_rotation
-
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.intp]
-BoolArray = npt.NDArray[np.bool_]
+from engine.types import BoolArray, FloatArray, IntArray
 
 #: ``|cos b|`` below which a triple counts as at gimbal lock (its split is free). Moving
 #: the split by up to 180 degrees there changes the rotation by at most ``2 * LOCK_COSINE``

@@ -69,8 +69,7 @@ from engine.capture.contacts import LimbChain, LimbChainError
 from engine.capture.euler import _EVEN_ORDERS, LOCK_COSINE, euler_from_matrices, matrices_from_euler_many
 from engine.errors import EmphasisError
 from engine.model.skeleton import Pose, Skeleton, forward_kinematics
-
-FloatArray = npt.NDArray[np.float64]
+from engine.types import FloatArray
 
 #: A limb whose bend axis is shorter than this times ``l1 * l2`` is straight.
 STRAIGHT_SINE = 1e-9

@@ -49,9 +49,7 @@ import numpy.typing as npt
 from engine.errors import EmphasisError
 from engine.model.curves import Interpolant, PackedCurves
 from engine.signal import find_peaks
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
+from engine.types import BoolArray, FloatArray
 
 #: Largest distance (degrees) between the interpolated keys and the capture in ``auto`` mode.
 ROTATION_TOLERANCE = 0.5

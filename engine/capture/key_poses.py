@@ -93,9 +93,7 @@ from engine.errors import EmphasisError
 from engine.model.curves import PackedCurves
 from engine.model.skeleton import Skeleton
 from engine.signal import find_peaks, gaussian_filter1d
-
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.intp]
+from engine.types import FloatArray, IntArray
 
 #: The cap on key poses per second at density 0.
 MIN_RATE = 0.75

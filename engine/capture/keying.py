@@ -45,9 +45,8 @@ from engine.model.loops import dense_loop_kind
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.planting import Interval, intervals_from_mask
 from engine.model.skeleton import AXES, Pose, Skeleton, forward_kinematics
+from engine.types import BoolArray, FloatArray
 
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
 #: Where a channel's capture spans at most this many degrees over consecutive key
 #: poses, those keys share one value (a hold the paper's test sees as stop and start).
 POSE_HOLD_DEGREES = 0.5

@@ -68,8 +68,8 @@ from engine.formats.files import MAX_BVH_BYTES, escaped, read_input_bytes, write
 from engine.method.emphasis import EmphasisResult, emphasize, sample
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES, Segment, Skeleton, SkeletonObject
+from engine.types import FloatArray
 
-FloatArray = npt.NDArray[np.float64]
 NodeKind = Literal["ROOT", "JOINT", "End"]
 
 #: Channel names the reader knows, lower case -> (kind, axis).

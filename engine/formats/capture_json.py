@@ -27,8 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from engine.formats.motion_json import (
-    MAX_MAGNITUDE,
+from engine.formats.json_fields import (
     _InvalidError,
     _keys,
     _number,
@@ -38,6 +37,7 @@ from engine.formats.motion_json import (
 from engine.model.curves import Channel
 from engine.model.motion import Capture, ChannelKey, FloatArray
 from engine.model.planting import Interval
+from engine.model.settings import MAX_MAGNITUDE
 from engine.model.skeleton import AXES, Skeleton
 
 #: The first file format version with the ``capture`` section.

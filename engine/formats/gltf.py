@@ -44,8 +44,7 @@ from engine.formats.motion_json import write_atomic
 from engine.method.emphasis import EmphasisResult, sample
 from engine.method.volume import cross_section, volume_objects
 from engine.model.skeleton import AXES, Skeleton, local_rotations
-
-FloatArray = npt.NDArray[np.float64]
+from engine.types import FloatArray
 
 _FLOAT = 5126
 _UNSIGNED_SHORT = 5123

@@ -70,8 +70,7 @@ from engine.model.curves import CONSTANT, LINEAR, Channel
 from engine.model.loops import keys_loop
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES, ROTATION_ORDERS, Segment, Skeleton, SkeletonObject, find_cycle
-
-FloatArray = npt.NDArray[np.float64]
+from engine.types import FloatArray
 
 #: Largest ``.gltf``/``.glb`` file, and largest external buffer, read (bytes).
 MAX_GLTF_BYTES = 256 * 2**20

@@ -74,8 +74,7 @@ from engine.formats.gltf_import import (
 )
 from engine.method.emphasis import EmphasisResult, sample
 from engine.model.skeleton import local_rotations
-
-FloatArray = npt.NDArray[np.float64]
+from engine.types import FloatArray
 
 #: Output suffixes the kept export writes.
 KEPT_SUFFIXES = (".glb", ".gltf")

@@ -45,9 +45,7 @@ from engine.errors import MotionFileError, quoted
 from engine.formats.files import check_input, escaped, read_input_bytes
 from engine.formats.gltf_import import GltfFile, _PlaceError, quaternion_matrices, read_gltf
 from engine.formats.gltf_import import _numbers as _listed_numbers
-
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.intp]
+from engine.types import FloatArray, IntArray
 
 #: Largest external buffer or image file read (bytes).
 MAX_MESH_FILE_BYTES = 256 * 2**20

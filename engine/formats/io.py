@@ -4,17 +4,39 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Literal
 
-from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS
+from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec
 from engine.errors import MotionFileError
 from engine.formats.bvh import load_bvh
 from engine.formats.motion_json import load_motion_json
 from engine.model.motion import Motion
 
+#: The format of each extension :func:`load_motion` reads: the one table every reader choice
+#: (the CLI's flag checks, the studio's open dialogs) consults.
+FORMATS: dict[str, Literal["json", "bvh", "gltf"]] = {".json": "json", ".bvh": "bvh", ".gltf": "gltf",
+                                                      ".glb": "gltf"}
 #: Extensions :func:`load_motion` reads.
-READABLE = (".json", ".bvh", ".gltf", ".glb")
+READABLE = tuple(FORMATS)
 #: Extensions of dense files the keys mode applies to (a glTF file only when it is dense).
-KEYED = (".bvh", ".gltf", ".glb")
+KEYED = tuple(suffix for suffix, kind in FORMATS.items() if kind in ("bvh", "gltf"))
+#: Extensions of files with several animations to choose from.
+ANIMATED = tuple(suffix for suffix, kind in FORMATS.items() if kind == "gltf")
+
+
+def motion_format(path: str | os.PathLike[str]) -> Literal["json", "bvh", "gltf"] | None:
+    """The format :func:`load_motion` reads ``path`` as, by its extension (None: unreadable)."""
+    return FORMATS.get(Path(path).suffix.lower())
+
+
+def takes_keys(path: str | os.PathLike[str]) -> bool:
+    """Whether a keys mode applies to ``path`` (dense input: BVH, glTF)."""
+    return Path(path).suffix.lower() in KEYED
+
+
+def takes_animation(path: str | os.PathLike[str]) -> bool:
+    """Whether an animation can be chosen in ``path`` (glTF)."""
+    return Path(path).suffix.lower() in ANIMATED
 
 
 def reading_notes(motion: Motion) -> tuple[str, ...]:
@@ -26,7 +48,7 @@ def reading_notes(motion: Motion) -> tuple[str, ...]:
     return tuple(str(n) for n in notes) if isinstance(notes, (tuple, list)) else ()
 
 
-def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
+def load_motion(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
                 animation: str | None = None, loop: bool | None = None) -> Motion:
     """Load a motion from ``path``, dispatching on its extension.
 
@@ -37,7 +59,9 @@ def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
     keys
         The key extraction mode for dense files (BVH, resampled glTF): ``"poses"`` (the
         default), ``"poses:D"``, ``"auto"``, ``"all"`` or
-        ``"every:N"`` (see :mod:`engine.capture.key_extraction`); JSON files ignore it.
+        ``"every:N"`` (see :mod:`engine.capture.key_extraction`), or the parsed
+        :class:`~engine.capture.key_extraction.KeySpec` (passed on as it is, not printed and
+        parsed again); JSON files ignore it.
     animation
         For glTF: the animation's name or index (``None``: the first); others refuse it.
     loop
@@ -57,17 +81,20 @@ def load_motion(path: str | os.PathLike[str], keys: str = DEFAULT_CAPTURE_KEYS,
         For an unknown extension or any problem in the file.
     """
     suffix = Path(path).suffix.lower()
-    if suffix in (".gltf", ".glb"):
+    kind = motion_format(path)
+    if kind == "gltf":
+        # Imported on first use: the glTF reader is slow to import and most input is not glTF
+        # (an import cost, not a cycle).
         from engine.formats.gltf_import import load_gltf
 
         return load_gltf(path, keys, animation, loop=loop)
     if animation is not None:
         raise MotionFileError(str(path), "", f"a {suffix or 'motion'} file has one animation; "
                               f"choosing one (animation {animation!r}) applies to glTF files only")
-    if suffix == ".json":
+    if kind == "json":
         motion = load_motion_json(path)
         return motion if loop is None else motion.with_loop(loop)
-    if suffix == ".bvh":
+    if kind == "bvh":
         return load_bvh(path, keys, loop)
     raise MotionFileError(
         str(path), "", f"unknown file type {suffix or '(none)'!r}; readable: {', '.join(READABLE)}"

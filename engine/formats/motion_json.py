@@ -20,8 +20,24 @@ import numpy as np
 
 from engine.capture.contacts import limb_chain
 from engine.errors import EmphasisError, MotionFileError, quoted
+from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_from_document, capture_to_document
 from engine.formats.files import MAX_JSON_BYTES, escaped, read_input_bytes
 from engine.formats.files import write_atomic as write_atomic
+from engine.formats.json_fields import _LONGEST_INTEGER as _LONGEST_INTEGER
+from engine.formats.json_fields import KEY_INTERPOLATIONS as KEY_INTERPOLATIONS
+from engine.formats.json_fields import MIN_KEY_GAP as MIN_KEY_GAP
+from engine.formats.json_fields import SITES_FORMAT_VERSION as SITES_FORMAT_VERSION
+from engine.formats.json_fields import _digits as _digits
+from engine.formats.json_fields import _Fields as _Fields
+from engine.formats.json_fields import _fields_hook as _fields_hook
+from engine.formats.json_fields import _InvalidError as _InvalidError
+from engine.formats.json_fields import _keys as _keys
+from engine.formats.json_fields import _LongInteger as _LongInteger
+from engine.formats.json_fields import _number as _number
+from engine.formats.json_fields import _obj as _obj
+from engine.formats.json_fields import _parse_int as _parse_int
+from engine.formats.json_fields import _type_name as _type_name
+from engine.formats.json_fields import _vec3 as _vec3
 from engine.model.curves import INTERPOLANTS, KEY_MODES, Channel
 from engine.model.motion import ChannelKey, Motion
 from engine.model.planting import Hold, Planting
@@ -37,8 +53,6 @@ FORMAT_VERSION = 1
 #: :mod:`engine.model.site_controls`); 4 binary capture arrays, ``loop`` and the settings'
 #: ``bound_heading``. A file is written with the lowest version it needs (4 with a capture).
 READABLE_VERSIONS = (1, 2, 3, 4)
-#: The version that adds per-object ``sites``.
-SITES_FORMAT_VERSION = 3
 #: The version that adds binary capture arrays, the top-level ``loop`` and the settings'
 #: ``bound_heading`` (older files read as not looping, the heading bounded).
 LOOP_FORMAT_VERSION = 4
@@ -49,9 +63,6 @@ BAKE_FORMAT_NAME = "emphasis-bake"
 # it) are rejected, as in BVH files: no motion has them, and they would overflow the
 # emphasis arithmetic (equations 2, 4, 6 and 7) to infinity.
 
-#: The smallest gap between two keys of a channel, in frames (closer keys would make the
-#: curves' slopes, up to 2e9 / gap, overflow to infinity).
-MIN_KEY_GAP = 1e-6
 
 #: Accepted ``fps``: the inverse of the BVH reader's Frame Time range
 #: (:data:`engine.formats.bvh.FRAME_TIME_RANGE`, 1e-6..1e6 seconds), so every motion file
@@ -69,157 +80,6 @@ _OBJECT_FIELDS = {
 _SITE_FIELDS = {"axis", "kind", "key_time", "on", "scale"}
 _SEGMENT_FIELDS = {"length", "width", "depth", "bone_axis"}
 _SETTINGS_FIELDS = {*RATE_FIELDS, "effects", "preserve_volume", "spacing", "bound_heading"}
-
-
-class _InvalidError(Exception):
-    def __init__(self, place: str, problem: str) -> None:
-        super().__init__(problem)
-        self.place = place
-        self.problem = problem
-
-
-#: JSON integers with more digits than this are not converted (Python refuses past
-#: 4300 digits, and any of them is far beyond MAX_MAGNITUDE): they parse to a
-#: :class:`_LongInteger` that every check reports as "a N-digit integer", with its place.
-_LONGEST_INTEGER = 30
-
-
-class _LongInteger:
-    """A JSON integer literal too long to convert; only its digit count is kept."""
-
-    def __init__(self, digits: int) -> None:
-        self.digits = digits
-
-    def __repr__(self) -> str:
-        return f"a {self.digits}-digit integer"
-
-
-def _parse_int(text: str) -> int | _LongInteger:
-    digits = len(text) - text.startswith("-")
-    return _LongInteger(digits) if digits > _LONGEST_INTEGER else int(text)
-
-
-def _digits(value: int) -> int:
-    """Decimal digits of ``abs(value)`` (without ``str``, which refuses past 4300 digits)."""
-    bits = abs(value).bit_length()
-    if bits < 10_000:
-        return len(str(abs(value)))
-    estimate = int(bits * 0.30102999566398120)  # log10(2): exact or one short
-    power: int = 10 ** estimate
-    return estimate + 1 if abs(value) >= power else estimate
-
-
-def _type_name(value: object) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, _LongInteger):
-        return "a number"
-    for kind, name in ((bool, "a boolean"), (int, "a number"), (float, "a number"),
-                       (str, "a string"), (list, "an array"), (dict, "an object")):
-        if isinstance(value, kind):
-            return name
-    return type(value).__name__
-
-
-class _Fields(dict[str, Any]):
-    """A parsed JSON object that remembers the first field name it saw twice.
-
-    ``json`` keeps the last of duplicated fields silently; we record the repeat
-    instead so :func:`_obj` can reject it with its place in the document.
-    """
-
-    repeated: str | None = None
-
-
-def _fields_hook(pairs: list[tuple[str, Any]]) -> _Fields:
-    out = _Fields()
-    for name, value in pairs:
-        if name in out and out.repeated is None:
-            out.repeated = name
-        out[name] = value
-    return out
-
-
-def _obj(value: Any, place: str, allowed: set[str], required: set[str]) -> dict[str, Any]:
-    if not isinstance(value, dict):
-        raise _InvalidError(place or "document", f"expected an object, found {_type_name(value)}")
-    repeated = getattr(value, "repeated", None)
-    if repeated is not None:
-        raise _InvalidError(f"{place}.{repeated}" if place else repeated,
-                            f"field {quoted(repeated)} appears more than once")
-    unknown = sorted(set(value) - allowed)
-    if unknown:
-        raise _InvalidError(
-            f"{place}.{unknown[0]}" if place else unknown[0],
-            f"unknown field {quoted(unknown[0])}; allowed: {', '.join(sorted(allowed))}",
-        )
-    for name in sorted(required):
-        if name not in value:
-            raise _InvalidError(place or "document", f"missing required field {name!r}")
-    return value
-
-
-def _number(value: Any, place: str) -> float:
-    if isinstance(value, _LongInteger):
-        raise _InvalidError(place, f"{value!r} is too large (the limit is {MAX_MAGNITUDE:g} in magnitude)")
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _InvalidError(place, f"expected a number, found {_type_name(value)}")
-    if isinstance(value, float) and not math.isfinite(value):
-        shown = "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
-        raise _InvalidError(place, f"expected a finite number, found {shown}")
-    if abs(value) > MAX_MAGNITUDE:
-        # A JSON integer may be too large for a double: never convert it to show it.
-        shown = f"{value:g}" if isinstance(value, float) else repr(_LongInteger(_digits(value)))
-        raise _InvalidError(place, f"{shown} is too large (the limit is {MAX_MAGNITUDE:g} in magnitude)")
-    return float(value)
-
-
-def _vec3(value: Any, place: str) -> tuple[float, float, float]:
-    if not isinstance(value, list) or len(value) != 3:
-        raise _InvalidError(place, f"expected an array of 3 numbers, found {_type_name(value)}"
-                       + (f" of length {len(value)}" if isinstance(value, list) else ""))
-    x, y, z = (_number(v, f"{place}[{i}]") for i, v in enumerate(value))
-    return (x, y, z)
-
-
-#: Per-key interpolation names a key may carry as a third element (version 3).
-KEY_INTERPOLATIONS = KEY_MODES[1:]
-
-
-def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channel:
-    if not isinstance(value, list) or not value:
-        raise _InvalidError(place, "expected a non-empty array of [time, value] pairs")
-    times: list[float] = []
-    values: list[float] = []
-    modes: list[int] = []
-    for i, pair in enumerate(value):
-        here = f"{place}[{i}]"
-        if isinstance(pair, list) and len(pair) == 3 and isinstance(pair[2], str):
-            if version < SITES_FORMAT_VERSION:
-                raise _InvalidError(f"{here}[2]", "a key's interpolation needs version "
-                                    f"{SITES_FORMAT_VERSION}; the file is version {version}")
-            if pair[2] not in KEY_INTERPOLATIONS:
-                raise _InvalidError(f"{here}[2]", f"expected one of {', '.join(KEY_INTERPOLATIONS)}, "
-                                    f"found {quoted(pair[2])}")
-            modes += [0] * (len(times) - len(modes)) + [KEY_MODES.index(pair[2])]
-            pair = pair[:2]
-        if not isinstance(pair, list) or len(pair) != 2:
-            raise _InvalidError(here, f"expected a [time, value] pair, found {_type_name(pair)}")
-        t = _number(pair[0], f"{here}[0]")
-        v = _number(pair[1], f"{here}[1]")
-        if times and t <= times[-1]:
-            word = "repeats" if t == times[-1] else "comes before"
-            raise _InvalidError(here, f"key time {t:g} {word} the previous key's time {times[-1]:g};"
-                           " key times must increase strictly")
-        if times and t - times[-1] < MIN_KEY_GAP:
-            # Closer keys make the curves' slopes overflow (values up to 1e9 over a 1e-320 gap).
-            raise _InvalidError(here, f"key time {t!r} is only {t - times[-1]:.3g} frames after the "
-                                f"previous key's; keys must be at least {MIN_KEY_GAP:g} frames apart")
-        times.append(t)
-        values.append(v)
-    if not modes:
-        return Channel.make(times, values)
-    return Channel.make(times, values, modes + [0] * (len(times) - len(modes)))
 
 
 def _settings(value: Any, place: str, base: EmphasisSettings) -> EmphasisSettings:
@@ -465,8 +325,6 @@ def _motion(doc: Any) -> Motion:
             raise _InvalidError(f"planting.holds[{i}].object", str(exc)) from None
     capture = None
     if "capture" in top:
-        from engine.formats.capture_json import capture_from_document
-
         capture = capture_from_document(top["capture"], skeleton, version=version)
     return Motion(skeleton, rotations, fps, settings, overrides, translations, interpolant,
                   capture=capture, source=meta, planting=planting, site_controls=site_controls,
@@ -615,8 +473,6 @@ def motion_to_document(
         # Fields a version-3 reader would refuse as unknown (the versioning rule).
         doc["version"] = LOOP_FORMAT_VERSION
     if capture and motion.capture is not None:
-        from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_to_document
-
         doc["version"] = BINARY_CAPTURE_VERSION
         doc["capture"] = capture_to_document(motion.capture, motion.skeleton)
     return doc

@@ -28,9 +28,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from engine.method.emphasis import (
+from engine.method.angle_emphasis import (
     ZERO_TOLERANCE,
-    BoolArray,
     _classify,
     _PackedSites,
     _spliced_curves,
@@ -38,6 +37,7 @@ from engine.method.emphasis import (
     emphasize_packed,
 )
 from engine.model.curves import Channel, FloatArray, Interpolant, ModeArray, PackedCurves
+from engine.types import BoolArray
 
 _PASS = 3  # index of "pass" in KEY_CLASSES
 

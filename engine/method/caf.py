@@ -44,8 +44,7 @@ from engine.method.emphasis import EmphasisResult, SampledMotion, sample
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
 from engine.signal import correlate1d, next_fast_len
-
-FloatArray = npt.NDArray[np.float64]
+from engine.types import FloatArray
 
 #: The kernel reaches this many sigmas either side (the Gaussian there is e^-24.5 of its peak).
 TRUNCATE = 7.0

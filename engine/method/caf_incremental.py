@@ -24,8 +24,8 @@ capture-sized motion).
 from __future__ import annotations
 
 import numpy as np
-import numpy.typing as npt
 
+from engine.incremental.change import motion_change
 from engine.method.caf import (
     MAX_SIGMA_SECONDS,
     CafResult,
@@ -40,8 +40,6 @@ from engine.model.curves import PackedCurves
 from engine.model.motion import ChannelKey
 from engine.model.skeleton import AXES
 
-FloatArray = npt.NDArray[np.float64]
-
 
 def changed_channels(before: EmphasisResult, after: EmphasisResult) -> list[ChannelKey] | None:
     """The channels whose unemphasised keys differ between the two results.
@@ -53,12 +51,10 @@ def changed_channels(before: EmphasisResult, after: EmphasisResult) -> list[Chan
     if (a.capture is not None or b.capture is not None or a.skeleton is not b.skeleton
             and a.skeleton != b.skeleton or a.interpolant != b.interpolant or before.keys != after.keys):
         return None
-    changed: list[ChannelKey] = []
-    for c, key in enumerate(after.keys):
-        old, new = before.original.channel(c), after.original.channel(c)
-        if old != new:
-            changed.append(key)
-    return changed
+    # Only the channels the edit replaced can differ (MotionChange.edited); of those, the ones
+    # whose keys differ in value (an undo may bring back equal keys).
+    change = motion_change(a, b, after.keys)
+    return [after.keys[c] for c in change.edited if before.original.channel(c) != after.original.channel(c)]
 
 
 def refilter_after(previous: CafResult | None, result: EmphasisResult,

@@ -28,9 +28,7 @@ from engine.model.curves import (
     _derivatives,
     effective_modes,
 )
-
-IntArray = npt.NDArray[np.intp]
-BoolArray = npt.NDArray[np.bool_]
+from engine.types import BoolArray, IntArray
 
 
 def original_at(curves: PackedCurves, segment: IntArray, query: FloatArray,

@@ -39,8 +39,7 @@ from engine.capture.contacts import figure
 from engine.capture.euler import euler_from_matrices
 from engine.model.motion import Capture, Motion
 from engine.model.skeleton import AXES, Skeleton, forward_kinematics
-
-FloatArray = npt.NDArray[np.float64]
+from engine.types import FloatArray
 
 #: The figure never faces more than this many degrees from the capture's heading.
 HEADING_BOUND = 30.0

@@ -46,7 +46,6 @@ from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
-import numpy.typing as npt
 
 from engine.capture.contacts import LimbChain, LimbChainError, limb_chain
 from engine.capture.euler import rotation_angles_between, rotation_steps
@@ -62,9 +61,7 @@ from engine.model.planting import (
     plant_weights,
 )
 from engine.model.skeleton import Skeleton, forward_kinematics
-
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.intp]
+from engine.types import FloatArray, IntArray
 
 #: Calls with at most this many frames (a viewport's frame) remember their results.
 MEMO_FRAMES = 4
@@ -254,10 +251,7 @@ def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends:
     """``(E, K)`` blend frames at the end frames ``ends`` for each chain (see :func:`plant_blends`)."""
     limbs = [chain for chain, _ in chains]
     sk = motion.skeleton
-    # At least two frames: the batched sampling, which leaves the one-frame memo of the
-    # viewport's frames alone.
-    padded = ends if ends.size > 1 else np.concatenate([ends, ends])
-    original, emphasised, size, translation = sampler(padded)
+    original, emphasised, size, translation = sampler(ends)
     reads = _rows(sk, chains)[0]
     out = np.empty((ends.size, len(limbs)))
     missing = []

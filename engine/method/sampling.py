@@ -12,15 +12,17 @@ result, :class:`_SamplePlan`), puts a capture's dense data under them
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, TypeAlias
+from typing import Any, Protocol, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
 
+from engine.incremental.change import past_half
 from engine.method.heading import bound_root_heading
 from engine.method.planting import plant_sampled
+from engine.method.shape_emphasis import MIN_SIZE, ObjectShape
 from engine.model.curves import (
     Channel,
     FloatArray,
@@ -33,14 +35,32 @@ from engine.model.curves import (
 from engine.model.loops import loop_span, periodic_extension, wrapped_frames
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.skeleton import AXES
+from engine.types import IntArray
 
-if TYPE_CHECKING:  # the result type only: engine.method.emphasis imports this module
-    from engine.method.emphasis import EmphasisResult
 
-IntArray = npt.NDArray[np.intp]
+class EmphasisResult(Protocol):
+    """What sampling reads of an emphasis result (:class:`engine.method.emphasis.EmphasisResult`,
+    which imports this module: sampling names the fields it reads instead of importing it)."""
 
-#: Sizes never fall below this (shape emphasis is clamped to a small positive floor).
-MIN_SIZE = 0.05
+    @property
+    def motion(self) -> Motion: ...
+
+    @property
+    def keys(self) -> list[ChannelKey]: ...
+
+    @property
+    def original(self) -> PackedCurves: ...
+
+    @property
+    def emphasised(self) -> PackedCurves: ...
+
+    @property
+    def shapes(self) -> Mapping[str, ObjectShape]: ...
+
+    @property
+    def _sample_plan(self) -> _SamplePlan: ...
+
+
 
 
 def _flat_columns(motion: Motion, keys: Sequence[ChannelKey]) -> IntArray:
@@ -175,7 +195,7 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion
     # has them; on capture each plant's blends are sized from the unplanted poses at its ends.
     plant_sampled(result.motion, q, original, emphasised, size, translation,
-                  lambda ends: _unplanted(result, ends), result)
+                  lambda ends: _unplanted_at_each(result, ends), result)
     base = result.motion.base_scale_at(q)
     if base is not None:
         # A glTF file's animated scale (Motion.base_scales), the shape emphasis on top; after
@@ -187,6 +207,41 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
 def _unplanted(result: EmphasisResult,
                q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """:func:`sample`'s original, emphasised, size and translation arrays before planting."""
+    return _unplanted_views(result, _unplanted_block(result, q))
+
+
+def _unplanted_at_each(result: EmphasisResult,
+                       ends: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """:func:`_unplanted` at ``ends`` (the plant ends whose blends are sized), each through the
+    one-frame path: a result spliced from an earlier one (a key drag, a slider step) has the
+    earlier values at those frames and evaluates only the curves its edit changed there. The
+    values are those of the batched path, bit for bit (curves, capture layer and heading are
+    evaluated frame by frame either way)."""
+    if ends.size == 0:
+        return _unplanted(result, ends)
+    blocks = [_unplanted_block(result, ends[i: i + 1]) for i in range(ends.size)]
+    return _unplanted_views(result, blocks[0] if len(blocks) == 1 else np.concatenate(blocks, axis=1))
+
+
+def _unplanted_views(result: EmphasisResult,
+                     block: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The original, emphasised, size and translation views of a sampled ``block``, the roots'
+    heading bounded on a capture."""
+    n = result._sample_plan.n_objects
+    original = _per_frame(block[: 3 * n], n)
+    emphasised = _per_frame(block[3 * n: 6 * n], n)
+    translation = _per_frame(block[6 * n: 9 * n], n)
+    size = block[9 * n:].T
+    if result.motion.capture is not None:
+        # The figure faces where the capture goes: the roots' heading bounded (engine.method.heading),
+        # before planting (which then holds the feet under the bounded figure, and sizes its blends
+        # from these unplanted poses).
+        bound_root_heading(result.motion, original, emphasised)
+    return original, emphasised, size, translation
+
+
+def _unplanted_block(result: EmphasisResult, q: FloatArray) -> FloatArray:
+    """The ``(10 * n_objects, F)`` block of :func:`_unplanted` before the heading bound."""
     motion = result.motion
     plan = result._sample_plan
     n, f = plan.n_objects, q.size
@@ -224,16 +279,7 @@ def _unplanted(result: EmphasisResult,
         baselines = plan.baseline_curves.evaluate(q, motion.interpolant)
     if plan.capture_frames is not None:
         _capture_layer(plan, block, q, baselines)
-    original = _per_frame(block[: 3 * n], n)
-    emphasised = _per_frame(block[3 * n: 6 * n], n)
-    translation = _per_frame(block[6 * n: 9 * n], n)
-    size = block[9 * n:].T
-    if motion.capture is not None:
-        # The figure faces where the capture goes: the roots' heading bounded (engine.method.heading),
-        # before planting (which then holds the feet under the bounded figure, and sizes its blends
-        # from these unplanted poses).
-        bound_root_heading(motion, original, emphasised)
-    return original, emphasised, size, translation
+    return block
 
 
 _Rows: TypeAlias = slice | IntArray
@@ -257,8 +303,9 @@ class _SamplePart:
 
 #: A run of keys: times, values and per-key modes (None: all inherit).
 _Keys: TypeAlias = tuple[FloatArray, FloatArray, ModeArray | None]
-#: Frames a plan remembers its curves' values at (:meth:`_SamplePlan.at`; a viewport's).
-_FRAMES_KEPT = 4
+#: Frames a plan remembers its curves' values at (:meth:`_SamplePlan.at`): a viewport's few, and the
+#: plant ends whose blends a sample sizes (:func:`_unplanted_at_each`).
+_FRAMES_KEPT = 16
 #: Past this many changed curves of a recipe's section, :meth:`_SamplePlan.at` evaluates the
 #: section packed rather than curve by curve (a Python evaluation per curve).
 _SCALAR_CURVES = 8
@@ -420,7 +467,7 @@ class _SamplePlan:
                     c for c in replaced if start <= c < stop)
             else:
                 section = None
-            if old is None or 2 * len(changed) > self.count or math.copysign(1.0, frame) < 0.0:
+            if old is None or past_half(len(changed), self.count) or math.copysign(1.0, frame) < 0.0:
                 values = _one_frame(self.curves, q, method)
             else:
                 values = np.empty((self.count, 1))
@@ -431,7 +478,13 @@ class _SamplePlan:
                     values[start: start + curves.count] = _one_frame(curves, q, method)
                 if changed:
                     chosen = sorted(changed)
-                    values[chosen, 0] = [self._value(c, frame, method) for c in chosen]
+                    if len(chosen) > _SCALAR_CURVES:
+                        # Many curves (a shape-rate step changes every size curve): their
+                        # keys packed and evaluated in one pass, the same bits.
+                        values[chosen] = _one_frame(_packed_keys([self.recipe.keys_of(c) for c in chosen]),
+                                                    q, method)
+                    else:
+                        values[chosen, 0] = [self._value(c, frame, method) for c in chosen]
             values.setflags(write=False)
             known[key] = values
             while len(known) > _FRAMES_KEPT:
@@ -640,7 +693,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         size_curves = tuple(shapes[name].curve for name in src.size_names)
     keys = result.keys
     chosen = sorted(changed)
-    if (tuple(keys) != src.keys if 2 * len(chosen) > len(keys)
+    if (tuple(keys) != src.keys if past_half(len(chosen), len(keys))
             else any(keys[c] != src.keys[c] for c in chosen)):
         return None
     rotations = list(src.rotations)
@@ -651,7 +704,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         channel = motion.rotations[keys[c]]
         if channel is not rotations[c]:
             edits += 1
-            if 2 * edits > len(keys):
+            if past_half(edits, len(keys)):
                 return None  # most keys edited (another motion): built afresh
             rotations[c] = channel
             if cap is not None and keys[c] in cap.rotations:
@@ -676,7 +729,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
             replaced[c] = _looped((ch.times, ch.values, ch.modes), span)
             touched.add(c)
     emph = result.emphasised
-    if 2 * len(chosen) > n_rot:
+    if past_half(len(chosen), n_rot):
         # A rate change re-emphasises (nearly) every channel: the emphasised rotations
         # whole, as this result packed them, in place of a replacement per channel.
         section = (n_rot, emph if span is None else periodic_extension(emph, span, SAMPLE_WRAP_DEPTH)[0])
@@ -734,6 +787,20 @@ def _looped(keys: _Keys, span: tuple[float, float] | None) -> _Keys:
     if not pad.any():
         return keys
     return extended.times, extended.values, extended.modes
+
+
+def _packed_keys(keys: Sequence[_Keys]) -> PackedCurves:
+    """The curves ``keys`` as one :class:`PackedCurves` (per-key modes where any has them)."""
+    offsets = np.zeros(len(keys) + 1, dtype=np.intp)
+    np.cumsum([t.size for t, _v, _m in keys], out=offsets[1:])
+    modes = None
+    if any(m is not None for _t, _v, m in keys):
+        modes = np.concatenate([np.zeros(t.size, dtype=np.int8) if m is None else m
+                                for t, _v, m in keys]).astype(np.int8, copy=False)
+        if not modes.any():
+            modes = None  # every key inherits, as a plan built afresh may have it
+    return PackedCurves(np.concatenate([t for t, _v, _m in keys]), np.concatenate([v for _t, v, _m in keys]),
+                        offsets, modes)
 
 
 def _replaced_channels(curves: PackedCurves,
@@ -813,6 +880,49 @@ def _interp_shared(q: FloatArray, xp: FloatArray, series: Sequence[FloatArray]) 
     for row, s in zip(out, series, strict=True):
         row[...] = np.interp(q, xp, s)
     return out
+
+
+def capture_baseline(motion: Motion, key: ChannelKey) -> Channel | None:
+    """The keys B the capture layer of channel ``key`` is measured from (see :func:`sample`): the
+    channel's ``Capture.baseline``, else its current keys (None: the channel has neither)."""
+    cap = motion.capture
+    if cap is None or key not in cap.rotations:
+        return None
+    return cap.baseline.get(key, motion.rotations.get(key))
+
+
+def capture_offset(motion: Motion, key: ChannelKey, frames: FloatArray) -> FloatArray | None:
+    """``capture(t) - B(t)`` of rotation channel ``key`` at ``frames``: the offset layer
+    :func:`sample` puts under the keyed curves (the figure's angles are ``I + offset``
+    unemphasised and ``E + offset`` emphasised, I the interpolated keys and E the emphasised
+    curve through them; B from :func:`capture_baseline`).
+
+    Parameters
+    ----------
+    motion
+        The motion (not modified).
+    key
+        A rotation channel.
+    frames
+        ``(F,)`` finite frame times.
+
+    Returns
+    -------
+    ndarray or None
+        A fresh ``(F,)`` array (degrees); None when the motion has no capture of ``key``.
+        Where the channel's keys are its baseline the figure shows ``capture + E - I``,
+        which :func:`sample` computes as ``capture + (E - I)``; a drawing of ``E + offset``
+        agrees with it to rounding.
+    """
+    base = capture_baseline(motion, key)
+    if base is None:
+        return None
+    cap = motion.capture
+    assert cap is not None
+    values: FloatArray = np.interp(frames, np.asarray(cap.frames, dtype=np.float64),
+                                   np.asarray(cap.rotations[key], dtype=np.float64))
+    values -= base.evaluate(frames, motion.interpolant)
+    return values
 
 
 #: Values per block of :func:`_capture_layer`'s arithmetic (temporaries stay in cache).

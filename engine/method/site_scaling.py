@@ -27,9 +27,7 @@ import numpy.typing as npt
 
 from engine.model.curves import FloatArray, PackedCurves
 from engine.model.site_controls import CONTROL_KINDS, SiteControl
-
-IntArray = npt.NDArray[np.intp]
-BoolArray = npt.NDArray[np.bool_]
+from engine.types import BoolArray, IntArray
 
 
 @dataclass(frozen=True, eq=False)

@@ -14,8 +14,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.model.motion import Motion
-
-FloatArray = npt.NDArray[np.float64]
+from engine.types import FloatArray
 
 
 def volume_objects(motion: Motion) -> npt.NDArray[np.bool_]:

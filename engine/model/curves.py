@@ -37,12 +37,12 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import KeyListError
+from engine.types import FloatArray as FloatArray
+from engine.types import IntArray as IntArray
+from engine.types import ModeArray as ModeArray
 
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.intp]
 Interpolant = Literal["pchip", "linear"]
 INTERPOLANTS: tuple[Interpolant, ...] = ("pchip", "linear")
-ModeArray = npt.NDArray[np.int8]
 KeyMode = Literal["inherit", "pchip", "linear", "constant"]
 #: Per-key interpolation codes: index into this tuple.
 KEY_MODES: tuple[KeyMode, ...] = ("inherit", "pchip", "linear", "constant")

@@ -29,8 +29,7 @@ import numpy.typing as npt
 from engine.model.curves import Channel, FloatArray, IntArray, PackedCurves
 from engine.model.motion import Motion
 from engine.model.skeleton import Skeleton, forward_kinematics, local_rotations
-
-BoolArray = npt.NDArray[np.bool_]
+from engine.types import BoolArray
 
 #: Largest geodesic angle (degrees) between a joint's first and last rotation of a loop.
 LOOP_ROTATION_DEGREES = 1.0

@@ -20,11 +20,11 @@ from engine.model.planting import Interval, Planting
 from engine.model.settings import EmphasisSettings
 from engine.model.site_controls import SiteControl, frozen_controls, moved_with_keys
 from engine.model.skeleton import AXES, Skeleton
+from engine.types import ChannelKey as ChannelKey
+from engine.types import FloatArray as FloatArray
 
 _T = TypeVar("_T")
 
-FloatArray = npt.NDArray[np.float64]
-ChannelKey = tuple[str, str]  # (object name, axis "x" | "y" | "z")
 #: Most whole frames :meth:`Motion.whole_frames` lists, and so a bake or an export
 #: samples (``docs/cli.md``): 11.6 hours at 24 fps, 2.3 hours at 120 fps. Sampling
 #: costs memory in proportion (an export of the 15-object punch at the limit takes

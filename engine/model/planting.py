@@ -29,8 +29,8 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import SettingsError
+from engine.types import FloatArray
 
-FloatArray = npt.NDArray[np.float64]
 #: Default time over which a plant's weight blends from 0 to 1 before it and back after.
 BLEND_SECONDS = 0.1
 #: A blend never spans fewer frames than this (a 24 fps motion would blend in 2.4 frames).

@@ -22,9 +22,8 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import EmphasisError
+from engine.types import FloatArray, IntArray
 
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.intp]
 AXES: tuple[str, str, str] = ("x", "y", "z")
 ROTATION_ORDERS: tuple[str, ...] = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 

@@ -17,8 +17,7 @@ import numpy.typing as npt
 
 from engine.errors import SettingsError
 from engine.model.skeleton import Skeleton
-
-FloatArray = npt.NDArray[np.float64]
+from engine.types import FloatArray
 
 #: Default trail length, frames (half a second at 24 fps).
 DEFAULT_LENGTH = 12.0

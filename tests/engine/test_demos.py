@@ -4,11 +4,21 @@ from __future__ import annotations
 
 import importlib.util
 import json
+from pathlib import Path
 from types import ModuleType
 
 import pytest
 
-from engine.demos import DEFAULT_DEMO, MOTIONS_DIR, demo_names, demo_path, load_demo
+from engine.demos import (
+    DEFAULT_DEMO,
+    MOTIONS_DIR,
+    InputNotFoundError,
+    demo_named,
+    demo_names,
+    demo_path,
+    load_demo,
+    resolve_input,
+)
 from engine.formats.motion_json import motion_to_document
 from engine.method.emphasis import emphasize
 
@@ -62,3 +72,17 @@ def test_our_own_demos_exercise_every_effect_on_several_joints() -> None:
                     joints["squash"].add(obj)
     for effect, where in joints.items():
         assert len(where) >= 2, (effect, where)
+
+
+def test_one_resolver_reads_a_demo_name_or_a_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    assert resolve_input("punch") == demo_path("punch")
+    assert demo_named("punch") == "punch"
+    with pytest.raises(InputNotFoundError, match="nor a bundled demo"):
+        resolve_input("no-such-demo")
+    with pytest.raises(InputNotFoundError, match="no such file$"):
+        resolve_input("missing/file.json")
+    # A file of a demo's name in the working folder wins over the demo.
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "punch").write_text("{}")
+    assert demo_named("punch") is None
+    assert resolve_input("punch") == Path("punch")

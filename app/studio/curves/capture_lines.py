@@ -28,7 +28,7 @@ from PySide6.QtCore import QRectF
 from PySide6.QtGui import QColor, QPainter, QPen, QPolygonF
 from PySide6.QtWidgets import QStyleOptionGraphicsItem, QWidget
 
-from engine.model.curves import Channel
+from engine.method.sampling import capture_baseline, capture_offset
 from engine.model.motion import Capture, ChannelKey, Motion
 
 FloatArray = npt.NDArray[np.float64]
@@ -145,21 +145,18 @@ class CaptureLayer:
         """The offset of channel ``key`` at ``grid`` (``grid_id`` names the grid), None when
         the motion has no capture of it."""
         cap = motion.capture
-        if cap is None or key not in cap.rotations:
-            self._cache.pop(key, None)
+        base = capture_baseline(motion, key)  # the engine's rule (engine.method.sampling)
+        if cap is None or base is None:
+            if cap is None or key not in cap.rotations:
+                self._cache.pop(key, None)
             return None
-        series = cap.rotations[key]
-        base: Channel | None = cap.baseline.get(key, motion.rotations.get(key))
-        if base is None:
-            return None
-        depends = (grid_id, series, base, cap.frames, motion.interpolant)
+        depends = (grid_id, cap.rotations[key], base, cap.frames, motion.interpolant)
         hit = self._cache.get(key)
         if hit is not None and len(hit[0]) == len(depends) and all(
                 a is b for a, b in zip(hit[0], depends, strict=True)):
             return hit[1]
-        frames = np.asarray(cap.frames, dtype=np.float64)
-        values = np.interp(grid, frames, np.asarray(series, dtype=np.float64))
-        values -= base.evaluate(grid, motion.interpolant)
+        values = capture_offset(motion, key, grid)
+        assert values is not None
         values.setflags(write=False)
         self._cache[key] = (depends, values)
         return values

@@ -191,7 +191,7 @@ class MocapActions:
         """Load ``path`` with ``spec`` and open it (read first: the unsaved-changes question
         comes only once the file is read), and add it to Open Recent."""
         try:
-            motion = load_motion(path, keys=str(spec))
+            motion = load_motion(path, keys=spec)
         except (EmphasisError, OSError) as exc:
             self._error("Cannot import BVH", str(exc))
             return False

@@ -18,6 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import engine.method.emphasis as emphasis_module
+import engine.method.shape_emphasis as shape_emphasis_module
 from engine.demos import load_demo
 from engine.method.emphasis import (
     EmphasisResult,
@@ -217,16 +218,16 @@ def test_every_incremental_result_equals_a_full_emphasize(seed: int, edits: list
         assert_same_result(result, emphasize(motion))
 
 
-def _count_calls(monkeypatch: pytest.MonkeyPatch, name: str) -> list[Any]:
-    """Record the first argument after the motion (or the curves) of each call to ``name``."""
+def _count_calls(monkeypatch: pytest.MonkeyPatch, name: str, module: Any = emphasis_module) -> list[Any]:
+    """Record the first argument after the motion (or the curves) of each call to ``name`` of ``module``."""
     calls: list[Any] = []
-    real: Callable[..., Any] = getattr(emphasis_module, name)
+    real: Callable[..., Any] = getattr(module, name)
 
     def spy(*args: Any, **kwargs: Any) -> Any:
         calls.append(args[1] if name != "emphasize_packed" else args[0].count)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(emphasis_module, name, spy)
+    monkeypatch.setattr(module, name, spy)
     return calls
 
 
@@ -236,7 +237,7 @@ def test_a_key_edit_re_emphasises_its_channel_and_the_shape_of_its_object_only(
     before = emphasize(motion)
     shapes = before.shapes
     channels = _count_calls(monkeypatch, "emphasize_packed")
-    objects = _count_calls(monkeypatch, "_shape_inputs_at")
+    objects = _count_calls(monkeypatch, "_shape_inputs_at", shape_emphasis_module)
     channel = motion.rotations[("arm", "x")]
     edited = motion.with_channel("arm", "x", channel.with_key(0, float(channel.times[0]), 33.0))
     after = emphasize_after(edited, before)
@@ -273,7 +274,7 @@ def test_a_shape_rate_or_switch_change_is_arithmetic_on_the_shared_inputs(
     before = emphasize(motion)
     _ = before.shapes
     channels = _count_calls(monkeypatch, "emphasize_packed")
-    objects = _count_calls(monkeypatch, "_shape_inputs_at")
+    objects = _count_calls(monkeypatch, "_shape_inputs_at", shape_emphasis_module)
     previous = before
     for changed in (motion.with_settings(motion.settings.updated(shape_rate=0.04)),
                     motion.with_settings(motion.settings.updated(shape_rate=0.04, squash=False)),
@@ -285,7 +286,7 @@ def test_a_shape_rate_or_switch_change_is_arithmetic_on_the_shared_inputs(
         monkeypatch.undo()
         assert_same_result(result, emphasize(changed))
         channels = _count_calls(monkeypatch, "emphasize_packed")
-        objects = _count_calls(monkeypatch, "_shape_inputs_at")
+        objects = _count_calls(monkeypatch, "_shape_inputs_at", shape_emphasis_module)
         previous = result
 
 

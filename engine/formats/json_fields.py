@@ -1,0 +1,171 @@
+"""Checked reading of JSON values shared by the motion and capture file formats: one clear
+error (:class:`_InvalidError`, with the place in the document) per problem. It imports the
+model and :mod:`engine.errors` only, so both :mod:`engine.formats.motion_json` and
+:mod:`engine.formats.capture_json` import it (neither imports the other's readers back).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from engine.errors import quoted
+from engine.model.curves import KEY_MODES, Channel
+from engine.model.settings import MAX_MAGNITUDE
+
+#: The version that adds per-object ``sites``.
+SITES_FORMAT_VERSION = 3
+#: The smallest gap between two keys of a channel, in frames (closer keys would make the
+#: curves' slopes, up to 2e9 / gap, overflow to infinity).
+MIN_KEY_GAP = 1e-6
+
+
+class _InvalidError(Exception):
+    def __init__(self, place: str, problem: str) -> None:
+        super().__init__(problem)
+        self.place = place
+        self.problem = problem
+
+
+#: JSON integers with more digits than this are not converted (Python refuses past
+#: 4300 digits, and any of them is far beyond MAX_MAGNITUDE): they parse to a
+#: :class:`_LongInteger` that every check reports as "a N-digit integer", with its place.
+_LONGEST_INTEGER = 30
+
+
+class _LongInteger:
+    """A JSON integer literal too long to convert; only its digit count is kept."""
+
+    def __init__(self, digits: int) -> None:
+        self.digits = digits
+
+    def __repr__(self) -> str:
+        return f"a {self.digits}-digit integer"
+
+
+def _parse_int(text: str) -> int | _LongInteger:
+    digits = len(text) - text.startswith("-")
+    return _LongInteger(digits) if digits > _LONGEST_INTEGER else int(text)
+
+
+def _digits(value: int) -> int:
+    """Decimal digits of ``abs(value)`` (without ``str``, which refuses past 4300 digits)."""
+    bits = abs(value).bit_length()
+    if bits < 10_000:
+        return len(str(abs(value)))
+    estimate = int(bits * 0.30102999566398120)  # log10(2): exact or one short
+    power: int = 10 ** estimate
+    return estimate + 1 if abs(value) >= power else estimate
+
+
+def _type_name(value: object) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, _LongInteger):
+        return "a number"
+    for kind, name in ((bool, "a boolean"), (int, "a number"), (float, "a number"),
+                       (str, "a string"), (list, "an array"), (dict, "an object")):
+        if isinstance(value, kind):
+            return name
+    return type(value).__name__
+
+
+class _Fields(dict[str, Any]):
+    """A parsed JSON object that remembers the first field name it saw twice.
+
+    ``json`` keeps the last of duplicated fields silently; we record the repeat
+    instead so :func:`_obj` can reject it with its place in the document.
+    """
+
+    repeated: str | None = None
+
+
+def _fields_hook(pairs: list[tuple[str, Any]]) -> _Fields:
+    out = _Fields()
+    for name, value in pairs:
+        if name in out and out.repeated is None:
+            out.repeated = name
+        out[name] = value
+    return out
+
+
+def _obj(value: Any, place: str, allowed: set[str], required: set[str]) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise _InvalidError(place or "document", f"expected an object, found {_type_name(value)}")
+    repeated = getattr(value, "repeated", None)
+    if repeated is not None:
+        raise _InvalidError(f"{place}.{repeated}" if place else repeated,
+                            f"field {quoted(repeated)} appears more than once")
+    unknown = sorted(set(value) - allowed)
+    if unknown:
+        raise _InvalidError(
+            f"{place}.{unknown[0]}" if place else unknown[0],
+            f"unknown field {quoted(unknown[0])}; allowed: {', '.join(sorted(allowed))}",
+        )
+    for name in sorted(required):
+        if name not in value:
+            raise _InvalidError(place or "document", f"missing required field {name!r}")
+    return value
+
+
+def _number(value: Any, place: str) -> float:
+    if isinstance(value, _LongInteger):
+        raise _InvalidError(place, f"{value!r} is too large (the limit is {MAX_MAGNITUDE:g} in magnitude)")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _InvalidError(place, f"expected a number, found {_type_name(value)}")
+    if isinstance(value, float) and not math.isfinite(value):
+        shown = "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
+        raise _InvalidError(place, f"expected a finite number, found {shown}")
+    if abs(value) > MAX_MAGNITUDE:
+        # A JSON integer may be too large for a double: never convert it to show it.
+        shown = f"{value:g}" if isinstance(value, float) else repr(_LongInteger(_digits(value)))
+        raise _InvalidError(place, f"{shown} is too large (the limit is {MAX_MAGNITUDE:g} in magnitude)")
+    return float(value)
+
+
+def _vec3(value: Any, place: str) -> tuple[float, float, float]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise _InvalidError(place, f"expected an array of 3 numbers, found {_type_name(value)}"
+                       + (f" of length {len(value)}" if isinstance(value, list) else ""))
+    x, y, z = (_number(v, f"{place}[{i}]") for i, v in enumerate(value))
+    return (x, y, z)
+
+
+#: Per-key interpolation names a key may carry as a third element (version 3).
+KEY_INTERPOLATIONS = KEY_MODES[1:]
+
+
+def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channel:
+    if not isinstance(value, list) or not value:
+        raise _InvalidError(place, "expected a non-empty array of [time, value] pairs")
+    times: list[float] = []
+    values: list[float] = []
+    modes: list[int] = []
+    for i, pair in enumerate(value):
+        here = f"{place}[{i}]"
+        if isinstance(pair, list) and len(pair) == 3 and isinstance(pair[2], str):
+            if version < SITES_FORMAT_VERSION:
+                raise _InvalidError(f"{here}[2]", "a key's interpolation needs version "
+                                    f"{SITES_FORMAT_VERSION}; the file is version {version}")
+            if pair[2] not in KEY_INTERPOLATIONS:
+                raise _InvalidError(f"{here}[2]", f"expected one of {', '.join(KEY_INTERPOLATIONS)}, "
+                                    f"found {quoted(pair[2])}")
+            modes += [0] * (len(times) - len(modes)) + [KEY_MODES.index(pair[2])]
+            pair = pair[:2]
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise _InvalidError(here, f"expected a [time, value] pair, found {_type_name(pair)}")
+        t = _number(pair[0], f"{here}[0]")
+        v = _number(pair[1], f"{here}[1]")
+        if times and t <= times[-1]:
+            word = "repeats" if t == times[-1] else "comes before"
+            raise _InvalidError(here, f"key time {t:g} {word} the previous key's time {times[-1]:g};"
+                           " key times must increase strictly")
+        if times and t - times[-1] < MIN_KEY_GAP:
+            # Closer keys make the curves' slopes overflow (values up to 1e9 over a 1e-320 gap).
+            raise _InvalidError(here, f"key time {t!r} is only {t - times[-1]:.3g} frames after the "
+                                f"previous key's; keys must be at least {MIN_KEY_GAP:g} frames apart")
+        times.append(t)
+        values.append(v)
+    if not modes:
+        return Channel.make(times, values)
+    return Channel.make(times, values, modes + [0] * (len(times) - len(modes)))

@@ -85,8 +85,11 @@ def motion_change(before: Motion, after: Motion, keys: Sequence[ChannelKey]) -> 
         channels it changes), settings and site controls by value.
     """
     edited = tuple(c for c, key in enumerate(keys) if after.rotations[key] is not before.rotations[key])
-    retuned = frozenset(name for name in after.skeleton.names if angle_settings(after.settings_for(name))
-                        != angle_settings(before.settings_for(name)))
+    retuned: frozenset[str] = frozenset()
+    if before.settings is not after.settings or before.overrides is not after.overrides:
+        # (The same settings objects, as after a key edit, retune nothing.)
+        retuned = frozenset(name for name in after.skeleton.names if angle_settings(after.settings_for(name))
+                            != angle_settings(before.settings_for(name)))
     recontrolled = tuple(sorted(_recontrolled(after, before, keys)))
     redo = tuple(sorted(set(edited).union(c for c, (obj, _axis) in enumerate(keys) if obj in retuned)
                         .union(recontrolled)))

@@ -20,6 +20,7 @@ saying why (the figure is then drawn with boxes).
 from __future__ import annotations
 
 import io
+import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -47,6 +48,15 @@ FRAMING_VERTICES = 2000
 #: this many cells along the mesh's longest side (a CPU rasteriser pays per triangle, and a
 #: flat shadow shows no facets).
 SHADOW_GRID_CELLS = 40
+#: Coarser copies of the mesh drawn while its triangles are small on screen (a CPU rasteriser pays
+#: per triangle, and a triangle under a pixel or two costs as much as a large one): vertices
+#: clustered on grids of these many cells along the mesh's longest side, finest first.
+DETAIL_GRID_CELLS = (192, 96, 48)
+#: A coarser copy is drawn while one of its grid cells, moved by the joints, spans at most this
+#: many pixels at the figure's nearest point (its vertices then move by under a pixel).
+DETAIL_CELL_PIXELS = 1.0
+#: A coarser copy is kept only when it has at most this fraction of the finer one's triangles.
+DETAIL_MIN_REDUCTION = 0.8
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,6 +73,20 @@ class CharacterPart:
     base_color: tuple[float, float, float, float]
     texture: npt.NDArray[np.uint8] | None
     double_sided: bool
+
+
+@dataclass(frozen=True, eq=False)
+class DetailLevel:
+    """A coarser copy of a character's parts over the same vertices: ``cell`` the bind-space size
+    of its grid cells; ``triangles`` per part ``(T, 3)`` uint32 indices into that part's
+    :attr:`CharacterPart.vertices`, wound as the part's triangles are."""
+
+    cell: float
+    triangles: tuple[npt.NDArray[np.uint32], ...]
+
+    @property
+    def triangle_count(self) -> int:
+        return sum(int(t.shape[0]) for t in self.triangles)
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,6 +115,8 @@ class Character:
     #: The coarse copy the floor shadow is drawn from (:func:`shadow_proxy`): vertices
     #: ``(C, 16)`` laid out as :attr:`CharacterPart.vertices`, triangles ``(S, 3)``.
     shadow: CharacterPart | None = None
+    #: Coarser copies of :attr:`parts` (:func:`detail_levels`), finest first.
+    levels: tuple[DetailLevel, ...] = ()
 
     @property
     def joint_count(self) -> int:
@@ -192,6 +218,80 @@ def shadow_proxy(parts: tuple[CharacterPart, ...], cells: int = SHADOW_GRID_CELL
     return CharacterPart(merged.astype(np.float32), tri.astype(np.uint32), (1.0, 1.0, 1.0, 1.0), None, True)
 
 
+def cluster_triangles(positions: FloatArray, triangles: npt.NDArray[np.integer], lo: FloatArray,
+                      cell: float) -> npt.NDArray[np.uint32]:
+    """``triangles`` with every vertex replaced by the vertex of its grid cell (cells ``cell``
+    wide from ``lo``) nearest the cell's centroid; triangles left with fewer than three corners
+    go, and so do repeats. Each kept triangle keeps its winding (back-face culling stays right)."""
+    cells = np.floor((positions - lo) / cell).astype(np.int64)
+    _, cluster = np.unique(cells, axis=0, return_inverse=True)
+    cluster = cluster.reshape(-1)
+    count = int(cluster.max()) + 1 if cluster.size else 0
+    centroid = np.stack([np.bincount(cluster, positions[:, k], count) for k in range(3)], axis=1)
+    centroid /= np.bincount(cluster, minlength=count)[:, None]
+    distance = np.linalg.norm(positions - centroid[cluster], axis=1)
+    order = np.lexsort((distance, cluster))  # per cluster, nearest its centroid first
+    first = order[np.r_[True, cluster[order][1:] != cluster[order][:-1]]] if order.size else order
+    representative = np.empty(count, dtype=np.int64)
+    representative[cluster[first]] = first
+    tri = representative[cluster[triangles.astype(np.int64)]]
+    keep = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
+    tri = tri[keep]
+    # Rotate each triangle to start at its smallest index (same winding) so repeats compare equal.
+    start = np.argmin(tri, axis=1)
+    rows = np.arange(tri.shape[0])[:, None]
+    tri = tri[rows, (start[:, None] + np.arange(3)) % 3]
+    _, unique = np.unique(tri, axis=0, return_index=True)
+    return tri[np.sort(unique)].astype(np.uint32)
+
+
+def detail_levels(parts: tuple[CharacterPart, ...],
+                  grid_cells: tuple[int, ...] = DETAIL_GRID_CELLS) -> tuple[DetailLevel, ...]:
+    """Coarser copies of ``parts`` (:func:`cluster_triangles` on grids of ``grid_cells`` cells along
+    the longest side of their bind-space bounds), each kept only when it has at most
+    :data:`DETAIL_MIN_REDUCTION` of the triangles of the finer copy before it."""
+    if not parts:
+        return ()
+    positions = [p.vertices[:, :3].astype(np.float64) for p in parts]
+    lo = np.min([p.min(axis=0) for p in positions], axis=0)
+    hi = np.max([p.max(axis=0) for p in positions], axis=0)
+    extent = max(float(np.max(hi - lo)), 1e-12)
+    levels: list[DetailLevel] = []
+    finer = sum(int(p.triangles.shape[0]) for p in parts)
+    for cells in grid_cells:
+        cell = extent / cells
+        level = DetailLevel(cell, tuple(cluster_triangles(pos, p.triangles, lo, cell)
+                                        for pos, p in zip(positions, parts, strict=True)))
+        if level.triangle_count <= DETAIL_MIN_REDUCTION * finer:
+            levels.append(level)
+            finer = level.triangle_count
+    return tuple(levels)
+
+
+def detail_for(character: Character, matrices: FloatArray, view_projection: FloatArray,
+               panel_height: int, max_pixels: float = DETAIL_CELL_PIXELS) -> int:
+    """Which copy of ``character`` to draw posed by ``matrices`` ``(F, J, 4, 4)`` in a panel
+    ``panel_height`` pixels high seen through ``view_projection`` (a perspective one): 0 the
+    full mesh, ``k`` its level ``k - 1``, the coarsest whose cell spans at most ``max_pixels``
+    at the mesh's nearest bound point (any scale of the joints counted)."""
+    if not character.levels or matrices.size == 0:
+        return 0
+    clip = mesh_corners(character, matrices) @ view_projection.T
+    depth = float(np.min(clip[:, 3]))
+    if not math.isfinite(depth) or depth <= 1e-9:
+        return 0
+    stretch = float(np.max(np.linalg.norm(matrices[:, character.influenced, :3, :3], axis=-2)))
+    # Row 1 of projection @ view is the focal length times the camera's unit up axis (and a
+    # translation): its length is the focal length, and [-1, 1] in y spans the panel's height.
+    focal = float(np.linalg.norm(view_projection[1, :3]))
+    pixels = focal * panel_height / 2.0 / depth * stretch
+    chosen = 0
+    for k, level in enumerate(character.levels, start=1):
+        if level.cell * pixels <= max_pixels:
+            chosen = k
+    return chosen
+
+
 def build_character(meshes: tuple[SkinnedMesh, ...], motion: Motion, source: Path,
                     notes: list[str]) -> Character | None:
     """Bind ``meshes`` to ``motion``'s skeleton (a mesh whose joints it lacks is left out with a
@@ -257,7 +357,7 @@ def build_character(meshes: tuple[SkinnedMesh, ...], motion: Motion, source: Pat
     triangles = sum(int(p.triangles.shape[0]) for p in parts)
     return Character(skeleton, objects_arr, np.concatenate(binds), axes, tuple(parts), corners, influenced,
                      (positions[subset], joints[subset], weights[subset]), triangles, source,
-                     shadow_proxy(tuple(parts)))
+                     shadow_proxy(tuple(parts)), detail_levels(tuple(parts)))
 
 
 def load_character(path: str | os.PathLike[str] | None, motion: Motion) -> CharacterLoad:

@@ -46,7 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.character import Character, joint_matrices, mesh_corners, skinned_points
+from app.render.character import Character, detail_for, joint_matrices, mesh_corners, skinned_points
 from app.render.gl_blit import raw_blitter, raw_flusher
 from app.render.shaders import load_program
 from app.render.text import text_image
@@ -336,6 +336,22 @@ class StartedRow:
     in_place: bool
 
 
+@dataclass(frozen=True, eq=False)
+class _MeshPart:
+    """One material of the character on the GPU: its skinning vertex array, its drawing vertex
+    arrays (the full mesh, then each coarser copy), the skinned vertices, every buffer it owns,
+    texture, sidedness, base colour, vertex count."""
+
+    skin: moderngl.VertexArray
+    vaos: list[moderngl.VertexArray]
+    skinned: moderngl.Buffer
+    buffers: list[moderngl.Buffer]
+    texture: moderngl.Texture
+    double_sided: bool
+    color: tuple[float, float, float, float]
+    count: int
+
+
 class FigureRenderer:
     """Draws one row: the unemphasised figure (left half) and the emphasised one (right half).
 
@@ -379,11 +395,10 @@ class FigureRenderer:
         #: The character drawn instead of the boxes (:meth:`set_character`), and whether it is.
         self.character: Character | None = None
         self.show_mesh = True
-        #: Per material: (skinning vao, drawing vao, skinned vertices, the buffers, texture,
-        #: double-sided, base colour, vertex count).
-        self._mesh_parts: list[tuple[moderngl.VertexArray, moderngl.VertexArray, moderngl.Buffer,
-                                     list[moderngl.Buffer], moderngl.Texture, bool,
-                                     tuple[float, float, float, float], int]] = []
+        #: Per material, then the shadow's coarse copy (:class:`_MeshPart`).
+        self._mesh_parts: list[_MeshPart] = []
+        #: Which copy of the character this frame draws (0 the full mesh, k its detail level k - 1).
+        self._detail = 0
         self._white = ctx.texture((1, 1), 4, b"\xff\xff\xff\xff")
         self._joint_texture: moderngl.Texture | None = None
         #: Whether the last of :attr:`_mesh_parts` is the shadow's coarse copy.
@@ -463,25 +478,30 @@ class FigureRenderer:
         ctx = self.ctx
         # The materials, then the coarse copy the floor shadow is drawn from (the last entry).
         parts = list(character.parts) + ([character.shadow] if character.shadow is not None else [])
-        for part in parts:
+        for index, part in enumerate(parts):
             count = int(part.vertices.shape[0])
             vbo = ctx.buffer(np.ascontiguousarray(part.vertices).tobytes())
-            ibo = ctx.buffer(np.ascontiguousarray(part.triangles).tobytes())
             skinned = ctx.buffer(reserve=count * 24)  # world position and normal per vertex
             skin = ctx.vertex_array(self._skin, [(vbo, "3f 3f 8x 4f 4f", "in_position", "in_normal",
                                                   "in_joints", "in_weights")])
-            vao = ctx.vertex_array(self._mesh, [(skinned, "3f 3f", "in_world", "in_world_normal"),
-                                                (vbo, "24x 2f 32x", "in_uv")],
-                                   index_buffer=ibo, index_element_size=4)
+            # The full mesh, then its coarser copies (the same vertices, fewer triangles).
+            indices = [part.triangles] + ([level.triangles[index] for level in character.levels]
+                                          if index < len(character.parts) else [])
+            ibos = [ctx.buffer(np.ascontiguousarray(t, dtype=np.uint32).tobytes()) for t in indices]
+            vaos = [ctx.vertex_array(self._mesh, [(skinned, "3f 3f", "in_world", "in_world_normal"),
+                                                  (vbo, "24x 2f 32x", "in_uv")],
+                                     index_buffer=ibo, index_element_size=4) for ibo in ibos]
             if part.texture is not None:
                 h, w = part.texture.shape[:2]
                 texture = ctx.texture((w, h), 4, np.ascontiguousarray(part.texture).tobytes())
                 texture.build_mipmaps()
-                texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+                # The nearest mipmap level, not a blend of two: on a CPU rasteriser trilinear
+                # filtering costs about a third of a small figure's frame.
+                texture.filter = (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
             else:
                 texture = self._white
-            self._mesh_parts.append((skin, vao, skinned, [vbo, ibo, skinned], texture, part.double_sided,
-                                     part.base_color, count))
+            self._mesh_parts.append(_MeshPart(skin, vaos, skinned, [vbo, skinned, *ibos], texture,
+                                              part.double_sided, part.base_color, count))
         self._shadow_from_proxy = character.shadow is not None
         self._joint_rows(2)
 
@@ -505,14 +525,16 @@ class FigureRenderer:
         tex.write(data, viewport=(0, row, 4 * matrices.shape[0], 1))
 
     def _release_character(self) -> None:
-        for skin, vao, _skinned, buffers, texture, _double, _color, _count in self._mesh_parts:
-            skin.release()
-            vao.release()
-            for buf in buffers:
+        for part in self._mesh_parts:
+            part.skin.release()
+            for vao in part.vaos:
+                vao.release()
+            for buf in part.buffers:
                 buf.release()
-            if texture is not self._white:
-                texture.release()
+            if part.texture is not self._white:
+                part.texture.release()
         self._mesh_parts = []
+        self._detail = 0
         self._shadow_from_proxy = False
         if self._joint_texture is not None:
             self._joint_texture.release()
@@ -692,6 +714,7 @@ class FigureRenderer:
             self._draw_floor(pw, ph)
             self._raw_flush()
         self._set_poses(*poses())
+        self._detail = self._choose_detail(view_projection, ph)
         row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
         if in_place:
             assert self._raw_flush is not None
@@ -721,6 +744,16 @@ class FigureRenderer:
                 self._instance_matrices[i] = m
                 column_major = np.ascontiguousarray(m.transpose(0, 2, 1), dtype=np.float32).tobytes()
                 buf.write(column_major * 2)  # the shadow instances, then the boxes
+
+    def _choose_detail(self, view_projection: FloatArray, panel_height: int) -> int:
+        """One copy of the character for both figures (so that they match pixel for pixel where
+        no emphasis acts): the finer of the two :func:`detail_for` picks."""
+        if not self.mesh_drawn or self.character is None:
+            return 0
+        matrices = [m for m in self._joint_matrices if m is not None]
+        if not matrices:
+            return 0
+        return detail_for(self.character, np.stack(matrices), view_projection, panel_height)
 
     def finish(self, row: StartedRow) -> None:
         """Complete the row :meth:`start` began (the last call that draws it)."""
@@ -953,9 +986,7 @@ class FigureRenderer:
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
-    def _parts(self, shadow: bool) -> list[tuple[moderngl.VertexArray, moderngl.VertexArray, moderngl.Buffer,
-                                                 list[moderngl.Buffer], moderngl.Texture, bool,
-                                                 tuple[float, float, float, float], int]]:
+    def _parts(self, shadow: bool) -> list[_MeshPart]:
         """The parts a shadow pass (the coarse copy, when there is one) or a mesh pass draws."""
         if not self._shadow_from_proxy:
             return self._mesh_parts
@@ -967,22 +998,22 @@ class FigureRenderer:
         assert self._joint_texture is not None
         self._joint_texture.use(0)
         _set(self._skin, "joint_row", row)
-        parts = self._mesh_parts if shadow else self._parts(False)
-        for skin, _vao, skinned, _buffers, _texture, _double, _color, count in parts:
-            skin.transform(skinned, mode=moderngl.POINTS, vertices=count)
+        for part in self._mesh_parts if shadow else self._parts(False):
+            part.skin.transform(part.skinned, mode=moderngl.POINTS, vertices=part.count)
 
     def _draw_character(self, shadow: bool) -> None:
-        """The character as last skinned (:meth:`_skin_character`): its shadow or its mesh."""
+        """The character as last skinned (:meth:`_skin_character`): its shadow or its mesh (the
+        copy :attr:`_detail` picks)."""
         ctx, mesh = self.ctx, self._mesh
         _set(mesh, "shadow_pass", 1 if shadow else 0)
-        for _skin, vao, _skinned, _buffers, texture, double_sided, color, _count in self._parts(shadow):
-            if shadow or double_sided:
+        for part in self._parts(shadow):
+            if shadow or part.double_sided:
                 ctx.disable(moderngl.CULL_FACE)
             else:
                 ctx.enable(moderngl.CULL_FACE)
-            texture.use(0)
-            _set(mesh, "base_color", color)
-            vao.render(moderngl.TRIANGLES)
+            part.texture.use(0)
+            _set(mesh, "base_color", part.color)
+            part.vaos[min(self._detail, len(part.vaos) - 1)].render(moderngl.TRIANGLES)
 
     def _draw_characters(self, which: list[int], ghost: bool) -> None:
         """:meth:`_draw_figures` for the character: shadow, onion skin, mesh, ghost."""

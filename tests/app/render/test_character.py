@@ -292,3 +292,43 @@ def test_the_shadow_is_drawn_from_a_coarser_copy_of_the_mesh(tmp_path: Path) -> 
     assert (proxy.vertices[:, :3] >= lo - 1e-6).all() and (proxy.vertices[:, :3] <= hi + 1e-6).all()
     np.testing.assert_allclose(proxy.vertices[:, 12:].sum(axis=1), 1.0, rtol=1e-6)  # weights kept
     assert shadow_proxy(()) is None
+
+
+def test_coarser_copies_keep_the_winding_and_the_vertices() -> None:
+    from app.render.character import cluster_triangles
+
+    # A fine grid of the unit square (counter-clockwise seen from +z), clustered on cells of 1/4.
+    n = 17
+    x, y = np.meshgrid(np.linspace(0.0, 1.0, n), np.linspace(0.0, 1.0, n))
+    positions = np.stack([x.ravel(), y.ravel(), np.zeros(n * n)], axis=1)
+    tris = []
+    for r in range(n - 1):
+        for c in range(n - 1):
+            a, b = r * n + c, r * n + c + 1
+            tris += [[a, b, b + n], [a, b + n, a + n]]
+    triangles = np.asarray(tris)
+    coarse = cluster_triangles(positions, triangles, positions.min(axis=0), 0.25)
+    assert 0 < coarse.shape[0] < triangles.shape[0] // 4
+    corners = positions[coarse]
+    normal_z = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])[:, 2]
+    assert (normal_z > 0.0).all()  # every kept triangle still faces +z
+    assert len({tuple(t) for t in coarse.tolist()}) == coarse.shape[0]  # no repeats
+
+
+def test_a_figure_far_away_is_drawn_from_a_coarser_copy(tmp_path: Path) -> None:
+    from dataclasses import replace
+
+    from app.render.camera import Camera
+    from app.render.character import detail_for, detail_levels
+
+    motion, fine = _character(write_skinned_gltf(tmp_path / "tube.glb"))
+    character = replace(fine, levels=detail_levels(fine.parts, (16, 8)))  # the test tube is small
+    assert len(character.levels) == 2
+    assert character.levels[1].triangle_count < character.levels[0].triangle_count < fine.triangle_count
+    rest = joint_matrices(character, _rest_pose(motion))
+    near = Camera(distance=1.0, target=(0.0, 0.5, 0.0))
+    far = Camera(distance=400.0, target=(0.0, 0.5, 0.0))
+    assert detail_for(character, rest, near.view_projection(1.0), 720) == 0
+    assert detail_for(character, rest, far.view_projection(1.0), 720) == len(character.levels)
+    # A cell that spans more than DETAIL_CELL_PIXELS keeps the finer copy.
+    assert detail_for(character, rest, far.view_projection(1.0), 720, max_pixels=1e-9) == 0

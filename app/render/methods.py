@@ -21,7 +21,7 @@ from app.render.headless import POSE_BATCH, MotionFrames, Offscreen, frame_label
 from app.render.poses import pose_frame, poses_at
 from app.render.trails import TrailSettings
 from engine.method.caf import CafResult, CafSettings, cartoon_filter_motion, sample_caf
-from engine.method.emphasis import EmphasisResult
+from engine.method.emphasis import EmphasisResult, unemphasised_sizes
 from engine.model.skeleton import Pose, forward_kinematics
 
 Method = Literal["paper", "caf", "compare"]
@@ -51,11 +51,13 @@ class Figures:
 
 
 def caf_poses_at(caf: CafResult, frames: npt.ArrayLike) -> tuple[Pose, Pose]:
-    """The (unemphasised, filtered) poses at ``frames``, both at size 1."""
+    """The (unemphasised, filtered) poses at ``frames``, both at the motion's base scales (a glTF
+    file's animated scale; else size 1): the filter changes no size."""
     s = sample_caf(caf, frames)
     f = s.original.shape[0]
+    base = unemphasised_sizes(caf.result, s.frames)
     both = forward_kinematics(caf.motion.skeleton, np.concatenate([s.original, s.emphasised]),
-                              np.concatenate([s.translation, s.translation]))
+                              np.concatenate([s.translation, s.translation]), np.concatenate([base, base]))
     left = Pose(both.rotation[:f], both.joint[:f], both.far_end[:f], both.size[:f])
     right = Pose(both.rotation[f:], both.joint[f:], both.far_end[f:], both.size[f:])
     return left, right

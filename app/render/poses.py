@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from engine.method.emphasis import EmphasisResult, sample
+from engine.method.emphasis import EmphasisResult, sample, unemphasised_sizes
 from engine.method.volume import cross_section
 from engine.model.skeleton import Pose, forward_kinematics
 
@@ -22,8 +22,9 @@ MAX_FRAMING_SAMPLES = 240
 def poses_at(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[Pose, Pose]:
     """The (unemphasised, emphasised) poses at ``frames`` (F frames each, fractions allowed).
 
-    The left pose has size 1 everywhere; the right one carries the angle emphasis and
-    the shape emphasis (sizes). Both share the motion's translations.
+    The left pose has the motion's base scales (:func:`~engine.method.sampling.unemphasised_sizes`:
+    a glTF file's animated scales; 1 for other motions); the right one carries the angle
+    emphasis and the shape emphasis on top of them (sizes). Both share the motion's translations.
     """
     s = sample(result, frames)
     f = s.original.shape[0]
@@ -31,7 +32,7 @@ def poses_at(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[Pose, Pose]
     # mostly per call (a product per level of the tree), not per frame.
     angles = np.concatenate([s.original, s.emphasised])
     translation = np.concatenate([s.translation, s.translation])
-    size = np.concatenate([np.ones_like(s.size), s.size])
+    size = np.concatenate([unemphasised_sizes(result, s.frames), s.size])
     both = forward_kinematics(result.motion.skeleton, angles, translation, size)
     left = Pose(both.rotation[:f], both.joint[:f], both.far_end[:f], both.size[:f])
     # Volume-preserving objects: the cross-section by 1/sqrt(size) (engine.method.volume).

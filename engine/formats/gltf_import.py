@@ -908,7 +908,8 @@ def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation
         # An animator's keyframes (Blender writes Bezier keys as CUBICSPLINE): the keys are kept
         # as keys, the emphasis works on them; the engine's curves interpolate between them.
         notes.append("CUBICSPLINE keys read as keys: between them the engine's curves interpolate "
-                     "(their tangents are not kept)")
+                     "(their tangents are not kept; the glTF export writes them back where the emphasis "
+                     "leaves a channel alone)")
     # "factor": the uniform scale folded into each object's offset and translations (the node's
     # translation times it), so that a writer can put values back on the node (gltf_keep).
     origin = {"animation": anim_name, "animation_index": chosen, "nodes": {names[j]: j for j in order_nodes},
@@ -982,8 +983,9 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
                 else:
                     part = np.exp(np.log(v).mean(axis=1, keepdims=True))
                     notes.append(f"node {name!r}: its animated scale differs between axes (by up to "
-                                 f"{across:.2g}); read as its uniform part (the cube root of the volume's "
-                                 "scale): the engine scales a joint uniformly over time")
+                                 f"{across:.2g}); the figure and its sizes follow its uniform part (the "
+                                 "cube root of the volume's scale), the glTF export writes every axis "
+                                 "back as the file has it (the shape emphasis on top)")
                 tangents = None if tr.tangents is None else tr.tangents.mean(axis=2, keepdims=True)
                 moving[j] = _Track(tr.times, part, tangents, tr.interpolation)
                 continue

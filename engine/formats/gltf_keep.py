@@ -13,7 +13,9 @@ What is written (see ``docs/bvh.md``, "Give the file back"):
   ``rotation`` (unit quaternions of the emphasised local rotations), ``translation`` (the
   engine's offset plus translation, divided by the uniform scale the reader folded in,
   ``source["gltf"]["factor"]``), ``scale`` (the node's own scale, or its scale channel in
-  the original animation, times ``size / size of the parent object``: glTF scales a node's
+  the original animation with every axis, times ``emphasis / emphasis of the parent object``,
+  an object's emphasis its size over its base scale (``Motion.base_scales``, the file's
+  animated scale the sizes already carry): glTF scales a node's
   children with it, the engine keeps a child's own size and attaches it at the scaled far
   end, so the child's scale divides the parent's size out; a skinned mesh then stretches
   and squashes with the bone as the viewport draws the boxes). A channel is written where
@@ -29,7 +31,11 @@ What is written (see ``docs/bvh.md``, "Give the file back"):
   and images the input names by a relative URI stay as they are when the output is in the
   input's folder, and are embedded as data URIs otherwise (so the output never points at
   files that are not beside it). Chunks of unknown types in a ``.glb`` are not copied.
-- LINEAR samplers at the exported frames' times (``frame / fps`` seconds).
+- LINEAR samplers at the exported frames' times (``frame / fps`` seconds); a channel the
+  emphasis leaves alone (its rotation's emphasised angles equal to the unemphasised ones at
+  every exported frame within :data:`UNCHANGED_DEGREES`, its scale's emphasis and its parent's
+  1 within :data:`UNCHANGED_SCALE`, the translations when nothing changes) is the original
+  animation's own sampler, sharing its accessors: CUBICSPLINE tangents and STEP holds kept.
 
 Before anything is written, every value is checked as the reader would check it
 (:func:`check_export_values`): finite, within float32, times at or after 0 and strictly
@@ -80,6 +86,11 @@ FloatArray = npt.NDArray[np.float64]
 #: Output suffixes the kept export writes.
 KEPT_SUFFIXES = (".glb", ".gltf")
 _FLOAT = 5126
+#: A rotation whose emphasised angles are within this of the unemphasised ones at every
+#: exported frame (degrees) is unchanged: the file's own sampler is written for it.
+UNCHANGED_DEGREES = 1e-9
+#: The same for a scale whose shape emphasis (and its parent's) is within this of 1.
+UNCHANGED_SCALE = 1e-12
 _IMAGE_TYPES = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg", ".webp": "image/webp",
                 ".ktx2": "image/ktx2"}
 
@@ -184,15 +195,18 @@ def _embed_external(doc: dict[str, Any], data: _Data, gltf: GltfFile) -> None:
 
 
 def _original_tracks(doc: Mapping[str, Any], data: _Data, index: int | None, skeleton: set[int]
-                     ) -> tuple[dict[tuple[int, str], _Track], list[dict[str, Any]]]:
-    """The chosen animation's tracks of skeleton nodes, and its other channels (copied)."""
+                     ) -> tuple[dict[tuple[int, str], _Track], list[dict[str, Any]],
+                                dict[tuple[int, str], dict[str, Any]]]:
+    """The chosen animation's tracks of skeleton nodes, its other channels (copied), and the
+    samplers of those tracks (to copy where the emphasis leaves a channel alone)."""
     if index is None:
-        return {}, []
+        return {}, [], {}
     ap = f"animations[{index}]"
     anim = doc["animations"][index]
     samplers = anim.get("samplers", [])
     tracks: dict[tuple[int, str], _Track] = {}
     others: list[dict[str, Any]] = []
+    kept: dict[tuple[int, str], dict[str, Any]] = {}
     for ch in anim.get("channels", []):
         target = ch.get("target", {})
         node, path = target.get("node"), target.get("path")
@@ -201,7 +215,8 @@ def _original_tracks(doc: Mapping[str, Any], data: _Data, index: int | None, ske
             others.append({"target": copy.deepcopy(target), "sampler": dict(sampler)})
             continue
         tracks[(int(node), str(path))] = _track(data, sampler, f"{ap}.samplers[{ch['sampler']}]", str(path))
-    return tracks, others
+        kept[(int(node), str(path))] = dict(sampler)
+    return tracks, others, kept
 
 
 def _animation_index(doc: Mapping[str, Any], origin: Mapping[str, Any]) -> int | None:
@@ -315,24 +330,39 @@ def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, o
             raise BakeError(f"{label}: node {j} ({escaped(sk.objects[i].name)!r}) is not where the motion "
                             "has it; the file no longer matches the motion")
     chosen = _animation_index(doc, origin)
-    originals, others = _original_tracks(doc, data, chosen, in_skeleton)
+    originals, others, original_samplers = _original_tracks(doc, data, chosen, in_skeleton)
     q = kept_frames(result) if frames is None else np.asarray(frames, dtype=np.float64).reshape(-1)
     seconds = check_times(q, motion.fps)
     s = sample(result, q)
     quats = continuous_quaternions(quaternions_from_matrices(local_rotations(sk, s.emphasised)))
     node_t = np.stack([(offsets[i] + s.translation[:, i]) / factor[j] for i, j in enumerate(node_of)], axis=1)
-    size = np.asarray(s.size, dtype=np.float64)
-    parent_size = np.ones_like(size)
+    # The shape emphasis alone: the sizes over the file's animated scales (Motion.base_scales,
+    # which sampling multiplied in); the node's own scale (its channel, every axis as the file
+    # has it) is written times the emphasis, over the parent's (glTF scales the children too).
+    base = motion.base_scale_at(q)
+    emphasis = np.asarray(s.size, dtype=np.float64) / (1.0 if base is None else base)
+    parent_emphasis = np.ones_like(emphasis)
     for i, p in enumerate(sk.parent_index):
         if p >= 0:
-            parent_size[:, i] = size[:, p]
+            parent_emphasis[:, i] = emphasis[:, p]
+    ratio = emphasis / parent_emphasis
     scales = []
     for i, j in enumerate(node_of):
-        base = originals.get((j, "scale"))
-        own = evaluate_track(base, seconds, False) if base is not None else np.repeat(nodes[j].scale[None],
-                                                                                       q.size, axis=0)
-        scales.append(own * (size[:, i] / parent_size[:, i])[:, None])
+        track = originals.get((j, "scale"))
+        own = evaluate_track(track, seconds, False) if track is not None else np.repeat(nodes[j].scale[None],
+                                                                                         q.size, axis=0)
+        scales.append(own * ratio[:, i][:, None])
     node_s = np.stack(scales, axis=1)
+    # Channels the emphasis leaves alone are written as the file's own samplers (tangents,
+    # holds and key times kept): a rotation whose emphasised angles equal the unemphasised
+    # ones at every exported frame, a scale whose emphasis and its parent's are 1, and the
+    # translations when every rotation and size is unchanged (nothing moves a joint then).
+    still_rotation = np.all(np.abs(np.asarray(s.emphasised) - np.asarray(s.original)) <= UNCHANGED_DEGREES,
+                            axis=(0, 2))
+    still_scale = np.all(np.abs(ratio - 1.0) <= UNCHANGED_SCALE, axis=0)
+    still_everything = bool(still_rotation.all() and np.all(np.abs(emphasis - 1.0) <= UNCHANGED_SCALE))
+    unchanged = {"rotation": still_rotation, "scale": still_scale,
+                 "translation": np.full(len(node_of), still_everything)}
     names = list(sk.names)
     check_export_values(names, q, {"rotation": quats, "translation": node_t, "scale": node_s})
 
@@ -364,6 +394,10 @@ def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, o
                          "interpolation": "LINEAR"})
         channels.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
 
+    def keep(node: int, path: str) -> None:
+        samplers.append(dict(original_samplers[(node, path)]))
+        channels.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
+
     for i, j in enumerate(node_of):
         rest = {"rotation": nodes[j].rotation, "translation": nodes[j].translation, "scale": nodes[j].scale}
         tracks = {"rotation": quats[:, i], "translation": node_t[:, i], "scale": node_s[:, i]}
@@ -373,6 +407,9 @@ def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, o
             else:
                 moves = not np.allclose(values, rest[path][None], rtol=1e-7, atol=1e-12)
             if (j, path) not in originals and not moves:
+                continue
+            if (j, path) in original_samplers and unchanged[path][i]:
+                keep(j, path)
                 continue
             if "matrix" in doc["nodes"][j]:
                 # An animated node must use TRS: the same transform, decomposed as the reader does.

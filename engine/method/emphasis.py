@@ -38,6 +38,7 @@ from engine.method.sampling import SampledMotion as SampledMotion
 from engine.method.sampling import _plan_sampling, _SamplePlan, _spliced_plan
 from engine.method.sampling import keys_near as keys_near
 from engine.method.sampling import sample as sample
+from engine.method.sampling import unemphasised_sizes as unemphasised_sizes
 from engine.method.site_scaling import apply_site_controls, control_arrays
 from engine.model.curve_spans import REACH
 from engine.model.curves import (

@@ -184,6 +184,21 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     return SampledMotion(asked, original, emphasised, size, translation)
 
 
+def unemphasised_sizes(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray:
+    """``(F, N)`` sizes of the unemphasised figure at ``frames``, objects in skeleton order.
+
+    The motion's :attr:`~engine.model.motion.Motion.base_scales` (a glTF file's animated
+    scale), a loop's frames brought into its period as :func:`sample` brings them; 1 for a
+    motion without. :func:`sample`'s sizes are these times the shape emphasis.
+    """
+    asked = np.asarray(frames, dtype=np.float64).reshape(-1)
+    loop = result._sample_plan.sources.loop
+    q = asked if loop is None else wrapped_frames(asked, loop)
+    base = result.motion.base_scale_at(q)
+    out: FloatArray = np.ones((asked.size, len(result.motion.skeleton))) if base is None else base
+    return out
+
+
 def _unplanted(result: EmphasisResult,
                q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """:func:`sample`'s original, emphasised, size and translation arrays before planting."""

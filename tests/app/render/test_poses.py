@@ -46,3 +46,28 @@ def test_framing_a_long_motion_picks_frames_without_listing_them() -> None:
     huge = framing_frames(_one_channel([0.5, 1e9]))
     assert huge[0] == 1.0 and huge[-1] == 1e9 and len(huge) == MAX_FRAMING_SAMPLES
     assert framing_frames(_one_channel([0.25, 0.75])).tolist() == [0.25]
+
+
+def test_a_gltf_files_animated_scale_is_drawn_on_both_figures(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from app.render.methods import caf_poses_at
+    from engine.formats.gltf_import import load_gltf
+    from engine.method.caf import cartoon_filter_motion
+    from tests.engine.formats.gltf_helpers import Scene, chain, write
+    from tests.engine.formats.test_gltf_import_exporters import squash_tracks
+
+    t = np.arange(31) / 30.0
+    motion = load_gltf(write(Scene(chain(), {"walk": squash_tracks(t)}), tmp_path / "squash"))
+    still = emphasize(motion.with_settings(motion.settings.updated(t_rate=0.0, a_rate=0.0, shape_rate=0.0)))
+    frames = np.array([0.0, 9.0, 15.0, 30.0])
+    base = motion.base_scale_at(frames)
+    assert base is not None and np.abs(base - 1.0).max() > 0.1
+    left, right = poses_at(still, frames)
+    # The unemphasised figure is the file's figure, scales and all; at rates 0 both are the same.
+    np.testing.assert_array_equal(left.size, base)
+    np.testing.assert_array_equal(right.size, left.size)
+    np.testing.assert_array_equal(right.joint, left.joint)
+    # The Cartoon Animation Filter's figures too (it changes angles, no size).
+    caf_left, caf_right = caf_poses_at(cartoon_filter_motion(still), frames)
+    np.testing.assert_array_equal(caf_left.size, base)
+    np.testing.assert_array_equal(caf_right.size, base)
+    np.testing.assert_allclose(caf_left.joint, left.joint, atol=1e-12)

@@ -389,3 +389,119 @@ def test_an_uncommon_rate_is_found_from_the_steps(tmp_path: Path) -> None:
     t[0] = 0.0
     motion = load_gltf(write(Scene(chain(), {"a": walk_tracks(t)}), tmp_path / "odd"))
     assert motion.fps == pytest.approx(fps, rel=1e-6) and motion.capture is not None
+
+
+# ---------------------------------------------------------------------------
+# The kept export (the user's file back) of animated scales and spline keys
+
+
+def kept(motion: Motion, source: Path, tmp_path: Path, **rates: float) -> tuple[Path, int]:
+    """``motion`` (read from ``source``) emphasised at ``rates`` (default all 0), given back as the
+    kept export; the path and the new animation's index."""
+    from engine.formats.gltf_keep import write_kept_gltf
+
+    settings = motion.settings.updated(**{"t_rate": 0.0, "a_rate": 0.0, "shape_rate": 0.0, **rates})
+    out = tmp_path / "kept.glb"
+    made = write_kept_gltf(emphasize(motion.with_settings(settings)), source, out)
+    return out, made.index
+
+
+def raw_world_errors(source: Path, out: Path, index: int, seconds: np.ndarray) -> float:
+    """Largest difference of any node's whole world matrix (rotation, scale, position) between
+    the source's first animation and the export's animation ``index`` at ``seconds``."""
+    a = world_transforms(source, 0, seconds)
+    b = world_transforms(out, index, seconds)
+    return max(float(np.abs(a[n] - b[n]).max()) for n in a)
+
+
+def squash_tracks(t: np.ndarray) -> list[Track]:
+    """The walk with the spine's scale moving differently on each axis, the arm's uniformly."""
+    grow = np.interp(t, [0.0, 0.5, 1.0], [1.0, 1.6, 0.7])
+    spine = np.stack([grow, np.interp(t, [0.0, 1.0], [1.0, 0.5]), 1.0 / grow], axis=1)
+    return [*walk_tracks(t), Track(1, "scale", t, spine),
+            Track(2, "scale", t[[0, -1]], np.array([[1.0, 1.0, 1.0], [2.0, 2.0, 2.0]]))]
+
+
+@pytest.mark.parametrize("dense", [True, False])
+def test_an_animated_scale_comes_back_per_axis_and_the_emphasis_multiplies_on_top(dense: bool,
+                                                                                  tmp_path: Path) -> None:
+    t = np.arange(31) / 30.0 if dense else np.array([0.0, 10.0, 17.0, 30.0]) / 30.0
+    path = write(Scene(chain(), {"walk": squash_tracks(t)}), tmp_path / "squash")
+    motion = load_gltf(path, keys="every:4")  # enough keys for equation 7 to act
+    # Rates 0: every node's whole world transform, scale axes included, as the file has it, at
+    # the key times and between them (the file's own samplers are written back).
+    out, index = kept(motion, path, tmp_path)
+    between = np.linspace(0.0, 1.0, 47)
+    assert raw_world_errors(path, out, index, np.concatenate([t, between])) < 1e-6
+    # Shape emphasis: each node's exported scale is the file's (per axis) times the object's
+    # emphasis over its parent's, the same factor on every axis.
+    out, index = kept(motion, path, tmp_path, t_rate=0.5, a_rate=0.5, shape_rate=0.05)
+    gltf, blob = _load(out)
+    anim = gltf.animations[index]
+    written = {c.target.node: anim.samplers[c.sampler] for c in anim.channels if c.target.path == "scale"}
+    shown = 0.0
+    for tr in squash_tracks(t):
+        if tr.path != "scale":
+            continue
+        sampler = written[tr.node]
+        seconds = _data(gltf, blob, sampler.input)[:, 0]
+        original = np.stack([np.interp(seconds, tr.times, tr.values[:, k]) for k in range(3)], axis=1)
+        factor = _data(gltf, blob, sampler.output) / original
+        np.testing.assert_allclose(factor, np.repeat(factor[:, :1], 3, axis=1), rtol=1e-5)
+        shown = max(shown, float(np.abs(factor - 1.0).max()))
+    assert shown > 1e-3  # the emphasis shows
+
+
+def test_spline_keys_and_holds_come_back_with_their_tangents(tmp_path: Path) -> None:
+    t = np.array([0.0, 8.0, 20.0, 30.0]) / 30.0
+    q = quat_about([0, 0, 1], np.array([0.0, 50.0, -20.0, 35.0]))
+    in_tangent = np.tile([0.0, 0.0, 0.4, 0.0], (t.size, 1))
+    out_tangent = np.tile([0.0, 0.0, -0.2, 0.1], (t.size, 1))
+    spline = np.stack([in_tangent, q, out_tangent], axis=1).reshape(-1, 4)
+    hold = np.array([[0.0, 1.0, 0.0], [0.2, 1.1, 0.0], [0.4, 1.0, 0.1], [0.5, 1.0, 0.0]])
+    tracks = [Track(1, "rotation", t, spline, "CUBICSPLINE"), Track(0, "translation", t, hold, "STEP"),
+              Track(2, "rotation", t, quat_about([1, 0, 0], np.array([0.0, 30.0, 10.0, 0.0])))]
+    path = write(Scene(chain(), {"pose": tracks}), tmp_path / "spline")
+    motion = load_gltf(path)
+    gltf, blob = _load(path)
+    source = {(c.target.node, c.target.path): gltf.animations[0].samplers[c.sampler]
+              for c in gltf.animations[0].channels}
+
+    def samplers(out: Path, index: int) -> dict[tuple[int, str], tuple[str, np.ndarray, np.ndarray]]:
+        g, b = _load(out)
+        anim = g.animations[index]
+        return {(c.target.node, c.target.path): (anim.samplers[c.sampler].interpolation,
+                                                 _data(g, b, anim.samplers[c.sampler].input),
+                                                 _data(g, b, anim.samplers[c.sampler].output))
+                for c in anim.channels}
+
+    # Rates 0: every channel's sampler is the input's (interpolation, key times, tangents).
+    out, index = kept(motion, path, tmp_path)
+    back = samplers(out, index)
+    for key, s in source.items():
+        interpolation, times, values = back[key]
+        assert interpolation == (s.interpolation or "LINEAR")
+        np.testing.assert_array_equal(times, _data(gltf, blob, s.input))
+        np.testing.assert_array_equal(values, _data(gltf, blob, s.output))
+    assert raw_world_errors(path, out, index, np.linspace(0.0, 1.0, 61)) < 1e-6
+    # An emphasised rotation is written as samples (LINEAR) at the exported frames.
+    out, index = kept(motion, path, tmp_path, t_rate=0.5, a_rate=0.5)
+    back = samplers(out, index)
+    assert back[(1, "rotation")][0] == "LINEAR" and back[(1, "rotation")][1].size > t.size
+
+
+@pytest.mark.parametrize("name", ["cesium-man.glb", "fox.glb"])
+def test_real_files_kept_export_at_rates_zero_poses_every_node_as_the_file(name: str, tmp_path: Path) -> None:
+    path = DATA / name
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared data folder)")
+    motion = load_gltf(path)
+    out, index = kept(motion, path, tmp_path)
+    times = key_times(path)
+    seconds = np.concatenate([times, (times[:-1] + times[1:]) / 2.0])  # at the keys and between
+    a = world_transforms(path, 0, seconds)
+    b = world_transforms(out, index, seconds)
+    joints = np.stack([a[n][:, :3, 3] for n in motion.skeleton.names if n in a], axis=1).reshape(-1, 3)
+    extent = float(np.ptp(joints, axis=0).max())
+    assert max(float(np.abs(a[n][:, :3, :3] - b[n][:, :3, :3]).max()) for n in a) < np.radians(DEGREES)
+    assert max(float(np.abs(a[n][:, :3, 3] - b[n][:, :3, 3]).max()) for n in a) < SIZE * extent

@@ -17,6 +17,8 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
   10k-triangle skinned mesh (:func:`synthetic_character`: a tube round every bone, two
   influences per vertex near the joints, a 512x512 texture), both figures skinned in
   ``shaders/mesh.glsl``.
+- The same two frames' CPU time (every thread of the process), the wall time's complement
+  on a shared machine.
 """
 
 from __future__ import annotations
@@ -107,9 +109,22 @@ def synthetic_character(motion: Motion, triangles: int = CHARACTER_TRIANGLES):  
     return build_character((mesh,), motion, Path("synthetic"), [])
 
 
-def _viewport_frame(ctx, result, samples: int, character=None) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+def _median_cpu_ms(fn, repeats: int = 61, warmup: int = 5) -> float:  # type: ignore[no-untyped-def]
+    """Median CPU time of ``fn()`` in ms, every thread of the process (the rasteriser's too):
+    what a frame costs the machine, less sensitive than wall time to other work on it."""
+    for _ in range(warmup):
+        fn()
+    samples = []
+    for _ in range(repeats):
+        start = time.process_time()
+        fn()
+        samples.append(time.process_time() - start)
+    return statistics.median(samples) * 1e3
+
+
+def _viewport_frame(ctx, result, samples: int, character=None) -> tuple[float, float, float]:  # type: ignore[no-untyped-def]
     """Median ms of one 1280x720 frame of both figures (boxes, or ``character``): (read back,
-    GL finished only)."""
+    GL finished only, CPU time of the latter)."""
     from app.render.camera import Camera
     from app.render.figure_renderer import FigureRenderer
     from app.render.headless import Offscreen, motion_bounds
@@ -139,7 +154,8 @@ def _viewport_frame(ctx, result, samples: int, character=None) -> tuple[float, f
 
     try:
         return (median_seconds(draw_read, repeats=61, warmup=5) * 1e3,
-                median_seconds(draw_finish, repeats=61, warmup=5) * 1e3)
+                median_seconds(draw_finish, repeats=61, warmup=5) * 1e3,
+                _median_cpu_ms(draw_finish))
     finally:
         target.release()
         renderer.release()
@@ -195,15 +211,19 @@ def run() -> list[Row]:
     try:
         viewport_samples = auto_samples(ctx)
         rows: list[tuple[str, float]] = []
+        cpu_rows: list[tuple[str, float]] = []
         for label, samples in (("", viewport_samples), (" with 4x MSAA", 4)):
-            read_ms, finish_ms = _viewport_frame(ctx, result, samples)
+            read_ms, finish_ms, cpu_ms = _viewport_frame(ctx, result, samples)
             rows.append((f"viewport frame 1280x720, read back{label}", read_ms))
             rows.append((f"viewport frame 1280x720, no read-back{label}", finish_ms))
+            if not label:
+                cpu_rows.append(("viewport frame 1280x720, no read-back, CPU time (all threads)", cpu_ms))
         character = synthetic_character(result.motion)
-        read_ms, finish_ms = _viewport_frame(ctx, result, viewport_samples, character)
+        read_ms, finish_ms, cpu_ms = _viewport_frame(ctx, result, viewport_samples, character)
         what = f"{character.triangle_count / 1000:.0f}k-triangle character"
         rows.append((f"viewport frame 1280x720, {what}, read back", read_ms))
         rows.append((f"viewport frame 1280x720, {what}, no read-back", finish_ms))
+        cpu_rows.append((f"viewport frame 1280x720, {what}, no read-back, CPU time (all threads)", cpu_ms))
     finally:
         ctx.release()
 
@@ -222,6 +242,9 @@ def run() -> list[Row]:
                        (value < VIEWPORT_BUDGET_MS) if budgeted else None,
                        f"{viewport_samples}x MSAA (the viewport's choice on this renderer)"
                        if budgeted and name.endswith("read back") else ""))
+    for name, value in cpu_rows:
+        out.append(Row(name, value, "ms", note="process CPU time (the rasteriser's threads included): "
+                       "on a machine others load, the wall times above rise with their work, this less"))
     return out
 
 

@@ -1,16 +1,24 @@
-// The user's character (app/render/character.py, app/render/figure_renderer.py): the vertices
-// shaders/skin.glsl skinned into world space, drawn as the figure's planar shadow
-// (shadow_pass = 1: flattened onto the floor along the light and put on the far plane, as
-// shaders/box.glsl does) and as the mesh, shaded like the boxes (hemisphere ambient, a key
-// and a fill light) in the material's base colour times its texture.
+// The user's character (app/render/character.py, app/render/figure_renderer.py): linear blend
+// skinning in the vertex stage, each vertex blending up to four joint matrices read from a
+// float texture (row joint_row holds one figure's matrices, four texels, the columns, a joint),
+// drawn as the figure's planar shadow (shadow_pass = 1: flattened onto the floor along the
+// light and put on the far plane, as shaders/box.glsl does) and as the mesh, shaded like the
+// boxes (hemisphere ambient, a key and a fill light) in the material's base colour times its
+// texture. Skinning here rather than in a transform-feedback pass first: on a CPU rasteriser
+// the vertex stage is compiled to vector code, while capturing its outputs is a per-vertex
+// copy and a second pass over the vertices.
 #version 330
 
 #if defined VERTEX_SHADER
 
-in vec3 in_world;
-in vec3 in_world_normal;
+in vec3 in_position;
+in vec3 in_normal;
 in vec2 in_uv;
+in vec4 in_joints;
+in vec4 in_weights;
 
+uniform sampler2D joint_matrices;
+uniform int joint_row;
 uniform mat4 view_projection;
 uniform mat4 shadow_matrix;
 uniform int shadow_pass;
@@ -18,10 +26,23 @@ uniform int shadow_pass;
 out vec3 v_normal;
 out vec2 v_uv;
 
+mat4 joint_matrix(float joint) {
+    int x = int(joint + 0.5) * 4;
+    return mat4(texelFetch(joint_matrices, ivec2(x, joint_row), 0),
+                texelFetch(joint_matrices, ivec2(x + 1, joint_row), 0),
+                texelFetch(joint_matrices, ivec2(x + 2, joint_row), 0),
+                texelFetch(joint_matrices, ivec2(x + 3, joint_row), 0));
+}
+
 void main() {
+    mat4 skin = in_weights.x * joint_matrix(in_joints.x) + in_weights.y * joint_matrix(in_joints.y)
+              + in_weights.z * joint_matrix(in_joints.z) + in_weights.w * joint_matrix(in_joints.w);
+    vec4 world = skin * vec4(in_position, 1.0);
     v_uv = in_uv;
-    v_normal = in_world_normal;
-    vec4 world = vec4(in_world, 1.0);
+    // Normals by the cofactor matrix (the inverse transpose up to scale): right under the
+    // non-uniform scale of a volume-preserving bone.
+    mat3 m = mat3(skin);
+    v_normal = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])) * in_normal;
     if (shadow_pass == 1) {
         vec4 clip = view_projection * (shadow_matrix * world);
         clip.z = clip.w;  // depth 1: on the far plane

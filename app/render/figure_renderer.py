@@ -28,8 +28,8 @@ matrices (64 bytes per object, twice: shadow and box) change.
 
 The user's character (:meth:`FigureRenderer.set_character`, a glTF file's skinned mesh)
 is drawn instead of the boxes while :attr:`FigureRenderer.show_mesh` is on: per figure its
-vertices are skinned once (``shaders/skin.glsl``, linear blend skinning by transform
-feedback), then drawn as a shadow pass and a mesh pass per material (``shaders/mesh.glsl``);
+vertices are skinned in the vertex stage of ``shaders/mesh.glsl`` (linear blend skinning), drawn
+as a shadow pass (from a coarse copy) and a mesh pass per material;
 per frame only the joint matrices change (64 bytes per joint and figure, one row of a
 float texture each).
 """
@@ -336,20 +336,21 @@ class StartedRow:
     in_place: bool
 
 
+#: The texture unit the joint matrices are bound to (unit 0: the material's texture).
+_JOINT_TEXTURE_UNIT = 1
+
+
 @dataclass(frozen=True, eq=False)
 class _MeshPart:
-    """One material of the character on the GPU: its skinning vertex array, its drawing vertex
-    arrays (the full mesh, then each coarser copy), the skinned vertices, every buffer it owns,
-    texture, sidedness, base colour, vertex count."""
+    """One material of the character on the GPU: its vertex arrays (the full mesh, then each
+    coarser copy, all over the same vertices), every buffer it owns, texture, sidedness, base
+    colour."""
 
-    skin: moderngl.VertexArray
     vaos: list[moderngl.VertexArray]
-    skinned: moderngl.Buffer
     buffers: list[moderngl.Buffer]
     texture: moderngl.Texture
     double_sided: bool
     color: tuple[float, float, float, float]
-    count: int
 
 
 class FigureRenderer:
@@ -369,7 +370,6 @@ class FigureRenderer:
         self.samples = min(wanted, int(ctx.max_samples)) if wanted > 1 else 0
         self._box = load_program(ctx, "box")
         self._mesh = load_program(ctx, "mesh")
-        self._skin = load_program(ctx, "skin", varyings=("out_position", "out_normal"))
         self._grid = load_program(ctx, "grid")
         self._blit = load_program(ctx, "blit")
         self._cube = ctx.buffer(_cube().tobytes())
@@ -419,7 +419,7 @@ class FigureRenderer:
         _set(self._mesh, "fill_direction", tuple(_unit(style.fill)))
         _set(self._mesh, "shadow_color", (*style.shadow, 1.0))
         _set(self._mesh, "base_texture", 0)
-        _set(self._skin, "joint_matrices", 0)
+        _set(self._mesh, "joint_matrices", _JOINT_TEXTURE_UNIT)
         _set(self._grid, "line_color", (*style.grid, style.grid_alpha))
         _set(self._grid, "frame_color", (*style.border, 1.0))
         _set(self._blit, "image", 0)
@@ -479,17 +479,13 @@ class FigureRenderer:
         # The materials, then the coarse copy the floor shadow is drawn from (the last entry).
         parts = list(character.parts) + ([character.shadow] if character.shadow is not None else [])
         for index, part in enumerate(parts):
-            count = int(part.vertices.shape[0])
             vbo = ctx.buffer(np.ascontiguousarray(part.vertices).tobytes())
-            skinned = ctx.buffer(reserve=count * 24)  # world position and normal per vertex
-            skin = ctx.vertex_array(self._skin, [(vbo, "3f 3f 8x 4f 4f", "in_position", "in_normal",
-                                                  "in_joints", "in_weights")])
             # The full mesh, then its coarser copies (the same vertices, fewer triangles).
             indices = [part.triangles] + ([level.triangles[index] for level in character.levels]
                                           if index < len(character.parts) else [])
             ibos = [ctx.buffer(np.ascontiguousarray(t, dtype=np.uint32).tobytes()) for t in indices]
-            vaos = [ctx.vertex_array(self._mesh, [(skinned, "3f 3f", "in_world", "in_world_normal"),
-                                                  (vbo, "24x 2f 32x", "in_uv")],
+            vaos = [ctx.vertex_array(self._mesh, [(vbo, "3f 3f 2f 4f 4f", "in_position", "in_normal", "in_uv",
+                                                   "in_joints", "in_weights")],
                                      index_buffer=ibo, index_element_size=4) for ibo in ibos]
             if part.texture is not None:
                 h, w = part.texture.shape[:2]
@@ -500,8 +496,8 @@ class FigureRenderer:
                 texture.filter = (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
             else:
                 texture = self._white
-            self._mesh_parts.append(_MeshPart(skin, vaos, skinned, [vbo, skinned, *ibos], texture,
-                                              part.double_sided, part.base_color, count))
+            self._mesh_parts.append(_MeshPart(vaos, [vbo, *ibos], texture, part.double_sided,
+                                              part.base_color))
         self._shadow_from_proxy = character.shadow is not None
         self._joint_rows(2)
 
@@ -526,7 +522,6 @@ class FigureRenderer:
 
     def _release_character(self) -> None:
         for part in self._mesh_parts:
-            part.skin.release()
             for vao in part.vaos:
                 vao.release()
             for buf in part.buffers:
@@ -992,18 +987,15 @@ class FigureRenderer:
             return self._mesh_parts
         return self._mesh_parts[-1:] if shadow else self._mesh_parts[:-1]
 
-    def _skin_character(self, row: int, shadow: bool = True) -> None:
-        """Skin every vertex by the joint matrices in joint texture ``row`` into the skinned
-        buffers (those of the shadow's coarse copy too, with ``shadow``)."""
+    def _pose_character(self, row: int) -> None:
+        """Skin the character by the joint matrices in joint texture ``row`` from the next draw on."""
         assert self._joint_texture is not None
-        self._joint_texture.use(0)
-        _set(self._skin, "joint_row", row)
-        for part in self._mesh_parts if shadow else self._parts(False):
-            part.skin.transform(part.skinned, mode=moderngl.POINTS, vertices=part.count)
+        self._joint_texture.use(_JOINT_TEXTURE_UNIT)
+        _set(self._mesh, "joint_row", row)
 
     def _draw_character(self, shadow: bool) -> None:
-        """The character as last skinned (:meth:`_skin_character`): its shadow or its mesh (the
-        copy :attr:`_detail` picks)."""
+        """The character posed by :meth:`_pose_character`: its shadow or its mesh (the copy
+        :attr:`_detail` picks)."""
         ctx, mesh = self.ctx, self._mesh
         _set(mesh, "shadow_pass", 1 if shadow else 0)
         for part in self._parts(shadow):
@@ -1025,7 +1017,7 @@ class FigureRenderer:
         ctx.depth_func = "<="
         _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
         _set(mesh, "alpha", 1.0)
-        self._skin_character(which[0])
+        self._pose_character(which[0])
         self._draw_character(shadow=True)
         if self._mesh_onion and which[0] < len(self._mesh_onion):
             # As for the boxes: the onion frames blended without depth writes, then the figure.
@@ -1036,16 +1028,16 @@ class FigureRenderer:
             _set(mesh, "alpha", style.onion_alpha)
             for row, tint in self._mesh_onion[which[0]]:
                 _set(mesh, "tint", (*tint, style.onion_mix))
-                self._skin_character(row, shadow=False)
+                self._pose_character(row)
                 self._draw_character(shadow=False)
             target.depth_mask = True
             ctx.disable(moderngl.BLEND)
             _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
             _set(mesh, "alpha", 1.0)
-            self._skin_character(which[0], shadow=False)
+            self._pose_character(which[0])
         self._draw_character(shadow=False)
         if ghost and len(which) > 1:
-            self._skin_character(which[1], shadow=False)
+            self._pose_character(which[1])
             ctx.color_mask = (False, False, False, False)  # type: ignore[attr-defined]
             self._draw_character(shadow=False)
             ctx.color_mask = (True, True, True, True)  # type: ignore[attr-defined]
@@ -1164,7 +1156,6 @@ class FigureRenderer:
         self._release_character()
         self._white.release()
         self._mesh.release()
-        self._skin.release()
         for obj in [*self._box_vaos, *self._instances, self._colors, self._floor_vao, self._floor_buffer,
                     self._blit_vao, self._unit_square, self._cube, self._box, self._grid, self._blit]:
             if obj is not None:

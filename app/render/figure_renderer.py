@@ -28,8 +28,8 @@ matrices (64 bytes per object, twice: shadow and box) change.
 
 The user's character (:meth:`FigureRenderer.set_character`, a glTF file's skinned mesh)
 is drawn instead of the boxes while :attr:`FigureRenderer.show_mesh` is on: per figure its
-vertices are skinned once (``shaders/skin.glsl``, linear blend skinning by transform
-feedback), then drawn as a shadow pass and a mesh pass per material (``shaders/mesh.glsl``);
+vertices are skinned in the vertex stage of ``shaders/mesh.glsl`` (linear blend skinning), drawn
+as a shadow pass (from a coarse copy) and a mesh pass per material;
 per frame only the joint matrices change (64 bytes per joint and figure, one row of a
 float texture each).
 """
@@ -46,7 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.character import Character, joint_matrices, mesh_corners, skinned_points
+from app.render.character import Character, detail_for, joint_matrices, mesh_corners, skinned_points
 from app.render.gl_blit import raw_blitter, raw_flusher
 from app.render.shaders import load_program
 from app.render.text import text_image
@@ -336,6 +336,23 @@ class StartedRow:
     in_place: bool
 
 
+#: The texture unit the joint matrices are bound to (unit 0: the material's texture).
+_JOINT_TEXTURE_UNIT = 1
+
+
+@dataclass(frozen=True, eq=False)
+class _MeshPart:
+    """One material of the character on the GPU: its vertex arrays (the full mesh, then each
+    coarser copy, all over the same vertices), every buffer it owns, texture, sidedness, base
+    colour."""
+
+    vaos: list[moderngl.VertexArray]
+    buffers: list[moderngl.Buffer]
+    texture: moderngl.Texture
+    double_sided: bool
+    color: tuple[float, float, float, float]
+
+
 class FigureRenderer:
     """Draws one row: the unemphasised figure (left half) and the emphasised one (right half).
 
@@ -353,7 +370,6 @@ class FigureRenderer:
         self.samples = min(wanted, int(ctx.max_samples)) if wanted > 1 else 0
         self._box = load_program(ctx, "box")
         self._mesh = load_program(ctx, "mesh")
-        self._skin = load_program(ctx, "skin", varyings=("out_position", "out_normal"))
         self._grid = load_program(ctx, "grid")
         self._blit = load_program(ctx, "blit")
         self._cube = ctx.buffer(_cube().tobytes())
@@ -379,11 +395,10 @@ class FigureRenderer:
         #: The character drawn instead of the boxes (:meth:`set_character`), and whether it is.
         self.character: Character | None = None
         self.show_mesh = True
-        #: Per material: (skinning vao, drawing vao, skinned vertices, the buffers, texture,
-        #: double-sided, base colour, vertex count).
-        self._mesh_parts: list[tuple[moderngl.VertexArray, moderngl.VertexArray, moderngl.Buffer,
-                                     list[moderngl.Buffer], moderngl.Texture, bool,
-                                     tuple[float, float, float, float], int]] = []
+        #: Per material, then the shadow's coarse copy (:class:`_MeshPart`).
+        self._mesh_parts: list[_MeshPart] = []
+        #: Which copy of the character this frame draws (0 the full mesh, k its detail level k - 1).
+        self._detail = 0
         self._white = ctx.texture((1, 1), 4, b"\xff\xff\xff\xff")
         self._joint_texture: moderngl.Texture | None = None
         #: Whether the last of :attr:`_mesh_parts` is the shadow's coarse copy.
@@ -404,7 +419,7 @@ class FigureRenderer:
         _set(self._mesh, "fill_direction", tuple(_unit(style.fill)))
         _set(self._mesh, "shadow_color", (*style.shadow, 1.0))
         _set(self._mesh, "base_texture", 0)
-        _set(self._skin, "joint_matrices", 0)
+        _set(self._mesh, "joint_matrices", _JOINT_TEXTURE_UNIT)
         _set(self._grid, "line_color", (*style.grid, style.grid_alpha))
         _set(self._grid, "frame_color", (*style.border, 1.0))
         _set(self._blit, "image", 0)
@@ -463,25 +478,26 @@ class FigureRenderer:
         ctx = self.ctx
         # The materials, then the coarse copy the floor shadow is drawn from (the last entry).
         parts = list(character.parts) + ([character.shadow] if character.shadow is not None else [])
-        for part in parts:
-            count = int(part.vertices.shape[0])
+        for index, part in enumerate(parts):
             vbo = ctx.buffer(np.ascontiguousarray(part.vertices).tobytes())
-            ibo = ctx.buffer(np.ascontiguousarray(part.triangles).tobytes())
-            skinned = ctx.buffer(reserve=count * 24)  # world position and normal per vertex
-            skin = ctx.vertex_array(self._skin, [(vbo, "3f 3f 8x 4f 4f", "in_position", "in_normal",
-                                                  "in_joints", "in_weights")])
-            vao = ctx.vertex_array(self._mesh, [(skinned, "3f 3f", "in_world", "in_world_normal"),
-                                                (vbo, "24x 2f 32x", "in_uv")],
-                                   index_buffer=ibo, index_element_size=4)
+            # The full mesh, then its coarser copies (the same vertices, fewer triangles).
+            indices = [part.triangles] + ([level.triangles[index] for level in character.levels]
+                                          if index < len(character.parts) else [])
+            ibos = [ctx.buffer(np.ascontiguousarray(t, dtype=np.uint32).tobytes()) for t in indices]
+            vaos = [ctx.vertex_array(self._mesh, [(vbo, "3f 3f 2f 4f 4f", "in_position", "in_normal", "in_uv",
+                                                   "in_joints", "in_weights")],
+                                     index_buffer=ibo, index_element_size=4) for ibo in ibos]
             if part.texture is not None:
                 h, w = part.texture.shape[:2]
                 texture = ctx.texture((w, h), 4, np.ascontiguousarray(part.texture).tobytes())
                 texture.build_mipmaps()
-                texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+                # The nearest mipmap level, not a blend of two: on a CPU rasteriser trilinear
+                # filtering costs about a third of a small figure's frame.
+                texture.filter = (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
             else:
                 texture = self._white
-            self._mesh_parts.append((skin, vao, skinned, [vbo, ibo, skinned], texture, part.double_sided,
-                                     part.base_color, count))
+            self._mesh_parts.append(_MeshPart(vaos, [vbo, *ibos], texture, part.double_sided,
+                                              part.base_color))
         self._shadow_from_proxy = character.shadow is not None
         self._joint_rows(2)
 
@@ -505,14 +521,15 @@ class FigureRenderer:
         tex.write(data, viewport=(0, row, 4 * matrices.shape[0], 1))
 
     def _release_character(self) -> None:
-        for skin, vao, _skinned, buffers, texture, _double, _color, _count in self._mesh_parts:
-            skin.release()
-            vao.release()
-            for buf in buffers:
+        for part in self._mesh_parts:
+            for vao in part.vaos:
+                vao.release()
+            for buf in part.buffers:
                 buf.release()
-            if texture is not self._white:
-                texture.release()
+            if part.texture is not self._white:
+                part.texture.release()
         self._mesh_parts = []
+        self._detail = 0
         self._shadow_from_proxy = False
         if self._joint_texture is not None:
             self._joint_texture.release()
@@ -692,6 +709,7 @@ class FigureRenderer:
             self._draw_floor(pw, ph)
             self._raw_flush()
         self._set_poses(*poses())
+        self._detail = self._choose_detail(view_projection, ph)
         row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
         if in_place:
             assert self._raw_flush is not None
@@ -721,6 +739,16 @@ class FigureRenderer:
                 self._instance_matrices[i] = m
                 column_major = np.ascontiguousarray(m.transpose(0, 2, 1), dtype=np.float32).tobytes()
                 buf.write(column_major * 2)  # the shadow instances, then the boxes
+
+    def _choose_detail(self, view_projection: FloatArray, panel_height: int) -> int:
+        """One copy of the character for both figures (so that they match pixel for pixel where
+        no emphasis acts): the finer of the two :func:`detail_for` picks."""
+        if not self.mesh_drawn or self.character is None:
+            return 0
+        matrices = [m for m in self._joint_matrices if m is not None]
+        if not matrices:
+            return 0
+        return detail_for(self.character, np.stack(matrices), view_projection, panel_height)
 
     def finish(self, row: StartedRow) -> None:
         """Complete the row :meth:`start` began (the last call that draws it)."""
@@ -954,36 +982,31 @@ class FigureRenderer:
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
-    def _parts(self, shadow: bool) -> list[tuple[moderngl.VertexArray, moderngl.VertexArray, moderngl.Buffer,
-                                                 list[moderngl.Buffer], moderngl.Texture, bool,
-                                                 tuple[float, float, float, float], int]]:
+    def _parts(self, shadow: bool) -> list[_MeshPart]:
         """The parts a shadow pass (the coarse copy, when there is one) or a mesh pass draws."""
         if not self._shadow_from_proxy:
             return self._mesh_parts
         return self._mesh_parts[-1:] if shadow else self._mesh_parts[:-1]
 
-    def _skin_character(self, row: int, shadow: bool = True) -> None:
-        """Skin every vertex by the joint matrices in joint texture ``row`` into the skinned
-        buffers (those of the shadow's coarse copy too, with ``shadow``)."""
+    def _pose_character(self, row: int) -> None:
+        """Skin the character by the joint matrices in joint texture ``row`` from the next draw on."""
         assert self._joint_texture is not None
-        self._joint_texture.use(0)
-        _set(self._skin, "joint_row", row)
-        parts = self._mesh_parts if shadow else self._parts(False)
-        for skin, _vao, skinned, _buffers, _texture, _double, _color, count in parts:
-            skin.transform(skinned, mode=moderngl.POINTS, vertices=count)
+        self._joint_texture.use(_JOINT_TEXTURE_UNIT)
+        _set(self._mesh, "joint_row", row)
 
     def _draw_character(self, shadow: bool) -> None:
-        """The character as last skinned (:meth:`_skin_character`): its shadow or its mesh."""
+        """The character posed by :meth:`_pose_character`: its shadow or its mesh (the copy
+        :attr:`_detail` picks)."""
         ctx, mesh = self.ctx, self._mesh
         _set(mesh, "shadow_pass", 1 if shadow else 0)
-        for _skin, vao, _skinned, _buffers, texture, double_sided, color, _count in self._parts(shadow):
-            if shadow or double_sided:
+        for part in self._parts(shadow):
+            if shadow or part.double_sided:
                 ctx.disable(moderngl.CULL_FACE)
             else:
                 ctx.enable(moderngl.CULL_FACE)
-            texture.use(0)
-            _set(mesh, "base_color", color)
-            vao.render(moderngl.TRIANGLES)
+            part.texture.use(0)
+            _set(mesh, "base_color", part.color)
+            part.vaos[min(self._detail, len(part.vaos) - 1)].render(moderngl.TRIANGLES)
 
     def _draw_characters(self, which: list[int], ghost: bool) -> None:
         """:meth:`_draw_figures` for the character: shadow, onion skin, mesh, ghost."""
@@ -995,7 +1018,7 @@ class FigureRenderer:
         ctx.depth_func = "<="
         _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
         _set(mesh, "alpha", 1.0)
-        self._skin_character(which[0])
+        self._pose_character(which[0])
         self._draw_character(shadow=True)
         if self._mesh_onion and which[0] < len(self._mesh_onion):
             # As for the boxes: the onion frames blended without depth writes, then the figure.
@@ -1006,16 +1029,16 @@ class FigureRenderer:
             _set(mesh, "alpha", style.onion_alpha)
             for row, tint in self._mesh_onion[which[0]]:
                 _set(mesh, "tint", (*tint, style.onion_mix))
-                self._skin_character(row, shadow=False)
+                self._pose_character(row)
                 self._draw_character(shadow=False)
             target.depth_mask = True
             ctx.disable(moderngl.BLEND)
             _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
             _set(mesh, "alpha", 1.0)
-            self._skin_character(which[0], shadow=False)
+            self._pose_character(which[0])
         self._draw_character(shadow=False)
         if ghost and len(which) > 1:
-            self._skin_character(which[1], shadow=False)
+            self._pose_character(which[1])
             ctx.color_mask = (False, False, False, False)  # type: ignore[attr-defined]
             self._draw_character(shadow=False)
             ctx.color_mask = (True, True, True, True)  # type: ignore[attr-defined]
@@ -1134,7 +1157,6 @@ class FigureRenderer:
         self._release_character()
         self._white.release()
         self._mesh.release()
-        self._skin.release()
         for obj in [*self._box_vaos, *self._instances, self._colors, self._floor_vao, self._floor_buffer,
                     self._blit_vao, self._unit_square, self._cube, self._box, self._grid, self._blit]:
             if obj is not None:

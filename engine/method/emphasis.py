@@ -50,6 +50,7 @@ from engine.method.sampling import SampledMotion as SampledMotion
 from engine.method.sampling import _plan_sampling, _SamplePlan, _spliced_plan
 from engine.method.sampling import keys_near as keys_near
 from engine.method.sampling import sample as sample
+from engine.method.sampling import unemphasised_sizes as unemphasised_sizes
 from engine.method.shape_emphasis import MIN_SIZE as MIN_SIZE
 from engine.method.shape_emphasis import REFERENCE_FPS as REFERENCE_FPS
 from engine.method.shape_emphasis import ObjectShape as ObjectShape

@@ -227,8 +227,8 @@ def cluster_triangles(positions: FloatArray, triangles: npt.NDArray[np.integer],
     _, cluster = np.unique(cells, axis=0, return_inverse=True)
     cluster = cluster.reshape(-1)
     count = int(cluster.max()) + 1 if cluster.size else 0
-    centroid = np.stack([np.bincount(cluster, positions[:, k], count) for k in range(3)], axis=1)
-    centroid /= np.bincount(cluster, minlength=count)[:, None]
+    sums = np.stack([np.bincount(cluster, positions[:, k], count) for k in range(3)], axis=1)
+    centroid = sums.astype(np.float64) / np.bincount(cluster, minlength=count)[:, None]
     distance = np.linalg.norm(positions - centroid[cluster], axis=1)
     order = np.lexsort((distance, cluster))  # per cluster, nearest its centroid first
     first = order[np.r_[True, cluster[order][1:] != cluster[order][:-1]]] if order.size else order
@@ -242,7 +242,8 @@ def cluster_triangles(positions: FloatArray, triangles: npt.NDArray[np.integer],
     rows = np.arange(tri.shape[0])[:, None]
     tri = tri[rows, (start[:, None] + np.arange(3)) % 3]
     _, unique = np.unique(tri, axis=0, return_index=True)
-    return tri[np.sort(unique)].astype(np.uint32)
+    kept: npt.NDArray[np.uint32] = tri[np.sort(unique)].astype(np.uint32)
+    return kept
 
 
 def detail_levels(parts: tuple[CharacterPart, ...],

@@ -99,6 +99,29 @@ UNIT_TOLERANCE_INTEGER = 2e-2
 #: Largest count of frames a dense file is sampled at.
 MAX_FRAMES = 1_000_000
 
+#: Limits on the document's counts, checked when the file is read (:func:`read_gltf`),
+#: before any per-node or per-channel work: a file beyond one is refused in one line.
+#: Real characters have tens to a few thousand nodes; these leave a wide margin and bound
+#: the work and memory of a hostile file (docs/cli.md, "Inputs, outputs and limits").
+MAX_NODES = 16_384
+#: Animations in one file (each is listed by name; one is read).
+MAX_ANIMATIONS = 1_024
+#: Channels, and samplers, in one animation: a rotation, translation and scale per node.
+MAX_CHANNELS = 4 * MAX_NODES
+#: Accessors and buffer views in one file (two accessors per sampler, with margin).
+MAX_ACCESSORS = 4 * MAX_CHANNELS
+#: Buffers (each may be an external file or a data URI), skins, scenes, meshes in one file.
+MAX_BUFFERS = 1_024
+#: JSON objects (``{...}``) in the whole document, counted while it parses: an empty
+#: object costs 72 bytes of memory for 3 bytes of text, so past this the parse stops.
+MAX_JSON_OBJECTS = 1_048_576
+#: The count limits, by the document's array (top level, then per animation and skin).
+COUNT_LIMITS: Mapping[str, int] = {
+    "nodes": MAX_NODES, "animations": MAX_ANIMATIONS, "accessors": MAX_ACCESSORS,
+    "bufferViews": MAX_ACCESSORS, "buffers": MAX_BUFFERS, "skins": MAX_BUFFERS, "scenes": MAX_BUFFERS,
+    "meshes": MAX_NODES, "images": MAX_BUFFERS, "textures": MAX_BUFFERS, "materials": MAX_NODES,
+}
+
 _GLB_MAGIC = 0x46546C67
 _CHUNK_JSON = 0x4E4F534A
 _CHUNK_BIN = 0x004E4942
@@ -189,9 +212,27 @@ def _reject_constant(name: str) -> None:
     raise ValueError(f"{name} is not a JSON number")
 
 
+class _TooManyObjectsError(Exception):
+    """Raised from the JSON parser past :data:`MAX_JSON_OBJECTS` objects."""
+
+
 def _parse_json(text: bytes, place: str) -> Mapping[str, Any]:
+    objects = 0
+
+    def counted(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        # Counted as the parser makes them, so a file of millions of empty objects stops
+        # early instead of reaching memory 24 times its size.
+        nonlocal objects
+        objects += 1
+        if objects > MAX_JSON_OBJECTS:
+            raise _TooManyObjectsError
+        return dict(pairs)
+
     try:
-        doc = json.loads(text.decode("utf-8"), parse_constant=_reject_constant)
+        doc = json.loads(text.decode("utf-8"), parse_constant=_reject_constant, object_pairs_hook=counted)
+    except _TooManyObjectsError:
+        raise _PlaceError(place or "(document)", f"more than {MAX_JSON_OBJECTS:,} JSON objects; "
+                          "not read (a glTF file's limits are in docs/cli.md)") from None
     except UnicodeDecodeError as exc:
         raise _PlaceError(place, f"the JSON is not UTF-8 (byte {exc.start})") from None
     except RecursionError:
@@ -250,6 +291,37 @@ def _split_glb(data: bytes) -> tuple[Mapping[str, Any], bytes | None]:
     return doc, binary
 
 
+def _over(items: object, limit: int, place: str, what: str) -> None:
+    if isinstance(items, list) and len(items) > limit:
+        raise _PlaceError(place, f"{len(items):,} {what}; at most {limit:,} are read "
+                          "(a glTF file's limits are in docs/cli.md)")
+
+
+def _check_counts(doc: Mapping[str, Any]) -> None:
+    """Refuse a document beyond :data:`COUNT_LIMITS` before any per-node work: only list
+    lengths are looked at (and each node's children count, once the nodes are within limit)."""
+    for key, limit in COUNT_LIMITS.items():
+        _over(doc.get(key), limit, key, key)
+    animations = doc.get("animations")
+    for i, a in enumerate(animations if isinstance(animations, list) else []):
+        if isinstance(a, dict):
+            for key in ("channels", "samplers"):
+                _over(a.get(key), MAX_CHANNELS, f"animations[{i}].{key}", key)
+    skins = doc.get("skins")
+    for i, skin in enumerate(skins if isinstance(skins, list) else []):
+        if isinstance(skin, dict):
+            _over(skin.get("joints"), MAX_NODES, f"skins[{i}].joints", "joints")
+    nodes = doc.get("nodes")
+    if isinstance(nodes, list):
+        # Each node has at most one parent: more children in all than nodes is a broken tree,
+        # refused before the children are checked one by one.
+        named = sum(len(n["children"]) for n in nodes
+                    if isinstance(n, dict) and isinstance(n.get("children"), list))
+        if named > len(nodes):
+            raise _PlaceError("nodes", f"the nodes' children lists name {named:,} children but the file has "
+                              f"{len(nodes):,} nodes; each node has at most one parent")
+
+
 def read_gltf(path: str | os.PathLike[str]) -> GltfFile:
     """Read a ``.gltf`` or ``.glb`` file's document (buffers are read when used).
 
@@ -281,6 +353,7 @@ def read_gltf(path: str | os.PathLike[str]) -> GltfFile:
         version = asset.get("version")
         if not isinstance(version, str) or not version.startswith("2."):
             raise _PlaceError("asset.version", f"glTF version {quoted(version)}; this reader reads 2.x")
+        _check_counts(doc)
     except _PlaceError as fail:
         raise MotionFileError(escaped(str(p)), fail.place, fail.problem) from None
     return GltfFile(p, doc, binary)
@@ -516,10 +589,51 @@ def _matrix_trs(m: FloatArray, place: str) -> tuple[FloatArray, FloatArray, Floa
     return mat[:3, 3].copy(), quaternions_from_matrices(rot), scale
 
 
+def _constant(values: list[float]) -> FloatArray:
+    out = np.array(values, dtype=np.float64)
+    out.flags.writeable = False
+    return out
+
+
+_ZERO_TRANSLATION = _constant([0.0, 0.0, 0.0])
+_IDENTITY_ROTATION = _constant([0.0, 0.0, 0.0, 1.0])
+_UNIT_SCALE = _constant([1.0, 1.0, 1.0])
+
+
+class UniqueNames:
+    """Names made unique as they come: a repeat of ``base`` becomes ``base.2``, ``base.3``...
+    (skipping names already taken), in work linear in the names: each base keeps the next
+    suffix to try, so a thousand repeats of one name do not re-walk the suffixes already
+    given (which was quadratic: 16,000 nodes of one name took 25 s).
+
+    ``checks`` counts the membership tests made (what the bounded-work test counts).
+    """
+
+    def __init__(self) -> None:
+        self.taken: set[str] = set()
+        self.next_suffix: dict[str, int] = {}
+        self.checks = 0
+
+    def take(self, base: str) -> str:
+        """``base``, or ``base.K`` with the smallest ``K >= 2`` not yet taken by this base."""
+        unique = base
+        k = self.next_suffix.get(base, 2)
+        self.checks += 1
+        while unique in self.taken:
+            # A suffix is skipped at most once per base (the counter only grows), and a
+            # taken name ``X.K`` is only ever tried by the base ``X``: linear overall.
+            unique, k = f"{base}.{k}", k + 1
+            self.checks += 1
+        if unique != base:
+            self.next_suffix[base] = k
+        self.taken.add(unique)
+        return unique
+
+
 def _nodes(doc: Mapping[str, Any]) -> list[_Node]:
     raw = _list(doc, "nodes", "")
     out: list[_Node] = []
-    names: set[str] = set()
+    names = UniqueNames()
     for i, item in enumerate(raw):
         place = f"nodes[{i}]"
         nd = _obj(item, place)
@@ -528,23 +642,24 @@ def _nodes(doc: Mapping[str, Any]) -> list[_Node]:
         if "matrix" in nd:
             t, r, s = _matrix_trs(_numbers(nd["matrix"], f"{place}.matrix", 16), f"{place}.matrix")
         else:
-            t = _numbers(nd.get("translation", [0.0, 0.0, 0.0]), f"{place}.translation", 3)
-            r = _unit(_numbers(nd.get("rotation", [0.0, 0.0, 0.0, 1.0]), f"{place}.rotation", 4),
-                      f"{place}.rotation", UNIT_TOLERANCE)
-            s = _numbers(nd.get("scale", [1.0, 1.0, 1.0]), f"{place}.scale", 3)
+            # Absent fields share one read-only default array each (no arrays made per node).
+            t = (_numbers(nd["translation"], f"{place}.translation", 3) if "translation" in nd
+                 else _ZERO_TRANSLATION)
+            r = (_unit(_numbers(nd["rotation"], f"{place}.rotation", 4), f"{place}.rotation", UNIT_TOLERANCE)
+                 if "rotation" in nd else _IDENTITY_ROTATION)
+            s = _numbers(nd["scale"], f"{place}.scale", 3) if "scale" in nd else _UNIT_SCALE
         name = nd.get("name")
-        base = name.strip() if isinstance(name, str) and name.strip() else f"node{i}"
-        unique, k = base, 2
-        while unique in names:
-            unique, k = f"{base}.{k}", k + 1
-        names.add(unique)
+        unique = names.take(name.strip() if isinstance(name, str) and name.strip() else f"node{i}")
         attachment = any(key in nd for key in ("mesh", "camera")) or "KHR_lights_punctual" in (
             nd.get("extensions") or {})
         out.append(_Node(unique, t, r, s, kids, attachment))
     parent: dict[int, int] = {}
     for i, made in enumerate(out):
         for k, c in enumerate(made.children):
-            if c == i or (c in parent and parent[c] != i):
+            if c in parent and parent[c] == i:
+                raise _PlaceError(f"nodes[{i}].children[{k}]", f"node {c} is listed twice among node {i}'s "
+                                  "children")
+            if c == i or c in parent:
                 raise _PlaceError(f"nodes[{i}].children[{k}]", f"node {c} already has parent node "
                             f"{parent.get(c, i)}; the nodes must form trees")
             parent[c] = i
@@ -574,6 +689,11 @@ def _track(data: _Data, sampler: Mapping[str, Any], place: str, path: str) -> _T
         raise _PlaceError(f"{place}.interpolation",
             f"expected LINEAR, STEP or CUBICSPLINE, got {quoted(interp)}")
     times = data.read(sampler.get("input"), f"{place}.input", ["SCALAR"], [_FLOAT])[:, 0]
+    if times.size and times[0] < 0.0:
+        # glTF 2.0 (3.11): times are at or after 0; the export shifts a motion keyed before
+        # frame 0 so that it starts at 0 s (extras.first_frame), and refuses nothing it reads.
+        raise _PlaceError(f"{place}.input", f"key time {times[0]:g} s is before 0 s; glTF key times "
+                          "must be at or after 0")
     if times.size > 1 and np.any(np.diff(times) <= 0.0):
         k = int(np.flatnonzero(np.diff(times) <= 0.0)[0]) + 1
         raise _PlaceError(f"{place}.input",
@@ -955,6 +1075,9 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
         name = nodes[j].name
         static = nodes[j].scale
         tr = tracks.get((j, "scale"))
+        if tr is None and static is _UNIT_SCALE:
+            uniform[j] = 1.0  # no scale in the file: what the checks below find, without their cost
+            continue
         if tr is not None:
             v = tr.values
             if np.any(v <= 0.0):
@@ -1111,6 +1234,15 @@ def _queries(track: _Track, frames: FloatArray, fps: float) -> FloatArray:
     return np.asarray(np.where(snapped[pos] == frames, track.times[pos], frames / fps))
 
 
+def _is_identity(rotation: FloatArray) -> bool:
+    """Whether a rest rotation is the identity, as ``np.allclose(rotation, (0, 0, 0, 1),
+    atol=1e-12)`` tells (no rotation keys needed), without numpy's per-call cost."""
+    if rotation is _IDENTITY_ROTATION:
+        return True
+    x, y, z, w = (float(c) for c in rotation)
+    return abs(x) <= 1e-12 and abs(y) <= 1e-12 and abs(z) <= 1e-12 and abs(w - 1.0) <= 1e-12 + 1e-5
+
+
 def _rest_track(node: _Node) -> FloatArray:
     return node.rotation[None]
 
@@ -1127,7 +1259,7 @@ def _dense_motion(r: _Reading, frames: FloatArray, spec: KeySpec, loop: bool | N
              else np.repeat(_rest_track(r.nodes[j]), frames.size, axis=0))
         angles, order = _euler(quaternion_matrices(q), r.base_order, r.auto)
         final.append(replace(o, rotation_order=order))
-        if tr is not None or not np.allclose(r.nodes[j].rotation, [0.0, 0.0, 0.0, 1.0], atol=1e-12):
+        if tr is not None or not _is_identity(r.nodes[j].rotation):
             for k, axis in enumerate(AXES):
                 rotations[(name, axis)] = np.ascontiguousarray(angles[:, k])
         tt = r.tracks.get((j, "translation"))
@@ -1168,7 +1300,7 @@ def _sparse_motion(r: _Reading) -> Motion:
             key_frames = _frames(tr.times, fps, r.on_rate)
             angles, order = _euler(quaternion_matrices(tr.values), r.base_order, r.auto)
             modes = _modes(tr)
-        elif not np.allclose(r.nodes[j].rotation, [0.0, 0.0, 0.0, 1.0], atol=1e-12):
+        elif not _is_identity(r.nodes[j].rotation):
             key_frames = np.array([start])
             angles, order = _euler(quaternion_matrices(_rest_track(r.nodes[j])), r.base_order, r.auto)
         else:

@@ -334,7 +334,11 @@ def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, o
         scales.append(own * (size[:, i] / parent_size[:, i])[:, None])
     node_s = np.stack(scales, axis=1)
     names = list(sk.names)
-    check_export_values(names, q, {"rotation": quats, "translation": node_t, "scale": node_s})
+    # The translations as a reader composes them with the ancestors' scales (the engine's own
+    # values): a node translation within float32 can still overflow there.
+    composed = np.stack([offsets[i] + s.translation[:, i] for i in range(len(node_of))], axis=1)
+    check_export_values(names, q, {"rotation": quats, "translation": node_t, "scale": node_s,
+                                   "translation times the parents' scale": composed})
 
     # Where the new data goes.
     out_glb = suffix == ".glb"

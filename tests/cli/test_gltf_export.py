@@ -83,6 +83,22 @@ def test_a_value_beyond_float32_is_one_line_and_the_old_file_is_kept(
     assert out.read_bytes() == b"old"
 
 
+def test_the_kept_export_refuses_a_translation_its_parents_scale_takes_beyond_float32(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 24: the kept export wrote the hip's 3.4e38 under an armature of scale 2 (exit 0), which
+    composes to 6.8e38, infinity in float32; refused now after composition, the old file kept."""
+    doc, binary = big_hip_character()
+    source = tmp_path / "big.glb"
+    source.write_bytes(glb(doc, binary))
+    for out in (tmp_path / "out.glb", tmp_path / "out.gltf"):
+        out.write_bytes(b"old")
+        status, _, err = run(capsys, "export", str(source), "-o", str(out), "--keys", "all")
+        assert status == 2, err
+        assert "hip translation times the parents' scale: 6.8e+38 is beyond float32" in err, err
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+        assert out.read_bytes() == b"old"
+
+
 def test_a_node_at_1e308_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Issue 24: ``export`` of a node at translation 1e308 printed 'Out of range float values are not
     JSON compliant' with a traceback."""
@@ -111,8 +127,9 @@ def test_a_glb_with_two_bin_chunks_is_refused(tmp_path: Path, capsys: pytest.Cap
 
 def test_key_times_before_zero_are_refused_and_the_old_file_kept(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """Issue 24: negative key times were exported (glTF requires times >= 0). The kept export cannot
-    shift the emphasised animation without moving it off the original, so it refuses."""
+    """Issue 24: negative key times were read and exported (glTF requires times >= 0): the reader
+    refuses them now, as the kept export does (it cannot shift the emphasised animation without
+    moving it off the original)."""
     import numpy as np
 
     doc, binary = character()
@@ -126,15 +143,9 @@ def test_key_times_before_zero_are_refused_and_the_old_file_kept(
     out = tmp_path / "out.glb"
     out.write_bytes(b"old")
     status, _, err = run(capsys, "export", str(source), "-o", str(out), "--animation", "wave")
-    if status == 2 and "early.glb: animations[1]" in err:
-        pytest.skip(f"the reader refuses negative times itself: {err.strip()}")
+    # The reader refuses them (glTF times are at or after 0 s), naming the sampler; the box
+    # export's shift of a motion keyed before frame 0 is tested in test_gltf_export_keeps.
     assert status == 2, err
-    assert "before frame 0" in err and len(err.strip().splitlines()) == 1, err
+    assert "early.glb: animations[1].samplers[0].input: key time -0.5 s is before 0 s" in err, err
+    assert len(err.strip().splitlines()) == 1
     assert out.read_bytes() == b"old"
-    # The box skeleton shifts them to 0 s instead (extras.first_frame keeps the first frame).
-    status, _, err = run(capsys, "export", str(source), "-o", str(tmp_path / "boxes.glb"),
-                         "--animation", "wave", "--boxes")
-    assert status == 0, err
-    boxes, _ = parse(tmp_path / "boxes.glb")
-    assert boxes["extras"]["first_frame"] < 0.0
-    assert boxes["accessors"][boxes["animations"][0]["samplers"][0]["input"]]["min"] == [0.0]

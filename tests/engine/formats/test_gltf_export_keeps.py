@@ -287,9 +287,11 @@ def test_box_export_refuses_a_translation_scaled_beyond_float32(tmp_path: Path) 
     result = emphasize(load_gltf(source, keys="all"))
     with pytest.raises(BakeError, match=r"hip translation: 6\.8e\+38 is beyond float32"):
         gltf_document(result, kept_frames(result))
-    # The kept export writes the node's own value (the reader's factor divided out): readable.
-    made = kept_gltf(result, source, tmp_path / "out.glb")
-    assert made.channels > 0
+    # The kept export writes the node's own value (the reader's factor divided out), 3.4e38, but a
+    # viewer composes it with the armature's scale into infinity: refused after composition too.
+    with pytest.raises(BakeError, match=r"hip translation times the parents' scale: 6\.8e\+38 is beyond"):
+        kept_gltf(result, source, tmp_path / "out.glb")
+    assert not (tmp_path / "out.glb").exists()
 
 
 def big_hip_character() -> tuple[dict[str, Any], bytes]:

@@ -13,6 +13,11 @@ the CPU count; 1 runs in this process).
   exit status is 2 when any input failed. Each output is written atomically by the
   one-file function (:func:`engine.formats.files.write_atomic`), so a failed input
   leaves no file, and neither does an interrupted batch.
+- Workers never rename an output into place: each leaves its finished temporary file
+  (:func:`engine.formats.files.deferred_renames`) and this process renames it as it reports
+  it, so a batch killed at any moment (SIGKILL included) leaves no output it did not report;
+  the workers die with it (:mod:`app.cli.die_with_parent`) and their temporaries are
+  removed by the next write there.
 - Two inputs that would write the same output are refused (the later ones fail).
 """
 
@@ -37,6 +42,7 @@ from typing import TextIO
 
 from app.cli.common import CliError
 from engine.errors import EmphasisError
+from engine.formats.files import PendingRename, complete_rename, deferred_renames, stale_temporaries
 
 #: ``run(args) -> status``: a command's one-file function (``args.file`` and ``args.output`` set).
 OneFile = Callable[[argparse.Namespace], int]
@@ -123,6 +129,8 @@ class Outcome:
     stdout: str = ""
     stderr: str = ""
     failure: str | None = None
+    #: Outputs written by a worker and left for the batch to rename (:func:`_worker_run`).
+    renames: list[PendingRename] = field(default_factory=list)
 
 
 @dataclass
@@ -240,6 +248,15 @@ def run_batch(command: str, function: OneFile, args: argparse.Namespace, inputs:
 
     def report(source: str, outcome: Outcome) -> None:
         reported.add(source)
+        for pending in outcome.renames:
+            # The worker's finished file goes into place here, right before it is reported.
+            try:
+                complete_rename(pending)
+            except (EmphasisError, OSError) as exc:
+                if outcome.failure is None:
+                    outcome.failure = (str(exc) if isinstance(exc, EmphasisError)
+                                       else f"{exc.filename or pending.name}: {exc.strerror or exc}")
+                    outcome.stdout = ""
         progress.clear()
         sys.stdout.write(outcome.stdout)
         sys.stdout.flush()
@@ -263,8 +280,14 @@ def run_batch(command: str, function: OneFile, args: argparse.Namespace, inputs:
         # batch leaves is exactly what it said it wrote.
         progress.clear()
         for source, target in work.jobs:
-            if source not in reported and _identity(target) not in (None, before[str(target)]):
-                sys.stdout.write(f"wrote {target} (finished as the batch was interrupted)\n")
+            if source not in reported:
+                # Its worker is gone (the pool was shut down): a temporary it finished and
+                # never handed over is removed, and any output it renamed itself is named.
+                for stale in stale_temporaries(target.resolve()):
+                    with contextlib.suppress(OSError):
+                        stale.unlink()
+                if _identity(target) not in (None, before[str(target)]):
+                    sys.stdout.write(f"wrote {target} (finished as the batch was interrupted)\n")
         sys.stdout.flush()
         raise
     finally:
@@ -378,12 +401,21 @@ def _worker_init() -> None:
 
 
 def _worker_run(function: OneFile, args: argparse.Namespace, source: str, target: str) -> Outcome:
-    """:func:`run_one` in a worker process; a SIGTERM there exits the process once the
-    interrupted write has cleaned up after itself."""
+    """:func:`run_one` in a worker process, its outputs left for the batch to rename
+    (:func:`engine.formats.files.deferred_renames`); a SIGTERM there exits the process once
+    the interrupted write has cleaned up after itself."""
     global _busy
     _busy = True
     try:
-        return run_one(function, args, source, target)
+        with deferred_renames() as renames:
+            outcome = run_one(function, args, source, target)
+        if outcome.failure is not None:
+            for pending in renames:  # a failed input leaves no file, as in one process
+                with contextlib.suppress(OSError):
+                    os.unlink(pending.temporary)
+        else:
+            outcome.renames = renames
+        return outcome
     except _Stop:
         os._exit(130)
     finally:

@@ -19,17 +19,24 @@ is read. Every writer goes through :func:`write_atomic`:
   removed by the next write to the same target: a temporary whose ``PID`` is no live
   process is stale;
 - an operating-system failure (a full disk, say) is raised as ``OSError`` whose
-  ``filename`` is the output the caller named, never the temporary one.
+  ``filename`` is the output the caller named, never the temporary one;
+- within :func:`deferred_renames` (a batch's worker process) the finished temporary is
+  left in place and listed instead of renamed: the batch renames it
+  (:func:`complete_rename`) when it reports the output, so a batch killed at any moment
+  leaves no output it did not report (the worker's temporary, whose writer dies with the
+  batch, is removed by the next write there).
 """
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import os
 import re
 import secrets
 import stat
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 from engine.errors import EmphasisError, MotionFileError
@@ -350,6 +357,70 @@ def _fsync(path: Path, directory: bool = False) -> None:
         os.close(fd)
 
 
+@dataclass(frozen=True)
+class PendingRename:
+    """A finished, flushed and verified temporary file that :func:`write_atomic` left for
+    another process to rename (:func:`deferred_renames`): ``temporary`` over ``target``
+    (resolved), ``name`` the output as the caller named it, ``inputs`` the files it must not be."""
+
+    temporary: str
+    target: str
+    name: str
+    inputs: tuple[str, ...] = ()
+
+
+_deferred: list[PendingRename] | None = None
+
+
+@contextlib.contextmanager
+def deferred_renames() -> Iterator[list[PendingRename]]:
+    """Within the block, :func:`write_atomic` leaves each finished temporary file in place
+    and appends it to the list yielded, instead of renaming it over its target.
+
+    The caller must hand every entry to :func:`complete_rename` (or remove its temporary):
+    a batch's workers write this way and the batch renames, so that no output appears
+    that the batch has not reported. Not reentrant; one block per process at a time.
+    """
+    global _deferred
+    if _deferred is not None:
+        raise RuntimeError("deferred_renames is already active")
+    pending: list[PendingRename] = []
+    _deferred = pending
+    try:
+        yield pending
+    finally:
+        _deferred = None
+
+
+def complete_rename(pending: PendingRename) -> None:
+    """Rename a temporary file :func:`write_atomic` left (:func:`deferred_renames`) over its
+    target, after the same last check write_atomic makes.
+
+    Raises
+    ------
+    OutputError
+        When the target became something :func:`check_output` refuses; the temporary is removed.
+    OSError
+        When the rename fails (the temporary is gone, say); ``filename`` is the output's name.
+    """
+    tmp, target = Path(pending.temporary), Path(pending.target)
+    try:
+        check_output(pending.name, pending.inputs)
+        os.replace(tmp, target)
+    except BaseException as exc:
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+        if isinstance(exc, OSError):
+            raise OSError(exc.errno, exc.strerror or str(exc), pending.name) from None
+        raise
+    try:
+        _fsync(target.parent, directory=True)
+    except OSError:
+        pass
+
+
 def write_atomic(
     path: str | os.PathLike[str],
     writer: Callable[[Path], None],
@@ -415,6 +486,12 @@ def write_atomic(
             os.chmod(tmp, mode)
         # The target may have been swapped for a device or a FIFO while we wrote.
         check_output(path, inputs)
+        if _deferred is not None:
+            # Another process renames it (deferred_renames): a batch's worker.
+            _deferred.append(PendingRename(os.fspath(tmp), os.fspath(target), name,
+                                           tuple(os.fspath(i) for i in inputs)))
+            tmp = None
+            return
         os.replace(tmp, target)
         tmp = None
         try:

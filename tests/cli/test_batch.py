@@ -246,3 +246,65 @@ def test_a_killed_batch_leaves_no_process_and_frees_its_pipes(tmp_path: Path, cm
     for name in written:
         assert json.loads((out / name).read_text(encoding="utf-8"))["frames"][-1] == 2751.0
     del rest
+
+
+def short_clips(source: Path, folder: Path, count: int, frames: int = 120) -> list[Path]:
+    """``count`` BVH clips of ``source``'s first ``frames`` frames in ``folder`` (quick to bake)."""
+    lines = source.read_text(encoding="utf-8").splitlines()
+    start = lines.index("MOTION")
+    header = [*lines[:start + 1], f"Frames: {frames}", lines[start + 2]]
+    body = lines[start + 3:start + 3 + frames]
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    for i in range(count):
+        path = folder / f"clip{i:02d}.bvh"
+        path.write_text("\n".join([*header, *body]) + "\n", encoding="utf-8")
+        out.append(path)
+    return out
+
+
+def test_a_worker_leaves_its_output_for_the_batch_to_rename(tmp_path: Path) -> None:
+    """Issue 24: workers renamed their outputs into place themselves, so a batch killed between a
+    worker's rename and its report left an output nobody reported (and a worker outliving the
+    batch by a moment could still write one). Now only the batch renames, as it reports."""
+    import argparse
+
+    from app.cli.bake import run_bake
+    from app.cli.batch import _worker_run
+    from app.cli.main import build_parser
+
+    target = tmp_path / "punch.json"
+    args = build_parser().parse_args(["bake", "punch", "-o", str(target)])
+    outcome = _worker_run(run_bake, argparse.Namespace(**vars(args)), demo_path("punch").as_posix(),
+                          str(target))
+    assert outcome.failure is None, outcome.failure
+    assert not target.exists(), "the worker renamed its output itself"
+    assert [Path(p.temporary).parent for p in outcome.renames] == [tmp_path]
+    from engine.formats.files import complete_rename
+
+    complete_rename(outcome.renames[0])
+    assert json.loads(target.read_text(encoding="utf-8"))["format"] == "emphasis-bake"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["punch.json"]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+@pytest.mark.parametrize("lines_before_kill", [1, 2, 4])
+def test_a_batch_killed_at_any_point_leaves_only_outputs_it_reported(tmp_path: Path, cmu_bvh: Path,
+                                                                     lines_before_kill: int) -> None:
+    """SIGKILL of the batch after its first, second or fourth report: no process is left, and the
+    outputs there are exactly those it reported (benchmarks/batch_kills.py runs 30 rounds)."""
+    clips = short_clips(cmu_bvh, tmp_path / "in", 12)
+    out = tmp_path / "out"
+    child = _start_batch(clips, out)
+    assert child.stdout is not None
+    seen = [child.stdout.readline() for _ in range(lines_before_kill)]
+    assert all(line.startswith("wrote ") for line in seen), seen
+    child.kill()
+    rest, _ = child.communicate(timeout=60)
+    deadline = time.monotonic() + 30
+    while _descendants(child.pid) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _descendants(child.pid), "processes outlived the killed batch"
+    reported = sorted(Path(line.split()[1]).name for line in ("".join(seen) + rest).splitlines()
+                      if line.startswith("wrote "))
+    assert sorted(p.name for p in out.iterdir() if not p.name.endswith(".part")) == reported

@@ -29,6 +29,8 @@ MODULES = (
     "benchmarks.quality_capture",
     "benchmarks.bench_blender",
     "benchmarks.fuzz_campaign",
+    "benchmarks.fuzz_gltf",
+    "benchmarks.batch_kills",
 )
 OUTPUT = Path(__file__).resolve().parent.parent / "docs" / "benchmarks.md"
 

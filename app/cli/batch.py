@@ -42,7 +42,13 @@ from typing import TextIO
 
 from app.cli.common import CliError
 from engine.errors import EmphasisError
-from engine.formats.files import PendingRename, complete_rename, deferred_renames, stale_temporaries
+from engine.formats.files import (
+    PendingRename,
+    complete_rename,
+    deferred_renames,
+    stale_temporaries,
+    sync_folder,
+)
 
 #: ``run(args) -> status``: a command's one-file function (``args.file`` and ``args.output`` set).
 OneFile = Callable[[argparse.Namespace], int]
@@ -258,8 +264,12 @@ def run_batch(command: str, function: OneFile, args: argparse.Namespace, inputs:
                                        else f"{exc.filename or pending.name}: {exc.strerror or exc}")
                     outcome.stdout = ""
         progress.clear()
+        # Right after the rename: a kill between the two is the only way an output goes
+        # unreported, so nothing slow (the folder's fsync) lies between them.
         sys.stdout.write(outcome.stdout)
         sys.stdout.flush()
+        for pending in outcome.renames:
+            sync_folder(pending.target)
         sys.stderr.write(outcome.stderr)
         if outcome.failure is not None:
             failures.append(Failure(source, outcome.failure))

@@ -394,7 +394,8 @@ def deferred_renames() -> Iterator[list[PendingRename]]:
 
 def complete_rename(pending: PendingRename) -> None:
     """Rename a temporary file :func:`write_atomic` left (:func:`deferred_renames`) over its
-    target, after the same last check write_atomic makes.
+    target, after the same last check write_atomic makes; the folder is not synced
+    (:func:`sync_folder`).
 
     Raises
     ------
@@ -415,8 +416,14 @@ def complete_rename(pending: PendingRename) -> None:
         if isinstance(exc, OSError):
             raise OSError(exc.errno, exc.strerror or str(exc), pending.name) from None
         raise
+
+
+def sync_folder(path: str | os.PathLike[str]) -> None:
+    """Flush a rename in the folder of ``path`` to the disk (best effort: some file systems
+    cannot sync a folder). :func:`complete_rename`'s caller does it once it has reported the
+    output, so that nothing slow lies between the rename and the report."""
     try:
-        _fsync(target.parent, directory=True)
+        _fsync(Path(path).parent, directory=True)
     except OSError:
         pass
 

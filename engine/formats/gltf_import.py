@@ -512,7 +512,9 @@ class _Data:
         data = self.buffer(b)
         raw = np.ndarray((n, ncomp), dtype=dtype, buffer=data, offset=v_offset + a_offset,
                          strides=(stride, size))
-        return raw.astype(np.float64)
+        with np.errstate(invalid="ignore"):
+            # A signalling NaN warns as it is widened; every value is checked for finiteness next.
+            return raw.astype(np.float64)
 
     def _apply_sparse(self, sparse: Mapping[str, Any], sp: str, out: FloatArray, dtype: str) -> None:
         """Write a sparse accessor's substituted elements into ``out`` (glTF 2.0 3.6.2.3)."""

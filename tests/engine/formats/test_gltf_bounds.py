@@ -124,3 +124,15 @@ def test_negative_key_times_are_refused_as_the_writer_refuses_them(tmp_path: Pat
     assert info.value.place == "animations[0].samplers[0].input", str(info.value)
     assert "-1 s is before 0 s" in info.value.problem
     assert load_gltf(write_document(tmp_path / "zero.gltf", _translation_file([0.0, 0.5]))).fps > 0
+
+
+def test_a_signalling_nan_in_a_buffer_is_one_error_without_a_warning(tmp_path: Path) -> None:
+    """A float32 signalling NaN warned 'invalid value encountered in cast' (two lines on stderr)
+    as it was widened, before the one-line error; warnings from engine code fail this test."""
+    doc = _translation_file([0.0, 0.5])
+    blob = bytearray(base64.b64decode(doc["buffers"][0]["uri"].split(",", 1)[1]))
+    blob[8:12] = bytes.fromhex("0100807f")  # the first translation's x: 0x7f800001
+    encoded = base64.b64encode(bytes(blob)).decode()
+    doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + encoded
+    with pytest.raises(MotionFileError, match=r"accessors\[1\]: element 0 is not a finite number"):
+        load_gltf(write_document(tmp_path / "snan.gltf", doc))

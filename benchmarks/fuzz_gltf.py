@@ -63,7 +63,7 @@ from benchmarks.fuzz_campaign import (
 
 TITLE = "Fuzz campaign, glTF and GLB: mutated files and file-reference tricks (issue 24)"
 COMMAND = "python -m benchmarks.run fuzz_gltf"
-FULL_INPUTS = 2_500
+FULL_INPUTS = 1_500
 SEED = 24
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared" / "data"

@@ -254,20 +254,21 @@ def run_batch(command: str, function: OneFile, args: argparse.Namespace, inputs:
 
     def report(source: str, outcome: Outcome) -> None:
         reported.add(source)
+        progress.clear()
+        sys.stdout.flush()
+        renamed = True
         for pending in outcome.renames:
-            # The worker's finished file goes into place here, right before it is reported.
+            # The worker's finished file goes into place here, and its line is written by the
+            # very next system call: a kill between the two is the only way an output can go
+            # unreported, so nothing (not even Python's buffering) lies between them.
             try:
                 complete_rename(pending)
             except (EmphasisError, OSError) as exc:
+                renamed = False
                 if outcome.failure is None:
                     outcome.failure = (str(exc) if isinstance(exc, EmphasisError)
                                        else f"{exc.filename or pending.name}: {exc.strerror or exc}")
-                    outcome.stdout = ""
-        progress.clear()
-        # Right after the rename: a kill between the two is the only way an output goes
-        # unreported, so nothing slow (the folder's fsync) lies between them.
-        sys.stdout.write(outcome.stdout)
-        sys.stdout.flush()
+        _write_now(outcome.stdout if renamed else "")
         for pending in outcome.renames:
             sync_folder(pending.target)
         sys.stderr.write(outcome.stderr)
@@ -314,6 +315,19 @@ def run_batch(command: str, function: OneFile, args: argparse.Namespace, inputs:
     print(f"emphasis {command}: {total} inputs written to {folder} in {elapsed:.1f} s "
           f"({_processes(min(jobs, total))})", file=sys.stderr)
     return 0
+
+
+def _write_now(text: str) -> None:
+    """``text`` on stdout at once: straight to its file descriptor when it has one."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # a StringIO (tests), a closed stream
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    data = text.encode(sys.stdout.encoding or "utf-8", "backslashreplace")
+    while data:
+        data = data[os.write(fd, data):]
 
 
 def _identity(path: Path) -> tuple[int, int, int] | None:

@@ -98,7 +98,9 @@ def kill_round(counts: KillCounts, folder: Path, lines_before_kill: int) -> None
     out = folder / "out"
     argv = [sys.executable, "-m", "app.cli.main", "bake", str(folder / "in" / "*.bvh"), "-o", f"{out}/",
             "--jobs", "2"]
-    child = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    # Unbuffered: a buffered readline may take the next lines into its buffer, where the
+    # communicate below (which reads the pipe itself) would never see them.
+    child = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, bufsize=0,
                              start_new_session=True)
     assert child.stdout is not None
     seen = []
@@ -107,11 +109,11 @@ def kill_round(counts: KillCounts, folder: Path, lines_before_kill: int) -> None
         while len(session_processes(child.pid)) < 3 and time.monotonic() < deadline:
             time.sleep(0.01)  # the fork server and the workers are up
     for _ in range(lines_before_kill):
-        seen.append(child.stdout.readline())
+        seen.append(child.stdout.readline().decode("utf-8", "replace"))
     child.send_signal(signal.SIGKILL)
     counts.rounds += 1
     try:
-        rest, _ = child.communicate(timeout=30)
+        rest = child.communicate(timeout=30)[0].decode("utf-8", "replace")
     except subprocess.TimeoutExpired:
         counts.failure("pipes_held", f"round {counts.rounds}: communicate did not return in 30 s")
         rest = ""

@@ -295,12 +295,16 @@ def test_a_batch_killed_at_any_point_leaves_only_outputs_it_reported(tmp_path: P
     outputs there are exactly those it reported (benchmarks/batch_kills.py runs 30 rounds)."""
     clips = short_clips(cmu_bvh, tmp_path / "in", 12)
     out = tmp_path / "out"
-    child = _start_batch(clips, out)
+    # Unbuffered: a buffered readline may take the next lines into its buffer, where
+    # communicate (which reads the pipe itself) never sees them.
+    child = subprocess.Popen([sys.executable, "-m", "app.cli.main", "bake", *map(str, clips), "-o", f"{out}/",
+                              "--jobs", "2"], cwd=Path(__file__).resolve().parents[2], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, bufsize=0, start_new_session=True)
     assert child.stdout is not None
-    seen = [child.stdout.readline() for _ in range(lines_before_kill)]
+    seen = [child.stdout.readline().decode() for _ in range(lines_before_kill)]
     assert all(line.startswith("wrote ") for line in seen), seen
     child.kill()
-    rest, _ = child.communicate(timeout=60)
+    rest = child.communicate(timeout=60)[0].decode()
     deadline = time.monotonic() + 30
     while _descendants(child.pid) and time.monotonic() < deadline:
         time.sleep(0.1)

@@ -65,7 +65,7 @@ from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec, parse_k
 from engine.capture.keying import key_capture
 from engine.errors import EmphasisError, MotionFileError, quoted
 from engine.formats.files import check_input, confined_file, escaped, read_input_bytes
-from engine.formats.gltf import quaternions_from_matrices
+from engine.formats.gltf import FLOAT32_MAX, quaternions_from_matrices
 from engine.model.curves import CONSTANT, LINEAR, Channel
 from engine.model.loops import keys_loop
 from engine.model.motion import ChannelKey, Motion
@@ -1168,11 +1168,19 @@ class _Reading:
 def _objects(nodes: list[_Node], order_nodes: list[int], parent: Mapping[int, int], in_skeleton: set[int],
              factor: Mapping[int, float], names: Mapping[int, str],
              rest_scale: Mapping[int, tuple[float, float, float]]) -> list[SkeletonObject]:
-    offsets = {j: nodes[j].translation * factor[j] for j in order_nodes}
     rest: dict[int, FloatArray] = {}
-    for j in order_nodes:
-        p = parent.get(j)
-        rest[j] = offsets[j] + (rest[p] if p in in_skeleton else 0.0)
+    with np.errstate(over="ignore", invalid="ignore"):  # refused below, in one line
+        offsets = {j: nodes[j].translation * factor[j] for j in order_nodes}
+        for j in order_nodes:
+            p = parent.get(j)
+            rest[j] = offsets[j] + (rest[p] if p in in_skeleton else 0.0)
+            if not float(np.abs(rest[j]).max()) <= FLOAT32_MAX:
+                # A viewer composes the rest pose in float32: infinity there (and the writers
+                # refuse it); the engine's own sums overflowed with warnings on stderr.
+                raise _PlaceError(f"nodes[{j}].translation", f"node {nodes[j].name!r}: its rest position "
+                                  f"{quoted([float(x) for x in rest[j]])} (the translations down the tree, "
+                                  f"times the scales) is beyond float32 (at most {FLOAT32_MAX:g}); "
+                                  "not imported")
     extent = float(np.ptp(np.array(list(rest.values())), axis=0).max()) if len(rest) > 1 else 0.0
     min_width = max(extent * 0.01, 1e-6)
     objects = []

@@ -136,3 +136,18 @@ def test_a_signalling_nan_in_a_buffer_is_one_error_without_a_warning(tmp_path: P
     doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + encoded
     with pytest.raises(MotionFileError, match=r"accessors\[1\]: element 0 is not a finite number"):
         load_gltf(write_document(tmp_path / "snan.gltf", doc))
+
+
+def test_a_rest_position_beyond_float32_is_one_error_without_warnings(tmp_path: Path) -> None:
+    """Two nodes at 1e308 summed to infinity: `keys` exited 0 with 'overflow encountered' warnings
+    (four lines on stderr); a viewer composing the rest pose in float32 gets infinity there."""
+    doc = {"asset": {"version": "2.0"}, "nodes": [
+        {"name": "root", "children": [1], "translation": [1e308, 0, 0]},
+        {"name": "a", "translation": [1e308, 1e308, 0]}]}
+    with pytest.raises(MotionFileError) as info:
+        load_gltf(write_document(tmp_path / "far.gltf", doc))
+    assert info.value.place == "nodes[0].translation" and "beyond float32" in info.value.problem
+    doc["nodes"][0]["translation"] = [3e38, 0, 0]
+    doc["nodes"][1]["translation"] = [1e38, 0, 0]  # each within float32, their sum beyond
+    with pytest.raises(MotionFileError, match=r"nodes\[1\]\.translation: node 'a': its rest position"):
+        load_gltf(write_document(tmp_path / "sum.gltf", doc))

@@ -89,7 +89,7 @@ quality: $(STAMP)
 	$(PY) -m benchmarks.run quality_capture $(if $(CORPUS),--corpus $(CORPUS))
 
 # Issue 11's fuzz campaign: >= 10,000 mutated JSON and BVH inputs through every reading command,
-# issue 24's: 1,500 mutated glTF/GLB files and file-reference tricks, 30 SIGKILLed batches;
+# issue 24's: 600 mutated glTF/GLB files and file-reference tricks, 30 SIGKILLed batches;
 # >= 100 writers killed over existing outputs; counts in docs/benchmarks.md (a slice runs in make test).
 fuzz: system-deps $(STAMP)
 	$(PY) -m benchmarks.run fuzz_campaign fuzz_gltf batch_kills

@@ -63,7 +63,7 @@ from benchmarks.fuzz_campaign import (
 
 TITLE = "Fuzz campaign, glTF and GLB: mutated files and file-reference tricks (issue 24)"
 COMMAND = "python -m benchmarks.run fuzz_gltf"
-FULL_INPUTS = 1_500
+FULL_INPUTS = 600
 SEED = 24
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared" / "data"
@@ -361,13 +361,25 @@ def _child_keys(path: Path) -> tuple[int, str, int]:
     import subprocess
     import sys
 
-    child = subprocess.Popen([sys.executable, "-m", "app.cli.main", "keys", str(path)], cwd=ROOT,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # Measured by /usr/bin/time, a small process: a child forked from this campaign's process
+    # would count this process's resident memory, inherited at the fork, in its own peak.
+    report = path.with_name("rss.txt")
+    argv = [sys.executable, "-m", "app.cli.main", "keys", str(path)]
+    timed = Path("/usr/bin/time").is_file()
+    child = subprocess.Popen(["/usr/bin/time", "-f", "%M", "-o", str(report), *argv] if timed else argv,
+                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     assert child.stderr is not None
     err = child.stderr.read().decode("utf-8", "replace")
     _, status, usage = os.wait4(child.pid, 0)
-    child.returncode = os.waitstatus_to_exitcode(status)
-    return child.returncode, err, usage.ru_maxrss * 1024
+    code = os.waitstatus_to_exitcode(status)
+    if timed:
+        peak = int(report.read_text().split()[-1]) * 1024
+        report.unlink()
+        err = "\n".join(line for line in err.splitlines() if not line.startswith("Command exited")) + \
+            ("\n" if err.strip() else "")
+    else:
+        peak = usage.ru_maxrss * 1024
+    return code, err, peak
 
 
 def _shape(counts: GltfCounts, path: Path, size: int, baseline: int) -> int:

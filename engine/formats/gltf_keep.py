@@ -267,7 +267,8 @@ def kept_gltf(result: EmphasisResult, source: str | os.PathLike[str], output: st
     BakeError
         When the motion did not come from a glTF file or no longer matches its nodes, for a
         value the reader would refuse (:func:`~engine.formats.gltf.check_export_values`),
-        or an output larger than :data:`MAX_GLTF_BYTES`.
+        a document nested too deeply to copy and write back, or an output larger than
+        :data:`MAX_GLTF_BYTES`.
     """
     src, out_path = Path(source), Path(output)
     origin = gltf_origin(result)
@@ -285,6 +286,11 @@ def kept_gltf(result: EmphasisResult, source: str | os.PathLike[str], output: st
     except (KeyError, IndexError, TypeError, AttributeError):
         raise BakeError(f"{label}: the file changed since the motion was read from it; "
                         "read it again") from None
+    except RecursionError:
+        # The reader parses nesting the C parser allows; copying and writing it back recurse
+        # in Python, which gives up sooner.
+        raise BakeError(f"{label}: the document nests too deeply to be written back; nothing was "
+                        "written (export --boxes writes the motion alone)") from None
 
 
 def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, origin: Mapping[str, Any],

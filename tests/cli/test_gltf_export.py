@@ -99,6 +99,25 @@ def test_the_kept_export_refuses_a_translation_its_parents_scale_takes_beyond_fl
         assert out.read_bytes() == b"old"
 
 
+def test_a_deeply_nested_document_is_one_line_not_a_recursion_error(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Found by the glTF fuzz campaign: extras nested 900 deep read (the C parser allows it), and
+    the kept export's copy of the document raised RecursionError with a traceback."""
+    doc, binary = character()
+    deep: list[object] = []
+    for _ in range(900):
+        deep = [deep]
+    doc["extras"] = {"deep": deep}
+    source = tmp_path / "deep.glb"
+    source.write_bytes(glb(doc, binary))
+    out = tmp_path / "out.glb"
+    out.write_bytes(b"old")
+    status, _, err = run(capsys, "export", str(source), "-o", str(out))
+    assert status == 2, err
+    assert "nests too deeply to be written back" in err and len(err.strip().splitlines()) == 1, err
+    assert out.read_bytes() == b"old"
+
+
 def test_a_node_at_1e308_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Issue 24: ``export`` of a node at translation 1e308 printed 'Out of range float values are not
     JSON compliant' with a traceback."""

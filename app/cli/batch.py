@@ -13,6 +13,11 @@ the CPU count; 1 runs in this process).
   exit status is 2 when any input failed. Each output is written atomically by the
   one-file function (:func:`engine.formats.files.write_atomic`), so a failed input
   leaves no file, and neither does an interrupted batch.
+- Workers never rename an output into place: each leaves its finished temporary file
+  (:func:`engine.formats.files.deferred_renames`) and this process renames it as it reports
+  it, so a batch killed at any moment (SIGKILL included) leaves no output it did not report;
+  the workers die with it (:mod:`app.cli.die_with_parent`) and their temporaries are
+  removed by the next write there.
 - Two inputs that would write the same output are refused (the later ones fail).
 """
 
@@ -37,6 +42,13 @@ from typing import TextIO
 
 from app.cli.common import CliError
 from engine.errors import EmphasisError
+from engine.formats.files import (
+    PendingRename,
+    complete_rename,
+    deferred_renames,
+    stale_temporaries,
+    sync_folder,
+)
 
 #: ``run(args) -> status``: a command's one-file function (``args.file`` and ``args.output`` set).
 OneFile = Callable[[argparse.Namespace], int]
@@ -123,6 +135,8 @@ class Outcome:
     stdout: str = ""
     stderr: str = ""
     failure: str | None = None
+    #: Outputs written by a worker and left for the batch to rename (:func:`_worker_run`).
+    renames: list[PendingRename] = field(default_factory=list)
 
 
 @dataclass
@@ -241,8 +255,22 @@ def run_batch(command: str, function: OneFile, args: argparse.Namespace, inputs:
     def report(source: str, outcome: Outcome) -> None:
         reported.add(source)
         progress.clear()
-        sys.stdout.write(outcome.stdout)
         sys.stdout.flush()
+        renamed = True
+        for pending in outcome.renames:
+            # The worker's finished file goes into place here, and its line is written by the
+            # very next system call: a kill between the two is the only way an output can go
+            # unreported, so nothing (not even Python's buffering) lies between them.
+            try:
+                complete_rename(pending)
+            except (EmphasisError, OSError) as exc:
+                renamed = False
+                if outcome.failure is None:
+                    outcome.failure = (str(exc) if isinstance(exc, EmphasisError)
+                                       else f"{exc.filename or pending.name}: {exc.strerror or exc}")
+        _write_now(outcome.stdout if renamed else "")
+        for pending in outcome.renames:
+            sync_folder(pending.target)
         sys.stderr.write(outcome.stderr)
         if outcome.failure is not None:
             failures.append(Failure(source, outcome.failure))
@@ -263,8 +291,14 @@ def run_batch(command: str, function: OneFile, args: argparse.Namespace, inputs:
         # batch leaves is exactly what it said it wrote.
         progress.clear()
         for source, target in work.jobs:
-            if source not in reported and _identity(target) not in (None, before[str(target)]):
-                sys.stdout.write(f"wrote {target} (finished as the batch was interrupted)\n")
+            if source not in reported:
+                # Its worker is gone (the pool was shut down): a temporary it finished and
+                # never handed over is removed, and any output it renamed itself is named.
+                for stale in stale_temporaries(target.resolve()):
+                    with contextlib.suppress(OSError):
+                        stale.unlink()
+                if _identity(target) not in (None, before[str(target)]):
+                    sys.stdout.write(f"wrote {target} (finished as the batch was interrupted)\n")
         sys.stdout.flush()
         raise
     finally:
@@ -281,6 +315,19 @@ def run_batch(command: str, function: OneFile, args: argparse.Namespace, inputs:
     print(f"emphasis {command}: {total} inputs written to {folder} in {elapsed:.1f} s "
           f"({_processes(min(jobs, total))})", file=sys.stderr)
     return 0
+
+
+def _write_now(text: str) -> None:
+    """``text`` on stdout at once: straight to its file descriptor when it has one."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # a StringIO (tests), a closed stream
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    data = text.encode(sys.stdout.encoding or "utf-8", "backslashreplace")
+    while data:
+        data = data[os.write(fd, data):]
 
 
 def _identity(path: Path) -> tuple[int, int, int] | None:
@@ -380,12 +427,21 @@ def _worker_init() -> None:
 
 
 def _worker_run(function: OneFile, args: argparse.Namespace, source: str, target: str) -> Outcome:
-    """:func:`run_one` in a worker process; a SIGTERM there exits the process once the
-    interrupted write has cleaned up after itself."""
+    """:func:`run_one` in a worker process, its outputs left for the batch to rename
+    (:func:`engine.formats.files.deferred_renames`); a SIGTERM there exits the process once
+    the interrupted write has cleaned up after itself."""
     global _busy
     _busy = True
     try:
-        return run_one(function, args, source, target)
+        with deferred_renames() as renames:
+            outcome = run_one(function, args, source, target)
+        if outcome.failure is not None:
+            for pending in renames:  # a failed input leaves no file, as in one process
+                with contextlib.suppress(OSError):
+                    os.unlink(pending.temporary)
+        else:
+            outcome.renames = renames
+        return outcome
     except _Stop:
         os._exit(130)
     finally:

@@ -281,7 +281,8 @@ def kept_gltf(result: EmphasisResult, source: str | os.PathLike[str], output: st
     BakeError
         When the motion did not come from a glTF file or no longer matches its nodes, for a
         value the reader would refuse (:func:`~engine.formats.gltf.check_export_values`),
-        or an output larger than :data:`MAX_GLTF_BYTES`.
+        a document nested too deeply to copy and write back, or an output larger than
+        :data:`MAX_GLTF_BYTES`.
     """
     src, out_path = Path(source), Path(output)
     origin = gltf_origin(result)
@@ -299,6 +300,11 @@ def kept_gltf(result: EmphasisResult, source: str | os.PathLike[str], output: st
     except (KeyError, IndexError, TypeError, AttributeError):
         raise BakeError(f"{label}: the file changed since the motion was read from it; "
                         "read it again") from None
+    except RecursionError:
+        # The reader parses nesting the C parser allows; copying and writing it back recurse
+        # in Python, which gives up sooner.
+        raise BakeError(f"{label}: the document nests too deeply to be written back; nothing was "
+                        "written (export --boxes writes the motion alone)") from None
 
 
 def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, origin: Mapping[str, Any],
@@ -363,7 +369,11 @@ def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, o
     unchanged = {"rotation": still_rotation, "scale": still_scale,
                  "translation": np.full(len(node_of), still_everything)}
     names = list(sk.names)
-    check_export_values(names, q, {"rotation": quats, "translation": node_t, "scale": node_s})
+    # The translations as a reader composes them with the ancestors' scales (the engine's own
+    # values): a node translation within float32 can still overflow there.
+    composed = np.stack([offsets[i] + s.translation[:, i] for i in range(len(node_of))], axis=1)
+    check_export_values(names, q, {"rotation": quats, "translation": node_t, "scale": node_s,
+                                   "translation times the parents' scale": composed})
 
     # Where the new data goes.
     out_glb = suffix == ".glb"

@@ -24,14 +24,11 @@ from app.cli.common import CliError, add_keys_flag, add_rate_flags, load_input, 
 from app.cli.method_flags import add_method_flags, figures_from
 from app.cli.trail_flags import add_trail_flags, with_trails
 from app.render.caf_plot import export_caf_plot
-from app.render.camera import DEFAULT_PITCH, DEFAULT_YAW
+from app.render.camera import DEFAULT_YAW
 from app.render.character import has_character_file, load_character
 from app.render.export import (
-    DEFAULT_MAX_ROWS,
-    DEFAULT_SIZE,
     EXPORT_EXTENSIONS,
     FILMSTRIP_EXTENSIONS,
-    FILMSTRIP_SAMPLES,
     FILMSTRIP_STEP,
     MAX_FILMSTRIP_HEIGHT,
     ExportError,
@@ -40,16 +37,21 @@ from app.render.export import (
     check_target,
     default_filmstrip_frames,
     export_filmstrip,
-    export_video,
     filmstrip_frames,
     filmstrip_rows,
     frames_outside,
-    parse_frames,
-    parse_size,
 )
 from app.render.figure_renderer import RenderTooLargeError
 from app.render.headless import HeadlessUnavailableError, framing_camera
 from app.render.methods import Figures, Method
+from app.render.options import (
+    RenderOptions,
+    add_render_flags,
+    export_with_options,
+    filmstrip_rows_of,
+    format_range,
+    options_from_args,
+)
 from app.render.plot import PLOT_EXTENSIONS, export_plot
 from engine.demos import load_demo
 from engine.method.caf import cartoon_filter_motion
@@ -104,23 +106,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="output: " + ", ".join(EXPORT_EXTENSIONS) + "; or a folder DIR/ (one DIR/NAME.EXT "
                    "per input)")
-    p.add_argument("--frames", metavar="LIST",
-                   help="filmstrip frames, e.g. 0,4,8 (default: every 4th frame of the motion; "
-                        f"when that is too tall a PNG, {DEFAULT_MAX_ROWS} frames a nice step apart)")
-    p.add_argument("--size", default=f"{DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]}", metavar="WxH",
-                   help="size of ONE picture, both halves: a filmstrip row or a video frame "
-                        "(default %(default)s; a filmstrip of N frames is W x N*H)")
-    p.add_argument("--fps", type=float, metavar="N",
-                   help="video frame rate (default: the motion's; other rates resample it)")
+    add_render_flags(p)
     p.add_argument("--msaa", type=int, choices=(0, 2, 4, 8), metavar="N",
                    help="multisample antialiasing samples, 0 for none (default: 4 for a PNG; for a "
                         "video 4 on a GPU, 0 on a CPU renderer, where 4 halves the speed)")
-    p.add_argument("--overlay", action="store_true",
-                   help="one panel, the original drawn as a ghost over the emphasised figure")
-    p.add_argument("--yaw", type=float, default=DEFAULT_YAW, metavar="DEG",
-                   help="camera turn about the vertical (default %(default)g; 0 faces the figure)")
-    p.add_argument("--pitch", type=float, default=DEFAULT_PITCH, metavar="DEG",
-                   help="camera elevation (default %(default)g)")
     p.add_argument("--boxes", action="store_true",
                    help="draw the skeleton's boxes even where a glTF input carries a skinned mesh "
                         "(default: the character's mesh, as the file has it)")
@@ -174,27 +163,28 @@ def _checked(export: Callable[..., Path], *args: Any, **kwargs: Any) -> Path:
 
 
 def run_render(args: argparse.Namespace) -> int:
-    """``emphasis render``."""
-    try:
-        size = parse_size(args.size)
-        target = check_target(args.output, EXPORT_EXTENSIONS, [args.file])
-        frames = parse_frames(args.frames) if args.frames else None
-    except ExportError as exc:
-        raise CliError(str(exc)) from None
-    is_still = target.suffix.lower() in FILMSTRIP_EXTENSIONS
-    if frames is not None and not is_still:
-        raise CliError("--frames applies to a .png filmstrip; a video plays the whole motion")
-    if frames is not None:
-        try:
-            check_filmstrip_rows(len(frames), size[1])
-        except FilmstripTooTallError as exc:
-            raise CliError(f"{exc} (--frames LIST, --size WxH)") from None
-    if args.fps is not None and is_still:
-        raise CliError("--fps applies to .mp4 and .gif output")
+    """``emphasis render``: the options of :mod:`app.render.options`, as the studio's export has them."""
     if not -89.0 <= args.pitch <= 89.0:
         raise CliError(f"--pitch {args.pitch:g}: expected -89 to 89 degrees")
     if not math.isfinite(args.yaw):
         raise CliError(f"--yaw {args.yaw:g}: expected a finite angle in degrees")
+    try:
+        options = options_from_args(args)
+        target = check_target(args.output, EXPORT_EXTENSIONS, [args.file])
+    except ExportError as exc:
+        raise CliError(str(exc)) from None
+    size = options.size
+    is_still = target.suffix.lower() in FILMSTRIP_EXTENSIONS
+    if options.frames is not None and not is_still:
+        raise CliError("--frames LIST applies to a .png filmstrip; a video plays a range: "
+                       "--frames FIRST..LAST")
+    if options.frames is not None:
+        try:
+            check_filmstrip_rows(len(options.frames), size[1])
+        except FilmstripTooTallError as exc:
+            raise CliError(f"{exc} (--frames LIST, --size WxH)") from None
+    if args.fps is not None and is_still:
+        raise CliError("--fps applies to .mp4 and .gif output")
     figures = figures_from(args)
     if figures.method == "compare" and args.overlay:
         raise CliError("--overlay shows two figures; --method compare shows three side by side")
@@ -202,27 +192,25 @@ def run_render(args: argparse.Namespace) -> int:
     figures = with_trails(figures, args, motion)
     if not args.boxes:
         figures = with_character(figures, args.file, motion)
-    if frames is not None:
-        _check_frames_in_range(args.frames, frames, motion)
+    _check_frames_in_range(args.frames, options, motion)
+    options = replace(options, trails=figures.trails)
     result = emphasize(motion)
-    chosen = (frames if frames is not None else _default_frames(motion, size[1])) if is_still else None
-    camera = None
-    if (args.yaw, args.pitch) != (DEFAULT_YAW, DEFAULT_PITCH):
-        # Framed for one panel: a half of the picture, a third when compared.
-        two = (2 * (size[0] // 3), size[1]) if figures.method == "compare" else size
-        camera = framing_camera(result, two, args.overlay, chosen, args.yaw, args.pitch, figures.character)
+    rows = None
+    if is_still:
+        rows = list(options.frames) if options.frames is not None else (
+            _default_frames(motion, size[1]) if options.frame_range is None else None)
     progress = TerminalProgress(f"render {target.name}")
     try:
-        if chosen is not None:
-            _checked(export_filmstrip, result, target, chosen, size, camera, progress, args.overlay,
-                     samples=FILMSTRIP_SAMPLES if args.msaa is None else args.msaa, inputs=[args.file],
-                     figures=figures)
-        else:
-            _checked(export_video, result, target, size, args.fps, camera, progress, overlay=args.overlay,
-                     samples=args.msaa, inputs=[args.file], figures=figures)
+        _checked(export_with_options, result, target, options, figures, progress, samples=args.msaa,
+                 inputs=[args.file], rows=rows)
     finally:
         progress.finish()
-    what = f"filmstrip of {len(chosen)} frames" if chosen is not None else "video"
+    if is_still:
+        count = len(rows) if rows is not None else len(filmstrip_rows_of(options, motion))
+        what = f"filmstrip of {count} frames"
+    else:
+        span = options.frame_range
+        what = "video" if span is None else f"video of frames {format_range(span)}"
     print(f"wrote {target} ({what}, {size[0]}x{size[1]} each)")
     return 0
 
@@ -255,13 +243,19 @@ def _default_frames(motion: Motion, height: int) -> list[float]:
     return capped
 
 
-def _check_frames_in_range(text: str, frames: list[float], motion: Motion) -> None:
-    """Refuse filmstrip rows outside the motion's keys (they would only repeat an end pose)."""
+def _check_frames_in_range(text: str | None, options: RenderOptions, motion: Motion) -> None:
+    """Refuse filmstrip rows or a range outside the motion's keys (they would only repeat an end pose)."""
     lo, hi = motion.frame_range()
-    outside = frames_outside(frames, (lo, hi))
-    if outside:
-        raise CliError(f"--frames {text}: frame {outside[0]:g} is outside the motion, "
-                       f"which runs from frame {lo:g} to {hi:g}")
+    if options.frames is not None:
+        outside = frames_outside(list(options.frames), (lo, hi))
+        if outside:
+            raise CliError(f"--frames {text}: frame {outside[0]:g} is outside the motion, "
+                           f"which runs from frame {lo:g} to {hi:g}")
+    if options.frame_range is not None:
+        first, last = options.frame_range
+        if first < lo - 1e-9 or last > hi + 1e-9:
+            raise CliError(f"--frames {text}: the range reaches outside the motion, which runs from frame "
+                           f"{lo:g} to {hi:g}")
 
 
 def run_plot(args: argparse.Namespace) -> int:

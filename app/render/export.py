@@ -38,7 +38,7 @@ import numpy.typing as npt
 from PIL import Image
 
 from app.render.camera import Camera
-from app.render.headless import rgb_image
+from app.render.headless import CameraPath, rgb_image
 from app.render.methods import Figures, frames_source
 from engine.formats.files import OutputError, check_output, escaped, probe_folder, write_atomic
 from engine.method.emphasis import EmphasisResult
@@ -267,7 +267,7 @@ def render_filmstrip(
     result: EmphasisResult,
     frames: Sequence[float],
     size: tuple[int, int] = DEFAULT_SIZE,
-    camera: Camera | None = None,
+    camera: Camera | CameraPath | None = None,
     progress: Progress | None = None,
     overlay: bool = False,
     samples: int = FILMSTRIP_SAMPLES,
@@ -295,7 +295,7 @@ def export_filmstrip(
     path: str | os.PathLike[str],
     frames: Sequence[float] | None = None,
     size: tuple[int, int] = DEFAULT_SIZE,
-    camera: Camera | None = None,
+    camera: Camera | CameraPath | None = None,
     progress: Progress | None = None,
     overlay: bool = False,
     samples: int = FILMSTRIP_SAMPLES,
@@ -320,7 +320,7 @@ def export_video(
     path: str | os.PathLike[str],
     size: tuple[int, int] = DEFAULT_SIZE,
     fps: float | None = None,
-    camera: Camera | None = None,
+    camera: Camera | CameraPath | None = None,
     progress: Progress | None = None,
     frame_range: tuple[float, float] | None = None,
     overlay: bool = False,
@@ -461,7 +461,7 @@ def _verify_mp4(tmp: Path, target: Path, expected: int) -> None:
 
 
 def _write_mp4(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],
-               rate: float, camera: Camera | None, progress: Progress | None, overlay: bool,
+               rate: float, camera: Camera | CameraPath | None, progress: Progress | None, overlay: bool,
                samples: int | None, inputs: Sequence[str | os.PathLike[str]] = (),
                figures: Figures | None = None) -> None:
     width, height = size
@@ -516,7 +516,7 @@ class _BackgroundSender:
 
 
 def _write_gif(result: EmphasisResult, target: Path, size: tuple[int, int], frames: list[float],
-               rate: float, camera: Camera | None, progress: Progress | None, overlay: bool,
+               rate: float, camera: Camera | CameraPath | None, progress: Progress | None, overlay: bool,
                samples: int | None, inputs: Sequence[str | os.PathLike[str]] = (),
                figures: Figures | None = None) -> None:
     width, height = size

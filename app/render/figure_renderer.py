@@ -592,13 +592,33 @@ class FigureRenderer:
         """Distance in pixels of the label from the row's top and left edges."""
         return max(3, round(height * 0.03))
 
-    def label_rect(self, width: int, height: int, label: str) -> tuple[int, int, int, int]:
-        """Where :meth:`render` draws ``label``: ``(x, y, w, h)`` in pixels, y from the TOP
-        (image convention), so callers can mask it when comparing the halves."""
+    def label_rect(self, width: int, height: int, label: str, panel_x: int = 0) -> tuple[int, int, int, int]:
+        """Where :meth:`render` draws ``label`` (or :meth:`draw_label`, in the panel whose left
+        edge is ``panel_x``): ``(x, y, w, h)`` in pixels, y from the TOP (image convention), so
+        callers can mask it when comparing the halves."""
         del width
         _, w, h = self._label_texture(label, self.label_pixel_size(height))
         m = self.label_margin(height)
-        return (m, m, w, h)
+        return (panel_x + m, m, w, h)
+
+    def draw_label(self, fbo: moderngl.Framebuffer, width: int, height: int, label: str,
+                   panel_x: int) -> None:
+        """Draw ``label`` in the top-left corner of the panel whose left edge is ``panel_x``
+        (pixels) of a ``width`` x ``height`` row already drawn into ``fbo``, as :meth:`render`
+        draws the frame number in the first panel (a panel's name: "paper", "CAF")."""
+        tex, lw, lh = self._label_texture(label, self.label_pixel_size(height))
+        m = self.label_margin(height)
+        self._blend_label(fbo, tex, panel_x + m, height - m - lh, lw, lh, width, height)
+
+    def _blend_label(self, fbo: moderngl.Framebuffer, tex: moderngl.Texture, x: int, y: int, lw: int, lh: int,
+                     width: int, height: int) -> None:
+        ctx = self.ctx
+        fbo.use()
+        fbo.viewport = (0, 0, width, height)
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        self._blit_texture(tex, x, y, lw, lh, width, height, flip=True)
+        ctx.disable(moderngl.BLEND)
 
     def _label_texture(self, label: str, pixel_size: int) -> tuple[moderngl.Texture, int, int]:
         key = (label, pixel_size)
@@ -724,7 +744,6 @@ class FigureRenderer:
 
     def finish(self, row: StartedRow) -> None:
         """Complete the row :meth:`start` began (the last call that draws it)."""
-        ctx = self.ctx
         fbo, width, height, rects = row.fbo, row.width, row.height, row.rects
         if row.in_place:
             if not row.overlay:
@@ -740,13 +759,7 @@ class FigureRenderer:
         if row.label:
             tex, lw, lh = self._label_texture(row.label, self.label_pixel_size(height))
             m = self.label_margin(height)
-            x, y = m, height - m - lh
-            fbo.use()
-            fbo.viewport = (0, 0, width, height)
-            ctx.enable(moderngl.BLEND)
-            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
-            self._blit_texture(tex, x, y, lw, lh, width, height, flip=True)
-            ctx.disable(moderngl.BLEND)
+            self._blend_label(fbo, tex, m, height - m - lh, lw, lh, width, height)
         fbo.viewport = (0, 0, width, height)
 
     def _finish_in_place(self, fbo: moderngl.Framebuffer, rects: list[tuple[int, int, int, int]],

@@ -8,7 +8,7 @@ and the benchmarks use: one motion's emphasis result, one camera, one size, and
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 import moderngl
 import numpy as np
@@ -23,6 +23,8 @@ from engine.method.emphasis import EmphasisResult
 from engine.model.skeleton import Pose
 
 ImageArray = npt.NDArray[np.uint8]
+#: A camera that moves: the camera at a frame (the follow-the-root camera of an export).
+CameraPath = Callable[[float], Camera]
 #: :meth:`MotionFrames.frames` computes poses for this many frames per batch.
 POSE_BATCH = 256
 
@@ -105,14 +107,24 @@ def motion_bounds(result: EmphasisResult, frames: Sequence[float] | None = None,
     thinned), or the ``character``'s skinned vertices when it is drawn: what the camera
     framing and the floor are fitted to. Needs no GL."""
     q = _thinned(frames) if frames is not None else framing_frames(result)
+    return motion_bounds_by_frame(result, q, character).reshape(-1, 3)
+
+
+def motion_bounds_by_frame(result: EmphasisResult, frames: npt.ArrayLike,
+                           character: Character | None = None) -> npt.NDArray[np.float64]:
+    """``(F, M, 3)``: :func:`motion_bounds`' points of both figures, frame by frame, at every
+    one of ``frames`` (not thinned): what a camera that moves with the figure is fitted to."""
+    q = np.asarray(frames, dtype=np.float64).reshape(-1)
     left, right = poses_at(result, q)
     if character is not None:
-        return np.concatenate([skinned_points(character, joint_matrices(character, pose))
-                               for pose in (left, right)])
-    geometry = box_geometry(result.motion.skeleton)
-    if geometry.count == 0:
-        return np.concatenate([left.joint.reshape(-1, 3), right.joint.reshape(-1, 3)])
-    return np.concatenate([box_corners(geometry, left), box_corners(geometry, right)])
+        parts = [skinned_points(character, joint_matrices(character, pose)) for pose in (left, right)]
+    else:
+        geometry = box_geometry(result.motion.skeleton)
+        if geometry.count == 0:
+            parts = [left.joint.reshape(-1, 3), right.joint.reshape(-1, 3)]
+        else:
+            parts = [box_corners(geometry, left), box_corners(geometry, right)]
+    return np.concatenate([p.reshape(q.size, -1, 3) for p in parts], axis=1)
 
 
 def framing_camera(
@@ -132,7 +144,7 @@ def framing_camera(
     return Camera.framing(points, aspect=panel_w / height, yaw=yaw, pitch=pitch)
 
 
-def _thinned(frames: Sequence[float]) -> npt.NDArray[np.float64]:
+def _thinned(frames: Sequence[float] | npt.ArrayLike) -> npt.NDArray[np.float64]:
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
     if q.size > MAX_FRAMING_SAMPLES:
         q = q[np.unique(np.linspace(0, q.size - 1, MAX_FRAMING_SAMPLES).round().astype(int))]
@@ -149,7 +161,8 @@ class MotionFrames:
     width, height
         The size of one picture (one filmstrip row, one video frame): both halves.
     camera
-        The camera; ``None`` frames the whole motion (or ``framing``).
+        The camera, or a :data:`CameraPath` giving the camera at each frame drawn (a camera
+        that follows the root); ``None`` frames the whole motion (or ``framing``).
     overlay
         One full-width panel with the original as a ghost instead of two halves.
     samples
@@ -170,7 +183,7 @@ class MotionFrames:
         result: EmphasisResult,
         width: int,
         height: int,
-        camera: Camera | None = None,
+        camera: Camera | CameraPath | None = None,
         overlay: bool = False,
         samples: int | None = DEFAULT_SAMPLES,
         ctx: moderngl.Context | None = None,
@@ -185,7 +198,7 @@ class MotionFrames:
         with self.current():
             self._setup(result, width, height, camera, overlay, samples, framing)
 
-    def _setup(self, result: EmphasisResult, width: int, height: int, camera: Camera | None,
+    def _setup(self, result: EmphasisResult, width: int, height: int, camera: Camera | CameraPath | None,
                overlay: bool, samples: int | None, framing: Sequence[float] | None) -> None:
         self.result = result
         self.width, self.height = width, height
@@ -196,7 +209,14 @@ class MotionFrames:
         points = motion_bounds(result, framing, self.character if self.renderer.mesh_drawn else None)
         self.renderer.set_motion_bounds(points)
         panel_w = width if overlay else width // 2
-        self.camera = camera if camera is not None else Camera.framing(points, aspect=panel_w / height)
+        self.camera_path: CameraPath | None = None
+        if camera is None:
+            self.camera = Camera.framing(points, aspect=panel_w / height)
+        elif isinstance(camera, Camera):
+            self.camera = camera
+        else:
+            self.camera_path = camera
+            self.camera = camera(float(framing[0]) if framing else result.motion.frame_range()[0])
         self.target = Offscreen(self.ctx, width, height)
 
     def current(self) -> contextlib.AbstractContextManager[object]:
@@ -211,6 +231,34 @@ class MotionFrames:
         context must be current (:meth:`current`)."""
         self.renderer.render(self.target.framebuffer, self.width, self.height, left, right,
                              self.camera, label, self.overlay)
+
+    #: Names drawn in the top-left corner of each panel, after the frame number in the first
+    #: (:func:`app.render.methods.frames_source` names the panels of the compared layouts).
+    panel_names: tuple[str, ...] = ()
+    #: Whether pictures carry their labels (the frame number, the panel names) by default.
+    show_labels: bool = True
+
+    def move_camera(self, frame: float) -> None:
+        """Put a moving camera (:data:`CameraPath`) where it is at ``frame``."""
+        if self.camera_path is not None:
+            self.camera = self.camera_path(frame)
+
+    def labels_for(self, frame: float, labels: bool | None) -> str | None:
+        """The first panel's label at ``frame``: its number and the panel's name (None: none)."""
+        if not (self.show_labels if labels is None else labels):
+            return None
+        name = self.panel_names[0] if self.panel_names else ""
+        return f"{frame_label(frame)}  {name}" if name else frame_label(frame)
+
+    def draw_panel_names(self, fbo: moderngl.Framebuffer, width: int, height: int,
+                         names: Sequence[str], labels: bool | None) -> None:
+        """Names of the panels after the first (``names[1:]``) in their top-left corners."""
+        if not (self.show_labels if labels is None else labels) or self.overlay:
+            return
+        rects = self.renderer.panel_rects(width, height, False)
+        for (x, _y, _w, _h), name in zip(rects[1:], names[1:], strict=False):
+            if name:
+                self.renderer.draw_label(fbo, width, height, name, x)
 
     #: Motion trails drawn over every picture (:meth:`set_trails`); None: none.
     _trails: tuple[TrailTracks, TrailOverlay, float] | None = None
@@ -240,27 +288,38 @@ class MotionFrames:
             overlay.draw(self.target.framebuffer, rects, self.camera, tracks, frame, length, self.overlay)
 
     def frame(self, frame: float, label: str | None = "") -> ImageArray:
-        """The picture at ``frame``; ``label`` defaults to the frame number (None: no label)."""
+        """The picture at ``frame``; ``label`` defaults to the frame number and the panels'
+        names (None: no label)."""
         left, right = self.figure_poses([frame])
+        self.move_camera(frame)
         with self.current():
-            self.draw(left, right, frame_label(frame) if label == "" else label)
+            self.draw(left, right, self.labels_for(frame, None) if label == "" else label)
+            if label is not None:
+                self.draw_panel_names(self.target.framebuffer, self.width, self.height, self.panel_names,
+                                      None)
             self.draw_trails(frame)
             return self.target.read()
 
-    def frames_raw(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True) -> Iterator[bytes]:
-        """Yield each frame's RGBA bytes, bottom row first (for encoders that flip themselves)."""
+    def frames_raw(self, frames: Sequence[float] | npt.ArrayLike,
+                   labels: bool | None = None) -> Iterator[bytes]:
+        """Yield each frame's RGBA bytes, bottom row first (for encoders that flip themselves).
+        ``labels``: draw the frame numbers and panel names (None: :attr:`show_labels`)."""
         q = np.asarray(frames, dtype=np.float64).reshape(-1)
         for start in range(0, q.size, POSE_BATCH):
             chunk = q[start : start + POSE_BATCH]
             left, right = self.figure_poses(chunk)
             for i, t in enumerate(chunk.tolist()):
+                self.move_camera(t)
                 with self.current():
-                    self.draw(pose_frame(left, i), pose_frame(right, i), frame_label(t) if labels else None)
+                    self.draw(pose_frame(left, i), pose_frame(right, i), self.labels_for(t, labels))
+                    self.draw_panel_names(self.target.framebuffer, self.width, self.height, self.panel_names,
+                                          labels)
                     self.draw_trails(t)
                     raw = self.target.read_raw()
                 yield raw
 
-    def frames(self, frames: Sequence[float] | npt.ArrayLike, labels: bool = True) -> Iterator[ImageArray]:
+    def frames(self, frames: Sequence[float] | npt.ArrayLike,
+               labels: bool | None = None) -> Iterator[ImageArray]:
         """Yield ``(H, W, 3)`` images of ``frames`` in order, poses computed in batches."""
         for raw in self.frames_raw(frames, labels):
             yield rgb_image(raw, self.width, self.height)

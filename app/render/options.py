@@ -66,6 +66,10 @@ CAMERA_MODES: tuple[CameraMode, ...] = ("motion", "follow", "fixed")
 #: What the studio's dialog calls each camera.
 CAMERA_TITLES: dict[CameraMode, str] = {"motion": "Frame the whole motion", "follow": "Follow the root",
                                         "fixed": "Fixed (this view)"}
+#: The follow camera's free margin (a fraction of the view on each side; the whole-motion
+#: framing leaves 0.08): what the figure sways about its smoothed path and its jumps already
+#: leave free, so the figure is drawn as large as it can be without touching an edge.
+FOLLOW_MARGIN = 0.04
 #: A frame range on the command line: FIRST..LAST.
 RANGE_SEPARATOR = ".."
 
@@ -132,9 +136,11 @@ def camera_mode(options: RenderOptions, motion: Motion) -> CameraMode:
 
 
 def parse_frames_or_range(text: str) -> tuple[tuple[float, ...] | None, tuple[float, float] | None]:
-    """``"0,4,8"`` -> rows; ``"100..400"`` -> a range; raises :class:`ExportError`."""
-    if RANGE_SEPARATOR in text:
-        parts = text.split(RANGE_SEPARATOR)
+    """``"0,4,8"`` -> rows; ``"100..400"`` (or ``"100:400"``, as ``capture_figure`` reads it) ->
+    a range; raises :class:`ExportError`."""
+    separator = RANGE_SEPARATOR if RANGE_SEPARATOR in text else ":" if ":" in text else None
+    if separator is not None:
+        parts = text.split(separator)
         try:
             first, last = (float(p) for p in parts)
         except ValueError:
@@ -269,7 +275,8 @@ def follow_camera(result: EmphasisResult, frames: Sequence[float], aspect: float
     q = _thinned(frames)
     points = motion_bounds_by_frame(result, q, character)
     shift = np.stack([follower.shift(result, float(f)) for f in q])
-    base = Camera.framing((points - shift[:, None, :]).reshape(-1, 3), aspect=aspect, yaw=yaw, pitch=pitch)
+    base = Camera.framing((points - shift[:, None, :]).reshape(-1, 3), aspect=aspect, yaw=yaw, pitch=pitch,
+                          margin=FOLLOW_MARGIN)
 
     def at(frame: float) -> Camera:
         return follower.follow(base, result, frame)

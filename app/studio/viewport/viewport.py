@@ -315,6 +315,10 @@ class Viewport(QWidget):
             return self.follower.follow(self._camera, self.document.result(), self.playhead.frame)
         return self._camera
 
+    def camera_is_default(self) -> bool:
+        """Whether the camera is still the default framing (nobody moved it since the last reset)."""
+        return self._camera_is_default
+
     def set_camera(self, camera: Camera) -> None:
         """Use ``camera`` (the user moved it: it stays until reset or a new document;
         while following the root, it keeps following from there)."""

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from app.render import export
 from app.render.export import ExportCancelledError
 from app.studio.menus import exports
 
@@ -23,6 +22,15 @@ def studio(make_window):  # type: ignore[no-untyped-def]
     return window
 
 
+def answer_rows(monkeypatch: pytest.MonkeyPatch, answer):  # type: ignore[no-untyped-def]
+    """Answer the filmstrip's options dialog: its rows become ``answer(the rows offered)``."""
+    def ask(dialog: exports.RenderOptionsDialog) -> bool:
+        dialog.rows_edit.setText(answer(dialog.rows_text()))
+        return True
+
+    monkeypatch.setattr(exports, "ask_render_options", ask)
+
+
 def test_install_adds_three_export_actions(studio) -> None:  # type: ignore[no-untyped-def]
     names = {a.objectName() for a in studio.export_menu.actions()}
     assert {"export_filmstrip", "export_video", "export_plot"} <= names
@@ -33,14 +41,15 @@ def test_filmstrip_uses_the_frame_range_and_current_camera(studio, tmp_path: Pat
                                                            monkeypatch: pytest.MonkeyPatch) -> None:
     target = tmp_path / "strip"
     offered: list[str] = []
-    monkeypatch.setattr(exports, "ask_frames", lambda parent, text, first, last: offered.append(text) or text)
+    answer_rows(monkeypatch, lambda text: offered.append(text) or text)
     monkeypatch.setattr(exports, "ask_save_path", lambda *a: target)
     assert studio.export_actions.run_filmstrip()
     assert offered == ["0, 4, 8, 12, 16, 20, 24, 28, 32"]  # the paper's rows, prefilled
     out = tmp_path / "strip.png"
     assert studio.errors == []
     with Image.open(out) as image:
-        width, height = export.DEFAULT_SIZE
+        width, height = studio.export_actions.view_size()  # the viewport's size
+        assert (width, height) == (studio.viewport.width() // 2 * 2, studio.viewport.height() // 2 * 2)
         assert image.size == (width, 9 * height)  # frames 0, 4, ..., 32 of arch-and-spread
         first_row = np.asarray(image.convert("RGB"))[height // 2 : height]
     half = width // 2
@@ -153,11 +162,11 @@ def test_a_long_capture_filmstrip_defaults_to_about_twelve_rows(  # type: ignore
     # Through the menu: the dialog is prefilled with that list, and an edited list is used.
     offered: list[str] = []
 
-    def answer(parent, text, first, last):  # type: ignore[no-untyped-def]
+    def answer(text: str) -> str:
         offered.append(text)
         return "0, 1000, 2000"
 
-    monkeypatch.setattr(exports, "ask_frames", answer)
+    answer_rows(monkeypatch, answer)
     monkeypatch.setattr(exports, "ask_save_path", lambda *a: tmp_path / "three.png")
     assert studio.export_actions.run_filmstrip()
     assert offered == [", ".join(str(int(f)) for f in every_250)]
@@ -180,7 +189,7 @@ def test_a_bad_frame_list_is_one_error_naming_no_command_line_flag(  # type: ign
         capture_studio, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, typed: str, message: str) -> None:
     studio = capture_studio
     asked: list[object] = []
-    monkeypatch.setattr(exports, "ask_frames", lambda *a: typed)
+    answer_rows(monkeypatch, lambda text: typed)
     monkeypatch.setattr(exports, "ask_save_path", lambda *a: asked.append(a) or tmp_path / "x.png")
     assert not studio.export_actions.run_filmstrip()
     assert len(studio.errors) == 1 and message in studio.errors[0]

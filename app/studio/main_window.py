@@ -45,6 +45,7 @@ from app.studio.panels.lesson_panel import LessonMode
 from app.studio.panels.skeleton_tree import SkeletonTree
 from app.studio.panels.transport import Playhead, TransportBar
 from app.studio.recovery import RecoveredDocument, RecoveryDialog, RecoveryWriter, orphaned_documents
+from app.studio.viewport.onion import OnionMenu
 from app.studio.viewport.viewport import Viewport
 from engine.demos import DEFAULT_DEMO, demo_names, demo_path, load_demo
 from engine.errors import EmphasisError
@@ -371,12 +372,8 @@ class MainWindow(QMainWindow):
         self.overlay_action.toggled.connect(self.viewport.set_overlay)
         self.viewport.overlay_changed.connect(self.overlay_action.setChecked)
         view.addAction(self.overlay_action)
-        self.onion_action = QAction("O&nion skin (3 frames before and after)", self)
-        self.onion_action.setCheckable(True)
-        self.onion_action.setShortcut(QKeySequence("Shift+O"))
-        self.onion_action.toggled.connect(self.viewport.set_onion)
-        self.viewport.onion_changed.connect(self.onion_action.setChecked)
-        view.addAction(self.onion_action)
+        self.onion_menu = OnionMenu(self, view)  # Shift+O and its settings, kept in self.settings
+        self.onion_action = self.onion_menu.toggle
         # The boxes instead of the user's character (a glTF file's skinned mesh); kept in the settings.
         self.boxes_action = QAction("Draw &boxes instead of the character (B in the viewport)", self)
         self.boxes_action.setObjectName("draw_boxes")
@@ -702,7 +699,7 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   right-click for its menu (switch off, scale); Ctrl+Shift+B bakes emphasis to keys.
 Viewport: drag orbits, Shift/middle-drag pans, wheel zooms,
   R or double-click resets the camera, O or Ctrl+G overlays the ghost,
-  Shift+O onion skin (3 frames before and after),
+  Shift+O onion skin (View > Onion skin settings: how many, how far apart),
   C shows the Cartoon Animation Filter's figure as a third panel,
   B or Ctrl+B draws boxes instead of a glTF file's character (and back),
   Ctrl+Shift+F follows the root.

@@ -56,7 +56,7 @@ from app.studio.document import Document
 from app.studio.panels.caf_view import CafView
 from app.studio.panels.transport import Playhead
 from app.studio.viewport.follow_camera import RootFollower
-from app.studio.viewport.onion import ONION_FRAMES, update_onion
+from app.studio.viewport.onion import OnionSettings, update_onion
 from app.studio.viewport.pose_prefetch import PosePrefetch
 from engine.errors import SettingsError
 from engine.method.emphasis import EmphasisResult
@@ -173,6 +173,8 @@ class Viewport(QWidget):
         self.overlay = False
         #: Onion skin: frames before and after drawn faintly (0: off; app.studio.viewport.onion).
         self.onion = 0
+        #: How many onion-skin figures when it is on, and how far apart (View > Onion skin settings).
+        self.onion_settings = OnionSettings()
         #: Show original | paper | CAF (app.studio.panels.caf_view) instead of the two figures.
         self.caf_shown = False
         self.caf_view = CafView()
@@ -233,7 +235,7 @@ class Viewport(QWidget):
     def _frame_key(self, result: EmphasisResult) -> tuple[object, ...]:
         """What the picture depends on (beside the renderer's scene)."""
         return (result, self.playhead.frame, self.camera(), self._pixel_size(), self.overlay, self.onion,
-                self.show_mesh)
+                self.onion_settings, self.show_mesh)
 
     def _start_frame(self) -> None:
         if self.renderer is None or self.ctx is None or not self.gl_window.isExposed():
@@ -299,7 +301,8 @@ class Viewport(QWidget):
             return self.prefetch.poses(result, frame, playing)
 
         if self.onion or self.renderer.onion_shown:
-            update_onion(self.renderer, result, frame, self.onion)
+            step = self.onion_settings.step(result.motion.fps)
+            update_onion(self.renderer, result, frame, self.onion, step)
         label = frame_label(frame) + self.label_suffix
         row = self.renderer.start(fbo, width, height, poses, self.camera(), label, self.overlay,
                                   target_depth=self._has_depth)
@@ -363,9 +366,18 @@ class Viewport(QWidget):
             self._camera = None  # the framing depends on the panel's aspect
         super().resizeEvent(event)
 
+    def set_onion_settings(self, onion: OnionSettings) -> None:
+        """Show ``onion.count`` figures each side, ``onion.spacing`` apart, while the onion skin is on."""
+        if onion != self.onion_settings:
+            self.onion_settings = onion
+            self._started = None
+            if self.onion:
+                self.onion = onion.count
+            self.update()
+
     def set_onion(self, on: bool) -> None:
-        """Onion skin on (:data:`~app.studio.viewport.onion.ONION_FRAMES` frames each side) or off."""
-        count = ONION_FRAMES if on else 0
+        """Onion skin on (:attr:`onion_settings`' figures each side) or off."""
+        count = self.onion_settings.count if on else 0
         if count != self.onion:
             self.onion = count
             self._started = None

@@ -216,7 +216,8 @@ class MotionFrames:
             self.camera = camera
         else:
             self.camera_path = camera
-            self.camera = camera(float(framing[0]) if framing else result.motion.frame_range()[0])
+            self.camera = camera(float(framing[0]) if framing is not None and len(framing)
+                                 else result.motion.frame_range()[0])
         self.target = Offscreen(self.ctx, width, height)
 
     def current(self) -> contextlib.AbstractContextManager[object]:

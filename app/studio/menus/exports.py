@@ -225,6 +225,18 @@ def _with_default_suffix(path: Path, allowed: tuple[str, ...]) -> Path:
     return path if path.suffix.lower() in allowed else path.with_suffix(allowed[0])
 
 
+def release_qt_context() -> None:
+    """Release the Qt OpenGL context current on this thread, if any.
+
+    A repaint leaves the viewport's (GLX) context current, and while it is the export's
+    standalone (EGL) context cannot be made current: the export would draw into the
+    viewport's context (rows empty or drawn over once the camera moves between frames).
+    Called before an export and after every event processing during one."""
+    current = QOpenGLContext.currentContext()
+    if current is not None:
+        current.doneCurrent()
+
+
 class ProgressDialogReporter:
     """A progress callback driving a :class:`QProgressDialog`; Cancel raises
     :class:`ExportCancelledError` from inside the export's frame loop."""
@@ -244,12 +256,7 @@ class ProgressDialogReporter:
             self.dialog.setMaximum(total)
         self.dialog.setValue(done)
         QApplication.processEvents()
-        # A repaint leaves the viewport's (GLX) context current on this thread, and then the
-        # export's standalone (EGL) context cannot be made current: its next frame would draw
-        # into the viewport's context (seen as empty rows once the camera moves between frames).
-        current = QOpenGLContext.currentContext()
-        if current is not None:
-            current.doneCurrent()
+        release_qt_context()
         if self.dialog.wasCanceled():
             raise ExportCancelledError
 
@@ -290,6 +297,7 @@ class ExportActions:
     def _run(self, title: str, export: Any, *args: Any, **kwargs: Any) -> bool:
         """Run one export with a progress dialog; errors go to a dialog, Cancel to the status bar."""
         reporter = ProgressDialogReporter(self.window, title)
+        release_qt_context()
         try:
             export(*args, progress=reporter, **kwargs)
         except ExportCancelledError:

@@ -99,7 +99,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "render", help="filmstrip PNG or side-by-side MP4/GIF, headless",
         description="Render the unemphasised (left) and emphasised (right) figure. A .png is a "
                     "filmstrip, one row per frame (paper Figs. 7 and 8); .mp4 and .gif play the "
-                    "whole motion.",
+                    "whole motion or --frames FIRST..LAST. A capture's camera follows the root.",
     )
     p.add_argument("file", nargs="+",
                    help="motion files (.json, .bvh), globs or bundled demos' names; several need -o DIR/")

@@ -126,6 +126,11 @@ class RenderOptionsDialog(QDialog):
         self.fps_box.setSuffix(" fps")
         self.fps_box.setValue(options.fps if options.fps is not None else motion_fps)
         self.rows_edit = QLineEdit(rows, self)
+        # The boxes of the other kind stay out of the layout, hidden (they keep the defaults).
+        unused: tuple[QWidget, ...] = ((self.rows_edit,) if kind == "video"
+                                       else (self.first_box, self.last_box, self.fps_box))
+        for widget in unused:
+            widget.hide()
         if kind == "video":
             range_row = QHBoxLayout()
             range_row.addWidget(self.first_box)
@@ -151,6 +156,7 @@ class RenderOptionsDialog(QDialog):
         self.command = QLineEdit(self)
         self.command.setObjectName("render_command")
         self.command.setReadOnly(True)
+        self.command.setMinimumWidth(420)
         form.addRow("Same on the command line:", self.command)
         ok_cancel = QDialogButtonBox.StandardButton.Ok | QDialogButtonBox.StandardButton.Cancel
         buttons = QDialogButtonBox(ok_cancel, parent=self)

@@ -69,6 +69,10 @@ def test_the_video_dialog_offers_the_current_view(studio, monkeypatch: pytest.Mo
 def test_the_dialog_and_the_command_line_round_trip(studio, options: RenderOptions) -> None:  # type: ignore[no-untyped-def]
     dialog = exports.RenderOptionsDialog(studio, "video", options, (0.0, 24.0), 24.0, source="punch.json")
     assert dialog.options() == options
+    # A video has no rows field (a filmstrip no range and rate): hidden, not drawn over the form.
+    assert not dialog.rows_edit.isVisibleTo(dialog) and dialog.fps_box.isVisibleTo(dialog)
+    strip = exports.RenderOptionsDialog(studio, "filmstrip", options, (0.0, 24.0), 24.0)
+    assert strip.rows_edit.isVisibleTo(strip) and not strip.fps_box.isVisibleTo(strip)
     words = shlex.split(dialog.command_line())
     assert words[:5] == ["emphasis", "render", "punch.json", "-o", "OUT.mp4"]
     assert words[5:] == render_args(options)

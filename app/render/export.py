@@ -240,7 +240,9 @@ def video_frames(motion: Motion, fps: float | None = None,
     # Counted before anything is allocated: a key at frame 1e9 must be an error, not 8 GB.
     count = (math.floor(hi + 1e-9) - first + 1) if same_rate else math.floor((hi - lo) / step + 1e-9) + 1
     if count > MAX_BAKED_FRAMES:
-        raise ExportError(f"the video would have {count:,} frames (frame {lo:g} to {hi:g} at {rate:g} fps); "
+        # A rate of 1e308 gives a 300-digit count: past 15 digits it is shown as 1e+308.
+        shown = f"{count:,}" if count < 10**15 else f"{float(count):.3g}"
+        raise ExportError(f"the video would have {shown} frames (frame {lo:g} to {hi:g} at {rate:g} fps); "
                           f"an export samples at most {MAX_BAKED_FRAMES:,}")
     if same_rate:
         frames = np.arange(first, first + max(count, 0), dtype=np.float64)

@@ -195,3 +195,12 @@ def test_a_video_too_long_to_sample_is_refused_naming_the_file(tmp_path: Path) -
     with pytest.raises(ExportError, match=r"v\.mp4: the video would have 10,000,001 frames"):
         export_video(_span_result(1e7), tmp_path / "v.mp4", (64, 32))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_huge_fps_is_one_short_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--fps 1e308`` printed the frame count's 300 digits."""
+    from app.cli.main import main
+
+    assert main(["render", "punch", "--fps", "1e308", "-o", str(tmp_path / "v.mp4")]) == 2
+    err = capsys.readouterr().err
+    assert "the video would have 1e+308 frames" in err and len(err) < 300 and err.count("\n") == 1

@@ -620,13 +620,20 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
 def measure_capture(keys: str) -> dict[str, object]:
     """In a process with a display: the gestures, and playback, on the CMU capture imported
     with key mode ``keys`` (shape rate 0.01)."""
-    from PySide6.QtCore import QEventLoop, QTimer
-
     from engine.formats.bvh import load_bvh
 
     motion = load_bvh(CMU, keys)
-    motion = motion.with_settings(motion.settings.updated(shape_rate=0.01))
-    app, window, counter, finish_gl = _open_studio(motion, CMU.name, CAPTURE_SELECTED)
+    figures = measure_motion(motion.with_settings(motion.settings.updated(shape_rate=0.01)), CMU.name)
+    figures["keys"] = keys
+    return figures
+
+
+def measure_motion(motion: Any, name: str) -> dict[str, object]:
+    """In a process with a display: the gestures and playback on ``motion`` (a capture of
+    the CMU skeleton; :data:`CAPTURE_SELECTED` selected), as :func:`measure_capture`."""
+    from PySide6.QtCore import QEventLoop, QTimer
+
+    app, window, counter, finish_gl = _open_studio(motion, name, CAPTURE_SELECTED)
     steps = _gesture_figures(app, window, counter, finish_gl)
     document = window.document
     document.undo_stack.setIndex(0)  # the motion as imported (no own rates)
@@ -646,7 +653,7 @@ def measure_capture(keys: str) -> dict[str, object]:
     window.playhead.pause()
     distinct = sum(1 for a, b in zip([None, *shown], shown, strict=False) if a != b)
     figures: dict[str, object] = {
-        "steps": steps, "keys": keys,
+        "steps": steps,
         "playback_fps": distinct / elapsed, "status_fps": status_rate, "motion_fps": motion.fps,
         "prefetch_ahead": window.viewport.prefetch.ahead,
     }

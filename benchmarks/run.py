@@ -26,6 +26,7 @@ MODULES = (
     "benchmarks.bench_studio",
     "benchmarks.bench_render",
     "benchmarks.bench_batch",
+    "benchmarks.bench_scale",
     "benchmarks.quality_capture",
     "benchmarks.bench_blender",
     "benchmarks.fuzz_campaign",

@@ -34,9 +34,11 @@ from pathlib import Path
 
 from engine.errors import EmphasisError, MotionFileError
 
-#: The largest motion file (JSON) the readers accept, in bytes (32 MiB: about three million
-#: keys). Reading a file takes about 25 times its size in memory, so at most ~0.8 GB.
-MAX_JSON_BYTES = 32 * 2**20
+#: The largest motion file (JSON) the readers accept, in bytes (128 MiB: the motion file of a
+#: capture at :data:`MAX_BVH_BYTES`, whose dense arrays are binary, about 1.4 bytes of file per
+#: byte of array; a 12-minute take at 120 fps is about 95 MB). Keys as JSON numbers take about
+#: 25 times their text in memory to read, binary arrays about twice theirs.
+MAX_JSON_BYTES = 128 * 2**20
 #: The largest BVH file the readers accept, in bytes (64 MiB: about 90,000 frames of 96
 #: channels, 12 minutes at 120 fps). Reading takes about 25 times its size, at most ~1.6 GB.
 MAX_BVH_BYTES = 64 * 2**20

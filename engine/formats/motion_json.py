@@ -186,9 +186,33 @@ def _vec3(value: Any, place: str) -> tuple[float, float, float]:
 KEY_INTERPOLATIONS = KEY_MODES[1:]
 
 
+def _plain_keys(value: list[Any]) -> Channel | None:
+    """The channel of ``value`` when every key is a valid plain ``[time, value]`` pair (the
+    common case: tens of thousands of keys in a long capture's file), checked in whole
+    arrays; None when any key needs :func:`_keys`'s per-key checks (which name its place)."""
+    if not all(type(pair) is list and len(pair) == 2 for pair in value):
+        return None
+    flat = [x for pair in value for x in pair]
+    if not all(type(x) is float or type(x) is int for x in flat):
+        return None
+    try:
+        keys = np.array(flat, dtype=np.float64).reshape(-1, 2)
+    except OverflowError:
+        return None
+    if not bool(np.all(np.isfinite(keys))) or float(np.max(np.abs(keys))) > MAX_MAGNITUDE:
+        return None
+    times = keys[:, 0]
+    if times.size > 1 and not bool(np.all(np.diff(times) >= MIN_KEY_GAP)):
+        return None
+    return Channel.make(times.tolist(), keys[:, 1].tolist())
+
+
 def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channel:
     if not isinstance(value, list) or not value:
         raise _InvalidError(place, "expected a non-empty array of [time, value] pairs")
+    fast = _plain_keys(value)
+    if fast is not None:
+        return fast
     times: list[float] = []
     values: list[float] = []
     modes: list[int] = []
@@ -517,7 +541,7 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
 
 
 def _key_list_doc(ch: Channel) -> list[list[Any]]:
-    keys: list[list[Any]] = [[float(t), float(v)] for t, v in zip(ch.times, ch.values, strict=True)]
+    keys: list[list[Any]] = np.column_stack((ch.times, ch.values)).astype(np.float64).tolist()
     if ch.modes is not None:  # a key that does not inherit names its interpolation (version 3)
         for key, code in zip(keys, ch.modes.tolist(), strict=True):
             if code:
@@ -672,6 +696,44 @@ def _meta(motion: Motion, key: str) -> str | None:
     return value if isinstance(value, str) else None
 
 
+def document_text(doc: Any) -> str:
+    """``doc`` as the motion file's JSON text: objects and lists of objects one field or item
+    a line (indented by one space a level), every other value (a channel's keys, a vector, a
+    binary array) on one line.
+
+    The same JSON as ``json.dumps(doc, indent=1)`` up to white space, but each one-line value
+    goes through the standard library's C encoder in one call: a six-minute capture's keys
+    are a few calls, not the pure-Python encoder's call per number that ``indent`` implies.
+
+    Parameters
+    ----------
+    doc
+        A JSON-ready document (dicts with string keys, lists, strings, numbers, booleans, None).
+    """
+    out: list[str] = []
+    _emit(doc, 0, out)
+    out.append("\n")
+    return "".join(out)
+
+
+def _emit(value: Any, depth: int, out: list[str]) -> None:
+    pad = "\n" + " " * (depth + 1)
+    if isinstance(value, dict) and any(isinstance(v, (dict, list)) for v in value.values()):
+        out.append("{")
+        for i, (key, item) in enumerate(value.items()):
+            out.append(("," if i else "") + pad + json.dumps(key) + ": ")
+            _emit(item, depth + 1, out)
+        out.append("\n" + " " * depth + "}")
+    elif isinstance(value, list) and value and isinstance(value[0], dict):  # objects, sites (never keys)
+        out.append("[")
+        for i, item in enumerate(value):
+            out.append(("," if i else "") + pad)
+            _emit(item, depth + 1, out)
+        out.append("\n" + " " * depth + "]")
+    else:
+        out.append(json.dumps(value))
+
+
 def save_motion_json(
     motion: Motion,
     path: str | os.PathLike[str],
@@ -690,7 +752,7 @@ def save_motion_json(
         As for :func:`motion_to_document`.
     """
     check_writable(motion)
-    text = json.dumps(motion_to_document(motion, name, description), indent=1) + "\n"
+    text = document_text(motion_to_document(motion, name, description))
 
     def write(tmp: Path) -> None:
         tmp.write_text(text, encoding="utf-8")

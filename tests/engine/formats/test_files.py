@@ -66,7 +66,7 @@ def test_a_file_over_the_limit_is_refused_without_reading_it(tmp_path: Path) -> 
     with open(big, "wb") as f:
         f.truncate(MAX_JSON_BYTES + 1)  # sparse: no disk used
     with pytest.raises(MotionFileError, match=rf"big\.json: the file is {MAX_JSON_BYTES + 1:,} bytes; .* "
-                       rf"at most {MAX_JSON_BYTES:,} \(32 MiB\)"):
+                       rf"at most {MAX_JSON_BYTES:,} \(128 MiB\)"):
         load_motion(big)
     big_bvh = tmp_path / "big.bvh"
     with open(big_bvh, "wb") as f:

@@ -1,0 +1,352 @@
+"""Production scale (issue 23): a six-minute take, fast starts, a studio that never stalls.
+
+The long take is ``../shared/data/cmu-01_01.bvh`` (2,752 frames at 120 fps, 31 joints)
+with its MOTION block repeated :data:`REPEATS` times (44,032 frames, six minutes), built
+in a temporary folder by :func:`long_take` (never in the project). Every figure is a
+median, and each stands beside its floor measured in the same run:
+
+- ``emphasis import`` of the six-minute take, wall time and peak memory (the child's
+  ``ru_maxrss``), against a process that only parses the same file with numpy's
+  ``loadtxt`` (the parse floor, interpreter and numpy import included in both);
+- reading and writing the six-minute motion file (``load_motion_json`` /
+  ``save_motion_json``, the capture's arrays binary), in this process;
+- ``emphasis --version`` against ``python -c pass``;
+- ``emphasis import cmu-01_01.bvh -o x.json`` against its parse floor;
+- the studio's launch to first paint (``python -m app.studio.main --first-paint-exit``)
+  on the default demo and on the six-minute motion file, and the studio's peak memory
+  on the latter beside the capture's own arrays;
+- the longest event-loop stall while the crash-recovery file is written, on the
+  six-minute take: a 1 ms ``QTimer`` heartbeat in the studio's event loop, the
+  longest gap between its ticks that overlaps a recovery write (the first write after
+  an edit, which also encodes the capture, and the later ones);
+- key drag, slider steps and playback on the six-minute take beside the 23 s clip
+  (``benchmarks.bench_studio.measure_motion``, the same gestures as the studio section).
+
+The studio figures run in child processes under ``xvfb-run`` when no DISPLAY is set.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from benchmarks.bench_studio import XVFB_SCREEN, _Display, _environment
+from benchmarks.common import Row
+
+TITLE = "Production scale: a six-minute take, start-up, autosave stalls (CMU 01_01 x16)"
+COMMAND = ".venv/bin/python -m benchmarks.run bench_scale"
+ROOT = Path(__file__).resolve().parent.parent
+CMU = ROOT.parent / "shared" / "data" / "cmu-01_01.bvh"
+#: The CMU clip's MOTION block this many times: 44,032 frames at 120 fps, six minutes.
+REPEATS = 16
+FILE_BUDGET_S = 1.0
+VERSION_BUDGET_S = 0.1
+SMALL_IMPORT_BUDGET_RATIO = 2.0
+DEMO_PAINT_BUDGET_S = 1.0
+LONG_PAINT_BUDGET_S = 3.0
+STALL_BUDGET_MS = 16.0
+STEP_BUDGET_MS = 16.0
+PLAYBACK_BUDGET_FPS = 60.0
+MEMORY_BUDGET_RATIO = 3.0
+#: Edits made in the stall child; each is followed by its recovery write.
+STALL_EDITS = 6
+HEARTBEAT_MS = 1
+
+
+def long_take(folder: Path, repeats: int = REPEATS, source: Path = CMU) -> tuple[Path, int]:
+    """Write ``source`` with its frames repeated ``repeats`` times to ``folder``; returns the
+    file and the line number (0-based) of its first frame (the parse floor's ``skiprows``)."""
+    lines = source.read_text(encoding="utf-8").splitlines()
+    head = lines.index("MOTION")
+    frames = [line for line in lines[head + 3:] if line.strip()]
+    out = folder / f"{source.stem}-x{repeats}.bvh"
+    out.write_text("\n".join([*lines[:head], "MOTION", f"Frames: {len(frames) * repeats}", lines[head + 2],
+                              *(frames * repeats)]) + "\n", encoding="utf-8")
+    return out, head + 3
+
+
+def first_frame_line(path: Path) -> int:
+    """The line number (0-based) of a BVH file's first frame."""
+    lines = path.read_text(encoding="utf-8").splitlines()
+    return lines.index("MOTION") + 3
+
+
+def _timed_process(command: list[str], env: dict[str, str] | None = None) -> tuple[float, float]:
+    """Wall seconds and peak resident megabytes of one child process (it must succeed)."""
+    start = time.perf_counter()
+    child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=ROOT, env=env)
+    _pid, status, usage = os.wait4(child.pid, 0)
+    elapsed = time.perf_counter() - start
+    child.returncode = os.waitstatus_to_exitcode(status)
+    err = child.stderr.read().decode(errors="replace") if child.stderr else ""
+    if child.returncode != 0:
+        raise RuntimeError(f"{' '.join(command[:4])} failed: {err.strip().splitlines()[-1:]}")
+    return elapsed, usage.ru_maxrss / 1024.0
+
+
+def _median_process(command: list[str], repeats: int) -> tuple[float, float, list[float]]:
+    """Median seconds and megabytes of ``repeats`` runs of ``command`` (after one unmeasured
+    run that warms the file cache), and every run's seconds."""
+    _timed_process(command)
+    runs = [_timed_process(command) for _ in range(repeats)]
+    seconds = [s for s, _ in runs]
+    return statistics.median(seconds), statistics.median(m for _, m in runs), seconds
+
+
+def _loadtxt(path: Path, skip: int) -> list[str]:
+    return [sys.executable, "-c", "import sys, numpy; numpy.loadtxt(sys.argv[1], skiprows=int(sys.argv[2]))",
+            str(path), str(skip)]
+
+
+def _emphasis(*args: str) -> list[str]:
+    return [sys.executable, "-m", "app.cli.main", *args]
+
+
+def _first_paints(args: list[str], repeats: int, env: dict[str, str]) -> tuple[list[float], float]:
+    """Seconds from process start to the viewport's first finished paint, per fresh studio
+    process (``args`` after ``python -m app.studio.main``), and the median peak megabytes."""
+    command = [sys.executable, "-m", "app.studio.main", *args, "--first-paint-exit"]
+    times, memory = [], []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                 cwd=ROOT, env=env)
+        assert child.stdout is not None and child.stderr is not None
+        line = child.stdout.readline()
+        elapsed = time.perf_counter() - start
+        _pid, _status, usage = os.wait4(child.pid, 0)
+        err = child.stderr.read()
+        if not line.startswith("first-paint"):
+            raise RuntimeError(f"studio launch failed: {err.strip().splitlines()[-1:]}")
+        times.append(elapsed)
+        memory.append(usage.ru_maxrss / 1024.0)
+    return times, statistics.median(memory)
+
+
+def _child(*args: str) -> dict[str, Any]:
+    """Run ``python -m benchmarks.bench_scale ARGS`` with a display; its last JSON line."""
+    command = [sys.executable, "-m", "benchmarks.bench_scale", *args]
+    if not os.environ.get("DISPLAY"):
+        command = ["xvfb-run", "-a", "-s", XVFB_SCREEN, *command]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=_environment(), timeout=1200)
+    if done.returncode != 0:
+        last = done.stderr.strip().splitlines()[-3:]
+        raise RuntimeError(f"studio benchmark {' '.join(args[:1])} failed: {last}")
+    line = [ln for ln in done.stdout.splitlines() if ln.startswith("{")][-1]
+    result: dict[str, Any] = json.loads(line)
+    return result
+
+
+def _capture_megabytes(path: Path) -> float:
+    from engine.formats.motion_json import load_motion_json
+
+    capture = load_motion_json(path).capture
+    assert capture is not None
+    arrays = [capture.frames, *capture.rotations.values(), *capture.translations.values()]
+    return sum(a.nbytes for a in arrays) / 2**20
+
+
+def run() -> list[Row]:
+    if not CMU.is_file():
+        raise RuntimeError(f"the CMU capture is not at {CMU} (see ../shared/data/README.md)")
+    from engine.formats.motion_json import load_motion_json, save_motion_json
+
+    with tempfile.TemporaryDirectory(prefix="bench-scale-") as name:
+        folder = Path(name)
+        take, skip = long_take(folder)
+        long_json, small_json = folder / "six-minutes.json", folder / "cmu.json"
+        rows: list[Row] = []
+
+        # The command line: the six-minute import beside its parse floor.
+        imp_s, imp_mb, imp_runs = _median_process(_emphasis("import", str(take), "-o", str(long_json)), 3)
+        floor_s, floor_mb, _ = _median_process(_loadtxt(take, skip), 3)
+        size_mb = take.stat().st_size / 2**20
+        rows += [
+            Row("baseline: numpy loadtxt of the six-minute BVH (process)", floor_s, "s", "", None,
+                f"{size_mb:.0f} MB, 44,032 frames x 96 channels; peak {floor_mb:.0f} MB"),
+            Row("emphasis import, six-minute take: time", imp_s, "s", "", None,
+                f"{imp_s / floor_s:.1f}x the parse floor; runs {', '.join(f'{s:.1f}' for s in imp_runs)} s"),
+            Row("emphasis import, six-minute take: peak memory", imp_mb, "MB", "", None,
+                f"{imp_mb / floor_mb:.1f}x the parse floor's {floor_mb:.0f} MB"),
+        ]
+
+        # Reading and writing the six-minute motion file.
+        motion = load_motion_json(long_json)
+        out = folder / "written.json"
+        read_s = _median_seconds(lambda: load_motion_json(long_json), 3)
+        write_s = _median_seconds(lambda: save_motion_json(motion, out), 3)
+        file_mb = long_json.stat().st_size / 2**20
+        rows += [
+            Row("read the six-minute motion file (load_motion_json)", read_s, "s", f"< {FILE_BUDGET_S:g} s",
+                read_s < FILE_BUDGET_S, f"{file_mb:.0f} MB, the capture's arrays binary (format 4)"),
+            Row("write the six-minute motion file (save_motion_json)", write_s, "s", f"< {FILE_BUDGET_S:g} s",
+                write_s < FILE_BUDGET_S),
+        ]
+
+        # Fast start.
+        pass_s, _, _ = _median_process([sys.executable, "-c", "pass"], 11)
+        version_s, _, _ = _median_process(_emphasis("--version"), 11)
+        small_s, _, _ = _median_process(_emphasis("import", str(CMU), "-o", str(small_json)), 5)
+        small_floor_s, _, _ = _median_process(_loadtxt(CMU, first_frame_line(CMU)), 5)
+        rows += [
+            Row("baseline: python -c pass", pass_s, "s"),
+            Row("emphasis --version", version_s, "s", f"<= {VERSION_BUDGET_S:g} s",
+                version_s <= VERSION_BUDGET_S, f"{version_s - pass_s:.3f} s more than the bare interpreter"),
+            Row("baseline: numpy loadtxt of cmu-01_01.bvh (process)", small_floor_s, "s"),
+            Row("emphasis import cmu-01_01.bvh -o x.json", small_s / small_floor_s, "x the floor",
+                f"<= {SMALL_IMPORT_BUDGET_RATIO:g}x", small_s / small_floor_s <= SMALL_IMPORT_BUDGET_RATIO,
+                f"{small_s:.2f} s against {small_floor_s:.2f} s"),
+        ]
+
+        # The studio: first paint, memory, autosave stalls, gestures.
+        env = _environment()
+        env["EMPHASIS_STUDIO_RECOVERY"] = str(folder / "recovery")
+        with _Display(env):
+            demo, _ = _first_paints([], 5, env)
+            long_paint, long_mb = _first_paints([str(long_json)], 3, env)
+        demo_s, long_s = statistics.median(demo), statistics.median(long_paint)
+        capture_mb = _capture_megabytes(long_json)
+        rows += [
+            Row("studio launch to first paint, default demo", demo_s, "s", f"<= {DEMO_PAINT_BUDGET_S:g} s",
+                demo_s <= DEMO_PAINT_BUDGET_S, f"fresh processes: {', '.join(f'{t:.2f}' for t in demo)} s"),
+            Row("studio launch to first paint, six-minute motion file", long_s, "s",
+                f"<= {LONG_PAINT_BUDGET_S:g} s", long_s <= LONG_PAINT_BUDGET_S,
+                f"fresh processes: {', '.join(f'{t:.2f}' for t in long_paint)} s"),
+            Row("studio peak memory at first paint, six-minute take", long_mb / capture_mb, "x the capture",
+                f"<= {MEMORY_BUDGET_RATIO:g}x", long_mb / capture_mb <= MEMORY_BUDGET_RATIO,
+                f"{long_mb:.0f} MB against the capture's own arrays, {capture_mb:.0f} MB (the process's "
+                "peak resident size, the interpreter, Qt and GL included)"),
+        ]
+        stall = _child("--stall", str(long_json))
+        rows += [
+            Row("longest event-loop stall during the first recovery write (six-minute take)",
+                stall["first_ms"], "ms", f"<= {STALL_BUDGET_MS:g} ms", stall["first_ms"] <= STALL_BUDGET_MS,
+                f"a {HEARTBEAT_MS} ms QTimer heartbeat in the studio's event loop, the longest gap "
+                f"between its ticks that overlaps the write (which took {stall['first_write_s']:.2f} s"
+                f" on its thread; "
+                f"the heartbeat's median gap {stall['median_gap_ms']:.2f} ms)"),
+            Row("longest event-loop stall during the later recovery writes (six-minute take)",
+                stall["later_ms"], "ms", f"<= {STALL_BUDGET_MS:g} ms", stall["later_ms"] <= STALL_BUDGET_MS,
+                f"the longest over {stall['later_writes']} writes after edits (each took "
+                f"{stall['later_write_s']:.2f} s, median); per write "
+                + ", ".join(f"{v:.1f}" for v in stall["per_write_ms"]) + " ms"),
+        ]
+        clip = _child("--gestures", str(small_json))
+        six = _child("--gestures", str(long_json))
+        for key, label in (("key_drag", "key drag step"), ("a_rate", "a_rate slider step"),
+                           ("shape_rate", "shape-rate slider step")):
+            small_ms, long_ms = clip["steps"][key]["ms"], six["steps"][key]["ms"]
+            rows += [
+                Row(f"{label}, 23 s clip", small_ms, "ms", f"< {STEP_BUDGET_MS:g} ms",
+                    small_ms < STEP_BUDGET_MS),
+                Row(f"{label}, six-minute take", long_ms, "ms", f"< {STEP_BUDGET_MS:g} ms",
+                    long_ms < STEP_BUDGET_MS, f"{long_ms / small_ms:.2f}x the 23 s clip's"),
+            ]
+        rows += [
+            Row("playback, 23 s clip", clip["playback_fps"], "frames/s", f">= {PLAYBACK_BUDGET_FPS:g}",
+                clip["playback_fps"] >= PLAYBACK_BUDGET_FPS),
+            Row("playback, six-minute take", six["playback_fps"], "frames/s", f">= {PLAYBACK_BUDGET_FPS:g}",
+                six["playback_fps"] >= PLAYBACK_BUDGET_FPS,
+                f"distinct frames drawn per second; the status bar said {six['status_fps']:.1f} fps"),
+        ]
+        return rows
+
+
+def _median_seconds(fn: Any, repeats: int) -> float:
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - start)
+    return statistics.median(samples)
+
+
+def measure_stall(path: Path) -> dict[str, object]:
+    """In a process with a display: the studio on ``path``, a 1 ms heartbeat, :data:`STALL_EDITS`
+    edits each followed by its recovery write; the longest heartbeat gap overlapping each write."""
+    from PySide6.QtCore import Qt, QTimer
+
+    from benchmarks.bench_studio import CAPTURE_SELECTED, _open_studio
+    from engine.formats.motion_json import load_motion_json
+
+    app, window, _counter, _finish = _open_studio(load_motion_json(path), path.name, CAPTURE_SELECTED)
+    ticks: list[float] = []
+    heartbeat = QTimer()
+    heartbeat.setTimerType(Qt.TimerType.PreciseTimer)
+    heartbeat.setInterval(HEARTBEAT_MS)
+    heartbeat.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    recovery = window.recovery
+    writes: list[list[float]] = []
+    original_write_soon = recovery.write_soon
+
+    def write_soon() -> None:
+        started = time.perf_counter()
+        original_write_soon()
+        if recovery.writing():
+            writes.append([started, float("nan")])
+
+    recovery.write_soon = write_soon  # the timer's connection calls through the attribute
+    recovery.timer.timeout.disconnect()
+    recovery.timer.timeout.connect(write_soon)
+    recovery._finished.connect(lambda *_a: writes[-1].__setitem__(1, time.perf_counter()) if writes else None)
+
+    def run_until(done: Any, limit: float = 120.0) -> None:
+        deadline = time.perf_counter() + limit
+        while not done():
+            if time.perf_counter() > deadline:
+                raise RuntimeError("the recovery write did not finish")
+            app.processEvents()
+
+    heartbeat.start()
+    document = window.document
+    for i in range(STALL_EDITS):
+        motion = document.motion
+        document.apply(motion.with_settings(motion.settings.updated(a_rate=0.4 + 0.05 * i)), "bench edit")
+        run_until(lambda i=i: len(writes) > i and writes[i][1] == writes[i][1])  # the end is set (not nan)
+    heartbeat.stop()
+
+    def longest_gap(start: float, end: float) -> float:
+        gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False) if b >= start and a <= end]
+        return max(gaps) * 1e3 if gaps else float("nan")
+
+    per_write = [longest_gap(s, e) for s, e in writes]
+    all_gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False)]
+    durations = [e - s for s, e in writes]
+    document.undo_stack.setClean()
+    window.close()
+    return {"first_ms": per_write[0], "later_ms": max(per_write[1:]), "per_write_ms": per_write,
+            "first_write_s": durations[0], "later_write_s": statistics.median(durations[1:]),
+            "later_writes": len(per_write) - 1, "median_gap_ms": statistics.median(all_gaps) * 1e3}
+
+
+def measure_gestures(path: Path) -> dict[str, object]:
+    """In a process with a display: the studio section's gestures and playback on ``path``."""
+    from benchmarks.bench_studio import measure_motion
+    from engine.formats.motion_json import load_motion_json
+
+    motion = load_motion_json(path)
+    return measure_motion(motion.with_settings(motion.settings.updated(shape_rate=0.01)), path.name)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) == 2 and args[0] in ("--stall", "--gestures"):
+        folder = tempfile.mkdtemp(prefix="bench-scale-recovery-")
+        os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)
+        measure = measure_stall if args[0] == "--stall" else measure_gestures
+        print(json.dumps(measure(Path(args[1]))), flush=True)
+        return 0
+    for row in run():
+        print(f"{row.name}: {row.value:.3g} {row.unit} (budget {row.budget}) {row.note}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

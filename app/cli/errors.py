@@ -4,7 +4,10 @@ standard library only), so ``emphasis --version`` and the error path import noth
 from __future__ import annotations
 
 import argparse
-from typing import NoReturn
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:  # the annotation only: importing typing is a good part of --version's start
+    from typing import NoReturn
 
 
 class CliError(Exception):

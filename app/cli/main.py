@@ -14,14 +14,16 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.metadata
+import os
 import sys
-from collections.abc import Sequence
-from typing import Any
 
 from app.cli.errors import CliError, OneLineParser
 from engine.errors import EmphasisError
-from engine.formats.files import escaped
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:  # for the annotations only: typing alone is a good part of --version's start
+    from collections.abc import Sequence
+    from typing import Any
 
 #: Subcommand -> the module that registers it (a test checks each module registers exactly these).
 COMMANDS = {
@@ -48,7 +50,30 @@ DISTRIBUTION = "emphasis-studio"
 
 
 def package_version() -> str:
-    """The installed version of :data:`DISTRIBUTION` (its wheel's or editable install's metadata)."""
+    """The installed version of :data:`DISTRIBUTION` (its wheel's or editable install's metadata).
+
+    Read from the first ``emphasis_studio-*.dist-info/METADATA`` on ``sys.path``, where
+    ``importlib.metadata`` finds it too, without importing ``importlib.metadata`` (with the
+    email parser it needs, about 0.1 s of a 0.03 s start); that module only when no
+    ``dist-info`` is found that way (an egg, a zip)."""
+    prefix = DISTRIBUTION.replace("-", "_") + "-"
+    for entry in sys.path:
+        try:
+            names = os.listdir(entry or ".")
+        except OSError:
+            continue
+        for name in sorted(n for n in names if n.startswith(prefix) and n.endswith(".dist-info")):
+            try:
+                with open(os.path.join(entry or ".", name, "METADATA"), encoding="utf-8") as metadata:
+                    for line in metadata:
+                        if line.startswith("Version:"):
+                            return line.split(":", 1)[1].strip()
+                        if not line.strip():
+                            break  # the headers end here
+            except OSError:
+                continue
+    import importlib.metadata
+
     try:
         return importlib.metadata.version(DISTRIBUTION)
     except importlib.metadata.PackageNotFoundError:
@@ -140,6 +165,8 @@ def _input_of(args: argparse.Namespace) -> str:
 def _error(command: str, message: str) -> int:
     """Print ``message`` as one line on stderr (newlines and lone surrogates in file or
     object names escaped, :func:`engine.formats.files.escaped`); returns exit status 2."""
+    from engine.formats.files import escaped  # here: --version never needs it
+
     print(f"emphasis {command}: error: {escaped(message)}", file=sys.stderr)
     return 2
 

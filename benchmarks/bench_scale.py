@@ -226,6 +226,10 @@ def run() -> list[Row]:
         ]
         stall = _child("--stall", str(long_json))
         rows += [
+            Row("baseline: longest heartbeat gap, studio idle (six-minute take)", stall["idle_ms"], "ms", "",
+                None,
+                f"the same heartbeat for {stall['idle_s']:.1f} s with nothing written: the machine's own "
+                "scheduling delays"),
             Row("longest event-loop stall during the first recovery write (six-minute take)",
                 stall["first_ms"], "ms", f"<= {STALL_BUDGET_MS:g} ms", stall["first_ms"] <= STALL_BUDGET_MS,
                 f"a {HEARTBEAT_MS} ms QTimer heartbeat in the studio's event loop, the longest gap "
@@ -310,6 +314,11 @@ def measure_stall(path: Path) -> dict[str, object]:
         motion = document.motion
         document.apply(motion.with_settings(motion.settings.updated(a_rate=0.4 + 0.05 * i)), "bench edit")
         run_until(lambda i=i: len(writes) > i and writes[i][1] == writes[i][1])  # the end is set (not nan)
+    # The floor: the same heartbeat with the studio idle, as long as the longest write.
+    idle_from = time.perf_counter()
+    idle_for = max(e - s for s, e in writes)
+    run_until(lambda: time.perf_counter() > idle_from + idle_for)
+    idle_to = time.perf_counter()
     heartbeat.stop()
 
     def longest_gap(start: float, end: float) -> float:
@@ -321,7 +330,8 @@ def measure_stall(path: Path) -> dict[str, object]:
     durations = [e - s for s, e in writes]
     document.undo_stack.setClean()
     window.close()
-    return {"first_ms": per_write[0], "later_ms": max(per_write[1:]), "per_write_ms": per_write,
+    return {"idle_ms": longest_gap(idle_from, idle_to), "idle_s": idle_to - idle_from,
+            "first_ms": per_write[0], "later_ms": max(per_write[1:]), "per_write_ms": per_write,
             "first_write_s": durations[0], "later_write_s": statistics.median(durations[1:]),
             "later_writes": len(per_write) - 1, "median_gap_ms": statistics.median(all_gaps) * 1e3}
 

@@ -45,7 +45,7 @@ from app.studio.document import Document
 from engine.errors import EmphasisError
 from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_to_document
 from engine.formats.files import stale_temporaries_in
-from engine.formats.motion_json import motion_to_document, write_atomic
+from engine.formats.motion_json import document_pieces, motion_to_document, write_atomic
 from engine.model.motion import Capture, Motion
 
 log = logging.getLogger(__name__)
@@ -207,7 +207,7 @@ class RecoveryWriter(QObject):
         for path in tidy_folder(self.folder):  # what killed sessions left (never a live one's)
             log.info("removed %s, left by a session that is gone", path)
         self._lock: QLockFile | None = None
-        self._capture: tuple[Capture, list[str]] | None = None  # the capture's JSON pieces, once per capture
+        self._capture: tuple[Capture, list[str]] | None = None  # its section's pieces, once per capture
         self._written: tuple[Motion, Path | None, str | None] | None = None
         self._failed = False
         self._worker: threading.Thread | None = None
@@ -232,15 +232,19 @@ class RecoveryWriter(QObject):
 
     def pieces(self, motion: Motion) -> list[str]:
         """The recovery file's content for ``motion``, in pieces that join to a motion file
-        (version 4 with a capture)."""
+        (version 4 with a capture; :func:`engine.formats.motion_json.document_pieces`), each
+        encoded by one short call, so the worker lets the GUI thread run between them. The
+        capture section's pieces (its arrays' base64) are made once per capture."""
         doc = motion_to_document(motion, self.document.name, capture=False)
         if motion.capture is None:
-            return [json.dumps(doc), "\n"]
+            return document_pieces(doc)
         if self._capture is None or self._capture[0] is not motion.capture:
-            self._capture = (motion.capture, _capture_pieces(motion.capture, motion))
+            section = capture_to_document(motion.capture, motion.skeleton)
+            self._capture = (motion.capture, document_pieces(section, depth=1))
         doc["version"] = max(doc["version"], BINARY_CAPTURE_VERSION)
-        head = json.dumps(doc)
-        return [head[:-1], ', "capture": ', *self._capture[1], "}\n"]
+        head = document_pieces(doc)
+        closing = head.pop(-2)  # the document's "\n}" (the last piece is its newline)
+        return [*head[:-1], ',\n "capture": ', *self._capture[1], closing, "\n"]
 
     def text(self, motion: Motion) -> str:
         """The recovery file's content for ``motion`` as one string."""
@@ -274,9 +278,10 @@ class RecoveryWriter(QObject):
         write_atomic(self.path.with_suffix(".info"), lambda tmp: tmp.write_text(info, encoding="utf-8"))
 
         def write_pieces(tmp: Path) -> None:
-            with open(tmp, "w", encoding="utf-8") as out:
+            # Bytes, piece by piece: each write leaves Python's lock to the GUI thread.
+            with open(tmp, "wb") as out:
                 for piece in pieces:
-                    out.write(piece)
+                    out.write(piece.encode("utf-8"))
 
         write_atomic(self.path, write_pieces)
 
@@ -372,23 +377,6 @@ class RecoveryWriter(QObject):
         if self._lock is not None:
             self._lock.unlock()
             self._lock = None
-
-
-def _capture_pieces(capture: Capture, motion: Motion) -> list[str]:
-    """The capture section's JSON as pieces, each dense array its own (short) step."""
-    section = capture_to_document(capture, motion.skeleton)
-    pieces = ["{"]
-    for i, (key, value) in enumerate(section.items()):
-        pieces.append(("" if i == 0 else ", ") + json.dumps(key) + ": ")
-        if key in ("rotations", "translations"):
-            pieces.append("{")
-            for j, (obj, axes) in enumerate(value.items()):
-                pieces.append(("" if j == 0 else ", ") + json.dumps(obj) + ": " + json.dumps(axes))
-            pieces.append("}")
-        else:
-            pieces.append(json.dumps(value))
-    pieces.append("}")
-    return pieces
 
 
 class RecoveryDialog(QDialog):

@@ -710,10 +710,27 @@ def document_text(doc: Any) -> str:
     doc
         A JSON-ready document (dicts with string keys, lists, strings, numbers, booleans, None).
     """
+    return "".join(document_pieces(doc))
+
+
+#: :func:`document_pieces` encodes a long list this many items at a time.
+PIECE_ITEMS = 512
+
+
+def document_pieces(doc: Any, depth: int = 0) -> list[str]:
+    """:func:`document_text` as pieces that join to it, each encoded by one short call
+    (a long list :data:`PIECE_ITEMS` items at a time). A worker thread that writes a file
+    piece by piece then lets other threads run between pieces: the C encoder holds Python's
+    lock for the whole of one call, a whole motion's keys would be tenths of a second.
+
+    With ``depth`` > 0: the pieces of ``doc`` as a value nested that deep (indented so),
+    without the final newline.
+    """
     out: list[str] = []
-    _emit(doc, 0, out)
-    out.append("\n")
-    return "".join(out)
+    _emit(doc, depth, out)
+    if depth == 0:
+        out.append("\n")
+    return out
 
 
 def _emit(value: Any, depth: int, out: list[str]) -> None:
@@ -730,6 +747,12 @@ def _emit(value: Any, depth: int, out: list[str]) -> None:
             out.append(("," if i else "") + pad)
             _emit(item, depth + 1, out)
         out.append("\n" + " " * depth + "]")
+    elif isinstance(value, list) and len(value) > PIECE_ITEMS:
+        # json.dumps(value) in parts: "[" + the items' text joined by ", " + "]".
+        out.append("[")
+        for start in range(0, len(value), PIECE_ITEMS):
+            out.append(("" if start == 0 else ", ") + json.dumps(value[start:start + PIECE_ITEMS])[1:-1])
+        out.append("]")
     else:
         out.append(json.dumps(value))
 

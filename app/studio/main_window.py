@@ -38,6 +38,7 @@ from app.studio.curves.contact_strip import ContactStrip
 from app.studio.curves.curve_editor import CurveEditor
 from app.studio.curves.size_plot import SizePlot
 from app.studio.document import Document
+from app.studio.io_worker import io_runner
 from app.studio.menus.capture_menu import CaptureMenu
 from app.studio.menus.trail_menu import TrailMenu
 from app.studio.panels.emphasis_panel import EmphasisPanel
@@ -98,6 +99,16 @@ def load_motion_file(path: Path) -> Motion:
     from engine.formats.io import load_motion
 
     return load_motion(path)
+
+
+def _error_text(exc: BaseException, path: Path | None) -> str:
+    """What a failed read or write says: the error's own text for the expected ones (they
+    name their file), else the path and the error."""
+    if isinstance(exc, (EmphasisError, OSError)):
+        return str(exc)
+    log.error("unexpected error", exc_info=exc)
+    where = f"{path}: " if path is not None else ""
+    return f"{where}unexpected error: {exc!r}"
 
 
 class MainWindow(QMainWindow):
@@ -522,7 +533,7 @@ class MainWindow(QMainWindow):
             return True
         answer = self.ask_save_changes()
         if answer == QMessageBox.StandardButton.Save:
-            return self.save()
+            return self.save(wait=True)
         return answer == QMessageBox.StandardButton.Discard
 
     def new_document(self) -> None:
@@ -540,19 +551,33 @@ class MainWindow(QMainWindow):
         if path:
             self.open_path(Path(path))
 
-    def open_path(self, path: Path) -> bool:
-        """Open ``path``; on failure show the error and leave the open document as it was.
-        The file is read first: the unsaved-changes question comes only once it opened."""
-        try:
-            motion = load_motion_file(Path(path))
-        except (EmphasisError, OSError) as exc:
-            self.show_error("Cannot open motion", str(exc))
+    def open_path(self, path: Path, wait: bool = False) -> bool:
+        """Open ``path``: read on a worker thread (:mod:`app.studio.io_worker`), the document
+        replaced once it is read; on failure show the error and leave the open document as
+        it was. The unsaved-changes question comes only once the file is read. Returns whether
+        the read started (another still running: no), or with ``wait`` whether it opened."""
+        runner = io_runner(self)
+        if runner.busy("read"):
+            self.statusBar().showMessage(f"still {runner.labels()[0]}", 6000)
             return False
-        if not self.maybe_save():
-            return False
-        self.document.replace(motion, Path(path).resolve(), None)
-        self.add_recent(Path(path).resolve())
-        return True
+        path = Path(path)
+        opened: list[bool] = []
+
+        def done(motion: Motion) -> None:
+            if self.maybe_save():
+                self.document.replace(motion, path.resolve(), None)
+                self.add_recent(path.resolve())
+                opened.append(True)
+
+        def failed(exc: BaseException) -> None:
+            self.show_error("Cannot open motion", _error_text(exc, path))
+
+        runner.run(f"reading {path.name}\N{HORIZONTAL ELLIPSIS}", lambda: load_motion_file(path), done,
+                   failed)
+        if not wait:
+            return True
+        runner.wait("read")
+        return bool(opened)
 
     def open_demo(self, name: str) -> bool:
         """Open bundled demo ``name`` as an untitled document (Save asks where)."""
@@ -566,14 +591,15 @@ class MainWindow(QMainWindow):
         self.document.replace(motion, None, name)
         return True
 
-    def save(self) -> bool:
-        """Save to the document's file, or ask for one. Returns whether it was saved."""
+    def save(self, wait: bool = False) -> bool:
+        """Save to the document's file, or ask for one. Returns whether it was saved (or, not
+        waiting, whether the save started: see :meth:`save_to`)."""
         path = self.document.path
         if path is None or self._is_bundled(path) or path.suffix.lower() != ".json":
-            return self.save_as_dialog()
-        return self.save_to(path)
+            return self.save_as_dialog(wait)
+        return self.save_to(path, wait)
 
-    def save_as_dialog(self) -> bool:
+    def save_as_dialog(self, wait: bool = False) -> bool:
         start = self.document.path.with_suffix(".json") if self.document.path else Path(
             f"{self.document.display_name()}.json")
         path, _ = QFileDialog.getSaveFileName(self, "Save motion", str(start), "Motions (*.json)")
@@ -582,19 +608,41 @@ class MainWindow(QMainWindow):
         target = Path(path)
         if target.suffix.lower() != ".json":
             target = target.with_suffix(".json")
-        return self.save_to(target)
+        return self.save_to(target, wait)
 
-    def save_to(self, path: Path) -> bool:
-        """Write the motion to ``path`` atomically (engine JSON). Returns whether it worked."""
-        try:
-            save_motion_json(self.document.motion, path, name=self.document.name)
-        except (EmphasisError, OSError) as exc:
-            self.show_error("Cannot save motion", f"{path}: {exc}")
-            return False
-        self.document.mark_saved(path.resolve())
-        self.add_recent(path.resolve())
-        self.statusBar().showMessage(f"saved {path}", 4000)
-        return True
+    def save_to(self, path: Path, wait: bool = False) -> bool:
+        """Write the motion to ``path`` atomically (engine JSON) on a worker thread: a snapshot
+        of the document (motion and name) is written; once written the document is marked
+        saved, unless it changed meanwhile (then only its file is ``path``). Returns whether
+        the save started (a save still running is waited for first), or with ``wait`` whether
+        it worked. The window's close waits for a running save."""
+        runner = io_runner(self)
+        runner.wait("save")
+        path = Path(path)
+        document = self.document
+        motion, name, index = document.motion, document.name, document.undo_stack.index()
+        saved: list[bool] = []
+
+        def done(_result: object) -> None:
+            resolved = path.resolve()
+            if document.motion is motion and document.undo_stack.index() == index:
+                document.mark_saved(resolved)
+            else:  # edited while it was written: the file is the document's, the edits unsaved
+                document.path = resolved
+                document.path_changed.emit()
+            self.add_recent(resolved)
+            self.statusBar().showMessage(f"saved {path}", 4000)
+            saved.append(True)
+
+        def failed(exc: BaseException) -> None:
+            self.show_error("Cannot save motion", f"{path}: {_error_text(exc, None)}")
+
+        runner.run(f"saving {path.name}\N{HORIZONTAL ELLIPSIS}",
+                   lambda: save_motion_json(motion, path, name=name), done, failed, kind="save")
+        if not wait:
+            return True
+        runner.wait("save")
+        return bool(saved)
 
     @staticmethod
     def _is_bundled(path: Path) -> bool:
@@ -625,6 +673,7 @@ class MainWindow(QMainWindow):
 
     # -- closing ------------------------------------------------------------------------
     def closeEvent(self, event: QCloseEvent) -> None:  # noqa: N802 (Qt override)
+        io_runner(self).wait("save")  # a save running when the user quits is finished first
         if not self.maybe_save():
             event.ignore()
             return

@@ -235,31 +235,53 @@ class CaptureMenu:
         hold = ask_hold(self.window, chosen, first, last, start, end)
         return False if hold is None else self.add_hold(hold)
 
-    def rekey(self, spec: KeySpec) -> bool:
-        """Re-key the capture with ``spec``: one undo step (undo restores the old keys)."""
+    def rekey(self, spec: KeySpec, wait: bool = False) -> bool:
+        """Re-key the capture with ``spec`` on a worker thread (:mod:`app.studio.io_worker`):
+        one undo step once done (undo restores the old keys). The worker re-keys a snapshot of
+        the motion; when the motion changed meanwhile, the new one is re-keyed instead. Returns
+        whether the re-key started (or, with ``wait``, whether it was applied)."""
+        from app.studio.io_worker import io_runner
         from engine.capture.keying import rekey
 
-        motion = self.document.motion
-        try:
-            new = rekey(motion, spec)
-        except EmphasisError as exc:
-            self.window.show_error("Cannot re-key", str(exc))
+        runner = io_runner(self.window)
+        if runner.busy("read"):
+            self.window.statusBar().showMessage(f"still {runner.labels()[0]}", 6000)
             return False
-        self.last_spec = spec
-        self.document.apply(new, f"Re-key capture ({spec})")
-        keys = sum(len(c) for c in new.rotations.values())
-        self.window.statusBar().showMessage(f"re-keyed with {spec}: {keys} keys", 8000)
-        return True
+        applied: list[bool] = []
+        document = self.document
 
-    def run_rekey(self) -> bool:
-        """Capture > Re-key capture: ask for the keys mode, then re-key."""
+        def start(motion: Any) -> None:
+            def done(new: Any) -> None:
+                if document.motion is not motion:
+                    start(document.motion)  # edited meanwhile: re-key what is there now
+                    return
+                self.last_spec = spec
+                document.apply(new, f"Re-key capture ({spec})")
+                keys = sum(len(c) for c in new.rotations.values())
+                self.window.statusBar().showMessage(f"re-keyed with {spec}: {keys} keys", 8000)
+                applied.append(True)
+
+            def failed(exc: BaseException) -> None:
+                self.window.show_error("Cannot re-key", str(exc) if isinstance(exc, EmphasisError)
+                                       else f"unexpected error: {exc!r}")
+
+            runner.run(f"re-keying with {spec}\N{HORIZONTAL ELLIPSIS}", lambda: rekey(motion, spec), done,
+                       failed)
+
+        start(document.motion)
+        if wait:
+            runner.wait("read")
+        return bool(applied) if wait else True
+
+    def run_rekey(self, wait: bool = False) -> bool:
+        """Capture > Re-key capture: ask for the keys mode, then re-key (see :meth:`rekey`)."""
         capture = self.document.motion.capture
         if capture is None:
             self.window.show_error("Cannot re-key", "only motion capture can be re-keyed: "
                                    "this motion has no capture")
             return False
         spec = ask_rekey_mode(self.window, self.last_spec, int(len(capture.frames)))
-        return False if spec is None else self.rekey(spec)
+        return False if spec is None else self.rekey(spec, wait)
 
 
 __all__ = ["CaptureMenu", "HoldDialog", "ask_hold", "ask_rekey_mode"]

@@ -28,6 +28,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from app.studio.io_worker import io_runner
 from engine.capture.key_extraction import DEFAULT_POSE_DENSITY, ROTATION_TOLERANCE, KeySpec
 from engine.errors import EmphasisError
 from engine.formats.bvh import baked_bvh_text, write_bvh_file
@@ -177,29 +178,45 @@ class MocapActions:
         name = getattr(doc, "name", None) or "motion"
         return str(name)
 
-    def run_import(self) -> bool:
-        """File > Import > BVH: pick a file and a keys mode, open it as the document."""
+    def run_import(self, wait: bool = False) -> bool:
+        """File > Import > BVH: pick a file and a keys mode, open it as the document (see
+        :meth:`import_path`)."""
         path = ask_open_path(self.window, "Import BVH", "BVH motion capture (*.bvh);;All files (*)")
         if path is None:
             return False
         spec = ask_keys_mode(self.window)
         if spec is None:
             return False
-        return self.import_path(path, spec)
+        return self.import_path(path, spec, wait)
 
-    def import_path(self, path: Path, spec: KeySpec) -> bool:
-        """Load ``path`` with ``spec`` and open it (read first: the unsaved-changes question
-        comes only once the file is read), and add it to Open Recent."""
-        try:
-            motion = load_motion(path, keys=str(spec))
-        except (EmphasisError, OSError) as exc:
-            self._error("Cannot import BVH", str(exc))
+    def import_path(self, path: Path, spec: KeySpec, wait: bool = False) -> bool:
+        """Load ``path`` with ``spec`` on a worker thread (:mod:`app.studio.io_worker`) and open
+        it once read (the unsaved-changes question comes only then; a file that cannot be read
+        leaves the document), and add it to Open Recent. Returns whether the read started,
+        or with ``wait`` whether it opened."""
+        runner = io_runner(self.window)
+        if runner.busy("read"):
+            self._status(f"still {runner.labels()[0]}")
             return False
-        if not open_imported(self.window, motion, Path(path)):
-            return False
-        keys = sum(len(c) for c in motion.rotations.values())
-        self._status(f"imported {Path(path).name}: {len(motion.skeleton)} joints, {keys} keys ({spec})")
-        return True
+        path = Path(path)
+        opened: list[bool] = []
+
+        def done(motion: Motion) -> None:
+            if open_imported(self.window, motion, path):
+                keys = sum(len(c) for c in motion.rotations.values())
+                self._status(f"imported {path.name}: {len(motion.skeleton)} joints, {keys} keys ({spec})")
+                opened.append(True)
+
+        def failed(exc: BaseException) -> None:
+            self._error("Cannot import BVH", str(exc) if isinstance(exc, (EmphasisError, OSError))
+                        else f"{path}: unexpected error: {exc!r}")
+
+        runner.run(f"importing {path.name}\N{HORIZONTAL ELLIPSIS}", lambda: load_motion(path, keys=str(spec)),
+                   done, failed)
+        if not wait:
+            return True
+        runner.wait("read")
+        return bool(opened)
 
     def run_export_bvh(self) -> bool:
         """File > Export > BVH: the emphasised motion, the source's layout and frame time."""

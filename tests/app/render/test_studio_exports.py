@@ -134,7 +134,7 @@ def test_curve_plot_preselects_the_object_chosen_in_the_skeleton_tree(  # type: 
 
 @pytest.fixture
 def capture_studio(studio, cmu_bvh: Path):  # type: ignore[no-untyped-def]
-    assert studio.open_path(cmu_bvh)
+    assert studio.open_path(cmu_bvh, wait=True)
     studio.export_actions.size = (160, 80)  # small rows: the test is about which rows
     return studio
 

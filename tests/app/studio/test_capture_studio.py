@@ -253,7 +253,7 @@ def test_rekeying_is_one_undo_step_and_undo_restores_the_keys(  # type: ignore[n
 
 def test_rekey_is_offered_only_for_capture(window) -> None:  # type: ignore[no-untyped-def]
     assert not window.capture_menu.rekey_action.isEnabled()
-    assert not window.capture_menu.run_rekey() and window.errors
+    assert not window.capture_menu.run_rekey(wait=True) and window.errors
     window.document.replace(captured_jump(), None, "captured")
     assert window.capture_menu.rekey_action.isEnabled()
 
@@ -316,13 +316,13 @@ def test_the_cmu_capture_imports_as_key_poses_and_rekeys_finer(  # type: ignore[
     actions = mocap_actions.install(window)
     monkeypatch.setattr(mocap_actions, "ask_open_path", lambda *a: cmu_bvh)
     monkeypatch.setattr(mocap_actions, "ask_keys_mode", lambda *a, **k: KeySpec("poses", density=0.2))
-    assert actions.run_import()
+    assert actions.run_import(wait=True)
     document = window.document
     coarse = dict(document.motion.rotations)
     assert window.viewport.follow_root and window.contact_strip.isVisible()
     assert {"LeftToeBase", "RightToeBase"} <= set(window.contact_strip.rows)
     monkeypatch.setattr(capture_menu, "ask_rekey_mode", lambda *a: KeySpec("poses", density=0.8))
-    _one_step(window, window.capture_menu.run_rekey)
+    _one_step(window, lambda: window.capture_menu.run_rekey(wait=True))
     assert sum(map(len, document.motion.rotations.values())) > sum(map(len, coarse.values()))
     document.undo_stack.undo()
     assert all(document.motion.rotations[key] is channel for key, channel in coarse.items())

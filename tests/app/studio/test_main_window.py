@@ -18,7 +18,7 @@ from tests.app.conftest import make_settings
 
 @pytest.mark.parametrize("name", demo_names())
 def test_opens_every_bundled_motion(window, name: str) -> None:  # type: ignore[no-untyped-def]
-    assert window.open_path(demo_path(name))
+    assert window.open_path(demo_path(name), wait=True)
     motion = window.document.motion
     assert motion == load_demo(name)
     assert window.windowTitle().startswith(f"{name}.json")
@@ -35,11 +35,11 @@ def test_a_broken_file_shows_its_error_and_leaves_the_document(window, tmp_path:
     before, steps = window.document.motion, window.document.undo_stack.count()
     broken = tmp_path / "broken.json"
     broken.write_text('{"format": "emphasis-motion", "version": 1, "objects": [{"name": 3}]}')
-    assert not window.open_path(broken)
+    assert not window.open_path(broken, wait=True)
     assert window.errors and "broken.json" in window.errors[-1] and "objects[0].name" in window.errors[-1]
     assert window.document.motion is before
     assert window.document.undo_stack.count() == steps
-    assert not window.open_path(tmp_path / "missing.json")
+    assert not window.open_path(tmp_path / "missing.json", wait=True)
     assert "missing.json" in window.errors[-1]
     assert window.document.motion is before
 
@@ -49,7 +49,7 @@ def test_save_as_then_save_title_and_recent_files(window, tmp_path: Path) -> Non
         window.document.motion.settings.updated(t_rate=0.25)), "edit")
     assert window.isWindowModified()
     target = tmp_path / "mine.json"
-    assert window.save_to(target)
+    assert window.save_to(target, wait=True)
     assert not window.isWindowModified()
     assert window.windowTitle() == "mine.json[*] — Emphasis Studio"
     assert load_motion_json(target) == window.document.motion
@@ -60,12 +60,12 @@ def test_save_as_then_save_title_and_recent_files(window, tmp_path: Path) -> Non
         not p.name.endswith(".part") for p in tmp_path.iterdir())
     window.document.apply(window.document.motion.with_settings(
         window.document.motion.settings.updated(t_rate=0.75)), "edit")
-    assert window.save()
+    assert window.save(wait=True)
     assert load_motion_json(target).settings.t_rate == 0.75
 
 
 def test_an_unwritable_target_is_an_error_not_a_crash(window, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    assert not window.save_to(tmp_path / "no-such-folder" / "x.json")
+    assert not window.save_to(tmp_path / "no-such-folder" / "x.json", wait=True)
     assert "no-such-folder" in window.errors[-1]
     assert window.document.path is None
 

@@ -62,7 +62,7 @@ def test_a_killed_studio_is_offered_and_restored_on_the_next_start(  # type: ign
     assert [p.name for p in _recovery_files(folder)] == [window.recovery.path.name]
     assert orphaned_documents(folder) == []
     # Saving writes the document's own file and removes the recovery file.
-    assert window.save()
+    assert window.save(wait=True)
     assert _recovery_files(folder) == []
     assert load_motion_json(tmp_path / "jump.json") == expected
 
@@ -91,7 +91,7 @@ def test_every_change_is_in_the_recovery_file_until_saved_or_closed(  # type: ig
     # A later change is written too (one write per delay however many changes).
     window.emphasis_panel.switches["reaction"].click()
     qtbot.waitUntil(lambda: not load_motion_json(recovery.path).settings.reaction, timeout=5000)
-    assert window.save_to(tmp_path / "saved.json")
+    assert window.save_to(tmp_path / "saved.json", wait=True)
     assert not recovery.path.exists()
     window.emphasis_panel.switches["reaction"].click()
     qtbot.waitUntil(recovery.path.exists, timeout=5000)
@@ -210,7 +210,7 @@ def test_a_save_during_a_recovery_write_leaves_no_recovery_file(  # type: ignore
     import threading
 
     threading.Timer(0.2, gate.set).start()  # the save below waits for the write, then removes it
-    assert window.save_to(tmp_path / "saved.json")
+    assert window.save_to(tmp_path / "saved.json", wait=True)
     assert not recovery.writing()
     qtbot.wait(50)
     assert _recovery_files(recovery.folder) == []

@@ -73,7 +73,7 @@ def test_no_stale_labels_after_a_bvh_import(qtbot, make_window, cmu_bvh: Path,  
     editor = window.curve_editor
     qtbot.waitUntil(lambda: any(label.isVisible() for label in editor._label_pool), timeout=3000)
     actions = mocap_actions.install(window)
-    assert actions.import_path(cmu_bvh, parse_keys_mode("poses"))
+    assert actions.import_path(cmu_bvh, parse_keys_mode("poses"), wait=True)
     assert not any(label.isVisible() for label in editor._label_pool)
     # Deliver 5: an imported BVH is in Open Recent.
     assert window.recent_files()[0] == str(cmu_bvh.resolve())
@@ -160,20 +160,20 @@ def test_open_reads_the_file_before_asking_about_unsaved_changes(  # type: ignor
     window.document.apply(motion.with_settings(motion.settings.updated(a_rate=0.9)), "Set a_rate")
     broken = tmp_path / "broken.json"
     broken.write_text('{"format": "emphasis-motion", "version": 1, "objects": []}')
-    assert not window.open_path(broken)
+    assert not window.open_path(broken, wait=True)
     assert asked == [] and window.errors and "broken.json" in window.errors[0]
     assert window.document.is_modified()
     from engine.demos import demo_path
 
-    assert window.open_path(demo_path("punch"))
+    assert window.open_path(demo_path("punch"), wait=True)
     assert asked == [True]
 
 
 def test_a_capture_saved_as_json_keeps_its_dense_data(window, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     window.document.replace(captured_jump(), None, "jump")
     target = tmp_path / "jump.json"
-    assert window.save_to(target)
-    assert window.open_path(target)
+    assert window.save_to(target, wait=True)
+    assert window.open_path(target, wait=True)
     again = window.document.motion
     assert again == captured_jump() and captures_equal(again.capture, captured_jump().capture)
     assert load_motion_json(target).capture is not None

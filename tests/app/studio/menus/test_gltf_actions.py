@@ -32,6 +32,7 @@ def test_import_asks_for_the_animation_and_keys(make_window, tmp_path: Path,  # 
     monkeypatch.setattr(gltf_actions, "ask_animation", lambda parent, names: asked.append(names) or 1)
     monkeypatch.setattr(mocap_actions, "ask_keys_mode", lambda *a: KeySpec("every", 5))
     window.gltf_actions.import_gltf.trigger()
+    window.io.wait()  # the file is read on a worker thread
     assert asked == [["walk", "other"]]
     motion = window.document.motion
     assert motion.source["gltf"]["animation"] == "other"
@@ -46,7 +47,7 @@ def test_cancelled_animation_dialog_keeps_the_document(make_window, tmp_path: Pa
     mocap_actions.install(window)
     before = window.document.motion
     monkeypatch.setattr(gltf_actions, "ask_animation", lambda *a: None)
-    assert not window.gltf_actions.import_path(write(dense_scene(), tmp_path / "walk"))
+    assert not window.gltf_actions.import_path(write(dense_scene(), tmp_path / "walk"), wait=True)
     assert window.document.motion is before
 
 
@@ -60,7 +61,7 @@ def test_sparse_file_opens_without_questions(make_window, tmp_path: Path,  # typ
 
     monkeypatch.setattr(gltf_actions, "ask_animation", never)
     monkeypatch.setattr(mocap_actions, "ask_keys_mode", never)
-    assert window.gltf_actions.import_path(write(sparse_scene(), tmp_path / "keys"))
+    assert window.gltf_actions.import_path(write(sparse_scene(), tmp_path / "keys"), wait=True)
     assert len(window.document.motion.rotations[("arm", "x")]) == 4
 
 
@@ -69,7 +70,7 @@ def test_bad_file_is_one_error(make_window, tmp_path: Path) -> None:  # type: ig
     mocap_actions.install(window)
     bad = tmp_path / "bad.glb"
     bad.write_bytes(b"glTF\x02\x00\x00\x00\x10\x00\x00\x00")
-    assert not window.gltf_actions.import_path(bad)
+    assert not window.gltf_actions.import_path(bad, wait=True)
     assert len(window.errors) == 1 and "bad.glb" in str(window.errors[0])
 
 
@@ -78,7 +79,7 @@ def test_reader_notes_show_in_the_status_bar(make_window, tmp_path: Path) -> Non
     mocap_actions.install(window)
     scene = sparse_scene()
     scene.nodes[1]["scale"] = [1.0 + 5e-5, 1.0, 1.0]  # an exporter's float noise
-    assert window.gltf_actions.import_path(write(scene, tmp_path / "noisy"))
+    assert window.gltf_actions.import_path(write(scene, tmp_path / "noisy"), wait=True)
     message = window.statusBar().currentMessage()
     assert "imported noisy.glb" in message and "note: 1 node scale within 0.0001" in message
     assert window.errors == []

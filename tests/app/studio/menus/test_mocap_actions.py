@@ -66,6 +66,7 @@ def test_import_bvh_through_the_menu(make_window, cmu_bvh: Path,  # type: ignore
     monkeypatch.setattr(mocap_actions, "ask_open_path", lambda *a: cmu_bvh)
     monkeypatch.setattr(mocap_actions, "ask_keys_mode", lambda *a: KeySpec("every", 20))
     actions.import_bvh.trigger()
+    window.io.wait()  # the file is read on a worker thread
     motion = window.document.motion
     assert len(motion.skeleton) == 31 and motion.fps == 120.0
     assert len(motion.rotations[("Hips", "z")]) == 139  # 0, 20, ..., 2740 and 2751
@@ -81,7 +82,7 @@ def test_cancelling_the_keys_dialog_keeps_the_document(make_window, cmu_bvh: Pat
     before = window.document.motion
     monkeypatch.setattr(mocap_actions, "ask_open_path", lambda *a: cmu_bvh)
     monkeypatch.setattr(mocap_actions, "ask_keys_mode", lambda *a: None)
-    assert actions.run_import() is False
+    assert actions.run_import(wait=True) is False
     assert window.document.motion is before
 
 
@@ -90,7 +91,7 @@ def test_import_of_a_broken_file_shows_the_line(make_window, tmp_path: Path) -> 
     actions = mocap_actions.install(window)
     bad = tmp_path / "bad.bvh"
     bad.write_text("HIERARCHY\nROOT a\n{\nOFFSET 0 0\n}\n")
-    assert actions.import_path(bad, KeySpec("auto")) is False
+    assert actions.import_path(bad, KeySpec("auto"), wait=True) is False
     assert len(window.errors) == 1 and "line 4: OFFSET needs 3 numbers" in window.errors[0]
 
 
@@ -98,7 +99,7 @@ def test_export_bvh_and_gltf_of_an_imported_capture(make_window, cmu_bvh: Path, 
                                                     tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     window = make_window()
     actions = mocap_actions.install(window)
-    assert actions.import_path(cmu_bvh, KeySpec("auto"))
+    assert actions.import_path(cmu_bvh, KeySpec("auto"), wait=True)
     motion = window.document.motion
     window.document.apply(motion.with_settings(motion.settings.updated(t_rate=0.0, a_rate=0.0)), "rates")
     out = tmp_path / "out"
@@ -132,7 +133,7 @@ def test_export_gltf_of_an_imported_gltf_gives_the_file_back(  # type: ignore[no
 
     window = make_window(install_plugins=True)
     source = write_character(tmp_path / "char")
-    assert window.gltf_actions.import_path(source, animation=0, spec=parse_keys_mode("every:4"))
+    assert window.gltf_actions.import_path(source, animation=0, spec=parse_keys_mode("every:4"), wait=True)
     actions = window.mocap_actions
     assert actions.gltf_source() == source.resolve()
     asked: list[str] = []

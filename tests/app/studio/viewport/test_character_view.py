@@ -27,7 +27,7 @@ def test_a_gltf_character_is_drawn_and_boxes_are_a_toggle(make_window, tmp_path:
     window = make_window()
     viewport = window.viewport
     assert viewport.character is None and not window.boxes_action.isEnabled()  # a demo: boxes
-    assert window.open_path(write_skinned_gltf(tmp_path / "tube.glb"))
+    assert window.open_path(write_skinned_gltf(tmp_path / "tube.glb"), wait=True)
     assert viewport.character is not None and viewport.mesh_shown()
     assert window.boxes_action.isEnabled() and not window.boxes_action.isChecked()
     assert window.statusBar().currentMessage().startswith("character: 480 triangles, 3 joints")
@@ -42,15 +42,15 @@ def test_a_gltf_character_is_drawn_and_boxes_are_a_toggle(make_window, tmp_path:
     # Kept in the settings: the next window draws boxes from the start.
     again = make_window(settings=make_settings(settings_file))
     assert again.boxes_action.isChecked() and not again.viewport.show_mesh
-    assert again.open_path(tmp_path / "tube.glb")
+    assert again.open_path(tmp_path / "tube.glb", wait=True)
     assert again.viewport.character is not None and not again.viewport.mesh_shown()
-    assert window.open_path(write_skinned_gltf(tmp_path / "other.glb"))
+    assert window.open_path(write_skinned_gltf(tmp_path / "other.glb"), wait=True)
     assert window.viewport.character is not None
 
 
 def test_without_emphasis_the_two_characters_are_the_same_pixels(make_window, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     window = make_window()
-    assert window.open_path(write_skinned_gltf(tmp_path / "tube.glb"))
+    assert window.open_path(write_skinned_gltf(tmp_path / "tube.glb"), wait=True)
     viewport = window.viewport
     emphasis = window.document.motion.settings
     flat = window.document.motion.with_settings(emphasis.updated(t_rate=0.0, a_rate=0.0, shape_rate=0.0))
@@ -68,7 +68,7 @@ def test_without_emphasis_the_two_characters_are_the_same_pixels(make_window, tm
 
 def test_a_mesh_that_cannot_be_read_opens_with_boxes_and_a_note(make_window, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     window = make_window()
-    assert window.open_path(write_skinned_gltf(tmp_path / "tube.glb", bad_joint=True))
+    assert window.open_path(write_skinned_gltf(tmp_path / "tube.glb", bad_joint=True), wait=True)
     assert window.errors == [] and window.document.path == (tmp_path / "tube.glb").resolve()
     assert window.viewport.character is None and not window.boxes_action.isEnabled()
     message = window.statusBar().currentMessage()
@@ -81,7 +81,7 @@ def test_exports_draw_what_the_viewport_draws(make_window, tmp_path: Path) -> No
     from app.studio.menus.exports import ExportActions
 
     window = make_window()
-    assert window.open_path(write_skinned_gltf(tmp_path / "tube.glb"))
+    assert window.open_path(write_skinned_gltf(tmp_path / "tube.glb"), wait=True)
     actions = ExportActions(window)
     assert actions._figures().character is window.viewport.character
     window.boxes_action.trigger()

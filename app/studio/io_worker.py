@@ -1,0 +1,154 @@
+"""Heavy file work off the GUI thread: opening, importing, saving and re-keying.
+
+Reading a six-minute capture, writing its motion file or re-keying it takes seconds;
+on the GUI thread the window would freeze. :class:`IoRunner` runs such work on a worker
+thread instead. Motions are immutable, so the worker gets a snapshot (the motion, a path)
+and never touches the document or a widget; its result comes back by a signal and is
+applied on the GUI thread by the caller's ``done`` function, its error (the work raised)
+by ``failed``: a failed read never touches the open document. Work running longer than
+:data:`PROGRESS_DELAY_MS` shows a progress dialog that does not block the window, which
+keeps repainting and accepting input throughout.
+
+:meth:`IoRunner.wait` waits for every running task (an event loop runs meanwhile, so the
+window repaints and the results are applied): the window's close waits for a running save,
+so it is finished before the process exits. Each window has one runner,
+:func:`io_runner`.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from PySide6.QtCore import QEventLoop, QObject, Qt, QTimer, Signal
+from PySide6.QtWidgets import QProgressDialog, QWidget
+
+log = logging.getLogger(__name__)
+
+#: Work that takes longer than this shows a progress dialog.
+PROGRESS_DELAY_MS = 500
+
+
+@dataclass
+class _Task:
+    label: str
+    kind: str
+    done: Callable[[Any], None]
+    failed: Callable[[BaseException], None]
+    thread: threading.Thread | None = None
+    dialog: QProgressDialog | None = None
+    finished: bool = False
+    outcome: list[Any] = field(default_factory=list)
+
+
+class IoRunner(QObject):
+    """Runs work on worker threads for one window (see the module docstring).
+
+    ``finished`` is emitted (on the GUI thread) after each task's ``done`` or ``failed``
+    ran, with the task's kind.
+    """
+
+    finished = Signal(str)
+    #: (the task, its result or None, its error or None): from the worker, delivered on
+    #: the GUI thread.
+    _delivered = Signal(object, object, object)
+
+    def __init__(self, parent: QWidget) -> None:
+        super().__init__(parent)
+        self.window = parent
+        self._tasks: list[_Task] = []
+        self._delivered.connect(self._deliver)
+
+    def run(self, label: str, work: Callable[[], Any], done: Callable[[Any], None],
+            failed: Callable[[BaseException], None], kind: str = "read") -> None:
+        """Run ``work()`` on a worker thread; then ``done(result)`` or ``failed(error)`` on the
+        GUI thread. ``work`` must not touch Qt objects or the document (hand it a snapshot).
+        ``label`` is the progress dialog's text; ``kind`` groups tasks (:meth:`busy`)."""
+        task = _Task(label, kind, done, failed)
+
+        def body() -> None:
+            try:
+                result = work()
+            except BaseException as exc:  # every error goes to failed(): never a silent worker death
+                self._delivered.emit(task, None, exc)
+            else:
+                self._delivered.emit(task, result, None)
+
+        # A save is not a daemon: the interpreter waits for it rather than cut a write short.
+        task.thread = threading.Thread(target=body, name=f"studio-{kind}", daemon=kind != "save")
+        self._tasks.append(task)
+        QTimer.singleShot(PROGRESS_DELAY_MS, lambda: self._show_progress(task))
+        task.thread.start()
+
+    def busy(self, kind: str | None = None) -> bool:
+        """Whether a task (of ``kind``, when given) is running or its result not yet applied."""
+        return any(not t.finished and (kind is None or t.kind == kind) for t in self._tasks)
+
+    def labels(self) -> list[str]:
+        """The labels of the tasks running."""
+        return [t.label for t in self._tasks if not t.finished]
+
+    def wait(self, kind: str | None = None) -> None:
+        """Return once no task (of ``kind``) is running and their results were applied; the
+        event loop runs meanwhile (the window repaints; input to it waits, a progress dialog
+        over it after :data:`PROGRESS_DELAY_MS`)."""
+        if not self.busy(kind):
+            return
+        loop = QEventLoop()
+
+        def check(_kind: str = "") -> None:
+            if not self.busy(kind):
+                loop.quit()
+
+        self.finished.connect(check)
+        for task in self._tasks:
+            if not task.finished and task.dialog is None:
+                # While waiting the window takes no input: nothing starts beside the work waited for.
+                QTimer.singleShot(PROGRESS_DELAY_MS, lambda task=task: self._show_progress(
+                    task, Qt.WindowModality.WindowModal))
+        QTimer.singleShot(0, check)
+        loop.exec(QEventLoop.ProcessEventsFlag.ExcludeUserInputEvents)
+        self.finished.disconnect(check)
+
+    def _show_progress(self, task: _Task, modality: Qt.WindowModality = Qt.WindowModality.NonModal) -> None:
+        if task.finished or task.dialog is not None:
+            return
+        dialog = QProgressDialog(task.label, "", 0, 0, self.window)
+        dialog.setObjectName("io_progress")
+        dialog.setWindowTitle("Working")
+        dialog.setCancelButton(None)  # the work cannot be cut short safely
+        dialog.setWindowModality(modality)
+        dialog.setMinimumDuration(0)
+        dialog.show()
+        task.dialog = dialog
+
+    def _deliver(self, task: _Task, result: Any, error: BaseException | None) -> None:
+        if task.thread is not None:
+            task.thread.join()
+        if task.dialog is not None:
+            task.dialog.close()
+            task.dialog.deleteLater()
+            task.dialog = None
+        try:
+            if error is None:
+                task.done(result)
+            else:
+                if not isinstance(error, Exception):
+                    log.error("%s stopped: %r", task.label, error)
+                task.failed(error)
+        finally:
+            task.finished = True
+            self._tasks.remove(task)
+            self.finished.emit(task.kind)
+
+
+def io_runner(window: Any) -> IoRunner:
+    """``window``'s runner (made on first use, as ``window.io``)."""
+    runner = getattr(window, "io", None)
+    if not isinstance(runner, IoRunner):
+        runner = IoRunner(window)
+        window.io = runner
+    return runner

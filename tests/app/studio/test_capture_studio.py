@@ -240,7 +240,11 @@ def test_rekeying_is_one_undo_step_and_undo_restores_the_keys(  # type: ignore[n
         return KeySpec("every", 4)
 
     monkeypatch.setattr(capture_menu, "ask_rekey_mode", answer)
-    _one_step(window, window.capture_menu.rekey_action.trigger)
+    def rekey_through_the_menu() -> None:
+        window.capture_menu.rekey_action.trigger()
+        window.io.wait()  # re-keyed on a worker thread
+
+    _one_step(window, rekey_through_the_menu)
     assert asked == [(KeySpec("poses"), 45)]
     new = document.motion.rotations
     assert new[CHEST_X].times.tolist() == [float(f) for f in range(0, 45, 4)]  # 0, 4, .. 44

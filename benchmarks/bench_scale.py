@@ -348,10 +348,10 @@ def measure_gestures(path: Path) -> dict[str, object]:
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     if len(args) == 2 and args[0] in ("--stall", "--gestures"):
-        folder = tempfile.mkdtemp(prefix="bench-scale-recovery-")
-        os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)
-        measure = measure_stall if args[0] == "--stall" else measure_gestures
-        print(json.dumps(measure(Path(args[1]))), flush=True)
+        with tempfile.TemporaryDirectory(prefix="bench-scale-recovery-") as folder:
+            os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)
+            measure = measure_stall if args[0] == "--stall" else measure_gestures
+            print(json.dumps(measure(Path(args[1]))), flush=True)
         return 0
     for row in run():
         print(f"{row.name}: {row.value:.3g} {row.unit} (budget {row.budget}) {row.note}")

@@ -415,3 +415,25 @@ def test_bound_heading_is_written_only_when_off_and_older_files_read_it_on() -> 
     bad = mutated(lambda d: d["settings"].update(bound_heading="no"))
     with pytest.raises(MotionFileError, match=r"settings\.bound_heading.*true or false"):
         motion_from_document(bad, "m.json")
+
+
+def test_the_file_text_is_indented_json_with_each_key_list_on_one_line() -> None:
+    # Issue 23: the C encoder per value (indent=1 forced the pure-Python one, seconds on a long take).
+    from engine.formats import motion_json
+    from engine.formats.motion_json import document_pieces, document_text
+
+    doc = motion_to_document(load_demo("bow"))
+    doc["objects"][0]["keys"]["x"] = [[float(i), 0.5 * i] for i in range(1300)]  # longer than a piece
+    text = document_text(doc)
+    assert json.loads(text) == json.loads(json.dumps(doc, indent=1))
+    assert text.startswith('{\n "format": "emphasis-motion",\n') and text.endswith("\n}\n")
+    assert sum(line.strip().startswith('"x": [[0.0, 0.0], [1.0, 0.5]') for line in text.splitlines()) == 1
+    pieces = document_pieces(doc)
+    assert "".join(pieces) == text and len(pieces) > 3
+    assert max(len(p) for p in pieces) < len(json.dumps(doc["objects"][0]["keys"]["x"]))
+    one_piece = motion_json.PIECE_ITEMS
+    try:
+        motion_json.PIECE_ITEMS = 10**9
+        assert document_text(doc) == text  # the pieces join to what one call writes
+    finally:
+        motion_json.PIECE_ITEMS = one_piece

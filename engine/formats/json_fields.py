@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from engine.errors import quoted
 from engine.model.curves import KEY_MODES, Channel
 from engine.model.settings import MAX_MAGNITUDE
@@ -135,9 +137,33 @@ def _vec3(value: Any, place: str) -> tuple[float, float, float]:
 KEY_INTERPOLATIONS = KEY_MODES[1:]
 
 
+def _plain_keys(value: list[Any]) -> Channel | None:
+    """The channel of ``value`` when every key is a valid plain ``[time, value]`` pair (the
+    common case: tens of thousands of keys in a long capture's file), checked in whole
+    arrays; None when any key needs :func:`_keys`'s per-key checks (which name its place)."""
+    if not all(type(pair) is list and len(pair) == 2 for pair in value):
+        return None
+    flat = [x for pair in value for x in pair]
+    if not all(type(x) is float or type(x) is int for x in flat):
+        return None
+    try:
+        keys = np.array(flat, dtype=np.float64).reshape(-1, 2)
+    except OverflowError:
+        return None
+    if not bool(np.all(np.isfinite(keys))) or float(np.max(np.abs(keys))) > MAX_MAGNITUDE:
+        return None
+    times = keys[:, 0]
+    if times.size > 1 and not bool(np.all(np.diff(times) >= MIN_KEY_GAP)):
+        return None
+    return Channel.make(times.tolist(), keys[:, 1].tolist())
+
+
 def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channel:
     if not isinstance(value, list) or not value:
         raise _InvalidError(place, "expected a non-empty array of [time, value] pairs")
+    fast = _plain_keys(value)
+    if fast is not None:
+        return fast
     times: list[float] = []
     values: list[float] = []
     modes: list[int] = []

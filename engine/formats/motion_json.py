@@ -375,7 +375,7 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
 
 
 def _key_list_doc(ch: Channel) -> list[list[Any]]:
-    keys: list[list[Any]] = [[float(t), float(v)] for t, v in zip(ch.times, ch.values, strict=True)]
+    keys: list[list[Any]] = np.column_stack((ch.times, ch.values)).astype(np.float64).tolist()
     if ch.modes is not None:  # a key that does not inherit names its interpolation (version 3)
         for key, code in zip(keys, ch.modes.tolist(), strict=True):
             if code:
@@ -528,6 +528,67 @@ def _meta(motion: Motion, key: str) -> str | None:
     return value if isinstance(value, str) else None
 
 
+def document_text(doc: Any) -> str:
+    """``doc`` as the motion file's JSON text: objects and lists of objects one field or item
+    a line (indented by one space a level), every other value (a channel's keys, a vector, a
+    binary array) on one line.
+
+    The same JSON as ``json.dumps(doc, indent=1)`` up to white space, but each one-line value
+    goes through the standard library's C encoder in one call: a six-minute capture's keys
+    are a few calls, not the pure-Python encoder's call per number that ``indent`` implies.
+
+    Parameters
+    ----------
+    doc
+        A JSON-ready document (dicts with string keys, lists, strings, numbers, booleans, None).
+    """
+    return "".join(document_pieces(doc))
+
+
+#: :func:`document_pieces` encodes a long list this many items at a time.
+PIECE_ITEMS = 512
+
+
+def document_pieces(doc: Any, depth: int = 0) -> list[str]:
+    """:func:`document_text` as pieces that join to it, each encoded by one short call
+    (a long list :data:`PIECE_ITEMS` items at a time). A worker thread that writes a file
+    piece by piece then lets other threads run between pieces: the C encoder holds Python's
+    lock for the whole of one call, a whole motion's keys would be tenths of a second.
+
+    With ``depth`` > 0: the pieces of ``doc`` as a value nested that deep (indented so),
+    without the final newline.
+    """
+    out: list[str] = []
+    _emit(doc, depth, out)
+    if depth == 0:
+        out.append("\n")
+    return out
+
+
+def _emit(value: Any, depth: int, out: list[str]) -> None:
+    pad = "\n" + " " * (depth + 1)
+    if isinstance(value, dict) and any(isinstance(v, (dict, list)) for v in value.values()):
+        out.append("{")
+        for i, (key, item) in enumerate(value.items()):
+            out.append(("," if i else "") + pad + json.dumps(key) + ": ")
+            _emit(item, depth + 1, out)
+        out.append("\n" + " " * depth + "}")
+    elif isinstance(value, list) and value and isinstance(value[0], dict):  # objects, sites (never keys)
+        out.append("[")
+        for i, item in enumerate(value):
+            out.append(("," if i else "") + pad)
+            _emit(item, depth + 1, out)
+        out.append("\n" + " " * depth + "]")
+    elif isinstance(value, list) and len(value) > PIECE_ITEMS:
+        # json.dumps(value) in parts: "[" + the items' text joined by ", " + "]".
+        out.append("[")
+        for start in range(0, len(value), PIECE_ITEMS):
+            out.append(("" if start == 0 else ", ") + json.dumps(value[start:start + PIECE_ITEMS])[1:-1])
+        out.append("]")
+    else:
+        out.append(json.dumps(value))
+
+
 def save_motion_json(
     motion: Motion,
     path: str | os.PathLike[str],
@@ -546,7 +607,7 @@ def save_motion_json(
         As for :func:`motion_to_document`.
     """
     check_writable(motion)
-    text = json.dumps(motion_to_document(motion, name, description), indent=1) + "\n"
+    text = document_text(motion_to_document(motion, name, description))
 
     def write(tmp: Path) -> None:
         tmp.write_text(text, encoding="utf-8")

@@ -22,7 +22,7 @@ from PIL import Image
 from app.render.export import ExportError, check_target
 from engine.formats.files import write_atomic
 from engine.method.explain import number
-from engine.method.lesson import KEY_LABELS, Lesson, LessonStep, effects_line
+from engine.method.lesson import KEY_LABELS, SITE_MARKERS, Lesson, LessonStep, effects_line
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -37,19 +37,33 @@ STEP_SECONDS = 2.5
 TITLE_PT, TEXT_PT, LABEL_PT, EQUATION_PT = 22, 17, 15, 14
 DPI = 80
 KIND_COLORS = {"anticipation": "#2a7ab0", "turn": "#c0392b", "reaction": "#27884a"}
+#: Matplotlib's marker for each control point kind: the studio's ▲ ◆ ■ (engine.method.lesson.SITE_MARKERS).
+KIND_MARKERS = {"anticipation": "^", "turn": "D", "reaction": "s"}
 ORIGINAL_COLOR = "#555555"
 EMPHASISED_COLOR = "#c0392b"
 
 
-def lesson_figure(lesson: Lesson, step: LessonStep, size: tuple[int, int] = LESSON_SIZE) -> Figure:
-    """The picture of ``step`` (a matplotlib figure, ``size`` pixels at :data:`DPI`)."""
+def lesson_figure(lesson: Lesson, step: LessonStep, size: tuple[int, int] = LESSON_SIZE,
+                  plot_only: bool = False, type_scale: float = 1.0) -> Figure:
+    """The picture of ``step`` (a matplotlib figure, ``size`` pixels at :data:`DPI`).
+
+    ``plot_only``: the plot alone, without the title, equations and effects (the studio's
+    lesson panel writes those as text); ``type_scale`` multiplies every type size.
+    """
     from matplotlib.figure import Figure
+
+    label_pt, text_pt = LABEL_PT * type_scale, TEXT_PT * type_scale
 
     result = lesson.result
     ch = result.channel(lesson.object, lesson.axis)
     interp = result.motion.interpolant
     fig = Figure(figsize=(size[0] / DPI, size[1] / DPI), dpi=DPI)
-    ax = fig.add_axes((0.08, 0.30, 0.89, 0.52))
+    # Room for the axis labels and ticks in pixels of the type (a small plot-only picture too).
+    left = min(0.3, 4.2 * label_pt * DPI / 72 / size[0])
+    bottom = min(0.3, 3.0 * label_pt * DPI / 72 / size[1])
+    top = min(0.25, 2.2 * label_pt * DPI / 72 / size[1])
+    box = (left, bottom, 0.97 - left, 1.0 - bottom - top) if plot_only else (0.08, 0.30, 0.89, 0.52)
+    ax = fig.add_axes(box)
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
     times, values = np.asarray(ch.original.times), np.asarray(ch.original.values)
@@ -67,23 +81,25 @@ def lesson_figure(lesson: Lesson, step: LessonStep, size: tuple[int, int] = LESS
     for t, v, c in zip(times.tolist(), values.tolist(), lesson.classes, strict=True):
         up = round(t, 6) in below_keys
         ax.annotate(KEY_LABELS[c], (t, v), xytext=(0, 14 if up else -30), textcoords="offset points",
-                    ha="center", fontsize=LABEL_PT, color="#222222", fontweight="bold")
+                    ha="center", fontsize=label_pt, color="#222222", fontweight="bold")
     for i, site in enumerate(lesson.sites[: step.points], start=1):
         color = KIND_COLORS[site.kind]
         newest = step.kind == "point" and i == step.points
-        ax.plot([site.time], [site.angle], "D", ms=14 if newest else 10, color=color, zorder=5,
-                mec="black" if newest else color, mew=2.0 if newest else 0.0)
+        ax.plot([site.time], [site.angle], KIND_MARKERS[site.kind], ms=14 if newest else 10, color=color,
+                zorder=5, mec="black" if newest else color, mew=2.0 if newest else 0.0)
         low = site.angle < float(ch.original.evaluate([site.time], interp)[0])
-        ax.annotate(f"{i} {site.kind}\n({number(site.time)}, {number(site.angle)})", (site.time, site.angle),
-                    xytext=(0, -48 if low else 16), textcoords="offset points", ha="center",
-                    fontsize=LABEL_PT, color=color)
+        ax.annotate(f"{i} {SITE_MARKERS[site.kind]} {site.kind}\n({number(site.time)}, {number(site.angle)})",
+                    (site.time, site.angle), xytext=(0, -3.2 * label_pt if low else 16),
+                    textcoords="offset points", ha="center", fontsize=label_pt, color=color)
     ax.set_ylim(min(values.min(), min((s.angle for s in lesson.sites), default=0.0)) - 0.35 * span,
                 max(values.max(), max((s.angle for s in lesson.sites), default=0.0)) + 0.35 * span)
-    ax.set_xlabel("frame", fontsize=TEXT_PT)
-    ax.set_ylabel(f"{lesson.axis} angle (deg)", fontsize=TEXT_PT)
-    ax.tick_params(labelsize=LABEL_PT)
+    ax.set_xlabel("frame", fontsize=text_pt)
+    ax.set_ylabel(f"{lesson.axis} angle (deg)", fontsize=text_pt)
+    ax.tick_params(labelsize=label_pt)
     ax.grid(axis="y", color="#eeeeee")
-    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=LABEL_PT, frameon=False, ncol=3)
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=label_pt, frameon=False, ncol=3)
+    if plot_only:
+        return fig
     name = result.motion.source.get("name")
     head = f"{lesson.object}.{lesson.axis}" + (f" ({name})" if isinstance(name, str) else "")
     fig.text(0.02, 0.955, f"{head}: {step.title}", fontsize=TITLE_PT, fontweight="bold", va="top")
@@ -93,11 +109,12 @@ def lesson_figure(lesson: Lesson, step: LessonStep, size: tuple[int, int] = LESS
     return fig
 
 
-def lesson_image(lesson: Lesson, step: LessonStep, size: tuple[int, int] = LESSON_SIZE) -> ImageArray:
+def lesson_image(lesson: Lesson, step: LessonStep, size: tuple[int, int] = LESSON_SIZE,
+                 plot_only: bool = False, type_scale: float = 1.0) -> ImageArray:
     """:func:`lesson_figure` as ``(H, W, 3)`` pixels."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    canvas = FigureCanvasAgg(lesson_figure(lesson, step, size))
+    canvas = FigureCanvasAgg(lesson_figure(lesson, step, size, plot_only, type_scale))
     canvas.draw()
     rgba = np.asarray(canvas.buffer_rgba())
     return np.ascontiguousarray(rgba[: size[1], : size[0], :3])

@@ -38,6 +38,7 @@ from app.studio.curves.contact_strip import ContactStrip
 from app.studio.curves.curve_editor import CurveEditor
 from app.studio.curves.size_plot import SizePlot
 from app.studio.document import Document
+from app.studio.layout import DEFAULT_CURVES_DOCK_SHARE, keep_curves_share, scrolling, tab_with_curves
 from app.studio.menus.capture_menu import CaptureMenu
 from app.studio.menus.trail_menu import TrailMenu
 from app.studio.panels.emphasis_panel import EmphasisPanel
@@ -63,7 +64,6 @@ NEW_DOCUMENT_FRAMES = 24.0
 #: The default window size and dock sizes (View > Reset layout goes back to them).
 DEFAULT_WINDOW_SIZE = (1500, 950)
 DEFAULT_SIDE_DOCKS = (290, 300)
-DEFAULT_CURVES_DOCK = 420
 #: A layout is saved only when the window is at least this large and every docked dock
 #: shown is at least MIN_SAVED_DOCK pixels wide and high (a layout squeezed smaller
 #: would come back broken on the next start).
@@ -138,10 +138,13 @@ class MainWindow(QMainWindow):
         curves.addWidget(sizes)
         curves.setStretchFactor(0, 4)
         curves.setStretchFactor(1, 1)
+        # Dragging the splitter never collapses the curves (their share: app.studio.layout).
+        curves.setChildrenCollapsible(False)
         self.curves_splitter = curves
         left = Qt.DockWidgetArea.LeftDockWidgetArea
         self.tree_dock = self._dock("skeleton_dock", "Skeleton", self.tree, left)
-        self.panel_dock = self._dock("emphasis_dock", "Emphasis", self.emphasis_panel,
+        # The emphasis panel scrolls rather than holding the window's height up (the curves' share).
+        self.panel_dock = self._dock("emphasis_dock", "Emphasis", scrolling(self.emphasis_panel),
                                      Qt.DockWidgetArea.RightDockWidgetArea)
         self.curves_dock = self._dock("curves_dock", "Curves", curves, Qt.DockWidgetArea.BottomDockWidgetArea)
         self.transport = TransportBar(self.playhead, self)
@@ -173,6 +176,9 @@ class MainWindow(QMainWindow):
         self._layout_timer.setSingleShot(True)
         self._layout_timer.setInterval(LAYOUT_SAVE_DELAY_MS)
         self._layout_timer.timeout.connect(self.save_layout)
+        for dock in (self.tree_dock, self.panel_dock, self.curves_dock, self.lesson_mode.dock):
+            dock.dockLocationChanged.connect(
+                lambda area, dock=dock: tab_with_curves(self, self.curves_dock, dock, area))
         for dock in (self.tree_dock, self.panel_dock, self.curves_dock):
             dock.dockLocationChanged.connect(lambda _area: self.layout_changed())
             dock.topLevelChanged.connect(lambda _floating: self.layout_changed())
@@ -213,10 +219,12 @@ class MainWindow(QMainWindow):
     def _default_dock_sizes(self) -> None:
         """The docks' default sizes, in proportion when the window is smaller than its default."""
         across = min(1.0, self.width() / DEFAULT_WINDOW_SIZE[0])
-        down = min(1.0, self.height() / DEFAULT_WINDOW_SIZE[1])
         self.resizeDocks([self.tree_dock, self.panel_dock], [round(w * across) for w in DEFAULT_SIDE_DOCKS],
                          Qt.Orientation.Horizontal)
-        self.resizeDocks([self.curves_dock], [round(DEFAULT_CURVES_DOCK * down)], Qt.Orientation.Vertical)
+        keep_curves_share(self, self.curve_editor.plot)
+        self.resizeDocks([self.curves_dock], [round(DEFAULT_CURVES_DOCK_SHARE * self.height())],
+                         Qt.Orientation.Vertical)
+        self.fit_tree_dock()
 
     def layout_changed(self) -> None:
         """A dock, the splitter or the window moved or changed size: save after a pause."""
@@ -240,8 +248,11 @@ class MainWindow(QMainWindow):
         return self.viewport.width() >= MIN_SAVED_DOCK and self.viewport.height() >= MIN_SAVED_DOCK
 
     def reset_layout(self) -> None:
-        """View > Reset layout: every dock back in its place at its default size, the
-        transport bar shown, the window its default size (within the screen)."""
+        """View > Reset layout: lesson mode off, the channel list closed, every dock back in
+        its place at its default size, the transport bar shown, the window its default size
+        (within the screen)."""
+        self.lesson_mode.set_on(False)
+        self.curve_editor.inspector.channels_button.setChecked(False)
         areas = ((self.tree_dock, Qt.DockWidgetArea.LeftDockWidgetArea),
                  (self.panel_dock, Qt.DockWidgetArea.RightDockWidgetArea),
                  (self.curves_dock, Qt.DockWidgetArea.BottomDockWidgetArea))
@@ -272,6 +283,8 @@ class MainWindow(QMainWindow):
         """Remember the dock layout and window geometry for the next start; a squeezed
         layout (:meth:`layout_is_sane`) is not saved, the last good one stays. Returns
         whether it was saved."""
+        if self.lesson_mode.saved_state is not None:
+            return False  # the presenter's layout is lesson mode's, not the user's
         if not self.layout_is_sane():
             return False
         self.settings.setValue("window/geometry", self.saveGeometry())
@@ -282,6 +295,7 @@ class MainWindow(QMainWindow):
 
     def resizeEvent(self, event: QResizeEvent) -> None:  # noqa: N802 (Qt override)
         super().resizeEvent(event)
+        keep_curves_share(self, self.curve_editor.plot)
         if getattr(self, "_dock_reset_pending", False):
             self._dock_reset_pending = False
             self._default_dock_sizes()
@@ -402,7 +416,7 @@ class MainWindow(QMainWindow):
         view.addAction(self.caf_action)
         self.trail_menu = TrailMenu(self.viewport, self)
         view.addMenu(self.trail_menu)
-        self.lesson_mode = LessonMode(self, self.document, self.viewport)
+        self.lesson_mode = LessonMode(self, self.document, self.viewport, self.playhead)
         view.addAction(self.lesson_mode.action)
         view.addAction(self._action("&Reset camera (R in the viewport)", self.viewport.reset_camera))
         self.follow_action = QAction("&Follow the root", self)

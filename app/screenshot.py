@@ -2,7 +2,8 @@
 
 ``--open FILE`` shows a motion file instead (a BVH capture is read with the default
 keys, key poses; ``--keys`` chooses others) and ``--select A,B`` the objects whose
-curves are shown. Runs under Xvfb (the Makefile uses xvfb-run); uses a throw-away settings file so
+curves are shown. ``--lesson STEP`` shows lesson mode (the presenter's layout) at step
+STEP (1 = the first) on the first selected object, e.g. ``make screenshot-lesson``. Runs under Xvfb (the Makefile uses xvfb-run); uses a throw-away settings file so
 the user's dock layout is neither read nor changed.
 """
 
@@ -29,6 +30,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="show this motion file instead of a demo")
     parser.add_argument("--keys", default=None, help="keys mode for a capture file (e.g. poses:0.3)")
     parser.add_argument("--select", default=None, help="objects to select, comma-separated")
+    parser.add_argument("--lesson", type=int, default=None, metavar="STEP",
+                        help="lesson mode at this step (1 = the first)")
+    parser.add_argument("--rates", default=None, metavar="T,A",
+                        help="the figure's t_rate and a_rate (e.g. 0.5,0.5)")
     args = parser.parse_args(argv)
     width, height = (int(v) for v in args.size.lower().split("x"))
 
@@ -61,6 +66,16 @@ def main(argv: list[str] | None = None) -> int:
         shown = args.select.split(",") if args.select else SHOWN_OBJECTS
         window.document.set_selection([n for n in shown if n in names])
         window.playhead.set_frame(args.frame)
+        if args.rates:
+            t_rate, a_rate = (float(v) for v in args.rates.split(","))
+            motion = window.document.motion
+            window.document.apply(motion.with_settings(motion.settings.updated(t_rate=t_rate, a_rate=a_rate)),
+                                  "rates")
+        if args.lesson is not None:
+            window.lesson_mode.set_on(True)
+            for _ in range(20):
+                app.processEvents()
+            window.lesson_mode.panel.go(args.lesson - 1)
         deadline = time.perf_counter() + 10.0
         while time.perf_counter() < deadline:
             app.processEvents()
@@ -71,6 +86,13 @@ def main(argv: list[str] | None = None) -> int:
         for _ in range(20):
             app.processEvents()
             time.sleep(0.01)
+        if args.lesson is not None:
+            window.lesson_mode.panel.rebuild()  # drawn at the dock's final size
+            previous = window.viewport.paint_count
+            deadline = time.perf_counter() + 5.0
+            while time.perf_counter() < deadline and window.viewport.paint_count == previous:
+                app.processEvents()
+                time.sleep(0.01)
         image = window.grab().toImage()
         # The viewport is a native GL window, which QWidget.grab does not capture: paint
         # its own read-back of the same frame where it sits.

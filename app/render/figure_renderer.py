@@ -592,13 +592,23 @@ class FigureRenderer:
         """Distance in pixels of the label from the row's top and left edges."""
         return max(3, round(height * 0.03))
 
-    def label_rect(self, width: int, height: int, label: str) -> tuple[int, int, int, int]:
+    def label_rect(self, width: int, height: int, label: str, overlay: bool = False) -> tuple[int, int, int, int]:
         """Where :meth:`render` draws ``label``: ``(x, y, w, h)`` in pixels, y from the TOP
         (image convention), so callers can mask it when comparing the halves."""
-        del width
-        _, w, h = self._label_texture(label, self.label_pixel_size(height))
+        _, w, h = self._fitted_label(label, width, height, overlay)
         m = self.label_margin(height)
         return (m, m, w, h)
+
+    def _fitted_label(self, label: str, width: int, height: int,
+                      overlay: bool) -> tuple[moderngl.Texture, int, int]:
+        """The label's texture at :meth:`label_pixel_size`, smaller when it would run past
+        its panel (a long label in a narrow window: it never crosses the panels' divider)."""
+        pixel_size = self.label_pixel_size(height)
+        hit = self._label_texture(label, pixel_size)
+        room = (width if overlay else width // 2) - 2 * self.label_margin(height)
+        if hit[1] <= room or pixel_size <= 10:
+            return hit
+        return self._label_texture(label, max(10, int(pixel_size * room / hit[1])))
 
     def _label_texture(self, label: str, pixel_size: int) -> tuple[moderngl.Texture, int, int]:
         key = (label, pixel_size)
@@ -700,7 +710,7 @@ class FigureRenderer:
             self._draw_figures([1, 0] if overlay else [1], overlay)
             self._raw_flush()
         if label:
-            self._label_texture(label, self.label_pixel_size(height))  # ready for finish()
+            self._fitted_label(label, width, height, overlay)  # ready for finish()
         return row
 
     def _set_poses(self, left: Pose, right: Pose) -> None:
@@ -738,7 +748,7 @@ class FigureRenderer:
             sources = [[0], [1]] if not row.overlay else [[1, 0]]
             self._render_through_panels(fbo, width, height, rects, sources, row.overlay, row.camera)
         if row.label:
-            tex, lw, lh = self._label_texture(row.label, self.label_pixel_size(height))
+            tex, lw, lh = self._fitted_label(row.label, width, height, row.overlay)
             m = self.label_margin(height)
             x, y = m, height - m - lh
             fbo.use()

@@ -91,8 +91,10 @@ def lesson_figure(lesson: Lesson, step: LessonStep, size: tuple[int, int] = LESS
         ax.annotate(f"{i} {SITE_MARKERS[site.kind]} {site.kind}\n({number(site.time)}, {number(site.angle)})",
                     (site.time, site.angle), xytext=(0, -3.2 * label_pt if low else 16),
                     textcoords="offset points", ha="center", fontsize=label_pt, color=color)
-    ax.set_ylim(min(values.min(), min((s.angle for s in lesson.sites), default=0.0)) - 0.35 * span,
-                max(values.max(), max((s.angle for s in lesson.sites), default=0.0)) + 0.35 * span)
+    # Room for the labels under and over the lowest and highest points (more in a small plot-only picture).
+    pad = 0.35 * span * (max(1.0, type_scale * 0.9 * 720 / size[1]) if plot_only else 1.0)
+    ax.set_ylim(min(values.min(), min((s.angle for s in lesson.sites), default=0.0)) - pad,
+                max(values.max(), max((s.angle for s in lesson.sites), default=0.0)) + pad)
     ax.set_xlabel("frame", fontsize=text_pt)
     ax.set_ylabel(f"{lesson.axis} angle (deg)", fontsize=text_pt)
     ax.tick_params(labelsize=label_pt)

@@ -3,7 +3,8 @@
 ``--open FILE`` shows a motion file instead (a BVH capture is read with the default
 keys, key poses; ``--keys`` chooses others) and ``--select A,B`` the objects whose
 curves are shown. ``--lesson STEP`` shows lesson mode (the presenter's layout) at step
-STEP (1 = the first) on the first selected object, e.g. ``make screenshot-lesson``. Runs under Xvfb (the Makefile uses xvfb-run); uses a throw-away settings file so
+STEP (1 = the first) on the first selected object (docs/studio.md names the command of
+docs/lesson-mode.png). Runs under Xvfb (the Makefile uses xvfb-run); uses a throw-away settings file so
 the user's dock layout is neither read nor changed.
 """
 

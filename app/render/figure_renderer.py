@@ -592,7 +592,8 @@ class FigureRenderer:
         """Distance in pixels of the label from the row's top and left edges."""
         return max(3, round(height * 0.03))
 
-    def label_rect(self, width: int, height: int, label: str, overlay: bool = False) -> tuple[int, int, int, int]:
+    def label_rect(self, width: int, height: int, label: str,
+                   overlay: bool = False) -> tuple[int, int, int, int]:
         """Where :meth:`render` draws ``label``: ``(x, y, w, h)`` in pixels, y from the TOP
         (image convention), so callers can mask it when comparing the halves."""
         _, w, h = self._fitted_label(label, width, height, overlay)

@@ -1,10 +1,12 @@
 """The window's layout rules: the curve editor's share of the window, docks that would squeeze it.
 
 - The angle plot never gets less than :func:`curves_share` of the window's height (35 % at
-  1500x950 and above, 30 % from 1280x720, 25 % below): it is the plot's minimum height,
-  set again on every resize of the window, so neither a dock separator, the splitter, the
-  channel list nor a larger font can squeeze it; the viewport (the central widget) gives
-  way instead.
+  1500x950 and above, 30 % from 1280x720, 25 % below): whenever the window, a dock or the
+  curves' splitter changed size, :func:`keep_curves_share` grows the curves dock (the
+  viewport, the central widget, gives way) and the curve editor's side of the splitter by
+  what the plot lacks. A hard minimum would keep the window from being made smaller, so
+  the plot's own minimum is only :data:`MIN_PLOT_HEIGHT`; the channel list is at most
+  :data:`CHANNEL_LIST_SHARE` of the window's height (it scrolls).
 - The emphasis panel scrolls (:func:`scrolling`) instead of holding the window's height up.
 - A dock put in the curves' (bottom or top) area is tabbed with the curves rather than
   stacked over them.
@@ -13,10 +15,14 @@
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QDockWidget, QFrame, QMainWindow, QScrollArea, QWidget
+from PySide6.QtWidgets import QDockWidget, QFrame, QMainWindow, QScrollArea, QSplitter, QWidget
 
 #: (window height at least, share of the window's height the angle plot always gets).
 CURVES_SHARES = ((950, 0.35), (720, 0.30), (0, 0.25))
+#: The angle plot's own minimum height, pixels.
+MIN_PLOT_HEIGHT = 100
+#: The channel list's largest height: this share of the window's height, at most 160 px.
+CHANNEL_LIST_SHARE = 0.11
 #: The curves dock's default height, as a share of the window's height (View > Reset layout).
 DEFAULT_CURVES_DOCK_SHARE = 0.52
 #: Areas where a dock would stack over (and squeeze) the curves dock.
@@ -28,11 +34,30 @@ def curves_share(height: int) -> float:
     return next(share for least, share in CURVES_SHARES if height >= least)
 
 
-def keep_curves_share(window: QMainWindow, plot: QWidget) -> None:
-    """Make the plot's minimum height its share of the window's height."""
-    wanted = round(curves_share(window.height()) * window.height())
-    if plot.minimumHeight() != wanted:
-        plot.setMinimumHeight(wanted)
+def keep_curves_share(window: QMainWindow, curves: QDockWidget, splitter: QSplitter, plot: QWidget,
+                      channel_list: QWidget) -> None:
+    """Give the plot its share of the window's height (see the module docstring): grow the
+    docked, shown curves dock and the splitter's first pane by what the plot lacks."""
+    if plot.minimumHeight() != MIN_PLOT_HEIGHT:
+        plot.setMinimumHeight(MIN_PLOT_HEIGHT)
+    listed = max(60, min(160, round(CHANNEL_LIST_SHARE * window.height())))
+    if channel_list.maximumHeight() != listed:
+        channel_list.setMaximumHeight(listed)
+    if curves.isHidden() or curves.isFloating() or not plot.isVisible():
+        return
+    lacking = round(curves_share(window.height()) * window.height()) - plot.height()
+    if lacking <= 0:
+        return
+    sizes = splitter.sizes()
+    if len(sizes) == 2 and sizes[1] > 0:
+        # The size plot's pane gives first, down to its own minimum.
+        other = splitter.widget(1).minimumSizeHint().height()
+        given = min(lacking, max(0, sizes[1] - other))
+        if given > 0:
+            splitter.setSizes([sizes[0] + given, sizes[1] - given])
+            lacking -= given
+    if lacking > 0:
+        window.resizeDocks([curves], [curves.height() + lacking], Qt.Orientation.Vertical)
 
 
 def scrolling(widget: QWidget) -> QScrollArea:

@@ -168,6 +168,11 @@ class MainWindow(QMainWindow):
         # Crash recovery: the unsaved state is in a recovery file within seconds of a change.
         self.recovery = RecoveryWriter(self.document, recovery_folder, self)
         self.recovery.message.connect(lambda text: self.statusBar().showMessage(text, 10000))
+        self._share_timer = QTimer(self)
+        self._share_timer.setSingleShot(True)
+        self._share_timer.setInterval(0)
+        self._share_timer.timeout.connect(self.keep_curves_share)
+        self.curve_editor.inspector.channels_button.toggled.connect(lambda _on: self._share_timer.start())
         self.resize(*DEFAULT_WINDOW_SIZE)
         self._default_dock_sizes()
         self._restore_layout()
@@ -221,15 +226,25 @@ class MainWindow(QMainWindow):
         across = min(1.0, self.width() / DEFAULT_WINDOW_SIZE[0])
         self.resizeDocks([self.tree_dock, self.panel_dock], [round(w * across) for w in DEFAULT_SIDE_DOCKS],
                          Qt.Orientation.Horizontal)
-        keep_curves_share(self, self.curve_editor.plot)
         self.resizeDocks([self.curves_dock], [round(DEFAULT_CURVES_DOCK_SHARE * self.height())],
                          Qt.Orientation.Vertical)
+        self.keep_curves_share()
         self.fit_tree_dock()
+
+    def keep_curves_share(self) -> None:
+        """The angle plot gets its share of the window's height (app.studio.layout)."""
+        if self.lesson_mode.on:
+            return
+        keep_curves_share(self, self.curves_dock, self.curves_splitter, self.curve_editor.plot,
+                          self.curve_editor.channel_list)
 
     def layout_changed(self) -> None:
         """A dock, the splitter or the window moved or changed size: save after a pause."""
         if not shiboken6.isValid(self):
             return  # a dock's signal at interpreter exit, after the window was deleted
+        share_timer = getattr(self, "_share_timer", None)
+        if share_timer is not None:
+            share_timer.start()  # once the layout settled: the plot's share
         timer = getattr(self, "_layout_timer", None)
         if timer is not None and self.isVisible():
             timer.start()
@@ -295,7 +310,7 @@ class MainWindow(QMainWindow):
 
     def resizeEvent(self, event: QResizeEvent) -> None:  # noqa: N802 (Qt override)
         super().resizeEvent(event)
-        keep_curves_share(self, self.curve_editor.plot)
+        self._share_timer.start()
         if getattr(self, "_dock_reset_pending", False):
             self._dock_reset_pending = False
             self._default_dock_sizes()

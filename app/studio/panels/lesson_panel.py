@@ -104,7 +104,7 @@ class LessonPanel(QWidget):
         self.picture.setObjectName("lesson_picture")
         self.picture.setAlignment(Qt.AlignmentFlag.AlignCenter)
         self.picture.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Ignored)
-        self.picture.setMinimumSize(320, 180)
+        self.picture.setMinimumSize(240, 120)
         layout.addWidget(self.picture, 1)
         # The step's equations and the effects in force, as text: in the presenter's type
         # at any dock width (wrapped), not shrunk with a picture.
@@ -377,6 +377,10 @@ class LessonMode:
                 window.restoreState(state)
             if self._saved_size is not None and not (window.isMaximized() or window.isFullScreen()):
                 window.resize(self._saved_size)
+                # Again once the docks are back and the smaller type laid out (the presenter's
+                # minimum size may have grown the window).
+                size = self._saved_size
+                QTimer.singleShot(0, lambda: window.resize(size))
             self.viewport.set_label_suffix("")
         if self.action.isChecked() != on:
             self.action.setChecked(on)

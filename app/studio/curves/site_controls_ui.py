@@ -247,9 +247,9 @@ class SiteControlsUi:
                     pens.append(pg.mkPen(255, 220, 80, 220, width=1.5))
                     brushes.append(pg.mkBrush(0, 0, 0, 0))
                     data.append(which)
-        kinds = {"anticipation": "t", "turn": "d", "reaction": "s"}
+        from app.studio.curves.curve_editor import SITE_SYMBOLS  # the markers' own shapes (▲ ◆ ■)
         self.overlay.setData(x=np.array(xs), y=np.array(ys), size=np.array(sizes), pen=pens, brush=brushes,
-                             symbol=[kinds[d.kind] for d in data], data=data)
+                             symbol=[SITE_SYMBOLS[d.kind] for d in data], data=data)
         normalized = bool(getattr(getattr(editor, "normalize", None), "on", False))  # a reading view
         self.overlay.setVisible(bool(xs) and not normalized)
 

@@ -38,19 +38,22 @@ def test_lesson_mode_steps_through_fig3_on_the_selected_channel(window, mode, qt
     assert "(a)" in panel.caption.text() and not panel.back.isEnabled()
     first = panel.picture.pixmap().toImage()
     panel.next.click()
-    assert panel.step == 1 and "(b) control point 1 of 3: anticipation" in panel.caption.text()
+    assert panel.step == 1 and "(b) control point 1 of 3: ▲ anticipation" in panel.caption.text()
+    # The playhead goes to the step's frame: the figure shows the pose explained.
+    assert window.playhead.frame == pytest.approx(panel.lesson.sites[0].time)
     assert panel.picture.pixmap().toImage() != first
     for _ in range(5):
         panel.next.click()
     assert panel.step == 4 and "(c)" in panel.caption.text() and not panel.next.isEnabled()
     # The effects are named on the viewport; switching one off changes the lesson and the motion.
-    assert "turn on" in window.viewport.label_suffix
+    assert "stretch off" in window.viewport.label_suffix and "turn" not in window.viewport.label_suffix
+    assert "turn on" in panel.effects.text()
     named = grab(window.viewport)
     assert not np.array_equal(named, before)
     panel.switches["turn"].click()
     assert window.document.motion.settings.turn is False
     assert [s.kind for s in panel.lesson.sites] == ["anticipation", "reaction"]
-    assert "turn off" in window.viewport.label_suffix
+    assert "turn off" in window.viewport.label_suffix and "turn off" in panel.effects.text()
     window.document.undo_stack.undo()
     assert window.document.motion.settings.turn is True
     qtbot.waitUntil(lambda: panel.switches["turn"].isChecked(), timeout=3000)  # redrawn after a pause
@@ -73,3 +76,37 @@ def test_the_lesson_exports_as_a_gif(window, mode, tmp_path: Path) -> None:  # t
     assert out is not None
     with Image.open(out) as im:
         assert im.n_frames == len(mode.panel.lesson.steps)
+
+
+def test_lesson_mode_is_a_presenter_layout_and_puts_the_window_back(window, mode, qtbot) -> None:  # type: ignore[no-untyped-def]
+    from PySide6.QtCore import Qt
+    from PySide6.QtGui import QFontInfo
+
+    window.resize(1280, 720)
+    qtbot.waitUntil(lambda: window.size().toTuple() == (1280, 720), timeout=3000)
+    docks = (window.tree_dock, window.panel_dock, window.curves_dock, window.transport)
+    before = [d.geometry() for d in docks]
+    window.document.set_selection(["chest"])
+    qtbot.keyClick(window, Qt.Key.Key_F9)
+    assert mode.on
+    # The rest hidden; the viewport and the lesson share the window.
+    for hidden in (window.tree_dock, window.panel_dock, window.curves_dock, window.transport,
+                   window.statusBar()):
+        assert not hidden.isVisible()
+    qtbot.waitUntil(lambda: mode.dock.width() > 0.5 * window.width(), timeout=3000)
+    assert window.viewport.width() > 0.3 * window.width()
+    # Type and equations at least 18 px.
+    panel = mode.panel
+    for label in (panel.caption, panel.equations, panel.effects):
+        assert QFontInfo(label.font()).pixelSize() >= 18
+    panel.next.click()
+    assert "Theta_p" in panel.equations.text()
+    panel.next.click()
+    assert panel.step == 2 and window.playhead.frame == pytest.approx(panel.lesson.steps[2].frame)
+    panel.back.click()
+    assert window.playhead.frame == pytest.approx(panel.lesson.sites[0].time)
+    qtbot.keyClick(window, Qt.Key.Key_F9)
+    assert not mode.on
+    qtbot.waitUntil(lambda: window.size().toTuple() == (1280, 720), timeout=3000)
+    qtbot.waitUntil(lambda: [d.geometry() for d in docks] == before, timeout=3000)
+    assert not mode.dock.isVisible() and window.statusBar().isVisible()

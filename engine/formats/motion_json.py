@@ -494,8 +494,8 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
     Raises
     ------
     MotionFileError
-        If the file cannot be read, is not JSON, or breaks the format; the message
-        names the file, the place and the problem.
+        If the file cannot be read, is empty (or only white space), is not JSON, or breaks
+        the format; the message names the file, the place and the problem.
     """
     p = escaped(str(path))
     data = read_input_bytes(path, MAX_JSON_BYTES)
@@ -504,6 +504,8 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
         text = data[start:].decode("utf-8")
     except UnicodeDecodeError as exc:
         raise MotionFileError(p, f"byte {start + exc.start}", "not UTF-8 text") from None
+    if not text.strip():
+        raise MotionFileError(p, "", "empty file (no JSON document)")
     try:
         # NaN and Infinity parse to floats here and are rejected where they stand
         # (with their place) by the validation below; duplicate fields likewise.

@@ -197,10 +197,11 @@ class EmphasisPanel(QWidget):
         self.preset_button.setMenu(self.preset_menu)
         scope_row.addRow("strength", self.preset_button)
         outer.addLayout(scope_row)
+        # The note on what the scope edits goes under the effects: its length changes with
+        # the scope, and above the rates it moved their rows under the pointer.
         self.scope_note = QLabel()
         self.scope_note.setWordWrap(True)
         self.scope_note.setStyleSheet("color: gray")
-        outer.addWidget(self.scope_note)
 
         rates = QGroupBox("rates")
         grid = QGridLayout(rates)
@@ -251,6 +252,7 @@ class EmphasisPanel(QWidget):
         self.switches["bound_heading"] = heading
         effect_layout.addWidget(heading, (len(EFFECTS) + 1) // 2 + 1, 0, 1, 2)
         outer.addWidget(effects)
+        outer.addWidget(self.scope_note)
 
         self.clear_button = QPushButton("use the figure's rates for the selected objects")
         self.clear_button.setToolTip("Remove the selected objects' own rates")
@@ -259,8 +261,15 @@ class EmphasisPanel(QWidget):
         outer.addStretch(1)
         document.changed.connect(self.show_settings)
         document.selection_changed.connect(self.show_settings)
-        document.replaced.connect(self.show_settings)
+        document.replaced.connect(self._on_replaced)
         self.show_settings()
+
+    def _on_replaced(self) -> None:
+        """A new document: the rates apply to the whole figure again (the objects differ)."""
+        if self.scope.currentIndex() != SCOPE_FIGURE:
+            self.scope.setCurrentIndex(SCOPE_FIGURE)  # shows the settings
+        else:
+            self.show_settings()
 
     # -- what the controls show ---------------------------------------------------------
     def targets(self) -> list[str] | None:
@@ -349,8 +358,18 @@ class EmphasisPanel(QWidget):
 
     def _set(self, field: str, value: float | bool | str) -> None:
         motion = self.motion_with(field, value)
-        if motion is not None:
-            self.document.apply(motion, self._label(field))
+        if motion is None:
+            return
+        targets = self.targets()
+        before = self.document.motion.overrides
+        created = [n for n in targets or [] if n in motion.overrides and n not in before]
+        self.document.apply(motion, self._label(field))
+        if targets and isinstance(value, bool):
+            # Said, not silent: a switch in "selected objects" gives those objects their own settings.
+            shown = ", ".join(targets[:4]) + (f" and {len(targets) - 4} more" if len(targets) > 4 else "")
+            news = f" ({', '.join(created)} now have their own rates, marked in the tree)" if created else ""
+            self.message.emit(f"{field} {'on' if value else 'off'} for {shown} only{news}; "
+                              "'use the figure's rates' undoes it")
 
     def apply_preset(self, name: str) -> None:
         """Set the rates of the current scope to preset ``name`` (one undo step)."""

@@ -415,3 +415,12 @@ def test_bound_heading_is_written_only_when_off_and_older_files_read_it_on() -> 
     bad = mutated(lambda d: d["settings"].update(bound_heading="no"))
     with pytest.raises(MotionFileError, match=r"settings\.bound_heading.*true or false"):
         motion_from_document(bad, "m.json")
+
+
+@pytest.mark.parametrize("text", ["", "  \n\t", "\ufeff"], ids=["empty", "white space", "a BOM only"])
+def test_an_empty_json_file_is_reported_as_empty(text: str, tmp_path: Path) -> None:
+    path = tmp_path / "empty.json"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(MotionFileError) as caught:
+        load_motion_json(path)
+    assert str(caught.value) == f"{path}: empty file (no JSON document)"

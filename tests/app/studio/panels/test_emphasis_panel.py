@@ -131,3 +131,44 @@ def test_a_refused_value_is_not_left_showing(window, qtbot) -> None:  # type: ig
     assert "chest" not in window.document.motion.overrides
     qtbot.waitUntil(lambda: panel.rows["a_rate"].box.value() == 0.5, timeout=2000)
     assert window.document.undo_stack.count() == 0
+
+
+def test_the_rate_rows_stay_put_when_apply_to_changes(window, qtbot) -> None:  # type: ignore[no-untyped-def]
+    from PySide6.QtCore import Qt
+
+    panel = window.emphasis_panel
+    window.document.set_selection(["chest", "upper_arm_r"])
+    qtbot.wait(50)
+    before = {f: row.mapTo(window, row.rect().topLeft()) for f, row in panel.rows.items()}
+    panel.scope.setFocus()
+    qtbot.waitUntil(panel.scope.hasFocus, timeout=2000)
+    qtbot.keyClick(panel.scope, Qt.Key.Key_Down)  # "selected objects"
+    assert panel.scope.currentIndex() == 1
+    qtbot.wait(50)
+    assert {f: row.mapTo(window, row.rect().topLeft()) for f, row in panel.rows.items()} == before
+
+
+def test_apply_to_goes_back_to_the_figure_on_opening_a_file(window, qtbot) -> None:  # type: ignore[no-untyped-def]
+    panel = window.emphasis_panel
+    panel.scope.setCurrentIndex(1)
+    assert window.open_demo("arch-and-spread")
+    assert panel.scope.currentIndex() == 0 and panel.targets() is None
+
+
+def test_an_effect_ticked_for_selected_objects_says_it_gives_them_own_settings(  # type: ignore[no-untyped-def]
+        window, qtbot) -> None:
+    from PySide6.QtCore import Qt
+
+    panel = window.emphasis_panel
+    messages: list[str] = []
+    panel.message.connect(messages.append)
+    window.document.set_selection(["chest"])
+    panel.scope.setCurrentIndex(1)
+    box = panel.switches["turn"]
+    from PySide6.QtCore import QPoint
+
+    qtbot.mouseClick(box, Qt.MouseButton.LeftButton, pos=QPoint(8, box.height() // 2))  # on the tick box
+    assert window.document.motion.overrides["chest"].turn is False
+    assert window.document.motion.settings.turn is True
+    assert messages and messages[-1].startswith("turn off for chest only (chest now have their own rates")
+    assert "turn off for chest only" in window.statusBar().currentMessage()

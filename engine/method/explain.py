@@ -117,14 +117,25 @@ def site_equations(channel: Channel, site: Site, settings: EmphasisSettings,
     return time_line, angle_line
 
 
-def site_explanation(channel: Channel, site: Site, settings: EmphasisSettings, wrap: bool = False) -> str:
+def site_explanation(channel: Channel, site: Site, settings: EmphasisSettings, wrap: bool = False,
+                     scale: float = 1.0) -> str:
     """A multi-line tooltip: the principle, where it acts, and both equations.
 
-    Same parameters as :func:`site_equations`.
+    Same parameters as :func:`site_equations`; ``scale`` the site's control scale
+    (:class:`engine.model.site_controls.SiteControl`, above 0), by which ``site.angle``
+    was scaled: a scale other than 1 adds the line that scales the equation's angle to
+    ``site.angle`` (the value the curve goes through).
     """
     time_line, angle_line = site_equations(channel, site, settings, wrap)
     where = f"{site.object}.{site.axis}, key i = {site.key} at frame {number(float(channel.times[site.key]))}"
-    return "\n".join([PRINCIPLE_NAMES[site.kind], where, time_line, angle_line])
+    lines = [PRINCIPLE_NAMES[site.kind], where, time_line, angle_line]
+    if scale != 1.0 and scale > 0.0:
+        key = float(channel.values[site.key])
+        unscaled = key + (site.angle - key) / scale
+        lines.append(f"scaled x{number(scale)}: theta_i + {number(scale)} * (Theta - theta_i) = "
+                     f"{number(key)} + {number(scale)} * ({number(unscaled)} - {_signed(key)}) = "
+                     f"{number(site.angle)}")
+    return "\n".join(lines)
 
 
 def shape_key_explanation(result: EmphasisResult, key: ShapeKey) -> str:

@@ -969,9 +969,13 @@ class CurveEditor(QWidget):
         items = self.items[key]
         assert items.shown_sites is not None and items.original is not None
         site = items.shown_sites.record(int(index))
-        settings = items.settings or self.document.motion.settings_for(key[0])
-        return site_explanation(items.original, site, settings,
-                                channel_wraps(self.document.motion, items.original))
+        motion = self.document.motion
+        settings = items.settings or motion.settings_for(key[0])
+        from engine.edits.sites import control_of, site_id
+
+        # A scaled site: the marker sits at the scaled angle, and so does the tooltip's last number.
+        scale = control_of(motion, site_id(motion, site)).scale if motion.site_controls else 1.0
+        return site_explanation(items.original, site, settings, channel_wraps(motion, items.original), scale)
 
 
     def frame_all(self) -> None:

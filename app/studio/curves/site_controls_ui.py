@@ -135,8 +135,13 @@ class SiteControlsUi:
         self.overlay.site_menu.connect(self.open_menu)
         row.edited.connect(self._typed)
         editor.document.changed.connect(self.refresh)
-        editor.document.replaced.connect(self.refresh)
+        editor.document.replaced.connect(self._on_replaced)
         editor.document.selection_changed.connect(self.refresh)
+
+    def _on_replaced(self) -> None:
+        """Another file: no site of the previous one stays inspected (its names may recur)."""
+        self.inspected = None
+        self.refresh()
 
     def _id_of_marker(self, data: Any) -> SiteId | None:
         key, index = data

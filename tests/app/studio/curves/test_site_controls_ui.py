@@ -114,3 +114,28 @@ def test_bake_emphasis_to_keys_makes_plain_keys_in_one_undo_step(editor_window) 
     assert "waist" not in window.tree.marks() or not set("ATR") & set(window.tree.marks()["waist"])
     document.undo_stack.undo()
     assert document.motion is before
+
+
+def test_the_tooltip_of_a_scaled_site_shows_the_scaled_angle(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor = window.curve_editor
+    _click(window, _site_pixel(window, "turn"))
+    assert editor.site_controls.inspected == TURN
+    plain = next(s for s in window.document.result().channel(*WAIST).sites if s.kind == "turn")
+    editor.site_row.scale_box.setValue(2.0)
+    scaled = next(s for s in window.document.result().channel(*WAIST).sites if s.kind == "turn")
+    assert scaled.angle == pytest.approx(-10.0 + 2.0 * (plain.angle + 10.0))  # theta_i = -10
+    index = [s.kind for s in window.document.result().channel(*WAIST).sites].index("turn")
+    tip = editor.site_tooltip(WAIST, index)
+    last = tip.splitlines()[-1]
+    assert last.startswith("scaled x2: ") and last.endswith(f"= {scaled.angle:g}")
+
+
+def test_opening_another_file_drops_the_inspected_site(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor = window.curve_editor
+    _click(window, _site_pixel(window, "turn"))
+    assert editor.site_controls.inspected == TURN and editor.site_row.on_box.isEnabled()
+    assert window.open_demo("arch-and-spread")  # the same object names: the site must still go
+    assert editor.site_controls.inspected is None
+    assert not editor.site_row.on_box.isEnabled()

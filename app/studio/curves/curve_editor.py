@@ -84,6 +84,9 @@ AXIS_COLOURS: dict[str, tuple[int, int, int]] = {
     "y": (70, 190, 90),
     "z": (80, 140, 255),
 }
+#: F frames the selected keys in at least this share of the motion's frames and of their
+#: channels' angle range (a single key: context around it, not a fraction of a frame).
+FRAME_MIN_SPAN = 0.2
 #: Site symbols: anticipation a triangle, turn a diamond, reaction a square.
 SITE_SYMBOLS: dict[str, str] = {"anticipation": "t1", "turn": "d", "reaction": "s"}
 SELECTED_BRUSH = pg.mkBrush(255, 220, 40)
@@ -701,9 +704,9 @@ class CurveEditor(QWidget):
         grid_changed = items.grid_id != self._grid_id
         if grid_changed or channel is not items.original:
             if channel is not items.original and self._drag is None:
-                # Undo/redo or an insert may have renumbered the keys: drop stale selections.
-                self.selected_keys = {(k, i) for k, i in self.selected_keys
-                                      if k != items.key or i < len(channel)}
+                # Undo/redo, an insert or a re-key may have renumbered the keys: selected
+                # and active keys follow their frames (or go), never another key's index.
+                self._renumber_selection(items.key, items.original, channel)
             previous = None if grid_changed else items.original
             shown = self.live_originals if items.key in self._live else self.original_curves
             originals[items.key] = self._resampled(motion, items.key, previous, channel,
@@ -1130,10 +1133,16 @@ class CurveEditor(QWidget):
             return
         times = np.array([motion.rotations[k].times[i] for k, i in self.selected_keys])
         values = np.array([motion.rotations[k].values[i] for k, i in self.selected_keys])
-        dx = max(float(np.ptp(times)), 4.0) * 0.15
-        dy = max(float(np.ptp(values)), 2.0) * 0.2
-        self.view_box.setRange(xRange=(times.min() - dx, times.max() + dx),
-                               yRange=(values.min() - dy, values.max() + dy), padding=0)
+        # A single key (or keys close together) is framed in context: at least
+        # FRAME_MIN_SPAN of the motion's frames and of its channels' angle range.
+        first, last = motion.frame_range()
+        channels = {k for k, _i in self.selected_keys}
+        spread = max(float(np.ptp(motion.rotations[k].values)) for k in channels)
+        span_x = max(float(np.ptp(times)), FRAME_MIN_SPAN * (last - first), 8.0)
+        span_y = max(float(np.ptp(values)), FRAME_MIN_SPAN * spread, 2.0)
+        cx, cy = (times.min() + times.max()) / 2.0, (values.min() + values.max()) / 2.0
+        dx, dy = span_x * 0.65, span_y * 0.7  # half the span and 15 % / 20 % padding each side
+        self.view_box.setRange(xRange=(cx - dx, cx + dx), yRange=(cy - dy, cy + dy), padding=0)
 
     # -- dragging keys ------------------------------------------------------------------------
     def dragging(self) -> bool:
@@ -1282,6 +1291,29 @@ class CurveEditor(QWidget):
             self._show_active_key()
             return False
         return self._apply(result, "Set key")
+
+    def _renumber_selection(self, key: ChannelKey, old: Channel | None, new: Channel) -> None:
+        """Channel ``key``'s keys were replaced by ``new``: with the same count the selected
+        keys keep their indices (a typed or nudged key); otherwise each selected (and the
+        active) key becomes the new key at its frame, or leaves the selection."""
+        def renumbered(index: int) -> int | None:
+            if old is not None and len(old) == len(new):
+                return index
+            if old is None or index >= len(old):
+                return None
+            hit = np.flatnonzero(new.times == old.times[index])
+            return int(hit[0]) if hit.size else None
+
+        kept = set()
+        for k, i in self.selected_keys:
+            j = i if k != key else renumbered(i)
+            if j is not None:
+                kept.add((k, j))
+        self.selected_keys = kept
+        if self.active_key is not None and self.active_key[0] == key:
+            j = renumbered(self.active_key[1])
+            self.active_key = (key, j) if j is not None and (key, j) in kept else None
+            self._show_active_key()
 
     def _show_active_key(self) -> None:
         """Show the active key's frame and value in the inspector (not during a drag)."""

@@ -337,3 +337,30 @@ def test_clip_loops_is_a_checkable_action_of_one_undo_step(capture_window) -> No
     assert document.motion.loop and commands.loop_action.isChecked()
     document.undo_stack.undo()
     assert not document.motion.loop and not commands.loop_action.isChecked(), "the menu follows undo"
+
+
+def test_after_rekeying_the_inspector_names_the_highlighted_key(  # type: ignore[no-untyped-def]
+        capture_window, monkeypatch: pytest.MonkeyPatch) -> None:
+    from app.studio.menus import capture_menu
+    from engine.capture.key_extraction import KeySpec
+    from tests.app.ui_events import key_pixel, mouse_press, mouse_release
+
+    window = capture_window
+    editor = window.curve_editor
+    assert window.document.motion.rotations[CHEST_X].times.tolist() == [0.0, 10.0, 18.0, 26.0, 34.0, 44.0]
+    for index in (3, 5):  # frame 26 (no key there after re-keying every 4 frames), then frame 44
+        pixel = key_pixel(window, index, CHEST_X)
+        mouse_press(editor.plot.viewport(), pixel)
+        mouse_release(editor.plot.viewport(), pixel)
+        assert editor.active_key == (CHEST_X, index)
+        monkeypatch.setattr(capture_menu, "ask_rekey_mode", lambda *a: KeySpec("every", 4))
+        window.capture_menu.rekey_action.trigger()
+        times = window.document.motion.rotations[CHEST_X].times
+        if index == 3:  # its frame has no key now: nothing is selected or named
+            assert editor.selected_keys == set() and editor.active_key is None
+            assert editor.inspector.name.text().startswith("no active key")
+        else:  # the key at frame 44 is key 11 now, highlighted and named
+            assert editor.selected_keys == {(CHEST_X, 11)} and editor.active_key == (CHEST_X, 11)
+            assert editor.inspector.name.text() == "chest.x key 11"
+            assert editor.inspector.frame_box.value() == times[11] == 44.0
+        window.document.undo_stack.undo()

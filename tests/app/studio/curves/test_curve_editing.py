@@ -297,3 +297,17 @@ def test_the_channel_list_shows_hides_solos_locks_and_selects(window) -> None:  
     motion = window.document.motion
     assert editor.selected_keys == {(arm_z, i) for i in range(len(motion.rotations[arm_z]))}
     assert window.document.undo_stack.count() == 0
+
+
+def test_f_on_a_single_key_frames_it_with_context(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor = window.curve_editor
+    viewport = editor.plot.viewport()
+    pixel = key_pixel(window, 1)  # the waist's key at frame 16, -10 degrees
+    mouse_press(viewport, pixel)
+    mouse_release(viewport, pixel)
+    assert editor.selected_keys == {(WAIST, 1)}
+    _press(window, Qt.Key.Key_F)
+    (x0, x1), (y0, y1) = editor.view_box.viewRange()
+    assert x1 - x0 >= 8.0 and x0 < 16.0 - 3.0 and x1 > 16.0 + 3.0  # frames around it, not +-0.5
+    assert y1 - y0 >= 2.0 and y0 < -10.0 - 0.5 and y1 > -10.0 + 0.5

@@ -95,8 +95,12 @@ class ContactStrip(QWidget):
         names = list(self.rows)
         for kind, item in self.bars.items():
             spans = [(a, b, i) for i, e in enumerate(names) for a, b, k in self.rows[e] if k == kind]
-            x0 = np.array([a for a, _b, _i in spans], dtype=float)
-            x1 = np.array([max(b, a + 0.5) for a, b, _i in spans], dtype=float)
+            # A contact is at least half a frame wide and ends by the last frame (a one-frame
+            # motion's is centred on its frame), so no bar runs past the curves' frames.
+            first, last = motion.frame_range()
+            end = last if last > first else last + 0.25
+            x1 = np.array([min(max(b, a + 0.5), max(end, b)) for a, b, _i in spans], dtype=float)
+            x0 = np.minimum([a for a, _b, _i in spans], x1 - 0.5) if spans else np.zeros(0)
             y = np.array([i for _a, _b, i in spans], dtype=float)
             item.setOpts(x0=x0, x1=x1, y0=y - BAR_HEIGHT / 2.0, y1=y + BAR_HEIGHT / 2.0)
         self.plot.getAxis("left").setTicks([[(float(i), name) for i, name in enumerate(names)], []])

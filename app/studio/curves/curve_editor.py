@@ -84,6 +84,18 @@ AXIS_COLOURS: dict[str, tuple[int, int, int]] = {
     "y": (70, 190, 90),
     "z": (80, 140, 255),
 }
+#: Home (frame all) shows at least this many frames and degrees (a one-frame, flat motion).
+MIN_FRAMED_FRAMES, MIN_FRAMED_DEGREES = 2.0, 2.0
+
+
+def _at_least(low: float, high: float, span: float) -> tuple[float, float]:
+    """``(low, high)`` widened about its middle to at least ``span``."""
+    if high - low >= span:
+        return low, high
+    middle = (low + high) / 2.0
+    return middle - span / 2.0, middle + span / 2.0
+
+
 #: F frames the selected keys in at least this share of the motion's frames and of their
 #: channels' angle range (a single key: context around it, not a fraction of a frame).
 FRAME_MIN_SPAN = 0.2
@@ -260,6 +272,9 @@ class CurveEditor(QWidget):
         self.plot.showGrid(x=True, y=True, alpha=0.18)
         self.plot.setLabel("bottom", "frame")
         self.plot.setLabel("left", "angle", units="°")
+        # Frames and degrees are never "x0.001" or "m°" (a one-frame or flat motion's tiny range).
+        for side in ("bottom", "left"):
+            self.plot.getAxis(side).enableAutoSIPrefix(False)
         self.plot.getPlotItem().setMenuEnabled(False)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
@@ -997,8 +1012,11 @@ class CurveEditor(QWidget):
             if captured is not None:
                 y0, y1 = min(y0, captured[0]), max(y1, captured[1])
             # Room above and below for the principle labels, a little at the ends for the handles.
-            dy = max(y1 - y0, 1.0) * 0.16
-            dx = max(x1 - x0, 1.0) * 0.03
+            # A one-frame or flat motion still gets a readable range around it.
+            x0, x1 = _at_least(x0, x1, MIN_FRAMED_FRAMES)
+            y0, y1 = _at_least(y0, y1, MIN_FRAMED_DEGREES)
+            dy = (y1 - y0) * 0.16
+            dx = (x1 - x0) * 0.03
             self.view_box.setRange(xRange=(x0 - dx, x1 + dx), yRange=(y0 - dy, y1 + dy), padding=0)
         else:
             lo, hi = self.document.motion.frame_range()

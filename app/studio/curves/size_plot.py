@@ -41,6 +41,8 @@ class SizePlot(QWidget):
         self.playhead = playhead
         self.plot = StaticLayerPlot(background=(24, 24, 28))
         self.plot.setLabel("left", "size")
+        for side in ("bottom", "left"):
+            self.plot.getAxis(side).enableAutoSIPrefix(False)  # never "x0.001" on a one-frame motion
         self.plot.showGrid(x=True, y=True, alpha=0.18)
         self.plot.getPlotItem().setMenuEnabled(False)
         self.plot.setMouseEnabled(x=True, y=False)

@@ -364,3 +364,30 @@ def test_after_rekeying_the_inspector_names_the_highlighted_key(  # type: ignore
             assert editor.inspector.name.text() == "chest.x key 11"
             assert editor.inspector.frame_box.value() == times[11] == 44.0
         window.document.undo_stack.undo()
+
+
+def test_a_one_frame_bvh_has_plain_axis_labels_and_its_contacts_stay_inside(  # type: ignore[no-untyped-def]
+        window, cmu_bvh, tmp_path) -> None:
+    lines = cmu_bvh.read_text(encoding="utf-8").splitlines()
+    at = next(i for i, line in enumerate(lines) if line.startswith("Frames:"))
+    one = tmp_path / "one-frame.bvh"
+    text = "\n".join([*lines[:at], "Frames: 1", lines[at + 1], lines[at + 2]]) + "\n"
+    one.write_text(text, encoding="utf-8")
+    assert window.open_path(one)
+    window.document.set_selection(["LeftUpLeg"])
+    editor = window.curve_editor
+    editor.frame_all()
+    QApplication.processEvents()
+    assert editor.plot.getAxis("bottom").labelString().find("x0.") == -1
+    assert "frame" in editor.plot.getAxis("bottom").labelString()
+    left = editor.plot.getAxis("left").labelString()
+    assert "°" in left and "m°" not in left
+    (x0, x1), (y0, y1) = editor.view_box.viewRange()
+    assert x1 - x0 >= 2.0 and y1 - y0 >= 2.0
+    strip = window.contact_strip
+    assert strip.isVisible()
+    for item in strip.bars.values():
+        starts, ends = item.opts["x0"], item.opts["x1"]
+        assert all(x0 <= a and b <= x1 for a, b in zip(starts, ends, strict=True))
+        pairs = list(zip(starts, ends, strict=True))
+        assert pairs and all(b - a >= 0.5 - 1e-9 and a >= -0.25 and b <= 0.25 for a, b in pairs)

@@ -310,7 +310,9 @@ class MainWindow(QMainWindow):
 
     def resizeEvent(self, event: QResizeEvent) -> None:  # noqa: N802 (Qt override)
         super().resizeEvent(event)
-        self._share_timer.start()
+        share_timer = getattr(self, "_share_timer", None)
+        if share_timer is not None:
+            share_timer.start()
         if getattr(self, "_dock_reset_pending", False):
             self._dock_reset_pending = False
             self._default_dock_sizes()

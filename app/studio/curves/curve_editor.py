@@ -1311,13 +1311,14 @@ class CurveEditor(QWidget):
         return self._apply(result, "Set key")
 
     def _renumber_selection(self, key: ChannelKey, old: Channel | None, new: Channel) -> None:
-        """Channel ``key``'s keys were replaced by ``new``: with the same count the selected
-        keys keep their indices (a typed or nudged key); otherwise each selected (and the
-        active) key becomes the new key at its frame, or leaves the selection."""
+        """Channel ``key``'s keys were replaced by ``new``: with the same count (or no ``old``
+        keys known) the selected keys keep their indices (a typed or nudged key); otherwise
+        each selected (and the active) key becomes the new key at its frame, or leaves the
+        selection."""
         def renumbered(index: int) -> int | None:
-            if old is not None and len(old) == len(new):
-                return index
-            if old is None or index >= len(old):
+            if old is None or len(old) == len(new):  # no previous keys drawn (a drag's end): as they were
+                return index if index < len(new) else None
+            if index >= len(old):
                 return None
             hit = np.flatnonzero(new.times == old.times[index])
             return int(hit[0]) if hit.size else None

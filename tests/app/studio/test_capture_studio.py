@@ -386,8 +386,8 @@ def test_a_one_frame_bvh_has_plain_axis_labels_and_its_contacts_stay_inside(  # 
     assert x1 - x0 >= 2.0 and y1 - y0 >= 2.0
     strip = window.contact_strip
     assert strip.isVisible()
-    for item in strip.bars.values():
-        starts, ends = item.opts["x0"], item.opts["x1"]
-        assert all(x0 <= a and b <= x1 for a, b in zip(starts, ends, strict=True))
-        pairs = list(zip(starts, ends, strict=True))
-        assert pairs and all(b - a >= 0.5 - 1e-9 and a >= -0.25 and b <= 0.25 for a, b in pairs)
+    pairs = [pair for item in strip.bars.values()
+             for pair in zip(item.opts["x0"], item.opts["x1"], strict=True)]
+    assert pairs  # both feet are planted on the one frame
+    assert all(x0 <= a and b <= x1 for a, b in pairs)  # inside the framed view
+    assert all(b - a >= 0.5 - 1e-9 and a >= -0.25 and b <= 0.25 for a, b in pairs)

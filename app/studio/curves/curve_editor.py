@@ -84,6 +84,21 @@ AXIS_COLOURS: dict[str, tuple[int, int, int]] = {
     "y": (70, 190, 90),
     "z": (80, 140, 255),
 }
+#: Home (frame all) shows at least this many frames and degrees (a one-frame, flat motion).
+MIN_FRAMED_FRAMES, MIN_FRAMED_DEGREES = 2.0, 2.0
+
+
+def _at_least(low: float, high: float, span: float) -> tuple[float, float]:
+    """``(low, high)`` widened about its middle to at least ``span``."""
+    if high - low >= span:
+        return low, high
+    middle = (low + high) / 2.0
+    return middle - span / 2.0, middle + span / 2.0
+
+
+#: F frames the selected keys in at least this share of the motion's frames and of their
+#: channels' angle range (a single key: context around it, not a fraction of a frame).
+FRAME_MIN_SPAN = 0.2
 #: Site symbols: anticipation a triangle, turn a diamond, reaction a square.
 SITE_SYMBOLS: dict[str, str] = {"anticipation": "t1", "turn": "d", "reaction": "s"}
 SELECTED_BRUSH = pg.mkBrush(255, 220, 40)
@@ -246,6 +261,9 @@ class CurveEditor(QWidget):
         self.plot.showGrid(x=True, y=True, alpha=0.18)
         self.plot.setLabel("bottom", "frame")
         self.plot.setLabel("left", "angle", units="°")
+        # Frames and degrees are never "x0.001" or "m°" (a one-frame or flat motion's tiny range).
+        for side in ("bottom", "left"):
+            self.plot.getAxis(side).enableAutoSIPrefix(False)
         self.plot.getPlotItem().setMenuEnabled(False)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
@@ -707,9 +725,9 @@ class CurveEditor(QWidget):
         grid_changed = items.grid_id != self._grid_id
         if grid_changed or channel is not items.original:
             if channel is not items.original and self._drag is None:
-                # Undo/redo or an insert may have renumbered the keys: drop stale selections.
-                self.selected_keys = {(k, i) for k, i in self.selected_keys
-                                      if k != items.key or i < len(channel)}
+                # Undo/redo, an insert or a re-key may have renumbered the keys: selected
+                # and active keys follow their frames (or go), never another key's index.
+                self._renumber_selection(items.key, items.original, channel)
             previous = None if grid_changed else items.original
             shown = self.live_originals if items.key in self._live else self.original_curves
             originals[items.key] = self._resampled(motion, items.key, previous, channel,
@@ -975,9 +993,13 @@ class CurveEditor(QWidget):
         items = self.items[key]
         assert items.shown_sites is not None and items.original is not None
         site = items.shown_sites.record(int(index))
-        settings = items.settings or self.document.motion.settings_for(key[0])
-        return site_explanation(items.original, site, settings,
-                                channel_wraps(self.document.motion, items.original))
+        motion = self.document.motion
+        settings = items.settings or motion.settings_for(key[0])
+        from engine.edits.sites import control_of, site_id
+
+        # A scaled site: the marker sits at the scaled angle, and so does the tooltip's last number.
+        scale = control_of(motion, site_id(motion, site)).scale if motion.site_controls else 1.0
+        return site_explanation(items.original, site, settings, channel_wraps(motion, items.original), scale)
 
 
     def frame_all(self) -> None:
@@ -996,8 +1018,11 @@ class CurveEditor(QWidget):
             if captured is not None:
                 y0, y1 = min(y0, captured[0]), max(y1, captured[1])
             # Room above and below for the principle labels, a little at the ends for the handles.
-            dy = max(y1 - y0, 1.0) * 0.16
-            dx = max(x1 - x0, 1.0) * 0.03
+            # A one-frame or flat motion still gets a readable range around it.
+            x0, x1 = _at_least(x0, x1, MIN_FRAMED_FRAMES)
+            y0, y1 = _at_least(y0, y1, MIN_FRAMED_DEGREES)
+            dy = (y1 - y0) * 0.16
+            dx = (x1 - x0) * 0.03
             self.view_box.setRange(xRange=(x0 - dx, x1 + dx), yRange=(y0 - dy, y1 + dy), padding=0)
         else:
             lo, hi = self.document.motion.frame_range()
@@ -1132,10 +1157,16 @@ class CurveEditor(QWidget):
             return
         times = np.array([motion.rotations[k].times[i] for k, i in self.selected_keys])
         values = np.array([motion.rotations[k].values[i] for k, i in self.selected_keys])
-        dx = max(float(np.ptp(times)), 4.0) * 0.15
-        dy = max(float(np.ptp(values)), 2.0) * 0.2
-        self.view_box.setRange(xRange=(times.min() - dx, times.max() + dx),
-                               yRange=(values.min() - dy, values.max() + dy), padding=0)
+        # A single key (or keys close together) is framed in context: at least
+        # FRAME_MIN_SPAN of the motion's frames and of its channels' angle range.
+        first, last = motion.frame_range()
+        channels = {k for k, _i in self.selected_keys}
+        spread = max(float(np.ptp(motion.rotations[k].values)) for k in channels)
+        span_x = max(float(np.ptp(times)), FRAME_MIN_SPAN * (last - first), 8.0)
+        span_y = max(float(np.ptp(values)), FRAME_MIN_SPAN * spread, 2.0)
+        cx, cy = (times.min() + times.max()) / 2.0, (values.min() + values.max()) / 2.0
+        dx, dy = span_x * 0.65, span_y * 0.7  # half the span and 15 % / 20 % padding each side
+        self.view_box.setRange(xRange=(cx - dx, cx + dx), yRange=(cy - dy, cy + dy), padding=0)
 
     # -- dragging keys ------------------------------------------------------------------------
     def dragging(self) -> bool:
@@ -1285,6 +1316,30 @@ class CurveEditor(QWidget):
             self._show_active_key()
             return False
         return self.apply_edit(result, "Set key")
+
+    def _renumber_selection(self, key: ChannelKey, old: Channel | None, new: Channel) -> None:
+        """Channel ``key``'s keys were replaced by ``new``: with the same count (or no ``old``
+        keys known) the selected keys keep their indices (a typed or nudged key); otherwise
+        each selected (and the active) key becomes the new key at its frame, or leaves the
+        selection."""
+        def renumbered(index: int) -> int | None:
+            if old is None or len(old) == len(new):  # no previous keys drawn (a drag's end): as they were
+                return index if index < len(new) else None
+            if index >= len(old):
+                return None
+            hit = np.flatnonzero(new.times == old.times[index])
+            return int(hit[0]) if hit.size else None
+
+        kept = set()
+        for k, i in self.selected_keys:
+            j = i if k != key else renumbered(i)
+            if j is not None:
+                kept.add((k, j))
+        self.selected_keys = kept
+        if self.active_key is not None and self.active_key[0] == key:
+            j = renumbered(self.active_key[1])
+            self.active_key = (key, j) if j is not None and (key, j) in kept else None
+            self._show_active_key()
 
     def _show_active_key(self) -> None:
         """Show the active key's frame and value in the inspector (not during a drag)."""

@@ -135,8 +135,13 @@ class SiteControlsUi:
         self.overlay.site_menu.connect(self.open_menu)
         row.edited.connect(self._typed)
         editor.document.changed.connect(self.refresh)
-        editor.document.replaced.connect(self.refresh)
+        editor.document.replaced.connect(self._on_replaced)
         editor.document.selection_changed.connect(self.refresh)
+
+    def _on_replaced(self) -> None:
+        """Another file: no site of the previous one stays inspected (its names may recur)."""
+        self.inspected = None
+        self.refresh()
 
     def _id_of_marker(self, data: Any) -> SiteId | None:
         key, index = data
@@ -247,9 +252,9 @@ class SiteControlsUi:
                     pens.append(pg.mkPen(255, 220, 80, 220, width=1.5))
                     brushes.append(pg.mkBrush(0, 0, 0, 0))
                     data.append(which)
-        kinds = {"anticipation": "t", "turn": "d", "reaction": "s"}
+        from app.studio.curves.curve_editor import SITE_SYMBOLS  # the markers' own shapes (▲ ◆ ■)
         self.overlay.setData(x=np.array(xs), y=np.array(ys), size=np.array(sizes), pen=pens, brush=brushes,
-                             symbol=[kinds[d.kind] for d in data], data=data)
+                             symbol=[SITE_SYMBOLS[d.kind] for d in data], data=data)
         self.overlay.setVisible(bool(xs) and not editor.normalize.on)  # normalized: a reading view
 
     def bake_selected(self) -> bool:

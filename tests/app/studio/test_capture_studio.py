@@ -341,3 +341,57 @@ def test_clip_loops_is_a_checkable_action_of_one_undo_step(capture_window) -> No
     assert document.motion.loop and commands.loop_action.isChecked()
     document.undo_stack.undo()
     assert not document.motion.loop and not commands.loop_action.isChecked(), "the menu follows undo"
+
+
+def test_after_rekeying_the_inspector_names_the_highlighted_key(  # type: ignore[no-untyped-def]
+        capture_window, monkeypatch: pytest.MonkeyPatch) -> None:
+    from app.studio.menus import capture_menu
+    from engine.capture.key_extraction import KeySpec
+    from tests.app.ui_events import key_pixel, mouse_press, mouse_release
+
+    window = capture_window
+    editor = window.curve_editor
+    assert window.document.motion.rotations[CHEST_X].times.tolist() == [0.0, 10.0, 18.0, 26.0, 34.0, 44.0]
+    for index in (3, 5):  # frame 26 (no key there after re-keying every 4 frames), then frame 44
+        pixel = key_pixel(window, index, CHEST_X)
+        mouse_press(editor.plot.viewport(), pixel)
+        mouse_release(editor.plot.viewport(), pixel)
+        assert editor.active_key == (CHEST_X, index)
+        monkeypatch.setattr(capture_menu, "ask_rekey_mode", lambda *a: KeySpec("every", 4))
+        window.capture_menu.rekey_action.trigger()
+        times = window.document.motion.rotations[CHEST_X].times
+        if index == 3:  # its frame has no key now: nothing is selected or named
+            assert editor.selected_keys == set() and editor.active_key is None
+            assert editor.inspector.name.text().startswith("no active key")
+        else:  # the key at frame 44 is key 11 now, highlighted and named
+            assert editor.selected_keys == {(CHEST_X, 11)} and editor.active_key == (CHEST_X, 11)
+            assert editor.inspector.name.text() == "chest.x key 11"
+            assert editor.inspector.frame_box.value() == times[11] == 44.0
+        window.document.undo_stack.undo()
+
+
+def test_a_one_frame_bvh_has_plain_axis_labels_and_its_contacts_stay_inside(  # type: ignore[no-untyped-def]
+        window, cmu_bvh, tmp_path) -> None:
+    lines = cmu_bvh.read_text(encoding="utf-8").splitlines()
+    at = next(i for i, line in enumerate(lines) if line.startswith("Frames:"))
+    one = tmp_path / "one-frame.bvh"
+    text = "\n".join([*lines[:at], "Frames: 1", lines[at + 1], lines[at + 2]]) + "\n"
+    one.write_text(text, encoding="utf-8")
+    assert window.open_path(one)
+    window.document.set_selection(["LeftUpLeg"])
+    editor = window.curve_editor
+    editor.frame_all()
+    QApplication.processEvents()
+    assert editor.plot.getAxis("bottom").labelString().find("x0.") == -1
+    assert "frame" in editor.plot.getAxis("bottom").labelString()
+    left = editor.plot.getAxis("left").labelString()
+    assert "°" in left and "m°" not in left
+    (x0, x1), (y0, y1) = editor.view_box.viewRange()
+    assert x1 - x0 >= 2.0 and y1 - y0 >= 2.0
+    strip = window.contact_strip
+    assert strip.isVisible()
+    pairs = [pair for item in strip.bars.values()
+             for pair in zip(item.opts["x0"], item.opts["x1"], strict=True)]
+    assert pairs  # both feet are planted on the one frame
+    assert all(x0 <= a and b <= x1 for a, b in pairs)  # inside the framed view
+    assert all(b - a >= 0.5 - 1e-9 and a >= -0.25 and b <= 0.25 for a, b in pairs)

@@ -437,3 +437,12 @@ def test_the_file_text_is_indented_json_with_each_key_list_on_one_line() -> None
         assert document_text(doc) == text  # the pieces join to what one call writes
     finally:
         motion_json.PIECE_ITEMS = one_piece
+
+
+@pytest.mark.parametrize("text", ["", "  \n\t", "\ufeff"], ids=["empty", "white space", "a BOM only"])
+def test_an_empty_json_file_is_reported_as_empty(text: str, tmp_path: Path) -> None:
+    path = tmp_path / "empty.json"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(MotionFileError) as caught:
+        load_motion_json(path)
+    assert str(caught.value) == f"{path}: empty file (no JSON document)"

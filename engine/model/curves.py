@@ -18,11 +18,19 @@ Per-key interpolation
 A channel may also carry ``modes``: one code per key (:data:`KEY_MODES`) for the
 interval from that key to the next. ``0`` (:data:`INHERIT`) follows the interpolant
 the curve is evaluated with (the motion's); ``1`` pchip, ``2`` linear, ``3`` constant
-(the key's value held until the next key) override it. Derivatives are always
-PCHIP's rules over all the channel's keys, whatever the neighbouring intervals'
-modes, so a pchip interval next to a linear one is shaped exactly as if all were
-pchip. ``modes is None`` means every key inherits; evaluation then costs what it
-always did.
+(the key's value held until the next key), ``4`` Bézier (the cubic through the key's
+right handle and the next key's left handle, :mod:`engine.model.bezier`) override it.
+Derivatives are always PCHIP's rules over all the channel's keys, whatever the
+neighbouring intervals' modes, so a pchip interval next to a linear one is shaped
+exactly as if all were pchip. ``modes is None`` means every key inherits; evaluation
+then costs what it always did.
+
+Handles
+-------
+A channel may carry ``handles``: one row per key (:mod:`engine.model.bezier`: each
+side's offset from its key and its type), read by its Bézier intervals only. ``None``
+means every handle is auto-clamped; a channel without Bézier keys evaluates as if it
+had none.
 """
 
 from __future__ import annotations
@@ -37,16 +45,24 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import KeyListError
+from engine.model.bezier import HANDLE_COLUMNS, bezier_values, effective_handles, frozen_handles
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 Interpolant = Literal["pchip", "linear"]
 INTERPOLANTS: tuple[Interpolant, ...] = ("pchip", "linear")
 ModeArray = npt.NDArray[np.int8]
-KeyMode = Literal["inherit", "pchip", "linear", "constant"]
+KeyMode = Literal["inherit", "pchip", "linear", "constant", "bezier"]
 #: Per-key interpolation codes: index into this tuple.
-KEY_MODES: tuple[KeyMode, ...] = ("inherit", "pchip", "linear", "constant")
-INHERIT, PCHIP, LINEAR, CONSTANT = 0, 1, 2, 3
+KEY_MODES: tuple[KeyMode, ...] = ("inherit", "pchip", "linear", "constant", "bezier")
+INHERIT, PCHIP, LINEAR, CONSTANT, BEZIER = 0, 1, 2, 3, 4
+
+
+def _canonical_handles(handles: npt.ArrayLike | None, times: FloatArray) -> FloatArray | None:
+    """Validated, read-only handle rows (:func:`engine.model.bezier.frozen_handles`), None
+    when every handle is auto-clamped (all rows zero: the default)."""
+    h = frozen_handles(handles, times)
+    return None if h is None or not h.any() else h
 
 
 def _frozen_modes(modes: npt.ArrayLike | None, size: int) -> ModeArray | None:
@@ -76,23 +92,28 @@ class Channel:
 
     Both arrays are read-only float64 copies, so a ``Channel`` can be shared freely.
     ``modes`` is None (every key inherits the motion's interpolant) or one int8 code
-    per key (:data:`KEY_MODES`, not all 0). Construct through :meth:`Channel.make`,
-    which validates.
+    per key (:data:`KEY_MODES`, not all 0). ``handles`` is None (every handle
+    auto-clamped) or ``(n, 6)`` rows (:mod:`engine.model.bezier`, not all zero), read
+    by Bézier intervals. Construct through :meth:`Channel.make`, which validates.
     """
 
     times: FloatArray
     values: FloatArray
     modes: ModeArray | None = None
+    handles: FloatArray | None = None
 
     @staticmethod
-    def make(times: npt.ArrayLike, values: npt.ArrayLike, modes: npt.ArrayLike | None = None) -> Channel:
-        """Validate and freeze a key list (``modes``: optional per-key codes, see :data:`KEY_MODES`).
+    def make(times: npt.ArrayLike, values: npt.ArrayLike, modes: npt.ArrayLike | None = None,
+             handles: npt.ArrayLike | None = None) -> Channel:
+        """Validate and freeze a key list (``modes``: optional per-key codes, see :data:`KEY_MODES`;
+        ``handles``: optional handle rows, see :mod:`engine.model.bezier`).
 
         Raises
         ------
         KeyListError
             If the arrays differ in length, are empty, hold NaN or infinity, or the
-            times do not increase strictly, or ``modes`` has the wrong length or codes.
+            times do not increase strictly, or ``modes`` has the wrong length or codes,
+            or ``handles`` the wrong shape, non-finite numbers or unknown type codes.
         """
         t = _frozen(times).reshape(-1)
         v = _frozen(values).reshape(-1)
@@ -109,15 +130,35 @@ class Channel:
                 f"key times must increase strictly: key {i} at frame {t[i]:g} "
                 f"follows frame {t[i - 1]:g}"
             )
-        return Channel(t, v, _frozen_modes(modes, t.size))
+        return Channel(t, v, _frozen_modes(modes, t.size), _canonical_handles(handles, t))
 
     def mode_codes(self) -> ModeArray:
         """The per-key codes as an array (zeros when ``modes`` is None; a new array)."""
         return np.zeros(self.times.size, dtype=np.int8) if self.modes is None else self.modes.copy()
 
+    def handle_rows(self) -> FloatArray:
+        """The handle rows as an array (zeros, auto-clamped, when ``handles`` is None; a new array)."""
+        if self.handles is None:
+            return np.zeros((self.times.size, HANDLE_COLUMNS))
+        return self.handles.copy()
+
+    def handle_points(self) -> FloatArray:
+        """Every key's handles as evaluation uses them (automatic types recomputed), absolute:
+        ``(n, 4)`` columns left time, left value, right time, right value (a new array)."""
+        return effective_handles(self.times, self.values, np.array([0, self.times.size], dtype=np.intp),
+                                 self.handles)
+
+    def has_bezier(self) -> bool:
+        """Whether some key's interval is Bézier (its handles shape the curve)."""
+        return self.modes is not None and bool(np.any(self.modes == BEZIER))
+
     def with_modes(self, modes: npt.ArrayLike | None) -> Channel:
-        """Return a copy with per-key interpolation ``modes`` (codes, one per key)."""
-        return Channel(self.times, self.values, _frozen_modes(modes, self.times.size))
+        """Return a copy with per-key interpolation ``modes`` (codes, one per key), handles kept."""
+        return Channel(self.times, self.values, _frozen_modes(modes, self.times.size), self.handles)
+
+    def with_handles(self, handles: npt.ArrayLike | None) -> Channel:
+        """Return a copy with handle rows ``handles`` (:mod:`engine.model.bezier`; None: auto-clamped)."""
+        return Channel(self.times, self.values, self.modes, _canonical_handles(handles, self.times))
 
     def __len__(self) -> int:
         return int(self.times.size)
@@ -131,37 +172,42 @@ class Channel:
         return bool(
             self.values.shape == other.values.shape
             and (self.modes is None) == (other.modes is None)
+            and (self.handles is None) == (other.handles is None)
             and np.array_equal(self.values, other.values) and np.array_equal(self.times, other.times)
             and (self.modes is None or other.modes is None or np.array_equal(self.modes, other.modes))
+            and (self.handles is None or other.handles is None or np.array_equal(self.handles, other.handles))
         )
 
     def __hash__(self) -> int:
         modes = b"" if self.modes is None else self.modes.tobytes()
-        return hash((self.times.tobytes(), self.values.tobytes(), modes))
+        handles = b"" if self.handles is None else self.handles.tobytes()
+        return hash((self.times.tobytes(), self.values.tobytes(), modes, handles))
 
     def evaluate(self, query: npt.ArrayLike, method: Interpolant = "pchip") -> FloatArray:
         """Interpolate the channel at ``query`` (any shape); returns an array of that shape."""
-        return interpolate(self.times, self.values, query, method, self.modes)
+        return interpolate(self.times, self.values, query, method, self.modes, self.handles)
 
     def with_key(self, index: int, time: float, value: float) -> Channel:
-        """Return a copy with key ``index`` moved (its mode kept); the caller keeps it between
-        its neighbours."""
+        """Return a copy with key ``index`` moved (its mode and handles, relative to it, kept); the
+        caller keeps it between its neighbours."""
         t = self.times.copy()
         v = self.values.copy()
         t[index] = time
         v[index] = value
-        return Channel.make(t, v, self.modes)
+        return Channel.make(t, v, self.modes, self.handles)
 
     def with_inserted(self, time: float, value: float) -> Channel:
         """Return a copy with a new key at ``time``; ``time`` must not equal an existing key.
 
-        The new key takes the mode of the interval it splits (before the first key: inherit).
+        The new key takes the mode of the interval it splits (before the first key: inherit)
+        and auto-clamped handles.
         """
         i = int(np.searchsorted(self.times, time))
         modes = None
         if self.modes is not None:
             modes = np.insert(self.modes, i, self.modes[i - 1] if i > 0 else INHERIT)
-        return Channel.make(np.insert(self.times, i, time), np.insert(self.values, i, value), modes)
+        handles = None if self.handles is None else np.insert(self.handles, i, 0.0, axis=0)
+        return Channel.make(np.insert(self.times, i, time), np.insert(self.values, i, value), modes, handles)
 
     def without(self, indices: Sequence[int]) -> Channel:
         """Return a copy without the keys at ``indices`` (at least one key must remain); the
@@ -169,7 +215,8 @@ class Channel:
         keep = np.ones(self.times.size, dtype=bool)
         keep[list(indices)] = False
         modes = None if self.modes is None else self.modes[keep]
-        return Channel.make(self.times[keep], self.values[keep], modes)
+        handles = None if self.handles is None else self.handles[keep]
+        return Channel.make(self.times[keep], self.values[keep], modes, handles)
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,15 +225,18 @@ class PackedCurves:
 
     Channel ``c`` owns ``times[offsets[c]:offsets[c + 1]]`` and the same slice of
     ``values`` (and of ``modes``, per-key interpolation codes, or None when every key
-    inherits the evaluation's interpolant). Every channel has at least one key and
-    strictly increasing times (the constructors guarantee it; code building one by
-    hand must too).
+    inherits the evaluation's interpolant, and the same rows of ``handles``, ``(K, 6)``
+    handle rows, or None when every handle is auto-clamped). Every channel has at least
+    one key and strictly increasing times (the constructors guarantee it; code building
+    one by hand must too, and must carry ``handles`` wherever it carries ``modes``: a
+    Bézier key without its row reads as auto-clamped).
     """
 
     times: FloatArray
     values: FloatArray
     offsets: IntArray
     modes: ModeArray | None = None
+    handles: FloatArray | None = None
 
     @property
     def count(self) -> int:
@@ -200,25 +250,36 @@ class PackedCurves:
         offsets = np.zeros(len(channels) + 1, dtype=np.intp)
         np.cumsum(lengths, out=offsets[1:])
         modes: ModeArray | None = None
+        handles: FloatArray | None = None
         if channels:
             times = np.concatenate([c.times for c in channels])
             values = np.concatenate([c.values for c in channels])
             if any(c.modes is not None for c in channels):
                 modes = np.concatenate([c.mode_codes() for c in channels])
+            if any(c.handles is not None for c in channels):
+                handles = np.concatenate([c.handle_rows() for c in channels])
         else:
             times = np.zeros(0)
             values = np.zeros(0)
-        return PackedCurves(times, values, offsets, modes)
+        return PackedCurves(times, values, offsets, modes, handles)
 
     def channel(self, index: int) -> Channel:
         """Channel ``index`` as a read-only :class:`Channel` (no validation: already valid)."""
         lo, hi = int(self.offsets[index]), int(self.offsets[index + 1])
         modes = None if self.modes is None else _frozen_modes(self.modes[lo:hi], hi - lo)
-        return Channel(_frozen(self.times[lo:hi]), _frozen(self.values[lo:hi]), modes)
+        times = _frozen(self.times[lo:hi])
+        handles = None if self.handles is None else _canonical_handles(self.handles[lo:hi], times)
+        return Channel(times, _frozen(self.values[lo:hi]), modes, handles)
 
     def mode_codes(self) -> ModeArray:
         """Per-key codes for every key (zeros when ``modes`` is None; a new array)."""
         return np.zeros(self.times.size, dtype=np.int8) if self.modes is None else self.modes.copy()
+
+    def handle_rows(self) -> FloatArray:
+        """Handle rows for every key (zeros, auto-clamped, when ``handles`` is None; a new array)."""
+        if self.handles is None:
+            return np.zeros((self.times.size, HANDLE_COLUMNS))
+        return self.handles.copy()
 
     def evaluate(
         self,
@@ -244,6 +305,7 @@ def interpolate(
     query: npt.ArrayLike,
     method: Interpolant = "pchip",
     modes: npt.ArrayLike | None = None,
+    handles: npt.ArrayLike | None = None,
 ) -> FloatArray:
     """Interpolate one key list at ``query``.
 
@@ -259,6 +321,9 @@ def interpolate(
     modes
         Optional per-key interpolation codes (:data:`KEY_MODES`), one per key; keys
         with code 0 follow ``method``.
+    handles
+        Optional ``(n, 6)`` handle rows (:mod:`engine.model.bezier`) for Bézier keys;
+        None: auto-clamped.
 
     Returns
     -------
@@ -269,7 +334,8 @@ def interpolate(
     t = np.asarray(times, dtype=np.float64).reshape(-1)
     v = np.asarray(values, dtype=np.float64).reshape(-1)
     m = None if modes is None else np.asarray(modes, dtype=np.int8).reshape(-1)
-    packed = PackedCurves(t, v, np.array([0, t.size], dtype=np.intp), m)
+    h = None if handles is None else np.asarray(handles, dtype=np.float64).reshape(-1, HANDLE_COLUMNS)
+    packed = PackedCurves(t, v, np.array([0, t.size], dtype=np.intp), m, h)
     return packed.evaluate(q.reshape(-1), method).reshape(q.shape)
 
 
@@ -466,6 +532,8 @@ def values_at_own_keys(curves: PackedCurves) -> npt.NDArray[np.bool_]:
     if curves.count == 0:
         return np.zeros(0, dtype=bool)
     bad = (v == 0.0).astype(np.intp)
+    if curves.modes is not None:
+        bad += curves.modes == BEZIER  # handles are not bounded like slopes: evaluate
     if t.size > 1:
         h = t[1:] - t[:-1]
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -549,6 +617,8 @@ def _scalar_value(t: list[float], v: list[float], modes: list[int] | None, q: fl
     g = max(bisect.bisect_right(t, q) - 1, 0)  # the piece: the last key at or before q
     u = max(q - t[g], 0.0)  # before the first key: clamped, the end value held
     mixed = modes is not None and any(modes)
+    if mixed and modes is not None and BEZIER in modes:
+        raise ValueError("Bézier keys need their handles: evaluate them packed")
     mode = modes[g] if mixed and modes is not None and g < len(t) - 1 else INHERIT
     if mode == INHERIT:
         mode = PCHIP if method == "pchip" else LINEAR
@@ -820,6 +890,37 @@ def _evaluate_group(
         k0, k1 = int(sub_off[c]), int(sub_off[e])
         dest = out[:, a + c: a + e].T if frames_first else out[a + c: a + e]
         _expand_pieces(t[k0:k1], tuple(x[k0:k1] for x in pieces), runs[k0:k1], q_tiled, clamp_start, dest)
+    if modes is not None:
+        handles = None if curves.handles is None else curves.handles[p0:p1]
+        _overwrite_bezier(sub, modes, handles, pos, runs, qs, out[:, a:b].T if frames_first else out[a:b])
+
+
+def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None, pos: IntArray,
+                      runs: IntArray, qs: FloatArray, dest: FloatArray) -> None:
+    """Write the values of the Bézier intervals of ``curves`` into ``dest`` (``(count, n_q)``,
+    any strides), over what the polynomial pieces left there: each interval's run of the
+    sorted queries ``qs`` (``pos``, ``runs`` as :func:`_evaluate_group` computes them)."""
+    first, last = _first_last(curves.offsets)
+    bez = modes == BEZIER
+    bez[last] = False  # a channel's last key starts no interval
+    g = np.flatnonzero(bez & (runs > 0))
+    if g.size == 0:
+        return
+    # Per Bézier piece: its channel and its first query (a channel's first piece also covers
+    # the queries before its first key: clamped onto it, the key's value).
+    channel = np.searchsorted(curves.offsets, g, side="right") - 1
+    start = np.where(g == first[channel], 0, pos[g])
+    n = runs[g]
+    piece = np.repeat(np.arange(g.size), n)
+    within = np.arange(piece.size) - np.repeat(np.cumsum(n) - n, n)
+    query_index = start[piece] + within
+    key = g[piece]
+    t, v = curves.times, curves.values
+    points = effective_handles(t, v, curves.offsets, handles)
+    right = points[g, 2:4][piece]
+    left = points[g + 1, 0:2][piece]
+    values = bezier_values(t[key], v[key], t[key + 1], v[key + 1], right, left, qs[query_index])
+    dest[channel[piece], query_index] = values
 
 
 def _hermite_shared_grid(

@@ -50,7 +50,7 @@ def test_all_inherit_is_no_modes_and_evaluates_bit_for_bit_the_same() -> None:
     with pytest.raises(KeyListError):
         Channel.make(TIMES, VALUES, [0, 1])
     with pytest.raises(KeyListError):
-        Channel.make(TIMES, VALUES, [0, 1, 2, 3, 4])
+        Channel.make(TIMES, VALUES, [0, 1, 2, 3, 5])
 
 
 def test_packed_channels_with_and_without_modes_evaluate_as_each_alone() -> None:

@@ -1,0 +1,331 @@
+"""Bézier keys: handle types recomputed and intervals evaluated as Blender's F-curves do.
+
+A Bézier interval runs from key ``g`` to key ``g + 1`` as the cubic Bézier curve in
+(time, value) through the key, its right handle, the next key's left handle and the next
+key. Each key has two handles with a type per side (:data:`HANDLE_TYPES`); the automatic
+types are recomputed from the neighbouring keys whenever the curve is evaluated, so a key
+moved by an edit or by the emphasis carries its handles along (they are stored relative
+to their key) and automatic handles follow their neighbours. The rules are Blender's
+(F-curves with ``auto_smoothing`` none and constant extrapolation; docs/method.md §13):
+
+- *auto*: both handles along ``a / |a|_t + b / |b|_t`` (``a``, ``b`` the vectors from the
+  previous key and to the next one, ``|.|_t`` their time extents), each side's time
+  length its neighbour interval over 2.5614, the neighbour distances capped at five
+  times each other first;
+- *auto-clamped*: as auto, then flat at a local extreme (or beside an equal key), and
+  otherwise never beyond the neighbour's value (the other handle turned to keep the
+  tangent);
+- *vector*: one third of the way toward the neighbour;
+- *aligned*: opposite the other handle, keeping its own length; when both sides are
+  aligned the right handle follows the left;
+- *free*: as given.
+
+A channel's first and last key with automatic handles on both sides are flat (the curve
+holds its end values outside its keys), every handle's time stays on its own side of its
+key, and at evaluation a handle longer in time than its interval is scaled down toward
+its key (Blender's ``BKE_fcurve_correct_bezpart``), so the time cubic is monotone and is
+solved for the curve parameter, then the value cubic is evaluated there.
+
+Handle arrays are ``(K, 6)`` float64, one row per key: :data:`LEFT_DT`, :data:`LEFT_DV`,
+:data:`RIGHT_DT`, :data:`RIGHT_DV` (the handles relative to their key; only the free and
+aligned sides' are read) and :data:`LEFT_TYPE`, :data:`RIGHT_TYPE` (codes into
+:data:`HANDLE_TYPES`). A row of zeros is two auto-clamped handles, the default.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from engine.errors import KeyListError
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
+HandleType = Literal["auto_clamped", "auto", "vector", "aligned", "free"]
+#: Handle type codes: index into this tuple (0, auto-clamped, is the default: Blender's too).
+HANDLE_TYPES: tuple[HandleType, ...] = ("auto_clamped", "auto", "vector", "aligned", "free")
+AUTO_CLAMPED, AUTO, VECTOR, ALIGNED, FREE = 0, 1, 2, 3, 4
+#: Columns of a handle array.
+LEFT_DT, LEFT_DV, RIGHT_DT, RIGHT_DV, LEFT_TYPE, RIGHT_TYPE = 0, 1, 2, 3, 4, 5
+HANDLE_COLUMNS = 6
+#: Blender's auto-handle factor: a handle's time length is its interval over this.
+AUTO_FACTOR = 2.5614
+#: Blender caps each neighbour distance at this many times the other before the auto rule.
+AUTO_RATIO_CAP = 5.0
+#: Below this length a handle gives no direction to align the other to (Blender's 1e-5).
+_ALIGN_EPS = 1e-5
+#: The parameter solve stops per value when the time residual is below this (in units of
+#: the interval) or after :data:`_MAX_STEPS` steps; both per value, so a value's bits never
+#: depend on the other values evaluated with it.
+_SOLVE_TOLERANCE = 1e-15
+_MAX_STEPS = 64
+
+
+def _is_auto(code: npt.NDArray[np.float64]) -> npt.NDArray[np.bool_]:
+    return np.asarray(code <= AUTO, dtype=np.bool_)
+
+
+def frozen_handles(handles: npt.ArrayLike | None, times: FloatArray) -> FloatArray | None:
+    """Validated, read-only handle rows for keys at ``times`` (a new array), or None.
+
+    The automatic sides' offsets are zeroed (they are recomputed: two channels with the
+    same keys and types are equal) and every free or aligned handle's time is kept on its
+    own side of its key (Blender clamps them so).
+
+    Raises
+    ------
+    KeyListError
+        If the array is not ``(len(times), 6)``, holds NaN or infinity, or a type code
+        is not one of :data:`HANDLE_TYPES`'.
+    """
+    if handles is None:
+        return None
+    h = np.array(handles, dtype=np.float64)
+    if h.ndim != 2 or h.shape != (times.size, HANDLE_COLUMNS):
+        raise KeyListError(f"{times.size} keys but handle rows of shape {h.shape}; expected "
+                           f"({times.size}, {HANDLE_COLUMNS})")
+    if not np.all(np.isfinite(h)):
+        raise KeyListError("handle times and values must be finite numbers")
+    types = h[:, LEFT_TYPE:]
+    if np.any((types != np.round(types)) | (types < 0) | (types >= len(HANDLE_TYPES))):
+        raise KeyListError(f"handle type codes must be 0..{len(HANDLE_TYPES) - 1}")
+    h[_is_auto(h[:, LEFT_TYPE]) | (h[:, LEFT_TYPE] == VECTOR), LEFT_DT:LEFT_DV + 1] = 0.0
+    h[_is_auto(h[:, RIGHT_TYPE]) | (h[:, RIGHT_TYPE] == VECTOR), RIGHT_DT:RIGHT_DV + 1] = 0.0
+    np.minimum(h[:, LEFT_DT], 0.0, out=h[:, LEFT_DT])
+    np.maximum(h[:, RIGHT_DT], 0.0, out=h[:, RIGHT_DT])
+    h += 0.0  # no negative zeros: equal handles hash alike
+    h.setflags(write=False)
+    return h
+
+
+def handle_rows(left: npt.ArrayLike, right: npt.ArrayLike, left_types: npt.ArrayLike,
+                right_types: npt.ArrayLike, times: npt.ArrayLike, values: npt.ArrayLike) -> FloatArray:
+    """Handle rows from absolute handle points (``(n, 2)`` arrays of time, value) and type
+    codes (``(n,)`` each), for keys at ``times``, ``values`` (not validated: see
+    :func:`frozen_handles`)."""
+    t = np.asarray(times, dtype=np.float64).reshape(-1)
+    v = np.asarray(values, dtype=np.float64).reshape(-1)
+    lp = np.asarray(left, dtype=np.float64).reshape(-1, 2)
+    rp = np.asarray(right, dtype=np.float64).reshape(-1, 2)
+    return np.column_stack([lp[:, 0] - t, lp[:, 1] - v, rp[:, 0] - t, rp[:, 1] - v,
+                            np.asarray(left_types, dtype=np.float64).reshape(-1),
+                            np.asarray(right_types, dtype=np.float64).reshape(-1)])
+
+
+def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
+                      handles: FloatArray | None) -> FloatArray:
+    """Every key's handles as Blender recomputes them, absolute: ``(K, 4)`` columns left
+    time, left value, right time, right value.
+
+    Parameters
+    ----------
+    times, values, offsets
+        Packed keys (channel ``c`` owns ``offsets[c]:offsets[c + 1]``; times strictly
+        increasing within a channel).
+    handles
+        ``(K, 6)`` rows (module docstring), or None: every handle auto-clamped.
+
+    Returns
+    -------
+    numpy.ndarray
+        A new array. Only the handles of keys of channels with two keys or more are
+        meaningful (a single key has no interval).
+    """
+    t, v = times, values
+    k = t.size
+    h = np.zeros((k, HANDLE_COLUMNS)) if handles is None else handles
+    out = np.empty((k, 4))
+    if k == 0:
+        return out
+    left_type, right_type = h[:, LEFT_TYPE], h[:, RIGHT_TYPE]
+    out[:, 0] = t + h[:, LEFT_DT]
+    out[:, 1] = v + h[:, LEFT_DV]
+    out[:, 2] = t + h[:, RIGHT_DT]
+    out[:, 3] = v + h[:, RIGHT_DV]
+    first, last = offsets[:-1], offsets[1:] - 1
+    has_prev = np.ones(k, dtype=bool)
+    has_prev[first] = False
+    has_next = np.ones(k, dtype=bool)
+    has_next[last] = False
+    # Neighbours, mirrored through the key at a channel's ends (Blender's rule); a single
+    # key mirrors itself (its handles are never used).
+    prev_t, prev_v = t.copy(), v.copy()
+    next_t, next_v = t.copy(), v.copy()
+    prev_t[1:], prev_v[1:] = t[:-1], v[:-1]
+    next_t[:-1], next_v[:-1] = t[1:], v[1:]
+    prev_t[first], prev_v[first] = 2.0 * t[first] - next_t[first], 2.0 * v[first] - next_v[first]
+    next_t[last], next_v[last] = 2.0 * t[last] - prev_t[last], 2.0 * v[last] - prev_v[last]
+    single = first == last
+    prev_t[first[single]], prev_v[first[single]] = t[first[single]], v[first[single]]
+    next_t[last[single]], next_v[last[single]] = t[last[single]], v[last[single]]
+    a_t, a_v = t - prev_t, v - prev_v
+    b_t, b_v = next_t - t, next_v - v
+    len_a = np.where(a_t == 0.0, 1.0, a_t)
+    len_b = np.where(b_t == 0.0, 1.0, b_t)
+
+    auto_left, auto_right = _is_auto(left_type), _is_auto(right_type)
+    automatic = auto_left | auto_right
+    if automatic.any():
+        _auto_handles(out, t, v, left_type, right_type, (prev_v, next_v, a_t, a_v, b_t, b_v, len_a, len_b),
+                      has_prev & has_next)
+
+    vector_left, vector_right = left_type == VECTOR, right_type == VECTOR
+    out[vector_left, 0] = (t - a_t / 3.0)[vector_left]
+    out[vector_left, 1] = (v - a_v / 3.0)[vector_left]
+    out[vector_right, 2] = (t + b_t / 3.0)[vector_right]
+    out[vector_right, 3] = (v + b_v / 3.0)[vector_right]
+
+    aligned = ((left_type == ALIGNED) | (right_type == ALIGNED)) & (left_type != FREE) & (right_type != FREE)
+    if aligned.any():
+        rows = np.flatnonzero(aligned)
+        tr, vr = t[rows], v[rows]
+        l_t, l_v = out[rows, 0] - tr, out[rows, 1] - vr
+        r_t, r_v = out[rows, 2] - tr, out[rows, 3] - vr
+        la = np.hypot(l_t, l_v)
+        lb = np.hypot(r_t, r_v)
+        la = np.where(la == 0.0, 1.0, la)
+        lb = np.where(lb == 0.0, 1.0, lb)
+        # The right side follows the left first, then the left the (new) right, as Blender
+        # does when a key's left handle is selected (keys are, once inserted).
+        follow = (right_type[rows] == ALIGNED) & (la > _ALIGN_EPS)
+        r_t = np.where(follow, -(lb / la) * l_t, r_t)
+        r_v = np.where(follow, -(lb / la) * l_v, r_v)
+        follow = (left_type[rows] == ALIGNED) & (lb > _ALIGN_EPS)
+        l_t = np.where(follow, -(la / lb) * r_t, l_t)
+        l_v = np.where(follow, -(la / lb) * r_v, l_v)
+        out[rows, 0], out[rows, 1] = tr + l_t, vr + l_v
+        out[rows, 2], out[rows, 3] = tr + r_t, vr + r_v
+
+    # A channel's end keys with automatic handles on both sides are flat (constant
+    # extrapolation: the curve holds its end values).
+    ends = ~(has_prev & has_next) & auto_left & auto_right
+    out[ends, 1] = v[ends]
+    out[ends, 3] = v[ends]
+    return out
+
+
+def _auto_handles(out: FloatArray, t: FloatArray, v: FloatArray, left_type: FloatArray,
+                  right_type: FloatArray, neighbours: tuple[FloatArray, ...],
+                  interior: npt.NDArray[np.bool_]) -> None:
+    """The auto and auto-clamped sides of ``out`` (in place; see the module docstring)."""
+    prev_v, next_v, a_t, a_v, b_t, b_v, len_a, len_b = neighbours
+    auto_left, auto_right = _is_auto(left_type), _is_auto(right_type)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # single keys: unused
+        tan_t = b_t / len_b + a_t / len_a
+        tan_v = b_v / len_b + a_v / len_a
+        length = tan_t * AUTO_FACTOR
+        cap_a = np.minimum(len_a, AUTO_RATIO_CAP * len_b)
+        cap_b = np.minimum(len_b, AUTO_RATIO_CAP * cap_a)
+        fa, fb = cap_a / length, cap_b / length
+        ok = length != 0.0
+        set_left, set_right = auto_left & ok, auto_right & ok
+        out[set_left, 0] = (t - tan_t * fa)[set_left]
+        out[set_left, 1] = (v - tan_v * fa)[set_left]
+        out[set_right, 2] = (t + tan_t * fb)[set_right]
+        out[set_right, 3] = (v + tan_v * fb)[set_right]
+        # Auto-clamped (interior keys): flat at an extreme or beside an equal key, else the
+        # handle's value never beyond its neighbour's; a clamped side turns the other.
+        up1, up2 = prev_v - v, next_v - v
+        extreme = ((up1 <= 0.0) & (up2 <= 0.0)) | ((up1 >= 0.0) & (up2 >= 0.0))
+        clamp_left = set_left & (left_type == AUTO_CLAMPED) & interior
+        clamp_right = set_right & (right_type == AUTO_CLAMPED) & interior
+        flat_left, flat_right = clamp_left & extreme, clamp_right & extreme
+        out[flat_left, 1] = v[flat_left]
+        out[flat_right, 3] = v[flat_right]
+        rising = up1 <= 0.0  # previous below, next above (not an extreme)
+        lv, rv = out[:, 1], out[:, 3]
+        left_over = clamp_left & ~extreme & np.where(rising, prev_v > lv, prev_v < lv)
+        right_over = clamp_right & ~extreme & np.where(rising, next_v < rv, next_v > rv)
+        out[left_over, 1] = prev_v[left_over]
+        out[right_over, 3] = next_v[right_over]
+        h1_t = out[:, 0] - t
+        h2_t = t - out[:, 2]
+        out[left_over, 3] = (v + ((v - out[:, 1]) / h1_t) * h2_t)[left_over]
+        turn_left = right_over & ~left_over
+        out[turn_left, 1] = (v + ((v - out[:, 3]) / h2_t) * h1_t)[turn_left]
+
+
+def bezier_values(t0: FloatArray, v0: FloatArray, t1: FloatArray, v1: FloatArray,
+                  right: FloatArray, left: FloatArray, query: FloatArray) -> FloatArray:
+    """Bézier intervals evaluated at one time each (all arrays one entry per value).
+
+    Parameters
+    ----------
+    t0, v0, t1, v1
+        The interval's keys (``t0 < t1``).
+    right, left
+        ``(n, 2)``: the first key's right handle and the second key's left handle
+        (absolute time, value; as :func:`effective_handles` gives them).
+    query
+        Times; clamped into ``[t0, t1]``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The values. Exactly ``v0`` at ``t0``.
+
+    Notes
+    -----
+    A handle longer in time than the interval is scaled toward its key to the interval's
+    length (Blender's ``BKE_fcurve_correct_bezpart``): the time cubic is then monotone on
+    [0, 1] and its parameter is found by Newton steps kept inside a shrinking bracket
+    (bisection where a step would leave it), per value until converged.
+    """
+    width = t1 - t0
+    r_t, r_v = right[:, 0] - t0, right[:, 1] - v0
+    l_t, l_v = left[:, 0] - t1, left[:, 1] - v1  # relative to the second key
+    with np.errstate(divide="ignore", invalid="ignore"):
+        over = np.abs(r_t) > width
+        fac = np.where(over, width / np.abs(r_t), 1.0)
+        r_t, r_v = r_t * fac, r_v * fac
+        over = np.abs(l_t) > width
+        fac = np.where(over, width / np.abs(l_t), 1.0)
+        l_t, l_v = l_t * fac, l_v * fac
+        # The time cubic in units of the interval: x(s) = s (a1 + s (a2 + s a3)), x(1) = 1.
+        x1 = r_t / width
+        x2 = (width + l_t) / width
+    a1 = 3.0 * x1
+    a2 = 3.0 * (x2 - 2.0 * x1)
+    a3 = 1.0 + 3.0 * (x1 - x2)
+    u = np.clip((query - t0) / width, 0.0, 1.0)
+    s = _solve_monotone_cubic(a1, a2, a3, u)
+    # The value cubic relative to v0: y(s) = v0 + s (c1 + s (c2 + s c3)).
+    y1, y2, y3 = r_v, (v1 - v0) + l_v, v1 - v0
+    c1 = 3.0 * y1
+    c2 = 3.0 * (y2 - 2.0 * y1)
+    c3 = y3 + 3.0 * (y1 - y2)
+    out: FloatArray = v0 + s * (c1 + s * (c2 + s * c3))
+    return out
+
+
+def _solve_monotone_cubic(a1: FloatArray, a2: FloatArray, a3: FloatArray, u: FloatArray) -> FloatArray:
+    """``s`` in [0, 1] with ``s (a1 + s (a2 + s a3)) = u`` for a cubic that rises from 0 to 1
+    on [0, 1]: safeguarded Newton steps from ``s = u`` (exact for a linear time cubic)."""
+    s = u.copy()
+    lo = np.zeros_like(u)
+    hi = np.ones_like(u)
+    active = np.arange(u.size)
+    for _ in range(_MAX_STEPS):
+        if active.size == 0:
+            break
+        sa, b1, b2, b3, ua = s[active], a1[active], a2[active], a3[active], u[active]
+        f = sa * (b1 + sa * (b2 + sa * b3)) - ua
+        done = np.abs(f) <= _SOLVE_TOLERANCE
+        below = f < 0.0
+        la = np.where(below, sa, lo[active])
+        ha = np.where(below, hi[active], sa)
+        d = b1 + sa * (2.0 * b2 + sa * 3.0 * b3)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = sa - f / d
+        bisect = ~((step > la) & (step < ha))  # also NaN: a zero derivative
+        step = np.where(bisect, 0.5 * (la + ha), step)
+        done |= ha - la <= 4e-16
+        move = ~done
+        idx = active[move]
+        s[idx] = step[move]
+        lo[idx] = la[move]
+        hi[idx] = ha[move]
+        active = idx
+    return s

@@ -145,6 +145,8 @@ class DragSession:
         motion = self.base
         for key, mask in self.moving.items():
             channel = self.base.rotations[key]
-            moved = Channel.make(channel.times + dt * mask, channel.values + dv * mask, channel.modes)
+            # Handles are relative to their key: they move with it.
+            moved = Channel.make(channel.times + dt * mask, channel.values + dv * mask, channel.modes,
+                                 channel.handles)
             motion = motion.with_channel(key[0], key[1], moved)
         return motion

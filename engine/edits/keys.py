@@ -19,6 +19,7 @@ import numpy as np
 from engine.edits.drag import DragSession
 from engine.edits.selection import KeyRef, Selection, by_channel, refs_at
 from engine.errors import EditError
+from engine.model.bezier import LEFT_DT, LEFT_DV, RIGHT_DT, RIGHT_DV
 from engine.model.curves import Channel
 from engine.model.motion import ChannelKey, Motion
 
@@ -168,7 +169,12 @@ def paste_keys(motion: Motion, clipboard: Clipboard, frame: float, relative: boo
         # Pasted keys inherit the motion's interpolant; the channel's own keys keep their modes.
         all_m = np.concatenate([channel.mode_codes()[~clash], np.zeros(times.size, dtype=np.int8)])
         order = np.argsort(all_t, kind="stable")
-        motion = motion.with_channel(key[0], key[1], Channel.make(all_t[order], all_v[order], all_m[order]))
+        handles = None  # pasted keys: auto-clamped handles (used if their interval is Bézier)
+        if channel.handles is not None:
+            pasted_rows = np.zeros((times.size, channel.handles.shape[1]))
+            handles = np.concatenate([channel.handles[~clash], pasted_rows])[order]
+        motion = motion.with_channel(key[0], key[1], Channel.make(all_t[order], all_v[order], all_m[order],
+                                                                  handles))
         pasted[key] = times.tolist()
     if not pasted and not skipped:
         return EditResult(motion, frozenset(), "nothing copied")
@@ -229,7 +235,12 @@ def scale_keys(motion: Motion, selected: Iterable[KeyRef], time_factor: float = 
         if np.any(np.diff(times) <= 0.0):
             raise EditError(f"scaling {_name(key)} by {time_factor:g} in time about frame {pt:g} "
                             "would move a key past its neighbour")
-        new = new.with_channel(key[0], key[1], Channel.make(times, values, channel.modes))
+        handles = None
+        if channel.handles is not None:  # a scaled key's handles scale with it (as in Blender)
+            handles = channel.handle_rows()
+            handles[np.ix_(indices, [LEFT_DT, RIGHT_DT])] *= time_factor
+            handles[np.ix_(indices, [LEFT_DV, RIGHT_DV])] *= value_factor
+        new = new.with_channel(key[0], key[1], Channel.make(times, values, channel.modes, handles))
     if (time_factor, value_factor) == (1.0, 1.0):
         return EditResult(motion, chosen)
     return EditResult(new, chosen, count=len(chosen))

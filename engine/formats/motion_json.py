@@ -22,7 +22,18 @@ from engine.capture.contacts import limb_chain
 from engine.errors import EmphasisError, MotionFileError, quoted
 from engine.formats.files import MAX_JSON_BYTES, escaped, read_input_bytes
 from engine.formats.files import write_atomic as write_atomic
-from engine.model.curves import INTERPOLANTS, KEY_MODES, Channel
+from engine.model.bezier import (
+    ALIGNED,
+    HANDLE_TYPES,
+    LEFT_DT,
+    LEFT_DV,
+    LEFT_TYPE,
+    RIGHT_DT,
+    RIGHT_DV,
+    RIGHT_TYPE,
+    handle_rows,
+)
+from engine.model.curves import BEZIER, INTERPOLANTS, KEY_MODES, Channel
 from engine.model.motion import ChannelKey, Motion
 from engine.model.planting import Hold, Planting
 from engine.model.settings import EFFECTS, RATE_FIELDS, EmphasisSettings
@@ -35,13 +46,18 @@ FORMAT_VERSION = 1
 #: The versions this program reads: 2 adds the optional ``capture`` section
 #: (:mod:`engine.formats.capture_json`); 3 the optional per-object ``sites`` (site controls,
 #: :mod:`engine.model.site_controls`); 4 binary capture arrays, ``loop`` and the settings'
-#: ``bound_heading``. A file is written with the lowest version it needs (4 with a capture).
-READABLE_VERSIONS = (1, 2, 3, 4)
+#: ``bound_heading``; 5 Bézier keys (the ``"bezier"`` interpolation and per-key handles). A
+#: file is written with the lowest version it needs (4 with a capture, 5 with Bézier keys).
+READABLE_VERSIONS = (1, 2, 3, 4, 5)
 #: The version that adds per-object ``sites``.
 SITES_FORMAT_VERSION = 3
 #: The version that adds binary capture arrays, the top-level ``loop`` and the settings'
 #: ``bound_heading`` (older files read as not looping, the heading bounded).
 LOOP_FORMAT_VERSION = 4
+#: The version that adds Bézier keys: the ``"bezier"`` interpolation and a key's handles (its
+#: last element, an object: ``docs/file-format.md``).
+BEZIER_FORMAT_VERSION = 5
+_HANDLE_FIELDS = {"left", "right", "left_type", "right_type"}
 #: The ``format`` of ``emphasis bake -o OUT.json`` (``docs/cli.md``): per-frame output,
 #: not a motion; the reader names it instead of complaining about its fields.
 BAKE_FORMAT_NAME = "emphasis-bake"
@@ -192,8 +208,15 @@ def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channe
     times: list[float] = []
     values: list[float] = []
     modes: list[int] = []
+    handles: dict[int, tuple[str, Any]] = {}  # key index -> (its place, its handle object)
     for i, pair in enumerate(value):
         here = f"{place}[{i}]"
+        if isinstance(pair, list) and len(pair) in (3, 4) and isinstance(pair[-1], dict):
+            if version < BEZIER_FORMAT_VERSION:
+                raise _InvalidError(f"{here}[{len(pair) - 1}]", "a key's handles need version "
+                                    f"{BEZIER_FORMAT_VERSION}; the file is version {version}")
+            handles[i] = (f"{here}[{len(pair) - 1}]", pair[-1])
+            pair = pair[:-1]
         if isinstance(pair, list) and len(pair) == 3 and isinstance(pair[2], str):
             if version < SITES_FORMAT_VERSION:
                 raise _InvalidError(f"{here}[2]", "a key's interpolation needs version "
@@ -201,6 +224,9 @@ def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channe
             if pair[2] not in KEY_INTERPOLATIONS:
                 raise _InvalidError(f"{here}[2]", f"expected one of {', '.join(KEY_INTERPOLATIONS)}, "
                                     f"found {quoted(pair[2])}")
+            if pair[2] == KEY_MODES[BEZIER] and version < BEZIER_FORMAT_VERSION:
+                raise _InvalidError(f"{here}[2]", "a Bézier key needs version "
+                                    f"{BEZIER_FORMAT_VERSION}; the file is version {version}")
             modes += [0] * (len(times) - len(modes)) + [KEY_MODES.index(pair[2])]
             pair = pair[:2]
         if not isinstance(pair, list) or len(pair) != 2:
@@ -217,9 +243,38 @@ def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channe
                                 f"previous key's; keys must be at least {MIN_KEY_GAP:g} frames apart")
         times.append(t)
         values.append(v)
-    if not modes:
-        return Channel.make(times, values)
-    return Channel.make(times, values, modes + [0] * (len(times) - len(modes)))
+    rows = None
+    if handles:
+        rows = np.zeros((len(times), 6))
+        for i, (here, doc) in handles.items():
+            rows[i] = _handle_row(doc, here, times[i], values[i])
+    all_modes = None if not modes else modes + [0] * (len(times) - len(modes))
+    return Channel.make(times, values, all_modes, rows)
+
+
+def _handle_row(value: Any, place: str, time: float, key_value: float) -> Any:
+    """One key's handle object as a handle row (:mod:`engine.model.bezier`)."""
+    doc = _obj(value, place, _HANDLE_FIELDS, set())
+    types = []
+    for side in ("left_type", "right_type"):
+        name = doc.get(side, HANDLE_TYPES[0])
+        if name not in HANDLE_TYPES:
+            raise _InvalidError(f"{place}.{side}", f"expected one of {', '.join(HANDLE_TYPES)}, "
+                                f"found {quoted(name)}")
+        types.append(HANDLE_TYPES.index(name))
+    points = []
+    for side, sign in (("left", -1.0), ("right", 1.0)):
+        point = doc.get(side, [time, key_value])
+        if not isinstance(point, list) or len(point) != 2:
+            raise _InvalidError(f"{place}.{side}", "expected a [time, value] point, found "
+                                f"{_type_name(point)}")
+        ht, hv = _number(point[0], f"{place}.{side}[0]"), _number(point[1], f"{place}.{side}[1]")
+        if (ht - time) * sign < 0.0:
+            word = "after" if sign < 0 else "before"
+            raise _InvalidError(f"{place}.{side}[0]", f"the {side} handle at frame {ht:g} is {word} its key "
+                                f"at frame {time:g}; a handle stays on its own side of its key")
+        points.append((ht, hv))
+    return handle_rows([points[0]], [points[1]], [types[0]], [types[1]], [time], [key_value])[0]
 
 
 def _settings(value: Any, place: str, base: EmphasisSettings) -> EmphasisSettings:
@@ -522,6 +577,18 @@ def _key_list_doc(ch: Channel) -> list[list[Any]]:
         for key, code in zip(keys, ch.modes.tolist(), strict=True):
             if code:
                 key.append(KEY_MODES[code])
+    if ch.handles is not None or ch.has_bezier():
+        # Every key of a channel with Bézier keys carries its handles (version 5) and their
+        # types: automatic ones where evaluation puts them (recomputed on reading), free and
+        # aligned ones as given (an aligned one is turned on reading as in evaluation).
+        rows = ch.handle_rows()
+        given = np.column_stack([ch.times + rows[:, LEFT_DT], ch.values + rows[:, LEFT_DV],
+                                 ch.times + rows[:, RIGHT_DT], ch.values + rows[:, RIGHT_DV]])
+        manual = np.repeat(rows[:, [LEFT_TYPE, RIGHT_TYPE]] >= ALIGNED, 2, axis=1)
+        points = np.where(manual, given, ch.handle_points()).tolist()
+        for key, (lt, lv, rt, rv), row in zip(keys, points, rows, strict=True):
+            key.append({"left": [lt, lv], "right": [rt, rv], "left_type": HANDLE_TYPES[int(row[LEFT_TYPE])],
+                        "right_type": HANDLE_TYPES[int(row[RIGHT_TYPE])]})
     return keys
 
 
@@ -532,6 +599,11 @@ def _channel_doc(motion: Motion, obj: str, table: Any) -> dict[str, list[list[An
         if ch is not None:
             out[axis] = _key_list_doc(ch)
     return out
+
+
+def _has_bezier(motion: Motion) -> bool:
+    channels = (*motion.rotations.values(), *motion.translations.values(), *motion.base_scales.values())
+    return any(c.handles is not None or c.has_bezier() for c in channels)
 
 
 def _has_key_modes(motion: Motion) -> bool:
@@ -553,7 +625,8 @@ def motion_to_document(
     capture
         Whether a motion capture's dense data is written (the ``capture`` section,
         version 4: binary arrays; :mod:`engine.formats.capture_json`). Without it the
-        document is version 1 (3 with site controls or per-key interpolation).
+        document is version 1 (3 with site controls or per-key interpolation, 4 looping);
+        5 whenever a channel has Bézier keys or handles.
 
     Returns
     -------
@@ -619,6 +692,8 @@ def motion_to_document(
 
         doc["version"] = BINARY_CAPTURE_VERSION
         doc["capture"] = capture_to_document(motion.capture, motion.skeleton)
+    if _has_bezier(motion):
+        doc["version"] = max(doc["version"], BEZIER_FORMAT_VERSION)
     return doc
 
 

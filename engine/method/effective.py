@@ -19,7 +19,9 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from engine.model.bezier import bezier_values, effective_handles
 from engine.model.curves import (
+    BEZIER,
     CONSTANT,
     LINEAR,
     FloatArray,
@@ -60,12 +62,18 @@ def original_at(curves: PackedCurves, segment: IntArray, query: FloatArray,
     t0, t1, v0, v1 = t[g], t[g + 1], v[g], v[g + 1]
     h = t1 - t0
     s = (np.asarray(query, dtype=np.float64) - t0) / h
-    if curves.modes is not None:  # per-key interpolation: pchip, then linear and constant intervals
+    if curves.modes is not None:  # per-key interpolation: pchip, then the other intervals
         mode = effective_modes(curves.modes[g], method)
         out = original_at(PackedCurves(t, v, curves.offsets), g, query, "pchip")
         linear = mode == LINEAR
         out[linear] = (v0 + s * (v1 - v0))[linear]
         out[mode == CONSTANT] = v0[mode == CONSTANT]
+        bez = np.flatnonzero(mode == BEZIER)
+        if bez.size:
+            points = effective_handles(t, v, curves.offsets, curves.handles)
+            gb = g[bez]
+            out[bez] = bezier_values(t0[bez], v0[bez], t1[bez], v1[bez], points[gb, 2:4], points[gb + 1, 0:2],
+                                     np.asarray(query, dtype=np.float64)[bez])
         return out
     d = _derivatives(curves, method)
     if d is None:

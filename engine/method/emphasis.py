@@ -320,7 +320,7 @@ def emphasize_packed(
     new_v = v.copy()
     new_v[it] = tht
     if ia.size == 0 and ir.size == 0:
-        emphasised = PackedCurves(t, new_v, off, curves.modes)
+        emphasised = PackedCurves(t, new_v, off, curves.modes, curves.handles)
     else:
         # Per key, in time order: [its reaction point], the key, [its anticipation point].
         # inserted[g] = points placed before key g = reactions up to g + anticipations before g.
@@ -353,7 +353,13 @@ def emphasize_packed(
             all_m[key_at] = m
             all_m[key_at[ia] + 1] = m[ia]
             all_m[key_at[ir] - 1] = m[ir - 1]
-        emphasised = PackedCurves(all_t, all_v, new_off, all_m)
+        all_h = None
+        if curves.handles is not None:
+            # The keys keep their handles (relative to them: a turned key's move with it);
+            # control points get auto-clamped ones, the zero rows (docs/method.md).
+            all_h = np.zeros((all_t.size, curves.handles.shape[1]))
+            all_h[key_at] = curves.handles
+        emphasised = PackedCurves(all_t, all_v, new_off, all_m, all_h)
 
     # Sites: at most one per key (a key has one class), so key order is (channel,
     # time) order. The three groups are each sorted: a stable sort merges them.
@@ -951,7 +957,8 @@ def _spliced_curves(curves: PackedCurves, channels: Sequence[int], new: PackedCu
     """``curves`` with its channels ``channels`` (increasing) replaced by the channels of
     ``new``, in order (the other channels' keys copied as they are)."""
     off = curves.offsets
-    if len(channels) == 1 and curves.modes is None and new.modes is None:
+    if (len(channels) == 1 and curves.modes is None and new.modes is None and curves.handles is None
+            and new.handles is None):
         # One channel (a key drag): the later offsets shift by its change in length.
         c = channels[0]
         lo, hi = int(off[c]), int(off[c + 1])
@@ -979,7 +986,23 @@ def _spliced_curves(curves: PackedCurves, channels: Sequence[int], new: PackedCu
     values.append(curves.values[off[at]:])
     modes.append(old_m[off[at]:])
     all_m = np.concatenate(modes).astype(np.int8) if with_modes else None
-    return PackedCurves(np.concatenate(times), np.concatenate(values), offsets, all_m)
+    return PackedCurves(np.concatenate(times), np.concatenate(values), offsets, all_m,
+                        _spliced_handles(curves, channels, new))
+
+
+def _spliced_handles(curves: PackedCurves, channels: Sequence[int], new: PackedCurves) -> FloatArray | None:
+    """The handle rows of :func:`_spliced_curves`'s result (None when neither side has any)."""
+    if curves.handles is None and new.handles is None:
+        return None
+    off = curves.offsets
+    old_h, new_h = curves.handle_rows(), new.handle_rows()
+    rows: list[FloatArray] = []
+    at = 0
+    for j, c in enumerate(channels):
+        rows += [old_h[off[at]: off[c]], new_h[new.offsets[j]: new.offsets[j + 1]]]
+        at = c + 1
+    rows.append(old_h[off[at]:])
+    return np.concatenate(rows)
 
 
 def _spliced_sites(sites: _PackedSites, channels: Sequence[int], new: _PackedSites) -> _PackedSites:

@@ -21,7 +21,9 @@ import numpy.typing as npt
 
 from engine.method.heading import bound_root_heading
 from engine.method.planting import plant_sampled
+from engine.model.bezier import HANDLE_COLUMNS
 from engine.model.curves import (
+    BEZIER,
     Channel,
     FloatArray,
     Interpolant,
@@ -89,7 +91,8 @@ def keys_near(curves: PackedCurves, frame: float) -> PackedCurves:
     np.cumsum(lengths, out=new_off[1:])
     pick = np.repeat(first + lo - new_off[:-1], lengths) + np.arange(new_off[-1], dtype=np.intp)
     return PackedCurves(curves.times[pick], curves.values[pick], new_off,
-                        None if curves.modes is None else curves.modes[pick])
+                        None if curves.modes is None else curves.modes[pick],
+                        None if curves.handles is None else curves.handles[pick])
 
 
 def _one_frame(curves: PackedCurves, q: FloatArray, method: Interpolant) -> FloatArray:
@@ -255,8 +258,9 @@ class _SamplePart:
     floor: bool = False
 
 
-#: A run of keys: times, values and per-key modes (None: all inherit).
-_Keys: TypeAlias = tuple[FloatArray, FloatArray, ModeArray | None]
+#: A run of keys: times, values, per-key modes (None: all inherit) and handle rows (None:
+#: auto-clamped).
+_Keys: TypeAlias = tuple[FloatArray, FloatArray, ModeArray | None, FloatArray | None]
 #: Frames a plan remembers its curves' values at (:meth:`_SamplePlan.at`; a viewport's).
 _FRAMES_KEPT = 4
 #: Past this many changed curves of a recipe's section, :meth:`_SamplePlan.at` evaluates the
@@ -292,7 +296,8 @@ class _CurveRecipe:
         if self.section is not None and self.section[0] <= c < self.section[0] + self.section[1].count:
             root, c = self.section[1], c - self.section[0]
         lo, hi = int(root.offsets[c]), int(root.offsets[c + 1])
-        return root.times[lo:hi], root.values[lo:hi], None if root.modes is None else root.modes[lo:hi]
+        return (root.times[lo:hi], root.values[lo:hi], None if root.modes is None else root.modes[lo:hi],
+                None if root.handles is None else root.handles[lo:hi])
 
     def packed(self) -> PackedCurves:
         """Every channel, packed."""
@@ -442,10 +447,15 @@ class _SamplePlan:
         """Curve ``c``'s value at ``frame``: the keys :func:`keys_near` picks, evaluated in
         Python floats (:func:`engine.model.curves._scalar_value`, the same bits as
         evaluating them packed: a few keys, where numpy's per-call cost would dominate)."""
-        times, values, modes = self.recipe.keys_of(c)
+        times, values, modes, handles = self.recipe.keys_of(c)
         n = times.size
         segment = min(max(int(times.searchsorted(frame, side="right")) - 1, 0), n - 1)
         lo, hi = max(segment - 1, 0), min(segment + 2, n - 1) + 1
+        if modes is not None and bool(np.any(modes[lo:hi] == BEZIER)):
+            # Bézier pieces read handles: the packed evaluation of the same keys (the same bits).
+            window = PackedCurves(times[lo:hi], values[lo:hi], np.array([0, hi - lo], dtype=np.intp),
+                                  modes[lo:hi], None if handles is None else handles[lo:hi])
+            return float(window.evaluate(np.array([frame]), method)[0, 0])
         return _scalar_value(times[lo:hi].tolist(), values[lo:hi].tolist(),
                              None if modes is None else modes[lo:hi].tolist(), frame, method)
 
@@ -495,7 +505,8 @@ def _sub_curves(curves: PackedCurves, channels: slice) -> PackedCurves:
     offsets = off - lo
     offsets.setflags(write=False)
     return PackedCurves(curves.times[lo:hi], curves.values[lo:hi], offsets,
-                        None if curves.modes is None else curves.modes[lo:hi])
+                        None if curves.modes is None else curves.modes[lo:hi],
+                        None if curves.handles is None else curves.handles[lo:hi])
 
 
 def _sizes_on(motion: Motion) -> bool:
@@ -673,7 +684,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     for c in chosen:
         if rotations[c] is not src.rotations[c]:
             ch = rotations[c]
-            replaced[c] = _looped((ch.times, ch.values, ch.modes), span)
+            replaced[c] = _looped((ch.times, ch.values, ch.modes, ch.handles), span)
             touched.add(c)
     emph = result.emphasised
     if 2 * len(chosen) > n_rot:
@@ -688,18 +699,20 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         for c in chosen:
             lo, hi = int(e_off[c]), int(e_off[c + 1])
             replaced[n_rot + c] = _looped((emph.times[lo:hi], emph.values[lo:hi],
-                                           None if emph.modes is None else emph.modes[lo:hi]), span)
+                                           None if emph.modes is None else emph.modes[lo:hi],
+                                           None if emph.handles is None else emph.handles[lo:hi]), span)
             touched.add(n_rot + c)
     for j, curve in enumerate(size_curves):
         if curve is not src.size_curves[j]:
-            replaced[plan.sizes.start + j] = _looped((curve.times, curve.values, curve.modes), span)
+            replaced[plan.sizes.start + j] = _looped((curve.times, curve.values, curve.modes, curve.handles),
+                                                     span)
             touched.add(plan.sizes.start + j)
     layer, edited, baselines = plan.layer, plan.edited, plan.baselines
     base_keys = recipe.baselines
     count = plan.count
     if capture_edited != src.capture_edited:
         layer, edited, base_channels = _layer_rows(sources)
-        base_keys = tuple(_looped((b.times, b.values, b.modes), span) for b in base_channels)
+        base_keys = tuple(_looped((b.times, b.values, b.modes, b.handles), span) for b in base_channels)
         baselines = slice(baselines.start, baselines.start + len(base_channels))
         count = baselines.stop
         touched.update(range(baselines.start, baselines.stop))
@@ -728,12 +741,12 @@ def _looped(keys: _Keys, span: tuple[float, float] | None) -> _Keys:
     ``span`` (:func:`engine.model.loops.periodic_extension`), else as they are."""
     if span is None:
         return keys
-    times, values, modes = keys
-    one = PackedCurves(times, values, np.array([0, times.size], dtype=np.intp), modes)
+    times, values, modes, handles = keys
+    one = PackedCurves(times, values, np.array([0, times.size], dtype=np.intp), modes, handles)
     extended, pad = periodic_extension(one, span, SAMPLE_WRAP_DEPTH)
     if not pad.any():
         return keys
-    return extended.times, extended.values, extended.modes
+    return extended.times, extended.values, extended.modes, extended.handles
 
 
 def _replaced_channels(curves: PackedCurves,
@@ -743,7 +756,7 @@ def _replaced_channels(curves: PackedCurves,
     spans = sorted(spans, key=lambda span: span[0])
     off = curves.offsets
     with_modes = curves.modes is not None or any(
-        m is not None for _lo, _hi, new in spans for _t, _v, m in new)
+        m is not None for _lo, _hi, new in spans for _t, _v, m, _h in new)
     times: list[FloatArray] = []
     values: list[FloatArray] = []
     modes: list[npt.NDArray[np.int8]] = []
@@ -760,12 +773,12 @@ def _replaced_channels(curves: PackedCurves,
 
     for lo, hi, new in spans:
         keep(at, lo)
-        for t, v, m in new:
+        for t, v, m, _h in new:
             times.append(t)
             values.append(v)
             if with_modes:
                 modes.append(np.zeros(t.size, dtype=np.int8) if m is None else m)
-        lengths.append(np.array([t.size for t, _v, _m in new], dtype=np.intp))
+        lengths.append(np.array([t.size for t, _v, _m, _h in new], dtype=np.intp))
         at = hi
     keep(at, curves.count)
     offsets = np.zeros(sum(x.size for x in lengths) + 1, dtype=np.intp)
@@ -773,7 +786,25 @@ def _replaced_channels(curves: PackedCurves,
     all_m = np.concatenate(modes).astype(np.int8, copy=False) if with_modes else None
     if all_m is not None and not all_m.any():
         all_m = None  # evaluated as if every key inherits, as a plan built afresh may have it
-    return PackedCurves(np.concatenate(times), np.concatenate(values), offsets, all_m)
+    return PackedCurves(np.concatenate(times), np.concatenate(values), offsets, all_m,
+                        _replaced_handles(curves, spans))
+
+
+def _replaced_handles(curves: PackedCurves,
+                      spans: Sequence[tuple[int, int, Sequence[_Keys]]]) -> FloatArray | None:
+    """The handle rows of :func:`_replaced_channels`'s result (None when no part has any)."""
+    if curves.handles is None and all(h is None for _lo, _hi, new in spans for _t, _v, _m, h in new):
+        return None
+    off = curves.offsets
+    old = curves.handle_rows()
+    rows: list[FloatArray] = []
+    at = 0
+    for lo, hi, new in sorted(spans, key=lambda span: span[0]):
+        rows.append(old[off[at]: off[lo]])
+        rows += [np.zeros((t.size, HANDLE_COLUMNS)) if h is None else h for t, _v, _m, h in new]
+        at = hi
+    rows.append(old[off[at]:])
+    return np.concatenate(rows)
 
 
 def _concatenated(parts: Sequence[PackedCurves]) -> PackedCurves:
@@ -783,9 +814,12 @@ def _concatenated(parts: Sequence[PackedCurves]) -> PackedCurves:
     modes = None
     if any(p.modes is not None for p in parts):
         modes = np.concatenate([p.mode_codes() for p in parts])
+    handles = None
+    if any(p.handles is not None for p in parts):
+        handles = np.concatenate([p.handle_rows() for p in parts])
     return PackedCurves(
         np.concatenate([p.times for p in parts]), np.concatenate([p.values for p in parts]),
-        offsets.astype(np.intp), modes,
+        offsets.astype(np.intp), modes, handles,
     )
 
 

@@ -138,10 +138,12 @@ def apply_site_controls(
     is_turn = site_kind[sites] == CONTROL_KINDS.index("turn")
     drop = position[off_sites & ~is_turn]
     if drop.size == 0:
-        return PackedCurves(emphasised.times, values, e_off, emphasised.modes), keep, angle
+        same_keys = PackedCurves(emphasised.times, values, e_off, emphasised.modes, emphasised.handles)
+        return same_keys, keep, angle
     removed = np.bincount(site_channel[sites[off_sites & ~is_turn]], minlength=e_off.size - 1)
     new_off = e_off.copy()
     new_off[1:] -= np.cumsum(removed)
     modes = None if emphasised.modes is None else np.delete(emphasised.modes, drop)
-    return (PackedCurves(np.delete(emphasised.times, drop), np.delete(values, drop), new_off, modes),
+    handles = None if emphasised.handles is None else np.delete(emphasised.handles, drop, axis=0)
+    return (PackedCurves(np.delete(emphasised.times, drop), np.delete(values, drop), new_off, modes, handles),
             keep, angle)

@@ -2,7 +2,8 @@
 
 Both interpolants are local: the piece between keys ``j`` and ``j + 1`` reads only
 those two keys and their derivatives, and a pchip derivative reads the key and its
-two neighbours (at the ends, the first or last three keys). So after an edit that
+two neighbours (at the ends, the first or last three keys); a Bézier piece reads its
+two keys' handles, and an automatic handle its key's two neighbours, the same reach. So after an edit that
 changes keys ``k0 .. k1`` (a drag, an insert, a delete), the curve is the same,
 bit for bit, outside the keys ``k0 - 2 .. k1 + 2``, and a view that shows the curve
 sampled at many times needs to sample only the times in between again
@@ -23,10 +24,12 @@ REACH = 3
 
 
 def _same_keys(a: Channel, b: Channel, ia: slice, ib: slice) -> np.ndarray:
-    """Per key of the slices, whether time, value and mode agree."""
+    """Per key of the slices, whether time, value, mode and handles agree."""
     same = (a.times[ia] == b.times[ib]) & (a.values[ia] == b.values[ib])
     if a.modes is not None or b.modes is not None:
         same &= a.mode_codes()[ia] == b.mode_codes()[ib]
+    if a.handles is not None or b.handles is not None:
+        same &= np.all(a.handle_rows()[ia] == b.handle_rows()[ib], axis=1)
     return np.asarray(same)
 
 

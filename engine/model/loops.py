@@ -267,7 +267,9 @@ def _extended(curves: PackedCurves, span: tuple[float, float], pad: IntArray) ->
     times = np.where(own, t[src], t[src] + shift * (hi - lo))
     values = np.where(own, v[src], v[src] + shift * per_period)
     modes = None if curves.modes is None else curves.modes[first[channel] + index]
-    return PackedCurves(times, values, new_off, modes)
+    # Handles are relative to their key: a key repeated a period away keeps them.
+    handles = None if curves.handles is None else curves.handles[src]
+    return PackedCurves(times, values, new_off, modes, handles)
 
 
 def within_span(curves: PackedCurves, span: tuple[float, float],
@@ -283,7 +285,8 @@ def within_span(curves: PackedCurves, span: tuple[float, float],
     new_off = np.zeros_like(off)
     np.cumsum(kept, out=new_off[1:])
     modes = None if curves.modes is None else curves.modes[keep]
-    return PackedCurves(curves.times[keep], curves.values[keep], new_off, modes), keep
+    handles = None if curves.handles is None else curves.handles[keep]
+    return PackedCurves(curves.times[keep], curves.values[keep], new_off, modes, handles), keep
 
 
 def wrapped_frames(frames: FloatArray, span: tuple[float, float]) -> FloatArray:

@@ -27,7 +27,8 @@ from engine.method.emphasis import (
     shape_emphasis,
     shape_inputs,
 )
-from engine.model.curves import Channel
+from engine.model.bezier import ALIGNED, FREE
+from engine.model.curves import BEZIER, Channel
 from engine.model.motion import Capture, Motion
 from engine.model.settings import EmphasisSettings
 from engine.model.site_controls import SiteControl, with_control
@@ -152,10 +153,17 @@ def _edit(motion: Motion, kind: str, pick: int, unit: float, field: str) -> Moti
     if kind == "value":  # a vertical drag of several keys of one channel
         values = channel.values + np.where(np.arange(len(channel)) % 2 == pick % 2, 15.0 * unit, 0.0)
         return motion.with_channel(obj, axis, Channel.make(channel.times, values))
-    if kind == "mode":  # one key's interpolation: inherit, pchip, linear or constant
+    if kind == "mode":  # one key's interpolation: inherit, pchip, linear, constant or Bézier
         modes = channel.mode_codes()
-        modes[pick % len(channel)] = pick % 4
-        return motion.with_channel(obj, axis, channel.with_modes(modes))
+        i = pick % len(channel)
+        modes[i] = pick % 5
+        edited = channel.with_modes(modes)
+        if modes[i] == BEZIER and pick % 3 == 0:  # free and aligned handles, else auto-clamped
+            rows = edited.handle_rows()
+            rows[i] = [-1.5 * unit - 0.1, 8.0 * unit - 4.0, 2.0 * unit + 0.1, 5.0 - 10.0 * unit,
+                       FREE, ALIGNED]
+            edited = edited.with_handles(rows)
+        return motion.with_channel(obj, axis, edited)
     if kind == "insert":
         time = float(channel.times[0]) - 1.0 - 3.0 * unit
         return motion.with_channel(obj, axis, channel.with_inserted(time, 25.0 * unit))

@@ -41,6 +41,9 @@ def test_the_example_loads_and_means_what_the_text_says() -> None:
     assert motion.settings_for("chest").a_rate == 0.8 and not motion.settings_for("chest").reaction
     assert motion.settings_for("chest").t_rate == 0.5
     assert motion.rotations[("chest", "x")].mode_codes().tolist() == [0, 2, 0]  # [12, 35.0, "linear"]
+    z = motion.rotations[("chest", "z")]
+    assert z.mode_codes().tolist() == [0, 4, 0, 0]  # [6, 0.0, "bezier", {...}]
+    assert z.handle_points()[1, 2:].tolist() == [10.0, 0.0]  # its free right handle
     result = emphasize(motion)
     assert {s.kind for s in result.sites} == {"anticipation", "turn"}  # the reaction is switched off
     assert result.shapes["chest"].keys[1].check == -1

@@ -28,13 +28,18 @@ from engine.capture.euler import matrices_from_euler  # noqa: E402
 from engine.formats.gltf_import import quaternion_matrices  # noqa: E402
 from engine.method.emphasis import emphasize, sample  # noqa: E402
 from engine.method.volume import cross_section  # noqa: E402
-from engine.model.curves import Channel  # noqa: E402
+from engine.model.curves import BEZIER, Channel  # noqa: E402
 from engine.model.motion import Motion  # noqa: E402
 from engine.model.presets import PRESET_NAMES, preset_settings  # noqa: E402
 from engine.model.settings import EmphasisSettings  # noqa: E402
 from engine.model.skeleton import Segment, Skeleton, SkeletonObject  # noqa: E402
 
 KEYS = ((1, 0.0), (12, 70.0), (20, -25.0), (34, 10.0), (40, 10.0))
+
+
+def _bezier(frames: Any, values: Any) -> Channel:
+    """Blender's default keys: Bézier with auto-clamped handles."""
+    return Channel.make(frames, values, np.full(len(frames), BEZIER, dtype=np.int8))
 
 
 def test_the_engine_comes_from_the_zip() -> None:
@@ -51,9 +56,12 @@ def registered() -> Any:
     emphasis_studio.unregister()
 
 
-def rig(quaternion_lower: bool = False, thumb: bool = False) -> Any:
+def rig(quaternion_lower: bool = False, thumb: bool = False, smoothing: str = "NONE") -> Any:
     """An armature upper -> lower -> hand, keyed in Euler XYZ (lower in quaternions if asked);
-    with ``thumb``, an unkeyed bone on ``lower`` whose head is off lower's axis."""
+    with ``thumb``, an unkeyed bone on ``lower`` whose head is off lower's axis. The keys are
+    Blender's default Bézier keys (auto-clamped handles); their F-curves' ``auto_smoothing``
+    is ``smoothing`` ("NONE": the automatic handles are the engine's rule, so
+    :func:`engine_result` builds the same curves)."""
     arm = bpy.data.armatures.new("Rig")
     obj = bpy.data.objects.new("Rig", arm)
     bpy.context.scene.collection.objects.link(obj)
@@ -90,7 +98,17 @@ def rig(quaternion_lower: bool = False, thumb: bool = False) -> Any:
     for f, a in ((1, 0.0), (15, 40.0), (40, -10.0)):
         pb["hand"].rotation_euler = (0.0, math.radians(a), 0.0)
         pb["hand"].keyframe_insert("rotation_euler", frame=f)
+    for fc in _action_fcurves(obj):
+        fc.auto_smoothing = smoothing
+        fc.update()
     return obj
+
+
+def _action_fcurves(obj: Any) -> list[Any]:
+    from bpy_extras import anim_utils
+
+    action = obj.animation_data.action
+    return list(anim_utils.action_get_channelbag_for_slot(action, action.slots[0]).fcurves)
 
 
 def curves(action: Any, obj: Any) -> dict[tuple[str, int], np.ndarray]:
@@ -108,21 +126,22 @@ def curves(action: Any, obj: Any) -> dict[tuple[str, int], np.ndarray]:
 
 def engine_result(settings: EmphasisSettings, quaternion_lower: bool = False) -> tuple[Motion, Any]:
     """The engine's emphasis of :func:`rig`'s keys, built here independently of the add-on."""
+    # Every keyed channel: Blender's default keys, Bézier with auto-clamped handles.
     frames = [f for f, _ in KEYS]
     deg = np.array([a for _, a in KEYS])
-    rot = {("upper", "x"): Channel.make(frames, deg), ("upper", "y"): Channel.make(frames, 0.0 * deg),
-           ("upper", "z"): Channel.make(frames, np.degrees(0.4 * np.radians(deg)))}
+    rot = {("upper", "x"): _bezier(frames, deg), ("upper", "y"): _bezier(frames, 0.0 * deg),
+           ("upper", "z"): _bezier(frames, np.degrees(0.4 * np.radians(deg)))}
     if not quaternion_lower:
-        rot |= {("lower", "x"): Channel.make(frames, -0.8 * deg),
-                ("lower", "y"): Channel.make(frames, np.full(deg.size, math.degrees(0.1))),
-                ("lower", "z"): Channel.make(frames, 0.0 * deg)}
+        rot |= {("lower", "x"): _bezier(frames, -0.8 * deg),
+                ("lower", "y"): _bezier(frames, np.full(deg.size, math.degrees(0.1))),
+                ("lower", "z"): _bezier(frames, 0.0 * deg)}
     hand = [1, 15, 40]
-    rot |= {("hand", "x"): Channel.make(hand, [0.0, 0.0, 0.0]),
-            ("hand", "y"): Channel.make(hand, [0, 40, -10]),
-            ("hand", "z"): Channel.make(hand, [0.0, 0.0, 0.0])}
-    trans = {("upper", "x"): Channel.make(frames, 0.0 * deg),
-             ("upper", "y"): Channel.make(frames, 0.02 * deg / 70.0),
-             ("upper", "z"): Channel.make(frames, 0.0 * deg)}
+    rot |= {("hand", "x"): _bezier(hand, [0.0, 0.0, 0.0]),
+            ("hand", "y"): _bezier(hand, [0, 40, -10]),
+            ("hand", "z"): _bezier(hand, [0.0, 0.0, 0.0])}
+    trans = {("upper", "x"): _bezier(frames, 0.0 * deg),
+             ("upper", "y"): _bezier(frames, 0.02 * deg / 70.0),
+             ("upper", "z"): _bezier(frames, 0.0 * deg)}
     sk = Skeleton.build([
         SkeletonObject("upper", None, (0, 0, 0), Segment(1.0), "ZYX"),
         SkeletonObject("lower", "upper", (0, 1, 0), Segment(math.hypot(0.3, 0.8)), "ZYX"),
@@ -233,6 +252,31 @@ def test_control_points_as_keyframes(registered: Any) -> None:
     keys = got[('pose.bones["upper"].rotation_euler', 0)]
     np.testing.assert_allclose(keys[:, 0], channel.times, atol=1e-4)
     np.testing.assert_allclose(keys[:, 1], np.radians(channel.values), atol=1e-6)
+    # Written with their interpolation and handles: Blender draws the engine's curve.
+    fc = next(f for f in _action_fcurves(obj) if f.data_path == 'pose.bones["upper"].rotation_euler'
+              and f.array_index == 0)
+    assert {k.interpolation for k in fc.keyframe_points} == {"BEZIER"} and fc.auto_smoothing == "NONE"
+    q = np.linspace(1.3, 39.7, 97)
+    np.testing.assert_allclose([fc.evaluate(float(x)) for x in q], np.radians(channel.evaluate(q)), atol=1e-5)
+
+
+@pytest.mark.parametrize("smoothing", ["NONE", "CONT_ACCEL"])
+def test_bezier_keys_are_read_as_blender_evaluates_them(registered: Any, smoothing: str) -> None:
+    obj = rig(smoothing=smoothing)
+    fcurves = _action_fcurves(obj)
+    free = fcurves[0].keyframe_points[2]  # a free handle, a linear and a constant interval
+    free.handle_right_type = "FREE"
+    free.handle_right = (free.co[0] + 3.0, free.co[1] + 0.4)
+    fcurves[1].keyframe_points[1].interpolation = "LINEAR"
+    fcurves[1].keyframe_points[3].interpolation = "CONSTANT"
+    for fc in fcurves[:2]:
+        fc.update()
+    q = np.linspace(0.5, 41.0, 163)
+    q = q[np.abs(q[:, None] - np.array([f for f, _ in KEYS])[None, :]).min(axis=1) > 1e-3]
+    for fc in fcurves:
+        channel = emphasis_studio.core._channel(emphasis_studio._keys(fc))
+        expected = np.array([fc.evaluate(float(x)) for x in q])
+        np.testing.assert_allclose(channel.evaluate(q), expected, atol=2e-6, err_msg=fc.data_path)
 
 
 def test_shape_emphasis_becomes_bone_scale(registered: Any) -> None:

@@ -133,11 +133,19 @@ def _bone_path(path: str) -> tuple[str, str] | None:
 
 
 def _keys(fc: bpy.types.FCurve) -> core.Keys:
-    n = len(fc.keyframe_points)
-    co = np.empty(2 * n)
-    fc.keyframe_points.foreach_get("co", co)
-    co = co.reshape(n, 2)
-    return core.Keys(co[:, 0].copy(), co[:, 1].copy())
+    """The F-curve's keys with their interpolation and handles (:func:`core.fcurve_keys`)."""
+    points = fc.keyframe_points
+    n = len(points)
+    arrays = {}
+    for name in ("co", "handle_left", "handle_right"):
+        arrays[name] = np.empty(2 * n)
+        points.foreach_get(name, arrays[name])
+    for name in ("interpolation", "handle_left_type", "handle_right_type"):
+        arrays[name] = np.empty(n, dtype=np.int32)
+        points.foreach_get(name, arrays[name])
+    return core.fcurve_keys(arrays["co"], arrays["interpolation"], arrays["handle_left"],
+                            arrays["handle_right"], arrays["handle_left_type"], arrays["handle_right_type"],
+                            fc.auto_smoothing == "NONE")
 
 
 #: Largest key value the add-on takes (radians or scene units): beyond it a key is damage
@@ -253,6 +261,26 @@ def _set_keys(fc: bpy.types.FCurve, frames: np.ndarray, values: np.ndarray, inte
     fc.update()
 
 
+def _set_control_keys(fc: bpy.types.FCurve, channel: core.Channel) -> None:
+    """``fc`` keyed with an emphasised rotation channel's keys (degrees), each with its
+    interpolation and handles (:func:`core.blender_keys`); automatic handles recomputed by
+    Blender with the rule the engine evaluates ("NONE" smoothing), so the curves agree."""
+    keys = core.blender_keys(channel, np.pi / 180.0)
+    points = fc.keyframe_points
+    points.clear()
+    points.add(len(channel))
+    for name in ("co", "handle_left", "handle_right"):
+        points.foreach_set(name, np.asarray(keys[name], dtype=np.float32).reshape(-1))
+    for i, kp in enumerate(points):
+        kp.interpolation = keys["interpolation"][i]  # type: ignore[index]
+        kp.handle_left_type = keys["handle_left_type"][i]  # type: ignore[index]
+        kp.handle_right_type = keys["handle_right_type"][i]  # type: ignore[index]
+        # Blender turns an aligned handle after the selected side: the left, as the engine does.
+        kp.select_control_point, kp.select_left_handle, kp.select_right_handle = True, True, False
+    fc.auto_smoothing = "NONE"  # only now: on keys all at frame 0 it would merge them
+    fc.update()
+
+
 def _fill(bag: object, out: core.Output, insert_keys: bool) -> None:
     """Give ``bag``'s F-curves ``out``'s keys: existing curves are rewritten in place, missing
     ones made, and curves ``out`` no longer has (a scale at shape rate 0) removed."""
@@ -272,8 +300,7 @@ def _fill(bag: object, out: core.Output, insert_keys: bool) -> None:
             fc = fcurves.new(path, index=index, group_name=bone)
         control = by_curve.get((bone, prop, index))
         if control is not None:
-            _set_keys(fc, np.asarray(control.times), np.radians(np.asarray(control.values)),  # type: ignore[attr-defined]
-                      "BEZIER")
+            _set_control_keys(fc, control)  # type: ignore[arg-type]
         else:
             _set_keys(fc, out.frames, values, "LINEAR")
 

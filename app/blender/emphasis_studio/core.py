@@ -7,7 +7,9 @@ Mapping (see ``docs/blender.md``):
   parent bone's rest frame, its segment along the bone's +Y by its length;
 - an Euler bone's ``rotation_euler`` F-curves are its channels as they are (Blender's
   ``"XYZ"`` mode is ``R = Rz Ry Rx``, the engine's ``"ZYX"``: the order letters reverse),
-  in degrees; ``location`` F-curves are its translation channels;
+  in degrees; ``location`` F-curves are its translation channels; their keys keep their
+  interpolation (Bézier with its handles, linear, constant; the easings follow the
+  engine's PCHIP) (:func:`fcurve_keys`): the engine's curve is Blender's;
 - a quaternion (or axis-angle) bone's keys (the union of its four curves' key frames)
   become Euler triples in the order farthest from gimbal lock, continuous from key to
   key (:func:`engine.capture.euler.continuous_euler_many`); the result goes back as
@@ -64,7 +66,19 @@ from engine.formats.gltf import continuous_quaternions, quaternions_from_matrice
 from engine.formats.gltf_import import quaternion_matrices
 from engine.method.emphasis import EmphasisResult, emphasize, emphasize_after, sample
 from engine.method.volume import cross_section
-from engine.model.curves import Channel
+from engine.model.bezier import (
+    ALIGNED,
+    AUTO,
+    AUTO_CLAMPED,
+    FREE,
+    LEFT_DV,
+    LEFT_TYPE,
+    RIGHT_DV,
+    RIGHT_TYPE,
+    VECTOR,
+    handle_rows,
+)
+from engine.model.curves import BEZIER, CONSTANT, INHERIT, LINEAR, Channel
 from engine.model.motion import ChannelKey, Motion
 from engine.model.presets import PRESETS as ENGINE_PRESETS
 from engine.model.settings import EmphasisSettings
@@ -111,10 +125,82 @@ class Bone:
 
 @dataclass(frozen=True)
 class Keys:
-    """One F-curve's keys: frames and values (radians for rotations)."""
+    """One F-curve's keys: frames and values (radians for rotations); per key the engine's
+    interpolation code of the interval it starts and its handle rows
+    (:mod:`engine.model.bezier`, values in the curve's units), None when the keys have
+    none (:func:`fcurve_keys`)."""
 
     frames: FloatArray
     values: FloatArray
+    modes: npt.NDArray[np.int8] | None = None
+    handles: FloatArray | None = None
+
+
+#: Blender's keyframe interpolation values (``BEZT_IPO_*``, as ``foreach_get`` gives them) with
+#: an engine mode; the easings (sine, back, elastic...) have none: they follow the engine's PCHIP.
+BLENDER_INTERPOLATIONS = {0: CONSTANT, 1: LINEAR, 2: BEZIER}
+#: Blender's handle types (``HD_*``: free, auto, vector, aligned, auto-clamped) as the engine's.
+BLENDER_HANDLE_TYPES = {0: FREE, 1: AUTO, 2: VECTOR, 3: ALIGNED, 4: AUTO_CLAMPED}
+#: The engine's interpolation codes and handle types as Blender's enum names (writing back).
+ENGINE_INTERPOLATIONS = {CONSTANT: "CONSTANT", LINEAR: "LINEAR", BEZIER: "BEZIER", INHERIT: "BEZIER"}
+ENGINE_HANDLE_TYPES = {AUTO_CLAMPED: "AUTO_CLAMPED", AUTO: "AUTO", VECTOR: "VECTOR", ALIGNED: "ALIGNED",
+                       FREE: "FREE"}
+
+
+def fcurve_keys(co: npt.ArrayLike, interpolation: npt.ArrayLike, left: npt.ArrayLike, right: npt.ArrayLike,
+                left_type: npt.ArrayLike, right_type: npt.ArrayLike, smoothing_none: bool) -> Keys:
+    """An F-curve's keys as the engine takes them, from its keyframe points' arrays (``(n, 2)``
+    ``co``, ``handle_left``, ``handle_right``; ``(n,)`` Blender enum values of ``interpolation``,
+    ``handle_left_type``, ``handle_right_type``).
+
+    The engine recomputes automatic handles as Blender does with ``auto_smoothing`` "NONE"
+    (``smoothing_none``); under Blender's other smoothing ("Continuous Acceleration", the
+    default for new curves) each key's handles are taken where Blender has them, as free
+    handles, so the engine's curve is Blender's either way.
+    """
+    points = np.asarray(co, dtype=np.float64).reshape(-1, 2)
+    frames, values = points[:, 0].copy(), points[:, 1].copy()
+    codes = np.asarray(interpolation).reshape(-1)
+    modes = np.array([BLENDER_INTERPOLATIONS.get(int(i), INHERIT) for i in codes], dtype=np.int8)
+    if not modes.any():
+        return Keys(frames, values)
+    if not np.any(modes == BEZIER):
+        return Keys(frames, values, modes)
+    if smoothing_none:
+        lt = [BLENDER_HANDLE_TYPES.get(int(t), AUTO_CLAMPED) for t in np.asarray(left_type).reshape(-1)]
+        rt = [BLENDER_HANDLE_TYPES.get(int(t), AUTO_CLAMPED) for t in np.asarray(right_type).reshape(-1)]
+    else:
+        lt = rt = [FREE] * frames.size
+    rows = handle_rows(np.asarray(left, dtype=np.float64).reshape(-1, 2),
+                       np.asarray(right, dtype=np.float64).reshape(-1, 2), lt, rt, frames, values)
+    return Keys(frames, values, modes, rows)
+
+
+def _channel(keys: Keys, scale: float = 1.0) -> Channel:
+    """The engine channel of ``keys``, its values (and handle values) times ``scale``."""
+    handles = None
+    if keys.handles is not None:
+        handles = keys.handles.copy()
+        handles[:, [LEFT_DV, RIGHT_DV]] *= scale
+    return Channel.make(keys.frames, keys.values * scale, keys.modes, handles)
+
+
+def blender_keys(channel: Channel, scale: float = 1.0) -> dict[str, object]:
+    """What :func:`fcurve_keys` reads, for ``channel`` (values times ``scale``): ``co``,
+    ``handle_left``, ``handle_right`` (``(n, 2)``, the handles where the engine evaluates
+    them) and the Blender enum names ``interpolation``, ``handle_left_type``,
+    ``handle_right_type`` (lists), to write back; an inheriting key is Bézier with
+    auto-clamped handles (the curve Blender draws through the engine's PCHIP keys' nearest)."""
+    rows = channel.handle_rows()
+    points = channel.handle_points()
+    points[:, [1, 3]] *= scale
+    return {
+        "co": np.column_stack([channel.times, channel.values * scale]),
+        "handle_left": points[:, 0:2], "handle_right": points[:, 2:4],
+        "interpolation": [ENGINE_INTERPOLATIONS[int(m)] for m in channel.mode_codes()],
+        "handle_left_type": [ENGINE_HANDLE_TYPES[int(t)] for t in rows[:, LEFT_TYPE]],
+        "handle_right_type": [ENGINE_HANDLE_TYPES[int(t)] for t in rows[:, RIGHT_TYPE]],
+    }
 
 
 @dataclass
@@ -168,11 +254,11 @@ def motion_of(rig: Rig, settings: EmphasisSettings) -> Motion:
             for k, axis in enumerate(AXES):
                 keys = rig.euler.get((b.name, k))
                 if keys is not None:
-                    rotations[(b.name, axis)] = Channel.make(keys.frames, np.degrees(keys.values))
+                    rotations[(b.name, axis)] = _channel(keys, math.degrees(1.0))
         for k, axis in enumerate(AXES):
             keys = rig.location.get((b.name, k))
             if keys is not None:
-                translations[(b.name, axis)] = Channel.make(keys.frames, keys.values)
+                translations[(b.name, axis)] = _channel(keys)
     if not rotations and not translations:
         raise ValueError("the action has no rotation or location keys on the armature's bones")
     return Motion(skeleton_of(rig.bones, orders), rotations, rig.fps, settings=settings,

@@ -264,14 +264,26 @@ def bezier_values(t0: FloatArray, v0: FloatArray, t1: FloatArray, v1: FloatArray
     Returns
     -------
     numpy.ndarray
-        The values. Exactly ``v0`` at ``t0``.
+        The values. Exactly ``v0`` at ``t0``; the same bits as :func:`piece_values` of
+        the same intervals.
+    """
+    return piece_values(bezier_pieces(t0, v0, t1, v1, right, left), np.arange(query.size), query)
 
-    Notes
-    -----
+
+#: A block of Bézier pieces: ``(t0, width, a1, a2, a3, v0, c1, c2, c3)``, one entry per piece.
+BezierPieces = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray,
+                     FloatArray, FloatArray, FloatArray]
+
+
+def bezier_pieces(t0: FloatArray, v0: FloatArray, t1: FloatArray, v1: FloatArray,
+                  right: FloatArray, left: FloatArray) -> BezierPieces:
+    """Each interval's time and value cubics in its parameter (arguments as for
+    :func:`bezier_values`, one entry per interval).
+
     A handle longer in time than the interval is scaled toward its key to the interval's
-    length (Blender's ``BKE_fcurve_correct_bezpart``): the time cubic is then monotone on
-    [0, 1] and its parameter is found by Newton steps kept inside a shrinking bracket
-    (bisection where a step would leave it), per value until converged.
+    length (Blender's ``BKE_fcurve_correct_bezpart``): the time cubic
+    ``x(s) = s (a1 + s (a2 + s a3))``, in units of the interval, then rises monotonically
+    from 0 to 1; the value is ``v0 + s (c1 + s (c2 + s c3))``.
     """
     width = t1 - t0
     r_t, r_v = right[:, 0] - t0, right[:, 1] - v0
@@ -283,49 +295,59 @@ def bezier_values(t0: FloatArray, v0: FloatArray, t1: FloatArray, v1: FloatArray
         over = np.abs(l_t) > width
         fac = np.where(over, width / np.abs(l_t), 1.0)
         l_t, l_v = l_t * fac, l_v * fac
-        # The time cubic in units of the interval: x(s) = s (a1 + s (a2 + s a3)), x(1) = 1.
         x1 = r_t / width
         x2 = (width + l_t) / width
     a1 = 3.0 * x1
     a2 = 3.0 * (x2 - 2.0 * x1)
     a3 = 1.0 + 3.0 * (x1 - x2)
-    u = np.clip((query - t0) / width, 0.0, 1.0)
-    s = _solve_monotone_cubic(a1, a2, a3, u)
-    # The value cubic relative to v0: y(s) = v0 + s (c1 + s (c2 + s c3)).
     y1, y2, y3 = r_v, (v1 - v0) + l_v, v1 - v0
     c1 = 3.0 * y1
     c2 = 3.0 * (y2 - 2.0 * y1)
     c3 = y3 + 3.0 * (y1 - y2)
-    out: FloatArray = v0 + s * (c1 + s * (c2 + s * c3))
+    return t0, width, a1, a2, a3, v0, c1, c2, c3
+
+
+#: Values solved per block in :func:`piece_values` (its temporaries stay in the CPU cache).
+_BLOCK = 1 << 14
+
+
+def piece_values(pieces: BezierPieces, piece: IntArray, query: FloatArray) -> FloatArray:
+    """The values at ``query[j]`` of pieces ``piece[j]`` (of :func:`bezier_pieces`): the
+    parameter solved (:func:`_solve_monotone_cubic`), then the value cubic there. A value's
+    bits depend on its piece and time alone, not on the others evaluated with it."""
+    out = np.empty(query.size)
+    for start in range(0, query.size, _BLOCK):
+        k = piece[start: start + _BLOCK]
+        t0, width, a1, a2, a3, v0, c1, c2, c3 = (x[k] for x in pieces)
+        u = query[start: start + _BLOCK] - t0
+        u /= width
+        np.clip(u, 0.0, 1.0, out=u)
+        s = _solve_monotone_cubic(a1, a2, a3, u)
+        out[start: start + _BLOCK] = v0 + s * (c1 + s * (c2 + s * c3))
     return out
 
 
 def _solve_monotone_cubic(a1: FloatArray, a2: FloatArray, a3: FloatArray, u: FloatArray) -> FloatArray:
     """``s`` in [0, 1] with ``s (a1 + s (a2 + s a3)) = u`` for a cubic that rises from 0 to 1
-    on [0, 1]: safeguarded Newton steps from ``s = u`` (exact for a linear time cubic)."""
+    on [0, 1]: safeguarded Newton steps from ``s = u`` (exact for a linear time cubic), each
+    value frozen once its residual is below :data:`_SOLVE_TOLERANCE` or its bracket closed
+    (so its bits never depend on the other values')."""
     s = u.copy()
     lo = np.zeros_like(u)
     hi = np.ones_like(u)
-    active = np.arange(u.size)
+    moving = np.ones(u.shape, dtype=bool)
     for _ in range(_MAX_STEPS):
-        if active.size == 0:
-            break
-        sa, b1, b2, b3, ua = s[active], a1[active], a2[active], a3[active], u[active]
-        f = sa * (b1 + sa * (b2 + sa * b3)) - ua
-        done = np.abs(f) <= _SOLVE_TOLERANCE
+        f = s * (a1 + s * (a2 + s * a3)) - u
         below = f < 0.0
-        la = np.where(below, sa, lo[active])
-        ha = np.where(below, hi[active], sa)
-        d = b1 + sa * (2.0 * b2 + sa * 3.0 * b3)
+        np.copyto(lo, s, where=below & moving)
+        np.copyto(hi, s, where=~below & moving)
+        moving &= (np.abs(f) > _SOLVE_TOLERANCE) & (hi - lo > 4e-16)
+        if not moving.any():
+            break
+        d = a1 + s * (2.0 * a2 + s * 3.0 * a3)
         with np.errstate(divide="ignore", invalid="ignore"):
-            step = sa - f / d
-        bisect = ~((step > la) & (step < ha))  # also NaN: a zero derivative
-        step = np.where(bisect, 0.5 * (la + ha), step)
-        done |= ha - la <= 4e-16
-        move = ~done
-        idx = active[move]
-        s[idx] = step[move]
-        lo[idx] = la[move]
-        hi[idx] = ha[move]
-        active = idx
+            step = s - f / d
+        bisect = ~((step > lo) & (step < hi))  # also NaN: a zero derivative
+        step = np.where(bisect, 0.5 * (lo + hi), step)
+        np.copyto(s, step, where=moving)
     return s

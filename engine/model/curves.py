@@ -45,7 +45,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import KeyListError
-from engine.model.bezier import HANDLE_COLUMNS, bezier_values, effective_handles, frozen_handles
+from engine.model.bezier import HANDLE_COLUMNS, bezier_pieces, effective_handles, frozen_handles, piece_values
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -914,13 +914,10 @@ def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArra
     piece = np.repeat(np.arange(g.size), n)
     within = np.arange(piece.size) - np.repeat(np.cumsum(n) - n, n)
     query_index = start[piece] + within
-    key = g[piece]
     t, v = curves.times, curves.values
     points = effective_handles(t, v, curves.offsets, handles)
-    right = points[g, 2:4][piece]
-    left = points[g + 1, 0:2][piece]
-    values = bezier_values(t[key], v[key], t[key + 1], v[key + 1], right, left, qs[query_index])
-    dest[channel[piece], query_index] = values
+    pieces = bezier_pieces(t[g], v[g], t[g + 1], v[g + 1], points[g, 2:4], points[g + 1, 0:2])
+    dest[channel[piece], query_index] = piece_values(pieces, piece, qs[query_index])
 
 
 def _hermite_shared_grid(

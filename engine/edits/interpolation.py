@@ -1,5 +1,6 @@
 """Per-key interpolation as an edit: the selected keys' intervals become pchip, linear,
-constant, or follow the motion's interpolant again (issue 12).
+constant, Bézier (their handles kept: auto-clamped unless set), or follow the motion's
+interpolant again (issues 12, 26).
 
 A key's mode shapes the curve from that key to the next (:data:`~engine.model.curves.KEY_MODES`).
 """
@@ -19,6 +20,7 @@ CHOICES: tuple[tuple[KeyMode, str], ...] = (
     ("pchip", "Shape-preserving (pchip)"),
     ("linear", "Linear"),
     ("constant", "Constant"),
+    ("bezier", "Bézier (auto-clamped handles)"),
     ("inherit", "Motion default"),
 )
 

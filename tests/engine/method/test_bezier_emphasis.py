@@ -58,7 +58,8 @@ def _skeleton() -> Skeleton:
 
 
 def test_sampling_a_bezier_motion_one_frame_equals_the_batch() -> None:
-    motion = Motion(_skeleton(), {("arm", "x"): _channel()}, settings=EmphasisSettings(t_rate=0.5, a_rate=0.6))
+    motion = Motion(_skeleton(), {("arm", "x"): _channel()},
+                    settings=EmphasisSettings(t_rate=0.5, a_rate=0.6))
     result = emphasize(motion)
     frames = np.arange(-2.0, 44.0, 0.5)
     batch = sample(result, frames)
@@ -70,7 +71,8 @@ def test_sampling_a_bezier_motion_one_frame_equals_the_batch() -> None:
 
 
 def test_rates_zero_leave_a_bezier_curve_as_it_is() -> None:
-    motion = Motion(_skeleton(), {("arm", "x"): _channel()}, settings=EmphasisSettings(t_rate=0.0, a_rate=0.0))
+    motion = Motion(_skeleton(), {("arm", "x"): _channel()},
+                    settings=EmphasisSettings(t_rate=0.0, a_rate=0.0))
     result = emphasize(motion)
     q = np.linspace(-1.0, 41.0, 211)
     np.testing.assert_array_equal(result.channel("arm", "x").emphasised.evaluate(q), _channel().evaluate(q))

@@ -28,7 +28,7 @@ from benchmarks.common import Row, median_seconds
 from engine.method.caf import CafSettings, cartoon_filter_motion, sample_caf
 from engine.method.caf_incremental import refilter_after
 from engine.method.emphasis import SHARED_GAP, ZERO_TOLERANCE, emphasize, emphasize_after, sample
-from engine.model.curves import Channel
+from engine.model.curves import BEZIER, Channel
 from engine.model.motion import Motion
 from engine.model.settings import EmphasisSettings
 from engine.model.skeleton import AXES, Segment, Skeleton, SkeletonObject
@@ -86,6 +86,13 @@ def synthetic_motion(seed: int = 0, n_frames: int = N_FRAMES, step: int = KEY_ST
             rotations[(name, axis)] = Channel.make(times, values)
     chosen = settings or EmphasisSettings(t_rate=0.5, a_rate=0.5, shape_rate=0.0)
     return Motion(sk, rotations, 120.0, chosen)
+
+
+def all_bezier(motion: Motion) -> Motion:
+    """``motion`` with every rotation key Bézier (auto-clamped handles, Blender's default)."""
+    for (obj, axis), channel in motion.rotations.items():
+        motion = motion.with_channel(obj, axis, channel.with_modes(np.full(len(channel), BEZIER)))
+    return motion
 
 
 def engine_run(motion: Motion, frames: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -183,6 +190,8 @@ def run() -> list[Row]:
     shaped = motion.with_settings(motion.settings.updated(shape_rate=0.02))
     with_shape = median_seconds(lambda: sample(emphasize(shaped), frames), repeats=21, warmup=3)
     sample_only = median_seconds(lambda: sample(result, frames), repeats=41, warmup=5)
+    bezier = all_bezier(motion)
+    with_bezier = median_seconds(lambda: engine_run(bezier, frames), repeats=11, warmup=2)
     size = f"{len(motion.rotations)} channels x {N_FRAMES:,} frames, {n_sites:,} control points"
     # The same data for the CAF: the unemphasised angles of every channel at every frame.
     original = engine_run(motion, frames)[0]
@@ -224,6 +233,8 @@ def run() -> list[Row]:
         Row("speed-up over the baseline", theirs / ours, "x",
             note=f"engine and baseline agree to {difference:.1e} degrees"),
         Row("sample only (result reused, as the studio does per edit)", sample_only * 1e3, "ms"),
+        Row("emphasize + sample, every key Bézier (auto-clamped handles)", with_bezier * 1e3, "ms",
+            note="the same keys; Blender's F-curve segments, solved per value"),
         Row("emphasize + sample with shape emphasis (shape_rate 0.02)", with_shape * 1e3, "ms",
             note="adds equation 7 at every key time (Check from the interior angle in the parent's frame)"),
         Row(f"one Cartoon Animation Filter pass, same data (sigma {CAF_SIGMA:g} frames)", caf * 1e3, "ms",

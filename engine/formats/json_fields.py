@@ -12,11 +12,16 @@ from typing import Any
 import numpy as np
 
 from engine.errors import quoted
-from engine.model.curves import KEY_MODES, Channel
+from engine.model.bezier import HANDLE_COLUMNS, HANDLE_TYPES, handle_rows
+from engine.model.curves import BEZIER, KEY_MODES, Channel
 from engine.model.settings import MAX_MAGNITUDE
 
 #: The version that adds per-object ``sites``.
 SITES_FORMAT_VERSION = 3
+#: The version that adds Bézier keys: the ``"bezier"`` interpolation and a key's handles (its
+#: last element, an object: ``docs/file-format.md``).
+BEZIER_FORMAT_VERSION = 5
+_HANDLE_FIELDS = {"left", "right", "left_type", "right_type"}
 #: The smallest gap between two keys of a channel, in frames (closer keys would make the
 #: curves' slopes, up to 2e9 / gap, overflow to infinity).
 MIN_KEY_GAP = 1e-6
@@ -133,7 +138,7 @@ def _vec3(value: Any, place: str) -> tuple[float, float, float]:
     return (x, y, z)
 
 
-#: Per-key interpolation names a key may carry as a third element (version 3).
+#: Per-key interpolation names a key may carry as a third element (version 3; "bezier" version 5).
 KEY_INTERPOLATIONS = KEY_MODES[1:]
 
 
@@ -167,8 +172,15 @@ def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channe
     times: list[float] = []
     values: list[float] = []
     modes: list[int] = []
+    handles: dict[int, tuple[str, Any]] = {}  # key index -> (its place, its handle object)
     for i, pair in enumerate(value):
         here = f"{place}[{i}]"
+        if isinstance(pair, list) and len(pair) in (3, 4) and isinstance(pair[-1], dict):
+            if version < BEZIER_FORMAT_VERSION:
+                raise _InvalidError(f"{here}[{len(pair) - 1}]", "a key's handles need version "
+                                    f"{BEZIER_FORMAT_VERSION}; the file is version {version}")
+            handles[i] = (f"{here}[{len(pair) - 1}]", pair[-1])
+            pair = pair[:-1]
         if isinstance(pair, list) and len(pair) == 3 and isinstance(pair[2], str):
             if version < SITES_FORMAT_VERSION:
                 raise _InvalidError(f"{here}[2]", "a key's interpolation needs version "
@@ -176,6 +188,9 @@ def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channe
             if pair[2] not in KEY_INTERPOLATIONS:
                 raise _InvalidError(f"{here}[2]", f"expected one of {', '.join(KEY_INTERPOLATIONS)}, "
                                     f"found {quoted(pair[2])}")
+            if pair[2] == KEY_MODES[BEZIER] and version < BEZIER_FORMAT_VERSION:
+                raise _InvalidError(f"{here}[2]", "a Bézier key needs version "
+                                    f"{BEZIER_FORMAT_VERSION}; the file is version {version}")
             modes += [0] * (len(times) - len(modes)) + [KEY_MODES.index(pair[2])]
             pair = pair[:2]
         if not isinstance(pair, list) or len(pair) != 2:
@@ -192,6 +207,35 @@ def _keys(value: Any, place: str, version: int = SITES_FORMAT_VERSION) -> Channe
                                 f"previous key's; keys must be at least {MIN_KEY_GAP:g} frames apart")
         times.append(t)
         values.append(v)
-    if not modes:
-        return Channel.make(times, values)
-    return Channel.make(times, values, modes + [0] * (len(times) - len(modes)))
+    rows = None
+    if handles:
+        rows = np.zeros((len(times), HANDLE_COLUMNS))
+        for i, (here, doc) in handles.items():
+            rows[i] = _handle_row(doc, here, times[i], values[i])
+    all_modes = None if not modes else modes + [0] * (len(times) - len(modes))
+    return Channel.make(times, values, all_modes, rows)
+
+
+def _handle_row(value: Any, place: str, time: float, key_value: float) -> Any:
+    """One key's handle object as a handle row (:mod:`engine.model.bezier`)."""
+    doc = _obj(value, place, _HANDLE_FIELDS, set())
+    types = []
+    for side in ("left_type", "right_type"):
+        name = doc.get(side, HANDLE_TYPES[0])
+        if name not in HANDLE_TYPES:
+            raise _InvalidError(f"{place}.{side}", f"expected one of {', '.join(HANDLE_TYPES)}, "
+                                f"found {quoted(name)}")
+        types.append(HANDLE_TYPES.index(name))
+    points = []
+    for side, sign in (("left", -1.0), ("right", 1.0)):
+        point = doc.get(side, [time, key_value])
+        if not isinstance(point, list) or len(point) != 2:
+            raise _InvalidError(f"{place}.{side}", "expected a [time, value] point, found "
+                                f"{_type_name(point)}")
+        ht, hv = _number(point[0], f"{place}.{side}[0]"), _number(point[1], f"{place}.{side}[1]")
+        if (ht - time) * sign < 0.0:
+            word = "after" if sign < 0 else "before"
+            raise _InvalidError(f"{place}.{side}[0]", f"the {side} handle at frame {ht:g} is {word} its key "
+                                f"at frame {time:g}; a handle stays on its own side of its key")
+        points.append((ht, hv))
+    return handle_rows([points[0]], [points[1]], [types[0]], [types[1]], [time], [key_value])[0]

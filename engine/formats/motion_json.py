@@ -24,6 +24,7 @@ from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_from_doc
 from engine.formats.files import MAX_JSON_BYTES, escaped, read_input_bytes
 from engine.formats.files import write_atomic as write_atomic
 from engine.formats.json_fields import _LONGEST_INTEGER as _LONGEST_INTEGER
+from engine.formats.json_fields import BEZIER_FORMAT_VERSION as BEZIER_FORMAT_VERSION
 from engine.formats.json_fields import KEY_INTERPOLATIONS as KEY_INTERPOLATIONS
 from engine.formats.json_fields import MIN_KEY_GAP as MIN_KEY_GAP
 from engine.formats.json_fields import SITES_FORMAT_VERSION as SITES_FORMAT_VERSION
@@ -38,6 +39,16 @@ from engine.formats.json_fields import _obj as _obj
 from engine.formats.json_fields import _parse_int as _parse_int
 from engine.formats.json_fields import _type_name as _type_name
 from engine.formats.json_fields import _vec3 as _vec3
+from engine.model.bezier import (
+    ALIGNED,
+    HANDLE_TYPES,
+    LEFT_DT,
+    LEFT_DV,
+    LEFT_TYPE,
+    RIGHT_DT,
+    RIGHT_DV,
+    RIGHT_TYPE,
+)
 from engine.model.curves import INTERPOLANTS, KEY_MODES, Channel
 from engine.model.motion import ChannelKey, Motion
 from engine.model.planting import Hold, Planting
@@ -51,8 +62,9 @@ FORMAT_VERSION = 1
 #: The versions this program reads: 2 adds the optional ``capture`` section
 #: (:mod:`engine.formats.capture_json`); 3 the optional per-object ``sites`` (site controls,
 #: :mod:`engine.model.site_controls`); 4 binary capture arrays, ``loop`` and the settings'
-#: ``bound_heading``. A file is written with the lowest version it needs (4 with a capture).
-READABLE_VERSIONS = (1, 2, 3, 4)
+#: ``bound_heading``; 5 Bézier keys (the ``"bezier"`` interpolation and per-key handles). A
+#: file is written with the lowest version it needs (4 with a capture, 5 with Bézier keys).
+READABLE_VERSIONS = (1, 2, 3, 4, 5)
 #: The version that adds binary capture arrays, the top-level ``loop`` and the settings'
 #: ``bound_heading`` (older files read as not looping, the heading bounded).
 LOOP_FORMAT_VERSION = 4
@@ -382,6 +394,18 @@ def _key_list_doc(ch: Channel) -> list[list[Any]]:
         for key, code in zip(keys, ch.modes.tolist(), strict=True):
             if code:
                 key.append(KEY_MODES[code])
+    if ch.handles is not None or ch.has_bezier():
+        # Every key of a channel with Bézier keys carries its handles (version 5) and their
+        # types: automatic ones where evaluation puts them (recomputed on reading), free and
+        # aligned ones as given (an aligned one is turned on reading as in evaluation).
+        rows = ch.handle_rows()
+        given = np.column_stack([ch.times + rows[:, LEFT_DT], ch.values + rows[:, LEFT_DV],
+                                 ch.times + rows[:, RIGHT_DT], ch.values + rows[:, RIGHT_DV]])
+        manual = np.repeat(rows[:, [LEFT_TYPE, RIGHT_TYPE]] >= ALIGNED, 2, axis=1)
+        points = np.where(manual, given, ch.handle_points()).tolist()
+        for key, (lt, lv, rt, rv), row in zip(keys, points, rows, strict=True):
+            key.append({"left": [lt, lv], "right": [rt, rv], "left_type": HANDLE_TYPES[int(row[LEFT_TYPE])],
+                        "right_type": HANDLE_TYPES[int(row[RIGHT_TYPE])]})
     return keys
 
 
@@ -392,6 +416,11 @@ def _channel_doc(motion: Motion, obj: str, table: Any) -> dict[str, list[list[An
         if ch is not None:
             out[axis] = _key_list_doc(ch)
     return out
+
+
+def _has_bezier(motion: Motion) -> bool:
+    channels = (*motion.rotations.values(), *motion.translations.values(), *motion.base_scales.values())
+    return any(c.handles is not None or c.has_bezier() for c in channels)
 
 
 def _has_key_modes(motion: Motion) -> bool:
@@ -413,7 +442,8 @@ def motion_to_document(
     capture
         Whether a motion capture's dense data is written (the ``capture`` section,
         version 4: binary arrays; :mod:`engine.formats.capture_json`). Without it the
-        document is version 1 (3 with site controls or per-key interpolation).
+        document is version 1 (3 with site controls or per-key interpolation, 4 looping);
+        5 whenever a channel has Bézier keys or handles.
 
     Returns
     -------
@@ -477,6 +507,8 @@ def motion_to_document(
     if capture and motion.capture is not None:
         doc["version"] = BINARY_CAPTURE_VERSION
         doc["capture"] = capture_to_document(motion.capture, motion.skeleton)
+    if _has_bezier(motion):
+        doc["version"] = max(doc["version"], BEZIER_FORMAT_VERSION)
     return doc
 
 

@@ -14,7 +14,8 @@ from pathlib import Path
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
-from engine.method.emphasis import EmphasisResult, emphasize_after
+from engine.incremental.session import EditSession
+from engine.method.emphasis import EmphasisResult
 from engine.model.motion import Motion
 
 
@@ -66,7 +67,8 @@ class Document(QObject):
         self.name = name
         self.undo_stack = QUndoStack(self)
         self.undo_stack.cleanChanged.connect(self._on_clean_changed)
-        self._result: EmphasisResult | None = None
+        # The emphasis of the current motion and what makes the next edit's cheap.
+        self.session = EditSession()
         self._gesture_base: Motion | None = None
         self.selected: tuple[str, ...] = ()
 
@@ -74,14 +76,11 @@ class Document(QObject):
     def result(self) -> EmphasisResult:
         """The emphasis of the current motion, computed once per motion (cached).
 
-        Through :func:`engine.method.emphasis.emphasize_after`: when only angle settings
-        changed (a t_rate or a_rate slider), the previous result's shape emphasis is
-        reused, since equation 7 would come out the same.
+        Through the document's :class:`engine.incremental.session.EditSession`: only what
+        the edit changed is recomputed (when only angle settings changed, a t_rate or a_rate
+        slider, the previous result's shape emphasis is reused).
         """
-        previous = self._result
-        if previous is None or previous.motion is not self.motion:
-            previous = self._result = emphasize_after(self.motion, previous)
-        return previous
+        return self.session.emphasize(self.motion)
 
     def is_modified(self) -> bool:
         """Whether there are changes since the last open or save."""
@@ -149,7 +148,7 @@ class Document(QObject):
         self.name = name
         self.selected = tuple(n for n in self.selected if n in motion.skeleton.names)
         self.motion = motion
-        self._result = None
+        self.session.forget()
         self.undo_stack.setClean()
         self.replaced.emit()
         self.changed.emit()

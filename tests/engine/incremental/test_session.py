@@ -1,0 +1,53 @@
+"""EditSession: one edited motion's incremental emphasis, equal to a fresh computation."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from engine.incremental.session import EditSession
+from engine.method.emphasis import emphasize, sample
+from tests.engine.method.test_emphasis_incremental import (
+    _EDITS,
+    PROPERTY,
+    _motion,
+    assert_same_result,
+    step_history,
+)
+
+
+@PROPERTY
+@given(st.integers(0, 2**16), st.lists(_EDITS, min_size=1, max_size=10), st.booleans())
+def test_every_session_result_and_sample_equals_a_fresh_computation(seed: int, edits: list[Any],
+                                                                     loop: bool) -> None:
+    history = [_motion(seed, loop)]
+    at = 0
+    session = EditSession()
+    session.emphasize(history[0])
+    for kind, pick, unit, field, look in edits:
+        motion, at = step_history(history, at, kind, pick, unit, field)
+        result = session.emphasize(motion)
+        assert session.result is result and result.motion is motion
+        if look:  # a one-frame sample through the session, as the viewport draws
+            frame = [float(pick % 40) + unit]
+            fresh = sample(emphasize(motion), frame)
+            got = session.sample(frame)
+            for name in ("original", "emphasised", "size", "translation"):
+                np.testing.assert_array_equal(getattr(got, name), getattr(fresh, name), err_msg=name)
+        assert_same_result(result, emphasize(motion))
+
+
+def test_the_same_motion_gives_the_same_result_and_forget_drops_it() -> None:
+    motion = _motion(3)
+    session = EditSession()
+    with pytest.raises(ValueError, match="before any emphasize"):
+        session.sample([1.0])
+    first = session.emphasize(motion)
+    assert session.emphasize(motion) is first
+    session.forget()
+    assert session.result is None
+    assert session.emphasize(motion) is not first

@@ -21,7 +21,8 @@ and restated where they are made below.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -83,6 +84,39 @@ from engine.model.motion import ChannelKey, Motion
 from engine.types import BoolArray as BoolArray
 from engine.types import IntArray as IntArray
 
+_ShapeSettings = tuple[float, bool, bool]
+_KnownInputs = tuple[tuple[_Source, ...], ShapeInputs | None]
+_KnownShape = tuple[_ShapeSettings, ShapeInputs, ObjectShape, _PreparedShape]
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class _Inherited:
+    """What a result takes over from an earlier one (built by :func:`emphasize_after`, given
+    to :class:`EmphasisResult` when it is made; nothing is assigned to a result afterwards).
+
+    ``shapes``: the earlier result's computed shape emphasis when equation 7 reads nothing
+    that changed (shared whole); ``known_inputs`` / ``known_shapes`` / ``known_work``: per
+    object, equation 7's inputs with the motion parts they came from, its size keys with the
+    shape settings and inputs they came from, and a key drag's intermediates (_ShapeWork);
+    ``prior_work``: per object the edit changed, the earlier result's intermediates (None: it
+    kept none); ``site_effective``: the effective flags, shared or spliced; ``base_hint``: an
+    earlier result's original curves, sites and site bases, reused when this result has the
+    same; ``plan_base``: an earlier result's sample plan and the channels whose emphasis
+    differs from it (see :func:`_next_plan_base`). Never modified.
+    """
+
+    shapes: dict[str, ObjectShape] | None = None
+    known_inputs: Mapping[str, _KnownInputs] = field(default_factory=dict)
+    known_shapes: Mapping[str, _KnownShape] = field(default_factory=dict)
+    known_work: Mapping[str, _ShapeWork] = field(default_factory=dict)
+    prior_work: Mapping[str, _ShapeWork | None] = field(default_factory=dict)
+    site_effective: BoolArray | None = None
+    base_hint: tuple[PackedCurves, _PackedSites, FloatArray] | None = None
+    plan_base: tuple[_SamplePlan, frozenset[int]] | None = None
+
+
+_NOTHING_INHERITED = _Inherited()
+
 
 class EmphasisResult:
     """Everything the filter computed for one motion.
@@ -90,7 +124,9 @@ class EmphasisResult:
     Per channel: the unemphasised and emphasised keys and the sites; per object:
     the size keys and size curve (computed on first use). Holds packed arrays so
     that :func:`sample` evaluates every channel in one pass (its combined curves
-    and row indices are built on first use and kept, read-only). Treat as immutable.
+    and row indices are built on first use and kept, read-only). Immutable: the
+    private fields below are the memos of its own derived values (computed on first
+    use, from what it was made with), never assigned from outside.
     """
 
     def __init__(
@@ -100,6 +136,7 @@ class EmphasisResult:
         original: PackedCurves,
         emphasised: PackedCurves,
         sites: _PackedSites,
+        inherited: _Inherited = _NOTHING_INHERITED,
     ) -> None:
         self.motion = motion
         self.keys = keys
@@ -109,30 +146,28 @@ class EmphasisResult:
         self._index = {key: i for i, key in enumerate(keys)}
         # Per object, equation 7's inputs with the motion parts they were computed from,
         # and the size keys with the shape settings and inputs they came from: filled by
-        # :attr:`shapes`, or shared from an earlier result by :func:`emphasize_after`.
-        self._known_inputs: dict[str, tuple[tuple[_Source, ...], ShapeInputs | None]] = {}
-        self._known_shapes: dict[str, tuple[tuple[float, bool, bool], ShapeInputs, ObjectShape,
-                                            _PreparedShape]] = {}
+        # :attr:`shapes`, starting from what an earlier result shared (see _Inherited).
+        self._known_inputs: dict[str, _KnownInputs] = dict(inherited.known_inputs)
+        self._known_shapes: dict[str, _KnownShape] = dict(inherited.known_shapes)
         # Per object the edit from an earlier result changed (a key drag), its intermediates
         # (_ShapeWork): kept so the next edit recomputes only what its channel feeds; and,
         # until the shapes are computed, the earlier result's (None: it kept none).
-        self._known_work: dict[str, _ShapeWork] = {}
-        self._prior_work: dict[str, _ShapeWork | None] = {}
-        # Computed on first use (or shared by emphasize_after) and kept: explicit fields, so
-        # the sharing below is plain assignment.
-        self._shapes: dict[str, ObjectShape] | None = None
+        self._known_work: dict[str, _ShapeWork] = dict(inherited.known_work)
+        self._prior_work: dict[str, _ShapeWork | None] = dict(inherited.prior_work)
+        # Computed on first use (or shared from an earlier result) and kept.
+        self._shapes: dict[str, ObjectShape] | None = inherited.shapes
         self._plan: _SamplePlan | None = None
-        self._site_effective: BoolArray | None = None
+        self._site_effective: BoolArray | None = inherited.site_effective
         # The unemphasised angle at each site's time (what the effective flags compare the
-        # control point with) and, from emphasize_after, an earlier result's: its original
-        # curves, sites and those angles, reused when this result has the same (a change of
-        # a_rate moves the control points, not their times).
+        # control point with) and an earlier result's original curves, sites and those
+        # angles, reused when this result has the same (a change of a_rate moves the control
+        # points, not their times).
         self._site_bases: FloatArray | None = None
-        self._base_hint: tuple[PackedCurves, _PackedSites, FloatArray] | None = None
-        # An earlier result's sample plan and the channels whose emphasis differs from it
-        # (set by emphasize_after): this result's plan is that one with those channels
-        # replaced. Dropped once the plan is built; never a chain (see _next_plan_base).
-        self._plan_base: tuple[_SamplePlan, frozenset[int]] | None = None
+        self._base_hint: tuple[PackedCurves, _PackedSites, FloatArray] | None = inherited.base_hint
+        # An earlier result's sample plan and the channels whose emphasis differs from it:
+        # this result's plan is that one with those channels replaced. Dropped once the plan
+        # is built; never a chain (see _next_plan_base).
+        self._plan_base: tuple[_SamplePlan, frozenset[int]] | None = inherited.plan_base
 
     @cached_property
     def sites(self) -> tuple[Site, ...]:
@@ -207,35 +242,6 @@ class EmphasisResult:
         for pair in pairs.tolist():
             found.setdefault(objects[pair // len(SITE_KINDS)], set()).add(SITE_KINDS[pair % len(SITE_KINDS)])
         return {obj: frozenset(kinds) for obj, kinds in found.items()}
-
-    def _shapes_computed(self) -> bool:
-        return self._shapes is not None
-
-    def _adopt_shapes(self, other: EmphasisResult) -> None:
-        """Take ``other``'s computed shape emphasis as this result's (see :func:`emphasize_after`)."""
-        self._shapes = other._shapes
-        self._known_inputs = dict(other._known_inputs)
-        self._known_shapes = dict(other._known_shapes)
-        self._known_work = dict(other._known_work)
-        self._plan = None  # built from the shapes: rebuild on next use
-
-    def _inherit_shape_parts(self, other: EmphasisResult) -> None:
-        """Share ``other``'s equation-7 inputs of every object whose sources are this motion's
-        too, and its size keys of those whose shape settings also agree (see :func:`emphasize_after`)."""
-        motion = self.motion
-        names = set(motion.skeleton.names)
-        for obj, (sources, inputs) in other._known_inputs.items():
-            if obj not in names:
-                continue
-            if _same_sources(sources, _shape_sources(motion, obj)):
-                self._known_inputs[obj] = (sources, inputs)
-                known = other._known_shapes.get(obj)
-                if known is not None:
-                    self._known_shapes[obj] = known
-            else:
-                # Edited: the earlier work, if any, for _compute_shapes (only the objects
-                # of the latest edit keep theirs, so at most a few records live).
-                self._prior_work[obj] = other._known_work.get(obj)
 
     @property
     def _sample_plan(self) -> _SamplePlan:
@@ -320,11 +326,12 @@ def emphasize(motion: Motion) -> EmphasisResult:
     return _emphasize_packed_original(motion, keys, original)
 
 
-def _emphasize_packed_original(motion: Motion, keys: list[ChannelKey],
-                               original: PackedCurves) -> EmphasisResult:
-    """:func:`emphasize` with the channels ``keys`` of ``motion`` already packed as ``original``."""
+def _emphasize_packed_original(motion: Motion, keys: list[ChannelKey], original: PackedCurves,
+                               inherited: _Inherited = _NOTHING_INHERITED) -> EmphasisResult:
+    """:func:`emphasize` with the channels ``keys`` of ``motion`` already packed as ``original``
+    (taking ``inherited`` from an earlier result)."""
     emph, sites = _emphasize_channels(motion, keys, original)
-    return EmphasisResult(motion, keys, original, emph, sites)
+    return EmphasisResult(motion, keys, original, emph, sites, inherited)
 
 
 def _emphasize_channels(motion: Motion, keys: Sequence[ChannelKey],
@@ -442,48 +449,72 @@ def emphasize_after(motion: Motion, previous: EmphasisResult | None) -> Emphasis
     if previous is None:
         return emphasize(motion)
     before = previous.motion
+    shared = _shared_shape_work(motion, previous)
     if not same_channel_set(before, motion):
         # Another skeleton or channel set, or a loop switched on or off or its period
         # changed (every wrapping channel's neighbours across the seam may have changed).
-        result = emphasize(motion)
-    else:
-        result = _emphasize_changed(motion, previous, motion_change(before, motion, previous.keys))
-    if previous._shapes_computed() and same_shape_inputs(before, motion):
-        result._adopt_shapes(previous)
-    else:
-        result._inherit_shape_parts(previous)
-    return result
+        keys = motion.channel_keys()
+        original = PackedCurves.from_channels([motion.rotations[k] for k in keys])
+        return _emphasize_packed_original(motion, keys, original, shared)
+    return _emphasize_changed(motion, previous, motion_change(before, motion, previous.keys), shared)
 
 
-def _emphasize_changed(motion: Motion, previous: EmphasisResult, change: MotionChange) -> EmphasisResult:
+def _shared_shape_work(motion: Motion, previous: EmphasisResult) -> _Inherited:
+    """What the shape emphasis of ``motion`` takes over from ``previous``: its computed shapes
+    whole when equation 7 reads nothing that changed; else its equation-7 inputs of every
+    object whose sources are ``motion``'s too, its size keys of those whose shape settings
+    also agree, and the earlier work of the objects edited (see :func:`emphasize_after`)."""
+    if previous._shapes is not None and same_shape_inputs(previous.motion, motion):
+        return _Inherited(shapes=previous._shapes, known_inputs=previous._known_inputs,
+                          known_shapes=previous._known_shapes, known_work=previous._known_work)
+    names = set(motion.skeleton.names)
+    known_inputs: dict[str, _KnownInputs] = {}
+    known_shapes: dict[str, _KnownShape] = {}
+    prior_work: dict[str, _ShapeWork | None] = {}
+    for obj, (sources, inputs) in previous._known_inputs.items():
+        if obj not in names:
+            continue
+        if _same_sources(sources, _shape_sources(motion, obj)):
+            known_inputs[obj] = (sources, inputs)
+            known = previous._known_shapes.get(obj)
+            if known is not None:
+                known_shapes[obj] = known
+        else:
+            # Edited: the earlier work, if any, for _compute_shapes (only the objects of the
+            # latest edit keep theirs, so at most a few records live).
+            prior_work[obj] = previous._known_work.get(obj)
+    return _Inherited(known_inputs=known_inputs, known_shapes=known_shapes, prior_work=prior_work)
+
+
+def _emphasize_changed(motion: Motion, previous: EmphasisResult, change: MotionChange,
+                       shared: _Inherited) -> EmphasisResult:
     """:func:`emphasize_after` when ``motion`` has ``previous.motion``'s skeleton and channel
-    names, ``change`` being the edit between the two."""
+    names, ``change`` being the edit between the two and ``shared`` the shape work it keeps."""
     keys = list(previous.keys)
     edited, redo = list(change.edited), list(change.redo)
     original = previous.original
     if edited:
         original = _spliced_curves(original, edited,
                                    PackedCurves.from_channels([motion.rotations[keys[c]] for c in edited]))
+    plan_base = _next_plan_base(previous, redo)
     if not redo:
-        result = EmphasisResult(motion, keys, original, previous.emphasised, previous._sites)
-        _inherit_effective(result, previous, redo, original, previous._sites)
-        result._plan_base = _next_plan_base(previous, redo)
-        return result
+        effective = _inherited_effective(motion, previous, redo, original, previous._sites)
+        return EmphasisResult(motion, keys, original, previous.emphasised, previous._sites,
+                              replace(shared, site_effective=effective, plan_base=plan_base))
     if change.everything:
         # A rate change: one pass over every channel; the plan still splices (rows, fills,
         # series and the capture layer are the same; the emphasised rotations go whole).
-        result = _emphasize_packed_original(motion, keys, original)
-        result._plan_base = _next_plan_base(previous, redo)
+        hint = None
         if previous._site_bases is not None:
-            result._base_hint = (previous.original, previous._sites, previous._site_bases)
-        return result
+            hint = (previous.original, previous._sites, previous._site_bases)
+        return _emphasize_packed_original(motion, keys, original,
+                                          replace(shared, plan_base=plan_base, base_hint=hint))
     sub = PackedCurves.from_channels([motion.rotations[keys[c]] for c in redo])
     emph, sites = _emphasize_channels(motion, [keys[c] for c in redo], sub)
-    result = EmphasisResult(motion, keys, original, _spliced_curves(previous.emphasised, redo, emph),
-                            _spliced_sites(previous._sites, redo, sites))
-    _inherit_effective(result, previous, redo, sub, sites)
-    result._plan_base = _next_plan_base(previous, redo)
-    return result
+    effective = _inherited_effective(motion, previous, redo, sub, sites)
+    return EmphasisResult(motion, keys, original, _spliced_curves(previous.emphasised, redo, emph),
+                          _spliced_sites(previous._sites, redo, sites),
+                          replace(shared, site_effective=effective, plan_base=plan_base))
 
 
 def _next_plan_base(previous: EmphasisResult,
@@ -501,20 +532,21 @@ def _next_plan_base(previous: EmphasisResult,
     return None
 
 
-def _inherit_effective(result: EmphasisResult, previous: EmphasisResult, redo: Sequence[int],
-                       sub: PackedCurves, sites: _PackedSites) -> None:
-    """Give ``result`` its :attr:`EmphasisResult.site_effective` from ``previous``'s, when that
-    was computed: a site's flag reads only its own channel's keys and the interpolant, so the
-    flags of the channels not redone are shared and those of the ``redo`` channels (keys
-    ``sub``, sites ``sites``, channel j being ``redo[j]``) computed alone and spliced in."""
+def _inherited_effective(motion: Motion, previous: EmphasisResult, redo: Sequence[int],
+                         sub: PackedCurves, sites: _PackedSites) -> BoolArray | None:
+    """The :attr:`EmphasisResult.site_effective` of ``motion``'s result from ``previous``'s, when
+    that was computed (else None: computed in full when first asked for): a site's flag reads
+    only its own channel's keys and the interpolant, so the flags of the channels not redone
+    are shared and those of the ``redo`` channels (keys ``sub``, sites ``sites``, channel j
+    being ``redo[j]``) computed alone and spliced in."""
     known = previous._site_effective
-    if known is None or result.motion.interpolant != previous.motion.interpolant:
-        return  # computed in full when first asked for
+    if known is None or motion.interpolant != previous.motion.interpolant:
+        return None
     if not redo:
         flags = known
     else:
         fresh = effective_sites(sub, sites.channel, sites.kind, sites.key, sites.time, sites.angle,
-                                result.motion.interpolant, ZERO_TOLERANCE)
+                                motion.interpolant, ZERO_TOLERANCE)
         chosen = np.asarray(redo, dtype=np.intp)
         old, new = previous._sites.channel, sites.channel
         bounds = np.searchsorted(old, np.stack([chosen, chosen + 1]).T.reshape(-1))
@@ -526,4 +558,4 @@ def _inherit_effective(result: EmphasisResult, previous: EmphasisResult, redo: S
         parts.append(known[at:])
         flags = np.concatenate(parts)
         flags.flags.writeable = False
-    result._site_effective = flags
+    return flags

@@ -14,7 +14,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol, TypeAlias
+from types import MappingProxyType
+from typing import Protocol, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
@@ -320,7 +321,7 @@ class _CurveRecipe:
     key drag needs only the replaced channels (:meth:`_SamplePlan.at`)."""
 
     root: PackedCurves
-    replaced: dict[int, _Keys]
+    replaced: Mapping[int, _Keys]
     baselines: tuple[_Keys, ...] | None
     baselines_start: int
     #: ``(start, curves)``: channels ``start`` to ``start + curves.count - 1`` are those of
@@ -360,7 +361,29 @@ class _CurveRecipe:
         return curves
 
 
-@dataclass(frozen=True, eq=False)
+class _PlanMemo:
+    """What a :class:`_SamplePlan` computes on first use and keeps: its packed ``curves``, its
+    ``parts`` and ``baseline_curves``, its curves' values at the last few single frames
+    (``at``, see :meth:`_SamplePlan.at`), and the capture series at the last few single
+    frames (``dense_at``, see :func:`_capture_layer`; one dict shared by the plans spliced
+    from this one, which share its series). Derived values only, never data of the plan."""
+
+    __slots__ = ("at", "baseline_curves", "curves", "dense_at", "parts")
+
+    def __init__(self, dense_at: dict[bytes, FloatArray] | None = None) -> None:
+        self.curves: PackedCurves | None = None
+        self.parts: tuple[_SamplePart, ...] | None = None
+        self.baseline_curves: PackedCurves | None = None
+        self.at: dict[tuple[bytes, str], FloatArray] = {}
+        self.dense_at: dict[bytes, FloatArray] = {} if dense_at is None else dense_at
+
+
+#: An earlier plan's values at one frame (key: the frame's bytes and the interpolant) with the
+#: curves that differ from it in this plan.
+_InheritedFrames: TypeAlias = Mapping[tuple[bytes, str], tuple[FloatArray, frozenset[int]]]
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
 class _SamplePlan:
     """A result's curves and index arrays for :func:`sample`, built once per result.
 
@@ -381,7 +404,9 @@ class _SamplePlan:
     indices into the baselines, ``capture_translation`` (block rows, series).
 
     ``recipe`` makes the curves (packed on first use); ``inherited`` holds an earlier
-    plan's values at some frames with the channels that differ here (see :meth:`at`).
+    plan's values at some frames with the channels that differ here (see :meth:`at`;
+    read-only). Every field is fixed when the plan is made; what it computes on first use
+    is kept in ``memo`` (:class:`_PlanMemo`), not compared.
     """
 
     n_objects: int
@@ -398,29 +423,24 @@ class _SamplePlan:
     sources: _PlanSources
     recipe: _CurveRecipe
     count: int
-    inherited: dict[tuple[bytes, str], tuple[FloatArray, frozenset[int]]]
-    #: The capture series at the last few single frames (see :func:`_capture_layer`); shared by
-    #: the plans spliced from this one, which share its series.
-    dense_at: dict[bytes, FloatArray]
-    #: Built on first use: the packed curves, parts and baselines, and the values at the
-    #: frames :meth:`at` was asked for (an explicit field, not compared).
-    _memo: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
+    inherited: _InheritedFrames = field(default_factory=lambda: MappingProxyType({}))
+    memo: _PlanMemo = field(default_factory=_PlanMemo, repr=False, compare=False)
 
     @property
     def curves(self) -> PackedCurves:
         """Every curve, packed (see the class docstring)."""
-        curves: PackedCurves | None = self._memo.get("curves")
+        curves = self.memo.curves
         if curves is None:
-            curves = self._memo["curves"] = self.recipe.packed()
+            curves = self.memo.curves = self.recipe.packed()
         return curves
 
     @property
     def parts(self) -> tuple[_SamplePart, ...]:
         """The curves grouped for many frames."""
-        parts: tuple[_SamplePart, ...] | None = self._memo.get("parts")
+        parts = self.memo.parts
         if parts is None:
             curves = self.curves
-            parts = self._memo["parts"] = tuple(
+            parts = self.memo.parts = tuple(
                 _SamplePart(_sub_curves(curves, span), rows, region, fill, floor)
                 for span, rows, region, fill, floor in self.layout)
         return parts
@@ -428,15 +448,14 @@ class _SamplePlan:
     @property
     def baseline_curves(self) -> PackedCurves:
         """The capture baselines of the edited channels alone."""
-        curves: PackedCurves | None = self._memo.get("baseline_curves")
+        curves = self.memo.baseline_curves
         if curves is None:
-            curves = self._memo["baseline_curves"] = _sub_curves(self.curves, self.baselines)
+            curves = self.memo.baseline_curves = _sub_curves(self.curves, self.baselines)
         return curves
 
     def frames_known(self) -> list[tuple[tuple[bytes, str], FloatArray]]:
         """The frames :meth:`at` has the values of, oldest first, with those values."""
-        known: dict[tuple[bytes, str], FloatArray] = self._memo.get("at", {})
-        return list(known.items())
+        return list(self.memo.at.items())
 
     def at(self, q: FloatArray, method: Interpolant) -> FloatArray:
         """Every curve's value at the one frame ``q`` (shape ``(1,)``), ``(count, 1)``, a
@@ -447,7 +466,7 @@ class _SamplePlan:
         (a curve's value at a frame reads its own keys alone).
         """
         key = (q.tobytes(), method)  # bytes: -0.0 is not 0.0 here
-        known: dict[tuple[bytes, str], FloatArray] = self._memo.setdefault("at", {})
+        known = self.memo.at
         values = known.get(key)
         if values is None:
             old = self.inherited.get(key)
@@ -650,10 +669,12 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
         (translations, _as_rows(translation_rows), slice(6 * n, 9 * n), 0.0, False),
     )
     return _SamplePlan(
-        n, rows, sizes, baselines, fill, layout,
-        None if cap is None else np.asarray(cap.frames, dtype=np.float64), tuple(series),
-        layer, edited, (_as_rows(capture_translation[0]), _as_rows(capture_translation[1])), sources,
-        _CurveRecipe(curves, {}, None, baselines.start), curves.count, {}, {},
+        n_objects=n, rows=rows, sizes=sizes, baselines=baselines, fill=fill, layout=layout,
+        capture_frames=None if cap is None else np.asarray(cap.frames, dtype=np.float64),
+        capture_series=tuple(series), layer=layer, edited=edited,
+        capture_translation=(_as_rows(capture_translation[0]), _as_rows(capture_translation[1])),
+        sources=sources, recipe=_CurveRecipe(curves, MappingProxyType({}), None, baselines.start),
+        count=curves.count,
     )
 
 
@@ -718,8 +739,10 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     )
     n_rot = len(keys)
     # The plan's recipe, or one from its packed curves; then this result's changes.
-    made = plan._memo.get("curves")
-    recipe = plan.recipe if made is None else _CurveRecipe(made, {}, None, plan.baselines.start)
+    made = plan.memo.curves
+    recipe = plan.recipe
+    if made is not None:
+        recipe = _CurveRecipe(made, MappingProxyType({}), None, plan.baselines.start)
     replaced = dict(recipe.replaced)
     section = recipe.section
     touched: set[int] = set()
@@ -764,10 +787,13 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     layout = tuple((span, rows, region, fill, floor) for (_span, rows, region, fill, floor), span in zip(
         plan.layout, (slice(0, 2 * n_rot), plan.sizes, slice(plan.sizes.stop, baselines.start)), strict=True))
     return _SamplePlan(
-        plan.n_objects, plan.rows, plan.sizes, baselines, plan.fill, layout, plan.capture_frames,
-        plan.capture_series, layer, edited, plan.capture_translation, sources,
-        _CurveRecipe(recipe.root, replaced, base_keys, plan.baselines.start, section), count, inherited,
-        plan.dense_at,
+        n_objects=plan.n_objects, rows=plan.rows, sizes=plan.sizes, baselines=baselines, fill=plan.fill,
+        layout=layout, capture_frames=plan.capture_frames, capture_series=plan.capture_series, layer=layer,
+        edited=edited, capture_translation=plan.capture_translation, sources=sources,
+        recipe=_CurveRecipe(recipe.root, MappingProxyType(replaced), base_keys, plan.baselines.start,
+                            section),
+        count=count,
+        inherited=MappingProxyType(inherited), memo=_PlanMemo(dense_at=plan.memo.dense_at),
     )
 
 
@@ -936,7 +962,7 @@ def _capture_layer(plan: _SamplePlan, block: FloatArray, q: FloatArray, baseline
     """
     assert plan.capture_frames is not None
     if q.size == 1:  # a viewport's frame: the same series at the same frame, edit after edit
-        known = plan.dense_at
+        known = plan.memo.dense_at
         dense = known.get(q.tobytes())
         if dense is None:
             dense = known[q.tobytes()] = _interp_shared(q, plan.capture_frames, plan.capture_series)

@@ -108,7 +108,7 @@ def test_a_capture_filmstrip_follows_the_root_and_keeps_the_figure_off_the_edges
         studio, cmu_bvh: Path, tmp_path: Path) -> None:
     """The studio's filmstrip used the viewport's camera at the playhead for every row: the
     figure stood against the right edge of each panel. Following the root, it is in the middle."""
-    assert studio.open_path(cmu_bvh)
+    assert studio.open_path(cmu_bvh, wait=True)
     actions = studio.export_actions
     assert actions.view_options().camera == "follow"
     actions.size = (320, 160)

@@ -359,6 +359,7 @@ def test_after_rekeying_the_inspector_names_the_highlighted_key(  # type: ignore
         assert editor.active_key == (CHEST_X, index)
         monkeypatch.setattr(capture_menu, "ask_rekey_mode", lambda *a: KeySpec("every", 4))
         window.capture_menu.rekey_action.trigger()
+        window.io.wait()  # the re-key runs on a worker thread
         times = window.document.motion.rotations[CHEST_X].times
         if index == 3:  # its frame has no key now: nothing is selected or named
             assert editor.selected_keys == set() and editor.active_key is None
@@ -377,7 +378,7 @@ def test_a_one_frame_bvh_has_plain_axis_labels_and_its_contacts_stay_inside(  # 
     one = tmp_path / "one-frame.bvh"
     text = "\n".join([*lines[:at], "Frames: 1", lines[at + 1], lines[at + 2]]) + "\n"
     one.write_text(text, encoding="utf-8")
-    assert window.open_path(one)
+    assert window.open_path(one, wait=True)
     window.document.set_selection(["LeftUpLeg"])
     editor = window.curve_editor
     editor.frame_all()

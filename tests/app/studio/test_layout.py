@@ -84,7 +84,7 @@ def _nothing_elided(window) -> None:  # type: ignore[no-untyped-def]
 def test_the_curves_keep_their_share_and_reset_layout_restores_the_first_layout(  # type: ignore[no-untyped-def]
         make_window, qtbot, cmu_bvh: Path, size: tuple[int, int]) -> None:
     window = make_window()
-    assert window.open_path(cmu_bvh)
+    assert window.open_path(cmu_bvh, wait=True)
     window.reset_layout()
     _settle(window, qtbot)
     first = _geometries(window)  # the default layout (1500x950)

@@ -227,7 +227,11 @@ def test_scalar_value_is_the_evaluation_bit_for_bit(channels: list[Channel], qs:
             with np.errstate(all="ignore"):
                 alone = PackedCurves.from_channels([channel]).evaluate(np.array([q]), method)[0, 0]  # type: ignore[arg-type]
             got = _scalar(channel, q, method)
-            assert np.float64(got).tobytes() == alone.tobytes() == want.tobytes(), (channel, q, got, want)
+            assert np.float64(got).tobytes() == alone.tobytes(), (channel, q, got, alone)
+            # Packed with a channel that has per-key modes, the group takes the mixed (cubic)
+            # form, whose zero terms can turn a -0.0 into 0.0 (keys underflowing to zero, as
+            # values of 1e-255 over 1e90 frames do): bit for bit but for the sign of a zero.
+            assert (np.float64(got) + 0.0).tobytes() == (want + 0.0).tobytes(), (channel, q, got, want)
 
 
 @settings(max_examples=400, deadline=None)

@@ -11,8 +11,8 @@ classified and labelled, (b) the control points appearing (▲ anticipation, ◆
 ■ reaction, as in the curve editor) with their equations and numbers, (c) the
 interpolated curve; Back / Next step through it and move the playhead to the step's
 frame, so the figure shows the pose explained. A row of switches turns each effect on or
-off for the whole figure (one undo step each), and the viewport names the effects
-that are off after the frame number (or "all effects on"). Switched off, the window's
+off for the whole figure (one undo step each), and the dock names every effect's state
+(the viewport's caption is the frame number alone, large enough for a projector). Switched off, the window's
 layout is as before.
 Export lesson… writes the steps as a GIF or MP4 (``emphasis lesson`` does the same headless).
 """
@@ -216,8 +216,9 @@ class LessonPanel(QWidget):
             box.blockSignals(True)
             box.setChecked(bool(getattr(self.document.motion.settings, name)))
             box.blockSignals(False)
-        if self.lesson is not None:
-            self.viewport.set_label_suffix("   " + effects_off_line(self.lesson.effects))
+        # The viewport's caption stays the frame number alone: beside the effects it had to
+        # shrink to ~13 px to fit half a 1280 px window; the dock names every effect at 18 px.
+        self.viewport.set_label_suffix("")
         self.go(self.step)
 
     def go(self, step: int) -> None:
@@ -289,13 +290,6 @@ class LessonPanel(QWidget):
         except (ExportError, EmphasisError, OSError) as exc:
             QMessageBox.warning(self, "Export lesson", str(exc))
             return None
-
-
-def effects_off_line(effects: tuple[tuple[str, bool], ...]) -> str:
-    """The viewport's short line: the effects that are off (``stretch off · squash off``),
-    or ``all effects on``; the lesson panel writes every effect's state."""
-    off = [name for name, on in effects if not on]
-    return " · ".join(f"{name} off" for name in off) if off else "all effects on"
 
 
 def split_equation(line: str) -> str:

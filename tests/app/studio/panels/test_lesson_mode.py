@@ -45,15 +45,15 @@ def test_lesson_mode_steps_through_fig3_on_the_selected_channel(window, mode, qt
     for _ in range(5):
         panel.next.click()
     assert panel.step == 4 and "(c)" in panel.caption.text() and not panel.next.isEnabled()
-    # The effects are named on the viewport; switching one off changes the lesson and the motion.
-    assert "stretch off" in window.viewport.label_suffix and "turn" not in window.viewport.label_suffix
-    assert "turn on" in panel.effects.text()
-    named = grab(window.viewport)
-    assert not np.array_equal(named, before)
+    # The effects are named in the dock (the viewport's caption is the frame number alone);
+    # switching one off changes the lesson and the motion.
+    assert window.viewport.label_suffix == "" and "turn on" in panel.effects.text()
+    assert "stretch off" in panel.effects.text()
+    assert not np.array_equal(grab(window.viewport), before)  # the playhead moved
     panel.switches["turn"].click()
     assert window.document.motion.settings.turn is False
     assert [s.kind for s in panel.lesson.sites] == ["anticipation", "reaction"]
-    assert "turn off" in window.viewport.label_suffix and "turn off" in panel.effects.text()
+    assert "turn off" in panel.effects.text()
     window.document.undo_stack.undo()
     assert window.document.motion.settings.turn is True
     qtbot.waitUntil(lambda: panel.switches["turn"].isChecked(), timeout=3000)  # redrawn after a pause
@@ -99,6 +99,14 @@ def test_lesson_mode_is_a_presenter_layout_and_puts_the_window_back(window, mode
     panel = mode.panel
     for label in (panel.caption, panel.equations, panel.effects):
         assert QFontInfo(label.font()).pixelSize() >= 18
+    # ... and the viewport's caption (it had shrunk to ~13 px to fit the effects beside it).
+    view = window.viewport
+    from app.render.headless import frame_label
+    from app.render.text import text_image
+
+    caption = frame_label(window.playhead.frame) + view.label_suffix
+    _, _, _, caption_height = view.renderer.label_rect(view.width(), view.height(), caption)
+    assert caption_height >= text_image(caption, 18, (0, 0, 0)).shape[0]  # drawn at 18 px or more
     panel.next.click()
     assert "Theta_p" in panel.equations.text()
     panel.next.click()

@@ -112,14 +112,7 @@ def synthetic_character(motion: Motion, triangles: int = CHARACTER_TRIANGLES):  
 def _median_cpu_ms(fn, repeats: int = 61, warmup: int = 5) -> float:  # type: ignore[no-untyped-def]
     """Median CPU time of ``fn()`` in ms, every thread of the process (the rasteriser's too):
     what a frame costs the machine, less sensitive than wall time to other work on it."""
-    for _ in range(warmup):
-        fn()
-    samples = []
-    for _ in range(repeats):
-        start = time.process_time()
-        fn()
-        samples.append(time.process_time() - start)
-    return statistics.median(samples) * 1e3
+    return median_seconds(fn, repeats, warmup, clock=time.process_time) * 1e3
 
 
 def _viewport_frame(ctx, result, samples: int, character=None) -> tuple[float, float, float]:  # type: ignore[no-untyped-def]

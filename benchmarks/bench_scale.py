@@ -38,7 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.bench_studio import XVFB_SCREEN, _Display, _environment
-from benchmarks.common import Row
+from benchmarks.common import Row, median_seconds
 
 TITLE = "Production scale: a six-minute take, start-up, autosave stalls (CMU 01_01 x16)"
 COMMAND = ".venv/bin/python -m benchmarks.run bench_scale"
@@ -180,8 +180,8 @@ def run() -> list[Row]:
         # Reading and writing the six-minute motion file.
         motion = load_motion_json(long_json)
         out = folder / "written.json"
-        read_s = _median_seconds(lambda: load_motion_json(long_json), 3)
-        write_s = _median_seconds(lambda: save_motion_json(motion, out), 3)
+        read_s = median_seconds(lambda: load_motion_json(long_json), 3, warmup=0)
+        write_s = median_seconds(lambda: save_motion_json(motion, out), 3, warmup=0)
         file_mb = long_json.stat().st_size / 2**20
         rows += [
             Row("read the six-minute motion file (load_motion_json)", read_s, "s", f"< {FILE_BUDGET_S:g} s",
@@ -261,15 +261,6 @@ def run() -> list[Row]:
                 f"distinct frames drawn per second; the status bar said {six['status_fps']:.1f} fps"),
         ]
         return rows
-
-
-def _median_seconds(fn: Any, repeats: int) -> float:
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        samples.append(time.perf_counter() - start)
-    return statistics.median(samples)
 
 
 def measure_stall(path: Path) -> dict[str, object]:

@@ -24,13 +24,15 @@ class Row:
     note: str = ""
 
 
-def median_seconds(fn: Callable[[], object], repeats: int = 25, warmup: int = 3) -> float:
-    """Median wall time of ``fn()`` over ``repeats`` calls after ``warmup`` calls."""
+def median_seconds(fn: Callable[[], object], repeats: int = 25, warmup: int = 3,
+                   clock: Callable[[], float] = time.perf_counter) -> float:
+    """Median time of ``fn()`` over ``repeats`` calls after ``warmup`` calls, by ``clock``
+    (wall time; ``time.process_time`` for the CPU time of every thread of the process)."""
     for _ in range(warmup):
         fn()
     samples = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         fn()
-        samples.append(time.perf_counter() - start)
+        samples.append(clock() - start)
     return statistics.median(samples)

@@ -441,7 +441,7 @@ class MainWindow(QMainWindow):
         view.addAction(self.caf_action)
         self.trail_menu = TrailMenu(self.viewport, self)
         view.addMenu(self.trail_menu)
-        self.lesson_mode = LessonMode(self, self.document, self.viewport, self.playhead)
+        self.lesson_mode = LessonMode(self, self.document, self.playhead)
         view.addAction(self.lesson_mode.action)
         view.addAction(self._action("&Reset camera (R in the viewport)", self.viewport.reset_camera))
         self.follow_action = QAction("&Follow the root", self)

@@ -37,7 +37,6 @@ from engine.method.angle_emphasis import KeyClass as KeyClass
 from engine.method.angle_emphasis import Site as Site
 from engine.method.angle_emphasis import SiteArrays as SiteArrays
 from engine.method.angle_emphasis import SiteKind as SiteKind
-from engine.method.angle_emphasis import _classify as _classify
 from engine.method.angle_emphasis import _PackedSites as _PackedSites
 from engine.method.angle_emphasis import _site_records as _site_records
 from engine.method.angle_emphasis import _spliced_curves as _spliced_curves
@@ -58,8 +57,6 @@ from engine.method.shape_emphasis import ObjectShape as ObjectShape
 from engine.method.shape_emphasis import ShapeInputs as ShapeInputs
 from engine.method.shape_emphasis import ShapeKey as ShapeKey
 from engine.method.shape_emphasis import _all_shape_inputs as _all_shape_inputs
-from engine.method.shape_emphasis import _interior_in_parent_frame as _interior_in_parent_frame
-from engine.method.shape_emphasis import _key_angles as _key_angles
 from engine.method.shape_emphasis import _object_shape_again as _object_shape_again
 from engine.method.shape_emphasis import _prepared_shape as _prepared_shape
 from engine.method.shape_emphasis import _PreparedShape as _PreparedShape

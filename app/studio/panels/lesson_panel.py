@@ -12,15 +12,14 @@ classified and labelled, (b) the control points appearing (▲ anticipation, ◆
 interpolated curve; Back / Next step through it and move the playhead to the step's
 frame, so the figure shows the pose explained. A row of switches turns each effect on or
 off for the whole figure (one undo step each), and the dock names every effect's state
-(the viewport's caption is the frame number alone, large enough for a projector). Switched off, the window's
-layout is as before.
+(the viewport's caption is the frame number alone, large enough for a projector).
+Switched off, the window's layout is as before.
 Export lesson… writes the steps as a GIF or MP4 (``emphasis lesson`` does the same headless).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Protocol
 
 from PySide6.QtCore import QByteArray, QSize, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QFont, QImage, QKeySequence, QPixmap, QResizeEvent
@@ -46,13 +45,6 @@ from engine.errors import EmphasisError
 from engine.method.lesson import Lesson, build_lesson, effects_line
 from engine.model.settings import EFFECTS
 
-
-class EffectLabel(Protocol):
-    """What the lesson needs of the viewport: the text after its frame label (the effects named)."""
-
-    def set_label_suffix(self, suffix: str) -> None: ...
-
-
 #: How much larger the presenter's type is than the window's usual type.
 PRESENTER_SCALE = 1.6
 #: ... and the least pixel size of the presenter's type (and of the lesson plot's labels).
@@ -77,10 +69,10 @@ class LessonPanel(QWidget):
 
     frame_chosen = Signal(float)
 
-    def __init__(self, document: Document, viewport: EffectLabel, parent: QWidget | None = None) -> None:
+    def __init__(self, document: Document, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setObjectName("lesson_panel")
-        self.document, self.viewport = document, viewport
+        self.document = document
         self.lesson: Lesson | None = None
         self.step = 0
         #: Only in lesson mode does the panel follow the document (drawing a step takes a while).
@@ -216,9 +208,6 @@ class LessonPanel(QWidget):
             box.blockSignals(True)
             box.setChecked(bool(getattr(self.document.motion.settings, name)))
             box.blockSignals(False)
-        # The viewport's caption stays the frame number alone: beside the effects it had to
-        # shrink to ~13 px to fit half a 1280 px window; the dock names every effect at 18 px.
-        self.viewport.set_label_suffix("")
         self.go(self.step)
 
     def go(self, step: int) -> None:
@@ -302,14 +291,14 @@ def split_equation(line: str) -> str:
 
 
 class LessonMode:
-    """The View menu's toggle: the presenter's layout and type, the dock and the viewport's effect names.
+    """The View menu's toggle: the presenter's layout and type and the dock (which names the
+    effects; the viewport's caption stays the frame number alone, large enough to read).
 
     ``playhead`` (``set_frame``, ``pause``), when given, follows the steps."""
 
-    def __init__(self, window: QMainWindow, document: Document, viewport: EffectLabel,
-                 playhead: object | None = None) -> None:
-        self.window, self.viewport = window, viewport
-        self.panel = LessonPanel(document, viewport)
+    def __init__(self, window: QMainWindow, document: Document, playhead: object | None = None) -> None:
+        self.window = window
+        self.panel = LessonPanel(document)
         self.dock = QDockWidget("Lesson", window)
         self.dock.setObjectName("lesson_dock")
         self.dock.setWidget(self.panel)
@@ -382,7 +371,6 @@ class LessonMode:
                 # minimum size may have grown the window).
                 size = self._saved_size
                 QTimer.singleShot(0, lambda: window.resize(size))
-            self.viewport.set_label_suffix("")
         if self.action.isChecked() != on:
             self.action.setChecked(on)
 

@@ -17,7 +17,7 @@ Mouse: left-drag orbits, middle-drag or Shift+left-drag pans, wheel or
 right-drag zooms, double-click or R resets the camera. Keys: Home / End go to the
 first / last frame, O toggles the overlay, B the boxes instead of the character. With
 "follow the root" on (the default for motion capture) the camera's target moves with the
-root over the ground (:mod:`app.studio.viewport.follow_camera`).
+root over the ground (:mod:`app.render.follow`).
 
 A document opened from a glTF file with a skinned mesh shows that character
 (:mod:`app.render.character`, read when the document is replaced); a mesh that cannot be
@@ -49,13 +49,13 @@ from PySide6.QtWidgets import QVBoxLayout, QWidget
 from app.render.camera import Camera
 from app.render.character import Character, CharacterLoad, has_character_file, load_character
 from app.render.figure_renderer import FigureRenderer, StartedRow
+from app.render.follow import RootFollower
 from app.render.headless import frame_label
 from app.render.poses import framing_frames, motion_points, poses_at
 from app.render.trails import TrailOverlay, TrailSettings, TrailTracks
 from app.studio.document import Document
 from app.studio.panels.caf_view import CafView
 from app.studio.panels.transport import Playhead
-from app.studio.viewport.follow_camera import RootFollower
 from app.studio.viewport.onion import OnionSettings, update_onion
 from app.studio.viewport.pose_prefetch import PosePrefetch
 from engine.errors import SettingsError
@@ -184,7 +184,7 @@ class Viewport(QWidget):
         #: Text after the frame number on the viewport (lesson mode names the effects there).
         self.label_suffix = ""
         #: The camera follows the root (on by default for motion capture); while it does,
-        #: ``_camera`` is relative to the root's path (see app.studio.viewport.follow_camera).
+        #: ``_camera`` is relative to the root's path (see app.render.follow).
         self.follow_root = document.motion.capture is not None
         self.follower = RootFollower()
         #: The open document's character (glTF with a skinned mesh) and what reading it noted.

@@ -8,8 +8,8 @@ import pytest
 from PySide6.QtCore import QPointF
 from PySide6.QtWidgets import QApplication
 
+from app.render.follow import root_positions
 from app.render.poses import poses_at
-from app.studio.viewport.follow_camera import root_positions
 from engine.method.emphasis import sample
 from engine.model.curves import Channel
 from engine.model.motion import Motion

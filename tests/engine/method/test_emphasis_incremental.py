@@ -333,7 +333,7 @@ def test_checks_in_the_parent_frame_are_those_of_world_space_forward_kinematics(
             world = interior_angles(sk, forward_kinematics(sk, angles, translation))[:, sk.index(name)]
             inputs = shape_inputs(motion, name)
             assert inputs is not None
-            local = emphasis_module._interior_in_parent_frame(
-                motion, name, times, emphasis_module._key_angles(motion, name, times))
+            local = shape_emphasis_module._interior_in_parent_frame(
+                motion, name, times, shape_emphasis_module._key_angles(motion, name, times))
             np.testing.assert_allclose(local, world, atol=1e-9)
             np.testing.assert_array_equal(inputs.checks, np.where(np.diff(world) >= -1e-6, 1, -1))

@@ -5,7 +5,9 @@ motion it edits and hands it every new version of the motion (:meth:`EditSession
 the session re-runs the filter on what the edit changed only
 (:func:`engine.method.emphasis.emphasize_after`: the splices of the angle emphasis, the
 shape work, the effective-site flags and the sample plan) and keeps the result for the next
-edit. Every value it returns equals a fresh :func:`~engine.method.emphasis.emphasize` of the
+edit. The result's :class:`~engine.incremental.work.ResultWork` (shape work, effective
+flags, the sample plan and what sampling computed of it) is the record the next edit's
+work is built from; the session holds it through the latest result. Every value it returns equals a fresh :func:`~engine.method.emphasis.emphasize` of the
 same motion (the incremental property tests in ``tests/engine/method`` check it bit for bit).
 
 This module sits above :mod:`engine.method` (it drives the filter); :mod:`engine.incremental.change`
@@ -16,7 +18,8 @@ from __future__ import annotations
 
 import numpy.typing as npt
 
-from engine.method.emphasis import EmphasisResult, emphasize_after
+from engine.incremental.change import MotionChange
+from engine.method.emphasis import EmphasisResult, emphasize_after, emphasize_changed
 from engine.method.sampling import SampledMotion, sample
 from engine.model.motion import Motion
 
@@ -36,8 +39,18 @@ class EditSession:
         """The latest result (None before the first :meth:`emphasize`)."""
         return self._result
 
-    def emphasize(self, motion: Motion) -> EmphasisResult:
+    def emphasize(self, motion: Motion, change: MotionChange | None = None) -> EmphasisResult:
         """The emphasis of ``motion`` (not modified), computed from the latest result's work.
+
+        Parameters
+        ----------
+        motion
+            The motion to emphasise.
+        change
+            The edit that made ``motion``, when the caller computed it
+            (:func:`~engine.incremental.change.edit_change`): used when it is the edit of the
+            latest result's motion, so the record is computed once per edit; else (None, or
+            another edit's) the session computes its own.
 
         Returns
         -------
@@ -47,7 +60,11 @@ class EditSession:
         """
         previous = self._result
         if previous is None or previous.motion is not motion:
-            previous = self._result = emphasize_after(motion, previous)
+            if (previous is not None and change is not None and change.is_from(previous.motion)
+                    and change.keys == tuple(previous.keys)):
+                previous = self._result = emphasize_changed(motion, previous, change)
+            else:
+                previous = self._result = emphasize_after(motion, previous)
         return previous
 
     def sample(self, frames: npt.ArrayLike) -> SampledMotion:

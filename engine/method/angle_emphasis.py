@@ -150,7 +150,7 @@ def _classify(v: FloatArray, offsets: IntArray, tolerance: float) -> npt.NDArray
 
 
 @dataclass(frozen=True, eq=False)
-class _PackedSites:
+class PackedSites:
     channel: IntArray
     kind: npt.NDArray[np.int8]
     key: IntArray
@@ -166,7 +166,7 @@ def emphasize_packed(
     turn: BoolArray,
     reaction: BoolArray,
     tolerance: float = ZERO_TOLERANCE,
-) -> tuple[PackedCurves, _PackedSites]:
+) -> tuple[PackedCurves, PackedSites]:
     """Angle emphasis of every channel at once (equations 1-6).
 
     Parameters
@@ -181,7 +181,7 @@ def emphasize_packed(
 
     Returns
     -------
-    PackedCurves, _PackedSites
+    PackedCurves, PackedSites
         The emphasised keys (keys with turns applied, plus anticipation and reaction
         points, strictly increasing in time within each channel) and the sites,
         ordered by channel, then time.
@@ -295,7 +295,7 @@ def emphasize_packed(
     s_time = np.concatenate([tp, t[it], trr])[order]
     s_angle = np.concatenate([thp, tht, thr])[order]
     s_chan = channel_of(s_idx)
-    sites = _PackedSites(s_chan, s_kind, s_idx - off[s_chan], s_time, s_angle)
+    sites = PackedSites(s_chan, s_kind, s_idx - off[s_chan], s_time, s_angle)
     return emphasised, sites
 
 
@@ -328,11 +328,11 @@ def emphasize_channel(
         np.array([settings.reaction]),
     )
     return ChannelEmphasis(
-        obj, axis, channel, emph.channel(0), tuple(_site_records(sites, [(obj, axis)]))
+        obj, axis, channel, emph.channel(0), tuple(site_records(sites, [(obj, axis)]))
     )
 
 
-def _site_records(sites: _PackedSites, keys: Sequence[ChannelKey]) -> list[Site]:
+def site_records(sites: PackedSites, keys: Sequence[ChannelKey]) -> list[Site]:
     return [
         Site(keys[c][0], keys[c][1], SITE_KINDS[kd], int(i), float(tm), float(an))
         for c, kd, i, tm, an in zip(
@@ -380,7 +380,7 @@ class SiteArrays:
                  or np.array_equal(self.effective, other.effective)))
 
 
-def _spliced_curves(curves: PackedCurves, channels: Sequence[int], new: PackedCurves) -> PackedCurves:
+def spliced_curves(curves: PackedCurves, channels: Sequence[int], new: PackedCurves) -> PackedCurves:
     """``curves`` with its channels ``channels`` (increasing) replaced by the channels of
     ``new``, in order (the other channels' keys copied as they are)."""
     off = curves.offsets
@@ -418,7 +418,7 @@ def _spliced_curves(curves: PackedCurves, channels: Sequence[int], new: PackedCu
 
 
 def _spliced_handles(curves: PackedCurves, channels: Sequence[int], new: PackedCurves) -> FloatArray | None:
-    """The handle rows of :func:`_spliced_curves`'s result (None when neither side has any)."""
+    """The handle rows of :func:`spliced_curves`'s result (None when neither side has any)."""
     if curves.handles is None and new.handles is None:
         return None
     off = curves.offsets
@@ -432,7 +432,7 @@ def _spliced_handles(curves: PackedCurves, channels: Sequence[int], new: PackedC
     return np.concatenate(rows)
 
 
-def _spliced_sites(sites: _PackedSites, channels: Sequence[int], new: _PackedSites) -> _PackedSites:
+def spliced_sites(sites: PackedSites, channels: Sequence[int], new: PackedSites) -> PackedSites:
     """``sites`` (ordered by channel) with those of channels ``channels`` (increasing)
     replaced by ``new``'s, whose channel j is ``channels[j]``."""
     chosen = np.asarray(channels, dtype=np.intp)
@@ -453,7 +453,7 @@ def _spliced_sites(sites: _PackedSites, channels: Sequence[int], new: _PackedSit
         parts.append(old[picks[-1]])
         return np.concatenate(parts)
 
-    return _PackedSites(
+    return PackedSites(
         merged(sites.channel, new_channel).astype(np.intp, copy=False),
         merged(sites.kind, new.kind).astype(np.int8, copy=False),
         merged(sites.key, new.key).astype(np.intp, copy=False),

@@ -30,11 +30,11 @@ import numpy as np
 
 from engine.method.angle_emphasis import (
     ZERO_TOLERANCE,
+    PackedSites,
     _classify,
-    _PackedSites,
-    _spliced_curves,
-    _spliced_sites,
     emphasize_packed,
+    spliced_curves,
+    spliced_sites,
 )
 from engine.model.curves import Channel, FloatArray, Interpolant, ModeArray, PackedCurves
 from engine.types import BoolArray
@@ -52,7 +52,7 @@ def emphasize_packed_beat(
     beat: BoolArray,
     method: Interpolant = "pchip",
     tolerance: float = ZERO_TOLERANCE,
-) -> tuple[PackedCurves, _PackedSites]:
+) -> tuple[PackedCurves, PackedSites]:
     """Angle emphasis of every channel, from the local beat where ``beat`` is set.
 
     Parameters
@@ -72,7 +72,7 @@ def emphasize_packed_beat(
 
     Returns
     -------
-    PackedCurves, _PackedSites
+    PackedCurves, PackedSites
         As :func:`~engine.method.emphasis.emphasize_packed`: emphasised keys strictly
         increasing in time within each channel, sites ordered by channel, then time (a
         site's ``key`` is the index of its key among the channel's own keys). Each channel
@@ -104,10 +104,10 @@ def emphasize_packed_beat(
     # Sites: the coarse key index back to the channel's own key index.
     own_key = np.concatenate(beat_index)[beat_off[s_coarse.channel] + s_coarse.key] if s_coarse.key.size \
         else s_coarse.key
-    s_coarse = _PackedSites(s_coarse.channel, s_coarse.kind, own_key.astype(np.intp), s_coarse.time,
+    s_coarse = PackedSites(s_coarse.channel, s_coarse.kind, own_key.astype(np.intp), s_coarse.time,
                             s_coarse.angle)
     dense = _displaced([curves.channel(c) for c in redo.tolist()], coarse, e_coarse, method)
-    return _spliced_curves(emphasised, redo.tolist(), dense), _spliced_sites(sites, redo.tolist(), s_coarse)
+    return spliced_curves(emphasised, redo.tolist(), dense), spliced_sites(sites, redo.tolist(), s_coarse)
 
 
 def _displaced(originals: Sequence[Channel], coarse: PackedCurves, e_coarse: PackedCurves,

@@ -51,9 +51,12 @@ def changed_channels(before: EmphasisResult, after: EmphasisResult) -> list[Chan
     if (a.capture is not None or b.capture is not None or a.skeleton is not b.skeleton
             and a.skeleton != b.skeleton or a.interpolant != b.interpolant or before.keys != after.keys):
         return None
-    # Only the channels the edit replaced can differ (MotionChange.edited); of those, the ones
-    # whose keys differ in value (an undo may bring back equal keys).
-    change = motion_change(a, b, after.keys)
+    # Only the channels the edit replaced can differ (MotionChange.edited: the record the
+    # result was computed with when it is of this edit); of those, the ones whose keys differ
+    # in value (an undo may bring back equal keys).
+    change = after.change
+    if change is None or not change.is_from(a):
+        change = motion_change(a, b, after.keys)
     return [after.keys[c] for c in change.edited if before.original.channel(c) != after.original.channel(c)]
 
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.method.caf import CafResult
-from engine.method.emphasis import EmphasisResult, _PackedSites
+from engine.method.emphasis import EmphasisResult, PackedSites
 from engine.model.curves import PackedCurves
 from engine.model.motion import Motion
 from engine.model.planting import Planting
@@ -68,5 +68,5 @@ def caf_as_result(caf: CafResult) -> EmphasisResult:
         np.arange(count + 1, dtype=np.intp) * grid.size, None,
     )
     empty = np.zeros(0, dtype=np.intp)
-    sites = _PackedSites(empty, np.zeros(0, dtype=np.int8), empty.copy(), np.zeros(0), np.zeros(0))
+    sites = PackedSites(empty, np.zeros(0, dtype=np.int8), empty.copy(), np.zeros(0), np.zeros(0))
     return EmphasisResult(motion, keys, result.original, emphasised, sites)

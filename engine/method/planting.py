@@ -205,8 +205,6 @@ class CaptureLimbs:
 _LIMBS: OrderedDict[_Key, tuple[weakref.ref[object], object, CaptureLimbs]] = OrderedDict()
 #: The last end blends: key (the inputs' bytes at an end frame) -> blend per chain, frames.
 _BLENDS: OrderedDict[_Key, FloatArray] = OrderedDict()
-#: The end blends of the last few results: id -> (weak reference to the result, end -> blends).
-_RESULT_BLENDS: OrderedDict[int, tuple[weakref.ref[object], dict[float, FloatArray]]] = OrderedDict()
 #: How many end blends are remembered (a few clips' worth).
 BLEND_MEMO_SIZE = 4096
 #: Blends are whole fractions 1 / BLEND_QUANTUM of a frame.
@@ -423,20 +421,9 @@ def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
     return tuple(out)
 
 
-def _result_blends(motion: Motion, sampler: Sampler, token: object, frames: FloatArray) -> Blends | None:
-    """:func:`plant_blends`, its end blends remembered per ``token`` (the emphasis result sampled)."""
-    entry = _RESULT_BLENDS.get(id(token))
-    if entry is None or entry[0]() is not token:
-        entry = (weakref.ref(token), {})
-        _RESULT_BLENDS[id(token)] = entry
-        while len(_RESULT_BLENDS) > MEMO_SIZE:
-            _RESULT_BLENDS.popitem(last=False)
-    return plant_blends(motion, sampler, frames, entry[1])
-
-
 def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emphasised: FloatArray,
                   size: FloatArray, translation: FloatArray, sampler: Sampler | None = None,
-                  token: object = None) -> None:
+                  known_blends: dict[float, FloatArray] | None = None) -> None:
     """Plant the limbs of sampled ``emphasised`` angles and ``size``, in place.
 
     Parameters
@@ -451,6 +438,11 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
         ``(F, N)`` emphasised sizes; updated (planted limbs blend to 1).
     translation
         ``(F, N, 3)`` the translations both poses share.
+    sampler
+        The unplanted values at given frames (for the end blends of a capture's plants).
+    known_blends
+        The end blends already solved for the same result (see :func:`plant_blends`), read
+        and extended; kept by the caller (the result's work record), None to keep nothing.
 
     Notes
     -----
@@ -471,8 +463,7 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
         return
     blends = None
     if sampler is not None and motion.capture is not None:
-        blends = (plant_blends(motion, sampler, frames) if token is None
-                  else _result_blends(motion, sampler, token, frames))
+        blends = plant_blends(motion, sampler, frames, known_blends)
     memo = frames.size <= MEMO_FRAMES
     if memo:
         # What the chains and weights read, all immutable: the same objects give the same

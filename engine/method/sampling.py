@@ -3,7 +3,7 @@ any frames, every curve at once, with the capture's offset layer and planted lim
 
 :func:`sample` is what the viewport, bakes, renders and exports read; it evaluates the
 packed curves of an :class:`~engine.method.emphasis.EmphasisResult` (built once per
-result, :class:`_SamplePlan`), puts a capture's dense data under them
+result, :class:`SamplePlan`), puts a capture's dense data under them
 (``capture + E - I``, see :func:`sample`), keeps a capture's heading
 (:mod:`engine.method.heading`) and plants the limbs the motion plants
 (:mod:`engine.method.planting`).
@@ -60,10 +60,13 @@ class EmphasisResult(Protocol):
     @property
     def shapes(self) -> Mapping[str, ObjectShape]: ...
 
-    @property
-    def _sample_plan(self) -> _SamplePlan: ...
-
-
+    def sample_plan(self) -> tuple[SamplePlan, PlanMemo]:
+        """The result's sample plan, built or spliced once, and the memo of what sampling
+        computed of it, both kept by the result's work record
+        (:class:`engine.incremental.work.ResultWork`, owned by the caller: an
+        :class:`~engine.incremental.session.EditSession`, or a one-off result's own): the
+        sampler keeps nothing itself."""
+        ...
 
 
 def _flat_columns(motion: Motion, keys: Sequence[ChannelKey]) -> IntArray:
@@ -193,13 +196,14 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     """
     asked = np.asarray(frames, dtype=np.float64).reshape(-1)
     # A loop plays on: a frame outside its period is the frame whole periods away inside it.
-    loop = result._sample_plan.sources.loop
+    plan, memo = result.sample_plan()
+    loop = plan.sources.loop
     q = asked if loop is None else wrapped_frames(asked, loop)
-    original, emphasised, size, translation = _unplanted(result, q)
+    original, emphasised, size, translation = _unplanted(result, plan, memo, q)
     # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion
     # has them; on capture each plant's blends are sized from the unplanted poses at its ends.
     plant_sampled(result.motion, q, original, emphasised, size, translation,
-                  lambda ends: _unplanted_at_each(result, ends), result)
+                  lambda ends: _unplanted_at_each(result, plan, memo, ends), memo.blends)
     base = result.motion.base_scale_at(q)
     if base is not None:
         # A glTF file's animated scale (Motion.base_scales), the shape emphasis on top; after
@@ -216,20 +220,30 @@ def unemphasised_sizes(result: EmphasisResult, frames: npt.ArrayLike) -> FloatAr
     motion without. :func:`sample`'s sizes are these times the shape emphasis.
     """
     asked = np.asarray(frames, dtype=np.float64).reshape(-1)
-    loop = result._sample_plan.sources.loop
+    loop = result.sample_plan()[0].sources.loop
     q = asked if loop is None else wrapped_frames(asked, loop)
     base = result.motion.base_scale_at(q)
     out: FloatArray = np.ones((asked.size, len(result.motion.skeleton))) if base is None else base
     return out
 
 
-def _unplanted(result: EmphasisResult,
+def unplanted(result: EmphasisResult,
+              frames: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """:func:`sample`'s original, emphasised, size and translation arrays at ``frames`` before
+    planting (the roots' heading bounded on a capture): what the end blends of a capture's
+    plants are sized from (:func:`engine.method.planting.plant_blends`). ``frames`` lie inside
+    a loop's period (the caller's obligation; :func:`sample` brings them there)."""
+    plan, memo = result.sample_plan()
+    return _unplanted(result, plan, memo, np.asarray(frames, dtype=np.float64).reshape(-1))
+
+
+def _unplanted(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo,
                q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """:func:`sample`'s original, emphasised, size and translation arrays before planting."""
-    return _unplanted_views(result, _unplanted_block(result, q))
+    return _unplanted_views(result, plan, _unplanted_block(result, plan, memo, q))
 
 
-def _unplanted_at_each(result: EmphasisResult,
+def _unplanted_at_each(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo,
                        ends: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """:func:`_unplanted` at ``ends`` (the plant ends whose blends are sized), each through the
     one-frame path: a result spliced from an earlier one (a key drag, a slider step) has the
@@ -237,16 +251,16 @@ def _unplanted_at_each(result: EmphasisResult,
     values are those of the batched path, bit for bit (curves, capture layer and heading are
     evaluated frame by frame either way)."""
     if ends.size == 0:
-        return _unplanted(result, ends)
-    blocks = [_unplanted_block(result, ends[i: i + 1]) for i in range(ends.size)]
-    return _unplanted_views(result, blocks[0] if len(blocks) == 1 else np.concatenate(blocks, axis=1))
+        return _unplanted(result, plan, memo, ends)
+    blocks = [_unplanted_block(result, plan, memo, ends[i: i + 1]) for i in range(ends.size)]
+    return _unplanted_views(result, plan, blocks[0] if len(blocks) == 1 else np.concatenate(blocks, axis=1))
 
 
-def _unplanted_views(result: EmphasisResult,
+def _unplanted_views(result: EmphasisResult, plan: SamplePlan,
                      block: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The original, emphasised, size and translation views of a sampled ``block``, the roots'
     heading bounded on a capture."""
-    n = result._sample_plan.n_objects
+    n = plan.n_objects
     original = _per_frame(block[: 3 * n], n)
     emphasised = _per_frame(block[3 * n: 6 * n], n)
     translation = _per_frame(block[6 * n: 9 * n], n)
@@ -259,10 +273,9 @@ def _unplanted_views(result: EmphasisResult,
     return original, emphasised, size, translation
 
 
-def _unplanted_block(result: EmphasisResult, q: FloatArray) -> FloatArray:
+def _unplanted_block(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo, q: FloatArray) -> FloatArray:
     """The ``(10 * n_objects, F)`` block of :func:`_unplanted` before the heading bound."""
     motion = result.motion
-    plan = result._sample_plan
     n, f = plan.n_objects, q.size
     # One allocation for every output, one row per channel (each channel's frames
     # contiguous, as the evaluator writes them): no transposing copies, and one
@@ -271,17 +284,17 @@ def _unplanted_block(result: EmphasisResult, q: FloatArray) -> FloatArray:
     rows = plan.rows
     if f == 1:
         # A viewport's frame: one pass over the keys that frame depends on, for
-        # every curve at once (or for the curves an edit changed: _SamplePlan.at),
+        # every curve at once (or for the curves an edit changed: SamplePlan.at),
         # then one scatter.
         block[:, 0] = plan.fill
-        values = plan.at(q, motion.interpolant)
+        values = memo.at(plan, q, motion.interpolant)
         sizes = values[plan.sizes]
         np.maximum(sizes, MIN_SIZE, out=sizes)
         block[rows] = values[: rows.size]
         baselines = values[plan.baselines]
     else:
         # Many frames: each part straight into its rows where they are contiguous.
-        for part in plan.parts:
+        for part in memo.parts(plan):
             if not (isinstance(part.rows, slice) and part.rows == part.region):
                 block[part.region].fill(part.fill)
             if part.curves.count == 0:
@@ -295,13 +308,13 @@ def _unplanted_block(result: EmphasisResult, q: FloatArray) -> FloatArray:
                 np.maximum(dest, MIN_SIZE, out=dest)
             if not isinstance(part.rows, slice):
                 block[part.rows] = dest
-        baselines = plan.baseline_curves.evaluate(q, motion.interpolant)
+        baselines = memo.baseline_curves(plan).evaluate(q, motion.interpolant)
     if plan.capture_frames is not None:
-        _capture_layer(plan, block, q, baselines)
+        _capture_layer(plan, memo, block, q, baselines)
     return block
 
 
-_Rows: TypeAlias = slice | IntArray
+Rows: TypeAlias = slice | IntArray
 
 
 @dataclass(frozen=True, eq=False)
@@ -314,7 +327,7 @@ class _SamplePart:
     """
 
     curves: PackedCurves
-    rows: _Rows
+    rows: Rows
     region: slice
     fill: float
     floor: bool = False
@@ -323,10 +336,10 @@ class _SamplePart:
 #: A run of keys: times, values, per-key modes (None: all inherit) and handle rows (None:
 #: auto-clamped).
 _Keys: TypeAlias = tuple[FloatArray, FloatArray, ModeArray | None, FloatArray | None]
-#: Frames a plan remembers its curves' values at (:meth:`_SamplePlan.at`): a viewport's few, and the
+#: Frames a plan remembers its curves' values at (:meth:`PlanMemo.at`): a viewport's few, and the
 #: plant ends whose blends a sample sizes (:func:`_unplanted_at_each`).
 _FRAMES_KEPT = 16
-#: Past this many changed curves of a recipe's section, :meth:`_SamplePlan.at` evaluates the
+#: Past this many changed curves of a recipe's section, :meth:`PlanMemo.at` evaluates the
 #: section packed rather than curve by curve (a Python evaluation per curve).
 _SCALAR_CURVES = 8
 
@@ -337,7 +350,7 @@ class _CurveRecipe:
     ``replaced`` maps a channel index below ``baselines_start`` to its keys, and
     ``baselines`` (when not None) replaces every channel from ``baselines_start`` on (the
     capture baselines, the last group). Building the packed arrays copies every key; a
-    key drag needs only the replaced channels (:meth:`_SamplePlan.at`)."""
+    key drag needs only the replaced channels (:meth:`PlanMemo.at`)."""
 
     root: PackedCurves
     replaced: Mapping[int, _Keys]
@@ -381,136 +394,94 @@ class _CurveRecipe:
         return curves
 
 
-class _PlanMemo:
-    """What a :class:`_SamplePlan` computes on first use and keeps: its packed ``curves``, its
-    ``parts`` and ``baseline_curves``, its curves' values at the last few single frames
-    (``at``, see :meth:`_SamplePlan.at`), and the capture series at the last few single
-    frames (``dense_at``, see :func:`_capture_layer`; one dict shared by the plans spliced
-    from this one, which share its series). Derived values only, never data of the plan."""
+class PlanMemo:
+    """What sampling computes of one :class:`SamplePlan` on first use, kept by the plan's owner
+    (the result's work record, :class:`engine.incremental.work.ResultWork`; the plan and the
+    sampler keep nothing): the plan's packed ``curves``, its ``parts`` and ``baseline_curves``,
+    its curves' values at the last few single frames (``known``, see :meth:`at`), and the
+    capture series at the last few single frames (``dense_at``, see :func:`_capture_layer`; one
+    dict shared by the memos of the plans spliced from this one, which share its series) and
+    the end blends of the result's plants (``blends``).
+    Derived values only, never data of the plan. Not thread-safe (one caller at a time)."""
 
-    __slots__ = ("at", "baseline_curves", "curves", "dense_at", "parts")
+    __slots__ = ("_baseline_curves", "_curves", "_parts", "blends", "dense_at", "known")
 
     def __init__(self, dense_at: dict[bytes, FloatArray] | None = None) -> None:
-        self.curves: PackedCurves | None = None
-        self.parts: tuple[_SamplePart, ...] | None = None
-        self.baseline_curves: PackedCurves | None = None
-        self.at: dict[tuple[bytes, str], FloatArray] = {}
+        self._curves: PackedCurves | None = None
+        self._parts: tuple[_SamplePart, ...] | None = None
+        self._baseline_curves: PackedCurves | None = None
+        self.known: dict[tuple[bytes, str], FloatArray] = {}
         self.dense_at: dict[bytes, FloatArray] = {} if dense_at is None else dense_at
+        #: The end blends of a capture's plants solved for this plan's result (end frame ->
+        #: blend per chain; :func:`engine.method.planting.plant_blends`).
+        self.blends: dict[float, FloatArray] = {}
 
+    def packed(self) -> PackedCurves | None:
+        """The plan's packed curves if :meth:`curves` built them, else None."""
+        return self._curves
 
-#: An earlier plan's values at one frame (key: the frame's bytes and the interpolant) with the
-#: curves that differ from it in this plan.
-_InheritedFrames: TypeAlias = Mapping[tuple[bytes, str], tuple[FloatArray, frozenset[int]]]
-
-
-@dataclass(frozen=True, eq=False, kw_only=True)
-class _SamplePlan:
-    """A result's curves and index arrays for :func:`sample`, built once per result.
-
-    The output block has ``10 * n_objects`` rows: original angles, emphasised
-    angles, translations (3 per object each, in skeleton order, x, y, z), then sizes.
-    :attr:`curves` packs every keyed curve sampled: the original rotations, the
-    emphasised ones, the size curves (when shape emphasis is on), the translations
-    and the capture baselines of edited channels; curve ``c < rows.size`` goes to
-    block row ``rows[c]``; ``sizes`` and ``baselines`` are their channel ranges.
-    ``fill`` is the block column before any curve is written (0 for angles and
-    translations, 1 for sizes); :attr:`parts` the same curves grouped for many frames
-    (``layout``: each group's channel range, rows, region, fill and floor),
-    :attr:`baseline_curves` the baselines alone. Every array is read-only.
-
-    The capture layer (see :func:`sample`): dense series ``capture_series`` at
-    ``capture_frames``; ``layer`` (rows of the original angles, indices into the
-    series) are channels whose keys are their baseline, ``edited`` the same plus
-    indices into the baselines, ``capture_translation`` (block rows, series).
-
-    ``recipe`` makes the curves (packed on first use); ``inherited`` holds an earlier
-    plan's values at some frames with the channels that differ here (see :meth:`at`;
-    read-only). Every field is fixed when the plan is made; what it computes on first use
-    is kept in ``memo`` (:class:`_PlanMemo`), not compared.
-    """
-
-    n_objects: int
-    rows: IntArray
-    sizes: slice
-    baselines: slice
-    fill: FloatArray
-    layout: tuple[tuple[slice, _Rows, slice, float, bool], ...]
-    capture_frames: FloatArray | None
-    capture_series: tuple[FloatArray, ...]
-    layer: tuple[_Rows, _Rows]
-    edited: tuple[_Rows, _Rows, _Rows]
-    capture_translation: tuple[_Rows, _Rows]
-    sources: _PlanSources
-    recipe: _CurveRecipe
-    count: int
-    inherited: _InheritedFrames = field(default_factory=lambda: MappingProxyType({}))
-    memo: _PlanMemo = field(default_factory=_PlanMemo, repr=False, compare=False)
-
-    @property
-    def curves(self) -> PackedCurves:
-        """Every curve, packed (see the class docstring)."""
-        curves = self.memo.curves
+    def curves(self, plan: SamplePlan) -> PackedCurves:
+        """Every curve of ``plan`` (the plan this memo belongs to), packed (see :class:`SamplePlan`)."""
+        curves = self._curves
         if curves is None:
-            curves = self.memo.curves = self.recipe.packed()
+            curves = self._curves = plan.recipe.packed()
         return curves
 
-    @property
-    def parts(self) -> tuple[_SamplePart, ...]:
-        """The curves grouped for many frames."""
-        parts = self.memo.parts
+    def parts(self, plan: SamplePlan) -> tuple[_SamplePart, ...]:
+        """The curves of ``plan`` grouped for many frames."""
+        parts = self._parts
         if parts is None:
-            curves = self.curves
-            parts = self.memo.parts = tuple(
+            curves = self.curves(plan)
+            parts = self._parts = tuple(
                 _SamplePart(_sub_curves(curves, span), rows, region, fill, floor)
-                for span, rows, region, fill, floor in self.layout)
+                for span, rows, region, fill, floor in plan.layout)
         return parts
 
-    @property
-    def baseline_curves(self) -> PackedCurves:
-        """The capture baselines of the edited channels alone."""
-        curves = self.memo.baseline_curves
+    def baseline_curves(self, plan: SamplePlan) -> PackedCurves:
+        """The capture baselines of ``plan``'s edited channels alone."""
+        curves = self._baseline_curves
         if curves is None:
-            curves = self.memo.baseline_curves = _sub_curves(self.curves, self.baselines)
+            curves = self._baseline_curves = _sub_curves(self.curves(plan), plan.baselines)
         return curves
 
     def frames_known(self) -> list[tuple[tuple[bytes, str], FloatArray]]:
         """The frames :meth:`at` has the values of, oldest first, with those values."""
-        return list(self.memo.at.items())
+        return list(self.known.items())
 
-    def at(self, q: FloatArray, method: Interpolant) -> FloatArray:
-        """Every curve's value at the one frame ``q`` (shape ``(1,)``), ``(count, 1)``, a
-        fresh array: exactly what evaluating :attr:`curves` there gives.
+    def at(self, plan: SamplePlan, q: FloatArray, method: Interpolant) -> FloatArray:
+        """Every curve's value of ``plan`` at the one frame ``q`` (shape ``(1,)``), ``(count, 1)``,
+        a fresh array: exactly what evaluating :meth:`curves` there gives.
 
         Remembered for the last few frames; an inherited frame (an earlier plan's, see
-        :func:`_spliced_plan`) takes its values and evaluates only the changed curves
+        :func:`spliced_plan`) takes its values and evaluates only the changed curves
         (a curve's value at a frame reads its own keys alone).
         """
         key = (q.tobytes(), method)  # bytes: -0.0 is not 0.0 here
-        known = self.memo.at
+        known = self.known
         values = known.get(key)
         if values is None:
-            old = self.inherited.get(key)
+            old = plan.inherited.get(key)
             # At frame -0.0 a packed evaluation's u = q - t_g may be -0.0 or, clamped for a
             # curve starting later, +0.0: the sign of a zero value then depends on the other
             # curves. Evaluated whole there.
             frame = float(q[0])
             changed: set[int] | frozenset[int] = frozenset() if old is None else old[1]
-            section = self.recipe.section
+            section = plan.recipe.section
             if section is not None and len(changed) > _SCALAR_CURVES:
                 # A rate change: the emphasised section evaluated as its own packed curves
                 # (one pass over the keys near the frame), the rest curve by curve.
                 start, stop = section[0], section[0] + section[1].count
-                replaced = self.recipe.replaced
+                replaced = plan.recipe.replaced
                 # A later edit's channels inside it are its own keys, not the section's.
                 changed = {c for c in changed if not start <= c < stop}.union(
                     c for c in replaced if start <= c < stop)
             else:
                 section = None
-            if old is None or past_half(len(changed), self.count) or math.copysign(1.0, frame) < 0.0:
-                values = _one_frame(self.curves, q, method)
+            if old is None or past_half(len(changed), plan.count) or math.copysign(1.0, frame) < 0.0:
+                values = _one_frame(self.curves(plan), q, method)
             else:
-                values = np.empty((self.count, 1))
-                n = min(old[0].shape[0], self.count)
+                values = np.empty((plan.count, 1))
+                n = min(old[0].shape[0], plan.count)
                 values[:n] = old[0][:n]
                 if section is not None:
                     start, curves = section
@@ -520,17 +491,65 @@ class _SamplePlan:
                     if len(chosen) > _SCALAR_CURVES:
                         # Many curves (a shape-rate step changes every size curve): their
                         # keys packed and evaluated in one pass, the same bits.
-                        values[chosen] = _one_frame(_packed_keys([self.recipe.keys_of(c) for c in chosen]),
+                        values[chosen] = _one_frame(_packed_keys([plan.recipe.keys_of(c) for c in chosen]),
                                                     q, method)
                     else:
-                        values[chosen, 0] = [self._value(c, frame, method) for c in chosen]
+                        values[chosen, 0] = [plan.value(c, frame, method) for c in chosen]
             values.setflags(write=False)
             known[key] = values
             while len(known) > _FRAMES_KEPT:
                 del known[next(iter(known))]
         return values.copy()
 
-    def _value(self, c: int, frame: float, method: Interpolant) -> float:
+
+#: An earlier plan's values at one frame (key: the frame's bytes and the interpolant) with the
+#: curves that differ from it in this plan.
+_InheritedFrames: TypeAlias = Mapping[tuple[bytes, str], tuple[FloatArray, frozenset[int]]]
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SamplePlan:
+    """A result's curves and index arrays for :func:`sample`, built once per result.
+
+    The output block has ``10 * n_objects`` rows: original angles, emphasised
+    angles, translations (3 per object each, in skeleton order, x, y, z), then sizes.
+    Its curves (:meth:`PlanMemo.curves`) pack every keyed curve sampled: the original rotations, the
+    emphasised ones, the size curves (when shape emphasis is on), the translations
+    and the capture baselines of edited channels; curve ``c < rows.size`` goes to
+    block row ``rows[c]``; ``sizes`` and ``baselines`` are their channel ranges.
+    ``fill`` is the block column before any curve is written (0 for angles and
+    translations, 1 for sizes); :meth:`PlanMemo.parts` the same curves grouped for many
+    frames (``layout``: each group's channel range, rows, region, fill and floor),
+    :meth:`PlanMemo.baseline_curves` the baselines alone. Every array is read-only.
+
+    The capture layer (see :func:`sample`): dense series ``capture_series`` at
+    ``capture_frames``; ``layer`` (rows of the original angles, indices into the
+    series) are channels whose keys are their baseline, ``edited`` the same plus
+    indices into the baselines, ``capture_translation`` (block rows, series).
+
+    ``recipe`` makes the curves (packed on first use); ``inherited`` holds an earlier
+    plan's values at some frames with the channels that differ here (see :meth:`at`;
+    read-only). Plain data: every field is fixed when the plan is made; what sampling
+    computes of it on first use is kept in a :class:`PlanMemo` its owner holds.
+    """
+
+    n_objects: int
+    rows: IntArray
+    sizes: slice
+    baselines: slice
+    fill: FloatArray
+    layout: tuple[tuple[slice, Rows, slice, float, bool], ...]
+    capture_frames: FloatArray | None
+    capture_series: tuple[FloatArray, ...]
+    layer: tuple[Rows, Rows]
+    edited: tuple[Rows, Rows, Rows]
+    capture_translation: tuple[Rows, Rows]
+    sources: _PlanSources
+    recipe: _CurveRecipe
+    count: int
+    inherited: _InheritedFrames = field(default_factory=lambda: MappingProxyType({}))
+
+    def value(self, c: int, frame: float, method: Interpolant) -> float:
         """Curve ``c``'s value at ``frame``: the keys :func:`keys_near` picks, evaluated in
         Python floats (:func:`engine.model.curves._scalar_value`, the same bits as
         evaluating them packed: a few keys, where numpy's per-call cost would dominate)."""
@@ -549,7 +568,7 @@ class _SamplePlan:
 
 @dataclass(frozen=True, eq=False)
 class _PlanSources:
-    """What a :class:`_SamplePlan` was built from, for :func:`_spliced_plan` to tell which of
+    """What a :class:`SamplePlan` was built from, for :func:`spliced_plan` to tell which of
     its curves a later result shares (compared by identity: the parts are immutable).
 
     ``rotations`` are the unemphasised channels of ``keys``; ``size_names`` the objects
@@ -575,7 +594,7 @@ class _PlanSources:
     loop: tuple[float, float] | None = None
 
 
-def _as_rows(indices: Sequence[int] | IntArray) -> _Rows:
+def _as_rows(indices: Sequence[int] | IntArray) -> Rows:
     """``indices`` as a slice when they are consecutive and increasing (a view, not a
     gather), else as an index array."""
     rows = np.array(indices, dtype=np.intp).reshape(-1)
@@ -608,7 +627,7 @@ def _is_edited(cap: Capture, key: ChannelKey, motion: Motion) -> bool:
     return not (base is None or base is current or (current is not None and base == current))
 
 
-def _layer_rows(sources: _PlanSources) -> tuple[tuple[_Rows, _Rows], tuple[_Rows, _Rows, _Rows],
+def _layer_rows(sources: _PlanSources) -> tuple[tuple[Rows, Rows], tuple[Rows, Rows, Rows],
                                                 list[Channel]]:
     """The plan's ``layer`` and ``edited`` rows and the baselines of the edited channels, in
     row order (series ``i`` is the capture rotation channel ``sources.capture_keys[i]``)."""
@@ -631,8 +650,8 @@ def _layer_rows(sources: _PlanSources) -> tuple[tuple[_Rows, _Rows], tuple[_Rows
             (_as_rows(edited[0]), _as_rows(edited[1]), _as_rows(edited[2])), base_channels)
 
 
-def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
-    """Build :attr:`EmphasisResult._sample_plan` (see :class:`_SamplePlan`)."""
+def plan_sampling(result: EmphasisResult) -> SamplePlan:
+    """The sample plan of ``result`` built afresh (see :class:`SamplePlan`)."""
     motion = result.motion
     sk = motion.skeleton
     n = len(sk)
@@ -694,7 +713,7 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
         (sizes, _as_rows(size_rows), slice(9 * n, 10 * n), 1.0, True),
         (translations, _as_rows(translation_rows), slice(6 * n, 9 * n), 0.0, False),
     )
-    return _SamplePlan(
+    return SamplePlan(
         n_objects=n, rows=rows, sizes=sizes, baselines=baselines, fill=fill, layout=layout,
         capture_frames=None if cap is None else np.asarray(cap.frames, dtype=np.float64),
         capture_series=tuple(series), layer=layer, edited=edited,
@@ -704,9 +723,11 @@ def _plan_sampling(result: EmphasisResult) -> _SamplePlan:
     )
 
 
-def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[int]) -> _SamplePlan | None:
-    """:func:`_plan_sampling` of ``result``, equal in every value, from the ``plan`` of an
-    earlier result of the same skeleton, channels, translations and capture, whose
+def spliced_plan(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo,
+                  changed: frozenset[int]) -> tuple[SamplePlan, PlanMemo] | None:
+    """:func:`plan_sampling` of ``result``, equal in every value, with a fresh memo (sharing the
+    capture series' values at single frames with ``memo``), from the ``plan`` (and its
+    ``memo``) of an earlier result of the same skeleton, channels, translations and capture, whose
     emphasised rotations differ from ``result``'s at most in channels ``changed``
     (indices into ``result.keys``); None when ``result`` is not such a result.
 
@@ -716,7 +737,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     size curves that are not the same objects, and the capture baselines when an edited
     channel leaves or joins its baseline. Everything else (rows, fills, series) is shared,
     and so are the earlier plan's values at the frames it was sampled at, but for the
-    changed curves (:meth:`_SamplePlan.at`). No reference to the earlier plan is kept.
+    changed curves (:meth:`PlanMemo.at`). No reference to the earlier plan is kept.
     """
     motion = result.motion
     src = plan.sources
@@ -765,7 +786,7 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
     )
     n_rot = len(keys)
     # The plan's recipe, or one from its packed curves; then this result's changes.
-    made = plan.memo.curves
+    made = memo.packed()
     recipe = plan.recipe
     if made is not None:
         recipe = _CurveRecipe(made, MappingProxyType({}), None, plan.baselines.start)
@@ -809,20 +830,21 @@ def _spliced_plan(result: EmphasisResult, plan: _SamplePlan, changed: frozenset[
         touched.update(range(baselines.start, baselines.stop))
     # The earlier plan's values at its frames, with the curves that differ from it here.
     inherited = {key: (values, before | touched) for key, (values, before) in plan.inherited.items()}
-    inherited.update((key, (values, frozenset(touched))) for key, values in plan.frames_known())
+    inherited.update((key, (values, frozenset(touched))) for key, values in memo.frames_known())
     while len(inherited) > _FRAMES_KEPT:
         del inherited[next(iter(inherited))]
     layout = tuple((span, rows, region, fill, floor) for (_span, rows, region, fill, floor), span in zip(
         plan.layout, (slice(0, 2 * n_rot), plan.sizes, slice(plan.sizes.stop, baselines.start)), strict=True))
-    return _SamplePlan(
+    spliced = SamplePlan(
         n_objects=plan.n_objects, rows=plan.rows, sizes=plan.sizes, baselines=baselines, fill=plan.fill,
         layout=layout, capture_frames=plan.capture_frames, capture_series=plan.capture_series, layer=layer,
         edited=edited, capture_translation=plan.capture_translation, sources=sources,
         recipe=_CurveRecipe(recipe.root, MappingProxyType(replaced), base_keys, plan.baselines.start,
                             section),
         count=count,
-        inherited=MappingProxyType(inherited), memo=_PlanMemo(dense_at=plan.memo.dense_at),
+        inherited=MappingProxyType(inherited),
     )
+    return spliced, PlanMemo(dense_at=memo.dense_at)
 
 
 #: Keys of the periodic extension a looping motion's curves are sampled with on each side
@@ -1009,14 +1031,15 @@ def capture_offset(motion: Motion, key: ChannelKey, frames: FloatArray) -> Float
 _LAYER_BLOCK = 1 << 15
 
 
-def _capture_layer(plan: _SamplePlan, block: FloatArray, q: FloatArray, baselines: FloatArray) -> None:
+def _capture_layer(plan: SamplePlan, memo: PlanMemo, block: FloatArray, q: FloatArray,
+                   baselines: FloatArray) -> None:
     """Put the sampled keys of ``block`` on the capture (see :func:`sample`), in place.
 
     ``baselines`` holds the edited channels' baselines at ``q``, as ``plan.edited`` indexes them.
     """
     assert plan.capture_frames is not None
     if q.size == 1:  # a viewport's frame: the same series at the same frame, edit after edit
-        known = plan.memo.dense_at
+        known = memo.dense_at
         dense = known.get(q.tobytes())
         if dense is None:
             dense = known[q.tobytes()] = _interp_shared(q, plan.capture_frames, plan.capture_series)
@@ -1055,16 +1078,16 @@ def _capture_layer(plan: _SamplePlan, block: FloatArray, q: FloatArray, baseline
         block[rows] = dense[at]
 
 
-def _count(rows: _Rows) -> int:
+def _count(rows: Rows) -> int:
     return int(rows.stop - rows.start) if isinstance(rows, slice) else int(rows.size)
 
 
-def _part(rows: _Rows, start: int, size: int) -> _Rows:
-    """_Rows ``start`` to ``start + size - 1`` of ``rows`` (a slice stays a slice)."""
+def _part(rows: Rows, start: int, size: int) -> Rows:
+    """Rows ``start`` to ``start + size - 1`` of ``rows`` (a slice stays a slice)."""
     if isinstance(rows, slice):
         return slice(rows.start + start, min(rows.start + start + size, rows.stop))
     return rows[start: start + size]
 
 
-def _shifted(rows: _Rows, by: int) -> _Rows:
+def _shifted(rows: Rows, by: int) -> Rows:
     return slice(rows.start + by, rows.stop + by) if isinstance(rows, slice) else rows + by

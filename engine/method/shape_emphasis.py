@@ -3,7 +3,7 @@ times, the sign from whether the joint opens or closes, floored at :data:`MIN_SI
 
 :func:`shape_inputs` computes what no rate or switch changes (the speed, Check and the
 chosen axis per key interval), :func:`object_shape` the sizes from them; the
-``_shape_work`` records keep the intermediates an edit of one channel's key values can
+``shape_work`` records keep the intermediates an edit of one channel's key values can
 reuse (:mod:`engine.incremental` holds them between edits). It imports the model and
 :mod:`engine.method.angle_emphasis` (the zero tolerance) only.
 """
@@ -144,7 +144,7 @@ class ShapeInputs:
     wraps: bool = False
 
 
-def _shape_sources(motion: Motion, obj: str) -> tuple[object, ...]:
+def shape_sources(motion: Motion, obj: str) -> tuple[object, ...]:
     """The parts of ``motion`` :func:`shape_inputs` reads for ``obj`` (see :class:`ShapeInputs`)."""
     rot, tr = motion.rotations, motion.translations
     x, y, z = (obj, "x"), (obj, "y"), (obj, "z")  # AXES, spelt out: called per object per edit
@@ -152,7 +152,7 @@ def _shape_sources(motion: Motion, obj: str) -> tuple[object, ...]:
             rot.get(y), rot.get(z), tr.get(x), tr.get(y), tr.get(z))
 
 
-def _same_sources(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
+def same_sources(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
     if len(a) != len(b):
         return False
     # The same objects (an object whose channels the edit left alone) before any ==: a
@@ -333,14 +333,14 @@ def _shape_inputs_at(motion: Motion, obj: str, times: FloatArray, theta: FloatAr
         array.setflags(write=False)
     span = loop_span(motion)
     wraps = span is not None and (float(frozen_times[0]), float(frozen_times[-1])) == span
-    return ShapeInputs(obj, frozen_times, speed, checks, axes_used, _shape_sources(motion, obj), wraps)
+    return ShapeInputs(obj, frozen_times, speed, checks, axes_used, shape_sources(motion, obj), wraps)
 
 
 @dataclass(frozen=True, eq=False)
-class _ShapeWork:
+class ShapeWork:
     """One object's equation-7 intermediates at its key times, kept for the object an edit
     changed (a key drag) so that the next edit of one channel's key values recomputes only
-    what that channel feeds (see :func:`_shape_work_after`). Holds arrays only, never a
+    what that channel feeds (see :func:`shape_work_after`). Holds arrays only, never a
     result: one per object, replaced by each step."""
 
     channels: tuple[Channel | None, Channel | None, Channel | None]
@@ -358,7 +358,7 @@ def _fixed_sources(motion: Motion, obj: str) -> tuple[object, ...]:
             tr.get((obj, "x")), tr.get((obj, "y")), tr.get((obj, "z")))
 
 
-def _shape_work(motion: Motion, obj: str) -> tuple[ShapeInputs | None, _ShapeWork | None]:
+def shape_work(motion: Motion, obj: str) -> tuple[ShapeInputs | None, ShapeWork | None]:
     """:func:`shape_inputs` of ``obj`` (the same values) with its intermediates (None where
     there is nothing to keep: fewer than two key times, no parent)."""
     times = _key_times(motion, obj)
@@ -372,7 +372,7 @@ def _shape_work(motion: Motion, obj: str) -> tuple[ShapeInputs | None, _ShapeWor
 
 
 def _work_from(motion: Motion, obj: str, times: FloatArray, theta: FloatArray,
-               parts: _InteriorParts | None) -> tuple[ShapeInputs | None, _ShapeWork | None]:
+               parts: _InteriorParts | None) -> tuple[ShapeInputs | None, ShapeWork | None]:
     """The inputs and the work record from the angles ``theta`` at ``times`` and, when the
     caller has them, the interior parts of those angles."""
     inner = None
@@ -386,16 +386,16 @@ def _work_from(motion: Motion, obj: str, times: FloatArray, theta: FloatArray,
     theta.setflags(write=False)
     rot = motion.rotations
     channels = (rot.get((obj, "x")), rot.get((obj, "y")), rot.get((obj, "z")))
-    return inputs, _ShapeWork(channels, _fixed_sources(motion, obj), times, theta, parts, inputs)
+    return inputs, ShapeWork(channels, _fixed_sources(motion, obj), times, theta, parts, inputs)
 
 
 def _bits(values: FloatArray) -> npt.NDArray[np.int64]:
     return values.view(np.int64)
 
 
-def _shape_work_after(motion: Motion, obj: str,
-                      earlier: _ShapeWork) -> tuple[ShapeInputs | None, _ShapeWork | None] | None:
-    """:func:`_shape_work` of ``obj`` from the ``earlier`` work of another version of the
+def shape_work_after(motion: Motion, obj: str,
+                      earlier: ShapeWork) -> tuple[ShapeInputs | None, ShapeWork | None] | None:
+    """:func:`shape_work` of ``obj`` from the ``earlier`` work of another version of the
     motion, equal in every value; None when it does not apply (the caller computes afresh).
 
     It applies when only rotation channels' key values (and no key times) changed and
@@ -409,7 +409,7 @@ def _shape_work_after(motion: Motion, obj: str,
     rest kept. What follows runs on whole arrays as in :func:`_interior_parts`, the
     same operations on the same inputs.
     """
-    if not _same_sources(earlier.fixed, _fixed_sources(motion, obj)):
+    if not same_sources(earlier.fixed, _fixed_sources(motion, obj)):
         return None
     rot = motion.rotations
     times = earlier.times
@@ -457,7 +457,7 @@ def _shape_work_after(motion: Motion, obj: str,
     return _work_from(motion, obj, times, theta, parts)
 
 
-def _all_shape_inputs(motion: Motion, objects: Sequence[str]) -> dict[str, ShapeInputs | None]:
+def all_shape_inputs(motion: Motion, objects: Sequence[str]) -> dict[str, ShapeInputs | None]:
     """:func:`shape_inputs` of each of ``objects``, the same values, with the angles of all
     their channels interpolated in one pass at the union of their key times.
 
@@ -562,10 +562,10 @@ def _seam_sizes(sizes: FloatArray, wraps: bool) -> slice:
 
 #: Per object, what :func:`object_shape` computes from its inputs alone: ``speed * check``,
 #: the largest magnitude in it, and where Check is +1 (stretch).
-_PreparedShape = tuple[FloatArray, float, BoolArray]
+PreparedShape = tuple[FloatArray, float, BoolArray]
 
 
-def _prepared_shape(inputs: ShapeInputs) -> _PreparedShape:
+def prepared_shape(inputs: ShapeInputs) -> PreparedShape:
     product = inputs.speed * inputs.checks
     product.setflags(write=False)
     positive = inputs.checks > 0
@@ -574,8 +574,8 @@ def _prepared_shape(inputs: ShapeInputs) -> _PreparedShape:
     return product, bound, positive
 
 
-def _object_shape_again(inputs: ShapeInputs, settings: EmphasisSettings, earlier: ObjectShape | None,
-                        prepared: _PreparedShape) -> ObjectShape | None:
+def object_shape_again(inputs: ShapeInputs, settings: EmphasisSettings, earlier: ObjectShape | None,
+                        prepared: PreparedShape) -> ObjectShape | None:
     """:func:`object_shape` of ``inputs`` with other settings, equal in every value, from the
     ``prepared`` parts of the inputs and an ``earlier`` shape of them (its checks and axes;
     None: made here as object_shape makes them): a shape-rate step is then a few
@@ -605,7 +605,7 @@ def _object_shape_again(inputs: ShapeInputs, settings: EmphasisSettings, earlier
     return ObjectShape(inputs.object, Channel(inputs.times, sizes), checks, axes_used)
 
 
-def _shape_settings(settings: EmphasisSettings) -> tuple[float, bool, bool]:
+def shape_settings(settings: EmphasisSettings) -> tuple[float, bool, bool]:
     """What :func:`object_shape` reads of ``settings``."""
     return (settings.shape_rate, settings.stretch, settings.squash)
 
@@ -655,5 +655,5 @@ def shape_emphasis(
         Naming the object and key, when a size overflows (a huge ``shape_rate``
         times the speed).
     """
-    inputs = _all_shape_inputs(motion, list(dict.fromkeys(obj for obj, _axis in keys)))
+    inputs = all_shape_inputs(motion, list(dict.fromkeys(obj for obj, _axis in keys)))
     return {obj: object_shape(i, motion.settings_for(obj)) for obj, i in inputs.items() if i is not None}

@@ -61,12 +61,12 @@ def test_displacement_of_a_turn_is_its_key_move() -> None:
 
 
 def test_a_rate_steps_reuse_the_angles_under_the_sites_and_give_the_full_flags(monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    import engine.method.emphasis as emphasis_module
+    import engine.incremental.work as work_module
     from engine.method.emphasis import emphasize_after
 
     calls: list[int] = []
-    bases = emphasis_module.site_bases
-    monkeypatch.setattr(emphasis_module, "site_bases", lambda *a: (calls.append(1), bases(*a))[1])
+    bases = work_module.site_bases
+    monkeypatch.setattr(work_module, "site_bases", lambda *a: (calls.append(1), bases(*a))[1])
     motion = load_demo("punch")
     previous = emphasize(motion)
     _ = previous.site_effective
@@ -80,7 +80,7 @@ def test_a_rate_steps_reuse_the_angles_under_the_sites_and_give_the_full_flags(m
         calls.clear()
         result = emphasize_after(motion, previous)
         flags = result.site_effective
-        same_times = np.array_equal(result._sites.time, previous._sites.time)
+        same_times = np.array_equal(result.packed_sites.time, previous.packed_sites.time)
         assert len(calls) == (0 if same_times else 1), settings
         reused.append(not calls)
         np.testing.assert_array_equal(flags, emphasize(motion).site_effective)

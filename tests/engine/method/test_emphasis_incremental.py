@@ -17,6 +17,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import engine.incremental.work as work_module
 import engine.method.emphasis as emphasis_module
 import engine.method.shape_emphasis as shape_emphasis_module
 from engine.demos import load_demo
@@ -91,7 +92,7 @@ def assert_same_result(got: EmphasisResult, want: EmphasisResult) -> None:
             np.testing.assert_array_equal(x, y)
         np.testing.assert_array_equal(a.mode_codes(), b.mode_codes())  # None reads as all 0
     for field in ("channel", "kind", "key", "time", "angle"):
-        x, y = getattr(got._sites, field), getattr(want._sites, field)
+        x, y = getattr(got.packed_sites, field), getattr(want.packed_sites, field)
         assert x.dtype == y.dtype, field
         np.testing.assert_array_equal(x, y, err_msg=field)
     # The effective flags (shared or spliced from the previous result's when it had them).
@@ -262,13 +263,13 @@ def test_a_key_edit_flags_the_sites_of_its_channel_only(monkeypatch: pytest.Monk
     before = emphasize(motion)
     _ = before.site_effective
     counted: list[int] = []
-    real = emphasis_module.effective_sites
-    monkeypatch.setattr(emphasis_module, "effective_sites",
+    real = work_module.effective_sites
+    monkeypatch.setattr(work_module, "effective_sites",
                         lambda curves, *args: (counted.append(curves.count), real(curves, *args))[1])
     channel = motion.rotations[("arm", "x")]
     edited = motion.with_channel("arm", "x", channel.with_key(0, float(channel.times[0]), 33.0))
     after = emphasize_after(edited, before)
-    assert after._site_effective is not None and counted == [1]  # the edited channel's sites alone
+    assert after.work.known_site_effective() is not None and counted == [1]  # the edited sites alone
     rated = emphasize_after(edited.with_settings(edited.settings.updated(shape_rate=0.03)), after)
     assert rated.site_effective is after.site_effective  # no angle emphasis redone: shared
     monkeypatch.undo()

@@ -14,7 +14,7 @@ from engine.capture.euler import rotation_steps
 from engine.formats.bvh import load_bvh
 from engine.method import planting
 from engine.method.emphasis import emphasize, sample
-from engine.method.sampling import _unplanted
+from engine.method.sampling import unplanted
 from engine.model.planting import MIN_BLEND_FRAMES
 from tests.conftest import PROJECT_ROOT
 
@@ -65,7 +65,7 @@ def test_blends_grow_with_the_emphasis() -> None:
     lengths = []
     for rate in (0.2, 0.9):
         result = emphasize(motion.with_settings(motion.settings.updated(a_rate=rate, t_rate=rate)))
-        blends = planting.plant_blends(result.motion, lambda q, r=result: _unplanted(r, q), frames)
+        blends = planting.plant_blends(result.motion, lambda q, r=result: unplanted(r, q), frames)
         assert blends is not None
         every = np.concatenate([b.reshape(-1) for b in blends])
         assert every.min() >= MIN_BLEND_FRAMES

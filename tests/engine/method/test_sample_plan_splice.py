@@ -15,10 +15,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import engine.method.emphasis as emphasis_module
+import engine.incremental.work as work_module
 from engine.formats.bvh import load_bvh
-from engine.method.emphasis import emphasize, emphasize_after, keys_near, sample
-from engine.method.sampling import _plan_sampling, _Rows, _SamplePlan
+from engine.method.emphasis import EmphasisResult, emphasize, emphasize_after, keys_near, sample
+from engine.method.sampling import PlanMemo, Rows, SamplePlan, plan_sampling
 from engine.model.curves import Channel, PackedCurves
 from engine.model.motion import Capture, Motion
 from tests.engine.method.test_emphasis_incremental import (
@@ -30,7 +30,7 @@ from tests.engine.method.test_emphasis_incremental import (
 )
 
 
-def _rows(rows: _Rows) -> np.ndarray:
+def _rows(rows: Rows) -> np.ndarray:
     return np.arange(rows.start, rows.stop) if isinstance(rows, slice) else np.asarray(rows)
 
 
@@ -41,16 +41,22 @@ def _same_curves(a: PackedCurves, b: PackedCurves) -> None:
     np.testing.assert_array_equal(a.mode_codes(), b.mode_codes())  # None reads as all 0
 
 
-def assert_same_plan(got: _SamplePlan, want: _SamplePlan) -> None:
-    """Every value :func:`sample` reads of the two plans is the same."""
+def fresh_plan(result: EmphasisResult) -> tuple[SamplePlan, PlanMemo]:
+    """``result``'s sample plan built afresh, with an empty memo."""
+    return plan_sampling(result), PlanMemo()
+
+
+def assert_same_plan(got_plan: tuple[SamplePlan, PlanMemo], want_plan: tuple[SamplePlan, PlanMemo]) -> None:
+    """Every value :func:`sample` reads of the two plans (with their memos) is the same."""
+    (got, got_memo), (want, want_memo) = got_plan, want_plan
     assert got.n_objects == want.n_objects
-    _same_curves(got.curves, want.curves)
-    _same_curves(got.baseline_curves, want.baseline_curves)
+    _same_curves(got_memo.curves(got), want_memo.curves(want))
+    _same_curves(got_memo.baseline_curves(got), want_memo.baseline_curves(want))
     np.testing.assert_array_equal(got.rows, want.rows)
     np.testing.assert_array_equal(got.fill, want.fill)
     assert (got.sizes, got.baselines) == (want.sizes, want.baselines)
-    assert len(got.parts) == len(want.parts)
-    for p, q in zip(got.parts, want.parts, strict=True):
+    assert len(got_memo.parts(got)) == len(want_memo.parts(want))
+    for p, q in zip(got_memo.parts(got), want_memo.parts(want), strict=True):
         _same_curves(p.curves, q.curves)
         assert type(p.rows) is type(q.rows)
         np.testing.assert_array_equal(_rows(p.rows), _rows(q.rows))
@@ -66,7 +72,8 @@ def assert_same_plan(got: _SamplePlan, want: _SamplePlan) -> None:
         for x, y in zip(mine, theirs, strict=True):
             np.testing.assert_array_equal(_rows(x), _rows(y))
     assert got.sources.capture_edited == want.sources.capture_edited
-    for array in (got.curves.times, got.curves.values, got.curves.offsets):
+    curves = got_memo.curves(got)
+    for array in (curves.times, curves.values, curves.offsets):
         assert not array.flags.writeable
 
 
@@ -104,12 +111,13 @@ def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any], 
                 for name in ("original", "emphasised", "size", "translation"):
                     x, y = getattr(got, name), getattr(want, name)
                     assert x.tobytes() == y.tobytes(), (name, frame)
-            assert_same_plan(result._sample_plan, _plan_sampling(result))
-            assert result._plan_base is None  # dropped once the plan is built
-            np.testing.assert_array_equal(result._sample_plan.at(np.array([3.0]), motion.interpolant),
-                                          keys_near(result._sample_plan.curves, 3.0).evaluate(
+            assert_same_plan(result.sample_plan(), fresh_plan(result))
+            assert result.work.plan_base() is None  # dropped once the plan is built
+            plan, memo = result.sample_plan()
+            np.testing.assert_array_equal(memo.at(plan, np.array([3.0]), motion.interpolant),
+                                          keys_near(memo.curves(plan), 3.0).evaluate(
                                               np.array([3.0]), motion.interpolant))
-    assert_same_plan(result._sample_plan, _plan_sampling(result))
+    assert_same_plan(result.sample_plan(), fresh_plan(result))
     assert_same_result(result, emphasize(result.motion))
 
 
@@ -122,14 +130,14 @@ def test_an_edited_channel_leaves_the_layer_and_comes_back() -> None:
     back = again.with_channel(*key, channel)  # the baseline's own object
     copy = again.with_channel(*key, Channel.make(channel.times, channel.values))  # equal to it
     result = emphasize(motion)
-    plans = [result._sample_plan]
+    plans = [result.sample_plan()[0]]
     for edited in (moved, again, back, moved, copy):
         result = emphasize_after(edited, result)
-        assert result._plan_base is not None
-        base = result._plan_base[0]
-        plans.append(result._sample_plan)
+        base = result.work.plan_base()
+        assert base is not None
+        plans.append(result.sample_plan()[0])
         assert plans[-1] is not base and plans[-1].rows is base.rows  # spliced, not rebuilt
-        assert_same_plan(plans[-1], _plan_sampling(result))
+        assert_same_plan(result.sample_plan(), fresh_plan(result))
         assert_same_result(result, emphasize(edited))
     row = 3 * motion.skeleton.index("arm")
     assert [int(p.baselines.stop - p.baselines.start) for p in plans] == [0, 1, 1, 0, 1, 0]
@@ -141,7 +149,7 @@ def test_a_result_holds_one_earlier_plan_never_a_chain_of_results() -> None:
     motion = _captured(_motion(12))
     key = ("shin", "z")
     first = emphasize(motion)
-    plan = first._sample_plan
+    plan = first.sample_plan()[0]
     gone = weakref.ref(first)
     result = first
     del first
@@ -149,28 +157,28 @@ def test_a_result_holds_one_earlier_plan_never_a_chain_of_results() -> None:
         channel = result.motion.rotations[key]
         result = emphasize_after(result.motion.with_channel(
             *key, Channel.make(channel.times, channel.values + 0.5 * (step % 3 + 1))), result)
-        assert result._plan_base is not None and result._plan_base[0] is plan
+        assert result.work.plan_base() is plan
     gc.collect()
     assert gone() is None  # the first result is not kept alive by the plan it made
-    assert_same_plan(result._sample_plan, _plan_sampling(result))
-    assert result._plan_base is None
+    assert_same_plan(result.sample_plan(), fresh_plan(result))
+    assert result.work.plan_base() is None
 
 
 def test_a_translation_edit_or_another_capture_builds_the_plan_afresh(
         monkeypatch: pytest.MonkeyPatch) -> None:
     motion = _captured(_motion(13))
     result = emphasize(motion)
-    _ = result._sample_plan
+    _ = result.sample_plan()
     translated = _edit(motion, "translate", 0, 0.5, "t_rate")
     built: list[int] = []
-    monkeypatch.setattr(emphasis_module, "_plan_sampling", lambda r: (built.append(1), _plan_sampling(r))[1])
+    monkeypatch.setattr(work_module, "plan_sampling", lambda r: (built.append(1), plan_sampling(r))[1])
     after = emphasize_after(translated, result)
-    assert_same_plan(after._sample_plan, _plan_sampling(after))
+    assert_same_plan(after.sample_plan(), fresh_plan(after))
     assert built == [1]
     other = Motion(motion.skeleton, motion.rotations, motion.fps, motion.settings, motion.overrides,
                    motion.translations, motion.interpolant, _captured(motion).capture)
     again = emphasize_after(other, result)
-    assert_same_plan(again._sample_plan, _plan_sampling(again))
+    assert_same_plan(again.sample_plan(), fresh_plan(again))
     assert built == [1, 1]
 
 
@@ -189,7 +197,7 @@ def test_a_key_drag_on_the_capture_splices_its_plans(cmu_bvh: Path) -> None:
         if step == 2:
             continue  # an unsampled step: the next plan splices from the one before
         got = sample(result, [990.0])
-        assert_same_plan(result._sample_plan, _plan_sampling(result))
+        assert_same_plan(result.sample_plan(), fresh_plan(result))
         want = sample(emphasize(edited), [990.0])
         for name in ("original", "emphasised", "size", "translation"):
             np.testing.assert_array_equal(getattr(got, name), getattr(want, name), err_msg=name)

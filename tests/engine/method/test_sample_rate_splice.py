@@ -12,13 +12,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import engine.method.emphasis as emphasis_module
+import engine.incremental.work as work_module
 from engine.formats.bvh import load_bvh
 from engine.method.emphasis import EmphasisResult, emphasize, emphasize_after, sample
-from engine.method.sampling import _plan_sampling
+from engine.method.sampling import plan_sampling
 from engine.model.motion import Motion
 from tests.engine.method.test_emphasis_incremental import _FIELDS, _edit, _motion
-from tests.engine.method.test_sample_plan_splice import _captured, assert_same_plan
+from tests.engine.method.test_sample_plan_splice import _captured, assert_same_plan, fresh_plan
 
 _FRAMES = (3.0, 0.0, -0.0, 7.25, 30.5, 100.0, -4.5)
 
@@ -50,7 +50,7 @@ def test_one_frame_after_rate_changes_equals_a_fresh_sample(seed: int, steps: li
         result = emphasize_after(motion, result)
         for frame in frames:  # some results are not sampled: the next splices from further back
             _assert_same_sample(result, motion, frame)
-    assert_same_plan(result._sample_plan, _plan_sampling(result))
+    assert_same_plan(result.sample_plan(), fresh_plan(result))
 
 
 @pytest.mark.parametrize("field", ["a_rate", "t_rate", "shape_rate"])
@@ -67,7 +67,7 @@ def test_rate_steps_on_the_capture_splice_their_plans(cmu_bvh: Path, field: str,
     for frame in frames:
         sample(result, [frame])
     built: list[int] = []
-    monkeypatch.setattr(emphasis_module, "_plan_sampling", lambda r: (built.append(1), _plan_sampling(r))[1])
+    monkeypatch.setattr(work_module, "plan_sampling", lambda r: (built.append(1), plan_sampling(r))[1])
     top = 0.02 if field == "shape_rate" else 1.0
     for step in range(5):
         edited = motion.with_settings(motion.settings.updated(**{field: top * (0.2 + 0.15 * step)}))
@@ -75,8 +75,8 @@ def test_rate_steps_on_the_capture_splice_their_plans(cmu_bvh: Path, field: str,
         if step == 2:
             continue  # an unsampled step
         before = len(built)
-        _ = result._sample_plan
+        _ = result.sample_plan()
         assert len(built) == before  # spliced, not rebuilt
         for frame in frames:
             _assert_same_sample(result, edited, frame)
-    assert_same_plan(result._sample_plan, _plan_sampling(result))
+    assert_same_plan(result.sample_plan(), fresh_plan(result))

@@ -18,7 +18,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import engine.method.emphasis as emphasis_module
+import engine.incremental.work as work_module
 from engine.method.emphasis import ObjectShape, emphasize, emphasize_after
 from engine.model.curves import Channel
 from engine.model.motion import Capture, Motion
@@ -142,14 +142,14 @@ def test_a_drag_step_recomputes_from_the_kept_work(monkeypatch: pytest.MonkeyPat
     result = emphasize(motion)
     _ = result.shapes
     taken: list[bool] = []
-    real = emphasis_module._shape_work_after
+    real = work_module.shape_work_after
 
     def spy(*args: Any) -> Any:
         done = real(*args)
         taken.append(done is not None)
         return done
 
-    monkeypatch.setattr(emphasis_module, "_shape_work_after", spy)
+    monkeypatch.setattr(work_module, "shape_work_after", spy)
     channel = motion.rotations[("shin", "y")]
     i = len(channel) // 2
     for step in range(4):
@@ -160,7 +160,7 @@ def test_a_drag_step_recomputes_from_the_kept_work(monkeypatch: pytest.MonkeyPat
         assert_same_shapes(result.shapes, emphasize(motion).shapes)
     # The first step builds the work (the previous result kept none); the others use it.
     assert taken == [True] * 3
-    assert set(result._known_work) == {"shin"}
+    assert result.work.kept_shape_work() == {"shin"}
     # A key time moved: computed afresh (another union of key times), equal all the same.
     motion = motion.with_channel("shin", "y", channel.with_key(i, float(channel.times[i]) + 0.25,
                                                                float(channel.values[i])))

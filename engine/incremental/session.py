@@ -7,11 +7,13 @@ the session re-runs the filter on what the edit changed only
 shape work, the effective-site flags and the sample plan) and keeps the result for the next
 edit. The result's :class:`~engine.incremental.work.ResultWork` (shape work, effective
 flags, the sample plan and what sampling computed of it) is the record the next edit's
-work is built from; the session holds it through the latest result. Every value it returns equals a fresh :func:`~engine.method.emphasis.emphasize` of the
+work is built from; the session holds it through the latest result. Every value it
+returns equals a fresh :func:`~engine.method.emphasis.emphasize` of the
 same motion (the incremental property tests in ``tests/engine/method`` check it bit for bit).
 
 This module sits above :mod:`engine.method` (it drives the filter); :mod:`engine.incremental.change`
-sits below it (the filter reads the :class:`~engine.incremental.change.MotionChange` of an edit).
+sits below it (the filter reads the :class:`~engine.incremental.change.MotionChange` of an edit),
+:mod:`engine.incremental.work` between the equations and :mod:`engine.method.emphasis`.
 """
 
 from __future__ import annotations

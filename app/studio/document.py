@@ -14,6 +14,7 @@ from pathlib import Path
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
+from engine.incremental.change import MotionChange, edit_change
 from engine.incremental.session import EditSession
 from engine.method.emphasis import EmphasisResult
 from engine.model.motion import Motion
@@ -42,6 +43,13 @@ class Document(QObject):
     -------
     changed
         The motion changed (an edit, a live preview, undo/redo, a new file).
+    edited
+        Emitted just before ``changed``, with what the edit changed: the
+        :class:`~engine.incremental.change.MotionChange` from the motion before to the new one
+        (channels, settings, site controls, translations, capture), computed once per edit
+        and also handed to the engine; None when no record describes it (a new file, another
+        skeleton, channel set or loop): views redraw everything. The same record is
+        :attr:`last_change` (and :meth:`change_from`) for views that redraw later.
     replaced
         A different motion was opened (new skeleton possible): views rebuild.
     selection_changed
@@ -54,6 +62,7 @@ class Document(QObject):
     """
 
     changed = Signal()
+    edited = Signal(object)  # MotionChange | None
     replaced = Signal()
     selection_changed = Signal()
     path_changed = Signal()
@@ -69,6 +78,8 @@ class Document(QObject):
         self.undo_stack.cleanChanged.connect(self._on_clean_changed)
         # The emphasis of the current motion and what makes the next edit's cheap.
         self.session = EditSession()
+        #: The latest edit's change (see ``edited``); None after a new file.
+        self.last_change: MotionChange | None = None
         self._gesture_base: Motion | None = None
         self.selected: tuple[str, ...] = ()
 
@@ -80,7 +91,14 @@ class Document(QObject):
         the edit changed is recomputed (when only angle settings changed, a t_rate or a_rate
         slider, the previous result's shape emphasis is reused).
         """
-        return self.session.emphasize(self.motion)
+        return self.session.emphasize(self.motion, self.last_change)
+
+    def change_from(self, drawn: Motion | None) -> MotionChange | None:
+        """What changed since ``drawn``, the motion a view last drew: the latest edit's
+        :class:`~engine.incremental.change.MotionChange` when that edit was of ``drawn``; None
+        otherwise (the view missed an edit, or none describes it: it compares for itself)."""
+        change = self.last_change
+        return change if change is not None and drawn is not None and change.is_from(drawn) else None
 
     def is_modified(self) -> bool:
         """Whether there are changes since the last open or save."""
@@ -148,9 +166,11 @@ class Document(QObject):
         self.name = name
         self.selected = tuple(n for n in self.selected if n in motion.skeleton.names)
         self.motion = motion
+        self.last_change = None
         self.session.forget()
         self.undo_stack.setClean()
         self.replaced.emit()
+        self.edited.emit(None)
         self.changed.emit()
         self.selection_changed.emit()
         self.path_changed.emit()
@@ -175,5 +195,8 @@ class Document(QObject):
     def _set_motion(self, motion: Motion) -> None:
         if motion is self.motion:
             return
+        # What the edit changed, computed once: the views and the engine read this record.
+        self.last_change = edit_change(self.motion, motion)
         self.motion = motion
+        self.edited.emit(self.last_change)
         self.changed.emit()

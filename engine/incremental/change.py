@@ -104,6 +104,24 @@ class MotionChange:
                 .union(self.retuned).union(self.reshaped))
 
 
+    def untouched_channels(self) -> frozenset[ChannelKey]:
+        """The rotation channels whose keys, angle emphasis, sites and settings the edit left
+        alone (not redone, their object neither retuned nor reshaped; none when the capture,
+        the interpolant or the frame rate changed): what a view of the curves need not
+        compare again."""
+        if self.capture_changed or self.interpolant_changed or self.fps_changed:
+            return frozenset()
+        redo = set(self.redo)
+        objects = self.retuned | self.reshaped
+        return frozenset(key for c, key in enumerate(self.keys) if c not in redo and key[0] not in objects)
+
+
+    def unshaped_objects(self) -> frozenset[str]:
+        """The objects whose shape emphasis (size keys) the edit cannot have changed: neither
+        their equation-7 inputs (:meth:`resourced_objects`) nor their shape settings."""
+        return frozenset(self.names) - self.resourced_objects() - self.reshaped
+
+
 def shape_settings(settings: EmphasisSettings) -> tuple[float, bool, bool]:
     """What shape emphasis (equation 7) reads of ``settings`` (shape rate, stretch, squash)."""
     return (settings.shape_rate, settings.stretch, settings.squash)

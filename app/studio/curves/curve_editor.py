@@ -369,6 +369,7 @@ class CurveEditor(QWidget):
         # moves one channel's sites, and only its labels need moving.
         self._labelled_sites: dict[ChannelKey, tuple[SiteArrays | None, Channel | None, int]] = {}
         self._resample_pending = False
+        self._drawn_motion: Motion | None = None  # the motion refresh() last drew (Document.change_from)
         self.view_box.sigRangeChanged.connect(lambda *_args: self._on_range_changed())
         self._skip_hover_scan_mid_drag()
         document.changed.connect(self.refresh)
@@ -482,8 +483,14 @@ class CurveEditor(QWidget):
         originals: dict[ChannelKey, np.ndarray] = {}
         names: dict[ChannelKey, tuple[float, float, str]] = {}
         regridded = {key for key, items in self.items.items() if items.grid_id != self._grid_id}
+        # The channels the document's record of the edit says it left alone: not compared again.
+        change = self.document.change_from(self._drawn_motion)
+        self._drawn_motion = motion
+        untouched = frozenset() if change is None else change.untouched_channels()
         for items in self.items.values():
             self.capture_layer.offset(motion, items.key, self._grid, self._grid_id)
+            if items.key in untouched and items.key not in regridded and items.emphasised is not None:
+                continue
             emphasised = self._refresh_channel(items, motion, result, index[items.key],
                                                moved_keys, moved_sites, originals, names)
             if emphasised is not None:

@@ -22,6 +22,7 @@ from engine.method.emphasis import MIN_SIZE, EmphasisResult
 from engine.method.explain import shape_key_explanation, size_samples
 from engine.model.curve_spans import changed_span
 from engine.model.curves import PackedCurves
+from engine.model.motion import Motion
 
 #: Colours for objects' size curves, cycled in skeleton order of the shown objects.
 OBJECT_COLOURS = [(240, 170, 60), (190, 120, 240), (90, 210, 210), (240, 110, 170), (170, 210, 80),
@@ -73,6 +74,7 @@ class SizePlot(QWidget):
         self._shown: dict[str, tuple[object, ...]] = {}
         self._values: dict[str, np.ndarray] = {}  # each shown object's sizes on the grid, as drawn
         self.key_marks: dict[str, pg.ScatterPlotItem] = {}
+        self._drawn_motion: Motion | None = None  # the motion refresh() last drew (Document.change_from)
         document.changed.connect(self.refresh)
         document.selection_changed.connect(self.refresh)
         document.gesture_ended.connect(self._refit)
@@ -108,6 +110,10 @@ class SizePlot(QWidget):
                 self._shown.pop(name, None)
                 self._values.pop(name, None)
         grid = sample_grid(*self.document.motion.frame_range())
+        # The objects whose sizes the document's record of the edit says it left alone.
+        change = self.document.change_from(self._drawn_motion)
+        self._drawn_motion = self.document.motion
+        untouched = frozenset() if change is None else change.unshaped_objects()
         redraw: list[str] = []
         before: dict[str, object] = {}
         for i, name in enumerate(shown):
@@ -128,6 +134,9 @@ class SizePlot(QWidget):
                 self.key_marks[name].setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
                 self.plot.addItem(self.curves[name])
                 self.plot.addItem(self.key_marks[name])
+            same_grid = name in self._shown and self._shown[name][2:] == (grid.size, grid[0], grid[-1])
+            if name in untouched and same_grid:
+                continue
             shape = result.shapes[name]
             settings = result.motion.settings_for(name)
             shown_as = (shape.curve, settings.shape_rate, grid.size, grid[0], grid[-1])

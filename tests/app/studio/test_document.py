@@ -99,3 +99,22 @@ def test_shape_emphasis_is_reused_only_when_it_cannot_change(qtbot) -> None:  # 
     before = document.result().shapes
     document.apply(moved, "key")
     assert document.result().shapes is not before
+
+
+def test_each_edit_publishes_its_change_and_the_engine_reads_the_same_record(qtbot) -> None:  # type: ignore[no-untyped-def]
+    document = Document(load_demo("arch-and-spread"))
+    before = document.motion
+    document.result()
+    seen: list[object] = []
+    document.edited.connect(seen.append)
+    after = _moved(document, -5.0)
+    document.apply(after, "move")
+    change = seen[-1]
+    assert change is document.last_change and change is not None
+    assert change.is_from(before) and change.edited_keys() == [("waist", "x")]
+    assert document.result().change is change  # computed once, by the document
+    assert document.change_from(before) is change and document.change_from(after) is None
+    document.undo_stack.undo()
+    assert seen[-1] is not None and seen[-1].is_from(after) and seen[-1].edited_keys() == [("waist", "x")]
+    document.replace(load_demo("punch"), None)
+    assert seen[-1] is None and document.last_change is None

@@ -2,8 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
+import numpy as np
+
 from engine.demos import load_demo
-from engine.incremental.change import motion_change, past_half, same_channel_set
+from engine.incremental.change import edit_change, motion_change, past_half, same_channel_set
+from engine.model.curves import Channel
 from engine.model.site_controls import SiteControl
 
 
@@ -44,3 +49,45 @@ def test_a_site_control_redoes_the_channels_of_its_axis_only() -> None:
     control = SiteControl(axis, "turn", float(motion.rotations[(obj, axis)].times[1]), False, 1.0)
     change = motion_change(motion, motion.with_site_controls(obj, (control,)), keys)
     assert change.recontrolled == (0,) and change.redo == (0,) and change.edited == ()
+
+
+def test_what_equation_7_and_the_views_read_is_recorded() -> None:
+    motion = load_demo("punch")
+    keys = motion.channel_keys()
+    obj, axis = keys[3]
+    channel = motion.rotations[(obj, axis)]
+    edited = motion.with_channel(obj, axis, channel.with_key(0, float(channel.times[0]),
+                                                             float(channel.values[0]) + 5.0))
+    change = motion_change(motion, edited, keys)
+    assert change.is_from(motion) and not change.is_from(edited)
+    assert change.resourced_objects() == {obj} and not change.shapes_unchanged
+    assert (obj, axis) not in change.untouched_channels()
+    assert change.untouched_channels() == frozenset(keys) - {(obj, axis)}
+    assert obj not in change.unshaped_objects() and len(change.unshaped_objects()) == len(motion.skeleton) - 1
+    shaped = motion.with_settings(motion.settings.updated(shape_rate=0.05))
+    change = motion_change(motion, shaped, keys)
+    # (Objects with their own settings keep their shape rate.)
+    assert change.reshaped == {n for n in motion.skeleton.names if n not in motion.overrides}
+    assert change.reshaped and not change.retuned and not change.redo
+    assert change.untouched_channels() == {key for key in keys if key[0] in motion.overrides}
+    assert change.unshaped_objects() == set(motion.overrides) and change.resourced_objects() == frozenset()
+    same = motion_change(motion, motion.with_settings(motion.settings.updated(preserve_volume=True)), keys)
+    assert same.shapes_unchanged and same.untouched_channels() == frozenset(keys)
+
+
+def test_a_translation_edit_is_recorded_in_skeleton_order() -> None:
+    motion = load_demo("punch")
+    keys = motion.channel_keys()
+    name = motion.skeleton.names[0]
+    moved = dataclasses.replace(motion, translations={
+        **motion.translations, (name, "y"): Channel.make(np.array([0.0, 10.0]), np.array([0.0, 1.0]))})
+    change = motion_change(motion, moved, keys)
+    assert change.translated == ((name, "y"),) and change.resourced_objects() == {name}
+    assert not change.redo and not change.shapes_unchanged
+    assert edit_change(motion, moved) == change
+
+
+def test_no_record_describes_another_channel_set() -> None:
+    motion = load_demo("punch")
+    other = load_demo("arch-and-spread")
+    assert edit_change(motion, other) is None

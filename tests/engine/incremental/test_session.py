@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -9,6 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from engine.incremental.change import edit_change
 from engine.incremental.session import EditSession
 from engine.method.emphasis import emphasize, sample
 from tests.engine.method.test_emphasis_incremental import (
@@ -51,3 +53,51 @@ def test_the_same_motion_gives_the_same_result_and_forget_drops_it() -> None:
     session.forget()
     assert session.result is None
     assert session.emphasize(motion) is not first
+
+
+@PROPERTY
+@given(st.integers(0, 2**16), st.lists(_EDITS, min_size=1, max_size=10), st.booleans())
+def test_a_session_given_each_edits_change_equals_a_fresh_computation(seed: int, edits: list[Any],
+                                                                     loop: bool) -> None:
+    """The studio's path: the document computes each edit's MotionChange once (edit_change) and
+    hands it to the session, which uses it instead of diffing the motions again."""
+    history = [_motion(seed, loop)]
+    at = 0
+    session = EditSession()
+    session.emphasize(history[0])
+    for kind, pick, unit, field, look in edits:
+        before = history[at]
+        motion, at = step_history(history, at, kind, pick, unit, field)
+        change = edit_change(before, motion)
+        result = session.emphasize(motion, change)
+        assert result.motion is motion
+        if change is not None and motion is not before:
+            assert result.change is change  # the record given, not one computed again
+        if look:
+            frame = [float(pick % 40) + unit]
+            fresh = sample(emphasize(motion), frame)
+            got = session.sample(frame)
+            for name in ("original", "emphasised", "size", "translation"):
+                np.testing.assert_array_equal(getattr(got, name), getattr(fresh, name), err_msg=name)
+        assert_same_result(result, emphasize(motion))
+
+
+def test_a_change_of_another_edit_is_not_used() -> None:
+    motion = _motion(4)
+    session = EditSession()
+    session.emphasize(motion)
+    channel = motion.rotations[("arm", "x")]
+    one = motion.with_channel("arm", "x", channel.with_key(0, float(channel.times[0]), 20.0))
+    two = one.with_channel("arm", "x", channel.with_key(0, float(channel.times[0]), 30.0))
+    stale = edit_change(one, two)  # not of the session's motion
+    result = session.emphasize(two, stale)
+    assert result.change is not stale and result.change is not None and result.change.is_from(motion)
+    assert_same_result(result, emphasize(two))
+
+
+def test_a_result_is_frozen_data() -> None:
+    result = EditSession().emphasize(_motion(5))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.motion = _motion(6)  # type: ignore[misc]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.work = None  # type: ignore[misc, assignment]

@@ -40,7 +40,8 @@ def test_a_key_edit_refreshes_the_edited_channel_alone(window, monkeypatch) -> N
     assert key in seen and not (set(seen) & (shown - {key}))  # the others: untouched by the record
     x, y = editor.drawn_emphasised(key)
     result = document.result()
-    want = result.emphasised.channel(result.keys.index(key)).evaluate(np.asarray(x), document.motion.interpolant)
+    emphasised = result.emphasised.channel(result.keys.index(key))
+    want = emphasised.evaluate(np.asarray(x), document.motion.interpolant)
     np.testing.assert_allclose(y, want, atol=1e-9)
     seen.clear()
     document.undo_stack.undo()  # undo is an edit too: the same record, the same one channel

@@ -1,4 +1,4 @@
-"""The open document: the engine Motion being edited, its file, selection and undo history.
+"""The open document: the engine Motion being edited, its file, selections and undo history.
 
 Every edit goes through :meth:`Document.apply` (one undo step) or a gesture
 (:meth:`Document.begin_gesture`, any number of :meth:`Document.preview` calls
@@ -9,11 +9,13 @@ so the undo stack holds them directly and undo restores the exact arrays.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
+from engine.edits.selection import KeyRef, Selection
 from engine.incremental.change import MotionChange, edit_change
 from engine.incremental.session import EditSession
 from engine.method.emphasis import EmphasisResult
@@ -54,6 +56,10 @@ class Document(QObject):
         A different motion was opened (new skeleton possible): views rebuild.
     selection_changed
         The selected objects changed.
+    key_selection_changed
+        The selected keys changed (:attr:`selected_keys`, the one key selection every view
+        shows); carries the selection before (a ``frozenset`` of
+        :data:`engine.edits.selection.KeyRef`), so a view restyles only the keys that changed.
     path_changed
         The file name or the unsaved-changes state changed (for the title bar).
     gesture_ended
@@ -65,6 +71,7 @@ class Document(QObject):
     edited = Signal(object)  # MotionChange | None
     replaced = Signal()
     selection_changed = Signal()
+    key_selection_changed = Signal(object)  # the previous frozenset[KeyRef]
     path_changed = Signal()
     gesture_ended = Signal()
 
@@ -82,6 +89,9 @@ class Document(QObject):
         self.last_change: MotionChange | None = None
         self._gesture_base: Motion | None = None
         self.selected: tuple[str, ...] = ()
+        #: The selected keys, ``((object, axis), key index)`` into the current motion's channels
+        #: (:mod:`engine.edits.selection` has the rules that make them): one selection for every view.
+        self.selected_keys: Selection = frozenset()
 
     # -- reading -----------------------------------------------------------------
     def result(self) -> EmphasisResult:
@@ -165,6 +175,7 @@ class Document(QObject):
         self.path = path
         self.name = name
         self.selected = tuple(n for n in self.selected if n in motion.skeleton.names)
+        self.selected_keys = frozenset()  # no key of the old motion (no signal: replaced rebuilds every view)
         self.motion = motion
         self.last_change = None
         self.session.forget()
@@ -188,6 +199,15 @@ class Document(QObject):
         if chosen != self.selected:
             self.selected = chosen
             self.selection_changed.emit()
+
+    def set_key_selection(self, keys: Iterable[KeyRef]) -> None:
+        """Select exactly the keys ``keys`` (references into the current motion's channels: the
+        caller cleans them, :func:`engine.edits.selection.valid`); emits
+        ``key_selection_changed`` when the selection differs."""
+        new = frozenset(keys)
+        if new != self.selected_keys:
+            previous, self.selected_keys = self.selected_keys, new
+            self.key_selection_changed.emit(previous)
 
     def _on_clean_changed(self, _clean: bool) -> None:
         self.path_changed.emit()

@@ -51,6 +51,7 @@ from app.studio.viewport.onion import OnionMenu
 from app.studio.viewport.viewport import Viewport
 from engine.demos import DEFAULT_DEMO, demo_names, demo_path, load_demo
 from engine.errors import EmphasisError
+from engine.formats.io import load_motion
 from engine.formats.motion_json import save_motion_json
 from engine.model.curves import Channel
 from engine.model.motion import Motion
@@ -91,14 +92,8 @@ def new_motion_like(motion: Motion) -> Motion:
 
 
 def load_motion_file(path: Path) -> Motion:
-    """Read a motion file. JSON goes straight to its reader; other formats through
-    engine.formats.io, imported on first use because some format readers are slow to import."""
-    if path.suffix.lower() == ".json":
-        from engine.formats.motion_json import load_motion_json
-
-        return load_motion_json(path)
-    from engine.formats.io import load_motion
-
+    """Read a motion file through the engine's one format dispatch (:func:`engine.formats.io.load_motion`,
+    which imports the slower readers, BVH and glTF, only when one is read)."""
     return load_motion(path)
 
 

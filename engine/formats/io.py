@@ -8,7 +8,6 @@ from typing import Literal
 
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec
 from engine.errors import MotionFileError
-from engine.formats.bvh import load_bvh
 from engine.formats.motion_json import load_motion_json
 from engine.model.motion import Motion
 
@@ -95,6 +94,10 @@ def load_motion(path: str | os.PathLike[str], keys: str | KeySpec = DEFAULT_CAPT
         motion = load_motion_json(path)
         return motion if loop is None else motion.with_loop(loop)
     if kind == "bvh":
+        # Imported on first use, as the glTF reader: the BVH reader pulls in the capture keying
+        # (an import cost on the studio's start-up, which opens JSON files; not a cycle).
+        from engine.formats.bvh import load_bvh
+
         return load_bvh(path, keys, loop)
     raise MotionFileError(
         str(path), "", f"unknown file type {suffix or '(none)'!r}; readable: {', '.join(READABLE)}"

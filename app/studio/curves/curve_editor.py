@@ -117,7 +117,8 @@ PICK_PIXELS = 12.0
 #: Value step of the Up/Down arrows (degrees; Shift: ten times it).
 NUDGE_VALUE = 1.0
 
-KeyRef = tuple[ChannelKey, int]
+KeyRef = sel.KeyRef
+Selection = sel.Selection
 
 
 def sample_grid(first: float, last: float) -> np.ndarray:
@@ -272,7 +273,7 @@ class CurveEditor(QWidget):
         self.hint = pg.TextItem("select objects in the skeleton tree", color=(160, 160, 160),
                                 anchor=(0.5, 0.5))
         self.items: dict[ChannelKey, _ChannelItems] = {}
-        self.selected_keys: set[KeyRef] = set()
+        self._own_key_selection = False  # the editor is writing the document's key selection
         # Sites above the curves, handles above the sites.
         self.key_handles = KeyHandles()
         self.channel_flags = ChannelFlags()  # show/hide, solo, lock (app.studio.curves.channel_list)
@@ -376,6 +377,7 @@ class CurveEditor(QWidget):
         document.selection_changed.connect(self._on_selection)
         document.replaced.connect(self._on_replaced)
         document.gesture_ended.connect(self._on_gesture_ended)
+        document.key_selection_changed.connect(self._on_key_selection_changed)
         self.rebuild()
         # A fixed view (no auto-range): edits then redraw the curves without re-fitting the axes.
         self.frame_all()
@@ -400,8 +402,30 @@ class CurveEditor(QWidget):
         self.rebuild()
         self.frame_all()
 
+    @property
+    def selected_keys(self) -> Selection:
+        """The selected keys: the document's one key selection (:attr:`Document.selected_keys`)."""
+        return self.document.selected_keys
+
+    @selected_keys.setter
+    def selected_keys(self, keys: Iterable[KeyRef]) -> None:
+        self._own_key_selection = True  # the editor redraws what it changes itself
+        try:
+            self.document.set_key_selection(keys)
+        finally:
+            self._own_key_selection = False
+
+    def _on_key_selection_changed(self, previous: Selection) -> None:
+        """Another view changed the document's key selection: restyle the keys it touched."""
+        if self._own_key_selection:
+            return
+        if self.active_key not in self.selected_keys:
+            self.active_key = min(self.selected_keys) if len(self.selected_keys) == 1 else None
+            self._show_active_key()
+        self._restyle_keys({k[0] for k in previous ^ self.selected_keys})
+
     def _on_replaced(self) -> None:
-        self.selected_keys.clear()
+        self.selected_keys = frozenset()
         self.active_key = None
         self.channel_flags = self.channel_flags.restricted_to(self.document.motion.rotations)
         self._drag = None

@@ -14,19 +14,19 @@ from engine.incremental.change import edit_change
 from engine.incremental.session import EditSession
 from engine.method.emphasis import emphasize, sample
 from tests.engine.method.test_emphasis_incremental import (
-    _EDITS,
+    EDITS,
     PROPERTY,
-    _motion,
     assert_same_result,
+    random_motion,
     step_history,
 )
 
 
 @PROPERTY
-@given(st.integers(0, 2**16), st.lists(_EDITS, min_size=1, max_size=10), st.booleans())
+@given(st.integers(0, 2**16), st.lists(EDITS, min_size=1, max_size=10), st.booleans())
 def test_every_session_result_and_sample_equals_a_fresh_computation(seed: int, edits: list[Any],
                                                                      loop: bool) -> None:
-    history = [_motion(seed, loop)]
+    history = [random_motion(seed, loop)]
     at = 0
     session = EditSession()
     session.emphasize(history[0])
@@ -44,7 +44,7 @@ def test_every_session_result_and_sample_equals_a_fresh_computation(seed: int, e
 
 
 def test_the_same_motion_gives_the_same_result_and_forget_drops_it() -> None:
-    motion = _motion(3)
+    motion = random_motion(3)
     session = EditSession()
     with pytest.raises(ValueError, match="before any emphasize"):
         session.sample([1.0])
@@ -56,12 +56,12 @@ def test_the_same_motion_gives_the_same_result_and_forget_drops_it() -> None:
 
 
 @PROPERTY
-@given(st.integers(0, 2**16), st.lists(_EDITS, min_size=1, max_size=10), st.booleans())
+@given(st.integers(0, 2**16), st.lists(EDITS, min_size=1, max_size=10), st.booleans())
 def test_a_session_given_each_edits_change_equals_a_fresh_computation(seed: int, edits: list[Any],
                                                                      loop: bool) -> None:
     """The studio's path: the document computes each edit's MotionChange once (edit_change) and
     hands it to the session, which uses it instead of diffing the motions again."""
-    history = [_motion(seed, loop)]
+    history = [random_motion(seed, loop)]
     at = 0
     session = EditSession()
     session.emphasize(history[0])
@@ -83,7 +83,7 @@ def test_a_session_given_each_edits_change_equals_a_fresh_computation(seed: int,
 
 
 def test_a_change_of_another_edit_is_not_used() -> None:
-    motion = _motion(4)
+    motion = random_motion(4)
     session = EditSession()
     session.emphasize(motion)
     channel = motion.rotations[("arm", "x")]
@@ -96,8 +96,8 @@ def test_a_change_of_another_edit_is_not_used() -> None:
 
 
 def test_a_result_is_frozen_data() -> None:
-    result = EditSession().emphasize(_motion(5))
+    result = EditSession().emphasize(random_motion(5))
     with pytest.raises(dataclasses.FrozenInstanceError):
-        result.motion = _motion(6)  # type: ignore[misc]
+        result.motion = random_motion(6)  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
         result.work = None  # type: ignore[misc, assignment]

@@ -54,7 +54,7 @@ def _skeleton() -> Skeleton:
                            for name, parent, offset, bone, order, check in _TREE])
 
 
-def _motion(seed: int, loop: bool = False) -> Motion:
+def random_motion(seed: int, loop: bool = False) -> Motion:
     """Channels with different key times per axis (an object's key times are their union),
     holds (starts and stops), a keyed translation on one child and a captured one on another.
 
@@ -112,7 +112,7 @@ def assert_same_result(got: EmphasisResult, want: EmphasisResult) -> None:
             np.testing.assert_array_equal(getattr(s, field), getattr(t, field), err_msg=field)
 
 
-_FIELDS = ("t_rate", "a_rate", "shape_rate", "anticipation", "turn", "reaction", "stretch", "squash")
+FIELDS = ("t_rate", "a_rate", "shape_rate", "anticipation", "turn", "reaction", "stretch", "squash")
 
 
 def _changed_settings(base: EmphasisSettings, field: str, unit: float) -> EmphasisSettings:
@@ -134,13 +134,13 @@ def step_history(history: list[Motion], at: int, kind: str, pick: int, unit: flo
     if kind == "redo":
         at = at + pick % (len(history) - at)
         return history[at], at
-    motion = _edit(history[at], kind, pick, unit, field)
+    motion = user_edit(history[at], kind, pick, unit, field)
     del history[at + 1:]
     history.append(motion)
     return motion, at + 1
 
 
-def _edit(motion: Motion, kind: str, pick: int, unit: float, field: str) -> Motion:
+def user_edit(motion: Motion, kind: str, pick: int, unit: float, field: str) -> Motion:
     """One user edit of ``motion`` (``pick`` and ``unit`` choose where and how much)."""
     keys = motion.channel_keys()
     obj, axis = keys[pick % len(keys)]
@@ -203,18 +203,18 @@ def _edit(motion: Motion, kind: str, pick: int, unit: float, field: str) -> Moti
     raise AssertionError(kind)
 
 
-_EDITS = st.tuples(
+EDITS = st.tuples(
     st.sampled_from(["move", "move", "value", "mode", "mode", "insert", "delete", "translate", "global",
                      "override",
                      "clear", "control", "control", "undo", "redo", "loop"]),
-    st.integers(0, 10_000), st.integers(0, 1000).map(lambda i: i / 1000.0), st.sampled_from(_FIELDS),
+    st.integers(0, 10_000), st.integers(0, 1000).map(lambda i: i / 1000.0), st.sampled_from(FIELDS),
     st.booleans())
 
 
 @PROPERTY
-@given(st.integers(0, 2**16), st.lists(_EDITS, min_size=1, max_size=14), st.booleans())
+@given(st.integers(0, 2**16), st.lists(EDITS, min_size=1, max_size=14), st.booleans())
 def test_every_incremental_result_equals_a_full_emphasize(seed: int, edits: list[Any], loop: bool) -> None:
-    history = [_motion(seed, loop)]
+    history = [random_motion(seed, loop)]
     at = 0
     result = emphasize(history[0])
     _ = result.shapes
@@ -242,7 +242,7 @@ def _count_calls(monkeypatch: pytest.MonkeyPatch, name: str, module: Any = empha
 
 def test_a_key_edit_re_emphasises_its_channel_and_the_shape_of_its_object_only(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    motion = _motion(3)
+    motion = random_motion(3)
     before = emphasize(motion)
     shapes = before.shapes
     channels = _count_calls(monkeypatch, "emphasize_packed")
@@ -259,7 +259,7 @@ def test_a_key_edit_re_emphasises_its_channel_and_the_shape_of_its_object_only(
 
 
 def test_a_key_edit_flags_the_sites_of_its_channel_only(monkeypatch: pytest.MonkeyPatch) -> None:
-    motion = _motion(3)
+    motion = random_motion(3)
     before = emphasize(motion)
     _ = before.site_effective
     counted: list[int] = []
@@ -279,7 +279,7 @@ def test_a_key_edit_flags_the_sites_of_its_channel_only(monkeypatch: pytest.Monk
 
 def test_a_shape_rate_or_switch_change_is_arithmetic_on_the_shared_inputs(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    motion = _motion(4)
+    motion = random_motion(4)
     before = emphasize(motion)
     _ = before.shapes
     channels = _count_calls(monkeypatch, "emphasize_packed")
@@ -300,7 +300,7 @@ def test_a_shape_rate_or_switch_change_is_arithmetic_on_the_shared_inputs(
 
 
 def test_an_override_re_emphasises_the_channels_of_its_object_only(monkeypatch: pytest.MonkeyPatch) -> None:
-    motion = _motion(5)
+    motion = random_motion(5)
     before = emphasize(motion)
     channels = _count_calls(monkeypatch, "emphasize_packed")
     own = motion.with_override("shin", EmphasisSettings(t_rate=0.9, a_rate=0.1))
@@ -314,7 +314,7 @@ def test_an_override_re_emphasises_the_channels_of_its_object_only(monkeypatch: 
 def test_checks_in_the_parent_frame_are_those_of_world_space_forward_kinematics() -> None:
     # The interior angle is measured in the parent's frame (shape_inputs); forward
     # kinematics of the whole pose in world space gives the same angles and signs.
-    for motion in (_motion(6), load_demo("punch"), load_demo("arch-and-spread")):
+    for motion in (random_motion(6), load_demo("punch"), load_demo("arch-and-spread")):
         sk = motion.skeleton
         result = emphasize(motion)
         for name, shape in shape_emphasis(motion, result.original, result.keys).items():

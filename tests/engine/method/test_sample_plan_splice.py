@@ -22,11 +22,11 @@ from engine.method.sampling import PlanMemo, Rows, SamplePlan, plan_sampling
 from engine.model.curves import Channel, PackedCurves
 from engine.model.motion import Capture, Motion
 from tests.engine.method.test_emphasis_incremental import (
-    _EDITS,
-    _edit,
-    _motion,
+    EDITS,
     assert_same_result,
+    random_motion,
     step_history,
+    user_edit,
 )
 
 
@@ -77,7 +77,7 @@ def assert_same_plan(got_plan: tuple[SamplePlan, PlanMemo], want_plan: tuple[Sam
         assert not array.flags.writeable
 
 
-def _captured(motion: Motion) -> Motion:
+def captured_motion(motion: Motion) -> Motion:
     """``motion`` on a dense capture of its own rotations (plus a wobble), the keys its
     baseline: every channel starts on the layer, an edit moves it to "edited"."""
     assert motion.capture is not None
@@ -90,10 +90,10 @@ def _captured(motion: Motion) -> Motion:
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.integers(0, 2**16), st.lists(st.tuples(_EDITS, st.booleans()), min_size=1, max_size=12),
+@given(st.integers(0, 2**16), st.lists(st.tuples(EDITS, st.booleans()), min_size=1, max_size=12),
        st.booleans())
 def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any], loop: bool) -> None:
-    history = [_captured(_motion(seed, loop))]
+    history = [captured_motion(random_motion(seed, loop))]
     at = 0
     result = emphasize(history[0])
     for frame in (3.0, 0.0, -0.0):
@@ -122,7 +122,7 @@ def test_a_spliced_plan_equals_a_plan_built_afresh(seed: int, edits: list[Any], 
 
 
 def test_an_edited_channel_leaves_the_layer_and_comes_back() -> None:
-    motion = _captured(_motion(11))
+    motion = captured_motion(random_motion(11))
     key = ("arm", "x")
     channel = motion.rotations[key]
     moved = motion.with_channel(*key, channel.with_key(1, float(channel.times[1]), 33.0))
@@ -146,7 +146,7 @@ def test_an_edited_channel_leaves_the_layer_and_comes_back() -> None:
 
 
 def test_a_result_holds_one_earlier_plan_never_a_chain_of_results() -> None:
-    motion = _captured(_motion(12))
+    motion = captured_motion(random_motion(12))
     key = ("shin", "z")
     first = emphasize(motion)
     plan = first.sample_plan()[0]
@@ -166,17 +166,17 @@ def test_a_result_holds_one_earlier_plan_never_a_chain_of_results() -> None:
 
 def test_a_translation_edit_or_another_capture_builds_the_plan_afresh(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    motion = _captured(_motion(13))
+    motion = captured_motion(random_motion(13))
     result = emphasize(motion)
     _ = result.sample_plan()
-    translated = _edit(motion, "translate", 0, 0.5, "t_rate")
+    translated = user_edit(motion, "translate", 0, 0.5, "t_rate")
     built: list[int] = []
     monkeypatch.setattr(work_module, "plan_sampling", lambda r: (built.append(1), plan_sampling(r))[1])
     after = emphasize_after(translated, result)
     assert_same_plan(after.sample_plan(), fresh_plan(after))
     assert built == [1]
     other = Motion(motion.skeleton, motion.rotations, motion.fps, motion.settings, motion.overrides,
-                   motion.translations, motion.interpolant, _captured(motion).capture)
+                   motion.translations, motion.interpolant, captured_motion(motion).capture)
     again = emphasize_after(other, result)
     assert_same_plan(again.sample_plan(), fresh_plan(again))
     assert built == [1, 1]

@@ -17,8 +17,8 @@ from engine.formats.bvh import load_bvh
 from engine.method.emphasis import EmphasisResult, emphasize, emphasize_after, sample
 from engine.method.sampling import plan_sampling
 from engine.model.motion import Motion
-from tests.engine.method.test_emphasis_incremental import _FIELDS, _edit, _motion
-from tests.engine.method.test_sample_plan_splice import _captured, assert_same_plan, fresh_plan
+from tests.engine.method.test_emphasis_incremental import FIELDS, random_motion, user_edit
+from tests.engine.method.test_sample_plan_splice import assert_same_plan, captured_motion, fresh_plan
 
 _FRAMES = (3.0, 0.0, -0.0, 7.25, 30.5, 100.0, -4.5)
 
@@ -31,7 +31,7 @@ def _assert_same_sample(result: EmphasisResult, motion: Motion, frame: float) ->
 
 _STEPS = st.tuples(
     st.sampled_from(["global", "global", "global", "override", "move", "value", "mode"]),
-    st.integers(0, 10_000), st.integers(0, 1000).map(lambda i: i / 1000.0), st.sampled_from(_FIELDS),
+    st.integers(0, 10_000), st.integers(0, 1000).map(lambda i: i / 1000.0), st.sampled_from(FIELDS),
     st.lists(st.sampled_from(_FRAMES), max_size=3))
 
 
@@ -39,14 +39,14 @@ _STEPS = st.tuples(
 @given(st.integers(0, 2**16), st.lists(_STEPS, min_size=1, max_size=10), st.booleans())
 def test_one_frame_after_rate_changes_equals_a_fresh_sample(seed: int, steps: list[Any],
                                                             captured: bool) -> None:
-    motion = _motion(seed)
+    motion = random_motion(seed)
     if captured:
-        motion = _captured(motion)
+        motion = captured_motion(motion)
     result = emphasize(motion)
     for frame in _FRAMES[:3]:
         sample(result, [frame])
     for kind, pick, unit, field, frames in steps:
-        motion = _edit(motion, kind, pick, unit, field)
+        motion = user_edit(motion, kind, pick, unit, field)
         result = emphasize_after(motion, result)
         for frame in frames:  # some results are not sampled: the next splices from further back
             _assert_same_sample(result, motion, frame)

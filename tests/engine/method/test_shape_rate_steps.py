@@ -14,7 +14,7 @@ from engine.errors import EmphasisError
 from engine.method.emphasis import emphasize, emphasize_after
 from engine.model.motion import Motion
 from engine.model.settings import MAX_MAGNITUDE
-from tests.engine.method.test_emphasis_incremental import _motion
+from tests.engine.method.test_emphasis_incremental import random_motion
 
 _RATES = st.sampled_from([0.0, 1e-300, 0.01, 0.05, 1.0, 1e3, 1e6, MAX_MAGNITUDE]) | st.floats(0.0, 2.0)
 
@@ -30,7 +30,7 @@ def _shapes_or_error(result: Any) -> Any:  # noqa: ANN401 - a dict of shapes or 
 @given(st.integers(0, 2**16),
        st.lists(st.tuples(_RATES, st.booleans(), st.booleans(), st.integers(0, 5)), min_size=1, max_size=8))
 def test_shape_steps_equal_shapes_afresh(seed: int, steps: list[tuple[float, bool, bool, int]]) -> None:
-    motion: Motion = _motion(seed).with_settings(_motion(seed).settings.updated(shape_rate=0.02))
+    motion: Motion = random_motion(seed).with_settings(random_motion(seed).settings.updated(shape_rate=0.02))
     result = emphasize(motion)
     _ = result.shapes
     names = motion.skeleton.names

@@ -17,6 +17,7 @@ from PySide6.QtGui import QFont
 from PySide6.QtWidgets import QAbstractItemView, QTreeWidget, QTreeWidgetItem, QWidget
 
 from app.studio.document import Document
+from engine.incremental.change import MotionChange
 from engine.method.explain import number
 
 MARK_LETTERS = {"anticipation": "A", "turn": "T", "reaction": "R", "stretch": "+", "squash": "-"}
@@ -40,7 +41,11 @@ class SkeletonTree(QTreeWidget):
         self._syncing = False
         self.itemSelectionChanged.connect(self._selection_to_document)
         document.replaced.connect(self.rebuild)
-        # Marks follow committed edits (undo steps), not every live preview of a drag.
+        # Marks follow committed edits (undo steps), not every live preview of a drag; they are
+        # computed again only when an edit since the last ones touched an object's emphasis
+        # (the document's record of each edit, MotionChange.touched_objects).
+        self._marks: dict[str, str] | None = None
+        document.edited.connect(self._note_edit)
         document.undo_stack.indexChanged.connect(self._on_undo_index)
         document.selection_changed.connect(self._selection_from_document)
         self.rebuild()
@@ -58,6 +63,7 @@ class SkeletonTree(QTreeWidget):
             self.items[obj.name] = item
         self.expandAll()
         self._syncing = False
+        self._marks = None  # another motion
         self.refresh_marks()
         self._selection_from_document()
         for column in range(3):
@@ -92,9 +98,16 @@ class SkeletonTree(QTreeWidget):
         return {name: "".join(MARK_LETTERS[k] for k in MARK_LETTERS if k in found)
                 for name, found in kinds.items()}
 
+    def _note_edit(self, change: MotionChange | None) -> None:
+        if change is None or change.touched_objects:
+            self._marks = None  # computed again at the next refresh
+
     def refresh_marks(self) -> None:
-        """Update the emphasis and override columns from the current result."""
-        marks = self.marks()
+        """Update the emphasis and override columns from the current result (the emphasis
+        marks computed again only after an edit that touched some object's emphasis)."""
+        marks = self._marks
+        if marks is None:
+            marks = self._marks = self.marks()
         motion = self.document.motion
         for name, item in self.items.items():
             mark = marks.get(name, "")

@@ -135,7 +135,7 @@ class Outcome:
     stdout: str = ""
     stderr: str = ""
     failure: str | None = None
-    #: Outputs written by a worker and left for the batch to rename (:func:`_worker_run`).
+    #: Outputs written by a worker and left for the batch to rename (:func:`worker_run`).
     renames: list[PendingRename] = field(default_factory=list)
 
 
@@ -379,7 +379,7 @@ def _run_pool(function: OneFile, args: argparse.Namespace, jobs: Sequence[tuple[
     (``interrupted``) stops the workers."""
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init) as pool:
         pending: dict[Future[Outcome], str] = {
-            pool.submit(_worker_run, function, args, source, str(target)): source for source, target in jobs
+            pool.submit(worker_run, function, args, source, str(target)): source for source, target in jobs
         }
         try:
             while pending:
@@ -426,7 +426,7 @@ def _worker_init() -> None:
     signal.signal(signal.SIGTERM, _on_stop)
 
 
-def _worker_run(function: OneFile, args: argparse.Namespace, source: str, target: str) -> Outcome:
+def worker_run(function: OneFile, args: argparse.Namespace, source: str, target: str) -> Outcome:
     """:func:`run_one` in a worker process, its outputs left for the batch to rename
     (:func:`engine.formats.files.deferred_renames`); a SIGTERM there exits the process once
     the interrupted write has cleaned up after itself."""

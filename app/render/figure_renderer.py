@@ -263,13 +263,13 @@ MAX_PANEL_SIDE = 16384
 
 
 def panel_bytes(width: int, height: int, samples: int) -> int:
-    """Bytes of one panel's buffers at ``samples`` per pixel (see :class:`_Panel`)."""
+    """Bytes of one panel's buffers at ``samples`` per pixel (see :class:`Panel`)."""
     s = max(samples, 1)
     draw = 4 * s + 4 * s if s > 1 else 4  # colour (the texture itself at 1 sample) and depth
     return width * height * (4 + draw + 8 * s)
 
 
-class _Panel:
+class Panel:
     """The offscreen panel framebuffer (multisampled), its resolve texture, and the cached
     background (clear colour, floor grid, frame) it starts every frame from."""
 
@@ -388,7 +388,7 @@ class FigureRenderer:
         self._instance_matrices: list[FloatArray | None] = [None, None]
         self._colors: moderngl.Buffer | None = None
         self._box_vaos: list[moderngl.VertexArray] = []
-        self._panels: list[_Panel | None] = []
+        self._panels: list[Panel | None] = []
         self._labels: OrderedDict[tuple[str, int], tuple[moderngl.Texture, int, int]] = OrderedDict()
         self.geometry: BoxGeometry | None = None
         self.skeleton: Skeleton | None = None
@@ -881,7 +881,7 @@ class FigureRenderer:
                 ctx.copy_framebuffer(panel.resolved, panel.draw)
             self._place_panel(panel, fbo, x, y, width, height)
 
-    def _place_panel(self, panel: _Panel, fbo: moderngl.Framebuffer, x: int, y: int, width: int,
+    def _place_panel(self, panel: Panel, fbo: moderngl.Framebuffer, x: int, y: int, width: int,
                      height: int) -> None:
         """Copy the resolved panel to ``(x, y)`` in ``fbo``: a framebuffer blit where the target
         is single-sampled, else a texel-exact textured quad."""
@@ -895,14 +895,14 @@ class FigureRenderer:
         self.ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
         self._blit_texture(panel.texture, x, y, w, h, width, height, flip=False)
 
-    def _panel_for(self, index: int, width: int, height: int) -> _Panel:
+    def _panel_for(self, index: int, width: int, height: int) -> Panel:
         while len(self._panels) <= index:
             self._panels.append(None)
         panel = self._panels[index]
         if panel is None or panel.size != (width, height):
             if panel is not None:
                 panel.release()
-            panel = self._panels[index] = _Panel(self.ctx, width, height, self.samples)
+            panel = self._panels[index] = Panel(self.ctx, width, height, self.samples)
         return panel
 
     def _shadow_matrix(self) -> FloatArray:
@@ -915,7 +915,7 @@ class FigureRenderer:
         m[2, 1], m[2, 3] = -lz / ly, lz / ly * f
         return m
 
-    def _draw_background(self, panel: _Panel, key: object) -> None:
+    def _draw_background(self, panel: Panel, key: object) -> None:
         """Clear, floor grid and frame: the same for both panels and every frame of a
         camera, so it is drawn once into the panel's background framebuffer and copied."""
         target = panel.background if self._raw_blit is not None else panel.draw
@@ -952,7 +952,7 @@ class FigureRenderer:
         self._floor_vao.render(moderngl.LINES, vertices=self._grid_vertices + _FRAME_VERTICES)
         ctx.disable(moderngl.BLEND)
 
-    def _draw_panel(self, panel: _Panel, which: list[int], ghost: bool, key: object) -> None:
+    def _draw_panel(self, panel: Panel, which: list[int], ghost: bool, key: object) -> None:
         w, h = panel.size
         self._draw_background(panel, key)
         if self._raw_blit is not None:

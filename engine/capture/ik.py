@@ -615,7 +615,7 @@ def plant_limbs(
     if active.size == 0 or k == 0:
         return PlantedPose(out_angles, out_size)
     if f == 1:  # the viewport's frame: Python floats, unless a fallback is needed
-        one = _plant_one_frame(skeleton, chains, out_angles, trans, out_size, targets, w_all)
+        one = plant_one_frame(skeleton, chains, out_angles, trans, out_size, targets, w_all)
         if one is not None:
             return one
     # Every frame planted (the viewport's one frame, a long contact): views, no gathers.
@@ -911,7 +911,7 @@ def _euler_1(m: _M, order: str, reference: _V) -> _V | None:
     return out
 
 
-def _plant_one_frame(skeleton: Skeleton, chains: Sequence[LimbChain], angles: FloatArray,
+def plant_one_frame(skeleton: Skeleton, chains: Sequence[LimbChain], angles: FloatArray,
                      translation: FloatArray | None, size: FloatArray, targets: PlantTargets,
                      weights: FloatArray) -> PlantedPose | None:
     """:func:`plant_limbs` of one frame (``angles`` ``(1, N, 3)``, ``weights`` clipped), in

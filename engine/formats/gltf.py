@@ -177,7 +177,8 @@ def continuous_quaternions(q: FloatArray) -> FloatArray:
     return np.asarray(out * signs[..., None])
 
 
-def _box(length: float, width: float, depth: float, bone_axis: FloatArray) -> tuple[FloatArray, FloatArray]:
+def segment_box(length: float, width: float, depth: float,
+                bone_axis: FloatArray) -> tuple[FloatArray, FloatArray]:
     """24 vertices (positions, normals) of a box from the joint along ``bone_axis``."""
     u = bone_axis / max(float(np.linalg.norm(bone_axis)), 1e-12)
     helper = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
@@ -203,13 +204,13 @@ def _box(length: float, width: float, depth: float, bone_axis: FloatArray) -> tu
 
 def _aligned_rotation(bone_axis: FloatArray) -> list[float]:
     """The box node's fixed rotation (x, y, z, w) taking its local x axis onto ``bone_axis``
-    and y, z onto the cross-section's axes :func:`_box` uses for that bone (up to sign)."""
+    and y, z onto the cross-section's axes :func:`segment_box` uses for that bone (up to sign)."""
     u = bone_axis / max(float(np.linalg.norm(bone_axis)), 1e-12)
     helper = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
     v = np.cross(u, helper)
     v /= np.linalg.norm(v)
     w = np.cross(u, v)
-    # _box along x puts width on -y and depth on -z: the columns (u, -v, -w), a rotation.
+    # segment_box along x puts width on -y and depth on -z: the columns (u, -v, -w), a rotation.
     matrix = np.stack([u, -v, -w], axis=1)
     return [float(x) for x in quaternions_from_matrices(matrix[None])[0]]
 
@@ -335,7 +336,7 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
             if keeps_volume[i]:
                 node["rotation"] = _aligned_rotation(bone_axis)
                 bone_axis = np.array([1.0, 0.0, 0.0])
-            positions, normals = _box(seg.length, seg.width, seg.depth, bone_axis)
+            positions, normals = segment_box(seg.length, seg.width, seg.depth, bone_axis)
             prim = {
                 "attributes": {
                     "POSITION": buf.accessor(positions, "VEC3", _ARRAY_BUFFER, bounds=True,

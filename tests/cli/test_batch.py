@@ -270,12 +270,12 @@ def test_a_worker_leaves_its_output_for_the_batch_to_rename(tmp_path: Path) -> N
     import argparse
 
     from app.cli.bake import run_bake
-    from app.cli.batch import _worker_run
+    from app.cli.batch import worker_run
     from app.cli.main import build_parser
 
     target = tmp_path / "punch.json"
     args = build_parser().parse_args(["bake", "punch", "-o", str(target)])
-    outcome = _worker_run(run_bake, argparse.Namespace(**vars(args)), demo_path("punch").as_posix(),
+    outcome = worker_run(run_bake, argparse.Namespace(**vars(args)), demo_path("punch").as_posix(),
                           str(target))
     assert outcome.failure is None, outcome.failure
     assert not target.exists(), "the worker renamed its output itself"

@@ -280,7 +280,7 @@ def test_the_overlay_is_the_same_drawn_either_way_and_shows_the_ghost(
 
 def test_a_panel_too_large_for_the_buffers_is_one_clear_error(needs_gl: None) -> None:
     from app.render import figure_renderer
-    from app.render.figure_renderer import MAX_PANEL_BYTES, RenderTooLargeError, _Panel, panel_bytes
+    from app.render.figure_renderer import MAX_PANEL_BYTES, Panel, RenderTooLargeError, panel_bytes
     from app.render.headless import create_headless_context
 
     ctx = create_headless_context()
@@ -290,8 +290,8 @@ def test_a_panel_too_large_for_the_buffers_is_one_clear_error(needs_gl: None) ->
         assert panel_bytes(side, side, 4) > MAX_PANEL_BYTES >= panel_bytes(side, side, 1)
         assert figure_renderer.panel_bytes(16384, 16384, 1) > MAX_PANEL_BYTES
         with pytest.raises(RenderTooLargeError, match=r"a 16384x16384 frame needs 4\.0 GiB of OpenGL"):
-            _Panel(ctx, 16384, 16384, 4)
+            Panel(ctx, 16384, 16384, 4)
         with pytest.raises(RenderTooLargeError, match="larger than this OpenGL's"):
-            _Panel(ctx, 10**6, 16, 1)
+            Panel(ctx, 10**6, 16, 1)
     finally:
         ctx.release()

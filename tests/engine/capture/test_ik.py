@@ -310,7 +310,7 @@ def test_a_marked_hand_is_held_like_a_foot() -> None:
 
 @pytest.mark.parametrize("order", ["ZYX", "XZY", "YXZ", "ZXY"])
 def test_one_frame_in_python_floats_matches_the_batched_planting(order: str) -> None:
-    from engine.capture.ik import _plant_one_frame
+    from engine.capture.ik import plant_one_frame
 
     sk = biped(order=order)
     chains = [limb_chain(sk, PREFIX + "LeftToe_End"), limb_chain(sk, PREFIX + "RightToe_End")]
@@ -325,7 +325,7 @@ def test_one_frame_in_python_floats_matches_the_batched_planting(order: str) -> 
     for f in range(40):
         one_targets = targets_for(sk, chains, angles[f:f + 1], translation[f:f + 1])
         w = np.clip(weights[f:f + 1], 0.0, 1.0)
-        direct = _plant_one_frame(sk, chains, moved[f:f + 1].copy(), translation[f:f + 1],
+        direct = plant_one_frame(sk, chains, moved[f:f + 1].copy(), translation[f:f + 1],
                                   size[f:f + 1].copy(), one_targets, w)
         floats += direct is not None
         one = plant_limbs(sk, chains, moved[f:f + 1], translation[f:f + 1], size[f:f + 1], one_targets,
@@ -339,7 +339,7 @@ def test_one_frame_in_python_floats_matches_the_batched_planting(order: str) -> 
 
 
 def test_one_frame_falls_back_to_the_batched_code_on_a_straight_leg() -> None:
-    from engine.capture.ik import _plant_one_frame
+    from engine.capture.ik import plant_one_frame
 
     sk, chains = rig()
     angles, translation = walk(1)
@@ -352,7 +352,7 @@ def test_one_frame_falls_back_to_the_batched_code_on_a_straight_leg() -> None:
     targets = targets_for(sk, chains, angles, translation)
     weights = np.ones((1, 2))
     ones = np.ones((1, len(sk)))
-    assert _plant_one_frame(sk, chains, moved.copy(), translation, ones, targets, weights) is None
+    assert plant_one_frame(sk, chains, moved.copy(), translation, ones, targets, weights) is None
     one = plant_limbs(sk, chains, moved, translation, None, targets, weights)
     two = plant_limbs(sk, chains, np.repeat(moved, 2, axis=0), np.repeat(translation, 2, axis=0), None,
                       PlantTargets(*(np.repeat(x, 2, axis=0) for x in (targets.ankle, targets.end_rotation,

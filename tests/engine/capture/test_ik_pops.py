@@ -11,7 +11,7 @@ import pytest
 
 from engine.capture import ik
 from engine.capture.euler import rotation_angles_between, rotation_steps
-from engine.capture.ik import _plant_one_frame, bend_sides, plant_limbs, plant_targets, two_joint_ik
+from engine.capture.ik import bend_sides, plant_limbs, plant_one_frame, plant_targets, two_joint_ik
 from engine.model.planting import blend_seconds_for, plant_weights
 from engine.model.skeleton import forward_kinematics
 from tests.engine.capture.test_contacts import PREFIX
@@ -92,7 +92,7 @@ def test_a_straight_knee_contact_never_flips_batched_and_one_frame() -> None:
     for f in range(angles.shape[0]):
         one_targets = plant_targets(chains, forward_kinematics(sk, angles[f:f + 1], translation[f:f + 1]),
                                     angles[f:f + 1], sides)
-        one = _plant_one_frame(sk, chains, moved[f:f + 1].copy(), translation[f:f + 1],
+        one = plant_one_frame(sk, chains, moved[f:f + 1].copy(), translation[f:f + 1],
                                np.ones((1, len(sk))), one_targets, weights[f:f + 1])
         assert one is not None
         np.testing.assert_allclose(one.angles[0], out.angles[f], atol=1e-9, rtol=0)

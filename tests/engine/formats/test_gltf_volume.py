@@ -12,7 +12,7 @@ import pygltflib
 from scipy.spatial.transform import Rotation
 
 from engine.demos import load_demo
-from engine.formats.gltf import _box, export_frames, write_glb
+from engine.formats.gltf import export_frames, segment_box, write_glb
 from engine.method.emphasis import EmphasisResult, emphasize, sample
 from tests.engine.formats.test_gltf import VALIDATE_JS, _validator, accessor_data
 
@@ -68,7 +68,8 @@ def test_volume_objects_scale_the_bone_by_s_and_the_cross_section_by_one_over_ro
     seg = sk.objects[i].segment
     got = _box_corners(gltf, blob, "forearm_l", track[f])
     c = 1.0 / np.sqrt(s[f, i])
-    want, _ = _box(seg.length * s[f, i], seg.width * c, seg.depth * c, np.asarray(seg.bone_axis, float))
+    want, _ = segment_box(seg.length * s[f, i], seg.width * c, seg.depth * c,
+                          np.asarray(seg.bone_axis, float))
     np.testing.assert_allclose(np.unique(np.round(got, 5), axis=0), np.unique(np.round(want, 5), axis=0),
                                atol=2e-5)
 

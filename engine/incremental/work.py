@@ -26,6 +26,7 @@ import numpy as np
 from engine.incremental.change import MotionChange
 from engine.method.angle_emphasis import ZERO_TOLERANCE, PackedSites, Site, site_records
 from engine.method.effective import effective_sites, site_bases
+from engine.method.planting import PlantMemo
 from engine.method.sampling import PlanMemo, SamplePlan, plan_sampling, spliced_plan
 from engine.method.shape_emphasis import (
     ObjectShape,
@@ -93,7 +94,8 @@ class Inherited:
     kept none); ``site_effective``: the effective flags, shared or spliced; ``base_hint``: an
     earlier result's original curves, sites and site bases, reused when this result has the
     same; ``plan_base``: an earlier result's sample plan and memo and the channels whose
-    emphasis differs from it (see :func:`next_plan_base`).
+    emphasis differs from it (see :func:`next_plan_base`); ``plants``: what planting
+    remembered across the earlier results' samples (shared along a session).
     """
 
     shapes: dict[str, ObjectShape] | None = None
@@ -104,6 +106,7 @@ class Inherited:
     site_effective: BoolArray | None = None
     base_hint: tuple[PackedCurves, PackedSites, FloatArray] | None = None
     plan_base: tuple[SamplePlan, PlanMemo, frozenset[int]] | None = None
+    plants: PlantMemo | None = None
 
 
 NOTHING_INHERITED = Inherited()
@@ -119,7 +122,8 @@ class ResultWork:
     """
 
     __slots__ = ("_base_hint", "_known_inputs", "_known_shapes", "_known_work", "_memo", "_plan",
-                 "_plan_base", "_prior_work", "_records", "_shapes", "_site_bases", "_site_effective")
+                 "_plan_base", "_plants", "_prior_work", "_records", "_shapes", "_site_bases",
+                 "_site_effective")
 
     def __init__(self, inherited: Inherited = NOTHING_INHERITED) -> None:
         # Per object, equation 7's inputs with the motion parts they were computed from,
@@ -146,6 +150,8 @@ class ResultWork:
         self._memo: PlanMemo | None = None
         self._plan_base: tuple[SamplePlan, PlanMemo, frozenset[int]] | None = inherited.plan_base
         self._records: tuple[Site, ...] | None = None
+        # What planting remembers across samples: an earlier result's, along a session.
+        self._plants = PlantMemo() if inherited.plants is None else inherited.plants
 
     # -- what a result derives ----------------------------------------------------------
     def site_records(self, result: WorkedResult) -> tuple[Site, ...]:
@@ -159,8 +165,10 @@ class ResultWork:
         the frames (built, or spliced from an earlier plan, on first use) and its memo."""
         if self._plan is None or self._memo is None:
             base, self._plan_base = self._plan_base, None
-            made = None if base is None else spliced_plan(result, *base)
-            self._plan, self._memo = (plan_sampling(result), PlanMemo()) if made is None else made
+            made = None if base is None else spliced_plan(result, *base, plants=self._plants)
+            if made is None:
+                made = plan_sampling(result), PlanMemo(plants=self._plants)
+            self._plan, self._memo = made
         return self._plan, self._memo
 
     def plan_base(self) -> SamplePlan | None:
@@ -277,7 +285,7 @@ def next_work(motion: Motion, previous: WorkedResult, change: MotionChange | Non
         channel was redone (one pass), the flags are computed afresh (with the site bases
         of ``previous`` as a hint).
     """
-    shared = _shared_shape_work(motion, previous, change)
+    shared = replace(_shared_shape_work(motion, previous, change), plants=previous.work._plants)
     if change is None or redo is None:
         return ResultWork(shared)
     work = previous.work

@@ -68,17 +68,37 @@ MEMO_FRAMES = 4
 #: How many results are remembered (per kind: plant targets, planted rows).
 MEMO_SIZE = 16
 _Key = tuple[object, ...]
-#: The last plant targets computed: key -> (skeleton, chains, targets); see _memo_key.
-_TARGETS: OrderedDict[_Key, tuple[object, object, PlantTargets]] = OrderedDict()
-#: The last planted rows: key -> (skeleton, chains, angles at _rows()[1], sizes there).
-_PLANTED: OrderedDict[_Key, tuple[object, object, FloatArray, FloatArray]] = OrderedDict()
-#: The last limb chains and weights at a few frames: key -> (weak references to the objects of
-#: the key, chains, weights, their _rows).
-_WEIGHTS: OrderedDict[_Key, tuple[tuple[weakref.ref[object] | None, ...], _Chains, FloatArray,
-                                  tuple[IntArray, IntArray]]] = OrderedDict()
-
-
 _Chains = tuple[tuple[LimbChain, tuple[int, ...]], ...]
+
+
+class PlantMemo:
+    """What planting remembers from one sample to the next, kept by its caller (the work record
+    of an emphasis result, :class:`engine.incremental.work.ResultWork`, handed from one edit's
+    result to the next; planting itself keeps nothing): per kind, the last few values keyed
+    by the exact bytes (or the immutable objects) they are computed from, so equal inputs
+    give the same values bit for bit either way. Not thread-safe (one caller at a time).
+
+    ``targets``: key -> (skeleton, chains, plant targets); ``planted``: key -> (skeleton,
+    chains, angles at the written rows, sizes there); ``weights``: key -> (weak references to
+    the key's objects, chains, weights, their rows); ``planted_chains``: the widened intervals,
+    effectors and chains per skeleton, planting and capture; ``limbs``: the capture
+    statistics per capture and chains; ``blends``: end blends by the bytes of their inputs;
+    ``span_tables``: per interval set. Weak references or identity checks throughout: a memo
+    never keeps a closed document's capture alive.
+    """
+
+    __slots__ = ("blends", "limbs", "planted", "planted_chains", "span_tables", "targets", "weights")
+
+    def __init__(self) -> None:
+        self.targets: OrderedDict[_Key, tuple[object, object, PlantTargets]] = OrderedDict()
+        self.planted: OrderedDict[_Key, tuple[object, object, FloatArray, FloatArray]] = OrderedDict()
+        self.weights: OrderedDict[_Key, tuple[tuple[weakref.ref[object] | None, ...], _Chains, FloatArray,
+                                              tuple[IntArray, IntArray]]] = OrderedDict()
+        self.planted_chains: OrderedDict[_Key, tuple[tuple[weakref.ref[object] | None, ...],
+                                                     _Planted]] = OrderedDict()
+        self.limbs: OrderedDict[_Key, tuple[weakref.ref[object], object, CaptureLimbs]] = OrderedDict()
+        self.blends: OrderedDict[_Key, FloatArray] = OrderedDict()
+        self.span_tables: OrderedDict[int, tuple[object, tuple[_SpanTables, ...]]] = OrderedDict()
 
 
 @lru_cache(maxsize=64)
@@ -139,21 +159,19 @@ def _remember(memo: OrderedDict[_Key, object], key: _Key, value: object, size: i
 
 
 _Planted = tuple[dict[str, tuple[tuple[float, float], ...]], tuple[str, ...], _Chains]
-#: The last planted chains: key -> (weak references to the skeleton, planting and capture, value).
-_PLANTED_CHAINS: OrderedDict[_Key, tuple[tuple[weakref.ref[object] | None, ...], _Planted]] = OrderedDict()
 
 
-def _planted_chains(motion: Motion) -> _Planted:
+def _planted_chains(motion: Motion, memo: PlantMemo) -> _Planted:
     """The widened plant intervals per effector, the effectors in skeleton order, and their
     chains; remembered per skeleton, planting and capture (all immutable)."""
     parts: tuple[object, ...] = (motion.skeleton, motion.planting, motion.capture)
     key = tuple(map(id, parts))
-    known = _PLANTED_CHAINS.get(key)
+    known = memo.planted_chains.get(key)
     if known is not None and all(map(operator.is_, (None if r is None else r() for r in known[0]), parts)):
         return known[1]
     value = _planted_chains_afresh(motion)
     refs = tuple(None if part is None else weakref.ref(part) for part in parts)
-    _remember(_PLANTED_CHAINS, key, (refs, value))  # type: ignore[arg-type]
+    _remember(memo.planted_chains, key, (refs, value))  # type: ignore[arg-type]
     return value
 
 
@@ -168,12 +186,12 @@ def _planted_chains_afresh(motion: Motion) -> _Planted:
     return widened, effectors, _chains(motion.skeleton, effectors)
 
 
-def _chains_and_weights(motion: Motion, frames: FloatArray,
-                        blends: Blends | None = None) -> tuple[_Chains, FloatArray]:
+def _chains_and_weights(motion: Motion, frames: FloatArray, blends: Blends | None,
+                        memo: PlantMemo) -> tuple[_Chains, FloatArray]:
     """The limb chains ``motion`` plants and their weights ``(F, len(chains))`` at ``frames``
     (no chains: an empty array); ``blends`` per effector ``(intervals, 2)`` frames, or one
     blend for all (:func:`blend_frames`)."""
-    intervals, effectors, chains = _planted_chains(motion)
+    intervals, effectors, chains = _planted_chains(motion, memo)
     if not chains:
         return (), np.zeros((frames.size, 0))
     blend = blend_frames(motion.planting, motion.fps)
@@ -201,26 +219,24 @@ class CaptureLimbs:
     speed: FloatArray
 
 
-#: The last capture statistics: key -> (weak reference to the capture, chains, statistics).
-_LIMBS: OrderedDict[_Key, tuple[weakref.ref[object], object, CaptureLimbs]] = OrderedDict()
-#: The last end blends: key (the inputs' bytes at an end frame) -> blend per chain, frames.
-_BLENDS: OrderedDict[_Key, FloatArray] = OrderedDict()
 #: How many end blends are remembered (a few clips' worth).
 BLEND_MEMO_SIZE = 4096
 #: Blends are whole fractions 1 / BLEND_QUANTUM of a frame.
 BLEND_QUANTUM = 4.0
 
 
-def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs | None:
+def capture_limbs(motion: Motion, chains: Sequence[LimbChain],
+                  memo: PlantMemo | None = None) -> CaptureLimbs | None:
     """The bend sides and joint speeds of ``chains`` over ``motion``'s capture (None without
     one), from its dense series (every frame after the calibration frames); remembered
-    per capture."""
+    per capture in ``memo`` (None: computed afresh)."""
+    memo = PlantMemo() if memo is None else memo
     capture = motion.capture
     if capture is None or not chains:
         return None
     sk = motion.skeleton
     key = (id(sk), id(capture), tuple((c.upper, c.lower, c.end) for c in chains))
-    known = _LIMBS.get(key)
+    known = memo.limbs.get(key)
     if known is not None and known[0]() is capture and known[1] is sk:
         return known[2]
     f = capture.frames.size
@@ -240,12 +256,12 @@ def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs |
             steps = rotation_steps(angles[:, objects], [sk.objects[i].rotation_order for i in objects])
             speed[k] = float(np.percentile(steps, BLEND_SPEED_PERCENTILE)) * motion.fps
     limbs = CaptureLimbs(sides, speed)
-    _remember(_LIMBS, key, (weakref.ref(capture), sk, limbs))  # type: ignore[arg-type]
+    _remember(memo.limbs, key, (weakref.ref(capture), sk, limbs))  # type: ignore[arg-type]
     return limbs
 
 
 def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends: FloatArray,
-                     sampler: Sampler) -> FloatArray:
+                     sampler: Sampler, memo: PlantMemo) -> FloatArray:
     """``(E, K)`` blend frames at the end frames ``ends`` for each chain (see :func:`plant_blends`)."""
     limbs = [chain for chain, _ in chains]
     sk = motion.skeleton
@@ -259,7 +275,7 @@ def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends:
                stats.sides.tobytes(),
                *(x[e, reads].tobytes() for x in (original, emphasised, size, translation)))
         keys.append(key)
-        known = _BLENDS.get(key)
+        known = memo.blends.get(key)
         if known is None:
             missing.append(e)
         else:
@@ -283,7 +299,7 @@ def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends:
         blend = np.ceil(quarters - 1e-9) / BLEND_QUANTUM
         for r, e in enumerate(missing):
             out[e] = blend[r]
-            _remember(_BLENDS, keys[e], blend[r].copy(), BLEND_MEMO_SIZE)  # type: ignore[arg-type]
+            _remember(memo.blends, keys[e], blend[r].copy(), BLEND_MEMO_SIZE)  # type: ignore[arg-type]
     return out
 
 
@@ -329,18 +345,15 @@ def _tables_of(spans: FloatArray) -> _SpanTables:
                        np.unique(starts))
 
 
-_SPAN_TABLES: OrderedDict[int, tuple[object, tuple[_SpanTables, ...]]] = OrderedDict()
-
-
-def _span_tables(intervals: Mapping[str, tuple[Interval, ...]], effectors: Sequence[str]
-                 ) -> tuple[_SpanTables, ...]:
+def _span_tables(intervals: Mapping[str, tuple[Interval, ...]], effectors: Sequence[str],
+                 memo: PlantMemo) -> tuple[_SpanTables, ...]:
     """:class:`_SpanTables` per effector, remembered per (immutable) interval set."""
-    known = _SPAN_TABLES.get(id(intervals))
+    known = memo.span_tables.get(id(intervals))
     if known is not None and known[0] is intervals:
         return known[1]
     tables = tuple(_tables_of(np.asarray(intervals[name], dtype=np.float64).reshape(-1, 2))
                    for name in effectors)
-    _remember(_SPAN_TABLES, id(intervals), (intervals, tables))  # type: ignore[arg-type]
+    _remember(memo.span_tables, id(intervals), (intervals, tables))  # type: ignore[arg-type]
     return tables
 
 
@@ -370,7 +383,8 @@ def _adjacent_ends_in(table: _SpanTables, frames: FloatArray, longest: float) ->
 
 
 def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
-                 known: dict[float, FloatArray] | None = None) -> Blends | None:
+                 known: dict[float, FloatArray] | None = None,
+                 memo: PlantMemo | None = None) -> Blends | None:
     """The blend, in frames, before and after each plant of a captured ``motion`` (None:
     one blend for all, :func:`blend_frames`: a keyframed motion, or nothing planted).
 
@@ -385,26 +399,27 @@ def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
     solved (:func:`_adjacent_ends`); the others get the longest blend, capped, which gives
     the same weights at ``frames``. ``sampler`` gives the unplanted values at end frames;
     ``known`` (end frame -> blend per chain) is read and extended; end blends are also
-    remembered by the exact bytes of what they come from.
+    remembered in ``memo`` (None: nothing kept) by the exact bytes of what they come from.
     """
-    intervals, effectors, chains = _planted_chains(motion)
-    stats = capture_limbs(motion, [chain for chain, _ in chains])
+    memo = PlantMemo() if memo is None else memo
+    intervals, effectors, chains = _planted_chains(motion, memo)
+    stats = capture_limbs(motion, [chain for chain, _ in chains], memo)
     if stats is None:
         return None
     longest = _longest_blend(motion)
     chain_of = {k: j for j, (_, ks) in enumerate(chains) for k in ks}
-    tables = _span_tables(intervals, effectors)
+    tables = _span_tables(intervals, effectors, memo)
     q = frames.reshape(-1)
     wanted: set[float] = set()
     for k, table in enumerate(tables):
         if k in chain_of:
             wanted |= _adjacent_ends_in(table, q, longest)
-    memo: dict[float, FloatArray] = {} if known is None else known
-    needed = np.array(sorted(e for e in wanted if e not in memo), dtype=np.float64)
+    ends: dict[float, FloatArray] = {} if known is None else known
+    needed = np.array(sorted(e for e in wanted if e not in ends), dtype=np.float64)
     if needed.size:
-        solved = _end_corrections(motion, chains, stats, needed, sampler)
+        solved = _end_corrections(motion, chains, stats, needed, sampler, memo)
         for e, row in zip(needed.tolist(), solved, strict=True):
-            memo[e] = row
+            ends[e] = row
     out: list[FloatArray] = []
     for k, table in enumerate(tables):
         spans = table.spans
@@ -413,9 +428,9 @@ def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
             j = chain_of[k]
             for r, (start, stop) in enumerate(spans.tolist()):
                 if start in wanted:
-                    blend[r, 0] = memo[start][j]
+                    blend[r, 0] = ends[start][j]
                 if stop in wanted:
-                    blend[r, 1] = memo[stop][j]
+                    blend[r, 1] = ends[stop][j]
         out.append(np.stack([np.minimum(blend[:, 0], table.before), np.minimum(blend[:, 1], table.after)],
                             axis=1))
     return tuple(out)
@@ -423,7 +438,8 @@ def plant_blends(motion: Motion, sampler: Sampler, frames: FloatArray,
 
 def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emphasised: FloatArray,
                   size: FloatArray, translation: FloatArray, sampler: Sampler | None = None,
-                  known_blends: dict[float, FloatArray] | None = None) -> None:
+                  known_blends: dict[float, FloatArray] | None = None,
+                  memo: PlantMemo | None = None) -> None:
     """Plant the limbs of sampled ``emphasised`` angles and ``size``, in place.
 
     Parameters
@@ -443,6 +459,9 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     known_blends
         The end blends already solved for the same result (see :func:`plant_blends`), read
         and extended; kept by the caller (the result's work record), None to keep nothing.
+    memo
+        What planting remembers across samples (:class:`PlantMemo`), kept by the caller (the
+        result's work record, shared along an edit session); None: planted afresh.
 
     Notes
     -----
@@ -461,29 +480,30 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     """
     if frames.size == 0:
         return
+    kept = PlantMemo() if memo is None else memo
     blends = None
     if sampler is not None and motion.capture is not None:
-        blends = plant_blends(motion, sampler, frames, known_blends)
-    memo = frames.size <= MEMO_FRAMES
-    if memo:
+        blends = plant_blends(motion, sampler, frames, known_blends, kept)
+    remember = memo is not None and frames.size <= MEMO_FRAMES
+    if remember:
         # What the chains and weights read, all immutable: the same objects give the same
         # weights (a key drag keeps them; so does a rate slider), given the same blends.
         parts: tuple[object, ...] = (motion.skeleton, motion.planting, motion.capture)
         blend_key = b"" if blends is None else b"|".join(b.tobytes() for b in blends)
         setup_key = (*map(id, parts), motion.fps, frames.tobytes(), blend_key)
-        setup = _WEIGHTS.get(setup_key)
+        setup = kept.weights.get(setup_key)
         if setup is None or not all(map(operator.is_, (None if r is None else r() for r in setup[0]), parts)):
-            chains, weights = _chains_and_weights(motion, frames, blends)
+            chains, weights = _chains_and_weights(motion, frames, blends, kept)
             # Weak references: the memo must not keep a closed document's capture alive.
             refs = tuple(None if part is None else weakref.ref(part) for part in parts)
             setup = (refs, chains, weights, _rows(motion.skeleton, chains))
-            _remember(_WEIGHTS, setup_key, setup)  # type: ignore[arg-type]
+            _remember(kept.weights, setup_key, setup)  # type: ignore[arg-type]
         chains, weights, (reads, writes) = setup[1], setup[2], setup[3]
     else:
-        chains, weights = _chains_and_weights(motion, frames, blends)
+        chains, weights = _chains_and_weights(motion, frames, blends, kept)
     if not chains:
         return
-    stats = capture_limbs(motion, [chain for chain, _ in chains])
+    stats = capture_limbs(motion, [chain for chain, _ in chains], kept)
     sides = None if stats is None else stats.sides
     # A frame the emphasis leaves alone (rates 0, calibration frames) is already planted:
     # skipping it keeps the capture exact, not merely within IK rounding of it.
@@ -496,22 +516,22 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     orig = original if whole else original[active]
     trans = translation if whole else translation[active]
     sk = motion.skeleton
-    if memo:
+    if remember:
         pose_key = (id(sk), id(chains), b"" if sides is None else sides.tobytes(), frames.tobytes(),
                     active.tobytes(),
                     original[:, reads].tobytes(), translation[:, reads].tobytes())
         planted_key = (*pose_key, weights.tobytes(), emphasised[:, reads].tobytes(), size[:, reads].tobytes())
-        hit = _PLANTED.get(planted_key)
+        hit = kept.planted.get(planted_key)
         if hit is not None and hit[0] is sk and hit[1] is chains:
             emphasised[:, writes] = hit[2]
             size[:, writes] = hit[3]
             return
-        known = _TARGETS.get(pose_key)
+        known = kept.targets.get(pose_key)
         if known is not None and known[0] is sk and known[1] is chains:
             targets = replace(known[2], angles=np.array(orig, dtype=np.float64))
         else:
             targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig, sides)
-            _remember(_TARGETS, pose_key, (sk, chains, targets))  # type: ignore[arg-type]
+            _remember(kept.targets, pose_key, (sk, chains, targets))  # type: ignore[arg-type]
     else:
         targets = plant_targets(limbs, forward_kinematics(sk, orig, trans), orig, sides)
     planted = plant_limbs(sk, limbs, emphasised if whole else emphasised[active], trans,
@@ -522,6 +542,6 @@ def plant_sampled(motion: Motion, frames: FloatArray, original: FloatArray, emph
     else:
         emphasised[active] = planted.angles
         size[active] = planted.size
-    if memo:
-        _remember(_PLANTED, planted_key,  # type: ignore[arg-type]
+    if remember:
+        _remember(kept.planted, planted_key,  # type: ignore[arg-type]
                   (sk, chains, emphasised[:, writes].copy(), size[:, writes].copy()))

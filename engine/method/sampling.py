@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from engine.incremental.change import past_half
 from engine.method.heading import bound_root_heading
-from engine.method.planting import plant_sampled
+from engine.method.planting import PlantMemo, plant_sampled
 from engine.method.shape_emphasis import MIN_SIZE, ObjectShape
 from engine.model.bezier import HANDLE_COLUMNS
 from engine.model.curves import (
@@ -203,7 +203,7 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion
     # has them; on capture each plant's blends are sized from the unplanted poses at its ends.
     plant_sampled(result.motion, q, original, emphasised, size, translation,
-                  lambda ends: _unplanted_at_each(result, plan, memo, ends), memo.blends)
+                  lambda ends: _unplanted_at_each(result, plan, memo, ends), memo.blends, memo.plants)
     base = result.motion.base_scale_at(q)
     if base is not None:
         # A glTF file's animated scale (Motion.base_scales), the shape emphasis on top; after
@@ -401,12 +401,15 @@ class PlanMemo:
     its curves' values at the last few single frames (``known``, see :meth:`at`), and the
     capture series at the last few single frames (``dense_at``, see :func:`_capture_layer`; one
     dict shared by the memos of the plans spliced from this one, which share its series) and
-    the end blends of the result's plants (``blends``).
+    the end blends of the result's plants (``blends``), and what planting remembers across
+    samples (``plants``, :class:`~engine.method.planting.PlantMemo`, shared by the memos of an
+    edit session's results).
     Derived values only, never data of the plan. Not thread-safe (one caller at a time)."""
 
-    __slots__ = ("_baseline_curves", "_curves", "_parts", "blends", "dense_at", "known")
+    __slots__ = ("_baseline_curves", "_curves", "_parts", "blends", "dense_at", "known", "plants")
 
-    def __init__(self, dense_at: dict[bytes, FloatArray] | None = None) -> None:
+    def __init__(self, dense_at: dict[bytes, FloatArray] | None = None,
+                 plants: PlantMemo | None = None) -> None:
         self._curves: PackedCurves | None = None
         self._parts: tuple[_SamplePart, ...] | None = None
         self._baseline_curves: PackedCurves | None = None
@@ -415,6 +418,8 @@ class PlanMemo:
         #: The end blends of a capture's plants solved for this plan's result (end frame ->
         #: blend per chain; :func:`engine.method.planting.plant_blends`).
         self.blends: dict[float, FloatArray] = {}
+        #: What planting remembers across samples (shared along an edit session's results).
+        self.plants = PlantMemo() if plants is None else plants
 
     def packed(self) -> PackedCurves | None:
         """The plan's packed curves if :meth:`curves` built them, else None."""
@@ -723,8 +728,8 @@ def plan_sampling(result: EmphasisResult) -> SamplePlan:
     )
 
 
-def spliced_plan(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo,
-                  changed: frozenset[int]) -> tuple[SamplePlan, PlanMemo] | None:
+def spliced_plan(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo, changed: frozenset[int],
+                 plants: PlantMemo | None = None) -> tuple[SamplePlan, PlanMemo] | None:
     """:func:`plan_sampling` of ``result``, equal in every value, with a fresh memo (sharing the
     capture series' values at single frames with ``memo``), from the ``plan`` (and its
     ``memo``) of an earlier result of the same skeleton, channels, translations and capture, whose
@@ -844,7 +849,7 @@ def spliced_plan(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo,
         count=count,
         inherited=MappingProxyType(inherited),
     )
-    return spliced, PlanMemo(dense_at=memo.dense_at)
+    return spliced, PlanMemo(dense_at=memo.dense_at, plants=memo.plants if plants is None else plants)
 
 
 #: Keys of the periodic extension a looping motion's curves are sampled with on each side

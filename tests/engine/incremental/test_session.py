@@ -101,3 +101,15 @@ def test_a_result_is_frozen_data() -> None:
         result.motion = random_motion(6)  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
         result.work = None  # type: ignore[misc, assignment]
+
+
+def test_what_planting_remembers_is_kept_along_a_session_not_in_the_sampler() -> None:
+    motion = random_motion(7)
+    session = EditSession()
+    first = session.emphasize(motion)
+    channel = motion.rotations[("arm", "x")]
+    edited = motion.with_channel("arm", "x", channel.with_key(0, float(channel.times[0]), 25.0))
+    second = session.emphasize(edited)
+    plants = first.sample_plan()[1].plants
+    assert second.sample_plan()[1].plants is plants  # handed from one edit's result to the next
+    assert emphasize(motion).sample_plan()[1].plants is not plants  # a one-off result keeps its own

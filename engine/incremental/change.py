@@ -157,8 +157,11 @@ def motion_change(before: Motion, after: Motion, keys: Sequence[ChannelKey]) -> 
     reshaped: frozenset[str] = frozenset()
     names = after.skeleton.names
     if before.settings is not after.settings or before.overrides is not after.overrides:
-        # (The same settings objects, as after a key edit, retune nothing.)
-        pairs = [(name, after.settings_for(name), before.settings_for(name)) for name in names]
+        # (The same settings objects, as after a key edit, retune nothing; with equal global
+        # settings only the objects with their own settings in either motion can differ.)
+        candidates = names if before.settings != after.settings else [
+            name for name in names if name in before.overrides or name in after.overrides]
+        pairs = [(name, after.settings_for(name), before.settings_for(name)) for name in candidates]
         retuned = frozenset(name for name, a, b in pairs if angle_settings(a) != angle_settings(b))
         reshaped = frozenset(name for name, a, b in pairs if shape_settings(a) != shape_settings(b))
     recontrolled = tuple(sorted(_recontrolled(after, before, keys)))
@@ -168,8 +171,9 @@ def motion_change(before: Motion, after: Motion, keys: Sequence[ChannelKey]) -> 
     if before.translations is not after.translations:
         moved = {k for k in {*before.translations, *after.translations}
                  if before.translations.get(k) is not after.translations.get(k)}
-        translated = tuple(k for k in after.translation_keys() if k in moved) + tuple(
-            k for k in before.translation_keys() if k in moved and k not in after.translations)
+        if moved:
+            translated = tuple(k for k in after.translation_keys() if k in moved) + tuple(
+                k for k in before.translation_keys() if k in moved and k not in after.translations)
     return MotionChange(tuple(keys), edited, retuned, recontrolled, redo, translated, reshaped,
                         before.capture is not after.capture, before.interpolant != after.interpolant,
                         before.fps != after.fps, after.interpolant, tuple(names), before)

@@ -115,16 +115,20 @@ def _median_cpu_ms(fn, repeats: int = 61, warmup: int = 5) -> float:  # type: ig
     return median_seconds(fn, repeats, warmup, clock=time.process_time) * 1e3
 
 
-def _viewport_frame(ctx, result, samples: int, character=None) -> tuple[float, float, float]:  # type: ignore[no-untyped-def]
-    """Median ms of one 1280x720 frame of both figures (boxes, or ``character``): (read back,
-    GL finished only, CPU time of the latter)."""
+def _viewport_frame(ctx, result, samples: int, character=None,  # type: ignore[no-untyped-def]
+                    in_place: bool = False, frame: float = 1000.0) -> tuple[float, float, float]:
+    """Median ms of one 1280x720 frame of both figures (boxes, or ``character``) at ``frame``:
+    (read back, GL finished only, CPU time of the latter). ``in_place``: into a target with its
+    own depth buffer, as the studio's window is (the renderer then draws straight into it, see
+    ``FigureRenderer._finish_in_place``); else into an offscreen colour buffer through the
+    renderer's panels (what a still or a video frame is drawn through)."""
     from app.render.camera import Camera
     from app.render.figure_renderer import FigureRenderer
     from app.render.headless import Offscreen, motion_bounds
     from app.render.poses import pose_frame, poses_at
 
     width, height = VIEWPORT_SIZE
-    left, right = poses_at(result, [1000.0])
+    left, right = poses_at(result, [frame])
     one_l, one_r = pose_frame(left, 0), pose_frame(right, 0)
     renderer = FigureRenderer(ctx, samples=samples)
     renderer.set_skeleton(result.motion.skeleton)
@@ -133,13 +137,19 @@ def _viewport_frame(ctx, result, samples: int, character=None) -> tuple[float, f
     renderer.set_motion_bounds(points)
     camera = Camera.framing(points, aspect=(width // 2) / height)
     target = Offscreen(ctx, width, height)
+    framebuffer, owned = target.framebuffer, []
+    if in_place:
+        owned = [ctx.renderbuffer((width, height), 4), ctx.depth_renderbuffer((width, height))]
+        framebuffer = ctx.framebuffer(color_attachments=[owned[0]], depth_attachment=owned[1])
+        owned.insert(0, framebuffer)
+    label = f"{frame:g}"
 
     def draw() -> None:
-        renderer.render(target.framebuffer, width, height, one_l, one_r, camera, "1000")
+        renderer.render(framebuffer, width, height, one_l, one_r, camera, label, target_depth=in_place)
 
     def draw_read() -> None:
         draw()
-        target.read_raw()
+        framebuffer.read(components=4, alignment=1)
 
     def draw_finish() -> None:
         draw()
@@ -150,8 +160,37 @@ def _viewport_frame(ctx, result, samples: int, character=None) -> tuple[float, f
                 median_seconds(draw_finish, repeats=61, warmup=5) * 1e3,
                 _median_cpu_ms(draw_finish))
     finally:
+        for obj in owned:
+            obj.release()
         target.release()
         renderer.release()
+
+
+#: The real characters measured beside the synthetic one (``../shared/data``), each at its
+#: motion's middle frame.
+REAL_CHARACTERS = ("cesium-man.glb", "fox.glb")
+DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
+
+
+def _real_character(name: str):  # type: ignore[no-untyped-def]
+    """(emphasised result, character, middle frame) of ``DATA / name`` with the file's own
+    settings, or None when the file is absent."""
+    from app.render.character import load_character
+    from engine.formats.io import load_motion
+    from engine.method.emphasis import emphasize
+
+    path = DATA / name
+    if not path.is_file():
+        return None
+    motion = load_motion(path)
+    loaded = load_character(path, motion)
+    if loaded.character is None:
+        raise RuntimeError(f"{path}: no character drawn ({loaded.summary()})")
+    from app.render.export import video_frames
+
+    result = emphasize(motion)
+    frames, _ = video_frames(result.motion)
+    return result, loaded.character, float(frames[len(frames) // 2])
 
 
 def run() -> list[Row]:
@@ -199,7 +238,8 @@ def run() -> list[Row]:
             render_rates.append(n / (time.perf_counter() - start))
     render_fps = statistics.median(render_rates)
 
-    # One viewport frame at 1280x720.
+    # One viewport frame at 1280x720: boxes, the synthetic character and the real ones, through
+    # the panels (a still's or a video frame's path) and in place (the studio window's), in one run.
     ctx = create_headless_context()
     try:
         viewport_samples = auto_samples(ctx)
@@ -212,11 +252,28 @@ def run() -> list[Row]:
             if not label:
                 cpu_rows.append(("viewport frame 1280x720, no read-back, CPU time (all threads)", cpu_ms))
         character = synthetic_character(result.motion)
-        read_ms, finish_ms, cpu_ms = _viewport_frame(ctx, result, viewport_samples, character)
         what = f"{character.triangle_count / 1000:.0f}k-triangle character"
+        read_ms, finish_ms, cpu_ms = _viewport_frame(ctx, result, viewport_samples, character)
         rows.append((f"viewport frame 1280x720, {what}, read back", read_ms))
         rows.append((f"viewport frame 1280x720, {what}, no read-back", finish_ms))
         cpu_rows.append((f"viewport frame 1280x720, {what}, no read-back, CPU time (all threads)", cpu_ms))
+        for subject, figure in (("boxes", None), (what, character)):
+            _read, finish_ms, cpu_ms = _viewport_frame(ctx, result, viewport_samples, figure, in_place=True)
+            rows.append((f"studio viewport frame 1280x720 (in place), {subject}", finish_ms))
+            cpu_rows.append((f"studio viewport frame 1280x720 (in place), {subject}, CPU time (all threads)",
+                             cpu_ms))
+        for name in REAL_CHARACTERS:
+            real = _real_character(name)
+            if real is None:
+                continue
+            real_result, real_character, frame = real
+            subject = f"{name} ({real_character.triangle_count:,} triangles, frame {frame:g})"
+            for in_place, where in ((False, "viewport frame 1280x720"),
+                                    (True, "studio viewport frame 1280x720 (in place)")):
+                _read, finish_ms, cpu_ms = _viewport_frame(ctx, real_result, viewport_samples, real_character,
+                                                           in_place=in_place, frame=frame)
+                rows.append((f"{where}, {subject}", finish_ms))
+                cpu_rows.append((f"{where}, {subject}, CPU time (all threads)", cpu_ms))
     finally:
         ctx.release()
 
@@ -236,8 +293,9 @@ def run() -> list[Row]:
                        f"{viewport_samples}x MSAA (the viewport's choice on this renderer)"
                        if budgeted and name.endswith("read back") else ""))
     for name, value in cpu_rows:
-        out.append(Row(name, value, "ms", note="process CPU time (the rasteriser's threads included): "
-                       "on a machine others load, the wall times above rise with their work, this less"))
+        out.append(Row(name, value, "ms", f"< {VIEWPORT_BUDGET_MS:g} ms", value < VIEWPORT_BUDGET_MS,
+                       note="process CPU time (the rasteriser's threads included): on a machine others "
+                       "load, the wall times above rise with their work, this less"))
     return out
 
 

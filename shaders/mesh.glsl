@@ -1,30 +1,42 @@
 // The user's character (app/render/character.py, app/render/figure_renderer.py): linear blend
 // skinning in the vertex stage, each vertex blending up to four joint matrices read from a
 // float texture (row joint_row holds one figure's matrices, four texels, the columns, a joint),
-// drawn as the figure's planar shadow (shadow_pass = 1: flattened onto the floor along the
-// light and put on the far plane, as shaders/box.glsl does) and as the mesh, shaded like the
-// boxes (hemisphere ambient, a key and a fill light) in the material's base colour times its
-// texture. Skinning here rather than in a transform-feedback pass first: on a CPU rasteriser
-// the vertex stage is compiled to vector code, while capturing its outputs is a per-vertex
-// copy and a second pass over the vertices.
+// shaded like the boxes (hemisphere ambient, a key and a fill light) in the material's base
+// colour times its texture. Skinning here rather than in a transform-feedback pass first: on a
+// CPU rasteriser the vertex stage is compiled to vector code, while capturing its outputs is a
+// per-vertex copy and a second pass over the vertices.
+//
+// One file, three programs (app/render/shaders.py inserts the defines after #version):
+// - no define: the mesh in its base colour (a material without a texture);
+// - TEXTURED: the mesh in its base colour times its texture;
+// - SHADOW: the figure's planar shadow (flattened onto the floor along the light and put on
+//   the far plane, as shaders/box.glsl does), one flat colour, no normals.
+// Separate programs rather than a uniform switch: a CPU rasteriser runs both sides of a branch
+// for every fragment block, so a shadow pass behind a uniform test paid for the texture and
+// the lighting of every shadow pixel, and an untextured material for a texture lookup.
 #version 330
 
 #if defined VERTEX_SHADER
 
 in vec3 in_position;
-in vec3 in_normal;
-in vec2 in_uv;
 in vec4 in_joints;
 in vec4 in_weights;
+#if !defined SHADOW
+in vec3 in_normal;
+#endif
+#if defined TEXTURED
+in vec2 in_uv;
+out vec2 v_uv;
+#endif
 
 uniform sampler2D joint_matrices;
 uniform int joint_row;
 uniform mat4 view_projection;
+#if defined SHADOW
 uniform mat4 shadow_matrix;
-uniform int shadow_pass;
-
+#else
 out vec3 v_normal;
-out vec2 v_uv;
+#endif
 
 mat4 joint_matrix(float joint) {
     int x = int(joint + 0.5) * 4;
@@ -38,41 +50,48 @@ void main() {
     mat4 skin = in_weights.x * joint_matrix(in_joints.x) + in_weights.y * joint_matrix(in_joints.y)
               + in_weights.z * joint_matrix(in_joints.z) + in_weights.w * joint_matrix(in_joints.w);
     vec4 world = skin * vec4(in_position, 1.0);
+#if defined SHADOW
+    vec4 clip = view_projection * (shadow_matrix * world);
+    clip.z = clip.w;  // depth 1: on the far plane
+    gl_Position = clip;
+#else
+#if defined TEXTURED
     v_uv = in_uv;
+#endif
     // Normals by the cofactor matrix (the inverse transpose up to scale): right under the
     // non-uniform scale of a volume-preserving bone.
     mat3 m = mat3(skin);
     v_normal = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])) * in_normal;
-    if (shadow_pass == 1) {
-        vec4 clip = view_projection * (shadow_matrix * world);
-        clip.z = clip.w;  // depth 1: on the far plane
-        gl_Position = clip;
-        return;
-    }
     gl_Position = view_projection * world;
+#endif
 }
 
 #elif defined FRAGMENT_SHADER
 
-in vec3 v_normal;
-in vec2 v_uv;
+out vec4 frag_color;
 
-uniform sampler2D base_texture;  // a white texel where the material has no texture
+#if defined SHADOW
+
+uniform vec4 shadow_color;
+
+void main() {
+    frag_color = shadow_color;
+}
+
+#else
+
+in vec3 v_normal;
+#if defined TEXTURED
+in vec2 v_uv;
+uniform sampler2D base_texture;
+#endif
 uniform vec4 base_color;
-uniform int shadow_pass;
 uniform vec3 light_direction;   // towards the light, unit length
 uniform vec3 fill_direction;    // a weaker second light, unit length
-uniform vec4 shadow_color;
 uniform vec4 tint;              // rgb mixed into the colour by tint.a (ghost, onion skin)
 uniform float alpha;
 
-out vec4 frag_color;
-
 void main() {
-    if (shadow_pass == 1) {
-        frag_color = shadow_color;
-        return;
-    }
     vec3 n = normalize(v_normal);
     if (!gl_FrontFacing) {
         n = -n;  // the inside of a double-sided surface
@@ -81,10 +100,16 @@ void main() {
     vec3 ambient = mix(vec3(0.50, 0.48, 0.46), vec3(0.66, 0.68, 0.72), hemi);
     float key = max(dot(n, light_direction), 0.0);
     float fill = max(dot(n, fill_direction), 0.0);
+#if defined TEXTURED
     vec3 color = base_color.rgb * texture(base_texture, v_uv).rgb;
+#else
+    vec3 color = base_color.rgb;
+#endif
     vec3 base = mix(color, tint.rgb, tint.a);
     vec3 lit = base * (ambient + 0.55 * key + 0.18 * fill);
     frag_color = vec4(min(lit, vec3(1.0)), alpha);
 }
+
+#endif
 
 #endif

@@ -191,10 +191,20 @@ def _framing_subset(positions: FloatArray, joints: npt.NDArray[np.intp], weights
     return np.unique(np.concatenate(picks))
 
 
+def main_joints(vertices: npt.NDArray[np.float32]) -> npt.NDArray[np.int64]:
+    """The joint of largest weight of each vertex row (laid out as :attr:`CharacterPart.vertices`)."""
+    joints = vertices[:, 8:12]
+    weights = vertices[:, 12:16]
+    picked = joints[np.arange(vertices.shape[0]), np.argmax(weights, axis=1)]
+    return np.rint(picked).astype(np.int64)
+
+
 def shadow_proxy(parts: tuple[CharacterPart, ...], cells: int = SHADOW_GRID_CELLS) -> CharacterPart | None:
     """A coarse copy of ``parts`` for the floor shadow: vertices that fall in one cell of a
-    grid (``cells`` along the longest side of the bind-space bounds) merge into one, which
-    moves as the first of them does; triangles left with fewer than three corners go."""
+    grid (``cells`` along the longest side of the bind-space bounds) and follow the same main
+    joint (:func:`main_joints`) merge into one, which moves as the first of them does (vertices
+    of two bones never merge: posed, they part); triangles left with fewer than three corners
+    go. Single-sided (its back faces may be culled, windings kept) when every part is."""
     if not parts:
         return None
     vertices = np.concatenate([p.vertices for p in parts])
@@ -205,25 +215,42 @@ def shadow_proxy(parts: tuple[CharacterPart, ...], cells: int = SHADOW_GRID_CELL
     lo, hi = positions.min(axis=0), positions.max(axis=0)
     size = max(float(np.max(hi - lo)), 1e-12) / cells
     cell = np.floor((positions - lo) / size).astype(np.int64)
-    keys = (cell[:, 0] * (cells + 2) + cell[:, 1]) * (cells + 2) + cell[:, 2]
+    side = cells + 2
+    keys = ((main_joints(vertices) * side + cell[:, 0]) * side + cell[:, 1]) * side + cell[:, 2]
     unique, first, cluster = np.unique(keys, return_index=True, return_inverse=True)
     merged = vertices[first].copy()
     merged[:, :3] = np.asarray([np.bincount(cluster, positions[:, k]) for k in range(3)]).T / np.bincount(
         cluster)[:, None]
     tri = cluster.reshape(-1)[triangles]
     keep = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
-    tri = np.unique(np.sort(tri[keep], axis=1), axis=0)
+    tri = _unique_wound(tri[keep])
     if tri.shape[0] == 0 or unique.size == 0:
         return None
-    return CharacterPart(merged.astype(np.float32), tri.astype(np.uint32), (1.0, 1.0, 1.0, 1.0), None, True)
+    double_sided = any(p.double_sided for p in parts)
+    return CharacterPart(merged.astype(np.float32), tri.astype(np.uint32), (1.0, 1.0, 1.0, 1.0), None,
+                         double_sided)
+
+
+def _unique_wound(tri: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+    """``tri`` without repeats, each triangle rotated to start at its smallest index (the same
+    winding), in first-seen order."""
+    start = np.argmin(tri, axis=1) if tri.size else np.zeros(0, dtype=np.intp)
+    rows = np.arange(tri.shape[0])[:, None]
+    tri = tri[rows, (start[:, None] + np.arange(3)) % 3]
+    _, unique = np.unique(tri, axis=0, return_index=True)
+    out: npt.NDArray[np.int64] = tri[np.sort(unique)]
+    return out
 
 
 def cluster_triangles(positions: FloatArray, triangles: npt.NDArray[np.integer], lo: FloatArray,
-                      cell: float) -> npt.NDArray[np.uint32]:
+                      cell: float, groups: npt.NDArray[np.integer] | None = None) -> npt.NDArray[np.uint32]:
     """``triangles`` with every vertex replaced by the vertex of its grid cell (cells ``cell``
     wide from ``lo``) nearest the cell's centroid; triangles left with fewer than three corners
-    go, and so do repeats. Each kept triangle keeps its winding (back-face culling stays right)."""
+    go, and so do repeats. Each kept triangle keeps its winding (back-face culling stays right).
+    ``groups`` ``(V,)``: vertices of different groups (their main joints) never share a cluster."""
     cells = np.floor((positions - lo) / cell).astype(np.int64)
+    if groups is not None:
+        cells = np.concatenate([cells, np.asarray(groups, dtype=np.int64).reshape(-1, 1)], axis=1)
     _, cluster = np.unique(cells, axis=0, return_inverse=True)
     cluster = cluster.reshape(-1)
     count = int(cluster.max()) + 1 if cluster.size else 0
@@ -236,21 +263,16 @@ def cluster_triangles(positions: FloatArray, triangles: npt.NDArray[np.integer],
     representative[cluster[first]] = first
     tri = representative[cluster[triangles.astype(np.int64)]]
     keep = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
-    tri = tri[keep]
-    # Rotate each triangle to start at its smallest index (same winding) so repeats compare equal.
-    start = np.argmin(tri, axis=1)
-    rows = np.arange(tri.shape[0])[:, None]
-    tri = tri[rows, (start[:, None] + np.arange(3)) % 3]
-    _, unique = np.unique(tri, axis=0, return_index=True)
-    kept: npt.NDArray[np.uint32] = tri[np.sort(unique)].astype(np.uint32)
+    kept: npt.NDArray[np.uint32] = _unique_wound(tri[keep]).astype(np.uint32)
     return kept
 
 
 def detail_levels(parts: tuple[CharacterPart, ...],
                   grid_cells: tuple[int, ...] = DETAIL_GRID_CELLS) -> tuple[DetailLevel, ...]:
     """Coarser copies of ``parts`` (:func:`cluster_triangles` on grids of ``grid_cells`` cells along
-    the longest side of their bind-space bounds), each kept only when it has at most
-    :data:`DETAIL_MIN_REDUCTION` of the triangles of the finer copy before it."""
+    the longest side of their bind-space bounds, vertices of different main joints apart), each
+    kept only when it has at most :data:`DETAIL_MIN_REDUCTION` of the triangles of the finer
+    copy before it."""
     if not parts:
         return ()
     positions = [p.vertices[:, :3].astype(np.float64) for p in parts]
@@ -261,7 +283,7 @@ def detail_levels(parts: tuple[CharacterPart, ...],
     finer = sum(int(p.triangles.shape[0]) for p in parts)
     for cells in grid_cells:
         cell = extent / cells
-        level = DetailLevel(cell, tuple(cluster_triangles(pos, p.triangles, lo, cell)
+        level = DetailLevel(cell, tuple(cluster_triangles(pos, p.triangles, lo, cell, main_joints(p.vertices))
                                         for pos, p in zip(positions, parts, strict=True)))
         if level.triangle_count <= DETAIL_MIN_REDUCTION * finer:
             levels.append(level)

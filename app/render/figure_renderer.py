@@ -351,6 +351,29 @@ class _MeshPart:
     texture: moderngl.Texture
     double_sided: bool
     color: tuple[float, float, float, float]
+    #: The same vertex arrays for the shadow's program (none where a coarse copy draws the shadow).
+    shadow_vaos: list[moderngl.VertexArray]
+
+
+#: The character's vertex rows (:attr:`app.render.character.CharacterPart.vertices`): each
+#: attribute's name and float count, in order.
+_SKINNED_ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_joints", 4),
+                       ("in_weights", 4))
+
+
+def _skinned_vao(ctx: moderngl.Context, program: moderngl.Program, vbo: moderngl.Buffer,
+                 ibo: moderngl.Buffer) -> moderngl.VertexArray:
+    """A vertex array of ``vbo``'s character vertex rows for ``program``, skipping the attributes
+    the program does not read (the shadow's reads no normal, an untextured one no uv)."""
+    layout, names = [], []
+    for name, count in _SKINNED_ATTRIBUTES:
+        if name in program:
+            layout.append(f"{count}f")
+            names.append(name)
+        else:
+            layout.append(f"{count * 4}x")
+    return ctx.vertex_array(program, [(vbo, " ".join(layout), *names)], index_buffer=ibo,
+                            index_element_size=4)
 
 
 class FigureRenderer:
@@ -369,7 +392,10 @@ class FigureRenderer:
         wanted = auto_samples(ctx) if samples is None else samples
         self.samples = min(wanted, int(ctx.max_samples)) if wanted > 1 else 0
         self._box = load_program(ctx, "box")
+        #: The character's programs (shaders/mesh.glsl): untextured, textured, and the shadow's.
         self._mesh = load_program(ctx, "mesh")
+        self._mesh_textured = load_program(ctx, "mesh", defines=("TEXTURED",))
+        self._mesh_shadow = load_program(ctx, "mesh", defines=("SHADOW",))
         self._grid = load_program(ctx, "grid")
         self._blit = load_program(ctx, "blit")
         self._cube = ctx.buffer(_cube().tobytes())
@@ -407,6 +433,8 @@ class FigureRenderer:
         self._joint_matrices: list[FloatArray | None] = [None, None]
         #: Onion skin of the character: per figure, (joint texture row, tint) of each frame.
         self._mesh_onion: list[list[tuple[int, Rgb]]] = []
+        #: The faces the character's shadow pass culls: "back" seen from above the floor.
+        self._shadow_cull = "back"
         self.floor = 0.0
         self.grid_spacing = 0.25
         self.grid_radius = 3.0
@@ -415,11 +443,13 @@ class FigureRenderer:
         _set(self._box, "light_direction", tuple(light))
         _set(self._box, "fill_direction", tuple(_unit(style.fill)))
         _set(self._box, "shadow_color", (*style.shadow, 1.0))
-        _set(self._mesh, "light_direction", tuple(light))
-        _set(self._mesh, "fill_direction", tuple(_unit(style.fill)))
-        _set(self._mesh, "shadow_color", (*style.shadow, 1.0))
-        _set(self._mesh, "base_texture", 0)
-        _set(self._mesh, "joint_matrices", _JOINT_TEXTURE_UNIT)
+        for program in self._mesh_programs:
+            _set(program, "joint_matrices", _JOINT_TEXTURE_UNIT)
+        for program in self._mesh_programs[:2]:
+            _set(program, "light_direction", tuple(light))
+            _set(program, "fill_direction", tuple(_unit(style.fill)))
+        _set(self._mesh_textured, "base_texture", 0)
+        _set(self._mesh_shadow, "shadow_color", (*style.shadow, 1.0))
         _set(self._grid, "line_color", (*style.grid, style.grid_alpha))
         _set(self._grid, "frame_color", (*style.border, 1.0))
         _set(self._blit, "image", 0)
@@ -461,6 +491,16 @@ class FigureRenderer:
         self.set_motion_bounds(self._corners(rest))
 
     @property
+    def _mesh_programs(self) -> tuple[moderngl.Program, moderngl.Program, moderngl.Program]:
+        """The character's programs: untextured, textured, shadow."""
+        return (self._mesh, self._mesh_textured, self._mesh_shadow)
+
+    def _set_mesh(self, name: str, value: object) -> None:
+        """Set uniform ``name`` of both of the character's shaded programs."""
+        _set(self._mesh, name, value)
+        _set(self._mesh_textured, name, value)
+
+    @property
     def mesh_drawn(self) -> bool:
         """Whether figures are drawn as the character (set, shown, and of this skeleton)."""
         c = self.character
@@ -478,15 +518,20 @@ class FigureRenderer:
         ctx = self.ctx
         # The materials, then the coarse copy the floor shadow is drawn from (the last entry).
         parts = list(character.parts) + ([character.shadow] if character.shadow is not None else [])
+        proxy = character.shadow is not None
         for index, part in enumerate(parts):
             vbo = ctx.buffer(np.ascontiguousarray(part.vertices).tobytes())
             # The full mesh, then its coarser copies (the same vertices, fewer triangles).
             indices = [part.triangles] + ([level.triangles[index] for level in character.levels]
                                           if index < len(character.parts) else [])
             ibos = [ctx.buffer(np.ascontiguousarray(t, dtype=np.uint32).tobytes()) for t in indices]
-            vaos = [ctx.vertex_array(self._mesh, [(vbo, "3f 3f 2f 4f 4f", "in_position", "in_normal", "in_uv",
-                                                   "in_joints", "in_weights")],
-                                     index_buffer=ibo, index_element_size=4) for ibo in ibos]
+            is_proxy = proxy and index == len(character.parts)
+            program = self._mesh_shadow if is_proxy else self._mesh_textured if part.texture is not None \
+                else self._mesh
+            vaos = [_skinned_vao(ctx, program, vbo, ibo) for ibo in ibos]
+            # Without a coarse copy the shadow is drawn from the parts themselves.
+            shadow_vaos = vaos if is_proxy else [] if proxy else [
+                _skinned_vao(ctx, self._mesh_shadow, vbo, ibo) for ibo in ibos]
             if part.texture is not None:
                 h, w = part.texture.shape[:2]
                 texture = ctx.texture((w, h), 4, np.ascontiguousarray(part.texture).tobytes())
@@ -497,7 +542,7 @@ class FigureRenderer:
             else:
                 texture = self._white
             self._mesh_parts.append(_MeshPart(vaos, [vbo, *ibos], texture, part.double_sided,
-                                              part.base_color))
+                                              part.base_color, shadow_vaos))
         self._shadow_from_proxy = character.shadow is not None
         self._joint_rows(2)
 
@@ -522,7 +567,7 @@ class FigureRenderer:
 
     def _release_character(self) -> None:
         for part in self._mesh_parts:
-            for vao in part.vaos:
+            for vao in {id(v): v for v in [*part.vaos, *part.shadow_vaos]}.values():
                 vao.release()
             for buf in part.buffers:
                 buf.release()
@@ -730,8 +775,9 @@ class FigureRenderer:
         _write(self._grid, "view_projection", vp_bytes)
         shadow = np.ascontiguousarray(self._shadow_matrix().T, dtype=np.float32)
         _write(self._box, "shadow_matrix", shadow.tobytes())
-        _write(self._mesh, "view_projection", vp_bytes)
-        _write(self._mesh, "shadow_matrix", shadow.tobytes())
+        for program in self._mesh_programs:
+            _write(program, "view_projection", vp_bytes)
+        _write(self._mesh_shadow, "shadow_matrix", shadow.tobytes())
         in_place = (target_depth and self.samples <= 1 and fbo.samples <= 1 and not self.onion_shown
                     and self._raw_blit is not None and self._raw_flush is not None)
         if in_place:
@@ -742,6 +788,7 @@ class FigureRenderer:
             fbo.viewport = (0, 0, pw, ph)
             self._draw_floor(pw, ph)
             self._raw_flush()
+        self._shadow_cull = "back" if float(camera.eye()[1]) >= self.floor else "front"
         self._set_poses(*poses())
         self._detail = self._choose_detail(view_projection, ph)
         row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
@@ -1019,32 +1066,38 @@ class FigureRenderer:
         """Skin the character by the joint matrices in joint texture ``row`` from the next draw on."""
         assert self._joint_texture is not None
         self._joint_texture.use(_JOINT_TEXTURE_UNIT)
-        _set(self._mesh, "joint_row", row)
+        for program in self._mesh_programs:
+            _set(program, "joint_row", row)
 
     def _draw_character(self, shadow: bool) -> None:
         """The character posed by :meth:`_pose_character`: its shadow or its mesh (the copy
         :attr:`_detail` picks)."""
-        ctx, mesh = self.ctx, self._mesh
-        _set(mesh, "shadow_pass", 1 if shadow else 0)
+        ctx = self.ctx
         for part in self._parts(shadow):
-            if shadow or part.double_sided:
+            if part.double_sided:
                 ctx.disable(moderngl.CULL_FACE)
             else:
+                # The shadow of a closed mesh is the shadow of its faces towards the light, which
+                # the floor projection leaves facing up (wound counter-clockwise seen from above).
                 ctx.enable(moderngl.CULL_FACE)
+                ctx.cull_face = self._shadow_cull if shadow else "back"
+            if shadow:
+                part.shadow_vaos[min(self._detail, len(part.shadow_vaos) - 1)].render(moderngl.TRIANGLES)
+                continue
             part.texture.use(0)
-            _set(mesh, "base_color", part.color)
+            _set(part.vaos[0].program, "base_color", part.color)
             part.vaos[min(self._detail, len(part.vaos) - 1)].render(moderngl.TRIANGLES)
 
     def _draw_characters(self, which: list[int], ghost: bool) -> None:
         """:meth:`_draw_figures` for the character: shadow, onion skin, mesh, ghost."""
-        ctx, mesh, style = self.ctx, self._mesh, self.style
+        ctx, style = self.ctx, self.style
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
         ctx.disable(moderngl.BLEND)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<="
-        _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
-        _set(mesh, "alpha", 1.0)
+        self._set_mesh("tint", (0.0, 0.0, 0.0, 0.0))
+        self._set_mesh("alpha", 1.0)
         self._pose_character(which[0])
         self._draw_character(shadow=True)
         if self._mesh_onion and which[0] < len(self._mesh_onion):
@@ -1053,15 +1106,15 @@ class FigureRenderer:
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             target = ctx.fbo
             target.depth_mask = False
-            _set(mesh, "alpha", style.onion_alpha)
+            self._set_mesh("alpha", style.onion_alpha)
             for row, tint in self._mesh_onion[which[0]]:
-                _set(mesh, "tint", (*tint, style.onion_mix))
+                self._set_mesh("tint", (*tint, style.onion_mix))
                 self._pose_character(row)
                 self._draw_character(shadow=False)
             target.depth_mask = True
             ctx.disable(moderngl.BLEND)
-            _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
-            _set(mesh, "alpha", 1.0)
+            self._set_mesh("tint", (0.0, 0.0, 0.0, 0.0))
+            self._set_mesh("alpha", 1.0)
             self._pose_character(which[0])
         self._draw_character(shadow=False)
         if ghost and len(which) > 1:
@@ -1071,12 +1124,12 @@ class FigureRenderer:
             ctx.color_mask = (True, True, True, True)  # type: ignore[attr-defined]
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
-            _set(mesh, "tint", (*style.ghost_tint, style.ghost_mix))
-            _set(mesh, "alpha", style.ghost_alpha)
+            self._set_mesh("tint", (*style.ghost_tint, style.ghost_mix))
+            self._set_mesh("alpha", style.ghost_alpha)
             self._draw_character(shadow=False)
             ctx.disable(moderngl.BLEND)
-            _set(mesh, "tint", (0.0, 0.0, 0.0, 0.0))
-            _set(mesh, "alpha", 1.0)
+            self._set_mesh("tint", (0.0, 0.0, 0.0, 0.0))
+            self._set_mesh("alpha", 1.0)
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
@@ -1183,7 +1236,8 @@ class FigureRenderer:
         self._release_onion()
         self._release_character()
         self._white.release()
-        self._mesh.release()
+        for program in self._mesh_programs:
+            program.release()
         for obj in [*self._box_vaos, *self._instances, self._colors, self._floor_vao, self._floor_buffer,
                     self._blit_vao, self._unit_square, self._cube, self._box, self._grid, self._blit]:
             if obj is not None:

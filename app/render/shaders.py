@@ -7,7 +7,8 @@ own ``shaders/`` is used, so an editable install made from another checkout does
 that checkout's programs), split with ``#if defined VERTEX_SHADER`` /
 ``#elif defined FRAGMENT_SHADER``.
 The ``#version`` line comes first; a ``#define`` naming the stage is inserted right
-after it, so one file compiles to either stage.
+after it, so one file compiles to either stage, and so are a program's own defines (one file,
+several variants: ``load_program(ctx, "mesh", defines=("TEXTURED",))``).
 """
 
 from __future__ import annotations
@@ -34,16 +35,18 @@ def known_programs() -> list[str]:
     return sorted(p.stem for p in SHADER_DIR.glob("*.glsl"))
 
 
-def _with_define(source: str, define: str, path: Path) -> str:
+def _with_define(source: str, define: str, path: Path, extra: tuple[str, ...] = ()) -> str:
     lines = source.splitlines()
     for i, line in enumerate(lines):
         if line.strip().startswith("#version"):
-            return "\n".join([*lines[: i + 1], f"#define {define}", *lines[i + 1 :]]) + "\n"
+            defines = [f"#define {d}" for d in (define, *extra)]
+            return "\n".join([*lines[: i + 1], *defines, *lines[i + 1 :]]) + "\n"
     raise ValueError(f"{path}: no #version line (it must precede the stage #define)")
 
 
-def program_source(name: str) -> tuple[str, str]:
-    """The (vertex, fragment) sources of program ``name``.
+def program_source(name: str, defines: tuple[str, ...] = ()) -> tuple[str, str]:
+    """The (vertex, fragment) sources of program ``name``, with ``defines`` (names, each
+    ``#define``-d after the stage's) for a variant.
 
     Raises
     ------
@@ -59,16 +62,22 @@ def program_source(name: str) -> tuple[str, str]:
     for stage in _STAGES:
         if f"defined {stage}" not in source:
             raise ValueError(f"{path}: no '#if defined {stage}' block")
-    return _with_define(source, _STAGES[0], path), _with_define(source, _STAGES[1], path)
+    for define in defines:
+        if not define.isidentifier():
+            raise ValueError(f"{path}: {define!r} is not a preprocessor name")
+    return (_with_define(source, _STAGES[0], path, defines),
+            _with_define(source, _STAGES[1], path, defines))
 
 
-def load_program(ctx: moderngl.Context, name: str, varyings: tuple[str, ...] = ()) -> moderngl.Program:
-    """Compile and link program ``name`` in ``ctx`` (see :func:`program_source`).
+def load_program(ctx: moderngl.Context, name: str, varyings: tuple[str, ...] = (),
+                 defines: tuple[str, ...] = ()) -> moderngl.Program:
+    """Compile and link program ``name`` in ``ctx`` (see :func:`program_source`; ``defines``
+    choose a variant).
 
     ``varyings``: a transform-feedback program: only the vertex stage is linked, and these
     outputs are captured (interleaved) by ``VertexArray.transform``.
     """
-    vertex, fragment = program_source(name)
+    vertex, fragment = program_source(name, defines)
     if varyings:
         return ctx.program(vertex_shader=vertex, varyings=varyings)
     return ctx.program(vertex_shader=vertex, fragment_shader=fragment)

@@ -196,7 +196,8 @@ def main_joints(vertices: npt.NDArray[np.float32]) -> npt.NDArray[np.int64]:
     joints = vertices[:, 8:12]
     weights = vertices[:, 12:16]
     picked = joints[np.arange(vertices.shape[0]), np.argmax(weights, axis=1)]
-    return np.rint(picked).astype(np.int64)
+    out: npt.NDArray[np.int64] = np.rint(picked).astype(np.int64)
+    return out
 
 
 def shadow_proxy(parts: tuple[CharacterPart, ...], cells: int = SHADOW_GRID_CELLS) -> CharacterPart | None:

@@ -22,6 +22,7 @@ from app.render.poses import pose_frame, poses_at
 from app.render.trails import TrailSettings
 from engine.method.caf import CafResult, CafSettings, cartoon_filter_motion, sample_caf
 from engine.method.emphasis import EmphasisResult, unemphasised_sizes
+from engine.method.sampling import axis_scales
 from engine.model.skeleton import Pose, forward_kinematics
 
 Method = Literal["paper", "caf", "compare"]
@@ -63,8 +64,10 @@ def caf_poses_at(caf: CafResult, frames: npt.ArrayLike) -> tuple[Pose, Pose]:
     s = sample_caf(caf, frames)
     f = s.original.shape[0]
     base = unemphasised_sizes(caf.result, s.frames)
+    axes = axis_scales(caf.result, s.frames)
     both = forward_kinematics(caf.motion.skeleton, np.concatenate([s.original, s.emphasised]),
-                              np.concatenate([s.translation, s.translation]), np.concatenate([base, base]))
+                              np.concatenate([s.translation, s.translation]), np.concatenate([base, base]),
+                              None if axes is None else np.concatenate([axes, axes]))
     left = Pose(both.rotation[:f], both.joint[:f], both.far_end[:f], both.size[:f])
     right = Pose(both.rotation[f:], both.joint[f:], both.far_end[f:], both.size[f:])
     return left, right

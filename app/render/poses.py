@@ -10,6 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.method.emphasis import EmphasisResult, sample, unemphasised_sizes
+from engine.method.sampling import axis_scales
 from engine.method.volume import cross_section
 from engine.model.skeleton import Pose, forward_kinematics
 
@@ -24,7 +25,8 @@ def poses_at(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[Pose, Pose]
 
     The left pose has the motion's base scales (:func:`~engine.method.sampling.unemphasised_sizes`:
     a glTF file's animated scales; 1 for other motions); the right one carries the angle
-    emphasis and the shape emphasis on top of them (sizes). Both share the motion's translations.
+    emphasis and the shape emphasis on top of them (sizes). Both share the motion's translations
+    and its axis scales (:func:`~engine.method.sampling.axis_scales`).
     """
     s = sample(result, frames)
     f = s.original.shape[0]
@@ -33,7 +35,9 @@ def poses_at(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[Pose, Pose]
     angles = np.concatenate([s.original, s.emphasised])
     translation = np.concatenate([s.translation, s.translation])
     size = np.concatenate([unemphasised_sizes(result, s.frames), s.size])
-    both = forward_kinematics(result.motion.skeleton, angles, translation, size)
+    axes = axis_scales(result, s.frames)  # a glTF file's per-axis animated scale, on both figures
+    both = forward_kinematics(result.motion.skeleton, angles, translation, size,
+                              None if axes is None else np.concatenate([axes, axes]))
     left = Pose(both.rotation[:f], both.joint[:f], both.far_end[:f], both.size[:f])
     # Volume-preserving objects: the cross-section by 1/sqrt(size) (engine.method.volume).
     cross = cross_section(result.motion, s.size)

@@ -42,6 +42,7 @@ from engine.errors import BakeError
 from engine.formats.files import escaped
 from engine.formats.motion_json import write_atomic
 from engine.method.emphasis import EmphasisResult, sample
+from engine.method.sampling import axis_scales
 from engine.method.volume import cross_section, volume_objects
 from engine.model.skeleton import AXES, Skeleton, local_rotations
 from engine.types import FloatArray
@@ -361,6 +362,10 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
         moved |= {sk.index(o) for o, _ in motion.capture.translations}
     animations = []
     base = motion.base_scale_at(q)  # an imported file's animated scale: the original figure's sizes
+    # Where that scale differs between axes, the rest of it (Motion.axis_scales) is the joint node's
+    # scale channel on top of its rest scale, in both animations (carried through unchanged).
+    axes = axis_scales(result, q)
+    axis_nodes = sorted({sk.index(o) for o, _ in motion.axis_scales})
     for label, angles, size in (("emphasised", s.emphasised, s.size),
                                 ("original", s.original, np.ones_like(s.size) if base is None else base)):
         quats, trans = _node_tracks(sk, angles, s.translation, size)
@@ -380,6 +385,8 @@ def gltf_document(result: EmphasisResult, frames: npt.ArrayLike) -> tuple[dict[s
         section = cross_section(motion, size)
         for i in range(n):
             track(i, "rotation", quats[:, i], "VEC4")
+            if axes is not None and i in axis_nodes:
+                track(i, "scale", axes[:, i] * np.asarray(sk.objects[i].scale)[None], "VEC3")
             parent = sk.parent_index[i]
             if i in moved or (parent >= 0 and changes_size[parent]):
                 track(i, "translation", trans[:, i], "VEC3")

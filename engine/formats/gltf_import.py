@@ -13,7 +13,9 @@ What becomes what (see ``docs/bvh.md``, "Bring your glTF"):
   constant over time, a scale is read as such (one note); a static non-uniform scale
   is the object's rest scale (:attr:`SkeletonObject.scale`); an animated scale that
   moves is its uniform part over time, as :attr:`Motion.base_scales` (the product down
-  the tree, as glTF composes it), which sampling multiplies into the sizes.
+  the tree, as glTF composes it), which sampling multiplies into the sizes; where it
+  differs between axes, the rest (the scale over that uniform part) is carried through as
+  :attr:`Motion.axis_scales`, applied per axis by forward kinematics.
 - **Rotations.** A joint's Euler channels are its whole local rotation: the
   animated quaternion where the animation has one, else the node's rest rotation
   as a one-key channel, so that zero emphasis reproduces the file. Quaternions
@@ -53,7 +55,7 @@ import math
 import os
 import struct
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -1056,6 +1058,9 @@ class _Scales:
     rest: Mapping[int, tuple[float, float, float]]  # static non-uniform: the object's rest scale
     moving: Mapping[int, _Track]  # animated: its uniform part, values (K, 1)
     notes: Sequence[str]
+    #: Animated scales that differ between axes: the file's own track (values (K, 3)), whose
+    #: ratio to the uniform part in ``moving`` the motion carries as its axis scales.
+    axes: Mapping[int, _Track] = field(default_factory=dict)
 
 
 def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[int, str], _Track]) -> _Scales:
@@ -1065,11 +1070,13 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
     midpoint of the values) a scale is uniform and an animated scale constant, the midpoint
     standing for them: one note lists such nodes. An animated
     scale that moves is kept as its uniform part over time (the axes' midpoint, or the
-    cube root of their product when they differ beyond the tolerance, with a note).
+    cube root of their product when they differ beyond the tolerance, with a note, the
+    track then also kept whole for the motion's axis scales).
     """
     uniform: dict[int, float] = {}
     rest: dict[int, tuple[float, float, float]] = {}
     moving: dict[int, _Track] = {}
+    axes: dict[int, _Track] = {}
     notes: list[str] = []
     noisy: dict[str, None] = {}  # in order, once each
     worst = 0.0
@@ -1106,10 +1113,11 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
                         worst = max(worst, across)
                 else:
                     part = np.exp(np.log(v).mean(axis=1, keepdims=True))
+                    axes[j] = tr
                     notes.append(f"node {name!r}: its animated scale differs between axes (by up to "
-                                 f"{across:.2g}); the figure and its sizes follow its uniform part (the "
-                                 "cube root of the volume's scale), the glTF export writes every axis "
-                                 "back as the file has it (the shape emphasis on top)")
+                                 f"{across:.2g}); its uniform part (the cube root of the volume's scale) "
+                                 "is the sizes' base, the shape emphasis on top, and the rest is carried "
+                                 "through per axis as the file has it")
                 tangents = None if tr.tangents is None else tr.tangents.mean(axis=2, keepdims=True)
                 moving[j] = _Track(tr.times, part, tangents, tr.interpolation)
                 continue
@@ -1134,7 +1142,7 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
         notes.insert(0, f"{len(noisy)} node scale{'s' if len(noisy) > 1 else ''} within {SCALE_TOLERANCE:g} "
                         f"(relative) of uniform or constant read as such (largest departure {worst:.2g}): "
                         f"{listed}")
-    return _Scales(uniform, rest, moving, notes)
+    return _Scales(uniform, rest, moving, notes, axes)
 
 
 @dataclass(frozen=True)
@@ -1263,6 +1271,7 @@ def _dense_motion(r: _Reading, frames: FloatArray, spec: KeySpec, loop: bool | N
     translations: dict[ChannelKey, FloatArray] = {}
     final = []
     base: dict[str, Channel] = {}
+    axis_scales: dict[ChannelKey, Channel] = {}
     for o, j in zip(r.objects, r.order_nodes, strict=True):
         name = r.names[j]
         tr = r.tracks.get((j, "rotation"))
@@ -1286,10 +1295,25 @@ def _dense_motion(r: _Reading, frames: FloatArray, spec: KeySpec, loop: bool | N
                 moving = r.scales.moving[a]
                 product = product * evaluate_track(moving, _queries(moving, frames, r.fps), False)[:, 0]
             base[name] = Channel.make(frames, product, np.full(frames.size, LINEAR, dtype=np.int8))
+        whole = r.scales.axes.get(j)
+        if whole is not None:
+            seconds = _queries(whole, frames, r.fps)
+            for k, axis in enumerate(AXES):
+                axis_scales[(name, axis)] = Channel.make(frames, _axis_part(r, j, seconds)[:, k],
+                                                         np.full(frames.size, LINEAR, dtype=np.int8))
     skeleton = Skeleton.build(final)
     keyed = key_capture(skeleton, frames, rotations, translations, r.fps, spec, loop)
     return Motion(skeleton, keyed.rotations, r.fps, translations=keyed.translations, capture=keyed.capture,
-                  source=r.source, base_scales=base, loop=keyed.loop)
+                  source=r.source, base_scales=base, loop=keyed.loop, axis_scales=axis_scales)
+
+
+def _axis_part(r: _Reading, j: int, seconds: FloatArray) -> FloatArray:
+    """``(K, 3)`` node ``j``'s animated scale over its uniform part at ``seconds``: what forward
+    kinematics applies per axis (:attr:`Motion.axis_scales`) on top of the sizes' base."""
+    whole = evaluate_track(r.scales.axes[j], seconds, False)
+    part = evaluate_track(r.scales.moving[j], seconds, False)[:, :1]
+    out: FloatArray = whole / part
+    return out
 
 
 def _sparse_motion(r: _Reading) -> Motion:
@@ -1301,6 +1325,7 @@ def _sparse_motion(r: _Reading) -> Motion:
     rotations: dict[ChannelKey, Channel] = {}
     translations: dict[ChannelKey, Channel] = {}
     base: dict[str, Channel] = {}
+    axis_scales: dict[ChannelKey, Channel] = {}
     final = []
     for o, j in zip(r.objects, r.order_nodes, strict=True):
         name = r.names[j]
@@ -1336,13 +1361,21 @@ def _sparse_motion(r: _Reading) -> Motion:
             step = all(r.scales.moving[a].interpolation == "STEP" for a in by)
             base[name] = Channel.make(_frames(seconds, fps, r.on_rate), product,
                                       np.full(seconds.size, CONSTANT if step else LINEAR, dtype=np.int8))
+        whole = r.scales.axes.get(j)
+        if whole is not None:
+            values = _axis_part(r, j, whole.times)
+            modes = np.full(whole.times.size, CONSTANT if whole.interpolation == "STEP" else LINEAR,
+                            dtype=np.int8)
+            for k, axis in enumerate(AXES):
+                axis_scales[(name, axis)] = Channel.make(_frames(whole.times, fps, r.on_rate), values[:, k],
+                                                         modes)
     if not rotations and not translations:
         # A still file: one key of the rest pose on the first object, so there is a frame.
         first = final[0]
         for axis in AXES:
             rotations[(first.name, axis)] = Channel.make([start], [0.0])
     return Motion(Skeleton.build(final), rotations, fps, translations=translations, source=r.source,
-                  base_scales=base)
+                  base_scales=base, axis_scales=axis_scales)
 
 
 def _modes(track: _Track) -> npt.NDArray[np.int8] | None:

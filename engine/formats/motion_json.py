@@ -87,7 +87,7 @@ _PLANTING_FIELDS = {"enabled", "off", "holds", "blend_seconds"}
 _HOLD_FIELDS = {"object", "from", "to"}
 _OBJECT_FIELDS = {
     "name", "parent", "offset", "rotation_order", "segment", "check", "keys",
-    "translation", "settings", "sites", "scale", "base_scale",
+    "translation", "settings", "sites", "scale", "base_scale", "axis_scale",
 }
 _SITE_FIELDS = {"axis", "kind", "key_time", "on", "scale"}
 _SEGMENT_FIELDS = {"length", "width", "depth", "bone_axis"}
@@ -252,6 +252,7 @@ def _motion(doc: Any) -> Motion:
     overrides: dict[str, EmphasisSettings] = {}
     site_controls: dict[str, tuple[SiteControl, ...]] = {}
     base_scales: dict[str, Channel] = {}
+    axis_scales: dict[ChannelKey, Channel] = {}
     index_of: dict[str, int] = {}
     for i, raw in enumerate(objects_doc):
         place = f"objects[{i}]"
@@ -304,6 +305,12 @@ def _motion(doc: Any) -> Motion:
             if np.any(base.values <= 0.0):
                 raise _InvalidError(f"{place}.base_scale", "scales must be > 0")
             base_scales[name] = base
+        if "axis_scale" in o:
+            axes = _channels(o["axis_scale"], f"{place}.axis_scale", name, version)
+            for (_, axis), channel in axes.items():
+                if np.any(channel.values <= 0.0):
+                    raise _InvalidError(f"{place}.axis_scale.{axis}", "scales must be > 0")
+            axis_scales.update(axes)
         if "keys" in o:
             rotations.update(_channels(o["keys"], f"{place}.keys", name, version))
         if "translation" in o:
@@ -340,7 +347,7 @@ def _motion(doc: Any) -> Motion:
         capture = capture_from_document(top["capture"], skeleton, version=version)
     return Motion(skeleton, rotations, fps, settings, overrides, translations, interpolant,
                   capture=capture, source=meta, planting=planting, site_controls=site_controls,
-                  base_scales=base_scales, loop=loop)
+                  base_scales=base_scales, loop=loop, axis_scales=axis_scales)
 
 
 def _versions() -> str:
@@ -419,13 +426,14 @@ def _channel_doc(motion: Motion, obj: str, table: Any) -> dict[str, list[list[An
 
 
 def _has_bezier(motion: Motion) -> bool:
-    channels = (*motion.rotations.values(), *motion.translations.values(), *motion.base_scales.values())
+    channels = (*motion.rotations.values(), *motion.translations.values(), *motion.base_scales.values(),
+                *motion.axis_scales.values())
     return any(c.handles is not None or c.has_bezier() for c in channels)
 
 
 def _has_key_modes(motion: Motion) -> bool:
     return any(c.modes is not None for c in (*motion.rotations.values(), *motion.translations.values(),
-                                             *motion.base_scales.values()))
+                                             *motion.base_scales.values(), *motion.axis_scales.values()))
 
 
 def motion_to_document(
@@ -476,6 +484,9 @@ def motion_to_document(
             entry["scale"] = list(o.scale)
         if o.name in motion.base_scales:
             entry["base_scale"] = _key_list_doc(motion.base_scales[o.name])
+        axis_scale = _channel_doc(motion, o.name, motion.axis_scales)
+        if axis_scale:
+            entry["axis_scale"] = axis_scale
         keys = _channel_doc(motion, o.name, motion.rotations)
         if keys:
             entry["keys"] = keys

@@ -208,6 +208,20 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     return SampledMotion(asked, original, emphasised, size, translation)
 
 
+def axis_scales(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray | None:
+    """``(F, N, 3)`` axis scales of both figures at ``frames`` (the motion's
+    :attr:`~engine.model.motion.Motion.axis_scales`: a glTF file's animated scale where it differs
+    between axes, carried through unchanged), for
+    :func:`~engine.model.skeleton.forward_kinematics`; None for a motion without. A loop's
+    frames are brought into its period as :func:`sample` brings them."""
+    if not result.motion.axis_scales:
+        return None
+    asked = np.asarray(frames, dtype=np.float64).reshape(-1)
+    loop = result._sample_plan.sources.loop
+    q = asked if loop is None else wrapped_frames(asked, loop)
+    return result.motion.axis_scale_at(q)
+
+
 def unemphasised_sizes(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray:
     """``(F, N)`` sizes of the unemphasised figure at ``frames``, objects in skeleton order.
 

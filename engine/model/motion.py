@@ -95,6 +95,12 @@ class Motion:
     #: Whether the clip loops: its last frame is its first again (``engine.model.loops``). Keys
     #: and emphasis then wrap around the seam (``docs/method.md``, "Loops").
     loop: bool = False
+    #: Per object, the part of its own animated scale that differs between its axes (a glTF
+    #: file's node scale over its uniform part, which :attr:`base_scales` carries), channels keyed
+    #: ``(object, axis)`` as :attr:`rotations` are: forward kinematics applies it along the
+    #: object's own axes after its rotation, as a rest scale (:attr:`SkeletonObject.scale`), so
+    #: its children inherit it as glTF composes scales. Empty for every motion but such a file's.
+    axis_scales: Mapping[ChannelKey, Channel] = field(default_factory=dict)
     #: Answers derived from the (immutable) channels, computed on first use and kept: the
     #: studio asks for them several times per edit. Not compared, not copied by
     #: ``dataclasses.replace`` (a copy starts empty; settings-only copies share it, see
@@ -120,11 +126,17 @@ class Motion:
         for obj in self.base_scales:
             if obj not in names:
                 raise KeyError(f"base scale for unknown object {obj!r}")
+        for (obj, axis) in self.axis_scales:
+            if obj not in names:
+                raise KeyError(f"axis scale for unknown object {obj!r}")
+            if axis not in AXES:
+                raise KeyError(f"unknown axis {axis!r} for the axis scale of object {obj!r}")
         object.__setattr__(self, "site_controls", MappingProxyType(frozen_controls(self.site_controls)))
         object.__setattr__(self, "rotations", MappingProxyType(dict(self.rotations)))
         object.__setattr__(self, "translations", MappingProxyType(dict(self.translations)))
         object.__setattr__(self, "overrides", MappingProxyType(dict(self.overrides)))
         object.__setattr__(self, "base_scales", MappingProxyType(dict(self.base_scales)))
+        object.__setattr__(self, "axis_scales", MappingProxyType(dict(self.axis_scales)))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Motion):
@@ -140,6 +152,7 @@ class Motion:
             and self.planting == other.planting
             and dict(self.site_controls) == dict(other.site_controls)
             and dict(self.base_scales) == dict(other.base_scales)
+            and dict(self.axis_scales) == dict(other.axis_scales)
             and self.loop == other.loop
         )
 
@@ -170,6 +183,18 @@ class Motion:
         out = np.ones((q.size, len(self.skeleton)))
         for name, channel in self.base_scales.items():
             out[:, self.skeleton.index(name)] = channel.evaluate(q, "linear")
+        return out
+
+    def axis_scale_at(self, frames: npt.ArrayLike) -> FloatArray | None:
+        """``(F, N, 3)`` axis scales (:attr:`axis_scales`, 1 for objects and axes without) at
+        ``frames``, objects in skeleton order; None when the motion has none. Each channel is
+        evaluated with its own per-key modes, as :meth:`base_scale_at` evaluates."""
+        if not self.axis_scales:
+            return None
+        q = np.asarray(frames, dtype=np.float64).reshape(-1)
+        out = np.ones((q.size, len(self.skeleton), 3))
+        for (name, axis), channel in self.axis_scales.items():
+            out[:, self.skeleton.index(name), AXES.index(axis)] = channel.evaluate(q, "linear")
         return out
 
     def settings_for(self, obj: str) -> EmphasisSettings:

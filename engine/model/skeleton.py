@@ -461,7 +461,7 @@ class Pose:
     """World transforms for ``F`` frames of an ``N``-object skeleton.
 
     ``rotation`` ``(F, N, 3, 3)`` maps object frame to world (a rotation, but below an
-    object with a rest scale, where it is that linear map); ``joint`` ``(F, N, 3)``
+    object with a rest scale or an axis scale, where it is that linear map); ``joint`` ``(F, N, 3)``
     is each joint's world position; ``far_end`` ``(F, N, 3)`` each segment's far
     end (after the object's own size); ``size`` ``(F, N)`` the scales used along the
     bone. ``cross`` ``(F, N)`` scales the box's cross-section (width and depth); None:
@@ -480,6 +480,7 @@ def forward_kinematics(
     angles: npt.ArrayLike,
     translation: npt.ArrayLike | None = None,
     size: npt.ArrayLike | None = None,
+    axis_scale: npt.ArrayLike | None = None,
 ) -> Pose:
     """World transforms of every object at every frame, in one vectorised call.
 
@@ -497,6 +498,12 @@ def forward_kinematics(
         (shape emphasis) or ``None`` for 1. A child's joint offset is scaled by
         its parent's size, so children stay attached at the scaled far end while
         their own geometry keeps its size.
+    axis_scale
+        ``(F, N, 3)`` scale of each object along its own x, y, z axes after its rotation
+        (a glTF node's animated scale where it differs between axes,
+        :attr:`~engine.model.motion.Motion.axis_scales`), on top of its rest scale, or ``None``
+        for 1. Like the rest scale it reaches the object's children (their offsets and
+        frames), as glTF composes scales; ``size`` stays a separate, uniform factor.
 
     Returns
     -------
@@ -521,6 +528,10 @@ def forward_kinematics(
     if kin.scales_d is not None:
         # Rest scales (SkeletonObject.scale) after each rotation: local = R @ diag(scale).
         local = local * kin.scales_d[:, None, None, :]
+    if axis_scale is not None:
+        # Animated axis scales the same way, frame by frame: local = R @ diag(axis_scale).
+        axes = np.broadcast_to(np.asarray(axis_scale, dtype=np.float64), (f, n, 3))
+        local = local * axes.transpose(1, 0, 2).take(kin.order, axis=0)[:, :, None, :]
     rel: FloatArray = kin.offsets_d[:, None, :]  # joint offsets in the parents' frames
     if translation is not None:
         trans = np.broadcast_to(np.asarray(translation, dtype=np.float64), (f, n, 3))

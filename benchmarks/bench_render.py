@@ -16,9 +16,15 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
 - The same viewport frame with the user's character instead of the boxes: a synthetic
   10k-triangle skinned mesh (:func:`synthetic_character`: a tube round every bone, two
   influences per vertex near the joints, a 512x512 texture), both figures skinned in
-  ``shaders/mesh.glsl``.
-- The same two frames' CPU time (every thread of the process), the wall time's complement
-  on a shared machine.
+  ``shaders/mesh.glsl``; and the real characters of ``../shared/data``
+  (:data:`REAL_CHARACTERS`: CesiumMan, textured, and the fox, untextured and double-sided),
+  each at its motion's middle frame, framed as the studio frames them.
+- "studio viewport frame (in place)": the same frames into a target with its own depth buffer,
+  as the studio's window is: the renderer then draws straight into it (right panel at the
+  corner, copied, the corner re-cleared, the left panel) instead of through its offscreen panels.
+- Every frame's CPU time (every thread of the process: llvmpipe's rasteriser threads run the
+  shaders), the wall time's complement on a shared machine. The budget (< 8 ms) is stated on
+  every row without MSAA; the boxes' rows, measured in the same run, are the baseline.
 """
 
 from __future__ import annotations

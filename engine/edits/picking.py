@@ -94,3 +94,14 @@ def pick_object(panels: Sequence[Panel], poses: Sequence[tuple[np.ndarray, np.nd
             index = pick_segment(panel, joints, far_ends, pixel, max_pixels)
             return None if index is None else names[index]
     return None
+
+
+def picked_selection(current: Sequence[str], picked: str, extend: bool) -> tuple[str, ...]:
+    """The object selection after a click picked ``picked``: that object alone, or with
+    ``extend`` (Shift) added to ``current``, or taken out of it when it was already in it
+    (Blender's Shift-click)."""
+    if not extend:
+        return (picked,)
+    if picked in current:
+        return tuple(n for n in current if n != picked)
+    return (*current, picked)

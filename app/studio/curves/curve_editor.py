@@ -56,6 +56,7 @@ from app.studio.curves.static_layer import StaticLayerPlot
 from app.studio.document import Document
 from app.studio.panels.transport import Playhead
 from engine.edits import selection as sel
+from engine.edits.channel_filter import filtered
 from engine.edits.channels import ChannelFlags
 from engine.edits.drag import DragSession
 from engine.edits.keys import (
@@ -249,6 +250,8 @@ class CurveEditor(QWidget):
 
     #: A user-facing message for the status bar (e.g. why a delete was refused).
     message = Signal(str)
+    #: The key selection or the shown channels changed (the dope strip follows).
+    keys_selected = Signal()
 
     def __init__(self, document: Document, playhead: Playhead, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -278,6 +281,7 @@ class CurveEditor(QWidget):
         self.channel_flags = ChannelFlags()  # show/hide, solo, lock (app.studio.curves.channel_list)
         self.clipboard = Clipboard()
         self.active_key: KeyRef | None = None  # the key the typed time and value edit
+        self.name_filter = ""  # the channel filter box's pattern (app.studio.curves.channel_tools)
         self._connect_input()
         from app.studio.curves.site_controls_ui import SiteMarkers  # emits signals only (site menu, inspect)
 
@@ -378,6 +382,14 @@ class CurveEditor(QWidget):
         self.rebuild()
         # A fixed view (no auto-range): edits then redraw the curves without re-fitting the axes.
         self.frame_all()
+        from app.studio.curves.channel_tools import ChannelTools
+        from app.studio.curves.dope_strip import DopeStrip
+        from app.studio.curves.key_navigation import KeyNavigation
+
+        self.navigation = KeyNavigation(self)  # Up/Down jump to keys; Ctrl+P / Alt+P preview range
+        self.channel_tools = ChannelTools(self)  # the channel filter box; H / Shift+H / Alt+H
+        self.dope_strip = DopeStrip(self)  # one tick per key frame, under the plot
+        layout.addWidget(self.dope_strip)
 
     # -- which channels are shown -----------------------------------------------------
     def candidate_channels(self) -> list[ChannelKey]:
@@ -386,6 +398,9 @@ class CurveEditor(QWidget):
         (the channel list lists them)."""
         motion = self.document.motion
         keys = motion.channel_keys()
+        if self.name_filter:  # the filter box: the selected objects' channels, or every channel
+            chosen = set(self.document.selected)
+            return filtered([k for k in keys if not chosen or k[0] in chosen], self.name_filter)
         if self.document.selected:
             chosen = set(self.document.selected)
             return [k for k in keys if k[0] in chosen]
@@ -1100,6 +1115,7 @@ class CurveEditor(QWidget):
         self.set_key_selection(self.selected_keys)
         if hasattr(self, "channel_list"):
             self._list_channels()
+        self.keys_selected.emit()
 
     def set_key_selection(self, keys: Iterable[KeyRef]) -> None:
         """Select exactly ``keys`` (keys of hidden or locked channels are left out)."""
@@ -1112,6 +1128,7 @@ class CurveEditor(QWidget):
         touched = {k[0] for k in new ^ self.selected_keys}
         self.selected_keys = new
         self._restyle_keys(touched)
+        self.keys_selected.emit()
 
     def click_key(self, ref: KeyRef, extend: bool, remove: bool = False) -> None:
         """A click on a key: select it alone, toggle it (``extend``, Shift) or drop it
@@ -1390,6 +1407,12 @@ class CurveEditor(QWidget):
             self.frame_all()
         elif key == Qt.Key.Key_F and not (ctrl or alt):
             self.frame_selected()
+        elif key == Qt.Key.Key_F and ctrl:
+            self.channel_tools.focus_filter()
+        elif key in (Qt.Key.Key_Up, Qt.Key.Key_Down) and (ctrl or not self.selected_keys) and not alt:
+            self.navigation.jump(1 if key == Qt.Key.Key_Up else -1)  # with keys selected: nudge
+        elif key == Qt.Key.Key_H and not ctrl:
+            self.channel_tools.hide("reveal" if alt else "unselected" if shift else "selected")
         elif key == Qt.Key.Key_Escape and self._drag is not None:
             self.cancel_key_drag()
         elif key == Qt.Key.Key_A and alt:

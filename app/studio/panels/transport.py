@@ -9,6 +9,8 @@ from PySide6.QtCore import QObject, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import QDoubleSpinBox, QLabel, QStyle, QToolBar, QWidget
 
+from engine.edits.navigation import PreviewRange, playback_span
+
 #: Longest wait (seconds) for a view to show the frame set last before playback moves on.
 SHOW_TIMEOUT = 0.1
 
@@ -28,6 +30,8 @@ class Playhead(QObject):
 
     frame_changed = Signal(float)
     playing_changed = Signal(bool)
+    #: The preview range changed (its new value, or None): app.studio.curves.key_navigation.
+    preview_changed = Signal(object)
 
     def __init__(self, parent: QObject | None = None) -> None:
         super().__init__(parent)
@@ -36,6 +40,8 @@ class Playhead(QObject):
         self.last = 0.0
         self.fps = 24.0
         self.loop = True
+        #: Playback loops within this range when set (Ctrl+P / Alt+P; kept for the session).
+        self.preview: PreviewRange | None = None
         self._timer = QTimer(self)
         self._timer.setInterval(10)
         self._timer.setTimerType(Qt.TimerType.PreciseTimer)
@@ -59,6 +65,16 @@ class Playhead(QObject):
             self.frame = frame
             self.frame_changed.emit(frame)
 
+    def set_preview(self, preview: PreviewRange | None) -> None:
+        """Play within ``preview`` (None: the whole motion)."""
+        if preview != self.preview:
+            self.preview = preview
+            self.preview_changed.emit(preview)
+
+    def span(self) -> tuple[float, float]:
+        """The frames playback runs over (:func:`engine.edits.navigation.playback_span`)."""
+        return playback_span((self.first, self.last), self.preview)
+
     def go_to(self, frame: float) -> None:
         """Stop playback and move to ``frame``."""
         self.pause()
@@ -75,8 +91,9 @@ class Playhead(QObject):
     def play(self) -> None:
         if self.is_playing():
             return
-        if self.frame >= self.last and not self.loop:
-            self.set_frame(self.first)
+        first, last = self.span()
+        if (self.frame >= last and not self.loop) or not first <= self.frame <= last:
+            self.set_frame(first)
         self._play_start = time.perf_counter()
         self._play_from = self.frame
         self._shown.clear()
@@ -122,15 +139,16 @@ class Playhead(QObject):
         if self._waiting_since is not None and now - self._waiting_since < SHOW_TIMEOUT:
             return  # the frame set last is still being drawn
         frame = self._play_from + (now - self._play_start) * self.fps
-        length = self.last - self.first
-        if frame > self.last:
+        first, last = self.span()
+        length = last - first
+        if frame > last:
             if self.loop and length > 0:
-                frame = self.first + math.fmod(frame - self.first, length + 1.0)
-                if frame > self.last:
-                    frame = self.first
+                frame = first + math.fmod(frame - first, length + 1.0)
+                if frame > last:
+                    frame = first
                 self._play_start, self._play_from = now, frame
             else:
-                self.set_frame(self.last)
+                self.set_frame(last)
                 self.pause()
                 return
         # Show whole frames, as the motion's fps defines them.
@@ -184,6 +202,14 @@ class TransportBar(QToolBar):
         self.frame_box.setToolTip("Current frame")
         self.frame_box.valueChanged.connect(playhead.set_frame)
         self.addWidget(self.frame_box)
+        # The preview range (Ctrl+P sets it, Alt+P clears it), shown while one is set.
+        self.range_label = QLabel()
+        self.range_label.setObjectName("preview_range_label")
+        self.range_label.setToolTip("Playback loops within the preview range "
+                                    "(Ctrl+P sets it, Alt+P clears it)")
+        self.range_action = self.addWidget(self.range_label)
+        self.range_action.setVisible(False)
+        playhead.preview_changed.connect(self._show_preview)
         playhead.frame_changed.connect(self._show_frame)
         playhead.playing_changed.connect(self._show_playing)
 
@@ -193,6 +219,10 @@ class TransportBar(QToolBar):
         self.frame_box.setRange(self.playhead.first, self.playhead.last)
         self.frame_box.setValue(self.playhead.frame)
         self.frame_box.blockSignals(False)
+
+    def _show_preview(self, preview: PreviewRange | None) -> None:
+        self.range_label.setText(f"  range {preview.label()} " if preview is not None else "")
+        self.range_action.setVisible(preview is not None)
 
     def _show_frame(self, frame: float) -> None:
         self.frame_box.blockSignals(True)

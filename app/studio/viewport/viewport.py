@@ -208,6 +208,10 @@ class Viewport(QWidget):
         #: Poses while playing come from batches of frames (app.studio.viewport.pose_prefetch).
         self.prefetch = PosePrefetch()
         self.error: str | None = None
+        from app.studio.viewport.picking import BonePicker
+
+        self.picker = BonePicker(self)  # a click on a figure selects its object
+        self._press_at: QPointF | None = None
         document.changed.connect(self.update)
         document.replaced.connect(self._on_replaced)
         playhead.frame_changed.connect(self._on_frame)
@@ -584,6 +588,7 @@ class Viewport(QWidget):
     # -- input --------------------------------------------------------------------------
     def mousePressEvent(self, event: QMouseEvent) -> None:  # noqa: N802 (Qt override)
         self._last_mouse = event.position()
+        self._press_at = event.position() if event.button() == Qt.MouseButton.LeftButton else None
         self.setFocus()
         event.accept()
 
@@ -610,6 +615,13 @@ class Viewport(QWidget):
 
     def mouseReleaseEvent(self, event: QMouseEvent) -> None:  # noqa: N802 (Qt override)
         self._last_mouse = None
+        press, self._press_at = self._press_at, None
+        if press is not None and event.button() == Qt.MouseButton.LeftButton:
+            from app.studio.viewport.picking import CLICK_PIXELS
+
+            if (event.position() - press).manhattanLength() <= CLICK_PIXELS:  # a click, not an orbit
+                shift = bool(event.modifiers() & Qt.KeyboardModifier.ShiftModifier)
+                self.picker.click(event.position(), shift)
         event.accept()
 
     def mouseDoubleClickEvent(self, event: QMouseEvent) -> None:  # noqa: N802 (Qt override)

@@ -64,3 +64,11 @@ def test_pick_object_chooses_the_panel() -> None:
     assert pick_object([left, right], [bones_left, bones_right], names, (150.0, 40.0)) == "arm"
     assert pick_object([left, right], [bones_left, bones_right], names, (150.0, 90.0)) is None
     assert pick_object([left], [bones_left], names, (150.0, 40.0)) is None
+
+
+def test_picked_selection() -> None:
+    from engine.edits.picking import picked_selection
+
+    assert picked_selection(("a", "b"), "c", False) == ("c",)
+    assert picked_selection(("a", "b"), "c", True) == ("a", "b", "c")
+    assert picked_selection(("a", "b"), "a", True) == ("b",)

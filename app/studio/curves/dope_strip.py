@@ -1,0 +1,178 @@
+"""The dope-sheet strip under the curves (issue 26): one tick per key frame of the shown channels.
+
+Its time axis is the curve editor's (linked); selected ticks (a selected key at that frame)
+are yellow. A click on a tick selects every shown key of that frame (Shift adds them, Ctrl
+removes them); a click on empty strip clears the selection. Dragging a tick moves the selected
+keys in time together (the tick's keys are selected first when none of them is), whole
+frames, never past a neighbour: one undo step. Middle-drag and the wheel pan and zoom time
+as in the curves.
+
+The rules are :mod:`engine.edits.dope_sheet`; this module maps the mouse onto them.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import QVBoxLayout, QWidget
+
+from app.studio.curves.playhead_line import PlayheadLine
+from engine.edits import selection as sel
+from engine.edits.dope_sheet import Ticks, keys_at, tick_drag, tick_near, ticks
+from engine.edits.drag import DragSession
+
+if TYPE_CHECKING:
+    from app.studio.curves.curve_editor import CurveEditor
+
+#: The strip's height in pixels.
+STRIP_PIXELS = 26
+#: A click within this many pixels of a tick hits it.
+TICK_PIXELS = 6.0
+TICK_BRUSH = pg.mkBrush(200, 200, 210)
+SELECTED_TICK_BRUSH = pg.mkBrush(255, 220, 40)
+
+
+class StripViewBox(pg.ViewBox):
+    """The strip's view box: left clicks and drags become signals (frames in view
+    coordinates); middle-drag pans and the wheel zooms time (pyqtgraph's own).
+
+    Signals
+    -------
+    clicked(frame, modifiers)
+    drag_started(frame, modifiers)
+    drag_moved(frame)
+    drag_finished()
+    """
+
+    clicked = Signal(float, object)
+    drag_started = Signal(float, object)
+    drag_moved = Signal(float)
+    drag_finished = Signal()
+
+    def __init__(self) -> None:
+        super().__init__(enableMenu=False)
+        self.setMouseEnabled(x=True, y=False)
+
+    def mouseClickEvent(self, ev: Any) -> None:  # noqa: N802 (pyqtgraph override)
+        if ev.button() != Qt.MouseButton.LeftButton:
+            super().mouseClickEvent(ev)
+            return
+        ev.accept()
+        self.clicked.emit(float(self.mapSceneToView(ev.scenePos()).x()), ev.modifiers())
+
+    def mouseDragEvent(self, ev: Any, axis: int | None = None) -> None:  # noqa: N802 (pyqtgraph override)
+        if ev.button() != Qt.MouseButton.LeftButton:
+            super().mouseDragEvent(ev, axis)
+            return
+        ev.accept()
+        if ev.isStart():
+            self.drag_started.emit(float(self.mapSceneToView(ev.buttonDownScenePos()).x()), ev.modifiers())
+        self.drag_moved.emit(float(self.mapSceneToView(ev.scenePos()).x()))
+        if ev.isFinish():
+            self.drag_finished.emit()
+
+
+class DopeStrip(QWidget):
+    """The strip (see the module docstring); ``ticks`` is what it shows."""
+
+    def __init__(self, editor: CurveEditor, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.editor = editor
+        self.document = editor.document
+        self.view_box = StripViewBox()
+        self.plot = pg.PlotWidget(viewBox=self.view_box, background=(30, 30, 36))
+        self.plot.setObjectName("dope_strip")
+        self.plot.hideButtons()
+        self.plot.getAxis("bottom").hide()
+        left = self.plot.getAxis("left")
+        left.setTicks([[(0.0, "keys")], []])
+        self.plot.setYRange(-1.0, 1.0, padding=0)
+        self.plot.getPlotItem().layout.setContentsMargins(0, 0, 0, 0)
+        self.plot.setXLink(editor.plot)
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.plot)
+        self.setFixedHeight(STRIP_PIXELS)
+        self.marks = pg.ScatterPlotItem(size=10, symbol="d", pen=pg.mkPen(20, 20, 24), pxMode=True)
+        self.plot.addItem(self.marks)
+        self.playhead_line = PlayheadLine(self.plot, editor.playhead, movable=False)
+        self.ticks = Ticks(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0, dtype=np.int64))
+        self._drag: DragSession | None = None
+        self._press_frame = 0.0
+        self.view_box.clicked.connect(self._on_click)
+        self.view_box.drag_started.connect(self._on_drag_start)
+        self.view_box.drag_moved.connect(self._on_drag_move)
+        self.view_box.drag_finished.connect(self._on_drag_end)
+        self.document.changed.connect(self.refresh)
+        self.document.selection_changed.connect(self.refresh)
+        editor.keys_selected.connect(self.refresh)
+        editor.view_box.sigResized.connect(lambda *_args: self._align())
+        editor.view_box.sigRangeChanged.connect(lambda *_args: self._align())
+        self.refresh()
+
+    def _align(self) -> None:
+        """The strip's left axis as wide as the curve editor's, so the frames line up."""
+        width = int(self.editor.plot.getAxis("left").width())
+        axis = self.plot.getAxis("left")
+        if int(axis.width()) != width:
+            axis.setWidth(width)
+
+    def refresh(self) -> None:
+        """Show the ticks of the curve editor's shown channels and its key selection."""
+        self._align()
+        now = ticks(self.document.motion, self.editor.shown_channels(), self.editor.selected_keys)
+        self.ticks = now
+        brushes = np.empty(now.times.size, dtype=object)
+        brushes.fill(TICK_BRUSH)
+        brushes[now.selected] = SELECTED_TICK_BRUSH
+        self.marks.setData(x=now.times, y=np.zeros(now.times.size), brush=brushes)
+
+    def tick_at(self, frame: float) -> float | None:
+        """The tick within :data:`TICK_PIXELS` of ``frame`` (view coordinates), or None."""
+        pixel = float(self.view_box.viewPixelSize()[0])
+        return tick_near(self.ticks.times, frame, TICK_PIXELS * max(pixel, 1e-9))
+
+    def _select_frame(self, frame: float, modifiers: Qt.KeyboardModifier) -> None:
+        editor = self.editor
+        hits = keys_at(self.document.motion, editor.editable_channels(), frame)
+        mode: sel.BoxMode = ("remove" if modifiers & Qt.KeyboardModifier.ControlModifier
+                             else "add" if modifiers & Qt.KeyboardModifier.ShiftModifier else "replace")
+        editor.set_key_selection(sel.combine(editor.selected_keys, hits, mode))
+
+    def _on_click(self, frame: float, modifiers: Qt.KeyboardModifier) -> None:
+        tick = self.tick_at(frame)
+        if tick is None:
+            if not modifiers & (Qt.KeyboardModifier.ShiftModifier | Qt.KeyboardModifier.ControlModifier):
+                self.editor.set_key_selection(set())
+            return
+        self._select_frame(tick, modifiers)
+
+    def _on_drag_start(self, frame: float, modifiers: Qt.KeyboardModifier) -> None:
+        tick = self.tick_at(frame)
+        if tick is None:
+            return
+        editor = self.editor
+        at_tick = keys_at(self.document.motion, editor.editable_channels(), tick)
+        if not at_tick & editor.selected_keys:
+            self._select_frame(tick, modifiers)
+        if not editor.selected_keys:
+            return
+        self._drag = tick_drag(self.document.motion, editor.selected_keys, tick)
+        self._press_frame = frame
+        self.document.begin_gesture()
+
+    def _on_drag_move(self, frame: float) -> None:
+        if self._drag is not None:
+            self.document.preview(self._drag.moved(frame - self._press_frame, 0.0))
+
+    def _on_drag_end(self) -> None:
+        drag, self._drag = self._drag, None
+        if drag is not None:
+            count = len(self.editor.selected_keys)
+            self.document.end_gesture(f"Move {count} key{'s' if count != 1 else ''} in time")
+
+
+__all__ = ["DopeStrip", "StripViewBox"]

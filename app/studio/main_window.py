@@ -41,6 +41,8 @@ from app.studio.document import Document
 from app.studio.io_worker import io_runner
 from app.studio.layout import DEFAULT_CURVES_DOCK_SHARE, keep_curves_share, scrolling, tab_with_curves
 from app.studio.menus.capture_menu import CaptureMenu
+from app.studio.menus.navigation_menu import NavigationMenu
+from app.studio.menus.selection_sets_menu import SelectionSetsMenu
 from app.studio.menus.trail_menu import TrailMenu
 from app.studio.panels.emphasis_panel import EmphasisPanel
 from app.studio.panels.lesson_panel import LessonMode
@@ -406,6 +408,9 @@ class MainWindow(QMainWindow):
         edit.addAction(self.bake_action)
         self.interpolation_menu = self.curve_editor.interpolation.edit_menu(self)
         edit.addMenu(self.interpolation_menu)
+        self.selection_sets_menu = SelectionSetsMenu(self.curve_editor, self.settings, self)
+        self.selection_sets_menu.message.connect(lambda text: self.statusBar().showMessage(text, 6000))
+        edit.addMenu(self.selection_sets_menu)
 
         view = bar.addMenu("&View")
         self.overlay_action = QAction("&Overlay the original as a ghost", self)
@@ -461,6 +466,8 @@ class MainWindow(QMainWindow):
         self.reset_layout_action.setObjectName("reset_layout")
         view.addAction(self.reset_layout_action)
 
+        self.navigation_menu = NavigationMenu(self.curve_editor.navigation, self)  # key jumps, preview range
+        bar.addMenu(self.navigation_menu)
         self.capture_menu = CaptureMenu(self)
         bar.addMenu(self.capture_menu.menu)
 

@@ -42,6 +42,16 @@ def _private_recovery_folder(tmp_path_factory: pytest.TempPathFactory,
     yield folder
 
 
+@pytest.fixture(autouse=True)
+def _private_presets_folder(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """User emphasis presets go to a temporary folder, never the user's config folder."""
+    from app.studio.panels.user_presets import FOLDER_VARIABLE
+
+    folder = tmp_path_factory.mktemp("presets")
+    monkeypatch.setenv(FOLDER_VARIABLE, str(folder))
+    return folder
+
+
 @pytest.fixture
 def recovery_folder(_private_recovery_folder: Path) -> Path:
     return _private_recovery_folder

@@ -196,6 +196,10 @@ class EmphasisPanel(QWidget):
             action.triggered.connect(lambda _checked=False, name=name: self.apply_preset(name))
         self.preset_button.setMenu(self.preset_menu)
         scope_row.addRow("strength", self.preset_button)
+        from app.studio.panels.user_presets import UserPresets
+
+        self.user_presets = UserPresets(self)  # the user's preset files and body-part presets
+        scope_row.addRow("presets", self.user_presets.button)
         outer.addLayout(scope_row)
         # The note on what the scope edits goes under the effects: its length changes with
         # the scope, and above the rates it moved their rows under the pointer.

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from engine.demos import load_demo
@@ -113,7 +114,17 @@ def test_rates_on_a_part() -> None:
     motion = load_demo("punch")
     wanted = EmphasisSettings(a_rate=1.0)
     arms = body_part_objects(motion, "arms")
+    motion = motion.with_override("chest", EmphasisSettings(a_rate=0.3))
     out = with_rates_on(motion, arms, wanted)
     assert set(out.overrides) == set(arms) and all(out.settings_for(n) == wanted for n in arms)
-    assert out.settings == motion.settings
+    assert out.settings == wanted.updated(t_rate=0.0, a_rate=0.0) and out.settings_for("chest").a_rate == 0.0
     assert with_rates_on(out, arms, wanted) is out
+    # Only the arms move: the emphasised legs are the unemphasised ones.
+    from engine.method.emphasis import emphasize
+
+    result = emphasize(out)
+    grid = np.linspace(*out.frame_range(), 97)
+    for obj, moved in (("thigh_l", False), ("upper_arm_l", True)):
+        c = result.channel(obj, "x")
+        gap = np.abs(c.emphasised.evaluate(grid, out.interpolant) - c.original.evaluate(grid, out.interpolant))
+        assert (gap.max() > 0.1) == moved, obj

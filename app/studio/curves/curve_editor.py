@@ -1389,6 +1389,8 @@ class CurveEditor(QWidget):
         """Whether the editor uses ``ev`` itself rather than a window shortcut: the arrows
         while keys are selected (nudge; otherwise they step the playhead)."""
         arrows = (Qt.Key.Key_Left, Qt.Key.Key_Right, Qt.Key.Key_Up, Qt.Key.Key_Down)
+        if ev.key() == Qt.Key.Key_H and ev.modifiers() & Qt.KeyboardModifier.AltModifier:
+            return True  # Alt+H reveals the hidden channels here, not the Help menu's mnemonic
         return ev.key() in arrows and bool(self.selected_keys)
 
     def handle_key(self, ev: QKeyEvent) -> bool:

@@ -35,6 +35,13 @@ TICK_BRUSH = pg.mkBrush(200, 200, 210)
 SELECTED_TICK_BRUSH = pg.mkBrush(255, 220, 40)
 
 
+class _Ticks(pg.ScatterPlotItem):
+    """The tick marks; clicks on them go to the view box (a scatter item takes them)."""
+
+    def mouseClickEvent(self, ev: Any) -> None:  # noqa: N802 (pyqtgraph override)
+        ev.ignore()
+
+
 class StripViewBox(pg.ViewBox):
     """The strip's view box: left clicks and drags become signals (frames in view
     coordinates); middle-drag pans and the wheel zooms time (pyqtgraph's own).
@@ -96,7 +103,7 @@ class DopeStrip(QWidget):
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(self.plot)
         self.setFixedHeight(STRIP_PIXELS)
-        self.marks = pg.ScatterPlotItem(size=10, symbol="d", pen=pg.mkPen(20, 20, 24), pxMode=True)
+        self.marks = _Ticks(size=10, symbol="d", pen=pg.mkPen(20, 20, 24), pxMode=True)
         self.plot.addItem(self.marks)
         self.playhead_line = PlayheadLine(self.plot, editor.playhead, movable=False)
         self.ticks = Ticks(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0, dtype=np.int64))

@@ -43,7 +43,8 @@ def _private_recovery_folder(tmp_path_factory: pytest.TempPathFactory,
 
 
 @pytest.fixture(autouse=True)
-def _private_presets_folder(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> Path:
+def _private_presets_folder(tmp_path_factory: pytest.TempPathFactory,
+                            monkeypatch: pytest.MonkeyPatch) -> Path:
     """User emphasis presets go to a temporary folder, never the user's config folder."""
     from app.studio.panels.user_presets import FOLDER_VARIABLE
 

@@ -126,5 +126,6 @@ def test_rates_on_a_part() -> None:
     grid = np.linspace(*out.frame_range(), 97)
     for obj, moved in (("thigh_l", False), ("upper_arm_l", True)):
         c = result.channel(obj, "x")
-        gap = np.abs(c.emphasised.evaluate(grid, out.interpolant) - c.original.evaluate(grid, out.interpolant))
+        gap = np.abs(c.emphasised.evaluate(grid, out.interpolant)
+                     - c.original.evaluate(grid, out.interpolant))
         assert (gap.max() > 0.1) == moved, obj

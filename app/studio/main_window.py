@@ -147,6 +147,7 @@ class MainWindow(QMainWindow):
         sizes_layout = QVBoxLayout(sizes)
         sizes_layout.setContentsMargins(0, 0, 0, 0)
         sizes_layout.setSpacing(0)
+        sizes_layout.addWidget(self.curve_editor.dope_strip)  # key ticks, right under the curves
         sizes_layout.addWidget(self.size_plot)
         sizes_layout.addWidget(self.contact_strip)
         curves.addWidget(sizes)

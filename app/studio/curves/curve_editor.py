@@ -388,8 +388,7 @@ class CurveEditor(QWidget):
 
         self.navigation = KeyNavigation(self)  # Up/Down jump to keys; Ctrl+P / Alt+P preview range
         self.channel_tools = ChannelTools(self)  # the channel filter box; H / Shift+H / Alt+H
-        self.dope_strip = DopeStrip(self)  # one tick per key frame, under the plot
-        layout.addWidget(self.dope_strip)
+        self.dope_strip = DopeStrip(self)  # one tick per key frame (the window puts it under the plot)
 
     # -- which channels are shown -----------------------------------------------------
     def candidate_channels(self) -> list[ChannelKey]:

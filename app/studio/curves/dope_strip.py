@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from app.studio.curves.curve_editor import CurveEditor
 
 #: The strip's height in pixels.
-STRIP_PIXELS = 26
+STRIP_PIXELS = 18
 #: A click within this many pixels of a tick hits it.
 TICK_PIXELS = 6.0
 TICK_BRUSH = pg.mkBrush(200, 200, 210)

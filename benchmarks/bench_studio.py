@@ -159,7 +159,14 @@ def run() -> list[Row]:
             f"({', '.join(f'{t:.2f}' for t in launches)} s), timed from process start"),
         *gesture_rows("synthetic rig, a key every 8 frames", figures["steps"]),
         *capture_rows({keys: combine_rounds(rounds) for keys, rounds in captured.items()}),
+        *_navigation_rows(),  # issue 26: jumps, tick drags, preset applies beside a key drag
     ]
+
+
+def _navigation_rows() -> list[Row]:
+    from benchmarks.bench_navigation import navigation_rows  # it imports this module
+
+    return navigation_rows()
 
 
 def _launch_times(motion_file: str, repeats: int = 7) -> list[float]:

@@ -71,6 +71,22 @@ def keys_at(motion: Motion, channels: Iterable[ChannelKey], frame: float) -> Sel
     return frozenset(out)
 
 
+def grabbed_key(motion: Motion, selected: Iterable[KeyRef], grabbed_frame: float) -> KeyRef:
+    """The key a tick drag grabs: the selected key (valid, not empty) nearest ``grabbed_frame``
+    (ties: the first in order), whose time then snaps to whole frames.
+
+    Raises
+    ------
+    ValueError
+        When nothing is selected.
+    """
+    chosen = sorted(selected)
+    if not chosen:
+        raise ValueError("no keys to drag")
+    return min(chosen, key=lambda ref: (abs(float(motion.rotations[ref[0]].times[ref[1]]) - grabbed_frame),
+                                        ref))
+
+
 def tick_drag(motion: Motion, selected: Iterable[KeyRef], grabbed_frame: float) -> DragSession:
     """The drag of a tick: the ``selected`` keys (valid, not empty) move in time together, the
     earliest key at ``grabbed_frame`` snapping to whole frames; call
@@ -82,8 +98,4 @@ def tick_drag(motion: Motion, selected: Iterable[KeyRef], grabbed_frame: float) 
         When nothing is selected.
     """
     chosen = sorted(selected)
-    if not chosen:
-        raise ValueError("no keys to drag")
-    grabbed = min(chosen, key=lambda ref: (abs(float(motion.rotations[ref[0]].times[ref[1]]) - grabbed_frame),
-                                           ref))
-    return DragSession.start(motion, chosen, grabbed)
+    return DragSession.start(motion, chosen, grabbed_key(motion, chosen, grabbed_frame))

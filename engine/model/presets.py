@@ -307,17 +307,12 @@ def with_rates_on(motion: Motion, objects: Sequence[str], settings: EmphasisSett
     """``motion`` with the emphasis of ``settings`` on just ``objects`` (a body-part preset):
     each of them gets ``settings`` as its own, the figure gets ``settings`` with all three
     rates 0 (no emphasis elsewhere: at ``a_rate`` 0 a ``t_rate`` still inserts holds; the
-    switches are kept), and other
-    objects' own rates are dropped. ``motion`` itself when nothing changes."""
+    switches are kept); other objects keep their own rates, so parts applied one after the
+    other add up (arms, then legs). ``motion`` itself when nothing changes."""
     chosen = set(objects)
     figure = settings.updated(t_rate=0.0, a_rate=0.0, shape_rate=0.0)
-    wanted = {obj: settings for obj in motion.skeleton.names if obj in chosen}
-    if motion.settings == figure and dict(motion.overrides) == wanted:
-        return motion
-    out = motion.with_settings(figure)
-    for obj in list(out.overrides):
-        if obj not in wanted:
-            out = out.with_override(obj, None)
-    for obj, own in wanted.items():
-        out = out.with_override(obj, own)
+    out = motion if motion.settings == figure else motion.with_settings(figure)
+    for obj in motion.skeleton.names:
+        if obj in chosen and out.overrides.get(obj) != settings:
+            out = out.with_override(obj, settings)
     return out

@@ -4,7 +4,8 @@ Its time axis is the curve editor's (linked); selected ticks (a selected key at 
 are yellow. A click on a tick selects every shown key of that frame (Shift adds them, Ctrl
 removes them); a click on empty strip clears the selection. Dragging a tick moves the selected
 keys in time together (the tick's keys are selected first when none of them is), whole
-frames, never past a neighbour: one undo step. Middle-drag and the wheel pan and zoom time
+frames, never past a neighbour: one undo step (the curve editor's own key drag, in time only,
+so the curves follow as fast as when a key is dragged). Middle-drag and the wheel pan and zoom time
 as in the curves.
 
 The rules are :mod:`engine.edits.dope_sheet`; this module maps the mouse onto them.
@@ -21,8 +22,7 @@ from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 from app.studio.curves.playhead_line import PlayheadLine
 from engine.edits import selection as sel
-from engine.edits.dope_sheet import Ticks, keys_at, tick_drag, tick_near, ticks
-from engine.edits.drag import DragSession
+from engine.edits.dope_sheet import Ticks, grabbed_key, keys_at, tick_near, ticks
 
 if TYPE_CHECKING:
     from app.studio.curves.curve_editor import CurveEditor
@@ -107,7 +107,7 @@ class DopeStrip(QWidget):
         self.plot.addItem(self.marks)
         self.playhead_line = PlayheadLine(self.plot, editor.playhead, movable=False)
         self.ticks = Ticks(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0, dtype=np.int64))
-        self._drag: DragSession | None = None
+        self._dragging = False  # a tick drag is moving keys (through the editor's key drag)
         self._press_frame = 0.0
         self.view_box.clicked.connect(self._on_click)
         self.view_box.drag_started.connect(self._on_drag_start)
@@ -167,19 +167,19 @@ class DopeStrip(QWidget):
             self._select_frame(tick, modifiers)
         if not editor.selected_keys:
             return
-        self._drag = tick_drag(self.document.motion, editor.selected_keys, tick)
+        # The curve editor's own key drag (engine.edits.drag, its live drawing), in time only.
+        editor.begin_key_drag(grabbed_key(self.document.motion, editor.selected_keys, tick))
+        self._dragging = editor.dragging()
         self._press_frame = frame
-        self.document.begin_gesture()
 
     def _on_drag_move(self, frame: float) -> None:
-        if self._drag is not None:
-            self.document.preview(self._drag.moved(frame - self._press_frame, 0.0))
+        if self._dragging:
+            self.editor.drag_keys_to(frame - self._press_frame, 0.0)
 
     def _on_drag_end(self) -> None:
-        drag, self._drag = self._drag, None
-        if drag is not None:
-            count = len(self.editor.selected_keys)
-            self.document.end_gesture(f"Move {count} key{'s' if count != 1 else ''} in time")
+        if self._dragging:
+            self._dragging = False
+            self.editor.end_key_drag()
 
 
 __all__ = ["DopeStrip", "StripViewBox"]

@@ -10,8 +10,9 @@
   (file, place, problem); applying it says the message.
 - **Delete preset** removes one file.
 - **Body parts**: arms, legs, spine, root: the current rates (the panel's, in its scope) on
-  just those objects, found by their names (:data:`engine.model.presets.BODY_PARTS`), the
-  rest of the figure at rates 0 (one undo step).
+  just those objects, found by their names (:data:`engine.model.presets.BODY_PARTS`), as
+  their own rates, the figure's rates 0 (one undo step). Parts add up: right after one, the
+  figure's rates are 0, and the next part gets the rates the previous one got (arms, then legs).
 
 The rules and the file format are :mod:`engine.model.presets`.
 """
@@ -39,6 +40,7 @@ from engine.model.presets import (
     with_rates_on,
     with_user_preset,
 )
+from engine.model.settings import EmphasisSettings
 
 if TYPE_CHECKING:
     from app.studio.panels.emphasis_panel import EmphasisPanel
@@ -72,6 +74,9 @@ class UserPresets(QObject):
         self.menu = QMenu(self.button)
         self.menu.setObjectName("user_presets_menu")
         self.menu.aboutToShow.connect(self.rebuild)
+        # (figure settings a body-part preset left, the rates it gave the part): the next part
+        # gets those rates while the figure is still as it was left.
+        self._last_part: tuple[EmphasisSettings, EmphasisSettings] | None = None
         self.button.setMenu(self.menu)
         self.rebuild()
 
@@ -141,7 +146,12 @@ class UserPresets(QObject):
         if not objects:
             self.panel.message.emit(f"no {part} found in this skeleton (by the objects' names)")
             return False
-        after = with_rates_on(motion, objects, self.panel.shown_settings())
+        rates = self.panel.shown_settings()
+        last = self._last_part
+        if last is not None and self.panel.targets() is None and motion.settings == last[0]:
+            rates = last[1]  # the figure is at rates 0 from the previous part: the same rates again
+        after = with_rates_on(motion, objects, rates)
+        self._last_part = (after.settings, rates)
         if after is not motion:
             self.document.apply(after, f"Rates on the {part} only ({len(objects)} objects)")
         shown = ", ".join(objects[:4]) + (f" and {len(objects) - 4} more" if len(objects) > 4 else "")

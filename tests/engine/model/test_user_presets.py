@@ -116,13 +116,17 @@ def test_rates_on_a_part() -> None:
     arms = body_part_objects(motion, "arms")
     motion = motion.with_override("chest", EmphasisSettings(a_rate=0.3))
     out = with_rates_on(motion, arms, wanted)
-    assert set(out.overrides) == set(arms) and all(out.settings_for(n) == wanted for n in arms)
-    assert out.settings == wanted.updated(t_rate=0.0, a_rate=0.0) and out.settings_for("chest").a_rate == 0.0
+    assert set(out.overrides) == {*arms, "chest"} and all(out.settings_for(n) == wanted for n in arms)
+    assert out.settings == wanted.updated(t_rate=0.0, a_rate=0.0) and out.settings_for("chest").a_rate == 0.3
     assert with_rates_on(out, arms, wanted) is out
+    out = out.with_override("chest", None)
+    legs = body_part_objects(motion, "legs")
+    both = with_rates_on(out, legs, wanted)
+    assert set(both.overrides) == {*arms, *legs}  # parts add up
     # Only the arms move: the emphasised legs are the unemphasised ones.
     from engine.method.emphasis import emphasize
 
-    result = emphasize(out)
+    result = emphasize(with_rates_on(load_demo("punch"), arms, wanted))
     grid = np.linspace(*out.frame_range(), 97)
     for obj, moved in (("thigh_l", False), ("upper_arm_l", True)):
         c = result.channel(obj, "x")

@@ -77,5 +77,10 @@ def test_body_part_preset_is_one_undo_step(window) -> None:  # type: ignore[no-u
     assert motion.settings.a_rate == 0.0
     assert document.undo_stack.count() == count + 1
     assert "upper_arm_l" in window.statusBar().currentMessage()
+    next(a for a in parts.actions() if a.objectName() == "body_part_legs").trigger()
+    legs = body_part_objects(motion, "legs")
+    assert set(document.motion.overrides) == {*arms, *legs}
+    assert document.motion.settings_for(legs[0]).a_rate == 0.8, "the next part gets the same rates"
+    document.undo_stack.undo()
     document.undo_stack.undo()
     assert document.motion.settings.a_rate == 0.8 and not document.motion.overrides

@@ -783,6 +783,11 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   T cycles the selected keys' interpolation (pchip, linear, constant); N normalizes to -1..1;
   right-click a key for its menu (interpolation, copy, delete);
   click the time ruler or drag the yellow line to scrub.
+  Up / Down with no key selected, or Ctrl+Up / Ctrl+Down anywhere: jump to the next / previous key;
+  Ctrl+P preview range (the selected keys, or drag a box), Alt+P clears it (playback loops in it);
+  Ctrl+F filters channels by name (text, or * ? wildcards); H / Shift+H hide the selected /
+  unselected channels, Alt+H reveals all; the strip under the curves: click a diamond to select
+  that frame's keys, drag it to move them in time. Edit > Selection sets saves and recalls selections.
   Control points: click one to inspect it (on, scale 0..2 in the row above the plot),
   right-click for its menu (switch off, scale); Ctrl+Shift+B bakes emphasis to keys.
 Viewport: drag orbits, Shift/middle-drag pans, wheel zooms,
@@ -790,6 +795,8 @@ Viewport: drag orbits, Shift/middle-drag pans, wheel zooms,
   Shift+O onion skin (View > Onion skin settings: how many, how far apart),
   C shows the Cartoon Animation Filter's figure as a third panel,
   B or Ctrl+B draws boxes instead of a glTF file's character (and back),
-  Ctrl+Shift+F follows the root.
+  Ctrl+Shift+F follows the root; click a bone to select its object (Shift-click adds).
+Emphasis panel: my presets saves, applies and deletes presets; Body parts puts the rates
+  on just the arms, legs, spine or root.
 Capture: Ctrl+Shift+P plant contacts, Ctrl+Shift+H hold the selected limb,
   Ctrl+Shift+K re-key the capture."""

@@ -5,6 +5,10 @@ key selection (:mod:`engine.edits.selection`), the drag session
 (:mod:`engine.edits.drag`), key commands (:mod:`engine.edits.keys`), which channels
 are shown and editable (:mod:`engine.edits.channels`), where a setting applies
 (:mod:`engine.edits.scopes`), and single control points and baking
-(:mod:`engine.edits.sites`), per-key interpolation (:mod:`engine.edits.interpolation`). The
-studio only maps input onto them.
+(:mod:`engine.edits.sites`), per-key interpolation (:mod:`engine.edits.interpolation`),
+key jumps and the preview
+range (:mod:`engine.edits.navigation`), the dope-sheet strip (:mod:`engine.edits.dope_sheet`),
+finding and hiding channels (:mod:`engine.edits.channel_filter`), selection sets
+(:mod:`engine.edits.selection_sets`) and picking a bone in the viewport
+(:mod:`engine.edits.picking`). The studio only maps input onto them.
 """

@@ -39,7 +39,8 @@ class ChannelTools(QObject):
         self.filter_box.setClearButtonEnabled(True)
         self.filter_box.setToolTip("Show only the channels whose name (object.axis) holds this text, "
                                    "any case; * ? [..] match whole names (Left*.x). Ctrl+F in the curves")
-        self.filter_box.setFixedWidth(150)
+        self.filter_box.setMinimumWidth(40)  # never what keeps the window from being made narrow
+        self.filter_box.setMaximumWidth(160)
         self.filter_box.textChanged.connect(self.set_pattern)
         row = editor.inspector.layout()
         assert isinstance(row, QHBoxLayout)

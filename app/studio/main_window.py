@@ -784,7 +784,7 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   right-click a key for its menu (interpolation, copy, delete);
   click the time ruler or drag the yellow line to scrub.
   Up / Down with no key selected, or Ctrl+Up / Ctrl+Down anywhere: jump to the next / previous key;
-  Ctrl+P preview range (the selected keys, or drag a box), Alt+P clears it (playback loops in it);
+  Ctrl+P preview range (the selected keys, or drag a box; P on the key strip), Alt+P clears it;
   Ctrl+F filters channels by name (text, or * ? wildcards); H / Shift+H hide the selected /
   unselected channels, Alt+H reveals all; the strip under the curves: click a diamond to select
   that frame's keys, drag it to move them in time. Edit > Selection sets saves and recalls selections.

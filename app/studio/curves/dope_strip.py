@@ -2,11 +2,13 @@
 
 Its time axis is the curve editor's (linked); selected ticks (a selected key at that frame)
 are yellow. A click on a tick selects every shown key of that frame (Shift adds them, Ctrl
-removes them); a click on empty strip clears the selection. Dragging a tick moves the selected
-keys in time together (the tick's keys are selected first when none of them is), whole
-frames, never past a neighbour: one undo step (the curve editor's own key drag, in time only,
-so the curves follow as fast as when a key is dragged). Middle-drag and the wheel pan and zoom time
-as in the curves.
+removes them); a click on empty strip clears the selection. Dragging a tick moves the
+selected keys in time together (the tick's keys are selected first when none of them is),
+whole frames, never past a neighbour: one undo step (the curve editor's own key drag, in
+time only, so the curves follow as fast as when a key is dragged). P with the strip focused
+(Blender's timeline key), or Ctrl+P with no key selected, makes the next drag on the strip
+(or box in the curves) the preview range. Middle-drag and the wheel pan and zoom time as in
+the curves.
 
 The rules are :mod:`engine.edits.dope_sheet`; this module maps the mouse onto them.
 """
@@ -17,7 +19,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6.QtCore import Qt, Signal
+from PySide6.QtCore import QEvent, QObject, Qt, Signal
+from PySide6.QtGui import QKeyEvent
 from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 from app.studio.curves.playhead_line import PlayheadLine
@@ -108,6 +111,10 @@ class DopeStrip(QWidget):
         self.playhead_line = PlayheadLine(self.plot, editor.playhead, movable=False)
         self.ticks = Ticks(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0, dtype=np.int64))
         self._dragging = False  # a tick drag is moving keys (through the editor's key drag)
+        self._ranging = False  # this drag sets the preview range (P, Ctrl+P)
+        self._last_frame = 0.0
+        self.plot.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
+        self.plot.installEventFilter(self)
         self._press_frame = 0.0
         self.view_box.clicked.connect(self._on_click)
         self.view_box.drag_started.connect(self._on_drag_start)
@@ -119,6 +126,14 @@ class DopeStrip(QWidget):
         editor.view_box.sigResized.connect(lambda *_args: self._align())
         editor.view_box.sigRangeChanged.connect(lambda *_args: self._align())
         self.refresh()
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt override)
+        """P on the strip: the next drag (here or in the curves) sets the preview range."""
+        if (watched is self.plot and event.type() == QEvent.Type.KeyPress and isinstance(event, QKeyEvent)
+                and event.key() == Qt.Key.Key_P and event.modifiers() == Qt.KeyboardModifier.NoModifier):
+            self.editor.navigation.ask_for_box()
+            return True
+        return super().eventFilter(watched, event)
 
     def _align(self) -> None:
         """The strip's left axis as wide as the curve editor's, so the frames line up."""
@@ -158,6 +173,10 @@ class DopeStrip(QWidget):
         self._select_frame(tick, modifiers)
 
     def _on_drag_start(self, frame: float, modifiers: Qt.KeyboardModifier) -> None:
+        self._press_frame = frame
+        if self.editor.navigation.boxing:  # P or Ctrl+P: this drag is the preview range
+            self._ranging = True
+            return
         tick = self.tick_at(frame)
         if tick is None:
             return
@@ -173,10 +192,14 @@ class DopeStrip(QWidget):
         self._press_frame = frame
 
     def _on_drag_move(self, frame: float) -> None:
+        self._last_frame = frame
         if self._dragging:
             self.editor.drag_keys_to(frame - self._press_frame, 0.0)
 
     def _on_drag_end(self) -> None:
+        if self._ranging:
+            self._ranging = False
+            self.editor.navigation.set_range_between(self._press_frame, self._last_frame)
         if self._dragging:
             self._dragging = False
             self.editor.end_key_drag()

@@ -4,7 +4,8 @@
   and Ctrl+Up / Ctrl+Down always, move the playhead to the next / previous key frame of the
   shown channels (Blender's Up / Down in the timeline).
 - **Preview range**: Ctrl+P sets it to the selected keys' frames, or, with none selected,
-  by the next box dragged in the plot; Alt+P clears it. Playback loops within it
+  by the next box dragged in the plot (or drag on the dope strip); P on the dope strip (the
+  timeline) asks for that drag too, as Blender's timeline does; Alt+P clears it. Playback loops within it
   (:meth:`app.studio.panels.transport.Playhead.set_preview`), the transport bar names it and
   the plot dims the frames outside it. It is kept for the session, per document (opening
   another motion clears it), not written into the motion file.
@@ -86,11 +87,17 @@ class KeyNavigation(QObject):
             self.playhead.set_preview(preview)
             editor.message.emit(f"preview range {preview.label()} (Alt+P clears it)")
             return
+        self.ask_for_box()
+
+    def ask_for_box(self) -> None:
+        """The next box in the curves (or drag on the dope strip) sets the preview range."""
+        editor = self.editor
         if not self.boxing:
             self.boxing = True
             editor.view_box.box_selected.disconnect(editor.select_in_rect)
             editor.view_box.box_selected.connect(self._range_box)
-        editor.message.emit("drag a box over the frames of the preview range (Alt+P: cancel)")
+        editor.message.emit("drag over the frames of the preview range, in the curves or on the key strip "
+                            "(Alt+P: cancel)")
 
     def clear_range(self) -> None:
         """Alt+P: no preview range (and no box pending)."""
@@ -100,8 +107,13 @@ class KeyNavigation(QObject):
             self.editor.message.emit("preview range cleared")
 
     def _range_box(self, rect: QRectF, _mode: str) -> None:
+        self.set_range_between(rect.left(), rect.right())
+
+    def set_range_between(self, start: float, end: float) -> None:
+        """The preview range from frame ``start`` to ``end`` (a box or a drag on the strip,
+        rounded out to whole frames); ends a pending box."""
         self._stop_boxing()
-        preview = range_from_span(rect.left(), rect.right(), self.editor.document.motion.frame_range())
+        preview = range_from_span(start, end, self.editor.document.motion.frame_range())
         if preview is None:
             self.editor.message.emit("the box holds less than two frames: no preview range")
             return

@@ -76,3 +76,20 @@ def test_dragging_a_tick_moves_its_keys_in_time_as_one_undo_step(window) -> None
     assert strip.ticks.times.tolist().count(frame + 3.0) == 1
     window.document.undo_stack.undo()
     assert window.document.motion is before
+
+
+def test_p_on_the_strip_then_a_drag_sets_the_preview_range(window) -> None:  # type: ignore[no-untyped-def]
+    from PySide6.QtTest import QTest
+
+    from engine.edits.navigation import PreviewRange
+
+    strip = _strip_window(window)
+    before = window.document.motion
+    strip.plot.setFocus()
+    QTest.keyClick(strip.plot, Qt.Key.Key_P)
+    assert window.curve_editor.navigation.boxing
+    start, end = plot_pixel(strip.plot, 4.2, 0.0), plot_pixel(strip.plot, 19.6, 0.0)
+    drag(strip.plot.viewport(), start, QPointF(end.x(), start.y()))
+    assert window.playhead.preview == PreviewRange(4.0, 20.0)
+    assert window.document.motion is before and window.document.undo_stack.count() == 0
+    assert not window.curve_editor.navigation.boxing

@@ -146,6 +146,11 @@ class DopeStrip(QWidget):
         """Show the ticks of the curve editor's shown channels and its key selection."""
         self._align()
         now = ticks(self.document.motion, self.editor.shown_channels(), self.editor.selected_keys)
+        last = self.ticks
+        if np.array_equal(now.times, last.times) and np.array_equal(now.selected, last.selected) \
+                and len(self.marks.data) == now.times.size:
+            self.ticks = now
+            return  # a key moved in value, say: the same ticks (no repaint)
         self.ticks = now
         brushes = np.empty(now.times.size, dtype=object)
         brushes.fill(TICK_BRUSH)

@@ -41,6 +41,8 @@ from app.studio.document import Document
 from app.studio.io_worker import io_runner
 from app.studio.layout import DEFAULT_CURVES_DOCK_SHARE, keep_curves_share, scrolling, tab_with_curves
 from app.studio.menus.capture_menu import CaptureMenu
+from app.studio.menus.navigation_menu import NavigationMenu
+from app.studio.menus.selection_sets_menu import SelectionSetsMenu
 from app.studio.menus.trail_menu import TrailMenu
 from app.studio.panels.emphasis_panel import EmphasisPanel
 from app.studio.panels.lesson_panel import LessonMode
@@ -140,6 +142,7 @@ class MainWindow(QMainWindow):
         sizes_layout = QVBoxLayout(sizes)
         sizes_layout.setContentsMargins(0, 0, 0, 0)
         sizes_layout.setSpacing(0)
+        sizes_layout.addWidget(self.curve_editor.dope_strip)  # key ticks, right under the curves
         sizes_layout.addWidget(self.size_plot)
         sizes_layout.addWidget(self.contact_strip)
         curves.addWidget(sizes)
@@ -401,6 +404,9 @@ class MainWindow(QMainWindow):
         edit.addAction(self.bake_action)
         self.interpolation_menu = self.curve_editor.interpolation.edit_menu(self)
         edit.addMenu(self.interpolation_menu)
+        self.selection_sets_menu = SelectionSetsMenu(self.curve_editor, self.settings, self)
+        self.selection_sets_menu.message.connect(lambda text: self.statusBar().showMessage(text, 6000))
+        edit.addMenu(self.selection_sets_menu)
 
         view = bar.addMenu("&View")
         self.overlay_action = QAction("&Overlay the original as a ghost", self)
@@ -456,6 +462,8 @@ class MainWindow(QMainWindow):
         self.reset_layout_action.setObjectName("reset_layout")
         view.addAction(self.reset_layout_action)
 
+        self.navigation_menu = NavigationMenu(self.curve_editor.navigation, self)  # key jumps, preview range
+        bar.addMenu(self.navigation_menu)
         self.capture_menu = CaptureMenu(self)
         bar.addMenu(self.capture_menu.menu)
 
@@ -770,6 +778,11 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   T cycles the selected keys' interpolation (pchip, linear, constant); N normalizes to -1..1;
   right-click a key for its menu (interpolation, copy, delete);
   click the time ruler or drag the yellow line to scrub.
+  Up / Down with no key selected, or Ctrl+Up / Ctrl+Down anywhere: jump to the next / previous key;
+  Ctrl+P preview range (the selected keys, or drag a box; P on the key strip), Alt+P clears it;
+  Ctrl+F filters channels by name (text, or * ? wildcards); H / Shift+H hide the selected /
+  unselected channels, Alt+H reveals all; the strip under the curves: click a diamond to select
+  that frame's keys, drag it to move them in time. Edit > Selection sets saves and recalls selections.
   Control points: click one to inspect it (on, scale 0..2 in the row above the plot),
   right-click for its menu (switch off, scale); Ctrl+Shift+B bakes emphasis to keys.
 Viewport: drag orbits, Shift/middle-drag pans, wheel zooms,
@@ -777,6 +790,8 @@ Viewport: drag orbits, Shift/middle-drag pans, wheel zooms,
   Shift+O onion skin (View > Onion skin settings: how many, how far apart),
   C shows the Cartoon Animation Filter's figure as a third panel,
   B or Ctrl+B draws boxes instead of a glTF file's character (and back),
-  Ctrl+Shift+F follows the root.
+  Ctrl+Shift+F follows the root; click a bone to select its object (Shift-click adds).
+Emphasis panel: my presets saves, applies and deletes presets; Body parts puts the rates
+  on just the arms, legs, spine or root.
 Capture: Ctrl+Shift+P plant contacts, Ctrl+Shift+H hold the selected limb,
   Ctrl+Shift+K re-key the capture."""

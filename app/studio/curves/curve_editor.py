@@ -27,6 +27,10 @@ Mouse and keys
   nudge (a frame, or a degree; Shift: ten); S scales the selection; T cycles the selected
   keys' interpolation (pchip, linear, constant); a right click on a key opens its menu.
 - click or drag the time ruler (or the yellow line) to scrub.
+- Up / Down with no key selected (Ctrl+Up / Ctrl+Down always) jump to the next / previous key,
+  Ctrl+P / Alt+P set and clear the preview range (app.studio.curves.key_navigation); Ctrl+F
+  types in the channel filter, H / Shift+H / Alt+H hide and reveal channels
+  (app.studio.curves.channel_tools); the dope strip under the plot (app.studio.curves.dope_strip).
 
 The rules are :mod:`engine.edits`; the input items are :mod:`app.studio.curves.key_items`
 and only emit signals, which this module connects.

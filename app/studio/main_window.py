@@ -406,6 +406,8 @@ class MainWindow(QMainWindow):
         edit.addAction(self.bake_action)
         self.interpolation_menu = self.curve_editor.interpolation.edit_menu(self)
         edit.addMenu(self.interpolation_menu)
+        self.transform_menu = self.curve_editor.transform.edit_menu(self)  # G/S/R, scale dialog, snap, pivot
+        edit.addMenu(self.transform_menu)
 
         view = bar.addMenu("&View")
         self.overlay_action = QAction("&Overlay the original as a ghost", self)
@@ -771,7 +773,12 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   middle-drag pans; wheel zooms (Ctrl: time, Shift: angle); Del deletes;
   double-click inserts; F frames the selected keys, Home frames all;
   A / Alt+A / Ctrl+I select all / none / invert; K column; I insert at the playhead;
-  Ctrl+C / Ctrl+V (Ctrl+Shift+V relative) copy / paste; arrows nudge; S scales;
+  Ctrl+C / Ctrl+V (Ctrl+Shift+V relative) copy / paste; arrows nudge;
+  G / S / R move / scale / rotate the selected keys with the mouse, no button held:
+    click or Enter confirms, right-click or Esc cancels, X / Y time / value only,
+    type a number (- . Backspace) for the exact amount, Ctrl snaps, Shift precise;
+  . pivot (box centre, 2D cursor, each key); Shift+S snap menu; Ctrl+G playhead to the
+    selected keys; Shift+Tab snapping on/off; Edit > Transform keys > Scale by factors...;
   T cycles the selected keys' interpolation (pchip, linear, constant); N normalizes to -1..1;
   right-click a key for its menu (interpolation, copy, delete);
   click the time ruler or drag the yellow line to scrub.

@@ -24,7 +24,8 @@ Mouse and keys
 - Delete / Backspace removes the selected keys; double-click on a curve inserts a
   key there, I one at the playhead on every shown channel; Ctrl+C / Ctrl+V copy and
   paste at the playhead (Ctrl+Shift+V: keeping the offset from it); the arrow keys
-  nudge (a frame, or a degree; Shift: ten); S scales the selection; T cycles the selected
+  nudge (a frame, or a degree; Shift: ten); G / S / R grab, scale and rotate the selection
+  (modal, :mod:`app.studio.curves.modal_transform`); T cycles the selected
   keys' interpolation (pchip, linear, constant); a right click on a key opens its menu.
 - click or drag the time ruler (or the yellow line) to scrub.
 
@@ -249,6 +250,8 @@ class CurveEditor(QWidget):
 
     #: A user-facing message for the status bar (e.g. why a delete was refused).
     message = Signal(str)
+    #: The selected keys changed (set_key_selection).
+    keys_selected = Signal()
 
     def __init__(self, document: Document, playhead: Playhead, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -326,7 +329,10 @@ class CurveEditor(QWidget):
         self.site_controls = SiteControlsUi(self, self.site_row)  # site menu, muted / sized sites, bake
         from app.studio.curves.normalize_view import NormalizedView
 
-        self.normalize = NormalizedView(self)  # N: every curve in -1..1, for reading
+        self.normalize = NormalizedView(self)  # N: every curve in -1..1, editable in those units
+        from app.studio.curves.modal_transform import ModalTransform
+
+        self.transform = ModalTransform(self)  # G / S / R, pivot, snapping, Shift+S, Ctrl+G, Shift+Tab
         # The originals (with the curve names) and the axes (with the grid) in the plot's
         # static layer, in the order pyqtgraph stacks them (the axes over the view).
         plot_item = self.plot.getPlotItem()
@@ -1112,6 +1118,7 @@ class CurveEditor(QWidget):
         touched = {k[0] for k in new ^ self.selected_keys}
         self.selected_keys = new
         self._restyle_keys(touched)
+        self.keys_selected.emit()
 
     def click_key(self, ref: KeyRef, extend: bool, remove: bool = False) -> None:
         """A click on a key: select it alone, toggle it (``extend``, Shift) or drop it
@@ -1133,7 +1140,8 @@ class CurveEditor(QWidget):
         """Select the keys inside ``rect`` (view coordinates): replace the selection,
         ``add`` to it or ``remove`` from it (:func:`engine.edits.selection.combine`)."""
         hits = sel.in_box(self.document.motion, self.editable_channels(),
-                          (rect.left(), rect.right()), (rect.top(), rect.bottom()))
+                          (rect.left(), rect.right()), (rect.top(), rect.bottom()),
+                          self.normalize.shown_key_values())
         self.set_key_selection(sel.combine(self.selected_keys, hits, mode))  # type: ignore[arg-type]
 
     def select_all(self) -> None:
@@ -1204,15 +1212,22 @@ class CurveEditor(QWidget):
         """Move the dragged keys by ``(dt, dv)`` from where the drag started (live preview;
         the rules are :class:`engine.edits.drag.DragSession`)."""
         if self._drag is not None:
+            dv = self.transform.drag_value(self._drag, dv)  # the Snap toggle: values on whole steps
             self.document.preview(self._drag.moved(dt, dv, free_time, lock_axis, screen_dx, screen_dy))
 
-    def end_key_drag(self) -> None:
+    def begin_transform(self, session: DragSession) -> None:
+        """A modal transform (app.studio.curves.modal_transform) starts on ``session``'s keys:
+        they are drawn live as a drag's, and it ends as one (end_key_drag, cancel_key_drag)."""
+        self._drag = session
+        self.document.begin_gesture()
+
+    def end_key_drag(self, label: str | None = None) -> None:
         """Finish the drag: one undo step for the whole gesture."""
         drag, self._drag = self._drag, None
         if drag is None:
             return
         count = len(self.selected_keys)
-        self.document.end_gesture(f"Move {count} key{'s' if count != 1 else ''}")
+        self.document.end_gesture(label or f"Move {count} key{'s' if count != 1 else ''}")
         self._show_active_key()
 
     def cancel_key_drag(self) -> bool:
@@ -1241,6 +1256,8 @@ class CurveEditor(QWidget):
         on the unemphasised curve, so the curve keeps its shape. Returns whether a key
         was inserted.
         """
+        if self.normalize.on:  # on the normalized curves
+            return self.normalize.insert_key_near(view_pos, scene_pos, free_time)
         motion = self.document.motion
         time = float(view_pos.x()) if free_time else float(round(view_pos.x()))
         best: tuple[float, ChannelKey] | None = None
@@ -1406,8 +1423,6 @@ class CurveEditor(QWidget):
             self.copy_selected()
         elif key == Qt.Key.Key_V and ctrl:
             self.paste(relative=shift)
-        elif key == Qt.Key.Key_S and not (ctrl or alt):
-            self.open_scale_dialog()
         elif key == Qt.Key.Key_T and not (ctrl or alt):
             self.interpolation.cycle()
         elif key == Qt.Key.Key_N and not (ctrl or alt):

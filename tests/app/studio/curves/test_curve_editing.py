@@ -184,10 +184,11 @@ def test_delete_keeps_one_key_and_scale_about_the_playhead(editor_window, monkey
     stack = window.document.undo_stack
     window.playhead.set_frame(0.0)
     editor.set_key_selection({(WAIST, 1), (WAIST, 2)})
-    # S opens the dialog; accept it with time x 0.5 and value x 2.
+    # Edit > Transform keys > Scale by factors opens the dialog (S is the modal scale);
+    # accept it with time x 0.5 and value x 2.
     monkeypatch.setattr(ScaleDialog, "exec", lambda self: 1)
     monkeypatch.setattr(ScaleDialog, "factors", lambda self: (0.5, 2.0))
-    _press(window, Qt.Key.Key_S)
+    next(a for a in window.transform_menu.actions() if a.text().startswith("Scale by")).trigger()
     channel = window.document.motion.rotations[WAIST]
     assert channel.times.tolist() == [0.0, 8.0, 16.0]
     assert channel.values.tolist() == [0.0, -15.0, 5.0]  # about their centre, -5

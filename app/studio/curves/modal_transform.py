@@ -75,7 +75,8 @@ CTRL, SHIFT, ALT = (Qt.KeyboardModifier.ControlModifier, Qt.KeyboardModifier.Shi
 MODE_KEYS: dict[int, TransformMode] = {Qt.Key.Key_G: "grab", Qt.Key.Key_S: "scale", Qt.Key.Key_R: "rotate"}
 MODE_NAMES: dict[TransformMode, str] = {"grab": "Move", "scale": "Scale", "rotate": "Rotate"}
 DIGITS = {getattr(Qt.Key, f"Key_{d}"): str(d) for d in range(10)}
-HINT = "Enter / click confirms, Esc / right-click cancels; X / Y axis; type a number; Ctrl snaps; Shift precise"
+HINT = ("Enter / click confirms, Esc / right-click cancels; X / Y axis; type a number; Ctrl snaps; "
+        "Shift precise")
 
 
 def _pixel(event: QMouseEvent) -> tuple[float, float]:
@@ -112,8 +113,8 @@ class ModalTransform(QObject):
         self._slow = False
         self._ctrl = False
         self._swallow_release = False
-        self.cursor_line = pg.InfiniteLine(angle=0, movable=False,
-                                           pen=pg.mkPen(120, 170, 255, 160, width=1, style=Qt.PenStyle.DashLine))
+        pen = pg.mkPen(120, 170, 255, 160, width=1, style=Qt.PenStyle.DashLine)
+        self.cursor_line = pg.InfiniteLine(angle=0, movable=False, pen=pen)
         self.cursor_line.setZValue(29)
         self.cursor_line.setVisible(False)
         editor.plot.addItem(self.cursor_line, ignoreBounds=True)
@@ -411,7 +412,8 @@ class ModalTransform(QObject):
     def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt override)
         kind = event.type()
         if watched is self.editor.plot:
-            if kind == QEvent.Type.ShortcutOverride and isinstance(event, QKeyEvent) and self.takes_key(event):
+            overrides = kind == QEvent.Type.ShortcutOverride and isinstance(event, QKeyEvent)
+            if overrides and isinstance(event, QKeyEvent) and self.takes_key(event):
                 event.accept()
                 return True
             if kind == QEvent.Type.KeyPress and isinstance(event, QKeyEvent):
@@ -439,7 +441,8 @@ class ModalTransform(QObject):
                 self.cancel()
             self._swallow_release = True
             return True
-        if kind in (QEvent.Type.MouseButtonRelease, QEvent.Type.MouseButtonDblClick) and self._swallow_release:
+        after = kind in (QEvent.Type.MouseButtonRelease, QEvent.Type.MouseButtonDblClick)
+        if after and self._swallow_release:
             self._swallow_release = kind != QEvent.Type.MouseButtonRelease
             return True
         return False
@@ -476,7 +479,8 @@ class ModalTransform(QObject):
         if not self._selected_or_say():
             return False
         editor = self.editor
-        return self._apply(keys_to_nearest(editor.document.motion, editor.selected_keys), "Snap keys to frames")
+        return self._apply(keys_to_nearest(editor.document.motion, editor.selected_keys),
+                           "Snap keys to frames")
 
     def to_nearest_second(self) -> bool:
         """Selection to Nearest Second."""

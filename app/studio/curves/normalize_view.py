@@ -155,7 +155,8 @@ class NormalizedView(QObject):
             return
         self.on = on
         if not self._added:
-            for z, item in enumerate((self.originals, self.emphasised, self.keys)):
+            items: tuple[Any, ...] = (self.originals, self.emphasised, self.keys)
+            for z, item in enumerate(items):
                 item.setZValue(5 + z)
                 self.editor.plot.addItem(item)
             self.keys.setZValue(35)  # above the playhead (30), as the editor's keys
@@ -167,7 +168,8 @@ class NormalizedView(QObject):
         if on:
             self.refresh()
             self.editor.view_box.setYRange(-1.1, 1.1, padding=0)
-            self.editor.message.emit("normalized: each curve in -1..1, keys edited in these units (N again: degrees)")
+            self.editor.message.emit("normalized: each curve in -1..1, keys edited in these units "
+                                     "(N again: degrees)")
         else:
             self.scales = {}
             self.editor.frame_all()
@@ -194,7 +196,8 @@ class NormalizedView(QObject):
         self.originals.set_grid(grid, dash_mask(grid.size, float(grid[-1] - grid[0]),
                                                 max(float(editor.view_box.width()), 100.0)))
         self.emphasised.set_grid(grid)
-        originals, emphasised, kx, ky, refs = {}, {}, [], [], []
+        originals, emphasised, kx, ky = {}, {}, [], []
+        refs: list[tuple[ChannelKey, int]] = []
         # Mid-gesture the scales stay (the keys stay under the mouse); recomputed at its end.
         keep = dict(self.scales) if editor.document.in_gesture() else {}
         self.scales = {}
@@ -212,7 +215,7 @@ class NormalizedView(QObject):
             refs.extend((key, i) for i in range(len(keys)))
         self.originals.set_values(originals)
         self.emphasised.set_values(emphasised)
-        data = np.empty(len(refs), dtype=object)
+        data: np.ndarray[Any, Any] = np.empty(len(refs), dtype=np.object_)
         for i, ref in enumerate(refs):
             data[i] = ref
         selected = editor.selected_keys

@@ -605,6 +605,8 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
     if editor.dragging():
         raise RuntimeError("the key drag did not end")
 
+    _modal_figures(window, editor, send, record, settle)
+
     # The t_rate slider (the figure's rates) with a few objects on their own rates.
     motion = document.motion
     for name in motion.skeleton.names[1: 1 + OVERRIDDEN]:
@@ -615,6 +617,41 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
     figures["_counts"] = {"keys": float(sum(len(c) for c in document.motion.rotations.values())),
                           "handles": float(len(editor.key_handles.data))}
     return figures
+
+
+def _modal_figures(window: Any, editor: Any, send: Any, record: Any, settle: Any) -> None:
+    """Modal transforms (issue 26): every shown key selected (A), G (then S) pressed with the
+    mouse over the plot, then mouse moves without a button (each move one step), as Qt
+    delivers them; Escape cancels each, so the motion is as before."""
+    from PySide6.QtCore import QEvent, QPointF, Qt
+    from PySide6.QtGui import QKeyEvent
+    from PySide6.QtWidgets import QApplication
+
+    plot, view = editor.plot, editor.plot.viewport()
+    none = Qt.MouseButton.NoButton
+
+    def key(code: Any, text: str) -> None:
+        event = QKeyEvent(QEvent.Type.KeyPress, code, Qt.KeyboardModifier.NoModifier, text)
+        QApplication.sendEvent(plot, event)
+
+    editor.select_all()
+    (x0, x1), (y0, y1) = editor.view_box.viewRange()
+    centre = plot.mapFromScene(editor.view_box.mapViewToScene(QPointF(x0 + 0.6 * (x1 - x0), (y0 + y1) / 2.0)))
+    start = QPointF(centre)
+    for name, code, text in (("modal_grab", Qt.Key.Key_G, "g"), ("modal_scale", Qt.Key.Key_S, "s")):
+        send(QEvent.Type.MouseMove, start, none, none)
+        key(code, text)
+        if not editor.transform.active:
+            raise RuntimeError(f"the {name} transform did not start")
+        moves = [QPointF(start.x() + 2.0 * (i % 7), start.y() - 14.0 - 3.0 * (i % 9))
+                 for i in range(STEP_REPEATS + WARMUP)]
+        record(name, [lambda p=p: send(QEvent.Type.MouseMove, p, none, none) for p in moves], (view,))
+        key(Qt.Key.Key_Escape, "")
+        settle()
+        if editor.transform.active:
+            raise RuntimeError(f"the {name} transform did not end")
+    editor.set_key_selection(set())
+    settle()
 
 
 def measure_capture(keys: str) -> dict[str, object]:
@@ -679,6 +716,10 @@ _GESTURES = (
     ("a_rate", "a_rate slider step", "the figure's a_rate slider"),
     ("t_rate_overrides", f"t_rate slider step, {OVERRIDDEN} objects on own rates",
      "the figure's t_rate slider while three objects keep their own rates"),
+    ("modal_grab", "modal grab step (G, every shown key)",
+     "a mouse move (no button) during G with every shown key selected (all of them move)"),
+    ("modal_scale", "modal scale step (S, every shown key)",
+     "a mouse move (no button) during S with every shown key selected (times and values scale)"),
 )
 
 
@@ -710,6 +751,8 @@ def gesture_rows(where: str, steps: dict[str, dict[str, float]]) -> list[Row]:
     counts = steps["_counts"]
     rows = []
     for key, label, what in _GESTURES:
+        if key not in steps:
+            continue
         f = steps[key]
         rows.append(Row(
             f"{label} ({where})", f["ms"], "ms", f"< {SLIDER_BUDGET_MS:g} ms", f["ms"] < SLIDER_BUDGET_MS,
@@ -727,6 +770,11 @@ def gesture_rows(where: str, steps: dict[str, dict[str, float]]) -> list[Row]:
             f"the rest of the step ({f['ms'] - f['handler_ms']:.2f} ms) is the repaints and GL"
             + (f". Beyond the engine: {_TRIED[key]}"
                if key in _TRIED and f["ms"] >= SLIDER_BUDGET_MS else "")))
+        if key.startswith("modal_") and "key_drag" in steps:
+            ratio = f["ms"] / steps["key_drag"]["ms"]
+            rows.append(Row(f"{label} / key drag step, same run ({where})", ratio, "x", "", None,
+                            f"{f['ms']:.1f} ms against {steps['key_drag']['ms']:.1f} ms, both medians of the "
+                            "same process"))
     return rows
 
 

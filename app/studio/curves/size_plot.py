@@ -143,8 +143,8 @@ class SizePlot(QWidget):
             key_times = result.shapes[name].curve.times
             marks = self.key_marks[name]
             sizes = size_samples(result, name, key_times)
-            if len(marks.data) == key_times.size and np.array_equal(marks.data["x"], key_times):
-                move_points(marks, key_times, sizes)  # same keys, new sizes: no restyling
+            if len(marks.data) == key_times.size:
+                move_points(marks, key_times, sizes)  # same keys, moved (a drag, G, S, R): no restyling
             else:
                 marks.setData(x=key_times, y=sizes, data=np.arange(key_times.size))
         # Fit the size axis now rather than while painting, and pass the new view to its

@@ -273,8 +273,9 @@ class TransformSession:
         if pivot == "cursor":
             point = (float(cursor[0]), float(cursor[1]))
         else:
-            times = np.array([motion.rotations[k].times[i] for k, i in chosen])
-            shown = np.array([float(norm.to_shown(k, motion.rotations[k].values[i])) for k, i in chosen])
+            times = np.concatenate([motion.rotations[k].times[m] for k, m in drag.moving.items()])
+            shown = np.concatenate([norm.to_shown(k, motion.rotations[k].values[m])
+                                    for k, m in drag.moving.items()])
             point = ((float(times.min()) + float(times.max())) / 2.0,
                      (float(shown.min()) + float(shown.max())) / 2.0)
         return TransformSession(motion, drag, pivot, point, norm, chosen)

@@ -468,7 +468,9 @@ class CurveEditor(QWidget):
             self._capture_seen = motion.capture
             self._grid_range = None  # a new capture layer: resample every curve
         result = self.document.result()
-        frame_range = motion.frame_range()
+        # Mid-drag (or G / S / R) the grid spans the frames at the gesture's start: moving the
+        # first or last key does not resample every curve at every step.
+        frame_range = (motion if self._drag is None else self._drag.base).frame_range()
         grid_key = self._visible_grid_key(frame_range)
         if grid_key != self._grid_range:
             self._grid_range = grid_key
@@ -507,7 +509,8 @@ class CurveEditor(QWidget):
             drawn: dict[ChannelKey, np.ndarray] = {}
             # A dragged channel's curve changed only around the dragged keys: resampled there.
             partial = [(items, c) for items, c in redraw if items.key in self._live
-                       and items.emphasised is not None and items.key not in regridded]
+                       and items.emphasised is not None and items.key not in regridded
+                       and self._changed_in_part(items.emphasised, c)]
             for items, emphasised in partial:
                 drawn[items.key] = self._resampled(motion, items.key, items.emphasised, emphasised,
                                                    self.live_emphasised.values_of(items.key))
@@ -550,6 +553,17 @@ class CurveEditor(QWidget):
                 out[lo:hi] = part if offset is None else part + offset[lo:hi]
                 return out
         return self._layered(motion, key, channel.evaluate(grid, motion.interpolant))
+
+    def _changed_in_part(self, previous: Channel, channel: Channel) -> bool:
+        """Whether ``channel`` differs from ``previous`` over less than half of the grid (a key
+        drag: resampled there alone); otherwise (G on many keys) it is evaluated with the other
+        changed curves in one pass."""
+        span = changed_span(previous, channel)
+        if span is None:
+            return True
+        lo = int(np.searchsorted(self._grid, span[0], side="left"))
+        hi = int(np.searchsorted(self._grid, span[1], side="right"))
+        return hi - lo < self._grid.size // 2
 
     def _layered(self, motion: Motion, key: ChannelKey, values: np.ndarray) -> np.ndarray:
         """Keyed-curve samples on the grid as the figure shows them: plus the capture

@@ -527,13 +527,16 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
     def record(name: str, steps: list[Any], waits_for: tuple[Any, ...]) -> None:
         base = document.result()
         _ = base.shapes
-        motions, totals, handlers = [], [], []
+        motions, totals, handlers, cpus = [], [], [], []
         for i, step in enumerate(steps):
+            cpu = time.process_time()  # every thread of the process (llvmpipe's too)
             handler, total = timed(step, waits_for)
+            cpu = time.process_time() - cpu
             motions.append(document.motion)
             if i >= WARMUP:
                 handlers.append(handler)
                 totals.append(total)
+                cpus.append(cpu)
         engine = []
         previous = base
         frame = [window.playhead.frame]
@@ -554,6 +557,7 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
             full.append(time.perf_counter() - start)
         figures[name] = {
             "ms": statistics.median(totals) * 1e3, "handler_ms": statistics.median(handlers) * 1e3,
+            "cpu_ms": statistics.median(cpus) * 1e3,
             "engine_ms": statistics.median(engine) * 1e3, "full_engine_ms": statistics.median(full) * 1e3,
             "samples": float(len(totals))}
         settle()
@@ -770,11 +774,14 @@ def gesture_rows(where: str, steps: dict[str, dict[str, float]]) -> list[Row]:
             f"the rest of the step ({f['ms'] - f['handler_ms']:.2f} ms) is the repaints and GL"
             + (f". Beyond the engine: {_TRIED[key]}"
                if key in _TRIED and f["ms"] >= SLIDER_BUDGET_MS else "")))
-        if key.startswith("modal_") and "key_drag" in steps:
-            ratio = f["ms"] / steps["key_drag"]["ms"]
-            rows.append(Row(f"{label} / key drag step, same run ({where})", ratio, "x", "", None,
-                            f"{f['ms']:.1f} ms against {steps['key_drag']['ms']:.1f} ms, both medians of the "
-                            "same process"))
+        drag = steps.get("key_drag", {})
+        if key.startswith("modal_") and "cpu_ms" in f and "cpu_ms" in drag:
+            ratio = f["cpu_ms"] / drag["cpu_ms"]
+            note = (f"CPU time per step (time.process_time, every thread) {f['cpu_ms']:.1f} ms against "
+                    f"the key drag's {drag['cpu_ms']:.1f} ms; wall {f['ms']:.1f} ms against "
+                    f"{drag['ms']:.1f} ms ({f['ms'] / drag['ms']:.2f}x); medians of the same process")
+            rows.append(Row(f"{label} / key drag step, CPU time, same run ({where})", ratio, "x", "", None,
+                            note))
     return rows
 
 
@@ -822,6 +829,17 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if len(args) == 2 and args[0] == "--capture":
         print(json.dumps(measure_capture(args[1])), flush=True)
+        return 0
+    if len(args) == 2 and args[0] == "--capture-rows":
+        # One round of one capture's gesture rows (the modal transforms' among them), as a
+        # docs/benchmarks.md section: quicker than the whole module on a shared machine.
+        from benchmarks.run import section
+
+        rows = [r for r in capture_rows({args[1]: _run_child("--capture", args[1])})
+                if not r.name.startswith("playback")]
+        title = f"Studio gestures, modal transforms included (CMU 01_01, keys {args[1]}, one round)"
+        command = f".venv/bin/python -m benchmarks.bench_studio --capture-rows {args[1]}"
+        print("\n".join(section(title, command, rows)))
         return 0
     for row in run():
         print(f"{row.name}: {row.value:.3g} {row.unit} (budget {row.budget}) {row.note}")

@@ -747,6 +747,13 @@ _TRIED = {
               "frame runs the contact IK (the legs' emphasis changes; its targets are reused)",
     "t_rate_overrides": "as for a_rate: the editor's redraw of every emphasised curve and site, the "
                         "viewport's contact IK",
+    "modal_grab": "every key of the nine shown channels moves, so the engine re-emphasises nine channels "
+                  "(a key drag: one) and the editor redraws nine originals and nine emphasised curves whole, "
+                  "in the key drag's live items (the emphasised ones in one packed pass); the sample grid "
+                  "keeps the frames of the gesture's start (moving the last key no longer resamples every "
+                  "curve and capture offset per step); the size plot moves its key marks in place",
+    "modal_scale": "as for the modal grab; the scale also retimes every key (Channel.make per channel, about "
+                   "2 ms for the 4,274 keys)",
 }
 
 

@@ -250,3 +250,43 @@ def test_modal_transforms_and_drags_in_the_normalized_view(ready) -> None:  # ty
     mouse_double_click(editor.plot.viewport(), plot_pixel(editor.plot, 8.0, shown))
     assert _channel(window).times.tolist() == [0.0, 8.0, 16.0, 32.0]
     assert window.document.undo_stack.count() == 3
+
+
+def test_r_follows_the_mouse_about_the_pivot(ready) -> None:  # type: ignore[no-untyped-def]
+    window = ready
+    editor = window.curve_editor
+    viewport = editor.plot.viewport()
+    editor.transform.set_pivot("cursor")
+    window.playhead.set_frame(16.0)
+    editor.transform.set_cursor_value(0.0)  # the pivot (16, 0), ten degrees above the key
+    pivot = plot_pixel(editor.plot, 16.0, 0.0)
+    mouse_move(viewport, QPointF(pivot.x() + 60.0, pivot.y()), buttons=NONE)
+    _keys(window, Qt.Key.Key_R)
+    mouse_move(viewport, QPointF(pivot.x(), pivot.y() - 60.0), buttons=NONE)  # a quarter turn up
+    assert editor.transform.last is not None
+    assert editor.transform.last.amount[0] == pytest.approx(90.0, abs=1.5)
+    assert "Rotate: " in window.statusBar().currentMessage()
+    _keys(window, Qt.Key.Key_Return)
+    # Below the pivot, turned a quarter counter-clockwise: to its right, at its height.
+    channel = _channel(window)
+    assert 16.5 < channel.times[1] < 32.0 and abs(channel.values[1]) < 1.0
+    assert window.document.undo_stack.count() == 1
+
+
+def test_shift_slows_the_mouse_to_a_tenth(ready) -> None:  # type: ignore[no-untyped-def]
+    window = ready
+    editor = window.curve_editor
+    viewport = editor.plot.viewport()
+    start = _hover(window, 16.0, -10.0)
+    _keys(window, Qt.Key.Key_G, Qt.Key.Key_Y)
+    mouse_move(viewport, QPointF(start.x(), start.y() - 100.0), buttons=NONE)
+    fast = float(_channel(window).values[1]) + 10.0
+    _keys(window, Qt.Key.Key_Escape)
+    _hover(window, 16.0, -10.0)
+    _keys(window, Qt.Key.Key_G, Qt.Key.Key_Y)
+    mouse_move(viewport, QPointF(start.x(), start.y()), buttons=NONE, modifiers=SHIFT)
+    mouse_move(viewport, QPointF(start.x(), start.y() - 100.0), buttons=NONE, modifiers=SHIFT)
+    slow = float(_channel(window).values[1]) + 10.0
+    _keys(window, Qt.Key.Key_Escape)
+    assert fast > 0.0 and slow == pytest.approx(fast / 10.0, rel=0.05)
+    assert window.document.undo_stack.count() == 0

@@ -98,6 +98,7 @@ class KeyInterpolation(QObject):
         self.fill_menu(sub)
         menu.addAction("Copy (Ctrl+C)", editor.copy_selected)
         menu.addAction("Delete (Del)", editor.delete_selected)
+        menu.addAction("Scale by factors... (S: with the mouse)", editor.open_scale_dialog)
         self.last_menu = menu
         return menu
 

@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from engine.edits.drag import DragSession
 from engine.edits.transform import (
@@ -165,3 +167,24 @@ def test_bad_input_is_refused(motion: Motion) -> None:
     with pytest.raises(EditError, match="unknown transform"):
         session.at("shear", (1.0, 1.0))  # type: ignore[arg-type]
     assert session.at("grab", (2.0, 0.0)).motion.rotations[W].times[1] == 18.0
+
+
+# The fixture's motion is immutable: sharing it between drawn examples is safe.
+@settings(suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(mode=st.sampled_from(["grab", "scale", "rotate"]),
+       pivot=st.sampled_from(["bounding_box", "cursor", "individual"]),
+       a=st.floats(-50.0, 50.0), b=st.floats(-50.0, 50.0),
+       chosen=st.sets(st.sampled_from([(W, 0), (W, 1), (W, 2), (AX, 1), (AX, 2), (AZ, 0)]), min_size=1))
+def test_any_transform_keeps_keys_in_order_and_leaves_the_rest(motion: Motion, mode, pivot, a, b,  # type: ignore[no-untyped-def]
+                                                               chosen) -> None:
+    session = TransformSession.start(_bezier(motion), chosen, pivot, cursor=(8.0, 3.0))
+    done = session.at(mode, (a, b), aspect=0.7)
+    for key, channel in done.motion.rotations.items():
+        assert np.all(np.diff(channel.times) > 0.0)
+        before = session.base.rotations[key]
+        fixed = [i for i in range(len(before)) if (key, i) not in chosen]
+        assert channel.times[fixed].tolist() == before.times[fixed].tolist()
+        assert channel.values[fixed].tolist() == before.values[fixed].tolist()
+    if pivot == "individual" and mode != "grab":
+        for key, channel in done.motion.rotations.items():
+            assert channel.times.tolist() == session.base.rotations[key].times.tolist()

@@ -393,6 +393,12 @@ def _bits(values: FloatArray) -> npt.NDArray[np.int64]:
     return values.view(np.int64)
 
 
+#: Beyond this many key times to evaluate again (many keys moved at once: a G on a whole
+#: channel), :func:`_shape_work_after` declines and the vectorised path computes afresh,
+#: which is then quicker than the scalar evaluation (the same values either way).
+SCALAR_QUERIES = 96
+
+
 def _shape_work_after(motion: Motion, obj: str,
                       earlier: _ShapeWork) -> tuple[ShapeInputs | None, _ShapeWork | None] | None:
     """:func:`_shape_work` of ``obj`` from the ``earlier`` work of another version of the
@@ -431,6 +437,8 @@ def _shape_work_after(motion: Motion, obj: str,
         lo, hi = int(moved[0]) - REACH, int(moved[-1]) + REACH
         r0 = 0 if lo <= 0 else int(np.searchsorted(times, new.times[lo], side="left"))
         r1 = times.size if hi >= k - 1 else int(np.searchsorted(times, new.times[hi], side="right"))
+        if r1 - r0 > SCALAR_QUERIES:
+            return None
         query = times[r0:r1].tolist()
         if any(q == 0.0 and math.copysign(1.0, q) < 0.0 for q in query):
             return None  # at -0.0 the packed evaluation's zero signs depend on its neighbours

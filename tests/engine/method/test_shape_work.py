@@ -167,3 +167,33 @@ def test_a_drag_step_recomputes_from_the_kept_work(monkeypatch: pytest.MonkeyPat
     result = emphasize_after(motion, result)
     assert_same_shapes(result.shapes, emphasize(motion).shapes)
     assert taken == [True] * 3 + [False]
+
+
+def test_many_changed_keys_are_computed_afresh_and_equal(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every key of a channel moved in value (G on a whole channel): beyond SCALAR_QUERIES key
+    times the kept work is declined (the vectorised path is quicker); the shapes are the same."""
+    from engine.method import shape_emphasis
+
+    monkeypatch.setattr(shape_emphasis, "SCALAR_QUERIES", 4)
+    motion = _motion(3, "pchip")
+    result = emphasize(motion)
+    _ = result.shapes
+    taken: list[bool] = []
+    real = emphasis_module._shape_work_after
+
+    def spy(*args: Any) -> Any:
+        done = real(*args)
+        taken.append(done is not None)
+        return done
+
+    monkeypatch.setattr(emphasis_module, "_shape_work_after", spy)
+    channel = motion.rotations[("shin", "y")]
+    values = channel.values.copy()
+    values[len(values) // 2] += 1.0  # one key: the work is built (and kept) by this step
+    one = motion.with_channel("shin", "y", Channel.make(channel.times, values))
+    result = emphasize_after(one, result)
+    _ = result.shapes
+    moved = one.with_channel("shin", "y", Channel.make(channel.times, values + 2.0))
+    after = emphasize_after(moved, result)
+    assert_same_shapes(after.shapes, emphasize(moved).shapes)
+    assert taken and taken[-1] is False

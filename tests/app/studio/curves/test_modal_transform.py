@@ -290,3 +290,34 @@ def test_shift_slows_the_mouse_to_a_tenth(ready) -> None:  # type: ignore[no-unt
     _keys(window, Qt.Key.Key_Escape)
     assert fast > 0.0 and slow == pytest.approx(fast / 10.0, rel=0.05)
     assert window.document.undo_stack.count() == 0
+
+
+def test_edit_menu_transform_keys_reaches_every_command(ready) -> None:  # type: ignore[no-untyped-def]
+    window = ready
+    editor = window.curve_editor
+    menu = window.transform_menu
+    texts = [a.text().replace("&", "") for a in menu.actions()]
+    assert any(t.startswith("Grab") for t in texts) and any(t.startswith("Scale by factors") for t in texts)
+    snap = next(a.menu() for a in menu.actions() if a.menu() is not None and "Snap" in a.text())
+
+    def run(text: str) -> None:
+        next(a for a in snap.actions() if a.text().replace("&", "") == text).trigger()
+
+    _hover(window, 16.0, -10.0)
+    _keys(window, Qt.Key.Key_G, "0.5", Qt.Key.Key_Return)  # frame 16.5
+    run("Selection to Nearest Second")  # 24 fps: frame 24
+    assert _channel(window).times.tolist() == [0.0, 24.0, 32.0]
+    _keys(window, Qt.Key.Key_G, "0.4", Qt.Key.Key_Return)
+    run("Selection to Nearest Frame")
+    assert _channel(window).times.tolist() == [0.0, 24.0, 32.0]
+    run("Flatten Handles")
+    handles = _channel(window).handles
+    assert handles is not None and handles[1, 1] == 0.0 and handles[1, 3] == 0.0
+    run("Cursor Value to Selection")
+    assert editor.transform.cursor_value == -10.0
+    count = window.document.undo_stack.count()
+    assert count == 5  # two moves, two snaps, the flatten; the cursor is not an edit
+    next(a for a in menu.actions() if a.text().replace("&", "").startswith("Rotate")).trigger()
+    assert editor.transform.active and editor.transform.mode == "rotate"
+    _keys(window, Qt.Key.Key_Escape)
+    assert window.document.undo_stack.count() == count

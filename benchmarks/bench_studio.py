@@ -642,9 +642,12 @@ def _modal_figures(window: Any, editor: Any, send: Any, record: Any, settle: Any
     (x0, x1), (y0, y1) = editor.view_box.viewRange()
     centre = plot.mapFromScene(editor.view_box.mapViewToScene(QPointF(x0 + 0.6 * (x1 - x0), (y0 + y1) / 2.0)))
     start = QPointF(centre)
-    for name, code, text in (("modal_grab", Qt.Key.Key_G, "g"), ("modal_scale", Qt.Key.Key_S, "s")):
+    for name, code, text in (("modal_grab", Qt.Key.Key_G, "g"), ("modal_grab_value", Qt.Key.Key_G, "g"),
+                             ("modal_scale", Qt.Key.Key_S, "s")):
         send(QEvent.Type.MouseMove, start, none, none)
         key(code, text)
+        if name == "modal_grab_value":
+            key(Qt.Key.Key_Y, "y")  # values only: the key times stay
         if not editor.transform.active:
             raise RuntimeError(f"the {name} transform did not start")
         moves = [QPointF(start.x() + 2.0 * (i % 7), start.y() - 14.0 - 3.0 * (i % 9))
@@ -722,6 +725,8 @@ _GESTURES = (
      "the figure's t_rate slider while three objects keep their own rates"),
     ("modal_grab", "modal grab step (G, every shown key)",
      "a mouse move (no button) during G with every shown key selected (all of them move)"),
+    ("modal_grab_value", "modal grab step in value (G Y, every shown key)",
+     "a mouse move (no button) during G Y with every shown key selected (their values move)"),
     ("modal_scale", "modal scale step (S, every shown key)",
      "a mouse move (no button) during S with every shown key selected (times and values scale)"),
 )
@@ -752,6 +757,9 @@ _TRIED = {
                   "in the key drag's live items (the emphasised ones in one packed pass); the sample grid "
                   "keeps the frames of the gesture's start (moving the last key no longer resamples every "
                   "curve and capture offset per step); the size plot moves its key marks in place",
+    "modal_grab_value": "as for the modal grab; with the key times unchanged the shape emphasis is "
+                        "recomputed on whole arrays (engine.method.shape_emphasis.SCALAR_QUERIES: its scalar "
+                        "path for a few changed keys cost 27 ms here)",
     "modal_scale": "as for the modal grab; the scale also retimes every key (Channel.make per channel, about "
                    "2 ms for the 4,274 keys)",
 }

@@ -66,6 +66,7 @@ class NormalizedView(QObject):
         self.keys = KeyHandles()
         self.keys.setSize(9)
         self.keys.setPen(pg.mkPen(30, 30, 34))
+        self.keys.opts["tip"] = self._tip  # the drawn value and the degrees it stands for
         self._drag: DragSession | None = None
         self._added = False
         self.keys.key_clicked.connect(
@@ -80,6 +81,12 @@ class NormalizedView(QObject):
         editor.document.selection_changed.connect(self._refresh_if_on)
         editor.document.replaced.connect(self._refresh_if_on)
         editor.document.gesture_ended.connect(self._refresh_if_on)
+
+    def _tip(self, x: float, y: float, data: tuple[ChannelKey, int]) -> str:
+        (obj, axis), index = data
+        real = float(self.normalization().to_real((obj, axis), y))
+        return (f"{obj}.{axis} key {index}: frame {x:.4g}, {y:.3g} normalized ({real:.4g}°)\n"
+                "(drag; Ctrl: free time; Shift: one axis)")
 
     # -- editing in normalized units ----------------------------------------------------
     def normalization(self) -> Normalization:

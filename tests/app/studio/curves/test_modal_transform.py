@@ -321,3 +321,13 @@ def test_edit_menu_transform_keys_reaches_every_command(ready) -> None:  # type:
     assert editor.transform.active and editor.transform.mode == "rotate"
     _keys(window, Qt.Key.Key_Escape)
     assert window.document.undo_stack.count() == count
+
+
+def test_a_normalized_key_tip_names_its_degrees(ready) -> None:  # type: ignore[no-untyped-def]
+    window = ready
+    editor = window.curve_editor
+    _keys(window, Qt.Key.Key_N)
+    view = editor.normalize
+    centre, half = view.scales[WAIST]
+    tip = view.keys.opts["tip"](16.0, (-10.0 - centre) / half, (WAIST, 1))
+    assert "waist.x key 1" in tip and "(-10°)" in tip and "normalized" in tip

@@ -26,7 +26,8 @@ from app.studio.curves.curve_set import CurveSet, dash_mask
 from app.studio.curves.key_items import CTRL, SHIFT, KeyHandles
 from engine.edits.drag import DragSession
 from engine.edits.keys import insert_keys
-from engine.edits.transform import Normalization, normalization, normalized_drag
+from engine.edits.snapping import snapped_drag_value
+from engine.edits.transform import NORMALIZED_VALUE_STEP, Normalization, normalization, normalized_drag
 from engine.model.motion import ChannelKey
 
 if TYPE_CHECKING:
@@ -107,9 +108,15 @@ class NormalizedView(QObject):
             self._drag = DragSession.start(editor.document.motion, editor.selected_keys, ref)
 
     def _drag_to(self, dt: float, dv: float, free_time: bool, lock_axis: bool, sx: float, sy: float) -> None:
-        if self._drag is not None:
-            self.editor.document.preview(normalized_drag(self._drag, self.normalization(), dt, dv,
-                                                         free_time, lock_axis, sx, sy))
+        drag = self._drag
+        if drag is None:
+            return
+        norm = self.normalization()
+        if self.editor.transform.snapping:  # the Snap toggle: the grabbed key on a whole normalized step
+            key, index = drag.grabbed
+            shown = float(norm.to_shown(key, drag.base.rotations[key].values[index]))
+            dv = snapped_drag_value(shown, dv, NORMALIZED_VALUE_STEP)
+        self.editor.document.preview(normalized_drag(drag, norm, dt, dv, free_time, lock_axis, sx, sy))
 
     def _end_drag(self) -> None:
         self._drag = None

@@ -331,3 +331,16 @@ def test_a_normalized_key_tip_names_its_degrees(ready) -> None:  # type: ignore[
     centre, half = view.scales[WAIST]
     tip = view.keys.opts["tip"](16.0, (-10.0 - centre) / half, (WAIST, 1))
     assert "waist.x key 1" in tip and "(-10°)" in tip and "normalized" in tip
+
+
+def test_a_normalized_drag_snaps_to_normalized_steps(ready) -> None:  # type: ignore[no-untyped-def]
+    window = ready
+    editor = window.curve_editor
+    _keys(window, Qt.Key.Key_N)
+    view = editor.normalize
+    editor.transform.set_snapping(True)
+    centre, half = view.scales[WAIST]
+    start = plot_pixel(editor.plot, 16.0, (-10.0 - centre) / half)
+    drag(editor.plot.viewport(), start, QPointF(start.x(), start.y() - 33.0))
+    shown = (float(_channel(window).values[1]) - centre) / half
+    assert shown > (-10.0 - centre) / half and round(shown / 0.05) * 0.05 == pytest.approx(shown)

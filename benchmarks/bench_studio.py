@@ -534,13 +534,16 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
     def record(name: str, steps: list[Any], waits_for: tuple[Any, ...]) -> None:
         base = document.result()
         _ = base.shapes
-        motions, totals, handlers = [], [], []
+        motions, totals, handlers, cpus = [], [], [], []
         for i, step in enumerate(steps):
+            cpu = time.process_time()  # every thread of the process (llvmpipe's too)
             handler, total = timed(step, waits_for)
+            cpu = time.process_time() - cpu
             motions.append(document.motion)
             if i >= WARMUP:
                 handlers.append(handler)
                 totals.append(total)
+                cpus.append(cpu)
         engine = []
         previous = base
         frame = [window.playhead.frame]
@@ -561,6 +564,7 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
             full.append(time.perf_counter() - start)
         figures[name] = {
             "ms": statistics.median(totals) * 1e3, "handler_ms": statistics.median(handlers) * 1e3,
+            "cpu_ms": statistics.median(cpus) * 1e3,
             "engine_ms": statistics.median(engine) * 1e3, "full_engine_ms": statistics.median(full) * 1e3,
             "samples": float(len(totals))}
         settle()
@@ -612,6 +616,8 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
     if editor.dragging():
         raise RuntimeError("the key drag did not end")
 
+    _modal_figures(window, editor, send, record, settle)
+
     # The t_rate slider (the figure's rates) with a few objects on their own rates.
     motion = document.motion
     for name in motion.skeleton.names[1: 1 + OVERRIDDEN]:
@@ -622,6 +628,44 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
     figures["_counts"] = {"keys": float(sum(len(c) for c in document.motion.rotations.values())),
                           "handles": float(len(editor.key_handles.data))}
     return figures
+
+
+def _modal_figures(window: Any, editor: Any, send: Any, record: Any, settle: Any) -> None:
+    """Modal transforms (issue 26): every shown key selected (A), G (then S) pressed with the
+    mouse over the plot, then mouse moves without a button (each move one step), as Qt
+    delivers them; Escape cancels each, so the motion is as before."""
+    from PySide6.QtCore import QEvent, QPointF, Qt
+    from PySide6.QtGui import QKeyEvent
+    from PySide6.QtWidgets import QApplication
+
+    plot, view = editor.plot, editor.plot.viewport()
+    none = Qt.MouseButton.NoButton
+
+    def key(code: Any, text: str) -> None:
+        event = QKeyEvent(QEvent.Type.KeyPress, code, Qt.KeyboardModifier.NoModifier, text)
+        QApplication.sendEvent(plot, event)
+
+    editor.select_all()
+    (x0, x1), (y0, y1) = editor.view_box.viewRange()
+    centre = plot.mapFromScene(editor.view_box.mapViewToScene(QPointF(x0 + 0.6 * (x1 - x0), (y0 + y1) / 2.0)))
+    start = QPointF(centre)
+    for name, code, text in (("modal_grab", Qt.Key.Key_G, "g"), ("modal_grab_value", Qt.Key.Key_G, "g"),
+                             ("modal_scale", Qt.Key.Key_S, "s")):
+        send(QEvent.Type.MouseMove, start, none, none)
+        key(code, text)
+        if name == "modal_grab_value":
+            key(Qt.Key.Key_Y, "y")  # values only: the key times stay
+        if not editor.transform.active:
+            raise RuntimeError(f"the {name} transform did not start")
+        moves = [QPointF(start.x() + 2.0 * (i % 7), start.y() - 14.0 - 3.0 * (i % 9))
+                 for i in range(STEP_REPEATS + WARMUP)]
+        record(name, [lambda p=p: send(QEvent.Type.MouseMove, p, none, none) for p in moves], (view,))
+        key(Qt.Key.Key_Escape, "")
+        settle()
+        if editor.transform.active:
+            raise RuntimeError(f"the {name} transform did not end")
+    editor.set_key_selection(set())
+    settle()
 
 
 def measure_capture(keys: str) -> dict[str, object]:
@@ -686,6 +730,12 @@ _GESTURES = (
     ("a_rate", "a_rate slider step", "the figure's a_rate slider"),
     ("t_rate_overrides", f"t_rate slider step, {OVERRIDDEN} objects on own rates",
      "the figure's t_rate slider while three objects keep their own rates"),
+    ("modal_grab", "modal grab step (G, every shown key)",
+     "a mouse move (no button) during G with every shown key selected (all of them move)"),
+    ("modal_grab_value", "modal grab step in value (G Y, every shown key)",
+     "a mouse move (no button) during G Y with every shown key selected (their values move)"),
+    ("modal_scale", "modal scale step (S, every shown key)",
+     "a mouse move (no button) during S with every shown key selected (times and values scale)"),
 )
 
 
@@ -709,6 +759,16 @@ _TRIED = {
               "frame runs the contact IK (the legs' emphasis changes; its targets are reused)",
     "t_rate_overrides": "as for a_rate: the editor's redraw of every emphasised curve and site, the "
                         "viewport's contact IK",
+    "modal_grab": "every key of the nine shown channels moves, so the engine re-emphasises nine channels "
+                  "(a key drag: one) and the editor redraws nine originals and nine emphasised curves whole, "
+                  "in the key drag's live items (the emphasised ones in one packed pass); the sample grid "
+                  "keeps the frames of the gesture's start (moving the last key no longer resamples every "
+                  "curve and capture offset per step); the size plot moves its key marks in place",
+    "modal_grab_value": "as for the modal grab; with the key times unchanged the shape emphasis is "
+                        "recomputed on whole arrays (engine.method.shape_emphasis.SCALAR_QUERIES: its scalar "
+                        "path for a few changed keys cost 27 ms here)",
+    "modal_scale": "as for the modal grab; the scale also retimes every key (Channel.make per channel, about "
+                   "2 ms for the 4,274 keys)",
 }
 
 
@@ -717,6 +777,8 @@ def gesture_rows(where: str, steps: dict[str, dict[str, float]]) -> list[Row]:
     counts = steps["_counts"]
     rows = []
     for key, label, what in _GESTURES:
+        if key not in steps:
+            continue
         f = steps[key]
         rows.append(Row(
             f"{label} ({where})", f["ms"], "ms", f"< {SLIDER_BUDGET_MS:g} ms", f["ms"] < SLIDER_BUDGET_MS,
@@ -734,6 +796,14 @@ def gesture_rows(where: str, steps: dict[str, dict[str, float]]) -> list[Row]:
             f"the rest of the step ({f['ms'] - f['handler_ms']:.2f} ms) is the repaints and GL"
             + (f". Beyond the engine: {_TRIED[key]}"
                if key in _TRIED and f["ms"] >= SLIDER_BUDGET_MS else "")))
+        drag = steps.get("key_drag", {})
+        if key.startswith("modal_") and "cpu_ms" in f and "cpu_ms" in drag:
+            ratio = f["cpu_ms"] / drag["cpu_ms"]
+            note = (f"CPU time per step (time.process_time, every thread) {f['cpu_ms']:.1f} ms against "
+                    f"the key drag's {drag['cpu_ms']:.1f} ms; wall {f['ms']:.1f} ms against "
+                    f"{drag['ms']:.1f} ms ({f['ms'] / drag['ms']:.2f}x); medians of the same process")
+            rows.append(Row(f"{label} / key drag step, CPU time, same run ({where})", ratio, "x", "", None,
+                            note))
     return rows
 
 
@@ -781,6 +851,17 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if len(args) == 2 and args[0] == "--capture":
         print(json.dumps(measure_capture(args[1])), flush=True)
+        return 0
+    if len(args) == 2 and args[0] == "--capture-rows":
+        # One round of one capture's gesture rows (the modal transforms' among them), as a
+        # docs/benchmarks.md section: quicker than the whole module on a shared machine.
+        from benchmarks.run import section
+
+        rows = [r for r in capture_rows({args[1]: _run_child("--capture", args[1])})
+                if not r.name.startswith("playback")]
+        title = f"Studio gestures, modal transforms included (CMU 01_01, keys {args[1]}, one round)"
+        command = f".venv/bin/python -m benchmarks.bench_studio --capture-rows {args[1]}"
+        print("\n".join(section(title, command, rows)))
         return 0
     for row in run():
         print(f"{row.name}: {row.value:.3g} {row.unit} (budget {row.budget}) {row.note}")

@@ -24,7 +24,8 @@ Mouse and keys
 - Delete / Backspace removes the selected keys; double-click on a curve inserts a
   key there, I one at the playhead on every shown channel; Ctrl+C / Ctrl+V copy and
   paste at the playhead (Ctrl+Shift+V: keeping the offset from it); the arrow keys
-  nudge (a frame, or a degree; Shift: ten); S scales the selection; T cycles the selected
+  nudge (a frame, or a degree; Shift: ten); G / S / R grab, scale and rotate the selection
+  (modal, :mod:`app.studio.curves.modal_transform`); T cycles the selected
   keys' interpolation (pchip, linear, constant); a right click on a key opens its menu.
 - click or drag the time ruler (or the yellow line) to scrub.
 - Up / Down with no key selected (Ctrl+Up / Ctrl+Down always) jump to the next / previous key,
@@ -335,7 +336,10 @@ class CurveEditor(QWidget):
         self.site_controls = SiteControlsUi(self, self.site_row)  # site menu, muted / sized sites, bake
         from app.studio.curves.normalize_view import NormalizedView
 
-        self.normalize = NormalizedView(self)  # N: every curve in -1..1, for reading
+        self.normalize = NormalizedView(self)  # N: every curve in -1..1, editable in those units
+        from app.studio.curves.modal_transform import ModalTransform
+
+        self.transform = ModalTransform(self)  # G / S / R, pivot, snapping, Shift+S, Ctrl+G, Shift+Tab
         # The originals (with the curve names) and the axes (with the grid) in the plot's
         # static layer, in the order pyqtgraph stacks them (the axes over the view).
         plot_item = self.plot.getPlotItem()
@@ -505,7 +509,9 @@ class CurveEditor(QWidget):
             self._capture_seen = motion.capture
             self._grid_range = None  # a new capture layer: resample every curve
         result = self.document.result()
-        frame_range = motion.frame_range()
+        # Mid-drag (or G / S / R) the grid spans the frames at the gesture's start: moving the
+        # first or last key does not resample every curve at every step.
+        frame_range = (motion if self._drag is None else self._drag.base).frame_range()
         grid_key = self._visible_grid_key(frame_range)
         if grid_key != self._grid_range:
             self._grid_range = grid_key
@@ -550,7 +556,8 @@ class CurveEditor(QWidget):
             drawn: dict[ChannelKey, np.ndarray] = {}
             # A dragged channel's curve changed only around the dragged keys: resampled there.
             partial = [(items, c) for items, c in redraw if items.key in self._live
-                       and items.emphasised is not None and items.key not in regridded]
+                       and items.emphasised is not None and items.key not in regridded
+                       and self._changed_in_part(items.emphasised, c)]
             for items, emphasised in partial:
                 drawn[items.key] = self._resampled(motion, items.key, items.emphasised, emphasised,
                                                    self.live_emphasised.values_of(items.key))
@@ -593,6 +600,17 @@ class CurveEditor(QWidget):
                 out[lo:hi] = part if offset is None else part + offset[lo:hi]
                 return out
         return self._layered(motion, key, channel.evaluate(grid, motion.interpolant))
+
+    def _changed_in_part(self, previous: Channel, channel: Channel) -> bool:
+        """Whether ``channel`` differs from ``previous`` over less than half of the grid (a key
+        drag: resampled there alone); otherwise (G on many keys) it is evaluated with the other
+        changed curves in one pass."""
+        span = changed_span(previous, channel)
+        if span is None:
+            return True
+        lo = int(np.searchsorted(self._grid, span[0], side="left"))
+        hi = int(np.searchsorted(self._grid, span[1], side="right"))
+        return hi - lo < self._grid.size // 2
 
     def _layered(self, motion: Motion, key: ChannelKey, values: np.ndarray) -> np.ndarray:
         """Keyed-curve samples on the grid as the figure shows them: plus the capture
@@ -1184,7 +1202,8 @@ class CurveEditor(QWidget):
         """Select the keys inside ``rect`` (view coordinates): replace the selection,
         ``add`` to it or ``remove`` from it (:func:`engine.edits.selection.combine`)."""
         hits = sel.in_box(self.document.motion, self.editable_channels(),
-                          (rect.left(), rect.right()), (rect.top(), rect.bottom()))
+                          (rect.left(), rect.right()), (rect.top(), rect.bottom()),
+                          self.normalize.shown_key_values())
         self.set_key_selection(sel.combine(self.selected_keys, hits, mode))  # type: ignore[arg-type]
 
     def select_all(self) -> None:
@@ -1255,15 +1274,22 @@ class CurveEditor(QWidget):
         """Move the dragged keys by ``(dt, dv)`` from where the drag started (live preview;
         the rules are :class:`engine.edits.drag.DragSession`)."""
         if self._drag is not None:
+            dv = self.transform.drag_value(self._drag, dv)  # the Snap toggle: values on whole steps
             self.document.preview(self._drag.moved(dt, dv, free_time, lock_axis, screen_dx, screen_dy))
 
-    def end_key_drag(self) -> None:
+    def begin_transform(self, session: DragSession) -> None:
+        """A modal transform (app.studio.curves.modal_transform) starts on ``session``'s keys:
+        they are drawn live as a drag's, and it ends as one (end_key_drag, cancel_key_drag)."""
+        self._drag = session
+        self.document.begin_gesture()
+
+    def end_key_drag(self, label: str | None = None) -> None:
         """Finish the drag: one undo step for the whole gesture."""
         drag, self._drag = self._drag, None
         if drag is None:
             return
         count = len(self.selected_keys)
-        self.document.end_gesture(f"Move {count} key{'s' if count != 1 else ''}")
+        self.document.end_gesture(label or f"Move {count} key{'s' if count != 1 else ''}")
         self._show_active_key()
 
     def cancel_key_drag(self) -> bool:
@@ -1292,6 +1318,8 @@ class CurveEditor(QWidget):
         on the unemphasised curve, so the curve keeps its shape. Returns whether a key
         was inserted.
         """
+        if self.normalize.on:  # on the normalized curves
+            return self.normalize.insert_key_near(view_pos, scene_pos, free_time)
         motion = self.document.motion
         time = float(view_pos.x()) if free_time else float(round(view_pos.x()))
         best: tuple[float, ChannelKey] | None = None
@@ -1465,8 +1493,6 @@ class CurveEditor(QWidget):
             self.copy_selected()
         elif key == Qt.Key.Key_V and ctrl:
             self.paste(relative=shift)
-        elif key == Qt.Key.Key_S and not (ctrl or alt):
-            self.open_scale_dialog()
         elif key == Qt.Key.Key_T and not (ctrl or alt):
             self.interpolation.cycle()
         elif key == Qt.Key.Key_N and not (ctrl or alt):

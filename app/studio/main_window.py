@@ -406,6 +406,8 @@ class MainWindow(QMainWindow):
         edit.addAction(self.bake_action)
         self.interpolation_menu = self.curve_editor.interpolation.edit_menu(self)
         edit.addMenu(self.interpolation_menu)
+        self.curve_tools_menu = self.curve_editor.curve_tools.menu(self)  # tween tools, filters
+        bar.addMenu(self.curve_tools_menu)
 
         view = bar.addMenu("&View")
         self.overlay_action = QAction("&Overlay the original as a ghost", self)

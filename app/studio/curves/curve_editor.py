@@ -327,6 +327,9 @@ class CurveEditor(QWidget):
         from app.studio.curves.normalize_view import NormalizedView
 
         self.normalize = NormalizedView(self)  # N: every curve in -1..1, for reading
+        from app.studio.curves.curve_tools import CurveTools
+
+        self.curve_tools = CurveTools(self)  # the tween bar above the plot, filters (Curve tools menu)
         # The originals (with the curve names) and the axes (with the grid) in the plot's
         # static layer, in the order pyqtgraph stacks them (the axes over the view).
         plot_item = self.plot.getPlotItem()
@@ -1414,7 +1417,7 @@ class CurveEditor(QWidget):
             self.normalize.toggle()
         elif key in nudges and self.selected_keys and not (ctrl or alt):
             self.nudge(*nudges[Qt.Key(key)])
-        else:
+        elif not self.curve_tools.handle_key(ev):  # Alt+1..4 tween tools, Alt+O smooth
             return False
         return True
 

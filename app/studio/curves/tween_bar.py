@@ -1,0 +1,169 @@
+"""The tween bar above the curves: a tool picker and a live slider on the selected keys
+(issue 26; AnimBot, AnimAide, tweenMachine).
+
+The rules are :func:`engine.edits.tween.tween_keys`; this module maps input onto them. One
+slider gesture is one undo step:
+
+* mouse: pressing the slider opens a gesture on the selected keys (the motion and selection
+  then are its base), every value while it moves previews ``tween_keys(base, keys, tool,
+  value / 100)`` (the curves and viewport follow), the release commits; Escape while it is
+  held cancels (the keys go back, the release then does nothing);
+* keyboard (the slider focused: Alt+1..4 in the curves, or a click): the arrows (1 %), Page
+  Up / Page Down (10 %), Home / End change the value and preview the same way; Return commits,
+  Escape cancels, and so does leaving the slider (commits).
+
+After each gesture the slider goes back to 0 (no change for blend, push and ease; the middle
+for tween), without a preview.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from PySide6.QtCore import QEvent, QObject, Qt
+from PySide6.QtGui import QKeyEvent
+from PySide6.QtWidgets import QComboBox, QHBoxLayout, QLabel, QSlider, QWidget
+
+from engine.edits.selection import KeyRef, valid
+from engine.edits.tween import TOOLS, TweenTool, tween_keys
+from engine.errors import EditError
+from engine.model.motion import Motion
+
+if TYPE_CHECKING:
+    from app.studio.curves.curve_editor import CurveEditor
+
+#: The slider's range (percent of the tool's amount).
+PERCENT = 100
+#: The keys that pick a tool in the curves (with Alt), in :data:`engine.edits.tween.TOOLS` order.
+TOOL_KEYS = (Qt.Key.Key_1, Qt.Key.Key_2, Qt.Key.Key_3, Qt.Key.Key_4)
+LABELS = dict(TOOLS)
+
+
+class TweenBar(QWidget):
+    """Tool picker (``tool_box``) and slider (``slider``, -100..100 %) over the editor's
+    selected keys; ``gesture_open()`` says whether a gesture is previewing."""
+
+    def __init__(self, editor: CurveEditor, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setObjectName("tween_bar")
+        self.editor = editor
+        layout = QHBoxLayout(self)
+        layout.setContentsMargins(4, 0, 4, 0)
+        self.tool_box = QComboBox()
+        self.tool_box.setObjectName("tween_tool")
+        for number, (tool, label) in enumerate(TOOLS, start=1):
+            self.tool_box.addItem(f"{label} (Alt+{number})", tool)
+        self.tool_box.setToolTip("The tween tool the slider drives on the selected keys")
+        self.slider = QSlider(Qt.Orientation.Horizontal)
+        self.slider.setObjectName("tween_slider")
+        self.slider.setRange(-PERCENT, PERCENT)
+        self.slider.setSingleStep(1)
+        self.slider.setPageStep(10)
+        self.slider.setToolTip("Drag (or arrows, Page Up / Down) to preview on the selected keys; release "
+                               "(or Return) commits one undo step, Escape cancels")
+        self.amount_label = QLabel()
+        self.amount_label.setMinimumWidth(48)
+        layout.addWidget(QLabel("Tween"))
+        layout.addWidget(self.tool_box)
+        layout.addWidget(self.slider, 1)
+        layout.addWidget(self.amount_label)
+        self._base: Motion | None = None
+        self._keys: frozenset[KeyRef] = frozenset()
+        self.slider.sliderPressed.connect(self.begin)
+        self.slider.valueChanged.connect(self._on_value)
+        self.slider.sliderReleased.connect(self.commit)
+        self.slider.installEventFilter(self)
+        self.tool_box.currentIndexChanged.connect(lambda _i: self._show_amount())
+        self._show_amount()
+
+    # -- the gesture -----------------------------------------------------------------------
+    def tool(self) -> TweenTool:
+        tool: TweenTool = self.tool_box.currentData()
+        return tool
+
+    def set_tool(self, tool: TweenTool) -> None:
+        self.tool_box.setCurrentIndex(self.tool_box.findData(tool))
+
+    def gesture_open(self) -> bool:
+        return self._base is not None
+
+    def begin(self) -> bool:
+        """Open a gesture on the selected (editable) keys; False (with a message) when none."""
+        if self._base is not None:
+            return True
+        editor = self.editor
+        motion = editor.document.motion
+        keys = valid(motion, editor.selected_keys, editor.editable_channels())
+        if not keys:
+            editor.message.emit("select keys to tween")
+            return False
+        self._base, self._keys = motion, keys
+        editor.document.begin_gesture()
+        return True
+
+    def _on_value(self, value: int) -> None:
+        self._show_amount()
+        if self._base is None and not self.slider.isSliderDown() and not self.begin():
+            self._reset()
+            return
+        if self._base is None:
+            return  # a press without keys: nothing to preview
+        try:
+            result = tween_keys(self._base, self._keys, self.tool(), value / PERCENT)
+        except EditError as exc:
+            self.editor.message.emit(str(exc))
+            return
+        self.editor.document.preview(result.motion)
+
+    def commit(self) -> None:
+        """Close the gesture as one undo step (nothing when no gesture is open)."""
+        base, self._base = self._base, None
+        if base is None:
+            self._reset()
+            return
+        amount = self.slider.value()
+        count = len(self._keys)
+        self.editor.document.end_gesture(f"{LABELS[self.tool()]} {amount:+d} % ({count} key{'s' * (count != 1)})")
+        self.editor.set_key_selection(self._keys)
+        self._reset()
+
+    def cancel(self) -> bool:
+        """Abandon the gesture (Escape): the keys go back. Returns whether one was open."""
+        base, self._base = self._base, None
+        self._reset()
+        if base is None:
+            return False
+        self.editor.document.cancel_gesture()
+        self.editor.set_key_selection(self._keys)
+        return True
+
+    def _reset(self) -> None:
+        self.slider.blockSignals(True)
+        self.slider.setValue(0)
+        self.slider.blockSignals(False)
+        self._show_amount()
+
+    def _show_amount(self) -> None:
+        self.amount_label.setText(f"{self.slider.value():+d} %")
+
+    def focus_tool(self, tool: TweenTool) -> None:
+        """Alt+1..4 in the curves: pick ``tool`` and give the slider the keyboard."""
+        self.set_tool(tool)
+        self.slider.setFocus(Qt.FocusReason.ShortcutFocusReason)
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt override)
+        if watched is self.slider:
+            kind = event.type()
+            if kind == QEvent.Type.KeyPress and isinstance(event, QKeyEvent):
+                if event.key() == Qt.Key.Key_Escape:
+                    self.cancel()
+                    return True
+                if event.key() in (Qt.Key.Key_Return, Qt.Key.Key_Enter):
+                    self.commit()
+                    return True
+            elif kind == QEvent.Type.FocusOut and not self.slider.isSliderDown():
+                self.commit()
+        return False
+
+
+__all__ = ["PERCENT", "TOOL_KEYS", "TweenBar"]

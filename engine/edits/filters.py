@@ -298,7 +298,8 @@ def _subset(channel: Channel, keep: np.ndarray) -> Channel:
     return Channel.make(channel.times[keep], channel.values[keep], modes, handles)
 
 
-def _decimated(channel: Channel, indices: list[int], tolerance: float, interpolant: Interpolant) -> np.ndarray:
+def _decimated(channel: Channel, indices: list[int], tolerance: float,
+               interpolant: Interpolant) -> np.ndarray:
     """The keep mask of one channel's top-down greedy decimation."""
     n = len(channel)
     t = channel.times

@@ -92,7 +92,8 @@ def neighbours(selected_mask: np.ndarray) -> tuple[IntArray, IntArray]:
     return prev, nxt
 
 
-def _channel_values(tool: TweenTool, channel: Channel, indices: list[int], amount: float) -> tuple[FloatArray, int]:
+def _channel_values(tool: TweenTool, channel: Channel, indices: list[int],
+                    amount: float) -> tuple[FloatArray, int]:
     """The channel's key values after ``tool`` on keys ``indices``, and how many keys were left
     alone (no neighbour to go by)."""
     t, v = channel.times, channel.values
@@ -174,7 +175,8 @@ def tween_keys(motion: Motion, selected: Iterable[KeyRef], tool: TweenTool, amou
     if tool not in TOOL_NAMES:
         raise EditError(f"unknown tween tool {tool!r}; known: {', '.join(TOOL_NAMES)}")
     if not (np.isfinite(amount) and -1.0 <= amount <= 1.0):
-        raise EditError(f"a tween amount must be between -1 and 1 (-100 % and +100 %); {amount!r} is not taken")
+        raise EditError(f"a tween amount must be between -1 and 1 (-100 % and +100 %); "
+                        f"{amount!r} is not taken")
     chosen = frozenset(selected)
     if not chosen:
         raise EditError("no keys selected")

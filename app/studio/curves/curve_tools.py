@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import TYPE_CHECKING
 
 from PySide6.QtCore import QObject, Qt
@@ -184,12 +185,12 @@ class CurveTools(QObject):
         menu.setObjectName("curve_tools_menu")
         for number, (tool, label) in enumerate(TOOLS, start=1):
             menu.addAction(f"{label} (Alt+{number} in the curves: the tween slider)",
-                           lambda t=tool: self.tween_bar.focus_tool(t))
+                           partial(self.tween_bar.focus_tool, tool))
         menu.addSeparator()
         menu.addAction("&Euler filter (objects of the selected keys)", self.euler_filter)
-        for kind, spec in FILTERS.items():
+        for kind in FILTERS:
             shortcut = " (Alt+O in the curves)" if kind == "gaussian" else ""
-            menu.addAction(f"{self.dialog_label(kind)}{shortcut}", lambda k=kind: self.open_filter(k))
+            menu.addAction(f"{self.dialog_label(kind)}{shortcut}", partial(self.open_filter, kind))
         return menu
 
     def handle_key(self, ev: QKeyEvent) -> bool:

@@ -123,7 +123,8 @@ class TweenBar(QWidget):
             return
         amount = self.slider.value()
         count = len(self._keys)
-        self.editor.document.end_gesture(f"{LABELS[self.tool()]} {amount:+d} % ({count} key{'s' * (count != 1)})")
+        keys = f"{count} key{'s' * (count != 1)}"
+        self.editor.document.end_gesture(f"{LABELS[self.tool()]} {amount:+d} % ({keys})")
         self.editor.set_key_selection(self._keys)
         self._reset()
 

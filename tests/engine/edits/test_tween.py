@@ -63,8 +63,10 @@ def test_push_scales_away_from_the_straight_line_between_the_neighbours(keyed: M
 
 def test_ease_biases_towards_one_neighbour_along_a_cubic(keyed: Motion) -> None:
     # x = 0.25, 0.5, 0.75; ease out of P: x^3; into N: 1 - (1 - x)^3; times (20 - 0).
-    assert values(tween_keys(keyed, MIDDLE, "ease", -1.0).motion) == pytest.approx([0, 0.3125, 2.5, 8.4375, 20])
-    assert values(tween_keys(keyed, MIDDLE, "ease", 1.0).motion) == pytest.approx([0, 11.5625, 17.5, 19.6875, 20])
+    eased_out = values(tween_keys(keyed, MIDDLE, "ease", -1.0).motion)
+    assert eased_out == pytest.approx([0, 0.3125, 2.5, 8.4375, 20])
+    eased_in = values(tween_keys(keyed, MIDDLE, "ease", 1.0).motion)
+    assert eased_in == pytest.approx([0, 11.5625, 17.5, 19.6875, 20])
     half = values(tween_keys(keyed, MIDDLE, "ease", 0.5).motion)
     assert half[1] == pytest.approx(5 + 0.5 * (11.5625 - 5))
 

@@ -54,7 +54,8 @@ def test_the_bar_sits_above_the_plot_with_every_tool(bar_window) -> None:  # typ
     assert bar.isVisible() and bar.slider.value() == 0
     assert bar.mapTo(bar_window, bar.rect().bottomLeft()).y() <= \
         bar_window.curve_editor.plot.mapTo(bar_window, bar_window.curve_editor.plot.rect().topLeft()).y()
-    assert [bar.tool_box.itemData(i) for i in range(bar.tool_box.count())] == ["tween", "blend", "push", "ease"]
+    tools_listed = [bar.tool_box.itemData(i) for i in range(bar.tool_box.count())]
+    assert tools_listed == ["tween", "blend", "push", "ease"]
     assert bar_window.curve_tools_menu.title() == "Curve &tools"
 
 

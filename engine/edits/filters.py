@@ -21,16 +21,20 @@ key times; "the curve" is the channel evaluated there with the motion's interpol
   keys, filtered (a Gaussian of ``sigma`` frames, the ends repeated; or a 2nd-order Butterworth
   low-pass at ``cutoff`` Hz run forward and backward, :func:`butterworth_filtfilt`), read at
   the key's time (linearly between samples).
-- **Decimate** (:func:`decimate_keys`): the fewest selected keys kept, top-down and greedily,
-  such that the curve stays within ``tolerance`` degrees of the original at every sample:
-  start from the unselected keys and each channel's first and last; while a sample is off by
-  more, add in every gap with such a sample the removed key nearest its worst sample; verified
-  at every sample.
-- **Clean** (:func:`clean_keys`): Blender's Clean Keys with a guarantee. A selected key (not
-  its channel's first) is a candidate when its value is within ``tolerance`` of the previous
-  kept key's and the next key's (the last key: of the previous kept key's); it goes when the
-  curve without it stays within ``tolerance`` of the original curve at every sample it can
-  change. So a clean never moves the curve by more than ``tolerance`` at a sample.
+- **Decimate** (:func:`decimate_keys`): as few selected keys kept as a greedy removal finds
+  (each channel's first and last key and the unselected keys stay) such that the curve stays
+  within ``tolerance`` degrees of the original at every sample: selected keys are tried in
+  batches, every fourth kept key at once, and one goes when the curve without it is still
+  within the tolerance of the *original* curve wherever its removal changed it (between the
+  kept keys two either side); a key needed once stays. Rounds of batches run until one removes
+  nothing. (On CMU 01_01 this keeps fewer keys than a top-down insertion of the worst key.)
+- **Clean** (:func:`clean_keys`): Blender's Clean Keys with a guarantee: the same removal, but
+  a selected key (not its channel's first) is only tried when its value is within
+  ``tolerance`` of its kept neighbours' values (the last key: of the previous one), a flat
+  run's keys.
+
+Both therefore never move the curve by more than ``tolerance`` at a sample: every sample's
+last change was checked against the original curve.
 """
 
 from __future__ import annotations
@@ -300,40 +304,14 @@ def _subset(channel: Channel, keep: np.ndarray) -> Channel:
 
 def _decimated(channel: Channel, indices: list[int], tolerance: float,
                interpolant: Interpolant) -> np.ndarray:
-    """The keep mask of one channel's top-down greedy decimation."""
-    n = len(channel)
-    t = channel.times
-    keep = np.ones(n, dtype=bool)
-    removable = np.zeros(n, dtype=bool)
+    """The keep mask of one channel's decimation."""
+    removable = np.zeros(len(channel), dtype=bool)
     removable[indices] = True
-    removable[[0, n - 1]] = False
-    keep[removable] = False
-    q = sample_times(channel)
-    target = channel.evaluate(q, interpolant)
-    while True:
-        err = np.abs(interpolate(t[keep], channel.values[keep], q, interpolant,
-                                 None if channel.modes is None else channel.modes[keep],
-                                 None if channel.handles is None else channel.handles[keep]) - target)
-        bad = np.flatnonzero(err > tolerance)
-        if bad.size == 0:
-            return keep
-        kept_t = t[keep]
-        free = np.flatnonzero(removable & ~keep)
-        gap = np.searchsorted(kept_t, q[bad])  # gap g: between kept keys g - 1 and g
-        added = set()
-        for g in np.unique(gap):
-            in_gap = bad[gap == g]
-            worst = float(q[in_gap[np.argmax(err[in_gap])]])
-            lo = kept_t[g - 1] if g > 0 else -math.inf
-            hi = kept_t[g] if g < kept_t.size else math.inf
-            inside = free[(t[free] > lo) & (t[free] < hi)]
-            pool = inside if inside.size else free
-            added.add(int(pool[np.argmin(np.abs(t[pool] - worst))]))
-        keep[list(added)] = True
+    return _removed_in_batches(channel, removable, tolerance, interpolant, flat_only=False)
 
 
 def decimate_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) -> EditResult:
-    """The fewest of the selected keys kept (top-down greedy, see the module docstring) such that
+    """As few of the selected keys kept as a greedy removal finds (see the module docstring) such that
     each channel's curve stays within ``tolerance`` degrees of the original at every sample;
     unselected keys and each channel's first and last key stay.
 
@@ -353,39 +331,62 @@ def decimate_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) 
                  f"Decimate ({tol:g} degrees)")
 
 
-def _cleaned(channel: Channel, indices: list[int], tolerance: float, interpolant: Interpolant) -> np.ndarray:
-    """The keep mask of one channel's clean (left to right, each removal verified locally)."""
-    n = len(channel)
+def _removed_in_batches(channel: Channel, removable: np.ndarray, tolerance: float, interpolant: Interpolant,
+                        flat_only: bool) -> np.ndarray:
+    """The keep mask after removing ``removable`` keys bottom-up while the curve stays within
+    ``tolerance`` of the original at every sample, in batches: each batch tries every fourth
+    kept key at once (one evaluation of the curve) and keeps out those whose removal stayed
+    within the tolerance between the kept keys two either side (the only samples a removal can
+    change: PCHIP slopes, their end rule and automatic handles read the neighbours; four kept
+    keys apart, two removals never change the same piece). Batches run at offsets 0..3 until a
+    round removes nothing. ``flat_only``: only keys within ``tolerance`` of the values of their
+    kept neighbours are tried (Blender's Clean Keys)."""
     t, v = channel.times, channel.values
+    n = t.size
     keep = np.ones(n, dtype=bool)
     q = sample_times(channel)
     target = channel.evaluate(q, interpolant)
-    modes = channel.modes
-    handles = channel.handles
-    values_list = v.tolist()
-    prev = -1  # the kept key before the key looked at (keys before the first selected stay)
-    for i in indices:
-        if i == 0:
-            continue
-        prev = i - 1 if keep[i - 1] else prev
-        if prev < 0 or abs(values_list[i] - values_list[prev]) > tolerance:
-            continue
-        if i < n - 1 and abs(values_list[i] - values_list[i + 1]) > tolerance:
-            continue
-        kept = np.flatnonzero(keep)
-        j = int(np.searchsorted(kept, i))  # kept[j] == i
-        # The curve without key i changes between the kept keys two either side; it depends on
-        # the kept keys three either side (PCHIP slopes and automatic handles are local).
-        local = np.concatenate([kept[max(0, j - 3): j], kept[j + 1: j + 4]])
-        lo = t[kept[max(0, j - 2)]]
-        hi = t[kept[min(kept.size - 1, j + 2)]]
-        window = (q >= lo) & (q <= hi)
-        values = interpolate(t[local], v[local], q[window], interpolant,
-                             None if modes is None else modes[local],
-                             None if handles is None else handles[local])
-        if float(np.max(np.abs(values - target[window]), initial=0.0)) <= tolerance:
-            keep[i] = False
-    return keep
+    modes, handles = channel.modes, channel.handles
+    removable = removable.copy()
+    removable[0] = False  # a channel's first key stays (its range starts there)
+    if not flat_only:
+        removable[n - 1] = False
+    while True:
+        removed = False
+        for offset in range(4):
+            kept = np.flatnonzero(keep)
+            positions = np.arange(offset, kept.size, 4)
+            positions = positions[removable[kept[positions]]]
+            if flat_only and positions.size:
+                here = v[kept[positions]]
+                before = v[kept[positions - 1]]
+                after = v[kept[np.minimum(positions + 1, kept.size - 1)]]
+                flat = (np.abs(here - before) <= tolerance) & (np.abs(here - after) <= tolerance)
+                positions = positions[flat]
+            if positions.size == 0:
+                continue
+            trial = keep.copy()
+            trial[kept[positions]] = False
+            curve = interpolate(t[trial], v[trial], q, interpolant, None if modes is None else modes[trial],
+                                None if handles is None else handles[trial])
+            err = np.abs(curve - target)
+            lo = np.searchsorted(q, t[kept[np.maximum(positions - 2, 0)]], side="left")
+            hi = np.searchsorted(q, t[kept[np.minimum(positions + 2, kept.size - 1)]], side="right")
+            for j, a, b in zip(positions.tolist(), lo.tolist(), hi.tolist(), strict=True):
+                if b <= a or float(err[a:b].max()) <= tolerance:
+                    keep[kept[j]] = False
+                    removed = True
+                else:
+                    removable[kept[j]] = False  # needed once, it stays (no second try)
+        if not removed:
+            return keep
+
+
+def _cleaned(channel: Channel, indices: list[int], tolerance: float, interpolant: Interpolant) -> np.ndarray:
+    """The keep mask of one channel's clean."""
+    removable = np.zeros(len(channel), dtype=bool)
+    removable[indices] = True
+    return _removed_in_batches(channel, removable, tolerance, interpolant, flat_only=True)
 
 
 def clean_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) -> EditResult:

@@ -776,6 +776,8 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   Ctrl+C / Ctrl+V (Ctrl+Shift+V relative) copy / paste; arrows nudge; S scales;
   T cycles the selected keys' interpolation (pchip, linear, constant); N normalizes to -1..1;
   right-click a key for its menu (interpolation, copy, delete);
+  tween bar: Alt+1..4 tween / blend / push-pull / ease on the slider (drag it, or arrows and
+  Page Up / Down; Return or release commits, Escape cancels); Alt+O smooths (Curve tools menu);
   click the time ruler or drag the yellow line to scrub.
   Control points: click one to inspect it (on, scale 0..2 in the row above the plot),
   right-click for its menu (switch off, scale); Ctrl+Shift+B bakes emphasis to keys.

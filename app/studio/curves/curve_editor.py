@@ -346,6 +346,7 @@ class CurveEditor(QWidget):
         self._key_offsets: dict[ChannelKey, int] = {}
         self._sites_laid_out = False  # site_markers holds every shown channel's shown_sites
         self._drag: DragSession | None = None
+        self._live_wanted: frozenset[ChannelKey] = frozenset()  # preview_live(): a slider gesture's channels
         self._grid = np.zeros(0)
         self._grid_id = 0
         self._dashes = np.ones(0, dtype=bool)
@@ -476,7 +477,7 @@ class CurveEditor(QWidget):
             self.original_curves.set_grid(self._grid, self._dashes)
             self.live_originals.set_grid(self._grid, self._dashes)
             self.emphasised_curves.set_grid(self._grid)
-        if self._drag is not None and not self._live:
+        if (self._drag is not None or self._live_wanted) and not self._live:
             self._begin_live()
         index = {key: i for i, key in enumerate(result.keys)}
         redraw: list[tuple[_ChannelItems, Channel]] = []
@@ -690,10 +691,17 @@ class CurveEditor(QWidget):
     def _on_gesture_ended(self) -> None:
         """A gesture closed: the dragged channels back in place, the labels placed afresh
         (they only followed their sites)."""
+        self._live_wanted = frozenset()
         if self._live:
             self._end_live()  # refreshes, which places the labels
         if self.items:
             self.layout_labels()
+
+    def preview_live(self, channels: Iterable[ChannelKey]) -> None:
+        """A gesture other than a key drag (the tween slider, a filter's preview) will change
+        ``channels`` until the document's gesture ends: they are drawn by the live items, as
+        dragged channels are (call after ``document.begin_gesture()``)."""
+        self._live_wanted = frozenset(channels)
 
     @property
     def live_channels(self) -> list[ChannelKey]:
@@ -799,9 +807,10 @@ class CurveEditor(QWidget):
         live items (drawn over the static layer and the cached handle pixmap, which are
         redrawn once without them and then left alone until the drag ends)."""
         drag = self._drag
-        if drag is None or self._key_layout is None:
+        moving = drag.moving if drag is not None else self._live_wanted  # a drag, or preview_live()
+        if not moving or self._key_layout is None:
             return
-        keys = [key for key in self.items if key in drag.moving]
+        keys = [key for key in self.items if key in moving]
         if not keys:
             return
         self._live = keys

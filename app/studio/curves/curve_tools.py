@@ -105,6 +105,7 @@ class FilterDialog(QDialog):
         layout.addWidget(self.buttons)
         self.result_edit: EditResult | None = None
         editor.document.begin_gesture()
+        editor.preview_live({key for key, _index in keys})  # drawn as dragged channels are
         self.box.valueChanged.connect(lambda _v: self.preview())
         self.preview()
 

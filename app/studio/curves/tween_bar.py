@@ -99,6 +99,7 @@ class TweenBar(QWidget):
             return False
         self._base, self._keys = motion, keys
         editor.document.begin_gesture()
+        editor.preview_live({key for key, _index in keys})  # drawn as dragged channels are
         return True
 
     def _on_value(self, value: int) -> None:

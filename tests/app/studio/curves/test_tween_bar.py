@@ -78,14 +78,18 @@ def test_a_mouse_drag_of_the_slider_previews_live_and_commits_one_undo_step(bar_
     assert amounts[0] > 0 and amounts == sorted(amounts) and len(set(amounts)) == 3
     for amount, value in seen:  # towards the next key (0) from -10
         assert value == pytest.approx(-10.0 + amount / 100.0 * 10.0)
-    # The drawn curve followed the preview.
-    x, y = window.curve_editor.original_curves.curve_data(WAIST)
+    # The drawn curve followed the preview, drawn by the live items as a dragged channel's.
+    assert window.curve_editor.live_channels == [WAIST]
+    x, y = window.curve_editor.live_originals.curve_data(WAIST)
     assert np.interp(16.0, x, y) == pytest.approx(seen[-1][1], abs=0.05)
     final = seen[-1][0]
     mouse_release(slider, QPointF(start.x() + 40.0, start.y()))
     assert window.document.undo_stack.count() == 1 and not bar.gesture_open()
     assert window.document.motion == tween_keys(base, MIDDLE, "blend", final / 100.0).motion
     assert slider.value() == 0  # back to no change, without a preview
+    assert window.curve_editor.live_channels == []
+    x, y = window.curve_editor.original_curves.curve_data(WAIST)
+    assert np.interp(16.0, x, y) == pytest.approx(seen[-1][1], abs=0.05)
     assert window.document.undo_stack.count() == 1
     assert window.curve_editor.selected_keys == set(MIDDLE)
     _undo(window)

@@ -103,8 +103,9 @@ def measure(keys: str) -> dict[str, Any]:
                 app.processEvents()
                 finish_gl()
                 return time.perf_counter() - wall, time.process_time() - cpu
-        raise RuntimeError(f"the studio did not repaint within 5 s (editor {counter.counts.get(editor_view, 0) - before}"
-                           f", viewport {viewport.paint_count - before_gl} paints; slider {bar.slider.value()})")
+        painted = counter.counts.get(editor_view, 0) - before
+        raise RuntimeError(f"the studio did not repaint within 5 s (editor {painted}, viewport "
+                           f"{viewport.paint_count - before_gl} paints; slider {bar.slider.value()})")
 
     def record(name: str, steps: list[Any]) -> None:
         walls, cpus = [], []
@@ -186,7 +187,8 @@ def measure(keys: str) -> dict[str, Any]:
     one_channel = len(editor.selected_keys)
     bar.set_tool("blend")
     send(slider, press, centre, left, left)
-    positions = [QPointF(centre.x() + pixels * cycle[i % len(cycle)], centre.y()) for i in range(STEPS + WARMUP)]
+    positions = [QPointF(centre.x() + pixels * cycle[i % len(cycle)], centre.y())
+                 for i in range(STEPS + WARMUP)]
     record("tween_one_channel", [lambda p=p: send(slider, move, p, none, left) for p in positions])
     send(slider, release, positions[-1], left, none)
     settle()
@@ -208,7 +210,9 @@ def measure(keys: str) -> dict[str, Any]:
             raise RuntimeError(f"the {kind} dialog did not open")
         settle()
         values = FILTER_VALUES[kind]
-        steps = [lambda v=values[i % len(values)]: dialog.box.setValue(v) for i in range(FILTER_STEPS + WARMUP)]
+        box = dialog.box
+        sequence = [values[i % len(values)] for i in range(FILTER_STEPS + WARMUP)]
+        steps = [lambda v=v, box=box: box.setValue(v) for v in sequence]
         record(f"filter_{kind}", steps)
         dialog.reject()
         settle()
@@ -268,8 +272,9 @@ def rows_for(keys: str, f: dict[str, Any]) -> list[Row]:
             f"{g['cpu_ms'] / base['cpu_ms']:.2f}x the key drag's (wall {g['ms'] / base['ms']:.2f}x); "
             f"of it the rule alone (engine.edits) {f['rule_ms'][name]:.2f} ms CPU"))
     rows.append(Row(f"Euler filter, the rule alone ({where})", f["rule_ms"]["euler"], "ms", "", None,
-                    f"engine.edits.filters.euler_filter on {counts['filter_keys']:,} selected keys (3 objects), "
-                    "CPU time; it changes nothing on this capture (already continuous), so nothing is redrawn"))
+                    f"engine.edits.filters.euler_filter on {counts['filter_keys']:,} selected keys "
+                    "(3 objects), CPU time; it changes nothing on this capture (already continuous), so "
+                    "nothing is redrawn"))
     return rows
 
 

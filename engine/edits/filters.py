@@ -49,7 +49,7 @@ from engine.capture.euler import continuous_euler_many
 from engine.edits.keys import EditResult
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
-from engine.model.curves import Channel, Interpolant, interpolate
+from engine.model.curves import Channel, Interpolant, PackedCurves
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
 from engine.signal import gaussian_filter1d, next_fast_len
@@ -302,14 +302,6 @@ def _subset(channel: Channel, keep: np.ndarray) -> Channel:
     return Channel.make(channel.times[keep], channel.values[keep], modes, handles)
 
 
-def _decimated(channel: Channel, indices: list[int], tolerance: float,
-               interpolant: Interpolant) -> np.ndarray:
-    """The keep mask of one channel's decimation."""
-    removable = np.zeros(len(channel), dtype=bool)
-    removable[indices] = True
-    return _removed_in_batches(channel, removable, tolerance, interpolant, flat_only=False)
-
-
 def decimate_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) -> EditResult:
     """As few of the selected keys kept as a greedy removal finds (see the module docstring) such that
     each channel's curve stays within ``tolerance`` degrees of the original at every sample;
@@ -327,66 +319,90 @@ def decimate_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) 
     """
     tol = _tolerance(tolerance)
     chosen = _chosen(selected)
-    return _drop(motion, chosen, lambda ch, ids: _decimated(ch, ids, tol, motion.interpolant),
-                 f"Decimate ({tol:g} degrees)")
+    return _drop(motion, chosen, _masks(chosen, motion, tol, flat_only=False), f"Decimate ({tol:g} degrees)")
 
 
-def _removed_in_batches(channel: Channel, removable: np.ndarray, tolerance: float, interpolant: Interpolant,
-                        flat_only: bool) -> np.ndarray:
-    """The keep mask after removing ``removable`` keys bottom-up while the curve stays within
-    ``tolerance`` of the original at every sample, in batches: each batch tries every fourth
-    kept key at once (one evaluation of the curve) and keeps out those whose removal stayed
-    within the tolerance between the kept keys two either side (the only samples a removal can
-    change: PCHIP slopes, their end rule and automatic handles read the neighbours; four kept
-    keys apart, two removals never change the same piece). Batches run at offsets 0..3 until a
-    round removes nothing. ``flat_only``: only keys within ``tolerance`` of the values of their
-    kept neighbours are tried (Blender's Clean Keys)."""
-    t, v = channel.times, channel.values
-    n = t.size
-    keep = np.ones(n, dtype=bool)
-    q = sample_times(channel)
-    target = channel.evaluate(q, interpolant)
-    modes, handles = channel.modes, channel.handles
-    removable = removable.copy()
-    removable[0] = False  # a channel's first key stays (its range starts there)
-    if not flat_only:
-        removable[n - 1] = False
+def _removed_in_batches(channels: list[Channel], removables: list[np.ndarray], tolerance: float,
+                        interpolant: Interpolant, flat_only: bool) -> list[np.ndarray]:
+    """Each channel's keep mask after removing its ``removable`` keys bottom-up while its curve
+    stays within ``tolerance`` of the original at every sample, in batches.
+
+    A batch tries every fourth kept key of every channel at once (one evaluation of all the
+    channels' curves) and keeps out those whose removal stayed within the tolerance between the
+    kept keys two either side: the only samples a removal can change (PCHIP slopes, their end
+    rule and automatic handles read the neighbours; four kept keys apart, two removals never
+    change the same piece). Batches run at offsets 0..3 until a round removes nothing; a key
+    needed once stays. ``flat_only``: only keys within ``tolerance`` of their kept neighbours'
+    values are tried (Blender's Clean Keys); otherwise a channel's last key stays too.
+    """
+    times = [c.times for c in channels]
+    values = [c.values for c in channels]
+    samples = [sample_times(c) for c in channels]
+    grid: FloatArray = np.unique(np.concatenate(samples))
+    at = [np.searchsorted(grid, q) for q in samples]  # each channel's samples on the shared grid
+    target = PackedCurves.from_channels(channels).evaluate(grid, interpolant)
+    keeps = [np.ones(len(c), dtype=bool) for c in channels]
+    removables = [r.copy() for r in removables]
+    for r in removables:
+        r[0] = False  # a channel's first key stays (its range starts there)
+        if not flat_only:
+            r[-1] = False
     while True:
         removed = False
         for offset in range(4):
-            kept = np.flatnonzero(keep)
-            positions = np.arange(offset, kept.size, 4)
-            positions = positions[removable[kept[positions]]]
-            if flat_only and positions.size:
-                here = v[kept[positions]]
-                before = v[kept[positions - 1]]
-                after = v[kept[np.minimum(positions + 1, kept.size - 1)]]
-                flat = (np.abs(here - before) <= tolerance) & (np.abs(here - after) <= tolerance)
-                positions = positions[flat]
-            if positions.size == 0:
+            tried: list[tuple[int, np.ndarray, np.ndarray]] = []  # (channel, kept, positions)
+            trials: list[Channel] = []
+            for c, (keep, removable) in enumerate(zip(keeps, removables, strict=True)):
+                kept = np.flatnonzero(keep)
+                positions = np.arange(offset, kept.size, 4)
+                positions = positions[removable[kept[positions]]]
+                if flat_only and positions.size:
+                    v = values[c]
+                    here = v[kept[positions]]
+                    before = v[kept[positions - 1]]
+                    after = v[kept[np.minimum(positions + 1, kept.size - 1)]]
+                    positions = positions[(np.abs(here - before) <= tolerance)
+                                          & (np.abs(here - after) <= tolerance)]
+                if positions.size == 0:
+                    continue
+                trial = keep.copy()
+                trial[kept[positions]] = False
+                ch = channels[c]
+                trials.append(Channel(times[c][trial], values[c][trial],
+                                      None if ch.modes is None else ch.modes[trial],
+                                      None if ch.handles is None else ch.handles[trial]))
+                tried.append((c, kept, positions))
+            if not trials:
                 continue
-            trial = keep.copy()
-            trial[kept[positions]] = False
-            curve = interpolate(t[trial], v[trial], q, interpolant, None if modes is None else modes[trial],
-                                None if handles is None else handles[trial])
-            err = np.abs(curve - target)
-            lo = np.searchsorted(q, t[kept[np.maximum(positions - 2, 0)]], side="left")
-            hi = np.searchsorted(q, t[kept[np.minimum(positions + 2, kept.size - 1)]], side="right")
-            for j, a, b in zip(positions.tolist(), lo.tolist(), hi.tolist(), strict=True):
-                if b <= a or float(err[a:b].max()) <= tolerance:
-                    keep[kept[j]] = False
-                    removed = True
-                else:
-                    removable[kept[j]] = False  # needed once, it stays (no second try)
+            curves = PackedCurves.from_channels(trials).evaluate(grid, interpolant)
+            for (c, kept, positions), curve in zip(tried, curves, strict=True):
+                q = samples[c]
+                err = np.append(np.abs(curve[at[c]] - target[c][at[c]]), 0.0)
+                t = times[c]
+                # Each removal's samples: from the kept key two before to the one two after,
+                # that one excluded (a kept key is on both curves: no error there), to the end
+                # after a channel's last keys. Disjoint, so one reduceat finds every maximum.
+                lo = np.searchsorted(q, t[kept[np.maximum(positions - 2, 0)]], side="left")
+                hi = np.searchsorted(q, t[kept[np.minimum(positions + 2, kept.size - 1)]], side="left")
+                hi[positions + 2 > kept.size - 1] = q.size
+                worst = np.maximum.reduceat(err, np.stack([lo, hi], axis=1).reshape(-1))[0::2]
+                ok = (worst <= tolerance) | (hi <= lo)
+                keeps[c][kept[positions[ok]]] = False
+                removables[c][kept[positions[~ok]]] = False  # needed once, it stays (no second try)
+                removed |= bool(ok.any())
         if not removed:
-            return keep
+            return keeps
 
 
-def _cleaned(channel: Channel, indices: list[int], tolerance: float, interpolant: Interpolant) -> np.ndarray:
-    """The keep mask of one channel's clean."""
-    removable = np.zeros(len(channel), dtype=bool)
-    removable[indices] = True
-    return _removed_in_batches(channel, removable, tolerance, interpolant, flat_only=True)
+def _masks(chosen: dict[ChannelKey, list[int]], motion: Motion, tolerance: float,
+           flat_only: bool) -> list[np.ndarray]:
+    channels = [motion.rotations[key] for key in chosen]
+    removables = []
+    for channel, indices in zip(channels, chosen.values(), strict=True):
+        removable = np.zeros(len(channel), dtype=bool)
+        removable[indices] = True
+        removables.append(removable)
+    return _removed_in_batches(channels, removables, tolerance, motion.interpolant, flat_only)
 
 
 def clean_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) -> EditResult:
@@ -405,18 +421,16 @@ def clean_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) -> 
     """
     tol = _tolerance(tolerance)
     chosen = _chosen(selected)
-    return _drop(motion, chosen, lambda ch, ids: _cleaned(ch, ids, tol, motion.interpolant),
-                 f"Clean ({tol:g} degrees)")
+    return _drop(motion, chosen, _masks(chosen, motion, tol, flat_only=True), f"Clean ({tol:g} degrees)")
 
 
-def _drop(motion: Motion, chosen: dict[ChannelKey, list[int]],
-          masks: Callable[[Channel, list[int]], np.ndarray], what: str) -> EditResult:
+def _drop(motion: Motion, chosen: dict[ChannelKey, list[int]], masks: list[np.ndarray],
+          what: str) -> EditResult:
     new = motion
     removed = 0
     selection: set[KeyRef] = set()
-    for key, indices in chosen.items():
+    for (key, indices), keep in zip(chosen.items(), masks, strict=True):
         channel = motion.rotations[key]
-        keep = masks(channel, indices)
         gone = int((~keep).sum())
         renumber = np.cumsum(keep) - 1
         selection.update((key, int(renumber[i])) for i in indices if keep[i])

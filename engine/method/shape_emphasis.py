@@ -42,6 +42,11 @@ MIN_SIZE = 0.05
 #: (the paper's demos are 24 fps): the same motion at any frame rate gets the same sizes.
 REFERENCE_FPS = 24.0
 
+#: An edit that changes a channel's angles at more key times than this (a tween or a filter
+#: of keys all along it) is redone whole, one packed evaluation, rather than key time by key
+#: time in Python floats (:func:`_shape_work_after`; a key drag changes a handful).
+SCALAR_REDO_KEYS = 48
+
 
 @dataclass(frozen=True)
 class ShapeKey:
@@ -431,6 +436,8 @@ def _shape_work_after(motion: Motion, obj: str,
         lo, hi = int(moved[0]) - REACH, int(moved[-1]) + REACH
         r0 = 0 if lo <= 0 else int(np.searchsorted(times, new.times[lo], side="left"))
         r1 = times.size if hi >= k - 1 else int(np.searchsorted(times, new.times[hi], side="right"))
+        if r1 - r0 > SCALAR_REDO_KEYS:
+            return None  # the packed evaluation of the whole object is cheaper
         query = times[r0:r1].tolist()
         if any(q == 0.0 and math.copysign(1.0, q) < 0.0 for q in query):
             return None  # at -0.0 the packed evaluation's zero signs depend on its neighbours

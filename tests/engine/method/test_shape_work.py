@@ -167,3 +167,32 @@ def test_a_drag_step_recomputes_from_the_kept_work(monkeypatch: pytest.MonkeyPat
     result = emphasize_after(motion, result)
     assert_same_shapes(result.shapes, emphasize(motion).shapes)
     assert taken == [True] * 3 + [False]
+
+
+def test_an_edit_all_along_a_channel_is_redone_whole(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A tween of every other key changes the angles at most key times: the kept work is not
+    used (Python floats key by key would cost more than one packed evaluation); equal all the same."""
+    from engine.method.shape_emphasis import SCALAR_REDO_KEYS
+
+    motion = _motion(5, "pchip")
+    times = np.arange(0.0, 3.0 * (SCALAR_REDO_KEYS + 10), 3.0)
+    values = 20.0 * np.sin(times / 17.0)
+    motion = motion.with_channel("shin", "y", Channel.make(times, values))
+    result = emphasize(motion)
+    _ = result.shapes
+    taken: list[bool] = []
+    real = emphasis_module._shape_work_after
+
+    def spy(*args: Any) -> Any:
+        done = real(*args)
+        taken.append(done is not None)
+        return done
+
+    monkeypatch.setattr(emphasis_module, "_shape_work_after", spy)
+    for step in range(2):
+        changed = values.copy()
+        changed[1::2] += 2.0 * (step + 1)
+        motion = motion.with_channel("shin", "y", Channel.make(times, changed))
+        result = emphasize_after(motion, result)
+        assert_same_shapes(result.shapes, emphasize(motion).shapes)
+    assert taken[-1] is False

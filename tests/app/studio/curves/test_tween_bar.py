@@ -227,13 +227,18 @@ def test_cancel_puts_the_keys_back(bar_window, qtbot) -> None:  # type: ignore[n
     assert window.curve_editor.selected_keys == set(MIDDLE)
 
 
-def test_euler_filter_from_the_menu_unwraps_and_undoes(bar_window) -> None:  # type: ignore[no-untyped-def]
+def test_euler_filter_from_the_menu_unwraps_and_undoes(bar_window, qtbot) -> None:  # type: ignore[no-untyped-def]
     window = bar_window
     document = window.document
     flipped = document.motion.with_channel("waist", "x", Channel.make([0, 16, 32], [170, -175, -170]))
     document.apply(flipped, "test: flipped")
-    action = next(a for a in window.curve_tools_menu.actions() if a.text().startswith("&Euler filter"))
-    action.trigger()
+    # Clicked as a user does: the menu bar's Curve tools, then the entry.
+    bar, menu = window.menuBar(), window.curve_tools_menu
+    QTest.mouseClick(bar, Qt.MouseButton.LeftButton, pos=bar.actionGeometry(menu.menuAction()).center())
+    qtbot.waitUntil(menu.isVisible, timeout=3000)
+    action = next(a for a in menu.actions() if a.text().startswith("&Euler filter"))
+    QTest.mouseClick(menu, Qt.MouseButton.LeftButton, pos=menu.actionGeometry(action).center())
+    qtbot.waitUntil(lambda: not menu.isVisible(), timeout=3000)
     assert document.motion.rotations[WAIST].values.tolist() == [170, 185, 190]
     assert document.undo_stack.count() == 2
     _undo(window)

@@ -1334,6 +1334,9 @@ class CurveEditor(QWidget):
         keys known) the selected keys keep their indices (a typed or nudged key); otherwise
         each selected (and the active) key becomes the new key at its frame, or leaves the
         selection."""
+        if old is not None and len(old) == len(new):
+            return  # the same count: every selected (and the active) key keeps its index
+
         def renumbered(index: int) -> int | None:
             if old is None or len(old) == len(new):  # no previous keys drawn (a drag's end): as they were
                 return index if index < len(new) else None

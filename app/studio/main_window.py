@@ -406,8 +406,6 @@ class MainWindow(QMainWindow):
         edit.addAction(self.bake_action)
         self.interpolation_menu = self.curve_editor.interpolation.edit_menu(self)
         edit.addMenu(self.interpolation_menu)
-        self.curve_tools_menu = self.curve_editor.curve_tools.menu(self)  # tween tools, filters
-        bar.addMenu(self.curve_tools_menu)
 
         view = bar.addMenu("&View")
         self.overlay_action = QAction("&Overlay the original as a ghost", self)
@@ -463,6 +461,8 @@ class MainWindow(QMainWindow):
         self.reset_layout_action.setObjectName("reset_layout")
         view.addAction(self.reset_layout_action)
 
+        self.curve_tools_menu = self.curve_editor.curve_tools.menu(self)  # tween tools, filters
+        bar.addMenu(self.curve_tools_menu)
         self.capture_menu = CaptureMenu(self)
         bar.addMenu(self.capture_menu.menu)
 

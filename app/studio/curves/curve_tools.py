@@ -27,8 +27,10 @@ from PySide6.QtWidgets import (
     QDialogButtonBox,
     QDoubleSpinBox,
     QFormLayout,
+    QHBoxLayout,
     QLabel,
     QMenu,
+    QSizePolicy,
     QVBoxLayout,
     QWidget,
 )
@@ -139,15 +141,21 @@ class FilterDialog(QDialog):
 
 
 class CurveTools(QObject):
-    """The editor's tween bar (``tween_bar``, above the plot), the Curve tools menu and its keys."""
+    """The editor's tween bar (``tween_bar``, in the key inspector's row above the plot), the
+    Curve tools menu and its keys."""
 
     def __init__(self, editor: CurveEditor) -> None:
         super().__init__(editor)
         self.editor = editor
         self.tween_bar = TweenBar(editor)
-        layout = editor.layout()
-        assert isinstance(layout, QVBoxLayout)
-        layout.insertWidget(layout.count() - 1, self.tween_bar)  # just above the plot
+        # In the key inspector's row above the plot (a row of its own would take the plot's
+        # height, which small windows cannot spare: app.studio.layout).
+        row = editor.inspector.layout()
+        assert isinstance(row, QHBoxLayout)
+        # It takes the row's room left over (never widening the window's minimum: a squeezed window
+        # still fits; the shortcuts and the menu reach the tools whatever its width).
+        self.tween_bar.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        row.addWidget(self.tween_bar, 2)
         self.dialog: FilterDialog | None = None  # the filter dialog open now (tests read it)
 
     def selected(self) -> Selection:

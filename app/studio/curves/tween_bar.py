@@ -1,5 +1,5 @@
-"""The tween bar above the curves: a tool picker and a live slider on the selected keys
-(issue 26; AnimBot, AnimAide, tweenMachine).
+"""The tween bar above the curves (in the key inspector's row): a tool picker and a live
+slider on the selected keys (issue 26; AnimBot, AnimAide, tweenMachine).
 
 The rules are :func:`engine.edits.tween.tween_keys`; this module maps input onto them. One
 slider gesture is one undo step:
@@ -37,6 +37,8 @@ PERCENT = 100
 #: The keys that pick a tool in the curves (with Alt), in :data:`engine.edits.tween.TOOLS` order.
 TOOL_KEYS = (Qt.Key.Key_1, Qt.Key.Key_2, Qt.Key.Key_3, Qt.Key.Key_4)
 LABELS = dict(TOOLS)
+#: The tools' names in the bar's picker (the full labels are its tooltips and the menu's).
+SHORT = {"tween": "tween", "blend": "blend", "push": "push/pull", "ease": "ease"}
 
 
 class TweenBar(QWidget):
@@ -52,13 +54,19 @@ class TweenBar(QWidget):
         self.tool_box = QComboBox()
         self.tool_box.setObjectName("tween_tool")
         for number, (tool, label) in enumerate(TOOLS, start=1):
-            self.tool_box.addItem(f"{label} (Alt+{number})", tool)
-        self.tool_box.setToolTip("The tween tool the slider drives on the selected keys")
+            self.tool_box.addItem(SHORT[tool], tool)
+            self.tool_box.setItemData(number - 1, f"{label} (Alt+{number} in the curves)",
+                                      Qt.ItemDataRole.ToolTipRole)
+        # Narrow: the bar shares the key inspector's row, and a small window must still fit it.
+        self.tool_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToContents)
+        self.tool_box.setToolTip("The tween tool the slider drives on the selected keys: "
+                                 + "; ".join(f"{label} (Alt+{n})" for n, (_t, label) in enumerate(TOOLS, 1)))
         self.slider = QSlider(Qt.Orientation.Horizontal)
         self.slider.setObjectName("tween_slider")
         self.slider.setRange(-PERCENT, PERCENT)
         self.slider.setSingleStep(1)
         self.slider.setPageStep(10)
+        self.slider.setMinimumWidth(40)
         self.slider.setToolTip("Drag (or arrows, Page Up / Down) to preview on the selected keys; release "
                                "(or Return) commits one undo step, Escape cancels")
         self.amount_label = QLabel()

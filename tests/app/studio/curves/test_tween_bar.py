@@ -52,6 +52,7 @@ def test_the_bar_sits_above_the_plot_with_every_tool(bar_window) -> None:  # typ
     tools = bar_window.curve_editor.curve_tools
     bar = tools.tween_bar
     assert bar.isVisible() and bar.slider.value() == 0
+    assert bar.parentWidget() is bar_window.curve_editor.inspector  # in its row, above the plot
     assert bar.mapTo(bar_window, bar.rect().bottomLeft()).y() <= \
         bar_window.curve_editor.plot.mapTo(bar_window, bar_window.curve_editor.plot.rect().topLeft()).y()
     tools_listed = [bar.tool_box.itemData(i) for i in range(bar.tool_box.count())]

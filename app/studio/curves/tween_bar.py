@@ -10,7 +10,7 @@ slider gesture is one undo step:
   held cancels (the keys go back, the release then does nothing);
 * keyboard (the slider focused: Alt+1..4 in the curves, or a click): the arrows (1 %), Page
   Up / Page Down (10 %), Home / End change the value and preview the same way; Return commits,
-  Escape cancels, and so does leaving the slider (commits).
+  Escape cancels; leaving the slider or a Ctrl shortcut (Ctrl+Z) commits first.
 
 After each gesture the slider goes back to 0 (no change for blend, push and ease; the middle
 for tween), without a preview.
@@ -171,6 +171,9 @@ class TweenBar(QWidget):
                 if event.key() in (Qt.Key.Key_Return, Qt.Key.Key_Enter):
                     self.commit()
                     return True
+            elif (kind == QEvent.Type.ShortcutOverride and isinstance(event, QKeyEvent)
+                  and event.modifiers() & Qt.KeyboardModifier.ControlModifier):
+                self.commit()  # a window shortcut (Ctrl+Z) acts on the committed step, not mid-gesture
             elif kind == QEvent.Type.FocusOut and not self.slider.isSliderDown():
                 self.commit()
         return False

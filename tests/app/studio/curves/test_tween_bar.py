@@ -136,6 +136,21 @@ def test_alt_number_picks_a_tool_and_the_arrows_step_it_live(bar_window, key, to
     assert window.document.motion is base
 
 
+def test_ctrl_z_mid_gesture_commits_the_step_then_undoes_it(bar_window) -> None:  # type: ignore[no-untyped-def]
+    window = bar_window
+    editor = window.curve_editor
+    bar = editor.curve_tools.tween_bar
+    base = window.document.motion
+    editor.plot.setFocus()
+    QTest.keyClick(editor.plot, Qt.Key.Key_2, ALT)
+    QTest.keyClick(bar.slider, Qt.Key.Key_PageUp)
+    assert bar.gesture_open() and _value(window) == pytest.approx(-9.0)
+    QTest.keyClick(bar.slider, Qt.Key.Key_Z, CTRL)  # the window's undo, the slider focused
+    assert not bar.gesture_open()
+    assert window.document.motion is base
+    assert window.document.undo_stack.count() == 1 and window.document.undo_stack.index() == 0
+
+
 def test_keyboard_escape_cancels_and_no_selection_says_so(bar_window) -> None:  # type: ignore[no-untyped-def]
     window = bar_window
     editor = window.curve_editor

@@ -466,6 +466,8 @@ class MainWindow(QMainWindow):
 
         self.navigation_menu = NavigationMenu(self.curve_editor.navigation, self)  # key jumps, preview range
         bar.addMenu(self.navigation_menu)
+        self.curve_tools_menu = self.curve_editor.curve_tools.menu(self)  # tween tools, filters
+        bar.addMenu(self.curve_tools_menu)
         self.capture_menu = CaptureMenu(self)
         bar.addMenu(self.capture_menu.menu)
 
@@ -784,6 +786,8 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
     selected keys; Shift+Tab snapping on/off; Edit > Transform keys > Scale by factors...;
   T cycles the selected keys' interpolation (pchip, linear, constant); N normalizes to -1..1;
   right-click a key for its menu (interpolation, copy, delete);
+  tween bar: Alt+1..4 tween / blend / push-pull / ease on the slider (drag it, or arrows and
+  Page Up / Down; Return or release commits, Escape cancels); Alt+O smooths (Curve tools menu);
   click the time ruler or drag the yellow line to scrub.
   Up / Down with no key selected, or Ctrl+Up / Ctrl+Down anywhere: jump to the next / previous key;
   Ctrl+P preview range (the selected keys, or drag a box; P on the key strip), Alt+P clears it;

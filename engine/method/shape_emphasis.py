@@ -43,6 +43,7 @@ MIN_SIZE = 0.05
 REFERENCE_FPS = 24.0
 
 
+
 @dataclass(frozen=True)
 class ShapeKey:
     """Equation 7 at one object key: ``size`` with its ``check`` sign and chosen ``axis``.
@@ -394,8 +395,9 @@ def _bits(values: FloatArray) -> npt.NDArray[np.int64]:
 
 
 #: Beyond this many key times to evaluate again (many keys moved at once: a G on a whole
-#: channel), :func:`shape_work_after` declines and the vectorised path computes afresh,
-#: which is then quicker than the scalar evaluation (the same values either way).
+#: channel, a tween or a filter of keys all along it), :func:`shape_work_after` declines and
+#: the vectorised path computes afresh, which is then quicker than the scalar evaluation (the
+#: same values either way).
 SCALAR_QUERIES = 96
 
 
@@ -438,7 +440,7 @@ def shape_work_after(motion: Motion, obj: str,
         r0 = 0 if lo <= 0 else int(np.searchsorted(times, new.times[lo], side="left"))
         r1 = times.size if hi >= k - 1 else int(np.searchsorted(times, new.times[hi], side="right"))
         if r1 - r0 > SCALAR_QUERIES:
-            return None
+            return None  # the packed evaluation of the whole object is cheaper
         query = times[r0:r1].tolist()
         if any(q == 0.0 and math.copysign(1.0, q) < 0.0 for q in query):
             return None  # at -0.0 the packed evaluation's zero signs depend on its neighbours

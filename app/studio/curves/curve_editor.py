@@ -25,7 +25,7 @@ Mouse and keys
   key there, I one at the playhead on every shown channel; Ctrl+C / Ctrl+V copy and
   paste at the playhead (Ctrl+Shift+V: keeping the offset from it); the arrow keys
   nudge (a frame, or a degree; Shift: ten); S scales the selection; T cycles the selected
-  keys' interpolation (pchip, linear, constant); a right click on a key opens its menu.
+  keys' interpolation (pchip, linear, constant, Bézier); V sets their handle type; a right click on a key opens its menu.
 - click or drag the time ruler (or the yellow line) to scrub.
 
 The rules are :mod:`engine.edits`; the input items are :mod:`app.studio.curves.key_items`
@@ -375,6 +375,9 @@ class CurveEditor(QWidget):
         document.selection_changed.connect(self._on_selection)
         document.replaced.connect(self._on_replaced)
         document.gesture_ended.connect(self._on_gesture_ended)
+        from app.studio.curves.handle_items import BezierHandles  # Bézier handles: drawn, dragged, V
+
+        self.bezier_handles = BezierHandles(self)
         self.rebuild()
         # A fixed view (no auto-range): edits then redraw the curves without re-fitting the axes.
         self.frame_all()
@@ -1112,6 +1115,8 @@ class CurveEditor(QWidget):
         touched = {k[0] for k in new ^ self.selected_keys}
         self.selected_keys = new
         self._restyle_keys(touched)
+        if hasattr(self, "bezier_handles"):
+            self.bezier_handles.refresh()
 
     def click_key(self, ref: KeyRef, extend: bool, remove: bool = False) -> None:
         """A click on a key: select it alone, toggle it (``extend``, Shift) or drop it
@@ -1392,6 +1397,8 @@ class CurveEditor(QWidget):
             self.frame_selected()
         elif key == Qt.Key.Key_Escape and self._drag is not None:
             self.cancel_key_drag()
+        elif key == Qt.Key.Key_Escape and self.bezier_handles.drag is not None:
+            self.bezier_handles.cancel_drag()
         elif key == Qt.Key.Key_A and alt:
             self.set_key_selection(set())
         elif key == Qt.Key.Key_A:
@@ -1406,6 +1413,8 @@ class CurveEditor(QWidget):
             self.copy_selected()
         elif key == Qt.Key.Key_V and ctrl:
             self.paste(relative=shift)
+        elif key == Qt.Key.Key_V and not alt:
+            self.bezier_handles.open_type_menu()
         elif key == Qt.Key.Key_S and not (ctrl or alt):
             self.open_scale_dialog()
         elif key == Qt.Key.Key_T and not (ctrl or alt):

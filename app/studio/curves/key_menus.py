@@ -4,7 +4,7 @@ The rules are :mod:`engine.edits.interpolation`; this module maps input onto the
 
 * Edit > Key interpolation (and the key menu): pchip, linear, constant or the motion's
   default for the selected keys, one undo step;
-* T in the curves cycles the selected keys pchip -> linear -> constant -> pchip;
+* T in the curves cycles the selected keys pchip -> linear -> constant -> Bézier -> pchip;
 * a right click on a key selects it (unless it is already selected) and opens its menu:
   interpolation, copy, delete.
 """
@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from app.studio.curves.curve_editor import CurveEditor
 
 #: The order T steps through.
-CYCLE: tuple[KeyMode, ...] = ("pchip", "linear", "constant")
+CYCLE: tuple[KeyMode, ...] = ("pchip", "linear", "constant", "bezier")
 LABELS = dict(CHOICES)
 
 
@@ -50,7 +50,7 @@ class KeyInterpolation(QObject):
         return result.count
 
     def cycle(self) -> int:
-        """T: pchip -> linear -> constant -> pchip, from the selected keys' current mode (a key
+        """T: pchip -> linear -> constant -> Bézier -> pchip, from the selected keys' current mode (a key
         that follows the motion's interpolant counts as that one; several modes: pchip)."""
         motion = self.editor.document.motion
         chosen = modes_of(motion, self.editor.selected_keys)

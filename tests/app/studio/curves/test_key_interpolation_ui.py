@@ -9,7 +9,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtTest import QTest
 from PySide6.QtWidgets import QApplication, QMenu
 
-from engine.model.curves import CONSTANT, LINEAR, PCHIP
+from engine.model.curves import BEZIER, CONSTANT, LINEAR, PCHIP
 from tests.app.ui_events import key_pixel, mouse_press, mouse_release
 
 WAIST = ("waist", "x")
@@ -29,12 +29,13 @@ def test_t_cycles_the_selected_keys_one_undo_step_each(editor_window) -> None:  
     plot = editor.plot
     plot.setFocus()
     steps = []
-    for _ in range(3):
+    for _ in range(4):
         QTest.keyClick(plot, Qt.Key.Key_T)
         steps.append(_modes(window)[0])
-    assert steps == [LINEAR, CONSTANT, PCHIP]
+    assert steps == [LINEAR, CONSTANT, BEZIER, PCHIP]
     assert _modes(window)[1:] == [0, 0]
     # Constant: the emphasised curve is flat from key 0 to the next point the emphasis put in.
+    document.undo_stack.undo()
     document.undo_stack.undo()
     assert _modes(window)[0] == CONSTANT
     emphasised = document.result().channel(*WAIST).emphasised

@@ -1,0 +1,110 @@
+"""Bézier handles in the studio with real input events: the selected Bézier keys show their
+handles, dragging a handle end moves it (one undo step, Ctrl+Z restores exactly), Escape
+cancels, V opens the handle-type menu."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QPointF, Qt
+from PySide6.QtTest import QTest
+from PySide6.QtWidgets import QApplication, QMenu
+
+from engine.edits.interpolation import set_interpolation
+from engine.model.bezier import ALIGNED, FREE, LEFT_TYPE, RIGHT_TYPE
+from tests.app.ui_events import drag, mouse_move, mouse_press, plot_pixel, pixel_to_data
+
+WAIST = ("waist", "x")
+
+
+def _bezier(window):  # type: ignore[no-untyped-def]
+    """waist.x all Bézier (one undo step), key 1 selected; returns the motion after it."""
+    document, editor = window.document, window.curve_editor
+    keys = {(WAIST, i) for i in range(3)}
+    document.apply(set_interpolation(document.motion, keys, "bezier").motion, "Bézier")
+    editor.set_key_selection({(WAIST, 1)})
+    QApplication.processEvents()
+    return document.motion
+
+
+def test_t_reaches_bezier_and_the_selected_key_shows_its_handles(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor = window.curve_editor
+    editor.set_key_selection({(WAIST, 1)})
+    assert editor.bezier_handles.shown == []  # a pchip key has no handles to show
+    editor.plot.setFocus()
+    for _ in range(3):
+        QTest.keyClick(editor.plot, Qt.Key.Key_T)
+    assert window.document.motion.rotations[WAIST].mode_codes().tolist() == [0, 4, 0]
+    assert editor.bezier_handles.shown == [((WAIST, 1), "left"), ((WAIST, 1), "right")]
+    x, y = editor.bezier_handles.ends.getData()
+    # Key 1 (16, -10) is a minimum: auto-clamped handles are flat, 16 / 2.5614 frames long.
+    np.testing.assert_allclose(x, [16 - 16 / 2.5614, 16 + 16 / 2.5614])
+    np.testing.assert_allclose(y, [-10.0, -10.0])
+
+
+def test_dragging_a_handle_end_is_one_undo_step(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    document, editor = window.document, window.curve_editor
+    before = _bezier(window)
+    steps = document.undo_stack.count()
+    start = plot_pixel(editor.plot, *editor.bezier_handles.end_point((WAIST, 1), "right"))
+    end = QPointF(start.x(), start.y() - 60.0)
+    changes: list[object] = []
+    document.changed.connect(lambda: changes.append(document.motion))
+    drag(editor.plot.viewport(), start, end, steps=6)
+    QApplication.processEvents()
+    assert len(changes) >= 3  # it emitted while moving
+    assert document.undo_stack.count() == steps + 1
+    channel = document.motion.rotations[WAIST]
+    rows = channel.handle_rows()
+    assert rows[1, LEFT_TYPE] == ALIGNED and rows[1, RIGHT_TYPE] == ALIGNED  # auto-clamped dragged
+    _t, v = pixel_to_data(editor.plot, end)
+    assert channel.handle_points()[1, 3] == pytest.approx(v, abs=0.5)
+    left = channel.handle_points()[1, :2] - [16.0, -10.0]
+    right = channel.handle_points()[1, 2:] - [16.0, -10.0]
+    assert left[0] * right[1] - left[1] * right[0] == pytest.approx(0.0, abs=1e-9)  # colinear
+    # The drawn curve follows: the emphasised curve is redone from the new handles.
+    assert document.result().channel(*WAIST).original == channel
+    document.undo_stack.undo()
+    assert document.motion is before
+
+
+def test_escape_cancels_a_handle_drag(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    document, editor = window.document, window.curve_editor
+    before = _bezier(window)
+    steps = document.undo_stack.count()
+    start = plot_pixel(editor.plot, *editor.bezier_handles.end_point((WAIST, 1), "left"))
+    viewport = editor.plot.viewport()
+    mouse_press(viewport, start)
+    for dy in (10, 20, 30):
+        mouse_move(viewport, QPointF(start.x(), start.y() + dy))
+    assert document.motion is not before
+    QTest.keyClick(editor.plot, Qt.Key.Key_Escape)
+    assert document.motion is before and document.undo_stack.count() == steps
+
+
+def test_v_opens_the_handle_type_menu(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    document, editor = window.document, window.curve_editor
+    before = _bezier(window)
+    steps = document.undo_stack.count()
+    editor.plot.setFocus()
+    QTest.keyClick(editor.plot, Qt.Key.Key_V)
+    QApplication.processEvents()
+    popup = QApplication.activePopupWidget()
+    assert isinstance(popup, QMenu) and popup is editor.bezier_handles.last_menu
+    assert [a.text() for a in popup.actions()] == ["Free", "Vector", "Aligned", "Automatic", "Auto Clamped"]
+    free = popup.actions()[0]
+    QTest.mouseClick(popup, Qt.MouseButton.LeftButton, pos=popup.actionGeometry(free).center())
+    QApplication.processEvents()
+    rows = document.motion.rotations[WAIST].handle_rows()
+    assert rows[1, LEFT_TYPE] == FREE and rows[1, RIGHT_TYPE] == FREE
+    assert document.undo_stack.count() == steps + 1
+    # Free keeps the handles where they were drawn: the curve does not move.
+    q = np.linspace(0.0, 32.0, 65)
+    np.testing.assert_allclose(document.motion.rotations[WAIST].evaluate(q),
+                               before.rotations[WAIST].evaluate(q), atol=1e-9)
+    document.undo_stack.undo()
+    assert document.motion is before

@@ -15,6 +15,11 @@ appears. Here each control point's time offset and amplitude come from the motio
    frame of the channel, its own key times and its control points' times (evaluated with
    the motion's interpolant; between those it is interpolated like any curve).
 
+Bézier keys: the beat keys keep their modes and handles in ``B`` (so ``B`` and ``E_B`` are
+the curves shaped through them), and ``x`` is evaluated with every key's handles; the dense
+keys of ``x*`` in a Bézier interval are Bézier keys with auto-clamped handles (a key every
+frame: the handles' shape is in their values, not in their handles).
+
 A key inserted on a smooth pass-through is not a beat key: ``B``, the control points and
 ``D`` stay exactly as they were, and the emphasised curve changes only as much as the
 unemphasised curve itself does (``tests/engine/method/test_beat.py`` measures it). A
@@ -89,16 +94,23 @@ def emphasize_packed_beat(
         return emphasised, sites
     keep = codes != _PASS
     beat_times, beat_values, beat_index, lengths = [], [], [], []
+    beat_keys: list[np.ndarray] = []
     for c in redo.tolist():
         lo, hi = int(off[c]), int(off[c + 1])
         chosen = np.flatnonzero(keep[lo:hi])
         beat_times.append(curves.times[lo:hi][chosen])
         beat_values.append(curves.values[lo:hi][chosen])
         beat_index.append(chosen)
+        beat_keys.append(chosen + lo)
         lengths.append(chosen.size)
     beat_off = np.zeros(redo.size + 1, dtype=np.intp)
     np.cumsum(lengths, out=beat_off[1:])
-    coarse = PackedCurves(np.concatenate(beat_times), np.concatenate(beat_values), beat_off)
+    # The beat keys keep their modes and Bézier handles (stored relative to their key), so
+    # B and E_B are the curves the user shaped through them (issue 26: they were dropped).
+    kept = np.concatenate(beat_keys)
+    coarse = PackedCurves(np.concatenate(beat_times), np.concatenate(beat_values), beat_off,
+                          None if curves.modes is None else curves.modes[kept],
+                          None if curves.handles is None else curves.handles[kept])
     e_coarse, s_coarse = emphasize_packed(coarse, t_rate[redo], a_rate[redo], anticipation[redo],
                                           turn[redo], reaction[redo], tolerance)
     # Sites: the coarse key index back to the channel's own key index.

@@ -113,3 +113,32 @@ def test_spacing_setting_and_motion_file() -> None:
     doc = motion_to_document(_beat(motion))
     assert doc["settings"]["spacing"] == "beat"
     assert motion_from_document(doc).settings.spacing == "beat"
+
+
+def test_bezier_beat_keys_keep_their_handles() -> None:
+    """The beat curve B is the Bézier curve through the beat keys with their own handles
+    (issue 26: beat spacing dropped them and shaped B as pchip)."""
+    from engine.method.beat import emphasize_packed_beat
+    from engine.model.bezier import FREE, handle_rows
+    from engine.model.curves import BEZIER, PackedCurves
+
+    t = np.array([0.0, 8.0, 16.0, 32.0])
+    v = np.array([0.0, -5.0, -30.0, 0.0])  # key 1 a pass-through
+    types = np.full(4, FREE)
+    left = np.column_stack([t - 3.0, v + np.array([0.0, 2.0, 0.0, 0.0])])
+    right = np.column_stack([t + 3.0, v + np.array([-9.0, -2.0, 0.0, 0.0])])
+    channel = Channel.make(t, v, [BEZIER] * 4, handle_rows(left, right, types, types, t, v))
+    curves = PackedCurves.from_channels([channel])
+    one = np.ones(1, dtype=bool)
+    rates = np.full(1, 0.5)
+    emphasised, _sites = emphasize_packed_beat(curves, rates, rates, one, one, one, one)
+    beat_keys = [0, 2, 3]
+    coarse = Channel.make(t[beat_keys], v[beat_keys], [BEZIER] * 3, channel.handles[beat_keys])
+    paper, _ = emphasize_packed_beat(PackedCurves.from_channels([coarse]), rates, rates, one, one, one,
+                                     np.zeros(1, dtype=bool))
+    e_b = paper.channel(0)
+    out = emphasised.channel(0)
+    frames = np.arange(0.0, 33.0)
+    expected = channel.evaluate(frames) + e_b.evaluate(frames) - coarse.evaluate(frames)
+    np.testing.assert_allclose(out.evaluate(frames), expected, atol=1e-9)
+    assert out.mode_codes()[:-1].tolist() == [BEZIER] * (out.times.size - 1)

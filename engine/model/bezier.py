@@ -315,22 +315,134 @@ def piece_values(pieces: BezierPieces, piece: IntArray, query: FloatArray) -> Fl
     parameter solved (:func:`_solve_monotone_cubic`), then the value cubic there. A value's
     bits depend on its piece and time alone, not on the others evaluated with it."""
     out = np.empty(query.size)
+    t0, width, a1, a2, a3, v0, c1, c2, c3 = pieces
+    # Per piece, the derivative's coefficients (once, not per value).
+    b2, b3 = 2.0 * a2, 3.0 * a3
     for start in range(0, query.size, _BLOCK):
         k = piece[start: start + _BLOCK]
-        t0, width, a1, a2, a3, v0, c1, c2, c3 = (x[k] for x in pieces)
-        u = query[start: start + _BLOCK] - t0
-        u /= width
+        u = query[start: start + _BLOCK] - t0.take(k)
+        u /= width.take(k)
         np.clip(u, 0.0, 1.0, out=u)
-        s = _solve_monotone_cubic(a1, a2, a3, u)
-        out[start: start + _BLOCK] = v0 + s * (c1 + s * (c2 + s * c3))
+        s = _solve_monotone_cubic(a1.take(k), a2.take(k), a3.take(k), u, b2.take(k), b3.take(k))
+        r = c3.take(k)
+        r *= s
+        r += c2.take(k)
+        r *= s
+        r += c1.take(k)
+        r *= s
+        r += v0.take(k)
+        out[start: start + _BLOCK] = r
     return out
 
 
-def _solve_monotone_cubic(a1: FloatArray, a2: FloatArray, a3: FloatArray, u: FloatArray) -> FloatArray:
+#: A :func:`shape_table`: per piece its shape's row, per shape its first table entry and its
+#: last offset (width - 1), and the table of parameters.
+ShapeTable = tuple[IntArray, IntArray, IntArray, FloatArray]
+
+
+def shape_table(pieces: BezierPieces) -> ShapeTable:
+    """The parameters of every whole-frame offset of every distinct piece shape, for
+    :func:`table_values` (every piece a whole number of frames wide: the caller's
+    obligation).
+
+    The time cubic is solved once per distinct (time cubic, width, offset), not per value:
+    pieces with the same handle times (every automatic handle between evenly spaced keys)
+    share one row of the table.
+    """
+    _t0, width, a1, a2, a3 = pieces[:5]
+    # Distinct rows by a numeric lexsort (np.unique(axis=0) sorts byte strings: far slower).
+    order = np.lexsort((a3, a2, a1, width))
+    rows = np.column_stack([a1, a2, a3, width])[order]
+    new_row = np.ones(order.size, dtype=bool)
+    new_row[1:] = np.any(rows[1:] != rows[:-1], axis=1)
+    shapes = rows[new_row]
+    inverse = np.empty(order.size, dtype=np.intp)
+    inverse[order] = np.cumsum(new_row) - 1
+    w = shapes[:, 3].astype(np.int64)
+    start = np.zeros(w.size + 1, dtype=np.int64)
+    np.cumsum(w, out=start[1:])
+    shape = np.repeat(np.arange(w.size), w)
+    j = np.arange(int(start[-1]), dtype=np.int64) - np.repeat(start[:-1], w)
+    u = j.astype(np.float64)  # q - t0 exactly, as piece_values computes it
+    u /= shapes[shape, 3]
+    np.clip(u, 0.0, 1.0, out=u)
+    table = _solve_monotone_cubic(shapes[shape, 0], shapes[shape, 1], shapes[shape, 2], u)
+    return inverse, start[:-1], w - 1, table
+
+
+def table_values(pieces: BezierPieces, table: ShapeTable, piece: IntArray, offset: IntArray) -> FloatArray:
+    """:func:`piece_values` (the same bits) at the whole-frame times ``t0[piece] + offset``
+    of pieces that start on whole frames (``table`` their :func:`shape_table`; an offset
+    below 0 (before a channel's first key) is clamped onto it, as :func:`piece_values` clamps the
+    parameter; an offset is never past its piece's last whole frame: the caller's obligation).
+    For blocks of a few ten thousand values (temporaries in the CPU cache)."""
+    _t0, _width, _a1, _a2, _a3, v0, c1, c2, c3 = pieces
+    inverse, start, _last, params = table
+    index = np.maximum(offset, 0)  # never past the piece: its queries precede the next key
+    index += start.take(inverse.take(piece))
+    s = params.take(index)
+    r = c3.take(piece)
+    r *= s
+    r += c2.take(piece)
+    r *= s
+    r += c1.take(piece)
+    r *= s
+    r += v0.take(piece)
+    return r
+
+
+#: Plain Newton steps every value takes first (from ``s = u``); a value whose residual is
+#: then above :data:`_SOLVE_TOLERANCE` is solved again by the safeguarded iteration.
+_FAST_STEPS = 3
+
+
+def _solve_monotone_cubic(a1: FloatArray, a2: FloatArray, a3: FloatArray, u: FloatArray,
+                          b2: FloatArray | None = None, b3: FloatArray | None = None) -> FloatArray:
     """``s`` in [0, 1] with ``s (a1 + s (a2 + s a3)) = u`` for a cubic that rises from 0 to 1
-    on [0, 1]: safeguarded Newton steps from ``s = u`` (exact for a linear time cubic), each
-    value frozen once its residual is below :data:`_SOLVE_TOLERANCE` or its bracket closed
-    (so its bits never depend on the other values')."""
+    on [0, 1] (``b2``, ``b3``: ``2 a2`` and ``3 a3`` when the caller has them).
+
+    First :data:`_FAST_STEPS` Newton steps from ``s = u`` (exact for a linear time cubic)
+    on every value at once, the result clipped into [0, 1]; the values whose residual is then above
+    :data:`_SOLVE_TOLERANCE` (a steep or flat stretch: a handle of no time extent) are
+    solved from scratch by safeguarded Newton steps (:func:`_solve_safeguarded`). Either way
+    a value's bits depend on its own cubic and ``u`` alone."""
+    if b2 is None or b3 is None:
+        b2, b3 = 2.0 * a2, 3.0 * a3
+    s = u.copy()
+    f = np.empty_like(u)
+    d = np.empty_like(u)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for _ in range(_FAST_STEPS):
+            # f = s (a1 + s (a2 + s a3)) - u, d = a1 + s (b2 + s b3), in place
+            np.multiply(s, a3, out=f)
+            f += a2
+            f *= s
+            f += a1
+            f *= s
+            f -= u
+            np.multiply(s, b3, out=d)
+            d += b2
+            d *= s
+            d += a1
+            f /= d
+            s -= f
+        np.clip(s, 0.0, 1.0, out=s)
+        np.multiply(s, a3, out=f)
+        f += a2
+        f *= s
+        f += a1
+        f *= s
+        f -= u
+    hard = np.flatnonzero(~(np.abs(f) <= _SOLVE_TOLERANCE))  # also NaN
+    if hard.size:
+        s[hard] = _solve_safeguarded(a1[hard], a2[hard], a3[hard], u[hard])
+    return s
+
+
+def _solve_safeguarded(a1: FloatArray, a2: FloatArray, a3: FloatArray, u: FloatArray) -> FloatArray:
+    """:func:`_solve_monotone_cubic` for the hard values: safeguarded Newton steps from
+    ``s = u``, each value frozen once its residual is below :data:`_SOLVE_TOLERANCE` or its
+    bracket closed (so its bits never depend on the other values')."""
     s = u.copy()
     lo = np.zeros_like(u)
     hi = np.ones_like(u)

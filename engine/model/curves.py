@@ -45,7 +45,17 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import KeyListError
-from engine.model.bezier import HANDLE_COLUMNS, bezier_pieces, effective_handles, frozen_handles, piece_values
+from engine.model.bezier import (
+    HANDLE_COLUMNS,
+    BezierPieces,
+    ShapeTable,
+    bezier_pieces,
+    effective_handles,
+    frozen_handles,
+    piece_values,
+    shape_table,
+    table_values,
+)
 from engine.types import FloatArray as FloatArray
 from engine.types import IntArray as IntArray
 from engine.types import ModeArray as ModeArray
@@ -854,6 +864,12 @@ def _expand_pieces(
         dest[...] = r.reshape(dest.shape)
 
 
+def _only_bezier(modes: ModeArray, last: IntArray) -> bool:
+    """Whether every key but each channel's last starts a Bézier interval."""
+    other = np.flatnonzero(modes != BEZIER)
+    return bool(np.isin(other, last).all()) if other.size <= last.size else False
+
+
 def _evaluate_group(
     curves: PackedCurves, a: int, b: int, method: Interpolant, qs: FloatArray, q_tiled: FloatArray,
     block: int, grid: tuple[float, float] | None, out: FloatArray, frames_first: bool,
@@ -867,8 +883,14 @@ def _evaluate_group(
     # Per key: derivatives, polynomial pieces and runs.
     widths_and_slopes = _widths_and_slopes(sub)
     modes = None if curves.modes is None else curves.modes[p0:p1]
-    pieces: tuple[FloatArray, ...]
-    if modes is not None and modes.any():
+    pieces: tuple[FloatArray, ...] = ()
+    first, last = _first_last(sub_off)
+    # Every interval Bézier: no polynomial pieces at all (each channel's end value is held
+    # after its last key; the Bézier pieces write every other value).
+    all_bezier = modes is not None and _only_bezier(modes, last)
+    if all_bezier:
+        pass
+    elif modes is not None and modes.any():
         pieces = _mixed_pieces(sub, modes, method, widths_and_slopes)
     else:
         d = _derivatives(sub, method, widths_and_slopes)
@@ -877,47 +899,131 @@ def _evaluate_group(
     pos = _queries_before(qs, t, grid)
     # Runs: piece g covers the queries from key g (from the first query, for a
     # channel's first key) to the next key of its channel (to the last query).
-    first, last = _first_last(sub_off)
     runs = np.empty_like(pos)
     runs[:-1] = pos[1:]
     runs[last] = n_q
     runs -= pos
     clamp_start = bool(np.any(pos[first]))  # some channel starts after the first query
     runs[first] += pos[first]
+    if all_bezier:
+        held = sub.values[last]
+        if frames_first:
+            out[:, a:b] = held[None, :]
+        else:
+            out[a:b] = held[:, None]
     # Per value: blocks of channels, so the expanded temporaries stay in cache.
-    for c in range(0, b - a, block):
+    for c in range(0, b - a, block) if not all_bezier else ():
         e = min(c + block, b - a)
         k0, k1 = int(sub_off[c]), int(sub_off[e])
         dest = out[:, a + c: a + e].T if frames_first else out[a + c: a + e]
         _expand_pieces(t[k0:k1], tuple(x[k0:k1] for x in pieces), runs[k0:k1], q_tiled, clamp_start, dest)
     if modes is not None:
         handles = None if curves.handles is None else curves.handles[p0:p1]
-        _overwrite_bezier(sub, modes, handles, pos, runs, qs, out[:, a:b].T if frames_first else out[a:b])
+        dest_ab = out[:, a:b].T if frames_first else out[a:b]
+        _overwrite_bezier(sub, modes, handles, pos, runs, qs, dest_ab, grid, (curves, (a, b)))
 
 
-def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None, pos: IntArray,
-                      runs: IntArray, qs: FloatArray, dest: FloatArray) -> None:
-    """Write the values of the Bézier intervals of ``curves`` into ``dest`` (``(count, n_q)``,
-    any strides), over what the polynomial pieces left there: each interval's run of the
-    sorted queries ``qs`` (``pos``, ``runs`` as :func:`_evaluate_group` computes them)."""
+@dataclass(frozen=True)
+class _BezierSetup:
+    """What a group of channels' Bézier intervals need whatever the queries: the intervals'
+    first keys ``g`` (group-local), their channels, whether each is its channel's first,
+    their pieces, and (keys all on whole frames) their :func:`shape_table`."""
+
+    g: IntArray
+    channel: IntArray
+    starts_channel: npt.NDArray[np.bool_]
+    pieces: BezierPieces
+    table: ShapeTable | None
+
+
+def _bezier_setup(memo_owner: PackedCurves, span: tuple[int, int], curves: PackedCurves, modes: ModeArray,
+                  handles: FloatArray | None) -> _BezierSetup:
+    """The :class:`_BezierSetup` of ``curves`` (channels ``span`` of ``memo_owner``), computed once
+    per ``memo_owner`` and span and kept on it (the curves are immutable: sampling the same
+    curves again, a playback or a second grid, reuses the handles, pieces and table)."""
+    memo: dict[tuple[int, int], _BezierSetup] = memo_owner.__dict__.setdefault("_bezier_memo", {})
+    setup = memo.get(span)
+    if setup is not None:
+        return setup
     first, last = _first_last(curves.offsets)
     bez = modes == BEZIER
     bez[last] = False  # a channel's last key starts no interval
-    g = np.flatnonzero(bez & (runs > 0))
-    if g.size == 0:
-        return
-    # Per Bézier piece: its channel and its first query (a channel's first piece also covers
-    # the queries before its first key: clamped onto it, the key's value).
+    g = np.flatnonzero(bez)
     channel = np.searchsorted(curves.offsets, g, side="right") - 1
-    start = np.where(g == first[channel], 0, pos[g])
-    n = runs[g]
-    piece = np.repeat(np.arange(g.size), n)
-    within = np.arange(piece.size) - np.repeat(np.cumsum(n) - n, n)
-    query_index = start[piece] + within
     t, v = curves.times, curves.values
     points = effective_handles(t, v, curves.offsets, handles)
     pieces = bezier_pieces(t[g], v[g], t[g + 1], v[g + 1], points[g, 2:4], points[g + 1, 0:2])
-    dest[channel[piece], query_index] = piece_values(pieces, piece, qs[query_index])
+    whole = (bool(np.all(np.floor(t[g]) == t[g])) and bool(np.all(np.floor(t[g + 1]) == t[g + 1]))
+             and bool(np.all(np.abs(t[g]) < 2.0**52)))
+    table = shape_table(pieces) if whole and g.size else None
+    setup = _BezierSetup(g, channel, g == first[channel], pieces, table)
+    memo[span] = setup
+    return setup
+
+
+def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None, pos: IntArray,
+                      runs: IntArray, qs: FloatArray, dest: FloatArray,
+                      grid: tuple[float, float] | None = None,
+                      memo: tuple[PackedCurves, tuple[int, int]] | None = None) -> None:
+    """Write the values of the Bézier intervals of ``curves`` into ``dest`` (``(count, n_q)``,
+    any strides), over what the polynomial pieces left there: each interval's run of the
+    sorted queries ``qs`` (``pos``, ``runs`` as :func:`_evaluate_group` computes them;
+    ``grid`` :func:`_uniform_grid`'s of ``qs``; ``memo``: the curves and channel span whose
+    :func:`_bezier_setup` ``curves`` is, to keep it there)."""
+    owner, span = memo if memo is not None else (curves, (0, curves.count))
+    setup = _bezier_setup(owner, span, curves, modes, handles)
+    hit = np.flatnonzero(runs.take(setup.g) > 0)
+    if hit.size == 0:
+        return
+    every = hit.size == setup.g.size
+    g = setup.g if every else setup.g[hit]
+    channel = setup.channel if every else setup.channel[hit]
+    piece_of = None if every else hit  # values index the setup's pieces
+    # Per Bézier piece its first query (a channel's first piece also covers the queries
+    # before its first key: clamped onto it, the key's value).
+    start = np.where(setup.starts_channel if every else setup.starts_channel[hit], 0, pos[g])
+    n = runs[g]
+    t = curves.times
+    pieces = setup.pieces
+    first_q = float(qs[0]) if qs.size else 0.0
+    table = None
+    if (setup.table is not None and grid is not None and grid[1] == 1.0 and first_q.is_integer()
+            and abs(first_q) < 2.0**52):
+        # Whole frames at whole-frame keys: one solve per distinct piece shape and offset.
+        table = setup.table
+        key_frame = t[g].astype(np.int64)
+    contiguous = dest.flags.c_contiguous
+    flat_dest = dest.reshape(-1) if contiguous else dest.T.reshape(-1) if dest.T.flags.c_contiguous else None
+    row = dest.shape[1] if contiguous else dest.shape[0]
+    ends = np.cumsum(n)
+    p0 = 0
+    while p0 < g.size:  # blocks of pieces with about _BLOCK_VALUES values: temporaries in cache
+        done = int(ends[p0 - 1]) if p0 else 0
+        p1 = max(int(np.searchsorted(ends, done + _BLOCK_VALUES, side="right")), p0 + 1)
+        runs_here = n[p0:p1]
+        local = np.repeat(np.arange(p0, p1), runs_here)  # into g, channel, start, n
+        piece = local if piece_of is None else piece_of.take(local)  # into the setup's pieces
+        # Each value's query: its piece's first query plus its place in the piece's run.
+        query_index = np.arange(local.size)
+        query_index += np.repeat(start[p0:p1] - (ends[p0:p1] - runs_here - done), runs_here)
+        if table is not None:
+            offset = query_index + int(first_q)
+            offset -= key_frame.take(local)
+            values = table_values(pieces, table, piece, offset)
+        else:
+            values = piece_values(pieces, piece, qs[query_index])
+        lane = channel.take(local)
+        if flat_dest is not None and contiguous:  # (count, n_q) rows: one flat scatter
+            lane *= row
+            lane += query_index
+            flat_dest[lane] = values
+        elif flat_dest is not None:  # a frames-first result's transposed view
+            query_index *= row
+            query_index += lane
+            flat_dest[query_index] = values
+        else:
+            dest[lane, query_index] = values
+        p0 = p1
 
 
 def _hermite_shared_grid(

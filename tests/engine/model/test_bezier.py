@@ -184,3 +184,33 @@ def test_auto_clamped_never_leaves_its_neighbouring_keys(values: list[float], ga
     v = np.asarray(values)
     lo, hi = np.minimum(v[g], v[g + 1]), np.maximum(v[g], v[g + 1])
     assert np.all(y >= lo - 1e-9) and np.all(y <= hi + 1e-9)
+
+
+def test_whole_frames_take_the_shape_table_with_the_same_bits() -> None:
+    """Whole-frame queries on whole-frame keys solve once per piece shape (shape_table); the
+    values are bit for bit those of the per-value solve (a query off the grid forces it)."""
+    from engine.model.bezier import FREE, handle_rows
+    from engine.model.curves import BEZIER, PackedCurves
+
+    rng = np.random.default_rng(7)
+    channels = []
+    for c in range(12):
+        t = np.cumsum(rng.integers(1, 9, 10)).astype(float) - 3.0 * c
+        v = rng.normal(0.0, 20.0, t.size)
+        if c % 3 == 0:
+            channels.append(Channel.make(t, v, [BEZIER] * t.size))  # auto-clamped
+            continue
+        types = np.full(t.size, FREE)
+        left = np.column_stack([t - rng.uniform(0.0, 6.0, t.size), v + rng.normal(0, 9, t.size)])
+        right = np.column_stack([t + rng.uniform(0.0, 6.0, t.size), v + rng.normal(0, 9, t.size)])
+        right[::4, 0] = t[::4]  # no time extent: the safeguarded solve
+        channels.append(Channel.make(t, v, [BEZIER] * t.size, handle_rows(left, right, types, types, t, v)))
+    packed = PackedCurves.from_channels(channels)
+    frames = np.arange(-40.0, 90.0)
+    on_grid = packed.evaluate(frames)
+    off_grid = PackedCurves.from_channels(channels).evaluate(np.append(frames, 1e6 + 0.5))[:, :-1]
+    np.testing.assert_array_equal(on_grid, off_grid)
+    np.testing.assert_array_equal(packed.evaluate(frames), on_grid)  # the kept setup again
+    np.testing.assert_array_equal(packed.evaluate(frames, frames_first=True), on_grid.T)
+    for i, channel in enumerate(channels):
+        np.testing.assert_array_equal(channel.evaluate(frames), on_grid[i])

@@ -147,6 +147,6 @@ class DragSession:
             channel = self.base.rotations[key]
             # Handles are relative to their key: they move with it.
             moved = Channel.make(channel.times + dt * mask, channel.values + dv * mask, channel.modes,
-                                 channel.handles)
+                                 channel.handles, channel.extrapolation)
             motion = motion.with_channel(key[0], key[1], moved)
         return motion

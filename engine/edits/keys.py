@@ -174,7 +174,7 @@ def paste_keys(motion: Motion, clipboard: Clipboard, frame: float, relative: boo
             pasted_rows = np.zeros((times.size, channel.handles.shape[1]))
             handles = np.concatenate([channel.handles[~clash], pasted_rows])[order]
         motion = motion.with_channel(key[0], key[1], Channel.make(all_t[order], all_v[order], all_m[order],
-                                                                  handles))
+                                                                  handles, channel.extrapolation))
         pasted[key] = times.tolist()
     if not pasted and not skipped:
         return EditResult(motion, frozenset(), "nothing copied")
@@ -240,7 +240,8 @@ def scale_keys(motion: Motion, selected: Iterable[KeyRef], time_factor: float = 
             handles = channel.handle_rows()
             handles[np.ix_(indices, [LEFT_DT, RIGHT_DT])] *= time_factor
             handles[np.ix_(indices, [LEFT_DV, RIGHT_DV])] *= value_factor
-        new = new.with_channel(key[0], key[1], Channel.make(times, values, channel.modes, handles))
+        new = new.with_channel(key[0], key[1], Channel.make(times, values, channel.modes, handles,
+                                                            channel.extrapolation))
     if (time_factor, value_factor) == (1.0, 1.0):
         return EditResult(motion, chosen)
     return EditResult(new, chosen, count=len(chosen))

@@ -124,7 +124,8 @@ def bake_channels(motion: Motion, result: EmphasisResult, channels: Iterable[Cha
             baseline.setdefault(key, motion.rotations[key])
         baked = replace(motion, capture=replace(motion.capture, baseline=baseline))
     for obj, axis in chosen:
-        baked = baked.with_channel(obj, axis, result.channel(obj, axis).emphasised)
+        baked = baked.with_channel(obj, axis, result.channel(obj, axis).emphasised.with_extrapolation(
+            motion.rotations[(obj, axis)].extrapolation))
     for obj in dict.fromkeys(obj for obj, _axis in chosen):
         axes = {axis for o, axis in chosen if o == obj}
         kept = tuple(c for c in baked.site_controls.get(obj, ()) if c.axis not in axes)

@@ -50,6 +50,8 @@ from engine.model.bezier import (
     RIGHT_TYPE,
 )
 from engine.model.curves import INTERPOLANTS, KEY_MODES, Channel
+from engine.model.extrapolation import EXTRAPOLATIONS, NO_EXTRAPOLATION
+from engine.model.extrapolation import names as extrapolation_names
 from engine.model.motion import ChannelKey, Motion
 from engine.model.planting import Hold, Planting
 from engine.model.settings import EFFECTS, RATE_FIELDS, EmphasisSettings
@@ -62,9 +64,14 @@ FORMAT_VERSION = 1
 #: The versions this program reads: 2 adds the optional ``capture`` section
 #: (:mod:`engine.formats.capture_json`); 3 the optional per-object ``sites`` (site controls,
 #: :mod:`engine.model.site_controls`); 4 binary capture arrays, ``loop`` and the settings'
-#: ``bound_heading``; 5 Bézier keys (the ``"bezier"`` interpolation and per-key handles). A
-#: file is written with the lowest version it needs (4 with a capture, 5 with Bézier keys).
-READABLE_VERSIONS = (1, 2, 3, 4, 5)
+#: ``bound_heading``; 5 Bézier keys (the ``"bezier"`` interpolation and per-key handles); 6 the
+#: per-object ``extrapolation`` and ``translation_extrapolation`` (pre and post infinity). A
+#: file is written with the lowest version it needs (4 with a capture, 5 with Bézier keys, 6
+#: with a channel that does not hold its end values).
+READABLE_VERSIONS = (1, 2, 3, 4, 5, 6)
+#: The version that adds the channels' pre and post infinity (:mod:`engine.model.extrapolation`);
+#: older files read as constant (held end values).
+EXTRAPOLATION_FORMAT_VERSION = 6
 #: The version that adds binary capture arrays, the top-level ``loop`` and the settings'
 #: ``bound_heading`` (older files read as not looping, the heading bounded).
 LOOP_FORMAT_VERSION = 4
@@ -87,7 +94,7 @@ _PLANTING_FIELDS = {"enabled", "off", "holds", "blend_seconds"}
 _HOLD_FIELDS = {"object", "from", "to"}
 _OBJECT_FIELDS = {
     "name", "parent", "offset", "rotation_order", "segment", "check", "keys",
-    "translation", "settings", "sites", "scale", "base_scale",
+    "translation", "settings", "sites", "scale", "base_scale", "extrapolation", "translation_extrapolation",
 }
 _SITE_FIELDS = {"axis", "kind", "key_time", "on", "scale"}
 _SEGMENT_FIELDS = {"length", "width", "depth", "bone_axis"}
@@ -178,6 +185,34 @@ def _planting(value: Any, place: str, names: dict[str, int]) -> Planting:
         return Planting(enabled, frozenset(off), tuple(holds), blend)
     except EmphasisError as exc:
         raise _InvalidError(place, str(exc)) from None
+
+
+def _read_extrapolation(value: Any, place: str, name: str, table: dict[ChannelKey, Channel]) -> None:
+    """Set the ``{axis: [pre, post]}`` modes of object ``name``'s channels in ``table`` (in place)."""
+    doc = _obj(value, place, set(AXES), set())
+    for axis, modes in doc.items():
+        here = f"{place}.{axis}"
+        if (name, axis) not in table:
+            raise _InvalidError(here, "no keys on this axis to extrapolate")
+        if not isinstance(modes, list) or len(modes) != 2 or not all(isinstance(m, str) for m in modes) \
+                or not all(m in EXTRAPOLATIONS for m in modes):
+            raise _InvalidError(here, f"expected [pre, post], each one of {', '.join(EXTRAPOLATIONS)}; "
+                                f"found {quoted(modes)}")
+        table[(name, axis)] = table[(name, axis)].with_extrapolation(tuple(modes))
+
+
+def _extrapolation_doc(motion: Motion, obj: str, table: Any) -> dict[str, list[str]]:
+    out: dict[str, list[str]] = {}
+    for axis in AXES:
+        ch = table.get((obj, axis))
+        if ch is not None and ch.extrapolation != NO_EXTRAPOLATION:
+            out[axis] = list(extrapolation_names(ch.extrapolation))
+    return out
+
+
+def _has_extrapolation(motion: Motion) -> bool:
+    return any(c.extrapolation != NO_EXTRAPOLATION
+               for c in (*motion.rotations.values(), *motion.translations.values()))
 
 
 def _channels(value: Any, place: str, name: str,
@@ -308,6 +343,12 @@ def _motion(doc: Any) -> Motion:
             rotations.update(_channels(o["keys"], f"{place}.keys", name, version))
         if "translation" in o:
             translations.update(_channels(o["translation"], f"{place}.translation", name, version))
+        for field, table in (("extrapolation", rotations), ("translation_extrapolation", translations)):
+            if field in o:
+                if version < EXTRAPOLATION_FORMAT_VERSION:
+                    raise _InvalidError(f"{place}.{field}", f"extrapolation needs version "
+                                        f"{EXTRAPOLATION_FORMAT_VERSION}; the file is version {version}")
+                _read_extrapolation(o[field], f"{place}.{field}", name, table)
         if "settings" in o:
             overrides[name] = _settings(o["settings"], f"{place}.settings", settings)
         if "sites" in o:
@@ -482,6 +523,11 @@ def motion_to_document(
         trans = _channel_doc(motion, o.name, motion.translations)
         if trans:
             entry["translation"] = trans
+        for field, table in (("extrapolation", motion.rotations), ("translation_extrapolation",
+                                                                    motion.translations)):
+            modes = _extrapolation_doc(motion, o.name, table)
+            if modes:
+                entry[field] = modes
         if o.name in motion.overrides:
             entry["settings"] = motion.overrides[o.name].to_dict()
             if motion.overrides[o.name].preserve_volume != motion.settings.preserve_volume:
@@ -509,6 +555,8 @@ def motion_to_document(
         doc["capture"] = capture_to_document(motion.capture, motion.skeleton)
     if _has_bezier(motion):
         doc["version"] = max(doc["version"], BEZIER_FORMAT_VERSION)
+    if _has_extrapolation(motion):
+        doc["version"] = max(doc["version"], EXTRAPOLATION_FORMAT_VERSION)
     return doc
 
 

@@ -22,6 +22,7 @@ import numpy.typing as npt
 
 from engine.incremental.change import past_half
 from engine.method.heading import bound_root_heading
+from engine.method.infinity import extrapolate_sampled
 from engine.method.planting import plant_sampled
 from engine.method.shape_emphasis import MIN_SIZE, ObjectShape
 from engine.model.bezier import HANDLE_COLUMNS
@@ -154,8 +155,9 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     result
         From :func:`emphasize` (not modified).
     frames
-        Frame times, any order, fractions allowed; times outside the keys hold the
-        end values.
+        Frame times, any order, fractions allowed; times outside a channel's keys
+        follow its extrapolation (:mod:`engine.method.infinity`; held end values by
+        default).
 
     Returns
     -------
@@ -196,6 +198,9 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     loop = result._sample_plan.sources.loop
     q = asked if loop is None else wrapped_frames(asked, loop)
     original, emphasised, size, translation = _unplanted(result, q)
+    if loop is None and result.motion.capture is None:
+        # Pre and post infinity: each channel's curves extended by its extrapolation.
+        extrapolate_sampled(result, q, original, emphasised, translation)
     # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion
     # has them; on capture each plant's blends are sized from the unplanted poses at its ends.
     plant_sampled(result.motion, q, original, emphasised, size, translation,

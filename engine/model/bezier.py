@@ -21,10 +21,11 @@ to their key) and automatic handles follow their neighbours. The rules are Blend
 - *free*: as given.
 
 A channel's first and last key with automatic handles on both sides are flat (the curve
-holds its end values outside its keys), every handle's time stays on its own side of its
-key, and at evaluation a handle longer in time than its interval is scaled down toward
-its key (Blender's ``BKE_fcurve_correct_bezpart``), so the time cubic is monotone and is
-solved for the curve parameter, then the value cubic is evaluated there.
+holds its end values outside its keys; on a side with another extrapolation,
+:mod:`engine.model.extrapolation`, they follow the mirror rule instead), every handle's
+time stays on its own side of its key, and at evaluation a handle longer in time than its
+interval is scaled down toward its key (Blender's ``BKE_fcurve_correct_bezpart``), so the
+time cubic is monotone and is solved for the curve parameter, then the value cubic is evaluated there.
 
 Handle arrays are ``(K, 6)`` float64, one row per key: :data:`LEFT_DT`, :data:`LEFT_DV`,
 :data:`RIGHT_DT`, :data:`RIGHT_DV` (the handles relative to their key; only the free and
@@ -114,7 +115,8 @@ def handle_rows(left: npt.ArrayLike, right: npt.ArrayLike, left_types: npt.Array
 
 
 def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
-                      handles: FloatArray | None) -> FloatArray:
+                      handles: FloatArray | None,
+                      flat_ends: npt.NDArray[np.bool_] | None = None) -> FloatArray:
     """Every key's handles as Blender recomputes them, absolute: ``(K, 4)`` columns left
     time, left value, right time, right value.
 
@@ -125,6 +127,10 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
         increasing within a channel).
     handles
         ``(K, 6)`` rows (module docstring), or None: every handle auto-clamped.
+    flat_ends
+        ``(channels, 2)``: whether each channel's first and last key's automatic handles
+        are flat (a constant pre and post extrapolation, :mod:`engine.model.extrapolation`);
+        None: both, everywhere.
 
     Returns
     -------
@@ -200,6 +206,12 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
     # A channel's end keys with automatic handles on both sides are flat (constant
     # extrapolation: the curve holds its end values).
     ends = ~(has_prev & has_next) & auto_left & auto_right
+    if flat_ends is not None:
+        keep = np.zeros(k, dtype=bool)
+        keep[first] = flat_ends[:, 0]
+        keep[last] |= flat_ends[:, 1]
+        keep[first[single]] = True  # a single key holds its value whatever the modes
+        ends &= keep
     out[ends, 1] = v[ends]
     out[ends, 3] = v[ends]
     return out

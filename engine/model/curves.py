@@ -31,6 +31,13 @@ A channel may carry ``handles``: one row per key (:mod:`engine.model.bezier`: ea
 side's offset from its key and its type), read by its Bézier intervals only. ``None``
 means every handle is auto-clamped; a channel without Bézier keys evaluates as if it
 had none.
+
+Extrapolation
+-------------
+A channel carries ``extrapolation``, its ``(pre, post)`` infinity codes
+(:mod:`engine.model.extrapolation`: constant, the default, linear, cycle, cycle with
+offset): how its curve goes on before its first key and after its last. Code that builds
+a new channel from an old one's arrays keeps it with :meth:`Channel.with_extrapolation`.
 """
 
 from __future__ import annotations
@@ -55,6 +62,15 @@ from engine.model.bezier import (
     piece_values,
     shape_table,
     table_values,
+)
+from engine.model.extrapolation import (
+    CONSTANT_EXTRAPOLATION,
+    CYCLE_OFFSET,
+    LINEAR_EXTRAPOLATION,
+    NO_EXTRAPOLATION,
+    Extrapolation,
+    cycled,
+    frozen_extrapolation,
 )
 from engine.types import FloatArray as FloatArray
 from engine.types import IntArray as IntArray
@@ -111,19 +127,22 @@ class Channel:
     values: FloatArray
     modes: ModeArray | None = None
     handles: FloatArray | None = None
+    extrapolation: Extrapolation = NO_EXTRAPOLATION
 
     @staticmethod
     def make(times: npt.ArrayLike, values: npt.ArrayLike, modes: npt.ArrayLike | None = None,
-             handles: npt.ArrayLike | None = None) -> Channel:
+             handles: npt.ArrayLike | None = None, extrapolation: object = None) -> Channel:
         """Validate and freeze a key list (``modes``: optional per-key codes, see :data:`KEY_MODES`;
-        ``handles``: optional handle rows, see :mod:`engine.model.bezier`).
+        ``handles``: optional handle rows, see :mod:`engine.model.bezier`; ``extrapolation``:
+        ``(pre, post)`` codes or names, :mod:`engine.model.extrapolation`, None: constant).
 
         Raises
         ------
         KeyListError
             If the arrays differ in length, are empty, hold NaN or infinity, or the
             times do not increase strictly, or ``modes`` has the wrong length or codes,
-            or ``handles`` the wrong shape, non-finite numbers or unknown type codes.
+            or ``handles`` the wrong shape, non-finite numbers or unknown type codes, or
+            ``extrapolation`` is not two known modes.
         """
         t = _frozen(times).reshape(-1)
         v = _frozen(values).reshape(-1)
@@ -140,7 +159,8 @@ class Channel:
                 f"key times must increase strictly: key {i} at frame {t[i]:g} "
                 f"follows frame {t[i - 1]:g}"
             )
-        return Channel(t, v, _frozen_modes(modes, t.size), _canonical_handles(handles, t))
+        return Channel(t, v, _frozen_modes(modes, t.size), _canonical_handles(handles, t),
+                       frozen_extrapolation(extrapolation))
 
     def mode_codes(self) -> ModeArray:
         """The per-key codes as an array (zeros when ``modes`` is None; a new array)."""
@@ -155,8 +175,10 @@ class Channel:
     def handle_points(self) -> FloatArray:
         """Every key's handles as evaluation uses them (automatic types recomputed), absolute:
         ``(n, 4)`` columns left time, left value, right time, right value (a new array)."""
+        flat = np.array([[self.extrapolation[0] == CONSTANT_EXTRAPOLATION,
+                          self.extrapolation[1] == CONSTANT_EXTRAPOLATION]])
         return effective_handles(self.times, self.values, np.array([0, self.times.size], dtype=np.intp),
-                                 self.handles)
+                                 self.handles, flat)
 
     def has_bezier(self) -> bool:
         """Whether some key's interval is Bézier (its handles shape the curve)."""
@@ -164,11 +186,23 @@ class Channel:
 
     def with_modes(self, modes: npt.ArrayLike | None) -> Channel:
         """Return a copy with per-key interpolation ``modes`` (codes, one per key), handles kept."""
-        return Channel(self.times, self.values, _frozen_modes(modes, self.times.size), self.handles)
+        return Channel(self.times, self.values, _frozen_modes(modes, self.times.size), self.handles,
+                       self.extrapolation)
 
     def with_handles(self, handles: npt.ArrayLike | None) -> Channel:
         """Return a copy with handle rows ``handles`` (:mod:`engine.model.bezier`; None: auto-clamped)."""
-        return Channel(self.times, self.values, self.modes, _canonical_handles(handles, self.times))
+        return Channel(self.times, self.values, self.modes, _canonical_handles(handles, self.times),
+                       self.extrapolation)
+
+    def with_extrapolation(self, extrapolation: object) -> Channel:
+        """Return a copy with ``(pre, post)`` infinity modes (codes or names; None: constant).
+
+        Raises
+        ------
+        KeyListError
+            If it is not two known modes.
+        """
+        return Channel(self.times, self.values, self.modes, self.handles, frozen_extrapolation(extrapolation))
 
     def __len__(self) -> int:
         return int(self.times.size)
@@ -183,6 +217,7 @@ class Channel:
             self.values.shape == other.values.shape
             and (self.modes is None) == (other.modes is None)
             and (self.handles is None) == (other.handles is None)
+            and self.extrapolation == other.extrapolation
             and np.array_equal(self.values, other.values) and np.array_equal(self.times, other.times)
             and (self.modes is None or other.modes is None or np.array_equal(self.modes, other.modes))
             and (self.handles is None or other.handles is None or np.array_equal(self.handles, other.handles))
@@ -191,11 +226,12 @@ class Channel:
     def __hash__(self) -> int:
         modes = b"" if self.modes is None else self.modes.tobytes()
         handles = b"" if self.handles is None else self.handles.tobytes()
-        return hash((self.times.tobytes(), self.values.tobytes(), modes, handles))
+        return hash((self.times.tobytes(), self.values.tobytes(), modes, handles, self.extrapolation))
 
     def evaluate(self, query: npt.ArrayLike, method: Interpolant = "pchip") -> FloatArray:
         """Interpolate the channel at ``query`` (any shape); returns an array of that shape."""
-        return interpolate(self.times, self.values, query, method, self.modes, self.handles)
+        return interpolate(self.times, self.values, query, method, self.modes, self.handles,
+                           self.extrapolation)
 
     def with_key(self, index: int, time: float, value: float) -> Channel:
         """Return a copy with key ``index`` moved (its mode and handles, relative to it, kept); the
@@ -204,7 +240,7 @@ class Channel:
         v = self.values.copy()
         t[index] = time
         v[index] = value
-        return Channel.make(t, v, self.modes, self.handles)
+        return Channel.make(t, v, self.modes, self.handles, self.extrapolation)
 
     def with_inserted(self, time: float, value: float) -> Channel:
         """Return a copy with a new key at ``time``; ``time`` must not equal an existing key.
@@ -217,7 +253,8 @@ class Channel:
         if self.modes is not None:
             modes = np.insert(self.modes, i, self.modes[i - 1] if i > 0 else INHERIT)
         handles = None if self.handles is None else np.insert(self.handles, i, 0.0, axis=0)
-        return Channel.make(np.insert(self.times, i, time), np.insert(self.values, i, value), modes, handles)
+        return Channel.make(np.insert(self.times, i, time), np.insert(self.values, i, value), modes, handles,
+                            self.extrapolation)
 
     def without(self, indices: Sequence[int]) -> Channel:
         """Return a copy without the keys at ``indices`` (at least one key must remain); the
@@ -226,7 +263,7 @@ class Channel:
         keep[list(indices)] = False
         modes = None if self.modes is None else self.modes[keep]
         handles = None if self.handles is None else self.handles[keep]
-        return Channel.make(self.times[keep], self.values[keep], modes, handles)
+        return Channel.make(self.times[keep], self.values[keep], modes, handles, self.extrapolation)
 
 
 @dataclass(frozen=True, eq=False)
@@ -236,7 +273,9 @@ class PackedCurves:
     Channel ``c`` owns ``times[offsets[c]:offsets[c + 1]]`` and the same slice of
     ``values`` (and of ``modes``, per-key interpolation codes, or None when every key
     inherits the evaluation's interpolant, and the same rows of ``handles``, ``(K, 6)``
-    handle rows, or None when every handle is auto-clamped). Every channel has at least
+    handle rows, or None when every handle is auto-clamped; ``extrapolation``, ``(count, 2)``
+    int8 pre and post codes, or None when every channel is constant both sides: curves
+    built by hand without it hold their end values). Every channel has at least
     one key and strictly increasing times (the constructors guarantee it; code building
     one by hand must too, and must carry ``handles`` wherever it carries ``modes``: a
     Bézier key without its row reads as auto-clamped).
@@ -247,6 +286,7 @@ class PackedCurves:
     offsets: IntArray
     modes: ModeArray | None = None
     handles: FloatArray | None = None
+    extrapolation: npt.NDArray[np.int8] | None = None
 
     @property
     def count(self) -> int:
@@ -271,7 +311,10 @@ class PackedCurves:
         else:
             times = np.zeros(0)
             values = np.zeros(0)
-        return PackedCurves(times, values, offsets, modes, handles)
+        extrapolation = None
+        if any(c.extrapolation != NO_EXTRAPOLATION for c in channels):
+            extrapolation = np.array([c.extrapolation for c in channels], dtype=np.int8).reshape(-1, 2)
+        return PackedCurves(times, values, offsets, modes, handles, extrapolation)
 
     def channel(self, index: int) -> Channel:
         """Channel ``index`` as a read-only :class:`Channel` (no validation: already valid)."""
@@ -279,7 +322,9 @@ class PackedCurves:
         modes = None if self.modes is None else _frozen_modes(self.modes[lo:hi], hi - lo)
         times = _frozen(self.times[lo:hi])
         handles = None if self.handles is None else _canonical_handles(self.handles[lo:hi], times)
-        return Channel(times, _frozen(self.values[lo:hi]), modes, handles)
+        ext = NO_EXTRAPOLATION if self.extrapolation is None else \
+            (int(self.extrapolation[index, 0]), int(self.extrapolation[index, 1]))
+        return Channel(times, _frozen(self.values[lo:hi]), modes, handles, ext)
 
     def mode_codes(self) -> ModeArray:
         """Per-key codes for every key (zeros when ``modes`` is None; a new array)."""
@@ -302,7 +347,8 @@ class PackedCurves:
 
         Returns ``(count, len(query))``, or ``(len(query), count)`` when
         ``frames_first`` (the layout per-frame poses want, without a transposing copy).
-        Times outside a channel's keys hold its end values. ``out``, if given, is a
+        Times outside a channel's keys follow its ``extrapolation`` (held end values by
+        default; :mod:`engine.model.extrapolation`). ``out``, if given, is a
         writable float64 array of the returned shape that receives the values.
         """
         q = np.asarray(query, dtype=np.float64).reshape(-1)
@@ -316,6 +362,7 @@ def interpolate(
     method: Interpolant = "pchip",
     modes: npt.ArrayLike | None = None,
     handles: npt.ArrayLike | None = None,
+    extrapolation: Extrapolation = NO_EXTRAPOLATION,
 ) -> FloatArray:
     """Interpolate one key list at ``query``.
 
@@ -334,6 +381,8 @@ def interpolate(
     handles
         Optional ``(n, 6)`` handle rows (:mod:`engine.model.bezier`) for Bézier keys;
         None: auto-clamped.
+    extrapolation
+        ``(pre, post)`` codes (:mod:`engine.model.extrapolation`); constant by default.
 
     Returns
     -------
@@ -345,7 +394,8 @@ def interpolate(
     v = np.asarray(values, dtype=np.float64).reshape(-1)
     m = None if modes is None else np.asarray(modes, dtype=np.int8).reshape(-1)
     h = None if handles is None else np.asarray(handles, dtype=np.float64).reshape(-1, HANDLE_COLUMNS)
-    packed = PackedCurves(t, v, np.array([0, t.size], dtype=np.intp), m, h)
+    ext = None if tuple(extrapolation) == NO_EXTRAPOLATION else np.array([extrapolation], dtype=np.int8)
+    packed = PackedCurves(t, v, np.array([0, t.size], dtype=np.intp), m, h, ext)
     return packed.evaluate(q.reshape(-1), method).reshape(q.shape)
 
 
@@ -676,7 +726,8 @@ def values_at_one_frame(curves: PackedCurves, q: float, method: Interpolant) -> 
     Returns
     -------
     numpy.ndarray or None
-        A fresh array; None when some key has its own mode or ``q`` is -0.0 (the
+        A fresh array; None when some key has its own mode, some channel another
+        extrapolation than constant, or ``q`` is -0.0 (the
         caller evaluates packed: per-key modes take the mixed pieces, and at -0.0 the
         zero signs depend on the channels packed together).
 
@@ -691,7 +742,8 @@ def values_at_one_frame(curves: PackedCurves, q: float, method: Interpolant) -> 
     """
     if method not in INTERPOLANTS:
         raise ValueError(f"unknown interpolant {method!r}; known: {', '.join(INTERPOLANTS)}")
-    if (curves.modes is not None and curves.modes.any()) or (q == 0.0 and math.copysign(1.0, q) < 0.0):
+    if (curves.modes is not None and curves.modes.any()) or (q == 0.0 and math.copysign(1.0, q) < 0.0) \
+            or (curves.extrapolation is not None and curves.extrapolation.any()):
         return None
     t, v, off = curves.times, curves.values, curves.offsets
     if t.size < 2:
@@ -938,27 +990,36 @@ class _BezierSetup:
 
 def _bezier_setup(memo_owner: PackedCurves, span: tuple[int, int], curves: PackedCurves, modes: ModeArray,
                   handles: FloatArray | None) -> _BezierSetup:
-    """The :class:`_BezierSetup` of ``curves`` (channels ``span`` of ``memo_owner``), computed once
-    per ``memo_owner`` and span and kept on it (the curves are immutable: sampling the same
-    curves again, a playback or a second grid, reuses the handles, pieces and table)."""
+    """The :class:`_BezierSetup` of ``curves`` (channels ``span`` of ``memo_owner``, whose
+    extrapolation says which end handles are flat), computed once per ``memo_owner`` and span
+    and kept on it (the curves are immutable: sampling the same curves again, a playback or a
+    second grid, reuses the handles, pieces and table)."""
     memo: dict[tuple[int, int], _BezierSetup] = memo_owner.__dict__.setdefault("_bezier_memo", {})
     setup = memo.get(span)
     if setup is not None:
         return setup
+    ext = memo_owner.extrapolation
+    flat = None if ext is None else ext[span[0]:span[1]] == CONSTANT_EXTRAPOLATION
+    setup = _new_bezier_setup(curves, modes, handles, flat)
+    memo[span] = setup
+    return setup
+
+
+def _new_bezier_setup(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None,
+                      flat_ends: npt.NDArray[np.bool_] | None) -> _BezierSetup:
+    """:func:`_bezier_setup` computed."""
     first, last = _first_last(curves.offsets)
     bez = modes == BEZIER
     bez[last] = False  # a channel's last key starts no interval
     g = np.flatnonzero(bez)
     channel = np.searchsorted(curves.offsets, g, side="right") - 1
     t, v = curves.times, curves.values
-    points = effective_handles(t, v, curves.offsets, handles)
+    points = effective_handles(t, v, curves.offsets, handles, flat_ends)
     pieces = bezier_pieces(t[g], v[g], t[g + 1], v[g + 1], points[g, 2:4], points[g + 1, 0:2])
     whole = (bool(np.all(np.floor(t[g]) == t[g])) and bool(np.all(np.floor(t[g + 1]) == t[g + 1]))
              and bool(np.all(np.abs(t[g]) < 2.0**52)))
     table = shape_table(pieces) if whole and g.size else None
-    setup = _BezierSetup(g, channel, g == first[channel], pieces, table)
-    memo[span] = setup
-    return setup
+    return _BezierSetup(g, channel, g == first[channel], pieces, table)
 
 
 def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None, pos: IntArray,
@@ -1026,6 +1087,118 @@ def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArra
         p0 = p1
 
 
+def _extrapolate(curves: PackedCurves, method: Interpolant, qs: FloatArray, dest: FloatArray) -> None:
+    """Overwrite the values of ``dest`` (``(count, n_q)``, any strides) at the sorted queries
+    ``qs`` outside each channel's keys by its extrapolation (:mod:`engine.model.extrapolation`;
+    constant sides are left as evaluated: the end values)."""
+    ext = curves.extrapolation
+    assert ext is not None
+    t, v, off = curves.times, curves.values, curves.offsets
+    first, last = _first_last(off)
+    lanes: list[IntArray] = []
+    columns: list[IntArray] = []
+    sides: list[IntArray] = []
+    for c in np.flatnonzero(ext.any(axis=1) & (last > first)).tolist():
+        lo, hi = int(first[c]), int(last[c])
+        if ext[c, 0]:
+            before = np.arange(int(np.searchsorted(qs, t[lo], side="left")))
+            lanes.append(np.full(before.size, c))
+            columns.append(before)
+            sides.append(np.zeros(before.size, dtype=np.intp))
+        if ext[c, 1]:
+            after = np.arange(int(np.searchsorted(qs, t[hi], side="right")), qs.size)
+            lanes.append(np.full(after.size, c))
+            columns.append(after)
+            sides.append(np.ones(after.size, dtype=np.intp))
+    if not lanes:
+        return
+    lane, column, side = np.concatenate(lanes), np.concatenate(columns), np.concatenate(sides)
+    if lane.size == 0:
+        return
+    q = qs[column]
+    mode = ext[lane, side]
+    end = np.where(side == 0, first[lane], last[lane])
+    values = np.empty(q.size)
+    linear = mode == LINEAR_EXTRAPOLATION
+    if linear.any():
+        slope = _end_slope(curves, method)
+        e = end[linear]
+        values[linear] = v[e] + slope[lane[linear], side[linear]] * (q[linear] - t[e])
+    cyc = ~linear
+    if cyc.any():
+        c = lane[cyc]
+        t0, t1 = t[first[c]], t[last[c]]
+        mapped, added = cycled(q[cyc], t0, t1, v[first[c]], v[last[c]], mode[cyc] == CYCLE_OFFSET)
+        values[cyc] = _values_at(curves, method, c, mapped) + added
+    dest[lane, column] = values
+
+
+def _end_slope(curves: PackedCurves, method: Interpolant) -> FloatArray:
+    """``(count, 2)``: each channel's slope at its first and last key for linear extrapolation
+    (:mod:`engine.model.extrapolation`: the end interval's own slope, 0 for a constant one,
+    PCHIP's end derivative, a Bézier end key's outer handle)."""
+    t, v, off = curves.times, curves.values, curves.offsets
+    first, last = _first_last(off)
+    out = np.zeros((curves.count, 2))
+    several = last > first
+    if not several.any():
+        return out
+    f, l_ = first[several], last[several]
+    eff = effective_modes(curves.mode_codes(), method)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        h, slope = _widths_and_slopes(curves)
+        d = _derivatives(curves, "pchip", (h, slope))
+        assert d is not None
+        mode_pre, mode_post = eff[f], eff[l_ - 1]
+        pre = np.where(mode_pre == LINEAR, slope[f], np.where(mode_pre == CONSTANT, 0.0, d[f]))
+        post = np.where(mode_post == LINEAR, slope[l_ - 1], np.where(mode_post == CONSTANT, 0.0, d[l_]))
+        if np.any(mode_pre == BEZIER) or np.any(mode_post == BEZIER):
+            ext = curves.extrapolation
+            flat = None if ext is None else ext == CONSTANT_EXTRAPOLATION
+            points = effective_handles(t, v, off, curves.handles, flat)
+            run = t[f] - points[f, 0]
+            handle_pre = np.where(run > 0.0, (v[f] - points[f, 1]) / run, 0.0)
+            run = points[l_, 2] - t[l_]
+            handle_post = np.where(run > 0.0, (points[l_, 3] - v[l_]) / run, 0.0)
+            pre = np.where(mode_pre == BEZIER, handle_pre, pre)
+            post = np.where(mode_post == BEZIER, handle_post, post)
+    out[several, 0] = pre
+    out[several, 1] = post
+    return out
+
+
+def _values_at(curves: PackedCurves, method: Interpolant, channel: IntArray, q: FloatArray) -> FloatArray:
+    """The value of channel ``channel[j]`` at ``q[j]`` (inside its keys), for every ``j``: its
+    piece found by one search over all channels' keys, then as :meth:`PackedCurves.evaluate`
+    (Horner on the same pieces; Bézier pieces solved)."""
+    t, v, off = curves.times, curves.values, curves.offsets
+    first, last = _first_last(off)
+    # One search over every channel's keys: channel c's times moved c spans on.
+    span = float(t.max() - t.min()) + 1.0
+    lifted = t + np.repeat(np.arange(curves.count) * span, np.diff(off))
+    g = np.searchsorted(lifted, q + channel * span, side="right") - 1
+    np.clip(g, first[channel], last[channel], out=g)
+    ws = _widths_and_slopes(curves)
+    modes = curves.modes
+    if modes is not None and modes.any():
+        c0, c1, c2, c3 = _mixed_pieces(curves, modes, method, ws)
+    else:
+        d = _derivatives(curves, method, ws)
+        c0, c1, c2, c3 = _pieces(curves, d, ws)
+    u = q - t[g]
+    out: FloatArray = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
+    if modes is not None:
+        bez = (modes[g] == BEZIER) & (g != last[channel])
+        if bez.any():
+            ext = curves.extrapolation
+            flat = None if ext is None else ext == CONSTANT_EXTRAPOLATION
+            points = effective_handles(t, v, off, curves.handles, flat)
+            k = g[bez]
+            pieces = bezier_pieces(t[k], v[k], t[k + 1], v[k + 1], points[k, 2:4], points[k + 1, 0:2])
+            out[bez] = piece_values(pieces, np.arange(k.size), q[bez])
+    return out
+
+
 def _hermite_shared_grid(
     curves: PackedCurves,
     method: Interpolant,
@@ -1073,6 +1246,8 @@ def _hermite_shared_grid(
         b = min(max(b, a + 1), count)
         _evaluate_group(curves, a, b, method, qs, q_tiled, block, grid, target, frames_first)
         a = b
+    if curves.extrapolation is not None and curves.extrapolation.any():
+        _extrapolate(curves, method, qs, target.T if frames_first else target)
     if order is not None:
         unsorted = np.empty(shape) if out is None else out
         if frames_first:

@@ -406,6 +406,11 @@ class MainWindow(QMainWindow):
         edit.addAction(self.bake_action)
         self.interpolation_menu = self.curve_editor.interpolation.edit_menu(self)
         edit.addMenu(self.interpolation_menu)
+        edit.addMenu(self.curve_editor.bezier_handles.type_menu(self))  # V in the curves
+        channel_menu = bar.addMenu("&Channel")  # pre and post infinity (Shift+E in the curves)
+        self.extrapolation_menu = self.curve_editor.extrapolation.menu(self)
+        channel_menu.addMenu(self.extrapolation_menu)
+        self.curve_editor.extrapolation.range_changed.connect(self.transport.sync_range)
 
         view = bar.addMenu("&View")
         self.overlay_action = QAction("&Overlay the original as a ghost", self)
@@ -772,7 +777,10 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   double-click inserts; F frames the selected keys, Home frames all;
   A / Alt+A / Ctrl+I select all / none / invert; K column; I insert at the playhead;
   Ctrl+C / Ctrl+V (Ctrl+Shift+V relative) copy / paste; arrows nudge; S scales;
-  T cycles the selected keys' interpolation (pchip, linear, constant); N normalizes to -1..1;
+  T cycles the selected keys' interpolation (pchip, linear, constant, Bezier); N normalizes to -1..1;
+  V sets the selected keys' handle type (Free, Vector, Aligned, Automatic, Auto Clamped);
+  drag a selected Bezier key's handle end to shape it (aligned keep the other colinear);
+  Shift+E extrapolation (Constant, Linear, Make Cyclic, with Offset, Clear Cyclic);
   right-click a key for its menu (interpolation, copy, delete);
   click the time ruler or drag the yellow line to scrub.
   Control points: click one to inspect it (on, scale 0..2 in the row above the plot),

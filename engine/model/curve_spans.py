@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from engine.model.curves import Channel
+from engine.model.extrapolation import NO_EXTRAPOLATION
 
 #: Keys beyond the changed ones whose pieces may change: a pchip derivative reads one
 #: neighbour each side, and a piece its two end keys' derivatives (one more for margin).
@@ -54,8 +55,12 @@ def changed_span(old: Channel, new: Channel) -> tuple[float, float] | None:
     The changed keys are those between the longest common prefix and the longest
     common suffix of the two key lists (time, value and mode all equal); the span runs
     from the key :data:`REACH` keys before the first changed key to the key
-    :data:`REACH` keys after the last one, in ``new``'s times.
+    :data:`REACH` keys after the last one, in ``new``'s times. With a linear or cyclic
+    extrapolation (either version) any change is everywhere: ``(-inf, inf)``.
     """
+    if old.extrapolation != NO_EXTRAPOLATION or new.extrapolation != NO_EXTRAPOLATION:
+        # Linear or cyclic infinity: a change anywhere reaches every time beyond the keys.
+        return None if old == new else (-math.inf, math.inf)
     n_old, n_new = old.times.size, new.times.size
     shortest = min(n_old, n_new)
     equal_prefix = _same_keys(old, new, slice(0, shortest), slice(0, shortest))

@@ -25,7 +25,8 @@ Mouse and keys
   key there, I one at the playhead on every shown channel; Ctrl+C / Ctrl+V copy and
   paste at the playhead (Ctrl+Shift+V: keeping the offset from it); the arrow keys
   nudge (a frame, or a degree; Shift: ten); S scales the selection; T cycles the selected
-  keys' interpolation (pchip, linear, constant, Bézier); V sets their handle type; a right click on a key opens its menu.
+  keys' interpolation (pchip, linear, constant, Bézier); V sets their handle type; Shift+E
+  their channels' extrapolation (pre and post infinity); a right click on a key opens its menu.
 - click or drag the time ruler (or the yellow line) to scrub.
 
 The rules are :mod:`engine.edits`; the input items are :mod:`app.studio.curves.key_items`
@@ -378,6 +379,9 @@ class CurveEditor(QWidget):
         from app.studio.curves.handle_items import BezierHandles  # Bézier handles: drawn, dragged, V
 
         self.bezier_handles = BezierHandles(self)
+        from app.studio.curves.extrapolation_menu import ExtrapolationMenu  # pre/post infinity, Shift+E
+
+        self.extrapolation = ExtrapolationMenu(self)
         self.rebuild()
         # A fixed view (no auto-range): edits then redraw the curves without re-fitting the axes.
         self.frame_all()
@@ -465,7 +469,7 @@ class CurveEditor(QWidget):
             self._capture_seen = motion.capture
             self._grid_range = None  # a new capture layer: resample every curve
         result = self.document.result()
-        frame_range = motion.frame_range()
+        frame_range = self.extrapolation.drawn_range(motion)  # beyond the keys when extrapolating
         grid_key = self._visible_grid_key(frame_range)
         if grid_key != self._grid_range:
             self._grid_range = grid_key
@@ -744,6 +748,8 @@ class CurveEditor(QWidget):
             names[items.key] = (float(channel.times[far]), float(channel.values[far]), f"{obj}.{axis}")
             self._labels_dirty = True
         emphasised = result.emphasised.channel(index)
+        if emphasised.extrapolation != channel.extrapolation:  # drawn on beyond its keys as sampled
+            emphasised = emphasised.with_extrapolation(channel.extrapolation)
         changed = grid_changed or items.emphasised is None or emphasised != items.emphasised
         items.grid_id = self._grid_id
         settings = motion.settings_for(items.key[0])
@@ -1415,6 +1421,8 @@ class CurveEditor(QWidget):
             self.paste(relative=shift)
         elif key == Qt.Key.Key_V and not alt:
             self.bezier_handles.open_type_menu()
+        elif key == Qt.Key.Key_E and shift and not (ctrl or alt):
+            self.extrapolation.open_menu()
         elif key == Qt.Key.Key_S and not (ctrl or alt):
             self.open_scale_dialog()
         elif key == Qt.Key.Key_T and not (ctrl or alt):

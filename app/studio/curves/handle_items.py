@@ -22,7 +22,14 @@ from PySide6.QtGui import QAction, QCursor
 from PySide6.QtWidgets import QMenu, QWidget
 
 from app.studio.curves.pg_scatter import CachedBoundsScatter, points_at
-from engine.edits.handles import HANDLE_CHOICES, HandleDrag, Side, handle_types_of, set_handle_type, shows_handles
+from engine.edits.handles import (
+    HANDLE_CHOICES,
+    HandleDrag,
+    Side,
+    handle_types_of,
+    set_handle_type,
+    shows_handles,
+)
 from engine.edits.selection import KeyRef
 from engine.errors import EditError
 from engine.model.bezier import HandleType
@@ -163,7 +170,8 @@ class BezierHandles(QObject):
     def end_point(self, ref: KeyRef, side: Side) -> tuple[float, float]:
         """Where the handle end of ``ref``'s ``side`` is drawn (data coordinates)."""
         points = self.editor.document.motion.rotations[ref[0]].handle_points()[ref[1]]
-        return (float(points[0]), float(points[1])) if side == "left" else (float(points[2]), float(points[3]))
+        at = 0 if side == "left" else 2
+        return float(points[at]), float(points[at + 1])
 
     # -- the drag: one undo step ------------------------------------------------------
     def begin_drag(self, ref: KeyRef, side: str) -> None:

@@ -12,8 +12,13 @@ import pytest
 
 from engine.demos import load_demo
 from engine.errors import MotionFileError
-from engine.formats.motion_json import EXTRAPOLATION_FORMAT_VERSION, load_motion_json, motion_from_document, \
-    motion_to_document, save_motion_json
+from engine.formats.motion_json import (
+    EXTRAPOLATION_FORMAT_VERSION,
+    load_motion_json,
+    motion_from_document,
+    motion_to_document,
+    save_motion_json,
+)
 
 WAIST = ("waist", "x")
 

@@ -12,7 +12,7 @@ from PySide6.QtWidgets import QApplication, QMenu
 
 from engine.edits.interpolation import set_interpolation
 from engine.model.bezier import ALIGNED, FREE, LEFT_TYPE, RIGHT_TYPE
-from tests.app.ui_events import drag, mouse_move, mouse_press, plot_pixel, pixel_to_data
+from tests.app.ui_events import drag, mouse_move, mouse_press, pixel_to_data, plot_pixel
 
 WAIST = ("waist", "x")
 

@@ -44,6 +44,8 @@ def test_the_example_loads_and_means_what_the_text_says() -> None:
     z = motion.rotations[("chest", "z")]
     assert z.mode_codes().tolist() == [0, 4, 0, 0]  # [6, 0.0, "bezier", {...}]
     assert z.handle_points()[1, 2:].tolist() == [10.0, 0.0]  # its free right handle
+    assert motion.rotations[("chest", "x")].extrapolation == (1, 3)  # linear, cycle_offset
+    assert motion.translations[("waist", "y")].extrapolation == (0, 2)  # constant, cycle
     result = emphasize(motion)
     assert {s.kind for s in result.sites} == {"anticipation", "turn"}  # the reaction is switched off
     assert result.shapes["chest"].keys[1].check == -1

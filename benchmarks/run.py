@@ -24,6 +24,7 @@ MODULES = (
     "benchmarks.bench_engine",
     "benchmarks.bench_mocap",
     "benchmarks.bench_studio",
+    "benchmarks.bench_handles",
     "benchmarks.bench_render",
     "benchmarks.bench_batch",
     "benchmarks.bench_scale",

@@ -963,6 +963,12 @@ def _evaluate_group(
             out[:, a:b] = held[None, :]
         else:
             out[a:b] = held[:, None]
+        for c in np.flatnonzero(pos[first]).tolist():  # a channel starting after the first query
+            value = sub.values[first[c]]
+            if frames_first:
+                out[: pos[first[c]], a + c] = value
+            else:
+                out[a + c, : pos[first[c]]] = value
     # Per value: blocks of channels, so the expanded temporaries stay in cache.
     for c in range(0, b - a, block) if not all_bezier else ():
         e = min(c + block, b - a)
@@ -1022,6 +1028,51 @@ def _new_bezier_setup(curves: PackedCurves, modes: ModeArray, handles: FloatArra
     return _BezierSetup(g, channel, g == first[channel], pieces, table)
 
 
+def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, channel: IntArray,
+                       pos: IntArray, n: IntArray, first_q: float, table: ShapeTable, row: int,
+                       flat_dest: FloatArray, before_first: IntArray) -> None:
+    """:func:`_overwrite_bezier`'s whole-frame path into a C-contiguous ``(count, n_q)`` result
+    (``flat_dest`` its flat view, ``row`` its row length; ``n`` each piece's run of queries):
+    each piece's values from its queries at and after its first key (``before_first``: each
+    piece's count of the queries before its channel's first key, which its run includes, left
+    as the caller evaluated them: the key's value), one index per value into the shape table
+    and one into the result."""
+    pieces = setup.pieces
+    _t0, _w, _a1, _a2, _a3, v0, c1, c2, c3 = pieces
+    inverse, t_start, _last, params = table
+    piece_ids = np.arange(g.size) if hit is None else hit  # into the setup's pieces
+    start = pos[g]  # the first query at or after the piece's key
+    n = n - before_first
+    # Per piece: where its run starts in the table and in the result.
+    key_frame = setup.pieces[0][piece_ids].astype(np.int64)
+    table_base = t_start.take(inverse.take(piece_ids)) + (int(first_q) - key_frame)
+    ends = np.cumsum(n)
+    p0 = 0
+    while p0 < g.size:  # blocks of pieces with about _BLOCK_VALUES values: temporaries in cache
+        done = int(ends[p0 - 1]) if p0 else 0
+        p1 = max(int(np.searchsorted(ends, done + _BLOCK_VALUES, side="right")), p0 + 1)
+        runs_here = n[p0:p1]
+        total = int(ends[p1 - 1]) - done
+        if total:
+            shift = start[p0:p1] - (ends[p0:p1] - runs_here - done)  # query = value's place + shift
+            place = np.arange(total)
+            index = np.repeat(shift + table_base[p0:p1], runs_here)
+            index += place
+            piece = np.repeat(piece_ids[p0:p1], runs_here)
+            s = params.take(index)
+            r = c3.take(piece)
+            r *= s
+            r += c2.take(piece)
+            r *= s
+            r += c1.take(piece)
+            r *= s
+            r += v0.take(piece)
+            flat = np.repeat(shift + channel[p0:p1] * row, runs_here)
+            flat += place
+            flat_dest[flat] = r
+        p0 = p1
+
+
 def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None, pos: IntArray,
                       runs: IntArray, qs: FloatArray, dest: FloatArray,
                       grid: tuple[float, float] | None = None,
@@ -1053,9 +1104,17 @@ def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArra
         # Whole frames at whole-frame keys: one solve per distinct piece shape and offset.
         table = setup.table
         key_frame = t[g].astype(np.int64)
+    # A channel's first piece's queries before its key: the key's value, which the caller's
+    # evaluation left there (the fast path skips them).
+    starts = setup.starts_channel if every else setup.starts_channel[hit]
+    table_filled = np.where(starts, pos[g], 0) if table is not None else None
     contiguous = dest.flags.c_contiguous
     flat_dest = dest.reshape(-1) if contiguous else dest.T.reshape(-1) if dest.T.flags.c_contiguous else None
     row = dest.shape[1] if contiguous else dest.shape[0]
+    if table is not None and contiguous and flat_dest is not None and table_filled is not None:
+        _table_values_into(setup, hit if not every else None, g, channel, pos, n, first_q, table, row,
+                           flat_dest, table_filled)
+        return
     ends = np.cumsum(n)
     p0 = 0
     while p0 < g.size:  # blocks of pieces with about _BLOCK_VALUES values: temporaries in cache
@@ -1087,6 +1146,15 @@ def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArra
         p0 = p1
 
 
+def _ranges(starts: IntArray, counts: IntArray) -> IntArray:
+    """``starts[i] + arange(counts[i])`` for every ``i``, concatenated."""
+    total = int(counts.sum())
+    ends = np.cumsum(counts)
+    out = np.arange(total)
+    out += np.repeat(starts - (ends - counts), counts)
+    return out
+
+
 def _extrapolate(curves: PackedCurves, method: Interpolant, qs: FloatArray, dest: FloatArray) -> None:
     """Overwrite the values of ``dest`` (``(count, n_q)``, any strides) at the sorted queries
     ``qs`` outside each channel's keys by its extrapolation (:mod:`engine.model.extrapolation`;
@@ -1095,26 +1163,18 @@ def _extrapolate(curves: PackedCurves, method: Interpolant, qs: FloatArray, dest
     assert ext is not None
     t, v, off = curves.times, curves.values, curves.offsets
     first, last = _first_last(off)
-    lanes: list[IntArray] = []
-    columns: list[IntArray] = []
-    sides: list[IntArray] = []
-    for c in np.flatnonzero(ext.any(axis=1) & (last > first)).tolist():
-        lo, hi = int(first[c]), int(last[c])
-        if ext[c, 0]:
-            before = np.arange(int(np.searchsorted(qs, t[lo], side="left")))
-            lanes.append(np.full(before.size, c))
-            columns.append(before)
-            sides.append(np.zeros(before.size, dtype=np.intp))
-        if ext[c, 1]:
-            after = np.arange(int(np.searchsorted(qs, t[hi], side="right")), qs.size)
-            lanes.append(np.full(after.size, c))
-            columns.append(after)
-            sides.append(np.ones(after.size, dtype=np.intp))
-    if not lanes:
+    several = last > first
+    # Per channel: the queries before its first key and after its last, where its side extrapolates.
+    n_pre = np.where((ext[:, 0] != CONSTANT_EXTRAPOLATION) & several,
+                     np.searchsorted(qs, t[first], side="left"), 0)
+    post_from = np.searchsorted(qs, t[last], side="right")
+    n_post = np.where((ext[:, 1] != CONSTANT_EXTRAPOLATION) & several, qs.size - post_from, 0)
+    if not (n_pre.any() or n_post.any()):
         return
-    lane, column, side = np.concatenate(lanes), np.concatenate(columns), np.concatenate(sides)
-    if lane.size == 0:
-        return
+    channels = np.arange(curves.count)
+    lane = np.concatenate([np.repeat(channels, n_pre), np.repeat(channels, n_post)])
+    column = np.concatenate([_ranges(np.zeros_like(n_pre), n_pre), _ranges(post_from, n_post)])
+    side = np.repeat(np.array([0, 1], dtype=np.intp), [int(n_pre.sum()), int(n_post.sum())])
     q = qs[column]
     mode = ext[lane, side]
     end = np.where(side == 0, first[lane], last[lane])
@@ -1134,6 +1194,15 @@ def _extrapolate(curves: PackedCurves, method: Interpolant, qs: FloatArray, dest
 
 
 def _end_slope(curves: PackedCurves, method: Interpolant) -> FloatArray:
+    """:func:`_new_end_slope`, kept on the curves per interpolant."""
+    memo: dict[str, FloatArray] = curves.__dict__.setdefault("_slope_memo", {})
+    slope = memo.get(method)
+    if slope is None:
+        slope = memo[method] = _new_end_slope(curves, method)
+    return slope
+
+
+def _new_end_slope(curves: PackedCurves, method: Interpolant) -> FloatArray:
     """``(count, 2)``: each channel's slope at its first and last key for linear extrapolation
     (:mod:`engine.model.extrapolation`: the end interval's own slope, 0 for a constant one,
     PCHIP's end derivative, a Bézier end key's outer handle)."""
@@ -1153,9 +1222,7 @@ def _end_slope(curves: PackedCurves, method: Interpolant) -> FloatArray:
         pre = np.where(mode_pre == LINEAR, slope[f], np.where(mode_pre == CONSTANT, 0.0, d[f]))
         post = np.where(mode_post == LINEAR, slope[l_ - 1], np.where(mode_post == CONSTANT, 0.0, d[l_]))
         if np.any(mode_pre == BEZIER) or np.any(mode_post == BEZIER):
-            ext = curves.extrapolation
-            flat = None if ext is None else ext == CONSTANT_EXTRAPOLATION
-            points = effective_handles(t, v, off, curves.handles, flat)
+            points = _extrapolated_handles(curves)
             run = t[f] - points[f, 0]
             handle_pre = np.where(run > 0.0, (v[f] - points[f, 1]) / run, 0.0)
             run = points[l_, 2] - t[l_]
@@ -1167,32 +1234,48 @@ def _end_slope(curves: PackedCurves, method: Interpolant) -> FloatArray:
     return out
 
 
+def _extrapolated_handles(curves: PackedCurves) -> FloatArray:
+    """Every key's effective handles with the curves' extrapolation (kept on the curves)."""
+    memo: dict[str, FloatArray] = curves.__dict__.setdefault("_handles_memo", {})
+    points = memo.get("points")
+    if points is None:
+        ext = curves.extrapolation
+        flat = None if ext is None else ext == CONSTANT_EXTRAPOLATION
+        points = memo["points"] = effective_handles(curves.times, curves.values, curves.offsets,
+                                                    curves.handles, flat)
+    return points
+
+
 def _values_at(curves: PackedCurves, method: Interpolant, channel: IntArray, q: FloatArray) -> FloatArray:
     """The value of channel ``channel[j]`` at ``q[j]`` (inside its keys), for every ``j``: its
     piece found by one search over all channels' keys, then as :meth:`PackedCurves.evaluate`
     (Horner on the same pieces; Bézier pieces solved)."""
     t, v, off = curves.times, curves.values, curves.offsets
     first, last = _first_last(off)
-    # One search over every channel's keys: channel c's times moved c spans on.
-    span = float(t.max() - t.min()) + 1.0
-    lifted = t + np.repeat(np.arange(curves.count) * span, np.diff(off))
+    memo: dict[str, tuple[float, FloatArray, tuple[FloatArray, FloatArray, FloatArray, FloatArray]]] = \
+        curves.__dict__.setdefault("_pair_memo", {})
+    kept = memo.get(method)
+    if kept is None:
+        # Per curves (immutable) and interpolant, once: the lifted key times (channel c's
+        # moved c spans on, for one search over every channel) and the pieces.
+        span = float(t.max() - t.min()) + 1.0
+        lifted = t + np.repeat(np.arange(curves.count) * span, np.diff(off))
+        ws = _widths_and_slopes(curves)
+        if curves.modes is not None and curves.modes.any():
+            polynomial = _mixed_pieces(curves, curves.modes, method, ws)
+        else:
+            polynomial = _pieces(curves, _derivatives(curves, method, ws), ws)
+        kept = memo[method] = (span, lifted, polynomial)
+    span, lifted, (c0, c1, c2, c3) = kept
+    modes = curves.modes
     g = np.searchsorted(lifted, q + channel * span, side="right") - 1
     np.clip(g, first[channel], last[channel], out=g)
-    ws = _widths_and_slopes(curves)
-    modes = curves.modes
-    if modes is not None and modes.any():
-        c0, c1, c2, c3 = _mixed_pieces(curves, modes, method, ws)
-    else:
-        d = _derivatives(curves, method, ws)
-        c0, c1, c2, c3 = _pieces(curves, d, ws)
     u = q - t[g]
     out: FloatArray = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
     if modes is not None:
         bez = (modes[g] == BEZIER) & (g != last[channel])
         if bez.any():
-            ext = curves.extrapolation
-            flat = None if ext is None else ext == CONSTANT_EXTRAPOLATION
-            points = effective_handles(t, v, off, curves.handles, flat)
+            points = _extrapolated_handles(curves)
             k = g[bez]
             pieces = bezier_pieces(t[k], v[k], t[k + 1], v[k + 1], points[k, 2:4], points[k + 1, 0:2])
             out[bez] = piece_values(pieces, np.arange(k.size), q[bez])

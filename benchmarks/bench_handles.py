@@ -19,7 +19,9 @@ baseline measured in the same run:
 
 from __future__ import annotations
 
+import statistics
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -33,7 +35,7 @@ from engine.edits.interpolation import set_interpolation
 from engine.formats.bvh import motion_from_bvh, read_bvh
 from engine.incremental.session import EditSession
 from engine.method.emphasis import emphasize
-from engine.model.curves import BEZIER, PackedCurves
+from engine.model.curves import PackedCurves
 from engine.model.motion import Motion
 
 TITLE = "Bézier keys, handle drags and pre/post infinity (CMU 01_01 keyed)"
@@ -58,6 +60,20 @@ def all_bezier(motion: Motion) -> Motion:
     return set_interpolation(motion, keys, "bezier").motion
 
 
+def _paired(a: Callable[[], object], b: Callable[[], object], repeats: int = 61,
+            warmup: int = 5) -> tuple[float, float]:
+    """Median CPU times of ``a()`` and ``b()`` called alternately (both see the same moments of
+    this shared machine)."""
+    times: tuple[list[float], list[float]] = ([], [])
+    for i in range(warmup + repeats):
+        for fn, out in ((a, times[0]), (b, times[1])):
+            start = CPU()
+            fn()
+            if i >= warmup:
+                out.append(CPU() - start)
+    return statistics.median(times[0]), statistics.median(times[1])
+
+
 def run() -> list[Row]:
     motion = keyed_motion()
     bezier = all_bezier(motion)
@@ -66,14 +82,12 @@ def run() -> list[Row]:
     pchip_channels = list(motion.rotations.values())
     bezier_channels = list(bezier.rotations.values())
     values = sum(len(frames) for _ in pchip_channels)
-    pchip_cold = median_seconds(lambda: PackedCurves.from_channels(pchip_channels).evaluate(frames),
-                                repeats=31, warmup=3, clock=CPU)
-    bezier_cold = median_seconds(lambda: PackedCurves.from_channels(bezier_channels).evaluate(frames),
-                                 repeats=31, warmup=3, clock=CPU)
+    pchip_cold, bezier_cold = _paired(lambda: PackedCurves.from_channels(pchip_channels).evaluate(frames),
+                                      lambda: PackedCurves.from_channels(bezier_channels).evaluate(frames))
     packed_pchip = PackedCurves.from_channels(pchip_channels)
     packed_bezier = PackedCurves.from_channels(bezier_channels)
-    pchip_warm = median_seconds(lambda: packed_pchip.evaluate(frames), repeats=31, warmup=3, clock=CPU)
-    bezier_warm = median_seconds(lambda: packed_bezier.evaluate(frames), repeats=31, warmup=3, clock=CPU)
+    pchip_warm, bezier_warm = _paired(lambda: packed_pchip.evaluate(frames),
+                                      lambda: packed_bezier.evaluate(frames))
     size = f"{len(pchip_channels)} channels x {len(frames):,} frames ({values:,} values)"
 
     # A handle drag step: the middle key of a busy channel, all keys Bézier.

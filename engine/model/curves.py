@@ -918,8 +918,9 @@ def _expand_pieces(
 
 def _only_bezier(modes: ModeArray, last: IntArray) -> bool:
     """Whether every key but each channel's last starts a Bézier interval."""
-    other = np.flatnonzero(modes != BEZIER)
-    return bool(np.isin(other, last).all()) if other.size <= last.size else False
+    other = modes != BEZIER
+    other[last] = False
+    return not bool(other.any())
 
 
 def _evaluate_group(
@@ -1058,15 +1059,15 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
             place = np.arange(total)
             index = np.repeat(shift + table_base[p0:p1], runs_here)
             index += place
-            piece = np.repeat(piece_ids[p0:p1], runs_here)
+            ids = piece_ids[p0:p1]
             s = params.take(index)
-            r = c3.take(piece)
+            r = np.repeat(c3.take(ids), runs_here)  # each piece's coefficient over its run
             r *= s
-            r += c2.take(piece)
+            r += np.repeat(c2.take(ids), runs_here)
             r *= s
-            r += c1.take(piece)
+            r += np.repeat(c1.take(ids), runs_here)
             r *= s
-            r += v0.take(piece)
+            r += np.repeat(v0.take(ids), runs_here)
             flat = np.repeat(shift + channel[p0:p1] * row, runs_here)
             flat += place
             flat_dest[flat] = r

@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from engine.errors import KeyListError
 from engine.model.bezier import FREE, handle_rows
 from engine.model.curves import BEZIER, CONSTANT, LINEAR, Channel, PackedCurves
 from engine.model.extrapolation import CYCLE, CYCLE_OFFSET, LINEAR_EXTRAPOLATION, frozen_extrapolation, names
+from tests.engine.strategies import key_lists
 
 # Keys 0/0, 10/10, 20/4: the period is 20 frames, the change of value 4.
 T, V = [0.0, 10.0, 20.0], [0.0, 10.0, 4.0]
@@ -105,3 +108,32 @@ def test_edits_keep_the_extrapolation() -> None:
         assert edited.extrapolation == (2, 1)
     assert c != Channel.make(T, V) and hash(c) != hash(Channel.make(T, V))
     assert c.with_extrapolation(None) == Channel.make(T, V)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.tuples(key_lists(min_keys=2, max_keys=8),
+                          st.sampled_from([None, LINEAR, BEZIER, CONSTANT]),
+                          st.tuples(st.integers(0, 3), st.integers(0, 3))), min_size=1, max_size=5),
+       st.floats(-200.0, 200.0), st.integers(1, 60))
+def test_property_packed_equals_alone_and_cycles_repeat(spec: list, start: float,  # type: ignore[type-arg]
+                                                        count: int) -> None:
+    """Packed with others, each channel extrapolates as alone; a cyclic side repeats its range
+    (with offset: plus the change of value per period)."""
+    channels = []
+    for channel, mode, ext in spec:
+        modes = None if mode is None else [mode] * len(channel)
+        channels.append(Channel.make(channel.times, channel.values, modes, extrapolation=ext))
+    q = start + 3.7 * np.arange(count)
+    together = PackedCurves.from_channels(channels).evaluate(q)
+    for row, c in zip(together, channels, strict=True):
+        np.testing.assert_allclose(row, c.evaluate(q), rtol=0, atol=1e-9)
+        t0, t1 = float(c.times[0]), float(c.times[-1])
+        period, rise = t1 - t0, float(c.values[-1] - c.values[0])
+        for side, outside in ((0, q < t0), (1, q > t1)):
+            if c.extrapolation[side] not in (CYCLE, CYCLE_OFFSET) or not outside.any():
+                continue
+            n = np.floor((q[outside] - t0) / period)
+            inside = np.clip(q[outside] - n * period, t0, t1)
+            added = n * rise if c.extrapolation[side] == CYCLE_OFFSET else 0.0
+            scale = 1.0 + float(np.abs(c.values).max()) + abs(rise) * float(np.abs(n).max())
+            np.testing.assert_allclose(row[outside], c.evaluate(inside) + added, rtol=0, atol=1e-9 * scale)

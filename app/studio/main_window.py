@@ -407,10 +407,6 @@ class MainWindow(QMainWindow):
         self.interpolation_menu = self.curve_editor.interpolation.edit_menu(self)
         edit.addMenu(self.interpolation_menu)
         edit.addMenu(self.curve_editor.bezier_handles.type_menu(self))  # V in the curves
-        channel_menu = bar.addMenu("&Channel")  # pre and post infinity (Shift+E in the curves)
-        self.extrapolation_menu = self.curve_editor.extrapolation.menu(self)
-        channel_menu.addMenu(self.extrapolation_menu)
-        self.curve_editor.extrapolation.range_changed.connect(self.transport.sync_range)
 
         view = bar.addMenu("&View")
         self.overlay_action = QAction("&Overlay the original as a ghost", self)
@@ -465,6 +461,11 @@ class MainWindow(QMainWindow):
         self.reset_layout_action = self._action("Reset &layout", self.reset_layout)
         self.reset_layout_action.setObjectName("reset_layout")
         view.addAction(self.reset_layout_action)
+
+        channel_menu = bar.addMenu("&Channel")  # pre and post infinity (Shift+E in the curves)
+        self.extrapolation_menu = self.curve_editor.extrapolation.menu(self)
+        channel_menu.addMenu(self.extrapolation_menu)
+        self.curve_editor.extrapolation.range_changed.connect(self.transport.sync_range)
 
         self.capture_menu = CaptureMenu(self)
         bar.addMenu(self.capture_menu.menu)

@@ -14,16 +14,26 @@ baseline measured in the same run:
   sampled on a 1,000-sample grid (what the curve editor draws), against the 16 ms budget;
 - one playback frame beyond the keys with every channel cyclic (``poses_at`` at one frame:
   sampling with the extrapolation and forward kinematics, the viewport's share before it
-  draws), against the constant-extrapolation frame; 60 frames/s leaves 16.7 ms a frame.
+  draws), against the constant-extrapolation frame; 60 frames/s leaves 16.7 ms a frame;
+- a handle drag step in the studio, end to end (a child process under ``xvfb-run``, as
+  ``bench_studio``): from a mouse move on a handle end until the curve editor and the viewport
+  have repainted (wall time, medians), every key Bézier, three objects selected
+  (``bench_studio.CAPTURE_SELECTED``), against a key drag step measured the same way.
 """
 
 from __future__ import annotations
 
+import json
+import os
+import shutil
 import statistics
+import subprocess
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -74,6 +84,92 @@ def _paired(a: Callable[[], object], b: Callable[[], object], repeats: int = 61,
     return statistics.median(times[0]), statistics.median(times[1])
 
 
+def _studio_steps() -> dict[str, float]:
+    """In a process with a display: median milliseconds of a handle drag step and a key drag
+    step, from the mouse move until the curve editor and the viewport have repainted."""
+    from PySide6.QtCore import QEvent, QPointF, Qt
+    from PySide6.QtGui import QMouseEvent
+    from PySide6.QtWidgets import QApplication
+
+    from benchmarks.bench_studio import CAPTURE_SELECTED, STEP_REPEATS, WARMUP, _open_studio
+
+    app, window, counter, finish_gl = _open_studio(all_bezier(keyed_motion()), CMU.name, CAPTURE_SELECTED)
+    editor, viewport = window.curve_editor, window.viewport
+    view = editor.plot.viewport()
+    plot = editor.plot
+    key = editor.shown_channels()[0]
+    channel = window.document.motion.rotations[key]
+    lo, hi = window.document.motion.frame_range()
+    index = int(np.argmin(np.abs(channel.times - (lo + 0.55 * (hi - lo)))))
+    editor.view_box.setXRange(float(channel.times[max(index - 2, 0)]),
+                              float(channel.times[min(index + 2, len(channel) - 1)]), padding=0.1)
+    editor.set_key_selection({(key, index)})
+
+    def pixel(x: float, y: float) -> QPointF:
+        return QPointF(plot.mapFromScene(plot.getViewBox().mapViewToScene(QPointF(x, y))))
+
+    def send(kind: Any, pos: QPointF, button: Any, buttons: Any) -> None:
+        event = QMouseEvent(kind, pos, QPointF(view.mapToGlobal(pos.toPoint())), button, buttons,
+                            Qt.KeyboardModifier.NoModifier)
+        QApplication.sendEvent(view, event)
+
+    def settle() -> None:
+        for _ in range(3):
+            app.processEvents()
+        finish_gl()
+
+    def step(pos: QPointF) -> float:
+        before, before_gl = counter.counts.get(view, 0), viewport.paint_count
+        start = time.perf_counter()
+        send(QEvent.Type.MouseMove, pos, Qt.MouseButton.NoButton, Qt.MouseButton.LeftButton)
+        while time.perf_counter() < start + 5.0:
+            app.processEvents()
+            if counter.counts.get(view, 0) > before and viewport.paint_count > before_gl:
+                finish_gl()
+                return time.perf_counter() - start
+        raise RuntimeError("the studio did not repaint within 5 s")
+
+    def gesture(start: QPointF, dragging: Any) -> float:
+        left = Qt.MouseButton.LeftButton
+        settle()
+        send(QEvent.Type.MouseButtonPress, start, left, left)
+        send(QEvent.Type.MouseMove, QPointF(start.x(), start.y() - 12.0), Qt.MouseButton.NoButton, left)
+        settle()
+        if not dragging():
+            raise RuntimeError("the drag did not start")
+        times = [step(QPointF(start.x(), start.y() - 14.0 - 3.0 * (i % 9)))
+                 for i in range(STEP_REPEATS + WARMUP)]
+        send(QEvent.Type.MouseButtonRelease, QPointF(start.x(), start.y() - 14.0), left,
+             Qt.MouseButton.NoButton)
+        settle()
+        return statistics.median(times[WARMUP:]) * 1e3
+
+    settle()
+    end = pixel(*editor.bezier_handles.end_point((key, index), "right"))
+    handle_ms = gesture(end, lambda: editor.bezier_handles.drag is not None)
+    window.document.undo_stack.undo()
+    editor.set_key_selection({(key, index)})
+    at = window.document.motion.rotations[key]
+    key_ms = gesture(pixel(float(at.times[index]), float(at.values[index])), editor.dragging)
+    return {"handle_ms": handle_ms, "key_ms": key_ms}
+
+
+def _studio_figures() -> dict[str, float]:
+    command = [sys.executable, "-m", "benchmarks.bench_handles", "--studio"]
+    env = dict(os.environ)
+    env.pop("QT_QPA_PLATFORM", None)  # never the offscreen platform for GL
+    if not env.get("DISPLAY"):
+        if shutil.which("xvfb-run") is None:
+            raise RuntimeError("no DISPLAY and no xvfb-run (run `make system-deps`)")
+        command = ["xvfb-run", "-a", "-s", "-screen 0 1920x1200x24", *command]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=Path(__file__).resolve().parent.parent,
+                          env=env, timeout=900)
+    if done.returncode != 0:
+        raise RuntimeError(f"studio handle drag benchmark failed: {done.stderr.strip().splitlines()[-3:]}")
+    figures: dict[str, float] = json.loads([ln for ln in done.stdout.splitlines() if ln.startswith("{")][-1])
+    return figures
+
+
 def run() -> list[Row]:
     motion = keyed_motion()
     bezier = all_bezier(motion)
@@ -116,6 +212,7 @@ def run() -> list[Row]:
     frame_plain = median_seconds(lambda: poses_at(plain_result, [float(next(inside))]), repeats=61,
                                  warmup=5, clock=CPU)
     cold_ratio, warm_ratio = bezier_cold / pchip_cold, bezier_warm / pchip_warm
+    studio = _studio_figures()
     return [
         Row("sample every channel, all keys pchip (baseline), cold", pchip_cold * 1e3, "ms", note=size),
         Row("sample every channel, all keys Bézier, cold", bezier_cold * 1e3, "ms",
@@ -129,8 +226,20 @@ def run() -> list[Row]:
             step * 1e3, "ms", f"< {STEP_BUDGET_MS:g} ms", step * 1e3 < STEP_BUDGET_MS,
             f"{key[0]}.{key[1]} key {index} of {len(bezier.rotations[key])}, every key Bézier; "
             "the curve on a 1,000-sample grid"),
+        Row("handle drag step in the studio: mouse move to curves + viewport repainted", studio["handle_ms"],
+            "ms", f"< {STEP_BUDGET_MS:g} ms", studio["handle_ms"] < STEP_BUDGET_MS,
+            "wall time under xvfb-run (llvmpipe), every key Bézier, three objects shown"),
+        Row("key drag step in the studio, the same way (baseline)", studio["key_ms"], "ms"),
         Row("one playback frame past the keys, every channel cyclic with offset (poses_at)",
             frame_cyclic * 1e3, "ms", f"< {FRAME_BUDGET_MS:.1f} ms (60 frames/s)",
             frame_cyclic * 1e3 < FRAME_BUDGET_MS, "sampling with the extrapolation and forward kinematics"),
         Row("one playback frame inside the keys, constant extrapolation (baseline)", frame_plain * 1e3, "ms"),
     ]
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["--studio"]:
+        print(json.dumps(_studio_steps()), flush=True)
+    else:
+        for row in run():
+            print(f"{row.name}: {row.value:.3g} {row.unit} (budget {row.budget}) {row.note}")

@@ -1226,6 +1226,11 @@ class CurveEditor(QWidget):
         self.document.end_gesture(f"Move {count} key{'s' if count != 1 else ''}")
         self._show_active_key()
 
+    def live_drag(self, drag: DragSession | None) -> None:
+        """Draw the channels ``drag`` moves in the live items until the open gesture ends, as
+        a key drag does (a handle drag, app.studio.curves.handle_items); None: no longer."""
+        self._drag = drag
+
     def cancel_key_drag(self) -> bool:
         """Abandon the drag (Escape, a right click): the keys go back. Returns whether one was open."""
         if self._drag is None:
@@ -1401,10 +1406,10 @@ class CurveEditor(QWidget):
             self.frame_all()
         elif key == Qt.Key.Key_F and not (ctrl or alt):
             self.frame_selected()
-        elif key == Qt.Key.Key_Escape and self._drag is not None:
-            self.cancel_key_drag()
         elif key == Qt.Key.Key_Escape and self.bezier_handles.drag is not None:
             self.bezier_handles.cancel_drag()
+        elif key == Qt.Key.Key_Escape and self._drag is not None:
+            self.cancel_key_drag()
         elif key == Qt.Key.Key_A and alt:
             self.set_key_selection(set())
         elif key == Qt.Key.Key_A:

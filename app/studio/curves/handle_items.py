@@ -22,6 +22,7 @@ from PySide6.QtGui import QAction, QCursor
 from PySide6.QtWidgets import QMenu, QWidget
 
 from app.studio.curves.pg_scatter import CachedBoundsScatter, points_at
+from engine.edits.drag import DragSession
 from engine.edits.handles import (
     HANDLE_CHOICES,
     HandleDrag,
@@ -179,8 +180,11 @@ class BezierHandles(QObject):
         if ref[0] not in self.editor.editable_channels():
             self.editor.message.emit(f"{ref[0][0]}.{ref[0][1]} is locked")
             return
-        self.drag = HandleDrag.start(self.editor.document.motion, ref, "left" if side == "left" else "right")
+        motion = self.editor.document.motion
+        self.drag = HandleDrag.start(motion, ref, "left" if side == "left" else "right")
         self.editor.document.begin_gesture()
+        # The dragged channel in the editor's live items, as a key drag draws its channels.
+        self.editor.live_drag(DragSession.start(motion, {ref}, ref))
 
     def drag_to(self, dt: float, dv: float) -> None:
         """Move the dragged handle by ``(dt, dv)`` from where the drag started (live preview)."""
@@ -191,6 +195,7 @@ class BezierHandles(QObject):
         """Finish the drag: one undo step."""
         drag, self.drag = self.drag, None
         if drag is not None:
+            self.editor.live_drag(None)
             self.editor.document.end_gesture(f"Move handle of {drag.key[0]}.{drag.key[1]} key {drag.index}")
 
     def cancel_drag(self) -> bool:
@@ -198,6 +203,7 @@ class BezierHandles(QObject):
         if self.drag is None:
             return False
         self.drag = None
+        self.editor.live_drag(None)
         self.editor.document.cancel_gesture()
         return True
 

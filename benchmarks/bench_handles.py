@@ -17,7 +17,8 @@ baseline measured in the same run:
   draws), against the constant-extrapolation frame; 60 frames/s leaves 16.7 ms a frame;
 - a handle drag step in the studio, end to end (a child process under ``xvfb-run``, as
   ``bench_studio``): from a mouse move on a handle end until the curve editor and the viewport
-  have repainted (wall time, medians), every key Bézier, three objects selected
+  have repainted (wall time, medians of three child processes' medians), every key Bézier,
+  three objects selected
   (``bench_studio.CAPTURE_SELECTED``), against a key drag step measured the same way.
 """
 
@@ -55,6 +56,8 @@ RATIO_BUDGET = 2.0
 STEP_BUDGET_MS = 16.0
 FRAME_BUDGET_MS = 1000.0 / 60.0
 CPU = time.process_time
+#: Studio child processes measured (each figure the median of their medians).
+STUDIO_ROUNDS = 3
 
 
 def keyed_motion() -> Motion:
@@ -162,12 +165,15 @@ def _studio_figures() -> dict[str, float]:
         if shutil.which("xvfb-run") is None:
             raise RuntimeError("no DISPLAY and no xvfb-run (run `make system-deps`)")
         command = ["xvfb-run", "-a", "-s", "-screen 0 1920x1200x24", *command]
-    done = subprocess.run(command, capture_output=True, text=True, cwd=Path(__file__).resolve().parent.parent,
-                          env=env, timeout=900)
-    if done.returncode != 0:
-        raise RuntimeError(f"studio handle drag benchmark failed: {done.stderr.strip().splitlines()[-3:]}")
-    figures: dict[str, float] = json.loads([ln for ln in done.stdout.splitlines() if ln.startswith("{")][-1])
-    return figures
+    rounds: list[dict[str, float]] = []
+    for _round in range(STUDIO_ROUNDS):  # separate processes: a burst of load moves one round
+        done = subprocess.run(command, capture_output=True, text=True,
+                              cwd=Path(__file__).resolve().parent.parent, env=env, timeout=900)
+        if done.returncode != 0:
+            tail = done.stderr.strip().splitlines()[-3:]
+            raise RuntimeError(f"studio handle drag benchmark failed: {tail}")
+        rounds.append(json.loads([ln for ln in done.stdout.splitlines() if ln.startswith("{")][-1]))
+    return {name: statistics.median(r[name] for r in rounds) for name in rounds[0]}
 
 
 def run() -> list[Row]:

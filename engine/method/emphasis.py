@@ -73,6 +73,7 @@ from engine.method.shape_emphasis import shape_emphasis as shape_emphasis
 from engine.method.shape_emphasis import shape_inputs as shape_inputs
 from engine.method.site_scaling import apply_site_controls, control_arrays
 from engine.model.curves import (
+    Channel,
     FloatArray,
     Interpolant,
     PackedCurves,
@@ -305,6 +306,15 @@ class EmphasisResult:
         return shapes
 
 
+def _keyed_range(channels: Sequence[Channel]) -> PackedCurves:
+    """The channels packed as the filter reads them: their keys, without their pre and post
+    infinity (the emphasis works on the keyed range, docs/method.md §15; the sampled output
+    is extended afterwards, :mod:`engine.method.infinity`), so a fresh and an incremental
+    result read the same curves."""
+    packed = PackedCurves.from_channels(channels)
+    return packed if packed.extrapolation is None else replace(packed, extrapolation=None)
+
+
 def emphasize(motion: Motion) -> EmphasisResult:
     """Run angle emphasis on every rotation channel of ``motion`` with its settings.
 
@@ -320,7 +330,7 @@ def emphasize(motion: Motion) -> EmphasisResult:
         first access of :attr:`EmphasisResult.shapes`.
     """
     keys = motion.channel_keys()
-    original = PackedCurves.from_channels([motion.rotations[k] for k in keys])
+    original = _keyed_range([motion.rotations[k] for k in keys])
     return _emphasize_packed_original(motion, keys, original)
 
 
@@ -452,7 +462,7 @@ def emphasize_after(motion: Motion, previous: EmphasisResult | None) -> Emphasis
         # Another skeleton or channel set, or a loop switched on or off or its period
         # changed (every wrapping channel's neighbours across the seam may have changed).
         keys = motion.channel_keys()
-        original = PackedCurves.from_channels([motion.rotations[k] for k in keys])
+        original = _keyed_range([motion.rotations[k] for k in keys])
         return _emphasize_packed_original(motion, keys, original, shared)
     return _emphasize_changed(motion, previous, motion_change(before, motion, previous.keys), shared)
 
@@ -493,7 +503,7 @@ def _emphasize_changed(motion: Motion, previous: EmphasisResult, change: MotionC
     original = previous.original
     if edited:
         original = _spliced_curves(original, edited,
-                                   PackedCurves.from_channels([motion.rotations[keys[c]] for c in edited]))
+                                   _keyed_range([motion.rotations[keys[c]] for c in edited]))
     plan_base = _next_plan_base(previous, redo)
     if not redo:
         effective = _inherited_effective(motion, previous, redo, original, previous._sites)
@@ -507,7 +517,7 @@ def _emphasize_changed(motion: Motion, previous: EmphasisResult, change: MotionC
             hint = (previous.original, previous._sites, previous._site_bases)
         return _emphasize_packed_original(motion, keys, original,
                                           replace(shared, plan_base=plan_base, base_hint=hint))
-    sub = PackedCurves.from_channels([motion.rotations[keys[c]] for c in redo])
+    sub = _keyed_range([motion.rotations[keys[c]] for c in redo])
     emph, sites = _emphasize_channels(motion, [keys[c] for c in redo], sub)
     effective = _inherited_effective(motion, previous, redo, sub, sites)
     return EmphasisResult(motion, keys, original, _spliced_curves(previous.emphasised, redo, emph),

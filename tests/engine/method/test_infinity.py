@@ -79,3 +79,25 @@ def test_constant_channels_sample_as_before_and_exports_follow() -> None:
     held = baked_bvh_text(emphasize(base.with_channel(*key, short.with_extrapolation(None))), frames,
                           emphasised=False)
     assert text != held
+
+
+def test_an_incremental_result_samples_as_a_fresh_one() -> None:
+    """Bézier keys with linear and cyclic sides: an edit's incremental result (emphasize_after)
+    samples as emphasize does, inside and beyond the keys."""
+    from engine.edits.interpolation import set_interpolation
+    from engine.method.emphasis import emphasize_after
+
+    base = load_demo("arch-and-spread")
+    keys = {(k, i) for k, c in base.rotations.items() for i in range(len(c))}
+    motion = set_interpolation(base, keys, "bezier").motion
+    for key, ext in zip(motion.channel_keys(), [("linear", "cycle"), ("cycle_offset", "linear")] * 9,
+                        strict=False):
+        motion = motion.with_channel(*key, motion.rotations[key].with_extrapolation(ext))
+    first = emphasize(motion)
+    key = motion.channel_keys()[0]
+    c = motion.rotations[key]
+    edited = motion.with_channel(*key, c.with_key(1, float(c.times[1]), float(c.values[1]) + 7.0))
+    frames = np.arange(-40.0, 80.0, 0.5)
+    incremental, fresh = sample(emphasize_after(edited, first), frames), sample(emphasize(edited), frames)
+    np.testing.assert_allclose(incremental.emphasised, fresh.emphasised, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(incremental.original, fresh.original, rtol=0, atol=1e-9)

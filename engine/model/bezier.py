@@ -362,14 +362,26 @@ def shape_table(pieces: BezierPieces) -> ShapeTable:
     share one row of the table.
     """
     _t0, width, a1, a2, a3 = pieces[:5]
-    # Distinct rows by a numeric lexsort (np.unique(axis=0) sorts byte strings: far slower).
-    order = np.lexsort((a3, a2, a1, width))
-    rows = np.column_stack([a1, a2, a3, width])[order]
-    new_row = np.ones(order.size, dtype=bool)
-    new_row[1:] = np.any(rows[1:] != rows[:-1], axis=1)
-    shapes = rows[new_row]
-    inverse = np.empty(order.size, dtype=np.intp)
-    inverse[order] = np.cumsum(new_row) - 1
+    rows = np.column_stack([a1, a2, a3, width])
+    rows += 0.0  # no negative zeros: equal rows have equal bits
+    # Distinct rows: one sort of a 64-bit hash of each row's bits (np.unique(axis=0) sorts byte
+    # strings, far slower), checked against the rows; a collision takes a lexsort of the rows.
+    bits = rows.view(np.uint64)
+    mixed = bits[:, 0] * np.uint64(0x9E3779B97F4A7C15)
+    for column, factor in ((1, 0xC2B2AE3D27D4EB4F), (2, 0x165667B19E3779F9), (3, 0x27D4EB2F165667C5)):
+        mixed ^= bits[:, column] * np.uint64(factor)
+        mixed ^= mixed >> np.uint64(29)
+    _hashes, first_of, inverse = np.unique(mixed, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(-1).astype(np.intp)
+    shapes = rows[first_of]
+    if not np.array_equal(shapes[inverse], rows):
+        order = np.lexsort((a3, a2, a1, width))
+        ordered = rows[order]
+        new_row = np.ones(order.size, dtype=bool)
+        new_row[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
+        shapes = ordered[new_row]
+        inverse = np.empty(order.size, dtype=np.intp)
+        inverse[order] = np.cumsum(new_row) - 1
     w = shapes[:, 3].astype(np.int64)
     start = np.zeros(w.size + 1, dtype=np.int64)
     np.cumsum(w, out=start[1:])

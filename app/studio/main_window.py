@@ -782,7 +782,7 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   V sets the selected keys' handle type (Free, Vector, Aligned, Automatic, Auto Clamped);
   drag a selected Bezier key's handle end to shape it (aligned keep the other colinear);
   Shift+E extrapolation (Constant, Linear, Make Cyclic, with Offset, Clear Cyclic);
-  right-click a key for its menu (interpolation, copy, delete);
+  right-click a key for its menu (interpolation, handle type, copy, delete);
   click the time ruler or drag the yellow line to scrub.
   Control points: click one to inspect it (on, scale 0..2 in the row above the plot),
   right-click for its menu (switch off, scale); Ctrl+Shift+B bakes emphasis to keys.

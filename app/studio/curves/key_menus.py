@@ -6,7 +6,7 @@ The rules are :mod:`engine.edits.interpolation`; this module maps input onto the
   default for the selected keys, one undo step;
 * T in the curves cycles the selected keys pchip -> linear -> constant -> Bézier -> pchip;
 * a right click on a key selects it (unless it is already selected) and opens its menu:
-  interpolation, copy, delete.
+  interpolation, handle type, copy, delete.
 """
 
 from __future__ import annotations
@@ -96,6 +96,7 @@ class KeyInterpolation(QObject):
         menu = QMenu(editor)
         sub = menu.addMenu(f"Interpolation ({count} key{'s' if count != 1 else ''})")
         self.fill_menu(sub)
+        editor.bezier_handles.fill_menu(menu.addMenu("Handle type (V)"))  # app.studio.curves.handle_items
         menu.addAction("Copy (Ctrl+C)", editor.copy_selected)
         menu.addAction("Delete (Del)", editor.delete_selected)
         self.last_menu = menu

@@ -108,3 +108,17 @@ def test_v_opens_the_handle_type_menu(editor_window) -> None:  # type: ignore[no
                                before.rotations[WAIST].evaluate(q), atol=1e-9)
     document.undo_stack.undo()
     assert document.motion is before
+
+
+def test_the_key_menu_offers_the_handle_types(editor_window) -> None:  # type: ignore[no-untyped-def]
+    window = editor_window
+    editor, document = window.curve_editor, window.document
+    _bezier(window)
+    menu = editor.interpolation.key_menu((WAIST, 1))
+    handle_menu = next(a.menu() for a in menu.actions() if a.text() == "Handle type (V)")
+    handle_menu.aboutToShow.emit()
+    auto = next(a for a in handle_menu.actions() if a.text() == "Auto Clamped")
+    assert auto.isChecked()
+    next(a for a in handle_menu.actions() if a.text() == "Vector").trigger()
+    rows = document.motion.rotations[WAIST].handle_rows()
+    assert rows[1, LEFT_TYPE] == rows[1, RIGHT_TYPE] == 2  # vector

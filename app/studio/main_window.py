@@ -409,6 +409,7 @@ class MainWindow(QMainWindow):
         edit.addMenu(self.selection_sets_menu)
         self.transform_menu = self.curve_editor.transform.edit_menu(self)  # G/S/R, scale dialog, snap, pivot
         edit.addMenu(self.transform_menu)
+        edit.addMenu(self.curve_editor.bezier_handles.type_menu(self))  # V in the curves
 
         view = bar.addMenu("&View")
         self.overlay_action = QAction("&Overlay the original as a ghost", self)
@@ -468,6 +469,11 @@ class MainWindow(QMainWindow):
         bar.addMenu(self.navigation_menu)
         self.curve_tools_menu = self.curve_editor.curve_tools.menu(self)  # tween tools, filters
         bar.addMenu(self.curve_tools_menu)
+        channel_menu = bar.addMenu("&Channel")  # pre and post infinity (Shift+E in the curves)
+        self.extrapolation_menu = self.curve_editor.extrapolation.menu(self)
+        channel_menu.addMenu(self.extrapolation_menu)
+        self.curve_editor.extrapolation.range_changed.connect(self.transport.sync_range)
+
         self.capture_menu = CaptureMenu(self)
         bar.addMenu(self.capture_menu.menu)
 
@@ -784,8 +790,11 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
     type a number (- . Backspace) for the exact amount, Ctrl snaps, Shift precise;
   . pivot (box centre, 2D cursor, each key); Shift+S snap menu; Ctrl+G playhead to the
     selected keys; Shift+Tab snapping on/off; Edit > Transform keys > Scale by factors...;
-  T cycles the selected keys' interpolation (pchip, linear, constant); N normalizes to -1..1;
-  right-click a key for its menu (interpolation, copy, delete);
+  T cycles the selected keys' interpolation (pchip, linear, constant, Bezier); N normalizes to -1..1;
+  V sets the selected keys' handle type (Free, Vector, Aligned, Automatic, Auto Clamped);
+  drag a selected Bezier key's handle end to shape it (aligned keep the other colinear);
+  Shift+E extrapolation (Constant, Linear, Make Cyclic, with Offset, Clear Cyclic);
+  right-click a key for its menu (interpolation, handle type, copy, delete);
   tween bar: Alt+1..4 tween / blend / push-pull / ease on the slider (drag it, or arrows and
   Page Up / Down; Return or release commits, Escape cancels); Alt+O smooths (Curve tools menu);
   click the time ruler or drag the yellow line to scrub.

@@ -59,6 +59,7 @@ from engine.method.shape_emphasis import shape_emphasis as shape_emphasis
 from engine.method.shape_emphasis import shape_inputs as shape_inputs
 from engine.method.site_scaling import apply_site_controls, control_arrays
 from engine.model.curves import (
+    Channel,
     FloatArray,
     Interpolant,
     PackedCurves,
@@ -166,6 +167,15 @@ class EmphasisResult:
         return self.work.shapes(self)
 
 
+def _keyed_range(channels: Sequence[Channel]) -> PackedCurves:
+    """The channels packed as the filter reads them: their keys, without their pre and post
+    infinity (the emphasis works on the keyed range, docs/method.md §15; the sampled output
+    is extended afterwards, :mod:`engine.method.infinity`), so a fresh and an incremental
+    result read the same curves."""
+    packed = PackedCurves.from_channels(channels)
+    return packed if packed.extrapolation is None else replace(packed, extrapolation=None)
+
+
 def emphasize(motion: Motion) -> EmphasisResult:
     """Run angle emphasis on every rotation channel of ``motion`` with its settings.
 
@@ -181,7 +191,7 @@ def emphasize(motion: Motion) -> EmphasisResult:
         first access of :attr:`EmphasisResult.shapes`.
     """
     keys = motion.channel_keys()
-    original = PackedCurves.from_channels([motion.rotations[k] for k in keys])
+    original = _keyed_range([motion.rotations[k] for k in keys])
     return _emphasize_packed_original(motion, keys, original)
 
 
@@ -315,7 +325,7 @@ def emphasize_after(motion: Motion, previous: EmphasisResult | None) -> Emphasis
         # Another skeleton or channel set, or a loop switched on or off or its period
         # changed (every wrapping channel's neighbours across the seam may have changed).
         keys = motion.channel_keys()
-        original = PackedCurves.from_channels([motion.rotations[k] for k in keys])
+        original = _keyed_range([motion.rotations[k] for k in keys])
         return _emphasize_packed_original(motion, keys, original, previous)
     return emphasize_changed(motion, previous, motion_change(before, motion, previous.keys))
 
@@ -331,7 +341,7 @@ def emphasize_changed(motion: Motion, previous: EmphasisResult, change: MotionCh
     original = previous.original
     if edited:
         original = spliced_curves(original, edited,
-                                  PackedCurves.from_channels([motion.rotations[keys[c]] for c in edited]))
+                                  _keyed_range([motion.rotations[keys[c]] for c in edited]))
     if not redo:
         work = next_work(motion, previous, change, redo, original, previous.packed_sites)
         return EmphasisResult(motion, keys, original, previous.emphasised, previous.packed_sites, work,
@@ -340,7 +350,7 @@ def emphasize_changed(motion: Motion, previous: EmphasisResult, change: MotionCh
         # A rate change: one pass over every channel; the plan still splices (rows, fills,
         # series and the capture layer are the same; the emphasised rotations go whole).
         return _emphasize_packed_original(motion, keys, original, previous, change)
-    sub = PackedCurves.from_channels([motion.rotations[keys[c]] for c in redo])
+    sub = _keyed_range([motion.rotations[keys[c]] for c in redo])
     emph, sites = _emphasize_channels(motion, [keys[c] for c in redo], sub)
     work = next_work(motion, previous, change, redo, sub, sites)
     return EmphasisResult(motion, keys, original, spliced_curves(previous.emphasised, redo, emph),

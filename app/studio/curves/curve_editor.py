@@ -26,7 +26,8 @@ Mouse and keys
   paste at the playhead (Ctrl+Shift+V: keeping the offset from it); the arrow keys
   nudge (a frame, or a degree; Shift: ten); G / S / R grab, scale and rotate the selection
   (modal, :mod:`app.studio.curves.modal_transform`); T cycles the selected
-  keys' interpolation (pchip, linear, constant); a right click on a key opens its menu.
+  keys' interpolation (pchip, linear, constant, Bézier); V sets their handle type; Shift+E
+  their channels' extrapolation (pre and post infinity); a right click on a key opens its menu.
 - click or drag the time ruler (or the yellow line) to scrub.
 - Up / Down with no key selected (Ctrl+Up / Ctrl+Down always) jump to the next / previous key,
   Ctrl+P / Alt+P set and clear the preview range (app.studio.curves.key_navigation); Ctrl+F
@@ -394,6 +395,13 @@ class CurveEditor(QWidget):
         document.replaced.connect(self._on_replaced)
         document.gesture_ended.connect(self._on_gesture_ended)
         document.key_selection_changed.connect(self._on_key_selection_changed)
+        from app.studio.curves.handle_items import BezierHandles  # Bézier handles: drawn, dragged, V
+
+        self.bezier_handles = BezierHandles(self)
+        self.keys_selected.connect(self.bezier_handles.refresh)
+        from app.studio.curves.extrapolation_menu import ExtrapolationMenu  # pre/post infinity, Shift+E
+
+        self.extrapolation = ExtrapolationMenu(self)
         self.rebuild()
         # A fixed view (no auto-range): edits then redraw the curves without re-fitting the axes.
         self.frame_all()
@@ -449,6 +457,7 @@ class CurveEditor(QWidget):
             self.active_key = min(self.selected_keys) if len(self.selected_keys) == 1 else None
             self._show_active_key()
         self._restyle_keys({k[0] for k in previous ^ self.selected_keys})
+        self.keys_selected.emit()
 
     def _on_replaced(self) -> None:
         self.selected_keys = frozenset()
@@ -514,8 +523,9 @@ class CurveEditor(QWidget):
             self._grid_range = None  # a new capture layer: resample every curve
         result = self.document.result()
         # Mid-drag (or G / S / R) the grid spans the frames at the gesture's start: moving the
-        # first or last key does not resample every curve at every step.
-        frame_range = (motion if self._drag is None else self._drag.base).frame_range()
+        # first or last key does not resample every curve at every step; beyond the keys when
+        # extrapolating.
+        frame_range = self.extrapolation.drawn_range(motion if self._drag is None else self._drag.base)
         grid_key = self._visible_grid_key(frame_range)
         if grid_key != self._grid_range:
             self._grid_range = grid_key
@@ -819,6 +829,8 @@ class CurveEditor(QWidget):
             names[items.key] = (float(channel.times[far]), float(channel.values[far]), f"{obj}.{axis}")
             self._labels_dirty = True
         emphasised = result.emphasised.channel(index)
+        if emphasised.extrapolation != channel.extrapolation:  # drawn on beyond its keys as sampled
+            emphasised = emphasised.with_extrapolation(channel.extrapolation)
         changed = grid_changed or items.emphasised is None or emphasised != items.emphasised
         items.grid_id = self._grid_id
         settings = motion.settings_for(items.key[0])
@@ -1304,6 +1316,11 @@ class CurveEditor(QWidget):
         self.document.end_gesture(label or f"Move {count} key{'s' if count != 1 else ''}")
         self._show_active_key()
 
+    def live_drag(self, drag: DragSession | None) -> None:
+        """Draw the channels ``drag`` moves in the live items until the open gesture ends, as
+        a key drag does (a handle drag, app.studio.curves.handle_items); None: no longer."""
+        self._drag = drag
+
     def cancel_key_drag(self) -> bool:
         """Abandon the drag (Escape, a right click): the keys go back. Returns whether one was open."""
         if self._drag is None:
@@ -1492,6 +1509,8 @@ class CurveEditor(QWidget):
             self.navigation.jump(1 if key == Qt.Key.Key_Up else -1)  # with keys selected: nudge
         elif key == Qt.Key.Key_H and not ctrl:
             self.channel_tools.hide("reveal" if alt else "unselected" if shift else "selected")
+        elif key == Qt.Key.Key_Escape and self.bezier_handles.drag is not None:
+            self.bezier_handles.cancel_drag()
         elif key == Qt.Key.Key_Escape and self._drag is not None:
             self.cancel_key_drag()
         elif key == Qt.Key.Key_A and alt:
@@ -1508,6 +1527,10 @@ class CurveEditor(QWidget):
             self.copy_selected()
         elif key == Qt.Key.Key_V and ctrl:
             self.paste(relative=shift)
+        elif key == Qt.Key.Key_V and not alt:
+            self.bezier_handles.open_type_menu()
+        elif key == Qt.Key.Key_E and shift and not (ctrl or alt):
+            self.extrapolation.open_menu()
         elif key == Qt.Key.Key_T and not (ctrl or alt):
             self.interpolation.cycle()
         elif key == Qt.Key.Key_N and not (ctrl or alt):

@@ -96,7 +96,7 @@ def _with_values(motion: Motion, key: ChannelKey, channel: Channel, values: Floa
     if not changed:
         return motion, 0
     return motion.with_channel(key[0], key[1], Channel.make(channel.times, values, channel.modes,
-                                                            channel.handles)), changed
+                                                            channel.handles, channel.extrapolation)), changed
 
 
 def _result(motion: Motion, new: Motion, chosen: Iterable[KeyRef], changed: int, what: str) -> EditResult:
@@ -299,7 +299,7 @@ def _tolerance(tolerance: float) -> float:
 def _subset(channel: Channel, keep: np.ndarray) -> Channel:
     modes = None if channel.modes is None else channel.modes[keep]
     handles = None if channel.handles is None else channel.handles[keep]
-    return Channel.make(channel.times[keep], channel.values[keep], modes, handles)
+    return Channel.make(channel.times[keep], channel.values[keep], modes, handles, channel.extrapolation)
 
 
 def decimate_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) -> EditResult:
@@ -370,7 +370,7 @@ def _removed_in_batches(channels: list[Channel], removables: list[np.ndarray], t
                 ch = channels[c]
                 trials.append(Channel(times[c][trial], values[c][trial],
                                       None if ch.modes is None else ch.modes[trial],
-                                      None if ch.handles is None else ch.handles[trial]))
+                                      None if ch.handles is None else ch.handles[trial], ch.extrapolation))
                 tried.append((c, kept, positions))
             if not trials:
                 continue

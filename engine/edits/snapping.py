@@ -60,7 +60,7 @@ def _retimed(motion: Motion, selected: Iterable[KeyRef], wanted: dict[ChannelKey
             skipped.append(_name(key))
             continue
         new = new.with_channel(key[0], key[1], Channel.make(times, channel.values, channel.modes,
-                                                            channel.handles))
+                                                            channel.handles, channel.extrapolation))
         count += changed
     return EditResult(new, chosen, _skipped(skipped, why), count)
 
@@ -120,7 +120,7 @@ def keys_to_value(motion: Motion, selected: Iterable[KeyRef], value: float,
         changed = int(np.count_nonzero(after != channel.values))
         if changed:
             new = new.with_channel(key[0], key[1], Channel.make(channel.times, after, channel.modes,
-                                                                channel.handles))
+                                                                channel.handles, channel.extrapolation))
             count += changed
     return EditResult(new, chosen, "", count)
 

@@ -311,7 +311,7 @@ class TransformSession:
             channel = self.base.rotations[key]
             real_dv = dv * self.normalization.of(key)[1]
             moved = Channel.make(channel.times + allowed * mask, channel.values + real_dv * mask,
-                                 channel.modes, channel.handles)
+                                 channel.modes, channel.handles, channel.extrapolation)
             motion = motion.with_channel(key[0], key[1], moved)
         return self._result(motion, (allowed, float(dv)), note)
 
@@ -328,7 +328,8 @@ class TransformSession:
             gaps = np.diff(times)
             if gaps.size and float(gaps.min()) < FREE_GAP * (1.0 - 1e-9):
                 return None
-            motion = motion.with_channel(key[0], key[1], Channel.make(times, values, channel.modes, handles))
+            motion = motion.with_channel(key[0], key[1], Channel.make(times, values, channel.modes, handles,
+                                                                       channel.extrapolation))
         return motion
 
     def _farthest(self, place: _Placement) -> tuple[Motion, float]:
@@ -457,7 +458,7 @@ def normalized_drag(session: DragSession, normalization: Normalization, dt: floa
         channel = session.base.rotations[key]
         real = dv * normalization.of(key)[1]
         moved = Channel.make(channel.times + dt * mask, channel.values + real * mask, channel.modes,
-                             channel.handles)
+                             channel.handles, channel.extrapolation)
         motion = motion.with_channel(key[0], key[1], moved)
     return motion
 

@@ -190,7 +190,7 @@ def tween_keys(motion: Motion, selected: Iterable[KeyRef], tool: TweenTool, amou
         moved = int(np.count_nonzero(values != channel.values))
         if moved:
             new = new.with_channel(key[0], key[1], Channel(channel.times, _frozen(values), channel.modes,
-                                                           channel.handles))
+                                                           channel.handles, channel.extrapolation))
             changed += moved
     note = f"{left} key{'s' if left != 1 else ''} without a neighbour to go by left alone" if left else ""
     return EditResult(new if changed else motion, chosen, note, changed)

@@ -8,10 +8,11 @@ does not shake the view) and ``base`` the camera relative to that path. Its heig
 does not follow (a jump is seen as a jump). Both panels share the camera, so both
 figures are seen the same way.
 
-The root's path comes from the engine (:func:`engine.method.emphasis.sample`: its
-translations, which both figures share), computed once per change of what it
-depends on (the skeleton, the translations, the capture) and looked up per frame,
-so following costs a viewport frame two interpolations.
+The root's path comes from the engine (:func:`engine.method.sampling.sample_translations`:
+the translations of :func:`engine.method.emphasis.sample`, which both figures share, without
+its angles and planting), computed once per change of what it depends on (the skeleton,
+the translations, the capture) and looked up per frame, so following costs a viewport
+frame two interpolations.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ import numpy.typing as npt
 
 from app.render.camera import Camera
 from app.render.poses import framing_frames, poses_at
-from engine.method.emphasis import EmphasisResult, sample
+from engine.method.emphasis import EmphasisResult
+from engine.method.sampling import sample_translations
 from engine.signal import uniform_filter1d
 
 FloatArray = npt.NDArray[np.float64]
@@ -39,8 +41,9 @@ def root_positions(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray:
     offset plus its translation (no rotation or size moves a root joint)."""
     motion = result.motion
     root = motion.skeleton.objects[0]
-    s = sample(result, frames)
-    out: FloatArray = s.translation[:, 0, :] + np.asarray(root.offset, dtype=np.float64)
+    # The translations alone (sample's, bit for bit): no angles, sizes or planting.
+    translation = sample_translations(result, frames)
+    out: FloatArray = translation[:, 0, :] + np.asarray(root.offset, dtype=np.float64)
     return out
 
 

@@ -225,25 +225,43 @@ def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs |
     known = _LIMBS.get(key)
     if known is not None and known[0]() is capture and known[1] is sk:
         return known[2]
+    # Only the chains' objects and their ancestors move the chains' joints: forward kinematics
+    # of that part of the tree alone (the same products per object, so the same bits as over
+    # the whole skeleton), over the series after the calibration frames.
+    sub, sub_chains = _chain_skeleton(sk, chains)
     f = capture.frames.size
-    angles = np.zeros((f, len(sk), 3))
-    translation = np.zeros((f, len(sk), 3))
+    start = min(capture.calibration_frames, max(f - 2, 0))
+    angles = np.zeros((f - start, len(sub), 3))
+    translation = np.zeros((f - start, len(sub), 3))
     for series, out in ((capture.rotations, angles), (capture.translations, translation)):
         for (name, axis), values in series.items():
-            if name in sk.names:
-                out[:, sk.index(name), "xyz".index(axis)] = values
-    start = min(capture.calibration_frames, max(f - 2, 0))
-    angles, translation = angles[start:], translation[start:]
-    sides = bend_sides(chains, forward_kinematics(sk, angles, translation))
+            if name in sub.names:
+                out[:, sub.index(name), "xyz".index(axis)] = values[start:]
+    sides = bend_sides(sub_chains, forward_kinematics(sub, angles, translation))
     speed = np.zeros(len(chains))
     if angles.shape[0] >= 2:
-        for k, c in enumerate(chains):
+        for k, c in enumerate(sub_chains):
             objects = [c.upper, c.lower, c.end]
-            steps = rotation_steps(angles[:, objects], [sk.objects[i].rotation_order for i in objects])
+            steps = rotation_steps(angles[:, objects], [sub.objects[i].rotation_order for i in objects])
             speed[k] = float(np.percentile(steps, BLEND_SPEED_PERCENTILE)) * motion.fps
     limbs = CaptureLimbs(sides, speed)
     _remember(_LIMBS, key, (weakref.ref(capture), sk, limbs))  # type: ignore[arg-type]
     return limbs
+
+
+def _chain_skeleton(skeleton: Skeleton, chains: Sequence[LimbChain]) -> tuple[Skeleton, list[LimbChain]]:
+    """The part of ``skeleton`` that places ``chains``' joints (their objects, effectors and
+    every ancestor, in skeleton order) and the chains with their indices into it."""
+    keep: set[int] = set()
+    for c in chains:
+        for i in (c.upper, c.lower, c.end, c.effector):
+            while i >= 0 and i not in keep:
+                keep.add(i)
+                i = skeleton.parent_index[i]
+    sub = Skeleton.build(skeleton.objects[i] for i in sorted(keep))
+    at = {name: i for i, name in enumerate(sub.names)}
+    return sub, [replace(c, upper=at[c.upper_name], lower=at[c.lower_name], end=at[c.end_name],
+                         effector=at[c.effector_name]) for c in chains]
 
 
 def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends: FloatArray,

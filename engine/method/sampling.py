@@ -208,6 +208,34 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     return SampledMotion(asked, original, emphasised, size, translation)
 
 
+def sample_translations(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray:
+    """``(F, N, 3)`` translations at ``frames``: exactly :func:`sample`'s ``translation``, bit for
+    bit, without the angles, sizes and planting (which never move a translation).
+
+    What a root path over many frames needs (the follow camera's): the translation curves
+    and the capture's translation series alone. ``result`` is not modified; the array is fresh.
+    """
+    asked = np.asarray(frames, dtype=np.float64).reshape(-1)
+    loop = result._sample_plan.sources.loop
+    q = asked if loop is None else wrapped_frames(asked, loop)
+    plan = result._sample_plan
+    n, e = plan.n_objects, 6 * plan.n_objects
+    block = np.zeros((3 * n, q.size))
+    part = plan.parts[2]  # the translations (_plan_sampling's layout), in rows 6n to 9n
+    if part.curves.count:
+        if isinstance(part.rows, slice):
+            part.curves.evaluate(q, result.motion.interpolant, out=block[_shifted(part.rows, -e)])
+        else:
+            block[part.rows - e] = part.curves.evaluate(q, result.motion.interpolant)
+    rows, at = plan.capture_translation
+    if plan.capture_frames is not None and _count(rows):
+        series = (plan.capture_series[at] if isinstance(at, slice)
+                  else tuple(plan.capture_series[i] for i in at.tolist()))
+        block[_shifted(rows, -e)] = _interp_shared(q, plan.capture_frames, series)
+    out: FloatArray = np.ascontiguousarray(_per_frame(block, n))
+    return out
+
+
 def unemphasised_sizes(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray:
     """``(F, N)`` sizes of the unemphasised figure at ``frames``, objects in skeleton order.
 

@@ -27,18 +27,15 @@ import argparse
 import contextlib
 import glob
 import io
-import multiprocessing
 import os
 import signal
 import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor
-from concurrent.futures import wait as wait_futures
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 from app.cli.common import CliError
 from engine.errors import EmphasisError
@@ -49,6 +46,11 @@ from engine.formats.files import (
     stale_temporaries,
     sync_folder,
 )
+
+if TYPE_CHECKING:  # the process pool is imported when a batch runs in parallel
+    import multiprocessing.context
+    import multiprocessing.process
+    from concurrent.futures import Future
 
 #: ``run(args) -> status``: a command's one-file function (``args.file`` and ``args.output`` set).
 OneFile = Callable[[argparse.Namespace], int]
@@ -348,6 +350,7 @@ def _run_parallel(function: OneFile, args: argparse.Namespace, jobs: Sequence[tu
     once ("forkserver", where the platform has it, else "spawn"): no state, GL context or
     lock of this process is inherited, and no worker pays the imports (about a second)
     again."""
+    import multiprocessing
     context: multiprocessing.context.BaseContext
     if "forkserver" in multiprocessing.get_all_start_methods():
         forkserver = multiprocessing.get_context("forkserver")
@@ -377,6 +380,10 @@ def _run_pool(function: OneFile, args: argparse.Namespace, jobs: Sequence[tuple[
               others: set[multiprocessing.process.BaseProcess], interrupted: threading.Event) -> None:
     """:func:`_run_parallel`'s pool: every job submitted, each reported as it ends; Ctrl+C
     (``interrupted``) stops the workers."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures import wait as wait_futures
+
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init) as pool:
         pending: dict[Future[Outcome], str] = {
             pool.submit(_worker_run, function, args, source, str(target)): source for source, target in jobs

@@ -8,17 +8,18 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from app.cli.batch import add_batch_flags, batched
 from app.cli.common import CliError, add_keys_flag, add_rate_flags, load_input
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, ROTATION_TOLERANCE, parse_keys_mode
 from engine.errors import BakeError, EmphasisError
 from engine.formats.files import check_output, escaped
-from engine.formats.gltf import export_frames, write_glb
-from engine.formats.gltf_keep import KEPT_SUFFIXES, write_kept_gltf
 from engine.formats.motion_json import save_motion_json
-from engine.method.emphasis import EmphasisResult, emphasize
 from engine.model.motion import Motion
+
+if TYPE_CHECKING:  # the glTF writers and the emphasis are imported by export, which uses them
+    from engine.method.emphasis import EmphasisResult
 
 __all__ = ["add_keys_flag", "load_with_keys", "register"]
 
@@ -100,6 +101,10 @@ def run_import(args: argparse.Namespace) -> int:
 
 def run_export(args: argparse.Namespace) -> int:
     """``emphasis export IN -o OUT.glb`` (``OUT.gltf`` for glTF input; ``--replace``, ``--boxes``)."""
+    from engine.formats.gltf import export_frames, write_glb
+    from engine.formats.gltf_keep import KEPT_SUFFIXES
+    from engine.method.emphasis import emphasize
+
     is_gltf = Path(args.file).suffix.lower() in KEPT_SUFFIXES and Path(args.file).exists()
     boxes = bool(getattr(args, "boxes", False))
     replace = bool(getattr(args, "replace", False))
@@ -132,6 +137,8 @@ def run_export(args: argparse.Namespace) -> int:
 
 
 def _export_kept(source: str, result: EmphasisResult, target: Path, replace: bool) -> int:
+    from engine.formats.gltf_keep import write_kept_gltf
+
     try:
         made = write_kept_gltf(result, source, target, replace=replace)
     except OSError as exc:

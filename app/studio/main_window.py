@@ -52,6 +52,7 @@ from app.studio.viewport.viewport import Viewport
 from engine.demos import DEFAULT_DEMO, demo_names, demo_path, load_demo
 from engine.errors import EmphasisError
 from engine.formats.motion_json import save_motion_json
+from engine.method.planting import start_capture_limbs
 from engine.model.curves import Channel
 from engine.model.motion import Motion
 from engine.model.settings import EmphasisSettings
@@ -96,10 +97,14 @@ def load_motion_file(path: Path) -> Motion:
     if path.suffix.lower() == ".json":
         from engine.formats.motion_json import load_motion_json
 
-        return load_motion_json(path)
-    from engine.formats.io import load_motion
+        motion = load_motion_json(path)
+    else:
+        from engine.formats.io import load_motion
 
-    return load_motion(path)
+        motion = load_motion(path)
+    # A long capture's planting statistics, on their own thread beside the rest of the opening.
+    start_capture_limbs(motion)
+    return motion
 
 
 def _error_text(exc: BaseException, path: Path | None) -> str:

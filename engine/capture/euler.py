@@ -728,16 +728,28 @@ def orders_farthest_from_lock(
     a = _angles(angles)
     if a.ndim != 3:
         raise EulerError(f"angles must be (frames, joints, 3), got shape {a.shape}")
-    matrices = matrices_from_euler_many(a, orders)
     checked = _check_orders(orders, a.shape[1])
     if a.shape[0] == 0:
         return tuple(checked)
     # The principal middle angle b has |sin b| = |R[first, last]|; the margin is 90 - |b|.
-    margins = np.empty((len(ROTATION_ORDERS), a.shape[1]))
+    # In a joint's own order that entry of R_first @ R_middle @ R_last is the middle factor's
+    # sine itself, bit for bit (the other terms of its sums are products with 0, the first
+    # and last factors' row and column 1): the own margins come from the angles, and only the
+    # joints too near their lock need the matrices of every order.
+    own = np.empty(a.shape[1])
+    for order in set(checked):
+        joints = np.array([j for j, o in enumerate(checked) if o == order], dtype=np.intp)
+        middle = a[:, joints, _axes_of(order)[1]]
+        sine = np.minimum(1.0, np.abs(np.sin(np.radians(middle))))
+        own[joints] = np.degrees(np.arccos(sine)).min(axis=0)
+    weak = np.flatnonzero(own < enough)
+    if weak.size == 0:
+        return tuple(checked)
+    matrices = matrices_from_euler_many(a[:, weak], [checked[j] for j in weak])
+    margins = np.empty((len(ROTATION_ORDERS), weak.size))
     for r, candidate in enumerate(ROTATION_ORDERS):
         i, _, k = _axes_of(candidate)
         sine = np.minimum(1.0, np.abs(matrices[..., i, k]))
         margins[r] = np.degrees(np.arccos(sine)).min(axis=0)
-    best = margins.argmax(axis=0)
-    own = np.array([margins[ROTATION_ORDERS.index(o), j] for j, o in enumerate(checked)])
-    return tuple(o if own[j] >= enough else ROTATION_ORDERS[int(best[j])] for j, o in enumerate(checked))
+    best = dict(zip(weak.tolist(), margins.argmax(axis=0).tolist(), strict=True))
+    return tuple(o if j not in best else ROTATION_ORDERS[best[j]] for j, o in enumerate(checked))

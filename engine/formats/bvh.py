@@ -50,7 +50,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -65,10 +65,12 @@ from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec, parse_k
 from engine.capture.keying import key_capture
 from engine.errors import BakeError, EmphasisError, MotionFileError, quoted
 from engine.formats.files import MAX_BVH_BYTES, escaped, read_input_bytes, write_atomic
-from engine.method.emphasis import EmphasisResult, emphasize, sample
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES, Segment, Skeleton, SkeletonObject
 from engine.types import FloatArray
+
+if TYPE_CHECKING:  # the emphasis is imported where a bake needs it (reading a file does not)
+    from engine.method.emphasis import EmphasisResult
 
 NodeKind = Literal["ROOT", "JOINT", "End"]
 
@@ -964,6 +966,8 @@ def baked_bvh_text(result: EmphasisResult, frames: npt.ArrayLike, emphasised: bo
         raise BakeError("no frames to write: a BVH file holds at least one")
     layout = layout_for(motion)
     check_bvh_names(layout)  # before sampling
+    from engine.method.emphasis import sample
+
     s = sample(result, q)
     reference = None
     if layout.values.size and motion.capture is not None and np.array_equal(q, motion.capture.frames):
@@ -1009,6 +1013,8 @@ def save_bvh(motion: Motion, path: str | os.PathLike[str], emphasised: bool = Fa
         (:meth:`engine.model.motion.Motion.baked_frames`).
     """
     frames = motion.capture.frames if motion.capture is not None else motion.baked_frames()
+    from engine.method.emphasis import emphasize
+
     res = result if result is not None else emphasize(motion)
     text = baked_bvh_text(res, frames, emphasised)
     write_atomic(path, lambda tmp: write_bvh_file(tmp, text))

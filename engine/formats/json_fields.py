@@ -7,6 +7,7 @@ model and :mod:`engine.errors` only, so both :mod:`engine.formats.motion_json` a
 from __future__ import annotations
 
 import math
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -142,14 +143,21 @@ def _vec3(value: Any, place: str) -> tuple[float, float, float]:
 KEY_INTERPOLATIONS = KEY_MODES[1:]
 
 
+_LIST: frozenset[type] = frozenset({list})
+_PAIR = frozenset({2})
+#: A plain number's exact types (bool, a subclass of int, is not one).
+_PLAIN_NUMBERS: frozenset[type] = frozenset({float, int})
+
+
 def _plain_keys(value: list[Any]) -> Channel | None:
     """The channel of ``value`` when every key is a valid plain ``[time, value]`` pair (the
     common case: tens of thousands of keys in a long capture's file), checked in whole
     arrays; None when any key needs :func:`_keys`'s per-key checks (which name its place)."""
-    if not all(type(pair) is list and len(pair) == 2 for pair in value):
+    # Whole-list checks through map and sets (C loops, no Python step per key).
+    if not set(map(type, value)) <= _LIST or not set(map(len, value)) <= _PAIR:
         return None
-    flat = [x for pair in value for x in pair]
-    if not all(type(x) is float or type(x) is int for x in flat):
+    flat = list(chain.from_iterable(value))
+    if not set(map(type, flat)) <= _PLAIN_NUMBERS:
         return None
     try:
         keys = np.array(flat, dtype=np.float64).reshape(-1, 2)

@@ -374,7 +374,7 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
         text = data[start:].decode("utf-8")
     except UnicodeDecodeError as exc:
         raise MotionFileError(p, f"byte {start + exc.start}", "not UTF-8 text") from None
-    if not text.strip():
+    if not text or text.isspace():  # not text.strip(): no copy of a large file's text
         raise MotionFileError(p, "", "empty file (no JSON document)")
     try:
         # NaN and Infinity parse to floats here and are rejected where they stand

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 import operator
+import threading
 import weakref
 from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
@@ -50,7 +51,7 @@ import numpy as np
 from engine.capture.contacts import LimbChain, LimbChainError, limb_chain
 from engine.capture.euler import rotation_angles_between, rotation_steps
 from engine.capture.ik import PlantTargets, bend_sides, plant_limbs, plant_targets
-from engine.model.motion import Motion
+from engine.model.motion import Capture, Motion
 from engine.model.planting import (
     BLEND_SPEED_PERCENTILE,
     MAX_BLEND_SECONDS,
@@ -203,6 +204,10 @@ class CaptureLimbs:
 
 #: The last capture statistics: key -> (weak reference to the capture, chains, statistics).
 _LIMBS: OrderedDict[_Key, tuple[weakref.ref[object], object, CaptureLimbs]] = OrderedDict()
+#: Guards :data:`_LIMBS` and :data:`_LIMBS_COMPUTING` (capture_limbs may run on a worker thread).
+_LIMBS_LOCK = threading.Lock()
+#: The statistics being computed: key -> the lock their computing thread holds.
+_LIMBS_COMPUTING: dict[_Key, threading.Lock] = {}
 #: The last end blends: key (the inputs' bytes at an end frame) -> blend per chain, frames.
 _BLENDS: OrderedDict[_Key, FloatArray] = OrderedDict()
 #: The end blends of the last few results: id -> (weak reference to the result, end -> blends).
@@ -216,15 +221,65 @@ BLEND_QUANTUM = 4.0
 def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs | None:
     """The bend sides and joint speeds of ``chains`` over ``motion``'s capture (None without
     one), from its dense series (every frame after the calibration frames); remembered
-    per capture."""
+    per capture. Safe to call from several threads (:func:`start_capture_limbs`): each
+    capture's statistics are computed once."""
     capture = motion.capture
     if capture is None or not chains:
         return None
     sk = motion.skeleton
     key = (id(sk), id(capture), tuple((c.upper, c.lower, c.end) for c in chains))
-    known = _LIMBS.get(key)
-    if known is not None and known[0]() is capture and known[1] is sk:
+    limbs = _known_limbs(key, capture, sk)
+    if limbs is not None:
+        return limbs
+    # One thread computes a capture's statistics; another asking meanwhile (the first sample
+    # while start_capture_limbs' thread works) waits for them instead of computing them again.
+    with _LIMBS_LOCK:
+        computing = _LIMBS_COMPUTING.setdefault(key, threading.Lock())
+    try:
+        with computing:
+            limbs = _known_limbs(key, capture, sk)
+            if limbs is None:
+                limbs = _capture_limbs_afresh(motion, capture, chains)
+                with _LIMBS_LOCK:
+                    _remember(_LIMBS, key, (weakref.ref(capture), sk, limbs))  # type: ignore[arg-type]
+    finally:
+        with _LIMBS_LOCK:
+            if _LIMBS_COMPUTING.get(key) is computing:
+                del _LIMBS_COMPUTING[key]
+    return limbs
+
+
+def _known_limbs(key: _Key, capture: object, skeleton: Skeleton) -> CaptureLimbs | None:
+    with _LIMBS_LOCK:
+        known = _LIMBS.get(key)
+    if known is not None and known[0]() is capture and known[1] is skeleton:
         return known[2]
+    return None
+
+
+def start_capture_limbs(motion: Motion) -> threading.Thread | None:
+    """Start computing :func:`capture_limbs` of the chains ``motion`` plants on a daemon thread
+    (None: nothing to compute, no capture or nothing planted); returns the started thread.
+
+    What a first sample of a long capture waits for most (forward kinematics over every
+    frame): started as soon as a file is read, it runs beside the rest of the opening (numpy
+    lets go of the interpreter lock in its loops), and the first sample waits for it instead of
+    computing it again. The result is the one :func:`capture_limbs` computes on any thread; the
+    caller must not mutate ``motion``'s arrays (motions are immutable).
+    """
+    if motion.capture is None:
+        return None
+    _, _, chains = _planted_chains(motion)  # on the caller's thread: the memo of chains is not locked
+    if not chains:
+        return None
+    limbs = [chain for chain, _ in chains]
+    thread = threading.Thread(target=capture_limbs, args=(motion, limbs), name="capture-limbs", daemon=True)
+    thread.start()
+    return thread
+
+
+def _capture_limbs_afresh(motion: Motion, capture: Capture, chains: Sequence[LimbChain]) -> CaptureLimbs:
+    sk = motion.skeleton
     # Only the chains' objects and their ancestors move the chains' joints: forward kinematics
     # of that part of the tree alone (the same products per object, so the same bits as over
     # the whole skeleton), over the series after the calibration frames.
@@ -244,9 +299,7 @@ def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs |
             objects = [c.upper, c.lower, c.end]
             steps = rotation_steps(angles[:, objects], [sub.objects[i].rotation_order for i in objects])
             speed[k] = float(np.percentile(steps, BLEND_SPEED_PERCENTILE)) * motion.fps
-    limbs = CaptureLimbs(sides, speed)
-    _remember(_LIMBS, key, (weakref.ref(capture), sk, limbs))  # type: ignore[arg-type]
-    return limbs
+    return CaptureLimbs(sides, speed)
 
 
 def _chain_skeleton(skeleton: Skeleton, chains: Sequence[LimbChain]) -> tuple[Skeleton, list[LimbChain]]:

@@ -441,7 +441,11 @@ def foot_effectors(skeleton: Skeleton, pose: Pose | None = None, fps: float | No
         limb's end that is lowest, by median height over its contact frames), in skeleton
         order; ``()`` for a skeleton without limbs or a motion that never touches.
     """
-    a = _analyse(skeleton, pose, fps, start)
+    return _feet_of(skeleton, _analyse(skeleton, pose, fps, start))
+
+
+def _feet_of(skeleton: Skeleton, a: _Analysis) -> tuple[str, ...]:
+    """:func:`foot_effectors` from the analysis of the pose."""
     leaves_of: dict[tuple[int, int, int], list[int]] = {}
     for c in _leaf_chains(skeleton, _figure_size(skeleton)):  # only leaves whose own chain is the limb
         leaves_of.setdefault((c.upper, c.lower, c.end), []).append(c.effector)
@@ -541,12 +545,42 @@ def detect_contacts(
     first = max(0, int(start))
     if not chains or first >= f:
         return out
-    analysis = _analyse(skeleton, pose, fps, first)
+    return _contacts_of(skeleton, chains, pose, fps, first, _analyse(skeleton, pose, fps, first))
+
+
+def _contacts_of(skeleton: Skeleton, chains: Sequence[LimbChain], pose: Pose, fps: float, first: int,
+                 analysis: _Analysis) -> BoolArray:
+    """:func:`detect_contacts` (its checks passed) from the analysis of ``pose`` from ``first``."""
+    out = np.zeros((pose.joint.shape[0], len(chains)), dtype=bool)
     points = _limb_points(skeleton, chains)
     xyz = _positions(pose, points, first)
     out[first:] = _limb_contacts(analysis.figure.heights(xyz), _speeds(xyz, fps), points, len(chains),
                                  analysis.ground, analysis.figure.body_height, fps)
     return out
+
+
+def feet_and_contacts(skeleton: Skeleton, pose: Pose, fps: float, start: int = 0
+                      ) -> tuple[tuple[str, ...], BoolArray]:
+    """:func:`foot_effectors` and their :func:`detect_contacts` (the chains of
+    :func:`limb_chain`) on ``pose``: the same values, the figure analysed once.
+
+    Parameters are those of :func:`detect_contacts`; returns the feet and their ``(F, E)``
+    contacts (``()`` and no columns when nothing touches or there are no frames).
+    """
+    if not (math.isfinite(fps) and fps > 0):
+        raise EmphasisError(f"contacts need a frame rate above 0, got {fps!r}")
+    f = pose.joint.shape[0]
+    first = max(0, int(start))
+    if f == 0:
+        return (), np.zeros((0, 0), dtype=bool)
+    analysis = _analyse(skeleton, pose, fps, first)
+    feet = _feet_of(skeleton, analysis)
+    if not feet:
+        return (), np.zeros((f, 0), dtype=bool)
+    chains = [limb_chain(skeleton, name) for name in feet]
+    if first >= f:
+        return feet, np.zeros((f, len(chains)), dtype=bool)
+    return feet, _contacts_of(skeleton, chains, pose, fps, first, analysis)
 
 
 def contact_weights(contacts: npt.ArrayLike, blend_frames: float) -> FloatArray:

@@ -177,9 +177,10 @@ def _smoothed(speed: FloatArray, fps: float) -> FloatArray:
     return gaussian_filter1d(speed, SMOOTHING_SECONDS * fps, axis=0)
 
 
-def _raw_speed(p: FloatArray, angles: FloatArray, fps: float) -> FloatArray:
+def _raw_speed(p: FloatArray, angles: FloatArray, fps: float, height: float | None = None) -> FloatArray:
+    """``height``: :func:`body_height` of ``p`` when the caller has it (None: computed here)."""
     a = angles.reshape(p.shape[0], -1)
-    height = body_height(p)
+    height = body_height(p) if height is None else height
     velocity = np.gradient(p, axis=0) * fps
     speed = np.sqrt((velocity**2).sum(axis=2).mean(axis=1)) / height if height > 0 else np.zeros(p.shape[0])
     if a.shape[1]:
@@ -401,7 +402,8 @@ def key_pose_frames(
             raise EmphasisError("key poses: limb ends must be finite numbers")
     if first == f - 1:
         return np.array([first], dtype=np.intp)
-    raw = _raw_speed(p[first:], a[first:], fps)
+    height = body_height(p[first:])
+    raw = _raw_speed(p[first:], a[first:], fps, height)
     speed = _smoothed(raw, fps)
     n = speed.size
     starts, stops = _holds(raw, speed, fps)
@@ -413,7 +415,6 @@ def key_pose_frames(
     ranks = [np.full(extremes.size, WHOLE_BODY_RANK) + relative]
     frames = [extremes]
     dips = [relative]
-    height = body_height(p[first:])
     if ends.shape[1] and height > 0:
         limb = limb_speeds(ends[first:], height, fps)
         for k in range(limb.shape[1]):

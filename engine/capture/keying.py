@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.capture.calibration import leading_calibration_frames
-from engine.capture.contacts import detect_contacts, foot_effectors, limb_chain
+from engine.capture.contacts import feet_and_contacts
 from engine.capture.euler import continuous_euler_many
 from engine.capture.key_extraction import (
     HOLD_SECONDS,
@@ -258,12 +258,8 @@ def _pose(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray],
 def _contact_mask(skeleton: Skeleton, pose: Pose, fps: float, first: int
                   ) -> tuple[tuple[str, ...], BoolArray]:
     """The feet and their ``(F, E)`` contacts on ``pose`` (step 3)."""
-    feet = foot_effectors(skeleton, pose, fps, first)  # from the motion: the limbs that touch
-    f = pose.joint.shape[0]
-    if not feet or f == 0:
-        return (), np.zeros((f, 0), dtype=bool)
-    chains = [limb_chain(skeleton, name) for name in feet]
-    return feet, detect_contacts(skeleton, chains, pose, fps, first)
+    # From the motion: the limbs that touch (foot_effectors) and when (detect_contacts), one analysis.
+    return feet_and_contacts(skeleton, pose, fps, first)
 
 
 def _contact_intervals(feet: Sequence[str], mask: BoolArray, frames: FloatArray

@@ -12,6 +12,9 @@ median, and each stands beside its floor measured in the same run:
   ``save_motion_json``, the capture's arrays binary), in this process;
 - ``emphasis --version`` against ``python -c pass``;
 - ``emphasis import cmu-01_01.bvh -o x.json`` against its parse floor;
+- ``emphasis import`` of 1x, 4x and 16x the clip and of a rig with twice its joints
+  (:func:`wide_rig`), CPU time (user + system of the child) and wall time beside the parse
+  floor's, the two run in turns;
 - the studio's launch to first paint (``python -m app.studio.main --first-paint-exit``)
   on the default demo and on the six-minute motion file, and the studio's peak memory
   on the latter beside the capture's own arrays;
@@ -20,15 +23,20 @@ median, and each stands beside its floor measured in the same run:
   longest gap between its ticks that overlaps a recovery write (the first write after
   an edit, which also encodes the capture, and the later ones);
 - key drag, slider steps and playback on the six-minute take beside the 23 s clip
-  (``benchmarks.bench_studio.measure_motion``, the same gestures as the studio section).
+  (``benchmarks.bench_studio.measure_motion``, the same gestures as the studio section),
+  and the key drag and slider steps on the 2x-joints rig.
 
-The studio figures run in child processes under ``xvfb-run`` when no DISPLAY is set.
+The studio figures run in child processes under ``xvfb-run`` when no DISPLAY is set. The
+timed child processes keep their bytecode (``PYTHONPYCACHEPREFIX`` in the run's temporary
+folder, written by an unmeasured first run), as an installed package does: a run that
+compiles every module of the project first would measure the compiler.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -72,6 +80,23 @@ def long_take(folder: Path, repeats: int = REPEATS, source: Path = CMU) -> tuple
     return out, head + 3
 
 
+def wide_rig(folder: Path, source: Path = CMU) -> Path:
+    """Write ``source`` with every joint below its root twice (the copies, named ``NAME_b``,
+    after the originals, with the same frames): 61 joints from the CMU clip's 31, a rig of
+    the size of one with fingers and face bones."""
+    lines = source.read_text(encoding="utf-8").splitlines()
+    head = lines.index("MOTION")
+    first_joint = next(i for i, line in enumerate(lines) if line.strip().startswith("JOINT"))
+    root_line = next(ln for ln in lines[:first_joint] if ln.strip().startswith("CHANNELS"))
+    root_channels = int(root_line.split()[1])
+    copies = [re.sub(r"^(\s*JOINT\s+)(\S+)", r"\1\2_b", line) for line in lines[first_joint: head - 1]]
+    frames = [line.split() for line in lines[head + 3:] if line.strip()]
+    out = folder / f"{source.stem}-wide.bvh"
+    out.write_text("\n".join([*lines[:head - 1], *copies, *lines[head - 1: head + 3],
+                              *(" ".join(v + v[root_channels:]) for v in frames)]) + "\n", encoding="utf-8")
+    return out
+
+
 def first_frame_line(path: Path) -> int:
     """The line number (0-based) of a BVH file's first frame."""
     lines = path.read_text(encoding="utf-8").splitlines()
@@ -91,13 +116,45 @@ def _timed_process(command: list[str], env: dict[str, str] | None = None) -> tup
     return elapsed, usage.ru_maxrss / 1024.0
 
 
-def _median_process(command: list[str], repeats: int) -> tuple[float, float, list[float]]:
+def _median_process(command: list[str], repeats: int, env: dict[str, str] | None = None
+                    ) -> tuple[float, float, list[float]]:
     """Median seconds and megabytes of ``repeats`` runs of ``command`` (after one unmeasured
     run that warms the file cache), and every run's seconds."""
-    _timed_process(command)
-    runs = [_timed_process(command) for _ in range(repeats)]
+    _timed_process(command, env)
+    runs = [_timed_process(command, env) for _ in range(repeats)]
     seconds = [s for s, _ in runs]
     return statistics.median(seconds), statistics.median(m for _, m in runs), seconds
+
+
+def _cpu_pairs(floor: list[str], command: list[str], repeats: int, env: dict[str, str]
+               ) -> tuple[float, float, float, float]:
+    """Median wall and CPU seconds (user + system, from ``wait4``) of ``floor`` and of
+    ``command``, run in turns ``repeats`` times each after one unmeasured run of each (which
+    also writes the bytecode cache): ``(floor wall, floor cpu, command wall, command cpu)``."""
+
+    def one(c: list[str]) -> tuple[float, float]:
+        start = time.perf_counter()
+        child = subprocess.Popen(c, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=ROOT, env=env)
+        _pid, status, usage = os.wait4(child.pid, 0)
+        if os.waitstatus_to_exitcode(status) != 0:
+            err = child.stderr.read().decode(errors="replace") if child.stderr else ""
+            raise RuntimeError(f"{' '.join(c[:4])} failed: {err.strip().splitlines()[-1:]}")
+        return time.perf_counter() - start, usage.ru_utime + usage.ru_stime
+
+    one(floor)
+    one(command)
+    runs = [(one(floor), one(command)) for _ in range(repeats)]
+    return (statistics.median(a[0] for a, _ in runs), statistics.median(a[1] for a, _ in runs),
+            statistics.median(b[0] for _, b in runs), statistics.median(b[1] for _, b in runs))
+
+
+def _bytecode_environment(folder: Path) -> dict[str, str]:
+    """The children's environment with their bytecode cached in ``folder`` (as an installed
+    package's is: a run that compiles every module first measures the compiler)."""
+    env = _environment()
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env["PYTHONPYCACHEPREFIX"] = str(folder)
+    return env
 
 
 def _loadtxt(path: Path, skip: int) -> list[str]:
@@ -109,12 +166,13 @@ def _emphasis(*args: str) -> list[str]:
     return [sys.executable, "-m", "app.cli.main", *args]
 
 
-def _first_paints(args: list[str], repeats: int, env: dict[str, str]) -> tuple[list[float], float]:
+def _first_paints(args: list[str], repeats: int, env: dict[str, str]) -> tuple[list[float], float, float]:
     """Seconds from process start to the viewport's first finished paint, per fresh studio
-    process (``args`` after ``python -m app.studio.main``), and the median peak megabytes."""
+    process (``args`` after ``python -m app.studio.main``; one unmeasured run first), the
+    median peak megabytes and the median CPU seconds of the process (to its exit)."""
     command = [sys.executable, "-m", "app.studio.main", *args, "--first-paint-exit"]
-    times, memory = [], []
-    for _ in range(repeats):
+    times, memory, cpu = [], [], []
+    for run in range(repeats + 1):
         start = time.perf_counter()
         child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                  cwd=ROOT, env=env)
@@ -125,9 +183,11 @@ def _first_paints(args: list[str], repeats: int, env: dict[str, str]) -> tuple[l
         err = child.stderr.read()
         if not line.startswith("first-paint"):
             raise RuntimeError(f"studio launch failed: {err.strip().splitlines()[-1:]}")
-        times.append(elapsed)
-        memory.append(usage.ru_maxrss / 1024.0)
-    return times, statistics.median(memory)
+        if run:
+            times.append(elapsed)
+            memory.append(usage.ru_maxrss / 1024.0)
+            cpu.append(usage.ru_utime + usage.ru_stime)
+    return times, statistics.median(memory), statistics.median(cpu)
 
 
 def _child(*args: str) -> dict[str, Any]:
@@ -163,10 +223,13 @@ def run() -> list[Row]:
         take, skip = long_take(folder)
         long_json, small_json = folder / "six-minutes.json", folder / "cmu.json"
         rows: list[Row] = []
+        env = _bytecode_environment(folder / "pycache")
+        env["EMPHASIS_STUDIO_RECOVERY"] = str(folder / "recovery")
 
         # The command line: the six-minute import beside its parse floor.
-        imp_s, imp_mb, imp_runs = _median_process(_emphasis("import", str(take), "-o", str(long_json)), 3)
-        floor_s, floor_mb, _ = _median_process(_loadtxt(take, skip), 3)
+        imp_s, imp_mb, imp_runs = _median_process(_emphasis("import", str(take), "-o", str(long_json)), 3,
+                                                  env)
+        floor_s, floor_mb, _ = _median_process(_loadtxt(take, skip), 3, env)
         size_mb = take.stat().st_size / 2**20
         rows += [
             Row("baseline: numpy loadtxt of the six-minute BVH (process)", floor_s, "s", "", None,
@@ -191,10 +254,10 @@ def run() -> list[Row]:
         ]
 
         # Fast start.
-        pass_s, _, _ = _median_process([sys.executable, "-c", "pass"], 11)
-        version_s, _, _ = _median_process(_emphasis("--version"), 11)
-        small_s, _, _ = _median_process(_emphasis("import", str(CMU), "-o", str(small_json)), 5)
-        small_floor_s, _, _ = _median_process(_loadtxt(CMU, first_frame_line(CMU)), 5)
+        pass_s, _, _ = _median_process([sys.executable, "-c", "pass"], 11, env)
+        version_s, _, _ = _median_process(_emphasis("--version"), 11, env)
+        small_s, _, _ = _median_process(_emphasis("import", str(CMU), "-o", str(small_json)), 5, env)
+        small_floor_s, _, _ = _median_process(_loadtxt(CMU, first_frame_line(CMU)), 5, env)
         rows += [
             Row("baseline: python -c pass", pass_s, "s"),
             Row("emphasis --version", version_s, "s", f"<= {VERSION_BUDGET_S:g} s",
@@ -204,21 +267,40 @@ def run() -> list[Row]:
                 f"<= {SMALL_IMPORT_BUDGET_RATIO:g}x", small_s / small_floor_s <= SMALL_IMPORT_BUDGET_RATIO,
                 f"{small_s:.2f} s against {small_floor_s:.2f} s"),
         ]
+        # How the import grows with the take, CPU beside wall (a loaded machine's wall time is
+        # its neighbours' as much as ours): 1x, 4x and 16x the clip, each beside its parse floor.
+        for repeats, source in ((1, CMU), (4, long_take(folder, 4)[0]), (REPEATS, take)):
+            out = folder / f"x{repeats}.json"
+            fw, fc, cw, cc = _cpu_pairs(_loadtxt(source, first_frame_line(source)),
+                                        _emphasis("import", str(source), "-o", str(out)),
+                                        5 if repeats == 1 else 3, env)
+            rows.append(Row(f"emphasis import, {repeats}x the clip: CPU against the parse floor's", cc / fc,
+                            "x the floor", f"<= {SMALL_IMPORT_BUDGET_RATIO:g}x" if repeats == 1 else "",
+                            cc / fc <= SMALL_IMPORT_BUDGET_RATIO if repeats == 1 else None,
+                            f"CPU {cc:.2f} s against {fc:.2f} s; wall {cw:.2f} s against {fw:.2f} s "
+                            f"({cw / fw:.1f}x); medians of runs in turns"))
+        wide = wide_rig(folder)
+        wide_json = folder / "wide.json"
+        fw, fc, cw, cc = _cpu_pairs(_loadtxt(wide, first_frame_line(wide)),
+                                    _emphasis("import", str(wide), "-o", str(wide_json)), 3, env)
+        rows.append(Row("emphasis import, the 2x-joints rig (61 joints): CPU against the parse floor's",
+                        cc / fc, "x the floor", "", None,
+                        f"CPU {cc:.2f} s against {fc:.2f} s; wall {cw:.2f} s against {fw:.2f} s"))
 
         # The studio: first paint, memory, autosave stalls, gestures.
-        env = _environment()
-        env["EMPHASIS_STUDIO_RECOVERY"] = str(folder / "recovery")
         with _Display(env):
-            demo, _ = _first_paints([], 5, env)
-            long_paint, long_mb = _first_paints([str(long_json)], 3, env)
+            demo, _, demo_cpu = _first_paints([], 5, env)
+            long_paint, long_mb, long_cpu = _first_paints([str(long_json)], 3, env)
         demo_s, long_s = statistics.median(demo), statistics.median(long_paint)
         capture_mb = _capture_megabytes(long_json)
         rows += [
             Row("studio launch to first paint, default demo", demo_s, "s", f"<= {DEMO_PAINT_BUDGET_S:g} s",
-                demo_s <= DEMO_PAINT_BUDGET_S, f"fresh processes: {', '.join(f'{t:.2f}' for t in demo)} s"),
+                demo_s <= DEMO_PAINT_BUDGET_S, f"fresh processes: {', '.join(f'{t:.2f}' for t in demo)} s; "
+                f"CPU {demo_cpu:.2f} s (median, the process to its exit)"),
             Row("studio launch to first paint, six-minute motion file", long_s, "s",
                 f"<= {LONG_PAINT_BUDGET_S:g} s", long_s <= LONG_PAINT_BUDGET_S,
-                f"fresh processes: {', '.join(f'{t:.2f}' for t in long_paint)} s"),
+                f"fresh processes: {', '.join(f'{t:.2f}' for t in long_paint)} s; "
+                f"CPU {long_cpu:.2f} s (median, the process to its exit)"),
             Row("studio peak memory at first paint, six-minute take", long_mb / capture_mb, "x the capture",
                 f"<= {MEMORY_BUDGET_RATIO:g}x", long_mb / capture_mb <= MEMORY_BUDGET_RATIO,
                 f"{long_mb:.0f} MB against the capture's own arrays, {capture_mb:.0f} MB (the process's "
@@ -244,6 +326,7 @@ def run() -> list[Row]:
         ]
         clip = _child("--gestures", str(small_json))
         six = _child("--gestures", str(long_json))
+        wide_steps = _child("--gestures", str(wide_json))
         for key, label in (("key_drag", "key drag step"), ("a_rate", "a_rate slider step"),
                            ("shape_rate", "shape-rate slider step")):
             small_ms, long_ms = clip["steps"][key]["ms"], six["steps"][key]["ms"]
@@ -252,6 +335,9 @@ def run() -> list[Row]:
                     small_ms < STEP_BUDGET_MS),
                 Row(f"{label}, six-minute take", long_ms, "ms", f"< {STEP_BUDGET_MS:g} ms",
                     long_ms < STEP_BUDGET_MS, f"{long_ms / small_ms:.2f}x the 23 s clip's"),
+                Row(f"{label}, 2x-joints rig (61 joints)", wide_steps["steps"][key]["ms"], "ms",
+                    f"< {STEP_BUDGET_MS:g} ms", wide_steps["steps"][key]["ms"] < STEP_BUDGET_MS,
+                    f"{wide_steps['steps'][key]['ms'] / small_ms:.2f}x the 23 s clip's"),
             ]
         rows += [
             Row("playback, 23 s clip", clip["playback_fps"], "frames/s", f">= {PLAYBACK_BUDGET_FPS:g}",

@@ -223,6 +223,7 @@ def run() -> list[Row]:
         take, skip = long_take(folder)
         long_json, small_json = folder / "six-minutes.json", folder / "cmu.json"
         rows: list[Row] = []
+        load_before = os.getloadavg()
         env = _bytecode_environment(folder / "pycache")
         env["EMPHASIS_STUDIO_RECOVERY"] = str(folder / "recovery")
 
@@ -346,6 +347,13 @@ def run() -> list[Row]:
                 six["playback_fps"] >= PLAYBACK_BUDGET_FPS,
                 f"distinct frames drawn per second; the status bar said {six['status_fps']:.1f} fps"),
         ]
+        load_after = os.getloadavg()
+        rows.append(Row("machine load during this run: 1-minute load average at its end", load_after[0],
+                        "processes", "", None,
+                        f"{os.cpu_count()} cores; at the start {load_before[0]:.1f} (1 min), "
+                        f"{load_before[1]:.1f} (5 min); at the end {load_after[1]:.1f} (5 min), "
+                        f"{load_after[2]:.1f} (15 min): above the core count, other processes shared the "
+                        "machine and wall times include their share"))
         return rows
 
 

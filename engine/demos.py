@@ -2,12 +2,12 @@
 
 They ship as package data: ``pyproject.toml`` maps that folder to the package
 ``engine.motions``, so a wheel (or any non-editable install) carries them and they are
-found through :mod:`importlib.resources`, not by walking up from this file.
+found through their package's import spec, not by walking up from this file.
 """
 
 from __future__ import annotations
 
-from importlib.resources import files
+import importlib.util
 from pathlib import Path
 
 from engine.errors import EmphasisError
@@ -17,9 +17,13 @@ from engine.model.motion import Motion
 
 def _package_folder(package: str) -> Path:
     """The folder of data package ``package`` (installed on disk, as pip installs wheels)."""
-    root = Path(str(files(package)))
-    if not root.is_dir():
-        raise RuntimeError(f"the package data {package!r} is not a folder on disk ({root}); "
+    # The package's own folder from its import spec (where importlib.resources.files finds it,
+    # without importing importlib.resources and zipfile at every start).
+    spec = importlib.util.find_spec(package)
+    locations = list(spec.submodule_search_locations or []) if spec is not None else []
+    root = Path(locations[0]) if locations else None
+    if root is None or not root.is_dir():
+        raise RuntimeError(f"the package data {package!r} is not a folder on disk ({root or 'not found'}); "
                            "reinstall emphasis-studio from its wheel or source")
     return root
 

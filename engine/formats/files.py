@@ -33,7 +33,6 @@ import contextlib
 import errno
 import os
 import re
-import secrets
 import stat
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
@@ -325,7 +324,8 @@ def _new_temporary(target: Path) -> Path:
     """A new empty file next to ``target``, created with mode 0666 so the umask applies
     (``tempfile.mkstemp`` makes it 0600, and reading the umask means setting it)."""
     for _ in range(100):
-        candidate = target.with_name(f".{target.name}.{os.getpid()}-{secrets.token_hex(4)}.part")
+        # secrets.token_hex(4), without importing secrets (and with it hmac and hashlib).
+        candidate = target.with_name(f".{target.name}.{os.getpid()}-{os.urandom(4).hex()}.part")
         try:
             fd = os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
         except FileExistsError:

@@ -235,9 +235,11 @@ class EmphasisResult:
         object_of_channel = np.array([position[obj] for obj, _axis in self.keys], dtype=np.intp)
         s = self._sites
         chosen = self.site_effective if effective_only else slice(None)
-        pairs = np.unique(object_of_channel[s.channel[chosen]] * len(SITE_KINDS) + s.kind[chosen])
+        # Sorted distinct pairs (np.unique's, without its first call importing numpy.ma at start-up).
+        codes = object_of_channel[s.channel[chosen]] * len(SITE_KINDS) + s.kind[chosen]
+        pairs = sorted(set(codes.tolist()))
         found: dict[str, set[SiteKind]] = {}
-        for pair in pairs.tolist():
+        for pair in pairs:
             found.setdefault(objects[pair // len(SITE_KINDS)], set()).add(SITE_KINDS[pair % len(SITE_KINDS)])
         return {obj: frozenset(kinds) for obj, kinds in found.items()}
 

@@ -58,11 +58,12 @@ def framing_frames(result: EmphasisResult) -> FloatArray:
         return np.array([lo])
     # Picked by arithmetic, not from a list of every frame: a valid motion may span
     # a billion frames (more than a bake may list).
-    rounded = np.linspace(0, count - 1, min(count, MAX_FRAMING_SAMPLES)).round()
+    rounded: FloatArray = np.linspace(0, count - 1, min(count, MAX_FRAMING_SAMPLES)).round()
     # Non-decreasing: np.unique's values are those that differ from the one before (np.unique
     # itself would import numpy.ma on its first call, on the way to the first paint).
-    pick = rounded[np.concatenate([[True], rounded[1:] != rounded[:-1]])]
-    return float(np.ceil(lo)) + pick
+    pick: FloatArray = rounded[np.concatenate([[True], rounded[1:] != rounded[:-1]])]
+    out: FloatArray = float(np.ceil(lo)) + pick
+    return out
 
 
 def motion_points(result: EmphasisResult, frames: npt.ArrayLike | None = None) -> FloatArray:

@@ -55,6 +55,7 @@ from engine.demos import DEFAULT_DEMO, demo_names, demo_path, load_demo
 from engine.errors import EmphasisError
 from engine.formats.io import load_motion
 from engine.formats.motion_json import save_motion_json
+from engine.method.planting import start_capture_limbs
 from engine.model.curves import Channel
 from engine.model.motion import Motion
 from engine.model.settings import EmphasisSettings
@@ -95,8 +96,11 @@ def new_motion_like(motion: Motion) -> Motion:
 
 def load_motion_file(path: Path) -> Motion:
     """Read a motion file through the engine's one format dispatch (:func:`engine.formats.io.load_motion`,
-    which imports the slower readers, BVH and glTF, only when one is read)."""
-    return load_motion(path)
+    which imports the slower readers, BVH and glTF, only when one is read), and start a long
+    capture's planting statistics on their own thread beside the rest of the opening."""
+    motion = load_motion(path)
+    start_capture_limbs(motion)
+    return motion
 
 
 def _error_text(exc: BaseException, path: Path | None) -> str:

@@ -19,7 +19,7 @@ from typing import Protocol
 
 import numpy as np
 
-from engine.model.curves import PackedCurves
+from engine.model.curves import Interpolant, PackedCurves
 from engine.model.extrapolation import NO_EXTRAPOLATION
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
@@ -43,9 +43,10 @@ class _Result(Protocol):
 
 
 @dataclass(frozen=True)
-class _Plan:
+class InfinityPlan:
     """The extrapolated channels of one result: their columns (object, axis) and their
-    original and emphasised curves carrying their modes; the translations likewise."""
+    original and emphasised curves carrying their modes; the translations likewise. Plain
+    data, derived from the result alone (the sampler's memo keeps it, never the result)."""
 
     objects: IntArray
     axes: IntArray
@@ -62,49 +63,51 @@ def _columns(motion: Motion, keys: Sequence[ChannelKey]) -> tuple[IntArray, IntA
             np.array([AXES.index(a) for _o, a in keys], dtype=np.intp))
 
 
-def _plan(result: _Result) -> _Plan | None:
-    """The :class:`_Plan` of ``result``, None when no channel extrapolates (kept on it)."""
-    memo = result.__dict__
-    if "_infinity_plan" in memo:
-        plan: _Plan | None = memo["_infinity_plan"]
-        return plan
+def infinity_plan(result: _Result) -> InfinityPlan | None:
+    """The :class:`InfinityPlan` of ``result``, None when no channel extrapolates. Computed
+    afresh each call: the caller keeps it (:class:`engine.method.sampling.PlanMemo`)."""
     motion = result.motion
-    plan = None
     rows = [(i, key) for i, key in enumerate(result.keys)
             if key in motion.rotations and motion.rotations[key].extrapolation != NO_EXTRAPOLATION]
     moved = [key for key, c in motion.translations.items() if c.extrapolation != NO_EXTRAPOLATION]
-    if rows or moved:
-        keys = [key for _i, key in rows]
-        objects, axes = _columns(motion, keys)
-        ext = [motion.rotations[key].extrapolation for key in keys]
-        pairs = [(i, e) for (i, _k), e in zip(rows, ext, strict=True)]
-        original = PackedCurves.from_channels(
-            [result.original.channel(i).with_extrapolation(e) for i, e in pairs])
-        emphasised = PackedCurves.from_channels(
-            [result.emphasised.channel(i).with_extrapolation(e) for i, e in pairs])
-        moved_objects, moved_axes = _columns(motion, moved)
-        translations = PackedCurves.from_channels([motion.translations[k] for k in moved]) if moved else None
-        plan = _Plan(objects, axes, original, emphasised, moved_objects, moved_axes, translations)
-    memo["_infinity_plan"] = plan
-    return plan
+    if not (rows or moved):
+        return None
+    keys = [key for _i, key in rows]
+    objects, axes = _columns(motion, keys)
+    ext = [motion.rotations[key].extrapolation for key in keys]
+    pairs = [(i, e) for (i, _k), e in zip(rows, ext, strict=True)]
+    original = PackedCurves.from_channels(
+        [result.original.channel(i).with_extrapolation(e) for i, e in pairs])
+    emphasised = PackedCurves.from_channels(
+        [result.emphasised.channel(i).with_extrapolation(e) for i, e in pairs])
+    moved_objects, moved_axes = _columns(motion, moved)
+    translations = PackedCurves.from_channels([motion.translations[k] for k in moved]) if moved else None
+    return InfinityPlan(objects, axes, original, emphasised, moved_objects, moved_axes, translations)
 
 
-def extrapolate_sampled(result: _Result, q: FloatArray, original: FloatArray, emphasised: FloatArray,
-                        translation: FloatArray) -> None:
-    """Write the extrapolated channels of ``result`` at frames ``q`` into the sampled arrays
-    (in place: ``(F, N, 3)`` angles and translations), as the module docstring says.
+def extrapolate_translations(plan: InfinityPlan | None, method: Interpolant, q: FloatArray,
+                             translation: FloatArray) -> None:
+    """Write the extrapolated translation channels of ``plan`` at frames ``q`` into
+    ``translation`` (``(F, N, 3)``, in place); nothing when ``plan`` is None."""
+    if plan is None or q.size == 0 or plan.translations is None:
+        return
+    translation[:, plan.moved_objects, plan.moved_axes] = plan.translations.evaluate(
+        q, method, frames_first=True)
+
+
+def extrapolate_sampled(plan: InfinityPlan | None, method: Interpolant, q: FloatArray, original: FloatArray,
+                        emphasised: FloatArray, translation: FloatArray) -> None:
+    """Write the extrapolated channels of ``plan`` (:func:`infinity_plan` of the result sampled)
+    at frames ``q`` into the sampled arrays (in place: ``(F, N, 3)`` angles and translations),
+    as the module docstring says; nothing when ``plan`` is None.
 
     The caller leaves out motions with a capture or a clip loop (their own rules apply)."""
-    plan = _plan(result)
     if plan is None or q.size == 0:
         return
-    method = result.motion.interpolant
     if plan.objects.size:
         original[:, plan.objects, plan.axes] = plan.original.evaluate(q, method, frames_first=True)
         emphasised[:, plan.objects, plan.axes] = plan.emphasised.evaluate(q, method, frames_first=True)
-    if plan.translations is not None:
-        translation[:, plan.moved_objects, plan.moved_axes] = plan.translations.evaluate(
-            q, method, frames_first=True)
+    extrapolate_translations(plan, method, q, translation)
 
 
-__all__ = ["extrapolate_sampled"]
+__all__ = ["InfinityPlan", "extrapolate_sampled", "extrapolate_translations", "infinity_plan"]

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 import operator
+import threading
 import weakref
 from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
@@ -50,7 +51,7 @@ import numpy as np
 from engine.capture.contacts import LimbChain, LimbChainError, limb_chain
 from engine.capture.euler import rotation_angles_between, rotation_steps
 from engine.capture.ik import PlantTargets, bend_sides, plant_limbs, plant_targets
-from engine.model.motion import Motion
+from engine.model.motion import Capture, Motion
 from engine.model.planting import (
     BLEND_SPEED_PERCENTILE,
     MAX_BLEND_SECONDS,
@@ -219,6 +220,14 @@ class CaptureLimbs:
     speed: FloatArray
 
 
+#: Capture statistics a :func:`start_capture_limbs` thread computed, handed over to the first
+#: :func:`capture_limbs` that asks for them (its caller's memo keeps them from then on):
+#: key -> (weak reference to the capture, skeleton, statistics). Planting keeps nothing else.
+_HANDOFF: dict[_Key, tuple[weakref.ref[object], object, CaptureLimbs]] = {}
+#: The statistics those threads are computing: key -> the lock each thread holds meanwhile.
+_COMPUTING: dict[_Key, threading.Lock] = {}
+#: Guards :data:`_HANDOFF` and :data:`_COMPUTING`.
+_HANDOFF_LOCK = threading.Lock()
 #: How many end blends are remembered (a few clips' worth).
 BLEND_MEMO_SIZE = 4096
 #: Blends are whole fractions 1 / BLEND_QUANTUM of a frame.
@@ -229,35 +238,128 @@ def capture_limbs(motion: Motion, chains: Sequence[LimbChain],
                   memo: PlantMemo | None = None) -> CaptureLimbs | None:
     """The bend sides and joint speeds of ``chains`` over ``motion``'s capture (None without
     one), from its dense series (every frame after the calibration frames); remembered
-    per capture in ``memo`` (None: computed afresh)."""
+    per capture in ``memo`` (None: computed afresh), or taken over from the thread
+    :func:`start_capture_limbs` started for them (waited for while it computes)."""
     memo = PlantMemo() if memo is None else memo
     capture = motion.capture
     if capture is None or not chains:
         return None
     sk = motion.skeleton
-    key = (id(sk), id(capture), tuple((c.upper, c.lower, c.end) for c in chains))
+    key = _limbs_key(motion, chains)
     known = memo.limbs.get(key)
     if known is not None and known[0]() is capture and known[1] is sk:
         return known[2]
-    f = capture.frames.size
-    angles = np.zeros((f, len(sk), 3))
-    translation = np.zeros((f, len(sk), 3))
-    for series, out in ((capture.rotations, angles), (capture.translations, translation)):
-        for (name, axis), values in series.items():
-            if name in sk.names:
-                out[:, sk.index(name), "xyz".index(axis)] = values
-    start = min(capture.calibration_frames, max(f - 2, 0))
-    angles, translation = angles[start:], translation[start:]
-    sides = bend_sides(chains, forward_kinematics(sk, angles, translation))
-    speed = np.zeros(len(chains))
-    if angles.shape[0] >= 2:
-        for k, c in enumerate(chains):
-            objects = [c.upper, c.lower, c.end]
-            steps = rotation_steps(angles[:, objects], [sk.objects[i].rotation_order for i in objects])
-            speed[k] = float(np.percentile(steps, BLEND_SPEED_PERCENTILE)) * motion.fps
-    limbs = CaptureLimbs(sides, speed)
+    limbs = _handed_over(key, capture, sk)
+    if limbs is None:
+        limbs = _capture_limbs_afresh(motion, capture, chains)
     _remember(memo.limbs, key, (weakref.ref(capture), sk, limbs))  # type: ignore[arg-type]
     return limbs
+
+
+def _limbs_key(motion: Motion, chains: Sequence[LimbChain]) -> _Key:
+    return (id(motion.skeleton), id(motion.capture), tuple((c.upper, c.lower, c.end) for c in chains))
+
+
+def _handed_over(key: _Key, capture: object, skeleton: Skeleton) -> CaptureLimbs | None:
+    """The statistics a :func:`start_capture_limbs` thread computed for ``key`` (waited for while
+    it computes), taken out of the hand-off; None when no thread computed them."""
+    with _HANDOFF_LOCK:
+        computing = _COMPUTING.get(key)
+    if computing is not None:
+        with computing:  # that thread releases it when the statistics are in the hand-off
+            pass
+    with _HANDOFF_LOCK:
+        known = _HANDOFF.pop(key, None)
+    if known is not None and known[0]() is capture and known[1] is skeleton:
+        return known[2]
+    return None
+
+
+def start_capture_limbs(motion: Motion) -> threading.Thread | None:
+    """Start computing :func:`capture_limbs` of the chains ``motion`` plants on a daemon thread
+    (None: nothing to compute, no capture or nothing planted); returns the started thread.
+
+    What a first sample of a long capture waits for most (forward kinematics over every
+    frame): started as soon as a file is read, it runs beside the rest of the opening (numpy
+    lets go of the interpreter lock in its loops), and the first sample waits for it instead of
+    computing it again. The result is the one :func:`capture_limbs` computes on any thread; the
+    caller must not mutate ``motion``'s arrays (motions are immutable).
+    """
+    if motion.capture is None:
+        return None
+    _, _, chains = _planted_chains(motion, PlantMemo())
+    if not chains:
+        return None
+    limbs = [chain for chain, _ in chains]
+    key = _limbs_key(motion, limbs)
+    computing = threading.Lock()
+    computing.acquire()  # released by the thread once its statistics are in the hand-off
+    with _HANDOFF_LOCK:
+        if key in _COMPUTING or key in _HANDOFF:
+            computing.release()
+            return None
+        _COMPUTING[key] = computing
+    thread = threading.Thread(target=_compute_for_handoff, args=(motion, limbs, key, computing),
+                              name="capture-limbs", daemon=True)
+    thread.start()
+    return thread
+
+
+def _compute_for_handoff(motion: Motion, chains: Sequence[LimbChain], key: _Key,
+                         computing: threading.Lock) -> None:
+    capture = motion.capture
+    try:
+        if capture is not None:
+            limbs = _capture_limbs_afresh(motion, capture, chains)
+            with _HANDOFF_LOCK:
+                # Never keep a closed document's statistics: drop those whose capture is gone.
+                for dead in [k for k, v in _HANDOFF.items() if v[0]() is None]:
+                    del _HANDOFF[dead]
+                _HANDOFF[key] = (weakref.ref(capture), motion.skeleton, limbs)
+    finally:
+        with _HANDOFF_LOCK:
+            if _COMPUTING.get(key) is computing:
+                del _COMPUTING[key]
+        computing.release()
+
+
+def _capture_limbs_afresh(motion: Motion, capture: Capture, chains: Sequence[LimbChain]) -> CaptureLimbs:
+    sk = motion.skeleton
+    # Only the chains' objects and their ancestors move the chains' joints: forward kinematics
+    # of that part of the tree alone (the same products per object, so the same bits as over
+    # the whole skeleton), over the series after the calibration frames.
+    sub, sub_chains = _chain_skeleton(sk, chains)
+    f = capture.frames.size
+    start = min(capture.calibration_frames, max(f - 2, 0))
+    angles = np.zeros((f - start, len(sub), 3))
+    translation = np.zeros((f - start, len(sub), 3))
+    for series, out in ((capture.rotations, angles), (capture.translations, translation)):
+        for (name, axis), values in series.items():
+            if name in sub.names:
+                out[:, sub.index(name), "xyz".index(axis)] = values[start:]
+    sides = bend_sides(sub_chains, forward_kinematics(sub, angles, translation))
+    speed = np.zeros(len(chains))
+    if angles.shape[0] >= 2:
+        for k, c in enumerate(sub_chains):
+            objects = [c.upper, c.lower, c.end]
+            steps = rotation_steps(angles[:, objects], [sub.objects[i].rotation_order for i in objects])
+            speed[k] = float(np.percentile(steps, BLEND_SPEED_PERCENTILE)) * motion.fps
+    return CaptureLimbs(sides, speed)
+
+
+def _chain_skeleton(skeleton: Skeleton, chains: Sequence[LimbChain]) -> tuple[Skeleton, list[LimbChain]]:
+    """The part of ``skeleton`` that places ``chains``' joints (their objects, effectors and
+    every ancestor, in skeleton order) and the chains with their indices into it."""
+    keep: set[int] = set()
+    for c in chains:
+        for i in (c.upper, c.lower, c.end, c.effector):
+            while i >= 0 and i not in keep:
+                keep.add(i)
+                i = skeleton.parent_index[i]
+    sub = Skeleton.build(skeleton.objects[i] for i in sorted(keep))
+    at = {name: i for i, name in enumerate(sub.names)}
+    return sub, [replace(c, upper=at[c.upper_name], lower=at[c.lower_name], end=at[c.end_name],
+                         effector=at[c.effector_name]) for c in chains]
 
 
 def _end_corrections(motion: Motion, chains: _Chains, stats: CaptureLimbs, ends: FloatArray,

@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from engine.incremental.change import past_half
 from engine.method.heading import bound_root_heading
-from engine.method.infinity import extrapolate_sampled
+from engine.method.infinity import InfinityPlan, extrapolate_sampled, extrapolate_translations, infinity_plan
 from engine.method.planting import PlantMemo, plant_sampled
 from engine.method.shape_emphasis import MIN_SIZE, ObjectShape
 from engine.model.bezier import HANDLE_COLUMNS
@@ -204,7 +204,8 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     original, emphasised, size, translation = _unplanted(result, plan, memo, q)
     if loop is None and result.motion.capture is None:
         # Pre and post infinity: each channel's curves extended by its extrapolation.
-        extrapolate_sampled(result, q, original, emphasised, translation)
+        extrapolate_sampled(memo.infinity(result), result.motion.interpolant, q, original, emphasised,
+                            translation)
     # Planted limbs (feet in contact, the user's holds) stay where the unemphasised motion
     # has them; on capture each plant's blends are sized from the unplanted poses at its ends.
     plant_sampled(result.motion, q, original, emphasised, size, translation,
@@ -226,9 +227,39 @@ def axis_scales(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray | N
     if not result.motion.axis_scales:
         return None
     asked = np.asarray(frames, dtype=np.float64).reshape(-1)
-    loop = result._sample_plan.sources.loop
+    loop = result.sample_plan()[0].sources.loop
     q = asked if loop is None else wrapped_frames(asked, loop)
     return result.motion.axis_scale_at(q)
+
+
+def sample_translations(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray:
+    """``(F, N, 3)`` translations at ``frames``: exactly :func:`sample`'s ``translation``, bit for
+    bit, without the angles, sizes and planting (which never move a translation).
+
+    What a root path over many frames needs (the follow camera's): the translation curves
+    and the capture's translation series alone. ``result`` is not modified; the array is fresh.
+    """
+    asked = np.asarray(frames, dtype=np.float64).reshape(-1)
+    plan, memo = result.sample_plan()
+    loop = plan.sources.loop
+    q = asked if loop is None else wrapped_frames(asked, loop)
+    n, e = plan.n_objects, 6 * plan.n_objects
+    block = np.zeros((3 * n, q.size))
+    part = memo.parts(plan)[2]  # the translations (_plan_sampling's layout), in rows 6n to 9n
+    if part.curves.count:
+        if isinstance(part.rows, slice):
+            part.curves.evaluate(q, result.motion.interpolant, out=block[_shifted(part.rows, -e)])
+        else:
+            block[part.rows - e] = part.curves.evaluate(q, result.motion.interpolant)
+    rows, at = plan.capture_translation
+    if plan.capture_frames is not None and _count(rows):
+        series = (plan.capture_series[at] if isinstance(at, slice)
+                  else tuple(plan.capture_series[i] for i in at.tolist()))
+        block[_shifted(rows, -e)] = _interp_shared(q, plan.capture_frames, series)
+    out: FloatArray = np.ascontiguousarray(_per_frame(block, n))
+    if loop is None and result.motion.capture is None:
+        extrapolate_translations(memo.infinity(result), result.motion.interpolant, q, out)  # as sample()
+    return out
 
 
 def unemphasised_sizes(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray:
@@ -425,7 +456,8 @@ class PlanMemo:
     edit session's results).
     Derived values only, never data of the plan. Not thread-safe (one caller at a time)."""
 
-    __slots__ = ("_baseline_curves", "_curves", "_parts", "blends", "dense_at", "known", "plants")
+    __slots__ = ("_baseline_curves", "_curves", "_infinity", "_parts", "blends", "dense_at", "known",
+                 "plants")
 
     def __init__(self, dense_at: dict[bytes, FloatArray] | None = None,
                  plants: PlantMemo | None = None) -> None:
@@ -439,6 +471,16 @@ class PlanMemo:
         self.blends: dict[float, FloatArray] = {}
         #: What planting remembers across samples (shared along an edit session's results).
         self.plants = PlantMemo() if plants is None else plants
+        # The result's pre and post infinity (engine.method.infinity): False until computed.
+        self._infinity: InfinityPlan | None | bool = False
+
+    def infinity(self, result: EmphasisResult) -> InfinityPlan | None:
+        """:func:`engine.method.infinity.infinity_plan` of ``result`` (this memo's result),
+        computed on first use."""
+        if self._infinity is False:
+            self._infinity = infinity_plan(result)
+        known = self._infinity
+        return None if isinstance(known, bool) else known
 
     def packed(self) -> PackedCurves | None:
         """The plan's packed curves if :meth:`curves` built them, else None."""

@@ -29,6 +29,7 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
 
 from __future__ import annotations
 
+import os
 import statistics
 import tempfile
 import time
@@ -244,6 +245,7 @@ def run() -> list[Row]:
             render_rates.append(n / (time.perf_counter() - start))
     render_fps = statistics.median(render_rates)
 
+    load = [os.getloadavg()[0]]
     # One viewport frame at 1280x720: boxes, the synthetic character and the real ones, through
     # the panels (a still's or a video frame's path) and in place (the studio window's), in one run.
     ctx = create_headless_context()
@@ -282,6 +284,7 @@ def run() -> list[Row]:
                 cpu_rows.append((f"{where}, {subject}, CPU time (all threads)", cpu_ms))
     finally:
         ctx.release()
+    load.append(os.getloadavg()[0])
 
     note = (f"{n} frames of {len(result.motion.skeleton)} objects, {MP4_SIZE[0]}x{MP4_SIZE[1]}, "
             f"{default_samples}x MSAA (the default here), x264 veryfast/animation CRF 20 on one thread, "
@@ -298,10 +301,12 @@ def run() -> list[Row]:
                        (value < VIEWPORT_BUDGET_MS) if budgeted else None,
                        f"{viewport_samples}x MSAA (the viewport's choice on this renderer)"
                        if budgeted and name.endswith("read back") else ""))
-    for name, value in cpu_rows:
+    for k, (name, value) in enumerate(cpu_rows):
         out.append(Row(name, value, "ms", f"< {VIEWPORT_BUDGET_MS:g} ms", value < VIEWPORT_BUDGET_MS,
-                       note="process CPU time (the rasteriser's threads included): on a machine others "
-                       "load, the wall times above rise with their work, this less"))
+                       note="" if k else "this and the CPU-time rows below: process CPU time (the "
+                       "rasteriser's threads included): on a machine others load, the wall times above "
+                       f"rise with their work, this less; load average {load[0]:.1f} as the viewport "
+                       f"frames began, {load[1]:.1f} as they ended (2 cores)"))
     return out
 
 

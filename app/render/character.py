@@ -205,7 +205,8 @@ def shadow_proxy(parts: tuple[CharacterPart, ...], cells: int = SHADOW_GRID_CELL
     grid (``cells`` along the longest side of the bind-space bounds) and follow the same main
     joint (:func:`main_joints`) merge into one, which moves as the first of them does (vertices
     of two bones never merge: posed, they part); triangles left with fewer than three corners
-    go. Single-sided (its back faces may be culled, windings kept) when every part is."""
+    go. Single-sided (its faces away from the light culled, windings kept) when every part is
+    and the mesh is closed (:func:`is_closed`)."""
     if not parts:
         return None
     vertices = np.concatenate([p.vertices for p in parts])
@@ -227,9 +228,28 @@ def shadow_proxy(parts: tuple[CharacterPart, ...], cells: int = SHADOW_GRID_CELL
     tri = _unique_wound(tri[keep])
     if tri.shape[0] == 0 or unique.size == 0:
         return None
-    double_sided = any(p.double_sided for p in parts)
+    # Culled to the faces towards the light only where that is the whole shadow: a closed mesh.
+    double_sided = any(p.double_sided for p in parts) or not is_closed(positions, triangles)
     return CharacterPart(merged.astype(np.float32), tri.astype(np.uint32), (1.0, 1.0, 1.0, 1.0), None,
                          double_sided)
+
+
+def is_closed(positions: FloatArray, triangles: npt.NDArray[np.integer]) -> bool:
+    """Whether ``triangles`` over ``positions`` close up: with vertices at one place welded (a
+    texture seam splits them), every edge is met the other way round by a neighbouring triangle
+    (a watertight surface, wound consistently). Its faces towards a light then cast its whole shadow."""
+    if triangles.size == 0:
+        return False
+    lo = positions.min(axis=0)
+    step = max(float(np.max(positions.max(axis=0) - lo)), 1e-12) * 1e-6
+    _, weld = np.unique(np.round((positions - lo) / step).astype(np.int64), axis=0, return_inverse=True)
+    tri = weld.reshape(-1)[np.asarray(triangles, dtype=np.int64)]
+    tri = tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])]
+    edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    count = int(weld.max()) + 1
+    forward = np.unique(edges[:, 0] * count + edges[:, 1])
+    backward = np.unique(edges[:, 1] * count + edges[:, 0])
+    return forward.size == backward.size and bool(np.all(forward == backward))
 
 
 def _unique_wound(tri: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:

@@ -52,6 +52,7 @@ from app.studio.curves.key_items import CTRL, SHIFT, EditorViewBox, KeyHandles, 
 from app.studio.curves.pg_scatter import CachedBoundsScatter, move_points, restyle_points, show_points
 from app.studio.curves.playhead_line import PlayheadLine
 from app.studio.curves.site_labels import SiteLabel, SiteLabelLayer
+from app.studio.curves.site_symbols import SITE_SYMBOLS
 from app.studio.curves.static_layer import StaticLayerPlot
 from app.studio.document import Document
 from app.studio.panels.transport import Playhead
@@ -99,8 +100,6 @@ def _at_least(low: float, high: float, span: float) -> tuple[float, float]:
 #: F frames the selected keys in at least this share of the motion's frames and of their
 #: channels' angle range (a single key: context around it, not a fraction of a frame).
 FRAME_MIN_SPAN = 0.2
-#: Site symbols: anticipation a triangle, turn a diamond, reaction a square.
-SITE_SYMBOLS: dict[str, str] = {"anticipation": "t1", "turn": "d", "reaction": "s"}
 SELECTED_BRUSH = pg.mkBrush(255, 220, 40)
 KEY_BRUSH = pg.mkBrush(30, 30, 34)
 #: At most this many principle labels are shown (those of the sites in view; markers always).

@@ -19,6 +19,7 @@ from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QCheckBox, QDoubleSpinBox, QHBoxLayout, QLabel, QMenu, QWidget
 
 from app.studio.curves.pg_scatter import CachedBoundsScatter
+from app.studio.curves.site_symbols import SITE_SYMBOLS  # the markers' own shapes (▲ ◆ ■)
 from engine.edits.sites import SiteId, bake_channels, control_of, off_sites, set_site, site_id
 from engine.errors import EmphasisError
 from engine.model.motion import ChannelKey
@@ -252,7 +253,6 @@ class SiteControlsUi:
                     pens.append(pg.mkPen(255, 220, 80, 220, width=1.5))
                     brushes.append(pg.mkBrush(0, 0, 0, 0))
                     data.append(which)
-        from app.studio.curves.curve_editor import SITE_SYMBOLS  # the markers' own shapes (▲ ◆ ■)
         self.overlay.setData(x=np.array(xs), y=np.array(ys), size=np.array(sizes), pen=pens, brush=brushes,
                              symbol=[SITE_SYMBOLS[d.kind] for d in data], data=data)
         self.overlay.setVisible(bool(xs) and not editor.normalize.on)  # normalized: a reading view

@@ -917,10 +917,14 @@ def _expand_pieces(
 
 
 def _only_bezier(modes: ModeArray, last: IntArray) -> bool:
-    """Whether every key but each channel's last starts a Bézier interval."""
+    """Whether every key but each channel's last starts a Bézier interval, and some does (a
+    group of one-key channels has no interval: it takes the ordinary pieces, whose zero signs
+    the scalar evaluation reproduces)."""
     other = modes != BEZIER
     other[last] = False
-    return not bool(other.any())
+    starts = ~other
+    starts[last] = False
+    return not bool(other.any()) and bool(starts.any())
 
 
 def _evaluate_group(

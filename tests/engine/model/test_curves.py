@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import PchipInterpolator
 
@@ -213,6 +213,8 @@ def _scalar(channel: Channel, q: float, method: str) -> float:
 
 
 @settings(max_examples=400, deadline=None)
+@example(channels=[Channel.make([1.0], [-40.0]), Channel.make([-3.0], [-0.0], modes=[1])], qs=[0.0],
+         method="pchip")  # a one-key channel with a mode: no interval, held -0.0 (the ordinary pieces)
 @given(st.lists(_wild_channel() | key_lists(), min_size=1, max_size=4),
        st.lists(_QUERY, min_size=1, max_size=4), st.sampled_from(curves.INTERPOLANTS))
 def test_scalar_value_is_the_evaluation_bit_for_bit(channels: list[Channel], qs: list[float],

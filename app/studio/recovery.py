@@ -2,7 +2,8 @@
 
 While the document has unsaved changes, :class:`RecoveryWriter` writes its motion
 within :data:`WRITE_DELAY_MS` of each change (at most one write per delay, however
-many changes arrive), on a worker thread, to ``<folder>/<session>.json``: a normal
+many changes arrive), in time slices of a few milliseconds between the window's events
+(its disk work on an I/O thread), to ``<folder>/<session>.json``: a normal
 motion file (``docs/file-format.md``, version 4 with the capture's dense data when there
 is one), written atomically (``engine.formats.motion_json.write_atomic``). Beside it,
 ``<session>.info`` (JSON) records the document's file and name, and
@@ -23,13 +24,13 @@ import json
 import logging
 import os
 import secrets
-import threading
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from PySide6.QtCore import QCoreApplication, QLockFile, QObject, QStandardPaths, QTimer, Signal
+from PySide6.QtCore import QLockFile, QObject, QStandardPaths, QTimer, Signal
 from PySide6.QtWidgets import (
     QAbstractItemView,
     QDialog,
@@ -42,11 +43,12 @@ from PySide6.QtWidgets import (
 )
 
 from app.studio.document import Document
+from app.studio.sliced_write import SLICE_SECONDS, SlicedWrite
 from engine.errors import EmphasisError
-from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_to_document
 from engine.formats.files import stale_temporaries_in
-from engine.formats.motion_json import document_pieces, motion_to_document, write_atomic
-from engine.model.motion import Capture, Motion
+from engine.formats.motion_json import write_atomic
+from engine.formats.motion_stream import motion_file_chunks
+from engine.model.motion import Motion
 
 log = logging.getLogger(__name__)
 
@@ -181,22 +183,25 @@ def orphaned_documents(folder: Path | None = None) -> list[RecoveredDocument]:
 class RecoveryWriter(QObject):
     """Keeps ``document``'s unsaved state in a recovery file (see the module docstring).
 
-    The timed writes run on a worker thread (:meth:`write_soon`): the document is
-    immutable, so the worker gets a snapshot (motion, file, name) and the window keeps
-    painting and taking input while a long capture is written. The file is written in
-    pieces (the capture's arrays one channel at a time), each a short step that lets the
-    GUI thread run between them. At most one write runs at a time; a change during it is
-    written by the next one. :meth:`write_now`, :meth:`remove` and :meth:`close` first
-    wait for a write in progress, so a removed file never comes back and a quit never
-    leaves a half-written one.
+    A timed write (:meth:`write_soon`) never stalls the window: the document is immutable,
+    so the write takes a snapshot (motion, file, name) and makes the file's bytes from it in
+    short steps on the GUI thread, a few milliseconds at a time between events
+    (:class:`app.studio.sliced_write.SlicedWrite`, driven by a zero timer: no worker thread
+    holds Python's lock against the GUI thread), while an I/O thread writes them to a
+    temporary file that replaces the recovery file only once complete. At most one write
+    runs at a time; a change during it is written by the next one. :meth:`write_now` and
+    :meth:`close` first finish a write in progress, :meth:`remove` aborts it (the file is
+    removed anyway), so a removed file never comes back and a quit never leaves a
+    half-written one.
 
-    ``message`` reports a failed write once (the studio shows it in the status bar).
+    ``message`` reports a failed write once (the studio shows it in the status bar);
+    ``written`` is emitted after each write ends (whether it worked).
     """
 
     message = Signal(str)
-    #: (the snapshot written, or None when it failed, the error text): from the worker,
-    #: delivered on the GUI thread.
-    _finished = Signal(object, str, int)
+    written = Signal(bool)
+    #: A write's I/O thread ended (the write): delivered on the GUI thread.
+    _io_done = Signal(object)
 
     def __init__(self, document: Document, folder: Path | None = None, parent: QObject | None = None) -> None:
         super().__init__(parent)
@@ -207,17 +212,21 @@ class RecoveryWriter(QObject):
         for path in tidy_folder(self.folder):  # what killed sessions left (never a live one's)
             log.info("removed %s, left by a session that is gone", path)
         self._lock: QLockFile | None = None
-        self._capture: tuple[Capture, list[str]] | None = None  # its section's pieces, once per capture
         self._written: tuple[Motion, Path | None, str | None] | None = None
         self._failed = False
-        self._worker: threading.Thread | None = None
-        #: Bumped by every removal: a write started before it reports nothing after it.
-        self._generation = 0
-        self._finished.connect(self._done)
+        #: The write in progress and its snapshot.
+        self._job: tuple[SlicedWrite, tuple[Motion, Path | None, str | None]] | None = None
+        #: The GUI thread's share of each slice of a write (tests make it 0: one step a slice).
+        self.slice_seconds = SLICE_SECONDS
+        self._io_done.connect(self._io_ended)
         self.timer = QTimer(self)
         self.timer.setSingleShot(True)
         self.timer.setInterval(WRITE_DELAY_MS)
         self.timer.timeout.connect(self.write_soon)
+        #: Draws the write's next slice whenever the event loop is idle.
+        self.slices = QTimer(self)
+        self.slices.setInterval(0)
+        self.slices.timeout.connect(self._slice)
         document.changed.connect(self.schedule)
         document.path_changed.connect(self.schedule)
 
@@ -230,25 +239,15 @@ class RecoveryWriter(QObject):
         elif not self.timer.isActive():
             self.timer.start()
 
-    def pieces(self, motion: Motion) -> list[str]:
-        """The recovery file's content for ``motion``, in pieces that join to a motion file
-        (version 4 with a capture; :func:`engine.formats.motion_json.document_pieces`), each
-        encoded by one short call, so the worker lets the GUI thread run between them. The
-        capture section's pieces (its arrays' base64) are made once per capture."""
-        doc = motion_to_document(motion, self.document.name, capture=False)
-        if motion.capture is None:
-            return document_pieces(doc)
-        if self._capture is None or self._capture[0] is not motion.capture:
-            section = capture_to_document(motion.capture, motion.skeleton)
-            self._capture = (motion.capture, document_pieces(section, depth=1))
-        doc["version"] = max(doc["version"], BINARY_CAPTURE_VERSION)
-        head = document_pieces(doc)
-        closing = head.pop(-2)  # the document's "\n}" (the last piece is its newline)
-        return [*head[:-1], ',\n "capture": ', *self._capture[1], closing, "\n"]
+    def chunks(self, motion: Motion, name: str | None = None) -> Iterator[bytes]:
+        """The recovery file's content for ``motion`` in chunks, each made by one short step
+        (:func:`engine.formats.motion_stream.motion_file_chunks`: a motion file, version 4
+        with the capture's dense data when there is one)."""
+        return motion_file_chunks(motion, name if name is not None else self.document.name)
 
     def text(self, motion: Motion) -> str:
         """The recovery file's content for ``motion`` as one string."""
-        return "".join(self.pieces(motion))
+        return b"".join(self.chunks(motion)).decode("ascii")
 
     def _snapshot(self) -> tuple[Motion, Path | None, str | None] | None:
         """What to write now, or None when there is nothing new (the file removed if need be)."""
@@ -269,67 +268,82 @@ class RecoveryWriter(QObject):
                 raise OSError(f"cannot lock {lock.fileName()}: error {int(lock.error().value)}")
             self._lock = lock
 
-    def _write(self, state: tuple[Motion, Path | None, str | None]) -> None:
-        """Write ``state``'s recovery file and notes (any thread; raises on failure)."""
+    def _start(self, state: tuple[Motion, Path | None, str | None]) -> SlicedWrite:
+        """Start writing ``state``'s recovery file and notes (the notes first, by the I/O thread)."""
         motion, path, name = state
-        pieces = self.pieces(motion)
         info = json.dumps({"path": str(path) if path else None, "name": name,
                            "saved_at": time.time(), "pid": os.getpid()})
 
         def write_info(tmp: Path) -> None:
             tmp.write_text(info, encoding="utf-8")
 
-        write_atomic(self.path.with_suffix(".info"), write_info)
-
-        def write_pieces(tmp: Path) -> None:
-            # Bytes, piece by piece: each write leaves Python's lock to the GUI thread.
-            with open(tmp, "wb") as out:
-                for piece in pieces:
-                    out.write(piece.encode("utf-8"))
-
-        write_atomic(self.path, write_pieces)
+        job = SlicedWrite(self.path, self.chunks(motion, name),
+                          before=lambda: write_atomic(self.path.with_suffix(".info"), write_info),
+                          done=self._io_done.emit)
+        self._job = (job, state)
+        return job
 
     def write_soon(self) -> None:
-        """Start writing the recovery file on a worker thread (when there are unsaved changes
-        and no write is running; a running one is followed by another once it ends)."""
+        """Start writing the recovery file in slices (when there are unsaved changes and no
+        write is running; a running one is followed by another once it ends)."""
         self.timer.stop()
         if self.writing():
-            return  # _done schedules the next write
+            return  # _io_ended schedules the next write
         state = self._snapshot()
         if state is None:
             return
         try:
             self._ensure_lock()
         except OSError as exc:
-            self._done(None, str(exc), self._generation)
+            self._done(None, str(exc))
             return
-        generation = self._generation
+        self._start(state)
+        self._slice()
+        if self._job is not None and not self._job[0].drawn:
+            self.slices.start()
 
-        def work() -> None:
-            try:
-                self._write(state)
-            except (OSError, EmphasisError, ValueError) as exc:
-                self._finished.emit(None, str(exc), generation)
-            else:
-                self._finished.emit(state, "", generation)
-
-        self._worker = threading.Thread(target=work, name="recovery-write", daemon=True)
-        self._worker.start()
+    def _slice(self) -> None:
+        """One slice of the write in progress (the zero timer's work)."""
+        if self._job is None:
+            self.slices.stop()
+            return
+        job = self._job[0]
+        if job.step(self.slice_seconds):
+            self.slices.stop()
+        else:
+            # The I/O thread behind: look again in a moment rather than spin.
+            self.slices.setInterval(2 if job.waiting() else 0)
 
     def writing(self) -> bool:
-        """Whether a write is running on the worker thread."""
-        return self._worker is not None and self._worker.is_alive()
+        """Whether a write is in progress (being made or being written)."""
+        return self._job is not None
 
     def wait(self) -> None:
-        """Wait for a write in progress to end (and take its result)."""
-        if self._worker is not None:
-            self._worker.join()
-            self._worker = None
-        QCoreApplication.sendPostedEvents(self)  # its _finished, queued for this thread
+        """Finish a write in progress now (and take its result)."""
+        if self._job is not None:
+            self.slices.stop()
+            job, state = self._job
+            job.finish()
+            self._finish(job, state)
 
-    def _done(self, state: object, error: str, generation: int) -> None:
-        if generation != self._generation:
-            return  # the file was removed since this write began (remove waited for it)
+    def _io_ended(self, job: SlicedWrite) -> None:
+        if self._job is not None and self._job[0] is job:
+            self._finish(job, self._job[1])
+        # else: finished already (wait), or aborted by a removal
+
+    def _finish(self, job: SlicedWrite, state: tuple[Motion, Path | None, str | None]) -> None:
+        self.slices.stop()
+        job.finish()  # the I/O thread has ended (or ends now)
+        self._job = None
+        if job.error is None:
+            self._done(state, "")
+        else:
+            if not isinstance(job.error, (OSError, EmphasisError, ValueError)):
+                log.error("recovery write failed", exc_info=job.error)
+            self._done(None, str(job.error))
+
+    def _done(self, state: tuple[Motion, Path | None, str | None] | None, error: str) -> None:
+        self.written.emit(state is not None)
         if state is None:
             if not self._failed:
                 self._failed = True
@@ -337,7 +351,7 @@ class RecoveryWriter(QObject):
             log.warning("recovery file %s not written: %s", self.path, error)
             return
         self._failed = False
-        self._written = state  # type: ignore[assignment]
+        self._written = state
         if not self.document.is_modified():
             self.remove()  # saved while it was being written
         elif self._snapshot() is not None and not self.timer.isActive():
@@ -353,19 +367,21 @@ class RecoveryWriter(QObject):
             return True
         try:
             self._ensure_lock()
-            self._write(state)
-        except (OSError, EmphasisError, ValueError) as exc:
-            self._done(None, str(exc), self._generation)
+        except OSError as exc:
+            self._done(None, str(exc))
             return False
-        self._done(state, "", self._generation)
-        return True
+        job = self._start(state)
+        job.finish()
+        self._finish(job, state)
+        return self._written is state
 
     def remove(self) -> None:
-        """Delete this session's recovery file (nothing unsaved, or a clean close), after a
-        write in progress (which would bring it back) has ended."""
-        if self.writing():
-            self.wait()
-        self._generation += 1
+        """Delete this session's recovery file (nothing unsaved, or a clean close), after
+        aborting a write in progress (which would bring it back)."""
+        if self._job is not None:
+            self.slices.stop()
+            job, self._job = self._job[0], None
+            job.abort()
         self._written = None
         for path in (self.path, self.path.with_suffix(".info")):
             try:
@@ -376,7 +392,6 @@ class RecoveryWriter(QObject):
     def close(self) -> None:
         """A clean close: remove the file and free the session's lock."""
         self.timer.stop()
-        self.wait()
         self.remove()
         if self._lock is not None:
             self._lock.unlock()

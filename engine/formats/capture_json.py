@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import base64
 import binascii
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -49,7 +49,9 @@ BINARY_KEY = "float64le"
 _CAPTURE_FIELDS = {"frames", "calibration_frames", "rotations", "translations", "baseline", "contacts"}
 
 
-def capture_to_document(capture: Capture, skeleton: Skeleton) -> dict[str, Any]:
+def capture_to_document(capture: Capture, skeleton: Skeleton,
+                        binary: Callable[[FloatArray], Any] | None = None,
+                        keys: Callable[[Channel], Any] | None = None) -> dict[str, Any]:
     """The JSON-ready ``capture`` section for ``capture`` (objects in skeleton order).
 
     Parameters
@@ -58,26 +60,32 @@ def capture_to_document(capture: Capture, skeleton: Skeleton) -> dict[str, Any]:
         The dense data (not modified).
     skeleton
         Gives the order objects are written in.
+    binary
+        What stands for each dense array (default :func:`binary_array`; a writer that
+        encodes the arrays later passes its own).
+    keys
+        What stands for each baseline channel's key list (default the list of ``[frame,
+        value]`` pairs).
     """
+    binary = binary_array if binary is None else binary
     order = {name: i for i, name in enumerate(skeleton.names)}
 
     def ordered(keys: Any) -> list[Any]:
         return sorted(keys, key=lambda k: (order.get(k[0], len(order)), k[0], AXES.index(k[1]))
                       if isinstance(k, tuple) else (order.get(k, len(order)), k))
 
-    def dense(table: Mapping[ChannelKey, FloatArray]) -> dict[str, dict[str, dict[str, str]]]:
-        out: dict[str, dict[str, dict[str, str]]] = {}
+    def dense(table: Mapping[ChannelKey, FloatArray]) -> dict[str, dict[str, Any]]:
+        out: dict[str, dict[str, Any]] = {}
         for obj, axis in ordered(table):
-            out.setdefault(obj, {})[axis] = binary_array(table[(obj, axis)])
+            out.setdefault(obj, {})[axis] = binary(table[(obj, axis)])
         return out
 
-    baseline: dict[str, dict[str, list[list[float]]]] = {}
+    keys = _baseline_keys if keys is None else keys
+    baseline: dict[str, dict[str, Any]] = {}
     for obj, axis in ordered(capture.baseline):
-        ch = capture.baseline[(obj, axis)]
-        baseline.setdefault(obj, {})[axis] = [[t, v] for t, v in zip(ch.times.tolist(), ch.values.tolist(),
-                                                                      strict=True)]
+        baseline.setdefault(obj, {})[axis] = keys(capture.baseline[(obj, axis)])
     return {
-        "frames": binary_array(capture.frames),
+        "frames": binary(capture.frames),
         "calibration_frames": int(capture.calibration_frames),
         "rotations": dense(capture.rotations),
         "translations": dense(capture.translations),
@@ -85,6 +93,10 @@ def capture_to_document(capture: Capture, skeleton: Skeleton) -> dict[str, Any]:
         "contacts": {name: [[float(a), float(b)] for a, b in capture.contacts[name]]
                      for name in ordered(capture.contacts)},
     }
+
+
+def _baseline_keys(ch: Channel) -> list[list[float]]:
+    return [[t, v] for t, v in zip(ch.times.tolist(), ch.values.tolist(), strict=True)]
 
 
 def binary_array(values: FloatArray) -> dict[str, str]:

@@ -13,6 +13,7 @@ import codecs
 import json
 import math
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -409,12 +410,13 @@ def _key_list_doc(ch: Channel) -> list[list[Any]]:
     return keys
 
 
-def _channel_doc(motion: Motion, obj: str, table: Any) -> dict[str, list[list[Any]]]:
-    out: dict[str, list[list[Any]]] = {}
+def _channel_doc(motion: Motion, obj: str, table: Any,
+                 keys: Callable[[Channel], Any] = _key_list_doc) -> dict[str, Any]:
+    out: dict[str, Any] = {}
     for axis in AXES:
         ch = table.get((obj, axis))
         if ch is not None:
-            out[axis] = _key_list_doc(ch)
+            out[axis] = keys(ch)
     return out
 
 
@@ -450,6 +452,18 @@ def motion_to_document(
     dict
         A fresh JSON-ready document (``docs/file-format.md``).
     """
+    doc = document_head(motion, name, description)
+    doc["objects"] = [object_document(motion, o) for o in motion.skeleton.objects]
+    doc.update(document_tail(motion))
+    if capture and motion.capture is not None:
+        doc["capture"] = capture_to_document(motion.capture, motion.skeleton)
+    doc["version"] = document_version(motion, capture)
+    return doc
+
+
+def document_head(motion: Motion, name: str | None = None, description: str | None = None) -> dict[str, Any]:
+    """The fields of :func:`motion_to_document` before ``objects`` (``version`` is 1 here:
+    :func:`document_version` gives the document's)."""
     doc: dict[str, Any] = {"format": FORMAT_NAME, "version": FORMAT_VERSION}
     name = name or _meta(motion, "name")
     description = description or _meta(motion, "description")
@@ -460,56 +474,71 @@ def motion_to_document(
     doc["fps"] = motion.fps
     doc["interpolant"] = motion.interpolant
     doc["settings"] = motion.settings.to_dict()
-    objects = []
-    for o in motion.skeleton.objects:
-        entry: dict[str, Any] = {
-            "name": o.name,
-            "parent": o.parent,
-            "offset": list(o.offset),
-            "rotation_order": o.rotation_order,
-            "segment": {"length": o.segment.length, "width": o.segment.width,
-                        "depth": o.segment.depth, "bone_axis": list(o.segment.bone_axis)},
-        }
-        if o.check is not None:
-            entry["check"] = o.check
-        if o.scale != (1.0, 1.0, 1.0):
-            entry["scale"] = list(o.scale)
-        if o.name in motion.base_scales:
-            entry["base_scale"] = _key_list_doc(motion.base_scales[o.name])
-        keys = _channel_doc(motion, o.name, motion.rotations)
-        if keys:
-            entry["keys"] = keys
-        trans = _channel_doc(motion, o.name, motion.translations)
-        if trans:
-            entry["translation"] = trans
-        if o.name in motion.overrides:
-            entry["settings"] = motion.overrides[o.name].to_dict()
-            if motion.overrides[o.name].preserve_volume != motion.settings.preserve_volume:
-                # Not inherited from the global setting on reading.
-                entry["settings"]["preserve_volume"] = motion.overrides[o.name].preserve_volume
-            if motion.overrides[o.name].spacing != motion.settings.spacing:
-                entry["settings"]["spacing"] = motion.overrides[o.name].spacing
-            if motion.overrides[o.name].bound_heading != motion.settings.bound_heading:
-                entry["settings"]["bound_heading"] = motion.overrides[o.name].bound_heading
-        if o.name in motion.site_controls:
-            entry["sites"] = [c.to_dict() for c in motion.site_controls[o.name]]
-        objects.append(entry)
-    doc["objects"] = objects
+    return doc
+
+
+def object_document(motion: Motion, o: SkeletonObject,
+                    keys: Callable[[Channel], Any] = _key_list_doc) -> dict[str, Any]:
+    """The entry of :func:`motion_to_document`'s ``objects`` for the skeleton's object ``o``
+    (``keys`` makes what stands for a channel's key list: by default the list itself)."""
+    entry: dict[str, Any] = {
+        "name": o.name,
+        "parent": o.parent,
+        "offset": list(o.offset),
+        "rotation_order": o.rotation_order,
+        "segment": {"length": o.segment.length, "width": o.segment.width,
+                    "depth": o.segment.depth, "bone_axis": list(o.segment.bone_axis)},
+    }
+    if o.check is not None:
+        entry["check"] = o.check
+    if o.scale != (1.0, 1.0, 1.0):
+        entry["scale"] = list(o.scale)
+    if o.name in motion.base_scales:
+        entry["base_scale"] = keys(motion.base_scales[o.name])
+    rotations = _channel_doc(motion, o.name, motion.rotations, keys)
+    if rotations:
+        entry["keys"] = rotations
+    trans = _channel_doc(motion, o.name, motion.translations, keys)
+    if trans:
+        entry["translation"] = trans
+    if o.name in motion.overrides:
+        entry["settings"] = motion.overrides[o.name].to_dict()
+        if motion.overrides[o.name].preserve_volume != motion.settings.preserve_volume:
+            # Not inherited from the global setting on reading.
+            entry["settings"]["preserve_volume"] = motion.overrides[o.name].preserve_volume
+        if motion.overrides[o.name].spacing != motion.settings.spacing:
+            entry["settings"]["spacing"] = motion.overrides[o.name].spacing
+        if motion.overrides[o.name].bound_heading != motion.settings.bound_heading:
+            entry["settings"]["bound_heading"] = motion.overrides[o.name].bound_heading
+    if o.name in motion.site_controls:
+        entry["sites"] = [c.to_dict() for c in motion.site_controls[o.name]]
+    return entry
+
+
+def document_tail(motion: Motion) -> dict[str, Any]:
+    """The fields of :func:`motion_to_document` after ``objects`` and before ``capture``."""
+    doc: dict[str, Any] = {}
     if motion.planting != Planting():
         doc["planting"] = motion.planting.to_dict()
     if motion.loop:
         doc["loop"] = True  # written only when set: a clip that plays once reads as before
+    return doc
+
+
+def document_version(motion: Motion, capture: bool = True) -> int:
+    """The lowest version of :data:`READABLE_VERSIONS` that holds :func:`motion_to_document`'s
+    document for ``motion`` (``capture`` as there)."""
+    version = FORMAT_VERSION
     if motion.site_controls or _has_key_modes(motion):
-        doc["version"] = SITES_FORMAT_VERSION
+        version = SITES_FORMAT_VERSION
     if motion.loop or not all(s.bound_heading for s in (motion.settings, *motion.overrides.values())):
         # Fields a version-3 reader would refuse as unknown (the versioning rule).
-        doc["version"] = LOOP_FORMAT_VERSION
+        version = LOOP_FORMAT_VERSION
     if capture and motion.capture is not None:
-        doc["version"] = BINARY_CAPTURE_VERSION
-        doc["capture"] = capture_to_document(motion.capture, motion.skeleton)
+        version = BINARY_CAPTURE_VERSION
     if _has_bezier(motion):
-        doc["version"] = max(doc["version"], BEZIER_FORMAT_VERSION)
-    return doc
+        version = max(version, BEZIER_FORMAT_VERSION)
+    return version
 
 
 def check_writable(motion: Motion) -> None:

@@ -154,66 +154,45 @@ def test_an_unreadable_recovery_file_is_reported_and_kept(  # type: ignore[no-un
     assert window.document.motion is before and path.exists()
 
 
-def _blocked_writes(recovery, monkeypatch: pytest.MonkeyPatch):  # type: ignore[no-untyped-def]
-    """Make the recovery writer's worker wait on the returned event before each write."""
-    import threading
-
-    gate = threading.Event()
-    started = threading.Event()
-    real = type(recovery)._write
-
-    def write(self, state):  # type: ignore[no-untyped-def]
-        started.set()
-        assert gate.wait(30), "the test never released the write"
-        real(self, state)
-
-    monkeypatch.setattr(type(recovery), "_write", write)
-    return gate, started
-
-
 def test_the_window_keeps_running_while_the_recovery_file_is_written(  # type: ignore[no-untyped-def]
-        qtbot, make_window, monkeypatch: pytest.MonkeyPatch) -> None:
+        qtbot, make_window) -> None:
     window = make_window()
     recovery = window.recovery
-    gate, started = _blocked_writes(recovery, monkeypatch)
+    recovery.slice_seconds = 0.0  # one step of the write a slice: the write spans many events
     window.document.replace(captured_jump(), None, "jump")
     motion = window.document.motion
     window.document.apply(motion.with_settings(motion.settings.updated(t_rate=0.7)), "Set t_rate")
     recovery.write_soon()
-    assert started.wait(10)
-    # The write is under way on the worker thread and cannot finish: the GUI thread still
-    # runs its event loop (a timer fires, an edit is applied) meanwhile.
-    assert recovery.writing()
-    ticks: list[int] = []
+    # The write is under way in slices between events: a timer fires and an edit is
+    # applied while it is in progress, and the recovery file is not there until it is whole.
+    assert recovery.writing() and not recovery.path.exists()
+    seen: list[bool] = []
     from PySide6.QtCore import QTimer
 
-    QTimer.singleShot(0, lambda: ticks.append(1))
-    qtbot.waitUntil(lambda: ticks == [1], timeout=5000)
+    QTimer.singleShot(0, lambda: seen.append(recovery.writing()))
+    qtbot.waitUntil(lambda: seen == [True], timeout=5000)
     later = window.document.motion.with_settings(window.document.motion.settings.updated(a_rate=0.2))
     window.document.apply(later, "Set a_rate")
-    gate.set()
     # The change made during the write is written by the next one.
-    qtbot.waitUntil(lambda: recovery.path.exists()
-                    and load_motion_json(recovery.path).settings.a_rate == 0.2, timeout=10000)
+    qtbot.waitUntil(lambda: recovery.path.exists() and not recovery.writing()
+                    and load_motion_json(recovery.path).settings.a_rate == 0.2, timeout=20000)
     assert captures_equal(load_motion_json(recovery.path).capture, motion.capture)
 
 
 def test_a_save_during_a_recovery_write_leaves_no_recovery_file(  # type: ignore[no-untyped-def]
-        qtbot, make_window, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+        qtbot, make_window, tmp_path: Path) -> None:
     window = make_window()
     recovery = window.recovery
-    gate, started = _blocked_writes(recovery, monkeypatch)
+    recovery.slice_seconds = 0.0
     motion = window.document.motion
     window.document.apply(motion.with_settings(motion.settings.updated(a_rate=0.9)), "Set a_rate")
     recovery.write_soon()
-    assert started.wait(10)
-    import threading
-
-    threading.Timer(0.2, gate.set).start()  # the save below waits for the write, then removes it
-    assert window.save_to(tmp_path / "saved.json", wait=True)
+    assert recovery.writing()
+    assert window.save_to(tmp_path / "saved.json", wait=True)  # the save aborts the write
     assert not recovery.writing()
     qtbot.wait(50)
     assert _recovery_files(recovery.folder) == []
+    assert not [p for p in recovery.folder.iterdir() if p.name.endswith(".part")]
     window.close()
     assert not (recovery.folder / f"{recovery.session}.lock").exists()
 

@@ -1,0 +1,158 @@
+"""A motion file's bytes in short steps, for a writer that shares its thread.
+
+:func:`motion_file_chunks` yields the bytes of
+``document_text(motion_to_document(motion, name, description, capture))`` (exactly those,
+``engine.formats.motion_json``) in chunks, each made by a bounded amount of work, however
+long the motion:
+
+- one channel's key list built (work in proportion to that channel's keys: one key a
+  frame at most), then encoded :data:`PIECE_ITEMS` keys at a time;
+- the other one-line values (a vector, the settings) encoded, one a step;
+- a capture's dense arrays base64-encoded :data:`BINARY_STEP_BYTES` bytes of array at a
+  time (the array is never copied whole: the chunks are made from a view of it).
+
+A caller that runs the steps in time slices (the studio's crash-recovery writer runs
+them on the GUI thread, a few milliseconds at a time between events) keeps its thread
+responsive while writing a six-minute capture; nothing else is held than the chunks it
+has not written yet. The motion is immutable: the steps read it, never modify it.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+
+from engine.formats.capture_json import (
+    BINARY_CAPTURE_VERSION,
+    BINARY_KEY,
+    _baseline_keys,
+    capture_to_document,
+)
+from engine.formats.motion_json import (
+    PIECE_ITEMS,
+    _key_list_doc,
+    document_head,
+    document_tail,
+    document_version,
+    object_document,
+)
+from engine.model.curves import Channel
+from engine.model.motion import FloatArray, Motion
+from engine.model.skeleton import SkeletonObject
+
+#: Bytes of a dense array base64-encoded by one step (a multiple of 3, so the chunks'
+#: base64 joins to the whole array's): 384 KiB of array, 512 KiB of text.
+BINARY_STEP_BYTES = 3 * 2**17
+
+
+class _Binary:
+    """A dense array whose ``{"float64le": base64}`` is encoded when its turn comes."""
+
+    __slots__ = ("values",)
+
+    def __init__(self, values: FloatArray) -> None:
+        self.values = values
+
+
+class _Entry:
+    """An entry of ``objects``, built when its turn comes (its key lists :class:`_Keys`)."""
+
+    __slots__ = ("motion", "obj")
+
+    def __init__(self, motion: Motion, obj: SkeletonObject) -> None:
+        self.motion, self.obj = motion, obj
+
+
+class _Keys:
+    """A channel's key list, built when its turn comes."""
+
+    __slots__ = ("make", "channel")
+
+    def __init__(self, make: Callable[[Channel], list[Any]], channel: Channel) -> None:
+        self.make, self.channel = make, channel
+
+
+def _object_keys(channel: Channel) -> _Keys:
+    return _Keys(_key_list_doc, channel)
+
+
+def _baseline(channel: Channel) -> _Keys:
+    return _Keys(_baseline_keys, channel)
+
+
+def _nested(value: Any) -> bool:
+    return isinstance(value, (dict, list, _Binary, _Entry, _Keys))
+
+
+def _chunks(value: Any, depth: int) -> Iterator[bytes]:
+    """``engine.formats.motion_json.document_pieces(value, depth)``'s text, lazily: the
+    same layout, with :class:`_Binary` and :class:`_Entry` made when reached."""
+    if isinstance(value, _Entry):
+        value = object_document(value.motion, value.obj, keys=_object_keys)
+    elif isinstance(value, _Keys):
+        value = value.make(value.channel)
+        yield b""  # building a channel's key list is a step of its own
+    pad = "\n" + " " * (depth + 1)
+    if isinstance(value, _Binary):
+        data = np.ascontiguousarray(value.values, dtype="<f8").reshape(-1).view(np.uint8).data
+        yield f'{{"{BINARY_KEY}": "'.encode("ascii")
+        for start in range(0, len(data), BINARY_STEP_BYTES):
+            yield base64.b64encode(data[start:start + BINARY_STEP_BYTES])
+        yield b'"}'
+    elif isinstance(value, dict) and any(_nested(v) for v in value.values()):
+        yield b"{"
+        for i, (key, item) in enumerate(value.items()):
+            yield (("," if i else "") + pad + json.dumps(key) + ": ").encode("ascii")
+            yield from _chunks(item, depth + 1)
+        yield ("\n" + " " * depth + "}").encode("ascii")
+    elif isinstance(value, list) and value and isinstance(value[0], (dict, _Entry)):
+        yield b"["
+        for i, item in enumerate(value):
+            yield (("," if i else "") + pad).encode("ascii")
+            yield from _chunks(item, depth + 1)
+        yield ("\n" + " " * depth + "]").encode("ascii")
+    elif isinstance(value, list) and len(value) > PIECE_ITEMS:
+        yield b"["
+        for start in range(0, len(value), PIECE_ITEMS):
+            text = json.dumps(value[start:start + PIECE_ITEMS])[1:-1]
+            yield (("" if start == 0 else ", ") + text).encode("ascii")
+        yield b"]"
+    else:
+        yield json.dumps(value).encode("ascii")
+
+
+def motion_file_chunks(
+    motion: Motion, name: str | None = None, description: str | None = None, capture: bool = True
+) -> Iterator[bytes]:
+    """The motion file of ``motion`` in chunks made by short steps (the module docstring).
+
+    Parameters
+    ----------
+    motion
+        The motion to write (not modified; it must stay alive while the chunks are drawn).
+    name, description, capture
+        As for :func:`engine.formats.motion_json.motion_to_document`.
+
+    Yields
+    ------
+    bytes
+        ASCII chunks (``json.dumps`` escapes every other character) whose concatenation is
+        ``document_text(motion_to_document(motion, name, description, capture))``, encoded;
+        some are empty (a step that only built an object's entry). Each ``next`` does at
+        most one step's work.
+    """
+    doc = document_head(motion, name, description)
+    doc["version"] = document_version(motion, capture)
+    doc["objects"] = [_Entry(motion, o) for o in motion.skeleton.objects]
+    doc.update(document_tail(motion))
+    if capture and motion.capture is not None:
+        doc["capture"] = capture_to_document(motion.capture, motion.skeleton, binary=_Binary, keys=_baseline)
+    yield from _chunks(doc, 0)
+    yield b"\n"
+
+
+__all__ = ["BINARY_CAPTURE_VERSION", "BINARY_STEP_BYTES", "motion_file_chunks"]

@@ -279,6 +279,21 @@ def measure_stall(path: Path) -> dict[str, object]:
     heartbeat.timeout.connect(lambda: ticks.append(time.perf_counter()))
     recovery = window.recovery
     writes: list[list[float]] = []
+    # The GUI thread's own work in each slice of a write (its CPU time: the machine's load
+    # does not change it), beside the wall-clock gaps the heartbeat sees.
+    from app.studio.sliced_write import SlicedWrite
+
+    slice_cpu: list[float] = []
+    real_step = SlicedWrite.step
+
+    def step(self: SlicedWrite, seconds: float) -> bool:
+        started = time.thread_time()
+        try:
+            return real_step(self, seconds)
+        finally:
+            slice_cpu.append(time.thread_time() - started)
+
+    SlicedWrite.step = step  # type: ignore[method-assign]
     original_write_soon = recovery.write_soon
 
     def write_soon() -> None:
@@ -290,7 +305,7 @@ def measure_stall(path: Path) -> dict[str, object]:
     recovery.write_soon = write_soon  # the timer's connection calls through the attribute
     recovery.timer.timeout.disconnect()
     recovery.timer.timeout.connect(write_soon)
-    recovery._finished.connect(lambda *_a: writes[-1].__setitem__(1, time.perf_counter()) if writes else None)
+    recovery.written.connect(lambda _ok: writes[-1].__setitem__(1, time.perf_counter()) if writes else None)
 
     def run_until(done: Any, limit: float = 120.0) -> None:
         deadline = time.perf_counter() + limit
@@ -305,6 +320,8 @@ def measure_stall(path: Path) -> dict[str, object]:
         motion = document.motion
         document.apply(motion.with_settings(motion.settings.updated(a_rate=0.4 + 0.05 * i)), "bench edit")
         run_until(lambda i=i: len(writes) > i and writes[i][1] == writes[i][1])  # the end is set (not nan)
+        settle = time.perf_counter() + 0.2  # the write's end apart from the next edit's work
+        run_until(lambda settle=settle: time.perf_counter() > settle)
     # The floor: the same heartbeat with the studio idle, as long as the longest write.
     idle_from = time.perf_counter()
     idle_for = max(e - s for s, e in writes)
@@ -319,9 +336,10 @@ def measure_stall(path: Path) -> dict[str, object]:
     per_write = [longest_gap(s, e) for s, e in writes]
     all_gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False)]
     durations = [e - s for s, e in writes]
+    SlicedWrite.step = real_step  # type: ignore[method-assign]
     document.undo_stack.setClean()
     window.close()
-    return {"idle_ms": longest_gap(idle_from, idle_to), "idle_s": idle_to - idle_from,
+    return {"slice_cpu_ms": max(slice_cpu) * 1e3, "slices": len(slice_cpu),"idle_ms": longest_gap(idle_from, idle_to), "idle_s": idle_to - idle_from,
             "first_ms": per_write[0], "later_ms": max(per_write[1:]), "per_write_ms": per_write,
             "first_write_s": durations[0], "later_write_s": statistics.median(durations[1:]),
             "later_writes": len(per_write) - 1, "median_gap_ms": statistics.median(all_gaps) * 1e3}

@@ -43,7 +43,7 @@ from PySide6.QtWidgets import (
 )
 
 from app.studio.document import Document
-from app.studio.sliced_write import SLICE_SECONDS, SlicedWrite
+from app.studio.sliced_write import PAUSE_MS, SLICE_SECONDS, SlicedWrite
 from engine.errors import EmphasisError
 from engine.formats.files import stale_temporaries_in
 from engine.formats.motion_json import write_atomic
@@ -225,7 +225,7 @@ class RecoveryWriter(QObject):
         self.timer.timeout.connect(self.write_soon)
         #: Draws the write's next slice whenever the event loop is idle.
         self.slices = QTimer(self)
-        self.slices.setInterval(0)
+        self.slices.setInterval(PAUSE_MS)
         self.slices.timeout.connect(self._slice)
         document.changed.connect(self.schedule)
         document.path_changed.connect(self.schedule)
@@ -277,9 +277,12 @@ class RecoveryWriter(QObject):
         def write_info(tmp: Path) -> None:
             tmp.write_text(info, encoding="utf-8")
 
-        job = SlicedWrite(self.path, self.chunks(motion, name),
-                          before=lambda: write_atomic(self.path.with_suffix(".info"), write_info),
-                          done=self._io_done.emit)
+        def before() -> None:
+            write_atomic(self.path.with_suffix(".info"), write_info, durable=False)
+
+        # Not flushed to the disk (durable=False): the file guards against the studio's death,
+        # and flushing a six-minute capture's 47 MB every second stalled the window (the disk).
+        job = SlicedWrite(self.path, self.chunks(motion, name), before, self._io_done.emit, durable=False)
         self._job = (job, state)
         return job
 
@@ -297,9 +300,9 @@ class RecoveryWriter(QObject):
         except OSError as exc:
             self._done(None, str(exc))
             return
-        self._start(state)
+        job = self._start(state)
         self._slice()
-        if self._job is not None and not self._job[0].drawn:
+        if not job.drawn:
             self.slices.start()
 
     def _slice(self) -> None:
@@ -312,7 +315,7 @@ class RecoveryWriter(QObject):
             self.slices.stop()
         else:
             # The I/O thread behind: look again in a moment rather than spin.
-            self.slices.setInterval(2 if job.waiting() else 0)
+            self.slices.setInterval(max(PAUSE_MS, 2) if job.waiting() else PAUSE_MS)
 
     def writing(self) -> bool:
         """Whether a write is in progress (being made or being written)."""

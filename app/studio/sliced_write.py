@@ -32,9 +32,13 @@ from pathlib import Path
 from engine.formats.files import write_atomic
 
 #: The GUI thread's share of one slice: chunks are drawn until it is used up (at least one).
-SLICE_SECONDS = 0.003
-#: Chunks are handed to the I/O thread in batches of at least this many bytes.
-BATCH_BYTES = 1 << 20
+SLICE_SECONDS = 0.002
+#: The pause between two slices, in milliseconds: the GUI thread sleeps between them (a
+#: thread that never sleeps is the first the system preempts on a loaded machine).
+PAUSE_MS = 1
+#: Chunks are handed to the I/O thread joined in batches of at least this many bytes: one
+#: system call each, so the I/O thread takes Python's lock back rarely.
+BATCH_BYTES = 2 << 20
 #: At most this many bytes wait for the I/O thread; beyond it :meth:`SlicedWrite.step` waits.
 MAX_IN_FLIGHT_BYTES = 8 << 20
 
@@ -63,17 +67,19 @@ class SlicedWrite:
     done
         Called on the I/O thread when the write ended (written, failed or aborted); it must
         only post to the GUI thread (emit a signal).
+    durable
+        As for :func:`engine.formats.files.write_atomic`.
     """
 
     def __init__(self, path: Path, chunks: Iterator[bytes], before: Callable[[], None] | None = None,
-                 done: Callable[[SlicedWrite], None] | None = None) -> None:
+                 done: Callable[[SlicedWrite], None] | None = None, durable: bool = True) -> None:
         self.path = path
         self._chunks = chunks
         self._before = before
         self._done = done
+        self._durable = durable
         self._queue: queue.SimpleQueue[object] = queue.SimpleQueue()
-        self._batch: list[bytes] = []
-        self._batch_bytes = 0
+        self._batch = bytearray()
         self._queued = 0  # bytes handed to the I/O thread (GUI thread's count)
         self._written = 0  # bytes the I/O thread wrote (its count; an int store is atomic)
         #: Whether every chunk was drawn (the I/O thread may still be writing).
@@ -113,9 +119,8 @@ class SlicedWrite:
                 return True
             self.chunks_drawn += 1
             if chunk:
-                self._batch.append(chunk)
-                self._batch_bytes += len(chunk)
-                if self._batch_bytes >= BATCH_BYTES:
+                self._batch += chunk
+                if len(self._batch) >= BATCH_BYTES:
                     self._hand_over()
                     if self.waiting():
                         return False
@@ -125,8 +130,8 @@ class SlicedWrite:
     def _hand_over(self) -> None:
         if self._batch:
             self._queue.put(self._batch)
-            self._queued += self._batch_bytes
-            self._batch, self._batch_bytes = [], 0
+            self._queued += len(self._batch)
+            self._batch = bytearray()
 
     def finish(self) -> None:
         """Draw the remaining chunks at once and wait for the I/O thread to end."""
@@ -154,7 +159,7 @@ class SlicedWrite:
         try:
             if self._before is not None:
                 self._before()
-            write_atomic(self.path, self._consume)
+            write_atomic(self.path, self._consume, durable=self._durable)
         except AbortedError:
             if self.error is None:
                 self.error = AbortedError(f"the write of {self.path} was aborted")
@@ -167,14 +172,16 @@ class SlicedWrite:
                 self._done(self)
 
     def _consume(self, tmp: Path) -> None:
-        with open(tmp, "wb") as out:
+        with open(tmp, "wb", buffering=0) as out:
             while True:
                 item = self._queue.get()
                 if item is _END:
                     return
                 if item is _ABORT:
                     raise AbortedError
-                assert isinstance(item, list)
-                for chunk in item:
-                    out.write(chunk)
-                self._written += sum(len(c) for c in item)
+                assert isinstance(item, bytearray)
+                view = memoryview(item)
+                while view:
+                    done = out.write(view)
+                    view = view[done or 0:]
+                self._written += len(item)

@@ -435,6 +435,7 @@ def write_atomic(
     writer: Callable[[Path], None],
     inputs: Iterable[str | os.PathLike[str]] = (),
     verify: Callable[[Path], None] | None = None,
+    durable: bool = True,
 ) -> None:
     """Write ``path`` through ``writer(tmp_path)`` then rename: never a half-written file.
 
@@ -454,6 +455,11 @@ def write_atomic(
         Called with the temporary path once it is written and flushed; it raises when
         the content is not what it should be (a video that does not decode), and the
         target is then left as it was.
+    durable
+        Flush the file and the rename to the disk (``fsync``). Without it the rename still
+        comes after the whole content, so a killed writer never leaves a half-written file,
+        but a power cut before the system writes its cache back may lose the new content
+        (the crash-recovery file: flushing it every second stalls the machine's disk).
 
     Raises
     ------
@@ -488,7 +494,8 @@ def write_atomic(
     try:
         tmp = _new_temporary(target)
         writer(tmp)
-        _fsync(tmp)
+        if durable:
+            _fsync(tmp)
         if verify is not None:
             verify(tmp)
         if mode is not None:
@@ -504,7 +511,8 @@ def write_atomic(
         os.replace(tmp, target)
         tmp = None
         try:
-            _fsync(target.parent, directory=True)
+            if durable:
+                _fsync(target.parent, directory=True)
         except OSError:
             pass  # some file systems cannot sync a folder; the rename is done
     except OSError as exc:

@@ -1,0 +1,158 @@
+"""``bench_scale``'s studio rows at 1x, 4x and 16x the CMU clip: autosave stalls and memory.
+
+- **Autosave stalls**: ``python -m benchmarks.bench_scale --stall FILE`` (a 1 ms ``QTimer``
+  heartbeat in the studio's event loop, :data:`benchmarks.bench_scale.STALL_EDITS` edits each
+  followed by its recovery write): the longest gap between ticks overlapping a write, beside
+  the same heartbeat's longest gap with the studio idle (the machine's own scheduling delays,
+  large on a loaded machine), and the longest GUI-thread CPU time of one slice of a write
+  (``time.thread_time``: what the write itself costs the event loop, whatever the load).
+- **Memory**: ``python -m benchmarks.scale_studio --memory FILE`` opens the studio on the file
+  as the user sees it (first paint, three objects selected), lets its event loop run until the
+  background work is done, and reports the process's resident size then and its peak; the same
+  on the default demo (no capture) is the studio's fixed cost (the interpreter, Qt, GL, fonts).
+  The take's memory is the difference, beside the capture's own arrays (its frames and dense
+  channels, float64).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from benchmarks.bench_studio import XVFB_SCREEN, _environment
+from benchmarks.common import Row
+
+ROOT = Path(__file__).resolve().parent.parent
+STALL_BUDGET_MS = 16.0
+MEMORY_BUDGET_RATIO = 3.0
+#: How long the studio's event loop runs after the first paint before memory is read.
+SETTLE_S = 3.0
+
+
+def _run_child(module: str, *args: str, env: dict[str, str] | None = None) -> dict[str, Any]:
+    """Run ``python -m MODULE ARGS`` with a display; its last JSON line."""
+    command = [sys.executable, "-m", module, *args]
+    env = dict(_environment() if env is None else env)
+    if not env.get("DISPLAY"):
+        command = ["xvfb-run", "-a", "-s", XVFB_SCREEN, *command]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env, timeout=1800)
+    if done.returncode != 0:
+        raise RuntimeError(f"{module} {' '.join(args[:1])} failed: {done.stderr.strip().splitlines()[-3:]}")
+    result: dict[str, Any] = json.loads([ln for ln in done.stdout.splitlines() if ln.startswith("{")][-1])
+    return result
+
+
+def capture_megabytes(path: Path) -> float:
+    """The capture's own arrays in ``path`` (frames, dense rotations and translations), MiB."""
+    from engine.formats.motion_json import load_motion_json
+
+    capture = load_motion_json(path).capture
+    assert capture is not None
+    arrays = [capture.frames, *capture.rotations.values(), *capture.translations.values()]
+    return sum(a.nbytes for a in arrays) / 2**20
+
+
+def stall_rows(files: dict[int, Path]) -> list[Row]:
+    """The autosave rows for each ``{repeats: motion file}``."""
+    rows: list[Row] = []
+    for repeats, path in files.items():
+        stall = _run_child("benchmarks.bench_scale", "--stall", str(path))
+        label = f"{repeats}x"
+        rows += [
+            Row(f"baseline: longest heartbeat gap, studio idle ({label})", stall["idle_ms"], "ms", "", None,
+                f"the same heartbeat for {stall['idle_s']:.1f} s with nothing written: the machine's "
+                "own scheduling delays"),
+            Row(f"longest event-loop stall during the first recovery write ({label})", stall["first_ms"], "ms",
+                f"<= {STALL_BUDGET_MS:g} ms", stall["first_ms"] <= STALL_BUDGET_MS,
+                f"a 1 ms QTimer heartbeat, the longest gap between its ticks that overlaps the write "
+                f"(which took {stall['first_write_s']:.2f} s in slices; the heartbeat's median gap "
+                f"{stall['median_gap_ms']:.2f} ms)"),
+            Row(f"longest event-loop stall during the later recovery writes ({label})", stall["later_ms"], "ms",
+                f"<= {STALL_BUDGET_MS:g} ms", stall["later_ms"] <= STALL_BUDGET_MS,
+                f"the longest over {stall['later_writes']} writes after edits (each "
+                f"{stall['later_write_s']:.2f} s, median); per write "
+                + ", ".join(f"{v:.1f}" for v in stall["per_write_ms"]) + " ms"),
+            Row(f"longest GUI-thread work of one autosave slice ({label})", stall["slice_cpu_ms"], "ms CPU",
+                f"<= {STALL_BUDGET_MS:g} ms", stall["slice_cpu_ms"] <= STALL_BUDGET_MS,
+                f"thread CPU time of the longest of {stall['slices']} slices (the writes' whole share of "
+                "the event loop; the load does not change it)"),
+        ]
+    return rows
+
+
+def memory_rows(files: dict[int, Path]) -> list[Row]:
+    """The memory rows for each ``{repeats: motion file}``, beside the studio on the demo."""
+    base = _run_child("benchmarks.scale_studio", "--memory", "")
+    rows = [Row("baseline: studio on the default demo, resident memory", base["rss_mb"], "MB", "", None,
+                f"peak {base['peak_mb']:.0f} MB: the interpreter, Qt, GL, fonts (the fixed cost)")]
+    for repeats, path in files.items():
+        got = _run_child("benchmarks.scale_studio", "--memory", str(path))
+        capture_mb = capture_megabytes(path)
+        take = got["rss_mb"] - base["rss_mb"]
+        peak = got["peak_mb"] - base["peak_mb"]
+        rows += [
+            Row(f"studio memory with the take open, beyond the demo ({repeats}x)", take / capture_mb,
+                "x the capture", f"<= {MEMORY_BUDGET_RATIO:g}x", take / capture_mb <= MEMORY_BUDGET_RATIO,
+                f"{got['rss_mb']:.0f} MB resident {SETTLE_S:g} s after the first paint, {take:.0f} MB beyond "
+                f"the demo's, against the capture's own arrays, {capture_mb:.1f} MB"),
+            Row(f"studio peak memory while opening the take, beyond the demo ({repeats}x)", peak / capture_mb,
+                "x the capture", "", None,
+                f"peak {got['peak_mb']:.0f} MB (the process's ru_maxrss), {peak:.0f} MB beyond the demo's"),
+        ]
+    return rows
+
+
+def _resident_mb() -> float:
+    with open("/proc/self/statm", encoding="ascii") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def measure_memory(path: Path | None) -> dict[str, float]:
+    """In a process with a display: the studio on ``path`` (None: the default demo) as the
+    user sees it; its resident and peak megabytes once the event loop has run :data:`SETTLE_S`."""
+    import gc
+
+    from benchmarks.bench_studio import CAPTURE_SELECTED, _open_studio
+
+    if path is None:
+        from engine.demos import DEFAULT_DEMO, load_demo
+
+        motion, name, selected = load_demo(DEFAULT_DEMO), DEFAULT_DEMO, ()
+    else:
+        from engine.formats.motion_json import load_motion_json
+
+        motion, name, selected = load_motion_json(path), path.name, CAPTURE_SELECTED
+    app, window, _counter, _finish = _open_studio(motion, name, selected)
+    del motion
+    deadline = time.perf_counter() + SETTLE_S
+    while time.perf_counter() < deadline:
+        app.processEvents()
+        time.sleep(0.005)
+    gc.collect()
+    result = {"rss_mb": _resident_mb(), "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+    window.document.undo_stack.setClean()
+    window.close()
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) == 2 and args[0] == "--memory":
+        import tempfile
+
+        with tempfile.TemporaryDirectory(prefix="bench-scale-memory-") as folder:
+            os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)
+            print(json.dumps(measure_memory(Path(args[1]) if args[1] else None)), flush=True)
+        return 0
+    print("usage: python -m benchmarks.scale_studio --memory FILE|''", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -339,7 +339,8 @@ def measure_stall(path: Path) -> dict[str, object]:
     SlicedWrite.step = real_step  # type: ignore[method-assign]
     document.undo_stack.setClean()
     window.close()
-    return {"slice_cpu_ms": max(slice_cpu) * 1e3, "slices": len(slice_cpu),"idle_ms": longest_gap(idle_from, idle_to), "idle_s": idle_to - idle_from,
+    return {"slice_cpu_ms": max(slice_cpu) * 1e3, "slices": len(slice_cpu),
+            "idle_ms": longest_gap(idle_from, idle_to), "idle_s": idle_to - idle_from,
             "first_ms": per_write[0], "later_ms": max(per_write[1:]), "per_write_ms": per_write,
             "first_write_s": durations[0], "later_write_s": statistics.median(durations[1:]),
             "later_writes": len(per_write) - 1, "median_gap_ms": statistics.median(all_gaps) * 1e3}

@@ -68,13 +68,13 @@ def stall_rows(files: dict[int, Path]) -> list[Row]:
             Row(f"baseline: longest heartbeat gap, studio idle ({label})", stall["idle_ms"], "ms", "", None,
                 f"the same heartbeat for {stall['idle_s']:.1f} s with nothing written: the machine's "
                 "own scheduling delays"),
-            Row(f"longest event-loop stall during the first recovery write ({label})", stall["first_ms"], "ms",
-                f"<= {STALL_BUDGET_MS:g} ms", stall["first_ms"] <= STALL_BUDGET_MS,
+            Row(f"longest event-loop stall during the first recovery write ({label})", stall["first_ms"],
+                "ms", f"<= {STALL_BUDGET_MS:g} ms", stall["first_ms"] <= STALL_BUDGET_MS,
                 f"a 1 ms QTimer heartbeat, the longest gap between its ticks that overlaps the write "
                 f"(which took {stall['first_write_s']:.2f} s in slices; the heartbeat's median gap "
                 f"{stall['median_gap_ms']:.2f} ms)"),
-            Row(f"longest event-loop stall during the later recovery writes ({label})", stall["later_ms"], "ms",
-                f"<= {STALL_BUDGET_MS:g} ms", stall["later_ms"] <= STALL_BUDGET_MS,
+            Row(f"longest event-loop stall during the later recovery writes ({label})", stall["later_ms"],
+                "ms", f"<= {STALL_BUDGET_MS:g} ms", stall["later_ms"] <= STALL_BUDGET_MS,
                 f"the longest over {stall['later_writes']} writes after edits (each "
                 f"{stall['later_write_s']:.2f} s, median); per write "
                 + ", ".join(f"{v:.1f}" for v in stall["per_write_ms"]) + " ms"),
@@ -135,7 +135,8 @@ def measure_memory(path: Path | None) -> dict[str, float]:
         app.processEvents()
         time.sleep(0.005)
     gc.collect()
-    result = {"rss_mb": _resident_mb(), "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    result = {"rss_mb": _resident_mb(), "peak_mb": peak}
     window.document.undo_stack.setClean()
     window.close()
     return result

@@ -49,7 +49,8 @@ import numpy as np
 
 from engine.capture.contacts import LimbChain, LimbChainError, limb_chain
 from engine.capture.euler import rotation_angles_between, rotation_steps
-from engine.capture.ik import PlantTargets, bend_sides, plant_limbs, plant_targets
+from engine.capture.ik import PlantTargets, plant_limbs, plant_targets
+from engine.method.limb_windows import bend_sides_by_windows, dense_window
 from engine.model.motion import Motion
 from engine.model.planting import (
     BLEND_SPEED_PERCENTILE,
@@ -226,20 +227,16 @@ def capture_limbs(motion: Motion, chains: Sequence[LimbChain]) -> CaptureLimbs |
     if known is not None and known[0]() is capture and known[1] is sk:
         return known[2]
     f = capture.frames.size
-    angles = np.zeros((f, len(sk), 3))
-    translation = np.zeros((f, len(sk), 3))
-    for series, out in ((capture.rotations, angles), (capture.translations, translation)):
-        for (name, axis), values in series.items():
-            if name in sk.names:
-                out[:, sk.index(name), "xyz".index(axis)] = values
     start = min(capture.calibration_frames, max(f - 2, 0))
-    angles, translation = angles[start:], translation[start:]
-    sides = bend_sides(chains, forward_kinematics(sk, angles, translation))
+    # Forward kinematics a window of frames at a time (engine.method.limb_windows): the same
+    # sides without holding every frame's transforms of a six-minute take at once.
+    sides = bend_sides_by_windows(chains, sk, capture, start)
     speed = np.zeros(len(chains))
-    if angles.shape[0] >= 2:
+    if f - start >= 2:
         for k, c in enumerate(chains):
             objects = [c.upper, c.lower, c.end]
-            steps = rotation_steps(angles[:, objects], [sk.objects[i].rotation_order for i in objects])
+            angles = dense_window(capture, sk, start, f, objects)[0]
+            steps = rotation_steps(angles, [sk.objects[i].rotation_order for i in objects])
             speed[k] = float(np.percentile(steps, BLEND_SPEED_PERCENTILE)) * motion.fps
     limbs = CaptureLimbs(sides, speed)
     _remember(_LIMBS, key, (weakref.ref(capture), sk, limbs))  # type: ignore[arg-type]

@@ -224,24 +224,15 @@ def run() -> list[Row]:
                 f"{long_mb:.0f} MB against the capture's own arrays, {capture_mb:.0f} MB (the process's "
                 "peak resident size, the interpreter, Qt and GL included)"),
         ]
-        stall = _child("--stall", str(long_json))
-        rows += [
-            Row("baseline: longest heartbeat gap, studio idle (six-minute take)", stall["idle_ms"], "ms", "",
-                None,
-                f"the same heartbeat for {stall['idle_s']:.1f} s with nothing written: the machine's own "
-                "scheduling delays"),
-            Row("longest event-loop stall during the first recovery write (six-minute take)",
-                stall["first_ms"], "ms", f"<= {STALL_BUDGET_MS:g} ms", stall["first_ms"] <= STALL_BUDGET_MS,
-                f"a {HEARTBEAT_MS} ms QTimer heartbeat in the studio's event loop, the longest gap "
-                f"between its ticks that overlaps the write (which took {stall['first_write_s']:.2f} s"
-                f" on its thread; "
-                f"the heartbeat's median gap {stall['median_gap_ms']:.2f} ms)"),
-            Row("longest event-loop stall during the later recovery writes (six-minute take)",
-                stall["later_ms"], "ms", f"<= {STALL_BUDGET_MS:g} ms", stall["later_ms"] <= STALL_BUDGET_MS,
-                f"the longest over {stall['later_writes']} writes after edits (each took "
-                f"{stall['later_write_s']:.2f} s, median); per write "
-                + ", ".join(f"{v:.1f}" for v in stall["per_write_ms"]) + " ms"),
-        ]
+        # Autosave stalls and the studio's memory at 1x, 4x and 16x (benchmarks.scale_studio).
+        from benchmarks.scale_studio import memory_rows, stall_rows
+
+        take4, _ = long_take(folder, 4)
+        four_json = folder / "four-times.json"
+        _timed_process(_emphasis("import", str(take4), "-o", str(four_json)))
+        lengths = {1: small_json, 4: four_json, 16: long_json}
+        rows += stall_rows(lengths)
+        rows += memory_rows(lengths)
         clip = _child("--gestures", str(small_json))
         six = _child("--gestures", str(long_json))
         for key, label in (("key_drag", "key drag step"), ("a_rate", "a_rate slider step"),
@@ -286,7 +277,7 @@ def measure_stall(path: Path) -> dict[str, object]:
     slice_cpu: list[float] = []
     real_step = SlicedWrite.step
 
-    def step(self: SlicedWrite, seconds: float) -> bool:
+    def step(self: SlicedWrite, seconds: float = 0.002) -> bool:
         started = time.thread_time()
         try:
             return real_step(self, seconds)

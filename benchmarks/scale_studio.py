@@ -123,7 +123,7 @@ def measure_memory(path: Path | None) -> dict[str, float]:
     if path is None:
         from engine.demos import DEFAULT_DEMO, load_demo
 
-        motion, name, selected = load_demo(DEFAULT_DEMO), DEFAULT_DEMO, ()
+        motion, name, selected = load_demo(DEFAULT_DEMO), DEFAULT_DEMO, tuple[str, ...]()
     else:
         from engine.formats.motion_json import load_motion_json
 

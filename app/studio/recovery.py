@@ -376,7 +376,7 @@ class RecoveryWriter(QObject):
         job = self._start(state)
         job.finish()
         self._finish(job, state)
-        return self._written is state
+        return job.error is None
 
     def remove(self) -> None:
         """Delete this session's recovery file (nothing unsaved, or a clean close), after

@@ -128,3 +128,19 @@ def test_the_recovery_writer_does_one_bounded_step_a_slice(qtbot, make_window) -
     expected = document_text(motion_to_document(window.document.motion, "jump")).encode("utf-8")
     assert recovery.path.read_bytes() == expected
     assert load_motion_json(recovery.path) == window.document.motion
+
+
+def test_write_now_finishes_a_write_in_progress_then_writes_the_latest(  # type: ignore[no-untyped-def]
+        qtbot, make_window) -> None:
+    window = make_window()
+    recovery = window.recovery
+    recovery.slice_seconds = 0.0
+    motion = window.document.motion
+    window.document.apply(motion.with_settings(motion.settings.updated(a_rate=0.9)), "Set a_rate")
+    recovery.write_soon()
+    assert recovery.writing()
+    later = window.document.motion.with_settings(window.document.motion.settings.updated(a_rate=0.3))
+    window.document.apply(later, "Set a_rate")
+    assert recovery.write_now() and not recovery.writing()
+    assert load_motion_json(recovery.path) == window.document.motion
+    assert _parts(recovery.folder) == []

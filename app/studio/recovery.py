@@ -186,8 +186,8 @@ class RecoveryWriter(QObject):
     A timed write (:meth:`write_soon`) never stalls the window: the document is immutable,
     so the write takes a snapshot (motion, file, name) and makes the file's bytes from it in
     short steps on the GUI thread, a few milliseconds at a time between events
-    (:class:`app.studio.sliced_write.SlicedWrite`, driven by a zero timer: no worker thread
-    holds Python's lock against the GUI thread), while an I/O thread writes them to a
+    (:class:`app.studio.sliced_write.SlicedWrite`, driven by a timer with a 1 ms pause between
+    slices: no worker thread holds Python's lock against the GUI thread), while an I/O thread writes them to a
     temporary file that replaces the recovery file only once complete. At most one write
     runs at a time; a change during it is written by the next one. :meth:`write_now` and
     :meth:`close` first finish a write in progress, :meth:`remove` aborts it (the file is
@@ -223,7 +223,7 @@ class RecoveryWriter(QObject):
         self.timer.setSingleShot(True)
         self.timer.setInterval(WRITE_DELAY_MS)
         self.timer.timeout.connect(self.write_soon)
-        #: Draws the write's next slice whenever the event loop is idle.
+        #: Draws the write's next slice after :data:`PAUSE_MS` of the event loop's own work.
         self.slices = QTimer(self)
         self.slices.setInterval(PAUSE_MS)
         self.slices.timeout.connect(self._slice)
@@ -244,6 +244,10 @@ class RecoveryWriter(QObject):
         (:func:`engine.formats.motion_stream.motion_file_chunks`: a motion file, version 4
         with the capture's dense data when there is one)."""
         return motion_file_chunks(motion, name if name is not None else self.document.name)
+
+    def pieces(self, motion: Motion) -> list[str]:
+        """:meth:`chunks` as text pieces (they join to the recovery file's content)."""
+        return [chunk.decode("ascii") for chunk in self.chunks(motion)]
 
     def text(self, motion: Motion) -> str:
         """The recovery file's content for ``motion`` as one string."""
@@ -306,7 +310,7 @@ class RecoveryWriter(QObject):
             self.slices.start()
 
     def _slice(self) -> None:
-        """One slice of the write in progress (the zero timer's work)."""
+        """One slice of the write in progress (the slice timer's work)."""
         if self._job is None:
             self.slices.stop()
             return

@@ -7,8 +7,8 @@ the work is "off" its thread. :class:`SlicedWrite` splits the work instead:
 
 - the content comes from an iterator of byte chunks, each made by a short, bounded step
   (``engine.formats.motion_stream.motion_file_chunks``); the GUI thread draws them in time
-  slices of at most :data:`SLICE_SECONDS` (:meth:`SlicedWrite.step`, driven by a zero
-  timer), so events run between slices;
+  slices of at most :data:`SLICE_SECONDS` (:meth:`SlicedWrite.step`, driven by a timer
+  that pauses :data:`PAUSE_MS` between them), so events run between slices;
 - the chunks go through a queue to an I/O thread, which only writes them
   (``engine.formats.files.write_atomic``: a temporary file, ``fsync``, rename): system calls
   that release Python's lock. At most :data:`MAX_IN_FLIGHT_BYTES` wait in the queue (the

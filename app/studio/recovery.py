@@ -25,6 +25,7 @@ import logging
 import os
 import secrets
 import time
+import weakref
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,12 +44,12 @@ from PySide6.QtWidgets import (
 )
 
 from app.studio.document import Document
-from app.studio.sliced_write import PAUSE_MS, SLICE_SECONDS, SlicedWrite
+from app.studio.sliced_write import PAUSE_MS, SLICE_SECONDS, CopyFrom, SlicedWrite, file_identity
 from engine.errors import EmphasisError
 from engine.formats.files import stale_temporaries_in
 from engine.formats.motion_json import write_atomic
-from engine.formats.motion_stream import motion_file_chunks
-from engine.model.motion import Motion
+from engine.formats.motion_stream import CaptureSection, motion_file_chunks, motion_file_parts
+from engine.model.motion import Capture, Motion
 
 log = logging.getLogger(__name__)
 
@@ -216,6 +217,12 @@ class RecoveryWriter(QObject):
         self._failed = False
         #: The write in progress and its snapshot.
         self._job: tuple[SlicedWrite, tuple[Motion, Path | None, str | None]] | None = None
+        #: Where the recovery file on disk holds its capture's section: (the capture, offset,
+        #: length, the file's identity). A later write of the same capture copies those bytes
+        #: (the I/O thread, the system's copy) instead of encoding the arrays again.
+        self._section: tuple[weakref.ref[Capture], int, int, tuple[int, int, int, int]] | None = None
+        #: The section the write in progress puts in the file: (capture, offset, length).
+        self._placing: tuple[weakref.ref[Capture], int, int] | None = None
         #: The GUI thread's share of each slice of a write (tests make it 0: one step a slice).
         self.slice_seconds = SLICE_SECONDS
         self._io_done.connect(self._io_ended)
@@ -244,6 +251,27 @@ class RecoveryWriter(QObject):
         (:func:`engine.formats.motion_stream.motion_file_chunks`: a motion file, version 4
         with the capture's dense data when there is one)."""
         return motion_file_chunks(motion, name if name is not None else self.document.name)
+
+    def _parts(self, motion: Motion, name: str | None) -> Iterator[bytes | CopyFrom]:
+        """:meth:`chunks`, except that a capture section already in the recovery file (the
+        same capture, the file as this writer left it) is a :class:`CopyFrom` of it."""
+        position = 0
+        for part in motion_file_parts(motion, name if name is not None else self.document.name):
+            if not isinstance(part, CaptureSection):
+                position += len(part)
+                yield part
+                continue
+            known = self._section
+            start = position
+            if (known is not None and known[0]() is part.capture
+                    and file_identity(self.path) == known[3]):
+                yield CopyFrom(self.path, known[1], known[2], known[3])
+                position += known[2]
+            else:
+                for chunk in part.chunks():
+                    position += len(chunk)
+                    yield chunk
+            self._placing = (weakref.ref(part.capture), start, position - start)
 
     def pieces(self, motion: Motion) -> list[str]:
         """:meth:`chunks` as text pieces (they join to the recovery file's content)."""
@@ -286,7 +314,8 @@ class RecoveryWriter(QObject):
 
         # Not flushed to the disk (durable=False): the file guards against the studio's death,
         # and flushing a six-minute capture's 47 MB every second stalled the window (the disk).
-        job = SlicedWrite(self.path, self.chunks(motion, name), before, self._io_done.emit, durable=False)
+        self._placing = None
+        job = SlicedWrite(self.path, self._parts(motion, name), before, self._io_done.emit, durable=False)
         self._job = (job, state)
         return job
 
@@ -342,6 +371,9 @@ class RecoveryWriter(QObject):
         self.slices.stop()
         job.finish()  # the I/O thread has ended (or ends now)
         self._job = None
+        placing, self._placing = self._placing, None
+        identity = file_identity(self.path) if job.error is None else None
+        self._section = None if placing is None or identity is None else (*placing, identity)
         if job.error is None:
             self._done(state, "")
         else:
@@ -390,6 +422,7 @@ class RecoveryWriter(QObject):
             job, self._job = self._job[0], None
             job.abort()
         self._written = None
+        self._section = self._placing = None
         for path in (self.path, self.path.with_suffix(".info")):
             try:
                 path.unlink(missing_ok=True)

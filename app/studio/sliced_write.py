@@ -23,10 +23,12 @@ once (a quit, a synchronous write).
 
 from __future__ import annotations
 
+import os
 import queue
 import threading
 import time
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 from engine.formats.files import write_atomic
@@ -41,6 +43,29 @@ PAUSE_MS = 1
 BATCH_BYTES = 2 << 20
 #: At most this many bytes wait for the I/O thread; beyond it :meth:`SlicedWrite.step` waits.
 MAX_IN_FLIGHT_BYTES = 8 << 20
+
+
+@dataclass(frozen=True)
+class CopyFrom:
+    """A part of the content the I/O thread copies from an existing file (``length`` bytes
+    at ``offset`` of ``path``) instead of the GUI thread making it again: the system copies
+    it (``os.copy_file_range`` where there is one). ``identity`` is the source's ``(device,
+    inode, size, modification time in ns)`` when the copy was planned: a source that changed
+    since fails the write (the target untouched)."""
+
+    path: Path
+    offset: int
+    length: int
+    identity: tuple[int, int, int, int]
+
+
+def file_identity(path: Path) -> tuple[int, int, int, int] | None:
+    """``path``'s :attr:`CopyFrom.identity` now, or None when it cannot be read."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
 
 
 class AbortedError(Exception):
@@ -60,7 +85,8 @@ class SlicedWrite:
         The target (written through :func:`engine.formats.files.write_atomic`).
     chunks
         The content; each ``next`` must be a short step. An exception it raises fails the
-        write (the target untouched) and is kept in :attr:`error`.
+        write (the target untouched) and is kept in :attr:`error`. A :class:`CopyFrom` is a
+        part the I/O thread copies from another file.
     before
         Run on the I/O thread before the target is written (a small side file); when it
         raises, the write fails.
@@ -71,7 +97,8 @@ class SlicedWrite:
         As for :func:`engine.formats.files.write_atomic`.
     """
 
-    def __init__(self, path: Path, chunks: Iterator[bytes], before: Callable[[], None] | None = None,
+    def __init__(self, path: Path, chunks: Iterator[bytes | CopyFrom],
+                 before: Callable[[], None] | None = None,
                  done: Callable[[SlicedWrite], None] | None = None, durable: bool = True) -> None:
         self.path = path
         self._chunks = chunks
@@ -84,8 +111,9 @@ class SlicedWrite:
         self._written = 0  # bytes the I/O thread wrote (its count; an int store is atomic)
         #: Whether every chunk was drawn (the I/O thread may still be writing).
         self.drawn = False
-        #: Chunks drawn so far.
+        #: Chunks drawn so far, and the bytes copied from other files (:class:`CopyFrom`).
         self.chunks_drawn = 0
+        self.copied = 0
         #: Why the write failed (None while it runs or when it succeeded).
         self.error: BaseException | None = None
         self._thread = threading.Thread(target=self._io, name="sliced-write", daemon=True)
@@ -118,7 +146,12 @@ class SlicedWrite:
                 self.drawn = True
                 return True
             self.chunks_drawn += 1
-            if chunk:
+            if isinstance(chunk, CopyFrom):
+                self._hand_over()
+                self._queue.put(chunk)
+                self._queued += chunk.length
+                self.copied += chunk.length
+            elif chunk:
                 self._batch += chunk
                 if len(self._batch) >= BATCH_BYTES:
                     self._hand_over()
@@ -179,9 +212,35 @@ class SlicedWrite:
                     return
                 if item is _ABORT:
                     raise AbortedError
+                if isinstance(item, CopyFrom):
+                    _copy(item, out.fileno())
+                    self._written += item.length
+                    continue
                 assert isinstance(item, bytearray)
                 view = memoryview(item)
                 while view:
                     done = out.write(view)
                     view = view[done or 0:]
                 self._written += len(item)
+
+
+def _copy(part: CopyFrom, out: int) -> None:
+    """Append ``part`` of its file to the file open as ``out`` (the I/O thread)."""
+    with open(part.path, "rb", buffering=0) as source:
+        st = os.fstat(source.fileno())
+        if (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns) != part.identity:
+            raise OSError(f"{part.path} changed since it was written: its part is made again next time")
+        offset, left = part.offset, part.length
+        while left > 0:
+            done = 0
+            if hasattr(os, "copy_file_range"):
+                try:
+                    done = os.copy_file_range(source.fileno(), out, left, offset)
+                except OSError:  # a file system that cannot: read and write below
+                    done = 0
+            if done <= 0:
+                source.seek(offset)
+                done = os.write(out, source.read(min(left, 1 << 20)))
+            if done <= 0:
+                raise OSError(f"{part.path} is shorter than the part to copy")
+            offset, left = offset + done, left - done

@@ -41,8 +41,8 @@ from engine.formats.motion_json import (
     object_document,
 )
 from engine.model.curves import Channel
-from engine.model.motion import FloatArray, Motion
-from engine.model.skeleton import SkeletonObject
+from engine.model.motion import Capture, FloatArray, Motion
+from engine.model.skeleton import Skeleton, SkeletonObject
 
 #: Bytes of a dense array base64-encoded by one step (a multiple of 3, so the chunks'
 #: base64 joins to the whole array's): 384 KiB of array, 512 KiB of text.
@@ -84,13 +84,32 @@ def _baseline(channel: Channel) -> _Keys:
     return _Keys(_baseline_keys, channel)
 
 
+class CaptureSection:
+    """The ``capture`` section of a motion file, as :func:`motion_file_parts` yields it: a
+    writer that still has this capture's section from an earlier file copies its bytes from
+    there instead of drawing :meth:`chunks` (the capture is immutable)."""
+
+    __slots__ = ("capture", "skeleton")
+
+    def __init__(self, capture: Capture, skeleton: Skeleton) -> None:
+        self.capture, self.skeleton = capture, skeleton
+
+    def chunks(self) -> Iterator[bytes]:
+        """The section's bytes in short steps (as nested in the file: one level deep)."""
+        section = capture_to_document(self.capture, self.skeleton, binary=_Binary, keys=_baseline)
+        return _chunks(section, 1)
+
+
 def _nested(value: Any) -> bool:
-    return isinstance(value, (dict, list, _Binary, _Entry, _Keys))
+    return isinstance(value, (dict, list, _Binary, _Entry, _Keys, CaptureSection))
 
 
 def _chunks(value: Any, depth: int) -> Iterator[bytes]:
     """``engine.formats.motion_json.document_pieces(value, depth)``'s text, lazily: the
     same layout, with :class:`_Binary` and :class:`_Entry` made when reached."""
+    if isinstance(value, CaptureSection):
+        yield from value.chunks()
+        return
     if isinstance(value, _Entry):
         value = object_document(value.motion, value.obj, keys=_object_keys)
     elif isinstance(value, _Keys):
@@ -125,6 +144,36 @@ def _chunks(value: Any, depth: int) -> Iterator[bytes]:
         yield json.dumps(value).encode("ascii")
 
 
+def motion_file_parts(
+    motion: Motion, name: str | None = None, description: str | None = None, capture: bool = True
+) -> Iterator[bytes | CaptureSection]:
+    """:func:`motion_file_chunks` with the capture section as one :class:`CaptureSection`
+    (its place in the file: the chunks before it, then its bytes, then the rest)."""
+    doc = document_head(motion, name, description)
+    doc["version"] = document_version(motion, capture)
+    doc["objects"] = [_Entry(motion, o) for o in motion.skeleton.objects]
+    doc.update(document_tail(motion))
+    dense = motion.capture if capture else None
+    if dense is not None:
+        doc["capture"] = None  # its place, written "null": the section is yielded instead
+    pieces = _chunks(doc, 0)
+    if dense is None:
+        yield from pieces
+        yield b"\n"
+        return
+    # The last two pieces are the placeholder's "null" and the document's closing "\n}".
+    before: bytes | None = None
+    last: bytes | None = None
+    for piece in pieces:
+        if before is not None:
+            yield before
+        before, last = last, piece
+    assert before == b"null" and last == b"\n}", (before, last)
+    yield CaptureSection(dense, motion.skeleton)
+    yield last
+    yield b"\n"
+
+
 def motion_file_chunks(
     motion: Motion, name: str | None = None, description: str | None = None, capture: bool = True
 ) -> Iterator[bytes]:
@@ -142,17 +191,15 @@ def motion_file_chunks(
     bytes
         ASCII chunks (``json.dumps`` escapes every other character) whose concatenation is
         ``document_text(motion_to_document(motion, name, description, capture))``, encoded;
-        some are empty (a step that only built an object's entry). Each ``next`` does at
+        some are empty (a step that only built a channel's key list). Each ``next`` does at
         most one step's work.
     """
-    doc = document_head(motion, name, description)
-    doc["version"] = document_version(motion, capture)
-    doc["objects"] = [_Entry(motion, o) for o in motion.skeleton.objects]
-    doc.update(document_tail(motion))
-    if capture and motion.capture is not None:
-        doc["capture"] = capture_to_document(motion.capture, motion.skeleton, binary=_Binary, keys=_baseline)
-    yield from _chunks(doc, 0)
-    yield b"\n"
+    for part in motion_file_parts(motion, name, description, capture):
+        if isinstance(part, CaptureSection):
+            yield from part.chunks()
+        else:
+            yield part
 
 
-__all__ = ["BINARY_CAPTURE_VERSION", "BINARY_STEP_BYTES", "motion_file_chunks"]
+__all__ = ["BINARY_CAPTURE_VERSION", "BINARY_STEP_BYTES", "CaptureSection", "motion_file_chunks",
+           "motion_file_parts"]

@@ -144,3 +144,34 @@ def test_write_now_finishes_a_write_in_progress_then_writes_the_latest(  # type:
     assert recovery.write_now() and not recovery.writing()
     assert load_motion_json(recovery.path) == window.document.motion
     assert _parts(recovery.folder) == []
+
+
+def test_a_later_write_copies_the_capture_section_from_the_file(  # type: ignore[no-untyped-def]
+        qtbot, make_window) -> None:
+    """The capture is immutable: once in the recovery file, its section is copied from there
+    by the I/O thread (not encoded again), and the file is still exactly the motion file;
+    a new capture, or a file changed behind the writer's back, is encoded afresh."""
+    window = make_window()
+    recovery = window.recovery
+    document = window.document
+    document.replace(captured_jump(), None, "jump")
+
+    def edit_and_write(a_rate: float) -> SlicedWrite:
+        settings = document.motion.settings.updated(a_rate=a_rate)
+        document.apply(document.motion.with_settings(settings), "a_rate")
+        recovery.write_soon()
+        job = recovery._job[0]
+        recovery.wait()
+        expected = document_text(motion_to_document(document.motion, "jump")).encode("utf-8")
+        assert recovery.path.read_bytes() == expected
+        return job
+
+    assert edit_and_write(0.9).copied == 0  # the first write encodes the capture
+    second = edit_and_write(0.8)
+    assert second.copied > 0.5 * recovery.path.stat().st_size  # the arrays: most of the file
+    assert edit_and_write(0.7).copied == second.copied
+    os.utime(recovery.path, ns=(1, 1))  # changed behind its back: made again
+    assert edit_and_write(0.6).copied == 0
+    assert edit_and_write(0.5).copied > 0
+    document.replace(captured_jump(contacts=False), None, "jump")  # another capture
+    assert edit_and_write(0.4).copied == 0

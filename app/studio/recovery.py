@@ -57,6 +57,9 @@ log = logging.getLogger(__name__)
 FOLDER_VARIABLE = "EMPHASIS_STUDIO_RECOVERY"
 #: A change is in the recovery file at most this long after it (plus the write).
 WRITE_DELAY_MS = 1000
+#: While a gesture (a drag, a live slider) is open, a write in progress looks again this
+#: often instead of taking slices between the gesture's steps.
+GESTURE_PAUSE_MS = 50
 #: The recovery folder's size cap: beyond it, the oldest documents of dead sessions are
 #: pruned (after every temporary file of a dead writer, which is never anyone's work).
 FOLDER_CAP_BYTES = 1 << 30
@@ -325,6 +328,11 @@ class RecoveryWriter(QObject):
         self.timer.stop()
         if self.writing():
             return  # _io_ended schedules the next write
+        if self.document.in_gesture():
+            # A drag or a slider is live: its steps keep the event loop (the gesture's end is
+            # an edit, written within the delay after it).
+            self.timer.start()
+            return
         state = self._snapshot()
         if state is None:
             return
@@ -344,6 +352,9 @@ class RecoveryWriter(QObject):
             self.slices.stop()
             return
         job = self._job[0]
+        if self.document.in_gesture():
+            self.slices.setInterval(GESTURE_PAUSE_MS)  # the gesture's steps first
+            return
         if job.step(self.slice_seconds):
             self.slices.stop()
         else:

@@ -175,3 +175,32 @@ def test_a_later_write_copies_the_capture_section_from_the_file(  # type: ignore
     assert edit_and_write(0.5).copied > 0
     document.replace(captured_jump(contacts=False), None, "jump")  # another capture
     assert edit_and_write(0.4).copied == 0
+
+
+def test_no_slice_runs_while_a_gesture_is_open(qtbot, make_window) -> None:  # type: ignore[no-untyped-def]
+    """A drag's or a live slider's steps keep the event loop: a write waits for the gesture's
+    end, and a write in progress takes no slice meanwhile."""
+    window = make_window()
+    recovery = window.recovery
+    recovery.slice_seconds = 0.0
+    document = window.document
+    document.replace(captured_jump(), None, "jump")
+    document.apply(document.motion.with_settings(document.motion.settings.updated(a_rate=0.9)), "a_rate")
+    recovery.write_soon()
+    job = recovery._job[0]
+    document.begin_gesture()
+    drawn = job.chunks_drawn
+    for _ in range(20):
+        recovery._slice()
+    assert job.chunks_drawn == drawn and not job.drawn
+    document.end_gesture("nothing")
+    recovery._slice()
+    assert job.chunks_drawn == drawn + 1
+    recovery.wait()
+    document.begin_gesture()
+    document.preview(document.motion.with_settings(document.motion.settings.updated(a_rate=0.2)))
+    recovery.write_soon()
+    assert not recovery.writing() and recovery.timer.isActive()  # postponed
+    document.end_gesture("Set a_rate")
+    qtbot.waitUntil(lambda: not recovery.writing() and load_motion_json(recovery.path).settings.a_rate == 0.2,
+                    timeout=10000)

@@ -50,7 +50,8 @@ import numpy as np
 
 from engine.capture.contacts import LimbChain, LimbChainError, limb_chain
 from engine.capture.euler import rotation_angles_between, rotation_steps
-from engine.capture.ik import PlantTargets, bend_sides, plant_limbs, plant_targets
+from engine.capture.ik import PlantTargets, plant_limbs, plant_targets
+from engine.method.limb_windows import bend_sides_by_windows, dense_window
 from engine.model.motion import Capture, Motion
 from engine.model.planting import (
     BLEND_SPEED_PERCENTILE,
@@ -327,22 +328,19 @@ def _capture_limbs_afresh(motion: Motion, capture: Capture, chains: Sequence[Lim
     sk = motion.skeleton
     # Only the chains' objects and their ancestors move the chains' joints: forward kinematics
     # of that part of the tree alone (the same products per object, so the same bits as over
-    # the whole skeleton), over the series after the calibration frames.
+    # the whole skeleton), over the series after the calibration frames, a window of frames at
+    # a time (engine.method.limb_windows: the same sides without holding every frame's
+    # transforms of a six-minute take at once).
     sub, sub_chains = _chain_skeleton(sk, chains)
     f = capture.frames.size
     start = min(capture.calibration_frames, max(f - 2, 0))
-    angles = np.zeros((f - start, len(sub), 3))
-    translation = np.zeros((f - start, len(sub), 3))
-    for series, out in ((capture.rotations, angles), (capture.translations, translation)):
-        for (name, axis), values in series.items():
-            if name in sub.names:
-                out[:, sub.index(name), "xyz".index(axis)] = values[start:]
-    sides = bend_sides(sub_chains, forward_kinematics(sub, angles, translation))
+    sides = bend_sides_by_windows(sub_chains, sub, capture, start)
     speed = np.zeros(len(chains))
-    if angles.shape[0] >= 2:
+    if f - start >= 2:
         for k, c in enumerate(sub_chains):
             objects = [c.upper, c.lower, c.end]
-            steps = rotation_steps(angles[:, objects], [sub.objects[i].rotation_order for i in objects])
+            angles = dense_window(capture, sub, start, f, objects)[0]
+            steps = rotation_steps(angles, [sub.objects[i].rotation_order for i in objects])
             speed[k] = float(np.percentile(steps, BLEND_SPEED_PERCENTILE)) * motion.fps
     return CaptureLimbs(sides, speed)
 

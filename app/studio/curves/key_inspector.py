@@ -12,6 +12,7 @@ from PySide6.QtWidgets import (
     QFormLayout,
     QHBoxLayout,
     QLabel,
+    QSizePolicy,
     QToolButton,
     QWidget,
 )
@@ -58,6 +59,13 @@ class KeyInspector(QWidget):
         self.channels_button.setCheckable(True)
         self.channels_button.setObjectName("channels_button")
         self.channels_button.setToolTip("Show the channel list: show, solo and lock per channel")
+        # Narrow minimums: the row also holds the channel filter, the transform's snap and pivot
+        # and the tween bar, and must never keep the window from being made narrow.
+        self.name.setMinimumWidth(60)
+        self.name.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        self.name.setToolTip("The active key (click a key)")
+        for box in (self.frame_box, self.value_box):
+            box.setMinimumWidth(80)
         layout.addWidget(self.channels_button)
         layout.addWidget(self.name, 1)
         layout.addWidget(QLabel("frame"))

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 import pyqtgraph as pg
 from PySide6.QtCore import QEvent, QObject, QPointF, Qt
 from PySide6.QtGui import QAction, QActionGroup, QCursor, QKeyEvent, QMouseEvent
-from PySide6.QtWidgets import QComboBox, QLabel, QMenu, QToolButton, QWidget
+from PySide6.QtWidgets import QComboBox, QMenu, QToolButton, QWidget
 
 from engine.edits.drag import DragSession
 from engine.edits.keys import EditResult
@@ -140,10 +140,14 @@ class ModalTransform(QObject):
                                   "bounding box centre, the 2D cursor (the playhead's frame, the cursor "
                                   "value) or each key itself (its Bézier handles scale and turn)")
         self.pivot_box.currentIndexChanged.connect(lambda i: self.set_pivot(PIVOTS[i]))
+        # Compact: the row above the plot must never keep the window from being made narrow
+        # (the list shows the labels whole; the tooltip names the box).
+        self.pivot_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+        self.pivot_box.setMinimumContentsLength(7)
+        self.pivot_box.setAccessibleName("pivot")
         layout = self.editor.inspector.layout()
         if layout is not None:
             layout.addWidget(self.snap_button)
-            layout.addWidget(QLabel("pivot"))
             layout.addWidget(self.pivot_box)
 
     def set_snapping(self, on: bool) -> None:

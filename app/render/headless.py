@@ -106,7 +106,7 @@ def motion_bounds(result: EmphasisResult, frames: Sequence[float] | None = None,
     """``(M, 3)`` box corners of both figures over ``frames`` (default: the whole motion,
     thinned), or the ``character``'s skinned vertices when it is drawn: what the camera
     framing and the floor are fitted to. Needs no GL."""
-    q = _thinned(frames) if frames is not None else framing_frames(result)
+    q = thinned_frames(frames) if frames is not None else framing_frames(result)
     return motion_bounds_by_frame(result, q, character).reshape(-1, 3)
 
 
@@ -144,7 +144,9 @@ def framing_camera(
     return Camera.framing(points, aspect=panel_w / height, yaw=yaw, pitch=pitch)
 
 
-def _thinned(frames: Sequence[float] | npt.ArrayLike) -> npt.NDArray[np.float64]:
+def thinned_frames(frames: Sequence[float] | npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """``frames`` as a flat float array, thinned evenly to at most ``MAX_FRAMING_SAMPLES`` (the first and
+    last kept); ``frames`` is not modified."""
     q = np.asarray(frames, dtype=np.float64).reshape(-1)
     if q.size > MAX_FRAMING_SAMPLES:
         q = q[np.unique(np.linspace(0, q.size - 1, MAX_FRAMING_SAMPLES).round().astype(int))]

@@ -53,7 +53,7 @@ from app.render.export import (
     video_frames,
 )
 from app.render.follow import RootFollower
-from app.render.headless import CameraPath, _thinned, motion_bounds, motion_bounds_by_frame
+from app.render.headless import CameraPath, motion_bounds, motion_bounds_by_frame, thinned_frames
 from app.render.methods import Figures
 from app.render.trails import TrailSettings
 from engine.errors import SettingsError
@@ -272,7 +272,7 @@ def follow_camera(result: EmphasisResult, frames: Sequence[float], aspect: float
     """The camera that follows the root (see the module docstring) over ``frames``, framed to
     fit both figures (or the ``character``) at each of them as seen from the root's path."""
     follower = follower if follower is not None else RootFollower()
-    q = _thinned(frames)
+    q = thinned_frames(frames)
     points = motion_bounds_by_frame(result, q, character)
     shift = np.stack([follower.shift(result, float(f)) for f in q])
     base = Camera.framing((points - shift[:, None, :]).reshape(-1, 3), aspect=aspect, yaw=yaw, pitch=pitch,

@@ -45,7 +45,7 @@ from engine.types import BoolArray, FloatArray, IntArray
 LOCK_COSINE = 1e-12
 
 #: Orders whose axes are an even permutation of x, y, z (the others are odd).
-_EVEN_ORDERS = frozenset({"XYZ", "YZX", "ZXY"})
+EVEN_ORDERS = frozenset({"XYZ", "YZX", "ZXY"})
 
 
 class EulerError(EmphasisError):
@@ -66,7 +66,7 @@ def _axes_of(order: str) -> tuple[int, int, int]:
 
 def _parity(order: str) -> int:
     """+1 for an even permutation of XYZ, -1 for an odd one."""
-    return 1 if order in _EVEN_ORDERS else -1
+    return 1 if order in EVEN_ORDERS else -1
 
 
 def _angles(angles: npt.ArrayLike, what: str = "angles") -> FloatArray:

@@ -66,7 +66,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.capture.contacts import LimbChain, LimbChainError
-from engine.capture.euler import _EVEN_ORDERS, LOCK_COSINE, euler_from_matrices, matrices_from_euler_many
+from engine.capture.euler import EVEN_ORDERS, LOCK_COSINE, euler_from_matrices, matrices_from_euler_many
 from engine.errors import EmphasisError
 from engine.model.skeleton import Pose, Skeleton, forward_kinematics
 from engine.types import FloatArray
@@ -82,7 +82,7 @@ SIDE_WEIGHT = math.sin(math.radians(2.0))
 ANKLE_BOUND_DEGREES = 30.0
 #: Below this deviation, degrees, the planted end keeps the unemphasised world orientation.
 ANKLE_EASE_DEGREES = 20.0
-_TINY = 1e-300
+TINY_NORM = 1e-300
 
 
 @dataclass(frozen=True)
@@ -191,7 +191,7 @@ def _hip_angle(l1: FloatArray, l2: FloatArray, d: FloatArray) -> FloatArray:
     """Angle at the hip of the triangle with sides ``l1`` (thigh), ``l2`` (shin), ``d``
     (hip to ankle), radians; the sine in factored form (``1 - cos^2`` loses half the
     digits near a straight limb)."""
-    twice = np.maximum(2.0 * l1 * d, _TINY)
+    twice = np.maximum(2.0 * l1 * d, TINY_NORM)
     cosine = (l1 * l1 + d * d - l2 * l2) / twice
     sine = np.sqrt(np.maximum(d + l2 - l1, 0.0) * np.maximum(d + l1 - l2, 0.0)
                    * np.maximum(l1 + l2 - d, 0.0) * (l1 + l2 + d)) / twice
@@ -253,7 +253,7 @@ def two_joint_ik(
         h = _split(np.broadcast_to(np.asarray(hinge, dtype=np.float64), (*l1.shape, 3)))
         return _unit_or(_reject(h, thigh_dir), lambda: _perpendicular(thigh_dir), 1e-12)
 
-    straight = STRAIGHT_SINE * l1 * l2 + _TINY
+    straight = STRAIGHT_SINE * l1 * l2 + TINY_NORM
     old_normal = _unit_or(bend, straight_axis, straight)
     upper_normal = lower_normal = plane_normal = old_normal
     if hinge is not None:
@@ -328,7 +328,7 @@ class PlantTargets:
     end_local: FloatArray
 
 
-def _bend_local(chains: Sequence[LimbChain], pose: Pose) -> FloatArray:
+def limb_bend_axes(chains: Sequence[LimbChain], pose: Pose) -> FloatArray:
     """``(F, K, 3)`` each limb's bend axis ``(b - a) x (c - b) / (l1 l2)`` (length: the sine
     of the knee's bend) in its lower object's frame."""
     upper = np.array([c.upper for c in chains], dtype=np.intp)
@@ -336,7 +336,7 @@ def _bend_local(chains: Sequence[LimbChain], pose: Pose) -> FloatArray:
     end = np.array([c.end for c in chains], dtype=np.intp)
     a, b, c = (_split(pose.joint[:, i]) for i in (upper, lower, end))
     thigh, shin = _sub(b, a), _sub(c, b)
-    bend = _scaled(1.0 / np.maximum(_norm(thigh) * _norm(shin), _TINY), _cross(thigh, shin))
+    bend = _scaled(1.0 / np.maximum(_norm(thigh) * _norm(shin), TINY_NORM), _cross(thigh, shin))
     out: FloatArray = np.einsum("fkji,fkj->fki", pose.rotation[:, lower], _join(bend))
     return out
 
@@ -353,10 +353,10 @@ def bend_sides(chains: Sequence[LimbChain], pose: Pose) -> FloatArray:
     pose
         Forward kinematics of the unemphasised motion (a capture's frames).
     """
-    total = _bend_local(chains, pose).sum(axis=0)
+    total = limb_bend_axes(chains, pose).sum(axis=0)
     norm = np.sqrt((total * total).sum(axis=-1, keepdims=True))
     bent = norm > 1e-9 * max(pose.joint.shape[0], 1)
-    out: FloatArray = np.where(bent, total / np.maximum(norm, _TINY), 0.0)
+    out: FloatArray = np.where(bent, total / np.maximum(norm, TINY_NORM), 0.0)
     return out
 
 
@@ -387,7 +387,7 @@ def plant_targets(chains: Sequence[LimbChain], pose: Pose, angles: npt.ArrayLike
     """
     lower = np.array([c.lower for c in chains], dtype=np.intp)
     end = np.array([c.end for c in chains], dtype=np.intp)
-    bend = _bend_local(chains, pose)
+    bend = limb_bend_axes(chains, pose)
     if sides is not None:
         bend = bend + SIDE_WEIGHT * np.asarray(sides, dtype=np.float64)
     zero = np.zeros_like(bend[..., 0])
@@ -483,14 +483,14 @@ def _slerp(start: FloatArray, stop: FloatArray, weight: FloatArray) -> FloatArra
     twice_sine = np.sqrt((skew * skew).sum(axis=-1))
     cosine = 0.5 * (relative[..., 0, 0] + relative[..., 1, 1] + relative[..., 2, 2] - 1.0)
     angle = np.arctan2(0.5 * twice_sine, cosine)
-    axis = skew / np.maximum(twice_sine, _TINY)[..., None]
+    axis = skew / np.maximum(twice_sine, TINY_NORM)[..., None]
     half_turn = (twice_sine < 1e-6) & (cosine < 0.0)
     if np.any(half_turn):
         # R = c I + (1 - c) a a^T + s [a]x: the symmetric part's largest column is along a.
         outer = (0.5 * (relative + np.swapaxes(relative, -1, -2)) - cosine[..., None, None] * np.eye(3))
         column = np.argmax(np.diagonal(outer, axis1=-2, axis2=-1), axis=-1)
         pick = np.take_along_axis(outer, column[..., None, None], axis=-1)[..., 0]
-        pick = pick / np.maximum(np.sqrt((pick * pick).sum(axis=-1)), _TINY)[..., None]
+        pick = pick / np.maximum(np.sqrt((pick * pick).sum(axis=-1)), TINY_NORM)[..., None]
         pick = np.where(((pick * skew).sum(axis=-1) < 0.0)[..., None], -pick, pick)
         axis = np.where(half_turn[..., None], pick, axis)
     turn = angle * weight
@@ -754,7 +754,7 @@ _AXIS = {"X": 0, "Y": 1, "Z": 2}
 
 
 def _hip_angle_1(l1: float, l2: float, d: float) -> float:
-    twice = max(2.0 * l1 * d, _TINY)
+    twice = max(2.0 * l1 * d, TINY_NORM)
     cosine = (l1 * l1 + d * d - l2 * l2) / twice
     sine = math.sqrt(max(d + l2 - l1, 0.0) * max(d + l1 - l2, 0.0)
                      * max(l1 + l2 - d, 0.0) * (l1 + l2 + d)) / twice
@@ -775,7 +775,7 @@ def _ik_1(a: _V, b: _V, c: _V, t: _V, hinge: _V, turn: float) -> tuple[_M, _M] |
     tiny = 1e-12 * scale
     thigh_dir, shin_dir, u = _v_unit(thigh, tiny), _v_unit(shin, tiny), _v_unit(reach, tiny)
     bend = _v_cross(thigh, shin)
-    old_normal = _v_unit(bend, STRAIGHT_SINE * l1 * l2 + _TINY)
+    old_normal = _v_unit(bend, STRAIGHT_SINE * l1 * l2 + TINY_NORM)
     if thigh_dir is None or shin_dir is None or u is None or old_normal is None:
         return None
     upper_normal = lower_normal = plane_normal = old_normal
@@ -836,7 +836,7 @@ def _slerp_1(start: _M, stop: _M, weight: float) -> _M | None:
     if twice_sine < 1e-6 and cosine < 0.0:
         return None
     angle = math.atan2(0.5 * twice_sine, cosine)
-    scale = max(twice_sine, _TINY)
+    scale = max(twice_sine, TINY_NORM)
     x, y, z = skew[0] / scale, skew[1] / scale, skew[2] / scale
     turn = angle * weight
     c, s_ = math.cos(turn), math.sin(turn)
@@ -898,7 +898,7 @@ def _euler_1(m: _M, order: str, reference: _V) -> _V | None:
         correction = _wrap_1(math.degrees(math.atan2(r10 - r21, r11 + r20)) - (c0 - a0))
         a = a0 + -0.5 * correction
     c = c0 + 0.5 * correction
-    e = 1.0 if order in _EVEN_ORDERS else -1.0
+    e = 1.0 if order in EVEN_ORDERS else -1.0
     a, b, c = e * _principal_range_1(a), e * b, e * _principal_range_1(c)
     ra, rb, rc = reference[i], reference[j], reference[k]
     same = (_shift_1(a, ra), _shift_1(b, rb), _shift_1(c, rc))

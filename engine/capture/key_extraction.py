@@ -134,7 +134,10 @@ def unwrap_degrees(values: npt.ArrayLike) -> FloatArray:
     return np.unwrap(v, period=360.0, axis=-1)
 
 
-def _pack(frames: FloatArray, mask: BoolArray, key_values: FloatArray) -> PackedCurves:
+def pack_keys(frames: FloatArray, mask: BoolArray, key_values: FloatArray) -> PackedCurves:
+    """:class:`PackedCurves` of the keys where ``mask`` ``(C, F)`` is set: times ``frames[f]``,
+    values ``key_values[c, f]``, channel by channel; ``frames`` ``(F,)`` and ``key_values``
+    ``(C, F)`` must match ``mask``."""
     rows, cols = np.nonzero(mask)
     offsets = np.zeros(mask.shape[0] + 1, dtype=np.intp)
     np.cumsum(mask.sum(axis=1), out=offsets[1:])
@@ -238,11 +241,11 @@ def extract_keys(
         raise EmphasisError("no frames to extract keys from")
     if spec.mode == "all":
         mask[:] = True
-        return _pack(t, mask, v)
+        return pack_keys(t, mask, v)
     if spec.mode == "every":
         mask[:, :: spec.step] = True
         mask[:, -1] = True
-        return _pack(t, mask, v)
+        return pack_keys(t, mask, v)
     in_hold, key_values = _holds(v, tol, hold_frames)
     # Hold ends: the first and last frame of every hold run.
     edge = np.zeros((c, f + 2), dtype=np.int8)
@@ -263,7 +266,7 @@ def _refine(t: FloatArray, v: FloatArray, key_values: FloatArray, mask: BoolArra
     c, f = v.shape
     active = np.arange(c)
     for _ in range(f + 1):
-        packed = _pack(t, mask[active], key_values[active])
+        packed = pack_keys(t, mask[active], key_values[active])
         err = np.abs(packed.evaluate(t, interpolant) - v[active])
         bad_rows = np.flatnonzero((err > tol[active, None]).any(axis=1))
         if bad_rows.size == 0:
@@ -288,7 +291,7 @@ def _refine(t: FloatArray, v: FloatArray, key_values: FloatArray, mask: BoolArra
         mask[rows[rr], cc] = True
         key_values[rows[rr], cc] = v[rows[rr], cc]
         active = rows
-    return _pack(t, mask, key_values)
+    return pack_keys(t, mask, key_values)
 
 
 def max_error(frames: npt.ArrayLike, values: npt.ArrayLike, keys: PackedCurves,

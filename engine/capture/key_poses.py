@@ -88,7 +88,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from engine.capture.key_extraction import _pack
+from engine.capture.key_extraction import pack_keys
 from engine.errors import EmphasisError
 from engine.model.curves import PackedCurves
 from engine.model.skeleton import Skeleton
@@ -535,7 +535,7 @@ def key_pose_curves(frames: npt.ArrayLike, values: npt.ArrayLike, indices: npt.A
     mask[:, idx] = True
     dense_values = np.zeros((c, t.size))
     dense_values[:, idx] = key_values
-    return _pack(t, mask, dense_values)
+    return pack_keys(t, mask, dense_values)
 
 
 def _flatten_holds(series: FloatArray, idx: IntArray, top: FloatArray, low: FloatArray,

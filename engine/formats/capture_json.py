@@ -28,11 +28,11 @@ from typing import Any
 import numpy as np
 
 from engine.formats.json_fields import (
-    _InvalidError,
-    _keys,
-    _number,
-    _obj,
-    _type_name,
+    InvalidFieldError,
+    checked_keys,
+    checked_number,
+    checked_object,
+    json_type_name,
 )
 from engine.model.curves import Channel
 from engine.model.motion import Capture, ChannelKey, FloatArray
@@ -80,7 +80,7 @@ def capture_to_document(capture: Capture, skeleton: Skeleton,
             out.setdefault(obj, {})[axis] = binary(table[(obj, axis)])
         return out
 
-    keys = _baseline_keys if keys is None else keys
+    keys = baseline_key_pairs if keys is None else keys
     baseline: dict[str, dict[str, Any]] = {}
     for obj, axis in ordered(capture.baseline):
         baseline.setdefault(obj, {})[axis] = keys(capture.baseline[(obj, axis)])
@@ -95,7 +95,8 @@ def capture_to_document(capture: Capture, skeleton: Skeleton,
     }
 
 
-def _baseline_keys(ch: Channel) -> list[list[float]]:
+def baseline_key_pairs(ch: Channel) -> list[list[float]]:
+    """``[[time, value], ...]`` of a baseline channel's keys, as the capture section writes them."""
     return [[t, v] for t, v in zip(ch.times.tolist(), ch.values.tolist(), strict=True)]
 
 
@@ -108,31 +109,32 @@ def binary_array(values: FloatArray) -> dict[str, str]:
 def _binary(value: dict[str, Any], place: str, length: int | None, version: int) -> FloatArray:
     """The array a ``{"float64le": base64}`` object holds (see the module docstring)."""
     if version < BINARY_CAPTURE_VERSION:
-        raise _InvalidError(place, f"a binary array needs version {BINARY_CAPTURE_VERSION}; "
+        raise InvalidFieldError(place, f"a binary array needs version {BINARY_CAPTURE_VERSION}; "
                             f"the file is version {version}")
     if set(value) != {BINARY_KEY}:
         extra = sorted(set(value) - {BINARY_KEY})
-        raise _InvalidError(place, f"a binary array is {{\"{BINARY_KEY}\": base64}}; found the fields "
+        raise InvalidFieldError(place, f"a binary array is {{\"{BINARY_KEY}\": base64}}; found the fields "
                             + ", ".join(repr(k) for k in (extra or sorted(value))))
     text = value[BINARY_KEY]
     if not isinstance(text, str):
-        raise _InvalidError(f"{place}.{BINARY_KEY}", f"expected base64 text, found {_type_name(text)}")
+        raise InvalidFieldError(f"{place}.{BINARY_KEY}",
+                                f"expected base64 text, found {json_type_name(text)}")
     try:
         data = base64.b64decode(text, validate=True)
     except (binascii.Error, ValueError):
-        raise _InvalidError(f"{place}.{BINARY_KEY}", "not base64 (RFC 4648 with padding, no other "
+        raise InvalidFieldError(f"{place}.{BINARY_KEY}", "not base64 (RFC 4648 with padding, no other "
                             "characters): the text is damaged or truncated") from None
     if len(data) % 8:
-        raise _InvalidError(f"{place}.{BINARY_KEY}", f"holds {len(data)} bytes, not a whole number of "
+        raise InvalidFieldError(f"{place}.{BINARY_KEY}", f"holds {len(data)} bytes, not a whole number of "
                             "8-byte float64 values: truncated or damaged")
     array = np.frombuffer(data, dtype="<f8").astype(np.float64)
     if length is not None and array.size != length:
-        raise _InvalidError(f"{place}.{BINARY_KEY}", f"holds {array.size} numbers, expected {length} "
+        raise InvalidFieldError(f"{place}.{BINARY_KEY}", f"holds {array.size} numbers, expected {length} "
                             "(one per capture frame)")
     bad = np.flatnonzero(~np.isfinite(array) | (np.abs(array) > MAX_MAGNITUDE))
     if bad.size:
         i = int(bad[0])
-        raise _InvalidError(f"{place}[{i}]", f"{float(array[i])!r} is not a finite number within "
+        raise InvalidFieldError(f"{place}[{i}]", f"{float(array[i])!r} is not a finite number within "
                             f"{MAX_MAGNITUDE:g}")
     array.setflags(write=False)
     return array
@@ -145,11 +147,12 @@ def _numbers(value: Any, place: str, length: int | None = None,
     if isinstance(value, dict):
         return _binary(value, place, length, version)
     if not isinstance(value, list):
-        raise _InvalidError(place, f"expected an array of numbers, found {_type_name(value)}")
+        raise InvalidFieldError(place, f"expected an array of numbers, found {json_type_name(value)}")
     if length is not None and len(value) != length:
-        raise _InvalidError(place, f"expected {length} numbers (one per capture frame), found {len(value)}")
+        raise InvalidFieldError(place,
+                                f"expected {length} numbers (one per capture frame), found {len(value)}")
     # Fast path: plain numbers (the common case, hundreds of thousands of them); any other
-    # element is reported by _number with its place.
+    # element is reported by checked_number with its place.
     if all(type(v) is float or type(v) is int for v in value):
         try:
             array = np.array(value, dtype=np.float64)
@@ -160,16 +163,16 @@ def _numbers(value: Any, place: str, length: int | None = None,
             array.setflags(write=False)
             return array
     for i, v in enumerate(value):
-        _number(v, f"{place}[{i}]")
+        checked_number(v, f"{place}[{i}]")
     raise AssertionError("unreachable: some element is invalid")  # pragma: no cover
 
 
 def _dense(value: Any, place: str, names: set[str], frames: int,
            version: int) -> dict[ChannelKey, FloatArray]:
-    doc = _obj(value, place, names, set())
+    doc = checked_object(value, place, names, set())
     out: dict[ChannelKey, FloatArray] = {}
     for obj, axes in doc.items():
-        per_axis = _obj(axes, f"{place}.{obj}", set(AXES), set())
+        per_axis = checked_object(axes, f"{place}.{obj}", set(AXES), set())
         for axis, series in per_axis.items():
             out[(obj, axis)] = _numbers(series, f"{place}.{obj}.{axis}", frames, version)
     return out
@@ -177,7 +180,7 @@ def _dense(value: Any, place: str, names: set[str], frames: int,
 
 def capture_from_document(value: Any, skeleton: Skeleton, place: str = "capture",
                           version: int = BINARY_CAPTURE_VERSION) -> Capture:
-    """Validate a ``capture`` section and build the :class:`Capture` (raises ``_InvalidError``).
+    """Validate a ``capture`` section and build the :class:`Capture` (raises ``InvalidFieldError``).
 
     Parameters
     ----------
@@ -191,45 +194,47 @@ def capture_from_document(value: Any, skeleton: Skeleton, place: str = "capture"
         The file's version: binary arrays need :data:`BINARY_CAPTURE_VERSION`.
     """
     names = set(skeleton.names)
-    doc = _obj(value, place, _CAPTURE_FIELDS, {"frames", "rotations"})
+    doc = checked_object(value, place, _CAPTURE_FIELDS, {"frames", "rotations"})
     frames = _numbers(doc["frames"], f"{place}.frames", version=version)
     if frames.size == 0:
-        raise _InvalidError(f"{place}.frames", "expected a non-empty array of frame numbers")
+        raise InvalidFieldError(f"{place}.frames", "expected a non-empty array of frame numbers")
     bad = np.flatnonzero(np.diff(frames) <= 0.0)
     if bad.size:
         i = int(bad[0]) + 1
-        raise _InvalidError(f"{place}.frames[{i}]", f"frame {frames[i]:g} does not come after "
+        raise InvalidFieldError(f"{place}.frames[{i}]", f"frame {frames[i]:g} does not come after "
                             f"frame {frames[i - 1]:g}; capture frames must increase strictly")
     count = int(frames.size)
     calibration = doc.get("calibration_frames", 0)
     if isinstance(calibration, bool) or not isinstance(calibration, int):
-        raise _InvalidError(f"{place}.calibration_frames",
-                            f"expected an integer, found {_type_name(calibration)}")
+        raise InvalidFieldError(f"{place}.calibration_frames",
+                            f"expected an integer, found {json_type_name(calibration)}")
     if not 0 <= calibration <= count:
-        raise _InvalidError(f"{place}.calibration_frames",
+        raise InvalidFieldError(f"{place}.calibration_frames",
                             f"expected an integer from 0 to {count} (the frame count), found {calibration}")
     rotations = _dense(doc["rotations"], f"{place}.rotations", names, count, version)
     translations = _dense(doc.get("translations", {}), f"{place}.translations", names, count, version)
     baseline: dict[ChannelKey, Channel] = {}
-    base_doc = _obj(doc.get("baseline", {}), f"{place}.baseline", names, set())
+    base_doc = checked_object(doc.get("baseline", {}), f"{place}.baseline", names, set())
     for obj, axes in base_doc.items():
-        per_axis = _obj(axes, f"{place}.baseline.{obj}", set(AXES), set())
+        per_axis = checked_object(axes, f"{place}.baseline.{obj}", set(AXES), set())
         for axis, keys in per_axis.items():
-            baseline[(obj, axis)] = _keys(keys, f"{place}.baseline.{obj}.{axis}")
+            baseline[(obj, axis)] = checked_keys(keys, f"{place}.baseline.{obj}.{axis}")
     contacts: dict[str, tuple[Interval, ...]] = {}
-    contact_doc = _obj(doc.get("contacts", {}), f"{place}.contacts", names, set())
+    contact_doc = checked_object(doc.get("contacts", {}), f"{place}.contacts", names, set())
     for obj, spans in contact_doc.items():
         where = f"{place}.contacts.{obj}"
         if not isinstance(spans, list):
-            raise _InvalidError(where, "expected an array of [from, to] frame pairs, "
-                                f"found {_type_name(spans)}")
+            raise InvalidFieldError(where, "expected an array of [from, to] frame pairs, "
+                                f"found {json_type_name(spans)}")
         intervals: list[Interval] = []
         for i, pair in enumerate(spans):
             if not isinstance(pair, list) or len(pair) != 2:
-                raise _InvalidError(f"{where}[{i}]", f"expected a [from, to] pair, found {_type_name(pair)}")
-            start, end = _number(pair[0], f"{where}[{i}][0]"), _number(pair[1], f"{where}[{i}][1]")
+                raise InvalidFieldError(f"{where}[{i}]",
+                                        f"expected a [from, to] pair, found {json_type_name(pair)}")
+            start = checked_number(pair[0], f"{where}[{i}][0]")
+            end = checked_number(pair[1], f"{where}[{i}][1]")
             if start > end:
-                raise _InvalidError(f"{where}[{i}]", f"'from' ({start:g}) is after 'to' ({end:g})")
+                raise InvalidFieldError(f"{where}[{i}]", f"'from' ({start:g}) is after 'to' ({end:g})")
             intervals.append((start, end))
         contacts[obj] = tuple(intervals)
     return Capture(frames, rotations, translations, baseline=baseline, calibration_frames=calibration,

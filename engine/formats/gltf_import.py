@@ -136,7 +136,7 @@ _FLOAT = 5126
 _INTERPOLATIONS = ("LINEAR", "STEP", "CUBICSPLINE")
 
 
-class _PlaceError(Exception):
+class GltfPlaceError(Exception):
     """A problem at a JSON path; turned into a MotionFileError naming the file."""
 
     def __init__(self, place: str, problem: str) -> None:
@@ -168,40 +168,42 @@ def _is_int(value: object) -> bool:
 
 def _obj(value: object, place: str) -> Mapping[str, Any]:
     if not isinstance(value, dict):
-        raise _PlaceError(place, f"expected an object, got {quoted(value)}")
+        raise GltfPlaceError(place, f"expected an object, got {quoted(value)}")
     return value
 
 
 def _list(doc: Mapping[str, Any], key: str, place: str) -> list[Any]:
     value = doc.get(key, [])
     if not isinstance(value, list):
-        raise _PlaceError(f"{place}{key}" if place else key, f"expected an array, got {quoted(value)}")
+        raise GltfPlaceError(f"{place}{key}" if place else key, f"expected an array, got {quoted(value)}")
     return value
 
 
 def _index(value: object, place: str, count: int, what: str) -> int:
     if not _is_int(value):
-        raise _PlaceError(place, f"expected the index of a {what}, got {quoted(value)}")
+        raise GltfPlaceError(place, f"expected the index of a {what}, got {quoted(value)}")
     assert isinstance(value, int)
     if not 0 <= value < count:
-        raise _PlaceError(place, f"no {what} {value}: the file has {count}")
+        raise GltfPlaceError(place, f"no {what} {value}: the file has {count}")
     return value
 
 
 def _count(value: object, place: str, minimum: int = 0) -> int:
     if not _is_int(value) or value < minimum:  # type: ignore[operator]
-        raise _PlaceError(place, f"expected an integer >= {minimum}, got {quoted(value)}")
+        raise GltfPlaceError(place, f"expected an integer >= {minimum}, got {quoted(value)}")
     assert isinstance(value, int)
     return value
 
 
-def _numbers(value: object, place: str, size: int) -> FloatArray:
+def checked_numbers(value: object, place: str, size: int) -> FloatArray:
+    """``value`` as a float array if it is a list of ``size`` finite numbers; raises
+    :class:`GltfPlaceError` at ``place`` otherwise."""
     if (not isinstance(value, list) or len(value) != size
             or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in value)):
-        raise _PlaceError(place, f"expected {size} numbers, got {quoted(value)}")
+        raise GltfPlaceError(place, f"expected {size} numbers, got {quoted(value)}")
     out = np.asarray(value, dtype=np.float64)
     if not np.all(np.isfinite(out)):
-        raise _PlaceError(place, "values must be finite numbers")
+        raise GltfPlaceError(place, "values must be finite numbers")
     return out
 
 
@@ -232,35 +234,35 @@ def _parse_json(text: bytes, place: str) -> Mapping[str, Any]:
     try:
         doc = json.loads(text.decode("utf-8"), parse_constant=_reject_constant, object_pairs_hook=counted)
     except _TooManyObjectsError:
-        raise _PlaceError(place or "(document)", f"more than {MAX_JSON_OBJECTS:,} JSON objects; "
+        raise GltfPlaceError(place or "(document)", f"more than {MAX_JSON_OBJECTS:,} JSON objects; "
                           "not read (a glTF file's limits are in docs/cli.md)") from None
     except UnicodeDecodeError as exc:
-        raise _PlaceError(place, f"the JSON is not UTF-8 (byte {exc.start})") from None
+        raise GltfPlaceError(place, f"the JSON is not UTF-8 (byte {exc.start})") from None
     except RecursionError:
-        raise _PlaceError(place, "the JSON nests too deeply") from None
+        raise GltfPlaceError(place, "the JSON nests too deeply") from None
     except ValueError as exc:
-        raise _PlaceError(place, f"not valid JSON: {exc}") from None
+        raise GltfPlaceError(place, f"not valid JSON: {exc}") from None
     return _obj(doc, place or "(document)")
 
 
 def _split_glb(data: bytes) -> tuple[Mapping[str, Any], bytes | None]:
     if len(data) < 20:
-        raise _PlaceError("(GLB header)", f"a GLB file has a 12-byte header and a JSON chunk; this one is "
+        raise GltfPlaceError("(GLB header)", f"a GLB file has a 12-byte header and a JSON chunk; this one is "
                     f"{len(data)} bytes")
     _, version, length = struct.unpack_from("<III", data, 0)
     if version != 2:
-        raise _PlaceError("(GLB header)", f"GLB version {version}; this reader reads version 2")
+        raise GltfPlaceError("(GLB header)", f"GLB version {version}; this reader reads version 2")
     if length != len(data):
-        raise _PlaceError("(GLB header)",
+        raise GltfPlaceError("(GLB header)",
             f"the header declares {length:,} bytes but the file holds {len(data):,}")
     chunk_len, chunk_type = struct.unpack_from("<II", data, 12)
     if chunk_type != _CHUNK_JSON:
-        raise _PlaceError("(GLB JSON chunk)", "the first chunk is not JSON")
+        raise GltfPlaceError("(GLB JSON chunk)", "the first chunk is not JSON")
     if 20 + chunk_len > len(data):
-        raise _PlaceError("(GLB JSON chunk)", f"the chunk declares {chunk_len:,} bytes but only "
+        raise GltfPlaceError("(GLB JSON chunk)", f"the chunk declares {chunk_len:,} bytes but only "
                     f"{len(data) - 20:,} follow")
     if chunk_len % 4:
-        raise _PlaceError("(GLB JSON chunk)", f"the chunk's length {chunk_len:,} is not a multiple of 4 "
+        raise GltfPlaceError("(GLB JSON chunk)", f"the chunk's length {chunk_len:,} is not a multiple of 4 "
                           "(GLB chunks are 4-byte aligned)")
     doc = _parse_json(data[20:20 + chunk_len], "(GLB JSON chunk)")
     at = 20 + chunk_len
@@ -270,22 +272,22 @@ def _split_glb(data: bytes) -> tuple[Mapping[str, Any], bytes | None]:
     # (glTF 2.0, GLB format); nothing may follow the last chunk.
     while at < len(data):
         if at + 8 > len(data):
-            raise _PlaceError("(GLB)", f"{len(data) - at} trailing bytes after the last chunk")
+            raise GltfPlaceError("(GLB)", f"{len(data) - at} trailing bytes after the last chunk")
         next_len, next_type = struct.unpack_from("<II", data, at)
         if at + 8 + next_len > len(data):
-            raise _PlaceError("(GLB BIN chunk)" if next_type == _CHUNK_BIN else "(GLB chunk)",
+            raise GltfPlaceError("(GLB BIN chunk)" if next_type == _CHUNK_BIN else "(GLB chunk)",
                               f"the chunk declares {next_len:,} bytes but only {len(data) - at - 8:,} follow")
         if next_len % 4:
-            raise _PlaceError("(GLB BIN chunk)" if next_type == _CHUNK_BIN else "(GLB chunk)",
+            raise GltfPlaceError("(GLB BIN chunk)" if next_type == _CHUNK_BIN else "(GLB chunk)",
                               f"the chunk's length {next_len:,} is not a multiple of 4 "
                               "(GLB chunks are 4-byte aligned)")
         if next_type == _CHUNK_JSON:
-            raise _PlaceError("(GLB chunk)", "a second JSON chunk")
+            raise GltfPlaceError("(GLB chunk)", "a second JSON chunk")
         if next_type == _CHUNK_BIN:
             if binary is not None:
-                raise _PlaceError("(GLB BIN chunk)", "a second BIN chunk (a GLB file holds at most one)")
+                raise GltfPlaceError("(GLB BIN chunk)", "a second BIN chunk (a GLB file holds at most one)")
             if not first:
-                raise _PlaceError("(GLB BIN chunk)", "the BIN chunk must come right after the JSON chunk")
+                raise GltfPlaceError("(GLB BIN chunk)", "the BIN chunk must come right after the JSON chunk")
             binary = data[at + 8:at + 8 + next_len]
         first = False
         at += 8 + next_len
@@ -294,7 +296,7 @@ def _split_glb(data: bytes) -> tuple[Mapping[str, Any], bytes | None]:
 
 def _over(items: object, limit: int, place: str, what: str) -> None:
     if isinstance(items, list) and len(items) > limit:
-        raise _PlaceError(place, f"{len(items):,} {what}; at most {limit:,} are read "
+        raise GltfPlaceError(place, f"{len(items):,} {what}; at most {limit:,} are read "
                           "(a glTF file's limits are in docs/cli.md)")
 
 
@@ -319,7 +321,8 @@ def _check_counts(doc: Mapping[str, Any]) -> None:
         named = sum(len(n["children"]) for n in nodes
                     if isinstance(n, dict) and isinstance(n.get("children"), list))
         if named > len(nodes):
-            raise _PlaceError("nodes", f"the nodes' children lists name {named:,} children but the file has "
+            raise GltfPlaceError("nodes",
+                                 f"the nodes' children lists name {named:,} children but the file has "
                               f"{len(nodes):,} nodes; each node has at most one parent")
 
 
@@ -353,9 +356,9 @@ def read_gltf(path: str | os.PathLike[str]) -> GltfFile:
         asset = _obj(doc.get("asset"), "asset")
         version = asset.get("version")
         if not isinstance(version, str) or not version.startswith("2."):
-            raise _PlaceError("asset.version", f"glTF version {quoted(version)}; this reader reads 2.x")
+            raise GltfPlaceError("asset.version", f"glTF version {quoted(version)}; this reader reads 2.x")
         _check_counts(doc)
-    except _PlaceError as fail:
+    except GltfPlaceError as fail:
         raise MotionFileError(escaped(str(p)), fail.place, fail.problem) from None
     return GltfFile(p, doc, binary)
 
@@ -364,7 +367,7 @@ def read_gltf(path: str | os.PathLike[str]) -> GltfFile:
 # Buffers and accessors
 
 
-class _Data:
+class GltfData:
     """Lazily loaded buffers and checked accessors of one document."""
 
     def __init__(self, gltf: GltfFile) -> None:
@@ -384,30 +387,33 @@ class _Data:
         uri = b.get("uri")
         if uri is None:
             if self.gltf.binary is None:
-                raise _PlaceError(place, "the buffer has no uri and the file has no GLB BIN chunk")
+                raise GltfPlaceError(place, "the buffer has no uri and the file has no GLB BIN chunk")
             if index != 0:
-                raise _PlaceError(place, "only buffers[0] may be the GLB BIN chunk (no uri)")
+                raise GltfPlaceError(place, "only buffers[0] may be the GLB BIN chunk (no uri)")
             data = self.gltf.binary
             where = "the GLB BIN chunk holds"
         elif not isinstance(uri, str):
-            raise _PlaceError(f"{place}.uri", f"expected a string, got {quoted(uri)}")
+            raise GltfPlaceError(f"{place}.uri", f"expected a string, got {quoted(uri)}")
         elif uri.startswith("data:"):
             head, sep, payload = uri.partition(",")
             if not sep or not head.endswith(";base64"):
-                raise _PlaceError(f"{place}.uri", "a data URI must be base64 encoded (data:...;base64,...)")
+                raise GltfPlaceError(f"{place}.uri",
+                                     "a data URI must be base64 encoded (data:...;base64,...)")
             if len(payload) // 4 * 3 < length - 2:
-                raise _PlaceError(f"{place}.byteLength", f"declares {length:,} bytes but the data URI holds "
+                raise GltfPlaceError(f"{place}.byteLength",
+                                     f"declares {length:,} bytes but the data URI holds "
                             f"about {len(payload) // 4 * 3:,}")
             try:
                 data = base64.b64decode(payload, validate=True)
             except (binascii.Error, ValueError):
-                raise _PlaceError(f"{place}.uri", "the data URI is not valid base64") from None
+                raise GltfPlaceError(f"{place}.uri", "the data URI is not valid base64") from None
             where = "the data URI holds"
         else:
             data = self._external(uri, f"{place}.uri", length)
             where = "its file holds"
         if len(data) < length:
-            raise _PlaceError(f"{place}.byteLength", f"declares {length:,} bytes but {where} {len(data):,}")
+            raise GltfPlaceError(f"{place}.byteLength",
+                                 f"declares {length:,} bytes but {where} {len(data):,}")
         out = data[:length] if len(data) > length else data
         self._loaded[index] = out
         return out
@@ -418,19 +424,19 @@ class _Data:
         try:
             target = confined_file(self.gltf.path, uri)
         except EmphasisError as exc:
-            raise _PlaceError(place, f"buffer file {exc}") from None
+            raise GltfPlaceError(place, f"buffer file {exc}") from None
         shown = quoted(escaped(uri))
         try:
             st = check_input(target, MAX_GLTF_BYTES)
         except MotionFileError as exc:
-            raise _PlaceError(place, f"buffer file {shown}: {exc.problem}") from None
+            raise GltfPlaceError(place, f"buffer file {shown}: {exc.problem}") from None
         if st.st_size < length:
-            raise _PlaceError(place.removesuffix(".uri") + ".byteLength",
+            raise GltfPlaceError(place.removesuffix(".uri") + ".byteLength",
                         f"declares {length:,} bytes but buffer file {shown} holds {st.st_size:,}")
         try:
             return read_input_bytes(target, st.st_size + 1)
         except MotionFileError as exc:
-            raise _PlaceError(place, f"buffer file {shown}: {exc.problem}") from None
+            raise GltfPlaceError(place, f"buffer file {shown}: {exc.problem}") from None
 
     def read(self, index: object, place: str, types: Sequence[str], components: Sequence[int],
              count: int | None = None) -> FloatArray:
@@ -440,31 +446,31 @@ class _Data:
         a = _obj(self.accessors[i], ap)
         kind = a.get("type")
         if kind not in types:
-            raise _PlaceError(f"{ap}.type", f"{place} needs an accessor of type {' or '.join(types)}, "
+            raise GltfPlaceError(f"{ap}.type", f"{place} needs an accessor of type {' or '.join(types)}, "
                         f"got {quoted(kind)}")
         comp = a.get("componentType")
         if comp not in components:
             names = {5120: "BYTE", 5121: "UNSIGNED_BYTE", 5122: "SHORT", 5123: "UNSIGNED_SHORT",
                      5125: "UNSIGNED_INT", 5126: "FLOAT"}
-            raise _PlaceError(f"{ap}.componentType",
+            raise GltfPlaceError(f"{ap}.componentType",
                 f"{place} needs {' or '.join(names[c] for c in components)} "
                         f"components, got {quoted(comp)}")
         assert isinstance(comp, int) and isinstance(kind, str)
         normalized = a.get("normalized", False)
         if comp != _FLOAT and normalized is not True:
-            raise _PlaceError(f"{ap}.normalized", "integer components must be normalized here")
+            raise GltfPlaceError(f"{ap}.normalized", "integer components must be normalized here")
         n = _count(a.get("count"), f"{ap}.count", 1)
         if count is not None and n != count:
-            raise _PlaceError(f"{ap}.count", f"{place} needs {count} elements, the accessor has {n}")
+            raise GltfPlaceError(f"{ap}.count", f"{place} needs {count} elements, the accessor has {n}")
         dtype, divisor = _COMPONENT_TYPES[comp]
         ncomp = _COMPONENTS[kind]
         if a.get("bufferView") is None:
             # glTF 2.0 3.6.2: no bufferView means zeros (with a sparse part, its base).
             if "sparse" not in a:
-                raise _PlaceError(f"{ap}.bufferView",
+                raise GltfPlaceError(f"{ap}.bufferView",
                     "the accessor has no bufferView and no sparse values (all zeros); not supported here")
             if n > MAX_FRAMES:
-                raise _PlaceError(f"{ap}.count", f"{n:,} elements without a bufferView; at most "
+                raise GltfPlaceError(f"{ap}.count", f"{n:,} elements without a bufferView; at most "
                             f"{MAX_FRAMES:,} are read")
             out = np.zeros((n, ncomp))
         else:
@@ -475,7 +481,7 @@ class _Data:
             out = np.maximum(out / divisor, -1.0)
         if not np.all(np.isfinite(out)):
             bad = int(np.flatnonzero(~np.all(np.isfinite(out), axis=1))[0])
-            raise _PlaceError(ap, f"element {bad} is not a finite number (NaN or infinity)")
+            raise GltfPlaceError(ap, f"element {bad} is not a finite number (NaN or infinity)")
         return out
 
     def _view_elements(self, view_index: object, ap: str, dtype: str, ncomp: int, n: int,
@@ -496,19 +502,20 @@ class _Data:
         if stride is None:
             stride = element
         elif not _is_int(stride) or not 4 <= stride <= 252 or stride % 4 or stride < element:
-            raise _PlaceError(f"{vp}.byteStride", f"expected a multiple of 4 in [{max(4, element)}, 252], "
+            raise GltfPlaceError(f"{vp}.byteStride", f"expected a multiple of 4 in [{max(4, element)}, 252], "
                         f"got {quoted(stride)}")
         a_offset = _count(byte_offset, f"{ap}.byteOffset")
         if a_offset % size or (v_offset + a_offset) % size:
-            raise _PlaceError(f"{ap}.byteOffset", f"must be a multiple of the component size {size}")
+            raise GltfPlaceError(f"{ap}.byteOffset", f"must be a multiple of the component size {size}")
         need = a_offset + stride * (n - 1) + element
         if need > v_length:
-            raise _PlaceError(f"{ap}.count", f"{n:,} elements need {need:,} bytes of bufferView {v}, "
+            raise GltfPlaceError(f"{ap}.count", f"{n:,} elements need {need:,} bytes of bufferView {v}, "
                         f"which has {v_length:,}")
         declared = _count(_obj(self.buffers[b], f"buffers[{b}]").get("byteLength"),
                           f"buffers[{b}].byteLength", 1)
         if v_offset + v_length > declared:
-            raise _PlaceError(f"{vp}.byteLength", f"the view ends at byte {v_offset + v_length:,}, past the "
+            raise GltfPlaceError(f"{vp}.byteLength",
+                                 f"the view ends at byte {v_offset + v_length:,}, past the "
                         f"{declared:,} bytes of buffer {b}")
         data = self.buffer(b)
         raw = np.ndarray((n, ncomp), dtype=dtype, buffer=data, offset=v_offset + a_offset,
@@ -521,19 +528,20 @@ class _Data:
         """Write a sparse accessor's substituted elements into ``out`` (glTF 2.0 3.6.2.3)."""
         k = _count(sparse.get("count"), f"{sp}.count", 1)
         if k > out.shape[0]:
-            raise _PlaceError(f"{sp}.count", f"{k:,} sparse elements but the accessor has {out.shape[0]:,}")
+            raise GltfPlaceError(f"{sp}.count",
+                                 f"{k:,} sparse elements but the accessor has {out.shape[0]:,}")
         ind = _obj(sparse.get("indices"), f"{sp}.indices")
         index_types = {5121: "<u1", 5123: "<u2", 5125: "<u4"}
         ctype = ind.get("componentType")
         if ctype not in index_types:
-            raise _PlaceError(f"{sp}.indices.componentType",
+            raise GltfPlaceError(f"{sp}.indices.componentType",
                 f"expected UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT, got {quoted(ctype)}")
         indices = self._view_elements(ind.get("bufferView"), f"{sp}.indices", index_types[ctype], 1, k,
                                       ind.get("byteOffset", 0), packed=True)[:, 0].astype(np.int64)
         if np.any(np.diff(indices) <= 0):
-            raise _PlaceError(f"{sp}.indices", "sparse indices must increase strictly")
+            raise GltfPlaceError(f"{sp}.indices", "sparse indices must increase strictly")
         if indices[-1] >= out.shape[0]:
-            raise _PlaceError(f"{sp}.indices", f"index {int(indices[-1]):,} is past the accessor's "
+            raise GltfPlaceError(f"{sp}.indices", f"index {int(indices[-1]):,} is past the accessor's "
                         f"{out.shape[0]:,} elements")
         vals = _obj(sparse.get("values"), f"{sp}.values")
         out[indices] = self._view_elements(vals.get("bufferView"), f"{sp}.values", dtype, out.shape[1], k,
@@ -546,7 +554,10 @@ class _Data:
 
 
 @dataclass(frozen=True)
-class _Node:
+class GltfNode:
+    """One checked glTF node: its unique name, rest transform, children and whether it carries
+    a mesh, camera or light."""
+
     name: str
     translation: FloatArray
     rotation: FloatArray  # (x, y, z, w)
@@ -571,7 +582,8 @@ def _unit(q: FloatArray, place: str, tolerance: float) -> FloatArray:
     bad = np.flatnonzero(np.abs(norm - 1.0) > tolerance)
     if bad.size:
         k = int(bad[0])
-        raise _PlaceError(place, f"quaternion {k} has norm {norm.reshape(-1)[k]:.6g}; rotations must be unit "
+        raise GltfPlaceError(place,
+                             f"quaternion {k} has norm {norm.reshape(-1)[k]:.6g}; rotations must be unit "
                     "quaternions")
     return np.asarray(q / norm[..., None])
 
@@ -579,16 +591,16 @@ def _unit(q: FloatArray, place: str, tolerance: float) -> FloatArray:
 def _matrix_trs(m: FloatArray, place: str) -> tuple[FloatArray, FloatArray, FloatArray]:
     mat = m.reshape(4, 4).T  # column-major in the file
     if not np.allclose(mat[3], [0.0, 0.0, 0.0, 1.0], atol=1e-9):
-        raise _PlaceError(place, "the matrix is not affine (its last row is not 0 0 0 1)")
+        raise GltfPlaceError(place, "the matrix is not affine (its last row is not 0 0 0 1)")
     linear = mat[:3, :3]
     scale = np.linalg.norm(linear, axis=0)
     if np.any(scale < 1e-12):
-        raise _PlaceError(place, "the matrix has a zero scale")
+        raise GltfPlaceError(place, "the matrix has a zero scale")
     rot = linear / scale
     if np.linalg.det(rot) < 0.0:
-        raise _PlaceError(place, "the matrix mirrors (negative determinant); not supported")
+        raise GltfPlaceError(place, "the matrix mirrors (negative determinant); not supported")
     if not np.allclose(rot.T @ rot, np.eye(3), atol=1e-5):
-        raise _PlaceError(place, "the matrix shears; only translation, rotation and scale are supported")
+        raise GltfPlaceError(place, "the matrix shears; only translation, rotation and scale are supported")
     return mat[:3, 3].copy(), quaternions_from_matrices(rot), scale
 
 
@@ -633,9 +645,11 @@ class UniqueNames:
         return unique
 
 
-def _nodes(doc: Mapping[str, Any]) -> list[_Node]:
+def gltf_nodes(doc: Mapping[str, Any]) -> list[GltfNode]:
+    """The checked nodes of ``doc`` (names made unique, the children forming trees); raises
+    :class:`GltfPlaceError` at the first bad node."""
     raw = _list(doc, "nodes", "")
-    out: list[_Node] = []
+    out: list[GltfNode] = []
     names = UniqueNames()
     for i, item in enumerate(raw):
         place = f"nodes[{i}]"
@@ -643,33 +657,35 @@ def _nodes(doc: Mapping[str, Any]) -> list[_Node]:
         children = _list(nd, "children", f"{place}.")
         kids = tuple(_index(c, f"{place}.children[{k}]", len(raw), "node") for k, c in enumerate(children))
         if "matrix" in nd:
-            t, r, s = _matrix_trs(_numbers(nd["matrix"], f"{place}.matrix", 16), f"{place}.matrix")
+            t, r, s = _matrix_trs(checked_numbers(nd["matrix"], f"{place}.matrix", 16), f"{place}.matrix")
         else:
             # Absent fields share one read-only default array each (no arrays made per node).
-            t = (_numbers(nd["translation"], f"{place}.translation", 3) if "translation" in nd
+            t = (checked_numbers(nd["translation"], f"{place}.translation", 3) if "translation" in nd
                  else _ZERO_TRANSLATION)
-            r = (_unit(_numbers(nd["rotation"], f"{place}.rotation", 4), f"{place}.rotation", UNIT_TOLERANCE)
+            r = (_unit(checked_numbers(nd["rotation"], f"{place}.rotation", 4), f"{place}.rotation",
+                       UNIT_TOLERANCE)
                  if "rotation" in nd else _IDENTITY_ROTATION)
-            s = _numbers(nd["scale"], f"{place}.scale", 3) if "scale" in nd else _UNIT_SCALE
+            s = checked_numbers(nd["scale"], f"{place}.scale", 3) if "scale" in nd else _UNIT_SCALE
         name = nd.get("name")
         unique = names.take(name.strip() if isinstance(name, str) and name.strip() else f"node{i}")
         attachment = any(key in nd for key in ("mesh", "camera")) or "KHR_lights_punctual" in (
             nd.get("extensions") or {})
-        out.append(_Node(unique, t, r, s, kids, attachment))
+        out.append(GltfNode(unique, t, r, s, kids, attachment))
     parent: dict[int, int] = {}
     for i, made in enumerate(out):
         for k, c in enumerate(made.children):
             if c in parent and parent[c] == i:
-                raise _PlaceError(f"nodes[{i}].children[{k}]", f"node {c} is listed twice among node {i}'s "
+                raise GltfPlaceError(f"nodes[{i}].children[{k}]",
+                                     f"node {c} is listed twice among node {i}'s "
                                   "children")
             if c == i or c in parent:
-                raise _PlaceError(f"nodes[{i}].children[{k}]", f"node {c} already has parent node "
+                raise GltfPlaceError(f"nodes[{i}].children[{k}]", f"node {c} already has parent node "
                             f"{parent.get(c, i)}; the nodes must form trees")
             parent[c] = i
     cycle = find_cycle([str(i) for i in range(len(out))],
                        lambda n: str(parent[int(n)]) if int(n) in parent else None)
     if cycle is not None:
-        raise _PlaceError(f"nodes[{cycle[0]}].children", "cycle in the node graph: " + " -> ".join(
+        raise GltfPlaceError(f"nodes[{cycle[0]}].children", "cycle in the node graph: " + " -> ".join(
             f"node {c}" for c in reversed(cycle)))
     return out
 
@@ -679,27 +695,31 @@ def _nodes(doc: Mapping[str, Any]) -> list[_Node]:
 
 
 @dataclass(frozen=True)
-class _Track:
+class GltfTrack:
+    """One checked animation sampler: key times, values and CUBICSPLINE tangents."""
+
     times: FloatArray  # (K,) seconds
     values: FloatArray  # (K, n) key values (CUBICSPLINE: the middle of each triplet)
     tangents: FloatArray | None  # (K, 2, n) in and out tangents for CUBICSPLINE
     interpolation: str
 
 
-def _track(data: _Data, sampler: Mapping[str, Any], place: str, path: str) -> _Track:
+def read_track(data: GltfData, sampler: Mapping[str, Any], place: str, path: str) -> GltfTrack:
+    """The checked :class:`GltfTrack` of ``sampler`` at ``place`` animating ``path`` (rotations
+    normalised); raises :class:`GltfPlaceError` on a bad sampler or accessor."""
     interp = sampler.get("interpolation", "LINEAR")
     if interp not in _INTERPOLATIONS:
-        raise _PlaceError(f"{place}.interpolation",
+        raise GltfPlaceError(f"{place}.interpolation",
             f"expected LINEAR, STEP or CUBICSPLINE, got {quoted(interp)}")
     times = data.read(sampler.get("input"), f"{place}.input", ["SCALAR"], [_FLOAT])[:, 0]
     if times.size and times[0] < 0.0:
         # glTF 2.0 (3.11): times are at or after 0; the export shifts a motion keyed before
         # frame 0 so that it starts at 0 s (extras.first_frame), and refuses nothing it reads.
-        raise _PlaceError(f"{place}.input", f"key time {times[0]:g} s is before 0 s; glTF key times "
+        raise GltfPlaceError(f"{place}.input", f"key time {times[0]:g} s is before 0 s; glTF key times "
                           "must be at or after 0")
     if times.size > 1 and np.any(np.diff(times) <= 0.0):
         k = int(np.flatnonzero(np.diff(times) <= 0.0)[0]) + 1
-        raise _PlaceError(f"{place}.input",
+        raise GltfPlaceError(f"{place}.input",
             f"key times must increase strictly: time {k} is {times[k]:g} s after "
                     f"{times[k - 1]:g} s")
     if path == "rotation":
@@ -718,7 +738,7 @@ def _track(data: _Data, sampler: Mapping[str, Any], place: str, path: str) -> _T
         a = _obj(data.accessors[int(sampler["output"])], "")
         tol = UNIT_TOLERANCE if a.get("componentType") == _FLOAT else UNIT_TOLERANCE_INTEGER
         values = _unit(values, f"{place}.output", tol)
-    return _Track(times, values, tangents, str(interp))
+    return GltfTrack(times, values, tangents, str(interp))
 
 
 def _slerp(a: FloatArray, b: FloatArray, u: FloatArray) -> FloatArray:
@@ -734,7 +754,7 @@ def _slerp(a: FloatArray, b: FloatArray, u: FloatArray) -> FloatArray:
     return np.asarray(out / np.linalg.norm(out, axis=1, keepdims=True))
 
 
-def evaluate_track(track: _Track, query: npt.ArrayLike, rotation: bool) -> FloatArray:
+def evaluate_track(track: GltfTrack, query: npt.ArrayLike, rotation: bool) -> FloatArray:
     """The sampler's values at ``query`` seconds, clamped outside its keys (glTF 2.0 section 3.11)."""
     q = np.asarray(query, dtype=np.float64).reshape(-1)
     t, v = track.times, track.values
@@ -774,7 +794,7 @@ def animation_names(path: str | os.PathLike[str]) -> list[str]:
     gltf = read_gltf(path)
     try:
         return _animation_names(gltf.document)
-    except _PlaceError as fail:
+    except GltfPlaceError as fail:
         raise MotionFileError(escaped(str(gltf.path)), fail.place, fail.problem) from None
 
 
@@ -790,7 +810,8 @@ def _choose(doc: Mapping[str, Any], animation: str | int | None) -> int | None:
     names = _animation_names(doc)
     if not names:
         if animation is not None:
-            raise _PlaceError("animations", f"the file has no animations, so none called {quoted(animation)}")
+            raise GltfPlaceError("animations",
+                                 f"the file has no animations, so none called {quoted(animation)}")
         return None
     if animation is None:
         return 0
@@ -801,9 +822,9 @@ def _choose(doc: Mapping[str, Any], animation: str | int | None) -> int | None:
         k = int(text)
         if 0 <= k < len(names):
             return k
-        raise _PlaceError("animations",
+        raise GltfPlaceError("animations",
             f"no animation {k}: the file has {len(names)} (0 to {len(names) - 1})")
-    raise _PlaceError("animations", f"no animation called {quoted(animation)}; the file has: "
+    raise GltfPlaceError("animations", f"no animation called {quoted(animation)}; the file has: "
                 + ", ".join(repr(n) for n in names))
 
 
@@ -811,7 +832,7 @@ def _choose(doc: Mapping[str, Any], animation: str | int | None) -> int | None:
 # The motion
 
 
-def _joints(doc: Mapping[str, Any], nodes: list[_Node], animated: set[int]) -> list[int]:
+def _joints(doc: Mapping[str, Any], nodes: list[GltfNode], animated: set[int]) -> list[int]:
     """Node indices that become skeleton objects (see the module docstring), parents first."""
     parent = {c: i for i, n in enumerate(nodes) for c in n.children}
     skins = _list(doc, "skins", "")
@@ -823,7 +844,7 @@ def _joints(doc: Mapping[str, Any], nodes: list[_Node], animated: set[int]) -> l
             joints = _list(_obj(skin, f"skins[{s}]"), "joints", f"skins[{s}].")
             chosen |= {_index(j, f"skins[{s}].joints[{k}]", len(nodes), "node") for k, j in enumerate(joints)}
         if not chosen:
-            raise _PlaceError("skins", "no skin has joints")
+            raise GltfPlaceError("skins", "no skin has joints")
         for j in list(chosen):
             k = parent.get(j)
             while k is not None and k not in chosen:
@@ -847,7 +868,7 @@ def _joints(doc: Mapping[str, Any], nodes: list[_Node], animated: set[int]) -> l
                 chosen.add(i)
             stack.extend(reversed(kept))
     if not chosen:
-        raise _PlaceError("nodes", "the file has no nodes to make a skeleton of")
+        raise GltfPlaceError("nodes", "the file has no nodes to make a skeleton of")
     order: list[int] = []
     roots = sorted(j for j in chosen if parent.get(j) not in chosen)
     stack = list(reversed(roots))
@@ -957,7 +978,7 @@ def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
         if rotation_order not in GLTF_ORDERS:
             raise EmphasisError(f"rotation order {rotation_order!r} is not one of {', '.join(GLTF_ORDERS)}")
         return _motion(gltf, spec, animation, rotation_order, loop)
-    except _PlaceError as fail:
+    except GltfPlaceError as fail:
         raise MotionFileError(label, fail.place, fail.problem) from None
     except MotionFileError:
         raise
@@ -968,12 +989,12 @@ def motion_from_gltf(gltf: GltfFile, keys: str | KeySpec = DEFAULT_CAPTURE_KEYS,
 def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation_order: str,
             loop: bool | None = None) -> Motion:
     doc = gltf.document
-    data = _Data(gltf)
-    nodes = _nodes(doc)
+    data = GltfData(gltf)
+    nodes = gltf_nodes(doc)
     if not nodes:
-        raise _PlaceError("nodes", "the file has no nodes")
+        raise GltfPlaceError("nodes", "the file has no nodes")
     chosen = _choose(doc, animation)
-    tracks: dict[tuple[int, str], _Track] = {}
+    tracks: dict[tuple[int, str], GltfTrack] = {}
     anim_name = None
     if chosen is not None:
         ap = f"animations[{chosen}]"
@@ -985,18 +1006,20 @@ def _motion(gltf: GltfFile, spec: KeySpec, animation: str | int | None, rotation
             target = _obj(_obj(ch, cp).get("target"), f"{cp}.target")
             path = target.get("path")
             if path not in ("translation", "rotation", "scale", "weights"):
-                raise _PlaceError(f"{cp}.target.path", f"expected translation, rotation, scale or weights, "
+                raise GltfPlaceError(f"{cp}.target.path",
+                                     f"expected translation, rotation, scale or weights, "
                             f"got {quoted(path)}")
             if path == "weights" or target.get("node") is None:
                 continue  # morph weights, or a target of an extension: not motion
             node = _index(target.get("node"), f"{cp}.target.node", len(nodes), "node")
             s = _index(ch.get("sampler"), f"{cp}.sampler", len(samplers), "sampler")
             if (node, path) in tracks:
-                raise _PlaceError(cp, f"a second {path} channel for node {node}")
+                raise GltfPlaceError(cp, f"a second {path} channel for node {node}")
             if "matrix" in _obj(_list(doc, "nodes", "")[node], ""):
-                raise _PlaceError(f"nodes[{node}].matrix", "an animated node must use translation, rotation "
+                raise GltfPlaceError(f"nodes[{node}].matrix",
+                                     "an animated node must use translation, rotation "
                             "and scale, not a matrix")
-            tracks[(node, str(path))] = _track(data, _obj(samplers[s], f"{ap}.samplers[{s}]"),
+            tracks[(node, str(path))] = read_track(data, _obj(samplers[s], f"{ap}.samplers[{s}]"),
                                                f"{ap}.samplers[{s}]", str(path))
     animated = {n for (n, p) in tracks if p != "scale"}
     order_nodes = _joints(doc, nodes, animated)
@@ -1056,14 +1079,15 @@ class _Scales:
 
     uniform: Mapping[int, float]  # static uniform: folded into the descendants' offsets
     rest: Mapping[int, tuple[float, float, float]]  # static non-uniform: the object's rest scale
-    moving: Mapping[int, _Track]  # animated: its uniform part, values (K, 1)
+    moving: Mapping[int, GltfTrack]  # animated: its uniform part, values (K, 1)
     notes: Sequence[str]
     #: Animated scales that differ between axes: the file's own track (values (K, 3)), whose
     #: ratio to the uniform part in ``moving`` the motion carries as its axis scales.
-    axes: Mapping[int, _Track] = field(default_factory=dict)
+    axes: Mapping[int, GltfTrack] = field(default_factory=dict)
 
 
-def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[int, str], _Track]) -> _Scales:
+def _scales(nodes: list[GltfNode],
+            order_nodes: list[int], tracks: Mapping[tuple[int, str], GltfTrack]) -> _Scales:
     """Sort every skeleton node's scale into uniform, rest (non-uniform) and animated.
 
     Within :data:`SCALE_TOLERANCE` (relative: every value within that fraction of the
@@ -1075,8 +1099,8 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
     """
     uniform: dict[int, float] = {}
     rest: dict[int, tuple[float, float, float]] = {}
-    moving: dict[int, _Track] = {}
-    axes: dict[int, _Track] = {}
+    moving: dict[int, GltfTrack] = {}
+    axes: dict[int, GltfTrack] = {}
     notes: list[str] = []
     noisy: dict[str, None] = {}  # in order, once each
     worst = 0.0
@@ -1090,10 +1114,10 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
         if tr is not None:
             v = tr.values
             if np.any(v <= 0.0):
-                raise _PlaceError(f"nodes[{j}]", f"node {name!r} has an animated scale of zero or below; "
+                raise GltfPlaceError(f"nodes[{j}]", f"node {name!r} has an animated scale of zero or below; "
                             "only positive scales can be imported (zero collapses, negative mirrors)")
             if np.any(v < SCALE_RANGE[0]) or np.any(v > SCALE_RANGE[1]):
-                raise _PlaceError(f"nodes[{j}]", f"node {name!r} has an animated scale outside "
+                raise GltfPlaceError(f"nodes[{j}]", f"node {name!r} has an animated scale outside "
                             f"{SCALE_RANGE[0]:g} to {SCALE_RANGE[1]:g}; not imported")
             drift = float((np.ptp(v, axis=0) / (v.max(axis=0) + v.min(axis=0))).max())
             if tr.tangents is not None and tr.times.size > 1:
@@ -1119,13 +1143,14 @@ def _scales(nodes: list[_Node], order_nodes: list[int], tracks: Mapping[tuple[in
                                  "is the sizes' base, the shape emphasis on top, and the rest is carried "
                                  "through per axis as the file has it")
                 tangents = None if tr.tangents is None else tr.tangents.mean(axis=2, keepdims=True)
-                moving[j] = _Track(tr.times, part, tangents, tr.interpolation)
+                moving[j] = GltfTrack(tr.times, part, tangents, tr.interpolation)
                 continue
         if np.any(static <= 0.0):
-            raise _PlaceError(f"nodes[{j}].scale", f"scale {quoted([float(x) for x in static])}: only "
+            raise GltfPlaceError(f"nodes[{j}].scale", f"scale {quoted([float(x) for x in static])}: only "
                         "positive scales can be imported (zero collapses, negative mirrors)")
         if np.any(static < SCALE_RANGE[0]) or np.any(static > SCALE_RANGE[1]):
-            raise _PlaceError(f"nodes[{j}].scale", f"scale {quoted([float(x) for x in static])} is outside "
+            raise GltfPlaceError(f"nodes[{j}].scale",
+                                 f"scale {quoted([float(x) for x in static])} is outside "
                         f"{SCALE_RANGE[0]:g} to {SCALE_RANGE[1]:g}; not imported")
         spread = float(np.ptp(static)) / float(static.max() + static.min())
         if spread <= SCALE_TOLERANCE:
@@ -1151,8 +1176,8 @@ class _Reading:
 
     objects: list[SkeletonObject]
     order_nodes: list[int]
-    nodes: list[_Node]
-    tracks: Mapping[tuple[int, str], _Track]
+    nodes: list[GltfNode]
+    tracks: Mapping[tuple[int, str], GltfTrack]
     factor: Mapping[int, float]
     names: Mapping[int, str]
     fps: float
@@ -1174,7 +1199,7 @@ class _Reading:
         return out
 
 
-def _objects(nodes: list[_Node], order_nodes: list[int], parent: Mapping[int, int], in_skeleton: set[int],
+def _objects(nodes: list[GltfNode], order_nodes: list[int], parent: Mapping[int, int], in_skeleton: set[int],
              factor: Mapping[int, float], names: Mapping[int, str],
              rest_scale: Mapping[int, tuple[float, float, float]]) -> list[SkeletonObject]:
     rest: dict[int, FloatArray] = {}
@@ -1186,7 +1211,7 @@ def _objects(nodes: list[_Node], order_nodes: list[int], parent: Mapping[int, in
             if not float(np.abs(rest[j]).max()) <= FLOAT32_MAX:
                 # A viewer composes the rest pose in float32: infinity there (and the writers
                 # refuse it); the engine's own sums overflowed with warnings on stderr.
-                raise _PlaceError(f"nodes[{j}].translation", f"node {nodes[j].name!r}: its rest position "
+                raise GltfPlaceError(f"nodes[{j}].translation", f"node {nodes[j].name!r}: its rest position "
                                   f"{quoted([float(x) for x in rest[j]])} (the translations down the tree, "
                                   f"times the scales) is beyond float32 (at most {FLOAT32_MAX:g}); "
                                   "not imported")
@@ -1244,7 +1269,7 @@ def _whole_frames(times: list[FloatArray], fps: float) -> FloatArray | None:
     return np.arange(start, end + 1, dtype=np.float64)
 
 
-def _queries(track: _Track, frames: FloatArray, fps: float) -> FloatArray:
+def _queries(track: GltfTrack, frames: FloatArray, fps: float) -> FloatArray:
     """The seconds to evaluate ``track`` at for ``frames``: a key's own time where it lies on
     the frame (within :data:`FRAME_TOLERANCE`), so that the key's value is read as it is
     rather than interpolated over its time jitter; else ``frame / fps``."""
@@ -1262,7 +1287,7 @@ def _is_identity(rotation: FloatArray) -> bool:
     return abs(x) <= 1e-12 and abs(y) <= 1e-12 and abs(z) <= 1e-12 and abs(w - 1.0) <= 1e-12 + 1e-5
 
 
-def _rest_track(node: _Node) -> FloatArray:
+def _rest_track(node: GltfNode) -> FloatArray:
     return node.rotation[None]
 
 
@@ -1378,7 +1403,7 @@ def _sparse_motion(r: _Reading) -> Motion:
                   base_scales=base, axis_scales=axis_scales)
 
 
-def _modes(track: _Track) -> npt.NDArray[np.int8] | None:
+def _modes(track: GltfTrack) -> npt.NDArray[np.int8] | None:
     """A STEP sampler's keys hold (constant until the next key); others follow the motion's curves."""
     return np.full(track.times.size, CONSTANT, dtype=np.int8) if track.interpolation == "STEP" else None
 

@@ -68,15 +68,15 @@ from engine.formats.gltf import (
 )
 from engine.formats.gltf_import import (
     MAX_GLTF_BYTES,
+    GltfData,
     GltfFile,
-    _Data,
-    _Node,
-    _nodes,
-    _PlaceError,
-    _Track,
-    _track,
+    GltfNode,
+    GltfPlaceError,
+    GltfTrack,
     evaluate_track,
+    gltf_nodes,
     read_gltf,
+    read_track,
 )
 from engine.method.emphasis import EmphasisResult, sample
 from engine.model.skeleton import local_rotations
@@ -178,7 +178,7 @@ def _same_folder(a: Path, b: Path) -> bool:
         return False
 
 
-def _embed_external(doc: dict[str, Any], data: _Data, gltf: GltfFile) -> None:
+def _embed_external(doc: dict[str, Any], data: GltfData, gltf: GltfFile) -> None:
     """Buffers and images named by a relative URI become data URIs (read with the reader's rules)."""
     for i, b in enumerate(doc.get("buffers", [])):
         uri = b.get("uri") if isinstance(b, dict) else None
@@ -193,8 +193,8 @@ def _embed_external(doc: dict[str, Any], data: _Data, gltf: GltfFile) -> None:
             image["uri"] = _data_uri(payload, str(mime))
 
 
-def _original_tracks(doc: Mapping[str, Any], data: _Data, index: int | None, skeleton: set[int]
-                     ) -> tuple[dict[tuple[int, str], _Track], list[dict[str, Any]],
+def _original_tracks(doc: Mapping[str, Any], data: GltfData, index: int | None, skeleton: set[int]
+                     ) -> tuple[dict[tuple[int, str], GltfTrack], list[dict[str, Any]],
                                 dict[tuple[int, str], dict[str, Any]]]:
     """The chosen animation's tracks of skeleton nodes, its other channels (copied), and the
     samplers of those tracks (to copy where the emphasis leaves a channel alone)."""
@@ -203,7 +203,7 @@ def _original_tracks(doc: Mapping[str, Any], data: _Data, index: int | None, ske
     ap = f"animations[{index}]"
     anim = doc["animations"][index]
     samplers = anim.get("samplers", [])
-    tracks: dict[tuple[int, str], _Track] = {}
+    tracks: dict[tuple[int, str], GltfTrack] = {}
     others: list[dict[str, Any]] = []
     kept: dict[tuple[int, str], dict[str, Any]] = {}
     for ch in anim.get("channels", []):
@@ -213,7 +213,8 @@ def _original_tracks(doc: Mapping[str, Any], data: _Data, index: int | None, ske
         if node not in skeleton or path not in ("translation", "rotation", "scale"):
             others.append({"target": copy.deepcopy(target), "sampler": dict(sampler)})
             continue
-        tracks[(int(node), str(path))] = _track(data, sampler, f"{ap}.samplers[{ch['sampler']}]", str(path))
+        tracks[(int(node),
+                str(path))] = read_track(data, sampler, f"{ap}.samplers[{ch['sampler']}]", str(path))
         kept[(int(node), str(path))] = dict(sampler)
     return tracks, others, kept
 
@@ -232,7 +233,7 @@ def _animation_index(doc: Mapping[str, Any], origin: Mapping[str, Any]) -> int |
     return 0
 
 
-def _skeleton_nodes(result: EmphasisResult, origin: Mapping[str, Any], nodes: list[_Node],
+def _skeleton_nodes(result: EmphasisResult, origin: Mapping[str, Any], nodes: list[GltfNode],
                     label: str) -> list[int]:
     """The node index of every skeleton object, checked against the file's hierarchy."""
     sk = result.motion.skeleton
@@ -295,7 +296,7 @@ def kept_gltf(result: EmphasisResult, source: str | os.PathLike[str], output: st
     label = escaped(str(src))
     try:
         return _kept(result, gltf, out_path, suffix, origin, replace, frames, label)
-    except _PlaceError as fail:
+    except GltfPlaceError as fail:
         raise MotionFileError(label, fail.place, fail.problem) from None
     except (KeyError, IndexError, TypeError, AttributeError):
         raise BakeError(f"{label}: the file changed since the motion was read from it; "
@@ -310,8 +311,8 @@ def kept_gltf(result: EmphasisResult, source: str | os.PathLike[str], output: st
 def _kept(result: EmphasisResult, gltf: GltfFile, out_path: Path, suffix: str, origin: Mapping[str, Any],
           replace: bool, frames: npt.ArrayLike | None, label: str) -> KeptExport:
     doc: dict[str, Any] = copy.deepcopy(dict(gltf.document))
-    data = _Data(gltf)
-    nodes = _nodes(doc)
+    data = GltfData(gltf)
+    nodes = gltf_nodes(doc)
     motion = result.motion
     sk = motion.skeleton
     node_of = _skeleton_nodes(result, origin, nodes, label)

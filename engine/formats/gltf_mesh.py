@@ -43,8 +43,13 @@ import numpy.typing as npt
 
 from engine.errors import MotionFileError, quoted
 from engine.formats.files import check_input, escaped, read_input_bytes
-from engine.formats.gltf_import import GltfFile, _PlaceError, quaternion_matrices, read_gltf
-from engine.formats.gltf_import import _numbers as _listed_numbers
+from engine.formats.gltf_import import (
+    GltfFile,
+    GltfPlaceError,
+    checked_numbers,
+    quaternion_matrices,
+    read_gltf,
+)
 from engine.types import FloatArray, IntArray
 
 #: Largest external buffer or image file read (bytes).
@@ -169,7 +174,7 @@ def node_names(document: Mapping[str, Any]) -> list[str]:
 
 def _numbers(value: object, place: str, size: int, default: list[float]) -> FloatArray:
     """The reader's checked ``size`` numbers at ``place``, or ``default`` when absent."""
-    return np.asarray(default, dtype=np.float64) if value is None else _listed_numbers(value, place, size)
+    return np.asarray(default, dtype=np.float64) if value is None else checked_numbers(value, place, size)
 
 
 def _local_matrix(node: Mapping[str, Any], place: str) -> FloatArray:
@@ -180,7 +185,7 @@ def _local_matrix(node: Mapping[str, Any], place: str) -> FloatArray:
     s = _numbers(node.get("scale"), f"{place}.scale", 3, [1.0, 1.0, 1.0])
     norm = float(np.linalg.norm(q))
     if norm < 1e-9:
-        raise _PlaceError(f"{place}.rotation", "the quaternion is zero")
+        raise GltfPlaceError(f"{place}.rotation", "the quaternion is zero")
     m = np.eye(4)
     m[:3, :3] = quaternion_matrices(q / norm) * s[None, :]
     m[:3, 3] = t
@@ -192,13 +197,13 @@ def _world_matrices(nodes: list[Any]) -> list[FloatArray]:
     parent: dict[int, int] = {}
     for i, node in enumerate(nodes):
         if not isinstance(node, dict):
-            raise _PlaceError(f"nodes[{i}]", f"expected an object, got {quoted(node)}")
+            raise GltfPlaceError(f"nodes[{i}]", f"expected an object, got {quoted(node)}")
         children = node.get("children", [])
         if not isinstance(children, list):
-            raise _PlaceError(f"nodes[{i}].children", f"expected an array, got {quoted(children)}")
+            raise GltfPlaceError(f"nodes[{i}].children", f"expected an array, got {quoted(children)}")
         for k, c in enumerate(children):
             if not isinstance(c, int) or isinstance(c, bool) or not 0 <= c < len(nodes) or c in parent:
-                raise _PlaceError(f"nodes[{i}].children[{k}]", f"not a node of its own: {quoted(c)}")
+                raise GltfPlaceError(f"nodes[{i}].children[{k}]", f"not a node of its own: {quoted(c)}")
             parent[c] = i
     local = [_local_matrix(n, f"nodes[{i}]") for i, n in enumerate(nodes)]
     world: dict[int, FloatArray] = {}
@@ -208,7 +213,7 @@ def _world_matrices(nodes: list[Any]) -> list[FloatArray]:
         while chain[-1] in parent and parent[chain[-1]] not in world and len(chain) <= len(nodes):
             chain.append(parent[chain[-1]])
         if len(chain) > len(nodes):
-            raise _PlaceError(f"nodes[{i}]", "cycle in the node graph")
+            raise GltfPlaceError(f"nodes[{i}]", "cycle in the node graph")
         for j in reversed(chain):
             p = parent.get(j)
             world[j] = local[j] if p is None else world[p] @ local[j]
@@ -237,21 +242,21 @@ class _Reader:
     def _list(self, key: str) -> list[Any]:
         value = self.doc.get(key, [])
         if not isinstance(value, list):
-            raise _PlaceError(key, f"expected an array, got {quoted(value)}")
+            raise GltfPlaceError(key, f"expected an array, got {quoted(value)}")
         return value
 
     def inside_file(self, uri: str, place: str) -> Path:
         """The file a relative ``uri`` names, refused unless it resolves inside the glTF's folder."""
         parsed = urllib.parse.urlsplit(uri)
         if parsed.scheme or parsed.netloc:
-            raise _PlaceError(place, f"{quoted(uri)} is not a relative file path; only files inside the "
+            raise GltfPlaceError(place, f"{quoted(uri)} is not a relative file path; only files inside the "
                                      "glTF file's folder and data URIs are read")
         rel = urllib.parse.unquote(parsed.path)
         if not rel or "\x00" in rel or Path(rel).is_absolute():
-            raise _PlaceError(place, f"{quoted(uri)} is not a relative file path")
+            raise GltfPlaceError(place, f"{quoted(uri)} is not a relative file path")
         target = (self.folder / rel).resolve()  # '..' and symbolic links resolved
         if not target.is_relative_to(self.folder):
-            raise _PlaceError(place, f"{quoted(uri)} leads outside the glTF file's folder; not read")
+            raise GltfPlaceError(place, f"{quoted(uri)} leads outside the glTF file's folder; not read")
         return target
 
     def _file_bytes(self, uri: str, place: str) -> bytes:
@@ -259,17 +264,17 @@ class _Reader:
         try:
             return read_input_bytes(target, check_input(target, MAX_MESH_FILE_BYTES).st_size + 1)
         except MotionFileError as exc:
-            raise _PlaceError(place, f"file {quoted(uri)}: {exc.problem}") from None
+            raise GltfPlaceError(place, f"file {quoted(uri)}: {exc.problem}") from None
 
     @staticmethod
     def data_uri(uri: str, place: str) -> tuple[bytes, str | None]:
         head, sep, payload = uri.partition(",")
         if not sep or not head.endswith(";base64"):
-            raise _PlaceError(place, "a data URI must be base64 encoded (data:...;base64,...)")
+            raise GltfPlaceError(place, "a data URI must be base64 encoded (data:...;base64,...)")
         try:
             data = base64.b64decode(payload, validate=True)
         except (binascii.Error, ValueError):
-            raise _PlaceError(place, "the data URI is not valid base64") from None
+            raise GltfPlaceError(place, "the data URI is not valid base64") from None
         mime = head[5:].removesuffix(";base64") or None
         return data, mime
 
@@ -279,23 +284,24 @@ class _Reader:
         place = f"buffers[{index}]"
         b = self.buffers[index]
         if not isinstance(b, dict):
-            raise _PlaceError(place, f"expected an object, got {quoted(b)}")
+            raise GltfPlaceError(place, f"expected an object, got {quoted(b)}")
         length = b.get("byteLength")
         if not isinstance(length, int) or isinstance(length, bool) or length < 1:
-            raise _PlaceError(f"{place}.byteLength", f"expected an integer >= 1, got {quoted(length)}")
+            raise GltfPlaceError(f"{place}.byteLength", f"expected an integer >= 1, got {quoted(length)}")
         uri = b.get("uri")
         if uri is None:
             if self.gltf.binary is None or index != 0:
-                raise _PlaceError(place, "the buffer has no uri and is not the GLB BIN chunk")
+                raise GltfPlaceError(place, "the buffer has no uri and is not the GLB BIN chunk")
             data = self.gltf.binary
         elif not isinstance(uri, str):
-            raise _PlaceError(f"{place}.uri", f"expected a string, got {quoted(uri)}")
+            raise GltfPlaceError(f"{place}.uri", f"expected a string, got {quoted(uri)}")
         elif uri.startswith("data:"):
             data = self.data_uri(uri, f"{place}.uri")[0]
         else:
             data = self._file_bytes(uri, f"{place}.uri")
         if len(data) < length:
-            raise _PlaceError(f"{place}.byteLength", f"declares {length:,} bytes but {len(data):,} are there")
+            raise GltfPlaceError(f"{place}.byteLength",
+                                 f"declares {length:,} bytes but {len(data):,} are there")
         self._loaded[index] = data[:length]
         return self._loaded[index]
 
@@ -305,33 +311,33 @@ class _Reader:
         vp = f"bufferViews[{v}]"
         view = self.views[v]
         if not isinstance(view, dict):
-            raise _PlaceError(vp, f"expected an object, got {quoted(view)}")
+            raise GltfPlaceError(vp, f"expected an object, got {quoted(view)}")
         b = self._index(view.get("buffer"), f"{vp}.buffer", len(self.buffers), "buffer")
         offset = self._count(view.get("byteOffset", 0), f"{vp}.byteOffset", 0)
         length = self._count(view.get("byteLength"), f"{vp}.byteLength", 1)
         data = self.buffer(b)
         if offset + length > len(data):
-            raise _PlaceError(f"{vp}.byteLength", f"the view ends at byte {offset + length:,}, past the "
+            raise GltfPlaceError(f"{vp}.byteLength", f"the view ends at byte {offset + length:,}, past the "
                                                  f"{len(data):,} bytes of buffer {b}")
         stride = view.get("byteStride")
         if stride is not None and (not isinstance(stride, int) or isinstance(stride, bool)
                                    or not 4 <= stride <= 252 or stride % 4):
-            raise _PlaceError(f"{vp}.byteStride",
+            raise GltfPlaceError(f"{vp}.byteStride",
                               f"expected a multiple of 4 in [4, 252], got {quoted(stride)}")
         return data, offset, length, stride
 
     @staticmethod
     def _index(value: object, place: str, count: int, what: str) -> int:
         if not isinstance(value, int) or isinstance(value, bool):
-            raise _PlaceError(place, f"expected the index of a {what}, got {quoted(value)}")
+            raise GltfPlaceError(place, f"expected the index of a {what}, got {quoted(value)}")
         if not 0 <= value < count:
-            raise _PlaceError(place, f"no {what} {value}: the file has {count}")
+            raise GltfPlaceError(place, f"no {what} {value}: the file has {count}")
         return value
 
     @staticmethod
     def _count(value: object, place: str, minimum: int) -> int:
         if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
-            raise _PlaceError(place, f"expected an integer >= {minimum}, got {quoted(value)}")
+            raise GltfPlaceError(place, f"expected an integer >= {minimum}, got {quoted(value)}")
         return value
 
     def _raw(self, view: object, place: str, dtype: str, n: int, ncomp: int,
@@ -341,13 +347,13 @@ class _Reader:
         element = size * ncomp
         stride = element if stride is None else stride
         if stride < element:
-            raise _PlaceError(place, f"the bufferView's byteStride {stride} is less than an element "
+            raise GltfPlaceError(place, f"the bufferView's byteStride {stride} is less than an element "
                                      f"({element} bytes)")
         if (v_offset + byte_offset) % size:
-            raise _PlaceError(place, f"byteOffset must be a multiple of the component size {size}")
+            raise GltfPlaceError(place, f"byteOffset must be a multiple of the component size {size}")
         need = byte_offset + stride * (n - 1) + element
         if need > v_length:
-            raise _PlaceError(place, f"{n:,} elements need {need:,} bytes of the bufferView, which has "
+            raise GltfPlaceError(place, f"{n:,} elements need {need:,} bytes of the bufferView, which has "
                                      f"{v_length:,}")
         return np.ndarray((n, ncomp), dtype=dtype, buffer=data, offset=v_offset + byte_offset,
                           strides=(stride, size))
@@ -359,13 +365,13 @@ class _Reader:
         ap = f"accessors[{i}]"
         a = self.accessors[i]
         if not isinstance(a, dict):
-            raise _PlaceError(ap, f"expected an object, got {quoted(a)}")
+            raise GltfPlaceError(ap, f"expected an object, got {quoted(a)}")
         kind, comp = a.get("type"), a.get("componentType")
         if kind not in types:
-            raise _PlaceError(f"{ap}.type", f"{place} needs an accessor of type {' or '.join(types)}, "
+            raise GltfPlaceError(f"{ap}.type", f"{place} needs an accessor of type {' or '.join(types)}, "
                                             f"got {quoted(kind)}")
         if comp not in _COMPONENT_TYPES:
-            raise _PlaceError(f"{ap}.componentType", f"unknown component type {quoted(comp)}")
+            raise GltfPlaceError(f"{ap}.componentType", f"unknown component type {quoted(comp)}")
         assert isinstance(kind, str) and isinstance(comp, int)
         n = self._count(a.get("count"), f"{ap}.count", 1)
         dtype, divisor = _COMPONENT_TYPES[comp]
@@ -381,19 +387,19 @@ class _Reader:
         if comp != _FLOAT and a.get("normalized") is True and not integer:
             out = np.maximum(out / divisor, -1.0)
         if not np.all(np.isfinite(out)):
-            raise _PlaceError(ap, "holds a value that is not a finite number (NaN or infinity)")
+            raise GltfPlaceError(ap, "holds a value that is not a finite number (NaN or infinity)")
         return out
 
     def _sparse(self, sparse: object, place: str, out: FloatArray, dtype: str, ncomp: int) -> FloatArray:
         if not isinstance(sparse, dict):
-            raise _PlaceError(place, f"expected an object, got {quoted(sparse)}")
+            raise GltfPlaceError(place, f"expected an object, got {quoted(sparse)}")
         count = self._count(sparse.get("count"), f"{place}.count", 1)
         idx, val = sparse.get("indices"), sparse.get("values")
         if not isinstance(idx, dict) or not isinstance(val, dict):
-            raise _PlaceError(place, "needs indices and values objects")
+            raise GltfPlaceError(place, "needs indices and values objects")
         comp = idx.get("componentType")
         if comp not in (_UBYTE, _USHORT, _UINT):
-            raise _PlaceError(f"{place}.indices.componentType",
+            raise GltfPlaceError(f"{place}.indices.componentType",
                               f"expected 5121, 5123 or 5125, got {quoted(comp)}")
         assert isinstance(comp, int)
         where = self._raw(idx.get("bufferView"), f"{place}.indices", _COMPONENT_TYPES[comp][0], count, 1,
@@ -401,7 +407,8 @@ class _Reader:
         values = self._raw(val.get("bufferView"), f"{place}.values", dtype, count, ncomp,
                            self._count(val.get("byteOffset", 0), f"{place}.values.byteOffset", 0))
         if np.any(where >= out.shape[0]):
-            raise _PlaceError(f"{place}.indices", f"an index is past the accessor's {out.shape[0]} elements")
+            raise GltfPlaceError(f"{place}.indices",
+                                 f"an index is past the accessor's {out.shape[0]} elements")
         out = out.copy()
         out[where.astype(np.intp)] = values
         return out
@@ -410,7 +417,7 @@ class _Reader:
         place = f"images[{index}]"
         images = self._list("images")
         if not 0 <= index < len(images) or not isinstance(images[index], dict):
-            raise _PlaceError(place, "no such image")
+            raise GltfPlaceError(place, "no such image")
         img = images[index]
         mime = img.get("mimeType") if isinstance(img.get("mimeType"), str) else None
         uri = img.get("uri")
@@ -418,7 +425,7 @@ class _Reader:
             data, offset, length, _ = self.view_bytes(img["bufferView"], f"{place}.bufferView")
             return MeshTexture(bytes(data[offset:offset + length]), mime, place)
         if not isinstance(uri, str):
-            raise _PlaceError(place, "the image has neither a bufferView nor a uri")
+            raise GltfPlaceError(place, "the image has neither a bufferView nor a uri")
         if uri.startswith("data:"):
             data, from_uri = self.data_uri(uri, f"{place}.uri")
             return MeshTexture(data, mime or from_uri, place)
@@ -438,11 +445,11 @@ def _material(reader: _Reader, index: object, place: str) -> tuple[MeshMaterial,
     mat = materials[m]
     mp = f"materials[{m}]"
     if not isinstance(mat, dict):
-        raise _PlaceError(mp, f"expected an object, got {quoted(mat)}")
+        raise GltfPlaceError(mp, f"expected an object, got {quoted(mat)}")
     name = mat.get("name") if isinstance(mat.get("name"), str) else f"material {m}"
     pbr = mat.get("pbrMetallicRoughness") or {}
     if not isinstance(pbr, dict):
-        raise _PlaceError(f"{mp}.pbrMetallicRoughness", f"expected an object, got {quoted(pbr)}")
+        raise GltfPlaceError(f"{mp}.pbrMetallicRoughness", f"expected an object, got {quoted(pbr)}")
     color = _numbers(pbr.get("baseColorFactor"), f"{mp}.pbrMetallicRoughness.baseColorFactor", 4,
                      [1.0, 1.0, 1.0, 1.0])
     base = tuple(float(c) for c in np.clip(color, 0.0, 1.0))
@@ -457,10 +464,10 @@ def _material(reader: _Reader, index: object, place: str) -> tuple[MeshMaterial,
             tex = textures[t]
             source = tex.get("source") if isinstance(tex, dict) else None
             if source is None:
-                raise _PlaceError(f"textures[{t}].source", "the texture has no image this reader can use")
+                raise GltfPlaceError(f"textures[{t}].source", "the texture has no image this reader can use")
             texture = reader.image(reader._index(source, f"textures[{t}].source",
                                                  len(reader._list("images")), "image"))
-        except _PlaceError as fail:
+        except GltfPlaceError as fail:
             reader.notes.append(f"{fail.place}: {fail.problem}; the base colour is drawn instead")
             texture = None
     return MeshMaterial(str(name), base, texture, mat.get("doubleSided") is True), int(texcoord)  # type: ignore[arg-type]
@@ -508,7 +515,7 @@ def _influences(sets: list[tuple[FloatArray, FloatArray]], place: str, joint_cou
     bad = (joints < 0) | (joints >= joint_count) | (joints != np.round(joints))
     if np.any(bad):
         v, slot = (int(x[0]) for x in np.nonzero(bad))
-        raise _PlaceError(f"{place}.attributes.JOINTS_{slot // 4}",
+        raise GltfPlaceError(f"{place}.attributes.JOINTS_{slot // 4}",
                           f"vertex {v} names joint {joints[v, slot]:g}, which the skin does not list "
                           f"(it has {joint_count} joints: 0 to {joint_count - 1})")
     if np.any(weights < 0.0):
@@ -542,21 +549,21 @@ def _influences(sets: list[tuple[FloatArray, FloatArray]], place: str, joint_cou
 
 def _primitive(reader: _Reader, prim: object, place: str, joint_count: int) -> MeshPrimitive | None:
     if not isinstance(prim, dict):
-        raise _PlaceError(place, f"expected an object, got {quoted(prim)}")
+        raise GltfPlaceError(place, f"expected an object, got {quoted(prim)}")
     mode = prim.get("mode", _TRIANGLES)
     if mode not in (_TRIANGLES, _STRIP, _FAN):
         reader.notes.append(f"{place}: mode {quoted(mode)} (points or lines) is not drawn")
         return None
     attrs = prim.get("attributes")
     if not isinstance(attrs, dict) or "POSITION" not in attrs:
-        raise _PlaceError(f"{place}.attributes", "the primitive has no POSITION")
+        raise GltfPlaceError(f"{place}.attributes", "the primitive has no POSITION")
     positions = reader.read(attrs["POSITION"], f"{place}.attributes.POSITION", ("VEC3",))
     count = positions.shape[0]
 
     def attribute(name: str, types: tuple[str, ...], integer: bool = False) -> FloatArray:
         out = reader.read(attrs[name], f"{place}.attributes.{name}", types, integer)
         if out.shape[0] != count:
-            raise _PlaceError(f"{place}.attributes.{name}", f"has {out.shape[0]:,} elements; POSITION has "
+            raise GltfPlaceError(f"{place}.attributes.{name}", f"has {out.shape[0]:,} elements; POSITION has "
                                                             f"{count:,}")
         return out
 
@@ -564,7 +571,7 @@ def _primitive(reader: _Reader, prim: object, place: str, joint_count: int) -> M
         raw = reader.read(prim["indices"], f"{place}.indices", ("SCALAR",), integer=True)[:, 0]
         if np.any(raw >= count):
             k = int(np.flatnonzero(raw >= count)[0])
-            raise _PlaceError(f"{place}.indices", f"index {k} is {raw[k]:g}, past the {count:,} vertices")
+            raise GltfPlaceError(f"{place}.indices", f"index {k} is {raw[k]:g}, past the {count:,} vertices")
         indices = raw.astype(np.intp)
     else:
         indices = np.arange(count, dtype=np.intp)
@@ -573,11 +580,12 @@ def _primitive(reader: _Reader, prim: object, place: str, joint_count: int) -> M
     k = 0
     while f"JOINTS_{k}" in attrs:
         if f"WEIGHTS_{k}" not in attrs:
-            raise _PlaceError(f"{place}.attributes", f"JOINTS_{k} without WEIGHTS_{k}")
+            raise GltfPlaceError(f"{place}.attributes", f"JOINTS_{k} without WEIGHTS_{k}")
         sets.append((attribute(f"JOINTS_{k}", ("VEC4",), integer=True), attribute(f"WEIGHTS_{k}", ("VEC4",))))
         k += 1
     if not sets:
-        raise _PlaceError(f"{place}.attributes", "a skinned mesh's primitive has no JOINTS_0 and WEIGHTS_0")
+        raise GltfPlaceError(f"{place}.attributes",
+                             "a skinned mesh's primitive has no JOINTS_0 and WEIGHTS_0")
     joints, weights = _influences(sets, place, joint_count, reader.notes)
     material, texcoord = _material(reader, prim.get("material"), f"{place}.material")
     uvs = None
@@ -606,7 +614,7 @@ def _skinned_mesh(reader: _Reader, node_index: int, node: Mapping[str, Any], nam
     skin = skins[s]
     sp = f"skins[{s}]"
     if not isinstance(skin, dict) or not isinstance(skin.get("joints"), list) or not skin["joints"]:
-        raise _PlaceError(f"{sp}.joints", "the skin lists no joints")
+        raise GltfPlaceError(f"{sp}.joints", "the skin lists no joints")
     joint_nodes = tuple(reader._index(j, f"{sp}.joints[{k}]", len(names), "node")
                         for k, j in enumerate(skin["joints"]))
     count = len(joint_nodes)
@@ -615,12 +623,13 @@ def _skinned_mesh(reader: _Reader, node_index: int, node: Mapping[str, Any], nam
     else:
         ibm = reader.read(skin["inverseBindMatrices"], f"{sp}.inverseBindMatrices", ("MAT4",))
         if ibm.shape[0] != count:
-            raise _PlaceError(f"{sp}.inverseBindMatrices", f"has {ibm.shape[0]} matrices for {count} joints")
+            raise GltfPlaceError(f"{sp}.inverseBindMatrices",
+                                 f"has {ibm.shape[0]} matrices for {count} joints")
         inverse_bind = ibm.reshape(count, 4, 4).transpose(0, 2, 1).copy()  # column-major in the file
     mesh = meshes[m]
     mp = f"meshes[{m}]"
     if not isinstance(mesh, dict) or not isinstance(mesh.get("primitives"), list):
-        raise _PlaceError(f"{mp}.primitives", "the mesh has no primitives array")
+        raise GltfPlaceError(f"{mp}.primitives", "the mesh has no primitives array")
     if mesh.get("weights") is not None or any(isinstance(p, dict) and p.get("targets")
                                              for p in mesh["primitives"]):
         reader.notes.append(f"{mp}: morph targets are not drawn (the mesh is drawn at its base shape)")
@@ -670,7 +679,7 @@ def skinned_meshes(gltf: GltfFile) -> MeshFile:
                     out.append(made)
             elif node.get("mesh") is not None:
                 notes.append(f"nodes[{i}]: mesh without a skin ({names[i]!r}) is not drawn")
-    except _PlaceError as fail:
+    except GltfPlaceError as fail:
         raise MotionFileError(escaped(str(gltf.path)), fail.place, fail.problem) from None
     return MeshFile(gltf.path, tuple(out), tuple(notes))
 

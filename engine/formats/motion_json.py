@@ -24,22 +24,21 @@ from engine.errors import EmphasisError, MotionFileError, quoted
 from engine.formats.capture_json import BINARY_CAPTURE_VERSION, capture_from_document, capture_to_document
 from engine.formats.files import MAX_JSON_BYTES, escaped, read_input_bytes
 from engine.formats.files import write_atomic as write_atomic
-from engine.formats.json_fields import _LONGEST_INTEGER as _LONGEST_INTEGER
 from engine.formats.json_fields import BEZIER_FORMAT_VERSION as BEZIER_FORMAT_VERSION
 from engine.formats.json_fields import KEY_INTERPOLATIONS as KEY_INTERPOLATIONS
 from engine.formats.json_fields import MIN_KEY_GAP as MIN_KEY_GAP
 from engine.formats.json_fields import SITES_FORMAT_VERSION as SITES_FORMAT_VERSION
-from engine.formats.json_fields import _digits as _digits
-from engine.formats.json_fields import _Fields as _Fields
-from engine.formats.json_fields import _fields_hook as _fields_hook
-from engine.formats.json_fields import _InvalidError as _InvalidError
-from engine.formats.json_fields import _keys as _keys
-from engine.formats.json_fields import _LongInteger as _LongInteger
-from engine.formats.json_fields import _number as _number
-from engine.formats.json_fields import _obj as _obj
-from engine.formats.json_fields import _parse_int as _parse_int
-from engine.formats.json_fields import _type_name as _type_name
-from engine.formats.json_fields import _vec3 as _vec3
+from engine.formats.json_fields import (
+    InvalidFieldError,
+    LongInteger,
+    checked_keys,
+    checked_number,
+    checked_object,
+    checked_vec3,
+    json_type_name,
+    parse_json_int,
+    parsed_fields_hook,
+)
 from engine.model.bezier import (
     ALIGNED,
     HANDLE_TYPES,
@@ -104,101 +103,107 @@ _SETTINGS_FIELDS = {*RATE_FIELDS, "effects", "preserve_volume", "spacing", "boun
 
 
 def _settings(value: Any, place: str, base: EmphasisSettings) -> EmphasisSettings:
-    doc = _obj(value, place, _SETTINGS_FIELDS, set())
+    doc = checked_object(value, place, _SETTINGS_FIELDS, set())
     changes: dict[str, Any] = {}
     for name in RATE_FIELDS:
         if name in doc:
-            changes[name] = _number(doc[name], f"{place}.{name}")
+            changes[name] = checked_number(doc[name], f"{place}.{name}")
     if "effects" in doc:
-        effects = _obj(doc["effects"], f"{place}.effects", set(EFFECTS), set())
+        effects = checked_object(doc["effects"], f"{place}.effects", set(EFFECTS), set())
         for name, flag in effects.items():
             if not isinstance(flag, bool):
-                raise _InvalidError(f"{place}.effects.{name}",
-                               f"expected true or false, found {_type_name(flag)}")
+                raise InvalidFieldError(f"{place}.effects.{name}",
+                               f"expected true or false, found {json_type_name(flag)}")
             changes[name] = flag
     for switch in ("preserve_volume", "bound_heading"):  # optional (any version): off, on when absent
         if switch in doc:
             if not isinstance(doc[switch], bool):
-                raise _InvalidError(f"{place}.{switch}",
-                                    f"expected true or false, found {_type_name(doc[switch])}")
+                raise InvalidFieldError(f"{place}.{switch}",
+                                    f"expected true or false, found {json_type_name(doc[switch])}")
             changes[switch] = doc[switch]
     if "spacing" in doc:  # "keys" (the paper's) or "beat" (engine.method.beat)
         if not isinstance(doc["spacing"], str):
-            raise _InvalidError(f"{place}.spacing", f"expected a string, found {_type_name(doc['spacing'])}")
+            raise InvalidFieldError(f"{place}.spacing",
+                                    f"expected a string, found {json_type_name(doc['spacing'])}")
         changes["spacing"] = doc["spacing"]
     try:
         return base.updated(**changes)
     except EmphasisError as exc:
-        raise _InvalidError(place, str(exc)) from None
+        raise InvalidFieldError(place, str(exc)) from None
 
 
 def _site_controls(value: Any, place: str) -> tuple[SiteControl, ...]:
     if not isinstance(value, list):
-        raise _InvalidError(place, f"expected an array of site controls, found {_type_name(value)}")
+        raise InvalidFieldError(place, f"expected an array of site controls, found {json_type_name(value)}")
     controls: list[SiteControl] = []
     for i, raw in enumerate(value):
         here = f"{place}[{i}]"
-        doc = _obj(raw, here, _SITE_FIELDS, {"axis", "kind", "key_time"})
+        doc = checked_object(raw, here, _SITE_FIELDS, {"axis", "kind", "key_time"})
         for name in ("axis", "kind"):
             if not isinstance(doc[name], str):
-                raise _InvalidError(f"{here}.{name}", f"expected a string, found {_type_name(doc[name])}")
+                raise InvalidFieldError(f"{here}.{name}",
+                                        f"expected a string, found {json_type_name(doc[name])}")
         on = doc.get("on", True)
         if not isinstance(on, bool):
-            raise _InvalidError(f"{here}.on", f"expected true or false, found {_type_name(on)}")
+            raise InvalidFieldError(f"{here}.on", f"expected true or false, found {json_type_name(on)}")
         try:
-            control = SiteControl(doc["axis"], doc["kind"], _number(doc["key_time"], f"{here}.key_time"),
-                                  on, _number(doc.get("scale", 1.0), f"{here}.scale"))
+            control = SiteControl(doc["axis"],
+                                  doc["kind"], checked_number(doc["key_time"], f"{here}.key_time"),
+                                  on, checked_number(doc.get("scale", 1.0), f"{here}.scale"))
         except EmphasisError as exc:
-            raise _InvalidError(here, str(exc)) from None
+            raise InvalidFieldError(here, str(exc)) from None
         if find(controls, control.axis, control.kind, control.key_time) is not None:
-            raise _InvalidError(here, f"a second control for the {control.kind} of {control.axis} "
+            raise InvalidFieldError(here, f"a second control for the {control.kind} of {control.axis} "
                                 f"at key time {control.key_time:g}")
         controls.append(control)
     return tuple(controls)
 
 
 def _planting(value: Any, place: str, names: dict[str, int]) -> Planting:
-    doc = _obj(value, place, _PLANTING_FIELDS, set())
+    doc = checked_object(value, place, _PLANTING_FIELDS, set())
     enabled = doc.get("enabled", True)
     if not isinstance(enabled, bool):
-        raise _InvalidError(f"{place}.enabled", f"expected true or false, found {_type_name(enabled)}")
+        raise InvalidFieldError(f"{place}.enabled",
+                                f"expected true or false, found {json_type_name(enabled)}")
     off = doc.get("off", [])
     if not isinstance(off, list):
-        raise _InvalidError(f"{place}.off", f"expected an array of object names, found {_type_name(off)}")
+        raise InvalidFieldError(f"{place}.off",
+                                f"expected an array of object names, found {json_type_name(off)}")
     for i, name in enumerate(off):
         if not isinstance(name, str) or name not in names:
-            raise _InvalidError(f"{place}.off[{i}]", f"expected an object name, found {quoted(name)}")
+            raise InvalidFieldError(f"{place}.off[{i}]", f"expected an object name, found {quoted(name)}")
     holds_doc = doc.get("holds", [])
     if not isinstance(holds_doc, list):
-        raise _InvalidError(f"{place}.holds", f"expected an array of holds, found {_type_name(holds_doc)}")
+        raise InvalidFieldError(f"{place}.holds",
+                                f"expected an array of holds, found {json_type_name(holds_doc)}")
     holds = []
     for i, raw in enumerate(holds_doc):
         where = f"{place}.holds[{i}]"
-        h = _obj(raw, where, _HOLD_FIELDS, _HOLD_FIELDS)
+        h = checked_object(raw, where, _HOLD_FIELDS, _HOLD_FIELDS)
         obj = h["object"]
         if not isinstance(obj, str) or obj not in names:
-            raise _InvalidError(f"{where}.object", f"expected an object name, found {quoted(obj)}")
-        start, end = _number(h["from"], f"{where}.from"), _number(h["to"], f"{where}.to")
+            raise InvalidFieldError(f"{where}.object", f"expected an object name, found {quoted(obj)}")
+        start, end = checked_number(h["from"], f"{where}.from"), checked_number(h["to"], f"{where}.to")
         if start > end:
-            raise _InvalidError(where, f"'from' ({start:g}) is after 'to' ({end:g})")
+            raise InvalidFieldError(where, f"'from' ({start:g}) is after 'to' ({end:g})")
         holds.append(Hold(obj, start, end))
-    blend = _number(doc.get("blend_seconds", Planting().blend_seconds), f"{place}.blend_seconds")
+    blend = checked_number(doc.get("blend_seconds", Planting().blend_seconds), f"{place}.blend_seconds")
     try:
         return Planting(enabled, frozenset(off), tuple(holds), blend)
     except EmphasisError as exc:
-        raise _InvalidError(place, str(exc)) from None
+        raise InvalidFieldError(place, str(exc)) from None
 
 
 def _read_extrapolation(value: Any, place: str, name: str, table: dict[ChannelKey, Channel]) -> None:
     """Set the ``{axis: [pre, post]}`` modes of object ``name``'s channels in ``table`` (in place)."""
-    doc = _obj(value, place, set(AXES), set())
+    doc = checked_object(value, place, set(AXES), set())
     for axis, modes in doc.items():
         here = f"{place}.{axis}"
         if (name, axis) not in table:
-            raise _InvalidError(here, "no keys on this axis to extrapolate")
+            raise InvalidFieldError(here, "no keys on this axis to extrapolate")
         if not isinstance(modes, list) or len(modes) != 2 or not all(isinstance(m, str) for m in modes) \
                 or not all(m in EXTRAPOLATIONS for m in modes):
-            raise _InvalidError(here, f"expected [pre, post], each one of {', '.join(EXTRAPOLATIONS)}; "
+            raise InvalidFieldError(here, f"expected [pre, post], each one of {', '.join(EXTRAPOLATIONS)}; "
                                 f"found {quoted(modes)}")
         table[(name, axis)] = table[(name, axis)].with_extrapolation(tuple(modes))
 
@@ -219,8 +224,8 @@ def _has_extrapolation(motion: Motion) -> bool:
 
 def _channels(value: Any, place: str, name: str,
               version: int = SITES_FORMAT_VERSION) -> dict[ChannelKey, Channel]:
-    doc = _obj(value, place, set(AXES), set())
-    return {(name, axis): _keys(doc[axis], f"{place}.{axis}", version) for axis in AXES if axis in doc}
+    doc = checked_object(value, place, set(AXES), set())
+    return {(name, axis): checked_keys(doc[axis], f"{place}.{axis}", version) for axis in AXES if axis in doc}
 
 
 def motion_from_document(doc: Any, source: str = "<document>") -> Motion:
@@ -245,44 +250,45 @@ def motion_from_document(doc: Any, source: str = "<document>") -> Motion:
     """
     try:
         return _motion(doc)
-    except _InvalidError as exc:
+    except InvalidFieldError as exc:
         raise MotionFileError(source, exc.place, exc.problem) from None
 
 
 def _motion(doc: Any) -> Motion:
     # The format first: another document's fields would only be "unknown".
     if isinstance(doc, dict) and doc.get("format") == BAKE_FORMAT_NAME:
-        raise _InvalidError("format", f"this is a baked output ({BAKE_FORMAT_NAME!r}, written by "
+        raise InvalidFieldError("format", f"this is a baked output ({BAKE_FORMAT_NAME!r}, written by "
                             "emphasis bake), not a motion file: use the motion file it was baked from")
     if isinstance(doc, dict) and "format" in doc and doc["format"] != FORMAT_NAME:
-        raise _InvalidError("format", f"expected {FORMAT_NAME!r}, found {quoted(doc['format'])}")
-    top = _obj(doc, "", _TOP_FIELDS, {"format", "version", "objects"})
+        raise InvalidFieldError("format", f"expected {FORMAT_NAME!r}, found {quoted(doc['format'])}")
+    top = checked_object(doc, "", _TOP_FIELDS, {"format", "version", "objects"})
     version = top["version"]
-    if isinstance(version, _LongInteger):
-        raise _InvalidError("version", f"this program reads versions {_versions()}, "
+    if isinstance(version, LongInteger):
+        raise InvalidFieldError("version", f"this program reads versions {_versions()}, "
                             f"the file's version is {version!r}")
     if isinstance(version, bool) or not isinstance(version, int):
-        raise _InvalidError("version", f"expected an integer, found {_type_name(version)}")
+        raise InvalidFieldError("version", f"expected an integer, found {json_type_name(version)}")
     if version not in READABLE_VERSIONS:
-        raise _InvalidError("version", f"this program reads versions {_versions()}, "
+        raise InvalidFieldError("version", f"this program reads versions {_versions()}, "
                        f"the file is version {version}")
     if "capture" in top and version < 2:
-        raise _InvalidError("capture", f"a capture section needs version 2; the file is version {version}")
-    fps = _number(top.get("fps", 24), "fps")
+        raise InvalidFieldError("capture",
+                                f"a capture section needs version 2; the file is version {version}")
+    fps = checked_number(top.get("fps", 24), "fps")
     if not FPS_RANGE[0] <= fps <= FPS_RANGE[1]:
-        raise _InvalidError("fps", f"expected a frame rate from {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} "
+        raise InvalidFieldError("fps", f"expected a frame rate from {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} "
                             f"frames per second, found {fps:g}")
     interpolant = top.get("interpolant", "pchip")
     if interpolant not in INTERPOLANTS:
-        raise _InvalidError("interpolant", f"expected one of {', '.join(INTERPOLANTS)}, "
+        raise InvalidFieldError("interpolant", f"expected one of {', '.join(INTERPOLANTS)}, "
                        f"found {quoted(interpolant)}")
     loop = top.get("loop", False)  # files written before loops existed do not loop
     if not isinstance(loop, bool):
-        raise _InvalidError("loop", f"expected true or false, found {_type_name(loop)}")
+        raise InvalidFieldError("loop", f"expected true or false, found {json_type_name(loop)}")
     settings = _settings(top.get("settings", {}), "settings", EmphasisSettings())
     objects_doc = top["objects"]
     if not isinstance(objects_doc, list) or not objects_doc:
-        raise _InvalidError("objects", "expected a non-empty array of objects")
+        raise InvalidFieldError("objects", "expected a non-empty array of objects")
     objects: list[SkeletonObject] = []
     rotations: dict[ChannelKey, Channel] = {}
     translations: dict[ChannelKey, Channel] = {}
@@ -293,37 +299,38 @@ def _motion(doc: Any) -> Motion:
     index_of: dict[str, int] = {}
     for i, raw in enumerate(objects_doc):
         place = f"objects[{i}]"
-        o = _obj(raw, place, _OBJECT_FIELDS, {"name"})
+        o = checked_object(raw, place, _OBJECT_FIELDS, {"name"})
         name = o["name"]
         if not isinstance(name, str) or not name:
-            raise _InvalidError(f"{place}.name", "expected a non-empty string")
+            raise InvalidFieldError(f"{place}.name", "expected a non-empty string")
         if any(0xD800 <= ord(c) <= 0xDFFF for c in name):
-            raise _InvalidError(f"{place}.name", f"{quoted(name)} holds a lone surrogate: not Unicode "
+            raise InvalidFieldError(f"{place}.name", f"{quoted(name)} holds a lone surrogate: not Unicode "
                                 "text, so no output could hold it")
         if name in index_of:
-            raise _InvalidError(f"{place}.name",
+            raise InvalidFieldError(f"{place}.name",
                            f"duplicate object name {quoted(name)} (also objects[{index_of[name]}])")
         index_of[name] = i
         parent = o.get("parent")
         if parent is not None and not isinstance(parent, str):
-            raise _InvalidError(f"{place}.parent", f"expected a name or null, found {_type_name(parent)}")
-        offset = _vec3(o.get("offset", [0, 0, 0]), f"{place}.offset")
+            raise InvalidFieldError(f"{place}.parent",
+                                    f"expected a name or null, found {json_type_name(parent)}")
+        offset = checked_vec3(o.get("offset", [0, 0, 0]), f"{place}.offset")
         order = o.get("rotation_order", "XYZ")
         if order not in ROTATION_ORDERS:
-            raise _InvalidError(f"{place}.rotation_order",
+            raise InvalidFieldError(f"{place}.rotation_order",
                            f"expected one of {', '.join(ROTATION_ORDERS)}, found {quoted(order)}")
-        seg_doc = _obj(o.get("segment", {"length": 0}), f"{place}.segment",
+        seg_doc = checked_object(o.get("segment", {"length": 0}), f"{place}.segment",
                        _SEGMENT_FIELDS, {"length"})
-        length = _number(seg_doc["length"], f"{place}.segment.length")
-        width = _number(seg_doc.get("width", 0.1), f"{place}.segment.width")
-        depth = _number(seg_doc.get("depth", 0.1), f"{place}.segment.depth")
+        length = checked_number(seg_doc["length"], f"{place}.segment.length")
+        width = checked_number(seg_doc.get("width", 0.1), f"{place}.segment.width")
+        depth = checked_number(seg_doc.get("depth", 0.1), f"{place}.segment.depth")
         for what, val in (("length", length), ("width", width), ("depth", depth)):
             if val < 0:
-                raise _InvalidError(f"{place}.segment.{what}", f"expected >= 0, found {val:g}")
-        bone = _vec3(seg_doc.get("bone_axis", [0, 1, 0]), f"{place}.segment.bone_axis")
+                raise InvalidFieldError(f"{place}.segment.{what}", f"expected >= 0, found {val:g}")
+        bone = checked_vec3(seg_doc.get("bone_axis", [0, 1, 0]), f"{place}.segment.bone_axis")
         norm = math.sqrt(sum(c * c for c in bone))
         if norm < 1e-9:
-            raise _InvalidError(f"{place}.segment.bone_axis", "expected a non-zero direction")
+            raise InvalidFieldError(f"{place}.segment.bone_axis", "expected a non-zero direction")
         if abs(norm - 1.0) > 1e-12:
             # Normalised, unless it already is (to rounding): dividing a unit vector by its
             # computed norm can move its last digit, so a saved motion would not read back equal.
@@ -331,22 +338,22 @@ def _motion(doc: Any) -> Motion:
         check = o.get("check")
         if check is not None and (not isinstance(check, int) or isinstance(check, bool)
                                   or check not in (1, -1)):
-            raise _InvalidError(f"{place}.check", f"expected 1, -1 or null, found {quoted(check)}")
-        scale = _vec3(o.get("scale", [1.0, 1.0, 1.0]), f"{place}.scale")
+            raise InvalidFieldError(f"{place}.check", f"expected 1, -1 or null, found {quoted(check)}")
+        scale = checked_vec3(o.get("scale", [1.0, 1.0, 1.0]), f"{place}.scale")
         if not all(x > 0.0 for x in scale):
-            raise _InvalidError(f"{place}.scale", "expected 3 numbers > 0")
+            raise InvalidFieldError(f"{place}.scale", "expected 3 numbers > 0")
         objects.append(SkeletonObject(name, parent, offset, Segment(length, width, depth, bone),
                                       order, check, scale))
         if "base_scale" in o:
-            base = _keys(o["base_scale"], f"{place}.base_scale", version)
+            base = checked_keys(o["base_scale"], f"{place}.base_scale", version)
             if np.any(base.values <= 0.0):
-                raise _InvalidError(f"{place}.base_scale", "scales must be > 0")
+                raise InvalidFieldError(f"{place}.base_scale", "scales must be > 0")
             base_scales[name] = base
         if "axis_scale" in o:
             axes = _channels(o["axis_scale"], f"{place}.axis_scale", name, version)
             for (_, axis), channel in axes.items():
                 if np.any(channel.values <= 0.0):
-                    raise _InvalidError(f"{place}.axis_scale.{axis}", "scales must be > 0")
+                    raise InvalidFieldError(f"{place}.axis_scale.{axis}", "scales must be > 0")
             axis_scales.update(axes)
         if "keys" in o:
             rotations.update(_channels(o["keys"], f"{place}.keys", name, version))
@@ -355,36 +362,38 @@ def _motion(doc: Any) -> Motion:
         for field, table in (("extrapolation", rotations), ("translation_extrapolation", translations)):
             if field in o:
                 if version < EXTRAPOLATION_FORMAT_VERSION:
-                    raise _InvalidError(f"{place}.{field}", f"extrapolation needs version "
+                    raise InvalidFieldError(f"{place}.{field}", f"extrapolation needs version "
                                         f"{EXTRAPOLATION_FORMAT_VERSION}; the file is version {version}")
                 _read_extrapolation(o[field], f"{place}.{field}", name, table)
         if "settings" in o:
             overrides[name] = _settings(o["settings"], f"{place}.settings", settings)
         if "sites" in o:
             if version < SITES_FORMAT_VERSION:
-                raise _InvalidError(f"{place}.sites", f"site controls need version {SITES_FORMAT_VERSION}; "
+                raise InvalidFieldError(f"{place}.sites",
+                                        f"site controls need version {SITES_FORMAT_VERSION}; "
                                     f"the file is version {version}")
             site_controls[name] = _site_controls(o["sites"], f"{place}.sites")
     for i, so in enumerate(objects):
         if so.parent is not None and so.parent not in index_of:
-            raise _InvalidError(f"objects[{i}].parent", f"unknown parent {quoted(so.parent)}")
+            raise InvalidFieldError(f"objects[{i}].parent", f"unknown parent {quoted(so.parent)}")
     cycle = find_cycle([so.name for so in objects], lambda n: objects[index_of[n]].parent)
     if cycle is not None:
-        raise _InvalidError(f"objects[{index_of[cycle[0]]}].parent",
+        raise InvalidFieldError(f"objects[{index_of[cycle[0]]}].parent",
                             "cycle in the hierarchy: " + " -> ".join(cycle))
     skeleton = Skeleton.build(objects)
     meta: dict[str, object] = {}
     for field_name in ("name", "description"):
         if field_name in top:
             if not isinstance(top[field_name], str):
-                raise _InvalidError(field_name, f"expected a string, found {_type_name(top[field_name])}")
+                raise InvalidFieldError(field_name,
+                                        f"expected a string, found {json_type_name(top[field_name])}")
             meta[field_name] = top[field_name]
     planting = _planting(top["planting"], "planting", index_of) if "planting" in top else Planting()
     for i, hold in enumerate(planting.holds):
         try:
             limb_chain(skeleton, hold.effector)
         except EmphasisError as exc:
-            raise _InvalidError(f"planting.holds[{i}].object", str(exc)) from None
+            raise InvalidFieldError(f"planting.holds[{i}].object", str(exc)) from None
     capture = None
     if "capture" in top:
         capture = capture_from_document(top["capture"], skeleton, version=version)
@@ -429,7 +438,7 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
     try:
         # NaN and Infinity parse to floats here and are rejected where they stand
         # (with their place) by the validation below; duplicate fields likewise.
-        doc = json.loads(text, object_pairs_hook=_fields_hook, parse_int=_parse_int)
+        doc = json.loads(text, object_pairs_hook=parsed_fields_hook, parse_int=parse_json_int)
     except json.JSONDecodeError as exc:
         raise MotionFileError(p, f"line {exc.lineno} column {exc.colno}",
                               f"not valid JSON: {exc.msg}") from None
@@ -438,7 +447,9 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
     return motion_from_document(doc, p)
 
 
-def _key_list_doc(ch: Channel) -> list[list[Any]]:
+def key_list_document(ch: Channel) -> list[list[Any]]:
+    """A channel's keys as the file writes them: ``[time, value]`` plus the interpolation name where a
+    key does not inherit (version 3) and the handles object where the channel has Bézier keys (version 5)."""
     keys: list[list[Any]] = np.column_stack((ch.times, ch.values)).astype(np.float64).tolist()
     if ch.modes is not None:  # a key that does not inherit names its interpolation (version 3)
         for key, code in zip(keys, ch.modes.tolist(), strict=True):
@@ -460,7 +471,7 @@ def _key_list_doc(ch: Channel) -> list[list[Any]]:
 
 
 def _channel_doc(motion: Motion, obj: str, table: Any,
-                 keys: Callable[[Channel], Any] = _key_list_doc) -> dict[str, Any]:
+                 keys: Callable[[Channel], Any] = key_list_document) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for axis in AXES:
         ch = table.get((obj, axis))
@@ -528,7 +539,7 @@ def document_head(motion: Motion, name: str | None = None, description: str | No
 
 
 def object_document(motion: Motion, o: SkeletonObject,
-                    keys: Callable[[Channel], Any] = _key_list_doc) -> dict[str, Any]:
+                    keys: Callable[[Channel], Any] = key_list_document) -> dict[str, Any]:
     """The entry of :func:`motion_to_document`'s ``objects`` for the skeleton's object ``o``
     (``keys`` makes what stands for a channel's key list: by default the list itself)."""
     entry: dict[str, Any] = {

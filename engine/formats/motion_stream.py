@@ -29,15 +29,15 @@ import numpy as np
 from engine.formats.capture_json import (
     BINARY_CAPTURE_VERSION,
     BINARY_KEY,
-    _baseline_keys,
+    baseline_key_pairs,
     capture_to_document,
 )
 from engine.formats.motion_json import (
     PIECE_ITEMS,
-    _key_list_doc,
     document_head,
     document_tail,
     document_version,
+    key_list_document,
     object_document,
 )
 from engine.model.curves import Channel
@@ -77,11 +77,11 @@ class _Keys:
 
 
 def _object_keys(channel: Channel) -> _Keys:
-    return _Keys(_key_list_doc, channel)
+    return _Keys(key_list_document, channel)
 
 
 def _baseline(channel: Channel) -> _Keys:
-    return _Keys(_baseline_keys, channel)
+    return _Keys(baseline_key_pairs, channel)
 
 
 class CaptureSection:

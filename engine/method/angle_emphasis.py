@@ -96,9 +96,10 @@ def classify_keys(values: npt.ArrayLike, tolerance: float = ZERO_TOLERANCE,
     v = np.asarray(values, dtype=np.float64).reshape(-1)
     if wrap and v.size > 1:
         extended, pad = wrapped_keys(Channel.make(np.arange(v.size, dtype=np.float64), v))
-        codes = _classify(extended.values, np.array([0, extended.values.size], dtype=np.intp), tolerance)
+        codes = packed_key_classes(extended.values,
+                                   np.array([0, extended.values.size], dtype=np.intp), tolerance)
         return [KEY_CLASSES[c] for c in codes[pad: pad + v.size]]
-    codes = _classify(v, np.array([0, v.size], dtype=np.intp), tolerance)
+    codes = packed_key_classes(v, np.array([0, v.size], dtype=np.intp), tolerance)
     return [KEY_CLASSES[c] for c in codes]
 
 
@@ -121,7 +122,7 @@ def _class_table() -> npt.NDArray[np.int8]:
 _CLASS_TABLE = _class_table()
 
 
-def _classify(v: FloatArray, offsets: IntArray, tolerance: float) -> npt.NDArray[np.int8]:
+def packed_key_classes(v: FloatArray, offsets: IntArray, tolerance: float) -> npt.NDArray[np.int8]:
     """Key class codes (indices into KEY_CLASSES) for packed channels.
 
     Each difference theta_{i+1} - theta_i becomes two bits (zero, positive); a key's
@@ -198,7 +199,7 @@ def emphasize_packed(
     t, v, off = curves.times, curves.values, curves.offsets
     k = t.size
     n_keys = np.diff(off)
-    codes = _classify(v, off, tolerance)
+    codes = packed_key_classes(v, off, tolerance)
     moves = t_rate > 0.0  # t_rate 0 puts P_p / P_r on key i: not inserted
     is_start = codes == 0
     is_stop = codes == 1

@@ -36,8 +36,8 @@ import numpy as np
 from engine.method.angle_emphasis import (
     ZERO_TOLERANCE,
     PackedSites,
-    _classify,
     emphasize_packed,
+    packed_key_classes,
     spliced_curves,
     spliced_sites,
 )
@@ -85,7 +85,7 @@ def emphasize_packed_beat(
     """
     emphasised, sites = emphasize_packed(curves, t_rate, a_rate, anticipation, turn, reaction, tolerance)
     off = curves.offsets
-    codes = _classify(curves.values, off, tolerance)
+    codes = packed_key_classes(curves.values, off, tolerance)
     passes = np.add.reduceat((codes == _PASS).astype(np.intp), off[:-1]) if curves.times.size else \
         np.zeros(curves.count, dtype=np.intp)
     passes[np.diff(off) == 0] = 0

@@ -27,8 +27,8 @@ from engine.model.curves import (
     FloatArray,
     Interpolant,
     PackedCurves,
-    _derivatives,
     effective_modes,
+    key_derivatives,
 )
 from engine.types import BoolArray, IntArray
 
@@ -73,7 +73,7 @@ def original_at(curves: PackedCurves, segment: IntArray, query: FloatArray,
             out[bez] = bezier_values(t0[bez], v0[bez], t1[bez], v1[bez], points[gb, 2:4], points[gb + 1, 0:2],
                                      np.asarray(query, dtype=np.float64)[bez])
         return out
-    d = _derivatives(curves, method)
+    d = key_derivatives(curves, method)
     if d is None:
         return np.asarray(v0 + s * (v1 - v0), dtype=np.float64)
     s2 = s * s

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from engine.capture.contacts import LimbChain
-from engine.capture.ik import _TINY, _bend_local
+from engine.capture.ik import TINY_NORM, limb_bend_axes
 from engine.model.motion import Capture
 from engine.model.skeleton import Skeleton, forward_kinematics
 from engine.types import FloatArray
@@ -64,11 +64,11 @@ def bend_sides_by_windows(chains: Sequence[LimbChain], skeleton: Skeleton, captu
     for a in range(start, max(stop, start + 1), window):
         b = min(a + window, stop)
         angles, translation = dense_window(capture, skeleton, a, b)
-        part = _bend_local(chains, forward_kinematics(skeleton, angles, translation))
+        part = limb_bend_axes(chains, forward_kinematics(skeleton, angles, translation))
         # The carried sum first, then this window's frames: the order of the whole sum.
         total = part.sum(axis=0) if total is None else np.concatenate([total[None], part]).sum(axis=0)
     assert total is not None
     norm = np.sqrt((total * total).sum(axis=-1, keepdims=True))
     bent = norm > 1e-9 * max(stop - start, 1)
-    out: FloatArray = np.where(bent, total / np.maximum(norm, _TINY), 0.0)
+    out: FloatArray = np.where(bent, total / np.maximum(norm, TINY_NORM), 0.0)
     return out

@@ -33,7 +33,7 @@ from engine.model.curves import (
     Interpolant,
     ModeArray,
     PackedCurves,
-    _scalar_value,
+    scalar_value_at,
     values_at_one_frame,
 )
 from engine.model.loops import loop_span, periodic_extension, wrapped_frames
@@ -617,7 +617,7 @@ class SamplePlan:
 
     def value(self, c: int, frame: float, method: Interpolant) -> float:
         """Curve ``c``'s value at ``frame``: the keys :func:`keys_near` picks, evaluated in
-        Python floats (:func:`engine.model.curves._scalar_value`, the same bits as
+        Python floats (:func:`engine.model.curves.scalar_value_at`, the same bits as
         evaluating them packed: a few keys, where numpy's per-call cost would dominate)."""
         times, values, modes, handles = self.recipe.keys_of(c)
         n = times.size
@@ -628,7 +628,7 @@ class SamplePlan:
             window = PackedCurves(times[lo:hi], values[lo:hi], np.array([0, hi - lo], dtype=np.intp),
                                   modes[lo:hi], None if handles is None else handles[lo:hi])
             return float(window.evaluate(np.array([frame]), method)[0, 0])
-        return _scalar_value(times[lo:hi].tolist(), values[lo:hi].tolist(),
+        return scalar_value_at(times[lo:hi].tolist(), values[lo:hi].tolist(),
                              None if modes is None else modes[lo:hi].tolist(), frame, method)
 
 

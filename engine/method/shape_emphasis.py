@@ -26,7 +26,7 @@ from engine.model.curves import (
     Channel,
     FloatArray,
     PackedCurves,
-    _scalar_values,
+    scalar_values_at,
     values_at_own_keys,
 )
 from engine.model.loops import loop_span
@@ -412,7 +412,7 @@ def shape_work_after(motion: Motion, obj: str,
     axis's rotation are the earlier ones. A changed channel's angles can differ only at
     the key times within ``REACH`` keys of its changed keys (both interpolants are
     local, see :mod:`engine.model.curve_spans`): those few are evaluated as the packed
-    evaluation does, in Python floats (``curves._scalar_values``, on a window of keys
+    evaluation does, in Python floats (``curves.scalar_values_at``, on a window of keys
     wide enough that every derivative read is an interior one or a true end's), the
     rest kept. What follows runs on whole arrays as in :func:`_interior_parts`, the
     same operations on the same inputs.
@@ -449,7 +449,7 @@ def shape_work_after(motion: Motion, obj: str,
         tw, vw = new.times[w0:w1].tolist(), new.values[w0:w1].tolist()
         if theta is None:
             theta = earlier.theta.copy()
-        theta[r0:r1, a] = _scalar_values(tw, vw, query, method)
+        theta[r0:r1, a] = scalar_values_at(tw, vw, query, method)
         changed.append(a)
     if theta is None:
         theta = earlier.theta.copy()

@@ -462,7 +462,7 @@ def _end_slopes(m0: FloatArray, m1: FloatArray, h0: FloatArray, h1: FloatArray) 
     return result
 
 
-def _derivatives(
+def key_derivatives(
     curves: PackedCurves,
     method: Interpolant,
     widths_and_slopes: tuple[FloatArray, FloatArray] | None = None,
@@ -619,7 +619,7 @@ def _divided(a: float, b: float) -> float:
 
 
 def _scalar_derivative(t: list[float], v: list[float], j: int) -> float:
-    """:func:`_derivatives` (PCHIP) at key ``j`` of one channel's keys, in Python floats:
+    """:func:`key_derivatives` (PCHIP) at key ``j`` of one channel's keys, in Python floats:
     the same IEEE operations in the same order, so the same bits."""
     n = len(t)
     if n == 1:
@@ -665,7 +665,7 @@ def _scalar_piece(t: list[float], v: list[float], g: int, mode: int) -> tuple[fl
     return (d0, (slope * 3.0 - d0 - d0 - d1) * inv_h, (d0 + d1 - slope - slope) * inv_h * inv_h)
 
 
-def _scalar_value(t: list[float], v: list[float], modes: list[int] | None, q: float,
+def scalar_value_at(t: list[float], v: list[float], modes: list[int] | None, q: float,
                   method: Interpolant) -> float:
     """One channel's value at one finite time ``q``, exactly (bit for bit) what
     :meth:`PackedCurves.evaluate` gives, in Python floats: for a few keys (those
@@ -688,9 +688,9 @@ def _scalar_value(t: list[float], v: list[float], modes: list[int] | None, q: fl
     return ((c3 * u + c2) * u + c1) * u + v[g]
 
 
-def _scalar_values(t: list[float], v: list[float], queries: Sequence[float],
+def scalar_values_at(t: list[float], v: list[float], queries: Sequence[float],
                    method: Interpolant) -> list[float]:
-    """:func:`_scalar_value` (no per-key modes) at each of ``queries``: the same operations,
+    """:func:`scalar_value_at` (no per-key modes) at each of ``queries``: the same operations,
     each piece's coefficients computed once for the queries it covers (a few keys' worth
     of queries, as after a key drag)."""
     mode = PCHIP if method == "pchip" else LINEAR
@@ -736,7 +736,7 @@ def values_at_one_frame(curves: PackedCurves, q: float, method: Interpolant) -> 
     The packed evaluation computes every key's derivative and piece; one time needs
     per channel only its piece (the last key at or before ``q``) and the derivatives
     at the piece's two keys. Those are computed here by the same IEEE operations in
-    the same order as :func:`_derivatives` and :func:`_pieces` (both PCHIP rules
+    the same order as :func:`key_derivatives` and :func:`_pieces` (both PCHIP rules
     evaluated for every channel, the applicable one chosen), then Horner's rule as
     :func:`_expand_pieces` runs it.
     """
@@ -793,7 +793,7 @@ def values_at_one_frame(curves: PackedCurves, q: float, method: Interpolant) -> 
 
 def _derivative_at(t: FloatArray, v: FloatArray, j: IntArray, first: IntArray,
                    last: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """:func:`_derivatives` (PCHIP) at global keys ``j`` (channel bounds ``first`` and
+    """:func:`key_derivatives` (PCHIP) at global keys ``j`` (channel bounds ``first`` and
     ``last`` per entry), with the width and slope of the segment from each (the same
     operations in the same order, so the same bits; called within an errstate that
     ignores float warnings, with at least two keys in all)."""
@@ -832,7 +832,7 @@ def _mixed_pieces(
     if method not in INTERPOLANTS:
         raise ValueError(f"unknown interpolant {method!r}; known: {', '.join(INTERPOLANTS)}")
     eff = effective_modes(modes, method)
-    d = _derivatives(curves, "pchip", widths_and_slopes)
+    d = key_derivatives(curves, "pchip", widths_and_slopes)
     c0, c1, c2, c3 = _pieces(curves, d, widths_and_slopes)
     k = c0.size
     if k > 1:
@@ -950,7 +950,7 @@ def _evaluate_group(
     elif modes is not None and modes.any():
         pieces = _mixed_pieces(sub, modes, method, widths_and_slopes)
     else:
-        d = _derivatives(sub, method, widths_and_slopes)
+        d = key_derivatives(sub, method, widths_and_slopes)
         c0, c1, c2, c3 = _pieces(sub, d, widths_and_slopes)
         pieces = (c0, c1) if d is None else (c0, c1, c2, c3)
     pos = _queries_before(qs, t, grid)
@@ -1221,7 +1221,7 @@ def _new_end_slope(curves: PackedCurves, method: Interpolant) -> FloatArray:
     eff = effective_modes(curves.mode_codes(), method)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         h, slope = _widths_and_slopes(curves)
-        d = _derivatives(curves, "pchip", (h, slope))
+        d = key_derivatives(curves, "pchip", (h, slope))
         assert d is not None
         mode_pre, mode_post = eff[f], eff[l_ - 1]
         pre = np.where(mode_pre == LINEAR, slope[f], np.where(mode_pre == CONSTANT, 0.0, d[f]))
@@ -1269,7 +1269,7 @@ def _values_at(curves: PackedCurves, method: Interpolant, channel: IntArray, q: 
         if curves.modes is not None and curves.modes.any():
             polynomial = _mixed_pieces(curves, curves.modes, method, ws)
         else:
-            polynomial = _pieces(curves, _derivatives(curves, method, ws), ws)
+            polynomial = _pieces(curves, key_derivatives(curves, method, ws), ws)
         kept = memo[method] = (span, lifted, polynomial)
     span, lifted, (c0, c1, c2, c3) = kept
     modes = curves.modes

@@ -56,7 +56,7 @@ def test_renaming_skips_names_the_file_already_has_and_stays_linear() -> None:
 
 
 def test_reading_repeated_node_names_is_linear_in_the_nodes() -> None:
-    ratio = growth(lambda n: executed_lines(lambda: gltf_import._nodes(nodes_document(n))), 1500)
+    ratio = growth(lambda n: executed_lines(lambda: gltf_import.gltf_nodes(nodes_document(n))), 1500)
     assert ratio < 2.3, ratio  # it was quadratic (about 4 when the nodes double)
 
 
@@ -76,7 +76,7 @@ def test_counts_beyond_the_limits_are_refused_before_any_node_is_read(
     def no_node_work(*args: object) -> None:
         raise AssertionError("a node was read")
 
-    monkeypatch.setattr(gltf_import, "_nodes", no_node_work)
+    monkeypatch.setattr(gltf_import, "gltf_nodes", no_node_work)
     with pytest.raises(MotionFileError) as info:
         load_gltf(write_document(tmp_path / "many.gltf", doc))
     assert info.value.place == place and problem in info.value.problem, str(info.value)

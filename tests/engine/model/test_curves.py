@@ -203,13 +203,13 @@ def test_values_at_own_keys_on_ordinary_keys() -> None:
 
 
 #: Not -0.0: there a packed evaluation's zero signs depend on the channels packed together
-#: (_scalar_value's caller evaluates packed there).
+#: (scalar_value_at's caller evaluates packed there).
 _QUERY = (st.sampled_from([0.0, 1.0, 2.5, -1e9, 1e9]) | st.floats(-100.0, 400.0)).map(lambda q: q + 0.0)
 
 
 def _scalar(channel: Channel, q: float, method: str) -> float:
     modes = None if channel.modes is None else channel.modes.tolist()
-    return curves._scalar_value(channel.times.tolist(), channel.values.tolist(), modes, q, method)  # type: ignore[arg-type]
+    return curves.scalar_value_at(channel.times.tolist(), channel.values.tolist(), modes, q, method)  # type: ignore[arg-type]
 
 
 @settings(max_examples=400, deadline=None)

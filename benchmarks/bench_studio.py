@@ -529,7 +529,10 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
                 app.processEvents()  # anything else the change queued (the other plot)
                 finish_gl()
                 return returned - start, time.perf_counter() - start
-        raise RuntimeError("the studio did not repaint within 5 s")
+        unpainted = [type(w.parent()).__name__ for w in waits_for if counter.counts.get(w, 0) <= before[w]]
+        if viewport.paint_count <= before_gl:
+            unpainted.append("viewport")
+        raise RuntimeError(f"the studio did not repaint within 5 s (not painted: {', '.join(unpainted)})")
 
     def record(name: str, steps: list[Any], waits_for: tuple[Any, ...]) -> None:
         base = document.result()

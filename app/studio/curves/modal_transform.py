@@ -142,8 +142,7 @@ class ModalTransform(QObject):
         self.pivot_box.currentIndexChanged.connect(lambda i: self.set_pivot(PIVOTS[i]))
         # Compact: the row above the plot must never keep the window from being made narrow
         # (the list shows the labels whole; the tooltip names the box).
-        self.pivot_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
-        self.pivot_box.setMinimumContentsLength(7)
+        self.pivot_box.setMinimumWidth(72)
         self.pivot_box.setAccessibleName("pivot")
         layout = self.editor.inspector.layout()
         if layout is not None:

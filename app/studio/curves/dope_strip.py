@@ -26,6 +26,7 @@ from PySide6.QtWidgets import QVBoxLayout, QWidget
 from app.studio.curves.playhead_line import PlayheadLine
 from engine.edits import selection as sel
 from engine.edits.dope_sheet import Ticks, grabbed_key, keys_at, tick_near, ticks
+from engine.model.motion import Motion
 
 if TYPE_CHECKING:
     from app.studio.curves.curve_editor import CurveEditor
@@ -120,7 +121,8 @@ class DopeStrip(QWidget):
         self.view_box.drag_started.connect(self._on_drag_start)
         self.view_box.drag_moved.connect(self._on_drag_move)
         self.view_box.drag_finished.connect(self._on_drag_end)
-        self.document.changed.connect(self.refresh)
+        self._drawn: Motion | None = None  # the motion the ticks were last computed from
+        self.document.changed.connect(self._on_changed)
         self.document.selection_changed.connect(self.refresh)
         editor.keys_selected.connect(self.refresh)
         editor.view_box.sigResized.connect(lambda *_args: self._align())
@@ -142,9 +144,19 @@ class DopeStrip(QWidget):
         if int(axis.width()) != width:
             axis.setWidth(width)
 
+    def _on_changed(self) -> None:
+        """An edit: the ticks again unless its MotionChange leaves every rotation channel alone
+        (a rate slider, a setting: the same keys, so the same ticks)."""
+        change = self.document.change_from(self._drawn)
+        if change is not None and not change.edited:
+            self._drawn = self.document.motion
+            return
+        self.refresh()
+
     def refresh(self) -> None:
         """Show the ticks of the curve editor's shown channels and its key selection."""
         self._align()
+        self._drawn = self.document.motion
         now = ticks(self.document.motion, self.editor.shown_channels(), self.editor.selected_keys)
         last = self.ticks
         if np.array_equal(now.times, last.times) and np.array_equal(now.selected, last.selected) \

@@ -6,6 +6,7 @@ import numpy as np
 from PySide6.QtCore import QPointF, Qt
 from PySide6.QtWidgets import QApplication
 
+from engine.model.curves import Channel
 from tests.app.ui_events import drag, mouse_press, mouse_release, plot_pixel
 
 WAIST, CHEST = ("waist", "x"), ("chest", "x")
@@ -93,3 +94,21 @@ def test_p_on_the_strip_then_a_drag_sets_the_preview_range(window) -> None:  # t
     assert window.playhead.preview == PreviewRange(4.0, 20.0)
     assert window.document.motion is before and window.document.undo_stack.count() == 0
     assert not window.curve_editor.navigation.boxing
+
+
+def test_a_rate_change_keeps_the_ticks_a_key_edit_recomputes_them(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """The strip reads the document's MotionChange: a rate slider leaves every key alone."""
+    from app.studio.curves import dope_strip
+
+    _strip_window(window)
+    calls: list[int] = []
+    real = dope_strip.ticks
+    monkeypatch.setattr(dope_strip, "ticks", lambda *args: calls.append(1) or real(*args))
+    document = window.document
+    document.apply(document.motion.with_settings(document.motion.settings.updated(a_rate=0.9)), "a_rate")
+    assert calls == []
+    channel = document.motion.rotations[WAIST]
+    values = channel.values.copy()
+    values[1] += 5.0
+    document.apply(document.motion.with_channel("waist", "x", Channel.make(channel.times, values)), "key")
+    assert calls == [1]

@@ -72,7 +72,7 @@ def measure(keys: str) -> dict[str, Any]:
     from PySide6.QtWidgets import QApplication, QStyle, QStyleOptionSlider
 
     from app.studio.curves.curve_tools import FILTERS
-    from benchmarks.bench_studio import CAPTURE_SELECTED, CMU, _open_studio
+    from benchmarks.bench_studio import CAPTURE_SELECTED, CMU, StepClock, _open_studio
     from engine.edits import filters
     from engine.edits.tween import TOOL_NAMES, tween_keys
     from engine.formats.bvh import load_bvh
@@ -84,39 +84,15 @@ def measure(keys: str) -> dict[str, Any]:
     editor_view = editor.plot.viewport()
     figures: dict[str, Any] = {}
 
-    def settle() -> None:
-        for _ in range(3):
-            app.processEvents()
-        finish_gl()
-
+    clock = StepClock(app, viewport, counter, finish_gl)
+    settle = clock.settle
     bar = editor.curve_tools.tween_bar
 
     def timed(step: Any) -> tuple[float, float]:
-        """Wall and CPU seconds from ``step()`` until the editor and the viewport repainted."""
-        before, before_gl = counter.counts.get(editor_view, 0), viewport.paint_count
-        wall, cpu = time.perf_counter(), time.process_time()
-        step()
-        deadline = wall + 5.0
-        while time.perf_counter() < deadline:
-            app.processEvents()
-            if viewport.paint_count > before_gl and counter.counts.get(editor_view, 0) > before:
-                app.processEvents()
-                finish_gl()
-                return time.perf_counter() - wall, time.process_time() - cpu
-        painted = counter.counts.get(editor_view, 0) - before
-        raise RuntimeError(f"the studio did not repaint within 5 s (editor {painted}, viewport "
-                           f"{viewport.paint_count - before_gl} paints; slider {bar.slider.value()})")
+        return clock.timed(step, (editor_view,))
 
     def record(name: str, steps: list[Any]) -> None:
-        walls, cpus = [], []
-        for i, step in enumerate(steps):
-            w, c = timed(step)
-            if i >= WARMUP:
-                walls.append(w)
-                cpus.append(c)
-        figures[name] = {"ms": statistics.median(walls) * 1e3, "cpu_ms": statistics.median(cpus) * 1e3,
-                         "samples": len(walls)}
-        settle()
+        clock.record(figures, name, steps, (editor_view,), WARMUP)
 
     def send(widget: Any, kind: Any, pos: Any, button: Any, buttons: Any) -> None:
         event = QMouseEvent(kind, pos, QPointF(widget.mapToGlobal(pos.toPoint())), button, buttons,

@@ -22,11 +22,9 @@ thread: llvmpipe's rasteriser threads too):
 from __future__ import annotations
 
 import json
-import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +33,7 @@ from benchmarks.bench_studio import (
     CMU,
     ROOT,
     SLIDER_BUDGET_MS,
+    StepClock,
     _environment,
     _open_studio,
 )
@@ -70,39 +69,15 @@ def measure() -> dict[str, Any]:
     editor_view = editor.plot.viewport()
     figures: dict[str, Any] = {}
 
-    def settle() -> None:
-        for _ in range(3):
-            app.processEvents()
-        finish_gl()
+    clock = StepClock(app, viewport, counter, finish_gl)
+    settle = clock.settle
 
     def timed(step: Any) -> tuple[float, float]:
-        before = counter.counts.get(editor_view, 0)
-        before_gl = viewport.paint_count
-        wall, cpu = time.perf_counter(), time.process_time()
-        step()
-        deadline = wall + 5.0
-        while time.perf_counter() < deadline:
-            app.processEvents()
-            if viewport.paint_count > before_gl and counter.counts.get(editor_view, 0) > before:
-                app.processEvents()
-                finish_gl()
-                return time.perf_counter() - wall, time.process_time() - cpu
-        raise RuntimeError("the studio did not repaint within 5 s")
+        return clock.timed(step, (editor_view,))
 
     def record(name: str, steps: list[Any], before: Any = None) -> None:
         """Time each of ``steps``; ``before()`` (untimed, settled) runs ahead of each."""
-        walls, cpus = [], []
-        for i, step in enumerate(steps):
-            if before is not None:
-                before()
-                settle()
-            w, c = timed(step)
-            if i >= WARMUP:
-                walls.append(w)
-                cpus.append(c)
-        figures[name] = {"ms": statistics.median(walls) * 1e3, "cpu_ms": statistics.median(cpus) * 1e3,
-                         "samples": len(walls)}
-        settle()
+        clock.record(figures, name, steps, (editor_view,), WARMUP, before)
 
     left, none = Qt.MouseButton.LeftButton, Qt.MouseButton.NoButton
 

@@ -438,6 +438,59 @@ PLAYBACK_SECONDS = 3.0
 PLAYBACK_BUDGET_FPS = 60.0
 
 
+class StepClock:
+    """Times studio steps in a measuring child (the curve tools' and navigation's benchmarks):
+    from a step until the given plot views and the viewport have repainted, GL finished, in
+    wall and CPU seconds (``time.process_time``: every thread, llvmpipe's too). ``counter``,
+    ``finish_gl`` as :func:`_open_studio` returns them."""
+
+    def __init__(self, app: Any, viewport: Any, counter: Any, finish_gl: Any) -> None:
+        self.app, self.viewport, self.counter, self.finish_gl = app, viewport, counter, finish_gl
+
+    def settle(self) -> None:
+        """Whatever the last step queued, done."""
+        for _ in range(3):
+            self.app.processEvents()
+        self.finish_gl()
+
+    def timed(self, step: Any, views: tuple[Any, ...]) -> tuple[float, float]:
+        """Wall and CPU seconds from ``step()`` until ``views`` and the viewport repainted."""
+        counts = self.counter.counts
+        before, before_gl = [counts.get(v, 0) for v in views], self.viewport.paint_count
+        wall, cpu = time.perf_counter(), time.process_time()
+        step()
+        deadline = wall + 5.0
+        while time.perf_counter() < deadline:
+            self.app.processEvents()
+            if self.viewport.paint_count > before_gl and all(
+                    counts.get(v, 0) > b for v, b in zip(views, before, strict=True)):
+                self.app.processEvents()
+                self.finish_gl()
+                return time.perf_counter() - wall, time.process_time() - cpu
+        unpainted = [type(v.parent()).__name__ for v, b in zip(views, before, strict=True)
+                     if counts.get(v, 0) <= b]
+        if self.viewport.paint_count <= before_gl:
+            unpainted.append("viewport")
+        raise RuntimeError(f"the studio did not repaint within 5 s (not painted: {', '.join(unpainted)})")
+
+    def record(self, figures: dict[str, Any], name: str, steps: list[Any], views: tuple[Any, ...],
+               warmup: int, before: Any = None) -> None:
+        """Time each of ``steps`` (``before()``, untimed and settled, ahead of each); the medians
+        after the first ``warmup`` into ``figures[name]``: ``ms``, ``cpu_ms``, ``samples``."""
+        walls, cpus = [], []
+        for i, step in enumerate(steps):
+            if before is not None:
+                before()
+                self.settle()
+            w, c = self.timed(step, views)
+            if i >= warmup:
+                walls.append(w)
+                cpus.append(c)
+        figures[name] = {"ms": statistics.median(walls) * 1e3, "cpu_ms": statistics.median(cpus) * 1e3,
+                         "samples": len(walls)}
+        self.settle()
+
+
 def _open_studio(motion: object, name: str, selected: tuple[str, ...]) -> tuple[Any, Any, Any, Any]:
     """A studio window on ``motion`` as the user sees it (1600x1000, three objects selected,
     first paint done); returns the application, the window, a paint counter on the two

@@ -336,15 +336,21 @@ def piece_values(pieces: BezierPieces, piece: IntArray, query: FloatArray) -> Fl
         u /= width.take(k)
         np.clip(u, 0.0, 1.0, out=u)
         s = _solve_monotone_cubic(a1.take(k), a2.take(k), a3.take(k), u, b2.take(k), b3.take(k))
-        r = c3.take(k)
-        r *= s
-        r += c2.take(k)
-        r *= s
-        r += c1.take(k)
-        r *= s
-        r += v0.take(k)
-        out[start: start + _BLOCK] = r
+        out[start: start + _BLOCK] = horner_into(c3.take(k), s, c2.take(k), c1.take(k), v0.take(k))
     return out
+
+
+def horner_into(r: FloatArray, s: FloatArray, c2: FloatArray, c1: FloatArray, c0: FloatArray) -> FloatArray:
+    """The value cubic ``((r s + c2) s + c1) s + c0`` at parameters ``s``, computed in ``r`` (the
+    cubic coefficients, a fresh array the caller gives up: overwritten and returned), in this
+    order of operations (what every Bézier evaluation path shares, bit for bit)."""
+    r *= s
+    r += c2
+    r *= s
+    r += c1
+    r *= s
+    r += c0
+    return r
 
 
 #: A :func:`shape_table`: per piece its shape's row, per shape its first table entry and its
@@ -405,14 +411,7 @@ def table_values(pieces: BezierPieces, table: ShapeTable, piece: IntArray, offse
     index = np.maximum(offset, 0)  # never past the piece: its queries precede the next key
     index += start.take(inverse.take(piece))
     s = params.take(index)
-    r = c3.take(piece)
-    r *= s
-    r += c2.take(piece)
-    r *= s
-    r += c1.take(piece)
-    r *= s
-    r += v0.take(piece)
-    return r
+    return horner_into(c3.take(piece), s, c2.take(piece), c1.take(piece), v0.take(piece))
 
 
 #: Plain Newton steps every value takes first (from ``s = u``); a value whose residual is

@@ -59,6 +59,7 @@ from engine.model.bezier import (
     bezier_pieces,
     effective_handles,
     frozen_handles,
+    horner_into,
     piece_values,
     shape_table,
     table_values,
@@ -1065,13 +1066,9 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
             index += place
             ids = piece_ids[p0:p1]
             s = params.take(index)
-            r = np.repeat(c3.take(ids), runs_here)  # each piece's coefficient over its run
-            r *= s
-            r += np.repeat(c2.take(ids), runs_here)
-            r *= s
-            r += np.repeat(c1.take(ids), runs_here)
-            r *= s
-            r += np.repeat(v0.take(ids), runs_here)
+            r = horner_into(np.repeat(c3.take(ids), runs_here), s,  # each piece's coefficients over its run
+                            np.repeat(c2.take(ids), runs_here), np.repeat(c1.take(ids), runs_here),
+                            np.repeat(v0.take(ids), runs_here))
             flat = np.repeat(shift + channel[p0:p1] * row, runs_here)
             flat += place
             flat_dest[flat] = r

@@ -45,8 +45,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from benchmarks.bench_studio import XVFB_SCREEN, _Display, _environment
+from benchmarks.bench_studio import _Display, _environment
 from benchmarks.common import Row, median_seconds
+from benchmarks.scale_studio import capture_megabytes, memory_rows, run_module_child, stall_rows
 
 TITLE = "Production scale: a six-minute take, start-up, autosave stalls (CMU 01_01 x16)"
 COMMAND = ".venv/bin/python -m benchmarks.run bench_scale"
@@ -192,25 +193,7 @@ def _first_paints(args: list[str], repeats: int, env: dict[str, str]) -> tuple[l
 
 def _child(*args: str) -> dict[str, Any]:
     """Run ``python -m benchmarks.bench_scale ARGS`` with a display; its last JSON line."""
-    command = [sys.executable, "-m", "benchmarks.bench_scale", *args]
-    if not os.environ.get("DISPLAY"):
-        command = ["xvfb-run", "-a", "-s", XVFB_SCREEN, *command]
-    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=_environment(), timeout=1200)
-    if done.returncode != 0:
-        last = done.stderr.strip().splitlines()[-3:]
-        raise RuntimeError(f"studio benchmark {' '.join(args[:1])} failed: {last}")
-    line = [ln for ln in done.stdout.splitlines() if ln.startswith("{")][-1]
-    result: dict[str, Any] = json.loads(line)
-    return result
-
-
-def _capture_megabytes(path: Path) -> float:
-    from engine.formats.motion_json import load_motion_json
-
-    capture = load_motion_json(path).capture
-    assert capture is not None
-    arrays = [capture.frames, *capture.rotations.values(), *capture.translations.values()]
-    return sum(a.nbytes for a in arrays) / 2**20
+    return run_module_child("benchmarks.bench_scale", *args)
 
 
 def run() -> list[Row]:
@@ -293,7 +276,7 @@ def run() -> list[Row]:
             demo, _, demo_cpu = _first_paints([], 5, env)
             long_paint, long_mb, long_cpu = _first_paints([str(long_json)], 3, env)
         demo_s, long_s = statistics.median(demo), statistics.median(long_paint)
-        capture_mb = _capture_megabytes(long_json)
+        capture_mb = capture_megabytes(long_json)
         rows += [
             Row("studio launch to first paint, default demo", demo_s, "s", f"<= {DEMO_PAINT_BUDGET_S:g} s",
                 demo_s <= DEMO_PAINT_BUDGET_S, f"fresh processes: {', '.join(f'{t:.2f}' for t in demo)} s; "
@@ -308,7 +291,6 @@ def run() -> list[Row]:
                 "peak resident size, the interpreter, Qt and GL included)"),
         ]
         # Autosave stalls and the studio's memory at 1x, 4x and 16x (benchmarks.scale_studio).
-        from benchmarks.scale_studio import memory_rows, stall_rows
 
         take4, _ = long_take(folder, 4)
         four_json = folder / "four-times.json"

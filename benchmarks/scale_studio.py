@@ -35,7 +35,7 @@ MEMORY_BUDGET_RATIO = 3.0
 SETTLE_S = 3.0
 
 
-def _run_child(module: str, *args: str, env: dict[str, str] | None = None) -> dict[str, Any]:
+def run_module_child(module: str, *args: str, env: dict[str, str] | None = None) -> dict[str, Any]:
     """Run ``python -m MODULE ARGS`` with a display; its last JSON line."""
     command = [sys.executable, "-m", module, *args]
     env = dict(_environment() if env is None else env)
@@ -62,7 +62,7 @@ def stall_rows(files: dict[int, Path]) -> list[Row]:
     """The autosave rows for each ``{repeats: motion file}``."""
     rows: list[Row] = []
     for repeats, path in files.items():
-        stall = _run_child("benchmarks.bench_scale", "--stall", str(path))
+        stall = run_module_child("benchmarks.bench_scale", "--stall", str(path))
         label = f"{repeats}x"
         rows += [
             Row(f"baseline: longest heartbeat gap, studio idle ({label})", stall["idle_ms"], "ms", "", None,
@@ -88,11 +88,11 @@ def stall_rows(files: dict[int, Path]) -> list[Row]:
 
 def memory_rows(files: dict[int, Path]) -> list[Row]:
     """The memory rows for each ``{repeats: motion file}``, beside the studio on the demo."""
-    base = _run_child("benchmarks.scale_studio", "--memory", "")
+    base = run_module_child("benchmarks.scale_studio", "--memory", "")
     rows = [Row("baseline: studio on the default demo, resident memory", base["rss_mb"], "MB", "", None,
                 f"peak {base['peak_mb']:.0f} MB: the interpreter, Qt, GL, fonts (the fixed cost)")]
     for repeats, path in files.items():
-        got = _run_child("benchmarks.scale_studio", "--memory", str(path))
+        got = run_module_child("benchmarks.scale_studio", "--memory", str(path))
         capture_mb = capture_megabytes(path)
         take = got["rss_mb"] - base["rss_mb"]
         peak = got["peak_mb"] - base["peak_mb"]

@@ -23,7 +23,7 @@ def test_the_rows_compare_each_length_with_its_floor(monkeypatch: pytest.MonkeyP
                     "slice_cpu_ms": 2.5, "slices": 300}
         return {"rss_mb": 200.0, "peak_mb": 260.0} if not args[1] else {"rss_mb": 230.0, "peak_mb": 400.0}
 
-    monkeypatch.setattr(scale_studio, "_run_child", child)
+    monkeypatch.setattr(scale_studio, "run_module_child", child)
     monkeypatch.setattr(scale_studio, "capture_megabytes", lambda path: 10.0)
     files = {1: Path("one.json"), 16: Path("sixteen.json")}
     stalls = {r.name: r for r in scale_studio.stall_rows(files)}

@@ -137,10 +137,9 @@ def test_shapes_after_key_edits_equal_a_fresh_emphasize_bit_for_bit(seed: int, i
     assert_same_shapes(result.shapes, emphasize(motion).shapes)
 
 
-def test_a_drag_step_recomputes_from_the_kept_work(monkeypatch: pytest.MonkeyPatch) -> None:
-    motion = _motion(3, "pchip")
-    result = emphasize(motion)
-    _ = result.shapes
+
+def _spy_kept_work(monkeypatch: pytest.MonkeyPatch) -> list[bool]:
+    """Per call of the kept-work path (shape_work_after), whether it applied."""
     taken: list[bool] = []
     real = work_module.shape_work_after
 
@@ -150,6 +149,13 @@ def test_a_drag_step_recomputes_from_the_kept_work(monkeypatch: pytest.MonkeyPat
         return done
 
     monkeypatch.setattr(work_module, "shape_work_after", spy)
+    return taken
+
+def test_a_drag_step_recomputes_from_the_kept_work(monkeypatch: pytest.MonkeyPatch) -> None:
+    motion = _motion(3, "pchip")
+    result = emphasize(motion)
+    _ = result.shapes
+    taken = _spy_kept_work(monkeypatch)
     channel = motion.rotations[("shin", "y")]
     i = len(channel) // 2
     for step in range(4):
@@ -178,15 +184,7 @@ def test_many_changed_keys_are_computed_afresh_and_equal(monkeypatch: pytest.Mon
     motion = _motion(3, "pchip")
     result = emphasize(motion)
     _ = result.shapes
-    taken: list[bool] = []
-    real = work_module.shape_work_after
-
-    def spy(*args: Any) -> Any:
-        done = real(*args)
-        taken.append(done is not None)
-        return done
-
-    monkeypatch.setattr(work_module, "shape_work_after", spy)
+    taken = _spy_kept_work(monkeypatch)
     channel = motion.rotations[("shin", "y")]
     values = channel.values.copy()
     values[len(values) // 2] += 1.0  # one key: the work is built (and kept) by this step
@@ -210,15 +208,7 @@ def test_an_edit_all_along_a_channel_is_redone_whole(monkeypatch: pytest.MonkeyP
     motion = motion.with_channel("shin", "y", Channel.make(times, values))
     result = emphasize(motion)
     _ = result.shapes
-    taken: list[bool] = []
-    real = work_module.shape_work_after
-
-    def spy(*args: Any) -> Any:
-        done = real(*args)
-        taken.append(done is not None)
-        return done
-
-    monkeypatch.setattr(work_module, "shape_work_after", spy)
+    taken = _spy_kept_work(monkeypatch)
     for step in range(2):
         changed = values.copy()
         changed[1::2] += 2.0 * (step + 1)

@@ -137,7 +137,6 @@ def test_shapes_after_key_edits_equal_a_fresh_emphasize_bit_for_bit(seed: int, i
     assert_same_shapes(result.shapes, emphasize(motion).shapes)
 
 
-
 def _spy_kept_work(monkeypatch: pytest.MonkeyPatch) -> list[bool]:
     """Per call of the kept-work path (shape_work_after), whether it applied."""
     taken: list[bool] = []

@@ -1,0 +1,98 @@
+"""The engine's share of an edit step on every motion file of a corpus (default
+``../shared/data``: BVH and glTF from several writers): a key drag, every rate slider, a tween
+of three objects' keys and a modal grab of nine channels' keys. Each step is what the studio's
+document asks of the engine (``EditSession.emphasize``, the shapes, a one-frame sample), CPU
+time (``time.process_time``), the median after three warm-up steps. The rest of a studio step
+is the repaint (``bench_studio``'s rows measure the whole step on the CMU capture).
+
+Run: ``.venv/bin/python -m benchmarks.corpus_steps [FOLDER]``.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from engine.edits.selection import KeyRef
+from engine.edits.transform import grab_keys
+from engine.edits.tween import tween_keys
+from engine.formats.io import load_motion
+from engine.incremental.session import EditSession
+from engine.model.curves import Channel
+from engine.model.motion import Motion
+
+CORPUS = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
+SUFFIXES = (".bvh", ".glb", ".gltf")
+STEPS = 15
+WARMUP = 3
+
+
+def _median_ms(step: Callable[[int], None], steps: int = STEPS) -> float:
+    times = []
+    for i in range(steps):
+        start = time.process_time()
+        step(i)
+        times.append(time.process_time() - start)
+    return statistics.median(times[WARMUP:]) * 1e3
+
+
+def engine_steps(motion: Motion, steps: int = STEPS) -> dict[str, float]:
+    """Milliseconds of engine CPU per step of each gesture on ``motion`` (not modified), at
+    shape rate 0.01 (so equation 7 runs too)."""
+    motion = motion.with_settings(motion.settings.updated(shape_rate=0.01))
+    keys = sorted(motion.channel_keys(), key=lambda k: -len(motion.rotations[k]))
+    key = keys[0]  # the channel with the most keys
+    lo, hi = motion.frame_range()
+    session = EditSession()
+
+    def edit(m: Motion) -> None:
+        result = session.emphasize(m)
+        _ = result.shapes
+        session.sample([lo + 0.4 * (hi - lo)])
+
+    edit(motion)
+    channel = motion.rotations[key]
+    mid = len(channel) // 2
+
+    def drag(i: int) -> None:
+        values = channel.values.copy()
+        values[mid] += 0.5 * (i % 7 + 1)
+        edit(motion.with_channel(key[0], key[1], Channel.make(channel.times, values, channel.modes,
+                                                              channel.handles, channel.extrapolation)))
+
+    def slider(field: str, base: float) -> Callable[[int], None]:
+        def step(i: int) -> None:
+            edit(motion.with_settings(motion.settings.updated(**{field: base + 0.01 * (i % 5 + 1)})))
+
+        return step
+
+    objects = list(dict.fromkeys(k[0] for k in keys))[:3]
+    nine = [k for k in keys if k[0] in objects][:9]
+    every_other: set[KeyRef] = {(k, j) for k in nine for j in range(1, len(motion.rotations[k]) - 1, 2)}
+    every: set[KeyRef] = {(k, j) for k in nine for j in range(len(motion.rotations[k]))}
+    return {
+        "key drag": _median_ms(drag, steps),
+        "t_rate slider": _median_ms(slider("t_rate", 0.4), steps),
+        "a_rate slider": _median_ms(slider("a_rate", 0.4), steps),
+        "shape-rate slider": _median_ms(slider("shape_rate", 0.02), steps),
+        "tween, 3 objects": _median_ms(lambda i: edit(tween_keys(motion, every_other, "tween",
+                                                                 -0.5 + 0.1 * (i % 7)).motion), steps),
+        "modal grab, 9 channels": _median_ms(lambda i: edit(grab_keys(motion, every, 0.0,
+                                                                      0.3 * (i % 7 + 1)).motion), steps),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    folder = Path(args[0]) if args else CORPUS
+    for path in sorted(p for p in folder.iterdir() if p.suffix.lower() in SUFFIXES):
+        row = engine_steps(load_motion(path))
+        print(f"{path.name:26s} " + "  ".join(f"{name} {ms:.2f} ms" for name, ms in row.items()), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

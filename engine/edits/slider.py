@@ -1,0 +1,107 @@
+"""The modal mouse slider of the tween tools, Blender's way (issue 26).
+
+Blender's Graph Editor slider operators (Key > Blend: Breakdown, Blend to Neighbor, Push Pull,
+Ease, ...; Alt+D there) run modally: the factor follows the mouse left and right with no button
+held, typed numbers set it exactly, Ctrl snaps it to steps, Shift slows it, a left click or
+Enter confirms and a right click or Escape cancels. This module is that mapping without Qt
+(Blender's ``ED_slider``, ``editors/util/ed_draw.cc``), for the four tween rules of
+:mod:`engine.edits.tween`, whose amount runs from -1 to 1:
+
+- the mouse: ``SLIDE_PIXELS`` (300) pixels cover the whole range, as Blender's
+  ``SLIDE_PIXEL_DISTANCE`` does, so one pixel is ``2 / 300`` of the amount; with Shift held
+  each pixel counts an eighth (Blender's precision mode); the amount starts at 0 (where the
+  blend, push and ease rules change nothing) and is clamped to -1..1 (the tween rules take no
+  overshoot: Blender's E toggle has no counterpart here);
+- Ctrl held: the amount is rounded to a tenth (Blender's 10 % increments);
+- typed: the number is a percentage (Blender's NumInput for a factor: ``50`` is 0.5), which
+  replaces the mouse's amount (clamped to -100..100 %), never snapped.
+
+The state is a small immutable record; each event gives a new one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from engine.edits.transform import parse_typed
+
+#: Pixels of mouse travel from -100 % to +100 % (Blender's ``SLIDE_PIXEL_DISTANCE``, 300 at 1x).
+SLIDE_PIXELS = 300.0
+#: Shift: each pixel counts this fraction (Blender's precision mode divides by 8).
+PRECISION = 1.0 / 8.0
+#: Ctrl: the amount is rounded to multiples of this (Blender's 10 % increments).
+INCREMENT = 0.1
+LOW, HIGH = -1.0, 1.0
+
+
+@dataclass(frozen=True)
+class SliderState:
+    """One modal slider: ``raw`` the accumulated mouse amount (unclamped, as Blender's
+    ``raw_factor``), ``last_x`` the mouse's last x (pixels), ``typed`` the typed text and
+    ``increments`` whether Ctrl is held."""
+
+    raw: float = 0.0
+    last_x: float = 0.0
+    typed: str = ""
+    increments: bool = False
+
+    @staticmethod
+    def start(x: float) -> SliderState:
+        """A slider at 0 with the mouse at ``x`` (pixels)."""
+        return SliderState(0.0, float(x))
+
+    def moved(self, x: float, precision: bool = False) -> SliderState:
+        """The mouse at ``x`` (pixels); ``precision`` (Shift) counts the travel an eighth."""
+        delta = (float(x) - self.last_x) * (HIGH - LOW) / SLIDE_PIXELS
+        if precision:
+            delta *= PRECISION
+        return replace(self, raw=self.raw + delta, last_x=float(x))
+
+    def with_increments(self, on: bool) -> SliderState:
+        """Ctrl pressed (``on``) or released."""
+        return replace(self, increments=bool(on))
+
+    def typed_key(self, key: str) -> SliderState:
+        """One typed key: a digit, ``.`` (one), ``-`` (negates the number), or ``backspace``
+        (the last character); any other text leaves the state as it is."""
+        text = self.typed
+        if key.isdigit() and len(key) == 1:
+            text += key
+        elif key in (".", ","):
+            text += "" if "." in text else "."
+        elif key == "-":
+            text = text[1:] if text.startswith("-") else "-" + text
+        elif key == "backspace":
+            text = text[:-1]
+        return replace(self, typed=text)
+
+    def typed_amount(self) -> float | None:
+        """The typed percentage as an amount (clamped to -1..1), None while nothing is typed
+        that is a number."""
+        value = parse_typed(self.typed)
+        if value is None:
+            return None
+        return min(HIGH, max(LOW, value / 100.0))
+
+    def amount(self) -> float:
+        """The amount the tween rule takes now: the typed one, else the mouse's clamped to
+        -1..1 and, with Ctrl, rounded to a tenth."""
+        typed = self.typed_amount()
+        if typed is not None:
+            return typed
+        value = min(HIGH, max(LOW, self.raw))
+        if self.increments:
+            value = round(value / INCREMENT) * INCREMENT
+        return 0.0 if value == 0.0 or not math.isfinite(value) else float(value)
+
+    def percent_text(self) -> str:
+        """The amount as Blender's header shows it (``-40 %``), with the typed text."""
+        percent = round(self.amount() * 100.0) or 0  # never "-0 %"
+        text = f"{percent:+d} %"
+        if self.typed:
+            text += f" [typed {self.typed}]"
+        return text
+
+
+__all__ = ["INCREMENT", "PRECISION", "SLIDE_PIXELS", "SliderState"]

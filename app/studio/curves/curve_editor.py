@@ -343,6 +343,9 @@ class CurveEditor(QWidget):
         from app.studio.curves.curve_tools import CurveTools
 
         self.curve_tools = CurveTools(self)  # the tween bar above the plot, filters (Curve tools menu)
+        from app.studio.curves.modal_tween import ModalTween
+
+        self.modal_tween = ModalTween(self)  # Alt+D, Shift+Alt+1..4: the tween tools with the mouse, modal
         # The originals (with the curve names) and the axes (with the grid) in the plot's
         # static layer, in the order pyqtgraph stacks them (the axes over the view).
         plot_item = self.plot.getPlotItem()

@@ -23,10 +23,11 @@ step), so cancelling gives that motion back exactly.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from engine.edits.handles import HandleDrag, Side
 from engine.edits.selection import KeyRef
@@ -179,4 +180,48 @@ class HandlesDrag:
         return f"Move {len(self.handles)} handles"
 
 
-__all__ = ["HandleRef", "HandlesDrag"]
+def handles_in_box(shown: Sequence[HandleRef], points: npt.ArrayLike, time_range: tuple[float, float],
+                   value_range: tuple[float, float]) -> frozenset[HandleRef]:
+    """The handles among ``shown`` whose ends lie inside a box, edges included (either order).
+
+    Parameters
+    ----------
+    shown
+        The handles drawn (the caller's obligation: those of the selected Bézier keys).
+    points
+        ``(len(shown), 2)`` their ends' (time, value), as drawn.
+    time_range, value_range
+        The box's two edges in time and in value.
+    """
+    xy = np.asarray(points, dtype=float).reshape(-1, 2)
+    if xy.shape[0] != len(shown):
+        raise EditError(f"{len(shown)} handles but {xy.shape[0]} handle ends")
+    t0, t1 = sorted(time_range)
+    v0, v1 = sorted(value_range)
+    inside = (xy[:, 0] >= t0) & (xy[:, 0] <= t1) & (xy[:, 1] >= v0) & (xy[:, 1] <= v1)
+    return frozenset(shown[i] for i in np.flatnonzero(inside))
+
+
+def select_handles(current: Iterable[HandleRef], hits: Iterable[HandleRef], mode: str) -> frozenset[HandleRef]:
+    """The handle selection after a click or box (as key selection does,
+    :func:`engine.edits.selection.combine`): ``replace`` (a click, a box), ``add`` (a Shift
+    box), ``remove`` (a Ctrl box) or ``toggle`` (a Shift click).
+
+    Raises
+    ------
+    EditError
+        For another mode.
+    """
+    now, new = frozenset(current), frozenset(hits)
+    if mode == "replace":
+        return new
+    if mode == "add":
+        return now | new
+    if mode == "remove":
+        return now - new
+    if mode == "toggle":
+        return now ^ new
+    raise EditError(f"unknown selection mode {mode!r}; known: replace, add, remove, toggle")
+
+
+__all__ = ["HandleRef", "HandlesDrag", "handles_in_box", "select_handles"]

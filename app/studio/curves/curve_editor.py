@@ -401,6 +401,9 @@ class CurveEditor(QWidget):
 
         self.bezier_handles = BezierHandles(self)
         self.keys_selected.connect(self.bezier_handles.refresh)
+        from app.studio.curves.handle_selection import HandleSelection  # selected handles move together
+
+        self.handle_selection = HandleSelection(self)
         from app.studio.curves.extrapolation_menu import ExtrapolationMenu  # pre/post infinity, Shift+E
 
         self.extrapolation = ExtrapolationMenu(self)

@@ -23,9 +23,9 @@ from PySide6.QtWidgets import QMenu, QWidget
 
 from app.studio.curves.pg_scatter import CachedBoundsScatter, points_at
 from engine.edits.drag import DragSession
+from engine.edits.handle_group import HandlesDrag
 from engine.edits.handles import (
     HANDLE_CHOICES,
-    HandleDrag,
     Side,
     handle_types_of,
     set_handle_type,
@@ -37,6 +37,7 @@ from engine.model.bezier import HandleType
 
 if TYPE_CHECKING:
     from app.studio.curves.curve_editor import CurveEditor
+    from app.studio.curves.handle_selection import HandleSelection
 
 HANDLE_PEN = pg.mkPen(225, 225, 225, 200, width=1.0)
 END_BRUSH = pg.mkBrush(235, 235, 235)
@@ -56,12 +57,15 @@ class HandleEnds(CachedBoundsScatter):
         The button was released.
     drag_cancelled()
         A right click during the drag.
+    clicked(ref, side, modifiers)
+        A left click on a handle end (app.studio.curves.handle_selection selects it).
     """
 
     drag_started = Signal(object, str)
     drag_moved = Signal(float, float)
     drag_finished = Signal()
     drag_cancelled = Signal()
+    clicked = Signal(object, str, object)
 
     def __init__(self) -> None:
         super().__init__(size=8, pen=pg.mkPen(30, 30, 34), brush=END_BRUSH, pxMode=True, hoverable=False)
@@ -84,10 +88,13 @@ class HandleEnds(CachedBoundsScatter):
             self.dragging = False
             self.drag_cancelled.emit()
             return
-        if self.end_at(ev.pos()) is None:
+        hit = self.end_at(ev.pos())
+        if hit is None:
             ev.ignore()
             return
-        ev.accept()  # a click on a handle end keeps the selection
+        ev.accept()  # a click on a handle end keeps the key selection
+        if ev.button() == Qt.MouseButton.LeftButton:
+            self.clicked.emit(hit[0], hit[1], ev.modifiers())
 
     def mouseDragEvent(self, ev: Any) -> None:  # noqa: N802 (Qt override)
         if ev.isStart():
@@ -120,7 +127,8 @@ class BezierHandles(QObject):
         self.ends = HandleEnds()
         for item in (self.lines, self.ends):
             editor.plot.addItem(item, ignoreBounds=True)
-        self.drag: HandleDrag | None = None
+        self.drag: HandlesDrag | None = None
+        self.selection: HandleSelection | None = None  # the selected handles (handle_selection) set it
         self.last_menu: QMenu | None = None  # the V menu shown last (tests read it)
         self.shown: list[tuple[KeyRef, Side]] = []  # the drawn ends, in point order
         self.ends.drag_started.connect(self.begin_drag)
@@ -181,10 +189,13 @@ class BezierHandles(QObject):
             self.editor.message.emit(f"{ref[0][0]}.{ref[0][1]} is locked")
             return
         motion = self.editor.document.motion
-        self.drag = HandleDrag.start(motion, ref, "left" if side == "left" else "right")
+        grabbed: tuple[KeyRef, Side] = (ref, "left" if side == "left" else "right")
+        # Every selected handle moves with the grabbed one (app.studio.curves.handle_selection).
+        self.drag = (self.selection.drag_for(grabbed) if self.selection is not None
+                     else HandlesDrag.start(motion, [grabbed]))
         self.editor.document.begin_gesture()
-        # The dragged channel in the editor's live items, as a key drag draws its channels.
-        self.editor.live_drag(DragSession.start(motion, {ref}, ref))
+        # The dragged channels in the editor's live items, as a key drag draws its channels.
+        self.editor.live_drag(DragSession.start(motion, self.drag.keys, ref))
 
     def drag_to(self, dt: float, dv: float) -> None:
         """Move the dragged handle by ``(dt, dv)`` from where the drag started (live preview)."""
@@ -196,7 +207,7 @@ class BezierHandles(QObject):
         drag, self.drag = self.drag, None
         if drag is not None:
             self.editor.live_drag(None)
-            self.editor.document.end_gesture(f"Move handle of {drag.key[0]}.{drag.key[1]} key {drag.index}")
+            self.editor.document.end_gesture(drag.label())
 
     def cancel_drag(self) -> bool:
         """Abandon the drag (Escape, a right click); True when one was open."""

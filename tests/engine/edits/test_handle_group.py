@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from engine.edits.handle_group import HandlesDrag
+from engine.edits.handle_group import HandlesDrag, handles_in_box, select_handles
 from engine.edits.handles import HandleDrag, set_handle_type
 from engine.errors import EditError
 from engine.model.bezier import ALIGNED, FREE, LEFT_TYPE, RIGHT_TYPE, VECTOR
@@ -118,3 +118,20 @@ def test_bad_starts_are_refused() -> None:
         HandlesDrag.start(motion, [((ARM, 1), "middle")])  # type: ignore[list-item]
     with pytest.raises(EditError, match="not among"):
         HandlesDrag.start(motion, [((ARM, 1), "left")], ((ARM, 2), "left"))
+
+
+def test_handles_in_a_box_and_the_selection_modes() -> None:
+    shown = [((ARM, 1), "left"), ((ARM, 1), "right"), ((LEG, 1), "left")]
+    points = [[6.0, 30.0], [14.0, 30.0], [8.0, -5.0]]
+    assert handles_in_box(shown, points, (15.0, 5.0), (25.0, 31.0)) == {shown[0], shown[1]}
+    assert handles_in_box(shown, points, (8.0, 8.0), (-5.0, -5.0)) == {shown[2]}  # edges included
+    assert handles_in_box([], np.zeros((0, 2)), (0.0, 1.0), (0.0, 1.0)) == frozenset()
+    with pytest.raises(EditError, match="3 handles but 2"):
+        handles_in_box(shown, points[:2], (0.0, 1.0), (0.0, 1.0))
+    a, b, c = shown
+    assert select_handles({a}, {b}, "replace") == {b}
+    assert select_handles({a}, {b}, "add") == {a, b}
+    assert select_handles({a, b}, {b, c}, "remove") == {a}
+    assert select_handles({a, b}, {b, c}, "toggle") == {a, c}
+    with pytest.raises(EditError, match="unknown selection mode"):
+        select_handles({a}, {b}, "xor")

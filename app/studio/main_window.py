@@ -472,7 +472,8 @@ class MainWindow(QMainWindow):
         self.navigation_menu = NavigationMenu(self.curve_editor.navigation, self)  # key jumps, preview range
         bar.addMenu(self.navigation_menu)
         self.curve_tools_menu = self.curve_editor.curve_tools.menu(self)  # tween tools, filters
-        self.curve_tools_menu.addMenu(self.curve_editor.modal_tween.blend_menu(self.curve_tools_menu))  # Alt+D
+        blend = self.curve_editor.modal_tween.blend_menu(self.curve_tools_menu)  # Alt+D: modal tween tools
+        self.curve_tools_menu.addMenu(blend)
         bar.addMenu(self.curve_tools_menu)
         channel_menu = bar.addMenu("&Channel")  # pre and post infinity (Shift+E in the curves)
         self.extrapolation_menu = self.curve_editor.extrapolation.menu(self)

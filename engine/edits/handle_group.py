@@ -67,7 +67,10 @@ def _start_rows(motion: Motion, key: ChannelKey, sides_by_index: dict[int, froze
         rows[index] = HandleDrag.start(motion, (key, index), "left").rows[index]
         for column in (LEFT_TYPE, RIGHT_TYPE):
             code = stored[index, column]
-            rows[index, column] = ALIGNED if code in (AUTO, AUTO_CLAMPED) else FREE if code == VECTOR else code
+            if code in (AUTO, AUTO_CLAMPED):
+                rows[index, column] = ALIGNED
+            elif code == VECTOR:
+                rows[index, column] = FREE
     rows.setflags(write=False)
     return rows
 
@@ -199,10 +202,11 @@ def handles_in_box(shown: Sequence[HandleRef], points: npt.ArrayLike, time_range
     t0, t1 = sorted(time_range)
     v0, v1 = sorted(value_range)
     inside = (xy[:, 0] >= t0) & (xy[:, 0] <= t1) & (xy[:, 1] >= v0) & (xy[:, 1] <= v1)
-    return frozenset(shown[i] for i in np.flatnonzero(inside))
+    return frozenset(shown[int(i)] for i in np.flatnonzero(inside))
 
 
-def select_handles(current: Iterable[HandleRef], hits: Iterable[HandleRef], mode: str) -> frozenset[HandleRef]:
+def select_handles(current: Iterable[HandleRef], hits: Iterable[HandleRef],
+                   mode: str) -> frozenset[HandleRef]:
     """The handle selection after a click or box (as key selection does,
     :func:`engine.edits.selection.combine`): ``replace`` (a click, a box), ``add`` (a Shift
     box), ``remove`` (a Ctrl box) or ``toggle`` (a Shift click).

@@ -42,12 +42,10 @@ CTRL, SHIFT, ALT = (Qt.KeyboardModifier.ControlModifier, Qt.KeyboardModifier.Shi
                     Qt.KeyboardModifier.AltModifier)
 LABELS = dict(TOOLS)
 #: Shift+Alt+1..4: with Shift a keyboard may report the shifted character (US: ! @ # $).
-START_KEYS: dict[int, TweenTool] = {}
-for _tool, _keys in zip((t for t, _l in TOOLS), ((Qt.Key.Key_1, Qt.Key.Key_Exclam), (Qt.Key.Key_2, Qt.Key.Key_At),
-                                                  (Qt.Key.Key_3, Qt.Key.Key_NumberSign),
-                                                  (Qt.Key.Key_4, Qt.Key.Key_Dollar)), strict=True):
-    for _key in _keys:
-        START_KEYS[int(_key)] = _tool
+_SHIFTED = ((Qt.Key.Key_1, Qt.Key.Key_Exclam), (Qt.Key.Key_2, Qt.Key.Key_At),
+            (Qt.Key.Key_3, Qt.Key.Key_NumberSign), (Qt.Key.Key_4, Qt.Key.Key_Dollar))
+START_KEYS: dict[int, TweenTool] = {
+    int(key): tool for (tool, _label), keys in zip(TOOLS, _SHIFTED, strict=True) for key in keys}
 TYPED = {int(getattr(Qt.Key, f"Key_{d}")): str(d) for d in range(10)}
 TYPED.update({int(Qt.Key.Key_Period): ".", int(Qt.Key.Key_Comma): ".", int(Qt.Key.Key_Minus): "-",
               int(Qt.Key.Key_Backspace): "backspace"})
@@ -227,7 +225,8 @@ class ModalTween(QObject):
     def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt override)
         kind = event.type()
         if watched is self.editor.plot:
-            if kind == QEvent.Type.ShortcutOverride and isinstance(event, QKeyEvent) and self.takes_key(event):
+            overrides = kind == QEvent.Type.ShortcutOverride and isinstance(event, QKeyEvent)
+            if overrides and isinstance(event, QKeyEvent) and self.takes_key(event):
                 event.accept()
                 return True
             if kind == QEvent.Type.KeyPress and isinstance(event, QKeyEvent):

@@ -799,10 +799,15 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   T cycles the selected keys' interpolation (pchip, linear, constant, Bezier); N normalizes to -1..1;
   V sets the selected keys' handle type (Free, Vector, Aligned, Automatic, Auto Clamped);
   drag a selected Bezier key's handle end to shape it (aligned keep the other colinear);
+    click / Shift+click a handle end (or box it) to select handles: dragging a selected one
+    moves every selected handle by the same offset (Esc / right-click cancels);
   Shift+E extrapolation (Constant, Linear, Make Cyclic, with Offset, Clear Cyclic);
   right-click a key for its menu (interpolation, handle type, copy, delete);
   tween bar: Alt+1..4 tween / blend / push-pull / ease on the slider (drag it, or arrows and
   Page Up / Down; Return or release commits, Escape cancels); Alt+O smooths (Curve tools menu);
+  Shift+Alt+1..4 (or Alt+D, the Blend menu) the same tools with the mouse, no button held:
+    left / right sets the amount, Ctrl 10 % steps, Shift precise, type a percentage,
+    click or Enter confirms, right-click or Esc cancels;
   click the time ruler or drag the yellow line to scrub.
   Up / Down with no key selected, or Ctrl+Up / Ctrl+Down anywhere: jump to the next / previous key;
   Ctrl+P preview range (the selected keys, or drag a box; P on the key strip), Alt+P clears it;

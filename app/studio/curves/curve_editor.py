@@ -1230,10 +1230,12 @@ class CurveEditor(QWidget):
     def select_in_rect(self, rect: QRectF, mode: str = "replace") -> None:
         """Select the keys inside ``rect`` (view coordinates): replace the selection,
         ``add`` to it or ``remove`` from it (:func:`engine.edits.selection.combine`)."""
+        boxed = self.handle_selection.boxed(rect)  # the drawn handle ends inside (handle_selection)
         hits = sel.in_box(self.document.motion, self.editable_channels(),
                           (rect.left(), rect.right()), (rect.top(), rect.bottom()),
                           self.normalize.shown_key_values())
         self.set_key_selection(sel.combine(self.selected_keys, hits, mode))  # type: ignore[arg-type]
+        self.handle_selection.boxed_select(boxed, mode)
 
     def select_all(self) -> None:
         """Select every key of the editable shown channels (A, Ctrl+A)."""

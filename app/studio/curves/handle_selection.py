@@ -48,11 +48,8 @@ class HandleSelection(QObject):
         self.selected: frozenset[HandleRef] = frozenset()
         self.handles.selection = self
         self.handles.ends.clicked.connect(self.click)
-        # The box selects handles as well as keys: this slot runs the editor's key box itself,
-        # after noting which drawn handle ends the box holds (the keys' box redraws them).
-        box = editor.view_box.box_selected
-        box.disconnect(editor.select_in_rect)
-        box.connect(self.select_in_rect)
+        # The box selects handles as well as keys: the editor's select_in_rect asks boxed()
+        # before it selects the keys (which redraws the handles) and calls boxed_select() after.
         document = editor.document
         for signal in (document.changed, document.replaced, editor.keys_selected):
             signal.connect(self.refresh)  # after the handles' own refresh (connected before)
@@ -77,13 +74,17 @@ class HandleSelection(QObject):
         x, y = self.handles.ends.getData()
         return shown, np.column_stack([np.asarray(x, dtype=float), np.asarray(y, dtype=float)])
 
-    def select_in_rect(self, rect: QRectF, mode: str = "replace") -> None:
-        """A box: the keys as the editor selects them, and the drawn handle ends inside it."""
+    def boxed(self, rect: QRectF) -> frozenset[HandleRef]:
+        """The drawn handle ends inside a box (view coordinates), asked before the box
+        selects keys."""
         shown, points = self._drawn_ends()
-        boxed = handles_in_box(shown, points, (rect.left(), rect.right()), (rect.top(), rect.bottom()))
+        return handles_in_box(shown, points, (rect.left(), rect.right()), (rect.top(), rect.bottom()))
+
+    def boxed_select(self, boxed: frozenset[HandleRef], mode: str) -> None:
+        """After the box selected keys: the handle selection by ``mode`` (replace, add,
+        remove); the keys of boxed handles stay selected (their handles stay drawn)."""
         editor = self.editor
-        editor.select_in_rect(rect, mode)
-        if boxed and mode != "remove":  # their handles stay drawn: their keys stay selected
+        if boxed and mode != "remove":
             editor.set_key_selection(set(editor.selected_keys) | {ref for ref, _side in boxed})
         self.set_selected(select_handles(self.selected, boxed, mode))
 

@@ -67,6 +67,7 @@ class ModalTween(QObject):
         self._base: Motion | None = None
         self._keys: frozenset[KeyRef] = frozenset()
         self._mouse_x: float | None = None
+        self._previewed: float | None = None  # the amount the document shows
         self._swallow_release = False
         editor.plot.installEventFilter(self)
         editor.plot.viewport().installEventFilter(self)
@@ -100,6 +101,7 @@ class ModalTween(QObject):
             return False
         self.tool, self._base, self._keys = tool, motion, keys
         self.state = SliderState.start(self._mouse_now())
+        self._previewed = None
         editor.document.begin_gesture()
         editor.preview_live({key for key, _index in keys})  # drawn as dragged channels are
         self._update()
@@ -109,8 +111,13 @@ class ModalTween(QObject):
         base = self._base
         if base is None:
             return
+        amount = self.state.amount()
+        if amount == self._previewed:  # the same amount (a modifier pressed, the mouse within a step)
+            self.editor.message.emit(self.status())
+            return
+        self._previewed = amount
         try:
-            result = tween_keys(base, self._keys, self.tool, self.state.amount())
+            result = tween_keys(base, self._keys, self.tool, amount)
         except EditError as exc:
             self.editor.message.emit(str(exc))
             return
@@ -185,6 +192,8 @@ class ModalTween(QObject):
         """Every key during the gesture; Alt+D and Shift+Alt+1..4 otherwise."""
         if self._base is not None:
             return True
+        if self.editor.dragging():
+            return False  # a key drag or G / S / R owns the keys
         mods = self._mods(ev)
         return ((ev.key() == Qt.Key.Key_D and mods == ALT)
                 or (ev.key() in START_KEYS and mods == (SHIFT | ALT)))
@@ -193,6 +202,8 @@ class ModalTween(QObject):
         """A key press on the plot; True when it was the gesture's."""
         key = ev.key()
         if self._base is None:
+            if self.editor.dragging():
+                return False  # a key drag or G / S / R owns the keys
             mods = self._mods(ev)
             if key == Qt.Key.Key_D and mods == ALT:
                 self.open_menu()
@@ -208,7 +219,7 @@ class ModalTween(QObject):
         elif key == Qt.Key.Key_Control:
             self.state = self.state.with_increments(True)
             self._update()
-        elif key in TYPED:
+        elif key in TYPED and not self._mods(ev) & (CTRL | ALT):
             self.state = self.state.typed_key(TYPED[key])
             self._update()
         return True  # every key is the gesture's while it runs

@@ -151,3 +151,35 @@ def test_without_keys_nothing_starts(editor_window) -> None:  # type: ignore[no-
     assert not editor.modal_tween.active
     assert window.statusBar().currentMessage() == "select keys to tween between neighbours"
     assert not window.document.in_gesture()
+
+
+def test_other_keys_do_nothing_while_it_runs_and_losing_focus_cancels(ready) -> None:  # type: ignore[no-untyped-def]
+    window = ready
+    editor, document = window.curve_editor, window.document
+    before = document.motion
+    steps = document.undo_stack.count()
+    _at(window, 100.0)
+    _start(window, 3)
+    _at(window, 175.0)
+    previewed = document.motion
+    for key, mods in ((Qt.Key.Key_Delete, Qt.KeyboardModifier.NoModifier), (Qt.Key.Key_Z, CTRL),
+                      (Qt.Key.Key_G, Qt.KeyboardModifier.NoModifier), (Qt.Key.Key_3, SHIFT | ALT)):
+        QTest.keyClick(editor.plot, key, mods)
+    assert editor.modal_tween.active and not editor.transform.active
+    assert document.motion is previewed and len(document.motion.rotations[WAIST]) == 3
+    editor.inspector.setFocus()  # the plot loses the keyboard: cancelled
+    QApplication.processEvents()
+    assert not editor.modal_tween.active
+    assert document.motion is before and document.undo_stack.count() == steps
+
+
+def test_it_does_not_start_during_a_g_transform(ready) -> None:  # type: ignore[no-untyped-def]
+    window = ready
+    editor = window.curve_editor
+    _at(window, 100.0)
+    QTest.keyClick(editor.plot, Qt.Key.Key_G)
+    assert editor.transform.active
+    _start(window, 1)
+    assert not editor.modal_tween.active and editor.transform.active
+    QTest.keyClick(editor.plot, Qt.Key.Key_Escape)
+    assert not editor.transform.active

@@ -26,6 +26,7 @@ MODULES = (
     "benchmarks.bench_studio",
     "benchmarks.bench_curve_tools",
     "benchmarks.bench_handles",
+    "benchmarks.bench_gestures",
     "benchmarks.bench_render",
     "benchmarks.bench_batch",
     "benchmarks.bench_scale",

@@ -53,6 +53,7 @@ class HandleSelection(QObject):
         document = editor.document
         for signal in (document.changed, document.replaced, editor.keys_selected):
             signal.connect(self.refresh)  # after the handles' own refresh (connected before)
+        editor.normalize.toggled.connect(lambda _on: self.refresh())  # N hides the handles
         self.refresh()
 
     # -- selecting ---------------------------------------------------------------------------
@@ -92,7 +93,8 @@ class HandleSelection(QObject):
     def refresh(self) -> None:
         """Keep only drawn handles selected and colour their ends."""
         shown = self.handles.shown
-        self.selected = self.selected & frozenset(shown)
+        drawn = frozenset(shown) if not self.editor.normalize.on else frozenset()
+        self.selected = self.selected & drawn
         ends = self.handles.ends
         count = len(ends.data)
         if count != len(shown) or count == 0:

@@ -157,3 +157,18 @@ def test_a_box_selects_handle_ends_and_keeps_their_keys(bezier) -> None:  # type
     QApplication.processEvents()
     assert selection.selected == frozenset() and _orange(window) == []
     assert window.document.undo_stack.count() == 1  # only the Bézier step: selecting is no edit
+
+
+def test_the_normalized_view_hides_the_handles_and_drops_their_selection(bezier) -> None:  # type: ignore[no-untyped-def]
+    window = bezier
+    editor = window.curve_editor
+    editor.handle_selection.set_selected(frozenset({R1, L2}))
+    assert editor.handle_selection.selected == {R1, L2}
+    editor.plot.setFocus()
+    QTest.keyClick(editor.plot, Qt.Key.Key_N)
+    assert editor.normalize.on and editor.handle_selection.selected == frozenset()
+    editor.handle_selection.set_selected(frozenset({R1}))
+    assert editor.handle_selection.selected == frozenset()  # not drawn: not selectable
+    QTest.keyClick(editor.plot, Qt.Key.Key_N)
+    editor.handle_selection.set_selected(frozenset({R1}))
+    assert editor.handle_selection.selected == {R1}

@@ -6,7 +6,9 @@ The rules are :mod:`engine.edits.handles`; this module draws and maps input onto
   a line from the key to each handle end and a round end;
 * dragging a handle end moves it (the curve follows on every mouse move; the drag is one
   undo step on release; Escape or a right click cancels): aligned handles keep the opposite
-  one colinear, automatic ones become aligned, a vector one free;
+  one colinear, automatic ones become aligned, a vector one free; with several handle ends
+  selected (click, Shift+click, a box: :mod:`app.studio.curves.handle_selection`) a drag of a
+  selected one moves them all by the same offset (:mod:`engine.edits.handle_group`);
 * V opens Blender's handle-type menu (Free, Vector, Aligned, Automatic, Auto Clamped) for the
   selected keys, one undo step; Edit > Handle type offers the same.
 """

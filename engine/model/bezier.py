@@ -116,7 +116,8 @@ def handle_rows(left: npt.ArrayLike, right: npt.ArrayLike, left_types: npt.Array
 
 def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
                       handles: FloatArray | None,
-                      flat_ends: npt.NDArray[np.bool_] | None = None) -> FloatArray:
+                      flat_ends: npt.NDArray[np.bool_] | None = None,
+                      cyclic: npt.NDArray[np.bool_] | None = None) -> FloatArray:
     """Every key's handles as Blender recomputes them, absolute: ``(K, 4)`` columns left
     time, left value, right time, right value.
 
@@ -131,6 +132,12 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
         ``(channels, 2)``: whether each channel's first and last key's automatic handles
         are flat (a constant pre and post extrapolation, :mod:`engine.model.extrapolation`);
         None: both, everywhere.
+    cyclic
+        ``(channels,)``: whether each channel repeats on both sides (cycle or cycle with
+        offset, :func:`engine.model.extrapolation.handle_ends`); None: none does. A cyclic
+        channel whose first and last key are automatic on both sides has them computed as
+        if the curve went on through the cycle (Blender's cycle-aware handles,
+        :func:`_cycle_neighbours`), ``flat_ends`` unused for it.
 
     Returns
     -------
@@ -165,6 +172,11 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
     single = first == last
     prev_t[first[single]], prev_v[first[single]] = t[first[single]], v[first[single]]
     next_t[last[single]], next_v[last[single]] = t[last[single]], v[last[single]]
+    cycle_first = cycle_last = None
+    if cyclic is not None and cyclic.any():
+        cycle_first, cycle_last = _cycle_neighbours(t, v, first, last, h, cyclic, (prev_t, prev_v, next_t, next_v))
+        has_prev[cycle_first] = True
+        has_next[cycle_last] = True
     a_t, a_v = t - prev_t, v - prev_v
     b_t, b_v = next_t - t, next_v - v
     len_a = np.where(a_t == 0.0, 1.0, a_t)
@@ -214,7 +226,40 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
         ends &= keep
     out[ends, 1] = v[ends]
     out[ends, 3] = v[ends]
+    if cycle_first is not None and cycle_last is not None and cycle_first.size:
+        # Blender: a cyclic curve whose end key an auto-clamped side flattened (an extreme
+        # across the seam) has both end keys flat, so the seam stays symmetric.
+        locked = np.zeros(cycle_first.size, dtype=bool)
+        for keys in (cycle_first, cycle_last):
+            up1, up2 = prev_v[keys] - v[keys], next_v[keys] - v[keys]
+            extreme = ((up1 <= 0.0) & (up2 <= 0.0)) | ((up1 >= 0.0) & (up2 >= 0.0))
+            clamped = (left_type[keys] == AUTO_CLAMPED) | (right_type[keys] == AUTO_CLAMPED)
+            locked |= extreme & clamped
+        for keys in (cycle_first[locked], cycle_last[locked]):
+            out[keys, 1] = v[keys]
+            out[keys, 3] = v[keys]
     return out
+
+
+def _cycle_neighbours(t: FloatArray, v: FloatArray, first: IntArray, last: IntArray, h: FloatArray,
+                      cyclic: npt.NDArray[np.bool_],
+                      neighbours: tuple[FloatArray, FloatArray, FloatArray, FloatArray]) -> tuple[IntArray, IntArray]:
+    """The neighbours across the seam of the cyclic channels' end keys, in place in
+    ``neighbours`` (previous times, values, next times, values), as Blender's
+    ``BKE_fcurve_handles_recalc`` takes them when a curve's first modifier is a plain Cycles
+    modifier (both sides repeating, with or without offset) and its first and last key are
+    automatic on both sides: the key before the first is the last key but one moved by
+    (first - last) in time and value, the key after the last is the second key moved by
+    (last - first). Returns the first and last keys of those channels."""
+    both_auto = _is_auto(h[:, LEFT_TYPE]) & _is_auto(h[:, RIGHT_TYPE])
+    use = cyclic & (last > first) & both_auto[first] & both_auto[last]
+    f, l_ = first[use], last[use]
+    prev_t, prev_v, next_t, next_v = neighbours
+    prev_t[f] = t[l_ - 1] + (t[f] - t[l_])
+    prev_v[f] = v[l_ - 1] + (v[f] - v[l_])
+    next_t[l_] = t[f + 1] + (t[l_] - t[f])
+    next_v[l_] = v[f + 1] + (v[l_] - v[f])
+    return f, l_
 
 
 def _auto_handles(out: FloatArray, t: FloatArray, v: FloatArray, left_type: FloatArray,

@@ -72,6 +72,7 @@ from engine.model.extrapolation import (
     Extrapolation,
     cycled,
     frozen_extrapolation,
+    handle_ends,
 )
 from engine.types import FloatArray as FloatArray
 from engine.types import IntArray as IntArray
@@ -176,10 +177,9 @@ class Channel:
     def handle_points(self) -> FloatArray:
         """Every key's handles as evaluation uses them (automatic types recomputed), absolute:
         ``(n, 4)`` columns left time, left value, right time, right value (a new array)."""
-        flat = np.array([[self.extrapolation[0] == CONSTANT_EXTRAPOLATION,
-                          self.extrapolation[1] == CONSTANT_EXTRAPOLATION]])
+        flat, cyclic = handle_ends(np.array([self.extrapolation], dtype=np.int8))
         return effective_handles(self.times, self.values, np.array([0, self.times.size], dtype=np.intp),
-                                 self.handles, flat)
+                                 self.handles, flat, cyclic)
 
     def has_bezier(self) -> bool:
         """Whether some key's interval is Bézier (its handles shape the curve)."""
@@ -1011,14 +1011,14 @@ def _bezier_setup(memo_owner: PackedCurves, span: tuple[int, int], curves: Packe
     if setup is not None:
         return setup
     ext = memo_owner.extrapolation
-    flat = None if ext is None else ext[span[0]:span[1]] == CONSTANT_EXTRAPOLATION
-    setup = _new_bezier_setup(curves, modes, handles, flat)
+    ends = None if ext is None else handle_ends(ext[span[0]:span[1]])
+    setup = _new_bezier_setup(curves, modes, handles, ends)
     memo[span] = setup
     return setup
 
 
 def _new_bezier_setup(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None,
-                      flat_ends: npt.NDArray[np.bool_] | None) -> _BezierSetup:
+                      ends: tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]] | None) -> _BezierSetup:
     """:func:`_bezier_setup` computed."""
     first, last = _first_last(curves.offsets)
     bez = modes == BEZIER
@@ -1026,7 +1026,8 @@ def _new_bezier_setup(curves: PackedCurves, modes: ModeArray, handles: FloatArra
     g = np.flatnonzero(bez)
     channel = np.searchsorted(curves.offsets, g, side="right") - 1
     t, v = curves.times, curves.values
-    points = effective_handles(t, v, curves.offsets, handles, flat_ends)
+    flat_ends, cyclic = (None, None) if ends is None else ends
+    points = effective_handles(t, v, curves.offsets, handles, flat_ends, cyclic)
     pieces = bezier_pieces(t[g], v[g], t[g + 1], v[g + 1], points[g, 2:4], points[g + 1, 0:2])
     whole = (bool(np.all(np.floor(t[g]) == t[g])) and bool(np.all(np.floor(t[g + 1]) == t[g + 1]))
              and bool(np.all(np.abs(t[g]) < 2.0**52)))
@@ -1242,9 +1243,9 @@ def _extrapolated_handles(curves: PackedCurves) -> FloatArray:
     points = memo.get("points")
     if points is None:
         ext = curves.extrapolation
-        flat = None if ext is None else ext == CONSTANT_EXTRAPOLATION
+        flat, cyclic = (None, None) if ext is None else handle_ends(ext)
         points = memo["points"] = effective_handles(curves.times, curves.values, curves.offsets,
-                                                    curves.handles, flat)
+                                                    curves.handles, flat, cyclic)
     return points
 
 

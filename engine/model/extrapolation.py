@@ -26,6 +26,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
+import numpy.typing as npt
 
 from engine.errors import KeyListError
 from engine.types import FloatArray
@@ -84,17 +85,50 @@ def cycled(q: FloatArray, t0: FloatArray, t1: FloatArray, v0: FloatArray, v1: Fl
     Returns
     -------
     tuple of numpy.ndarray
-        ``(mapped, added)``: the time inside the range and ``n (v1 - v0)`` for the ``n``
-        periods moved (0 where not offset).
+        ``(mapped, added)``: the time inside the range (``[t0, t1)`` before it, ``(t0, t1]``
+        after it) and ``n (v1 - v0)`` for the ``n`` periods moved (0 where not offset).
     """
     period = t1 - t0
-    n = np.floor((q - t0) / period)
+    # Before the keys, whole periods down to [t0, t1); after them, up to (t0, t1]: a time a
+    # whole number of periods after the last key is the last key (Blender's Cycles modifier:
+    # a cycle whose ends differ shows its last value there, not its first).
+    n = np.where(q > t1, np.ceil((q - t1) / period), np.floor((q - t0) / period))
     mapped = q - n * period
     np.clip(mapped, t0, t1, out=mapped)
     added = np.where(offset, n * (v1 - v0), 0.0)
     return mapped, added
 
 
+def handle_ends(extrapolation: npt.NDArray[np.int8]) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    """How each channel's end keys' automatic handles are computed, as Blender's
+    ``BKE_fcurve_handles_recalc`` does for the F-curve the add-on writes for these modes
+    (docs/method.md §15, "Cyclic Bézier end handles").
+
+    Parameters
+    ----------
+    extrapolation
+        ``(channels, 2)`` pre and post codes.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(flat, cyclic)``: ``(channels, 2)`` whether the first and the last key is flat, and
+        ``(channels,)`` whether the channel repeats on both sides (its end handles are then
+        computed across the seam: :func:`engine.model.bezier.effective_handles`). With one
+        side cyclic, Blender's F-curve extrapolation is the other side's mode and flattens
+        both ends when it is constant; with no side cyclic each constant side's key is flat.
+    """
+    ext = np.asarray(extrapolation).reshape(-1, 2)
+    repeats = (ext == CYCLE) | (ext == CYCLE_OFFSET)
+    cyclic = repeats[:, 0] & repeats[:, 1]
+    flat = ext == CONSTANT_EXTRAPOLATION
+    one = repeats[:, 0] ^ repeats[:, 1]
+    other_constant = np.where(repeats[:, 0], flat[:, 1], flat[:, 0])
+    flat[one] = other_constant[one][:, None]
+    flat[cyclic] = False
+    return flat, np.asarray(cyclic, dtype=np.bool_)
+
+
 __all__ = ["CONSTANT_EXTRAPOLATION", "CYCLE", "CYCLE_OFFSET", "EXTRAPOLATIONS", "LINEAR_EXTRAPOLATION",
            "NO_EXTRAPOLATION", "Extrapolation", "ExtrapolationMode", "cycled", "frozen_extrapolation",
-           "names"]
+           "handle_ends", "names"]

@@ -70,7 +70,8 @@ def test_constant_channels_sample_as_before_and_exports_follow() -> None:
     frames = np.arange(0.0, 33.0)
     i, a = _column(motion, key)
     s = sample(result, frames)
-    mapped = np.where(frames > 8.0, frames - 8.0 * np.floor(frames / 8.0), frames)
+    # After the keys whole periods down into (0, 8]: frame 16 is the last key (Blender's rule).
+    mapped = np.where(frames > 8.0, frames - 8.0 * np.ceil((frames - 8.0) / 8.0), frames)
     np.testing.assert_allclose(s.original[:, i, a], short.evaluate(mapped), atol=1e-12)
     np.testing.assert_allclose(s.original[:, i, a], short.evaluate(frames), atol=1e-12)
     # The BVH export samples the motion's frames (0..32): the short channel is cycled there.

@@ -34,7 +34,10 @@ def test_cycle_repeats_the_keyed_range() -> None:
     inside = np.linspace(0.5, 19.5, 39)  # (at 20 exactly: the last key itself)
     np.testing.assert_allclose(c.evaluate(inside + 20.0), c.evaluate(inside), atol=1e-12)
     np.testing.assert_allclose(c.evaluate(inside - 40.0), c.evaluate(inside), atol=1e-12)
-    np.testing.assert_array_equal(c.evaluate([30.0, -10.0, 40.0]), [10.0, 10.0, 0.0])
+    # A whole number of periods after the last key is the last key (4), before the first key
+    # the first (0): Blender's Cycles modifier on a cycle whose ends differ.
+    np.testing.assert_array_equal(c.evaluate([30.0, -10.0, 40.0, 60.0, -20.0, -40.0]),
+                                  [10.0, 10.0, 4.0, 4.0, 0.0, 0.0])
     # Inside the keys nothing changes.
     np.testing.assert_array_equal(c.evaluate(inside), Channel.make(T, V).evaluate(inside))
 

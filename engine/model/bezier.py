@@ -174,7 +174,8 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
     next_t[last[single]], next_v[last[single]] = t[last[single]], v[last[single]]
     cycle_first = cycle_last = None
     if cyclic is not None and cyclic.any():
-        cycle_first, cycle_last = _cycle_neighbours(t, v, first, last, h, cyclic, (prev_t, prev_v, next_t, next_v))
+        cycle_first, cycle_last = _cycle_neighbours(t, v, first, last, h, cyclic,
+                                                    (prev_t, prev_v, next_t, next_v))
         has_prev[cycle_first] = True
         has_next[cycle_last] = True
     a_t, a_v = t - prev_t, v - prev_v
@@ -243,7 +244,8 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
 
 def _cycle_neighbours(t: FloatArray, v: FloatArray, first: IntArray, last: IntArray, h: FloatArray,
                       cyclic: npt.NDArray[np.bool_],
-                      neighbours: tuple[FloatArray, FloatArray, FloatArray, FloatArray]) -> tuple[IntArray, IntArray]:
+                      neighbours: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+                      ) -> tuple[IntArray, IntArray]:
     """The neighbours across the seam of the cyclic channels' end keys, in place in
     ``neighbours`` (previous times, values, next times, values), as Blender's
     ``BKE_fcurve_handles_recalc`` takes them when a curve's first modifier is a plain Cycles

@@ -45,11 +45,6 @@ def test_beyond_the_keys_as_blender(mode: int, extrapolation: str, cycles: str |
     fc = _curve(mode, extrapolation, cycles)
     channel = Channel.make(TIMES, VALUES, np.full(TIMES.size, mode), extrapolation=ours)
     queries = np.concatenate([np.linspace(-30.0, -0.5, 23), np.linspace(20.5, 55.0, 29)])
-    if cycles is not None and mode == BEZIER:
-        # Blender computes a cyclic curve's end handles from the other end's neighbours; the
-        # engine's follow the mirror rule: compare where the end intervals do not reach.
-        inner = (queries % 20.0 > 6.0) & (queries % 20.0 < 14.0)
-        queries = queries[inner]
     blender = np.array([fc.evaluate(float(q)) for q in queries])
     scale = max(1.0, float(np.abs(VALUES).max()), float(np.abs(queries).max()))
     np.testing.assert_allclose(channel.evaluate(queries), blender, rtol=0, atol=1e-6 * scale * 4)

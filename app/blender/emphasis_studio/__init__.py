@@ -139,8 +139,55 @@ def _bone_path(path: str) -> tuple[str, str] | None:
     return path[12:end].replace('\\"', '"'), path[end + 3:]
 
 
-def _keys(fc: bpy.types.FCurve) -> core.Keys:
-    """The F-curve's keys with their interpolation and handles (:func:`core.fcurve_keys`)."""
+def _modifiers(fc: bpy.types.FCurve) -> list[core.Modifier]:
+    """The F-curve's F-modifiers as the engine side reads them (:class:`core.Modifier`)."""
+    out = []
+    for m in fc.modifiers:
+        cycles = m.type == "CYCLES"
+        out.append(core.Modifier(
+            m.type, m.mode_before if cycles else "NONE", m.mode_after if cycles else "NONE",
+            int(m.cycles_before) if cycles else 0, int(m.cycles_after) if cycles else 0,
+            bool(m.use_restricted_range), bool(m.use_influence), bool(m.mute)))
+    return out
+
+
+def _curve_name(fc: bpy.types.FCurve) -> str:
+    return f"{fc.data_path}[{fc.array_index}]"
+
+
+def read_extrapolation(fc: bpy.types.FCurve, notes: "list[str] | None" = None) -> tuple[int, int]:
+    """The engine's ``(pre, post)`` infinity of ``fc`` (its extrapolation and Cycles modifier,
+    :func:`core.engine_extrapolation`); what it cannot represent goes to ``notes``, each
+    prefixed with the curve's path."""
+    extrapolation, said = core.engine_extrapolation(fc.extrapolation, _modifiers(fc))
+    if notes is not None:
+        notes += [f"{_curve_name(fc)}: {n}" for n in said]
+    return extrapolation
+
+
+def write_extrapolation(fc: bpy.types.FCurve, extrapolation: tuple[int, int],
+                        notes: "list[str] | None" = None) -> None:
+    """Give ``fc`` the engine's ``(pre, post)`` infinity (:func:`core.blender_extrapolation`):
+    its ``extrapolation`` and, for a cyclic side, a Cycles modifier first in its stack (what
+    Blender's cycle-aware handles read); an existing Cycles modifier is replaced. Call before
+    ``fc.update()`` (the handles are recomputed with it)."""
+    extend, cycles, said = core.blender_extrapolation(extrapolation)
+    if notes is not None:
+        notes += [f"{_curve_name(fc)}: {n}" for n in said]
+    fc.extrapolation = extend
+    for m in [m for m in fc.modifiers if m.type == "CYCLES"]:
+        fc.modifiers.remove(m)
+    if cycles is not None:
+        m = fc.modifiers.new("CYCLES")
+        m.mode_before, m.mode_after = cycles
+        if notes is not None and fc.modifiers[0] != m:
+            notes.append(f"{_curve_name(fc)}: the Cycles modifier is not first in the stack: Blender "
+                         "computes the end handles without it")
+
+
+def _keys(fc: bpy.types.FCurve, notes: "list[str] | None" = None) -> core.Keys:
+    """The F-curve's keys with their interpolation, handles and infinity
+    (:func:`core.fcurve_keys`, :func:`read_extrapolation`)."""
     points = fc.keyframe_points
     n = len(points)
     arrays: dict[str, np.ndarray] = {}
@@ -150,9 +197,11 @@ def _keys(fc: bpy.types.FCurve) -> core.Keys:
     for name in ("interpolation", "handle_left_type", "handle_right_type"):
         arrays[name] = np.empty(n, dtype=np.int32)
         points.foreach_get(name, arrays[name])
-    return core.fcurve_keys(arrays["co"], arrays["interpolation"], arrays["handle_left"],
+    keys = core.fcurve_keys(arrays["co"], arrays["interpolation"], arrays["handle_left"],
                             arrays["handle_right"], arrays["handle_left_type"], arrays["handle_right_type"],
                             fc.auto_smoothing == "NONE")
+    extrapolation = read_extrapolation(fc, notes)
+    return keys if extrapolation == (0, 0) else dataclasses.replace(keys, extrapolation=extrapolation)
 
 
 #: Largest key value the add-on takes (radians or scene units): beyond it a key is damage
@@ -194,7 +243,9 @@ def read_rig(obj: bpy.types.Object, action: bpy.types.Action, fps: float,
     """The bones of armature ``obj`` and the keys of ``action`` (neither modified).
 
     F-curves that are not a bone's rotation or location are left out, each kind named once
-    in ``notes``; a key beyond :data:`MAX_KEY_VALUE` or not finite raises :class:`RigError`.
+    in ``notes``, and so is every F-modifier or infinity setting the engine cannot represent
+    (:func:`read_extrapolation`); a key beyond :data:`MAX_KEY_VALUE` or not finite raises
+    :class:`RigError`.
     """
     bones = []
     for b in obj.data.bones:
@@ -220,7 +271,7 @@ def read_rig(obj: bpy.types.Object, action: bpy.types.Action, fps: float,
             skipped[what] = skipped.get(what, 0) + 1
             continue
         bone, prop = parsed
-        keys = _keys(fc)
+        keys = _keys(fc, notes if prop in ("rotation_euler", "location") else None)
         bad = ~np.isfinite(keys.values) | (np.abs(keys.values) > MAX_KEY_VALUE)
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
@@ -282,10 +333,11 @@ def _set_keys(fc: bpy.types.FCurve, frames: np.ndarray, values: np.ndarray, inte
     fc.update()
 
 
-def _set_control_keys(fc: bpy.types.FCurve, channel: core.Channel) -> None:
+def _set_control_keys(fc: bpy.types.FCurve, channel: core.Channel, notes: "list[str] | None" = None) -> None:
     """``fc`` keyed with an emphasised rotation channel's keys (degrees), each with its
     interpolation and handles (:func:`core.blender_keys`); automatic handles recomputed by
-    Blender with the rule the engine evaluates ("NONE" smoothing), so the curves agree."""
+    Blender with the rule the engine evaluates ("NONE" smoothing), so the curves agree; its
+    infinity as the F-curve's extrapolation and Cycles modifier (:func:`write_extrapolation`)."""
     keys = core.blender_keys(channel, np.pi / 180.0)
     points = fc.keyframe_points
     points.clear()
@@ -299,12 +351,14 @@ def _set_control_keys(fc: bpy.types.FCurve, channel: core.Channel) -> None:
         # Blender turns an aligned handle after the selected side: the left, as the engine does.
         kp.select_control_point, kp.select_left_handle, kp.select_right_handle = True, True, False
     fc.auto_smoothing = "NONE"  # only now: on keys all at frame 0 it would merge them
+    write_extrapolation(fc, channel.extrapolation, notes)  # before the update: cycle-aware handles
     fc.update()
 
 
-def _fill(bag: object, out: core.Output, insert_keys: bool) -> None:
+def _fill(bag: object, out: core.Output, insert_keys: bool, notes: "list[str] | None" = None) -> None:
     """Give ``bag``'s F-curves ``out``'s keys: existing curves are rewritten in place, missing
-    ones made, and curves ``out`` no longer has (a scale at shape rate 0) removed."""
+    ones made, and curves ``out`` no longer has (a scale at shape rate 0) removed; each keyed
+    channel's infinity goes with its curve (:func:`write_extrapolation`; what cannot, to ``notes``)."""
     points = core.control_points(out.result) if insert_keys else {}
     axes = {"x": 0, "y": 1, "z": 2}
     by_curve: dict[tuple[str, str, int], core.Channel] = {}
@@ -321,18 +375,26 @@ def _fill(bag: object, out: core.Output, insert_keys: bool) -> None:
             fc = fcurves.new(path, index=index, group_name=bone)
         control = by_curve.get((bone, prop, index))
         if control is not None:
-            _set_control_keys(fc, control)
-        else:
-            _set_keys(fc, out.frames, values, "LINEAR")
+            _set_control_keys(fc, control, notes)
+            continue
+        _set_keys(fc, out.frames, values, "LINEAR")
+        # The baked keys go on as the channel does when they span its keys (the same period).
+        extrapolation, spans = core.output_extrapolation(out, bone, prop, index)
+        if spans:
+            write_extrapolation(fc, extrapolation, notes)
+        elif notes is not None:
+            write_extrapolation(fc, (0, 0))
+            notes.append(f"{_curve_name(fc)}: its keys span other frames than the baked ones: "
+                         "the baked curve holds its ends")
 
 
 def write_action(obj: bpy.types.Object, source: bpy.types.Action, out: core.Output,
-                 insert_keys: bool) -> bpy.types.Action:
+                 insert_keys: bool, notes: "list[str] | None" = None) -> bpy.types.Action:
     """A new action with ``out``'s curves (LINEAR keys per frame, or the control points),
     marked with the name of the action it emphasises (the live update's source)."""
     action, _slot, bag = _new_action(f"{source.name} emphasised", obj)
     action[SOURCE_PROPERTY] = source.name
-    _fill(bag, out, insert_keys)
+    _fill(bag, out, insert_keys, notes)
     return action
 
 
@@ -438,7 +500,7 @@ class EmphasizeOperator(bpy.types.Operator):
         except (ValueError, KeyError) as exc:  # EmphasisError is a ValueError
             self.report({"ERROR"}, f"Emphasize: {exc}")
             return {"CANCELLED"}
-        action = write_action(obj, source, out, props.insert_keys and not core.is_dense_output(out))
+        action = write_action(obj, source, out, props.insert_keys and not core.is_dense_output(out), notes)
         # A per-axis parent scale inherited in full would shear the children (core.Output).
         changed = _average_inherit(obj, out)
         ad = obj.animation_data
@@ -530,7 +592,7 @@ def live_update(context: bpy.types.Context) -> str | None:
     bag = _channelbag(target, obj)
     if bag is None:
         return f"the action {target.name!r} has no channels for {obj.name!r}"
-    _fill(bag, out, bool(context.scene.emphasis.insert_keys) and not core.is_dense_output(out))
+    _fill(bag, out, bool(context.scene.emphasis.insert_keys) and not core.is_dense_output(out), notes)
     target.update_tag()  # the keys changed under the depsgraph: re-evaluate the pose
     _average_inherit(obj, out)
     try:

@@ -80,6 +80,7 @@ from engine.model.bezier import (
 )
 from engine.model.curves import BEZIER, CONSTANT, INHERIT, LINEAR
 from engine.model.curves import Channel as Channel  # the add-on writes its keys
+from engine.model.extrapolation import CONSTANT_EXTRAPOLATION, CYCLE, CYCLE_OFFSET, LINEAR_EXTRAPOLATION
 from engine.model.motion import ChannelKey, Motion
 from engine.model.presets import PRESETS as ENGINE_PRESETS
 from engine.model.settings import EmphasisSettings as EmphasisSettings  # the add-on builds it
@@ -135,6 +136,85 @@ class Keys:
     values: FloatArray
     modes: npt.NDArray[np.int8] | None = None
     handles: FloatArray | None = None
+    #: The engine's ``(pre, post)`` infinity codes (:func:`engine_extrapolation`).
+    extrapolation: tuple[int, int] = (0, 0)
+
+
+#: The engine's infinity modes as a Cycles F-modifier side (``mode_before`` / ``mode_after``);
+#: constant and linear are the F-curve's own ``extrapolation`` instead (the side "NONE").
+CYCLES_MODES = {CYCLE: "REPEAT", CYCLE_OFFSET: "REPEAT_OFFSET"}
+_FROM_CYCLES = {"REPEAT": CYCLE, "REPEAT_OFFSET": CYCLE_OFFSET}
+_EXTENDS = {"CONSTANT": CONSTANT_EXTRAPOLATION, "LINEAR": LINEAR_EXTRAPOLATION}
+
+
+@dataclass(frozen=True)
+class Modifier:
+    """What the add-on reads of one F-modifier (``fcurve.modifiers``), bpy-free."""
+
+    type: str  # "CYCLES", "NOISE", "GENERATOR", ...
+    mode_before: str = "NONE"  # Cycles: "NONE", "REPEAT", "REPEAT_OFFSET", "MIRROR"
+    mode_after: str = "NONE"
+    cycles_before: int = 0  # Cycles: 0 = forever
+    cycles_after: int = 0
+    restricted: bool = False  # use_restricted_range
+    influence: bool = False  # use_influence
+    muted: bool = False
+
+
+def blender_extrapolation(extrapolation: tuple[int, int]) -> tuple[str, tuple[str, str] | None, list[str]]:
+    """An engine channel's ``(pre, post)`` infinity as Blender's: the F-curve's
+    ``extrapolation`` ("CONSTANT" or "LINEAR"), the Cycles modifier's ``(mode_before,
+    mode_after)`` (None: no modifier; a side that does not repeat is "NONE" and follows the
+    F-curve's extrapolation) and notes (Blender has one extrapolation per F-curve: a linear
+    side beside a constant one is written linear on both, said in a note)."""
+    pre, post = extrapolation
+    cycles = None
+    if pre in CYCLES_MODES or post in CYCLES_MODES:
+        cycles = (CYCLES_MODES.get(pre, "NONE"), CYCLES_MODES.get(post, "NONE"))
+    own = {side for side in extrapolation if side not in CYCLES_MODES}
+    notes = []
+    if own == {CONSTANT_EXTRAPOLATION, LINEAR_EXTRAPOLATION}:
+        notes.append("one side linear and the other constant: Blender has one extrapolation per F-curve, "
+                     "written linear on both")
+    extend = "LINEAR" if LINEAR_EXTRAPOLATION in own else "CONSTANT"
+    return extend, cycles, notes
+
+
+def engine_extrapolation(extend: str, modifiers: Sequence[Modifier]) -> tuple[tuple[int, int], list[str]]:
+    """An F-curve's extrapolation and F-modifiers as the engine's ``(pre, post)`` infinity, and
+    a note for each thing the engine cannot represent (never silence): a Cycles modifier with
+    a restricted frame range, an influence or a count of cycles (the engine repeats for ever:
+    read as unlimited), a Mirror side (read as the F-curve's own extrapolation), a second
+    Cycles modifier and any other modifier (left out: the engine's curve is the keys')."""
+    own = _EXTENDS.get(extend, CONSTANT_EXTRAPOLATION)
+    pre = post = own
+    notes: list[str] = []
+    cycles_seen = False
+    for m in modifiers:
+        if m.muted:
+            notes.append(f"a muted {m.type.title()} modifier left out")
+            continue
+        if m.type != "CYCLES" or cycles_seen:
+            notes.append(f"a {m.type.title()} modifier left out (the engine has no such modifier)"
+                         if m.type != "CYCLES" else "a second Cycles modifier left out")
+            continue
+        cycles_seen = True
+        if m.restricted:
+            notes.append("a Cycles modifier's restricted frame range read as the whole curve")
+        if m.influence:
+            notes.append("a Cycles modifier's influence read as full")
+        if m.cycles_before or m.cycles_after:
+            notes.append(f"a Cycles modifier's count ({m.cycles_before} before, {m.cycles_after} after) "
+                         "read as repeating for ever")
+        for side, mode in ((0, m.mode_before), (1, m.mode_after)):
+            if mode == "MIRROR":
+                notes.append("a Cycles modifier's Repeat Mirrored read as the F-curve's extrapolation")
+            elif mode in _FROM_CYCLES:
+                if side == 0:
+                    pre = _FROM_CYCLES[mode]
+                else:
+                    post = _FROM_CYCLES[mode]
+    return (pre, post), notes
 
 
 #: Blender's keyframe interpolation values (``BEZT_IPO_*``, as ``foreach_get`` gives them) with
@@ -183,7 +263,7 @@ def _channel(keys: Keys, scale: float = 1.0) -> Channel:
     if keys.handles is not None:
         handles = keys.handles.copy()
         handles[:, [LEFT_DV, RIGHT_DV]] *= scale
-    return Channel.make(keys.frames, keys.values * scale, keys.modes, handles)
+    return Channel.make(keys.frames, keys.values * scale, keys.modes, handles, keys.extrapolation)
 
 
 def blender_keys(channel: Channel, scale: float = 1.0) -> dict[str, object]:
@@ -201,7 +281,28 @@ def blender_keys(channel: Channel, scale: float = 1.0) -> dict[str, object]:
         "interpolation": [ENGINE_INTERPOLATIONS[int(m)] for m in channel.mode_codes()],
         "handle_left_type": [ENGINE_HANDLE_TYPES[int(t)] for t in rows[:, LEFT_TYPE]],
         "handle_right_type": [ENGINE_HANDLE_TYPES[int(t)] for t in rows[:, RIGHT_TYPE]],
+        "extrapolation": channel.extrapolation,
     }
+
+
+def output_extrapolation(out: Output, bone: str, prop: str, index: int) -> tuple[tuple[int, int], bool]:
+    """The infinity of the engine channel behind ``out``'s curve ``(bone, prop, index)`` (an
+    Euler rotation or a location; others: constant) and whether ``out``'s frames span exactly
+    its keys (then its baked keys repeat with the channel's period: the modes can be written
+    on them as they are)."""
+    motion = out.result.motion
+    key = (bone, AXES[index]) if index < 3 else None
+    channel = None
+    if key is not None and prop == "rotation_euler" and not out.capture:
+        channel = motion.rotations.get(key)
+    elif key is not None and prop == "location" and not out.capture:
+        channel = motion.translations.get(key)
+    if channel is None:
+        return (0, 0), True
+    frames = out.frames
+    spans = bool(frames.size) and float(frames[0]) == float(channel.times[0]) \
+        and float(frames[-1]) == float(channel.times[-1])
+    return channel.extrapolation, spans
 
 
 @dataclass
@@ -399,8 +500,11 @@ def _keep_head(bone: Bone, size: FloatArray, across: FloatArray,
 
 
 def control_points(result: EmphasisResult) -> dict[ChannelKey, Channel]:
-    """The emphasised control points (keys) of every channel, for "insert as keyframes"."""
-    return {key: result.emphasised.channel(i) for i, key in enumerate(result.keys)}
+    """The emphasised control points (keys) of every channel, for "insert as keyframes", each
+    with its channel's infinity (the emphasised curve goes on by the same modes)."""
+    rotations = result.motion.rotations
+    return {key: result.emphasised.channel(i).with_extrapolation(rotations[key].extrapolation)
+            if key in rotations else result.emphasised.channel(i) for i, key in enumerate(result.keys)}
 
 
 def quaternion_axis_angles(wxyz: FloatArray) -> FloatArray:

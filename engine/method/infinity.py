@@ -7,20 +7,28 @@ extended by its modes, the emphasised curve is the emphasised keys (the channel'
 control points) extended by the same modes beyond their own first and last key, so a cyclic
 channel repeats its emphasised cycle, anticipation and follow-through included. Translation
 channels (a walking root) are extended by their own modes. Sizes (shape emphasis) hold their
-end values. A motion with a dense capture or a clip loop is sampled by those rules instead
-(the capture layer, the loop's wrap), its extrapolation unused.
+end values. A motion with a clip loop is sampled by the loop's wrap, its extrapolation unused.
+
+A motion with a dense capture has data only over the capture's frames
+(:class:`CaptureCycle`, docs/method.md §15 "Captures beyond their frames"): on a side where
+every rotation channel repeats (cycle or cycle with offset: Make Cyclic on the figure), a frame
+beyond the capture is sampled as the frame whole periods away inside it (the capture layer,
+the heading bound and planting included), plus, per channel whose mode there is cycle with
+offset (rotations and translations: a walk's root walks on), the periods times its change over
+the capture; on a side where some channel does not repeat, the capture holds its end frame
+(its other modes unused there).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
-from engine.model.curves import Interpolant, PackedCurves
-from engine.model.extrapolation import NO_EXTRAPOLATION
+from engine.model.curves import Channel, Interpolant, PackedCurves
+from engine.model.extrapolation import CYCLE, CYCLE_OFFSET, NO_EXTRAPOLATION
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
 from engine.types import FloatArray, IntArray
@@ -110,4 +118,86 @@ def extrapolate_sampled(plan: InfinityPlan | None, method: Interpolant, q: Float
     extrapolate_translations(plan, method, q, translation)
 
 
-__all__ = ["InfinityPlan", "extrapolate_sampled", "extrapolate_translations", "infinity_plan"]
+@dataclass(frozen=True)
+class CaptureCycle:
+    """How a capture motion goes on beyond its frames (the module docstring): the capture's
+    span ``[f0, f1]``, per side (before, after) whether it repeats, and per side the columns
+    (object, axis) of the rotation and translation channels repeating with offset there.
+    Plain data, derived from the motion alone."""
+
+    span: tuple[float, float]
+    repeats: tuple[bool, bool]
+    rotation_offsets: tuple[tuple[IntArray, IntArray], tuple[IntArray, IntArray]]
+    translation_offsets: tuple[tuple[IntArray, IntArray], tuple[IntArray, IntArray]]
+
+    def frames(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``(mapped, periods)``: the frames ``q`` with those beyond a repeating side moved
+        whole periods into the span (before it into ``[f0, f1)``, after it into ``(f0, f1]``:
+        Blender's Cycles rule) and the signed number of periods each moved (0 inside)."""
+        f0, f1 = self.span
+        period = f1 - f0
+        n = np.zeros(q.shape)
+        if self.repeats[0]:
+            before = q < f0
+            n[before] = np.floor((q[before] - f0) / period)
+        if self.repeats[1]:
+            after = q > f1
+            n[after] = np.ceil((q[after] - f1) / period)
+        mapped = q - n * period
+        np.clip(mapped, f0, f1, out=mapped, where=n != 0)
+        return mapped, n
+
+    def has_offsets(self) -> bool:
+        """Whether some channel repeats with offset on a repeating side."""
+        return any(cols[0].size for cols in (*self.rotation_offsets, *self.translation_offsets))
+
+    def add_offsets(self, periods: FloatArray, ends: tuple[FloatArray, FloatArray, FloatArray],
+                    angles: tuple[FloatArray, FloatArray], translation: FloatArray) -> None:
+        """Add each offset channel's ``periods * (value(f1) - value(f0))`` in place to the
+        sampled ``angles`` (original, emphasised: ``(F, N, 3)``) and ``translation``;
+        ``ends`` the original angles, emphasised angles and translations at ``[f0, f1]``
+        (``(2, N, 3)`` each)."""
+        for side, rows in ((0, periods < 0.0), (1, periods > 0.0)):
+            if not rows.any():
+                continue
+            n = periods[rows][:, None]
+            objects, axes = self.rotation_offsets[side]
+            if objects.size:
+                for target, at in zip(angles, ends[:2], strict=True):
+                    change = at[1, objects, axes] - at[0, objects, axes]
+                    block = target[:, objects, axes]
+                    block[rows] += n * change
+                    target[:, objects, axes] = block
+            objects, axes = self.translation_offsets[side]
+            if objects.size:
+                change = ends[2][1, objects, axes] - ends[2][0, objects, axes]
+                block = translation[:, objects, axes]
+                block[rows] += n * change
+                translation[:, objects, axes] = block
+
+
+def capture_cycle(motion: Motion) -> CaptureCycle | None:
+    """The :class:`CaptureCycle` of a motion with a capture and no clip loop, None when no
+    side repeats (or there is no capture, or its frames span no time)."""
+    capture = motion.capture
+    if capture is None or motion.loop or capture.frames.size < 2:
+        return None
+    span = (float(capture.frames[0]), float(capture.frames[-1]))
+    if not span[1] > span[0] or not motion.rotations:
+        return None
+    modes = [c.extrapolation for c in motion.rotations.values()]
+    repeats = tuple(all(m[side] in (CYCLE, CYCLE_OFFSET) for m in modes) for side in (0, 1))
+    if not any(repeats):
+        return None
+
+    def offsets(channels: Mapping[ChannelKey, Channel], side: int) -> tuple[IntArray, IntArray]:
+        keys = [k for k, c in channels.items() if repeats[side] and c.extrapolation[side] == CYCLE_OFFSET]
+        return _columns(motion, keys)
+
+    return CaptureCycle(span, (bool(repeats[0]), bool(repeats[1])),
+                        (offsets(motion.rotations, 0), offsets(motion.rotations, 1)),
+                        (offsets(motion.translations, 0), offsets(motion.translations, 1)))
+
+
+__all__ = ["CaptureCycle", "InfinityPlan", "capture_cycle", "extrapolate_sampled", "extrapolate_translations",
+           "infinity_plan"]

@@ -22,7 +22,14 @@ import numpy.typing as npt
 
 from engine.incremental.change import past_half
 from engine.method.heading import bound_root_heading
-from engine.method.infinity import InfinityPlan, extrapolate_sampled, extrapolate_translations, infinity_plan
+from engine.method.infinity import (
+    CaptureCycle,
+    InfinityPlan,
+    capture_cycle,
+    extrapolate_sampled,
+    extrapolate_translations,
+    infinity_plan,
+)
 from engine.method.planting import PlantMemo, plant_sampled
 from engine.method.shape_emphasis import MIN_SIZE, ObjectShape
 from engine.model.bezier import HANDLE_COLUMNS
@@ -199,10 +206,9 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     asked = np.asarray(frames, dtype=np.float64).reshape(-1)
     # A loop plays on: a frame outside its period is the frame whole periods away inside it.
     plan, memo = result.sample_plan()
-    loop = plan.sources.loop
-    q = asked if loop is None else wrapped_frames(asked, loop)
+    q, periods, cycle = _frames_within(result, plan, memo, asked)
     original, emphasised, size, translation = _unplanted(result, plan, memo, q)
-    if loop is None and result.motion.capture is None:
+    if plan.sources.loop is None and result.motion.capture is None:
         # Pre and post infinity: each channel's curves extended by its extrapolation.
         extrapolate_sampled(memo.infinity(result), result.motion.interpolant, q, original, emphasised,
                             translation)
@@ -210,6 +216,10 @@ def sample(result: EmphasisResult, frames: npt.ArrayLike) -> SampledMotion:
     # has them; on capture each plant's blends are sized from the unplanted poses at its ends.
     plant_sampled(result.motion, q, original, emphasised, size, translation,
                   lambda ends: _unplanted_at_each(result, plan, memo, ends), memo.blends, memo.plants)
+    if cycle is not None and periods is not None:
+        # A cyclic capture beyond its frames: each offset channel's change per period added.
+        o, e, _s, t = _unplanted(result, plan, memo, np.array(cycle.span))
+        cycle.add_offsets(periods, (o, e, t), (original, emphasised), translation)
     base = result.motion.base_scale_at(q)
     if base is not None:
         # A glTF file's animated scale (Motion.base_scales), the shape emphasis on top; after
@@ -227,8 +237,8 @@ def axis_scales(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray | N
     if not result.motion.axis_scales:
         return None
     asked = np.asarray(frames, dtype=np.float64).reshape(-1)
-    loop = result.sample_plan()[0].sources.loop
-    q = asked if loop is None else wrapped_frames(asked, loop)
+    plan, memo = result.sample_plan()
+    q = _frames_within(result, plan, memo, asked)[0]
     return result.motion.axis_scale_at(q)
 
 
@@ -241,8 +251,37 @@ def sample_translations(result: EmphasisResult, frames: npt.ArrayLike) -> FloatA
     """
     asked = np.asarray(frames, dtype=np.float64).reshape(-1)
     plan, memo = result.sample_plan()
+    q, periods, cycle = _frames_within(result, plan, memo, asked)
+    out = _translations_at(result, plan, memo, q)
+    if cycle is not None and periods is not None:  # as sample(): a cyclic capture's travel per period
+        ends = _translations_at(result, plan, memo, np.array(cycle.span))
+        none = np.zeros((2, plan.n_objects, 3))
+        cycle.add_offsets(periods, (none, none, ends), (np.zeros_like(out), np.zeros_like(out)), out)
+    return out
+
+
+def _frames_within(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo,
+                   asked: FloatArray) -> tuple[FloatArray, FloatArray | None, CaptureCycle | None]:
+    """The frames the curves are evaluated at for the frames ``asked``: a loop's brought into its
+    period; a cyclic capture's beyond its frames moved into them (with the periods each moved
+    and the :class:`~engine.method.infinity.CaptureCycle`, None otherwise or when none moved)."""
     loop = plan.sources.loop
-    q = asked if loop is None else wrapped_frames(asked, loop)
+    if loop is not None:
+        return wrapped_frames(asked, loop), None, None
+    if result.motion.capture is None:
+        return asked, None, None
+    cycle = memo.capture_cycle(result)
+    if cycle is None:
+        return asked, None, None
+    q, periods = cycle.frames(asked)
+    if not periods.any():
+        return asked, None, None
+    return q, (periods if cycle.has_offsets() else None), cycle
+
+
+def _translations_at(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo, q: FloatArray) -> FloatArray:
+    """:func:`sample_translations` at frames ``q`` already within the curves' reach."""
+    loop = plan.sources.loop
     n, e = plan.n_objects, 6 * plan.n_objects
     block = np.zeros((3 * n, q.size))
     part = memo.parts(plan)[2]  # the translations (_plan_sampling's layout), in rows 6n to 9n
@@ -270,8 +309,8 @@ def unemphasised_sizes(result: EmphasisResult, frames: npt.ArrayLike) -> FloatAr
     motion without. :func:`sample`'s sizes are these times the shape emphasis.
     """
     asked = np.asarray(frames, dtype=np.float64).reshape(-1)
-    loop = result.sample_plan()[0].sources.loop
-    q = asked if loop is None else wrapped_frames(asked, loop)
+    plan, memo = result.sample_plan()
+    q = _frames_within(result, plan, memo, asked)[0]
     base = result.motion.base_scale_at(q)
     out: FloatArray = np.ones((asked.size, len(result.motion.skeleton))) if base is None else base
     return out
@@ -456,8 +495,8 @@ class PlanMemo:
     edit session's results).
     Derived values only, never data of the plan. Not thread-safe (one caller at a time)."""
 
-    __slots__ = ("_baseline_curves", "_curves", "_infinity", "_parts", "blends", "dense_at", "known",
-                 "plants")
+    __slots__ = ("_baseline_curves", "_capture_cycle", "_curves", "_infinity", "_parts", "blends", "dense_at",
+                 "known", "plants")
 
     def __init__(self, dense_at: dict[bytes, FloatArray] | None = None,
                  plants: PlantMemo | None = None) -> None:
@@ -473,6 +512,15 @@ class PlanMemo:
         self.plants = PlantMemo() if plants is None else plants
         # The result's pre and post infinity (engine.method.infinity): False until computed.
         self._infinity: InfinityPlan | None | bool = False
+        # How the result's capture goes on beyond its frames (engine.method.infinity): False until computed.
+        self._capture_cycle: CaptureCycle | None | bool = False
+
+    def capture_cycle(self, result: EmphasisResult) -> CaptureCycle | None:
+        """:func:`engine.method.infinity.capture_cycle` of ``result``'s motion, computed on first use."""
+        if self._capture_cycle is False:
+            self._capture_cycle = capture_cycle(result.motion)
+        known = self._capture_cycle
+        return None if isinstance(known, bool) else known
 
     def infinity(self, result: EmphasisResult) -> InfinityPlan | None:
         """:func:`engine.method.infinity.infinity_plan` of ``result`` (this memo's result),
@@ -690,6 +738,8 @@ def _is_edited(cap: Capture, key: ChannelKey, motion: Motion) -> bool:
     """Whether capture channel ``key``'s keys in ``motion`` differ from its baseline (see :func:`sample`)."""
     base = cap.baseline.get(key)
     current = motion.rotations.get(key)
+    if current is not None and base is not None and current.extrapolation != base.extrapolation:
+        current = current.with_extrapolation(base.extrapolation)  # the modes act beyond the frames only
     return not (base is None or base is current or (current is not None and base == current))
 
 

@@ -30,8 +30,8 @@ TIMES = np.array([0.0, 6.0, 14.0, 20.0])
 VALUES = np.array([10.0, 48.0, -30.0, 25.0])  # degrees; the ends differ (offset cycles show it)
 MODES = [("constant", "constant"), ("linear", "linear"), ("cycle", "cycle"), ("cycle_offset", "cycle_offset"),
          ("cycle", "cycle_offset"), ("cycle_offset", "constant"), ("linear", "cycle"), ("constant", "cycle")]
-QUERIES = np.concatenate([np.linspace(-45.0, -0.25, 60), np.linspace(0.5, 19.5, 20), np.linspace(20.25, 65.0, 60),
-                          np.array([-40.0, -20.0, 40.0, 60.0])])
+QUERIES = np.concatenate([np.linspace(-45.0, -0.25, 60), np.linspace(0.5, 19.5, 20),
+                          np.linspace(20.25, 65.0, 60), np.array([-40.0, -20.0, 40.0, 60.0])])
 
 
 def _written(channel: Channel) -> Any:
@@ -56,7 +56,8 @@ def test_the_addon_writes_and_reads_back_each_infinity(kind: int, modes: tuple[s
     back = addon.core._channel(addon._keys(fc, notes), 180.0 / np.pi)
     assert notes == []
     assert back.extrapolation == channel.extrapolation
-    np.testing.assert_allclose(back.evaluate(QUERIES), channel.evaluate(QUERIES), rtol=0, atol=1e-6 * scale * 4)
+    np.testing.assert_allclose(back.evaluate(QUERIES), channel.evaluate(QUERIES), rtol=0,
+                               atol=1e-6 * scale * 4)
 
 
 def test_mixed_linear_and_constant_is_said() -> None:

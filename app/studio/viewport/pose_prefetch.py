@@ -29,14 +29,17 @@ class PosePrefetch:
         self._poses: tuple[Pose, Pose] | None = None
         self.batches = 0  # batches sampled (for tests)
 
-    def poses(self, result: EmphasisResult, frame: float, playing: bool) -> tuple[Pose, Pose]:
-        """The poses at ``frame`` of ``result``; ``playing``: the transport is playing."""
+    def poses(self, result: EmphasisResult, frame: float, playing: bool,
+              last: float | None = None) -> tuple[Pose, Pose]:
+        """The poses at ``frame`` of ``result``; ``playing``: the transport is playing; ``last``:
+        the last frame playback reaches (the playhead's span: past the keys while channels
+        extrapolate and Play on past the keys is on; None: the motion's last frame)."""
         if not playing or frame != round(frame):
             return poses_at(result, [frame])
         if result is not self._result or self._poses is None or not self._frames.size \
                 or not self._frames[0] <= frame <= self._frames[-1]:
-            last = result.motion.frame_range()[1]
-            count = int(max(min(self.ahead, np.floor(last - frame) + 1), 1))
+            end = result.motion.frame_range()[1] if last is None else last
+            count = int(max(min(self.ahead, np.floor(end - frame) + 1), 1))
             self._frames = frame + np.arange(count, dtype=np.float64)
             self._poses = poses_at(result, self._frames)
             self._result = result

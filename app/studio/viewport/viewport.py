@@ -302,7 +302,7 @@ class Viewport(QWidget):
         playing = self.playhead.is_playing()
 
         def poses() -> tuple[Pose, Pose]:
-            return self.prefetch.poses(result, frame, playing)
+            return self.prefetch.poses(result, frame, playing, self.playhead.span()[1])
 
         if self.onion or self.renderer.onion_shown:
             step = self.onion_settings.step(result.motion.fps)

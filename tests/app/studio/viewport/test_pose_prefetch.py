@@ -55,3 +55,21 @@ def test_planted_capture_frames_match_within_ik_rounding(cmu_bvh: Path) -> None:
         # Batched IK products may round differently from one frame's (see test_emphasis_sample).
         _assert_same(prefetch.poses(result, float(frame), playing=True), poses_at(result, [frame]), atol=1e-9)
     assert prefetch.batches == 1
+
+
+def test_playing_past_the_keys_takes_whole_batches_of_extrapolated_poses() -> None:
+    """Past the motion's last key (a cyclic channel, the playback range three keyed ranges):
+    batches of ``ahead`` frames up to the playback's last frame, the same poses as one frame
+    at a time (the extrapolated curves)."""
+    motion = load_demo("arch-and-spread")
+    for key, channel in motion.rotations.items():
+        motion = motion.with_channel(*key, channel.with_extrapolation(("cycle", "cycle_offset")))
+    result = emphasize(motion)
+    lo, hi = motion.frame_range()
+    last = lo + 3.0 * (hi - lo)
+    prefetch = PosePrefetch(ahead=8)
+    frames = np.arange(hi + 1.0, hi + 17.0)
+    for frame in frames:
+        _assert_same(prefetch.poses(result, float(frame), playing=True, last=last), poses_at(result, [frame]))
+    assert prefetch.batches == 2  # without ``last`` each frame past the keys was a batch of one
+    _assert_same(prefetch.poses(result, last, playing=True, last=last), poses_at(result, [last]))

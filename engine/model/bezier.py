@@ -145,17 +145,27 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
         A new array. Only the handles of keys of channels with two keys or more are
         meaningful (a single key has no interval).
     """
+    return np.column_stack(handle_columns(times, values, offsets, handles, flat_ends, cyclic))
+
+
+def handle_columns(times: FloatArray, values: FloatArray, offsets: IntArray, handles: FloatArray | None,
+                   flat_ends: npt.NDArray[np.bool_] | None = None,
+                   cyclic: npt.NDArray[np.bool_] | None = None,
+                   ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """:func:`effective_handles` as four contiguous columns (left time, left value, right time,
+    right value; the same bits), for callers that read them apart (the sampler's setup)."""
     t, v = times, values
     k = t.size
-    h = np.zeros((k, HANDLE_COLUMNS)) if handles is None else handles
-    out = np.empty((k, 4))
     if k == 0:
-        return out
+        return np.empty(0), np.empty(0), np.empty(0), np.empty(0)
+    plain = handles is None  # every handle auto-clamped
+    h = np.zeros((k, HANDLE_COLUMNS)) if handles is None else handles
     left_type, right_type = h[:, LEFT_TYPE], h[:, RIGHT_TYPE]
-    out[:, 0] = t + h[:, LEFT_DT]
-    out[:, 1] = v + h[:, LEFT_DV]
-    out[:, 2] = t + h[:, RIGHT_DT]
-    out[:, 3] = v + h[:, RIGHT_DV]
+    if plain:
+        lt, lv, rt, rv = t + 0.0, v + 0.0, t + 0.0, v + 0.0
+    else:
+        lt, lv = t + h[:, LEFT_DT], v + h[:, LEFT_DV]
+        rt, rv = t + h[:, RIGHT_DT], v + h[:, RIGHT_DV]
     first, last = offsets[:-1], offsets[1:] - 1
     has_prev = np.ones(k, dtype=bool)
     has_prev[first] = False
@@ -163,15 +173,18 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
     has_next[last] = False
     # Neighbours, mirrored through the key at a channel's ends (Blender's rule); a single
     # key mirrors itself (its handles are never used).
-    prev_t, prev_v = t.copy(), v.copy()
-    next_t, next_v = t.copy(), v.copy()
+    prev_t, prev_v = np.empty(k), np.empty(k)
+    next_t, next_v = np.empty(k), np.empty(k)
+    prev_t[0], prev_v[0], next_t[-1], next_v[-1] = t[0], v[0], t[-1], v[-1]
     prev_t[1:], prev_v[1:] = t[:-1], v[:-1]
     next_t[:-1], next_v[:-1] = t[1:], v[1:]
     prev_t[first], prev_v[first] = 2.0 * t[first] - next_t[first], 2.0 * v[first] - next_v[first]
     next_t[last], next_v[last] = 2.0 * t[last] - prev_t[last], 2.0 * v[last] - prev_v[last]
     single = first == last
-    prev_t[first[single]], prev_v[first[single]] = t[first[single]], v[first[single]]
-    next_t[last[single]], next_v[last[single]] = t[last[single]], v[last[single]]
+    any_single = bool(single.any())
+    if any_single:
+        prev_t[first[single]], prev_v[first[single]] = t[first[single]], v[first[single]]
+        next_t[last[single]], next_v[last[single]] = t[last[single]], v[last[single]]
     cycle_first = cycle_last = None
     if cyclic is not None and cyclic.any():
         cycle_first, cycle_last = _cycle_neighbours(t, v, first, last, h, cyclic,
@@ -180,53 +193,61 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
         has_next[cycle_last] = True
     a_t, a_v = t - prev_t, v - prev_v
     b_t, b_v = next_t - t, next_v - v
-    len_a = np.where(a_t == 0.0, 1.0, a_t)
-    len_b = np.where(b_t == 0.0, 1.0, b_t)
+    # Times increase strictly: only a single key (its own neighbour) or, to be safe, a seam's
+    # shifted neighbour can be no time away.
+    guard = any_single or cycle_first is not None
+    len_a = np.where(a_t == 0.0, 1.0, a_t) if guard else a_t
+    len_b = np.where(b_t == 0.0, 1.0, b_t) if guard else b_t
 
-    auto_left, auto_right = _is_auto(left_type), _is_auto(right_type)
-    automatic = auto_left | auto_right
-    if automatic.any():
-        _auto_handles(out, t, v, left_type, right_type, (prev_v, next_v, a_t, a_v, b_t, b_v, len_a, len_b),
-                      has_prev & has_next)
+    auto_left, auto_right = (None, None) if plain else (_is_auto(left_type), _is_auto(right_type))
+    if plain or bool(auto_left.any()) or bool(auto_right.any()):  # type: ignore[union-attr]
+        _auto_columns((lt, lv, rt, rv), t, v, None if plain else left_type, None if plain else right_type,
+                      (prev_v, next_v, a_t, a_v, b_t, b_v, len_a, len_b), has_prev & has_next)
 
-    vector_left, vector_right = left_type == VECTOR, right_type == VECTOR
-    out[vector_left, 0] = (t - a_t / 3.0)[vector_left]
-    out[vector_left, 1] = (v - a_v / 3.0)[vector_left]
-    out[vector_right, 2] = (t + b_t / 3.0)[vector_right]
-    out[vector_right, 3] = (v + b_v / 3.0)[vector_right]
-
-    aligned = ((left_type == ALIGNED) | (right_type == ALIGNED)) & (left_type != FREE) & (right_type != FREE)
-    if aligned.any():
-        rows = np.flatnonzero(aligned)
-        tr, vr = t[rows], v[rows]
-        l_t, l_v = out[rows, 0] - tr, out[rows, 1] - vr
-        r_t, r_v = out[rows, 2] - tr, out[rows, 3] - vr
-        la = np.hypot(l_t, l_v)
-        lb = np.hypot(r_t, r_v)
-        la = np.where(la == 0.0, 1.0, la)
-        lb = np.where(lb == 0.0, 1.0, lb)
-        # The right side follows the left first, then the left the (new) right, as Blender
-        # does when a key's left handle is selected (keys are, once inserted).
-        follow = (right_type[rows] == ALIGNED) & (la > _ALIGN_EPS)
-        r_t = np.where(follow, -(lb / la) * l_t, r_t)
-        r_v = np.where(follow, -(lb / la) * l_v, r_v)
-        follow = (left_type[rows] == ALIGNED) & (lb > _ALIGN_EPS)
-        l_t = np.where(follow, -(la / lb) * r_t, l_t)
-        l_v = np.where(follow, -(la / lb) * r_v, l_v)
-        out[rows, 0], out[rows, 1] = tr + l_t, vr + l_v
-        out[rows, 2], out[rows, 3] = tr + r_t, vr + r_v
+    if not plain:
+        vector_left, vector_right = left_type == VECTOR, right_type == VECTOR
+        if vector_left.any():
+            np.copyto(lt, t - a_t / 3.0, where=vector_left)
+            np.copyto(lv, v - a_v / 3.0, where=vector_left)
+        if vector_right.any():
+            np.copyto(rt, t + b_t / 3.0, where=vector_right)
+            np.copyto(rv, v + b_v / 3.0, where=vector_right)
+        aligned = ((left_type == ALIGNED) | (right_type == ALIGNED)) & (left_type != FREE) \
+            & (right_type != FREE)
+        if aligned.any():
+            rows = np.flatnonzero(aligned)
+            tr, vr = t[rows], v[rows]
+            l_t, l_v = lt[rows] - tr, lv[rows] - vr
+            r_t, r_v = rt[rows] - tr, rv[rows] - vr
+            la = np.hypot(l_t, l_v)
+            lb = np.hypot(r_t, r_v)
+            la = np.where(la == 0.0, 1.0, la)
+            lb = np.where(lb == 0.0, 1.0, lb)
+            # The right side follows the left first, then the left the (new) right, as Blender
+            # does when a key's left handle is selected (keys are, once inserted).
+            follow = (right_type[rows] == ALIGNED) & (la > _ALIGN_EPS)
+            r_t = np.where(follow, -(lb / la) * l_t, r_t)
+            r_v = np.where(follow, -(lb / la) * l_v, r_v)
+            follow = (left_type[rows] == ALIGNED) & (lb > _ALIGN_EPS)
+            l_t = np.where(follow, -(la / lb) * r_t, l_t)
+            l_v = np.where(follow, -(la / lb) * r_v, l_v)
+            lt[rows], lv[rows] = tr + l_t, vr + l_v
+            rt[rows], rv[rows] = tr + r_t, vr + r_v
 
     # A channel's end keys with automatic handles on both sides are flat (constant
     # extrapolation: the curve holds its end values).
-    ends = ~(has_prev & has_next) & auto_left & auto_right
+    ends = np.concatenate([first, last])
+    if not plain:
+        both = _is_auto(left_type[ends]) & _is_auto(right_type[ends])
+    else:
+        both = np.ones(ends.size, dtype=bool)
+    both &= ~(has_prev[ends] & has_next[ends])
     if flat_ends is not None:
-        keep = np.zeros(k, dtype=bool)
-        keep[first] = flat_ends[:, 0]
-        keep[last] |= flat_ends[:, 1]
-        keep[first[single]] = True  # a single key holds its value whatever the modes
-        ends &= keep
-    out[ends, 1] = v[ends]
-    out[ends, 3] = v[ends]
+        # A key both first and last (a single key) holds its value whatever the modes.
+        both &= np.concatenate([flat_ends[:, 0] | single, flat_ends[:, 1] | single])
+    flat = ends[both]
+    lv[flat] = v[flat]
+    rv[flat] = v[flat]
     if cycle_first is not None and cycle_last is not None and cycle_first.size:
         # Blender: a cyclic curve whose end key an auto-clamped side flattened (an extreme
         # across the seam) has both end keys flat, so the seam stays symmetric.
@@ -237,9 +258,9 @@ def effective_handles(times: FloatArray, values: FloatArray, offsets: IntArray,
             clamped = (left_type[keys] == AUTO_CLAMPED) | (right_type[keys] == AUTO_CLAMPED)
             locked |= extreme & clamped
         for keys in (cycle_first[locked], cycle_last[locked]):
-            out[keys, 1] = v[keys]
-            out[keys, 3] = v[keys]
-    return out
+            lv[keys] = v[keys]
+            rv[keys] = v[keys]
+    return lt, lv, rt, rv
 
 
 def _cycle_neighbours(t: FloatArray, v: FloatArray, first: IntArray, last: IntArray, h: FloatArray,
@@ -264,45 +285,65 @@ def _cycle_neighbours(t: FloatArray, v: FloatArray, first: IntArray, last: IntAr
     return f, l_
 
 
-def _auto_handles(out: FloatArray, t: FloatArray, v: FloatArray, left_type: FloatArray,
-                  right_type: FloatArray, neighbours: tuple[FloatArray, ...],
-                  interior: npt.NDArray[np.bool_]) -> None:
-    """The auto and auto-clamped sides of ``out`` (in place; see the module docstring)."""
+def _auto_columns(columns: tuple[FloatArray, FloatArray, FloatArray, FloatArray], t: FloatArray,
+                  v: FloatArray, left_type: FloatArray | None, right_type: FloatArray | None,
+                  neighbours: tuple[FloatArray, ...], interior: npt.NDArray[np.bool_]) -> None:
+    """The auto and auto-clamped sides of ``columns`` (left time, left value, right time, right
+    value; in place; see the module docstring). ``left_type`` and ``right_type`` None: every
+    side auto-clamped."""
+    lt, lv, rt, rv = columns
     prev_v, next_v, a_t, a_v, b_t, b_v, len_a, len_b = neighbours
-    auto_left, auto_right = _is_auto(left_type), _is_auto(right_type)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # single keys: unused
-        tan_t = b_t / len_b + a_t / len_a
-        tan_v = b_v / len_b + a_v / len_a
+        tan_t = b_t / len_b
+        tan_t += a_t / len_a
+        tan_v = b_v / len_b
+        tan_v += a_v / len_a
         length = tan_t * AUTO_FACTOR
         cap_a = np.minimum(len_a, AUTO_RATIO_CAP * len_b)
         cap_b = np.minimum(len_b, AUTO_RATIO_CAP * cap_a)
         fa, fb = cap_a / length, cap_b / length
         ok = length != 0.0
-        set_left, set_right = auto_left & ok, auto_right & ok
-        out[set_left, 0] = (t - tan_t * fa)[set_left]
-        out[set_left, 1] = (v - tan_v * fa)[set_left]
-        out[set_right, 2] = (t + tan_t * fb)[set_right]
-        out[set_right, 3] = (v + tan_v * fb)[set_right]
+        every = bool(ok.all())
+        if left_type is None or right_type is None:
+            set_left = set_right = ok
+        else:
+            set_left, set_right = _is_auto(left_type) & ok, _is_auto(right_type) & ok
+            every = False
+        for column, base, tan, f, sign, where in ((lt, t, tan_t, fa, -1.0, set_left),
+                                                  (lv, v, tan_v, fa, -1.0, set_left),
+                                                  (rt, t, tan_t, fb, 1.0, set_right),
+                                                  (rv, v, tan_v, fb, 1.0, set_right)):
+            value = tan * f
+            value = base - value if sign < 0.0 else base + value
+            if every:
+                column[...] = value
+            else:
+                np.copyto(column, value, where=where)
         # Auto-clamped (interior keys): flat at an extreme or beside an equal key, else the
         # handle's value never beyond its neighbour's; a clamped side turns the other.
         up1, up2 = prev_v - v, next_v - v
-        extreme = ((up1 <= 0.0) & (up2 <= 0.0)) | ((up1 >= 0.0) & (up2 >= 0.0))
-        clamp_left = set_left & (left_type == AUTO_CLAMPED) & interior
-        clamp_right = set_right & (right_type == AUTO_CLAMPED) & interior
-        flat_left, flat_right = clamp_left & extreme, clamp_right & extreme
-        out[flat_left, 1] = v[flat_left]
-        out[flat_right, 3] = v[flat_right]
-        rising = up1 <= 0.0  # previous below, next above (not an extreme)
-        lv, rv = out[:, 1], out[:, 3]
-        left_over = clamp_left & ~extreme & np.where(rising, prev_v > lv, prev_v < lv)
-        right_over = clamp_right & ~extreme & np.where(rising, next_v < rv, next_v > rv)
-        out[left_over, 1] = prev_v[left_over]
-        out[right_over, 3] = next_v[right_over]
-        h1_t = out[:, 0] - t
-        h2_t = t - out[:, 2]
-        out[left_over, 3] = (v + ((v - out[:, 1]) / h1_t) * h2_t)[left_over]
-        turn_left = right_over & ~left_over
-        out[turn_left, 1] = (v + ((v - out[:, 3]) / h2_t) * h1_t)[turn_left]
+        low1, low2 = up1 <= 0.0, up2 <= 0.0
+        extreme = (low1 & low2) | ((up1 >= 0.0) & (up2 >= 0.0))
+        if left_type is None or right_type is None:
+            clamp_left = set_left & interior
+            clamp_right = clamp_left
+        else:
+            clamp_left = set_left & (left_type == AUTO_CLAMPED) & interior
+            clamp_right = set_right & (right_type == AUTO_CLAMPED) & interior
+        np.copyto(lv, v, where=clamp_left & extreme)
+        np.copyto(rv, v, where=clamp_right & extreme)
+        rising = low1  # previous below, next above (not an extreme)
+        not_extreme = ~extreme
+        left_over = clamp_left & not_extreme & np.where(rising, prev_v > lv, prev_v < lv)
+        right_over = clamp_right & not_extreme & np.where(rising, next_v < rv, next_v > rv)
+        if not (left_over.any() or right_over.any()):
+            return
+        np.copyto(lv, prev_v, where=left_over)
+        np.copyto(rv, next_v, where=right_over)
+        h1_t = lt - t
+        h2_t = t - rt
+        np.copyto(rv, v + ((v - lv) / h1_t) * h2_t, where=left_over)
+        np.copyto(lv, v + ((v - rv) / h2_t) * h1_t, where=right_over & ~left_over)
 
 
 def bezier_values(t0: FloatArray, v0: FloatArray, t1: FloatArray, v1: FloatArray,
@@ -343,22 +384,35 @@ def bezier_pieces(t0: FloatArray, v0: FloatArray, t1: FloatArray, v1: FloatArray
     ``x(s) = s (a1 + s (a2 + s a3))``, in units of the interval, then rises monotonically
     from 0 to 1; the value is ``v0 + s (c1 + s (c2 + s c3))``.
     """
+    return piece_columns(t0, v0, t1, v1, (right[:, 0], right[:, 1], left[:, 0], left[:, 1]))
+
+
+def piece_columns(t0: FloatArray, v0: FloatArray, t1: FloatArray, v1: FloatArray,
+                  handles: tuple[FloatArray, FloatArray, FloatArray, FloatArray]) -> BezierPieces:
+    """:func:`bezier_pieces` from the handles as columns: ``handles`` the first key's right
+    handle time and value and the second key's left handle time and value (absolute; the same
+    bits)."""
+    right_t, right_v, left_t, left_v = handles
     width = t1 - t0
-    r_t, r_v = right[:, 0] - t0, right[:, 1] - v0
-    l_t, l_v = left[:, 0] - t1, left[:, 1] - v1  # relative to the second key
+    r_t, r_v = right_t - t0, right_v - v0
+    l_t, l_v = left_t - t1, left_v - v1  # relative to the second key
     with np.errstate(divide="ignore", invalid="ignore"):
+        # (A handle within its interval keeps its bits: scaled by 1.0 or not at all.)
         over = np.abs(r_t) > width
-        fac = np.where(over, width / np.abs(r_t), 1.0)
-        r_t, r_v = r_t * fac, r_v * fac
+        if over.any():
+            fac = np.where(over, width / np.abs(r_t), 1.0)
+            r_t, r_v = r_t * fac, r_v * fac
         over = np.abs(l_t) > width
-        fac = np.where(over, width / np.abs(l_t), 1.0)
-        l_t, l_v = l_t * fac, l_v * fac
+        if over.any():
+            fac = np.where(over, width / np.abs(l_t), 1.0)
+            l_t, l_v = l_t * fac, l_v * fac
         x1 = r_t / width
         x2 = (width + l_t) / width
     a1 = 3.0 * x1
     a2 = 3.0 * (x2 - 2.0 * x1)
     a3 = 1.0 + 3.0 * (x1 - x2)
-    y1, y2, y3 = r_v, (v1 - v0) + l_v, v1 - v0
+    y3 = v1 - v0
+    y1, y2 = r_v, y3 + l_v
     c1 = 3.0 * y1
     c2 = 3.0 * (y2 - 2.0 * y1)
     c3 = y3 + 3.0 * (y1 - y2)
@@ -423,10 +477,15 @@ def shape_table(pieces: BezierPieces) -> ShapeTable:
     mixed = bits[:, 0] * np.uint64(0x9E3779B97F4A7C15)
     for column, factor in ((1, 0xC2B2AE3D27D4EB4F), (2, 0x165667B19E3779F9), (3, 0x27D4EB2F165667C5)):
         mixed ^= bits[:, column] * np.uint64(factor)
-        mixed ^= mixed >> np.uint64(29)
-    _hashes, first_of, inverse = np.unique(mixed, return_index=True, return_inverse=True)
-    inverse = inverse.reshape(-1).astype(np.intp)
-    shapes = rows[first_of]
+    mixed ^= mixed >> np.uint64(29)
+    order = np.argsort(mixed)
+    sorted_hashes = mixed[order]
+    new_hash = np.empty(sorted_hashes.size, dtype=bool)
+    new_hash[:1] = True
+    np.not_equal(sorted_hashes[1:], sorted_hashes[:-1], out=new_hash[1:])
+    inverse = np.empty(order.size, dtype=np.intp)
+    inverse[order] = np.cumsum(new_hash) - 1
+    shapes = rows[order[new_hash]]
     if not np.array_equal(shapes[inverse], rows):
         order = np.lexsort((a3, a2, a1, width))
         ordered = rows[order]

@@ -59,7 +59,9 @@ from engine.model.bezier import (
     bezier_pieces,
     effective_handles,
     frozen_handles,
+    handle_columns,
     horner_into,
+    piece_columns,
     piece_values,
     shape_table,
     table_values,
@@ -1027,10 +1029,12 @@ def _new_bezier_setup(curves: PackedCurves, modes: ModeArray, handles: FloatArra
     channel = np.searchsorted(curves.offsets, g, side="right") - 1
     t, v = curves.times, curves.values
     flat_ends, cyclic = (None, None) if ends is None else ends
-    points = effective_handles(t, v, curves.offsets, handles, flat_ends, cyclic)
-    pieces = bezier_pieces(t[g], v[g], t[g + 1], v[g + 1], points[g, 2:4], points[g + 1, 0:2])
-    whole = (bool(np.all(np.floor(t[g]) == t[g])) and bool(np.all(np.floor(t[g + 1]) == t[g + 1]))
-             and bool(np.all(np.abs(t[g]) < 2.0**52)))
+    lt, lv, rt, rv = handle_columns(t, v, curves.offsets, handles, flat_ends, cyclic)
+    g1 = g + 1
+    t0, t1 = t[g], t[g1]
+    pieces = piece_columns(t0, v[g], t1, v[g1], (rt[g], rv[g], lt[g1], lv[g1]))
+    whole = (bool(np.all(np.floor(t0) == t0)) and bool(np.all(np.floor(t1) == t1))
+             and bool(np.all(np.abs(t0) < 2.0**52)))
     table = shape_table(pieces) if whole and g.size else None
     return _BezierSetup(g, channel, g == first[channel], pieces, table)
 
@@ -1070,10 +1074,33 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
             r = horner_into(np.repeat(c3.take(ids), runs_here), s,  # each piece's coefficients over its run
                             np.repeat(c2.take(ids), runs_here), np.repeat(c1.take(ids), runs_here),
                             np.repeat(v0.take(ids), runs_here))
-            flat = np.repeat(shift + channel[p0:p1] * row, runs_here)
-            flat += place
-            flat_dest[flat] = r
+            _write_runs(flat_dest, r, start[p0:p1] + channel[p0:p1] * row, runs_here)
         p0 = p1
+
+
+#: At most this many contiguous stretches of a block are copied slice by slice; more (runs
+#: with gaps between them) are scattered value by value.
+_MAX_STRETCHES = 48
+
+
+def _write_runs(flat_dest: FloatArray, r: FloatArray, dest_first: IntArray, runs: IntArray) -> None:
+    """Write runs of values into ``flat_dest``: run ``i``'s ``runs[i]`` values (``r`` holds the
+    runs one after the other) at ``dest_first[i]`` onwards. Runs that follow one another in
+    the result (a channel's Bézier pieces) are copied as one slice each, not scattered."""
+    ends = dest_first + runs
+    breaks = np.flatnonzero(dest_first[1:] != ends[:-1]) + 1
+    if breaks.size < _MAX_STRETCHES:
+        starts = np.concatenate([[0], breaks])
+        stops = np.concatenate([breaks, [runs.size]])
+        done = np.cumsum(runs) - runs  # each run's first place in r
+        for a, b in zip(starts.tolist(), stops.tolist(), strict=True):
+            lo, hi = int(dest_first[a]), int(ends[b - 1])
+            at = int(done[a])
+            flat_dest[lo:hi] = r[at: at + hi - lo]
+        return
+    flat = np.repeat(dest_first - (np.cumsum(runs) - runs), runs)
+    flat += np.arange(r.size)
+    flat_dest[flat] = r
 
 
 def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None, pos: IntArray,

@@ -966,17 +966,18 @@ def _evaluate_group(
     clamp_start = bool(np.any(pos[first]))  # some channel starts after the first query
     runs[first] += pos[first]
     if all_bezier:
-        held = sub.values[last]
+        # Only what the Bézier pieces leave: each channel's end value from its last key on, and
+        # its first value before its first key (the pieces write every other value).
+        tail = n_q - pos[last]
+        head = pos[first]
+        lanes = np.arange(a, b)
+        lane = np.concatenate([np.repeat(lanes, tail), np.repeat(lanes, head)])
+        column = np.concatenate([_ranges(pos[last], tail), _ranges(np.zeros_like(head), head)])
+        value = np.concatenate([np.repeat(sub.values[last], tail), np.repeat(sub.values[first], head)])
         if frames_first:
-            out[:, a:b] = held[None, :]
+            out[column, lane] = value
         else:
-            out[a:b] = held[:, None]
-        for c in np.flatnonzero(pos[first]).tolist():  # a channel starting after the first query
-            value = sub.values[first[c]]
-            if frames_first:
-                out[: pos[first[c]], a + c] = value
-            else:
-                out[a + c, : pos[first[c]]] = value
+            out[lane, column] = value
     # Per value: blocks of channels, so the expanded temporaries stay in cache.
     for c in range(0, b - a, block) if not all_bezier else ():
         e = min(c + block, b - a)
@@ -1058,6 +1059,14 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
     key_frame = setup.pieces[0][piece_ids].astype(np.int64)
     table_base = t_start.take(inverse.take(piece_ids)) + (int(first_q) - key_frame)
     ends = np.cumsum(n)
+    # Where each piece's run goes in the result; runs that follow one another there (a
+    # channel's Bézier pieces) form stretches, each copied as one slice.
+    dest_first = channel * row
+    dest_first += start
+    dest_stop = dest_first + n
+    cuts = np.flatnonzero(dest_first[1:] != dest_stop[:-1]) + 1  # pieces that start a stretch
+    slices = cuts.size <= max(_MAX_STRETCHES, g.size // 8)
+    place = np.arange(min(int(ends[-1]) if ends.size else 0, 2 * _BLOCK_VALUES))
     p0 = 0
     while p0 < g.size:  # blocks of pieces with about _BLOCK_VALUES values: temporaries in cache
         done = int(ends[p0 - 1]) if p0 else 0
@@ -1066,41 +1075,31 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
         total = int(ends[p1 - 1]) - done
         if total:
             shift = start[p0:p1] - (ends[p0:p1] - runs_here - done)  # query = value's place + shift
-            place = np.arange(total)
+            here = place[:total] if total <= place.size else np.arange(total)
             index = np.repeat(shift + table_base[p0:p1], runs_here)
-            index += place
+            index += here
             ids = piece_ids[p0:p1]
             s = params.take(index)
             r = horner_into(np.repeat(c3.take(ids), runs_here), s,  # each piece's coefficients over its run
                             np.repeat(c2.take(ids), runs_here), np.repeat(c1.take(ids), runs_here),
                             np.repeat(v0.take(ids), runs_here))
-            _write_runs(flat_dest, r, start[p0:p1] + channel[p0:p1] * row, runs_here)
+            if slices:
+                bounds = [p0, *cuts[np.searchsorted(cuts, p0, side="right"):
+                                    np.searchsorted(cuts, p1, side="left")].tolist(), p1]
+                for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+                    lo, hi = int(dest_first[a]), int(dest_stop[b - 1])
+                    at = (int(ends[a - 1]) if a else 0) - done
+                    flat_dest[lo:hi] = r[at: at + hi - lo]
+            else:
+                flat = np.repeat(dest_first[p0:p1] - (ends[p0:p1] - runs_here - done), runs_here)
+                flat += here
+                flat_dest[flat] = r
         p0 = p1
 
 
-#: At most this many contiguous stretches of a block are copied slice by slice; more (runs
-#: with gaps between them) are scattered value by value.
-_MAX_STRETCHES = 48
-
-
-def _write_runs(flat_dest: FloatArray, r: FloatArray, dest_first: IntArray, runs: IntArray) -> None:
-    """Write runs of values into ``flat_dest``: run ``i``'s ``runs[i]`` values (``r`` holds the
-    runs one after the other) at ``dest_first[i]`` onwards. Runs that follow one another in
-    the result (a channel's Bézier pieces) are copied as one slice each, not scattered."""
-    ends = dest_first + runs
-    breaks = np.flatnonzero(dest_first[1:] != ends[:-1]) + 1
-    if breaks.size < _MAX_STRETCHES:
-        starts = np.concatenate([[0], breaks])
-        stops = np.concatenate([breaks, [runs.size]])
-        done = np.cumsum(runs) - runs  # each run's first place in r
-        for a, b in zip(starts.tolist(), stops.tolist(), strict=True):
-            lo, hi = int(dest_first[a]), int(ends[b - 1])
-            at = int(done[a])
-            flat_dest[lo:hi] = r[at: at + hi - lo]
-        return
-    flat = np.repeat(dest_first - (np.cumsum(runs) - runs), runs)
-    flat += np.arange(r.size)
-    flat_dest[flat] = r
+#: Runs of a call's pieces are copied as slices when they form at most this many stretches (or
+#: an eighth of the pieces); more (runs with gaps between them) are scattered value by value.
+_MAX_STRETCHES = 64
 
 
 def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None, pos: IntArray,

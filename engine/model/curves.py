@@ -60,7 +60,6 @@ from engine.model.bezier import (
     effective_handles,
     frozen_handles,
     handle_columns,
-    horner_into,
     piece_columns,
     piece_values,
     shape_table,
@@ -308,7 +307,8 @@ class PackedCurves:
             times = np.concatenate([c.times for c in channels])
             values = np.concatenate([c.values for c in channels])
             if any(c.modes is not None for c in channels):
-                modes = np.concatenate([c.mode_codes() for c in channels])
+                modes = np.concatenate([np.zeros(len(c), dtype=np.int8) if c.modes is None else c.modes
+                                        for c in channels])
             if any(c.handles is not None for c in channels):
                 handles = np.concatenate([c.handle_rows() for c in channels])
         else:
@@ -1052,13 +1052,23 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
     pieces = setup.pieces
     _t0, _w, _a1, _a2, _a3, v0, c1, c2, c3 = pieces
     inverse, t_start, _last, params = table
-    piece_ids = np.arange(g.size) if hit is None else hit  # into the setup's pieces
     start = pos[g]  # the first query at or after the piece's key
     n = n - before_first
-    # Per piece: where its run starts in the table and in the result.
-    key_frame = setup.pieces[0][piece_ids].astype(np.int64)
-    table_base = t_start.take(inverse.take(piece_ids)) + (int(first_q) - key_frame)
+    if hit is not None:  # some pieces have no queries: those that do
+        v0, c1, c2, c3 = v0.take(hit), c1.take(hit), c2.take(hit), c3.take(hit)
+        shape_first = t_start.take(inverse.take(hit))
+        key_frame = pieces[0].take(hit).astype(np.int64)
+    else:
+        shape_first = t_start.take(inverse)
+        key_frame = pieces[0].astype(np.int64)
     ends = np.cumsum(n)
+    before = ends - n  # each run's first value's place among all the values
+    # Value j of the call (piece p's run) takes table entry table_shift[p] + j: the piece's
+    # shape's first entry plus its first query's offset from the key, less its run's place.
+    table_shift = shape_first - key_frame
+    table_shift += int(first_q)
+    table_shift += start
+    table_shift -= before
     # Where each piece's run goes in the result; runs that follow one another there (a
     # channel's Bézier pieces) form stretches, each copied as one slice.
     dest_first = channel * row
@@ -1066,33 +1076,37 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
     dest_stop = dest_first + n
     cuts = np.flatnonzero(dest_first[1:] != dest_stop[:-1]) + 1  # pieces that start a stretch
     slices = cuts.size <= max(_MAX_STRETCHES, g.size // 8)
-    place = np.arange(min(int(ends[-1]) if ends.size else 0, 2 * _BLOCK_VALUES))
+    total_values = int(ends[-1]) if ends.size else 0
+    places = np.arange(total_values)
     p0 = 0
     while p0 < g.size:  # blocks of pieces with about _BLOCK_VALUES values: temporaries in cache
-        done = int(ends[p0 - 1]) if p0 else 0
+        done = int(before[p0])
         p1 = max(int(np.searchsorted(ends, done + _BLOCK_VALUES, side="right")), p0 + 1)
         runs_here = n[p0:p1]
-        total = int(ends[p1 - 1]) - done
-        if total:
-            shift = start[p0:p1] - (ends[p0:p1] - runs_here - done)  # query = value's place + shift
-            here = place[:total] if total <= place.size else np.arange(total)
-            index = np.repeat(shift + table_base[p0:p1], runs_here)
-            index += here
-            ids = piece_ids[p0:p1]
+        stop = int(ends[p1 - 1])
+        if stop > done:
+            index = np.repeat(table_shift[p0:p1], runs_here)
+            index += places[done:stop]
             s = params.take(index)
-            r = horner_into(np.repeat(c3.take(ids), runs_here), s,  # each piece's coefficients over its run
-                            np.repeat(c2.take(ids), runs_here), np.repeat(c1.take(ids), runs_here),
-                            np.repeat(v0.take(ids), runs_here))
+            # horner_into's operations, the last one (+ c0) written straight into the result.
+            r = np.repeat(c3[p0:p1], runs_here)  # each piece's coefficients over its run
+            r *= s
+            r += np.repeat(c2[p0:p1], runs_here)
+            r *= s
+            r += np.repeat(c1[p0:p1], runs_here)
+            r *= s
+            c0 = np.repeat(v0[p0:p1], runs_here)
             if slices:
                 bounds = [p0, *cuts[np.searchsorted(cuts, p0, side="right"):
                                     np.searchsorted(cuts, p1, side="left")].tolist(), p1]
                 for a, b in zip(bounds[:-1], bounds[1:], strict=True):
                     lo, hi = int(dest_first[a]), int(dest_stop[b - 1])
-                    at = (int(ends[a - 1]) if a else 0) - done
-                    flat_dest[lo:hi] = r[at: at + hi - lo]
+                    at = int(before[a]) - done
+                    np.add(r[at: at + hi - lo], c0[at: at + hi - lo], out=flat_dest[lo:hi])
             else:
-                flat = np.repeat(dest_first[p0:p1] - (ends[p0:p1] - runs_here - done), runs_here)
-                flat += here
+                r += c0
+                flat = np.repeat(dest_first[p0:p1] - before[p0:p1], runs_here)
+                flat += places[done:stop]
                 flat_dest[flat] = r
         p0 = p1
 

@@ -478,15 +478,16 @@ def shape_table(pieces: BezierPieces) -> ShapeTable:
     for column, factor in ((1, 0xC2B2AE3D27D4EB4F), (2, 0x165667B19E3779F9), (3, 0x27D4EB2F165667C5)):
         mixed ^= bits[:, column] * np.uint64(factor)
     mixed ^= mixed >> np.uint64(29)
-    order = np.argsort(mixed)
-    sorted_hashes = mixed[order]
+    sorted_hashes = np.sort(mixed)
     new_hash = np.empty(sorted_hashes.size, dtype=bool)
     new_hash[:1] = True
     np.not_equal(sorted_hashes[1:], sorted_hashes[:-1], out=new_hash[1:])
-    inverse = np.empty(order.size, dtype=np.intp)
-    inverse[order] = np.cumsum(new_hash) - 1
-    shapes = rows[order[new_hash]]
-    if not np.array_equal(shapes[inverse], rows):
+    hashes = sorted_hashes[new_hash]
+    inverse = np.searchsorted(hashes, mixed)
+    first_of = np.empty(hashes.size, dtype=np.intp)
+    first_of[inverse] = np.arange(mixed.size)  # a row of each hash (all its rows are equal: checked)
+    shapes = rows.take(first_of, axis=0)
+    if not np.array_equal(shapes.take(inverse, axis=0), rows):
         order = np.lexsort((a3, a2, a1, width))
         ordered = rows[order]
         new_row = np.ones(order.size, dtype=bool)
@@ -500,9 +501,10 @@ def shape_table(pieces: BezierPieces) -> ShapeTable:
     shape = np.repeat(np.arange(w.size), w)
     j = np.arange(int(start[-1]), dtype=np.int64) - np.repeat(start[:-1], w)
     u = j.astype(np.float64)  # q - t0 exactly, as piece_values computes it
-    u /= shapes[shape, 3]
+    u /= shapes[:, 3].take(shape)
     np.clip(u, 0.0, 1.0, out=u)
-    table = _solve_monotone_cubic(shapes[shape, 0], shapes[shape, 1], shapes[shape, 2], u)
+    table = _solve_monotone_cubic(shapes[:, 0].take(shape), shapes[:, 1].take(shape),
+                                  shapes[:, 2].take(shape), u)
     return inverse, start[:-1], w - 1, table
 
 

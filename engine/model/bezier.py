@@ -162,7 +162,7 @@ def handle_columns(times: FloatArray, values: FloatArray, offsets: IntArray, han
     h = np.zeros((k, HANDLE_COLUMNS)) if handles is None else handles
     left_type, right_type = h[:, LEFT_TYPE], h[:, RIGHT_TYPE]
     if plain:
-        lt, lv, rt, rv = t + 0.0, v + 0.0, t + 0.0, v + 0.0
+        lt = lv = rt = rv = t  # placeholders: every side is automatic, set below
     else:
         lt, lv = t + h[:, LEFT_DT], v + h[:, LEFT_DV]
         rt, rv = t + h[:, RIGHT_DT], v + h[:, RIGHT_DV]
@@ -201,8 +201,10 @@ def handle_columns(times: FloatArray, values: FloatArray, offsets: IntArray, han
 
     auto_left, auto_right = (None, None) if plain else (_is_auto(left_type), _is_auto(right_type))
     if plain or bool(auto_left.any()) or bool(auto_right.any()):  # type: ignore[union-attr]
-        _auto_columns((lt, lv, rt, rv), t, v, None if plain else left_type, None if plain else right_type,
-                      (prev_v, next_v, a_t, a_v, b_t, b_v, len_a, len_b), has_prev & has_next)
+        neighbours = (prev_v, next_v, a_t, a_v, b_t, b_v, len_a, len_b)
+        lt, lv, rt, rv = _auto_columns(None if plain else (lt, lv, rt, rv), t, v,
+                                       None if plain else left_type, None if plain else right_type,
+                                       neighbours, has_prev & has_next)
 
     if not plain:
         vector_left, vector_right = left_type == VECTOR, right_type == VECTOR
@@ -285,13 +287,14 @@ def _cycle_neighbours(t: FloatArray, v: FloatArray, first: IntArray, last: IntAr
     return f, l_
 
 
-def _auto_columns(columns: tuple[FloatArray, FloatArray, FloatArray, FloatArray], t: FloatArray,
+def _auto_columns(columns: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None, t: FloatArray,
                   v: FloatArray, left_type: FloatArray | None, right_type: FloatArray | None,
-                  neighbours: tuple[FloatArray, ...], interior: npt.NDArray[np.bool_]) -> None:
+                  neighbours: tuple[FloatArray, ...], interior: npt.NDArray[np.bool_],
+                  ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The auto and auto-clamped sides of ``columns`` (left time, left value, right time, right
-    value; in place; see the module docstring). ``left_type`` and ``right_type`` None: every
-    side auto-clamped."""
-    lt, lv, rt, rv = columns
+    value; see the module docstring), returned (``columns`` changed in place, or new arrays).
+    ``columns``, ``left_type`` and ``right_type`` None: every side auto-clamped, the handles'
+    stored offsets zero."""
     prev_v, next_v, a_t, a_v, b_t, b_v, len_a, len_b = neighbours
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # single keys: unused
         tan_t = b_t / len_b
@@ -309,21 +312,26 @@ def _auto_columns(columns: tuple[FloatArray, FloatArray, FloatArray, FloatArray]
         else:
             set_left, set_right = _is_auto(left_type) & ok, _is_auto(right_type) & ok
             every = False
-        for column, base, tan, f, sign, where in ((lt, t, tan_t, fa, -1.0, set_left),
-                                                  (lv, v, tan_v, fa, -1.0, set_left),
-                                                  (rt, t, tan_t, fb, 1.0, set_right),
-                                                  (rv, v, tan_v, fb, 1.0, set_right)):
+        if columns is None:  # (t + 0.0 and v + 0.0: what a zero offset gives, no negative zeros)
+            columns = (t + 0.0, v + 0.0, t + 0.0, v + 0.0) if not every else (t, v, t, v)
+        out = []
+        for column, base, tan, f, sign, where in ((columns[0], t, tan_t, fa, -1.0, set_left),
+                                                  (columns[1], v, tan_v, fa, -1.0, set_left),
+                                                  (columns[2], t, tan_t, fb, 1.0, set_right),
+                                                  (columns[3], v, tan_v, fb, 1.0, set_right)):
             value = tan * f
-            value = base - value if sign < 0.0 else base + value
+            value = np.subtract(base, value, out=value) if sign < 0.0 else np.add(base, value, out=value)
             if every:
-                column[...] = value
+                out.append(value)
             else:
                 np.copyto(column, value, where=where)
+                out.append(column)
+        lt, lv, rt, rv = out
         # Auto-clamped (interior keys): flat at an extreme or beside an equal key, else the
-        # handle's value never beyond its neighbour's; a clamped side turns the other.
-        up1, up2 = prev_v - v, next_v - v
-        low1, low2 = up1 <= 0.0, up2 <= 0.0
-        extreme = (low1 & low2) | ((up1 >= 0.0) & (up2 >= 0.0))
+        # handle's value never beyond its neighbour's; a clamped side turns the other. (With
+        # a = v - prev and b = next - v: prev - v is -a exactly.)
+        low1, low2 = a_v >= 0.0, b_v <= 0.0  # the neighbours' values at or below the key's
+        extreme = (low1 & low2) | ((a_v <= 0.0) & (b_v >= 0.0))
         if left_type is None or right_type is None:
             clamp_left = set_left & interior
             clamp_right = clamp_left
@@ -337,13 +345,14 @@ def _auto_columns(columns: tuple[FloatArray, FloatArray, FloatArray, FloatArray]
         left_over = clamp_left & not_extreme & np.where(rising, prev_v > lv, prev_v < lv)
         right_over = clamp_right & not_extreme & np.where(rising, next_v < rv, next_v > rv)
         if not (left_over.any() or right_over.any()):
-            return
+            return lt, lv, rt, rv
         np.copyto(lv, prev_v, where=left_over)
         np.copyto(rv, next_v, where=right_over)
         h1_t = lt - t
         h2_t = t - rt
         np.copyto(rv, v + ((v - lv) / h1_t) * h2_t, where=left_over)
         np.copyto(lv, v + ((v - rv) / h2_t) * h1_t, where=right_over & ~left_over)
+    return lt, lv, rt, rv
 
 
 def bezier_values(t0: FloatArray, v0: FloatArray, t1: FloatArray, v1: FloatArray,

@@ -147,3 +147,41 @@ def test_an_extreme_at_the_seam_flattens_both_ends() -> None:
     fc.update()
     blender = np.array([[*kp.handle_left, *kp.handle_right] for kp in fc.keyframe_points])
     np.testing.assert_allclose(one.handle_points(), blender, rtol=0, atol=1e-5)
+
+
+@pytest.mark.parametrize("insert_keys", [True, False])  # the control points as keys / a key per frame
+def test_emphasize_keeps_each_curves_infinity(insert_keys: bool) -> None:
+    from engine.method.emphasis import emphasize, sample
+    from engine.model.settings import EmphasisSettings
+    from tests.blender.test_addon import _action_fcurves, emphasis_studio, engine_result, rig
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    # (A test module before this one may leave the add-on registered: use it as it is then.)
+    here = not hasattr(bpy.types.Scene, "emphasis")
+    if here:
+        emphasis_studio.register()
+    try:
+        obj = rig()
+        fc = next(f for f in _action_fcurves(obj) if f.data_path == 'pose.bones["upper"].rotation_euler'
+                  and f.array_index == 0)
+        addon.write_extrapolation(fc, (3, 3))  # cycle with offset, both sides
+        fc.update()
+        bpy.context.scene.emphasis.insert_keys = insert_keys
+        assert bpy.ops.emphasis.emphasize() == {"FINISHED"}
+        out = next(f for f in _action_fcurves(obj) if f.data_path == 'pose.bones["upper"].rotation_euler'
+                   and f.array_index == 0)
+        modes = [(m.type, m.mode_before, m.mode_after) for m in out.modifiers]
+        assert modes == [("CYCLES", "REPEAT_OFFSET", "REPEAT_OFFSET")]
+        motion, _ = engine_result(EmphasisSettings())
+        key = ("upper", "x")
+        motion = motion.with_channel(*key, motion.rotations[key].with_extrapolation(("cycle_offset",) * 2))
+        result = emphasize(motion)
+        q = np.concatenate([np.arange(41.0, 90.0, 3.0), np.arange(-30.0, 0.0, 3.0)])
+        expected = np.radians(sample(result, q).emphasised[:, 0, 0])
+        np.testing.assert_allclose([out.evaluate(float(x)) for x in q], expected, atol=2e-5)
+        others = [f for f in _action_fcurves(obj)
+                  if (f.data_path, f.array_index) != ('pose.bones["upper"].rotation_euler', 0)]
+        assert all(len(f.modifiers) == 0 for f in others)
+    finally:
+        if here:
+            emphasis_studio.unregister()

@@ -185,3 +185,15 @@ def test_emphasize_keeps_each_curves_infinity(insert_keys: bool) -> None:
     finally:
         if here:
             emphasis_studio.unregister()
+
+
+def test_a_quaternion_curves_infinity_is_said_not_carried() -> None:
+    from tests.blender.test_addon import _action_fcurves, rig
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    obj = rig(quaternion_lower=True)
+    fc = next(f for f in _action_fcurves(obj) if f.data_path.endswith("rotation_quaternion"))
+    fc.modifiers.new("CYCLES")
+    notes: list[str] = []
+    addon.read_rig(obj, obj.animation_data.action, 24.0, notes)
+    assert any("rotation_quaternion curves are not carried" in n for n in notes), notes

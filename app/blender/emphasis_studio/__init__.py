@@ -283,10 +283,12 @@ def read_rig(obj: bpy.types.Object, action: bpy.types.Action, fps: float,
             rig.euler[(bone, fc.array_index)] = keys
         elif prop == "location":
             rig.location[(bone, fc.array_index)] = keys
-        elif prop == "rotation_quaternion" and fc.array_index <= 3:
-            quat.setdefault(bone, {})[fc.array_index] = fc
-        elif prop == "rotation_axis_angle" and fc.array_index <= 3:
-            axis_angle.setdefault(bone, {})[fc.array_index] = fc
+        elif prop in ("rotation_quaternion", "rotation_axis_angle") and fc.array_index <= 3:
+            (quat if prop == "rotation_quaternion" else axis_angle).setdefault(bone, {})[fc.array_index] = fc
+            if notes is not None and (len(fc.modifiers) or fc.extrapolation != "CONSTANT"):
+                # Such a bone is resampled into Euler keys (core.quaternion_euler): held ends only.
+                notes.append(f"{_curve_name(fc)}: the extrapolation and F-modifiers of {prop} curves are "
+                             "not carried (the bone is resampled into Euler keys, held at its ends)")
         elif prop != "scale":
             skipped[f"{prop} F-curves"] = skipped.get(f"{prop} F-curves", 0) + 1
     for target, curves_of, rest_value in ((rig.quaternion, quat, (1.0, 0.0, 0.0, 0.0)),

@@ -1076,17 +1076,22 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
     dest_stop = dest_first + n
     cuts = np.flatnonzero(dest_first[1:] != dest_stop[:-1]) + 1  # pieces that start a stretch
     slices = cuts.size <= max(_MAX_STRETCHES, g.size // 8)
-    total_values = int(ends[-1]) if ends.size else 0
-    places = np.arange(total_values)
+    # Python ints for the per-stretch bookkeeping (a handful of stretches per block).
+    stretch_starts = [0, *cuts.tolist()] if slices else []
+    first_list = dest_first.tolist() if slices else []
+    stop_list = dest_stop.tolist() if slices else []
+    before_list = before.tolist() if slices else []
+    place = np.arange(max(_BLOCK_VALUES, int(n.max()) if n.size else 0))
+    stretch = 0  # the stretch the block's first piece is in
     p0 = 0
     while p0 < g.size:  # blocks of pieces with about _BLOCK_VALUES values: temporaries in cache
         done = int(before[p0])
         p1 = max(int(np.searchsorted(ends, done + _BLOCK_VALUES, side="right")), p0 + 1)
         runs_here = n[p0:p1]
-        stop = int(ends[p1 - 1])
-        if stop > done:
-            index = np.repeat(table_shift[p0:p1], runs_here)
-            index += places[done:stop]
+        total = int(ends[p1 - 1]) - done
+        if total:
+            index = np.repeat(table_shift[p0:p1] + done, runs_here)
+            index += place[:total]
             s = params.take(index)
             # horner_into's operations, the last one (+ c0) written straight into the result.
             r = np.repeat(c3[p0:p1], runs_here)  # each piece's coefficients over its run
@@ -1097,16 +1102,20 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
             r *= s
             c0 = np.repeat(v0[p0:p1], runs_here)
             if slices:
-                bounds = [p0, *cuts[np.searchsorted(cuts, p0, side="right"):
-                                    np.searchsorted(cuts, p1, side="left")].tolist(), p1]
-                for a, b in zip(bounds[:-1], bounds[1:], strict=True):
-                    lo, hi = int(dest_first[a]), int(dest_stop[b - 1])
-                    at = int(before[a]) - done
+                while stretch + 1 < len(stretch_starts) and stretch_starts[stretch + 1] <= p0:
+                    stretch += 1
+                k = stretch
+                while k < len(stretch_starts) and stretch_starts[k] < p1:
+                    a = max(stretch_starts[k], p0)
+                    b = min(stretch_starts[k + 1] if k + 1 < len(stretch_starts) else g.size, p1)
+                    lo, hi = first_list[a], stop_list[b - 1]
+                    at = before_list[a] - done
                     np.add(r[at: at + hi - lo], c0[at: at + hi - lo], out=flat_dest[lo:hi])
+                    k += 1
             else:
                 r += c0
                 flat = np.repeat(dest_first[p0:p1] - before[p0:p1], runs_here)
-                flat += places[done:stop]
+                flat += place[:total]
                 flat_dest[flat] = r
         p0 = p1
 

@@ -14,7 +14,9 @@ baseline measured in the same run:
   sampled on a 1,000-sample grid (what the curve editor draws), against the 16 ms budget;
 - one playback frame beyond the keys with every channel cyclic (``poses_at`` at one frame:
   sampling with the extrapolation and forward kinematics, the viewport's share before it
-  draws), against the constant-extrapolation frame; 60 frames/s leaves 16.7 ms a frame;
+  draws), against the constant-extrapolation frame; 60 frames/s leaves 16.7 ms a frame; and one
+  frame a period beyond the CMU capture itself with every rotation channel cyclic (the capture's
+  frames one period on, planting included), against a frame inside it;
 - a handle drag step in the studio, end to end (a child process under ``xvfb-run``, as
   ``bench_studio``): from a mouse move on a handle end until the curve editor and the viewport
   have repainted (wall time, medians of three child processes' medians), every key Bézier,
@@ -217,6 +219,7 @@ def run() -> list[Row]:
                                   warmup=5, clock=CPU)
     frame_plain = median_seconds(lambda: poses_at(plain_result, [float(next(inside))]), repeats=61,
                                  warmup=5, clock=CPU)
+    capture_beyond, capture_inside = cyclic_capture_frames()
     cold_ratio, warm_ratio = bezier_cold / pchip_cold, bezier_warm / pchip_warm
     studio = _studio_figures()
     return [
@@ -240,7 +243,32 @@ def run() -> list[Row]:
             frame_cyclic * 1e3, "ms", f"< {FRAME_BUDGET_MS:.1f} ms (60 frames/s)",
             frame_cyclic * 1e3 < FRAME_BUDGET_MS, "sampling with the extrapolation and forward kinematics"),
         Row("one playback frame inside the keys, constant extrapolation (baseline)", frame_plain * 1e3, "ms"),
+        Row("one playback frame beyond the CMU capture, every rotation channel cyclic (poses_at)",
+            capture_beyond * 1e3, "ms", f"< {FRAME_BUDGET_MS:.1f} ms (60 frames/s)",
+            capture_beyond * 1e3 < FRAME_BUDGET_MS,
+            "the capture's frames one period on (engine.method.infinity.CaptureCycle), planting included"),
+        Row("one playback frame inside the capture, the same motion (baseline)", capture_inside * 1e3, "ms"),
     ]
+
+
+def cyclic_capture_frames(repeats: int = 61) -> tuple[float, float]:
+    """Median CPU seconds of one :func:`poses_at` frame one period beyond the CMU capture with
+    every rotation channel cyclic (Make Cyclic), and of one frame inside it (each measured on
+    its own, as the frames past the keys above: a frame alternated with the other would find
+    its curves' values kept from it)."""
+    capture = motion_from_bvh(read_bvh(CMU))
+    cyclic = set_extrapolation(capture, list(capture.rotations), "make_cyclic").motion
+    result = emphasize(cyclic)
+    assert cyclic.capture is not None
+    first, last = float(cyclic.capture.frames[0]), float(cyclic.capture.frames[-1])
+    inside = first + np.arange(240.0) % max(last - first, 1.0)
+    beyond = iter(np.tile(inside + (last - first) + 1.0, 1000))  # one period on, past the end
+    within = iter(np.tile(inside, 1000))
+    frame_beyond = median_seconds(lambda: poses_at(result, [float(next(beyond))]), repeats=repeats, warmup=5,
+                                  clock=CPU)
+    frame_inside = median_seconds(lambda: poses_at(result, [float(next(within))]), repeats=repeats, warmup=5,
+                                  clock=CPU)
+    return frame_beyond, frame_inside
 
 
 if __name__ == "__main__":

@@ -941,7 +941,6 @@ def _evaluate_group(
     t, sub_off = sub.times, sub.offsets
     n_q = qs.size
     # Per key: derivatives, polynomial pieces and runs.
-    widths_and_slopes = _widths_and_slopes(sub)
     modes = None if curves.modes is None else curves.modes[p0:p1]
     pieces: tuple[FloatArray, ...] = ()
     first, last = _first_last(sub_off)
@@ -951,8 +950,9 @@ def _evaluate_group(
     if all_bezier:
         pass
     elif modes is not None and modes.any():
-        pieces = _mixed_pieces(sub, modes, method, widths_and_slopes)
+        pieces = _mixed_pieces(sub, modes, method, _widths_and_slopes(sub))
     else:
+        widths_and_slopes = _widths_and_slopes(sub)
         d = key_derivatives(sub, method, widths_and_slopes)
         c0, c1, c2, c3 = _pieces(sub, d, widths_and_slopes)
         pieces = (c0, c1) if d is None else (c0, c1, c2, c3)

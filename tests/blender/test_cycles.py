@@ -118,6 +118,13 @@ def test_cyclic_end_handles_as_blender(before: str, after: str, seed: int) -> No
     blender = np.array([[*kp.handle_left, *kp.handle_right] for kp in fc.keyframe_points])
     scale = max(1.0, float(np.abs(values).max()), float(times.max()))
     np.testing.assert_allclose(channel.handle_points(), blender, rtol=0, atol=1e-6 * scale * 4)
+    # Cycle-Aware Keying (a tool setting) changes where keys are inserted, not the handles.
+    tools = bpy.context.scene.tool_settings
+    tools.use_keyframe_cycle_aware = not tools.use_keyframe_cycle_aware
+    fc.update()
+    again = np.array([[*kp.handle_left, *kp.handle_right] for kp in fc.keyframe_points])
+    tools.use_keyframe_cycle_aware = not tools.use_keyframe_cycle_aware
+    np.testing.assert_array_equal(again, blender)
     period = times[-1] - times[0]
     q = np.linspace(times[0] - 2.5 * period, times[-1] + 2.5 * period, 301)
     # Off the period boundaries: there a cycle whose ends differ jumps, and float32 rounding

@@ -22,7 +22,8 @@ to their key) and automatic handles follow their neighbours. The rules are Blend
 
 A channel's first and last key with automatic handles on both sides are flat (the curve
 holds its end values outside its keys; on a side with another extrapolation,
-:mod:`engine.model.extrapolation`, they follow the mirror rule instead), every handle's
+:mod:`engine.model.extrapolation`, they follow the mirror rule instead, and on a channel
+cyclic on both sides they are computed across the seam, :func:`_cycle_neighbours`), every handle's
 time stays on its own side of its key, and at evaluation a handle longer in time than its
 interval is scaled down toward its key (Blender's ``BKE_fcurve_correct_bezpart``), so the
 time cubic is monotone and is solved for the curve parameter, then the value cubic is evaluated there.

@@ -59,7 +59,8 @@ from engine.model.bezier import (
     bezier_pieces,
     effective_handles,
     frozen_handles,
-    horner_into,
+    handle_columns,
+    piece_columns,
     piece_values,
     shape_table,
     table_values,
@@ -72,6 +73,7 @@ from engine.model.extrapolation import (
     Extrapolation,
     cycled,
     frozen_extrapolation,
+    handle_ends,
 )
 from engine.types import FloatArray as FloatArray
 from engine.types import IntArray as IntArray
@@ -176,10 +178,9 @@ class Channel:
     def handle_points(self) -> FloatArray:
         """Every key's handles as evaluation uses them (automatic types recomputed), absolute:
         ``(n, 4)`` columns left time, left value, right time, right value (a new array)."""
-        flat = np.array([[self.extrapolation[0] == CONSTANT_EXTRAPOLATION,
-                          self.extrapolation[1] == CONSTANT_EXTRAPOLATION]])
+        flat, cyclic = handle_ends(np.array([self.extrapolation], dtype=np.int8))
         return effective_handles(self.times, self.values, np.array([0, self.times.size], dtype=np.intp),
-                                 self.handles, flat)
+                                 self.handles, flat, cyclic)
 
     def has_bezier(self) -> bool:
         """Whether some key's interval is Bézier (its handles shape the curve)."""
@@ -306,7 +307,8 @@ class PackedCurves:
             times = np.concatenate([c.times for c in channels])
             values = np.concatenate([c.values for c in channels])
             if any(c.modes is not None for c in channels):
-                modes = np.concatenate([c.mode_codes() for c in channels])
+                modes = np.concatenate([np.zeros(len(c), dtype=np.int8) if c.modes is None else c.modes
+                                        for c in channels])
             if any(c.handles is not None for c in channels):
                 handles = np.concatenate([c.handle_rows() for c in channels])
         else:
@@ -939,7 +941,6 @@ def _evaluate_group(
     t, sub_off = sub.times, sub.offsets
     n_q = qs.size
     # Per key: derivatives, polynomial pieces and runs.
-    widths_and_slopes = _widths_and_slopes(sub)
     modes = None if curves.modes is None else curves.modes[p0:p1]
     pieces: tuple[FloatArray, ...] = ()
     first, last = _first_last(sub_off)
@@ -949,8 +950,9 @@ def _evaluate_group(
     if all_bezier:
         pass
     elif modes is not None and modes.any():
-        pieces = _mixed_pieces(sub, modes, method, widths_and_slopes)
+        pieces = _mixed_pieces(sub, modes, method, _widths_and_slopes(sub))
     else:
+        widths_and_slopes = _widths_and_slopes(sub)
         d = key_derivatives(sub, method, widths_and_slopes)
         c0, c1, c2, c3 = _pieces(sub, d, widths_and_slopes)
         pieces = (c0, c1) if d is None else (c0, c1, c2, c3)
@@ -964,17 +966,18 @@ def _evaluate_group(
     clamp_start = bool(np.any(pos[first]))  # some channel starts after the first query
     runs[first] += pos[first]
     if all_bezier:
-        held = sub.values[last]
+        # Only what the Bézier pieces leave: each channel's end value from its last key on, and
+        # its first value before its first key (the pieces write every other value).
+        tail = n_q - pos[last]
+        head = pos[first]
+        lanes = np.arange(a, b)
+        lane = np.concatenate([np.repeat(lanes, tail), np.repeat(lanes, head)])
+        column = np.concatenate([_ranges(pos[last], tail), _ranges(np.zeros_like(head), head)])
+        value = np.concatenate([np.repeat(sub.values[last], tail), np.repeat(sub.values[first], head)])
         if frames_first:
-            out[:, a:b] = held[None, :]
+            out[column, lane] = value
         else:
-            out[a:b] = held[:, None]
-        for c in np.flatnonzero(pos[first]).tolist():  # a channel starting after the first query
-            value = sub.values[first[c]]
-            if frames_first:
-                out[: pos[first[c]], a + c] = value
-            else:
-                out[a + c, : pos[first[c]]] = value
+            out[lane, column] = value
     # Per value: blocks of channels, so the expanded temporaries stay in cache.
     for c in range(0, b - a, block) if not all_bezier else ():
         e = min(c + block, b - a)
@@ -1011,14 +1014,14 @@ def _bezier_setup(memo_owner: PackedCurves, span: tuple[int, int], curves: Packe
     if setup is not None:
         return setup
     ext = memo_owner.extrapolation
-    flat = None if ext is None else ext[span[0]:span[1]] == CONSTANT_EXTRAPOLATION
-    setup = _new_bezier_setup(curves, modes, handles, flat)
+    ends = None if ext is None else handle_ends(ext[span[0]:span[1]])
+    setup = _new_bezier_setup(curves, modes, handles, ends)
     memo[span] = setup
     return setup
 
 
 def _new_bezier_setup(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None,
-                      flat_ends: npt.NDArray[np.bool_] | None) -> _BezierSetup:
+                      ends: tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]] | None) -> _BezierSetup:
     """:func:`_bezier_setup` computed."""
     first, last = _first_last(curves.offsets)
     bez = modes == BEZIER
@@ -1026,10 +1029,13 @@ def _new_bezier_setup(curves: PackedCurves, modes: ModeArray, handles: FloatArra
     g = np.flatnonzero(bez)
     channel = np.searchsorted(curves.offsets, g, side="right") - 1
     t, v = curves.times, curves.values
-    points = effective_handles(t, v, curves.offsets, handles, flat_ends)
-    pieces = bezier_pieces(t[g], v[g], t[g + 1], v[g + 1], points[g, 2:4], points[g + 1, 0:2])
-    whole = (bool(np.all(np.floor(t[g]) == t[g])) and bool(np.all(np.floor(t[g + 1]) == t[g + 1]))
-             and bool(np.all(np.abs(t[g]) < 2.0**52)))
+    flat_ends, cyclic = (None, None) if ends is None else ends
+    lt, lv, rt, rv = handle_columns(t, v, curves.offsets, handles, flat_ends, cyclic)
+    g1 = g + 1
+    t0, t1 = t[g], t[g1]
+    pieces = piece_columns(t0, v[g], t1, v[g1], (rt[g], rv[g], lt[g1], lv[g1]))
+    whole = (bool(np.all(np.floor(t0) == t0)) and bool(np.all(np.floor(t1) == t1))
+             and bool(np.all(np.abs(t0) < 2.0**52)))
     table = shape_table(pieces) if whole and g.size else None
     return _BezierSetup(g, channel, g == first[channel], pieces, table)
 
@@ -1046,33 +1052,77 @@ def _table_values_into(setup: _BezierSetup, hit: IntArray | None, g: IntArray, c
     pieces = setup.pieces
     _t0, _w, _a1, _a2, _a3, v0, c1, c2, c3 = pieces
     inverse, t_start, _last, params = table
-    piece_ids = np.arange(g.size) if hit is None else hit  # into the setup's pieces
     start = pos[g]  # the first query at or after the piece's key
     n = n - before_first
-    # Per piece: where its run starts in the table and in the result.
-    key_frame = setup.pieces[0][piece_ids].astype(np.int64)
-    table_base = t_start.take(inverse.take(piece_ids)) + (int(first_q) - key_frame)
+    if hit is not None:  # some pieces have no queries: those that do
+        v0, c1, c2, c3 = v0.take(hit), c1.take(hit), c2.take(hit), c3.take(hit)
+        shape_first = t_start.take(inverse.take(hit))
+        key_frame = pieces[0].take(hit).astype(np.int64)
+    else:
+        shape_first = t_start.take(inverse)
+        key_frame = pieces[0].astype(np.int64)
     ends = np.cumsum(n)
+    before = ends - n  # each run's first value's place among all the values
+    # Value j of the call (piece p's run) takes table entry table_shift[p] + j: the piece's
+    # shape's first entry plus its first query's offset from the key, less its run's place.
+    table_shift = shape_first - key_frame
+    table_shift += int(first_q)
+    table_shift += start
+    table_shift -= before
+    # Where each piece's run goes in the result; runs that follow one another there (a
+    # channel's Bézier pieces) form stretches, each copied as one slice.
+    dest_first = channel * row
+    dest_first += start
+    dest_stop = dest_first + n
+    cuts = np.flatnonzero(dest_first[1:] != dest_stop[:-1]) + 1  # pieces that start a stretch
+    slices = cuts.size <= max(_MAX_STRETCHES, g.size // 8)
+    # Python ints for the per-stretch bookkeeping (a handful of stretches per block).
+    stretch_starts = [0, *cuts.tolist()] if slices else []
+    first_list = dest_first.tolist() if slices else []
+    stop_list = dest_stop.tolist() if slices else []
+    before_list = before.tolist() if slices else []
+    place = np.arange(max(_BLOCK_VALUES, int(n.max()) if n.size else 0))
+    stretch = 0  # the stretch the block's first piece is in
     p0 = 0
     while p0 < g.size:  # blocks of pieces with about _BLOCK_VALUES values: temporaries in cache
-        done = int(ends[p0 - 1]) if p0 else 0
+        done = int(before[p0])
         p1 = max(int(np.searchsorted(ends, done + _BLOCK_VALUES, side="right")), p0 + 1)
         runs_here = n[p0:p1]
         total = int(ends[p1 - 1]) - done
         if total:
-            shift = start[p0:p1] - (ends[p0:p1] - runs_here - done)  # query = value's place + shift
-            place = np.arange(total)
-            index = np.repeat(shift + table_base[p0:p1], runs_here)
-            index += place
-            ids = piece_ids[p0:p1]
+            index = np.repeat(table_shift[p0:p1] + done, runs_here)
+            index += place[:total]
             s = params.take(index)
-            r = horner_into(np.repeat(c3.take(ids), runs_here), s,  # each piece's coefficients over its run
-                            np.repeat(c2.take(ids), runs_here), np.repeat(c1.take(ids), runs_here),
-                            np.repeat(v0.take(ids), runs_here))
-            flat = np.repeat(shift + channel[p0:p1] * row, runs_here)
-            flat += place
-            flat_dest[flat] = r
+            # horner_into's operations, the last one (+ c0) written straight into the result.
+            r = np.repeat(c3[p0:p1], runs_here)  # each piece's coefficients over its run
+            r *= s
+            r += np.repeat(c2[p0:p1], runs_here)
+            r *= s
+            r += np.repeat(c1[p0:p1], runs_here)
+            r *= s
+            c0 = np.repeat(v0[p0:p1], runs_here)
+            if slices:
+                while stretch + 1 < len(stretch_starts) and stretch_starts[stretch + 1] <= p0:
+                    stretch += 1
+                k = stretch
+                while k < len(stretch_starts) and stretch_starts[k] < p1:
+                    a = max(stretch_starts[k], p0)
+                    b = min(stretch_starts[k + 1] if k + 1 < len(stretch_starts) else g.size, p1)
+                    lo, hi = first_list[a], stop_list[b - 1]
+                    at = before_list[a] - done
+                    np.add(r[at: at + hi - lo], c0[at: at + hi - lo], out=flat_dest[lo:hi])
+                    k += 1
+            else:
+                r += c0
+                flat = np.repeat(dest_first[p0:p1] - before[p0:p1], runs_here)
+                flat += place[:total]
+                flat_dest[flat] = r
         p0 = p1
+
+
+#: Runs of a call's pieces are copied as slices when they form at most this many stretches (or
+#: an eighth of the pieces); more (runs with gaps between them) are scattered value by value.
+_MAX_STRETCHES = 64
 
 
 def _overwrite_bezier(curves: PackedCurves, modes: ModeArray, handles: FloatArray | None, pos: IntArray,
@@ -1242,9 +1292,9 @@ def _extrapolated_handles(curves: PackedCurves) -> FloatArray:
     points = memo.get("points")
     if points is None:
         ext = curves.extrapolation
-        flat = None if ext is None else ext == CONSTANT_EXTRAPOLATION
+        flat, cyclic = (None, None) if ext is None else handle_ends(ext)
         points = memo["points"] = effective_handles(curves.times, curves.values, curves.offsets,
-                                                    curves.handles, flat)
+                                                    curves.handles, flat, cyclic)
     return points
 
 

@@ -123,6 +123,7 @@ class BezierHandles(QObject):
         self.drag: HandleDrag | None = None
         self.last_menu: QMenu | None = None  # the V menu shown last (tests read it)
         self.shown: list[tuple[KeyRef, Side]] = []  # the drawn ends, in point order
+        self._drawn: object = None  # the ends and segments last drawn (unchanged: no setData)
         self.ends.drag_started.connect(self.begin_drag)
         self.ends.drag_moved.connect(self.drag_to)
         self.ends.drag_finished.connect(self.end_drag)
@@ -156,6 +157,10 @@ class BezierHandles(QObject):
                 segments += [(t, v, lt, lv), (t, v, rt, rv)]
                 refs += [((key, i), "left"), ((key, i), "right")]
         self.shown = refs
+        drawn = (tuple(refs), tuple(segments))
+        if drawn == self._drawn:
+            return  # the same handles (a rate slider, an edit elsewhere): no item change, no repaint
+        self._drawn = drawn
         if not segments:
             self.lines.setData(x=np.zeros(0), y=np.zeros(0))
             self.ends.setData(x=np.zeros(0), y=np.zeros(0))

@@ -104,7 +104,8 @@ class SiteRow(QWidget):
             w.blockSignals(True)
             w.setEnabled(text is not None)
         self.on_box.setChecked(on)
-        self.scale_box.setValue(scale)
+        if scale != self.scale_box.value():  # the same value repaints the box and the dock under it
+            self.scale_box.setValue(scale)
         for w in (self.on_box, self.scale_box):
             w.blockSignals(False)
         if text is not None:

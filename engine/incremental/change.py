@@ -116,6 +116,17 @@ class MotionChange:
         return frozenset(key for c, key in enumerate(self.keys) if c not in redo and key[0] not in objects)
 
 
+    def unangled_channels(self) -> frozenset[ChannelKey]:
+        """The rotation channels whose keys, angle emphasis and sites the edit left alone, though
+        their object's shape settings may differ (:meth:`untouched_channels` and the channels of
+        objects only reshaped, as by a shape-rate slider; none when the capture, the
+        interpolant or the frame rate changed): a view of the curves need not compare them
+        again, only take their settings."""
+        if self.capture_changed or self.interpolant_changed or self.fps_changed:
+            return frozenset()
+        redo = set(self.redo)
+        return frozenset(key for c, key in enumerate(self.keys) if c not in redo and key[0] not in self.retuned)
+
     def unshaped_objects(self) -> frozenset[str]:
         """The objects whose shape emphasis (size keys) the edit cannot have changed: neither
         their equation-7 inputs (:meth:`resourced_objects`) nor their shape settings."""

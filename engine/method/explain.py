@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.method.emphasis import MIN_SIZE, REFERENCE_FPS, SHARED_GAP, EmphasisResult, ShapeKey, Site
-from engine.model.curves import Channel, FloatArray
+from engine.model.curves import Channel, FloatArray, PackedCurves, values_at_own_keys
 from engine.model.loops import loop_span, wrapped_keys
 from engine.model.settings import EmphasisSettings
 
@@ -226,3 +226,35 @@ def size_samples(result: EmphasisResult, obj: str, frames: npt.ArrayLike) -> Flo
     if shape is None or motion.settings_for(obj).shape_rate <= 0.0:
         return np.ones(q.size)
     return np.maximum(shape.curve.evaluate(q, motion.interpolant), MIN_SIZE)
+
+
+def key_sizes(result: EmphasisResult, objects: list[str]) -> list[FloatArray]:
+    """The sizes of each of ``objects`` at its size keys' times: what :func:`size_samples` gives
+    at ``result.shapes[obj].curve.times``, bit for bit, without interpolating where the key
+    values are those sizes (:func:`~engine.model.curves.values_at_own_keys`).
+
+    Parameters
+    ----------
+    result
+        From :func:`engine.method.emphasis.emphasize` (not modified).
+    objects
+        Objects of ``result.shapes`` (the caller's obligation).
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Per object, ``(K,)`` sizes at its ``K`` size keys, fresh arrays.
+    """
+    curves = [result.shapes[obj].curve for obj in objects]
+    if not curves:
+        return []
+    exact = values_at_own_keys(PackedCurves.from_channels(curves))
+    out: list[FloatArray] = []
+    for obj, curve, direct in zip(objects, curves, exact.tolist(), strict=True):
+        if result.motion.settings_for(obj).shape_rate <= 0.0:
+            out.append(np.ones(curve.times.size))
+        elif direct:
+            out.append(np.maximum(curve.values, MIN_SIZE))
+        else:
+            out.append(size_samples(result, obj, curve.times))
+    return out

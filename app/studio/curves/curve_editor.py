@@ -548,9 +548,15 @@ class CurveEditor(QWidget):
         change = self.document.change_from(self._drawn_motion)
         self._drawn_motion = motion
         untouched = frozenset() if change is None else change.untouched_channels()
+        # Only their object's shape settings changed (a shape-rate slider): the same curves and
+        # sites; the tooltips explain them with the settings in force.
+        unangled = frozenset() if change is None else change.unangled_channels() - untouched
         for items in self.items.values():
             self.capture_layer.offset(motion, items.key, self._grid, self._grid_id)
             if items.key in untouched and items.key not in regridded and items.emphasised is not None:
+                continue
+            if items.key in unangled and items.key not in regridded and items.emphasised is not None:
+                items.settings = motion.settings_for(items.key[0])
                 continue
             emphasised = self._refresh_channel(items, motion, result, index[items.key],
                                                moved_keys, moved_sites, originals, names)

@@ -19,7 +19,7 @@ from app.studio.curves.static_layer import StaticLayerPlot
 from app.studio.document import Document
 from app.studio.panels.transport import Playhead
 from engine.method.emphasis import MIN_SIZE, EmphasisResult
-from engine.method.explain import shape_key_explanation, size_samples
+from engine.method.explain import key_sizes, shape_key_explanation
 from engine.model.curve_spans import changed_span
 from engine.model.curves import PackedCurves
 from engine.model.motion import Motion
@@ -146,12 +146,11 @@ class SizePlot(QWidget):
             self._shown[name] = shown_as
             redraw.append(name)
         rows = self._size_rows(result, redraw, before, grid)
-        for name, values in zip(redraw, rows, strict=True):
+        for name, values, sizes in zip(redraw, rows, key_sizes(result, redraw), strict=True):
             self._values[name] = values
             self.curves[name].setData(grid, values)
             key_times = result.shapes[name].curve.times
             marks = self.key_marks[name]
-            sizes = size_samples(result, name, key_times)
             if len(marks.data) == key_times.size:
                 move_points(marks, key_times, sizes)  # same keys, moved (a drag, G, S, R): no restyling
             else:

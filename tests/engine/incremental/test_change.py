@@ -63,6 +63,7 @@ def test_what_equation_7_and_the_views_read_is_recorded() -> None:
     assert change.resourced_objects() == {obj} and not change.shapes_unchanged
     assert (obj, axis) not in change.untouched_channels()
     assert change.untouched_channels() == frozenset(keys) - {(obj, axis)}
+    assert change.unangled_channels() == change.untouched_channels()
     assert obj not in change.unshaped_objects() and len(change.unshaped_objects()) == len(motion.skeleton) - 1
     shaped = motion.with_settings(motion.settings.updated(shape_rate=0.05))
     change = motion_change(motion, shaped, keys)
@@ -70,6 +71,7 @@ def test_what_equation_7_and_the_views_read_is_recorded() -> None:
     assert change.reshaped == {n for n in motion.skeleton.names if n not in motion.overrides}
     assert change.reshaped and not change.retuned and not change.redo
     assert change.untouched_channels() == {key for key in keys if key[0] in motion.overrides}
+    assert change.unangled_channels() == frozenset(keys)  # angles alone: every channel the same
     assert change.unshaped_objects() == set(motion.overrides) and change.resourced_objects() == frozenset()
     same = motion_change(motion, motion.with_settings(motion.settings.updated(preserve_volume=True)), keys)
     assert same.shapes_unchanged and same.untouched_channels() == frozenset(keys)
@@ -91,3 +93,14 @@ def test_no_record_describes_another_channel_set() -> None:
     motion = load_demo("punch")
     other = load_demo("arch-and-spread")
     assert edit_change(motion, other) is None
+
+
+def test_unangled_channels_leave_out_retuned_objects_and_a_new_capture_or_interpolant() -> None:
+    motion = load_demo("punch")
+    keys = motion.channel_keys()
+    name = motion.skeleton.names[1]
+    both = motion.with_override(name, motion.settings_for(name).updated(a_rate=0.9, shape_rate=0.04))
+    change = motion_change(motion, both, keys)
+    assert change.unangled_channels() == {key for key in keys if key[0] != name}
+    linear = dataclasses.replace(motion, interpolant="linear")
+    assert motion_change(motion, linear, keys).unangled_channels() == frozenset()

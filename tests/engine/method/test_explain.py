@@ -100,3 +100,37 @@ def test_size_samples_match_the_sampler() -> None:
     assert list(size_samples(result, "upper_arm_r", frames)) == pytest.approx(list(sampled.size[:, index]))
     assert size_samples(result, "upper_arm_r", frames)[2] != pytest.approx(1.0)
     assert list(size_samples(result, "head", frames)) == [1.0] * 6
+
+
+@pytest.mark.parametrize("name", demo_names())
+def test_key_sizes_are_the_size_samples_at_the_size_keys_bit_for_bit(name: str) -> None:
+    from engine.method.explain import key_sizes, size_samples
+
+    motion = load_demo(name)
+    motion = motion.with_settings(motion.settings.updated(shape_rate=0.03))
+    first = motion.skeleton.names[1]
+    motion = motion.with_override(first, motion.settings_for(first).updated(shape_rate=0.0))
+    result = emphasize(motion)
+    objects = list(result.shapes)
+    assert objects
+    for obj, sizes in zip(objects, key_sizes(result, objects), strict=True):
+        times = result.shapes[obj].curve.times
+        assert sizes.tobytes() == size_samples(result, obj, times).tobytes()
+    assert key_sizes(result, []) == []
+
+
+def test_key_sizes_evaluate_where_the_key_values_are_not_exact(monkeypatch: pytest.MonkeyPatch) -> None:
+    import numpy as np
+
+    import engine.method.explain as explain
+
+    result = emphasize(load_demo("punch").with_settings(EmphasisSettings(shape_rate=0.02)))
+    objects = list(result.shapes)[:3]
+    calls: list[str] = []
+    real = explain.size_samples
+    monkeypatch.setattr(explain, "values_at_own_keys", lambda packed: np.zeros(packed.count, dtype=bool))
+    monkeypatch.setattr(explain, "size_samples", lambda r, obj, q: (calls.append(obj), real(r, obj, q))[1])
+    sizes = explain.key_sizes(result, objects)
+    assert calls == objects
+    for obj, row in zip(objects, sizes, strict=True):
+        assert row.tobytes() == real(result, obj, result.shapes[obj].curve.times).tobytes()

@@ -125,7 +125,8 @@ class MotionChange:
         if self.capture_changed or self.interpolant_changed or self.fps_changed:
             return frozenset()
         redo = set(self.redo)
-        return frozenset(key for c, key in enumerate(self.keys) if c not in redo and key[0] not in self.retuned)
+        return frozenset(key for c, key in enumerate(self.keys)
+                         if c not in redo and key[0] not in self.retuned)
 
     def unshaped_objects(self) -> frozenset[str]:
         """The objects whose shape emphasis (size keys) the edit cannot have changed: neither

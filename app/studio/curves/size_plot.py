@@ -10,11 +10,12 @@ from __future__ import annotations
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QGraphicsItem, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 from app.studio.curves.curve_editor import sample_grid
 from app.studio.curves.pg_scatter import CachedBoundsScatter, move_points
 from app.studio.curves.playhead_line import PlayheadLine
+from app.studio.curves.size_curves import CurveRow, MarkRows, SizeCurves, mark_layout
 from app.studio.curves.static_layer import StaticLayerPlot
 from app.studio.document import Document
 from app.studio.panels.transport import Playhead
@@ -70,11 +71,21 @@ class SizePlot(QWidget):
         view_box.sigResized.connect(lambda *_args: self.plot.invalidate_static())
         self.empty_note = pg.TextItem("", color=(150, 150, 150), anchor=(0.5, 0.5))
         self.plot.addItem(self.empty_note, ignoreBounds=True)
-        self.curves: dict[str, pg.PlotDataItem] = {}
+        # Every shown object's size curve in one item and its size keys in one scatter
+        # (app.studio.curves.size_curves): a shape-rate step changes them all.
+        self.size_curves = SizeCurves()
+        self.plot.addItem(self.size_curves)
+        self.marks = CachedBoundsScatter(size=8, hoverable=True,
+                                         tip=lambda x, y, data: self.key_tooltip(data[0], data[1]))
+        self.plot.addItem(self.marks)
+        self._mark_spans: dict[str, tuple[int, int]] = {}  # each object's points of the scatter
+        #: Each shown object's curve and size keys as drawn (``getData()``, ``.data``).
+        self.curves: dict[str, CurveRow] = {}
         self._shown: dict[str, tuple[object, ...]] = {}
         self._values: dict[str, np.ndarray] = {}  # each shown object's sizes on the grid, as drawn
-        self.key_marks: dict[str, pg.ScatterPlotItem] = {}
+        self.key_marks: dict[str, MarkRows] = {}
         self._drawn_motion: Motion | None = None  # the motion refresh() last drew (Document.change_from)
+        self._grid: np.ndarray | None = None  # the time grid the curves are drawn on
         document.changed.connect(self.refresh)
         document.selection_changed.connect(self.refresh)
         document.gesture_ended.connect(self._refit)
@@ -105,35 +116,27 @@ class SizePlot(QWidget):
         shown = self.shown_objects()
         for name in list(self.curves):
             if name not in shown:
-                self.plot.removeItem(self.curves.pop(name))
-                self.plot.removeItem(self.key_marks.pop(name))
+                del self.curves[name]
                 self._shown.pop(name, None)
                 self._values.pop(name, None)
+        if list(self.curves) != shown:
+            # Thin lines beyond two curves: wide polylines are slow to paint.
+            width = 2.0 if len(shown) <= 2 else 1.0
+            colours = [OBJECT_COLOURS[i % len(OBJECT_COLOURS)] for i in range(len(shown))]
+            self.size_curves.set_curves(shown, [pg.mkPen(c, width=width) for c in colours])
+            self.curves = {name: CurveRow(self.size_curves, name) for name in shown}
         grid = sample_grid(*self.document.motion.frame_range())
+        if self._grid is None or self._grid.shape != grid.shape or not np.array_equal(self._grid, grid):
+            self._grid = grid
+            self.size_curves.set_grid(grid)
+        grid = self._grid
         # The objects whose sizes the document's record of the edit says it left alone.
         change = self.document.change_from(self._drawn_motion)
         self._drawn_motion = self.document.motion
         untouched = frozenset() if change is None else change.unshaped_objects()
         redraw: list[str] = []
         before: dict[str, object] = {}
-        for i, name in enumerate(shown):
-            colour = OBJECT_COLOURS[i % len(OBJECT_COLOURS)]
-            if name not in self.curves:
-                # Thin lines beyond two curves: wide polylines are slow to paint.
-                width = 2.0 if len(shown) <= 2 else 1.0
-                self.curves[name] = pg.PlotDataItem(pen=pg.mkPen(colour, width=width), name=name,
-                                                    clipToView=True, autoDownsample=True,
-                                                    skipFiniteCheck=True)
-                # A pixmap too: a key drag changes one object's sizes, the other curves are copied.
-                self.curves[name].curve.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
-                self.key_marks[name] = CachedBoundsScatter(
-                    size=8, brush=pg.mkBrush(*colour), hoverable=True,
-                    tip=lambda x, y, data, name=name: self.key_tooltip(name, data))
-                # Kept as a pixmap: the marks of objects whose sizes did not change are copied,
-                # not painted again, when the plot repaints (a key drag changes one object's).
-                self.key_marks[name].setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
-                self.plot.addItem(self.curves[name])
-                self.plot.addItem(self.key_marks[name])
+        for name in shown:
             same_grid = name in self._shown and self._shown[name][2:] == (grid.size, grid[0], grid[-1])
             if name in untouched and same_grid:
                 continue
@@ -146,22 +149,17 @@ class SizePlot(QWidget):
             self._shown[name] = shown_as
             redraw.append(name)
         rows = self._size_rows(result, redraw, before, grid)
-        for name, values, sizes in zip(redraw, rows, key_sizes(result, redraw), strict=True):
-            self._values[name] = values
-            self.curves[name].setData(grid, values)
-            key_times = result.shapes[name].curve.times
-            marks = self.key_marks[name]
-            if len(marks.data) == key_times.size:
-                move_points(marks, key_times, sizes)  # same keys, moved (a drag, G, S, R): no restyling
-            else:
-                marks.setData(x=key_times, y=sizes, data=np.arange(key_times.size))
+        marks = key_sizes(result, redraw)
+        self._values.update(zip(redraw, rows, strict=True))
+        self.size_curves.set_values(dict(zip(redraw, rows, strict=True)))
+        self._show_marks(result, shown, dict(zip(redraw, marks, strict=True)))
         # Fit the size axis now rather than while painting, and pass the new view to its
         # items (the labels re-place themselves): a change found during the paint would
         # repaint the plot a second time. During a gesture the axis only grows to keep
         # the sizes in view (no refit, no new ticks, per step); it is fitted when the
         # gesture ends (_refit).
         if self.document.in_gesture() and redraw:
-            self._grow_to(view_box, rows, [self.key_marks[name].data["y"] for name in redraw])
+            self._grow_to(view_box, rows, marks)
         elif not self.document.in_gesture():
             view_box.enableAutoRange(axis="y", enable=True)
             view_box.updateAutoRange()
@@ -178,6 +176,38 @@ class SizePlot(QWidget):
             self.empty_note.setText("shape rate 0: no stretch or squash" if no_rate
                                     else "select objects to see their sizes")
             self.empty_note.setPos((lo + hi) / 2.0, 1.25)
+
+    def _show_marks(self, result: EmphasisResult, shown: list[str], sizes: dict[str, np.ndarray]) -> None:
+        """The size keys of ``shown`` in the one scatter, given the new ``sizes`` of those that
+        changed: moved in place while every shown object keeps its key count and place (a
+        shape-rate step, a key drag, G, S, R: no restyling), else laid out again."""
+        counts = [(name, result.shapes[name].curve.times.size) for name in shown]
+        layout = mark_layout(counts)
+        if layout == self._mark_spans and len(self.marks.data) == sum(c for _n, c in counts):
+            if not sizes:
+                return
+            x, y = self.marks.data["x"].copy(), self.marks.data["y"].copy()
+            for name, row in sizes.items():
+                start, stop = layout[name]
+                x[start:stop] = result.shapes[name].curve.times
+                y[start:stop] = row
+            move_points(self.marks, x, y)
+            return
+        for name in shown:
+            if name not in sizes:  # laid out again: every object's keys as drawn now
+                sizes[name] = key_sizes(result, [name])[0]
+        self._mark_spans = layout
+        self.key_marks = {name: MarkRows(self.marks, span) for name, span in layout.items()}
+        if not shown:
+            self.marks.setData(x=np.zeros(0), y=np.zeros(0))
+            return
+        brushes = [pg.mkBrush(*OBJECT_COLOURS[i % len(OBJECT_COLOURS)]) for i in range(len(shown))]
+        data = np.empty(sum(c for _n, c in counts), dtype=object)
+        data[:] = [(name, i) for name, count in counts for i in range(count)]
+        self.marks.setData(x=np.concatenate([result.shapes[n].curve.times for n in shown]),
+                           y=np.concatenate([sizes[n] for n in shown]),
+                           brush=[brushes[j] for j, (_n, count) in enumerate(counts) for _ in range(count)],
+                           data=data)
 
     def _size_rows(self, result: EmphasisResult, names: list[str], before: dict[str, object],
                    grid: np.ndarray) -> list[np.ndarray]:

@@ -50,8 +50,8 @@ def test_the_size_axis_grows_mid_gesture_and_is_fitted_when_it_ends(window) -> N
     assert np.allclose(_y_range(window), after)
 
 
-def test_key_marks_are_cached_pixmaps_and_an_edit_shows_as_a_fresh_drawing(window) -> None:  # type: ignore[no-untyped-def]
-    from PySide6.QtWidgets import QGraphicsItem
+def test_the_size_keys_are_one_scatter_and_an_edit_shows_as_a_fresh_drawing(window) -> None:  # type: ignore[no-untyped-def]
+    from engine.method.explain import size_samples
 
     document = window.document
     document.set_selection(["chest", "head"])
@@ -59,19 +59,26 @@ def test_key_marks_are_cached_pixmaps_and_an_edit_shows_as_a_fresh_drawing(windo
     plot = window.size_plot
     QApplication.processEvents()
     plot.plot.viewport().grab()
-    # Copied, not painted again, when the plot repaints for another object's sizes (issue 10).
-    assert all(marks.cacheMode() == QGraphicsItem.CacheMode.DeviceCoordinateCache
-               for marks in plot.key_marks.values())
+    # One item for every shown object's size keys (a shape-rate step moves them all), each
+    # object's points one after the other.
+    assert list(plot.key_marks) == ["chest", "head"]
+    assert all(rows.scatter is plot.marks for rows in plot.key_marks.values())
+    assert len(plot.marks.data) == sum(len(rows.data) for rows in plot.key_marks.values())
     channel = document.motion.rotations[("chest", "x")]
     before = plot.key_marks["chest"].data["y"].copy()
+    head = plot.key_marks["head"].data["y"].copy()
     document.begin_gesture()
     document.preview(document.motion.with_channel("chest", "x", channel.with_key(
         1, float(channel.times[1]), float(channel.values[1]) + 25.0)))
     QApplication.processEvents()
     assert not np.array_equal(plot.key_marks["chest"].data["y"], before)
+    np.testing.assert_array_equal(plot.key_marks["head"].data["y"], head)
+    result = document.result()
+    for name, rows in plot.key_marks.items():
+        np.testing.assert_array_equal(rows.data["y"], size_samples(result, name, rows.data["x"]))
     picture = plot.plot.viewport().grab().toImage()
-    for marks in plot.key_marks.values():
-        marks.update()  # every cached pixmap drawn afresh: the same picture
+    plot.size_curves.set_grid(plot.size_curves.x.copy())  # every polyline built afresh
+    plot.marks.invalidate()
     assert plot.plot.viewport().grab().toImage() == picture
     document.end_gesture("key")
 

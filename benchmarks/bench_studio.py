@@ -807,9 +807,12 @@ _TRIED = {
                 "resamples the dragged object's sizes the same way over a static layer of its axes; the "
                 "viewport draws both figures (its GL work runs on the main thread: llvmpipe's flushes, "
                 "clears and draws about 1.5-2.5 ms)",
-    "shape_rate": "equation 7 is arithmetic on cached inputs; the curve editor is not touched; the size "
-                  "plot moves its key marks in place over a static layer of its axes; the viewport's frame "
-                  "runs the contact IK (the legs' sizes change), its targets reused",
+    "shape_rate": "equation 7 is arithmetic on cached inputs; the curve editor is neither touched nor "
+                  "repainted (MotionChange.unangled_channels; the Bezier handles and the site row leave "
+                  "their unchanged items alone); the size plot draws every shown object's curve in one "
+                  "item and their size keys in one scatter, moved in place, over a static layer of its "
+                  "axes, the keys' sizes their key values where exact (explain.key_sizes); the viewport's "
+                  "frame runs the contact IK (the legs' sizes change), its targets reused",
     "a_rate": "every channel's emphasised curve and sites change: the editor redraws them all (labels "
               "follow their sites per channel in one pass and are painted by one item); the viewport's "
               "frame runs the contact IK (the legs' emphasis changes; its targets are reused)",

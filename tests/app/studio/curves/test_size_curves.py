@@ -121,3 +121,26 @@ def test_a_shape_rate_step_redraws_the_sizes_and_no_other_plot(window) -> None: 
     # The angle curves, the Bézier handles and the site row did not change: nothing there
     # was touched or repainted.
     assert scene_changes == [] and editor_paints.count == 0 and scale_paints.count == 0
+
+
+def test_hovering_a_size_key_explains_its_object_s_key(window) -> None:  # type: ignore[no-untyped-def]
+    from PySide6.QtCore import Qt
+
+    from engine.method.explain import shape_key_explanation
+    from tests.app.ui_events import mouse_move, plot_pixel
+
+    pg.setConfigOption("mouseRateLimit", -1)
+    document, sizes = window.document, window.size_plot
+    document.apply(document.motion.with_settings(document.motion.settings.updated(shape_rate=0.03)), "rate")
+    names = list(document.result().shapes)[:2]
+    document.set_selection(names)
+    QApplication.processEvents()
+    name = names[1]  # the second object's keys: past the first one's in the scatter
+    rows = sizes.key_marks[name].data
+    index = len(rows) // 2
+    x, y = float(rows["x"][index]), float(rows["y"][index])
+    mouse_move(sizes.plot.viewport(), plot_pixel(sizes.plot, x, y), buttons=Qt.MouseButton.NoButton)
+    QApplication.processEvents()
+    result = document.result()
+    tip = sizes.plot.getViewBox().toolTip()
+    assert shape_key_explanation(result, result.shapes[name].keys[index]) in tip

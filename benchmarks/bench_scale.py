@@ -304,14 +304,21 @@ def run() -> list[Row]:
         for key, label in (("key_drag", "key drag step"), ("a_rate", "a_rate slider step"),
                            ("shape_rate", "shape-rate slider step")):
             small_ms, long_ms = clip["steps"][key]["ms"], six["steps"][key]["ms"]
+
+            def cpu(figures: dict[str, Any], key: str = key) -> str:
+                """The step's CPU time beside the a_rate step's, in the same process."""
+                steps = figures["steps"]
+                return (f"CPU {steps[key]['cpu_ms']:.1f} ms (the a_rate step's "
+                        f"{steps['a_rate']['cpu_ms']:.1f} ms)")
+
             rows += [
                 Row(f"{label}, 23 s clip", small_ms, "ms", f"< {STEP_BUDGET_MS:g} ms",
-                    small_ms < STEP_BUDGET_MS),
+                    small_ms < STEP_BUDGET_MS, cpu(clip)),
                 Row(f"{label}, six-minute take", long_ms, "ms", f"< {STEP_BUDGET_MS:g} ms",
-                    long_ms < STEP_BUDGET_MS, f"{long_ms / small_ms:.2f}x the 23 s clip's"),
+                    long_ms < STEP_BUDGET_MS, f"{long_ms / small_ms:.2f}x the 23 s clip's; {cpu(six)}"),
                 Row(f"{label}, 2x-joints rig (61 joints)", wide_steps["steps"][key]["ms"], "ms",
                     f"< {STEP_BUDGET_MS:g} ms", wide_steps["steps"][key]["ms"] < STEP_BUDGET_MS,
-                    f"{wide_steps['steps'][key]['ms'] / small_ms:.2f}x the 23 s clip's"),
+                    f"{wide_steps['steps'][key]['ms'] / small_ms:.2f}x the 23 s clip's; {cpu(wide_steps)}"),
             ]
         rows += [
             Row("playback, 23 s clip", clip["playback_fps"], "frames/s", f">= {PLAYBACK_BUDGET_FPS:g}",

@@ -46,6 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.capture.euler import continuous_euler_many
+from engine.edits.channel_batch import with_rotations
 from engine.edits.keys import EditResult
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
@@ -53,7 +54,7 @@ from engine.model.curves import Channel, Interpolant, PackedCurves
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
 from engine.signal import gaussian_filter1d, next_fast_len
-from engine.types import FloatArray
+from engine.types import FloatArray, IntArray
 
 #: Impulse responses are cut where they fall below this fraction of their start.
 IMPULSE_CUT = 1e-17
@@ -89,14 +90,20 @@ def max_deviation(original: Channel, new: Channel, interpolant: Interpolant = "p
 
 
 def _with_values(motion: Motion, key: ChannelKey, channel: Channel, values: FloatArray) -> tuple[Motion, int]:
+    new, changed = _channel_with_values(channel, values)
+    return (motion, 0) if new is None else (motion.with_channel(key[0], key[1], new), changed)
+
+
+def _channel_with_values(channel: Channel, values: FloatArray) -> tuple[Channel | None, int]:
+    """``channel`` with key values ``values`` (modified in place: equal up to :data:`ROUNDING`
+    is unchanged) and how many changed; None when none did."""
     # Equal up to rounding is unchanged (a triple re-expressed as itself, a flat curve filtered).
     same = np.abs(values - channel.values) <= ROUNDING * (1.0 + np.abs(channel.values))
     values[same] = channel.values[same]
     changed = int(np.count_nonzero(values != channel.values))
     if not changed:
-        return motion, 0
-    return motion.with_channel(key[0], key[1], Channel.make(channel.times, values, channel.modes,
-                                                            channel.handles, channel.extrapolation)), changed
+        return None, 0
+    return Channel.make(channel.times, values, channel.modes, channel.handles, channel.extrapolation), changed
 
 
 def _result(motion: Motion, new: Motion, chosen: Iterable[KeyRef], changed: int, what: str) -> EditResult:
@@ -238,27 +245,6 @@ def butterworth_filtfilt(values: npt.ArrayLike, cutoff: float, rate: float) -> F
     return out
 
 
-def _smooth(motion: Motion, selected: Iterable[KeyRef], what: str,
-            smooth: Callable[[FloatArray], FloatArray]) -> EditResult:
-    chosen = _chosen(selected)
-    refs = frozenset((k, i) for k, ids in chosen.items() for i in ids)
-    new = motion
-    changed = 0
-    for key, indices in chosen.items():
-        channel = motion.rotations[key]
-        if len(channel) < 2:
-            continue
-        t = channel.times
-        frames = np.arange(math.floor(float(t[0])), math.ceil(float(t[-1])) + 1, dtype=np.float64)
-        curve = channel.evaluate(frames, motion.interpolant)
-        smoothed = smooth(curve)
-        values = channel.values.copy()
-        values[indices] = np.interp(t[indices], frames, smoothed)
-        new, count = _with_values(new, key, channel, values)
-        changed += count
-    return _result(motion, new, refs, changed, what)
-
-
 def smooth_gaussian(motion: Motion, selected: Iterable[KeyRef], sigma: float) -> EditResult:
     """Each selected key's value from its channel's curve smoothed by a Gaussian of standard
     deviation ``sigma`` frames (the curve sampled at whole frames, the ends repeated; see the
@@ -271,8 +257,7 @@ def smooth_gaussian(motion: Motion, selected: Iterable[KeyRef], sigma: float) ->
     """
     if not (np.isfinite(sigma) and sigma > 0.0):
         raise EditError(f"sigma must be a positive number of frames; {sigma!r} is not taken")
-    return _smooth(motion, selected, f"Gaussian smooth (sigma {sigma:g} frames)",
-                   lambda curve: gaussian_filter1d(curve, float(sigma)))
+    return FilterPlan(motion, selected).gaussian(sigma)
 
 
 def smooth_butterworth(motion: Motion, selected: Iterable[KeyRef], cutoff: float) -> EditResult:
@@ -285,8 +270,7 @@ def smooth_butterworth(motion: Motion, selected: Iterable[KeyRef], cutoff: float
         When ``cutoff`` is not between 0 and half the motion's fps, or nothing is selected.
     """
     butterworth_coefficients(cutoff, motion.fps)  # the one clear error, before any work
-    return _smooth(motion, selected, f"Butterworth smooth ({cutoff:g} Hz)",
-                   lambda curve: butterworth_filtfilt(curve, float(cutoff), motion.fps))
+    return FilterPlan(motion, selected).butterworth(cutoff)
 
 
 # -- fewer keys --------------------------------------------------------------------------------
@@ -317,92 +301,8 @@ def decimate_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) 
     EditError
         When ``tolerance`` is negative or not a number, or nothing is selected.
     """
-    tol = _tolerance(tolerance)
-    chosen = _chosen(selected)
-    return _drop(motion, chosen, _masks(chosen, motion, tol, flat_only=False), f"Decimate ({tol:g} degrees)")
-
-
-def _removed_in_batches(channels: list[Channel], removables: list[np.ndarray], tolerance: float,
-                        interpolant: Interpolant, flat_only: bool) -> list[np.ndarray]:
-    """Each channel's keep mask after removing its ``removable`` keys bottom-up while its curve
-    stays within ``tolerance`` of the original at every sample, in batches.
-
-    A batch tries every fourth kept key of every channel at once (one evaluation of all the
-    channels' curves) and keeps out those whose removal stayed within the tolerance between the
-    kept keys two either side: the only samples a removal can change (PCHIP slopes, their end
-    rule and automatic handles read the neighbours; four kept keys apart, two removals never
-    change the same piece). Batches run at offsets 0..3 until a round removes nothing; a key
-    needed once stays. ``flat_only``: only keys within ``tolerance`` of their kept neighbours'
-    values are tried (Blender's Clean Keys); otherwise a channel's last key stays too.
-    """
-    times = [c.times for c in channels]
-    values = [c.values for c in channels]
-    samples = [sample_times(c) for c in channels]
-    grid: FloatArray = np.unique(np.concatenate(samples))
-    at = [np.searchsorted(grid, q) for q in samples]  # each channel's samples on the shared grid
-    target = PackedCurves.from_channels(channels).evaluate(grid, interpolant)
-    keeps = [np.ones(len(c), dtype=bool) for c in channels]
-    removables = [r.copy() for r in removables]
-    for r in removables:
-        r[0] = False  # a channel's first key stays (its range starts there)
-        if not flat_only:
-            r[-1] = False
-    while True:
-        removed = False
-        for offset in range(4):
-            tried: list[tuple[int, np.ndarray, np.ndarray]] = []  # (channel, kept, positions)
-            trials: list[Channel] = []
-            for c, (keep, removable) in enumerate(zip(keeps, removables, strict=True)):
-                kept = np.flatnonzero(keep)
-                positions = np.arange(offset, kept.size, 4)
-                positions = positions[removable[kept[positions]]]
-                if flat_only and positions.size:
-                    v = values[c]
-                    here = v[kept[positions]]
-                    before = v[kept[positions - 1]]
-                    after = v[kept[np.minimum(positions + 1, kept.size - 1)]]
-                    positions = positions[(np.abs(here - before) <= tolerance)
-                                          & (np.abs(here - after) <= tolerance)]
-                if positions.size == 0:
-                    continue
-                trial = keep.copy()
-                trial[kept[positions]] = False
-                ch = channels[c]
-                trials.append(Channel(times[c][trial], values[c][trial],
-                                      None if ch.modes is None else ch.modes[trial],
-                                      None if ch.handles is None else ch.handles[trial], ch.extrapolation))
-                tried.append((c, kept, positions))
-            if not trials:
-                continue
-            curves = PackedCurves.from_channels(trials).evaluate(grid, interpolant)
-            for (c, kept, positions), curve in zip(tried, curves, strict=True):
-                q = samples[c]
-                err = np.append(np.abs(curve[at[c]] - target[c][at[c]]), 0.0)
-                t = times[c]
-                # Each removal's samples: from the kept key two before to the one two after,
-                # that one excluded (a kept key is on both curves: no error there), to the end
-                # after a channel's last keys. Disjoint, so one reduceat finds every maximum.
-                lo = np.searchsorted(q, t[kept[np.maximum(positions - 2, 0)]], side="left")
-                hi = np.searchsorted(q, t[kept[np.minimum(positions + 2, kept.size - 1)]], side="left")
-                hi[positions + 2 > kept.size - 1] = q.size
-                worst = np.maximum.reduceat(err, np.stack([lo, hi], axis=1).reshape(-1))[0::2]
-                ok = (worst <= tolerance) | (hi <= lo)
-                keeps[c][kept[positions[ok]]] = False
-                removables[c][kept[positions[~ok]]] = False  # needed once, it stays (no second try)
-                removed |= bool(ok.any())
-        if not removed:
-            return keeps
-
-
-def _masks(chosen: dict[ChannelKey, list[int]], motion: Motion, tolerance: float,
-           flat_only: bool) -> list[np.ndarray]:
-    channels = [motion.rotations[key] for key in chosen]
-    removables = []
-    for channel, indices in zip(channels, chosen.values(), strict=True):
-        removable = np.zeros(len(channel), dtype=bool)
-        removable[indices] = True
-        removables.append(removable)
-    return _removed_in_batches(channels, removables, tolerance, motion.interpolant, flat_only)
+    _tolerance(tolerance)
+    return FilterPlan(motion, selected).decimate(tolerance)
 
 
 def clean_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) -> EditResult:
@@ -419,28 +319,233 @@ def clean_keys(motion: Motion, selected: Iterable[KeyRef], tolerance: float) -> 
     EditError
         When ``tolerance`` is negative or not a number, or nothing is selected.
     """
-    tol = _tolerance(tolerance)
-    chosen = _chosen(selected)
-    return _drop(motion, chosen, _masks(chosen, motion, tol, flat_only=True), f"Clean ({tol:g} degrees)")
+    _tolerance(tolerance)
+    return FilterPlan(motion, selected).clean(tolerance)
 
 
-def _drop(motion: Motion, chosen: dict[ChannelKey, list[int]], masks: list[np.ndarray],
-          what: str) -> EditResult:
-    new = motion
-    removed = 0
-    selection: set[KeyRef] = set()
-    for (key, indices), keep in zip(chosen.items(), masks, strict=True):
-        channel = motion.rotations[key]
-        gone = int((~keep).sum())
-        renumber = np.cumsum(keep) - 1
-        selection.update((key, int(renumber[i])) for i in indices if keep[i])
-        if gone:
-            new = new.with_channel(key[0], key[1], _subset(channel, keep))
-            removed += gone
-    if not removed:
-        return EditResult(motion, frozenset(selection), f"{what}: no key removed")
-    return EditResult(new, frozenset(selection), f"{what}: {_plural(removed)} removed", removed)
+# -- one plan per gesture ----------------------------------------------------------------------
+class FilterPlan:
+    """The filters of one selection of one motion, planned once: a filter dialog's preview
+    steps differ only in the parameter, so what does not depend on it (the selection grouped
+    by channel, the curves sampled at whole frames for smoothing; the packed keys, the sample
+    grid and the original curve on it for decimate and clean) is computed on first use and
+    kept. Every method returns what the module's function of the same filter returns for
+    the plan's motion and selection, bit for bit (:func:`smooth_gaussian` is
+    ``FilterPlan(motion, selected).gaussian(sigma)``).
+
+    The plan holds the motion and the selection it was made with (immutable): it never goes
+    stale; a new motion or selection needs a new plan.
+
+    Raises
+    ------
+    EditError
+        When nothing is selected.
+    """
+
+    def __init__(self, motion: Motion, selected: Iterable[KeyRef]) -> None:
+        self.motion = motion
+        self.chosen = _chosen(selected)
+        self.selection: frozenset[KeyRef] = frozenset((k, i) for k, ids in self.chosen.items() for i in ids)
+        self._sampled: list[tuple[ChannelKey, Channel, IntArray, FloatArray, FloatArray]] | None = None
+        self._packed: _Packed | None = None
+
+    # -- smoothing -----------------------------------------------------------------------
+    def gaussian(self, sigma: float) -> EditResult:
+        """:func:`smooth_gaussian` (the same checks and errors)."""
+        if not (np.isfinite(sigma) and sigma > 0.0):
+            raise EditError(f"sigma must be a positive number of frames; {sigma!r} is not taken")
+        return self._smooth(f"Gaussian smooth (sigma {sigma:g} frames)",
+                            lambda curve: gaussian_filter1d(curve, float(sigma)))
+
+    def butterworth(self, cutoff: float) -> EditResult:
+        """:func:`smooth_butterworth` (the same checks and errors)."""
+        fps = self.motion.fps
+        butterworth_coefficients(cutoff, fps)  # the one clear error, before any work
+        return self._smooth(f"Butterworth smooth ({cutoff:g} Hz)",
+                            lambda curve: butterworth_filtfilt(curve, float(cutoff), fps))
+
+    def _curves(self) -> list[tuple[ChannelKey, Channel, IntArray, FloatArray, FloatArray]]:
+        """Per channel of two keys or more: key, channel, selected indices, whole frames over its
+        keys and its curve there (once per plan)."""
+        if self._sampled is None:
+            sampled = []
+            for key, indices in self.chosen.items():
+                channel = self.motion.rotations[key]
+                if len(channel) < 2:
+                    continue
+                t = channel.times
+                frames = np.arange(math.floor(float(t[0])), math.ceil(float(t[-1])) + 1, dtype=np.float64)
+                curve = channel.evaluate(frames, self.motion.interpolant)
+                curve.setflags(write=False)
+                sampled.append((key, channel, np.asarray(indices, dtype=np.intp), frames, curve))
+            self._sampled = sampled
+        return self._sampled
+
+    def _smooth(self, what: str, smooth: Callable[[FloatArray], FloatArray]) -> EditResult:
+        replaced: dict[ChannelKey, Channel] = {}
+        changed = 0
+        for key, channel, indices, frames, curve in self._curves():
+            smoothed = smooth(curve)
+            values = channel.values.copy()
+            values[indices] = np.interp(channel.times[indices], frames, smoothed)
+            new, count = _channel_with_values(channel, values)
+            if new is not None:
+                replaced[key] = new
+                changed += count
+        return _result(self.motion, with_rotations(self.motion, replaced), self.selection, changed, what)
+
+    # -- fewer keys ----------------------------------------------------------------------
+    def decimate(self, tolerance: float) -> EditResult:
+        """:func:`decimate_keys` (the same checks and errors)."""
+        tol = _tolerance(tolerance)
+        return self._drop(self._keeps(tol, flat_only=False), f"Decimate ({tol:g} degrees)")
+
+    def clean(self, tolerance: float) -> EditResult:
+        """:func:`clean_keys` (the same checks and errors)."""
+        tol = _tolerance(tolerance)
+        return self._drop(self._keeps(tol, flat_only=True), f"Clean ({tol:g} degrees)")
+
+    def _keeps(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
+        if self._packed is None:
+            self._packed = _Packed(self.motion, self.chosen)
+        return self._packed.removed_in_batches(tolerance, flat_only)
+
+    def _drop(self, keep: npt.NDArray[np.bool_], what: str) -> EditResult:
+        packed = self._packed
+        assert packed is not None
+        replaced: dict[ChannelKey, Channel] = {}
+        removed = 0
+        selection: list[KeyRef] = []
+        for c, (key, indices) in enumerate(self.chosen.items()):
+            mask = keep[packed.offsets[c]: packed.offsets[c + 1]]
+            gone = mask.size - int(np.count_nonzero(mask))
+            if gone:
+                renumber = np.cumsum(mask) - 1
+                sel = np.asarray(indices, dtype=np.intp)
+                stay = sel[mask[sel]]
+                selection.extend(zip([key] * stay.size, renumber[stay].tolist(), strict=True))
+                replaced[key] = _subset(self.motion.rotations[key], mask)
+                removed += gone
+            else:
+                selection.extend((key, i) for i in indices)
+        if not removed:
+            return EditResult(self.motion, frozenset(selection), f"{what}: no key removed")
+        return EditResult(with_rotations(self.motion, replaced), frozenset(selection),
+                          f"{what}: {_plural(removed)} removed", removed)
 
 
-__all__ = ["IMPULSE_CUT", "butterworth_coefficients", "butterworth_filtfilt", "clean_keys", "decimate_keys",
-           "euler_filter", "max_deviation", "sample_times", "smooth_butterworth", "smooth_gaussian"]
+class _Packed:
+    """Decimate's and clean's setup for the chosen channels (all keys in flat arrays, the
+    shared sample grid, the original curves on it), and the greedy removal over it."""
+
+    def __init__(self, motion: Motion, chosen: dict[ChannelKey, list[int]]) -> None:
+        channels = [motion.rotations[key] for key in chosen]
+        self.interpolant: Interpolant = motion.interpolant
+        count = len(channels)
+        lengths = np.array([len(c) for c in channels], dtype=np.intp)
+        self.offsets = np.zeros(count + 1, dtype=np.intp)
+        np.cumsum(lengths, out=self.offsets[1:])
+        self.channel_of = np.repeat(np.arange(count), lengths)
+        self.times = np.concatenate([c.times for c in channels])
+        self.values = np.concatenate([c.values for c in channels])
+        self.has_modes = np.array([c.modes is not None for c in channels])
+        self.has_handles = np.array([c.handles is not None for c in channels])
+        self.modes = np.concatenate([c.mode_codes() for c in channels]) if self.has_modes.any() else None
+        self.handles = np.concatenate([c.handle_rows() for c in channels]) if self.has_handles.any() else None
+        self.extrapolation = np.array([c.extrapolation for c in channels], dtype=np.int8).reshape(-1, 2)
+        self.selectable = np.zeros(self.times.size, dtype=bool)
+        for c, indices in enumerate(chosen.values()):
+            self.selectable[self.offsets[c] + np.asarray(indices, dtype=np.intp)] = True
+        self.selectable[self.offsets[:-1]] = False  # a channel's first key stays (its range starts there)
+        samples = [sample_times(c) for c in channels]
+        self.grid: FloatArray = np.unique(np.concatenate(samples))
+        # Where each channel has a sample on the shared grid (None: every channel everywhere).
+        self.sampled: npt.NDArray[np.bool_] | None = None
+        if any(q.size != self.grid.size for q in samples):
+            self.sampled = np.zeros((count, self.grid.size), dtype=bool)
+            for c, q in enumerate(samples):
+                self.sampled[c, np.searchsorted(self.grid, q)] = True
+        self.target = PackedCurves.from_channels(channels).evaluate(self.grid, self.interpolant)
+
+    def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray) -> FloatArray:
+        """Channels ``rows``' curves with only their ``keep`` keys, on the grid (as
+        ``PackedCurves.from_channels`` of such channels evaluates them)."""
+        mine = keep & np.isin(self.channel_of, rows)
+        counts = np.bincount(self.channel_of[mine], minlength=self.offsets.size - 1)[rows]
+        offsets = np.zeros(rows.size + 1, dtype=np.intp)
+        np.cumsum(counts, out=offsets[1:])
+        modes = self.modes[mine] if self.modes is not None and self.has_modes[rows].any() else None
+        handles = self.handles[mine] if self.handles is not None and self.has_handles[rows].any() else None
+        ext = self.extrapolation[rows]
+        packed = PackedCurves(self.times[mine], self.values[mine], offsets, modes, handles,
+                              ext if ext.any() else None)
+        return packed.evaluate(self.grid, self.interpolant)
+
+    def removed_in_batches(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
+        """The keep mask (flat) after removing the selected keys bottom-up while every curve stays
+        within ``tolerance`` of the original at each of its samples, in batches.
+
+        A batch tries every fourth kept key of every channel at once (one evaluation of the
+        channels' curves) and keeps out those whose removal stayed within the tolerance between
+        the kept keys two either side: the only samples a removal can change (PCHIP slopes,
+        their end rule and automatic handles read the neighbours; four kept keys apart, two
+        removals never change the same piece). Batches run at offsets 0..3 until a round removes
+        nothing; a key needed once stays. ``flat_only``: only keys within ``tolerance`` of their
+        kept neighbours' values are tried (Blender's Clean Keys); otherwise a channel's last key
+        stays too. Every channel at once, in flat arrays (the rule of the per-channel loop this
+        replaced, the same keys removed).
+        """
+        grid_size = self.grid.size
+        keep = np.ones(self.times.size, dtype=bool)
+        removable = self.selectable.copy()
+        if not flat_only:
+            removable[self.offsets[1:] - 1] = False
+        v, t = self.values, self.times
+        count = self.offsets.size - 1
+        while True:
+            removed = False
+            for offset in range(4):
+                kept = np.flatnonzero(keep)
+                owner = self.channel_of[kept]
+                sizes = np.bincount(owner, minlength=count)
+                first = np.zeros(count, dtype=np.intp)
+                np.cumsum(sizes[:-1], out=first[1:])
+                rank = np.arange(kept.size) - first[owner]
+                j = np.flatnonzero((rank % 4 == offset) & removable[kept])  # into kept
+                if flat_only and j.size:
+                    here = v[kept[j]]
+                    before = v[kept[j - 1]]
+                    after = v[kept[np.where(rank[j] + 1 <= sizes[owner[j]] - 1, j + 1, j)]]
+                    j = j[(np.abs(here - before) <= tolerance) & (np.abs(here - after) <= tolerance)]
+                if j.size == 0:
+                    continue
+                trial = keep.copy()
+                trial[kept[j]] = False
+                rows = np.unique(owner[j])
+                curves = self._curves(trial, rows)
+                err = np.abs(curves - self.target[rows])
+                if self.sampled is not None:
+                    err = np.where(self.sampled[rows], err, 0.0)
+                flat = np.append(err.reshape(-1), 0.0)
+                row = np.searchsorted(rows, owner[j])
+                r, size = rank[j], sizes[owner[j]]
+                # Each removal's samples: from the kept key two before to the one two after, that
+                # one excluded (a kept key is on both curves: no error there), to the end after a
+                # channel's last keys; disjoint, so one reduceat finds every maximum.
+                lo = np.searchsorted(self.grid, t[kept[j - np.minimum(r, 2)]], side="left")
+                to_end = r + 2 > size - 1
+                hi = np.searchsorted(self.grid, t[kept[np.where(to_end, j, j + 2)]], side="left")
+                hi[to_end] = grid_size
+                base = row * grid_size
+                worst = np.maximum.reduceat(flat, np.stack([base + lo, base + hi], axis=1).reshape(-1))[0::2]
+                ok = (worst <= tolerance) | (hi <= lo)
+                keep[kept[j[ok]]] = False
+                removable[kept[j[~ok]]] = False  # needed once, it stays (no second try)
+                removed |= bool(ok.any())
+            if not removed:
+                return keep
+
+
+__all__ = ["IMPULSE_CUT", "FilterPlan", "butterworth_coefficients", "butterworth_filtfilt", "clean_keys",
+           "decimate_keys", "euler_filter", "max_deviation", "sample_times", "smooth_butterworth",
+           "smooth_gaussian"]

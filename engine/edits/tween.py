@@ -33,21 +33,26 @@ neighbours: ``push`` scales it about the mean of its values, the other tools lea
 (the note says how many keys were left).
 
 The functions are pure (the motion is not modified) and cheap enough to be called on every
-step of a slider: the studio calls them with the motion as it was when the gesture began.
+step of a slider: the studio plans a gesture once (:func:`plan_tween`: the selection grouped
+by channel, every selected key's neighbours) with the motion as it was when the gesture
+began, and each step is :meth:`TweenPlan.apply` (flat arrays over every channel at once).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+import numpy.typing as npt
 
+from engine.edits.channel_batch import with_rotations
 from engine.edits.keys import EditResult
-from engine.edits.selection import KeyRef, by_channel
+from engine.edits.selection import KeyRef, Selection, by_channel
 from engine.errors import EditError
 from engine.model.curves import Channel
-from engine.model.motion import Motion
+from engine.model.motion import ChannelKey, Motion
 from engine.types import FloatArray, IntArray
 
 TweenTool = Literal["tween", "blend", "push", "ease"]
@@ -92,28 +97,117 @@ def neighbours(selected_mask: np.ndarray) -> tuple[IntArray, IntArray]:
     return prev, nxt
 
 
-def _channel_values(tool: TweenTool, channel: Channel, indices: list[int],
-                    amount: float) -> tuple[FloatArray, int]:
-    """The channel's key values after ``tool`` on keys ``indices``, and how many keys were left
-    alone (no neighbour to go by)."""
-    t, v = channel.times, channel.values
-    mask = np.zeros(t.size, dtype=bool)
-    mask[indices] = True
-    prev_all, next_all = neighbours(mask)
-    sel = np.asarray(indices, dtype=np.intp)
-    p, q = prev_all[sel], next_all[sel]
-    has_p, has_n = p >= 0, q >= 0
-    v0 = v[sel]
-    tk = t[sel]
-    vp = np.where(has_p, v[np.maximum(p, 0)], np.nan)
-    vn = np.where(has_n, v[np.maximum(q, 0)], np.nan)
-    tp = np.where(has_p, t[np.maximum(p, 0)], np.nan)
-    tn = np.where(has_n, t[np.maximum(q, 0)], np.nan)
+@dataclass(frozen=True, eq=False)
+class TweenPlan:
+    """What every step of a tween gesture reads, computed once per gesture
+    (:func:`plan_tween`): the selected keys of every channel in flat arrays, with their
+    neighbours' times and values. Plain data; :meth:`apply` makes a step."""
+
+    #: The motion the gesture began with (never modified).
+    motion: Motion
+    #: The selection (valid references into ``motion``).
+    selection: Selection
+    #: The channels with selected keys, in :func:`engine.edits.selection.by_channel` order.
+    keys: tuple[ChannelKey, ...]
+    #: Per channel, its selected key indices (sorted).
+    indices: tuple[IntArray, ...]
+    #: Where each channel's selected keys start in the flat arrays (``len(keys) + 1`` entries).
+    starts: IntArray
+    #: Flat over the selected keys: value, time, neighbours' values and times (NaN where none).
+    v0: FloatArray
+    tk: FloatArray
+    vp: FloatArray
+    vn: FloatArray
+    tp: FloatArray
+    tn: FloatArray
+    has_p: npt.NDArray[np.bool_]
+    has_n: npt.NDArray[np.bool_]
+    #: Flat: the mean of the channel's selected values (push without neighbours).
+    mean: FloatArray
+
+    def apply(self, tool: TweenTool, amount: float) -> EditResult:
+        """:func:`tween_keys` of the plan's motion and selection (the same result, bit for bit).
+
+        Raises
+        ------
+        EditError
+            For an unknown tool or an amount that is not a finite number in -1..1.
+        """
+        _check(tool, amount)
+        new, ok = _new_values(self, tool, float(amount))
+        changed_at = new != self.v0
+        moved = np.add.reduceat(changed_at, self.starts[:-1]) if self.keys else np.zeros(0, dtype=np.intp)
+        replaced: dict[ChannelKey, Channel] = {}
+        for c, key in enumerate(self.keys):
+            if not moved[c]:
+                continue
+            channel = self.motion.rotations[key]
+            values = channel.values.copy()
+            values[self.indices[c]] = new[self.starts[c]: self.starts[c + 1]]
+            replaced[key] = Channel(channel.times, _frozen(values), channel.modes, channel.handles,
+                                    channel.extrapolation)
+        changed = int(moved.sum())
+        left = int((~ok).sum())
+        note = f"{left} key{'s' if left != 1 else ''} without a neighbour to go by left alone" if left else ""
+        motion = with_rotations(self.motion, replaced) if changed else self.motion
+        return EditResult(motion, self.selection, note, changed)
+
+
+def plan_tween(motion: Motion, selected: Iterable[KeyRef]) -> TweenPlan:
+    """The :class:`TweenPlan` of a gesture on ``selected`` keys of ``motion`` (valid references,
+    the caller's obligation); ``plan.apply(tool, amount)`` is :func:`tween_keys`.
+
+    Raises
+    ------
+    EditError
+        When nothing is selected.
+    """
+    chosen = frozenset(selected)
+    if not chosen:
+        raise EditError("no keys selected")
+    grouped = by_channel(chosen)
+    keys = tuple(grouped)
+    indices: list[IntArray] = []
+    parts: dict[str, list[FloatArray]] = {name: [] for name in ("v0", "tk", "vp", "vn", "tp", "tn", "mean")}
+    has_p: list[npt.NDArray[np.bool_]] = []
+    has_n: list[npt.NDArray[np.bool_]] = []
+    for key in keys:
+        channel = motion.rotations[key]
+        t, v = channel.times, channel.values
+        mask = np.zeros(t.size, dtype=bool)
+        sel = np.asarray(grouped[key], dtype=np.intp)
+        mask[sel] = True
+        prev_all, next_all = neighbours(mask)
+        p, q = prev_all[sel], next_all[sel]
+        hp, hn = p >= 0, q >= 0
+        v0 = v[sel]
+        indices.append(sel)
+        has_p.append(hp)
+        has_n.append(hn)
+        parts["v0"].append(v0)
+        parts["tk"].append(t[sel])
+        parts["vp"].append(np.where(hp, v[np.maximum(p, 0)], np.nan))
+        parts["vn"].append(np.where(hn, v[np.maximum(q, 0)], np.nan))
+        parts["tp"].append(np.where(hp, t[np.maximum(p, 0)], np.nan))
+        parts["tn"].append(np.where(hn, t[np.maximum(q, 0)], np.nan))
+        parts["mean"].append(np.full(sel.size, float(v0.mean())))
+    starts = np.zeros(len(keys) + 1, dtype=np.intp)
+    np.cumsum([s.size for s in indices], out=starts[1:])
+    flat = {name: np.concatenate(arrays) for name, arrays in parts.items()}
+    return TweenPlan(motion, chosen, keys, tuple(indices), starts, flat["v0"], flat["tk"], flat["vp"],
+                     flat["vn"], flat["tp"], flat["tn"], np.concatenate(has_p), np.concatenate(has_n),
+                     flat["mean"])
+
+
+def _new_values(plan: TweenPlan, tool: TweenTool,
+                amount: float) -> tuple[FloatArray, npt.NDArray[np.bool_]]:
+    """The selected keys' new values (flat) and where a key had a neighbour to go by."""
+    v0, tk, vp, vn, tp, tn = plan.v0, plan.tk, plan.vp, plan.vn, plan.tp, plan.tn
+    has_p, has_n = plan.has_p, plan.has_n
     both = has_p & has_n
     # One neighbour only: it stands for both (tween, push); none: the tool's own rule.
     vp1 = np.where(has_p, vp, vn)
     vn1 = np.where(has_n, vn, vp)
-    new = v0.copy()
     if tool == "tween":
         f = (amount + 1.0) / 2.0
         ok = has_p | has_n
@@ -126,23 +220,27 @@ def _channel_values(tool: TweenTool, channel: Channel, indices: list[int],
             x = np.where(both, (tk - tp) / np.where(both, tn - tp, 1.0), 0.0)
         line = np.where(both, vp1 + x * (vn1 - vp1), vp1)
         ok = has_p | has_n
-        line = np.where(ok, line, float(v0.mean()))
-        ok = np.ones(sel.size, dtype=bool)
+        line = np.where(ok, line, plan.mean)
+        ok = np.ones(v0.size, dtype=bool)
         new = line + (1.0 + amount) * (v0 - line)
-    elif tool == "ease":
+    else:  # ease (the tool was checked)
         ok = both
         with np.errstate(invalid="ignore"):
             x = np.where(both, (tk - tp) / np.where(both, tn - tp, 1.0), 0.0)
         e = x**3 if amount < 0.0 else 1.0 - (1.0 - x) ** 3
         target = np.where(both, vp + e * (vn - vp), v0)
         new = np.where(ok, v0 + abs(amount) * (target - v0), v0)
-    else:
-        raise EditError(f"unknown tween tool {tool!r}; known: {', '.join(TOOL_NAMES)}")
     if amount == 0.0 and tool != "tween":
-        ok = np.ones(sel.size, dtype=bool)  # nothing moves: no key is "left alone"
-    out = v.copy()
-    out[sel] = new
-    return out, int((~ok).sum())
+        ok = np.ones(v0.size, dtype=bool)  # nothing moves: no key is "left alone"
+    return new, ok
+
+
+def _check(tool: str, amount: float) -> None:
+    if tool not in TOOL_NAMES:
+        raise EditError(f"unknown tween tool {tool!r}; known: {', '.join(TOOL_NAMES)}")
+    if not (np.isfinite(amount) and -1.0 <= amount <= 1.0):
+        raise EditError(f"a tween amount must be between -1 and 1 (-100 % and +100 %); "
+                        f"{amount!r} is not taken")
 
 
 def tween_keys(motion: Motion, selected: Iterable[KeyRef], tool: TweenTool, amount: float) -> EditResult:
@@ -171,29 +269,14 @@ def tween_keys(motion: Motion, selected: Iterable[KeyRef], tool: TweenTool, amou
     ------
     EditError
         For an unknown tool, an amount that is not a finite number in -1..1, or no selection.
+
+    Notes
+    -----
+    A gesture's steps share everything but the tool and the amount: it calls
+    :func:`plan_tween` once and :meth:`TweenPlan.apply` per step (the same results).
     """
-    if tool not in TOOL_NAMES:
-        raise EditError(f"unknown tween tool {tool!r}; known: {', '.join(TOOL_NAMES)}")
-    if not (np.isfinite(amount) and -1.0 <= amount <= 1.0):
-        raise EditError(f"a tween amount must be between -1 and 1 (-100 % and +100 %); "
-                        f"{amount!r} is not taken")
-    chosen = frozenset(selected)
-    if not chosen:
-        raise EditError("no keys selected")
-    new = motion
-    changed = 0
-    left = 0
-    for key, indices in by_channel(chosen).items():
-        channel = motion.rotations[key]
-        values, alone = _channel_values(tool, channel, indices, float(amount))
-        left += alone
-        moved = int(np.count_nonzero(values != channel.values))
-        if moved:
-            new = new.with_channel(key[0], key[1], Channel(channel.times, _frozen(values), channel.modes,
-                                                           channel.handles, channel.extrapolation))
-            changed += moved
-    note = f"{left} key{'s' if left != 1 else ''} without a neighbour to go by left alone" if left else ""
-    return EditResult(new if changed else motion, chosen, note, changed)
+    _check(tool, amount)
+    return plan_tween(motion, selected).apply(tool, amount)
 
 
 def _frozen(values: FloatArray) -> FloatArray:
@@ -201,4 +284,4 @@ def _frozen(values: FloatArray) -> FloatArray:
     return values
 
 
-__all__ = ["TOOLS", "TOOL_NAMES", "TweenTool", "neighbours", "tween_keys"]
+__all__ = ["TOOLS", "TOOL_NAMES", "TweenPlan", "TweenTool", "neighbours", "plan_tween", "tween_keys"]

@@ -5,8 +5,9 @@ The rules are :func:`engine.edits.tween.tween_keys`; this module maps input onto
 slider gesture is one undo step:
 
 * mouse: pressing the slider opens a gesture on the selected keys (the motion and selection
-  then are its base), every value while it moves previews ``tween_keys(base, keys, tool,
-  value / 100)`` (the curves and viewport follow), the release commits; Escape while it is
+  then are its base, planned once: :func:`engine.edits.tween.plan_tween`), every value while it
+  moves previews ``plan.apply(tool, value / 100)`` (``tween_keys(base, keys, tool, value /
+  100)``; the curves and viewport follow), the release commits; Escape while it is
   held cancels (the keys go back, the release then does nothing);
 * keyboard (the slider focused: Alt+1..4 in the curves, or a click): the arrows (1 %), Page
   Up / Page Down (10 %), Home / End change the value and preview the same way; Return commits,
@@ -25,7 +26,7 @@ from PySide6.QtGui import QKeyEvent
 from PySide6.QtWidgets import QComboBox, QHBoxLayout, QLabel, QSlider, QWidget
 
 from engine.edits.selection import KeyRef, valid
-from engine.edits.tween import TOOLS, TweenTool, tween_keys
+from engine.edits.tween import TOOLS, TweenPlan, TweenTool, plan_tween
 from engine.errors import EditError
 from engine.model.motion import Motion
 
@@ -77,6 +78,7 @@ class TweenBar(QWidget):
         layout.addWidget(self.amount_label)
         self._base: Motion | None = None
         self._keys: frozenset[KeyRef] = frozenset()
+        self._plan: TweenPlan | None = None  # the gesture's keys and neighbours, planned once at its start
         self.slider.sliderPressed.connect(self.begin)
         self.slider.valueChanged.connect(self._on_value)
         self.slider.sliderReleased.connect(self.commit)
@@ -106,6 +108,7 @@ class TweenBar(QWidget):
             editor.message.emit("select keys to tween")
             return False
         self._base, self._keys = motion, keys
+        self._plan = plan_tween(motion, keys)
         editor.document.begin_gesture()
         editor.preview_live({key for key, _index in keys})  # drawn as dragged channels are
         return True
@@ -115,10 +118,10 @@ class TweenBar(QWidget):
         if self._base is None and not self.slider.isSliderDown() and not self.begin():
             self._reset()
             return
-        if self._base is None:
+        if self._base is None or self._plan is None:
             return  # a press without keys: nothing to preview
         try:
-            result = tween_keys(self._base, self._keys, self.tool(), value / PERCENT)
+            result = self._plan.apply(self.tool(), value / PERCENT)
         except EditError as exc:
             self.editor.message.emit(str(exc))
             return
@@ -126,7 +129,7 @@ class TweenBar(QWidget):
 
     def commit(self) -> None:
         """Close the gesture as one undo step (nothing when no gesture is open)."""
-        base, self._base = self._base, None
+        base, self._base, self._plan = self._base, None, None
         if base is None:
             self._reset()
             return
@@ -139,7 +142,7 @@ class TweenBar(QWidget):
 
     def cancel(self) -> bool:
         """Abandon the gesture (Escape): the keys go back. Returns whether one was open."""
-        base, self._base = self._base, None
+        base, self._base, self._plan = self._base, None, None
         self._reset()
         if base is None:
             return False

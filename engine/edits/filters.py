@@ -450,6 +450,7 @@ class _Packed:
         self.values = np.concatenate([c.values for c in channels])
         self.has_modes = np.array([c.modes is not None for c in channels])
         self.has_handles = np.array([c.handles is not None for c in channels])
+        self.bezier = np.array([c.has_bezier() for c in channels])
         self.modes = np.concatenate([c.mode_codes() for c in channels]) if self.has_modes.any() else None
         self.handles = np.concatenate([c.handle_rows() for c in channels]) if self.has_handles.any() else None
         self.extrapolation = np.array([c.extrapolation for c in channels], dtype=np.int8).reshape(-1, 2)
@@ -467,8 +468,20 @@ class _Packed:
                 self.sampled[c, np.searchsorted(self.grid, q)] = True
         self.target = PackedCurves.from_channels(channels).evaluate(self.grid, self.interpolant)
 
-    def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray) -> FloatArray:
-        """Channels ``rows``' curves with only their ``keep`` keys, on the grid (as
+    def _window_columns(self, lo: IntArray, hi: IntArray, rows: IntArray) -> IntArray | None:
+        """The grid columns inside some window ``[lo, hi)``; None for the whole grid (most of it
+        is, or channel ``rows`` have Bézier intervals, whose evaluation on the whole grid of whole
+        frames takes another path)."""
+        if self.bezier[rows].any():
+            return None
+        marks = np.zeros(self.grid.size + 1, dtype=np.intp)
+        np.add.at(marks, lo, 1)
+        np.add.at(marks, hi, -1)
+        columns = np.flatnonzero(np.cumsum(marks[:-1]) > 0)
+        return None if columns.size > 0.9 * self.grid.size else columns
+
+    def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray, query: FloatArray) -> FloatArray:
+        """Channels ``rows``' curves with only their ``keep`` keys at ``query`` (as
         ``PackedCurves.from_channels`` of such channels evaluates them)."""
         mine = keep & np.isin(self.channel_of, rows)
         counts = np.bincount(self.channel_of[mine], minlength=self.offsets.size - 1)[rows]
@@ -479,7 +492,7 @@ class _Packed:
         ext = self.extrapolation[rows]
         packed = PackedCurves(self.times[mine], self.values[mine], offsets, modes, handles,
                               ext if ext.any() else None)
-        return packed.evaluate(self.grid, self.interpolant)
+        return packed.evaluate(query, self.interpolant)
 
     def removed_in_batches(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
         """The keep mask (flat) after removing the selected keys bottom-up while every curve stays
@@ -522,12 +535,6 @@ class _Packed:
                 trial = keep.copy()
                 trial[kept[j]] = False
                 rows = np.unique(owner[j])
-                curves = self._curves(trial, rows)
-                err = np.abs(curves - self.target[rows])
-                if self.sampled is not None:
-                    err = np.where(self.sampled[rows], err, 0.0)
-                flat = np.append(err.reshape(-1), 0.0)
-                row = np.searchsorted(rows, owner[j])
                 r, size = rank[j], sizes[owner[j]]
                 # Each removal's samples: from the kept key two before to the one two after, that
                 # one excluded (a kept key is on both curves: no error there), to the end after a
@@ -536,8 +543,26 @@ class _Packed:
                 to_end = r + 2 > size - 1
                 hi = np.searchsorted(self.grid, t[kept[np.where(to_end, j, j + 2)]], side="left")
                 hi[to_end] = grid_size
-                base = row * grid_size
-                worst = np.maximum.reduceat(flat, np.stack([base + lo, base + hi], axis=1).reshape(-1))[0::2]
+                # Only the grid's samples inside some removal's window are compared: the curves
+                # are evaluated there alone (the whole grid when a Bézier interval is involved).
+                columns = self._window_columns(lo, hi, rows)
+                if columns is None:
+                    width, at_lo, at_hi = grid_size, lo, hi
+                    curves = self._curves(trial, rows, self.grid)
+                    err = np.abs(curves - self.target[rows])
+                    if self.sampled is not None:
+                        err = np.where(self.sampled[rows], err, 0.0)
+                else:
+                    width = columns.size
+                    at_lo, at_hi = np.searchsorted(columns, lo), np.searchsorted(columns, hi)
+                    curves = self._curves(trial, rows, self.grid[columns])
+                    err = np.abs(curves - self.target[rows][:, columns])
+                    if self.sampled is not None:
+                        err = np.where(self.sampled[rows][:, columns], err, 0.0)
+                flat = np.append(err.reshape(-1), 0.0)
+                base = np.searchsorted(rows, owner[j]) * width
+                bounds = np.stack([base + at_lo, base + at_hi], axis=1).reshape(-1)
+                worst = np.maximum.reduceat(flat, bounds)[0::2]
                 ok = (worst <= tolerance) | (hi <= lo)
                 keep[kept[j[ok]]] = False
                 removable[kept[j[~ok]]] = False  # needed once, it stays (no second try)

@@ -9,8 +9,10 @@ input onto them, each tool one undo step on the selected keys of the shown, unlo
 * Curve tools > Euler filter applies at once;
 * Curve tools > Smooth (Gaussian)... (Alt+O in the curves, Blender's Smooth Keys), Smooth
   (Butterworth)..., Decimate..., Clean keys... open a dialog with the parameter: the curves
-  preview every value typed or stepped, OK commits one undo step, Cancel (Escape) puts the
-  keys back.
+  preview every value typed or stepped (the selection planned once per dialog,
+  :class:`engine.edits.filters.FilterPlan`; values that arrive faster than they are drawn, a
+  held arrow key, are coalesced: the latest is shown), OK commits one undo step, Cancel
+  (Escape) puts the keys back.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from dataclasses import dataclass
 from functools import partial
 from typing import TYPE_CHECKING
 
-from PySide6.QtCore import QObject, Qt
+from PySide6.QtCore import QObject, Qt, QTimer
 from PySide6.QtGui import QKeyEvent
 from PySide6.QtWidgets import (
     QDialog,
@@ -60,15 +62,19 @@ class FilterSpec:
     default: float
     step: float
     rule: Callable[[Motion, Selection, float], EditResult]
+    #: The same rule on a selection planned once (:class:`engine.edits.filters.FilterPlan`).
+    planned: Callable[[filters.FilterPlan, float], EditResult]
 
 
 FILTERS: dict[str, FilterSpec] = {
     "gaussian": FilterSpec("Smooth (Gaussian)", "sigma", "frames", 0.1, 100.0, 2.0, 0.5,
-                           filters.smooth_gaussian),
+                           filters.smooth_gaussian, filters.FilterPlan.gaussian),
     "butterworth": FilterSpec("Smooth (Butterworth)", "cutoff", "Hz", 0.1, 1000.0, 6.0, 0.5,
-                              filters.smooth_butterworth),
-    "decimate": FilterSpec("Decimate", "tolerance", "degrees", 0.0, 90.0, 0.5, 0.1, filters.decimate_keys),
-    "clean": FilterSpec("Clean keys", "tolerance", "degrees", 0.0, 90.0, 0.01, 0.01, filters.clean_keys),
+                              filters.smooth_butterworth, filters.FilterPlan.butterworth),
+    "decimate": FilterSpec("Decimate", "tolerance", "degrees", 0.0, 90.0, 0.5, 0.1, filters.decimate_keys,
+                           filters.FilterPlan.decimate),
+    "clean": FilterSpec("Clean keys", "tolerance", "degrees", 0.0, 90.0, 0.01, 0.01, filters.clean_keys,
+                        filters.FilterPlan.clean),
 }
 
 
@@ -106,15 +112,36 @@ class FilterDialog(QDialog):
         self.buttons.rejected.connect(self.reject)
         layout.addWidget(self.buttons)
         self.result_edit: EditResult | None = None
+        # What every value's preview shares (the keys grouped, the curves sampled), planned once.
+        self.plan = filters.FilterPlan(self.base, keys)
+        self._previewed: float | None = None  # the value the curves show
+        # Values arriving while one was just previewed (a held arrow key, the wheel) wait for the
+        # event loop to drain: the latest is previewed once, the ones between are skipped.
+        self._coalesce = QTimer(self)
+        self._coalesce.setSingleShot(True)
+        self._coalesce.setInterval(0)
+        self._coalesce.timeout.connect(self._catch_up)
         editor.document.begin_gesture()
         editor.preview_live({key for key, _index in keys})  # drawn as dragged channels are
-        self.box.valueChanged.connect(lambda _v: self.preview())
+        self.box.valueChanged.connect(self._on_value)
         self.preview()
+
+    def _on_value(self, _value: float) -> None:
+        if self._coalesce.isActive():
+            return  # previewed by _catch_up when the queued input is done
+        self.preview()
+        self._coalesce.start()
+
+    def _catch_up(self) -> None:
+        if self._previewed != float(self.box.value()):
+            self.preview()
 
     def preview(self) -> None:
         """Show the filter at the box's value (no undo step)."""
+        value = float(self.box.value())
+        self._previewed = value
         try:
-            self.result_edit = self.spec.rule(self.base, self.keys, float(self.box.value()))
+            self.result_edit = self.spec.planned(self.plan, value)
         except EditError as exc:
             self.note.setText(str(exc))
             return
@@ -124,6 +151,8 @@ class FilterDialog(QDialog):
     def accept(self) -> None:
         self.box.interpretText()  # a value typed but not yet taken counts (OK clicked at once)
         self.box.valueChanged.disconnect()
+        self._coalesce.stop()
+        self._catch_up()  # the last value shown before it commits
         editor = self.tools.editor
         done = self.result_edit
         editor.document.end_gesture(f"{self.spec.label} ({self.box.value():g} {self.spec.unit})")
@@ -135,6 +164,7 @@ class FilterDialog(QDialog):
 
     def reject(self) -> None:
         self.box.valueChanged.disconnect()
+        self._coalesce.stop()
         self.tools.editor.document.cancel_gesture()
         self.tools.editor.set_key_selection(self.keys)
         super().reject()

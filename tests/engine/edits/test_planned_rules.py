@@ -46,7 +46,7 @@ def hand_motion(motion: Motion) -> Motion:
     wavy = 10.0 * np.sin(t / 5.0) + np.where(t > 20, 3.0, 0.0)
     wavy[5:9] = wavy[5]  # a flat run
     modes = np.zeros(t.size, dtype=np.int8)
-    modes[3], modes[12] = 2, 3
+    modes[3], modes[12], modes[16] = 2, 3, 4  # linear, constant, Bézier
     out = motion.with_channel("waist", "x", Channel.make(t, wavy, modes))
     out = out.with_channel("arm", "x", Channel.make(t[::2] + 0.5, np.cos(t[::2] / 4.0) * 30.0,
                                                     extrapolation=("linear", "cycle")))

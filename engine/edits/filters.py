@@ -50,7 +50,8 @@ from engine.edits.channel_batch import with_rotations
 from engine.edits.keys import EditResult
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
-from engine.model.curves import Channel, Interpolant, PackedCurves
+from engine.model.curves import Channel, Interpolant, PackedCurves, piece_coefficients
+from engine.model.extrapolation import NO_EXTRAPOLATION
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
 from engine.signal import gaussian_filter1d, next_fast_len
@@ -434,6 +435,15 @@ class FilterPlan:
                           f"{what}: {_plural(removed)} removed", removed)
 
 
+def _offsets(channel_of: IntArray, count: int) -> IntArray:
+    """Packed offsets of keys numbered by channel (in channel order; channels without keys left out)."""
+    counts = np.bincount(channel_of, minlength=count)
+    counts = counts[counts > 0]
+    offsets = np.zeros(counts.size + 1, dtype=np.intp)
+    np.cumsum(counts, out=offsets[1:])
+    return offsets
+
+
 class _Packed:
     """Decimate's and clean's setup for the chosen channels (all keys in flat arrays, the
     shared sample grid, the original curves on it), and the greedy removal over it."""
@@ -450,7 +460,8 @@ class _Packed:
         self.values = np.concatenate([c.values for c in channels])
         self.has_modes = np.array([c.modes is not None for c in channels])
         self.has_handles = np.array([c.handles is not None for c in channels])
-        self.bezier = np.array([c.has_bezier() for c in channels])
+        # Channels whose removals are evaluated locally (see _worst_local).
+        self.local = np.array([not c.has_bezier() and c.extrapolation == NO_EXTRAPOLATION for c in channels])
         self.modes = np.concatenate([c.mode_codes() for c in channels]) if self.has_modes.any() else None
         self.handles = np.concatenate([c.handle_rows() for c in channels]) if self.has_handles.any() else None
         self.extrapolation = np.array([c.extrapolation for c in channels], dtype=np.int8).reshape(-1, 2)
@@ -460,6 +471,7 @@ class _Packed:
         self.selectable[self.offsets[:-1]] = False  # a channel's first key stays (its range starts there)
         samples = [sample_times(c) for c in channels]
         self.grid: FloatArray = np.unique(np.concatenate(samples))
+        self.columns = np.searchsorted(self.grid, self.times)  # each key's grid column (keys are samples)
         # Where each channel has a sample on the shared grid (None: every channel everywhere).
         self.sampled: npt.NDArray[np.bool_] | None = None
         if any(q.size != self.grid.size for q in samples):
@@ -468,17 +480,49 @@ class _Packed:
                 self.sampled[c, np.searchsorted(self.grid, q)] = True
         self.target = PackedCurves.from_channels(channels).evaluate(self.grid, self.interpolant)
 
-    def _window_columns(self, lo: IntArray, hi: IntArray, rows: IntArray) -> IntArray | None:
-        """The grid columns inside some window ``[lo, hi)``; None for the whole grid (most of it
-        is, or channel ``rows`` have Bézier intervals, whose evaluation on the whole grid of whole
-        frames takes another path)."""
-        if self.bezier[rows].any():
-            return None
-        marks = np.zeros(self.grid.size + 1, dtype=np.intp)
-        np.add.at(marks, lo, 1)
-        np.add.at(marks, hi, -1)
-        columns = np.flatnonzero(np.cumsum(marks[:-1]) > 0)
-        return None if columns.size > 0.9 * self.grid.size else columns
+    def _worst_local(self, trial: npt.NDArray[np.bool_], owner: IntArray, lo: IntArray,
+                     hi: IntArray) -> FloatArray:
+        """Per removal (of a key of channel ``owner``): the largest difference between the
+        ``trial`` keys' curve and the original at the channel's samples in grid columns ``[lo,
+        hi)`` (0 where there are none).
+
+        The curves are evaluated at those samples alone: the trial's pieces as
+        :meth:`PackedCurves.evaluate` computes them (``piece_coefficients``, the same bits),
+        each sample on the piece of its channel's last key at or before it, Horner's rule in
+        the same order. For channels without Bézier intervals or extrapolation (``local``; the
+        caller's obligation).
+        """
+        count = self.offsets.size - 1
+        curves = PackedCurves(self.times[trial], self.values[trial], _offsets(self.channel_of[trial], count),
+                              None if self.modes is None else self.modes[trial])
+        c0, c1, c2, c3 = piece_coefficients(curves, self.interpolant)
+        # Every window's samples (grid columns), flat and in order: windows in order, columns in
+        # order within each.
+        tried = lo.size
+        lengths = np.maximum(hi - lo, 0)
+        window = np.repeat(np.arange(tried), lengths)
+        column = np.arange(window.size) - np.repeat(np.cumsum(lengths) - lengths - lo, lengths)
+        if self.sampled is not None:
+            own = self.sampled[owner[window], column]
+            window, column = window[own], column[own]
+        channel = owner[window]
+        # A sample's piece: its channel's last key at or before it. Keys are samples, so on the
+        # grid: in grid positions lifted channel by channel, a key's piece starts at the first
+        # sample not before it, and counting the starts numbers the pieces.
+        lift = self.grid.size + 1
+        at = self.channel_of[trial] * lift + self.columns[trial]
+        starts = np.searchsorted(channel * lift + column, at)
+        g = np.cumsum(np.bincount(starts, minlength=window.size + 1)[:-1]) - 1
+        q = self.grid[column]
+        u = q - curves.times[g]
+        value = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
+        err = np.abs(value - self.target.reshape(-1)[channel * self.grid.size + column])
+        worst = np.zeros(tried)
+        counts = np.bincount(window, minlength=tried)
+        has = counts > 0
+        if has.any():
+            worst[has] = np.maximum.reduceat(err, (np.cumsum(counts) - counts)[has])
+        return worst
 
     def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray, query: FloatArray) -> FloatArray:
         """Channels ``rows``' curves with only their ``keep`` keys at ``query`` (as
@@ -532,8 +576,6 @@ class _Packed:
                     j = j[(np.abs(here - before) <= tolerance) & (np.abs(here - after) <= tolerance)]
                 if j.size == 0:
                     continue
-                trial = keep.copy()
-                trial[kept[j]] = False
                 rows = np.unique(owner[j])
                 r, size = rank[j], sizes[owner[j]]
                 # Each removal's samples: from the kept key two before to the one two after, that
@@ -543,26 +585,21 @@ class _Packed:
                 to_end = r + 2 > size - 1
                 hi = np.searchsorted(self.grid, t[kept[np.where(to_end, j, j + 2)]], side="left")
                 hi[to_end] = grid_size
-                # Only the grid's samples inside some removal's window are compared: the curves
-                # are evaluated there alone (the whole grid when a Bézier interval is involved).
-                columns = self._window_columns(lo, hi, rows)
-                if columns is None:
-                    width, at_lo, at_hi = grid_size, lo, hi
+                trial = keep.copy()
+                trial[kept[j]] = False
+                if self.local[rows].all():
+                    if rows.size < count:  # only the tried channels' keys
+                        trial &= np.isin(self.channel_of, rows)
+                    worst = self._worst_local(trial, owner[j], lo, hi)
+                else:  # Bézier intervals or extrapolation: the whole curves on the whole grid
                     curves = self._curves(trial, rows, self.grid)
                     err = np.abs(curves - self.target[rows])
                     if self.sampled is not None:
                         err = np.where(self.sampled[rows], err, 0.0)
-                else:
-                    width = columns.size
-                    at_lo, at_hi = np.searchsorted(columns, lo), np.searchsorted(columns, hi)
-                    curves = self._curves(trial, rows, self.grid[columns])
-                    err = np.abs(curves - self.target[rows][:, columns])
-                    if self.sampled is not None:
-                        err = np.where(self.sampled[rows][:, columns], err, 0.0)
-                flat = np.append(err.reshape(-1), 0.0)
-                base = np.searchsorted(rows, owner[j]) * width
-                bounds = np.stack([base + at_lo, base + at_hi], axis=1).reshape(-1)
-                worst = np.maximum.reduceat(flat, bounds)[0::2]
+                    flat = np.append(err.reshape(-1), 0.0)
+                    base = np.searchsorted(rows, owner[j]) * grid_size
+                    bounds = np.stack([base + lo, base + hi], axis=1).reshape(-1)
+                    worst = np.maximum.reduceat(flat, bounds)[0::2]
                 ok = (worst <= tolerance) | (hi <= lo)
                 keep[kept[j[ok]]] = False
                 removable[kept[j[~ok]]] = False  # needed once, it stays (no second try)

@@ -848,6 +848,20 @@ def _mixed_pieces(
     return c0, c1, c2, c3
 
 
+def piece_coefficients(curves: PackedCurves,
+                       method: Interpolant) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Every key's polynomial piece ``(c0, c1, c2, c3)`` in ``u = q - t_g``, as
+    :meth:`PackedCurves.evaluate` computes them (the same bits): between key ``g`` and the next
+    key of its channel the value is ``((c3 u + c2) u + c1) u + c0``; at a channel's last key the
+    constant end value. Not for Bézier intervals (solved, not a polynomial in ``u``) nor for
+    extrapolation, which the caller must exclude (``Channel.has_bezier``, ``extrapolation``).
+    """
+    widths_and_slopes = _widths_and_slopes(curves)
+    if curves.modes is not None and curves.modes.any():
+        return _mixed_pieces(curves, curves.modes, method, widths_and_slopes)
+    return _pieces(curves, key_derivatives(curves, method, widths_and_slopes), widths_and_slopes)
+
+
 def _uniform_grid(q: FloatArray) -> tuple[float, float] | None:
     """``(q0, step)`` when sorted ``q`` is exactly ``q0 + step * arange(n)`` (whole frames), else None."""
     n = q.size

@@ -369,26 +369,40 @@ class FilterPlan:
         """Per channel of two keys or more: key, channel, selected indices, whole frames over its
         keys and its curve there (once per plan)."""
         if self._sampled is None:
-            sampled = []
-            for key, indices in self.chosen.items():
-                channel = self.motion.rotations[key]
-                if len(channel) < 2:
-                    continue
-                t = channel.times
-                frames = np.arange(math.floor(float(t[0])), math.ceil(float(t[-1])) + 1, dtype=np.float64)
-                curve = channel.evaluate(frames, self.motion.interpolant)
-                curve.setflags(write=False)
-                sampled.append((key, channel, np.asarray(indices, dtype=np.intp), frames, curve))
-            self._sampled = sampled
+            spans: dict[tuple[int, int], list[ChannelKey]] = {}
+            for key in self.chosen:
+                t = self.motion.rotations[key].times
+                if t.size >= 2:
+                    spans.setdefault((math.floor(float(t[0])), math.ceil(float(t[-1]))), []).append(key)
+            curves: dict[ChannelKey, tuple[FloatArray, FloatArray]] = {}
+            for (first, last), keys in spans.items():
+                # Channels over the same frames evaluated at once (each row as Channel.evaluate).
+                frames = np.arange(first, last + 1, dtype=np.float64)
+                rows = PackedCurves.from_channels([self.motion.rotations[k] for k in keys]).evaluate(
+                    frames, self.motion.interpolant)
+                rows.setflags(write=False)
+                curves.update((k, (frames, row)) for k, row in zip(keys, rows, strict=True))
+            self._sampled = [(key, self.motion.rotations[key], np.asarray(indices, dtype=np.intp),
+                              *curves[key])
+                             for key, indices in self.chosen.items() if key in curves]
         return self._sampled
 
     def _smooth(self, what: str, smooth: Callable[[FloatArray], FloatArray]) -> EditResult:
         replaced: dict[ChannelKey, Channel] = {}
         changed = 0
-        for key, channel, indices, frames, curve in self._curves():
-            smoothed = smooth(curve)
+        sampled = self._curves()
+        # Channels over the same frames are filtered as the rows of one array (the same bits
+        # per row: every filter here works along the last axis).
+        rows: dict[tuple[float, int], list[int]] = {}
+        for i, (_key, _channel, _indices, frames, _curve) in enumerate(sampled):
+            rows.setdefault((float(frames[0]), frames.size), []).append(i)
+        smoothed: dict[int, FloatArray] = {}
+        for members in rows.values():
+            out = smooth(np.stack([sampled[i][4] for i in members]))
+            smoothed.update(zip(members, out, strict=True))
+        for i, (key, channel, indices, frames, _curve) in enumerate(sampled):
             values = channel.values.copy()
-            values[indices] = np.interp(channel.times[indices], frames, smoothed)
+            values[indices] = np.interp(channel.times[indices], frames, smoothed[i])
             new, count = _channel_with_values(channel, values)
             if new is not None:
                 replaced[key] = new

@@ -104,10 +104,10 @@ def combine(current: Iterable[KeyRef], hits: Iterable[KeyRef], mode: BoxMode) ->
 def by_channel(selected: Iterable[KeyRef]) -> dict[ChannelKey, list[int]]:
     """Selected key indices per channel, each list sorted (channels in first-seen order
     of the sorted references)."""
-    out: dict[ChannelKey, list[int]] = {}
-    for key, index in sorted(selected):
-        out.setdefault(key, []).append(int(index))
-    return out
+    groups: dict[ChannelKey, list[int]] = {}
+    for key, index in selected:  # grouped first: sorting a few channels and their ints is cheap
+        groups.setdefault(key, []).append(int(index))
+    return {key: sorted(groups[key]) for key in sorted(groups)}
 
 
 def masks(motion: Motion, selected: Iterable[KeyRef]) -> dict[ChannelKey, np.ndarray]:

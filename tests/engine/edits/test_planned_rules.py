@@ -133,3 +133,17 @@ def test_real_captures_equal_the_per_channel_rules(name: str) -> None:
             small = small.with_channel(key[0], key[1], None)
     check_all(small, (-0.6, 0.25), {"gaussian": (2.0,), "butterworth": (min(6.0, small.fps / 2 - 1),),
                                     "decimate": (0.5, 2.0), "clean": (0.5, 3.0)})
+
+
+def test_by_channel_groups_as_sorting_the_references_did() -> None:
+    from engine.edits.selection import by_channel
+
+    rng = np.random.default_rng(3)
+    keys = [("arm", "z"), ("waist", "x"), ("arm", "x"), ("leg", "y")]
+    refs = [(keys[int(rng.integers(4))], int(rng.integers(50))) for _ in range(300)]
+    expected: dict[tuple[str, str], list[int]] = {}
+    for key, index in sorted(refs):
+        expected.setdefault(key, []).append(index)
+    got = by_channel(refs)
+    assert got == expected and list(got) == list(expected)  # the same lists, channels in the same order
+    assert by_channel([(keys[0], np.int64(3)), (keys[0], 1)]) == {keys[0]: [1, 3]}

@@ -90,11 +90,6 @@ def max_deviation(original: Channel, new: Channel, interpolant: Interpolant = "p
     return float(np.max(np.abs(new.evaluate(q, interpolant) - original.evaluate(q, interpolant))))
 
 
-def _with_values(motion: Motion, key: ChannelKey, channel: Channel, values: FloatArray) -> tuple[Motion, int]:
-    new, changed = _channel_with_values(channel, values)
-    return (motion, 0) if new is None else (motion.with_channel(key[0], key[1], new), changed)
-
-
 def _channel_with_values(channel: Channel, values: FloatArray) -> tuple[Channel | None, int]:
     """``channel`` with key values ``values`` (modified in place: equal up to :data:`ROUNDING`
     is unchanged) and how many changed; None when none did."""
@@ -131,7 +126,7 @@ def euler_filter(motion: Motion, selected: Iterable[KeyRef]) -> EditResult:
     chosen = _chosen(selected)
     refs = frozenset((k, i) for k, ids in chosen.items() for i in ids)
     objects = dict.fromkeys(obj for obj, _axis in chosen)
-    new = motion
+    replaced: dict[ChannelKey, Channel] = {}
     changed = 0
     for obj in objects:
         keys = [(obj, axis) for axis in AXES if (obj, axis) in motion.rotations]
@@ -151,12 +146,14 @@ def euler_filter(motion: Motion, selected: Iterable[KeyRef]) -> EditResult:
                 v = motion.rotations[key].values[ranges[key]]
                 columns[key] = np.unwrap(v, period=360.0) if v.size >= 2 else v
         for key in keys:
-            channel = new.rotations[key]
+            channel = motion.rotations[key]
             values = channel.values.copy()
             values[ranges[key]] = columns[key]
-            new, count = _with_values(new, key, channel, values)
-            changed += count
-    return _result(motion, new, refs, changed, "Euler filter")
+            filtered, count = _channel_with_values(channel, values)
+            if filtered is not None:
+                replaced[key] = filtered
+                changed += count
+    return _result(motion, with_rotations(motion, replaced), refs, changed, "Euler filter")
 
 
 # -- smoothing ---------------------------------------------------------------------------------

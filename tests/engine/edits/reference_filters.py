@@ -1,4 +1,7 @@
-"""Curve tools on the selected keys: Euler filter, Gaussian and Butterworth smoothing,
+"""The rule as it was before it was planned and flattened (the reference for
+tests/engine/edits/test_planned_rules.py; not used by the studio).
+
+Curve tools on the selected keys: Euler filter, Gaussian and Butterworth smoothing,
 decimate to a tolerance, clean redundant keys (issue 26; Blender's Graph Editor > Channel >
 Euler Discontinuity Filter, Key > Smooth (Gaussian), Butterworth Smooth, Decimate (Allowed
 Change), Clean Keys).
@@ -47,7 +50,7 @@ import numpy.typing as npt
 
 from engine.capture.euler import continuous_euler_many
 from engine.edits.keys import EditResult
-from engine.edits.selection import KeyRef, by_channel
+from engine.edits.selection import KeyRef
 from engine.errors import EditError
 from engine.model.curves import Channel, Interpolant, PackedCurves
 from engine.model.motion import ChannelKey, Motion
@@ -104,6 +107,14 @@ def _result(motion: Motion, new: Motion, chosen: Iterable[KeyRef], changed: int,
         return EditResult(motion, frozenset(chosen), f"{what}: nothing changed")
     return EditResult(new, frozenset(chosen), f"{what}: {_plural(changed)} changed", changed)
 
+
+
+def by_channel(selected: Iterable[KeyRef]) -> dict[ChannelKey, list[int]]:
+    """engine.edits.selection.by_channel as it was (sorting every reference)."""
+    out: dict[ChannelKey, list[int]] = {}
+    for key, index in sorted(selected):
+        out.setdefault(key, []).append(int(index))
+    return out
 
 # -- Euler filter ------------------------------------------------------------------------------
 def euler_filter(motion: Motion, selected: Iterable[KeyRef]) -> EditResult:

@@ -1,4 +1,7 @@
-"""Tween tools: the selected keys' values moved relative to their unselected neighbours
+"""The rule as it was before it was planned and flattened (the reference for
+tests/engine/edits/test_planned_rules.py; not used by the studio).
+
+Tween tools: the selected keys' values moved relative to their unselected neighbours
 (as AnimBot, AnimAide and tweenMachine do; issue 26).
 
 Each selected key has a *previous* neighbour P = (t_p, v_p), the nearest unselected key
@@ -44,11 +47,19 @@ from typing import Literal
 import numpy as np
 
 from engine.edits.keys import EditResult
-from engine.edits.selection import KeyRef, by_channel
+from engine.edits.selection import KeyRef
 from engine.errors import EditError
 from engine.model.curves import Channel
-from engine.model.motion import Motion
+from engine.model.motion import ChannelKey, Motion
 from engine.types import FloatArray, IntArray
+
+
+def by_channel(selected: Iterable[KeyRef]) -> dict[ChannelKey, list[int]]:
+    """engine.edits.selection.by_channel as it was (sorting every reference)."""
+    out: dict[ChannelKey, list[int]] = {}
+    for key, index in sorted(selected):
+        out.setdefault(key, []).append(int(index))
+    return out
 
 TweenTool = Literal["tween", "blend", "push", "ease"]
 #: The tools in menu order, with their labels.

@@ -69,6 +69,7 @@ def check_all(motion: Motion, tween_amounts: tuple[float, ...], values: dict[str
                 old = reference_tween.tween_keys(motion, selected, tool, amount)
                 same(tween_keys(motion, selected, tool, amount), old)
                 same(plan.apply(tool, amount), old)
+        same(filters.euler_filter(motion, selected), reference_filters.euler_filter(motion, selected))
         fplan = filters.FilterPlan(motion, selected)
         rules = {"gaussian": (filters.smooth_gaussian, reference_filters.smooth_gaussian, fplan.gaussian),
                  "butterworth": (filters.smooth_butterworth, reference_filters.smooth_butterworth,

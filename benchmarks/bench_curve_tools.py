@@ -14,8 +14,9 @@ median over the steps, and its note gives the ratio of the CPU medians against t
   of the shown channels selected (each selected key between two unselected ones);
 - filter preview step, per filter: a new parameter value in its dialog (all keys of the shown
   channels selected), the dialog previewing the filtered keys;
-- each rule alone (``engine.edits``), CPU time, including the Euler filter (which changes
-  nothing on this capture, so it is not drawn).
+- each rule alone (``engine.edits``), CPU time, as a step calls it (the selection planned once
+  per gesture: ``plan_tween(...).apply``, ``FilterPlan``) and from scratch, including the Euler
+  filter (which changes nothing on this capture, so it is not drawn).
 
 Runs in child processes (under ``xvfb-run`` when no DISPLAY is set).
 """
@@ -64,6 +65,23 @@ def _child(keys: str) -> dict[str, Any]:
     return result
 
 
+def _tween_rule_ms(base: Any, keys: Any, tool: Any, amounts: list[float]) -> tuple[float, float]:
+    """Median CPU ms of a tween step's rule as the tween bar calls it (``plan_tween`` once, then
+    ``apply``) and of ``tween_keys`` from scratch."""
+    from engine.edits.tween import plan_tween, tween_keys
+
+    plan = plan_tween(base, keys)
+    planned, full = [], []
+    for amount in amounts:
+        t0 = time.process_time()
+        plan.apply(tool, amount)
+        planned.append(time.process_time() - t0)
+        t0 = time.process_time()
+        tween_keys(base, keys, tool, amount)
+        full.append(time.process_time() - t0)
+    return statistics.median(planned) * 1e3, statistics.median(full) * 1e3
+
+
 def measure(keys: str) -> dict[str, Any]:
     """In a process with a display: the gestures on the capture imported with ``keys``."""
     import numpy as np
@@ -74,7 +92,7 @@ def measure(keys: str) -> dict[str, Any]:
     from app.studio.curves.curve_tools import FILTERS
     from benchmarks.bench_studio import CAPTURE_SELECTED, CMU, StepClock, _open_studio
     from engine.edits import filters
-    from engine.edits.tween import TOOL_NAMES, tween_keys
+    from engine.edits.tween import TOOL_NAMES
     from engine.formats.bvh import load_bvh
 
     motion = load_bvh(CMU, keys)
@@ -136,7 +154,8 @@ def measure(keys: str) -> dict[str, Any]:
                                            QStyle.SubControl.SC_SliderHandle, slider)
     centre = QPointF(handle.center())
     cycle = [*range(1, 11), *range(9, 1, -1)]  # consecutive positions always differ
-    rule_ms: dict[str, float] = {}
+    rule_ms: dict[str, float] = {}  # a step's rule as the studio calls it (planned once per gesture)
+    full_ms: dict[str, float] = {}  # the same rule from scratch (engine.edits' function)
     for tool in TOOL_NAMES:
         bar.set_tool(tool)
         send(slider, press, centre, left, left)
@@ -151,12 +170,8 @@ def measure(keys: str) -> dict[str, Any]:
         document.undo_stack.undo()
         settle()
         amounts = [0.05 * c for c in cycle]
-        cpu = []
-        for amount in amounts:
-            t0 = time.process_time()
-            tween_keys(base, editor.selected_keys, tool, amount)
-            cpu.append(time.process_time() - t0)
-        rule_ms[f"tween_{tool}"] = statistics.median(cpu) * 1e3
+        rule_ms[f"tween_{tool}"], full_ms[f"tween_{tool}"] = _tween_rule_ms(base, editor.selected_keys, tool,
+                                                                            amounts)
     # The same with one channel's keys only (a key drag moves one channel's key).
     first = shown[0]
     editor.set_key_selection({(first, i) for i in range(1, len(base.rotations[first]) - 1, 2)})
@@ -170,12 +185,8 @@ def measure(keys: str) -> dict[str, Any]:
     settle()
     document.undo_stack.undo()
     settle()
-    cpu = []
-    for amount in [0.05 * c for c in cycle]:
-        t0 = time.process_time()
-        tween_keys(base, editor.selected_keys, "blend", amount)
-        cpu.append(time.process_time() - t0)
-    rule_ms["tween_one_channel"] = statistics.median(cpu) * 1e3
+    rule_ms["tween_one_channel"], full_ms["tween_one_channel"] = _tween_rule_ms(
+        base, editor.selected_keys, "blend", [0.05 * c for c in cycle])
 
     # Filter previews: all keys of the shown channels selected.
     editor.select_all()
@@ -192,12 +203,18 @@ def measure(keys: str) -> dict[str, Any]:
         record(f"filter_{kind}", steps)
         dialog.reject()
         settle()
-        cpu = []
+        cpu, full = [], []
+        plan = filters.FilterPlan(base, all_selected)
+        FILTERS[kind].planned(plan, values[-1])  # the dialog's opening preview builds the plan
         for v in values:
             t0 = time.process_time()
-            FILTERS[kind].rule(base, all_selected, v)
+            FILTERS[kind].planned(plan, v)
             cpu.append(time.process_time() - t0)
+            t0 = time.process_time()
+            FILTERS[kind].rule(base, all_selected, v)
+            full.append(time.process_time() - t0)
         rule_ms[f"filter_{kind}"] = statistics.median(cpu) * 1e3
+        full_ms[f"filter_{kind}"] = statistics.median(full) * 1e3
     cpu = []
     for _ in range(6):
         t0 = time.process_time()
@@ -205,6 +222,7 @@ def measure(keys: str) -> dict[str, Any]:
         cpu.append(time.process_time() - t0)
     rule_ms["euler"] = statistics.median(cpu) * 1e3
     figures["rule_ms"] = rule_ms
+    figures["rule_full_ms"] = full_ms
     figures["counts"] = {"keys": sum(len(c) for c in base.rotations.values()), "tween_keys": keys_selected,
                          "one_channel_keys": one_channel,
                          "filter_keys": len(all_selected), "channels": len(shown)}
@@ -246,7 +264,8 @@ def rows_for(keys: str, f: dict[str, Any]) -> list[Row]:
             f"{label} ({where})", g["ms"], "ms", f"< {BUDGET_MS:g} ms", g["ms"] < BUDGET_MS,
             f"{what}, {selected:,} keys selected; median of {g['samples']} steps; CPU {g['cpu_ms']:.1f} ms, "
             f"{g['cpu_ms'] / base['cpu_ms']:.2f}x the key drag's (wall {g['ms'] / base['ms']:.2f}x); "
-            f"of it the rule alone (engine.edits) {f['rule_ms'][name]:.2f} ms CPU"))
+            f"of it the rule alone (engine.edits, planned once per gesture as the studio calls it) "
+            f"{f['rule_ms'][name]:.2f} ms CPU ({f['rule_full_ms'][name]:.2f} ms from scratch)"))
     rows.append(Row(f"Euler filter, the rule alone ({where})", f["rule_ms"]["euler"], "ms", "", None,
                     f"engine.edits.filters.euler_filter on {counts['filter_keys']:,} selected keys "
                     "(3 objects), CPU time; it changes nothing on this capture (already continuous), so "

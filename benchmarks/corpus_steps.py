@@ -5,6 +5,11 @@ document asks of the engine (``EditSession.emphasize``, the shapes, a one-frame 
 time (``time.process_time``), the median after three warm-up steps. The rest of a studio step
 is the repaint (``bench_studio``'s rows measure the whole step on the CMU capture).
 
+A second line per file (``rules:``) gives the curve tools' rules alone on the same nine
+channels (:func:`rule_steps`): a tween slider step on every other key and each filter dialog's
+preview step on all their keys, as the studio calls them (the selection planned once per
+gesture: ``plan_tween(...).apply``, ``FilterPlan``), then the Euler filter once.
+
 Run: ``.venv/bin/python -m benchmarks.corpus_steps [FOLDER]``.
 """
 
@@ -16,9 +21,10 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from engine.edits.filters import FilterPlan, euler_filter
 from engine.edits.selection import KeyRef
 from engine.edits.transform import grab_keys
-from engine.edits.tween import tween_keys
+from engine.edits.tween import plan_tween, tween_keys
 from engine.formats.io import load_motion
 from engine.incremental.session import EditSession
 from engine.model.curves import Channel
@@ -85,12 +91,66 @@ def engine_steps(motion: Motion, steps: int = STEPS) -> dict[str, float]:
     }
 
 
+#: Parameter values a filter's preview steps through (as ``bench_curve_tools.FILTER_VALUES``).
+FILTER_VALUES = {
+    "gaussian": (1.0, 1.5, 2.0, 3.0, 4.0, 2.5),
+    "butterworth": (3.0, 4.0, 6.0, 8.0, 10.0, 5.0),
+    "decimate": (0.2, 0.5, 1.0, 2.0, 3.0, 1.5),
+    "clean": (0.5, 1.0, 2.0, 3.0, 5.0, 4.0),
+}
+
+
+def _nine(motion: Motion) -> list[tuple[str, str]]:
+    """Nine channels of three objects, those with the most keys first (as :func:`engine_steps`)."""
+    keys = sorted(motion.channel_keys(), key=lambda k: -len(motion.rotations[k]))
+    objects = list(dict.fromkeys(k[0] for k in keys))[:3]
+    return [k for k in keys if k[0] in objects][:9]
+
+
+def rule_steps(motion: Motion, steps: int = STEPS) -> dict[str, float]:
+    """Milliseconds of CPU per step of each curve tool's rule on ``motion`` (not modified): a
+    tween slider step on every other key of :func:`_nine`'s channels, each filter's preview
+    step on all their keys (the plan made once, before the timed steps, as the studio's gesture
+    does), and the Euler filter."""
+    nine = _nine(motion)
+    every_other: set[KeyRef] = {(k, j) for k in nine for j in range(1, len(motion.rotations[k]) - 1, 2)}
+    every: set[KeyRef] = {(k, j) for k in nine for j in range(len(motion.rotations[k]))}
+    out: dict[str, float] = {}
+    if every_other:
+        tween = plan_tween(motion, every_other)
+
+        def tween_step(i: int) -> None:
+            tween.apply("push", -0.5 + 0.1 * (i % 7))
+
+        out["tween"] = _median_ms(tween_step, steps)
+    plan = FilterPlan(motion, every)
+    for kind, values in FILTER_VALUES.items():
+        usable = [v for v in values if kind != "butterworth" or v < motion.fps / 2.0]
+        rule: Callable[[float], object] = getattr(plan, kind)
+
+        def filter_step(i: int, rule: Callable[[float], object] = rule, usable: list[float] = usable) -> None:
+            rule(usable[i % len(usable)])
+
+        out[kind] = _median_ms(filter_step, steps)
+
+    def euler_step(_i: int) -> None:
+        euler_filter(motion, every)
+
+    out["euler"] = _median_ms(euler_step, steps)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     folder = Path(args[0]) if args else CORPUS
     for path in sorted(p for p in folder.iterdir() if p.suffix.lower() in SUFFIXES):
-        row = engine_steps(load_motion(path))
+        motion = load_motion(path)
+        row = engine_steps(motion)
         print(f"{path.name:26s} " + "  ".join(f"{name} {ms:.2f} ms" for name, ms in row.items()), flush=True)
+        rules = rule_steps(motion)
+        keys = sum(len(motion.rotations[k]) for k in _nine(motion))
+        cells = "  ".join(f"{name} {ms:.2f} ms" for name, ms in rules.items())
+        print(f"{'':26s} rules ({keys:,} keys): {cells}", flush=True)
     return 0
 
 

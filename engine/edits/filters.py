@@ -491,11 +491,12 @@ class _Packed:
                 self.sampled[c, np.searchsorted(self.grid, q)] = True
         self.target = PackedCurves.from_channels(channels).evaluate(self.grid, self.interpolant)
 
-    def _worst_local(self, trial: npt.NDArray[np.bool_], owner: IntArray, lo: IntArray,
-                     hi: IntArray) -> FloatArray:
-        """Per removal (of a key of channel ``owner``): the largest difference between the
-        ``trial`` keys' curve and the original at the channel's samples in grid columns ``[lo,
-        hi)`` (0 where there are none).
+    def _worst_local(self, trial: npt.NDArray[np.bool_], tried: IntArray, owner: IntArray, lo: IntArray,
+                     hi: IntArray, tolerance: float) -> FloatArray:
+        """Per removal of key ``tried`` (flat index; of channel ``owner``): the largest difference
+        between the ``trial`` keys' curve and the original at the channel's samples in grid
+        columns ``[lo, hi)`` (0 where there are none), or, where that is over ``tolerance`` at the
+        removed key's own frame already (a sample of its window), the difference there.
 
         The curves are evaluated at those samples alone: the trial's pieces as
         :meth:`PackedCurves.evaluate` computes them (``piece_coefficients``, the same bits),
@@ -506,34 +507,45 @@ class _Packed:
         count = self.offsets.size - 1
         curves = PackedCurves(self.times[trial], self.values[trial], _offsets(self.channel_of[trial], count),
                               None if self.modes is None else self.modes[trial])
-        c0, c1, c2, c3 = piece_coefficients(curves, self.interpolant)
-        # Every window's samples (grid columns), flat and in order: windows in order, columns in
-        # order within each.
-        tried = lo.size
+        pieces = piece_coefficients(curves, self.interpolant)
+        at = self.channel_of[trial] * self.grid.size + self.columns[trial]
+        # First each removed key's own frame: most keys that must stay fail there.
+        worst = self._errors(curves.times, pieces, at, owner, self.columns[tried])
+        rest = np.flatnonzero(worst <= tolerance)
+        if rest.size == 0:
+            return worst
+        # The others' whole windows (grid columns), flat and in order: windows in order, columns
+        # in order within each.
+        lo, hi, owner = lo[rest], hi[rest], owner[rest]
         lengths = np.maximum(hi - lo, 0)
-        window = np.repeat(np.arange(tried), lengths)
+        window = np.repeat(np.arange(rest.size), lengths)
         column = np.arange(window.size) - np.repeat(np.cumsum(lengths) - lengths - lo, lengths)
         if self.sampled is not None:
             own = self.sampled[owner[window], column]
             window, column = window[own], column[own]
-        channel = owner[window]
-        # A sample's piece: its channel's last key at or before it. Keys are samples, so on the
-        # grid: in grid positions lifted channel by channel, a key's piece starts at the first
-        # sample not before it, and counting the starts numbers the pieces.
-        lift = self.grid.size + 1
-        at = self.channel_of[trial] * lift + self.columns[trial]
-        starts = np.searchsorted(channel * lift + column, at)
-        g = np.cumsum(np.bincount(starts, minlength=window.size + 1)[:-1]) - 1
-        q = self.grid[column]
-        u = q - curves.times[g]
-        value = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
-        err = np.abs(value - self.target.reshape(-1)[channel * self.grid.size + column])
-        worst = np.zeros(tried)
-        counts = np.bincount(window, minlength=tried)
+        err = self._errors(curves.times, pieces, at, owner[window], column)
+        counts = np.bincount(window, minlength=rest.size)
         has = counts > 0
         if has.any():
-            worst[has] = np.maximum.reduceat(err, (np.cumsum(counts) - counts)[has])
+            worst[rest[has]] = np.maximum.reduceat(err, (np.cumsum(counts) - counts)[has])
         return worst
+
+    def _errors(self, times: FloatArray, pieces: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+                at: IntArray, channel: IntArray, column: IntArray) -> FloatArray:
+        """``|trial - original|`` at grid column ``column`` of channel ``channel`` (pairs in order:
+        channel by channel, columns increasing), the trial's keys at flat grid positions ``at``
+        (``channel * grid size + column``, increasing), their ``times`` and ``pieces``."""
+        # A sample's piece: its channel's last key at or before it. Keys are samples, so on the
+        # grid: a key's piece starts at the first sample not before it, and counting the starts
+        # numbers the pieces.
+        flat = channel * self.grid.size + column
+        starts = np.searchsorted(flat, at)
+        g = np.cumsum(np.bincount(starts, minlength=flat.size + 1)[:-1]) - 1
+        c0, c1, c2, c3 = pieces
+        u = self.grid[column] - times[g]
+        value = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
+        err: FloatArray = np.abs(value - self.target.reshape(-1)[flat])
+        return err
 
     def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray, query: FloatArray) -> FloatArray:
         """Channels ``rows``' curves with only their ``keep`` keys at ``query`` (as
@@ -601,7 +613,7 @@ class _Packed:
                 if self.local[rows].all():
                     if rows.size < count:  # only the tried channels' keys
                         trial &= np.isin(self.channel_of, rows)
-                    worst = self._worst_local(trial, owner[j], lo, hi)
+                    worst = self._worst_local(trial, kept[j], owner[j], lo, hi, tolerance)
                 else:  # Bézier intervals or extrapolation: the whole curves on the whole grid
                     curves = self._curves(trial, rows, self.grid)
                     err = np.abs(curves - self.target[rows])

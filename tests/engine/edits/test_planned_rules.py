@@ -148,3 +148,22 @@ def test_by_channel_groups_as_sorting_the_references_did() -> None:
     got = by_channel(refs)
     assert got == expected and list(got) == list(expected)  # the same lists, channels in the same order
     assert by_channel([(keys[0], np.int64(3)), (keys[0], 1)]) == {keys[0]: [1, 3]}
+
+
+def test_a_removal_within_the_tolerance_at_its_own_frame_is_checked_over_its_window(motion: Motion) -> None:
+    # Tolerances equal to the first batch's error at a removed key's own frame (every fourth key
+    # gone): such a key must still be checked over its whole window, as the per-channel rule does
+    # (with this seed key 4's window has a larger error than its own frame: 0.26 against 0.10).
+    rng = np.random.default_rng(6)
+    t = np.arange(0.0, 81.0, 4.0)
+    channel = Channel.make(t, np.cumsum(rng.normal(0.0, 3.0, t.size)))
+    hand = motion.with_channel("waist", "x", channel)
+    selected = frozenset((("waist", "x"), i) for i in range(len(channel)))
+    gone = list(range(4, len(channel) - 1, 4))
+    trial = channel.without(gone)
+    own = [abs(float(trial.evaluate(np.array([t[i]]))[0] - channel.values[i])) for i in gone]
+    plan = filters.FilterPlan(hand, selected)
+    for tolerance in own:
+        expected = reference_filters.decimate_keys(hand, selected, tolerance)
+        same(filters.decimate_keys(hand, selected, tolerance), expected)
+        same(plan.decimate(tolerance), expected)

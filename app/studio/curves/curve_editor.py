@@ -548,14 +548,22 @@ class CurveEditor(QWidget):
         change = self.document.change_from(self._drawn_motion)
         self._drawn_motion = motion
         untouched = frozenset() if change is None else change.untouched_channels()
+        whole_originals: list[tuple[ChannelKey, Channel]] = []
         for items in self.items.values():
             self.capture_layer.offset(motion, items.key, self._grid, self._grid_id)
             if items.key in untouched and items.key not in regridded and items.emphasised is not None:
                 continue
             emphasised = self._refresh_channel(items, motion, result, index[items.key],
-                                               moved_keys, moved_sites, originals, names)
+                                               moved_keys, moved_sites, originals, names, whole_originals)
             if emphasised is not None:
                 redraw.append((items, emphasised))
+        if whole_originals:
+            # The originals that changed over most of the grid (G on many keys, undo, a new
+            # grid) in one evaluation of their packed keys, as the emphasised curves below.
+            rows = PackedCurves.from_channels([c for _, c in whole_originals]).evaluate(
+                self._grid, motion.interpolant)
+            for (key, _), values in zip(whole_originals, rows, strict=True):
+                originals[key] = self._layered(motion, key, values)
         live = {key: originals.pop(key) for key in self._live if key in originals}
         if live:
             self.live_originals.set_values(live)
@@ -802,9 +810,12 @@ class CurveEditor(QWidget):
     def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult, index: int,
                          moved_keys: list[ChannelKey], moved_sites: list[_SiteChange],
                          originals: dict[ChannelKey, np.ndarray],
-                         names: dict[ChannelKey, tuple[float, float, str]]) -> Channel | None:
+                         names: dict[ChannelKey, tuple[float, float, str]],
+                         whole: list[tuple[ChannelKey, Channel]]) -> Channel | None:
         """Put one channel's original curve samples in ``originals`` (and its name, placed at
-        the curve's most distinctive key, in ``names``) when they changed and
+        the curve's most distinctive key, in ``names``) when they changed (in ``whole``
+        instead, for the caller to evaluate with the others, when they changed over most of
+        the grid) and
         note in ``moved_keys`` / ``moved_sites`` whether its keys / sites changed (the caller
         updates the shared items once for all channels); returns its new emphasised keys
         when that curve must be redrawn (the caller evaluates them all at once)."""
@@ -817,8 +828,11 @@ class CurveEditor(QWidget):
                 self._renumber_selection(items.key, items.original, channel)
             previous = None if grid_changed else items.original
             shown = self.live_originals if items.key in self._live else self.original_curves
-            originals[items.key] = self._resampled(motion, items.key, previous, channel,
-                                                   shown.values_of(items.key))
+            drawn = shown.values_of(items.key)
+            if previous is not None and drawn is not None and self._changed_in_part(previous, channel):
+                originals[items.key] = self._resampled(motion, items.key, previous, channel, drawn)
+            else:
+                whole.append((items.key, channel))
             if channel is not items.original:
                 moved_keys.append(items.key)
             items.original = channel

@@ -23,6 +23,7 @@ from PySide6.QtCore import QEvent, QObject, Qt, Signal
 from PySide6.QtGui import QKeyEvent
 from PySide6.QtWidgets import QVBoxLayout, QWidget
 
+from app.studio.curves.pg_scatter import CachedBoundsScatter, replace_points
 from app.studio.curves.playhead_line import PlayheadLine
 from engine.edits import selection as sel
 from engine.edits.dope_sheet import Ticks, grabbed_key, keys_at, tick_near, ticks
@@ -39,7 +40,7 @@ TICK_BRUSH = pg.mkBrush(200, 200, 210)
 SELECTED_TICK_BRUSH = pg.mkBrush(255, 220, 40)
 
 
-class _Ticks(pg.ScatterPlotItem):
+class _Ticks(CachedBoundsScatter):
     """The tick marks; clicks on them go to the view box (a scatter item takes them)."""
 
     def mouseClickEvent(self, ev: Any) -> None:  # noqa: N802 (pyqtgraph override)
@@ -111,6 +112,7 @@ class DopeStrip(QWidget):
         self.plot.addItem(self.marks)
         self.playhead_line = PlayheadLine(self.plot, editor.playhead, movable=False)
         self.ticks = Ticks(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0, dtype=np.int64))
+        self._drawn_selected = np.zeros(0, dtype=bool)  # per drawn tick, whether it has the selected style
         self._dragging = False  # a tick drag is moving keys (through the editor's key drag)
         self._ranging = False  # this drag sets the preview range (P, Ctrl+P)
         self._last_frame = 0.0
@@ -164,10 +166,22 @@ class DopeStrip(QWidget):
             self.ticks = now
             return  # a key moved in value, say: the same ticks (no repaint)
         self.ticks = now
+        drawn = self._drawn_selected
+        if drawn.size == len(self.marks.data) and now.times.size:
+            # Keys moved in time (a tick drag, G): the ticks are laid out again from drawn ticks
+            # of the same style (pg_scatter.replace_points); setData restyles every tick.
+            template = {flag: int(np.argmax(drawn == flag)) for flag in (False, True)
+                        if (drawn == flag).any()}
+            if all(flag in template for flag in np.unique(now.selected).tolist()):
+                like = np.where(now.selected, template.get(True, 0), template.get(False, 0))
+                replace_points(self.marks, now.times, np.zeros(now.times.size), like)
+                self._drawn_selected = now.selected.copy()
+                return
         brushes = np.empty(now.times.size, dtype=object)
         brushes.fill(TICK_BRUSH)
         brushes[now.selected] = SELECTED_TICK_BRUSH
         self.marks.setData(x=now.times, y=np.zeros(now.times.size), brush=brushes)
+        self._drawn_selected = now.selected.copy()
 
     def tick_at(self, frame: float) -> float | None:
         """The tick within :data:`TICK_PIXELS` of ``frame`` (view coordinates), or None."""

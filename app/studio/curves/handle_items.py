@@ -123,6 +123,8 @@ class BezierHandles(QObject):
         self.drag: HandleDrag | None = None
         self.last_menu: QMenu | None = None  # the V menu shown last (tests read it)
         self.shown: list[tuple[KeyRef, Side]] = []  # the drawn ends, in point order
+        self._drawn = True  # the items may hold handles (refresh empties them when none are shown)
+        self._grouping: tuple[object, dict[tuple[str, str], list[int]]] | None = None
         self.ends.drag_started.connect(self.begin_drag)
         self.ends.drag_moved.connect(self.drag_to)
         self.ends.drag_finished.connect(self.end_drag)
@@ -143,10 +145,14 @@ class BezierHandles(QObject):
         refs: list[tuple[KeyRef, Side]] = []
         segments: list[tuple[float, float, float, float]] = []
         by_key: dict[tuple[str, str], list[int]] = {}
-        for key, index in sorted(self.editor.selected_keys):
+        grouped = self._grouped(self.editor.selected_keys)
+        for key in sorted(grouped):
             channel = motion.rotations.get(key)
-            if channel is not None and index < len(channel) and shows_handles(channel, index):
-                by_key.setdefault(key, []).append(index)
+            if channel is None or channel.modes is None:
+                continue  # no Bézier interval: no key of it shows handles (shows_handles)
+            for index in grouped[key]:
+                if index < len(channel) and shows_handles(channel, index):
+                    by_key.setdefault(key, []).append(index)
         for key, indices in by_key.items():
             channel = motion.rotations[key]
             points = channel.handle_points()
@@ -157,6 +163,9 @@ class BezierHandles(QObject):
                 refs += [((key, i), "left"), ((key, i), "right")]
         self.shown = refs
         if not segments:
+            if not self._drawn:
+                return  # nothing drawn, nothing to draw (a G on keys without handles)
+            self._drawn = False
             self.lines.setData(x=np.zeros(0), y=np.zeros(0))
             self.ends.setData(x=np.zeros(0), y=np.zeros(0))
             return
@@ -167,6 +176,22 @@ class BezierHandles(QObject):
         data = np.empty(len(refs), dtype=object)
         data[:] = refs
         self.ends.setData(x=s[:, 2], y=s[:, 3], data=data)
+        self._drawn = True
+
+    def _grouped(self, selected: frozenset[KeyRef] | set[KeyRef]) -> dict[tuple[str, str], list[int]]:
+        """The selected keys' indices by channel, each list sorted (remembered for the selection
+        object: the document's selection is a new frozenset whenever it changes, and a gesture's
+        steps keep it)."""
+        cached = self._grouping
+        if cached is not None and cached[0] is selected and isinstance(selected, frozenset):
+            return cached[1]
+        grouped: dict[tuple[str, str], list[int]] = {}
+        for key, index in selected:
+            grouped.setdefault(key, []).append(index)
+        for indices in grouped.values():
+            indices.sort()
+        self._grouping = (selected, grouped)
+        return grouped
 
     def end_point(self, ref: KeyRef, side: Side) -> tuple[float, float]:
         """Where the handle end of ``ref``'s ``side`` is drawn (data coordinates)."""

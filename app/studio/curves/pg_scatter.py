@@ -69,6 +69,27 @@ def move_points(scatter: pg.ScatterPlotItem, x: npt.ArrayLike, y: npt.ArrayLike)
     scatter.sigPlotChanged.emit(scatter)
 
 
+def replace_points(scatter: pg.ScatterPlotItem, x: npt.ArrayLike, y: npt.ArrayLike,
+                   like: npt.NDArray[np.intp]) -> None:
+    """Make ``scatter``'s points the ``len(like)`` points at ``x``, ``y``, point ``i`` styled
+    (symbol, size, pen, brush, visibility, point data) as the current point ``like[i]``.
+
+    What ``setData`` with those styles gives (``clear`` then ``addPoints``), without restyling:
+    the records are copied with their symbol-atlas rects, which depend on the style alone.
+    """
+    scatter.data["item"][...] = None  # SpotItems point into the old records
+    data = scatter.data[np.asarray(like, dtype=np.intp)]  # a copy
+    data["x"] = x
+    data["y"] = y
+    data["hovered"] = False
+    scatter.data = data
+    scatter.prepareGeometryChange()
+    scatter.informViewBoundsChanged()
+    scatter.bounds = [None, None]
+    scatter.invalidate()
+    scatter.sigPlotChanged.emit(scatter)
+
+
 def show_points(scatter: pg.ScatterPlotItem, visible: npt.ArrayLike) -> None:
     """Show only the points where ``visible`` is true, without restyling any
     (``setPointsVisible`` looks every symbol up in the atlas again)."""

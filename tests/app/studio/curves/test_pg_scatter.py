@@ -16,6 +16,7 @@ from app.studio.curves.pg_scatter import (
     CachedBoundsScatter,
     move_points,
     points_at,
+    replace_points,
     restyle_points,
     show_points,
 )
@@ -107,3 +108,26 @@ def test_cached_bounds_follow_every_change_pyqtgraph_would_see(qtbot) -> None:  
     plot.resize(800, 200)
     QApplication.processEvents()
     assert same()
+
+
+def test_replace_points_matches_set_data(qtbot) -> None:  # type: ignore[no-untyped-def]
+    plot = pg.PlotWidget()
+    qtbot.addWidget(plot)
+    red, blue = pg.mkBrush("r"), pg.mkBrush("b")
+    replaced = pg.ScatterPlotItem(x=[0.0, 1.0, 2.0], y=[0.0, 1.0, 0.0], size=10,
+                                  brush=np.array([red, blue, red], dtype=object))
+    reference = pg.ScatterPlotItem(size=10)
+    for item in (replaced, reference):
+        plot.addItem(item)
+    x, y = np.array([3.0, 4.0, 5.0, 6.0]), np.array([1.0, 2.0, 3.0, 4.0])
+    replace_points(replaced, x, y, np.array([1, 0, 0, 1], dtype=np.intp))
+    reference.setData(x=x, y=y, size=10, brush=np.array([blue, red, red, blue], dtype=object))
+    np.testing.assert_array_equal(replaced.getData()[0], reference.getData()[0])
+    np.testing.assert_array_equal(replaced.getData()[1], reference.getData()[1])
+    assert [b is blue for b in replaced.data["brush"]] == [True, False, False, True]
+    kept = replaced.data["sourceRect"].copy()
+    replaced.data["sourceRect"] = 0
+    replaced.updateSpots()  # looked up afresh in its own atlas: the copied rects were its styles'
+    np.testing.assert_array_equal(replaced.data["sourceRect"], kept)
+    assert replaced.data["visible"].all() and not replaced.data["hovered"].any()
+    assert replaced.dataBounds(0) == reference.dataBounds(0) == (3.0, 6.0)  # the cached bounds are dropped

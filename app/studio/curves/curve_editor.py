@@ -55,7 +55,14 @@ from app.studio.curves.capture_lines import CaptureLayer, CaptureLines
 from app.studio.curves.channel_colours import channel_colours
 from app.studio.curves.curve_set import CurveSet, dash_mask
 from app.studio.curves.key_items import CTRL, SHIFT, EditorViewBox, KeyHandles, TimeRuler
-from app.studio.curves.pg_scatter import CachedBoundsScatter, move_points, restyle_points, show_points
+from app.studio.curves.pg_scatter import (
+    CachedBoundsScatter,
+    move_points,
+    replace_points,
+    restyle_points,
+    show_points,
+    styled_like,
+)
 from app.studio.curves.playhead_line import PlayheadLine
 from app.studio.curves.site_labels import SiteLabel, SiteLabelLayer
 from app.studio.curves.site_symbols import SITE_SYMBOLS
@@ -1085,10 +1092,16 @@ class CurveEditor(QWidget):
         else:
             kinds = np.concatenate([sites.kind for sites in shown]).astype(np.intp)
             pairs = list(zip(self.items, shown, strict=True))
-            self.site_markers.setData(
-                x=times, y=angles, symbol=_KIND_SYMBOLS[kinds],
-                brush=np.concatenate([_site_brushes(key[1], sites) for key, sites in pairs]),
-                data=np.concatenate([_refs(key, len(sites)) for key, sites in pairs]))
+            symbols = _KIND_SYMBOLS[kinds]
+            brushes = np.concatenate([_site_brushes(key[1], sites) for key, sites in pairs])
+            refs = np.concatenate([_refs(key, len(sites)) for key, sites in pairs])
+            # New sites (a preset, a rate: sites come and go) in styles already drawn: the
+            # markers laid out again from drawn ones; setData restyles every marker.
+            if self._sites_laid_out and len(self.site_markers.data):
+                like = styled_like(self.site_markers, symbols, brushes)
+                replace_points(self.site_markers, times, angles, like, refs, symbols, brushes)
+            else:
+                self.site_markers.setData(x=times, y=angles, symbol=symbols, brush=brushes, data=refs)
             self._sites_laid_out = True
         self._labels_dirty = True
 

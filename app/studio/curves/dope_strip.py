@@ -166,21 +166,21 @@ class DopeStrip(QWidget):
             self.ticks = now
             return  # a key moved in value, say: the same ticks (no repaint)
         self.ticks = now
-        drawn = self._drawn_selected
-        if drawn.size == len(self.marks.data) and now.times.size:
-            # Keys moved in time (a tick drag, G): the ticks are laid out again from drawn ticks
-            # of the same style (pg_scatter.replace_points); setData restyles every tick.
-            template = {flag: int(np.argmax(drawn == flag)) for flag in (False, True)
-                        if (drawn == flag).any()}
-            if all(flag in template for flag in np.unique(now.selected).tolist()):
-                like = np.where(now.selected, template.get(True, 0), template.get(False, 0))
-                replace_points(self.marks, now.times, np.zeros(now.times.size), like)
-                self._drawn_selected = now.selected.copy()
-                return
         brushes = np.empty(now.times.size, dtype=object)
         brushes.fill(TICK_BRUSH)
         brushes[now.selected] = SELECTED_TICK_BRUSH
-        self.marks.setData(x=now.times, y=np.zeros(now.times.size), brush=brushes)
+        y = np.zeros(now.times.size)
+        if len(self.marks.data) and now.times.size:
+            # Keys moved in time (a tick drag, G): the ticks are laid out again from drawn ticks
+            # of the same style (pg_scatter.replace_points); setData restyles every tick.
+            drawn = self._drawn_selected
+            template = {flag: int(np.argmax(drawn == flag)) for flag in (False, True)
+                        if (drawn == flag).any()}
+            like = np.where(now.selected, template.get(True, -1), template.get(False, -1))
+            symbols = np.empty(now.times.size, dtype=object)  # the item's default symbol, as setData
+            replace_points(self.marks, now.times, y, like, None, symbols, brushes)
+        else:
+            self.marks.setData(x=now.times, y=y, brush=brushes)
         self._drawn_selected = now.selected.copy()
 
     def tick_at(self, frame: float) -> float | None:

@@ -70,24 +70,58 @@ def move_points(scatter: pg.ScatterPlotItem, x: npt.ArrayLike, y: npt.ArrayLike)
 
 
 def replace_points(scatter: pg.ScatterPlotItem, x: npt.ArrayLike, y: npt.ArrayLike,
-                   like: npt.NDArray[np.intp]) -> None:
-    """Make ``scatter``'s points the ``len(like)`` points at ``x``, ``y``, point ``i`` styled
-    (symbol, size, pen, brush, visibility, point data) as the current point ``like[i]``.
+                   like: npt.NDArray[np.intp], data: npt.ArrayLike | None = None,
+                   symbols: npt.NDArray[np.object_] | None = None,
+                   brushes: npt.NDArray[np.object_] | None = None) -> None:
+    """Make ``scatter``'s points the ``len(like)`` visible points at ``x``, ``y``, point ``i``
+    styled (symbol, size, pen, brush) as the current point ``like[i]``, with point data
+    ``data`` (None: ``like[i]``'s too).
 
     What ``setData`` with those styles gives (``clear`` then ``addPoints``), without restyling:
     the records are copied with their symbol-atlas rects, which depend on the style alone.
+    With ``symbols`` and ``brushes`` (every point's, as :func:`styled_like` was given), a point
+    whose ``like`` is -1 (no current point has its style) gets them and is the only one looked
+    up in the atlas.
     """
+    like = np.asarray(like, dtype=np.intp)
+    missing = like < 0
     scatter.data["item"][...] = None  # SpotItems point into the old records
-    data = scatter.data[np.asarray(like, dtype=np.intp)]  # a copy
-    data["x"] = x
-    data["y"] = y
-    data["hovered"] = False
-    scatter.data = data
+    records = scatter.data[np.where(missing, 0, like)]  # a copy
+    records["x"] = x
+    records["y"] = y
+    records["visible"] = True
+    records["hovered"] = False
+    if data is not None:
+        records["data"] = data
+    if missing.any():
+        if symbols is None or brushes is None:
+            raise ValueError("points without a style to copy need symbols and brushes")
+        records["symbol"][missing] = symbols[missing]
+        records["brush"][missing] = brushes[missing]
+        records["sourceRect"][missing] = 0
+    scatter.data = records
     scatter.prepareGeometryChange()
     scatter.informViewBoundsChanged()
     scatter.bounds = [None, None]
     scatter.invalidate()
+    if missing.any():
+        scatter.updateSpots()  # the atlas rects of the new styles alone (sourceRect 0)
     scatter.sigPlotChanged.emit(scatter)
+
+
+def styled_like(scatter: pg.ScatterPlotItem, symbols: npt.NDArray[np.object_],
+                brushes: npt.NDArray[np.object_]) -> npt.NDArray[np.intp]:
+    """For each wanted (symbol, brush) pair, the index of a current point of ``scatter`` with
+    that symbol and that brush object, -1 where none has it (for :func:`replace_points`). Only
+    symbols and brushes are compared: the caller's points share size and pen."""
+    current = scatter.data
+    first: dict[tuple[object, int], int] = {}
+    for i, (symbol, brush) in enumerate(zip(current["symbol"].tolist(), current["brush"].tolist(),
+                                            strict=True)):
+        first.setdefault((symbol, id(brush)), i)
+    return np.fromiter((first.get((symbol, id(brush)), -1)
+                        for symbol, brush in zip(symbols.tolist(), brushes.tolist(), strict=True)),
+                       dtype=np.intp, count=len(symbols))
 
 
 def show_points(scatter: pg.ScatterPlotItem, visible: npt.ArrayLike) -> None:

@@ -151,3 +151,26 @@ def test_the_handles_follow_a_new_selection_and_a_new_motion(editor_window) -> N
     document.undo_stack.undo()
     QApplication.processEvents()
     assert len(handles.shown) == 4 and len(handles.ends.data) == 4
+
+
+def _markers(editor) -> tuple[list[object], ...]:  # type: ignore[no-untyped-def]
+    data = editor.site_markers.data
+    return (data["x"].tolist(), data["y"].tolist(), data["symbol"].tolist(), [id(b) for b in data["brush"]],
+            data["data"].tolist(), data["visible"].tolist(), (data["sourceRect"]["w"] > 0).tolist())
+
+
+def test_new_sites_from_a_setting_are_the_markers_a_rebuild_draws(window) -> None:  # type: ignore[no-untyped-def]
+    editor = _two_objects(window)
+    document = window.document
+    calls: list[int] = []
+    real = editor.site_markers.setData
+    editor.site_markers.setData = lambda *a, **k: (calls.append(1), real(*a, **k))[1]  # type: ignore[method-assign]
+    for changes in ({"a_rate": 0.0}, {"a_rate": 0.9}, {"anticipation": False}, {"t_rate": 0.05},
+                    {"anticipation": True, "t_rate": 0.8, "a_rate": 0.4}):
+        settings = document.motion.settings.updated(**changes)
+        document.apply(document.motion.with_settings(settings), "settings")
+        QApplication.processEvents()
+        drawn = _markers(editor)
+        editor.rebuild()
+        assert drawn == _markers(editor), changes
+    assert len(calls) == 5, "laid out from drawn markers: setData on the rebuilds alone"

@@ -19,6 +19,7 @@ from app.studio.curves.pg_scatter import (
     replace_points,
     restyle_points,
     show_points,
+    styled_like,
 )
 
 pytestmark = pytest.mark.gui
@@ -131,3 +132,28 @@ def test_replace_points_matches_set_data(qtbot) -> None:  # type: ignore[no-unty
     np.testing.assert_array_equal(replaced.data["sourceRect"], kept)
     assert replaced.data["visible"].all() and not replaced.data["hovered"].any()
     assert replaced.dataBounds(0) == reference.dataBounds(0) == (3.0, 6.0)  # the cached bounds are dropped
+
+
+def test_replace_points_styles_the_points_without_a_drawn_style(qtbot) -> None:  # type: ignore[no-untyped-def]
+    plot = pg.PlotWidget()
+    qtbot.addWidget(plot)
+    red, blue = pg.mkBrush("r"), pg.mkBrush("b")
+    scatter = pg.ScatterPlotItem(x=[0.0, 1.0], y=[0.0, 1.0], size=10,
+                                 symbol=np.array(["o", "o"], dtype=object),
+                                 brush=np.array([red, red], dtype=object), data=np.array([7, 8]))
+    plot.addItem(scatter)
+    symbols = np.array(["o", "s", "o"], dtype=object)
+    brushes = np.array([red, blue, blue], dtype=object)
+    like = styled_like(scatter, symbols, brushes)
+    assert like.tolist() == [0, -1, -1]
+    replace_points(scatter, [4.0, 5.0, 6.0], [1.0, 2.0, 3.0], like, np.array([1, 2, 3]), symbols, brushes)
+    assert scatter.data["symbol"].tolist() == ["o", "s", "o"]
+    assert [b is blue for b in scatter.data["brush"]] == [False, True, True]
+    assert scatter.data["data"].tolist() == [1, 2, 3] and scatter.getData()[0].tolist() == [4.0, 5.0, 6.0]
+    kept = scatter.data["sourceRect"].copy()
+    assert (kept["w"] > 0).all(), "the new styles were looked up in the atlas"
+    scatter.data["sourceRect"] = 0
+    scatter.updateSpots()
+    np.testing.assert_array_equal(scatter.data["sourceRect"], kept)
+    with pytest.raises(ValueError):
+        replace_points(scatter, [0.0], [0.0], np.array([-1]))

@@ -7,14 +7,14 @@ one block (the rules of :class:`engine.edits.drag.DragSession`, time only).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from engine.edits.drag import DragSession
 from engine.edits.navigation import key_times
-from engine.edits.selection import SAME_FRAME, KeyRef, Selection
+from engine.edits.selection import SAME_FRAME, KeyRef, Selection, by_channel
 from engine.model.motion import ChannelKey, Motion
 
 
@@ -28,8 +28,14 @@ class Ticks:
     counts: np.ndarray
 
 
-def ticks(motion: Motion, channels: Iterable[ChannelKey], selected: Iterable[KeyRef]) -> Ticks:
-    """The ticks of ``channels`` with ``selected`` (valid references) highlighted."""
+def ticks(motion: Motion, channels: Iterable[ChannelKey],
+          selected: Iterable[KeyRef] | Mapping[ChannelKey, Sequence[int]]) -> Ticks:
+    """The ticks of ``channels`` with ``selected`` (valid references) highlighted.
+
+    ``selected`` may also be given grouped, as :func:`engine.edits.selection.by_channel` returns
+    it (channel -> key indices): a caller that keeps the grouping of one selection across edits
+    (a drag's steps) then pays no loop over its references per call.
+    """
     chosen = list(channels)
     times = key_times(motion, chosen)
     counts = np.zeros(times.size, dtype=np.int64)
@@ -37,9 +43,11 @@ def ticks(motion: Motion, channels: Iterable[ChannelKey], selected: Iterable[Key
         if key in motion.rotations and times.size:
             counts += _nearest_hits(times, motion.rotations[key].times)
     picked = np.zeros(times.size, dtype=bool)
-    frames = [float(motion.rotations[key].times[i]) for key, i in selected if key in motion.rotations]
-    if frames and times.size:
-        picked = _nearest_hits(times, np.asarray(frames)) > 0
+    grouped = selected if isinstance(selected, Mapping) else by_channel(selected)
+    parts = [motion.rotations[key].times[np.asarray(indices, dtype=np.intp)]
+             for key, indices in grouped.items() if key in motion.rotations and len(indices)]
+    if parts and times.size:
+        picked = _nearest_hits(times, np.concatenate(parts)) > 0
     return Ticks(times, picked, counts)
 
 

@@ -113,6 +113,7 @@ class DopeStrip(QWidget):
         self.playhead_line = PlayheadLine(self.plot, editor.playhead, movable=False)
         self.ticks = Ticks(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0, dtype=np.int64))
         self._drawn_selected = np.zeros(0, dtype=bool)  # per drawn tick, whether it has the selected style
+        self._grouping: tuple[sel.Selection, dict[tuple[str, str], list[int]]] | None = None
         self._dragging = False  # a tick drag is moving keys (through the editor's key drag)
         self._ranging = False  # this drag sets the preview range (P, Ctrl+P)
         self._last_frame = 0.0
@@ -159,7 +160,11 @@ class DopeStrip(QWidget):
         """Show the ticks of the curve editor's shown channels and its key selection."""
         self._align()
         self._drawn = self.document.motion
-        now = ticks(self.document.motion, self.editor.shown_channels(), self.editor.selected_keys)
+        selected = self.editor.selected_keys
+        if self._grouping is None or self._grouping[0] is not selected:
+            # Grouped once per selection (a new frozenset whenever it changes; a drag keeps it).
+            self._grouping = (selected, sel.by_channel(selected))
+        now = ticks(self.document.motion, self.editor.shown_channels(), self._grouping[1])
         last = self.ticks
         if np.array_equal(now.times, last.times) and np.array_equal(now.selected, last.selected) \
                 and len(self.marks.data) == now.times.size:

@@ -31,7 +31,7 @@ from engine.edits.handles import (
     set_handle_type,
     shows_handles,
 )
-from engine.edits.selection import KeyRef
+from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
 from engine.model.bezier import HandleType
 
@@ -185,11 +185,7 @@ class BezierHandles(QObject):
         cached = self._grouping
         if cached is not None and cached[0] is selected and isinstance(selected, frozenset):
             return cached[1]
-        grouped: dict[tuple[str, str], list[int]] = {}
-        for key, index in selected:
-            grouped.setdefault(key, []).append(index)
-        for indices in grouped.values():
-            indices.sort()
+        grouped = by_channel(selected)
         self._grouping = (selected, grouped)
         return grouped
 

@@ -42,3 +42,15 @@ def test_tick_drag_moves_time_only_and_stops_at_neighbours(motion: Motion) -> No
     assert motion.rotations[("waist", "x")].times.tolist() == [0, 16, 32]  # input unchanged
     with pytest.raises(ValueError):
         tick_drag(motion, set(), 16.0)
+
+
+def test_ticks_take_the_selection_grouped_by_channel(motion: Motion) -> None:
+    from engine.edits.selection import by_channel
+
+    channels = motion.channel_keys()
+    for selected in (set(), {(channels[0], 1)}, {(key, i) for key in channels[:2] for i in (0, 2)}):
+        plain, grouped = ticks(motion, channels, selected), ticks(motion, channels, by_channel(selected))
+        assert plain.selected.tolist() == grouped.selected.tolist()
+        assert plain.times.tolist() == grouped.times.tolist()
+        assert plain.counts.tolist() == grouped.counts.tolist()
+    assert ticks(motion, channels, {channels[0]: []}).selected.sum() == 0

@@ -247,6 +247,9 @@ class _ChannelItems:
 
 #: A channel whose sites changed: its items, the new sites and the settings they come from.
 _SiteChange = tuple[_ChannelItems, SiteArrays, EmphasisSettings]
+#: A curve to sample on the grid: its channel key, the keys drawn now (None: unknown), the new
+#: keys and the samples drawn now (see CurveEditor._sampled).
+_Resample = tuple[ChannelKey, Channel | None, Channel, np.ndarray | None]
 
 
 class CurveEditor(QWidget):
@@ -548,29 +551,31 @@ class CurveEditor(QWidget):
         redraw: list[tuple[_ChannelItems, Channel]] = []
         moved_keys: list[ChannelKey] = []
         moved_sites: list[_SiteChange] = []
-        originals: dict[ChannelKey, np.ndarray] = {}
         names: dict[ChannelKey, tuple[float, float, str]] = {}
         regridded = {key for key, items in self.items.items() if items.grid_id != self._grid_id}
         # The channels the document's record of the edit says it left alone: not compared again.
         change = self.document.change_from(self._drawn_motion)
         self._drawn_motion = motion
         untouched = frozenset() if change is None else change.untouched_channels()
-        whole_originals: list[tuple[ChannelKey, Channel]] = []
+        requests: list[_Resample] = []  # the changed originals', then emphasised curves' samples
         for items in self.items.values():
             self.capture_layer.offset(motion, items.key, self._grid, self._grid_id)
             if items.key in untouched and items.key not in regridded and items.emphasised is not None:
                 continue
             emphasised = self._refresh_channel(items, motion, result, index[items.key],
-                                               moved_keys, moved_sites, originals, names, whole_originals)
+                                               moved_keys, moved_sites, requests, names)
             if emphasised is not None:
                 redraw.append((items, emphasised))
-        if whole_originals:
-            # The originals that changed over most of the grid (G on many keys, undo, a new
-            # grid) in one evaluation of their packed keys, as the emphasised curves below.
-            rows = PackedCurves.from_channels([c for _, c in whole_originals]).evaluate(
-                self._grid, motion.interpolant)
-            for (key, _), values in zip(whole_originals, rows, strict=True):
-                originals[key] = self._layered(motion, key, values)
+        count = len(requests)
+        for items, emphasised in redraw:
+            # A dragged channel's curve changed only around the dragged keys: resampled there.
+            known = items.key in self._live and items.emphasised is not None and items.key not in regridded
+            requests.append((items.key, items.emphasised if known else None, emphasised,
+                             self.live_emphasised.values_of(items.key) if known else None))
+        # Every changed curve, original or emphasised, in at most two packed evaluations.
+        sampled = self._sampled(motion, requests)
+        originals = {request[0]: values
+                     for request, values in zip(requests[:count], sampled[:count], strict=True)}
         live = {key: originals.pop(key) for key in self._live if key in originals}
         if live:
             self.live_originals.set_values(live)
@@ -581,22 +586,7 @@ class CurveEditor(QWidget):
         self._show_keys(moved_keys)
         self._show_sites(moved_sites)
         if redraw:
-            drawn: dict[ChannelKey, np.ndarray] = {}
-            # A dragged channel's curve changed only around the dragged keys: resampled there.
-            partial = [(items, c) for items, c in redraw if items.key in self._live
-                       and items.emphasised is not None and items.key not in regridded
-                       and self._changed_in_part(items.emphasised, c)]
-            for items, emphasised in partial:
-                drawn[items.key] = self._resampled(motion, items.key, items.emphasised, emphasised,
-                                                   self.live_emphasised.values_of(items.key))
-            whole = [(items, c) for items, c in redraw if items.key not in drawn]
-            if whole:
-                # Every other changed emphasised curve in one evaluation (one pass over packed
-                # keys instead of one call per curve).
-                packed = PackedCurves.from_channels([c for _, c in whole])
-                rows = packed.evaluate(self._grid, motion.interpolant)
-                for (items, _), values in zip(whole, rows, strict=True):
-                    drawn[items.key] = self._layered(motion, items.key, values)
+            drawn = {items.key: values for (items, _c), values in zip(redraw, sampled[count:], strict=True)}
             for items, emphasised in redraw:
                 items.emphasised = emphasised
             live_drawn = {key: drawn.pop(key) for key in self._live if key in drawn}
@@ -608,37 +598,51 @@ class CurveEditor(QWidget):
         if self._labels_dirty and not (self.document.in_gesture() and self._follow_labels()):
             self.layout_labels()  # now, so the labels move in the same repaint as the curves
 
-    def _resampled(self, motion: Motion, key: ChannelKey, previous: Channel | None, channel: Channel,
-                   drawn: np.ndarray | None) -> np.ndarray:
-        """``channel``'s samples on the grid as drawn (:meth:`_layered`), given ``drawn``, the
-        samples of ``previous`` on the same grid (None: unknown): only the grid times where
-        the two may differ (:func:`~engine.model.curve_spans.changed_span`) are evaluated,
-        the rest copied; the same values, bit for bit, as evaluating the whole grid."""
+    def _sampled(self, motion: Motion, requests: list[_Resample]) -> list[np.ndarray]:
+        """Each request's channel sampled on the grid as drawn (:meth:`_layered`). A request is
+        ``(key, previous, channel, drawn)``, ``drawn`` the samples of ``previous`` on the same
+        grid (None: unknown): where ``channel`` differs from ``previous`` over less than half of
+        the grid (:func:`~engine.model.curve_spans.changed_span`: a drag), only that part is
+        evaluated and the rest copied. All the parts are one evaluation of the packed channels
+        over the grid times their parts span, all the whole curves another (one pass over packed
+        keys instead of one call per curve); the same values, bit for bit, as evaluating each
+        channel on the whole grid (the evaluation is pointwise)."""
         grid = self._grid
-        if previous is not None and drawn is not None and drawn.shape == grid.shape:
-            span = changed_span(previous, channel)
-            if span is None:
-                return drawn
-            lo = int(np.searchsorted(grid, span[0], side="left"))
-            hi = int(np.searchsorted(grid, span[1], side="right"))
-            if hi - lo < grid.size:
-                out = drawn.copy()
-                part = channel.evaluate(grid[lo:hi], motion.interpolant)
+        out: list[np.ndarray | None] = [None] * len(requests)
+        parts: list[tuple[int, int, int]] = []  # (request, lo, hi): only grid[lo:hi] may differ
+        whole: list[int] = []
+        for i, (_key, previous, channel, drawn) in enumerate(requests):
+            if previous is not None and drawn is not None and drawn.shape == grid.shape:
+                span = changed_span(previous, channel)
+                if span is None:
+                    out[i] = drawn
+                    continue
+                lo = int(np.searchsorted(grid, span[0], side="left"))
+                hi = int(np.searchsorted(grid, span[1], side="right"))
+                if hi - lo < grid.size // 2:
+                    parts.append((i, lo, hi))
+                    continue
+            whole.append(i)
+        if whole:
+            rows = PackedCurves.from_channels([requests[i][2] for i in whole]).evaluate(
+                grid, motion.interpolant)
+            for i, values in zip(whole, rows, strict=True):
+                out[i] = self._layered(motion, requests[i][0], values)
+        if parts:
+            first, last = min(lo for _i, lo, _hi in parts), max(hi for _i, _lo, hi in parts)
+            rows = PackedCurves.from_channels([requests[i][2] for i, _lo, _hi in parts]).evaluate(
+                grid[first:last], motion.interpolant) if last > first else np.zeros((len(parts), 0))
+            for (i, lo, hi), values in zip(parts, rows, strict=True):
+                key, drawn = requests[i][0], requests[i][3]
+                assert drawn is not None
+                sampled = drawn.copy()
+                part = values[lo - first:hi - first]
                 offset = self.capture_layer.offset(motion, key, grid, self._grid_id)
-                out[lo:hi] = part if offset is None else part + offset[lo:hi]
-                return out
-        return self._layered(motion, key, channel.evaluate(grid, motion.interpolant))
-
-    def _changed_in_part(self, previous: Channel, channel: Channel) -> bool:
-        """Whether ``channel`` differs from ``previous`` over less than half of the grid (a key
-        drag: resampled there alone); otherwise (G on many keys) it is evaluated with the other
-        changed curves in one pass."""
-        span = changed_span(previous, channel)
-        if span is None:
-            return True
-        lo = int(np.searchsorted(self._grid, span[0], side="left"))
-        hi = int(np.searchsorted(self._grid, span[1], side="right"))
-        return hi - lo < self._grid.size // 2
+                sampled[lo:hi] = part if offset is None else part + offset[lo:hi]
+                out[i] = sampled
+        done = [values for values in out if values is not None]
+        assert len(done) == len(requests)
+        return done
 
     def _layered(self, motion: Motion, key: ChannelKey, values: np.ndarray) -> np.ndarray:
         """Keyed-curve samples on the grid as the figure shows them: plus the capture
@@ -816,13 +820,11 @@ class CurveEditor(QWidget):
 
     def _refresh_channel(self, items: _ChannelItems, motion: Motion, result: EmphasisResult, index: int,
                          moved_keys: list[ChannelKey], moved_sites: list[_SiteChange],
-                         originals: dict[ChannelKey, np.ndarray],
-                         names: dict[ChannelKey, tuple[float, float, str]],
-                         whole: list[tuple[ChannelKey, Channel]]) -> Channel | None:
-        """Put one channel's original curve samples in ``originals`` (and its name, placed at
-        the curve's most distinctive key, in ``names``) when they changed (in ``whole``
-        instead, for the caller to evaluate with the others, when they changed over most of
-        the grid) and
+                         requests: list[_Resample],
+                         names: dict[ChannelKey, tuple[float, float, str]]) -> Channel | None:
+        """Ask in ``requests`` for one channel's original curve samples (for the caller to
+        evaluate with the others', :meth:`_sampled`; its name, placed at the curve's most
+        distinctive key, in ``names``) when they changed and
         note in ``moved_keys`` / ``moved_sites`` whether its keys / sites changed (the caller
         updates the shared items once for all channels); returns its new emphasised keys
         when that curve must be redrawn (the caller evaluates them all at once)."""
@@ -835,11 +837,7 @@ class CurveEditor(QWidget):
                 self._renumber_selection(items.key, items.original, channel)
             previous = None if grid_changed else items.original
             shown = self.live_originals if items.key in self._live else self.original_curves
-            drawn = shown.values_of(items.key)
-            if previous is not None and drawn is not None and self._changed_in_part(previous, channel):
-                originals[items.key] = self._resampled(motion, items.key, previous, channel, drawn)
-            else:
-                whole.append((items.key, channel))
+            requests.append((items.key, previous, channel, shown.values_of(items.key)))
             if channel is not items.original:
                 moved_keys.append(items.key)
             items.original = channel

@@ -235,7 +235,7 @@ def _many_keys(motion, key, count: int):  # type: ignore[no-untyped-def]
 def _drag_middle_key_checking_resamples(window, key, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """Drag the middle key of ``key``: each step resamples only part of the grid, and what is
     drawn equals the whole curves evaluated afresh (capture layer included), bit for bit."""
-    from engine.model.curves import Channel
+    from engine.model.curves import PackedCurves
 
     editor, document = window.curve_editor, window.document
     channel = document.motion.rotations[key]
@@ -247,10 +247,17 @@ def _drag_middle_key_checking_resamples(window, key, monkeypatch) -> None:  # ty
     QApplication.processEvents()
     assert editor.live_channels == [key]
     sizes: list[int] = []
-    evaluate = Channel.evaluate
-    monkeypatch.setattr(Channel, "evaluate",
-                        lambda self, query, method="pchip": (sizes.append(np.size(query)),
-                                                             evaluate(self, query, method))[1])
+    packed_evaluate = PackedCurves.evaluate
+
+    def spy(self, query, method="pchip", *args):  # type: ignore[no-untyped-def]
+        sizes.append(np.size(query))
+        return packed_evaluate(self, query, method, *args)
+
+    monkeypatch.setattr(PackedCurves, "evaluate", spy)
+
+    def evaluate(channel, query, method):  # type: ignore[no-untyped-def]
+        return packed_evaluate(PackedCurves.from_channels([channel]), query, method)[0]
+
     for dy in (20.0, 30.0, 40.0):
         mouse_move(viewport, QPointF(start.x(), start.y() - dy))
         QApplication.processEvents()

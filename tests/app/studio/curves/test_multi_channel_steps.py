@@ -174,3 +174,49 @@ def test_new_sites_from_a_setting_are_the_markers_a_rebuild_draws(window) -> Non
         editor.rebuild()
         assert drawn == _markers(editor), changes
     assert len(calls) == 5, "laid out from drawn markers: setData on the rebuilds alone"
+
+
+def test_a_tick_drag_samples_each_channels_changed_part_in_one_packed_pass(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Every shown channel has a key at the dragged tick: each step evaluates the parts of the
+    grid the dragged keys change, all channels together, and draws the curves as evaluated."""
+    from engine.model.curves import PackedCurves
+    from tests.app.ui_events import mouse_press, mouse_release
+
+    document = window.document
+    motion = document.motion
+    lo, hi = motion.frame_range()
+    times = np.linspace(lo, hi, 17)  # a key every 2 frames
+    for i, key in enumerate(motion.channel_keys()):
+        motion = motion.with_channel(*key, Channel.make(times, (10.0 + i) * np.sin(times / (3.0 + i))))
+    document.replace(motion, None, "many keys")
+    editor = _two_objects(window)
+    strip = editor.dope_strip
+    tick = float(times[8])
+    start = plot_pixel(strip.plot, tick, 0.0)
+    mouse_press(strip.plot.viewport(), start)
+    mouse_move(strip.plot.viewport(), QPointF(start.x() + 12.0, start.y()))
+    QApplication.processEvents()
+    assert editor.dragging() and len(editor.live_channels) == len(editor.shown_channels()) >= 4
+    sizes: list[tuple[int, int]] = []
+    real = PackedCurves.evaluate
+
+    def spy(self, query, method="pchip", *args):  # type: ignore[no-untyped-def]
+        sizes.append((self.count, int(np.size(query))))
+        return real(self, query, method, *args)
+
+    monkeypatch.setattr(PackedCurves, "evaluate", spy)
+    frame = abs(plot_pixel(strip.plot, tick + 1.0, 0.0).x() - start.x())
+    for frames in (1, -1, 1, -1):
+        sizes.clear()
+        mouse_move(strip.plot.viewport(), QPointF(start.x() + frame * frames, start.y()))
+        QApplication.processEvents()
+        drawn = [(count, size) for count, size in sizes if count == 2 * len(editor.shown_channels())]
+        assert len(drawn) == 1 and drawn[0][1] < editor._grid.size // 2, sizes
+        monkeypatch.setattr(PackedCurves, "evaluate", real)
+        _drawn_as_evaluated(editor)
+        monkeypatch.setattr(PackedCurves, "evaluate", spy)
+    monkeypatch.undo()
+    mouse_release(strip.plot.viewport(), QPointF(start.x() + frame, start.y()))
+    assert document.undo_stack.count() == 1
+    _drawn_as_evaluated(editor)
+    assert _picture(editor) == _full_redraw(editor)

@@ -27,6 +27,7 @@ from app.studio.curves.pg_scatter import CachedBoundsScatter, replace_points
 from app.studio.curves.playhead_line import PlayheadLine
 from engine.edits import selection as sel
 from engine.edits.dope_sheet import Ticks, grabbed_key, keys_at, tick_near, ticks
+from engine.incremental.change import MotionChange
 from engine.model.motion import Motion
 
 if TYPE_CHECKING:
@@ -114,6 +115,7 @@ class DopeStrip(QWidget):
         self.ticks = Ticks(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0, dtype=np.int64))
         self._drawn_selected = np.zeros(0, dtype=bool)  # per drawn tick, whether it has the selected style
         self._grouping: tuple[sel.Selection, dict[tuple[str, str], list[int]]] | None = None
+        self._shown: list[tuple[str, str]] = []  # the channels the ticks were last computed for
         self._dragging = False  # a tick drag is moving keys (through the editor's key drag)
         self._ranging = False  # this drag sets the preview range (P, Ctrl+P)
         self._last_frame = 0.0
@@ -149,12 +151,28 @@ class DopeStrip(QWidget):
 
     def _on_changed(self) -> None:
         """An edit: the ticks again unless its MotionChange leaves every rotation channel alone
-        (a rate slider, a setting: the same keys, so the same ticks)."""
+        (a rate slider, a setting: the same keys, so the same ticks) or every shown channel's
+        key times (a key moved in value)."""
         change = self.document.change_from(self._drawn)
-        if change is not None and not change.edited:
+        if change is not None and (not change.edited or self._same_times(change)):
             self._drawn = self.document.motion
             return
         self.refresh()
+
+    def _same_times(self, change: MotionChange) -> bool:
+        """Whether the ticks drawn still hold after ``change`` (an edit of the motion they were
+        drawn from): the same shown channels and selection, and every edited shown channel's
+        key times as they were."""
+        before, after = change.before, self.document.motion
+        if before is None or self._grouping is None or self._grouping[0] is not self.editor.selected_keys:
+            return False
+        shown = self.editor.shown_channels()
+        if shown != self._shown:
+            return False
+        chosen = set(shown)
+        return all(key in before.rotations and key in after.rotations
+                   and np.array_equal(before.rotations[key].times, after.rotations[key].times)
+                   for key in change.edited_keys() if key in chosen)
 
     def refresh(self) -> None:
         """Show the ticks of the curve editor's shown channels and its key selection."""
@@ -164,7 +182,8 @@ class DopeStrip(QWidget):
         if self._grouping is None or self._grouping[0] is not selected:
             # Grouped once per selection (a new frozenset whenever it changes; a drag keeps it).
             self._grouping = (selected, sel.by_channel(selected))
-        now = ticks(self.document.motion, self.editor.shown_channels(), self._grouping[1])
+        self._shown = self.editor.shown_channels()
+        now = ticks(self.document.motion, self._shown, self._grouping[1])
         last = self.ticks
         if np.array_equal(now.times, last.times) and np.array_equal(now.selected, last.selected) \
                 and len(self.marks.data) == now.times.size:

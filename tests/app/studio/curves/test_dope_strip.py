@@ -111,4 +111,9 @@ def test_a_rate_change_keeps_the_ticks_a_key_edit_recomputes_them(window, monkey
     values = channel.values.copy()
     values[1] += 5.0
     document.apply(document.motion.with_channel("waist", "x", Channel.make(channel.times, values)), "key")
+    assert calls == [], "a key moved in value: the same key times, the same ticks"
+    times = channel.times.copy()
+    times[1] += 3.0
+    document.apply(document.motion.with_channel("waist", "x", Channel.make(times, values)), "key time")
     assert calls == [1]
+    assert window.curve_editor.dope_strip.ticks.times.tolist().count(times[1]) == 1

@@ -817,9 +817,14 @@ _TRIED = {
                         "viewport's contact IK",
     "modal_grab": "every key of the nine shown channels moves, so the engine re-emphasises nine channels "
                   "(a key drag: one) and the editor redraws nine originals and nine emphasised curves whole, "
-                  "in the key drag's live items (the emphasised ones in one packed pass); the sample grid "
+                  "in the key drag's live items, all eighteen sampled in one packed evaluation "
+                  "(CurveEditor._sampled; a drag's changed parts in one more); the dope strip lays its moved "
+                  "ticks out from drawn ones (pg_scatter.replace_points, no setData) and keeps them when "
+                  "only values move; the Bézier handles skip channels without Bézier keys; the sample grid "
                   "keeps the frames of the gesture's start (moving the last key no longer resamples every "
-                  "curve and capture offset per step); the size plot moves its key marks in place",
+                  "curve and capture offset per step); the size plot moves its key marks in place. What is "
+                  "left beyond the key drag is mostly drawing (18 curves and every shown key handle and site "
+                  "marker repainted per step), the viewport's sampling and the size plot",
     "modal_grab_value": "as for the modal grab; with the key times unchanged the shape emphasis is "
                         "recomputed on whole arrays (engine.method.shape_emphasis.SCALAR_QUERIES: its scalar "
                         "path for a few changed keys cost 27 ms here)",

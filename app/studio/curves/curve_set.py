@@ -34,6 +34,11 @@ def dash_mask(count: int, span: float, pixels: float, dash_pixels: float = DASH_
     return dashed
 
 
+#: Dashed curves are built and drawn in pieces of about this many samples, split where a dash
+#: ends (so the pieces draw exactly the dashes of the whole): a drag that changes part of a
+#: curve rebuilds only the pieces it changed.
+PIECE_SAMPLES = 192
+
 #: A caller's curve key (a channel, usually): any hashable, so a dict of channel keys is taken as is.
 AnyKey = TypeVar("AnyKey", bound=Hashable)
 
@@ -64,9 +69,13 @@ class CurveSet(pg.GraphicsObject):
         self._hidden: set[Hashable] = set()  # kept but not drawn (see set_hidden)
         self._pens: dict[Hashable, QPen] = {}
         self._values: dict[Hashable, np.ndarray] = {}
-        self._paths: dict[Hashable, QPainterPath | QPolygonF] = {}
+        # A curve's drawing: one polyline or path, or (dashed curves changed in part) one path
+        # per piece of the grid, None where it is to be built.
+        self._paths: dict[Hashable, QPainterPath | QPolygonF | list[QPainterPath | None]] = {}
         self.x = np.zeros(0)
         self.connect: np.ndarray | None = None
+        self._pieces: list[tuple[int, int]] = []  # [lo, hi) of each piece (dashed curves)
+        self._piece_starts = np.zeros(1, dtype=np.intp)
         self._bounds: QRectF | None = None
         self._rect: QRectF | None = None  # of the drawn data (None: no data)
         self._rect_known = False  # _rect computed since the last change
@@ -97,16 +106,60 @@ class CurveSet(pg.GraphicsObject):
         """Use sample times ``x`` (increasing) and joins ``connect`` for every curve."""
         self.x = x
         self.connect = connect
+        self._pieces = self._pieces_of(x.size, connect)
+        self._piece_starts = np.array([lo for lo, _hi in self._pieces], dtype=np.intp)
         self._changed(all_paths=True)
+
+    @staticmethod
+    def _pieces_of(count: int, connect: np.ndarray | None) -> list[tuple[int, int]]:
+        """The pieces ``[lo, hi)`` of a dashed grid: each starts where a dash starts (sample
+        ``lo`` does not join ``lo - 1``), so no drawn segment spans two pieces."""
+        if connect is None or count < 2 * PIECE_SAMPLES:
+            return [(0, count)]
+        starts = np.flatnonzero(~connect[:-1].astype(bool)) + 1  # samples not joined to the one before
+        if not starts.size:
+            return [(0, count)]
+        wanted = np.arange(PIECE_SAMPLES, count - PIECE_SAMPLES // 2, PIECE_SAMPLES)
+        chosen = np.unique(starts[np.clip(np.searchsorted(starts, wanted), 0, starts.size - 1)])
+        bounds = [0, *[int(b) for b in chosen if 0 < b < count], count]
+        return list(zip(bounds[:-1], bounds[1:], strict=True))
 
     def set_values(self, values: Mapping[AnyKey, np.ndarray]) -> None:
         """Give the curves in ``values`` new samples (one per grid time)."""
         for key, row in values.items():
             if key not in self._pens:
                 raise KeyError(f"{key!r} is not one of this item's curves")
+            old = self._values.get(key)
             self._values[key] = row
-            self._paths.pop(key, None)
+            pieces = self._changed_pieces(old, row)
+            if pieces is None:
+                self._paths.pop(key, None)
+            elif pieces:
+                # A dashed curve changed in a few pieces: only those are built again.
+                cached = self._paths.get(key)
+                paths: list[QPainterPath | None] = (list(cached) if isinstance(cached, list)
+                                                    else [None] * len(self._pieces))
+                for piece in pieces:
+                    paths[piece] = None
+                self._paths[key] = paths
         self._changed(all_paths=False)
+
+    def _changed_pieces(self, old: np.ndarray | None, row: np.ndarray) -> range | None:
+        """The pieces of a dashed curve whose samples differ between ``old`` and ``row`` (empty:
+        none), or None when it is to be drawn whole (a solid curve, no samples before, or a
+        change over more than half of its pieces)."""
+        n = self.x.size
+        if (self.connect is None or len(self._pieces) < 2 or old is None or old.shape != (n,)
+                or row.shape != (n,)):
+            return None
+        changed = np.flatnonzero(old != row)
+        if not changed.size:
+            return range(0)
+        first = int(np.searchsorted(self._piece_starts, changed[0], side="right")) - 1
+        last = int(np.searchsorted(self._piece_starts, changed[-1], side="right")) - 1
+        if last - first + 1 > len(self._pieces) // 2:
+            return None
+        return range(first, last + 1)
 
     def set_labels(self, labels: Mapping[AnyKey, tuple[float, float, str]]) -> None:
         """Name curves: ``key -> (x, y, text)`` in data coordinates (replaces the names given
@@ -191,6 +244,16 @@ class CurveSet(pg.GraphicsObject):
               widget: QWidget | None = None) -> None:
         for key, row in self._drawn():
             shape = self._paths.get(key)
+            if isinstance(shape, list):
+                painter.setPen(self._pens[key])
+                assert self.connect is not None
+                for piece, (lo, hi) in enumerate(self._pieces):
+                    path = shape[piece]
+                    if path is None:
+                        path = shape[piece] = pg.arrayToQPath(self.x[lo:hi], row[lo:hi],
+                                                              connect=self.connect[lo:hi], finiteCheck=False)
+                    painter.drawPath(path)
+                continue
             if shape is None:
                 # A polyline where every sample joins the next (cheaper to build and draw).
                 shape = self._paths[key] = (

@@ -1,0 +1,81 @@
+"""app/studio/curves/curve_set.py: a dashed curve changed in part rebuilds only the pieces it
+changed, and draws exactly the pixels of the whole curve drawn afresh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+import pytest
+from PySide6.QtCore import QRectF
+from PySide6.QtGui import QImage, QPainter
+from PySide6.QtWidgets import QStyleOptionGraphicsItem
+
+from app.studio.curves import curve_set
+from app.studio.curves.curve_set import PIECE_SAMPLES, CurveSet, dash_mask
+
+pytestmark = pytest.mark.gui
+
+COUNT = 1500
+
+
+def _curves(qtbot) -> CurveSet:  # type: ignore[no-untyped-def]
+    curves = CurveSet()
+    curves.set_curves(["a", "b"], [pg.mkPen((230, 80, 70), width=1.0), pg.mkPen((80, 140, 255), width=1.0)])
+    x = np.linspace(0.0, 300.0, COUNT)
+    curves.set_grid(x, dash_mask(COUNT, 300.0, 1400.0))
+    return curves
+
+
+def _image(curves: CurveSet) -> QImage:
+    image = QImage(700, 300, QImage.Format.Format_ARGB32_Premultiplied)
+    image.fill(0)
+    painter = QPainter(image)
+    painter.setWindow(QRectF(0.0, -60.0, 300.0, 120.0).toRect())  # data units onto the image
+    curves.paint(painter, QStyleOptionGraphicsItem())
+    painter.end()
+    return image
+
+
+def _rows(seed: float) -> dict[str, np.ndarray]:
+    x = np.linspace(0.0, 300.0, COUNT)
+    return {"a": 40.0 * np.sin(x / (17.0 + seed)), "b": 30.0 * np.cos(x / (11.0 + seed))}
+
+
+def test_a_dashed_curve_is_drawn_in_pieces_that_start_where_dashes_start(qtbot) -> None:  # type: ignore[no-untyped-def]
+    curves = _curves(qtbot)
+    pieces = curves._pieces
+    assert len(pieces) >= COUNT // PIECE_SAMPLES - 1 and pieces[0][0] == 0 and pieces[-1][1] == COUNT
+    assert all(a[1] == b[0] for a, b in zip(pieces, pieces[1:], strict=False))
+    assert all(not curves.connect[lo - 1] for lo, _hi in pieces[1:]), "no segment spans two pieces"
+
+
+def test_a_change_in_part_rebuilds_its_pieces_and_draws_the_whole_curves_pixels(qtbot, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    curves = _curves(qtbot)
+    rows = _rows(0.0)
+    curves.set_values(rows)
+    _image(curves)
+    built: list[int] = []
+    real = pg.arrayToQPath
+    monkeypatch.setattr(curve_set.pg, "arrayToQPath",
+                        lambda x, *a, **k: (built.append(len(x)), real(x, *a, **k))[1])
+    for step, (lo, hi, lift) in enumerate(((700, 760, 9.0), (710, 730, 2.0), (100, 130, -4.0),
+                                           (1400, 1500, 3.0), (0, 1500, 1.0), (200, 260, 5.0))):
+        rows = {key: row.copy() for key, row in rows.items()}
+        rows["a"][lo:hi] += lift
+        built.clear()
+        curves.set_values(rows)
+        drawn = _image(curves)
+        if step == 0 or step == 5:  # drawn whole before: every piece of 'a' built once
+            assert sum(built) == COUNT
+        elif hi - lo < COUNT // 2:
+            assert built and sum(built) < COUNT // 2, "only the changed pieces of 'a' were built"
+        else:
+            assert built == [COUNT], "changed all over: drawn whole"
+        fresh = _curves(qtbot)
+        fresh.set_values(rows)
+        assert drawn == _image(fresh), (lo, hi)
+        assert drawn != _image(_curves(qtbot)), "the curves are in the picture"
+    built.clear()
+    curves.set_values({"b": rows["b"]})  # the same samples: nothing built
+    _image(curves)
+    assert built == []

@@ -714,8 +714,9 @@ class CurveEditor(QWidget):
         used = 0
         if sum(chosen.size for _, _, chosen in in_view) <= MAX_LABEL_CANDIDATES:
             # Sites whose point stays on the curve (rates 0) are drawn muted and never labelled.
-            candidates = [(items, i, sites.record(i)) for items, sites, chosen in in_view
-                          for i in chosen[_effective(sites)[chosen]].tolist()]
+            # (Made as they are looked at: the loop stops at MAX_LABELS placed.)
+            candidates = ((items, i, sites.record(i)) for items, sites, chosen in in_view
+                          for i in chosen[_effective(sites)[chosen]].tolist())
             for items, site_index, site in candidates:
                 if used >= MAX_LABELS:
                     break

@@ -23,9 +23,11 @@ from PySide6.QtCore import QEvent, QObject, Qt, Signal
 from PySide6.QtGui import QKeyEvent
 from PySide6.QtWidgets import QVBoxLayout, QWidget
 
+from app.studio.curves.pg_scatter import CachedBoundsScatter, replace_points
 from app.studio.curves.playhead_line import PlayheadLine
 from engine.edits import selection as sel
 from engine.edits.dope_sheet import Ticks, grabbed_key, keys_at, tick_near, ticks
+from engine.incremental.change import MotionChange
 from engine.model.motion import Motion
 
 if TYPE_CHECKING:
@@ -39,7 +41,7 @@ TICK_BRUSH = pg.mkBrush(200, 200, 210)
 SELECTED_TICK_BRUSH = pg.mkBrush(255, 220, 40)
 
 
-class _Ticks(pg.ScatterPlotItem):
+class _Ticks(CachedBoundsScatter):
     """The tick marks; clicks on them go to the view box (a scatter item takes them)."""
 
     def mouseClickEvent(self, ev: Any) -> None:  # noqa: N802 (pyqtgraph override)
@@ -111,6 +113,9 @@ class DopeStrip(QWidget):
         self.plot.addItem(self.marks)
         self.playhead_line = PlayheadLine(self.plot, editor.playhead, movable=False)
         self.ticks = Ticks(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0, dtype=np.int64))
+        self._drawn_selected = np.zeros(0, dtype=bool)  # per drawn tick, whether it has the selected style
+        self._grouping: tuple[sel.Selection, dict[tuple[str, str], list[int]]] | None = None
+        self._shown: list[tuple[str, str]] = []  # the channels the ticks were last computed for
         self._dragging = False  # a tick drag is moving keys (through the editor's key drag)
         self._ranging = False  # this drag sets the preview range (P, Ctrl+P)
         self._last_frame = 0.0
@@ -146,18 +151,39 @@ class DopeStrip(QWidget):
 
     def _on_changed(self) -> None:
         """An edit: the ticks again unless its MotionChange leaves every rotation channel alone
-        (a rate slider, a setting: the same keys, so the same ticks)."""
+        (a rate slider, a setting: the same keys, so the same ticks) or every shown channel's
+        key times (a key moved in value)."""
         change = self.document.change_from(self._drawn)
-        if change is not None and not change.edited:
+        if change is not None and (not change.edited or self._same_times(change)):
             self._drawn = self.document.motion
             return
         self.refresh()
+
+    def _same_times(self, change: MotionChange) -> bool:
+        """Whether the ticks drawn still hold after ``change`` (an edit of the motion they were
+        drawn from): the same shown channels and selection, and every edited shown channel's
+        key times as they were."""
+        before, after = change.before, self.document.motion
+        if before is None or self._grouping is None or self._grouping[0] is not self.editor.selected_keys:
+            return False
+        shown = self.editor.shown_channels()
+        if shown != self._shown:
+            return False
+        chosen = set(shown)
+        return all(key in before.rotations and key in after.rotations
+                   and np.array_equal(before.rotations[key].times, after.rotations[key].times)
+                   for key in change.edited_keys() if key in chosen)
 
     def refresh(self) -> None:
         """Show the ticks of the curve editor's shown channels and its key selection."""
         self._align()
         self._drawn = self.document.motion
-        now = ticks(self.document.motion, self.editor.shown_channels(), self.editor.selected_keys)
+        selected = self.editor.selected_keys
+        if self._grouping is None or self._grouping[0] is not selected:
+            # Grouped once per selection (a new frozenset whenever it changes; a drag keeps it).
+            self._grouping = (selected, sel.by_channel(selected))
+        self._shown = self.editor.shown_channels()
+        now = ticks(self.document.motion, self._shown, self._grouping[1])
         last = self.ticks
         if np.array_equal(now.times, last.times) and np.array_equal(now.selected, last.selected) \
                 and len(self.marks.data) == now.times.size:
@@ -167,7 +193,19 @@ class DopeStrip(QWidget):
         brushes = np.empty(now.times.size, dtype=object)
         brushes.fill(TICK_BRUSH)
         brushes[now.selected] = SELECTED_TICK_BRUSH
-        self.marks.setData(x=now.times, y=np.zeros(now.times.size), brush=brushes)
+        y = np.zeros(now.times.size)
+        if len(self.marks.data) and now.times.size:
+            # Keys moved in time (a tick drag, G): the ticks are laid out again from drawn ticks
+            # of the same style (pg_scatter.replace_points); setData restyles every tick.
+            drawn = self._drawn_selected
+            template = {flag: int(np.argmax(drawn == flag)) for flag in (False, True)
+                        if (drawn == flag).any()}
+            like = np.where(now.selected, template.get(True, -1), template.get(False, -1))
+            symbols = np.empty(now.times.size, dtype=object)  # the item's default symbol, as setData
+            replace_points(self.marks, now.times, y, like, None, symbols, brushes)
+        else:
+            self.marks.setData(x=now.times, y=y, brush=brushes)
+        self._drawn_selected = now.selected.copy()
 
     def tick_at(self, frame: float) -> float | None:
         """The tick within :data:`TICK_PIXELS` of ``frame`` (view coordinates), or None."""

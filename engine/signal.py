@@ -17,6 +17,10 @@ with scipy's within 1e-9):
   (the Gaussian truncated at 4 standard deviations, its weights normalised to sum 1).
 - :func:`next_fast_len` is the smallest 5-smooth length at least ``n``
   (``scipy.fft.next_fast_len(n, real=True)``); the transforms themselves are numpy's.
+- :func:`sorted_unique` is ``np.unique(a)`` for integer arrays, :func:`percentile`
+  ``np.percentile(a, q)`` (the default linear method, one ``q``) and :func:`median`
+  ``np.median(a)``: the same numbers without importing ``numpy.ma`` (their first call does,
+  a good part of ``emphasis import``'s start).
 """
 
 from __future__ import annotations
@@ -25,6 +29,81 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.types import FloatArray, IntArray
+
+def sorted_unique(values: npt.ArrayLike) -> IntArray:
+    """The sorted distinct values of an integer array, flattened: ``np.unique(values)``
+    (same values and dtype), without ``np.unique``'s check for masked arrays, whose first
+    call imports ``numpy.ma`` (about 20 ms of a command's start).
+
+    Parameters
+    ----------
+    values
+        Integers (any shape; not modified). Floats are the caller's own risk: NaNs are
+        not merged as ``np.unique`` merges them.
+    """
+    flat = np.sort(np.asarray(values).reshape(-1))
+    if flat.size < 2:
+        return flat
+    keep = np.empty(flat.size, dtype=bool)
+    keep[0] = True
+    np.not_equal(flat[1:], flat[:-1], out=keep[1:])
+    return flat[keep]
+
+
+def median(values: npt.ArrayLike) -> float:
+    """``float(np.median(values))``, the same number (the middle value, or the mean of the
+    two middle values as ``np.mean`` computes it), without importing ``numpy.ma``.
+
+    Parameters
+    ----------
+    values
+        Floats (any shape, flattened; not modified). None: NaN, as numpy's (without its
+        warning); with a NaN among them the result is NaN.
+    """
+    flat = np.asarray(values, dtype=np.float64).reshape(-1)
+    n = flat.size
+    if n == 0:
+        return float("nan")
+    half = n // 2
+    ordered = np.partition(flat, [half - 1, half, n - 1] if n % 2 == 0 else [half, n - 1])
+    if np.isnan(ordered[-1]):
+        return float("nan")
+    if n % 2:
+        return float(ordered[half])
+    return float((ordered[half - 1] + ordered[half]) / 2.0)
+
+
+def percentile(values: npt.ArrayLike, q: float) -> float:
+    """``float(np.percentile(values, q))`` with the default ``"linear"`` method, the same
+    number (numpy's own operations in its order), without importing ``numpy.ma``.
+
+    Parameters
+    ----------
+    values
+        At least one float (any shape, flattened; not modified). With a NaN among them
+        the result is NaN, as numpy's.
+    q
+        The percentile, 0..100 (the caller's obligation).
+    """
+    flat = np.asarray(values, dtype=np.float64).reshape(-1)
+    n = flat.size
+    virtual = (n - 1) * np.true_divide(q, 100)
+    if virtual >= n - 1:
+        previous = following = -1
+    elif virtual < 0:
+        previous = following = 0
+    else:
+        previous = int(np.floor(virtual))
+        following = previous + 1
+    gamma = float(virtual - previous)
+    ordered = np.partition(flat, sorted({0, n - 1, previous % n, following % n}))
+    if np.isnan(ordered[-1]):
+        return float("nan")
+    low, high = ordered[previous], ordered[following]
+    step = high - low
+    # numpy's _lerp: from the nearer end.
+    return float(high - step * (1 - gamma) if gamma >= 0.5 else low + step * gamma)
+
 
 #: The Gaussian's kernel reaches this many standard deviations either side (scipy's default).
 GAUSSIAN_TRUNCATE = 4.0
@@ -67,7 +146,7 @@ def _range_reduce(table: list[FloatArray], start: IntArray, stop: IntArray,
     level = np.where((1 << (level + 1)) <= length, level + 1, level)
     level = np.where((1 << level) > length, level - 1, level)
     out = np.empty(start.size)
-    for k in np.unique(level):
+    for k in sorted_unique(level):
         rows = level == k
         row = table[int(k)]
         out[rows] = reduce(row[start[rows]], row[stop[rows] - (1 << int(k))])

@@ -40,6 +40,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.capture.euler import EulerError, rotation_angles_between, rotation_steps
+from engine.signal import percentile
 
 #: Degrees a joint may move (geodesic, from frame 0) within the calibration hold.
 HOLD_TOLERANCE = 3.0
@@ -123,7 +124,7 @@ def leading_calibration_frames(angles: npt.ArrayLike, orders: Sequence[str], fps
     if rest.size < MIN_REST_STEPS or jump < MIN_JUMP:
         return NO_CALIBRATION
     after = rest[: max(1, round(ISOLATION_SECONDS * fps))]
-    high = max(float(np.percentile(rest, REST_PERCENTILE)), float(after.max()))
+    high = max(percentile(rest, REST_PERCENTILE), float(after.max()))
     if jump < JUMP_RATIO * high:
         return NO_CALIBRATION
     return Calibration(k, jump, int(steps[k - 1].argmax()))

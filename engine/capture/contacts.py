@@ -77,6 +77,7 @@ import numpy.typing as npt
 
 from engine.errors import EmphasisError
 from engine.model.skeleton import Pose, Skeleton, forward_kinematics
+from engine.signal import median, percentile, sorted_unique
 from engine.types import BoolArray, FloatArray
 
 #: A bone (a joint's offset from its parent) is long from this fraction of the figure's size.
@@ -296,8 +297,8 @@ def _level_and_height(all_heights: FloatArray) -> tuple[float, float]:
     """Ground level (the median over frames of the lowest point's height) and body height
     (the median over frames of the figure's extent) of ``(F, P)`` heights."""
     lowest = all_heights.min(axis=1)
-    ground = float(np.median(lowest))
-    height = float(np.median(all_heights.max(axis=1) - lowest))
+    ground = median(lowest)
+    height = median(all_heights.max(axis=1) - lowest)
     return ground, height
 
 
@@ -319,11 +320,11 @@ def _limb_contacts(heights: FloatArray, speeds: FloatArray | None, points: _Poin
     touching = _any_per_limb(heights <= ground + low, owner, limbs)
     touch_of_point = touching[:, owner]
     floor = np.full(heights.shape[1], -np.inf)  # a point of a kind that never touches is never down
-    for role in np.unique(points.role):
+    for role in sorted_unique(points.role):
         column = points.role == role
         touched = heights[:, column][touch_of_point[:, column]]
         if touched.size:
-            floor[column] = float(np.percentile(touched, FLOOR_PERCENTILE))
+            floor[column] = percentile(touched, FLOOR_PERCENTILE)
     down = heights <= floor + low
     if speeds is not None:
         down &= speeds < CONTACT_SPEED_FRACTION * body_height
@@ -455,7 +456,7 @@ def _feet_of(skeleton: Skeleton, a: _Analysis) -> tuple[str, ...]:
         if not on.any():
             continue
         column = (a.points.owner == k) & a.points.is_far
-        level = {o: float(np.median(a.heights[on][:, column & (a.points.objects == o)]))
+        level = {o: median(a.heights[on][:, column & (a.points.objects == o)])
                  for o in leaves_of[limb.upper, limb.lower, limb.end]}
         names.append(min(level, key=lambda o: (level[o], o)))
     return tuple(skeleton.names[e] for e in sorted(names))

@@ -92,7 +92,7 @@ from engine.capture.key_extraction import pack_keys
 from engine.errors import EmphasisError
 from engine.model.curves import PackedCurves
 from engine.model.skeleton import Skeleton
-from engine.signal import find_peaks, gaussian_filter1d
+from engine.signal import find_peaks, gaussian_filter1d, median, sorted_unique
 from engine.types import FloatArray, IntArray
 
 #: The cap on key poses per second at density 0.
@@ -229,7 +229,7 @@ def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, ra
     higher rank, then earlier frame). The process does not depend on ``density``, which
     only says where it stops: the keys of a finer density include those of a coarser one.
     """
-    kept = np.unique(forced)
+    kept = sorted_unique(forced)
     pending = np.ones(candidates.size, dtype=bool)
     log_span = np.log(MAX_RATE / MIN_RATE)
     while pending.any():
@@ -282,8 +282,8 @@ def contact_events(contacts: npt.ArrayLike) -> tuple[IntArray, IntArray]:
         footfalls.append(starts[starts > 0])
         lift_offs.append(ends[ends < n - 1] + 1)
     empty = np.zeros(0, dtype=np.intp)
-    return (np.unique(np.concatenate([empty, *footfalls])).astype(np.intp),
-            np.unique(np.concatenate([empty, *lift_offs])).astype(np.intp))
+    return (sorted_unique(np.concatenate([empty, *footfalls])).astype(np.intp),
+            sorted_unique(np.concatenate([empty, *lift_offs])).astype(np.intp))
 
 
 def limb_speeds(limb_ends: npt.ArrayLike, height: float, fps: float) -> FloatArray:
@@ -317,7 +317,7 @@ def body_height(positions: npt.ArrayLike) -> float:
     p = np.asarray(positions, dtype=np.float64)
     if p.shape[1] == 0:
         return 0.0
-    return float(np.median(np.ptp(p, axis=1).max(axis=1)))
+    return median(np.ptp(p, axis=1).max(axis=1))
 
 
 def key_pose_frames(

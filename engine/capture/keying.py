@@ -45,6 +45,7 @@ from engine.model.loops import dense_loop_kind
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.planting import Interval, intervals_from_mask
 from engine.model.skeleton import AXES, Pose, Skeleton, forward_kinematics
+from engine.signal import sorted_unique
 from engine.types import BoolArray, FloatArray
 
 #: Where a channel's capture spans at most this many degrees over consecutive key
@@ -200,7 +201,7 @@ def _wrapped_key_poses(joints: FloatArray, flat: FloatArray, fps: float, density
     found = key_pose_frames(wrapped_joints, wrapped_flat, fps, density, 0, contacts=wrapped_contacts,
                             limb_ends=wrapped_ends) - half
     inside = found[(found > 0) & (found < f - 1)]
-    return np.unique(np.concatenate([[0, f - 1], inside])).astype(np.intp)
+    return sorted_unique(np.concatenate([[0, f - 1], inside])).astype(np.intp)
 
 
 def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey, FloatArray],

@@ -30,6 +30,7 @@ import numpy.typing as npt
 
 from engine.types import FloatArray, IntArray
 
+
 def sorted_unique(values: npt.ArrayLike) -> IntArray:
     """The sorted distinct values of an integer array, flattened: ``np.unique(values)``
     (same values and dtype), without ``np.unique``'s check for masked arrays, whose first

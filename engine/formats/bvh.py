@@ -64,6 +64,7 @@ from engine.capture.euler import (
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec, parse_keys_mode, unwrap_degrees
 from engine.capture.keying import key_capture
 from engine.errors import BakeError, EmphasisError, MotionFileError, quoted
+from engine.formats.bvh_numbers import fast_frame_values
 from engine.formats.files import MAX_BVH_BYTES, escaped, read_input_bytes, write_atomic
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES, Segment, Skeleton, SkeletonObject
@@ -355,9 +356,14 @@ def _parse_frames(block: str, base: int, frames: int, columns: int, frames_line:
     """``(frames, columns)`` values from the data lines (fast path: one numpy parse).
 
     ``block`` is the text after the ``Frame Time`` line, whose first line is line
-    ``base + 1`` of the file. Only when the fast parse fails or disagrees with the
-    header is the block walked line by line, to name the first problem exactly.
+    ``base + 1`` of the file. The common form of the numbers is read by
+    :func:`engine.formats.bvh_numbers.fast_frame_values` (the same bits); any other by
+    numpy's ``loadtxt``. Only when that fails or disagrees with the header is the block
+    walked line by line, to name the first problem exactly.
     """
+    fast = fast_frame_values(block, frames, columns, MAX_MAGNITUDE)
+    if fast is not None:
+        return fast
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")

@@ -126,12 +126,21 @@ def parse_keys_mode(text: str) -> KeySpec:
 def unwrap_degrees(values: npt.ArrayLike) -> FloatArray:
     """Unwrap angle series along the last axis: no jump larger than 180 degrees between frames.
 
-    Returns a new array; the first value of each series is kept.
+    Returns a new array; the first value of each series is kept. The same numbers as
+    ``np.unwrap(values, period=360.0, axis=-1)``, which runs only on the series that jump
+    somewhere (most captures' channels never do: theirs are numpy's ``series + 0.0``).
     """
     v = np.asarray(values, dtype=np.float64)
     if v.shape[-1] < 2:
         return v.copy()
-    return np.unwrap(v, period=360.0, axis=-1)
+    rows = v.reshape(-1, v.shape[-1])
+    # np.unwrap corrects only where a step is not below half a turn (NaN steps included).
+    jumps = (~(np.abs(np.diff(rows, axis=-1)) < 180.0)).any(axis=-1)
+    out = rows.copy()
+    out[:, 1:] += 0.0  # np.unwrap's zero correction: -0.0 becomes 0.0 as there
+    if jumps.any():
+        out[jumps] = np.unwrap(rows[jumps], period=360.0, axis=-1)
+    return out.reshape(v.shape)
 
 
 def pack_keys(frames: FloatArray, mask: BoolArray, key_values: FloatArray) -> PackedCurves:

@@ -60,3 +60,18 @@ def test_they_do_not_import_numpy_ma() -> None:
             "print('numpy.ma' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_unwrap_degrees_is_numpys_unwrap_bit_for_bit(seed: int) -> None:
+    from engine.capture.key_extraction import unwrap_degrees
+
+    rng = np.random.default_rng(seed)
+    smooth = np.cumsum(rng.normal(scale=3.0, size=(6, 50)), axis=1)
+    wrapped = (smooth + 180.0) % 360.0 - 180.0  # some rows jump at the wrap
+    wrapped[0] = np.where(np.arange(50) % 2, -0.0, 0.0)  # signed zeros, no jump
+    wrapped[1, 10] = np.nan
+    for values in (wrapped, wrapped[2:4], wrapped.reshape(2, 3, 50), wrapped[:, :1], smooth):
+        got, want = unwrap_degrees(values), np.unwrap(values, period=360.0, axis=-1)
+        assert got.shape == want.shape
+        assert np.array_equal(got.view(np.int64), want.view(np.int64))

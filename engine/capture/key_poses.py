@@ -317,7 +317,10 @@ def body_height(positions: npt.ArrayLike) -> float:
     p = np.asarray(positions, dtype=np.float64)
     if p.shape[1] == 0:
         return 0.0
-    return median(np.ptp(p, axis=1).max(axis=1))
+    # np.ptp(p, axis=1), joint-major: numpy reduces a leading axis several times faster.
+    joint_major = np.ascontiguousarray(p.transpose(1, 0, 2))
+    extent = joint_major.max(axis=0) - joint_major.min(axis=0)
+    return median(extent.max(axis=1))
 
 
 def key_pose_frames(

@@ -29,15 +29,10 @@ MAX_DIGITS = 15
 CHUNK_BYTES = 1 << 20
 
 _BAD, _DIGIT, _DOT, _MINUS, _PLUS, _BLANK, _NEWLINE = range(7)
-_KIND = np.zeros(256, dtype=np.uint8)
-_KIND[ord("0"): ord("9") + 1] = _DIGIT
-_KIND[ord(".")] = _DOT
-_KIND[ord("-")] = _MINUS
-_KIND[ord("+")] = _PLUS
-_KIND[ord(" ")] = _BLANK
-_KIND[ord("\t")] = _BLANK
-_KIND[ord("\n")] = _NEWLINE
-_KIND.setflags(write=False)
+#: Each byte's kind, as a bytes.translate table (one C pass over the text).
+_OTHER_KINDS = {".": _DOT, "-": _MINUS, "+": _PLUS, " ": _BLANK, "\t": _BLANK, "\n": _NEWLINE}
+_KIND = bytes(_DIGIT if 48 <= c <= 57 else _OTHER_KINDS.get(chr(c), _BAD) for c in range(256))
+_SIGNS = (bytes([_MINUS]), bytes([_PLUS]))
 #: 10**k, exact in a float64 for every k here.
 _POWERS_FLOAT = np.array([float(10**k) for k in range(MAX_DIGITS + 1)])
 _POWERS_FLOAT.setflags(write=False)
@@ -89,12 +84,12 @@ def fast_frame_values(block: str, frames: int, columns: int, limit: float) -> Fl
 
 def _chunk_values(chunk: bytes, columns: int, limit: float) -> FloatArray | None:
     """The numbers of whole lines ``chunk`` in order, or None (see :func:`fast_frame_values`)."""
-    raw = np.frombuffer(chunk, dtype=np.uint8)
-    kind = _KIND.take(raw)
-    if not kind.all():  # a byte outside the common form (_BAD is 0)
+    kinds = chunk.translate(_KIND)
+    if kinds.find(_BAD) >= 0:  # a byte outside the common form
         return None
+    kind = np.frombuffer(kinds, dtype=np.uint8)
     filled = kind < _BLANK
-    edge = np.empty(raw.size + 1, dtype=bool)  # a number starts or ends before each position
+    edge = np.empty(kind.size + 1, dtype=bool)  # a number starts or ends before each position
     edge[0] = filled[0]
     edge[-1] = filled[-1]
     np.not_equal(filled[1:], filled[:-1], out=edge[1:-1])
@@ -116,12 +111,15 @@ def _chunk_values(chunk: bytes, columns: int, limit: float) -> FloatArray | None
     signed = minus | (first == _PLUS)
     # A sign only as a number's first character, at most one point per number, 1 to
     # MAX_DIGITS digits: each number is [+-]?(digits[.digits?] | .digits).
-    if np.count_nonzero((kind == _MINUS) | (kind == _PLUS)) != np.count_nonzero(signed):
+    if kinds.count(_SIGNS[0]) + kinds.count(_SIGNS[1]) != np.count_nonzero(signed):
         return None
     dots = np.flatnonzero(kind == _DOT)
-    owner = np.searchsorted(starts, dots, side="right") - 1
-    if owner.size > 1 and not (np.diff(owner) > 0).all():
-        return None
+    if dots.size == count and (dots > starts).all() and (dots < ends).all():
+        owner = np.arange(count)  # the usual block: one point in every number
+    else:
+        owner = np.searchsorted(starts, dots, side="right") - 1
+        if owner.size > 1 and not (np.diff(owner) > 0).all():
+            return None
     decimals = np.zeros(count, dtype=np.intp)
     decimals[owner] = ends[owner] - 1 - dots
     digits = ends - starts - signed

@@ -85,6 +85,7 @@ BAD = {
     "too few numbers": [ROW, "1 2 3"],
     "too many numbers": [ROW, ROW + " 4"],
     "two points": [ROW, "1.2.3 1 2 3 4 5 6 7 8"],
+    "two points, as many points as numbers": [ROW, "1.2.3 4 5.0 6.0 7.0 8.0 9.0 1.0 2.0"],
     "inner sign": [ROW, "1-2 1 2 3 4 5 6 7 8"],
     "double sign": [ROW, "--1 1 2 3 4 5 6 7 8"],
     "lone point": [ROW, ". 1 2 3 4 5 6 7 8"],

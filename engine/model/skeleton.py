@@ -548,6 +548,7 @@ def forward_kinematics(
     rot[:r] = local[:r]
     for start, stop, parents in kin.levels:
         np.matmul(rot.take(parents, axis=0), local[start:stop], out=rot[start:stop])
+    del local  # a long take's local rotations go before the world ones' temporaries come
     # Each child's offset in world axes, then joints accumulated down the levels.
     step = np.einsum("nfij,nfj->nfi", rot.take(kin.parent_rows, axis=0), child_rel)
     pos = np.empty((n, f, 3))

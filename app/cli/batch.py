@@ -25,12 +25,9 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import glob
 import io
 import os
-import signal
 import sys
-import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -50,6 +47,7 @@ from engine.formats.files import (
 if TYPE_CHECKING:  # the process pool is imported when a batch runs in parallel
     import multiprocessing.context
     import multiprocessing.process
+    import threading
     from concurrent.futures import Future
 
 #: ``run(args) -> status``: a command's one-file function (``args.file`` and ``args.output`` set).
@@ -85,6 +83,8 @@ def add_batch_flags(parser: argparse.ArgumentParser, formats: Sequence[str]) -> 
 
 def has_magic(word: str) -> bool:
     """Whether ``word`` is a glob pattern (``*``, ``?`` or ``[``)."""
+    import glob  # here: glob, signal and threading are a batch's, not every command's start
+
     return glob.has_magic(word)
 
 
@@ -92,6 +92,8 @@ def expand_inputs(words: Sequence[str]) -> tuple[list[str], list[tuple[str, str]
     """The inputs ``words`` name, in order without repeats, and (pattern, problem) for each
     glob that matches no file. A word that is an existing file, or no pattern, is kept as
     it is (a demo's name, or a missing file the command then reports)."""
+    import glob
+
     inputs: list[str] = []
     unmatched: list[tuple[str, str]] = []
     seen: set[str] = set()
@@ -351,6 +353,9 @@ def _run_parallel(function: OneFile, args: argparse.Namespace, jobs: Sequence[tu
     lock of this process is inherited, and no worker pays the imports (about a second)
     again."""
     import multiprocessing
+    import signal
+    import threading
+
     context: multiprocessing.context.BaseContext
     if "forkserver" in multiprocessing.get_all_start_methods():
         forkserver = multiprocessing.get_context("forkserver")
@@ -426,6 +431,8 @@ def _worker_init() -> None:
     """In each worker: Ctrl+C is the command's to handle, which then stops the workers with
     SIGTERM; and the worker dies with the process that forked it (Linux), so a killed batch
     leaves none behind (:mod:`app.cli.die_with_parent`)."""
+    import signal
+
     from app.cli.die_with_parent import die_with_parent
 
     die_with_parent()

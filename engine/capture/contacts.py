@@ -76,7 +76,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import EmphasisError
-from engine.model.skeleton import Pose, Skeleton, forward_kinematics
+from engine.model.skeleton import JointPositions, Pose, Skeleton, forward_kinematics
 from engine.signal import median, percentile, sorted_unique
 from engine.types import BoolArray, FloatArray
 
@@ -147,7 +147,7 @@ def _rest_pose(skeleton: Skeleton) -> Pose:
     return forward_kinematics(skeleton, np.zeros((1, len(skeleton), 3)))
 
 
-def _extent(pose: Pose) -> FloatArray:
+def _extent(pose: Pose | JointPositions) -> FloatArray:
     points = np.concatenate([pose.joint[0], pose.far_end[0]])
     out: FloatArray = np.ptp(points, axis=0)
     return out
@@ -282,7 +282,7 @@ def _limb_points(skeleton: Skeleton, chains: Sequence[LimbChain]) -> _Points:
                    np.array(owner, dtype=np.intp), np.array(role, dtype=np.intp))
 
 
-def _positions(pose: Pose, points: _Points, first: int) -> FloatArray:
+def _positions(pose: Pose | JointPositions, points: _Points, first: int) -> FloatArray:
     joint = pose.joint[first:, points.objects]
     far = pose.far_end[first:, points.objects]
     out: FloatArray = np.where(points.is_far[None, :, None], far, joint)
@@ -346,7 +346,8 @@ class _Analysis:
     points: _Points
 
 
-def _analyse(skeleton: Skeleton, pose: Pose | None, fps: float | None, start: int) -> _Analysis:
+def _analyse(skeleton: Skeleton, pose: Pose | JointPositions | None, fps: float | None,
+             start: int) -> _Analysis:
     """The up axis, body height, limbs and their contacts over the frames from ``start``."""
     if pose is None or pose.joint.shape[0] <= start:
         pose, start = _rest_pose(skeleton), 0
@@ -400,7 +401,7 @@ def _hanging_axis(direction: FloatArray | None) -> tuple[int, float]:
     return axis, -float(np.sign(down[axis]))
 
 
-def figure(skeleton: Skeleton, pose: Pose | None = None, fps: float | None = None,
+def figure(skeleton: Skeleton, pose: Pose | JointPositions | None = None, fps: float | None = None,
            start: int = 0) -> Figure:
     """The up axis and body height of the figure in motion (see the module notes).
 
@@ -424,7 +425,8 @@ def figure(skeleton: Skeleton, pose: Pose | None = None, fps: float | None = Non
     return _analyse(skeleton, pose, fps, start).figure
 
 
-def foot_effectors(skeleton: Skeleton, pose: Pose | None = None, fps: float | None = None,
+def foot_effectors(skeleton: Skeleton, pose: Pose | JointPositions | None = None,
+                   fps: float | None = None,
                    start: int = 0) -> tuple[str, ...]:
     """The effectors of the limbs that touch the ground in ``pose`` (see the module notes).
 
@@ -510,7 +512,7 @@ def clean_contacts(contacts: npt.ArrayLike, gap_frames: int, min_frames: int) ->
 def detect_contacts(
     skeleton: Skeleton,
     chains: Sequence[LimbChain],
-    pose: Pose,
+    pose: Pose | JointPositions,
     fps: float,
     start: int = 0,
 ) -> BoolArray:
@@ -549,7 +551,8 @@ def detect_contacts(
     return _contacts_of(skeleton, chains, pose, fps, first, _analyse(skeleton, pose, fps, first))
 
 
-def _contacts_of(skeleton: Skeleton, chains: Sequence[LimbChain], pose: Pose, fps: float, first: int,
+def _contacts_of(skeleton: Skeleton, chains: Sequence[LimbChain], pose: Pose | JointPositions, fps: float,
+                 first: int,
                  analysis: _Analysis) -> BoolArray:
     """:func:`detect_contacts` (its checks passed) from the analysis of ``pose`` from ``first``."""
     out = np.zeros((pose.joint.shape[0], len(chains)), dtype=bool)
@@ -560,7 +563,7 @@ def _contacts_of(skeleton: Skeleton, chains: Sequence[LimbChain], pose: Pose, fp
     return out
 
 
-def feet_and_contacts(skeleton: Skeleton, pose: Pose, fps: float, start: int = 0
+def feet_and_contacts(skeleton: Skeleton, pose: Pose | JointPositions, fps: float, start: int = 0
                       ) -> tuple[tuple[str, ...], BoolArray]:
     """:func:`foot_effectors` and their :func:`detect_contacts` (the chains of
     :func:`limb_chain`) on ``pose``: the same values, the figure analysed once.

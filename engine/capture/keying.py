@@ -44,7 +44,7 @@ from engine.model.curves import Channel, IntArray, PackedCurves
 from engine.model.loops import dense_loop_kind
 from engine.model.motion import Capture, ChannelKey, Motion
 from engine.model.planting import Interval, intervals_from_mask
-from engine.model.skeleton import AXES, Pose, Skeleton, forward_kinematics
+from engine.model.skeleton import AXES, JointPositions, Pose, Skeleton, forward_kinematics, joint_positions
 from engine.signal import sorted_unique
 from engine.types import BoolArray, FloatArray
 
@@ -206,7 +206,7 @@ def _wrapped_key_poses(joints: FloatArray, flat: FloatArray, fps: float, density
 
 def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey, FloatArray],
           translations: Mapping[ChannelKey, FloatArray], fps: float, spec: KeySpec, first: int,
-          contacts: BoolArray, pose: Pose | None = None, loop: bool = False
+          contacts: BoolArray, pose: Pose | JointPositions | None = None, loop: bool = False
           ) -> tuple[dict[ChannelKey, Channel], dict[ChannelKey, Channel]]:
     """Keys of every channel from frame ``first`` on (see the module notes, step 4).
 
@@ -250,13 +250,14 @@ def _keys(skeleton: Skeleton, frames: FloatArray, rotations: Mapping[ChannelKey,
 
 
 def _pose(skeleton: Skeleton, rotations: Mapping[ChannelKey, FloatArray],
-          translations: Mapping[ChannelKey, FloatArray], frames: int) -> Pose:
-    """The capture's pose at every frame, from the cleaned angles."""
-    return forward_kinematics(skeleton, _angles(skeleton, rotations, frames),
-                              _translations(skeleton, translations, frames))
+          translations: Mapping[ChannelKey, FloatArray], frames: int) -> JointPositions:
+    """The capture's joints and far ends at every frame, from the cleaned angles (its
+    analysis needs no rotations: :func:`~engine.model.skeleton.joint_positions`)."""
+    return joint_positions(skeleton, _angles(skeleton, rotations, frames),
+                           _translations(skeleton, translations, frames))
 
 
-def _contact_mask(skeleton: Skeleton, pose: Pose, fps: float, first: int
+def _contact_mask(skeleton: Skeleton, pose: JointPositions, fps: float, first: int
                   ) -> tuple[tuple[str, ...], BoolArray]:
     """The feet and their ``(F, E)`` contacts on ``pose`` (step 3)."""
     # From the motion: the limbs that touch (foot_effectors) and when (detect_contacts), one analysis.

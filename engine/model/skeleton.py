@@ -515,6 +515,44 @@ def forward_kinematics(
     product), so the Python work is per level of the tree, not per object. The
     inputs are not modified.
     """
+    kin, rot, pos, far, sizes = _world_depth_order(skeleton, angles, translation, size, axis_scale)
+    return Pose(
+        _to_skeleton_order(kin, rot),
+        _to_skeleton_order(kin, pos),
+        _to_skeleton_order(kin, far),
+        sizes,
+    )
+
+
+@dataclass(frozen=True)
+class JointPositions:
+    """World joint positions and segment far ends of ``F`` frames, ``(F, N, 3)`` each: the
+    :attr:`Pose.joint` and :attr:`Pose.far_end` of :func:`forward_kinematics`, without its
+    rotations (a long capture's analysis needs only these)."""
+
+    joint: FloatArray
+    far_end: FloatArray
+
+
+def joint_positions(skeleton: Skeleton, angles: npt.ArrayLike,
+                    translation: npt.ArrayLike | None = None) -> JointPositions:
+    """:func:`forward_kinematics`'s joints and far ends (the same numbers), without building its
+    ``(F, N, 3, 3)`` rotations in skeleton order: a six-minute take's analysis saves about
+    100 MB and the copy.
+
+    Parameters are those of :func:`forward_kinematics` (no shape emphasis, no axis scales);
+    the inputs are not modified.
+    """
+    kin, rot, pos, far, _sizes = _world_depth_order(skeleton, angles, translation, None, None)
+    del rot  # before the copies below: a long take's rotations are its largest array
+    return JointPositions(_to_skeleton_order(kin, pos), _to_skeleton_order(kin, far))
+
+
+def _world_depth_order(skeleton: Skeleton, angles: npt.ArrayLike, translation: npt.ArrayLike | None,
+                       size: npt.ArrayLike | None, axis_scale: npt.ArrayLike | None
+                       ) -> tuple[_Kinematics, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """:func:`forward_kinematics`'s work: the kinematics, then the world rotations, joints and
+    far ends object-major in depth order, and the sizes ``(F, N)``."""
     ang = np.asarray(angles, dtype=np.float64)
     if ang.ndim != 3 or ang.shape[1:] != (len(skeleton), 3):
         raise ValueError(f"angles must be (F, {len(skeleton)}, 3), got {ang.shape}")
@@ -559,12 +597,7 @@ def forward_kinematics(
     if sizes_d is not None:
         far *= sizes_d[..., None]
     far += pos
-    return Pose(
-        _to_skeleton_order(kin, rot),
-        _to_skeleton_order(kin, pos),
-        _to_skeleton_order(kin, far),
-        sizes,
-    )
+    return kin, rot, pos, far, sizes
 
 
 def interior_angles(skeleton: Skeleton, pose: Pose) -> FloatArray:

@@ -15,7 +15,7 @@ from app.cli.common import CliError, add_keys_flag, add_rate_flags, load_input
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, ROTATION_TOLERANCE, parse_keys_mode
 from engine.errors import BakeError, EmphasisError
 from engine.formats.files import check_output, escaped
-from engine.formats.motion_json import save_motion_json
+from engine.formats.motion_stream import write_motion_file
 from engine.model.motion import Motion
 
 if TYPE_CHECKING:  # the glTF writers and the emphasis are imported by export, which uses them
@@ -87,7 +87,7 @@ def run_import(args: argparse.Namespace) -> int:
     target = _check_output(args.output, ".json", args.file)
     motion = load_with_keys(args.file, args)
     try:
-        save_motion_json(motion, target)
+        write_motion_file(motion, target)
     except OSError as exc:
         raise CliError(f"{target}: cannot write: {exc.strerror or exc}") from None
     except EmphasisError as exc:  # a number the reader would refuse

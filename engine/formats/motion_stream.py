@@ -21,7 +21,9 @@ from __future__ import annotations
 
 import base64
 import json
+import os
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,8 +34,10 @@ from engine.formats.capture_json import (
     baseline_key_pairs,
     capture_to_document,
 )
+from engine.formats.files import write_atomic
 from engine.formats.motion_json import (
     PIECE_ITEMS,
+    check_writable,
     document_head,
     document_tail,
     document_version,
@@ -201,5 +205,38 @@ def motion_file_chunks(
             yield part
 
 
+def write_motion_file(motion: Motion, path: str | os.PathLike[str], name: str | None = None,
+                      description: str | None = None) -> None:
+    """:func:`engine.formats.motion_json.save_motion_json`'s file, the same bytes, written
+    chunk by chunk (:func:`motion_file_chunks`) instead of from one text: a six-minute
+    capture's file is neither built whole as a string nor encoded again (about half the
+    time, and its size less memory); the command line's ``emphasis import`` writes with it.
+
+    Parameters
+    ----------
+    motion
+        The motion to save (not modified).
+    path
+        The ``.json`` file to write, atomically (temporary file, then rename:
+        :func:`engine.formats.files.write_atomic`).
+    name, description
+        As for :func:`engine.formats.motion_json.motion_to_document`.
+
+    Raises
+    ------
+    EmphasisError
+        For a number a motion file cannot hold (:func:`~engine.formats.motion_json.check_writable`),
+        before anything is written.
+    """
+    check_writable(motion)
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "wb") as out:
+            for chunk in motion_file_chunks(motion, name, description):
+                out.write(chunk)
+
+    write_atomic(path, write)
+
+
 __all__ = ["BINARY_CAPTURE_VERSION", "BINARY_STEP_BYTES", "CaptureSection", "motion_file_chunks",
-           "motion_file_parts"]
+           "motion_file_parts", "write_motion_file"]

@@ -10,6 +10,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from app.cli.allocator import keep_freed_memory
 from app.cli.batch import add_batch_flags, batched
 from app.cli.common import CliError, add_keys_flag, add_rate_flags, load_input
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, ROTATION_TOLERANCE, parse_keys_mode
@@ -85,6 +86,7 @@ def run_import(args: argparse.Namespace) -> int:
     if Path(args.file).suffix.lower() not in (".bvh", ".gltf", ".glb"):
         raise CliError(f"{args.file}: import reads BVH (.bvh) and glTF (.gltf, .glb) files")
     target = _check_output(args.output, ".json", args.file)
+    keep_freed_memory()  # the capture's arrays come and go: their pages are reused
     motion = load_with_keys(args.file, args)
     try:
         write_motion_file(motion, target)

@@ -26,7 +26,7 @@ from engine.types import FloatArray, IntArray
 #: The most digits a number may have here: below 2**53, so its integer is exact in a float64.
 MAX_DIGITS = 15
 #: Bytes of text parsed per step (whole lines): keeps the temporaries small and in cache.
-CHUNK_BYTES = 1 << 20
+CHUNK_BYTES = 1 << 18
 
 _BAD, _DIGIT, _DOT, _MINUS, _PLUS, _BLANK, _NEWLINE = range(7)
 #: Each byte's kind, as a bytes.translate table (one C pass over the text).

@@ -218,9 +218,13 @@ def _holds(raw: FloatArray, speed: FloatArray, fps: float) -> tuple[IntArray, In
     return starts, ends
 
 
-def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, rate_factors: FloatArray,
-            forced: IntArray, fps: float, density: float) -> IntArray:
+def select_candidates(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray,
+                      rate_factors: FloatArray, forced: IntArray, fps: float, density: float) -> IntArray:
     """Step 5: raise the density from 0 to ``density``, adding candidates as they qualify.
+
+    ``candidates`` are frames (``(C,)`` integers, any order, repeats allowed) with their
+    ``admitted_at`` densities, ``ranks`` and ``rate_factors`` (``(C,)`` each); ``forced``
+    the frames always kept (at least one); none is modified. Returns the sorted kept frames.
 
     A candidate qualifies at the least density at which it is admitted
     (``admitted_at``) and is at least ``1 / min(MAX_RATE, factor * max_rate)`` seconds
@@ -230,10 +234,10 @@ def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, ra
     only says where it stops: the keys of a finer density include those of a coarser one.
     """
     kept = sorted_unique(forced)
-    pending = np.ones(candidates.size, dtype=bool)
     log_span = np.log(MAX_RATE / MIN_RATE)
-    while pending.any():
-        rows = np.flatnonzero(pending)
+
+    def qualifying(rows: IntArray) -> FloatArray:
+        """The density at which each candidate of ``rows`` qualifies, given ``kept``."""
         frames = candidates[rows]
         at = np.searchsorted(kept, frames)
         left = kept[np.clip(at - 1, 0, kept.size - 1)]
@@ -247,12 +251,36 @@ def _select(candidates: IntArray, admitted_at: FloatArray, ranks: FloatArray, ra
         spacing_density = np.log(np.maximum(needed, MIN_RATE) / MIN_RATE) / log_span
         spaced_at = np.where((rate <= MAX_RATE * (1 + 1e-12)) & (needed <= MAX_RATE * (1 + 1e-12)),
                              spacing_density, np.inf)
-        when = np.maximum(admitted_at[rows], spaced_at)
-        best = int(np.lexsort((frames, -ranks[rows], when))[0])
-        if not when[best] <= density:
+        out: FloatArray = np.maximum(admitted_at[rows], spaced_at)
+        return out
+
+    # Each candidate's density, kept up to date: a key added changes only the gaps of the
+    # candidates between its neighbours, so only theirs are computed again (the same
+    # arithmetic, element by element); one NaN or a candidate taken is +inf (never first).
+    when = qualifying(np.arange(candidates.size))
+    when[np.isnan(when)] = np.inf
+    while True:
+        first = when.min() if when.size else np.inf
+        if not first <= density:
             break
-        kept = np.insert(kept, at[best], frames[best])
-        pending[rows[best]] = False
+        # The earliest (ties: higher rank, then earlier frame, then the first listed).
+        tied = np.flatnonzero(when == first)
+        if tied.size > 1:
+            tied = tied[ranks[tied] == ranks[tied].max()]
+        if tied.size > 1:
+            tied = tied[candidates[tied] == candidates[tied].min()]
+        best = int(tied[0])
+        frame = candidates[best]
+        at = int(np.searchsorted(kept, frame))
+        low = kept[at - 1] if at > 0 else candidates.min()
+        high = kept[at] if at < kept.size else candidates.max()
+        kept = np.insert(kept, at, frame)
+        when[best] = np.inf
+        near = np.flatnonzero((candidates >= low) & (candidates <= high) & (when != np.inf))
+        if near.size:
+            update = qualifying(near)
+            update[np.isnan(update)] = np.inf
+            when[near] = update
     return kept
 
 
@@ -440,7 +468,7 @@ def key_pose_frames(
     hold_rank = HOLD_RANK + np.concatenate([stops - starts, stops - starts]) / n  # longer first
     candidates = np.concatenate([hold_ends, found]).astype(np.intp)
     factors = np.concatenate([np.ones(hold_ends.size), np.where(is_beat, BEAT_RATE_FACTOR, 1.0)])
-    kept = _select(candidates, np.concatenate([np.zeros(hold_ends.size), admitted]),
+    kept = select_candidates(candidates, np.concatenate([np.zeros(hold_ends.size), admitted]),
                    np.concatenate([hold_rank, rank]), factors, np.array([0, n - 1], dtype=np.intp), fps, d)
     return (kept + first).astype(np.intp)
 

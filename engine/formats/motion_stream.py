@@ -48,6 +48,8 @@ from engine.model.curves import Channel
 from engine.model.motion import Capture, FloatArray, Motion
 from engine.model.skeleton import Skeleton, SkeletonObject
 
+#: :func:`write_motion_file`'s file buffer.
+WRITE_BUFFER_BYTES = 2**20
 #: Bytes of a dense array base64-encoded by one step (a multiple of 3, so the chunks'
 #: base64 joins to the whole array's): 384 KiB of array, 512 KiB of text.
 BINARY_STEP_BYTES = 3 * 2**17
@@ -231,7 +233,7 @@ def write_motion_file(motion: Motion, path: str | os.PathLike[str], name: str | 
     check_writable(motion)
 
     def write(tmp: Path) -> None:
-        with open(tmp, "wb") as out:
+        with open(tmp, "wb", buffering=WRITE_BUFFER_BYTES) as out:  # the many short chunks, few writes
             for chunk in motion_file_chunks(motion, name, description):
                 out.write(chunk)
 

@@ -283,9 +283,11 @@ def _limb_points(skeleton: Skeleton, chains: Sequence[LimbChain]) -> _Points:
 
 
 def _positions(pose: Pose | JointPositions, points: _Points, first: int) -> FloatArray:
-    joint = pose.joint[first:, points.objects]
-    far = pose.far_end[first:, points.objects]
-    out: FloatArray = np.where(points.is_far[None, :, None], far, joint)
+    # Each point's position gathered once, from the joints or the far ends (copies: the
+    # same numbers as choosing between both gathers).
+    out: FloatArray = pose.joint[first:, points.objects]
+    if points.is_far.any():
+        out[:, points.is_far] = pose.far_end[first:, points.objects[points.is_far]]
     return out
 
 

@@ -10,12 +10,13 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from app.cli.allocator import keep_freed_memory
 from app.cli.batch import add_batch_flags, batched
 from app.cli.common import CliError, add_keys_flag, add_rate_flags, load_input
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, ROTATION_TOLERANCE, parse_keys_mode
 from engine.errors import BakeError, EmphasisError
 from engine.formats.files import check_output, escaped
-from engine.formats.motion_json import save_motion_json
+from engine.formats.motion_stream import write_motion_file
 from engine.model.motion import Motion
 
 if TYPE_CHECKING:  # the glTF writers and the emphasis are imported by export, which uses them
@@ -85,9 +86,10 @@ def run_import(args: argparse.Namespace) -> int:
     if Path(args.file).suffix.lower() not in (".bvh", ".gltf", ".glb"):
         raise CliError(f"{args.file}: import reads BVH (.bvh) and glTF (.gltf, .glb) files")
     target = _check_output(args.output, ".json", args.file)
+    keep_freed_memory()  # the capture's arrays come and go: their pages are reused
     motion = load_with_keys(args.file, args)
     try:
-        save_motion_json(motion, target)
+        write_motion_file(motion, target)
     except OSError as exc:
         raise CliError(f"{target}: cannot write: {exc.strerror or exc}") from None
     except EmphasisError as exc:  # a number the reader would refuse

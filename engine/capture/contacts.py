@@ -76,7 +76,8 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.errors import EmphasisError
-from engine.model.skeleton import Pose, Skeleton, forward_kinematics
+from engine.model.skeleton import JointPositions, Pose, Skeleton, forward_kinematics
+from engine.signal import median, percentile, sorted_unique
 from engine.types import BoolArray, FloatArray
 
 #: A bone (a joint's offset from its parent) is long from this fraction of the figure's size.
@@ -146,7 +147,7 @@ def _rest_pose(skeleton: Skeleton) -> Pose:
     return forward_kinematics(skeleton, np.zeros((1, len(skeleton), 3)))
 
 
-def _extent(pose: Pose) -> FloatArray:
+def _extent(pose: Pose | JointPositions) -> FloatArray:
     points = np.concatenate([pose.joint[0], pose.far_end[0]])
     out: FloatArray = np.ptp(points, axis=0)
     return out
@@ -281,10 +282,12 @@ def _limb_points(skeleton: Skeleton, chains: Sequence[LimbChain]) -> _Points:
                    np.array(owner, dtype=np.intp), np.array(role, dtype=np.intp))
 
 
-def _positions(pose: Pose, points: _Points, first: int) -> FloatArray:
-    joint = pose.joint[first:, points.objects]
-    far = pose.far_end[first:, points.objects]
-    out: FloatArray = np.where(points.is_far[None, :, None], far, joint)
+def _positions(pose: Pose | JointPositions, points: _Points, first: int) -> FloatArray:
+    # Each point's position gathered once, from the joints or the far ends (copies: the
+    # same numbers as choosing between both gathers).
+    out: FloatArray = pose.joint[first:, points.objects]
+    if points.is_far.any():
+        out[:, points.is_far] = pose.far_end[first:, points.objects[points.is_far]]
     return out
 
 
@@ -296,8 +299,8 @@ def _level_and_height(all_heights: FloatArray) -> tuple[float, float]:
     """Ground level (the median over frames of the lowest point's height) and body height
     (the median over frames of the figure's extent) of ``(F, P)`` heights."""
     lowest = all_heights.min(axis=1)
-    ground = float(np.median(lowest))
-    height = float(np.median(all_heights.max(axis=1) - lowest))
+    ground = median(lowest)
+    height = median(all_heights.max(axis=1) - lowest)
     return ground, height
 
 
@@ -319,11 +322,11 @@ def _limb_contacts(heights: FloatArray, speeds: FloatArray | None, points: _Poin
     touching = _any_per_limb(heights <= ground + low, owner, limbs)
     touch_of_point = touching[:, owner]
     floor = np.full(heights.shape[1], -np.inf)  # a point of a kind that never touches is never down
-    for role in np.unique(points.role):
+    for role in sorted_unique(points.role):
         column = points.role == role
         touched = heights[:, column][touch_of_point[:, column]]
         if touched.size:
-            floor[column] = float(np.percentile(touched, FLOOR_PERCENTILE))
+            floor[column] = percentile(touched, FLOOR_PERCENTILE)
     down = heights <= floor + low
     if speeds is not None:
         down &= speeds < CONTACT_SPEED_FRACTION * body_height
@@ -345,7 +348,8 @@ class _Analysis:
     points: _Points
 
 
-def _analyse(skeleton: Skeleton, pose: Pose | None, fps: float | None, start: int) -> _Analysis:
+def _analyse(skeleton: Skeleton, pose: Pose | JointPositions | None, fps: float | None,
+             start: int) -> _Analysis:
     """The up axis, body height, limbs and their contacts over the frames from ``start``."""
     if pose is None or pose.joint.shape[0] <= start:
         pose, start = _rest_pose(skeleton), 0
@@ -399,7 +403,7 @@ def _hanging_axis(direction: FloatArray | None) -> tuple[int, float]:
     return axis, -float(np.sign(down[axis]))
 
 
-def figure(skeleton: Skeleton, pose: Pose | None = None, fps: float | None = None,
+def figure(skeleton: Skeleton, pose: Pose | JointPositions | None = None, fps: float | None = None,
            start: int = 0) -> Figure:
     """The up axis and body height of the figure in motion (see the module notes).
 
@@ -423,7 +427,8 @@ def figure(skeleton: Skeleton, pose: Pose | None = None, fps: float | None = Non
     return _analyse(skeleton, pose, fps, start).figure
 
 
-def foot_effectors(skeleton: Skeleton, pose: Pose | None = None, fps: float | None = None,
+def foot_effectors(skeleton: Skeleton, pose: Pose | JointPositions | None = None,
+                   fps: float | None = None,
                    start: int = 0) -> tuple[str, ...]:
     """The effectors of the limbs that touch the ground in ``pose`` (see the module notes).
 
@@ -455,7 +460,7 @@ def _feet_of(skeleton: Skeleton, a: _Analysis) -> tuple[str, ...]:
         if not on.any():
             continue
         column = (a.points.owner == k) & a.points.is_far
-        level = {o: float(np.median(a.heights[on][:, column & (a.points.objects == o)]))
+        level = {o: median(a.heights[on][:, column & (a.points.objects == o)])
                  for o in leaves_of[limb.upper, limb.lower, limb.end]}
         names.append(min(level, key=lambda o: (level[o], o)))
     return tuple(skeleton.names[e] for e in sorted(names))
@@ -509,7 +514,7 @@ def clean_contacts(contacts: npt.ArrayLike, gap_frames: int, min_frames: int) ->
 def detect_contacts(
     skeleton: Skeleton,
     chains: Sequence[LimbChain],
-    pose: Pose,
+    pose: Pose | JointPositions,
     fps: float,
     start: int = 0,
 ) -> BoolArray:
@@ -548,7 +553,8 @@ def detect_contacts(
     return _contacts_of(skeleton, chains, pose, fps, first, _analyse(skeleton, pose, fps, first))
 
 
-def _contacts_of(skeleton: Skeleton, chains: Sequence[LimbChain], pose: Pose, fps: float, first: int,
+def _contacts_of(skeleton: Skeleton, chains: Sequence[LimbChain], pose: Pose | JointPositions, fps: float,
+                 first: int,
                  analysis: _Analysis) -> BoolArray:
     """:func:`detect_contacts` (its checks passed) from the analysis of ``pose`` from ``first``."""
     out = np.zeros((pose.joint.shape[0], len(chains)), dtype=bool)
@@ -559,7 +565,7 @@ def _contacts_of(skeleton: Skeleton, chains: Sequence[LimbChain], pose: Pose, fp
     return out
 
 
-def feet_and_contacts(skeleton: Skeleton, pose: Pose, fps: float, start: int = 0
+def feet_and_contacts(skeleton: Skeleton, pose: Pose | JointPositions, fps: float, start: int = 0
                       ) -> tuple[tuple[str, ...], BoolArray]:
     """:func:`foot_effectors` and their :func:`detect_contacts` (the chains of
     :func:`limb_chain`) on ``pose``: the same values, the figure analysed once.

@@ -1,6 +1,8 @@
 // The user's character (app/render/character.py, app/render/figure_renderer.py): linear blend
 // skinning in the vertex stage, each vertex blending up to four joint matrices read from a
-// float texture (row joint_row holds one figure's matrices, four texels, the columns, a joint),
+// float texture (row joint_row holds one figure's matrices: three texels a joint, the first three
+// rows of its affine matrix, whose last row is 0 0 0 1; a CPU rasteriser pays for every fetch, so
+// the constant row is not fetched),
 // shaded like the boxes (hemisphere ambient, a key and a fill light) in the material's base
 // colour times its texture. Skinning here rather than in a transform-feedback pass first: on a
 // CPU rasteriser the vertex stage is compiled to vector code, while capturing its outputs is a
@@ -38,18 +40,23 @@ uniform mat4 shadow_matrix;
 out vec3 v_normal;
 #endif
 
-mat4 joint_matrix(float joint) {
-    int x = int(joint + 0.5) * 4;
-    return mat4(texelFetch(joint_matrices, ivec2(x, joint_row), 0),
-                texelFetch(joint_matrices, ivec2(x + 1, joint_row), 0),
-                texelFetch(joint_matrices, ivec2(x + 2, joint_row), 0),
-                texelFetch(joint_matrices, ivec2(x + 3, joint_row), 0));
+// Adds weight times the rows of joint's matrix to the blended rows r0, r1, r2.
+void add_joint(float joint, float weight, inout vec4 r0, inout vec4 r1, inout vec4 r2) {
+    int x = int(joint + 0.5) * 3;
+    r0 += weight * texelFetch(joint_matrices, ivec2(x, joint_row), 0);
+    r1 += weight * texelFetch(joint_matrices, ivec2(x + 1, joint_row), 0);
+    r2 += weight * texelFetch(joint_matrices, ivec2(x + 2, joint_row), 0);
 }
 
 void main() {
-    mat4 skin = in_weights.x * joint_matrix(in_joints.x) + in_weights.y * joint_matrix(in_joints.y)
-              + in_weights.z * joint_matrix(in_joints.z) + in_weights.w * joint_matrix(in_joints.w);
-    vec4 world = skin * vec4(in_position, 1.0);
+    vec4 r0 = vec4(0.0), r1 = vec4(0.0), r2 = vec4(0.0);
+    add_joint(in_joints.x, in_weights.x, r0, r1, r2);
+    add_joint(in_joints.y, in_weights.y, r0, r1, r2);
+    add_joint(in_joints.z, in_weights.z, r0, r1, r2);
+    add_joint(in_joints.w, in_weights.w, r0, r1, r2);
+    vec4 p = vec4(in_position, 1.0);
+    // w: the sum of the weights (the blended last row), as the blend of whole matrices gives.
+    vec4 world = vec4(dot(r0, p), dot(r1, p), dot(r2, p), dot(in_weights, vec4(1.0)));
 #if defined SHADOW
     vec4 clip = view_projection * (shadow_matrix * world);
     clip.z = clip.w;  // depth 1: on the far plane
@@ -60,7 +67,7 @@ void main() {
 #endif
     // Normals by the cofactor matrix (the inverse transpose up to scale): right under the
     // non-uniform scale of a volume-preserving bone.
-    mat3 m = mat3(skin);
+    mat3 m = transpose(mat3(r0.xyz, r1.xyz, r2.xyz));
     v_normal = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])) * in_normal;
     gl_Position = view_projection * world;
 #endif

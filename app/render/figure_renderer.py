@@ -338,6 +338,8 @@ class StartedRow:
 
 #: The texture unit the joint matrices are bound to (unit 0: the material's texture).
 _JOINT_TEXTURE_UNIT = 1
+#: Texels of the joint texture a joint takes: the first three rows of its affine matrix.
+_JOINT_TEXELS = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -553,17 +555,18 @@ class FigureRenderer:
         if tex is None or tex.size[1] < rows:
             if tex is not None:
                 tex.release()
-            width = 4 * self.character.joint_count
+            width = _JOINT_TEXELS * self.character.joint_count
             tex = self._joint_texture = self.ctx.texture((width, rows), 4, dtype="f4")
             tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
             self._joint_matrices = [None, None]
         return tex
 
     def _write_joints(self, row: int, matrices: FloatArray) -> None:
-        """Joint matrices ``(J, 4, 4)`` into ``row`` of the joint texture (a texel per column)."""
+        """Joint matrices ``(J, 4, 4)`` (affine) into ``row`` of the joint texture: a texel per row
+        of each, the last row (0 0 0 1) left out."""
         tex = self._joint_rows(row + 1)
-        data = np.ascontiguousarray(matrices.transpose(0, 2, 1), dtype=np.float32).tobytes()
-        tex.write(data, viewport=(0, row, 4 * matrices.shape[0], 1))
+        data = np.ascontiguousarray(matrices[:, :_JOINT_TEXELS, :], dtype=np.float32).tobytes()
+        tex.write(data, viewport=(0, row, _JOINT_TEXELS * matrices.shape[0], 1))
 
     def _release_character(self) -> None:
         for part in self._mesh_parts:

@@ -236,14 +236,35 @@ def _uniform(program: moderngl.Program, name: str) -> moderngl.Uniform:
     return member
 
 
+def _written(program: moderngl.Program) -> dict[str, object]:
+    """What :func:`_set` and :func:`_write` last gave each uniform of ``program`` (kept in the
+    program's ``extra``, so it goes with the program)."""
+    values = program.extra
+    if not isinstance(values, dict):
+        values = program.extra = {}
+    return values
+
+
 def _set(program: moderngl.Program, name: str, value: object) -> None:
-    """Set uniform ``name`` of ``program``."""
+    """Set uniform ``name`` of ``program``; nothing is sent when it already holds ``value``
+    (a frame sets the same tints, rows and colours again and again, and each write costs
+    Python and driver time). Every write to the renderer's programs goes through here or
+    :func:`_write`, so the record is never stale."""
+    values = _written(program)
+    if name in values and values[name] == value:
+        return
     _uniform(program, name).value = value
+    values[name] = value
 
 
 def _write(program: moderngl.Program, name: str, data: bytes) -> None:
-    """Write raw bytes (a matrix, column-major float32) to uniform ``name``."""
+    """Write raw bytes (a matrix, column-major float32) to uniform ``name`` (nothing is sent
+    when it already holds ``data``, see :func:`_set`)."""
+    values = _written(program)
+    if values.get(name) == data:
+        return
     _uniform(program, name).write(data)
+    values[name] = data
 
 
 def _single_frame(pose: Pose, which: str) -> None:

@@ -20,8 +20,8 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
   (:data:`REAL_CHARACTERS`: CesiumMan, textured, and the fox, untextured and double-sided),
   each at its motion's middle frame, framed as the studio frames them.
 - "studio viewport frame (in place)": the same frames into a target with its own depth buffer,
-  as the studio's window is: the renderer then draws the left panel straight into it and only
-  the right one through its offscreen panel (copied to its half).
+  as the studio's window is: the renderer then draws straight into it (right panel at the
+  corner, copied, the corner re-cleared, the left panel) instead of through its offscreen panels.
 - Every frame's CPU time (every thread of the process: llvmpipe's rasteriser threads run the
   shaders), the wall time's complement on a shared machine. The budget (< 8 ms) is stated on
   every row without MSAA; the boxes' rows, measured in the same run, are the baseline.

@@ -14,11 +14,10 @@ not (the viewport offset changes float rounding at triangle edges). Then the fra
 label is drawn in the target's top-left corner from a Pillow text texture.
 
 - Into a target with its own depth buffer and no multisampling (the studio's
-  window): the left panel straight into the target, the right one into its offscreen
-  panel and copied, see :meth:`FigureRenderer._finish_in_place`.
-  Only that half is converted between pixel formats when they differ (a window is
-  BGRX where offscreen buffers are RGBA; on a CPU rasteriser converting a half costs
-  about as much as drawing a figure).
+  window): straight into the target, see :meth:`FigureRenderer._finish_in_place`.
+  Nothing is converted between pixel formats (a window is BGRX where offscreen
+  buffers are RGBA; on a CPU rasteriser that conversion costs about as much as
+  drawing a figure).
 - Otherwise (stills and videos, multisampled): each panel into its own offscreen
   framebuffer, resolved to a texture and copied texel for texel into its half.
 
@@ -47,7 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.character import Character, detail_for, joint_matrices, skinned_points
+from app.render.character import Character, detail_for, joint_matrices, mesh_corners, skinned_points
 from app.render.gl_blit import raw_blitter, raw_flusher
 from app.render.shaders import load_program
 from app.render.text import text_image
@@ -819,16 +818,9 @@ class FigureRenderer:
         row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
         if in_place:
             assert self._raw_flush is not None
-            if not overlay:
-                # The right figure into its own panel, rasterised at that panel's lower-left corner
-                # as the left one is at the target's (see _finish_in_place); queued first, so the
-                # rasteriser works on it while the left figure is prepared.
-                key = (camera, self.floor, self.grid_spacing, self.grid_radius, self._grid_center_xz)
-                self._draw_panel(self._panel_for(1, pw, ph), [1], False, key)
-                self._raw_flush()
             fbo.use()
             fbo.viewport = (0, 0, pw, ph)
-            self._draw_figures([1, 0] if overlay else [0], overlay)
+            self._draw_figures([1, 0] if overlay else [1], overlay)
             self._raw_flush()
         if label:
             self._fitted_label(label, width, height, overlay)  # ready for finish()
@@ -868,7 +860,7 @@ class FigureRenderer:
         fbo, width, height, rects = row.fbo, row.width, row.height, row.rects
         if row.in_place:
             if not row.overlay:
-                self._finish_in_place(fbo, rects, width, height)
+                self._finish_in_place(fbo, rects, row.view_projection)
         else:
             if row.overlay or width % 2:
                 # Only an odd width leaves target pixels no panel covers (the middle column).
@@ -883,25 +875,64 @@ class FigureRenderer:
             self._blend_label(fbo, tex, m, height - m - lh, lw, lh, width, height)
         fbo.viewport = (0, 0, width, height)
 
-    def _finish_in_place(self, fbo: moderngl.Framebuffer, rects: list[tuple[int, int, int, int]], width: int,
-                         height: int) -> None:
+    def _finish_in_place(self, fbo: moderngl.Framebuffer, rects: list[tuple[int, int, int, int]],
+                         view_projection: FloatArray) -> None:
         """The second half of drawing side by side straight into ``fbo`` (single-sampled, with a
-        depth buffer): :meth:`start` drew the left figure at the target's lower-left corner and
-        the right one at the lower-left corner of its offscreen panel; the panel is copied to its
-        half.
+        depth buffer); :meth:`start` drew the right panel at the lower-left corner.
 
-        Both figures are rasterised at the same position (the lower-left corner of a surface), so
-        they are bit-identical wherever no emphasis acts. Only the right half is copied (a window
-        is often BGRX where offscreen buffers are RGBA, and on a CPU rasteriser converting a half
-        costs about as much as drawing a figure); the left half is drawn where it stays. Drawing
-        the right figure at the target's corner first instead, copying it out and restoring the
-        corner's background (a scissored clear and the floor again) cost more, and the copy
-        waited for the right figure before the left one could be prepared.
+        That panel is copied to its place; then the part of the corner the right figure
+        and its shadow covered is cleared and its floor redrawn, and the left figure is
+        drawn there. Both panels are rasterised at the same position of the same surface,
+        so they are bit-identical wherever no emphasis acts, and nothing is converted
+        between pixel formats (a window's surface is often BGRX where offscreen textures
+        are RGBA; on a CPU rasteriser that conversion costs as much as drawing a figure,
+        and so does clearing a whole panel with a scissor, hence the full clear first and
+        the partial one here).
         """
-        panel = self._panels[1]
-        assert panel is not None
+        assert self._raw_blit is not None
+        _x, _y, pw, ph = rects[0]
         x, y, _w, _h = rects[1]
-        self._place_panel(panel, fbo, x, y, width, height)
+        self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
+        fbo.use()
+        fbo.viewport = (0, 0, pw, ph)
+        covered = self._covered_pixels(1, view_projection, pw, ph)
+        if covered is not None:
+            fbo.scissor = covered
+            fbo.clear(*self.style.background, 1.0, depth=1.0, viewport=covered)
+            self._draw_floor(pw, ph)
+            # moderngl's stub types scissor as a box only; None (documented) means the whole framebuffer.
+            fbo.scissor = None  # type: ignore[assignment]
+        self._draw_figures([0], False)
+
+    def _covered_pixels(self, index: int, view_projection: FloatArray, pw: int,
+                        ph: int) -> tuple[int, int, int, int] | None:
+        """The pixels ``(x, y, w, h)`` of a ``pw`` x ``ph`` panel that figure ``index``'s boxes
+        and their shadow may have touched (a conservative rectangle, two pixels of margin);
+        the whole panel when a corner is behind the camera; None when there are no boxes.
+        The character: the convex bound of its skinned vertices (:func:`mesh_corners`)."""
+        if self.mesh_drawn:
+            joints = self._joint_matrices[index]
+            if joints is None or self.character is None:
+                return None
+            world = mesh_corners(self.character, joints[None])
+        else:
+            matrices = self._instance_matrices[index]
+            if matrices is None or matrices.shape[0] == 0:
+                return None
+            world = np.einsum("kij,cj->kci", matrices, _CUBE_CORNERS).reshape(-1, 4)
+        clip = np.concatenate([world, world @ self._shadow_matrix().T]) @ view_projection.T
+        w = clip[:, 3]
+        if not np.all(w > 1e-9) or not np.all(np.isfinite(clip)):
+            return (0, 0, pw, ph)
+        px = (clip[:, 0] / w + 1.0) * 0.5 * pw
+        py = (clip[:, 1] / w + 1.0) * 0.5 * ph
+        x0 = max(0, math.floor(float(px.min())) - 2)
+        y0 = max(0, math.floor(float(py.min())) - 2)
+        x1 = min(pw, math.ceil(float(px.max())) + 2)
+        y1 = min(ph, math.ceil(float(py.max())) + 2)
+        if x1 <= x0 or y1 <= y0:
+            return None
+        return (x0, y0, x1 - x0, y1 - y0)
 
     def _render_through_panels(self, fbo: moderngl.Framebuffer, width: int, height: int,
                                rects: list[tuple[int, int, int, int]], sources: list[list[int]],

@@ -30,8 +30,8 @@ The user's character (:meth:`FigureRenderer.set_character`, a glTF file's skinne
 is drawn instead of the boxes while :attr:`FigureRenderer.show_mesh` is on: per figure its
 vertices are skinned in the vertex stage of ``shaders/mesh.glsl`` (linear blend skinning), drawn
 as a shadow pass (from a coarse copy) and a mesh pass per material;
-per frame only the joint matrices change (64 bytes per joint and figure, one row of a
-float texture each).
+per frame only the joint matrices change (48 bytes per joint and figure, the rows of its
+affine matrix, one row of a float texture each).
 """
 
 from __future__ import annotations

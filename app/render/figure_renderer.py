@@ -46,7 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.character import Character, detail_for, joint_matrices, mesh_corners, skinned_points
+from app.render.character import Character, detail_for, joint_matrices, mesh_bound, skinned_points
 from app.render.gl_blit import raw_blitter, raw_flusher
 from app.render.shaders import load_program
 from app.render.text import text_image
@@ -909,12 +909,13 @@ class FigureRenderer:
         """The pixels ``(x, y, w, h)`` of a ``pw`` x ``ph`` panel that figure ``index``'s boxes
         and their shadow may have touched (a conservative rectangle, two pixels of margin);
         the whole panel when a corner is behind the camera; None when there are no boxes.
-        The character: the convex bound of its skinned vertices (:func:`mesh_corners`)."""
+        The character: the convex bound of its skinned vertices (:func:`mesh_bound`; the pixels
+        cleared here cost the studio's frame in proportion to their number)."""
         if self.mesh_drawn:
             joints = self._joint_matrices[index]
             if joints is None or self.character is None:
                 return None
-            world = mesh_corners(self.character, joints[None])
+            world = mesh_bound(self.character, joints[None])
         else:
             matrices = self._instance_matrices[index]
             if matrices is None or matrices.shape[0] == 0:

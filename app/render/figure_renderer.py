@@ -30,8 +30,8 @@ The user's character (:meth:`FigureRenderer.set_character`, a glTF file's skinne
 is drawn instead of the boxes while :attr:`FigureRenderer.show_mesh` is on: per figure its
 vertices are skinned in the vertex stage of ``shaders/mesh.glsl`` (linear blend skinning), drawn
 as a shadow pass (from a coarse copy) and a mesh pass per material;
-per frame only the joint matrices change (64 bytes per joint and figure, one row of a
-float texture each).
+per frame only the joint matrices change (48 bytes per joint and figure, the rows of its
+affine matrix, one row of a float texture each).
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.character import Character, detail_for, joint_matrices, mesh_corners, skinned_points
+from app.render.character import Character, detail_for, joint_matrices, mesh_bound, skinned_points
 from app.render.gl_blit import raw_blitter, raw_flusher
 from app.render.shaders import load_program
 from app.render.text import text_image
@@ -236,14 +236,35 @@ def _uniform(program: moderngl.Program, name: str) -> moderngl.Uniform:
     return member
 
 
+def _written(program: moderngl.Program) -> dict[str, object]:
+    """What :func:`_set` and :func:`_write` last gave each uniform of ``program`` (kept in the
+    program's ``extra``, so it goes with the program)."""
+    values = program.extra
+    if not isinstance(values, dict):
+        values = program.extra = {}
+    return values
+
+
 def _set(program: moderngl.Program, name: str, value: object) -> None:
-    """Set uniform ``name`` of ``program``."""
+    """Set uniform ``name`` of ``program``; nothing is sent when it already holds ``value``
+    (a frame sets the same tints, rows and colours again and again, and each write costs
+    Python and driver time). Every write to the renderer's programs goes through here or
+    :func:`_write`, so the record is never stale."""
+    values = _written(program)
+    if name in values and values[name] == value:
+        return
     _uniform(program, name).value = value
+    values[name] = value
 
 
 def _write(program: moderngl.Program, name: str, data: bytes) -> None:
-    """Write raw bytes (a matrix, column-major float32) to uniform ``name``."""
+    """Write raw bytes (a matrix, column-major float32) to uniform ``name`` (nothing is sent
+    when it already holds ``data``, see :func:`_set`)."""
+    values = _written(program)
+    if values.get(name) == data:
+        return
     _uniform(program, name).write(data)
+    values[name] = data
 
 
 def _single_frame(pose: Pose, which: str) -> None:
@@ -338,6 +359,8 @@ class StartedRow:
 
 #: The texture unit the joint matrices are bound to (unit 0: the material's texture).
 _JOINT_TEXTURE_UNIT = 1
+#: Texels of the joint texture a joint takes: the first three rows of its affine matrix.
+_JOINT_TEXELS = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -553,17 +576,18 @@ class FigureRenderer:
         if tex is None or tex.size[1] < rows:
             if tex is not None:
                 tex.release()
-            width = 4 * self.character.joint_count
+            width = _JOINT_TEXELS * self.character.joint_count
             tex = self._joint_texture = self.ctx.texture((width, rows), 4, dtype="f4")
             tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
             self._joint_matrices = [None, None]
         return tex
 
     def _write_joints(self, row: int, matrices: FloatArray) -> None:
-        """Joint matrices ``(J, 4, 4)`` into ``row`` of the joint texture (a texel per column)."""
+        """Joint matrices ``(J, 4, 4)`` (affine) into ``row`` of the joint texture: a texel per row
+        of each, the last row (0 0 0 1) left out."""
         tex = self._joint_rows(row + 1)
-        data = np.ascontiguousarray(matrices.transpose(0, 2, 1), dtype=np.float32).tobytes()
-        tex.write(data, viewport=(0, row, 4 * matrices.shape[0], 1))
+        data = np.ascontiguousarray(matrices[:, :_JOINT_TEXELS, :], dtype=np.float32).tobytes()
+        tex.write(data, viewport=(0, row, _JOINT_TEXELS * matrices.shape[0], 1))
 
     def _release_character(self) -> None:
         for part in self._mesh_parts:
@@ -885,12 +909,13 @@ class FigureRenderer:
         """The pixels ``(x, y, w, h)`` of a ``pw`` x ``ph`` panel that figure ``index``'s boxes
         and their shadow may have touched (a conservative rectangle, two pixels of margin);
         the whole panel when a corner is behind the camera; None when there are no boxes.
-        The character: the convex bound of its skinned vertices (:func:`mesh_corners`)."""
+        The character: the convex bound of its skinned vertices (:func:`mesh_bound`; the pixels
+        cleared here cost the studio's frame in proportion to their number)."""
         if self.mesh_drawn:
             joints = self._joint_matrices[index]
             if joints is None or self.character is None:
                 return None
-            world = mesh_corners(self.character, joints[None])
+            world = mesh_bound(self.character, joints[None])
         else:
             matrices = self._instance_matrices[index]
             if matrices is None or matrices.shape[0] == 0:

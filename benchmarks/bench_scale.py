@@ -413,6 +413,106 @@ def measure_stall(path: Path) -> dict[str, object]:
             "later_writes": len(per_write) - 1, "median_gap_ms": statistics.median(all_gaps) * 1e3}
 
 
+#: The file work timed by :func:`measure_io_stalls`, in this order.
+IO_STEPS = ("save", "open_bvh", "open_json", "rekey")
+
+
+def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
+    """In a process with a display: the studio on the motion file ``path`` (the six-minute
+    take), a 1 ms heartbeat, then each of :data:`IO_STEPS` through the window's own actions
+    (save to a new file, File > Open of the BVH ``bvh`` and of ``path``, Capture > Re-key);
+    per step the longest heartbeat gap while the worker ran (``*_work_ms``) and while its
+    result was applied on the GUI thread (``*_apply_ms``: the views rebuilt for the new
+    document), their durations, and whether the progress dialog showed."""
+    from PySide6.QtCore import Qt, QTimer
+
+    from app.studio import io_worker
+    from benchmarks.bench_studio import CAPTURE_SELECTED, _open_studio
+    from engine.capture.key_extraction import KeySpec
+    from engine.formats.motion_json import load_motion_json
+
+    app, window, _counter, _finish = _open_studio(load_motion_json(path), path.name, CAPTURE_SELECTED)
+    window.document.path = path.resolve()
+    ticks: list[float] = []
+    heartbeat = QTimer()
+    heartbeat.setTimerType(Qt.TimerType.PreciseTimer)
+    heartbeat.setInterval(HEARTBEAT_MS)
+    heartbeat.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    # When each task's work ended (on its worker) and whether its progress dialog showed.
+    marks: dict[str, float] = {}
+    dialogs: list[str] = []
+    real_run, real_show = io_worker.IoRunner.run, io_worker.IoRunner._show_progress
+
+    def run(self: Any, label: str, work: Any, done: Any, failed: Any, kind: str = "read") -> None:
+        def timed() -> Any:
+            try:
+                return work()
+            finally:
+                marks["worked"] = time.perf_counter()
+        real_run(self, label, timed, done, failed, kind)
+
+    def show(self: Any, task: Any, *args: Any) -> None:
+        real_show(self, task, *args)
+        if task.dialog is not None:
+            dialogs.append(task.label)
+
+    io_worker.IoRunner.run = run  # type: ignore[method-assign]
+    io_worker.IoRunner._show_progress = show  # type: ignore[method-assign]
+    errors: list[str] = []
+    window.show_error = lambda title, text: errors.append(f"{title}: {text}")
+    window.recovery.timer.stop()
+    window.recovery.timer.timeout.disconnect()  # the autosave's own stalls are measured apart
+    folder = Path(tempfile.mkdtemp(prefix="bench-scale-io-"))
+
+    def settle(seconds: float) -> None:
+        until = time.perf_counter() + seconds
+        while time.perf_counter() < until:
+            app.processEvents()
+
+    def longest_gap(start: float, end: float) -> float:
+        gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False) if b >= start and a <= end]
+        return max(gaps) * 1e3 if gaps else float("nan")
+
+    steps = {"save": lambda: window.save_to(folder / "saved.json"),
+             "open_bvh": lambda: window.open_path(bvh),
+             "open_json": lambda: window.open_path(path),
+             "rekey": lambda: window.capture_menu.rekey(KeySpec("poses", 0.6))}
+    heartbeat.start()
+    settle(0.5)
+    idle_from = time.perf_counter()
+    settle(1.0)
+    figures: dict[str, object] = {"idle_ms": longest_gap(idle_from, time.perf_counter())}
+    for name in IO_STEPS:
+        marks.clear()
+        dialogs.clear()
+        window.document.undo_stack.setClean()
+        started, cpu = time.perf_counter(), time.process_time()
+        if not steps[name]():
+            raise RuntimeError(f"{name} did not start")
+        deadline = started + 600.0
+        while window.io.busy():
+            if time.perf_counter() > deadline:
+                raise RuntimeError(f"{name} did not finish")
+            app.processEvents()
+        ended = time.perf_counter()
+        if errors:
+            raise RuntimeError(f"{name} failed: {errors[-1]}")
+        worked = marks.get("worked", ended)
+        figures[f"{name}_work_ms"] = longest_gap(started, worked)
+        figures[f"{name}_apply_ms"] = longest_gap(worked, ended)
+        figures[f"{name}_work_s"] = worked - started
+        figures[f"{name}_apply_s"] = ended - worked
+        figures[f"{name}_cpu_s"] = time.process_time() - cpu
+        figures[f"{name}_progress"] = bool(dialogs)
+        settle(0.5)
+    heartbeat.stop()
+    io_worker.IoRunner.run = real_run  # type: ignore[method-assign]
+    io_worker.IoRunner._show_progress = real_show  # type: ignore[method-assign]
+    window.document.undo_stack.setClean()
+    window.close()
+    return figures
+
+
 def measure_gestures(path: Path) -> dict[str, object]:
     """In a process with a display: the studio section's gestures and playback on ``path``."""
     from benchmarks.bench_studio import measure_motion
@@ -424,6 +524,11 @@ def measure_gestures(path: Path) -> dict[str, object]:
 
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
+    if len(args) == 3 and args[0] == "--io-stall":
+        with tempfile.TemporaryDirectory(prefix="bench-scale-recovery-") as folder:
+            os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)
+            print(json.dumps(measure_io_stalls(Path(args[1]), Path(args[2]))), flush=True)
+        return 0
     if len(args) == 2 and args[0] in ("--stall", "--gestures"):
         with tempfile.TemporaryDirectory(prefix="bench-scale-recovery-") as folder:
             os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)

@@ -12,14 +12,30 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
+import numpy as np
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
+from app.render.poses import framing_frames
 from engine.edits.selection import KeyRef, Selection
 from engine.incremental.change import MotionChange, edit_change
 from engine.incremental.session import EditSession
 from engine.method.emphasis import EmphasisResult
 from engine.model.motion import Motion
+
+
+def prepared_session(motion: Motion) -> EditSession:
+    """An :class:`EditSession` holding ``motion``'s emphasis and what a first sample of it
+    computes (the sample plan, a capture's planting statistics and the planting corrections
+    at the frames the viewport frames it with): made on the worker thread
+    that read the file, so the document that takes it (:meth:`Document.replace`) does not
+    compute them on the GUI thread. The session is handed over once made, never shared."""
+    session = EditSession()
+    result = session.emphasize(motion)
+    session.sample(np.array([motion.frame_range()[0]], dtype=np.float64))
+    # The frames the viewport frames the motion with: their planting corrections are kept.
+    session.sample(framing_frames(result))
+    return session
 
 
 class MotionCommand(QUndoCommand):
@@ -168,8 +184,11 @@ class Document(QObject):
         if base is not None:
             self.gesture_ended.emit()
 
-    def replace(self, motion: Motion, path: Path | None, name: str | None = None) -> None:
-        """Open another motion: clears undo history and selection, marks the document clean."""
+    def replace(self, motion: Motion, path: Path | None, name: str | None = None,
+                session: EditSession | None = None) -> None:
+        """Open another motion: clears undo history and selection, marks the document clean.
+        ``session``: one already holding ``motion``'s emphasis (:func:`prepared_session`),
+        taken instead of computing it again; another motion's is ignored."""
         self._gesture_base = None  # no gesture_ended: replaced rebuilds every view
         self.undo_stack.clear()
         self.path = path
@@ -178,7 +197,10 @@ class Document(QObject):
         self.selected_keys = frozenset()  # no key of the old motion (no signal: replaced rebuilds every view)
         self.motion = motion
         self.last_change = None
-        self.session.forget()
+        if session is not None and session.result is not None and session.result.motion is motion:
+            self.session = session
+        else:
+            self.session.forget()
         self.undo_stack.setClean()
         self.replaced.emit()
         self.edited.emit(None)

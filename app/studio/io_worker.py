@@ -21,12 +21,18 @@ import logging
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from PySide6.QtCore import QEventLoop, QObject, Qt, QTimer, Signal
 from PySide6.QtWidgets import QProgressDialog, QWidget
 
+from engine.model.motion import Motion
+
 log = logging.getLogger(__name__)
+
+#: A save writes the file's chunks joined in batches of about this many bytes.
+SAVE_BATCH_BYTES = 1 << 20
 
 #: Work that takes longer than this shows a progress dialog.
 PROGRESS_DELAY_MS = 500
@@ -143,6 +149,33 @@ class IoRunner(QObject):
             task.finished = True
             self._tasks.remove(task)
             self.finished.emit(task.kind)
+
+
+def write_motion_file(motion: Motion, path: Path, name: str | None = None) -> None:
+    """Write ``motion``'s file to ``path`` atomically, the bytes
+    :func:`engine.formats.motion_json.save_motion_json` writes, for a worker thread: made by
+    :func:`engine.formats.motion_stream.motion_file_chunks` (each chunk a short step), so no
+    single call holds the interpreter lock for long (the whole document's ``json.dumps`` and
+    the capture's base64 held it for tens of milliseconds at a time, and the window waited)."""
+    from engine.formats.files import write_atomic
+    from engine.formats.motion_json import check_writable
+    from engine.formats.motion_stream import motion_file_chunks
+
+    check_writable(motion)
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "wb") as out:
+            batch: list[bytes] = []
+            size = 0
+            for chunk in motion_file_chunks(motion, name):
+                batch.append(chunk)
+                size += len(chunk)
+                if size >= SAVE_BATCH_BYTES:
+                    out.write(b"".join(batch))
+                    batch, size = [], 0
+            out.write(b"".join(batch))
+
+    write_atomic(path, write)
 
 
 def io_runner(window: Any) -> IoRunner:

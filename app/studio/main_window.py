@@ -34,11 +34,12 @@ from PySide6.QtWidgets import (
 )
 
 from app.render.camera import Camera
+from app.studio.child_read import read_motion
 from app.studio.curves.contact_strip import ContactStrip
 from app.studio.curves.curve_editor import CurveEditor
 from app.studio.curves.size_plot import SizePlot
-from app.studio.document import Document
-from app.studio.io_worker import io_runner
+from app.studio.document import Document, prepared_session
+from app.studio.io_worker import io_runner, write_motion_file
 from app.studio.layout import DEFAULT_CURVES_DOCK_SHARE, keep_curves_share, scrolling, tab_with_curves
 from app.studio.menus.capture_menu import CaptureMenu
 from app.studio.menus.navigation_menu import NavigationMenu
@@ -54,7 +55,7 @@ from app.studio.viewport.viewport import Viewport
 from engine.demos import DEFAULT_DEMO, demo_names, demo_path, load_demo
 from engine.errors import EmphasisError
 from engine.formats.io import load_motion
-from engine.formats.motion_json import save_motion_json
+from engine.incremental.session import EditSession
 from engine.method.planting import start_capture_limbs
 from engine.model.curves import Channel
 from engine.model.motion import Motion
@@ -99,6 +100,15 @@ def load_motion_file(path: Path) -> Motion:
     which imports the slower readers, BVH and glTF, only when one is read), and start a long
     capture's planting statistics on their own thread beside the rest of the opening."""
     motion = load_motion(path)
+    start_capture_limbs(motion)
+    return motion
+
+
+def read_motion_file(path: Path) -> Motion:
+    """:func:`load_motion_file` for a worker thread (File > Open): a long file is read in a
+    child process (:func:`app.studio.child_read.read_motion`), whose parser cannot hold
+    the studio's interpreter lock."""
+    motion: Motion = read_motion(path)
     start_capture_limbs(motion)
     return motion
 
@@ -608,17 +618,20 @@ class MainWindow(QMainWindow):
         path = Path(path)
         opened: list[bool] = []
 
-        def done(motion: Motion) -> None:
+        def read() -> tuple[Motion, EditSession]:
+            motion = read_motion_file(path)
+            return motion, prepared_session(motion)  # its emphasis too, off the GUI thread
+
+        def done(read: tuple[Motion, EditSession]) -> None:
             if self.maybe_save():
-                self.document.replace(motion, path.resolve(), None)
+                self.document.replace(read[0], path.resolve(), None, read[1])
                 self.add_recent(path.resolve())
                 opened.append(True)
 
         def failed(exc: BaseException) -> None:
             self.show_error("Cannot open motion", _error_text(exc, path))
 
-        runner.run(f"reading {path.name}\N{HORIZONTAL ELLIPSIS}", lambda: load_motion_file(path), done,
-                   failed)
+        runner.run(f"reading {path.name}\N{HORIZONTAL ELLIPSIS}", read, done, failed)
         if not wait:
             return True
         runner.wait("read")
@@ -683,7 +696,7 @@ class MainWindow(QMainWindow):
             self.show_error("Cannot save motion", f"{path}: {_error_text(exc, None)}")
 
         runner.run(f"saving {path.name}\N{HORIZONTAL ELLIPSIS}",
-                   lambda: save_motion_json(motion, path, name=name), done, failed, kind="save")
+                   lambda: write_motion_file(motion, path, name=name), done, failed, kind="save")
         if not wait:
             return True
         runner.wait("save")

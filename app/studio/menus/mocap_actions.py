@@ -28,6 +28,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from app.studio.child_read import read_motion
 from app.studio.io_worker import io_runner
 from app.studio.menus.window import MenuWindow
 from engine.capture.key_extraction import DEFAULT_POSE_DENSITY, ROTATION_TOLERANCE, KeySpec
@@ -35,7 +36,6 @@ from engine.errors import EmphasisError
 from engine.formats.bvh import baked_bvh_text, write_bvh_file
 from engine.formats.gltf import export_frames, write_glb
 from engine.formats.gltf_keep import KEPT_SUFFIXES, gltf_origin, write_kept_gltf
-from engine.formats.io import load_motion
 from engine.formats.motion_json import write_atomic
 from engine.model.motion import Motion
 
@@ -213,7 +213,7 @@ class MocapActions:
             self._error("Cannot import BVH", str(exc) if isinstance(exc, (EmphasisError, OSError))
                         else f"{path}: unexpected error: {exc!r}")
 
-        runner.run(f"importing {path.name}\N{HORIZONTAL ELLIPSIS}", lambda: load_motion(path, keys=str(spec)),
+        runner.run(f"importing {path.name}\N{HORIZONTAL ELLIPSIS}", lambda: read_motion(path, str(spec)),
                    done, failed)
         if not wait:
             return True

@@ -36,8 +36,8 @@ def _blocked(function: Callable[..., Any]) -> tuple[Callable[..., Any], threadin
 
 def test_open_runs_off_the_gui_thread_and_changes_the_document_when_done(  # type: ignore[no-untyped-def]
         window, qtbot, monkeypatch: pytest.MonkeyPatch) -> None:
-    held, release, threads = _blocked(main_window.load_motion_file)
-    monkeypatch.setattr(main_window, "load_motion_file", held)
+    held, release, threads = _blocked(main_window.read_motion_file)
+    monkeypatch.setattr(main_window, "read_motion_file", held)
     before = window.document.motion
     target = demo_path("punch")
     assert window.open_path(target)  # returns while the file is still being read
@@ -66,8 +66,8 @@ def test_a_failing_open_leaves_the_document(window, qtbot, tmp_path: Path) -> No
 
 def test_save_writes_atomically_off_the_gui_thread(window, qtbot, tmp_path: Path,  # type: ignore[no-untyped-def]
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
-    held, release, threads = _blocked(main_window.save_motion_json)
-    monkeypatch.setattr(main_window, "save_motion_json", held)
+    held, release, threads = _blocked(main_window.write_motion_file)
+    monkeypatch.setattr(main_window, "write_motion_file", held)
     target = tmp_path / "take.json"
     target.write_text("old", encoding="utf-8")
     window.document.apply(window.document.motion.with_settings(
@@ -96,7 +96,7 @@ def test_a_failing_save_leaves_the_old_file(window, qtbot, tmp_path: Path,  # ty
 
         write_atomic(path, write)
 
-    monkeypatch.setattr(main_window, "save_motion_json", fail_midway)
+    monkeypatch.setattr(main_window, "write_motion_file", fail_midway)
     target = tmp_path / "take.json"
     target.write_text("old", encoding="utf-8")
     window.document.apply(window.document.motion.with_settings(
@@ -111,8 +111,8 @@ def test_a_failing_save_leaves_the_old_file(window, qtbot, tmp_path: Path,  # ty
 
 def test_an_edit_during_a_save_stays_unsaved(window, qtbot, tmp_path: Path,  # type: ignore[no-untyped-def]
                                              monkeypatch: pytest.MonkeyPatch) -> None:
-    held, release, threads = _blocked(main_window.save_motion_json)
-    monkeypatch.setattr(main_window, "save_motion_json", held)
+    held, release, threads = _blocked(main_window.write_motion_file)
+    monkeypatch.setattr(main_window, "write_motion_file", held)
     document = window.document
     document.apply(document.motion.with_settings(document.motion.settings.updated(a_rate=0.3)), "edit")
     saved = document.motion
@@ -128,8 +128,8 @@ def test_an_edit_during_a_save_stays_unsaved(window, qtbot, tmp_path: Path,  # t
 
 def test_quit_during_a_save_finishes_the_save(window, qtbot, tmp_path: Path,  # type: ignore[no-untyped-def]
                                               monkeypatch: pytest.MonkeyPatch) -> None:
-    held, release, threads = _blocked(main_window.save_motion_json)
-    monkeypatch.setattr(main_window, "save_motion_json", held)
+    held, release, threads = _blocked(main_window.write_motion_file)
+    monkeypatch.setattr(main_window, "write_motion_file", held)
     asked: list[bool] = []
     window.ask_save_changes = lambda: asked.append(True) or main_window.QMessageBox.StandardButton.Cancel
     window.document.apply(window.document.motion.with_settings(
@@ -152,8 +152,8 @@ def test_bvh_import_runs_off_the_gui_thread(make_window, qtbot, cmu_bvh: Path,  
 
     window = make_window()
     actions = mocap_actions.install(window)
-    held, release, threads = _blocked(mocap_actions.load_motion)
-    monkeypatch.setattr(mocap_actions, "load_motion", held)
+    held, release, threads = _blocked(mocap_actions.read_motion)
+    monkeypatch.setattr(mocap_actions, "read_motion", held)
     before = window.document.motion
     assert actions.import_path(cmu_bvh, KeySpec("every", 20))
     qtbot.waitUntil(lambda: bool(threads))
@@ -204,7 +204,7 @@ def test_a_worker_error_of_any_kind_is_shown(window, qtbot, monkeypatch: pytest.
     def broken(_path: Path) -> None:
         raise MotionFileError("x.json", "line 1", "not valid JSON")
 
-    monkeypatch.setattr(main_window, "load_motion_file", broken)
+    monkeypatch.setattr(main_window, "read_motion_file", broken)
     before = window.document.motion
     assert window.open_path(Path("x.json"), wait=True) is False
     assert window.errors and "x.json" in window.errors[0] and window.document.motion is before

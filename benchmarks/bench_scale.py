@@ -421,9 +421,10 @@ def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
     """In a process with a display: the studio on the motion file ``path`` (the six-minute
     take), a 1 ms heartbeat, then each of :data:`IO_STEPS` through the window's own actions
     (save to a new file, File > Open of the BVH ``bvh`` and of ``path``, Capture > Re-key);
-    per step the longest heartbeat gap while the worker ran (``*_work_ms``) and while its
-    result was applied on the GUI thread (``*_apply_ms``: the views rebuilt for the new
-    document), their durations, and whether the progress dialog showed."""
+    per step the longest heartbeat gap while the worker ran (``*_work_ms``: gaps that end
+    before its result is applied) and from then until the result was applied on the GUI
+    thread (``*_apply_ms``: the views rebuilt for the new document; ``*_apply_cpu_ms`` that
+    work's thread CPU time), their durations, and whether the progress dialog showed."""
     from PySide6.QtCore import Qt, QTimer
 
     from app.studio import io_worker
@@ -438,26 +439,29 @@ def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
     heartbeat.setTimerType(Qt.TimerType.PreciseTimer)
     heartbeat.setInterval(HEARTBEAT_MS)
     heartbeat.timeout.connect(lambda: ticks.append(time.perf_counter()))
-    # When each task's work ended (on its worker) and whether its progress dialog showed.
+    # When each task's result began to be applied (on the GUI thread), that work's thread CPU
+    # time, and whether its progress dialog showed.
     marks: dict[str, float] = {}
     dialogs: list[str] = []
-    real_run, real_show = io_worker.IoRunner.run, io_worker.IoRunner._show_progress
+    real_deliver, real_show = io_worker.IoRunner._deliver, io_worker.IoRunner._show_progress
 
-    def run(self: Any, label: str, work: Any, done: Any, failed: Any, kind: str = "read") -> None:
-        def timed() -> Any:
-            try:
-                return work()
-            finally:
-                marks["worked"] = time.perf_counter()
-        real_run(self, label, timed, done, failed, kind)
+    def deliver(self: Any, task: Any, result: Any, error: Any) -> None:
+        marks.setdefault("applying", time.perf_counter())
+        cpu = time.thread_time()
+        try:
+            real_deliver(self, task, result, error)
+        finally:
+            marks["apply_cpu"] = marks.get("apply_cpu", 0.0) + time.thread_time() - cpu
 
     def show(self: Any, task: Any, *args: Any) -> None:
         real_show(self, task, *args)
         if task.dialog is not None:
             dialogs.append(task.label)
 
-    io_worker.IoRunner.run = run  # type: ignore[method-assign]
+    io_worker.IoRunner._deliver = deliver  # type: ignore[method-assign]
     io_worker.IoRunner._show_progress = show  # type: ignore[method-assign]
+    io_worker.io_runner(window)._delivered.disconnect()
+    window.io._delivered.connect(window.io._deliver)
     errors: list[str] = []
     window.show_error = lambda title, text: errors.append(f"{title}: {text}")
     window.recovery.timer.stop()
@@ -497,16 +501,18 @@ def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
         ended = time.perf_counter()
         if errors:
             raise RuntimeError(f"{name} failed: {errors[-1]}")
-        worked = marks.get("worked", ended)
-        figures[f"{name}_work_ms"] = longest_gap(started, worked)
-        figures[f"{name}_apply_ms"] = longest_gap(worked, ended)
-        figures[f"{name}_work_s"] = worked - started
-        figures[f"{name}_apply_s"] = ended - worked
+        applying = marks.get("applying", ended)
+        work_gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False) if b >= started and b <= applying]
+        figures[f"{name}_work_ms"] = max(work_gaps) * 1e3 if work_gaps else float("nan")
+        figures[f"{name}_apply_ms"] = longest_gap(applying, ended)
+        figures[f"{name}_apply_cpu_ms"] = marks.get("apply_cpu", 0.0) * 1e3
+        figures[f"{name}_work_s"] = applying - started
+        figures[f"{name}_apply_s"] = ended - applying
         figures[f"{name}_cpu_s"] = time.process_time() - cpu
         figures[f"{name}_progress"] = bool(dialogs)
         settle(0.5)
     heartbeat.stop()
-    io_worker.IoRunner.run = real_run  # type: ignore[method-assign]
+    io_worker.IoRunner._deliver = real_deliver  # type: ignore[method-assign]
     io_worker.IoRunner._show_progress = real_show  # type: ignore[method-assign]
     window.document.undo_stack.setClean()
     window.close()

@@ -29,7 +29,7 @@ import subprocess
 import sys
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, BinaryIO
+from typing import IO, Any, BinaryIO
 
 import numpy as np
 
@@ -56,7 +56,7 @@ def dump(value: object, out: BinaryIO) -> None:
     pickler = pickle.Pickler(stream, protocol=5, buffer_callback=buffers.append)
     table = copyreg.dispatch_table.copy()
     table[MappingProxyType] = _reduce_proxy
-    pickler.dispatch_table = table  # type: ignore[assignment]  # typeshed: a Mapping is enough
+    pickler.dispatch_table = table
     pickler.dump(value)
     raws = [b.raw() for b in buffers]
     out.write(_HEAD.pack(stream.tell(), len(raws)))
@@ -68,11 +68,11 @@ def dump(value: object, out: BinaryIO) -> None:
     out.flush()
 
 
-def _read_exactly(source: BinaryIO, size: int) -> Any:
+def _read_exactly(source: IO[bytes], size: int) -> Any:
     # numpy's empty, not bytearray(size): no zeroing with the lock held (its pages are touched
     # first by the read, a system call that releases the lock).
     data = np.empty(size, dtype=np.uint8)
-    view, got = memoryview(data), 0
+    view, got = memoryview(data.data), 0
     while got < size:
         n = source.readinto(view[got:])  # type: ignore[attr-defined]
         if not n:
@@ -81,7 +81,7 @@ def _read_exactly(source: BinaryIO, size: int) -> Any:
     return data
 
 
-def load(source: BinaryIO) -> Any:
+def load(source: IO[bytes]) -> Any:
     """Read one value :func:`dump` wrote to ``source``."""
     length, count = _HEAD.unpack(_read_exactly(source, _HEAD.size).tobytes())
     sizes = [_BUFFER.unpack(_read_exactly(source, _BUFFER.size).tobytes()) for _ in range(count)]
@@ -93,7 +93,7 @@ def load(source: BinaryIO) -> Any:
     return pickle.loads(body, buffers=buffers)
 
 
-def _portable(exc: BaseException) -> BaseException:
+def portable_error(exc: BaseException) -> BaseException:
     """``exc`` when it survives a pickle round trip, else an error of the same kind with its text."""
     try:
         back = pickle.loads(pickle.dumps(exc))
@@ -164,7 +164,7 @@ def main(argv: list[str] | None = None) -> int:
         motion = load_motion(args[0]) if len(args) == 1 else load_motion(args[0], keys=args[1])
         answer: tuple[str, object] = ("ok", motion)
     except Exception as exc:  # every error goes back to the studio, which shows it
-        answer = ("error", _portable(exc))
+        answer = ("error", portable_error(exc))
     # Through the module's own name, not __main__'s: the pickle names the proxy's rebuilder so.
     from app.studio import child_read
 

@@ -118,3 +118,23 @@ def test_each_edit_publishes_its_change_and_the_engine_reads_the_same_record(qtb
     assert seen[-1] is not None and seen[-1].is_from(after) and seen[-1].edited_keys() == [("waist", "x")]
     document.replace(load_demo("punch"), None)
     assert seen[-1] is None and document.last_change is None
+
+
+def test_replace_takes_a_prepared_session_of_the_same_motion_only(qtbot) -> None:  # type: ignore[no-untyped-def]
+    from app.studio.document import prepared_session
+    from engine.method.emphasis import emphasize
+
+    document = Document(load_demo("arch-and-spread"))
+    punch = load_demo("punch")
+    prepared = prepared_session(punch)
+    assert prepared.result is not None and prepared.result.motion is punch
+    document.replace(punch, None, "punch", prepared)
+    assert document.session is prepared and document.result() is prepared.result
+    fresh, kept = emphasize(punch), document.result()
+    assert fresh.keys == kept.keys
+    assert np.array_equal(fresh.emphasised.values, kept.emphasised.values)
+    # Another motion's session is not taken: the document computes its own.
+    other = Document(load_demo("arch-and-spread"))
+    walk = load_demo("arch-and-spread")
+    other.replace(walk, None, "walk", prepared_session(punch))
+    assert other.session.result is None and other.result().motion is walk

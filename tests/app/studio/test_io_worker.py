@@ -208,3 +208,38 @@ def test_a_worker_error_of_any_kind_is_shown(window, qtbot, monkeypatch: pytest.
     before = window.document.motion
     assert window.open_path(Path("x.json"), wait=True) is False
     assert window.errors and "x.json" in window.errors[0] and window.document.motion is before
+
+
+def test_the_streamed_save_writes_the_bytes_of_save_motion_json(tmp_path: Path, cmu_bvh: Path,  # type: ignore[no-untyped-def]
+                                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    from app.studio import io_worker
+    from engine.formats.io import load_motion
+    from engine.formats.motion_json import save_motion_json
+
+    monkeypatch.setattr(io_worker, "SAVE_BATCH_BYTES", 1000)  # many batches, the last one short
+    for motion, name in ((load_motion(cmu_bvh, keys="every:40"), "take"), (load_demo("punch"), None)):
+        streamed, whole = tmp_path / "streamed.json", tmp_path / "whole.json"
+        io_worker.write_motion_file(motion, streamed, name=name)
+        save_motion_json(motion, whole, name=name)
+        assert streamed.read_bytes() == whole.read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["streamed.json", "whole.json"]
+
+
+def test_a_long_open_shows_progress_and_the_new_document_keeps_the_worker_s_emphasis(  # type: ignore[no-untyped-def]
+        window, qtbot, monkeypatch: pytest.MonkeyPatch) -> None:
+    from app.studio import io_worker
+
+    monkeypatch.setattr(io_worker, "PROGRESS_DELAY_MS", 0)
+    held, release, threads = _blocked(main_window.read_motion_file)
+    monkeypatch.setattr(main_window, "read_motion_file", held)
+    assert window.open_path(demo_path("punch"))
+    qtbot.waitUntil(lambda: window.findChild(main_window.QWidget, "io_progress") is not None, timeout=10000)
+    assert window.findChild(main_window.QWidget, "io_progress").isVisible()
+    with qtbot.waitSignal(window.document.replaced, timeout=10000):
+        release.set()
+    session = window.document.session
+    assert threads[0] != threading.main_thread().name
+    # The emphasis was computed on the worker, with the motion: the document took it as it was.
+    assert session.result is not None and session.result.motion is window.document.motion
+    assert window.document.result() is session.result
+    qtbot.waitUntil(lambda: window.findChild(main_window.QWidget, "io_progress") is None, timeout=10000)

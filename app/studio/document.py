@@ -137,13 +137,17 @@ class Document(QObject):
         return self.name or "untitled"
 
     # -- editing -----------------------------------------------------------------
-    def apply(self, new_motion: Motion, label: str) -> None:
-        """Make ``new_motion`` current as one undo step called ``label`` (no-op when equal)."""
+    def apply(self, new_motion: Motion, label: str, session: EditSession | None = None) -> None:
+        """Make ``new_motion`` current as one undo step called ``label`` (no-op when equal).
+        ``session``: one already holding ``new_motion``'s emphasis (:func:`prepared_session`,
+        a re-key's worker made it), taken instead of computing it again; another's is ignored."""
         if self._gesture_base is not None:
             # An edit arriving mid-gesture (a key press during a drag) ends the gesture first.
             self.end_gesture(label)
         if new_motion is self.motion:
             return
+        if session is not None and session.result is not None and session.result.motion is new_motion:
+            self.session = session  # what the views ask for next is its result
         self.undo_stack.push(MotionCommand(self, self.motion, new_motion, label))
 
     def begin_gesture(self) -> None:

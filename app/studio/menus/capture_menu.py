@@ -30,10 +30,12 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from app.studio.document import prepared_session
 from app.studio.io_worker import io_runner
 from app.studio.menus.window import MenuWindow
 from engine.capture.key_extraction import KeySpec
 from engine.errors import EmphasisError
+from engine.incremental.session import EditSession
 from engine.method.explain import number
 from engine.model.motion import Motion
 from engine.model.planting import Hold, Planting
@@ -255,12 +257,17 @@ class CaptureMenu:
         document = self.document
 
         def start(motion: Motion) -> None:
-            def done(new: Motion) -> None:
+            def work() -> tuple[Motion, EditSession]:
+                new = rekey(motion, spec)
+                return new, prepared_session(new)  # its emphasis too, off the GUI thread
+
+            def done(keyed: tuple[Motion, EditSession]) -> None:
                 if document.motion is not motion:
                     start(document.motion)  # edited meanwhile: re-key what is there now
                     return
+                new = keyed[0]
                 self.last_spec = spec
-                document.apply(new, f"Re-key capture ({spec})")
+                document.apply(new, f"Re-key capture ({spec})", keyed[1])
                 keys = sum(len(c) for c in new.rotations.values())
                 self.window.statusBar().showMessage(f"re-keyed with {spec}: {keys} keys", 8000)
                 applied.append(True)
@@ -269,8 +276,7 @@ class CaptureMenu:
                 self.window.show_error("Cannot re-key", str(exc) if isinstance(exc, EmphasisError)
                                        else f"unexpected error: {exc!r}")
 
-            runner.run(f"re-keying with {spec}\N{HORIZONTAL ELLIPSIS}", lambda: rekey(motion, spec), done,
-                       failed)
+            runner.run(f"re-keying with {spec}\N{HORIZONTAL ELLIPSIS}", work, done, failed)
 
         start(document.motion)
         if wait:

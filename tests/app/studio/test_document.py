@@ -138,3 +138,20 @@ def test_replace_takes_a_prepared_session_of_the_same_motion_only(qtbot) -> None
     walk = load_demo("arch-and-spread")
     other.replace(walk, None, "walk", prepared_session(punch))
     assert other.session.result is None and other.result().motion is walk
+
+
+def test_apply_takes_a_prepared_session_of_the_new_motion_only(qtbot) -> None:  # type: ignore[no-untyped-def]
+    from app.studio.document import prepared_session
+
+    document = Document(load_demo("arch-and-spread"))
+    before = document.motion
+    document.result()
+    after = _moved(document, -5.0)
+    prepared = prepared_session(after)
+    document.apply(after, "re-key", prepared)
+    assert document.session is prepared and document.result() is prepared.result
+    document.undo_stack.undo()  # undo computes the motion before again, from the session's result
+    assert document.motion is before and document.result().motion is before
+    other = _moved(document, 3.0)
+    document.apply(other, "edit", prepared_session(after))  # not the new motion's: not taken
+    assert document.session is prepared and document.result().motion is other

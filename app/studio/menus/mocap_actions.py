@@ -29,6 +29,7 @@ from PySide6.QtWidgets import (
 )
 
 from app.studio.child_read import read_motion
+from app.studio.document import prepared_session
 from app.studio.io_worker import io_runner
 from app.studio.menus.window import MenuWindow
 from engine.capture.key_extraction import DEFAULT_POSE_DENSITY, ROTATION_TOLERANCE, KeySpec
@@ -37,6 +38,7 @@ from engine.formats.bvh import baked_bvh_text, write_bvh_file
 from engine.formats.gltf import export_frames, write_glb
 from engine.formats.gltf_keep import KEPT_SUFFIXES, gltf_origin, write_kept_gltf
 from engine.formats.motion_json import write_atomic
+from engine.incremental.session import EditSession
 from engine.model.motion import Motion
 
 if TYPE_CHECKING:  # gltf_actions imports this module: install() imports it when it runs
@@ -141,13 +143,14 @@ def ask_save_path(parent: QWidget, title: str, suggestion: str, pattern: str) ->
 
 
 
-def open_imported(window: MenuWindow, motion: Motion, path: Path) -> bool:
+def open_imported(window: MenuWindow, motion: Motion, path: Path, session: EditSession | None = None) -> bool:
     """Open an imported ``motion`` (already read: a file that cannot be read never asks about
     unsaved changes) as ``window``'s document, and add ``path`` to Open Recent; False when
-    the user keeps the unsaved work."""
+    the user keeps the unsaved work. ``session``: its emphasis, when the worker made it
+    (:func:`app.studio.document.prepared_session`)."""
     if not window.maybe_save():
         return False
-    window.document.replace(motion, path.resolve(), None)
+    window.document.replace(motion, path.resolve(), None, session)
     window.add_recent(path.resolve())
     return True
 
@@ -203,8 +206,13 @@ class MocapActions:
         path = Path(path)
         opened: list[bool] = []
 
-        def done(motion: Motion) -> None:
-            if open_imported(self.window, motion, path):
+        def read() -> tuple[Motion, EditSession]:
+            motion: Motion = read_motion(path, str(spec))  # a long file in a child process
+            return motion, prepared_session(motion)  # its emphasis too, off the GUI thread
+
+        def done(imported: tuple[Motion, EditSession]) -> None:
+            motion = imported[0]
+            if open_imported(self.window, motion, path, imported[1]):
                 keys = sum(len(c) for c in motion.rotations.values())
                 self._status(f"imported {path.name}: {len(motion.skeleton)} joints, {keys} keys ({spec})")
                 opened.append(True)
@@ -213,8 +221,7 @@ class MocapActions:
             self._error("Cannot import BVH", str(exc) if isinstance(exc, (EmphasisError, OSError))
                         else f"{path}: unexpected error: {exc!r}")
 
-        runner.run(f"importing {path.name}\N{HORIZONTAL ELLIPSIS}", lambda: read_motion(path, str(spec)),
-                   done, failed)
+        runner.run(f"importing {path.name}\N{HORIZONTAL ELLIPSIS}", read, done, failed)
         if not wait:
             return True
         runner.wait("read")

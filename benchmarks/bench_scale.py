@@ -18,6 +18,9 @@ median, and each stands beside its floor measured in the same run:
 - the studio's launch to first paint (``python -m app.studio.main --first-paint-exit``)
   on the default demo and on the six-minute motion file, and the studio's peak memory
   on the latter beside the capture's own arrays;
+- the longest event-loop stall during the file work on the six-minute take: Save, File >
+  Open of its BVH and of its motion file, Capture > Re-key (:func:`measure_io_stalls`), while
+  the worker runs and while its result is applied;
 - the longest event-loop stall while the crash-recovery file is written, on the
   six-minute take: a 1 ms ``QTimer`` heartbeat in the studio's event loop, the
   longest gap between its ticks that overlaps a recovery write (the first write after
@@ -47,7 +50,13 @@ from typing import Any
 
 from benchmarks.bench_studio import _Display, _environment
 from benchmarks.common import Row, median_seconds
-from benchmarks.scale_studio import capture_megabytes, memory_rows, run_module_child, stall_rows
+from benchmarks.scale_studio import (
+    capture_megabytes,
+    io_stall_rows,
+    memory_rows,
+    run_module_child,
+    stall_rows,
+)
 
 TITLE = "Production scale: a six-minute take, start-up, autosave stalls (CMU 01_01 x16)"
 COMMAND = ".venv/bin/python -m benchmarks.run bench_scale"
@@ -297,6 +306,7 @@ def run() -> list[Row]:
         _timed_process(_emphasis("import", str(take4), "-o", str(four_json)))
         lengths = {1: small_json, 4: four_json, 16: long_json}
         rows += stall_rows(lengths)
+        rows += io_stall_rows(long_json, take)
         rows += memory_rows(lengths)
         clip = _child("--gestures", str(small_json))
         six = _child("--gestures", str(long_json))

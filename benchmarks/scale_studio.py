@@ -1,4 +1,5 @@
-"""``bench_scale``'s studio rows at 1x, 4x and 16x the CMU clip: autosave stalls and memory.
+"""``bench_scale``'s studio rows at 1x, 4x and 16x the CMU clip: autosave stalls and memory,
+and the stalls of the file work (save, open, re-key) on the six-minute take.
 
 - **Autosave stalls**: ``python -m benchmarks.bench_scale --stall FILE`` (a 1 ms ``QTimer``
   heartbeat in the studio's event loop, :data:`benchmarks.bench_scale.STALL_EDITS` edits each
@@ -6,6 +7,10 @@
   the same heartbeat's longest gap with the studio idle (the machine's own scheduling delays,
   large on a loaded machine), and the longest GUI-thread CPU time of one slice of a write
   (``time.thread_time``: what the write itself costs the event loop, whatever the load).
+- **File work**: ``python -m benchmarks.bench_scale --io-stall FILE BVH`` (the same heartbeat
+  during Save, File > Open of the BVH and of the motion file, Capture > Re-key, through the
+  window's own actions): the longest gap while the worker runs, and while its result is
+  applied on the GUI thread (the views rebuilt for the new motion), beside that work's CPU.
 - **Memory**: ``python -m benchmarks.scale_studio --memory FILE`` opens the studio on the file
   as the user sees it (first paint, three objects selected), lets its event loop run until the
   background work is done, and reports the process's resident size then and its peak; the same
@@ -82,6 +87,34 @@ def stall_rows(files: dict[int, Path]) -> list[Row]:
                 f"<= {STALL_BUDGET_MS:g} ms", stall["slice_cpu_ms"] <= STALL_BUDGET_MS,
                 f"thread CPU time of the longest of {stall['slices']} slices (the writes' whole share of "
                 "the event loop; the load does not change it)"),
+        ]
+    return rows
+
+
+#: The file work of :func:`benchmarks.bench_scale.measure_io_stalls`, with its row labels.
+IO_STEP_LABELS = {"save": "Save", "open_bvh": "File > Open of the six-minute BVH",
+                  "open_json": "File > Open of the six-minute motion file",
+                  "rekey": "Capture > Re-key of the six-minute take (poses:0.6)"}
+
+
+def io_stall_rows(path: Path, bvh: Path) -> list[Row]:
+    """The file-work rows on the six-minute take (motion file ``path``, BVH ``bvh``):
+    ``python -m benchmarks.bench_scale --io-stall PATH BVH``."""
+    got = run_module_child("benchmarks.bench_scale", "--io-stall", str(path), str(bvh))
+    rows = [Row("baseline: longest heartbeat gap, studio idle (file work)", got["idle_ms"], "ms", "", None,
+                "the same 1 ms heartbeat for 1 s with nothing running")]
+    for step, label in IO_STEP_LABELS.items():
+        work, apply = got[f"{step}_work_ms"], got[f"{step}_apply_ms"]
+        shown = "yes" if got[f"{step}_progress"] else "no"
+        cpu_ms, until_s = got[f"{step}_apply_cpu_ms"], got[f"{step}_apply_s"]
+        rows += [
+            Row(f"longest event-loop stall while the worker runs: {label}", work, "ms",
+                f"<= {STALL_BUDGET_MS:g} ms", work <= STALL_BUDGET_MS,
+                f"the worker ran {got[f'{step}_work_s']:.2f} s; a 1 ms QTimer heartbeat, its longest gap "
+                f"before the result is applied; progress dialog shown: {shown}"),
+            Row(f"longest event-loop stall while the result is applied: {label}", apply, "ms", "", None,
+                f"the GUI thread's own work (the views rebuilt for the new motion): "
+                f"{cpu_ms:.0f} ms of its CPU; until done {until_s:.2f} s"),
         ]
     return rows
 

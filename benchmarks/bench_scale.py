@@ -54,6 +54,7 @@ from benchmarks.scale_studio import (
     capture_megabytes,
     io_stall_rows,
     memory_rows,
+    open_memory_rows,
     run_module_child,
     stall_rows,
 )
@@ -307,6 +308,7 @@ def run() -> list[Row]:
         lengths = {1: small_json, 4: four_json, 16: long_json}
         rows += stall_rows(lengths)
         rows += io_stall_rows(long_json, take)
+        rows += open_memory_rows({"six-minute motion file": long_json, "six-minute BVH": take})
         rows += memory_rows(lengths)
         clip = _child("--gestures", str(small_json))
         six = _child("--gestures", str(long_json))

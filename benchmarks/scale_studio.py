@@ -16,7 +16,9 @@ and the stalls of the file work (save, open, re-key) on the six-minute take.
   background work is done, and reports the process's resident size then and its peak; the same
   on the default demo (no capture) is the studio's fixed cost (the interpreter, Qt, GL, fonts).
   The take's memory is the difference, beside the capture's own arrays (its frames and dense
-  channels, float64).
+  channels, float64). ``--open-memory FILE`` opens the file through File > Open in a studio
+  on the demo instead (the reading as the window does it), and reports the peak during the
+  open and what stays.
 """
 
 from __future__ import annotations
@@ -141,6 +143,68 @@ def memory_rows(files: dict[int, Path]) -> list[Row]:
     return rows
 
 
+def open_memory_rows(files: dict[str, Path]) -> list[Row]:
+    """For each ``{label: file}``: the studio on the default demo, then File > Open of the file
+    (``python -m benchmarks.scale_studio --open-memory FILE``): its resident memory's peak
+    during the open and its growth :data:`SETTLE_S` after, beside the capture's arrays."""
+    rows: list[Row] = []
+    for label, path in files.items():
+        got = run_module_child("benchmarks.scale_studio", "--open-memory", str(path))
+        capture_mb = got["capture_mb"]
+        kept = got["kept_mb"] / capture_mb
+        rows += [
+            Row(f"File > Open of the {label}: peak memory beyond the studio's before",
+                got["peak_mb"] / capture_mb, "x the capture", "", None,
+                f"{got['peak_mb']:.0f} MB more at the peak (VmHWM, reset before the open) than the "
+                f"{got['before_mb']:.0f} MB resident on the demo before, against the capture's arrays, "
+                f"{capture_mb:.1f} MB"),
+            Row(f"File > Open of the {label}: memory kept beyond the studio's before", kept,
+                "x the capture", f"<= {MEMORY_BUDGET_RATIO:g}x", kept <= MEMORY_BUDGET_RATIO,
+                f"{got['kept_mb']:.0f} MB more resident {SETTLE_S:g} s after the open"),
+        ]
+    return rows
+
+
+def _status_mb() -> dict[str, float]:
+    with open("/proc/self/status", encoding="ascii") as f:
+        return {k: int(v.split()[0]) / 1024.0 for k, v in (ln.split(":", 1) for ln in f)
+                if k in ("VmRSS", "VmHWM")}
+
+
+def measure_open_memory(path: Path) -> dict[str, float]:
+    """In a process with a display: the studio on the default demo, then File > Open of
+    ``path`` (``open_path``, waited for); the resident megabytes before, the peak during (the
+    process's VmHWM, reset first) and the growth once the event loop has run :data:`SETTLE_S`."""
+    import gc
+
+    from benchmarks.bench_studio import _open_studio
+    from engine.demos import DEFAULT_DEMO, load_demo
+
+    app, window, _counter, _finish = _open_studio(load_demo(DEFAULT_DEMO), DEFAULT_DEMO, ())
+    errors: list[str] = []
+    window.show_error = lambda _title, text: errors.append(text)
+    gc.collect()
+    before = _status_mb()["VmRSS"]
+    with open("/proc/self/clear_refs", "w", encoding="ascii") as f:
+        f.write("5")  # VmHWM from the resident size now
+    if not window.open_path(path, wait=True):
+        raise RuntimeError(f"opening {path} failed: {errors[-1:]}")
+    deadline = time.perf_counter() + SETTLE_S
+    while time.perf_counter() < deadline:
+        app.processEvents()
+        time.sleep(0.005)
+    gc.collect()
+    after = _status_mb()
+    capture = window.document.motion.capture
+    assert capture is not None
+    arrays = [capture.frames, *capture.rotations.values(), *capture.translations.values()]
+    result = {"before_mb": before, "peak_mb": after["VmHWM"] - before, "kept_mb": after["VmRSS"] - before,
+              "capture_mb": sum(a.nbytes for a in arrays) / 2**20}
+    window.document.undo_stack.setClean()
+    window.close()
+    return result
+
+
 def _resident_mb() -> float:
     with open("/proc/self/statm", encoding="ascii") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
@@ -177,6 +241,13 @@ def measure_memory(path: Path | None) -> dict[str, float]:
 
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
+    if len(args) == 2 and args[0] == "--open-memory":
+        import tempfile
+
+        with tempfile.TemporaryDirectory(prefix="bench-scale-memory-") as folder:
+            os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)
+            print(json.dumps(measure_open_memory(Path(args[1]))), flush=True)
+        return 0
     if len(args) == 2 and args[0] == "--memory":
         import tempfile
 

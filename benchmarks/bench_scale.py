@@ -21,6 +21,9 @@ median, and each stands beside its floor measured in the same run:
 - the longest event-loop stall during the file work on the six-minute take: Save, File >
   Open of its BVH and of its motion file, Capture > Re-key (:func:`measure_io_stalls`), while
   the worker runs and while its result is applied;
+- File > Open of the six-minute motion file and of its BVH in a studio on the demo
+  (:func:`benchmarks.scale_studio.open_memory_rows`): the peak memory during the open and
+  what stays, beside the capture's arrays;
 - the longest event-loop stall while the crash-recovery file is written, on the
   six-minute take: a 1 ms ``QTimer`` heartbeat in the studio's event loop, the
   longest gap between its ticks that overlaps a recovery write (the first write after

@@ -517,15 +517,15 @@ def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
         if errors:
             raise RuntimeError(f"{name} failed: {errors[-1]}")
         applying = marks.get("applying", ended)
-        work_gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False) if b >= started and b <= applying]
-        figures[f"{name}_work_ms"] = max(work_gaps) * 1e3 if work_gaps else float("nan")
-        figures[f"{name}_apply_ms"] = longest_gap(applying, ended)
         figures[f"{name}_apply_cpu_ms"] = marks.get("apply_cpu", 0.0) * 1e3
         figures[f"{name}_work_s"] = applying - started
         figures[f"{name}_apply_s"] = ended - applying
         figures[f"{name}_cpu_s"] = time.process_time() - cpu
         figures[f"{name}_progress"] = bool(dialogs)
-        settle(0.5)
+        settle(0.5)  # the heartbeat's next tick after the apply, which closes its gap, comes first
+        work_gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False) if started <= b <= applying]
+        figures[f"{name}_work_ms"] = max(work_gaps) * 1e3 if work_gaps else float("nan")
+        figures[f"{name}_apply_ms"] = longest_gap(applying, ended)
     heartbeat.stop()
     io_worker.IoRunner._deliver = real_deliver  # type: ignore[method-assign]
     io_worker.IoRunner._show_progress = real_show  # type: ignore[method-assign]

@@ -18,6 +18,12 @@ median, and each stands beside its floor measured in the same run:
 - the studio's launch to first paint (``python -m app.studio.main --first-paint-exit``)
   on the default demo and on the six-minute motion file, and the studio's peak memory
   on the latter beside the capture's own arrays;
+- the longest event-loop stall during the file work on the six-minute take: Save, File >
+  Open of its BVH and of its motion file, Capture > Re-key (:func:`measure_io_stalls`), while
+  the worker runs and while its result is applied;
+- File > Open of the six-minute motion file and of its BVH in a studio on the demo
+  (:func:`benchmarks.scale_studio.open_memory_rows`): the peak memory during the open and
+  what stays, beside the capture's arrays;
 - the longest event-loop stall while the crash-recovery file is written, on the
   six-minute take: a 1 ms ``QTimer`` heartbeat in the studio's event loop, the
   longest gap between its ticks that overlaps a recovery write (the first write after
@@ -47,7 +53,14 @@ from typing import Any
 
 from benchmarks.bench_studio import _Display, _environment
 from benchmarks.common import Row, median_seconds
-from benchmarks.scale_studio import capture_megabytes, memory_rows, run_module_child, stall_rows
+from benchmarks.scale_studio import (
+    capture_megabytes,
+    io_stall_rows,
+    memory_rows,
+    open_memory_rows,
+    run_module_child,
+    stall_rows,
+)
 
 TITLE = "Production scale: a six-minute take, start-up, autosave stalls (CMU 01_01 x16)"
 COMMAND = ".venv/bin/python -m benchmarks.run bench_scale"
@@ -297,6 +310,8 @@ def run() -> list[Row]:
         _timed_process(_emphasis("import", str(take4), "-o", str(four_json)))
         lengths = {1: small_json, 4: four_json, 16: long_json}
         rows += stall_rows(lengths)
+        rows += io_stall_rows(long_json, take)
+        rows += open_memory_rows({"six-minute motion file": long_json, "six-minute BVH": take})
         rows += memory_rows(lengths)
         clip = _child("--gestures", str(small_json))
         six = _child("--gestures", str(long_json))
@@ -420,6 +435,112 @@ def measure_stall(path: Path) -> dict[str, object]:
             "later_writes": len(per_write) - 1, "median_gap_ms": statistics.median(all_gaps) * 1e3}
 
 
+#: The file work timed by :func:`measure_io_stalls`, in this order.
+IO_STEPS = ("save", "open_bvh", "open_json", "rekey")
+
+
+def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
+    """In a process with a display: the studio on the motion file ``path`` (the six-minute
+    take), a 1 ms heartbeat, then each of :data:`IO_STEPS` through the window's own actions
+    (save to a new file, File > Open of the BVH ``bvh`` and of ``path``, Capture > Re-key);
+    per step the longest heartbeat gap while the worker ran (``*_work_ms``: gaps that end
+    before its result is applied) and from then until the result was applied on the GUI
+    thread (``*_apply_ms``: the views rebuilt for the new document; ``*_apply_cpu_ms`` that
+    work's thread CPU time), their durations, and whether the progress dialog showed."""
+    from PySide6.QtCore import Qt, QTimer
+
+    from app.studio import io_worker
+    from benchmarks.bench_studio import CAPTURE_SELECTED, _open_studio
+    from engine.capture.key_extraction import KeySpec
+    from engine.formats.motion_json import load_motion_json
+
+    app, window, _counter, _finish = _open_studio(load_motion_json(path), path.name, CAPTURE_SELECTED)
+    window.document.path = path.resolve()
+    ticks: list[float] = []
+    heartbeat = QTimer()
+    heartbeat.setTimerType(Qt.TimerType.PreciseTimer)
+    heartbeat.setInterval(HEARTBEAT_MS)
+    heartbeat.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    # When each task's result began to be applied (on the GUI thread), that work's thread CPU
+    # time, and whether its progress dialog showed.
+    marks: dict[str, float] = {}
+    dialogs: list[str] = []
+    real_deliver, real_show = io_worker.IoRunner._deliver, io_worker.IoRunner._show_progress
+
+    def deliver(self: Any, task: Any, result: Any, error: Any) -> None:
+        marks.setdefault("applying", time.perf_counter())
+        cpu = time.thread_time()
+        try:
+            real_deliver(self, task, result, error)
+        finally:
+            marks["apply_cpu"] = marks.get("apply_cpu", 0.0) + time.thread_time() - cpu
+
+    def show(self: Any, task: Any, *args: Any) -> None:
+        real_show(self, task, *args)
+        if task.dialog is not None:
+            dialogs.append(task.label)
+
+    io_worker.IoRunner._deliver = deliver  # type: ignore[method-assign]
+    io_worker.IoRunner._show_progress = show  # type: ignore[method-assign]
+    io_worker.io_runner(window)._delivered.disconnect()
+    window.io._delivered.connect(window.io._deliver)
+    errors: list[str] = []
+    window.show_error = lambda title, text: errors.append(f"{title}: {text}")
+    window.recovery.timer.stop()
+    window.recovery.timer.timeout.disconnect()  # the autosave's own stalls are measured apart
+    folder = Path(tempfile.mkdtemp(prefix="bench-scale-io-"))
+
+    def settle(seconds: float) -> None:
+        until = time.perf_counter() + seconds
+        while time.perf_counter() < until:
+            app.processEvents()
+
+    def longest_gap(start: float, end: float) -> float:
+        gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False) if b >= start and a <= end]
+        return max(gaps) * 1e3 if gaps else float("nan")
+
+    steps = {"save": lambda: window.save_to(folder / "saved.json"),
+             "open_bvh": lambda: window.open_path(bvh),
+             "open_json": lambda: window.open_path(path),
+             "rekey": lambda: window.capture_menu.rekey(KeySpec("poses", 0.6))}
+    heartbeat.start()
+    settle(0.5)
+    idle_from = time.perf_counter()
+    settle(1.0)
+    figures: dict[str, object] = {"idle_ms": longest_gap(idle_from, time.perf_counter())}
+    for name in IO_STEPS:
+        marks.clear()
+        dialogs.clear()
+        window.document.undo_stack.setClean()
+        started, cpu = time.perf_counter(), time.process_time()
+        if not steps[name]():
+            raise RuntimeError(f"{name} did not start")
+        deadline = started + 600.0
+        while window.io.busy():
+            if time.perf_counter() > deadline:
+                raise RuntimeError(f"{name} did not finish")
+            app.processEvents()
+        ended = time.perf_counter()
+        if errors:
+            raise RuntimeError(f"{name} failed: {errors[-1]}")
+        applying = marks.get("applying", ended)
+        figures[f"{name}_apply_cpu_ms"] = marks.get("apply_cpu", 0.0) * 1e3
+        figures[f"{name}_work_s"] = applying - started
+        figures[f"{name}_apply_s"] = ended - applying
+        figures[f"{name}_cpu_s"] = time.process_time() - cpu
+        figures[f"{name}_progress"] = bool(dialogs)
+        settle(0.5)  # the heartbeat's next tick after the apply, which closes its gap, comes first
+        work_gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False) if started <= b <= applying]
+        figures[f"{name}_work_ms"] = max(work_gaps) * 1e3 if work_gaps else float("nan")
+        figures[f"{name}_apply_ms"] = longest_gap(applying, ended)
+    heartbeat.stop()
+    io_worker.IoRunner._deliver = real_deliver  # type: ignore[method-assign]
+    io_worker.IoRunner._show_progress = real_show  # type: ignore[method-assign]
+    window.document.undo_stack.setClean()
+    window.close()
+    return figures
+
+
 def measure_gestures(path: Path) -> dict[str, object]:
     """In a process with a display: the studio section's gestures and playback on ``path``."""
     from benchmarks.bench_studio import measure_motion
@@ -431,6 +552,11 @@ def measure_gestures(path: Path) -> dict[str, object]:
 
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
+    if len(args) == 3 and args[0] == "--io-stall":
+        with tempfile.TemporaryDirectory(prefix="bench-scale-recovery-") as folder:
+            os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)
+            print(json.dumps(measure_io_stalls(Path(args[1]), Path(args[2]))), flush=True)
+        return 0
     if len(args) == 2 and args[0] in ("--stall", "--gestures"):
         with tempfile.TemporaryDirectory(prefix="bench-scale-recovery-") as folder:
             os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)

@@ -1,4 +1,5 @@
-"""``bench_scale``'s studio rows at 1x, 4x and 16x the CMU clip: autosave stalls and memory.
+"""``bench_scale``'s studio rows at 1x, 4x and 16x the CMU clip: autosave stalls and memory,
+and the stalls of the file work (save, open, re-key) on the six-minute take.
 
 - **Autosave stalls**: ``python -m benchmarks.bench_scale --stall FILE`` (a 1 ms ``QTimer``
   heartbeat in the studio's event loop, :data:`benchmarks.bench_scale.STALL_EDITS` edits each
@@ -6,12 +7,18 @@
   the same heartbeat's longest gap with the studio idle (the machine's own scheduling delays,
   large on a loaded machine), and the longest GUI-thread CPU time of one slice of a write
   (``time.thread_time``: what the write itself costs the event loop, whatever the load).
+- **File work**: ``python -m benchmarks.bench_scale --io-stall FILE BVH`` (the same heartbeat
+  during Save, File > Open of the BVH and of the motion file, Capture > Re-key, through the
+  window's own actions): the longest gap while the worker runs, and while its result is
+  applied on the GUI thread (the views rebuilt for the new motion), beside that work's CPU.
 - **Memory**: ``python -m benchmarks.scale_studio --memory FILE`` opens the studio on the file
   as the user sees it (first paint, three objects selected), lets its event loop run until the
   background work is done, and reports the process's resident size then and its peak; the same
   on the default demo (no capture) is the studio's fixed cost (the interpreter, Qt, GL, fonts).
   The take's memory is the difference, beside the capture's own arrays (its frames and dense
-  channels, float64).
+  channels, float64). ``--open-memory FILE`` opens the file through File > Open in a studio
+  on the demo instead (the reading as the window does it), and reports the peak during the
+  open and what stays.
 """
 
 from __future__ import annotations
@@ -86,6 +93,34 @@ def stall_rows(files: dict[int, Path]) -> list[Row]:
     return rows
 
 
+#: The file work of :func:`benchmarks.bench_scale.measure_io_stalls`, with its row labels.
+IO_STEP_LABELS = {"save": "Save", "open_bvh": "File > Open of the six-minute BVH",
+                  "open_json": "File > Open of the six-minute motion file",
+                  "rekey": "Capture > Re-key of the six-minute take (poses:0.6)"}
+
+
+def io_stall_rows(path: Path, bvh: Path) -> list[Row]:
+    """The file-work rows on the six-minute take (motion file ``path``, BVH ``bvh``):
+    ``python -m benchmarks.bench_scale --io-stall PATH BVH``."""
+    got = run_module_child("benchmarks.bench_scale", "--io-stall", str(path), str(bvh))
+    rows = [Row("baseline: longest heartbeat gap, studio idle (file work)", got["idle_ms"], "ms", "", None,
+                "the same 1 ms heartbeat for 1 s with nothing running")]
+    for step, label in IO_STEP_LABELS.items():
+        work, apply = got[f"{step}_work_ms"], got[f"{step}_apply_ms"]
+        shown = "yes" if got[f"{step}_progress"] else "no"
+        cpu_ms, until_s = got[f"{step}_apply_cpu_ms"], got[f"{step}_apply_s"]
+        rows += [
+            Row(f"longest event-loop stall while the worker runs: {label}", work, "ms",
+                f"<= {STALL_BUDGET_MS:g} ms", work <= STALL_BUDGET_MS,
+                f"the worker ran {got[f'{step}_work_s']:.2f} s; a 1 ms QTimer heartbeat, its longest gap "
+                f"before the result is applied; progress dialog shown: {shown}"),
+            Row(f"longest event-loop stall while the result is applied: {label}", apply, "ms", "", None,
+                f"the GUI thread's own work (the views rebuilt for the new motion): "
+                f"{cpu_ms:.0f} ms of its CPU; until done {until_s:.2f} s"),
+        ]
+    return rows
+
+
 def memory_rows(files: dict[int, Path]) -> list[Row]:
     """The memory rows for each ``{repeats: motion file}``, beside the studio on the demo."""
     base = run_module_child("benchmarks.scale_studio", "--memory", "")
@@ -106,6 +141,68 @@ def memory_rows(files: dict[int, Path]) -> list[Row]:
                 f"peak {got['peak_mb']:.0f} MB (the process's ru_maxrss), {peak:.0f} MB beyond the demo's"),
         ]
     return rows
+
+
+def open_memory_rows(files: dict[str, Path]) -> list[Row]:
+    """For each ``{label: file}``: the studio on the default demo, then File > Open of the file
+    (``python -m benchmarks.scale_studio --open-memory FILE``): its resident memory's peak
+    during the open and its growth :data:`SETTLE_S` after, beside the capture's arrays."""
+    rows: list[Row] = []
+    for label, path in files.items():
+        got = run_module_child("benchmarks.scale_studio", "--open-memory", str(path))
+        capture_mb = got["capture_mb"]
+        kept = got["kept_mb"] / capture_mb
+        rows += [
+            Row(f"File > Open of the {label}: peak memory beyond the studio's before",
+                got["peak_mb"] / capture_mb, "x the capture", "", None,
+                f"{got['peak_mb']:.0f} MB more at the peak (VmHWM, reset before the open) than the "
+                f"{got['before_mb']:.0f} MB resident on the demo before, against the capture's arrays, "
+                f"{capture_mb:.1f} MB"),
+            Row(f"File > Open of the {label}: memory kept beyond the studio's before", kept,
+                "x the capture", f"<= {MEMORY_BUDGET_RATIO:g}x", kept <= MEMORY_BUDGET_RATIO,
+                f"{got['kept_mb']:.0f} MB more resident {SETTLE_S:g} s after the open"),
+        ]
+    return rows
+
+
+def _status_mb() -> dict[str, float]:
+    with open("/proc/self/status", encoding="ascii") as f:
+        return {k: int(v.split()[0]) / 1024.0 for k, v in (ln.split(":", 1) for ln in f)
+                if k in ("VmRSS", "VmHWM")}
+
+
+def measure_open_memory(path: Path) -> dict[str, float]:
+    """In a process with a display: the studio on the default demo, then File > Open of
+    ``path`` (``open_path``, waited for); the resident megabytes before, the peak during (the
+    process's VmHWM, reset first) and the growth once the event loop has run :data:`SETTLE_S`."""
+    import gc
+
+    from benchmarks.bench_studio import _open_studio
+    from engine.demos import DEFAULT_DEMO, load_demo
+
+    app, window, _counter, _finish = _open_studio(load_demo(DEFAULT_DEMO), DEFAULT_DEMO, ())
+    errors: list[str] = []
+    window.show_error = lambda _title, text: errors.append(text)
+    gc.collect()
+    before = _status_mb()["VmRSS"]
+    with open("/proc/self/clear_refs", "w", encoding="ascii") as f:
+        f.write("5")  # VmHWM from the resident size now
+    if not window.open_path(path, wait=True):
+        raise RuntimeError(f"opening {path} failed: {errors[-1:]}")
+    deadline = time.perf_counter() + SETTLE_S
+    while time.perf_counter() < deadline:
+        app.processEvents()
+        time.sleep(0.005)
+    gc.collect()
+    after = _status_mb()
+    capture = window.document.motion.capture
+    assert capture is not None
+    arrays = [capture.frames, *capture.rotations.values(), *capture.translations.values()]
+    result = {"before_mb": before, "peak_mb": after["VmHWM"] - before, "kept_mb": after["VmRSS"] - before,
+              "capture_mb": sum(a.nbytes for a in arrays) / 2**20}
+    window.document.undo_stack.setClean()
+    window.close()
+    return result
 
 
 def _resident_mb() -> float:
@@ -144,6 +241,13 @@ def measure_memory(path: Path | None) -> dict[str, float]:
 
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
+    if len(args) == 2 and args[0] == "--open-memory":
+        import tempfile
+
+        with tempfile.TemporaryDirectory(prefix="bench-scale-memory-") as folder:
+            os.environ.setdefault("EMPHASIS_STUDIO_RECOVERY", folder)
+            print(json.dumps(measure_open_memory(Path(args[1]))), flush=True)
+        return 0
     if len(args) == 2 and args[0] == "--memory":
         import tempfile
 

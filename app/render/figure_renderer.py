@@ -46,7 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.character import Character, detail_for, joint_matrices, mesh_bound, skinned_points
+from app.render.character import Character, detail_for, joint_matrices, skinned_points
 from app.render.gl_blit import raw_blitter, raw_flusher
 from app.render.shaders import load_program
 from app.render.text import text_image
@@ -811,6 +811,13 @@ class FigureRenderer:
             fbo.clear(*self.style.background, 1.0, depth=1.0)
             fbo.viewport = (0, 0, pw, ph)
             self._draw_floor(pw, ph)
+            if not overlay:
+                # The floor's lines rasterise differently at another offset (whole grid lines
+                # one level off), so the right half gets a copy of the left one's floor.
+                assert self._raw_blit is not None
+                x, y, _w, _h = rects[1]
+                self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
+                fbo.use()
             self._raw_flush()
         self._shadow_cull = "back" if float(camera.eye()[1]) >= self.floor else "front"
         self._set_poses(*poses())
@@ -819,7 +826,7 @@ class FigureRenderer:
         if in_place:
             assert self._raw_flush is not None
             fbo.use()
-            fbo.viewport = (0, 0, pw, ph)
+            self._use_rect(fbo, rects[-1])
             self._draw_figures([1, 0] if overlay else [1], overlay)
             self._raw_flush()
         if label:
@@ -860,7 +867,11 @@ class FigureRenderer:
         fbo, width, height, rects = row.fbo, row.width, row.height, row.rects
         if row.in_place:
             if not row.overlay:
-                self._finish_in_place(fbo, rects, row.view_projection)
+                fbo.use()
+                self._use_rect(fbo, rects[0])
+                self._draw_figures([0], False)
+            # moderngl's stub types scissor as a box only; None (documented) means the whole framebuffer.
+            fbo.scissor = None  # type: ignore[assignment]
         else:
             if row.overlay or width % 2:
                 # Only an odd width leaves target pixels no panel covers (the middle column).
@@ -875,65 +886,20 @@ class FigureRenderer:
             self._blend_label(fbo, tex, m, height - m - lh, lw, lh, width, height)
         fbo.viewport = (0, 0, width, height)
 
-    def _finish_in_place(self, fbo: moderngl.Framebuffer, rects: list[tuple[int, int, int, int]],
-                         view_projection: FloatArray) -> None:
-        """The second half of drawing side by side straight into ``fbo`` (single-sampled, with a
-        depth buffer); :meth:`start` drew the right panel at the lower-left corner.
+    @staticmethod
+    def _use_rect(fbo: moderngl.Framebuffer, rect: tuple[int, int, int, int]) -> None:
+        """Draw into ``rect`` ``(x, y, w, h)`` of the bound ``fbo`` only: its viewport and its scissor
+        (a line or a triangle's edge at the panel's border writes no pixel of the other panel).
 
-        That panel is copied to its place; then the part of the corner the right figure
-        and its shadow covered is cleared and its floor redrawn, and the left figure is
-        drawn there. Both panels are rasterised at the same position of the same surface,
-        so they are bit-identical wherever no emphasis acts, and nothing is converted
-        between pixel formats (a window's surface is often BGRX where offscreen textures
-        are RGBA; on a CPU rasteriser that conversion costs as much as drawing a figure,
-        and so does clearing a whole panel with a scissor, hence the full clear first and
-        the partial one here).
+        Drawing side by side straight into ``fbo`` (single-sampled, with a depth buffer: the
+        studio's window) puts each figure at its own place this way (the floor is drawn once
+        at the corner and copied, before any figure), with no copy of a drawn figure and no
+        second clear; the price is that the figures are rasterised at different pixel
+        offsets, so where no emphasis acts the halves match to within a level or two at a few
+        edge pixels instead of bit for bit (see docs/rendering.md).
         """
-        assert self._raw_blit is not None
-        _x, _y, pw, ph = rects[0]
-        x, y, _w, _h = rects[1]
-        self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
-        fbo.use()
-        fbo.viewport = (0, 0, pw, ph)
-        covered = self._covered_pixels(1, view_projection, pw, ph)
-        if covered is not None:
-            fbo.scissor = covered
-            fbo.clear(*self.style.background, 1.0, depth=1.0, viewport=covered)
-            self._draw_floor(pw, ph)
-            # moderngl's stub types scissor as a box only; None (documented) means the whole framebuffer.
-            fbo.scissor = None  # type: ignore[assignment]
-        self._draw_figures([0], False)
-
-    def _covered_pixels(self, index: int, view_projection: FloatArray, pw: int,
-                        ph: int) -> tuple[int, int, int, int] | None:
-        """The pixels ``(x, y, w, h)`` of a ``pw`` x ``ph`` panel that figure ``index``'s boxes
-        and their shadow may have touched (a conservative rectangle, two pixels of margin);
-        the whole panel when a corner is behind the camera; None when there are no boxes.
-        The character: the convex bound of its skinned vertices (:func:`mesh_bound`; the pixels
-        cleared here cost the studio's frame in proportion to their number)."""
-        if self.mesh_drawn:
-            joints = self._joint_matrices[index]
-            if joints is None or self.character is None:
-                return None
-            world = mesh_bound(self.character, joints[None])
-        else:
-            matrices = self._instance_matrices[index]
-            if matrices is None or matrices.shape[0] == 0:
-                return None
-            world = np.einsum("kij,cj->kci", matrices, _CUBE_CORNERS).reshape(-1, 4)
-        clip = np.concatenate([world, world @ self._shadow_matrix().T]) @ view_projection.T
-        w = clip[:, 3]
-        if not np.all(w > 1e-9) or not np.all(np.isfinite(clip)):
-            return (0, 0, pw, ph)
-        px = (clip[:, 0] / w + 1.0) * 0.5 * pw
-        py = (clip[:, 1] / w + 1.0) * 0.5 * ph
-        x0 = max(0, math.floor(float(px.min())) - 2)
-        y0 = max(0, math.floor(float(py.min())) - 2)
-        x1 = min(pw, math.ceil(float(px.max())) + 2)
-        y1 = min(ph, math.ceil(float(py.max())) + 2)
-        if x1 <= x0 or y1 <= y0:
-            return None
-        return (x0, y0, x1 - x0, y1 - y0)
+        fbo.viewport = rect
+        fbo.scissor = rect
 
     def _render_through_panels(self, fbo: moderngl.Framebuffer, width: int, height: int,
                                rects: list[tuple[int, int, int, int]], sources: list[list[int]],

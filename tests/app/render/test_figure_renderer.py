@@ -13,6 +13,7 @@ from app.render.headless import MotionFrames, Offscreen, render_image
 from app.render.poses import pose_frame, poses_at
 from engine.method.emphasis import EmphasisResult
 from engine.model.skeleton import Segment, Skeleton, SkeletonObject, forward_kinematics
+from tests.app.halves import assert_same_picture, halves_mismatch
 
 pytestmark = pytest.mark.gl
 WIDTH, HEIGHT = 480, 240
@@ -223,14 +224,16 @@ def _drawn_in_place(ctx: moderngl.Context, result: EmphasisResult, frame: float,
 
 
 @pytest.mark.parametrize("frame", [0.0, 4.0, 16.0])
-def test_drawing_straight_into_the_target_keeps_the_halves_exact(
+def test_drawing_straight_into_the_target_keeps_the_halves_alike(
         gl_session: moderngl.Context, arch: EmphasisResult, frame: float) -> None:
     with gl_session:
         image = _drawn_in_place(gl_session, arch, frame)
     left, right = halves(image)
     if frame == 0.0:
-        assert np.array_equal(left, right), "no emphasis acts at frame 0"
+        # Each half rasterised at its own offset: alike within the stated tolerance, not bit for bit.
+        assert_same_picture(left, right)
     else:
+        assert halves_mismatch(left, right) is not None
         assert changed_pixels(left, right) > 100, "the emphasis shows on the right"
     off_background = np.any(np.abs(left.astype(int) - BACKGROUND) > 12, axis=-1)
     assert 0.02 < off_background.mean() < 0.6, "a figure on a floor"
@@ -238,7 +241,8 @@ def test_drawing_straight_into_the_target_keeps_the_halves_exact(
 
 def test_drawing_straight_into_the_target_matches_the_offscreen_panels(
         gl_session: moderngl.Context, arch: EmphasisResult) -> None:
-    # The two drawing paths of the renderer give the same picture, pixel for pixel.
+    # The two drawing paths of the renderer give the same picture: the left halves (both
+    # rasterised at the lower-left corner) pixel for pixel, the right ones within the tolerance.
     with gl_session:
         direct = _drawn_in_place(gl_session, arch, 16.0).astype(int)
         renderer = FigureRenderer(gl_session, samples=0)
@@ -249,7 +253,10 @@ def test_drawing_straight_into_the_target_matches_the_offscreen_panels(
         panels = render_image(renderer, target, left, right, camera, None).astype(int)
         target.release()
         renderer.release()
-    assert np.array_equal(direct, panels)
+    (direct_left, direct_right), (panels_left, panels_right) = halves(direct), halves(panels)
+    assert np.array_equal(direct_left, panels_left)
+    assert_same_picture(direct_right, panels_right)
+    assert not np.array_equal(direct_left, direct_right), "frame 16 is emphasised"
 
 
 def test_the_overlay_is_the_same_drawn_either_way_and_shows_the_ghost(

@@ -11,6 +11,7 @@ from PySide6.QtCore import Qt
 
 from app.render.headless import frame_label
 from tests.app.conftest import make_settings
+from tests.app.halves import assert_same_picture
 from tests.app.studio.viewport.test_viewport import grab
 from tests.engine.formats.skinned_gltf import write_skinned_gltf
 
@@ -63,7 +64,8 @@ def test_without_emphasis_the_two_characters_are_the_same_pixels(make_window, tm
     x, y, w, h = viewport.renderer.label_rect(width, height, frame_label(6.0))
     left[max(0, y - 2): y + h + 2, max(0, x - 2): x + w + 2] = 0
     right[max(0, y - 2): y + h + 2, max(0, x - 2): x + w + 2] = 0
-    assert _red(left) > 1000 and np.array_equal(left, right)
+    assert _red(left) > 1000
+    assert_same_picture(left, right)
 
 
 def test_a_mesh_that_cannot_be_read_opens_with_boxes_and_a_note(make_window, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]

@@ -8,6 +8,7 @@ from PySide6.QtCore import QPointF, Qt
 from PySide6.QtGui import QImage
 
 from app.render.headless import frame_label
+from tests.app.halves import assert_same_picture
 from tests.app.ui_events import mouse_move, mouse_press, mouse_release
 
 pytestmark = [pytest.mark.gui, pytest.mark.gl]
@@ -43,7 +44,7 @@ def test_pixels_are_not_blank(viewport) -> None:  # type: ignore[no-untyped-def]
 
 def test_halves_match_at_frame_0_and_differ_at_frame_4(viewport) -> None:  # type: ignore[no-untyped-def]
     left, right = halves(viewport, 0.0)
-    assert np.array_equal(left, right), "no emphasis acts at frame 0"
+    assert_same_picture(left, right)  # no emphasis acts at frame 0
     left, right = halves(viewport, 4.0)
     changed = np.any(left != right, axis=2).mean()
     assert changed > 0.001, "the anticipation at frame 4 shows on the right"

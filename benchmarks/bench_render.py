@@ -20,8 +20,13 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
   (:data:`REAL_CHARACTERS`: CesiumMan, textured, and the fox, untextured and double-sided),
   each at its motion's middle frame, framed as the studio frames them.
 - "studio viewport frame (in place)": the same frames into a target with its own depth buffer,
-  as the studio's window is: the renderer then draws straight into it (right panel at the
-  corner, copied, the corner re-cleared, the left panel) instead of through its offscreen panels.
+  as the studio's window is: the renderer then draws straight into it (the floor at the
+  corner, copied to the right half, then each figure at its own half) instead of through its
+  offscreen panels.
+- "in a Qt window": the in-place frames drawn into a real window, a ``QOpenGLWindow`` with the
+  studio's surface format (``app.studio.viewport.viewport.gl_format``: its colour buffer is the
+  X server's, not an offscreen RGBA one), in a child process under ``xvfb-run`` when there is
+  no display: what the studio's users get per repaint, short of the swap.
 - Every frame's CPU time (every thread of the process: llvmpipe's rasteriser threads run the
   shaders), the wall time's complement on a shared machine. The budget (< 8 ms) is stated on
   every row without MSAA; the boxes' rows, measured in the same run, are the baseline.
@@ -29,8 +34,12 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -123,12 +132,14 @@ def _median_cpu_ms(fn, repeats: int = 61, warmup: int = 5) -> float:  # type: ig
 
 
 def _viewport_frame(ctx, result, samples: int, character=None,  # type: ignore[no-untyped-def]
-                    in_place: bool = False, frame: float = 1000.0) -> tuple[float, float, float]:
+                    in_place: bool = False, frame: float = 1000.0,
+                    window=None) -> tuple[float, float, float]:
     """Median ms of one 1280x720 frame of both figures (boxes, or ``character``) at ``frame``:
     (read back, GL finished only, CPU time of the latter). ``in_place``: into a target with its
     own depth buffer, as the studio's window is (the renderer then draws straight into it, see
-    ``FigureRenderer._finish_in_place``); else into an offscreen colour buffer through the
-    renderer's panels (what a still or a video frame is drawn through)."""
+    ``FigureRenderer.start``); else into an offscreen colour buffer through the renderer's
+    panels (what a still or a video frame is drawn through). ``window``: that target is this
+    framebuffer (a window's, at least 1280x720), in place."""
     from app.render.camera import Camera
     from app.render.figure_renderer import FigureRenderer
     from app.render.headless import Offscreen, motion_bounds
@@ -149,6 +160,8 @@ def _viewport_frame(ctx, result, samples: int, character=None,  # type: ignore[n
         owned = [ctx.renderbuffer((width, height), 4), ctx.depth_renderbuffer((width, height))]
         framebuffer = ctx.framebuffer(color_attachments=[owned[0]], depth_attachment=owned[1])
         owned.insert(0, framebuffer)
+    if window is not None:
+        framebuffer, in_place = window, True
     label = f"{frame:g}"
 
     def draw() -> None:
@@ -198,6 +211,90 @@ def _real_character(name: str):  # type: ignore[no-untyped-def]
     result = emphasize(motion)
     frames, _ = video_frames(result.motion)
     return result, loaded.character, float(frames[len(frames) // 2])
+
+
+#: The X server's screen for the window rows, larger than the window.
+XVFB_SCREEN = "-screen 0 2000x1200x24"
+#: The start of the window rows' names.
+WINDOW_ROW = "studio viewport frame 1280x720 in a Qt window (QOpenGLWindow, the studio's format)"
+
+
+def _window_frames(ctx, window) -> list[tuple[str, float]]:  # type: ignore[no-untyped-def]
+    """CPU ms of the in-place frames (boxes, the synthetic character, the real ones) drawn
+    into ``window``, the framebuffer of a real window with the studio's surface format."""
+    from app.render.figure_renderer import auto_samples
+    from engine.method.emphasis import emphasize
+
+    samples = auto_samples(ctx)
+    result = emphasize(_motion())
+    character = synthetic_character(result.motion)
+    what = f"{character.triangle_count / 1000:.0f}k-triangle character"
+    subjects = [("boxes", result, None, 1000.0), (what, result, character, 1000.0)]
+    for name in REAL_CHARACTERS:
+        real = _real_character(name)
+        if real is not None:
+            real_result, real_character, frame = real
+            subjects.append((f"{name} ({real_character.triangle_count:,} triangles, frame {frame:g})",
+                             real_result, real_character, frame))
+    rows = []
+    for subject, subject_result, figure, frame in subjects:
+        _read, _finish, cpu_ms = _viewport_frame(ctx, subject_result, samples, figure, frame=frame,
+                                                 window=window)
+        rows.append((f"{WINDOW_ROW}, {subject}, CPU time (all threads)", cpu_ms))
+    return rows
+
+
+def _measure_in_window() -> dict[str, object]:
+    """In a process with a display: show a 1280x720 ``QOpenGLWindow`` with the studio's surface
+    format and measure :func:`_window_frames` in it."""
+    from PySide6.QtCore import QTimer
+    from PySide6.QtGui import QGuiApplication
+    from PySide6.QtOpenGL import QOpenGLWindow
+
+    from app.studio.viewport.viewport import attach_moderngl, gl_format
+
+    app = QGuiApplication.instance() or QGuiApplication([sys.argv[0]])
+    out: dict[str, object] = {}
+
+    class Window(QOpenGLWindow):
+        def initializeGL(self) -> None:  # noqa: N802 (Qt's name)
+            try:
+                ctx = attach_moderngl()
+                out["renderer"] = ctx.info["GL_RENDERER"]
+                out["size"] = [self.width(), self.height()]
+                out["rows"] = _window_frames(ctx, ctx.detect_framebuffer(self.defaultFramebufferObject()))
+            except Exception as exc:  # reported by the parent
+                out["error"] = f"{type(exc).__name__}: {exc}"
+            QTimer.singleShot(0, app.quit)
+
+    window = Window()
+    window.setFormat(gl_format())
+    window.resize(*VIEWPORT_SIZE)
+    window.show()
+    app.exec()
+    return out
+
+
+def _window_rows() -> list[tuple[str, float]]:
+    """:func:`_measure_in_window` in a child process (under ``xvfb-run`` without a display)."""
+    command = [sys.executable, "-m", "benchmarks.bench_render", "--window"]
+    if not os.environ.get("DISPLAY"):
+        if shutil.which("xvfb-run") is None:
+            raise RuntimeError("no DISPLAY and no xvfb-run for the window rows (run `make system-deps`)")
+        command = ["xvfb-run", "-a", "-s", XVFB_SCREEN, *command]
+    env = dict(os.environ)
+    env.pop("QT_QPA_PLATFORM", None)  # never the offscreen platform for GL
+    done = subprocess.run(command, capture_output=True, text=True, cwd=Path(__file__).resolve().parent.parent,
+                          env=env, timeout=600)
+    lines = [ln for ln in done.stdout.splitlines() if ln.startswith("{")]
+    if done.returncode != 0 or not lines:
+        raise RuntimeError(f"window benchmark failed: {done.stderr.strip().splitlines()[-1:]}")
+    measured = json.loads(lines[-1])
+    if "error" in measured:
+        raise RuntimeError(f"window benchmark failed: {measured['error']}")
+    if measured.get("size") != list(VIEWPORT_SIZE):
+        raise RuntimeError(f"window benchmark: the window is {measured.get('size')}, not {VIEWPORT_SIZE}")
+    return [(str(name), float(value)) for name, value in measured["rows"]]
 
 
 def run() -> list[Row]:
@@ -284,6 +381,7 @@ def run() -> list[Row]:
                 cpu_rows.append((f"{where}, {subject}, CPU time (all threads)", cpu_ms))
     finally:
         ctx.release()
+    cpu_rows.extend(_window_rows())
     load.append(os.getloadavg()[0])
 
     note = (f"{n} frames of {len(result.motion.skeleton)} objects, {MP4_SIZE[0]}x{MP4_SIZE[1]}, "
@@ -311,5 +409,8 @@ def run() -> list[Row]:
 
 
 if __name__ == "__main__":
+    if sys.argv[1:] == ["--window"]:
+        print(json.dumps(_measure_in_window()), flush=True)
+        sys.exit(0)
     for row in run():
         print(f"{row.name}: {row.value:.3g} {row.unit} {row.budget} {row.note}")

@@ -6,20 +6,21 @@ the same picture.
 
 How a frame is drawn
 --------------------
-Both panels (left: unemphasised, right: emphasised) are rasterised at the same
-position, the lower-left corner of some framebuffer, and the right one is copied
-to its half. Drawing both halves at the same position makes them bit-identical
-wherever no emphasis acts; rasterising them at different viewport offsets would
-not (the viewport offset changes float rounding at triangle edges). Then the frame
-label is drawn in the target's top-left corner from a Pillow text texture.
+Two panels side by side: left unemphasised, right emphasised. Then the frame label is
+drawn in the target's top-left corner from a Pillow text texture.
 
-- Into a target with its own depth buffer and no multisampling (the studio's
-  window): straight into the target, see :meth:`FigureRenderer._finish_in_place`.
-  Nothing is converted between pixel formats (a window is BGRX where offscreen
-  buffers are RGBA; on a CPU rasteriser that conversion costs about as much as
-  drawing a figure).
-- Otherwise (stills and videos, multisampled): each panel into its own offscreen
-  framebuffer, resolved to a texture and copied texel for texel into its half.
+- Stills and videos (multisampled, or a target without a depth buffer): each panel into
+  its own offscreen framebuffer at its lower-left corner, resolved to a texture and copied
+  texel for texel into its half. Both are rasterised at the same position, so the halves
+  are bit-identical wherever no emphasis acts.
+- Into a target with its own depth buffer and no multisampling (the studio's window):
+  straight into the target. One clear, the floor drawn in the left half and copied to the
+  right one, then each figure drawn at its own half with that half's viewport and scissor
+  (:meth:`FigureRenderer._use_rect`): no copy of a drawn figure, and nothing converted
+  between pixel formats (a window is BGRX where offscreen buffers are RGBA; on a CPU
+  rasteriser that conversion costs about as much as drawing a figure). Rasterised at
+  different viewport offsets, the figures' halves differ by a level or two at a few
+  edge pixels where no emphasis acts (docs/rendering.md, "The two halves").
 
 Per panel two draw calls: the floor grid (lines that fade out) with the panel
 frame, and one instanced call for the figure's opaque planar shadow and its boxes.
@@ -812,8 +813,8 @@ class FigureRenderer:
             fbo.viewport = (0, 0, pw, ph)
             self._draw_floor(pw, ph)
             if not overlay:
-                # The floor's lines rasterise differently at another offset (whole grid lines
-                # one level off), so the right half gets a copy of the left one's floor.
+                # Drawn again at the right half's offset, the floor's lines can come out
+                # differently (whole grid lines, by many levels), so that half gets a copy.
                 assert self._raw_blit is not None
                 x, y, _w, _h = rects[1]
                 self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)

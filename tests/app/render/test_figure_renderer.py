@@ -201,17 +201,18 @@ def test_viewport_samples_skip_msaa_on_a_cpu_rasteriser(gl_context: moderngl.Con
 
 
 def _drawn_in_place(ctx: moderngl.Context, result: EmphasisResult, frame: float,
-                    overlay: bool = False) -> np.ndarray:
+                    overlay: bool = False, size: tuple[int, int] = (WIDTH, HEIGHT)) -> np.ndarray:
     """``frame`` drawn straight into a target with its own depth buffer (the studio's path)."""
+    width, height = size
     renderer = FigureRenderer(ctx, samples=0)
     renderer.set_skeleton(result.motion.skeleton)
-    color = ctx.renderbuffer((WIDTH, HEIGHT), 4)
-    depth = ctx.depth_renderbuffer((WIDTH, HEIGHT))
+    color = ctx.renderbuffer((width, height), 4)
+    depth = ctx.depth_renderbuffer((width, height))
     fbo = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
     try:
         left, right = poses_at(result, [frame])
-        camera = Camera.framing(renderer.bounds_points(left, right), aspect=(WIDTH / 2) / HEIGHT)
-        row = renderer.start(fbo, WIDTH, HEIGHT, lambda: (left, right), camera, None, overlay,
+        camera = Camera.framing(renderer.bounds_points(left, right), aspect=(width / 2) / height)
+        row = renderer.start(fbo, width, height, lambda: (left, right), camera, None, overlay,
                              target_depth=True)
         assert row.in_place, "a single-sampled target with depth is drawn into directly"
         renderer.finish(row)
@@ -220,7 +221,7 @@ def _drawn_in_place(ctx: moderngl.Context, result: EmphasisResult, frame: float,
         for obj in (fbo, depth, color):
             obj.release()
         renderer.release()
-    return np.frombuffer(raw, dtype=np.uint8).reshape(HEIGHT, WIDTH, 3)[::-1]
+    return np.frombuffer(raw, dtype=np.uint8).reshape(height, width, 3)[::-1]
 
 
 @pytest.mark.parametrize("frame", [0.0, 4.0, 16.0])
@@ -237,6 +238,18 @@ def test_drawing_straight_into_the_target_keeps_the_halves_alike(
         assert changed_pixels(left, right) > 100, "the emphasis shows on the right"
     off_background = np.any(np.abs(left.astype(int) - BACKGROUND) > 12, axis=-1)
     assert 0.02 < off_background.mean() < 0.6, "a figure on a floor"
+
+
+def test_drawing_straight_into_an_odd_width_keeps_the_halves_alike_and_the_middle_clear(
+        gl_session: moderngl.Context, arch: EmphasisResult) -> None:
+    # Width 301: the right half starts at 151, an offset the floor's lines rasterise differently
+    # at (it is copied there, not redrawn); column 150 belongs to no panel.
+    with gl_session:
+        image = _drawn_in_place(gl_session, arch, 0.0, size=(301, 150))
+    assert image.shape == (150, 301, 3)
+    left, right = halves(image)
+    assert_same_picture(left, right)
+    assert np.all(image[:, 150] == BACKGROUND)
 
 
 def test_drawing_straight_into_the_target_matches_the_offscreen_panels(

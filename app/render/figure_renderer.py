@@ -830,6 +830,7 @@ class FigureRenderer:
             self._use_rect(fbo, rects[-1])
             self._draw_figures([1, 0] if overlay else [1], overlay)
             self._raw_flush()
+            fbo.scissor = None  # type: ignore[assignment]  # nothing left behind until finish()
         if label:
             self._fitted_label(label, width, height, overlay)  # ready for finish()
         return row
@@ -891,6 +892,8 @@ class FigureRenderer:
     def _use_rect(fbo: moderngl.Framebuffer, rect: tuple[int, int, int, int]) -> None:
         """Draw into ``rect`` ``(x, y, w, h)`` of the bound ``fbo`` only: its viewport and its scissor
         (a line or a triangle's edge at the panel's border writes no pixel of the other panel).
+
+        The caller sets ``fbo.scissor = None`` once the panel's drawing is queued.
 
         Drawing side by side straight into ``fbo`` (single-sampled, with a depth buffer: the
         studio's window) puts each figure at its own place this way (the floor is drawn once

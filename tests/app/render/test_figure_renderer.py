@@ -13,6 +13,7 @@ from app.render.headless import MotionFrames, Offscreen, render_image
 from app.render.poses import pose_frame, poses_at
 from engine.method.emphasis import EmphasisResult
 from engine.model.skeleton import Segment, Skeleton, SkeletonObject, forward_kinematics
+from tests.app.halves import assert_same_picture, halves_mismatch
 
 pytestmark = pytest.mark.gl
 WIDTH, HEIGHT = 480, 240
@@ -200,17 +201,18 @@ def test_viewport_samples_skip_msaa_on_a_cpu_rasteriser(gl_context: moderngl.Con
 
 
 def _drawn_in_place(ctx: moderngl.Context, result: EmphasisResult, frame: float,
-                    overlay: bool = False) -> np.ndarray:
+                    overlay: bool = False, size: tuple[int, int] = (WIDTH, HEIGHT)) -> np.ndarray:
     """``frame`` drawn straight into a target with its own depth buffer (the studio's path)."""
+    width, height = size
     renderer = FigureRenderer(ctx, samples=0)
     renderer.set_skeleton(result.motion.skeleton)
-    color = ctx.renderbuffer((WIDTH, HEIGHT), 4)
-    depth = ctx.depth_renderbuffer((WIDTH, HEIGHT))
+    color = ctx.renderbuffer((width, height), 4)
+    depth = ctx.depth_renderbuffer((width, height))
     fbo = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
     try:
         left, right = poses_at(result, [frame])
-        camera = Camera.framing(renderer.bounds_points(left, right), aspect=(WIDTH / 2) / HEIGHT)
-        row = renderer.start(fbo, WIDTH, HEIGHT, lambda: (left, right), camera, None, overlay,
+        camera = Camera.framing(renderer.bounds_points(left, right), aspect=(width / 2) / height)
+        row = renderer.start(fbo, width, height, lambda: (left, right), camera, None, overlay,
                              target_depth=True)
         assert row.in_place, "a single-sampled target with depth is drawn into directly"
         renderer.finish(row)
@@ -219,26 +221,41 @@ def _drawn_in_place(ctx: moderngl.Context, result: EmphasisResult, frame: float,
         for obj in (fbo, depth, color):
             obj.release()
         renderer.release()
-    return np.frombuffer(raw, dtype=np.uint8).reshape(HEIGHT, WIDTH, 3)[::-1]
+    return np.frombuffer(raw, dtype=np.uint8).reshape(height, width, 3)[::-1]
 
 
 @pytest.mark.parametrize("frame", [0.0, 4.0, 16.0])
-def test_drawing_straight_into_the_target_keeps_the_halves_exact(
+def test_drawing_straight_into_the_target_keeps_the_halves_alike(
         gl_session: moderngl.Context, arch: EmphasisResult, frame: float) -> None:
     with gl_session:
         image = _drawn_in_place(gl_session, arch, frame)
     left, right = halves(image)
     if frame == 0.0:
-        assert np.array_equal(left, right), "no emphasis acts at frame 0"
+        # Each half rasterised at its own offset: alike within the stated tolerance, not bit for bit.
+        assert_same_picture(left, right)
     else:
+        assert halves_mismatch(left, right) is not None
         assert changed_pixels(left, right) > 100, "the emphasis shows on the right"
     off_background = np.any(np.abs(left.astype(int) - BACKGROUND) > 12, axis=-1)
     assert 0.02 < off_background.mean() < 0.6, "a figure on a floor"
 
 
+def test_drawing_straight_into_an_odd_width_keeps_the_halves_alike_and_the_middle_clear(
+        gl_session: moderngl.Context, arch: EmphasisResult) -> None:
+    # Width 301: the right half starts at 151, an offset the floor's lines rasterise differently
+    # at (it is copied there, not redrawn); column 150 belongs to no panel.
+    with gl_session:
+        image = _drawn_in_place(gl_session, arch, 0.0, size=(301, 150))
+    assert image.shape == (150, 301, 3)
+    left, right = halves(image)
+    assert_same_picture(left, right)
+    assert np.all(image[:, 150] == BACKGROUND)
+
+
 def test_drawing_straight_into_the_target_matches_the_offscreen_panels(
         gl_session: moderngl.Context, arch: EmphasisResult) -> None:
-    # The two drawing paths of the renderer give the same picture, pixel for pixel.
+    # The two drawing paths of the renderer give the same picture: the left halves (both
+    # rasterised at the lower-left corner) pixel for pixel, the right ones within the tolerance.
     with gl_session:
         direct = _drawn_in_place(gl_session, arch, 16.0).astype(int)
         renderer = FigureRenderer(gl_session, samples=0)
@@ -249,7 +266,10 @@ def test_drawing_straight_into_the_target_matches_the_offscreen_panels(
         panels = render_image(renderer, target, left, right, camera, None).astype(int)
         target.release()
         renderer.release()
-    assert np.array_equal(direct, panels)
+    (direct_left, direct_right), (panels_left, panels_right) = halves(direct), halves(panels)
+    assert np.array_equal(direct_left, panels_left)
+    assert_same_picture(direct_right, panels_right)
+    assert not np.array_equal(direct_left, direct_right), "frame 16 is emphasised"
 
 
 def test_the_overlay_is_the_same_drawn_either_way_and_shows_the_ghost(

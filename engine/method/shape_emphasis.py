@@ -266,13 +266,27 @@ def _key_angles(motion: Motion, obj: str, times: FloatArray) -> FloatArray:
     """``(n, 3)`` angles of ``obj``'s rotation channels at ``times`` (0 for an axis without keys)."""
     channels = [motion.rotations.get((obj, axis)) for axis in AXES]
     present = [c for c in channels if c is not None]
-    values = PackedCurves.from_channels(present).evaluate(times, motion.interpolant)
+    packed = PackedCurves.from_channels(present)
+    # A channel keyed at every one of ``times`` (their union) needs no interpolation where
+    # values_at_own_keys shows it: its key values, bit for bit (as in all_shape_inputs).
+    direct = values_at_own_keys(packed)
+    direct &= np.diff(packed.offsets) == times.size
+    keyed = direct.tolist()
+    rest = [c for c, d in zip(present, keyed, strict=True) if not d]
+    values = PackedCurves.from_channels(rest).evaluate(times, motion.interpolant) if rest else None
     theta = np.zeros((times.size, 3))
     row = 0
+    at = 0
     for a, channel in enumerate(channels):
-        if channel is not None:
+        if channel is None:
+            continue
+        if keyed[at]:
+            theta[:, a] = channel.values
+        else:
+            assert values is not None
             theta[:, a] = values[row]
             row += 1
+        at += 1
     return theta
 
 

@@ -84,6 +84,7 @@ from engine.edits.keys import (
     scale_keys,
     set_key,
 )
+from engine.edits.renumber import renumbered_keys
 from engine.errors import EditError
 from engine.method.emphasis import SITE_KINDS, EmphasisResult, SiteArrays
 from engine.method.explain import PRINCIPLE_NAMES, number, site_explanation
@@ -1472,23 +1473,21 @@ class CurveEditor(QWidget):
         if old is not None and len(old) == len(new):
             return  # the same count: every selected (and the active) key keeps its index
 
-        def renumbered(index: int) -> int | None:
-            if old is None or len(old) == len(new):  # no previous keys drawn (a drag's end): as they were
-                return index if index < len(new) else None
-            if index >= len(old):
-                return None
-            hit = np.flatnonzero(new.times == old.times[index])
-            return int(hit[0]) if hit.size else None
-
-        kept = set()
-        for k, i in self.selected_keys:
-            j = i if k != key else renumbered(i)
-            if j is not None:
-                kept.add((k, j))
-        self.selected_keys = kept
-        if self.active_key is not None and self.active_key[0] == key:
-            j = renumbered(self.active_key[1])
-            self.active_key = (key, j) if j is not None and (key, j) in kept else None
+        # Every selected key of this channel at once (engine.edits.renumber), the others as they are.
+        selected = self.selected_keys
+        mine = [i for k, i in selected if k == key]
+        active = self.active_key if self.active_key is not None and self.active_key[0] == key else None
+        if not mine and active is None:
+            return
+        old_times = None if old is None else old.times
+        if mine:
+            moved = renumbered_keys(old_times, new.times, mine)
+            kept = {ref for ref in selected if ref[0] != key}
+            kept.update((key, j) for j in moved[moved >= 0].tolist())
+            self.selected_keys = kept
+        if active is not None:
+            j = int(renumbered_keys(old_times, new.times, [active[1]])[0])
+            self.active_key = (key, j) if j >= 0 and (key, j) in self.selected_keys else None
             self._show_active_key()
 
     def _show_active_key(self) -> None:

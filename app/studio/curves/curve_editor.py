@@ -293,6 +293,8 @@ class CurveEditor(QWidget):
                                 anchor=(0.5, 0.5))
         self.items: dict[ChannelKey, _ChannelItems] = {}
         self._own_key_selection = False  # the editor is writing the document's key selection
+        #: The document's key selection grouped by channel (see _selection_groups).
+        self._selection_by_channel: tuple[frozenset[KeyRef], dict[ChannelKey, list[int]]] | None = None
         # Sites above the curves, handles above the sites.
         self.key_handles = KeyHandles()
         self.channel_flags = ChannelFlags()  # show/hide, solo, lock (app.studio.curves.channel_list)
@@ -1473,22 +1475,41 @@ class CurveEditor(QWidget):
         if old is not None and len(old) == len(new):
             return  # the same count: every selected (and the active) key keeps its index
 
-        # Every selected key of this channel at once (engine.edits.renumber), the others as they are.
+        # Every selected key of this channel at once (engine.edits.renumber), the others as they
+        # are; the selection grouped by channel once for all the channels of a refresh.
         selected = self.selected_keys
-        mine = [i for k, i in selected if k == key]
+        groups = self._selection_groups(selected)
+        mine = groups.get(key, [])
         active = self.active_key if self.active_key is not None and self.active_key[0] == key else None
         if not mine and active is None:
             return
         old_times = None if old is None else old.times
         if mine:
             moved = renumbered_keys(old_times, new.times, mine)
-            kept = {ref for ref in selected if ref[0] != key}
-            kept.update((key, j) for j in moved[moved >= 0].tolist())
-            self.selected_keys = kept
+            now = [j for j in moved.tolist() if j >= 0]
+            self.selected_keys = selected.difference([(key, i) for i in mine]).union([(key, j) for j in now])
+            groups = dict(groups)
+            if now:
+                groups[key] = now
+            else:
+                del groups[key]
+            self._selection_by_channel = (self.selected_keys, groups)
         if active is not None:
             j = int(renumbered_keys(old_times, new.times, [active[1]])[0])
             self.active_key = (key, j) if j >= 0 and (key, j) in self.selected_keys else None
             self._show_active_key()
+
+    def _selection_groups(self, selected: frozenset[KeyRef]) -> dict[ChannelKey, list[int]]:
+        """The indices of the selected keys ``selected`` (the document's selection) per channel,
+        kept while the document's selection is that very set (a frozenset, replaced on change)."""
+        known = self._selection_by_channel
+        if known is not None and known[0] is selected:
+            return known[1]
+        groups: dict[ChannelKey, list[int]] = {}
+        for k, i in selected:
+            groups.setdefault(k, []).append(i)
+        self._selection_by_channel = (selected, groups)
+        return groups
 
     def _show_active_key(self) -> None:
         """Show the active key's frame and value in the inspector (not during a drag)."""

@@ -495,14 +495,17 @@ class PlanMemo:
     edit session's results).
     Derived values only, never data of the plan. Not thread-safe (one caller at a time)."""
 
-    __slots__ = ("_baseline_curves", "_capture_cycle", "_curves", "_infinity", "_parts", "blends", "dense_at",
-                 "known", "plants")
+    __slots__ = ("_baseline_curves", "_capture_cycle", "_changed_curves", "_curves", "_infinity", "_parts",
+                 "blends", "dense_at", "known", "plants")
 
     def __init__(self, dense_at: dict[bytes, FloatArray] | None = None,
                  plants: PlantMemo | None = None) -> None:
         self._curves: PackedCurves | None = None
         self._parts: tuple[_SamplePart, ...] | None = None
         self._baseline_curves: PackedCurves | None = None
+        # The keys of the curves an inherited frame evaluates (many changed curves), packed once
+        # for every frame of this plan that needs the same ones (a shown frame, a plant's ends).
+        self._changed_curves: tuple[tuple[int, ...], PackedCurves] | None = None
         self.known: dict[tuple[bytes, str], FloatArray] = {}
         self.dense_at: dict[bytes, FloatArray] = {} if dense_at is None else dense_at
         #: The end blends of a capture's plants solved for this plan's result (end frame ->
@@ -558,6 +561,15 @@ class PlanMemo:
             curves = self._baseline_curves = _sub_curves(self.curves(plan), plan.baselines)
         return curves
 
+    def _changed_packed(self, plan: SamplePlan, chosen: list[int]) -> PackedCurves:
+        """The keys of ``plan``'s curves ``chosen`` (sorted indices) packed, remembered for the
+        last set asked (the plan is immutable: the same indices, the same curves)."""
+        key = tuple(chosen)
+        known = self._changed_curves
+        if known is None or known[0] != key:
+            known = self._changed_curves = (key, _packed_keys([plan.recipe.keys_of(c) for c in chosen]))
+        return known[1]
+
     def frames_known(self) -> list[tuple[tuple[bytes, str], FloatArray]]:
         """The frames :meth:`at` has the values of, oldest first, with those values."""
         return list(self.known.items())
@@ -605,8 +617,7 @@ class PlanMemo:
                     if len(chosen) > _SCALAR_CURVES:
                         # Many curves (a shape-rate step changes every size curve): their
                         # keys packed and evaluated in one pass, the same bits.
-                        values[chosen] = _one_frame(_packed_keys([plan.recipe.keys_of(c) for c in chosen]),
-                                                    q, method)
+                        values[chosen] = _one_frame(self._changed_packed(plan, chosen), q, method)
                     else:
                         values[chosen, 0] = [plan.value(c, frame, method) for c in chosen]
             values.setflags(write=False)

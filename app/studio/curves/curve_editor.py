@@ -84,6 +84,7 @@ from engine.edits.keys import (
     scale_keys,
     set_key,
 )
+from engine.edits.renumber import renumbered_keys
 from engine.errors import EditError
 from engine.method.emphasis import SITE_KINDS, EmphasisResult, SiteArrays
 from engine.method.explain import PRINCIPLE_NAMES, number, site_explanation
@@ -292,6 +293,8 @@ class CurveEditor(QWidget):
                                 anchor=(0.5, 0.5))
         self.items: dict[ChannelKey, _ChannelItems] = {}
         self._own_key_selection = False  # the editor is writing the document's key selection
+        #: The document's key selection grouped by channel (see _selection_groups).
+        self._selection_by_channel: tuple[frozenset[KeyRef], dict[ChannelKey, list[int]]] | None = None
         # Sites above the curves, handles above the sites.
         self.key_handles = KeyHandles()
         self.channel_flags = ChannelFlags()  # show/hide, solo, lock (app.studio.curves.channel_list)
@@ -1472,24 +1475,41 @@ class CurveEditor(QWidget):
         if old is not None and len(old) == len(new):
             return  # the same count: every selected (and the active) key keeps its index
 
-        def renumbered(index: int) -> int | None:
-            if old is None or len(old) == len(new):  # no previous keys drawn (a drag's end): as they were
-                return index if index < len(new) else None
-            if index >= len(old):
-                return None
-            hit = np.flatnonzero(new.times == old.times[index])
-            return int(hit[0]) if hit.size else None
-
-        kept = set()
-        for k, i in self.selected_keys:
-            j = i if k != key else renumbered(i)
-            if j is not None:
-                kept.add((k, j))
-        self.selected_keys = kept
-        if self.active_key is not None and self.active_key[0] == key:
-            j = renumbered(self.active_key[1])
-            self.active_key = (key, j) if j is not None and (key, j) in kept else None
+        # Every selected key of this channel at once (engine.edits.renumber), the others as they
+        # are; the selection grouped by channel once for all the channels of a refresh.
+        selected = self.selected_keys
+        groups = self._selection_groups(selected)
+        mine = groups.get(key, [])
+        active = self.active_key if self.active_key is not None and self.active_key[0] == key else None
+        if not mine and active is None:
+            return
+        old_times = None if old is None else old.times
+        if mine:
+            moved = renumbered_keys(old_times, new.times, mine)
+            now = [j for j in moved.tolist() if j >= 0]
+            self.selected_keys = selected.difference([(key, i) for i in mine]).union([(key, j) for j in now])
+            groups = dict(groups)
+            if now:
+                groups[key] = now
+            else:
+                del groups[key]
+            self._selection_by_channel = (self.selected_keys, groups)
+        if active is not None:
+            j = int(renumbered_keys(old_times, new.times, [active[1]])[0])
+            self.active_key = (key, j) if j >= 0 and (key, j) in self.selected_keys else None
             self._show_active_key()
+
+    def _selection_groups(self, selected: frozenset[KeyRef]) -> dict[ChannelKey, list[int]]:
+        """The indices of the selected keys ``selected`` (the document's selection) per channel,
+        kept while the document's selection is that very set (a frozenset, replaced on change)."""
+        known = self._selection_by_channel
+        if known is not None and known[0] is selected:
+            return known[1]
+        groups: dict[ChannelKey, list[int]] = {}
+        for k, i in selected:
+            groups.setdefault(k, []).append(i)
+        self._selection_by_channel = (selected, groups)
+        return groups
 
     def _show_active_key(self) -> None:
         """Show the active key's frame and value in the inspector (not during a drag)."""

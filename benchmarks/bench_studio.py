@@ -482,7 +482,10 @@ class StepClock:
             if before is not None:
                 before()
                 self.settle()
-            w, c = self.timed(step, views)
+            try:
+                w, c = self.timed(step, views)
+            except RuntimeError as error:
+                raise RuntimeError(f"{name}, step {i}: {error}") from error
             if i >= warmup:
                 walls.append(w)
                 cpus.append(c)
@@ -593,7 +596,10 @@ def _gesture_figures(app: Any, window: Any, counter: Any, finish_gl: Any) -> dic
         motions, totals, handlers, cpus = [], [], [], []
         for i, step in enumerate(steps):
             cpu = time.process_time()  # every thread of the process (llvmpipe's too)
-            handler, total = timed(step, waits_for)
+            try:
+                handler, total = timed(step, waits_for)
+            except RuntimeError as error:
+                raise RuntimeError(f"{name}, step {i}: {error}") from error
             cpu = time.process_time() - cpu
             motions.append(document.motion)
             if i >= WARMUP:

@@ -224,11 +224,17 @@ def measure() -> dict[str, object]:
     from app.studio.main import configure_qt
 
     configure_qt()
+    import pyqtgraph as pg
     from PySide6.QtCore import QEvent, QObject, QSettings, Qt
     from PySide6.QtWidgets import QApplication
 
     from app.studio.main_window import MainWindow
     from benchmarks.bench_engine import synthetic_motion
+
+    # Every synthesised move delivered (pyqtgraph drops moves closer than 10 ms by default:
+    # a step that repainted within 10 ms of the last made the next move vanish, and the
+    # benchmark waited 5 s for a repaint that never came).
+    pg.setConfigOption("mouseRateLimit", -1)
     from engine.formats.motion_json import save_motion_json
     from engine.method.emphasis import emphasize
     from engine.model.settings import EmphasisSettings

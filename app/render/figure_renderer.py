@@ -807,18 +807,21 @@ class FigureRenderer:
                     and self._raw_blit is not None and self._raw_flush is not None)
         if in_place:
             assert self._raw_flush is not None
-            fbo.use()
-            fbo.viewport = (0, 0, width, height)
-            fbo.clear(*self.style.background, 1.0, depth=1.0)
-            fbo.viewport = (0, 0, pw, ph)
-            self._draw_floor(pw, ph)
-            if not overlay:
-                # Drawn again at the right half's offset, the floor's lines can come out
-                # differently (whole grid lines, by many levels), so that half gets a copy.
-                assert self._raw_blit is not None
-                x, y, _w, _h = rects[1]
-                self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
+            if not overlay and width % 2 == 0:
+                self._place_background(fbo, rects, camera)
+            else:
                 fbo.use()
+                fbo.viewport = (0, 0, width, height)
+                fbo.clear(*self.style.background, 1.0, depth=1.0)
+                fbo.viewport = (0, 0, pw, ph)
+                self._draw_floor(pw, ph)
+                if not overlay:
+                    # Drawn again at the right half's offset, the floor's lines can come out
+                    # differently (whole grid lines, by many levels), so that half gets a copy.
+                    assert self._raw_blit is not None
+                    x, y, _w, _h = rects[1]
+                    self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
+                    fbo.use()
             self._raw_flush()
         self._shadow_cull = "back" if float(camera.eye()[1]) >= self.floor else "front"
         self._set_poses(*poses())
@@ -946,6 +949,31 @@ class FigureRenderer:
                 panel.release()
             panel = self._panels[index] = Panel(self.ctx, width, height, self.samples)
         return panel
+
+    def _place_background(self, fbo: moderngl.Framebuffer, rects: list[tuple[int, int, int, int]],
+                          camera: Camera) -> None:
+        """The in-place frame's background: both halves copied from the left panel's cached
+        background (clear colour, floor grid, frame; drawn again only when the camera or the
+        floor changes), then the depth buffer cleared.
+
+        The same pixels as clearing the window, drawing the floor in the left half and copying
+        it to the right one, without the floor's draw and without waiting for it to be
+        rasterised before the copy (the copy from a finished framebuffer is a memory copy).
+        Only for side by side with an even width (no middle column).
+        """
+        assert self._raw_blit is not None
+        pw, ph = rects[0][2], rects[0][3]
+        panel = self._panel_for(0, pw, ph)
+        key = (camera, self.floor, self.grid_spacing, self.grid_radius, self._grid_center_xz)
+        self._draw_background(panel, key)
+        for x, y, _w, _h in rects:
+            self._raw_blit(panel.background.glo, fbo.glo, pw, ph, x, y, False)
+        fbo.use()
+        fbo.viewport = (0, 0, rects[-1][0] + pw, ph)
+        mask = fbo.color_mask
+        fbo.color_mask = (False, False, False, False)
+        fbo.clear(depth=1.0)
+        fbo.color_mask = mask
 
     def _shadow_matrix(self) -> FloatArray:
         """The 4x4 matrix that slides every point along the shadow light onto the floor."""

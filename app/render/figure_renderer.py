@@ -805,9 +805,10 @@ class FigureRenderer:
         _write(self._mesh_shadow, "shadow_matrix", shadow.tobytes())
         in_place = (target_depth and self.samples <= 1 and fbo.samples <= 1 and not self.onion_shown
                     and self._raw_blit is not None and self._raw_flush is not None)
+        copy_floor = False
         if in_place:
             assert self._raw_flush is not None
-            if not overlay and width % 2 == 0:
+            if not overlay and width % 2 == 0 and fbo.glo != 0:
                 self._place_background(fbo, rects, camera)
             else:
                 fbo.use()
@@ -815,13 +816,7 @@ class FigureRenderer:
                 fbo.clear(*self.style.background, 1.0, depth=1.0)
                 fbo.viewport = (0, 0, pw, ph)
                 self._draw_floor(pw, ph)
-                if not overlay:
-                    # Drawn again at the right half's offset, the floor's lines can come out
-                    # differently (whole grid lines, by many levels), so that half gets a copy.
-                    assert self._raw_blit is not None
-                    x, y, _w, _h = rects[1]
-                    self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
-                    fbo.use()
+                copy_floor = not overlay
             self._raw_flush()
         self._shadow_cull = "back" if float(camera.eye()[1]) >= self.floor else "front"
         self._set_poses(*poses())
@@ -829,6 +824,13 @@ class FigureRenderer:
         row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
         if in_place:
             assert self._raw_flush is not None
+            if copy_floor:
+                # Drawn again at the right half's offset, the floor's lines can come out
+                # differently (whole grid lines, by many levels), so that half gets a copy. The
+                # copy waits for the floor to be rasterised: the poses above are computed meanwhile.
+                assert self._raw_blit is not None
+                x, y, _w, _h = rects[1]
+                self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
             fbo.use()
             self._use_rect(fbo, rects[-1])
             self._draw_figures([1, 0] if overlay else [1], overlay)
@@ -959,7 +961,11 @@ class FigureRenderer:
         The same pixels as clearing the window, drawing the floor in the left half and copying
         it to the right one, without the floor's draw and without waiting for it to be
         rasterised before the copy (the copy from a finished framebuffer is a memory copy).
-        Only for side by side with an even width (no middle column).
+        Only for side by side with an even width (no middle column), into a framebuffer object
+        (``fbo.glo != 0``: the renderer's own RGBA buffers, a Qt widget's): a window's own surface
+        (framebuffer 0, the studio's QOpenGLWindow) has another pixel layout on llvmpipe (BGRX),
+        where a copy from the cached RGBA background is drawn instead of copied and costs more
+        (about 1 ms a half at 640x720) than the floor it replaces, so there the floor is drawn.
         """
         assert self._raw_blit is not None
         pw, ph = rects[0][2], rects[0][3]

@@ -20,7 +20,9 @@ drawn in the target's top-left corner from a Pillow text texture.
   between pixel formats (a window is BGRX where offscreen buffers are RGBA; on a CPU
   rasteriser that conversion costs about as much as drawing a figure). Rasterised at
   different viewport offsets, the figures' halves differ by a level or two at a few
-  edge pixels where no emphasis acts (docs/rendering.md, "The two halves").
+  edge pixels where no emphasis acts (docs/rendering.md, "The two halves"). A
+  framebuffer object of even width gets its floor as copies of the left panel's cached
+  background instead (:meth:`FigureRenderer._place_background`): the same pixels.
 
 Per panel two draw calls: the floor grid (lines that fade out) with the panel
 frame, and one instanced call for the figure's opaque planar shadow and its boxes.
@@ -964,8 +966,8 @@ class FigureRenderer:
         Only for side by side with an even width (no middle column), into a framebuffer object
         (``fbo.glo != 0``: the renderer's own RGBA buffers, a Qt widget's): a window's own surface
         (framebuffer 0, the studio's QOpenGLWindow) has another pixel layout on llvmpipe (BGRX),
-        where a copy from the cached RGBA background is drawn instead of copied and costs more
-        (about 1 ms a half at 640x720) than the floor it replaces, so there the floor is drawn.
+        where a copy from the cached RGBA background is converted (drawn, not copied) and costs
+        more than the floor it replaces, so there the floor is drawn.
         """
         assert self._raw_blit is not None
         pw, ph = rects[0][2], rects[0][3]

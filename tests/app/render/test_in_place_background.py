@@ -1,6 +1,9 @@
-"""The in-place frame's cached background (FigureRenderer._place_background): the floor the
-studio's window starts from is drawn once per camera and floor, copied into both halves, and the
-window's depth buffer cleared; a frame after a change of camera or floor must show the new one."""
+"""The in-place frame's cached background (FigureRenderer._place_background): the floor a
+framebuffer object drawn into in place starts from is drawn once per camera and floor, copied
+into both halves, and the target's depth buffer cleared; a frame after a change of camera or
+floor, or into a target whose depth buffer holds anything, must show what a fresh renderer's
+offscreen panels show (the left halves pixel for pixel, the right ones within the halves'
+tolerance, as tests/app/render/test_figure_renderer.py holds the two paths)."""
 
 from __future__ import annotations
 
@@ -11,8 +14,10 @@ import numpy as np
 
 from app.render.camera import Camera
 from app.render.figure_renderer import FigureRenderer
+from app.render.headless import Offscreen, render_image
 from app.render.poses import poses_at
 from engine.method.emphasis import EmphasisResult
+from tests.app.halves import assert_same_picture
 
 WIDTH, HEIGHT = 480, 240
 
@@ -33,7 +38,7 @@ class _Window:
         assert row.in_place
         renderer.finish(row)
         raw = self.fbo.read(components=3, alignment=1)
-        return np.frombuffer(raw, dtype=np.uint8).reshape(HEIGHT, WIDTH, 3).copy()
+        return np.frombuffer(raw, dtype=np.uint8).reshape(HEIGHT, WIDTH, 3)[::-1].copy()
 
     def release(self) -> None:
         for obj in (self.fbo, self.depth, self.color):
@@ -53,15 +58,23 @@ def _camera(renderer: FigureRenderer, result: EmphasisResult, frame: float) -> C
 
 def _fresh(ctx: moderngl.Context, result: EmphasisResult, frame: float, camera: Camera,
            bounds: np.ndarray | None = None) -> np.ndarray:
+    """``frame`` through a fresh renderer's offscreen panels (no in-place cache)."""
     renderer = _renderer(ctx, result)
-    window = _Window(ctx)
+    target = Offscreen(ctx, WIDTH, HEIGHT)
     try:
         if bounds is not None:
             renderer.set_motion_bounds(bounds)
-        return window.draw(renderer, result, frame, camera)
+        left, right = poses_at(result, [frame])
+        return render_image(renderer, target, left, right, camera, None)
     finally:
-        window.release()
+        target.release()
         renderer.release()
+
+
+def _assert_alike(in_place: np.ndarray, panels: np.ndarray) -> None:
+    half = WIDTH // 2
+    assert np.array_equal(in_place[:, :half], panels[:, :half])
+    assert_same_picture(in_place[:, half:], panels[:, half:])
 
 
 def test_a_new_camera_draws_its_own_floor_and_a_cleared_depth(
@@ -82,9 +95,9 @@ def test_a_new_camera_draws_its_own_floor_and_a_cleared_depth(
             renderer.release()
         expected = _fresh(gl_session, arch, 16.0, far)
         expected_close = _fresh(gl_session, arch, 4.0, close)
-    assert np.array_equal(first, expected_close)
+    _assert_alike(first, expected_close)
     assert not np.array_equal(first, again)
-    assert np.array_equal(again, expected)
+    _assert_alike(again, expected)
 
 
 def test_a_new_floor_is_drawn_under_the_same_camera(
@@ -104,4 +117,4 @@ def test_a_new_floor_is_drawn_under_the_same_camera(
             renderer.release()
         expected = _fresh(gl_session, arch, 0.0, camera, bounds=lower)
     assert not np.array_equal(before, after), "the floor moved down"
-    assert np.array_equal(after, expected)
+    _assert_alike(after, expected)

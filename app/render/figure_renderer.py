@@ -20,7 +20,9 @@ drawn in the target's top-left corner from a Pillow text texture.
   between pixel formats (a window is BGRX where offscreen buffers are RGBA; on a CPU
   rasteriser that conversion costs about as much as drawing a figure). Rasterised at
   different viewport offsets, the figures' halves differ by a level or two at a few
-  edge pixels where no emphasis acts (docs/rendering.md, "The two halves").
+  edge pixels where no emphasis acts (docs/rendering.md, "The two halves"). A
+  framebuffer object of even width gets its floor as copies of the left panel's cached
+  background instead (:meth:`FigureRenderer._place_background`): the same pixels.
 
 Per panel two draw calls: the floor grid (lines that fade out) with the panel
 frame, and one instanced call for the figure's opaque planar shadow and its boxes.
@@ -805,20 +807,18 @@ class FigureRenderer:
         _write(self._mesh_shadow, "shadow_matrix", shadow.tobytes())
         in_place = (target_depth and self.samples <= 1 and fbo.samples <= 1 and not self.onion_shown
                     and self._raw_blit is not None and self._raw_flush is not None)
+        copy_floor = False
         if in_place:
             assert self._raw_flush is not None
-            fbo.use()
-            fbo.viewport = (0, 0, width, height)
-            fbo.clear(*self.style.background, 1.0, depth=1.0)
-            fbo.viewport = (0, 0, pw, ph)
-            self._draw_floor(pw, ph)
-            if not overlay:
-                # Drawn again at the right half's offset, the floor's lines can come out
-                # differently (whole grid lines, by many levels), so that half gets a copy.
-                assert self._raw_blit is not None
-                x, y, _w, _h = rects[1]
-                self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
+            if not overlay and width % 2 == 0 and fbo.glo != 0:
+                self._place_background(fbo, rects, camera)
+            else:
                 fbo.use()
+                fbo.viewport = (0, 0, width, height)
+                fbo.clear(*self.style.background, 1.0, depth=1.0)
+                fbo.viewport = (0, 0, pw, ph)
+                self._draw_floor(pw, ph)
+                copy_floor = not overlay
             self._raw_flush()
         self._shadow_cull = "back" if float(camera.eye()[1]) >= self.floor else "front"
         self._set_poses(*poses())
@@ -826,6 +826,13 @@ class FigureRenderer:
         row = StartedRow(fbo, width, height, rects, overlay, view_projection, camera, label, in_place)
         if in_place:
             assert self._raw_flush is not None
+            if copy_floor:
+                # Drawn again at the right half's offset, the floor's lines can come out
+                # differently (whole grid lines, by many levels), so that half gets a copy. The
+                # copy waits for the floor to be rasterised: the poses above are computed meanwhile.
+                assert self._raw_blit is not None
+                x, y, _w, _h = rects[1]
+                self._raw_blit(fbo.glo, fbo.glo, pw, ph, x, y, False)
             fbo.use()
             self._use_rect(fbo, rects[-1])
             self._draw_figures([1, 0] if overlay else [1], overlay)
@@ -946,6 +953,35 @@ class FigureRenderer:
                 panel.release()
             panel = self._panels[index] = Panel(self.ctx, width, height, self.samples)
         return panel
+
+    def _place_background(self, fbo: moderngl.Framebuffer, rects: list[tuple[int, int, int, int]],
+                          camera: Camera) -> None:
+        """The in-place frame's background: both halves copied from the left panel's cached
+        background (clear colour, floor grid, frame; drawn again only when the camera or the
+        floor changes), then the depth buffer cleared.
+
+        The same pixels as clearing the window, drawing the floor in the left half and copying
+        it to the right one, without the floor's draw and without waiting for it to be
+        rasterised before the copy (the copy from a finished framebuffer is a memory copy).
+        Only for side by side with an even width (no middle column), into a framebuffer object
+        (``fbo.glo != 0``: the renderer's own RGBA buffers, a Qt widget's): a window's own surface
+        (framebuffer 0, the studio's QOpenGLWindow) has another pixel layout on llvmpipe (BGRX),
+        where a copy from the cached RGBA background is converted (drawn, not copied) and costs
+        more than the floor it replaces, so there the floor is drawn.
+        """
+        assert self._raw_blit is not None
+        pw, ph = rects[0][2], rects[0][3]
+        panel = self._panel_for(0, pw, ph)
+        key = (camera, self.floor, self.grid_spacing, self.grid_radius, self._grid_center_xz)
+        self._draw_background(panel, key)
+        for x, y, _w, _h in rects:
+            self._raw_blit(panel.background.glo, fbo.glo, pw, ph, x, y, False)
+        fbo.use()
+        fbo.viewport = (0, 0, rects[-1][0] + pw, ph)
+        mask = fbo.color_mask
+        fbo.color_mask = (False, False, False, False)
+        fbo.clear(depth=1.0)
+        fbo.color_mask = mask
 
     def _shadow_matrix(self) -> FloatArray:
         """The 4x4 matrix that slides every point along the shadow light onto the floor."""

@@ -13,6 +13,7 @@ Only the module of the subcommand being run is imported (:data:`COMMANDS`), so
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import os
 import sys
@@ -134,7 +135,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         reconfigure = getattr(stream, "reconfigure", None)
         if reconfigure is not None:
             reconfigure(errors="backslashreplace")
-    parser = build_parser(_command_of(words))
+    # The subcommand's modules (numpy's and the engine's) make only objects that live as
+    # long as the process: no collection during their import (a tenth of a short
+    # command's start went to scanning them), and none of them scanned again afterwards.
+    gc.disable()
+    try:
+        parser = build_parser(_command_of(words))
+    finally:
+        gc.freeze()
+        gc.enable()
     args, extra = parser.parse_known_args(words)
     if extra:
         # Reported by the subcommand's parser ("emphasis keys: error: ..."), not the top one.

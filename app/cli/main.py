@@ -137,12 +137,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             reconfigure(errors="backslashreplace")
     # The subcommand's modules (numpy's and the engine's) make only objects that live as
     # long as the process: no collection during their import (a tenth of a short
-    # command's start went to scanning them), and none of them scanned again afterwards.
+    # command's start went to scanning them), and, in the console script's own process
+    # (argv None; a caller's garbage would stay), none of them scanned again afterwards.
     gc.disable()
     try:
         parser = build_parser(_command_of(words))
     finally:
-        gc.freeze()
+        if argv is None:
+            gc.freeze()
         gc.enable()
     args, extra = parser.parse_known_args(words)
     if extra:

@@ -356,7 +356,6 @@ def _analyse(skeleton: Skeleton, pose: Pose | JointPositions | None, fps: float 
     first = max(0, int(start))
     limbs = _limbs(skeleton)
     points = _limb_points(skeleton, limbs)
-    every = np.concatenate([pose.joint[first:], pose.far_end[first:]], axis=1)  # (F, 2N, 3)
     limb_xyz = _positions(pose, points, first)
     speeds = None if fps is None else _speeds(limb_xyz, fps)
     if limbs:
@@ -365,7 +364,9 @@ def _analyse(skeleton: Skeleton, pose: Pose | JointPositions | None, fps: float 
     support: dict[tuple[int, float], float] = {}
     found: dict[tuple[int, float], tuple[float, float, BoolArray, FloatArray]] = {}
     for axis, sign in _AXES:
-        ground, height = _level_and_height(sign * every[..., axis])
+        # One axis of every point (F, 2N), not all three joined: a third of the copy a step.
+        ground, height = _level_and_height(
+            sign * np.concatenate([pose.joint[first:, :, axis], pose.far_end[first:, :, axis]], axis=1))
         h = sign * limb_xyz[..., axis]
         contacts = _limb_contacts(h, speeds, points, len(limbs), ground, height, fps)
         found[axis, sign] = (ground, height, contacts, h)
@@ -382,7 +383,7 @@ def _analyse(skeleton: Skeleton, pose: Pose | JointPositions | None, fps: float 
     # opposite (a T-posed figure "stands" on either hand alike: no evidence either way).
     net = {(axis, sign): support[axis, sign] - support[axis, -sign] for axis, sign in _AXES}
     best = max(_AXES, key=lambda a: net[a])  # the first of the best: _AXES breaks ties
-    if net[best] > 0 and net[best] >= MIN_SUPPORT * every.shape[0]:
+    if net[best] > 0 and net[best] >= MIN_SUPPORT * (pose.joint.shape[0] - first):
         axis, sign = best
     else:
         axis, sign = _hanging_axis(direction if limbs else None)

@@ -88,7 +88,6 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from engine.capture.key_extraction import pack_keys
 from engine.errors import EmphasisError
 from engine.model.curves import PackedCurves
 from engine.model.skeleton import Skeleton
@@ -562,11 +561,11 @@ def key_pose_curves(frames: npt.ArrayLike, values: npt.ArrayLike, indices: npt.A
         low = np.minimum.reduceat(v, bounds[bounds < t.size], axis=1)[:, 0::2][:, : idx.size - 1]
         for ch in range(c):
             _flatten_holds(v[ch], idx, top[ch], low[ch], float(tol[ch]), key_values[ch])
-    mask = np.zeros((c, t.size), dtype=bool)
-    mask[:, idx] = True
-    dense_values = np.zeros((c, t.size))
-    dense_values[:, idx] = key_values
-    return pack_keys(t, mask, dense_values)
+    # pack_keys of a (C, F) mask set at ``idx`` in every channel, without the dense arrays
+    # (tens of megabytes for a long take, filled and scanned with the interpreter lock held):
+    # the same keys channel by channel, the same bytes.
+    offsets = np.arange(c + 1, dtype=np.intp) * idx.size
+    return PackedCurves(np.tile(t[idx], c), key_values.reshape(-1), offsets)
 
 
 def _flatten_holds(series: FloatArray, idx: IntArray, top: FloatArray, low: FloatArray,

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import base64
 import binascii
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 import numpy as np
@@ -98,6 +98,14 @@ def capture_to_document(capture: Capture, skeleton: Skeleton,
 def baseline_key_pairs(ch: Channel) -> list[list[float]]:
     """``[[time, value], ...]`` of a baseline channel's keys, as the capture section writes them."""
     return [[t, v] for t, v in zip(ch.times.tolist(), ch.values.tolist(), strict=True)]
+
+
+def baseline_key_pieces(ch: Channel, size: int) -> Iterator[list[list[float]]]:
+    """:func:`baseline_key_pairs` of ``ch`` in consecutive pieces of ``size`` >= 1 keys (their
+    concatenation is the whole list)."""
+    for start in range(0, ch.times.size, size):
+        stop = start + size
+        yield [[t, v] for t, v in zip(ch.times[start:stop].tolist(), ch.values[start:stop].tolist(), strict=True)]
 
 
 def binary_array(values: FloatArray) -> dict[str, str]:

@@ -13,7 +13,7 @@ import codecs
 import json
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -450,11 +450,19 @@ def load_motion_json(path: str | os.PathLike[str]) -> Motion:
 def key_list_document(ch: Channel) -> list[list[Any]]:
     """A channel's keys as the file writes them: ``[time, value]`` plus the interpolation name where a
     key does not inherit (version 3) and the handles object where the channel has Bézier keys (version 5)."""
-    keys: list[list[Any]] = np.column_stack((ch.times, ch.values)).astype(np.float64).tolist()
-    if ch.modes is not None:  # a key that does not inherit names its interpolation (version 3)
-        for key, code in zip(keys, ch.modes.tolist(), strict=True):
-            if code:
-                key.append(KEY_MODES[code])
+    keys: list[list[Any]] = []
+    for piece in key_list_pieces(ch, max(1, ch.times.size)):
+        keys += piece
+    return keys
+
+
+def key_list_pieces(ch: Channel, size: int) -> Iterator[list[list[Any]]]:
+    """:func:`key_list_document` of ``ch`` in consecutive pieces of ``size`` >= 1 keys (the last
+    shorter; their concatenation is the whole list, none for a channel without keys): a writer
+    that encodes a long channel piece by piece never holds all its key lists at once."""
+    times, values = ch.times, ch.values
+    modes = ch.modes
+    handles = None
     if ch.handles is not None or ch.has_bezier():
         # Every key of a channel with Bézier keys carries its handles (version 5) and their
         # types: automatic ones where evaluation puts them (recomputed on reading), free and
@@ -463,11 +471,21 @@ def key_list_document(ch: Channel) -> list[list[Any]]:
         given = np.column_stack([ch.times + rows[:, LEFT_DT], ch.values + rows[:, LEFT_DV],
                                  ch.times + rows[:, RIGHT_DT], ch.values + rows[:, RIGHT_DV]])
         manual = np.repeat(rows[:, [LEFT_TYPE, RIGHT_TYPE]] >= ALIGNED, 2, axis=1)
-        points = np.where(manual, given, ch.handle_points()).tolist()
-        for key, (lt, lv, rt, rv), row in zip(keys, points, rows, strict=True):
-            key.append({"left": [lt, lv], "right": [rt, rv], "left_type": HANDLE_TYPES[int(row[LEFT_TYPE])],
-                        "right_type": HANDLE_TYPES[int(row[RIGHT_TYPE])]})
-    return keys
+        handles = (np.where(manual, given, ch.handle_points()), rows)
+    for start in range(0, times.size, size):
+        stop = start + size
+        keys: list[list[Any]] = np.column_stack((times[start:stop], values[start:stop])).astype(
+            np.float64).tolist()
+        if modes is not None:  # a key that does not inherit names its interpolation (version 3)
+            for key, code in zip(keys, modes[start:stop].tolist(), strict=True):
+                if code:
+                    key.append(KEY_MODES[code])
+        if handles is not None:
+            points, rows = handles[0][start:stop].tolist(), handles[1][start:stop]
+            for key, (lt, lv, rt, rv), row in zip(keys, points, rows, strict=True):
+                key.append({"left": [lt, lv], "right": [rt, rv], "left_type": HANDLE_TYPES[int(row[LEFT_TYPE])],
+                            "right_type": HANDLE_TYPES[int(row[RIGHT_TYPE])]})
+        yield keys
 
 
 def _channel_doc(motion: Motion, obj: str, table: Any,

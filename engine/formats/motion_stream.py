@@ -32,6 +32,7 @@ from engine.formats.capture_json import (
     BINARY_CAPTURE_VERSION,
     BINARY_KEY,
     baseline_key_pairs,
+    baseline_key_pieces,
     capture_to_document,
 )
 from engine.formats.files import write_atomic
@@ -42,6 +43,7 @@ from engine.formats.motion_json import (
     document_tail,
     document_version,
     key_list_document,
+    key_list_pieces,
     object_document,
 )
 from engine.model.curves import Channel
@@ -74,20 +76,24 @@ class _Entry:
 
 
 class _Keys:
-    """A channel's key list, built when its turn comes."""
+    """A channel's key list, built when its turn comes: whole (``make``) when short, else
+    :data:`PIECE_ITEMS` keys at a time (``pieces``), so a long channel's key lists never exist
+    all at once (their making held the interpreter lock in one call, and so many containers
+    alive made the garbage collector's full passes long)."""
 
-    __slots__ = ("make", "channel")
+    __slots__ = ("make", "pieces", "channel")
 
-    def __init__(self, make: Callable[[Channel], list[Any]], channel: Channel) -> None:
-        self.make, self.channel = make, channel
+    def __init__(self, make: Callable[[Channel], list[Any]],
+                 pieces: Callable[[Channel, int], Iterator[list[Any]]], channel: Channel) -> None:
+        self.make, self.pieces, self.channel = make, pieces, channel
 
 
 def _object_keys(channel: Channel) -> _Keys:
-    return _Keys(key_list_document, channel)
+    return _Keys(key_list_document, key_list_pieces, channel)
 
 
 def _baseline(channel: Channel) -> _Keys:
-    return _Keys(baseline_key_pairs, channel)
+    return _Keys(baseline_key_pairs, baseline_key_pieces, channel)
 
 
 class CaptureSection:
@@ -119,6 +125,12 @@ def _chunks(value: Any, depth: int) -> Iterator[bytes]:
     if isinstance(value, _Entry):
         value = object_document(value.motion, value.obj, keys=_object_keys)
     elif isinstance(value, _Keys):
+        if value.channel.times.size > PIECE_ITEMS:  # the sliced list below, a piece a step
+            yield b"["
+            for i, piece in enumerate(value.pieces(value.channel, PIECE_ITEMS)):
+                yield (("" if i == 0 else ", ") + json.dumps(piece)[1:-1]).encode("ascii")
+            yield b"]"
+            return
         value = value.make(value.channel)
         yield b""  # building a channel's key list is a step of its own
     pad = "\n" + " " * (depth + 1)

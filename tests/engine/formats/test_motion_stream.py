@@ -8,7 +8,15 @@ import numpy as np
 import pytest
 
 from engine.demos import demo_names, load_demo
-from engine.formats.motion_json import PIECE_ITEMS, document_text, motion_from_document, motion_to_document
+from engine.formats.capture_json import baseline_key_pairs, baseline_key_pieces
+from engine.formats.motion_json import (
+    PIECE_ITEMS,
+    document_text,
+    key_list_document,
+    key_list_pieces,
+    motion_from_document,
+    motion_to_document,
+)
 from engine.formats.motion_stream import BINARY_STEP_BYTES, motion_file_chunks
 from engine.model.curves import BEZIER, LINEAR, Channel
 from engine.model.motion import Capture, Motion
@@ -39,7 +47,14 @@ def _every_kind() -> list[Motion]:
     n = channel.times.size
     modes = [BEZIER if i % 2 else LINEAR for i in range(n)]
     motions.append(jump.with_channel(*key, Channel.make(channel.times, channel.values, modes)))
+    motions.append(jump.with_channel(*key, _long_bezier()))  # its handles and modes piece by piece
     return motions
+
+
+def _long_bezier() -> Channel:
+    times = np.arange(3 * PIECE_ITEMS + 5, dtype=np.float64)
+    modes = [BEZIER if i % 3 else LINEAR for i in range(times.size)]
+    return Channel.make(times, np.cos(times / 5.0), modes)
 
 
 @pytest.mark.parametrize("index", range(len(_every_kind())))
@@ -74,3 +89,15 @@ def test_the_steps_run_lazily() -> None:
     first = next(chunks)
     assert first == b"{"
     assert len(b"".join(next(chunks) for _ in range(3))) < 200
+
+
+@pytest.mark.parametrize("size", [1, 7, PIECE_ITEMS, 10 * PIECE_ITEMS])
+def test_a_channels_key_pieces_join_to_its_key_list(size: int) -> None:
+    channel = _long_bezier()
+    pieces = list(key_list_pieces(channel, size))
+    assert all(len(p) <= size for p in pieces) and all(len(p) == size for p in pieces[:-1])
+    assert [k for p in pieces for k in p] == key_list_document(channel)
+    assert key_list_document(channel)[1][2] == "bezier" and "left" in key_list_document(channel)[1][3]
+    baseline = list(baseline_key_pieces(channel, size))
+    assert all(len(p) <= size for p in baseline)
+    assert [k for p in baseline for k in p] == baseline_key_pairs(channel)

@@ -105,7 +105,8 @@ def baseline_key_pieces(ch: Channel, size: int) -> Iterator[list[list[float]]]:
     concatenation is the whole list)."""
     for start in range(0, ch.times.size, size):
         stop = start + size
-        yield [[t, v] for t, v in zip(ch.times[start:stop].tolist(), ch.values[start:stop].tolist(), strict=True)]
+        times, values = ch.times[start:stop].tolist(), ch.values[start:stop].tolist()
+        yield [[t, v] for t, v in zip(times, values, strict=True)]
 
 
 def binary_array(values: FloatArray) -> dict[str, str]:

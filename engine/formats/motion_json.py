@@ -483,7 +483,8 @@ def key_list_pieces(ch: Channel, size: int) -> Iterator[list[list[Any]]]:
         if handles is not None:
             points, rows = handles[0][start:stop].tolist(), handles[1][start:stop]
             for key, (lt, lv, rt, rv), row in zip(keys, points, rows, strict=True):
-                key.append({"left": [lt, lv], "right": [rt, rv], "left_type": HANDLE_TYPES[int(row[LEFT_TYPE])],
+                key.append({"left": [lt, lv], "right": [rt, rv],
+                            "left_type": HANDLE_TYPES[int(row[LEFT_TYPE])],
                             "right_type": HANDLE_TYPES[int(row[RIGHT_TYPE])]})
         yield keys
 

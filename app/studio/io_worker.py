@@ -17,6 +17,7 @@ so it is finished before the process exits. Each window has one runner,
 
 from __future__ import annotations
 
+import gc
 import logging
 import threading
 from collections.abc import Callable
@@ -36,6 +37,21 @@ SAVE_BATCH_BYTES = 1 << 20
 
 #: Work that takes longer than this shows a progress dialog.
 PROGRESS_DELAY_MS = 500
+
+_frozen: list[bool] = []
+
+
+def freeze_startup_objects() -> None:
+    """Once per process (the first task): move every object alive into the collector's
+    permanent generation (:func:`gc.freeze`). The studio's own objects (modules, widgets, the
+    first document) live as long as the process; left in the collector's oldest generation,
+    every full pass walked them all, 10-30 ms holding the interpreter lock, and the
+    allocations of a worker's reading or re-keying set such passes off on the GUI thread
+    while it waited. Objects made later are collected as before; reference counting frees
+    frozen ones as ever (only a reference cycle among them stays)."""
+    if not _frozen:
+        _frozen.append(True)
+        gc.freeze()
 
 
 @dataclass
@@ -74,6 +90,7 @@ class IoRunner(QObject):
         GUI thread. ``work`` must not touch Qt objects or the document (hand it a snapshot).
         ``label`` is the progress dialog's text; ``kind`` groups tasks (:meth:`busy`)."""
         task = _Task(label, kind, done, failed)
+        freeze_startup_objects()
 
         def body() -> None:
             try:

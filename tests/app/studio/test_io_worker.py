@@ -3,6 +3,7 @@ thread once the work is done; a failed read leaves it; a quit waits for a runnin
 
 from __future__ import annotations
 
+import gc
 import threading
 from collections.abc import Callable
 from pathlib import Path
@@ -11,7 +12,7 @@ from typing import Any
 import pytest
 from PySide6.QtCore import QTimer
 
-from app.studio import main_window
+from app.studio import io_worker, main_window
 from engine.demos import demo_path, load_demo
 from engine.errors import MotionFileError
 from engine.formats.motion_json import load_motion_json
@@ -243,3 +244,15 @@ def test_a_long_open_shows_progress_and_the_new_document_keeps_the_worker_s_emph
     assert session.result is not None and session.result.motion is window.document.motion
     assert window.document.result() is session.result
     qtbot.waitUntil(lambda: window.findChild(main_window.QWidget, "io_progress") is None, timeout=10000)
+
+
+def test_the_first_task_freezes_the_objects_alive_then_once(  # type: ignore[no-untyped-def]
+        window, qtbot, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(io_worker, "_frozen", [])
+    gc.unfreeze()
+    assert gc.get_freeze_count() == 0
+    assert window.open_path(demo_path("punch"), wait=True)
+    frozen = gc.get_freeze_count()
+    assert frozen > 0  # the studio's objects: the collector's full passes skip them
+    assert window.open_path(demo_path("punch"), wait=True)
+    assert gc.get_freeze_count() <= frozen  # not frozen again: later objects are collected as ever

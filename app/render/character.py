@@ -117,9 +117,6 @@ class Character:
     shadow: CharacterPart | None = None
     #: Coarser copies of :attr:`parts` (:func:`detail_levels`), finest first.
     levels: tuple[DetailLevel, ...] = ()
-    #: A tighter bound than :attr:`joint_corners` (:func:`influence_bound`): ``(P,)`` joints and
-    #: ``(P, 4)`` bind-space points, each to be moved by its joint; None: use the joints' boxes.
-    bound: tuple[npt.NDArray[np.intp], FloatArray] | None = None
 
     @property
     def joint_count(self) -> int:
@@ -339,42 +336,6 @@ def detail_for(character: Character, matrices: FloatArray, view_projection: Floa
     return chosen
 
 
-#: :func:`influence_bound` gives up (None) past this many points (a mesh whose vertices blend
-#: joints in very many combinations); the joints' boxes bound it instead.
-MAX_BOUND_POINTS = 20_000
-
-
-def influence_bound(positions: FloatArray, joints: npt.NDArray[np.intp], weights: FloatArray,
-                    max_points: int = MAX_BOUND_POINTS) -> tuple[npt.NDArray[np.intp], FloatArray] | None:
-    """Points whose convex hull, each point moved by its joint, holds every skinned vertex: the
-    vertices are grouped by the set of joints they blend (weights above 0), and each group's
-    bind-space box is moved by every joint of the set (a vertex ``v`` of the group skins to
-    ``sum w_j M_j v``, a convex blend of points of those moved boxes). Tighter than a box per
-    joint, which holds every vertex the joint moves at all. ``positions`` ``(V, 3)``, ``joints``
-    and ``weights`` ``(V, K)``; returns ``(P,)`` joint indices and ``(P, 4)`` homogeneous points,
-    or None past ``max_points``."""
-    if positions.shape[0] == 0:
-        return None
-    key = np.where(weights > 0.0, joints, -1)
-    key.sort(axis=1)
-    groups, inverse = np.unique(key, axis=0, return_inverse=True)
-    inverse = inverse.reshape(-1)
-    members = groups >= 0
-    if 8 * int(members.sum()) > max_points:
-        return None
-    lo = np.full((groups.shape[0], 3), np.inf)
-    hi = np.full((groups.shape[0], 3), -np.inf)
-    np.minimum.at(lo, inverse, positions)
-    np.maximum.at(hi, inverse, positions)
-    pick = np.array([[(c >> axis) & 1 for axis in range(3)] for c in range(8)], dtype=bool)  # (8, 3)
-    corners = np.where(pick[None], hi[:, None], lo[:, None])  # (G, 8, 3)
-    group, slot = np.nonzero(members)
-    points = np.ones((group.size, 8, 4))
-    points[..., :3] = corners[group]
-    joint = np.repeat(groups[group, slot], 8)
-    return joint.astype(np.intp), points.reshape(-1, 4)
-
-
 def build_character(meshes: tuple[SkinnedMesh, ...], motion: Motion, source: Path,
                     notes: list[str]) -> Character | None:
     """Bind ``meshes`` to ``motion``'s skeleton (a mesh whose joints it lacks is left out with a
@@ -440,8 +401,7 @@ def build_character(meshes: tuple[SkinnedMesh, ...], motion: Motion, source: Pat
     triangles = sum(int(p.triangles.shape[0]) for p in parts)
     return Character(skeleton, objects_arr, np.concatenate(binds), axes, tuple(parts), corners, influenced,
                      (positions[subset], joints[subset], weights[subset]), triangles, source,
-                     shadow_proxy(tuple(parts)), detail_levels(tuple(parts)),
-                     influence_bound(positions, joints, weights))
+                     shadow_proxy(tuple(parts)), detail_levels(tuple(parts)))
 
 
 def load_character(path: str | os.PathLike[str] | None, motion: Motion) -> CharacterLoad:
@@ -491,17 +451,6 @@ def mesh_corners(character: Character, matrices: FloatArray) -> FloatArray:
     m = matrices[:, character.influenced]
     corners = character.joint_corners[character.influenced]
     out: FloatArray = np.einsum("fjab,jcb->fjca", m, corners).reshape(-1, 4)
-    return out
-
-
-def mesh_bound(character: Character, matrices: FloatArray) -> FloatArray:
-    """``(M, 4)`` homogeneous points whose convex hull holds the skinned mesh posed by ``matrices``
-    ``(F, J, 4, 4)``: :attr:`Character.bound` moved by its joints where the character has it (a
-    tighter bound), else :func:`mesh_corners`."""
-    if character.bound is None:
-        return mesh_corners(character, matrices)
-    joint, points = character.bound
-    out: FloatArray = np.einsum("fpab,pb->fpa", matrices[:, joint], points).reshape(-1, 4)
     return out
 
 

@@ -50,7 +50,16 @@ from engine.edits.channel_batch import with_rotations
 from engine.edits.keys import EditResult
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
-from engine.model.curves import Channel, Interpolant, PackedCurves, piece_coefficients
+from engine.model.curves import (
+    CONSTANT,
+    LINEAR,
+    PCHIP,
+    Channel,
+    Interpolant,
+    PackedCurves,
+    _derivative_at,
+    effective_modes,
+)
 from engine.model.extrapolation import NO_EXTRAPOLATION
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
@@ -471,7 +480,7 @@ class _Packed:
         self.values = np.concatenate([c.values for c in channels])
         self.has_modes = np.array([c.modes is not None for c in channels])
         self.has_handles = np.array([c.handles is not None for c in channels])
-        # Channels whose removals are evaluated locally (see _worst_local).
+        # Channels whose removals are evaluated locally (see _worst_windows).
         self.local = np.array([not c.has_bezier() and c.extrapolation == NO_EXTRAPOLATION for c in channels])
         self.modes = np.concatenate([c.mode_codes() for c in channels]) if self.has_modes.any() else None
         self.handles = np.concatenate([c.handle_rows() for c in channels]) if self.has_handles.any() else None
@@ -491,61 +500,94 @@ class _Packed:
                 self.sampled[c, np.searchsorted(self.grid, q)] = True
         self.target = PackedCurves.from_channels(channels).evaluate(self.grid, self.interpolant)
 
-    def _worst_local(self, trial: npt.NDArray[np.bool_], tried: IntArray, owner: IntArray, lo: IntArray,
-                     hi: IntArray, tolerance: float) -> FloatArray:
-        """Per removal of key ``tried`` (flat index; of channel ``owner``): the largest difference
-        between the ``trial`` keys' curve and the original at the channel's samples in grid
-        columns ``[lo, hi)`` (0 where there are none), or, where that is over ``tolerance`` at the
-        removed key's own frame already (a sample of its window), the difference there.
+    def _worst_windows(self, kept: IntArray, j: IntArray, owner: IntArray, sizes: IntArray, lo: IntArray,
+                       hi: IntArray) -> FloatArray:
+        """Per removal of kept key ``kept[j]`` (a batch: ``j`` increasing, into ``kept``, the
+        flat indices of the kept keys; of channel ``owner``; ``sizes``: kept keys per channel):
+        the largest difference between the curve without the batch's keys and the original at
+        the channel's samples in grid columns ``[lo, hi)`` (the window, which holds the key's
+        own column).
 
-        The curves are evaluated at those samples alone: the trial's pieces as
-        :meth:`PackedCurves.evaluate` computes them (``piece_coefficients``, the same bits),
-        each sample on the piece of its channel's last key at or before it, Horner's rule in
-        the same order. For channels without Bézier intervals or extrapolation (``local``; the
-        caller's obligation).
+        Only the pieces a removal changes are computed, each window's three: those starting at
+        the kept keys two and one before the removed key and one after it (the trial's
+        positions ``p - 2 .. p``, ``p`` the key after), from the trial's derivatives at
+        ``p - 2 .. p + 1`` (``engine.model.curves._derivative_at``: PCHIP's rules, interior and
+        ends, by the same operations as ``key_derivatives``) and ``_pieces``' and
+        ``_mixed_pieces``' operations in their order: the same bits as
+        ``piece_coefficients`` of the whole trial, so the same errors as evaluating the whole
+        curves (Horner's rule in the same order). Four kept keys apart, no window holds another
+        removal's pieces. For channels without Bézier intervals or extrapolation (``local``;
+        the caller's obligation) and a trial of two keys or more.
         """
-        count = self.offsets.size - 1
-        curves = PackedCurves(self.times[trial], self.values[trial], _offsets(self.channel_of[trial], count),
-                              None if self.modes is None else self.modes[trial])
-        pieces = piece_coefficients(curves, self.interpolant)
-        at = self.channel_of[trial] * self.grid.size + self.columns[trial]
-        # First each removed key's own frame: most keys that must stay fail there.
-        worst = self._errors(curves.times, pieces, at, owner, self.columns[tried])
-        rest = np.flatnonzero(worst <= tolerance)
-        if rest.size == 0:
-            return worst
-        # The others' whole windows (grid columns), flat and in order: windows in order, columns
-        # in order within each.
-        lo, hi, owner = lo[rest], hi[rest], owner[rest]
-        lengths = np.maximum(hi - lo, 0)
-        window = np.repeat(np.arange(rest.size), lengths)
+        count, size, tried = sizes.size, self.grid.size, j.size
+        gone = np.zeros(kept.size, dtype=bool)
+        gone[j] = True
+        trial = kept[~gone]
+        t, v = self.times[trial], self.values[trial]
+        left = sizes - np.bincount(owner, minlength=count)
+        starts = np.zeros(count, dtype=np.intp)
+        np.cumsum(left[:-1], out=starts[1:])
+        first = starts[owner]
+        last = first + left[owner] - 1
+        # Trial positions p - 2 .. p + 1 per removal (rows), clamped into its channel.
+        at = (j - np.arange(tried)) + np.arange(-2, 2)[:, None]
+        inside = np.clip(at, first, last)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            d, h, m = _derivative_at(t, v, inside.reshape(-1), np.tile(first, 4), np.tile(last, 4))
+            d = d.reshape(4, tried)
+            h, m = h.reshape(4, tried)[:3], m.reshape(4, tried)[:3]
+            d0, d1 = d[:3], d[1:]
+            inv_h = 1.0 / h
+            c2 = m * 3.0
+            c2 -= d0
+            c2 -= d0
+            c2 -= d1
+            c2 *= inv_h
+            c3 = d0 + d1
+            c3 -= m
+            c3 -= m
+            c3 *= inv_h
+            c3 *= inv_h
+        g = inside[:3]
+        c1 = d0.copy()
+        if self.modes is None:
+            if self.interpolant != "pchip":
+                c1, c2, c3 = m.copy(), np.zeros_like(c2), np.zeros_like(c3)
+        else:
+            eff = effective_modes(self.modes[trial[g]], self.interpolant)
+            flat = eff != PCHIP
+            c1[eff == LINEAR] = m[eff == LINEAR]
+            c1[eff == CONSTANT] = 0.0
+            c2[flat] = 0.0
+            c3[flat] = 0.0
+        end = g == last  # a channel's last key: the constant end value
+        c1[end] = 0.0
+        c2[end] = 0.0
+        c3[end] = 0.0
+        # Each window's samples (grid columns), flat and in order, and the piece of each: the
+        # trial's last key at or before it (keys are samples: compare grid columns).
+        lengths = hi - lo
+        window = np.repeat(np.arange(tried), lengths)
         column = np.arange(window.size) - np.repeat(np.cumsum(lengths) - lengths - lo, lengths)
         if self.sampled is not None:
             own = self.sampled[owner[window], column]
             window, column = window[own], column[own]
-        err = self._errors(curves.times, pieces, at, owner[window], column)
-        counts = np.bincount(window, minlength=rest.size)
+        marks = self.columns[trial[inside[1:3]]]
+        marks[at[1:3] > last] = size  # no such key: never reached
+        piece = (column >= marks[0][window]).astype(np.intp)
+        piece += column >= marks[1][window]
+        piece *= tried
+        piece += window
+        u = self.grid[column] - t[g.reshape(-1)[piece]]
+        value = ((c3.reshape(-1)[piece] * u + c2.reshape(-1)[piece]) * u + c1.reshape(-1)[piece]) * u \
+            + v[g.reshape(-1)[piece]]
+        err: FloatArray = np.abs(value - self.target.reshape(-1)[owner[window] * size + column])
+        counts = np.bincount(window, minlength=tried)
+        worst = np.zeros(tried)
         has = counts > 0
         if has.any():
-            worst[rest[has]] = np.maximum.reduceat(err, (np.cumsum(counts) - counts)[has])
+            worst[has] = np.maximum.reduceat(err, (np.cumsum(counts) - counts)[has])
         return worst
-
-    def _errors(self, times: FloatArray, pieces: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-                at: IntArray, channel: IntArray, column: IntArray) -> FloatArray:
-        """``|trial - original|`` at grid column ``column`` of channel ``channel`` (pairs in order:
-        channel by channel, columns increasing), the trial's keys at flat grid positions ``at``
-        (``channel * grid size + column``, increasing), their ``times`` and ``pieces``."""
-        # A sample's piece: its channel's last key at or before it. Keys are samples, so on the
-        # grid: a key's piece starts at the first sample not before it, and counting the starts
-        # numbers the pieces.
-        flat = channel * self.grid.size + column
-        starts = np.searchsorted(flat, at)
-        g = np.cumsum(np.bincount(starts, minlength=flat.size + 1)[:-1]) - 1
-        c0, c1, c2, c3 = pieces
-        u = self.grid[column] - times[g]
-        value = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
-        err: FloatArray = np.abs(value - self.target.reshape(-1)[flat])
-        return err
 
     def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray, query: FloatArray) -> FloatArray:
         """Channels ``rows``' curves with only their ``keep`` keys at ``query`` (as
@@ -608,13 +650,11 @@ class _Packed:
                 to_end = r + 2 > size - 1
                 hi = np.searchsorted(self.grid, t[kept[np.where(to_end, j, j + 2)]], side="left")
                 hi[to_end] = grid_size
-                trial = keep.copy()
-                trial[kept[j]] = False
-                if self.local[rows].all():
-                    if rows.size < count:  # only the tried channels' keys
-                        trial &= np.isin(self.channel_of, rows)
-                    worst = self._worst_local(trial, kept[j], owner[j], lo, hi, tolerance)
+                if self.local[rows].all() and kept.size - j.size >= 2:
+                    worst = self._worst_windows(kept, j, owner[j], sizes, lo, hi)
                 else:  # Bézier intervals or extrapolation: the whole curves on the whole grid
+                    trial = keep.copy()
+                    trial[kept[j]] = False
                     curves = self._curves(trial, rows, self.grid)
                     err = np.abs(curves - self.target[rows])
                     if self.sampled is not None:

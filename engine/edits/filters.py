@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -58,6 +59,7 @@ from engine.model.curves import (
     Interpolant,
     PackedCurves,
     _derivative_at,
+    _harmonic_slopes,
     effective_modes,
 )
 from engine.model.extrapolation import NO_EXTRAPOLATION
@@ -464,6 +466,15 @@ def _offsets(channel_of: IntArray, count: int) -> IntArray:
     return offsets
 
 
+#: Trial neighbourhoods remembered per key for decimate's and clean's removal errors.
+MEMO_SLOTS = 8
+
+
+def _rows(flat: npt.NDArray[np.generic], width: int) -> npt.NDArray[Any]:
+    """Every ``width``-long run of ``flat`` as the rows of a read-only strided view."""
+    return np.lib.stride_tricks.sliding_window_view(flat, width)
+
+
 class _Packed:
     """Decimate's and clean's setup for the chosen channels (all keys in flat arrays, the
     shared sample grid, the original curves on it), and the greedy removal over it."""
@@ -499,6 +510,24 @@ class _Packed:
             for c, q in enumerate(samples):
                 self.sampled[c, np.searchsorted(self.grid, q)] = True
         self.target = PackedCurves.from_channels(channels).evaluate(self.grid, self.interpolant)
+        # The kept keys' links (each channel's ends linked to themselves), every key's effective
+        # interpolation code (None: the motion's, everywhere) and each channel's last sample + 1.
+        self.before = np.arange(-1, self.times.size - 1)
+        self.before[self.offsets[:-1]] = self.offsets[:-1]
+        self.after = np.arange(1, self.times.size + 1)
+        self.after[self.offsets[1:] - 1] = self.offsets[1:] - 1
+        self.codes = None if self.modes is None else effective_modes(self.modes, self.interpolant)
+        self.ends = self.columns[self.offsets[1:] - 1] + 1
+        # Removal errors by key and trial neighbourhood (see _removable); no row matches -1.
+        self._memo_rows = np.full((self.times.size, MEMO_SLOTS, 6), -1, dtype=np.int32)
+        self._memo_own = np.zeros((self.times.size, MEMO_SLOTS))
+        self._memo_full = np.zeros((self.times.size, MEMO_SLOTS))
+        self._memo_next = np.zeros(self.times.size, dtype=np.intp)
+        size = self.grid.size
+        self._grid_padded = np.concatenate([self.grid, np.full(size, self.grid[-1])])
+        self._target_padded = np.concatenate([self.target.reshape(-1), np.zeros(size)])
+        self._sampled_padded = None if self.sampled is None else np.concatenate(
+            [self.sampled.reshape(-1), np.zeros(size, dtype=bool)])
 
     def _worst_windows(self, kept: IntArray, j: IntArray, owner: IntArray, sizes: IntArray, lo: IntArray,
                        hi: IntArray) -> FloatArray:
@@ -603,6 +632,219 @@ class _Packed:
                               ext if ext.any() else None)
         return packed.evaluate(query, self.interpolant)
 
+    def grid_rows(self, width: int) -> FloatArray:
+        """Row ``c`` is the grid from column ``c``, ``width`` long (strided, read-only; padded)."""
+        return _rows(self._grid_padded, width)
+
+    def target_rows(self, width: int) -> FloatArray:
+        """Row ``channel * grid size + c``: the original curve from column ``c`` (strided; padded)."""
+        return _rows(self._target_padded, width)
+
+    def sampled_rows(self, width: int) -> npt.NDArray[np.bool_]:
+        """Row ``channel * grid size + c``: the channel's samples from column ``c`` (strided; padded)."""
+        assert self._sampled_padded is not None
+        return _rows(self._sampled_padded, width)
+
+    def _removed_locally(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
+        """:meth:`removed_in_batches` when every channel is ``local``: the same batches and
+        decisions, the kept keys as a doubly linked list (each end linked to itself) so that a
+        removal's neighbours are a few gathers, and each removal's error from its own three
+        changed pieces (:meth:`_removable`, :meth:`_errors`: the same bits as the whole curves')."""
+        n = self.times.size
+        keep = np.ones(n, dtype=bool)
+        removable = self.selectable.copy()
+        if not flat_only:
+            removable[self.offsets[1:] - 1] = False
+        before, after = self.before.copy(), self.after.copy()
+        v, first = self.values, self.offsets[:-1]
+        while True:
+            removed = False
+            for offset in range(4):
+                done = np.cumsum(keep)
+                rank = done - done[first][self.channel_of]
+                k = np.flatnonzero(removable & ((rank & 3) == offset))
+                if flat_only and k.size:
+                    here = v[k]
+                    k = k[(np.abs(here - v[before[k]]) <= tolerance) & (np.abs(here - v[after[k]]) <= tolerance)]
+                if k.size == 0:
+                    continue
+                ok = self._removable(k, self._around(k, before, after), tolerance)
+                removable[k] = False  # gone, or needed once: it stays (no second try)
+                if not ok.any():
+                    continue
+                removed = True
+                gone = k[ok]
+                keep[gone] = False
+                prev, nxt = before[gone], after[gone]
+                after[prev] = np.where(nxt == gone, prev, nxt)  # a channel's last key: prev is last now
+                before[nxt] = prev
+            if not removed:
+                return keep
+
+    def _removable(self, k: IntArray, rows: npt.NDArray[np.int32], tolerance: float) -> npt.NDArray[np.bool_]:
+        """Whether each removal of a batch (``k``, its :meth:`_around` ``rows``) keeps its curve
+        within ``tolerance`` of the original: from :meth:`_errors`, remembered per key and trial
+        neighbourhood (its row; :data:`MEMO_SLOTS` per key, the oldest replaced), which is all
+        an error depends on, so a later preview step of the plan (another tolerance) reuses
+        them: at the first frame over the tolerance it fails, else on the window's largest
+        error (evaluated when it was not yet)."""
+        seen = self._memo_rows[k] == rows[:, None, :]
+        match = seen.all(axis=2)
+        slot = np.argmax(match, axis=1)
+        hit = match[np.arange(k.size), slot]
+        own = np.where(hit, self._memo_own[k, slot], np.inf)
+        full = np.where(hit, self._memo_full[k, slot], np.nan)
+        need = np.flatnonzero(~hit | (np.isnan(full) & (own <= tolerance)))
+        if need.size:
+            kk = k[need]
+            new_own, new_full = self._errors(kk, rows[need], tolerance)
+            fresh = ~hit[need]
+            at = np.where(fresh, self._memo_next[kk], slot[need])
+            self._memo_next[kk[fresh]] = (self._memo_next[kk[fresh]] + 1) % MEMO_SLOTS
+            self._memo_rows[kk, at] = rows[need]
+            self._memo_own[kk, at] = new_own
+            self._memo_full[kk, at] = new_full
+            own[need], full[need] = new_own, new_full
+        ok: npt.NDArray[np.bool_] = (own <= tolerance) & (full <= tolerance)
+        return ok
+
+    @staticmethod
+    def _around(k: IntArray, before: IntArray, after: IntArray) -> npt.NDArray[np.int32]:
+        """Each removal's six trial keys (flat indices, a row each): the three kept keys before
+        key ``k`` and the three after (``before`` and ``after``: the kept keys' links, each end
+        linked to itself, so a missing neighbour repeats the channel's end; after a channel's
+        last key, its new last, the key before). What a removal's error depends on, with ``k``."""
+        rows = np.empty((k.size, 6), dtype=np.int32)
+        a = before[k]
+        b = before[a]
+        rows[:, 0] = before[b]
+        rows[:, 1] = b
+        rows[:, 2] = a
+        x = after[k]
+        last_key = x == k  # (clean) the channel's last key: ``a`` is the trial's last
+        x[last_key] = a[last_key]
+        y = after[x]
+        y[last_key] = a[last_key]
+        z = after[y]
+        z[last_key] = a[last_key]
+        rows[:, 3] = x
+        rows[:, 4] = y
+        rows[:, 5] = z
+        return rows
+
+    def _errors(self, k: IntArray, rows: npt.NDArray[np.int32], tolerance: float) -> tuple[FloatArray, FloatArray]:
+        """Per removal of key ``k`` (flat indices of one batch, four kept keys apart within a
+        channel; ``rows``: their :meth:`_around`): the difference between the curve without the
+        batch's keys and the original at the removed key's frame, and the largest at the
+        channel's samples from the kept key two before (its first) to the one two after (its
+        last sample) as :meth:`_worst_windows` computes it (NaN where the first is over
+        ``tolerance``: not evaluated).
+
+        Each row's six keys are a channel to ``_derivative_at`` (its repeated ends marking the
+        channel's ends); then the three changed pieces, each window's samples as their spans.
+        """
+        a, b, x, y, z = rows[:, 2], rows[:, 1], rows[:, 3], rows[:, 4], rows[:, 5]
+        last_key = x == a
+        tried = k.size
+        t, v = self.times[rows], self.values[rows]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            # The trial's derivatives at b, a, x, y (slots 1..4): PCHIP's interior rule on the
+            # rows' segments (a repeated end's zero-width segment only feeds slots replaced next).
+            h = t[:, 1:] - t[:, :-1]
+            m = (v[:, 1:] - v[:, :-1]) / h
+            d = _harmonic_slopes(m[:, :-1], m[:, 1:], h[:, :-1], h[:, 1:])
+            d[np.isnan(d)] = 0.0
+            # Rows holding a channel end (a repeated key): those slots by _derivative_at's end rules.
+            start = (rows[:, 0] == b).astype(np.intp) + (b == a)
+            stop = 5 - (z == y) - (y == x) - (x == a).astype(np.intp)
+            ends = np.flatnonzero((start > 0) | (stop < 5))
+            if ends.size:
+                base = np.arange(0, 6 * ends.size, 6)
+                first, last = base + start[ends], base + stop[ends]
+                at = np.clip(base[:, None] + np.arange(1, 5), first[:, None], last[:, None])
+                d[ends] = _derivative_at(t[ends].reshape(-1), v[ends].reshape(-1), at.reshape(-1),
+                                         np.repeat(first, 4), np.repeat(last, 4))[0].reshape(ends.size, 4)
+            # The pieces from b, a and x, as _pieces computes them.
+            h, m = h[:, 1:4], m[:, 1:4]
+            d0, d1 = d[:, :3], d[:, 1:]
+            inv_h = 1.0 / h
+            c2 = m * 3.0
+            c2 -= d0
+            c2 -= d0
+            c2 -= d1
+            c2 *= inv_h
+            c3 = d0 + d1
+            c3 -= m
+            c3 -= m
+            c3 *= inv_h
+            c3 *= inv_h
+        c1 = d0.copy()
+        if self.codes is None:
+            if self.interpolant != "pchip":
+                c1, c2, c3 = m.copy(), np.zeros_like(c2), np.zeros_like(c3)
+        else:
+            eff = self.codes[rows[:, 1:4]]
+            flat = eff != PCHIP
+            c1[eff == LINEAR] = m[eff == LINEAR]
+            c1[eff == CONSTANT] = 0.0
+            c2[flat] = 0.0
+            c3[flat] = 0.0
+        end = stop[:, None] == np.arange(1, 4)  # a channel's last key: the constant end value
+        c1[end] = 0.0
+        c2[end] = 0.0
+        c3[end] = 0.0
+        t, c0 = t[:, 1:4], v[:, 1:4]
+        columns, size = self.columns, self.grid.size
+        owner = self.channel_of[k]
+        target = self.target.reshape(-1)
+        # First each removed key's own frame (on the piece from ``a``): most keys that must stay
+        # fail there, and their windows need not be evaluated.
+        u = self.grid[columns[k]] - t[:, 1]
+        own = np.abs(((c3[:, 1] * u + c2[:, 1]) * u + c1[:, 1]) * u + c0[:, 1] - target[owner * size + columns[k]])
+        full = np.full(tried, np.nan)
+        rest = np.flatnonzero(own <= tolerance)
+        if rest.size == 0:
+            return own, full
+        if rest.size < tried:
+            a, b, x, y, owner, last_key = a[rest], b[rest], x[rest], y[rest], owner[rest], last_key[rest]
+            t, c0, c1, c2, c3 = t[rest], c0[rest], c1[rest], c2[rest], c3[rest]
+        # The windows: from the kept key two before (or the first) to the one two after
+        # (excluded; to the channel's last sample when there is none), as their three pieces'
+        # spans (b's before a's column, a's before x's, x's to the window's end; an empty one
+        # when there is no such piece), each a padded row of strided views of the grid and the
+        # original curve (no per-sample index), evaluated on its own piece.
+        lo = columns[b]
+        hi = np.where(y == x, self.ends[owner], columns[y])
+        middle = np.where(last_key, hi, columns[x])
+        spans = np.empty((3, rest.size), dtype=np.intp)
+        spans[0] = lo
+        spans[1] = columns[a]
+        spans[2] = middle
+        lengths = np.empty_like(spans)
+        lengths[0] = spans[1] - lo
+        lengths[1] = middle - spans[1]
+        lengths[2] = hi - middle
+        width = int(np.max(lengths))
+        begin = spans.T.reshape(-1)
+        row = np.repeat(owner * size, 3) + begin
+        u = self.grid_rows(width)[begin]
+        u -= t.reshape(-1, 1)
+        value = c3.reshape(-1, 1) * u
+        value += c2.reshape(-1, 1)
+        value *= u
+        value += c1.reshape(-1, 1)
+        value *= u
+        value += c0.reshape(-1, 1)
+        value -= self.target_rows(width)[row]
+        err = np.abs(value, out=value)
+        outside = np.arange(width) >= lengths.T.reshape(-1, 1)
+        if self.sampled is not None:
+            outside |= ~self.sampled_rows(width)[row]
+        err[outside] = 0.0
+        err = err.max(axis=1).reshape(-1, 3)
+        full[rest] = err.max(axis=1)
+        return own, full
+
     def removed_in_batches(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
         """The keep mask (flat) after removing the selected keys bottom-up while every curve stays
         within ``tolerance`` of the original at each of its samples, in batches.
@@ -617,6 +859,8 @@ class _Packed:
         stays too. Every channel at once, in flat arrays (the rule of the per-channel loop this
         replaced, the same keys removed).
         """
+        if self.local.all():
+            return self._removed_locally(tolerance, flat_only)
         grid_size = self.grid.size
         keep = np.ones(self.times.size, dtype=bool)
         removable = self.selectable.copy()

@@ -290,6 +290,12 @@ def _tolerance(tolerance: float) -> float:
 
 
 def _subset(channel: Channel, keep: np.ndarray) -> Channel:
+    if channel.modes is None and channel.handles is None:
+        # Some keys of a valid channel are one: frozen copies, without Channel.make's checks.
+        times, values = channel.times[keep], channel.values[keep]
+        times.setflags(write=False)
+        values.setflags(write=False)
+        return Channel(times, values, None, None, channel.extrapolation)
     modes = None if channel.modes is None else channel.modes[keep]
     handles = None if channel.handles is None else channel.handles[keep]
     return Channel.make(channel.times[keep], channel.values[keep], modes, handles, channel.extrapolation)
@@ -436,24 +442,21 @@ class FilterPlan:
     def _drop(self, keep: npt.NDArray[np.bool_], what: str) -> EditResult:
         packed = self._packed
         assert packed is not None
-        replaced: dict[ChannelKey, Channel] = {}
-        removed = 0
-        selection: list[KeyRef] = []
-        for c, (key, indices) in enumerate(self.chosen.items()):
-            mask = keep[packed.offsets[c]: packed.offsets[c + 1]]
-            gone = mask.size - int(np.count_nonzero(mask))
-            if gone:
-                renumber = np.cumsum(mask) - 1
-                sel = np.asarray(indices, dtype=np.intp)
-                stay = sel[mask[sel]]
-                selection.extend(zip([key] * stay.size, renumber[stay].tolist(), strict=True))
-                replaced[key] = _subset(self.motion.rotations[key], mask)
-                removed += gone
-            else:
-                selection.extend((key, i) for i in indices)
-        if not removed:
-            return EditResult(self.motion, frozenset(selection), f"{what}: no key removed")
-        return EditResult(with_rotations(self.motion, replaced), frozenset(selection),
+        gone = np.flatnonzero(np.add.reduceat(~keep, packed.offsets[:-1]))  # channels with keys removed
+        if gone.size == 0:
+            return EditResult(self.motion, self.selection, f"{what}: no key removed")
+        keys = list(self.chosen)
+        replaced = {keys[c]: _subset(self.motion.rotations[keys[c]],
+                                     keep[packed.offsets[c]: packed.offsets[c + 1]]) for c in gone.tolist()}
+        # The selected keys that stay, renumbered within their channels (every channel at once).
+        chosen = packed.chosen
+        stay = chosen[keep[chosen]]
+        done = np.cumsum(keep)
+        owner = packed.channel_of[stay]
+        renumbered = done[stay] - done[packed.offsets[:-1]][owner]
+        selection = frozenset(zip([keys[c] for c in owner.tolist()], renumbered.tolist(), strict=True))
+        removed = int(keep.size - done[-1])
+        return EditResult(with_rotations(self.motion, replaced), selection,
                           f"{what}: {_plural(removed)} removed", removed)
 
 
@@ -499,6 +502,7 @@ class _Packed:
         self.selectable = np.zeros(self.times.size, dtype=bool)
         for c, indices in enumerate(chosen.values()):
             self.selectable[self.offsets[c] + np.asarray(indices, dtype=np.intp)] = True
+        self.chosen = np.flatnonzero(self.selectable)  # the selected keys (flat, in channel order)
         self.selectable[self.offsets[:-1]] = False  # a channel's first key stays (its range starts there)
         samples = [sample_times(c) for c in channels]
         self.grid: FloatArray = np.unique(np.concatenate(samples))

@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -51,17 +50,7 @@ from engine.edits.channel_batch import with_rotations
 from engine.edits.keys import EditResult
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
-from engine.model.curves import (
-    CONSTANT,
-    LINEAR,
-    PCHIP,
-    Channel,
-    Interpolant,
-    PackedCurves,
-    _derivative_at,
-    _harmonic_slopes,
-    effective_modes,
-)
+from engine.model.curves import Channel, Interpolant, PackedCurves, piece_coefficients
 from engine.model.extrapolation import NO_EXTRAPOLATION
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
@@ -453,8 +442,9 @@ class FilterPlan:
         stay = chosen[keep[chosen]]
         done = np.cumsum(keep)
         owner = packed.channel_of[stay]
-        renumbered = done[stay] - done[packed.offsets[:-1]][owner]
-        selection = frozenset(zip([keys[c] for c in owner.tolist()], renumbered.tolist(), strict=True))
+        renumbered: IntArray = done[stay] - done[packed.offsets[:-1]][owner]
+        selection: frozenset[KeyRef] = frozenset(zip([keys[c] for c in owner.tolist()], renumbered.tolist(),
+                                                     strict=True))
         removed = int(keep.size - done[-1])
         return EditResult(with_rotations(self.motion, replaced), selection,
                           f"{what}: {_plural(removed)} removed", removed)
@@ -471,11 +461,6 @@ def _offsets(channel_of: IntArray, count: int) -> IntArray:
 
 #: Trial neighbourhoods remembered per key for decimate's and clean's removal errors.
 MEMO_SLOTS = 8
-
-
-def _rows(flat: npt.NDArray[np.generic], width: int) -> npt.NDArray[Any]:
-    """Every ``width``-long run of ``flat`` as the rows of a read-only strided view."""
-    return np.lib.stride_tricks.sliding_window_view(flat, width)
 
 
 class _Packed:
@@ -520,107 +505,12 @@ class _Packed:
         self.before[self.offsets[:-1]] = self.offsets[:-1]
         self.after = np.arange(1, self.times.size + 1)
         self.after[self.offsets[1:] - 1] = self.offsets[1:] - 1
-        self.codes = None if self.modes is None else effective_modes(self.modes, self.interpolant)
         self.ends = self.columns[self.offsets[1:] - 1] + 1
         # Removal errors by key and trial neighbourhood (see _removable); no row matches -1.
         self._memo_rows = np.full((self.times.size, MEMO_SLOTS, 6), -1, dtype=np.int32)
         self._memo_own = np.zeros((self.times.size, MEMO_SLOTS))
         self._memo_full = np.zeros((self.times.size, MEMO_SLOTS))
         self._memo_next = np.zeros(self.times.size, dtype=np.intp)
-        size = self.grid.size
-        self._grid_padded = np.concatenate([self.grid, np.full(size, self.grid[-1])])
-        self._target_padded = np.concatenate([self.target.reshape(-1), np.zeros(size)])
-        self._sampled_padded = None if self.sampled is None else np.concatenate(
-            [self.sampled.reshape(-1), np.zeros(size, dtype=bool)])
-
-    def _worst_windows(self, kept: IntArray, j: IntArray, owner: IntArray, sizes: IntArray, lo: IntArray,
-                       hi: IntArray) -> FloatArray:
-        """Per removal of kept key ``kept[j]`` (a batch: ``j`` increasing, into ``kept``, the
-        flat indices of the kept keys; of channel ``owner``; ``sizes``: kept keys per channel):
-        the largest difference between the curve without the batch's keys and the original at
-        the channel's samples in grid columns ``[lo, hi)`` (the window, which holds the key's
-        own column).
-
-        Only the pieces a removal changes are computed, each window's three: those starting at
-        the kept keys two and one before the removed key and one after it (the trial's
-        positions ``p - 2 .. p``, ``p`` the key after), from the trial's derivatives at
-        ``p - 2 .. p + 1`` (``engine.model.curves._derivative_at``: PCHIP's rules, interior and
-        ends, by the same operations as ``key_derivatives``) and ``_pieces``' and
-        ``_mixed_pieces``' operations in their order: the same bits as
-        ``piece_coefficients`` of the whole trial, so the same errors as evaluating the whole
-        curves (Horner's rule in the same order). Four kept keys apart, no window holds another
-        removal's pieces. For channels without Bézier intervals or extrapolation (``local``;
-        the caller's obligation) and a trial of two keys or more.
-        """
-        count, size, tried = sizes.size, self.grid.size, j.size
-        gone = np.zeros(kept.size, dtype=bool)
-        gone[j] = True
-        trial = kept[~gone]
-        t, v = self.times[trial], self.values[trial]
-        left = sizes - np.bincount(owner, minlength=count)
-        starts = np.zeros(count, dtype=np.intp)
-        np.cumsum(left[:-1], out=starts[1:])
-        first = starts[owner]
-        last = first + left[owner] - 1
-        # Trial positions p - 2 .. p + 1 per removal (rows), clamped into its channel.
-        at = (j - np.arange(tried)) + np.arange(-2, 2)[:, None]
-        inside = np.clip(at, first, last)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            d, h, m = _derivative_at(t, v, inside.reshape(-1), np.tile(first, 4), np.tile(last, 4))
-            d = d.reshape(4, tried)
-            h, m = h.reshape(4, tried)[:3], m.reshape(4, tried)[:3]
-            d0, d1 = d[:3], d[1:]
-            inv_h = 1.0 / h
-            c2 = m * 3.0
-            c2 -= d0
-            c2 -= d0
-            c2 -= d1
-            c2 *= inv_h
-            c3 = d0 + d1
-            c3 -= m
-            c3 -= m
-            c3 *= inv_h
-            c3 *= inv_h
-        g = inside[:3]
-        c1 = d0.copy()
-        if self.modes is None:
-            if self.interpolant != "pchip":
-                c1, c2, c3 = m.copy(), np.zeros_like(c2), np.zeros_like(c3)
-        else:
-            eff = effective_modes(self.modes[trial[g]], self.interpolant)
-            flat = eff != PCHIP
-            c1[eff == LINEAR] = m[eff == LINEAR]
-            c1[eff == CONSTANT] = 0.0
-            c2[flat] = 0.0
-            c3[flat] = 0.0
-        end = g == last  # a channel's last key: the constant end value
-        c1[end] = 0.0
-        c2[end] = 0.0
-        c3[end] = 0.0
-        # Each window's samples (grid columns), flat and in order, and the piece of each: the
-        # trial's last key at or before it (keys are samples: compare grid columns).
-        lengths = hi - lo
-        window = np.repeat(np.arange(tried), lengths)
-        column = np.arange(window.size) - np.repeat(np.cumsum(lengths) - lengths - lo, lengths)
-        if self.sampled is not None:
-            own = self.sampled[owner[window], column]
-            window, column = window[own], column[own]
-        marks = self.columns[trial[inside[1:3]]]
-        marks[at[1:3] > last] = size  # no such key: never reached
-        piece = (column >= marks[0][window]).astype(np.intp)
-        piece += column >= marks[1][window]
-        piece *= tried
-        piece += window
-        u = self.grid[column] - t[g.reshape(-1)[piece]]
-        value = ((c3.reshape(-1)[piece] * u + c2.reshape(-1)[piece]) * u + c1.reshape(-1)[piece]) * u \
-            + v[g.reshape(-1)[piece]]
-        err: FloatArray = np.abs(value - self.target.reshape(-1)[owner[window] * size + column])
-        counts = np.bincount(window, minlength=tried)
-        worst = np.zeros(tried)
-        has = counts > 0
-        if has.any():
-            worst[has] = np.maximum.reduceat(err, (np.cumsum(counts) - counts)[has])
-        return worst
 
     def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray, query: FloatArray) -> FloatArray:
         """Channels ``rows``' curves with only their ``keep`` keys at ``query`` (as
@@ -635,19 +525,6 @@ class _Packed:
         packed = PackedCurves(self.times[mine], self.values[mine], offsets, modes, handles,
                               ext if ext.any() else None)
         return packed.evaluate(query, self.interpolant)
-
-    def grid_rows(self, width: int) -> FloatArray:
-        """Row ``c`` is the grid from column ``c``, ``width`` long (strided, read-only; padded)."""
-        return _rows(self._grid_padded, width)
-
-    def target_rows(self, width: int) -> FloatArray:
-        """Row ``channel * grid size + c``: the original curve from column ``c`` (strided; padded)."""
-        return _rows(self._target_padded, width)
-
-    def sampled_rows(self, width: int) -> npt.NDArray[np.bool_]:
-        """Row ``channel * grid size + c``: the channel's samples from column ``c`` (strided; padded)."""
-        assert self._sampled_padded is not None
-        return _rows(self._sampled_padded, width)
 
     def _removed_locally(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
         """:meth:`removed_in_batches` when every channel is ``local``: the same batches and
@@ -669,10 +546,12 @@ class _Packed:
                 k = np.flatnonzero(removable & ((rank & 3) == offset))
                 if flat_only and k.size:
                     here = v[k]
-                    k = k[(np.abs(here - v[before[k]]) <= tolerance) & (np.abs(here - v[after[k]]) <= tolerance)]
+                    flat = (np.abs(here - v[before[k]]) <= tolerance) & \
+                        (np.abs(here - v[after[k]]) <= tolerance)
+                    k = k[flat]
                 if k.size == 0:
                     continue
-                ok = self._removable(k, self._around(k, before, after), tolerance)
+                ok = self._removable(k, self._around(k, before, after), tolerance, keep)
                 removable[k] = False  # gone, or needed once: it stays (no second try)
                 if not ok.any():
                     continue
@@ -685,7 +564,8 @@ class _Packed:
             if not removed:
                 return keep
 
-    def _removable(self, k: IntArray, rows: npt.NDArray[np.int32], tolerance: float) -> npt.NDArray[np.bool_]:
+    def _removable(self, k: IntArray, rows: npt.NDArray[np.int32], tolerance: float,
+                   keep: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
         """Whether each removal of a batch (``k``, its :meth:`_around` ``rows``) keeps its curve
         within ``tolerance`` of the original: from :meth:`_errors`, remembered per key and trial
         neighbourhood (its row; :data:`MEMO_SLOTS` per key, the oldest replaced), which is all
@@ -701,7 +581,12 @@ class _Packed:
         need = np.flatnonzero(~hit | (np.isnan(full) & (own <= tolerance)))
         if need.size:
             kk = k[need]
-            new_own, new_full = self._errors(kk, rows[need], tolerance)
+            trial = keep.copy()
+            trial[k] = False
+            sub = rows[need]
+            owner = self.channel_of[kk]
+            hi = np.where(sub[:, 4] == sub[:, 3], self.ends[owner], self.columns[sub[:, 4]])
+            new_own, new_full = self._whole_pieces(trial, kk, owner, self.columns[sub[:, 1]], hi, tolerance)
             fresh = ~hit[need]
             at = np.where(fresh, self._memo_next[kk], slot[need])
             self._memo_next[kk[fresh]] = (self._memo_next[kk[fresh]] + 1) % MEMO_SLOTS
@@ -711,6 +596,64 @@ class _Packed:
             own[need], full[need] = new_own, new_full
         ok: npt.NDArray[np.bool_] = (own <= tolerance) & (full <= tolerance)
         return ok
+
+    def _whole_pieces(self, trial: npt.NDArray[np.bool_], tried: IntArray, owner: IntArray, lo: IntArray,
+                      hi: IntArray, tolerance: float) -> tuple[FloatArray, FloatArray]:
+        """Per removal of key ``tried`` (flat index; of channel ``owner``): the largest difference
+        between the ``trial`` keys' curve and the original at the channel's samples in grid
+        columns ``[lo, hi)`` (0 where there are none), or, where that is over ``tolerance`` at the
+        removed key's own frame already (a sample of its window), the difference there.
+
+        The curves are evaluated at those samples alone: the trial's pieces as
+        :meth:`PackedCurves.evaluate` computes them (``piece_coefficients``, the same bits),
+        each sample on the piece of its channel's last key at or before it, Horner's rule in
+        the same order. For channels without Bézier intervals or extrapolation (``local``; the
+        caller's obligation).
+        """
+        count = self.offsets.size - 1
+        curves = PackedCurves(self.times[trial], self.values[trial], _offsets(self.channel_of[trial], count),
+                              None if self.modes is None else self.modes[trial])
+        pieces = piece_coefficients(curves, self.interpolant)
+        at = self.channel_of[trial] * self.grid.size + self.columns[trial]
+        # First each removed key's own frame: most keys that must stay fail there.
+        worst = self._sample_errors(curves.times, pieces, at, owner, self.columns[tried])
+        full = np.full(tried.size, np.nan)
+        rest = np.flatnonzero(worst <= tolerance)
+        if rest.size == 0:
+            return worst, full
+        # The others' whole windows (grid columns), flat and in order: windows in order, columns
+        # in order within each.
+        lo, hi, owner = lo[rest], hi[rest], owner[rest]
+        lengths = np.maximum(hi - lo, 0)
+        window = np.repeat(np.arange(rest.size), lengths)
+        column = np.arange(window.size) - np.repeat(np.cumsum(lengths) - lengths - lo, lengths)
+        if self.sampled is not None:
+            own = self.sampled[owner[window], column]
+            window, column = window[own], column[own]
+        err = self._sample_errors(curves.times, pieces, at, owner[window], column)
+        counts = np.bincount(window, minlength=rest.size)
+        has = counts > 0
+        full[rest] = worst[rest]
+        if has.any():
+            full[rest[has]] = np.maximum.reduceat(err, (np.cumsum(counts) - counts)[has])
+        return worst, full
+
+    def _sample_errors(self, times: FloatArray, pieces: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+                at: IntArray, channel: IntArray, column: IntArray) -> FloatArray:
+        """``|trial - original|`` at grid column ``column`` of channel ``channel`` (pairs in order:
+        channel by channel, columns increasing), the trial's keys at flat grid positions ``at``
+        (``channel * grid size + column``, increasing), their ``times`` and ``pieces``."""
+        # A sample's piece: its channel's last key at or before it. Keys are samples, so on the
+        # grid: a key's piece starts at the first sample not before it, and counting the starts
+        # numbers the pieces.
+        flat = channel * self.grid.size + column
+        starts = np.searchsorted(flat, at)
+        g = np.cumsum(np.bincount(starts, minlength=flat.size + 1)[:-1]) - 1
+        c0, c1, c2, c3 = pieces
+        u = self.grid[column] - times[g]
+        value = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
+        err: FloatArray = np.abs(value - self.target.reshape(-1)[flat])
+        return err
 
     @staticmethod
     def _around(k: IntArray, before: IntArray, after: IntArray) -> npt.NDArray[np.int32]:
@@ -735,119 +678,6 @@ class _Packed:
         rows[:, 4] = y
         rows[:, 5] = z
         return rows
-
-    def _errors(self, k: IntArray, rows: npt.NDArray[np.int32], tolerance: float) -> tuple[FloatArray, FloatArray]:
-        """Per removal of key ``k`` (flat indices of one batch, four kept keys apart within a
-        channel; ``rows``: their :meth:`_around`): the difference between the curve without the
-        batch's keys and the original at the removed key's frame, and the largest at the
-        channel's samples from the kept key two before (its first) to the one two after (its
-        last sample) as :meth:`_worst_windows` computes it (NaN where the first is over
-        ``tolerance``: not evaluated).
-
-        Each row's six keys are a channel to ``_derivative_at`` (its repeated ends marking the
-        channel's ends); then the three changed pieces, each window's samples as their spans.
-        """
-        a, b, x, y, z = rows[:, 2], rows[:, 1], rows[:, 3], rows[:, 4], rows[:, 5]
-        last_key = x == a
-        tried = k.size
-        t, v = self.times[rows], self.values[rows]
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            # The trial's derivatives at b, a, x, y (slots 1..4): PCHIP's interior rule on the
-            # rows' segments (a repeated end's zero-width segment only feeds slots replaced next).
-            h = t[:, 1:] - t[:, :-1]
-            m = (v[:, 1:] - v[:, :-1]) / h
-            d = _harmonic_slopes(m[:, :-1], m[:, 1:], h[:, :-1], h[:, 1:])
-            d[np.isnan(d)] = 0.0
-            # Rows holding a channel end (a repeated key): those slots by _derivative_at's end rules.
-            start = (rows[:, 0] == b).astype(np.intp) + (b == a)
-            stop = 5 - (z == y) - (y == x) - (x == a).astype(np.intp)
-            ends = np.flatnonzero((start > 0) | (stop < 5))
-            if ends.size:
-                base = np.arange(0, 6 * ends.size, 6)
-                first, last = base + start[ends], base + stop[ends]
-                at = np.clip(base[:, None] + np.arange(1, 5), first[:, None], last[:, None])
-                d[ends] = _derivative_at(t[ends].reshape(-1), v[ends].reshape(-1), at.reshape(-1),
-                                         np.repeat(first, 4), np.repeat(last, 4))[0].reshape(ends.size, 4)
-            # The pieces from b, a and x, as _pieces computes them.
-            h, m = h[:, 1:4], m[:, 1:4]
-            d0, d1 = d[:, :3], d[:, 1:]
-            inv_h = 1.0 / h
-            c2 = m * 3.0
-            c2 -= d0
-            c2 -= d0
-            c2 -= d1
-            c2 *= inv_h
-            c3 = d0 + d1
-            c3 -= m
-            c3 -= m
-            c3 *= inv_h
-            c3 *= inv_h
-        c1 = d0.copy()
-        if self.codes is None:
-            if self.interpolant != "pchip":
-                c1, c2, c3 = m.copy(), np.zeros_like(c2), np.zeros_like(c3)
-        else:
-            eff = self.codes[rows[:, 1:4]]
-            flat = eff != PCHIP
-            c1[eff == LINEAR] = m[eff == LINEAR]
-            c1[eff == CONSTANT] = 0.0
-            c2[flat] = 0.0
-            c3[flat] = 0.0
-        end = stop[:, None] == np.arange(1, 4)  # a channel's last key: the constant end value
-        c1[end] = 0.0
-        c2[end] = 0.0
-        c3[end] = 0.0
-        t, c0 = t[:, 1:4], v[:, 1:4]
-        columns, size = self.columns, self.grid.size
-        owner = self.channel_of[k]
-        target = self.target.reshape(-1)
-        # First each removed key's own frame (on the piece from ``a``): most keys that must stay
-        # fail there, and their windows need not be evaluated.
-        u = self.grid[columns[k]] - t[:, 1]
-        own = np.abs(((c3[:, 1] * u + c2[:, 1]) * u + c1[:, 1]) * u + c0[:, 1] - target[owner * size + columns[k]])
-        full = np.full(tried, np.nan)
-        rest = np.flatnonzero(own <= tolerance)
-        if rest.size == 0:
-            return own, full
-        if rest.size < tried:
-            a, b, x, y, owner, last_key = a[rest], b[rest], x[rest], y[rest], owner[rest], last_key[rest]
-            t, c0, c1, c2, c3 = t[rest], c0[rest], c1[rest], c2[rest], c3[rest]
-        # The windows: from the kept key two before (or the first) to the one two after
-        # (excluded; to the channel's last sample when there is none), as their three pieces'
-        # spans (b's before a's column, a's before x's, x's to the window's end; an empty one
-        # when there is no such piece), each a padded row of strided views of the grid and the
-        # original curve (no per-sample index), evaluated on its own piece.
-        lo = columns[b]
-        hi = np.where(y == x, self.ends[owner], columns[y])
-        middle = np.where(last_key, hi, columns[x])
-        spans = np.empty((3, rest.size), dtype=np.intp)
-        spans[0] = lo
-        spans[1] = columns[a]
-        spans[2] = middle
-        lengths = np.empty_like(spans)
-        lengths[0] = spans[1] - lo
-        lengths[1] = middle - spans[1]
-        lengths[2] = hi - middle
-        width = int(np.max(lengths))
-        begin = spans.T.reshape(-1)
-        row = np.repeat(owner * size, 3) + begin
-        u = self.grid_rows(width)[begin]
-        u -= t.reshape(-1, 1)
-        value = c3.reshape(-1, 1) * u
-        value += c2.reshape(-1, 1)
-        value *= u
-        value += c1.reshape(-1, 1)
-        value *= u
-        value += c0.reshape(-1, 1)
-        value -= self.target_rows(width)[row]
-        err = np.abs(value, out=value)
-        outside = np.arange(width) >= lengths.T.reshape(-1, 1)
-        if self.sampled is not None:
-            outside |= ~self.sampled_rows(width)[row]
-        err[outside] = 0.0
-        err = err.max(axis=1).reshape(-1, 3)
-        full[rest] = err.max(axis=1)
-        return own, full
 
     def removed_in_batches(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
         """The keep mask (flat) after removing the selected keys bottom-up while every curve stays
@@ -898,11 +728,14 @@ class _Packed:
                 to_end = r + 2 > size - 1
                 hi = np.searchsorted(self.grid, t[kept[np.where(to_end, j, j + 2)]], side="left")
                 hi[to_end] = grid_size
-                if self.local[rows].all() and kept.size - j.size >= 2:
-                    worst = self._worst_windows(kept, j, owner[j], sizes, lo, hi)
+                trial = keep.copy()
+                trial[kept[j]] = False
+                if self.local[rows].all():
+                    if rows.size < count:  # only the tried channels' keys
+                        trial &= np.isin(self.channel_of, rows)
+                    own, full = self._whole_pieces(trial, kept[j], owner[j], lo, hi, tolerance)
+                    worst = np.where(own <= tolerance, full, own)
                 else:  # Bézier intervals or extrapolation: the whole curves on the whole grid
-                    trial = keep.copy()
-                    trial[kept[j]] = False
                     curves = self._curves(trial, rows, self.grid)
                     err = np.abs(curves - self.target[rows])
                     if self.sampled is not None:

@@ -461,6 +461,7 @@ def _offsets(channel_of: IntArray, count: int) -> IntArray:
 
 #: Trial neighbourhoods remembered per key for decimate's and clean's removal errors.
 MEMO_SLOTS = 8
+_BIAS = 1 << 20
 
 
 class _Packed:
@@ -507,7 +508,10 @@ class _Packed:
         self.after[self.offsets[1:] - 1] = self.offsets[1:] - 1
         self.ends = self.columns[self.offsets[1:] - 1] + 1
         # Removal errors by key and trial neighbourhood (see _removable); no row matches -1.
-        self._memo_rows = np.full((self.times.size, MEMO_SLOTS, 6), -1, dtype=np.int32)
+        # (Rows as two words of 21-bit distances: with 2**20 keys or more, never matched: -1.)
+        self._memo_low = np.full((self.times.size, MEMO_SLOTS), -1, dtype=np.int64)
+        self._memo_high = np.full((self.times.size, MEMO_SLOTS), -1, dtype=np.int64)
+        self._memo_on = self.times.size < _BIAS
         self._memo_own = np.zeros((self.times.size, MEMO_SLOTS))
         self._memo_full = np.zeros((self.times.size, MEMO_SLOTS))
         self._memo_next = np.zeros(self.times.size, dtype=np.intp)
@@ -572,8 +576,11 @@ class _Packed:
         an error depends on, so a later preview step of the plan (another tolerance) reuses
         them: at the first frame over the tolerance it fails, else on the window's largest
         error (evaluated when it was not yet)."""
-        seen = self._memo_rows[k] == rows[:, None, :]
-        match = seen.all(axis=2)
+        # A row as two words: the six neighbours' signed distances from ``k``, 21 bits each.
+        offsets = rows - k[:, None].astype(np.int64) + _BIAS
+        low = (offsets[:, 0] << 42) | (offsets[:, 1] << 21) | offsets[:, 2]
+        high = (offsets[:, 3] << 42) | (offsets[:, 4] << 21) | offsets[:, 5]
+        match = (self._memo_low[k] == low[:, None]) & (self._memo_high[k] == high[:, None]) & self._memo_on
         slot = np.argmax(match, axis=1)
         hit = match[np.arange(k.size), slot]
         own = np.where(hit, self._memo_own[k, slot], np.inf)
@@ -590,7 +597,8 @@ class _Packed:
             fresh = ~hit[need]
             at = np.where(fresh, self._memo_next[kk], slot[need])
             self._memo_next[kk[fresh]] = (self._memo_next[kk[fresh]] + 1) % MEMO_SLOTS
-            self._memo_rows[kk, at] = rows[need]
+            self._memo_low[kk, at] = low[need]
+            self._memo_high[kk, at] = high[need]
             self._memo_own[kk, at] = new_own
             self._memo_full[kk, at] = new_full
             own[need], full[need] = new_own, new_full

@@ -1,0 +1,86 @@
+"""Decimate's and clean's removal errors remembered per key and trial neighbourhood across one
+FilterPlan's preview steps (engine.edits.filters._Packed._removable): every step equals the
+per-channel rule of ``reference_filters`` bit for bit, whatever the steps before it."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from engine.edits import filters
+from engine.edits.selection import KeyRef
+from engine.model.curves import Channel
+from engine.model.motion import Motion
+from tests.engine.edits import reference_filters
+from tests.engine.edits.test_planned_rules import same
+
+#: Up and down, repeated and new values: later steps meet neighbourhoods seen before
+#: (remembered errors) and new ones (evaluated).
+STEPS = (0.5, 2.0, 0.5, 1.0, 3.0, 1.0, 0.2, 2.0, 0.7, 6.0, 0.7)
+
+
+def noisy(motion: Motion, modes: bool = False) -> Motion:
+    """Three long channels of random-walk keys (whole frames; one at half frames), seeded."""
+    rng = np.random.default_rng(11)
+    t = np.arange(0.0, 161.0, 2.0)
+    out = motion
+    for (obj, axis), scale in ((("waist", "x"), 1.5), (("arm", "x"), 3.0), (("arm", "z"), 0.7)):
+        v = np.cumsum(rng.normal(0.0, scale, t.size))
+        v[20:26] = v[20]  # a flat run (clean's case)
+        codes = None
+        if modes:
+            codes = np.zeros(t.size, dtype=np.int8)
+            codes[5::9], codes[7::11] = 2, 3  # linear and constant intervals
+        times = t + 0.5 if axis == "z" else t
+        out = out.with_channel(obj, axis, Channel.make(times, v, codes))
+    return out
+
+
+def every_key(motion: Motion) -> frozenset[KeyRef]:
+    return frozenset((k, i) for k, c in motion.rotations.items() for i in range(len(c)))
+
+
+def stepped(motion: Motion, selected: frozenset[KeyRef]) -> filters.FilterPlan:
+    plan = filters.FilterPlan(motion, selected)
+    rules = (("decimate", reference_filters.decimate_keys), ("clean", reference_filters.clean_keys))
+    for kind, rule in rules:
+        for tolerance in STEPS:
+            same(getattr(plan, kind)(tolerance), rule(motion, selected, tolerance))
+    return plan
+
+
+@pytest.mark.parametrize("modes", [False, True])
+def test_a_plan_stepped_through_tolerances_equals_the_reference_at_every_step(motion: Motion,
+                                                                               modes: bool) -> None:
+    hand = noisy(motion, modes)
+    plan = stepped(hand, every_key(hand))
+    packed = plan._packed
+    assert packed is not None and packed.local.all()  # the linked, remembered path ran
+    # Keys were tried in more than one neighbourhood (so a memo keyed by the key alone would
+    # have answered with another neighbourhood's error), and some neighbourhoods more than once.
+    assert int((packed._memo_low >= 0).sum(axis=1).max()) >= 2
+
+
+def test_the_linear_interpolant_and_part_of_the_keys(motion: Motion) -> None:
+    hand = replace(noisy(motion), interpolant="linear")
+    stepped(hand, every_key(hand))
+    some = frozenset((k, i) for k, i in every_key(hand) if i % 3 != 1)
+    stepped(noisy(motion), some)
+
+
+def test_a_remembered_error_is_the_one_of_its_neighbourhood(motion: Motion) -> None:
+    # The stale-data check: a wrong remembered error (one slot's errors zeroed, as if another
+    # neighbourhood's had been kept) changes what a later step removes.
+    hand = noisy(motion)
+    selected = every_key(hand)
+    plan = filters.FilterPlan(hand, selected)
+    plan.decimate(0.5)
+    packed = plan._packed
+    assert packed is not None
+    expected = reference_filters.decimate_keys(hand, selected, 0.5)
+    same(plan.decimate(0.5), expected)
+    packed._memo_own[...] = 0.0
+    packed._memo_full[...] = 0.0
+    assert plan.decimate(0.5).count != expected.count

@@ -333,9 +333,12 @@ class FilterPlan:
     steps differ only in the parameter, so what does not depend on it (the selection grouped
     by channel, the curves sampled at whole frames for smoothing; the packed keys, the sample
     grid and the original curve on it for decimate and clean) is computed on first use and
-    kept. Every method returns what the module's function of the same filter returns for
-    the plan's motion and selection, bit for bit (:func:`smooth_gaussian` is
-    ``FilterPlan(motion, selected).gaussian(sigma)``).
+    kept. Decimate and clean also keep, across steps, every removal error they evaluated, by
+    key and trial neighbourhood (the three kept keys either side: all the error depends on,
+    :data:`MEMO_SLOTS` neighbourhoods per key), so a step meets most of a tolerance previewed
+    before (or near it) already evaluated. Every method returns what the module's function of
+    the same filter returns for the plan's motion and selection, bit for bit
+    (:func:`smooth_gaussian` is ``FilterPlan(motion, selected).gaussian(sigma)``).
 
     The plan holds the motion and the selection it was made with (immutable): it never goes
     stale; a new motion or selection needs a new plan.
@@ -466,7 +469,8 @@ _BIAS = 1 << 20
 
 class _Packed:
     """Decimate's and clean's setup for the chosen channels (all keys in flat arrays, the
-    shared sample grid, the original curves on it), and the greedy removal over it."""
+    shared sample grid, the original curves on it), the greedy removal over it and the removal
+    errors it evaluated (by key and trial neighbourhood, for the plan's later steps)."""
 
     def __init__(self, motion: Motion, chosen: dict[ChannelKey, list[int]]) -> None:
         channels = [motion.rotations[key] for key in chosen]
@@ -533,8 +537,8 @@ class _Packed:
     def _removed_locally(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
         """:meth:`removed_in_batches` when every channel is ``local``: the same batches and
         decisions, the kept keys as a doubly linked list (each end linked to itself) so that a
-        removal's neighbours are a few gathers, and each removal's error from its own three
-        changed pieces (:meth:`_removable`, :meth:`_errors`: the same bits as the whole curves')."""
+        removal's neighbours are a few gathers (:meth:`_around`), and each removal decided by
+        :meth:`_removable` (its errors remembered by neighbourhood for the plan's next steps)."""
         n = self.times.size
         keep = np.ones(n, dtype=bool)
         removable = self.selectable.copy()
@@ -568,10 +572,10 @@ class _Packed:
             if not removed:
                 return keep
 
-    def _removable(self, k: IntArray, rows: npt.NDArray[np.int32], tolerance: float,
+    def _removable(self, k: IntArray, rows: IntArray, tolerance: float,
                    keep: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
         """Whether each removal of a batch (``k``, its :meth:`_around` ``rows``) keeps its curve
-        within ``tolerance`` of the original: from :meth:`_errors`, remembered per key and trial
+        within ``tolerance`` of the original: from :meth:`_whole_pieces`, remembered per key and trial
         neighbourhood (its row; :data:`MEMO_SLOTS` per key, the oldest replaced), which is all
         an error depends on, so a later preview step of the plan (another tolerance) reuses
         them: at the first frame over the tolerance it fails, else on the window's largest
@@ -607,10 +611,10 @@ class _Packed:
 
     def _whole_pieces(self, trial: npt.NDArray[np.bool_], tried: IntArray, owner: IntArray, lo: IntArray,
                       hi: IntArray, tolerance: float) -> tuple[FloatArray, FloatArray]:
-        """Per removal of key ``tried`` (flat index; of channel ``owner``): the largest difference
-        between the ``trial`` keys' curve and the original at the channel's samples in grid
-        columns ``[lo, hi)`` (0 where there are none), or, where that is over ``tolerance`` at the
-        removed key's own frame already (a sample of its window), the difference there.
+        """Per removal of key ``tried`` (flat index; of channel ``owner``): the difference between
+        the ``trial`` keys' curve and the original at the removed key's own frame, and the
+        largest at the channel's samples in grid columns ``[lo, hi)`` (a window holding that
+        frame), NaN where the first is over ``tolerance`` already (not evaluated).
 
         The curves are evaluated at those samples alone: the trial's pieces as
         :meth:`PackedCurves.evaluate` computes them (``piece_coefficients``, the same bits),
@@ -664,12 +668,12 @@ class _Packed:
         return err
 
     @staticmethod
-    def _around(k: IntArray, before: IntArray, after: IntArray) -> npt.NDArray[np.int32]:
+    def _around(k: IntArray, before: IntArray, after: IntArray) -> IntArray:
         """Each removal's six trial keys (flat indices, a row each): the three kept keys before
         key ``k`` and the three after (``before`` and ``after``: the kept keys' links, each end
         linked to itself, so a missing neighbour repeats the channel's end; after a channel's
         last key, its new last, the key before). What a removal's error depends on, with ``k``."""
-        rows = np.empty((k.size, 6), dtype=np.int32)
+        rows = np.empty((k.size, 6), dtype=np.intp)
         a = before[k]
         b = before[a]
         rows[:, 0] = before[b]

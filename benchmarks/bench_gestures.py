@@ -69,6 +69,7 @@ def measure() -> dict[str, Any]:  # noqa: C901, PLR0915 (one scripted session)
     from engine.edits.tween import tween_keys
     from engine.formats.bvh import load_bvh
     from engine.incremental.session import EditSession
+    from engine.model.curves import PackedCurves
 
     motion = load_bvh(CMU, "poses")
     motion = motion.with_settings(motion.settings.updated(shape_rate=0.01))
@@ -230,14 +231,18 @@ def measure() -> dict[str, Any]:  # noqa: C901, PLR0915 (one scripted session)
     session.emphasize(bez)
     offsets = np.tile(np.linspace(-5.0, 5.0, 16), 10)
 
-    def share(make_motion, channels):
+    def share(make_motion, channels, packed=False):
         cpu = []
         for i, dv in enumerate(offsets[:41 + 5]):
             t0 = time.process_time()
             moved = make_motion(float(dv))
             result = session.emphasize(moved)
-            for k in channels:
-                result.channel(*k).emphasised.evaluate(grid, moved.interpolant)
+            if packed:  # as the curve editor samples them: one packed evaluation
+                PackedCurves.from_channels([result.emphasised.channel(result.keys.index(k))
+                                            for k in channels]).evaluate(grid, moved.interpolant)
+            else:
+                for k in channels:
+                    result.channel(*k).emphasised.evaluate(grid, moved.interpolant)
             if i >= 5:
                 cpu.append(time.process_time() - t0)
         return statistics.median(cpu) * 1e3
@@ -251,6 +256,7 @@ def measure() -> dict[str, Any]:  # noqa: C901, PLR0915 (one scripted session)
         engine["key_drag"] = share(lambda dv: kd.moved(0.0, dv), [key])
         engine["handle_one"] = share(lambda dv: hd.moved(0.0, dv), [key])
         engine["handles_many"] = share(lambda dv: gd.moved(0.0, dv), chs)
+        engine["handles_many_packed"] = share(lambda dv: gd.moved(0.0, dv), chs, packed=True)
     cpu = []
     for dv in offsets[:46]:
         t0 = time.process_time()
@@ -313,6 +319,13 @@ def rows_for(f: dict[str, Any]) -> list[Row]:
         rows.append(Row(f"engine share of {label}: the rule + EditSession.emphasize + the curves",
                         engine[name], "ms", f"< {BUDGET_MS:g} ms", engine[name] < BUDGET_MS,
                         "CPU; the dragged channels' emphasised curves on a 1,000-sample grid"))
+    if "handles_many_packed" in engine:
+        rows.append(Row("engine share of a 36-handle drag on 9 channels, the curves as the curve editor "
+                        "samples them", engine["handles_many_packed"], "ms", f"< {BUDGET_MS:g} ms",
+                        engine["handles_many_packed"] < BUDGET_MS,
+                        "CPU; the same step, the 9 curves in one packed evaluation on the 1,000-sample grid "
+                        "(PackedCurves.from_channels of result.emphasised's channels) instead of one "
+                        "result.channel(...).emphasised.evaluate each"))
     return rows
 
 

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from engine.edits.channel_batch import with_rotations
 from engine.edits.handles import HandleDrag, Side
 from engine.edits.selection import KeyRef
 from engine.errors import EditError
@@ -45,6 +46,7 @@ from engine.model.bezier import (
     RIGHT_TYPE,
     VECTOR,
 )
+from engine.model.curves import Channel
 from engine.model.motion import ChannelKey, Motion
 
 #: A handle: its key and side.
@@ -147,8 +149,9 @@ class HandlesDrag:
 
     def moved(self, dt: float, dv: float) -> Motion:
         """The motion with every dragged handle moved by ``(dt, dv)`` (frames, degrees) from
-        where the drag started (a new motion; the start motion when nothing would change)."""
-        new = self.motion
+        where the drag started (a new motion; the start motion when nothing would change): the
+        changed channels replaced in one copy (:func:`~engine.edits.channel_batch.with_rotations`)."""
+        replaced: dict[ChannelKey, Channel] = {}
         for key, by_index in self.sides.items():
             rows = np.array(self.rows[key])
             for i, sides in by_index.items():
@@ -172,8 +175,8 @@ class HandlesDrag:
             channel = self.motion.rotations[key]
             changed = channel.with_handles(rows)
             if changed != channel:
-                new = new.with_channel(key[0], key[1], changed)
-        return new
+                replaced[key] = changed
+        return with_rotations(self.motion, replaced)
 
     def label(self) -> str:
         """The undo step's name."""

@@ -135,3 +135,27 @@ def test_handles_in_a_box_and_the_selection_modes() -> None:
     assert select_handles({a, b}, {b, c}, "toggle") == {a, c}
     with pytest.raises(EditError, match="unknown selection mode"):
         select_handles({a}, {b}, "xor")
+
+
+@pytest.mark.parametrize("controls", [False, True])
+def test_several_channels_are_replaced_as_one_channel_at_a_time_would(controls: bool) -> None:
+    # The changed channels go into one motion copy (engine.edits.channel_batch.with_rotations):
+    # the same motion as replacing them one by one with Motion.with_channel (the rule before).
+    from engine.model.site_controls import SiteControl
+
+    motion = set_handle_type(_motion(), {(ARM, 1), (LEG, 1)}, "free").motion
+    if controls:  # a site control follows its channel's keys through with_channel
+        motion = motion.with_site_controls("arm", (SiteControl("x", "anticipation", 10.0, scale=1.5),))
+    handles = [((ARM, 1), "right"), ((ARM, 2), "left"), ((LEG, 1), "left"), ((LEG, 2), "right")]
+    drag = HandlesDrag.start(motion, handles)
+    for dt, dv in ((0.5, 4.0), (-2.0, -1.0)):
+        moved = drag.moved(dt, dv)
+        expected = motion
+        for key in (ARM, LEG):
+            expected = expected.with_channel(key[0], key[1], moved.rotations[key])
+        assert moved.rotations.keys() == expected.rotations.keys()
+        for key, channel in expected.rotations.items():
+            assert moved.rotations[key] == channel
+            assert moved.rotations[key].handle_rows().tobytes() == channel.handle_rows().tobytes()
+        assert dict(moved.site_controls) == dict(expected.site_controls)
+        assert moved.settings == expected.settings and moved.skeleton is expected.skeleton

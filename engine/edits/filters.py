@@ -516,6 +516,7 @@ class _Packed:
         self._memo_low = np.full((self.times.size, MEMO_SLOTS), -1, dtype=np.int64)
         self._memo_high = np.full((self.times.size, MEMO_SLOTS), -1, dtype=np.int64)
         self._memo_on = self.times.size < _BIAS
+        self.remembered = False  # whether a step ran (and its errors are remembered)
         self._memo_own = np.zeros((self.times.size, MEMO_SLOTS))
         self._memo_full = np.zeros((self.times.size, MEMO_SLOTS))
         self._memo_next = np.zeros(self.times.size, dtype=np.intp)
@@ -570,6 +571,7 @@ class _Packed:
                 after[prev] = np.where(nxt == gone, prev, nxt)  # a channel's last key: prev is last now
                 before[nxt] = prev
             if not removed:
+                self.remembered = True
                 return keep
 
     def _removable(self, k: IntArray, rows: IntArray, tolerance: float,
@@ -584,6 +586,13 @@ class _Packed:
         offsets = rows - k[:, None].astype(np.int64) + _BIAS
         low = (offsets[:, 0] << 42) | (offsets[:, 1] << 21) | offsets[:, 2]
         high = (offsets[:, 3] << 42) | (offsets[:, 4] << 21) | offsets[:, 5]
+        if not self.remembered:  # the plan's first step: nothing to look up (a key is tried once a step)
+            own, full = self._evaluated(k, k, rows, tolerance, keep)
+            self._memo_low[k, 0], self._memo_high[k, 0] = low, high
+            self._memo_own[k, 0], self._memo_full[k, 0] = own, full
+            self._memo_next[k] = 1
+            first: npt.NDArray[np.bool_] = (own <= tolerance) & (full <= tolerance)
+            return first
         match = (self._memo_low[k] == low[:, None]) & (self._memo_high[k] == high[:, None]) & self._memo_on
         slot = np.argmax(match, axis=1)
         hit = match[np.arange(k.size), slot]
@@ -592,12 +601,7 @@ class _Packed:
         need = np.flatnonzero(~hit | (np.isnan(full) & (own <= tolerance)))
         if need.size:
             kk = k[need]
-            trial = keep.copy()
-            trial[k] = False
-            sub = rows[need]
-            owner = self.channel_of[kk]
-            hi = np.where(sub[:, 4] == sub[:, 3], self.ends[owner], self.columns[sub[:, 4]])
-            new_own, new_full = self._whole_pieces(trial, kk, owner, self.columns[sub[:, 1]], hi, tolerance)
+            new_own, new_full = self._evaluated(k, kk, rows[need], tolerance, keep)
             fresh = ~hit[need]
             at = np.where(fresh, self._memo_next[kk], slot[need])
             self._memo_next[kk[fresh]] = (self._memo_next[kk[fresh]] + 1) % MEMO_SLOTS
@@ -666,6 +670,16 @@ class _Packed:
         value = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
         err: FloatArray = np.abs(value - self.target.reshape(-1)[flat])
         return err
+
+    def _evaluated(self, k: IntArray, kk: IntArray, rows: IntArray, tolerance: float,
+                   keep: npt.NDArray[np.bool_]) -> tuple[FloatArray, FloatArray]:
+        """:meth:`_whole_pieces` of the removals ``kk`` (their :meth:`_around` ``rows``) of the
+        batch ``k`` (all of which leave the trial; the caller's ``keep`` the kept keys)."""
+        trial = keep.copy()
+        trial[k] = False
+        owner = self.channel_of[kk]
+        hi = np.where(rows[:, 4] == rows[:, 3], self.ends[owner], self.columns[rows[:, 4]])
+        return self._whole_pieces(trial, kk, owner, self.columns[rows[:, 1]], hi, tolerance)
 
     @staticmethod
     def _around(k: IntArray, before: IntArray, after: IntArray) -> IntArray:

@@ -420,6 +420,9 @@ class CurveEditor(QWidget):
         from app.studio.curves.extrapolation_menu import ExtrapolationMenu  # pre/post infinity, Shift+E
 
         self.extrapolation = ExtrapolationMenu(self)
+        from app.studio.curves.extrapolation_lines import ExtrapolationLines  # beyond a cyclic capture
+
+        self.extrapolation_lines = ExtrapolationLines(self)
         self.rebuild()
         # A fixed view (no auto-range): edits then redraw the curves without re-fitting the axes.
         self.frame_all()
@@ -522,6 +525,7 @@ class CurveEditor(QWidget):
         elif self.hint.scene() is None:
             self.plot.addItem(self.hint, ignoreBounds=True)
         self.refresh()
+        self.extrapolation_lines.refresh()  # the shown channels beyond a cyclic capture
 
     def _emphasised_width(self) -> float:
         return 2.0 if len(self.shown_channels()) <= WIDE_CURVES_UP_TO else 1.0

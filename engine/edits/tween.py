@@ -125,15 +125,16 @@ class TweenPlan:
     #: Flat: the mean of the channel's selected values (push without neighbours).
     mean: FloatArray
 
-    def apply(self, tool: TweenTool, amount: float) -> EditResult:
+    def apply(self, tool: TweenTool, amount: float, overshoot: bool = False) -> EditResult:
         """:func:`tween_keys` of the plan's motion and selection (the same result, bit for bit).
 
         Raises
         ------
         EditError
-            For an unknown tool or an amount that is not a finite number in -1..1.
+            For an unknown tool or an amount that is not a finite number in -1..1 (any finite
+            number with ``overshoot``).
         """
-        _check(tool, amount)
+        _check(tool, amount, overshoot)
         new, ok = _new_values(self, tool, float(amount))
         changed_at = new != self.v0
         moved = np.add.reduceat(changed_at, self.starts[:-1]) if self.keys else np.zeros(0, dtype=np.intp)
@@ -235,15 +236,18 @@ def _new_values(plan: TweenPlan, tool: TweenTool,
     return new, ok
 
 
-def _check(tool: str, amount: float) -> None:
+def _check(tool: str, amount: float, overshoot: bool = False) -> None:
     if tool not in TOOL_NAMES:
         raise EditError(f"unknown tween tool {tool!r}; known: {', '.join(TOOL_NAMES)}")
+    if overshoot and np.isfinite(amount):
+        return
     if not (np.isfinite(amount) and -1.0 <= amount <= 1.0):
         raise EditError(f"a tween amount must be between -1 and 1 (-100 % and +100 %); "
                         f"{amount!r} is not taken")
 
 
-def tween_keys(motion: Motion, selected: Iterable[KeyRef], tool: TweenTool, amount: float) -> EditResult:
+def tween_keys(motion: Motion, selected: Iterable[KeyRef], tool: TweenTool, amount: float,
+               overshoot: bool = False) -> EditResult:
     """The motion with the selected keys' values moved by ``tool`` at ``amount`` (the module
     docstring states each tool's formula).
 
@@ -257,7 +261,10 @@ def tween_keys(motion: Motion, selected: Iterable[KeyRef], tool: TweenTool, amou
     tool
         One of :data:`TOOL_NAMES`.
     amount
-        -1..1 (the slider's -100 % .. +100 %).
+        -1..1 (the slider's -100 % .. +100 %); any finite number with ``overshoot``.
+    overshoot
+        Blender's E in the modal tween: the formulas go on past -1..1 (tween beyond a
+        neighbour, blend past it, push / pull and ease beyond their targets).
 
     Returns
     -------
@@ -275,8 +282,8 @@ def tween_keys(motion: Motion, selected: Iterable[KeyRef], tool: TweenTool, amou
     A gesture's steps share everything but the tool and the amount: it calls
     :func:`plan_tween` once and :meth:`TweenPlan.apply` per step (the same results).
     """
-    _check(tool, amount)
-    return plan_tween(motion, selected).apply(tool, amount)
+    _check(tool, amount, overshoot)
+    return plan_tween(motion, selected).apply(tool, amount, overshoot)
 
 
 def _frozen(values: FloatArray) -> FloatArray:

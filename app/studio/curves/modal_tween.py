@@ -11,9 +11,15 @@ Here, with the curves focused and keys selected:
   mouse;
 * **Shift+Alt+1** .. **Shift+Alt+4** start those four directly (Alt+1..4 give the tween bar's
   slider the keyboard, :mod:`app.studio.curves.tween_bar`);
+* the Blend menu's other entries, Blender's (:mod:`engine.edits.blend_tools`): Blend offset,
+  Blend to ease, Blend to default value, Match slope, Shear keys, Scale average, Time offset,
+  each with Blender's range and start (Scale average 0 .. 200 % from 100 %, Time offset
+  -10 .. 10 frames);
 * during the gesture: the mouse's x (300 pixels from -100 % to +100 %, starting at 0), Shift
   (held: an eighth of the speed), Ctrl (held: 10 % steps), digits, ``.``, ``-`` and Backspace
-  (a typed percentage, which replaces the mouse's), Enter / Return or a left click confirm
+  (a typed percentage, which replaces the mouse's), **E** (Blender's overshoot: the amount goes
+  past its bounds; again: back within them; not for Blend to ease and Match slope), **D**
+  (Shear keys: from the left key or the right), Enter / Return or a left click confirm
   (one undo step), Escape or a right click cancel (the motion is exactly the one before).
 
 The rules are :mod:`engine.edits.tween` (the four tools, computed from the motion at the start
@@ -29,9 +35,10 @@ from PySide6.QtCore import QEvent, QObject, Qt
 from PySide6.QtGui import QCursor, QKeyEvent, QMouseEvent
 from PySide6.QtWidgets import QMenu
 
+from engine.edits.blend_tools import BLEND_TOOLS, SPECS, BlendTool, ShearDirection, blend_keys
 from engine.edits.selection import KeyRef, valid
 from engine.edits.slider import SliderState
-from engine.edits.tween import TOOLS, TweenTool, tween_keys
+from engine.edits.tween import TOOL_NAMES, TOOLS, TweenTool, tween_keys
 from engine.errors import EditError
 from engine.model.motion import Motion
 
@@ -40,7 +47,8 @@ if TYPE_CHECKING:
 
 CTRL, SHIFT, ALT = (Qt.KeyboardModifier.ControlModifier, Qt.KeyboardModifier.ShiftModifier,
                     Qt.KeyboardModifier.AltModifier)
-LABELS = dict(TOOLS)
+LABELS: dict[str, str] = dict(TOOLS)
+LABELS.update((spec.name, spec.label) for spec in BLEND_TOOLS)
 #: Shift+Alt+1..4: with Shift a keyboard may report the shifted character (US: ! @ # $).
 _SHIFTED = ((Qt.Key.Key_1, Qt.Key.Key_Exclam), (Qt.Key.Key_2, Qt.Key.Key_At),
             (Qt.Key.Key_3, Qt.Key.Key_NumberSign), (Qt.Key.Key_4, Qt.Key.Key_Dollar))
@@ -49,7 +57,8 @@ START_KEYS: dict[int, TweenTool] = {
 TYPED = {int(getattr(Qt.Key, f"Key_{d}")): str(d) for d in range(10)}
 TYPED.update({int(Qt.Key.Key_Period): ".", int(Qt.Key.Key_Comma): ".", int(Qt.Key.Key_Minus): "-",
               int(Qt.Key.Key_Backspace): "backspace"})
-HINT = "Enter / click confirms, Esc / right-click cancels; type a percentage; Ctrl 10 % steps; Shift precise"
+HINT = ("Enter / click confirms, Esc / right-click cancels; type a percentage; Ctrl 10 % steps; "
+        "Shift precise; E overshoot")
 
 
 class ModalTween(QObject):
@@ -60,8 +69,9 @@ class ModalTween(QObject):
     def __init__(self, editor: CurveEditor) -> None:
         super().__init__(editor)
         self.editor = editor
-        self.tool: TweenTool = "tween"
+        self.tool: TweenTool | BlendTool = "tween"
         self.state = SliderState()
+        self.direction: ShearDirection = "left"  # Shear keys: D flips it
         self.note = ""
         self.last_menu: QMenu | None = None
         self._base: Motion | None = None
@@ -85,7 +95,7 @@ class ModalTween(QObject):
         viewport = self.editor.plot.viewport()
         return float(viewport.mapFromGlobal(QCursor.pos()).x())
 
-    def start(self, tool: TweenTool) -> bool:
+    def start(self, tool: TweenTool | BlendTool) -> bool:
         """Begin ``tool`` on the selected, editable keys at the mouse; False (with a message)
         when none is selected or another gesture runs."""
         editor = self.editor
@@ -100,7 +110,11 @@ class ModalTween(QObject):
             editor.message.emit(f"select keys to {LABELS[tool].lower()}")
             return False
         self.tool, self._base, self._keys = tool, motion, keys
-        self.state = SliderState.start(self._mouse_now())
+        spec = SPECS.get(tool)
+        self.direction = "left"
+        self.state = SliderState.start(self._mouse_now()) if spec is None else SliderState.start(
+            self._mouse_now(), low=spec.low, high=spec.high, at=spec.start, allow_overshoot=spec.overshoot,
+            percent=spec.percent)
         self._previewed = None
         editor.document.begin_gesture()
         editor.preview_live({key for key, _index in keys})  # drawn as dragged channels are
@@ -117,7 +131,12 @@ class ModalTween(QObject):
             return
         self._previewed = amount
         try:
-            result = tween_keys(base, self._keys, self.tool, amount)
+            tool, over = self.tool, self.state.overshoot
+            if tool in TOOL_NAMES:
+                result = tween_keys(base, self._keys, tool, amount, overshoot=over)
+            else:
+                result = blend_keys(base, self._keys, tool, amount,  # type: ignore[arg-type]
+                                    direction=self.direction, overshoot=over)
         except EditError as exc:
             self.editor.message.emit(str(exc))
             return
@@ -129,6 +148,8 @@ class ModalTween(QObject):
     def status(self) -> str:
         """The live amount, as Blender's header shows a slider's factor."""
         text = f"{LABELS[self.tool]}: {self.state.percent_text()}"
+        if self.tool == "shear":
+            text += f" (from the {self.direction}; D flips)"
         if self.note:
             text += f"; {self.note}"
         return f"{text}. {HINT}"
@@ -139,8 +160,8 @@ class ModalTween(QObject):
         if base is None:
             return False
         count = len(self._keys)
-        percent = round(self.state.amount() * 100.0) or 0
-        label = f"{LABELS[self.tool]} {percent:+d} % ({count} key{'s' * (count != 1)})"
+        amount = self.state.percent_text().split(" [", 1)[0]  # "+40 %", "+2.5 frames"
+        label = f"{LABELS[self.tool]} {amount} ({count} key{'s' * (count != 1)})"
         self.editor.document.end_gesture(label)
         self.editor.set_key_selection(self._keys)
         self.editor.message.emit(label)
@@ -167,9 +188,14 @@ class ModalTween(QObject):
             action = menu.addAction(f"{label} (Shift+Alt+{number})")
             action.setData(tool)
             action.triggered.connect(lambda _checked=False, t=tool: self._start_from_menu(t))
+        menu.addSeparator()  # Blender's other slider operators (engine.edits.blend_tools)
+        for spec in BLEND_TOOLS:
+            action = menu.addAction(spec.label)
+            action.setData(spec.name)
+            action.triggered.connect(lambda _checked=False, t=spec.name: self._start_from_menu(t))
         return menu
 
-    def _start_from_menu(self, tool: TweenTool) -> None:
+    def _start_from_menu(self, tool: TweenTool | BlendTool) -> None:
         self.editor.plot.setFocus()
         self.start(tool)
 
@@ -218,6 +244,13 @@ class ModalTween(QObject):
             self.cancel()
         elif key == Qt.Key.Key_Control:
             self.state = self.state.with_increments(True)
+            self._update()
+        elif key == Qt.Key.Key_E and not self._mods(ev) & (CTRL | ALT):  # Blender's overshoot toggle
+            self.state = self.state.toggled_overshoot()
+            self._update()
+        elif key == Qt.Key.Key_D and self.tool == "shear" and not self._mods(ev) & (CTRL | ALT):
+            self.direction = "right" if self.direction == "left" else "left"
+            self._previewed = None  # the same amount, another result
             self._update()
         elif key in TYPED and not self._mods(ev) & (CTRL | ALT):
             self.state = self.state.typed_key(TYPED[key])

@@ -29,7 +29,7 @@ module maps Qt's events onto them and reaches the editor through its public name
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from PySide6.QtCore import QEvent, QObject, Qt
 from PySide6.QtGui import QCursor, QKeyEvent, QMouseEvent
@@ -135,7 +135,7 @@ class ModalTween(QObject):
             if tool in TOOL_NAMES:
                 result = tween_keys(base, self._keys, tool, amount, overshoot=over)
             else:
-                result = blend_keys(base, self._keys, tool, amount,  # type: ignore[arg-type]
+                result = blend_keys(base, self._keys, cast(BlendTool, tool), amount,
                                     direction=self.direction, overshoot=over)
         except EditError as exc:
             self.editor.message.emit(str(exc))

@@ -6,9 +6,9 @@ handle by the same offset; each key then follows its handle types as
 of :class:`engine.edits.handles.HandleDrag`, which this extends to a group):
 
 - a key with **one** dragged side: exactly :meth:`HandleDrag.start` / :meth:`HandleDrag.moved`
-  (an automatic or auto-clamped dragged side becomes aligned, and an automatic other side
-  with it; a vector dragged side becomes free; an aligned pair keeps the other side colinear,
-  the other keeping its length; a free side moves alone);
+  (every automatic or auto-clamped side of the key becomes aligned, at its drawn position; a
+  vector dragged side becomes free; an aligned pair keeps the other side colinear, the other
+  keeping its length; a free side moves alone);
 - a key with **both** sides dragged: each automatic or auto-clamped side becomes aligned and
   each vector side free (Blender: a partly selected key, the key itself not being moved);
   both sides move by the offset, and when both are aligned the right side then turns to be

@@ -12,8 +12,12 @@ The rules are Blender's Graph Editor's:
   its time kept on its own side of its key. An automatic or auto-clamped handle dragged
   *aligned*, and an automatic other side of its key too (it keeps its drawn length and
   turns to stay colinear); a vector handle dragged becomes *free* (the other side keeps its
-  type); an aligned handle keeps the opposite one colinear with it, the opposite keeping its
-  length; a free handle moves alone.
+  type, or becomes aligned if automatic); an aligned handle keeps the opposite one colinear
+  with it, the opposite keeping its length; a free handle moves alone, an automatic other side
+  becoming aligned where it is drawn (Blender's rule for a partly selected key,
+  ``BKE_nurb_bezt_handle_test``: every automatic side of it becomes aligned; without it the
+  auto-clamped side's limits would move the free handle away from the mouse;
+  ``tests/blender/test_handle_group.py``).
 - **Weighted tangents**: a handle's length is free (its time extent as well as its value),
   as Blender's always are; a handle longer in time than its interval is shortened toward
   its key when the curve is evaluated (:func:`engine.model.bezier.bezier_pieces`), never in
@@ -180,11 +184,12 @@ class HandleDrag:
         rows = channel.handle_rows()
         _frozen_sides(channel, rows, index)
         own, other = (LEFT_TYPE, RIGHT_TYPE) if side == "left" else (RIGHT_TYPE, LEFT_TYPE)
-        if rows[index, own] in (AUTO, AUTO_CLAMPED):
-            rows[index, own] = ALIGNED
-        if rows[index, own] == ALIGNED and rows[index, other] in (AUTO, AUTO_CLAMPED):
-            rows[index, other] = ALIGNED
-        elif rows[index, own] == VECTOR:
+        # Blender's rule for a partly selected key (BKE_nurb_bezt_handle_test): both automatic
+        # sides become aligned (at their drawn positions), a dragged vector side free.
+        for column in (own, other):
+            if rows[index, column] in (AUTO, AUTO_CLAMPED):
+                rows[index, column] = ALIGNED
+        if rows[index, own] == VECTOR:
             rows[index, own] = FREE
         rows.setflags(write=False)
         return HandleDrag(motion, key, int(index), side, rows)

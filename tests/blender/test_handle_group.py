@@ -46,7 +46,8 @@ def _motion(channel: Channel) -> Motion:
     return Motion(skeleton, {KEY: channel})
 
 
-def _partly_selected_types(left: str, right: str, left_selected: bool, right_selected: bool) -> tuple[str, str]:
+def _partly_selected_types(left: str, right: str, left_selected: bool,
+                           right_selected: bool) -> tuple[str, str]:
     """Blender's ``BKE_nurb_bezt_handle_test`` for a key not selected, with these handles selected
     (at least one): automatic sides become aligned; a vector side becomes free when its handle's
     selection differs from the key's (not selected)."""

@@ -55,7 +55,7 @@ from engine.edits.channel_batch import with_rotations
 from engine.edits.keys import EditResult
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
-from engine.model.curves import Channel, Interpolant
+from engine.model.curves import Channel, Interpolant, PackedCurves
 from engine.model.motion import ChannelKey, Motion
 from engine.types import FloatArray
 
@@ -130,7 +130,8 @@ def _ease_curve(x: FloatArray, out_side: bool) -> FloatArray:
 
 def _run_values(tool: BlendTool, channel: Channel, first: int, last: int, amount: float,
                 direction: ShearDirection, method: Interpolant) -> FloatArray | None:
-    """The new values of keys ``first .. last`` (a run), None when the tool leaves it alone."""
+    """The new values of keys ``first .. last`` (a run), None when the tool leaves it alone
+    (``time_offset`` is :func:`_time_offset`, every channel at once)."""
     t, v = channel.times, channel.values
     n = t.size
     tk, v0 = t[first:last + 1], v[first:last + 1]
@@ -146,15 +147,6 @@ def _run_values(tool: BlendTool, channel: Channel, first: int, last: int, amount
     if tool == "blend_offset":
         delta = v_r - float(v0[-1]) if amount > 0.0 else v_l - float(v0[0])
         return v0 + abs(amount) * delta
-    if tool == "time_offset":
-        period = float(t[-1] - t[0])
-        if not period > 0.0:
-            return None
-        q = tk + amount
-        turns = np.floor((q - t[0]) / period)
-        wrapped = t[0] + np.mod(q - t[0], period)
-        shifted: FloatArray = channel.evaluate(wrapped, method) + float(v[-1] - v[0]) * turns
-        return shifted
     if tool == "match_slope":
         if amount >= 0.0:
             if last + 2 > n - 1:  # no key beyond the right one
@@ -177,6 +169,37 @@ def _run_values(tool: BlendTool, channel: Channel, first: int, last: int, amount
     # shear (the tool was checked)
     along = x if direction == "left" else (t_r - tk) / span
     return v0 + amount * (v_r - v_l) * along
+
+
+def _time_offset(motion: Motion, grouped: dict[ChannelKey, list[int]],
+                 offset: float) -> dict[ChannelKey, FloatArray]:
+    """``time_offset``'s new values of every channel's selected keys (in ``grouped``'s order),
+    channels of one key (no period) left out: all the channels evaluated at once, at the union
+    of the times they need (one packed evaluation; the same values as one channel's
+    :meth:`~engine.model.curves.Channel.evaluate`, which is pointwise)."""
+    keys = [key for key in grouped if motion.rotations[key].times[-1] > motion.rotations[key].times[0]]
+    if not keys:
+        return {}
+    wrapped: list[FloatArray] = []
+    added: list[FloatArray] = []
+    for key in keys:
+        channel = motion.rotations[key]
+        t, v = channel.times, channel.values
+        period = float(t[-1] - t[0])
+        q = t[np.asarray(grouped[key], dtype=np.intp)] + offset
+        turns = np.floor((q - t[0]) / period)
+        wrapped.append(t[0] + np.mod(q - t[0], period))
+        added.append(float(v[-1] - v[0]) * turns)
+    times, at = np.unique(np.concatenate(wrapped), return_inverse=True)
+    packed = PackedCurves.from_channels([motion.rotations[key] for key in keys])
+    rows = packed.evaluate(times, motion.interpolant)
+    out: dict[ChannelKey, FloatArray] = {}
+    start = 0
+    for row, (key, extra) in enumerate(zip(keys, added, strict=True)):
+        size = extra.size
+        out[key] = rows[row, at[start:start + size]] + extra
+        start += size
+    return out
 
 
 def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amount: float, *,
@@ -218,11 +241,18 @@ def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amou
         raise EditError("no keys selected")
     replaced: dict[ChannelKey, Channel] = {}
     changed = left_alone = 0
-    for key, indices in by_channel(chosen).items():
+    grouped = by_channel(chosen)
+    shifted = _time_offset(motion, grouped, float(amount)) if tool == "time_offset" else {}
+    for key, indices in grouped.items():
         channel = motion.rotations[key]
         values = channel.values.copy()
         for first, last in runs(indices):
-            new = _run_values(tool, channel, first, last, float(amount), direction, motion.interpolant)
+            if tool == "time_offset":
+                new = shifted.get(key)
+                if new is not None:
+                    new = new[np.searchsorted(np.asarray(indices), first) + np.arange(last - first + 1)]
+            else:
+                new = _run_values(tool, channel, first, last, float(amount), direction, motion.interpolant)
             if new is None:
                 left_alone += last - first + 1
                 continue

@@ -90,6 +90,23 @@ def test_time_offset_takes_the_value_frames_away_cycling_with_the_change(keyed: 
     assert SPECS["time_offset"].percent is False
 
 
+def test_time_offset_over_channels_keyed_apart_is_each_channels_own(keyed: Motion) -> None:
+    """Every channel is evaluated in one packed evaluation at the union of the times they need:
+    the same values as each channel's own curve at its own times."""
+    arm = ("arm", "x")  # keys 0/0, 8/20, 16/20, 24/5: other times than the waist's
+    chosen = {(W, 1), (W, 3), (arm, 1), (arm, 2), (("arm", "z"), 0), (("arm", "z"), 1)}
+    done = blend_keys(keyed, chosen, "time_offset", 7.5).motion
+    for key, indices in ((W, [1, 3]), (arm, [1, 2]), (("arm", "z"), [0, 1])):
+        channel = keyed.rotations[key]
+        t0, tn = float(channel.times[0]), float(channel.times[-1])
+        q = channel.times[indices] + 7.5
+        turns = (q - t0) // (tn - t0)
+        expected = channel.evaluate(t0 + (q - t0) % (tn - t0), keyed.interpolant) + turns * float(
+            channel.values[-1] - channel.values[0])
+        assert done.rotations[key].values[indices].tolist() == pytest.approx(expected.tolist(), abs=1e-12)
+    assert done.rotations[arm].values[[0, 3]].tolist() == [0.0, 5.0]  # unselected keys stay
+
+
 def test_match_slope_blends_to_the_line_beyond_a_neighbour(keyed: Motion) -> None:
     # Key 1, f = 1: the line through R = (20, 8) and (30, 4): 8 + (10 - 20)(-0.4) = 12.
     assert moved(keyed, {(W, 1)}, "match_slope", 1.0) == pytest.approx([0, 12, 8, 4, 20])

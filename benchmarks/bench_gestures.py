@@ -10,7 +10,8 @@ its baseline's:
 - the **modal mouse tween** (``app.studio.curves.modal_tween``: Shift+Alt+1..4), a mouse move with
   no button held, tween and push/pull, on every other key of one shown channel (against a
   one-key drag) and of the 9 shown channels (against a drag of one key on each of them, and the
-  tween bar's slider on the same keys);
+  tween bar's slider on the same keys); Blender's other Blend entries (Alt+D: Blend offset, Shear
+  keys, Time offset; ``engine.edits.blend_tools``) on the 9 shown channels' keys;
 - with every key Bézier, the **handle drag** of one handle (against a one-key drag) and of 36
   selected handles on the 9 shown channels (``app.studio.curves.handle_selection``; against a
   drag of one key on each channel), and the engine's share of a step (the drag rule,
@@ -62,6 +63,7 @@ def measure() -> dict[str, Any]:  # noqa: C901, PLR0915 (one scripted session)
 
     from benchmarks.bench_handles import all_bezier
     from benchmarks.bench_studio import CAPTURE_SELECTED, CMU, StepClock, _open_studio
+    from engine.edits.blend_tools import SPECS, blend_keys
     from engine.edits.drag import DragSession
     from engine.edits.handle_group import HandlesDrag
     from engine.edits.handles import HandleDrag
@@ -152,6 +154,30 @@ def measure() -> dict[str, Any]:  # noqa: C901, PLR0915 (one scripted session)
                 tween_keys(base, keys, tool, state.moved(3.0 * c).amount())
                 cpu.append(time.process_time() - t0)
             rule[f"modal_{tool}_{label}"] = statistics.median(cpu) * 1e3
+    # Blender's other Blend entries (engine.edits.blend_tools) on the shown channels' keys, same run.
+    for tool in BLEND_ROWS:
+        spec = SPECS[tool]
+        editor.set_key_selection(chosen)
+        settle()
+        x0 = view.width() / 2.0
+        send(move, QPointF(x0, view.height() / 2.0), none, none)
+        if not editor.modal_tween.start(tool):
+            raise RuntimeError(f"the modal {tool} did not start")
+        settle()
+        y = view.height() / 2.0
+        moves = [QPointF(x0 + 3.0 * cycle[i % len(cycle)], y) for i in range(STEPS + WARMUP)]
+        record(f"modal_{tool}_all_shown", [lambda p=p: send(move, p, none, none) for p in moves])
+        editor.modal_tween.cancel()
+        settle()
+        if document.motion is not base:
+            raise RuntimeError(f"cancelling the modal {tool} did not give the motion back")
+        cpu = []
+        state = SliderState.start(0.0, low=spec.low, high=spec.high, at=spec.start, percent=spec.percent)
+        for c in cycle:
+            t0 = time.process_time()
+            blend_keys(base, chosen, tool, state.moved(3.0 * c).amount())
+            cpu.append(time.process_time() - t0)
+        rule[f"modal_{tool}_all_shown"] = statistics.median(cpu) * 1e3
     # The tween bar's slider on the same keys (the existing gesture), same run.
     bar = editor.curve_tools.tween_bar
     slider = bar.slider
@@ -264,6 +290,8 @@ def measure() -> dict[str, Any]:  # noqa: C901, PLR0915 (one scripted session)
     return figures
 
 
+#: Blender's other Blend entries measured as modal gestures (engine.edits.blend_tools).
+BLEND_ROWS = ("blend_offset", "shear", "time_offset")
 #: The figures' rows: (name, label, baseline, keys or handles count name).
 GESTURES = (
     ("modal_tween_one_channel", "modal tween step: tween, one channel's keys", "key_drag", "one_channel"),
@@ -272,6 +300,12 @@ GESTURES = (
     ("modal_tween_all_shown", "modal tween step: tween, the 9 shown channels' keys", "key_drag_9_channels",
      "all_shown"),
     ("modal_push_all_shown", "modal tween step: push / pull, the 9 shown channels' keys",
+     "key_drag_9_channels", "all_shown"),
+    ("modal_blend_offset_all_shown", "modal Blend offset step (Alt+D), the 9 shown channels' keys",
+     "key_drag_9_channels", "all_shown"),
+    ("modal_shear_all_shown", "modal Shear keys step (Alt+D), the 9 shown channels' keys",
+     "key_drag_9_channels", "all_shown"),
+    ("modal_time_offset_all_shown", "modal Time offset step (Alt+D), the 9 shown channels' keys",
      "key_drag_9_channels", "all_shown"),
     ("bar_push_all_shown", "tween bar slider step: push / pull, the same keys (for comparison)",
      "key_drag_9_channels", "all_shown"),
@@ -304,7 +338,9 @@ def rows_for(f: dict[str, Any]) -> list[Row]:
                 f"{g['cpu_ms'] / b['cpu_ms']:.2f}x its baseline's ({base.replace('_', ' ')}; wall "
                 f"{g['ms'] / b['ms']:.2f}x)")
         if name in f["rule_ms"]:
-            note += f"; of it the rule alone (engine.edits.tween) {f['rule_ms'][name]:.2f} ms CPU"
+            blend = any(name == f"modal_{tool}_all_shown" for tool in BLEND_ROWS)
+            module = "blend_tools" if blend else "tween"
+            note += f"; of it the rule alone (engine.edits.{module}) {f['rule_ms'][name]:.2f} ms CPU"
         rows.append(Row(f"{label} ({where})", g["ms"], "ms", f"< {BUDGET_MS:g} ms", g["ms"] < BUDGET_MS,
                         note))
     engine = f["engine_ms"]

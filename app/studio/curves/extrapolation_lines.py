@@ -5,10 +5,11 @@ widens to the view while a channel extrapolates: :mod:`app.studio.curves.extrapo
 motion with a capture has data only over the capture's frames; when every rotation channel
 repeats on a side (Make Cyclic on the figure: :class:`engine.method.infinity.CaptureCycle`), the
 figure plays on beyond them, and this module draws each shown channel's unemphasised (dashed)
-and emphasised curve there, dimmed (as Blender draws a cycle beyond the keyed range, under the
-shade of the time outside the scene), from the view's edge to the capture's, on each repeating
-side. The values are :func:`engine.method.capture_infinity.capture_cycle_curves`: this module only
-chooses the times (about one a pixel of the part in view) and draws.
+and emphasised curve there, from the view's edge to the capture's, on each repeating side, under
+the same shade as a keyed motion's curves beyond its keys (so dimmed, as Blender shades the time
+outside the scene's range). The values are
+:func:`engine.method.capture_infinity.capture_cycle_curves`: this module only chooses the times
+(about one a pixel of the part in view) and draws.
 
 Redrawn after every document change (so a key drag moves the repetitions live) and when the view
 pans or zooms (once per burst of range changes); with no capture, or one that repeats on no side,
@@ -23,7 +24,9 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QObject, QTimer
 
+from app.studio.curves.curve_editor import WIDE_CURVES_UP_TO
 from app.studio.curves.curve_set import CurveSet, dash_mask
+from app.studio.curves.extrapolation_menu import DRAWN_RANGES, SHADE
 from engine.method.capture_infinity import capture_cycle_curves, capture_layers, cycle_frames, cycle_ranges
 from engine.method.infinity import capture_cycle
 from engine.method.sampling import capture_baseline
@@ -32,8 +35,8 @@ from engine.model.motion import ChannelKey
 if TYPE_CHECKING:
     from app.studio.curves.curve_editor import CurveEditor
 
-#: Opacity (0-255) of the curves beyond the capture: dimmed, as beyond a shade.
-BEYOND_ALPHA = 120
+#: Opacity (0-255) of the curves beyond the capture (the shade over them dims them).
+BEYOND_ALPHA = 255
 #: Samples a pixel of the part in view (and at most this many a frame: 4).
 SAMPLES_PER_FRAME = 4.0
 
@@ -51,6 +54,13 @@ class ExtrapolationLines(QObject):
         for item in (self.originals, self.emphasised):
             item.setVisible(False)
             editor.plot.addItem(item, ignoreBounds=True)
+        #: The shade over each repeating side (before, after), as the extrapolation menu's.
+        self.shades = [pg.LinearRegionItem(values=(0.0, 1.0), movable=False, brush=SHADE, pen=pg.mkPen(None))
+                       for _side in range(2)]
+        for shade in self.shades:
+            shade.setZValue(25)  # over the curves, under the playhead and the keys
+            shade.setVisible(False)
+            editor.plot.addItem(shade, ignoreBounds=True)
         self._layout: tuple[tuple[ChannelKey, tuple[int, int, int]], ...] = ()
         self._pending = False
         # The offset layers at the drawn times, kept while the times, the capture and the
@@ -67,9 +77,18 @@ class ExtrapolationLines(QObject):
             QTimer.singleShot(0, self.refresh)
 
     def _hide(self) -> None:
-        for item in (self.originals, self.emphasised):
+        for item in (self.originals, self.emphasised, *self.shades):
             if item.isVisible():
                 item.setVisible(False)
+
+    def _shade(self, span: tuple[float, float], repeats: tuple[bool, bool]) -> None:
+        f0, f1 = span
+        reach = DRAWN_RANGES * max(f1 - f0, 1.0) * 2.0
+        for shade, region, on in zip(self.shades, ((f0 - reach, f0), (f1, f1 + reach)), repeats, strict=True):
+            if on and tuple(shade.getRegion()) != region:
+                shade.setRegion(region)
+            if shade.isVisible() != on:
+                shade.setVisible(on)
 
     def frames(self) -> np.ndarray:
         """The times drawn now (both sides, increasing; empty when nothing is drawn)."""
@@ -89,10 +108,13 @@ class ExtrapolationLines(QObject):
         if cycle is None or not keys:
             self._hide()
             return
+        self._shade(cycle.span, cycle.repeats)
         (x0, x1), _ = editor.view_box.viewRange()
         sides = [side for side in cycle_ranges(cycle, (float(x0), float(x1))) if side is not None]
         if not sides:
-            self._hide()
+            for item in (self.originals, self.emphasised):
+                if item.isVisible():
+                    item.setVisible(False)
             return
         pixels = max(float(editor.view_box.width()), 100.0)
         per_frame = min(pixels / max(float(x1 - x0), 1e-9), SAMPLES_PER_FRAME)
@@ -117,7 +139,8 @@ class ExtrapolationLines(QObject):
         layout = tuple((key, editor.channel_colours.get(key, (200, 200, 200))) for key in keys)
         if layout != self._layout:
             self._layout = layout
-            for item, width in ((self.originals, 1.0), (self.emphasised, 1.5)):
+            wide = 2.0 if len(keys) <= WIDE_CURVES_UP_TO else 1.0  # as the editor's own curves
+            for item, width in ((self.originals, 1.0), (self.emphasised, wide)):
                 item.set_curves(keys, [pg.mkPen((*rgb, BEYOND_ALPHA), width=width) for _k, rgb in layout])
         for item, values, connect in ((self.originals, curves.original, dashes),
                                       (self.emphasised, curves.emphasised, joins)):

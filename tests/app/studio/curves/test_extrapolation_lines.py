@@ -40,6 +40,8 @@ def test_make_cyclic_on_a_capture_draws_it_on_beyond_its_frames(window) -> None:
     editor.view_box.setXRange(f0 - 30.0, f1 + 50.0, padding=0)
     QApplication.processEvents()
     assert lines.originals.isVisible() and lines.emphasised.isVisible()
+    assert all(shade.isVisible() for shade in lines.shades)  # under the shade, as beyond keys
+    assert lines.shades[1].getRegion()[0] == f1 and lines.shades[0].getRegion()[1] == f0
     frames = lines.frames()
     assert frames[0] <= f0 - 29.0 and frames[-1] >= f1 + 49.0
     assert not ((frames > f0) & (frames < f1)).any()
@@ -68,7 +70,7 @@ def test_make_cyclic_on_a_capture_draws_it_on_beyond_its_frames(window) -> None:
     QTest.keyClick(editor.plot, Qt.Key.Key_Z, Qt.KeyboardModifier.ControlModifier)
     QApplication.processEvents()
     assert document.motion is before
-    assert not lines.originals.isVisible()
+    assert not lines.originals.isVisible() and not any(shade.isVisible() for shade in lines.shades)
 
 
 def test_a_keyed_cycle_with_offset_is_drawn_as_the_engine_samples_it(editor_window) -> None:  # type: ignore[no-untyped-def]

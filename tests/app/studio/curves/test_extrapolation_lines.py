@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6.QtCore import QPoint, Qt
+from PySide6.QtCore import QPoint, QPointF, Qt
 from PySide6.QtTest import QTest
 from PySide6.QtWidgets import QApplication, QMenu
 
@@ -15,6 +15,7 @@ from engine.method.emphasis import sample
 from engine.model.skeleton import AXES
 from tests.app.capture_motion import captured_jump
 from tests.app.studio.curves.test_extrapolation_menu import _click
+from tests.app.ui_events import mouse_move, mouse_press, mouse_release, plot_pixel
 
 
 def test_make_cyclic_on_a_capture_draws_it_on_beyond_its_frames(window) -> None:  # type: ignore[no-untyped-def]
@@ -100,3 +101,42 @@ def test_a_keyed_cycle_with_offset_is_drawn_as_the_engine_samples_it(editor_wind
     np.testing.assert_allclose(editor.emphasised_curves.curve_data(waist)[1][beyond],
                                figure.emphasised[beyond, j, a], atol=1e-9)
     assert not editor.extrapolation_lines.originals.isVisible()  # no capture: the editor's own curves
+
+
+def test_a_key_drag_without_a_cyclic_capture_computes_nothing_beyond(  # type: ignore[no-untyped-def]
+        editor_window, monkeypatch) -> None:
+    """The lines' hook on every drag step: no capture, no engine call at all; a capture that
+    repeats on no side, its cycle looked up (None) and no curve evaluated."""
+    import app.studio.curves.extrapolation_lines as lines_module
+
+    pg.setConfigOption("mouseRateLimit", -1)
+    window = editor_window
+    editor, document = window.curve_editor, window.document
+    cycles: list[object] = []
+    curves: list[object] = []
+    real_cycle = lines_module.capture_cycle
+    monkeypatch.setattr(lines_module, "capture_cycle", lambda m: (cycles.append(m), real_cycle(m))[1])
+    monkeypatch.setattr(lines_module, "capture_cycle_curves", lambda *a, **k: curves.append(a))
+
+    def drag_middle_key() -> None:
+        key = next(iter(editor.items))
+        channel = document.motion.rotations[key]
+        middle = len(channel) // 2
+        start = plot_pixel(editor.plot, float(channel.times[middle]), float(channel.values[middle]))
+        viewport = editor.plot.viewport()
+        steps = document.undo_stack.count()
+        mouse_press(viewport, start)
+        for dy in (8.0, 14.0, 20.0, 26.0):
+            mouse_move(viewport, QPointF(start.x(), start.y() - dy))
+        mouse_release(viewport, QPointF(start.x(), start.y() - 26.0))
+        QApplication.processEvents()
+        assert document.undo_stack.count() == steps + 1  # the drag happened
+
+    drag_middle_key()
+    assert cycles == [] and curves == []
+    document.replace(captured_jump(contacts=False), None, "captured")
+    document.set_selection(["chest"] if "chest" in document.motion.skeleton.names else [])
+    QApplication.processEvents()
+    cycles.clear()
+    drag_middle_key()
+    assert cycles and all(real_cycle(m) is None for m in cycles) and curves == []

@@ -822,7 +822,8 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
     left / right sets the amount, Ctrl 10 % steps, Shift precise, type a percentage,
     E overshoot (past -100 .. +100 %; again: back), click or Enter confirms, right-click or Esc
     cancels; the Blend menu also holds Blend offset, Blend to ease, Blend to default value,
-    Match slope, Shear keys (D flips its direction), Scale average and Time offset (frames);
+    Match slope, Shear keys (D flips its direction), Scale average, Time offset (frames) and
+    Gaussian smooth;
   click the time ruler or drag the yellow line to scrub.
   Up / Down with no key selected, or Ctrl+Up / Ctrl+Down anywhere: jump to the next / previous key;
   Ctrl+P preview range (the selected keys, or drag a box; P on the key strip), Alt+P clears it;

@@ -35,6 +35,10 @@ key's value ``v0`` at time ``t``, the run's keys ``v_1 .. v_m`` and the factor `
 ``match_slope`` (Match Slope; -1 .. 1, from 0; no overshoot)
     for ``f >= 0`` the line through R and the key after it (for ``f < 0``, L and the key before
     it): ``v = v0 + |f| (line(t) - v0)``; a run without that second key is left alone.
+``gaussian_smooth`` (Gaussian Smooth; 0 .. 1, from 0; no overshoot)
+    ``v = v0 + f (s - v0)``, ``s`` the key's value smoothed by the studio's Gaussian filter
+    (:func:`engine.edits.filters.smooth_gaussian`) at :data:`GAUSSIAN_SIGMA` frames, Blender's
+    default (sigma 0.33 of its 6-frame filter width): 1 is Smooth (Gaussian) at that sigma.
 
 A run whose L and R share a time (every key of a one-key channel selected) is left alone by the
 tools that divide by ``t_R - t_L``, as Blender skips it; the note says how many keys were left.
@@ -52,6 +56,7 @@ from typing import Literal
 import numpy as np
 
 from engine.edits.channel_batch import with_rotations
+from engine.edits.filters import smooth_gaussian
 from engine.edits.keys import EditResult
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
@@ -60,10 +65,12 @@ from engine.model.motion import ChannelKey, Motion
 from engine.types import FloatArray
 
 BlendTool = Literal["blend_default", "blend_offset", "blend_ease", "shear", "scale_average", "time_offset",
-                    "match_slope"]
+                    "match_slope", "gaussian_smooth"]
 ShearDirection = Literal["left", "right"]
 #: A rotation channel's default value (Blender's property default for an Euler angle).
 DEFAULT_VALUE = 0.0
+#: Gaussian Smooth's sigma in frames: Blender's defaults, sigma 0.33 of a 6-frame filter width.
+GAUSSIAN_SIGMA = 0.33 * 6.0
 
 
 @dataclass(frozen=True)
@@ -90,6 +97,7 @@ BLEND_TOOLS: tuple[BlendToolSpec, ...] = (
     BlendToolSpec("shear", "Shear keys", -1.0, 1.0, 0.0),
     BlendToolSpec("scale_average", "Scale average", 0.0, 2.0, 1.0),
     BlendToolSpec("time_offset", "Time offset", -10.0, 10.0, 0.0, percent=False),
+    BlendToolSpec("gaussian_smooth", "Gaussian smooth", 0.0, 1.0, 0.0, overshoot=False),
 )
 SPECS: dict[str, BlendToolSpec] = {spec.name: spec for spec in BLEND_TOOLS}
 
@@ -202,8 +210,15 @@ def _time_offset(motion: Motion, grouped: dict[ChannelKey, list[int]],
     return out
 
 
+def smoothed_target(motion: Motion, selected: Iterable[KeyRef]) -> Motion:
+    """What ``gaussian_smooth`` blends towards: ``motion`` with the selected keys smoothed at
+    :data:`GAUSSIAN_SIGMA` (a gesture computes it once and hands it to every step)."""
+    return smooth_gaussian(motion, selected, GAUSSIAN_SIGMA).motion
+
+
 def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amount: float, *,
-               direction: ShearDirection = "left", overshoot: bool = False) -> EditResult:
+               direction: ShearDirection = "left", overshoot: bool = False,
+               target: Motion | None = None) -> EditResult:
     """The motion with the selected keys' values moved by ``tool`` at ``amount`` (the module
     docstring states each tool's formula).
 
@@ -223,6 +238,9 @@ def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amou
         ``shear`` only: from the ``left`` key (it stays) or the ``right``.
     overshoot
         Blender's E: the amount may leave the tool's range (tools that take it).
+    target
+        ``gaussian_smooth`` only: :func:`smoothed_target` of ``motion`` and ``selected`` when
+        the caller kept it (computed otherwise; the caller's obligation that it is that).
 
     Returns
     -------
@@ -243,11 +261,17 @@ def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amou
     changed = left_alone = 0
     grouped = by_channel(chosen)
     shifted = _time_offset(motion, grouped, float(amount)) if tool == "time_offset" else {}
+    if tool == "gaussian_smooth":
+        smooth = smoothed_target(motion, chosen) if target is None else target
+        for key, indices in grouped.items():
+            at = np.asarray(indices, dtype=np.intp)
+            v0 = motion.rotations[key].values[at]
+            shifted[key] = v0 + float(amount) * (smooth.rotations[key].values[at] - v0)
     for key, indices in grouped.items():
         channel = motion.rotations[key]
         values = channel.values.copy()
         for first, last in runs(indices):
-            if tool == "time_offset":
+            if tool in ("time_offset", "gaussian_smooth"):
                 new = shifted.get(key)
                 if new is not None:
                     new = new[np.searchsorted(np.asarray(indices), first) + np.arange(last - first + 1)]
@@ -270,5 +294,5 @@ def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amou
     return EditResult(with_rotations(motion, replaced), chosen, note, changed)
 
 
-__all__ = ["BLEND_TOOLS", "DEFAULT_VALUE", "SPECS", "BlendTool", "BlendToolSpec", "ShearDirection",
-           "blend_keys", "runs"]
+__all__ = ["BLEND_TOOLS", "DEFAULT_VALUE", "GAUSSIAN_SIGMA", "SPECS", "BlendTool", "BlendToolSpec",
+           "ShearDirection", "blend_keys", "runs", "smoothed_target"]

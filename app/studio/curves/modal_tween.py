@@ -13,7 +13,7 @@ Here, with the curves focused and keys selected:
   slider the keyboard, :mod:`app.studio.curves.tween_bar`);
 * the Blend menu's other entries, Blender's (:mod:`engine.edits.blend_tools`): Blend offset,
   Blend to ease, Blend to default value, Match slope, Shear keys, Scale average, Time offset,
-  each with Blender's range and start (Scale average 0 .. 200 % from 100 %, Time offset
+  Gaussian smooth, each with Blender's range and start (Scale average 0 .. 200 % from 100 %, Time offset
   -10 .. 10 frames);
 * during the gesture: the mouse's x (300 pixels from -100 % to +100 %, starting at 0), Shift
   (held: an eighth of the speed), Ctrl (held: 10 % steps), digits, ``.``, ``-`` and Backspace
@@ -35,7 +35,14 @@ from PySide6.QtCore import QEvent, QObject, Qt
 from PySide6.QtGui import QCursor, QKeyEvent, QMouseEvent
 from PySide6.QtWidgets import QMenu
 
-from engine.edits.blend_tools import BLEND_TOOLS, SPECS, BlendTool, ShearDirection, blend_keys
+from engine.edits.blend_tools import (
+    BLEND_TOOLS,
+    SPECS,
+    BlendTool,
+    ShearDirection,
+    blend_keys,
+    smoothed_target,
+)
 from engine.edits.selection import KeyRef, valid
 from engine.edits.slider import SliderState
 from engine.edits.tween import TOOL_NAMES, TOOLS, TweenTool, tween_keys
@@ -75,6 +82,7 @@ class ModalTween(QObject):
         self.note = ""
         self.last_menu: QMenu | None = None
         self._base: Motion | None = None
+        self._target: Motion | None = None  # Gaussian smooth: the smoothed keys, once a gesture
         self._keys: frozenset[KeyRef] = frozenset()
         self._mouse_x: float | None = None
         self._previewed: float | None = None  # the amount the document shows
@@ -110,6 +118,7 @@ class ModalTween(QObject):
             editor.message.emit(f"select keys to {LABELS[tool].lower()}")
             return False
         self.tool, self._base, self._keys = tool, motion, keys
+        self._target = smoothed_target(motion, keys) if tool == "gaussian_smooth" else None
         spec = SPECS.get(tool)
         self.direction = "left"
         self.state = SliderState.start(self._mouse_now()) if spec is None else SliderState.start(
@@ -136,7 +145,7 @@ class ModalTween(QObject):
                 result = tween_keys(base, self._keys, tool, amount, overshoot=over)
             else:
                 result = blend_keys(base, self._keys, cast(BlendTool, tool), amount,
-                                    direction=self.direction, overshoot=over)
+                                    direction=self.direction, overshoot=over, target=self._target)
         except EditError as exc:
             self.editor.message.emit(str(exc))
             return

@@ -127,3 +127,18 @@ def test_bad_input_is_one_clear_error(keyed: Motion) -> None:
     with pytest.raises(EditError, match="between -10 frames and 10 frames"):
         blend_keys(keyed, MIDDLE, "time_offset", 12.0)
     assert [spec.name for spec in BLEND_TOOLS][:3] == ["blend_offset", "blend_ease", "blend_default"]
+
+
+def test_gaussian_smooth_blends_towards_the_smoothed_keys(keyed: Motion) -> None:
+    from engine.edits.blend_tools import GAUSSIAN_SIGMA, smoothed_target
+    from engine.edits.filters import smooth_gaussian
+
+    full = smooth_gaussian(keyed, MIDDLE, GAUSSIAN_SIGMA).motion
+    assert moved(keyed, MIDDLE, "gaussian_smooth", 1.0) == pytest.approx(values(full), abs=1e-12)
+    half = [v + 0.5 * (s - v) for v, s in zip(values(keyed), values(full), strict=True)]
+    target = smoothed_target(keyed, MIDDLE)
+    assert moved(keyed, MIDDLE, "gaussian_smooth", 0.5, target=target) == pytest.approx(half, abs=1e-12)
+    assert blend_keys(keyed, MIDDLE, "gaussian_smooth", 0.0).motion is keyed
+    assert values(full) != values(keyed)  # the smoothing moves the keys
+    with pytest.raises(EditError, match="between 0% and 100%"):  # no overshoot, as Blender
+        blend_keys(keyed, MIDDLE, "gaussian_smooth", 1.5, overshoot=True)

@@ -152,3 +152,24 @@ def test_blend_to_ease_takes_no_overshoot(keyed) -> None:  # type: ignore[no-unt
     assert "[overshoot]" not in window.statusBar().currentMessage()
     QTest.keyClick(window.curve_editor.plot, Qt.Key.Key_Escape)
     assert window.document.motion is base
+
+
+def test_gaussian_smooth_blends_to_the_smoothed_keys_computed_once(  # type: ignore[no-untyped-def]
+        keyed, monkeypatch) -> None:
+    import app.studio.curves.modal_tween as modal_module
+    from engine.edits.blend_tools import smoothed_target
+
+    window = keyed
+    base, keys = window.document.motion, window.curve_editor.selected_keys
+    computed: list[object] = []
+    monkeypatch.setattr(modal_module, "smoothed_target",
+                        lambda m, k: (computed.append(m), smoothed_target(m, k))[1])
+    _at(window, 100.0)
+    _menu_entry(window, "Gaussian smooth")
+    for x in (160.0, 220.0, 250.0):  # 150 px over 0 .. 100 %: 50 %
+        _at(window, x)
+    assert len(computed) == 1  # the smoothed keys once a gesture, not once a step
+    half = blend_keys(base, keys, "gaussian_smooth", 0.5).motion.rotations[WAIST].values
+    assert _values(window) == pytest.approx([float(v) for v in half])
+    QTest.keyClick(window.curve_editor.plot, Qt.Key.Key_Return)
+    assert window.document.undo_stack.undoText() == "Gaussian smooth +50 % (3 keys)"

@@ -13,7 +13,8 @@ outside the scene's range). The values are
 
 Redrawn after every document change (so a key drag moves the repetitions live) and when the view
 pans or zooms (once per burst of range changes); with no capture, or one that repeats on no side,
-it hides its two items and computes nothing (a comparison per document change).
+it hides its items and computes nothing (a comparison per document change); the normalized view
+(N), which draws curves of its own, hides them too.
 """
 
 from __future__ import annotations
@@ -70,6 +71,7 @@ class ExtrapolationLines(QObject):
         editor.document.replaced.connect(self.refresh)
         editor.document.selection_changed.connect(self.refresh)
         editor.view_box.sigRangeChanged.connect(lambda *_args: self._schedule())
+        editor.normalize.toggled.connect(lambda _on: self.refresh())  # N shows its own curves
 
     def _schedule(self) -> None:
         if not self._pending and self.editor.document.motion.capture is not None:
@@ -100,7 +102,7 @@ class ExtrapolationLines(QObject):
         self._pending = False
         editor = self.editor
         motion = editor.document.motion
-        if motion.capture is None:
+        if motion.capture is None or editor.normalize.on:
             self._hide()
             return
         cycle = capture_cycle(motion)

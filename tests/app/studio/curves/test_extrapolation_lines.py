@@ -56,6 +56,16 @@ def test_make_cyclic_on_a_capture_draws_it_on_beyond_its_frames(window) -> None:
         if key[0] != names[0]:
             np.testing.assert_allclose(lines.emphasised.curve_data(key)[1], figure.emphasised[:, j, a],
                                        atol=1e-9)
+    # N (the normalized view, curves in -1..1 of its own) hides them; N again shows them.
+    QTest.keyClick(editor.plot, Qt.Key.Key_N)
+    QApplication.processEvents()
+    assert editor.normalize.on and not lines.originals.isVisible()
+    QTest.keyClick(editor.plot, Qt.Key.Key_N)
+    QApplication.processEvents()
+    assert not editor.normalize.on
+    editor.view_box.setXRange(f0 - 30.0, f1 + 50.0, padding=0)
+    QApplication.processEvents()
+    assert lines.originals.isVisible()
     # A middle-button pan to the right shows more of the time before the capture: redrawn.
     start = editor.view_box.viewRange()[0][0]
     centre = editor.plot.viewport().rect().center()

@@ -500,10 +500,13 @@ class StepClock:
         self.settle()
 
 
-def _open_studio(motion: object, name: str, selected: tuple[str, ...]) -> tuple[Any, Any, Any, Any]:
+def _open_studio(motion: object, name: str, selected: tuple[str, ...],
+                 path: Path | None = None) -> tuple[Any, Any, Any, Any]:
     """A studio window on ``motion`` as the user sees it (1600x1000, three objects selected,
     first paint done); returns the application, the window, a paint counter on the two
-    plots and a function that finishes the viewport's GL work."""
+    plots and a function that finishes the viewport's GL work. With ``path`` (the file
+    ``motion`` was read from) the document is that file's, as ``emphasis studio FILE`` opens
+    it (a glTF file's character drawn)."""
     from app.studio.main import configure_qt
 
     configure_qt()
@@ -517,7 +520,8 @@ def _open_studio(motion: object, name: str, selected: tuple[str, ...]) -> tuple[
     app = QApplication.instance() or QApplication([sys.argv[0]])
     folder = Path(tempfile.mkdtemp(prefix="bench-studio-"))
     settings = QSettings(str(folder / "studio.ini"), QSettings.Format.IniFormat)
-    window = MainWindow(motion, name=name, settings=settings, install_plugins=False)  # type: ignore[arg-type]
+    window = MainWindow(motion, path=path, name=None if path else name,  # type: ignore[arg-type]
+                        settings=settings, install_plugins=False)
     window.resize(1600, 1000)
     window.show()
     window.resizeDocks([window.curves_dock], [450], Qt.Orientation.Vertical)
@@ -750,35 +754,43 @@ def measure_capture(keys: str) -> dict[str, object]:
 def measure_motion(motion: Any, name: str) -> dict[str, object]:
     """In a process with a display: the gestures and playback on ``motion`` (a capture of
     the CMU skeleton; :data:`CAPTURE_SELECTED` selected), as :func:`measure_capture`."""
-    from PySide6.QtCore import QEventLoop, QTimer
-
     app, window, counter, finish_gl = _open_studio(motion, name, CAPTURE_SELECTED)
     steps = _gesture_figures(app, window, counter, finish_gl)
     document = window.document
     document.undo_stack.setIndex(0)  # the motion as imported (no own rates)
     for _ in range(3):
         app.processEvents()
-    # Playback: distinct frames the viewport drew per second, from its paints.
+    figures: dict[str, object] = {"steps": steps, **playback_figures(app, window)}
+    document.undo_stack.setClean()
+    window.close()
+    return figures
+
+
+def playback_figures(app: Any, window: Any, seconds: float = PLAYBACK_SECONDS) -> dict[str, float]:
+    """Play the open document from its first frame for ``seconds`` in the studio's event loop:
+    ``playback_fps``, the distinct frames the viewport drew per second (from its paints),
+    ``status_fps`` (what the status bar said), ``motion_fps`` and ``prefetch_ahead``."""
+    from PySide6.QtCore import QEventLoop, QTimer
+
     shown: list[float] = []
-    window.viewport.painted.connect(lambda _s: shown.append(window.playhead.frame))
+
+    def painted(_s: object) -> None:
+        shown.append(window.playhead.frame)
+
+    window.viewport.painted.connect(painted)
     window.playhead.go_to(window.playhead.first)
     loop = QEventLoop()
     window.playhead.play()
     started = time.perf_counter()
-    QTimer.singleShot(int(PLAYBACK_SECONDS * 1000), loop.quit)
+    QTimer.singleShot(int(seconds * 1000), loop.quit)
     loop.exec()
     elapsed = time.perf_counter() - started
     status_rate = window.playhead.measured_rate()
     window.playhead.pause()
+    window.viewport.painted.disconnect(painted)
     distinct = sum(1 for a, b in zip([None, *shown], shown, strict=False) if a != b)
-    figures: dict[str, object] = {
-        "steps": steps,
-        "playback_fps": distinct / elapsed, "status_fps": status_rate, "motion_fps": motion.fps,
-        "prefetch_ahead": window.viewport.prefetch.ahead,
-    }
-    document.undo_stack.setClean()
-    window.close()
-    return figures
+    return {"playback_fps": distinct / elapsed, "status_fps": status_rate,
+            "motion_fps": window.document.motion.fps, "prefetch_ahead": window.viewport.prefetch.ahead}
 
 
 def _run_child(*args: str) -> dict[str, Any]:

@@ -22,8 +22,12 @@ included; each row is the median over the steps after a warm-up, CPU in its note
 - the **tween bar**'s slider (tool ``tween``) on every other key of the shown channels
   (press on its handle, mouse moves);
 - **playback**: distinct frames the viewport drew per second in the studio's event loop
-  (:func:`benchmarks.bench_studio.playback_figures`), budget 60 frames/s or the file's own rate
-  where that is lower (the playhead never shows more frames than the motion has).
+  (:func:`benchmarks.bench_studio.playback_figures`), budget 60 frames/s, or 95 % of the file's
+  own rate where that is lower (the playhead never shows more frames than the motion has).
+
+The files are measured in :data:`ROUNDS` rounds, interleaved (every file, then again), and each
+figure is the median of the rounds' medians (the notes give every round's), as in
+``bench_studio``: a few seconds of another process's load then move one round, not the figure.
 
 A file that cannot be opened, or a gesture that cannot be done on it, gives a row saying so
 (``nan``, not met; a gesture the file has nothing for, such as no keys to tween, is not
@@ -47,6 +51,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+from benchmarks.bench_studio import _rounds_note
 from benchmarks.common import Row
 
 TITLE = "Studio: edit steps and playback on every file of ../shared/data (llvmpipe)"
@@ -54,6 +59,11 @@ COMMAND = ".venv/bin/python -m benchmarks.run bench_corpus_studio"
 BUDGET_MS = 16.0
 PLAYBACK_BUDGET_FPS = 60.0
 STEPS, WARMUP = 20, 3
+#: Each file is measured this many times, the rounds interleaved over the files (see run()).
+ROUNDS = 3
+#: Playback of a file below 60 fps: at least this share of its own rate (every frame shown but
+#: one in twenty; the count over 3 s loses one at its ends).
+PLAYBACK_SHARE = 0.95
 #: The environment variable that sets the timed steps per gesture (a quick check: 5).
 STEPS_VARIABLE = "BENCH_CORPUS_STEPS"
 CHILD_TIMEOUT_S = 300
@@ -384,31 +394,69 @@ def file_rows(f: dict[str, Any]) -> list[Row]:
             count = f.get("counts", {}).get(key)
             keys = f"{count:,} key{'s' * (count != 1)} selected; " if count is not None else ""
             rows.append(Row(row_name, g["ms"], "ms", budget, g["ms"] < BUDGET_MS,
-                            f"{what}: {keys}median of {g['samples']} steps, wall; CPU {g['cpu_ms']:.1f} ms"))
+                            f"{what}: {keys}median of {g['samples']:.0f} steps, wall{_rounds_note(g)}; "
+                            f"CPU {g['cpu_ms']:.1f} ms"))
     p = f.get("playback", {"error": "not run"})
     row_name = f"playback: distinct frames shown per second ({name})"
     if "error" in p:
         return [*rows, Row(row_name, math.nan, "frames/s", f">= {PLAYBACK_BUDGET_FPS:g}", False,
                            f"failed: {p['error']}")]
-    wanted = min(PLAYBACK_BUDGET_FPS, p["motion_fps"])
-    rows.append(Row(row_name, p["playback_fps"], "frames/s", f">= {wanted:g}", p["playback_fps"] >= wanted,
+    wanted = min(PLAYBACK_BUDGET_FPS, PLAYBACK_SHARE * p["motion_fps"])
+    rounds = p.get("round_fps", [])
+    each = (f"; the median of {len(rounds)} rounds (" + ", ".join(f"{v:.1f}" for v in rounds) + " frames/s)"
+            if len(rounds) > 1 else "")
+    rows.append(Row(row_name, p["playback_fps"], "frames/s", f">= {wanted:.3g}", p["playback_fps"] >= wanted,
                     f"3 s of playback of the {p['motion_fps']:g} fps file in the studio's event loop, frames "
-                    f"counted as the viewport drew them (the budget: {PLAYBACK_BUDGET_FPS:g} or the file's "
-                    f"rate, if lower); the status bar said {p['status_fps']:.1f} fps"))
+                    f"counted as the viewport drew them (the budget: {PLAYBACK_BUDGET_FPS:g}, or "
+                    f"{PLAYBACK_SHARE:.0%} of the file's rate if lower){each}; the status bar said "
+                    f"{p['status_fps']:.1f} fps"))
     return rows
 
 
 def rows_for(figures: dict[str, dict[str, Any]]) -> list[Row]:
-    """The rows of every file's figures (file name -> :func:`measure`'s figures), in order."""
+    """The rows of every file's figures (file name -> :func:`measure`'s figures, or
+    :func:`combine_file_rounds`'), in order."""
     return [row for f in figures.values() for row in file_rows(f)]
 
 
+def combine_file_rounds(rounds: list[dict[str, Any]]) -> dict[str, Any]:
+    """One file's figures of several rounds as one: every number the median of the rounds'
+    (:func:`benchmarks.bench_studio.combine_rounds`), each gesture keeping its rounds' ``ms`` in
+    ``round_ms`` and playback its ``round_fps``; a file, gesture or playback that failed or was
+    skipped in any round is reported as in the first such round."""
+    from benchmarks.bench_studio import combine_rounds
+
+    failed = [r for r in rounds if "error" in r]
+    if failed:
+        return failed[0]
+    combined: dict[str, Any] = {**rounds[0], "read_s": combine_rounds([r["read_s"] for r in rounds])}
+    steps: dict[str, Any] = {}
+    for name in rounds[0]["steps"]:
+        gestures = [r["steps"].get(name, {"error": "not run in every round"}) for r in rounds]
+        odd = [g for g in gestures if "ms" not in g]
+        steps[name] = odd[0] if odd else {**combine_rounds(gestures), "round_ms": [g["ms"] for g in gestures]}
+    combined["steps"] = steps
+    plays = [r.get("playback", {"error": "not run"}) for r in rounds]
+    odd = [p for p in plays if "playback_fps" not in p]
+    combined["playback"] = odd[0] if odd else {**combine_rounds(plays),
+                                                "round_fps": [p["playback_fps"] for p in plays]}
+    return combined
+
+
 def run(corpus: list[Path] | None = None) -> list[Row]:
-    """Measure every file of the corpus, each in a child process; the rows for docs/benchmarks.md."""
+    """Measure every file of the corpus, each in a child process per round, :data:`ROUNDS`
+    rounds interleaved (a file that cannot be opened is not tried again); the rows for
+    docs/benchmarks.md."""
     files = corpus_files(corpus or ())
     if not files:
         raise RuntimeError("no BVH or glTF file in ../shared/data")
-    return rows_for({p.name: _child(p) for p in files})
+    measured: dict[str, list[dict[str, Any]]] = {str(p): [] for p in files}
+    for _round in range(ROUNDS):
+        for path in files:
+            done = measured[str(path)]
+            if not any("error" in r for r in done):
+                done.append(_child(path))
+    return rows_for({name: combine_file_rounds(rounds) for name, rounds in measured.items()})
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -27,6 +27,7 @@ MODULES = (
     "benchmarks.bench_curve_tools",
     "benchmarks.bench_handles",
     "benchmarks.bench_gestures",
+    "benchmarks.bench_corpus_studio",
     "benchmarks.bench_render",
     "benchmarks.bench_batch",
     "benchmarks.bench_scale",
@@ -88,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("-o", "--output", type=Path, default=OUTPUT)
     parser.add_argument("--corpus", type=Path, action="append", default=[], metavar="DIR",
                         help="also measure every motion file in DIR (the modules that take a corpus: "
-                             "quality_capture); repeatable")
+                             "quality_capture, bench_corpus_studio); repeatable")
     args = parser.parse_args(argv)
     when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     for folder in args.corpus:

@@ -21,6 +21,8 @@ included; each row is the median over the steps after a warm-up, CPU in its note
 - a **modal grab**: A (every shown key selected), G, mouse moves without a button, Escape;
 - the **tween bar**'s slider (tool ``tween``) on every other key of the shown channels
   (press on its handle, mouse moves);
+- where a character is drawn (a glTF file's skinned mesh), the **a_rate slider** again with
+  View > Draw boxes on, for comparison (not judged): what drawing the character costs a step;
 - **playback**: distinct frames the viewport drew per second in the studio's event loop
   (:func:`benchmarks.bench_studio.playback_figures`), budget 60 frames/s, or 95 % of the file's
   own rate where that is lower (the playhead never shows more frames than the motion has).
@@ -242,13 +244,14 @@ def measure(path: Path, steps: int | None = None) -> dict[str, Any]:  # noqa: C9
             raise RuntimeError("the key drag did not end on release")
         one_undo_step("key drag")
 
-    def rate_slider(name: str, views: tuple[Any, ...]) -> None:
-        slider = window.emphasis_panel.rows[name].slider
+    def rate_slider(field: str, views: tuple[Any, ...], name: str | None = None) -> None:
+        name = name or field
+        slider = window.emphasis_panel.rows[field].slider
         centre = handle_centre(slider)
         before = slider.value()
         send(press, centre, left, left, slider)
         if not slider.isSliderDown():
-            raise RuntimeError(f"a press on the {name} slider's handle did not take it")
+            raise RuntimeError(f"a press on the {field} slider's handle did not take it")
         px = slider.width() / 100.0  # 1 % of the slider per step: the value changes at every move
         direction = 1.0 if before <= (slider.minimum() + slider.maximum()) / 2 else -1.0
         moves = [QPointF(centre.x() + direction * px * cycle[i % len(cycle)], centre.y())
@@ -256,7 +259,7 @@ def measure(path: Path, steps: int | None = None) -> dict[str, Any]:  # noqa: C9
         record(name, moves, views, slider)
         send(release, moves[-1], left, none, slider)
         settle()
-        one_undo_step(f"{name} slider")
+        one_undo_step(f"{field} slider")
 
     def modal_grab() -> None:
         (x0, x1), (y0, y1) = editor.view_box.viewRange()
@@ -315,9 +318,24 @@ def measure(path: Path, steps: int | None = None) -> dict[str, Any]:  # noqa: C9
         editor.set_key_selection(set())
         settle()
 
-    for name, gesture in (("key_drag", key_drag), ("a_rate", lambda: rate_slider("a_rate", (view,))),
-                          ("shape_rate", lambda: rate_slider("shape_rate", (size_view,))),
-                          ("modal_grab", modal_grab), ("tween_bar", tween_bar)):
+    def a_rate_boxes() -> None:
+        """The a_rate slider again with boxes drawn instead of the character (View > Draw boxes)."""
+        window.boxes_action.setChecked(True)
+        settle()
+        try:
+            if viewport.mesh_shown():
+                raise RuntimeError("View > Draw boxes did not take the character away")
+            rate_slider("a_rate", (view,), "a_rate_boxes")
+        finally:
+            window.boxes_action.setChecked(False)
+            settle()
+
+    gestures = [("key_drag", key_drag), ("a_rate", lambda: rate_slider("a_rate", (view,))),
+                ("shape_rate", lambda: rate_slider("shape_rate", (size_view,))),
+                ("modal_grab", modal_grab), ("tween_bar", tween_bar)]
+    if viewport.mesh_shown():  # what the character costs a step: the same slider, boxes drawn
+        gestures.append(("a_rate_boxes", a_rate_boxes))
+    for name, gesture in gestures:
         try:
             gesture()
         except NotApplicableError as exc:
@@ -375,6 +393,18 @@ def _opened_note(f: dict[str, Any]) -> str:
             f"{f['shown_keys']:,} keys shown); {drawn}; window 1600x1000, GL {f['gl_renderer']}")
 
 
+def _gesture_row(name: str, g: dict[str, Any], what: str, judged: bool, tail: str = "") -> Row:
+    """One gesture's row: its median wall time against the budget (when ``judged``), or why it
+    was not measured (skipped: not judged; failed: not met)."""
+    budget = f"< {BUDGET_MS:g} ms" if judged else ""
+    if "skipped" in g:
+        return Row(name, math.nan, "ms", budget, None, f"not measured: {g['skipped']}")
+    if "error" in g:
+        return Row(name, math.nan, "ms", budget, False if judged else None, f"failed: {g['error']}")
+    note = f"{what}median of {g['samples']:.0f} steps, wall{_rounds_note(g)}; CPU {g['cpu_ms']:.1f} ms{tail}"
+    return Row(name, g["ms"], "ms", budget, g["ms"] < BUDGET_MS if judged else None, note)
+
+
 def file_rows(f: dict[str, Any]) -> list[Row]:
     """The rows of one file's figures (:func:`measure`)."""
     name = f["file"]
@@ -382,20 +412,19 @@ def file_rows(f: dict[str, Any]) -> list[Row]:
         return [Row(f"{name}: not measured", math.nan, "", "opens", False, f["error"])]
     rows = [Row(f"{name}: as opened (keys on the selected objects' curves)", float(f["shown_keys"]), "keys",
                 "", None, _opened_note(f))]
-    budget = f"< {BUDGET_MS:g} ms"
     for key, label, what in GESTURES:
-        g = f["steps"].get(key, {"error": "not run"})
-        row_name = f"{label} ({name})"
-        if "skipped" in g:
-            rows.append(Row(row_name, math.nan, "ms", budget, None, f"not measured: {g['skipped']}"))
-        elif "error" in g:
-            rows.append(Row(row_name, math.nan, "ms", budget, False, f"failed: {g['error']}"))
-        else:
-            count = f.get("counts", {}).get(key)
-            keys = f"{count:,} key{'s' * (count != 1)} selected; " if count is not None else ""
-            rows.append(Row(row_name, g["ms"], "ms", budget, g["ms"] < BUDGET_MS,
-                            f"{what}: {keys}median of {g['samples']:.0f} steps, wall{_rounds_note(g)}; "
-                            f"CPU {g['cpu_ms']:.1f} ms"))
+        count = f.get("counts", {}).get(key)
+        keys = f"{count:,} key{'s' * (count != 1)} selected; " if count is not None else ""
+        rows.append(_gesture_row(f"{label} ({name})", f["steps"].get(key, {"error": "not run"}),
+                                 f"{what}: {keys}", judged=True))
+    boxes, mesh = f["steps"].get("a_rate_boxes"), f["steps"].get("a_rate", {})
+    if boxes is not None:  # a file with a character: the same slider with boxes drawn
+        cost = (f"; with the character {mesh['cpu_ms']:.1f} ms CPU: it costs "
+                f"{mesh['cpu_ms'] - boxes['cpu_ms']:+.1f} ms a step" if "cpu_ms" in mesh and "cpu_ms" in boxes
+                else "")
+        rows.append(_gesture_row(f"a_rate slider step, boxes instead of the character ({name}; "
+                                 "for comparison)", boxes, "View > Draw boxes on, the same slider moves: ",
+                                 judged=False, tail=cost))
     p = f.get("playback", {"error": "not run"})
     row_name = f"playback: distinct frames shown per second ({name})"
     if "error" in p:

@@ -19,11 +19,12 @@ from engine.model.skeleton import Skeleton, SkeletonObject
 
 def _file(name: str, ms: float = 12.0, fps: float = 120.0, playback: float = 70.0) -> dict[str, Any]:
     step = {"ms": ms, "cpu_ms": ms - 1.0, "samples": 20}
+    boxes = {"a_rate_boxes": {"ms": ms / 2, "cpu_ms": ms / 2, "samples": 20}} if name.endswith(".glb") else {}
     return {"file": name, "read_s": 0.2, "objects": 31, "keys": 2976, "frames": 2752, "fps": fps,
             "selected": ["LeftArm", "LeftForeArm", "RightUpLeg"], "shown_channels": 9, "shown_keys": 288,
             "rates": [0.5, 0.5, 0.0], "character": name.endswith(".glb"), "gl_renderer": "llvmpipe",
             "counts": {"modal_grab": 288, "tween_bar": 135},
-            "steps": {key: dict(step) for key, *_rest in GESTURES},
+            "steps": {**{key: dict(step) for key, *_rest in GESTURES}, **boxes},
             "playback": {"playback_fps": playback, "status_fps": playback, "motion_fps": fps,
                          "prefetch_ahead": 48}}
 
@@ -33,7 +34,7 @@ def test_every_file_gets_its_opened_row_a_row_per_gesture_and_playback() -> None
     slow = _file("fox.glb", ms=30.0, fps=25.0, playback=24.5)
     rows = rows_for({"cmu": fast, "fox": slow})
     per_file = 1 + len(GESTURES) + 1
-    assert len(rows) == 2 * per_file
+    assert len(rows) == 2 * per_file + 1  # the glTF file's character: one more row, with boxes
     assert rows[0].name.startswith("cmu-01_01.bvh: as opened") and rows[0].value == 288
     assert "selected LeftArm, LeftForeArm, RightUpLeg" in rows[0].note and "boxes drawn" in rows[0].note
     assert rows[per_file].note.count("character mesh drawn") == 1
@@ -45,6 +46,10 @@ def test_every_file_gets_its_opened_row_a_row_per_gesture_and_playback() -> None
     assert "288 keys selected" in grab.note and "median of 20 steps" in grab.note
     assert rows[per_file - 1].name == "playback: distinct frames shown per second (cmu-01_01.bvh)"
     assert rows[per_file - 1].budget == ">= 60" and rows[per_file - 1].passed is True
+    boxes = rows[-2]
+    assert boxes.name == "a_rate slider step, boxes instead of the character (fox.glb; for comparison)"
+    assert boxes.value == 15.0 and boxes.passed is None and boxes.budget == ""
+    assert "with the character 29.0 ms CPU: it costs +14.0 ms a step" in boxes.note
     # A 25 fps file cannot show 60 distinct frames a second: its budget is 95 % of its own rate.
     assert rows[-1].budget == ">= 23.8" and rows[-1].passed is True
 

@@ -37,8 +37,10 @@ judged) rather than stopping the run. Each file is measured in its own child pro
 ``xvfb-run`` when no DISPLAY is set). ``BENCH_CORPUS_STEPS`` sets the number of timed steps per
 gesture (default :data:`STEPS`).
 
-Run one file: ``.venv/bin/python -m benchmarks.bench_corpus_studio --measure FILE [STEPS]``
-(prints its figures as JSON).
+Every file, the rows printed (docs/benchmarks.md untouched): ``.venv/bin/python -m
+benchmarks.bench_corpus_studio [MORE_FOLDERS]``. One file, one round, its figures as JSON (needs a
+display: ``xvfb-run -a -s "-screen 0 1920x1200x24"`` before it): ``.venv/bin/python -m
+benchmarks.bench_corpus_studio --measure FILE [STEPS]``.
 """
 
 from __future__ import annotations

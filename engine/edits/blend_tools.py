@@ -39,6 +39,13 @@ key's value ``v0`` at time ``t``, the run's keys ``v_1 .. v_m`` and the factor `
     ``v = v0 + f (s - v0)``, ``s`` the key's value smoothed by the studio's Gaussian filter
     (:func:`engine.edits.filters.smooth_gaussian`) at :data:`GAUSSIAN_SIGMA` frames, Blender's
     default (sigma 0.33 of its 6-frame filter width): 1 is Smooth (Gaussian) at that sigma.
+``butterworth_smooth`` (Butterworth Smooth; 0 .. 1, from 0; no overshoot)
+    ``v = v0 + f (s - v0)``, ``s`` Blender's Butterworth-smoothed key at its defaults
+    (:func:`engine.edits.butterworth_blend.butterworth_target`: 3 Hz, order 4, a sample a
+    frame, blend in / out 1), computed once a gesture.
+``ease_blender`` (Ease Keys; -1 .. 1, from 0; no overshoot; ``sharpness``, default 2)
+    the run's keys placed on Blender's sigmoid from L to R
+    (:func:`engine.edits.ease_blend.ease_run`), whatever their values: at 0 a symmetric S.
 
 A run whose L and R share a time (every key of a one-key channel selected) is left alone by the
 tools that divide by ``t_R - t_L``, as Blender skips it; the note says how many keys were left.
@@ -55,7 +62,9 @@ from typing import Literal
 
 import numpy as np
 
+from engine.edits.butterworth_blend import butterworth_target
 from engine.edits.channel_batch import with_rotations
+from engine.edits.ease_blend import SHARPNESS, ease_run
 from engine.edits.filters import smooth_gaussian
 from engine.edits.keys import EditResult
 from engine.edits.selection import KeyRef, by_channel
@@ -65,7 +74,7 @@ from engine.model.motion import ChannelKey, Motion
 from engine.types import FloatArray
 
 BlendTool = Literal["blend_default", "blend_offset", "blend_ease", "shear", "scale_average", "time_offset",
-                    "match_slope", "gaussian_smooth"]
+                    "match_slope", "gaussian_smooth", "butterworth_smooth", "ease_blender"]
 ShearDirection = Literal["left", "right"]
 #: A rotation channel's default value (Blender's property default for an Euler angle).
 DEFAULT_VALUE = 0.0
@@ -98,7 +107,11 @@ BLEND_TOOLS: tuple[BlendToolSpec, ...] = (
     BlendToolSpec("scale_average", "Scale average", 0.0, 2.0, 1.0),
     BlendToolSpec("time_offset", "Time offset", -10.0, 10.0, 0.0, percent=False),
     BlendToolSpec("gaussian_smooth", "Gaussian smooth", 0.0, 1.0, 0.0, overshoot=False),
+    BlendToolSpec("butterworth_smooth", "Butterworth smooth", 0.0, 1.0, 0.0, overshoot=False),
+    BlendToolSpec("ease_blender", "Ease (Blender)", -1.0, 1.0, 0.0, overshoot=False),
 )
+#: The tools that blend towards a target computed once a gesture (:func:`smoothed_target`).
+TARGET_TOOLS = ("gaussian_smooth", "butterworth_smooth")
 SPECS: dict[str, BlendToolSpec] = {spec.name: spec for spec in BLEND_TOOLS}
 
 
@@ -137,7 +150,8 @@ def _ease_curve(x: FloatArray, out_side: bool) -> FloatArray:
 
 
 def _run_values(tool: BlendTool, channel: Channel, first: int, last: int, amount: float,
-                direction: ShearDirection, method: Interpolant) -> FloatArray | None:
+                direction: ShearDirection, method: Interpolant,
+                sharpness: float = SHARPNESS) -> FloatArray | None:
     """The new values of keys ``first .. last`` (a run), None when the tool leaves it alone
     (``time_offset`` is :func:`_time_offset`, every channel at once)."""
     t, v = channel.times, channel.values
@@ -168,6 +182,8 @@ def _run_values(tool: BlendTool, channel: Channel, first: int, last: int, amount
             return None
         line = v_ref + (tk - t_ref) * (v_far - v_ref) / (t_far - t_ref)
         return v0 + abs(amount) * (line - v0)
+    if tool == "ease_blender":
+        return ease_run(tk, t_l, v_l, t_r, v_r, amount, sharpness)
     if not span > 0.0:
         return None
     x = (tk - t_l) / span
@@ -210,15 +226,19 @@ def _time_offset(motion: Motion, grouped: dict[ChannelKey, list[int]],
     return out
 
 
-def smoothed_target(motion: Motion, selected: Iterable[KeyRef]) -> Motion:
-    """What ``gaussian_smooth`` blends towards: ``motion`` with the selected keys smoothed at
-    :data:`GAUSSIAN_SIGMA` (a gesture computes it once and hands it to every step)."""
+def smoothed_target(motion: Motion, selected: Iterable[KeyRef],
+                    tool: BlendTool = "gaussian_smooth") -> Motion:
+    """What ``gaussian_smooth`` (or ``butterworth_smooth``) blends towards: ``motion`` with the
+    selected keys smoothed at :data:`GAUSSIAN_SIGMA` (Blender's Butterworth defaults; a gesture
+    computes it once and hands it to every step)."""
+    if tool == "butterworth_smooth":
+        return butterworth_target(motion, selected)
     return smooth_gaussian(motion, selected, GAUSSIAN_SIGMA).motion
 
 
 def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amount: float, *,
                direction: ShearDirection = "left", overshoot: bool = False,
-               target: Motion | None = None) -> EditResult:
+               target: Motion | None = None, sharpness: float = SHARPNESS) -> EditResult:
     """The motion with the selected keys' values moved by ``tool`` at ``amount`` (the module
     docstring states each tool's formula).
 
@@ -239,8 +259,11 @@ def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amou
     overshoot
         Blender's E: the amount may leave the tool's range (tools that take it).
     target
-        ``gaussian_smooth`` only: :func:`smoothed_target` of ``motion`` and ``selected`` when
-        the caller kept it (computed otherwise; the caller's obligation that it is that).
+        ``gaussian_smooth`` and ``butterworth_smooth`` only: :func:`smoothed_target` of
+        ``motion``, ``selected`` and ``tool`` when the caller kept it (computed otherwise; the
+        caller's obligation that it is that).
+    sharpness
+        ``ease_blender`` only: Blender's sharpness, positive (default 2).
 
     Returns
     -------
@@ -261,8 +284,8 @@ def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amou
     changed = left_alone = 0
     grouped = by_channel(chosen)
     shifted = _time_offset(motion, grouped, float(amount)) if tool == "time_offset" else {}
-    if tool == "gaussian_smooth":
-        smooth = smoothed_target(motion, chosen) if target is None else target
+    if tool in TARGET_TOOLS:
+        smooth = smoothed_target(motion, chosen, tool) if target is None else target
         for key, indices in grouped.items():
             at = np.asarray(indices, dtype=np.intp)
             v0 = motion.rotations[key].values[at]
@@ -271,12 +294,13 @@ def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amou
         channel = motion.rotations[key]
         values = channel.values.copy()
         for first, last in runs(indices):
-            if tool in ("time_offset", "gaussian_smooth"):
+            if tool in ("time_offset", *TARGET_TOOLS):
                 new = shifted.get(key)
                 if new is not None:
                     new = new[np.searchsorted(np.asarray(indices), first) + np.arange(last - first + 1)]
             else:
-                new = _run_values(tool, channel, first, last, float(amount), direction, motion.interpolant)
+                new = _run_values(tool, channel, first, last, float(amount), direction, motion.interpolant,
+                                  float(sharpness))
             if new is None:
                 left_alone += last - first + 1
                 continue
@@ -295,4 +319,4 @@ def blend_keys(motion: Motion, selected: Iterable[KeyRef], tool: BlendTool, amou
 
 
 __all__ = ["BLEND_TOOLS", "DEFAULT_VALUE", "GAUSSIAN_SIGMA", "SPECS", "BlendTool", "BlendToolSpec",
-           "ShearDirection", "blend_keys", "runs", "smoothed_target"]
+           "TARGET_TOOLS", "ShearDirection", "blend_keys", "runs", "smoothed_target"]

@@ -13,7 +13,8 @@ Here, with the curves focused and keys selected:
   slider the keyboard, :mod:`app.studio.curves.tween_bar`);
 * the Blend menu's other entries, Blender's (:mod:`engine.edits.blend_tools`): Blend offset,
   Blend to ease, Blend to default value, Match slope, Shear keys, Scale average, Time offset,
-  Gaussian smooth, each with Blender's range and start (Scale average 0 .. 200 % from 100 %, Time offset
+  Gaussian smooth, Butterworth smooth, Ease (Blender),
+  each with Blender's range and start (Scale average 0 .. 200 % from 100 %, Time offset
   -10 .. 10 frames);
 * during the gesture: the mouse's x (300 pixels from -100 % to +100 %, starting at 0), Shift
   (held: an eighth of the speed), Ctrl (held: 10 % steps), digits, ``.``, ``-`` and Backspace
@@ -38,6 +39,7 @@ from PySide6.QtWidgets import QMenu
 from engine.edits.blend_tools import (
     BLEND_TOOLS,
     SPECS,
+    TARGET_TOOLS,
     BlendTool,
     ShearDirection,
     blend_keys,
@@ -82,7 +84,7 @@ class ModalTween(QObject):
         self.note = ""
         self.last_menu: QMenu | None = None
         self._base: Motion | None = None
-        self._target: Motion | None = None  # Gaussian smooth: the smoothed keys, once a gesture
+        self._target: Motion | None = None  # Gaussian / Butterworth smooth: the smoothed keys, once a gesture
         self._keys: frozenset[KeyRef] = frozenset()
         self._mouse_x: float | None = None
         self._previewed: float | None = None  # the amount the document shows
@@ -118,7 +120,7 @@ class ModalTween(QObject):
             editor.message.emit(f"select keys to {LABELS[tool].lower()}")
             return False
         self.tool, self._base, self._keys = tool, motion, keys
-        self._target = smoothed_target(motion, keys) if tool == "gaussian_smooth" else None
+        self._target = smoothed_target(motion, keys, cast(BlendTool, tool)) if tool in TARGET_TOOLS else None
         spec = SPECS.get(tool)
         self.direction = "left"
         self.state = SliderState.start(self._mouse_now()) if spec is None else SliderState.start(

@@ -50,6 +50,7 @@ from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
 from engine.model.curves import Channel
 from engine.model.motion import ChannelKey, Motion
+from engine.signal import next_fast_len
 from engine.types import FloatArray
 
 #: Blender's Butterworth Smooth defaults: cutoff (Hz), filter order (sections), samples per
@@ -87,7 +88,8 @@ def section_coefficients(cutoff: float, rate: float,
 
 
 def _cascade(x: FloatArray, coefficients: tuple[FloatArray, FloatArray, FloatArray]) -> FloatArray:
-    """The sections run along the last axis of ``x`` (rows at once) from a zero state."""
+    """The sections run along the last axis of ``x`` (rows at once) from a zero state, sample by
+    sample (the recursion itself: for the degenerate sections :func:`_impulse` does not take)."""
     big_a, d1, d2 = coefficients
     rows, n = x.shape
     w1 = np.zeros((big_a.size, rows))
@@ -101,6 +103,47 @@ def _cascade(x: FloatArray, coefficients: tuple[FloatArray, FloatArray, FloatArr
             w2[k] = w1[k]
             w1[k] = w0
         out[:, i] = y
+    return out
+
+
+def _impulse(coefficients: tuple[FloatArray, FloatArray, FloatArray], n: int, size: int) -> FloatArray | None:
+    """The spectrum (``rfft`` of ``size`` points) of the cascade's impulse response cut at ``n``
+    samples, each section's response in closed form (its poles ``r e^(+-i theta)`` are complex
+    for every cutoff strictly between 0 and ``rate / 2``: ``g[k] = r^k sin((k + 1) theta) /
+    sin theta``, times ``A (1 + 2 z^-1 + z^-2)``); None for a cutoff at 0 or ``rate / 2``."""
+    big_a, d1, d2 = coefficients
+    k = np.arange(n, dtype=np.float64)
+    spectrum: FloatArray | None = None
+    for a, one, two in zip(big_a, d1, d2, strict=True):
+        r = math.sqrt(-float(two)) if two < 0.0 else 0.0
+        if not a > 0.0 or r == 0.0:
+            return None
+        cos_theta = float(one) / (2.0 * r)
+        if not abs(cos_theta) < 1.0 - 1e-12:
+            return None
+        theta = math.acos(cos_theta)
+        with np.errstate(under="ignore"):
+            g = r**k * np.sin((k + 1.0) * theta) / math.sin(theta)
+        h = float(a) * g
+        h[1:] += 2.0 * float(a) * g[:-1]
+        h[2:] += float(a) * g[:-2]
+        section = np.fft.rfft(h, size)
+        if spectrum is None:
+            spectrum = section
+        else:  # the product cut back to n samples, so the next product is a linear convolution too
+            spectrum = np.fft.rfft(np.fft.irfft(spectrum * section, size)[:n], size)
+    return spectrum
+
+
+def _run_sections(x: FloatArray, coefficients: tuple[FloatArray, FloatArray, FloatArray]) -> FloatArray:
+    """:func:`_cascade`'s result, as a convolution with the cascade's impulse response (exact
+    for a causal filter from a zero state over a finite signal) where the sections allow."""
+    n = x.shape[-1]
+    size = next_fast_len(2 * n)
+    spectrum = _impulse(coefficients, n, size)
+    if spectrum is None:
+        return _cascade(x, coefficients)
+    out: FloatArray = np.fft.irfft(np.fft.rfft(x, size) * spectrum, size)[..., :n]
     return out
 
 
@@ -130,11 +173,11 @@ def filter_forward_backward(rows: list[FloatArray], cutoff: float, rate: float,
         padded[i, :row.size] = row
         padded[i, row.size:] = row[-1]  # after the row: never read back by the forward pass
     offset = padded[:, :1].copy()
-    forward = _cascade(padded - offset, coefficients) + offset
+    forward = _run_sections(padded - offset, coefficients) + offset
     ends = np.array([forward[i, size - 1] for i, size in enumerate(lengths)])[:, None]
     for i, size in enumerate(lengths):
         forward[i, size:] = ends[i]  # zero input after the row's end: the state stays zero
-    backward = _cascade((forward - ends)[:, ::-1], coefficients)[:, ::-1] + ends
+    backward = _run_sections((forward - ends)[:, ::-1], coefficients)[:, ::-1] + ends
     return [backward[i, :size].copy() for i, size in enumerate(lengths)]
 
 

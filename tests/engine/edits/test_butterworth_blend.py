@@ -144,3 +144,15 @@ def test_the_blend_entry_goes_from_the_keys_to_the_smoothing(motion: Motion) -> 
     assert half == pytest.approx(old + 0.5 * (smooth - old), abs=1e-12)
     with pytest.raises(EditError, match="between 0% and 100%"):
         blend_keys(keyed, chosen, "butterworth_smooth", 1.2, overshoot=True)
+
+
+@pytest.mark.parametrize(("cutoff", "rate", "order"), [(3.0, 120.0, 4), (0.5, 240.0, 2), (11.9, 24.0, 3),
+                                                       (12.0, 24.0, 2), (0.0, 24.0, 1)])
+def test_the_convolution_is_the_recursion(cutoff: float, rate: float, order: int) -> None:
+    from engine.edits.butterworth_blend import _cascade, _run_sections
+
+    rng = np.random.default_rng(3)
+    x = np.cumsum(rng.normal(size=(3, 700)), axis=-1)
+    coefficients = section_coefficients(cutoff, rate, order)
+    slow = _cascade(x, coefficients)
+    assert _run_sections(x, coefficients) == pytest.approx(slow, abs=1e-8 * (1.0 + np.abs(slow).max()))

@@ -26,8 +26,9 @@ def test_the_fraction_by_hand() -> None:
     assert ease_fraction([-1.0, -0.5, 0.0, 0.5, 1.0], 0.0) == pytest.approx(
         [0.0, QUARTER, 0.5, 1.0 - QUARTER, 1.0], abs=1e-12)
     # f = 1: g(0): z = 2; g(-1): z = 0 (1/2); g(1): z = 4, so (2/sqrt5) / (4/sqrt17).
-    assert float(ease_fraction(0.0, 1.0)[()]) == pytest.approx(math.sqrt(17.0) / (2.0 * math.sqrt(5.0)))
-    assert float(ease_fraction(0.0, -1.0)[()]) == pytest.approx(1.0 - math.sqrt(17.0) / (2.0 * math.sqrt(5.0)))
+    bent = math.sqrt(17.0) / (2.0 * math.sqrt(5.0))
+    assert float(ease_fraction(0.0, 1.0)[()]) == pytest.approx(bent)
+    assert float(ease_fraction(0.0, -1.0)[()]) == pytest.approx(1.0 - bent)
     # A sharper S: at w = 4 the quarter key goes (4/sqrt17 - 2/sqrt5) / (8/sqrt17) of the way.
     sharp = (4.0 / math.sqrt(17.0) - 2.0 / math.sqrt(5.0)) / (8.0 / math.sqrt(17.0))
     assert float(ease_fraction(-0.5, 0.0, 4.0)[()]) == pytest.approx(sharp)
@@ -53,7 +54,8 @@ def keyed(motion: Motion) -> Motion:
 
 def test_the_blend_entry_places_the_keys_whatever_their_values(keyed: Motion) -> None:
     spec = SPECS["ease_blender"]
-    assert (spec.label, spec.low, spec.high, spec.start, spec.overshoot) == ("Ease (Blender)", -1, 1, 0, False)
+    assert (spec.label, spec.low, spec.high, spec.start, spec.overshoot) == (
+        "Ease (Blender)", -1, 1, 0, False)
     done = blend_keys(keyed, MIDDLE, "ease_blender", 0.0)  # L = (0, 0), R = (40, 20)
     assert done.motion.rotations[W].values.tolist() == pytest.approx(
         [0, 20 * QUARTER, 10, 20 * (1 - QUARTER), 20])

@@ -44,6 +44,7 @@ import math
 from collections.abc import Iterable
 
 import numpy as np
+import numpy.typing as npt
 
 from engine.edits.channel_batch import with_rotations
 from engine.edits.selection import KeyRef, by_channel
@@ -106,14 +107,15 @@ def _cascade(x: FloatArray, coefficients: tuple[FloatArray, FloatArray, FloatArr
     return out
 
 
-def _impulse(coefficients: tuple[FloatArray, FloatArray, FloatArray], n: int, size: int) -> FloatArray | None:
+def _impulse(coefficients: tuple[FloatArray, FloatArray, FloatArray], n: int,
+             size: int) -> npt.NDArray[np.complex128] | None:
     """The spectrum (``rfft`` of ``size`` points) of the cascade's impulse response cut at ``n``
     samples, each section's response in closed form (its poles ``r e^(+-i theta)`` are complex
     for every cutoff strictly between 0 and ``rate / 2``: ``g[k] = r^k sin((k + 1) theta) /
     sin theta``, times ``A (1 + 2 z^-1 + z^-2)``); None for a cutoff at 0 or ``rate / 2``."""
     big_a, d1, d2 = coefficients
     k = np.arange(n, dtype=np.float64)
-    spectrum: FloatArray | None = None
+    spectrum: npt.NDArray[np.complex128] | None = None
     for a, one, two in zip(big_a, d1, d2, strict=True):
         r = math.sqrt(-float(two)) if two < 0.0 else 0.0
         if not a > 0.0 or r == 0.0:

@@ -49,7 +49,8 @@ class SliderState:
     ``raw_factor``), ``last_x`` the mouse's last x (pixels), ``typed`` the typed text and
     ``increments`` whether Ctrl is held; ``low`` .. ``high`` the bounds, ``overshoot`` whether
     E lifted them (only when ``allow_overshoot``), ``percent`` whether the amount is a factor
-    shown and typed in percent (else a plain number: frames)."""
+    shown and typed in percent (else a plain number in ``unit``: frames, or none for Ease's
+    sharpness)."""
 
     raw: float = 0.0
     last_x: float = 0.0
@@ -60,13 +61,15 @@ class SliderState:
     overshoot: bool = False
     allow_overshoot: bool = True
     percent: bool = True
+    unit: str = "frames"
 
     @staticmethod
     def start(x: float, *, low: float = LOW, high: float = HIGH, at: float = 0.0,
-              allow_overshoot: bool = True, percent: bool = True) -> SliderState:
-        """A slider at ``at`` (0 by default) over ``low .. high`` with the mouse at ``x`` (pixels)."""
+              allow_overshoot: bool = True, percent: bool = True, unit: str = "frames") -> SliderState:
+        """A slider at ``at`` (0 by default) over ``low .. high`` with the mouse at ``x`` (pixels);
+        ``unit`` names a plain number's unit in :meth:`percent_text` (``""`` for none)."""
         return SliderState(float(at), float(x), low=float(low), high=float(high),
-                           allow_overshoot=bool(allow_overshoot), percent=bool(percent))
+                           allow_overshoot=bool(allow_overshoot), percent=bool(percent), unit=str(unit))
 
     def toggled_overshoot(self) -> SliderState:
         """E: the overshoot on or off (no change when the slider takes none)."""
@@ -128,7 +131,7 @@ class SliderState:
             percent = round(self.amount() * 100.0) or 0  # never "-0 %"
             text = f"{percent:+d} %"
         else:
-            text = f"{round(self.amount(), 2) or 0.0:+g} frames"
+            text = f"{round(self.amount(), 2) or 0.0:+g} {self.unit}".rstrip()
         if self.typed:
             text += f" [typed {self.typed}]"
         if self.overshoot:

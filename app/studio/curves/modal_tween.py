@@ -30,6 +30,7 @@ module maps Qt's events onto them and reaches the editor through its public name
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING, cast
 
 from PySide6.QtCore import QEvent, QObject, Qt
@@ -45,6 +46,7 @@ from engine.edits.blend_tools import (
     blend_keys,
     smoothed_target,
 )
+from engine.edits.ease_blend import SHARPNESS, SHARPNESS_HIGH, SHARPNESS_LOW
 from engine.edits.selection import KeyRef, valid
 from engine.edits.slider import SliderState
 from engine.edits.tween import TOOL_NAMES, TOOLS, TweenTool, tween_keys
@@ -81,6 +83,8 @@ class ModalTween(QObject):
         self.tool: TweenTool | BlendTool = "tween"
         self.state = SliderState()
         self.direction: ShearDirection = "left"  # Shear keys: D flips it
+        self.sharpness = SHARPNESS  # Ease (Blender): Tab puts its sharpness on the slider
+        self._bend: SliderState | None = None  # the factor's slider while the sharpness is on it
         self.note = ""
         self.last_menu: QMenu | None = None
         self._base: Motion | None = None
@@ -123,6 +127,7 @@ class ModalTween(QObject):
         self._target = smoothed_target(motion, keys, cast(BlendTool, tool)) if tool in TARGET_TOOLS else None
         spec = SPECS.get(tool)
         self.direction = "left"
+        self.sharpness, self._bend = SHARPNESS, None
         self.state = SliderState.start(self._mouse_now()) if spec is None else SliderState.start(
             self._mouse_now(), low=spec.low, high=spec.high, at=spec.start, allow_overshoot=spec.overshoot,
             percent=spec.percent)
@@ -137,6 +142,10 @@ class ModalTween(QObject):
         if base is None:
             return
         amount = self.state.amount()
+        factor, sharpness = amount, self.sharpness
+        if self._bend is not None:  # the slider is Ease's sharpness (Tab)
+            factor, sharpness = self._bend.amount(), max(SHARPNESS_LOW, amount)
+            self.sharpness = sharpness
         if amount == self._previewed:  # the same amount (a modifier pressed, the mouse within a step)
             self.editor.message.emit(self.status())
             return
@@ -146,8 +155,9 @@ class ModalTween(QObject):
             if tool in TOOL_NAMES:
                 result = tween_keys(base, self._keys, tool, amount, overshoot=over)
             else:
-                result = blend_keys(base, self._keys, cast(BlendTool, tool), amount,
-                                    direction=self.direction, overshoot=over, target=self._target)
+                result = blend_keys(base, self._keys, cast(BlendTool, tool), factor,
+                                    direction=self.direction, overshoot=over and self._bend is None,
+                                    target=self._target, sharpness=sharpness)
         except EditError as exc:
             self.editor.message.emit(str(exc))
             return
@@ -156,9 +166,33 @@ class ModalTween(QObject):
             self.editor.document.preview(result.motion)
         self.editor.message.emit(self.status())
 
+    def toggle_sharpness(self) -> None:
+        """Tab in Ease (Blender), as Blender's Ease Keys: the slider takes the sharpness
+        (0.001 .. 10 from its value; E lifts the upper bound) or, again, the factor back."""
+        if self.tool != "ease_blender" or self._base is None:
+            return
+        if self._bend is None:
+            self._bend = self.state
+            self.state = SliderState.start(self._mouse_now(), low=SHARPNESS_LOW, high=SHARPNESS_HIGH,
+                                           at=self.sharpness, percent=False, unit="")
+        else:
+            self.state = replace(self._bend, last_x=self._mouse_now())
+            self._bend = None
+        self._previewed = None  # the same amount, another meaning
+        self._update()
+
+    def _amount_text(self) -> str:
+        if self.tool != "ease_blender":
+            return self.state.percent_text()
+        bend = self.state if self._bend is None else self._bend
+        text = f"{bend.percent_text()}, sharpness {self.sharpness:.3g}"
+        return text + (" [Tab: sharpness on the slider]" if self._bend is not None else "")
+
     def status(self) -> str:
         """The live amount, as Blender's header shows a slider's factor."""
-        text = f"{LABELS[self.tool]}: {self.state.percent_text()}"
+        text = f"{LABELS[self.tool]}: {self._amount_text()}"
+        if self.tool == "ease_blender" and self._bend is None:
+            text += " (Tab: the sharpness)"
         if self.tool == "shear":
             text += f" (from the {self.direction}; D flips)"
         if self.note:
@@ -171,7 +205,7 @@ class ModalTween(QObject):
         if base is None:
             return False
         count = len(self._keys)
-        amount = self.state.percent_text().split(" [", 1)[0]  # "+40 %", "+2.5 frames"
+        amount = self._amount_text().split(" [", 1)[0]  # "+40 %", "+2.5 frames"
         label = f"{LABELS[self.tool]} {amount} ({count} key{'s' * (count != 1)})"
         self.editor.document.end_gesture(label)
         self.editor.set_key_selection(self._keys)
@@ -259,6 +293,8 @@ class ModalTween(QObject):
         elif key == Qt.Key.Key_E and not self._mods(ev) & (CTRL | ALT):  # Blender's overshoot toggle
             self.state = self.state.toggled_overshoot()
             self._update()
+        elif key in (Qt.Key.Key_Tab, Qt.Key.Key_Backtab) and self.tool == "ease_blender":
+            self.toggle_sharpness()
         elif key == Qt.Key.Key_D and self.tool == "shear" and not self._mods(ev) & (CTRL | ALT):
             self.direction = "right" if self.direction == "left" else "left"
             self._previewed = None  # the same amount, another result

@@ -163,7 +163,7 @@ def test_gaussian_smooth_blends_to_the_smoothed_keys_computed_once(  # type: ign
     base, keys = window.document.motion, window.curve_editor.selected_keys
     computed: list[object] = []
     monkeypatch.setattr(modal_module, "smoothed_target",
-                        lambda m, k: (computed.append(m), smoothed_target(m, k))[1])
+                        lambda m, k, *tool: (computed.append(m), smoothed_target(m, k, *tool))[1])
     _at(window, 100.0)
     _menu_entry(window, "Gaussian smooth")
     for x in (160.0, 220.0, 250.0):  # 150 px over 0 .. 100 %: 50 %

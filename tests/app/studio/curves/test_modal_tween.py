@@ -132,7 +132,8 @@ def test_alt_d_opens_blenders_blend_menu(ready) -> None:  # type: ignore[no-unty
     assert isinstance(menu, QMenu) and QApplication.activePopupWidget() is menu
     assert [a.data() for a in menu.actions() if not a.isSeparator()] == [
         "tween", "blend", "push", "ease", "blend_offset", "blend_ease", "blend_default", "match_slope",
-        "shear", "scale_average", "time_offset", "gaussian_smooth"]  # Blender's others, after a separator
+        "shear", "scale_average", "time_offset", "gaussian_smooth", "butterworth_smooth",
+        "ease_blender"]  # Blender's others, after a separator
     ease = menu.actions()[3]
     QTest.mouseClick(menu, Qt.MouseButton.LeftButton, pos=menu.actionGeometry(ease).center())
     QApplication.processEvents()

@@ -820,10 +820,11 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
   Page Up / Down; Return or release commits, Escape cancels); Alt+O smooths (Curve tools menu);
   Shift+Alt+1..4 (or Alt+D, the Blend menu) the same tools with the mouse, no button held:
     left / right sets the amount, Ctrl 10 % steps, Shift precise, type a percentage,
-    E overshoot (past -100 .. +100 %; again: back), click or Enter confirms, right-click or Esc
-    cancels; the Blend menu also holds Blend offset, Blend to ease, Blend to default value,
-    Match slope, Shear keys (D flips its direction), Scale average, Time offset (frames) and
-    Gaussian smooth;
+    E (or Shift+E, as Blender) overshoot (past -100 .. +100 %; again: back), click or Enter
+    confirms, right-click or Esc cancels; the Blend menu also holds Blend offset, Blend to ease,
+    Blend to default value, Match slope, Shear keys (D flips its direction), Scale average,
+    Time offset (frames), Gaussian smooth, Butterworth smooth and Ease (Blender) (Tab: its
+    sharpness on the slider, again: the factor);
   click the time ruler or drag the yellow line to scrub.
   Up / Down with no key selected, or Ctrl+Up / Ctrl+Down anywhere: jump to the next / previous key;
   Ctrl+P preview range (the selected keys, or drag a box; P on the key strip), Alt+P clears it;

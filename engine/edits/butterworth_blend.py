@@ -112,23 +112,29 @@ def _impulse(coefficients: tuple[FloatArray, FloatArray, FloatArray], n: int,
     """The spectrum (``rfft`` of ``size`` points) of the cascade's impulse response cut at ``n``
     samples, each section's response in closed form (its poles ``r e^(+-i theta)`` are complex
     for every cutoff strictly between 0 and ``rate / 2``: ``g[k] = r^k sin((k + 1) theta) /
-    sin theta``, times ``A (1 + 2 z^-1 + z^-2)``); None for a cutoff at 0 or ``rate / 2``."""
+    sin theta``, times ``A (1 + 2 z^-1 + z^-2)``); at 0 Hz every section gives 0 (``A = 0``), at
+    ``rate / 2`` its poles sit on its zeros and it is the gain ``A``; None for a section too near
+    a double real pole for the closed form (the recursion runs)."""
     big_a, d1, d2 = coefficients
     k = np.arange(n, dtype=np.float64)
     spectrum: npt.NDArray[np.complex128] | None = None
     for a, one, two in zip(big_a, d1, d2, strict=True):
+        if a == 0.0:  # cutoff 0: the section's output is 0 (A = 0)
+            return np.zeros(size // 2 + 1, dtype=np.complex128)
         r = math.sqrt(-float(two)) if two < 0.0 else 0.0
-        if not a > 0.0 or r == 0.0:
+        cos_theta = float(one) / (2.0 * r) if r > 0.0 else 0.0
+        if cos_theta <= -1.0 + 1e-12:  # at rate / 2: poles on the zeros at -1, the section is A
+            h = np.zeros(n)
+            h[0] = float(a)
+        elif r == 0.0 or not abs(cos_theta) < 1.0 - 1e-12:
             return None
-        cos_theta = float(one) / (2.0 * r)
-        if not abs(cos_theta) < 1.0 - 1e-12:
-            return None
-        theta = math.acos(cos_theta)
-        with np.errstate(under="ignore"):
-            g = r**k * np.sin((k + 1.0) * theta) / math.sin(theta)
-        h = float(a) * g
-        h[1:] += 2.0 * float(a) * g[:-1]
-        h[2:] += float(a) * g[:-2]
+        else:
+            theta = math.acos(cos_theta)
+            with np.errstate(under="ignore"):
+                g = r**k * np.sin((k + 1.0) * theta) / math.sin(theta)
+            h = float(a) * g
+            h[1:] += 2.0 * float(a) * g[:-1]
+            h[2:] += float(a) * g[:-2]
         section = np.fft.rfft(h, size)
         if spectrum is None:
             spectrum = section

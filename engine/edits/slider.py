@@ -62,14 +62,18 @@ class SliderState:
     allow_overshoot: bool = True
     percent: bool = True
     unit: str = "frames"
+    step: float = 0.0
 
     @staticmethod
     def start(x: float, *, low: float = LOW, high: float = HIGH, at: float = 0.0,
-              allow_overshoot: bool = True, percent: bool = True, unit: str = "frames") -> SliderState:
+              allow_overshoot: bool = True, percent: bool = True, unit: str = "frames",
+              step: float = 0.0) -> SliderState:
         """A slider at ``at`` (0 by default) over ``low .. high`` with the mouse at ``x`` (pixels);
-        ``unit`` names a plain number's unit in :meth:`percent_text` (``""`` for none)."""
+        ``unit`` names a plain number's unit in :meth:`percent_text` (``""`` for none), ``step``
+        Ctrl's step (0: a tenth of a factor, a frame)."""
         return SliderState(float(at), float(x), low=float(low), high=float(high),
-                           allow_overshoot=bool(allow_overshoot), percent=bool(percent), unit=str(unit))
+                           allow_overshoot=bool(allow_overshoot), percent=bool(percent), unit=str(unit),
+                           step=float(step))
 
     def toggled_overshoot(self) -> SliderState:
         """E: the overshoot on or off (no change when the slider takes none)."""
@@ -120,7 +124,7 @@ class SliderState:
             return typed
         value = self._bounded(self.raw)
         if self.increments:
-            step = INCREMENT if self.percent else FRAME_INCREMENT
+            step = self.step or (INCREMENT if self.percent else FRAME_INCREMENT)
             value = round(value / step) * step
         return 0.0 if value == 0.0 or not math.isfinite(value) else float(value)
 

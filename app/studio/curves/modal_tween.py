@@ -46,6 +46,7 @@ from engine.edits.blend_tools import (
     blend_keys,
     smoothed_target,
 )
+from engine.edits.butterworth_blend import CUTOFF, butterworth_target
 from engine.edits.ease_blend import SHARPNESS, SHARPNESS_HIGH, SHARPNESS_LOW
 from engine.edits.selection import KeyRef, valid
 from engine.edits.slider import SliderState
@@ -84,7 +85,8 @@ class ModalTween(QObject):
         self.state = SliderState()
         self.direction: ShearDirection = "left"  # Shear keys: D flips it
         self.sharpness = SHARPNESS  # Ease (Blender): Tab puts its sharpness on the slider
-        self._bend: SliderState | None = None  # the factor's slider while the sharpness is on it
+        self.cutoff = CUTOFF  # Butterworth smooth: Tab puts its cutoff (Hz) on the slider
+        self._bend: SliderState | None = None  # the factor's slider while Tab's parameter is on it
         self.note = ""
         self.last_menu: QMenu | None = None
         self._base: Motion | None = None
@@ -127,7 +129,7 @@ class ModalTween(QObject):
         self._target = smoothed_target(motion, keys, cast(BlendTool, tool)) if tool in TARGET_TOOLS else None
         spec = SPECS.get(tool)
         self.direction = "left"
-        self.sharpness, self._bend = SHARPNESS, None
+        self.sharpness, self.cutoff, self._bend = SHARPNESS, CUTOFF, None
         self.state = SliderState.start(self._mouse_now()) if spec is None else SliderState.start(
             self._mouse_now(), low=spec.low, high=spec.high, at=spec.start, allow_overshoot=spec.overshoot,
             percent=spec.percent)
@@ -143,9 +145,14 @@ class ModalTween(QObject):
             return
         amount = self.state.amount()
         factor, sharpness = amount, self.sharpness
-        if self._bend is not None:  # the slider is Ease's sharpness (Tab)
+        if self._bend is not None and self.tool == "ease_blender":  # the slider is the sharpness (Tab)
             factor, sharpness = self._bend.amount(), max(SHARPNESS_LOW, amount)
             self.sharpness = sharpness
+        elif self._bend is not None:  # Butterworth smooth's cutoff (Tab): filtered again when it changes
+            factor = self._bend.amount()
+            if amount != self.cutoff:
+                self.cutoff = amount
+                self._target = butterworth_target(base, self._keys, cutoff=amount)
         if amount == self._previewed:  # the same amount (a modifier pressed, the mouse within a step)
             self.editor.message.emit(self.status())
             return
@@ -166,15 +173,23 @@ class ModalTween(QObject):
             self.editor.document.preview(result.motion)
         self.editor.message.emit(self.status())
 
-    def toggle_sharpness(self) -> None:
-        """Tab in Ease (Blender), as Blender's Ease Keys: the slider takes the sharpness
-        (0.001 .. 10 from its value; E lifts the upper bound) or, again, the factor back."""
-        if self.tool != "ease_blender" or self._base is None:
+    def toggle_parameter(self) -> None:
+        """Tab, as Blender's Ease Keys and Butterworth Smooth: the slider takes Ease (Blender)'s
+        sharpness (0.001 .. 10 from its value; E lifts the upper bound) or Butterworth smooth's
+        cutoff (0 .. half the fps in Hz from its value, Ctrl a twentieth of the fps, no
+        overshoot; Blender's modal slider), or, again, the factor back; other tools: nothing."""
+        if self.tool not in ("ease_blender", "butterworth_smooth") or self._base is None:
             return
         if self._bend is None:
             self._bend = self.state
-            self.state = SliderState.start(self._mouse_now(), low=SHARPNESS_LOW, high=SHARPNESS_HIGH,
-                                           at=self.sharpness, percent=False, unit="")
+            if self.tool == "ease_blender":
+                self.state = SliderState.start(self._mouse_now(), low=SHARPNESS_LOW, high=SHARPNESS_HIGH,
+                                               at=self.sharpness, percent=False, unit="")
+            else:
+                fps = self._base.fps
+                self.state = SliderState.start(self._mouse_now(), low=0.0, high=fps / 2.0, at=self.cutoff,
+                                               allow_overshoot=False, percent=False, unit="Hz",
+                                               step=fps / 20.0)
         else:
             self.state = replace(self._bend, last_x=self._mouse_now())
             self._bend = None
@@ -182,17 +197,20 @@ class ModalTween(QObject):
         self._update()
 
     def _amount_text(self) -> str:
-        if self.tool != "ease_blender":
+        if self.tool not in ("ease_blender", "butterworth_smooth"):
             return self.state.percent_text()
         bend = self.state if self._bend is None else self._bend
-        text = f"{bend.percent_text()}, sharpness {self.sharpness:.3g}"
-        return text + (" [Tab: sharpness on the slider]" if self._bend is not None else "")
+        if self.tool == "ease_blender":
+            text, what = f"{bend.percent_text()}, sharpness {self.sharpness:.3g}", "sharpness"
+        else:
+            text, what = f"{bend.percent_text()}, cutoff {round(self.cutoff, 2):g} Hz", "cutoff"
+        return text + (f" [Tab: {what} on the slider]" if self._bend is not None else "")
 
     def status(self) -> str:
         """The live amount, as Blender's header shows a slider's factor."""
         text = f"{LABELS[self.tool]}: {self._amount_text()}"
-        if self.tool == "ease_blender" and self._bend is None:
-            text += " (Tab: the sharpness)"
+        if self.tool in ("ease_blender", "butterworth_smooth") and self._bend is None:
+            text += f" (Tab: the {'sharpness' if self.tool == 'ease_blender' else 'cutoff'})"
         if self.tool == "shear":
             text += f" (from the {self.direction}; D flips)"
         if self.note:
@@ -293,8 +311,8 @@ class ModalTween(QObject):
         elif key == Qt.Key.Key_E and not self._mods(ev) & (CTRL | ALT):  # Blender's overshoot toggle
             self.state = self.state.toggled_overshoot()
             self._update()
-        elif key in (Qt.Key.Key_Tab, Qt.Key.Key_Backtab) and self.tool == "ease_blender":
-            self.toggle_sharpness()
+        elif key in (Qt.Key.Key_Tab, Qt.Key.Key_Backtab):
+            self.toggle_parameter()
         elif key == Qt.Key.Key_D and self.tool == "shear" and not self._mods(ev) & (CTRL | ALT):
             self.direction = "right" if self.direction == "left" else "left"
             self._previewed = None  # the same amount, another result

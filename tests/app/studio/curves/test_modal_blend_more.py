@@ -42,9 +42,10 @@ def _values(window) -> np.ndarray:  # type: ignore[no-untyped-def]
     return np.array(window.document.motion.rotations[WAIST].values, dtype=np.float64)
 
 
-def _at(window, x: float) -> None:  # type: ignore[no-untyped-def]
+def _at(window, x: float,  # type: ignore[no-untyped-def]
+        mods: Qt.KeyboardModifier = Qt.KeyboardModifier.NoModifier) -> None:
     viewport = window.curve_editor.plot.viewport()
-    mouse_move(viewport, QPointF(x, viewport.height() / 2), buttons=NONE)
+    mouse_move(viewport, QPointF(x, viewport.height() / 2), buttons=NONE, modifiers=mods)
 
 
 def _menu_entry(window, label: str) -> None:  # type: ignore[no-untyped-def]
@@ -89,9 +90,52 @@ def test_butterworth_smooth_blends_to_the_filtered_keys_computed_once(  # type: 
     assert full[4] == old[4] and full[28] == old[28]  # blend in / out 1: the run's ends stay
     QTest.keyClick(plot, Qt.Key.Key_Return)
     assert not modal.active and document.undo_stack.count() == steps + 1
-    assert document.undo_stack.undoText() == "Butterworth smooth +100 % (25 keys)"
+    assert document.undo_stack.undoText() == "Butterworth smooth +100 %, cutoff 3 Hz (25 keys)"
     document.undo_stack.undo()
     assert np.array_equal(_values(window), old)
+
+
+def test_tab_puts_the_butterworth_cutoff_on_the_slider(keyed) -> None:  # type: ignore[no-untyped-def]
+    """Blender's modal Butterworth Smooth slides the cutoff (0 .. half the fps, Hz): Tab here."""
+    from engine.edits.butterworth_blend import butterworth_target
+
+    window = keyed
+    document, plot, modal = window.document, window.curve_editor.plot, window.curve_editor.modal_tween
+    base, keys, fps = document.motion, window.curve_editor.selected_keys, document.motion.fps
+    steps = document.undo_stack.count()
+    _at(window, 100.0)
+    _menu_entry(window, "Butterworth smooth")
+    _at(window, 400.0)  # +100 %
+    assert "+100 %, cutoff 3 Hz (Tab: the cutoff)" in window.statusBar().currentMessage()
+    QTest.keyClick(plot, Qt.Key.Key_Tab)
+    assert modal.active and plot.hasFocus()
+    _at(window, 430.0)  # 30 px over 0 .. fps / 2
+    cutoff = 3.0 + 30.0 * (fps / 2.0) / 300.0
+    assert modal.cutoff == pytest.approx(cutoff)
+    want = butterworth_target(base, keys, cutoff=cutoff).rotations[WAIST].values
+    assert _values(window) == pytest.approx(want)
+    status = window.statusBar().currentMessage()
+    assert f"cutoff {round(cutoff, 2):g} Hz [Tab: cutoff on the slider]" in status
+    QTest.keyPress(plot, Qt.Key.Key_Control)  # Blender's steps: a twentieth of the fps
+    _at(window, 431.0, Qt.KeyboardModifier.ControlModifier)
+    stepped = round((cutoff + (fps / 2.0) / 300.0) / (fps / 20.0)) * (fps / 20.0)
+    assert modal.cutoff == pytest.approx(stepped)
+    QTest.keyRelease(plot, Qt.Key.Key_Control)
+    _at(window, -2000.0)  # clamped at 0 Hz: the filter passes only the first sample's value
+    assert modal.cutoff == 0.0
+    flat = butterworth_target(base, keys, cutoff=0.0).rotations[WAIST].values
+    assert _values(window) == pytest.approx(flat)
+    _at(window, -1980.0)  # +20 px
+    QTest.keyClick(plot, Qt.Key.Key_Tab)  # the blend back on the slider, the cutoff kept
+    _at(window, -2055.0)  # -75 px: 75 %
+    last = modal.cutoff
+    smooth = butterworth_target(base, keys, cutoff=last).rotations[WAIST].values
+    old = base.rotations[WAIST].values
+    assert _values(window) == pytest.approx(old + 0.75 * (smooth - old))
+    QTest.keyClick(plot, Qt.Key.Key_Return)
+    assert document.undo_stack.count() == steps + 1
+    label = f"Butterworth smooth +75 %, cutoff {round(last, 2):g} Hz (25 keys)"
+    assert document.undo_stack.undoText() == label
 
 
 def test_butterworth_smooth_escape_restores_exactly(keyed) -> None:  # type: ignore[no-untyped-def]

@@ -823,8 +823,8 @@ Curves: drag a key to move it (Ctrl: free time, Shift: one axis);
     E (or Shift+E, as Blender) overshoot (past -100 .. +100 %; again: back), click or Enter
     confirms, right-click or Esc cancels; the Blend menu also holds Blend offset, Blend to ease,
     Blend to default value, Match slope, Shear keys (D flips its direction), Scale average,
-    Time offset (frames), Gaussian smooth, Butterworth smooth and Ease (Blender) (Tab: its
-    sharpness on the slider, again: the factor);
+    Time offset (frames), Gaussian smooth, Butterworth smooth (Tab: its cutoff in Hz on the
+    slider, again: the blend) and Ease (Blender) (Tab: its sharpness, again: the factor);
   click the time ruler or drag the yellow line to scrub.
   Up / Down with no key selected, or Ctrl+Up / Ctrl+Down anywhere: jump to the next / previous key;
   Ctrl+P preview range (the selected keys, or drag a box; P on the key strip), Alt+P clears it;

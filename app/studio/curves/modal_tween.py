@@ -19,7 +19,9 @@ Here, with the curves focused and keys selected:
 * during the gesture: the mouse's x (300 pixels from -100 % to +100 %, starting at 0), Shift
   (held: an eighth of the speed), Ctrl (held: 10 % steps), digits, ``.``, ``-`` and Backspace
   (a typed percentage, which replaces the mouse's), **E** (Blender's overshoot: the amount goes
-  past its bounds; again: back within them; not for Blend to ease and Match slope), **D**
+  past its bounds; again: back within them; not for Blend to ease and Match slope; Shift+E
+  too, as Blender's slider toggles on any E press), **Tab** (Ease (Blender): its sharpness on
+  the slider; Butterworth smooth: its cutoff; again: the factor back), **D**
   (Shear keys: from the left key or the right), Enter / Return or a left click confirm
   (one undo step), Escape or a right click cancel (the motion is exactly the one before).
 

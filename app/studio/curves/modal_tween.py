@@ -13,12 +13,15 @@ Here, with the curves focused and keys selected:
   slider the keyboard, :mod:`app.studio.curves.tween_bar`);
 * the Blend menu's other entries, Blender's (:mod:`engine.edits.blend_tools`): Blend offset,
   Blend to ease, Blend to default value, Match slope, Shear keys, Scale average, Time offset,
-  Gaussian smooth, each with Blender's range and start (Scale average 0 .. 200 % from 100 %, Time offset
+  Gaussian smooth, Butterworth smooth, Ease (Blender),
+  each with Blender's range and start (Scale average 0 .. 200 % from 100 %, Time offset
   -10 .. 10 frames);
 * during the gesture: the mouse's x (300 pixels from -100 % to +100 %, starting at 0), Shift
   (held: an eighth of the speed), Ctrl (held: 10 % steps), digits, ``.``, ``-`` and Backspace
   (a typed percentage, which replaces the mouse's), **E** (Blender's overshoot: the amount goes
-  past its bounds; again: back within them; not for Blend to ease and Match slope), **D**
+  past its bounds; again: back within them; not for Blend to ease and Match slope; Shift+E
+  too, as Blender's slider toggles on any E press), **Tab** (Ease (Blender): its sharpness on
+  the slider; Butterworth smooth: its cutoff; again: the factor back), **D**
   (Shear keys: from the left key or the right), Enter / Return or a left click confirm
   (one undo step), Escape or a right click cancel (the motion is exactly the one before).
 
@@ -29,6 +32,7 @@ module maps Qt's events onto them and reaches the editor through its public name
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING, cast
 
 from PySide6.QtCore import QEvent, QObject, Qt
@@ -38,11 +42,14 @@ from PySide6.QtWidgets import QMenu
 from engine.edits.blend_tools import (
     BLEND_TOOLS,
     SPECS,
+    TARGET_TOOLS,
     BlendTool,
     ShearDirection,
     blend_keys,
     smoothed_target,
 )
+from engine.edits.butterworth_blend import CUTOFF, butterworth_target
+from engine.edits.ease_blend import SHARPNESS, SHARPNESS_HIGH, SHARPNESS_LOW
 from engine.edits.selection import KeyRef, valid
 from engine.edits.slider import SliderState
 from engine.edits.tween import TOOL_NAMES, TOOLS, TweenTool, tween_keys
@@ -79,10 +86,13 @@ class ModalTween(QObject):
         self.tool: TweenTool | BlendTool = "tween"
         self.state = SliderState()
         self.direction: ShearDirection = "left"  # Shear keys: D flips it
+        self.sharpness = SHARPNESS  # Ease (Blender): Tab puts its sharpness on the slider
+        self.cutoff = CUTOFF  # Butterworth smooth: Tab puts its cutoff (Hz) on the slider
+        self._bend: SliderState | None = None  # the factor's slider while Tab's parameter is on it
         self.note = ""
         self.last_menu: QMenu | None = None
         self._base: Motion | None = None
-        self._target: Motion | None = None  # Gaussian smooth: the smoothed keys, once a gesture
+        self._target: Motion | None = None  # Gaussian / Butterworth smooth: the smoothed keys, once a gesture
         self._keys: frozenset[KeyRef] = frozenset()
         self._mouse_x: float | None = None
         self._previewed: float | None = None  # the amount the document shows
@@ -118,9 +128,10 @@ class ModalTween(QObject):
             editor.message.emit(f"select keys to {LABELS[tool].lower()}")
             return False
         self.tool, self._base, self._keys = tool, motion, keys
-        self._target = smoothed_target(motion, keys) if tool == "gaussian_smooth" else None
+        self._target = smoothed_target(motion, keys, cast(BlendTool, tool)) if tool in TARGET_TOOLS else None
         spec = SPECS.get(tool)
         self.direction = "left"
+        self.sharpness, self.cutoff, self._bend = SHARPNESS, CUTOFF, None
         self.state = SliderState.start(self._mouse_now()) if spec is None else SliderState.start(
             self._mouse_now(), low=spec.low, high=spec.high, at=spec.start, allow_overshoot=spec.overshoot,
             percent=spec.percent)
@@ -135,6 +146,15 @@ class ModalTween(QObject):
         if base is None:
             return
         amount = self.state.amount()
+        factor, sharpness = amount, self.sharpness
+        if self._bend is not None and self.tool == "ease_blender":  # the slider is the sharpness (Tab)
+            factor, sharpness = self._bend.amount(), max(SHARPNESS_LOW, amount)
+            self.sharpness = sharpness
+        elif self._bend is not None:  # Butterworth smooth's cutoff (Tab): filtered again when it changes
+            factor = self._bend.amount()
+            if amount != self.cutoff:
+                self.cutoff = amount
+                self._target = butterworth_target(base, self._keys, cutoff=amount)
         if amount == self._previewed:  # the same amount (a modifier pressed, the mouse within a step)
             self.editor.message.emit(self.status())
             return
@@ -144,8 +164,9 @@ class ModalTween(QObject):
             if tool in TOOL_NAMES:
                 result = tween_keys(base, self._keys, tool, amount, overshoot=over)
             else:
-                result = blend_keys(base, self._keys, cast(BlendTool, tool), amount,
-                                    direction=self.direction, overshoot=over, target=self._target)
+                result = blend_keys(base, self._keys, cast(BlendTool, tool), factor,
+                                    direction=self.direction, overshoot=over and self._bend is None,
+                                    target=self._target, sharpness=sharpness)
         except EditError as exc:
             self.editor.message.emit(str(exc))
             return
@@ -154,9 +175,44 @@ class ModalTween(QObject):
             self.editor.document.preview(result.motion)
         self.editor.message.emit(self.status())
 
+    def toggle_parameter(self) -> None:
+        """Tab, as Blender's Ease Keys and Butterworth Smooth: the slider takes Ease (Blender)'s
+        sharpness (0.001 .. 10 from its value; E lifts the upper bound) or Butterworth smooth's
+        cutoff (0 .. half the fps in Hz from its value, Ctrl a twentieth of the fps, no
+        overshoot; Blender's modal slider), or, again, the factor back; other tools: nothing."""
+        if self.tool not in ("ease_blender", "butterworth_smooth") or self._base is None:
+            return
+        if self._bend is None:
+            self._bend = self.state
+            if self.tool == "ease_blender":
+                self.state = SliderState.start(self._mouse_now(), low=SHARPNESS_LOW, high=SHARPNESS_HIGH,
+                                               at=self.sharpness, percent=False, unit="")
+            else:
+                fps = self._base.fps
+                self.state = SliderState.start(self._mouse_now(), low=0.0, high=fps / 2.0, at=self.cutoff,
+                                               allow_overshoot=False, percent=False, unit="Hz",
+                                               step=fps / 20.0)
+        else:
+            self.state = replace(self._bend, last_x=self._mouse_now())
+            self._bend = None
+        self._previewed = None  # the same amount, another meaning
+        self._update()
+
+    def _amount_text(self) -> str:
+        if self.tool not in ("ease_blender", "butterworth_smooth"):
+            return self.state.percent_text()
+        bend = self.state if self._bend is None else self._bend
+        if self.tool == "ease_blender":
+            text, what = f"{bend.percent_text()}, sharpness {self.sharpness:.3g}", "sharpness"
+        else:
+            text, what = f"{bend.percent_text()}, cutoff {round(self.cutoff, 2):g} Hz", "cutoff"
+        return text + (f" [Tab: {what} on the slider]" if self._bend is not None else "")
+
     def status(self) -> str:
         """The live amount, as Blender's header shows a slider's factor."""
-        text = f"{LABELS[self.tool]}: {self.state.percent_text()}"
+        text = f"{LABELS[self.tool]}: {self._amount_text()}"
+        if self.tool in ("ease_blender", "butterworth_smooth") and self._bend is None:
+            text += f" (Tab: the {'sharpness' if self.tool == 'ease_blender' else 'cutoff'})"
         if self.tool == "shear":
             text += f" (from the {self.direction}; D flips)"
         if self.note:
@@ -169,7 +225,7 @@ class ModalTween(QObject):
         if base is None:
             return False
         count = len(self._keys)
-        amount = self.state.percent_text().split(" [", 1)[0]  # "+40 %", "+2.5 frames"
+        amount = self._amount_text().split(" [", 1)[0]  # "+40 %", "+2.5 frames"
         label = f"{LABELS[self.tool]} {amount} ({count} key{'s' * (count != 1)})"
         self.editor.document.end_gesture(label)
         self.editor.set_key_selection(self._keys)
@@ -257,6 +313,8 @@ class ModalTween(QObject):
         elif key == Qt.Key.Key_E and not self._mods(ev) & (CTRL | ALT):  # Blender's overshoot toggle
             self.state = self.state.toggled_overshoot()
             self._update()
+        elif key in (Qt.Key.Key_Tab, Qt.Key.Key_Backtab):
+            self.toggle_parameter()
         elif key == Qt.Key.Key_D and self.tool == "shear" and not self._mods(ev) & (CTRL | ALT):
             self.direction = "right" if self.direction == "left" else "left"
             self._previewed = None  # the same amount, another result

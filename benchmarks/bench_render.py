@@ -25,8 +25,11 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
   offscreen panels.
 - "in a Qt window": the in-place frames drawn into a real window, a ``QOpenGLWindow`` with the
   studio's surface format (``app.studio.viewport.viewport.gl_format``: its colour buffer is the
-  X server's, not an offscreen RGBA one), in a child process under ``xvfb-run`` when there is
-  no display: what the studio's users get per repaint, short of the swap.
+  X server's, not an offscreen RGBA one) and swap interval 0, shown and exposed at 1280x720, in
+  a child process under ``xvfb-run`` when there is no display: what the studio's users get per
+  repaint. Each frame is drawn into the window's framebuffer, swapped (``swapBuffers``) and GL
+  finished (``glFinish``); the median over 61 frames of its wall time (budgeted), of its CPU
+  time (every thread) and of the main thread's CPU time alone.
 - Every frame's CPU time (every thread of the process: llvmpipe's rasteriser threads run the
   shaders), the wall time's complement on a shared machine. The budget (< 8 ms) is stated on
   every row without MSAA; the boxes' rows, measured in the same run, are the baseline.
@@ -219,9 +222,49 @@ XVFB_SCREEN = "-screen 0 2000x1200x24"
 WINDOW_ROW = "studio viewport frame 1280x720 in a Qt window (QOpenGLWindow, the studio's format)"
 
 
+def _window_frame(ctx, window, result, samples: int, character, frame: float,  # type: ignore[no-untyped-def]
+                  repeats: int = 61, warmup: int = 5) -> tuple[float, float, float]:
+    """Median ms of one in-place frame drawn into ``window`` (a shown 1280x720 ``QOpenGLWindow``
+    whose GL context is current), swapped to the screen and GL finished, as the studio's
+    repaint ends: (wall time, CPU time of every thread, CPU time of the main thread alone),
+    each the median over the same ``repeats`` frames."""
+    from app.render.camera import Camera
+    from app.render.figure_renderer import FigureRenderer
+    from app.render.headless import motion_bounds
+    from app.render.poses import pose_frame, poses_at
+
+    width, height = VIEWPORT_SIZE
+    left, right = poses_at(result, [frame])
+    one_l, one_r = pose_frame(left, 0), pose_frame(right, 0)
+    renderer = FigureRenderer(ctx, samples=samples)
+    renderer.set_skeleton(result.motion.skeleton)
+    renderer.set_character(character)
+    points = motion_bounds(result, character=character)
+    renderer.set_motion_bounds(points)
+    camera = Camera.framing(points, aspect=(width // 2) / height)
+    context = window.context()
+    label = f"{frame:g}"
+    walls, cpus, mains = [], [], []
+    try:
+        for k in range(warmup + repeats):
+            wall, cpu, main = time.perf_counter(), time.process_time(), time.thread_time()
+            fbo = ctx.detect_framebuffer(window.defaultFramebufferObject())
+            renderer.render(fbo, width, height, one_l, one_r, camera, label, target_depth=True)
+            context.swapBuffers(window)
+            ctx.finish()
+            if k >= warmup:
+                walls.append(time.perf_counter() - wall)
+                cpus.append(time.process_time() - cpu)
+                mains.append(time.thread_time() - main)
+    finally:
+        renderer.release()
+    return (statistics.median(walls) * 1e3, statistics.median(cpus) * 1e3, statistics.median(mains) * 1e3)
+
+
 def _window_frames(ctx, window) -> list[tuple[str, float]]:  # type: ignore[no-untyped-def]
-    """CPU ms of the in-place frames (boxes, the synthetic character, the real ones) drawn
-    into ``window``, the framebuffer of a real window with the studio's surface format."""
+    """Wall and CPU ms of the in-place frames (boxes, the synthetic character, the real ones)
+    drawn into ``window``, a real window with the studio's surface format, each swapped and
+    GL finished."""
     from app.render.figure_renderer import auto_samples
     from engine.method.emphasis import emphasize
 
@@ -238,15 +281,17 @@ def _window_frames(ctx, window) -> list[tuple[str, float]]:  # type: ignore[no-u
                              real_result, real_character, frame))
     rows = []
     for subject, subject_result, figure, frame in subjects:
-        _read, _finish, cpu_ms = _viewport_frame(ctx, subject_result, samples, figure, frame=frame,
-                                                 window=window)
+        wall_ms, cpu_ms, main_ms = _window_frame(ctx, window, subject_result, samples, figure, frame)
+        rows.append((f"{WINDOW_ROW}, {subject}, swapped, wall time", wall_ms))
         rows.append((f"{WINDOW_ROW}, {subject}, CPU time (all threads)", cpu_ms))
+        rows.append((f"{WINDOW_ROW}, {subject}, CPU time of the main thread", main_ms))
     return rows
 
 
 def _measure_in_window() -> dict[str, object]:
     """In a process with a display: show a 1280x720 ``QOpenGLWindow`` with the studio's surface
-    format and measure :func:`_window_frames` in it."""
+    format (swap interval 0: no wait for a vertical blank) and measure :func:`_window_frames` in
+    it once the window is exposed (its first paint)."""
     from PySide6.QtCore import QTimer
     from PySide6.QtGui import QGuiApplication
     from PySide6.QtOpenGL import QOpenGLWindow
@@ -257,18 +302,27 @@ def _measure_in_window() -> dict[str, object]:
     out: dict[str, object] = {}
 
     class Window(QOpenGLWindow):
-        def initializeGL(self) -> None:  # noqa: N802 (Qt's name)
+        measured = False
+
+        def paintGL(self) -> None:  # noqa: N802 (Qt's name)
+            if self.measured:
+                return
+            self.measured = True
             try:
                 ctx = attach_moderngl()
                 out["renderer"] = ctx.info["GL_RENDERER"]
                 out["size"] = [self.width(), self.height()]
-                out["rows"] = _window_frames(ctx, ctx.detect_framebuffer(self.defaultFramebufferObject()))
+                out["exposed"] = self.isExposed()
+                out["rows"] = _window_frames(ctx, self)
             except Exception as exc:  # reported by the parent
                 out["error"] = f"{type(exc).__name__}: {exc}"
-            QTimer.singleShot(0, app.quit)
+            finally:
+                QTimer.singleShot(0, app.quit)
 
     window = Window()
-    window.setFormat(gl_format())
+    fmt = gl_format()
+    fmt.setSwapInterval(0)
+    window.setFormat(fmt)
     window.resize(*VIEWPORT_SIZE)
     window.show()
     app.exec()
@@ -292,6 +346,8 @@ def _window_rows() -> list[tuple[str, float]]:
     measured = json.loads(lines[-1])
     if "error" in measured:
         raise RuntimeError(f"window benchmark failed: {measured['error']}")
+    if not measured.get("exposed"):
+        raise RuntimeError("window benchmark: the window was not exposed")
     if measured.get("size") != list(VIEWPORT_SIZE):
         raise RuntimeError(f"window benchmark: the window is {measured.get('size')}, not {VIEWPORT_SIZE}")
     return [(str(name), float(value)) for name, value in measured["rows"]]
@@ -381,7 +437,10 @@ def run() -> list[Row]:
                 cpu_rows.append((f"{where}, {subject}, CPU time (all threads)", cpu_ms))
     finally:
         ctx.release()
-    cpu_rows.extend(_window_rows())
+    window_rows = _window_rows()
+    rows.extend((name, value) for name, value in window_rows if name.endswith("wall time"))
+    cpu_rows.extend((name, value) for name, value in window_rows if name.endswith("(all threads)"))
+    main_rows = [(name, value) for name, value in window_rows if name.endswith("main thread")]
     load.append(os.getloadavg()[0])
 
     note = (f"{n} frames of {len(result.motion.skeleton)} objects, {MP4_SIZE[0]}x{MP4_SIZE[1]}, "
@@ -405,6 +464,9 @@ def run() -> list[Row]:
                        "rasteriser's threads included): on a machine others load, the wall times above "
                        f"rise with their work, this less; load average {load[0]:.1f} as the viewport "
                        f"frames began, {load[1]:.1f} as they ended (2 cores)"))
+    for name, value in main_rows:
+        out.append(Row(name, value, "ms", note="the GL calls' own work on the calling thread (vertex "
+                       "stage, triangle setup, Python), beside the rasteriser's threads"))
     return out
 
 

@@ -1130,7 +1130,13 @@ class FigureRenderer:
         self._set_mesh("tint", (0.0, 0.0, 0.0, 0.0))
         self._set_mesh("alpha", 1.0)
         self._pose_character(which[0])
+        # The shadow lies on the far plane, over a depth buffer still all 1 (cleared or copied
+        # from the background, where nothing writes depth): it always passes "<=" and writes the
+        # 1 already there. Without the depth test a CPU rasteriser neither reads nor writes depth
+        # for it (the same pixels).
+        ctx.disable(moderngl.DEPTH_TEST)
         self._draw_character(shadow=True)
+        ctx.enable(moderngl.DEPTH_TEST)
         if self._mesh_onion and which[0] < len(self._mesh_onion):
             # As for the boxes: the onion frames blended without depth writes, then the figure.
             ctx.enable(moderngl.BLEND)

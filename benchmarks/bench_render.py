@@ -10,9 +10,11 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
 - The same frames rendered and read back without encoding, for comparison.
 - One viewport frame at 1280x720 with both figures, as the studio draws it
   (``FigureRenderer`` with the viewport's samples: none on llvmpipe), median of many:
-  "read back" includes copying the picture to memory (what a screenshot or an export
-  pays); "no read-back" waits for GL to finish (``glFinish``), what the studio pays
-  per repaint. The same frame with 4x MSAA shows what antialiasing would cost.
+  "read back" includes copying the picture to memory as an export does
+  (``MotionFrames.frames_raw``: two targets in turn, each picture read back while the
+  rasteriser draws the next one's panels); "read back at once" draws and then reads (a
+  screenshot, a single still); "no read-back" waits for GL to finish (``glFinish``), what
+  the studio pays per repaint. The same frame with 4x MSAA shows what antialiasing would cost.
 - The same viewport frame with the user's character instead of the boxes: a synthetic
   10k-triangle skinned mesh (:func:`synthetic_character`: a tube round every bone, two
   influences per vertex near the joints, a 512x512 texture), both figures skinned in
@@ -136,9 +138,10 @@ def _median_cpu_ms(fn, repeats: int = 61, warmup: int = 5) -> float:  # type: ig
 
 def _viewport_frame(ctx, result, samples: int, character=None,  # type: ignore[no-untyped-def]
                     in_place: bool = False, frame: float = 1000.0,
-                    window=None) -> tuple[float, float, float]:
+                    window=None) -> tuple[float, float, float, float]:
     """Median ms of one 1280x720 frame of both figures (boxes, or ``character``) at ``frame``:
-    (read back, GL finished only, CPU time of the latter). ``in_place``: into a target with its
+    (read back as an export reads: each picture while the next one is drawn, GL finished only,
+    CPU time of the latter, read back at once: drawn, then read). ``in_place``: into a target with its
     own depth buffer, as the studio's window is (the renderer then draws straight into it, see
     ``FigureRenderer.start``); else into an offscreen colour buffer through the renderer's
     panels (what a still or a video frame is drawn through). ``window``: that target is this
@@ -174,15 +177,31 @@ def _viewport_frame(ctx, result, samples: int, character=None,  # type: ignore[n
         draw()
         framebuffer.read(components=4, alignment=1)
 
+    # As an export reads (MotionFrames.frames_raw): two targets in turn, each picture read back
+    # while the rasteriser draws the next one's panels.
+    targets = [target, Offscreen(ctx, width, height)] if not in_place else []
+    turn = [0]
+
+    def draw_read_pipelined() -> None:
+        drawn, previous = targets[turn[0] % 2], targets[(turn[0] + 1) % 2]
+        turn[0] += 1
+        row = renderer.start(drawn.framebuffer, width, height, lambda: (one_l, one_r), camera, label)
+        previous.read_raw()
+        renderer.finish(row)
+        renderer.flush()
+
     def draw_finish() -> None:
         draw()
         ctx.finish()
 
     try:
-        return (median_seconds(draw_read, repeats=61, warmup=5) * 1e3,
-                median_seconds(draw_finish, repeats=61, warmup=5) * 1e3,
-                _median_cpu_ms(draw_finish))
+        read_ms = median_seconds(draw_read, repeats=61, warmup=5) * 1e3
+        pipelined_ms = median_seconds(draw_read_pipelined, repeats=61, warmup=5) * 1e3 if targets else read_ms
+        return (pipelined_ms, median_seconds(draw_finish, repeats=61, warmup=5) * 1e3,
+                _median_cpu_ms(draw_finish), read_ms)
     finally:
+        for t in targets[1:]:
+            t.release()
         for obj in owned:
             obj.release()
         target.release()
@@ -407,19 +426,21 @@ def run() -> list[Row]:
         rows: list[tuple[str, float]] = []
         cpu_rows: list[tuple[str, float]] = []
         for label, samples in (("", viewport_samples), (" with 4x MSAA", 4)):
-            read_ms, finish_ms, cpu_ms = _viewport_frame(ctx, result, samples)
+            read_ms, finish_ms, cpu_ms, _at_once = _viewport_frame(ctx, result, samples)
             rows.append((f"viewport frame 1280x720, read back{label}", read_ms))
             rows.append((f"viewport frame 1280x720, no read-back{label}", finish_ms))
             if not label:
                 cpu_rows.append(("viewport frame 1280x720, no read-back, CPU time (all threads)", cpu_ms))
         character = synthetic_character(result.motion)
         what = f"{character.triangle_count / 1000:.0f}k-triangle character"
-        read_ms, finish_ms, cpu_ms = _viewport_frame(ctx, result, viewport_samples, character)
+        read_ms, finish_ms, cpu_ms, at_once_ms = _viewport_frame(ctx, result, viewport_samples, character)
         rows.append((f"viewport frame 1280x720, {what}, read back", read_ms))
+        rows.append((f"viewport frame 1280x720, {what}, read back at once (a screenshot)", at_once_ms))
         rows.append((f"viewport frame 1280x720, {what}, no read-back", finish_ms))
         cpu_rows.append((f"viewport frame 1280x720, {what}, no read-back, CPU time (all threads)", cpu_ms))
         for subject, figure in (("boxes", None), (what, character)):
-            _read, finish_ms, cpu_ms = _viewport_frame(ctx, result, viewport_samples, figure, in_place=True)
+            _read, finish_ms, cpu_ms, _at_once = _viewport_frame(ctx, result, viewport_samples, figure,
+                                                                 in_place=True)
             rows.append((f"studio viewport frame 1280x720 (in place), {subject}", finish_ms))
             cpu_rows.append((f"studio viewport frame 1280x720 (in place), {subject}, CPU time (all threads)",
                              cpu_ms))
@@ -431,8 +452,8 @@ def run() -> list[Row]:
             subject = f"{name} ({real_character.triangle_count:,} triangles, frame {frame:g})"
             for in_place, where in ((False, "viewport frame 1280x720"),
                                     (True, "studio viewport frame 1280x720 (in place)")):
-                _read, finish_ms, cpu_ms = _viewport_frame(ctx, real_result, viewport_samples, real_character,
-                                                           in_place=in_place, frame=frame)
+                _read, finish_ms, cpu_ms, _at_once = _viewport_frame(
+                    ctx, real_result, viewport_samples, real_character, in_place=in_place, frame=frame)
                 rows.append((f"{where}, {subject}", finish_ms))
                 cpu_rows.append((f"{where}, {subject}, CPU time (all threads)", cpu_ms))
     finally:

@@ -785,7 +785,10 @@ class FigureRenderer:
 
         Drawing straight into the target (see :meth:`render`), that is the right panel
         (or the whole overlay), which a CPU rasteriser then works on while the caller
-        does other things. ``poses`` is called once the floor is queued, so that
+        does other things; through the offscreen panels, both panels (``fbo`` is not
+        touched before :meth:`finish`, so the caller may read back its previous picture
+        meanwhile, as :meth:`app.render.headless.MotionFrames.frames_raw` does).
+        ``poses`` is called once the floor is queued, so that
         computing them overlaps the clearing. Call :meth:`finish` with the result
         before anything else draws with this renderer, with the context current and
         ``fbo`` untouched.
@@ -838,9 +841,21 @@ class FigureRenderer:
             self._draw_figures([1, 0] if overlay else [1], overlay)
             self._raw_flush()
             fbo.scissor = None  # type: ignore[assignment]  # nothing left behind until finish()
+        else:
+            # Through the panels: both are queued now and copied into ``fbo`` by finish(), so
+            # the caller may read the previous picture back while the rasteriser draws these.
+            self._draw_panels(rects, [[0], [1]] if not overlay else [[1, 0]], overlay, camera)
+            if self._raw_flush is not None:
+                self._raw_flush()
         if label:
             self._fitted_label(label, width, height, overlay)  # ready for finish()
         return row
+
+    def flush(self) -> None:
+        """Hand the drawing queued so far to the rasteriser (``glFlush``; a CPU rasteriser starts
+        on it only then), without waiting for it."""
+        if self._raw_flush is not None:
+            self._raw_flush()
 
     def _set_poses(self, left: Pose, right: Pose) -> None:
         """Write both figures' box matrices into their instance buffers."""
@@ -887,8 +902,7 @@ class FigureRenderer:
                 fbo.use()
                 fbo.viewport = (0, 0, width, height)
                 fbo.clear(*self.style.background, 1.0)
-            sources = [[0], [1]] if not row.overlay else [[1, 0]]
-            self._render_through_panels(fbo, width, height, rects, sources, row.overlay, row.camera)
+            self._place_panels(fbo, width, height, rects)
         if row.label:
             tex, lw, lh = self._fitted_label(row.label, width, height, row.overlay)
             m = self.label_margin(height)
@@ -912,12 +926,10 @@ class FigureRenderer:
         fbo.viewport = rect
         fbo.scissor = rect
 
-    def _render_through_panels(self, fbo: moderngl.Framebuffer, width: int, height: int,
-                               rects: list[tuple[int, int, int, int]], sources: list[list[int]],
-                               overlay: bool, camera: Camera) -> None:
-        """Draw each panel into its own offscreen framebuffer (multisampled when asked) and
-        copy the resolved panels into ``fbo``."""
-        ctx = self.ctx
+    def _draw_panels(self, rects: list[tuple[int, int, int, int]], sources: list[list[int]],
+                     overlay: bool, camera: Camera) -> None:
+        """Queue each panel's drawing into its own offscreen framebuffer (multisampled when
+        asked); :meth:`_place_panels` copies them into the target."""
         pw, ph = rects[0][2], rects[0][3]
         panels = [self._panel_for(i, pw, ph) for i in range(len(rects))]
         key = (camera, self.floor, self.grid_spacing, self.grid_radius, self._grid_center_xz)
@@ -925,9 +937,15 @@ class FigureRenderer:
         # resolved: the CPU rasteriser works on the left half while Python prepares the right.
         for panel, which in zip(panels, sources, strict=True):
             self._draw_panel(panel, which, overlay, key)
-        for panel, (x, y, _w, _h) in zip(panels, rects, strict=True):
+
+    def _place_panels(self, fbo: moderngl.Framebuffer, width: int, height: int,
+                      rects: list[tuple[int, int, int, int]]) -> None:
+        """Copy the panels :meth:`_draw_panels` drew (resolved) into ``fbo``."""
+        pw, ph = rects[0][2], rects[0][3]
+        for i, (x, y, _w, _h) in enumerate(rects):
+            panel = self._panel_for(i, pw, ph)
             if panel.samples > 1:
-                ctx.copy_framebuffer(panel.resolved, panel.draw)
+                self.ctx.copy_framebuffer(panel.resolved, panel.draw)
             self._place_panel(panel, fbo, x, y, width, height)
 
     def _place_panel(self, panel: Panel, fbo: moderngl.Framebuffer, x: int, y: int, width: int,

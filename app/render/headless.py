@@ -16,7 +16,7 @@ import numpy.typing as npt
 
 from app.render.camera import DEFAULT_PITCH, DEFAULT_YAW, Camera
 from app.render.character import Character, joint_matrices, skinned_points
-from app.render.figure_renderer import DEFAULT_SAMPLES, FigureRenderer, box_corners, box_geometry
+from app.render.figure_renderer import DEFAULT_SAMPLES, FigureRenderer, StartedRow, box_corners, box_geometry
 from app.render.poses import MAX_FRAMING_SAMPLES, framing_frames, pose_frame, poses_at
 from app.render.trails import TrailOverlay, TrailSettings, TrailTracks
 from engine.method.emphasis import EmphasisResult
@@ -153,6 +153,11 @@ def thinned_frames(frames: Sequence[float] | npt.ArrayLike) -> npt.NDArray[np.fl
     return q
 
 
+def _given(poses: tuple[Pose, Pose]) -> Callable[[], tuple[Pose, Pose]]:
+    """``poses`` as :meth:`FigureRenderer.start` asks for them."""
+    return lambda: poses
+
+
 class MotionFrames:
     """Renders frames of one motion's emphasis result at one size, headless.
 
@@ -232,8 +237,13 @@ class MotionFrames:
     def draw(self, left: Pose, right: Pose, label: str | None) -> None:
         """Render one row into :attr:`target` (read it back with ``target.read()``); the
         context must be current (:meth:`current`)."""
-        self.renderer.render(self.target.framebuffer, self.width, self.height, left, right,
-                             self.camera, label, self.overlay)
+        self.renderer.finish(self.begin_draw(self.target, left, right, label))
+
+    def begin_draw(self, target: Offscreen, left: Pose, right: Pose, label: str | None) -> StartedRow:
+        """Begin :meth:`draw` into ``target`` (:meth:`FigureRenderer.start`: the panels are queued,
+        ``target`` untouched until ``self.renderer.finish`` of the row returned)."""
+        return self.renderer.start(target.framebuffer, self.width, self.height, _given((left, right)),
+                                   self.camera, label, self.overlay)
 
     #: Names drawn in the top-left corner of each panel, after the frame number in the first
     #: (:func:`app.render.methods.frames_source` names the panels of the compared layouts).
@@ -265,6 +275,8 @@ class MotionFrames:
 
     #: Motion trails drawn over every picture (:meth:`set_trails`); None: none.
     _trails: tuple[TrailTracks, TrailOverlay, float] | None = None
+    #: The second target :meth:`frames_raw` draws into while the first is read back.
+    _spare: Offscreen | None = None
 
     def figure_poses(self, frames: npt.ArrayLike) -> tuple[Pose, Pose]:
         """The (left, right) poses drawn at ``frames``: unemphasised and the paper's emphasis
@@ -283,12 +295,14 @@ class MotionFrames:
                 tracks = TrailTracks(self.result.motion.skeleton, self.figure_poses, lo, hi, settings.joints)
                 self._trails = (tracks, TrailOverlay(self.ctx), settings.length)
 
-    def draw_trails(self, frame: float) -> None:
-        """Draw the trails ending at ``frame`` over :attr:`target` (after :meth:`draw`)."""
+    def draw_trails(self, frame: float, target: Offscreen | None = None) -> None:
+        """Draw the trails ending at ``frame`` over ``target`` (default :attr:`target`; after
+        :meth:`draw`)."""
         if self._trails is not None:
             tracks, overlay, length = self._trails
             rects = self.renderer.panel_rects(self.width, self.height, self.overlay)
-            overlay.draw(self.target.framebuffer, rects, self.camera, tracks, frame, length, self.overlay)
+            fbo = (self.target if target is None else target).framebuffer
+            overlay.draw(fbo, rects, self.camera, tracks, frame, length, self.overlay)
 
     def frame(self, frame: float, label: str | None = "") -> ImageArray:
         """The picture at ``frame``; ``label`` defaults to the frame number and the panels'
@@ -306,20 +320,42 @@ class MotionFrames:
     def frames_raw(self, frames: Sequence[float] | npt.ArrayLike,
                    labels: bool | None = None) -> Iterator[bytes]:
         """Yield each frame's RGBA bytes, bottom row first (for encoders that flip themselves).
-        ``labels``: draw the frame numbers and panel names (None: :attr:`show_labels`)."""
+        ``labels``: draw the frame numbers and panel names (None: :attr:`show_labels`).
+
+        Each picture is read back while the rasteriser draws the next one's panels (two
+        targets in turn, :meth:`FigureRenderer.start` queueing the panels before the previous
+        target is read): the copy to memory costs the caller's thread its time, not the frame's.
+        """
         q = np.asarray(frames, dtype=np.float64).reshape(-1)
+        if self._spare is None:
+            with self.current():
+                self._spare = Offscreen(self.ctx, self.width, self.height)
+        targets = (self.target, self._spare)
+        pending: Offscreen | None = None  # drawn, not read back yet
+        drawn = 0
         for start in range(0, q.size, POSE_BATCH):
             chunk = q[start : start + POSE_BATCH]
             left, right = self.figure_poses(chunk)
             for i, t in enumerate(chunk.tolist()):
                 self.move_camera(t)
+                target = targets[drawn % 2]
+                drawn += 1
                 with self.current():
-                    self.draw(pose_frame(left, i), pose_frame(right, i), self.labels_for(t, labels))
-                    self.draw_panel_names(self.target.framebuffer, self.width, self.height, self.panel_names,
+                    row = self.begin_draw(target, pose_frame(left, i), pose_frame(right, i),
+                                          self.labels_for(t, labels))
+                    raw = pending.read_raw() if pending is not None else None
+                    self.renderer.finish(row)
+                    self.draw_panel_names(target.framebuffer, self.width, self.height, self.panel_names,
                                           labels)
-                    self.draw_trails(t)
-                    raw = self.target.read_raw()
-                yield raw
+                    self.draw_trails(t, target)
+                    self.renderer.flush()
+                pending = target
+                if raw is not None:
+                    yield raw
+        if pending is not None:
+            with self.current():
+                raw = pending.read_raw()
+            yield raw
 
     def frames(self, frames: Sequence[float] | npt.ArrayLike,
                labels: bool | None = None) -> Iterator[ImageArray]:
@@ -334,6 +370,9 @@ class MotionFrames:
                 self._trails[1].release()
                 self._trails = None
             self.target.release()
+            if self._spare is not None:
+                self._spare.release()
+                self._spare = None
             self.renderer.release()
         if self._owns_context:
             self.ctx.release()

@@ -191,15 +191,15 @@ def test_a_failure_inside_the_frame_loop_leaves_no_file_and_keeps_an_old_one(
     target = tmp_path / "clip.mp4"
     target.write_bytes(b"previous export")
     calls = {"n": 0}
-    real_draw = headless.MotionFrames.draw
+    real_draw = headless.MotionFrames.begin_draw
 
-    def failing_draw(self: headless.MotionFrames, *args: object) -> None:
+    def failing_draw(self: headless.MotionFrames, *args: object) -> object:
         calls["n"] += 1
         if calls["n"] == 5:
             raise RuntimeError("GPU fell over")
-        real_draw(self, *args)  # type: ignore[arg-type]
+        return real_draw(self, *args)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(headless.MotionFrames, "draw", failing_draw)
+    monkeypatch.setattr(headless.MotionFrames, "begin_draw", failing_draw)
     with pytest.raises(RuntimeError, match="GPU fell over"):
         export_video(arch, target, SIZE)
     assert target.read_bytes() == b"previous export"

@@ -52,7 +52,8 @@ def test_start_leaves_the_target_untouched_until_finish(gl_context: moderngl.Con
         left, right = poses_at(punch, [16.0])
         with frames.current():
             row = frames.renderer.start(frames.target.framebuffer, WIDTH, HEIGHT,
-                                        lambda: (pose_frame(left, 0), pose_frame(right, 0)), frames.camera, "16")
+                                        lambda: (pose_frame(left, 0), pose_frame(right, 0)), frames.camera,
+                                        "16")
             assert not row.in_place
             between = frames.target.read()
             frames.renderer.finish(row)

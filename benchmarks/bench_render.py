@@ -10,9 +10,11 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
 - The same frames rendered and read back without encoding, for comparison.
 - One viewport frame at 1280x720 with both figures, as the studio draws it
   (``FigureRenderer`` with the viewport's samples: none on llvmpipe), median of many:
-  "read back" includes copying the picture to memory (what a screenshot or an export
-  pays); "no read-back" waits for GL to finish (``glFinish``), what the studio pays
-  per repaint. The same frame with 4x MSAA shows what antialiasing would cost.
+  "read back" includes copying the picture to memory as an export does
+  (``MotionFrames.frames_raw``: two targets in turn, each picture read back while the
+  rasteriser draws the next one's panels); "read back at once" draws and then reads (a
+  screenshot, a single still); "no read-back" waits for GL to finish (``glFinish``), what
+  the studio pays per repaint. The same frame with 4x MSAA shows what antialiasing would cost.
 - The same viewport frame with the user's character instead of the boxes: a synthetic
   10k-triangle skinned mesh (:func:`synthetic_character`: a tube round every bone, two
   influences per vertex near the joints, a 512x512 texture), both figures skinned in
@@ -25,8 +27,11 @@ The motion is ``benchmarks.bench_engine.synthetic_motion`` (31 objects x 3 axes,
   offscreen panels.
 - "in a Qt window": the in-place frames drawn into a real window, a ``QOpenGLWindow`` with the
   studio's surface format (``app.studio.viewport.viewport.gl_format``: its colour buffer is the
-  X server's, not an offscreen RGBA one), in a child process under ``xvfb-run`` when there is
-  no display: what the studio's users get per repaint, short of the swap.
+  X server's, not an offscreen RGBA one) and swap interval 0, shown and exposed at 1280x720, in
+  a child process under ``xvfb-run`` when there is no display: what the studio's users get per
+  repaint. Each frame is drawn into the window's framebuffer, swapped (``swapBuffers``) and GL
+  finished (``glFinish``); the median over 61 frames of its wall time (budgeted), of its CPU
+  time (every thread) and of the main thread's CPU time alone.
 - Every frame's CPU time (every thread of the process: llvmpipe's rasteriser threads run the
   shaders), the wall time's complement on a shared machine. The budget (< 8 ms) is stated on
   every row without MSAA; the boxes' rows, measured in the same run, are the baseline.
@@ -133,9 +138,10 @@ def _median_cpu_ms(fn, repeats: int = 61, warmup: int = 5) -> float:  # type: ig
 
 def _viewport_frame(ctx, result, samples: int, character=None,  # type: ignore[no-untyped-def]
                     in_place: bool = False, frame: float = 1000.0,
-                    window=None) -> tuple[float, float, float]:
+                    window=None) -> tuple[float, float, float, float]:
     """Median ms of one 1280x720 frame of both figures (boxes, or ``character``) at ``frame``:
-    (read back, GL finished only, CPU time of the latter). ``in_place``: into a target with its
+    (read back as an export reads: each picture while the next one is drawn, GL finished only,
+    CPU time of the latter, read back at once: drawn, then read). ``in_place``: into a target with its
     own depth buffer, as the studio's window is (the renderer then draws straight into it, see
     ``FigureRenderer.start``); else into an offscreen colour buffer through the renderer's
     panels (what a still or a video frame is drawn through). ``window``: that target is this
@@ -171,15 +177,31 @@ def _viewport_frame(ctx, result, samples: int, character=None,  # type: ignore[n
         draw()
         framebuffer.read(components=4, alignment=1)
 
+    # As an export reads (MotionFrames.frames_raw): two targets in turn, each picture read back
+    # while the rasteriser draws the next one's panels.
+    targets = [target, Offscreen(ctx, width, height)] if not in_place else []
+    turn = [0]
+
+    def draw_read_pipelined() -> None:
+        drawn, previous = targets[turn[0] % 2], targets[(turn[0] + 1) % 2]
+        turn[0] += 1
+        row = renderer.start(drawn.framebuffer, width, height, lambda: (one_l, one_r), camera, label)
+        previous.read_raw()
+        renderer.finish(row)
+        renderer.flush()
+
     def draw_finish() -> None:
         draw()
         ctx.finish()
 
     try:
-        return (median_seconds(draw_read, repeats=61, warmup=5) * 1e3,
-                median_seconds(draw_finish, repeats=61, warmup=5) * 1e3,
-                _median_cpu_ms(draw_finish))
+        read_ms = median_seconds(draw_read, repeats=61, warmup=5) * 1e3
+        pipelined_ms = median_seconds(draw_read_pipelined, repeats=61, warmup=5) * 1e3 if targets else read_ms
+        return (pipelined_ms, median_seconds(draw_finish, repeats=61, warmup=5) * 1e3,
+                _median_cpu_ms(draw_finish), read_ms)
     finally:
+        for t in targets[1:]:
+            t.release()
         for obj in owned:
             obj.release()
         target.release()
@@ -219,9 +241,49 @@ XVFB_SCREEN = "-screen 0 2000x1200x24"
 WINDOW_ROW = "studio viewport frame 1280x720 in a Qt window (QOpenGLWindow, the studio's format)"
 
 
+def _window_frame(ctx, window, result, samples: int, character, frame: float,  # type: ignore[no-untyped-def]
+                  repeats: int = 61, warmup: int = 5) -> tuple[float, float, float]:
+    """Median ms of one in-place frame drawn into ``window`` (a shown 1280x720 ``QOpenGLWindow``
+    whose GL context is current), swapped to the screen and GL finished, as the studio's
+    repaint ends: (wall time, CPU time of every thread, CPU time of the main thread alone),
+    each the median over the same ``repeats`` frames."""
+    from app.render.camera import Camera
+    from app.render.figure_renderer import FigureRenderer
+    from app.render.headless import motion_bounds
+    from app.render.poses import pose_frame, poses_at
+
+    width, height = VIEWPORT_SIZE
+    left, right = poses_at(result, [frame])
+    one_l, one_r = pose_frame(left, 0), pose_frame(right, 0)
+    renderer = FigureRenderer(ctx, samples=samples)
+    renderer.set_skeleton(result.motion.skeleton)
+    renderer.set_character(character)
+    points = motion_bounds(result, character=character)
+    renderer.set_motion_bounds(points)
+    camera = Camera.framing(points, aspect=(width // 2) / height)
+    context = window.context()
+    label = f"{frame:g}"
+    walls, cpus, mains = [], [], []
+    try:
+        for k in range(warmup + repeats):
+            wall, cpu, main = time.perf_counter(), time.process_time(), time.thread_time()
+            fbo = ctx.detect_framebuffer(window.defaultFramebufferObject())
+            renderer.render(fbo, width, height, one_l, one_r, camera, label, target_depth=True)
+            context.swapBuffers(window)
+            ctx.finish()
+            if k >= warmup:
+                walls.append(time.perf_counter() - wall)
+                cpus.append(time.process_time() - cpu)
+                mains.append(time.thread_time() - main)
+    finally:
+        renderer.release()
+    return (statistics.median(walls) * 1e3, statistics.median(cpus) * 1e3, statistics.median(mains) * 1e3)
+
+
 def _window_frames(ctx, window) -> list[tuple[str, float]]:  # type: ignore[no-untyped-def]
-    """CPU ms of the in-place frames (boxes, the synthetic character, the real ones) drawn
-    into ``window``, the framebuffer of a real window with the studio's surface format."""
+    """Wall and CPU ms of the in-place frames (boxes, the synthetic character, the real ones)
+    drawn into ``window``, a real window with the studio's surface format, each swapped and
+    GL finished."""
     from app.render.figure_renderer import auto_samples
     from engine.method.emphasis import emphasize
 
@@ -238,15 +300,17 @@ def _window_frames(ctx, window) -> list[tuple[str, float]]:  # type: ignore[no-u
                              real_result, real_character, frame))
     rows = []
     for subject, subject_result, figure, frame in subjects:
-        _read, _finish, cpu_ms = _viewport_frame(ctx, subject_result, samples, figure, frame=frame,
-                                                 window=window)
+        wall_ms, cpu_ms, main_ms = _window_frame(ctx, window, subject_result, samples, figure, frame)
+        rows.append((f"{WINDOW_ROW}, {subject}, swapped, wall time", wall_ms))
         rows.append((f"{WINDOW_ROW}, {subject}, CPU time (all threads)", cpu_ms))
+        rows.append((f"{WINDOW_ROW}, {subject}, CPU time of the main thread", main_ms))
     return rows
 
 
 def _measure_in_window() -> dict[str, object]:
     """In a process with a display: show a 1280x720 ``QOpenGLWindow`` with the studio's surface
-    format and measure :func:`_window_frames` in it."""
+    format (swap interval 0: no wait for a vertical blank) and measure :func:`_window_frames` in
+    it once the window is exposed (its first paint)."""
     from PySide6.QtCore import QTimer
     from PySide6.QtGui import QGuiApplication
     from PySide6.QtOpenGL import QOpenGLWindow
@@ -257,18 +321,27 @@ def _measure_in_window() -> dict[str, object]:
     out: dict[str, object] = {}
 
     class Window(QOpenGLWindow):
-        def initializeGL(self) -> None:  # noqa: N802 (Qt's name)
+        measured = False
+
+        def paintGL(self) -> None:  # noqa: N802 (Qt's name)
+            if self.measured:
+                return
+            self.measured = True
             try:
                 ctx = attach_moderngl()
                 out["renderer"] = ctx.info["GL_RENDERER"]
                 out["size"] = [self.width(), self.height()]
-                out["rows"] = _window_frames(ctx, ctx.detect_framebuffer(self.defaultFramebufferObject()))
+                out["exposed"] = self.isExposed()
+                out["rows"] = _window_frames(ctx, self)
             except Exception as exc:  # reported by the parent
                 out["error"] = f"{type(exc).__name__}: {exc}"
-            QTimer.singleShot(0, app.quit)
+            finally:
+                QTimer.singleShot(0, app.quit)
 
     window = Window()
-    window.setFormat(gl_format())
+    fmt = gl_format()
+    fmt.setSwapInterval(0)
+    window.setFormat(fmt)
     window.resize(*VIEWPORT_SIZE)
     window.show()
     app.exec()
@@ -292,6 +365,8 @@ def _window_rows() -> list[tuple[str, float]]:
     measured = json.loads(lines[-1])
     if "error" in measured:
         raise RuntimeError(f"window benchmark failed: {measured['error']}")
+    if not measured.get("exposed"):
+        raise RuntimeError("window benchmark: the window was not exposed")
     if measured.get("size") != list(VIEWPORT_SIZE):
         raise RuntimeError(f"window benchmark: the window is {measured.get('size')}, not {VIEWPORT_SIZE}")
     return [(str(name), float(value)) for name, value in measured["rows"]]
@@ -351,19 +426,21 @@ def run() -> list[Row]:
         rows: list[tuple[str, float]] = []
         cpu_rows: list[tuple[str, float]] = []
         for label, samples in (("", viewport_samples), (" with 4x MSAA", 4)):
-            read_ms, finish_ms, cpu_ms = _viewport_frame(ctx, result, samples)
+            read_ms, finish_ms, cpu_ms, _at_once = _viewport_frame(ctx, result, samples)
             rows.append((f"viewport frame 1280x720, read back{label}", read_ms))
             rows.append((f"viewport frame 1280x720, no read-back{label}", finish_ms))
             if not label:
                 cpu_rows.append(("viewport frame 1280x720, no read-back, CPU time (all threads)", cpu_ms))
         character = synthetic_character(result.motion)
         what = f"{character.triangle_count / 1000:.0f}k-triangle character"
-        read_ms, finish_ms, cpu_ms = _viewport_frame(ctx, result, viewport_samples, character)
+        read_ms, finish_ms, cpu_ms, at_once_ms = _viewport_frame(ctx, result, viewport_samples, character)
         rows.append((f"viewport frame 1280x720, {what}, read back", read_ms))
+        rows.append((f"viewport frame 1280x720, {what}, read back at once (a screenshot)", at_once_ms))
         rows.append((f"viewport frame 1280x720, {what}, no read-back", finish_ms))
         cpu_rows.append((f"viewport frame 1280x720, {what}, no read-back, CPU time (all threads)", cpu_ms))
         for subject, figure in (("boxes", None), (what, character)):
-            _read, finish_ms, cpu_ms = _viewport_frame(ctx, result, viewport_samples, figure, in_place=True)
+            _read, finish_ms, cpu_ms, _at_once = _viewport_frame(ctx, result, viewport_samples, figure,
+                                                                 in_place=True)
             rows.append((f"studio viewport frame 1280x720 (in place), {subject}", finish_ms))
             cpu_rows.append((f"studio viewport frame 1280x720 (in place), {subject}, CPU time (all threads)",
                              cpu_ms))
@@ -375,13 +452,16 @@ def run() -> list[Row]:
             subject = f"{name} ({real_character.triangle_count:,} triangles, frame {frame:g})"
             for in_place, where in ((False, "viewport frame 1280x720"),
                                     (True, "studio viewport frame 1280x720 (in place)")):
-                _read, finish_ms, cpu_ms = _viewport_frame(ctx, real_result, viewport_samples, real_character,
-                                                           in_place=in_place, frame=frame)
+                _read, finish_ms, cpu_ms, _at_once = _viewport_frame(
+                    ctx, real_result, viewport_samples, real_character, in_place=in_place, frame=frame)
                 rows.append((f"{where}, {subject}", finish_ms))
                 cpu_rows.append((f"{where}, {subject}, CPU time (all threads)", cpu_ms))
     finally:
         ctx.release()
-    cpu_rows.extend(_window_rows())
+    window_rows = _window_rows()
+    rows.extend((name, value) for name, value in window_rows if name.endswith("wall time"))
+    cpu_rows.extend((name, value) for name, value in window_rows if name.endswith("(all threads)"))
+    main_rows = [(name, value) for name, value in window_rows if name.endswith("main thread")]
     load.append(os.getloadavg()[0])
 
     note = (f"{n} frames of {len(result.motion.skeleton)} objects, {MP4_SIZE[0]}x{MP4_SIZE[1]}, "
@@ -405,6 +485,9 @@ def run() -> list[Row]:
                        "rasteriser's threads included): on a machine others load, the wall times above "
                        f"rise with their work, this less; load average {load[0]:.1f} as the viewport "
                        f"frames began, {load[1]:.1f} as they ended (2 cores)"))
+    for name, value in main_rows:
+        out.append(Row(name, value, "ms", note="the GL calls' own work on the calling thread (vertex "
+                       "stage, triangle setup, Python), beside the rasteriser's threads"))
     return out
 
 

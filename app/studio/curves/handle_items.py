@@ -23,7 +23,7 @@ from PySide6.QtCore import QObject, QPoint, QPointF, Qt, Signal
 from PySide6.QtGui import QAction, QCursor
 from PySide6.QtWidgets import QMenu, QWidget
 
-from app.studio.curves.pg_scatter import CachedBoundsScatter, points_at
+from app.studio.curves.pg_scatter import CachedBoundsScatter, move_points, points_at
 from engine.edits.drag import DragSession
 from engine.edits.handle_group import HandlesDrag
 from engine.edits.handles import (
@@ -35,7 +35,9 @@ from engine.edits.handles import (
 )
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
-from engine.model.bezier import HandleType
+from engine.model.bezier import HandleType, effective_handles
+from engine.model.curves import Channel, PackedCurves
+from engine.model.extrapolation import handle_ends
 
 if TYPE_CHECKING:
     from app.studio.curves.curve_editor import CurveEditor
@@ -135,6 +137,9 @@ class BezierHandles(QObject):
         self.shown: list[tuple[KeyRef, Side]] = []  # the drawn ends, in point order
         self._drawn: object = None  # the ends and segments last drawn (unchanged: no setData)
         self._grouping: tuple[object, dict[tuple[str, str], list[int]]] | None = None
+        # Each drawn channel's handle points, by channel (see _handle_points).
+        self._points_memo: dict[tuple[str, str], tuple[Channel, np.ndarray]] = {}
+        self._have_handles = True  # some handle is drawn (see _show_items)
         self.ends.drag_started.connect(self.begin_drag)
         self.ends.drag_moved.connect(self.drag_to)
         self.ends.drag_finished.connect(self.end_drag)
@@ -145,48 +150,87 @@ class BezierHandles(QObject):
         editor.normalize.toggled.connect(self._normalized)
         self.refresh()
 
-    def _normalized(self, on: bool) -> None:
-        for item in (self.lines, self.ends):
-            item.setVisible(not on)
+    def _normalized(self, _on: bool) -> None:
+        self._show_items(self._have_handles)
 
     def refresh(self) -> None:
         """Draw the handles of the selected keys that have them (:func:`shows_handles`)."""
         motion = self.editor.document.motion
-        refs: list[tuple[KeyRef, Side]] = []
-        segments: list[tuple[float, float, float, float]] = []
-        by_key: dict[tuple[str, str], list[int]] = {}
+        chosen: dict[tuple[str, str], tuple[Channel, list[int]]] = {}
         grouped = self._grouped(self.editor.selected_keys)
         for key in sorted(grouped):
             channel = motion.rotations.get(key)
             if channel is None or channel.modes is None:
                 continue  # no Bézier interval: no key of it shows handles (shows_handles)
-            for index in grouped[key]:
-                if index < len(channel) and shows_handles(channel, index):
-                    by_key.setdefault(key, []).append(index)
-        for key, indices in by_key.items():
-            channel = motion.rotations[key]
-            points = channel.handle_points()
+            indices = [i for i in grouped[key] if i < len(channel) and shows_handles(channel, i)]
+            if indices:
+                chosen[key] = (channel, indices)
+        points = self._handle_points({key: channel for key, (channel, _i) in chosen.items()})
+        refs: list[tuple[KeyRef, Side]] = []
+        parts: list[np.ndarray] = []  # per channel: (keys, 6) rows t, v, left t, left v, right t, right v
+        for key, (channel, indices) in chosen.items():
+            at = np.asarray(indices, dtype=np.intp)
+            parts.append(np.column_stack([channel.times[at], channel.values[at], points[key][at]]))
             for i in indices:
-                t, v = float(channel.times[i]), float(channel.values[i])
-                lt, lv, rt, rv = (float(x) for x in points[i])
-                segments += [(t, v, lt, lv), (t, v, rt, rv)]
                 refs += [((key, i), "left"), ((key, i), "right")]
         self.shown = refs
-        drawn = (tuple(refs), tuple(segments))
-        if drawn == self._drawn:
+        rows = np.concatenate(parts) if parts else np.zeros((0, 6))
+        # Each key's two segments, left then right: key to handle end.
+        key_t, key_v = np.repeat(rows[:, 0], 2), np.repeat(rows[:, 1], 2)
+        end_t, end_v = rows[:, [2, 4]].reshape(-1), rows[:, [3, 5]].reshape(-1)
+        drawn = (tuple(refs), rows)
+        last = self._drawn
+        if isinstance(last, tuple) and last[0] == drawn[0] and np.array_equal(last[1], rows):
             return  # the same handles (a rate slider, an edit elsewhere): no item change, no repaint
         self._drawn = drawn
-        if not segments:
+        self._show_items(bool(refs))
+        if not refs:
             self.lines.setData(x=np.zeros(0), y=np.zeros(0))
             self.ends.setData(x=np.zeros(0), y=np.zeros(0))
             return
-        s = np.array(segments)
-        xs = np.column_stack([s[:, 0], s[:, 2]]).reshape(-1)
-        ys = np.column_stack([s[:, 1], s[:, 3]]).reshape(-1)
+        xs = np.column_stack([key_t, end_t]).reshape(-1)
+        ys = np.column_stack([key_v, end_v]).reshape(-1)
         self.lines.setData(x=xs, y=ys, connect="pairs")
+        if isinstance(last, tuple) and last[0] == drawn[0] and len(self.ends.data) == len(refs):
+            # The same handles moved (a drag): the ends keep their data and brushes (no restyling).
+            move_points(self.ends, end_t, end_v)
+            return
         data = np.empty(len(refs), dtype=object)
         data[:] = refs
-        self.ends.setData(x=s[:, 2], y=s[:, 3], data=data)
+        self.ends.setData(x=end_t, y=end_v, data=data)
+
+    def _handle_points(self, channels: dict[tuple[str, str], Channel]) -> dict[tuple[str, str], np.ndarray]:
+        """Each channel's :meth:`~engine.model.curves.Channel.handle_points` (the same values, bit
+        for bit): remembered per channel object (channels are immutable), the new ones computed
+        in one packed pass (:func:`~engine.model.bezier.effective_handles` over their keys)
+        rather than one call per channel (a 9-channel drag changes all of them every step)."""
+        memo = self._points_memo
+        fresh = {key: channel for key, channel in channels.items()
+                 if key not in memo or memo[key][0] is not channel}
+        # Channels with and without handle rows apart: each group as handle_points computes it.
+        for group in ([c for c in fresh.items() if c[1].handles is None],
+                      [c for c in fresh.items() if c[1].handles is not None]):
+            if not group:
+                continue
+            packed = PackedCurves.from_channels([channel for _key, channel in group])
+            ends = np.array([channel.extrapolation for _key, channel in group], dtype=np.int8)
+            flat, cyclic = handle_ends(ends.reshape(-1, 2))
+            points = effective_handles(packed.times, packed.values, packed.offsets, packed.handles, flat, cyclic)
+            for (key, channel), lo, hi in zip(group, packed.offsets[:-1].tolist(), packed.offsets[1:].tolist(),
+                                               strict=True):
+                memo[key] = (channel, points[lo:hi])
+        for key in [key for key in memo if key not in channels]:
+            del memo[key]
+        return {key: memo[key][1] for key in channels}
+
+    def _show_items(self, shown: bool) -> None:
+        """The lines and ends drawn only while there are handles (and not in the normalized
+        view): an empty item is still painted on every repaint of the plot."""
+        self._have_handles = shown
+        visible = shown and not self.editor.normalize.on
+        for item in (self.lines, self.ends):
+            if item.isVisible() != visible:
+                item.setVisible(visible)
 
     def _grouped(self, selected: frozenset[KeyRef] | set[KeyRef]) -> dict[tuple[str, str], list[int]]:
         """The selected keys' indices by channel, each list sorted (remembered for the selection

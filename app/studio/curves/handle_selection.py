@@ -101,7 +101,11 @@ class HandleSelection(QObject):
             return
         brushes = np.empty(count, dtype=object)
         brushes[:] = [SELECTED_BRUSH if h in self.selected else END_BRUSH for h in shown]
-        restyle_points(ends, np.arange(count, dtype=np.intp), brushes)
+        # Only the ends whose brush differs are restyled (a drag moves the ends, keeping theirs).
+        current = ends.data["brush"]
+        differ = np.flatnonzero(np.fromiter((a is not b for a, b in zip(current, brushes, strict=True)),
+                                            dtype=bool, count=count))
+        restyle_points(ends, differ, brushes[differ])
 
     # -- the drag ------------------------------------------------------------------------------
     def drag_for(self, grabbed: HandleRef) -> HandlesDrag:

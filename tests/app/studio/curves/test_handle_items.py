@@ -122,3 +122,87 @@ def test_the_key_menu_offers_the_handle_types(editor_window) -> None:  # type: i
     next(a for a in handle_menu.actions() if a.text() == "Vector").trigger()
     rows = document.motion.rotations[WAIST].handle_rows()
     assert rows[1, LEFT_TYPE] == rows[1, RIGHT_TYPE] == 2  # vector
+
+
+def _ends_are_the_channels_handle_points(editor) -> None:  # type: ignore[no-untyped-def]
+    """The drawn handle ends are, bit for bit, each shown key's own ``Channel.handle_points``."""
+    handles = editor.bezier_handles
+    motion = editor.document.motion
+    expected_x, expected_y = [], []
+    for (key, index), side in handles.shown:
+        lt, lv, rt, rv = motion.rotations[key].handle_points()[index]
+        expected_x.append(lt if side == "left" else rt)
+        expected_y.append(lv if side == "left" else rv)
+    x, y = handles.ends.getData()
+    assert np.array_equal(x, expected_x) and np.array_equal(y, expected_y)
+    lx, ly = handles.lines.getData()
+    assert np.array_equal(lx[1::2], expected_x) and np.array_equal(ly[1::2], expected_y)
+
+
+def test_handles_of_many_channels_are_each_channels_own_and_follow_every_change(window) -> None:  # type: ignore[no-untyped-def]
+    """The ends of several channels' handles (computed in one packed pass, remembered per
+    channel) are each channel's own: mixed handle types, a cyclic channel, and after edits that
+    change some channels (a handle drag, a nudge of every key, undo) never a stale one."""
+    from engine.edits.extrapolation import set_extrapolation
+    from engine.edits.handles import set_handle_type
+
+    document, editor = window.document, window.curve_editor
+    document.set_selection(["waist", "chest", "upper_arm_l"])
+    editor.frame_all()
+    shown = editor.shown_channels()
+    every = {(k, i) for k in shown for i in range(len(document.motion.rotations[k]))}
+    motion = set_interpolation(document.motion, every - {(shown[-1], 0)}, "bezier").motion
+    motion = set_handle_type(motion, {(shown[0], 1)}, "free").motion
+    motion = set_handle_type(motion, {(shown[1], 0), (shown[1], 2)}, "vector").motion
+    motion = set_extrapolation(motion, [shown[1]], "make_cyclic").motion
+    document.apply(motion, "Bézier")
+    editor.set_key_selection(every)
+    QApplication.processEvents()
+    assert {ref[0] for ref, _side in editor.bezier_handles.shown} == set(shown)
+    _ends_are_the_channels_handle_points(editor)
+    # A handle drag on one channel: its ends move, the others' stay (and are still right).
+    handles = editor.bezier_handles
+    grabbed = ((shown[0], 1), "right")
+    start = plot_pixel(editor.plot, *handles.end_point(*grabbed))
+    view = editor.plot.viewport()
+    mouse_press(view, start)
+    for step in range(1, 4):
+        mouse_move(view, QPointF(start.x() + 3.0 * step, start.y() - 15.0 * step))
+        QApplication.processEvents()
+        _ends_are_the_channels_handle_points(editor)
+    from tests.app.ui_events import mouse_release
+
+    mouse_release(view, QPointF(start.x() + 9.0, start.y() - 45.0))
+    QApplication.processEvents()
+    assert document.motion.rotations[shown[0]] != motion.rotations[shown[0]]
+    _ends_are_the_channels_handle_points(editor)
+    # Every key nudged up (every channel changes), then undone twice.
+    editor.plot.setFocus()
+    QTest.keyClick(editor.plot, Qt.Key.Key_Up)
+    QApplication.processEvents()
+    assert all(document.motion.rotations[k] != motion.rotations[k] for k in shown)
+    _ends_are_the_channels_handle_points(editor)
+    document.undo_stack.undo()
+    document.undo_stack.undo()
+    QApplication.processEvents()
+    assert document.motion is motion
+    _ends_are_the_channels_handle_points(editor)
+
+
+def test_the_handle_items_are_hidden_while_no_handle_is_drawn(editor_window) -> None:  # type: ignore[no-untyped-def]
+    """Without handles to draw the lines and ends are not painted (hidden), with some they are,
+    and the normalized view (N) hides them either way."""
+    window = editor_window
+    editor = window.curve_editor
+    handles = editor.bezier_handles
+    editor.set_key_selection({(WAIST, 1)})
+    assert handles.shown == [] and not handles.ends.isVisible() and not handles.lines.isVisible()
+    _bezier(window)
+    assert handles.shown and handles.ends.isVisible() and handles.lines.isVisible()
+    editor.plot.setFocus()
+    QTest.keyClick(editor.plot, Qt.Key.Key_N)
+    assert editor.normalize.on and not handles.ends.isVisible() and not handles.lines.isVisible()
+    QTest.keyClick(editor.plot, Qt.Key.Key_N)
+    assert not editor.normalize.on and handles.ends.isVisible() and handles.lines.isVisible()
+    editor.set_key_selection(set())
+    assert not handles.ends.isVisible() and not handles.lines.isVisible()

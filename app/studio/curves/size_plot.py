@@ -216,6 +216,7 @@ class SizePlot(QWidget):
         (:func:`~engine.model.curve_spans.changed_span`; the same values, bit for bit); the
         others all in one evaluation (one pass over their keys)."""
         rows: dict[str, np.ndarray] = {}
+        parts: list[tuple[str, int, int]] = []  # (object, lo, hi): only grid[lo:hi] may differ
         for name in names:
             shown, drawn = before.get(name), self._values.get(name)
             if not (isinstance(shown, tuple) and drawn is not None and shown[1:] == self._shown[name][1:]):
@@ -228,8 +229,16 @@ class SizePlot(QWidget):
             lo = int(np.searchsorted(grid, span[0], side="left"))
             hi = int(np.searchsorted(grid, span[1], side="right"))
             if hi - lo < grid.size // 2:
-                values = drawn.copy()
-                values[lo:hi] = np.maximum(curve.evaluate(grid[lo:hi], result.motion.interpolant), MIN_SIZE)
+                parts.append((name, lo, hi))
+        if parts:
+            # Every changed part in one evaluation over the grid times they span (pointwise: the
+            # same values as each part alone).
+            first, last = min(lo for _n, lo, _hi in parts), max(hi for _n, _lo, hi in parts)
+            evaluated = PackedCurves.from_channels([result.shapes[n].curve for n, _lo, _hi in parts]).evaluate(
+                grid[first:last], result.motion.interpolant) if last > first else np.zeros((len(parts), 0))
+            for (name, lo, hi), part in zip(parts, evaluated, strict=True):
+                values = self._values[name].copy()
+                values[lo:hi] = np.maximum(part[lo - first:hi - first], MIN_SIZE)
                 rows[name] = values
         whole = [name for name in names if name not in rows]
         if whole:

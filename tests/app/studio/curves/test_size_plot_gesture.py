@@ -85,7 +85,7 @@ def test_the_size_keys_are_one_scatter_and_an_edit_shows_as_a_fresh_drawing(wind
 
 def test_a_key_edit_resamples_the_size_curve_only_where_it_changed(window, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     from engine.method.explain import size_samples
-    from engine.model.curves import Channel
+    from engine.model.curves import Channel, PackedCurves
 
     document = window.document
     motion = document.motion
@@ -97,10 +97,25 @@ def test_a_key_edit_resamples_the_size_curve_only_where_it_changed(window, monke
     QApplication.processEvents()
     plot = window.size_plot
     grid = plot.curves["chest"].getData()[0]
-    calls: list[tuple[Channel, int]] = []  # (channel, query size) of each evaluation
-    evaluate = Channel.evaluate
-    monkeypatch.setattr(Channel, "evaluate", lambda self, query, method="pchip": (
-        calls.append((self, np.size(query))), evaluate(self, query, method))[1])
+    # The size curves' evaluations (Channel.evaluate, or packed with others) and their query sizes.
+    calls: list[tuple[object, int]] = []
+    packed_from: dict[int, list[Channel]] = {}
+    evaluate, pack, packed_evaluate = Channel.evaluate, PackedCurves.from_channels, PackedCurves.evaluate
+
+    def packing(channels):  # type: ignore[no-untyped-def]
+        packed = pack(channels)
+        packed_from[id(packed)] = list(channels)
+        return packed
+
+    def spy() -> None:
+        monkeypatch.setattr(Channel, "evaluate", lambda self, query, method="pchip": (
+            calls.append((self, np.size(query))), evaluate(self, query, method))[1])
+        monkeypatch.setattr(PackedCurves, "from_channels", staticmethod(packing))
+        monkeypatch.setattr(PackedCurves, "evaluate", lambda self, query, method="pchip", **kw: (
+            [calls.append((c, np.size(query))) for c in packed_from.get(id(self), [])],
+            packed_evaluate(self, query, method, **kw))[1])
+
+    spy()
     sizes: list[int] = []
     document.begin_gesture()
     for step in (1.0, 2.0, 3.0):
@@ -110,12 +125,44 @@ def test_a_key_edit_resamples_the_size_curve_only_where_it_changed(window, monke
         QApplication.processEvents()
         x, y = plot.curves["chest"].getData()
         curve = document.result().shapes["chest"].curve
-        sizes += [size for channel, size in calls if channel is curve and size != len(curve)]
+        sizes += [size for channel, size in calls if channel is curve]
         calls.clear()
         monkeypatch.undo()
         expected = size_samples(document.result(), "chest", x)
-        monkeypatch.setattr(Channel, "evaluate", lambda self, query, method="pchip": (
-            calls.append((self, np.size(query))), evaluate(self, query, method))[1])
+        spy()
         assert np.array_equal(y, expected)
     document.end_gesture("drag")
     assert sizes and max(sizes) < grid.size // 4, "the size curve is resampled around the edited key"
+
+
+def test_parts_of_several_objects_sizes_drawn_as_each_objects_own_samples(window) -> None:  # type: ignore[no-untyped-def]
+    """A step that moves a key of three objects at different frames (each size curve changed in
+    its own part, the parts evaluated together): every curve is its object's size samples, bit
+    for bit, at every step."""
+    from engine.method.explain import size_samples
+    from engine.model.curves import Channel
+
+    document = window.document
+    motion = document.motion
+    lo, hi = motion.frame_range()
+    times = np.linspace(lo, hi, 60)
+    names = ["chest", "upper_arm_l", "forearm_l"]
+    for j, (name, axis) in enumerate((("chest", "x"), ("upper_arm_l", "z"), ("forearm_l", "z"))):
+        motion = motion.with_channel(name, axis, Channel.make(times, (10.0 + 5 * j) * np.sin(times / (2.0 + j))))
+    document.replace(motion.with_settings(motion.settings.updated(shape_rate=0.01)), None, "many keys")
+    document.set_selection(names)
+    QApplication.processEvents()
+    plot = window.size_plot
+    document.begin_gesture()
+    for step in (1.0, 2.0, 3.0):
+        moved = document.motion
+        for index, key in zip((12, 30, 47), (("chest", "x"), ("upper_arm_l", "z"), ("forearm_l", "z")), strict=True):
+            channel = moved.rotations[key]
+            moved = moved.with_channel(*key, channel.with_key(index, float(times[index]),
+                                                              float(channel.values[index] + step)))
+        document.preview(moved)
+        QApplication.processEvents()
+        for name in names:
+            x, y = plot.curves[name].getData()
+            assert np.array_equal(y, size_samples(document.result(), name, x)), (name, step)
+    document.end_gesture("drag")

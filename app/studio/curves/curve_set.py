@@ -20,6 +20,8 @@ from PySide6.QtCore import QPointF, QRectF
 from PySide6.QtGui import QFontMetricsF, QPainter, QPainterPath, QPen, QPolygonF
 from PySide6.QtWidgets import QStyleOptionGraphicsItem, QWidget
 
+from app.studio.curves.dashed_paths import DashTemplate
+
 #: Dash and gap length of the unemphasised curves, in pixels.
 DASH_PIXELS = 6.0
 
@@ -76,6 +78,7 @@ class CurveSet(pg.GraphicsObject):
         self.connect: np.ndarray | None = None
         self._pieces: list[tuple[int, int]] = []  # [lo, hi) of each piece (dashed curves)
         self._piece_starts = np.zeros(1, dtype=np.intp)
+        self._templates: dict[int | None, DashTemplate] = {}  # per piece of the grid (see _template)
         self._bounds: QRectF | None = None
         self._rect: QRectF | None = None  # of the drawn data (None: no data)
         self._rect_known = False  # _rect computed since the last change
@@ -107,6 +110,7 @@ class CurveSet(pg.GraphicsObject):
         self.x = x
         self.connect = connect
         self._pieces = self._pieces_of(x.size, connect)
+        self._templates = {}
         self._piece_starts = np.array([lo for lo, _hi in self._pieces], dtype=np.intp)
         self._changed(all_paths=True)
 
@@ -186,6 +190,17 @@ class CurveSet(pg.GraphicsObject):
     def pen(self, key: Hashable) -> QPen:
         return self._pens[key]
 
+    def _template(self, piece: int | None) -> DashTemplate:
+        """The dashed path elements of the grid's piece ``piece`` (None: the whole grid), made
+        once per grid (app.studio.curves.dashed_paths: pyqtgraph's ``arrayToQPath`` paths,
+        built without the gaps' samples)."""
+        template = self._templates.get(piece)
+        if template is None:
+            assert self.connect is not None
+            lo, hi = (0, self.x.size) if piece is None else self._pieces[piece]
+            template = self._templates[piece] = DashTemplate(self.x[lo:hi], self.connect[lo:hi])
+        return template
+
     def _changed(self, all_paths: bool) -> None:
         if all_paths:
             self._paths = {}
@@ -250,15 +265,14 @@ class CurveSet(pg.GraphicsObject):
                 for piece, (lo, hi) in enumerate(self._pieces):
                     path = shape[piece]
                     if path is None:
-                        path = shape[piece] = pg.arrayToQPath(self.x[lo:hi], row[lo:hi],
-                                                              connect=self.connect[lo:hi], finiteCheck=False)
+                        path = shape[piece] = self._template(piece).path(row[lo:hi])
                     painter.drawPath(path)
                 continue
             if shape is None:
                 # A polyline where every sample joins the next (cheaper to build and draw).
                 shape = self._paths[key] = (
                     pg.functions.arrayToQPolygonF(self.x, row) if self.connect is None
-                    else pg.arrayToQPath(self.x, row, connect=self.connect, finiteCheck=False))
+                    else self._template(None).path(row))
             painter.setPen(self._pens[key])
             if isinstance(shape, QPolygonF):
                 painter.drawPolyline(shape)

@@ -12,6 +12,7 @@ from PySide6.QtWidgets import QStyleOptionGraphicsItem
 
 from app.studio.curves import curve_set
 from app.studio.curves.curve_set import PIECE_SAMPLES, CurveSet, dash_mask
+from app.studio.curves.dashed_paths import DashTemplate
 
 pytestmark = pytest.mark.gui
 
@@ -55,9 +56,8 @@ def test_a_change_in_part_rebuilds_its_pieces_and_draws_the_whole_curves_pixels(
     curves.set_values(rows)
     _image(curves)
     built: list[int] = []
-    real = pg.arrayToQPath
-    monkeypatch.setattr(curve_set.pg, "arrayToQPath",
-                        lambda x, *a, **k: (built.append(len(x)), real(x, *a, **k))[1])
+    real = DashTemplate.path  # every dashed path (or piece) is built by its template
+    monkeypatch.setattr(DashTemplate, "path", lambda self, y: (built.append(len(y)), real(self, y))[1])
     for step, (lo, hi, lift) in enumerate(((700, 760, 9.0), (710, 730, 2.0), (100, 130, -4.0),
                                            (1400, 1500, 3.0), (0, 1500, 1.0), (200, 260, 5.0))):
         rows = {key: row.copy() for key, row in rows.items()}
@@ -79,3 +79,22 @@ def test_a_change_in_part_rebuilds_its_pieces_and_draws_the_whole_curves_pixels(
     curves.set_values({"b": rows["b"]})  # the same samples: nothing built
     _image(curves)
     assert built == []
+
+
+def test_a_new_grid_draws_its_own_dashes(qtbot) -> None:  # type: ignore[no-untyped-def]
+    """The dash templates belong to the grid: after a new grid (other times, other dashes) the
+    curves are drawn as a fresh item on that grid draws them, never with the old dashes."""
+    curves = _curves(qtbot)
+    curves.set_values(_rows(0.0))
+    before = _image(curves)
+    for count, pixels in ((COUNT, 700.0), (COUNT - 301, 1400.0)):
+        x = np.linspace(0.0, 300.0, count)
+        rows = {key: row[:count] for key, row in _rows(1.0).items()}
+        curves.set_grid(x, dash_mask(count, 300.0, pixels))
+        curves.set_values(rows)
+        fresh = CurveSet()
+        fresh.set_curves(["a", "b"], [curves.pen("a"), curves.pen("b")])
+        fresh.set_grid(x, dash_mask(count, 300.0, pixels))
+        fresh.set_values(rows)
+        drawn = _image(curves)
+        assert drawn == _image(fresh) and drawn != before

@@ -16,6 +16,8 @@ import numpy as np
 import numpy.typing as npt
 import pyqtgraph as pg
 from PySide6.QtCore import QPointF, QRectF
+from PySide6.QtGui import QPainter
+from PySide6.QtWidgets import QStyleOptionGraphicsItem, QWidget
 
 
 class CachedBoundsScatter(pg.ScatterPlotItem):
@@ -53,6 +55,47 @@ class CachedBoundsScatter(pg.ScatterPlotItem):
     def viewTransformChanged(self) -> None:  # noqa: N802 (pyqtgraph override)
         self._rect = None
         super().viewTransformChanged()
+
+    def paint(self, painter: QPainter, option: QStyleOptionGraphicsItem, widget: QWidget | None = None) -> None:
+        """pyqtgraph's paint of pixel-sized symbols from its atlas, the same pixels with less
+        Python per repaint (the editor paints several of these items on every drag step).
+
+        pyqtgraph culls the points outside the view (``_maskAt(viewRect())``), maps the others
+        through the painter's transform, clipped to +-2**30, and draws them in one
+        ``drawPixmapFragments`` from its symbol atlas; here only the visible points in view
+        are mapped, with the same arithmetic. Anything else (data-sized symbols, no atlas, an
+        export, a composition mode, a new device pixel ratio) is pyqtgraph's own paint.
+        """
+        opts = self.opts
+        view = self.viewRect()
+        if (opts["pxMode"] is not True or not opts["useCache"] or self._exportOpts is not False
+                or opts.get("compositionMode", None) is not None or view is None):
+            super().paint(painter, option, widget)
+            return
+        dpr = self.fragmentAtlas.devicePixelRatio()
+        if widget is not None and widget.devicePixelRatioF() != dpr:
+            super().paint(painter, option, widget)  # it renders the atlas again
+            return
+        data = self.data
+        if not len(data):
+            return
+        at = np.flatnonzero(self._maskAt(view))  # pyqtgraph's culling, as it computes it
+        if not at.size:
+            return
+        t = painter.transform()
+        x, y = data["x"][at], data["y"][at]
+        # transformCoordinates' arithmetic: (scale/rotate terms summed) + translation.
+        px = np.clip(t.m11() * x + t.m21() * y + t.m31(), -2.0**30, 2.0**30)
+        py = np.clip(t.m12() * x + t.m22() * y + t.m32(), -2.0**30, 2.0**30)
+        painter.resetTransform()
+        fragments_array = self._pixmapFragments
+        fragments_array.resize(at.size)
+        fragments = fragments_array.ndarray()
+        fragments[:, 0] = px
+        fragments[:, 1] = py
+        fragments[:, 2:6] = np.frombuffer(data["sourceRect"][at], dtype=int).reshape((-1, 4))
+        fragments[:, 6:10] = [1 / dpr, 1 / dpr, 0.0, 1.0]
+        painter.drawPixmapFragments(*fragments_array.drawargs(), self.fragmentAtlas.pixmap)
 
 
 def move_points(scatter: pg.ScatterPlotItem, x: npt.ArrayLike, y: npt.ArrayLike) -> None:

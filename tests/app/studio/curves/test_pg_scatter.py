@@ -157,3 +157,58 @@ def test_replace_points_styles_the_points_without_a_drawn_style(qtbot) -> None: 
     np.testing.assert_array_equal(scatter.data["sourceRect"], kept)
     with pytest.raises(ValueError):
         replace_points(scatter, [0.0], [0.0], np.array([-1]))
+
+
+def _plot_of(qtbot, scatter: pg.ScatterPlotItem) -> pg.PlotWidget:  # type: ignore[no-untyped-def]
+    plot = pg.PlotWidget()
+    qtbot.addWidget(plot)
+    plot.resize(420, 300)
+    plot.addItem(scatter)
+    plot.show()
+    qtbot.waitExposed(plot)
+    for _ in range(3):
+        QApplication.processEvents()
+    return plot
+
+
+def _painted(plot: pg.PlotWidget, view: tuple[float, float, float, float]):  # type: ignore[no-untyped-def]
+    plot.setRange(xRange=view[:2], yRange=view[2:], padding=0.0)
+    for _ in range(3):
+        QApplication.processEvents()
+    return plot.viewport().grab().toImage()
+
+
+def test_the_cached_scatters_paint_draws_pyqtgraphs_pixels(qtbot) -> None:  # type: ignore[no-untyped-def]
+    """CachedBoundsScatter's own paint (pixel-sized symbols from the atlas) gives exactly the
+    picture of pyqtgraph's: mixed symbols, sizes and brushes, hidden points, points beyond the
+    view, a moved and a restyled point, and data-sized symbols (pyqtgraph's paint itself)."""
+    rng = np.random.default_rng(3)
+    n = 300
+    x, y = rng.uniform(-2.0, 12.0, n), rng.uniform(-3.0, 8.0, n)
+    symbols = np.array(["o", "s", "t", "d", "+"], dtype=object)[rng.integers(0, 5, n)]
+    brushes = [pg.mkBrush(c) for c in ("r", "g", "b")]
+    brush = np.array([brushes[i] for i in rng.integers(0, 3, n)], dtype=object)
+    sizes = rng.integers(5, 16, n).astype(float)
+    visible = rng.random(n) < 0.8
+
+    def made(kind, px_mode=True):  # type: ignore[no-untyped-def]
+        item = kind(x=x, y=y, symbol=symbols, brush=brush, size=sizes, pen=pg.mkPen("w"), pxMode=px_mode)
+        item.setPointsVisible(visible)
+        return item
+
+    ours, theirs = made(CachedBoundsScatter), made(pg.ScatterPlotItem)
+    plots = (_plot_of(qtbot, ours), _plot_of(qtbot, theirs))
+    views = ((0.0, 10.0, 0.0, 5.0), (-5.0, 15.0, -4.0, 9.0), (3.0, 3.5, 1.0, 1.2))
+    for view in views:
+        mine, reference = (_painted(plot, view) for plot in plots)
+        assert mine == reference, view
+    for item in (ours, theirs):
+        move_points(item, x + 0.37, y - 0.21)
+        restyle_points(item, np.array([0, 5], dtype=np.intp), np.array(brushes[:2], dtype=object))
+    for view in views:
+        mine, reference = (_painted(plot, view) for plot in plots)
+        assert mine == reference, view
+    plots = (_plot_of(qtbot, made(CachedBoundsScatter, px_mode=False)),
+             _plot_of(qtbot, made(pg.ScatterPlotItem, px_mode=False)))
+    mine, reference = (_painted(plot, views[0]) for plot in plots)
+    assert mine == reference

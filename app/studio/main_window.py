@@ -176,6 +176,8 @@ class MainWindow(QMainWindow):
 
         self.status_label = QLabel()
         self.statusBar().addPermanentWidget(self.status_label)
+        # Opaque: a new message (every step of G / S / R) repaints the bar, not the window behind it.
+        self.statusBar().setAutoFillBackground(True)
         self._status_timer = QTimer(self)
         self._status_timer.setInterval(500)
         self._status_timer.timeout.connect(self._show_status)

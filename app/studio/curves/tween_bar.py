@@ -49,6 +49,9 @@ class TweenBar(QWidget):
     def __init__(self, editor: CurveEditor, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setObjectName("tween_bar")
+        # Opaque (its own background): a slider step repaints the slider and the amount alone,
+        # not every widget behind them up to the window.
+        self.setAutoFillBackground(True)
         self.editor = editor
         layout = QHBoxLayout(self)
         layout.setContentsMargins(4, 0, 4, 0)
@@ -71,7 +74,12 @@ class TweenBar(QWidget):
         self.slider.setToolTip("Drag (or arrows, Page Up / Down) to preview on the selected keys; release "
                                "(or Return) commits one undo step, Escape cancels")
         self.amount_label = QLabel()
-        self.amount_label.setMinimumWidth(48)
+        # A fixed size, as wide as its widest text: a new amount never asks for a new layout
+        # (a label that may resize lays the window out again and repaints its docks behind it
+        # on every slider step).
+        widest = self.amount_label.fontMetrics().horizontalAdvance(f"{-PERCENT:+d} %")
+        self.amount_label.setFixedSize(max(48, widest + 2 * self.amount_label.margin() + 4),
+                                       self.amount_label.sizeHint().height())
         layout.addWidget(QLabel("Tween"))
         layout.addWidget(self.tool_box)
         layout.addWidget(self.slider, 1)

@@ -344,3 +344,42 @@ def test_a_normalized_drag_snaps_to_normalized_steps(ready) -> None:  # type: ig
     drag(editor.plot.viewport(), start, QPointF(start.x(), start.y() - 33.0))
     shown = (float(_channel(window).values[1]) - centre) / half
     assert shown > (-10.0 - centre) / half and round(shown / 0.05) * 0.05 == pytest.approx(shown)
+
+
+def test_each_g_step_repaints_the_status_bar_not_the_window_behind_it(ready) -> None:  # type: ignore[no-untyped-def]
+    """G shows its offsets in the status bar on every mouse move: the bar repaints, the window
+    behind it does not (the bar paints its own background)."""
+    from PySide6.QtCore import QEvent, QObject
+    from PySide6.QtWidgets import QApplication
+
+    window = ready
+    editor = window.curve_editor
+    editor.set_key_selection({(WAIST, 0), (WAIST, 1), (WAIST, 2)})  # no active key: its row stays
+    _hover(window, 16.0, -8.0)
+    _keys(window, Qt.Key.Key_G)
+    assert editor.transform.active
+    painted: list[QObject] = []
+
+    class Paints(QObject):
+        def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt override)
+            if event.type() == QEvent.Type.Paint:
+                painted.append(watched)
+                if watched is window:
+                    behind.append(event.rect())
+            return False
+
+    behind: list[object] = []  # the window's repainted rects
+    paints = Paints()
+    QApplication.instance().installEventFilter(paints)
+    messages = []
+    try:
+        for step in range(1, 6):
+            _hover(window, 16.0 + step, -8.0 + 0.5 * step)
+            QApplication.processEvents()
+            messages.append(window.statusBar().currentMessage())
+    finally:
+        QApplication.instance().removeEventFilter(paints)
+    _keys(window, Qt.Key.Key_Escape)
+    assert len(set(messages)) == 5 and painted.count(window.statusBar()) >= 5
+    bar = window.statusBar().geometry()
+    assert not [rect for rect in behind if rect.intersects(bar)], "the window repainted behind the bar"

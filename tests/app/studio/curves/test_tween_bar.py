@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from PySide6.QtCore import QPointF, Qt
+from PySide6.QtCore import QEvent, QObject, QPointF, Qt
 from PySide6.QtTest import QTest
 from PySide6.QtWidgets import QApplication, QDialogButtonBox, QSlider, QStyle, QStyleOptionSlider
 
@@ -259,3 +259,48 @@ def test_euler_filter_from_the_menu_unwraps_and_undoes(bar_window, qtbot) -> Non
     assert document.undo_stack.count() == 2
     _undo(window)
     assert document.motion is flipped
+
+
+class _Paints(QObject):
+    """Counts the paint events of every widget (the application's event filter)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.painted: list[QObject] = []
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt override)
+        if event.type() == QEvent.Type.Paint:
+            self.painted.append(watched)
+        return False
+
+
+def test_a_slider_step_repaints_the_bar_not_the_window_behind_it(bar_window) -> None:  # type: ignore[no-untyped-def]
+    """Each slider step shows the new amount and the slider (and the curves, the views):
+    not the window, its docks or the rows behind the bar (its amount keeps its size, so a step
+    does not lay the window out again, and the bar paints its own background)."""
+    window = bar_window
+    bar = window.curve_editor.curve_tools.tween_bar
+    slider = bar.slider
+    start = _handle_centre(slider)
+    mouse_press(slider, start)
+    for dx in (5.0, 12.0):  # the gesture's first steps
+        mouse_move(slider, QPointF(start.x() + dx, start.y()))
+        QApplication.processEvents()
+    paints = _Paints()
+    QApplication.instance().installEventFilter(paints)
+    try:
+        for dx in (30.0, 60.0, -80.0, 8.0, 45.0):  # amounts of one, two and three digits, both signs
+            label_width = bar.amount_label.width()
+            mouse_move(slider, QPointF(start.x() + dx, start.y()))
+            QApplication.processEvents()
+            assert bar.amount_label.width() == label_width
+    finally:
+        QApplication.instance().removeEventFilter(paints)
+    mouse_release(slider, QPointF(start.x() + 45.0, start.y()))
+    assert paints.painted.count(bar.amount_label) == 5 and slider in paints.painted
+    # Behind the bar: nothing on any step (the window's one relayout of a gesture, when some
+    # other view's contents change, repaints it once; a bar that resizes or is see-through
+    # repaints them on every step).
+    behind = [w for w in paints.painted if w in {window.curves_dock, window.curve_editor,
+                                                 window.curve_editor.inspector}]
+    assert not behind and paints.painted.count(window) <= 1, [type(w).__name__ for w in behind]

@@ -34,7 +34,8 @@ class DashTemplate:
     curves' samples are).
     """
 
-    def __init__(self, x: npt.NDArray[np.float64], connect: npt.NDArray[np.bool_] | npt.NDArray[np.int8]) -> None:
+    def __init__(self, x: npt.NDArray[np.float64],
+                 connect: npt.NDArray[np.bool_] | npt.NDArray[np.int8]) -> None:
         n = int(x.size)
         joins = np.asarray(connect).astype(bool)[:n]
         line_to = np.zeros(n, dtype=bool)

@@ -215,9 +215,10 @@ class BezierHandles(QObject):
             packed = PackedCurves.from_channels([channel for _key, channel in group])
             ends = np.array([channel.extrapolation for _key, channel in group], dtype=np.int8)
             flat, cyclic = handle_ends(ends.reshape(-1, 2))
-            points = effective_handles(packed.times, packed.values, packed.offsets, packed.handles, flat, cyclic)
-            for (key, channel), lo, hi in zip(group, packed.offsets[:-1].tolist(), packed.offsets[1:].tolist(),
-                                               strict=True):
+            points = effective_handles(packed.times, packed.values, packed.offsets, packed.handles,
+                                       flat, cyclic)
+            offsets = packed.offsets.tolist()
+            for (key, channel), lo, hi in zip(group, offsets[:-1], offsets[1:], strict=True):
                 memo[key] = (channel, points[lo:hi])
         for key in [key for key in memo if key not in channels]:
             del memo[key]

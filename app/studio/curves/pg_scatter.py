@@ -56,7 +56,8 @@ class CachedBoundsScatter(pg.ScatterPlotItem):
         self._rect = None
         super().viewTransformChanged()
 
-    def paint(self, painter: QPainter, option: QStyleOptionGraphicsItem, widget: QWidget | None = None) -> None:
+    def paint(self, painter: QPainter, option: QStyleOptionGraphicsItem,
+              widget: QWidget | None = None) -> None:
         """pyqtgraph's paint of pixel-sized symbols from its atlas, the same pixels with less
         Python per repaint (the editor paints several of these items on every drag step).
 
@@ -95,7 +96,8 @@ class CachedBoundsScatter(pg.ScatterPlotItem):
         fragments[:, 1] = py
         fragments[:, 2:6] = np.frombuffer(data["sourceRect"][at], dtype=int).reshape((-1, 4))
         fragments[:, 6:10] = [1 / dpr, 1 / dpr, 0.0, 1.0]
-        painter.drawPixmapFragments(*fragments_array.drawargs(), self.fragmentAtlas.pixmap)
+        # (the pointer-and-count overload pyqtgraph calls, which the stubs do not list)
+        painter.drawPixmapFragments(*fragments_array.drawargs(), self.fragmentAtlas.pixmap)  # type: ignore[call-arg]
 
 
 def move_points(scatter: pg.ScatterPlotItem, x: npt.ArrayLike, y: npt.ArrayLike) -> None:

@@ -234,8 +234,9 @@ class SizePlot(QWidget):
             # Every changed part in one evaluation over the grid times they span (pointwise: the
             # same values as each part alone).
             first, last = min(lo for _n, lo, _hi in parts), max(hi for _n, _lo, hi in parts)
-            evaluated = PackedCurves.from_channels([result.shapes[n].curve for n, _lo, _hi in parts]).evaluate(
-                grid[first:last], result.motion.interpolant) if last > first else np.zeros((len(parts), 0))
+            packed = PackedCurves.from_channels([result.shapes[n].curve for n, _lo, _hi in parts])
+            evaluated = (packed.evaluate(grid[first:last], result.motion.interpolant) if last > first
+                         else np.zeros((len(parts), 0)))
             for (name, lo, hi), part in zip(parts, evaluated, strict=True):
                 values = self._values[name].copy()
                 values[lo:hi] = np.maximum(part[lo - first:hi - first], MIN_SIZE)

@@ -10,7 +10,6 @@ from PySide6.QtCore import QRectF
 from PySide6.QtGui import QImage, QPainter
 from PySide6.QtWidgets import QStyleOptionGraphicsItem
 
-from app.studio.curves import curve_set
 from app.studio.curves.curve_set import PIECE_SAMPLES, CurveSet, dash_mask
 from app.studio.curves.dashed_paths import DashTemplate
 

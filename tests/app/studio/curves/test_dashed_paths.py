@@ -23,8 +23,9 @@ def test_a_templates_path_is_pyqtgraphs_element_for_element(qtbot, joins: str) -
     rng = np.random.default_rng(7)
     for n in (0, 1, 2, 3, 5, 17, 200, 1401):
         x = np.sort(rng.random(n)) * 300.0
-        connect = {"random": rng.random(n) < 0.5, "all": np.ones(n, dtype=bool), "none": np.zeros(n, dtype=bool),
-                   "dashes": dash_mask(n, 300.0, 900.0), "alternate": np.arange(n) % 2 == 0}[joins]
+        connect = {"random": rng.random(n) < 0.5, "all": np.ones(n, dtype=bool),
+                   "none": np.zeros(n, dtype=bool), "dashes": dash_mask(n, 300.0, 900.0),
+                   "alternate": np.arange(n) % 2 == 0}[joins]
         template = DashTemplate(x, connect)
         for _ in range(2):  # a template serves every curve on its grid
             y = rng.normal(size=n) * 40.0

@@ -148,7 +148,8 @@ def test_parts_of_several_objects_sizes_drawn_as_each_objects_own_samples(window
     times = np.linspace(lo, hi, 60)
     names = ["chest", "upper_arm_l", "forearm_l"]
     for j, (name, axis) in enumerate((("chest", "x"), ("upper_arm_l", "z"), ("forearm_l", "z"))):
-        motion = motion.with_channel(name, axis, Channel.make(times, (10.0 + 5 * j) * np.sin(times / (2.0 + j))))
+        values = (10.0 + 5 * j) * np.sin(times / (2.0 + j))
+        motion = motion.with_channel(name, axis, Channel.make(times, values))
     document.replace(motion.with_settings(motion.settings.updated(shape_rate=0.01)), None, "many keys")
     document.set_selection(names)
     QApplication.processEvents()
@@ -156,7 +157,8 @@ def test_parts_of_several_objects_sizes_drawn_as_each_objects_own_samples(window
     document.begin_gesture()
     for step in (1.0, 2.0, 3.0):
         moved = document.motion
-        for index, key in zip((12, 30, 47), (("chest", "x"), ("upper_arm_l", "z"), ("forearm_l", "z")), strict=True):
+        edited = (("chest", "x"), ("upper_arm_l", "z"), ("forearm_l", "z"))
+        for index, key in zip((12, 30, 47), edited, strict=True):
             channel = moved.rotations[key]
             moved = moved.with_channel(*key, channel.with_key(index, float(times[index]),
                                                               float(channel.values[index] + step)))

@@ -17,7 +17,7 @@ from typing import TypeVar
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QPointF, QRectF
-from PySide6.QtGui import QFontMetricsF, QPainter, QPainterPath, QPen, QPolygonF
+from PySide6.QtGui import QFontMetricsF, QPainter, QPainterPath, QPen, QPolygonF, QStaticText
 from PySide6.QtWidgets import QStyleOptionGraphicsItem, QWidget
 
 from app.studio.curves.dashed_paths import DashTemplate
@@ -67,6 +67,8 @@ class CurveSet(pg.GraphicsObject):
         super().__init__()
         self.on_change: Callable[[], None] | None = None
         self._labels: dict[Hashable, tuple[float, float, str]] = {}
+        # Each name's layout per font: (text, advance, height, ascent), see _paint_labels.
+        self._texts: dict[tuple[str, str], tuple[QStaticText, float, float, float]] = {}
         self._keys: list[Hashable] = []
         self._hidden: set[Hashable] = set()  # kept but not drawn (see set_hidden)
         self._pens: dict[Hashable, QPen] = {}
@@ -286,7 +288,9 @@ class CurveSet(pg.GraphicsObject):
         to_device = painter.transform()
         painter.save()
         painter.resetTransform()
-        metrics = QFontMetricsF(painter.font())
+        font = painter.font()
+        font_key = font.key()
+        metrics: QFontMetricsF | None = None
         ax, ay = self.LABEL_ANCHOR
         for key in self._keys:
             label = self._labels.get(key)
@@ -294,9 +298,19 @@ class CurveSet(pg.GraphicsObject):
                 continue
             x, y, text = label
             at = to_device.map(QPointF(x, y))
-            width, height = metrics.horizontalAdvance(text), metrics.height()
+            # Laid out once per name and font (the names are drawn on every repaint of a drag):
+            # the text, its advance, height and ascent, then drawn by copying its layout.
+            laid = self._texts.get((text, font_key))
+            if laid is None:
+                metrics = metrics or QFontMetricsF(font)
+                static = QStaticText(text)
+                static.prepare(font=font)
+                laid = (static, metrics.horizontalAdvance(text), metrics.height(), metrics.ascent())
+                self._texts[(text, font_key)] = laid
+            static, width, height, ascent = laid
             painter.setPen(self._pens[key].color())
-            painter.drawText(QPointF(at.x() - ax * width, at.y() - ay * height + metrics.ascent()), text)
+            baseline = at.y() - ay * height + ascent  # where drawText would put it
+            painter.drawStaticText(QPointF(at.x() - ax * width, baseline - ascent), static)  # its top-left
         painter.restore()
 
 

@@ -97,3 +97,45 @@ def test_a_new_grid_draws_its_own_dashes(qtbot) -> None:  # type: ignore[no-unty
         fresh.set_values(rows)
         drawn = _image(curves)
         assert drawn == _image(fresh) and drawn != before
+
+
+def _names_drawn_as_text(curves: CurveSet) -> QImage:
+    """The curves' names as drawText draws them at the item's anchor (the reference)."""
+    from PySide6.QtCore import QPointF
+    from PySide6.QtGui import QFontMetricsF
+
+    image = QImage(700, 300, QImage.Format.Format_ARGB32_Premultiplied)
+    image.fill(0)
+    painter = QPainter(image)
+    painter.setWindow(QRectF(0.0, -60.0, 300.0, 120.0).toRect())
+    to_device = painter.transform()
+    painter.resetTransform()
+    metrics = QFontMetricsF(painter.font())
+    ax, ay = CurveSet.LABEL_ANCHOR
+    for key in curves.keys():
+        label = curves.label(key)
+        if label is None:
+            continue
+        x, y, text = label
+        at = to_device.map(QPointF(x, y))
+        painter.setPen(curves.pen(key).color())
+        painter.drawText(QPointF(at.x() - ax * metrics.horizontalAdvance(text),
+                                 at.y() - ay * metrics.height() + metrics.ascent()), text)
+    painter.end()
+    return image
+
+
+def test_the_names_are_drawn_as_text_and_follow_new_names(qtbot) -> None:  # type: ignore[no-untyped-def]
+    """The curves' names (laid out once per name and font, then copied) are the pixels drawText
+    gives at their anchor, and a new name or place is drawn as itself, not as the old one."""
+    curves = CurveSet()
+    curves.set_curves(["a", "b"], [pg.mkPen((230, 80, 70)), pg.mkPen((80, 140, 255))])
+    curves.set_grid(np.linspace(0.0, 300.0, 10))  # no curve values: the names alone are drawn
+    for labels in ({"a": (20.3, 10.7, "waist.x"), "b": (150.0, -20.2, "chest.z")},
+                   {"a": (20.3, 10.7, "waist.y"), "b": (151.5, -25.0, "chest.z")},
+                   {"a": (200.0, 40.0, "waist.x"), "b": (10.0, 0.0, "a much longer name.x")}):
+        curves.set_labels(labels)
+        drawn = _image(curves)
+        blank = QImage(drawn.size(), drawn.format())
+        blank.fill(0)
+        assert drawn == _names_drawn_as_text(curves) and drawn != blank

@@ -70,7 +70,8 @@ class CachedBoundsScatter(pg.ScatterPlotItem):
         opts = self.opts
         view = self.viewRect()
         if (opts["pxMode"] is not True or not opts["useCache"] or self._exportOpts is not False
-                or opts.get("compositionMode", None) is not None or view is None):
+                or opts.get("compositionMode", None) is not None or view is None
+                or getattr(self, "_pixmapFragments", None) is None):  # a pyqtgraph without them
             super().paint(painter, option, widget)
             return
         dpr = self.fragmentAtlas.devicePixelRatio()

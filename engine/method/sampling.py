@@ -955,8 +955,11 @@ def spliced_plan(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo, chang
         baselines = slice(baselines.start, baselines.start + len(base_channels))
         count = baselines.stop
         touched.update(range(baselines.start, baselines.stop))
-    # The earlier plan's values at its frames, with the curves that differ from it here.
-    inherited = {key: (values, before | touched) for key, (values, before) in plan.inherited.items()}
+    # The earlier plan's values at its frames, with the curves that differ from it here. A
+    # curve past ``count`` was an earlier plan's extra baseline (an edited channel back on the
+    # layer): this plan has no such curve.
+    inherited = {key: (values, frozenset(c for c in before | touched if c < count))
+                 for key, (values, before) in plan.inherited.items()}
     inherited.update((key, (values, frozenset(touched))) for key, values in memo.frames_known())
     while len(inherited) > _FRAMES_KEPT:
         del inherited[next(iter(inherited))]

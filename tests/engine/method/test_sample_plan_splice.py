@@ -201,3 +201,25 @@ def test_a_key_drag_on_the_capture_splices_its_plans(cmu_bvh: Path) -> None:
         want = sample(emphasize(edited), [990.0])
         for name in ("original", "emphasised", "size", "translation"):
             np.testing.assert_array_equal(getattr(got, name), getattr(want, name), err_msg=name)
+
+
+def test_frames_sampled_while_a_channel_was_edited_read_after_it_comes_back() -> None:
+    # An edit moves a channel off the capture layer (one more baseline curve) and its undo moves
+    # it back: a frame inherited through the longer plan must not name its extra curve in the
+    # shorter plan (an IndexError after a key drag's undo on cesium-man.glb).
+    motion = captured_motion(random_motion(11))
+    key = ("arm", "x")
+    channel = motion.rotations[key]
+    moved = motion.with_channel(*key, channel.with_key(1, float(channel.times[1]), 33.0))
+    again = moved.with_channel(*key, moved.rotations[key].with_key(1, float(channel.times[1]), 34.0))
+    result = emphasize(motion)
+    sample(result, [3.0])  # known to the plan without the edit, then inherited along the steps
+    for edited in (moved, again, motion, moved, motion):
+        result = emphasize_after(edited, result)
+        full = emphasize(edited)
+        # A frame of every step's own; the inherited one only once the channel is back.
+        for frame in (5.5, 3.0) if edited is motion else (5.5,):
+            got, want = sample(result, [frame]), sample(full, [frame])
+            for name in ("original", "emphasised", "size", "translation"):
+                assert getattr(got, name).tobytes() == getattr(want, name).tobytes(), (name, frame)
+        assert_same_plan(result.sample_plan(), fresh_plan(result))

@@ -51,6 +51,7 @@ import numpy.typing as npt
 from app.render.camera import Camera
 from app.render.character import Character, detail_for, joint_matrices, skinned_points
 from app.render.gl_blit import raw_blitter, raw_flusher
+from app.render.half_cache import HalfCache
 from app.render.shaders import load_program
 from app.render.text import text_image
 from engine.model.skeleton import Pose, Skeleton, forward_kinematics
@@ -481,6 +482,8 @@ class FigureRenderer:
         _set(self._blit, "image", 0)
         self._raw_blit = raw_blitter()
         self._raw_flush = raw_flusher()
+        #: The in-place frame's left (unemphasised) half, kept while it does not change (the character only).
+        self._half_cache = HalfCache(ctx, self._raw_blit) if self._raw_blit is not None else None
 
     # -- scene -------------------------------------------------------------------------
 
@@ -492,6 +495,8 @@ class FigureRenderer:
         """
         self.skeleton = skeleton
         self._release_onion()  # its boxes were the old skeleton's
+        if self._half_cache is not None:
+            self._half_cache.forget()
         self.geometry = box_geometry(skeleton, self.style)
         for vao in self._box_vaos:
             vao.release()
@@ -593,6 +598,8 @@ class FigureRenderer:
         tex.write(data, viewport=(0, row, _JOINT_TEXELS * matrices.shape[0], 1))
 
     def _release_character(self) -> None:
+        if self._half_cache is not None:
+            self._half_cache.forget()
         for part in self._mesh_parts:
             for vao in {id(v): v for v in [*part.vaos, *part.shadow_vaos]}.values():
                 vao.release()
@@ -877,8 +884,12 @@ class FigureRenderer:
         if row.in_place:
             if not row.overlay:
                 fbo.use()
-                self._use_rect(fbo, rects[0])
-                self._draw_figures([0], False)
+                key = self._left_half_key(row)
+                if self._half_cache is None or not self._half_cache.place(fbo, rects[0], key):
+                    self._use_rect(fbo, rects[0])
+                    self._draw_figures([0], False)
+                    if self._half_cache is not None:
+                        self._half_cache.drawn(fbo, rects[0], key)
             # moderngl's stub types scissor as a box only; None (documented) means the whole framebuffer.
             fbo.scissor = None  # type: ignore[assignment]
         else:
@@ -894,6 +905,17 @@ class FigureRenderer:
             m = self.label_margin(height)
             self._blend_label(fbo, tex, m, height - m - lh, lw, lh, width, height)
         fbo.viewport = (0, 0, width, height)
+
+    def _left_half_key(self, row: StartedRow) -> tuple[object, ...] | None:
+        """Everything the in-place frame's left half (floor, shadow and unemphasised character,
+        not the label) is drawn from, for :class:`app.render.half_cache.HalfCache`; None where
+        it is not kept (the boxes: drawing them costs less than the copy)."""
+        left = self._joint_matrices[0]
+        if not self.mesh_drawn or left is None:
+            return None
+        return (row.fbo.glo, row.width, row.height, row.rects[0], row.view_projection.tobytes(), self.floor,
+                self.grid_spacing, self.grid_radius, self._grid_center_xz, self._shadow_cull, self._detail,
+                id(self.character), np.ascontiguousarray(left).tobytes())
 
     @staticmethod
     def _use_rect(fbo: moderngl.Framebuffer, rect: tuple[int, int, int, int]) -> None:
@@ -1266,6 +1288,8 @@ class FigureRenderer:
         self._labels.clear()
         self._release_onion()
         self._release_character()
+        if self._half_cache is not None:
+            self._half_cache.release()
         self._white.release()
         for program in self._mesh_programs:
             program.release()

@@ -484,6 +484,9 @@ class FigureRenderer:
         self._raw_flush = raw_flusher()
         #: The in-place frame's left (unemphasised) half, kept while it does not change (the character only).
         self._half_cache = HalfCache(ctx, self._raw_blit) if self._raw_blit is not None else None
+        #: Put that half back instead of drawing it again (:mod:`app.render.half_cache`): the studio's
+        #: viewport turns it on; off, every frame is drawn in full (what a frame costs: bench_render).
+        self.keep_left_half = False
 
     # -- scene -------------------------------------------------------------------------
 
@@ -884,12 +887,13 @@ class FigureRenderer:
         if row.in_place:
             if not row.overlay:
                 fbo.use()
-                key = self._left_half_key(row)
-                if self._half_cache is None or not self._half_cache.place(fbo, rects[0], key):
+                cache = self._half_cache if self.keep_left_half else None
+                key = self._left_half_key(row) if cache is not None else None
+                if cache is None or not cache.place(fbo, rects[0], key):
                     self._use_rect(fbo, rects[0])
                     self._draw_figures([0], False)
-                    if self._half_cache is not None:
-                        self._half_cache.drawn(fbo, rects[0], key)
+                    if cache is not None:
+                        cache.drawn(fbo, rects[0], key)
             # moderngl's stub types scissor as a box only; None (documented) means the whole framebuffer.
             fbo.scissor = None  # type: ignore[assignment]
         else:

@@ -3,8 +3,9 @@
 An edit that changes only the emphasis (a rate slider step, a key drag away from the shown
 frame) leaves the left half of the studio's frame as it was: the same pose, camera, floor and
 copy of the character. Drawing a skinned character costs a CPU rasteriser the skinning of every
-vertex and the rasterising of its shadow and mesh (about 2.5 ms of the 16 ms budget for
-CesiumMan on llvmpipe), where copying the finished half back costs about 0.5 ms. So
+vertex and the rasterising of its shadow and mesh (for CesiumMan in the studio under Xvfb and
+llvmpipe, about 2.5 ms of CPU time of a 16 ms a_rate slider step, measured by thread), where
+copying the finished half back costs about 0.5 ms. So
 :class:`HalfCache` keeps a copy of that half in a framebuffer of its own once the same half
 has been drawn twice in a row (so playback and camera moves, where it changes every frame,
 never pay for the copy), and puts it back instead of drawing it while the half's key stays
@@ -12,7 +13,9 @@ the same. The copies are plain rectangle copies of 8-bit colour (``glBlitFramebu
 the pixels are the ones drawing would give.
 
 Only the character's half is kept (the renderer asks only then): the boxes cost less to
-draw than the copy.
+draw than the copy. Only the studio's viewport turns it on
+(:attr:`app.render.figure_renderer.FigureRenderer.keep_left_half`): stills, videos and the
+frame benchmarks draw every frame in full.
 """
 
 from __future__ import annotations

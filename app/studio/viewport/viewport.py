@@ -496,6 +496,7 @@ class Viewport(QWidget):
         try:
             self.ctx = attach_moderngl()
             self.renderer = FigureRenderer(self.ctx)
+            self.renderer.keep_left_half = True  # an edit of the emphasis only does not redraw the original
         except Exception as exc:  # GL drivers fail in many ways; show it instead of crashing
             self.error = f"OpenGL is not available for the viewport: {exc}"
             self.ctx = None

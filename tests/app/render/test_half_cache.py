@@ -60,6 +60,7 @@ def _tube(tmp_path: Path) -> tuple[Motion, Character]:
 
 def _renderer(ctx: moderngl.Context, motion: Motion, character: Character | None) -> FigureRenderer:
     renderer = FigureRenderer(ctx, samples=0)
+    renderer.keep_left_half = True  # as the studio's viewport
     renderer.set_skeleton(motion.skeleton)
     renderer.set_character(character)
     return renderer
@@ -156,6 +157,23 @@ def test_a_new_character_or_the_boxes_are_drawn_not_the_kept_half(gl_context, tm
         renderer.set_character(other)
         window.draw(renderer, a, 6.0, camera)
         assert _hits(renderer) == 1
+    finally:
+        window.release()
+        renderer.release()
+
+
+def test_off_by_default_every_frame_is_drawn_in_full(gl_context, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """A renderer that is not the studio's (exports, the frame benchmarks) draws every frame."""
+    motion, character = _tube(tmp_path)
+    a = emphasize(motion)
+    renderer, window = FigureRenderer(gl_context, samples=0), _Window(gl_context)
+    try:
+        renderer.set_skeleton(motion.skeleton)
+        renderer.set_character(character)
+        camera = Camera.framing(renderer.bounds_points(*poses_at(a, [6.0])), aspect=HALF / HEIGHT)
+        frames = [window.draw(renderer, a, 6.0, camera) for _ in range(4)]
+        assert _hits(renderer) == 0
+        assert all(np.array_equal(f, frames[0]) for f in frames)
     finally:
         window.release()
         renderer.release()

@@ -48,9 +48,10 @@ import numpy.typing as npt
 from engine.capture.euler import continuous_euler_many
 from engine.edits.channel_batch import with_rotations
 from engine.edits.keys import EditResult
+from engine.edits.local_removal import Samples, removal_errors
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
-from engine.model.curves import Channel, Interpolant, PackedCurves, piece_coefficients
+from engine.model.curves import Channel, Interpolant, PackedCurves, effective_modes, piece_coefficients
 from engine.model.extrapolation import NO_EXTRAPOLATION
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
@@ -504,6 +505,19 @@ class _Packed:
             for c, q in enumerate(samples):
                 self.sampled[c, np.searchsorted(self.grid, q)] = True
         self.target = PackedCurves.from_channels(channels).evaluate(self.grid, self.interpolant)
+        # Each channel's own samples, flat (for the local removal errors, engine.edits.local_removal).
+        sizes = np.array([q.size for q in samples], dtype=np.intp)
+        starts = np.zeros(count + 1, dtype=np.intp)
+        np.cumsum(sizes, out=starts[1:])
+        cols = [np.searchsorted(self.grid, q) for q in samples]
+        at = np.concatenate([starts[c] + np.searchsorted(q, c_.times) for c, (q, c_) in
+                             enumerate(zip(samples, channels, strict=True))])
+        self.samples = Samples(
+            self.times, self.values,
+            None if self.modes is None else effective_modes(self.modes, self.interpolant),
+            self.interpolant == "linear", np.concatenate(samples),
+            np.concatenate([self.target[c, col] for c, col in enumerate(cols)]),
+            at, starts[1:][self.channel_of])
         # The kept keys' links (each channel's ends linked to themselves), every key's effective
         # interpolation code (None: the motion's, everywhere) and each channel's last sample + 1.
         self.before = np.arange(-1, self.times.size - 1)
@@ -675,11 +689,7 @@ class _Packed:
                    keep: npt.NDArray[np.bool_]) -> tuple[FloatArray, FloatArray]:
         """:meth:`_whole_pieces` of the removals ``kk`` (their :meth:`_around` ``rows``) of the
         batch ``k`` (all of which leave the trial; the caller's ``keep`` the kept keys)."""
-        trial = keep.copy()
-        trial[k] = False
-        owner = self.channel_of[kk]
-        hi = np.where(rows[:, 4] == rows[:, 3], self.ends[owner], self.columns[rows[:, 4]])
-        return self._whole_pieces(trial, kk, owner, self.columns[rows[:, 1]], hi, tolerance)
+        return removal_errors(self.samples, kk, rows, tolerance)
 
     @staticmethod
     def _around(k: IntArray, before: IntArray, after: IntArray) -> IntArray:

@@ -40,7 +40,9 @@ last change was checked against the original curve.
 from __future__ import annotations
 
 import math
+from collections import defaultdict
 from collections.abc import Callable, Iterable
+from itertools import chain, repeat
 
 import numpy as np
 import numpy.typing as npt
@@ -73,6 +75,17 @@ def _chosen(selected: Iterable[KeyRef]) -> dict[ChannelKey, list[int]]:
     if not chosen:
         raise EditError("no keys selected")
     return chosen
+
+
+def _grouped(selected: Iterable[KeyRef]) -> dict[ChannelKey, list[int]]:
+    """:func:`engine.edits.selection.by_channel` (the same dict: channels sorted, each one's
+    indices sorted ints), grouped without a Python call per reference."""
+    groups: defaultdict[ChannelKey, list[int]] = defaultdict(list)
+    for key, index in selected:
+        groups[key].append(index)
+    if not groups:
+        raise EditError("no keys selected")
+    return {key: sorted(map(int, groups[key])) for key in sorted(groups)}
 
 
 def sample_times(channel: Channel) -> FloatArray:
@@ -352,8 +365,10 @@ class FilterPlan:
 
     def __init__(self, motion: Motion, selected: Iterable[KeyRef]) -> None:
         self.motion = motion
-        self.chosen = _chosen(selected)
-        self.selection: frozenset[KeyRef] = frozenset((k, i) for k, ids in self.chosen.items() for i in ids)
+        self.chosen = _grouped(selected)
+        # The references as by_channel normalises them (int indices), built at C speed.
+        self.selection: frozenset[KeyRef] = frozenset(chain.from_iterable(
+            zip(repeat(k), ids) for k, ids in self.chosen.items()))
         self._sampled: list[tuple[ChannelKey, Channel, IntArray, FloatArray, FloatArray]] | None = None
         self._packed: _Packed | None = None
 
@@ -463,9 +478,31 @@ def _offsets(channel_of: IntArray, count: int) -> IntArray:
     return offsets
 
 
-#: Trial neighbourhoods remembered per key for decimate's and clean's removal errors.
-MEMO_SLOTS = 8
-_BIAS = 1 << 20
+def _around(k: IntArray, before: IntArray, after: IntArray) -> IntArray:
+    """Each removal's six trial keys (flat indices, ``(6, k.size)``, a column each): the three
+    kept keys before key ``k`` and the three after (``before`` and ``after``: the kept keys'
+    links, each end linked to itself, so a missing neighbour repeats the channel's end; after a
+    channel's last key, its new last, the key before). What a removal's error depends on."""
+    rows = np.empty((6, k.size), dtype=np.intp)
+    a = np.take(before, k, out=rows[2])
+    b = np.take(before, a, out=rows[1])
+    np.take(before, b, out=rows[0])
+    x = np.take(after, k, out=rows[3])
+    last_key = x == k  # (clean) the channel's last key: ``a`` is the trial's last
+    if last_key.any():
+        x[last_key] = a[last_key]
+        y = np.take(after, x, out=rows[4])
+        y[last_key] = a[last_key]
+        z = np.take(after, y, out=rows[5])
+        z[last_key] = a[last_key]
+    else:
+        y = np.take(after, x, out=rows[4])
+        np.take(after, y, out=rows[5])
+    return rows
+
+
+#: Decimate/clean results a plan keeps (by filter and tolerance), the oldest dropped first.
+RESULTS_KEPT = 64
 
 
 class _Packed:
@@ -512,7 +549,7 @@ class _Packed:
         cols = [np.searchsorted(self.grid, q) for q in samples]
         at = np.concatenate([starts[c] + np.searchsorted(q, c_.times) for c, (q, c_) in
                              enumerate(zip(samples, channels, strict=True))])
-        self.samples = Samples(
+        self.samples = Samples.make(
             self.times, self.values,
             None if self.modes is None else effective_modes(self.modes, self.interpolant),
             self.interpolant == "linear", np.concatenate(samples),
@@ -525,15 +562,8 @@ class _Packed:
         self.after = np.arange(1, self.times.size + 1)
         self.after[self.offsets[1:] - 1] = self.offsets[1:] - 1
         self.ends = self.columns[self.offsets[1:] - 1] + 1
-        # Removal errors by key and trial neighbourhood (see _removable); no row matches -1.
-        # (Rows as two words of 21-bit distances: with 2**20 keys or more, never matched: -1.)
-        self._memo_low = np.full((self.times.size, MEMO_SLOTS), -1, dtype=np.int64)
-        self._memo_high = np.full((self.times.size, MEMO_SLOTS), -1, dtype=np.int64)
-        self._memo_on = self.times.size < _BIAS
-        self.remembered = False  # whether a step ran (and its errors are remembered)
-        self._memo_own = np.zeros((self.times.size, MEMO_SLOTS))
-        self._memo_full = np.zeros((self.times.size, MEMO_SLOTS))
-        self._memo_next = np.zeros(self.times.size, dtype=np.intp)
+        # Keep masks of the steps run (see _removed_locally), by (flat_only, tolerance).
+        self.results: dict[tuple[bool, float], npt.NDArray[np.bool_]] = {}
 
     def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray, query: FloatArray) -> FloatArray:
         """Channels ``rows``' curves with only their ``keep`` keys at ``query`` (as
@@ -552,80 +582,50 @@ class _Packed:
     def _removed_locally(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
         """:meth:`removed_in_batches` when every channel is ``local``: the same batches and
         decisions, the kept keys as a doubly linked list (each end linked to itself) so that a
-        removal's neighbours are a few gathers (:meth:`_around`), and each removal decided by
-        :meth:`_removable` (its errors remembered by neighbourhood for the plan's next steps)."""
-        n = self.times.size
-        keep = np.ones(n, dtype=bool)
+        removal's six neighbours are a few gathers, and each batch's removal errors from those
+        neighbours alone (:func:`engine.edits.local_removal.removal_errors`). The result is
+        kept per filter and tolerance (:data:`RESULTS_KEPT`; a read-only mask): a tolerance
+        previewed again is not searched again (the plan's motion and selection never change)."""
+        tolerance = float(tolerance)
+        cached = self.results.get((flat_only, tolerance))
+        if cached is not None:
+            return cached
+        keep = np.ones(self.times.size, dtype=bool)
         removable = self.selectable.copy()
         if not flat_only:
             removable[self.offsets[1:] - 1] = False
         before, after = self.before.copy(), self.after.copy()
-        v, first = self.values, self.offsets[:-1]
-        while True:
+        v, first, owner, samples = self.values, self.offsets[:-1], self.channel_of, self.samples
+        removed = True
+        while removed:
             removed = False
             for offset in range(4):
                 done = np.cumsum(keep)
-                rank = done - done[first][self.channel_of]
-                k = np.flatnonzero(removable & ((rank & 3) == offset))
+                rank = done - done[first][owner]
+                rank &= 3
+                k = np.flatnonzero(removable & (rank == offset))
                 if flat_only and k.size:
                     here = v[k]
-                    flat = (np.abs(here - v[before[k]]) <= tolerance) & \
-                        (np.abs(here - v[after[k]]) <= tolerance)
+                    flat = np.abs(here - v[before[k]]) <= tolerance
+                    flat &= np.abs(here - v[after[k]]) <= tolerance
                     k = k[flat]
                 if k.size == 0:
                     continue
-                ok = self._removable(k, self._around(k, before, after), tolerance, keep)
                 removable[k] = False  # gone, or needed once: it stays (no second try)
-                if not ok.any():
+                ok = removal_errors(samples, k, _around(k, before, after), tolerance) <= tolerance
+                gone = k[ok]
+                if gone.size == 0:
                     continue
                 removed = True
-                gone = k[ok]
                 keep[gone] = False
                 prev, nxt = before[gone], after[gone]
                 after[prev] = np.where(nxt == gone, prev, nxt)  # a channel's last key: prev is last now
                 before[nxt] = prev
-            if not removed:
-                self.remembered = True
-                return keep
-
-    def _removable(self, k: IntArray, rows: IntArray, tolerance: float,
-                   keep: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
-        """Whether each removal of a batch (``k``, its :meth:`_around` ``rows``) keeps its curve
-        within ``tolerance`` of the original: from :meth:`_whole_pieces`, remembered per key and trial
-        neighbourhood (its row; :data:`MEMO_SLOTS` per key, the oldest replaced), which is all
-        an error depends on, so a later preview step of the plan (another tolerance) reuses
-        them: at the first frame over the tolerance it fails, else on the window's largest
-        error (evaluated when it was not yet)."""
-        # A row as two words: the six neighbours' signed distances from ``k``, 21 bits each.
-        offsets = rows - k[:, None].astype(np.int64) + _BIAS
-        low = (offsets[:, 0] << 42) | (offsets[:, 1] << 21) | offsets[:, 2]
-        high = (offsets[:, 3] << 42) | (offsets[:, 4] << 21) | offsets[:, 5]
-        if not self.remembered:  # the plan's first step: nothing to look up (a key is tried once a step)
-            own, full = self._evaluated(k, k, rows, tolerance, keep)
-            self._memo_low[k, 0], self._memo_high[k, 0] = low, high
-            self._memo_own[k, 0], self._memo_full[k, 0] = own, full
-            self._memo_next[k] = 1
-            first: npt.NDArray[np.bool_] = (own <= tolerance) & (full <= tolerance)
-            return first
-        match = (self._memo_low[k] == low[:, None]) & (self._memo_high[k] == high[:, None]) & self._memo_on
-        slot = np.argmax(match, axis=1)
-        hit = match[np.arange(k.size), slot]
-        own = np.where(hit, self._memo_own[k, slot], np.inf)
-        full = np.where(hit, self._memo_full[k, slot], np.nan)
-        need = np.flatnonzero(~hit | (np.isnan(full) & (own <= tolerance)))
-        if need.size:
-            kk = k[need]
-            new_own, new_full = self._evaluated(k, kk, rows[need], tolerance, keep)
-            fresh = ~hit[need]
-            at = np.where(fresh, self._memo_next[kk], slot[need])
-            self._memo_next[kk[fresh]] = (self._memo_next[kk[fresh]] + 1) % MEMO_SLOTS
-            self._memo_low[kk, at] = low[need]
-            self._memo_high[kk, at] = high[need]
-            self._memo_own[kk, at] = new_own
-            self._memo_full[kk, at] = new_full
-            own[need], full[need] = new_own, new_full
-        ok: npt.NDArray[np.bool_] = (own <= tolerance) & (full <= tolerance)
-        return ok
+        keep.setflags(write=False)
+        if len(self.results) >= RESULTS_KEPT:
+            del self.results[next(iter(self.results))]
+        self.results[(flat_only, tolerance)] = keep
+        return keep
 
     def _whole_pieces(self, trial: npt.NDArray[np.bool_], tried: IntArray, owner: IntArray, lo: IntArray,
                       hi: IntArray, tolerance: float) -> tuple[FloatArray, FloatArray]:
@@ -684,36 +684,6 @@ class _Packed:
         value = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
         err: FloatArray = np.abs(value - self.target.reshape(-1)[flat])
         return err
-
-    def _evaluated(self, k: IntArray, kk: IntArray, rows: IntArray, tolerance: float,
-                   keep: npt.NDArray[np.bool_]) -> tuple[FloatArray, FloatArray]:
-        """:meth:`_whole_pieces` of the removals ``kk`` (their :meth:`_around` ``rows``) of the
-        batch ``k`` (all of which leave the trial; the caller's ``keep`` the kept keys)."""
-        return removal_errors(self.samples, kk, rows, tolerance)
-
-    @staticmethod
-    def _around(k: IntArray, before: IntArray, after: IntArray) -> IntArray:
-        """Each removal's six trial keys (flat indices, a row each): the three kept keys before
-        key ``k`` and the three after (``before`` and ``after``: the kept keys' links, each end
-        linked to itself, so a missing neighbour repeats the channel's end; after a channel's
-        last key, its new last, the key before). What a removal's error depends on, with ``k``."""
-        rows = np.empty((k.size, 6), dtype=np.intp)
-        a = before[k]
-        b = before[a]
-        rows[:, 0] = before[b]
-        rows[:, 1] = b
-        rows[:, 2] = a
-        x = after[k]
-        last_key = x == k  # (clean) the channel's last key: ``a`` is the trial's last
-        x[last_key] = a[last_key]
-        y = after[x]
-        y[last_key] = a[last_key]
-        z = after[y]
-        z[last_key] = a[last_key]
-        rows[:, 3] = x
-        rows[:, 4] = y
-        rows[:, 5] = z
-        return rows
 
     def removed_in_batches(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
         """The keep mask (flat) after removing the selected keys bottom-up while every curve stays

@@ -23,7 +23,7 @@ import numpy.typing as npt
 from engine.model.curves import CONSTANT, LINEAR, PCHIP, _end_slopes, _harmonic_slopes
 from engine.types import FloatArray, IntArray
 
-#: Samples per evaluated block (a piece's samples in blocks of this many, the last one clamped).
+#: Samples per evaluated block (a piece's samples in blocks of this many, the last one ending at its end).
 CHUNK = 8
 _LANES = np.arange(CHUNK)
 
@@ -35,8 +35,9 @@ class Samples:
     ``times``, ``values``: every key (channels concatenated); ``modes``: each key's effective
     interval code (``PCHIP``, ``LINEAR``, ``CONSTANT``; None: every interval the
     interpolant's); ``linear``: the interpolant is linear (with ``modes`` None: straight
-    pieces); ``query``, ``target``: each channel's sample times and the original curve there,
-    concatenated by channel; ``at``: each key's sample (index into ``query``); ``end``: per
+    pieces); ``query_blocks``, ``target_blocks``: each channel's sample times and the original
+    curve there, concatenated by channel, as rows of CHUNK consecutive samples (:meth:`make`);
+    ``at``: each key's sample (row of those); ``end``: per
     key, one past its channel's last sample.
     """
 
@@ -44,76 +45,90 @@ class Samples:
     values: FloatArray
     modes: npt.NDArray[np.int8] | None
     linear: bool
-    query: FloatArray
-    target: FloatArray
+    query_blocks: FloatArray
+    target_blocks: FloatArray
     at: IntArray
     end: IntArray
 
+    @staticmethod
+    def make(times: FloatArray, values: FloatArray, modes: npt.NDArray[np.int8] | None, linear: bool,
+             query: FloatArray, target: FloatArray, at: IntArray, end: IntArray) -> Samples:
+        """The record from flat ``query`` and ``target`` (each channel's sample times and the
+        original curve there), held as rows of CHUNK consecutive samples (views)."""
+        return Samples(times, values, modes, linear, _blocks(query), _blocks(target), at, end)
+
+
+def _blocks(values: FloatArray) -> FloatArray:
+    """Row ``i``: ``values[i: i + CHUNK]`` (a read-only view; zeros past the end)."""
+    padded = np.concatenate([values, np.zeros(CHUNK)])
+    view: FloatArray = np.lib.stride_tricks.sliding_window_view(padded, CHUNK)
+    return view
+
 
 def _slopes(s: FloatArray, h: FloatArray) -> FloatArray:
-    """PCHIP's derivative at the rows' positions 1..4 (``(m, 4)``) from the widths ``h`` and
-    slopes ``s`` (``(m, 5)``) of consecutive row keys; a width of 0 marks a repeated key (a
-    channel's end): there the end rule (or a two-key line, or 0 for a single key)."""
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        d = _harmonic_slopes(s[:, :4], s[:, 1:], h[:, :4], h[:, 1:])
-    nan = np.isnan(d)
-    if nan.any():
-        d[nan] = 0.0
-    edge = np.flatnonzero((h[:, 0] == 0.0) | (h[:, 4] == 0.0))
+    """PCHIP's derivative at the rows' positions 1..4 (``(4, m)``) from the widths ``h`` and
+    slopes ``s`` (``(5, m)``) of consecutive row keys; a width of 0 marks a repeated key (a
+    channel's end): there the end rule (or a two-key line, or 0 for a single key). Call within
+    an errstate that ignores float warnings."""
+    d = _harmonic_slopes(s[:4], s[1:], h[:4], h[1:])
+    d[np.isnan(d)] = 0.0
+    edge = np.flatnonzero(h[0] * h[4] == 0.0)
     if edge.size == 0:
         return d
-    se, he = s[edge], h[edge]
+    se, he = s[:, edge], h[:, edge]
     exists = he > 0.0
-    left, right = exists[:, :4], exists[:, 1:]
+    left, right = exists[:4], exists[1:]
     # First keys (positions 1..3): the segment after and the next; last keys (2..4): the
     # segment before and the one before it. One end-rule call for both.
-    m0 = np.concatenate([se[:, 1:4], se[:, 1:4]], axis=1)
-    m1 = np.concatenate([se[:, 2:5], se[:, 0:3]], axis=1)
-    h0 = np.concatenate([he[:, 1:4], he[:, 1:4]], axis=1)
-    h1 = np.concatenate([he[:, 2:5], he[:, 0:3]], axis=1)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        ends = np.where(h1 > 0.0, _end_slopes(m0, m1, h0, h1), m0)
-    de = d[edge]
+    m0 = np.concatenate([se[1:4], se[1:4]])
+    m1 = np.concatenate([se[2:5], se[0:3]])
+    h0 = np.concatenate([he[1:4], he[1:4]])
+    h1 = np.concatenate([he[2:5], he[0:3]])
+    ends = np.where(h1 > 0.0, _end_slopes(m0, m1, h0, h1), m0)
+    de = d[:, edge]
     first = ~left & right
     last = left & ~right
-    de[:, :3] = np.where(first[:, :3], ends[:, :3], de[:, :3])
-    de[:, 1:] = np.where(last[:, 1:], ends[:, 3:], de[:, 1:])
+    de[:3] = np.where(first[:3], ends[:3], de[:3])
+    de[1:] = np.where(last[1:], ends[3:], de[1:])
     de[~left & ~right] = 0.0
-    d[edge] = de
+    d[:, edge] = de
     return d
 
 
-def _pieces(samples: Samples, rows: IntArray, t: FloatArray, v: FloatArray
-            ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-    """The trial's pieces at the rows' positions 1, 2, 3 (``(m, 3)`` each: c0..c3) and the
-    widths of consecutive row keys (``(m, 5)``, 0 at a repeated key)."""
-    h = t[:, 1:] - t[:, :-1]
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        s = (v[:, 1:] - v[:, :-1]) / h
-    c0 = v[:, 1:4]
-    slope, width = s[:, 1:4], h[:, 1:4]
+def _pieces(samples: Samples, rows: IntArray, t: FloatArray, v: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The trial's pieces at the rows' positions 1, 2, 3 as one ``(5, 3, m)`` array (c3, c2,
+    c1, c0 and the piece's start time) and the widths of consecutive row keys (``(5, m)``, 0 at
+    a repeated key). Call within an errstate that ignores float warnings."""
+    m = rows.shape[1]
+    h = t[1:] - t[:-1]
+    s = v[1:] - v[:-1]
+    s /= h
+    coef = np.empty((5, 3, m))
+    c3, c2, c1 = coef[0], coef[1], coef[2]
+    coef[3] = v[1:4]
+    coef[4] = t[1:4]
+    slope, width = s[1:4], h[1:4]
     if samples.linear and samples.modes is None:
-        c1 = slope.copy()
-        c2 = np.zeros_like(c1)
-        c3 = np.zeros_like(c1)
+        c1[...] = slope
+        c2[...] = 0.0
+        c3[...] = 0.0
     else:
         d = _slopes(s, h)
-        d0, d1 = d[:, :3], d[:, 1:]
-        c1 = d0.copy()
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            inv_h = 1.0 / width
-            c2 = slope * 3.0
-            c2 -= d0
-            c2 -= d0
-            c2 -= d1
-            c2 *= inv_h
-            c3 = d0 + d1
-            c3 -= slope
-            c3 -= slope
-            c3 *= inv_h
-            c3 *= inv_h
+        d0, d1 = d[:3], d[1:]
+        c1[...] = d0
+        inv_h = 1.0 / width
+        np.multiply(slope, 3.0, out=c2)
+        c2 -= d0
+        c2 -= d0
+        c2 -= d1
+        c2 *= inv_h
+        np.add(d0, d1, out=c3)
+        c3 -= slope
+        c3 -= slope
+        c3 *= inv_h
+        c3 *= inv_h
         if samples.modes is not None:
-            eff = samples.modes[rows[:, 1:4]]
+            eff = samples.modes[rows[1:4]]
             lin = eff == LINEAR
             c1[lin] = slope[lin]
             c1[eff == CONSTANT] = 0.0
@@ -125,60 +140,90 @@ def _pieces(samples: Samples, rows: IntArray, t: FloatArray, v: FloatArray
         c1[held] = 0.0
         c2[held] = 0.0
         c3[held] = 0.0
-    return c0, c1, c2, c3, h
+    return coef, h
 
 
-def removal_errors(samples: Samples, k: IntArray, rows: IntArray,
-                   tolerance: float) -> tuple[FloatArray, FloatArray]:
-    """Per removal of key ``k[i]`` (flat index), given its six kept neighbours ``rows[i]`` (the
-    three kept keys before it and the three after, in order, a channel's end repeated where
-    there are fewer; after a channel's last key, its previous one): the difference between the
-    curve without it and the original at its own sample, and the largest at the channel's
-    samples from the kept key two before to the one two after (excluded; to the channel's end
-    after its last keys), NaN where the first is over ``tolerance`` (not evaluated).
+def removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: float) -> FloatArray:
+    """Per removal of key ``k[i]`` (flat index), given its six kept neighbours ``rows[:, i]``
+    (``(6, m)``: the three kept keys before it and the three after, in order, a channel's end
+    repeated where there are fewer; after a channel's last key, its previous one): the largest
+    difference between the curve without it and the original at the channel's samples from the
+    kept key two before to the one two after (excluded; to the channel's end after its last
+    keys). NaN where the difference at the removed key's own sample (evaluated first) is over
+    ``tolerance`` already (the rest not evaluated).
 
     The keys at ``rows`` must be the curve's only keys there (the caller's obligation: other
     removals of the same trial at least four kept keys away).
     """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return _removal_errors(samples, k, rows, tolerance)
+
+
+def _removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: float) -> FloatArray:
     t, v = samples.times[rows], samples.values[rows]
-    c0, c1, c2, c3, h = _pieces(samples, rows, t, v)
+    coef, h = _pieces(samples, rows, t, v)
     # The removed key's own sample lies on the middle piece (position 2).
-    u = samples.times[k] - t[:, 2]
-    value = ((c3[:, 1] * u + c2[:, 1]) * u + c1[:, 1]) * u + c0[:, 1]
-    own: FloatArray = np.abs(value - samples.target[samples.at[k]])
+    b3, b2, b1, b0, bt = coef[:, 1]
+    u = samples.times[k] - bt
+    value = b3 * u
+    value += b2
+    value *= u
+    value += b1
+    value *= u
+    value += b0
+    value -= samples.target_blocks[samples.at[k], 0]
+    own = np.abs(value, out=value)
     full = np.full(k.size, np.nan)
     rest = np.flatnonzero(own <= tolerance)
     if rest.size == 0:
-        return own, full
+        return full
     # The pieces' sample ranges [e_i, e_i+1): a repeated key ends its channel.
-    e = samples.at[rows[rest, 1:5]]
-    hr = h[rest]
-    end = samples.end[k[rest]]
-    e[:, 2] = np.where(hr[:, 2] == 0.0, end, e[:, 2])
-    e[:, 3] = np.where(hr[:, 3] == 0.0, end, e[:, 3])
-    start = e[:, :3].reshape(-1)
-    length = (e[:, 1:] - e[:, :3]).reshape(-1)
-    # Each piece's samples in blocks of CHUNK (the last block's extra lanes repeat its last
-    # sample), every block with its piece's coefficients.
+    if rest.size < k.size:
+        rows, h, coef = rows[:, rest], h[:, rest], coef[:, :, rest]
+        k = k[rest]
+    e = samples.at[rows[1:5]]
+    repeated = h[2:4] == 0.0
+    if repeated.any():
+        e[2:4] = np.where(repeated, samples.end[k], e[2:4])
+    start = e[:3].reshape(-1)
+    length = (e[1:] - e[:3]).reshape(-1)
+    pieces = coef.reshape(5, -1, 1)
+    # Each piece's samples in blocks of CHUNK consecutive samples (rows of a sliding window on
+    # the samples), every block with its piece's coefficients: a piece's last block ends at its
+    # last sample (overlapping the one before: samples seen twice); a piece shorter than CHUNK
+    # has one block from its first sample, its extra lanes ignored.
     blocks = (length + (CHUNK - 1)) // CHUNK
-    piece = np.repeat(np.arange(start.size), blocks)
-    done = np.cumsum(blocks)
-    lane0 = start[piece] + (np.arange(piece.size) - (done - blocks)[piece]) * CHUNK
-    last = (start + length - 1)[piece]
-    index = np.minimum(lane0[:, None] + _LANES, last[:, None])
-    coef = np.stack([c3[rest].reshape(-1), c2[rest].reshape(-1), c1[rest].reshape(-1),
-                     c0[rest].reshape(-1), t[rest, 1:4].reshape(-1)], axis=1)[piece]
-    uu = samples.query[index]
-    uu -= coef[:, 4:5]
-    r = coef[:, 0:1] * uu
-    r += coef[:, 1:2]
-    r *= uu
-    r += coef[:, 2:3]
-    r *= uu
-    r += coef[:, 3:4]
-    r -= samples.target[index]
-    np.abs(r, out=r)
-    worst = r.max(axis=1)
-    per_row = blocks.reshape(-1, 3).sum(axis=1)
-    full[rest] = np.maximum.reduceat(worst, np.cumsum(per_row) - per_row)
-    return own, full
+    piece = np.repeat(np.arange(blocks.size), blocks)
+    first = np.cumsum(blocks)
+    first -= blocks
+    lane0 = np.repeat(start - first * CHUNK, blocks)
+    lane0 += np.arange(0, piece.size * CHUNK, CHUNK)
+    short = length < CHUNK
+    np.minimum(lane0, np.where(short, start, start + length - CHUNK)[piece], out=lane0)
+    r = _errors(samples, pieces[:, piece], lane0)
+    if (short & (length > 0)).any():
+        few = np.flatnonzero(short[piece])
+        r[few] = np.where(_LANES < length[piece[few], None], r[few], 0.0)
+    block_worst = r.max(axis=1)
+    has = blocks > 0  # an empty piece (a repeated key): no sample, no error
+    worst = np.zeros(blocks.size)
+    worst[has] = np.maximum.reduceat(block_worst, first[has])
+    full[rest] = worst.reshape(3, -1).max(axis=0)
+    return full
+
+
+def _errors(samples: Samples, pieces: FloatArray, lane0: IntArray) -> FloatArray:
+    """``|piece - original|`` at the CHUNK samples from each of ``lane0`` (``(p, CHUNK)``),
+    with the row's piece ``pieces[:, row]`` (c3, c2, c1, c0, start time; ``(5, p, 1)``), Horner's
+    rule in :meth:`PackedCurves.evaluate`'s order."""
+    u = samples.query_blocks[lane0]
+    u -= pieces[4]
+    r = pieces[0] * u
+    r += pieces[1]
+    r *= u
+    r += pieces[2]
+    r *= u
+    r += pieces[3]
+    r -= samples.target_blocks[lane0]
+    out: FloatArray = np.abs(r, out=r)
+    return out

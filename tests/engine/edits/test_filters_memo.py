@@ -1,6 +1,7 @@
-"""Decimate's and clean's removal errors remembered per key and trial neighbourhood across one
-FilterPlan's preview steps (engine.edits.filters._Packed._removable): every step equals the
-per-channel rule of ``reference_filters`` bit for bit, whatever the steps before it."""
+"""Decimate's and clean's steps over one FilterPlan (the removal errors from each removal's
+neighbours, engine.edits.local_removal; each result kept per filter and tolerance,
+engine.edits.filters._Packed.results): every step equals the per-channel rule of
+``reference_filters`` bit for bit, whatever the steps before it."""
 
 from __future__ import annotations
 
@@ -57,10 +58,9 @@ def test_a_plan_stepped_through_tolerances_equals_the_reference_at_every_step(mo
     hand = noisy(motion, modes)
     plan = stepped(hand, every_key(hand))
     packed = plan._packed
-    assert packed is not None and packed.local.all()  # the linked, remembered path ran
-    # Keys were tried in more than one neighbourhood (so a memo keyed by the key alone would
-    # have answered with another neighbourhood's error), and some neighbourhoods more than once.
-    assert int((packed._memo_low >= 0).sum(axis=1).max()) >= 2
+    assert packed is not None and packed.local.all()  # the linked, local path ran
+    # One result per filter and tolerance: the repeated tolerances answered from them.
+    assert len(packed.results) == 2 * len(set(STEPS))
 
 
 def test_the_linear_interpolant_and_part_of_the_keys(motion: Motion) -> None:
@@ -70,17 +70,32 @@ def test_the_linear_interpolant_and_part_of_the_keys(motion: Motion) -> None:
     stepped(noisy(motion), some)
 
 
-def test_a_remembered_error_is_the_one_of_its_neighbourhood(motion: Motion) -> None:
-    # The stale-data check: a wrong remembered error (one slot's errors zeroed, as if another
-    # neighbourhood's had been kept) changes what a later step removes.
+def test_a_kept_result_is_the_one_of_its_filter_and_tolerance(motion: Motion) -> None:
+    # The stale-data check: a kept result is answered again (a wrong one shows), and only for
+    # its own filter and tolerance.
     hand = noisy(motion)
     selected = every_key(hand)
     plan = filters.FilterPlan(hand, selected)
-    plan.decimate(0.5)
-    packed = plan._packed
-    assert packed is not None
     expected = reference_filters.decimate_keys(hand, selected, 0.5)
     same(plan.decimate(0.5), expected)
-    packed._memo_own[...] = 0.0
-    packed._memo_full[...] = 0.0
-    assert plan.decimate(0.5).count != expected.count
+    packed = plan._packed
+    assert packed is not None
+    same(plan.clean(0.5), reference_filters.clean_keys(hand, selected, 0.5))
+    same(plan.decimate(0.7), reference_filters.decimate_keys(hand, selected, 0.7))
+    stale = np.ones_like(packed.results[(False, 0.5)])
+    stale.setflags(write=False)
+    packed.results[(False, 0.5)] = stale
+    assert plan.decimate(0.5).count == 0 != expected.count
+    same(plan.clean(0.5), reference_filters.clean_keys(hand, selected, 0.5))
+
+
+def test_the_kept_results_are_bounded(motion: Motion) -> None:
+    hand = noisy(motion)
+    selected = every_key(hand)
+    plan = filters.FilterPlan(hand, selected)
+    for i in range(filters.RESULTS_KEPT + 5):
+        plan.clean(0.01 * i)
+    packed = plan._packed
+    assert packed is not None and len(packed.results) == filters.RESULTS_KEPT
+    assert (True, 0.0) not in packed.results  # the oldest went first
+    same(plan.clean(0.0), reference_filters.clean_keys(hand, selected, 0.0))

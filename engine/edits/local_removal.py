@@ -35,9 +35,9 @@ class Samples:
     ``times``, ``values``: every key (channels concatenated); ``modes``: each key's effective
     interval code (``PCHIP``, ``LINEAR``, ``CONSTANT``; None: every interval the
     interpolant's); ``linear``: the interpolant is linear (with ``modes`` None: straight
-    pieces); ``query_blocks``, ``target_blocks``: each channel's sample times and the original
-    curve there, concatenated by channel, as rows of CHUNK consecutive samples (:meth:`make`);
-    ``at``: each key's sample (row of those); ``end``: per
+    pieces); ``query``, ``target``: each channel's sample times and the original curve there,
+    concatenated by channel (then CHUNK zeros, :meth:`make`); ``at``: each key's sample (index
+    into ``query``); ``end``: per
     key, one past its channel's last sample.
     """
 
@@ -45,8 +45,8 @@ class Samples:
     values: FloatArray
     modes: npt.NDArray[np.int8] | None
     linear: bool
-    query_blocks: FloatArray
-    target_blocks: FloatArray
+    query: FloatArray
+    target: FloatArray
     at: IntArray
     end: IntArray
 
@@ -54,15 +54,10 @@ class Samples:
     def make(times: FloatArray, values: FloatArray, modes: npt.NDArray[np.int8] | None, linear: bool,
              query: FloatArray, target: FloatArray, at: IntArray, end: IntArray) -> Samples:
         """The record from flat ``query`` and ``target`` (each channel's sample times and the
-        original curve there), held as rows of CHUNK consecutive samples (views)."""
-        return Samples(times, values, modes, linear, _blocks(query), _blocks(target), at, end)
-
-
-def _blocks(values: FloatArray) -> FloatArray:
-    """Row ``i``: ``values[i: i + CHUNK]`` (a read-only view; zeros past the end)."""
-    padded = np.concatenate([values, np.zeros(CHUNK)])
-    view: FloatArray = np.lib.stride_tricks.sliding_window_view(padded, CHUNK)
-    return view
+        original curve there), padded by CHUNK zeros (a block may read past the last sample)."""
+        pad = np.zeros(CHUNK)
+        return Samples(times, values, modes, linear, np.concatenate([query, pad]), np.concatenate([target, pad]),
+                       at, end)
 
 
 def _slopes(s: FloatArray, h: FloatArray) -> FloatArray:
@@ -171,7 +166,7 @@ def _removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: fl
     value += b1
     value *= u
     value += b0
-    value -= samples.target_blocks[samples.at[k], 0]
+    value -= samples.target[samples.at[k]]
     own = np.abs(value, out=value)
     full = np.full(k.size, np.nan)
     rest = np.flatnonzero(own <= tolerance)
@@ -187,24 +182,26 @@ def _removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: fl
         e[2:4] = np.where(repeated, samples.end[k], e[2:4])
     start = e[:3].reshape(-1)
     length = (e[1:] - e[:3]).reshape(-1)
-    pieces = coef.reshape(5, -1, 1)
-    # Each piece's samples in blocks of CHUNK consecutive samples (rows of a sliding window on
-    # the samples), every block with its piece's coefficients: a piece's last block ends at its
-    # last sample (overlapping the one before: samples seen twice); a piece shorter than CHUNK
-    # has one block from its first sample, its extra lanes ignored.
+    pieces = coef.reshape(5, -1)
+    # Each piece's samples in blocks of CHUNK consecutive samples (a column of lanes each),
+    # every block with its piece's coefficients: a piece's last block ends at its last sample
+    # (overlapping the one before: samples seen twice); a piece shorter than CHUNK has one
+    # block from its first sample, its extra lanes ignored.
     blocks = (length + (CHUNK - 1)) // CHUNK
-    piece = np.repeat(np.arange(blocks.size), blocks)
     first = np.cumsum(blocks)
     first -= blocks
-    lane0 = np.repeat(start - first * CHUNK, blocks)
-    lane0 += np.arange(0, piece.size * CHUNK, CHUNK)
+    total = int(first[-1] + blocks[-1])
     short = length < CHUNK
-    np.minimum(lane0, np.where(short, start, start + length - CHUNK)[piece], out=lane0)
-    r = _errors(samples, pieces[:, piece], lane0)
+    last0 = start + length
+    last0 -= CHUNK
+    lane0 = np.repeat(start - first * CHUNK, blocks)
+    lane0 += np.arange(0, total * CHUNK, CHUNK)
+    np.minimum(lane0, np.repeat(np.where(short, start, last0), blocks), out=lane0)
+    r = _errors(samples, np.repeat(pieces, blocks, axis=1), lane0)
     if (short & (length > 0)).any():
-        few = np.flatnonzero(short[piece])
-        r[few] = np.where(_LANES < length[piece[few], None], r[few], 0.0)
-    block_worst = r.max(axis=1)
+        few = np.flatnonzero(np.repeat(short, blocks))
+        r[:, few] = np.where(_LANES[:, None] < np.repeat(length, blocks)[few], r[:, few], 0.0)
+    block_worst = r.max(axis=0)
     has = blocks > 0  # an empty piece (a repeated key): no sample, no error
     worst = np.zeros(blocks.size)
     worst[has] = np.maximum.reduceat(block_worst, first[has])
@@ -213,10 +210,11 @@ def _removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: fl
 
 
 def _errors(samples: Samples, pieces: FloatArray, lane0: IntArray) -> FloatArray:
-    """``|piece - original|`` at the CHUNK samples from each of ``lane0`` (``(p, CHUNK)``),
-    with the row's piece ``pieces[:, row]`` (c3, c2, c1, c0, start time; ``(5, p, 1)``), Horner's
-    rule in :meth:`PackedCurves.evaluate`'s order."""
-    u = samples.query_blocks[lane0]
+    """``|piece - original|`` at the CHUNK samples from each of ``lane0`` (``(CHUNK, p)``, a
+    column per block), with the block's piece ``pieces[:, block]`` (c3, c2, c1, c0, start time;
+    ``(5, p)``), Horner's rule in :meth:`PackedCurves.evaluate`'s order."""
+    index = lane0 + _LANES[:, None]
+    u = samples.query[index]
     u -= pieces[4]
     r = pieces[0] * u
     r += pieces[1]
@@ -224,6 +222,6 @@ def _errors(samples: Samples, pieces: FloatArray, lane0: IntArray) -> FloatArray
     r += pieces[2]
     r *= u
     r += pieces[3]
-    r -= samples.target_blocks[lane0]
+    r -= samples.target[index]
     out: FloatArray = np.abs(r, out=r)
     return out

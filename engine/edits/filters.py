@@ -347,10 +347,10 @@ class FilterPlan:
     steps differ only in the parameter, so what does not depend on it (the selection grouped
     by channel, the curves sampled at whole frames for smoothing; the packed keys, the sample
     grid and the original curve on it for decimate and clean) is computed on first use and
-    kept. Decimate and clean also keep, across steps, every removal error they evaluated, by
-    key and trial neighbourhood (the three kept keys either side: all the error depends on,
-    :data:`MEMO_SLOTS` neighbourhoods per key), so a step meets most of a tolerance previewed
-    before (or near it) already evaluated. Every method returns what the module's function of
+    kept. Decimate and clean evaluate each trial removal from the three kept keys either side
+    of it alone (:mod:`engine.edits.local_removal`) and keep each step's result by filter and
+    tolerance (:data:`RESULTS_KEPT`), so a tolerance previewed again is answered without a
+    search. Every method returns what the module's function of
     the same filter returns for the plan's motion and selection, bit for bit
     (:func:`smooth_gaussian` is ``FilterPlan(motion, selected).gaussian(sigma)``).
 
@@ -507,8 +507,8 @@ RESULTS_KEPT = 64
 
 class _Packed:
     """Decimate's and clean's setup for the chosen channels (all keys in flat arrays, the
-    shared sample grid, the original curves on it), the greedy removal over it and the removal
-    errors it evaluated (by key and trial neighbourhood, for the plan's later steps)."""
+    shared sample grid, the original curves on it and on each channel's own samples), the greedy
+    removal over it and the results of the steps run (by filter and tolerance)."""
 
     def __init__(self, motion: Motion, chosen: dict[ChannelKey, list[int]]) -> None:
         channels = [motion.rotations[key] for key in chosen]
@@ -522,7 +522,7 @@ class _Packed:
         self.values = np.concatenate([c.values for c in channels])
         self.has_modes = np.array([c.modes is not None for c in channels])
         self.has_handles = np.array([c.handles is not None for c in channels])
-        # Channels whose removals are evaluated locally (see _worst_windows).
+        # Channels whose removals are evaluated locally (engine.edits.local_removal).
         self.local = np.array([not c.has_bezier() and c.extrapolation == NO_EXTRAPOLATION for c in channels])
         self.modes = np.concatenate([c.mode_codes() for c in channels]) if self.has_modes.any() else None
         self.handles = np.concatenate([c.handle_rows() for c in channels]) if self.has_handles.any() else None
@@ -555,13 +555,11 @@ class _Packed:
             self.interpolant == "linear", np.concatenate(samples),
             np.concatenate([self.target[c, col] for c, col in enumerate(cols)]),
             at, starts[1:][self.channel_of])
-        # The kept keys' links (each channel's ends linked to themselves), every key's effective
-        # interpolation code (None: the motion's, everywhere) and each channel's last sample + 1.
+        # The kept keys' links (each channel's ends linked to themselves).
         self.before = np.arange(-1, self.times.size - 1)
         self.before[self.offsets[:-1]] = self.offsets[:-1]
         self.after = np.arange(1, self.times.size + 1)
         self.after[self.offsets[1:] - 1] = self.offsets[1:] - 1
-        self.ends = self.columns[self.offsets[1:] - 1] + 1
         # Keep masks of the steps run (see _removed_locally), by (flat_only, tolerance).
         self.results: dict[tuple[bool, float], npt.NDArray[np.bool_]] = {}
 

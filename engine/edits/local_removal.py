@@ -56,8 +56,8 @@ class Samples:
         """The record from flat ``query`` and ``target`` (each channel's sample times and the
         original curve there), padded by CHUNK zeros (a block may read past the last sample)."""
         pad = np.zeros(CHUNK)
-        return Samples(times, values, modes, linear, np.concatenate([query, pad]), np.concatenate([target, pad]),
-                       at, end)
+        return Samples(times, values, modes, linear, np.concatenate([query, pad]),
+                       np.concatenate([target, pad]), at, end)
 
 
 def _slopes(s: FloatArray, h: FloatArray) -> FloatArray:

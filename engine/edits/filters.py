@@ -560,7 +560,9 @@ class _Packed:
         self.before[self.offsets[:-1]] = self.offsets[:-1]
         self.after = np.arange(1, self.times.size + 1)
         self.after[self.offsets[1:] - 1] = self.offsets[1:] - 1
-        # Keep masks of the steps run (see _removed_locally), by (flat_only, tolerance).
+        # The first batch's removal errors (see _opening_errors; None: not evaluated yet) and the
+        # keep masks of the steps run (see _removed_locally), by (flat_only, tolerance).
+        self.opening: FloatArray | None = None
         self.results: dict[tuple[bool, float], npt.NDArray[np.bool_]] = {}
 
     def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray, query: FloatArray) -> FloatArray:
@@ -594,10 +596,23 @@ class _Packed:
             removable[self.offsets[1:] - 1] = False
         before, after = self.before.copy(), self.after.copy()
         v, first, owner, samples = self.values, self.offsets[:-1], self.channel_of, self.samples
-        removed = True
+        removed, opening = True, True
         while removed:
             removed = False
             for offset in range(4):
+                if opening:  # the first batch: the keys' own neighbourhoods, whatever the tolerance
+                    opening = False
+                    k = self._opening_keys(flat_only, tolerance)
+                    if k.size:
+                        removable[k] = False
+                        gone = k[self._opening_errors()[k] <= tolerance]
+                        if gone.size:
+                            removed = True
+                            keep[gone] = False
+                            prev, nxt = before[gone], after[gone]
+                            after[prev] = np.where(nxt == gone, prev, nxt)
+                            before[nxt] = prev
+                    continue
                 done = np.cumsum(keep)
                 rank = done - done[first][owner]
                 rank &= 3
@@ -624,6 +639,34 @@ class _Packed:
             del self.results[next(iter(self.results))]
         self.results[(flat_only, tolerance)] = keep
         return keep
+
+    def _opening_keys(self, flat_only: bool, tolerance: float) -> IntArray:
+        """The first batch's keys: every fourth key of each channel from its first (rank 0 mod 4
+        with every key kept), selected, not a first key (nor a last one unless ``flat_only``;
+        then only those within ``tolerance`` of both neighbours' values)."""
+        rank = np.arange(self.times.size) - self.offsets[:-1][self.channel_of]
+        k = np.flatnonzero(self.selectable & ((rank & 3) == 0))
+        if not flat_only:
+            return k[self.after[k] != k]
+        v = self.values
+        flat = np.abs(v[k] - v[self.before[k]]) <= tolerance
+        flat &= np.abs(v[k] - v[self.after[k]]) <= tolerance
+        return k[flat]
+
+    def _opening_errors(self) -> FloatArray:
+        """Per key (flat; NaN where not evaluated), the largest difference from the original
+        when the first batch removes it: every fourth key of each channel with all the other
+        keys kept (its own neighbourhood, the same at every step and for both filters), every
+        such selected key evaluated once per plan, whole windows (no tolerance)."""
+        if self.opening is None:
+            rank = np.arange(self.times.size) - self.offsets[:-1][self.channel_of]
+            k = np.flatnonzero(self.selectable & ((rank & 3) == 0))
+            errors = np.full(self.times.size, np.nan)
+            if k.size:
+                errors[k] = removal_errors(self.samples, k, _around(k, self.before, self.after), math.inf)
+            errors.setflags(write=False)
+            self.opening = errors
+        return self.opening
 
     def _whole_pieces(self, trial: npt.NDArray[np.bool_], tried: IntArray, owner: IntArray, lo: IntArray,
                       hi: IntArray, tolerance: float) -> tuple[FloatArray, FloatArray]:

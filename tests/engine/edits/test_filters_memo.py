@@ -99,3 +99,21 @@ def test_the_kept_results_are_bounded(motion: Motion) -> None:
     assert packed is not None and len(packed.results) == filters.RESULTS_KEPT
     assert (True, 0.0) not in packed.results  # the oldest went first
     same(plan.clean(0.0), reference_filters.clean_keys(hand, selected, 0.0))
+
+
+def test_the_first_batch_errors_are_the_plans_own(motion: Motion) -> None:
+    # The stale-data check for the first batch's removal errors (evaluated once per plan, the
+    # same at every tolerance and for both filters): wrong ones change what a step removes.
+    hand = noisy(motion)
+    selected = every_key(hand)
+    plan = filters.FilterPlan(hand, selected)
+    expected = reference_filters.clean_keys(hand, selected, 2.0)
+    same(plan.decimate(0.5), reference_filters.decimate_keys(hand, selected, 0.5))
+    packed = plan._packed
+    assert packed is not None and packed.opening is not None
+    opening = packed.opening
+    same(plan.clean(2.0), expected)
+    assert packed.opening is opening  # not evaluated again
+    packed.results.clear()
+    packed.opening = np.where(np.isnan(opening), np.nan, np.inf)
+    assert plan.clean(2.0).count < expected.count

@@ -563,6 +563,8 @@ class _Packed:
         # The first batch's removal errors (see _opening_errors; None: not evaluated yet) and the
         # keep masks of the steps run (see _removed_locally), by (flat_only, tolerance).
         self.opening: FloatArray | None = None
+        rank = np.arange(self.times.size) - self.offsets[:-1][self.channel_of]
+        self._opening_all = np.flatnonzero(self.selectable & ((rank & 3) == 0))  # (see _opening_keys)
         self.results: dict[tuple[bool, float], npt.NDArray[np.bool_]] = {}
 
     def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray, query: FloatArray) -> FloatArray:
@@ -644,14 +646,15 @@ class _Packed:
         """The first batch's keys: every fourth key of each channel from its first (rank 0 mod 4
         with every key kept), selected, not a first key (nor a last one unless ``flat_only``;
         then only those within ``tolerance`` of both neighbours' values)."""
-        rank = np.arange(self.times.size) - self.offsets[:-1][self.channel_of]
-        k = np.flatnonzero(self.selectable & ((rank & 3) == 0))
+        k = self._opening_all
         if not flat_only:
-            return k[self.after[k] != k]
+            out: IntArray = k[self.after[k] != k]
+            return out
         v = self.values
         flat = np.abs(v[k] - v[self.before[k]]) <= tolerance
         flat &= np.abs(v[k] - v[self.after[k]]) <= tolerance
-        return k[flat]
+        kept: IntArray = k[flat]
+        return kept
 
     def _opening_errors(self) -> FloatArray:
         """Per key (flat; NaN where not evaluated), the largest difference from the original
@@ -659,8 +662,7 @@ class _Packed:
         keys kept (its own neighbourhood, the same at every step and for both filters), every
         such selected key evaluated once per plan, whole windows (no tolerance)."""
         if self.opening is None:
-            rank = np.arange(self.times.size) - self.offsets[:-1][self.channel_of]
-            k = np.flatnonzero(self.selectable & ((rank & 3) == 0))
+            k = self._opening_all
             errors = np.full(self.times.size, np.nan)
             if k.size:
                 errors[k] = removal_errors(self.samples, k, _around(k, self.before, self.after), math.inf)

@@ -532,29 +532,39 @@ class _Packed:
             self.selectable[self.offsets[c] + np.asarray(indices, dtype=np.intp)] = True
         self.chosen = np.flatnonzero(self.selectable)  # the selected keys (flat, in channel order)
         self.selectable[self.offsets[:-1]] = False  # a channel's first key stays (its range starts there)
-        samples = [sample_times(c) for c in channels]
-        self.grid: FloatArray = np.unique(np.concatenate(samples))
+        # Channels keyed at the same times (a capture's usual case) share their samples.
+        shared: dict[bytes, FloatArray] = {}
+        own: list[FloatArray] = []
+        for channel in channels:
+            key = channel.times.tobytes()
+            if key not in shared:
+                shared[key] = sample_times(channel)
+            own.append(shared[key])
+        self.grid: FloatArray = (next(iter(shared.values())) if len(shared) == 1
+                                 else np.unique(np.concatenate(own)))
         self.columns = np.searchsorted(self.grid, self.times)  # each key's grid column (keys are samples)
         # Where each channel has a sample on the shared grid (None: every channel everywhere).
         self.sampled: npt.NDArray[np.bool_] | None = None
-        if any(q.size != self.grid.size for q in samples):
+        if any(q.size != self.grid.size for q in own):
             self.sampled = np.zeros((count, self.grid.size), dtype=bool)
-            for c, q in enumerate(samples):
+            for c, q in enumerate(own):
                 self.sampled[c, np.searchsorted(self.grid, q)] = True
         self.target = PackedCurves.from_channels(channels).evaluate(self.grid, self.interpolant)
         # Each channel's own samples, flat (for the local removal errors, engine.edits.local_removal).
-        sizes = np.array([q.size for q in samples], dtype=np.intp)
+        sizes = np.array([q.size for q in own], dtype=np.intp)
         starts = np.zeros(count + 1, dtype=np.intp)
         np.cumsum(sizes, out=starts[1:])
-        cols = [np.searchsorted(self.grid, q) for q in samples]
-        at = np.concatenate([starts[c] + np.searchsorted(q, c_.times) for c, (q, c_) in
-                             enumerate(zip(samples, channels, strict=True))])
+        if self.sampled is None:  # every channel on the whole grid
+            target, at = self.target.reshape(-1), self.columns + self.channel_of * self.grid.size
+        else:
+            target = np.concatenate([self.target[c, np.searchsorted(self.grid, q)]
+                                     for c, q in enumerate(own)])
+            at = np.concatenate([starts[c] + np.searchsorted(q, c_.times) for c, (q, c_) in
+                                 enumerate(zip(own, channels, strict=True))])
         self.samples = Samples.make(
             self.times, self.values,
             None if self.modes is None else effective_modes(self.modes, self.interpolant),
-            self.interpolant == "linear", np.concatenate(samples),
-            np.concatenate([self.target[c, col] for c, col in enumerate(cols)]),
-            at, starts[1:][self.channel_of])
+            self.interpolant == "linear", np.concatenate(own), target, at, starts[1:][self.channel_of])
         # The kept keys' links (each channel's ends linked to themselves).
         self.before = np.arange(-1, self.times.size - 1)
         self.before[self.offsets[:-1]] = self.offsets[:-1]

@@ -42,6 +42,7 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from collections.abc import Callable, Iterable
+from functools import cached_property
 from itertools import chain, repeat
 
 import numpy as np
@@ -366,11 +367,14 @@ class FilterPlan:
     def __init__(self, motion: Motion, selected: Iterable[KeyRef]) -> None:
         self.motion = motion
         self.chosen = _grouped(selected)
-        # The references as by_channel normalises them (int indices), built at C speed.
-        self.selection: frozenset[KeyRef] = frozenset(chain.from_iterable(
-            zip(repeat(k), ids) for k, ids in self.chosen.items()))
         self._sampled: list[tuple[ChannelKey, Channel, IntArray, FloatArray, FloatArray]] | None = None
         self._packed: _Packed | None = None
+
+    @cached_property
+    def selection(self) -> frozenset[KeyRef]:
+        """The selected references as :func:`engine.edits.selection.by_channel` normalises them
+        (int indices; built on first use)."""
+        return frozenset(chain.from_iterable(zip(repeat(k), ids) for k, ids in self.chosen.items()))
 
     # -- smoothing -----------------------------------------------------------------------
     def gaussian(self, sigma: float) -> EditResult:

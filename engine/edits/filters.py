@@ -505,6 +505,16 @@ def _around(k: IntArray, before: IntArray, after: IntArray) -> IntArray:
     return rows
 
 
+#: Trial neighbourhoods remembered per key for decimate's and clean's removal errors.
+MEMO_SLOTS = 4
+#: Errors are remembered when the channels have this many samples per key or more: a long
+#: window's evaluation costs more than looking its error up (with keys every few frames, the
+#: lookups cost more than the evaluations they save).
+MEMO_SAMPLES_PER_KEY = 16
+_BIAS = 1 << 20
+#: A neighbourhood (three keys' distances from the removed key, 21 bits each) as one word.
+_WORDS = np.array([1 << 42, 1 << 21, 1], dtype=np.int64)
+
 #: Decimate/clean results a plan keeps (by filter and tolerance), the oldest dropped first.
 RESULTS_KEPT = 64
 
@@ -577,6 +587,16 @@ class _Packed:
         # The first batch's removal errors (see _opening_errors; None: not evaluated yet) and the
         # keep masks of the steps run (see _removed_locally), by (flat_only, tolerance).
         self.opening: FloatArray | None = None
+        # Removal errors by key and trial neighbourhood (see _removable); no row matches -1.
+        # (Rows as two words of 21-bit distances: with 2**20 keys or more, not remembered.)
+        n = self.times.size
+        self._memo_on = n < _BIAS and self.samples.query.size >= MEMO_SAMPLES_PER_KEY * n
+        self._memo_used = False  # whether a step stored errors (the first looks none up)
+        self._memo_low = np.full((n, MEMO_SLOTS), -1, dtype=np.int64)
+        self._memo_high = np.full((n, MEMO_SLOTS), -1, dtype=np.int64)
+        self._memo_bound = np.zeros((n, MEMO_SLOTS))
+        self._memo_exact = np.zeros((n, MEMO_SLOTS), dtype=bool)
+        self._memo_next = np.zeros(n, dtype=np.intp)
         rank = np.arange(self.times.size) - self.offsets[:-1][self.channel_of]
         self._opening_all = np.flatnonzero(self.selectable & ((rank & 3) == 0))  # (see _opening_keys)
         self.results: dict[tuple[bool, float], npt.NDArray[np.bool_]] = {}
@@ -641,7 +661,7 @@ class _Packed:
                 if k.size == 0:
                     continue
                 removable[k] = False  # gone, or needed once: it stays (no second try)
-                ok = removal_errors(samples, k, _around(k, before, after), tolerance) <= tolerance
+                ok = self._removable(k, _around(k, before, after), tolerance)
                 gone = k[ok]
                 if gone.size == 0:
                     continue
@@ -651,10 +671,48 @@ class _Packed:
                 after[prev] = np.where(nxt == gone, prev, nxt)  # a channel's last key: prev is last now
                 before[nxt] = prev
         keep.setflags(write=False)
+        self._memo_used = self._memo_on
         if len(self.results) >= RESULTS_KEPT:
             del self.results[next(iter(self.results))]
         self.results[(flat_only, tolerance)] = keep
         return keep
+
+    def _removable(self, k: IntArray, rows: IntArray, tolerance: float) -> npt.NDArray[np.bool_]:
+        """Whether each removal of a batch (keys ``k``, their :func:`_around` ``rows``) keeps its
+        curve within ``tolerance``: from the errors remembered by key and neighbourhood (the
+        rows: all an error depends on; :data:`MEMO_SLOTS` per key, the oldest replaced), the
+        others evaluated (:func:`engine.edits.local_removal.removal_errors`) and remembered: the
+        largest error when the windows were evaluated, else a lower bound (the own sample's)."""
+        if not self._memo_on:
+            direct: npt.NDArray[np.bool_] = removal_errors(self.samples, k, rows, tolerance)[1] <= tolerance
+            return direct
+        offsets = rows - k + _BIAS
+        low, high = _WORDS @ offsets[:3], _WORDS @ offsets[3:]
+        if not self._memo_used:  # the plan's first step: nothing to look up (a key is tried once)
+            match = np.zeros((k.size, MEMO_SLOTS), dtype=bool)
+        else:
+            match = self._memo_low[k] == low[:, None]
+            match &= self._memo_high[k] == high[:, None]
+        slot = np.argmax(match, axis=1)
+        hit = match[np.arange(k.size), slot]
+        bound = self._memo_bound[k, slot]
+        exact = self._memo_exact[k, slot] & hit
+        ok: npt.NDArray[np.bool_] = exact & (bound <= tolerance)
+        need = np.flatnonzero(~ok & ~(hit & ((exact & ~(bound <= tolerance)) | (tolerance < bound))))
+        if need.size == 0:
+            return ok
+        kk = k[need]
+        own, full = removal_errors(self.samples, kk, rows[:, need], tolerance)
+        fresh = ~hit[need]
+        at = np.where(fresh, self._memo_next[kk], slot[need])
+        self._memo_next[kk[fresh]] = (self._memo_next[kk[fresh]] + 1) % MEMO_SLOTS
+        evaluated = own <= tolerance  # full is the windows' largest error (or a NaN in them)
+        self._memo_low[kk, at] = low[need]
+        self._memo_high[kk, at] = high[need]
+        self._memo_bound[kk, at] = np.where(evaluated, full, own)
+        self._memo_exact[kk, at] = evaluated
+        ok[need] = full <= tolerance
+        return ok
 
     def _opening_keys(self, flat_only: bool, tolerance: float) -> IntArray:
         """The first batch's keys: every fourth key of each channel from its first (rank 0 mod 4
@@ -679,7 +737,7 @@ class _Packed:
             k = self._opening_all
             errors = np.full(self.times.size, np.nan)
             if k.size:
-                errors[k] = removal_errors(self.samples, k, _around(k, self.before, self.after), math.inf)
+                errors[k] = removal_errors(self.samples, k, _around(k, self.before, self.after), math.inf)[1]
             errors.setflags(write=False)
             self.opening = errors
         return self.opening

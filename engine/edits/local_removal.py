@@ -138,14 +138,15 @@ def _pieces(samples: Samples, rows: IntArray, t: FloatArray, v: FloatArray) -> t
     return coef, h
 
 
-def removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: float) -> FloatArray:
+def removal_errors(samples: Samples, k: IntArray, rows: IntArray,
+                   tolerance: float) -> tuple[FloatArray, FloatArray]:
     """Per removal of key ``k[i]`` (flat index), given its six kept neighbours ``rows[:, i]``
     (``(6, m)``: the three kept keys before it and the three after, in order, a channel's end
     repeated where there are fewer; after a channel's last key, its previous one): the largest
     difference between the curve without it and the original at the channel's samples from the
     kept key two before to the one two after (excluded; to the channel's end after its last
-    keys). NaN where the difference at the removed key's own sample (evaluated first) is over
-    ``tolerance`` already (the rest not evaluated).
+    keys), NaN where the difference at the removed key's own sample (evaluated first, returned
+    first) is over ``tolerance`` already (the rest not evaluated).
 
     The keys at ``rows`` must be the curve's only keys there (the caller's obligation: other
     removals of the same trial at least four kept keys away).
@@ -154,7 +155,8 @@ def removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: flo
         return _removal_errors(samples, k, rows, tolerance)
 
 
-def _removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: float) -> FloatArray:
+def _removal_errors(samples: Samples, k: IntArray, rows: IntArray,
+                    tolerance: float) -> tuple[FloatArray, FloatArray]:
     t, v = samples.times[rows], samples.values[rows]
     coef, h = _pieces(samples, rows, t, v)
     # The removed key's own sample lies on the middle piece (position 2).
@@ -171,7 +173,7 @@ def _removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: fl
     full = np.full(k.size, np.nan)
     rest = np.flatnonzero(own <= tolerance)
     if rest.size == 0:
-        return full
+        return own, full
     # The pieces' sample ranges [e_i, e_i+1): a repeated key ends its channel.
     if rest.size < k.size:
         rows, h, coef = rows[:, rest], h[:, rest], coef[:, :, rest]
@@ -206,7 +208,7 @@ def _removal_errors(samples: Samples, k: IntArray, rows: IntArray, tolerance: fl
     worst = np.zeros(blocks.size)
     worst[has] = np.maximum.reduceat(block_worst, first[has])
     full[rest] = worst.reshape(3, -1).max(axis=0)
-    return full
+    return own, full
 
 
 def _errors(samples: Samples, pieces: FloatArray, lane0: IntArray) -> FloatArray:

@@ -1,7 +1,9 @@
 """Decimate's and clean's steps over one FilterPlan (the removal errors from each removal's
-neighbours, engine.edits.local_removal; each result kept per filter and tolerance,
-engine.edits.filters._Packed.results): every step equals the per-channel rule of
-``reference_filters`` bit for bit, whatever the steps before it."""
+neighbours, engine.edits.local_removal; remembered per key and trial neighbourhood where
+windows are long, engine.edits.filters._Packed._removable; the first batch's errors once per
+plan; each result kept per filter and tolerance, engine.edits.filters._Packed.results): every
+step equals the per-channel rule of ``reference_filters`` bit for bit, whatever the steps
+before it."""
 
 from __future__ import annotations
 
@@ -43,8 +45,11 @@ def every_key(motion: Motion) -> frozenset[KeyRef]:
     return frozenset((k, i) for k, c in motion.rotations.items() for i in range(len(c)))
 
 
-def stepped(motion: Motion, selected: frozenset[KeyRef]) -> filters.FilterPlan:
+def stepped(motion: Motion, selected: frozenset[KeyRef], memo: bool | None = None) -> filters.FilterPlan:
     plan = filters.FilterPlan(motion, selected)
+    if memo is not None:  # the removal-error memo forced on or off (else: by window length)
+        plan._packed = filters._Packed(motion, plan.chosen)
+        plan._packed._memo_on = memo
     rules = (("decimate", reference_filters.decimate_keys), ("clean", reference_filters.clean_keys))
     for kind, rule in rules:
         for tolerance in STEPS:
@@ -117,3 +122,40 @@ def test_the_first_batch_errors_are_the_plans_own(motion: Motion) -> None:
     packed.results.clear()
     packed.opening = np.where(np.isnan(opening), np.nan, np.inf)
     assert plan.clean(2.0).count < expected.count
+
+
+@pytest.mark.parametrize("modes", [False, True])
+def test_the_removal_memo_stepped_through_tolerances_equals_the_reference(motion: Motion, modes: bool) -> None:
+    hand = noisy(motion, modes)
+    plan = stepped(hand, every_key(hand), memo=True)
+    packed = plan._packed
+    assert packed is not None
+    # Keys were met in more than one neighbourhood (a memo keyed by the key alone would have
+    # answered with another neighbourhood's error).
+    assert int((packed._memo_low >= 0).sum(axis=1).max()) >= 2
+    some = frozenset((k, i) for k, i in every_key(hand) if i % 3 != 1)
+    stepped(hand, some, memo=True)
+
+
+def test_the_memo_is_on_where_windows_are_long(motion: Motion) -> None:
+    hand = noisy(motion)
+    sparse = motion.with_channel("waist", "x", Channel.make(np.arange(0.0, 400.0, 20.0),
+                                                            np.sin(np.arange(20.0)) * 10.0))
+    for m, on in ((hand, False), (sparse, True)):
+        plan = filters.FilterPlan(m, every_key(m))
+        plan.decimate(0.5)
+        assert plan._packed is not None and plan._packed._memo_on is on
+
+
+def test_a_remembered_error_is_the_one_of_its_neighbourhood(motion: Motion) -> None:
+    # The stale-data check: wrong remembered errors (every stored one 0, as if another
+    # neighbourhood's had been kept) change what a later step removes.
+    hand = noisy(motion)
+    selected = every_key(hand)
+    plan = stepped(hand, selected, memo=True)
+    packed = plan._packed
+    assert packed is not None
+    expected = reference_filters.decimate_keys(hand, selected, 0.35)
+    packed._memo_bound[...] = 0.0
+    packed._memo_exact[...] = True
+    assert plan.decimate(0.35).count != expected.count

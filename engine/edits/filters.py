@@ -631,7 +631,7 @@ class _Packed:
         if not flat_only:
             removable[self.offsets[1:] - 1] = False
         before, after = self.before.copy(), self.after.copy()
-        v, first, owner, samples = self.values, self.offsets[:-1], self.channel_of, self.samples
+        v, first, owner = self.values, self.offsets[:-1], self.channel_of
         removed, opening = True, True
         while removed:
             removed = False

@@ -45,7 +45,8 @@ def every_key(motion: Motion) -> frozenset[KeyRef]:
     return frozenset((k, i) for k, c in motion.rotations.items() for i in range(len(c)))
 
 
-def stepped(motion: Motion, selected: frozenset[KeyRef], memo: bool | None = None) -> filters.FilterPlan:
+def stepped(motion: Motion, selected: frozenset[KeyRef],
+            memo: bool | None = None) -> filters.FilterPlan:
     plan = filters.FilterPlan(motion, selected)
     if memo is not None:  # the removal-error memo forced on or off (else: by window length)
         plan._packed = filters._Packed(motion, plan.chosen)
@@ -125,7 +126,8 @@ def test_the_first_batch_errors_are_the_plans_own(motion: Motion) -> None:
 
 
 @pytest.mark.parametrize("modes", [False, True])
-def test_the_removal_memo_stepped_through_tolerances_equals_the_reference(motion: Motion, modes: bool) -> None:
+def test_the_removal_memo_stepped_through_tolerances_equals_the_reference(motion: Motion,
+                                                                         modes: bool) -> None:
     hand = noisy(motion, modes)
     plan = stepped(hand, every_key(hand), memo=True)
     packed = plan._packed

@@ -510,7 +510,7 @@ MEMO_SLOTS = 4
 #: Errors are remembered when the channels have this many samples per key or more: a long
 #: window's evaluation costs more than looking its error up (with keys every few frames, the
 #: lookups cost more than the evaluations they save).
-MEMO_SAMPLES_PER_KEY = 16
+MEMO_SAMPLES_PER_KEY = 10
 _BIAS = 1 << 20
 #: A neighbourhood (three keys' distances from the removed key, 21 bits each) as one word.
 _WORDS = np.array([1 << 42, 1 << 21, 1], dtype=np.int64)

@@ -40,7 +40,10 @@ last change was checked against the original curve.
 from __future__ import annotations
 
 import math
+from collections import defaultdict
 from collections.abc import Callable, Iterable
+from functools import cached_property
+from itertools import chain, repeat
 
 import numpy as np
 import numpy.typing as npt
@@ -48,9 +51,10 @@ import numpy.typing as npt
 from engine.capture.euler import continuous_euler_many
 from engine.edits.channel_batch import with_rotations
 from engine.edits.keys import EditResult
+from engine.edits.local_removal import Samples, removal_errors
 from engine.edits.selection import KeyRef, by_channel
 from engine.errors import EditError
-from engine.model.curves import Channel, Interpolant, PackedCurves, piece_coefficients
+from engine.model.curves import Channel, Interpolant, PackedCurves, effective_modes, piece_coefficients
 from engine.model.extrapolation import NO_EXTRAPOLATION
 from engine.model.motion import ChannelKey, Motion
 from engine.model.skeleton import AXES
@@ -72,6 +76,17 @@ def _chosen(selected: Iterable[KeyRef]) -> dict[ChannelKey, list[int]]:
     if not chosen:
         raise EditError("no keys selected")
     return chosen
+
+
+def _grouped(selected: Iterable[KeyRef]) -> dict[ChannelKey, list[int]]:
+    """:func:`engine.edits.selection.by_channel` (the same dict: channels sorted, each one's
+    indices sorted ints), grouped without a Python call per reference."""
+    groups: defaultdict[ChannelKey, list[int]] = defaultdict(list)
+    for key, index in selected:
+        groups[key].append(index)
+    if not groups:
+        raise EditError("no keys selected")
+    return {key: sorted(map(int, groups[key])) for key in sorted(groups)}
 
 
 def sample_times(channel: Channel) -> FloatArray:
@@ -333,10 +348,10 @@ class FilterPlan:
     steps differ only in the parameter, so what does not depend on it (the selection grouped
     by channel, the curves sampled at whole frames for smoothing; the packed keys, the sample
     grid and the original curve on it for decimate and clean) is computed on first use and
-    kept. Decimate and clean also keep, across steps, every removal error they evaluated, by
-    key and trial neighbourhood (the three kept keys either side: all the error depends on,
-    :data:`MEMO_SLOTS` neighbourhoods per key), so a step meets most of a tolerance previewed
-    before (or near it) already evaluated. Every method returns what the module's function of
+    kept. Decimate and clean evaluate each trial removal from the three kept keys either side
+    of it alone (:mod:`engine.edits.local_removal`) and keep each step's result by filter and
+    tolerance (:data:`RESULTS_KEPT`), so a tolerance previewed again is answered without a
+    search. Every method returns what the module's function of
     the same filter returns for the plan's motion and selection, bit for bit
     (:func:`smooth_gaussian` is ``FilterPlan(motion, selected).gaussian(sigma)``).
 
@@ -351,10 +366,15 @@ class FilterPlan:
 
     def __init__(self, motion: Motion, selected: Iterable[KeyRef]) -> None:
         self.motion = motion
-        self.chosen = _chosen(selected)
-        self.selection: frozenset[KeyRef] = frozenset((k, i) for k, ids in self.chosen.items() for i in ids)
+        self.chosen = _grouped(selected)
         self._sampled: list[tuple[ChannelKey, Channel, IntArray, FloatArray, FloatArray]] | None = None
         self._packed: _Packed | None = None
+
+    @cached_property
+    def selection(self) -> frozenset[KeyRef]:
+        """The selected references as :func:`engine.edits.selection.by_channel` normalises them
+        (int indices; built on first use)."""
+        return frozenset(chain.from_iterable(zip(repeat(k), ids) for k, ids in self.chosen.items()))
 
     # -- smoothing -----------------------------------------------------------------------
     def gaussian(self, sigma: float) -> EditResult:
@@ -462,15 +482,47 @@ def _offsets(channel_of: IntArray, count: int) -> IntArray:
     return offsets
 
 
+def _around(k: IntArray, before: IntArray, after: IntArray) -> IntArray:
+    """Each removal's six trial keys (flat indices, ``(6, k.size)``, a column each): the three
+    kept keys before key ``k`` and the three after (``before`` and ``after``: the kept keys'
+    links, each end linked to itself, so a missing neighbour repeats the channel's end; after a
+    channel's last key, its new last, the key before). What a removal's error depends on."""
+    rows = np.empty((6, k.size), dtype=np.intp)
+    a = np.take(before, k, out=rows[2])
+    b = np.take(before, a, out=rows[1])
+    np.take(before, b, out=rows[0])
+    x = np.take(after, k, out=rows[3])
+    last_key = x == k  # (clean) the channel's last key: ``a`` is the trial's last
+    if last_key.any():
+        x[last_key] = a[last_key]
+        y = np.take(after, x, out=rows[4])
+        y[last_key] = a[last_key]
+        z = np.take(after, y, out=rows[5])
+        z[last_key] = a[last_key]
+    else:
+        y = np.take(after, x, out=rows[4])
+        np.take(after, y, out=rows[5])
+    return rows
+
+
 #: Trial neighbourhoods remembered per key for decimate's and clean's removal errors.
-MEMO_SLOTS = 8
+MEMO_SLOTS = 4
+#: Errors are remembered when the channels have this many samples per key or more: a long
+#: window's evaluation costs more than looking its error up (with keys every few frames, the
+#: lookups cost more than the evaluations they save).
+MEMO_SAMPLES_PER_KEY = 10
 _BIAS = 1 << 20
+#: A neighbourhood (three keys' distances from the removed key, 21 bits each) as one word.
+_WORDS = np.array([1 << 42, 1 << 21, 1], dtype=np.int64)
+
+#: Decimate/clean results a plan keeps (by filter and tolerance), the oldest dropped first.
+RESULTS_KEPT = 64
 
 
 class _Packed:
     """Decimate's and clean's setup for the chosen channels (all keys in flat arrays, the
-    shared sample grid, the original curves on it), the greedy removal over it and the removal
-    errors it evaluated (by key and trial neighbourhood, for the plan's later steps)."""
+    shared sample grid, the original curves on it and on each channel's own samples), the greedy
+    removal over it and the results of the steps run (by filter and tolerance)."""
 
     def __init__(self, motion: Motion, chosen: dict[ChannelKey, list[int]]) -> None:
         channels = [motion.rotations[key] for key in chosen]
@@ -484,7 +536,7 @@ class _Packed:
         self.values = np.concatenate([c.values for c in channels])
         self.has_modes = np.array([c.modes is not None for c in channels])
         self.has_handles = np.array([c.handles is not None for c in channels])
-        # Channels whose removals are evaluated locally (see _worst_windows).
+        # Channels whose removals are evaluated locally (engine.edits.local_removal).
         self.local = np.array([not c.has_bezier() and c.extrapolation == NO_EXTRAPOLATION for c in channels])
         self.modes = np.concatenate([c.mode_codes() for c in channels]) if self.has_modes.any() else None
         self.handles = np.concatenate([c.handle_rows() for c in channels]) if self.has_handles.any() else None
@@ -494,32 +546,60 @@ class _Packed:
             self.selectable[self.offsets[c] + np.asarray(indices, dtype=np.intp)] = True
         self.chosen = np.flatnonzero(self.selectable)  # the selected keys (flat, in channel order)
         self.selectable[self.offsets[:-1]] = False  # a channel's first key stays (its range starts there)
-        samples = [sample_times(c) for c in channels]
-        self.grid: FloatArray = np.unique(np.concatenate(samples))
+        # Channels keyed at the same times (a capture's usual case) share their samples.
+        shared: dict[bytes, FloatArray] = {}
+        own: list[FloatArray] = []
+        for channel in channels:
+            key = channel.times.tobytes()
+            if key not in shared:
+                shared[key] = sample_times(channel)
+            own.append(shared[key])
+        self.grid: FloatArray = (next(iter(shared.values())) if len(shared) == 1
+                                 else np.unique(np.concatenate(own)))
         self.columns = np.searchsorted(self.grid, self.times)  # each key's grid column (keys are samples)
         # Where each channel has a sample on the shared grid (None: every channel everywhere).
         self.sampled: npt.NDArray[np.bool_] | None = None
-        if any(q.size != self.grid.size for q in samples):
+        if any(q.size != self.grid.size for q in own):
             self.sampled = np.zeros((count, self.grid.size), dtype=bool)
-            for c, q in enumerate(samples):
+            for c, q in enumerate(own):
                 self.sampled[c, np.searchsorted(self.grid, q)] = True
         self.target = PackedCurves.from_channels(channels).evaluate(self.grid, self.interpolant)
-        # The kept keys' links (each channel's ends linked to themselves), every key's effective
-        # interpolation code (None: the motion's, everywhere) and each channel's last sample + 1.
+        # Each channel's own samples, flat (for the local removal errors, engine.edits.local_removal).
+        sizes = np.array([q.size for q in own], dtype=np.intp)
+        starts = np.zeros(count + 1, dtype=np.intp)
+        np.cumsum(sizes, out=starts[1:])
+        if self.sampled is None:  # every channel on the whole grid
+            target, at = self.target.reshape(-1), self.columns + self.channel_of * self.grid.size
+        else:
+            target = np.concatenate([self.target[c, np.searchsorted(self.grid, q)]
+                                     for c, q in enumerate(own)])
+            at = np.concatenate([starts[c] + np.searchsorted(q, c_.times) for c, (q, c_) in
+                                 enumerate(zip(own, channels, strict=True))])
+        self.samples = Samples.make(
+            self.times, self.values,
+            None if self.modes is None else effective_modes(self.modes, self.interpolant),
+            self.interpolant == "linear", np.concatenate(own), target, at, starts[1:][self.channel_of])
+        # The kept keys' links (each channel's ends linked to themselves).
         self.before = np.arange(-1, self.times.size - 1)
         self.before[self.offsets[:-1]] = self.offsets[:-1]
         self.after = np.arange(1, self.times.size + 1)
         self.after[self.offsets[1:] - 1] = self.offsets[1:] - 1
-        self.ends = self.columns[self.offsets[1:] - 1] + 1
+        # The first batch's removal errors (see _opening_errors; None: not evaluated yet) and the
+        # keep masks of the steps run (see _removed_locally), by (flat_only, tolerance).
+        self.opening: FloatArray | None = None
         # Removal errors by key and trial neighbourhood (see _removable); no row matches -1.
-        # (Rows as two words of 21-bit distances: with 2**20 keys or more, never matched: -1.)
-        self._memo_low = np.full((self.times.size, MEMO_SLOTS), -1, dtype=np.int64)
-        self._memo_high = np.full((self.times.size, MEMO_SLOTS), -1, dtype=np.int64)
-        self._memo_on = self.times.size < _BIAS
-        self.remembered = False  # whether a step ran (and its errors are remembered)
-        self._memo_own = np.zeros((self.times.size, MEMO_SLOTS))
-        self._memo_full = np.zeros((self.times.size, MEMO_SLOTS))
-        self._memo_next = np.zeros(self.times.size, dtype=np.intp)
+        # (Rows as two words of 21-bit distances: with 2**20 keys or more, not remembered.)
+        n = self.times.size
+        self._memo_on = n < _BIAS and self.samples.query.size >= MEMO_SAMPLES_PER_KEY * n
+        self._memo_used = False  # whether a step stored errors (the first looks none up)
+        self._memo_low = np.full((n, MEMO_SLOTS), -1, dtype=np.int64)
+        self._memo_high = np.full((n, MEMO_SLOTS), -1, dtype=np.int64)
+        self._memo_bound = np.zeros((n, MEMO_SLOTS))
+        self._memo_exact = np.zeros((n, MEMO_SLOTS), dtype=bool)
+        self._memo_next = np.zeros(n, dtype=np.intp)
+        rank = np.arange(self.times.size) - self.offsets[:-1][self.channel_of]
+        self._opening_all = np.flatnonzero(self.selectable & ((rank & 3) == 0))  # (see _opening_keys)
+        self.results: dict[tuple[bool, float], npt.NDArray[np.bool_]] = {}
 
     def _curves(self, keep: npt.NDArray[np.bool_], rows: IntArray, query: FloatArray) -> FloatArray:
         """Channels ``rows``' curves with only their ``keep`` keys at ``query`` (as
@@ -538,80 +618,129 @@ class _Packed:
     def _removed_locally(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
         """:meth:`removed_in_batches` when every channel is ``local``: the same batches and
         decisions, the kept keys as a doubly linked list (each end linked to itself) so that a
-        removal's neighbours are a few gathers (:meth:`_around`), and each removal decided by
-        :meth:`_removable` (its errors remembered by neighbourhood for the plan's next steps)."""
-        n = self.times.size
-        keep = np.ones(n, dtype=bool)
+        removal's six neighbours are a few gathers, and each batch's removal errors from those
+        neighbours alone (:func:`engine.edits.local_removal.removal_errors`). The result is
+        kept per filter and tolerance (:data:`RESULTS_KEPT`; a read-only mask): a tolerance
+        previewed again is not searched again (the plan's motion and selection never change)."""
+        tolerance = float(tolerance)
+        cached = self.results.get((flat_only, tolerance))
+        if cached is not None:
+            return cached
+        keep = np.ones(self.times.size, dtype=bool)
         removable = self.selectable.copy()
         if not flat_only:
             removable[self.offsets[1:] - 1] = False
         before, after = self.before.copy(), self.after.copy()
-        v, first = self.values, self.offsets[:-1]
-        while True:
+        v, first, owner = self.values, self.offsets[:-1], self.channel_of
+        removed, opening = True, True
+        while removed:
             removed = False
             for offset in range(4):
+                if opening:  # the first batch: the keys' own neighbourhoods, whatever the tolerance
+                    opening = False
+                    k = self._opening_keys(flat_only, tolerance)
+                    if k.size:
+                        removable[k] = False
+                        gone = k[self._opening_errors()[k] <= tolerance]
+                        if gone.size:
+                            removed = True
+                            keep[gone] = False
+                            prev, nxt = before[gone], after[gone]
+                            after[prev] = np.where(nxt == gone, prev, nxt)
+                            before[nxt] = prev
+                    continue
                 done = np.cumsum(keep)
-                rank = done - done[first][self.channel_of]
-                k = np.flatnonzero(removable & ((rank & 3) == offset))
+                rank = done - done[first][owner]
+                rank &= 3
+                k = np.flatnonzero(removable & (rank == offset))
                 if flat_only and k.size:
                     here = v[k]
-                    flat = (np.abs(here - v[before[k]]) <= tolerance) & \
-                        (np.abs(here - v[after[k]]) <= tolerance)
+                    flat = np.abs(here - v[before[k]]) <= tolerance
+                    flat &= np.abs(here - v[after[k]]) <= tolerance
                     k = k[flat]
                 if k.size == 0:
                     continue
-                ok = self._removable(k, self._around(k, before, after), tolerance, keep)
                 removable[k] = False  # gone, or needed once: it stays (no second try)
-                if not ok.any():
+                ok = self._removable(k, _around(k, before, after), tolerance)
+                gone = k[ok]
+                if gone.size == 0:
                     continue
                 removed = True
-                gone = k[ok]
                 keep[gone] = False
                 prev, nxt = before[gone], after[gone]
                 after[prev] = np.where(nxt == gone, prev, nxt)  # a channel's last key: prev is last now
                 before[nxt] = prev
-            if not removed:
-                self.remembered = True
-                return keep
+        keep.setflags(write=False)
+        self._memo_used = self._memo_on
+        if len(self.results) >= RESULTS_KEPT:
+            del self.results[next(iter(self.results))]
+        self.results[(flat_only, tolerance)] = keep
+        return keep
 
-    def _removable(self, k: IntArray, rows: IntArray, tolerance: float,
-                   keep: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
-        """Whether each removal of a batch (``k``, its :meth:`_around` ``rows``) keeps its curve
-        within ``tolerance`` of the original: from :meth:`_whole_pieces`, remembered per key and trial
-        neighbourhood (its row; :data:`MEMO_SLOTS` per key, the oldest replaced), which is all
-        an error depends on, so a later preview step of the plan (another tolerance) reuses
-        them: at the first frame over the tolerance it fails, else on the window's largest
-        error (evaluated when it was not yet)."""
-        # A row as two words: the six neighbours' signed distances from ``k``, 21 bits each.
-        offsets = rows - k[:, None].astype(np.int64) + _BIAS
-        low = (offsets[:, 0] << 42) | (offsets[:, 1] << 21) | offsets[:, 2]
-        high = (offsets[:, 3] << 42) | (offsets[:, 4] << 21) | offsets[:, 5]
-        if not self.remembered:  # the plan's first step: nothing to look up (a key is tried once a step)
-            own, full = self._evaluated(k, k, rows, tolerance, keep)
-            self._memo_low[k, 0], self._memo_high[k, 0] = low, high
-            self._memo_own[k, 0], self._memo_full[k, 0] = own, full
-            self._memo_next[k] = 1
-            first: npt.NDArray[np.bool_] = (own <= tolerance) & (full <= tolerance)
-            return first
-        match = (self._memo_low[k] == low[:, None]) & (self._memo_high[k] == high[:, None]) & self._memo_on
+    def _removable(self, k: IntArray, rows: IntArray, tolerance: float) -> npt.NDArray[np.bool_]:
+        """Whether each removal of a batch (keys ``k``, their :func:`_around` ``rows``) keeps its
+        curve within ``tolerance``: from the errors remembered by key and neighbourhood (the
+        rows: all an error depends on; :data:`MEMO_SLOTS` per key, the oldest replaced), the
+        others evaluated (:func:`engine.edits.local_removal.removal_errors`) and remembered: the
+        largest error when the windows were evaluated, else a lower bound (the own sample's)."""
+        if not self._memo_on:
+            direct: npt.NDArray[np.bool_] = removal_errors(self.samples, k, rows, tolerance)[1] <= tolerance
+            return direct
+        offsets = rows - k + _BIAS
+        low, high = _WORDS @ offsets[:3], _WORDS @ offsets[3:]
+        if not self._memo_used:  # the plan's first step: nothing to look up (a key is tried once)
+            match = np.zeros((k.size, MEMO_SLOTS), dtype=bool)
+        else:
+            match = self._memo_low[k] == low[:, None]
+            match &= self._memo_high[k] == high[:, None]
         slot = np.argmax(match, axis=1)
         hit = match[np.arange(k.size), slot]
-        own = np.where(hit, self._memo_own[k, slot], np.inf)
-        full = np.where(hit, self._memo_full[k, slot], np.nan)
-        need = np.flatnonzero(~hit | (np.isnan(full) & (own <= tolerance)))
-        if need.size:
-            kk = k[need]
-            new_own, new_full = self._evaluated(k, kk, rows[need], tolerance, keep)
-            fresh = ~hit[need]
-            at = np.where(fresh, self._memo_next[kk], slot[need])
-            self._memo_next[kk[fresh]] = (self._memo_next[kk[fresh]] + 1) % MEMO_SLOTS
-            self._memo_low[kk, at] = low[need]
-            self._memo_high[kk, at] = high[need]
-            self._memo_own[kk, at] = new_own
-            self._memo_full[kk, at] = new_full
-            own[need], full[need] = new_own, new_full
-        ok: npt.NDArray[np.bool_] = (own <= tolerance) & (full <= tolerance)
+        bound = self._memo_bound[k, slot]
+        exact = self._memo_exact[k, slot] & hit
+        ok: npt.NDArray[np.bool_] = exact & (bound <= tolerance)
+        need = np.flatnonzero(~ok & ~(hit & ((exact & ~(bound <= tolerance)) | (tolerance < bound))))
+        if need.size == 0:
+            return ok
+        kk = k[need]
+        own, full = removal_errors(self.samples, kk, rows[:, need], tolerance)
+        fresh = ~hit[need]
+        at = np.where(fresh, self._memo_next[kk], slot[need])
+        self._memo_next[kk[fresh]] = (self._memo_next[kk[fresh]] + 1) % MEMO_SLOTS
+        evaluated = own <= tolerance  # full is the windows' largest error (or a NaN in them)
+        self._memo_low[kk, at] = low[need]
+        self._memo_high[kk, at] = high[need]
+        self._memo_bound[kk, at] = np.where(evaluated, full, own)
+        self._memo_exact[kk, at] = evaluated
+        ok[need] = full <= tolerance
         return ok
+
+    def _opening_keys(self, flat_only: bool, tolerance: float) -> IntArray:
+        """The first batch's keys: every fourth key of each channel from its first (rank 0 mod 4
+        with every key kept), selected, not a first key (nor a last one unless ``flat_only``;
+        then only those within ``tolerance`` of both neighbours' values)."""
+        k = self._opening_all
+        if not flat_only:
+            out: IntArray = k[self.after[k] != k]
+            return out
+        v = self.values
+        flat = np.abs(v[k] - v[self.before[k]]) <= tolerance
+        flat &= np.abs(v[k] - v[self.after[k]]) <= tolerance
+        kept: IntArray = k[flat]
+        return kept
+
+    def _opening_errors(self) -> FloatArray:
+        """Per key (flat; NaN where not evaluated), the largest difference from the original
+        when the first batch removes it: every fourth key of each channel with all the other
+        keys kept (its own neighbourhood, the same at every step and for both filters), every
+        such selected key evaluated once per plan, whole windows (no tolerance)."""
+        if self.opening is None:
+            k = self._opening_all
+            errors = np.full(self.times.size, np.nan)
+            if k.size:
+                errors[k] = removal_errors(self.samples, k, _around(k, self.before, self.after), math.inf)[1]
+            errors.setflags(write=False)
+            self.opening = errors
+        return self.opening
 
     def _whole_pieces(self, trial: npt.NDArray[np.bool_], tried: IntArray, owner: IntArray, lo: IntArray,
                       hi: IntArray, tolerance: float) -> tuple[FloatArray, FloatArray]:
@@ -670,40 +799,6 @@ class _Packed:
         value = ((c3[g] * u + c2[g]) * u + c1[g]) * u + c0[g]
         err: FloatArray = np.abs(value - self.target.reshape(-1)[flat])
         return err
-
-    def _evaluated(self, k: IntArray, kk: IntArray, rows: IntArray, tolerance: float,
-                   keep: npt.NDArray[np.bool_]) -> tuple[FloatArray, FloatArray]:
-        """:meth:`_whole_pieces` of the removals ``kk`` (their :meth:`_around` ``rows``) of the
-        batch ``k`` (all of which leave the trial; the caller's ``keep`` the kept keys)."""
-        trial = keep.copy()
-        trial[k] = False
-        owner = self.channel_of[kk]
-        hi = np.where(rows[:, 4] == rows[:, 3], self.ends[owner], self.columns[rows[:, 4]])
-        return self._whole_pieces(trial, kk, owner, self.columns[rows[:, 1]], hi, tolerance)
-
-    @staticmethod
-    def _around(k: IntArray, before: IntArray, after: IntArray) -> IntArray:
-        """Each removal's six trial keys (flat indices, a row each): the three kept keys before
-        key ``k`` and the three after (``before`` and ``after``: the kept keys' links, each end
-        linked to itself, so a missing neighbour repeats the channel's end; after a channel's
-        last key, its new last, the key before). What a removal's error depends on, with ``k``."""
-        rows = np.empty((k.size, 6), dtype=np.intp)
-        a = before[k]
-        b = before[a]
-        rows[:, 0] = before[b]
-        rows[:, 1] = b
-        rows[:, 2] = a
-        x = after[k]
-        last_key = x == k  # (clean) the channel's last key: ``a`` is the trial's last
-        x[last_key] = a[last_key]
-        y = after[x]
-        y[last_key] = a[last_key]
-        z = after[y]
-        z[last_key] = a[last_key]
-        rows[:, 3] = x
-        rows[:, 4] = y
-        rows[:, 5] = z
-        return rows
 
     def removed_in_batches(self, tolerance: float, flat_only: bool) -> npt.NDArray[np.bool_]:
         """The keep mask (flat) after removing the selected keys bottom-up while every curve stays

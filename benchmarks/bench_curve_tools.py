@@ -12,7 +12,7 @@ median over the steps, and its note gives the ratio of the CPU medians against t
 - key drag step: a mouse move on a dragged key handle (the baseline; as ``bench_studio``);
 - tween slider step, per tool: a mouse move on the tween bar's slider held down, every other key
   of the shown channels selected (each selected key between two unselected ones);
-- filter preview step, per filter: a new parameter value in its dialog (all keys of the shown
+- filter preview step, per filter: a parameter value not shown before in its dialog (all keys of the shown
   channels selected), the dialog previewing the filtered keys;
 - each rule alone (``engine.edits``), CPU time, as a step calls it (the selection planned once
   per gesture: ``plan_tween(...).apply``, ``FilterPlan``) and from scratch, including the Euler
@@ -32,7 +32,7 @@ import sys
 import time
 from typing import Any
 
-from benchmarks.common import Row
+from benchmarks.common import Row, distinct_values
 
 TITLE = "Studio: tween and curve tools on CMU 01_01 (llvmpipe, beside a key drag)"
 COMMAND = ".venv/bin/python -m benchmarks.run bench_curve_tools"
@@ -41,7 +41,8 @@ KEYS = ("poses", "every:8")
 STEPS = 30
 FILTER_STEPS = 12
 WARMUP = 3
-#: Parameter values a filter dialog steps through (each next one differs from the last).
+#: The range of parameter values a filter dialog steps through (:func:`distinct_values`: each
+#: step a value not shown before).
 FILTER_VALUES = {
     "gaussian": (1.0, 1.5, 2.0, 3.0, 4.0, 2.5),
     "butterworth": (3.0, 4.0, 6.0, 8.0, 10.0, 5.0),
@@ -198,7 +199,7 @@ def measure(keys: str) -> dict[str, Any]:
         settle()
         values = FILTER_VALUES[kind]
         box = dialog.box
-        sequence = [values[i % len(values)] for i in range(FILTER_STEPS + WARMUP)]
+        sequence = distinct_values(values, FILTER_STEPS + WARMUP)
         steps = [lambda v=v, box=box: box.setValue(v) for v in sequence]
         record(f"filter_{kind}", steps)
         dialog.reject()
@@ -206,7 +207,7 @@ def measure(keys: str) -> dict[str, Any]:
         cpu, full = [], []
         plan = filters.FilterPlan(base, all_selected)
         FILTERS[kind].planned(plan, values[-1])  # the dialog's opening preview builds the plan
-        for v in values:
+        for v in distinct_values(values, len(values)):  # each a value not planned before
             t0 = time.process_time()
             FILTERS[kind].planned(plan, v)
             cpu.append(time.process_time() - t0)

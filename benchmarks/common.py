@@ -36,3 +36,16 @@ def median_seconds(fn: Callable[[], object], repeats: int = 25, warmup: int = 3,
         fn()
         samples.append(clock() - start)
     return statistics.median(samples)
+
+
+def distinct_values(values: tuple[float, ...], count: int) -> list[float]:
+    """``count`` parameter values a filter dialog steps through, each one not shown before:
+    evenly spread over ``values``' range, in a zig-zag (low, high, next low, ...) so that each
+    step differs from the last by much. A filter that keeps its results per value (decimate and
+    clean) then pays its cold cost on every step, as a user spinning to new values does."""
+    lo, hi = min(values), max(values)
+    # Two decimals: what the filter dialogs' boxes hold.
+    spread = [round(lo + (hi - lo) * i / max(count - 1, 1), 2) for i in range(count)]
+    order = [spread[i // 2] if i % 2 == 0 else spread[count - 1 - i // 2] for i in range(count)]
+    assert len(set(order)) == count
+    return order

@@ -21,6 +21,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from benchmarks.common import distinct_values
 from engine.edits.filters import FilterPlan, euler_filter
 from engine.edits.selection import KeyRef
 from engine.edits.transform import grab_keys
@@ -125,11 +126,12 @@ def rule_steps(motion: Motion, steps: int = STEPS) -> dict[str, float]:
         out["tween"] = _median_ms(tween_step, steps)
     plan = FilterPlan(motion, every)
     for kind, values in FILTER_VALUES.items():
-        usable = [v for v in values if kind != "butterworth" or v < motion.fps / 2.0]
+        usable = distinct_values(tuple(v for v in values if kind != "butterworth" or v < motion.fps / 2.0),
+                                 steps)  # a value not shown before on every step
         rule: Callable[[float], object] = getattr(plan, kind)
 
         def filter_step(i: int, rule: Callable[[float], object] = rule, usable: list[float] = usable) -> None:
-            rule(usable[i % len(usable)])
+            rule(usable[i])
 
         out[kind] = _median_ms(filter_step, steps)
 

@@ -197,6 +197,7 @@ class Document(QObject):
         self.undo_stack.clear()
         self.path = path
         self.name = name
+        before = self.selected
         self.selected = tuple(n for n in self.selected if n in motion.skeleton.names)
         self.selected_keys = frozenset()  # no key of the old motion (no signal: replaced rebuilds every view)
         self.motion = motion
@@ -209,7 +210,8 @@ class Document(QObject):
         self.replaced.emit()
         self.edited.emit(None)
         self.changed.emit()
-        self.selection_changed.emit()
+        if self.selected != before:  # views rebuilt for ``replaced`` show the selection kept
+            self.selection_changed.emit()
         self.path_changed.emit()
 
     def mark_saved(self, path: Path) -> None:

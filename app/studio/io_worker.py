@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import gc
 import logging
+import sys
 import threading
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,7 +40,36 @@ SAVE_BATCH_BYTES = 1 << 20
 #: Work that takes longer than this shows a progress dialog.
 PROGRESS_DELAY_MS = 500
 
+#: The interpreter's thread switch interval while a task runs (seconds; Python's default is
+#: 5 ms). The GUI thread takes the interpreter lock back after every call into Qt that released
+#: it; with a worker running Python it waited up to the interval each time, and an event-loop
+#: turn that needs the lock a few times (a timer, a repaint) stalled by several intervals.
+WORKER_SWITCH_INTERVAL = 0.0005
+
+#: A save's writer sleeps :data:`SAVE_PAUSE_SECONDS` after each :data:`SAVE_STEP_SECONDS` of
+#: making chunks: numpy releases the interpreter lock for an instant in every array copy of
+#: 500 items or more, so the writer let go of the lock and took it back many times a
+#: millisecond; every such hand-back restarts the waiting GUI thread's switch interval, and it
+#: waited tens of milliseconds (faulthandler dumps of the worker at the GUI's gaps: in
+#: ``motion_stream._chunks``, the key lists). A sleep lets go of the lock long enough for the
+#: waiting thread to take it.
+SAVE_STEP_SECONDS = 0.002
+SAVE_PAUSE_SECONDS = 0.0002
+
 _frozen: list[bool] = []
+#: The switch interval before the first running task changed it (empty when none runs).
+_switch_before: list[float] = []
+
+
+def _tasks_started() -> None:
+    if not _switch_before:
+        _switch_before.append(sys.getswitchinterval())
+        sys.setswitchinterval(min(WORKER_SWITCH_INTERVAL, _switch_before[0]))
+
+
+def _tasks_ended() -> None:
+    if _switch_before:
+        sys.setswitchinterval(_switch_before.pop())
 
 
 def freeze_startup_objects() -> None:
@@ -91,6 +122,7 @@ class IoRunner(QObject):
         ``label`` is the progress dialog's text; ``kind`` groups tasks (:meth:`busy`)."""
         task = _Task(label, kind, done, failed)
         freeze_startup_objects()
+        _tasks_started()
 
         def body() -> None:
             try:
@@ -165,6 +197,8 @@ class IoRunner(QObject):
         finally:
             task.finished = True
             self._tasks.remove(task)
+            if not self._tasks:
+                _tasks_ended()
             self.finished.emit(task.kind)
 
 
@@ -173,7 +207,8 @@ def write_motion_file(motion: Motion, path: Path, name: str | None = None) -> No
     :func:`engine.formats.motion_json.save_motion_json` writes, for a worker thread: made by
     :func:`engine.formats.motion_stream.motion_file_chunks` (each chunk a short step), so no
     single call holds the interpreter lock for long (the whole document's ``json.dumps`` and
-    the capture's base64 held it for tens of milliseconds at a time, and the window waited)."""
+    the capture's base64 held it for tens of milliseconds at a time, and the window waited),
+    and the writer pauses briefly every :data:`SAVE_STEP_SECONDS` (:data:`SAVE_PAUSE_SECONDS`)."""
     from engine.formats.files import write_atomic
     from engine.formats.motion_json import check_writable
     from engine.formats.motion_stream import motion_file_chunks
@@ -184,9 +219,13 @@ def write_motion_file(motion: Motion, path: Path, name: str | None = None) -> No
         with open(tmp, "wb") as out:
             batch: list[bytes] = []
             size = 0
+            pause_at = time.perf_counter() + SAVE_STEP_SECONDS
             for chunk in motion_file_chunks(motion, name):
                 batch.append(chunk)
                 size += len(chunk)
+                if time.perf_counter() >= pause_at:
+                    time.sleep(SAVE_PAUSE_SECONDS)  # the GUI thread takes the lock meanwhile
+                    pause_at = time.perf_counter() + SAVE_STEP_SECONDS
                 if size >= SAVE_BATCH_BYTES:
                     out.write(b"".join(batch))
                     batch, size = [], 0

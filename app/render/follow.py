@@ -24,7 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.poses import framing_frames, poses_at
+from app.render.poses import framing_frames, framing_poses
 from engine.method.emphasis import EmphasisResult
 from engine.method.sampling import sample_translations
 from engine.signal import uniform_filter1d
@@ -93,6 +93,14 @@ class RootFollower:
         frames, path = self.path(result)
         return np.array([np.interp(frame, frames, path[:, 0]), 0.0, np.interp(frame, frames, path[:, 2])])
 
+    def shifts(self, result: EmphasisResult, frames: FloatArray) -> FloatArray:
+        """``(F, 3)``: :meth:`shift` at each of ``frames`` (the same numbers, one call)."""
+        at, path = self.path(result)
+        out = np.zeros((frames.size, 3))
+        out[:, 0] = np.interp(frames, at, path[:, 0])
+        out[:, 2] = np.interp(frames, at, path[:, 2])
+        return out
+
     def follow(self, base: Camera, result: EmphasisResult, frame: float) -> Camera:
         """``base`` (relative to the path) moved to ``frame``'s place on it."""
         t = np.asarray(base.target, dtype=np.float64) + self.shift(result, frame)
@@ -109,8 +117,8 @@ class RootFollower:
         its place on the path (so the view fits one figure, not the whole walk)."""
         if self._relative is None or self._relative[0] is not result.motion.skeleton:
             frames = framing_frames(result)
-            left, right = poses_at(result, frames)
-            shift = np.stack([self.shift(result, float(f)) for f in frames])[:, None, :]
+            left, right = framing_poses(result)
+            shift = self.shifts(result, frames)[:, None, :]
             parts = (left.joint, left.far_end, right.joint, right.far_end)
             points = np.concatenate([p - shift for p in parts], axis=1)
             self._relative = (result.motion.skeleton, points.reshape(-1, 3))

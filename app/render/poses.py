@@ -6,6 +6,9 @@ Thin adapters over :func:`engine.method.emphasis.sample` and
 
 from __future__ import annotations
 
+import threading
+import weakref
+
 import numpy as np
 import numpy.typing as npt
 
@@ -68,6 +71,40 @@ def framing_frames(result: EmphasisResult) -> FloatArray:
     pick: FloatArray = rounded[np.concatenate([[True], rounded[1:] != rounded[:-1]])]
     out: FloatArray = float(np.ceil(lo)) + pick
     return out
+
+
+#: :func:`framing_poses` keeps the poses of this many results (the open document's, and the one
+#: a worker prepared for the document about to be opened).
+FRAMING_MEMO_SIZE = 2
+_framing_memo: list[tuple[weakref.ref[EmphasisResult], tuple[Pose, Pose]]] = []
+_framing_lock = threading.Lock()
+
+
+def _read_only(pose: Pose) -> Pose:
+    for array in (pose.rotation, pose.joint, pose.far_end, pose.size, pose.cross):
+        if array is not None:
+            array.setflags(write=False)
+    return pose
+
+
+def framing_poses(result: EmphasisResult) -> tuple[Pose, Pose]:
+    """``poses_at(result, framing_frames(result))``: the poses the viewport frames a motion
+    with (its camera and floor), kept for the last :data:`FRAMING_MEMO_SIZE` results (by
+    identity; a result is immutable, and one that is gone is never matched). A worker that
+    prepares a document (:func:`app.studio.document.prepared_session`) computes them, so
+    the GUI thread finds them when the document opens. Any thread may call it; the arrays
+    are read-only (shared by every caller)."""
+    with _framing_lock:
+        for held, poses in _framing_memo:
+            if held() is result:
+                return poses
+    left, right = poses_at(result, framing_frames(result))
+    made = (_read_only(left), _read_only(right))
+    with _framing_lock:
+        _framing_memo[:] = [(ref, p) for ref, p in _framing_memo if ref() is not None and ref() is not result]
+        _framing_memo.insert(0, (weakref.ref(result), made))
+        del _framing_memo[FRAMING_MEMO_SIZE:]
+    return made
 
 
 def motion_points(result: EmphasisResult, frames: npt.ArrayLike | None = None) -> FloatArray:

@@ -16,7 +16,7 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
-from app.render.poses import framing_frames
+from app.render.poses import framing_poses
 from engine.edits.selection import KeyRef, Selection
 from engine.incremental.change import MotionChange, edit_change
 from engine.incremental.session import EditSession
@@ -34,7 +34,7 @@ def prepared_session(motion: Motion) -> EditSession:
     result = session.emphasize(motion)
     session.sample(np.array([motion.frame_range()[0]], dtype=np.float64))
     # The frames the viewport frames the motion with: their planting corrections are kept.
-    session.sample(framing_frames(result))
+    framing_poses(result)  # kept (app.render.poses) for the GUI thread's first paint
     return session
 
 

@@ -33,7 +33,7 @@ import time
 import moderngl
 import numpy as np
 import shiboken6
-from PySide6.QtCore import QPointF, Qt, Signal
+from PySide6.QtCore import QPointF, Qt, QTimer, Signal
 from PySide6.QtGui import (
     QExposeEvent,
     QImage,
@@ -51,7 +51,7 @@ from app.render.character import Character, CharacterLoad, has_character_file, l
 from app.render.figure_renderer import FigureRenderer, StartedRow
 from app.render.follow import RootFollower
 from app.render.headless import frame_label
-from app.render.poses import framing_frames, motion_points, poses_at
+from app.render.poses import framing_poses, motion_points, poses_at
 from app.render.trails import TrailOverlay, TrailSettings, TrailTracks
 from app.studio.document import Document
 from app.studio.panels.caf_view import CafView
@@ -192,6 +192,9 @@ class Viewport(QWidget):
         #: Draw the character where there is one (else, and when off, the boxes).
         self.show_mesh = True
         self._bounds_dirty = True
+        #: A document just opened: its first frame is made over the next event-loop turns
+        #: (:meth:`_on_replaced`), the picture the old one's until then.
+        self._opening = False
         if has_character_file(document.path):
             self.character_load = load_character(document.path, document.motion)
         self.ctx: moderngl.Context | None = None
@@ -228,6 +231,8 @@ class Viewport(QWidget):
         waiting for its repaint, nothing more is started (the repaint draws the latest
         state in full if that one is stale).
         """
+        if self._opening:
+            return  # the opening's last turn asks for the repaint (_open_camera)
         if self._started is None and not self.caf_shown:
             self._start_frame()
         self.gl_window.update()
@@ -423,7 +428,7 @@ class Viewport(QWidget):
         if (renderer is None or renderer.skeleton is not result.motion.skeleton
                 or renderer.character is not self.character or renderer.show_mesh != self.show_mesh):
             return motion_points(result)
-        left, right = poses_at(result, framing_frames(result))
+        left, right = framing_poses(result)  # a worker prepared them for an opened file
         self._bounds_points = renderer.bounds_points(left, right)
         return self._bounds_points
 
@@ -451,6 +456,30 @@ class Viewport(QWidget):
         if follow != self.follow_root:
             self.follow_root = follow
             self.follow_changed.emit(follow)
+        # The new document's scene (skeleton, floor), its camera and its first frame each in
+        # an event-loop turn of its own, after the other views' (each a few tens of ms on a
+        # six-minute take): the window repaints between them. A paint that comes first
+        # draws it all (paintGL); until then the picture is the old document's, whole.
+        self._opening = True
+        QTimer.singleShot(0, self, self._open_scene)
+
+    def _open_scene(self) -> None:
+        if not self._opening:
+            return
+        if self.renderer is not None and self.ctx is not None and self.gl_window.isExposed():
+            self.makeCurrent()
+            try:
+                self._sync_skeleton(self.document.result())
+            finally:
+                self.doneCurrent()
+        QTimer.singleShot(0, self, self._open_camera)
+
+    def _open_camera(self) -> None:
+        if not self._opening:
+            return
+        if self.renderer is not None:
+            self.camera()  # the default framing, kept
+        self._opening = False
         self.update()
 
     # -- GL -----------------------------------------------------------------------------
@@ -525,6 +554,7 @@ class Viewport(QWidget):
 
     def paintGL(self) -> None:  # noqa: N802 (Qt override)
         start = time.perf_counter()
+        self._opening = False  # drawn in full below
         started, self._started = self._started, None
         if self.renderer is None or self.ctx is None:
             return

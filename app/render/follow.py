@@ -25,6 +25,7 @@ import numpy.typing as npt
 
 from app.render.camera import Camera
 from app.render.poses import framing_frames, framing_poses
+from app.render.result_memo import ResultMemo
 from engine.method.emphasis import EmphasisResult
 from engine.method.sampling import sample_translations
 from engine.signal import uniform_filter1d
@@ -45,6 +46,36 @@ def root_positions(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray:
     translation = sample_translations(result, frames)
     out: FloatArray = translation[:, 0, :] + np.asarray(root.offset, dtype=np.float64)
     return out
+
+
+#: :func:`root_path` keeps the paths of this many results (as :func:`app.render.poses.framing_poses`).
+ROOT_PATH_MEMO_SIZE = 2
+_path_memo: ResultMemo[tuple[FloatArray, FloatArray]] = ResultMemo(ROOT_PATH_MEMO_SIZE)
+
+
+def _smoothed_path(result: EmphasisResult) -> tuple[FloatArray, FloatArray]:
+    motion = result.motion
+    lo, hi = motion.frame_range()
+    count = min(max(int(math.floor(hi) - math.ceil(lo)) + 1, 1), MAX_PATH_SAMPLES)
+    frames = np.linspace(math.ceil(lo), max(math.floor(hi), math.ceil(lo)), count) if hi > lo \
+        else np.array([lo])
+    raw = root_positions(result, frames)
+    step = (frames[-1] - frames[0]) / max(frames.size - 1, 1) if frames.size > 1 else 1.0
+    window = max(1, round(SMOOTH_SECONDS * motion.fps / max(step, 1e-9)))
+    path = np.zeros_like(raw)
+    for axis in (0, 2):
+        path[:, axis] = uniform_filter1d(raw[:, axis], window) if window > 1 \
+            else raw[:, axis]
+    frames.setflags(write=False)
+    path.setflags(write=False)
+    return frames, path
+
+
+def root_path(result: EmphasisResult) -> tuple[FloatArray, FloatArray]:
+    """``(frames, (F, 3) positions)``: the smoothed root path of ``result``'s motion (y is 0),
+    kept per result (:class:`app.render.result_memo.ResultMemo`: a worker preparing a document
+    computes it for the GUI thread); read-only arrays."""
+    return _path_memo.get(result, _smoothed_path)
 
 
 class RootFollower:
@@ -73,18 +104,7 @@ class RootFollower:
         if self._depends is not None and len(depends) == len(self._depends) and all(
                 a is b or a == b for a, b in zip(depends, self._depends, strict=True)):
             return self._frames, self._path
-        motion = result.motion
-        lo, hi = motion.frame_range()
-        count = min(max(int(math.floor(hi) - math.ceil(lo)) + 1, 1), MAX_PATH_SAMPLES)
-        frames = np.linspace(math.ceil(lo), max(math.floor(hi), math.ceil(lo)), count) if hi > lo \
-            else np.array([lo])
-        raw = root_positions(result, frames)
-        step = (frames[-1] - frames[0]) / max(frames.size - 1, 1) if frames.size > 1 else 1.0
-        window = max(1, round(SMOOTH_SECONDS * motion.fps / max(step, 1e-9)))
-        path = np.zeros_like(raw)
-        for axis in (0, 2):
-            path[:, axis] = uniform_filter1d(raw[:, axis], window) if window > 1 \
-                else raw[:, axis]
+        frames, path = root_path(result)
         self._depends, self._frames, self._path = depends, frames, path
         return frames, path
 
@@ -125,4 +145,4 @@ class RootFollower:
         return Camera.framing(self._relative[1], aspect=aspect)
 
 
-__all__ = ["MAX_PATH_SAMPLES", "RootFollower", "SMOOTH_SECONDS", "root_positions"]
+__all__ = ["MAX_PATH_SAMPLES", "RootFollower", "SMOOTH_SECONDS", "root_path", "root_positions"]

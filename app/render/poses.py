@@ -6,12 +6,10 @@ Thin adapters over :func:`engine.method.emphasis.sample` and
 
 from __future__ import annotations
 
-import threading
-import weakref
-
 import numpy as np
 import numpy.typing as npt
 
+from app.render.result_memo import ResultMemo
 from engine.method.emphasis import EmphasisResult, sample, unemphasised_sizes
 from engine.method.sampling import axis_scales
 from engine.method.volume import cross_section
@@ -76,8 +74,7 @@ def framing_frames(result: EmphasisResult) -> FloatArray:
 #: :func:`framing_poses` keeps the poses of this many results (the open document's, and the one
 #: a worker prepared for the document about to be opened).
 FRAMING_MEMO_SIZE = 2
-_framing_memo: list[tuple[weakref.ref[EmphasisResult], tuple[Pose, Pose]]] = []
-_framing_lock = threading.Lock()
+_framing_memo: ResultMemo[tuple[Pose, Pose]] = ResultMemo(FRAMING_MEMO_SIZE)
 
 
 def _read_only(pose: Pose) -> Pose:
@@ -94,17 +91,11 @@ def framing_poses(result: EmphasisResult) -> tuple[Pose, Pose]:
     prepares a document (:func:`app.studio.document.prepared_session`) computes them, so
     the GUI thread finds them when the document opens. Any thread may call it; the arrays
     are read-only (shared by every caller)."""
-    with _framing_lock:
-        for held, poses in _framing_memo:
-            if held() is result:
-                return poses
-    left, right = poses_at(result, framing_frames(result))
-    made = (_read_only(left), _read_only(right))
-    with _framing_lock:
-        _framing_memo[:] = [(ref, p) for ref, p in _framing_memo if ref() is not None and ref() is not result]
-        _framing_memo.insert(0, (weakref.ref(result), made))
-        del _framing_memo[FRAMING_MEMO_SIZE:]
-    return made
+    def make(result: EmphasisResult) -> tuple[Pose, Pose]:
+        left, right = poses_at(result, framing_frames(result))
+        return _read_only(left), _read_only(right)
+
+    return _framing_memo.get(result, make)
 
 
 def motion_points(result: EmphasisResult, frames: npt.ArrayLike | None = None) -> FloatArray:

@@ -16,6 +16,7 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
+from app.render.follow import root_path
 from app.render.poses import framing_poses
 from engine.edits.selection import KeyRef, Selection
 from engine.incremental.change import MotionChange, edit_change
@@ -35,6 +36,8 @@ def prepared_session(motion: Motion) -> EditSession:
     session.sample(np.array([motion.frame_range()[0]], dtype=np.float64))
     # The frames the viewport frames the motion with: their planting corrections are kept.
     framing_poses(result)  # kept (app.render.poses) for the GUI thread's first paint
+    if motion.capture is not None:
+        root_path(result)  # the follow camera's (a capture's view follows its root)
     return session
 
 

@@ -102,6 +102,11 @@ def _same_key(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
     return a[0] is b[0] and a[1:] == b[1:]
 
 
+#: The pause before each turn of a new document's opening (:meth:`Viewport._on_replaced`), in
+#: milliseconds: a timer, not a zero-time call, so the paints and input waiting run between.
+OPENING_PAUSE_MS = 1
+
+
 class _GLWindow(QOpenGLWindow):
     """The GL surface; drawing and input belong to the :class:`Viewport` around it."""
 
@@ -461,7 +466,7 @@ class Viewport(QWidget):
         # six-minute take): the window repaints between them. A paint that comes first
         # draws it all (paintGL); until then the picture is the old document's, whole.
         self._opening = True
-        QTimer.singleShot(0, self, self._open_scene)
+        QTimer.singleShot(OPENING_PAUSE_MS, self, self._open_scene)
 
     def _open_scene(self) -> None:
         if not self._opening:
@@ -472,7 +477,7 @@ class Viewport(QWidget):
                 self._sync_skeleton(self.document.result())
             finally:
                 self.doneCurrent()
-        QTimer.singleShot(0, self, self._open_camera)
+        QTimer.singleShot(OPENING_PAUSE_MS, self, self._open_camera)
 
     def _open_camera(self) -> None:
         if not self._opening:

@@ -38,12 +38,12 @@ def test_the_memo_holds_a_few_results_and_no_dead_one(punch: EmphasisResult) -> 
     results = [emphasize(punch.motion) for _ in range(FRAMING_MEMO_SIZE + 2)]
     for result in results:
         framing_poses(result)
-    assert len(poses_module._framing_memo) == FRAMING_MEMO_SIZE
+    assert len(poses_module._framing_memo.held()) == FRAMING_MEMO_SIZE
     del results, result
     import gc
 
     gc.collect()
-    assert all(ref() is None for ref, _ in poses_module._framing_memo)  # held weakly
+    assert all(r is None for r in poses_module._framing_memo.held())  # held weakly
     fresh = emphasize(punch.motion)
     _same(framing_poses(fresh), poses_at(fresh, framing_frames(fresh)))
 

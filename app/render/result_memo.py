@@ -37,7 +37,8 @@ class ResultMemo(Generic[T]):
                     return value
         made = make(result)
         with self._lock:
-            self._entries[:] = [(ref, v) for ref, v in self._entries if ref() is not None and ref() is not result]
+            self._entries[:] = [(ref, v) for ref, v in self._entries
+                                if ref() is not None and ref() is not result]
             self._entries.insert(0, (weakref.ref(result), made))
             del self._entries[self.size:]
         return made

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import moderngl
 import numpy as np
@@ -200,6 +201,9 @@ class Viewport(QWidget):
         #: A document just opened: its first frame is made over the next event-loop turns
         #: (:meth:`_on_replaced`), the picture the old one's until then.
         self._opening = False
+        #: What the kept motion points were computed for (:meth:`_points_key`), when an
+        #: opening's turn computed them ahead of the bounds.
+        self._points_for: tuple[tuple[object, ...], np.ndarray] | None = None
         if has_character_file(document.path):
             self.character_load = load_character(document.path, document.motion)
         self.ctx: moderngl.Context | None = None
@@ -280,9 +284,9 @@ class Viewport(QWidget):
             self.mesh_changed.emit(shown)
             self.update()
 
-    def _sync_skeleton(self, result: EmphasisResult) -> None:
-        """Give the renderer ``result``'s skeleton, the character and the motion bounds when
-        they changed."""
+    def _sync_skeleton(self, result: EmphasisResult, bounds: bool = True) -> None:
+        """Give the renderer ``result``'s skeleton, the character and (``bounds``) the motion
+        bounds when they changed."""
         renderer = self.renderer
         assert renderer is not None
         if self._skeleton_dirty or renderer.skeleton is not result.motion.skeleton:
@@ -295,10 +299,28 @@ class Viewport(QWidget):
         if renderer.show_mesh != self.show_mesh:
             renderer.show_mesh = self.show_mesh
             self._bounds_dirty = True
-        if self._bounds_dirty:
-            self._bounds_points = None
+        if self._bounds_dirty and bounds:
+            kept, self._points_for = self._points_for, None
+            key = self._points_key(result)
+            same = kept is not None and all(a is b for a, b in zip(kept[0], key, strict=True))
+            self._bounds_points = kept[1] if same and kept is not None else None
             renderer.set_motion_bounds(self._motion_points())
             self._bounds_dirty = False
+
+    def _points_key(self, result: EmphasisResult) -> tuple[object, ...]:
+        """What :meth:`_motion_points` depends on (compared by identity)."""
+        renderer = self.renderer
+        assert renderer is not None
+        return (result, renderer.skeleton, renderer.character, renderer.show_mesh)
+
+    def _open_points(self) -> None:
+        """The opening's box corners over the motion (the floor's and the camera's points),
+        for the scene the renderer has now."""
+        result = self.document.result()
+        self._bounds_points = None
+        self._motion_points()
+        points = self._bounds_points
+        self._points_for = None if points is None else (self._points_key(result), points)
 
     def _start(self, result: EmphasisResult) -> tuple[tuple[object, ...], StartedRow]:
         """Begin the frame for ``result`` into the window (context current); its key and row."""
@@ -469,15 +491,25 @@ class Viewport(QWidget):
         QTimer.singleShot(OPENING_PAUSE_MS, self, self._open_scene)
 
     def _open_scene(self) -> None:
+        self._open_turn(lambda: self._sync_skeleton(self.document.result(), bounds=False), self._open_corners)
+
+    def _open_corners(self) -> None:
+        self._open_turn(self._open_points, self._open_bounds)
+
+    def _open_bounds(self) -> None:
+        self._open_turn(lambda: self._sync_skeleton(self.document.result()), self._open_camera)
+
+    def _open_turn(self, work: Callable[[], None], then: Callable[[], None]) -> None:
+        """One turn of the opening: ``work`` with the context current, then ``then`` next turn."""
         if not self._opening:
             return
         if self.renderer is not None and self.ctx is not None and self.gl_window.isExposed():
             self.makeCurrent()
             try:
-                self._sync_skeleton(self.document.result())
+                work()
             finally:
                 self.doneCurrent()
-        QTimer.singleShot(OPENING_PAUSE_MS, self, self._open_camera)
+        QTimer.singleShot(OPENING_PAUSE_MS, self, then)
 
     def _open_camera(self) -> None:
         if not self._opening:

@@ -47,10 +47,10 @@ import re
 import unicodedata
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -64,6 +64,7 @@ from engine.capture.euler import (
 from engine.capture.key_extraction import DEFAULT_CAPTURE_KEYS, KeySpec, parse_keys_mode, unwrap_degrees
 from engine.capture.keying import key_capture
 from engine.errors import BakeError, EmphasisError, MotionFileError, quoted
+from engine.formats.bvh_layout import _CHANNEL_NAMES, BvhLayout, BvhNode
 from engine.formats.bvh_numbers import fast_frame_values
 from engine.formats.files import MAX_BVH_BYTES, escaped, read_input_bytes, write_atomic
 from engine.model.motion import ChannelKey, Motion
@@ -73,12 +74,6 @@ from engine.types import FloatArray
 if TYPE_CHECKING:  # the emphasis is imported where a bake needs it (reading a file does not)
     from engine.method.emphasis import EmphasisResult
 
-NodeKind = Literal["ROOT", "JOINT", "End"]
-
-#: Channel names the reader knows, lower case -> (kind, axis).
-_CHANNEL_NAMES = {
-    f"{a}{kind}": (kind, a.lower()) for a in "xyz" for kind in ("position", "rotation")
-}
 #: Canonical spelling, used by the writer for skeletons that did not come from a BVH file.
 CANONICAL_CHANNELS = {
     ("position", a): f"{a.upper()}position" for a in AXES
@@ -96,57 +91,6 @@ MIN_WIDTH_FRACTION = 0.015
 MAX_MAGNITUDE = 1e9
 #: Accepted Frame Time range, seconds.
 FRAME_TIME_RANGE = (1e-6, 1e6)
-
-
-@dataclass(frozen=True)
-class BvhNode:
-    """One ``ROOT``, ``JOINT`` or ``End Site`` of a BVH hierarchy.
-
-    ``parent`` indexes :attr:`BvhLayout.nodes` (-1 for a root); ``name`` is None
-    for an End Site written without one; ``channels`` keeps the file's spelling.
-    """
-
-    kind: NodeKind
-    name: str | None
-    parent: int
-    offset: tuple[float, float, float]
-    channels: tuple[str, ...] = ()
-    line: int = 0
-
-
-@dataclass(frozen=True, eq=False)
-class BvhLayout:
-    """Everything a writer needs to reproduce a BVH file's layout.
-
-    ``nodes`` in file order (parents before children, each subtree contiguous);
-    ``frame_time`` in seconds and the text it was written as; ``values`` the
-    ``(F, C)`` channel values as read (read-only), used by the writer to express
-    each angle as the equivalent (modulo 360) nearest the source's.
-    """
-
-    nodes: tuple[BvhNode, ...]
-    frame_time: float
-    frame_time_text: str
-    values: FloatArray
-
-    @property
-    def joints(self) -> tuple[BvhNode, ...]:
-        """The ROOT and JOINT nodes (End Sites left out), in file order."""
-        return tuple(n for n in self.nodes if n.kind != "End")
-
-    def columns(self) -> list[tuple[str, str, str]]:
-        """Per column of the MOTION block: (joint name, "position" | "rotation", axis)."""
-        out = []
-        for n in self.joints:
-            for c in n.channels:
-                kind, axis = _CHANNEL_NAMES[c.lower()]
-                out.append((str(n.name), kind, axis))
-        return out
-
-    @property
-    def channel_count(self) -> int:
-        """Numbers per frame line."""
-        return sum(len(n.channels) for n in self.joints)
 
 
 class _Error(Exception):

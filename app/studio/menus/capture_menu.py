@@ -247,8 +247,6 @@ class CaptureMenu:
         one undo step once done (undo restores the old keys). The worker re-keys a snapshot of
         the motion; when the motion changed meanwhile, the new one is re-keyed instead. Returns
         whether the re-key started (or, with ``wait``, whether it was applied)."""
-        from engine.capture.keying import rekey
-
         runner = io_runner(self.window)
         if runner.busy("read"):
             self.window.statusBar().showMessage(f"still {runner.labels()[0]}", 6000)
@@ -258,6 +256,10 @@ class CaptureMenu:
 
         def start(motion: Motion) -> None:
             def work() -> tuple[Motion, EditSession]:
+                # Imported here, on the worker: the first re-key compiles the keying modules
+                # where there is no bytecode cache (each a few ms), not on the GUI thread.
+                from engine.capture.keying import rekey
+
                 new = rekey(motion, spec)
                 return new, prepared_session(new)  # its emphasis too, off the GUI thread
 

@@ -34,7 +34,7 @@ from collections.abc import Callable
 import moderngl
 import numpy as np
 import shiboken6
-from PySide6.QtCore import QPointF, Qt, QTimer, Signal
+from PySide6.QtCore import QEvent, QObject, QPointF, Qt, QTimer, Signal
 from PySide6.QtGui import (
     QExposeEvent,
     QImage,
@@ -45,7 +45,7 @@ from PySide6.QtGui import (
     QWheelEvent,
 )
 from PySide6.QtOpenGL import QOpenGLWindow
-from PySide6.QtWidgets import QVBoxLayout, QWidget
+from PySide6.QtWidgets import QApplication, QVBoxLayout, QWidget
 
 from app.render.camera import Camera
 from app.render.character import Character, CharacterLoad, has_character_file, load_character
@@ -106,6 +106,27 @@ def _same_key(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
 #: The pause before each turn of a new document's opening (:meth:`Viewport._on_replaced`), in
 #: milliseconds: a timer, not a zero-time call, so the paints and input waiting run between.
 OPENING_PAUSE_MS = 1
+
+
+#: Input that finishes a document's opening before it is delivered (:meth:`Viewport.finish_opening`).
+OPENING_INPUT = frozenset({
+    QEvent.Type.MouseButtonPress, QEvent.Type.MouseButtonDblClick, QEvent.Type.Wheel,
+    QEvent.Type.KeyPress, QEvent.Type.ShortcutOverride, QEvent.Type.ContextMenu,
+    QEvent.Type.TabletPress, QEvent.Type.TouchBegin,
+})
+
+
+class _OpeningInput(QObject):
+    """The application's event filter while a document opens in the viewport."""
+
+    def __init__(self, owner: Viewport) -> None:
+        super().__init__(owner)
+        self.owner = owner
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt override)
+        if event.type() in OPENING_INPUT:
+            self.owner.finish_opening()
+        return False
 
 
 class _GLWindow(QOpenGLWindow):
@@ -201,6 +222,9 @@ class Viewport(QWidget):
         #: A document just opened: its first frame is made over the next event-loop turns
         #: (:meth:`_on_replaced`), the picture the old one's until then.
         self._opening = False
+        self._opening_id = 0
+        self._opening_steps: list[Callable[[], None]] = []
+        self._opening_input = _OpeningInput(self)
         #: What the kept motion points were computed for (:meth:`_points_key`), when an
         #: opening's turn computed them ahead of the bounds.
         self._points_for: tuple[tuple[object, ...], np.ndarray] | None = None
@@ -241,7 +265,7 @@ class Viewport(QWidget):
         state in full if that one is stale).
         """
         if self._opening:
-            return  # the opening's last turn asks for the repaint (_open_camera)
+            return  # the opening's last turn asks for the repaint (_end_opening)
         if self._started is None and not self.caf_shown:
             self._start_frame()
         self.gl_window.update()
@@ -483,41 +507,74 @@ class Viewport(QWidget):
         if follow != self.follow_root:
             self.follow_root = follow
             self.follow_changed.emit(follow)
-        # The new document's scene (skeleton, floor), its camera and its first frame each in
-        # an event-loop turn of its own, after the other views' (each a few tens of ms on a
-        # six-minute take): the window repaints between them. A paint that comes first
-        # draws it all (paintGL); until then the picture is the old document's, whole.
+        # The new document's scene (skeleton), the box corners over its motion, its floor,
+        # its camera and its first frame each in an event-loop turn of its own, after the
+        # other views' (each a few to tens of ms on a six-minute take): the window repaints
+        # between them. A paint that comes first draws it all (paintGL); until then the
+        # picture is the old document's, whole. Input that comes first (a click, a key, the
+        # wheel, anywhere in the application) finishes the opening before it is delivered,
+        # so it acts on the new document's view.
+        self._opening_id += 1
         self._opening = True
-        QTimer.singleShot(OPENING_PAUSE_MS, self, self._open_scene)
+        self._opening_steps = [
+            lambda: self._sync_skeleton(self.document.result(), bounds=False),
+            self._open_points,
+            lambda: self._sync_skeleton(self.document.result()),
+        ]
+        app = QApplication.instance()
+        if app is not None:
+            app.installEventFilter(self._opening_input)
+        self._next_opening_turn(self._opening_id)
 
-    def _open_scene(self) -> None:
-        self._open_turn(lambda: self._sync_skeleton(self.document.result(), bounds=False), self._open_corners)
+    def _next_opening_turn(self, opening: int) -> None:
+        QTimer.singleShot(OPENING_PAUSE_MS, self, lambda: self._opening_turn(opening))
 
-    def _open_corners(self) -> None:
-        self._open_turn(self._open_points, self._open_bounds)
+    def _opening_turn(self, opening: int) -> None:
+        """One turn of the opening ``opening`` (a later opening's turns are its own)."""
+        if not self._opening or opening != self._opening_id:
+            return
+        if self._opening_steps:
+            step = self._opening_steps.pop(0)
+            if self._gl_ready():
+                self.makeCurrent()
+                try:
+                    step()
+                finally:
+                    self.doneCurrent()
+            self._next_opening_turn(opening)
+            return
+        self._end_opening()
 
-    def _open_bounds(self) -> None:
-        self._open_turn(lambda: self._sync_skeleton(self.document.result()), self._open_camera)
+    def _gl_ready(self) -> bool:
+        return self.renderer is not None and self.ctx is not None and self.gl_window.isExposed()
 
-    def _open_turn(self, work: Callable[[], None], then: Callable[[], None]) -> None:
-        """One turn of the opening: ``work`` with the context current, then ``then`` next turn."""
+    def finish_opening(self) -> None:
+        """Make the rest of a document's opening now (input arrived, or a caller needs the
+        new document's view at once); nothing when none is under way."""
         if not self._opening:
             return
-        if self.renderer is not None and self.ctx is not None and self.gl_window.isExposed():
+        steps, self._opening_steps = self._opening_steps, []
+        if steps and self._gl_ready():
             self.makeCurrent()
             try:
-                work()
+                for step in steps:
+                    step()
             finally:
                 self.doneCurrent()
-        QTimer.singleShot(OPENING_PAUSE_MS, self, then)
+        self._end_opening()
 
-    def _open_camera(self) -> None:
-        if not self._opening:
-            return
+    def _end_opening(self) -> None:
         if self.renderer is not None:
             self.camera()  # the default framing, kept
-        self._opening = False
+        self._stop_opening()
         self.update()
+
+    def _stop_opening(self) -> None:
+        self._opening = False
+        self._opening_steps = []
+        app = QApplication.instance()
+        if app is not None:
+            app.removeEventFilter(self._opening_input)
 
     # -- GL -----------------------------------------------------------------------------
     def makeCurrent(self) -> None:  # noqa: N802 (QOpenGLWidget's name, kept for callers)
@@ -591,7 +648,8 @@ class Viewport(QWidget):
 
     def paintGL(self) -> None:  # noqa: N802 (Qt override)
         start = time.perf_counter()
-        self._opening = False  # drawn in full below
+        if self._opening:
+            self._stop_opening()  # drawn in full below
         started, self._started = self._started, None
         if self.renderer is None or self.ctx is None:
             return

@@ -1,7 +1,7 @@
 """A document opened from a file reaches the viewport over the event-loop turns after the
 one that opened it (its scene, its camera, then its first frame): the window repaints in
 between, the picture is the old document's until the new one is drawn whole, and input in
-between applies to the new document."""
+between finishes the opening first, then applies to the new document."""
 
 from __future__ import annotations
 
@@ -45,6 +45,9 @@ def test_input_during_the_opening_applies_to_the_new_document(  # type: ignore[n
     assert window.playhead.frame == first
     qtbot.keyClick(viewport, Qt.Key.Key_Right)  # step one frame, before the viewport's turns
     assert window.playhead.frame == first + 1
+    # The key finished the opening before it was delivered: the view it acted on is the new one.
+    assert not viewport._opening
+    assert viewport.renderer.skeleton is window.document.motion.skeleton
     painted = viewport.paint_count
     qtbot.waitUntil(lambda: not viewport._opening and viewport.paint_count > painted, timeout=10000)
     assert window.playhead.frame == first + 1  # the step was not lost
@@ -76,3 +79,18 @@ def test_a_failed_open_leaves_the_viewport_as_it_was(window, qtbot, tmp_path: Pa
     assert window.errors and window.document.motion is before
     assert not viewport._opening
     assert viewport.renderer.skeleton is skeleton and viewport.camera() == camera
+
+
+def test_a_click_elsewhere_finishes_the_opening_first(window, qtbot) -> None:  # type: ignore[no-untyped-def]
+    from tests.app.ui_events import mouse_press, mouse_release
+
+    viewport = window.viewport
+    _opened(window, qtbot, demo_path("punch"))
+    plot = window.curve_editor.plot.viewport()
+    centre = plot.rect().center()
+    from PySide6.QtCore import QPointF
+
+    mouse_press(plot, QPointF(centre))
+    assert not viewport._opening  # finished before the click reached the curve editor
+    mouse_release(plot, QPointF(centre))
+    assert viewport.renderer.skeleton is window.document.motion.skeleton

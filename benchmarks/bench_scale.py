@@ -445,8 +445,12 @@ def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
     (save to a new file, File > Open of the BVH ``bvh`` and of ``path``, Capture > Re-key);
     per step the longest heartbeat gap while the worker ran (``*_work_ms``: gaps that end
     before its result is applied) and from then until the result was applied on the GUI
-    thread (``*_apply_ms``: the views rebuilt for the new document; ``*_apply_cpu_ms`` that
-    work's thread CPU time), their durations, and whether the progress dialog showed."""
+    thread and, when the document changed, the viewport drew it (``*_apply_ms``: the views
+    rebuilt for the new document, over the event-loop turns they take; ``*_apply_cpu_ms``
+    the thread CPU time of the call that applies it; ``*_apply_turn_cpu_ms`` the GUI
+    thread's CPU time between two heartbeat ticks, the longest in that span: the longest
+    turn's own work, whatever the machine's load), their durations, and whether the
+    progress dialog showed."""
     from PySide6.QtCore import Qt, QTimer
 
     from app.studio import io_worker
@@ -457,10 +461,11 @@ def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
     app, window, _counter, _finish = _open_studio(load_motion_json(path), path.name, CAPTURE_SELECTED)
     window.document.path = path.resolve()
     ticks: list[float] = []
+    cpus: list[float] = []  # the GUI thread's CPU time at each tick
     heartbeat = QTimer()
     heartbeat.setTimerType(Qt.TimerType.PreciseTimer)
     heartbeat.setInterval(HEARTBEAT_MS)
-    heartbeat.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    heartbeat.timeout.connect(lambda: (ticks.append(time.perf_counter()), cpus.append(time.thread_time())))
     # When each task's result began to be applied (on the GUI thread), that work's thread CPU
     # time, and whether its progress dialog showed.
     marks: dict[str, float] = {}
@@ -512,6 +517,7 @@ def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
         marks.clear()
         dialogs.clear()
         window.document.undo_stack.setClean()
+        motion_before, paints_before = window.document.motion, window.viewport.paint_count
         started, cpu = time.perf_counter(), time.process_time()
         if not steps[name]():
             raise RuntimeError(f"{name} did not start")
@@ -520,6 +526,11 @@ def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
             if time.perf_counter() > deadline:
                 raise RuntimeError(f"{name} did not finish")
             app.processEvents()
+        if window.document.motion is not motion_before:  # the viewport draws it over turns of its own
+            while window.viewport.opening() or window.viewport.paint_count == paints_before:
+                if time.perf_counter() > deadline:
+                    raise RuntimeError(f"{name}: the viewport did not draw the new document")
+                app.processEvents()
         ended = time.perf_counter()
         if errors:
             raise RuntimeError(f"{name} failed: {errors[-1]}")
@@ -533,6 +544,9 @@ def measure_io_stalls(path: Path, bvh: Path) -> dict[str, object]:
         work_gaps = [b - a for a, b in zip(ticks, ticks[1:], strict=False) if started <= b <= applying]
         figures[f"{name}_work_ms"] = max(work_gaps) * 1e3 if work_gaps else float("nan")
         figures[f"{name}_apply_ms"] = longest_gap(applying, ended)
+        turns = [c - b for a, z, b, c in zip(ticks, ticks[1:], cpus, cpus[1:], strict=False)
+                 if z >= applying and a <= ended]
+        figures[f"{name}_apply_turn_cpu_ms"] = max(turns) * 1e3 if turns else float("nan")
     heartbeat.stop()
     io_worker.IoRunner._deliver = real_deliver  # type: ignore[method-assign]
     io_worker.IoRunner._show_progress = real_show  # type: ignore[method-assign]

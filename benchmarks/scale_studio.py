@@ -115,8 +115,10 @@ def io_stall_rows(path: Path, bvh: Path) -> list[Row]:
                 f"the worker ran {got[f'{step}_work_s']:.2f} s; a 1 ms QTimer heartbeat, its longest gap "
                 f"before the result is applied; progress dialog shown: {shown}"),
             Row(f"longest event-loop stall while the result is applied: {label}", apply, "ms", "", None,
-                f"the GUI thread's own work (the views rebuilt for the new motion): "
-                f"{cpu_ms:.0f} ms of its CPU; until done {until_s:.2f} s"),
+                f"the GUI thread's own work (the views rebuilt for the new motion, until the viewport "
+                f"drew it): {cpu_ms:.0f} ms of its CPU in the call that applies it, the longest "
+                f"event-loop turn {got[f'{step}_apply_turn_cpu_ms']:.0f} ms of CPU; "
+                f"until done {until_s:.2f} s"),
         ]
     return rows
 

@@ -548,6 +548,10 @@ class Viewport(QWidget):
     def _gl_ready(self) -> bool:
         return self.renderer is not None and self.ctx is not None and self.gl_window.isExposed()
 
+    def opening(self) -> bool:
+        """Whether a document's opening is under way (its first frame not yet drawn whole)."""
+        return self._opening
+
     def finish_opening(self) -> None:
         """Make the rest of a document's opening now (input arrived, or a caller needs the
         new document's view at once); nothing when none is under way."""

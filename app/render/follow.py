@@ -24,7 +24,8 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.poses import framing_frames, poses_at
+from app.render.poses import framing_frames, framing_poses
+from app.render.result_memo import ResultMemo
 from engine.method.emphasis import EmphasisResult
 from engine.method.sampling import sample_translations
 from engine.signal import uniform_filter1d
@@ -45,6 +46,36 @@ def root_positions(result: EmphasisResult, frames: npt.ArrayLike) -> FloatArray:
     translation = sample_translations(result, frames)
     out: FloatArray = translation[:, 0, :] + np.asarray(root.offset, dtype=np.float64)
     return out
+
+
+#: :func:`root_path` keeps the paths of this many results (as :func:`app.render.poses.framing_poses`).
+ROOT_PATH_MEMO_SIZE = 2
+_path_memo: ResultMemo[tuple[FloatArray, FloatArray]] = ResultMemo(ROOT_PATH_MEMO_SIZE)
+
+
+def _smoothed_path(result: EmphasisResult) -> tuple[FloatArray, FloatArray]:
+    motion = result.motion
+    lo, hi = motion.frame_range()
+    count = min(max(int(math.floor(hi) - math.ceil(lo)) + 1, 1), MAX_PATH_SAMPLES)
+    frames = np.linspace(math.ceil(lo), max(math.floor(hi), math.ceil(lo)), count) if hi > lo \
+        else np.array([lo])
+    raw = root_positions(result, frames)
+    step = (frames[-1] - frames[0]) / max(frames.size - 1, 1) if frames.size > 1 else 1.0
+    window = max(1, round(SMOOTH_SECONDS * motion.fps / max(step, 1e-9)))
+    path = np.zeros_like(raw)
+    for axis in (0, 2):
+        path[:, axis] = uniform_filter1d(raw[:, axis], window) if window > 1 \
+            else raw[:, axis]
+    frames.setflags(write=False)
+    path.setflags(write=False)
+    return frames, path
+
+
+def root_path(result: EmphasisResult) -> tuple[FloatArray, FloatArray]:
+    """``(frames, (F, 3) positions)``: the smoothed root path of ``result``'s motion (y is 0),
+    kept per result (:class:`app.render.result_memo.ResultMemo`: a worker preparing a document
+    computes it for the GUI thread); read-only arrays."""
+    return _path_memo.get(result, _smoothed_path)
 
 
 class RootFollower:
@@ -73,18 +104,7 @@ class RootFollower:
         if self._depends is not None and len(depends) == len(self._depends) and all(
                 a is b or a == b for a, b in zip(depends, self._depends, strict=True)):
             return self._frames, self._path
-        motion = result.motion
-        lo, hi = motion.frame_range()
-        count = min(max(int(math.floor(hi) - math.ceil(lo)) + 1, 1), MAX_PATH_SAMPLES)
-        frames = np.linspace(math.ceil(lo), max(math.floor(hi), math.ceil(lo)), count) if hi > lo \
-            else np.array([lo])
-        raw = root_positions(result, frames)
-        step = (frames[-1] - frames[0]) / max(frames.size - 1, 1) if frames.size > 1 else 1.0
-        window = max(1, round(SMOOTH_SECONDS * motion.fps / max(step, 1e-9)))
-        path = np.zeros_like(raw)
-        for axis in (0, 2):
-            path[:, axis] = uniform_filter1d(raw[:, axis], window) if window > 1 \
-                else raw[:, axis]
+        frames, path = root_path(result)
         self._depends, self._frames, self._path = depends, frames, path
         return frames, path
 
@@ -92,6 +112,14 @@ class RootFollower:
         """The camera target's shift at ``frame``: the smoothed root over the ground."""
         frames, path = self.path(result)
         return np.array([np.interp(frame, frames, path[:, 0]), 0.0, np.interp(frame, frames, path[:, 2])])
+
+    def shifts(self, result: EmphasisResult, frames: FloatArray) -> FloatArray:
+        """``(F, 3)``: :meth:`shift` at each of ``frames`` (the same numbers, one call)."""
+        at, path = self.path(result)
+        out = np.zeros((frames.size, 3))
+        out[:, 0] = np.interp(frames, at, path[:, 0])
+        out[:, 2] = np.interp(frames, at, path[:, 2])
+        return out
 
     def follow(self, base: Camera, result: EmphasisResult, frame: float) -> Camera:
         """``base`` (relative to the path) moved to ``frame``'s place on it."""
@@ -109,12 +137,12 @@ class RootFollower:
         its place on the path (so the view fits one figure, not the whole walk)."""
         if self._relative is None or self._relative[0] is not result.motion.skeleton:
             frames = framing_frames(result)
-            left, right = poses_at(result, frames)
-            shift = np.stack([self.shift(result, float(f)) for f in frames])[:, None, :]
+            left, right = framing_poses(result)
+            shift = self.shifts(result, frames)[:, None, :]
             parts = (left.joint, left.far_end, right.joint, right.far_end)
             points = np.concatenate([p - shift for p in parts], axis=1)
             self._relative = (result.motion.skeleton, points.reshape(-1, 3))
         return Camera.framing(self._relative[1], aspect=aspect)
 
 
-__all__ = ["MAX_PATH_SAMPLES", "RootFollower", "SMOOTH_SECONDS", "root_positions"]
+__all__ = ["MAX_PATH_SAMPLES", "RootFollower", "SMOOTH_SECONDS", "root_path", "root_positions"]

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from app.render.result_memo import ResultMemo
 from engine.method.emphasis import EmphasisResult, sample, unemphasised_sizes
 from engine.method.sampling import axis_scales
 from engine.method.volume import cross_section
@@ -68,6 +69,33 @@ def framing_frames(result: EmphasisResult) -> FloatArray:
     pick: FloatArray = rounded[np.concatenate([[True], rounded[1:] != rounded[:-1]])]
     out: FloatArray = float(np.ceil(lo)) + pick
     return out
+
+
+#: :func:`framing_poses` keeps the poses of this many results (the open document's, and the one
+#: a worker prepared for the document about to be opened).
+FRAMING_MEMO_SIZE = 2
+_framing_memo: ResultMemo[tuple[Pose, Pose]] = ResultMemo(FRAMING_MEMO_SIZE)
+
+
+def _read_only(pose: Pose) -> Pose:
+    for array in (pose.rotation, pose.joint, pose.far_end, pose.size, pose.cross):
+        if array is not None:
+            array.setflags(write=False)
+    return pose
+
+
+def framing_poses(result: EmphasisResult) -> tuple[Pose, Pose]:
+    """``poses_at(result, framing_frames(result))``: the poses the viewport frames a motion
+    with (its camera and floor), kept for the last :data:`FRAMING_MEMO_SIZE` results (by
+    identity; a result is immutable, and one that is gone is never matched). A worker that
+    prepares a document (:func:`app.studio.document.prepared_session`) computes them, so
+    the GUI thread finds them when the document opens. Any thread may call it; the arrays
+    are read-only (shared by every caller)."""
+    def make(result: EmphasisResult) -> tuple[Pose, Pose]:
+        left, right = poses_at(result, framing_frames(result))
+        return _read_only(left), _read_only(right)
+
+    return _framing_memo.get(result, make)
 
 
 def motion_points(result: EmphasisResult, frames: npt.ArrayLike | None = None) -> FloatArray:

@@ -16,7 +16,8 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
-from app.render.poses import framing_frames
+from app.render.follow import root_path
+from app.render.poses import framing_poses
 from engine.edits.selection import KeyRef, Selection
 from engine.incremental.change import MotionChange, edit_change
 from engine.incremental.session import EditSession
@@ -34,7 +35,9 @@ def prepared_session(motion: Motion) -> EditSession:
     result = session.emphasize(motion)
     session.sample(np.array([motion.frame_range()[0]], dtype=np.float64))
     # The frames the viewport frames the motion with: their planting corrections are kept.
-    session.sample(framing_frames(result))
+    framing_poses(result)  # kept (app.render.poses) for the GUI thread's first paint
+    if motion.capture is not None:
+        root_path(result)  # the follow camera's (a capture's view follows its root)
     return session
 
 
@@ -197,6 +200,7 @@ class Document(QObject):
         self.undo_stack.clear()
         self.path = path
         self.name = name
+        before = self.selected
         self.selected = tuple(n for n in self.selected if n in motion.skeleton.names)
         self.selected_keys = frozenset()  # no key of the old motion (no signal: replaced rebuilds every view)
         self.motion = motion
@@ -209,7 +213,8 @@ class Document(QObject):
         self.replaced.emit()
         self.edited.emit(None)
         self.changed.emit()
-        self.selection_changed.emit()
+        if self.selected != before:  # views rebuilt for ``replaced`` show the selection kept
+            self.selection_changed.emit()
         self.path_changed.emit()
 
     def mark_saved(self, path: Path) -> None:

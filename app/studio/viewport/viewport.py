@@ -29,11 +29,12 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import moderngl
 import numpy as np
 import shiboken6
-from PySide6.QtCore import QPointF, Qt, Signal
+from PySide6.QtCore import QEvent, QObject, QPointF, Qt, QTimer, Signal
 from PySide6.QtGui import (
     QExposeEvent,
     QImage,
@@ -44,14 +45,14 @@ from PySide6.QtGui import (
     QWheelEvent,
 )
 from PySide6.QtOpenGL import QOpenGLWindow
-from PySide6.QtWidgets import QVBoxLayout, QWidget
+from PySide6.QtWidgets import QApplication, QVBoxLayout, QWidget
 
 from app.render.camera import Camera
 from app.render.character import Character, CharacterLoad, has_character_file, load_character
 from app.render.figure_renderer import FigureRenderer, StartedRow
 from app.render.follow import RootFollower
 from app.render.headless import frame_label
-from app.render.poses import framing_frames, motion_points, poses_at
+from app.render.poses import framing_poses, motion_points, poses_at
 from app.render.trails import TrailOverlay, TrailSettings, TrailTracks
 from app.studio.document import Document
 from app.studio.panels.caf_view import CafView
@@ -100,6 +101,32 @@ def attach_moderngl() -> moderngl.Context:
 def _same_key(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
     """Frame keys are equal: the same result object, equal frame, camera, size and overlay."""
     return a[0] is b[0] and a[1:] == b[1:]
+
+
+#: The pause before each turn of a new document's opening (:meth:`Viewport._on_replaced`), in
+#: milliseconds: a timer, not a zero-time call, so the paints and input waiting run between.
+OPENING_PAUSE_MS = 1
+
+
+#: Input that finishes a document's opening before it is delivered (:meth:`Viewport.finish_opening`).
+OPENING_INPUT = frozenset({
+    QEvent.Type.MouseButtonPress, QEvent.Type.MouseButtonDblClick, QEvent.Type.Wheel,
+    QEvent.Type.KeyPress, QEvent.Type.ShortcutOverride, QEvent.Type.ContextMenu,
+    QEvent.Type.TabletPress, QEvent.Type.TouchBegin,
+})
+
+
+class _OpeningInput(QObject):
+    """The application's event filter while a document opens in the viewport."""
+
+    def __init__(self, owner: Viewport) -> None:
+        super().__init__(owner)
+        self.owner = owner
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt override)
+        if event.type() in OPENING_INPUT:
+            self.owner.finish_opening()
+        return False
 
 
 class _GLWindow(QOpenGLWindow):
@@ -192,6 +219,15 @@ class Viewport(QWidget):
         #: Draw the character where there is one (else, and when off, the boxes).
         self.show_mesh = True
         self._bounds_dirty = True
+        #: A document just opened: its first frame is made over the next event-loop turns
+        #: (:meth:`_on_replaced`), the picture the old one's until then.
+        self._opening = False
+        self._opening_id = 0
+        self._opening_steps: list[Callable[[], None]] = []
+        self._opening_input = _OpeningInput(self)
+        #: What the kept motion points were computed for (:meth:`_points_key`), when an
+        #: opening's turn computed them ahead of the bounds.
+        self._points_for: tuple[tuple[object, ...], np.ndarray] | None = None
         if has_character_file(document.path):
             self.character_load = load_character(document.path, document.motion)
         self.ctx: moderngl.Context | None = None
@@ -228,6 +264,8 @@ class Viewport(QWidget):
         waiting for its repaint, nothing more is started (the repaint draws the latest
         state in full if that one is stale).
         """
+        if self._opening:
+            return  # the opening's last turn asks for the repaint (_end_opening)
         if self._started is None and not self.caf_shown:
             self._start_frame()
         self.gl_window.update()
@@ -270,9 +308,9 @@ class Viewport(QWidget):
             self.mesh_changed.emit(shown)
             self.update()
 
-    def _sync_skeleton(self, result: EmphasisResult) -> None:
-        """Give the renderer ``result``'s skeleton, the character and the motion bounds when
-        they changed."""
+    def _sync_skeleton(self, result: EmphasisResult, bounds: bool = True) -> None:
+        """Give the renderer ``result``'s skeleton, the character and (``bounds``) the motion
+        bounds when they changed."""
         renderer = self.renderer
         assert renderer is not None
         if self._skeleton_dirty or renderer.skeleton is not result.motion.skeleton:
@@ -285,10 +323,28 @@ class Viewport(QWidget):
         if renderer.show_mesh != self.show_mesh:
             renderer.show_mesh = self.show_mesh
             self._bounds_dirty = True
-        if self._bounds_dirty:
-            self._bounds_points = None
+        if self._bounds_dirty and bounds:
+            kept, self._points_for = self._points_for, None
+            key = self._points_key(result)
+            same = kept is not None and all(a is b for a, b in zip(kept[0], key, strict=True))
+            self._bounds_points = kept[1] if same and kept is not None else None
             renderer.set_motion_bounds(self._motion_points())
             self._bounds_dirty = False
+
+    def _points_key(self, result: EmphasisResult) -> tuple[object, ...]:
+        """What :meth:`_motion_points` depends on (compared by identity)."""
+        renderer = self.renderer
+        assert renderer is not None
+        return (result, renderer.skeleton, renderer.character, renderer.show_mesh)
+
+    def _open_points(self) -> None:
+        """The opening's box corners over the motion (the floor's and the camera's points),
+        for the scene the renderer has now."""
+        result = self.document.result()
+        self._bounds_points = None
+        self._motion_points()
+        points = self._bounds_points
+        self._points_for = None if points is None else (self._points_key(result), points)
 
     def _start(self, result: EmphasisResult) -> tuple[tuple[object, ...], StartedRow]:
         """Begin the frame for ``result`` into the window (context current); its key and row."""
@@ -423,7 +479,7 @@ class Viewport(QWidget):
         if (renderer is None or renderer.skeleton is not result.motion.skeleton
                 or renderer.character is not self.character or renderer.show_mesh != self.show_mesh):
             return motion_points(result)
-        left, right = poses_at(result, framing_frames(result))
+        left, right = framing_poses(result)  # a worker prepared them for an opened file
         self._bounds_points = renderer.bounds_points(left, right)
         return self._bounds_points
 
@@ -451,7 +507,78 @@ class Viewport(QWidget):
         if follow != self.follow_root:
             self.follow_root = follow
             self.follow_changed.emit(follow)
+        # The new document's scene (skeleton), the box corners over its motion, its floor,
+        # its camera and its first frame each in an event-loop turn of its own, after the
+        # other views' (each a few to tens of ms on a six-minute take): the window repaints
+        # between them. A paint that comes first draws it all (paintGL); until then the
+        # picture is the old document's, whole. Input that comes first (a click, a key, the
+        # wheel, anywhere in the application) finishes the opening before it is delivered,
+        # so it acts on the new document's view.
+        self._opening_id += 1
+        self._opening = True
+        self._opening_steps = [
+            lambda: self._sync_skeleton(self.document.result(), bounds=False),
+            self._open_points,
+            lambda: self._sync_skeleton(self.document.result()),
+        ]
+        app = QApplication.instance()
+        if app is not None:
+            app.installEventFilter(self._opening_input)
+        self._next_opening_turn(self._opening_id)
+
+    def _next_opening_turn(self, opening: int) -> None:
+        QTimer.singleShot(OPENING_PAUSE_MS, self, lambda: self._opening_turn(opening))
+
+    def _opening_turn(self, opening: int) -> None:
+        """One turn of the opening ``opening`` (a later opening's turns are its own)."""
+        if not self._opening or opening != self._opening_id:
+            return
+        if self._opening_steps:
+            step = self._opening_steps.pop(0)
+            if self._gl_ready():
+                self.makeCurrent()
+                try:
+                    step()
+                finally:
+                    self.doneCurrent()
+            self._next_opening_turn(opening)
+            return
+        self._end_opening()
+
+    def _gl_ready(self) -> bool:
+        return self.renderer is not None and self.ctx is not None and self.gl_window.isExposed()
+
+    def opening(self) -> bool:
+        """Whether a document's opening is under way (its first frame not yet drawn whole)."""
+        return self._opening
+
+    def finish_opening(self) -> None:
+        """Make the rest of a document's opening now (input arrived, or a caller needs the
+        new document's view at once); nothing when none is under way."""
+        if not self._opening:
+            return
+        steps, self._opening_steps = self._opening_steps, []
+        if steps and self._gl_ready():
+            self.makeCurrent()
+            try:
+                for step in steps:
+                    step()
+            finally:
+                self.doneCurrent()
+        self._end_opening()
+
+    def _end_opening(self) -> None:
+        if self.renderer is not None:
+            self.camera()  # the default framing, kept
+        self._stop_opening()
         self.update()
+
+    def _stop_opening(self) -> None:
+        self._opening = False
+        self._opening_steps = []
+        app = QApplication.instance()
+        if app is not None:
+            app.removeEventFilter(self._opening_input)
 
     # -- GL -----------------------------------------------------------------------------
     def makeCurrent(self) -> None:  # noqa: N802 (QOpenGLWidget's name, kept for callers)
@@ -526,6 +653,8 @@ class Viewport(QWidget):
 
     def paintGL(self) -> None:  # noqa: N802 (Qt override)
         start = time.perf_counter()
+        if self._opening:
+            self._stop_opening()  # drawn in full below
         started, self._started = self._started, None
         if self.renderer is None or self.ctx is None:
             return

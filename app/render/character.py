@@ -57,6 +57,8 @@ DETAIL_GRID_CELLS = (192, 96, 48)
 DETAIL_CELL_PIXELS = 1.0
 #: A coarser copy is kept only when it has at most this fraction of the finer one's triangles.
 DETAIL_MIN_REDUCTION = 0.8
+#: Rounds of renumbering and sorting in :func:`cache_order` (more change little).
+CACHE_ORDER_ROUNDS = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,7 +67,10 @@ class CharacterPart:
 
     ``vertices`` ``(V, 16)`` float32 rows: position 3, normal 3, uv 2, joints 4, weights 4;
     ``triangles`` ``(T, 3)`` uint32; ``texture`` ``(H, W, 4)`` uint8 RGBA, row 0 at v = 0
-    (the image's top, as glTF's texture coordinates have it), or None.
+    (the image's top, as glTF's texture coordinates have it), or None. ``closed``: the
+    triangles close up, wound counter-clockwise seen from outside (:func:`closed_outward`), so
+    from outside its back faces always lie behind its front faces and are never seen, even
+    where the material is double-sided.
     """
 
     vertices: npt.NDArray[np.float32]
@@ -73,6 +78,12 @@ class CharacterPart:
     base_color: tuple[float, float, float, float]
     texture: npt.NDArray[np.uint8] | None
     double_sided: bool
+    closed: bool = False
+
+    @property
+    def culled(self) -> bool:
+        """Whether its back faces are culled: single-sided, or closed (its back faces hidden)."""
+        return not self.double_sided or self.closed
 
 
 @dataclass(frozen=True, eq=False)
@@ -228,8 +239,9 @@ def shadow_proxy(parts: tuple[CharacterPart, ...], cells: int = SHADOW_GRID_CELL
     tri = _unique_wound(tri[keep])
     if tri.shape[0] == 0 or unique.size == 0:
         return None
-    # Culled to the faces towards the light only where that is the whole shadow: a closed mesh.
-    double_sided = any(p.double_sided for p in parts) or not is_closed(positions, triangles)
+    # Culled to the faces towards the light only where that is the whole shadow: a closed mesh
+    # (double-sided or not: every line along the light enters it through a face towards the light).
+    double_sided = not is_closed(positions, triangles)
     return CharacterPart(merged.astype(np.float32), tri.astype(np.uint32), (1.0, 1.0, 1.0, 1.0), None,
                          double_sided)
 
@@ -250,6 +262,58 @@ def is_closed(positions: FloatArray, triangles: npt.NDArray[np.integer]) -> bool
     forward = np.unique(edges[:, 0] * count + edges[:, 1])
     backward = np.unique(edges[:, 1] * count + edges[:, 0])
     return forward.size == backward.size and bool(np.all(forward == backward))
+
+
+def closed_outward(positions: FloatArray, triangles: npt.NDArray[np.integer]) -> bool:
+    """Whether ``triangles`` over ``positions`` close up (:func:`is_closed`) wound counter-clockwise
+    seen from outside (a positive signed volume). Seen from outside such a surface, every back
+    face lies behind a front face: culling them draws the same picture for less."""
+    if not is_closed(positions, triangles):
+        return False
+    tri = np.asarray(triangles, dtype=np.int64)
+    a, b, c = positions[tri[:, 0]], positions[tri[:, 1]], positions[tri[:, 2]]
+    return float(np.einsum("ij,ij->", a - a.mean(axis=0), np.cross(b - a, c - a))) > 0.0
+
+
+def _by_corners(tri: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+    """``tri``'s rows (each kept as it is wound) ordered by their smallest, then largest index."""
+    if tri.shape[0] == 0:
+        return tri
+    out: npt.NDArray[np.int64] = tri[np.lexsort((tri.max(axis=1), tri.min(axis=1)))]
+    return out
+
+
+def cache_order(
+    vertex_count: int, triangle_sets: list[npt.NDArray[np.integer]], rounds: int = CACHE_ORDER_ROUNDS,
+) -> tuple[npt.NDArray[np.int64], list[npt.NDArray[np.uint32]]]:
+    """The same triangles over the same vertices, renumbered and reordered so that consecutive
+    triangles share vertices: a CPU rasteriser (Mesa's llvmpipe) runs the vertex stage once per
+    vertex fetched into a small cache keyed by index, so a triangle list whose neighbours use
+    nearby indices skins each vertex about once instead of up to three times per triangle.
+
+    ``triangle_sets`` ``(T_k, 3)`` index the same ``vertex_count`` vertices (a part's full mesh
+    first, which sets the order, then its coarser copies). Returns ``(perm, sets)``: the new
+    vertex ``i`` is the old vertex ``perm[i]``, and each set's triangles renumbered, every
+    triangle wound as it was (only the order of the triangles changes, and which corner comes
+    first). Drawn with a depth test, the picture is the same.
+    """
+    perm = np.arange(vertex_count, dtype=np.int64)
+    tri = np.asarray(triangle_sets[0], dtype=np.int64).reshape(-1, 3)
+    for _ in range(rounds):
+        tri = _by_corners(tri)
+        flat = tri.reshape(-1)
+        used = flat[np.sort(np.unique(flat, return_index=True)[1])]  # in order of first use
+        unused = np.setdiff1d(np.arange(vertex_count), used)
+        order = np.concatenate([used, unused])
+        inverse = np.empty(vertex_count, dtype=np.int64)
+        inverse[order] = np.arange(vertex_count)
+        tri = inverse[tri]
+        perm = perm[order]
+    inverse = np.empty(vertex_count, dtype=np.int64)
+    inverse[perm] = np.arange(vertex_count)
+    sets = [_by_corners(tri)] + [_by_corners(inverse[np.asarray(t, dtype=np.int64).reshape(-1, 3)])
+                                 for t in triangle_sets[1:]]
+    return perm, [t.astype(np.uint32) for t in sets]
 
 
 def _unique_wound(tri: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
@@ -370,8 +434,9 @@ def build_character(meshes: tuple[SkinnedMesh, ...], motion: Motion, source: Pat
             uvs = prim.uvs if prim.uvs is not None and texture is not None else np.zeros((v, 2))
             vertices = np.concatenate([prim.positions, prim.normals, uvs, prim.joints + offset, prim.weights],
                                       axis=1).astype(np.float32)
+            closed = prim.material.double_sided and closed_outward(prim.positions, prim.triangles)
             parts.append(CharacterPart(vertices, prim.triangles.astype(np.uint32), prim.material.base_color,
-                                       texture, prim.material.double_sided))
+                                       texture, prim.material.double_sided, closed))
             positions_all.append(prim.positions)
             joints_all.append(prim.joints + offset)
             weights_all.append(prim.weights)

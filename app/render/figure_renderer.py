@@ -49,7 +49,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.render.camera import Camera
-from app.render.character import Character, detail_for, joint_matrices, skinned_points
+from app.render.character import Character, cache_order, detail_for, joint_matrices, skinned_points
 from app.render.gl_blit import raw_blitter, raw_flusher
 from app.render.shaders import load_program
 from app.render.text import text_image
@@ -375,6 +375,7 @@ class _MeshPart:
     vaos: list[moderngl.VertexArray]
     buffers: list[moderngl.Buffer]
     texture: moderngl.Texture
+    #: Whether its back faces are drawn too (double-sided and not closed: they may show).
     double_sided: bool
     color: tuple[float, float, float, float]
     #: The same vertex arrays for the shadow's program (none where a coarse copy draws the shadow).
@@ -546,10 +547,12 @@ class FigureRenderer:
         parts = list(character.parts) + ([character.shadow] if character.shadow is not None else [])
         proxy = character.shadow is not None
         for index, part in enumerate(parts):
-            vbo = ctx.buffer(np.ascontiguousarray(part.vertices).tobytes())
-            # The full mesh, then its coarser copies (the same vertices, fewer triangles).
-            indices = [part.triangles] + ([level.triangles[index] for level in character.levels]
-                                          if index < len(character.parts) else [])
+            # The full mesh, then its coarser copies (the same vertices, fewer triangles), in an
+            # order that skins each vertex about once (cache_order: the same picture).
+            coarser = [level.triangles[index] for level in character.levels
+                       if index < len(character.parts)]
+            perm, indices = cache_order(part.vertices.shape[0], [part.triangles, *coarser])
+            vbo = ctx.buffer(np.ascontiguousarray(part.vertices[perm]).tobytes())
             ibos = [ctx.buffer(np.ascontiguousarray(t, dtype=np.uint32).tobytes()) for t in indices]
             is_proxy = proxy and index == len(character.parts)
             program = self._mesh_shadow if is_proxy else self._mesh_textured if part.texture is not None \
@@ -567,7 +570,9 @@ class FigureRenderer:
                 texture.filter = (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
             else:
                 texture = self._white
-            self._mesh_parts.append(_MeshPart(vaos, [vbo, *ibos], texture, part.double_sided,
+            # A closed part's back faces are never seen (double-sided or not): culled, as cheap as
+            # a single-sided one's (a CPU rasteriser pays for every face it rasterises).
+            self._mesh_parts.append(_MeshPart(vaos, [vbo, *ibos], texture, not part.culled,
                                               part.base_color, shadow_vaos))
         self._shadow_from_proxy = character.shadow is not None
         self._joint_rows(2)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import app.render.figure_renderer as figure_renderer
-from app.render.character import Character, cache_order, closed_outward, load_character
+from app.render.character import Character, CharacterPart, cache_order, closed_outward, load_character
 from app.render.headless import MotionFrames
 from engine.formats.gltf_import import load_gltf
 from engine.method.emphasis import emphasize
@@ -32,6 +32,15 @@ def test_a_closed_outward_wound_surface_is_told_from_an_inside_out_or_open_one()
     assert closed_outward(_CORNERS + 5.0, _BOX)  # wherever it is
     assert not closed_outward(_CORNERS, _BOX[:, ::-1])  # closed, but wound inside out
     assert not closed_outward(_CORNERS, _BOX[:-2])  # open: a face missing
+
+
+def test_only_a_closed_double_sided_part_is_culled_beside_the_single_sided_ones() -> None:
+    vertices = np.zeros((8, 16), dtype=np.float32)
+    triangles = _BOX.astype(np.uint32)
+    white = (1.0, 1.0, 1.0, 1.0)
+    assert CharacterPart(vertices, triangles, white, None, double_sided=False).culled
+    assert CharacterPart(vertices, triangles, white, None, double_sided=True, closed=True).culled
+    assert not CharacterPart(vertices, triangles, white, None, double_sided=True).culled  # both sides show
 
 
 def _fetches(triangles: np.ndarray, cache: int = 256, segment: int = 1024) -> int:

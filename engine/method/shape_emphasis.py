@@ -26,6 +26,7 @@ from engine.model.curves import (
     Channel,
     FloatArray,
     PackedCurves,
+    own_key_values_exact,
     scalar_values_at,
     values_at_own_keys,
 )
@@ -463,7 +464,12 @@ def shape_work_after(motion: Motion, obj: str,
         tw, vw = new.times[w0:w1].tolist(), new.values[w0:w1].tolist()
         if theta is None:
             theta = earlier.theta.copy()
-        theta[r0:r1, a] = scalar_values_at(tw, vw, query, method)
+        if k == times.size and own_key_values_exact(tw, vw, r0 - w0, r1 - w0):
+            # Keyed at every key time of the object (its keys are the union): the queries are
+            # its own keys, where the evaluation gives the key values, bit for bit.
+            theta[r0:r1, a] = new.values[r0:r1]
+        else:
+            theta[r0:r1, a] = scalar_values_at(tw, vw, query, method)
         changed.append(a)
     if theta is None:
         theta = earlier.theta.copy()

@@ -607,6 +607,24 @@ def values_at_own_keys(curves: PackedCurves) -> npt.NDArray[np.bool_]:
     return np.asarray(np.add.reduceat(bad, off[:-1]) == 0, dtype=np.bool_)
 
 
+def own_key_values_exact(t: list[float], v: list[float], lo: int, hi: int) -> bool:
+    """Whether :func:`scalar_values_at` of the keys ``t``, ``v`` (no per-key modes, either
+    interpolant) at their own key times ``t[lo:hi]`` gives exactly (bit for bit) ``v[lo:hi]``:
+    :func:`values_at_own_keys`' rule, in Python floats, for a few keys (a key drag's window).
+
+    True when every value ``v[lo:hi]`` is nonzero and every key width of ``t`` lies in
+    [1e-100, 1e100] with every slope at most 1e100 in magnitude: the pieces' coefficients are
+    then finite, ``u`` is +0 at a key, and a nonzero key value plus a signed zero is the key
+    value. ``t`` strictly increasing (the caller's obligation)."""
+    if any(x == 0.0 for x in v[lo:hi]):
+        return False
+    for g in range(len(t) - 1):
+        h = t[g + 1] - t[g]
+        if not (1.0 / _TAME <= h <= _TAME and abs((v[g + 1] - v[g]) / h) <= _TAME):
+            return False  # NaN too
+    return True
+
+
 def _sign(x: float) -> float:
     """``np.sign`` of one float (NaN for NaN)."""
     return 1.0 if x > 0.0 else -1.0 if x < 0.0 else 0.0 if x == 0.0 else math.nan

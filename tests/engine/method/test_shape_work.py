@@ -215,3 +215,68 @@ def test_an_edit_all_along_a_channel_is_redone_whole(monkeypatch: pytest.MonkeyP
         result = emphasize_after(motion, result)
         assert_same_shapes(result.shapes, emphasize(motion).shapes)
     assert taken[-1] is False
+
+
+def _keyed_together(seed: int, interpolant: str) -> Motion:
+    """:func:`_motion` with every object's axes keyed at the same times (a capture's keys, the
+    studio's "poses"): a dragged key's angles at the object's key times are its key values
+    where the keys near it are tame, evaluated otherwise (zeros, huge slopes)."""
+    motion = _motion(seed, interpolant)
+    rng = np.random.default_rng(seed + 1)
+    rotations = {}
+    for name in motion.skeleton.names:
+        times = np.unique(rng.choice(np.arange(0.0, 120.0), size=int(rng.integers(3, 30)), replace=False))
+        for axis in AXES:
+            if (name, axis) in motion.rotations:
+                values = rng.choice([-30.0, -5.0, 0.0, 12.0, 40.0, 1e-3, 170.0, 1e103], size=times.size)
+                noise = rng.normal(size=times.size) * (values != 0.0)
+                rotations[(name, axis)] = Channel.make(times, values + noise)
+    return Motion(motion.skeleton, rotations, motion.fps, motion.settings, translations=motion.translations,
+                  interpolant=motion.interpolant, capture=motion.capture)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**16), st.sampled_from(["pchip", "linear"]),
+       st.lists(st.tuples(st.integers(0, 100_000), st.integers(0, 1000).map(lambda i: i / 1000.0)),
+                min_size=1, max_size=10))
+def test_drags_on_channels_keyed_together_equal_a_fresh_emphasize_bit_for_bit(
+        seed: int, interpolant: str, edits: list[Any]) -> None:
+    """The kept work's shortcut (a channel keyed at all its object's key times takes its key
+    values there, :func:`engine.model.curves.own_key_values_exact`) gives the fresh shapes."""
+    motion = _keyed_together(seed, interpolant)
+    result = emphasize(motion)
+    _ = result.shapes
+    for pick, unit in edits:
+        motion = _edit(motion, "value", pick, unit)
+        result = emphasize_after(motion, result)
+        assert_same_shapes(result.shapes, emphasize(motion).shapes)
+
+
+def test_a_drag_on_channels_keyed_together_reads_key_values(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The shortcut is taken (no scalar evaluation) and stale angles would show: a drag step
+    after another gives the fresh shapes, the kept work's angles being the new key values."""
+    from engine.method import shape_emphasis
+
+    motion = _keyed_together(7, "pchip")
+    result = emphasize(motion)
+    _ = result.shapes
+    evaluated: list[int] = []
+    real = shape_emphasis.scalar_values_at
+    monkeypatch.setattr(shape_emphasis, "scalar_values_at",
+                        lambda *a: evaluated.append(1) or real(*a))  # type: ignore[func-returns-value]
+    channel = motion.rotations[("shin", "y")]
+    values = 10.0 + 3.0 * np.arange(len(channel)) % 7.0  # tame: the shortcut applies
+    motion = motion.with_channel("shin", "y", Channel.make(channel.times, values))
+    result = emphasize_after(motion, result)
+    _ = result.shapes
+    i = len(values) // 2
+    for step in range(3):
+        values = values.copy()
+        values[i] = 25.0 + 7.0 * step
+        motion = motion.with_channel("shin", "y", Channel.make(channel.times, values))
+        result = emphasize_after(motion, result)
+        assert_same_shapes(result.shapes, emphasize(motion).shapes)
+    assert result.work.kept_shape_work() == {"shin"}
+    kept = result.work._known_work["shin"]
+    assert np.array_equal(kept.theta[:, 1], values)
+    assert not evaluated

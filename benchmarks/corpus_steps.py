@@ -10,6 +10,11 @@ channels (:func:`rule_steps`): a tween slider step on every other key and each f
 preview step on all their keys, as the studio calls them (the selection planned once per
 gesture: ``plan_tween(...).apply``, ``FilterPlan``), then the Euler filter once.
 
+A third line (``viewport pose:``, :func:`pose_steps`) gives the viewport's one-frame pose of each
+step's new result alone (``app.render.poses.poses_at``: the sample plan and shapes, the one-frame
+sample of both halves with planting, forward kinematics), for a drag of one key on each of
+:func:`_nine`'s channels and an a_rate step.
+
 Run: ``.venv/bin/python -m benchmarks.corpus_steps [FOLDER]``.
 """
 
@@ -21,12 +26,15 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from app.render.poses import poses_at
 from benchmarks.common import distinct_values
+from engine.edits.drag import DragSession
 from engine.edits.filters import FilterPlan, euler_filter
 from engine.edits.selection import KeyRef
 from engine.edits.transform import grab_keys
 from engine.edits.tween import plan_tween, tween_keys
 from engine.formats.io import load_motion
+from engine.incremental.change import edit_change
 from engine.incremental.session import EditSession
 from engine.model.curves import Channel
 from engine.model.motion import Motion
@@ -142,6 +150,47 @@ def rule_steps(motion: Motion, steps: int = STEPS) -> dict[str, float]:
     return out
 
 
+def pose_steps(motion: Motion, steps: int = STEPS) -> dict[str, float]:
+    """Milliseconds of CPU per step of the viewport's one-frame pose (``poses_at`` of the step's
+    new result at the frame 36% into the clip, the studio's playhead in ``bench_studio``) on
+    ``motion`` (not modified), at shape rate 0.01: a drag of one key on each of :func:`_nine`'s
+    channels (the keys nearest 55% of the clip, as ``bench_gestures``' 9-channel drag) and an
+    a_rate slider step. The step's ``EditSession.emphasize`` (the document's result) runs first,
+    untimed."""
+    motion = motion.with_settings(motion.settings.updated(shape_rate=0.01))
+    nine = _nine(motion)
+    lo, hi = motion.frame_range()
+    frame = [float(round(lo + 0.36 * (hi - lo)))]
+    first = motion.rotations[nine[0]]
+    index = int(abs(first.times - (lo + 0.55 * (hi - lo))).argmin())
+    chosen = {(k, int(abs(motion.rotations[k].times - first.times[index]).argmin())) for k in nine}
+    drag = DragSession.start(motion, chosen, (nine[0], index))
+
+    def measured(edit: Callable[[int], Motion]) -> float:
+        session = EditSession()
+        poses_at(session.emphasize(motion), frame)
+        current = [motion]
+
+        def step(i: int) -> None:
+            new = edit(i)
+            result = session.emphasize(new, edit_change(current[0], new))
+            current[0] = new
+            start = time.process_time()
+            poses_at(result, frame)
+            times.append(time.process_time() - start)
+
+        times: list[float] = []
+        for i in range(steps):
+            step(i)
+        return statistics.median(times[WARMUP:]) * 1e3
+
+    return {
+        "key drag, 9 channels": measured(lambda i: drag.moved(0.0, 1.0 + 0.3 * (i % 9))),
+        "a_rate slider": measured(lambda i: motion.with_settings(
+            motion.settings.updated(a_rate=0.4 + 0.01 * (i % 5 + 1)))),
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     folder = Path(args[0]) if args else CORPUS
@@ -153,6 +202,8 @@ def main(argv: list[str] | None = None) -> int:
         keys = sum(len(motion.rotations[k]) for k in _nine(motion))
         cells = "  ".join(f"{name} {ms:.2f} ms" for name, ms in rules.items())
         print(f"{'':26s} rules ({keys:,} keys): {cells}", flush=True)
+        cells = "  ".join(f"{name} {ms:.2f} ms" for name, ms in pose_steps(motion).items())
+        print(f"{'':26s} viewport pose: {cells}", flush=True)
     return 0
 
 

@@ -920,10 +920,12 @@ def spliced_plan(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo, chang
     replaced = dict(recipe.replaced)
     section = recipe.section
     touched: set[int] = set()
+    # The replaced curves' keys, extended by a loop's period together (_looped_all) below.
+    pending: dict[int, _Keys] = {}
     for c in chosen:
         if rotations[c] is not src.rotations[c]:
             ch = rotations[c]
-            replaced[c] = _looped((ch.times, ch.values, ch.modes, ch.handles), span)
+            pending[c] = (ch.times, ch.values, ch.modes, ch.handles)
             touched.add(c)
     emph = result.emphasised
     if past_half(len(chosen), n_rot):
@@ -937,21 +939,21 @@ def spliced_plan(result: EmphasisResult, plan: SamplePlan, memo: PlanMemo, chang
         e_off = emph.offsets
         for c in chosen:
             lo, hi = int(e_off[c]), int(e_off[c + 1])
-            replaced[n_rot + c] = _looped((emph.times[lo:hi], emph.values[lo:hi],
-                                           None if emph.modes is None else emph.modes[lo:hi],
-                                           None if emph.handles is None else emph.handles[lo:hi]), span)
+            pending[n_rot + c] = (emph.times[lo:hi], emph.values[lo:hi],
+                                  None if emph.modes is None else emph.modes[lo:hi],
+                                  None if emph.handles is None else emph.handles[lo:hi])
             touched.add(n_rot + c)
     for j, curve in enumerate(size_curves):
         if curve is not src.size_curves[j]:
-            replaced[plan.sizes.start + j] = _looped((curve.times, curve.values, curve.modes, curve.handles),
-                                                     span)
+            pending[plan.sizes.start + j] = (curve.times, curve.values, curve.modes, curve.handles)
             touched.add(plan.sizes.start + j)
+    replaced.update(zip(pending, _looped_all(list(pending.values()), span), strict=True))
     layer, edited, baselines = plan.layer, plan.edited, plan.baselines
     base_keys = recipe.baselines
     count = plan.count
     if capture_edited != src.capture_edited:
         layer, edited, base_channels = _layer_rows(sources)
-        base_keys = tuple(_looped((b.times, b.values, b.modes, b.handles), span) for b in base_channels)
+        base_keys = tuple(_looped_all([(b.times, b.values, b.modes, b.handles) for b in base_channels], span))
         baselines = slice(baselines.start, baselines.start + len(base_channels))
         count = baselines.stop
         touched.update(range(baselines.start, baselines.stop))
@@ -984,7 +986,8 @@ SAMPLE_WRAP_DEPTH = 1
 
 def _looped(keys: _Keys, span: tuple[float, float] | None) -> _Keys:
     """One curve's keys as a plan samples them: its periodic extension in a loop of period
-    ``span`` (:func:`engine.model.loops.periodic_extension`), else as they are."""
+    ``span`` (:func:`engine.model.loops.periodic_extension`), else as they are (the rule;
+    :func:`_looped_all` extends many curves at once)."""
     if span is None:
         return keys
     times, values, modes, handles = keys
@@ -993,6 +996,31 @@ def _looped(keys: _Keys, span: tuple[float, float] | None) -> _Keys:
     if not pad.any():
         return keys
     return extended.times, extended.values, extended.modes, extended.handles
+
+
+def _looped_all(keys: Sequence[_Keys], span: tuple[float, float] | None) -> list[_Keys]:
+    """:func:`_looped` of each of ``keys`` (the same arrays, bit for bit), the curves packed and
+    extended in one :func:`~engine.model.loops.periodic_extension` (which works channel by
+    channel): a key drag's few curves in a looping motion cost one extension, not one each.
+    A curve without per-key modes or handles gets none; one that does not wrap, its own keys."""
+    if span is None or not keys:
+        return list(keys)
+    extended, pad = periodic_extension(_packed_keys(keys), span, SAMPLE_WRAP_DEPTH)
+    if not pad.any():
+        return list(keys)
+    off = extended.offsets.tolist()
+    out: list[_Keys] = []
+    for j, (keys_j, padded) in enumerate(zip(keys, pad.tolist(), strict=True)):
+        if not padded:
+            out.append(keys_j)
+            continue
+        lo, hi = off[j], off[j + 1]
+        modes = None
+        if keys_j[2] is not None:  # the packed curves drop all-inherit modes: zeros again
+            modes = np.zeros(hi - lo, dtype=np.int8) if extended.modes is None else extended.modes[lo:hi]
+        out.append((extended.times[lo:hi], extended.values[lo:hi], modes,
+                    None if keys_j[3] is None or extended.handles is None else extended.handles[lo:hi]))
+    return out
 
 
 def _packed_keys(keys: Sequence[_Keys]) -> PackedCurves:

@@ -30,7 +30,8 @@ median, and each stands beside its floor measured in the same run:
   an edit, which also encodes the capture, and the later ones);
 - key drag, slider steps and playback on the six-minute take beside the 23 s clip
   (``benchmarks.bench_studio.measure_motion``, the same gestures as the studio section),
-  and the key drag and slider steps on the 2x-joints rig.
+  and the key drag and slider steps on the 2x-joints rig; in :data:`GESTURE_ROUNDS` rounds,
+  interleaved, each figure the median of its rounds' (listed in its note).
 
 The studio figures run in child processes under ``xvfb-run`` when no DISPLAY is set. The
 timed child processes keep their bytecode (``PYTHONPYCACHEPREFIX`` in the run's temporary
@@ -313,9 +314,13 @@ def run() -> list[Row]:
         rows += io_stall_rows(long_json, take)
         rows += open_memory_rows({"six-minute motion file": long_json, "six-minute BVH": take})
         rows += memory_rows(lengths)
-        clip = _child("--gestures", str(small_json))
-        six = _child("--gestures", str(long_json))
-        wide_steps = _child("--gestures", str(wide_json))
+        # Three rounds, interleaved, each figure the median of its rounds: one round's step
+        # moved by up to 1.5x between runs on a quiet machine.
+        runs: dict[str, list[dict[str, Any]]] = {"clip": [], "six": [], "wide": []}
+        for _round in range(GESTURE_ROUNDS):
+            for name, path in (("clip", small_json), ("six", long_json), ("wide", wide_json)):
+                runs[name].append(_child("--gestures", str(path)))
+        clip, six, wide_steps = (median_gestures(runs[name]) for name in ("clip", "six", "wide"))
         for key, label in (("key_drag", "key drag step"), ("a_rate", "a_rate slider step"),
                            ("shape_rate", "shape-rate slider step")):
             small_ms, long_ms = clip["steps"][key]["ms"], six["steps"][key]["ms"]
@@ -328,7 +333,7 @@ def run() -> list[Row]:
 
             rows += [
                 Row(f"{label}, 23 s clip", small_ms, "ms", f"< {STEP_BUDGET_MS:g} ms",
-                    small_ms < STEP_BUDGET_MS, cpu(clip)),
+                    small_ms < STEP_BUDGET_MS, f"{cpu(clip)}; rounds {clip['steps'][key]['rounds']}"),
                 Row(f"{label}, six-minute take", long_ms, "ms", f"< {STEP_BUDGET_MS:g} ms",
                     long_ms < STEP_BUDGET_MS, f"{long_ms / small_ms:.2f}x the 23 s clip's; {cpu(six)}"),
                 Row(f"{label}, 2x-joints rig (61 joints)", wide_steps["steps"][key]["ms"], "ms",
@@ -337,10 +342,11 @@ def run() -> list[Row]:
             ]
         rows += [
             Row("playback, 23 s clip", clip["playback_fps"], "frames/s", f">= {PLAYBACK_BUDGET_FPS:g}",
-                clip["playback_fps"] >= PLAYBACK_BUDGET_FPS),
+                clip["playback_fps"] >= PLAYBACK_BUDGET_FPS, f"rounds {clip['playback_rounds']}"),
             Row("playback, six-minute take", six["playback_fps"], "frames/s", f">= {PLAYBACK_BUDGET_FPS:g}",
                 six["playback_fps"] >= PLAYBACK_BUDGET_FPS,
-                f"distinct frames drawn per second; the status bar said {six['status_fps']:.1f} fps"),
+                f"distinct frames drawn per second; the status bar said {six['status_fps']:.1f} fps; "
+                f"rounds {six['playback_rounds']}"),
         ]
         load_after = os.getloadavg()
         rows.append(Row("machine load during this run: 1-minute load average at its end", load_after[0],
@@ -350,6 +356,26 @@ def run() -> list[Row]:
                         f"{load_after[2]:.1f} (15 min): above the core count, other processes shared the "
                         "machine and wall times include their share"))
         return rows
+
+
+#: Rounds of the edit-step and playback children (:func:`median_gestures`).
+GESTURE_ROUNDS = 3
+
+
+def median_gestures(rounds: list[dict[str, Any]]) -> dict[str, Any]:
+    """One ``--gestures`` figures dict from several rounds' (``rounds``, not modified): each
+    step's wall and CPU medians and the playback rates the medians of the rounds', each
+    step's and the playback's rounds listed (``rounds``, ``playback_rounds``) for the notes."""
+    steps = {}
+    for key in rounds[0]["steps"]:
+        values = [r["steps"][key]["ms"] for r in rounds]
+        steps[key] = {"ms": statistics.median(values),
+                      "cpu_ms": statistics.median(r["steps"][key]["cpu_ms"] for r in rounds),
+                      "rounds": ", ".join(f"{v:.1f}" for v in values) + " ms"}
+    fps = [r["playback_fps"] for r in rounds]
+    return {"steps": steps, "playback_fps": statistics.median(fps),
+            "status_fps": statistics.median(r["status_fps"] for r in rounds),
+            "playback_rounds": ", ".join(f"{v:.1f}" for v in fps) + " frames/s"}
 
 
 def measure_stall(path: Path) -> dict[str, object]:

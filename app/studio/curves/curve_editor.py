@@ -43,6 +43,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cache
+from itertools import repeat
 from typing import Any
 
 import numpy as np
@@ -60,6 +61,7 @@ from app.studio.curves.pg_scatter import (
     move_points,
     replace_points,
     restyle_points,
+    set_styled_points,
     show_points,
     styled_like,
 )
@@ -190,7 +192,7 @@ def _filled(count: int, value: object) -> np.ndarray:
 
 def _refs(key: ChannelKey, count: int) -> np.ndarray:
     """The point data ``(key, 0) .. (key, count - 1)`` as an object array."""
-    return np.fromiter(((key, i) for i in range(count)), dtype=object, count=count)
+    return np.fromiter(zip(repeat(key, count), range(count), strict=True), dtype=object, count=count)
 
 
 class LiveHandles(CachedBoundsScatter):
@@ -913,11 +915,11 @@ class CurveEditor(QWidget):
         for key, count in layout:
             self._key_offsets[key] = start
             start += count
-        self.key_handles.setData(
-            x=times, y=values,
-            pen=np.concatenate([_filled(count, _handle_pen(key[1])) for key, count in layout]),
-            brush=np.concatenate([self._key_brushes(key, count) for key, count in layout]),
-            data=np.concatenate([_refs(key, count) for key, count in layout]))
+        set_styled_points(  # setData's points; the few shared styles looked up once each
+            self.key_handles, times, values,
+            data=np.concatenate([_refs(key, count) for key, count in layout]),
+            pens=np.concatenate([_filled(count, _handle_pen(key[1])) for key, count in layout]),
+            brushes=np.concatenate([self._key_brushes(key, count) for key, count in layout]))
 
     def _begin_live(self) -> None:
         """A key drag's first step: the dragged channels' originals and handles move to the
@@ -1119,7 +1121,7 @@ class CurveEditor(QWidget):
                 like = styled_like(self.site_markers, symbols, brushes)
                 replace_points(self.site_markers, times, angles, like, refs, symbols, brushes)
             else:
-                self.site_markers.setData(x=times, y=angles, symbol=symbols, brush=brushes, data=refs)
+                set_styled_points(self.site_markers, times, angles, refs, brushes=brushes, symbols=symbols)
             self._sites_laid_out = True
         self._labels_dirty = True
 

@@ -191,3 +191,39 @@ def points_at(scatter: pg.ScatterPlotItem, pos: QPointF) -> npt.NDArray[np.intp]
     """Indices of the points whose symbols cover ``pos`` (item coordinates), in drawing
     order (pyqtgraph's own hit test, without building SpotItems)."""
     return np.flatnonzero(scatter._maskAt(pos))
+
+
+def _codes(objects: npt.NDArray[np.object_]) -> npt.NDArray[np.int64]:
+    """Each object's ``id`` (its identity, what pyqtgraph's atlas keys a shared style by)."""
+    return np.fromiter(map(id, objects.tolist()), dtype=np.int64, count=len(objects))
+
+
+def set_styled_points(scatter: pg.ScatterPlotItem, x: npt.ArrayLike, y: npt.ArrayLike,
+                      data: npt.ArrayLike, pens: npt.NDArray[np.object_] | None = None,
+                      brushes: npt.NDArray[np.object_] | None = None,
+                      symbols: npt.NDArray[np.object_] | None = None) -> None:
+    """``scatter.setData(x=x, y=y, data=data, pen=pens, brush=brushes, symbol=symbols)`` (the
+    ones given) for points whose styles are a few shared objects, without pyqtgraph's
+    per-point restyling: ``setData`` on one point of each distinct (pen, brush, symbol)
+    (compared by identity), then every point laid out from those (:func:`replace_points`).
+    The same records ``setData`` gives: a style's atlas rect depends on the style alone."""
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    count = len(x)
+    styles = [a for a in (pens, brushes, symbols) if a is not None]
+    if count == 0 or not styles:
+        scatter.setData(x=x, y=y, data=data, **{name: a for name, a in
+                                               (("pen", pens), ("brush", brushes), ("symbol", symbols))
+                                               if a is not None})
+        return
+    if symbols is not None:
+        # Symbols are names (equal strings are the same style) or QPainterPaths (by identity).
+        names = {s: i for i, s in enumerate(dict.fromkeys(s for s in symbols.tolist() if isinstance(s, str)))}
+        sym_codes = np.fromiter((names[s] if isinstance(s, str) else id(s) for s in symbols.tolist()),
+                                dtype=np.int64, count=count)
+    columns = [_codes(a) if a is not symbols else sym_codes for a in styles]
+    _unique, first, inverse = np.unique(np.stack(columns, axis=1), axis=0, return_index=True,
+                                        return_inverse=True)
+    picked = {name: a[first] for name, a in (("pen", pens), ("brush", brushes), ("symbol", symbols))
+              if a is not None}
+    scatter.setData(x=x[first], y=y[first], **picked)
+    replace_points(scatter, x, y, np.asarray(inverse, dtype=np.intp).reshape(-1), data)

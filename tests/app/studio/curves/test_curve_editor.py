@@ -345,11 +345,13 @@ def test_selection_and_drags_restyle_only_the_keys_they_touch(window, monkeypatc
     assert _selected(_channel_points(handles, other)) == [i == index for i in range(count)]
     assert not any(_selected(_channel_points(handles, WAIST)))
     assert sum(restyled) == 3
-    # An insert changes the key count: rebuilt, with the new key selected.
+    # An insert changes the key count: rebuilt (each distinct style looked up once, not every
+    # handle), with the new key selected.
     mark = len(restyled)
     on_curve = QPointF(8.0, float(window.document.motion.rotations[WAIST].evaluate([8.0])[0]))
     assert editor.insert_key_near(on_curve, editor.view_box.mapViewToScene(on_curve))
-    assert restyled[mark] == len(handles.data) and sum(restyled[mark + 1:]) == 2
+    styles = {(id(p), id(b)) for p, b in zip(handles.data["pen"], handles.data["brush"], strict=True)}
+    assert restyled[mark] == len(styles) < len(handles.data) and sum(restyled[mark + 1:]) == 2
     waist = _channel_points(handles, WAIST)
     assert [p.data() for p in waist] == [(WAIST, i) for i in range(4)]
     assert _selected(waist) == [False, True, False, False]

@@ -18,6 +18,7 @@ from app.studio.curves.pg_scatter import (
     points_at,
     replace_points,
     restyle_points,
+    set_styled_points,
     show_points,
     styled_like,
 )
@@ -157,6 +158,37 @@ def test_replace_points_styles_the_points_without_a_drawn_style(qtbot) -> None: 
     np.testing.assert_array_equal(scatter.data["sourceRect"], kept)
     with pytest.raises(ValueError):
         replace_points(scatter, [0.0], [0.0], np.array([-1]))
+
+
+def test_set_styled_points_matches_set_data(qtbot) -> None:  # type: ignore[no-untyped-def]
+    plot = pg.PlotWidget()
+    qtbot.addWidget(plot)
+    red, blue = pg.mkBrush("r"), pg.mkBrush("b")
+    thin, wide = pg.mkPen("w", width=1.0), pg.mkPen("y", width=3.0)
+    styled = pg.ScatterPlotItem(x=[9.0], y=[9.0], size=11, brush=red)  # old points, replaced
+    reference = pg.ScatterPlotItem(size=11)
+    for item in (styled, reference):
+        plot.addItem(item)
+    x, y = np.arange(6.0), np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    pens = np.array([thin, thin, wide, wide, thin, wide], dtype=object)
+    brushes = np.array([red, blue, red, red, red, blue], dtype=object)
+    symbols = np.array(["o", "s", "o", "t", "o", "s"], dtype=object)
+    data = np.array([10, 11, 12, 13, 14, 15])
+    set_styled_points(styled, x, y, data, pens=pens, brushes=brushes, symbols=symbols)
+    reference.setData(x=x, y=y, data=data, pen=pens, brush=brushes, symbol=symbols)
+    for field in ("x", "y", "data", "size", "symbol", "visible", "hovered"):
+        assert styled.data[field].tolist() == reference.data[field].tolist(), field
+    for field in ("pen", "brush"):  # the very objects given, as setData keeps them
+        assert all(a is b for a, b in zip(styled.data[field], reference.data[field], strict=True))
+    kept = styled.data["sourceRect"].copy()
+    assert (kept["w"] > 0).all()
+    styled.data["sourceRect"] = 0
+    styled.updateSpots()  # looked up afresh: every point has its own style's atlas rect
+    np.testing.assert_array_equal(styled.data["sourceRect"], kept)
+    assert styled.dataBounds(0) == reference.dataBounds(0) == (0.0, 5.0)
+    assert styled._maxSpotPxWidth == reference._maxSpotPxWidth
+    set_styled_points(styled, np.zeros(0), np.zeros(0), np.zeros(0), brushes=np.zeros(0, dtype=object))
+    assert len(styled.data) == 0
 
 
 def _plot_of(qtbot, scatter: pg.ScatterPlotItem) -> pg.PlotWidget:  # type: ignore[no-untyped-def]

@@ -1146,9 +1146,10 @@ class CurveEditor(QWidget):
             # Bounds of the whole curves (the plotted data covers only what is in view).
             grid = sample_grid(*motion.frame_range())
             result = self.document.result()
-            values = [motion.rotations[k].evaluate(grid, motion.interpolant) for k in self.items]
-            values += [result.channel(*k).emphasised.evaluate(grid, motion.interpolant) for k in self.items]
-            y_all = np.concatenate(values)
+            # One packed evaluation of every curve (the same values, bit for bit, as one per curve).
+            channels = [motion.rotations[k] for k in self.items]
+            channels += [result.channel(*k).emphasised for k in self.items]
+            y_all = PackedCurves.from_channels(channels).evaluate(grid, motion.interpolant)
             x0, x1 = float(grid[0]), float(grid[-1])
             y0, y1 = float(y_all.min()), float(y_all.max())
             captured = self.capture_lines.value_range()

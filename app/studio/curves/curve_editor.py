@@ -1148,7 +1148,8 @@ class CurveEditor(QWidget):
             result = self.document.result()
             # One packed evaluation of every curve (the same values, bit for bit, as one per curve).
             channels = [motion.rotations[k] for k in self.items]
-            channels += [result.channel(*k).emphasised for k in self.items]
+            index = {key: i for i, key in enumerate(result.keys)}  # no site records (result.channel's)
+            channels += [result.emphasised.channel(index[k]) for k in self.items]
             y_all = PackedCurves.from_channels(channels).evaluate(grid, motion.interpolant)
             x0, x1 = float(grid[0]), float(grid[-1])
             y0, y1 = float(y_all.min()), float(y_all.max())

@@ -487,8 +487,12 @@ class CurveEditor(QWidget):
         self.active_key = None
         self.channel_flags = self.channel_flags.restricted_to(self.document.motion.rotations)
         self._drag = None
+        # The new view first (frame_all's, from the capture lines it draws and the shown curves),
+        # so the rebuild samples the curves once, for it, not for the old view and then again.
+        shown = self.shown_channels()
+        self.capture_lines.show(self.document.motion.capture, shown)
+        self._frame(shown)
         self.rebuild()
-        self.frame_all()
 
     def rebuild(self) -> None:
         """Recreate the plot items for the shown channels."""
@@ -1141,15 +1145,19 @@ class CurveEditor(QWidget):
 
     def frame_all(self) -> None:
         """Zoom to show every shown curve and site (F / Home)."""
+        self._frame(list(self.items))
+
+    def _frame(self, keys: list[ChannelKey]) -> None:
+        """Zoom to show the curves of ``keys`` and the capture lines drawn."""
         motion = self.document.motion
-        if self.items:
+        if keys:
             # Bounds of the whole curves (the plotted data covers only what is in view).
             grid = sample_grid(*motion.frame_range())
             result = self.document.result()
             # One packed evaluation of every curve (the same values, bit for bit, as one per curve).
-            channels = [motion.rotations[k] for k in self.items]
+            channels = [motion.rotations[k] for k in keys]
             index = {key: i for i, key in enumerate(result.keys)}  # no site records (result.channel's)
-            channels += [result.emphasised.channel(index[k]) for k in self.items]
+            channels += [result.emphasised.channel(index[k]) for k in keys]
             y_all = PackedCurves.from_channels(channels).evaluate(grid, motion.interpolant)
             x0, x1 = float(grid[0]), float(grid[-1])
             y0, y1 = float(y_all.min()), float(y_all.max())

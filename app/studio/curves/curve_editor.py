@@ -43,6 +43,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cache
+from itertools import repeat
 from typing import Any
 
 import numpy as np
@@ -60,6 +61,7 @@ from app.studio.curves.pg_scatter import (
     move_points,
     replace_points,
     restyle_points,
+    set_styled_points,
     show_points,
     styled_like,
 )
@@ -190,7 +192,7 @@ def _filled(count: int, value: object) -> np.ndarray:
 
 def _refs(key: ChannelKey, count: int) -> np.ndarray:
     """The point data ``(key, 0) .. (key, count - 1)`` as an object array."""
-    return np.fromiter(((key, i) for i in range(count)), dtype=object, count=count)
+    return np.fromiter(zip(repeat(key, count), range(count), strict=True), dtype=object, count=count)
 
 
 class LiveHandles(CachedBoundsScatter):
@@ -485,8 +487,12 @@ class CurveEditor(QWidget):
         self.active_key = None
         self.channel_flags = self.channel_flags.restricted_to(self.document.motion.rotations)
         self._drag = None
+        # The new view first (frame_all's, from the capture lines it draws and the shown curves),
+        # so the rebuild samples the curves once, for it, not for the old view and then again.
+        shown = self.shown_channels()
+        self.capture_lines.show(self.document.motion.capture, shown)
+        self._frame(shown)
         self.rebuild()
-        self.frame_all()
 
     def rebuild(self) -> None:
         """Recreate the plot items for the shown channels."""
@@ -913,11 +919,11 @@ class CurveEditor(QWidget):
         for key, count in layout:
             self._key_offsets[key] = start
             start += count
-        self.key_handles.setData(
-            x=times, y=values,
-            pen=np.concatenate([_filled(count, _handle_pen(key[1])) for key, count in layout]),
-            brush=np.concatenate([self._key_brushes(key, count) for key, count in layout]),
-            data=np.concatenate([_refs(key, count) for key, count in layout]))
+        set_styled_points(  # setData's points; the few shared styles looked up once each
+            self.key_handles, times, values,
+            data=np.concatenate([_refs(key, count) for key, count in layout]),
+            pens=np.concatenate([_filled(count, _handle_pen(key[1])) for key, count in layout]),
+            brushes=np.concatenate([self._key_brushes(key, count) for key, count in layout]))
 
     def _begin_live(self) -> None:
         """A key drag's first step: the dragged channels' originals and handles move to the
@@ -1119,7 +1125,7 @@ class CurveEditor(QWidget):
                 like = styled_like(self.site_markers, symbols, brushes)
                 replace_points(self.site_markers, times, angles, like, refs, symbols, brushes)
             else:
-                self.site_markers.setData(x=times, y=angles, symbol=symbols, brush=brushes, data=refs)
+                set_styled_points(self.site_markers, times, angles, refs, brushes=brushes, symbols=symbols)
             self._sites_laid_out = True
         self._labels_dirty = True
 
@@ -1139,14 +1145,20 @@ class CurveEditor(QWidget):
 
     def frame_all(self) -> None:
         """Zoom to show every shown curve and site (F / Home)."""
+        self._frame(list(self.items))
+
+    def _frame(self, keys: list[ChannelKey]) -> None:
+        """Zoom to show the curves of ``keys`` and the capture lines drawn."""
         motion = self.document.motion
-        if self.items:
+        if keys:
             # Bounds of the whole curves (the plotted data covers only what is in view).
             grid = sample_grid(*motion.frame_range())
             result = self.document.result()
-            values = [motion.rotations[k].evaluate(grid, motion.interpolant) for k in self.items]
-            values += [result.channel(*k).emphasised.evaluate(grid, motion.interpolant) for k in self.items]
-            y_all = np.concatenate(values)
+            # One packed evaluation of every curve (the same values, bit for bit, as one per curve).
+            channels = [motion.rotations[k] for k in keys]
+            index = {key: i for i, key in enumerate(result.keys)}  # no site records (result.channel's)
+            channels += [result.emphasised.channel(index[k]) for k in keys]
+            y_all = PackedCurves.from_channels(channels).evaluate(grid, motion.interpolant)
             x0, x1 = float(grid[0]), float(grid[-1])
             y0, y1 = float(y_all.min()), float(y_all.max())
             captured = self.capture_lines.value_range()

@@ -367,7 +367,10 @@ def median_gestures(rounds: list[dict[str, Any]]) -> dict[str, Any]:
     step's wall and CPU medians and the playback rates the medians of the rounds', each
     step's and the playback's rounds listed (``rounds``, ``playback_rounds``) for the notes."""
     steps = {}
-    for key in rounds[0]["steps"]:
+    for key, first in rounds[0]["steps"].items():
+        if not (isinstance(first, dict) and "ms" in first):
+            steps[key] = first  # not a timed step (the counts): the same in every round
+            continue
         values = [r["steps"][key]["ms"] for r in rounds]
         steps[key] = {"ms": statistics.median(values),
                       "cpu_ms": statistics.median(r["steps"][key]["cpu_ms"] for r in rounds),

@@ -34,7 +34,7 @@ def test_the_wide_rig_has_every_joint_twice_and_the_copies_move_as_the_originals
 
 def test_the_gesture_rounds_give_each_figure_the_median_of_its_rounds() -> None:
     def figures(drag: float, cpu: float, fps: float) -> dict[str, Any]:
-        return {"steps": {"key_drag": {"ms": drag, "cpu_ms": cpu, "samples": 30}},
+        return {"steps": {"key_drag": {"ms": drag, "cpu_ms": cpu, "samples": 30}, "_counts": {"keys": 288}},
                 "playback_fps": fps, "status_fps": fps - 1.0}
 
     rounds = [figures(17.0, 15.0, 70.0), figures(11.0, 10.0, 95.0), figures(12.0, 11.0, 90.0)]
@@ -43,4 +43,5 @@ def test_the_gesture_rounds_give_each_figure_the_median_of_its_rounds() -> None:
     assert got["steps"]["key_drag"]["rounds"] == "17.0, 11.0, 12.0 ms"
     assert got["playback_fps"] == 90.0 and got["status_fps"] == 89.0
     assert got["playback_rounds"] == "70.0, 95.0, 90.0 frames/s"
+    assert got["steps"]["_counts"] == {"keys": 288}
     assert rounds[0]["steps"]["key_drag"]["ms"] == 17.0  # not modified

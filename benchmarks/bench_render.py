@@ -136,6 +136,25 @@ def _median_cpu_ms(fn, repeats: int = 61, warmup: int = 5) -> float:  # type: ig
     return median_seconds(fn, repeats, warmup, clock=time.process_time) * 1e3
 
 
+def _framed_renderer(ctx, result, samples: int, character, frame: float):  # type: ignore[no-untyped-def]
+    """A renderer of ``result``'s skeleton (and ``character``) framed as the studio frames the
+    motion, and both figures' poses at ``frame``: (renderer, camera, left pose, right pose)."""
+    from app.render.camera import Camera
+    from app.render.figure_renderer import FigureRenderer
+    from app.render.headless import motion_bounds
+    from app.render.poses import pose_frame, poses_at
+
+    width, height = VIEWPORT_SIZE
+    left, right = poses_at(result, [frame])
+    renderer = FigureRenderer(ctx, samples=samples)
+    renderer.set_skeleton(result.motion.skeleton)
+    renderer.set_character(character)
+    points = motion_bounds(result, character=character)
+    renderer.set_motion_bounds(points)
+    camera = Camera.framing(points, aspect=(width // 2) / height)
+    return renderer, camera, pose_frame(left, 0), pose_frame(right, 0)
+
+
 def _viewport_frame(ctx, result, samples: int, character=None,  # type: ignore[no-untyped-def]
                     in_place: bool = False, frame: float = 1000.0,
                     window=None) -> tuple[float, float, float, float]:
@@ -146,20 +165,10 @@ def _viewport_frame(ctx, result, samples: int, character=None,  # type: ignore[n
     ``FigureRenderer.start``); else into an offscreen colour buffer through the renderer's
     panels (what a still or a video frame is drawn through). ``window``: that target is this
     framebuffer (a window's, at least 1280x720), in place."""
-    from app.render.camera import Camera
-    from app.render.figure_renderer import FigureRenderer
-    from app.render.headless import Offscreen, motion_bounds
-    from app.render.poses import pose_frame, poses_at
+    from app.render.headless import Offscreen
 
     width, height = VIEWPORT_SIZE
-    left, right = poses_at(result, [frame])
-    one_l, one_r = pose_frame(left, 0), pose_frame(right, 0)
-    renderer = FigureRenderer(ctx, samples=samples)
-    renderer.set_skeleton(result.motion.skeleton)
-    renderer.set_character(character)
-    points = motion_bounds(result, character=character)
-    renderer.set_motion_bounds(points)
-    camera = Camera.framing(points, aspect=(width // 2) / height)
+    renderer, camera, one_l, one_r = _framed_renderer(ctx, result, samples, character, frame)
     target = Offscreen(ctx, width, height)
     framebuffer, owned = target.framebuffer, []
     if in_place:
@@ -247,20 +256,8 @@ def _window_frame(ctx, window, result, samples: int, character, frame: float,  #
     whose GL context is current), swapped to the screen and GL finished, as the studio's
     repaint ends: (wall time, CPU time of every thread, CPU time of the main thread alone),
     each the median over the same ``repeats`` frames."""
-    from app.render.camera import Camera
-    from app.render.figure_renderer import FigureRenderer
-    from app.render.headless import motion_bounds
-    from app.render.poses import pose_frame, poses_at
-
     width, height = VIEWPORT_SIZE
-    left, right = poses_at(result, [frame])
-    one_l, one_r = pose_frame(left, 0), pose_frame(right, 0)
-    renderer = FigureRenderer(ctx, samples=samples)
-    renderer.set_skeleton(result.motion.skeleton)
-    renderer.set_character(character)
-    points = motion_bounds(result, character=character)
-    renderer.set_motion_bounds(points)
-    camera = Camera.framing(points, aspect=(width // 2) / height)
+    renderer, camera, one_l, one_r = _framed_renderer(ctx, result, samples, character, frame)
     context = window.context()
     label = f"{frame:g}"
     walls, cpus, mains = [], [], []

@@ -67,7 +67,7 @@ from engine.edits.channel_batch import with_rotations
 from engine.edits.ease_blend import SHARPNESS, ease_run
 from engine.edits.filters import smooth_gaussian
 from engine.edits.keys import EditResult
-from engine.edits.selection import KeyRef, by_channel
+from engine.edits.selection import KeyRef, by_channel, runs
 from engine.errors import EditError
 from engine.model.curves import Channel, Interpolant, PackedCurves
 from engine.model.motion import ChannelKey, Motion
@@ -113,17 +113,6 @@ BLEND_TOOLS: tuple[BlendToolSpec, ...] = (
 #: The tools that blend towards a target computed once a gesture (:func:`smoothed_target`).
 TARGET_TOOLS = ("gaussian_smooth", "butterworth_smooth")
 SPECS: dict[str, BlendToolSpec] = {spec.name: spec for spec in BLEND_TOOLS}
-
-
-def runs(indices: Iterable[int]) -> list[tuple[int, int]]:
-    """Runs of consecutive key indices: ``[(first, last), ...]`` (inclusive), in order."""
-    out: list[tuple[int, int]] = []
-    for i in sorted(set(int(i) for i in indices)):
-        if out and i == out[-1][1] + 1:
-            out[-1] = (out[-1][0], i)
-        else:
-            out.append((i, i))
-    return out
 
 
 def _check(tool: str, amount: float, overshoot: bool) -> BlendToolSpec:

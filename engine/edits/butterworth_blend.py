@@ -47,7 +47,7 @@ import numpy as np
 import numpy.typing as npt
 
 from engine.edits.channel_batch import with_rotations
-from engine.edits.selection import KeyRef, by_channel
+from engine.edits.selection import KeyRef, by_channel, runs
 from engine.errors import EditError
 from engine.model.curves import Channel
 from engine.model.motion import ChannelKey, Motion
@@ -189,16 +189,6 @@ def filter_forward_backward(rows: list[FloatArray], cutoff: float, rate: float,
     return [backward[i, :size].copy() for i, size in enumerate(lengths)]
 
 
-def _runs(indices: Iterable[int]) -> list[tuple[int, int]]:
-    out: list[tuple[int, int]] = []
-    for i in sorted(set(int(i) for i in indices)):
-        if out and i == out[-1][1] + 1:
-            out[-1] = (out[-1][0], i)
-        else:
-            out.append((i, i))
-    return out
-
-
 def _blend_value(x: FloatArray, y: FloatArray, s: int, e: int, p: int, b: int) -> float | None:
     """``q`` of the module docstring (None where the filtered value is taken)."""
     if s == e or b == 0:
@@ -263,7 +253,7 @@ def butterworth_target(motion: Motion, selected: Iterable[KeyRef], *, cutoff: fl
     for key, indices in grouped.items():
         channel = motion.rotations[key]
         t = channel.times
-        spans = _runs(indices)
+        spans = runs(indices)
         queries = []
         for first, last in spans:
             count = (int(float(t[last]) - float(t[first])) + 1 + 2 * order) * spf + EXTRA_SAMPLES

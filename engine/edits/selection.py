@@ -132,3 +132,25 @@ def refs_at(channel_times: Mapping[ChannelKey, np.ndarray], times: Mapping[Chann
             if i < keyed.size and abs(float(keyed[i]) - float(t)) <= tolerance:
                 out.add((key, i))
     return frozenset(out)
+
+
+def runs(indices: Iterable[int]) -> list[tuple[int, int]]:
+    """Runs of consecutive key indices (Blender's segments of a channel's selected keys).
+
+    Parameters
+    ----------
+    indices
+        Key indices of one channel, in any order, repeats allowed (not modified).
+
+    Returns
+    -------
+    list of tuple of int
+        ``[(first, last), ...]``, inclusive, in ascending order.
+    """
+    out: list[tuple[int, int]] = []
+    for i in sorted(set(int(i) for i in indices)):
+        if out and i == out[-1][1] + 1:
+            out[-1] = (out[-1][0], i)
+        else:
+            out.append((i, i))
+    return out

@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 from PySide6.QtCore import QPointF, Qt
 from PySide6.QtTest import QTest
-from PySide6.QtWidgets import QApplication, QMenu
+from PySide6.QtWidgets import QApplication
 
 from engine.edits.blend_tools import blend_keys
 from engine.model.curves import Channel
+from tests.app.studio.curves.test_modal_blend import _menu_entry
 from tests.app.ui_events import mouse_move
 
 WAIST = ("waist", "x")
@@ -46,17 +47,6 @@ def _at(window, x: float,  # type: ignore[no-untyped-def]
         mods: Qt.KeyboardModifier = Qt.KeyboardModifier.NoModifier) -> None:
     viewport = window.curve_editor.plot.viewport()
     mouse_move(viewport, QPointF(x, viewport.height() / 2), buttons=NONE, modifiers=mods)
-
-
-def _menu_entry(window, label: str) -> None:  # type: ignore[no-untyped-def]
-    editor = window.curve_editor
-    QTest.keyClick(editor.plot, Qt.Key.Key_D, ALT)
-    QApplication.processEvents()
-    menu = editor.modal_tween.last_menu
-    assert isinstance(menu, QMenu) and QApplication.activePopupWidget() is menu
-    action = next(a for a in menu.actions() if a.text() == label)
-    QTest.mouseClick(menu, Qt.MouseButton.LeftButton, pos=menu.actionGeometry(action).center())
-    QApplication.processEvents()
 
 
 def test_butterworth_smooth_blends_to_the_filtered_keys_computed_once(  # type: ignore[no-untyped-def]
